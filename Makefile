@@ -1,0 +1,13 @@
+# The two commands of the README: `make demo` runs the main job, `make test` runs every test.
+CARGO ?= cargo
+
+.PHONY: demo test mujoco
+
+demo: mujoco
+	$(CARGO) run --release -p tact -- demo
+
+test: mujoco
+	$(CARGO) test --release --workspace
+
+mujoco:
+	scripts/fetch-mujoco

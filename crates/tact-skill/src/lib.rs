@@ -1,0 +1,1 @@
+//! Learning the task constraints from demonstrations (SPEC.md section 1).
