@@ -1,0 +1,393 @@
+//! Head tracking between motion-capture samples.
+//!
+//! A motion-capture system delivers head poses at about 30 Hz, with jitter and dropouts, while the
+//! controller runs at 1 kHz. The [`HeadTracker`] is called every control cycle with the sample that
+//! arrived since the last cycle, if any, and returns a [`HeadEstimate`]:
+//!
+//! - between samples the last pose is held ([`TrackingStatus::Holding`]);
+//! - once `timeout` (default 0.1 s) has passed since the last sample's time stamp, the user is treated
+//!   as at maximal risk ([`TrackingStatus::Stale`]): r = 1, α = 0, repulsion from the last known head
+//!   position;
+//! - a new valid sample restores normal tracking at once ([`TrackingStatus::Tracking`]);
+//! - before the first sample ([`TrackingStatus::NeverSeen`]) the [`NeverSeenPolicy`] decides.
+//!
+//! Samples are rejected (and counted) when a value is not finite, when the orientation quaternion is
+//! degenerate, or when the time stamp lies more than `timeout` ahead of the controller's time; a
+//! rejected sample is treated like a missing one. A sample not newer than the last accepted one (out of
+//! order or duplicated) is ignored and counted. The tracker assumes the samples' time stamps and the
+//! controller's time are on the same clock; the age of a sample is measured from its time stamp (so
+//! transport latency counts against the timeout), and a stamp slightly in the future counts as age 0.
+
+use nalgebra::{UnitQuaternion, Vector3};
+
+use crate::error::{SettingsError, require_positive};
+use crate::numeric::{is_finite_quaternion, is_finite_vector};
+use crate::pose::HeadPose;
+
+/// One head pose as the motion-capture system delivers it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeadSample {
+    /// Time stamp of the capture, in s, on the controller's clock.
+    pub time: f64,
+    /// x_U, in m, in the world frame.
+    pub position: Vector3<f64>,
+    /// R_U (renormalised on acceptance).
+    pub orientation: UnitQuaternion<f64>,
+}
+
+impl HeadSample {
+    /// A sample from a time stamp and a pose.
+    pub fn new(time: f64, pose: HeadPose) -> Self {
+        Self {
+            time,
+            position: pose.position,
+            orientation: pose.orientation,
+        }
+    }
+
+    /// The pose of this sample.
+    pub fn pose(&self) -> HeadPose {
+        HeadPose::new(self.position, self.orientation)
+    }
+}
+
+/// What to assume before the first head sample has been received.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum NeverSeenPolicy {
+    /// The default, fail-safe: a user may be anywhere, so r = 1 and α = 0 (the movement waits for the
+    /// tracking to come up), with no repulsive force since there is no direction to push in.
+    #[default]
+    MaximalRisk,
+    /// No user is present until one is seen: r = 0, α = α_max, no force (for runs without a user).
+    NoUser,
+}
+
+/// Settings of the head tracker.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackerSettings {
+    /// Time without a valid sample after which the head pose is stale, in s. Default 0.1 s (three
+    /// frames at 30 Hz).
+    pub timeout: f64,
+    /// What to assume before the first sample. Default [`NeverSeenPolicy::MaximalRisk`].
+    pub never_seen: NeverSeenPolicy,
+}
+
+impl Default for TrackerSettings {
+    fn default() -> Self {
+        Self {
+            timeout: 0.1,
+            never_seen: NeverSeenPolicy::MaximalRisk,
+        }
+    }
+}
+
+impl TrackerSettings {
+    /// Checks that `timeout` is finite and > 0.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        require_positive("timeout", self.timeout)
+    }
+}
+
+/// State of the head tracking in a cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum TrackingStatus {
+    /// No sample has been accepted yet.
+    #[default]
+    NeverSeen,
+    /// A fresh sample was accepted in this cycle.
+    Tracking,
+    /// The last sample's pose is held; it is younger than the timeout.
+    Holding,
+    /// The last sample is at least `timeout` old (or the controller's time was not finite): maximal
+    /// risk, repulsion from the last known position.
+    Stale,
+}
+
+/// The head pose to use in one cycle, with the tracker's verdict.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeadEstimate {
+    /// State of the tracking.
+    pub status: TrackingStatus,
+    /// The pose to use (the latest accepted sample's), `None` before the first sample.
+    pub pose: Option<HeadPose>,
+    /// Time since the latest accepted sample's time stamp, in s (≥ 0), `None` before the first sample.
+    pub age: Option<f64>,
+    /// Whether the risk must be taken as maximal (r = 1, α = 0) whatever the geometry: when stale, or
+    /// never seen under [`NeverSeenPolicy::MaximalRisk`].
+    pub assume_max_risk: bool,
+}
+
+impl HeadEstimate {
+    /// x_U to give to the robot's closest-point query, if a head pose is known.
+    pub fn position(&self) -> Option<&Vector3<f64>> {
+        self.pose.as_ref().map(|pose| &pose.position)
+    }
+}
+
+/// Counters of the tracker since it was built or reset.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct TrackerCounters {
+    /// Samples accepted.
+    pub accepted: u64,
+    /// Samples rejected for a non-finite time, position or orientation, or a degenerate quaternion.
+    pub rejected_non_finite: u64,
+    /// Samples rejected for a time stamp more than `timeout` ahead of the controller's time.
+    pub rejected_future: u64,
+    /// Samples ignored because they were not newer than the last accepted one.
+    pub ignored_out_of_order: u64,
+    /// Cycles whose controller time was not finite (treated as stale; their sample is dropped).
+    pub invalid_times: u64,
+    /// Transitions into [`TrackingStatus::Stale`].
+    pub stale_episodes: u64,
+}
+
+/// Holds the latest head pose between motion-capture samples and judges its freshness.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeadTracker {
+    settings: TrackerSettings,
+    /// The latest accepted pose and its time stamp.
+    last: Option<(HeadPose, f64)>,
+    estimate: HeadEstimate,
+    counters: TrackerCounters,
+}
+
+impl HeadTracker {
+    /// A tracker that has seen no sample yet.
+    pub fn new(settings: TrackerSettings) -> Result<Self, SettingsError> {
+        settings.validate()?;
+        let mut tracker = Self {
+            settings,
+            last: None,
+            estimate: HeadEstimate {
+                status: TrackingStatus::NeverSeen,
+                pose: None,
+                age: None,
+                assume_max_risk: true,
+            },
+            counters: TrackerCounters::default(),
+        };
+        tracker.reset();
+        Ok(tracker)
+    }
+
+    /// Forget every sample and zero the counters.
+    pub fn reset(&mut self) {
+        self.last = None;
+        self.counters = TrackerCounters::default();
+        self.estimate = self.never_seen();
+    }
+
+    /// One control cycle at controller time `now` (s), with the sample received since the last cycle,
+    /// if any. Never allocates.
+    pub fn update(&mut self, now: f64, sample: Option<HeadSample>) -> HeadEstimate {
+        if !now.is_finite() {
+            self.counters.invalid_times += 1;
+            let estimate = match self.last {
+                Some((pose, _)) => HeadEstimate {
+                    status: TrackingStatus::Stale,
+                    pose: Some(pose),
+                    age: self.estimate.age,
+                    assume_max_risk: true,
+                },
+                None => HeadEstimate {
+                    assume_max_risk: true,
+                    ..self.never_seen()
+                },
+            };
+            return self.set(estimate);
+        }
+
+        let accepted = sample.is_some_and(|sample| self.accept(now, sample));
+        let estimate = match self.last {
+            None => self.never_seen(),
+            Some((pose, time)) => {
+                let age = (now - time).max(0.0);
+                let status = if age >= self.settings.timeout {
+                    TrackingStatus::Stale
+                } else if accepted {
+                    TrackingStatus::Tracking
+                } else {
+                    TrackingStatus::Holding
+                };
+                HeadEstimate {
+                    status,
+                    pose: Some(pose),
+                    age: Some(age),
+                    assume_max_risk: status == TrackingStatus::Stale,
+                }
+            }
+        };
+        self.set(estimate)
+    }
+
+    /// Checks a sample and keeps it if valid and newer. Returns whether it was kept.
+    fn accept(&mut self, now: f64, sample: HeadSample) -> bool {
+        let norm = sample.orientation.coords.norm();
+        let valid = sample.time.is_finite()
+            && is_finite_vector(&sample.position)
+            && is_finite_quaternion(&sample.orientation)
+            && norm.is_finite()
+            && norm > 1e-6;
+        if !valid {
+            self.counters.rejected_non_finite += 1;
+            return false;
+        }
+        if sample.time > now + self.settings.timeout {
+            self.counters.rejected_future += 1;
+            return false;
+        }
+        if let Some((_, last_time)) = self.last
+            && sample.time <= last_time
+        {
+            self.counters.ignored_out_of_order += 1;
+            return false;
+        }
+        let orientation = UnitQuaternion::new_unchecked(sample.orientation.into_inner() / norm);
+        self.last = Some((HeadPose::new(sample.position, orientation), sample.time));
+        self.counters.accepted += 1;
+        true
+    }
+
+    fn set(&mut self, estimate: HeadEstimate) -> HeadEstimate {
+        if estimate.status == TrackingStatus::Stale && self.estimate.status != TrackingStatus::Stale
+        {
+            self.counters.stale_episodes += 1;
+        }
+        self.estimate = estimate;
+        estimate
+    }
+
+    fn never_seen(&self) -> HeadEstimate {
+        HeadEstimate {
+            status: TrackingStatus::NeverSeen,
+            pose: None,
+            age: None,
+            assume_max_risk: self.settings.never_seen == NeverSeenPolicy::MaximalRisk,
+        }
+    }
+
+    /// The estimate of the last cycle.
+    pub fn estimate(&self) -> &HeadEstimate {
+        &self.estimate
+    }
+
+    /// State of the tracking at the last cycle.
+    pub fn status(&self) -> TrackingStatus {
+        self.estimate.status
+    }
+
+    /// Counters since construction or the last reset.
+    pub fn counters(&self) -> &TrackerCounters {
+        &self.counters
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &TrackerSettings {
+        &self.settings
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Quaternion;
+
+    fn sample(time: f64, x: f64) -> HeadSample {
+        HeadSample::new(
+            time,
+            HeadPose::new(Vector3::new(x, 0.0, 0.0), UnitQuaternion::identity()),
+        )
+    }
+
+    #[test]
+    fn rejects_bad_settings() {
+        for timeout in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(
+                HeadTracker::new(TrackerSettings {
+                    timeout,
+                    ..Default::default()
+                })
+                .is_err()
+            );
+        }
+    }
+
+    #[test]
+    fn never_seen_policies() {
+        let mut tracker = HeadTracker::new(TrackerSettings::default()).unwrap();
+        let estimate = tracker.update(0.0, None);
+        assert_eq!(estimate.status, TrackingStatus::NeverSeen);
+        assert!(estimate.assume_max_risk);
+        assert!(estimate.position().is_none());
+
+        let mut tracker = HeadTracker::new(TrackerSettings {
+            never_seen: NeverSeenPolicy::NoUser,
+            ..Default::default()
+        })
+        .unwrap();
+        let estimate = tracker.update(0.0, None);
+        assert_eq!(estimate.status, TrackingStatus::NeverSeen);
+        assert!(!estimate.assume_max_risk);
+        // Once seen, a stale pose is at maximal risk under either policy.
+        tracker.update(0.01, Some(sample(0.01, 1.0)));
+        let estimate = tracker.update(0.2, None);
+        assert_eq!(estimate.status, TrackingStatus::Stale);
+        assert!(estimate.assume_max_risk);
+    }
+
+    #[test]
+    fn rejects_and_ignores_bad_samples() {
+        let mut tracker = HeadTracker::new(TrackerSettings::default()).unwrap();
+        tracker.update(1.0, Some(sample(1.0, 1.0)));
+        // Out of order and duplicate.
+        tracker.update(1.001, Some(sample(0.9, 2.0)));
+        tracker.update(1.002, Some(sample(1.0, 2.0)));
+        // Non-finite values, zero quaternion.
+        tracker.update(1.003, Some(sample(f64::NAN, 2.0)));
+        tracker.update(1.004, Some(sample(1.004, f64::INFINITY)));
+        let mut zero = sample(1.005, 2.0);
+        zero.orientation = UnitQuaternion::new_unchecked(Quaternion::new(0.0, 0.0, 0.0, 0.0));
+        tracker.update(1.005, Some(zero));
+        let mut nan_q = sample(1.006, 2.0);
+        nan_q.orientation = UnitQuaternion::new_unchecked(Quaternion::new(f64::NAN, 0.0, 0.0, 0.0));
+        tracker.update(1.006, Some(nan_q));
+        // From the future.
+        let estimate = tracker.update(1.007, Some(sample(5.0, 2.0)));
+        assert_eq!(estimate.status, TrackingStatus::Holding);
+        assert_eq!(estimate.position(), Some(&Vector3::new(1.0, 0.0, 0.0)));
+        let counters = *tracker.counters();
+        assert_eq!(counters.accepted, 1);
+        assert_eq!(counters.ignored_out_of_order, 2);
+        assert_eq!(counters.rejected_non_finite, 4);
+        assert_eq!(counters.rejected_future, 1);
+        // A non-finite controller time is stale.
+        let estimate = tracker.update(f64::NAN, Some(sample(1.008, 2.0)));
+        assert_eq!(estimate.status, TrackingStatus::Stale);
+        assert!(estimate.assume_max_risk);
+        assert_eq!(tracker.counters().invalid_times, 1);
+        assert_eq!(tracker.counters().stale_episodes, 1);
+        tracker.reset();
+        assert_eq!(*tracker.counters(), TrackerCounters::default());
+        assert_eq!(tracker.status(), TrackingStatus::NeverSeen);
+    }
+
+    #[test]
+    fn renormalises_orientation() {
+        let mut tracker = HeadTracker::new(TrackerSettings::default()).unwrap();
+        let mut s = sample(0.0, 0.0);
+        s.orientation = UnitQuaternion::new_unchecked(Quaternion::new(2.0, 0.0, 0.0, 0.0));
+        let estimate = tracker.update(0.0, Some(s));
+        let q = estimate.pose.unwrap().orientation;
+        assert!((q.coords.norm() - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn latency_counts_against_timeout() {
+        let mut tracker = HeadTracker::new(TrackerSettings::default()).unwrap();
+        // A sample delivered 0.15 s after capture is accepted (its pose is the latest) but stale.
+        let estimate = tracker.update(1.15, Some(sample(1.0, 1.0)));
+        assert_eq!(estimate.status, TrackingStatus::Stale);
+        assert_eq!(estimate.position(), Some(&Vector3::new(1.0, 0.0, 0.0)));
+        assert!((estimate.age.unwrap() - 0.15).abs() < 1e-12);
+    }
+}
