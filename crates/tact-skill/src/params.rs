@@ -1,0 +1,117 @@
+//! The parameters of learning, with SPEC.md section 1's defaults.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, SkillError};
+
+/// How the residual covariance (eq. 3) is normalised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum CovarianceNormalisation {
+    /// Divide by N − 1, as the authors' code does (default).
+    #[default]
+    #[serde(rename = "n-1")]
+    NMinusOne,
+    /// Divide by N, as the paper's text does.
+    #[serde(rename = "n")]
+    N,
+}
+
+impl CovarianceNormalisation {
+    /// "n-1" or "n".
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::NMinusOne => "n-1",
+            Self::N => "n",
+        }
+    }
+
+    /// Parses "n-1" or "n".
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "n-1" => Some(Self::NMinusOne),
+            "n" => Some(Self::N),
+            _ => None,
+        }
+    }
+}
+
+/// Learning parameters. Symbols: K states, κ^P = `kp`, κ^V = `kv`, [κ_min, κ_max] = [`kp_min`, `kp_max`],
+/// α = `alpha` (the training canonical system's rate), ρ = `reg`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LearnParams {
+    /// K, the number of states (≥ 1, ≤ the samples of every demonstration).
+    pub states: usize,
+    /// κ^P, the scalar stiffness of the regression target Y = ẍ/κ^P + ẋ κ^V/κ^P + x (default 150).
+    pub kp: f64,
+    /// κ^V, the scalar damping (default 20); also the damping of reproduction, eq. (1).
+    pub kv: f64,
+    /// κ_min of the stiffness rescale, eq. (4) (default 100).
+    pub kp_min: f64,
+    /// κ_max of the stiffness rescale, eq. (4) (default 200).
+    pub kp_max: f64,
+    /// α of the training canonical system s_n = s_{n−1}(1 − α dt) (default 2).
+    pub alpha: f64,
+    /// N − 1 (default) or N in eq. (3).
+    pub cov_norm: CovarianceNormalisation,
+    /// ρ in W_i = (Σ_i^x + ρI)^{-1} (default 1e-3; 0 is the paper-literal form).
+    pub reg: f64,
+}
+
+impl Default for LearnParams {
+    fn default() -> Self {
+        LearnParams {
+            states: 6,
+            kp: 150.0,
+            kv: 20.0,
+            kp_min: 100.0,
+            kp_max: 200.0,
+            alpha: 2.0,
+            cov_norm: CovarianceNormalisation::NMinusOne,
+            reg: 1e-3,
+        }
+    }
+}
+
+impl LearnParams {
+    /// The defaults with `states` states.
+    pub fn with_states(states: usize) -> Self {
+        LearnParams {
+            states,
+            ..Self::default()
+        }
+    }
+
+    /// Checks every parameter but K (K is checked against the demonstrations, with their file and line).
+    pub fn validate(&self) -> Result<()> {
+        let bad = |name, value, reason| {
+            Err(SkillError::InvalidParameter {
+                name,
+                value,
+                reason,
+            })
+        };
+        if !(self.kp.is_finite() && self.kp > 0.0) {
+            return bad("kp", self.kp, "κ^P must be positive and finite");
+        }
+        if !(self.kv.is_finite() && self.kv >= 0.0) {
+            return bad("kv", self.kv, "κ^V must be non-negative and finite");
+        }
+        if !(self.kp_min.is_finite() && self.kp_min > 0.0) {
+            return bad("kp_min", self.kp_min, "κ_min must be positive and finite");
+        }
+        if !(self.kp_max.is_finite() && self.kp_max >= self.kp_min) {
+            return bad(
+                "kp_max",
+                self.kp_max,
+                "κ_max must be finite and at least κ_min",
+            );
+        }
+        if !(self.alpha.is_finite() && self.alpha > 0.0) {
+            return bad("alpha", self.alpha, "α must be positive and finite");
+        }
+        if !(self.reg.is_finite() && self.reg >= 0.0) {
+            return bad("reg", self.reg, "ρ must be non-negative and finite");
+        }
+        Ok(())
+    }
+}
