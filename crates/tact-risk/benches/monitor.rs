@@ -1,4 +1,5 @@
-//! Per-cycle cost of the risk monitor: tracking, indicator and clock.
+//! Per-cycle cost of the risk monitor: tracking, indicator and clock (measured ~0.11 µs with a held
+//! pose and ~0.13 µs with a new sample, release build, on the 2-core development machine).
 
 use std::hint::black_box;
 

@@ -231,8 +231,8 @@ fn clock_runs_at_half_speed_at_half_risk_and_stops_at_full_risk() {
     assert!((clock.phase_time() - (0.5 + 0.125)).abs() < 1e-9);
 }
 
-/// 30 Hz samples with ±3 ms jitter, from a head at `(1 + 0.01·k, 0, 0)` looking along −x (facing away
-/// from a robot point at the origin... no: the robot point is at x = 1.3).
+/// A motion-capture stream: 30 Hz samples with ±3 ms jitter (deterministic xorshift), of a head at
+/// x = 1 + 0.001·k on the x axis looking along +x.
 struct Mocap {
     next: f64,
     index: u64,
