@@ -4,7 +4,11 @@ use clap::{Parser, Subcommand};
 mod cli;
 
 #[derive(Parser)]
-#[command(name = "tact", version, about = "Safe physical human-robot interaction on a Barrett WAM")]
+#[command(
+    name = "tact",
+    version,
+    about = "Safe physical human-robot interaction on a Barrett WAM"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -13,6 +17,12 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     // Skill commands (SPEC.md section 1): learn, reproduce, demos.
+    /// Learn attractors, residual covariances and stiffness matrices from demonstrations (CSV -> JSON).
+    Learn(cli::skill::LearnArgs),
+    /// Reproduce a learned skill kinematically, or stochastically with attractors drawn from N(μ_i, Σ_i).
+    Reproduce(cli::skill::ReproduceArgs),
+    /// Generate synthetic demonstrations of the paper's tray or ironing task.
+    Demos(cli::skill::DemosArgs),
     // Simulation commands (SPEC.md section 5).
     /// Load the WAM, hold it under gravity compensation in MuJoCo and report what was measured.
     Demo(cli::demo::DemoArgs),
@@ -21,6 +31,9 @@ enum Command {
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result: anyhow::Result<()> = match cli.command {
+        Command::Learn(args) => cli::skill::learn(&args),
+        Command::Reproduce(args) => cli::skill::reproduce(&args),
+        Command::Demos(args) => cli::skill::demos(&args),
         Command::Demo(args) => cli::demo::run(&args),
     };
     match result {

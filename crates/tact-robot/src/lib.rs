@@ -1,2 +1,36 @@
-//! Rigid-body model of a serial-chain robot read from URDF: kinematics, Jacobians, dynamics and collision
-//! geometry (SPEC.md section 5, and the inverse dynamics of section 3).
+//! Rigid-body model of a robot read from URDF: kinematics, Jacobians, dynamics and collision geometry
+//! (SPEC.md section 5, and the inverse dynamics of section 3).
+//!
+//! As in Pinocchio and MuJoCo, a [`RobotModel`] never changes after loading, and a [`RobotData`] owns
+//! every buffer that the algorithms write, one module per algorithm:
+//! [`kinematics`], [`jacobian`], [`rnea`], [`crba`], [`collision`]. After [`RobotData::new`] none of
+//! them allocates.
+//!
+//! Frames: the world frame is the root link's frame (for the WAM, the base mounting surface, z up).
+//! Jacobians are 6×n in the world frame, linear rows first.
+//!
+//! ```
+//! use tact_robot::{crba, rnea, wam, RobotData};
+//! let model = wam::model().unwrap();
+//! let mut data = RobotData::new(&model);
+//! let g = rnea::gravity_torques(&model, &mut data, &wam::HOME).clone();
+//! assert!((g[1] - 17.335).abs() < 1e-3); // reference section 8
+//! let m = crba::mass_matrix(&model, &mut data, &wam::HOME);
+//! assert!(m[(0, 0)] > wam::ARMATURE[0]);
+//! ```
+pub mod collision;
+pub mod crba;
+mod data;
+mod error;
+pub mod jacobian;
+pub mod kinematics;
+mod model;
+pub mod rnea;
+pub mod urdf;
+pub mod wam;
+
+pub use collision::{ClosestPoint, CollisionShape, ShapeGeometry};
+pub use data::{RobotData, Wrench};
+pub use error::{ModelError, ModelErrorKind};
+pub use model::{DofLimits, JointKind, Link, LinkInertia, RobotModel};
+pub use urdf::{MeshCollision, ModelOptions};

@@ -1,9 +1,9 @@
-//! Closed-loop validation in MuJoCo.
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn loads() {
-        let m = mujoco_rs::prelude::MjModel::from_xml_string("<mujoco><worldbody><body><joint/><geom size='0.1'/></body></worldbody></mujoco>").unwrap();
-        assert_eq!(m.ffi().nq, 1);
-    }
-}
+//! Closed-loop validation in MuJoCo (SPEC.md section 5): the simulated robot, built from the same
+//! `models/wam7.urdf` that the project's own dynamics read.
+//!
+//! MuJoCo's native library comes from PyPI's `mujoco` wheel (`scripts/fetch-mujoco`), at exactly the
+//! version that mujoco-rs binds.
+pub mod robot;
+
+pub use mujoco_rs;
+pub use robot::{SimError, load_robot, load_wam};
