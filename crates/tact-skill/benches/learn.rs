@@ -5,7 +5,9 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use criterion::{BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
+use criterion::{
+    BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
+};
 use tact_skill::{Demonstration, LearnParams, learn};
 
 fn demos(total: usize) -> Vec<Demonstration> {
@@ -36,7 +38,11 @@ fn bench(c: &mut Criterion) {
         let d = demos(n);
         g.throughput(Throughput::Elements(n as u64));
         g.sample_size(10);
-        g.warm_up_time(Duration::from_millis(if n >= 1_000_000 { 100 } else { 500 }));
+        g.warm_up_time(Duration::from_millis(if n >= 1_000_000 {
+            100
+        } else {
+            500
+        }));
         g.measurement_time(Duration::from_secs(if n >= 100_000 { 10 } else { 3 }));
         g.bench_with_input(BenchmarkId::from_parameter(n), &d, |b, d| {
             b.iter(|| learn(black_box(d), &params).expect("learns"))

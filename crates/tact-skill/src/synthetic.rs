@@ -176,11 +176,12 @@ fn ironing(rng: &mut StdRng, m: usize) -> Result<Demonstration> {
             -0.08 + 0.04 * k as f64,
             0.25,
         ];
-        let dev = [normal(rng, 0.015), normal(rng, 0.015), normal(rng, 0.0003)];
+        let dev = [normal(rng, 0.015), normal(rng, 0.025), normal(rng, 0.0003)];
         for d in 0..3 {
             w[d] = nominal[d] + dev[d];
         }
     }
+    let bows: Vec<f64> = (0..4).map(|_| normal(rng, 0.02)).collect();
     let lens: Vec<usize> = (0..4)
         .map(|_| (100.0 * (1.0 + 0.05 * uniform(rng))).round() as usize)
         .collect();
@@ -189,9 +190,11 @@ fn ironing(rng: &mut StdRng, m: usize) -> Result<Demonstration> {
     let mut pos = Vec::new();
     for (j, &len) in lens.iter().enumerate() {
         for i in 0..len {
-            let b = min_jerk(i as f64 / len as f64);
+            let tau = i as f64 / len as f64;
+            let b = min_jerk(tau);
             for d in 0..3 {
-                pos.push(way[j][d] + (way[j + 1][d] - way[j][d]) * b);
+                let bow = if d == 1 { bows[j] * bump(tau) } else { 0.0 };
+                pos.push(way[j][d] + (way[j + 1][d] - way[j][d]) * b + bow);
             }
         }
     }
