@@ -10,7 +10,7 @@
 //! Columns may come in any order; `run` is accepted for `demo` (so a reproduction file reads back as
 //! demonstrations). `demo` is a label (any text without a comma); every other field is a number. Blank lines
 //! and lines starting with `#` are skipped. Each demonstration's dt is (t_last − t_first)/(T − 1); its steps
-//! must lie within ±50 % of it, and the demonstrations' periods within 1 % of their mean. Velocities and
+//! must lie within ±50 % of the median step, and the demonstrations' periods within 1 % of their mean. Velocities and
 //! accelerations that are absent are computed as numpy's `gradient` ([`crate::derivatives`]). Quaternions are
 //! (w, x, y, z), of unit norm within 0.01, and are normalised.
 //!
@@ -312,15 +312,18 @@ fn finish(b: Building, file: &str, dim: usize, cols: &Columns) -> Result<Demonst
         });
     }
     let dt = (b.t[n - 1] - b.t[0]) / (n - 1) as f64;
+    let mut steps: Vec<f64> = b.t.windows(2).map(|w| w[1] - w[0]).collect();
+    steps.sort_by(f64::total_cmp);
+    let median = steps[steps.len() / 2];
     for k in 1..n {
         let step = b.t[k] - b.t[k - 1];
-        if !(step >= 0.5 * dt && step <= 1.5 * dt) {
+        if !(step >= 0.5 * median && step <= 1.5 * median) {
             return Err(SkillError::IrregularSampling {
                 file: file.to_string(),
                 line: b.lines[k],
                 demo: b.label,
                 step,
-                dt,
+                dt: median,
             });
         }
     }

@@ -113,9 +113,9 @@ pub enum SkillError {
         t: f64,
         previous: f64,
     },
-    /// A step of a demonstration far from its mean sample period.
+    /// A step of a demonstration far from its median step.
     #[error(
-        "{file}:{line}: demo `{demo}`: irregular sampling (step {step} s, the demo's mean period is {dt} s; steps must lie within ±50% of it)"
+        "{file}:{line}: demo `{demo}`: irregular sampling (step {step} s, the demo's median step is {dt} s; steps must lie within ±50% of it)"
     )]
     IrregularSampling {
         file: String,
