@@ -1,0 +1,169 @@
+//! Small dense kernels that work in preallocated buffers (nalgebra's decompositions consume or
+//! allocate their matrices). Sizes are a few joints, so plain loops are as fast as anything.
+
+use nalgebra::DMatrix;
+
+/// In-place Cholesky factorisation of the leading `n`×`n` block of `a` (lower triangle read),
+/// leaving L (lower, upper part zeroed) with A = L Lᵀ. Returns false when a pivot is not
+/// positive (relative to the largest diagonal) or not finite.
+pub(crate) fn cholesky(a: &mut DMatrix<f64>, n: usize) -> bool {
+    let mut dmax: f64 = 0.0;
+    for i in 0..n {
+        dmax = dmax.max(a[(i, i)].abs());
+    }
+    let floor = 1e-14 * dmax;
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if !(d > floor) || !d.is_finite() {
+            return false;
+        }
+        let d = d.sqrt();
+        a[(j, j)] = d;
+        for i in (j + 1)..n {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s / d;
+        }
+        for i in 0..j {
+            a[(i, j)] = 0.0;
+        }
+    }
+    true
+}
+
+/// Solves L Lᵀ x = b in place (`b` holds x on return), L from [`cholesky`].
+pub(crate) fn cholesky_solve(l: &DMatrix<f64>, n: usize, b: &mut [f64]) {
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[(i, k)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in (i + 1)..n {
+            s -= l[(k, i)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+}
+
+/// True when the leading `n`×`n` block is symmetric to a relative tolerance.
+pub(crate) fn is_symmetric(a: &DMatrix<f64>, n: usize, rel: f64) -> bool {
+    for j in 0..n {
+        for i in (j + 1)..n {
+            let (x, y) = (a[(i, j)], a[(j, i)]);
+            if (x - y).abs() > rel * (x.abs().max(y.abs())) + 1e-300 {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// One-sided (Hestenes) Jacobi SVD of the leading `m`×`r` block of `b`, in place: on return the
+/// columns of `b` are B V = U Σ (mutually orthogonal), `v` (leading r×r) is orthogonal and
+/// `sigma[j]` is the norm of column j. Works for any m, r (wide blocks give zero columns).
+pub(crate) fn jacobi_svd(
+    b: &mut DMatrix<f64>,
+    m: usize,
+    r: usize,
+    v: &mut DMatrix<f64>,
+    sigma: &mut [f64],
+) {
+    for j in 0..r {
+        for i in 0..r {
+            v[(i, j)] = if i == j { 1.0 } else { 0.0 };
+        }
+    }
+    for _sweep in 0..40 {
+        let mut rotated = false;
+        for p in 0..r {
+            for q in (p + 1)..r {
+                let (mut alpha, mut beta, mut gamma) = (0.0, 0.0, 0.0);
+                for i in 0..m {
+                    let (x, y) = (b[(i, p)], b[(i, q)]);
+                    alpha += x * x;
+                    beta += y * y;
+                    gamma += x * y;
+                }
+                if gamma == 0.0 || gamma.abs() <= 1e-15 * (alpha * beta).sqrt() {
+                    continue;
+                }
+                rotated = true;
+                let zeta = (beta - alpha) / (2.0 * gamma);
+                let t = zeta.signum() / (zeta.abs() + zeta.hypot(1.0));
+                let c = 1.0 / t.hypot(1.0);
+                let s = c * t;
+                for i in 0..m {
+                    let (x, y) = (b[(i, p)], b[(i, q)]);
+                    b[(i, p)] = c * x - s * y;
+                    b[(i, q)] = s * x + c * y;
+                }
+                for i in 0..r {
+                    let (x, y) = (v[(i, p)], v[(i, q)]);
+                    v[(i, p)] = c * x - s * y;
+                    v[(i, q)] = s * x + c * y;
+                }
+            }
+        }
+        if !rotated {
+            break;
+        }
+    }
+    for (j, s) in sigma.iter_mut().enumerate().take(r) {
+        let mut acc = 0.0;
+        for i in 0..m {
+            acc += b[(i, j)] * b[(i, j)];
+        }
+        *s = acc.sqrt();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cholesky_solves() {
+        let a = DMatrix::from_row_slice(3, 3, &[4.0, 2.0, 0.4, 2.0, 5.0, 1.0, 0.4, 1.0, 3.0]);
+        let mut l = a.clone();
+        assert!(cholesky(&mut l, 3));
+        let mut x = [1.0, 2.0, 3.0];
+        cholesky_solve(&l, 3, &mut x);
+        let r = &a * nalgebra::DVector::from_column_slice(&x);
+        for (i, want) in [1.0, 2.0, 3.0].iter().enumerate() {
+            assert!((r[i] - want).abs() < 1e-12);
+        }
+        let mut bad = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
+        assert!(!cholesky(&mut bad, 2));
+    }
+
+    #[test]
+    fn jacobi_svd_matches_nalgebra() {
+        let a = DMatrix::from_row_slice(
+            2,
+            4,
+            &[1.0, 2.0, 3.0, 4.0, -1.0, 0.5, 2.0, 0.0], //
+        );
+        let mut b = a.clone();
+        let mut v = DMatrix::zeros(4, 4);
+        let mut s = [0.0; 4];
+        jacobi_svd(&mut b, 2, 4, &mut v, &mut s);
+        let mut got: Vec<f64> = s.to_vec();
+        got.sort_by(|x, y| y.partial_cmp(x).unwrap());
+        let want = a.clone().svd(false, false).singular_values;
+        assert!((got[0] - want[0]).abs() < 1e-12 && (got[1] - want[1]).abs() < 1e-12);
+        assert!(got[2] < 1e-12 && got[3] < 1e-12);
+        // B V = b
+        let bv = &a * &v;
+        assert!((bv - b).abs().max() < 1e-12);
+        assert!((v.transpose() * &v - DMatrix::identity(4, 4)).abs().max() < 1e-12);
+    }
+}

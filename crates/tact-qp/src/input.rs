@@ -1,0 +1,202 @@
+//! The per-cycle input, filled by the controller from the robot model, the learned skill and the
+//! risk indicator. Every buffer is allocated once by [`CycleInput::new`]; writing into the
+//! buffers (element-wise, `copy_from`, `fill`, ...) never allocates. Replacing a buffer by one of
+//! another size makes the cycle fall back ([`crate::FallbackKind::InvalidInput`]).
+//!
+//! Conventions: joint space has n joints (fixed at construction); Cartesian quantities are in the
+//! world frame; a Jacobian maps joint velocities [rad/s] to the point's linear velocity [m/s]
+//! (rows 0..3) and, for a 6-row task, then to the angular velocity [rad/s] (rows 3..6).
+//! Bounds may be ±∞ where absent (never NaN).
+
+use nalgebra::{DMatrix, DVector};
+
+/// Task level input (level 3): the learned reproduction at the tool.
+#[derive(Debug, Clone)]
+pub struct TaskInput {
+    /// Tool Jacobian J_T (m×n, world frame, linear rows first), m = 3 or 6.
+    pub jacobian: DMatrix<f64>,
+    /// J̇_T q̇ (m): linear [m/s²] then angular [rad/s²].
+    pub jdot_qdot: DVector<f64>,
+    /// Desired task acceleration ẍ_T* (m): linear [m/s²] then angular [rad/s²].
+    pub acc_des: DVector<f64>,
+    /// Task weight W_T (m×m, symmetric positive definite): the learned precision, e.g. K̂(t)
+    /// normalised, so the task yields where the demonstrations varied. Its lower triangle is used.
+    pub weight: DMatrix<f64>,
+}
+
+/// Safety level input (level 2): the repulsion at the closest robot point x_O.
+#[derive(Debug, Clone)]
+pub struct SafetyInput {
+    /// Point Jacobian J_O (3×n, world frame) of x_O on its link.
+    pub jacobian: DMatrix<f64>,
+    /// J̇_O q̇ (3) [m/s²].
+    pub jdot_qdot: DVector<f64>,
+    /// Desired repulsive acceleration a_O* = f_O / m_T (3) [m/s²], world frame.
+    pub acc_des: DVector<f64>,
+    /// Activity r ∈ [0, 1] (the risk indicator; values outside are clamped). The level is
+    /// inactive at or below [`crate::QpSettings::safety_activation`].
+    pub activity: f64,
+}
+
+/// Distance barrier input (optional part of level 1): a second-order control barrier function
+/// on h = d − d_min (see the crate docs for the approximation made).
+#[derive(Debug, Clone)]
+pub struct BarrierInput {
+    /// Whether the barrier row is imposed this cycle. Default false.
+    pub enabled: bool,
+    /// Distance d = |x_O − x_U| [m] from the head to the closest robot point.
+    pub distance: f64,
+    /// Unit normal n (3), from the head towards the robot point, world frame (normalised
+    /// internally; a zero vector is invalid while enabled).
+    pub normal: DVector<f64>,
+    /// Minimum distance d_min [m]. Default 0.15 m.
+    pub d_min: f64,
+    /// Barrier gain k0 [1/s²]. Default 100.
+    pub k0: f64,
+    /// Barrier gain k1 [1/s]. Default 20 (critically damped with k0 = 100).
+    pub k1: f64,
+    /// Velocity of the head ẋ_U (3) [m/s], world frame, entering ḣ = nᵀ(J_O q̇ − ẋ_U). Default 0.
+    pub head_velocity: DVector<f64>,
+}
+
+/// Posture level input (level 4): q̈_post* = K_post (q_rest − q) − D_post q̇, per joint.
+#[derive(Debug, Clone)]
+pub struct PostureInput {
+    /// Rest posture q_rest (n) [rad].
+    pub q_rest: DVector<f64>,
+    /// Diagonal stiffness K_post (n) [1/s²]. Default 25.
+    pub stiffness: DVector<f64>,
+    /// Diagonal damping D_post (n) [1/s]. Default 10.
+    pub damping: DVector<f64>,
+}
+
+/// Everything one control cycle needs. The dynamics are M(q) q̈ + h(q, q̇) = τ.
+#[derive(Debug, Clone)]
+pub struct CycleInput {
+    /// Control period dt [s] (> 0). Default 1e-3.
+    pub dt: f64,
+    /// Joint-space inertia M(q) (n×n) [kg·m²], including the rotor inertias (armature); symmetric
+    /// positive definite (symmetry is checked, the lower triangle is used).
+    pub mass: DMatrix<f64>,
+    /// h(q, q̇) (n) [N·m]: Coriolis, centrifugal and gravity torques.
+    pub bias: DVector<f64>,
+    /// Joint positions q (n) [rad].
+    pub q: DVector<f64>,
+    /// Joint velocities q̇ (n) [rad/s].
+    pub qdot: DVector<f64>,
+    /// Torque commanded in the previous cycle τ_prev (n) [N·m] (the rate limit's reference).
+    pub tau_prev: DVector<f64>,
+    /// Lower torque limits (n) [N·m], −∞ if absent. Default −∞.
+    pub tau_min: DVector<f64>,
+    /// Upper torque limits (n) [N·m], +∞ if absent. Default +∞.
+    pub tau_max: DVector<f64>,
+    /// Torque-rate limit Δτ_max (n) [N·m per cycle]: |τ − τ_prev| ≤ Δτ_max; +∞ if absent.
+    /// Default +∞.
+    pub dtau_max: DVector<f64>,
+    /// Lower joint position limits (n) [rad], −∞ if absent. Default −∞.
+    pub q_min: DVector<f64>,
+    /// Upper joint position limits (n) [rad], +∞ if absent. Default +∞.
+    pub q_max: DVector<f64>,
+    /// Joint speed limits (n) [rad/s]: |q̇| ≤ q̇_max; +∞ if absent. Default +∞.
+    pub qdot_max: DVector<f64>,
+    /// Task (level 3).
+    pub task: TaskInput,
+    /// Safety (level 2).
+    pub safety: SafetyInput,
+    /// Distance barrier (level 1, optional).
+    pub barrier: BarrierInput,
+    /// Posture (level 4).
+    pub posture: PostureInput,
+    /// The caller's fallback torque (n) [N·m], mode (a)'s torque. On a fallback it is saturated
+    /// to the torque box and rate-limited (see the crate docs).
+    pub tau_fallback: DVector<f64>,
+}
+
+impl CycleInput {
+    /// Allocates an input for `n` joints and a task of dimension `task_dim` (3: position, 6:
+    /// position and orientation; any value ≥ 1 is accepted). Matrices start at zero except
+    /// M = I and W_T = I; limits start absent (±∞); gains at their documented defaults.
+    pub fn new(n: usize, task_dim: usize) -> Self {
+        Self {
+            dt: 1e-3,
+            mass: DMatrix::identity(n, n),
+            bias: DVector::zeros(n),
+            q: DVector::zeros(n),
+            qdot: DVector::zeros(n),
+            tau_prev: DVector::zeros(n),
+            tau_min: DVector::from_element(n, f64::NEG_INFINITY),
+            tau_max: DVector::from_element(n, f64::INFINITY),
+            dtau_max: DVector::from_element(n, f64::INFINITY),
+            q_min: DVector::from_element(n, f64::NEG_INFINITY),
+            q_max: DVector::from_element(n, f64::INFINITY),
+            qdot_max: DVector::from_element(n, f64::INFINITY),
+            task: TaskInput {
+                jacobian: DMatrix::zeros(task_dim, n),
+                jdot_qdot: DVector::zeros(task_dim),
+                acc_des: DVector::zeros(task_dim),
+                weight: DMatrix::identity(task_dim, task_dim),
+            },
+            safety: SafetyInput {
+                jacobian: DMatrix::zeros(3, n),
+                jdot_qdot: DVector::zeros(3),
+                acc_des: DVector::zeros(3),
+                activity: 0.0,
+            },
+            barrier: BarrierInput {
+                enabled: false,
+                distance: 1.0,
+                normal: DVector::from_column_slice(&[1.0, 0.0, 0.0]),
+                d_min: 0.15,
+                k0: 100.0,
+                k1: 20.0,
+                head_velocity: DVector::zeros(3),
+            },
+            posture: PostureInput {
+                q_rest: DVector::zeros(n),
+                stiffness: DVector::from_element(n, 25.0),
+                damping: DVector::from_element(n, 10.0),
+            },
+            tau_fallback: DVector::zeros(n),
+        }
+    }
+
+    /// Number of joints n.
+    pub fn n(&self) -> usize {
+        self.q.len()
+    }
+
+    /// Task dimension m.
+    pub fn task_dim(&self) -> usize {
+        self.task.acc_des.len()
+    }
+
+    /// True when every buffer has the shape `new(n, task_dim)` gave it.
+    pub fn has_shape(&self, n: usize, m: usize) -> bool {
+        let v = |x: &DVector<f64>, k: usize| x.len() == k;
+        let mm = |x: &DMatrix<f64>, r: usize, c: usize| x.nrows() == r && x.ncols() == c;
+        mm(&self.mass, n, n)
+            && v(&self.bias, n)
+            && v(&self.q, n)
+            && v(&self.qdot, n)
+            && v(&self.tau_prev, n)
+            && v(&self.tau_min, n)
+            && v(&self.tau_max, n)
+            && v(&self.dtau_max, n)
+            && v(&self.q_min, n)
+            && v(&self.q_max, n)
+            && v(&self.qdot_max, n)
+            && mm(&self.task.jacobian, m, n)
+            && v(&self.task.jdot_qdot, m)
+            && v(&self.task.acc_des, m)
+            && mm(&self.task.weight, m, m)
+            && mm(&self.safety.jacobian, 3, n)
+            && v(&self.safety.jdot_qdot, 3)
+            && v(&self.safety.acc_des, 3)
+            && v(&self.barrier.normal, 3)
+            && v(&self.barrier.head_velocity, 3)
+            && v(&self.posture.q_rest, n)
+            && v(&self.posture.stiffness, n)
+            && v(&self.posture.damping, n)
+            && v(&self.tau_fallback, n)
+    }
+}

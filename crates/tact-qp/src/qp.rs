@@ -1,0 +1,194 @@
+//! One Clarabel solver with a fixed sparsity pattern, built once and updated every cycle.
+//!
+//! Each cycle the controller writes the QP data into dense scratch matrices (`p`: upper triangle
+//! used, `a`) and vectors (`q`, `b`); [`DenseQp::upload`] gathers the entries of the fixed pattern
+//! into preallocated value vectors and hands them to Clarabel's `update_P/q/A/b`, which copy them
+//! into the solver's own buffers (presolve, equilibration and zero dropping are off, so the
+//! updates are accepted and the pattern never changes). Pattern entries that are zero in a cycle
+//! stay stored as explicit zeros.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use nalgebra::DMatrix;
+
+use crate::settings::SolverSettings;
+
+/// Error while building a solver.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum BuildError {
+    /// n = 0 or task dimension = 0.
+    BadDimension,
+    /// A setting is out of range (the message names it).
+    BadSetting(&'static str),
+    /// Clarabel refused the problem or its settings (message from Clarabel).
+    Solver(String),
+    /// Clarabel would not accept data updates for this problem.
+    UpdatesNotAllowed,
+}
+
+impl std::fmt::Display for BuildError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            BuildError::BadDimension => {
+                write!(f, "number of joints and task dimension must be > 0")
+            }
+            BuildError::BadSetting(s) => write!(f, "setting out of range: {s}"),
+            BuildError::Solver(s) => write!(f, "Clarabel: {s}"),
+            BuildError::UpdatesNotAllowed => write!(f, "Clarabel does not allow data updates"),
+        }
+    }
+}
+
+impl std::error::Error for BuildError {}
+
+/// Clarabel settings used by every solver of the crate.
+pub(crate) fn clarabel_settings(s: &SolverSettings) -> DefaultSettings<f64> {
+    DefaultSettings {
+        max_iter: s.max_iter,
+        time_limit: s.time_limit,
+        verbose: false,
+        tol_gap_abs: s.tol_gap_abs,
+        tol_gap_rel: s.tol_gap_rel,
+        tol_feas: s.tol_feas,
+        tol_ktratio: s.tol_ktratio,
+        presolve_enable: false,
+        equilibrate_enable: false,
+        input_sparse_dropzeros: false,
+        direct_solve_method: "qdldl".to_string(),
+        max_threads: 1,
+        ..DefaultSettings::default()
+    }
+}
+
+/// Result of one Clarabel solve.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SolveInfo {
+    pub status: SolverStatus,
+    pub iterations: u32,
+    pub solve_time: f64,
+}
+
+pub(crate) struct DenseQp {
+    pub nv: usize,
+    pub m: usize,
+    /// Dense scratch of P (nv×nv); only the upper triangle inside the pattern is read.
+    pub p: DMatrix<f64>,
+    pub q: Vec<f64>,
+    /// Dense scratch of A (m×nv); only entries inside the pattern are read.
+    pub a: DMatrix<f64>,
+    pub b: Vec<f64>,
+    p_pos: Vec<(usize, usize)>,
+    a_pos: Vec<(usize, usize)>,
+    p_nz: Vec<f64>,
+    a_nz: Vec<f64>,
+    pub solver: DefaultSolver<f64>,
+}
+
+fn csc_from_mask(
+    m: usize,
+    n: usize,
+    mask: &dyn Fn(usize, usize) -> bool,
+) -> (CscMatrix<f64>, Vec<(usize, usize)>) {
+    let mut colptr = Vec::with_capacity(n + 1);
+    let mut rowval = Vec::new();
+    let mut pos = Vec::new();
+    colptr.push(0);
+    for j in 0..n {
+        for i in 0..m {
+            if mask(i, j) {
+                rowval.push(i);
+                pos.push((i, j));
+            }
+        }
+        colptr.push(rowval.len());
+    }
+    // Placeholder values: ones on the P diagonal, small elsewhere. They are never solved with
+    // (every cycle overwrites them) but keep the first KKT factorisation regular.
+    let nz = pos
+        .iter()
+        .map(|&(i, j)| if i == j { 1.0 } else { 1e-3 })
+        .collect();
+    (CscMatrix::new(m, n, colptr, rowval, nz), pos)
+}
+
+impl DenseQp {
+    /// `p_mask(i, j)` (asked for i ≤ j only) and `a_mask(i, j)` give the fixed pattern.
+    pub fn new(
+        nv: usize,
+        m: usize,
+        p_mask: &dyn Fn(usize, usize) -> bool,
+        a_mask: &dyn Fn(usize, usize) -> bool,
+        cones: &[SupportedConeT<f64>],
+        settings: DefaultSettings<f64>,
+    ) -> Result<Self, BuildError> {
+        let (p_csc, p_pos) = csc_from_mask(nv, nv, &|i, j| i <= j && p_mask(i, j));
+        let (a_csc, a_pos) = csc_from_mask(m, nv, a_mask);
+        let q = vec![0.0; nv];
+        let b = vec![1.0; m];
+        let solver = DefaultSolver::new(&p_csc, &q, &a_csc, &b, cones, settings)
+            .map_err(|e| BuildError::Solver(e.to_string()))?;
+        if !solver.is_data_update_allowed() {
+            return Err(BuildError::UpdatesNotAllowed);
+        }
+        Ok(Self {
+            nv,
+            m,
+            p: DMatrix::zeros(nv, nv),
+            q,
+            a: DMatrix::zeros(m, nv),
+            b,
+            p_nz: vec![0.0; p_pos.len()],
+            a_nz: vec![0.0; a_pos.len()],
+            p_pos,
+            a_pos,
+            solver,
+        })
+    }
+
+    /// Number of stored entries of P (upper triangle) and A.
+    pub fn nnz(&self) -> (usize, usize) {
+        (self.p_pos.len(), self.a_pos.len())
+    }
+
+    /// Copies the scratch data into the solver (no allocation).
+    pub fn upload(&mut self) -> bool {
+        for (k, &(i, j)) in self.p_pos.iter().enumerate() {
+            self.p_nz[k] = self.p[(i, j)];
+        }
+        for (k, &(i, j)) in self.a_pos.iter().enumerate() {
+            self.a_nz[k] = self.a[(i, j)];
+        }
+        self.solver.update_P(&self.p_nz).is_ok()
+            && self.solver.update_q(&self.q).is_ok()
+            && self.solver.update_A(&self.a_nz).is_ok()
+            && self.solver.update_b(&self.b).is_ok()
+    }
+
+    pub fn solve(&mut self) -> SolveInfo {
+        self.solver.solve();
+        let s = &self.solver.solution;
+        SolveInfo {
+            status: s.status,
+            iterations: s.iterations,
+            solve_time: s.solve_time,
+        }
+    }
+
+    pub fn x(&self) -> &[f64] {
+        &self.solver.solution.x
+    }
+
+    /// Replaces the Clarabel settings (allocates; not for the cycle).
+    pub fn set_settings(&mut self, s: DefaultSettings<f64>) -> bool {
+        self.solver.update_settings(s).is_ok()
+    }
+
+    pub fn set_fail_callback(&mut self, fail: bool) {
+        if fail {
+            self.solver
+                .set_termination_callback(|_info: &clarabel::solver::DefaultInfo<f64>| true);
+        } else {
+            self.solver.unset_termination_callback();
+        }
+    }
+}

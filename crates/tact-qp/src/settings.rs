@@ -1,0 +1,207 @@
+//! Settings of the prioritised QP controller, each with a documented default (Clarabel.rs style:
+//! plain structs with public fields and a `Default` implementation).
+
+/// How the priority levels are resolved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Resolution {
+    /// Lexicographic: each level is solved with the optimum of the levels above it kept as a
+    /// constraint (see the crate docs for the exact tolerance).
+    Strict,
+    /// One QP whose objective is the weighted sum of the safety, task and posture objectives
+    /// ([`Weights`]); the hard level is still resolved first and kept (it is never traded).
+    Weighted,
+}
+
+/// The priority levels, highest first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Level {
+    /// Level 1: torque box ∩ torque-rate box (always hard), next-step joint position and velocity
+    /// limits and the optional distance barrier (made always feasible by minimising their
+    /// violation).
+    Hard = 0,
+    /// Level 2: the repulsion objective at the closest robot point x_O.
+    Safety = 1,
+    /// Level 3: the learned task acceleration at the tool, weighted by the learned precision.
+    Task = 2,
+    /// Level 4: damping and rest posture, in what is left.
+    Posture = 3,
+}
+
+impl Level {
+    /// All levels, highest priority first.
+    pub const ALL: [Level; 4] = [Level::Hard, Level::Safety, Level::Task, Level::Posture];
+
+    /// Index 0..4 of the level (0 = [`Level::Hard`]).
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// Which components of the closest point's acceleration the safety level prescribes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SafetyAxes {
+    /// All three components: J_O q̈ + J̇_O q̇ = a_O* (the default, as the design asks). In strict
+    /// mode this uses up to 3 degrees of freedom of the arm whenever the level is active.
+    Full,
+    /// Only the component along the repulsion direction â = a_O*/|a_O*|:
+    /// âᵀ(J_O q̈ + J̇_O q̇) = |a_O*|; tangential motion of x_O is left to the task. Uses at most one
+    /// degree of freedom. Inactive when a_O* = 0.
+    Normal,
+}
+
+/// Level weights of the [`Resolution::Weighted`] mode. Each objective is ½‖residual‖² in its
+/// own units (see the crate docs); the weighted QP minimises Σ weight · objective.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Weights {
+    /// Weight of the safety objective, multiplied by the activity r ∈ [0, 1] of the input.
+    /// Default 100.
+    pub safety: f64,
+    /// Weight of the task objective (already shaped by the task weight matrix W_T). Default 1.
+    pub task: f64,
+    /// Weight of the posture objective (rad/s² residual). Must be > 0 (it makes the weighted QP
+    /// strictly convex). Default 1e-3.
+    pub posture: f64,
+}
+
+impl Default for Weights {
+    fn default() -> Self {
+        Self {
+            safety: 100.0,
+            task: 1.0,
+            posture: 1e-3,
+        }
+    }
+}
+
+/// Tolerances of the strict resolution and of the fast paths.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tolerances {
+    /// Nested torque-box margin ε, relative to the box half-width: priority level k sees the
+    /// torque box shrunk by (4 − k)·ε·halfwidth on each finite side (level 1 by 3ε, the posture
+    /// level and the weighted QP by 0), so that the optimum of a level is strictly inside the box
+    /// of the level below it. The final torque always satisfies the exact box. Default 1e-6.
+    pub box_margin: f64,
+    /// Margin σ by which the kept minimal violation of the level-1 rows (joint limits, barrier)
+    /// is relaxed below level 1: level k (2..4) allows violation s* + (k − 1)σ, the weighted QP
+    /// s* + σ, in the rows' normalised units (a row is divided by the 2-norm of its coefficients
+    /// over the scaled torques, whose box is [−1, 1]). Default 1e-6.
+    pub soft_margin: f64,
+    /// Relative rank threshold of the closed-form hierarchy (singular values below
+    /// `rank · ‖A‖_F` are treated as zero) and of the kept-optimum equality rows. Default 1e-10.
+    pub rank: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Self {
+            box_margin: 1e-6,
+            soft_margin: 1e-6,
+            rank: 1e-10,
+        }
+    }
+}
+
+/// Settings passed to every Clarabel solver (fixed at construction; see
+/// [`crate::QpController::new`]). Presolve, Clarabel's own equilibration and structural-zero
+/// dropping are always off (the crate scales each cycle's data itself), whatever these say.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverSettings {
+    /// Iteration limit of one solve. Default 50.
+    pub max_iter: u32,
+    /// Time limit of one solve, in seconds (Clarabel's `time_limit`). A strict cycle runs at most
+    /// four solves. Default 250e-6 s.
+    pub time_limit: f64,
+    /// Clarabel `tol_gap_abs`. Default 1e-8.
+    pub tol_gap_abs: f64,
+    /// Clarabel `tol_gap_rel`. Default 1e-8.
+    pub tol_gap_rel: f64,
+    /// Clarabel `tol_feas`. Default 1e-8.
+    pub tol_feas: f64,
+    /// Clarabel `tol_ktratio`. Default 1e-6.
+    pub tol_ktratio: f64,
+    /// Accept `AlmostSolved` (reduced accuracy) as success. Default false: it counts as a solver
+    /// failure and the cycle falls back.
+    pub accept_almost_solved: bool,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        Self {
+            max_iter: 50,
+            time_limit: 250e-6,
+            tol_gap_abs: 1e-8,
+            tol_gap_rel: 1e-8,
+            tol_feas: 1e-8,
+            tol_ktratio: 1e-6,
+            accept_almost_solved: false,
+        }
+    }
+}
+
+/// All settings of a [`crate::QpController`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct QpSettings {
+    /// Strict or weighted resolution. Default [`Resolution::Strict`]. Can be changed between
+    /// cycles with [`crate::QpController::set_resolution`] (both are built at construction).
+    pub resolution: Resolution,
+    /// The lowest level that is solved (levels below it are left out). Default
+    /// [`Level::Posture`] (all levels). With a lower level left out the torque is no longer
+    /// unique; this is meant for studies and for checking strictness ("solve the higher levels
+    /// alone").
+    pub lowest_level: Level,
+    /// Weights of the weighted resolution.
+    pub weights: Weights,
+    /// Which components of x_O's acceleration the safety level prescribes. Default
+    /// [`SafetyAxes::Full`].
+    pub safety_axes: SafetyAxes,
+    /// The safety level is inactive (no objective, no kept optimum) when the activity r is at or
+    /// below this value. In strict mode r only switches the level (a lexicographic level has no
+    /// weight); in weighted mode it also scales the safety weight. Default 1e-3.
+    pub safety_activation: f64,
+    /// Tolerances.
+    pub tolerances: Tolerances,
+    /// Clarabel settings.
+    pub solver: SolverSettings,
+    /// Use the exact fast paths (closed-form optima checked against every inequality). Turning
+    /// them off sends every level through Clarabel (same QPs). Default true.
+    pub fast_paths: bool,
+    /// Scale [N·m] of a scaled torque variable whose torque box is unbounded on a side (with both
+    /// sides finite the scale is the box half-width). Default 10 N·m.
+    pub torque_scale: f64,
+}
+
+impl Default for QpSettings {
+    fn default() -> Self {
+        Self {
+            resolution: Resolution::Strict,
+            lowest_level: Level::Posture,
+            weights: Weights::default(),
+            safety_axes: SafetyAxes::Full,
+            safety_activation: 1e-3,
+            tolerances: Tolerances::default(),
+            solver: SolverSettings::default(),
+            fast_paths: true,
+            torque_scale: 10.0,
+        }
+    }
+}
+
+/// Fault-injection hooks for tests (set with [`crate::QpController::set_fault_injection`]).
+/// While any is set, the fast paths are bypassed so that every level reaches Clarabel.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct FaultInjection {
+    /// Every Clarabel solve is stopped by a termination callback at its first check (status
+    /// `CallbackTerminated`), a genuine solver failure.
+    pub force_solver_failure: bool,
+    /// Every Clarabel solve gets a time limit of 0 s (status `MaxTime`), a genuine timeout.
+    pub force_timeout: bool,
+    /// The computed torque is replaced by NaN before the final finiteness check.
+    pub force_nan_output: bool,
+}
+
+impl FaultInjection {
+    /// True when any fault is injected.
+    pub fn any(&self) -> bool {
+        self.force_solver_failure || self.force_timeout || self.force_nan_output
+    }
+}

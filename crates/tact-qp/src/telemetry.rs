@@ -1,0 +1,159 @@
+//! Per-cycle telemetry and cumulative fallback counters.
+
+pub use clarabel::solver::SolverStatus;
+
+use crate::settings::{Level, Resolution};
+
+/// What happened to one level (or to the weighted QP) in the last cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LevelStatus {
+    /// Not reached this cycle (a fallback happened before, or the level is below
+    /// [`crate::QpSettings::lowest_level`], or the other resolution ran).
+    #[default]
+    NotRun,
+    /// The level had nothing to do: safety activity at or below the activation threshold, hard
+    /// level without any joint-limit or barrier row that can bind.
+    Inactive,
+    /// Solved exactly without Clarabel: its closed-form optimum satisfied every inequality (or, for
+    /// the hard level, a point with zero violation was found; for the posture level, no freedom
+    /// was left).
+    FastPath,
+    /// Solved by Clarabel with status `Solved` (or `AlmostSolved` when accepted).
+    Solved,
+    /// Clarabel returned this status; the cycle fell back.
+    Failed(SolverStatus),
+}
+
+/// Telemetry of one level in the last cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LevelTelemetry {
+    /// Outcome of the level.
+    pub status: LevelStatus,
+    /// Clarabel's status when Clarabel ran for this level.
+    pub solver_status: Option<SolverStatus>,
+    /// Clarabel iterations (0 when it did not run).
+    pub iterations: u32,
+    /// Clarabel's own solve time [s] (0 when it did not run).
+    pub solve_time: f64,
+}
+
+impl LevelTelemetry {
+    /// True when the level's fast path hit.
+    pub fn fast_path_hit(&self) -> bool {
+        self.status == LevelStatus::FastPath
+    }
+}
+
+/// Why a cycle fell back to the safe torque.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FallbackKind {
+    /// Clarabel returned a status other than `Solved` (and not an accepted `AlmostSolved`),
+    /// other than `MaxTime`; also a rejected data update.
+    SolverStatus,
+    /// Clarabel hit its time limit (`MaxTime`).
+    Timeout,
+    /// A NaN or infinite number where only finite ones are allowed (limits may be ±∞, never NaN).
+    NonFiniteInput,
+    /// A finite but invalid input: wrong buffer shape, M or W_T not symmetric positive definite,
+    /// dt ≤ 0, lower limit above upper limit, negative rate or speed limit, zero barrier normal.
+    InvalidInput,
+    /// The solution contained a non-finite number.
+    NonFiniteOutput,
+}
+
+/// Outcome of the last cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Outcome {
+    /// No cycle yet.
+    #[default]
+    NoCycle,
+    /// The torque is the QP optimum (clamped onto the exact torque box, a move within the
+    /// solver's feasibility tolerance).
+    Optimal,
+    /// The torque is the safe fallback torque.
+    Fallback(FallbackKind),
+}
+
+/// Cumulative fallback counters since construction, one per [`FallbackKind`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct FallbackCounts {
+    /// [`FallbackKind::SolverStatus`].
+    pub solver_status: u64,
+    /// [`FallbackKind::Timeout`].
+    pub timeout: u64,
+    /// [`FallbackKind::NonFiniteInput`].
+    pub non_finite_input: u64,
+    /// [`FallbackKind::InvalidInput`].
+    pub invalid_input: u64,
+    /// [`FallbackKind::NonFiniteOutput`].
+    pub non_finite_output: u64,
+}
+
+impl FallbackCounts {
+    /// Counter of one kind.
+    pub fn get(&self, kind: FallbackKind) -> u64 {
+        match kind {
+            FallbackKind::SolverStatus => self.solver_status,
+            FallbackKind::Timeout => self.timeout,
+            FallbackKind::NonFiniteInput => self.non_finite_input,
+            FallbackKind::InvalidInput => self.invalid_input,
+            FallbackKind::NonFiniteOutput => self.non_finite_output,
+        }
+    }
+
+    pub(crate) fn bump(&mut self, kind: FallbackKind) {
+        match kind {
+            FallbackKind::SolverStatus => self.solver_status += 1,
+            FallbackKind::Timeout => self.timeout += 1,
+            FallbackKind::NonFiniteInput => self.non_finite_input += 1,
+            FallbackKind::InvalidInput => self.invalid_input += 1,
+            FallbackKind::NonFiniteOutput => self.non_finite_output += 1,
+        }
+    }
+
+    /// Sum over all kinds.
+    pub fn total(&self) -> u64 {
+        self.solver_status
+            + self.timeout
+            + self.non_finite_input
+            + self.invalid_input
+            + self.non_finite_output
+    }
+}
+
+/// Telemetry of the last cycle plus cumulative counters.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Telemetry {
+    /// Number of cycles run since construction.
+    pub cycles: u64,
+    /// Outcome of the last cycle.
+    pub outcome: Outcome,
+    /// Resolution used in the last cycle (`None` before the first cycle).
+    pub resolution: Option<Resolution>,
+    /// Per level, indexed by [`Level::index`] (in weighted mode only the hard level is used
+    /// there; the weighted QP is in [`Telemetry::weighted`]).
+    pub levels: [LevelTelemetry; 4],
+    /// The weighted QP (weighted mode only).
+    pub weighted: LevelTelemetry,
+    /// Cumulative fallbacks by kind.
+    pub fallbacks: FallbackCounts,
+    /// Minimal violation s* of the level-1 rows found this cycle (∞-norm, normalised row units;
+    /// 0 when every joint-limit and barrier row can be met).
+    pub hard_violation: f64,
+    /// The torque box and the rate box did not intersect (τ_prev outside the torque box by more
+    /// than Δτ_max); the torque box won and the rate limit was relaxed this cycle.
+    pub rate_limit_relaxed: bool,
+    /// Number of Clarabel solves this cycle.
+    pub solver_calls: u32,
+    /// Sum of Clarabel's own solve times this cycle [s].
+    pub solver_time: f64,
+    /// Wall time of the whole `solve` call [s].
+    pub cycle_time: f64,
+}
+
+impl Telemetry {
+    /// Telemetry of one level.
+    pub fn level(&self, level: Level) -> &LevelTelemetry {
+        &self.levels[level.index()]
+    }
+}

@@ -1,0 +1,255 @@
+//! Seeded random WAM-sized states shared by the integration tests and the bench.
+#![allow(dead_code)]
+
+use nalgebra::{DMatrix, DVector};
+use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
+use tact_qp::CycleInput;
+
+/// WAM 7-DOF figures (shared/reference/wam7-parameters.md): armature, link diag(M) at q = 0,
+/// continuous torque limits, joint ranges, OWD speed limits, gravity torque scale.
+pub const ARMATURE: [f64; 7] = [0.1639, 0.1483, 0.0526, 0.0301, 0.00277, 0.00277, 0.000301];
+pub const LINK_DIAG: [f64; 7] = [0.140, 1.885, 0.0071, 0.126, 0.0008, 0.0008, 0.0001];
+pub const TAU_MAX: [f64; 7] = [62.6, 84.2, 50.1, 26.8, 6.9, 6.9, 1.36];
+pub const Q_MIN: [f64; 7] = [-2.6, -2.0, -2.8, -0.9, -4.76, -1.6, -3.0];
+pub const Q_MAX: [f64; 7] = [2.6, 2.0, 2.8, 3.1, 1.24, 1.6, 3.0];
+pub const QD_MAX: [f64; 7] = [0.75, 0.75, 2.0, 2.0, 2.5, 2.5, 2.5];
+pub const GRAVITY: [f64; 7] = [2.0, 28.1, 6.6, 5.2, 0.15, 0.14, 0.05];
+
+fn w7(a: &[f64; 7], i: usize) -> f64 {
+    a[i % 7]
+}
+
+/// What kind of state to draw.
+#[derive(Debug, Clone, Copy)]
+pub struct Scenario {
+    /// Task dimension (3 or 6).
+    pub task_dim: usize,
+    /// Probability that the user is present (safety active, r ∈ [0.05, 1]); else r = 0.
+    pub p_user: f64,
+    /// Probability that a joint starts near a position limit moving towards it.
+    pub p_near_limit: f64,
+    /// Torque-rate limit per cycle as a fraction of the torque limit.
+    pub rate_fraction: f64,
+    /// Spread of the previous torque around h, as a fraction of the torque limit.
+    pub prev_spread: f64,
+    /// Desired task acceleration scale [m/s²].
+    pub acc_scale: f64,
+    /// Barrier enabled.
+    pub barrier: bool,
+}
+
+impl Scenario {
+    /// Mostly free motion: what a controller sees most of the time.
+    pub fn nominal() -> Self {
+        Self {
+            task_dim: 6,
+            p_user: 0.3,
+            p_near_limit: 0.02,
+            rate_fraction: 0.05,
+            prev_spread: 0.02,
+            acc_scale: 1.0,
+            barrier: false,
+        }
+    }
+    /// Conflicting, limit-heavy states: user present, joints near limits, tight rates.
+    pub fn hard() -> Self {
+        Self {
+            task_dim: 6,
+            p_user: 1.0,
+            p_near_limit: 0.15,
+            rate_fraction: 0.02,
+            prev_spread: 0.1,
+            acc_scale: 4.0,
+            barrier: false,
+        }
+    }
+}
+
+pub fn rng(seed: u64) -> StdRng {
+    StdRng::seed_from_u64(seed)
+}
+
+fn normal(r: &mut StdRng) -> f64 {
+    // Box-Muller
+    let u1: f64 = r.random::<f64>().max(1e-300);
+    let u2: f64 = r.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+fn random_orthogonal(r: &mut StdRng, n: usize) -> DMatrix<f64> {
+    let a = DMatrix::from_fn(n, n, |_, _| normal(r));
+    a.qr().q()
+}
+
+/// A random SPD matrix with eigenvalues in [lo, hi] (log-uniform).
+pub fn random_spd(r: &mut StdRng, n: usize, lo: f64, hi: f64) -> DMatrix<f64> {
+    let q = random_orthogonal(r, n);
+    let d = DVector::from_fn(n, |_, _| {
+        (lo.ln() + r.random::<f64>() * (hi / lo).ln()).exp()
+    });
+    let m = &q * DMatrix::from_diagonal(&d) * q.transpose();
+    (&m + m.transpose()) * 0.5
+}
+
+/// WAM-like inertia: diagonal armature + link inertia with random coupling.
+pub fn random_mass(r: &mut StdRng, n: usize) -> DMatrix<f64> {
+    let b = DMatrix::from_fn(n, n, |_, _| normal(r));
+    let g = &b * b.transpose();
+    let rho = 0.8 * r.random::<f64>();
+    let s = DVector::from_fn(n, |i, _| {
+        (w7(&ARMATURE, i) + w7(&LINK_DIAG, i) * (0.5 + r.random::<f64>())).sqrt()
+    });
+    let mut m = DMatrix::zeros(n, n);
+    for i in 0..n {
+        for j in 0..n {
+            let c = g[(i, j)] / (g[(i, i)] * g[(j, j)]).sqrt();
+            let v = if i == j { 1.0 } else { rho * c };
+            m[(i, j)] = s[i] * s[j] * v;
+        }
+    }
+    (&m + m.transpose()) * 0.5
+}
+
+/// Fills `inp` with a random state of the scenario.
+pub fn fill(r: &mut StdRng, inp: &mut CycleInput, sc: &Scenario) {
+    let n = inp.n();
+    let mt = inp.task_dim();
+    inp.dt = 1e-3;
+    inp.mass.copy_from(&random_mass(r, n));
+    for i in 0..n {
+        let lim = w7(&TAU_MAX, i);
+        inp.bias[i] = w7(&GRAVITY, i) * (2.0 * r.random::<f64>() - 1.0);
+        inp.tau_min[i] = -lim;
+        inp.tau_max[i] = lim;
+        inp.dtau_max[i] = sc.rate_fraction * lim;
+        inp.q_min[i] = w7(&Q_MIN, i);
+        inp.q_max[i] = w7(&Q_MAX, i);
+        inp.qdot_max[i] = w7(&QD_MAX, i);
+        let (qmin, qmax, vmax) = (inp.q_min[i], inp.q_max[i], inp.qdot_max[i]);
+        if r.random::<f64>() < sc.p_near_limit {
+            // Near a limit, moving towards it.
+            let up = r.random::<bool>();
+            let v = vmax * (0.3 + 0.7 * r.random::<f64>());
+            let gap = 1e-3 * r.random::<f64>();
+            if up {
+                inp.q[i] = qmax - gap;
+                inp.qdot[i] = v;
+            } else {
+                inp.q[i] = qmin + gap;
+                inp.qdot[i] = -v;
+            }
+        } else {
+            inp.q[i] = qmin + (qmax - qmin) * (0.05 + 0.9 * r.random::<f64>());
+            inp.qdot[i] = vmax * 0.8 * (2.0 * r.random::<f64>() - 1.0);
+        }
+        let tp = inp.bias[i] + sc.prev_spread * lim * normal(r);
+        inp.tau_prev[i] = tp.clamp(-lim, lim);
+        inp.tau_fallback[i] = inp.bias[i] + 0.5 * sc.prev_spread * lim * normal(r);
+        inp.posture.q_rest[i] = qmin + (qmax - qmin) * (0.2 + 0.6 * r.random::<f64>());
+        inp.posture.stiffness[i] = 25.0;
+        inp.posture.damping[i] = 10.0;
+    }
+    for i in 0..mt {
+        let scale = if i < 3 { 0.5 } else { 1.0 };
+        for j in 0..n {
+            inp.task.jacobian[(i, j)] = scale * normal(r);
+        }
+        inp.task.jdot_qdot[i] = 0.3 * normal(r);
+        inp.task.acc_des[i] = sc.acc_scale * normal(r);
+    }
+    inp.task.weight.copy_from(&random_spd(r, mt, 0.1, 1.0));
+    // Closest point on link k: columns after k are zero.
+    let k = 2 + (r.random::<f64>() * (n.saturating_sub(1)) as f64) as usize;
+    for i in 0..3 {
+        for j in 0..n {
+            inp.safety.jacobian[(i, j)] = if j < k { 0.5 * normal(r) } else { 0.0 };
+        }
+        inp.safety.jdot_qdot[i] = 0.2 * normal(r);
+    }
+    let present = r.random::<f64>() < sc.p_user;
+    let act = if present {
+        0.05 + 0.95 * r.random::<f64>()
+    } else {
+        0.0
+    };
+    inp.safety.activity = act;
+    let mut dir = [normal(r), normal(r), normal(r)];
+    let dn = (dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]).sqrt();
+    dir.iter_mut().for_each(|v| *v /= dn);
+    // f_max = 30 N, m_T = 5 kg.
+    for i in 0..3 {
+        inp.safety.acc_des[i] = act * 6.0 * dir[i];
+        inp.barrier.normal[i] = dir[i];
+        inp.barrier.head_velocity[i] = 0.2 * normal(r);
+    }
+    inp.barrier.enabled = sc.barrier;
+    inp.barrier.distance = 0.1 + 0.9 * r.random::<f64>();
+    inp.barrier.d_min = 0.15;
+    inp.barrier.k0 = 100.0;
+    inp.barrier.k1 = 20.0;
+}
+
+/// q̈ = M⁻¹(τ − h).
+pub fn qdd(inp: &CycleInput, tau: &DVector<f64>) -> DVector<f64> {
+    inp.mass
+        .clone()
+        .cholesky()
+        .unwrap()
+        .solve(&(tau - &inp.bias))
+}
+
+/// Largest violation of the next-step joint limits [rad/s² of q̈] by a torque.
+pub fn joint_limit_violation(inp: &CycleInput, tau: &DVector<f64>) -> f64 {
+    let a = qdd(inp, tau);
+    let dt = inp.dt;
+    let mut worst: f64 = 0.0;
+    for i in 0..inp.n() {
+        let v = inp.qdot[i] + a[i] * dt;
+        let q = inp.q[i] + v * dt;
+        worst = worst.max((v.abs() - inp.qdot_max[i]) / dt);
+        worst = worst.max((q - inp.q_max[i]) / (dt * dt));
+        worst = worst.max((inp.q_min[i] - q) / (dt * dt));
+    }
+    worst
+}
+
+/// Barrier value ḧ + k1 ḣ + k0 h (must be ≥ 0).
+pub fn barrier_value(inp: &CycleInput, tau: &DVector<f64>) -> f64 {
+    let a = qdd(inp, tau);
+    let b = &inp.barrier;
+    let nrm = &b.normal / b.normal.norm();
+    let jo = &inp.safety.jacobian;
+    let hdot = nrm.dot(&(jo * &inp.qdot - &b.head_velocity));
+    let hdd = nrm.dot(&(jo * &a + &inp.safety.jdot_qdot));
+    hdd + b.k1 * hdot + b.k0 * (b.distance - b.d_min)
+}
+
+/// Largest violation of the torque box ∩ rate box [N·m].
+pub fn box_violation(inp: &CycleInput, tau: &DVector<f64>) -> f64 {
+    let mut worst: f64 = 0.0;
+    for i in 0..inp.n() {
+        let lo = inp.tau_min[i].max(inp.tau_prev[i] - inp.dtau_max[i]);
+        let hi = inp.tau_max[i].min(inp.tau_prev[i] + inp.dtau_max[i]);
+        worst = worst.max(lo - tau[i]).max(tau[i] - hi);
+    }
+    worst
+}
+
+/// Safety residual J_O q̈ + J̇_O q̇ − a_O*.
+pub fn safety_residual(inp: &CycleInput, tau: &DVector<f64>) -> DVector<f64> {
+    let a = qdd(inp, tau);
+    &inp.safety.jacobian * a + &inp.safety.jdot_qdot - &inp.safety.acc_des
+}
+
+/// Task residual J_T q̈ + J̇_T q̇ − ẍ*.
+pub fn task_residual(inp: &CycleInput, tau: &DVector<f64>) -> DVector<f64> {
+    let a = qdd(inp, tau);
+    &inp.task.jacobian * a + &inp.task.jdot_qdot - &inp.task.acc_des
+}
+
+/// W_T-weighted task objective ½ eᵀ W e.
+pub fn task_objective(inp: &CycleInput, tau: &DVector<f64>) -> f64 {
+    let e = task_residual(inp, tau);
+    0.5 * e.dot(&(&inp.task.weight * &e))
+}
