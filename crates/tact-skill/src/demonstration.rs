@@ -43,7 +43,7 @@ impl Demonstration {
                 found: dim,
             });
         }
-        if position.len() % dim != 0 {
+        if !position.len().is_multiple_of(dim) {
             return Err(SkillError::DimensionMismatch {
                 file: origin.file,
                 line: origin.line,

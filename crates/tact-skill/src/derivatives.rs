@@ -13,7 +13,7 @@ pub fn gradient(values: &[f64], dim: usize, dt: f64) -> Vec<f64> {
 /// [`gradient`] into a caller buffer of the same length as `values`.
 pub fn gradient_into(values: &[f64], dim: usize, dt: f64, out: &mut [f64]) {
     assert_eq!(values.len(), out.len());
-    assert!(dim > 0 && values.len() % dim == 0);
+    assert!(dim > 0 && values.len().is_multiple_of(dim));
     let t = values.len() / dim;
     if t < 2 {
         out.iter_mut().for_each(|v| *v = 0.0);

@@ -330,7 +330,7 @@ fn solve_pinv(r: &Mat<f64>, k: usize, dim: usize, n: usize) -> Result<Vec<f64>> 
     let tol = n.max(k) as f64 * f64::EPSILON * s_max;
     let mut mu = vec![0.0; k * dim];
     for c in 0..k {
-        if !(s[c] > tol) {
+        if s[c].is_nan() || s[c] <= tol {
             continue;
         }
         for d in 0..dim {
@@ -383,7 +383,7 @@ pub(crate) fn stiffness_from_covariances(
         let (vals, vecs) = symmetric_eigen(&a, dim)?;
         let largest = vals.iter().copied().fold(0.0, f64::max);
         for &v in &vals {
-            if !(v > f64::EPSILON * largest.max(f64::MIN_POSITIVE)) {
+            if v.is_nan() || v <= f64::EPSILON * largest.max(f64::MIN_POSITIVE) {
                 return Err(SkillError::SingularCovariance {
                     state: i,
                     eigenvalue: v,
@@ -396,7 +396,7 @@ pub(crate) fn stiffness_from_covariances(
     let lambda_min = lambdas.iter().copied().fold(f64::INFINITY, f64::min);
     let lambda_max = lambdas.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let range = lambda_max - lambda_min;
-    let degenerate = !(range > 1e-12 * lambda_max);
+    let degenerate = range.is_nan() || range <= 1e-12 * lambda_max;
     let mut matrices = vec![0.0; k * dd];
     for i in 0..k {
         let v = &vectors[i * dd..(i + 1) * dd];

@@ -24,6 +24,9 @@
 //! whose size has the structure the paper describes (tray: several cm in transport, about 1 mm at the end; iron:
 //! cm in the table plane, 0.3 mm vertically); [`synthetic`] gives every number.
 
+// Index loops over the D ≤ 3 coordinates and the K states mirror the equations; iterator chains would not.
+#![allow(clippy::needless_range_loop)]
+
 pub mod basis;
 pub mod demonstration;
 pub mod demos_io;

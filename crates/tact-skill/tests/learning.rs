@@ -141,15 +141,12 @@ fn residual_covariances_follow_the_demonstrated_variability() {
 
 #[test]
 fn drawn_attractors_have_the_model_covariance() {
-    let mut mu = vec![0.0; 6];
-    mu[3] = 1.0;
-    let sigma = vec![
-        4e-4, 1e-4, 1e-4, 1e-4, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+    // three states: a correlated covariance, a diagonal one, and a zero (singular) one
+    let mu = vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0];
+    let s = vec![
+        4e-4, 1e-4, 1e-4, 1e-4, 1e-4, 0.0, 0.0, 9e-4, 0.0, 0.0, 0.0, 0.0,
     ];
-    let stiff = vec![150.0, 0.0, 0.0, 150.0].repeat(3);
-    let mut s = sigma;
-    s.truncate(4);
-    s.extend_from_slice(&[1e-4, 0.0, 0.0, 9e-4, 0.0, 0.0, 0.0, 0.0]);
+    let stiff = [150.0, 0.0, 0.0, 150.0].repeat(3);
     let m = SkillModel::from_parts(ModelParts::new(2, mu, s, stiff, 100.0, 0.01)).unwrap();
     use rand::SeedableRng;
     let mut rng = rand::rngs::StdRng::seed_from_u64(11);
