@@ -1,5 +1,5 @@
 //! The workspace: every buffer the algorithms write, sized once from a model.
-use nalgebra::{DMatrix, DVector, Isometry3, Matrix6, Point3, Vector3};
+use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Matrix6, Point3, Vector3};
 
 use crate::model::RobotModel;
 
@@ -29,6 +29,8 @@ impl Wrench {
 pub struct RobotData {
     /// Pose of each link frame in its parent's frame, at the last kinematics call.
     pub(crate) link_in_parent: Vec<Isometry3<f64>>,
+    /// The rotation of `link_in_parent` as a matrix, for the recursions.
+    pub(crate) rotation_in_parent: Vec<Matrix3<f64>>,
     /// Pose of each link frame in the world frame.
     pub(crate) link_in_world: Vec<Isometry3<f64>>,
     /// Angular and linear velocity of each link's origin, in the link's frame.
@@ -64,6 +66,7 @@ impl RobotData {
         let v = vec![Vector3::zeros(); l];
         Self {
             link_in_parent: vec![Isometry3::identity(); l],
+            rotation_in_parent: vec![Matrix3::identity(); l],
             link_in_world: vec![Isometry3::identity(); l],
             angular_velocity: v.clone(),
             linear_velocity: v.clone(),

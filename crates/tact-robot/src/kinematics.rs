@@ -30,6 +30,7 @@ pub fn forward_kinematics(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
         let qi = link.dof.map_or(0.0, |d| q[d]);
         let local = link.joint_in_parent * joint_motion(&link.joint, qi);
         data.link_in_parent[i] = local;
+        data.rotation_in_parent[i] = *local.rotation.to_rotation_matrix().matrix();
         data.link_in_world[i] = data.link_in_world[parent] * local;
     }
 }

@@ -3,8 +3,8 @@
 use nalgebra::{DVector, Vector3};
 
 use crate::data::RobotData;
-use crate::kinematics::{forward_kinematics, joint_rates};
-use crate::model::RobotModel;
+use crate::kinematics::forward_kinematics;
+use crate::model::{JointKind, RobotModel};
 
 /// τ = M(q)q̈ + h(q, q̇) − Σ_k J_kᵀ w_k, where w_k are the external wrenches set in `data` (applied by
 /// the environment to link k, about its centre of mass, world frame) and M includes the armature.
@@ -66,6 +66,29 @@ fn run(
     external: bool,
 ) {
     forward_kinematics(model, data, q);
+    rnea_from_kinematics(model, data, qd, qdd, gravity, external);
+}
+
+/// RNEA from link poses that a [`forward_kinematics`] call at the same q has already computed (a control
+/// loop that needed the poses anyway saves that work). Torques as in [`rnea`], kept in `data`.
+pub fn rnea_at_current_kinematics<'a>(
+    model: &RobotModel,
+    data: &'a mut RobotData,
+    qd: &[f64],
+    qdd: &[f64],
+) -> &'a DVector<f64> {
+    rnea_from_kinematics(model, data, qd, qdd, true, true);
+    &data.tau
+}
+
+fn rnea_from_kinematics(
+    model: &RobotModel,
+    data: &mut RobotData,
+    qd: &[f64],
+    qdd: &[f64],
+    gravity: bool,
+    external: bool,
+) {
     // Gravity enters as an upward acceleration of the base.
     let base_acceleration = if gravity {
         -model.gravity
@@ -81,33 +104,51 @@ fn run(
             own_forces(model, data, i, external);
             continue;
         };
-        let (s_w, s_v, rate) = joint_rates(link, qd);
-        let acc = link.dof.map_or(0.0, |d| qdd[d]);
-        let x = data.link_in_parent[i];
-        let r_t = x.rotation.inverse();
-        let t = x.translation.vector;
+        let r = &data.rotation_in_parent[i];
+        let t = data.link_in_parent[i].translation.vector;
         let (w_p, v_p) = (data.angular_velocity[p], data.linear_velocity[p]);
         let (al_p, a_p) = (data.angular_acceleration[p], data.linear_acceleration[p]);
-        let w_from_parent = r_t * w_p;
-        data.angular_velocity[i] = w_from_parent + s_w * rate;
-        data.linear_velocity[i] = r_t * (v_p + w_p.cross(&t)) + s_v * rate;
-        data.angular_acceleration[i] = r_t * al_p + s_w * acc + w_from_parent.cross(&(s_w * rate));
-        data.linear_acceleration[i] = r_t * (a_p + al_p.cross(&t) + w_p.cross(&w_p.cross(&t)))
-            + s_v * acc
-            + 2.0 * w_from_parent.cross(&(s_v * rate));
+        let w_from_parent = r.tr_mul(&w_p);
+        let mut w = w_from_parent;
+        let mut v = r.tr_mul(&(v_p + w_p.cross(&t)));
+        let mut alpha = r.tr_mul(&al_p);
+        let mut a = r.tr_mul(&(a_p + al_p.cross(&t) + w_p.cross(&w_p.cross(&t))));
+        if let Some(d) = link.dof {
+            let (rate, acc) = (qd[d], qdd[d]);
+            match link.joint {
+                JointKind::Revolute { axis } => {
+                    let s = axis.into_inner();
+                    w += s * rate;
+                    alpha += s * acc + w_from_parent.cross(&(s * rate));
+                }
+                JointKind::Prismatic { axis } => {
+                    let s = axis.into_inner();
+                    v += s * rate;
+                    a += s * acc + 2.0 * w_from_parent.cross(&(s * rate));
+                }
+                JointKind::Fixed => {}
+            }
+        }
+        data.angular_velocity[i] = w;
+        data.linear_velocity[i] = v;
+        data.angular_acceleration[i] = alpha;
+        data.linear_acceleration[i] = a;
         own_forces(model, data, i, external);
     }
     for i in (0..model.links.len()).rev() {
         let link = &model.links[i];
-        if let (Some((s_w, s_v)), Some(d)) = (link.joint.motion(), link.dof) {
-            data.tau[d] = s_w.dot(&data.link_moment[i])
-                + s_v.dot(&data.link_force[i])
-                + model.armature[d] * qdd[d];
+        if let Some(d) = link.dof {
+            let along = match link.joint {
+                JointKind::Revolute { axis } => axis.dot(&data.link_moment[i]),
+                JointKind::Prismatic { axis } => axis.dot(&data.link_force[i]),
+                JointKind::Fixed => 0.0,
+            };
+            data.tau[d] = along + model.armature[d] * qdd[d];
         }
         if let Some(p) = link.parent {
-            let x = data.link_in_parent[i];
-            let f = x.rotation * data.link_force[i];
-            let n = x.rotation * data.link_moment[i] + x.translation.vector.cross(&f);
+            let r = &data.rotation_in_parent[i];
+            let f = r * data.link_force[i];
+            let n = r * data.link_moment[i] + data.link_in_parent[i].translation.vector.cross(&f);
             data.link_force[p] += f;
             data.link_moment[p] += n;
         }
@@ -127,11 +168,11 @@ fn own_forces(model: &RobotModel, data: &mut RobotData, i: usize, external: bool
     let moment_com = ic * alpha + w.cross(&(ic * w));
     let mut f = force;
     let mut n = moment_com + c.cross(&force);
-    if external {
+    let ext = &data.external[i];
+    if external && (ext.force != Vector3::zeros() || ext.torque != Vector3::zeros()) {
         let frame = &data.link_in_world[i];
-        let ext = &data.external[i];
-        let f_ext = frame.rotation.inverse() * ext.force;
-        let n_ext = frame.rotation.inverse() * ext.torque + c.cross(&f_ext);
+        let f_ext = frame.rotation.inverse_transform_vector(&ext.force);
+        let n_ext = frame.rotation.inverse_transform_vector(&ext.torque) + c.cross(&f_ext);
         f -= f_ext;
         n -= n_ext;
     }

@@ -20,7 +20,8 @@ pub const TOOL_LINK: &str = "wam_tool";
 
 /// The path of `models/wam7.urdf` in this source tree (for MuJoCo, which reads the same file).
 pub fn urdf_path() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/wam7.urdf")
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/wam7.urdf");
+    path.canonicalize().unwrap_or(path)
 }
 
 /// The model options of the WAM: its armature and standard gravity.

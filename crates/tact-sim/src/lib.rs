@@ -3,7 +3,9 @@
 //!
 //! MuJoCo's native library comes from PyPI's `mujoco` wheel (`scripts/fetch-mujoco`), at exactly the
 //! version that mujoco-rs binds.
+pub mod hold;
 pub mod robot;
 
 pub use mujoco_rs;
+pub use hold::{HoldReport, hold_pose};
 pub use robot::{SimError, load_robot, load_wam};

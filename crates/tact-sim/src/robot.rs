@@ -18,6 +18,10 @@ pub enum SimError {
     },
 }
 
+/// The MuJoCo contact-type bit of every robot geom; scene objects the robot may touch set it in their
+/// `conaffinity`.
+pub const ROBOT_CONTACT_BIT: i32 = 2;
+
 /// Loads `urdf` with MuJoCo's URDF importer and sets each dof's rotor inertia to `armature`.
 pub fn load_robot(urdf: &Path, armature: &[f64]) -> Result<MjModel, SimError> {
     let mut model = MjModel::from_xml(urdf).map_err(|e| SimError::Load {
@@ -33,6 +37,11 @@ pub fn load_robot(urdf: &Path, armature: &[f64]) -> Result<MjModel, SimError> {
         });
     }
     model.dof_armature_mut().copy_from_slice(armature);
+    // The collision shapes are there for the distance to the user, and they overlap at the joints: with
+    // MuJoCo's defaults the arm would push itself apart. Robot geoms carry contact type bit 1 and no
+    // affinity, so they never touch each other but still touch scene objects whose affinity has bit 1.
+    model.geom_contype_mut().fill(ROBOT_CONTACT_BIT);
+    model.geom_conaffinity_mut().fill(0);
     Ok(model)
 }
 
