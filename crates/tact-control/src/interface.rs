@@ -1,0 +1,100 @@
+//! The interface that every control mode implements, so studies and user code can swap modes.
+use tact_risk::{HeadSample, TrackingStatus};
+
+/// What a controller receives every cycle.
+#[derive(Debug, Clone, Copy)]
+pub struct CycleInput<'a> {
+    /// Controller time [s], non-decreasing.
+    pub time: f64,
+    /// Measured joint positions q (length n) [rad].
+    pub q: &'a [f64],
+    /// Measured joint velocities q̇ (length n) [rad/s].
+    pub qd: &'a [f64],
+    /// The head sample received since the last cycle, if any (motion capture runs at ~30 Hz).
+    pub head: Option<HeadSample>,
+}
+
+/// Why a cycle's input was not used as it came (the controller then outputs its safe torque).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InputFault {
+    /// q or q̇ has the wrong length.
+    WrongLength,
+    /// q or q̇ holds NaN or ±∞.
+    NotFinite,
+}
+
+/// What every mode reports after each cycle. Vectors are in the world frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Telemetry {
+    /// The cycle's time [s].
+    pub time: f64,
+    /// Phase time t of the skill [s] (runs at (1 − r) of real time).
+    pub phase_time: f64,
+    /// Risk r ∈ [0, 1].
+    pub risk: f64,
+    /// Phase rate α = (1 − r)·α_max [1/s].
+    pub phase_rate: f64,
+    /// The head's tracking status.
+    pub tracking: TrackingStatus,
+    /// x_O, the robot point closest to the head [m] (NaN while no head is known).
+    pub closest_point: [f64; 3],
+    /// The link x_O lies on (`None` while no head is known).
+    pub closest_link: Option<usize>,
+    /// d, the distance from the head to the robot's inflated geometry [m] (∞ while no head is known).
+    pub distance: f64,
+    /// f_O, the repulsive force at x_O [N].
+    pub repulsion: [f64; 3],
+    /// The tool position x [m].
+    pub tool_position: [f64; 3],
+    /// x̂̈, the desired tool acceleration of eq. (1) [m/s²].
+    pub desired_acceleration: [f64; 3],
+    /// The task wrench F_T = [m_T x̂̈; M_T]: force [N] and moment [N·m].
+    pub task_force: [f64; 3],
+    pub task_moment: [f64; 3],
+    /// Number of joints whose torque was clamped to its limit this cycle.
+    pub saturated_joints: usize,
+    /// The input fault of this cycle, if any.
+    pub input_fault: Option<InputFault>,
+    /// Cycles with an input fault since the start.
+    pub input_faults: u64,
+}
+
+impl Default for Telemetry {
+    fn default() -> Self {
+        Self {
+            time: 0.0,
+            phase_time: 0.0,
+            risk: 0.0,
+            phase_rate: 0.0,
+            tracking: TrackingStatus::NeverSeen,
+            closest_point: [f64::NAN; 3],
+            closest_link: None,
+            distance: f64::INFINITY,
+            repulsion: [0.0; 3],
+            tool_position: [0.0; 3],
+            desired_acceleration: [0.0; 3],
+            task_force: [0.0; 3],
+            task_moment: [0.0; 3],
+            saturated_joints: 0,
+            input_fault: None,
+            input_faults: 0,
+        }
+    }
+}
+
+/// A torque controller called every cycle (1 kHz). Implementations never allocate in [`Self::step`]
+/// and never output a non-finite torque.
+pub trait Controller {
+    /// A short name of the mode, e.g. `superposition`.
+    fn mode(&self) -> &'static str;
+    /// One control cycle: writes the joint torques into the controller's own buffer and returns it.
+    fn step(&mut self, input: &CycleInput<'_>) -> &[f64];
+    /// The torques of the last cycle [N·m].
+    fn torques(&self) -> &[f64];
+    /// What the last cycle measured and decided.
+    fn telemetry(&self) -> &Telemetry;
+    /// Mode-specific telemetry as named numbers (statuses as codes), for logs. Never allocates.
+    fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, f64));
+    /// Back to the state before the first cycle (phase clock at 0, no head seen).
+    fn reset(&mut self);
+}

@@ -1,0 +1,48 @@
+//! The parameters of a controller, with their defaults.
+use tact_risk::MonitorSettings;
+use tact_skill::Blend;
+
+/// Parameters shared by every control mode. `Default` gives the documented defaults.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllerParams {
+    /// m_T, the virtual mass of the task force f_T = m_T x̂̈ [kg]. Default 2.0, of the order of the WAM's
+    /// operational-space inertia at the tool plate in its working poses.
+    pub virtual_mass: f64,
+    /// κ^V of eq. (1) [1/s]. `None` (the default) keeps the value the skill was learned with.
+    pub damping: Option<f64>,
+    /// Stiffness of the orientation PD, M_T = K_o·e − D_o·ω, toward the demonstrated orientation
+    /// [N·m/rad]. Default 10.
+    pub orientation_stiffness: f64,
+    /// Damping of the orientation PD [N·m·s/rad]. Default 1.
+    pub orientation_damping: f64,
+    /// Viscous joint damping added to the torques, −D·q̇ [N·m·s/rad]. Not in the paper: default 0.
+    pub joint_damping: f64,
+    /// Safety margin added around the robot's collision shapes before x_O and d are computed [m].
+    /// Default 0.02.
+    pub collision_margin: f64,
+    /// Form of eq. (1). Default: the per-state form of the paper.
+    pub blend: Blend,
+    /// Whether torques are clamped to the URDF effort limits (and counted). Default true.
+    pub saturate: bool,
+    /// Risk indicator (σ_d, σ_ω, f_max, α_max), head tracking (timeout) and phase clock settings.
+    pub monitor: MonitorSettings,
+    /// Name of the tool link, where F_T acts. Default `wam_tool`.
+    pub tool_link: String,
+}
+
+impl Default for ControllerParams {
+    fn default() -> Self {
+        Self {
+            virtual_mass: 2.0,
+            damping: None,
+            orientation_stiffness: 10.0,
+            orientation_damping: 1.0,
+            joint_damping: 0.0,
+            collision_margin: 0.02,
+            blend: Blend::PerState,
+            saturate: true,
+            monitor: MonitorSettings::default(),
+            tool_link: tact_robot::wam::TOOL_LINK.to_string(),
+        }
+    }
+}

@@ -1,0 +1,154 @@
+//! Control mode (a), exactly as the paper: joint torques from recursive Newton-Euler with external
+//! wrenches, τ = h(q, q̇) + J_T(q)ᵀ F_T + J_O(q)ᵀ F_O (SPEC.md section 3).
+//!
+//! F_T = [m_T x̂̈; M_T] acts at the tool frame's origin; F_O = [f_O; 0] acts at x_O on its link, and is
+//! moved to the link's centre of gravity with its moment (x_O − c) × f_O, so that this RNEA form and
+//! the Jacobian form agree. RNEA takes wrenches that the environment applies to the links (τ = ... − Jᵀw),
+//! so the wanted forces enter with a minus sign. q̈ = 0 in the RNEA call: h is Coriolis, centrifugal
+//! and gravity (the paper's F_G).
+use std::sync::Arc;
+
+use nalgebra::{DVector, Point3};
+use tact_robot::{RobotModel, rnea};
+use tact_skill::SkillModel;
+
+use crate::error::ControlError;
+use crate::interface::{Controller, CycleInput, Telemetry};
+use crate::params::ControllerParams;
+use crate::task::TaskSpace;
+
+/// Mode (a): force superposition through inverse dynamics.
+///
+/// ```
+/// use std::sync::Arc;
+/// use tact_control::{Controller, ControllerParams, CycleInput, Superposition};
+/// let robot = Arc::new(tact_robot::wam::model().unwrap());
+/// let demos = tact_skill::synthetic::generate(tact_skill::Task::Tray, 3, 1).unwrap();
+/// let params = tact_skill::LearnParams { states: 6, ..Default::default() };
+/// let skill = Arc::new(tact_skill::learn(&demos, &params).unwrap());
+/// let mut controller = Superposition::new(robot, skill, ControllerParams::default()).unwrap();
+/// let q = [0.0, 0.6, 0.0, 1.8, 0.0, 0.4, 0.0];
+/// let tau = controller.step(&CycleInput { time: 0.0, q: &q, qd: &[0.0; 7], head: None });
+/// assert!(tau.iter().all(|t| t.is_finite()));
+/// ```
+#[derive(Debug, Clone)]
+pub struct Superposition {
+    task: TaskSpace,
+    zeros: DVector<f64>,
+    /// τ before saturation.
+    raw: DVector<f64>,
+    torques: DVector<f64>,
+}
+
+impl Superposition {
+    /// Mode (a) for `skill` on `robot`.
+    pub fn new(
+        robot: Arc<RobotModel>,
+        skill: Arc<SkillModel>,
+        params: ControllerParams,
+    ) -> Result<Self, ControlError> {
+        let n = robot.dof_count();
+        Ok(Self {
+            task: TaskSpace::new(robot, skill, params)?,
+            zeros: DVector::zeros(n),
+            raw: DVector::zeros(n),
+            torques: DVector::zeros(n),
+        })
+    }
+
+    /// The shared front end (tool state, risk, x̂̈, F_T, f_O of the last cycle).
+    pub fn task(&self) -> &TaskSpace {
+        &self.task
+    }
+
+    /// The torques of the last cycle before saturation [N·m].
+    pub fn unsaturated_torques(&self) -> &[f64] {
+        self.raw.as_slice()
+    }
+
+    /// h + J_Tᵀ F_T + J_Oᵀ F_O by RNEA, from the kinematics of the current cycle, into `self.raw`.
+    fn superpose(&mut self, qd: &[f64]) {
+        let (force, moment) = self.task.task_wrench();
+        let repulsion = self.task.repulsion();
+        let closest = self.task.closest().copied();
+        let tool = self.task.tool_link();
+        let robot = Arc::clone(&self.task.robot);
+        let data = self.task.data_mut();
+        data.clear_external_wrenches();
+        let tool_origin = Point3::from(data.link_in_world(tool).translation.vector);
+        data.add_wrench_at_point(&robot, tool, &-force, &-moment, &tool_origin);
+        if let Some(c) = closest {
+            data.add_force_at_point(&robot, c.link, &-repulsion, &c.point_in_world);
+        }
+        let tau = rnea::rnea_at_current_kinematics(&robot, data, qd, self.zeros.as_slice());
+        self.raw.copy_from(tau);
+        let damping = self.task.params.joint_damping;
+        if damping > 0.0 {
+            for (t, v) in self.raw.iter_mut().zip(qd) {
+                *t -= damping * v;
+            }
+        }
+    }
+
+    /// Clamps to the effort limits (when asked), and replaces anything non-finite by the safe torque.
+    fn finish(&mut self) {
+        let robot = &self.task.robot;
+        let mut saturated = 0;
+        let clamp = self.task.params.saturate;
+        for (i, (out, raw)) in self.torques.iter_mut().zip(self.raw.iter()).enumerate() {
+            let limit = robot.limits()[i].effort;
+            let v = if raw.is_finite() { *raw } else { 0.0 };
+            *out = if clamp && v.abs() > limit {
+                saturated += 1;
+                v.clamp(-limit, limit)
+            } else {
+                v
+            };
+        }
+        self.task.telemetry_mut().saturated_joints = saturated;
+    }
+
+    /// The safe torque for a cycle whose input cannot be used: the last torque, unchanged (it was finite
+    /// and within the limits), since without a valid state there is nothing better to compute.
+    fn hold_last(&mut self) {
+        self.task.telemetry_mut().saturated_joints = 0;
+    }
+}
+
+impl Controller for Superposition {
+    fn mode(&self) -> &'static str {
+        "superposition"
+    }
+
+    fn step(&mut self, input: &CycleInput<'_>) -> &[f64] {
+        match self.task.update(input) {
+            Ok(()) => {
+                self.superpose(input.qd);
+                self.finish();
+            }
+            Err(_) => self.hold_last(),
+        }
+        self.torques.as_slice()
+    }
+
+    fn torques(&self) -> &[f64] {
+        self.torques.as_slice()
+    }
+
+    fn telemetry(&self) -> &Telemetry {
+        self.task.telemetry()
+    }
+
+    fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, f64)) {
+        visit(
+            "saturated_joints",
+            self.task.telemetry().saturated_joints as f64,
+        );
+    }
+
+    fn reset(&mut self) {
+        self.task.reset();
+        self.torques.fill(0.0);
+        self.raw.fill(0.0);
+    }
+}

@@ -1,0 +1,303 @@
+//! What every mode computes first in a cycle: the tool's state, the head → closest point → risk chain,
+//! the phase time, the desired acceleration x̂̈ of eq. (1), the task wrench F_T and the repulsion f_O.
+use std::sync::Arc;
+
+use nalgebra::{Point3, UnitQuaternion, Vector3};
+use tact_risk::{ClosestPoint as RiskPoint, RiskMonitor};
+use tact_robot::collision::closest_point;
+use tact_robot::{ClosestPoint, RobotData, RobotModel, jacobian, kinematics};
+use tact_skill::SkillModel;
+
+use crate::error::ControlError;
+use crate::interface::{CycleInput, InputFault, Telemetry};
+use crate::orientation::{orientation_moment, quaternion_wxyz};
+use crate::params::ControllerParams;
+
+/// The shared front end of the control modes. Owns the robot workspace and the risk monitor.
+#[derive(Debug, Clone)]
+pub struct TaskSpace {
+    pub(crate) robot: Arc<RobotModel>,
+    pub(crate) skill: Arc<SkillModel>,
+    pub(crate) params: ControllerParams,
+    pub(crate) data: RobotData,
+    pub(crate) monitor: RiskMonitor,
+    pub(crate) tool: usize,
+    /// The closest point of this cycle, when a head is known.
+    pub(crate) closest: Option<ClosestPoint>,
+    pub(crate) tool_position: Vector3<f64>,
+    pub(crate) tool_velocity: Vector3<f64>,
+    pub(crate) tool_orientation: UnitQuaternion<f64>,
+    pub(crate) tool_angular_velocity: Vector3<f64>,
+    /// x̂̈ of eq. (1).
+    pub(crate) desired_acceleration: Vector3<f64>,
+    /// F_T = [f_T; M_T].
+    pub(crate) task_force: Vector3<f64>,
+    pub(crate) task_moment: Vector3<f64>,
+    /// The demonstrated orientation at this phase, if the skill has orientations.
+    pub(crate) target_orientation: Option<UnitQuaternion<f64>>,
+    /// f_O.
+    pub(crate) repulsion: Vector3<f64>,
+    pub(crate) telemetry: Telemetry,
+}
+
+impl TaskSpace {
+    /// A front end for `skill` (3-D positions) on `robot`.
+    pub fn new(
+        robot: Arc<RobotModel>,
+        skill: Arc<SkillModel>,
+        params: ControllerParams,
+    ) -> Result<Self, ControlError> {
+        if skill.dim() != 3 {
+            return Err(ControlError::SkillDimension { found: skill.dim() });
+        }
+        let tool =
+            robot
+                .link_index(&params.tool_link)
+                .ok_or_else(|| ControlError::UnknownLink {
+                    name: params.tool_link.clone(),
+                })?;
+        let positive = |v: f64, name: &'static str| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(ControlError::Parameter { name, value: v })
+            }
+        };
+        let non_negative = |v: f64, name: &'static str| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(ControlError::Parameter { name, value: v })
+            }
+        };
+        positive(params.virtual_mass, "virtual_mass")?;
+        non_negative(params.orientation_stiffness, "orientation_stiffness")?;
+        non_negative(params.orientation_damping, "orientation_damping")?;
+        non_negative(params.joint_damping, "joint_damping")?;
+        non_negative(params.collision_margin, "collision_margin")?;
+        if let Some(kv) = params.damping {
+            non_negative(kv, "damping")?;
+        }
+        let monitor =
+            RiskMonitor::new(params.monitor).map_err(|e| ControlError::Risk(e.to_string()))?;
+        let data = RobotData::new(&robot);
+        Ok(Self {
+            robot,
+            skill,
+            params,
+            data,
+            monitor,
+            tool,
+            closest: None,
+            tool_position: Vector3::zeros(),
+            tool_velocity: Vector3::zeros(),
+            tool_orientation: UnitQuaternion::identity(),
+            tool_angular_velocity: Vector3::zeros(),
+            desired_acceleration: Vector3::zeros(),
+            task_force: Vector3::zeros(),
+            task_moment: Vector3::zeros(),
+            target_orientation: None,
+            repulsion: Vector3::zeros(),
+            telemetry: Telemetry::default(),
+        })
+    }
+
+    /// Checks the input, then runs kinematics, risk, phase clock and eq. (1). On a fault nothing but the
+    /// telemetry's fault fields changes.
+    pub fn update(&mut self, input: &CycleInput<'_>) -> Result<(), InputFault> {
+        let n = self.robot.dof_count();
+        let fault = if input.q.len() != n || input.qd.len() != n {
+            Some(InputFault::WrongLength)
+        } else if !input.q.iter().chain(input.qd).all(|v| v.is_finite()) || !input.time.is_finite()
+        {
+            Some(InputFault::NotFinite)
+        } else {
+            None
+        };
+        self.telemetry.input_fault = fault;
+        if let Some(f) = fault {
+            self.telemetry.input_faults += 1;
+            return Err(f);
+        }
+        let robot = &*self.robot;
+        kinematics::forward_velocities(robot, &mut self.data, input.q, input.qd);
+        let tool_pose = *self.data.link_in_world(self.tool);
+        self.tool_position = tool_pose.translation.vector;
+        self.tool_orientation = tool_pose.rotation;
+        self.tool_velocity = jacobian::point_velocity(&self.data, self.tool, &Point3::origin());
+        self.tool_angular_velocity = kinematics::link_velocity(&self.data, self.tool).0;
+
+        let (data, closest_out, margin) = (
+            &mut self.data,
+            &mut self.closest,
+            self.params.collision_margin,
+        );
+        *closest_out = None;
+        let out = self.monitor.update_with(input.time, input.head, |head| {
+            match closest_point(robot, data, &Point3::from(*head), margin) {
+                Some(c) => {
+                    *closest_out = Some(c);
+                    RiskPoint::new(c.point_in_world.coords, c.direction.into_inner())
+                }
+                None => RiskPoint::new(*head, Vector3::zeros()),
+            }
+        });
+        let (phase_time, risk) = (out.phase_time, out.risk);
+        self.repulsion = if self.closest.is_some() && risk.force.iter().all(|v| v.is_finite()) {
+            risk.force
+        } else {
+            Vector3::zeros()
+        };
+
+        self.desired_acceleration = self.eq1(phase_time);
+        self.target_orientation = self
+            .skill
+            .orientation_at(phase_time)
+            .and_then(quaternion_wxyz);
+        self.task_force = self.params.virtual_mass * self.desired_acceleration;
+        self.task_moment = match self.target_orientation {
+            Some(target) => orientation_moment(
+                &self.tool_orientation,
+                &target,
+                &self.tool_angular_velocity,
+                self.params.orientation_stiffness,
+                self.params.orientation_damping,
+            ),
+            None => Vector3::zeros(),
+        };
+        self.fill_telemetry(input.time, phase_time, risk.risk, risk.phase_rate);
+        Ok(())
+    }
+
+    /// x̂̈ = Σ_i h_i(t)[K_i^P(μ_i^x − x) − κ^V ẋ]. Since Σ_i h_i = 1, another κ^V only shifts the
+    /// damping term: x̂̈(κ') = x̂̈(κ) + (κ − κ')ẋ.
+    fn eq1(&self, phase_time: f64) -> Vector3<f64> {
+        let mut out = [0.0; 3];
+        let (x, xd) = (self.tool_position, self.tool_velocity);
+        let evaluated = self.skill.desired_acceleration_with(
+            self.params.blend,
+            phase_time,
+            x.as_slice(),
+            xd.as_slice(),
+            &mut out,
+        );
+        if evaluated.is_err() {
+            return Vector3::zeros();
+        }
+        let mut a = Vector3::from(out);
+        if let Some(kv) = self.params.damping {
+            a += (self.skill.kv() - kv) * xd;
+        }
+        if a.iter().all(|v| v.is_finite()) {
+            a
+        } else {
+            Vector3::zeros()
+        }
+    }
+
+    fn fill_telemetry(&mut self, time: f64, phase_time: f64, risk: f64, phase_rate: f64) {
+        let t = &mut self.telemetry;
+        t.time = time;
+        t.phase_time = phase_time;
+        t.risk = risk;
+        t.phase_rate = phase_rate;
+        t.tracking = self.monitor.output().head.status;
+        match &self.closest {
+            Some(c) => {
+                t.closest_point = c.point_in_world.coords.into();
+                t.closest_link = Some(c.link);
+                t.distance = c.distance;
+            }
+            None => {
+                t.closest_point = [f64::NAN; 3];
+                t.closest_link = None;
+                t.distance = f64::INFINITY;
+            }
+        }
+        t.repulsion = self.repulsion.into();
+        t.tool_position = self.tool_position.into();
+        t.desired_acceleration = self.desired_acceleration.into();
+        t.task_force = self.task_force.into();
+        t.task_moment = self.task_moment.into();
+    }
+
+    /// Back to the state before the first cycle.
+    pub fn reset(&mut self) {
+        self.monitor.reset();
+        self.closest = None;
+        self.telemetry = Telemetry::default();
+    }
+
+    /// The robot model.
+    pub fn robot(&self) -> &RobotModel {
+        &self.robot
+    }
+    /// The learned skill.
+    pub fn skill(&self) -> &SkillModel {
+        &self.skill
+    }
+    /// The parameters.
+    pub fn params(&self) -> &ControllerParams {
+        &self.params
+    }
+    /// The robot workspace, with the kinematics of this cycle.
+    pub fn data(&self) -> &RobotData {
+        &self.data
+    }
+    /// The robot workspace, mutable (for a mode's own dynamics calls).
+    pub fn data_mut(&mut self) -> &mut RobotData {
+        &mut self.data
+    }
+    /// The tool link's index.
+    pub fn tool_link(&self) -> usize {
+        self.tool
+    }
+    /// The closest point of this cycle, when a head is known.
+    pub fn closest(&self) -> Option<&ClosestPoint> {
+        self.closest.as_ref()
+    }
+    /// The tool's position, velocity, orientation and angular velocity (world).
+    pub fn tool_state(
+        &self,
+    ) -> (
+        Vector3<f64>,
+        Vector3<f64>,
+        UnitQuaternion<f64>,
+        Vector3<f64>,
+    ) {
+        (
+            self.tool_position,
+            self.tool_velocity,
+            self.tool_orientation,
+            self.tool_angular_velocity,
+        )
+    }
+    /// x̂̈ of eq. (1) this cycle.
+    pub fn desired_acceleration(&self) -> Vector3<f64> {
+        self.desired_acceleration
+    }
+    /// F_T = (f_T, M_T) this cycle.
+    pub fn task_wrench(&self) -> (Vector3<f64>, Vector3<f64>) {
+        (self.task_force, self.task_moment)
+    }
+    /// The demonstrated orientation at this phase, if any.
+    pub fn target_orientation(&self) -> Option<UnitQuaternion<f64>> {
+        self.target_orientation
+    }
+    /// f_O this cycle (zero when no head is known).
+    pub fn repulsion(&self) -> Vector3<f64> {
+        self.repulsion
+    }
+    /// The risk monitor (tracking, indicator, clock).
+    pub fn monitor(&self) -> &RiskMonitor {
+        &self.monitor
+    }
+    /// The common telemetry of this cycle.
+    pub fn telemetry(&self) -> &Telemetry {
+        &self.telemetry
+    }
+    /// The common telemetry, mutable (for the saturation count of a mode).
+    pub fn telemetry_mut(&mut self) -> &mut Telemetry {
+        &mut self.telemetry
+    }
+}

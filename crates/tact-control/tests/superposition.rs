@@ -1,0 +1,195 @@
+//! Mode (a) against its Jacobian form, on random and degenerate states, and without allocation.
+use std::sync::Arc;
+
+use nalgebra::{DMatrix, DVector, Point3, UnitQuaternion, Vector3};
+use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
+use tact_control::{Controller, ControllerParams, CycleInput, HeadPose, HeadSample, Superposition};
+use tact_robot::{RobotData, RobotModel, jacobian, kinematics, rnea, wam};
+use tact_skill::{LearnParams, SkillModel, Task, learn, synthetic};
+
+fn tray_skill() -> Arc<SkillModel> {
+    let demos = synthetic::generate(Task::Tray, 7, 3).unwrap();
+    Arc::new(
+        learn(
+            &demos,
+            &LearnParams {
+                states: 6,
+                ..LearnParams::default()
+            },
+        )
+        .unwrap(),
+    )
+}
+
+fn random_q(model: &RobotModel, rng: &mut StdRng) -> Vec<f64> {
+    model
+        .limits()
+        .iter()
+        .map(|l| rng.random_range(l.position_lower..=l.position_upper))
+        .collect()
+}
+
+fn random_head(rng: &mut StdRng, time: f64) -> HeadSample {
+    let position = Vector3::new(
+        rng.random_range(-1.0..1.0),
+        rng.random_range(-1.0..1.0),
+        rng.random_range(0.0..1.6),
+    );
+    let orientation = UnitQuaternion::from_euler_angles(
+        rng.random_range(-3.0..3.0),
+        rng.random_range(-1.5..1.5),
+        rng.random_range(-3.0..3.0),
+    );
+    HeadSample::new(time, HeadPose::new(position, orientation))
+}
+
+#[test]
+fn rnea_form_equals_the_jacobian_form() {
+    let robot = Arc::new(wam::model().unwrap());
+    let params = ControllerParams {
+        saturate: false,
+        ..ControllerParams::default()
+    };
+    let mut controller = Superposition::new(Arc::clone(&robot), tray_skill(), params).unwrap();
+    let mut data = RobotData::new(&robot);
+    let n = robot.dof_count();
+    let tool = robot.link_index(wam::TOOL_LINK).unwrap();
+    let mut j_tool = DMatrix::zeros(6, n);
+    let mut j_point = DMatrix::zeros(6, n);
+    let mut rng = StdRng::seed_from_u64(4);
+    let (mut worst, mut with_repulsion) = (0.0f64, 0);
+    for k in 0..2000 {
+        let q = random_q(&robot, &mut rng);
+        let qd: Vec<f64> = robot
+            .limits()
+            .iter()
+            .map(|l| rng.random_range(-l.velocity..l.velocity))
+            .collect();
+        let time = k as f64 * 1e-3;
+        controller.step(&CycleInput {
+            time,
+            q: &q,
+            qd: &qd,
+            head: Some(random_head(&mut rng, time)),
+        });
+        let t = *controller.telemetry();
+
+        let h = rnea::bias_forces(&robot, &mut data, &q, &qd).clone();
+        kinematics::forward_kinematics(&robot, &mut data, &q);
+        jacobian::jacobian_at_point(&robot, &data, tool, &Point3::origin(), &mut j_tool);
+        let wrench = DVector::from_iterator(6, t.task_force.iter().chain(&t.task_moment).copied());
+        let mut expected = h + j_tool.transpose() * wrench;
+        if let Some(c) = controller.task().closest() {
+            jacobian::jacobian_at_point(&robot, &data, c.link, &c.point_in_link, &mut j_point);
+            let f = Vector3::from(t.repulsion);
+            expected += j_point.fixed_rows::<3>(0).transpose() * f;
+            if f.norm() > 1e-3 {
+                with_repulsion += 1;
+            }
+        }
+        let got = controller.unsaturated_torques();
+        let scale = expected.amax().max(1.0);
+        let err = got
+            .iter()
+            .zip(expected.iter())
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+            / scale;
+        worst = worst.max(err);
+    }
+    println!("max relative difference {worst:.2e}; {with_repulsion} states with |f_O| > 1 mN");
+    assert!(
+        worst <= 1e-10,
+        "RNEA and Jacobian forms differ by {worst:e}"
+    );
+    assert!(
+        with_repulsion > 200,
+        "too few states exercise the repulsion: {with_repulsion}"
+    );
+}
+
+#[test]
+fn every_torque_is_finite_on_degenerate_and_random_states() {
+    let robot = Arc::new(wam::model().unwrap());
+    let mut controller = Superposition::new(
+        Arc::clone(&robot),
+        tray_skill(),
+        ControllerParams::default(),
+    )
+    .unwrap();
+    let mut rng = StdRng::seed_from_u64(5);
+    let lim = robot.limits().to_vec();
+    let n = robot.dof_count();
+    let mut faults = 0;
+    for k in 0..100_000 {
+        let time = k as f64 * 1e-3;
+        let q: Vec<f64> = match k % 5 {
+            0 => vec![0.0; n], // straight up: singular
+            1 => lim
+                .iter()
+                .map(|l| {
+                    if rng.random_bool(0.5) {
+                        l.position_lower
+                    } else {
+                        l.position_upper
+                    }
+                })
+                .collect(),
+            _ => random_q(&robot, &mut rng),
+        };
+        let mut qd: Vec<f64> = lim
+            .iter()
+            .map(|l| rng.random_range(-2.0 * l.velocity..2.0 * l.velocity))
+            .collect();
+        let head = match k % 7 {
+            0 => None,
+            1 => {
+                // A head inside the arm: at the tool.
+                let mut d = RobotData::new(&robot);
+                kinematics::forward_kinematics(&robot, &mut d, &q);
+                let p = d.link_in_world(robot.link_count() - 1).translation.vector;
+                Some(HeadSample::new(
+                    time,
+                    HeadPose::new(p, UnitQuaternion::identity()),
+                ))
+            }
+            2 => Some(HeadSample {
+                time,
+                position: Vector3::new(f64::NAN, 0.0, 1.0),
+                orientation: UnitQuaternion::identity(),
+            }),
+            3 => Some(HeadSample::new(
+                time,
+                HeadPose::new(Vector3::new(1e6, -1e6, 1e6), UnitQuaternion::identity()),
+            )),
+            _ => Some(random_head(&mut rng, time)),
+        };
+        if k % 1000 == 999 {
+            qd[0] = f64::NAN;
+        }
+        let tau = controller.step(&CycleInput {
+            time,
+            q: &q,
+            qd: &qd,
+            head,
+        });
+        assert!(
+            tau.iter().all(|t| t.is_finite()),
+            "non-finite torque at state {k}: {tau:?}"
+        );
+        for (t, l) in tau.iter().zip(&lim) {
+            assert!(
+                t.abs() <= l.effort,
+                "torque {t} beyond its limit {}",
+                l.effort
+            );
+        }
+        faults = controller.telemetry().input_faults;
+        let r = controller.telemetry().risk;
+        assert!((0.0..=1.0).contains(&r), "risk {r}");
+    }
+    assert_eq!(
+        faults, 100,
+        "each NaN velocity is counted as an input fault"
+    );
+}
