@@ -353,7 +353,8 @@ fn axes(dim: usize) -> &'static [&'static str] {
 }
 
 /// Demonstrations as CSV text (t = n·dt; recorded velocities and accelerations written when every demo has
-/// them; orientations when every demo has them). Numbers in shortest round-trip form.
+/// them; orientations when every demo has them). Numbers in shortest round-trip form (`{:?}`: exponent notation for very small
+/// or large magnitudes).
 pub fn demos_to_csv(demos: &[Demonstration]) -> String {
     let dim = demos.first().map_or(3, |d| d.dim());
     let vel = !demos.is_empty() && demos.iter().all(|d| d.recorded_velocity().is_some());
@@ -374,10 +375,10 @@ pub fn demos_to_csv(demos: &[Demonstration]) -> String {
     s.push('\n');
     for d in demos {
         for n in 0..d.samples() {
-            let _ = write!(s, "{},{}", d.label, n as f64 * d.dt());
+            let _ = write!(s, "{},{:?}", d.label, n as f64 * d.dt());
             let row = |s: &mut String, v: &[f64]| {
                 for x in &v[n * dim..(n + 1) * dim] {
-                    let _ = write!(s, ",{x}");
+                    let _ = write!(s, ",{x:?}");
                 }
             };
             row(&mut s, d.position());
@@ -389,7 +390,7 @@ pub fn demos_to_csv(demos: &[Demonstration]) -> String {
             }
             if quat {
                 let q = d.orientation().expect("checked")[n];
-                let _ = write!(s, ",{},{},{},{}", q[0], q[1], q[2], q[3]);
+                let _ = write!(s, ",{:?},{:?},{:?},{:?}", q[0], q[1], q[2], q[3]);
             }
             s.push('\n');
         }
@@ -417,14 +418,14 @@ pub fn trajectories_to_csv(runs: &[Trajectory], model: Option<&SkillModel>) -> S
     s.push('\n');
     for (r, run) in runs.iter().enumerate() {
         for n in 0..run.steps() {
-            let _ = write!(s, "{r},{}", run.time[n]);
+            let _ = write!(s, "{r},{:?}", run.time[n]);
             for series in [&run.position, &run.velocity, &run.acceleration] {
                 for x in &series[n * dim..(n + 1) * dim] {
-                    let _ = write!(s, ",{x}");
+                    let _ = write!(s, ",{x:?}");
                 }
             }
             if let Some(q) = model.and_then(|m| m.orientation_at(run.phase[n])) {
-                let _ = write!(s, ",{},{},{},{}", q[0], q[1], q[2], q[3]);
+                let _ = write!(s, ",{:?},{:?},{:?},{:?}", q[0], q[1], q[2], q[3]);
             }
             s.push('\n');
         }
