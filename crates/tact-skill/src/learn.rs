@@ -2,7 +2,8 @@
 //! (paper II.A, eqs. 1–4; SPEC.md section 1).
 //!
 //! 1. Per demonstration: ẋ and ẍ (recorded, or [`crate::derivatives::gradient`]), the regression target
-//!    Y = ẍ/κ^P + ẋ κ^V/κ^P + x, and the training phase times t_n ([`crate::phase`]).
+//!    Y = ẍ/κ^P + ẋ κ^V/κ^P + x, and the training phase times t_n ([`crate::phase`]) with the common dt: the
+//!    mean of the demonstrations' periods, which must agree within 1 %.
 //! 2. The basis h(t) ([`crate::basis`]) over the mean length T̄ and the common period dt, and H ∈ R^{N×K}.
 //! 3. Attractors μ^x = H^† Y. H is never formed whole and HᵀH is never formed: the rows [h(t_j) | Y_j] are
 //!    streamed through a tall-skinny QR (Householder QR, via faer, of the running triangular factor stacked on

@@ -22,7 +22,7 @@
 //! The demonstrations that [`synthetic`] generates are **synthetic**: no recordings of the paper's
 //! demonstrations exist. They are smooth minimum-jerk paths with smooth, seeded per-demonstration perturbations
 //! whose size has the structure the paper describes (tray: several cm in transport, about 1 mm at the end; iron:
-//! cm in the table plane, 0.3 mm vertically); [`synthetic`] gives every number.
+//! 1.5 to 2.5 cm in the table plane, 0.3 mm vertically); [`synthetic`] gives every number.
 
 // Index loops over the D ≤ 3 coordinates and the K states mirror the equations; iterator chains would not.
 #![allow(clippy::needless_range_loop)]

@@ -38,17 +38,18 @@
 //! Strokes on a table whose top is at z = 0.25 m, centred at (0.6, 0, 0.25); the iron is always in contact.
 //! Per demonstration m:
 //! 1. five waypoints w_k, k = 0..4: x = 0.5 for even k and 0.7 for odd k (strokes of 20 cm, forward and back),
-//!    y = −0.08 + 0.04·k (the strokes drift 4 cm to the left each time), z = 0.25;
-//! 2. each waypoint is perturbed by (draw N(0, 0.015²), draw N(0, 0.015²), draw N(0, 0.0003²)) m, drawn in the
+//!    y = −0.06 + 0.03·k (the strokes drift 3 cm to the robot's left each time), z = 0.25;
+//! 2. each waypoint is perturbed by (draw N(0, 0.015²), draw N(0, 0.025²), draw N(0, 0.0003²)) m, drawn in the
 //!    order k = 0..4;
-//! 3. four strokes, stroke j of L_j = round(100·(1 + 0.05·u_j)) samples, u_j = draw U(−1, 1) for j = 0..3;
-//!    within stroke j, sample i = 0..L_j − 1 is w_j + (w_{j+1} − w_j)·β(i/L_j); a final sample at w₄ closes the
-//!    demonstration (T_m = 1 + Σ L_j, about 4 s);
-//! 4. heading ψ = draw N(0, (2°)²), constant over the demonstration; orientation q = q_z(ψ) ⊗ (0, 1, 0, 0),
+//! 3. each stroke j = 0..3 bows sideways by bow_j = draw N(0, 0.02²) m (drawn for j = 0..3);
+//! 4. stroke j has L_j = round(100·(1 + 0.05·u_j)) samples, u_j = draw U(−1, 1) for j = 0..3; within stroke j,
+//!    sample i = 0..L_j − 1, with τ = i/L_j, is w_j + (w_{j+1} − w_j)·β(τ) + (0, bow_j·b(τ), 0); a final sample
+//!    at w₄ closes the demonstration (T_m = 1 + Σ L_j, about 4 s);
+//! 5. heading ψ = draw N(0, (2°)²), constant over the demonstration; orientation q = q_z(ψ) ⊗ (0, 1, 0, 0),
 //!    q_z(ψ) = (cos ψ/2, 0, 0, sin ψ/2): the sole flat on the table (tool z down), the iron turned by ψ about
 //!    the vertical.
 //!
-//! So in the table plane the demonstrations differ by about 1.5 cm, vertically by 0.3 mm.
+//! So in the table plane the demonstrations differ by 1.5 to 2.5 cm, vertically by 0.3 mm.
 
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
