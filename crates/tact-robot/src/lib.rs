@@ -22,6 +22,7 @@ pub mod collision;
 pub mod crba;
 mod data;
 mod error;
+pub mod ik;
 pub mod jacobian;
 pub mod kinematics;
 mod model;

@@ -98,3 +98,41 @@ fn the_embedded_urdf_is_the_file() {
     assert_eq!(lim[1].effort, 101.7);
     assert_eq!(lim[0].velocity, 0.75);
 }
+
+#[test]
+fn inverse_kinematics_reaches_a_reachable_pose() {
+    use nalgebra::Vector3;
+    use tact_robot::ik;
+    let model = wam::model().unwrap();
+    let mut data = RobotData::new(&model);
+    let tool = model.link_index(wam::TOOL_LINK).unwrap();
+    let q_true = [0.4, 0.7, -0.3, 1.6, 0.2, 0.5, -0.4];
+    kinematics::forward_kinematics(&model, &mut data, &q_true);
+    let target = *data.link_in_world(tool);
+    let seed = [0.0, 0.5, 0.0, 1.5, 0.0, 0.5, 0.0];
+    let s = ik::solve(
+        &model,
+        &mut data,
+        tool,
+        &target.translation.vector,
+        Some(&target.rotation),
+        &seed,
+        &ik::IkSettings::default(),
+    );
+    assert!(s.converged, "{s:?}");
+    kinematics::forward_kinematics(&model, &mut data, &s.q);
+    let reached = data.link_in_world(tool);
+    assert!((reached.translation.vector - target.translation.vector).norm() < 1e-6);
+    assert!(reached.rotation.angle_to(&target.rotation) < 1e-5);
+    // Out of reach: not converged, but within the limits and finite.
+    let far = ik::solve(
+        &model,
+        &mut data,
+        tool,
+        &Vector3::new(3.0, 0.0, 0.5),
+        None,
+        &seed,
+        &ik::IkSettings::default(),
+    );
+    assert!(!far.converged && far.q.iter().all(|v| v.is_finite()));
+}
