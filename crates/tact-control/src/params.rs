@@ -28,6 +28,9 @@ pub struct ControllerParams {
     pub monitor: MonitorSettings,
     /// Name of the tool link, where F_T acts. Default `wam_tool`.
     pub tool_link: String,
+    /// The controlled point x in the tool link's frame [m], where F_T acts: the point the demonstrations
+    /// recorded (e.g. an iron's sole). Default the link's origin.
+    pub tool_point: [f64; 3],
 }
 
 impl Default for ControllerParams {
@@ -43,6 +46,7 @@ impl Default for ControllerParams {
             saturate: true,
             monitor: MonitorSettings::default(),
             tool_link: tact_robot::wam::TOOL_LINK.to_string(),
+            tool_point: [0.0; 3],
         }
     }
 }

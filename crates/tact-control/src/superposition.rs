@@ -8,7 +8,7 @@
 //! and gravity (the paper's F_G).
 use std::sync::Arc;
 
-use nalgebra::{DVector, Point3};
+use nalgebra::DVector;
 use tact_robot::{RobotModel, rnea};
 use tact_skill::SkillModel;
 
@@ -72,11 +72,12 @@ impl Superposition {
         let repulsion = self.task.repulsion();
         let closest = self.task.closest().copied();
         let tool = self.task.tool_link();
+        let point = self.task.tool_point();
         let robot = Arc::clone(&self.task.robot);
         let data = self.task.data_mut();
         data.clear_external_wrenches();
-        let tool_origin = Point3::from(data.link_in_world(tool).translation.vector);
-        data.add_wrench_at_point(&robot, tool, &-force, &-moment, &tool_origin);
+        let tool_point = data.point_in_world(tool, &point);
+        data.add_wrench_at_point(&robot, tool, &-force, &-moment, &tool_point);
         if let Some(c) = closest {
             data.add_force_at_point(&robot, c.link, &-repulsion, &c.point_in_world);
         }

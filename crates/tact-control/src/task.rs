@@ -75,6 +75,12 @@ impl TaskSpace {
         non_negative(params.orientation_damping, "orientation_damping")?;
         non_negative(params.joint_damping, "joint_damping")?;
         non_negative(params.collision_margin, "collision_margin")?;
+        if !params.tool_point.iter().all(|v| v.is_finite()) {
+            return Err(ControlError::Parameter {
+                name: "tool_point",
+                value: f64::NAN,
+            });
+        }
         if let Some(kv) = params.damping {
             non_negative(kv, "damping")?;
         }
@@ -122,9 +128,10 @@ impl TaskSpace {
         let robot = &*self.robot;
         kinematics::forward_velocities(robot, &mut self.data, input.q, input.qd);
         let tool_pose = *self.data.link_in_world(self.tool);
-        self.tool_position = tool_pose.translation.vector;
+        let point = self.tool_point();
+        self.tool_position = (tool_pose * point).coords;
         self.tool_orientation = tool_pose.rotation;
-        self.tool_velocity = jacobian::point_velocity(&self.data, self.tool, &Point3::origin());
+        self.tool_velocity = jacobian::point_velocity(&self.data, self.tool, &point);
         self.tool_angular_velocity = kinematics::link_velocity(&self.data, self.tool).0;
 
         let (data, closest_out, margin) = (
@@ -251,6 +258,10 @@ impl TaskSpace {
     /// The tool link's index.
     pub fn tool_link(&self) -> usize {
         self.tool
+    }
+    /// The controlled point x in the tool link's frame.
+    pub fn tool_point(&self) -> Point3<f64> {
+        Point3::from(self.params.tool_point)
     }
     /// The closest point of this cycle, when a head is known.
     pub fn closest(&self) -> Option<&ClosestPoint> {

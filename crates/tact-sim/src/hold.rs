@@ -28,7 +28,12 @@ pub struct HoldReport {
 }
 
 /// Holds the robot at `q0` with τ = g(q) from tact-robot for `seconds` of simulated time at 1 kHz.
-pub fn hold_pose(model: &RobotModel, urdf: &std::path::Path, q0: &[f64], seconds: f64) -> Result<HoldReport, SimError> {
+pub fn hold_pose(
+    model: &RobotModel,
+    urdf: &std::path::Path,
+    q0: &[f64],
+    seconds: f64,
+) -> Result<HoldReport, SimError> {
     let mut mj = crate::robot::load_robot(urdf, model.armature())?;
     unsafe { mj.ffi_mut().opt.timestep = 0.001 };
     let steps = (seconds / 0.001).round() as usize;
@@ -59,13 +64,20 @@ pub fn hold_pose(model: &RobotModel, urdf: &std::path::Path, q0: &[f64], seconds
         let q: Vec<f64> = sim.qpos().to_vec();
         let g = rnea::gravity_torques(model, &mut data, &q);
         if sim.qvel().iter().all(|v| *v == 0.0) {
-            let mismatch = g.iter().zip(sim.qfrc_bias()).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            let mismatch = g
+                .iter()
+                .zip(sim.qfrc_bias())
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
             report.max_gravity_mismatch = report.max_gravity_mismatch.max(mismatch);
         }
         report.peak_torque = report.peak_torque.max(g.amax());
         sim.qfrc_applied_mut().copy_from_slice(g.as_slice());
         sim.step();
-        let drift = sim.qpos().iter().zip(q0).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        let drift = sim
+            .qpos()
+            .iter()
+            .zip(q0)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
         report.max_joint_drift = report.max_joint_drift.max(drift);
         let qp: Vec<f64> = sim.qpos().to_vec();
         report.max_tool_drift = report.max_tool_drift.max(tool_drift(&mut data, &qp));

@@ -5,7 +5,8 @@
 //! version that mujoco-rs binds.
 pub mod hold;
 pub mod robot;
+pub mod scene;
 
-pub use mujoco_rs;
 pub use hold::{HoldReport, hold_pose};
+pub use mujoco_rs;
 pub use robot::{SimError, load_robot, load_wam};

@@ -1,0 +1,233 @@
+//! The MuJoCo scene: the robot exactly as `models/wam7.urdf` describes it (parsed by MuJoCo's URDF
+//! importer into a model spec, never copied by hand), plus a table, the task object on the tool, the
+//! user's head as a mocap body with its gaze shown, and one torque motor per joint.
+use std::path::{Path, PathBuf};
+
+use mujoco_rs::prelude::*;
+use mujoco_rs::wrappers::mj_editing::MjtLimited;
+use tact_robot::RobotModel;
+
+use crate::robot::{ROBOT_CONTACT_BIT, SimError};
+
+/// The task object carried on the tool.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TaskObject {
+    /// No object.
+    None,
+    /// A tray of 0.3 kg, 30 × 20 cm, under the tool plate.
+    Tray,
+    /// An iron of 0.6 kg, its sole 4.5 cm below the tool plate, over a napkin on the table.
+    Iron,
+}
+
+/// The scene around the robot. Positions in the world frame (the robot's mounting surface, z up).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneSpec {
+    /// Table top centre and half extents (x, y) [m]; the top is at `table_centre.z`.
+    pub table_centre: [f64; 3],
+    pub table_half_extents: [f64; 2],
+    /// The object on the tool.
+    pub object: TaskObject,
+    /// Radius of the head sphere [m].
+    pub head_radius: f64,
+    /// Viscous damping of each joint [N·m·s/rad] (the URDF's `<dynamics damping>` is used where given).
+    pub joint_damping: [f64; 7],
+    /// Dry friction of each joint [N·m] (MuJoCo `frictionloss`).
+    pub joint_friction: [f64; 7],
+    /// Simulation time step [s].
+    pub timestep: f64,
+}
+
+/// Distance from the tool plate to the iron's sole [m].
+pub const IRON_SOLE_OFFSET: f64 = 0.045;
+
+impl SceneSpec {
+    /// The scene of a task: the ironing table in front of the robot with its top at 0.25 m, which the
+    /// tray task uses as its destination table too.
+    pub fn for_object(object: TaskObject) -> Self {
+        Self {
+            table_centre: [0.6, 0.0, 0.25],
+            table_half_extents: [0.3, 0.6],
+            object,
+            head_radius: 0.1,
+            // Assumed: Barrett publishes no joint friction. Small next to the task torques, and the same for
+            // every controller: they are unmodelled disturbances.
+            joint_damping: [0.5, 0.5, 0.3, 0.3, 0.05, 0.05, 0.01],
+            joint_friction: [0.2, 0.2, 0.1, 0.1, 0.02, 0.02, 0.005],
+            timestep: 0.001,
+        }
+    }
+}
+
+/// A compiled scene and the indices the simulation needs.
+#[derive(Debug)]
+pub struct Scene {
+    pub model: MjModel,
+    /// The file the robot came from.
+    pub urdf: PathBuf,
+    /// MuJoCo body of each robot link, in tact-robot's link order.
+    pub link_bodies: Vec<usize>,
+    /// The mocap index of the head.
+    pub head_mocap: usize,
+    /// The head body.
+    pub head_body: usize,
+    /// The tool body.
+    pub tool_body: usize,
+}
+
+fn load_err(urdf: &Path, e: impl std::fmt::Display) -> SimError {
+    SimError::Load {
+        file: urdf.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+/// Builds the scene for `robot` (loaded from `urdf`) and compiles it.
+pub fn build_scene(robot: &RobotModel, urdf: &Path, spec: &SceneSpec) -> Result<Scene, SimError> {
+    let mut s = MjSpec::from_xml(urdf).map_err(|e| load_err(urdf, e))?;
+    s.option_mut().timestep = spec.timestep;
+    let world = s.world_body_mut();
+    let [cx, cy, top] = spec.table_centre;
+    let table = world
+        .add_body()
+        .with_name("table")
+        .with_pos([cx, cy, top - 0.02]);
+    table
+        .add_geom()
+        .with_name("table_top")
+        .with_type(MjtGeomBase::mjGEOM_BOX)
+        .with_size([spec.table_half_extents[0], spec.table_half_extents[1], 0.02])
+        .with_rgba([0.55, 0.4, 0.3, 1.0])
+        .with_contype(1)
+        .with_conaffinity(ROBOT_CONTACT_BIT | 1);
+    if spec.object == TaskObject::Iron {
+        table
+            .add_geom()
+            .with_name("napkin")
+            .with_type(MjtGeomBase::mjGEOM_BOX)
+            .with_pos([0.0, 0.0, 0.0205])
+            .with_size([0.15, 0.15, 0.0005])
+            .with_rgba([0.9, 0.9, 1.0, 1.0])
+            .with_contype(0)
+            .with_conaffinity(0);
+    }
+    let head = world
+        .add_body()
+        .with_name("head")
+        .with_pos([2.0, 0.0, 1.6])
+        .with_mocap(true);
+    head.add_geom()
+        .with_name("head_sphere")
+        .with_type(MjtGeomBase::mjGEOM_SPHERE)
+        .with_size([spec.head_radius, 0.0, 0.0])
+        .with_rgba([0.9, 0.75, 0.6, 0.6])
+        .with_contype(0)
+        .with_conaffinity(0);
+    // The gaze u = R_U e_1, drawn as a thin capsule along the head's x axis.
+    head.add_geom()
+        .with_name("head_gaze")
+        .with_type(MjtGeomBase::mjGEOM_CAPSULE)
+        .with_fromto([0.0, 0.0, 0.0, 0.35, 0.0, 0.0])
+        .with_size([0.008, 0.0, 0.0])
+        .with_rgba([0.1, 0.1, 0.1, 1.0])
+        .with_contype(0)
+        .with_conaffinity(0);
+    let tool_name = robot
+        .links()
+        .last()
+        .map(|l| l.name.clone())
+        .unwrap_or_default();
+    let tool = s
+        .world_body_mut()
+        .child_mut(&tool_name)
+        .ok_or_else(|| load_err(urdf, format!("no body {tool_name}")))?;
+    match spec.object {
+        TaskObject::None => {}
+        TaskObject::Tray => {
+            let tray = tool
+                .add_body()
+                .with_name("tray")
+                .with_pos([0.0, 0.0, 0.01])
+                .with_mass(0.3)
+                .with_inertia([0.001, 0.0023, 0.0033]);
+            tray.add_geom()
+                .with_name("tray_plate")
+                .with_type(MjtGeomBase::mjGEOM_BOX)
+                .with_size([0.15, 0.1, 0.005])
+                .with_rgba([0.8, 0.8, 0.85, 1.0])
+                .with_contype(ROBOT_CONTACT_BIT)
+                .with_conaffinity(0);
+        }
+        TaskObject::Iron => {
+            let iron = tool
+                .add_body()
+                .with_name("iron")
+                .with_pos([0.0, 0.0, IRON_SOLE_OFFSET * 0.5])
+                .with_mass(0.6)
+                .with_inertia([0.0005, 0.0012, 0.0014]);
+            iron.add_geom()
+                .with_name("iron_sole")
+                .with_type(MjtGeomBase::mjGEOM_BOX)
+                .with_size([0.1, 0.05, IRON_SOLE_OFFSET * 0.5])
+                .with_rgba([0.3, 0.3, 0.7, 1.0])
+                .with_friction([0.1, 0.005, 0.0001])
+                .with_contype(ROBOT_CONTACT_BIT)
+                .with_conaffinity(0);
+        }
+    }
+    for (i, link) in robot.links().iter().filter(|l| l.dof.is_some()).enumerate() {
+        let effort = robot.limits()[i].effort;
+        let actuator = s
+            .add_actuator()
+            .with_trntype(MjtTrn::mjTRN_JOINT)
+            .with_ctrlrange([-effort, effort]);
+        actuator.set_target(&link.joint_name);
+        actuator.set_ctrllimited(MjtLimited::mjLIMITED_TRUE);
+        actuator.set_to_motor();
+    }
+    let model = s.compile().map_err(|e| load_err(urdf, e))?;
+    finish(robot, urdf, model, spec)
+}
+
+fn finish(
+    robot: &RobotModel,
+    urdf: &Path,
+    mut model: MjModel,
+    spec: &SceneSpec,
+) -> Result<Scene, SimError> {
+    let body = |name: &str| {
+        model
+            .name_to_id(MjtObjBase::mjOBJ_BODY, name)
+            .ok_or_else(|| load_err(urdf, format!("no body {name}")))
+    };
+    let link_bodies = robot
+        .links()
+        .iter()
+        .map(|l| body(&l.name))
+        .collect::<Result<Vec<_>, _>>()?;
+    let head_body = body("head")?;
+    let tool_body = *link_bodies.last().unwrap_or(&0);
+    let head_mocap = model.body_mocapid()[head_body] as usize;
+    model.dof_armature_mut().copy_from_slice(robot.armature());
+    model.dof_damping_mut().copy_from_slice(&spec.joint_damping);
+    model
+        .dof_frictionloss_mut()
+        .copy_from_slice(&spec.joint_friction);
+    // Robot geoms never touch each other (their shapes overlap at the joints, they are there for the
+    // distance to the user) but touch the table.
+    let geom_body: Vec<i32> = model.geom_bodyid().to_vec();
+    for (g, b) in geom_body.iter().enumerate() {
+        if link_bodies.contains(&(*b as usize)) {
+            model.geom_contype_mut()[g] = ROBOT_CONTACT_BIT;
+            model.geom_conaffinity_mut()[g] = 0;
+        }
+    }
+    Ok(Scene {
+        model,
+        urdf: urdf.to_path_buf(),
+        link_bodies,
+        head_mocap,
+        head_body,
+        tool_body,
+    })
+}
