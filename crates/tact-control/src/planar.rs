@@ -605,8 +605,10 @@ pub const FIG1_START: [f64; 2] = [0.0, 0.0];
 pub const FIG1_END: [f64; 2] = [1.0, 0.0];
 /// Height of the arch a, in m (the path bulges by a·b(τ) along +y).
 pub const FIG1_ARCH: [f64; 2] = [0.0, 0.3];
-/// Standard deviation of each coordinate of a demonstration's start offset, in m.
-pub const FIG1_START_SPREAD: f64 = 0.08;
+/// Radius of the ring of start offsets, in m (see [`Fig1Demos`]).
+pub const FIG1_START_RADIUS: f64 = 0.15;
+/// Relative standard deviation of each start offset's radius.
+pub const FIG1_RADIUS_JITTER: f64 = 0.2;
 /// Standard deviation of each coordinate of a demonstration's end offset, in m.
 pub const FIG1_END_SPREAD: f64 = 0.002;
 
@@ -631,53 +633,109 @@ pub fn fig1_nominal(tau: f64) -> Vector2<f64> {
     )
 }
 
-/// `count` synthetic demonstrations like those of the paper's Fig. 1 (top left), from `seed`. **They are
+/// How to make a Fig.-1-like demonstration set (the paper's Fig. 1, top left). **The demonstrations are
 /// synthetic.** Exactly:
 ///
-/// - each has [`FIG1_SAMPLES`] = 300 samples at [`FIG1_DT`] = 0.01 s, τ_n = n/299, n = 0..299;
+/// - each has [`FIG1_SAMPLES`] = 300 samples at [`FIG1_DT`] = 0.01 s (3 s), τ_n = n/299, n = 0..299;
 /// - the nominal path is an arch from p₀ = (0, 0) to p₁ = (1, 0) m rising 0.3 m:
 ///   p(τ) = p₀ + (p₁ − p₀) β(τ) + (0, 0.3) b(τ), with the minimum-jerk blend β(τ) = 10τ³ − 15τ⁴ + 6τ⁵ and
-///   the bump b(τ) = 64τ³(1 − τ)³ (smooth, at rest at both ends);
-/// - demonstration m is x_n = p(τ_n) + s_m (1 − β(τ_n)) + e_m β(τ_n): a start offset s_m, each coordinate
-///   N(0, 0.08²) m, fading out along the movement, and an end offset e_m, each coordinate N(0, 0.002²) m.
-///   So the demonstrations differ by about 8 cm at the start, 7.5 cm at τ = 0.2, 4 cm at τ = 0.5,
-///   0.5 cm at τ = 0.8 and 2 mm at the end: loose early, tight late.
+///   the bump b(τ) = 64τ³(1 − τ)³ (smooth, at rest at both ends; the skill crate's tray uses the same two);
+/// - demonstration m (m = 0..M − 1) is x_n = p(τ_n) + s_m (1 − β(τ_n)) + e_m β(τ_n): a start offset s_m that
+///   fades out along the movement and an end offset e_m that fades in;
+/// - the start offsets lie on a ring around p₀, evenly spaced in angle, so that for M ≥ 3 their spread is
+///   the same in every direction (a random draw of four points is often narrow across the path by
+///   chance): s_m = R (1 + j z_m) (cos θ_m, sin θ_m), θ_m = 2π (u + m/M), with R = `start_radius`,
+///   j = `radius_jitter`, u a uniform in [0, 1) drawn once and z_m a normal; the end offsets e_m have each
+///   coordinate `end_spread`·z;
 /// - random numbers: SplitMix64 seeded with `seed` (state += 0x9E3779B97F4A7C15, then the standard
 ///   mix); a uniform is the top 53 bits of a draw times 2⁻⁵³; a normal is Box–Muller
-///   √(−2 ln(1 − u₁)) cos(2π u₂) from two uniforms, redrawn until |z| ≤ 3 (truncated at 3σ); for each
-///   demonstration in order, the normals are drawn for s_x, s_y, e_x, e_y.
-pub fn fig1_demonstrations(count: usize, seed: u64) -> Result<Vec<Demonstration>, PlanarError> {
-    let mut rng = SplitMix64(seed);
-    (0..count)
-        .map(|m| {
-            let s = Vector2::new(
-                rng.truncated_normal() * FIG1_START_SPREAD,
-                rng.truncated_normal() * FIG1_START_SPREAD,
-            );
-            let e = Vector2::new(
-                rng.truncated_normal() * FIG1_END_SPREAD,
-                rng.truncated_normal() * FIG1_END_SPREAD,
-            );
-            let mut pos = Vec::with_capacity(2 * FIG1_SAMPLES);
-            for n in 0..FIG1_SAMPLES {
-                let tau = n as f64 / (FIG1_SAMPLES - 1) as f64;
-                let be = min_jerk(tau);
-                let x = fig1_nominal(tau) + s * (1.0 - be) + e * be;
-                pos.extend_from_slice(&[x.x, x.y]);
-            }
-            Ok(Demonstration::new(format!("{}", m + 1), 2, FIG1_DT, pos)?)
-        })
-        .collect()
+///   √(−2 ln(1 − u₁)) cos(2π u₂) from two fresh uniforms, redrawn until |z| ≤ 3 (truncated at 3σ). The
+///   draws are, in order: u, then for each demonstration z_m, e_x, e_y.
+///
+/// With the defaults (R = 0.15 m, j = 0.2, 2 mm) the widest pair of demonstrations starts 35 cm apart (seed
+/// 1), and is 33 cm apart at τ = 0.2, 17 cm at τ = 0.5, 2.2 cm at τ = 0.8 and 5 mm at the end:
+/// loose early, tight late. Learned with [`Fig1Demos::learn`], the stiffness across the path is
+/// 110 at phase fraction 0.2 and 198 at 0.8 (of [κ_min, κ_max] = [100, 200]). A smaller ring gives less
+/// contrast: eq. (3)'s residuals also hold the path's own motion within each state's time window (about
+/// ±12 cm mid-path: 0.6 m/s over the window's 0.2 s standard deviation), which enters λ_min of eq. (4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fig1Demos {
+    /// M, the number of demonstrations. Default [`FIG1_DEMOS`] = 4, as in the paper's Fig. 1.
+    pub count: usize,
+    /// The seed. Default 1.
+    pub seed: u64,
+    /// R, in m. Default [`FIG1_START_RADIUS`] = 0.15 m.
+    pub start_radius: f64,
+    /// j. Default [`FIG1_RADIUS_JITTER`] = 0.2.
+    pub radius_jitter: f64,
+    /// Standard deviation of each end offset coordinate, in m. Default [`FIG1_END_SPREAD`] = 2 mm.
+    pub end_spread: f64,
 }
 
-/// The Fig. 1 model: [`fig1_demonstrations`]`(count, seed)` learned with SPEC.md section 1's defaults and
-/// [`FIG1_STATES`] = 6 states.
+impl Default for Fig1Demos {
+    fn default() -> Self {
+        Self {
+            count: FIG1_DEMOS,
+            seed: 1,
+            start_radius: FIG1_START_RADIUS,
+            radius_jitter: FIG1_RADIUS_JITTER,
+            end_spread: FIG1_END_SPREAD,
+        }
+    }
+}
+
+impl Fig1Demos {
+    /// The default set with `count` demonstrations from `seed`.
+    pub fn new(count: usize, seed: u64) -> Self {
+        Self {
+            count,
+            seed,
+            ..Self::default()
+        }
+    }
+
+    /// The demonstrations.
+    pub fn generate(&self) -> Result<Vec<Demonstration>, PlanarError> {
+        let mut rng = SplitMix64(self.seed);
+        let phase = rng.uniform();
+        (0..self.count)
+            .map(|m| {
+                let angle = 2.0 * PI * (phase + m as f64 / self.count as f64);
+                let radius =
+                    self.start_radius * (1.0 + self.radius_jitter * rng.truncated_normal());
+                let s = Vector2::new(angle.cos(), angle.sin()) * radius;
+                let e =
+                    Vector2::new(rng.truncated_normal(), rng.truncated_normal()) * self.end_spread;
+                let mut pos = Vec::with_capacity(2 * FIG1_SAMPLES);
+                for n in 0..FIG1_SAMPLES {
+                    let tau = n as f64 / (FIG1_SAMPLES - 1) as f64;
+                    let be = min_jerk(tau);
+                    let x = fig1_nominal(tau) + s * (1.0 - be) + e * be;
+                    pos.extend_from_slice(&[x.x, x.y]);
+                }
+                Ok(Demonstration::new(format!("{}", m + 1), 2, FIG1_DT, pos)?)
+            })
+            .collect()
+    }
+
+    /// The demonstrations learned with SPEC.md section 1's defaults and [`FIG1_STATES`] = 6 states.
+    pub fn learn(&self) -> Result<SkillModel, PlanarError> {
+        let demos = self.generate()?;
+        Ok(tact_skill::learn(
+            &demos,
+            &LearnParams::with_states(FIG1_STATES),
+        )?)
+    }
+}
+
+/// [`Fig1Demos::new`]`(count, seed)`[`.generate()`](Fig1Demos::generate).
+pub fn fig1_demonstrations(count: usize, seed: u64) -> Result<Vec<Demonstration>, PlanarError> {
+    Fig1Demos::new(count, seed).generate()
+}
+
+/// [`Fig1Demos::new`]`(count, seed)`[`.learn()`](Fig1Demos::learn).
 pub fn fig1_model(count: usize, seed: u64) -> Result<SkillModel, PlanarError> {
-    let demos = fig1_demonstrations(count, seed)?;
-    Ok(tact_skill::learn(
-        &demos,
-        &LearnParams::with_states(FIG1_STATES),
-    )?)
+    Fig1Demos::new(count, seed).learn()
 }
 
 /// SplitMix64 (Steele, Lea and Flood 2014), enough for seeded demonstration offsets without a
