@@ -32,9 +32,9 @@
 //!
 //! # Fig. 1
 //!
-//! [`fig1_demonstrations`] builds a Fig.-1-like demonstration set (a curved 2-D path whose demonstrations
-//! spread widely at the start and agree at the end; every number is documented there), [`fig1_model`]
-//! learns it, and [`head_beside_path`] places a head beside a point of an undisturbed run, watching that
+//! [`Fig1Demos`] (and its shorthands [`fig1_demonstrations`], [`fig1_model`]) builds and learns a
+//! Fig.-1-like demonstration set (a curved 2-D path whose demonstrations spread widely at the start and
+//! agree at the end; every number is documented there), and [`head_beside_path`] places a head beside a point of an undisturbed run, watching that
 //! point or looking away from it. [`PlanarRun::path_deviation`] measures how far a run strays from another
 //! run's path.
 
