@@ -1,10 +1,25 @@
 //! Closed-loop validation in MuJoCo (SPEC.md section 5): the simulated robot, built from the same
-//! `models/wam7.urdf` that the project's own dynamics read.
+//! `models/wam7.urdf` that the project's own dynamics read, its scene, the scenarios, the closed loop at
+//! 1 kHz and the metrics of a run.
+//!
+//! | module | concept |
+//! | --- | --- |
+//! | [`robot`] | the URDF in MuJoCo, armature added |
+//! | [`scene`] | table, task object, the user's head (mocap), torque motors |
+//! | [`mocap`] | head poses at 30 Hz with latency, jitter and dropouts |
+//! | [`scenario`] | `none`, `intrude` and its presets, `walk-through`, `push`, `tracking-dropout` |
+//! | [`run`] | the closed loop |
+//! | [`metrics`] | `metrics.json` |
+//! | [`hold`] | gravity compensation alone, the first check |
 //!
 //! MuJoCo's native library comes from PyPI's `mujoco` wheel (`scripts/fetch-mujoco`), at exactly the
 //! version that mujoco-rs binds.
 pub mod hold;
+pub mod metrics;
+pub mod mocap;
 pub mod robot;
+pub mod run;
+pub mod scenario;
 pub mod scene;
 
 pub use hold::{HoldReport, hold_pose};

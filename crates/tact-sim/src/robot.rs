@@ -9,6 +9,12 @@ pub enum SimError {
     /// MuJoCo refused the file.
     #[error("{file}: MuJoCo could not load it: {message}")]
     Load { file: PathBuf, message: String },
+    /// A task could not be set up (learning failed, or its start is out of reach).
+    #[error("task set-up: {0}")]
+    Setup(String),
+    /// The simulation produced a non-finite state.
+    #[error("the simulation diverged at t = {time} s")]
+    Diverged { time: f64 },
     /// The armature does not match the model's degrees of freedom.
     #[error("{file}: armature has {given} entries, the model has {dofs} degrees of freedom")]
     Armature {

@@ -1,0 +1,156 @@
+//! The metrics of one run, as `metrics.json` carries them.
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+use tact_control::Telemetry;
+use tact_robot::RobotModel;
+
+/// Percentiles of the controller's cycle time [µs].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct CycleTimes {
+    pub p50: f64,
+    pub p99: f64,
+    pub max: f64,
+}
+
+/// The metrics of a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Metrics {
+    /// Smallest distance from the head's centre to the robot's collision geometry (no margin) [m].
+    pub min_head_distance_m: f64,
+    /// Sim time at which the phase clock reached the movement's nominal duration [s]; `None` if it never
+    /// did within the run's time limit.
+    pub completion_time_s: Option<f64>,
+    /// Distance from the tool's final position to the last attractor μ_K [m].
+    pub final_error_m: f64,
+    /// Largest distance from a point of this run's tool path to the undisturbed path (the same task,
+    /// controller and seed with no user) [m]; 0 for the undisturbed run.
+    pub max_deviation_m: f64,
+    /// Largest |τ_i| over the run [N·m].
+    pub peak_torque_nm: f64,
+    /// ∫ r dt [s].
+    pub risk_integral_s: f64,
+    /// Lowest phase rate α over the run [1/s].
+    pub min_phase_rate: f64,
+    /// Times the controller fell back to its safe torque (mode (b)).
+    pub fallbacks: u64,
+    /// Steps with at least one torque at its limit.
+    pub saturated_steps: u64,
+    /// Largest joint limit violation [rad] (0 when the limits held).
+    pub joint_limit_violation_rad: f64,
+    /// Controller cycle time.
+    pub cycle_us: CycleTimes,
+    /// Steps simulated.
+    pub steps: usize,
+}
+
+/// Accumulates [`Metrics`] step by step.
+#[derive(Debug)]
+pub struct MetricsRecorder {
+    limits: Vec<(f64, f64)>,
+    reference: Option<Vec<Vector3<f64>>>,
+    min_distance: f64,
+    max_deviation: f64,
+    peak_torque: f64,
+    risk_integral: f64,
+    min_phase_rate: f64,
+    saturated_steps: u64,
+    limit_violation: f64,
+    cycle_us: Vec<f64>,
+    last_tool: Vector3<f64>,
+}
+
+impl MetricsRecorder {
+    /// A recorder for `robot`, sized for `steps`, with the undisturbed path to measure deviation from.
+    pub fn new(robot: &RobotModel, steps: usize, reference: Option<Vec<Vector3<f64>>>) -> Self {
+        Self {
+            limits: robot
+                .limits()
+                .iter()
+                .map(|l| (l.position_lower, l.position_upper))
+                .collect(),
+            reference,
+            min_distance: f64::INFINITY,
+            max_deviation: 0.0,
+            peak_torque: 0.0,
+            risk_integral: 0.0,
+            min_phase_rate: f64::INFINITY,
+            saturated_steps: 0,
+            limit_violation: 0.0,
+            cycle_us: Vec::with_capacity(steps),
+            last_tool: Vector3::zeros(),
+        }
+    }
+
+    /// One step.
+    #[allow(clippy::too_many_arguments)]
+    pub fn record(
+        &mut self,
+        _t: f64,
+        dt: f64,
+        tool: &Vector3<f64>,
+        tau: &[f64],
+        head_distance: f64,
+        telemetry: &Telemetry,
+        cycle_us: f64,
+    ) {
+        self.min_distance = self.min_distance.min(head_distance);
+        self.peak_torque = tau.iter().fold(self.peak_torque, |m, v| m.max(v.abs()));
+        self.risk_integral += telemetry.risk * dt;
+        self.min_phase_rate = self.min_phase_rate.min(telemetry.phase_rate);
+        if telemetry.saturated_joints > 0 {
+            self.saturated_steps += 1;
+        }
+        if let Some(reference) = &self.reference {
+            let nearest = reference
+                .iter()
+                .map(|p| (p - tool).norm_squared())
+                .fold(f64::INFINITY, f64::min)
+                .sqrt();
+            self.max_deviation = self.max_deviation.max(nearest);
+        }
+        self.cycle_us.push(cycle_us);
+        self.last_tool = *tool;
+    }
+
+    /// Notes the joint positions of a step, for the limit metric.
+    pub fn record_joints(&mut self, q: &[f64]) {
+        for (v, (lo, hi)) in q.iter().zip(&self.limits) {
+            self.limit_violation = self.limit_violation.max(lo - v).max(v - hi);
+        }
+    }
+
+    /// The metrics, given when the movement completed and its goal.
+    pub fn finish(mut self, completed_at: Option<f64>, goal: &Vector3<f64>) -> Metrics {
+        let steps = self.cycle_us.len();
+        self.cycle_us.sort_by(f64::total_cmp);
+        let pct = |p: f64| {
+            if steps == 0 {
+                0.0
+            } else {
+                self.cycle_us[((steps - 1) as f64 * p).round() as usize]
+            }
+        };
+        Metrics {
+            min_head_distance_m: self.min_distance,
+            completion_time_s: completed_at,
+            final_error_m: (self.last_tool - goal).norm(),
+            max_deviation_m: self.max_deviation,
+            peak_torque_nm: self.peak_torque,
+            risk_integral_s: self.risk_integral,
+            min_phase_rate: if self.min_phase_rate.is_finite() {
+                self.min_phase_rate
+            } else {
+                0.0
+            },
+            fallbacks: 0,
+            saturated_steps: self.saturated_steps,
+            joint_limit_violation_rad: self.limit_violation.max(0.0),
+            cycle_us: CycleTimes {
+                p50: pct(0.5),
+                p99: pct(0.99),
+                max: pct(1.0),
+            },
+            steps,
+        }
+    }
+}
