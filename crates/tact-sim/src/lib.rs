@@ -14,6 +14,7 @@
 //!
 //! MuJoCo's native library comes from PyPI's `mujoco` wheel (`scripts/fetch-mujoco`), at exactly the
 //! version that mujoco-rs binds.
+pub mod controllers;
 pub mod hold;
 pub mod metrics;
 pub mod mocap;

@@ -1,0 +1,81 @@
+//! The controllers a study can compare, built by name for a task.
+use std::sync::Arc;
+
+use tact_control::{Controller, ControllerParams, Superposition};
+
+use crate::robot::SimError;
+use crate::run::TaskSetup;
+
+/// The control modes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerKind {
+    /// Mode (a): the paper's force superposition through inverse dynamics.
+    Superposition,
+    /// Mode (b), strict (lexicographic) priorities.
+    QpStrict,
+    /// Mode (b), weighted priorities.
+    QpWeighted,
+}
+
+/// The valid controller names, for messages.
+pub const CONTROLLER_NAMES: &[&str] = &["superposition", "qp-strict", "qp-weighted"];
+
+impl ControllerKind {
+    /// From its command-line name.
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "superposition" => Some(Self::Superposition),
+            "qp-strict" => Some(Self::QpStrict),
+            "qp-weighted" => Some(Self::QpWeighted),
+            _ => None,
+        }
+    }
+    /// Its command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Superposition => "superposition",
+            Self::QpStrict => "qp-strict",
+            Self::QpWeighted => "qp-weighted",
+        }
+    }
+}
+
+/// Options of the controllers beyond their defaults.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ControllerOptions {
+    /// Mode (b): enforce the distance barrier d ≥ d_min.
+    pub barrier: bool,
+}
+
+/// The shared parameters for a task: the controlled point is the task's (the tray, the iron's sole).
+pub fn task_params(setup: &TaskSetup) -> ControllerParams {
+    ControllerParams {
+        tool_point: setup.tool_point,
+        ..ControllerParams::default()
+    }
+}
+
+/// Builds a controller of `kind` for `setup`.
+pub fn build_controller(
+    kind: ControllerKind,
+    setup: &TaskSetup,
+    options: &ControllerOptions,
+) -> Result<Box<dyn Controller + Send>, SimError> {
+    let params = task_params(setup);
+    let robot = Arc::clone(&setup.robot);
+    let skill = Arc::clone(&setup.skill);
+    let err = |e: tact_control::ControlError| SimError::Setup(e.to_string());
+    match kind {
+        ControllerKind::Superposition => Ok(Box::new(
+            Superposition::new(robot, skill, params).map_err(err)?,
+        )),
+        ControllerKind::QpStrict | ControllerKind::QpWeighted => {
+            let _ = options;
+            Err(SimError::Setup(format!(
+                "controller {} is being integrated",
+                kind.name()
+            )))
+        }
+    }
+}
