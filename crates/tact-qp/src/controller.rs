@@ -44,6 +44,9 @@ struct Prepared {
     soft_a: DMatrix<f64>,
     soft_b: Vec<f64>,
     soft_on: Vec<bool>,
+    /// Offset added to every level-1 bound: −Lσ (L = number of levels below the hard one), so
+    /// that the relaxations s* + (k − 1)σ of the lower levels end at s* on the exact rows.
+    row_shift: f64,
     /// Barrier row over q̈ (nᵀ J_O) and its bound β (aᵀ q̈ ≥ β).
     bar_a: Vec<f64>,
     // Levels over q̈: residual_j = A_j q̈ − c_j (A already weighted by √W for the task).
@@ -73,11 +76,22 @@ struct Prepared {
     thr3: f64,
     z3: DMatrix<f64>,
     r3dim: usize,
+    /// Orthonormal basis (columns, q̈-space) of the row space of A2 (first k2 columns) and of
+    /// A3 within the null space of A2 (next k3 columns): keeping A2 q̈ and A3 q̈ at their optimum
+    /// is the same as keeping these independent rows there.
+    keep: DMatrix<f64>,
+    k2: usize,
+    k3: usize,
     // Weighted closed form.
     hw: DMatrix<f64>,
     gw: Vec<f64>,
     /// Kept minimal violation of the level-1 rows, per slack (n joints + barrier).
     s_star: Vec<f64>,
+    /// Projection candidate scratch: violated rows and their Gram matrix.
+    vrows: DMatrix<f64>,
+    vgram: DMatrix<f64>,
+    vres: Vec<f64>,
+    vidx: Vec<usize>,
     /// Copies of τ_prev and h (level-1 candidates).
     tau_prev: Vec<f64>,
     bias: Vec<f64>,
@@ -106,6 +120,7 @@ impl Prepared {
             soft_a: m(2 * n + 1, n),
             soft_b: v(2 * n + 1),
             soft_on: vec![false; 2 * n + 1],
+            row_shift: 0.0,
             bar_a: v(n),
             safety_on: false,
             activity: 0.0,
@@ -131,9 +146,16 @@ impl Prepared {
             thr3: 0.0,
             z3: m(n, n),
             r3dim: 0,
+            keep: m(n, n),
+            k2: 0,
+            k3: 0,
             hw: m(n, n),
             gw: v(n),
             s_star: v(n + 1),
+            vrows: m(2 * n + 1, n),
+            vgram: m(2 * n + 1, 2 * n + 1),
+            vres: v(2 * n + 1),
+            vidx: vec![0; 2 * n + 1],
             tau_prev: v(n),
             bias: v(n),
         }
@@ -215,7 +237,7 @@ impl Prepared {
             for j in 0..n {
                 v += self.soft_a[(r, j)] * u[j];
             }
-            let mut bound = self.soft_b[r];
+            let mut bound = self.soft_b[r] + self.row_shift;
             if with_sstar {
                 bound += self.s_star[self.slack_of(r)] + extra;
             }
@@ -238,6 +260,57 @@ impl Prepared {
         }
     }
 
+    /// Moves u onto the level-1 rows it violates (minimum-norm correction, rows aimed at
+    /// `target` inside their bound), then clamps into the box; two passes. A heuristic that only
+    /// produces a candidate point; feasibility is checked by the caller.
+    fn project_rows(&mut self, u: &mut [f64], shrink: f64, target: f64) {
+        let n = self.n;
+        for _pass in 0..2 {
+            let mut k = 0;
+            for r in 0..(2 * n + 1) {
+                if !self.soft_on[r] {
+                    continue;
+                }
+                let mut v = -(self.soft_b[r] + self.row_shift);
+                for j in 0..n {
+                    v += self.soft_a[(r, j)] * u[j];
+                }
+                if v > -target {
+                    for j in 0..n {
+                        self.vrows[(k, j)] = self.soft_a[(r, j)];
+                    }
+                    self.vres[k] = v + target;
+                    self.vidx[k] = r;
+                    k += 1;
+                }
+            }
+            if k == 0 {
+                return;
+            }
+            for a in 0..k {
+                for b in 0..k {
+                    let mut g = if a == b { 1e-12 } else { 0.0 };
+                    for j in 0..n {
+                        g += self.vrows[(a, j)] * self.vrows[(b, j)];
+                    }
+                    self.vgram[(a, b)] = g;
+                }
+            }
+            if !cholesky(&mut self.vgram, k) {
+                return;
+            }
+            cholesky_solve(&self.vgram, k, &mut self.vres[..k]);
+            for j in 0..n {
+                let mut d = 0.0;
+                for a in 0..k {
+                    d += self.vrows[(a, j)] * self.vres[a];
+                }
+                u[j] -= d;
+            }
+            self.clamp_u(u, shrink);
+        }
+    }
+
     /// Largest violation of the level-1 rows by u, per slack.
     fn violation(&self, u: &[f64], out: &mut [f64]) {
         let n = self.n;
@@ -246,7 +319,7 @@ impl Prepared {
             if !self.soft_on[r] {
                 continue;
             }
-            let mut v = -self.soft_b[r];
+            let mut v = -(self.soft_b[r] + self.row_shift);
             for j in 0..n {
                 v += self.soft_a[(r, j)] * u[j];
             }
@@ -258,13 +331,20 @@ impl Prepared {
     /// Builds the closed-form hierarchy's null-space chain (strict mode).
     fn build_chain(&mut self, rank: f64) {
         let (n, mt) = (self.n, self.mt);
+        self.k2 = 0;
+        self.k3 = 0;
         if self.safety_on {
             self.b2.copy_from(&self.a2);
             jacobi_svd(&mut self.b2, NS, n, &mut self.v2, &mut self.s2);
             self.thr2 = rank * self.a2.norm();
             let mut r = 0;
             for k in 0..n {
-                if !(self.s2[k] > self.thr2) {
+                if self.s2[k] > self.thr2 {
+                    for i in 0..n {
+                        self.keep[(i, self.k2)] = self.v2[(i, k)];
+                    }
+                    self.k2 += 1;
+                } else {
                     for i in 0..n {
                         self.z2[(i, r)] = self.v2[(i, k)];
                     }
@@ -293,14 +373,22 @@ impl Prepared {
         self.thr3 = rank * self.a3.norm();
         let mut r = 0;
         for k in 0..r2 {
-            if !(self.s3[k] > self.thr3) {
-                for i in 0..n {
-                    let mut s = 0.0;
-                    for l in 0..r2 {
-                        s += self.z2[(i, l)] * self.v3[(l, k)];
-                    }
-                    self.z3[(i, r)] = s;
+            let range = self.s3[k] > self.thr3;
+            let col = if range { self.k2 + self.k3 } else { r };
+            for i in 0..n {
+                let mut s = 0.0;
+                for l in 0..r2 {
+                    s += self.z2[(i, l)] * self.v3[(l, k)];
                 }
+                if range {
+                    self.keep[(i, col)] = s;
+                } else {
+                    self.z3[(i, col)] = s;
+                }
+            }
+            if range {
+                self.k3 += 1;
+            } else {
                 r += 1;
             }
         }
@@ -1036,10 +1124,11 @@ impl QpController {
         }
         if fast {
             // Any point of the box meeting every row certifies s* = 0 (exact): the closed-form
-            // optimum of the levels below, then it, τ_prev and h clamped into the box.
-            for cand in 0..4 {
+            // optimum of the levels below, then it, τ_prev and h clamped into the box, then the
+            // closed-form optimum projected onto the rows it violates.
+            for cand in 0..5 {
                 let src: &[f64] = match cand {
-                    0 | 1 => &sc.tau,
+                    0 | 1 | 4 => &sc.tau,
                     2 => &pr.tau_prev,
                     _ => &pr.bias,
                 };
@@ -1050,6 +1139,10 @@ impl QpController {
                     pr.clamp_u(&mut sc.u, shrink);
                     true
                 };
+                if cand == 4 {
+                    // The closed-form torque moved onto the rows it violates.
+                    pr.project_rows(&mut sc.u, shrink, 1e-9);
+                }
                 if ok && pr.feasible(&sc.u, shrink, false, 0.0) {
                     pr.s_star.iter_mut().for_each(|v| *v = 0.0);
                     slot.status = LevelStatus::FastPath;
@@ -1057,13 +1150,15 @@ impl QpController {
                 }
             }
         }
-        // Clarabel: min ½‖s‖² s.t. box, rows − s ≤ b, s ≥ 0.
+        // Clarabel: min Σ (½ s² + s) s.t. box, rows − s ≤ b, s ≥ 0. (With ½‖s‖² alone the
+        // objective near s = 0 is below the gap tolerance and s would only be resolved to ~1e-5.)
         let qp = &mut self.qp.l1;
         qp.p.fill(0.0);
+        qp.q.iter_mut().for_each(|v| *v = 0.0);
         for j in n..(2 * n + 1) {
             qp.p[(j, j)] = 1.0;
+            qp.q[j] = 1.0;
         }
-        qp.q.iter_mut().for_each(|v| *v = 0.0);
         qp.a.fill(0.0);
         fill_box(pr, &mut qp.a, &mut qp.b, 0, shrink);
         for r in 0..(2 * n + 1) {
@@ -1073,7 +1168,7 @@ impl QpController {
                     qp.a[(row, j)] = pr.soft_a[(r, j)];
                 }
                 qp.a[(row, n + pr.slack_of(r))] = -1.0;
-                qp.b[row] = pr.soft_b[r];
+                qp.b[row] = pr.soft_b[r] + pr.row_shift;
             } else {
                 qp.b[row] = 1.0;
             }
@@ -1112,6 +1207,7 @@ impl QpController {
         let sig = self.settings.tolerances.soft_margin;
         let accept = self.settings.solver.accept_almost_solved;
         let rank = self.settings.tolerances.rank;
+        self.pr.row_shift = -3.0 * sig;
         self.pr.build_chain(rank);
         let n = self.pr.n;
 
@@ -1135,7 +1231,7 @@ impl QpController {
 
         // Whole cascade in closed form?
         let safety_on = self.pr.safety_on;
-        if fast && self.check_tau(2.0 * eps, sig) {
+        if fast && self.check_tau(2.0 * eps) {
             for l in [Level::Safety, Level::Task, Level::Posture] {
                 if l <= last {
                     self.tel.levels[l.index()].status = if l == Level::Safety && !safety_on {
@@ -1177,7 +1273,7 @@ impl QpController {
                 pr.qdd_of_u(&sc.u_anchor, &mut sc.x);
                 pr.cascade(Level::Task, last, &mut sc.x, &mut sc.y, &mut sc.z);
                 self.tau_from_x();
-                if self.check_tau(eps, 2.0 * sig) {
+                if self.check_tau(eps) {
                     self.mark_fast(Level::Task, last);
                     return Ok(());
                 }
@@ -1190,7 +1286,7 @@ impl QpController {
                 pr.tau_of_u(&sc.u, &mut sc.tau);
                 return Ok(());
             }
-            if fast && self.check_tau(eps, 2.0 * sig) {
+            if fast && self.check_tau(eps) {
                 self.mark_fast(Level::Task, last);
                 return Ok(());
             }
@@ -1202,21 +1298,8 @@ impl QpController {
             let qp = &mut self.qp.l3;
             fill_objective(pr, qp, Level::Task);
             qp.a.fill(0.0);
-            for i in 0..NS {
-                qp.b[i] = 0.0;
-            }
-            if anchored {
-                fill_kept(
-                    pr,
-                    &mut qp.a,
-                    &mut qp.b,
-                    0,
-                    &pr.r2,
-                    NS,
-                    &self.sc.u_anchor,
-                    rank,
-                );
-            }
+            let k2 = if anchored { pr.k2 } else { 0 };
+            fill_kept(pr, &mut qp.a, &mut qp.b, 0, NS, 0..k2, &self.sc.u_anchor);
             fill_level_rows(pr, &mut qp.a, &mut qp.b, NS, eps, 2.0 * sig);
             let slot = &mut self.tel.levels[Level::Task.index()];
             run_qp(
@@ -1246,7 +1329,7 @@ impl QpController {
             pr.qdd_of_u(&sc.u_anchor, &mut sc.x);
             pr.cascade(Level::Posture, last, &mut sc.x, &mut sc.y, &mut sc.z);
             self.tau_from_x();
-            if self.check_tau(0.0, 3.0 * sig) {
+            if self.check_tau(0.0) {
                 self.tel.levels[Level::Posture.index()].status = LevelStatus::FastPath;
                 return Ok(());
             }
@@ -1256,30 +1339,15 @@ impl QpController {
             let qp = &mut self.qp.l4;
             fill_objective(pr, qp, Level::Posture);
             qp.a.fill(0.0);
-            for i in 0..(NS + pr.mt) {
-                qp.b[i] = 0.0;
-            }
-            if safety_on {
-                fill_kept(
-                    pr,
-                    &mut qp.a,
-                    &mut qp.b,
-                    0,
-                    &pr.r2,
-                    NS,
-                    &self.sc.u_anchor,
-                    rank,
-                );
-            }
+            let kk = pr.k2 + pr.k3;
             fill_kept(
                 pr,
                 &mut qp.a,
                 &mut qp.b,
-                NS,
-                &pr.r3,
-                pr.mt,
+                0,
+                NS + pr.mt,
+                0..kk,
                 &self.sc.u_anchor,
-                rank,
             );
             fill_level_rows(pr, &mut qp.a, &mut qp.b, NS + pr.mt, 0.0, 3.0 * sig);
             let slot = &mut self.tel.levels[Level::Posture.index()];
@@ -1318,6 +1386,7 @@ impl QpController {
         let last = self.settings.lowest_level;
         let n = self.pr.n;
         let (ws, wtk, wp) = self.weights_now(&wt, last);
+        self.pr.row_shift = -sig;
         // Closed form: H q̈ = g.
         {
             let pr = &mut self.pr;
@@ -1365,7 +1434,7 @@ impl QpController {
             return Ok(());
         }
         self.sc.tau.copy_from_slice(&self.sc.tau_c);
-        if fast && self.check_tau(0.0, sig) {
+        if fast && self.check_tau(0.0) {
             self.tel.weighted.status = LevelStatus::FastPath;
             return Ok(());
         }
@@ -1439,10 +1508,12 @@ impl QpController {
         }
     }
 
-    /// Is `sc.tau` feasible for a level with box shrink `shrink` and row relaxation s* + `extra`?
-    fn check_tau(&mut self, shrink: f64, extra: f64) -> bool {
+    /// Is `sc.tau` feasible for a level with box shrink `shrink`, with the level-1 rows relaxed by
+    /// s* only (tighter than any level's own rows, which add a margin: a candidate that passes is
+    /// feasible, hence optimal, for the level, and the margin is never used up by a fast path)?
+    fn check_tau(&mut self, shrink: f64) -> bool {
         let (pr, sc) = (&self.pr, &mut self.sc);
-        pr.u_of_tau(&sc.tau, &mut sc.u) && pr.feasible(&sc.u, shrink, true, extra)
+        pr.u_of_tau(&sc.tau, &mut sc.u) && pr.feasible(&sc.u, shrink, true, 0.0)
     }
 }
 
@@ -1522,7 +1593,7 @@ fn fill_level_rows(
             for j in 0..n {
                 a[(row, j)] = pr.soft_a[(r, j)];
             }
-            b[row] = pr.soft_b[r] + pr.s_star[pr.slack_of(r)] + extra;
+            b[row] = pr.soft_b[r] + pr.row_shift + pr.s_star[pr.slack_of(r)] + extra;
         } else {
             for j in 0..n {
                 a[(row, j)] = 0.0;
@@ -1532,35 +1603,44 @@ fn fill_level_rows(
     }
 }
 
-/// Kept-optimum rows (ZeroCone) at `row0`: R u = R u*, each row normalised; rows of negligible
-/// norm become 0 = 0.
-#[allow(clippy::too_many_arguments)]
+/// Kept-optimum rows (ZeroCone) at `row0`, `rows` of them: for each basis column g of
+/// `pr.keep[.., cols]` (q̈-space), gᵀ T u = gᵀ T u*, normalised; the remaining rows are 0 = 0.
 fn fill_kept(
     pr: &Prepared,
     a: &mut DMatrix<f64>,
     b: &mut [f64],
     row0: usize,
-    r: &DMatrix<f64>,
-    k: usize,
+    rows: usize,
+    cols: std::ops::Range<usize>,
     u_star: &[f64],
-    rank: f64,
 ) {
     let n = pr.n;
-    let fro = r.norm();
-    for i in 0..k {
-        let nu = (0..n).map(|j| r[(i, j)].powi(2)).sum::<f64>().sqrt();
-        if nu > rank * fro && nu > 0.0 {
+    for i in 0..rows {
+        let row = row0 + i;
+        for j in 0..n {
+            a[(row, j)] = 0.0;
+        }
+        b[row] = 0.0;
+    }
+    for (i, col) in cols.enumerate() {
+        let row = row0 + i;
+        let mut nu = 0.0;
+        for j in 0..n {
+            let mut v = 0.0;
+            for l in 0..n {
+                v += pr.keep[(l, col)] * pr.t[(l, j)];
+            }
+            a[(row, j)] = v;
+            nu += v * v;
+        }
+        let nu: f64 = nu.sqrt();
+        if nu > 0.0 {
             let mut v = 0.0;
             for j in 0..n {
-                a[(row0 + i, j)] = r[(i, j)] / nu;
-                v += r[(i, j)] * u_star[j];
+                a[(row, j)] /= nu;
+                v += a[(row, j)] * u_star[j];
             }
-            b[row0 + i] = v / nu;
-        } else {
-            for j in 0..n {
-                a[(row0 + i, j)] = 0.0;
-            }
-            b[row0 + i] = 0.0;
+            b[row] = v;
         }
     }
 }

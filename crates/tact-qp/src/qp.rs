@@ -51,6 +51,8 @@ pub(crate) fn clarabel_settings(s: &SolverSettings) -> DefaultSettings<f64> {
         tol_gap_rel: s.tol_gap_rel,
         tol_feas: s.tol_feas,
         tol_ktratio: s.tol_ktratio,
+        static_regularization_constant: s.static_regularization,
+        iterative_refinement_enable: s.iterative_refinement,
         presolve_enable: false,
         equilibrate_enable: false,
         input_sparse_dropzeros: false,

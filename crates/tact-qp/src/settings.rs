@@ -81,10 +81,13 @@ pub struct Tolerances {
     /// level and the weighted QP by 0), so that the optimum of a level is strictly inside the box
     /// of the level below it. The final torque always satisfies the exact box. Default 1e-6.
     pub box_margin: f64,
-    /// Margin σ by which the kept minimal violation of the level-1 rows (joint limits, barrier)
-    /// is relaxed below level 1: level k (2..4) allows violation s* + (k − 1)σ, the weighted QP
-    /// s* + σ, in the rows' normalised units (a row is divided by the 2-norm of its coefficients
-    /// over the scaled torques, whose box is [−1, 1]). Default 1e-6.
+    /// Margin σ of the level-1 rows (joint limits, barrier), in the rows' normalised units (a row
+    /// is divided by the 2-norm of its coefficients over the scaled torques, whose box is
+    /// [−1, 1]). The hard level finds the minimal violation s* of the rows tightened by Lσ
+    /// (L = 3 strict, 1 weighted); level k = 2..4 keeps them within s* + (k − 1)σ of the
+    /// tightened rows and the weighted QP within s* + σ, so the final torque meets the exact rows
+    /// within s* (exactly when s* = 0) while each level's optimum is strictly feasible for the
+    /// level below. Default 1e-6.
     pub soft_margin: f64,
     /// Relative rank threshold of the closed-form hierarchy (singular values below
     /// `rank · ‖A‖_F` are treated as zero) and of the kept-optimum equality rows. Default 1e-10.
@@ -119,6 +122,16 @@ pub struct SolverSettings {
     pub tol_feas: f64,
     /// Clarabel `tol_ktratio`. Default 1e-6.
     pub tol_ktratio: f64,
+    /// Clarabel `static_regularization_constant`. Default 1e-10 (Clarabel's own default, 1e-8,
+    /// stalls the kept-optimum equality rows of the strict levels at a primal residual of about
+    /// 1e-8 and ends in `AlmostSolved`; the crate's data are normalised, so the smaller constant
+    /// is safe).
+    pub static_regularization: f64,
+    /// Clarabel `iterative_refinement_enable`. Default true. Turning it off saves about 30 % of
+    /// the solve time on these small problems, but on the crate's stress states about 1 solve in
+    /// 1000 then ends in `AlmostSolved` (mostly the level-1 problem, whose objective ignores the
+    /// torques).
+    pub iterative_refinement: bool,
     /// Accept `AlmostSolved` (reduced accuracy) as success. Default false: it counts as a solver
     /// failure and the cycle falls back.
     pub accept_almost_solved: bool,
@@ -133,6 +146,8 @@ impl Default for SolverSettings {
             tol_gap_rel: 1e-8,
             tol_feas: 1e-8,
             tol_ktratio: 1e-6,
+            static_regularization: 1e-10,
+            iterative_refinement: true,
             accept_almost_solved: false,
         }
     }

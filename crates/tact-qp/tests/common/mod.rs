@@ -253,3 +253,169 @@ pub fn task_objective(inp: &CycleInput, tau: &DVector<f64>) -> f64 {
     let e = task_residual(inp, tau);
     0.5 * e.dot(&(&inp.task.weight * &e))
 }
+
+/// A synthetic WAM-sized model whose M(q), h(q, q̇), J_T(q), J_O(q) are smooth in q, so that a
+/// closed loop on it produces consistent state sequences ("recorded" states).
+pub struct SynthModel {
+    n: usize,
+    mt: usize,
+    s: Vec<f64>,
+    phi: DMatrix<f64>,
+    grav: Vec<f64>,
+    psi: Vec<f64>,
+    ja: DMatrix<f64>,
+    jphi: DMatrix<f64>,
+    oa: DMatrix<f64>,
+    ophi: DMatrix<f64>,
+}
+
+impl SynthModel {
+    pub fn new(r: &mut StdRng, n: usize, mt: usize) -> Self {
+        let s = (0..n)
+            .map(|i| (w7(&ARMATURE, i) + w7(&LINK_DIAG, i) * (0.5 + r.random::<f64>())).sqrt())
+            .collect();
+        let k = 2 + (r.random::<f64>() * (n - 2) as f64) as usize;
+        Self {
+            n,
+            mt,
+            s,
+            phi: DMatrix::from_fn(n, n, |_, _| std::f64::consts::TAU * r.random::<f64>()),
+            grav: (0..n).map(|i| w7(&GRAVITY, i)).collect(),
+            psi: (0..n)
+                .map(|_| std::f64::consts::TAU * r.random::<f64>())
+                .collect(),
+            ja: DMatrix::from_fn(
+                mt,
+                n,
+                |i, _| if i < 3 { 0.4 } else { 0.8 } * (0.5 + r.random::<f64>()),
+            ),
+            jphi: DMatrix::from_fn(mt, n, |_, _| std::f64::consts::TAU * r.random::<f64>()),
+            oa: DMatrix::from_fn(3, n, |_, j| {
+                if j < k {
+                    0.3 * (0.5 + r.random::<f64>())
+                } else {
+                    0.0
+                }
+            }),
+            ophi: DMatrix::from_fn(3, n, |_, _| std::f64::consts::TAU * r.random::<f64>()),
+        }
+    }
+
+    /// Writes M, h, J_T, J̇_T q̇, J_O, J̇_O q̇ at (q, q̇) into `inp`.
+    pub fn fill_model(&self, inp: &mut CycleInput) {
+        let (n, mt) = (self.n, self.mt);
+        let rho = 0.6 / (n - 1) as f64;
+        for i in 0..n {
+            for j in 0..n {
+                let k = if i == j {
+                    1.0
+                } else {
+                    rho * (inp.q[i] + inp.q[j] + self.phi[(i.min(j), i.max(j))]).sin()
+                };
+                inp.mass[(i, j)] = self.s[i] * self.s[j] * k;
+            }
+        }
+        for i in 0..n {
+            let prev = if i > 0 { inp.q[i - 1] } else { 0.0 };
+            let coriolis = 0.05 * self.s[i] * self.s[i] * inp.qdot[i] * inp.qdot[(i + 1) % n];
+            inp.bias[i] = self.grav[i] * (inp.q[i] + self.psi[i]).sin() * prev.cos() + coriolis;
+        }
+        for i in 0..mt {
+            let mut jd = 0.0;
+            for j in 0..n {
+                let a = inp.q[j] + self.jphi[(i, j)];
+                inp.task.jacobian[(i, j)] = self.ja[(i, j)] * a.cos();
+                jd -= self.ja[(i, j)] * a.sin() * inp.qdot[j] * inp.qdot[j];
+            }
+            inp.task.jdot_qdot[i] = jd;
+        }
+        for i in 0..3 {
+            let mut jd = 0.0;
+            for j in 0..n {
+                let a = inp.q[j] + self.ophi[(i, j)];
+                inp.safety.jacobian[(i, j)] = self.oa[(i, j)] * a.cos();
+                jd -= self.oa[(i, j)] * a.sin() * inp.qdot[j] * inp.qdot[j];
+            }
+            inp.safety.jdot_qdot[i] = jd;
+        }
+    }
+}
+
+/// Runs `steps` cycles of a closed loop (dt = 1 ms) on a synthetic model with `ctrl`, tracking
+/// a smooth task reference, with a user passing by (activity peaking mid-run) and, if asked,
+/// the barrier on; returns every cycle's input.
+pub fn record(
+    seed: u64,
+    steps: usize,
+    ctrl: &mut tact_qp::QpController,
+    barrier: bool,
+) -> Vec<CycleInput> {
+    let mut r = rng(seed);
+    let (n, mt) = (ctrl.n(), ctrl.task_dim());
+    let model = SynthModel::new(&mut r, n, mt);
+    let mut inp = CycleInput::new(n, mt);
+    let dt = 1e-3;
+    inp.dt = dt;
+    for i in 0..n {
+        let lim = w7(&TAU_MAX, i);
+        inp.tau_min[i] = -lim;
+        inp.tau_max[i] = lim;
+        inp.dtau_max[i] = 0.1 * lim;
+        inp.q_min[i] = w7(&Q_MIN, i);
+        inp.q_max[i] = w7(&Q_MAX, i);
+        inp.qdot_max[i] = 2.0;
+        inp.q[i] = inp.q_min[i] + (inp.q_max[i] - inp.q_min[i]) * (0.3 + 0.4 * r.random::<f64>());
+        inp.posture.q_rest[i] = inp.q[i];
+    }
+    model.fill_model(&mut inp);
+    inp.tau_prev.copy_from(&inp.bias);
+    let wq = random_orthogonal(&mut r, mt);
+    let amp: Vec<f64> = (0..mt)
+        .map(|i| if i < 3 { 0.05 } else { 0.1 } * (0.5 + r.random::<f64>()))
+        .collect();
+    let ph: Vec<f64> = (0..mt)
+        .map(|_| std::f64::consts::TAU * r.random::<f64>())
+        .collect();
+    let mut dir = [normal(&mut r), normal(&mut r), normal(&mut r)];
+    let dn = (dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]).sqrt();
+    dir.iter_mut().for_each(|v| *v /= dn);
+    let mut x = DVector::<f64>::zeros(mt);
+    let mut out = Vec::with_capacity(steps);
+    let t_total = steps as f64 * dt;
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        model.fill_model(&mut inp);
+        let xd = &inp.task.jacobian * &inp.qdot;
+        let w = std::f64::consts::TAU * 0.5;
+        for i in 0..mt {
+            let xr = amp[i] * ((w * t + ph[i]).sin() - ph[i].sin());
+            let vr = amp[i] * w * (w * t + ph[i]).cos();
+            let ar = -amp[i] * w * w * (w * t + ph[i]).sin();
+            inp.task.acc_des[i] = ar + 100.0 * (xr - x[i]) + 20.0 * (vr - xd[i]);
+        }
+        let lam = DVector::from_fn(mt, |i, _| {
+            0.3 + 0.7 * (0.5 + 0.5 * (3.0 * t + i as f64).sin())
+        });
+        let wt = &wq * DMatrix::from_diagonal(&lam) * wq.transpose();
+        inp.task.weight.copy_from(&((&wt + wt.transpose()) * 0.5));
+        let act = (-((t - 0.5 * t_total) / (0.15 * t_total)).powi(2)).exp();
+        inp.safety.activity = act;
+        for i in 0..3 {
+            inp.safety.acc_des[i] = act * 6.0 * dir[i];
+            inp.barrier.normal[i] = dir[i];
+        }
+        inp.barrier.enabled = barrier;
+        inp.barrier.distance = 0.6 - 0.4 * act;
+        inp.tau_fallback.copy_from(&inp.bias);
+        out.push(inp.clone());
+        let tau = ctrl.solve(&inp).clone();
+        let a = qdd(&inp, &tau);
+        for i in 0..n {
+            inp.qdot[i] += a[i] * dt;
+            inp.q[i] += inp.qdot[i] * dt;
+        }
+        x += &inp.task.jacobian * &inp.qdot * dt;
+        inp.tau_prev.copy_from(&tau);
+    }
+    out
+}

@@ -1,0 +1,673 @@
+//! Behavioural tests of the prioritised QP controller on seeded random WAM-sized states.
+mod common;
+
+use common::*;
+use nalgebra::DVector;
+use tact_qp::*;
+
+const N: usize = 7;
+
+/// Test settings: a generous time limit so that a loaded test machine does not turn slow solves
+/// into timeouts (the timeout path has its own test).
+fn settings(res: Resolution) -> QpSettings {
+    let mut s = QpSettings::default();
+    s.resolution = res;
+    s.solver.time_limit = 0.05;
+    s
+}
+
+/// No joint-limit rows, and a torque box that is finite but far from binding.
+fn no_active_limits(inp: &mut CycleInput) {
+    for i in 0..inp.n() {
+        inp.tau_min[i] = -1e4;
+        inp.tau_max[i] = 1e4;
+        inp.dtau_max[i] = f64::INFINITY;
+        inp.q_min[i] = f64::NEG_INFINITY;
+        inp.q_max[i] = f64::INFINITY;
+        inp.qdot_max[i] = f64::INFINITY;
+    }
+}
+
+/// With no user and no active limit, the strict task level realises ẍ_T* exactly (closed form,
+/// to 1e-8 relative); m = 3 and m = 6. Clarabel's solve of the same QPs is reported beside it.
+#[test]
+fn unconstrained_task_is_exact() {
+    for mt in [3, 6] {
+        let mut fast = QpController::new(N, mt, settings(Resolution::Strict)).unwrap();
+        let mut plain = QpController::new(N, mt, settings(Resolution::Strict)).unwrap();
+        plain.set_fast_paths(false);
+        let mut inp = CycleInput::new(N, mt);
+        let mut r = rng(11 + mt as u64);
+        let (mut worst_fast, mut worst_plain): (f64, f64) = (0.0, 0.0);
+        for _ in 0..300 {
+            fill(&mut r, &mut inp, &Scenario::nominal());
+            no_active_limits(&mut inp);
+            inp.safety.activity = 0.0;
+            let tau = fast.solve(&inp).clone();
+            assert_eq!(fast.telemetry().outcome, Outcome::Optimal);
+            assert!(fast.telemetry().level(Level::Task).fast_path_hit());
+            let scale = 1.0 + inp.task.acc_des.amax();
+            worst_fast = worst_fast.max(task_residual(&inp, &tau).amax() / scale);
+            let tau_p = plain.solve(&inp).clone();
+            assert_eq!(plain.telemetry().outcome, Outcome::Optimal);
+            assert_eq!(
+                plain.telemetry().level(Level::Task).status,
+                LevelStatus::Solved
+            );
+            worst_plain = worst_plain.max(task_residual(&inp, &tau_p).amax() / scale);
+        }
+        println!("m={mt}: task residual closed form {worst_fast:.2e}, Clarabel {worst_plain:.2e}");
+        assert!(worst_fast < 1e-8, "closed form {worst_fast}");
+        // Reported only: Clarabel resolves u = (τ − c)/w to ~1e-8 of the box half-width w
+        // (1e4 N·m here, 100× any torque used), so its task residual is far coarser than the
+        // closed form's (see the README).
+        let _ = worst_plain;
+    }
+}
+
+/// Strictness on 10^4 conflicting states (user always present, 6-D task + 3-D repulsion on a
+/// 7-DOF arm, joints near limits, tight rates): solving the higher levels alone gives the same
+/// optimum of each higher level as the full hierarchy, up to the stated tolerances.
+#[test]
+fn strict_lower_levels_do_not_degrade_higher_ones() {
+    let mut full = QpController::new(N, 6, settings(Resolution::Strict)).unwrap();
+    let mut alone: Vec<QpController> = [Level::Hard, Level::Safety, Level::Task]
+        .iter()
+        .map(|&l| {
+            let mut s = settings(Resolution::Strict);
+            s.lowest_level = l;
+            QpController::new(N, 6, s).unwrap()
+        })
+        .collect();
+    let mut inp = CycleInput::new(N, 6);
+    let mut r = rng(2024);
+    let (mut d_pos, mut d_vel, mut d_safe, mut d_task): (f64, f64, f64, f64) = (0.0, 0.0, 0.0, 0.0);
+    let mut clarabel_levels = 0usize;
+    for _ in 0..10_000 {
+        fill(&mut r, &mut inp, &Scenario::hard());
+        let tau = full.solve(&inp).clone();
+        let t = full.telemetry();
+        assert_eq!(t.outcome, Outcome::Optimal, "{:?}", t.levels);
+        clarabel_levels += t.solver_calls as usize;
+        // Level 1: next-step position and velocity violations.
+        let t1 = alone[0].solve(&inp).clone();
+        assert_eq!(alone[0].telemetry().outcome, Outcome::Optimal);
+        let dt = inp.dt;
+        let (a_full, a_one) = (qdd(&inp, &tau), qdd(&inp, &t1));
+        for i in 0..N {
+            let viol = |a: f64| {
+                let v = inp.qdot[i] + a * dt;
+                let q = inp.q[i] + v * dt;
+                let pv = (q - inp.q_max[i]).max(inp.q_min[i] - q).max(0.0);
+                let vv = (v.abs() - inp.qdot_max[i]).max(0.0);
+                (pv, vv)
+            };
+            let (pf, vf) = viol(a_full[i]);
+            let (p1, v1) = viol(a_one[i]);
+            d_pos = d_pos.max(pf - p1);
+            d_vel = d_vel.max(vf - v1);
+        }
+        // Level 2: the safety residual.
+        let t2 = alone[1].solve(&inp).clone();
+        assert_eq!(alone[1].telemetry().outcome, Outcome::Optimal);
+        let (e_full, e_two) = (safety_residual(&inp, &tau), safety_residual(&inp, &t2));
+        d_safe = d_safe.max((e_full - &e_two).amax() / (1.0 + e_two.amax()));
+        // Level 3: the weighted task objective.
+        let t3 = alone[2].solve(&inp).clone();
+        assert_eq!(alone[2].telemetry().outcome, Outcome::Optimal);
+        let (f_full, f_three) = (task_objective(&inp, &tau), task_objective(&inp, &t3));
+        d_task = d_task.max((f_full - f_three) / (1.0 + f_three));
+    }
+    println!(
+        "degradation: position {d_pos:.2e} rad, velocity {d_vel:.2e} rad/s, safety {d_safe:.2e} (rel), \
+         task objective {d_task:.2e} (rel); {clarabel_levels} Clarabel solves"
+    );
+    assert!(d_pos <= 1e-9, "position {d_pos}");
+    assert!(d_vel <= 1e-6, "velocity {d_vel}");
+    assert!(d_safe <= 1e-6, "safety {d_safe}");
+    assert!(d_task <= 1e-6, "task {d_task}");
+    assert!(
+        clarabel_levels > 10_000,
+        "the states must exercise the solver path"
+    );
+}
+
+/// Torque and rate limits hold on 10^4 states in both modes (exactly: the solution is clamped
+/// onto the box after Clarabel's feasibility tolerance); next-step joint limits hold whenever the
+/// hard level found them feasible (s* = 0).
+#[test]
+fn limits_hold_in_both_modes() {
+    for res in [Resolution::Strict, Resolution::Weighted] {
+        let mut c = QpController::new(N, 6, settings(res)).unwrap();
+        let mut inp = CycleInput::new(N, 6);
+        let mut r = rng(7);
+        let (mut box_v, mut pos_v, mut vel_v): (f64, f64, f64) = (0.0, 0.0, 0.0);
+        let mut infeasible = 0;
+        for k in 0..10_000 {
+            let sc = if k % 2 == 0 {
+                Scenario::hard()
+            } else {
+                Scenario::nominal()
+            };
+            fill(&mut r, &mut inp, &sc);
+            let tau = c.solve(&inp).clone();
+            let t = c.telemetry();
+            assert_eq!(t.outcome, Outcome::Optimal, "{res:?} {:?}", t.levels);
+            assert!(!t.rate_limit_relaxed);
+            box_v = box_v.max(box_violation(&inp, &tau));
+            if t.hard_violation > 0.0 {
+                infeasible += 1;
+                continue;
+            }
+            let a = qdd(&inp, &tau);
+            for i in 0..N {
+                let v = inp.qdot[i] + a[i] * inp.dt;
+                let q = inp.q[i] + v * inp.dt;
+                pos_v = pos_v.max(q - inp.q_max[i]).max(inp.q_min[i] - q);
+                vel_v = vel_v.max(v.abs() - inp.qdot_max[i]);
+            }
+        }
+        println!(
+            "{res:?}: box {box_v:.2e} N·m, position {pos_v:.2e} rad, velocity {vel_v:.2e} rad/s, \
+             {infeasible} states with infeasible joint limits"
+        );
+        assert!(box_v <= 0.0, "box {box_v}");
+        assert!(pos_v <= 1e-9, "position {pos_v}");
+        assert!(vel_v <= 1e-6, "velocity {vel_v}");
+    }
+}
+
+/// With the barrier on, ḧ + k1 ḣ + k0 h ≥ 0 holds whenever the hard level is feasible.
+#[test]
+fn barrier_holds_when_feasible() {
+    for res in [Resolution::Strict, Resolution::Weighted] {
+        let mut c = QpController::new(N, 6, settings(res)).unwrap();
+        let mut inp = CycleInput::new(N, 6);
+        let mut r = rng(99);
+        let mut sc = Scenario::nominal();
+        sc.barrier = true;
+        sc.p_user = 1.0;
+        let (mut worst, mut active, mut infeasible): (f64, usize, usize) = (0.0, 0, 0);
+        for _ in 0..3000 {
+            fill(&mut r, &mut inp, &sc);
+            // Head close: the barrier binds often.
+            inp.barrier.distance = 0.1 + 0.15 * (inp.barrier.distance - 0.1);
+            let tau = c.solve(&inp).clone();
+            let t = c.telemetry();
+            assert_eq!(t.outcome, Outcome::Optimal);
+            if t.hard_violation > 0.0 {
+                infeasible += 1;
+                continue;
+            }
+            let v = barrier_value(&inp, &tau);
+            if v < 1e-3 {
+                active += 1;
+            }
+            worst = worst.min(v);
+        }
+        println!(
+            "{res:?}: min barrier value {worst:.2e} m/s², {active} near-active, {infeasible} infeasible"
+        );
+        assert!(worst >= -1e-6, "barrier {worst}");
+        assert!(active > 100, "the barrier must bind in these states");
+    }
+}
+
+fn posture_objective(inp: &CycleInput, tau: &DVector<f64>) -> f64 {
+    let target = inp
+        .posture
+        .stiffness
+        .component_mul(&(&inp.posture.q_rest - &inp.q))
+        - inp.posture.damping.component_mul(&inp.qdot);
+    0.5 * (qdd(inp, tau) - target).norm_squared()
+}
+
+fn safety_objective(inp: &CycleInput, tau: &DVector<f64>) -> f64 {
+    0.5 * safety_residual(inp, tau).norm_squared()
+}
+
+fn weighted_objective(inp: &CycleInput, tau: &DVector<f64>, w: &Weights) -> f64 {
+    let r = inp.safety.activity;
+    let ws = if r > 1e-3 { w.safety * r } else { 0.0 };
+    ws * safety_objective(inp, tau)
+        + w.task * task_objective(inp, tau)
+        + w.posture * posture_objective(inp, tau)
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / (1.0 + a.abs().max(b.abs()))
+}
+
+/// Every fast path against a plain Clarabel solve of the same QPs (fast paths off, tolerances
+/// 1e-12), on random and recorded closed-loop states. Where the fast controller's result is
+/// entirely closed form it is the exact optimum, so lexicographically (level by level, first
+/// difference above 1e-6 relative decides) it must be at least as good as Clarabel's. The
+/// torque difference is reported: it can be larger along directions in which the objectives are
+/// nearly flat, where a solver tolerance does not pin τ down.
+#[test]
+fn fast_paths_match_clarabel() {
+    let w = Weights::default();
+    for res in [Resolution::Strict, Resolution::Weighted] {
+        let mut fast = QpController::new(N, 6, settings(res)).unwrap();
+        let mut ps = settings(res);
+        // A reference tight enough to tell lexicographic levels apart.
+        ps.solver.tol_gap_abs = 1e-12;
+        ps.solver.tol_gap_rel = 1e-12;
+        ps.solver.tol_feas = 1e-12;
+        ps.solver.max_iter = 200;
+        ps.solver.accept_almost_solved = true;
+        let mut plain = QpController::new(N, 6, ps).unwrap();
+        plain.set_fast_paths(false);
+        let mut rec = QpController::new(N, 6, settings(res)).unwrap();
+        let mut states = record(5, 600, &mut rec, false);
+        let mut r = rng(5);
+        for k in 0..600 {
+            let mut inp = CycleInput::new(N, 6);
+            let sc = if k % 3 == 0 {
+                Scenario::hard()
+            } else {
+                Scenario::nominal()
+            };
+            fill(&mut r, &mut inp, &sc);
+            states.push(inp);
+        }
+        let mut hits = [0usize; 5];
+        let (mut worst_obj, mut worst_tau): (f64, f64) = (f64::NEG_INFINITY, 0.0);
+        let (mut compared, mut mixed) = (0usize, 0usize);
+        for inp in &states {
+            let tf = fast.solve(inp).clone();
+            let tel = fast.telemetry().clone();
+            assert_eq!(tel.outcome, Outcome::Optimal);
+            let tp = plain.solve(inp).clone();
+            assert_eq!(plain.telemetry().outcome, Outcome::Optimal);
+            assert!(box_violation(inp, &tf) <= 0.0);
+            let any_hit = tel
+                .levels
+                .iter()
+                .chain([&tel.weighted])
+                .any(|l| l.fast_path_hit());
+            for (i, l) in tel.levels.iter().chain([&tel.weighted]).enumerate() {
+                if l.fast_path_hit() {
+                    hits[i] += 1;
+                }
+            }
+            if !any_hit {
+                continue;
+            }
+            // Only cycles whose every level was closed form (exact) are compared; mixed cycles
+            // inherit Clarabel's accuracy at the levels above and are checked for limits only.
+            let exact = tel.solver_calls == 0;
+            if !exact {
+                mixed += 1;
+                continue;
+            }
+            compared += 1;
+            // Lexicographic: at the first level where they differ by more than 1e-6
+            // (relative), the exact result must be the better one.
+            let levels: Vec<(f64, f64)> = match res {
+                Resolution::Strict => {
+                    let mut v = vec![];
+                    if inp.safety.activity > 1e-3 {
+                        v.push((safety_objective(inp, &tf), safety_objective(inp, &tp)));
+                    }
+                    v.push((task_objective(inp, &tf), task_objective(inp, &tp)));
+                    v.push((posture_objective(inp, &tf), posture_objective(inp, &tp)));
+                    v
+                }
+                Resolution::Weighted => vec![(
+                    weighted_objective(inp, &tf, &w),
+                    weighted_objective(inp, &tp, &w),
+                )],
+            };
+            let mut d = 0.0;
+            for (f, p) in levels {
+                let x = (f - p) / (1.0 + f.abs().max(p.abs()));
+                if x.abs() > 1e-6 {
+                    d = x;
+                    break;
+                }
+                d = x;
+            }
+            worst_obj = worst_obj.max(d);
+            worst_tau = worst_tau.max((&tf - &tp).amax() / (1.0 + tp.amax()));
+        }
+        println!(
+            "{res:?}: fast-path hits per level {hits:?} over {} states; {compared} closed-form cycles compared \
+             ({mixed} mixed): worst lexicographic excess {worst_obj:.2e}, worst torque difference {worst_tau:.2e} (relative)",
+            states.len()
+        );
+        assert!(compared > 200);
+        assert!(worst_obj <= 1e-6, "{res:?}: {worst_obj}");
+        let needed = if res == Resolution::Strict {
+            [1, 2, 3]
+        } else {
+            [0, 4, 4]
+        };
+        for i in needed {
+            assert!(
+                hits[i] > 100,
+                "{res:?}: level {i} fast path hit only {} times",
+                hits[i]
+            );
+        }
+    }
+}
+
+/// The weighted QP against an independent formulation built here directly in τ from the raw
+/// input (M⁻¹ by nalgebra, Clarabel with its own defaults and equilibration), on states where
+/// the joint limits are feasible.
+#[test]
+fn weighted_matches_independent_clarabel_formulation() {
+    use clarabel::algebra::CscMatrix;
+    use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SupportedConeT};
+    let w = Weights::default();
+    let mut c = QpController::new(N, 6, settings(Resolution::Weighted)).unwrap();
+    let mut inp = CycleInput::new(N, 6);
+    let mut r = rng(31);
+    let (mut worst, mut worst_viol, mut worst_tau): (f64, f64, f64) =
+        (f64::NEG_INFINITY, f64::NEG_INFINITY, 0.0);
+    let mut compared = 0;
+    for k in 0..400 {
+        let sc = if k % 2 == 0 {
+            Scenario::hard()
+        } else {
+            Scenario::nominal()
+        };
+        fill(&mut r, &mut inp, &sc);
+        let tau = c.solve(&inp).clone();
+        if c.telemetry().hard_violation > 0.0 {
+            continue;
+        }
+        let minv = inp.mass.clone().try_inverse().unwrap();
+        let act = inp.safety.activity;
+        // ½‖A τ − b‖² terms in τ: A = J M⁻¹, b = target + J M⁻¹ h.
+        let term = |j: &nalgebra::DMatrix<f64>, target: &DVector<f64>| {
+            let a = j * &minv;
+            let b = target + &a * &inp.bias;
+            (a, b)
+        };
+        let (a2, b2) = term(
+            &inp.safety.jacobian,
+            &(&inp.safety.acc_des - &inp.safety.jdot_qdot),
+        );
+        let l = inp.task.weight.clone().cholesky().unwrap().l();
+        let (a3, b3) = term(
+            &(l.transpose() * &inp.task.jacobian),
+            &(l.transpose() * (&inp.task.acc_des - &inp.task.jdot_qdot)),
+        );
+        let post = inp
+            .posture
+            .stiffness
+            .component_mul(&(&inp.posture.q_rest - &inp.q))
+            - inp.posture.damping.component_mul(&inp.qdot);
+        let (a4, b4) = term(&nalgebra::DMatrix::identity(N, N), &post);
+        let ws = if act > 1e-3 { w.safety * act } else { 0.0 };
+        let p = a2.transpose() * &a2 * ws
+            + a3.transpose() * &a3 * w.task
+            + a4.transpose() * &a4 * w.posture;
+        let q = -(a2.transpose() * &b2 * ws
+            + a3.transpose() * &b3 * w.task
+            + a4.transpose() * &b4 * w.posture);
+        // Rows G τ ≤ g: box ∩ rate, next-step joint limits on q̈ = M⁻¹(τ − h).
+        let mut rows: Vec<(Vec<f64>, f64)> = Vec::new();
+        let dt = inp.dt;
+        for i in 0..N {
+            let lo = inp.tau_min[i].max(inp.tau_prev[i] - inp.dtau_max[i]);
+            let hi = inp.tau_max[i].min(inp.tau_prev[i] + inp.dtau_max[i]);
+            let mut e = vec![0.0; N];
+            e[i] = 1.0;
+            rows.push((e.clone(), hi));
+            rows.push((e.iter().map(|v| -v).collect(), -lo));
+            let acc_hi = ((inp.qdot_max[i] - inp.qdot[i]) / dt)
+                .min((inp.q_max[i] - inp.q[i] - inp.qdot[i] * dt) / (dt * dt));
+            let acc_lo = ((-inp.qdot_max[i] - inp.qdot[i]) / dt)
+                .max((inp.q_min[i] - inp.q[i] - inp.qdot[i] * dt) / (dt * dt));
+            let mrow: Vec<f64> = (0..N).map(|j| minv[(i, j)]).collect();
+            let mh: f64 = (0..N).map(|j| minv[(i, j)] * inp.bias[j]).sum();
+            rows.push((mrow.clone(), acc_hi + mh));
+            rows.push((mrow.iter().map(|v| -v).collect(), -(acc_lo + mh)));
+        }
+        let m = rows.len();
+        let a = CscMatrix::from(&(0..m).map(|i| rows[i].0.clone()).collect::<Vec<_>>());
+        let b: Vec<f64> = rows.iter().map(|r| r.1).collect();
+        let pu = CscMatrix::from(
+            &(0..N)
+                .map(|i| {
+                    (0..N)
+                        .map(|j| if j >= i { p[(i, j)] } else { 0.0 })
+                        .collect()
+                })
+                .collect::<Vec<Vec<f64>>>(),
+        );
+        let settings = DefaultSettings {
+            verbose: false,
+            ..DefaultSettings::default()
+        };
+        let qv: Vec<f64> = q.iter().copied().collect();
+        let mut s = DefaultSolver::new(
+            &pu,
+            &qv,
+            &a,
+            &b,
+            &[SupportedConeT::NonnegativeConeT(m)],
+            settings,
+        )
+        .unwrap();
+        s.solve();
+        assert_eq!(s.solution.status, clarabel::solver::SolverStatus::Solved);
+        let tref = DVector::from_column_slice(&s.solution.x);
+        let obj = |t: &DVector<f64>| 0.5 * t.dot(&(&p * t)) + q.dot(t);
+        let viol = |t: &DVector<f64>| {
+            rows.iter()
+                .map(|(a, b)| {
+                    (a.iter().zip(t.iter()).map(|(x, y)| x * y).sum::<f64>() - b) / (1.0 + b.abs())
+                })
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        // The crate's optimum is at least as good as the reference's (to the reference's
+        // tolerance) and feasible.
+        worst = worst.max((obj(&tau) - obj(&tref)) / (1.0 + obj(&tref).abs()));
+        worst_viol = worst_viol.max(viol(&tau));
+        worst_tau = worst_tau.max((&tau - &tref).amax() / (1.0 + tref.amax()));
+        compared += 1;
+    }
+    println!(
+        "weighted vs independent formulation over {compared} states: objective excess {worst:.2e} (relative), \
+         row violation {worst_viol:.2e}, torque difference {worst_tau:.2e}"
+    );
+    assert!(compared > 200);
+    assert!(worst <= 1e-6, "{worst}");
+    assert!(worst_viol <= 1e-8, "{worst_viol}");
+}
+
+fn in_box(inp: &CycleInput, tau: &DVector<f64>) -> bool {
+    tau.iter().all(|v| v.is_finite()) && box_violation(inp, tau) <= 0.0
+}
+
+/// The fallback torque is the caller's fallback saturated to the torque box and rate-limited.
+fn expected_fallback(inp: &CycleInput) -> DVector<f64> {
+    DVector::from_fn(inp.n(), |i, _| {
+        let lo = inp.tau_min[i].max(inp.tau_prev[i] - inp.dtau_max[i]);
+        let hi = inp.tau_max[i].min(inp.tau_prev[i] + inp.dtau_max[i]);
+        inp.tau_fallback[i].max(lo).min(hi)
+    })
+}
+
+#[test]
+fn injected_faults_give_the_fallback_torque() {
+    for res in [Resolution::Strict, Resolution::Weighted] {
+        let mut c = QpController::new(N, 6, settings(res)).unwrap();
+        let mut inp = CycleInput::new(N, 6);
+        let mut r = rng(3);
+        let mut sc = Scenario::nominal();
+        sc.prev_spread = 0.2; // fallback torques outside the rate box: saturation matters
+        let cases = [
+            (
+                FaultInjection {
+                    force_solver_failure: true,
+                    ..Default::default()
+                },
+                FallbackKind::SolverStatus,
+            ),
+            (
+                FaultInjection {
+                    force_timeout: true,
+                    ..Default::default()
+                },
+                FallbackKind::Timeout,
+            ),
+            (
+                FaultInjection {
+                    force_nan_output: true,
+                    ..Default::default()
+                },
+                FallbackKind::NonFiniteOutput,
+            ),
+        ];
+        for (fault, kind) in cases {
+            c.set_fault_injection(fault);
+            let before = c.telemetry().fallbacks;
+            for _ in 0..20 {
+                fill(&mut r, &mut inp, &sc);
+                let tau = c.solve(&inp).clone();
+                let t = c.telemetry();
+                assert_eq!(t.outcome, Outcome::Fallback(kind), "{res:?} {fault:?}");
+                assert!(in_box(&inp, &tau));
+                assert_eq!(tau, expected_fallback(&inp));
+                if kind != FallbackKind::NonFiniteOutput {
+                    let failed = t
+                        .levels
+                        .iter()
+                        .chain([&t.weighted])
+                        .any(|l| matches!(l.status, LevelStatus::Failed(_)));
+                    assert!(failed, "{:?}", t.levels);
+                }
+            }
+            assert_eq!(c.telemetry().fallbacks.get(kind), before.get(kind) + 20);
+            assert_eq!(c.telemetry().fallbacks.total(), before.total() + 20);
+        }
+        c.set_fault_injection(FaultInjection::default());
+        fill(&mut r, &mut inp, &sc);
+        c.solve(&inp);
+        assert_eq!(c.telemetry().outcome, Outcome::Optimal);
+    }
+}
+
+#[test]
+fn nan_and_invalid_inputs_give_the_fallback_torque() {
+    let mut c = QpController::new(N, 6, settings(Resolution::Strict)).unwrap();
+    let mut r = rng(4);
+    let mut base = CycleInput::new(N, 6);
+    fill(&mut r, &mut base, &Scenario::nominal());
+    type Edit = fn(&mut CycleInput);
+    let nan_cases: [Edit; 8] = [
+        |i| i.mass[(2, 3)] = f64::NAN,
+        |i| i.bias[0] = f64::NAN,
+        |i| i.qdot[6] = f64::INFINITY,
+        |i| i.task.acc_des[1] = f64::NAN,
+        |i| i.task.weight[(0, 0)] = f64::NAN,
+        |i| i.safety.activity = f64::NAN,
+        |i| i.tau_max[3] = f64::NAN,
+        |i| i.dt = f64::NAN,
+    ];
+    for edit in nan_cases {
+        let mut inp = base.clone();
+        edit(&mut inp);
+        let tau = c.solve(&inp).clone();
+        assert_eq!(
+            c.telemetry().outcome,
+            Outcome::Fallback(FallbackKind::NonFiniteInput)
+        );
+        assert!(tau.iter().all(|v| v.is_finite()));
+    }
+    assert_eq!(
+        c.telemetry().fallbacks.non_finite_input,
+        nan_cases.len() as u64
+    );
+    let invalid_cases: [Edit; 5] = [
+        |i| i.mass[(0, 0)] = -1.0,
+        |i| i.mass[(0, 1)] += 1.0,
+        |i| i.dt = 0.0,
+        |i| i.tau_min[2] = i.tau_max[2] + 1.0,
+        |i| i.task.weight[(1, 1)] = -2.0,
+    ];
+    for edit in invalid_cases {
+        let mut inp = base.clone();
+        edit(&mut inp);
+        let tau = c.solve(&inp).clone();
+        assert_eq!(
+            c.telemetry().outcome,
+            Outcome::Fallback(FallbackKind::InvalidInput)
+        );
+        assert!(tau.iter().all(|v| v.is_finite()));
+    }
+    assert_eq!(
+        c.telemetry().fallbacks.invalid_input,
+        invalid_cases.len() as u64
+    );
+    // A NaN fallback torque (and NaN τ_prev): the safe value is then h, saturated.
+    let mut inp = base.clone();
+    inp.mass[(1, 1)] = f64::NAN;
+    inp.tau_fallback[0] = f64::NAN;
+    inp.tau_prev[1] = f64::NAN;
+    let tau = c.solve(&inp).clone();
+    assert!(tau.iter().all(|v| v.is_finite()));
+    let lim = inp.tau_max[0];
+    assert!(tau[0] <= lim && tau[0] >= -lim);
+    let lo0 = inp.tau_min[0].max(inp.tau_prev[0] - inp.dtau_max[0]);
+    let hi0 = inp.tau_max[0].min(inp.tau_prev[0] + inp.dtau_max[0]);
+    assert_eq!(tau[0], inp.tau_prev[0].max(lo0).min(hi0));
+    assert_eq!(
+        tau[1],
+        inp.tau_fallback[1].max(inp.tau_min[1]).min(inp.tau_max[1])
+    );
+    // Wrong buffer size.
+    let mut inp = base.clone();
+    inp.bias = DVector::zeros(N + 1);
+    let tau = c.solve(&inp).clone();
+    assert_eq!(
+        c.telemetry().outcome,
+        Outcome::Fallback(FallbackKind::InvalidInput)
+    );
+    assert!(tau.iter().all(|v| v.is_finite()));
+    // And the controller recovers.
+    let tau = c.solve(&base).clone();
+    assert_eq!(c.telemetry().outcome, Outcome::Optimal);
+    assert!(in_box(&base, &tau));
+}
+
+/// Closed loop on the synthetic model: no fallback, limits held, and the recorded run exercises
+/// the solver and the fast paths.
+#[test]
+fn closed_loop_recording_runs_clean() {
+    for res in [Resolution::Strict, Resolution::Weighted] {
+        let mut c = QpController::new(N, 6, settings(res)).unwrap();
+        let states = record(9, 600, &mut c, true);
+        assert_eq!(c.telemetry().fallbacks.total(), 0);
+        assert_eq!(c.telemetry().cycles, states.len() as u64);
+        let mut r2 = QpController::new(N, 6, settings(res)).unwrap();
+        for inp in &states {
+            let tau = r2.solve(inp).clone();
+            assert_eq!(r2.telemetry().outcome, Outcome::Optimal);
+            assert!(in_box(inp, &tau));
+        }
+    }
+}
+
+#[test]
+fn bad_settings_are_rejected() {
+    let mut s = QpSettings::default();
+    s.weights.posture = 0.0;
+    assert!(matches!(
+        QpController::new(N, 6, s),
+        Err(BuildError::BadSetting(_))
+    ));
+    assert!(matches!(
+        QpController::new(0, 6, QpSettings::default()),
+        Err(BuildError::BadDimension)
+    ));
+    let c = QpController::new(N, 6, QpSettings::default()).unwrap();
+    let sizes = c.problem_sizes();
+    assert_eq!(sizes[1].0, N);
+    assert_eq!(sizes[0].1, 5 * N + 2);
+}
