@@ -12,6 +12,9 @@ pub enum ControlError {
     /// A parameter out of its range.
     #[error("ControllerParams::{name} = {value} is out of range")]
     Parameter { name: &'static str, value: f64 },
+    /// The QP controller could not be built.
+    #[error("mode (b): {0}")]
+    Qp(String),
     /// The risk monitor's settings were refused.
     #[error("risk settings: {0}")]
     Risk(String),

@@ -7,18 +7,21 @@
 //! | [`task`] | [`TaskSpace`]: tool state, head → x_O → r, f_O, α, phase time, x̂̈ of eq. (1), F_T |
 //! | [`orientation`] | M_T, the orientation PD toward the demonstrated orientation |
 //! | [`superposition`] | mode (a): τ = h + J_Tᵀ F_T + J_Oᵀ F_O through RNEA with external wrenches |
+//! | [`prioritized`] | mode (b): the task and the repulsion as prioritised QPs over torques (tact-qp) |
 //! | [`planar`] | the paper's Fig. 1: a 2-D point mass driven by the learned skill and the repulsion |
 pub mod error;
 pub mod interface;
 pub mod orientation;
 pub mod params;
 pub mod planar;
+pub mod prioritized;
 pub mod superposition;
 pub mod task;
 
 pub use error::ControlError;
 pub use interface::{Controller, CycleInput, InputFault, Telemetry};
 pub use params::ControllerParams;
+pub use prioritized::{Prioritized, PrioritizedParams};
 pub use superposition::Superposition;
 pub use tact_risk::{HeadPose, HeadSample, TrackingStatus};
 pub use task::TaskSpace;

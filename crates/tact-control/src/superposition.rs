@@ -61,6 +61,11 @@ impl Superposition {
         &self.task
     }
 
+    /// The shared front end, mutable (mode (b) runs its own dynamics calls in its workspace).
+    pub fn task_mut(&mut self) -> &mut TaskSpace {
+        &mut self.task
+    }
+
     /// The torques of the last cycle before saturation [N·m].
     pub fn unsaturated_torques(&self) -> &[f64] {
         self.raw.as_slice()

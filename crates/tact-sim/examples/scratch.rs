@@ -1,57 +1,59 @@
+//! Runs every scenario preset on both tasks with one controller and prints the headline metrics.
+//! `cargo run --release -p tact-sim --example scratch -- [superposition|qp-strict|qp-weighted] [barrier]`
 use std::sync::Arc;
-use tact_control::{ControllerParams, Superposition};
+use tact_sim::controllers::{ControllerKind, ControllerOptions, build_controller};
 use tact_sim::run::{RunSettings, TaskSetup, run};
-use tact_sim::scenario::{Scenario, ScenarioPlan};
+use tact_sim::scenario::{PushDirection, Scenario, ScenarioPlan};
 use tact_skill::Task;
 
 fn main() {
     let robot = Arc::new(tact_robot::wam::model().unwrap());
+    let kind = ControllerKind::parse(&std::env::args().nth(1).unwrap_or("superposition".into()))
+        .expect("controller name");
+    let barrier = std::env::args().nth(2).is_some();
     for task in [Task::Tray, Task::Ironing] {
         let setup = TaskSetup::synthetic(Arc::clone(&robot), task, 7, 1).unwrap();
-        println!(
-            "{task:?} q_start {:?} duration {}",
-            setup.q_start,
-            setup.duration()
-        );
-        let params = ControllerParams {
-            tool_point: setup.tool_point,
-            ..ControllerParams::default()
-        };
-        let mut c =
-            Superposition::new(Arc::clone(&robot), Arc::clone(&setup.skill), params).unwrap();
-        let t0 = std::time::Instant::now();
-        let base = run(
+        let mut c = build_controller(
+            kind,
             &setup,
-            &mut c,
-            &ScenarioPlan::new(Scenario::None, setup.duration(), &[]),
-            None,
-            &RunSettings::default(),
+            &ControllerOptions {
+                barrier,
+                ..Default::default()
+            },
         )
         .unwrap();
-        println!("  none: {:?} wall {:?}", base.metrics, t0.elapsed());
-        for name in [
+        let t0 = std::time::Instant::now();
+        let plan = ScenarioPlan::new(Scenario::None, setup.duration(), &[]);
+        let base = run(&setup, c.as_mut(), &plan, None, &RunSettings::default()).unwrap();
+        println!("{task:?} none: {:?} wall {:?}", base.metrics, t0.elapsed());
+        let mut names = vec![
             "early-attentive",
             "early-inattentive",
             "late-attentive",
             "late-inattentive",
             "walk-through",
-            "push",
             "tracking-dropout",
-        ] {
-            let mut sc = Scenario::preset(name).unwrap();
-            if name == "push" && task == Task::Tray {
-                continue;
-            }
-            if name == "push" {
-                sc = Scenario::Push {
+        ];
+        if task == Task::Ironing {
+            names.push("push");
+            names.push("push-vertical");
+        }
+        for name in names {
+            let sc = match name {
+                "push" => Scenario::Push {
                     force: 10.0,
-                    direction: tact_sim::scenario::PushDirection::Parallel,
-                };
-            }
+                    direction: PushDirection::Parallel,
+                },
+                "push-vertical" => Scenario::Push {
+                    force: 10.0,
+                    direction: PushDirection::Vertical,
+                },
+                _ => Scenario::preset(name).unwrap(),
+            };
             let plan = ScenarioPlan::new(sc, setup.duration(), &base.tool_path);
             let r = run(
                 &setup,
-                &mut c,
+                c.as_mut(),
                 &plan,
                 Some(&base.tool_path),
                 &RunSettings::default(),
@@ -59,7 +61,7 @@ fn main() {
             .unwrap();
             let m = &r.metrics;
             println!(
-                "  {name}: dev {:.4} mind {:.3} compl {:?} final {:.4} peak {:.1} riskint {:.3} minα {:.2} sat {}",
+                "  {name}: dev {:.4} mind {:.3} compl {:?} final {:.4} peak {:.1} riskint {:.3} minα {:.2} sat {} fb {} lim {:.3} p99 {:.1}",
                 m.max_deviation_m,
                 m.min_head_distance_m,
                 m.completion_time_s,
@@ -67,7 +69,10 @@ fn main() {
                 m.peak_torque_nm,
                 m.risk_integral_s,
                 m.min_phase_rate,
-                m.saturated_steps
+                m.saturated_steps,
+                m.fallbacks,
+                m.joint_limit_violation_rad,
+                m.cycle_us.p99
             );
         }
     }

@@ -1,7 +1,8 @@
 //! The controllers a study can compare, built by name for a task.
 use std::sync::Arc;
 
-use tact_control::{Controller, ControllerParams, Superposition};
+use tact_control::{Controller, ControllerParams, Prioritized, PrioritizedParams, Superposition};
+use tact_qp::Resolution;
 
 use crate::robot::SimError;
 use crate::run::TaskSetup;
@@ -46,6 +47,8 @@ impl ControllerKind {
 pub struct ControllerOptions {
     /// Mode (b): enforce the distance barrier d ≥ d_min.
     pub barrier: bool,
+    /// Mode (b): Clarabel's time limit per solve [s]; `None` (the default in simulation) for none.
+    pub solver_time_limit: Option<f64>,
 }
 
 /// The shared parameters for a task: the controlled point is the task's (the tray, the iron's sole).
@@ -71,11 +74,21 @@ pub fn build_controller(
             Superposition::new(robot, skill, params).map_err(err)?,
         )),
         ControllerKind::QpStrict | ControllerKind::QpWeighted => {
-            let _ = options;
-            Err(SimError::Setup(format!(
-                "controller {} is being integrated",
-                kind.name()
-            )))
+            let mut p = PrioritizedParams {
+                barrier: options.barrier,
+                ..PrioritizedParams::default()
+            };
+            p.qp.resolution = if kind == ControllerKind::QpStrict {
+                Resolution::Strict
+            } else {
+                Resolution::Weighted
+            };
+            // In simulation only the iteration limit stops a solve: a wall-clock limit would make a run's
+            // result depend on how loaded the machine is. The real-time default stays in tact-qp.
+            p.qp.solver.time_limit = options.solver_time_limit.unwrap_or(f64::INFINITY);
+            Ok(Box::new(
+                Prioritized::new(robot, skill, params, p).map_err(err)?,
+            ))
         }
     }
 }

@@ -189,6 +189,7 @@ pub fn run_in_scene(
     data.qpos_mut()[..n].copy_from_slice(&setup.q_start);
     data.forward();
     controller.reset();
+    let fallbacks_before = fallback_count(controller);
     let mut mocap = MotionCapture::new(settings.mocap, settings.seed);
     let mut kin = RobotData::new(robot);
     let duration = setup.duration();
@@ -279,7 +280,7 @@ pub fn run_in_scene(
     let last = setup.skill.attractor(setup.skill.states() - 1);
     let goal = Vector3::new(last[0], last[1], last[2]);
     let mut metrics = recorder.finish(completed_at, &goal);
-    metrics.fallbacks = fallback_count(controller);
+    metrics.fallbacks = fallback_count(controller).saturating_sub(fallbacks_before);
     Ok(RunResult {
         metrics,
         log,
