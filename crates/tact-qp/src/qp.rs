@@ -127,8 +127,17 @@ impl DenseQp {
         let (a_csc, a_pos) = csc_from_mask(m, nv, a_mask);
         let q = vec![0.0; nv];
         let b = vec![1.0; m];
-        let solver = DefaultSolver::new(&p_csc, &q, &a_csc, &b, cones, settings)
+        let mut solver = DefaultSolver::new(&p_csc, &q, &a_csc, &b, cones, settings)
             .map_err(|e| BuildError::Solver(e.to_string()))?;
+        // Clarabel 0.11 reports `solve_time`, and checks `time_limit` against it, as the sum of
+        // all its root timers: the one-time "setup" timer of the constructor and the
+        // "post-process" timer, which `solve` never resets, so it accumulates over every solve a
+        // reused solver ever ran (after enough cycles every solve would end in `MaxTime`). Reset
+        // "setup" here and "post-process" before each solve (no allocation: the keys exist).
+        if let Some(t) = solver.timers.as_mut() {
+            t.reset_timer("setup");
+            t.reset_timer("post-process");
+        }
         if !solver.is_data_update_allowed() {
             return Err(BuildError::UpdatesNotAllowed);
         }
@@ -167,6 +176,9 @@ impl DenseQp {
     }
 
     pub fn solve(&mut self) -> SolveInfo {
+        if let Some(t) = self.solver.timers.as_mut() {
+            t.reset_timer("post-process");
+        }
         self.solver.solve();
         let s = &self.solver.solution;
         SolveInfo {

@@ -1,3 +1,9 @@
+#![allow(
+    clippy::needless_range_loop,
+    clippy::type_complexity,
+    clippy::too_many_arguments,
+    clippy::field_reassign_with_default
+)]
 //! Behavioural tests of the prioritised QP controller on seeded random WAM-sized states.
 mod common;
 
@@ -232,10 +238,6 @@ fn weighted_objective(inp: &CycleInput, tau: &DVector<f64>, w: &Weights) -> f64 
     ws * safety_objective(inp, tau)
         + w.task * task_objective(inp, tau)
         + w.posture * posture_objective(inp, tau)
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / (1.0 + a.abs().max(b.abs()))
 }
 
 /// Every fast path against a plain Clarabel solve of the same QPs (fast paths off, tolerances
