@@ -1,4 +1,76 @@
-//! Control mode (b): prioritised quadratic programs over joint torques, solved with Clarabel (SPEC.md section 4).
+//! Control mode (b): prioritised quadratic programs over joint torques, solved with Clarabel
+//! (SPEC.md section 4).
+//!
+//! # Use
+//! ```
+//! use tact_qp::{CycleInput, QpController, QpSettings, Outcome};
+//! let mut ctrl = QpController::new(7, 6, QpSettings::default()).unwrap(); // solvers built once
+//! let mut input = CycleInput::new(7, 6);                                   // buffers allocated once
+//! for i in 0..7 { input.tau_min[i] = -20.0; input.tau_max[i] = 20.0; input.dtau_max[i] = 1.0; }
+//! // every cycle: write M, h, q, q̇, τ_prev, limits, task, safety, barrier, posture, fallback ...
+//! let tau = ctrl.solve(&input).clone();
+//! assert_eq!(ctrl.telemetry().outcome, Outcome::Optimal);
+//! assert!(tau.iter().all(|t| t.abs() <= 1.0));
+//! ```
+//!
+//! # Formulation
+//! Decision variable τ (n); q̈ = M⁻¹(τ − h) with M = L Lᵀ factored once per cycle. Clarabel works
+//! on scaled torques τ = c + w∘u (c, w: centre and half-width of the box, so the box is u ∈ [−1, 1];
+//! a side without bound uses [`QpSettings::torque_scale`]); every inequality row is divided by its
+//! 2-norm; P and q are divided by P's largest diagonal. Clarabel's own equilibration is off (it is
+//! computed once at set-up and would be stale), so is presolve (data updates need it off).
+//!
+//! * **Level 1 (hard).** Torque box ∩ rate box [max(τ_min, τ_prev − Δτ), min(τ_max, τ_prev + Δτ)]
+//!   is always hard (if they do not meet, τ_prev lying outside the torque box by more than Δτ,
+//!   the torque box wins; telemetry `rate_limit_relaxed`). Joint limits on the next step,
+//!   q̇⁺ = q̇ + q̈ dt, q⁺ = q + q̇⁺ dt, give per joint a q̈ interval; the barrier h = d − d_min,
+//!   ḣ = nᵀ(J_O q̇ − ẋ_U), ḧ ≈ nᵀ(J_O q̈ + J̇_O q̇) (the rate of the normal n and the head's
+//!   acceleration are neglected) gives ḧ + k1 ḣ + k0 h ≥ 0. These rows (rows the box makes
+//!   redundant are dropped) get one slack per joint and one for the barrier; level 1 minimises
+//!   Σ(½s² + s) under the hard box (always feasible) and the minimal violation s* is kept below.
+//! * **Level 2 (safety).** ½‖J_O q̈ + J̇_O q̇ − a_O*‖² (or its component along a_O*,
+//!   [`SafetyAxes::Normal`]); inactive when r ≤ [`QpSettings::safety_activation`].
+//! * **Level 3 (task).** ½‖Lᵀ(J_T q̈ + J̇_T q̇ − ẍ_T*)‖², W_T = L Lᵀ.
+//! * **Level 4 (posture).** ½‖q̈ − (K_post(q_rest − q) − D_post q̇)‖²: strictly convex, so the
+//!   strict result is unique.
+//!
+//! **Strict**: level k is solved with the optimum of the levels above kept: their residuals stay
+//! equal (ZeroCone rows on an orthonormal basis of the row space of the levels above, so the kept
+//! rows are independent), the level-1 rows stay within s* + (k − 1)σ of the rows tightened by 3σ,
+//! and level k sees the torque box shrunk by (4 − k)ε of its half-width ([`Tolerances`]); so each
+//! level's optimum is strictly feasible for the next, the final torque meets the exact box and the
+//! exact level-1 rows within s*. **Weighted**: level 1, then one QP minimising
+//! w_s·r·safety + w_t·task + w_p·posture ([`Weights`]) under the same rows.
+//!
+//! # Fast paths (exact)
+//! The strict closed-form hierarchy (null-space projections through small Jacobi SVDs) or the
+//! weighted closed form (Cholesky) is computed first; if it satisfies every inequality of a level
+//! (tighter than the level's own), it is that level's optimum and Clarabel is skipped for it and
+//! the levels below; after a Clarabel level the cascade restarts from its optimum. Level 1 is
+//! skipped when any point (closed-form torque, it clamped or projected, τ_prev or h clamped) meets
+//! every row: s* = 0. The posture level is skipped when no freedom is left. Tested against
+//! Clarabel solves of the same QPs.
+//!
+//! # Infinite bounds
+//! Clarabel 0.11 with presolve off caps +∞ in `b` at its global infinity (1e20) at set-up only,
+//! and `update_b` copies values verbatim: an ∞ sent through `update_b` ends in `NumericalError`,
+//! and a 1e20 row at set-up made a small QP end in `InsufficientProgress` (both measured). So no
+//! infinite or large number is ever sent: an absent bound becomes the vacuous row 0·u ≤ 1 (its
+//! stored entries are explicit zeros, the pattern is fixed).
+//!
+//! # Allocation and timing
+//! Every buffer and the five Clarabel solvers (levels 1-4 and the weighted QP, dense blocks stored
+//! with every entry) are allocated in [`QpController::new`]. A cycle allocates nothing in this
+//! crate's code; Clarabel allocates **one block of 404 bytes per `solve()`** (its timer map),
+//! measured by `tests/alloc.rs`. Clarabel 0.11 adds its "setup" and never-reset "post-process"
+//! timers into `solve_time` and the `time_limit` check; the crate resets both before each solve.
+//!
+//! # Fallback
+//! Any Clarabel status other than `Solved` (`AlmostSolved` too unless
+//! [`SolverSettings::accept_almost_solved`]), a non-finite input, an invalid input or a
+//! non-finite solution gives the safe torque: per joint the first finite of (τ_fallback, τ_prev,
+//! h, 0), saturated to the torque box and then rate-limited around τ_prev where the rate box
+//! meets the torque box. It is counted by [`FallbackKind`] in [`Telemetry::fallbacks`].
 #![warn(missing_docs)]
 // Dense kernels index several arrays by the same loop variable; `!(a <= b)` is used on purpose
 // so that a NaN fails the test.
