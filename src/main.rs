@@ -24,7 +24,11 @@ enum Command {
     /// Generate synthetic demonstrations of the paper's tray or ironing task.
     Demos(cli::skill::DemosArgs),
     // Simulation commands (SPEC.md section 5).
-    /// Load the WAM, hold it under gravity compensation in MuJoCo and report what was measured.
+    /// Run one task under a controller and a scenario in MuJoCo; write metrics.json and log.csv.
+    Simulate(cli::simulate::SimulateArgs),
+    /// Run the cross product of tasks, controllers, scenarios and seeds; write tables and plots.
+    Study(cli::study::StudyArgs),
+    /// The main job: learn both tasks, run the paper's scenarios under both modes, write tables and figures.
     Demo(cli::demo::DemoArgs),
 }
 
@@ -35,6 +39,8 @@ fn main() -> std::process::ExitCode {
         Command::Reproduce(args) => cli::skill::reproduce(&args),
         Command::Demos(args) => cli::skill::demos(&args),
         Command::Demo(args) => cli::demo::run(&args),
+        Command::Simulate(args) => cli::simulate::run(&args),
+        Command::Study(args) => cli::study::run(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -1,13 +1,37 @@
-//! `tact demo`: the README's main job. For now it loads the WAM, holds it under gravity compensation
-//! (τ = g(q) from tact's own RNEA) in MuJoCo at 1 kHz, and prints what it measured.
+//! `tact demo`: the README's main job. It first holds the WAM under gravity compensation (τ = g(q) from
+//! tact's own RNEA) in MuJoCo and reports what it measured; then it learns both tasks of the paper, runs
+//! the paper's scenarios in closed loop under mode (a) and mode (b) strict (and mode (b) with the
+//! distance barrier on the intrusions), writes the runs, the comparison table and the plots into one
+//! folder, and prints a short summary with the headline comparisons.
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Context;
 use clap::Args;
 use tact::robot::wam;
+use tact::sim::controllers::ControllerKind;
+use tact::sim::mocap::MocapSettings;
+use tact::sim::scenario::Scenario;
+
+use crate::cli::simulate::{TaskName, scenario_preset};
+use crate::cli::study::engine::{self, ControllerVariant, EngineSettings, Job, ScenarioVariant};
+use crate::cli::study::table::{RunRecord, Summary, fmt_num};
+use crate::cli::study::{StudyInfo, default_jobs, write_study};
 
 #[derive(Args)]
 pub struct DemoArgs {
-    /// Seconds of simulated time to hold the arm.
+    /// Output folder for the runs, the summary and the plots.
+    #[arg(long, value_name = "DIR", default_value = "out/demo")]
+    pub out: PathBuf,
+    /// One seed instead of three: a quicker look.
+    #[arg(long)]
+    pub quick: bool,
+    /// Seconds of simulated time to hold the arm under gravity compensation first.
     #[arg(long, default_value_t = 3.0, value_parser = positive_seconds)]
     pub seconds: f64,
+    /// Parallel runs (default: the number of cores).
+    #[arg(long, value_name = "J", value_parser = clap::value_parser!(u64).range(1..=256))]
+    pub jobs: Option<u64>,
 }
 
 fn positive_seconds(s: &str) -> Result<f64, String> {
@@ -15,6 +39,53 @@ fn positive_seconds(s: &str) -> Result<f64, String> {
         Ok(v) if v.is_finite() && v > 0.0 && v <= 3600.0 => Ok(v),
         _ => Err(format!("'{s}' is not a number of seconds in (0, 3600]")),
     }
+}
+
+/// The paper's scenarios per task.
+const TRAY_SCENARIOS: &[&str] = &[
+    "none",
+    "early-attentive",
+    "early-inattentive",
+    "late-attentive",
+    "late-inattentive",
+    "walk-through",
+    "tracking-dropout",
+];
+const IRONING_SCENARIOS: &[&str] = &[
+    "none",
+    "early-inattentive",
+    "push-parallel",
+    "push-vertical",
+];
+
+/// The demo's jobs: every scenario under every controller, except the barrier variant on the pushes
+/// (no one is near).
+fn demo_jobs(controllers: &[ControllerVariant], seeds: &[u64]) -> anyhow::Result<Vec<Job>> {
+    let mut jobs = Vec::new();
+    for (task, names) in [
+        (TaskName::Tray, TRAY_SCENARIOS),
+        (TaskName::Ironing, IRONING_SCENARIOS),
+    ] {
+        let scenarios = names
+            .iter()
+            .map(|n| {
+                Ok(ScenarioVariant {
+                    label: n.to_string(),
+                    scenario: scenario_preset(n).with_context(|| format!("no preset {n}"))?,
+                })
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        for job in engine::cross_product(&[task], controllers, &scenarios, seeds) {
+            if job.controller.barrier && matches!(job.scenario.scenario, Scenario::Push { .. }) {
+                continue;
+            }
+            jobs.push(job);
+        }
+    }
+    for (k, j) in jobs.iter_mut().enumerate() {
+        j.index = k;
+    }
+    Ok(jobs)
 }
 
 pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
@@ -29,14 +100,249 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         model.collision_shapes().len()
     );
     let q0 = [0.3, 0.8, -0.5, 1.57, 0.4, -0.7, 0.2];
-    println!("  holding q0 = {q0:?} rad under gravity compensation for {} s at 1 kHz", args.seconds);
+    println!(
+        "  holding q0 = {q0:?} rad under gravity compensation for {} s at 1 kHz",
+        args.seconds
+    );
     let r = tact::sim::hold_pose(&model, &urdf, &q0, args.seconds)?;
     println!("  steps                              {}", r.steps);
-    println!("  |g_tact - g_MuJoCo| max            {:.2e} N·m", r.max_gravity_mismatch);
-    println!("  peak commanded torque              {:.3} N·m", r.peak_torque);
-    println!("  joint drift max                    {:.2e} rad", r.max_joint_drift);
-    println!("  tool drift max                     {:.2e} m", r.max_tool_drift);
-    println!("  tool drift with no compensation    {:.3} m", r.uncompensated_tool_drop);
-    println!("  simulation speed                   {:.0}x real time", r.real_time_factor);
+    println!(
+        "  |g_tact - g_MuJoCo| max            {:.2e} N·m",
+        r.max_gravity_mismatch
+    );
+    println!(
+        "  peak commanded torque              {:.3} N·m",
+        r.peak_torque
+    );
+    println!(
+        "  joint drift max                    {:.2e} rad",
+        r.max_joint_drift
+    );
+    println!(
+        "  tool drift max                     {:.2e} m",
+        r.max_tool_drift
+    );
+    println!(
+        "  tool drift with no compensation    {:.3} m",
+        r.uncompensated_tool_drop
+    );
+    println!(
+        "  simulation speed                   {:.0}x real time",
+        r.real_time_factor
+    );
+
+    let started = Instant::now();
+    let seeds: Vec<u64> = if args.quick { vec![1] } else { vec![1, 2, 3] };
+    let threads = args.jobs.map_or_else(default_jobs, |j| j as usize);
+    let wanted = [
+        ControllerVariant {
+            kind: ControllerKind::Superposition,
+            barrier: false,
+        },
+        ControllerVariant {
+            kind: ControllerKind::QpStrict,
+            barrier: false,
+        },
+        ControllerVariant {
+            kind: ControllerKind::QpStrict,
+            barrier: true,
+        },
+    ];
+    let all_jobs = demo_jobs(&wanted, &seeds)?;
+    let setups = engine::learn_tasks(&all_jobs, threads)?;
+    println!(
+        "\nclosed loop: learned the tray (6 states) and ironing (8 states) tasks from 7 synthetic \
+         demonstrations per seed ({} seed{}) in {:.2} s",
+        seeds.len(),
+        if seeds.len() == 1 { "" } else { "s" },
+        started.elapsed().as_secs_f64()
+    );
+    // Mode (b) is built by the sim crate; while it is not there yet the demo runs mode (a) alone.
+    let mut controllers = Vec::new();
+    if let Some(setup) = setups.values().next() {
+        for c in wanted {
+            match engine::probe_controller(c, setup) {
+                Ok(()) => controllers.push(c),
+                Err(e) if e.to_string().contains("is being integrated") => {
+                    println!("  note: skipping {}: {e}", c.label());
+                }
+                Err(e) => return Err(e),
+            }
+        }
+    }
+    let jobs = demo_jobs(&controllers, &seeds)?;
+    let run_started = Instant::now();
+    let records = engine::execute(
+        &jobs,
+        &setups,
+        &EngineSettings {
+            jobs: threads,
+            latency: MocapSettings::default().latency,
+            progress: true,
+        },
+    )?;
+    let run_wall = run_started.elapsed().as_secs_f64();
+    let info = StudyInfo {
+        tasks: vec!["tray".into(), "ironing".into()],
+        controllers: controllers.iter().map(ControllerVariant::label).collect(),
+        scenarios: TRAY_SCENARIOS
+            .iter()
+            .chain(IRONING_SCENARIOS)
+            .map(|s| s.to_string())
+            .fold(Vec::new(), |mut v, s| {
+                if !v.contains(&s) {
+                    v.push(s);
+                }
+                v
+            }),
+        seeds: seeds.clone(),
+        latency_s: MocapSettings::default().latency,
+        push_force_n: None,
+        jobs_total: jobs.len(),
+        shard: None,
+    };
+    let made_by = if args.quick {
+        "tact demo --quick"
+    } else {
+        "tact demo"
+    };
+    write_study(&args.out, &records, &info, true, made_by)?;
+    let simulated: f64 = records.iter().map(|r| r.simulated_s).sum();
+    println!(
+        "  {} runs, {:.0} s simulated, in {:.1} s wall on {threads} worker(s)",
+        records.len(),
+        simulated,
+        run_wall
+    );
+    let summary = Summary::new(&records);
+    print_overview(&summary);
+    print_headlines(&summary, &records);
+    println!(
+        "\n  -> {} (runs.csv, runs.json, summary.csv, summary.md, plots/*.svg|png); total {:.1} s",
+        args.out.display(),
+        started.elapsed().as_secs_f64() + r.seconds / r.real_time_factor.max(1e-9)
+    );
     Ok(())
+}
+
+const DEV: usize = 0;
+const HEAD: usize = 1;
+const DONE: usize = 2;
+const ALPHA: usize = 4;
+
+fn mean(
+    summary: &Summary,
+    task: &str,
+    controller: &str,
+    scenario: &str,
+    metric: usize,
+) -> Option<f64> {
+    summary
+        .row(task, controller, scenario)
+        .and_then(|r| r.stats[metric])
+        .map(|s| s.mean)
+}
+
+fn print_overview(summary: &Summary) {
+    for task in &summary.tasks {
+        println!("\n  {task}: means over seeds");
+        println!(
+            "    {:<18} {:<19} {:>10} {:>12} {:>11} {:>8}",
+            "scenario", "controller", "dev [m]", "d_head [m]", "done [s]", "min α"
+        );
+        for row in summary.rows.iter().filter(|r| &r.task == task) {
+            let cell = |k: usize| row.stats[k].map_or("–".to_string(), |s| fmt_num(s.mean));
+            let done = if row.completed == row.runs {
+                cell(DONE)
+            } else {
+                format!("{}/{} ran", row.completed, row.runs)
+            };
+            println!(
+                "    {:<18} {:<19} {:>10} {:>12} {:>11} {:>8}",
+                row.scenario,
+                row.controller,
+                cell(DEV),
+                cell(HEAD),
+                done,
+                cell(ALPHA)
+            );
+        }
+    }
+}
+
+fn print_headlines(summary: &Summary, records: &[RunRecord]) {
+    println!("\n  headline comparisons (mean max deviation from the undisturbed path):");
+    let ratio = |a: Option<f64>, b: Option<f64>| match (a, b) {
+        (Some(a), Some(b)) if b > 0.0 => format!("{:.1}x", a / b),
+        _ => "–".into(),
+    };
+    let m = |v: Option<f64>| v.map_or("–".into(), fmt_num);
+    for c in &summary.controllers {
+        let early = mean(summary, "tray", c, "early-inattentive", DEV);
+        let late = mean(summary, "tray", c, "late-inattentive", DEV);
+        let attentive = mean(summary, "tray", c, "early-attentive", DEV);
+        let a_none = mean(summary, "tray", c, "none", ALPHA);
+        let a_user = mean(summary, "tray", c, "early-inattentive", ALPHA);
+        let parallel = mean(summary, "ironing", c, "push-parallel", DEV);
+        let vertical = mean(summary, "ironing", c, "push-vertical", DEV);
+        println!("    {c}:");
+        println!(
+            "      tray, user early vs late (inattentive)       {} vs {} m ({})",
+            m(early),
+            m(late),
+            ratio(early, late)
+        );
+        println!(
+            "      tray, early user looking away vs watching   {} vs {} m ({})",
+            m(early),
+            m(attentive),
+            ratio(early, attentive)
+        );
+        println!(
+            "      tray, min phase rate α near the user        {} vs {} 1/s undisturbed",
+            m(a_user),
+            m(a_none)
+        );
+        if parallel.is_some() {
+            println!(
+                "      ironing, push parallel vs vertical          {} vs {} m ({})",
+                m(parallel),
+                m(vertical),
+                ratio(parallel, vertical)
+            );
+        }
+        if let Some(row) = summary.row("tray", c, "tracking-dropout") {
+            println!(
+                "      tray, tracking dropout                      completed {}/{} (at {} s; undisturbed {} s)",
+                row.completed,
+                row.runs,
+                m(row.stats[DONE].map(|s| s.mean)),
+                m(mean(summary, "tray", c, "none", DONE))
+            );
+        }
+        let closest = summary
+            .rows
+            .iter()
+            .filter(|r| {
+                &r.controller == c && r.scenario != "none" && !r.scenario.starts_with("push")
+            })
+            .filter_map(|r| r.stats[HEAD].map(|s| (s.min, r.task.clone(), r.scenario.clone())))
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        if let Some((d, task, scenario)) = closest {
+            println!(
+                "      closest the head came (intrusions)           {} m ({task}, {scenario})",
+                fmt_num(d)
+            );
+        }
+        let (sim, wall) = records
+            .iter()
+            .filter(|r| &r.controller == c)
+            .fold((0.0, 0.0), |(s, w), r| (s + r.simulated_s, w + r.wall_s));
+        if wall > 0.0 {
+            println!(
+                "      simulation speed                            {:.0}x real time per run",
+                sim / wall
+            );
+        }
+    }
 }

@@ -1,3 +1,5 @@
 //! One module per group of subcommands.
 pub mod demo;
+pub mod simulate;
 pub mod skill;
+pub mod study;

@@ -117,12 +117,12 @@ impl GroupedBars {
 
     /// The figure's size in pixels.
     pub fn size(&self) -> (u32, u32) {
-        let w: u32 = self.panels.iter().map(|p| self.panel_width(p)).sum();
-        let legend_rows = self.legend_rows(w.max(400));
-        (
-            w.max(400),
-            TITLE_H + LEGEND_H * legend_rows.len() as u32 + PANEL_H,
-        )
+        let panels: u32 = self.panels.iter().map(|p| self.panel_width(p)).sum();
+        // The title at 20 px: about 11 px per character.
+        let title = 40 + 11 * self.title.chars().count() as u32;
+        let w = panels.max(title).max(400);
+        let legend_rows = self.legend_rows(w);
+        (w, TITLE_H + LEGEND_H * legend_rows.len() as u32 + PANEL_H)
     }
 
     /// The legend entries laid out in rows that fit `width` (estimated at 7 px per character).

@@ -1,0 +1,76 @@
+//! `--help` on the tool and on every subcommand.
+use std::process::Command;
+
+fn help(args: &[&str]) -> String {
+    let o = Command::new(env!("CARGO_BIN_EXE_tact"))
+        .args(args)
+        .arg("--help")
+        .output()
+        .expect("the tact binary runs");
+    let out = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(
+        o.status.success(),
+        "{args:?} --help: {out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(out.contains("Usage:"), "{args:?} --help: {out}");
+    out
+}
+
+#[test]
+fn every_subcommand_has_help() {
+    let top = help(&[]);
+    for sub in ["learn", "reproduce", "demos", "simulate", "study", "demo"] {
+        assert!(top.contains(sub), "tact --help lacks {sub}: {top}");
+    }
+    for sub in ["learn", "reproduce", "demos"] {
+        help(&[sub]);
+    }
+    let simulate = help(&["simulate"]);
+    for flag in [
+        "--task",
+        "--controller",
+        "--scenario",
+        "--head-at",
+        "--head-offset",
+        "--gaze",
+        "--push-force",
+        "--push-dir",
+        "--dropout-start",
+        "--dropout-duration",
+        "--barrier",
+        "--seed",
+        "--model",
+        "--latency",
+        "--out",
+        "tray, ironing",
+        "superposition",
+        "qp-weighted",
+        "tracking-dropout",
+    ] {
+        assert!(
+            simulate.contains(flag),
+            "simulate --help lacks {flag}: {simulate}"
+        );
+    }
+    let study = help(&["study"]);
+    for flag in [
+        "merge",
+        "--tasks",
+        "--controllers",
+        "--scenarios",
+        "--seeds",
+        "--barrier",
+        "--shard",
+        "--jobs",
+        "--out",
+    ] {
+        assert!(study.contains(flag), "study --help lacks {flag}: {study}");
+    }
+    let merge = help(&["study", "merge"]);
+    assert!(merge.contains("--out") && merge.contains("DIR"), "{merge}");
+    let demo = help(&["demo"]);
+    for flag in ["--out", "--quick", "out/demo"] {
+        assert!(demo.contains(flag), "demo --help lacks {flag}: {demo}");
+    }
+}

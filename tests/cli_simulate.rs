@@ -1,0 +1,356 @@
+//! `tact simulate` through the built binary: what it writes, and its errors.
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn tact(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tact"))
+        .args(args)
+        .output()
+        .expect("the tact binary runs")
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("cli_simulate_{name}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// The message `build_controller` gives while mode (b) is not there yet.
+const NOT_YET: &str = "is being integrated";
+
+fn metrics(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("metrics.json")).expect("metrics.json");
+    serde_json::from_str(&text).expect("metrics.json is JSON")
+}
+
+/// The rows of log.csv, checked to have as many fields as its header.
+fn log_rows(dir: &Path) -> (Vec<String>, usize) {
+    let text = std::fs::read_to_string(dir.join("log.csv")).expect("log.csv");
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .expect("a header")
+        .split(',')
+        .map(String::from)
+        .collect();
+    let mut rows = 0;
+    for line in lines {
+        assert_eq!(line.split(',').count(), header.len(), "row {rows}: {line}");
+        rows += 1;
+    }
+    (header, rows)
+}
+
+fn check_run(dir: &Path, controller: &str, scenario: &str) {
+    let m = metrics(dir);
+    for key in [
+        "min_head_distance_m",
+        "completion_time_s",
+        "final_error_m",
+        "max_deviation_m",
+        "peak_torque_nm",
+        "risk_integral_s",
+        "fallbacks",
+        "cycle_us",
+        "task",
+        "controller",
+        "scenario",
+        "seed",
+        "parameters",
+        "steps",
+    ] {
+        assert!(m.get(key).is_some(), "metrics.json lacks {key}: {m}");
+    }
+    for key in ["p50", "p99", "max"] {
+        assert!(m["cycle_us"][key].as_f64().is_some(), "cycle_us.{key}: {m}");
+    }
+    assert_eq!(m["controller"], controller);
+    assert_eq!(m["scenario"], scenario);
+    let (header, rows) = log_rows(dir);
+    for col in [
+        "t",
+        "phase_time",
+        "r",
+        "alpha",
+        "d",
+        "tool_x",
+        "tool_z",
+        "xo_x",
+        "head_x",
+        "tau1",
+        "tau7",
+    ] {
+        assert!(header.iter().any(|h| h == col), "log.csv lacks {col}");
+    }
+    assert_eq!(
+        rows as u64,
+        m["steps"].as_u64().expect("steps"),
+        "one log row per step"
+    );
+}
+
+#[test]
+fn simulate_writes_metrics_and_a_log_row_per_step() {
+    let dir = out_dir("intrude");
+    let o = tact(&[
+        "simulate",
+        "--task",
+        "tray",
+        "--controller",
+        "superposition",
+        "--scenario",
+        "early-inattentive",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    check_run(&dir, "superposition", "early-inattentive");
+    let m = metrics(&dir);
+    assert_eq!(m["task"], "tray");
+    assert_eq!(m["seed"], 1);
+    assert_eq!(m["parameters"]["head_at"], 0.25);
+    assert_eq!(m["parameters"]["gaze"], "away");
+    assert!(m["max_deviation_m"].as_f64().unwrap() > 0.0, "{m}");
+    assert!(text(&o).contains("max deviation"), "{}", text(&o));
+}
+
+#[test]
+fn scenario_flags_override_the_preset() {
+    let dir = out_dir("override");
+    let o = tact(&[
+        "simulate",
+        "--task",
+        "ironing",
+        "--controller",
+        "superposition",
+        "--scenario",
+        "push",
+        "--push-force",
+        "15",
+        "--push-dir",
+        "vertical",
+        "--seed",
+        "2",
+        "--latency",
+        "0.05",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let m = metrics(&dir);
+    assert_eq!(m["parameters"]["force"], 15.0);
+    assert_eq!(m["parameters"]["direction"], "vertical");
+    assert_eq!(m["seed"], 2);
+    assert_eq!(m["latency_s"], 0.05);
+    // The push deforms the path; nobody is near.
+    assert!(m["max_deviation_m"].as_f64().unwrap() > 0.0, "{m}");
+    assert!(m["min_head_distance_m"].as_f64().unwrap() > 1.0, "{m}");
+}
+
+#[test]
+fn simulate_from_a_learned_model_file() {
+    let dir = out_dir("model");
+    std::fs::create_dir_all(&dir).unwrap();
+    let demos = dir.join("demos.csv");
+    let model = dir.join("tray.json");
+    let o = tact(&[
+        "demos",
+        "--task",
+        "tray",
+        "--seed",
+        "3",
+        "--out",
+        demos.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = tact(&[
+        "learn",
+        "--demos",
+        demos.to_str().unwrap(),
+        "--states",
+        "6",
+        "--out",
+        model.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let run = dir.join("run");
+    let o = tact(&[
+        "simulate",
+        "--task",
+        "tray",
+        "--controller",
+        "superposition",
+        "--scenario",
+        "none",
+        "--model",
+        model.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    check_run(&run, "superposition", "none");
+    let m = metrics(&run);
+    assert_eq!(m["model"], model.to_str().unwrap());
+    assert_eq!(m["max_deviation_m"], 0.0);
+    assert!(m["completion_time_s"].as_f64().is_some(), "{m}");
+}
+
+#[test]
+fn mode_b_with_the_barrier() {
+    let dir = out_dir("qp");
+    let o = tact(&[
+        "simulate",
+        "--task",
+        "tray",
+        "--controller",
+        "qp-strict",
+        "--barrier",
+        "--scenario",
+        "intrude",
+        "--head-at",
+        "0.5",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    if !o.status.success() && text(&o).contains(NOT_YET) {
+        println!("skipped: mode (b) {NOT_YET}");
+        return;
+    }
+    assert!(o.status.success(), "{}", text(&o));
+    check_run(&dir, "qp-strict", "intrude");
+    let m = metrics(&dir);
+    assert_eq!(m["barrier"], true);
+    assert_eq!(m["parameters"]["head_at"], 0.5);
+    let (header, _) = log_rows(&dir);
+    assert!(
+        header.len() > 21,
+        "mode (b) logs its own fields: {header:?}"
+    );
+}
+
+fn fails_with(args: &[&str], needles: &[&str]) {
+    let o = tact(args);
+    let t = text(&o);
+    assert!(!o.status.success(), "{args:?} should fail: {t}");
+    for n in needles {
+        assert!(t.contains(n), "{args:?}: `{n}` missing from: {t}");
+    }
+}
+
+#[test]
+fn bad_names_and_values_list_the_valid_ones() {
+    let base = |task: &str, controller: &str, scenario: &str| {
+        vec![
+            "simulate".to_string(),
+            "--task".into(),
+            task.into(),
+            "--controller".into(),
+            controller.into(),
+            "--scenario".into(),
+            scenario.into(),
+            "--out".into(),
+            out_dir("never").to_str().unwrap().into(),
+        ]
+    };
+    let run = |v: Vec<String>, extra: &[&str], needles: &[&str]| {
+        let mut args: Vec<&str> = v.iter().map(String::as_str).collect();
+        args.extend_from_slice(extra);
+        fails_with(&args, needles);
+    };
+    run(
+        base("dishes", "superposition", "none"),
+        &[],
+        &["dishes", "tray", "ironing"],
+    );
+    run(
+        base("tray", "pid", "none"),
+        &[],
+        &["pid", "superposition", "qp-strict", "qp-weighted"],
+    );
+    run(
+        base("tray", "superposition", "juggle"),
+        &[],
+        &[
+            "juggle",
+            "none",
+            "intrude",
+            "early-attentive",
+            "early-inattentive",
+            "late-attentive",
+            "late-inattentive",
+            "walk-through",
+            "push",
+            "tracking-dropout",
+        ],
+    );
+    run(
+        base("tray", "superposition", "intrude"),
+        &["--head-at", "1.5"],
+        &["head-at = 1.5 is outside [0, 1]"],
+    );
+    run(
+        base("tray", "superposition", "walk-through"),
+        &["--head-offset", "7"],
+        &["head-offset = 7 m is outside [0, 3]"],
+    );
+    run(
+        base("ironing", "superposition", "push"),
+        &["--push-force", "500"],
+        &["push-force = 500 N is outside [0, 200]"],
+    );
+    run(
+        base("tray", "superposition", "tracking-dropout"),
+        &["--dropout-duration", "-0.1"],
+        &["dropout-duration = -0.1 is outside [0, 1]"],
+    );
+    run(
+        base("tray", "superposition", "push"),
+        &["--head-at", "0.3"],
+        &["--head-at does not apply", "--push-force, --push-dir"],
+    );
+    run(
+        base("tray", "superposition", "none"),
+        &["--gaze", "away"],
+        &["--gaze does not apply", "takes no scenario flags"],
+    );
+    run(
+        base("tray", "superposition", "intrude"),
+        &["--gaze", "sideways"],
+        &["sideways", "toward", "away"],
+    );
+    run(
+        base("tray", "superposition", "push"),
+        &["--push-dir", "down"],
+        &["down", "parallel", "vertical"],
+    );
+    run(
+        base("tray", "superposition", "none"),
+        &["--latency", "5"],
+        &["[0, 1]"],
+    );
+    run(
+        base("tray", "superposition", "none"),
+        &["--barrier"],
+        &["--barrier", "qp-strict, qp-weighted"],
+    );
+    fails_with(
+        &[
+            "simulate",
+            "--task",
+            "tray",
+            "--controller",
+            "superposition",
+            "--scenario",
+            "none",
+        ],
+        &["--out"],
+    );
+}

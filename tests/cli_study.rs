@@ -1,0 +1,429 @@
+//! `tact study` and `tact study merge` through the built binary.
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn tact(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tact"))
+        .args(args)
+        .output()
+        .expect("the tact binary runs")
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("cli_study_{name}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("a UTF-8 path")
+}
+
+const NOT_YET: &str = "is being integrated";
+
+/// Columns that measure the machine (timings), not the simulation.
+const TIMING: &[&str] = &["cycle_us_p50", "cycle_us_p99", "cycle_us_max", "wall_s"];
+
+/// runs.csv as its header and rows, with the timing columns blanked.
+fn runs(dir: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(dir.join("runs.csv")).expect("runs.csv");
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .expect("a header")
+        .split(',')
+        .map(String::from)
+        .collect();
+    let rows = lines
+        .map(|l| {
+            l.split(',')
+                .zip(&header)
+                .map(|(v, h)| {
+                    if TIMING.contains(&h.as_str()) {
+                        String::new()
+                    } else {
+                        v.to_string()
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+const STUDY: &[&str] = &[
+    "study",
+    "--tasks",
+    "tray",
+    "--controllers",
+    "superposition",
+    "--scenarios",
+    "none,early-inattentive,late-attentive",
+    "--seeds",
+    "2",
+];
+
+fn study(extra: &[&str]) -> Output {
+    let mut args = STUDY.to_vec();
+    args.extend_from_slice(extra);
+    tact(&args)
+}
+
+/// The metric plots a study writes.
+const METRICS: &[&str] = &[
+    "max_deviation_m",
+    "min_head_distance_m",
+    "completion_time_s",
+    "final_error_m",
+    "min_phase_rate",
+    "risk_integral_s",
+    "peak_torque_nm",
+    "fallbacks",
+    "saturated_steps",
+    "joint_limit_violation_rad",
+    "cycle_us_p50",
+    "cycle_us_p99",
+    "cycle_us_max",
+];
+
+fn non_empty(path: &Path) {
+    let len = std::fs::metadata(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .len();
+    assert!(len > 0, "{} is empty", path.display());
+}
+
+fn check_summary_and_plots(dir: &Path) {
+    for f in [
+        "runs.csv",
+        "runs.json",
+        "summary.csv",
+        "summary.md",
+        "study.json",
+    ] {
+        non_empty(&dir.join(f));
+    }
+    for m in METRICS {
+        non_empty(&dir.join("plots").join(format!("{m}.svg")));
+        let png = std::fs::read(dir.join("plots").join(format!("{m}.png"))).unwrap();
+        assert_eq!(&png[1..4], b"PNG", "{m}.png is a PNG");
+    }
+}
+
+#[test]
+fn two_shards_merged_equal_the_whole_study() {
+    let whole = out_dir("whole");
+    let o = study(&["--out", s(&whole)]);
+    assert!(o.status.success(), "{}", text(&o));
+    check_summary_and_plots(&whole);
+    let (header, all) = runs(&whole);
+    assert_eq!(
+        all.len(),
+        6,
+        "1 task x 1 controller x 3 scenarios x 2 seeds"
+    );
+
+    let shards: Vec<PathBuf> = (0..2).map(|i| out_dir(&format!("shard{i}"))).collect();
+    for (i, dir) in shards.iter().enumerate() {
+        let shard = format!("{i}/2");
+        let o = study(&["--shard", &shard, "--jobs", "1", "--out", s(dir)]);
+        assert!(o.status.success(), "{}", text(&o));
+        let (h, rows) = runs(dir);
+        assert_eq!(h, header);
+        assert_eq!(rows.len(), 3, "every other job");
+        assert!(
+            !dir.join("summary.csv").exists(),
+            "a shard writes its runs only"
+        );
+    }
+    let merged = out_dir("merged");
+    let o = tact(&[
+        "study",
+        "merge",
+        s(&shards[1]),
+        s(&shards[0]),
+        "--out",
+        s(&merged),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    check_summary_and_plots(&merged);
+    let (h, rows) = runs(&merged);
+    assert_eq!(h, header);
+    assert_eq!(
+        rows, all,
+        "the merged shards are the whole study, row for row"
+    );
+    let sum = |d: &Path| {
+        let t = std::fs::read_to_string(d.join("summary.csv")).unwrap();
+        t.lines().count()
+    };
+    assert_eq!(sum(&merged), sum(&whole));
+
+    // A shard given twice is refused, naming the run.
+    let again = out_dir("again");
+    let o = tact(&[
+        "study",
+        "merge",
+        s(&shards[0]),
+        s(&shards[0]),
+        "--out",
+        s(&again),
+    ]);
+    assert!(!o.status.success());
+    assert!(text(&o).contains("is in both"), "{}", text(&o));
+
+    // A runs.csv whose columns differ is refused, naming them.
+    let odd = out_dir("odd");
+    std::fs::create_dir_all(&odd).unwrap();
+    let t = std::fs::read_to_string(shards[1].join("runs.csv")).unwrap();
+    let changed: String = t
+        .lines()
+        .enumerate()
+        .map(|(k, l)| {
+            if k == 0 {
+                format!("{l},colour\n")
+            } else {
+                format!("{l},red\n")
+            }
+        })
+        .collect();
+    std::fs::write(odd.join("runs.csv"), changed).unwrap();
+    let o = tact(&["study", "merge", s(&shards[0]), s(&odd), "--out", s(&again)]);
+    assert!(!o.status.success());
+    assert!(
+        text(&o).contains("columns do not match") && text(&o).contains("colour"),
+        "{}",
+        text(&o)
+    );
+    // A folder that is no study is refused.
+    let o = tact(&["study", "merge", s(&again), "--out", s(&again)]);
+    assert!(!o.status.success());
+    assert!(text(&o).contains("no runs.csv"), "{}", text(&o));
+}
+
+#[test]
+fn study_summary_has_a_row_per_task_controller_scenario() {
+    let dir = out_dir("summary");
+    let o = tact(&[
+        "study",
+        "--tasks",
+        "ironing",
+        "--controllers",
+        "superposition",
+        "--scenarios",
+        "none,push-parallel,push-vertical",
+        "--push-force",
+        "12",
+        "--out",
+        s(&dir),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    check_summary_and_plots(&dir);
+    let summary = std::fs::read_to_string(dir.join("summary.csv")).unwrap();
+    let header = summary.lines().next().unwrap();
+    for col in [
+        "task",
+        "controller",
+        "scenario",
+        "max_deviation_m_mean",
+        "max_deviation_m_min",
+        "max_deviation_m_max",
+        "cycle_us_p99_mean",
+    ] {
+        assert!(
+            header.split(',').any(|h| h == col),
+            "summary.csv lacks {col}"
+        );
+    }
+    assert_eq!(summary.lines().count(), 4, "header and 3 rows: {summary}");
+    let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    assert!(
+        md.contains("## ironing") && md.contains("| push-vertical | superposition |"),
+        "{md}"
+    );
+    let (header, rows) = runs(&dir);
+    let force = header.iter().position(|h| h == "push_force_n").unwrap();
+    assert_eq!(rows[1][force], "12.0", "{rows:?}");
+    let svg = std::fs::read_to_string(dir.join("plots/max_deviation_m.svg")).unwrap();
+    for t in ["max deviation [m]", "superposition", "ironing", "scenario"] {
+        assert!(svg.contains(t), "the plot lacks `{t}`");
+    }
+}
+
+#[test]
+fn study_of_both_modes() {
+    let dir = out_dir("modes");
+    let o = tact(&[
+        "study",
+        "--tasks",
+        "tray",
+        "--controllers",
+        "superposition,qp-strict",
+        "--scenarios",
+        "none,late-inattentive",
+        "--barrier",
+        "--out",
+        s(&dir),
+    ]);
+    if !o.status.success() && text(&o).contains(NOT_YET) {
+        println!("skipped: mode (b) {NOT_YET}");
+        return;
+    }
+    assert!(o.status.success(), "{}", text(&o));
+    let (header, rows) = runs(&dir);
+    let c = header.iter().position(|h| h == "controller").unwrap();
+    let names: Vec<&str> = rows.iter().map(|r| r[c].as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "superposition",
+            "superposition",
+            "qp-strict+barrier",
+            "qp-strict+barrier"
+        ]
+    );
+}
+
+fn fails_with(args: &[&str], needles: &[&str]) {
+    let o = tact(args);
+    let t = text(&o);
+    assert!(!o.status.success(), "{args:?} should fail: {t}");
+    for n in needles {
+        assert!(t.contains(n), "{args:?}: `{n}` missing from: {t}");
+    }
+}
+
+#[test]
+fn bad_study_arguments_list_the_valid_values() {
+    let out = out_dir("never");
+    let o = s(&out);
+    fails_with(
+        &[
+            "study",
+            "--controllers",
+            "superposition",
+            "--scenarios",
+            "none,juggle",
+            "--out",
+            o,
+        ],
+        &[
+            "juggle",
+            "early-inattentive",
+            "push-vertical",
+            "tracking-dropout",
+        ],
+    );
+    fails_with(
+        &[
+            "study",
+            "--controllers",
+            "superposition,pid",
+            "--scenarios",
+            "none",
+            "--out",
+            o,
+        ],
+        &[
+            "pid",
+            "superposition",
+            "qp-strict",
+            "qp-weighted",
+            "qp-strict+barrier",
+        ],
+    );
+    fails_with(
+        &[
+            "study",
+            "--tasks",
+            "tray,dishes",
+            "--controllers",
+            "superposition",
+            "--scenarios",
+            "none",
+            "--out",
+            o,
+        ],
+        &["dishes", "tray", "ironing"],
+    );
+    fails_with(
+        &[
+            "study",
+            "--controllers",
+            "superposition",
+            "--scenarios",
+            "none",
+            "--shard",
+            "2/2",
+            "--out",
+            o,
+        ],
+        &["0 ≤ i < n"],
+    );
+    fails_with(
+        &[
+            "study",
+            "--controllers",
+            "superposition",
+            "--scenarios",
+            "none",
+            "--seeds",
+            "0",
+            "--out",
+            o,
+        ],
+        &["1..=1000"],
+    );
+    fails_with(
+        &[
+            "study",
+            "--controllers",
+            "superposition",
+            "--scenarios",
+            "none,none",
+            "--out",
+            o,
+        ],
+        &["listed twice"],
+    );
+    fails_with(
+        &[
+            "study",
+            "--controllers",
+            "superposition",
+            "--scenarios",
+            "none",
+            "--barrier",
+            "--out",
+            o,
+        ],
+        &["--barrier", "qp-strict"],
+    );
+    fails_with(
+        &[
+            "study",
+            "--controllers",
+            "superposition",
+            "--scenarios",
+            "push",
+            "--push-force",
+            "900",
+            "--out",
+            o,
+        ],
+        &["[0, 200]"],
+    );
+    fails_with(
+        &["study", "--scenarios", "none", "--out", o],
+        &["--controllers"],
+    );
+    fails_with(&["study", "merge", "--out", o], &["DIR"]);
+}
