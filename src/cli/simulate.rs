@@ -109,25 +109,25 @@ pub fn scenario_preset(name: &str) -> Option<Scenario> {
 #[derive(Args, Clone, Debug, Default)]
 pub struct ScenarioFlags {
     /// intrude: phase fraction of the movement at which the head stands beside the path, in [0, 1].
-    #[arg(long, value_name = "F")]
+    #[arg(long, value_name = "F", allow_negative_numbers = true)]
     pub head_at: Option<f64>,
     /// intrude, walk-through: horizontal distance of the head from the path [m], in [0, 3].
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub head_offset: Option<f64>,
     /// intrude, walk-through: where the user looks.
     #[arg(long, value_enum)]
     pub gaze: Option<GazeArg>,
     /// push: the force at the tool [N], in [0, 200].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub push_force: Option<f64>,
     /// push: its direction.
     #[arg(long, value_enum, value_name = "DIR")]
     pub push_dir: Option<PushDirArg>,
     /// tracking-dropout: when the motion capture loses the head, as a fraction of the movement, in [0, 1].
-    #[arg(long, value_name = "F")]
+    #[arg(long, value_name = "F", allow_negative_numbers = true)]
     pub dropout_start: Option<f64>,
     /// tracking-dropout: for how long, as a fraction of the movement, in [0, 1].
-    #[arg(long, value_name = "F")]
+    #[arg(long, value_name = "F", allow_negative_numbers = true)]
     pub dropout_duration: Option<f64>,
 }
 
@@ -255,7 +255,8 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "MODEL.json")]
     pub model: Option<PathBuf>,
     /// Motion-capture latency [s], in [0, 1].
-    #[arg(long, default_value_t = MocapSettings::default().latency, value_parser = parse_latency)]
+    #[arg(long, default_value_t = MocapSettings::default().latency, allow_negative_numbers = true,
+          value_parser = parse_latency)]
     pub latency: f64,
     /// Output folder: metrics.json and log.csv.
     #[arg(long, value_name = "DIR")]

@@ -134,9 +134,8 @@ pub fn execute(
     let threads = settings.jobs.max(1);
     let mut scenes: BTreeMap<TaskName, Scene> = BTreeMap::new();
     for job in jobs {
-        if !scenes.contains_key(&job.task) {
-            let setup = setup_of(setups, job)?;
-            scenes.insert(job.task, task_scene(setup)?);
+        if let std::collections::btree_map::Entry::Vacant(slot) = scenes.entry(job.task) {
+            slot.insert(task_scene(setup_of(setups, job)?)?);
         }
     }
     let run_settings = |seed: u64| RunSettings {

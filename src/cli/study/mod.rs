@@ -118,10 +118,11 @@ pub struct StudyRunArgs {
     #[arg(long)]
     pub barrier: bool,
     /// The force of the push scenarios [N], in [0, 200] (default: the preset's).
-    #[arg(long, value_name = "N", value_parser = parse_force)]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_force)]
     pub push_force: Option<f64>,
     /// Motion-capture latency [s], in [0, 1].
-    #[arg(long, default_value_t = MocapSettings::default().latency, value_parser = parse_latency)]
+    #[arg(long, default_value_t = MocapSettings::default().latency, allow_negative_numbers = true,
+          value_parser = parse_latency)]
     pub latency: f64,
     /// Run only the jobs i, i+n, i+2n, … of the job order (0 ≤ i < n), for a cluster; merge the
     /// folders with `tact study merge`.
