@@ -84,6 +84,15 @@ fn register_font() {
     });
 }
 
+/// Registers the embedded font with plotters (once per process) and returns its family name, for other
+/// crates' figures: text drawn in this family is laid out and rasterised from the embedded font, so a
+/// PNG needs no font installed on the machine. The subset covers Latin-1, Greek, sub- and superscript
+/// digits and a few symbols (− √ ∞ ≈ ≤ ≥ ⋅ ← →); other characters render as nothing in a PNG.
+pub fn embedded_font_family() -> &'static str {
+    register_font();
+    FAMILY
+}
+
 const TITLE_H: u32 = 34;
 const LEGEND_H: u32 = 26;
 const PANEL_H: u32 = 380;
