@@ -17,11 +17,22 @@ fn robot(c: &mut Criterion) {
     let head = Point3::new(0.6, 0.3, 0.9);
     let mut g = c.benchmark_group("wam");
     g.bench_function("tact rnea (with kinematics)", |b| {
-        b.iter(|| rnea::rnea(&model, &mut data, black_box(&Q), black_box(&QD), black_box(&QDD))[0])
+        b.iter(|| {
+            rnea::rnea(
+                &model,
+                &mut data,
+                black_box(&Q),
+                black_box(&QD),
+                black_box(&QDD),
+            )[0]
+        })
     });
-    kinematics::forward_kinematics(&model, &mut data, &Q);
-    g.bench_function("tact rnea (kinematics precomputed)", |b| {
-        b.iter(|| rnea::rnea_at_current_kinematics(&model, &mut data, black_box(&QD), black_box(&QDD))[0])
+    // Positions precomputed, as for mj_rne below: the first call runs the position stage, the loop reuses it.
+    rnea::rnea(&model, &mut data, &Q, &QD, &QDD);
+    g.bench_function("tact rnea (positions precomputed)", |b| {
+        b.iter(|| {
+            rnea::rnea_at_current_kinematics(&model, &mut data, black_box(&QD), black_box(&QDD))[0]
+        })
     });
     g.bench_function("tact kinematics", |b| {
         b.iter(|| {
@@ -33,12 +44,30 @@ fn robot(c: &mut Criterion) {
         b.iter(|| {
             kinematics::forward_kinematics(&model, &mut data, black_box(&Q));
             data.clear_external_wrenches();
-            data.add_force_at_point(&model, tool, &Vector3::new(1.0, 2.0, 3.0), &Point3::new(0.5, 0.0, 0.8));
-            data.add_force_at_point(&model, 4, &Vector3::new(-3.0, 0.0, 1.0), &Point3::new(0.2, 0.1, 0.9));
-            rnea::rnea(&model, &mut data, black_box(&Q), black_box(&QD), black_box(&QDD))[0]
+            data.add_force_at_point(
+                &model,
+                tool,
+                &Vector3::new(1.0, 2.0, 3.0),
+                &Point3::new(0.5, 0.0, 0.8),
+            );
+            data.add_force_at_point(
+                &model,
+                4,
+                &Vector3::new(-3.0, 0.0, 1.0),
+                &Point3::new(0.2, 0.1, 0.9),
+            );
+            rnea::rnea(
+                &model,
+                &mut data,
+                black_box(&Q),
+                black_box(&QD),
+                black_box(&QDD),
+            )[0]
         })
     });
-    g.bench_function("tact crba", |b| b.iter(|| crba::mass_matrix(&model, &mut data, black_box(&Q))[(0, 0)]));
+    g.bench_function("tact crba", |b| {
+        b.iter(|| crba::mass_matrix(&model, &mut data, black_box(&Q))[(0, 0)])
+    });
     g.bench_function("tact kinematics + tool jacobian", |b| {
         b.iter(|| {
             kinematics::forward_kinematics(&model, &mut data, black_box(&Q));
@@ -49,7 +78,9 @@ fn robot(c: &mut Criterion) {
     g.bench_function("tact closest point (10 shapes, kinematics included)", |b| {
         b.iter(|| {
             kinematics::forward_kinematics(&model, &mut data, black_box(&Q));
-            collision::closest_point(&model, &mut data, black_box(&head), 0.02).unwrap().distance
+            collision::closest_point(&model, &mut data, black_box(&head), 0.02)
+                .unwrap()
+                .distance
         })
     });
 

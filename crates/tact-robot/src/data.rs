@@ -23,14 +23,30 @@ impl Wrench {
     }
 }
 
+/// One link's RNEA quantities in world coordinates.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct WorldLink {
+    /// Position stage: joint axis, centre of mass − origin, inertia about the centre of mass, origin −
+    /// parent's origin.
+    pub(crate) axis: Vector3<f64>,
+    pub(crate) com_offset: Vector3<f64>,
+    pub(crate) inertia: Matrix3<f64>,
+    pub(crate) from_parent: Vector3<f64>,
+    /// Recursions: angular velocity and acceleration, acceleration of the origin, force and moment
+    /// about the origin.
+    pub(crate) angular_velocity: Vector3<f64>,
+    pub(crate) angular_acceleration: Vector3<f64>,
+    pub(crate) acceleration: Vector3<f64>,
+    pub(crate) force: Vector3<f64>,
+    pub(crate) moment: Vector3<f64>,
+}
+
 /// Buffers of one robot's algorithms. Create one per model (and per thread) with [`RobotData::new`];
 /// nothing in it allocates afterwards.
 #[derive(Debug, Clone)]
 pub struct RobotData {
     /// Pose of each link frame in its parent's frame, at the last kinematics call.
     pub(crate) link_in_parent: Vec<Isometry3<f64>>,
-    /// The rotation of `link_in_parent` as a matrix, for the recursions.
-    pub(crate) rotation_in_parent: Vec<Matrix3<f64>>,
     /// Pose of each link frame in the world frame.
     pub(crate) link_in_world: Vec<Isometry3<f64>>,
     /// Angular and linear velocity of each link's origin, in the link's frame.
@@ -39,11 +55,12 @@ pub struct RobotData {
     /// Angular and linear acceleration with q̈ = 0 and no gravity (the J̇q̇ terms), in the link's frame.
     pub(crate) bias_angular_acceleration: Vec<Vector3<f64>>,
     pub(crate) bias_linear_acceleration: Vec<Vector3<f64>>,
-    /// RNEA accelerations (gravity included as a base acceleration) and forces, link frames.
-    pub(crate) angular_acceleration: Vec<Vector3<f64>>,
-    pub(crate) linear_acceleration: Vec<Vector3<f64>>,
-    pub(crate) link_force: Vec<Vector3<f64>>,
-    pub(crate) link_moment: Vec<Vector3<f64>>,
+    /// RNEA in world coordinates: the position stage (axes, centre-of-mass offsets from the link
+    /// origin, inertia tensors) and the recursions (angular velocity and acceleration, acceleration of
+    /// the link origin, force and moment about the origin).
+    pub(crate) world: Vec<WorldLink>,
+    /// Whether the position-stage quantities belong to the current link poses.
+    pub(crate) world_stage_valid: bool,
     /// External wrenches on each link, used by [`crate::rnea::rnea`].
     pub(crate) external: Vec<Wrench>,
     /// Composite spatial inertia of each subtree, link frame.
@@ -66,16 +83,13 @@ impl RobotData {
         let v = vec![Vector3::zeros(); l];
         Self {
             link_in_parent: vec![Isometry3::identity(); l],
-            rotation_in_parent: vec![Matrix3::identity(); l],
             link_in_world: vec![Isometry3::identity(); l],
             angular_velocity: v.clone(),
             linear_velocity: v.clone(),
             bias_angular_acceleration: v.clone(),
             bias_linear_acceleration: v.clone(),
-            angular_acceleration: v.clone(),
-            linear_acceleration: v.clone(),
-            link_force: v.clone(),
-            link_moment: v,
+            world: vec![WorldLink::default(); l],
+            world_stage_valid: false,
             external: vec![Wrench::zero(); l],
             composite_inertia: vec![Matrix6::zeros(); l],
             tau: DVector::zeros(n),

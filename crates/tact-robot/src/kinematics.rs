@@ -21,6 +21,7 @@ fn joint_motion(kind: &JointKind, q: f64) -> Isometry3<f64> {
 
 /// Poses of every link at configuration `q` (length n). Writes `data`'s link poses.
 pub fn forward_kinematics(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
+    data.world_stage_valid = false;
     for (i, link) in model.links.iter().enumerate() {
         let Some(parent) = link.parent else {
             data.link_in_parent[i] = Isometry3::identity();
@@ -30,7 +31,6 @@ pub fn forward_kinematics(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
         let qi = link.dof.map_or(0.0, |d| q[d]);
         let local = link.joint_in_parent * joint_motion(&link.joint, qi);
         data.link_in_parent[i] = local;
-        data.rotation_in_parent[i] = *local.rotation.to_rotation_matrix().matrix();
         data.link_in_world[i] = data.link_in_world[parent] * local;
     }
 }

@@ -70,7 +70,9 @@ fn run(
 }
 
 /// RNEA from link poses that a [`forward_kinematics`] call at the same q has already computed (a control
-/// loop that needed the poses anyway saves that work). Torques as in [`rnea`], kept in `data`.
+/// loop that needed the poses anyway saves that work; the world-frame inertias of that configuration
+/// are computed by the first dynamics call after it and reused). Torques as in [`rnea`], kept in
+/// `data`.
 pub fn rnea_at_current_kinematics<'a>(
     model: &RobotModel,
     data: &'a mut RobotData,
@@ -81,6 +83,37 @@ pub fn rnea_at_current_kinematics<'a>(
     &data.tau
 }
 
+/// The position stage: joint axes, centre-of-mass offsets and inertia tensors in world coordinates,
+/// computed once per kinematics call (like MuJoCo's `mj_comPos`).
+fn world_quantities(model: &RobotModel, data: &mut RobotData) {
+    if data.world_stage_valid {
+        return;
+    }
+    data.world_stage_valid = true;
+    for (i, link) in model.links.iter().enumerate() {
+        let r = data.link_in_world[i]
+            .rotation
+            .to_rotation_matrix()
+            .into_inner();
+        let inertia = &link.inertia;
+        let w = &mut data.world[i];
+        w.com_offset = r * inertia.com;
+        w.inertia = r * inertia.inertia_about_com * r.transpose();
+        w.axis = match link.joint {
+            JointKind::Revolute { axis } | JointKind::Prismatic { axis } => r * axis.into_inner(),
+            JointKind::Fixed => Vector3::zeros(),
+        };
+        w.from_parent = match link.parent {
+            Some(p) => {
+                data.link_in_world[i].translation.vector - data.link_in_world[p].translation.vector
+            }
+            None => Vector3::zeros(),
+        };
+    }
+}
+
+/// Classical Newton-Euler in world coordinates: no frame changes in the recursions, as MuJoCo does
+/// after its position stage.
 fn rnea_from_kinematics(
     model: &RobotModel,
     data: &mut RobotData,
@@ -89,93 +122,82 @@ fn rnea_from_kinematics(
     gravity: bool,
     external: bool,
 ) {
+    world_quantities(model, data);
     // Gravity enters as an upward acceleration of the base.
     let base_acceleration = if gravity {
         -model.gravity
     } else {
         Vector3::zeros()
     };
+    let world = &mut data.world;
     for (i, link) in model.links.iter().enumerate() {
-        let Some(p) = link.parent else {
-            data.angular_velocity[i] = Vector3::zeros();
-            data.linear_velocity[i] = Vector3::zeros();
-            data.angular_acceleration[i] = Vector3::zeros();
-            data.linear_acceleration[i] = base_acceleration;
-            own_forces(model, data, i, external);
-            continue;
-        };
-        let r = &data.rotation_in_parent[i];
-        let t = data.link_in_parent[i].translation.vector;
-        let (w_p, v_p) = (data.angular_velocity[p], data.linear_velocity[p]);
-        let (al_p, a_p) = (data.angular_acceleration[p], data.linear_acceleration[p]);
-        let w_from_parent = r.tr_mul(&w_p);
-        let mut w = w_from_parent;
-        let mut v = r.tr_mul(&(v_p + w_p.cross(&t)));
-        let mut alpha = r.tr_mul(&al_p);
-        let mut a = r.tr_mul(&(a_p + al_p.cross(&t) + w_p.cross(&w_p.cross(&t))));
-        if let Some(d) = link.dof {
-            let (rate, acc) = (qd[d], qdd[d]);
-            match link.joint {
-                JointKind::Revolute { axis } => {
-                    let s = axis.into_inner();
-                    w += s * rate;
-                    alpha += s * acc + w_from_parent.cross(&(s * rate));
+        let (w, alpha, a) = match link.parent {
+            None => (Vector3::zeros(), Vector3::zeros(), base_acceleration),
+            Some(p) => {
+                let parent = &world[p];
+                let (w_p, al_p, a_p) = (
+                    parent.angular_velocity,
+                    parent.angular_acceleration,
+                    parent.acceleration,
+                );
+                let r = world[i].from_parent;
+                let mut w = w_p;
+                let mut alpha = al_p;
+                let mut a = a_p + al_p.cross(&r) + w_p.cross(&w_p.cross(&r));
+                if let Some(d) = link.dof {
+                    let z = world[i].axis;
+                    match link.joint {
+                        JointKind::Revolute { .. } => {
+                            w += z * qd[d];
+                            alpha += z * qdd[d] + w_p.cross(&(z * qd[d]));
+                        }
+                        JointKind::Prismatic { .. } => {
+                            a += z * qdd[d] + 2.0 * w_p.cross(&(z * qd[d]))
+                        }
+                        JointKind::Fixed => {}
+                    }
                 }
-                JointKind::Prismatic { axis } => {
-                    let s = axis.into_inner();
-                    v += s * rate;
-                    a += s * acc + 2.0 * w_from_parent.cross(&(s * rate));
-                }
-                JointKind::Fixed => {}
+                (w, alpha, a)
             }
+        };
+        let mass = link.inertia.mass;
+        let me = &mut world[i];
+        me.angular_velocity = w;
+        me.angular_acceleration = alpha;
+        me.acceleration = a;
+        let c = me.com_offset;
+        let (mut f, mut n) = if mass > 0.0 {
+            let ic = &me.inertia;
+            let force = mass * (a + alpha.cross(&c) + w.cross(&w.cross(&c)));
+            let moment = ic * alpha + w.cross(&(ic * w));
+            (force, moment + c.cross(&force))
+        } else {
+            (Vector3::zeros(), Vector3::zeros())
+        };
+        if external {
+            let ext = &data.external[i];
+            f -= ext.force;
+            n -= ext.torque + c.cross(&ext.force);
         }
-        data.angular_velocity[i] = w;
-        data.linear_velocity[i] = v;
-        data.angular_acceleration[i] = alpha;
-        data.linear_acceleration[i] = a;
-        own_forces(model, data, i, external);
+        me.force = f;
+        me.moment = n;
     }
     for i in (0..model.links.len()).rev() {
         let link = &model.links[i];
+        let me = world[i];
         if let Some(d) = link.dof {
             let along = match link.joint {
-                JointKind::Revolute { axis } => axis.dot(&data.link_moment[i]),
-                JointKind::Prismatic { axis } => axis.dot(&data.link_force[i]),
+                JointKind::Revolute { .. } => me.axis.dot(&me.moment),
+                JointKind::Prismatic { .. } => me.axis.dot(&me.force),
                 JointKind::Fixed => 0.0,
             };
             data.tau[d] = along + model.armature[d] * qdd[d];
         }
-        if let Some(p) = link.parent {
-            let r = &data.rotation_in_parent[i];
-            let f = r * data.link_force[i];
-            let n = r * data.link_moment[i] + data.link_in_parent[i].translation.vector.cross(&f);
-            data.link_force[p] += f;
-            data.link_moment[p] += n;
+        // The root has no joint: what reaches it is not needed.
+        if let Some(p) = link.parent.filter(|&p| model.links[p].parent.is_some()) {
+            let parent = &mut world[p];
+            parent.force += me.force;
+            parent.moment += me.moment + me.from_parent.cross(&me.force);
         }
     }
-}
-
-/// The force and moment (about the link origin, link frame) that link i needs for its own motion, less
-/// the external wrench on it.
-fn own_forces(model: &RobotModel, data: &mut RobotData, i: usize, external: bool) {
-    let inertia = &model.links[i].inertia;
-    let c = inertia.com;
-    let w = data.angular_velocity[i];
-    let alpha = data.angular_acceleration[i];
-    let a_com = data.linear_acceleration[i] + alpha.cross(&c) + w.cross(&w.cross(&c));
-    let force = inertia.mass * a_com;
-    let ic = &inertia.inertia_about_com;
-    let moment_com = ic * alpha + w.cross(&(ic * w));
-    let mut f = force;
-    let mut n = moment_com + c.cross(&force);
-    let ext = &data.external[i];
-    if external && (ext.force != Vector3::zeros() || ext.torque != Vector3::zeros()) {
-        let frame = &data.link_in_world[i];
-        let f_ext = frame.rotation.inverse_transform_vector(&ext.force);
-        let n_ext = frame.rotation.inverse_transform_vector(&ext.torque) + c.cross(&f_ext);
-        f -= f_ext;
-        n -= n_ext;
-    }
-    data.link_force[i] = f;
-    data.link_moment[i] = n;
 }
