@@ -33,7 +33,7 @@ fn cycle(c: &mut Criterion) {
         b.iter(|| {
             k += 1;
             let time = k as f64 * 1e-3;
-            let head = (k % 33 == 0).then(|| HeadSample::new(time, pose));
+            let head = k.is_multiple_of(33).then(|| HeadSample::new(time, pose));
             black_box(
                 controller.step(&CycleInput {
                     time,

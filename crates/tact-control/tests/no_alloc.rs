@@ -75,9 +75,9 @@ fn a_control_step_does_not_allocate() {
     assert!(checksum.is_finite());
     assert_eq!(made, 0, "{made} allocations in 3000 control steps");
     let before = allocations();
-    let v = vec![0u8; 8];
+    let v: Vec<u8> = std::hint::black_box(Vec::with_capacity(8));
     assert!(
-        allocations() > before && v.len() == 8,
+        allocations() > before && v.capacity() >= 8,
         "the counter sees allocations"
     );
 }

@@ -42,9 +42,7 @@ fn the_algorithms_do_not_allocate() {
     let qd = [0.1, -0.2, 0.3, 0.4, -0.5, 0.6, -0.7];
     let qdd = [1.0, -1.0, 0.5, 0.2, -0.3, 0.1, 0.0];
     let head = Point3::new(0.6, 0.2, 0.8);
-    let probe = Vec::<u8>::with_capacity(16);
     let before = allocations();
-    drop(probe);
     let mut checksum = 0.0;
     for _ in 0..100 {
         kinematics::forward_velocities(&model, &mut data, &q, &qd);
@@ -68,6 +66,6 @@ fn the_algorithms_do_not_allocate() {
     assert_eq!(made, 0, "{made} allocations in 100 cycles");
     // The counter does see allocations.
     let before = allocations();
-    let v = vec![1u8; 64];
-    assert!(allocations() > before && v.len() == 64);
+    let v: Vec<u8> = std::hint::black_box(Vec::with_capacity(64));
+    assert!(allocations() > before && v.capacity() >= 64);
 }
