@@ -24,6 +24,8 @@ enum Command {
     /// Generate synthetic demonstrations of the paper's tray or ironing task.
     Demos(cli::skill::DemosArgs),
     // Simulation commands (SPEC.md section 5).
+    /// Regenerate every figure of the paper, and one new, as SVG and PNG (papers/calinon2010/figures).
+    Figures(cli::figures::FiguresArgs),
     /// Run one task under a controller and a scenario in MuJoCo; write metrics.json and log.csv.
     Simulate(cli::simulate::SimulateArgs),
     /// Run the cross product of tasks, controllers, scenarios and seeds; write tables and plots.
@@ -39,6 +41,7 @@ fn main() -> std::process::ExitCode {
         Command::Reproduce(args) => cli::skill::reproduce(&args),
         Command::Demos(args) => cli::skill::demos(&args),
         Command::Demo(args) => cli::demo::run(&args),
+        Command::Figures(args) => cli::figures::run(&args),
         Command::Simulate(args) => cli::simulate::run(&args),
         Command::Study(args) => cli::study::run(&args),
     };

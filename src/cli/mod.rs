@@ -1,5 +1,6 @@
 //! One module per group of subcommands.
 pub mod demo;
+pub mod figures;
 pub mod simulate;
 pub mod skill;
 pub mod study;
