@@ -1517,6 +1517,15 @@ impl QpController {
     }
 }
 
+impl QpController {
+    /// Read-only view for `crate::export`: the five Clarabel problems (levels 1-4, weighted) and
+    /// the torque scaling τ = c + w ∘ u of the last cycle.
+    pub(crate) fn export_view(&self) -> ([&DenseQp; 5], &[f64], &[f64]) {
+        let qp = &self.qp;
+        ([&qp.l1, &qp.l2, &qp.l3, &qp.l4, &qp.w], &self.pr.c, &self.pr.w)
+    }
+}
+
 /// Runs one Clarabel solve and records it.
 fn run_qp(
     qp: &mut DenseQp,

@@ -78,12 +78,14 @@
 
 mod controller;
 mod dense;
+mod export;
 mod input;
 mod qp;
 mod settings;
 mod telemetry;
 
 pub use controller::QpController;
+pub use export::{ClarabelProblem, Cone, Csc, ExportedQp, TorqueScaling};
 pub use input::{BarrierInput, CycleInput, PostureInput, SafetyInput, TaskInput};
 pub use qp::BuildError;
 pub use settings::{
