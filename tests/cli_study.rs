@@ -246,7 +246,7 @@ fn study_summary_has_a_row_per_task_controller_scenario() {
     assert_eq!(summary.lines().count(), 4, "header and 3 rows: {summary}");
     let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
     assert!(
-        md.contains("## ironing") && md.contains("| push-vertical | superposition |"),
+        md.contains("### ironing") && md.contains("| push-vertical | superposition |"),
         "{md}"
     );
     let (header, rows) = runs(&dir);

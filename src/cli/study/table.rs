@@ -444,19 +444,34 @@ impl Summary {
         Ok(())
     }
 
-    /// The Markdown table of one task over `metrics` (indices into [`METRICS`]).
-    pub fn markdown_table(&self, task: &str, metrics: &[usize]) -> String {
+    /// A Markdown table over `metrics` (indices into [`METRICS`]): of one task, or of every task with a
+    /// task column. With `ranges`, cells of several seeds add their smallest and largest value.
+    pub fn markdown_table(&self, task: Option<&str>, metrics: &[usize], ranges: bool) -> String {
         let mut md = String::new();
-        let _ = write!(md, "| scenario | controller | completed |");
+        if task.is_none() {
+            md.push_str("| task ");
+        }
+        md.push_str("| scenario | controller | completed |");
         for &k in metrics {
             let _ = write!(md, " {} [{}] |", METRICS[k].short, METRICS[k].unit);
         }
-        md.push_str("\n| --- | --- | --- |");
+        md.push('\n');
+        if task.is_none() {
+            md.push_str("| --- ");
+        }
+        md.push_str("| --- | --- | --- |");
         for _ in metrics {
             md.push_str(" ---: |");
         }
         md.push('\n');
-        for row in self.rows.iter().filter(|r| r.task == task) {
+        for row in self
+            .rows
+            .iter()
+            .filter(|r| task.is_none_or(|t| r.task == t))
+        {
+            if task.is_none() {
+                let _ = write!(md, "| {} ", row.task);
+            }
             let _ = write!(
                 md,
                 "| {} | {} | {}/{} |",
@@ -465,7 +480,7 @@ impl Summary {
             for &k in metrics {
                 let cell = match row.stats[k] {
                     None => "–".to_string(),
-                    Some(s) if s.n == 1 || s.min == s.max => fmt_num(s.mean),
+                    Some(s) if !ranges || s.n == 1 || s.min == s.max => fmt_num(s.mean),
                     Some(s) => format!(
                         "{} ({} – {})",
                         fmt_num(s.mean),
@@ -480,15 +495,36 @@ impl Summary {
         md
     }
 
-    /// `summary.md`: one table per task over every metric.
+    /// The comparison of the controllers on the metrics issue 6 names, means over seeds, every task in
+    /// one table.
+    pub fn comparison_table(&self) -> String {
+        let keys = [
+            "max_deviation_m",
+            "min_head_distance_m",
+            "completion_time_s",
+            "final_error_m",
+            "min_phase_rate",
+            "risk_integral_s",
+            "peak_torque_nm",
+            "fallbacks",
+            "cycle_us_p50",
+            "cycle_us_p99",
+        ];
+        let metrics: Vec<usize> = keys
+            .iter()
+            .filter_map(|k| METRICS.iter().position(|m| m.key == *k))
+            .collect();
+        self.markdown_table(None, &metrics, false)
+    }
+
+    /// `summary.md`: the comparison, then one table per task over every metric.
     pub fn markdown(&self, made_by: &str) -> String {
         let mut md = String::from("# Study summary\n\n");
         let _ = writeln!(
             md,
-            "Made by `{made_by}`. Tasks {}; controllers {}; scenarios {}; seeds {}. Each cell is the mean \
-             over seeds, with the smallest and largest value in parentheses where they differ; completion \
-             time is over the runs that completed. The deviation is measured from the undisturbed run of \
-             the same task, controller and seed.\n",
+            "Made by `{made_by}`. Tasks {}; controllers {}; scenarios {}; seeds {}. The deviation is \
+             measured from the undisturbed run of the same task, controller and seed; completion time is \
+             over the runs that completed.\n",
             self.tasks.join(", "),
             self.controllers.join(", "),
             self.scenarios.join(", "),
@@ -499,11 +535,16 @@ impl Summary {
             let _ = write!(md, " *{}* [{}]: {};", m.short, m.unit, m.label);
         }
         md.pop();
-        md.push_str(".\n\n");
+        md.push_str(".\n\n## Comparison\n\nMeans over seeds.\n\n");
+        md.push_str(&self.comparison_table());
+        md.push_str(
+            "\n## Every metric\n\nThe mean over seeds, with the smallest and largest value in parentheses \
+             where they differ.\n\n",
+        );
         let all: Vec<usize> = (0..METRICS.len()).collect();
         for task in &self.tasks {
-            let _ = writeln!(md, "## {task}\n");
-            md.push_str(&self.markdown_table(task, &all));
+            let _ = writeln!(md, "### {task}\n");
+            md.push_str(&self.markdown_table(Some(task), &all, true));
             md.push('\n');
         }
         md
