@@ -260,7 +260,7 @@ pub fn thin<T: Copy>(points: &[T], step: usize) -> Vec<T> {
     let step = step.max(1);
     let mut out: Vec<T> = points.iter().step_by(step).copied().collect();
     if let Some(&last) = points.last()
-        && (points.len() - 1) % step != 0
+        && !(points.len() - 1).is_multiple_of(step)
     {
         out.push(last);
     }

@@ -42,6 +42,7 @@ impl TrayData {
             .collect();
         let spread = SpreadNumbers {
             controller: PAPER_MODE.name().to_string(),
+            reference: runs.reference_numbers(),
             reproductions: paths.len(),
             demos_mid_m: measure::spread(&demo_paths, steps, 0.35, 0.6),
             demos_end_m: measure::spread(&demo_paths, steps, 0.9, 1.0),

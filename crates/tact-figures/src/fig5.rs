@@ -101,6 +101,7 @@ impl IroningData {
             user_facing_m: dev(1),
             push_parallel_m: dev(2),
             push_vertical_m: dev(3),
+            reference: runs.reference_numbers(),
         };
         Ok(Self {
             runs,

@@ -43,6 +43,8 @@ pub struct PlanarNumbers {
 #[derive(Debug, Clone, Serialize)]
 pub struct SpreadNumbers {
     pub controller: String,
+    /// The undisturbed tray run.
+    pub reference: ReferenceNumbers,
     pub reproductions: usize,
     /// Mean standard deviation across runs over 35 % to 60 % of the movement [m].
     pub demos_mid_m: f64,
@@ -77,6 +79,8 @@ pub struct IroningNumbers {
     pub user_away_m: f64,
     /// The user beside the path early, facing the robot.
     pub user_facing_m: f64,
+    /// The undisturbed ironing run.
+    pub reference: ReferenceNumbers,
 }
 
 /// Claim 8 (Fig. 6): the risk at a few points.
@@ -113,7 +117,62 @@ pub struct ModeRunNumbers {
 /// The new figure's numbers (claims 4 to 6 on the WAM).
 #[derive(Debug, Clone, Serialize)]
 pub struct ModesNumbers {
+    /// Each controller's undisturbed run (scenario `none`).
+    pub references: Vec<ModeRunNumbers>,
     pub runs: Vec<ModeRunNumbers>,
+}
+
+/// How the undisturbed run of a task on the WAM tracks its task (mode (a)).
+#[derive(Debug, Clone, Serialize)]
+pub struct ReferenceNumbers {
+    /// Distance from the tool's final position to the last attractor [m].
+    pub final_error_m: f64,
+    /// When the phase clock reached the nominal duration [s].
+    pub completion_time_s: Option<f64>,
+    /// Largest height of the tool above the demonstrations' mean height at the same phase fraction,
+    /// and lowest (negative: below) [m].
+    pub max_above_demos_m: f64,
+    pub max_below_demos_m: f64,
+}
+
+/// [`ReferenceNumbers`] of a run: `path` sampled every `dt` seconds over a movement of `duration`
+/// seconds, against demonstrations whose mean height at phase fraction f is `mean_z(f)`.
+pub fn reference_numbers(
+    metrics: &tact_sim::metrics::Metrics,
+    path: &[Vector3<f64>],
+    dt: f64,
+    duration: f64,
+    mean_z: impl Fn(f64) -> f64,
+) -> ReferenceNumbers {
+    let (mut above, mut below) = (f64::NEG_INFINITY, f64::INFINITY);
+    for (k, p) in path.iter().enumerate() {
+        let f = k as f64 * dt / duration;
+        if f > 1.0 {
+            break;
+        }
+        let dz = p.z - mean_z(f);
+        above = above.max(dz);
+        below = below.min(dz);
+    }
+    ReferenceNumbers {
+        final_error_m: metrics.final_error_m,
+        completion_time_s: metrics.completion_time_s,
+        max_above_demos_m: above,
+        max_below_demos_m: below,
+    }
+}
+
+/// The mean height of `demos` at phase fraction `f` (each resampled over its own length).
+pub fn mean_height(demos: &[Demonstration], f: f64) -> f64 {
+    let total: f64 = demos
+        .iter()
+        .map(|d| {
+            let n = d.samples();
+            let k = ((f.clamp(0.0, 1.0) * (n - 1) as f64).round() as usize).min(n - 1);
+            d.position()[3 * k + 2]
+        })
+        .sum();
+    total / demos.len().max(1) as f64
 }
 
 /// A demonstration resampled to `steps` points over its length, as `tests/claims.rs` (claim 1) does.

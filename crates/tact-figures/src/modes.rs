@@ -113,23 +113,27 @@ impl ModesData {
                 }
             })
             .collect();
+        let summary =
+            |controller: usize, scenario: &str, m: &tact_sim::metrics::Metrics| ModeRunNumbers {
+                controller: CONTROLLERS[controller].2.to_string(),
+                scenario: scenario.to_string(),
+                max_deviation_m: m.max_deviation_m,
+                min_head_distance_m: m.min_head_distance_m,
+                min_phase_rate: m.min_phase_rate,
+                completion_time_s: m.completion_time_s,
+                final_error_m: m.final_error_m,
+                peak_torque_nm: m.peak_torque_nm,
+                fallbacks: m.fallbacks,
+            };
         let numbers = ModesNumbers {
+            references: references
+                .iter()
+                .enumerate()
+                .map(|(c, r)| summary(c, "none", &r.metrics))
+                .collect(),
             runs: runs
                 .iter()
-                .map(|r| {
-                    let m = &r.result.metrics;
-                    ModeRunNumbers {
-                        controller: CONTROLLERS[r.controller].2.to_string(),
-                        scenario: intrusions()[r.scenario].0.to_string(),
-                        max_deviation_m: m.max_deviation_m,
-                        min_head_distance_m: m.min_head_distance_m,
-                        min_phase_rate: m.min_phase_rate,
-                        completion_time_s: m.completion_time_s,
-                        final_error_m: m.final_error_m,
-                        peak_torque_nm: m.peak_torque_nm,
-                        fallbacks: m.fallbacks,
-                    }
-                })
+                .map(|r| summary(r.controller, intrusions()[r.scenario].0, &r.result.metrics))
                 .collect(),
         };
         Ok(Self {

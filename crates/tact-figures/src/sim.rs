@@ -163,7 +163,7 @@ pub fn with_attractors(model: &SkillModel, mu: Vec<f64>) -> Result<SkillModel> {
         model.dt(),
     );
     parts.orientation = model.orientations().map(<[_]>::to_vec);
-    parts.params = model.params().clone();
+    parts.params = *model.params();
     parts.mean_start = model.mean_start().to_vec();
     SkillModel::from_parts(parts).map_err(|e| FigureError::Compute {
         figure: "stochastic reproductions",

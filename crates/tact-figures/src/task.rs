@@ -68,6 +68,17 @@ impl TaskRuns {
         })
     }
 
+    /// How the undisturbed run tracks the task.
+    pub fn reference_numbers(&self) -> crate::measure::ReferenceNumbers {
+        crate::measure::reference_numbers(
+            &self.reference.metrics,
+            &self.reference.tool_path,
+            0.001,
+            self.duration,
+            |f| crate::measure::mean_height(&self.demos, f),
+        )
+    }
+
     /// The position of the kinematic reproduction at phase time `t`.
     pub fn nominal_at(&self, t: f64) -> [f64; 3] {
         let k = self.nominal.phase.partition_point(|&p| p < t);
