@@ -71,35 +71,64 @@ impl TaskSetup {
             .and_then(tact_control::orientation::quaternion_wxyz);
         let tool = robot.link_count() - 1;
         let mut data = RobotData::new(&robot);
-        let seed = [target.y.atan2(target.x), 0.6, 0.0, 1.8, 0.0, 0.6, 0.0];
         // IK on the controlled point: aim the tool origin so that the point lands on the start.
         let offset = Vector3::from(tool_point);
         let origin_target = match orientation {
             Some(r) => target - r * offset,
             None => target - offset,
         };
-        let solution = ik::solve(
-            &robot,
-            &mut data,
-            tool,
-            &origin_target,
-            orientation.as_ref(),
-            &seed,
-            &ik::IkSettings::default(),
-        );
-        if !solution.converged || solution.position_error > 1e-4 {
-            return Err(SimError::Setup(format!(
-                "the start {target:?} is out of the robot's reach (IK error {:.3} m)",
-                solution.position_error
-            )));
+        // A few elbow and wrist seeds; the converged solution farthest from every joint limit wins.
+        let yaw = target.y.atan2(target.x);
+        let mut best: Option<(f64, Vec<f64>)> = None;
+        let mut closest_error = f64::INFINITY;
+        let seeds = [
+            (0.0, 0.0, 0.0),
+            (0.0, -1.57, 0.0),
+            (0.0, 1.0, 1.57),
+            (0.7, -1.57, -1.57),
+            (-0.7, -1.57, 1.57),
+        ];
+        for (q3, q5, q7) in seeds {
+            let seed = [yaw, 0.6, q3, 1.8, q5, 0.6, q7];
+            let settings = ik::IkSettings::default();
+            let s = ik::solve(
+                &robot,
+                &mut data,
+                tool,
+                &origin_target,
+                orientation.as_ref(),
+                &seed,
+                &settings,
+            );
+            closest_error = closest_error.min(s.position_error);
+            if !s.converged || s.position_error > 1e-4 {
+                continue;
+            }
+            let margin = robot
+                .limits()
+                .iter()
+                .zip(&s.q)
+                .map(|(l, v)| {
+                    (v - l.position_lower).min(l.position_upper - v)
+                        / (l.position_upper - l.position_lower)
+                })
+                .fold(f64::INFINITY, f64::min);
+            if best.as_ref().is_none_or(|(m, _)| margin > *m) {
+                best = Some((margin, s.q));
+            }
         }
+        let Some((_, q_start)) = best else {
+            return Err(SimError::Setup(format!(
+                "the start {target:?} is out of the robot's reach (IK error {closest_error:.3} m)"
+            )));
+        };
         Ok(Self {
             task,
             skill,
             robot,
             scene: SceneSpec::for_object(object),
             tool_point,
-            q_start: solution.q,
+            q_start,
         })
     }
 
