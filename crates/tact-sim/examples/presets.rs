@@ -1,5 +1,5 @@
 //! Runs every scenario preset on both tasks with one controller and prints the headline metrics.
-//! `cargo run --release -p tact-sim --example scratch -- [superposition|qp-strict|qp-weighted] [barrier]`
+//! `cargo run --release -p tact-sim --example presets -- [superposition|qp-strict|qp-weighted] [barrier]`
 use std::sync::Arc;
 use tact_sim::controllers::{ControllerKind, ControllerOptions, build_controller};
 use tact_sim::run::{RunSettings, TaskSetup, run};
