@@ -1,38 +1,12 @@
 //! A whole mode (a) control step allocates nothing.
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::sync::Arc;
 
 use nalgebra::{UnitQuaternion, Vector3};
 use tact_control::{Controller, ControllerParams, CycleInput, HeadPose, HeadSample, Superposition};
 use tact_skill::{LearnParams, Task, learn, synthetic};
 
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|a| a.set(a.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.with(|a| a.set(a.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(Cell::get)
-}
+static GLOBAL: tact_alloc_count::CountingAllocator = tact_alloc_count::CountingAllocator;
 
 #[test]
 fn a_control_step_does_not_allocate() {
@@ -51,7 +25,7 @@ fn a_control_step_does_not_allocate() {
     let mut controller = Superposition::new(robot, skill, ControllerParams::default()).unwrap();
     let q = [0.1, 0.6, -0.2, 1.7, 0.1, 0.3, 0.2];
     let qd = [0.1, -0.1, 0.2, 0.1, -0.2, 0.3, 0.1];
-    let before = allocations();
+    let before = tact_alloc_count::allocations();
     let mut checksum = 0.0;
     for k in 0..3000 {
         let time = k as f64 * 1e-3;
@@ -71,13 +45,13 @@ fn a_control_step_does_not_allocate() {
             head,
         })[1];
     }
-    let made = allocations() - before;
+    let made = tact_alloc_count::allocations() - before;
     assert!(checksum.is_finite());
     assert_eq!(made, 0, "{made} allocations in 3000 control steps");
-    let before = allocations();
+    let before = tact_alloc_count::allocations();
     let v: Vec<u8> = std::hint::black_box(Vec::with_capacity(8));
     assert!(
-        allocations() > before && v.capacity() >= 8,
+        tact_alloc_count::allocations() > before && v.capacity() >= 8,
         "the counter sees allocations"
     );
 }

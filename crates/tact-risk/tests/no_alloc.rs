@@ -1,53 +1,11 @@
 //! A counting global allocator shows that a whole per-cycle update allocates nothing, in every
 //! tracking state (tracking, holding, stale, never seen, recovery) and for degenerate inputs.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use nalgebra::Vector3;
 use tact_risk::{ClosestPoint, HeadPose, HeadSample, MonitorSettings, RiskMonitor, TrackingStatus};
 
-struct Counting;
-
-thread_local! {
-    /// Allocations made by this thread (per thread, so that the test harness's other threads do not
-    /// count).
-    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
-}
-
-fn count() {
-    let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
-}
-
-fn allocations() -> u64 {
-    ALLOCATIONS.with(Cell::get)
-}
-
-// SAFETY: forwards to the system allocator; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: tact_alloc_count::CountingAllocator = tact_alloc_count::CountingAllocator;
 
 #[test]
 fn per_cycle_update_allocates_nothing() {
@@ -55,7 +13,7 @@ fn per_cycle_update_allocates_nothing() {
     let robot = Vector3::new(0.6, 0.1, 1.0);
     let mut seen = [false; 4];
 
-    let before = allocations();
+    let before = tact_alloc_count::allocations();
     let mut sum = 0.0;
     for k in 0..3000u32 {
         let now = f64::from(k) * 1e-3;
@@ -84,7 +42,7 @@ fn per_cycle_update_allocates_nothing() {
             TrackingStatus::Stale => 3,
         }] = true;
     }
-    let after = allocations();
+    let after = tact_alloc_count::allocations();
 
     assert!(sum.is_finite());
     assert_eq!(seen, [true; 4], "every tracking state was exercised");
@@ -92,6 +50,6 @@ fn per_cycle_update_allocates_nothing() {
 
     // The counter does see allocations.
     let v = std::hint::black_box(vec![1u8; 16]);
-    assert!(allocations() > after);
+    assert!(tact_alloc_count::allocations() > after);
     drop(v);
 }

@@ -1,39 +1,9 @@
 //! The per-cycle evaluation API allocates nothing: counted with a global allocator, on the test's own thread.
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use tact_skill::{Blend, LearnParams, PhaseClock, Task, learn};
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    // Only this test's thread is counted (the harness's own threads may allocate meanwhile).
-    static COUNTED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-fn count() {
-    if COUNTED.with(|c| c.get()) {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-    }
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        count();
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        count();
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
 #[global_allocator]
-static A: Counting = Counting;
+static GLOBAL: tact_alloc_count::CountingAllocator = tact_alloc_count::CountingAllocator;
 
 #[test]
 fn the_control_loop_api_does_not_allocate() {
@@ -44,8 +14,7 @@ fn the_control_loop_api_does_not_allocate() {
     let (mut a, mut k, mut s, mut mu) = ([0.0; 3], [0.0; 9], [0.0; 9], [0.0; 3]);
     let mut h = [0.0; 8];
     let mut sum = 0.0;
-    COUNTED.with(|c| c.set(true));
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = tact_alloc_count::allocations();
     for step in 0..5000 {
         let t = clock.time();
         m.desired_acceleration(t, &x, &v, &mut a).unwrap();
@@ -67,13 +36,10 @@ fn the_control_loop_api_does_not_allocate() {
             0.5 * m.alpha()
         });
     }
-    let after = ALLOCS.load(Ordering::SeqCst);
-    COUNTED.with(|c| c.set(false));
+    let after = tact_alloc_count::allocations();
     assert_eq!(after - before, 0, "allocations in the control loop");
     // the counter does see an allocation on this thread
-    COUNTED.with(|c| c.set(true));
     let boxed = std::hint::black_box(Box::new(sum));
-    COUNTED.with(|c| c.set(false));
-    assert!(ALLOCS.load(Ordering::SeqCst) > after && boxed.is_finite());
+    assert!(tact_alloc_count::allocations() > after && boxed.is_finite());
     assert!(sum.is_finite());
 }
