@@ -1,0 +1,432 @@
+//! Recording: runs the simulated closed loop under mode (b) (strict, barrier on) and keeps every
+//! cycle's state, and every `qp_stride`-th cycle's QP input and QPs.
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::Context;
+use nalgebra::{DMatrix, DVector};
+use tact_control::{
+    Controller, CycleInput, Prioritized, PrioritizedParams, Superposition, Telemetry,
+};
+use tact_qp::{QpController, Resolution};
+use tact_robot::RobotModel;
+use tact_sim::controllers::task_params;
+use tact_sim::run::{RunSettings, TaskSetup, run};
+use tact_sim::scenario::{EARLY, Gaze, PushDirection, Scenario, ScenarioPlan};
+use tact_skill::Task;
+
+use crate::format::{Active, Cycle, FORMAT, Head, Qp, QpCycle, QpInput, Recording, RunInfo};
+
+/// A run to record.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunSpec {
+    /// File stem.
+    pub name: &'static str,
+    pub task: Task,
+    /// What the scenario is, in words (the file records it with its parameters).
+    pub scenario_name: &'static str,
+    /// The tact-sim scenario.
+    pub scenario: Scenario,
+    /// Mode (b)'s distance barrier.
+    pub barrier: bool,
+}
+
+/// The two recorded runs, mode (b) strict with the barrier on: a tray run with an early
+/// inattentive intrusion, the head 0.15 m beside the path at a quarter of it (the `intrude`
+/// preset stands 0.3 m away, where the barrier never binds), and an ironing run with a 40 N push
+/// across the strokes from 25 % to 75 % of the movement (the `push` preset pushes 10 N, which the
+/// torque limits never notice).
+pub const RUNS: [RunSpec; 2] = [
+    RunSpec {
+        name: "tray-early-inattentive",
+        task: Task::Tray,
+        scenario_name: "early-inattentive",
+        scenario: Scenario::Intrude {
+            head_at: EARLY,
+            head_offset: 0.15,
+            gaze: Gaze::Away,
+        },
+        barrier: true,
+    },
+    RunSpec {
+        name: "ironing-push",
+        task: Task::Ironing,
+        scenario_name: "push",
+        scenario: Scenario::Push {
+            force: 40.0,
+            direction: PushDirection::Parallel,
+        },
+        barrier: true,
+    },
+];
+
+/// Cycles where only the barrier binds carry their QPs every this many cycles.
+pub const BARRIER_STRIDE: usize = 5;
+
+/// Options of a recording.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RecordOptions {
+    /// Every `qp_stride`-th cycle carries its QPs.
+    pub qp_stride: usize,
+    /// Synthetic demonstrations and their seed.
+    pub demos: usize,
+    pub seed: u64,
+    /// Motion-capture jitter seed.
+    pub mocap_seed: u64,
+}
+
+impl Default for RecordOptions {
+    fn default() -> Self {
+        Self {
+            qp_stride: 20,
+            demos: 7,
+            seed: 1,
+            mocap_seed: 0,
+        }
+    }
+}
+
+fn task_name(t: Task) -> &'static str {
+    match t {
+        Task::Tray => "tray",
+        Task::Ironing => "ironing",
+    }
+}
+
+/// The task of a recording, learned again from its synthetic demonstrations (deterministic).
+pub fn task_setup(
+    robot: &Arc<RobotModel>,
+    task: &str,
+    demos: usize,
+    seed: u64,
+) -> anyhow::Result<TaskSetup> {
+    let t = Task::parse(task).with_context(|| format!("unknown task {task}"))?;
+    TaskSetup::synthetic(Arc::clone(robot), t, demos, seed)
+        .with_context(|| format!("learning the {task} task"))
+}
+
+/// Mode (b) as the sim's controller factory builds it (strict or weighted, no wall-clock limit).
+pub fn prioritized(
+    setup: &TaskSetup,
+    resolution: Resolution,
+    barrier: bool,
+) -> anyhow::Result<Prioritized> {
+    let mut p = PrioritizedParams {
+        barrier,
+        ..PrioritizedParams::default()
+    };
+    p.qp.resolution = resolution;
+    p.qp.solver.time_limit = f64::INFINITY;
+    Ok(Prioritized::new(
+        Arc::clone(&setup.robot),
+        Arc::clone(&setup.skill),
+        task_params(setup),
+        p,
+    )?)
+}
+
+/// Mode (a).
+pub fn superposition(setup: &TaskSetup) -> anyhow::Result<Superposition> {
+    Ok(Superposition::new(
+        Arc::clone(&setup.robot),
+        Arc::clone(&setup.skill),
+        task_params(setup),
+    )?)
+}
+
+/// A QP controller with mode (b)'s settings and the given resolution and fast paths.
+pub fn shadow(of: &Prioritized, resolution: Resolution, fast_paths: bool) -> QpController {
+    let mut s = of.qp().settings().clone();
+    s.resolution = resolution;
+    s.fast_paths = fast_paths;
+    QpController::new(of.qp().n(), of.qp().task_dim(), s).expect("settings already accepted")
+}
+
+/// Which constraints bind `tau` for `input` (the QP input as the cycle used it).
+pub fn activity(input: &tact_qp::CycleInput, tau: &[f64], qp: &tact_qp::Telemetry) -> Active {
+    let n = tau.len();
+    let mut a = Active {
+        hard_violation: qp.hard_violation,
+        solver_calls: qp.solver_calls,
+        ..Active::default()
+    };
+    for i in 0..n {
+        let (tmin, tmax) = (input.tau_min[i], input.tau_max[i]);
+        let (tp, d) = (input.tau_prev[i], input.dtau_max[i]);
+        let (lo, hi) = (tmin.max(tp - d), tmax.min(tp + d));
+        let w = if lo.is_finite() && hi.is_finite() {
+            0.5 * (hi - lo)
+        } else {
+            1.0
+        };
+        let tol = 1e-6 * w.max(1e-9);
+        let t = tau[i];
+        if hi.is_finite() && t >= hi - tol {
+            if hi == tmax {
+                a.effort = true;
+            } else {
+                a.rate = true;
+            }
+        }
+        if lo.is_finite() && t <= lo + tol {
+            if lo == tmin {
+                a.effort = true;
+            } else {
+                a.rate = true;
+            }
+        }
+    }
+    a.safety = input.safety.activity > 1e-3;
+    let b = &input.barrier;
+    if b.enabled {
+        a.barrier_enabled = true;
+        // q̈ = M⁻¹(τ − h).
+        let m = input.mass.clone();
+        let rhs = DVector::from_column_slice(tau) - &input.bias;
+        let qdd = match m.cholesky() {
+            Some(c) => c.solve(&rhs),
+            None => DVector::from_element(n, f64::NAN),
+        };
+        let normal = b.normal.normalize();
+        let j: &DMatrix<f64> = &input.safety.jacobian;
+        let hd = normal.dot(&(j * &input.qdot - &b.head_velocity));
+        let hdd = normal.dot(&(j * &qdd + &input.safety.jdot_qdot));
+        let margin = hdd + b.k1 * hd + b.k0 * (b.distance - b.d_min);
+        a.barrier_margin = Some(margin);
+        a.barrier = !(margin > 1e-3);
+    }
+    a
+}
+
+/// Wraps the closed-loop mode (b) controller and records each cycle.
+struct Recorder {
+    inner: Prioritized,
+    strict_off: QpController,
+    weighted_off: QpController,
+    /// Same settings as the closed loop (fast paths on): checks that the QP input is recorded as
+    /// the cycle used it.
+    check: QpController,
+    stride: usize,
+    k: usize,
+    cycles: Vec<Cycle>,
+    qp_cycles: Vec<QpCycle>,
+    replay_max_dtau: f64,
+}
+
+impl Recorder {
+    fn new(inner: Prioritized, stride: usize) -> Self {
+        Self {
+            strict_off: shadow(&inner, Resolution::Strict, false),
+            weighted_off: shadow(&inner, Resolution::Weighted, false),
+            check: shadow(&inner, Resolution::Strict, true),
+            inner,
+            stride: stride.max(1),
+            k: 0,
+            cycles: Vec::new(),
+            qp_cycles: Vec::new(),
+            replay_max_dtau: 0.0,
+        }
+    }
+}
+
+fn exports(c: &QpController) -> Vec<Qp> {
+    c.solved_last_cycle()
+        .into_iter()
+        .map(|p| Qp::from_export(&c.export(p)))
+        .collect()
+}
+
+impl Controller for Recorder {
+    fn mode(&self) -> &'static str {
+        self.inner.mode()
+    }
+
+    fn step(&mut self, input: &CycleInput<'_>) -> &[f64] {
+        // The QP input's τ_prev is the last command when the cycle starts (mode (a)'s torque of
+        // the cycle in the first one); the controller overwrites it with the new command.
+        let tau_prev = self.inner.qp_input().tau_prev.clone();
+        let tau = self.inner.step(input).to_vec();
+        let mut qin = self.inner.qp_input().clone();
+        qin.tau_prev = if self.k == 0 {
+            qin.tau_fallback.clone()
+        } else {
+            tau_prev
+        };
+        let check = self.check.solve(&qin).clone();
+        let dtau = check
+            .iter()
+            .zip(&tau)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        self.replay_max_dtau = self.replay_max_dtau.max(dtau);
+        let active = activity(&qin, &tau, self.inner.qp().telemetry());
+        self.cycles.push(Cycle {
+            k: self.k,
+            time: input.time,
+            q: input.q.to_vec(),
+            qd: input.qd.to_vec(),
+            head: input.head.as_ref().map(Head::from_sample),
+            tau: tau.clone(),
+            active,
+        });
+        // QPs every `stride` cycles, at every cycle where a torque limit binds or the level-1
+        // rows are infeasible (rare), and at every fifth cycle where the barrier binds (it can
+        // bind for seconds).
+        let limits = active.effort || active.rate || active.hard_violation > 0.0;
+        let binding = limits || active.barrier;
+        let keep = self.k.is_multiple_of(self.stride)
+            || limits
+            || (active.barrier && self.k.is_multiple_of(BARRIER_STRIDE));
+        if keep {
+            let st = self.strict_off.solve(&qin).as_slice().to_vec();
+            let strict = exports(&self.strict_off);
+            let scaling = self.strict_off.torque_scaling();
+            let wt = self.weighted_off.solve(&qin).as_slice().to_vec();
+            let weighted = exports(&self.weighted_off);
+            self.qp_cycles.push(QpCycle {
+                k: self.k,
+                binding,
+                input: QpInput::from_input(&qin),
+                torque_centre: scaling.centre,
+                torque_half_width: scaling.half_width,
+                strict,
+                weighted,
+                strict_tau: st,
+                weighted_tau: wt,
+            });
+        }
+        self.k += 1;
+        self.inner.torques()
+    }
+
+    fn torques(&self) -> &[f64] {
+        self.inner.torques()
+    }
+
+    fn telemetry(&self) -> &Telemetry {
+        self.inner.telemetry()
+    }
+
+    fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, f64)) {
+        self.inner.visit_mode_fields(visit)
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset();
+        self.k = 0;
+        self.cycles.clear();
+        self.qp_cycles.clear();
+        self.replay_max_dtau = 0.0;
+    }
+}
+
+/// What a recording run reports besides the recording.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordReport {
+    pub path: PathBuf,
+    pub bytes: u64,
+    pub cycles: usize,
+    pub qp_cycles: usize,
+    pub wall_s: f64,
+    /// Largest |Δτ| between the closed-loop torque and tact-qp re-solving the recorded QP input
+    /// (0: the recorded inputs are the ones the cycles used).
+    pub replay_max_dtau: f64,
+}
+
+/// Records `spec` (its undisturbed reference first, when the scenario needs the path).
+pub fn record_run(spec: &RunSpec, opts: &RecordOptions) -> anyhow::Result<(Recording, f64)> {
+    let robot = Arc::new(tact_robot::wam::model()?);
+    let task = task_name(spec.task);
+    let setup = task_setup(&robot, task, opts.demos, opts.seed)?;
+    let scenario = spec.scenario;
+    scenario.validate().map_err(anyhow::Error::msg)?;
+    let settings = RunSettings {
+        seed: opts.mocap_seed,
+        keep_log: false,
+        ..RunSettings::default()
+    };
+    let duration = setup.duration();
+    let needs_path = !matches!(scenario, Scenario::Push { .. } | Scenario::None);
+    let reference = if needs_path {
+        let mut c = prioritized(&setup, Resolution::Strict, spec.barrier)?;
+        let plan = ScenarioPlan::new(Scenario::None, duration, &[]);
+        Some(run(&setup, &mut c, &plan, None, &settings).context("the undisturbed run")?)
+    } else {
+        None
+    };
+    let path: &[nalgebra::Vector3<f64>] = reference.as_ref().map_or(&[], |r| &r.tool_path);
+    let plan = ScenarioPlan::new(scenario, duration, path);
+    let mut rec = Recorder::new(
+        prioritized(&setup, Resolution::Strict, spec.barrier)?,
+        opts.qp_stride,
+    );
+    run(
+        &setup,
+        &mut rec,
+        &plan,
+        reference.as_ref().map(|r| r.tool_path.as_slice()),
+        &settings,
+    )
+    .with_context(|| format!("the {} run", spec.name))?;
+    let recording = Recording {
+        format: FORMAT.to_string(),
+        run: RunInfo {
+            name: spec.name.to_string(),
+            task: task.to_string(),
+            scenario: spec.scenario_name.to_string(),
+            scenario_parameters: serde_json::to_value(spec.scenario)?,
+            controller: "qp-strict".to_string(),
+            barrier: spec.barrier,
+            demos: opts.demos,
+            seed: opts.seed,
+            mocap_seed: opts.mocap_seed,
+            dt: setup.scene.timestep,
+            duration_s: duration,
+            qp_stride: rec.stride,
+        },
+        n: robot.dof_count(),
+        task_dim: rec.inner.qp().task_dim(),
+        cycles: std::mem::take(&mut rec.cycles),
+        qp_cycles: std::mem::take(&mut rec.qp_cycles),
+    };
+    Ok((recording, rec.replay_max_dtau))
+}
+
+/// The file of a run in `dir`.
+pub fn file_of(dir: &Path, spec: &RunSpec) -> PathBuf {
+    dir.join(format!("{}.json", spec.name))
+}
+
+/// Records every run of [`RUNS`] into `dir`.
+pub fn record_all(dir: &Path, opts: &RecordOptions) -> anyhow::Result<Vec<RecordReport>> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let mut out = Vec::new();
+    for spec in &RUNS {
+        let started = Instant::now();
+        let (rec, dtau) = record_run(spec, opts)?;
+        let path = file_of(dir, spec);
+        rec.save(&path)?;
+        out.push(RecordReport {
+            bytes: std::fs::metadata(&path)?.len(),
+            path,
+            cycles: rec.cycles.len(),
+            qp_cycles: rec.qp_cycles.len(),
+            wall_s: started.elapsed().as_secs_f64(),
+            replay_max_dtau: dtau,
+        });
+    }
+    Ok(out)
+}
+
+/// Loads every run of [`RUNS`] from `dir`.
+pub fn load_all(dir: &Path) -> anyhow::Result<Vec<Recording>> {
+    RUNS.iter()
+        .map(|s| Recording::load(&file_of(dir, s)))
+        .collect()
+}
+
+/// Whether `dir` holds every run in the current format.
+pub fn present(dir: &Path) -> bool {
+    RUNS.iter().all(|s| file_of(dir, s).is_file())
+}

@@ -1,0 +1,116 @@
+//! Per-call samples (time and heap allocations) and their percentiles.
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::alloc;
+
+/// Time and allocations of each call of one item.
+#[derive(Debug, Clone, Default)]
+pub struct Samples {
+    pub ns: Vec<u64>,
+    pub allocs: Vec<u64>,
+    pub bytes: Vec<u64>,
+}
+
+impl Samples {
+    pub fn with_capacity(n: usize) -> Self {
+        Self {
+            ns: Vec::with_capacity(n),
+            allocs: Vec::with_capacity(n),
+            bytes: Vec::with_capacity(n),
+        }
+    }
+
+    /// Runs `f` once, timed, and counts the allocations it makes. The bookkeeping happens after
+    /// the clock and the counter are read.
+    #[inline]
+    pub fn time<R>(&mut self, f: impl FnOnce() -> R) -> R {
+        let (a0, b0) = (alloc::count(), alloc::bytes());
+        let t0 = Instant::now();
+        let r = std::hint::black_box(f());
+        let ns = t0.elapsed().as_nanos() as u64;
+        let (a1, b1) = (alloc::count(), alloc::bytes());
+        self.ns.push(ns);
+        self.allocs.push(a1 - a0);
+        self.bytes.push(b1 - b0);
+        r
+    }
+
+    pub fn len(&self) -> usize {
+        self.ns.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.ns.is_empty()
+    }
+}
+
+/// One timing row of the report: `{name, p50_us, p99_us, max_us, count}`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Row {
+    pub name: String,
+    pub p50_us: f64,
+    pub p99_us: f64,
+    pub max_us: f64,
+    pub count: usize,
+}
+
+/// Heap allocations per call of one item.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Allocations {
+    pub name: String,
+    pub calls: usize,
+    pub per_call_mean: f64,
+    pub per_call_max: u64,
+    pub bytes_per_call_mean: f64,
+}
+
+/// Nearest-rank percentile of sorted values (`p` in [0, 1]).
+pub fn percentile(sorted: &[u64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let rank = (p * sorted.len() as f64).ceil() as usize;
+    sorted[rank.clamp(1, sorted.len()) - 1] as f64
+}
+
+impl Samples {
+    pub fn row(&self, name: &str) -> Row {
+        let mut s = self.ns.clone();
+        s.sort_unstable();
+        Row {
+            name: name.to_string(),
+            p50_us: percentile(&s, 0.5) * 1e-3,
+            p99_us: percentile(&s, 0.99) * 1e-3,
+            max_us: s.last().map_or(f64::NAN, |&v| v as f64 * 1e-3),
+            count: s.len(),
+        }
+    }
+
+    pub fn allocations(&self, name: &str) -> Allocations {
+        let n = self.allocs.len().max(1) as f64;
+        Allocations {
+            name: name.to_string(),
+            calls: self.allocs.len(),
+            per_call_mean: self.allocs.iter().sum::<u64>() as f64 / n,
+            per_call_max: self.allocs.iter().copied().max().unwrap_or(0),
+            bytes_per_call_mean: self.bytes.iter().sum::<u64>() as f64 / n,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nearest_rank() {
+        let v: Vec<u64> = (1..=100).collect();
+        assert_eq!(percentile(&v, 0.5), 50.0);
+        assert_eq!(percentile(&v, 0.99), 99.0);
+        assert_eq!(percentile(&v, 1.0), 100.0);
+        assert_eq!(percentile(&[7], 0.99), 7.0);
+        assert!(percentile(&[], 0.5).is_nan());
+    }
+}
