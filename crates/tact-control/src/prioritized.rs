@@ -1,19 +1,52 @@
 //! Control mode (b) on the robot: the learned stiffness and the repulsion posed as prioritised QPs over
 //! joint torques (SPEC.md section 4), solved by [`tact_qp::QpController`] with Clarabel every cycle.
 //!
-//! Each cycle fills the QP input from the shared front end: M(q) with the armature and h(q, q̇) from
-//! tact-robot; the tool Jacobian (6 rows with an orientation target, else 3) and J̇q̇ at the controlled
-//! point; the task acceleration x̂̈ of eq. (1) and, with orientations, ω̇* = K_ω e − D_ω ω; the task
-//! weight W_T = K̂(t)/κ_max (the learned precision: the task yields first where the demonstrations
-//! varied); the repulsion a_O* = f_O/m_T at x_O with activity r; the optional barrier d ≥ d_min; the
-//! posture (rest pose = the first cycle's configuration). The fallback torque is mode (a)'s, which is
-//! computed every cycle anyway (saturated and rate-limited by the QP crate when it is used).
+//! Each cycle fills the QP input from the shared front end ([`crate::TaskSpace`], the same one mode (a)
+//! uses, whose torque is computed every cycle anyway and is the fallback torque):
+//!
+//! * **Dynamics.** M(q) with the armature and h(q, q̇) from tact-robot; M = L Lᵀ is factored here once
+//!   (in place) for the targets below.
+//! * **Task (level 3), [`TaskTarget::Wrench`], the default.** The target is the tool acceleration the task
+//!   wrench of mode (a), F_T = [m_T x̂̈; M_T], produces in free motion:
+//!   a_T* = J_T M⁻¹ (J_Tᵀ F_T − D q̇) + J̇_T q̇ (D: the joint damping of [`ControllerParams`], 0 by default),
+//!   6-D (linear, angular) when the skill has orientations, else the 3 linear rows. With no user and no
+//!   active limit, the tool then accelerates exactly as under mode (a) (mode (a) realises
+//!   J_T M⁻¹(τ − h) + J̇_T q̇ with τ − h = J_Tᵀ F_T − D q̇); the arm's null-space motion is the posture
+//!   level's. [`TaskTarget::Acceleration`] asks for x̂̈ itself (and ω̇* = K_ω e − D_ω ω), which on the
+//!   WAM, whose operational-space inertia Λ is far above m_T, is a much stiffer task than the paper's.
+//!   The task weight ([`TaskMetric::Inertia`], the default) is W_T = S (Λ/m_T) S with Λ = (J_T M⁻¹ J_Tᵀ)⁻¹
+//!   and S the square root of W_K = blockdiag(K̂(t)/κ_max, w_o I), the learned precision: the task yields
+//!   first where the demonstrations varied, and where the arm is light.
+//! * **Safety (level 2), [`tact_qp::SafetyAxes::OneSided`], the default.** The closest point x_O
+//!   accelerates away from the user, along â = f_O/|f_O|, at least as much as asked:
+//!   âᵀ(J_O q̈ + J̇_O q̇) ≥ âᵀa_O*. With [`SafetyReference::Superposition`] (the default) a_O* is the
+//!   acceleration x_O gets under mode (a), J_O M⁻¹(J_Tᵀ F_T − D q̇ + J_Oᵀ f_O) + J̇_O q̇: the task's own
+//!   motion at x_O plus what f_O produces there, consistent with the task target (the two parts mode (a)
+//!   superposes). The level minimises the row's violation and keeps it for the levels below, so the
+//!   task keeps every other freedom, and x_O may move away faster. It is active while r exceeds
+//!   [`tact_qp::QpSettings::safety_activation`].
+//! * **Barrier (level 1, optional).** h = d − d_min on the closest point, ḧ + k₁ḣ + k₀h ≥ 0, with the
+//!   head's velocity ẋ_U estimated from the motion-capture samples (finite differences of their poses
+//!   over their time stamps) and the held pose's distance extrapolated over its age when the head
+//!   approaches.
+//! * **Hard limits (level 1).** Effort limits; a torque-rate limit of
+//!   [`PrioritizedParams::rate_limit_fraction`] of each effort limit per cycle; joint position and
+//!   velocity limits of the URDF (the speed limits on the next step's velocity, the position limits on the next step's
+//!   position and as a velocity damper q̇ ≤ k(q_max − q), [`tact_qp::JointLimitForm::Damper`]).
+//! * **Posture (level 4).** q̈ = K_post(q_rest − q) − D_post q̇ in what is left, with q_rest the
+//!   configuration of the first cycle after construction or [`Controller::reset`].
+//!
+//! In the first cycle after construction or a reset there is no previous command: the torque-rate
+//! limit is taken around mode (a)'s torque of that cycle.
 use std::sync::Arc;
 
-use nalgebra::{DVector, Matrix3};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3};
+use tact_qp::linalg::{cholesky, cholesky_solve};
 use tact_qp::{
-    CycleInput as QpInput, Level, LevelStatus, Outcome, QpController, QpSettings, Resolution,
+    CycleInput as QpInput, JointLimitForm, Level, LevelStatus, Outcome, PostureMetric,
+    QpController, QpSettings, Resolution, SafetyAxes,
 };
+use tact_risk::TrackingStatus;
 use tact_robot::{RobotModel, crba, jacobian, rnea};
 use tact_skill::SkillModel;
 
@@ -22,23 +55,79 @@ use crate::interface::{Controller, CycleInput, Telemetry};
 use crate::params::ControllerParams;
 use crate::superposition::Superposition;
 
+/// What the task level asks of the tool.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum TaskTarget {
+    /// The acceleration mode (a)'s task wrench F_T = [m_T x̂̈; M_T] produces in free motion:
+    /// a_T* = J_T M⁻¹(J_Tᵀ F_T − D q̇) + J̇_T q̇ (the default; consistent with mode (a)).
+    #[default]
+    Wrench,
+    /// x̂̈ exactly (and, with orientations, ω̇* = K_ω e − D_ω ω with
+    /// [`PrioritizedParams::orientation_gains`]): J_T q̈ + J̇_T q̇ = [x̂̈; ω̇*]. A far stiffer task on the
+    /// WAM, whose operational-space inertia exceeds m_T.
+    Acceleration,
+}
+
+/// The reference acceleration a_O* of x_O that the safety level prescribes (along â for the
+/// one-sided and normal forms).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum SafetyReference {
+    /// The acceleration x_O gets under mode (a): J_O M⁻¹(J_Tᵀ F_T − D q̇ + J_Oᵀ f_O) + J̇_O q̇ (the default).
+    /// One-sided, the closest point moves away at least as much as under mode (a).
+    #[default]
+    Superposition,
+    /// The acceleration f_O alone produces at x_O: J_O M⁻¹ J_Oᵀ f_O. One-sided, x_O must accelerate away
+    /// (in absolute terms) at least this much while the level is active.
+    Repulsion,
+    /// f_O/m_T (the first version of this controller).
+    VirtualMass,
+}
+
+/// The metric in which the task level measures its residual e = J_T q̈ + J̇_T q̇ − a_T* (it matters only
+/// when the task cannot be met: a limit binds, or the safety level takes a freedom).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum TaskMetric {
+    /// W_T = S (Λ/m_T) S with S = W_K^{1/2} and Λ = (J_T M⁻¹ J_Tᵀ)⁻¹ the operational-space inertia at the
+    /// tool (the default): the residual is measured in the kinetic metric, as the missing wrench (Λe)
+    /// would be felt, shaped by the learned precision W_K. Directions in which the arm is light (the
+    /// wrist's rotations) are cheap to give up, heavy ones dear; with W_K = I this is the metric in
+    /// which the arm itself resolves a constraint (Gauss' principle).
+    #[default]
+    Inertia,
+    /// W_T = W_K = blockdiag(K̂(t)/κ_max, w_o I): acceleration residuals as they are (m/s² and rad/s²
+    /// mixed).
+    Plain,
+}
+
 /// Parameters of mode (b) beyond [`ControllerParams`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct PrioritizedParams {
-    /// The QP settings (resolution, weights, tolerances, Clarabel limits). Default: strict, with the
-    /// safety level prescribing x_O's acceleration along the repulsion only
-    /// ([`tact_qp::SafetyAxes::Normal`]), so that it costs the task one degree of freedom, not three.
+    /// The QP settings (resolution, weights, tolerances, Clarabel limits, joint-limit form). Default:
+    /// strict, with the one-sided safety level ([`SafetyAxes::OneSided`]) and the joint position limits
+    /// as a velocity damper of gain 10/s ([`JointLimitForm::Damper`]); otherwise tact-qp's defaults.
     pub qp: QpSettings,
+    /// The task level's target. Default [`TaskTarget::Wrench`].
+    pub task_target: TaskTarget,
+    /// The safety level's reference acceleration. Default [`SafetyReference::Superposition`].
+    pub safety_reference: SafetyReference,
     /// Enforce the distance barrier d ≥ d_min on the closest point. Default false.
     pub barrier: bool,
-    /// d_min of the barrier [m]. Default 0.15.
+    /// d_min of the barrier [m] (on the distance to the robot's geometry inflated by the collision
+    /// margin, the d of the risk indicator). Default 0.15.
     pub barrier_distance: f64,
     /// Barrier gains k0 [1/s²] and k1 [1/s]. Default 100 and 20.
     pub barrier_gains: (f64, f64),
-    /// Orientation gains of the task's angular rows: ω̇* = K_ω e − D_ω ω [1/s², 1/s]. Default 100, 20.
+    /// Use the head's estimated velocity in the barrier (ḣ, and the held pose's distance extrapolated
+    /// over its age when the head approaches). Default true.
+    pub barrier_head_velocity: bool,
+    /// Orientation gains of the angular rows under [`TaskTarget::Acceleration`]: ω̇* = K_ω e − D_ω ω
+    /// [1/s², 1/s]. Default 100, 20. (Under [`TaskTarget::Wrench`] the orientation PD of mode (a),
+    /// [`ControllerParams::orientation_stiffness`] and `orientation_damping`, acts through M_T.)
     pub orientation_gains: (f64, f64),
-    /// Weight of the angular rows in W_T (the linear rows have K̂(t)/κ_max ∈ [κ_min/κ_max, 1]).
-    /// Default 1.
+    /// The metric of the task residual. Default [`TaskMetric::Inertia`].
+    pub task_metric: TaskMetric,
+    /// Weight w_o of the angular rows in W_K = blockdiag(K̂(t)/κ_max, w_o I) (the linear rows have
+    /// K̂(t)/κ_max, eigenvalues in [κ_min/κ_max, 1]). Default 1.
     pub orientation_weight: f64,
     /// Torque-rate limit, as a fraction of each joint's effort limit per cycle. Default 0.05 (the
     /// full range in 20 ms).
@@ -51,16 +140,62 @@ impl Default for PrioritizedParams {
     fn default() -> Self {
         Self {
             qp: QpSettings {
-                safety_axes: tact_qp::SafetyAxes::Normal,
+                safety_axes: SafetyAxes::OneSided,
+                joint_limits: JointLimitForm::Damper { gain: 10.0 },
+                posture_metric: PostureMetric::Inertia,
+                task_damping: 1e-2,
+                safety_activation: 0.02,
                 ..QpSettings::default()
             },
+            task_target: TaskTarget::default(),
+            safety_reference: SafetyReference::default(),
             barrier: false,
             barrier_distance: 0.15,
             barrier_gains: (100.0, 20.0),
+            barrier_head_velocity: true,
             orientation_gains: (100.0, 20.0),
+            task_metric: TaskMetric::default(),
             orientation_weight: 1.0,
             rate_limit_fraction: 0.05,
             posture_gains: (25.0, 10.0),
+        }
+    }
+}
+
+/// The head's velocity from successive motion-capture samples.
+#[derive(Debug, Clone, Copy, Default)]
+struct HeadVelocity {
+    /// Time stamp and position of the last accepted sample.
+    last: Option<(f64, Vector3<f64>)>,
+    velocity: Vector3<f64>,
+}
+
+impl HeadVelocity {
+    /// Longest gap between two samples that is differenced [s].
+    const MAX_GAP: f64 = 0.2;
+
+    fn update(&mut self, status: TrackingStatus, stamp: f64, position: &Vector3<f64>) {
+        match status {
+            TrackingStatus::Tracking => {
+                if let Some((t0, p0)) = self.last {
+                    let dt = stamp - t0;
+                    if dt > 1e-4 && dt <= Self::MAX_GAP {
+                        let v = (position - p0) / dt;
+                        if v.iter().all(|x| x.is_finite()) {
+                            self.velocity = v;
+                        }
+                    } else if dt > Self::MAX_GAP {
+                        self.velocity = Vector3::zeros();
+                    }
+                }
+                if stamp.is_finite() {
+                    self.last = Some((stamp, *position));
+                }
+            }
+            TrackingStatus::Holding => {}
+            TrackingStatus::Stale | TrackingStatus::NeverSeen => {
+                self.velocity = Vector3::zeros();
+            }
         }
     }
 }
@@ -71,9 +206,21 @@ pub struct Prioritized {
     params: PrioritizedParams,
     qp: QpController,
     input: QpInput,
-    jacobian: nalgebra::DMatrix<f64>,
+    n: usize,
+    /// 6×n Jacobian scratch (the closest point's).
+    jacobian: DMatrix<f64>,
+    /// The tool's 6×n Jacobian at the controlled point.
+    tool_jacobian: DMatrix<f64>,
+    /// Cholesky factor of M.
+    chol: DMatrix<f64>,
+    /// L⁻¹ J_Tᵀ (n×6).
+    y: DMatrix<f64>,
+    /// M⁻¹(J_Tᵀ F_T − D q̇) and M⁻¹ J_Oᵀ f_O.
+    qdd_task: DVector<f64>,
+    qdd_repulsion: DVector<f64>,
     torques: DVector<f64>,
     have_rest: bool,
+    head: HeadVelocity,
     fallbacks_on_input: u64,
 }
 
@@ -95,6 +242,29 @@ impl Prioritized {
     ) -> Result<Self, ControlError> {
         let n = robot.dof_count();
         let task_dim = if skill.orientations().is_some() { 6 } else { 3 };
+        let bad = |name: &'static str, value: f64| Err(ControlError::Parameter { name, value });
+        let p = &prioritized;
+        if !(p.rate_limit_fraction.is_finite() && p.rate_limit_fraction > 0.0) {
+            return bad("rate_limit_fraction", p.rate_limit_fraction);
+        }
+        if !(p.barrier_distance.is_finite() && p.barrier_distance >= 0.0) {
+            return bad("barrier_distance", p.barrier_distance);
+        }
+        for (name, v) in [
+            ("barrier_gains.0", p.barrier_gains.0),
+            ("barrier_gains.1", p.barrier_gains.1),
+            ("orientation_gains.0", p.orientation_gains.0),
+            ("orientation_gains.1", p.orientation_gains.1),
+            ("posture_gains.0", p.posture_gains.0),
+            ("posture_gains.1", p.posture_gains.1),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(name, v);
+            }
+        }
+        if !(p.orientation_weight.is_finite() && p.orientation_weight > 0.0) {
+            return bad("orientation_weight", p.orientation_weight);
+        }
         let qp = QpController::new(n, task_dim, prioritized.qp.clone())
             .map_err(|e| ControlError::Qp(format!("{e:?}")))?;
         let mut input = QpInput::new(n, task_dim);
@@ -120,9 +290,16 @@ impl Prioritized {
             params: prioritized,
             qp,
             input,
-            jacobian: nalgebra::DMatrix::zeros(6, n),
+            n,
+            jacobian: DMatrix::zeros(6, n),
+            tool_jacobian: DMatrix::zeros(6, n),
+            chol: DMatrix::zeros(n, n),
+            y: DMatrix::zeros(n, 6),
+            qdd_task: DVector::zeros(n),
+            qdd_repulsion: DVector::zeros(n),
             torques: DVector::zeros(n),
             have_rest: false,
+            head: HeadVelocity::default(),
             fallbacks_on_input: 0,
         })
     }
@@ -130,6 +307,11 @@ impl Prioritized {
     /// The QP controller (its telemetry: statuses, iterations, solve times, fallbacks).
     pub fn qp(&self) -> &QpController {
         &self.qp
+    }
+
+    /// The QP controller, mutable (e.g. to inject faults in tests, or to switch fast paths off).
+    pub fn qp_mut(&mut self) -> &mut QpController {
+        &mut self.qp
     }
 
     /// The QP input of the last cycle (for recording and replaying cycles).
@@ -142,6 +324,11 @@ impl Prioritized {
         &self.front
     }
 
+    /// The parameters.
+    pub fn params(&self) -> &PrioritizedParams {
+        &self.params
+    }
+
     /// Switches between strict and weighted resolution.
     pub fn set_resolution(&mut self, resolution: Resolution) {
         self.qp.set_resolution(resolution);
@@ -149,62 +336,134 @@ impl Prioritized {
 
     /// Fills the QP input from the front end of this cycle.
     fn fill(&mut self, q: &[f64], qd: &[f64]) {
+        let n = self.n;
         let input = &mut self.input;
         input.tau_fallback.copy_from_slice(self.front.torques());
         input.q.copy_from_slice(q);
         input.qdot.copy_from_slice(qd);
         if !self.have_rest {
+            // First cycle: the rest posture, and the rate limit's reference (there is no previous
+            // command yet) is mode (a)'s torque.
             input.posture.q_rest.copy_from_slice(q);
+            input.tau_prev.copy_from_slice(self.front.torques());
             self.have_rest = true;
         }
         let task = self.front.task_mut();
         let robot = Arc::clone(&task.robot);
-        let (_, _, _, w) = task.tool_state();
+        let (_, _, orientation, w) = task.tool_state();
         let desired = task.desired_acceleration();
+        let (force, moment) = task.task_wrench();
         let target = task.target_orientation();
         let repulsion = task.repulsion();
         let risk = task.telemetry().risk;
         let closest = task.closest().copied();
         let phase_time = task.telemetry().phase_time;
         let virtual_mass = task.params.virtual_mass;
+        let joint_damping = task.params.joint_damping;
         let tool = task.tool_link();
         let point = task.tool_point();
-        let orientation = task.tool_state().2;
         let skill = Arc::clone(&task.skill);
+        let head = task.monitor().output().head;
+        let time = task.telemetry().time;
+        if let (Some(pose), Some(age)) = (head.pose, head.age) {
+            self.head.update(head.status, time - age, &pose.position);
+        } else {
+            self.head
+                .update(TrackingStatus::NeverSeen, time, &Vector3::zeros());
+        }
 
         // Tool: J_T and J̇_T q̇ at the controlled point, from this cycle's kinematics.
         let data = task.data_mut();
-        jacobian::jacobian_at_point(&robot, data, tool, &point, &mut self.jacobian);
+        jacobian::jacobian_at_point(&robot, data, tool, &point, &mut self.tool_jacobian);
         let (bias_lin, bias_ang) = jacobian::point_bias_acceleration(data, tool, &point);
         let m = input.task.acc_des.len();
-        input.task.jacobian.copy_from(&self.jacobian.rows(0, m));
+        input
+            .task
+            .jacobian
+            .copy_from(&self.tool_jacobian.rows(0, m));
         input
             .task
             .jdot_qdot
             .fixed_rows_mut::<3>(0)
             .copy_from(&bias_lin);
-        input
-            .task
-            .acc_des
-            .fixed_rows_mut::<3>(0)
-            .copy_from(&desired);
         if m == 6 {
             input
                 .task
                 .jdot_qdot
                 .fixed_rows_mut::<3>(3)
                 .copy_from(&bias_ang);
-            let (kw, dw) = self.params.orientation_gains;
-            let e = target.map_or(nalgebra::Vector3::zeros(), |t| {
-                crate::orientation::orientation_error(&orientation, &t)
-            });
-            input
-                .task
-                .acc_des
-                .fixed_rows_mut::<3>(3)
-                .copy_from(&(kw * e - dw * w));
         }
-        // W_T = K̂(t)/κ_max on the linear rows.
+
+        // Closest point: J_O and J̇_O q̇.
+        if let Some(c) = &closest {
+            jacobian::jacobian_at_point(&robot, data, c.link, &c.point_in_link, &mut self.jacobian);
+            input.safety.jacobian.copy_from(&self.jacobian.rows(0, 3));
+            let (a, _) = jacobian::point_bias_acceleration(data, c.link, &c.point_in_link);
+            input.safety.jdot_qdot.copy_from_slice(a.as_slice());
+        }
+
+        // Dynamics (the calls recompute this cycle's kinematics at the same q).
+        input.mass.copy_from(crba::mass_matrix(&robot, data, q));
+        input.bias.copy_from(rnea::bias_forces(&robot, data, q, qd));
+
+        // M⁻¹(J_Tᵀ F_T − D q̇) and M⁻¹ J_Oᵀ f_O. If M cannot be factored the targets become NaN and the
+        // QP falls back (counted as a non-finite input).
+        self.chol.copy_from(&input.mass);
+        let factored = cholesky(&mut self.chol, n);
+        let wrench = [force.x, force.y, force.z, moment.x, moment.y, moment.z];
+        for (j, v) in qd.iter().enumerate().take(n) {
+            let mut s = -joint_damping * v;
+            for (k, f) in wrench.iter().enumerate() {
+                s += self.tool_jacobian[(k, j)] * f;
+            }
+            self.qdd_task[j] = s;
+            let mut r = 0.0;
+            if closest.is_some() {
+                for k in 0..3 {
+                    r += input.safety.jacobian[(k, j)] * repulsion[k];
+                }
+            }
+            self.qdd_repulsion[j] = r;
+        }
+        if factored {
+            cholesky_solve(&self.chol, n, self.qdd_task.as_mut_slice());
+            cholesky_solve(&self.chol, n, self.qdd_repulsion.as_mut_slice());
+        } else {
+            self.qdd_task.fill(f64::NAN);
+            self.qdd_repulsion.fill(f64::NAN);
+        }
+
+        // Task target and weight.
+        match self.params.task_target {
+            TaskTarget::Wrench => {
+                for i in 0..m {
+                    let mut a = input.task.jdot_qdot[i];
+                    for j in 0..n {
+                        a += self.tool_jacobian[(i, j)] * self.qdd_task[j];
+                    }
+                    input.task.acc_des[i] = a;
+                }
+            }
+            TaskTarget::Acceleration => {
+                input
+                    .task
+                    .acc_des
+                    .fixed_rows_mut::<3>(0)
+                    .copy_from(&desired);
+                if m == 6 {
+                    let (kw, dw) = self.params.orientation_gains;
+                    let e = target.map_or(Vector3::zeros(), |t| {
+                        crate::orientation::orientation_error(&orientation, &t)
+                    });
+                    input
+                        .task
+                        .acc_des
+                        .fixed_rows_mut::<3>(3)
+                        .copy_from(&(kw * e - dw * w));
+                }
+            }
+        }
+        // W_K = blockdiag(K̂(t)/κ_max, w_o I): the learned precision.
         let mut k = [0.0; 9];
         let kmax = skill.params().kp_max;
         let ok = skill.stiffness_at(phase_time, &mut k).is_ok();
@@ -213,47 +472,142 @@ impl Prioritized {
         } else {
             Matrix3::identity()
         };
-        input.task.weight.fill(0.0);
-        input
-            .task
-            .weight
-            .fixed_view_mut::<3, 3>(0, 0)
-            .copy_from(&khat);
-        for i in 3..m {
-            input.task.weight[(i, i)] = self.params.orientation_weight;
+        let wo = self.params.orientation_weight;
+        match self.params.task_metric {
+            TaskMetric::Plain => {
+                input.task.weight.fill(0.0);
+                input
+                    .task
+                    .weight
+                    .fixed_view_mut::<3, 3>(0, 0)
+                    .copy_from(&khat);
+                for i in 3..m {
+                    input.task.weight[(i, i)] = wo;
+                }
+            }
+            TaskMetric::Inertia => {
+                // W_T = S (Λ/m_T) S, S = W_K^{1/2}, Λ = (J_T M⁻¹ J_Tᵀ)⁻¹.
+                let eig = khat.symmetric_eigen();
+                let sk = eig.eigenvectors
+                    * Matrix3::from_diagonal(&eig.eigenvalues.map(|v| v.max(0.0).sqrt()))
+                    * eig.eigenvectors.transpose();
+                // Y = L⁻¹ J_Tᵀ (n×m), A = Yᵀ Y = J_T M⁻¹ J_Tᵀ.
+                for i in 0..m {
+                    for j in 0..n {
+                        self.y[(j, i)] = self.tool_jacobian[(i, j)];
+                    }
+                    if factored {
+                        forward_substitute(&self.chol, n, &mut self.y, i);
+                    }
+                }
+                let mut lam = Matrix6::<f64>::zeros();
+                for a in 0..m {
+                    for b in 0..=a {
+                        let v: f64 = (0..n).map(|j| self.y[(j, a)] * self.y[(j, b)]).sum();
+                        lam[(a, b)] = v;
+                        lam[(b, a)] = v;
+                    }
+                }
+                // Λ = A⁻¹, with A regularised by 1e-9 of its largest diagonal (near a singular J_T
+                // Λ is large along the lost direction: the task is dear to violate there).
+                let dmax = (0..m).fold(0.0f64, |x, i| x.max(lam[(i, i)]));
+                for i in 0..m {
+                    lam[(i, i)] += 1e-9 * dmax;
+                }
+                let inv = lam.fixed_view::<6, 6>(0, 0).into_owned();
+                let inv = if m == 6 {
+                    inv.try_inverse()
+                } else {
+                    inv.fixed_view::<3, 3>(0, 0)
+                        .into_owned()
+                        .try_inverse()
+                        .map(|i3| {
+                            let mut z = Matrix6::zeros();
+                            z.fixed_view_mut::<3, 3>(0, 0).copy_from(&i3);
+                            z
+                        })
+                };
+                let mut sm = Matrix6::<f64>::zeros();
+                sm.fixed_view_mut::<3, 3>(0, 0).copy_from(&sk);
+                for i in 3..6 {
+                    sm[(i, i)] = wo.sqrt();
+                }
+                let w = match inv {
+                    Some(l) if l.iter().all(|v| v.is_finite()) => sm * (l / virtual_mass) * sm,
+                    _ => Matrix6::from_element(f64::NAN),
+                };
+                for a in 0..m {
+                    for b in 0..m {
+                        input.task.weight[(a, b)] = 0.5 * (w[(a, b)] + w[(b, a)]);
+                    }
+                }
+            }
         }
 
         // Safety and barrier at x_O.
         match closest {
             Some(c) => {
-                jacobian::jacobian_at_point(
-                    &robot,
-                    data,
-                    c.link,
-                    &c.point_in_link,
-                    &mut self.jacobian,
-                );
-                input.safety.jacobian.copy_from(&self.jacobian.rows(0, 3));
-                let (a, _) = jacobian::point_bias_acceleration(data, c.link, &c.point_in_link);
-                input.safety.jdot_qdot.copy_from_slice(a.as_slice());
-                input
-                    .safety
-                    .acc_des
-                    .copy_from_slice((repulsion / virtual_mass).as_slice());
+                let mut reference = Vector3::zeros();
+                for (k, r) in reference.iter_mut().enumerate() {
+                    *r = match self.params.safety_reference {
+                        SafetyReference::Superposition => {
+                            let mut a = input.safety.jdot_qdot[k];
+                            for j in 0..n {
+                                a += input.safety.jacobian[(k, j)]
+                                    * (self.qdd_task[j] + self.qdd_repulsion[j]);
+                            }
+                            a
+                        }
+                        SafetyReference::Repulsion => (0..n)
+                            .map(|j| input.safety.jacobian[(k, j)] * self.qdd_repulsion[j])
+                            .sum(),
+                        SafetyReference::VirtualMass => repulsion[k] / virtual_mass,
+                    };
+                }
+                input.safety.acc_des.copy_from_slice(reference.as_slice());
+                // â: along f_O, else from the head towards x_O.
+                let dir = repulsion
+                    .try_normalize(1e-12)
+                    .unwrap_or_else(|| c.direction.into_inner());
+                input.safety.direction.copy_from_slice(dir.as_slice());
                 input.safety.activity = risk;
                 input.barrier.enabled = self.params.barrier;
-                input.barrier.distance = c.distance;
                 input.barrier.normal.copy_from_slice(c.direction.as_slice());
+                let mut distance = c.distance;
+                if self.params.barrier_head_velocity {
+                    let v = self.head.velocity;
+                    input.barrier.head_velocity.copy_from_slice(v.as_slice());
+                    // The held pose is `age` old: where the head is now, if it approaches.
+                    let approach = c.direction.dot(&v).max(0.0);
+                    distance -= approach * head.age.unwrap_or(0.0);
+                } else {
+                    input.barrier.head_velocity.fill(0.0);
+                }
+                input.barrier.distance = distance;
             }
             None => {
                 input.safety.activity = 0.0;
+                input.safety.acc_des.fill(0.0);
+                input.safety.direction.fill(0.0);
                 input.barrier.enabled = false;
+                input.barrier.head_velocity.fill(0.0);
             }
         }
+    }
 
-        // Dynamics (the calls recompute this cycle's kinematics at the same q).
-        input.mass.copy_from(crba::mass_matrix(&robot, data, q));
-        input.bias.copy_from(rnea::bias_forces(&robot, data, q, qd));
+    /// Writes the number of joints at their effort limit into the common telemetry (mode (a)'s front
+    /// end counted its own torque's saturation).
+    fn count_saturation(&mut self) {
+        let mut saturated = 0;
+        for i in 0..self.n {
+            let (lo, hi) = (self.input.tau_min[i], self.input.tau_max[i]);
+            let t = self.torques[i];
+            let tol = 1e-9 * (1.0 + hi.abs().max(lo.abs()).min(1e6));
+            if t >= hi - tol || t <= lo + tol {
+                saturated += 1;
+            }
+        }
+        self.front.task_mut().telemetry_mut().saturated_joints = saturated;
     }
 }
 
@@ -277,6 +631,7 @@ impl Controller for Prioritized {
         let tau = self.qp.solve(&self.input);
         self.torques.copy_from(tau);
         self.input.tau_prev.copy_from(&self.torques);
+        self.count_saturation();
         self.torques.as_slice()
     }
 
@@ -329,6 +684,8 @@ impl Controller for Prioritized {
         visit("solver_calls", t.solver_calls as f64);
         visit("solver_time_us", t.solver_time * 1e6);
         visit("hard_violation", t.hard_violation);
+        visit("safety_violation", t.safety_violation);
+        visit("qp_cycle_us", t.cycle_time * 1e6);
     }
 
     fn reset(&mut self) {
@@ -336,5 +693,17 @@ impl Controller for Prioritized {
         self.torques.fill(0.0);
         self.input.tau_prev.fill(0.0);
         self.have_rest = false;
+        self.head = HeadVelocity::default();
+    }
+}
+
+/// Solves L y = b in place for column `col` of `y` (L lower triangular, from an in-place Cholesky).
+fn forward_substitute(l: &DMatrix<f64>, n: usize, y: &mut DMatrix<f64>, col: usize) {
+    for i in 0..n {
+        let mut s = y[(i, col)];
+        for k in 0..i {
+            s -= l[(i, k)] * y[(k, col)];
+        }
+        y[(i, col)] = s / l[(i, i)];
     }
 }

@@ -9,7 +9,9 @@ use nalgebra::{DMatrix, DVector};
 use crate::dense::{cholesky, cholesky_solve, is_symmetric, jacobi_svd};
 use crate::input::CycleInput;
 use crate::qp::{BuildError, DenseQp, clarabel_settings};
-use crate::settings::{FaultInjection, Level, QpSettings, Resolution, SafetyAxes};
+use crate::settings::{
+    FaultInjection, JointLimitForm, Level, PostureMetric, QpSettings, Resolution, SafetyAxes,
+};
 use crate::telemetry::{FallbackKind, LevelStatus, LevelTelemetry, Outcome, Telemetry};
 
 /// Number of safety rows (x_O is a point: 3 linear components).
@@ -51,12 +53,32 @@ struct Prepared {
     bar_a: Vec<f64>,
     // Levels over q̈: residual_j = A_j q̈ − c_j (A already weighted by √W for the task).
     safety_on: bool,
+    /// The safety level is one-sided and active: a2 (row 0) q̈ ≥ c2[0].
+    oneside: bool,
+    /// The one-sided row over u, normalised: srow·u ≥ sbound (ν = ‖a2 T‖ its norm before).
+    srow: Vec<f64>,
+    sbound: f64,
+    snorm: f64,
+    /// Minimal violation s₂* of the one-sided row (normalised units), kept below level 2.
+    s2_star: f64,
+    /// Whether the null-space chain was built with the safety rows on top.
+    chain_safety: bool,
     activity: f64,
     a2: DMatrix<f64>,
     c2: Vec<f64>,
     a3: DMatrix<f64>,
     c3: Vec<f64>,
     c4: Vec<f64>,
+    /// The posture level's metric is M (kinetic energy) instead of the identity.
+    posture_inertia: bool,
+    /// A copy of M.
+    mass: DMatrix<f64>,
+    /// M Z3 and the Cholesky factor of Z3ᵀ M Z3 (inertia-weighted posture in the chain).
+    mz3: DMatrix<f64>,
+    g3: DMatrix<f64>,
+    /// Posture residual over u: R4 u − t4w (R4 = T, t4w = t4; or Lᵀ T and Lᵀ t4 with M = L Lᵀ).
+    r4: DMatrix<f64>,
+    t4w: Vec<f64>,
     // The same over u: residual = R u − t_j.
     r2: DMatrix<f64>,
     t2: Vec<f64>,
@@ -84,6 +106,15 @@ struct Prepared {
     k3: usize,
     // Weighted closed form.
     hw: DMatrix<f64>,
+    /// Task-level damping ρ (strict): ½‖e‖²_W + ½ρ‖q̈ − q̈⁰‖²_M, q̈⁰ = `xref`.
+    rho: f64,
+    xref: Vec<f64>,
+    /// Cholesky factor of A3ᵀA3 + ρM (the damped task level's Hessian over q̈), when built.
+    hreg: DMatrix<f64>,
+    hreg_ok: bool,
+    /// The damping term over u: Lᵀ T u − Lᵀ(q̈⁰ − d0).
+    rreg: DMatrix<f64>,
+    treg: Vec<f64>,
     gw: Vec<f64>,
     /// Kept minimal violation of the level-1 rows, per slack (n joints + barrier).
     s_star: Vec<f64>,
@@ -123,12 +154,24 @@ impl Prepared {
             row_shift: 0.0,
             bar_a: v(n),
             safety_on: false,
+            oneside: false,
+            srow: v(n),
+            sbound: 0.0,
+            snorm: 0.0,
+            s2_star: 0.0,
+            chain_safety: false,
             activity: 0.0,
             a2: m(NS, n),
             c2: v(NS),
             a3: m(mt, n),
             c3: v(mt),
             c4: v(n),
+            posture_inertia: false,
+            mass: m(n, n),
+            mz3: m(n, n),
+            g3: m(n, n),
+            r4: m(n, n),
+            t4w: v(n),
             r2: m(NS, n),
             t2: v(NS),
             r3: m(mt, n),
@@ -150,6 +193,12 @@ impl Prepared {
             k2: 0,
             k3: 0,
             hw: m(n, n),
+            rho: 0.0,
+            xref: v(n),
+            hreg: m(n, n),
+            hreg_ok: false,
+            rreg: m(n, n),
+            treg: v(n),
             gw: v(n),
             s_star: v(n + 1),
             vrows: m(2 * n + 1, n),
@@ -214,10 +263,46 @@ impl Prepared {
         }
     }
 
-    /// Does u satisfy the box shrunk by `shrink` and every level-1 row relaxed by
-    /// s* + `extra` (when `with_sstar`) or by nothing?
-    fn feasible(&self, u: &[f64], shrink: f64, with_sstar: bool, extra: f64) -> bool {
+    /// a2 (row 0) q̈ − c2[0] for a q̈: the one-sided safety row's margin in m/s² (≥ 0 when it
+    /// holds; +∞ when the row is off).
+    fn qdd_safety_margin(&self, x: &[f64]) -> f64 {
+        if !self.oneside {
+            return f64::INFINITY;
+        }
+        let mut v = -self.c2[0];
+        for j in 0..self.n {
+            v += self.a2[(0, j)] * x[j];
+        }
+        v
+    }
+
+    /// Value of the one-sided safety row srow·u − sbound (≥ 0 when it holds).
+    fn safety_margin(&self, u: &[f64]) -> f64 {
+        let mut v = -self.sbound;
+        for j in 0..self.n {
+            v += self.srow[j] * u[j];
+        }
+        v
+    }
+
+    /// Does u satisfy the box shrunk by `shrink`, every level-1 row relaxed by s* + `extra`
+    /// (when `with_sstar`) or by nothing, and (when `safety` is given and the one-sided safety
+    /// row is on) the safety row relaxed by s₂* + `safety`?
+    fn feasible(
+        &self,
+        u: &[f64],
+        shrink: f64,
+        with_sstar: bool,
+        extra: f64,
+        safety: Option<f64>,
+    ) -> bool {
         let n = self.n;
+        if let Some(relax) = safety
+            && self.oneside
+            && !(self.safety_margin(u) >= -(self.s2_star + relax))
+        {
+            return false;
+        }
         for i in 0..n {
             if self.w[i] == 0.0 {
                 continue;
@@ -328,12 +413,61 @@ impl Prepared {
         }
     }
 
-    /// Builds the closed-form hierarchy's null-space chain (strict mode).
-    fn build_chain(&mut self, rank: f64) {
+    /// Records q̈⁰ = x (the closed-form hierarchy without inequalities) for the damped task level and
+    /// builds its rows over u, and the factor of A3ᵀA3 + ρM.
+    fn set_damping_reference(&mut self, x: &[f64]) {
+        let n = self.n;
+        self.xref.copy_from_slice(x);
+        for i in 0..n {
+            let mut v = 0.0;
+            for k in i..n {
+                v += self.chol_m[(k, i)] * (x[k] - self.d0[k]);
+            }
+            self.treg[i] = v;
+        }
+        for i in 0..n {
+            for j in 0..n {
+                let mut h = self.rho * self.mass[(i, j)];
+                for k in 0..self.mt {
+                    h += self.a3[(k, i)] * self.a3[(k, j)];
+                }
+                self.hreg[(i, j)] = h;
+            }
+        }
+        self.hreg_ok = cholesky(&mut self.hreg, n);
+    }
+
+    /// The damped task level's optimum with the one-sided safety row as an equality, from its
+    /// unconstrained optimum q̈⁰ = x: x + λ H⁻¹cᵀ with c x = β (a rank-one step). False when H
+    /// could not be factored.
+    fn damped_row_step(&self, x: &mut [f64], v: &mut [f64]) -> bool {
+        let n = self.n;
+        if !self.hreg_ok {
+            return false;
+        }
+        for j in 0..n {
+            v[j] = self.a2[(0, j)];
+        }
+        cholesky_solve(&self.hreg, n, v);
+        let cv: f64 = (0..n).map(|j| self.a2[(0, j)] * v[j]).sum();
+        if !(cv > 0.0) {
+            return false;
+        }
+        let lambda = -self.qdd_safety_margin(x) / cv;
+        for j in 0..n {
+            x[j] += lambda * v[j];
+        }
+        true
+    }
+
+    /// Builds the closed-form hierarchy's null-space chain (strict mode), with the safety rows
+    /// on top (as equalities) or without them.
+    fn build_chain(&mut self, rank: f64, with_safety: bool) {
         let (n, mt) = (self.n, self.mt);
         self.k2 = 0;
         self.k3 = 0;
-        if self.safety_on {
+        self.chain_safety = with_safety && self.safety_on;
+        if self.chain_safety {
             self.b2.copy_from(&self.a2);
             jacobi_svd(&mut self.b2, NS, n, &mut self.v2, &mut self.s2);
             self.thr2 = rank * self.a2.norm();
@@ -393,6 +527,39 @@ impl Prepared {
             }
         }
         self.r3dim = r;
+        if self.posture_inertia && r > 0 {
+            for l in 0..r {
+                for i in 0..n {
+                    let mut v = 0.0;
+                    for j in 0..n {
+                        v += self.mass[(i, j)] * self.z3[(j, l)];
+                    }
+                    self.mz3[(i, l)] = v;
+                }
+            }
+            for a in 0..r {
+                for b in 0..r {
+                    let mut v = 0.0;
+                    for i in 0..n {
+                        v += self.z3[(i, a)] * self.mz3[(i, b)];
+                    }
+                    self.g3[(a, b)] = v;
+                }
+            }
+            if !cholesky(&mut self.g3, r) {
+                // Cannot happen for an orthonormal Z3 and M > 0; fall back to the identity metric.
+                for l in 0..r {
+                    for i in 0..n {
+                        self.mz3[(i, l)] = self.z3[(i, l)];
+                    }
+                }
+                for a in 0..r {
+                    for b in 0..r {
+                        self.g3[(a, b)] = if a == b { 1.0 } else { 0.0 };
+                    }
+                }
+            }
+        }
     }
 
     /// Closed-form strict hierarchy from the anchor x (q̈), starting at level `from`: each level's
@@ -400,7 +567,7 @@ impl Prepared {
     /// binds).
     fn cascade(&self, from: Level, last: Level, x: &mut [f64], y: &mut [f64], z: &mut [f64]) {
         let (n, mt) = (self.n, self.mt);
-        if from <= Level::Safety && last >= Level::Safety && self.safety_on {
+        if from <= Level::Safety && last >= Level::Safety && self.chain_safety {
             for i in 0..NS {
                 let mut s = self.c2[i];
                 for j in 0..n {
@@ -456,12 +623,21 @@ impl Prepared {
             for j in 0..n {
                 y[j] = self.c4[j] - x[j];
             }
+            // min ‖x + Z3 z − c4‖² (identity), or in the metric M: z = (Z3ᵀ M Z3)⁻¹ (M Z3)ᵀ(c4 − x).
+            let zmat = if self.posture_inertia {
+                &self.mz3
+            } else {
+                &self.z3
+            };
             for l in 0..r3 {
                 let mut s = 0.0;
                 for j in 0..n {
-                    s += self.z3[(j, l)] * y[j];
+                    s += zmat[(j, l)] * y[j];
                 }
                 z[l] = s;
+            }
+            if self.posture_inertia && r3 > 0 {
+                cholesky_solve(&self.g3, r3, &mut z[..r3]);
             }
             for j in 0..n {
                 let mut s = 0.0;
@@ -491,6 +667,8 @@ struct Scratch {
     tau: Vec<f64>,
     tau_c: Vec<f64>,
     u: Vec<f64>,
+    /// The level-1 point of this cycle.
+    u1: Vec<f64>,
     u_anchor: Vec<f64>,
     viol: Vec<f64>,
 }
@@ -507,16 +685,30 @@ pub struct QpController {
     sc: Scratch,
     tau_out: DVector<f64>,
     tel: Telemetry,
+    /// Kept safety rows (ZeroCone) of levels 3 and 4: NS, or 0 with a one-sided safety level.
+    ks: usize,
+    /// The level-2 and weighted problems carry a safety slack (one-sided safety).
+    w_slack: bool,
 }
 
-fn level_nn_mask(n: usize, row0: usize) -> impl Fn(usize, usize) -> bool {
-    // rows row0..row0+2n: box (diagonal); row0+2n..row0+4n+1: level-1 rows (dense).
+/// Pattern of a level's rows: rows ..row0 kept-optimum rows (dense over u); then the box (2n,
+/// diagonal), the level-1 rows (2n + 1, dense over u), the safety row (dense over u, and the
+/// slack column n when `slack`), and with `slack` the row s ≥ 0.
+fn level_nn_mask(n: usize, row0: usize, slack: bool) -> impl Fn(usize, usize) -> bool {
     move |i, j| {
         if i < row0 {
-            return true; // kept-optimum rows (dense)
+            return j < n; // kept-optimum rows (dense)
         }
         let k = i - row0;
-        if k < 2 * n { k % n == j } else { true }
+        if k < 2 * n {
+            k % n == j
+        } else if k < 4 * n + 1 {
+            j < n
+        } else if k == 4 * n + 1 {
+            j < n || (slack && j == n)
+        } else {
+            j == n
+        }
     }
 }
 
@@ -539,6 +731,14 @@ fn check_settings(s: &QpSettings) -> Result<(), BuildError> {
     if !nonneg(t.rank) || t.rank >= 1.0 {
         return Err(BuildError::BadSetting("tolerances.rank"));
     }
+    if !nonneg(s.task_damping) {
+        return Err(BuildError::BadSetting("task_damping"));
+    }
+    if let crate::JointLimitForm::Damper { gain } = s.joint_limits
+        && !pos(gain)
+    {
+        return Err(BuildError::BadSetting("joint_limits.gain"));
+    }
     if !pos(s.torque_scale) {
         return Err(BuildError::BadSetting("torque_scale"));
     }
@@ -558,8 +758,12 @@ impl QpController {
         check_settings(&settings)?;
         let mt = task_dim;
         let cs = clarabel_settings(&settings.solver);
-        let nn = 4 * n + 1;
-        let full = |_: usize, _: usize| true;
+        // Rows of levels 2-4: box, level-1 rows, the one-sided safety row.
+        let nn = 4 * n + 2;
+        let full = |i: usize, j: usize| i < n && j < n;
+        let oneside = settings.safety_axes == SafetyAxes::OneSided;
+        let ks = if oneside { 0 } else { NS };
+        let sv = usize::from(oneside);
         // Level 1: variables (u, s), s = n joint slacks + 1 barrier slack.
         let l1 = DenseQp::new(
             2 * n + 1,
@@ -579,36 +783,55 @@ impl QpController {
             &[NonnegativeConeT(5 * n + 2)],
             cs.clone(),
         )?;
-        let l2 = DenseQp::new(
-            n,
-            nn,
-            &full,
-            &level_nn_mask(n, 0),
-            &[NonnegativeConeT(nn)],
-            cs.clone(),
-        )?;
+        // Level 2: over u (objective, equality modes) or over (u, s₂) (one-sided: ½s₂² + s₂).
+        let l2 = if oneside {
+            DenseQp::new(
+                n + 1,
+                nn + 1,
+                &|i, j| i == n && j == n,
+                &level_nn_mask(n, 0, true),
+                &[NonnegativeConeT(nn + 1)],
+                cs.clone(),
+            )?
+        } else {
+            DenseQp::new(
+                n,
+                nn,
+                &full,
+                &level_nn_mask(n, 0, false),
+                &[NonnegativeConeT(nn)],
+                cs.clone(),
+            )?
+        };
+        let kept = |k: usize| -> Vec<clarabel::solver::SupportedConeT<f64>> {
+            if k > 0 {
+                vec![ZeroConeT(k), NonnegativeConeT(nn)]
+            } else {
+                vec![NonnegativeConeT(nn)]
+            }
+        };
         let l3 = DenseQp::new(
             n,
-            NS + nn,
+            ks + nn,
             &full,
-            &level_nn_mask(n, NS),
-            &[ZeroConeT(NS), NonnegativeConeT(nn)],
+            &level_nn_mask(n, ks, false),
+            &kept(ks),
             cs.clone(),
         )?;
         let l4 = DenseQp::new(
             n,
-            NS + mt + nn,
+            ks + mt + nn,
             &full,
-            &level_nn_mask(n, NS + mt),
-            &[ZeroConeT(NS + mt), NonnegativeConeT(nn)],
+            &level_nn_mask(n, ks + mt, false),
+            &kept(ks + mt),
             cs.clone(),
         )?;
         let w = DenseQp::new(
-            n,
-            nn,
-            &full,
-            &level_nn_mask(n, 0),
-            &[NonnegativeConeT(nn)],
+            n + sv,
+            nn + sv,
+            &|i, j| (i < n && j < n) || (i == n && j == n),
+            &level_nn_mask(n, 0, oneside),
+            &[NonnegativeConeT(nn + sv)],
             cs,
         )?;
         let k = n.max(mt).max(NS);
@@ -624,11 +847,14 @@ impl QpController {
                 tau: vec![0.0; n],
                 tau_c: vec![0.0; n],
                 u: vec![0.0; n],
+                u1: vec![0.0; n],
                 u_anchor: vec![0.0; n],
                 viol: vec![0.0; n + 1],
             },
             tau_out: DVector::zeros(n),
             tel: Telemetry::default(),
+            ks,
+            w_slack: oneside,
         })
     }
 
@@ -727,6 +953,7 @@ impl QpController {
         tel.levels = [LevelTelemetry::default(); 4];
         tel.weighted = LevelTelemetry::default();
         tel.hard_violation = 0.0;
+        tel.safety_violation = 0.0;
         tel.rate_limit_relaxed = false;
         tel.solver_calls = 0;
         tel.solver_time = 0.0;
@@ -737,6 +964,9 @@ impl QpController {
             },
             Err(k) => Err(k),
         };
+        if self.pr.oneside {
+            self.tel.safety_violation = self.pr.s2_star * self.pr.snorm;
+        }
         let res = res.and_then(|()| self.finish());
         match res {
             Ok(()) => self.tel.outcome = Outcome::Optimal,
@@ -778,6 +1008,8 @@ impl QpController {
         let s = &self.settings;
         let pr = &mut self.pr;
         let (n, mt) = (pr.n, pr.mt);
+        pr.oneside = false;
+        pr.s2_star = 0.0;
         if !inp.has_shape(n, mt) {
             return Err(FallbackKind::InvalidInput);
         }
@@ -803,6 +1035,7 @@ impl QpController {
             && fm(&inp.safety.jacobian)
             && fv(&inp.safety.jdot_qdot)
             && fv(&inp.safety.acc_des)
+            && fv(&inp.safety.direction)
             && inp.safety.activity.is_finite()
             && fv(&inp.posture.q_rest)
             && fv(&inp.posture.stiffness)
@@ -913,8 +1146,12 @@ impl QpController {
             }
             pr.d0[i] = acc;
         }
-        // Next-step joint limits on q̈: q̇⁺ = q̇ + q̈ dt, q⁺ = q + q̇⁺ dt.
+        // Next-step joint limits on q̈: q̇⁺ = q̇ + q̈ dt, q⁺ = q + q̇⁺ dt (and the damper).
         let dt = inp.dt;
+        let damper = match s.joint_limits {
+            JointLimitForm::NextStep => None,
+            JointLimitForm::Damper { gain } => Some(gain),
+        };
         for i in 0..n {
             let (q, qd, vmax) = (inp.q[i], inp.qdot[i], inp.qdot_max[i]);
             let mut lo = f64::NEG_INFINITY;
@@ -925,9 +1162,17 @@ impl QpController {
             }
             if inp.q_min[i].is_finite() {
                 lo = lo.max((inp.q_min[i] - q - qd * dt) / (dt * dt));
+                if let Some(k) = damper {
+                    // q̇⁺ ≥ −k (q⁺ − q_min), q⁺ = q + q̇⁺ dt.
+                    lo = lo.max((-k * (q + qd * dt - inp.q_min[i]) - qd) / (dt * (1.0 + k * dt)));
+                }
             }
             if inp.q_max[i].is_finite() {
                 hi = hi.min((inp.q_max[i] - q - qd * dt) / (dt * dt));
+                if let Some(k) = damper {
+                    // q̇⁺ ≤ k (q_max − q⁺).
+                    hi = hi.min((k * (inp.q_max[i] - q - qd * dt) - qd) / (dt * (1.0 + k * dt)));
+                }
             }
             pr.acc_lo[i] = lo;
             pr.acc_hi[i] = hi;
@@ -1021,6 +1266,13 @@ impl QpController {
         pr.a2.fill(0.0);
         pr.c2.iter_mut().for_each(|v| *v = 0.0);
         let mut safety_on = r > s.safety_activation && s.lowest_level >= Level::Safety;
+        // The direction â: the input's, else a_O*'s.
+        let dir = if inp.safety.direction.norm() > 0.0 {
+            &inp.safety.direction
+        } else {
+            &inp.safety.acc_des
+        };
+        let dn = dir.norm();
         match s.safety_axes {
             SafetyAxes::Full => {
                 for k in 0..NS {
@@ -1030,15 +1282,15 @@ impl QpController {
                     pr.c2[k] = inp.safety.acc_des[k] - inp.safety.jdot_qdot[k];
                 }
             }
-            SafetyAxes::Normal => {
-                let a = &inp.safety.acc_des;
-                let na = a.norm();
-                if na > 0.0 {
-                    let e = [a[0] / na, a[1] / na, a[2] / na];
+            SafetyAxes::Normal | SafetyAxes::OneSided => {
+                if dn > 0.0 {
+                    let e = [dir[0] / dn, dir[1] / dn, dir[2] / dn];
                     for j in 0..n {
                         pr.a2[(0, j)] = (0..NS).map(|k| e[k] * jo[(k, j)]).sum();
                     }
-                    pr.c2[0] = na - (0..NS).map(|k| e[k] * inp.safety.jdot_qdot[k]).sum::<f64>();
+                    pr.c2[0] = (0..NS)
+                        .map(|k| e[k] * (inp.safety.acc_des[k] - inp.safety.jdot_qdot[k]))
+                        .sum::<f64>();
                 } else {
                     safety_on = false;
                 }
@@ -1090,9 +1342,61 @@ impl QpController {
             }
         };
         rows_u(&pr.a2, &pr.c2, &mut pr.r2, &mut pr.t2, NS, &pr.t, &pr.d0);
+        // The one-sided row over u, normalised: a2 q̈ ≥ c2 with q̈ = d0 + T u.
+        pr.oneside = false;
+        pr.s2_star = 0.0;
+        if safety_on && s.safety_axes == SafetyAxes::OneSided {
+            let nu = (0..n).map(|j| pr.r2[(0, j)].powi(2)).sum::<f64>().sqrt();
+            if nu > 0.0 && nu.is_finite() {
+                pr.oneside = true;
+                pr.snorm = nu;
+                for j in 0..n {
+                    pr.srow[j] = pr.r2[(0, j)] / nu;
+                }
+                pr.sbound = pr.t2[0] / nu;
+            } else {
+                // x_O cannot be moved along â by any torque: nothing to prescribe.
+                pr.safety_on = false;
+            }
+        }
         rows_u(&pr.a3, &pr.c3, &mut pr.r3, &mut pr.t3, mt, &pr.t, &pr.d0);
         for j in 0..n {
             pr.t4[j] = pr.c4[j] - pr.d0[j];
+        }
+        pr.posture_inertia = s.posture_metric == PostureMetric::Inertia;
+        pr.mass.copy_from(&inp.mass);
+        pr.rho = s.task_damping;
+        pr.hreg_ok = false;
+        if pr.rho > 0.0 {
+            for i in 0..n {
+                for j in 0..n {
+                    let mut v = 0.0;
+                    for k in i..n {
+                        v += pr.chol_m[(k, i)] * pr.t[(k, j)];
+                    }
+                    pr.rreg[(i, j)] = v;
+                }
+            }
+        }
+        if pr.posture_inertia {
+            // ½‖Lᵀ(q̈ − c4)‖², M = L Lᵀ: rows Lᵀ T, targets Lᵀ t4.
+            for i in 0..n {
+                for j in 0..n {
+                    let mut v = 0.0;
+                    for k in i..n {
+                        v += pr.chol_m[(k, i)] * pr.t[(k, j)];
+                    }
+                    pr.r4[(i, j)] = v;
+                }
+                let mut v = 0.0;
+                for k in i..n {
+                    v += pr.chol_m[(k, i)] * pr.t4[k];
+                }
+                pr.t4w[i] = v;
+            }
+        } else {
+            pr.r4.copy_from(&pr.t);
+            pr.t4w.copy_from_slice(&pr.t4);
         }
         pr.s_star.iter_mut().for_each(|v| *v = 0.0);
         pr.tau_prev.copy_from_slice(inp.tau_prev.as_slice());
@@ -1143,7 +1447,7 @@ impl QpController {
                     // The closed-form torque moved onto the rows it violates.
                     pr.project_rows(&mut sc.u, shrink, 1e-9);
                 }
-                if ok && pr.feasible(&sc.u, shrink, false, 0.0) {
+                if ok && pr.feasible(&sc.u, shrink, false, 0.0, None) {
                     pr.s_star.iter_mut().for_each(|v| *v = 0.0);
                     slot.status = LevelStatus::FastPath;
                     return Ok(());
@@ -1208,30 +1512,50 @@ impl QpController {
         let accept = self.settings.solver.accept_almost_solved;
         let rank = self.settings.tolerances.rank;
         self.pr.row_shift = -3.0 * sig;
-        self.pr.build_chain(rank);
         let n = self.pr.n;
+        let oneside = self.pr.oneside;
+        let ks = self.ks;
 
-        // Closed-form hierarchy from q̈ = 0.
-        {
-            let sc = &mut self.sc;
-            sc.x.iter_mut().for_each(|v| *v = 0.0);
-            self.pr
-                .cascade(Level::Safety, last, &mut sc.x, &mut sc.y, &mut sc.z);
+        // Closed-form hierarchy from q̈ = 0. A one-sided safety row is first left out; if that
+        // optimum violates it, the row is put on top as an equality (exact: if the optimum of
+        // the levels below ignoring a half-space lies outside it, their optimum within it lies
+        // on its boundary).
+        //
+        // With task damping ρ > 0 the task level is ½‖e‖²_W + ½ρ‖q̈ − q̈⁰‖²_M with q̈⁰ this
+        // closed form: q̈⁰ is its unconstrained optimum, and with the one-sided row on top its
+        // optimum is one rank-one step away. The level is then strictly convex: the posture
+        // acts through q̈⁰ and level 4 has nothing left to do.
+        let damped = self.pr.rho > 0.0 && last >= Level::Task;
+        self.pr.build_chain(rank, !oneside);
+        self.closed_form(last);
+        if damped {
+            self.pr.set_damping_reference(&self.sc.x);
+        }
+        if oneside && !(self.pr.qdd_safety_margin(&self.sc.x) >= 0.0) {
+            let stepped = damped && {
+                let (pr, sc) = (&self.pr, &mut self.sc);
+                pr.damped_row_step(&mut sc.x, &mut sc.z)
+            };
+            if !stepped {
+                self.pr.build_chain(rank, true);
+                self.closed_form(last);
+            }
         }
         self.tau_from_x();
         self.sc.tau_c.copy_from_slice(&self.sc.tau);
         // Level 1.
         self.level1(3.0 * eps)?;
+        self.sc.u1.copy_from_slice(&self.sc.u);
         if last == Level::Hard {
             let (pr, sc) = (&self.pr, &mut self.sc);
-            pr.tau_of_u(&sc.u, &mut sc.tau);
+            pr.tau_of_u(&sc.u1, &mut sc.tau);
             return Ok(());
         }
         self.sc.tau.copy_from_slice(&self.sc.tau_c);
 
         // Whole cascade in closed form?
         let safety_on = self.pr.safety_on;
-        if fast && self.check_tau(2.0 * eps) {
+        if fast && self.check_tau(2.0 * eps, true) {
             for l in [Level::Safety, Level::Task, Level::Posture] {
                 if l <= last {
                     self.tel.levels[l.index()].status = if l == Level::Safety && !safety_on {
@@ -1246,12 +1570,26 @@ impl QpController {
 
         // Level 2.
         let mut anchored = false;
-        if safety_on {
+        if safety_on && oneside {
+            self.level2_oneside(2.0 * eps, sig)?;
+            if last == Level::Safety {
+                let (pr, sc) = (&self.pr, &mut self.sc);
+                pr.tau_of_u(&sc.u_anchor, &mut sc.tau);
+                return Ok(());
+            }
+            // Below a one-sided level nothing is kept but the row: the kept task rows of level
+            // 4 span the task's row space (the chain without the safety rows). The closed form
+            // of levels 3-4 is the one already checked above (it does not depend on the
+            // anchor), so the solver comes next.
+            if self.pr.chain_safety {
+                self.pr.build_chain(rank, false);
+            }
+        } else if safety_on {
             let pr = &self.pr;
             let qp = &mut self.qp.l2;
             fill_objective(pr, qp, Level::Safety);
             qp.a.fill(0.0);
-            fill_level_rows(pr, &mut qp.a, &mut qp.b, 0, 2.0 * eps, sig);
+            fill_level_rows(pr, &mut qp.a, &mut qp.b, 0, 2.0 * eps, sig, None);
             let slot = &mut self.tel.levels[Level::Safety.index()];
             run_qp(
                 qp,
@@ -1268,12 +1606,12 @@ impl QpController {
                 return Ok(());
             }
             // Levels 3.. in closed form from the level-2 optimum?
-            if fast {
+            if fast && !damped {
                 let (pr, sc) = (&self.pr, &mut self.sc);
                 pr.qdd_of_u(&sc.u_anchor, &mut sc.x);
                 pr.cascade(Level::Task, last, &mut sc.x, &mut sc.y, &mut sc.z);
                 self.tau_from_x();
-                if self.check_tau(eps) {
+                if self.check_tau(eps, true) {
                     self.mark_fast(Level::Task, last);
                     return Ok(());
                 }
@@ -1283,10 +1621,10 @@ impl QpController {
             if last == Level::Safety {
                 // Nothing to optimise: the level-1 point.
                 let (pr, sc) = (&self.pr, &mut self.sc);
-                pr.tau_of_u(&sc.u, &mut sc.tau);
+                pr.tau_of_u(&sc.u1, &mut sc.tau);
                 return Ok(());
             }
-            if fast && self.check_tau(eps) {
+            if fast && self.check_tau(eps, true) {
                 self.mark_fast(Level::Task, last);
                 return Ok(());
             }
@@ -1299,8 +1637,8 @@ impl QpController {
             fill_objective(pr, qp, Level::Task);
             qp.a.fill(0.0);
             let k2 = if anchored { pr.k2 } else { 0 };
-            fill_kept(pr, &mut qp.a, &mut qp.b, 0, NS, 0..k2, &self.sc.u_anchor);
-            fill_level_rows(pr, &mut qp.a, &mut qp.b, NS, eps, 2.0 * sig);
+            fill_kept(pr, &mut qp.a, &mut qp.b, 0, ks, 0..k2, &self.sc.u_anchor);
+            fill_level_rows(pr, &mut qp.a, &mut qp.b, ks, eps, 2.0 * sig, Some(sig));
             let slot = &mut self.tel.levels[Level::Task.index()];
             run_qp(
                 qp,
@@ -1311,9 +1649,13 @@ impl QpController {
             )?;
             self.sc.u_anchor.copy_from_slice(&qp.x()[..n]);
         }
-        if last == Level::Task {
+        if last == Level::Task || damped {
             let (pr, sc) = (&self.pr, &mut self.sc);
             pr.tau_of_u(&sc.u_anchor, &mut sc.tau);
+            if damped && last >= Level::Posture {
+                // The damped task level is strictly convex: nothing is left for the posture.
+                self.tel.levels[Level::Posture.index()].status = LevelStatus::Inactive;
+            }
             return Ok(());
         }
 
@@ -1329,7 +1671,7 @@ impl QpController {
             pr.qdd_of_u(&sc.u_anchor, &mut sc.x);
             pr.cascade(Level::Posture, last, &mut sc.x, &mut sc.y, &mut sc.z);
             self.tau_from_x();
-            if self.check_tau(0.0) {
+            if self.check_tau(0.0, true) {
                 self.tel.levels[Level::Posture.index()].status = LevelStatus::FastPath;
                 return Ok(());
             }
@@ -1345,11 +1687,19 @@ impl QpController {
                 &mut qp.a,
                 &mut qp.b,
                 0,
-                NS + pr.mt,
+                ks + pr.mt,
                 0..kk,
                 &self.sc.u_anchor,
             );
-            fill_level_rows(pr, &mut qp.a, &mut qp.b, NS + pr.mt, 0.0, 3.0 * sig);
+            fill_level_rows(
+                pr,
+                &mut qp.a,
+                &mut qp.b,
+                ks + pr.mt,
+                0.0,
+                3.0 * sig,
+                Some(2.0 * sig),
+            );
             let slot = &mut self.tel.levels[Level::Posture.index()];
             run_qp(
                 qp,
@@ -1362,6 +1712,73 @@ impl QpController {
             sc.u_anchor.copy_from_slice(&x[..n]);
             pr.tau_of_u(&sc.u_anchor, &mut sc.tau);
         }
+        Ok(())
+    }
+
+    /// `sc.x` = the closed-form hierarchy (current chain) from q̈ = 0, down to `last`.
+    fn closed_form(&mut self, last: Level) {
+        let sc = &mut self.sc;
+        sc.x.iter_mut().for_each(|v| *v = 0.0);
+        self.pr
+            .cascade(Level::Safety, last, &mut sc.x, &mut sc.y, &mut sc.z);
+    }
+
+    /// Level 2 with a one-sided safety row: the minimal violation s₂* under the box shrunk by
+    /// `shrink` and the level-1 rows relaxed by s* + σ. Zero when a candidate meets the row and
+    /// every level-1 constraint (the level-1 point, then it moved onto the row); else Clarabel
+    /// minimises ½s² + s. On return `sc.u_anchor` holds a level-2 point and `pr.s2_star` is set.
+    fn level2_oneside(&mut self, shrink: f64, sig: f64) -> Result<(), FallbackKind> {
+        let fast = self.fast();
+        let n = self.pr.n;
+        let slot = &mut self.tel.levels[Level::Safety.index()];
+        self.pr.s2_star = 0.0;
+        if fast {
+            let (pr, sc) = (&mut self.pr, &mut self.sc);
+            for cand in 0..3 {
+                match cand {
+                    0 => sc.u_anchor.copy_from_slice(&sc.u1),
+                    1 => {
+                        // The level-1 point moved along the (unit) row onto it, then clamped.
+                        let m = pr.safety_margin(&sc.u1);
+                        let step = (-m).max(0.0) + 1e-9;
+                        for j in 0..n {
+                            sc.u_anchor[j] = sc.u1[j] + step * pr.srow[j];
+                        }
+                        pr.clamp_u(&mut sc.u_anchor, shrink);
+                    }
+                    _ => {
+                        // The closed-form optimum moved onto the level-1 rows it violates.
+                        pr.u_of_tau_lenient(&sc.tau_c, &mut sc.u_anchor);
+                        pr.clamp_u(&mut sc.u_anchor, shrink);
+                        pr.project_rows(&mut sc.u_anchor, shrink, 1e-9);
+                    }
+                }
+                if pr.feasible(&sc.u_anchor, shrink, true, 0.0, Some(0.0)) {
+                    slot.status = LevelStatus::FastPath;
+                    return Ok(());
+                }
+            }
+        }
+        let pr = &self.pr;
+        let qp = &mut self.qp.l2;
+        qp.p.fill(0.0);
+        qp.q.iter_mut().for_each(|v| *v = 0.0);
+        qp.p[(n, n)] = 1.0;
+        qp.q[n] = 1.0;
+        qp.a.fill(0.0);
+        fill_level_rows(pr, &mut qp.a, &mut qp.b, 0, shrink, sig, None);
+        fill_slack_safety_row(pr, &mut qp.a, &mut qp.b, 4 * n + 1);
+        run_qp(
+            qp,
+            slot,
+            &mut self.tel.solver_calls,
+            &mut self.tel.solver_time,
+            self.settings.solver.accept_almost_solved,
+        )?;
+        let x = qp.x();
+        self.sc.u_anchor.copy_from_slice(&x[..n]);
+        let m = pr.safety_margin(&self.sc.u_anchor);
+        self.pr.s2_star = x[n].max(-m).max(0.0);
         Ok(())
     }
 
@@ -1387,43 +1804,14 @@ impl QpController {
         let n = self.pr.n;
         let (ws, wtk, wp) = self.weights_now(&wt, last);
         self.pr.row_shift = -sig;
-        // Closed form: H q̈ = g.
-        {
-            let pr = &mut self.pr;
-            let (mt, sc) = (pr.mt, &mut self.sc);
-            for i in 0..n {
-                for j in 0..n {
-                    let mut h = if i == j { wp } else { 0.0 };
-                    if ws > 0.0 {
-                        for k in 0..NS {
-                            h += ws * pr.a2[(k, i)] * pr.a2[(k, j)];
-                        }
-                    }
-                    for k in 0..mt {
-                        h += wtk * pr.a3[(k, i)] * pr.a3[(k, j)];
-                    }
-                    pr.hw[(i, j)] = h;
-                }
-                let mut g = wp * pr.c4[i];
-                if ws > 0.0 {
-                    for k in 0..NS {
-                        g += ws * pr.a2[(k, i)] * pr.c2[k];
-                    }
-                }
-                for k in 0..mt {
-                    g += wtk * pr.a3[(k, i)] * pr.c3[k];
-                }
-                pr.gw[i] = g;
-            }
-            let mut ok = cholesky(&mut pr.hw, n);
-            if ok {
-                sc.x.copy_from_slice(&pr.gw);
-                cholesky_solve(&pr.hw, n, &mut sc.x);
-                ok = sc.x.iter().all(|v| v.is_finite());
-            }
-            if !ok {
-                sc.x.iter_mut().for_each(|v| *v = 0.0);
-            }
+        let oneside = self.pr.oneside && ws > 0.0;
+        // Closed form: H q̈ = g. With a one-sided safety row the objective is piecewise
+        // quadratic; exactly one of its two pieces holds at the optimum: the optimum without the
+        // safety term if it meets the row, else the optimum with the squared row (which then
+        // violates it).
+        self.weighted_closed_form(ws, wtk, wp, !oneside);
+        if oneside && !(self.pr.qdd_safety_margin(&self.sc.x) >= 0.0) {
+            self.weighted_closed_form(ws, wtk, wp, true);
         }
         self.tau_from_x();
         self.sc.tau_c.copy_from_slice(&self.sc.tau);
@@ -1434,7 +1822,7 @@ impl QpController {
             return Ok(());
         }
         self.sc.tau.copy_from_slice(&self.sc.tau_c);
-        if fast && self.check_tau(0.0) {
+        if fast && self.check_tau(0.0, false) {
             self.tel.weighted.status = LevelStatus::FastPath;
             return Ok(());
         }
@@ -1442,14 +1830,32 @@ impl QpController {
         let qp = &mut self.qp.w;
         qp.p.fill(0.0);
         qp.q.iter_mut().for_each(|v| *v = 0.0);
-        if ws > 0.0 {
+        if ws > 0.0 && !pr.oneside {
             accumulate(qp, &pr.r2, &pr.t2, NS, ws);
         }
         accumulate(qp, &pr.r3, &pr.t3, pr.mt, wtk);
-        accumulate(qp, &pr.t, &pr.t4, n, wp);
+        accumulate(qp, &pr.r4, &pr.t4w, n, wp);
+        if self.w_slack {
+            // ½ w_s (a2 q̈ − c2)² = ½ w_s ν² (srow·u − sbound)² on the violated side: ½ w_s ν² s².
+            qp.p[(n, n)] = if oneside {
+                ws * pr.snorm * pr.snorm
+            } else {
+                wp
+            };
+        }
         scale_objective(qp);
         qp.a.fill(0.0);
-        fill_level_rows(pr, &mut qp.a, &mut qp.b, 0, 0.0, sig);
+        fill_level_rows(pr, &mut qp.a, &mut qp.b, 0, 0.0, sig, None);
+        if self.w_slack {
+            fill_slack_safety_row(pr, &mut qp.a, &mut qp.b, 4 * n + 1);
+            if !oneside {
+                // Inactive safety: the slack stays at 0 (vacuous row, ½ w_p s²).
+                for j in 0..=n {
+                    qp.a[(4 * n + 1, j)] = 0.0;
+                }
+                qp.b[4 * n + 1] = 1.0;
+            }
+        }
         run_qp(
             qp,
             &mut self.tel.weighted,
@@ -1461,6 +1867,58 @@ impl QpController {
         sc.u_anchor.copy_from_slice(&x[..n]);
         pr.tau_of_u(&sc.u_anchor, &mut sc.tau);
         Ok(())
+    }
+
+    /// `sc.x` = argmin of the weighted objective without inequalities, with or without the
+    /// safety term (H q̈ = g by Cholesky; q̈ = 0 if H is singular, which w_p > 0 prevents).
+    fn weighted_closed_form(&mut self, ws: f64, wtk: f64, wp: f64, with_safety: bool) {
+        let pr = &mut self.pr;
+        let (n, mt, sc) = (pr.n, pr.mt, &mut self.sc);
+        let ws = if with_safety { ws } else { 0.0 };
+        let inertia = pr.posture_inertia;
+        for i in 0..n {
+            for j in 0..n {
+                let mut h = if inertia {
+                    wp * pr.mass[(i, j)]
+                } else if i == j {
+                    wp
+                } else {
+                    0.0
+                };
+                if ws > 0.0 {
+                    for k in 0..NS {
+                        h += ws * pr.a2[(k, i)] * pr.a2[(k, j)];
+                    }
+                }
+                for k in 0..mt {
+                    h += wtk * pr.a3[(k, i)] * pr.a3[(k, j)];
+                }
+                pr.hw[(i, j)] = h;
+            }
+            let mut g = if inertia {
+                wp * (0..n).map(|j| pr.mass[(i, j)] * pr.c4[j]).sum::<f64>()
+            } else {
+                wp * pr.c4[i]
+            };
+            if ws > 0.0 {
+                for k in 0..NS {
+                    g += ws * pr.a2[(k, i)] * pr.c2[k];
+                }
+            }
+            for k in 0..mt {
+                g += wtk * pr.a3[(k, i)] * pr.c3[k];
+            }
+            pr.gw[i] = g;
+        }
+        let mut ok = cholesky(&mut pr.hw, n);
+        if ok {
+            sc.x.copy_from_slice(&pr.gw);
+            cholesky_solve(&pr.hw, n, &mut sc.x);
+            ok = sc.x.iter().all(|v| v.is_finite());
+        }
+        if !ok {
+            sc.x.iter_mut().for_each(|v| *v = 0.0);
+        }
     }
 
     /// Effective weights (safety, task, posture) of this cycle.
@@ -1511,9 +1969,14 @@ impl QpController {
     /// Is `sc.tau` feasible for a level with box shrink `shrink`, with the level-1 rows relaxed by
     /// s* only (tighter than any level's own rows, which add a margin: a candidate that passes is
     /// feasible, hence optimal, for the level, and the margin is never used up by a fast path)?
-    fn check_tau(&mut self, shrink: f64) -> bool {
+    ///
+    /// With `safety` (strict levels below the safety level) a one-sided safety row must hold
+    /// too, relaxed by s₂* + σ/2 (levels 3 and 4 relax it by s₂* + σ and s₂* + 2σ).
+    fn check_tau(&mut self, shrink: f64, safety: bool) -> bool {
+        let half_sigma = 0.5 * self.settings.tolerances.soft_margin;
         let (pr, sc) = (&self.pr, &mut self.sc);
-        pr.u_of_tau(&sc.tau, &mut sc.u) && pr.feasible(&sc.u, shrink, true, 0.0)
+        let s = safety.then_some(half_sigma);
+        pr.u_of_tau(&sc.tau, &mut sc.u) && pr.feasible(&sc.u, shrink, true, 0.0, s)
     }
 }
 
@@ -1522,7 +1985,11 @@ impl QpController {
     /// the torque scaling τ = c + w ∘ u of the last cycle.
     pub(crate) fn export_view(&self) -> ([&DenseQp; 5], &[f64], &[f64]) {
         let qp = &self.qp;
-        ([&qp.l1, &qp.l2, &qp.l3, &qp.l4, &qp.w], &self.pr.c, &self.pr.w)
+        (
+            [&qp.l1, &qp.l2, &qp.l3, &qp.l4, &qp.w],
+            &self.pr.c,
+            &self.pr.w,
+        )
     }
 }
 
@@ -1585,7 +2052,8 @@ fn fill_box(pr: &Prepared, a: &mut DMatrix<f64>, b: &mut [f64], row0: usize, shr
 }
 
 /// The inequality block of levels 2-4 and of the weighted QP at `row0`: box (shrunk), then the
-/// level-1 rows relaxed by s* + `extra`.
+/// level-1 rows relaxed by s* + `extra`, then the one-sided safety row relaxed by s₂* +
+/// `safety` (vacuous when `safety` is `None` or the row is off).
 fn fill_level_rows(
     pr: &Prepared,
     a: &mut DMatrix<f64>,
@@ -1593,6 +2061,7 @@ fn fill_level_rows(
     row0: usize,
     shrink: f64,
     extra: f64,
+    safety: Option<f64>,
 ) {
     let n = pr.n;
     fill_box(pr, a, b, row0, shrink);
@@ -1610,6 +2079,35 @@ fn fill_level_rows(
             b[row] = 1.0;
         }
     }
+    let row = row0 + 4 * n + 1;
+    match safety {
+        Some(relax) if pr.oneside => {
+            // srow·u ≥ sbound − s₂* − relax  ⇔  −srow·u ≤ −sbound + s₂* + relax.
+            for j in 0..n {
+                a[(row, j)] = -pr.srow[j];
+            }
+            b[row] = -pr.sbound + pr.s2_star + relax;
+        }
+        _ => {
+            for j in 0..n {
+                a[(row, j)] = 0.0;
+            }
+            b[row] = 1.0;
+        }
+    }
+}
+
+/// The one-sided safety row with its slack s (variable n) at `row`, srow·u + s ≥ sbound, and
+/// s ≥ 0 at `row + 1`.
+fn fill_slack_safety_row(pr: &Prepared, a: &mut DMatrix<f64>, b: &mut [f64], row: usize) {
+    let n = pr.n;
+    for j in 0..n {
+        a[(row, j)] = -pr.srow[j];
+    }
+    a[(row, n)] = -1.0;
+    b[row] = -pr.sbound;
+    a[(row + 1, n)] = -1.0;
+    b[row + 1] = 0.0;
 }
 
 /// Kept-optimum rows (ZeroCone) at `row0`, `rows` of them: for each basis column g of
@@ -1654,9 +2152,9 @@ fn fill_kept(
     }
 }
 
-/// P += w RᵀR, q −= w Rᵀt (rows 0..k of R).
+/// P += w RᵀR, q −= w Rᵀt (rows 0..k of R; the columns of R are the first variables).
 fn accumulate(qp: &mut DenseQp, r: &DMatrix<f64>, t: &[f64], k: usize, w: f64) {
-    let n = qp.nv;
+    let n = r.ncols();
     for j in 0..n {
         for i in 0..=j {
             let mut s = 0.0;
@@ -1698,8 +2196,13 @@ fn fill_objective(pr: &Prepared, qp: &mut DenseQp, level: Level) {
     qp.q.iter_mut().for_each(|v| *v = 0.0);
     match level {
         Level::Safety => accumulate(qp, &pr.r2, &pr.t2, NS, w),
-        Level::Task => accumulate(qp, &pr.r3, &pr.t3, pr.mt, w),
-        Level::Posture => accumulate(qp, &pr.t, &pr.t4, pr.n, w),
+        Level::Task => {
+            accumulate(qp, &pr.r3, &pr.t3, pr.mt, w);
+            if pr.rho > 0.0 {
+                accumulate(qp, &pr.rreg, &pr.treg, pr.n, pr.rho);
+            }
+        }
+        Level::Posture => accumulate(qp, &pr.r4, &pr.t4w, pr.n, w),
         Level::Hard => {}
     }
     scale_objective(qp);

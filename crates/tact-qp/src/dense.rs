@@ -6,7 +6,7 @@ use nalgebra::DMatrix;
 /// In-place Cholesky factorisation of the leading `n`×`n` block of `a` (lower triangle read),
 /// leaving L (lower, upper part zeroed) with A = L Lᵀ. Returns false when a pivot is not
 /// positive (relative to the largest diagonal) or not finite.
-pub(crate) fn cholesky(a: &mut DMatrix<f64>, n: usize) -> bool {
+pub fn cholesky(a: &mut DMatrix<f64>, n: usize) -> bool {
     let mut dmax: f64 = 0.0;
     for i in 0..n {
         dmax = dmax.max(a[(i, i)].abs());
@@ -37,7 +37,7 @@ pub(crate) fn cholesky(a: &mut DMatrix<f64>, n: usize) -> bool {
 }
 
 /// Solves L Lᵀ x = b in place (`b` holds x on return), L from [`cholesky`].
-pub(crate) fn cholesky_solve(l: &DMatrix<f64>, n: usize, b: &mut [f64]) {
+pub fn cholesky_solve(l: &DMatrix<f64>, n: usize, b: &mut [f64]) {
     for i in 0..n {
         let mut s = b[i];
         for k in 0..i {

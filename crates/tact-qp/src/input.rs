@@ -31,8 +31,15 @@ pub struct SafetyInput {
     pub jacobian: DMatrix<f64>,
     /// J̇_O q̇ (3) [m/s²].
     pub jdot_qdot: DVector<f64>,
-    /// Desired repulsive acceleration a_O* = f_O / m_T (3) [m/s²], world frame.
+    /// Reference acceleration a_O* of x_O (3) [m/s²], world frame: the target of
+    /// [`crate::SafetyAxes::Full`], and along the direction â the target of
+    /// [`crate::SafetyAxes::Normal`] and the lower bound of [`crate::SafetyAxes::OneSided`]
+    /// (e.g. f_O/m_T, or the acceleration x_O gets under mode (a)).
     pub acc_des: DVector<f64>,
+    /// Repulsion direction â (3), from the user towards x_O, world frame (normalised internally).
+    /// Zero: â = a_O*/|a_O*| (and the level is inactive when both are zero). Used by
+    /// [`crate::SafetyAxes::Normal`] and [`crate::SafetyAxes::OneSided`].
+    pub direction: DVector<f64>,
     /// Activity r ∈ [0, 1] (the risk indicator; values outside are clamped). The level is
     /// inactive at or below [`crate::QpSettings::safety_activation`].
     pub activity: f64,
@@ -140,6 +147,7 @@ impl CycleInput {
                 jacobian: DMatrix::zeros(3, n),
                 jdot_qdot: DVector::zeros(3),
                 acc_des: DVector::zeros(3),
+                direction: DVector::zeros(3),
                 activity: 0.0,
             },
             barrier: BarrierInput {
@@ -192,6 +200,7 @@ impl CycleInput {
             && mm(&self.safety.jacobian, 3, n)
             && v(&self.safety.jdot_qdot, 3)
             && v(&self.safety.acc_des, 3)
+            && v(&self.safety.direction, 3)
             && v(&self.barrier.normal, 3)
             && v(&self.barrier.head_velocity, 3)
             && v(&self.posture.q_rest, n)

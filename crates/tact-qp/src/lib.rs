@@ -79,6 +79,11 @@
 mod controller;
 mod dense;
 mod export;
+/// Small allocation-free dense kernels (in-place Cholesky factorisation and solve) that the
+/// crate uses itself, exported for callers that build a cycle's input without allocating.
+pub mod linalg {
+    pub use crate::dense::{cholesky, cholesky_solve};
+}
 mod input;
 mod qp;
 mod settings;
@@ -89,7 +94,8 @@ pub use export::{ClarabelProblem, Cone, Csc, ExportedQp, TorqueScaling};
 pub use input::{BarrierInput, CycleInput, PostureInput, SafetyInput, TaskInput};
 pub use qp::BuildError;
 pub use settings::{
-    FaultInjection, Level, QpSettings, Resolution, SafetyAxes, SolverSettings, Tolerances, Weights,
+    FaultInjection, JointLimitForm, Level, PostureMetric, QpSettings, Resolution, SafetyAxes,
+    SolverSettings, Tolerances, Weights,
 };
 pub use telemetry::{
     FallbackCounts, FallbackKind, LevelStatus, LevelTelemetry, Outcome, SolverStatus, Telemetry,

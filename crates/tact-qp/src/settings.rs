@@ -37,16 +37,53 @@ impl Level {
     }
 }
 
-/// Which components of the closest point's acceleration the safety level prescribes.
+/// What the safety level prescribes at the closest point x_O. â is the repulsion direction
+/// ([`crate::SafetyInput::direction`], or a_O*/|a_O*| when that is zero) and a_O* the reference
+/// acceleration ([`crate::SafetyInput::acc_des`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum SafetyAxes {
-    /// All three components: J_O q̈ + J̇_O q̇ = a_O* (the default, as the design asks). In strict
-    /// mode this uses up to 3 degrees of freedom of the arm whenever the level is active.
+    /// All three components, as an objective: J_O q̈ + J̇_O q̇ = a_O* (the crate's default). In
+    /// strict mode this uses up to 3 degrees of freedom of the arm whenever the level is active.
     Full,
-    /// Only the component along the repulsion direction â = a_O*/|a_O*|:
-    /// âᵀ(J_O q̈ + J̇_O q̇) = |a_O*|; tangential motion of x_O is left to the task. Uses at most one
-    /// degree of freedom. Inactive when a_O* = 0.
+    /// Only the component along â, as an objective: âᵀ(J_O q̈ + J̇_O q̇) = âᵀa_O*; tangential
+    /// motion of x_O is left to the task. Uses at most one degree of freedom, and pins it.
     Normal,
+    /// One-sided, along â: âᵀ(J_O q̈ + J̇_O q̇) ≥ âᵀa_O* (x_O accelerates away from the user at
+    /// least as much as asked, and may move away faster). The level minimises the violation
+    /// s₂ = max(0, âᵀa_O* − âᵀ(J_O q̈ + J̇_O q̇)); strict: its minimum s₂* is kept as an
+    /// inequality for the levels below (which keep every other freedom); weighted: the objective
+    /// is ½ s₂². Inactive when â = 0.
+    OneSided,
+}
+
+/// How the joint position limits enter level 1 (the speed limits are always |q̇ + q̈ dt| ≤ q̇_max).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum JointLimitForm {
+    /// Next step only: q_min ≤ q + (q̇ + q̈ dt) dt ≤ q_max (the crate's default). Looks one cycle
+    /// ahead: with a torque-rate limit a fast joint can reach its limit with more speed than it
+    /// can shed in one cycle, and then overshoots it.
+    NextStep,
+    /// Next step and a velocity damper: also q̇⁺ ≤ k (q_max − q⁺) and q̇⁺ ≥ −k (q⁺ − q_min) with
+    /// q̇⁺ = q̇ + q̈ dt, q⁺ = q + q̇⁺ dt, so a joint approaches its limit no faster than
+    /// exponentially with rate k [1/s] (and at most k·q̇_max of braking is ever asked, spread over
+    /// the approach instead of one cycle). A joint beyond a limit is driven back at speed k·excess.
+    Damper {
+        /// k [1/s]. Must be > 0.
+        gain: f64,
+    },
+}
+
+/// The metric of the posture objective q̈ − q̈_post*.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PostureMetric {
+    /// ½‖q̈ − q̈_post*‖² (the crate's default).
+    Joint,
+    /// ½‖q̈ − q̈_post*‖²_M, the kinetic-energy metric (M the joint-space inertia): in strict mode
+    /// the posture then acts in the dynamically consistent null space of the levels above, and
+    /// with q̈_post* = 0 the arm's redundancy is resolved as the minimum of ‖q̈‖_M, the way a task
+    /// wrench Jᵀ F resolves it (mode (a)). Light joints (the wrist) are then cheap to move, heavy
+    /// ones dear.
+    Inertia,
 }
 
 /// Level weights of the [`Resolution::Weighted`] mode. Each objective is ½‖residual‖² in its
@@ -166,9 +203,26 @@ pub struct QpSettings {
     pub lowest_level: Level,
     /// Weights of the weighted resolution.
     pub weights: Weights,
-    /// Which components of x_O's acceleration the safety level prescribes. Default
-    /// [`SafetyAxes::Full`].
+    /// What the safety level prescribes at x_O. Default [`SafetyAxes::Full`] (the robot controller
+    /// of tact-control uses [`SafetyAxes::OneSided`]). Fixed at construction (the Clarabel
+    /// problems are shaped by it).
     pub safety_axes: SafetyAxes,
+    /// Damping ρ ≥ 0 of the strict task level: it minimises ½‖e‖²_{W_T} + ½ρ‖q̈ − q̈⁰‖²_M, where
+    /// q̈⁰ is the closed-form hierarchy of the levels 2-4 without any inequality (M in kg·m², q̈ in
+    /// rad/s²). When no inequality binds the result is exactly that hierarchy (q̈ = q̈⁰: the task
+    /// met, the posture in what is left). When one binds, the task yields as little as it can
+    /// while the arm's acceleration stays near q̈⁰: without damping a constraint that a nearly
+    /// degenerate direction can satisfy for the task (an algorithmic singularity, e.g. a
+    /// one-sided safety row met through the arm's null space) is met there at any cost, up to
+    /// the torque limits. With ρ > 0 the strict task level is strictly convex and the posture
+    /// level has nothing left (it acts through q̈⁰). Default 0 (pure lexicographic).
+    pub task_damping: f64,
+    /// Metric of the posture level. Default [`PostureMetric::Joint`] (the robot controller of
+    /// tact-control uses [`PostureMetric::Inertia`]).
+    pub posture_metric: PostureMetric,
+    /// How the joint position limits enter level 1. Default [`JointLimitForm::NextStep`] (the
+    /// robot controller of tact-control uses a damper).
+    pub joint_limits: JointLimitForm,
     /// The safety level is inactive (no objective, no kept optimum) when the activity r is at or
     /// below this value. In strict mode r only switches the level (a lexicographic level has no
     /// weight); in weighted mode it also scales the safety weight. Default 1e-3.
@@ -192,6 +246,9 @@ impl Default for QpSettings {
             lowest_level: Level::Posture,
             weights: Weights::default(),
             safety_axes: SafetyAxes::Full,
+            joint_limits: JointLimitForm::NextStep,
+            posture_metric: PostureMetric::Joint,
+            task_damping: 0.0,
             safety_activation: 1e-3,
             tolerances: Tolerances::default(),
             solver: SolverSettings::default(),

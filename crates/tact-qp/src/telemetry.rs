@@ -140,6 +140,9 @@ pub struct Telemetry {
     /// Minimal violation s* of the level-1 rows found this cycle (∞-norm, normalised row units;
     /// 0 when every joint-limit and barrier row can be met).
     pub hard_violation: f64,
+    /// Minimal violation s₂* of the one-sided safety row found this cycle [m/s²] (0 when it can
+    /// be met, or when the level is not one-sided or inactive).
+    pub safety_violation: f64,
     /// The torque box and the rate box did not intersect (τ_prev outside the torque box by more
     /// than Δτ_max); the torque box won and the rate limit was relaxed this cycle.
     pub rate_limit_relaxed: bool,
