@@ -53,11 +53,31 @@ pub const QUICK_QP_CYCLES: usize = 24;
 /// The QP problems compared, as `(id, resolution, tact-qp problem name, label)`.
 pub const PROBLEMS: [(&str, Resolution, &str, &str); 6] = [
     ("strict-hard", Resolution::Strict, "hard", "strict L1 hard"),
-    ("strict-safety", Resolution::Strict, "safety", "strict L2 safety"),
+    (
+        "strict-safety",
+        Resolution::Strict,
+        "safety",
+        "strict L2 safety",
+    ),
     ("strict-task", Resolution::Strict, "task", "strict L3 task"),
-    ("strict-posture", Resolution::Strict, "posture", "strict L4 posture"),
-    ("weighted-hard", Resolution::Weighted, "hard", "weighted L1 hard"),
-    ("weighted-qp", Resolution::Weighted, "weighted", "weighted QP"),
+    (
+        "strict-posture",
+        Resolution::Strict,
+        "posture",
+        "strict L4 posture",
+    ),
+    (
+        "weighted-hard",
+        Resolution::Weighted,
+        "hard",
+        "weighted L1 hard",
+    ),
+    (
+        "weighted-qp",
+        Resolution::Weighted,
+        "weighted",
+        "weighted QP",
+    ),
 ];
 
 /// An OSQP configuration compared with Clarabel.
@@ -319,9 +339,9 @@ fn input_of(c: &crate::format::Cycle) -> (f64, Option<tact_risk::HeadSample>) {
     (c.time, c.head.map(|h| h.sample()))
 }
 
-/// Steps `c` through the first `count` cycles of `rec`, timing each step; `after` sees each
+/// Steps `c` (reset first) through the first `count` cycles of `rec`, timing each step; `after` sees each
 /// cycle's index and the controller after its step.
-fn replay<C: Controller>(
+pub fn replay<C: Controller>(
     c: &mut C,
     rec: &Recording,
     count: usize,
@@ -363,7 +383,11 @@ fn level_stats(name: &str, s: &[LevelStatus]) -> LevelFastPath {
     }
 }
 
-fn clarabel_solver(qp: &Qp, settings: &DefaultSettings<f64>) -> anyhow::Result<DefaultSolver<f64>> {
+/// A Clarabel solver for an exported QP (its pattern and data), with the given settings.
+pub fn clarabel_solver(
+    qp: &Qp,
+    settings: &DefaultSettings<f64>,
+) -> anyhow::Result<DefaultSolver<f64>> {
     let mat = |m: &crate::format::SparseMatrix| {
         CscMatrix::new(
             m.nrows,
@@ -392,7 +416,8 @@ fn clarabel_solver(qp: &Qp, settings: &DefaultSettings<f64>) -> anyhow::Result<D
     .map_err(|e| anyhow::anyhow!("Clarabel refused an exported QP: {e}"))
 }
 
-fn osqp_csc(m: &crate::format::SparseMatrix) -> osqp::CscMatrix<'_> {
+/// An exported sparse matrix as OSQP's, borrowed.
+pub fn osqp_csc(m: &crate::format::SparseMatrix) -> osqp::CscMatrix<'_> {
     osqp::CscMatrix {
         nrows: m.nrows,
         ncols: m.ncols,
@@ -402,7 +427,8 @@ fn osqp_csc(m: &crate::format::SparseMatrix) -> osqp::CscMatrix<'_> {
     }
 }
 
-fn osqp_problem(qp: &Qp, eps: f64) -> anyhow::Result<osqp::Problem> {
+/// An OSQP problem for an exported QP with [`osqp_settings`]`(eps)`.
+pub fn osqp_problem(qp: &Qp, eps: f64) -> anyhow::Result<osqp::Problem> {
     osqp::Problem::new(
         osqp_csc(&qp.P),
         &qp.q,
@@ -458,11 +484,7 @@ fn frac(num: usize, den: usize) -> f64 {
     }
 }
 
-fn active_fractions(
-    name: &str,
-    over: &str,
-    cycles: &[&crate::format::Cycle],
-) -> ActiveFractions {
+fn active_fractions(name: &str, over: &str, cycles: &[&crate::format::Cycle]) -> ActiveFractions {
     let n = cycles.len();
     let c = |f: &dyn Fn(&crate::format::Active) -> bool| {
         frac(cycles.iter().filter(|x| f(&x.active)).count(), n)
@@ -517,19 +539,23 @@ fn compare(
             .max_violation_clarabel
             .max(qp.violation_at(&c.x, &mut scratch));
         let (dx, dtau, dobj, viol) = if o.x.len() == qp.n {
-            let dx = c
-                .x
-                .iter()
-                .zip(&o.x)
-                .map(|(x, y)| (x - y).abs())
-                .fold(0.0, f64::max);
+            let dx =
+                c.x.iter()
+                    .zip(&o.x)
+                    .map(|(x, y)| (x - y).abs())
+                    .fold(0.0, f64::max);
             let dtau = half_width
                 .iter()
                 .enumerate()
                 .map(|(i, w)| w * (c.x[i] - o.x[i]).abs())
                 .fold(0.0, f64::max);
             let fo = qp.objective_at(&o.x);
-            (dx, dtau, (fo - fc).abs(), qp.violation_at(&o.x, &mut scratch))
+            (
+                dx,
+                dtau,
+                (fo - fc).abs(),
+                qp.violation_at(&o.x, &mut scratch),
+            )
         } else {
             (f64::INFINITY, f64::INFINITY, f64::INFINITY, f64::INFINITY)
         };
@@ -664,10 +690,18 @@ pub fn run(
     for (resolution, fast, name) in [
         (Resolution::Strict, true, "cycle/mode-b-strict"),
         (Resolution::Weighted, true, "cycle/mode-b-weighted"),
-        (Resolution::Strict, false, "cycle/mode-b-strict-no-fast-paths"),
-        (Resolution::Weighted, false, "cycle/mode-b-weighted-no-fast-paths"),
+        (
+            Resolution::Strict,
+            false,
+            "cycle/mode-b-strict-no-fast-paths",
+        ),
+        (
+            Resolution::Weighted,
+            false,
+            "cycle/mode-b-weighted-no-fast-paths",
+        ),
     ] {
-        progress(&format!("{name}"));
+        progress(name);
         let mut s = Samples::with_capacity(total_cycles * passes);
         let mut levels: Vec<Vec<LevelStatus>> = vec![Vec::new(); 5];
         let mut without = 0;
@@ -701,7 +735,12 @@ pub fn run(
         push(name, &s);
         if fast {
             let names: &[(usize, &str)] = if resolution == Resolution::Strict {
-                &[(0, "L1 hard"), (1, "L2 safety"), (2, "L3 task"), (3, "L4 posture")]
+                &[
+                    (0, "L1 hard"),
+                    (1, "L2 safety"),
+                    (2, "L3 task"),
+                    (3, "L4 posture"),
+                ]
             } else {
                 &[(0, "L1 hard"), (4, "weighted QP")]
             };
@@ -845,7 +884,12 @@ pub fn run(
             }
         }
     }
-    let order = |id: &str| OSQP_CONFIGS.iter().position(|c| c.id == id).unwrap_or(usize::MAX);
+    let order = |id: &str| {
+        OSQP_CONFIGS
+            .iter()
+            .position(|c| c.id == id)
+            .unwrap_or(usize::MAX)
+    };
     disagreements.sort_by(|a, b| {
         order(&a.solver)
             .cmp(&order(&b.solver))
@@ -872,15 +916,31 @@ pub fn run(
             });
         }
     };
-    ratio("tact RNEA / MuJoCo (with kinematics)", "rnea/tact", "rnea/mujoco");
+    ratio(
+        "tact RNEA / MuJoCo (with kinematics)",
+        "rnea/tact",
+        "rnea/mujoco",
+    );
     ratio(
         "tact RNEA / MuJoCo (positions precomputed)",
         "rnea/tact-positions-precomputed",
         "rnea/mujoco-positions-precomputed",
     );
-    ratio("mode (a) cycle / MuJoCo RNEA", "cycle/mode-a", "rnea/mujoco");
-    ratio("mode (b) strict cycle / mode (a) cycle", "cycle/mode-b-strict", "cycle/mode-a");
-    ratio("mode (b) weighted cycle / mode (a) cycle", "cycle/mode-b-weighted", "cycle/mode-a");
+    ratio(
+        "mode (a) cycle / MuJoCo RNEA",
+        "cycle/mode-a",
+        "rnea/mujoco",
+    );
+    ratio(
+        "mode (b) strict cycle / mode (a) cycle",
+        "cycle/mode-b-strict",
+        "cycle/mode-a",
+    );
+    ratio(
+        "mode (b) weighted cycle / mode (a) cycle",
+        "cycle/mode-b-weighted",
+        "cycle/mode-a",
+    );
     for cfg in &OSQP_CONFIGS {
         for (id, _, _, label) in PROBLEMS {
             ratio(
@@ -937,7 +997,7 @@ pub fn run(
             rnea_max_diff_nm: rnea_diff,
             replay_max_dtau_nm: replay_dtau,
             clarabel_replay_max_dx: clarabel_replay_dx,
-            allocations_counted: crate::alloc::installed(),
+            allocations_counted: crate::allocations_counted(),
         },
         absent_problems,
         wall_s: started.elapsed().as_secs_f64(),

@@ -329,9 +329,9 @@ impl From<&Csc> for SparseMatrix {
 impl SparseMatrix {
     /// y += M x.
     pub fn mul_add(&self, x: &[f64], y: &mut [f64]) {
-        for j in 0..self.ncols {
+        for (j, xj) in x.iter().enumerate().take(self.ncols) {
             for k in self.colptr[j]..self.colptr[j + 1] {
-                y[self.rowval[k]] += self.nzval[k] * x[j];
+                y[self.rowval[k]] += self.nzval[k] * xj;
             }
         }
     }
@@ -525,8 +525,8 @@ pub struct Recording {
 
 impl Recording {
     pub fn save(&self, path: &Path) -> anyhow::Result<()> {
-        let file = std::fs::File::create(path)
-            .with_context(|| format!("creating {}", path.display()))?;
+        let file =
+            std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
         let mut w = std::io::BufWriter::new(file);
         serde_json::to_writer(&mut w, self)
             .with_context(|| format!("writing {}", path.display()))?;
@@ -536,8 +536,7 @@ impl Recording {
     }
 
     pub fn load(path: &Path) -> anyhow::Result<Self> {
-        let text =
-            std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+        let text = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
         let r: Recording = serde_json::from_slice(&text)
             .with_context(|| format!("parsing {} (format {FORMAT})", path.display()))?;
         anyhow::ensure!(
@@ -553,4 +552,57 @@ impl Recording {
 /// The problem names of tact-qp, for checks.
 pub fn problem_names() -> Vec<&'static str> {
     ClarabelProblem::ALL.iter().map(|p| p.name()).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn extended_numbers_round_trip() {
+        let v = vec![
+            Ext(1.5),
+            Ext(f64::INFINITY),
+            Ext(f64::NEG_INFINITY),
+            Ext(-0.1),
+        ];
+        let text = serde_json::to_string(&v).unwrap();
+        assert_eq!(text, r#"[1.5,"inf","-inf",-0.1]"#);
+        let back: Vec<Ext> = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, v);
+        assert!(serde_json::from_str::<Ext>(r#""big""#).is_err());
+    }
+
+    #[test]
+    fn qp_input_and_head_round_trip_bit_for_bit() {
+        let mut inp = tact_qp::CycleInput::new(3, 6);
+        for i in 0..3 {
+            inp.q[i] = 0.1 * (i as f64 + 1.0) / 3.0;
+            inp.mass[(i, i)] = 1.0 / 7.0 + i as f64;
+            inp.task.jacobian[(5, i)] = std::f64::consts::PI * i as f64;
+        }
+        inp.tau_max[1] = 12.345_678_901_234_567;
+        inp.barrier.enabled = true;
+        let rec = QpInput::from_input(&inp);
+        let back: QpInput = serde_json::from_str(&serde_json::to_string(&rec).unwrap()).unwrap();
+        assert_eq!(back, rec);
+        let out = back.to_input();
+        assert_eq!(out.mass, inp.mass);
+        assert_eq!(out.task.jacobian, inp.task.jacobian);
+        assert_eq!(out.tau_max[1], inp.tau_max[1]);
+        assert_eq!(out.tau_min[0], f64::NEG_INFINITY);
+        assert!(out.has_shape(3, 6));
+
+        let pose = HeadPose::new(
+            Vector3::new(0.3, -1.0 / 3.0, 1.7),
+            UnitQuaternion::from_euler_angles(0.1, 0.2, 0.3),
+        );
+        let s = HeadSample::new(0.123, pose);
+        let h: Head =
+            serde_json::from_str(&serde_json::to_string(&Head::from_sample(&s)).unwrap()).unwrap();
+        let t = h.sample();
+        assert_eq!(t.position, s.position);
+        assert_eq!(t.orientation, s.orientation);
+        assert_eq!(t.time, s.time);
+    }
 }

@@ -8,7 +8,7 @@ use solver_bench::bench::{self, BenchOptions};
 use solver_bench::record::{self, RecordOptions};
 
 #[global_allocator]
-static ALLOC: solver_bench::alloc::Counting = solver_bench::alloc::Counting;
+static ALLOC: tact_alloc_count::CountingAllocator = tact_alloc_count::CountingAllocator;
 
 /// Per-cycle timing of every control mode and QP solver of tact on the same recorded cycles.
 ///
@@ -96,7 +96,10 @@ fn main() -> anyhow::Result<()> {
         opts.passes = p as usize;
     }
     let report = bench::run(&recs, &opts, &mut |msg| {
-        eprintln!("solver-bench: [{:5.1} s] {msg}", started.elapsed().as_secs_f64())
+        eprintln!(
+            "solver-bench: [{:5.1} s] {msg}",
+            started.elapsed().as_secs_f64()
+        )
     })?;
     print!("{}", solver_bench::report::markdown(&report));
     if let Some(path) = &cli.json {
@@ -104,6 +107,9 @@ fn main() -> anyhow::Result<()> {
         std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
         eprintln!("solver-bench: wrote {}", path.display());
     }
-    eprintln!("solver-bench: done in {:.1} s", started.elapsed().as_secs_f64());
+    eprintln!(
+        "solver-bench: done in {:.1} s",
+        started.elapsed().as_secs_f64()
+    );
     Ok(())
 }

@@ -151,7 +151,7 @@ pub fn activity(input: &tact_qp::CycleInput, tau: &[f64], qp: &tact_qp::Telemetr
         solver_calls: qp.solver_calls,
         ..Active::default()
     };
-    for i in 0..n {
+    for (i, &t) in tau.iter().enumerate() {
         let (tmin, tmax) = (input.tau_min[i], input.tau_max[i]);
         let (tp, d) = (input.tau_prev[i], input.dtau_max[i]);
         let (lo, hi) = (tmin.max(tp - d), tmax.min(tp + d));
@@ -161,7 +161,6 @@ pub fn activity(input: &tact_qp::CycleInput, tau: &[f64], qp: &tact_qp::Telemetr
             1.0
         };
         let tol = 1e-6 * w.max(1e-9);
-        let t = tau[i];
         if hi.is_finite() && t >= hi - tol {
             if hi == tmax {
                 a.effort = true;
@@ -194,7 +193,8 @@ pub fn activity(input: &tact_qp::CycleInput, tau: &[f64], qp: &tact_qp::Telemetr
         let hdd = normal.dot(&(j * &qdd + &input.safety.jdot_qdot));
         let margin = hdd + b.k1 * hd + b.k0 * (b.distance - b.d_min);
         a.barrier_margin = Some(margin);
-        a.barrier = !(margin > 1e-3);
+        // Binding or violated; a NaN margin (M not factorable) counts as binding.
+        a.barrier = margin.is_nan() || margin <= 1e-3;
     }
     a
 }

@@ -25,9 +25,7 @@ pub fn label(name: &str) -> String {
     let solvers = std::iter::once(("clarabel", "Clarabel"))
         .chain(OSQP_CONFIGS.iter().map(|c| (c.id, c.label)));
     for (solver, title) in solvers {
-        if let Some(id) = name
-            .strip_prefix(solver)
-            .and_then(|r| r.strip_prefix('/'))
+        if let Some(id) = name.strip_prefix(solver).and_then(|r| r.strip_prefix('/'))
             && let Some((_, _, _, l)) = PROBLEMS.iter().find(|p| p.0 == id)
         {
             return format!("{title}, {l}");
@@ -110,7 +108,10 @@ pub fn markdown(r: &Report) -> String {
     for row in &r.rows {
         let a = r.allocations.iter().find(|a| a.name == row.name);
         let (mean, max) = match (a, r.checks.allocations_counted) {
-            (Some(a), true) => (format!("{:.2}", a.per_call_mean), a.per_call_max.to_string()),
+            (Some(a), true) => (
+                format!("{:.2}", a.per_call_mean),
+                a.per_call_max.to_string(),
+            ),
             _ => ("–".to_string(), "–".to_string()),
         };
         let _ = writeln!(
@@ -218,7 +219,11 @@ pub fn markdown(r: &Report) -> String {
             a.strictly_convex,
             st(&a.clarabel_status),
             st(&a.osqp_status),
-            if a.strictly_convex > 0 { sci(a.max_dx_strictly_convex) } else { "–".to_string() },
+            if a.strictly_convex > 0 {
+                sci(a.max_dx_strictly_convex)
+            } else {
+                "–".to_string()
+            },
             sci(a.max_dtau_nm),
             sci(a.max_dobjective),
             sci(a.max_violation_osqp),

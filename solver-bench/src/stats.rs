@@ -1,16 +1,14 @@
-//! Per-call samples (time and heap allocations) and their percentiles.
+//! Per-call samples (time, and heap allocations counted by `tact-alloc-count` on this thread
+//! when its allocator is the global one) and their percentiles.
 use std::time::Instant;
 
 use serde::Serialize;
-
-use crate::alloc;
 
 /// Time and allocations of each call of one item.
 #[derive(Debug, Clone, Default)]
 pub struct Samples {
     pub ns: Vec<u64>,
     pub allocs: Vec<u64>,
-    pub bytes: Vec<u64>,
 }
 
 impl Samples {
@@ -18,7 +16,6 @@ impl Samples {
         Self {
             ns: Vec::with_capacity(n),
             allocs: Vec::with_capacity(n),
-            bytes: Vec::with_capacity(n),
         }
     }
 
@@ -26,14 +23,13 @@ impl Samples {
     /// the clock and the counter are read.
     #[inline]
     pub fn time<R>(&mut self, f: impl FnOnce() -> R) -> R {
-        let (a0, b0) = (alloc::count(), alloc::bytes());
+        let a0 = tact_alloc_count::allocations();
         let t0 = Instant::now();
         let r = std::hint::black_box(f());
         let ns = t0.elapsed().as_nanos() as u64;
-        let (a1, b1) = (alloc::count(), alloc::bytes());
+        let a1 = tact_alloc_count::allocations();
         self.ns.push(ns);
         self.allocs.push(a1 - a0);
-        self.bytes.push(b1 - b0);
         r
     }
 
@@ -63,7 +59,6 @@ pub struct Allocations {
     pub calls: usize,
     pub per_call_mean: f64,
     pub per_call_max: u64,
-    pub bytes_per_call_mean: f64,
 }
 
 /// Nearest-rank percentile of sorted values (`p` in [0, 1]).
@@ -95,7 +90,6 @@ impl Samples {
             calls: self.allocs.len(),
             per_call_mean: self.allocs.iter().sum::<u64>() as f64 / n,
             per_call_max: self.allocs.iter().copied().max().unwrap_or(0),
-            bytes_per_call_mean: self.bytes.iter().sum::<u64>() as f64 / n,
         }
     }
 }

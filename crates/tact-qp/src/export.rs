@@ -367,10 +367,16 @@ mod tests {
                 assert_eq!(e.status, SolverStatus::Solved);
                 assert_eq!(e.cones.iter().map(|c| c.dim()).sum::<usize>(), e.m());
                 assert_eq!(e.p.ncols, e.n());
-                assert!((e.objective_at(&e.x) - e.objective).abs() < 1e-9 * (1.0 + e.objective.abs()));
+                assert!(
+                    (e.objective_at(&e.x) - e.objective).abs() < 1e-9 * (1.0 + e.objective.abs())
+                );
                 assert!(e.violation_at(&e.x) < 1e-6, "{p:?}");
                 let x = resolve(&e, c.clarabel_settings());
-                let dx = x.iter().zip(&e.x).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                let dx = x
+                    .iter()
+                    .zip(&e.x)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
                 assert!(dx < 1e-12, "{p:?}: {dx}");
                 let (l, u) = e.osqp_bounds();
                 assert!(l.iter().zip(&u).all(|(l, u)| l <= u));
