@@ -13,6 +13,8 @@
 //! | [`fig6`] | Fig. 6 left: the risk r over distance and gaze angle | `fig6-risk` |
 //! | [`modes`] | new: mode (a) against mode (b), strict and with the barrier, on the same intrusions | `modes-a-vs-b` |
 //!
+//! [`task`] holds what Figs. 3 to 5 share, [`sim`] the closed-loop runs, [`draw`] the drawing helpers.
+//!
 //! Each figure is written as `<file>.svg` and `<file>.png` by [`generate`], which also returns (and
 //! [`write_numbers`] writes as `numbers.json`) the numbers the figures show, computed by [`measure`] the way
 //! the claim tests compute them.

@@ -2,7 +2,8 @@
 //! (b), the prioritised torque QPs, strict, and strict with the distance barrier d ≥ d_min, on the same
 //! intrusions of the tray task on the simulated WAM: the user beside the path early (25 %) and late (80 %)
 //! in the movement, looking away and watching (the presets of `tact_sim::scenario`, claims 4 to 6 of
-//! `tests/claims.rs`). Each intrusion is placed on the undisturbed path of the same controller, as the
+//! `tests/claims.rs`), and a user walking across the path looking away, the one case of these where the
+//! barrier binds (`tests/dropout_and_safety.rs`). Each intrusion is placed on the undisturbed path of the same controller, as the
 //! claim tests place it, so it means the same thing for every controller. Rows: the head's distance to the
 //! robot as the controller sees it, the task error (the distance from the tool to the controller's own
 //! undisturbed path) and the norm of the joint torques, over time.
@@ -34,8 +35,10 @@ pub const CONTROLLERS: [(ControllerKind, bool, &str); 3] = [
     (ControllerKind::QpStrict, true, "mode (b) strict + barrier"),
 ];
 
-/// The intrusions: preset name and scenario.
-pub fn intrusions() -> [(&'static str, Scenario); 4] {
+/// The intrusions: the four presets of the paper's Fig. 1 (a head 0.3 m beside the path, which the
+/// barrier's d_min = 0.15 m never binds on) and a head walking across the path itself, looking away (as
+/// `tests/dropout_and_safety.rs` checks the barrier), where it does.
+pub fn intrusions() -> [(&'static str, Scenario); 5] {
     let intrude = |head_at, gaze| Scenario::Intrude {
         head_at,
         head_offset: DEFAULT_OFFSET,
@@ -46,6 +49,13 @@ pub fn intrusions() -> [(&'static str, Scenario); 4] {
         ("early-attentive", intrude(EARLY, Gaze::Toward)),
         ("late-inattentive", intrude(LATE, Gaze::Away)),
         ("late-attentive", intrude(LATE, Gaze::Toward)),
+        (
+            "crossing the path",
+            Scenario::WalkThrough {
+                head_offset: 0.0,
+                gaze: Gaze::Away,
+            },
+        ),
     ]
 }
 
@@ -212,7 +222,8 @@ impl ModesData {
                 let label = match row {
                     0 => format!(
                         "{}: min {:.3} m",
-                        CONTROLLERS[r.controller].2, m.min_head_distance_m
+                        CONTROLLERS[r.controller].2,
+                        r.distance.iter().copied().fold(f64::INFINITY, f64::min)
                     ),
                     1 => format!(
                         "{}: max {:.1} mm",
@@ -247,7 +258,7 @@ impl ModesData {
 
 impl Figure for ModesData {
     fn size(&self) -> (u32, u32) {
-        (4 * PANEL.0, 3 * PANEL.1 + 58)
+        (intrusions().len() as u32 * PANEL.0, 3 * PANEL.1 + 58)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> draw::DrawResult {
@@ -255,12 +266,13 @@ impl Figure for ModesData {
             root,
             "New: mode (a) against mode (b), strict and with the barrier, on the same intrusions (tray, WAM in MuJoCo)",
             Some(
-                "head 0.3 m beside each controller's own undisturbed path at 25 % (early) or 80 % (late) of the movement; d as the controller sees it (30 Hz capture, 2 cm margin); task error: distance to the undisturbed path",
+                "head 0.3 m beside each controller's own undisturbed path at 25 % (early) or 80 % (late) of the movement, or walking across it; d as the controller sees it (30 Hz capture, geometry inflated by 2 cm); task error: distance to the undisturbed path",
             ),
         )?;
-        let panels = body.split_evenly((3, 4));
-        for s in 0..4 {
-            self.column([&panels[s], &panels[4 + s], &panels[8 + s]], s)?;
+        let n = intrusions().len();
+        let panels = body.split_evenly((3, n));
+        for s in 0..n {
+            self.column([&panels[s], &panels[n + s], &panels[2 * n + s]], s)?;
         }
         Ok(())
     }
