@@ -10,34 +10,61 @@
 //!   wrench of mode (a), F_T = [m_T x̂̈; M_T], produces in free motion:
 //!   a_T* = J_T M⁻¹ (J_Tᵀ F_T − D q̇) + J̇_T q̇ (D: the joint damping of [`ControllerParams`], 0 by default),
 //!   6-D (linear, angular) when the skill has orientations, else the 3 linear rows. With no user and no
-//!   active limit, the tool then accelerates exactly as under mode (a) (mode (a) realises
-//!   J_T M⁻¹(τ − h) + J̇_T q̇ with τ − h = J_Tᵀ F_T − D q̇); the arm's null-space motion is the posture
-//!   level's. [`TaskTarget::Acceleration`] asks for x̂̈ itself (and ω̇* = K_ω e − D_ω ω), which on the
-//!   WAM, whose operational-space inertia Λ is far above m_T, is a much stiffer task than the paper's.
+//!   active limit the tool then accelerates exactly as under mode (a) (mode (a) realises
+//!   J_T M⁻¹(τ − h) + J̇_T q̇ with τ − h = J_Tᵀ F_T − D q̇); only the arm's null-space motion differs (the
+//!   posture's). [`TaskTarget::Acceleration`] asks for x̂̈ itself (and ω̇* = K_ω e − D_ω ω): on the WAM,
+//!   whose operational-space inertia Λ is far above m_T, a far stiffer task than the paper's, which
+//!   saturates the torques.
 //!   The task weight ([`TaskMetric::Inertia`], the default) is W_T = S (Λ/m_T) S with Λ = (J_T M⁻¹ J_Tᵀ)⁻¹
-//!   and S the square root of W_K = blockdiag(K̂(t)/κ_max, w_o I), the learned precision: the task yields
-//!   first where the demonstrations varied, and where the arm is light.
+//!   and S the square root of W_K = blockdiag(K̂(t)/κ_max, w_o I), the learned precision: when the task
+//!   cannot be met, it yields first where the demonstrations varied, and where the arm is light (a
+//!   residual is weighed as the wrench that would be missing). With [`TaskMetric::Plain`] the rad/s² of
+//!   the light wrist weigh like m/s² of the whole arm, and when a limit binds the task chases the wrist's
+//!   stiff orientation loop at the expense of the tool's position.
 //! * **Safety (level 2), [`tact_qp::SafetyAxes::OneSided`], the default.** The closest point x_O
 //!   accelerates away from the user, along â = f_O/|f_O|, at least as much as asked:
 //!   âᵀ(J_O q̈ + J̇_O q̇) ≥ âᵀa_O*. With [`SafetyReference::Superposition`] (the default) a_O* is the
 //!   acceleration x_O gets under mode (a), J_O M⁻¹(J_Tᵀ F_T − D q̇ + J_Oᵀ f_O) + J̇_O q̇: the task's own
-//!   motion at x_O plus what f_O produces there, consistent with the task target (the two parts mode (a)
-//!   superposes). The level minimises the row's violation and keeps it for the levels below, so the
-//!   task keeps every other freedom, and x_O may move away faster. It is active while r exceeds
-//!   [`tact_qp::QpSettings::safety_activation`].
+//!   motion at x_O plus what f_O produces there, computed like the task target (mode (a) superposes the
+//!   two). The level minimises the row's violation and keeps it for the levels below, so the task keeps
+//!   every other freedom, and x_O may move away faster. ([`SafetyReference::Repulsion`], the bound
+//!   âᵀJ_O M⁻¹J_Oᵀ f_O on x_O's absolute acceleration, makes x_O accelerate away for as long as the level
+//!   is active, whatever the task does.) The level is active while r > 0.02
+//!   ([`tact_qp::QpSettings::safety_activation`]): a strict level is all or nothing, and at smaller r
+//!   (f_O < 0.6 N, under which mode (a) moves the tool by about a millimetre; a user who watches the
+//!   robot stays below r ≈ 0.01-0.02 at any distance, the gaze factor at ω = 0 being e^{−π²/2} ≈ 0.007)
+//!   the row would still pin x_O's motion whenever a limit makes the task compromise: with the
+//!   threshold at 10⁻³ an attentive user 0.3 m away deflected the tray by 66 mm on the WAM, against
+//!   1 mm under mode (a). Below the threshold r still slows the clock (front end).
+//! * **Task damping.** The strict task level minimises ½‖e‖²_{W_T} + ½ρ‖q̈ − q̈⁰‖²_M, ρ = 10⁻²
+//!   ([`tact_qp::QpSettings::task_damping`]), with q̈⁰ the closed-form hierarchy without inequalities:
+//!   exact (q̈ = q̈⁰) when nothing binds; when the safety row or a limit binds, the task yields as little
+//!   as it can without sending the arm far from q̈⁰. Undamped (ρ = 0) the task met a safety row at the
+//!   wrist through the arm's null space at any cost, up to the torque limits (an algorithmic
+//!   singularity), and an ironing run with a wrist joint at its limit oscillated. The posture then acts
+//!   through q̈⁰ (level 4 has nothing left).
 //! * **Barrier (level 1, optional).** h = d − d_min on the closest point, ḧ + k₁ḣ + k₀h ≥ 0, with the
 //!   head's velocity ẋ_U estimated from the motion-capture samples (finite differences of their poses
 //!   over their time stamps) and the held pose's distance extrapolated over its age when the head
 //!   approaches.
 //! * **Hard limits (level 1).** Effort limits; a torque-rate limit of
-//!   [`PrioritizedParams::rate_limit_fraction`] of each effort limit per cycle; joint position and
-//!   velocity limits of the URDF (the speed limits on the next step's velocity, the position limits on the next step's
-//!   position and as a velocity damper q̇ ≤ k(q_max − q), [`tact_qp::JointLimitForm::Damper`]).
-//! * **Posture (level 4).** q̈ = K_post(q_rest − q) − D_post q̇ in what is left, with q_rest the
-//!   configuration of the first cycle after construction or [`Controller::reset`].
+//!   [`PrioritizedParams::rate_limit_fraction`] of each effort limit per cycle; the URDF's joint speed
+//!   limits on the next step's velocity and its position limits on the next step's position and as a
+//!   velocity damper q̇ ≤ 10·(q_max − q) ([`tact_qp::JointLimitForm::Damper`]): with the next step alone,
+//!   a joint reached its limit faster than its rate-limited torque could stop it and overshot it.
+//! * **Posture (level 4).** q̈ = K_post(q_rest − q) − D_post q̇ in the metric M
+//!   ([`tact_qp::PostureMetric::Inertia`]: the dynamically consistent null space, as a task wrench
+//!   resolves the redundancy), with q_rest the configuration of the first cycle after construction or
+//!   [`Controller::reset`].
+//! * **Weighted resolution.** One QP after level 1 with weights 100·r (safety, one-sided: ½s²), 1
+//!   (task) and 10⁻² (posture, metric M; the regulariser of the QP, which plays the task damping's part).
 //!
 //! In the first cycle after construction or a reset there is no previous command: the torque-rate
 //! limit is taken around mode (a)'s torque of that cycle.
+//!
+//! The WAM's speed limits (0.75 rad/s on J1 and J2, 2.5 rad/s on J7) are below what the synthetic tray
+//! task asks (mode (a), which has no limits, reaches 1.4 rad/s on J1): mode (b) carries the tray slower
+//! in the middle of the transport and catches up at the end.
 use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3};
@@ -103,8 +130,10 @@ pub enum TaskMetric {
 #[derive(Debug, Clone, PartialEq)]
 pub struct PrioritizedParams {
     /// The QP settings (resolution, weights, tolerances, Clarabel limits, joint-limit form). Default:
-    /// strict, with the one-sided safety level ([`SafetyAxes::OneSided`]) and the joint position limits
-    /// as a velocity damper of gain 10/s ([`JointLimitForm::Damper`]); otherwise tact-qp's defaults.
+    /// strict, the one-sided safety level ([`SafetyAxes::OneSided`]) active above r = 0.02, the joint
+    /// position limits also as a velocity damper of gain 10/s ([`JointLimitForm::Damper`]), the posture
+    /// in the metric M ([`PostureMetric::Inertia`]), task damping ρ = 10⁻², weighted posture weight
+    /// 10⁻²; otherwise tact-qp's defaults (see the module docs for why).
     pub qp: QpSettings,
     /// The task level's target. Default [`TaskTarget::Wrench`].
     pub task_target: TaskTarget,
@@ -145,6 +174,10 @@ impl Default for PrioritizedParams {
                 posture_metric: PostureMetric::Inertia,
                 task_damping: 1e-2,
                 safety_activation: 0.02,
+                weights: tact_qp::Weights {
+                    posture: 1e-2,
+                    ..tact_qp::Weights::default()
+                },
                 ..QpSettings::default()
             },
             task_target: TaskTarget::default(),
