@@ -162,8 +162,15 @@ pub struct Agreement {
     pub max_dobjective: f64,
     pub max_violation_osqp: f64,
     pub max_violation_clarabel: f64,
-    /// QPs outside [`TOLERANCE`].
+    /// QPs outside [`TOLERANCE`], and why (a QP may count under several): no solution from
+    /// OSQP (infeasibility or non-convexity claimed), objective off, constraints violated, and
+    /// solution off while objective and feasibility agree (P ≻ 0 only: a flat, ill-conditioned
+    /// objective).
     pub disagreements: usize,
+    pub no_solution: usize,
+    pub objective_off: usize,
+    pub violation_off: usize,
+    pub solution_off_only: usize,
 }
 
 /// One QP on which an OSQP configuration and Clarabel disagree beyond [`TOLERANCE`].
@@ -245,6 +252,10 @@ pub struct Checks {
     pub replay_max_dtau_nm: f64,
     /// max |x_replay − x_recorded| of Clarabel on the exported QPs.
     pub clarabel_replay_max_dx: f64,
+    /// p50 and p99 of Clarabel's data update (update_P/q/A/b) alone, included in the
+    /// `clarabel/*` rows [µs].
+    pub clarabel_update_p50_us: f64,
+    pub clarabel_update_p99_us: f64,
     /// Whether heap allocations were counted (the counting allocator is installed).
     pub allocations_counted: bool,
 }
@@ -527,6 +538,10 @@ fn compare(
         max_violation_osqp: 0.0,
         max_violation_clarabel: 0.0,
         disagreements: 0,
+        no_solution: 0,
+        objective_off: 0,
+        violation_off: 0,
+        solution_off_only: 0,
     };
     let mut out = Vec::new();
     let mut scratch = Vec::new();
@@ -566,11 +581,18 @@ fn compare(
         }
         a.max_dobjective = a.max_dobjective.max(dobj);
         a.max_violation_osqp = a.max_violation_osqp.max(viol);
-        let ok = dobj <= t.objective_abs + t.objective_rel * fc.abs()
-            && viol <= t.violation
-            && (!convex || dx <= t.solution);
-        if !ok {
+        let objective_ok = dobj <= t.objective_abs + t.objective_rel * fc.abs();
+        let violation_ok = viol <= t.violation;
+        let solution_ok = !convex || dx <= t.solution;
+        if !(objective_ok && violation_ok && solution_ok) {
             a.disagreements += 1;
+            if o.x.len() != qp.n {
+                a.no_solution += 1;
+            } else {
+                a.objective_off += usize::from(!objective_ok);
+                a.violation_off += usize::from(!violation_ok);
+                a.solution_off_only += usize::from(objective_ok && violation_ok);
+            }
             out.push(Disagreement {
                 solver: solver.to_string(),
                 recording: rec.to_string(),
@@ -792,6 +814,7 @@ pub fn run(
     let mut disagreements = Vec::new();
     let mut solver_rows: Vec<Vec<(String, Samples)>> = vec![Vec::new(); 1 + OSQP_CONFIGS.len()];
     let mut clarabel_replay_dx: f64 = 0.0;
+    let mut s_update = Samples::default();
     let mut absent_problems = Vec::new();
     for (id, resolution, problem, _) in PROBLEMS {
         progress(&format!("Clarabel and OSQP: {id}"));
@@ -824,16 +847,22 @@ pub fn run(
                         cl = clarabel_solver(qp, &clarabel_settings)?;
                         pattern = qp;
                     }
-                    s_c.time(|| {
-                        let ok = cl.update_P(&qp.P.nzval).is_ok()
-                            && cl.update_q(&qp.q).is_ok()
-                            && cl.update_A(&qp.A.nzval).is_ok()
-                            && cl.update_b(&qp.b).is_ok();
-                        if ok {
-                            cl.solve();
-                        }
-                        ok
-                    });
+                    // Timed as one sample (update + solve, as for OSQP, whose update refactors),
+                    // with the update's share kept apart.
+                    let a0 = tact_alloc_count::allocations();
+                    let t0 = Instant::now();
+                    let ok = cl.update_P(&qp.P.nzval).is_ok()
+                        && cl.update_q(&qp.q).is_ok()
+                        && cl.update_A(&qp.A.nzval).is_ok()
+                        && cl.update_b(&qp.b).is_ok();
+                    let t1 = Instant::now();
+                    if ok {
+                        cl.solve();
+                    }
+                    let t2 = Instant::now();
+                    let a1 = tact_alloc_count::allocations();
+                    s_c.push((t2 - t0).as_nanos() as u64, a1 - a0);
+                    s_update.push((t1 - t0).as_nanos() as u64, 0);
                     if pass == 0 {
                         c_answers.push(Answer {
                             status: format!("{:?}", cl.solution.status),
@@ -895,6 +924,7 @@ pub fn run(
             .cmp(&order(&b.solver))
             .then(b.dobjective.total_cmp(&a.dobjective))
     });
+    let update_row = s_update.row("clarabel data update");
     for (name, s) in solver_rows.iter().flatten() {
         if !s.is_empty() {
             push(name, s);
@@ -997,6 +1027,8 @@ pub fn run(
             rnea_max_diff_nm: rnea_diff,
             replay_max_dtau_nm: replay_dtau,
             clarabel_replay_max_dx: clarabel_replay_dx,
+            clarabel_update_p50_us: update_row.p50_us,
+            clarabel_update_p99_us: update_row.p99_us,
             allocations_counted: crate::allocations_counted(),
         },
         absent_problems,

@@ -200,7 +200,7 @@ pub fn markdown(r: &Report) -> String {
     );
     let _ = writeln!(
         s,
-        "| solver | problem | QPs | P ≻ 0 | Clarabel status | OSQP status | max ‖Δx‖∞ (P ≻ 0) | max \\|Δτ\\| [N·m] | max \\|Δf\\| | max violation OSQP / Clarabel | disagreements |"
+        "| solver | problem | QPs | P ≻ 0 | Clarabel status | OSQP status | max ‖Δx‖∞ (P ≻ 0) | max \\|Δτ\\| [N·m] | max \\|Δf\\| | max violation OSQP / Clarabel | disagreements (no solution, f off, violated, only x off) |"
     );
     let _ = writeln!(s, "|---|---|---:|---:|---|---|---:|---:|---:|---:|---:|");
     for a in &r.agreement {
@@ -212,7 +212,7 @@ pub fn markdown(r: &Report) -> String {
         };
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} / {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} / {} | {} ({}, {}, {}, {}) |",
             a.solver,
             a.problem,
             a.qps,
@@ -228,7 +228,11 @@ pub fn markdown(r: &Report) -> String {
             sci(a.max_dobjective),
             sci(a.max_violation_osqp),
             sci(a.max_violation_clarabel),
-            a.disagreements
+            a.disagreements,
+            a.no_solution,
+            a.objective_off,
+            a.violation_off,
+            a.solution_off_only
         );
     }
     if !r.disagreements.is_empty() {
@@ -298,6 +302,12 @@ pub fn markdown(r: &Report) -> String {
         s,
         "- Clarabel on the exported QPs against the recorded solutions: max |Δx| = {}.",
         sci(c.clarabel_replay_max_dx)
+    );
+    let _ = writeln!(
+        s,
+        "- Clarabel's data update (update_P/q/A/b, a copy) alone, included in its rows: p50 {} µs, p99 {} µs.",
+        us(c.clarabel_update_p50_us),
+        us(c.clarabel_update_p99_us)
     );
     if !c.allocations_counted {
         let _ = writeln!(

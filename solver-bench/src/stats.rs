@@ -33,6 +33,12 @@ impl Samples {
         r
     }
 
+    /// Adds a sample measured by the caller.
+    pub fn push(&mut self, ns: u64, allocs: u64) {
+        self.ns.push(ns);
+        self.allocs.push(allocs);
+    }
+
     pub fn len(&self) -> usize {
         self.ns.len()
     }
