@@ -112,6 +112,27 @@ pub struct ModeRunNumbers {
     pub final_error_m: f64,
     pub peak_torque_nm: f64,
     pub fallbacks: u64,
+    /// Of the steps with r > 0.05, the fraction whose closest point x_O lies within 8 cm of the tool
+    /// point (where the repulsion acts near the tool rather than on the arm); `None` if there are none.
+    pub repulsion_near_tool: Option<f64>,
+}
+
+/// Of the steps of `log` with r > 0.05, the fraction whose x_O lies within 8 cm of the tool point.
+pub fn repulsion_near_tool(log: &[tact_sim::run::LogRow]) -> Option<f64> {
+    let risky: Vec<_> = log.iter().filter(|l| l.risk > 0.05).collect();
+    if risky.is_empty() {
+        return None;
+    }
+    let near = risky
+        .iter()
+        .filter(|l| {
+            let d: f64 = (0..3)
+                .map(|k| (l.closest_point[k] - l.tool[k]).powi(2))
+                .sum();
+            d.sqrt() < 0.08
+        })
+        .count();
+    Some(near as f64 / risky.len() as f64)
 }
 
 /// The new figure's numbers (claims 4 to 6 on the WAM).

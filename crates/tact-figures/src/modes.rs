@@ -123,8 +123,10 @@ impl ModesData {
                 }
             })
             .collect();
-        let summary =
-            |controller: usize, scenario: &str, m: &tact_sim::metrics::Metrics| ModeRunNumbers {
+        let summary = |controller: usize, scenario: &str, r: &RunResult| {
+            let m = &r.metrics;
+            ModeRunNumbers {
+                repulsion_near_tool: measure::repulsion_near_tool(&r.log),
                 controller: CONTROLLERS[controller].2.to_string(),
                 scenario: scenario.to_string(),
                 max_deviation_m: m.max_deviation_m,
@@ -134,16 +136,17 @@ impl ModesData {
                 final_error_m: m.final_error_m,
                 peak_torque_nm: m.peak_torque_nm,
                 fallbacks: m.fallbacks,
-            };
+            }
+        };
         let numbers = ModesNumbers {
             references: references
                 .iter()
                 .enumerate()
-                .map(|(c, r)| summary(c, "none", &r.metrics))
+                .map(|(c, r)| summary(c, "none", r))
                 .collect(),
             runs: runs
                 .iter()
-                .map(|r| summary(r.controller, intrusions()[r.scenario].0, &r.result.metrics))
+                .map(|r| summary(r.controller, intrusions()[r.scenario].0, &r.result))
                 .collect(),
         };
         Ok(Self {
