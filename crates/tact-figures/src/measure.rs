@@ -285,3 +285,55 @@ pub fn deviation_series(path: &[Vector3<f64>], reference: &[Vector3<f64>]) -> Ve
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spread_is_the_mean_standard_deviation_over_the_window() {
+        // Two paths 2 mm apart along x for the first half, together for the second.
+        let a: Vec<Vector3<f64>> = (0..10).map(|_| Vector3::zeros()).collect();
+        let b: Vec<Vector3<f64>> = (0..10)
+            .map(|i| Vector3::new(if i < 5 { 0.002 } else { 0.0 }, 0.0, 0.0))
+            .collect();
+        let paths = [a, b];
+        // s.d. of {0, 2 mm} with N − 1 is √2 mm.
+        assert!((spread(&paths, 10, 0.0, 0.5) - 0.002 / 2f64.sqrt()).abs() < 1e-15);
+        assert_eq!(spread(&paths, 10, 0.5, 1.0), 0.0);
+        // Cut to the shortest path; nothing left is NaN.
+        assert!(spread(&paths, 20, 0.6, 1.0).is_nan());
+    }
+
+    #[test]
+    fn deviation_series_is_the_distance_to_the_nearest_reference_point() {
+        let reference = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(1.0, 0.0, 0.0)];
+        let path = [Vector3::new(0.1, 0.3, 0.0), Vector3::new(1.0, 0.0, 0.4)];
+        let d = deviation_series(&path, &reference);
+        assert!((d[0] - 0.1f64.hypot(0.3)).abs() < 1e-15);
+        assert!((d[1] - 0.4).abs() < 1e-15);
+    }
+
+    #[test]
+    fn repulsion_near_tool_counts_risky_steps_only() {
+        let row = |risk: f64, x_o: [f64; 3]| tact_sim::run::LogRow {
+            t: 0.0,
+            phase_time: 0.0,
+            risk,
+            phase_rate: 2.0,
+            distance: 0.3,
+            tool: [0.0; 3],
+            closest_point: x_o,
+            head: [0.0; 3],
+            tau: [0.0; 7],
+            mode: Vec::new(),
+        };
+        let log = [
+            row(0.5, [0.05, 0.0, 0.0]),
+            row(0.5, [0.3, 0.0, 0.0]),
+            row(0.0, [0.0, 0.0, 0.0]),
+        ];
+        assert_eq!(repulsion_near_tool(&log), Some(0.5));
+        assert_eq!(repulsion_near_tool(&log[2..]), None);
+    }
+}
