@@ -24,7 +24,12 @@ const STATES: usize = 2000;
 
 fn recordings() -> Vec<Recording> {
     let dir = std::env::var_os("SOLVER_BENCH_RECORDINGS").map_or_else(
-        || PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/solver-bench/recordings"),
+        || {
+            PathBuf::from(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../target/solver-bench/recordings"
+            ))
+        },
         PathBuf::from,
     );
     if !record::present(&dir) || record::load_all(&dir).is_err() {

@@ -13,8 +13,8 @@ static ALLOC: tact_alloc_count::CountingAllocator = tact_alloc_count::CountingAl
 /// Per-cycle timing of every control mode and QP solver of tact on the same recorded cycles.
 ///
 /// Without a subcommand: records the two closed-loop runs afresh (a tray run with an early
-/// inattentive intrusion and an ironing run with a push, mode (b) strict with the barrier; about
-/// 10 s) unless --reuse finds them, then measures everything on them and prints a Markdown table.
+/// inattentive intrusion and an ironing run with a push, mode (b) strict with the barrier; a few
+/// seconds) unless --reuse finds them, then measures everything on them and prints a Markdown table.
 #[derive(Debug, Parser)]
 #[command(name = "solver-bench", version)]
 struct Cli {
@@ -53,7 +53,11 @@ enum Command {
 }
 
 fn default_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/solver-bench/recordings")
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
+    manifest
+        .parent()
+        .unwrap_or(manifest)
+        .join("target/solver-bench/recordings")
 }
 
 fn record(dir: &Path, stride: usize) -> anyhow::Result<()> {
@@ -83,10 +87,24 @@ fn main() -> anyhow::Result<()> {
         return record(out, *qp_stride);
     }
     let started = Instant::now();
-    if !(cli.reuse && record::present(&cli.recordings)) {
-        record(&cli.recordings, RecordOptions::default().qp_stride)?;
-    }
-    let recs = record::load_all(&cli.recordings)?;
+    let reused = if cli.reuse && record::present(&cli.recordings) {
+        match record::load_all(&cli.recordings) {
+            Ok(recs) => Some(recs),
+            Err(e) => {
+                eprintln!("solver-bench: not reusing the recordings: {e:#}");
+                None
+            }
+        }
+    } else {
+        None
+    };
+    let recs = match reused {
+        Some(recs) => recs,
+        None => {
+            record(&cli.recordings, RecordOptions::default().qp_stride)?;
+            record::load_all(&cli.recordings)?
+        }
+    };
     let mut opts = if cli.quick {
         BenchOptions::quick()
     } else {
