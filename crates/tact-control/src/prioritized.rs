@@ -45,8 +45,8 @@
 //!   through q̈⁰ (level 4 has nothing left).
 //! * **Barrier (level 1, optional).** h = d − d_min on the closest point, ḧ + k₁ḣ + k₀h ≥ 0, with the
 //!   head's velocity ẋ_U estimated from the motion-capture samples (finite differences of their poses
-//!   over their time stamps) and the held pose's distance extrapolated over its age when the head
-//!   approaches.
+//!   over their time stamps, at most 3 m/s) and the held pose's distance extrapolated over its age when
+//!   the head approaches.
 //! * **Hard limits (level 1).** Effort limits; a torque-rate limit of
 //!   [`PrioritizedParams::rate_limit_fraction`] of each effort limit per cycle; the URDF's joint speed
 //!   limits on the next step's velocity and its position limits on the next step's position and as a
@@ -133,7 +133,8 @@ pub struct PrioritizedParams {
     /// strict, the one-sided safety level ([`SafetyAxes::OneSided`]) active above r = 0.02, the joint
     /// position limits also as a velocity damper of gain 10/s ([`JointLimitForm::Damper`]), the posture
     /// in the metric M ([`PostureMetric::Inertia`]), task damping ρ = 10⁻², weighted posture weight
-    /// 10⁻²; otherwise tact-qp's defaults (see the module docs for why).
+    /// 10⁻², a kept level-1 violation relaxed by 10⁻³ of itself per level
+    /// ([`tact_qp::Tolerances::violation_margin`]); otherwise tact-qp's defaults (see the module docs).
     pub qp: QpSettings,
     /// The task level's target. Default [`TaskTarget::Wrench`].
     pub task_target: TaskTarget,
@@ -170,10 +171,17 @@ impl Default for PrioritizedParams {
         Self {
             qp: QpSettings {
                 safety_axes: SafetyAxes::OneSided,
-                joint_limits: JointLimitForm::Damper { gain: 10.0 },
+                joint_limits: JointLimitForm::Damper {
+                    gain: 10.0,
+                    speed_gain: None,
+                },
                 posture_metric: PostureMetric::Inertia,
                 task_damping: 1e-2,
                 safety_activation: 0.02,
+                tolerances: tact_qp::Tolerances {
+                    violation_margin: 1e-3,
+                    ..tact_qp::Tolerances::default()
+                },
                 weights: tact_qp::Weights {
                     posture: 1e-2,
                     ..tact_qp::Weights::default()
@@ -206,6 +214,9 @@ struct HeadVelocity {
 impl HeadVelocity {
     /// Longest gap between two samples that is differenced [s].
     const MAX_GAP: f64 = 0.2;
+    /// Largest head speed believed [m/s] (a brisk walk with a quick head movement); a faster estimate
+    /// (jitter, a mislabelled marker) is scaled down to it.
+    const MAX_SPEED: f64 = 3.0;
 
     fn update(&mut self, status: TrackingStatus, stamp: f64, position: &Vector3<f64>) {
         match status {
@@ -215,7 +226,12 @@ impl HeadVelocity {
                     if dt > 1e-4 && dt <= Self::MAX_GAP {
                         let v = (position - p0) / dt;
                         if v.iter().all(|x| x.is_finite()) {
-                            self.velocity = v;
+                            let speed = v.norm();
+                            self.velocity = if speed > Self::MAX_SPEED {
+                                v * (Self::MAX_SPEED / speed)
+                            } else {
+                                v
+                            };
                         }
                     } else if dt > Self::MAX_GAP {
                         self.velocity = Vector3::zeros();
@@ -350,6 +366,11 @@ impl Prioritized {
     /// The QP input of the last cycle (for recording and replaying cycles).
     pub fn qp_input(&self) -> &QpInput {
         &self.input
+    }
+
+    /// Cycles whose state (q, q̇, time) was not valid: the last torque was held.
+    pub fn input_faults(&self) -> u64 {
+        self.fallbacks_on_input
     }
 
     /// The mode (a) controller that computes the front end and the fallback torque.
@@ -612,7 +633,7 @@ impl Prioritized {
                     input.barrier.head_velocity.copy_from_slice(v.as_slice());
                     // The held pose is `age` old: where the head is now, if it approaches.
                     let approach = c.direction.dot(&v).max(0.0);
-                    distance -= approach * head.age.unwrap_or(0.0);
+                    distance = (distance - approach * head.age.unwrap_or(0.0)).max(0.0);
                 } else {
                     input.barrier.head_velocity.fill(0.0);
                 }
@@ -655,9 +676,9 @@ impl Controller for Prioritized {
     fn step(&mut self, input: &CycleInput<'_>) -> &[f64] {
         self.front.step(input);
         if self.front.telemetry().input_fault.is_some() {
-            // Without a valid state there is no QP to pose: mode (a) holds its last (safe) torque.
+            // Without a valid state there is no QP to pose: the last torque is held (it met the torque
+            // limits, and holding it meets the rate limit). Counted in the `fallbacks` field.
             self.fallbacks_on_input += 1;
-            self.torques.copy_from_slice(self.front.torques());
             return self.torques.as_slice();
         }
         self.fill(input.q, input.qd);

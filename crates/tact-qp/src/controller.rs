@@ -46,6 +46,9 @@ struct Prepared {
     soft_a: DMatrix<f64>,
     soft_b: Vec<f64>,
     soft_on: Vec<bool>,
+    /// κ/σ of [`crate::Tolerances::violation_margin`]: a kept violation s* is relaxed by
+    /// s*·κ·(k − 1) at level k (so by s*·κ/σ·extra for a row relaxed by `extra`).
+    kappa_per_sigma: f64,
     /// Offset added to every level-1 bound: −Lσ (L = number of levels below the hard one), so
     /// that the relaxations s* + (k − 1)σ of the lower levels end at s* on the exact rows.
     row_shift: f64,
@@ -152,6 +155,7 @@ impl Prepared {
             soft_b: v(2 * n + 1),
             soft_on: vec![false; 2 * n + 1],
             row_shift: 0.0,
+            kappa_per_sigma: 0.0,
             bar_a: v(n),
             safety_on: false,
             oneside: false,
@@ -728,14 +732,17 @@ fn check_settings(s: &QpSettings) -> Result<(), BuildError> {
     if !pos(t.soft_margin) {
         return Err(BuildError::BadSetting("tolerances.soft_margin"));
     }
+    if !nonneg(t.violation_margin) {
+        return Err(BuildError::BadSetting("tolerances.violation_margin"));
+    }
     if !nonneg(t.rank) || t.rank >= 1.0 {
         return Err(BuildError::BadSetting("tolerances.rank"));
     }
     if !nonneg(s.task_damping) {
         return Err(BuildError::BadSetting("task_damping"));
     }
-    if let crate::JointLimitForm::Damper { gain } = s.joint_limits
-        && !pos(gain)
+    if let crate::JointLimitForm::Damper { gain, speed_gain } = s.joint_limits
+        && (!pos(gain) || speed_gain.is_some_and(|k| !(k > 0.0)))
     {
         return Err(BuildError::BadSetting("joint_limits.gain"));
     }
@@ -1010,6 +1017,7 @@ impl QpController {
         let (n, mt) = (pr.n, pr.mt);
         pr.oneside = false;
         pr.s2_star = 0.0;
+        pr.kappa_per_sigma = s.tolerances.violation_margin / s.tolerances.soft_margin;
         if !inp.has_shape(n, mt) {
             return Err(FallbackKind::InvalidInput);
         }
@@ -1148,9 +1156,9 @@ impl QpController {
         }
         // Next-step joint limits on q̈: q̇⁺ = q̇ + q̈ dt, q⁺ = q + q̇⁺ dt (and the damper).
         let dt = inp.dt;
-        let damper = match s.joint_limits {
-            JointLimitForm::NextStep => None,
-            JointLimitForm::Damper { gain } => Some(gain),
+        let (damper, speed_damper) = match s.joint_limits {
+            JointLimitForm::NextStep => (None, None),
+            JointLimitForm::Damper { gain, speed_gain } => (Some(gain), Some(speed_gain)),
         };
         for i in 0..n {
             let (q, qd, vmax) = (inp.q[i], inp.qdot[i], inp.qdot_max[i]);
@@ -1159,6 +1167,19 @@ impl QpController {
             if vmax.is_finite() {
                 lo = lo.max((-vmax - qd) / dt);
                 hi = hi.min((vmax - qd) / dt);
+                let kv = match speed_damper {
+                    Some(Some(k)) => k,
+                    // √(j / (2 q̇_max)), j = Δτ_max (M⁻¹)_ii / dt.
+                    Some(None) if vmax > 0.0 => {
+                        (inp.dtau_max[i] * pr.minv[(i, i)] / dt / (2.0 * vmax)).sqrt()
+                    }
+                    _ => f64::INFINITY,
+                };
+                if kv.is_finite() {
+                    // q̈ ≤ k_v (q̇_max − q̇): the speed limit is approached exponentially.
+                    lo = lo.max(kv * (-vmax - qd));
+                    hi = hi.min(kv * (vmax - qd));
+                }
             }
             if inp.q_min[i].is_finite() {
                 lo = lo.max((inp.q_min[i] - q - qd * dt) / (dt * dt));
@@ -1456,45 +1477,63 @@ impl QpController {
         }
         // Clarabel: min Σ (½ s² + s) s.t. box, rows − s ≤ b, s ≥ 0. (With ½‖s‖² alone the
         // objective near s = 0 is below the gap tolerance and s would only be resolved to ~1e-5.)
-        let qp = &mut self.qp.l1;
-        qp.p.fill(0.0);
-        qp.q.iter_mut().for_each(|v| *v = 0.0);
-        for j in n..(2 * n + 1) {
-            qp.p[(j, j)] = 1.0;
-            qp.q[j] = 1.0;
-        }
-        qp.a.fill(0.0);
-        fill_box(pr, &mut qp.a, &mut qp.b, 0, shrink);
-        for r in 0..(2 * n + 1) {
-            let row = 2 * n + r;
-            if pr.soft_on[r] {
-                for j in 0..n {
-                    qp.a[(row, j)] = pr.soft_a[(r, j)];
+        // This problem is always feasible; should Clarabel still fail on it (with violations of
+        // hundreds of row units, e.g. a barrier row while a head moves fast inside d_min, it
+        // declared it infeasible), it is solved once more with the slacks scaled, s = S s',
+        // S = the largest violation at the closed-form torque clamped into the box (which resolves
+        // small violations less finely, hence only as a retry).
+        pr.u_of_tau_lenient(&sc.tau, &mut sc.u);
+        pr.clamp_u(&mut sc.u, shrink);
+        pr.violation(&sc.u, &mut sc.viol);
+        let big = sc.viol.iter().fold(1.0f64, |a, &v| a.max(v));
+        let big = if big.is_finite() { big } else { 1.0 };
+        let accept = self.settings.solver.accept_almost_solved;
+        let mut scale = 1.0;
+        loop {
+            let qp = &mut self.qp.l1;
+            qp.p.fill(0.0);
+            qp.q.iter_mut().for_each(|v| *v = 0.0);
+            for j in n..(2 * n + 1) {
+                qp.p[(j, j)] = 1.0;
+                qp.q[j] = 1.0 / scale;
+            }
+            qp.a.fill(0.0);
+            fill_box(pr, &mut qp.a, &mut qp.b, 0, shrink);
+            for r in 0..(2 * n + 1) {
+                let row = 2 * n + r;
+                if pr.soft_on[r] {
+                    for j in 0..n {
+                        qp.a[(row, j)] = pr.soft_a[(r, j)];
+                    }
+                    qp.a[(row, n + pr.slack_of(r))] = -scale;
+                    qp.b[row] = pr.soft_b[r] + pr.row_shift;
+                } else {
+                    qp.b[row] = 1.0;
                 }
-                qp.a[(row, n + pr.slack_of(r))] = -1.0;
-                qp.b[row] = pr.soft_b[r] + pr.row_shift;
-            } else {
-                qp.b[row] = 1.0;
+            }
+            for k in 0..(n + 1) {
+                let row = 4 * n + 1 + k;
+                qp.a[(row, n + k)] = -1.0;
+                qp.b[row] = 0.0;
+            }
+            let res = run_qp(
+                qp,
+                slot,
+                &mut self.tel.solver_calls,
+                &mut self.tel.solver_time,
+                accept,
+            );
+            match res {
+                Ok(()) => break,
+                Err(FallbackKind::SolverStatus) if scale == 1.0 && big > 1.0 => scale = big,
+                Err(e) => return Err(e),
             }
         }
-        for k in 0..(n + 1) {
-            let row = 4 * n + 1 + k;
-            qp.a[(row, n + k)] = -1.0;
-            qp.b[row] = 0.0;
-        }
-        let accept = self.settings.solver.accept_almost_solved;
-        run_qp(
-            qp,
-            slot,
-            &mut self.tel.solver_calls,
-            &mut self.tel.solver_time,
-            accept,
-        )?;
-        let x = qp.x();
+        let x = self.qp.l1.x();
         sc.u.copy_from_slice(&x[..n]);
         pr.violation(&sc.u, &mut sc.viol);
         for k in 0..(n + 1) {
-            pr.s_star[k] = sc.viol[k].max(x[n + k]).max(0.0);
+            pr.s_star[k] = sc.viol[k].max(scale * x[n + k]).max(0.0);
         }
         self.tel.hard_violation = pr.s_star.iter().fold(0.0, |a: f64, &b| a.max(b));
         Ok(())
@@ -1767,7 +1806,7 @@ impl QpController {
         qp.q[n] = 1.0;
         qp.a.fill(0.0);
         fill_level_rows(pr, &mut qp.a, &mut qp.b, 0, shrink, sig, None);
-        fill_slack_safety_row(pr, &mut qp.a, &mut qp.b, 4 * n + 1);
+        fill_slack_safety_row(pr, &mut qp.a, &mut qp.b, 4 * n + 1, 1.0);
         run_qp(
             qp,
             slot,
@@ -1847,7 +1886,7 @@ impl QpController {
         qp.a.fill(0.0);
         fill_level_rows(pr, &mut qp.a, &mut qp.b, 0, 0.0, sig, None);
         if self.w_slack {
-            fill_slack_safety_row(pr, &mut qp.a, &mut qp.b, 4 * n + 1);
+            fill_slack_safety_row(pr, &mut qp.a, &mut qp.b, 4 * n + 1, 1.0);
             if !oneside {
                 // Inactive safety: the slack stays at 0 (vacuous row, ½ w_p s²).
                 for j in 0..=n {
@@ -2071,7 +2110,8 @@ fn fill_level_rows(
             for j in 0..n {
                 a[(row, j)] = pr.soft_a[(r, j)];
             }
-            b[row] = pr.soft_b[r] + pr.row_shift + pr.s_star[pr.slack_of(r)] + extra;
+            let sv = pr.s_star[pr.slack_of(r)];
+            b[row] = pr.soft_b[r] + pr.row_shift + sv * (1.0 + pr.kappa_per_sigma * extra) + extra;
         } else {
             for j in 0..n {
                 a[(row, j)] = 0.0;
@@ -2086,7 +2126,7 @@ fn fill_level_rows(
             for j in 0..n {
                 a[(row, j)] = -pr.srow[j];
             }
-            b[row] = -pr.sbound + pr.s2_star + relax;
+            b[row] = -pr.sbound + pr.s2_star * (1.0 + pr.kappa_per_sigma * relax) + relax;
         }
         _ => {
             for j in 0..n {
@@ -2097,14 +2137,20 @@ fn fill_level_rows(
     }
 }
 
-/// The one-sided safety row with its slack s (variable n) at `row`, srow·u + s ≥ sbound, and
-/// s ≥ 0 at `row + 1`.
-fn fill_slack_safety_row(pr: &Prepared, a: &mut DMatrix<f64>, b: &mut [f64], row: usize) {
+/// The one-sided safety row with its slack s = `scale`·s' (variable n: s') at `row`,
+/// srow·u + s ≥ sbound, and s' ≥ 0 at `row + 1`.
+fn fill_slack_safety_row(
+    pr: &Prepared,
+    a: &mut DMatrix<f64>,
+    b: &mut [f64],
+    row: usize,
+    scale: f64,
+) {
     let n = pr.n;
     for j in 0..n {
         a[(row, j)] = -pr.srow[j];
     }
-    a[(row, n)] = -1.0;
+    a[(row, n)] = -scale;
     b[row] = -pr.sbound;
     a[(row + 1, n)] = -1.0;
     b[row + 1] = 0.0;

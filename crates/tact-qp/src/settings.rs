@@ -63,13 +63,22 @@ pub enum JointLimitForm {
     /// ahead: with a torque-rate limit a fast joint can reach its limit with more speed than it
     /// can shed in one cycle, and then overshoots it.
     NextStep,
-    /// Next step and a velocity damper: also q̇⁺ ≤ k (q_max − q⁺) and q̇⁺ ≥ −k (q⁺ − q_min) with
-    /// q̇⁺ = q̇ + q̈ dt, q⁺ = q + q̇⁺ dt, so a joint approaches its limit no faster than
-    /// exponentially with rate k [1/s] (and at most k·q̇_max of braking is ever asked, spread over
-    /// the approach instead of one cycle). A joint beyond a limit is driven back at speed k·excess.
+    /// Next step and dampers: also q̇⁺ ≤ k (q_max − q⁺) and q̇⁺ ≥ −k (q⁺ − q_min) with
+    /// q̇⁺ = q̇ + q̈ dt, q⁺ = q + q̇⁺ dt, so a joint approaches its position limit no faster than
+    /// exponentially with rate k [1/s] (at most k·q̇_max of braking is ever asked, spread over the
+    /// approach instead of one cycle; a joint beyond a limit is driven back at speed k·excess); and
+    /// k_v (−q̇_max − q̇) ≤ q̈ ≤ k_v (q̇_max − q̇), so the speed limit too is approached
+    /// exponentially: with a torque-rate limit, a joint accelerating hard cannot otherwise shed
+    /// its acceleration in the last cycle before its speed limit, and overshoots it.
     Damper {
         /// k [1/s]. Must be > 0.
         gain: f64,
+        /// k_v [1/s] for every joint (> 0; +∞ leaves the speed limit to the next step alone), or
+        /// `None` (automatic, per joint and cycle): the fastest exponential approach that the
+        /// rate-limited torque can follow, k_v = √(j / (2 q̇_max)) with j = Δτ_max (M⁻¹)_ii / dt the
+        /// joint's acceleration rate [rad/s³] (from rest at full speed, q̈ decays as k_v q̈ ≤ j);
+        /// no damper where Δτ_max is infinite.
+        speed_gain: Option<f64>,
     },
 }
 
@@ -126,6 +135,13 @@ pub struct Tolerances {
     /// within s* (exactly when s* = 0) while each level's optimum is strictly feasible for the
     /// level below. Default 1e-6.
     pub soft_margin: f64,
+    /// Relative margin κ on a kept violation: where level 1 (or the one-sided safety level) could
+    /// not meet a row and kept its minimal violation s* > 0, level k keeps it within
+    /// s*·(1 + (k − 1)κ) + (k − 1)σ instead of s* + (k − 1)σ (weighted: k = 2). With κ = 0 an
+    /// infeasible row pins the levels below to a sliver of width ~σ around the minimal-violation
+    /// point, on which Clarabel often ends in `AlmostSolved`; a small κ gives them room, at the cost
+    /// of a violation up to (1 + 3κ) s* instead of s*. Default 0.
+    pub violation_margin: f64,
     /// Relative rank threshold of the closed-form hierarchy (singular values below
     /// `rank · ‖A‖_F` are treated as zero) and of the kept-optimum equality rows. Default 1e-10.
     pub rank: f64,
@@ -136,6 +152,7 @@ impl Default for Tolerances {
         Self {
             box_margin: 1e-6,
             soft_margin: 1e-6,
+            violation_margin: 0.0,
             rank: 1e-10,
         }
     }

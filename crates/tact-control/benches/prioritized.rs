@@ -1,0 +1,2 @@
+//! Mode (b)'s whole robot cycle (placeholder; the bench comes next).
+fn main() {}
