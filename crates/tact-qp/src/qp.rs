@@ -134,6 +134,10 @@ impl DenseQp {
         // "post-process" timer, which `solve` never resets, so it accumulates over every solve a
         // reused solver ever ran (after enough cycles every solve would end in `MaxTime`). Reset
         // "setup" here and "post-process" before each solve (no allocation: the keys exist).
+        // One solve of the placeholder problem, so that Clarabel's timer maps exist: its first
+        // solve allocates one map more than every later one (its "solve" timer's entries), and a
+        // control cycle should see the steady count (measured: 1 block of 404 bytes per solve).
+        solver.solve();
         if let Some(t) = solver.timers.as_mut() {
             t.reset_timer("setup");
             t.reset_timer("post-process");

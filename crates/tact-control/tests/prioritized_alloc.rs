@@ -1,0 +1,153 @@
+//! A whole mode (b) control step (`Prioritized::step`: front end, mode (a)'s fallback torque, the QP's
+//! input, the prioritised QPs) allocates nothing in the project's own code: every cycle's count of heap
+//! allocations equals its number of Clarabel solves (from the telemetry) times what Clarabel itself is
+//! measured to allocate per solve.
+use std::sync::Arc;
+
+use nalgebra::{DVector, Vector3};
+use tact_alloc_count::{CountingAllocator, count_allocations};
+use tact_control::prioritized::PrioritizedParams;
+use tact_control::{Controller, ControllerParams, CycleInput, HeadPose, HeadSample, Prioritized};
+use tact_qp::{CycleInput as QpInput, QpController, QpSettings, Resolution};
+use tact_robot::{RobotData, crba, kinematics, rnea};
+use tact_skill::{LearnParams, Task, learn, synthetic};
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+const DT: f64 = 1e-3;
+
+/// Allocations per Clarabel solve, measured on a bare `tact_qp::QpController` with its fast paths off
+/// (every level reaches Clarabel), the robot's settings and a conflicting input.
+fn clarabel_per_solve() -> u64 {
+    let settings = QpSettings {
+        fast_paths: false,
+        ..PrioritizedParams::default().qp
+    };
+    let mut c = QpController::new(7, 6, settings).unwrap();
+    let mut inp = QpInput::new(7, 6);
+    for i in 0..7 {
+        inp.tau_min[i] = -20.0;
+        inp.tau_max[i] = 20.0;
+        inp.dtau_max[i] = 1.0;
+        inp.q_min[i] = -2.0;
+        inp.q_max[i] = 2.0;
+        inp.qdot_max[i] = 1.0;
+        inp.mass[(i, i)] = 0.5 + 0.1 * i as f64;
+        for j in 0..6 {
+            inp.task.jacobian[(j, i)] = ((i * 7 + j) as f64).sin();
+        }
+        inp.safety.jacobian[(i % 3, i)] = 0.4;
+    }
+    inp.task.acc_des.fill(2.0);
+    inp.safety
+        .acc_des
+        .copy_from(&DVector::from_column_slice(&[3.0, 0.0, 0.0]));
+    inp.safety.activity = 0.8;
+    c.solve(&inp);
+    let mut total = (0, 0);
+    for _ in 0..20 {
+        let (allocs, calls) = count_allocations(|| {
+            c.solve(&inp);
+            u64::from(c.telemetry().solver_calls)
+        });
+        assert!(calls > 0);
+        total = (total.0 + allocs, total.1 + calls);
+    }
+    assert_eq!(total.0 % total.1, 0, "{total:?}");
+    total.0 / total.1
+}
+
+#[test]
+fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
+    let per_solve = clarabel_per_solve();
+    println!("Clarabel allocates {per_solve} heap block(s) per solve");
+    let robot = Arc::new(tact_robot::wam::model().unwrap());
+    let demos = synthetic::generate(Task::Tray, 7, 1).unwrap();
+    let skill = Arc::new(
+        learn(
+            &demos,
+            &LearnParams {
+                states: 6,
+                ..LearnParams::default()
+            },
+        )
+        .unwrap(),
+    );
+    let q0 = tact_sim::run::TaskSetup::from_skill(robot.clone(), Task::Tray, skill.clone())
+        .unwrap()
+        .q_start;
+    // The bare model's light wrist: see tests/prioritized.rs.
+    let params = ControllerParams {
+        orientation_damping: 0.2,
+        ..ControllerParams::default()
+    };
+    for res in [Resolution::Strict, Resolution::Weighted] {
+        let mut pp = PrioritizedParams {
+            barrier: true,
+            ..PrioritizedParams::default()
+        };
+        pp.qp.resolution = res;
+        pp.qp.solver.time_limit = f64::INFINITY;
+        let mut c = Prioritized::new(robot.clone(), skill.clone(), params.clone(), pp).unwrap();
+        let mut data = RobotData::new(&robot);
+        let (mut q, mut qd) = (q0.clone(), vec![0.0; 7]);
+        kinematics::forward_kinematics(&robot, &mut data, &q);
+        let wrist = data.link_in_world(5).translation.vector;
+        let outward = Vector3::new(wrist.x, wrist.y, 0.0).normalize();
+        let (mut steps, mut solves, mut allocs) = (0u64, 0u64, 0u64);
+        let mut checksum = 0.0;
+        for k in 0..3000 {
+            let time = k as f64 * DT;
+            // A user walks at 0.4 m/s, backwards, towards the wrist's start position (30 Hz samples),
+            // so that the safety level, the barrier and the solver all have work.
+            let head = wrist + (0.9 - (0.4 * time).min(0.7)) * outward;
+            let sample = (k % 33 == 0)
+                .then(|| HeadSample::new(time, HeadPose::looking_along(head, &outward)));
+            let input = CycleInput {
+                time,
+                q: &q,
+                qd: &qd,
+                head: sample,
+            };
+            let (made, tau) = count_allocations(|| c.step(&input).to_vec().into_boxed_slice());
+            // The boxed copy of the torque is the test's own allocation.
+            let made = made - 1;
+            let calls = u64::from(c.qp().telemetry().solver_calls);
+            if k >= 100 {
+                // (The first cycles are warm-up: nothing is allocated there either, but they are left
+                // out of the count so that a lazily initialised global of a dependency could not count.)
+                assert_eq!(
+                    made,
+                    calls * per_solve,
+                    "{res:?} cycle {k}: {made} allocations, {calls} solves"
+                );
+                steps += 1;
+                solves += calls;
+                allocs += made;
+            }
+            checksum += tau[1];
+            // The plant: the controller's own model.
+            let m = crba::mass_matrix(&robot, &mut data, &q).clone();
+            let h = rnea::bias_forces(&robot, &mut data, &q, &qd).clone();
+            let qdd = m
+                .cholesky()
+                .unwrap()
+                .solve(&(DVector::from_column_slice(&tau) - h));
+            for i in 0..7 {
+                qd[i] += qdd[i] * DT;
+                q[i] += qd[i] * DT;
+            }
+        }
+        assert!(checksum.is_finite());
+        assert!(
+            solves > 100,
+            "{res:?}: the run must exercise the solver ({solves} solves)"
+        );
+        println!(
+            "{res:?}: {steps} steps, {solves} Clarabel solves, {allocs} allocations = solves × {per_solve}; \
+             the project's own code: 0"
+        );
+        assert_eq!(allocs, solves * per_solve);
+    }
+}
