@@ -140,10 +140,11 @@ impl Plant {
     }
 }
 
-/// No limit of level 1 binds and the closed form was the optimum of every level (no solver call).
+/// No inequality (limit, barrier, one-sided safety row) shaped the torque: it is the closed-form optimum
+/// of the levels without inequalities (telemetry).
 fn free_cycle(c: &Prioritized) -> bool {
     let t = c.qp().telemetry();
-    t.outcome == Outcome::Optimal && t.solver_calls == 0 && t.hard_violation == 0.0
+    t.outcome == Outcome::Optimal && t.unconstrained
 }
 
 /// States (time, q, q̇) of the tray task's kinematic closed loop under strict mode (b), every `every`

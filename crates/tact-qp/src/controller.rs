@@ -961,6 +961,7 @@ impl QpController {
         tel.weighted = LevelTelemetry::default();
         tel.hard_violation = 0.0;
         tel.safety_violation = 0.0;
+        tel.unconstrained = false;
         tel.rate_limit_relaxed = false;
         tel.solver_calls = 0;
         tel.solver_time = 0.0;
@@ -1432,6 +1433,12 @@ impl QpController {
     /// Finds the minimal violation s* of the level-1 rows under the box shrunk by `shrink`.
     /// `sc.tau` holds a candidate torque on entry; on return `sc.u` holds a level-1 solution.
     fn level1(&mut self, shrink: f64) -> Result<(), FallbackKind> {
+        self.level1_with(shrink, true).map(|_| ())
+    }
+
+    /// [`Self::level1`]; with `solve` false, returns `Ok(false)` instead of calling Clarabel
+    /// when no candidate meets every row (the caller then tries something else first).
+    fn level1_with(&mut self, shrink: f64, solve: bool) -> Result<bool, FallbackKind> {
         let fast = self.fast();
         let pr = &mut self.pr;
         let sc = &mut self.sc;
@@ -1445,7 +1452,7 @@ impl QpController {
                 sc.u.iter_mut().for_each(|v| *v = 0.0);
             }
             pr.clamp_u(&mut sc.u, shrink);
-            return Ok(());
+            return Ok(true);
         }
         if fast {
             // Any point of the box meeting every row certifies s* = 0 (exact): the closed-form
@@ -1471,9 +1478,12 @@ impl QpController {
                 if ok && pr.feasible(&sc.u, shrink, false, 0.0, None) {
                     pr.s_star.iter_mut().for_each(|v| *v = 0.0);
                     slot.status = LevelStatus::FastPath;
-                    return Ok(());
+                    return Ok(true);
                 }
             }
+        }
+        if !solve {
+            return Ok(false);
         }
         // Clarabel: min Σ (½ s² + s) s.t. box, rows − s ≤ b, s ≥ 0. (With ½‖s‖² alone the
         // objective near s = 0 is below the gap tolerance and s would only be resolved to ~1e-5.)
@@ -1536,7 +1546,7 @@ impl QpController {
             pr.s_star[k] = sc.viol[k].max(scale * x[n + k]).max(0.0);
         }
         self.tel.hard_violation = pr.s_star.iter().fold(0.0, |a: f64, &b| a.max(b));
-        Ok(())
+        Ok(true)
     }
 
     // ------------------------------------------------------------------------------------------
@@ -1570,7 +1580,9 @@ impl QpController {
         if damped {
             self.pr.set_damping_reference(&self.sc.x);
         }
+        let mut row_stepped = false;
         if oneside && !(self.pr.qdd_safety_margin(&self.sc.x) >= 0.0) {
+            row_stepped = true;
             let stepped = damped && {
                 let (pr, sc) = (&self.pr, &mut self.sc);
                 pr.damped_row_step(&mut sc.x, &mut sc.z)
@@ -1582,8 +1594,18 @@ impl QpController {
         }
         self.tau_from_x();
         self.sc.tau_c.copy_from_slice(&self.sc.tau);
-        // Level 1.
-        self.level1(3.0 * eps)?;
+        // Level 1. With the task damped (its level strictly convex) and nothing kept above it but
+        // inequalities, a level-1 point is first looked for as the task level's own optimum: the
+        // exact active-set path on the task QP with the level-1 rows and the one-sided safety row at
+        // their unrelaxed bounds (s* = s₂* = 0). Its KKT point certifies both minimal violations to
+        // be zero and is the task level's optimum up to the margins σ the levels below may use.
+        let optimistic = fast && damped && (oneside || !self.pr.safety_on) && last >= Level::Task;
+        if !self.level1_with(3.0 * eps, !optimistic)? {
+            if self.optimistic_strict(3.0 * eps, last) {
+                return Ok(());
+            }
+            self.level1(3.0 * eps)?;
+        }
         self.sc.u1.copy_from_slice(&self.sc.u);
         if last == Level::Hard {
             let (pr, sc) = (&self.pr, &mut self.sc);
@@ -1595,6 +1617,8 @@ impl QpController {
         // Whole cascade in closed form?
         let safety_on = self.pr.safety_on;
         if fast && self.check_tau(2.0 * eps, true) {
+            // Unconstrained unless the one-sided row had to be imposed (as an equality).
+            self.tel.unconstrained = !row_stepped;
             for l in [Level::Safety, Level::Task, Level::Posture] {
                 if l <= last {
                     self.tel.levels[l.index()].status = if l == Level::Safety && !safety_on {
@@ -1610,6 +1634,13 @@ impl QpController {
         // Level 2.
         let mut anchored = false;
         if safety_on && oneside {
+            if optimistic
+                && self.pr.s_star.iter().all(|&v| v == 0.0)
+                && !self.level2_oneside_candidates(2.0 * eps)
+                && self.optimistic_strict(3.0 * eps, last)
+            {
+                return Ok(());
+            }
             self.level2_oneside(2.0 * eps, sig)?;
             if last == Level::Safety {
                 let (pr, sc) = (&self.pr, &mut self.sc);
@@ -1679,8 +1710,10 @@ impl QpController {
             fill_kept(pr, &mut qp.a, &mut qp.b, 0, ks, 0..k2, &self.sc.u_anchor);
             fill_level_rows(pr, &mut qp.a, &mut qp.b, ks, eps, 2.0 * sig, Some(sig));
             let slot = &mut self.tel.levels[Level::Task.index()];
-            run_qp(
+            solve_level(
                 qp,
+                ks,
+                fast,
                 slot,
                 &mut self.tel.solver_calls,
                 &mut self.tel.solver_time,
@@ -1740,8 +1773,10 @@ impl QpController {
                 Some(2.0 * sig),
             );
             let slot = &mut self.tel.levels[Level::Posture.index()];
-            run_qp(
+            solve_level(
                 qp,
+                ks + pr.mt,
+                fast,
                 slot,
                 &mut self.tel.solver_calls,
                 &mut self.tel.solver_time,
@@ -1760,6 +1795,88 @@ impl QpController {
         sc.x.iter_mut().for_each(|v| *v = 0.0);
         self.pr
             .cascade(Level::Safety, last, &mut sc.x, &mut sc.y, &mut sc.z);
+    }
+
+    /// The zero-violation candidates of [`Self::level2_oneside`] alone (true: one meets the row and
+    /// every level-1 constraint; `sc.u_anchor` holds it). Marks nothing.
+    fn level2_oneside_candidates(&mut self, shrink: f64) -> bool {
+        let n = self.pr.n;
+        let (pr, sc) = (&mut self.pr, &mut self.sc);
+        for cand in 0..3 {
+            match cand {
+                0 => sc.u_anchor.copy_from_slice(&sc.u1),
+                1 => {
+                    let m = pr.safety_margin(&sc.u1);
+                    let step = (-m).max(0.0) + 1e-9;
+                    for j in 0..n {
+                        sc.u_anchor[j] = sc.u1[j] + step * pr.srow[j];
+                    }
+                    pr.clamp_u(&mut sc.u_anchor, shrink);
+                }
+                _ => {
+                    pr.u_of_tau_lenient(&sc.tau_c, &mut sc.u_anchor);
+                    pr.clamp_u(&mut sc.u_anchor, shrink);
+                    pr.project_rows(&mut sc.u_anchor, shrink, 1e-9);
+                }
+            }
+            if pr.feasible(&sc.u_anchor, shrink, true, 0.0, Some(0.0)) {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// The strict hierarchy in one exact active-set solve of the damped task level, with every
+    /// level-1 row at level 1's own bound, the box at level 1's (shrunk by `shrink`) and the
+    /// one-sided safety row unrelaxed (s* = s₂* = 0): if it has a KKT point, that point meets
+    /// levels 1 and 2 with zero violation, which certifies s* = s₂* = 0; the task level's own
+    /// problem (with its margins) is then solved from that working set, so the result is the
+    /// level's optimum as Clarabel would compute it. The posture acts through q̈⁰. False: nothing
+    /// is changed but the guess.
+    fn optimistic_strict(&mut self, shrink: f64, last: Level) -> bool {
+        let n = self.pr.n;
+        self.pr.s_star.iter_mut().for_each(|v| *v = 0.0);
+        self.pr.s2_star = 0.0;
+        let ks = self.ks;
+        {
+            let pr = &self.pr;
+            let qp = &mut self.qp.l3;
+            fill_objective(pr, qp, Level::Task);
+            qp.a.fill(0.0);
+            fill_kept(pr, &mut qp.a, &mut qp.b, 0, ks, 0..0, &self.sc.u_anchor);
+            fill_level_rows(pr, &mut qp.a, &mut qp.b, ks, shrink, 0.0, Some(0.0));
+            if !qp.solve_active_set(ks, ACTIVE_SET_STEPS) {
+                return false;
+            }
+            self.sc.u_anchor.copy_from_slice(&qp.x()[..n]);
+            // Certified (s* = s₂* = 0): now the task level's own problem (the margins of level 3),
+            // from the working set just found; should it fail, the certified point stands.
+            let (eps, sig) = (
+                self.settings.tolerances.box_margin,
+                self.settings.tolerances.soft_margin,
+            );
+            qp.a.fill(0.0);
+            fill_kept(pr, &mut qp.a, &mut qp.b, 0, ks, 0..0, &self.sc.u_anchor);
+            fill_level_rows(pr, &mut qp.a, &mut qp.b, ks, eps, 2.0 * sig, Some(sig));
+            if qp.solve_active_set(ks, ACTIVE_SET_STEPS) {
+                self.sc.u_anchor.copy_from_slice(&qp.x()[..n]);
+            }
+        }
+        let safety_on = self.pr.safety_on;
+        let t = &mut self.tel.levels;
+        t[Level::Hard.index()].status = LevelStatus::FastPath;
+        t[Level::Safety.index()].status = if safety_on {
+            LevelStatus::FastPath
+        } else {
+            LevelStatus::Inactive
+        };
+        t[Level::Task.index()].status = LevelStatus::FastPath;
+        if last >= Level::Posture {
+            t[Level::Posture.index()].status = LevelStatus::Inactive;
+        }
+        let (pr, sc) = (&self.pr, &mut self.sc);
+        pr.tau_of_u(&sc.u_anchor, &mut sc.tau);
+        true
     }
 
     /// Level 2 with a one-sided safety row: the minimal violation s₂* under the box shrunk by
@@ -1849,8 +1966,10 @@ impl QpController {
         // safety term if it meets the row, else the optimum with the squared row (which then
         // violates it).
         self.weighted_closed_form(ws, wtk, wp, !oneside);
+        let mut stepped = false;
         if oneside && !(self.pr.qdd_safety_margin(&self.sc.x) >= 0.0) {
             self.weighted_closed_form(ws, wtk, wp, true);
+            stepped = true;
         }
         self.tau_from_x();
         self.sc.tau_c.copy_from_slice(&self.sc.tau);
@@ -1863,6 +1982,7 @@ impl QpController {
         self.sc.tau.copy_from_slice(&self.sc.tau_c);
         if fast && self.check_tau(0.0, false) {
             self.tel.weighted.status = LevelStatus::FastPath;
+            self.tel.unconstrained = !stepped;
             return Ok(());
         }
         let pr = &self.pr;
@@ -1895,8 +2015,10 @@ impl QpController {
                 qp.b[4 * n + 1] = 1.0;
             }
         }
-        run_qp(
+        solve_level(
             qp,
+            0,
+            fast,
             &mut self.tel.weighted,
             &mut self.tel.solver_calls,
             &mut self.tel.solver_time,
@@ -2031,6 +2153,30 @@ impl QpController {
         )
     }
 }
+
+/// A strictly convex level (P positive definite: the damped task level, the posture level, the
+/// weighted QP): first the exact active-set path from the last optimum's active rows (when the
+/// fast paths are on), else Clarabel, whose active rows become the next guess.
+fn solve_level(
+    qp: &mut DenseQp,
+    n_eq: usize,
+    fast: bool,
+    slot: &mut LevelTelemetry,
+    calls: &mut u32,
+    time: &mut f64,
+    accept_almost: bool,
+) -> Result<(), FallbackKind> {
+    if fast && qp.solve_active_set(n_eq, ACTIVE_SET_STEPS) {
+        slot.status = LevelStatus::FastPath;
+        return Ok(());
+    }
+    run_qp(qp, slot, calls, time, accept_almost)?;
+    qp.record_active(n_eq);
+    Ok(())
+}
+
+/// Working-set changes the active-set path may make before it leaves the level to Clarabel.
+const ACTIVE_SET_STEPS: usize = 8;
 
 /// Runs one Clarabel solve and records it.
 fn run_qp(

@@ -82,6 +82,16 @@ pub(crate) fn jacobi_svd(
             v[(i, j)] = if i == j { 1.0 } else { 0.0 };
         }
     }
+    // A column whose squared norm is below 1e-30 of the block's is numerically zero: it is not
+    // rotated against (the plain |γ| ≤ ε√(αβ) test never settles on such a column, whose γ is
+    // round-off of the other column, and the sweeps would run to their limit).
+    let mut fro2 = 0.0;
+    for j in 0..r {
+        for i in 0..m {
+            fro2 += b[(i, j)] * b[(i, j)];
+        }
+    }
+    let negligible = 1e-30 * fro2;
     for _sweep in 0..40 {
         let mut rotated = false;
         for p in 0..r {
@@ -93,7 +103,10 @@ pub(crate) fn jacobi_svd(
                     beta += y * y;
                     gamma += x * y;
                 }
-                if gamma == 0.0 || gamma.abs() <= 1e-15 * (alpha * beta).sqrt() {
+                if gamma == 0.0
+                    || gamma.abs() <= 1e-15 * (alpha * beta).sqrt()
+                    || alpha.min(beta) <= negligible
+                {
                     continue;
                 }
                 rotated = true;

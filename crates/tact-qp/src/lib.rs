@@ -76,6 +76,7 @@
 // so that a NaN fails the test.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
+mod active;
 mod controller;
 mod dense;
 mod export;

@@ -11,6 +11,7 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::DMatrix;
 
+use crate::active::ActiveSet;
 use crate::settings::SolverSettings;
 
 /// Error while building a solver.
@@ -84,6 +85,10 @@ pub(crate) struct DenseQp {
     p_nz: Vec<f64>,
     a_nz: Vec<f64>,
     pub solver: DefaultSolver<f64>,
+    /// The exact active-set fast path and its guess.
+    aset: ActiveSet,
+    /// The last solution (Clarabel's or the active-set path's).
+    x_out: Vec<f64>,
 }
 
 fn csc_from_mask(
@@ -157,6 +162,8 @@ impl DenseQp {
             p_pos,
             a_pos,
             solver,
+            aset: ActiveSet::new(nv, m),
+            x_out: vec![0.0; nv],
         })
     }
 
@@ -185,6 +192,7 @@ impl DenseQp {
         }
         self.solver.solve();
         let s = &self.solver.solution;
+        self.x_out.copy_from_slice(&s.x);
         SolveInfo {
             status: s.status,
             iterations: s.iterations,
@@ -192,8 +200,27 @@ impl DenseQp {
         }
     }
 
+    /// The last solution (of Clarabel, or of [`DenseQp::solve_active_set`]).
     pub fn x(&self) -> &[f64] {
-        &self.solver.solution.x
+        &self.x_out
+    }
+
+    /// The exact active-set fast path on the scratch data (see `crate::active`); `n_eq` leading
+    /// rows are equalities (the problem's zero cone). On success the optimum is in [`DenseQp::x`].
+    pub fn solve_active_set(&mut self, n_eq: usize, max_steps: usize) -> bool {
+        let ok = self
+            .aset
+            .solve(&self.p, &self.q, &self.a, &self.b, n_eq, max_steps);
+        if ok {
+            self.x_out.copy_from_slice(&self.aset.x);
+        }
+        ok
+    }
+
+    /// Records the rows active at the last Clarabel solution as the next guess.
+    pub fn record_active(&mut self, n_eq: usize) {
+        self.aset
+            .record(&self.a, &self.b, n_eq, &self.solver.solution.x);
     }
 
     /// Replaces the Clarabel settings (allocates; not for the cycle).

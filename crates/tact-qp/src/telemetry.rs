@@ -146,6 +146,11 @@ pub struct Telemetry {
     /// The torque box and the rate box did not intersect (τ_prev outside the torque box by more
     /// than Δτ_max); the torque box won and the rate limit was relaxed this cycle.
     pub rate_limit_relaxed: bool,
+    /// The torque is the closed-form optimum of the levels without any inequality (strict: the
+    /// hierarchy; weighted: the weighted objective's minimiser): no limit, barrier or one-sided
+    /// safety row is active. False when any inequality shaped the result (whether the active-set
+    /// path or Clarabel found it) or the cycle fell back.
+    pub unconstrained: bool,
     /// Number of Clarabel solves this cycle.
     pub solver_calls: u32,
     /// Sum of Clarabel's own solve times this cycle [s].

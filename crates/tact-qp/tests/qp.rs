@@ -673,3 +673,94 @@ fn bad_settings_are_rejected() {
     assert_eq!(sizes[1].0, N);
     assert_eq!(sizes[0].1, 5 * N + 2);
 }
+
+/// The robot's configuration (one-sided safety, dampers, posture in the metric M, task damping,
+/// kept-violation margin): every fast path, including the exact active-set path on the strictly
+/// convex levels and the optimistic one-solve hierarchy, against a plain Clarabel solve of the same
+/// QPs (fast paths off, tolerances 1e-12). With the task damped the strict result is unique, as the
+/// weighted one is, so the torques themselves are compared: where the fast controller made no
+/// Clarabel call they agree to 1e-4 of the torque scale (measured 2e-5: the reference's own accuracy
+/// in the damped level's flat directions, and the σ = 1e-6 margins); where it called Clarabel with its
+/// default tolerances the difference is reported (larger: 1e-8 on the gap leaves the torque looser
+/// there).
+#[test]
+fn damped_and_one_sided_fast_paths_match_clarabel() {
+    for res in [Resolution::Strict, Resolution::Weighted] {
+        let mut s = settings(res);
+        s.safety_axes = SafetyAxes::OneSided;
+        s.joint_limits = JointLimitForm::Damper {
+            gain: 10.0,
+            speed_gain: None,
+        };
+        s.posture_metric = PostureMetric::Inertia;
+        s.task_damping = 1e-2;
+        s.tolerances.violation_margin = 1e-3;
+        s.weights.posture = 1e-2;
+        let mut fast = QpController::new(N, 6, s.clone()).unwrap();
+        let mut ps = s.clone();
+        ps.solver.tol_gap_abs = 1e-12;
+        ps.solver.tol_gap_rel = 1e-12;
+        ps.solver.tol_feas = 1e-12;
+        ps.solver.max_iter = 200;
+        ps.solver.accept_almost_solved = true;
+        let mut plain = QpController::new(N, 6, ps).unwrap();
+        plain.set_fast_paths(false);
+        let mut rec = QpController::new(N, 6, s.clone()).unwrap();
+        let mut states = record(5, 600, &mut rec, true);
+        states.extend(record(6, 600, &mut rec, false));
+        let mut r = rng(8);
+        for k in 0..2400 {
+            let mut inp = CycleInput::new(N, 6);
+            // Mostly free states with the user present (infeasible limits are left out below).
+            let mut sc = if k % 4 == 0 {
+                Scenario::hard()
+            } else {
+                Scenario::nominal()
+            };
+            sc.p_user = 0.8;
+            sc.p_near_limit = 0.0;
+            sc.prev_spread = 0.002;
+            fill(&mut r, &mut inp, &sc);
+            states.push(inp);
+        }
+        let (mut worst_exact, mut worst_solver) = (0.0f64, 0.0f64);
+        let (mut exact, mut constrained_exact, mut compared, mut infeasible) = (0, 0, 0, 0);
+        for inp in &states {
+            let tf = fast.solve(inp).clone();
+            let tel = fast.telemetry().clone();
+            let tp = plain.solve(inp).clone();
+            assert_eq!(tel.outcome, Outcome::Optimal);
+            if plain.telemetry().outcome != Outcome::Optimal {
+                continue;
+            }
+            // Where level 1 is infeasible the plain resolution keeps its own (slightly different)
+            // minimal violation: left out.
+            if tel.hard_violation > 0.0 || plain.telemetry().hard_violation > 0.0 {
+                infeasible += 1;
+                continue;
+            }
+            compared += 1;
+            let d = (&tf - &tp).amax() / (1.0 + tp.amax());
+            if tel.solver_calls == 0 {
+                exact += 1;
+                if !tel.unconstrained {
+                    constrained_exact += 1;
+                }
+                worst_exact = worst_exact.max(d);
+            } else {
+                worst_solver = worst_solver.max(d);
+            }
+        }
+        println!(
+            "{res:?}: {compared} states compared ({infeasible} with infeasible limits left out); {exact} solved \
+             without Clarabel, {constrained_exact} of them with an inequality active (active-set path): worst \
+             torque difference {worst_exact:.2e} (relative); where the fast controller called Clarabel too \
+             (default tolerances): {worst_solver:.2e}"
+        );
+        assert!(
+            constrained_exact > 200,
+            "{res:?}: the active-set path must be exercised"
+        );
+        assert!(worst_exact <= 1e-4, "{res:?}: {worst_exact}");
+    }
+}

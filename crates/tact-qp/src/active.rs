@@ -1,0 +1,225 @@
+//! An exact fast path for a strictly convex level: the equality-constrained QP of a guessed active
+//! set, solved in closed form and accepted only when the KKT conditions of the whole QP hold.
+//!
+//! The problem is the level's own Clarabel problem, read from its dense scratch:
+//! minimise ½ xᵀP x + qᵀx subject to a_i x = b_i (the first `n_eq` rows) and a_i x ≤ b_i (the
+//! rest). With P positive definite, x with multipliers λ (free on equalities, λ ≥ 0 on the active
+//! inequalities) such that P x + q + A_Wᵀ λ = 0, A_W x = b_W and every other row a_i x ≤ b_i is the
+//! unique optimum. The guess starts from the rows that were active in the same level's last solve
+//! (a control cycle is 1 ms from the last one); a few primal-dual steps add the most violated row
+//! or drop the most negative multiplier. Anything else (P not positive definite, dependent active
+//! rows, no KKT point within the step budget) leaves the level to Clarabel.
+use nalgebra::DMatrix;
+
+use crate::dense::{cholesky, cholesky_solve};
+
+/// Primal tolerance (row units; the rows are normalised and the box is [−1, 1]) and dual
+/// tolerance (the objective is scaled to a largest diagonal of 1).
+const TOL_PRIMAL: f64 = 1e-9;
+const TOL_DUAL: f64 = 1e-9;
+/// A row counts as active after a Clarabel solve when its slack is below this (relative).
+const TOL_ACTIVE: f64 = 1e-6;
+
+pub(crate) struct ActiveSet {
+    nv: usize,
+    m: usize,
+    /// The guess: inequality rows active at the last optimum.
+    active: Vec<bool>,
+    /// Cholesky factor of P.
+    l: DMatrix<f64>,
+    /// z = L⁻¹ q.
+    z: Vec<f64>,
+    /// Columns L⁻¹ a_iᵀ of the working rows.
+    y: DMatrix<f64>,
+    /// Gram matrix of the working rows (its factor in place).
+    g: DMatrix<f64>,
+    lam: Vec<f64>,
+    work: Vec<usize>,
+    /// The solution.
+    pub x: Vec<f64>,
+    tmp: Vec<f64>,
+}
+
+impl ActiveSet {
+    pub fn new(nv: usize, m: usize) -> Self {
+        Self {
+            nv,
+            m,
+            active: vec![false; m],
+            l: DMatrix::zeros(nv, nv),
+            z: vec![0.0; nv],
+            y: DMatrix::zeros(nv, m),
+            g: DMatrix::zeros(m, m),
+            lam: vec![0.0; m],
+            work: vec![0; m],
+            x: vec![0.0; nv],
+            tmp: vec![0.0; nv],
+        }
+    }
+
+    /// Marks the inequality rows (from `n_eq` on) active at `x` (after a Clarabel solve).
+    pub fn record(&mut self, a: &DMatrix<f64>, b: &[f64], n_eq: usize, x: &[f64]) {
+        for i in 0..self.m {
+            if i < n_eq {
+                self.active[i] = false;
+                continue;
+            }
+            let mut v = 0.0;
+            let mut norm = 0.0;
+            for j in 0..self.nv {
+                v += a[(i, j)] * x[j];
+                norm += a[(i, j)].abs();
+            }
+            self.active[i] = norm > 0.0 && b[i] - v <= TOL_ACTIVE * (1.0 + b[i].abs());
+        }
+    }
+
+    /// Tries to solve the QP (P: upper triangle used) exactly from the current guess, in at most
+    /// `max_steps` working-set changes. On success `self.x` holds the optimum and the guess is
+    /// updated.
+    pub fn solve(
+        &mut self,
+        p: &DMatrix<f64>,
+        q: &[f64],
+        a: &DMatrix<f64>,
+        b: &[f64],
+        n_eq: usize,
+        max_steps: usize,
+    ) -> bool {
+        let (nv, m) = (self.nv, self.m);
+        for j in 0..nv {
+            for i in 0..nv {
+                self.l[(i, j)] = if i <= j { p[(i, j)] } else { p[(j, i)] };
+            }
+        }
+        if !cholesky(&mut self.l, nv) {
+            return false;
+        }
+        // z = L⁻¹ q.
+        for i in 0..nv {
+            let mut s = q[i];
+            for k in 0..i {
+                s -= self.l[(i, k)] * self.z[k];
+            }
+            self.z[i] = s / self.l[(i, i)];
+        }
+        let row_is_zero = |i: usize| (0..nv).all(|j| a[(i, j)] == 0.0);
+        // Working set: every non-zero equality row, the guessed inequality rows.
+        let mut k = 0;
+        for i in 0..m {
+            if (i < n_eq && !row_is_zero(i)) || (i >= n_eq && self.active[i]) {
+                self.work[k] = i;
+                k += 1;
+            }
+        }
+        for _step in 0..=max_steps {
+            // Y = L⁻¹ A_Wᵀ, G = YᵀY, λ = G⁻¹(−Yᵀz − b_W), x = −L⁻ᵀ(z + Yλ).
+            for c in 0..k {
+                let r = self.work[c];
+                for i in 0..nv {
+                    let mut s = a[(r, i)];
+                    for t in 0..i {
+                        s -= self.l[(i, t)] * self.y[(t, c)];
+                    }
+                    self.y[(i, c)] = s / self.l[(i, i)];
+                }
+            }
+            for c in 0..k {
+                for d in 0..=c {
+                    let mut s = 0.0;
+                    for i in 0..nv {
+                        s += self.y[(i, c)] * self.y[(i, d)];
+                    }
+                    self.g[(c, d)] = s;
+                    self.g[(d, c)] = s;
+                }
+                let mut s = -b[self.work[c]];
+                for i in 0..nv {
+                    s -= self.y[(i, c)] * self.z[i];
+                }
+                self.lam[c] = s;
+            }
+            if k > 0 {
+                if !cholesky(&mut self.g, k) {
+                    return false;
+                }
+                cholesky_solve(&self.g, k, &mut self.lam[..k]);
+            }
+            for i in 0..nv {
+                let mut s = self.z[i];
+                for c in 0..k {
+                    s += self.y[(i, c)] * self.lam[c];
+                }
+                self.tmp[i] = s;
+            }
+            // x = −L⁻ᵀ tmp.
+            for i in (0..nv).rev() {
+                let mut s = self.tmp[i];
+                for t in (i + 1)..nv {
+                    s -= self.l[(t, i)] * self.x[t];
+                }
+                self.x[i] = s / self.l[(i, i)];
+            }
+            self.x.iter_mut().for_each(|v| *v = -*v);
+            if !self.x.iter().all(|v| v.is_finite()) {
+                return false;
+            }
+            // The working rows must hold: nearly dependent rows pass the factorisation with a
+            // tiny pivot and give a point that does not meet them.
+            for c in 0..k {
+                let r = self.work[c];
+                let mut v = -b[r];
+                for j in 0..nv {
+                    v += a[(r, j)] * self.x[j];
+                }
+                if !(v.abs() <= TOL_PRIMAL * (1.0 + b[r].abs())) {
+                    return false;
+                }
+            }
+            // Dual check on the working inequalities.
+            let (mut worst_c, mut worst_l) = (usize::MAX, -TOL_DUAL);
+            for c in 0..k {
+                if self.work[c] >= n_eq && self.lam[c] < worst_l {
+                    worst_l = self.lam[c];
+                    worst_c = c;
+                }
+            }
+            if worst_c != usize::MAX {
+                self.work.copy_within(worst_c + 1..k, worst_c);
+                k -= 1;
+                continue;
+            }
+            // Primal check on the other inequalities.
+            let (mut worst_r, mut worst_v) = (usize::MAX, 0.0);
+            for i in n_eq..m {
+                if self.work[..k].contains(&i) {
+                    continue;
+                }
+                let mut v = -b[i];
+                for j in 0..nv {
+                    v += a[(i, j)] * self.x[j];
+                }
+                let v = v / (1.0 + b[i].abs());
+                if v > TOL_PRIMAL && v > worst_v {
+                    worst_v = v;
+                    worst_r = i;
+                }
+            }
+            if worst_r == usize::MAX {
+                // KKT: the optimum.
+                self.active.iter_mut().for_each(|a| *a = false);
+                for c in 0..k {
+                    self.active[self.work[c]] = self.work[c] >= n_eq;
+                }
+                return true;
+            }
+            if k >= nv || k == m {
+                // The working rows already fix x: a further row makes them dependent.
+                return false;
+            }
+            self.work[k] = worst_r;
+            k += 1;
+        }
+        false
+    }
+}
