@@ -13,12 +13,12 @@ use tact_qp::*;
 
 const N: usize = 7;
 
-/// Test settings: a generous time limit so that a loaded test machine does not turn slow solves
-/// into timeouts (the timeout path has its own test).
+/// Test settings: no wall-clock limit (the iteration limit still applies), so that a loaded test
+/// machine cannot turn a preempted solve into a timeout; the timeout path has its own test.
 fn settings(res: Resolution) -> QpSettings {
     let mut s = QpSettings::default();
     s.resolution = res;
-    s.solver.time_limit = 0.05;
+    s.solver.time_limit = f64::INFINITY;
     s
 }
 
