@@ -1,7 +1,8 @@
 //! A whole mode (b) control step (`Prioritized::step`: front end, mode (a)'s fallback torque, the QP's
 //! input, the prioritised QPs) allocates nothing in the project's own code: every cycle's count of heap
 //! allocations equals its number of Clarabel solves (from the telemetry) times what Clarabel itself is
-//! measured to allocate per solve.
+//! measured to allocate per solve. Strict and weighted, with the fast paths on (the controller as it
+//! runs: a solver call is rare) and off (every level through Clarabel).
 use std::sync::Arc;
 
 use nalgebra::{DVector, Vector3};
@@ -82,7 +83,12 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
         orientation_damping: 0.2,
         ..ControllerParams::default()
     };
-    for res in [Resolution::Strict, Resolution::Weighted] {
+    for (res, fast) in [
+        (Resolution::Strict, true),
+        (Resolution::Weighted, true),
+        (Resolution::Strict, false),
+        (Resolution::Weighted, false),
+    ] {
         let mut pp = PrioritizedParams {
             barrier: true,
             ..PrioritizedParams::default()
@@ -90,6 +96,8 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
         pp.qp.resolution = res;
         pp.qp.solver.time_limit = f64::INFINITY;
         let mut c = Prioritized::new(robot.clone(), skill.clone(), params.clone(), pp).unwrap();
+        // With the fast paths off every level reaches Clarabel.
+        c.qp_mut().set_fast_paths(fast);
         let mut data = RobotData::new(&robot);
         let (mut q, mut qd) = (q0.clone(), vec![0.0; 7]);
         kinematics::forward_kinematics(&robot, &mut data, &q);
@@ -140,12 +148,14 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
             }
         }
         assert!(checksum.is_finite());
-        assert!(
-            solves > 100,
-            "{res:?}: the run must exercise the solver ({solves} solves)"
-        );
+        if !fast {
+            assert!(
+                solves > 1000,
+                "{res:?}: the run must exercise the solver ({solves} solves)"
+            );
+        }
         println!(
-            "{res:?}: {steps} steps, {solves} Clarabel solves, {allocs} allocations = solves × {per_solve}; \
+            "{res:?}, fast paths {fast}: {steps} steps, {solves} Clarabel solves, {allocs} allocations = solves × {per_solve}; \
              the project's own code: 0"
         );
         assert_eq!(allocs, solves * per_solve);

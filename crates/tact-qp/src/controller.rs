@@ -1973,7 +1973,25 @@ impl QpController {
         }
         self.tau_from_x();
         self.sc.tau_c.copy_from_slice(&self.sc.tau);
-        self.level1(eps)?;
+        // Level 1; when no candidate meets every row, first the weighted QP itself by the exact
+        // active-set path with the level-1 rows at level 1's bounds (see `optimistic_strict`).
+        let optimistic = fast && last > Level::Hard;
+        if !self.level1_with(eps, !optimistic)? {
+            self.pr.s_star.iter_mut().for_each(|v| *v = 0.0);
+            self.fill_weighted(eps, 0.0, (ws, wtk, wp), oneside);
+            if self.qp.w.solve_active_set(0, ACTIVE_SET_STEPS) {
+                // s* = 0 certified; the weighted QP with its own margins from that working set.
+                self.fill_weighted(0.0, sig, (ws, wtk, wp), oneside);
+                self.qp.w.solve_active_set(0, ACTIVE_SET_STEPS);
+                self.tel.levels[Level::Hard.index()].status = LevelStatus::FastPath;
+                self.tel.weighted.status = LevelStatus::FastPath;
+                let (pr, sc) = (&self.pr, &mut self.sc);
+                sc.u_anchor.copy_from_slice(&self.qp.w.x()[..n]);
+                pr.tau_of_u(&sc.u_anchor, &mut sc.tau);
+                return Ok(());
+            }
+            self.level1(eps)?;
+        }
         if last == Level::Hard {
             let (pr, sc) = (&self.pr, &mut self.sc);
             pr.tau_of_u(&sc.u, &mut sc.tau);
@@ -1985,6 +2003,29 @@ impl QpController {
             self.tel.unconstrained = !stepped;
             return Ok(());
         }
+        self.fill_weighted(0.0, sig, (ws, wtk, wp), oneside);
+        let (pr, qp) = (&self.pr, &mut self.qp.w);
+        solve_level(
+            qp,
+            0,
+            fast,
+            &mut self.tel.weighted,
+            &mut self.tel.solver_calls,
+            &mut self.tel.solver_time,
+            accept,
+        )?;
+        let (sc, x) = (&mut self.sc, qp.x());
+        sc.u_anchor.copy_from_slice(&x[..n]);
+        pr.tau_of_u(&sc.u_anchor, &mut sc.tau);
+        Ok(())
+    }
+
+    /// The weighted QP's data: the objective (weights `w` = safety, task, posture) and the rows:
+    /// the box shrunk by `shrink`, the level-1 rows relaxed by s* + `extra`, the one-sided safety
+    /// row with its slack.
+    fn fill_weighted(&mut self, shrink: f64, extra: f64, w: (f64, f64, f64), oneside: bool) {
+        let (ws, wtk, wp) = w;
+        let n = self.pr.n;
         let pr = &self.pr;
         let qp = &mut self.qp.w;
         qp.p.fill(0.0);
@@ -2004,7 +2045,7 @@ impl QpController {
         }
         scale_objective(qp);
         qp.a.fill(0.0);
-        fill_level_rows(pr, &mut qp.a, &mut qp.b, 0, 0.0, sig, None);
+        fill_level_rows(pr, &mut qp.a, &mut qp.b, 0, shrink, extra, None);
         if self.w_slack {
             fill_slack_safety_row(pr, &mut qp.a, &mut qp.b, 4 * n + 1, 1.0);
             if !oneside {
@@ -2015,19 +2056,6 @@ impl QpController {
                 qp.b[4 * n + 1] = 1.0;
             }
         }
-        solve_level(
-            qp,
-            0,
-            fast,
-            &mut self.tel.weighted,
-            &mut self.tel.solver_calls,
-            &mut self.tel.solver_time,
-            accept,
-        )?;
-        let (sc, x) = (&mut self.sc, qp.x());
-        sc.u_anchor.copy_from_slice(&x[..n]);
-        pr.tau_of_u(&sc.u_anchor, &mut sc.tau);
-        Ok(())
     }
 
     /// `sc.x` = argmin of the weighted objective without inequalities, with or without the
