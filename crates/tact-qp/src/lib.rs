@@ -23,33 +23,63 @@
 //! * **Level 1 (hard).** Torque box ∩ rate box [max(τ_min, τ_prev − Δτ), min(τ_max, τ_prev + Δτ)]
 //!   is always hard (if they do not meet, τ_prev lying outside the torque box by more than Δτ,
 //!   the torque box wins; telemetry `rate_limit_relaxed`). Joint limits on the next step,
-//!   q̇⁺ = q̇ + q̈ dt, q⁺ = q + q̇⁺ dt, give per joint a q̈ interval; the barrier h = d − d_min,
-//!   ḣ = nᵀ(J_O q̇ − ẋ_U), ḧ ≈ nᵀ(J_O q̈ + J̇_O q̇) (the rate of the normal n and the head's
-//!   acceleration are neglected) gives ḧ + k1 ḣ + k0 h ≥ 0. These rows (rows the box makes
-//!   redundant are dropped) get one slack per joint and one for the barrier; level 1 minimises
-//!   Σ(½s² + s) under the hard box (always feasible) and the minimal violation s* is kept below.
-//! * **Level 2 (safety).** ½‖J_O q̈ + J̇_O q̇ − a_O*‖² (or its component along a_O*,
-//!   [`SafetyAxes::Normal`]); inactive when r ≤ [`QpSettings::safety_activation`].
-//! * **Level 3 (task).** ½‖Lᵀ(J_T q̈ + J̇_T q̇ − ẍ_T*)‖², W_T = L Lᵀ.
-//! * **Level 4 (posture).** ½‖q̈ − (K_post(q_rest − q) − D_post q̇)‖²: strictly convex, so the
-//!   strict result is unique.
+//!   q̇⁺ = q̇ + q̈ dt, q⁺ = q + q̇⁺ dt, give per joint a q̈ interval, narrowed by velocity dampers
+//!   with [`JointLimitForm::Damper`] (q̇⁺ ≤ k(q_max − q⁺), and the speed limit approached as
+//!   q̈ ≤ k_v(q̇_max − q̇) with k_v automatic from the rate limit and (M⁻¹)_ii); the barrier
+//!   h = d − d_min, ḣ = nᵀ(J_O q̇ − ẋ_U), ḧ ≈ nᵀ(J_O q̈ + J̇_O q̇) (the rate of the normal n and
+//!   the head's acceleration are neglected) gives ḧ + k1 ḣ + k0 h ≥ 0. These rows (rows the box
+//!   makes redundant are dropped) get one slack per joint and one for the barrier; level 1
+//!   minimises Σ(½s² + s) under the hard box (always feasible; should Clarabel fail on it, it is
+//!   retried once with the slacks scaled by the largest violation) and the minimal violation s*
+//!   is kept below.
+//! * **Level 2 (safety).** [`SafetyAxes::Full`]: ½‖J_O q̈ + J̇_O q̇ − a_O*‖²;
+//!   [`SafetyAxes::Normal`]: its component along â; [`SafetyAxes::OneSided`]: the row
+//!   âᵀ(J_O q̈ + J̇_O q̇) ≥ âᵀa_O*, whose minimal violation s₂* (½s₂² + s₂ with one slack) is kept
+//!   as an inequality below (s₂* + (k − 2)σ at level k). Inactive when r ≤
+//!   [`QpSettings::safety_activation`].
+//! * **Level 3 (task).** ½‖Lᵀ(J_T q̈ + J̇_T q̇ − ẍ_T*)‖², W_T = L Lᵀ; with
+//!   [`QpSettings::task_damping`] ρ > 0 plus ½ρ‖q̈ − q̈⁰‖²_M, q̈⁰ the closed-form hierarchy of levels
+//!   2-4 without inequalities (exact when nothing binds; strictly convex, so the posture acts
+//!   through q̈⁰ and level 4 has nothing left).
+//! * **Level 4 (posture).** ½‖q̈ − (K_post(q_rest − q) − D_post q̇)‖², in the metric I or M
+//!   ([`PostureMetric`]): strictly convex, so the strict result is unique.
 //!
 //! **Strict**: level k is solved with the optimum of the levels above kept: their residuals stay
 //! equal (ZeroCone rows on an orthonormal basis of the row space of the levels above, so the kept
-//! rows are independent), the level-1 rows stay within s* + (k − 1)σ of the rows tightened by 3σ,
-//! and level k sees the torque box shrunk by (4 − k)ε of its half-width ([`Tolerances`]); so each
-//! level's optimum is strictly feasible for the next, the final torque meets the exact box and the
-//! exact level-1 rows within s*. **Weighted**: level 1, then one QP minimising
-//! w_s·r·safety + w_t·task + w_p·posture ([`Weights`]) under the same rows.
+//! rows are independent), the level-1 rows stay within s*(1 + (k − 1)κ) + (k − 1)σ of the rows
+//! tightened by 3σ ([`Tolerances::violation_margin`] κ, default 0), a one-sided safety row within
+//! s₂* + (k − 2)σ, and level k sees the torque box shrunk by (4 − k)ε of its half-width
+//! ([`Tolerances`]); so each level's optimum is strictly feasible for the next, the final torque
+//! meets the exact box and the exact level-1 rows within s*. **Weighted**: level 1, then one QP
+//! minimising w_s·r·safety + w_t·task + w_p·posture ([`Weights`]; one-sided: w_s·r·½s₂² with a
+//! slack) under the same rows.
 //!
 //! # Fast paths (exact)
-//! The strict closed-form hierarchy (null-space projections through small Jacobi SVDs) or the
-//! weighted closed form (Cholesky) is computed first; if it satisfies every inequality of a level
-//! (tighter than the level's own), it is that level's optimum and Clarabel is skipped for it and
-//! the levels below; after a Clarabel level the cascade restarts from its optimum. Level 1 is
-//! skipped when any point (closed-form torque, it clamped or projected, τ_prev or h clamped) meets
-//! every row: s* = 0. The posture level is skipped when no freedom is left. Tested against
-//! Clarabel solves of the same QPs.
+//! * **Closed forms.** The strict closed-form hierarchy (null-space projections through small
+//!   Jacobi SVDs; with a one-sided safety row: without it, and if that violates it, with it on top
+//!   as an equality, or one rank-one step of the damped task level) or the weighted closed form
+//!   (Cholesky; one-sided: the piece of the piecewise-quadratic objective that is consistent) is
+//!   computed first; if it satisfies every inequality of a level (tighter than the level's own),
+//!   it is that level's optimum and Clarabel is skipped for it and the levels below; after a
+//!   Clarabel level the cascade restarts from its optimum. Level 1 is skipped when any point
+//!   (closed-form torque, it clamped or projected, τ_prev or h clamped) meets every row: s* = 0;
+//!   the one-sided level 2 likewise (the level-1 point, moved onto the row, the closed form
+//!   projected).
+//! * **Active set.** A strictly convex level (P positive definite: the damped task level, the
+//!   posture level, the weighted QP) is first solved as the equality-constrained QP of the rows
+//!   that were active at its last optimum, with at most 8 working-set changes (add the most
+//!   violated row, drop the most negative multiplier); the result is accepted only when the KKT
+//!   conditions of the whole QP hold (every working row met, multipliers ≥ 0, every other row
+//!   met, to 1e-9), which makes it the unique optimum. Else Clarabel, whose active rows are the
+//!   next guess.
+//! * **Optimistic hierarchy.** With the task damped and nothing but inequalities kept above it,
+//!   when no candidate shows s* = 0 (or s₂* = 0), the task level (weighted: the weighted QP) is
+//!   solved by the active-set path with every level-1 row at level 1's own bound and the one-sided
+//!   row unrelaxed: a KKT point certifies s* = s₂* = 0, and the level is then solved on its own
+//!   rows from that working set. One solve of a 7-variable system replaces up to three Clarabel
+//!   solves.
+//!
+//! Tested against plain Clarabel solves of the same QPs (`tests/qp.rs`).
 //!
 //! # Infinite bounds
 //! Clarabel 0.11 with presolve off caps +∞ in `b` at its global infinity (1e20) at set-up only,
@@ -62,8 +92,10 @@
 //! Every buffer and the five Clarabel solvers (levels 1-4 and the weighted QP, dense blocks stored
 //! with every entry) are allocated in [`QpController::new`]. A cycle allocates nothing in this
 //! crate's code; Clarabel allocates **one block of 404 bytes per `solve()`** (its timer map),
-//! measured by `tests/alloc.rs`. Clarabel 0.11 adds its "setup" and never-reset "post-process"
-//! timers into `solve_time` and the `time_limit` check; the crate resets both before each solve.
+//! measured by `tests/alloc.rs` (each solver solves its placeholder problem once at construction:
+//! a solver's first solve allocates one map more). Clarabel 0.11 adds its "setup" and never-reset
+//! "post-process" timers into `solve_time` and the `time_limit` check; the crate resets both
+//! before each solve.
 //!
 //! # Fallback
 //! Any Clarabel status other than `Solved` (`AlmostSolved` too unless
