@@ -19,15 +19,31 @@ fn setup(task: Task) -> TaskSetup {
     TaskSetup::synthetic(robot, task, 7, 1).unwrap()
 }
 
-fn run_scenario(setup: &TaskSetup, kind: ControllerKind, scenario: Scenario, reference: Option<&RunResult>) -> RunResult {
+fn run_scenario(
+    setup: &TaskSetup,
+    kind: ControllerKind,
+    scenario: Scenario,
+    reference: Option<&RunResult>,
+) -> RunResult {
     let mut controller = build_controller(kind, setup, &ControllerOptions::default()).unwrap();
     let path = reference.map(|r| r.tool_path.as_slice()).unwrap_or(&[]);
     let plan = ScenarioPlan::new(scenario, setup.duration(), path);
-    run(setup, controller.as_mut(), &plan, reference.map(|r| r.tool_path.as_slice()), &RunSettings::default()).unwrap()
+    run(
+        setup,
+        controller.as_mut(),
+        &plan,
+        reference.map(|r| r.tool_path.as_slice()),
+        &RunSettings::default(),
+    )
+    .unwrap()
 }
 
 fn intrude(head_at: f64, gaze: Gaze) -> Scenario {
-    Scenario::Intrude { head_at, head_offset: tact::sim::scenario::DEFAULT_OFFSET, gaze }
+    Scenario::Intrude {
+        head_at,
+        head_offset: tact::sim::scenario::DEFAULT_OFFSET,
+        gaze,
+    }
 }
 
 /// Standard deviation across runs of the tool position at each time, averaged over the samples of
@@ -36,15 +52,27 @@ fn spread(paths: &[Vec<Vector3<f64>>], steps: usize, a: f64, b: f64) -> f64 {
     let (i0, i1) = ((a * steps as f64) as usize, (b * steps as f64) as usize);
     let mut total = 0.0;
     for i in i0..i1 {
-        let mean: Vector3<f64> = paths.iter().map(|p| p[i]).sum::<Vector3<f64>>() / paths.len() as f64;
-        let var = paths.iter().map(|p| (p[i] - mean).norm_squared()).sum::<f64>() / (paths.len() - 1) as f64;
+        let mean: Vector3<f64> =
+            paths.iter().map(|p| p[i]).sum::<Vector3<f64>>() / paths.len() as f64;
+        let var = paths
+            .iter()
+            .map(|p| (p[i] - mean).norm_squared())
+            .sum::<f64>()
+            / (paths.len() - 1) as f64;
         total += var.sqrt();
     }
     total / (i1 - i0) as f64
 }
 
 fn with_attractors(model: &SkillModel, mu: Vec<f64>) -> SkillModel {
-    let mut parts = ModelParts::new(3, mu, model.sigma().to_vec(), model.stiffness().to_vec(), model.mean_samples(), model.dt());
+    let mut parts = ModelParts::new(
+        3,
+        mu,
+        model.sigma().to_vec(),
+        model.stiffness().to_vec(),
+        model.mean_samples(),
+        model.dt(),
+    );
     parts.orientation = model.orientations().map(<[_]>::to_vec);
     parts.params = model.params().clone();
     parts.mean_start = model.mean_start().to_vec();
@@ -61,25 +89,42 @@ fn claim1_stochastic_reproductions_vary_like_the_demonstrations() {
     let resample = |d: &tact::skill::Demonstration| -> Vec<Vector3<f64>> {
         let p = d.position();
         let t = d.samples();
-        (0..steps).map(|i| {
-            let k = ((i as f64 / steps as f64) * (t - 1) as f64).round() as usize;
-            Vector3::new(p[3 * k], p[3 * k + 1], p[3 * k + 2])
-        }).collect()
+        (0..steps)
+            .map(|i| {
+                let k = ((i as f64 / steps as f64) * (t - 1) as f64).round() as usize;
+                Vector3::new(p[3 * k], p[3 * k + 1], p[3 * k + 2])
+            })
+            .collect()
     };
     let demo_paths: Vec<_> = demos.iter().map(resample).collect();
-    let (demo_mid, demo_end) = (spread(&demo_paths, steps, 0.35, 0.6), spread(&demo_paths, steps, 0.9, 1.0));
+    let (demo_mid, demo_end) = (
+        spread(&demo_paths, steps, 0.35, 0.6),
+        spread(&demo_paths, steps, 0.9, 1.0),
+    );
     for kind in MODES {
         let mut rng = StdRng::seed_from_u64(3);
         let mut paths = Vec::new();
         for _ in 0..6 {
             let mu = base.skill.sample_attractors(&mut rng).unwrap();
             let skill = Arc::new(with_attractors(&base.skill, mu));
-            let s = TaskSetup { skill, ..base.clone() };
+            let s = TaskSetup {
+                skill,
+                ..base.clone()
+            };
             paths.push(run_scenario(&s, kind, Scenario::None, None).tool_path);
         }
-        let (mid, end) = (spread(&paths, steps, 0.35, 0.6), spread(&paths, steps, 0.9, 1.0));
-        println!("{}: reproductions spread {:.1} mm mid-transport, {:.1} mm at the end; demonstrations {:.1} mm and {:.1} mm",
-            kind.name(), mid * 1e3, end * 1e3, demo_mid * 1e3, demo_end * 1e3);
+        let (mid, end) = (
+            spread(&paths, steps, 0.35, 0.6),
+            spread(&paths, steps, 0.9, 1.0),
+        );
+        println!(
+            "{}: reproductions spread {:.1} mm mid-transport, {:.1} mm at the end; demonstrations {:.1} mm and {:.1} mm",
+            kind.name(),
+            mid * 1e3,
+            end * 1e3,
+            demo_mid * 1e3,
+            demo_end * 1e3
+        );
         // Margin: the spread in transport is at least 3 times the spread at the end, as in the
         // demonstrations (where it is far more).
         assert!(demo_mid > 3.0 * demo_end);
@@ -89,15 +134,31 @@ fn claim1_stochastic_reproductions_vary_like_the_demonstrations() {
 
 /// Deflection of the tool under a small constant push along `dir` over `window` (fractions of the
 /// movement), against the undisturbed run: the mean distance between the two paths over the window.
-fn deflection(setup: &TaskSetup, kind: ControllerKind, reference: &RunResult, force: Vector3<f64>, window: (f64, f64)) -> f64 {
+fn deflection(
+    setup: &TaskSetup,
+    kind: ControllerKind,
+    reference: &RunResult,
+    force: Vector3<f64>,
+    window: (f64, f64),
+) -> f64 {
     let mut controller = build_controller(kind, setup, &ControllerOptions::default()).unwrap();
     let mut plan = ScenarioPlan::new(Scenario::None, setup.duration(), &reference.tool_path);
     let (a, b) = (window.0 * setup.duration(), window.1 * setup.duration());
     plan.push = Some((force, a, b));
-    let r = run(setup, controller.as_mut(), &plan, Some(&reference.tool_path), &RunSettings::default()).unwrap();
+    let r = run(
+        setup,
+        controller.as_mut(),
+        &plan,
+        Some(&reference.tool_path),
+        &RunSettings::default(),
+    )
+    .unwrap();
     // Settled part of the window: its second half.
     let (i0, i1) = (((a + b) / 2.0 / 0.001) as usize, (b / 0.001) as usize);
-    (i0..i1).map(|i| (r.tool_path[i] - reference.tool_path[i]).norm()).sum::<f64>() / (i1 - i0) as f64
+    (i0..i1)
+        .map(|i| (r.tool_path[i] - reference.tool_path[i]).norm())
+        .sum::<f64>()
+        / (i1 - i0) as f64
 }
 
 /// Claim 2 (Fig. 4): the tray task is compliant in transport and stiff near the end. The learned
@@ -123,9 +184,18 @@ fn claim2_tray_is_compliant_in_transport_and_stiff_at_the_end() {
         // The same 5 N push along the softest direction of each phase.
         let transport = deflection(&s, kind, &reference, 5.0 * mid_dir, (0.35, 0.55));
         let final_part = deflection(&s, kind, &reference, 5.0 * end_dir, (0.85, 1.05));
-        println!("{}: 5 N push deflects the tray {:.1} mm in transport, {:.1} mm at the end", kind.name(), transport * 1e3, final_part * 1e3);
+        println!(
+            "{}: 5 N push deflects the tray {:.1} mm in transport, {:.1} mm at the end",
+            kind.name(),
+            transport * 1e3,
+            final_part * 1e3
+        );
         // Margin: the same push deflects at least 1.2 times more in transport.
-        assert!(transport > 1.2 * final_part, "{}: {transport} vs {final_part}", kind.name());
+        assert!(
+            transport > 1.2 * final_part,
+            "{}: {transport} vs {final_part}",
+            kind.name()
+        );
     }
 }
 
@@ -143,7 +213,10 @@ fn claim3_ironing_is_stiff_vertically_and_compliant_in_the_plane() {
         let stiffest = e.eigenvectors.column(e.eigenvalues.imax()).into_owned();
         // Margin: the stiffest axis is within 5° of vertical at every tenth of the movement.
         let angle = stiffest.z.abs().clamp(0.0, 1.0).acos().to_degrees();
-        assert!(angle < 5.0, "t = {t:.2}: stiffest axis {angle:.1}° from vertical");
+        assert!(
+            angle < 5.0,
+            "t = {t:.2}: stiffest axis {angle:.1}° from vertical"
+        );
     }
 }
 
@@ -154,7 +227,9 @@ fn claims4_5_6_intrusions_on_the_tray() {
     let s = setup(Task::Tray);
     for kind in MODES {
         let reference = run_scenario(&s, kind, Scenario::None, None);
-        let dev = |head_at, gaze| run_scenario(&s, kind, intrude(head_at, gaze), Some(&reference)).metrics;
+        let dev = |head_at, gaze| {
+            run_scenario(&s, kind, intrude(head_at, gaze), Some(&reference)).metrics
+        };
         let early_away = dev(tact::sim::scenario::EARLY, Gaze::Away);
         let late_away = dev(tact::sim::scenario::LATE, Gaze::Away);
         let early_toward = dev(tact::sim::scenario::EARLY, Gaze::Toward);
@@ -175,18 +250,45 @@ fn claims4_5_6_intrusions_on_the_tray() {
         // who stalls the clock near the goal, pushes for longer. What holds, and is checked: the early
         // user deviates the path at least as far as the late one (margin 0.95, for round-off of the
         // two runs' different timing).
-        assert!(early_away.max_deviation_m > 0.95 * late_away.max_deviation_m, "{}", kind.name());
+        assert!(
+            early_away.max_deviation_m > 0.95 * late_away.max_deviation_m,
+            "{}",
+            kind.name()
+        );
         // Claim 5, margin: looking away deviates at least 5 times as far as watching, early and late.
-        assert!(early_away.max_deviation_m > 5.0 * early_toward.max_deviation_m, "{}", kind.name());
-        assert!(late_away.max_deviation_m > 5.0 * late_toward.max_deviation_m, "{}", kind.name());
+        assert!(
+            early_away.max_deviation_m > 5.0 * early_toward.max_deviation_m,
+            "{}",
+            kind.name()
+        );
+        assert!(
+            late_away.max_deviation_m > 5.0 * late_toward.max_deviation_m,
+            "{}",
+            kind.name()
+        );
         // Claim 6, margins: α dips below 0.6 α_max near the user, the movement completes, at least 0.5 s
         // later than undisturbed, and ends within 2 cm of its goal.
         let alpha_max = 2.0;
-        assert!(early_away.min_phase_rate < 0.6 * alpha_max, "{}", kind.name());
-        let done = early_away.completion_time_s.expect("the movement completes");
+        assert!(
+            early_away.min_phase_rate < 0.6 * alpha_max,
+            "{}",
+            kind.name()
+        );
+        let done = early_away
+            .completion_time_s
+            .expect("the movement completes");
         let undisturbed = reference.metrics.completion_time_s.unwrap();
-        assert!(done > undisturbed + 0.5, "{}: {done} vs {undisturbed}", kind.name());
-        assert!(early_away.final_error_m < 0.02, "{}: {}", kind.name(), early_away.final_error_m);
+        assert!(
+            done > undisturbed + 0.5,
+            "{}: {done} vs {undisturbed}",
+            kind.name()
+        );
+        assert!(
+            early_away.final_error_m < 0.02,
+            "{}: {}",
+            kind.name(),
+            early_away.final_error_m
+        );
     }
 }
 
@@ -197,10 +299,30 @@ fn claim7_ironing_yields_more_to_a_parallel_push() {
     let s = setup(Task::Ironing);
     for kind in MODES {
         let reference = run_scenario(&s, kind, Scenario::None, None);
-        let push = |direction| run_scenario(&s, kind, Scenario::Push { force: 10.0, direction }, Some(&reference)).metrics;
+        let push = |direction| {
+            run_scenario(
+                &s,
+                kind,
+                Scenario::Push {
+                    force: 10.0,
+                    direction,
+                },
+                Some(&reference),
+            )
+            .metrics
+        };
         let (parallel, vertical) = (push(PushDirection::Parallel), push(PushDirection::Vertical));
-        println!("{}: 10 N push deforms the motion {:.1} mm parallel, {:.1} mm vertical", kind.name(), parallel.max_deviation_m * 1e3, vertical.max_deviation_m * 1e3);
+        println!(
+            "{}: 10 N push deforms the motion {:.1} mm parallel, {:.1} mm vertical",
+            kind.name(),
+            parallel.max_deviation_m * 1e3,
+            vertical.max_deviation_m * 1e3
+        );
         // Margin: at least 1.2 times more in the plane.
-        assert!(parallel.max_deviation_m > 1.2 * vertical.max_deviation_m, "{}", kind.name());
+        assert!(
+            parallel.max_deviation_m > 1.2 * vertical.max_deviation_m,
+            "{}",
+            kind.name()
+        );
     }
 }
