@@ -9,7 +9,8 @@ use rand::rngs::StdRng;
 use tact::sim::controllers::{ControllerKind, ControllerOptions, build_controller};
 use tact::sim::run::{RunResult, RunSettings, TaskSetup, run};
 use tact::sim::scenario::{Gaze, PushDirection, Scenario, ScenarioPlan};
-use tact::skill::{ModelParts, SkillModel, Task};
+use tact::skill::Task;
+use tact_figures::measure::{resample, spread};
 
 /// The modes every claim is checked under.
 const MODES: [ControllerKind; 2] = [ControllerKind::Superposition, ControllerKind::QpStrict];
@@ -46,39 +47,6 @@ fn intrude(head_at: f64, gaze: Gaze) -> Scenario {
     }
 }
 
-/// Standard deviation across runs of the tool position at each time, averaged over the samples of
-/// the window [a, b) of the movement (fractions of the nominal duration).
-fn spread(paths: &[Vec<Vector3<f64>>], steps: usize, a: f64, b: f64) -> f64 {
-    let (i0, i1) = ((a * steps as f64) as usize, (b * steps as f64) as usize);
-    let mut total = 0.0;
-    for i in i0..i1 {
-        let mean: Vector3<f64> =
-            paths.iter().map(|p| p[i]).sum::<Vector3<f64>>() / paths.len() as f64;
-        let var = paths
-            .iter()
-            .map(|p| (p[i] - mean).norm_squared())
-            .sum::<f64>()
-            / (paths.len() - 1) as f64;
-        total += var.sqrt();
-    }
-    total / (i1 - i0) as f64
-}
-
-fn with_attractors(model: &SkillModel, mu: Vec<f64>) -> SkillModel {
-    let mut parts = ModelParts::new(
-        3,
-        mu,
-        model.sigma().to_vec(),
-        model.stiffness().to_vec(),
-        model.mean_samples(),
-        model.dt(),
-    );
-    parts.orientation = model.orientations().map(<[_]>::to_vec);
-    parts.params = model.params().clone();
-    parts.mean_start = model.mean_start().to_vec();
-    SkillModel::from_parts(parts).unwrap()
-}
-
 /// Claim 1 (Fig. 3): stochastic reproductions on the robot vary along the movement like the
 /// demonstrations: loose in transport, tight at the end.
 #[test]
@@ -86,17 +54,7 @@ fn claim1_stochastic_reproductions_vary_like_the_demonstrations() {
     let base = setup(Task::Tray);
     let demos = tact::skill::synthetic::generate(Task::Tray, 7, 1).unwrap();
     let steps = (base.duration() / 0.001) as usize;
-    let resample = |d: &tact::skill::Demonstration| -> Vec<Vector3<f64>> {
-        let p = d.position();
-        let t = d.samples();
-        (0..steps)
-            .map(|i| {
-                let k = ((i as f64 / steps as f64) * (t - 1) as f64).round() as usize;
-                Vector3::new(p[3 * k], p[3 * k + 1], p[3 * k + 2])
-            })
-            .collect()
-    };
-    let demo_paths: Vec<_> = demos.iter().map(resample).collect();
+    let demo_paths: Vec<_> = demos.iter().map(|d| resample(d, steps)).collect();
     let (demo_mid, demo_end) = (
         spread(&demo_paths, steps, 0.35, 0.6),
         spread(&demo_paths, steps, 0.9, 1.0),
@@ -106,7 +64,7 @@ fn claim1_stochastic_reproductions_vary_like_the_demonstrations() {
         let mut paths = Vec::new();
         for _ in 0..6 {
             let mu = base.skill.sample_attractors(&mut rng).unwrap();
-            let skill = Arc::new(with_attractors(&base.skill, mu));
+            let skill = Arc::new(tact_figures::sim::with_attractors(&base.skill, mu).unwrap());
             let s = TaskSetup {
                 skill,
                 ..base.clone()

@@ -1,26 +1,11 @@
 //! `tact simulate` through the built binary: what it writes, and its errors.
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn tact(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tact"))
-        .args(args)
-        .output()
-        .expect("the tact binary runs")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
+mod common;
+use common::{fails_with, tact, text};
 
 fn out_dir(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("cli_simulate_{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    common::out_dir("cli_simulate", name)
 }
 
 /// The message `build_controller` gives while mode (b) is not there yet.
@@ -234,15 +219,6 @@ fn mode_b_with_the_barrier() {
         header.len() > 21,
         "mode (b) logs its own fields: {header:?}"
     );
-}
-
-fn fails_with(args: &[&str], needles: &[&str]) {
-    let o = tact(args);
-    let t = text(&o);
-    assert!(!o.status.success(), "{args:?} should fail: {t}");
-    for n in needles {
-        assert!(t.contains(n), "{args:?}: `{n}` missing from: {t}");
-    }
 }
 
 #[test]

@@ -1,26 +1,12 @@
 //! `tact study` and `tact study merge` through the built binary.
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn tact(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tact"))
-        .args(args)
-        .output()
-        .expect("the tact binary runs")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
+mod common;
+use common::{fails_with, tact, text};
 
 fn out_dir(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("cli_study_{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    common::out_dir("cli_study", name)
 }
 
 fn s(p: &Path) -> &str {
@@ -290,15 +276,6 @@ fn study_of_both_modes() {
             "qp-strict+barrier"
         ]
     );
-}
-
-fn fails_with(args: &[&str], needles: &[&str]) {
-    let o = tact(args);
-    let t = text(&o);
-    assert!(!o.status.success(), "{args:?} should fail: {t}");
-    for n in needles {
-        assert!(t.contains(n), "{args:?}: `{n}` missing from: {t}");
-    }
 }
 
 #[test]

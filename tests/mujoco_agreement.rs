@@ -188,8 +188,8 @@ fn kinematics_and_dynamics_agree_with_mujoco() {
         // MuJoCo: τ = M(q)q̈ + C (mj_rne, without armature) + armature·q̈ − Σ Jᵀ w.
         let mut expected = vec![0.0; n];
         mjd.rne_into(true, &mut expected);
-        for i in 0..n {
-            expected[i] += wam::ARMATURE[i] * s.qdd[i];
+        for ((e, a), qdd) in expected.iter_mut().zip(wam::ARMATURE).zip(&s.qdd) {
+            *e += a * qdd;
         }
         data.clear_external_wrenches();
         kinematics::forward_kinematics(&model, &mut data, &s.q);
@@ -212,8 +212,8 @@ fn kinematics_and_dynamics_agree_with_mujoco() {
                 &mut generalized,
             )
             .unwrap();
-            for i in 0..n {
-                expected[i] -= generalized[i];
+            for (e, g) in expected.iter_mut().zip(&generalized) {
+                *e -= g;
             }
         }
         let tau = rnea::rnea(&model, &mut data, &s.q, &s.qd, &s.qdd);
