@@ -456,9 +456,13 @@ impl Prioritized {
             input.safety.jdot_qdot.copy_from_slice(a.as_slice());
         }
 
-        // Dynamics (the calls recompute this cycle's kinematics at the same q).
-        input.mass.copy_from(crba::mass_matrix(&robot, data, q));
-        input.bias.copy_from(rnea::bias_forces(&robot, data, q, qd));
+        // Dynamics, from the kinematics the front end computed this cycle at the same q.
+        input
+            .mass
+            .copy_from(crba::mass_matrix_at_current_kinematics(&robot, data));
+        input
+            .bias
+            .copy_from(rnea::bias_forces_at_current_kinematics(&robot, data, qd));
 
         // M⁻¹(J_Tᵀ F_T − D q̇) and M⁻¹ J_Oᵀ f_O. If M cannot be factored the targets become NaN and the
         // QP falls back (counted as a non-finite input).

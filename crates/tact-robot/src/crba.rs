@@ -37,6 +37,14 @@ fn motion_transform(rotation: &Matrix3<f64>, t: &Vector3<f64>) -> Matrix6<f64> {
 /// M(q), the n×n joint-space mass matrix, with the armature on its diagonal. Kept in `data`.
 pub fn mass_matrix<'a>(model: &RobotModel, data: &'a mut RobotData, q: &[f64]) -> &'a DMatrix<f64> {
     forward_kinematics(model, data, q);
+    mass_matrix_at_current_kinematics(model, data)
+}
+
+/// M(q) from link poses that a [`forward_kinematics`] call at q has already computed.
+pub fn mass_matrix_at_current_kinematics<'a>(
+    model: &RobotModel,
+    data: &'a mut RobotData,
+) -> &'a DMatrix<f64> {
     for (i, link) in model.links.iter().enumerate() {
         data.composite_inertia[i] = spatial_inertia(&link.inertia);
     }

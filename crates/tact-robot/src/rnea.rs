@@ -28,8 +28,18 @@ pub fn bias_forces<'a>(
     q: &[f64],
     qd: &[f64],
 ) -> &'a DVector<f64> {
+    forward_kinematics(model, data, q);
+    bias_forces_at_current_kinematics(model, data, qd)
+}
+
+/// h(q, q̇) from link poses that a [`forward_kinematics`] call at q has already computed.
+pub fn bias_forces_at_current_kinematics<'a>(
+    model: &RobotModel,
+    data: &'a mut RobotData,
+    qd: &[f64],
+) -> &'a DVector<f64> {
     let zeros = std::mem::take(&mut data.zeros);
-    run(model, data, q, qd, zeros.as_slice(), true, false);
+    rnea_from_kinematics(model, data, qd, zeros.as_slice(), true, false);
     data.zeros = zeros;
     data.bias_forces.copy_from(&data.tau);
     &data.bias_forces
