@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
 use tact::skill::{
-    Blend, CovarianceNormalisation, LearnParams, ReproduceOptions, SkillError, SkillModel, Task,
+    Blend, CovarianceNormalisation, LearnParams, RegScale, ReproduceOptions, SkillError, SkillModel, Task,
     demos_io, learn as learn_model, synthetic,
 };
 
@@ -66,9 +66,15 @@ pub struct LearnArgs {
     /// Normalisation of the residual covariance, eq. (3).
     #[arg(long, value_enum, default_value = "n-1")]
     pub cov_norm: CovNorm,
-    /// ρ, the regularisation in W_i = (Σ_i + ρI)^{-1} (0: paper-literal).
-    #[arg(long, default_value_t = 1e-3)]
-    pub reg: f64,
+    /// ρ in squared units of the data, the authors' form: W_i = (Σ_i + ρI)^{-1}. `--reg 1e-3` equals the
+    /// authors' code; 0 is paper-literal. Without --reg and --reg-rel the regularisation is relative (3e-5).
+    #[arg(long, conflicts_with = "reg_rel")]
+    pub reg: Option<f64>,
+    /// ρ relative to the data's own scale s² (the per-axis variance of every position sample): ρ·s² is added,
+    /// so the same demonstrations in another unit of length learn the same stiffness. Default 3e-5, the
+    /// authors' 1e-3 at their handwriting's scale.
+    #[arg(long)]
+    pub reg_rel: Option<f64>,
 }
 
 #[derive(Args)]
@@ -130,7 +136,15 @@ pub fn learn(args: &LearnArgs) -> anyhow::Result<()> {
             CovNorm::NMinusOne => CovarianceNormalisation::NMinusOne,
             CovNorm::N => CovarianceNormalisation::N,
         },
-        reg: args.reg,
+        reg: args
+            .reg
+            .or(args.reg_rel)
+            .unwrap_or(tact::skill::params::DEFAULT_RELATIVE_REG),
+        reg_scale: if args.reg.is_some() {
+            RegScale::Absolute
+        } else {
+            RegScale::Relative
+        },
     };
     let model = learn_model(&demos, &params).map_err(|e| match e {
         SkillError::TooFewStates { .. } | SkillError::TooManyStates { .. } => {
@@ -187,7 +201,6 @@ pub fn reproduce(args: &ReproduceArgs) -> anyhow::Result<()> {
     let opts = ReproduceOptions {
         steps: args.steps,
         dt: args.dt,
-        alpha: None,
         start,
         blend: match args.blend {
             BlendArg::PerState => Blend::PerState,

@@ -15,13 +15,14 @@ pub mod orientation;
 pub mod params;
 pub mod planar;
 pub mod prioritized;
+pub mod sizing;
 pub mod superposition;
 pub mod task;
 
 pub use error::ControlError;
 pub use interface::{Controller, CycleInput, InputFault, Telemetry};
 pub use params::ControllerParams;
-pub use prioritized::{Prioritized, PrioritizedParams};
+pub use prioritized::{Prioritized, PrioritizedParams, TaskWeight};
 pub use superposition::Superposition;
 pub use tact_risk::{HeadPose, HeadSample, TrackingStatus};
 pub use task::TaskSpace;

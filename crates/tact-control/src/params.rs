@@ -5,8 +5,9 @@ use tact_skill::Blend;
 /// Parameters shared by every control mode. `Default` gives the documented defaults.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControllerParams {
-    /// m_T, the virtual mass of the task force f_T = m_T x̂̈ [kg]. Default 2.0, of the order of the WAM's
-    /// operational-space inertia at the tool plate in its working poses.
+    /// m_T, the virtual mass of the task force f_T = m_T x̂̈ [kg]. Default 1.6 kg, the mean eigenvalue of
+    /// the WAM's operational-space inertia at the controlled point over the tasks' poses
+    /// ([`crate::sizing`]).
     pub virtual_mass: f64,
     /// κ^V of eq. (1) [1/s]. `None` (the default) keeps the value the skill was learned with.
     pub damping: Option<f64>,
@@ -36,7 +37,7 @@ pub struct ControllerParams {
 impl Default for ControllerParams {
     fn default() -> Self {
         Self {
-            virtual_mass: 2.0,
+            virtual_mass: crate::sizing::WAM.virtual_mass,
             damping: None,
             orientation_stiffness: 10.0,
             orientation_damping: 1.0,

@@ -118,12 +118,12 @@ impl PlanarHead {
 /// How the phase clock is integrated over a step (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum PhaseIntegration {
-    /// `tact_risk::PhaseClock`: s ← s·exp(−α dt), t advances by exactly (1 − r) dt (default; SPEC.md
-    /// section 2).
+    /// `tact_risk::PhaseClock`: s ← s·exp(−α dt), t advances by exactly (1 − r)·c·dt, c the skill's
+    /// training scale (default; SPEC.md section 2).
     #[default]
     Exact,
-    /// `tact_skill::PhaseClock`: s ← s(1 − α dt), the canonical system of training and of the skill crate's
-    /// reproduction.
+    /// `tact_skill::PhaseClock::for_training`: the skill crate's reproduction clock, c·dt per step scaled by
+    /// the phase rate (at the demonstrations' own period, the authors' s ← s(1 − α dt)).
     Discrete,
 }
 
@@ -265,7 +265,7 @@ pub fn run(model: &SkillModel, scenario: &PlanarScenario) -> Result<PlanarRun, P
     positive("duration", duration)?;
     let steps = ((duration / scenario.dt).round() as usize).max(1);
     let indicator = RiskIndicator::new(scenario.risk_params())?;
-    let mut clock = Clock::new(scenario.clock, scenario.max_phase_rate, scenario.dt)?;
+    let mut clock = Clock::new(scenario.clock, model, scenario.max_phase_rate, scenario.dt)?;
     let pose = scenario.head.as_ref().map(PlanarHead::pose);
     if let Some(p) = &pose {
         let finite = p.position.iter().all(|c| c.is_finite());
@@ -345,26 +345,36 @@ pub fn movement_duration(model: &SkillModel) -> f64 {
 
 enum Clock {
     Exact(PhaseClock, f64),
-    Discrete(tact_skill::PhaseClock),
+    /// The skill crate's clock and the ratio α_model/α_max that turns a phase rate into its own.
+    Discrete(tact_skill::PhaseClock, f64),
 }
 
 impl Clock {
-    fn new(kind: PhaseIntegration, max_phase_rate: f64, dt: f64) -> Result<Self, PlanarError> {
+    fn new(
+        kind: PhaseIntegration,
+        model: &SkillModel,
+        max_phase_rate: f64,
+        dt: f64,
+    ) -> Result<Self, PlanarError> {
         Ok(match kind {
-            PhaseIntegration::Exact => Clock::Exact(
-                PhaseClock::new(max_phase_rate, ClockSettings::default())?,
-                dt,
-            ),
-            PhaseIntegration::Discrete => {
-                Clock::Discrete(tact_skill::PhaseClock::new(max_phase_rate, dt)?)
+            PhaseIntegration::Exact => {
+                let settings = ClockSettings {
+                    time_scale: model.phase_time_scale(),
+                    ..ClockSettings::default()
+                };
+                Clock::Exact(PhaseClock::new(max_phase_rate, settings)?, dt)
             }
+            PhaseIntegration::Discrete => Clock::Discrete(
+                tact_skill::PhaseClock::for_training(model.alpha(), model.dt(), dt)?,
+                model.alpha() / max_phase_rate,
+            ),
         })
     }
 
     fn time(&self) -> f64 {
         match self {
             Clock::Exact(c, _) => c.phase_time(),
-            Clock::Discrete(c) => c.time(),
+            Clock::Discrete(c, _) => c.time(),
         }
     }
 
@@ -373,7 +383,7 @@ impl Clock {
             Clock::Exact(c, dt) => {
                 c.advance(phase_rate, *dt);
             }
-            Clock::Discrete(c) => c.advance_at(phase_rate),
+            Clock::Discrete(c, ratio) => c.advance_at(phase_rate * *ratio),
         }
     }
 }

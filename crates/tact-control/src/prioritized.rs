@@ -16,7 +16,8 @@
 //!   whose operational-space inertia Λ is far above m_T, a far stiffer task than the paper's, which
 //!   saturates the torques.
 //!   The task weight ([`TaskMetric::Inertia`], the default) is W_T = S (Λ/m_T) S with Λ = (J_T M⁻¹ J_Tᵀ)⁻¹
-//!   and S the square root of W_K = blockdiag(K̂(t)/κ_max, w_o I), the learned precision: when the task
+//!   and S the square root of W_K = blockdiag(W_lin, w_o I), W_lin the learned precision
+//!   (Σ̂(t) + ρI)⁻¹/λ_max ([`TaskWeight::Precision`]; [`TaskWeight::Stiffness`] uses K̂(t)/κ_max): when the task
 //!   cannot be met, it yields first where the demonstrations varied, and where the arm is light (a
 //!   residual is weighed as the wrench that would be missing). With [`TaskMetric::Plain`] the rad/s² of
 //!   the light wrist weigh like m/s² of the whole arm, and when a limit binds the task chases the wrist's
@@ -121,9 +122,24 @@ pub enum TaskMetric {
     /// which the arm itself resolves a constraint (Gauss' principle).
     #[default]
     Inertia,
-    /// W_T = W_K = blockdiag(K̂(t)/κ_max, w_o I): acceleration residuals as they are (m/s² and rad/s²
-    /// mixed).
+    /// W_T = W_K = blockdiag(W_lin, w_o I): acceleration residuals as they are (m/s² and rad/s² mixed).
     Plain,
+}
+
+/// What the task level's weight W_K is made of: how much each direction of the tool's residual costs, by
+/// phase.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum TaskWeight {
+    /// The learned precision, as SPEC.md section 4 level 3 says: W_K = (Σ̂(t) + ρI)⁻¹/λ_max with ρ the
+    /// regularisation the skill was learned with (in data units) and λ_max the largest eigenvalue of any
+    /// (Σ_i^x + ρI)⁻¹, so W_K ∈ (0, 1] keeps the contrast between phases and directions that the
+    /// demonstrations show (three orders of magnitude on the synthetic tasks). The default: the task yields
+    /// first, and far more, where the demonstrations varied.
+    #[default]
+    Precision,
+    /// The rescaled stiffness W_K = K̂(t)/κ_max, eigenvalues in [κ_min/κ_max, 1] (the first version of this
+    /// controller): the contrast is at most κ_max/κ_min.
+    Stiffness,
 }
 
 /// Parameters of mode (b) beyond [`ControllerParams`].
@@ -156,8 +172,10 @@ pub struct PrioritizedParams {
     pub orientation_gains: (f64, f64),
     /// The metric of the task residual. Default [`TaskMetric::Inertia`].
     pub task_metric: TaskMetric,
-    /// Weight w_o of the angular rows in W_K = blockdiag(K̂(t)/κ_max, w_o I) (the linear rows have
-    /// K̂(t)/κ_max, eigenvalues in [κ_min/κ_max, 1]). Default 1.
+    /// What the linear rows of W_K are made of. Default [`TaskWeight::Precision`].
+    pub task_weight: TaskWeight,
+    /// Weight w_o of the angular rows in W_K = blockdiag(W_lin, w_o I) (the linear rows W_lin as
+    /// [`TaskWeight`] says, eigenvalues in (0, 1]). Default 1.
     pub orientation_weight: f64,
     /// Torque-rate limit, as a fraction of each joint's effort limit per cycle. Default 0.05 (the
     /// full range in 20 ms).
@@ -196,10 +214,41 @@ impl Default for PrioritizedParams {
             barrier_head_velocity: true,
             orientation_gains: (100.0, 20.0),
             task_metric: TaskMetric::default(),
+            task_weight: TaskWeight::default(),
             orientation_weight: 1.0,
             rate_limit_fraction: 0.05,
             posture_gains: (25.0, 10.0),
         }
+    }
+}
+
+/// The linear rows of W_K at phase time `t` (see [`TaskWeight`]); the identity where the skill gives nothing
+/// usable (a conservative weight: every direction as dear as the stiffest).
+fn task_weight(skill: &SkillModel, kind: TaskWeight, t: f64) -> Matrix3<f64> {
+    let mut m = [0.0; 9];
+    let w = match kind {
+        TaskWeight::Stiffness => skill
+            .stiffness_at(t, &mut m)
+            .ok()
+            .map(|_| Matrix3::from_row_slice(&m) / skill.params().kp_max),
+        TaskWeight::Precision => skill.covariance_at(t, &mut m).ok().and_then(|_| {
+            let (_, lambda_max) = skill.lambda_range();
+            let reg = skill.absolute_reg();
+            let sigma = Matrix3::from_row_slice(&m);
+            // A hand-built model carries no ρ: 1e-9 of Σ̂'s scale keeps the inverse defined.
+            let reg = if reg.is_finite() { reg } else { 1e-9 * sigma.trace().abs() };
+            let precision = (sigma + reg * Matrix3::identity()).try_inverse()?;
+            let scale = if lambda_max.is_finite() && lambda_max > 0.0 {
+                lambda_max
+            } else {
+                precision.symmetric_eigen().eigenvalues.max()
+            };
+            Some(precision / scale)
+        }),
+    };
+    match w {
+        Some(w) if w.iter().all(|v| v.is_finite()) => w,
+        _ => Matrix3::identity(),
     }
 }
 
@@ -521,15 +570,8 @@ impl Prioritized {
                 }
             }
         }
-        // W_K = blockdiag(K̂(t)/κ_max, w_o I): the learned precision.
-        let mut k = [0.0; 9];
-        let kmax = skill.params().kp_max;
-        let ok = skill.stiffness_at(phase_time, &mut k).is_ok();
-        let khat = if ok {
-            Matrix3::from_row_slice(&k) / kmax
-        } else {
-            Matrix3::identity()
-        };
+        // W_K = blockdiag(W_lin, w_o I).
+        let khat = task_weight(&skill, self.params.task_weight, phase_time);
         let wo = self.params.orientation_weight;
         match self.params.task_metric {
             TaskMetric::Plain => {

@@ -84,8 +84,11 @@ impl TaskSpace {
         if let Some(kv) = params.damping {
             non_negative(kv, "damping")?;
         }
+        // The clock reads the skill: its phase time runs at the skill's training scale (one clock).
+        let mut monitor_settings = params.monitor;
+        monitor_settings.clock.time_scale = skill.phase_time_scale();
         let monitor =
-            RiskMonitor::new(params.monitor).map_err(|e| ControlError::Risk(e.to_string()))?;
+            RiskMonitor::new(monitor_settings).map_err(|e| ControlError::Risk(e.to_string()))?;
         let data = RobotData::new(&robot);
         Ok(Self {
             robot,

@@ -12,7 +12,10 @@
 //!
 //! A step of length dt with α held constant is integrated exactly: s ← s·exp(−α dt), which in phase time
 //! is t ← t + (α/α_max)·dt. With a constant r the phase time therefore advances by exactly (1 − r)·dt per
-//! step (to rounding), whatever dt is. The clock stores t, i.e. −ln(s)/α_max, rather than s: s underflows
+//! step (to rounding), whatever dt is. [`ClockSettings::time_scale`] c multiplies that step: the skill's
+//! training clock gives the sample n periods after the start the phase time c·n·dt_demo (c = 1.0101 at
+//! α = 2/s and 10 ms samples), so with c set from the skill the undisturbed movement takes the demonstrations'
+//! own duration at any control rate. The clock stores t, i.e. −ln(s)/α_max, rather than s: s underflows
 //! to zero at t ≈ 745/α_max (≈ 6 min at α_max = 2), but t does not, and no −ln(0) is ever taken.
 //! [`PhaseClock::phase`] returns s = exp(−α_max t), which may be 0.
 //!
@@ -28,20 +31,27 @@ pub struct ClockSettings {
     /// beyond any movement (at that magnitude a 1 ms step is still resolved to 1e-7 relative). Set it to
     /// the movement's duration to hold the clock at the end of the movement.
     pub max_phase_time: f64,
+    /// Phase time per second of real time at r = 0: the skill's training clock scale
+    /// c = −ln(1 − α dt)/(α dt) (`tact_skill::phase::time_scale`), so that the phase time describes the
+    /// demonstrations' own time whatever the control period. Default 1 (phase time is real time); the
+    /// controllers set it from their skill.
+    pub time_scale: f64,
 }
 
 impl Default for ClockSettings {
     fn default() -> Self {
         Self {
             max_phase_time: 1e9,
+            time_scale: 1.0,
         }
     }
 }
 
 impl ClockSettings {
-    /// Checks that `max_phase_time` is finite and > 0.
+    /// Checks that `max_phase_time` and `time_scale` are finite and > 0.
     pub fn validate(&self) -> Result<(), SettingsError> {
-        require_positive("max_phase_time", self.max_phase_time)
+        require_positive("max_phase_time", self.max_phase_time)?;
+        require_positive("time_scale", self.time_scale)
     }
 }
 
@@ -108,7 +118,7 @@ impl PhaseClock {
             0.0
         };
         let dt = if dt.is_finite() { dt.max(0.0) } else { 0.0 };
-        self.advance_by(rate * dt, rate)
+        self.advance_by(rate * dt * self.settings.time_scale, rate)
     }
 
     /// One step of length `dt` at the risk `risk` = r: α = (1 − r) α_max, so t ← t + (1 − r) dt.
@@ -120,7 +130,7 @@ impl PhaseClock {
             1.0 - risk.clamp(0.0, 1.0)
         };
         let dt = if dt.is_finite() { dt.max(0.0) } else { 0.0 };
-        self.advance_by(rate * dt, rate)
+        self.advance_by(rate * dt * self.settings.time_scale, rate)
     }
 
     fn advance_by(&mut self, phase_step: f64, rate: f64) -> f64 {
@@ -179,7 +189,8 @@ mod tests {
             PhaseClock::new(
                 2.0,
                 ClockSettings {
-                    max_phase_time: f64::NAN
+                    max_phase_time: f64::NAN,
+                    ..ClockSettings::default()
                 }
             )
             .is_err()
@@ -193,6 +204,22 @@ mod tests {
         clock.advance(1.5, 0.1);
         assert!((clock.phase() - (-0.15f64).exp()).abs() < 1e-15);
         assert!((clock.phase_time() - 0.075).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_time_scale_multiplies_every_step() {
+        let settings = ClockSettings {
+            time_scale: 1.0101,
+            ..ClockSettings::default()
+        };
+        let mut clock = PhaseClock::new(2.0, settings).unwrap();
+        clock.advance_at_risk(0.25, 0.002);
+        assert!((clock.phase_time() - 0.75 * 0.002 * 1.0101).abs() < 1e-18);
+        let bad = ClockSettings {
+            time_scale: 0.0,
+            ..ClockSettings::default()
+        };
+        assert!(PhaseClock::new(2.0, bad).is_err());
     }
 
     #[test]
@@ -220,6 +247,7 @@ mod tests {
             2.0,
             ClockSettings {
                 max_phase_time: 1.0,
+                ..ClockSettings::default()
             },
         )
         .unwrap();

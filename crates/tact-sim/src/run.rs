@@ -29,9 +29,22 @@ pub struct TaskSetup {
     pub q_start: Vec<f64>,
 }
 
+/// SPEC.md section 1's learning defaults with the stiffness range sized to the WAM
+/// ([`tact_control::sizing::WAM`]: [125, 1875] 1/s²) in place of the authors' 2-D [100, 200].
+pub fn wam_learn_params(states: usize) -> LearnParams {
+    let sizing = tact_control::sizing::WAM;
+    LearnParams {
+        states,
+        kp_min: sizing.stiffness_min,
+        kp_max: sizing.stiffness_max,
+        ..LearnParams::default()
+    }
+}
+
 /// Everything needed to learn and place a task.
 impl TaskSetup {
-    /// Learns `task` from `count` synthetic demonstrations (seeded) with the paper's number of states.
+    /// Learns `task` from `count` synthetic demonstrations (seeded) with the paper's number of states and
+    /// the WAM's stiffness range ([`wam_learn_params`]).
     pub fn synthetic(
         robot: Arc<RobotModel>,
         task: Task,
@@ -40,10 +53,7 @@ impl TaskSetup {
     ) -> Result<Self, SimError> {
         let demos =
             synthetic::generate(task, count, seed).map_err(|e| SimError::Setup(e.to_string()))?;
-        let params = LearnParams {
-            states: task.paper_states(),
-            ..LearnParams::default()
-        };
+        let params = wam_learn_params(task.paper_states());
         let skill = learn(&demos, &params).map_err(|e| SimError::Setup(e.to_string()))?;
         Self::from_skill(robot, task, Arc::new(skill))
     }
@@ -132,9 +142,9 @@ impl TaskSetup {
         })
     }
 
-    /// Nominal duration of the movement: T̄·dt [s].
+    /// Nominal duration of the movement: T̄·dt [s], the demonstrations' mean duration.
     pub fn duration(&self) -> f64 {
-        self.skill.mean_samples() * self.skill.dt()
+        self.skill.duration()
     }
 }
 
@@ -222,6 +232,7 @@ pub fn run_in_scene(
     let mut mocap = MotionCapture::new(settings.mocap, settings.seed);
     let mut kin = RobotData::new(robot);
     let duration = setup.duration();
+    let phase_duration = setup.skill.phase_duration();
     let dt = setup.scene.timestep;
     let max_steps =
         ((settings.max_time_factor * duration + settings.settle_time) / dt).ceil() as usize;
@@ -299,7 +310,7 @@ pub fn run_in_scene(
         {
             return Err(SimError::Diverged { time: t });
         }
-        if completed_at.is_none() && telemetry.phase_time >= duration {
+        if completed_at.is_none() && telemetry.phase_time >= phase_duration {
             completed_at = Some(t);
         }
         if completed_at.is_some_and(|c| t >= c + settings.settle_time) {

@@ -98,6 +98,10 @@ pub fn build_scene(robot: &RobotModel, urdf: &Path, spec: &SceneSpec) -> Result<
         .with_type(MjtGeomBase::mjGEOM_BOX)
         .with_size([spec.table_half_extents[0], spec.table_half_extents[1], 0.02])
         .with_rgba([0.55, 0.4, 0.3, 1.0])
+        // MuJoCo takes the larger of two geoms' friction coefficients: with the table at its default of 1,
+        // the iron's 0.1 (a sole gliding over a napkin) was ignored, and the table dragged the iron with up to
+        // its whole weight.
+        .with_friction([0.1, 0.005, 0.0001])
         .with_contype(1)
         .with_conaffinity(ROBOT_CONTACT_BIT | 1);
     if spec.object == TaskObject::Iron {

@@ -13,7 +13,10 @@
 //!    memory beyond the data: linear in N.
 //! 4. Residual covariances, eq. (3): e_j = H_{j,i}(Y_j − μ_i) for every sample j; Σ_i^x is their covariance,
 //!    centred on their own mean (two passes) and divided by N − 1 (default) or N.
-//! 5. Stiffness, eq. (4): W_i = (Σ_i^x + ρI)^{-1} = V_i Λ_i V_iᵀ (faer's symmetric eigendecomposition of
+//! 5. Stiffness, eq. (4): ρ in squared units of the data is `reg` itself ([`crate::RegScale::Absolute`], the
+//!    authors' form) or `reg`·s² ([`crate::RegScale::Relative`], the default), s² the per-axis variance of all
+//!    position samples around their mean, so that the learned K_i^P do not depend on the unit of length. Then
+//!    W_i = (Σ_i^x + ρI)^{-1} = V_i Λ_i V_iᵀ (faer's symmetric eigendecomposition of
 //!    Σ_i^x + ρI, whose eigenvalues invert to Λ_i), one global [λ_min, λ_max] over all eigenvalues of all states,
 //!    D_i = κ_min + (κ_max − κ_min)(Λ_i − λ_min)/(λ_max − λ_min), K_i^P = V_i D_i V_iᵀ (computed on and above
 //!    the diagonal and mirrored, so exactly symmetric). When λ_max − λ_min ≤ 1e-12·λ_max every eigenvalue maps
@@ -27,7 +30,7 @@ use crate::basis::TimeBasis;
 use crate::demonstration::Demonstration;
 use crate::error::{Origin, Result, SkillError};
 use crate::model::SkillModel;
-use crate::params::{CovarianceNormalisation, LearnParams};
+use crate::params::{CovarianceNormalisation, LearnParams, RegScale};
 use crate::phase;
 
 /// Rows streamed through one QR step.
@@ -45,6 +48,10 @@ pub(crate) struct Prepared {
     pub target: Vec<f64>,
     pub orientation: Option<Vec<[f64; 4]>>,
     pub start: Vec<f64>,
+    /// Per axis, the mean of the positions and the sum of their squared deviations from it (for the data's
+    /// scale s², combined over demonstrations without cancellation).
+    pub position_mean: Vec<f64>,
+    pub position_scatter: Vec<f64>,
 }
 
 /// The regression target Y = ẍ/κ^P + ẋ κ^V/κ^P + x of one demonstration.
@@ -58,6 +65,18 @@ pub fn regression_target(demo: &Demonstration, kp: f64, kv: f64) -> Vec<f64> {
 }
 
 pub(crate) fn prepare(demo: &Demonstration, params: &LearnParams) -> Prepared {
+    let (dim, samples) = (demo.dim(), demo.samples());
+    let x = demo.position();
+    let position_mean: Vec<f64> = (0..dim)
+        .map(|d| (0..samples).map(|n| x[n * dim + d]).sum::<f64>() / samples as f64)
+        .collect();
+    let position_scatter = (0..dim)
+        .map(|d| {
+            (0..samples)
+                .map(|n| (x[n * dim + d] - position_mean[d]).powi(2))
+                .sum()
+        })
+        .collect();
     Prepared {
         label: demo.label.clone(),
         origin: demo.origin.clone(),
@@ -67,7 +86,30 @@ pub(crate) fn prepare(demo: &Demonstration, params: &LearnParams) -> Prepared {
         target: regression_target(demo, params.kp, params.kv),
         orientation: demo.orientation().map(|o| o.to_vec()),
         start: demo.position()[..demo.dim()].to_vec(),
+        position_mean,
+        position_scatter,
     }
+}
+
+/// The data's scale s²: the variance of every position sample of every demonstration around their common
+/// mean, averaged over the axes (Chan's pairwise combination of the per-demonstration scatters). A scale
+/// below round-off of the positions themselves (demonstrations that never move) is 0.
+pub(crate) fn data_scale(demos: &[Prepared]) -> f64 {
+    let dim = demos.first().map_or(0, |p| p.dim);
+    let (mut count, mut mean, mut scatter) = (0.0, vec![0.0; dim], vec![0.0; dim]);
+    for p in demos {
+        let n = p.samples as f64;
+        let total = count + n;
+        for d in 0..dim {
+            let delta = p.position_mean[d] - mean[d];
+            mean[d] += delta * n / total;
+            scatter[d] += p.position_scatter[d] + delta * delta * count * n / total;
+        }
+        count = total;
+    }
+    let scale = scatter.iter().sum::<f64>() / (count * dim as f64);
+    let magnitude = mean.iter().map(|m| m * m).sum::<f64>() / dim as f64;
+    if scale > 1e-24 * magnitude { scale } else { 0.0 }
 }
 
 /// Checks a demonstration against the parameters and, if given, the first demonstration (dimension,
@@ -253,7 +295,16 @@ pub(crate) fn fit(demos: &[Prepared], params: &LearnParams) -> Result<SkillModel
         }
     }
 
-    let stiff = stiffness_from_covariances(&sigma, k, dim, params)?;
+    let scale = data_scale(demos);
+    let reg = params.absolute_reg(scale);
+    // Demonstrations that never move have no scale for a relative ρ, and no variability: nothing says where
+    // to yield, so every direction holds at κ_max (the degenerate range).
+    let unscaled = params.reg_scale == RegScale::Relative && params.reg > 0.0 && scale <= 0.0;
+    let stiff = if unscaled {
+        Stiffness::uniform(k, dim, params.kp_max)
+    } else {
+        stiffness_from_covariances(&sigma, k, dim, params, reg)?
+    };
 
     let orientation = first.orientation.as_ref().map(|_| {
         (0..k)
@@ -293,6 +344,7 @@ pub(crate) fn fit(demos: &[Prepared], params: &LearnParams) -> Result<SkillModel
         lambda_min: stiff.lambda_min,
         lambda_max: stiff.lambda_max,
         stiffness_range_degenerate: stiff.degenerate,
+        reg_absolute: reg,
     };
     model.check_finite()?;
     Ok(model)
@@ -352,6 +404,24 @@ pub(crate) struct Stiffness {
     pub degenerate: bool,
 }
 
+impl Stiffness {
+    /// κ I for every state, flagged degenerate.
+    fn uniform(k: usize, dim: usize, kappa: f64) -> Self {
+        let mut matrices = vec![0.0; k * dim * dim];
+        for i in 0..k {
+            for d in 0..dim {
+                matrices[i * dim * dim + d * dim + d] = kappa;
+            }
+        }
+        Stiffness {
+            matrices,
+            lambda_min: f64::NAN,
+            lambda_max: f64::NAN,
+            degenerate: true,
+        }
+    }
+}
+
 /// The symmetric eigendecomposition of a D×D row-major symmetric matrix: (eigenvalues ascending, eigenvectors
 /// as columns, row-major D×D).
 pub fn symmetric_eigen(a: &[f64], dim: usize) -> Result<(Vec<f64>, Vec<f64>)> {
@@ -366,12 +436,13 @@ pub fn symmetric_eigen(a: &[f64], dim: usize) -> Result<(Vec<f64>, Vec<f64>)> {
     Ok((values, vectors))
 }
 
-/// Eq. (4) with one global eigenvalue range over all states.
+/// Eq. (4) with one global eigenvalue range over all states; `reg` is ρ in squared units of the data.
 pub(crate) fn stiffness_from_covariances(
     sigma: &[f64],
     k: usize,
     dim: usize,
     params: &LearnParams,
+    reg: f64,
 ) -> Result<Stiffness> {
     let dd = dim * dim;
     let mut lambdas = Vec::with_capacity(k * dim);
@@ -379,7 +450,7 @@ pub(crate) fn stiffness_from_covariances(
     for i in 0..k {
         let mut a = sigma[i * dd..(i + 1) * dd].to_vec();
         for d in 0..dim {
-            a[d * dim + d] += params.reg;
+            a[d * dim + d] += reg;
         }
         let (vals, vecs) = symmetric_eigen(&a, dim)?;
         let largest = vals.iter().copied().fold(0.0, f64::max);

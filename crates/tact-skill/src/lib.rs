@@ -46,7 +46,7 @@ pub use error::{BufferLengthError, Origin, SkillError};
 pub use incremental::IncrementalLearner;
 pub use learn::learn;
 pub use model::{ModelParts, SkillModel};
-pub use params::{CovarianceNormalisation, LearnParams};
+pub use params::{CovarianceNormalisation, LearnParams, RegScale};
 pub use phase::PhaseClock;
 pub use reproduce::{Blend, ReproduceOptions, Trajectory};
 pub use synthetic::Task;

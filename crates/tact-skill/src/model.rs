@@ -10,9 +10,15 @@
 //!   "time_centres": [...], "time_variance": v, "dt": 0.01, "mean_samples": 300.0,
 //!   "demos": 7, "samples": 2100, "mean_start": [x, y, z],
 //!   "params": {"states": 6, "kp": 150.0, "kv": 20.0, "kp_min": 100.0, "kp_max": 200.0, "alpha": 2.0,
-//!              "cov_norm": "n-1", "reg": 0.001},
-//!   "lambda_min": .., "lambda_max": .., "stiffness_range_degenerate": false }
+//!              "cov_norm": "n-1", "reg": 3e-5, "reg_scale": "relative"},
+//!   "reg_absolute": 1.1e-6, "lambda_min": .., "lambda_max": .., "stiffness_range_degenerate": false }
 //! ```
+//!
+//! `params.reg_scale` says how `params.reg` was read ("relative" to the data's scale, or "absolute", the
+//! authors' form); `reg_absolute` is the ρ that was added, in squared units of the data (null for a model
+//! built by hand). A file without `reg_scale` (written before it existed) was learned with an absolute ρ and
+//! reads as "absolute".
+//!
 //! Numbers are written in serde_json's shortest round-trip form and read back with its exact
 //! (`float_roundtrip`) parser, so a saved and reloaded model is the same controller bit for bit. On load every
 //! shape is checked against `dim` and `states`, every number must be finite, `sigma` and `stiffness` must be
@@ -27,7 +33,7 @@ use serde_json::Value;
 use crate::basis::TimeBasis;
 use crate::error::{Result, SkillError};
 use crate::learn::symmetric_eigen;
-use crate::params::{CovarianceNormalisation, LearnParams};
+use crate::params::{CovarianceNormalisation, LearnParams, RegScale};
 
 /// A learned skill. Read-only after construction ([`crate::learn()`], [`SkillModel::from_parts`] or
 /// [`SkillModel::load`]); the evaluation API used every control cycle is in [`crate::reproduce`].
@@ -48,6 +54,8 @@ pub struct SkillModel {
     pub(crate) lambda_min: f64,
     pub(crate) lambda_max: f64,
     pub(crate) stiffness_range_degenerate: bool,
+    /// ρ as added to Σ_i^x, in squared units of the data (NaN for a hand-built model).
+    pub(crate) reg_absolute: f64,
 }
 
 /// The parts of a model built by hand (e.g. a known model in a test). Matrices are row-major and flattened:
@@ -116,6 +124,7 @@ impl SkillModel {
             lambda_min: f64::NAN,
             lambda_max: f64::NAN,
             stiffness_range_degenerate: false,
+            reg_absolute: f64::NAN,
         };
         model.validate(file)?;
         Ok(model)
@@ -202,6 +211,23 @@ impl SkillModel {
     /// λ_min and λ_max of eq. (4), over all eigenvalues of all W_i (NaN for a hand-built model).
     pub fn lambda_range(&self) -> (f64, f64) {
         (self.lambda_min, self.lambda_max)
+    }
+    /// The mean duration of the demonstrations, T̄·dt [s]: what an undisturbed reproduction takes.
+    pub fn duration(&self) -> f64 {
+        self.mean_samples * self.dt
+    }
+    /// Phase time per second of the demonstrations' time, c = −ln(1 − α dt)/(α dt)
+    /// ([`crate::phase::time_scale`]): the rate at which every clock that reads this skill advances.
+    pub fn phase_time_scale(&self) -> f64 {
+        crate::phase::time_scale(self.params.alpha, self.dt)
+    }
+    /// The phase time at the end of the mean demonstration, c·T̄·dt: the movement is complete there.
+    pub fn phase_duration(&self) -> f64 {
+        self.phase_time_scale() * self.duration()
+    }
+    /// ρ as it was added to Σ_i^x in eq. (4), in squared units of the data (NaN for a hand-built model).
+    pub fn absolute_reg(&self) -> f64 {
+        self.reg_absolute
     }
     /// True when λ_max − λ_min was too small to divide by and every eigenvalue of every K_i^P is κ_max.
     pub fn stiffness_range_degenerate(&self) -> bool {
@@ -374,6 +400,16 @@ impl SkillModel {
             alpha: pnum("alpha")?,
             cov_norm,
             reg: pnum("reg")?,
+            reg_scale: match p.get("reg_scale") {
+                None => RegScale::Absolute,
+                Some(x) => x.as_str().and_then(RegScale::parse).ok_or_else(|| {
+                    r.shape(
+                        "params.reg_scale",
+                        "\"relative\" or \"absolute\"".into(),
+                        x.to_string(),
+                    )
+                })?,
+            },
         };
         params.validate().map_err(|e| SkillError::ModelInvalid {
             file: file.to_string(),
@@ -388,6 +424,7 @@ impl SkillModel {
         };
         let lambda_min = opt_num("lambda_min")?;
         let lambda_max = opt_num("lambda_max")?;
+        let reg_absolute = opt_num("reg_absolute")?;
         let stiffness_range_degenerate = match r.field(&v, "stiffness_range_degenerate")? {
             Value::Bool(b) => *b,
             o => {
@@ -414,6 +451,7 @@ impl SkillModel {
             lambda_min,
             lambda_max,
             stiffness_range_degenerate,
+            reg_absolute,
         };
         model.validate(file)?;
         Ok(model)
@@ -590,6 +628,7 @@ struct Wire {
     samples: usize,
     mean_start: Vec<f64>,
     params: LearnParams,
+    reg_absolute: Option<f64>,
     lambda_min: Option<f64>,
     lambda_max: Option<f64>,
     stiffness_range_degenerate: bool,
@@ -623,6 +662,7 @@ impl Wire {
             samples: m.samples,
             mean_start: m.mean_start.clone(),
             params: m.params,
+            reg_absolute: finite(m.reg_absolute),
             lambda_min: finite(m.lambda_min),
             lambda_max: finite(m.lambda_max),
             stiffness_range_degenerate: m.stiffness_range_degenerate,

@@ -35,8 +35,54 @@ impl CovarianceNormalisation {
     }
 }
 
+/// What the number ρ of W_i = (Σ_i^x + ρI)^{-1} is relative to.
+///
+/// The authors' code adds ρ = 1e-3 in squared units of its data, handwriting that spans about ±10 units
+/// (the per-axis variance s² of its samples is 25 to 37 units² on PbDlib's letters C, G and S). In metres the
+/// same number is (3.2 cm)², as large as the variances of a robot task, so it compresses the stiffness contrast
+/// and makes the learned K_i^P depend on the unit of length. [`RegScale::Relative`] (the default) therefore
+/// reads ρ relative to the data's own scale: ρ_abs = ρ·s², with s² the variance of every position sample
+/// around their common mean, averaged over the D axes. The same demonstrations in millimetres then learn the
+/// same K_i^P, μ × 1000 and Σ × 10⁶. The default relative ρ, 3e-5, is the authors' 1e-3 divided by their
+/// handwriting's s² (2.7e-5 for C, 3.9e-5 for G, 3.2e-5 for S): the regularisation they chose, at their
+/// data's scale, carried to any unit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum RegScale {
+    /// ρ_abs = ρ·s², s² the data's per-axis sample variance (default).
+    #[default]
+    #[serde(rename = "relative")]
+    Relative,
+    /// ρ_abs = ρ, in squared units of the data (the authors' form: ρ = 1e-3 equals their code).
+    #[serde(rename = "absolute")]
+    Absolute,
+}
+
+impl RegScale {
+    /// "relative" or "absolute".
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Relative => "relative",
+            Self::Absolute => "absolute",
+        }
+    }
+
+    /// Parses "relative" or "absolute".
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "relative" => Some(Self::Relative),
+            "absolute" => Some(Self::Absolute),
+            _ => None,
+        }
+    }
+}
+
+/// The default relative regularisation: the authors' ρ = 1e-3 at their handwriting's scale (see [`RegScale`]).
+pub const DEFAULT_RELATIVE_REG: f64 = 3e-5;
+/// The authors' absolute regularisation, in squared units of the data.
+pub const AUTHORS_REG: f64 = 1e-3;
+
 /// Learning parameters. Symbols: K states, κ^P = `kp`, κ^V = `kv`, [κ_min, κ_max] = [`kp_min`, `kp_max`],
-/// α = `alpha` (the training canonical system's rate), ρ = `reg`.
+/// α = `alpha` (the training canonical system's rate), ρ = `reg` read as `reg_scale` says.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LearnParams {
     /// K, the number of states (≥ 1, ≤ the samples of every demonstration).
@@ -53,8 +99,11 @@ pub struct LearnParams {
     pub alpha: f64,
     /// N − 1 (default) or N in eq. (3).
     pub cov_norm: CovarianceNormalisation,
-    /// ρ in W_i = (Σ_i^x + ρI)^{-1} (default 1e-3; 0 is the paper-literal form).
+    /// ρ in W_i = (Σ_i^x + ρI)^{-1}, read as `reg_scale` says (default 3e-5 relative; 0 is the
+    /// paper-literal form).
     pub reg: f64,
+    /// Whether `reg` is relative to the data's scale (default) or absolute (the authors' form).
+    pub reg_scale: RegScale,
 }
 
 impl Default for LearnParams {
@@ -67,7 +116,8 @@ impl Default for LearnParams {
             kp_max: 200.0,
             alpha: 2.0,
             cov_norm: CovarianceNormalisation::NMinusOne,
-            reg: 1e-3,
+            reg: DEFAULT_RELATIVE_REG,
+            reg_scale: RegScale::Relative,
         }
     }
 }
@@ -78,6 +128,24 @@ impl LearnParams {
         LearnParams {
             states,
             ..Self::default()
+        }
+    }
+
+    /// The defaults with the authors' absolute ρ = 1e-3 (their code's learning, to round-off).
+    pub fn authors(states: usize) -> Self {
+        LearnParams {
+            states,
+            reg: AUTHORS_REG,
+            reg_scale: RegScale::Absolute,
+            ..Self::default()
+        }
+    }
+
+    /// ρ in squared units of the data, for data whose per-axis sample variance is `data_scale` (s²).
+    pub fn absolute_reg(&self, data_scale: f64) -> f64 {
+        match self.reg_scale {
+            RegScale::Relative => self.reg * data_scale,
+            RegScale::Absolute => self.reg,
         }
     }
 

@@ -7,9 +7,15 @@
 //! samples among demonstrations of mean length T̄ has its phase times rescaled linearly by T̄/T_m, so that its
 //! duration equals the mean duration (the factor is exactly 1 when all lengths are equal).
 //!
-//! **Reproduction.** [`PhaseClock`]: the phase time of a step is read before s is advanced, so the first step has
-//! t = 0. With a varying rate α (the risk-modulated α = (1 − r) α_max of SPEC.md section 2) the time is read as
-//! −ln(s)/α_ref with the fixed reference α_ref = α_max, so the movement's clock runs at α/α_max of real time.
+//! **One clock.** The training phase time of the sample n periods after the start is t_n = c·n·dt with
+//! c = −ln(1 − α dt)/(α dt) ([`time_scale`], 1.0101 at α = 2/s and dt = 10 ms): phase time runs c times faster
+//! than the demonstrations' own time. Every clock that reads the skill (reproduction here, the controllers'
+//! risk-modulated clock in tact-risk) therefore advances its phase time by c per second, so that an
+//! undisturbed movement takes the demonstrations' duration at any control rate and any demonstration period.
+//!
+//! **Reproduction.** [`PhaseClock`]: the phase time of a step is read before it is advanced, so the first step has
+//! t = 0. With a varying rate α (the risk-modulated α = (1 − r) α_max of SPEC.md section 2) the phase time
+//! advances by α/α_ref of a step, α_ref = α_max, so the movement's clock runs at α/α_max of its undisturbed rate.
 
 use crate::error::{Result, SkillError};
 
@@ -60,45 +66,71 @@ pub fn training_times(samples: usize, mean_samples: f64, alpha: f64, dt: f64) ->
         .collect()
 }
 
-/// The reproduction clock: s starts at 1, [`PhaseClock::time`] is −ln(s)/α_ref, [`PhaseClock::advance`] multiplies
-/// s by (1 − α dt) for the α of that step. Copy, no allocation: meant for the control loop.
+/// The training clock's phase time per second of demonstration, c = −ln(1 − α dt)/(α dt) (≈ 1 + α dt/2:
+/// 1.0101 at α = 2/s, dt = 10 ms). Training gives the sample recorded n periods after the start the phase time
+/// t_n = c·n·dt, so a clock that is to describe the demonstrations' own time must advance its phase time by
+/// c per second, at any step: this is how [`PhaseClock::for_training`] and the controllers' clocks tick.
+#[inline]
+pub fn time_scale(alpha: f64, dt: f64) -> f64 {
+    -log_decay(alpha, dt) / (alpha * dt)
+}
+
+/// The reproduction clock: the phase time t starts at 0 and advances by a fixed `step` per call, scaled by
+/// α/α_ref when the rate α varies. Built with [`PhaseClock::for_training`] the step is c·dt (c of
+/// [`time_scale`] for the training's α and period), so t describes the demonstrations' time at any
+/// reproduction step dt; at the demonstrations' own period it is the authors' s ← s(1 − α dt),
+/// t = −ln(s)/α. Copy, no allocation: meant for the control loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PhaseClock {
-    log_s: f64,
+    steps: f64,
     alpha_ref: f64,
-    dt: f64,
+    step: f64,
 }
 
 impl PhaseClock {
-    /// A clock at s = 1 (t = 0) with reference rate `alpha_ref` (α_max) and step `dt`.
+    /// The authors' discrete canonical system at its own step: s ← s(1 − α_ref dt), t = −ln(s)/α_ref, so the
+    /// phase time advances by −ln(1 − α_ref dt)/α_ref per step.
     pub fn new(alpha_ref: f64, dt: f64) -> Result<Self> {
         check_rate(alpha_ref, dt)?;
         Ok(PhaseClock {
-            log_s: 0.0,
+            steps: 0.0,
             alpha_ref,
-            dt,
+            step: -log_decay(alpha_ref, dt) / alpha_ref,
         })
     }
 
-    /// The current phase time t = −ln(s)/α_ref.
+    /// A clock of step `dt` on the time of demonstrations trained with rate `alpha` at period `training_dt`:
+    /// the phase time advances by c·dt per step, c = [`time_scale`]`(alpha, training_dt)`.
+    pub fn for_training(alpha: f64, training_dt: f64, dt: f64) -> Result<Self> {
+        check_rate(alpha, training_dt)?;
+        check_rate(alpha, dt)?;
+        Ok(PhaseClock {
+            steps: 0.0,
+            alpha_ref: alpha,
+            step: time_scale(alpha, training_dt) * dt,
+        })
+    }
+
+    /// The current phase time t.
     #[inline]
     pub fn time(&self) -> f64 {
-        -self.log_s / self.alpha_ref
+        self.steps * self.step
     }
 
-    /// The current s.
+    /// The current s = exp(−α_ref t).
     #[inline]
     pub fn s(&self) -> f64 {
-        self.log_s.exp()
+        (-self.alpha_ref * self.time()).exp()
     }
 
-    /// Advances s by one step at the reference rate: s ← s(1 − α_ref dt).
+    /// Advances by one step at the reference rate.
     #[inline]
     pub fn advance(&mut self) {
-        self.log_s += log_decay(self.alpha_ref, self.dt);
+        self.steps += 1.0;
     }
 
-    /// Advances s by one step at rate `alpha` (clamped to [0, α_ref]; α = 0 stops the clock).
+    /// Advances by one step at rate `alpha`: the phase time moves by α/α_ref of a step (α clamped to
+    /// [0, α_ref]; NaN and α = 0 stop the clock).
     #[inline]
     pub fn advance_at(&mut self, alpha: f64) {
         let a = if alpha.is_nan() {
@@ -106,7 +138,7 @@ impl PhaseClock {
         } else {
             alpha.clamp(0.0, self.alpha_ref)
         };
-        self.log_s += log_decay(a, self.dt);
+        self.steps += a / self.alpha_ref;
     }
 
     /// Reads the phase time of this step, then advances at the reference rate (t = 0 on the first call).
@@ -143,10 +175,30 @@ mod tests {
         for _ in 0..100_000 {
             c.advance();
         }
+        assert!((c.time() - training_time(100_001, 2.0, 0.01, 1.0)).abs() < 1e-9);
         assert!(c.time().is_finite());
         let before = c.time();
         c.advance_at(0.0);
         assert_eq!(c.time(), before);
+    }
+
+    #[test]
+    fn a_training_clock_keeps_the_demonstrations_time_at_any_step() {
+        let c = time_scale(2.0, 0.01);
+        assert!((c - 1.010_135_365_875_92).abs() < 1e-12, "{c}");
+        for dt in [0.01, 0.002, 0.001, 0.0005] {
+            let mut clock = PhaseClock::for_training(2.0, 0.01, dt).unwrap();
+            let steps = (3.0 / dt).round() as usize;
+            for _ in 0..steps {
+                clock.advance();
+            }
+            // 3 s of real time is the phase time of the sample 3 s after the start.
+            let t = training_time(300, 2.0, 0.01, 1.0);
+            assert!((clock.time() - t).abs() < 1e-9 * t, "dt {dt}: {} vs {t}", clock.time());
+        }
+        let mut half = PhaseClock::for_training(2.0, 0.01, 0.001).unwrap();
+        half.advance_at(1.0);
+        assert!((half.time() - 0.5 * c * 0.001).abs() < 1e-15);
     }
 
     #[test]

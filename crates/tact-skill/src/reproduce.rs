@@ -14,6 +14,9 @@
 //! [`crate::PhaseClock`]. A buffer of the wrong length is a [`BufferLengthError`], not a panic.
 //!
 //! # Kinematic reproduction
+//! The clock is [`PhaseClock::for_training`]: its phase time advances by c·dt per step (c = −ln(1 − α dt_d)/(α dt_d)
+//! of the demonstrations' period dt_d), so a reproduction at any step describes the demonstrations' time, and at
+//! their own period it is the authors' s ← s(1 − α dt), t = −ln(s)/α.
 //! From a start point with zero velocity, per step n = 0, 1, …: t = the clock's phase time (read before s is
 //! advanced, so t = 0 first), a = x̂̈(t, x, v), record (n·dt, t, x, v, a), then v += a·dt, x += v·dt
 //! (semi-implicit Euler), then s advances.
@@ -122,8 +125,7 @@ impl SkillModel {
             });
         }
         let dt = opts.dt.unwrap_or(self.dt);
-        let alpha = opts.alpha.unwrap_or(self.params.alpha);
-        let mut clock = PhaseClock::new(alpha, dt)?;
+        let mut clock = PhaseClock::for_training(self.params.alpha, self.dt, dt)?;
         let steps = opts.steps.unwrap_or(self.mean_samples.ceil() as usize);
         let start = match &opts.start {
             Some(s) => {
@@ -282,8 +284,6 @@ pub struct ReproduceOptions {
     pub steps: Option<usize>,
     /// Step (default the demonstrations' dt).
     pub dt: Option<f64>,
-    /// α of the reproduction clock (default the model's α).
-    pub alpha: Option<f64>,
     /// Start point (default the mean start of the demonstrations); the start velocity is zero.
     pub start: Option<Vec<f64>>,
     /// Form of eq. (1).

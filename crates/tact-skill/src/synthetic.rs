@@ -19,20 +19,28 @@
 //! - Orientation columns (qw, qx, qy, qz) are written for every sample.
 //!
 //! # Tray (`Task::Tray`, 6 states in the paper)
-//! From the robot's left to a table at its right, kept level. Per demonstration m:
+//! From the robot's left to a table at its right, kept level. The paper's tray is compliant "until the robot
+//! approaches the table": the demonstrations disagree across the path from the start and through the whole
+//! transport, agree only as they approach the table, and end together on it. Per demonstration m:
 //! 1. length T_m = round(300·(1 + 0.05·u)) samples, u = draw U(−1, 1) (2.85 s to 3.15 s);
-//! 2. start offset s = (draw N(0, 0.015²) for x, y, z), transport offset c = (draw N(0, 0.03²),
-//!    draw N(0, 0.05²), draw N(0, 0.03²)), end offset e = (draw N(0, 0.001²) for x, y, z), in metres;
+//! 2. an offset a = (draw N(0, 0.03²), draw N(0, 0.03²)) and a bow c = (draw N(0, 0.02²), draw N(0, 0.02²)),
+//!    both across the path, then an end offset e = (draw N(0, 0.001²) for x, y, z), in metres;
 //! 3. the movement takes the first 85 % of the samples and the tray then rests: τ_n = min(1, n/(0.85·(T_m − 1))),
 //!    n = 0..T_m − 1;
-//! 4. x_n = p₀ + (p₁ − p₀)·β(τ_n) + (0.10, 0, 0.05)·b(τ_n) + s·(1 − β(τ_n)) + e·β(τ_n) + c·b(τ_n),
-//!    with p₀ = (0.45, 0.40, 0.50) (held at the robot's left) and p₁ = (0.45, −0.45, 0.35) (on the table at its
-//!    right); the (0.10, 0, 0.05) bump carries the tray forward and up, away from the robot's body, in transport;
-//! 5. orientation constant (w, x, y, z) = (0, 1, 0, 0): a half turn about the world x axis, so the tool z axis
+//! 4. the envelope w(τ) = 1 − β((τ − 0.6)/0.3): 1 until τ = 0.6, falling smoothly to 0 at τ = 0.9, when the
+//!    tray is 1 % of the way from the table (β(0.9) = 0.991);
+//! 5. x_n = p₀ + (p₁ − p₀)·β(τ_n) + (0.10, 0, 0.05)·b(τ_n) + w(τ_n)·Σ_k (a_k + c_k·b(τ_n))·n_k + e·β(τ_n),
+//!    with p₀ = (0.45, 0.40, 0.50) (held at the robot's left), p₁ = (0.45, −0.45, 0.35) (on the table at its
+//!    right), n₁ = (1, 0, 0) and n₂ = the unit vector along (p₁ − p₀) × n₁ (nearly vertical): the two
+//!    directions across the chord, so that the variability is across the path, which the learning turns into
+//!    stiffness, not along it, which would be timing; the (0.10, 0, 0.05) bump carries the tray forward and up,
+//!    away from the robot's body, in transport;
+//! 6. orientation constant (w, x, y, z) = (0, 1, 0, 0): a half turn about the world x axis, so the tool z axis
 //!    points straight down and the tray stays level.
 //!
-//! So the demonstrations differ by about 1.5 cm at the start, by several cm in transport (3 to 5 cm standard
-//! deviation at mid-course) and by 1 mm at the end, where they also rest.
+//! So the demonstrations differ across the path by 3 cm (standard deviation) at the start and about 3.6 cm in
+//! transport, by 1 mm along every axis at the end, where they also rest, and the tightening happens in the last
+//! third of the movement, as the tray approaches the table.
 //!
 //! # Ironing (`Task::Ironing`, 8 states in the paper)
 //! Strokes on a table whose top is at z = 0.25 m, centred at (0.6, 0, 0.25); the iron is always in contact.
@@ -144,25 +152,29 @@ pub fn generate(task: Task, count: usize, seed: u64) -> Result<Vec<Demonstration
 
 fn tray(rng: &mut StdRng, m: usize) -> Result<Demonstration> {
     let samples = (300.0 * (1.0 + 0.05 * uniform(rng))).round() as usize;
-    let s: Vec<f64> = (0..3).map(|_| normal(rng, 0.015)).collect();
-    let c = [normal(rng, 0.03), normal(rng, 0.05), normal(rng, 0.03)];
+    let offset = [normal(rng, 0.03), normal(rng, 0.03)];
+    let bow = [normal(rng, 0.02), normal(rng, 0.02)];
     let e: Vec<f64> = (0..3).map(|_| normal(rng, 0.001)).collect();
     let p0 = [0.45, 0.40, 0.50];
     let p1 = [0.45, -0.45, 0.35];
     let arc = [0.10, 0.0, 0.05];
+    // The two directions across the chord: x, and chord × x.
+    let chord = [p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]];
+    let up: [f64; 3] = [0.0, chord[2], -chord[1]];
+    let norm = (up[1] * up[1] + up[2] * up[2]).sqrt();
+    let across = [[1.0, 0.0, 0.0], [0.0, up[1] / norm, up[2] / norm]];
     let moving = 0.85 * (samples - 1) as f64;
     let mut pos = Vec::with_capacity(samples * 3);
     for n in 0..samples {
         let tau = (n as f64 / moving).min(1.0);
         let (be, bu) = (min_jerk(tau), bump(tau));
+        let envelope = 1.0 - min_jerk((tau - 0.6) / 0.3);
         for d in 0..3 {
+            let spread: f64 = (0..2)
+                .map(|k| (offset[k] + bow[k] * bu) * across[k][d])
+                .sum();
             pos.push(
-                p0[d]
-                    + (p1[d] - p0[d]) * be
-                    + arc[d] * bu
-                    + s[d] * (1.0 - be)
-                    + e[d] * be
-                    + c[d] * bu,
+                p0[d] + (p1[d] - p0[d]) * be + arc[d] * bu + envelope * spread + e[d] * be,
             );
         }
     }

@@ -4,7 +4,7 @@ mod common;
 use common::*;
 use tact_skill::{
     Blend, CovarianceNormalisation, Demonstration, IncrementalLearner, LearnParams, ModelParts,
-    ReproduceOptions, SkillModel, TimeBasis, learn,
+    RegScale, ReproduceOptions, SkillModel, TimeBasis, learn,
 };
 
 /// A known 2-D model of 4 states, 200 samples at 0.01 s, K_i = κ^P I so that Y of its reproductions is exactly
@@ -230,6 +230,7 @@ fn regularisation_enters_as_sigma_plus_rho() {
         kp: 1.0,
         kv: 0.0,
         reg: 0.5,
+        reg_scale: RegScale::Absolute,
         ..LearnParams::default()
     };
     let m = learn(&[closed_form_demo()], &params).unwrap();
@@ -237,6 +238,73 @@ fn regularisation_enters_as_sigma_plus_rho() {
     let (lmin, lmax) = m.lambda_range();
     assert!((lmin - 1.0 / (l1 + 0.5)).abs() < 1e-12);
     assert!((lmax - 1.0 / (3.5 - l1 + 0.5)).abs() < 1e-12);
+    assert_eq!(m.absolute_reg(), 0.5);
+}
+
+/// The relative form by hand: x = 0..4 has variance 2 about its mean, y = (0, 0, 2, 1, 2) has 0.8, so the data's
+/// scale is s² = 1.4 and ρ = 0.5 relative adds 0.7.
+#[test]
+fn relative_regularisation_is_rho_times_the_data_scale() {
+    let params = LearnParams {
+        states: 1,
+        kp: 1.0,
+        kv: 0.0,
+        reg: 0.5,
+        reg_scale: RegScale::Relative,
+        ..LearnParams::default()
+    };
+    let m = learn(&[closed_form_demo()], &params).unwrap();
+    assert!((m.absolute_reg() - 0.7).abs() < 1e-15, "{}", m.absolute_reg());
+    let l1 = (3.5 + (3.5f64 * 3.5 - 4.0 * (2.5 - 1.5625)).sqrt()) / 2.0;
+    let (lmin, lmax) = m.lambda_range();
+    assert!((lmin - 1.0 / (l1 + 0.7)).abs() < 1e-12);
+    assert!((lmax - 1.0 / (3.5 - l1 + 0.7)).abs() < 1e-12);
+}
+
+/// The default learning does not depend on the unit of length: the same demonstrations in millimetres learn
+/// μ × 1000, Σ × 10⁶ and the same K_i^P (to 1e-9 relative), on both synthetic tasks. The authors' absolute ρ
+/// does depend on it (checked, so that the test shows what the relative form buys).
+#[test]
+fn learning_is_invariant_to_the_unit_of_length() {
+    use tact_skill::synthetic::{Task, generate};
+    for task in [Task::Tray, Task::Ironing] {
+        let metres = generate(task, 7, 4).unwrap();
+        let millimetres: Vec<Demonstration> = metres
+            .iter()
+            .map(|d| {
+                let x = d.position().iter().map(|v| v * 1000.0).collect();
+                Demonstration::new(d.label.clone(), d.dim(), d.dt(), x).unwrap()
+            })
+            .collect();
+        let params = LearnParams::with_states(task.paper_states());
+        let (a, b) = (
+            learn(&metres, &params).unwrap(),
+            learn(&millimetres, &params).unwrap(),
+        );
+        let rel = |x: &[f64], y: &[f64], scale: f64| {
+            let norm = x.iter().fold(0.0f64, |m, v| m.max(v.abs())) * scale;
+            x.iter()
+                .zip(y)
+                .fold(0.0f64, |m, (p, q)| m.max((p * scale - q).abs()))
+                / norm
+        };
+        let (dmu, dsigma, dk) = (
+            rel(a.mu(), b.mu(), 1e3),
+            rel(a.sigma(), b.sigma(), 1e6),
+            rel(a.stiffness(), b.stiffness(), 1.0),
+        );
+        println!("{task:?}: relative differences μ {dmu:.1e}, Σ {dsigma:.1e}, K {dk:.1e}");
+        assert!(dmu < 1e-9 && dsigma < 1e-9 && dk < 1e-9, "{task:?}");
+        assert!((b.absolute_reg() / a.absolute_reg() - 1e6).abs() < 1e-3);
+        let authors = LearnParams::authors(task.paper_states());
+        let (c, d) = (
+            learn(&metres, &authors).unwrap(),
+            learn(&millimetres, &authors).unwrap(),
+        );
+        let dk_authors = rel(c.stiffness(), d.stiffness(), 1.0);
+        println!("{task:?}: with the authors' absolute ρ the stiffness differs by {dk_authors:.2} relative");
+        assert!(dk_authors > 0.01, "{task:?}: {dk_authors}");
+    }
 }
 
 #[test]
@@ -512,6 +580,7 @@ fn model_records_what_it_was_learned_with() {
         alpha: 1.5,
         cov_norm: CovarianceNormalisation::N,
         reg: 2e-4,
+        reg_scale: RegScale::Absolute,
     };
     let m = learn(&demos, &params).unwrap();
     assert_eq!(*m.params(), params);

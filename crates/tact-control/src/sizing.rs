@@ -1,0 +1,125 @@
+//! Sizing the task's gains to the robot: the operational-space inertia at the controlled point, the force
+//! the joints can hold there against gravity, and from them the virtual mass m_T, the repulsion's f_max and the
+//! learned stiffness range [κ_min, κ_max] (which the paper leaves to "the user and hardware's limitation").
+//!
+//! # The derivation
+//! Under mode (a) the task force is f_T = m_T x̂̈ with x̂̈ = K̂(t)(μ − x) − κ^V ẋ, so at rest a force f at the
+//! tool moves it by δ = f/(m_T κ) along a direction of stiffness κ. Given the robot's poses along the task:
+//! 1. **m_T** is the mean over poses of the eigenvalues of the translational operational inertia
+//!    Λ = (J M⁻¹ Jᵀ)⁻¹ at the controlled point: with m_T ≈ Λ the arm realises x̂̈ (its acceleration is
+//!    Λ⁻¹ m_T x̂̈), so the reproduction keeps the demonstrations' pace. On the WAM the eigenvalues run from
+//!    0.3 to 5.3 kg over the two tasks' poses, mean 1.62 kg: m_T = 1.6 kg.
+//! 2. **f_max** is at most half the force capacity F_cap, the smallest over poses and directions of the
+//!    largest force the joints can exert at the controlled point without leaving their effort limits, gravity
+//!    included: the other half is left for gravity changes, the motion and the orientation moment. On the
+//!    WAM F_cap = 67.8 N (the ironing poses, limited by the elbow), so SPEC.md's f_max = 30 N fits.
+//! 3. **κ_max** holds the full repulsion within `hold` (1 cm: half the 2 cm a task must end within):
+//!    κ_max = f_max/(m_T·hold).
+//! 4. **κ_min** lets the full repulsion through by `yield_distance` (15 cm: more than a head's radius and
+//!    σ_d/2, so a compliant phase clears the user's head): κ_min = f_max/(m_T·yield_distance).
+//!
+//! The ratio κ_max/κ_min = yield/hold = 15 is what lets the learned stiffness shape the robot's response:
+//! the paper's 2-D example used [100, 200], a ratio of 2, under which an early user can deflect the movement
+//! at most twice as far as a late one. [`WAM`] holds the WAM's numbers, rounded; the workspace test
+//! `tests/sizing.rs` derives them again from `models/wam7.urdf` and the tasks' poses.
+
+use nalgebra::{DMatrix, Matrix3, Point3, Vector3};
+use tact_robot::{RobotData, RobotModel, crba, jacobian, kinematics, rnea};
+
+/// How far the stiffest phase may yield to the full repulsion [m].
+pub const HOLD_DISTANCE: f64 = 0.01;
+/// How far the softest phase yields to the full repulsion [m].
+pub const YIELD_DISTANCE: f64 = 0.15;
+
+/// The gains a task uses on a robot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TaskSizing {
+    /// m_T [kg].
+    pub virtual_mass: f64,
+    /// f_max [N].
+    pub max_repulsion: f64,
+    /// κ_min [1/s²].
+    pub stiffness_min: f64,
+    /// κ_max [1/s²].
+    pub stiffness_max: f64,
+}
+
+/// The WAM's sizing for the tray and ironing tasks (derived as the module docs say, rounded).
+pub const WAM: TaskSizing = TaskSizing {
+    virtual_mass: 1.6,
+    max_repulsion: 30.0,
+    // f_max/(m_T·0.15 m) and f_max/(m_T·0.01 m).
+    stiffness_min: 125.0,
+    stiffness_max: 1875.0,
+};
+
+impl TaskSizing {
+    /// Steps 3 and 4 of the derivation from m_T and f_max.
+    pub fn from_mass_and_force(virtual_mass: f64, max_repulsion: f64) -> Self {
+        let unit = max_repulsion / virtual_mass;
+        TaskSizing {
+            virtual_mass,
+            max_repulsion,
+            stiffness_min: unit / YIELD_DISTANCE,
+            stiffness_max: unit / HOLD_DISTANCE,
+        }
+    }
+
+    /// The static deflection of the tool under force `force` along a direction of stiffness `stiffness` [m].
+    pub fn deflection(&self, force: f64, stiffness: f64) -> f64 {
+        force / (self.virtual_mass * stiffness)
+    }
+}
+
+/// The translational operational-space inertia Λ = (J M⁻¹ Jᵀ)⁻¹ at `point` (in `link`'s frame) at `q`, M with
+/// armature. `None` where J M⁻¹ Jᵀ is singular (the point cannot move in some direction).
+pub fn operational_inertia(
+    robot: &RobotModel,
+    data: &mut RobotData,
+    q: &[f64],
+    link: usize,
+    point: &Point3<f64>,
+) -> Option<Matrix3<f64>> {
+    let n = robot.dof_count();
+    let mass = crba::mass_matrix(robot, data, q).clone();
+    let mut jac = DMatrix::zeros(6, n);
+    jacobian::jacobian_at_point(robot, data, link, point, &mut jac);
+    let jv = jac.rows(0, 3).into_owned();
+    let chol = mass.cholesky()?;
+    let minv_jt = chol.solve(&jv.transpose());
+    let a = &jv * minv_jt;
+    Matrix3::from_iterator(a.iter().copied()).try_inverse()
+}
+
+/// The largest force the joints can exert at `point` along `direction` at `q`, holding gravity, without any
+/// joint leaving its effort limit: max F with |g_i + F (Jᵀu)_i| ≤ τ_max,i for every joint [N]. Zero when
+/// gravity alone exceeds a limit.
+pub fn force_capacity(
+    robot: &RobotModel,
+    data: &mut RobotData,
+    q: &[f64],
+    link: usize,
+    point: &Point3<f64>,
+    direction: &Vector3<f64>,
+) -> f64 {
+    let n = robot.dof_count();
+    kinematics::forward_kinematics(robot, data, q);
+    let gravity = rnea::gravity_torques(robot, data, q).clone();
+    let mut jac = DMatrix::zeros(6, n);
+    jacobian::jacobian_at_point(robot, data, link, point, &mut jac);
+    let u = direction.normalize();
+    let mut capacity = f64::INFINITY;
+    for i in 0..n {
+        let lever: f64 = (0..3).map(|k| jac[(k, i)] * u[k]).sum();
+        let limit = robot.limits()[i].effort;
+        let room = if lever > 0.0 {
+            limit - gravity[i]
+        } else {
+            limit + gravity[i]
+        };
+        if lever.abs() > 1e-12 {
+            capacity = capacity.min(room.max(0.0) / lever.abs());
+        }
+    }
+    capacity
+}

@@ -1,0 +1,102 @@
+//! The WAM's task sizing (`tact_control::sizing`), derived again from `models/wam7.urdf` and the poses of the
+//! tray and ironing tasks: the robot's operational inertia at the controlled point and its force capacity
+//! there give m_T and f_max, and those the stiffness range. The constants in `sizing::WAM` must be these
+//! numbers, rounded.
+use std::sync::Arc;
+
+use nalgebra::{Point3, UnitQuaternion, Vector3};
+use tact::control::sizing::{self, TaskSizing};
+use tact::robot::{RobotData, ik};
+use tact::sim::run::TaskSetup;
+use tact::skill::Task;
+
+/// Joint positions along the mean demonstration of `task`, at 21 fractions of the movement, by IK chained
+/// from the task's start pose.
+fn task_poses(task: Task) -> (TaskSetup, Vec<Vec<f64>>) {
+    let robot = Arc::new(tact::robot::wam::model().unwrap());
+    let setup = TaskSetup::synthetic(Arc::clone(&robot), task, 7, 1).unwrap();
+    let demos = tact::skill::synthetic::generate(task, 7, 1).unwrap();
+    let tool = robot.link_count() - 1;
+    let mut data = RobotData::new(&robot);
+    let mut q = setup.q_start.clone();
+    let mut poses = Vec::new();
+    for k in 0..=20 {
+        let f = k as f64 / 20.0;
+        let mut target = Vector3::zeros();
+        for d in &demos {
+            let n = ((d.samples() - 1) as f64 * f).round() as usize;
+            target += Vector3::from_column_slice(&d.position()[3 * n..3 * n + 3]);
+        }
+        target /= demos.len() as f64;
+        let o = d_orientation(&demos[0], f);
+        let origin = target - o * Vector3::from(setup.tool_point);
+        let s = ik::solve(&robot, &mut data, tool, &origin, Some(&o), &q, &Default::default());
+        assert!(s.converged, "{task:?} at {f}: IK error {}", s.position_error);
+        q = s.q.clone();
+        poses.push(s.q);
+    }
+    (setup, poses)
+}
+
+fn d_orientation(d: &tact::skill::Demonstration, f: f64) -> UnitQuaternion<f64> {
+    let o = d.orientation().unwrap();
+    let n = ((o.len() - 1) as f64 * f).round() as usize;
+    let q = o[n];
+    UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[0], q[1], q[2], q[3]))
+}
+
+#[test]
+fn the_wam_sizing_is_derived_from_its_inertia_and_torque_limits() {
+    let robot = tact::robot::wam::model().unwrap();
+    let tool = robot.link_count() - 1;
+    let mut data = RobotData::new(&robot);
+    let mut inertias = Vec::new();
+    let mut capacity = f64::INFINITY;
+    // 26 directions: the axes, the face diagonals and the corners of a cube.
+    let mut directions = Vec::new();
+    for x in -1..=1 {
+        for y in -1..=1 {
+            for z in -1..=1 {
+                if (x, y, z) != (0, 0, 0) {
+                    directions.push(Vector3::new(x as f64, y as f64, z as f64));
+                }
+            }
+        }
+    }
+    for task in [Task::Tray, Task::Ironing] {
+        let (setup, poses) = task_poses(task);
+        let point = Point3::from(setup.tool_point);
+        let (mut lo, mut hi, mut cap) = (f64::INFINITY, 0.0f64, f64::INFINITY);
+        for q in &poses {
+            let lambda = sizing::operational_inertia(&robot, &mut data, q, tool, &point).unwrap();
+            let e = lambda.symmetric_eigen().eigenvalues;
+            inertias.extend(e.iter().copied());
+            lo = lo.min(e.min());
+            hi = hi.max(e.max());
+            for u in &directions {
+                cap = cap.min(sizing::force_capacity(&robot, &mut data, q, tool, &point, u));
+            }
+        }
+        println!("{task:?}: Λ eigenvalues {lo:.2} to {hi:.2} kg, force capacity {cap:.1} N");
+        capacity = capacity.min(cap);
+    }
+    let mean = inertias.iter().sum::<f64>() / inertias.len() as f64;
+    let derived = TaskSizing::from_mass_and_force(sizing::WAM.virtual_mass, sizing::WAM.max_repulsion);
+    println!(
+        "mean Λ eigenvalue {mean:.3} kg, F_cap {capacity:.1} N; sizing::WAM {:?}; from its m_T and f_max: κ ∈ [{:.1}, {:.1}]",
+        sizing::WAM,
+        derived.stiffness_min,
+        derived.stiffness_max
+    );
+    // m_T is the mean eigenvalue of Λ to the 0.1 kg it is given in.
+    assert!((sizing::WAM.virtual_mass - mean).abs() <= 0.05, "{mean}");
+    // f_max leaves at least half the force capacity free.
+    assert!(sizing::WAM.max_repulsion <= capacity / 2.0, "{capacity}");
+    // The range is the one the hold and yield distances give.
+    assert!((derived.stiffness_min - sizing::WAM.stiffness_min).abs() < 1e-9);
+    assert!((derived.stiffness_max - sizing::WAM.stiffness_max).abs() < 1e-9);
+    // And what it means: the full repulsion moves the stiffest phase 1 cm, the softest 15 cm.
+    let w = sizing::WAM;
+    assert!((w.deflection(w.max_repulsion, w.stiffness_max) - 0.01).abs() < 1e-12);
+    assert!((w.deflection(w.max_repulsion, w.stiffness_min) - 0.15).abs() < 1e-12);
+}
