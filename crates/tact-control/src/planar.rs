@@ -728,14 +728,25 @@ impl Fig1Demos {
             .collect()
     }
 
-    /// The demonstrations learned with SPEC.md section 1's defaults and [`FIG1_STATES`] = 6 states.
+    /// The demonstrations learned with SPEC.md section 1's defaults, [`FIG1_STATES`] = 6 states and the
+    /// stiffness range sized to the planar point ([`fig1_sizing`]).
     pub fn learn(&self) -> Result<SkillModel, PlanarError> {
         let demos = self.generate()?;
-        Ok(tact_skill::learn(
-            &demos,
-            &LearnParams::with_states(FIG1_STATES),
-        )?)
+        let sizing = fig1_sizing();
+        let params = LearnParams {
+            kp_min: sizing.stiffness_min,
+            kp_max: sizing.stiffness_max,
+            ..LearnParams::with_states(FIG1_STATES)
+        };
+        Ok(tact_skill::learn(&demos, &params)?)
     }
+}
+
+/// The planar point's sizing ([`crate::sizing`]): its default mass (1 kg) as m_T and SPEC.md's f_max = 30 N,
+/// so κ ∈ [200, 3000] 1/s²: the full repulsion moves the stiffest phase 1 cm and the softest 15 cm.
+pub fn fig1_sizing() -> crate::sizing::TaskSizing {
+    let s = PlanarScenario::default();
+    crate::sizing::TaskSizing::from_mass_and_force(s.mass, s.max_force)
 }
 
 /// [`Fig1Demos::new`]`(count, seed)`[`.generate()`](Fig1Demos::generate).

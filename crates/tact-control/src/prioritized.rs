@@ -58,7 +58,10 @@
 //!   resolves the redundancy), with q_rest the configuration of the first cycle after construction or
 //!   [`Controller::reset`].
 //! * **Weighted resolution.** One QP after level 1 with weights 100·r (safety, one-sided: ½s²), 1
-//!   (task) and 10⁻² (posture, metric M; the regulariser of the QP, which plays the task damping's part).
+//!   (task) and 10⁻²·κ_min/κ_max (posture, metric M; the regulariser of the QP, which plays the task
+//!   damping's part: 10⁻² of the task's softest direction, whose stiffness weight is κ_min/κ_max; with a
+//!   fixed 10⁻² the posture outweighed the soft directions of the WAM's [125, 1875] range and the tool
+//!   acceleration in free motion departed from mode (a)'s by up to 0.58 of its size).
 //!
 //! In the first cycle after construction or a reset there is no previous command: the torque-rate
 //! limit is taken around mode (a)'s torque of that cycle.
@@ -128,18 +131,41 @@ pub enum TaskMetric {
 
 /// What the task level's weight W_K is made of: how much each direction of the tool's residual costs, by
 /// phase.
+///
+/// Measured on the claims (`tests/claims.rs`, strict resolution, seed 1): with the precision the early user
+/// looking away deflects the tray 121 mm against 28 mm late (4.3×), with the rescaled stiffness 83 against
+/// 21 mm (3.9×); every other claim holds with both. Under the weighted resolution, where the task shares one
+/// QP with the posture regulariser (10⁻²·κ_min/κ_max), the precision's soft directions (10⁻³ of the
+/// stiffest) yield to the posture even in free motion: the tool acceleration departs from mode (a)'s by up
+/// to 2.7 times its size over random tray states (`tests/prioritized.rs`; under 0.5 with the stiffness
+/// weight), and a user walking into the arm came to 14.7 cm of it against a barrier at 15 cm. Hence
+/// [`TaskWeight::Auto`], the default.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum TaskWeight {
+    /// [`TaskWeight::Precision`] under the strict resolution, [`TaskWeight::Stiffness`] under the weighted
+    /// one (the default; see above).
+    #[default]
+    Auto,
     /// The learned precision, as SPEC.md section 4 level 3 says: W_K = (Σ̂(t) + ρI)⁻¹/λ_max with ρ the
     /// regularisation the skill was learned with (in data units) and λ_max the largest eigenvalue of any
     /// (Σ_i^x + ρI)⁻¹, so W_K ∈ (0, 1] keeps the contrast between phases and directions that the
-    /// demonstrations show (three orders of magnitude on the synthetic tasks). The default: the task yields
-    /// first, and far more, where the demonstrations varied.
-    #[default]
+    /// demonstrations show (three orders of magnitude on the synthetic tasks): the task yields first, and far
+    /// more, where the demonstrations varied.
     Precision,
     /// The rescaled stiffness W_K = K̂(t)/κ_max, eigenvalues in [κ_min/κ_max, 1] (the first version of this
     /// controller): the contrast is at most κ_max/κ_min.
     Stiffness,
+}
+
+impl TaskWeight {
+    /// The weight used under `resolution`.
+    pub fn resolve(self, resolution: Resolution) -> Self {
+        match (self, resolution) {
+            (TaskWeight::Auto, Resolution::Strict) => TaskWeight::Precision,
+            (TaskWeight::Auto, Resolution::Weighted) => TaskWeight::Stiffness,
+            (other, _) => other,
+        }
+    }
 }
 
 /// Parameters of mode (b) beyond [`ControllerParams`].
@@ -172,7 +198,7 @@ pub struct PrioritizedParams {
     pub orientation_gains: (f64, f64),
     /// The metric of the task residual. Default [`TaskMetric::Inertia`].
     pub task_metric: TaskMetric,
-    /// What the linear rows of W_K are made of. Default [`TaskWeight::Precision`].
+    /// What the linear rows of W_K are made of. Default [`TaskWeight::Auto`].
     pub task_weight: TaskWeight,
     /// Weight w_o of the angular rows in W_K = blockdiag(W_lin, w_o I) (the linear rows W_lin as
     /// [`TaskWeight`] says, eigenvalues in (0, 1]). Default 1.
@@ -227,7 +253,7 @@ impl Default for PrioritizedParams {
 fn task_weight(skill: &SkillModel, kind: TaskWeight, t: f64) -> Matrix3<f64> {
     let mut m = [0.0; 9];
     let w = match kind {
-        TaskWeight::Stiffness => skill
+        TaskWeight::Stiffness | TaskWeight::Auto => skill
             .stiffness_at(t, &mut m)
             .ok()
             .map(|_| Matrix3::from_row_slice(&m) / skill.params().kp_max),
@@ -363,7 +389,14 @@ impl Prioritized {
         if !(p.orientation_weight.is_finite() && p.orientation_weight > 0.0) {
             return bad("orientation_weight", p.orientation_weight);
         }
-        let qp = QpController::new(n, task_dim, prioritized.qp.clone())
+        // The weighted posture is the QP's regulariser: relative to the task's softest direction, whose
+        // weight is κ_min/κ_max of the stiffest, so that it stays a regulariser whatever the learned range.
+        let mut qp_settings = prioritized.qp.clone();
+        let (kmin, kmax) = (skill.params().kp_min, skill.params().kp_max);
+        if kmax > 0.0 && kmin > 0.0 {
+            qp_settings.weights.posture *= kmin / kmax;
+        }
+        let qp = QpController::new(n, task_dim, qp_settings)
             .map_err(|e| ControlError::Qp(format!("{e:?}")))?;
         let mut input = QpInput::new(n, task_dim);
         for (i, l) in robot.limits().iter().enumerate() {
@@ -571,7 +604,8 @@ impl Prioritized {
             }
         }
         // W_K = blockdiag(W_lin, w_o I).
-        let khat = task_weight(&skill, self.params.task_weight, phase_time);
+        let weight = self.params.task_weight.resolve(self.qp.settings().resolution);
+        let khat = task_weight(&skill, weight, phase_time);
         let wo = self.params.orientation_weight;
         match self.params.task_metric {
             TaskMetric::Plain => {
