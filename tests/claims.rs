@@ -1,6 +1,7 @@
 //! The paper's claims (SPEC.md section 6, claims 1-7) on the simulated WAM in closed loop at 1 kHz,
-//! under each control mode. Every test states its margin next to the measured value it checks; the
-//! margins were fixed from SPEC.md's defaults and the synthetic demonstrations, not fitted per mode.
+//! under each control mode. Every test prints its numbers and states its margin next to the value it
+//! checks; the margins are what the claims say (issue 11), not fitted per mode. Every mode (b) run is
+//! checked to have been in charge: no cycle fell back to mode (a)'s torque.
 use std::sync::Arc;
 
 use nalgebra::Vector3;
@@ -26,17 +27,36 @@ fn run_scenario(
     scenario: Scenario,
     reference: Option<&RunResult>,
 ) -> RunResult {
-    let mut controller = build_controller(kind, setup, &ControllerOptions::default()).unwrap();
     let path = reference.map(|r| r.tool_path.as_slice()).unwrap_or(&[]);
     let plan = ScenarioPlan::new(scenario, setup.duration(), path);
-    run(
+    run_plan(setup, kind, &plan, reference)
+}
+
+/// Runs `plan` and checks that mode (b), when it is the controller, never fell back.
+fn run_plan(
+    setup: &TaskSetup,
+    kind: ControllerKind,
+    plan: &ScenarioPlan,
+    reference: Option<&RunResult>,
+) -> RunResult {
+    let mut controller = build_controller(kind, setup, &ControllerOptions::default()).unwrap();
+    let r = run(
         setup,
         controller.as_mut(),
-        &plan,
+        plan,
         reference.map(|r| r.tool_path.as_slice()),
         &RunSettings::default(),
     )
-    .unwrap()
+    .unwrap();
+    assert_eq!(
+        r.metrics.fallbacks,
+        0,
+        "{}: {:?} fell back to mode (a) in {} cycles",
+        kind.name(),
+        plan.scenario,
+        r.metrics.fallbacks
+    );
+    r
 }
 
 fn intrude(head_at: f64, gaze: Gaze) -> Scenario {
@@ -99,18 +119,10 @@ fn deflection(
     force: Vector3<f64>,
     window: (f64, f64),
 ) -> f64 {
-    let mut controller = build_controller(kind, setup, &ControllerOptions::default()).unwrap();
     let mut plan = ScenarioPlan::new(Scenario::None, setup.duration(), &reference.tool_path);
     let (a, b) = (window.0 * setup.duration(), window.1 * setup.duration());
     plan.push = Some((force, a, b));
-    let r = run(
-        setup,
-        controller.as_mut(),
-        &plan,
-        Some(&reference.tool_path),
-        &RunSettings::default(),
-    )
-    .unwrap();
+    let r = run_plan(setup, kind, &plan, Some(reference));
     // Settled part of the window: its second half.
     let (i0, i1) = (((a + b) / 2.0 / 0.001) as usize, (b / 0.001) as usize);
     (i0..i1)
@@ -162,19 +174,26 @@ fn claim2_tray_is_compliant_in_transport_and_stiff_at_the_end() {
 #[test]
 fn claim3_ironing_is_stiff_vertically_and_compliant_in_the_plane() {
     let s = setup(Task::Ironing);
-    let d = s.duration();
-    for k in 1..10 {
+    let d = s.skill.phase_duration();
+    for k in 0..=10 {
         let t = d * k as f64 / 10.0;
         let mut m = [0.0; 9];
         s.skill.stiffness_at(t, &mut m).unwrap();
-        let e = nalgebra::Matrix3::from_row_slice(&m).symmetric_eigen();
+        let k_hat = nalgebra::Matrix3::from_row_slice(&m);
+        let e = k_hat.symmetric_eigen();
         let stiffest = e.eigenvectors.column(e.eigenvalues.imax()).into_owned();
-        // Margin: the stiffest axis is within 5° of vertical at every tenth of the movement.
         let angle = stiffest.z.abs().clamp(0.0, 1.0).acos().to_degrees();
-        assert!(
-            angle < 5.0,
-            "t = {t:.2}: stiffest axis {angle:.1}° from vertical"
+        // The stiffness along z and the largest stiffness of any direction in the table plane.
+        let vertical = k_hat[(2, 2)];
+        let plane = k_hat.fixed_view::<2, 2>(0, 0).into_owned().symmetric_eigen().eigenvalues.max();
+        println!(
+            "t = {t:.2} s: vertical {vertical:.0} 1/s², in the plane at most {plane:.0} 1/s² ({:.2} of it), stiffest axis {angle:.1}° from vertical",
+            plane / vertical
         );
+        // Margins: in the plane at most half the vertical stiffness, and the stiffest axis within 5° of
+        // vertical, at every tenth of the movement.
+        assert!(plane <= 0.5 * vertical, "t = {t:.2}: {plane} vs {vertical}");
+        assert!(angle < 5.0, "t = {t:.2}: stiffest axis {angle:.1}° from vertical");
     }
 }
 
@@ -201,15 +220,15 @@ fn claims4_5_6_intrusions_on_the_tray() {
             late_toward.max_deviation_m * 1e3,
             early_away.min_phase_rate
         );
-        // Claim 4 is NOT reproduced on the WAM with SPEC.md's defaults: the early user deviates the tray
-        // about as far as the late one (ratio 1.0-1.4 depending on the arm's posture), where the paper's
-        // Fig. 1 shows "far more" (the 2-D example, crates/tact-control/tests/fig1.rs, gives 1.5-2.2).
-        // The learned stiffness contrast is at most κ_max/κ_min = 2 (1.7-1.9 here), and the late user,
-        // who stalls the clock near the goal, pushes for longer. What holds, and is checked: the early
-        // user deviates the path at least as far as the late one (margin 0.95, for round-off of the
-        // two runs' different timing).
+        // Claim 4, margin: the early user deviates the tray at least twice as far as the late one ("far
+        // more"). With the authors' stiffness range [100, 200] and ρ = 1e-3 m² this was 1.01-1.05.
+        println!(
+            "{}: claim 4, early/late {:.2} (margin 2)",
+            kind.name(),
+            early_away.max_deviation_m / late_away.max_deviation_m
+        );
         assert!(
-            early_away.max_deviation_m > 0.95 * late_away.max_deviation_m,
+            early_away.max_deviation_m >= 2.0 * late_away.max_deviation_m,
             "{}",
             kind.name()
         );
@@ -250,37 +269,59 @@ fn claims4_5_6_intrusions_on_the_tray() {
     }
 }
 
+/// A user who stands beside the goal for the rest of the run, looking away, 0.1 to 0.3 m from the path:
+/// the tray is stiff there, so it still ends within 2 cm of its goal (the static deflection against the
+/// whole repulsion is f_max/(m_T κ_max) = 1 cm, `tact_control::sizing`).
+#[test]
+fn a_late_user_beside_the_goal_does_not_keep_the_tray_from_it() {
+    let s = setup(Task::Tray);
+    for kind in MODES {
+        let reference = run_scenario(&s, kind, Scenario::None, None);
+        for offset in [0.1, 0.2, 0.3] {
+            let scenario = Scenario::Intrude {
+                head_at: 1.0,
+                head_offset: offset,
+                gaze: Gaze::Away,
+            };
+            let m = run_scenario(&s, kind, scenario, Some(&reference)).metrics;
+            println!(
+                "{}: user {offset:.1} m beside the goal: final error {:.1} mm (margin 20), completed {:?}, min α {:.2}",
+                kind.name(),
+                m.final_error_m * 1e3,
+                m.completion_time_s,
+                m.min_phase_rate
+            );
+            assert!(m.final_error_m < 0.02, "{} at {offset}: {}", kind.name(), m.final_error_m);
+        }
+    }
+}
+
 /// Claim 7 (Fig. 5, bottom): a constant force parallel to the table deforms the ironing motion more
-/// than the same force applied vertically.
+/// than the same force applied vertically, at every force from 5 to 20 N.
 #[test]
 fn claim7_ironing_yields_more_to_a_parallel_push() {
     let s = setup(Task::Ironing);
     for kind in MODES {
         let reference = run_scenario(&s, kind, Scenario::None, None);
-        let push = |direction| {
-            run_scenario(
-                &s,
-                kind,
-                Scenario::Push {
-                    force: 10.0,
-                    direction,
-                },
-                Some(&reference),
-            )
-            .metrics
-        };
-        let (parallel, vertical) = (push(PushDirection::Parallel), push(PushDirection::Vertical));
-        println!(
-            "{}: 10 N push deforms the motion {:.1} mm parallel, {:.1} mm vertical",
-            kind.name(),
-            parallel.max_deviation_m * 1e3,
-            vertical.max_deviation_m * 1e3
-        );
-        // Margin: at least 1.2 times more in the plane.
-        assert!(
-            parallel.max_deviation_m > 1.2 * vertical.max_deviation_m,
-            "{}",
-            kind.name()
-        );
+        for force in [5.0, 10.0, 15.0, 20.0] {
+            let push = |direction| {
+                run_scenario(&s, kind, Scenario::Push { force, direction }, Some(&reference)).metrics
+            };
+            let (parallel, vertical) =
+                (push(PushDirection::Parallel), push(PushDirection::Vertical));
+            println!(
+                "{}: {force} N push deforms the motion {:.1} mm parallel, {:.1} mm vertical, ratio {:.1} (margin 1.5)",
+                kind.name(),
+                parallel.max_deviation_m * 1e3,
+                vertical.max_deviation_m * 1e3,
+                parallel.max_deviation_m / vertical.max_deviation_m
+            );
+            // Margin: at least 1.5 times more in the plane.
+            assert!(
+                parallel.max_deviation_m >= 1.5 * vertical.max_deviation_m,
+                "{} at {force} N",
+                kind.name()
+            );
+        }
     }
 }

@@ -17,7 +17,8 @@
 //!   saturates the torques.
 //!   The task weight ([`TaskMetric::Inertia`], the default) is W_T = S (Λ/m_T) S with Λ = (J_T M⁻¹ J_Tᵀ)⁻¹
 //!   and S the square root of W_K = blockdiag(W_lin, w_o I), W_lin the learned precision
-//!   (Σ̂(t) + ρI)⁻¹/λ_max ([`TaskWeight::Precision`]; [`TaskWeight::Stiffness`] uses K̂(t)/κ_max): when the task
+//!   mapped onto the stiffness range, K̂(t)/κ_max ([`TaskWeight::Stiffness`], the default; or the precision
+//!   itself, (Σ̂(t) + ρI)⁻¹/λ_max, [`TaskWeight::Precision`]): when the task
 //!   cannot be met, it yields first where the demonstrations varied, and where the arm is light (a
 //!   residual is weighed as the wrench that would be missing). With [`TaskMetric::Plain`] the rad/s² of
 //!   the light wrist weigh like m/s² of the whole arm, and when a limit binds the task chases the wrist's
@@ -132,40 +133,28 @@ pub enum TaskMetric {
 /// What the task level's weight W_K is made of: how much each direction of the tool's residual costs, by
 /// phase.
 ///
-/// Measured on the claims (`tests/claims.rs`, strict resolution, seed 1): with the precision the early user
-/// looking away deflects the tray 121 mm against 28 mm late (4.3×), with the rescaled stiffness 83 against
-/// 21 mm (3.9×); every other claim holds with both. Under the weighted resolution, where the task shares one
-/// QP with the posture regulariser (10⁻²·κ_min/κ_max), the precision's soft directions (10⁻³ of the
-/// stiffest) yield to the posture even in free motion: the tool acceleration departs from mode (a)'s by up
-/// to 2.7 times its size over random tray states (`tests/prioritized.rs`; under 0.5 with the stiffness
-/// weight), and a user walking into the arm came to 14.7 cm of it against a barrier at 15 cm. Hence
-/// [`TaskWeight::Auto`], the default.
+/// Measured: on the claims (`tests/claims.rs`, strict, seed 1) both weights pass every claim (the early
+/// user looking away deflects the tray 121 mm against 28 mm late with the precision, 83 against 21 mm with
+/// the stiffness). Off the claims' set-ups the precision misbehaves where the safety row binds late in the
+/// movement: with a head 0.2 m beside the tray's path at 0.75 of the movement (seed 5) the task gave up its
+/// soft directions (10⁻³ of the stiffest) wholesale and the tray went 226 mm off its path and ended 30 mm
+/// from its goal, against 32 mm and 9 mm with the stiffness weight. Under the weighted resolution, where the
+/// task shares one QP with the posture regulariser, the precision's soft directions also yield to the
+/// posture in free motion: the tool acceleration departed from mode (a)'s by up to 2.7 times its size over
+/// random tray states (`tests/prioritized.rs`; under 0.5 with the stiffness weight), and a user walking into
+/// the arm came to 14.7 cm of it against a barrier at 15 cm. The stiffness is therefore the default.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum TaskWeight {
-    /// [`TaskWeight::Precision`] under the strict resolution, [`TaskWeight::Stiffness`] under the weighted
-    /// one (the default; see above).
+    /// The rescaled stiffness W_K = K̂(t)/κ_max, eigenvalues in [κ_min/κ_max, 1] (the default): the learned
+    /// precision mapped affinely onto the stiffness range by eq. (4), so the contrast is κ_max/κ_min (15 on
+    /// the WAM's sizing).
     #[default]
-    Auto,
-    /// The learned precision, as SPEC.md section 4 level 3 says: W_K = (Σ̂(t) + ρI)⁻¹/λ_max with ρ the
-    /// regularisation the skill was learned with (in data units) and λ_max the largest eigenvalue of any
-    /// (Σ_i^x + ρI)⁻¹, so W_K ∈ (0, 1] keeps the contrast between phases and directions that the
-    /// demonstrations show (three orders of magnitude on the synthetic tasks): the task yields first, and far
-    /// more, where the demonstrations varied.
-    Precision,
-    /// The rescaled stiffness W_K = K̂(t)/κ_max, eigenvalues in [κ_min/κ_max, 1] (the first version of this
-    /// controller): the contrast is at most κ_max/κ_min.
     Stiffness,
-}
-
-impl TaskWeight {
-    /// The weight used under `resolution`.
-    pub fn resolve(self, resolution: Resolution) -> Self {
-        match (self, resolution) {
-            (TaskWeight::Auto, Resolution::Strict) => TaskWeight::Precision,
-            (TaskWeight::Auto, Resolution::Weighted) => TaskWeight::Stiffness,
-            (other, _) => other,
-        }
-    }
+    /// The learned precision itself, as SPEC.md section 4 level 3 words it: W_K = (Σ̂(t) + ρI)⁻¹/λ_max with
+    /// ρ the regularisation the skill was learned with (in data units) and λ_max the largest eigenvalue of
+    /// any (Σ_i^x + ρI)⁻¹, so W_K ∈ (0, 1] keeps the whole contrast that the demonstrations show (three orders
+    /// of magnitude on the synthetic tasks).
+    Precision,
 }
 
 /// Parameters of mode (b) beyond [`ControllerParams`].
@@ -198,7 +187,7 @@ pub struct PrioritizedParams {
     pub orientation_gains: (f64, f64),
     /// The metric of the task residual. Default [`TaskMetric::Inertia`].
     pub task_metric: TaskMetric,
-    /// What the linear rows of W_K are made of. Default [`TaskWeight::Auto`].
+    /// What the linear rows of W_K are made of. Default [`TaskWeight::Stiffness`].
     pub task_weight: TaskWeight,
     /// Weight w_o of the angular rows in W_K = blockdiag(W_lin, w_o I) (the linear rows W_lin as
     /// [`TaskWeight`] says, eigenvalues in (0, 1]). Default 1.
@@ -253,7 +242,7 @@ impl Default for PrioritizedParams {
 fn task_weight(skill: &SkillModel, kind: TaskWeight, t: f64) -> Matrix3<f64> {
     let mut m = [0.0; 9];
     let w = match kind {
-        TaskWeight::Stiffness | TaskWeight::Auto => skill
+        TaskWeight::Stiffness => skill
             .stiffness_at(t, &mut m)
             .ok()
             .map(|_| Matrix3::from_row_slice(&m) / skill.params().kp_max),
@@ -604,8 +593,7 @@ impl Prioritized {
             }
         }
         // W_K = blockdiag(W_lin, w_o I).
-        let weight = self.params.task_weight.resolve(self.qp.settings().resolution);
-        let khat = task_weight(&skill, weight, phase_time);
+        let khat = task_weight(&skill, self.params.task_weight, phase_time);
         let wo = self.params.orientation_weight;
         match self.params.task_metric {
             TaskMetric::Plain => {

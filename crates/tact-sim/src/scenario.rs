@@ -191,7 +191,8 @@ fn beside(path: &[Vector3<f64>], f: f64) -> (Vector3<f64>, Vector3<f64>) {
     let outward = Vector3::new(p.x, p.y, 0.0)
         .try_normalize(1e-9)
         .unwrap_or_else(Vector3::x);
-    let side = match tangent.try_normalize(1e-6) {
+    // At rest (under 1 mm of travel over the ±20 samples) the path has no direction: outward.
+    let side = match tangent.try_normalize(1e-3) {
         Some(t) => {
             let n = Vector3::new(-t.y, t.x, 0.0);
             if n.dot(&outward) >= 0.0 { n } else { -n }
