@@ -1,0 +1,43 @@
+use super::*;
+
+/// The safe torque: the caller's fallback torque (else τ_prev, else h, else 0, the first that
+/// is finite per joint), saturated to the torque box and then, where the rate box meets the
+/// torque box, rate-limited around τ_prev. NaN bounds are ignored. Works on any input, including
+/// buffers of the wrong size.
+pub(super) fn safe_torque(inp: &CycleInput, n: usize, out: &mut DVector<f64>) {
+    let g = |v: &DVector<f64>, i: usize| v.get(i).copied().unwrap_or(f64::NAN);
+    for i in 0..n {
+        let base = [
+            g(&inp.tau_fallback, i),
+            g(&inp.tau_prev, i),
+            g(&inp.bias, i),
+            0.0,
+        ]
+        .into_iter()
+        .find(|v| v.is_finite())
+        .unwrap_or(0.0);
+        let mut tmin = g(&inp.tau_min, i);
+        let mut tmax = g(&inp.tau_max, i);
+        if tmin.is_nan() || tmin == f64::INFINITY {
+            tmin = f64::NEG_INFINITY;
+        }
+        if tmax.is_nan() || tmax == f64::NEG_INFINITY {
+            tmax = f64::INFINITY;
+        }
+        if tmin > tmax {
+            tmin = f64::NEG_INFINITY;
+            tmax = f64::INFINITY;
+        }
+        let mut t = base.max(tmin).min(tmax);
+        let tp = g(&inp.tau_prev, i);
+        let d = g(&inp.dtau_max, i);
+        if tp.is_finite() && d >= 0.0 {
+            let lo = tmin.max(tp - d);
+            let hi = tmax.min(tp + d);
+            if lo <= hi {
+                t = t.max(lo).min(hi);
+            }
+        }
+        out[i] = if t.is_finite() { t } else { 0.0 };
+    }
+}
