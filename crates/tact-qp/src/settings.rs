@@ -1,6 +1,8 @@
 //! Settings of the prioritised QP controller, each with a documented default (Clarabel.rs style:
 //! plain structs with public fields and a `Default` implementation).
 
+use crate::qp::BuildError;
+
 /// How the priority levels are resolved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Resolution {
@@ -272,6 +274,50 @@ impl Default for QpSettings {
             fast_paths: true,
             torque_scale: 10.0,
         }
+    }
+}
+
+impl QpSettings {
+    /// Checks every setting against its documented range (at construction and in
+    /// [`crate::QpController::set_weights`]).
+    pub(crate) fn validate(&self) -> Result<(), BuildError> {
+        let s = self;
+        let pos = |x: f64| x.is_finite() && x > 0.0;
+        let nonneg = |x: f64| x.is_finite() && x >= 0.0;
+        if !nonneg(s.weights.safety) || !nonneg(s.weights.task) || !pos(s.weights.posture) {
+            return Err(BuildError::BadSetting("weights"));
+        }
+        if !nonneg(s.safety_activation) {
+            return Err(BuildError::BadSetting("safety_activation"));
+        }
+        let t = &s.tolerances;
+        if !pos(t.box_margin) || t.box_margin > 0.1 {
+            return Err(BuildError::BadSetting("tolerances.box_margin"));
+        }
+        if !pos(t.soft_margin) {
+            return Err(BuildError::BadSetting("tolerances.soft_margin"));
+        }
+        if !nonneg(t.violation_margin) {
+            return Err(BuildError::BadSetting("tolerances.violation_margin"));
+        }
+        if !nonneg(t.rank) || t.rank >= 1.0 {
+            return Err(BuildError::BadSetting("tolerances.rank"));
+        }
+        if !nonneg(s.task_damping) {
+            return Err(BuildError::BadSetting("task_damping"));
+        }
+        if let JointLimitForm::Damper { gain, speed_gain } = s.joint_limits
+            && (!pos(gain) || speed_gain.is_some_and(|k| !(k > 0.0)))
+        {
+            return Err(BuildError::BadSetting("joint_limits.gain"));
+        }
+        if !pos(s.torque_scale) {
+            return Err(BuildError::BadSetting("torque_scale"));
+        }
+        if s.solver.time_limit.is_nan() || s.solver.time_limit < 0.0 {
+            return Err(BuildError::BadSetting("solver.time_limit"));
+        }
+        Ok(())
     }
 }
 

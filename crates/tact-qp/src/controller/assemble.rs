@@ -1,26 +1,34 @@
-use super::*;
+//! Writes one cycle's data into a level's dense scratch (P, q, A, b), in the row order that
+//! [`super::layout`] fixed.
+//!
+//! Each level sees the rows of the levels above it relaxed a little more than the level before
+//! (s* + `extra` on the level-1 rows, s₂* + `relax` on the one-sided safety row, a box shrunk by
+//! less): so the optimum of each level is strictly feasible for the next, and round-off in one
+//! solve cannot make the next one infeasible. Absent rows are written as the vacuous 0·u ≤ 1,
+//! never as an infinite bound (see the crate docs on infinite bounds).
 
-/// Box rows at `row0` (2n rows): u ≤ ub − shrink, −u ≤ −(lb + shrink); vacuous (0 ≤ 1) where
+use super::prepare::Prepared;
+use super::scaling::Scaling;
+use super::{SAFETY_ROWS, layout};
+use crate::qp::DenseQp;
+use crate::settings::Level;
+
+/// Box rows at `row0` (2n rows): u ≤ u_hi − shrink, −u ≤ −(u_lo + shrink); vacuous (0 ≤ 1) where
 /// the side is unbounded.
-pub(super) fn fill_box(
-    pr: &Prepared,
-    a: &mut DMatrix<f64>,
-    b: &mut [f64],
-    row0: usize,
-    shrink: f64,
-) {
-    let n = pr.n;
+pub(super) fn fill_box(scaling: &Scaling, qp: &mut DenseQp, row0: usize, shrink: f64) {
+    let (a, b) = (&mut qp.a, &mut qp.b);
+    let n = scaling.u_hi.len();
     for i in 0..n {
-        if pr.uub[i].is_finite() {
+        if scaling.u_hi[i].is_finite() {
             a[(row0 + i, i)] = 1.0;
-            b[row0 + i] = pr.uub[i] - shrink;
+            b[row0 + i] = scaling.u_hi[i] - shrink;
         } else {
             a[(row0 + i, i)] = 0.0;
             b[row0 + i] = 1.0;
         }
-        if pr.ulb[i].is_finite() {
+        if scaling.u_lo[i].is_finite() {
             a[(row0 + n + i, i)] = -1.0;
-            b[row0 + n + i] = -(pr.ulb[i] + shrink);
+            b[row0 + n + i] = -(scaling.u_lo[i] + shrink);
         } else {
             a[(row0 + n + i, i)] = 0.0;
             b[row0 + n + i] = 1.0;
@@ -28,28 +36,64 @@ pub(super) fn fill_box(
     }
 }
 
+/// Level 1: min Σ (½ s² + s/`scale`) over (u, s') with s = `scale`·s', under the box shrunk by
+/// `shrink`, every row minus its slack within its bound, and s' ≥ 0.
+pub(super) fn fill_hard(prep: &Prepared, qp: &mut DenseQp, shrink: f64, scale: f64) {
+    let n = prep.n;
+    let hard = &prep.hard;
+    qp.p.fill(0.0);
+    qp.q.iter_mut().for_each(|v| *v = 0.0);
+    for j in n..(2 * n + 1) {
+        qp.p[(j, j)] = 1.0;
+        qp.q[j] = 1.0 / scale;
+    }
+    qp.a.fill(0.0);
+    fill_box(&prep.scaling, qp, 0, shrink);
+    for r in 0..hard.count() {
+        let row = 2 * n + r;
+        if hard.enabled[r] {
+            for j in 0..n {
+                qp.a[(row, j)] = hard.coeffs[(r, j)];
+            }
+            qp.a[(row, n + hard.slack_of(r))] = -scale;
+            qp.b[row] = hard.bounds[r] + hard.bound_offset;
+        } else {
+            qp.b[row] = 1.0;
+        }
+    }
+    for k in 0..(n + 1) {
+        let row = 4 * n + 1 + k;
+        qp.a[(row, n + k)] = -1.0;
+        qp.b[row] = 0.0;
+    }
+}
+
 /// The inequality block of levels 2-4 and of the weighted QP at `row0`: box (shrunk), then the
 /// level-1 rows relaxed by s* + `extra`, then the one-sided safety row relaxed by s₂* +
 /// `safety` (vacuous when `safety` is `None` or the row is off).
 pub(super) fn fill_level_rows(
-    pr: &Prepared,
-    a: &mut DMatrix<f64>,
-    b: &mut [f64],
+    prep: &Prepared,
+    qp: &mut DenseQp,
     row0: usize,
     shrink: f64,
     extra: f64,
     safety: Option<f64>,
 ) {
-    let n = pr.n;
-    fill_box(pr, a, b, row0, shrink);
-    for r in 0..(2 * n + 1) {
+    let n = prep.n;
+    let (hard, one_sided) = (&prep.hard, &prep.one_sided);
+    fill_box(&prep.scaling, qp, row0, shrink);
+    let (a, b) = (&mut qp.a, &mut qp.b);
+    for r in 0..hard.count() {
         let row = row0 + 2 * n + r;
-        if pr.soft_on[r] {
+        if hard.enabled[r] {
             for j in 0..n {
-                a[(row, j)] = pr.soft_a[(r, j)];
+                a[(row, j)] = hard.coeffs[(r, j)];
             }
-            let sv = pr.s_star[pr.slack_of(r)];
-            b[row] = pr.soft_b[r] + pr.row_shift + sv * (1.0 + pr.kappa_per_sigma * extra) + extra;
+            let kept = hard.min_violation[hard.slack_of(r)];
+            b[row] = hard.bounds[r]
+                + hard.bound_offset
+                + kept * (1.0 + hard.margin_ratio * extra)
+                + extra;
         } else {
             for j in 0..n {
                 a[(row, j)] = 0.0;
@@ -57,14 +101,16 @@ pub(super) fn fill_level_rows(
             b[row] = 1.0;
         }
     }
-    let row = row0 + 4 * n + 1;
+    let row = row0 + layout::safety_row(n);
     match safety {
-        Some(relax) if pr.oneside => {
-            // srow·u ≥ sbound − s₂* − relax  ⇔  −srow·u ≤ −sbound + s₂* + relax.
+        Some(relax) if one_sided.on => {
+            // coeffs·u ≥ bound − s₂* − relax  ⇔  −coeffs·u ≤ −bound + s₂* + relax.
             for j in 0..n {
-                a[(row, j)] = -pr.srow[j];
+                a[(row, j)] = -one_sided.coeffs[j];
             }
-            b[row] = -pr.sbound + pr.s2_star * (1.0 + pr.kappa_per_sigma * relax) + relax;
+            b[row] = -one_sided.bound
+                + one_sided.min_violation * (1.0 + hard.margin_ratio * relax)
+                + relax;
         }
         _ => {
             for j in 0..n {
@@ -76,36 +122,34 @@ pub(super) fn fill_level_rows(
 }
 
 /// The one-sided safety row with its slack s = `scale`·s' (variable n: s') at `row`,
-/// srow·u + s ≥ sbound, and s' ≥ 0 at `row + 1`.
-pub(super) fn fill_slack_safety_row(
-    pr: &Prepared,
-    a: &mut DMatrix<f64>,
-    b: &mut [f64],
-    row: usize,
-    scale: f64,
-) {
-    let n = pr.n;
+/// coeffs·u + s ≥ bound, and s' ≥ 0 at `row + 1`.
+pub(super) fn fill_slack_safety_row(prep: &Prepared, qp: &mut DenseQp, row: usize, scale: f64) {
+    let n = prep.n;
+    let one_sided = &prep.one_sided;
+    let (a, b) = (&mut qp.a, &mut qp.b);
     for j in 0..n {
-        a[(row, j)] = -pr.srow[j];
+        a[(row, j)] = -one_sided.coeffs[j];
     }
     a[(row, n)] = -scale;
-    b[row] = -pr.sbound;
+    b[row] = -one_sided.bound;
     a[(row + 1, n)] = -1.0;
     b[row + 1] = 0.0;
 }
 
-/// Kept-optimum rows (ZeroCone) at `row0`, `rows` of them: for each basis column g of
-/// `pr.keep[.., cols]` (q̈-space), gᵀ T u = gᵀ T u*, normalised; the remaining rows are 0 = 0.
+/// Kept-optimum rows (zero cone) at `row0`, `rows` of them: for each basis column g of the
+/// chain's kept basis in `cols` (q̈-space), gᵀ T u = gᵀ T u*, normalised; the remaining rows are
+/// 0 = 0.
 pub(super) fn fill_kept(
-    pr: &Prepared,
-    a: &mut DMatrix<f64>,
-    b: &mut [f64],
+    prep: &Prepared,
+    qp: &mut DenseQp,
     row0: usize,
     rows: usize,
     cols: std::ops::Range<usize>,
     u_star: &[f64],
 ) {
-    let n = pr.n;
+    let n = prep.n;
+    let (basis, t) = (&prep.chain.kept_basis, &prep.scaling.qdd_per_u);
+    let (a, b) = (&mut qp.a, &mut qp.b);
     for i in 0..rows {
         let row = row0 + i;
         for j in 0..n {
@@ -115,20 +159,20 @@ pub(super) fn fill_kept(
     }
     for (i, col) in cols.enumerate() {
         let row = row0 + i;
-        let mut nu = 0.0;
+        let mut norm = 0.0;
         for j in 0..n {
             let mut v = 0.0;
             for l in 0..n {
-                v += pr.keep[(l, col)] * pr.t[(l, j)];
+                v += basis[(l, col)] * t[(l, j)];
             }
             a[(row, j)] = v;
-            nu += v * v;
+            norm += v * v;
         }
-        let nu: f64 = nu.sqrt();
-        if nu > 0.0 {
+        let norm: f64 = norm.sqrt();
+        if norm > 0.0 {
             let mut v = 0.0;
             for j in 0..n {
-                a[(row, j)] /= nu;
+                a[(row, j)] /= norm;
                 v += a[(row, j)] * u_star[j];
             }
             b[row] = v;
@@ -136,26 +180,34 @@ pub(super) fn fill_kept(
     }
 }
 
-/// P += w RᵀR, q −= w Rᵀt (rows 0..k of R; the columns of R are the first variables).
-pub(super) fn accumulate(qp: &mut DenseQp, r: &DMatrix<f64>, t: &[f64], k: usize, w: f64) {
+/// P += w RᵀR, q −= w Rᵀt (rows 0..`rows` of R; the columns of R are the first variables): adds
+/// w·½‖R u − t‖² to the objective, up to a constant.
+pub(super) fn add_least_squares(
+    qp: &mut DenseQp,
+    r: &nalgebra::DMatrix<f64>,
+    t: &[f64],
+    rows: usize,
+    w: f64,
+) {
     let n = r.ncols();
     for j in 0..n {
         for i in 0..=j {
             let mut s = 0.0;
-            for l in 0..k {
+            for l in 0..rows {
                 s += r[(l, i)] * r[(l, j)];
             }
             qp.p[(i, j)] += w * s;
         }
         let mut s = 0.0;
-        for l in 0..k {
+        for l in 0..rows {
             s += r[(l, j)] * t[l];
         }
         qp.q[j] -= w * s;
     }
 }
 
-/// Divides P and q by P's largest diagonal entry (the argmin is unchanged).
+/// Divides P and q by P's largest diagonal entry: the argmin is unchanged, and Clarabel's gap
+/// tolerances then mean the same whatever the level's units.
 pub(super) fn scale_objective(qp: &mut DenseQp) {
     let n = qp.nv;
     let mut d: f64 = 0.0;
@@ -174,19 +226,30 @@ pub(super) fn scale_objective(qp: &mut DenseQp) {
 }
 
 /// Objective of one strict level over u.
-pub(super) fn fill_objective(pr: &Prepared, qp: &mut DenseQp, level: Level) {
+pub(super) fn fill_objective(prep: &Prepared, qp: &mut DenseQp, level: Level) {
+    let (obj, damping) = (&prep.objectives, &prep.damping);
     let w = 1.0;
     qp.p.fill(0.0);
     qp.q.iter_mut().for_each(|v| *v = 0.0);
     match level {
-        Level::Safety => accumulate(qp, &pr.r2, &pr.t2, NS, w),
+        Level::Safety => {
+            add_least_squares(qp, &obj.safety_rows_u, &obj.safety_target_u, SAFETY_ROWS, w)
+        }
         Level::Task => {
-            accumulate(qp, &pr.r3, &pr.t3, pr.mt, w);
-            if pr.rho > 0.0 {
-                accumulate(qp, &pr.rreg, &pr.treg, pr.n, pr.rho);
+            add_least_squares(qp, &obj.task_rows_u, &obj.task_target_u, prep.task_dim, w);
+            if damping.weight > 0.0 {
+                add_least_squares(
+                    qp,
+                    &damping.rows_u,
+                    &damping.target_u,
+                    prep.n,
+                    damping.weight,
+                );
             }
         }
-        Level::Posture => accumulate(qp, &pr.r4, &pr.t4w, pr.n, w),
+        Level::Posture => {
+            add_least_squares(qp, &obj.posture_rows_u, &obj.posture_target_u, prep.n, w)
+        }
         Level::Hard => {}
     }
     scale_objective(qp);

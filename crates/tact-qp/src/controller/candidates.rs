@@ -1,76 +1,85 @@
-use super::*;
+//! Feasibility checks and candidate points: what lets a level skip Clarabel.
+//!
+//! A minimal-violation level (level 1, the one-sided level 2) whose rows some point of the box
+//! already meets has optimum 0, whatever the point; a least-squares level whose closed-form
+//! optimum meets its rows has that optimum. So a few cheap points are tried against the rows
+//! first: the closed form itself, it or τ_prev or h clamped into the box, and the closed form
+//! moved onto the rows it violates (a minimum-norm projection). A point is only accepted by the
+//! exact test [`Prepared::feasible`], against rows tighter than the level's own, so a fast path
+//! never uses up a margin that the levels below rely on.
+
+use nalgebra::DMatrix;
+
+use super::QpController;
+use super::prepare::Prepared;
+use crate::dense::{cholesky, cholesky_solve};
+
+/// Candidate sources and the projection's scratch.
+pub(super) struct CandidateScratch {
+    /// Copies of τ_prev and h.
+    pub(super) tau_prev: Vec<f64>,
+    pub(super) bias: Vec<f64>,
+    /// The rows a point violates, their Gram matrix and the violations (one row each).
+    violated_rows: DMatrix<f64>,
+    violated_gram: DMatrix<f64>,
+    violated_residual: Vec<f64>,
+}
+
+impl CandidateScratch {
+    pub(super) fn new(n: usize) -> Self {
+        let rows = 2 * n + 1;
+        Self {
+            tau_prev: vec![0.0; n],
+            bias: vec![0.0; n],
+            violated_rows: DMatrix::zeros(rows, n),
+            violated_gram: DMatrix::zeros(rows, rows),
+            violated_residual: vec![0.0; rows],
+        }
+    }
+}
 
 impl Prepared {
-    pub(super) fn slack_of(&self, row: usize) -> usize {
-        if row < 2 * self.n {
-            row % self.n
-        } else {
-            self.n
-        }
-    }
-
-    /// a2 (row 0) q̈ − c2[0] for a q̈: the one-sided safety row's margin in m/s² (≥ 0 when it
-    /// holds; +∞ when the row is off).
-    pub(super) fn qdd_safety_margin(&self, x: &[f64]) -> f64 {
-        if !self.oneside {
-            return f64::INFINITY;
-        }
-        let mut v = -self.c2[0];
-        for j in 0..self.n {
-            v += self.a2[(0, j)] * x[j];
-        }
-        v
-    }
-
-    /// Value of the one-sided safety row srow·u − sbound (≥ 0 when it holds).
-    pub(super) fn safety_margin(&self, u: &[f64]) -> f64 {
-        let mut v = -self.sbound;
-        for j in 0..self.n {
-            v += self.srow[j] * u[j];
-        }
-        v
-    }
-
     /// Does u satisfy the box shrunk by `shrink`, every level-1 row relaxed by s* + `extra`
-    /// (when `with_sstar`) or by nothing, and (when `safety` is given and the one-sided safety
-    /// row is on) the safety row relaxed by s₂* + `safety`?
+    /// (when `with_min_violation`) or by nothing, and (when `safety` is given and the one-sided
+    /// safety row is on) the safety row relaxed by s₂* + `safety`?
     pub(super) fn feasible(
         &self,
         u: &[f64],
         shrink: f64,
-        with_sstar: bool,
+        with_min_violation: bool,
         extra: f64,
         safety: Option<f64>,
     ) -> bool {
         let n = self.n;
+        let (scaling, hard, row) = (&self.scaling, &self.hard, &self.one_sided);
         if let Some(relax) = safety
-            && self.oneside
-            && !(self.safety_margin(u) >= -(self.s2_star + relax))
+            && row.on
+            && !(row.margin(u) >= -(row.min_violation + relax))
         {
             return false;
         }
         for i in 0..n {
-            if self.w[i] == 0.0 {
+            if scaling.half_width[i] == 0.0 {
                 continue;
             }
-            if self.uub[i].is_finite() && u[i] > self.uub[i] - shrink {
+            if scaling.u_hi[i].is_finite() && u[i] > scaling.u_hi[i] - shrink {
                 return false;
             }
-            if self.ulb[i].is_finite() && u[i] < self.ulb[i] + shrink {
+            if scaling.u_lo[i].is_finite() && u[i] < scaling.u_lo[i] + shrink {
                 return false;
             }
         }
-        for r in 0..(2 * n + 1) {
-            if !self.soft_on[r] {
+        for r in 0..hard.count() {
+            if !hard.enabled[r] {
                 continue;
             }
             let mut v = 0.0;
             for j in 0..n {
-                v += self.soft_a[(r, j)] * u[j];
+                v += hard.coeffs[(r, j)] * u[j];
             }
-            let mut bound = self.soft_b[r] + self.row_shift;
-            if with_sstar {
-                bound += self.s_star[self.slack_of(r)] + extra;
+            let mut bound = hard.bounds[r] + hard.bound_offset;
+            if with_min_violation {
+                bound += hard.min_violation[hard.slack_of(r)] + extra;
             }
             if !(v <= bound) {
                 return false;
@@ -84,22 +93,22 @@ impl Prepared {
     /// produces a candidate point; feasibility is checked by the caller.
     pub(super) fn project_rows(&mut self, u: &mut [f64], shrink: f64, target: f64) {
         let n = self.n;
+        let (hard, scaling, work) = (&self.hard, &self.scaling, &mut self.candidates);
         for _pass in 0..2 {
             let mut k = 0;
-            for r in 0..(2 * n + 1) {
-                if !self.soft_on[r] {
+            for r in 0..hard.count() {
+                if !hard.enabled[r] {
                     continue;
                 }
-                let mut v = -(self.soft_b[r] + self.row_shift);
+                let mut v = -(hard.bounds[r] + hard.bound_offset);
                 for j in 0..n {
-                    v += self.soft_a[(r, j)] * u[j];
+                    v += hard.coeffs[(r, j)] * u[j];
                 }
                 if v > -target {
                     for j in 0..n {
-                        self.vrows[(k, j)] = self.soft_a[(r, j)];
+                        work.violated_rows[(k, j)] = hard.coeffs[(r, j)];
                     }
-                    self.vres[k] = v + target;
-                    self.vidx[k] = r;
+                    work.violated_residual[k] = v + target;
                     k += 1;
                 }
             }
@@ -110,84 +119,101 @@ impl Prepared {
                 for b in 0..k {
                     let mut g = if a == b { 1e-12 } else { 0.0 };
                     for j in 0..n {
-                        g += self.vrows[(a, j)] * self.vrows[(b, j)];
+                        g += work.violated_rows[(a, j)] * work.violated_rows[(b, j)];
                     }
-                    self.vgram[(a, b)] = g;
+                    work.violated_gram[(a, b)] = g;
                 }
             }
-            if !cholesky(&mut self.vgram, k) {
+            if !cholesky(&mut work.violated_gram, k) {
                 return;
             }
-            cholesky_solve(&self.vgram, k, &mut self.vres[..k]);
+            cholesky_solve(&work.violated_gram, k, &mut work.violated_residual[..k]);
             for j in 0..n {
                 let mut d = 0.0;
                 for a in 0..k {
-                    d += self.vrows[(a, j)] * self.vres[a];
+                    d += work.violated_rows[(a, j)] * work.violated_residual[a];
                 }
                 u[j] -= d;
             }
-            self.clamp_u(u, shrink);
+            scaling.clamp_u(u, shrink);
         }
     }
 
-    /// Largest violation of the level-1 rows by u, per slack.
-    pub(super) fn violation(&self, u: &[f64], out: &mut [f64]) {
-        let n = self.n;
-        out.iter_mut().for_each(|s| *s = 0.0);
-        for r in 0..(2 * n + 1) {
-            if !self.soft_on[r] {
-                continue;
+    /// Looks for a point of the box (shrunk by `shrink`) meeting every level-1 row, which
+    /// certifies s* = 0: the closed-form torque `tau`, then it, τ_prev and h clamped into the
+    /// box, then the closed-form torque projected onto the rows it violates. True: `u` holds it.
+    pub(super) fn hard_candidate(&mut self, tau: &[f64], u: &mut [f64], shrink: f64) -> bool {
+        for candidate in 0..5 {
+            let scaling = &self.scaling;
+            let source: &[f64] = match candidate {
+                0 | 1 | 4 => tau,
+                2 => &self.candidates.tau_prev,
+                _ => &self.candidates.bias,
+            };
+            let ok = if candidate == 0 {
+                scaling.u_of_tau(source, u)
+            } else {
+                scaling.u_of_tau_lenient(source, u);
+                scaling.clamp_u(u, shrink);
+                true
+            };
+            if candidate == 4 {
+                self.project_rows(u, shrink, 1e-9);
             }
-            let mut v = -(self.soft_b[r] + self.row_shift);
-            for j in 0..n {
-                v += self.soft_a[(r, j)] * u[j];
+            if ok && self.feasible(u, shrink, false, 0.0, None) {
+                return true;
             }
-            let k = self.slack_of(r);
-            out[k] = out[k].max(v);
         }
+        false
     }
 }
 
 impl QpController {
-    /// The zero-violation candidates of [`Self::level2_oneside`] alone (true: one meets the row and
-    /// every level-1 constraint; `sc.u_anchor` holds it). Marks nothing.
-    pub(super) fn level2_oneside_candidates(&mut self, shrink: f64) -> bool {
-        let n = self.pr.n;
-        let (pr, sc) = (&mut self.pr, &mut self.sc);
-        for cand in 0..3 {
-            match cand {
-                0 => sc.u_anchor.copy_from_slice(&sc.u1),
+    /// Looks for a point meeting the one-sided safety row and every level-1 constraint (relaxed
+    /// by s*), which certifies s₂* = 0: the level-1 point, it moved along the (unit) row onto
+    /// it and clamped, the closed-form torque projected onto the level-1 rows it violates.
+    /// True: `scratch.u_kept` holds it. Marks nothing.
+    pub(super) fn one_sided_candidate(&mut self, shrink: f64) -> bool {
+        let n = self.prep.n;
+        let (prep, scratch) = (&mut self.prep, &mut self.scratch);
+        for candidate in 0..3 {
+            match candidate {
+                0 => scratch.u_kept.copy_from_slice(&scratch.u_hard),
                 1 => {
-                    let m = pr.safety_margin(&sc.u1);
-                    let step = (-m).max(0.0) + 1e-9;
+                    let row = &prep.one_sided;
+                    let margin = row.margin(&scratch.u_hard);
+                    let step = (-margin).max(0.0) + 1e-9;
                     for j in 0..n {
-                        sc.u_anchor[j] = sc.u1[j] + step * pr.srow[j];
+                        scratch.u_kept[j] = scratch.u_hard[j] + step * row.coeffs[j];
                     }
-                    pr.clamp_u(&mut sc.u_anchor, shrink);
+                    prep.scaling.clamp_u(&mut scratch.u_kept, shrink);
                 }
                 _ => {
-                    pr.u_of_tau_lenient(&sc.tau_c, &mut sc.u_anchor);
-                    pr.clamp_u(&mut sc.u_anchor, shrink);
-                    pr.project_rows(&mut sc.u_anchor, shrink, 1e-9);
+                    let scaling = &prep.scaling;
+                    scaling.u_of_tau_lenient(&scratch.tau_closed_form, &mut scratch.u_kept);
+                    scaling.clamp_u(&mut scratch.u_kept, shrink);
+                    prep.project_rows(&mut scratch.u_kept, shrink, 1e-9);
                 }
             }
-            if pr.feasible(&sc.u_anchor, shrink, true, 0.0, Some(0.0)) {
+            if prep.feasible(&scratch.u_kept, shrink, true, 0.0, Some(0.0)) {
                 return true;
             }
         }
         false
     }
 
-    /// Is `sc.tau` feasible for a level with box shrink `shrink`, with the level-1 rows relaxed by
-    /// s* only (tighter than any level's own rows, which add a margin: a candidate that passes is
-    /// feasible, hence optimal, for the level, and the margin is never used up by a fast path)?
+    /// Is `scratch.tau` feasible for a level with box shrink `shrink`, with the level-1 rows
+    /// relaxed by s* only (tighter than any level's own rows, which add a margin: a candidate
+    /// that passes is feasible, hence optimal, for the level, and the margin is never used up
+    /// by a fast path)?
     ///
     /// With `safety` (strict levels below the safety level) a one-sided safety row must hold
     /// too, relaxed by s₂* + σ/2 (levels 3 and 4 relax it by s₂* + σ and s₂* + 2σ).
     pub(super) fn check_tau(&mut self, shrink: f64, safety: bool) -> bool {
         let half_sigma = 0.5 * self.settings.tolerances.soft_margin;
-        let (pr, sc) = (&self.pr, &mut self.sc);
-        let s = safety.then_some(half_sigma);
-        pr.u_of_tau(&sc.tau, &mut sc.u) && pr.feasible(&sc.u, shrink, true, 0.0, s)
+        let (prep, scratch) = (&self.prep, &mut self.scratch);
+        let relax = safety.then_some(half_sigma);
+        prep.scaling.u_of_tau(&scratch.tau, &mut scratch.u)
+            && prep.feasible(&scratch.u, shrink, true, 0.0, relax)
     }
 }

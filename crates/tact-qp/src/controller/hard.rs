@@ -1,122 +1,84 @@
-use super::*;
+//! Level 1 (hard), shared by both resolutions: the minimal violation s* of the joint-limit and
+//! barrier rows under the hard torque box, kept as a bound for every level below.
+//!
+//! The rows may be infeasible together with the box (a joint too fast to stop in one step, a
+//! head moving inside d_min), so level 1 minimises Σ(½s² + s) over one slack per joint and one
+//! for the barrier, which is always feasible. The linear term matters: with ½‖s‖² alone the
+//! objective near s = 0 is below Clarabel's gap tolerance and s would only be resolved to ~1e-5.
+
+use super::QpController;
+use super::assemble::fill_hard;
+use super::run::{Slot, run_clarabel};
+use crate::settings::Level;
+use crate::telemetry::{FallbackKind, LevelStatus};
 
 impl QpController {
     /// Finds the minimal violation s* of the level-1 rows under the box shrunk by `shrink`.
-    /// `sc.tau` holds a candidate torque on entry; on return `sc.u` holds a level-1 solution.
-    pub(super) fn level1(&mut self, shrink: f64) -> Result<(), FallbackKind> {
-        self.level1_with(shrink, true).map(|_| ())
+    /// `scratch.tau` holds a candidate torque on entry; on return `scratch.u` holds a level-1
+    /// solution.
+    pub(super) fn solve_hard(&mut self, shrink: f64) -> Result<(), FallbackKind> {
+        self.solve_hard_with(shrink, true).map(|_| ())
     }
 
-    /// [`Self::level1`]; with `solve` false, returns `Ok(false)` instead of calling Clarabel
-    /// when no candidate meets every row (the caller then tries something else first).
-    pub(super) fn level1_with(&mut self, shrink: f64, solve: bool) -> Result<bool, FallbackKind> {
+    /// [`Self::solve_hard`]; with `use_clarabel` false, returns `Ok(false)` instead of calling
+    /// Clarabel when no candidate meets every row (the caller then tries something else first).
+    pub(super) fn solve_hard_with(
+        &mut self,
+        shrink: f64,
+        use_clarabel: bool,
+    ) -> Result<bool, FallbackKind> {
         let fast = self.fast();
-        let pr = &mut self.pr;
-        let sc = &mut self.sc;
-        let slot = &mut self.tel.levels[Level::Hard.index()];
-        let n = pr.n;
-        if !pr.soft_on.iter().any(|&b| b) {
-            pr.s_star.iter_mut().for_each(|v| *v = 0.0);
-            slot.status = LevelStatus::Inactive;
-            let ok = pr.u_of_tau(&sc.tau, &mut sc.u);
+        let (prep, scratch) = (&mut self.prep, &mut self.scratch);
+        let status = &mut self.telemetry.levels[Level::Hard.index()].status;
+        let n = prep.n;
+        if !prep.hard.enabled.iter().any(|&b| b) {
+            prep.hard.min_violation.iter_mut().for_each(|v| *v = 0.0);
+            *status = LevelStatus::Inactive;
+            let ok = prep.scaling.u_of_tau(&scratch.tau, &mut scratch.u);
             if !ok {
-                sc.u.iter_mut().for_each(|v| *v = 0.0);
+                scratch.u.iter_mut().for_each(|v| *v = 0.0);
             }
-            pr.clamp_u(&mut sc.u, shrink);
+            prep.scaling.clamp_u(&mut scratch.u, shrink);
             return Ok(true);
         }
-        if fast {
-            // Any point of the box meeting every row certifies s* = 0 (exact): the closed-form
-            // optimum of the levels below, then it, τ_prev and h clamped into the box, then the
-            // closed-form optimum projected onto the rows it violates.
-            for cand in 0..5 {
-                let src: &[f64] = match cand {
-                    0 | 1 | 4 => &sc.tau,
-                    2 => &pr.tau_prev,
-                    _ => &pr.bias,
-                };
-                let ok = if cand == 0 {
-                    pr.u_of_tau(src, &mut sc.u)
-                } else {
-                    pr.u_of_tau_lenient(src, &mut sc.u);
-                    pr.clamp_u(&mut sc.u, shrink);
-                    true
-                };
-                if cand == 4 {
-                    // The closed-form torque moved onto the rows it violates.
-                    pr.project_rows(&mut sc.u, shrink, 1e-9);
-                }
-                if ok && pr.feasible(&sc.u, shrink, false, 0.0, None) {
-                    pr.s_star.iter_mut().for_each(|v| *v = 0.0);
-                    slot.status = LevelStatus::FastPath;
-                    return Ok(true);
-                }
-            }
+        if fast && prep.hard_candidate(&scratch.tau, &mut scratch.u, shrink) {
+            prep.hard.min_violation.iter_mut().for_each(|v| *v = 0.0);
+            *status = LevelStatus::FastPath;
+            return Ok(true);
         }
-        if !solve {
+        if !use_clarabel {
             return Ok(false);
         }
-        // Clarabel: min Σ (½ s² + s) s.t. box, rows − s ≤ b, s ≥ 0. (With ½‖s‖² alone the
-        // objective near s = 0 is below the gap tolerance and s would only be resolved to ~1e-5.)
-        // This problem is always feasible; should Clarabel still fail on it (with violations of
-        // hundreds of row units, e.g. a barrier row while a head moves fast inside d_min, it
-        // declared it infeasible), it is solved once more with the slacks scaled, s = S s',
-        // S = the largest violation at the closed-form torque clamped into the box (which resolves
-        // small violations less finely, hence only as a retry).
-        pr.u_of_tau_lenient(&sc.tau, &mut sc.u);
-        pr.clamp_u(&mut sc.u, shrink);
-        pr.violation(&sc.u, &mut sc.viol);
-        let big = sc.viol.iter().fold(1.0f64, |a, &v| a.max(v));
-        let big = if big.is_finite() { big } else { 1.0 };
+        // Should Clarabel fail on this always-feasible problem (with violations of hundreds of
+        // row units, e.g. a barrier row while a head moves fast inside d_min, it declared it
+        // infeasible), it is solved once more with the slacks scaled, s = S s', S = the largest
+        // violation at the closed-form torque clamped into the box (which resolves small
+        // violations less finely, hence only as a retry).
+        prep.scaling.u_of_tau_lenient(&scratch.tau, &mut scratch.u);
+        prep.scaling.clamp_u(&mut scratch.u, shrink);
+        prep.hard.violation(&scratch.u, &mut scratch.violation);
+        let largest = scratch.violation.iter().fold(1.0f64, |a, &v| a.max(v));
+        let largest = if largest.is_finite() { largest } else { 1.0 };
         let accept = self.settings.solver.accept_almost_solved;
         let mut scale = 1.0;
         loop {
-            let qp = &mut self.qp.l1;
-            qp.p.fill(0.0);
-            qp.q.iter_mut().for_each(|v| *v = 0.0);
-            for j in n..(2 * n + 1) {
-                qp.p[(j, j)] = 1.0;
-                qp.q[j] = 1.0 / scale;
-            }
-            qp.a.fill(0.0);
-            fill_box(pr, &mut qp.a, &mut qp.b, 0, shrink);
-            for r in 0..(2 * n + 1) {
-                let row = 2 * n + r;
-                if pr.soft_on[r] {
-                    for j in 0..n {
-                        qp.a[(row, j)] = pr.soft_a[(r, j)];
-                    }
-                    qp.a[(row, n + pr.slack_of(r))] = -scale;
-                    qp.b[row] = pr.soft_b[r] + pr.row_shift;
-                } else {
-                    qp.b[row] = 1.0;
-                }
-            }
-            for k in 0..(n + 1) {
-                let row = 4 * n + 1 + k;
-                qp.a[(row, n + k)] = -1.0;
-                qp.b[row] = 0.0;
-            }
-            let res = run_qp(
-                qp,
-                slot,
-                &mut self.tel.solver_calls,
-                &mut self.tel.solver_time,
-                accept,
-            );
-            match res {
+            let qp = &mut self.solvers.hard;
+            fill_hard(prep, qp, shrink, scale);
+            let result = run_clarabel(qp, &mut self.telemetry, Slot::Level(Level::Hard), accept);
+            match result {
                 Ok(()) => break,
-                Err(FallbackKind::SolverStatus) if scale == 1.0 && big > 1.0 => scale = big,
+                Err(FallbackKind::SolverStatus) if scale == 1.0 && largest > 1.0 => scale = largest,
                 Err(e) => return Err(e),
             }
         }
-        let x = self.qp.l1.x();
-        sc.u.copy_from_slice(&x[..n]);
-        pr.violation(&sc.u, &mut sc.viol);
+        let x = self.solvers.hard.x();
+        scratch.u.copy_from_slice(&x[..n]);
+        prep.hard.violation(&scratch.u, &mut scratch.violation);
+        let hard = &mut prep.hard;
         for k in 0..(n + 1) {
-            pr.s_star[k] = sc.viol[k].max(scale * x[n + k]).max(0.0);
+            hard.min_violation[k] = scratch.violation[k].max(scale * x[n + k]).max(0.0);
         }
-        self.tel.hard_violation = pr.s_star.iter().fold(0.0, |a: f64, &b| a.max(b));
+        self.telemetry.hard_violation = hard.min_violation.iter().fold(0.0, |a: f64, &b| a.max(b));
         Ok(true)
     }
 }

@@ -1,256 +1,395 @@
-use super::*;
+//! The closed-form strict hierarchy: each level's least-squares optimum within the null space of
+//! the levels above, without inequalities.
+//!
+//! When no inequality binds this is the strict optimum, and then no QP needs solving; otherwise
+//! it is the first candidate of every level and, with task damping ρ > 0, the reference q̈⁰ of
+//! the damped task level ½‖e‖²_W + ½ρ‖q̈ − q̈⁰‖²_M. The null spaces come from small one-sided
+//! Jacobi SVDs (at most n columns), rank-revealing to [`crate::Tolerances::rank`]: the safety
+//! rows A2 (when on top), then the task rows restricted to the null space Z2 of A2, leaving Z3
+//! for the posture. The range vectors found on the way are kept as an orthonormal basis of the
+//! rows the levels below must keep at their optimum.
+
+use nalgebra::DMatrix;
+
+use super::prepare::Prepared;
+use super::{QpController, SAFETY_ROWS};
+use crate::dense::{cholesky, cholesky_solve, jacobi_svd};
+use crate::settings::Level;
+
+/// One level of the chain: its rows B restricted to the null space of the levels above, and
+/// their SVD B V = U Σ.
+pub(super) struct ChainStage {
+    /// B V = U Σ (mutually orthogonal columns).
+    pub(super) scaled_left: DMatrix<f64>,
+    /// V.
+    pub(super) right: DMatrix<f64>,
+    /// Σ (column norms of `scaled_left`).
+    pub(super) singular: Vec<f64>,
+    /// Singular values above this are range, the others null space.
+    pub(super) rank_threshold: f64,
+    /// Orthonormal basis (columns, q̈-space) of the null space left below this level.
+    pub(super) null_basis: DMatrix<f64>,
+    /// Its dimension.
+    pub(super) null_dim: usize,
+}
+
+/// The null-space chain of the strict hierarchy.
+pub(super) struct NullSpaceChain {
+    /// The chain was built with the safety rows on top.
+    pub(super) with_safety: bool,
+    pub(super) safety: ChainStage,
+    pub(super) task: ChainStage,
+    /// Orthonormal basis (columns, q̈-space) of the row space of A2 (first `kept_safety`
+    /// columns) and of A3 within the null space of A2 (next `kept_task` columns): keeping A2 q̈
+    /// and A3 q̈ at their optimum is the same as keeping these independent rows there.
+    pub(super) kept_basis: DMatrix<f64>,
+    pub(super) kept_safety: usize,
+    pub(super) kept_task: usize,
+    /// M Z3 and the Cholesky factor of Z3ᵀ M Z3 (the posture in the metric M).
+    pub(super) mass_null: DMatrix<f64>,
+    pub(super) null_gram_factor: DMatrix<f64>,
+}
+
+/// The damped task level ½‖e‖²_W + ½ρ‖q̈ − q̈⁰‖²_M (strict), q̈⁰ the closed form.
+pub(super) struct TaskDamping {
+    /// ρ.
+    pub(super) weight: f64,
+    /// q̈⁰.
+    pub(super) reference: Vec<f64>,
+    /// Cholesky factor of A3ᵀA3 + ρM (the level's Hessian over q̈), valid when `hessian_ok`.
+    pub(super) hessian_factor: DMatrix<f64>,
+    pub(super) hessian_ok: bool,
+    /// The damping residual over u: Lᵀ T u − Lᵀ(q̈⁰ − d0), M = L Lᵀ.
+    pub(super) rows_u: DMatrix<f64>,
+    pub(super) target_u: Vec<f64>,
+}
+
+impl ChainStage {
+    fn new(rows: usize, n: usize, null_dim: usize) -> Self {
+        Self {
+            scaled_left: DMatrix::zeros(rows, n),
+            right: DMatrix::zeros(n, n),
+            singular: vec![0.0; n],
+            rank_threshold: 0.0,
+            null_basis: DMatrix::zeros(n, n),
+            null_dim,
+        }
+    }
+
+    /// out += V Σ⁻² (B V)ᵀ `residual` over the first `cols` columns that are range: the
+    /// minimum-norm least-squares step of this stage (`out` in the stage's coordinates).
+    fn add_step(&self, residual: &[f64], rows: usize, cols: usize, out: &mut [f64]) {
+        for k in 0..cols {
+            if self.singular[k] > self.rank_threshold {
+                let mut coef = 0.0;
+                for i in 0..rows {
+                    coef += self.scaled_left[(i, k)] * residual[i];
+                }
+                coef /= self.singular[k] * self.singular[k];
+                for l in 0..out.len() {
+                    out[l] += coef * self.right[(l, k)];
+                }
+            }
+        }
+    }
+}
+
+impl NullSpaceChain {
+    pub(super) fn new(n: usize, task_dim: usize) -> Self {
+        let m = |r, c| DMatrix::zeros(r, c);
+        Self {
+            with_safety: false,
+            safety: ChainStage::new(SAFETY_ROWS, n, n),
+            task: ChainStage::new(task_dim, n, 0),
+            kept_basis: m(n, n),
+            kept_safety: 0,
+            kept_task: 0,
+            mass_null: m(n, n),
+            null_gram_factor: m(n, n),
+        }
+    }
+}
+
+impl TaskDamping {
+    pub(super) fn new(n: usize) -> Self {
+        Self {
+            weight: 0.0,
+            reference: vec![0.0; n],
+            hessian_factor: DMatrix::zeros(n, n),
+            hessian_ok: false,
+            rows_u: DMatrix::zeros(n, n),
+            target_u: vec![0.0; n],
+        }
+    }
+}
 
 impl Prepared {
-    /// Records q̈⁰ = x (the closed-form hierarchy without inequalities) for the damped task level and
-    /// builds its rows over u, and the factor of A3ᵀA3 + ρM.
-    pub(super) fn set_damping_reference(&mut self, x: &[f64]) {
+    /// Records q̈⁰ = `qdd` (the closed-form hierarchy without inequalities) for the damped task
+    /// level: its target over u, and the factor of A3ᵀA3 + ρM.
+    pub(super) fn set_damping_reference(&mut self, qdd: &[f64]) {
         let n = self.n;
-        self.xref.copy_from_slice(x);
+        let (factor, mass) = (&self.dynamics.mass_factor, &self.dynamics.mass);
+        let (d0, task_rows) = (&self.scaling.qdd_at_centre, &self.objectives.task_rows);
+        let damping = &mut self.damping;
+        damping.reference.copy_from_slice(qdd);
         for i in 0..n {
             let mut v = 0.0;
             for k in i..n {
-                v += self.chol_m[(k, i)] * (x[k] - self.d0[k]);
+                v += factor[(k, i)] * (qdd[k] - d0[k]);
             }
-            self.treg[i] = v;
+            damping.target_u[i] = v;
         }
         for i in 0..n {
             for j in 0..n {
-                let mut h = self.rho * self.mass[(i, j)];
-                for k in 0..self.mt {
-                    h += self.a3[(k, i)] * self.a3[(k, j)];
+                let mut h = damping.weight * mass[(i, j)];
+                for k in 0..self.task_dim {
+                    h += task_rows[(k, i)] * task_rows[(k, j)];
                 }
-                self.hreg[(i, j)] = h;
+                damping.hessian_factor[(i, j)] = h;
             }
         }
-        self.hreg_ok = cholesky(&mut self.hreg, n);
+        damping.hessian_ok = cholesky(&mut damping.hessian_factor, n);
     }
 
-    /// The damped task level's optimum with the one-sided safety row as an equality, from its
-    /// unconstrained optimum q̈⁰ = x: x + λ H⁻¹cᵀ with c x = β (a rank-one step). False when H
-    /// could not be factored.
-    pub(super) fn damped_row_step(&self, x: &mut [f64], v: &mut [f64]) -> bool {
+    /// The damped task level's optimum with the one-sided safety row a q̈ ≥ c as an equality,
+    /// from its unconstrained optimum q̈⁰ = `qdd`: q̈⁰ + λ H⁻¹aᵀ with a q̈ = c (a rank-one step;
+    /// `work` is scratch). False when H could not be factored.
+    pub(super) fn damped_row_step(&self, qdd: &mut [f64], work: &mut [f64]) -> bool {
         let n = self.n;
-        if !self.hreg_ok {
+        let (damping, safety_rows) = (&self.damping, &self.objectives.safety_rows);
+        if !damping.hessian_ok {
             return false;
         }
         for j in 0..n {
-            v[j] = self.a2[(0, j)];
+            work[j] = safety_rows[(0, j)];
         }
-        cholesky_solve(&self.hreg, n, v);
-        let cv: f64 = (0..n).map(|j| self.a2[(0, j)] * v[j]).sum();
-        if !(cv > 0.0) {
+        cholesky_solve(&damping.hessian_factor, n, work);
+        let curvature: f64 = (0..n).map(|j| safety_rows[(0, j)] * work[j]).sum();
+        if !(curvature > 0.0) {
             return false;
         }
-        let lambda = -self.qdd_safety_margin(x) / cv;
+        let lambda = -self.qdd_safety_margin(qdd) / curvature;
         for j in 0..n {
-            x[j] += lambda * v[j];
+            qdd[j] += lambda * work[j];
         }
         true
     }
 
-    /// Builds the closed-form hierarchy's null-space chain (strict mode), with the safety rows
-    /// on top (as equalities) or without them.
+    /// Builds the null-space chain, with the safety rows on top (as equalities) or without them.
     pub(super) fn build_chain(&mut self, rank: f64, with_safety: bool) {
-        let (n, mt) = (self.n, self.mt);
-        self.k2 = 0;
-        self.k3 = 0;
-        self.chain_safety = with_safety && self.safety_on;
-        if self.chain_safety {
-            self.b2.copy_from(&self.a2);
-            jacobi_svd(&mut self.b2, NS, n, &mut self.v2, &mut self.s2);
-            self.thr2 = rank * self.a2.norm();
-            let mut r = 0;
+        let (n, task_dim) = (self.n, self.task_dim);
+        let obj = &self.objectives;
+        let chain = &mut self.chain;
+        chain.kept_safety = 0;
+        chain.kept_task = 0;
+        chain.with_safety = with_safety && obj.safety_on;
+        let safety = &mut chain.safety;
+        if chain.with_safety {
+            safety.scaled_left.copy_from(&obj.safety_rows);
+            jacobi_svd(
+                &mut safety.scaled_left,
+                SAFETY_ROWS,
+                n,
+                &mut safety.right,
+                &mut safety.singular,
+            );
+            safety.rank_threshold = rank * obj.safety_rows.norm();
+            let mut null_dim = 0;
             for k in 0..n {
-                if self.s2[k] > self.thr2 {
+                if safety.singular[k] > safety.rank_threshold {
                     for i in 0..n {
-                        self.keep[(i, self.k2)] = self.v2[(i, k)];
+                        chain.kept_basis[(i, chain.kept_safety)] = safety.right[(i, k)];
                     }
-                    self.k2 += 1;
+                    chain.kept_safety += 1;
                 } else {
                     for i in 0..n {
-                        self.z2[(i, r)] = self.v2[(i, k)];
+                        safety.null_basis[(i, null_dim)] = safety.right[(i, k)];
                     }
-                    r += 1;
+                    null_dim += 1;
                 }
             }
-            self.r2dim = r;
+            safety.null_dim = null_dim;
         } else {
-            self.z2.fill(0.0);
+            safety.null_basis.fill(0.0);
             for i in 0..n {
-                self.z2[(i, i)] = 1.0;
+                safety.null_basis[(i, i)] = 1.0;
             }
-            self.r2dim = n;
+            safety.null_dim = n;
         }
-        let r2 = self.r2dim;
-        for i in 0..mt {
-            for k in 0..r2 {
+        // The task rows within the safety level's null space: B3 = A3 Z2.
+        let (z2, dim2) = (&safety.null_basis, safety.null_dim);
+        let task = &mut chain.task;
+        for i in 0..task_dim {
+            for k in 0..dim2 {
                 let mut s = 0.0;
                 for j in 0..n {
-                    s += self.a3[(i, j)] * self.z2[(j, k)];
+                    s += obj.task_rows[(i, j)] * z2[(j, k)];
                 }
-                self.b3[(i, k)] = s;
+                task.scaled_left[(i, k)] = s;
             }
         }
-        jacobi_svd(&mut self.b3, mt, r2, &mut self.v3, &mut self.s3);
-        self.thr3 = rank * self.a3.norm();
-        let mut r = 0;
-        for k in 0..r2 {
-            let range = self.s3[k] > self.thr3;
-            let col = if range { self.k2 + self.k3 } else { r };
+        jacobi_svd(
+            &mut task.scaled_left,
+            task_dim,
+            dim2,
+            &mut task.right,
+            &mut task.singular,
+        );
+        task.rank_threshold = rank * obj.task_rows.norm();
+        let mut null_dim = 0;
+        for k in 0..dim2 {
+            let range = task.singular[k] > task.rank_threshold;
+            let col = if range {
+                chain.kept_safety + chain.kept_task
+            } else {
+                null_dim
+            };
             for i in 0..n {
                 let mut s = 0.0;
-                for l in 0..r2 {
-                    s += self.z2[(i, l)] * self.v3[(l, k)];
+                for l in 0..dim2 {
+                    s += z2[(i, l)] * task.right[(l, k)];
                 }
                 if range {
-                    self.keep[(i, col)] = s;
+                    chain.kept_basis[(i, col)] = s;
                 } else {
-                    self.z3[(i, col)] = s;
+                    task.null_basis[(i, col)] = s;
                 }
             }
             if range {
-                self.k3 += 1;
+                chain.kept_task += 1;
             } else {
-                r += 1;
+                null_dim += 1;
             }
         }
-        self.r3dim = r;
-        if self.posture_inertia && r > 0 {
+        task.null_dim = null_dim;
+        let r = null_dim;
+        if obj.posture_inertia && r > 0 {
+            let (z3, mass) = (&task.null_basis, &self.dynamics.mass);
             for l in 0..r {
                 for i in 0..n {
                     let mut v = 0.0;
                     for j in 0..n {
-                        v += self.mass[(i, j)] * self.z3[(j, l)];
+                        v += mass[(i, j)] * z3[(j, l)];
                     }
-                    self.mz3[(i, l)] = v;
+                    chain.mass_null[(i, l)] = v;
                 }
             }
             for a in 0..r {
                 for b in 0..r {
                     let mut v = 0.0;
                     for i in 0..n {
-                        v += self.z3[(i, a)] * self.mz3[(i, b)];
+                        v += z3[(i, a)] * chain.mass_null[(i, b)];
                     }
-                    self.g3[(a, b)] = v;
+                    chain.null_gram_factor[(a, b)] = v;
                 }
             }
-            if !cholesky(&mut self.g3, r) {
+            if !cholesky(&mut chain.null_gram_factor, r) {
                 // Cannot happen for an orthonormal Z3 and M > 0; fall back to the identity metric.
                 for l in 0..r {
                     for i in 0..n {
-                        self.mz3[(i, l)] = self.z3[(i, l)];
+                        chain.mass_null[(i, l)] = z3[(i, l)];
                     }
                 }
                 for a in 0..r {
                     for b in 0..r {
-                        self.g3[(a, b)] = if a == b { 1.0 } else { 0.0 };
+                        chain.null_gram_factor[(a, b)] = if a == b { 1.0 } else { 0.0 };
                     }
                 }
             }
         }
     }
 
-    /// Closed-form strict hierarchy from the anchor x (q̈), starting at level `from`: each level's
-    /// least-squares optimum within the null space of the levels above (exact when no inequality
-    /// binds).
+    /// The closed-form strict hierarchy from the anchor `qdd`, starting at level `from`: each
+    /// level's least-squares optimum within the null space of the levels above (`residual` and
+    /// `coords` are scratch).
     pub(super) fn cascade(
         &self,
         from: Level,
         last: Level,
-        x: &mut [f64],
-        y: &mut [f64],
-        z: &mut [f64],
+        qdd: &mut [f64],
+        residual: &mut [f64],
+        coords: &mut [f64],
     ) {
-        let (n, mt) = (self.n, self.mt);
-        if from <= Level::Safety && last >= Level::Safety && self.chain_safety {
-            for i in 0..NS {
-                let mut s = self.c2[i];
+        let (n, task_dim) = (self.n, self.task_dim);
+        let (obj, chain) = (&self.objectives, &self.chain);
+        if from <= Level::Safety && last >= Level::Safety && chain.with_safety {
+            for i in 0..SAFETY_ROWS {
+                let mut s = obj.safety_target[i];
                 for j in 0..n {
-                    s -= self.a2[(i, j)] * x[j];
+                    s -= obj.safety_rows[(i, j)] * qdd[j];
                 }
-                y[i] = s;
+                residual[i] = s;
             }
-            for k in 0..n {
-                if self.s2[k] > self.thr2 {
-                    let mut coef = 0.0;
-                    for i in 0..NS {
-                        coef += self.b2[(i, k)] * y[i];
-                    }
-                    coef /= self.s2[k] * self.s2[k];
-                    for j in 0..n {
-                        x[j] += coef * self.v2[(j, k)];
-                    }
-                }
-            }
+            chain
+                .safety
+                .add_step(residual, SAFETY_ROWS, n, &mut qdd[..n]);
         }
         if from <= Level::Task && last >= Level::Task {
-            let r2 = self.r2dim;
-            for i in 0..mt {
-                let mut s = self.c3[i];
+            let dim2 = chain.safety.null_dim;
+            for i in 0..task_dim {
+                let mut s = obj.task_target[i];
                 for j in 0..n {
-                    s -= self.a3[(i, j)] * x[j];
+                    s -= obj.task_rows[(i, j)] * qdd[j];
                 }
-                y[i] = s;
+                residual[i] = s;
             }
-            z[..r2].iter_mut().for_each(|v| *v = 0.0);
-            for k in 0..r2 {
-                if self.s3[k] > self.thr3 {
-                    let mut coef = 0.0;
-                    for i in 0..mt {
-                        coef += self.b3[(i, k)] * y[i];
-                    }
-                    coef /= self.s3[k] * self.s3[k];
-                    for l in 0..r2 {
-                        z[l] += coef * self.v3[(l, k)];
-                    }
-                }
-            }
+            coords[..dim2].iter_mut().for_each(|v| *v = 0.0);
+            chain
+                .task
+                .add_step(residual, task_dim, dim2, &mut coords[..dim2]);
+            let z2 = &chain.safety.null_basis;
             for j in 0..n {
                 let mut s = 0.0;
-                for l in 0..r2 {
-                    s += self.z2[(j, l)] * z[l];
+                for l in 0..dim2 {
+                    s += z2[(j, l)] * coords[l];
                 }
-                x[j] += s;
+                qdd[j] += s;
             }
         }
         if last >= Level::Posture {
-            let r3 = self.r3dim;
+            let dim3 = chain.task.null_dim;
             for j in 0..n {
-                y[j] = self.c4[j] - x[j];
+                residual[j] = obj.posture_target[j] - qdd[j];
             }
-            // min ‖x + Z3 z − c4‖² (identity), or in the metric M: z = (Z3ᵀ M Z3)⁻¹ (M Z3)ᵀ(c4 − x).
-            let zmat = if self.posture_inertia {
-                &self.mz3
+            // min ‖q̈ + Z3 z − c4‖² (identity), or in the metric M: z = (Z3ᵀ M Z3)⁻¹ (M Z3)ᵀ(c4 − q̈).
+            let zmat = if obj.posture_inertia {
+                &chain.mass_null
             } else {
-                &self.z3
+                &chain.task.null_basis
             };
-            for l in 0..r3 {
+            for l in 0..dim3 {
                 let mut s = 0.0;
                 for j in 0..n {
-                    s += zmat[(j, l)] * y[j];
+                    s += zmat[(j, l)] * residual[j];
                 }
-                z[l] = s;
+                coords[l] = s;
             }
-            if self.posture_inertia && r3 > 0 {
-                cholesky_solve(&self.g3, r3, &mut z[..r3]);
+            if obj.posture_inertia && dim3 > 0 {
+                cholesky_solve(&chain.null_gram_factor, dim3, &mut coords[..dim3]);
             }
+            let z3 = &chain.task.null_basis;
             for j in 0..n {
                 let mut s = 0.0;
-                for l in 0..r3 {
-                    s += self.z3[(j, l)] * z[l];
+                for l in 0..dim3 {
+                    s += z3[(j, l)] * coords[l];
                 }
-                x[j] += s;
+                qdd[j] += s;
             }
         }
     }
 }
 
 impl QpController {
-    /// `sc.x` = the closed-form hierarchy (current chain) from q̈ = 0, down to `last`.
+    /// `scratch.qdd` = the closed-form hierarchy (current chain) from q̈ = 0, down to `last`.
     pub(super) fn closed_form(&mut self, last: Level) {
-        let sc = &mut self.sc;
-        sc.x.iter_mut().for_each(|v| *v = 0.0);
-        self.pr
-            .cascade(Level::Safety, last, &mut sc.x, &mut sc.y, &mut sc.z);
+        let scratch = &mut self.scratch;
+        scratch.qdd.iter_mut().for_each(|v| *v = 0.0);
+        self.prep.cascade(
+            Level::Safety,
+            last,
+            &mut scratch.qdd,
+            &mut scratch.work_rows,
+            &mut scratch.work_joints,
+        );
     }
 }

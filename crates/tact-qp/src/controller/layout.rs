@@ -1,12 +1,88 @@
-/// Pattern of a level's rows: rows ..row0 kept-optimum rows (dense over u); then the box (2n,
-/// diagonal), the level-1 rows (2n + 1, dense over u), the safety row (dense over u, and the
-/// slack column n when `slack`), and with `slack` the row s ≥ 0.
-pub(super) fn level_nn_mask(n: usize, row0: usize, slack: bool) -> impl Fn(usize, usize) -> bool {
+//! The sparsity layouts of the five Clarabel problems, fixed at construction.
+//!
+//! Clarabel's data updates keep the pattern of P and A, so every entry a cycle may ever write is
+//! stored from the start (as an explicit zero when unused) and every row has a fixed place. The
+//! variables are x = (u, slacks); the rows of levels 2-4 and of the weighted QP are, in order:
+//!
+//! | rows | what | pattern |
+//! |---|---|---|
+//! | kept | zero cone: the residuals of the levels above, kept at their optimum (levels 3, 4) | dense over u |
+//! | 2n | the torque box, u ≤ u_hi and −u ≤ −u_lo | diagonal |
+//! | 2n + 1 | the level-1 rows (joint limits up, down, the barrier) | dense over u |
+//! | 1 | the one-sided safety row | dense over u (and its slack) |
+//! | 0 or 1 | the safety slack ≥ 0 (one-sided level 2 and weighted QP) | the slack |
+//!
+//! Level 1 has its own layout: variables (u, s) with one slack per joint and one for the barrier,
+//! rows box (2n), level-1 rows each with its slack (2n + 1), and s ≥ 0 (n + 1).
+
+use clarabel::solver::SupportedConeT::{self, NonnegativeConeT, ZeroConeT};
+
+use super::SAFETY_ROWS;
+use crate::qp::{BuildError, DenseQp, clarabel_settings};
+use crate::settings::{QpSettings, SafetyAxes};
+
+/// Inequality rows of levels 2-4 and of the weighted QP, without the slack row: box (2n),
+/// level-1 rows (2n + 1), the one-sided safety row (1).
+pub(super) fn level_rows(n: usize) -> usize {
+    4 * n + 2
+}
+
+/// Index of the one-sided safety row within the inequality block (its slack row follows it).
+pub(super) fn safety_row(n: usize) -> usize {
+    4 * n + 1
+}
+
+/// The Clarabel solvers, one per level plus the weighted QP, built once.
+pub(super) struct Solvers {
+    pub(super) hard: DenseQp,
+    pub(super) safety: DenseQp,
+    pub(super) task: DenseQp,
+    pub(super) posture: DenseQp,
+    pub(super) weighted: DenseQp,
+}
+
+impl Solvers {
+    /// The five problems in the order of [`crate::ClarabelProblem::ALL`].
+    pub(super) fn all(&self) -> [&DenseQp; 5] {
+        [
+            &self.hard,
+            &self.safety,
+            &self.task,
+            &self.posture,
+            &self.weighted,
+        ]
+    }
+
+    /// The five problems, mutably, in the same order.
+    pub(super) fn all_mut(&mut self) -> [&mut DenseQp; 5] {
+        [
+            &mut self.hard,
+            &mut self.safety,
+            &mut self.task,
+            &mut self.posture,
+            &mut self.weighted,
+        ]
+    }
+}
+
+/// The solvers and the layout choices that depend on the settings.
+pub(super) struct Built {
+    pub(super) solvers: Solvers,
+    /// Kept safety rows of levels 3 and 4 (none with a one-sided safety level).
+    pub(super) kept_safety_rows: usize,
+    /// Level 2 and the weighted QP carry the one-sided safety slack.
+    pub(super) safety_slack: bool,
+}
+
+/// Pattern of A for levels 2-4 and the weighted QP: `kept` dense kept-optimum rows, then the
+/// inequality block (see the module docs), the safety row also on the slack column n when
+/// `slack`, and with `slack` the row s ≥ 0.
+fn level_mask(n: usize, kept: usize, slack: bool) -> impl Fn(usize, usize) -> bool {
     move |i, j| {
-        if i < row0 {
+        if i < kept {
             return j < n; // kept-optimum rows (dense)
         }
-        let k = i - row0;
+        let k = i - kept;
         if k < 2 * n {
             k % n == j
         } else if k < 4 * n + 1 {
@@ -17,4 +93,96 @@ pub(super) fn level_nn_mask(n: usize, row0: usize, slack: bool) -> impl Fn(usize
             j == n
         }
     }
+}
+
+/// Builds the five solvers for `n` joints and a task of dimension `task_dim`.
+pub(super) fn build(n: usize, task_dim: usize, settings: &QpSettings) -> Result<Built, BuildError> {
+    let cs = clarabel_settings(&settings.solver);
+    let rows = level_rows(n);
+    let dense_u = |i: usize, j: usize| i < n && j < n;
+    let one_sided = settings.safety_axes == SafetyAxes::OneSided;
+    let kept_safety_rows = if one_sided { 0 } else { SAFETY_ROWS };
+    let slack_vars = usize::from(one_sided);
+    // Level 1: variables (u, s), s = n joint slacks + 1 barrier slack.
+    let hard = DenseQp::new(
+        2 * n + 1,
+        5 * n + 2,
+        &|i, j| i == j && j >= n,
+        &|i, j| {
+            if i < 2 * n {
+                j == i % n
+            } else if i < 4 * n + 1 {
+                let r = i - 2 * n;
+                let slack = if r < 2 * n { n + r % n } else { 2 * n };
+                j < n || j == slack
+            } else {
+                j == n + (i - (4 * n + 1))
+            }
+        },
+        &[NonnegativeConeT(5 * n + 2)],
+        cs.clone(),
+    )?;
+    // Level 2: over u (objective, equality modes) or over (u, s₂) (one-sided: ½s₂² + s₂).
+    let safety = if one_sided {
+        DenseQp::new(
+            n + 1,
+            rows + 1,
+            &|i, j| i == n && j == n,
+            &level_mask(n, 0, true),
+            &[NonnegativeConeT(rows + 1)],
+            cs.clone(),
+        )?
+    } else {
+        DenseQp::new(
+            n,
+            rows,
+            &dense_u,
+            &level_mask(n, 0, false),
+            &[NonnegativeConeT(rows)],
+            cs.clone(),
+        )?
+    };
+    let cones = |kept: usize| -> Vec<SupportedConeT<f64>> {
+        if kept > 0 {
+            vec![ZeroConeT(kept), NonnegativeConeT(rows)]
+        } else {
+            vec![NonnegativeConeT(rows)]
+        }
+    };
+    let task = DenseQp::new(
+        n,
+        kept_safety_rows + rows,
+        &dense_u,
+        &level_mask(n, kept_safety_rows, false),
+        &cones(kept_safety_rows),
+        cs.clone(),
+    )?;
+    let posture_kept = kept_safety_rows + task_dim;
+    let posture = DenseQp::new(
+        n,
+        posture_kept + rows,
+        &dense_u,
+        &level_mask(n, posture_kept, false),
+        &cones(posture_kept),
+        cs.clone(),
+    )?;
+    let weighted = DenseQp::new(
+        n + slack_vars,
+        rows + slack_vars,
+        &|i, j| (i < n && j < n) || (i == n && j == n),
+        &level_mask(n, 0, one_sided),
+        &[NonnegativeConeT(rows + slack_vars)],
+        cs,
+    )?;
+    Ok(Built {
+        solvers: Solvers {
+            hard,
+            safety,
+            task,
+            posture,
+            weighted,
+        },
+        kept_safety_rows,
+        safety_slack: one_sided,
+    })
 }

@@ -1,48 +1,74 @@
-use super::*;
+//! Solving one level's QP once its data is written: the exact active-set path or Clarabel, with
+//! the telemetry of the solve.
+//!
+//! A Clarabel status other than `Solved` (or `AlmostSolved` when accepted), or a non-finite
+//! solution, ends the cycle in the fallback: a level's optimum is the constraint set of the
+//! levels below, so a wrong one cannot be passed on.
+
+use clarabel::solver::SolverStatus;
+
+use super::ACTIVE_SET_STEPS;
+use crate::qp::DenseQp;
+use crate::settings::Level;
+use crate::telemetry::{FallbackKind, LevelStatus, LevelTelemetry, Telemetry};
+
+/// Where a solve is recorded in the telemetry.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Slot {
+    Level(Level),
+    Weighted,
+}
+
+fn slot_mut(telemetry: &mut Telemetry, slot: Slot) -> &mut LevelTelemetry {
+    match slot {
+        Slot::Level(l) => &mut telemetry.levels[l.index()],
+        Slot::Weighted => &mut telemetry.weighted,
+    }
+}
 
 /// A strictly convex level (P positive definite: the damped task level, the posture level, the
 /// weighted QP): first the exact active-set path from the last optimum's active rows (when the
-/// fast paths are on), else Clarabel, whose active rows become the next guess.
-pub(super) fn solve_level(
+/// fast paths are on), else Clarabel, whose active rows become the next guess. `kept_rows`
+/// leading rows are equalities.
+pub(super) fn solve_convex_level(
     qp: &mut DenseQp,
-    n_eq: usize,
+    kept_rows: usize,
     fast: bool,
-    slot: &mut LevelTelemetry,
-    calls: &mut u32,
-    time: &mut f64,
+    telemetry: &mut Telemetry,
+    slot: Slot,
     accept_almost: bool,
 ) -> Result<(), FallbackKind> {
-    if fast && qp.solve_active_set(n_eq, ACTIVE_SET_STEPS) {
-        slot.status = LevelStatus::FastPath;
+    if fast && qp.solve_active_set(kept_rows, ACTIVE_SET_STEPS) {
+        slot_mut(telemetry, slot).status = LevelStatus::FastPath;
         return Ok(());
     }
-    run_qp(qp, slot, calls, time, accept_almost)?;
-    qp.record_active(n_eq);
+    run_clarabel(qp, telemetry, slot, accept_almost)?;
+    qp.record_active(kept_rows);
     Ok(())
 }
 
 /// Runs one Clarabel solve and records it.
-pub(super) fn run_qp(
+pub(super) fn run_clarabel(
     qp: &mut DenseQp,
-    slot: &mut LevelTelemetry,
-    calls: &mut u32,
-    time: &mut f64,
+    telemetry: &mut Telemetry,
+    slot: Slot,
     accept_almost: bool,
 ) -> Result<(), FallbackKind> {
     if !qp.upload() {
-        slot.status = LevelStatus::Failed(SolverStatus::Unsolved);
+        slot_mut(telemetry, slot).status = LevelStatus::Failed(SolverStatus::Unsolved);
         return Err(FallbackKind::SolverStatus);
     }
     let info = qp.solve();
-    *calls += 1;
-    *time += info.solve_time;
-    slot.solver_status = Some(info.status);
-    slot.iterations = info.iterations;
-    slot.solve_time = info.solve_time;
+    telemetry.solver_calls += 1;
+    telemetry.solver_time += info.solve_time;
+    let record = slot_mut(telemetry, slot);
+    record.solver_status = Some(info.status);
+    record.iterations = info.iterations;
+    record.solve_time = info.solve_time;
     let ok = info.status == SolverStatus::Solved
         || (accept_almost && info.status == SolverStatus::AlmostSolved);
     if !ok {
-        slot.status = LevelStatus::Failed(info.status);
+        record.status = LevelStatus::Failed(info.status);
         return Err(if info.status == SolverStatus::MaxTime {
             FallbackKind::Timeout
         } else {
@@ -50,9 +76,9 @@ pub(super) fn run_qp(
         });
     }
     if qp.x().iter().any(|v| !v.is_finite()) {
-        slot.status = LevelStatus::Failed(info.status);
+        record.status = LevelStatus::Failed(info.status);
         return Err(FallbackKind::NonFiniteOutput);
     }
-    slot.status = LevelStatus::Solved;
+    record.status = LevelStatus::Solved;
     Ok(())
 }

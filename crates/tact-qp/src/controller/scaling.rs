@@ -1,20 +1,129 @@
-use super::*;
+//! The torque box of the cycle and the scaled variable u that every QP works in.
+//!
+//! The box is the torque box ∩ the rate box around τ_prev. Clarabel works on τ = c + w ∘ u, with
+//! c and w the centre and half-width of the box, so that the box is u ∈ [−1, 1] whatever the
+//! joint's torque range (a side without bound uses [`crate::QpSettings::torque_scale`] as w):
+//! joints of 80 N·m and 1 N·m then weigh alike in the solver's tolerances. With
+//! q̈ = M⁻¹(τ − h), accelerations are affine in u: q̈ = d0 + T u.
 
-impl Prepared {
+use nalgebra::{DMatrix, DVector};
+
+use super::QpController;
+use crate::input::CycleInput;
+
+/// The box and the maps between τ, u and q̈.
+pub(super) struct Scaling {
+    /// The box of this cycle, torque box ∩ rate box [N·m].
+    pub(super) tau_lo: Vec<f64>,
+    pub(super) tau_hi: Vec<f64>,
+    /// c and w of τ = c + w ∘ u.
+    pub(super) centre: Vec<f64>,
+    pub(super) half_width: Vec<f64>,
+    /// The box over u: −1, 0 or −∞, and 1, 0 or +∞.
+    pub(super) u_lo: Vec<f64>,
+    pub(super) u_hi: Vec<f64>,
+    /// T of q̈ = d0 + T u: M⁻¹ diag(w).
+    pub(super) qdd_per_u: DMatrix<f64>,
+    /// d0 of q̈ = d0 + T u: M⁻¹(c − h), the acceleration at the box centre.
+    pub(super) qdd_at_centre: Vec<f64>,
+}
+
+impl Scaling {
+    pub(super) fn new(n: usize) -> Self {
+        let v = |k| vec![0.0; k];
+        Self {
+            tau_lo: v(n),
+            tau_hi: v(n),
+            centre: v(n),
+            half_width: v(n),
+            u_lo: v(n),
+            u_hi: v(n),
+            qdd_per_u: DMatrix::zeros(n, n),
+            qdd_at_centre: v(n),
+        }
+    }
+
+    /// Sets the box and the scaling from the torque and rate limits; true when the two boxes do
+    /// not meet (τ_prev outside the torque box by more than Δτ_max) and the torque box won.
+    pub(super) fn set_box(&mut self, input: &CycleInput, torque_scale: f64) -> bool {
+        let mut relaxed = false;
+        for i in 0..self.centre.len() {
+            let (tmin, tmax) = (input.tau_min[i], input.tau_max[i]);
+            let (tp, d) = (input.tau_prev[i], input.dtau_max[i]);
+            let (mut lo, mut hi) = (tmin.max(tp - d), tmax.min(tp + d));
+            if lo > hi {
+                // The torque limit is the actuator's; the rate limit only smooths.
+                relaxed = true;
+                if tp > tmax {
+                    (lo, hi) = (tmax, tmax);
+                } else {
+                    (lo, hi) = (tmin, tmin);
+                }
+            }
+            self.tau_lo[i] = lo;
+            self.tau_hi[i] = hi;
+            match (lo.is_finite(), hi.is_finite()) {
+                (true, true) => {
+                    self.centre[i] = 0.5 * (lo + hi);
+                    self.half_width[i] = 0.5 * (hi - lo);
+                    self.u_lo[i] = -1.0;
+                    self.u_hi[i] = 1.0;
+                }
+                (true, false) => {
+                    self.centre[i] = lo;
+                    self.half_width[i] = torque_scale;
+                    self.u_lo[i] = 0.0;
+                    self.u_hi[i] = f64::INFINITY;
+                }
+                (false, true) => {
+                    self.centre[i] = hi;
+                    self.half_width[i] = torque_scale;
+                    self.u_lo[i] = f64::NEG_INFINITY;
+                    self.u_hi[i] = 0.0;
+                }
+                (false, false) => {
+                    // Centred on h: u = 0 is then the torque that holds the arm still.
+                    self.centre[i] = input.bias[i];
+                    self.half_width[i] = torque_scale;
+                    self.u_lo[i] = f64::NEG_INFINITY;
+                    self.u_hi[i] = f64::INFINITY;
+                }
+            }
+        }
+        relaxed
+    }
+
+    /// T = M⁻¹ diag(w) and d0 = M⁻¹(c − h).
+    pub(super) fn set_acceleration_map(&mut self, mass_inv: &DMatrix<f64>, bias: &DVector<f64>) {
+        let n = self.centre.len();
+        for i in 0..n {
+            for j in 0..n {
+                self.qdd_per_u[(i, j)] = mass_inv[(i, j)] * self.half_width[j];
+            }
+        }
+        for i in 0..n {
+            let mut acc = 0.0;
+            for j in 0..n {
+                acc += mass_inv[(i, j)] * (self.centre[j] - bias[j]);
+            }
+            self.qdd_at_centre[i] = acc;
+        }
+    }
+
     /// τ = c + w ∘ u.
     pub(super) fn tau_of_u(&self, u: &[f64], tau: &mut [f64]) {
-        for i in 0..self.n {
-            tau[i] = self.c[i] + self.w[i] * u[i];
+        for i in 0..self.centre.len() {
+            tau[i] = self.centre[i] + self.half_width[i] * u[i];
         }
     }
 
     /// u of a torque; false when a joint with a zero-width box is asked another torque.
     pub(super) fn u_of_tau(&self, tau: &[f64], u: &mut [f64]) -> bool {
-        for i in 0..self.n {
-            if self.w[i] > 0.0 {
-                u[i] = (tau[i] - self.c[i]) / self.w[i];
+        for i in 0..self.centre.len() {
+            if self.half_width[i] > 0.0 {
+                u[i] = (tau[i] - self.centre[i]) / self.half_width[i];
             } else {
-                if tau[i] != self.c[i] {
+                if tau[i] != self.centre[i] {
                     return false;
                 }
                 u[i] = 0.0;
@@ -25,9 +134,9 @@ impl Prepared {
 
     /// u of a torque, with u = 0 for joints whose box has zero width.
     pub(super) fn u_of_tau_lenient(&self, tau: &[f64], u: &mut [f64]) {
-        for i in 0..self.n {
-            u[i] = if self.w[i] > 0.0 {
-                (tau[i] - self.c[i]) / self.w[i]
+        for i in 0..self.centre.len() {
+            u[i] = if self.half_width[i] > 0.0 {
+                (tau[i] - self.centre[i]) / self.half_width[i]
             } else {
                 0.0
             };
@@ -35,53 +144,73 @@ impl Prepared {
     }
 
     /// q̈ = d0 + T u.
-    pub(super) fn qdd_of_u(&self, u: &[f64], x: &mut [f64]) {
-        let n = self.n;
+    pub(super) fn qdd_of_u(&self, u: &[f64], qdd: &mut [f64]) {
+        let n = self.centre.len();
         for i in 0..n {
-            let mut s = self.d0[i];
+            let mut s = self.qdd_at_centre[i];
             for j in 0..n {
-                s += self.t[(i, j)] * u[j];
+                s += self.qdd_per_u[(i, j)] * u[j];
             }
-            x[i] = s;
+            qdd[i] = s;
         }
     }
 
     /// Clamps u into the box shrunk by `shrink`.
     pub(super) fn clamp_u(&self, u: &mut [f64], shrink: f64) {
-        for i in 0..self.n {
-            if self.uub[i].is_finite() {
-                u[i] = u[i].min(self.uub[i] - shrink);
+        for i in 0..self.centre.len() {
+            if self.u_hi[i].is_finite() {
+                u[i] = u[i].min(self.u_hi[i] - shrink);
             }
-            if self.ulb[i].is_finite() {
-                u[i] = u[i].max(self.ulb[i] + shrink);
+            if self.u_lo[i].is_finite() {
+                u[i] = u[i].max(self.u_lo[i] + shrink);
             }
         }
+    }
+
+    /// Smallest and largest value of the row a·u over the box (a_j = `coeff(j)`): a row that the
+    /// box already satisfies is left out of the QPs.
+    pub(super) fn row_range(&self, coeff: impl Fn(usize) -> f64) -> (f64, f64) {
+        let (mut lo, mut hi) = (0.0, 0.0);
+        for j in 0..self.centre.len() {
+            let a = coeff(j);
+            if a > 0.0 {
+                hi += a * self.u_hi[j];
+                lo += a * self.u_lo[j];
+            } else if a < 0.0 {
+                hi += a * self.u_lo[j];
+                lo += a * self.u_hi[j];
+            }
+        }
+        (lo, hi)
     }
 }
 
 impl QpController {
-    /// sc.tau = M sc.x + h, through the Cholesky factor M = L Lᵀ.
-    pub(super) fn tau_from_x(&mut self) {
-        let (pr, sc) = (&self.pr, &mut self.sc);
-        let n = pr.n;
+    /// `scratch.tau` = M `scratch.qdd` + h, through the cycle's factor M = L Lᵀ.
+    pub(super) fn tau_from_qdd(&mut self) {
+        let (prep, scratch) = (&self.prep, &mut self.scratch);
+        let n = prep.n;
+        let (factor, scaling) = (&prep.dynamics.mass_factor, &prep.scaling);
         // τ − c = M (q̈ − d0)  since q̈ = M⁻¹(τ − h) and d0 = M⁻¹(c − h).
+        let shifted = &mut scratch.work_joints;
         for i in 0..n {
-            sc.z[i] = sc.x[i] - pr.d0[i];
+            shifted[i] = scratch.qdd[i] - scaling.qdd_at_centre[i];
         }
-        // y = Lᵀ z, then τ − c = L y.
+        // y = Lᵀ (q̈ − d0), then τ − c = L y.
+        let y = &mut scratch.work_rows;
         for i in 0..n {
             let mut s = 0.0;
             for k in i..n {
-                s += pr.chol_m[(k, i)] * sc.z[k];
+                s += factor[(k, i)] * shifted[k];
             }
-            sc.y[i] = s;
+            y[i] = s;
         }
         for i in 0..n {
             let mut s = 0.0;
             for k in 0..=i {
-                s += pr.chol_m[(i, k)] * sc.y[k];
+                s += factor[(i, k)] * y[k];
             }
-            sc.tau[i] = pr.c[i] + s;
+            scratch.tau[i] = scaling.centre[i] + s;
         }
     }
 }

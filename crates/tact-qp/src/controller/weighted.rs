@@ -1,185 +1,263 @@
-use super::*;
+//! The weighted resolution: level 1, then one QP minimising w_s·r·safety + w_t·task +
+//! w_p·posture under the level-1 rows relaxed by s* + σ and the box.
+//!
+//! Its closed form without inequalities is one Cholesky solve of H q̈ = g. With a one-sided
+//! safety row the objective is piecewise quadratic (½w_s·s₂² on the violated side only);
+//! exactly one of its two pieces holds at the optimum: the optimum without the safety term if
+//! it meets the row, else the optimum with the squared row (which then violates it). When the
+//! closed form meets every row it is the optimum and Clarabel is skipped.
+
+use nalgebra::DMatrix;
+
+use super::assemble::{add_least_squares, fill_level_rows, fill_slack_safety_row, scale_objective};
+use super::layout::safety_row;
+use super::run::{Slot, solve_convex_level};
+use super::{ACTIVE_SET_STEPS, QpController, SAFETY_ROWS};
+use crate::dense::{cholesky, cholesky_solve};
+use crate::settings::Level;
+use crate::telemetry::{FallbackKind, LevelStatus};
+
+/// H and g of the weighted closed form H q̈ = g.
+pub(super) struct WeightedClosedForm {
+    /// H, then its Cholesky factor.
+    pub(super) hessian: DMatrix<f64>,
+    pub(super) rhs: Vec<f64>,
+}
+
+impl WeightedClosedForm {
+    pub(super) fn new(n: usize) -> Self {
+        Self {
+            hessian: DMatrix::zeros(n, n),
+            rhs: vec![0.0; n],
+        }
+    }
+}
+
+/// The weights of this cycle.
+#[derive(Debug, Clone, Copy)]
+struct LevelWeights {
+    /// w_s·r (0 when the safety level is off).
+    safety: f64,
+    /// w_t (0 when the task is below the lowest level).
+    task: f64,
+    /// w_p (a tiny multiple when the posture is below the lowest level, to keep H regular).
+    posture: f64,
+}
 
 impl QpController {
     pub(super) fn solve_weighted(&mut self) -> Result<(), FallbackKind> {
         let fast = self.fast();
-        let eps = self.settings.tolerances.box_margin;
-        let sig = self.settings.tolerances.soft_margin;
+        let box_margin = self.settings.tolerances.box_margin;
+        let soft_margin = self.settings.tolerances.soft_margin;
         let accept = self.settings.solver.accept_almost_solved;
-        let wt = self.settings.weights.clone();
         let last = self.settings.lowest_level;
-        let n = self.pr.n;
-        let (ws, wtk, wp) = self.weights_now(&wt, last);
-        self.pr.row_shift = -sig;
-        let oneside = self.pr.oneside && ws > 0.0;
-        // Closed form: H q̈ = g. With a one-sided safety row the objective is piecewise
-        // quadratic; exactly one of its two pieces holds at the optimum: the optimum without the
-        // safety term if it meets the row, else the optimum with the squared row (which then
-        // violates it).
-        self.weighted_closed_form(ws, wtk, wp, !oneside);
-        let mut stepped = false;
-        if oneside && !(self.pr.qdd_safety_margin(&self.sc.x) >= 0.0) {
-            self.weighted_closed_form(ws, wtk, wp, true);
-            stepped = true;
+        let n = self.prep.n;
+        let weights = self.weights_now(last);
+        self.prep.hard.bound_offset = -soft_margin;
+        let one_sided_term = self.prep.one_sided.on && weights.safety > 0.0;
+        self.weighted_closed_form(weights, !one_sided_term);
+        let mut row_imposed = false;
+        if one_sided_term && !(self.prep.qdd_safety_margin(&self.scratch.qdd) >= 0.0) {
+            self.weighted_closed_form(weights, true);
+            row_imposed = true;
         }
-        self.tau_from_x();
-        self.sc.tau_c.copy_from_slice(&self.sc.tau);
+        self.tau_from_qdd();
+        self.scratch
+            .tau_closed_form
+            .copy_from_slice(&self.scratch.tau);
         // Level 1; when no candidate meets every row, first the weighted QP itself by the exact
         // active-set path with the level-1 rows at level 1's bounds (see `optimistic_strict`).
         let optimistic = fast && last > Level::Hard;
-        if !self.level1_with(eps, !optimistic)? {
-            self.pr.s_star.iter_mut().for_each(|v| *v = 0.0);
-            self.fill_weighted(eps, 0.0, (ws, wtk, wp), oneside);
-            if self.qp.w.solve_active_set(0, ACTIVE_SET_STEPS) {
+        if !self.solve_hard_with(box_margin, !optimistic)? {
+            self.prep
+                .hard
+                .min_violation
+                .iter_mut()
+                .for_each(|v| *v = 0.0);
+            self.fill_weighted(box_margin, 0.0, weights, one_sided_term);
+            if self.solvers.weighted.solve_active_set(0, ACTIVE_SET_STEPS) {
                 // s* = 0 certified; the weighted QP with its own margins from that working set.
-                self.fill_weighted(0.0, sig, (ws, wtk, wp), oneside);
-                self.qp.w.solve_active_set(0, ACTIVE_SET_STEPS);
-                self.tel.levels[Level::Hard.index()].status = LevelStatus::FastPath;
-                self.tel.weighted.status = LevelStatus::FastPath;
-                let (pr, sc) = (&self.pr, &mut self.sc);
-                sc.u_anchor.copy_from_slice(&self.qp.w.x()[..n]);
-                pr.tau_of_u(&sc.u_anchor, &mut sc.tau);
+                self.fill_weighted(0.0, soft_margin, weights, one_sided_term);
+                self.solvers.weighted.solve_active_set(0, ACTIVE_SET_STEPS);
+                self.telemetry.levels[Level::Hard.index()].status = LevelStatus::FastPath;
+                self.telemetry.weighted.status = LevelStatus::FastPath;
+                let scratch = &mut self.scratch;
+                scratch
+                    .u_kept
+                    .copy_from_slice(&self.solvers.weighted.x()[..n]);
+                self.prep
+                    .scaling
+                    .tau_of_u(&scratch.u_kept, &mut scratch.tau);
                 return Ok(());
             }
-            self.level1(eps)?;
+            self.solve_hard(box_margin)?;
         }
         if last == Level::Hard {
-            let (pr, sc) = (&self.pr, &mut self.sc);
-            pr.tau_of_u(&sc.u, &mut sc.tau);
+            self.prep
+                .scaling
+                .tau_of_u(&self.scratch.u, &mut self.scratch.tau);
             return Ok(());
         }
-        self.sc.tau.copy_from_slice(&self.sc.tau_c);
+        self.scratch
+            .tau
+            .copy_from_slice(&self.scratch.tau_closed_form);
         if fast && self.check_tau(0.0, false) {
-            self.tel.weighted.status = LevelStatus::FastPath;
-            self.tel.unconstrained = !stepped;
+            self.telemetry.weighted.status = LevelStatus::FastPath;
+            self.telemetry.unconstrained = !row_imposed;
             return Ok(());
         }
-        self.fill_weighted(0.0, sig, (ws, wtk, wp), oneside);
-        let (pr, qp) = (&self.pr, &mut self.qp.w);
-        solve_level(
-            qp,
-            0,
-            fast,
-            &mut self.tel.weighted,
-            &mut self.tel.solver_calls,
-            &mut self.tel.solver_time,
-            accept,
-        )?;
-        let (sc, x) = (&mut self.sc, qp.x());
-        sc.u_anchor.copy_from_slice(&x[..n]);
-        pr.tau_of_u(&sc.u_anchor, &mut sc.tau);
+        self.fill_weighted(0.0, soft_margin, weights, one_sided_term);
+        let qp = &mut self.solvers.weighted;
+        solve_convex_level(qp, 0, fast, &mut self.telemetry, Slot::Weighted, accept)?;
+        let scratch = &mut self.scratch;
+        scratch.u_kept.copy_from_slice(&qp.x()[..n]);
+        self.prep
+            .scaling
+            .tau_of_u(&scratch.u_kept, &mut scratch.tau);
         Ok(())
     }
 
-    /// The weighted QP's data: the objective (weights `w` = safety, task, posture) and the rows:
-    /// the box shrunk by `shrink`, the level-1 rows relaxed by s* + `extra`, the one-sided safety
-    /// row with its slack.
-    pub(super) fn fill_weighted(
+    /// The weighted QP's data: the objective and the rows: the box shrunk by `shrink`, the
+    /// level-1 rows relaxed by s* + `extra`, the one-sided safety row with its slack (in the
+    /// objective when `one_sided_term`).
+    fn fill_weighted(
         &mut self,
         shrink: f64,
         extra: f64,
-        w: (f64, f64, f64),
-        oneside: bool,
+        weights: LevelWeights,
+        one_sided_term: bool,
     ) {
-        let (ws, wtk, wp) = w;
-        let n = self.pr.n;
-        let pr = &self.pr;
-        let qp = &mut self.qp.w;
+        let n = self.prep.n;
+        let (prep, obj) = (&self.prep, &self.prep.objectives);
+        let qp = &mut self.solvers.weighted;
         qp.p.fill(0.0);
         qp.q.iter_mut().for_each(|v| *v = 0.0);
-        if ws > 0.0 && !pr.oneside {
-            accumulate(qp, &pr.r2, &pr.t2, NS, ws);
+        if weights.safety > 0.0 && !prep.one_sided.on {
+            add_least_squares(
+                qp,
+                &obj.safety_rows_u,
+                &obj.safety_target_u,
+                SAFETY_ROWS,
+                weights.safety,
+            );
         }
-        accumulate(qp, &pr.r3, &pr.t3, pr.mt, wtk);
-        accumulate(qp, &pr.r4, &pr.t4w, n, wp);
-        if self.w_slack {
-            // ½ w_s (a2 q̈ − c2)² = ½ w_s ν² (srow·u − sbound)² on the violated side: ½ w_s ν² s².
-            qp.p[(n, n)] = if oneside {
-                ws * pr.snorm * pr.snorm
+        add_least_squares(
+            qp,
+            &obj.task_rows_u,
+            &obj.task_target_u,
+            prep.task_dim,
+            weights.task,
+        );
+        add_least_squares(
+            qp,
+            &obj.posture_rows_u,
+            &obj.posture_target_u,
+            n,
+            weights.posture,
+        );
+        if self.safety_slack {
+            // ½ w_s (a q̈ − c)² = ½ w_s ν² (coeffs·u − bound)² on the violated side: ½ w_s ν² s².
+            let norm = prep.one_sided.norm;
+            qp.p[(n, n)] = if one_sided_term {
+                weights.safety * norm * norm
             } else {
-                wp
+                weights.posture
             };
         }
         scale_objective(qp);
         qp.a.fill(0.0);
-        fill_level_rows(pr, &mut qp.a, &mut qp.b, 0, shrink, extra, None);
-        if self.w_slack {
-            fill_slack_safety_row(pr, &mut qp.a, &mut qp.b, 4 * n + 1, 1.0);
-            if !oneside {
+        fill_level_rows(prep, qp, 0, shrink, extra, None);
+        if self.safety_slack {
+            let row = safety_row(n);
+            fill_slack_safety_row(prep, qp, row, 1.0);
+            if !one_sided_term {
                 // Inactive safety: the slack stays at 0 (vacuous row, ½ w_p s²).
                 for j in 0..=n {
-                    qp.a[(4 * n + 1, j)] = 0.0;
+                    qp.a[(row, j)] = 0.0;
                 }
-                qp.b[4 * n + 1] = 1.0;
+                qp.b[row] = 1.0;
             }
         }
     }
 
-    /// `sc.x` = argmin of the weighted objective without inequalities, with or without the
-    /// safety term (H q̈ = g by Cholesky; q̈ = 0 if H is singular, which w_p > 0 prevents).
-    pub(super) fn weighted_closed_form(&mut self, ws: f64, wtk: f64, wp: f64, with_safety: bool) {
-        let pr = &mut self.pr;
-        let (n, mt, sc) = (pr.n, pr.mt, &mut self.sc);
-        let ws = if with_safety { ws } else { 0.0 };
-        let inertia = pr.posture_inertia;
+    /// `scratch.qdd` = argmin of the weighted objective without inequalities, with or without
+    /// the safety term (H q̈ = g by Cholesky; q̈ = 0 if H is singular, which w_p > 0 prevents).
+    fn weighted_closed_form(&mut self, weights: LevelWeights, with_safety: bool) {
+        let prep = &mut self.prep;
+        let (n, task_dim, scratch) = (prep.n, prep.task_dim, &mut self.scratch);
+        let (obj, mass) = (&prep.objectives, &prep.dynamics.mass);
+        let form = &mut prep.weighted;
+        let ws = if with_safety { weights.safety } else { 0.0 };
+        let (wt, wp) = (weights.task, weights.posture);
+        let inertia = obj.posture_inertia;
+        let (a2, c2) = (&obj.safety_rows, &obj.safety_target);
+        let (a3, c3) = (&obj.task_rows, &obj.task_target);
+        let c4 = &obj.posture_target;
         for i in 0..n {
             for j in 0..n {
                 let mut h = if inertia {
-                    wp * pr.mass[(i, j)]
+                    wp * mass[(i, j)]
                 } else if i == j {
                     wp
                 } else {
                     0.0
                 };
                 if ws > 0.0 {
-                    for k in 0..NS {
-                        h += ws * pr.a2[(k, i)] * pr.a2[(k, j)];
+                    for k in 0..SAFETY_ROWS {
+                        h += ws * a2[(k, i)] * a2[(k, j)];
                     }
                 }
-                for k in 0..mt {
-                    h += wtk * pr.a3[(k, i)] * pr.a3[(k, j)];
+                for k in 0..task_dim {
+                    h += wt * a3[(k, i)] * a3[(k, j)];
                 }
-                pr.hw[(i, j)] = h;
+                form.hessian[(i, j)] = h;
             }
             let mut g = if inertia {
-                wp * (0..n).map(|j| pr.mass[(i, j)] * pr.c4[j]).sum::<f64>()
+                wp * (0..n).map(|j| mass[(i, j)] * c4[j]).sum::<f64>()
             } else {
-                wp * pr.c4[i]
+                wp * c4[i]
             };
             if ws > 0.0 {
-                for k in 0..NS {
-                    g += ws * pr.a2[(k, i)] * pr.c2[k];
+                for k in 0..SAFETY_ROWS {
+                    g += ws * a2[(k, i)] * c2[k];
                 }
             }
-            for k in 0..mt {
-                g += wtk * pr.a3[(k, i)] * pr.c3[k];
+            for k in 0..task_dim {
+                g += wt * a3[(k, i)] * c3[k];
             }
-            pr.gw[i] = g;
+            form.rhs[i] = g;
         }
-        let mut ok = cholesky(&mut pr.hw, n);
+        let qdd = &mut scratch.qdd;
+        let mut ok = cholesky(&mut form.hessian, n);
         if ok {
-            sc.x.copy_from_slice(&pr.gw);
-            cholesky_solve(&pr.hw, n, &mut sc.x);
-            ok = sc.x.iter().all(|v| v.is_finite());
+            qdd.copy_from_slice(&form.rhs);
+            cholesky_solve(&form.hessian, n, qdd);
+            ok = qdd.iter().all(|v| v.is_finite());
         }
         if !ok {
-            sc.x.iter_mut().for_each(|v| *v = 0.0);
+            qdd.iter_mut().for_each(|v| *v = 0.0);
         }
     }
 
-    /// Effective weights (safety, task, posture) of this cycle.
-    pub(super) fn weights_now(&self, w: &crate::Weights, last: Level) -> (f64, f64, f64) {
-        let ws = if self.pr.safety_on {
-            w.safety * self.pr.activity
+    /// The weights of this cycle.
+    fn weights_now(&self, last: Level) -> LevelWeights {
+        let w = &self.settings.weights;
+        let obj = &self.prep.objectives;
+        let safety = if obj.safety_on {
+            w.safety * obj.activity
         } else {
             0.0
         };
-        let wt = if last >= Level::Task { w.task } else { 0.0 };
-        let wp = if last >= Level::Posture {
+        let task = if last >= Level::Task { w.task } else { 0.0 };
+        let posture = if last >= Level::Posture {
             w.posture
         } else {
             1e-12 * w.posture.max(1.0)
         };
-        (ws, wt, wp)
+        LevelWeights {
+            safety,
+            task,
+            posture,
+        }
     }
 }

@@ -1,0 +1,227 @@
+//! Level 1's soft rows over u: the joint limits on the next step and the distance barrier.
+//!
+//! Joint limits on the next step (q̇⁺ = q̇ + q̈ dt, q⁺ = q + q̇⁺ dt), narrowed by the dampers of
+//! [`JointLimitForm::Damper`], give each joint an interval of q̈; the barrier
+//! h = d − d_min gives ḧ + k1 ḣ + k0 h ≥ 0 with ḧ ≈ nᵀ(J_O q̈ + J̇_O q̇). Both are linear in u
+//! (q̈ = d0 + T u), so each becomes a row a·u ≤ b, divided by ‖a‖ so that a violation is measured
+//! in the same units for every row and Clarabel's tolerances mean the same on each. Rows the
+//! box already satisfies are dropped (left as the vacuous 0·u ≤ 1, since the pattern is fixed).
+//!
+//! The 2n + 1 rows are: upper joint rows 0..n, lower joint rows n..2n, the barrier row 2n. Each
+//! joint has one slack for both its rows (they cannot both be violated), the barrier one more.
+
+use nalgebra::DMatrix;
+
+use super::SAFETY_ROWS;
+use super::scaling::Scaling;
+use crate::input::CycleInput;
+use crate::settings::JointLimitForm;
+
+/// Level 1's rows, normalised, and their minimal violation.
+pub(super) struct HardRows {
+    /// Next-step joint-limit bounds on q̈ [rad/s²].
+    pub(super) qdd_lo: Vec<f64>,
+    pub(super) qdd_hi: Vec<f64>,
+    /// The rows over u in "≤" form, unit norm: `coeffs` · u ≤ `bounds` (2n + 1 rows).
+    pub(super) coeffs: DMatrix<f64>,
+    pub(super) bounds: Vec<f64>,
+    /// Whether each row is in the problem (false: the box makes it redundant, or it is absent).
+    pub(super) enabled: Vec<bool>,
+    /// The barrier row over q̈, nᵀ J_O (aᵀ q̈ ≥ β).
+    pub(super) barrier_qdd: Vec<f64>,
+    /// Offset added to every bound: −Lσ (L = number of levels below level 1), so that the
+    /// relaxations s* + (k − 1)σ of the lower levels end at s* on the exact rows.
+    pub(super) bound_offset: f64,
+    /// κ/σ of [`crate::Tolerances::violation_margin`]: a kept violation s* is relaxed by
+    /// s*·κ·(k − 1) at level k (so by s*·κ/σ·extra for a row relaxed by `extra`).
+    pub(super) margin_ratio: f64,
+    /// The minimal violation s* kept for the levels below, per slack (n joints + barrier).
+    pub(super) min_violation: Vec<f64>,
+}
+
+impl HardRows {
+    pub(super) fn new(n: usize) -> Self {
+        let v = |k| vec![0.0; k];
+        Self {
+            qdd_lo: v(n),
+            qdd_hi: v(n),
+            coeffs: DMatrix::zeros(2 * n + 1, n),
+            bounds: v(2 * n + 1),
+            enabled: vec![false; 2 * n + 1],
+            barrier_qdd: v(n),
+            bound_offset: 0.0,
+            margin_ratio: 0.0,
+            min_violation: v(n + 1),
+        }
+    }
+
+    /// Number of rows, 2n + 1.
+    pub(super) fn count(&self) -> usize {
+        self.enabled.len()
+    }
+
+    /// The slack of a row: its joint, or n for the barrier.
+    pub(super) fn slack_of(&self, row: usize) -> usize {
+        let n = self.qdd_lo.len();
+        if row < 2 * n { row % n } else { n }
+    }
+
+    /// Next-step bounds on q̈ from the position and speed limits (and the dampers).
+    pub(super) fn set_acceleration_bounds(
+        &mut self,
+        input: &CycleInput,
+        form: JointLimitForm,
+        mass_inv: &DMatrix<f64>,
+    ) {
+        let dt = input.dt;
+        let (damper, speed_damper) = match form {
+            JointLimitForm::NextStep => (None, None),
+            JointLimitForm::Damper { gain, speed_gain } => (Some(gain), Some(speed_gain)),
+        };
+        for i in 0..self.qdd_lo.len() {
+            let (q, qd, vmax) = (input.q[i], input.qdot[i], input.qdot_max[i]);
+            let mut lo = f64::NEG_INFINITY;
+            let mut hi = f64::INFINITY;
+            if vmax.is_finite() {
+                lo = lo.max((-vmax - qd) / dt);
+                hi = hi.min((vmax - qd) / dt);
+                let speed_gain = match speed_damper {
+                    Some(Some(k)) => k,
+                    // √(j / (2 q̇_max)), j = Δτ_max (M⁻¹)_ii / dt.
+                    Some(None) if vmax > 0.0 => {
+                        (input.dtau_max[i] * mass_inv[(i, i)] / dt / (2.0 * vmax)).sqrt()
+                    }
+                    _ => f64::INFINITY,
+                };
+                if speed_gain.is_finite() {
+                    // q̈ ≤ k_v (q̇_max − q̇): the speed limit is approached exponentially.
+                    lo = lo.max(speed_gain * (-vmax - qd));
+                    hi = hi.min(speed_gain * (vmax - qd));
+                }
+            }
+            if input.q_min[i].is_finite() {
+                lo = lo.max((input.q_min[i] - q - qd * dt) / (dt * dt));
+                if let Some(k) = damper {
+                    // q̇⁺ ≥ −k (q⁺ − q_min), q⁺ = q + q̇⁺ dt.
+                    lo = lo.max((-k * (q + qd * dt - input.q_min[i]) - qd) / (dt * (1.0 + k * dt)));
+                }
+            }
+            if input.q_max[i].is_finite() {
+                hi = hi.min((input.q_max[i] - q - qd * dt) / (dt * dt));
+                if let Some(k) = damper {
+                    // q̇⁺ ≤ k (q_max − q⁺).
+                    hi = hi.min((k * (input.q_max[i] - q - qd * dt) - qd) / (dt * (1.0 + k * dt)));
+                }
+            }
+            self.qdd_lo[i] = lo;
+            self.qdd_hi[i] = hi;
+        }
+    }
+
+    /// The joint rows over u: row i of T u ≤ q̈_hi − d0 and −(row i of T) u ≤ −(q̈_lo − d0).
+    pub(super) fn set_joint_rows(&mut self, scaling: &Scaling) {
+        let n = self.qdd_lo.len();
+        let t = &scaling.qdd_per_u;
+        for i in 0..n {
+            let norm = (0..n).map(|j| t[(i, j)].powi(2)).sum::<f64>().sqrt();
+            let (min, max) = scaling.row_range(|j| t[(i, j)]);
+            let up_bound = self.qdd_hi[i] - scaling.qdd_at_centre[i];
+            let lo_bound = self.qdd_lo[i] - scaling.qdd_at_centre[i];
+            let up_on = norm > 0.0 && up_bound.is_finite() && !(max <= up_bound);
+            let lo_on = norm > 0.0 && lo_bound.is_finite() && !(min >= lo_bound);
+            self.enabled[i] = up_on;
+            self.enabled[n + i] = lo_on;
+            for j in 0..n {
+                self.coeffs[(i, j)] = if up_on { t[(i, j)] / norm } else { 0.0 };
+                self.coeffs[(n + i, j)] = if lo_on { -t[(i, j)] / norm } else { 0.0 };
+            }
+            self.bounds[i] = if up_on { up_bound / norm } else { 1.0 };
+            self.bounds[n + i] = if lo_on { -lo_bound / norm } else { 1.0 };
+        }
+    }
+
+    /// The barrier row, h = d − d_min, ḣ = nᵀ(J_O q̇ − ẋ_U), ḧ ≈ nᵀ(J_O q̈ + J̇_O q̇) ≥ −k1 ḣ − k0 h
+    /// (the rate of the normal and the head's acceleration are neglected). False when the
+    /// barrier is enabled with a zero normal or negative gains.
+    pub(super) fn set_barrier_row(&mut self, input: &CycleInput, scaling: &Scaling) -> bool {
+        let n = self.qdd_lo.len();
+        let row = 2 * n;
+        self.enabled[row] = false;
+        self.bounds[row] = 1.0;
+        for j in 0..n {
+            self.coeffs[(row, j)] = 0.0;
+        }
+        let b = &input.barrier;
+        if !b.enabled {
+            return true;
+        }
+        let normal_norm = b.normal.norm();
+        if !(normal_norm > 1e-9) || b.k0 < 0.0 || b.k1 < 0.0 {
+            return false;
+        }
+        let normal = [
+            b.normal[0] / normal_norm,
+            b.normal[1] / normal_norm,
+            b.normal[2] / normal_norm,
+        ];
+        let jo = &input.safety.jacobian;
+        for j in 0..n {
+            self.barrier_qdd[j] = (0..SAFETY_ROWS).map(|k| normal[k] * jo[(k, j)]).sum();
+        }
+        let mut hdot = 0.0;
+        for k in 0..SAFETY_ROWS {
+            let mut v = -b.head_velocity[k];
+            for j in 0..n {
+                v += jo[(k, j)] * input.qdot[j];
+            }
+            hdot += normal[k] * v;
+        }
+        let n_jdot_qdot: f64 = (0..SAFETY_ROWS)
+            .map(|k| normal[k] * input.safety.jdot_qdot[k])
+            .sum();
+        let beta = -(n_jdot_qdot + b.k1 * hdot + b.k0 * (b.distance - b.d_min));
+        // a·q̈ ≥ β  ⇔  −(a T) u ≤ −(β − a·d0).
+        let t = &scaling.qdd_per_u;
+        let a_d0: f64 = (0..n)
+            .map(|j| self.barrier_qdd[j] * scaling.qdd_at_centre[j])
+            .sum();
+        let bound = beta - a_d0;
+        let mut norm: f64 = 0.0;
+        for j in 0..n {
+            let v: f64 = (0..n).map(|i| self.barrier_qdd[i] * t[(i, j)]).sum();
+            self.coeffs[(row, j)] = v;
+            norm += v * v;
+        }
+        let norm = norm.sqrt();
+        let (min, _) = scaling.row_range(|j| self.coeffs[(row, j)]);
+        if norm > 0.0 && !(min >= bound) {
+            self.enabled[row] = true;
+            for j in 0..n {
+                self.coeffs[(row, j)] /= -norm;
+            }
+            self.bounds[row] = -bound / norm;
+        } else {
+            for j in 0..n {
+                self.coeffs[(row, j)] = 0.0;
+            }
+        }
+        true
+    }
+
+    /// Largest violation of the rows (at their shifted bounds) by u, per slack.
+    pub(super) fn violation(&self, u: &[f64], out: &mut [f64]) {
+        let n = self.qdd_lo.len();
+        out.iter_mut().for_each(|s| *s = 0.0);
+        for r in 0..self.count() {
+            if !self.enabled[r] {
+                continue;
+            }
+            let mut v = -(self.bounds[r] + self.bound_offset);
+            for j in 0..n {
+                v += self.coeffs[(r, j)] * u[j];
+            }
+            let k = self.slack_of(r);
+            out[k] = out[k].max(v);
+        }
+    }
+}

@@ -1,0 +1,303 @@
+//! Levels 2-4 as least-squares residuals A q̈ − c, and the same over u (R u − t with R = A T,
+//! t = c − A d0), which is what the QPs minimise.
+//!
+//! The closed forms ([`super::hierarchy`], [`super::weighted`]) work over q̈, where the levels
+//! are plain Jacobians; the QPs work over u, where the box is simple. The task residual is
+//! weighted, Lᵀ(J_T q̈ + J̇_T q̇ − ẍ_T*) with W_T = L Lᵀ, so that ½‖residual‖² is the task objective.
+//! The one-sided safety level is kept as a row (normalised like the level-1 rows) instead.
+
+use nalgebra::DMatrix;
+
+use super::SAFETY_ROWS;
+use super::prepare::Prepared;
+use super::scaling::Scaling;
+use crate::dense::{cholesky, is_symmetric};
+use crate::input::CycleInput;
+use crate::settings::{Level, PostureMetric, QpSettings, SafetyAxes};
+
+/// The residuals of levels 2-4 (the task's already weighted).
+pub(super) struct Objectives {
+    /// The safety level is active this cycle.
+    pub(super) safety_on: bool,
+    /// The user's activity r, clamped to [0, 1] (scales the safety weight of the weighted QP).
+    pub(super) activity: f64,
+    /// Safety residual over q̈ (3 rows; with one axis, row 0 along â and the others zero).
+    pub(super) safety_rows: DMatrix<f64>,
+    pub(super) safety_target: Vec<f64>,
+    /// Cholesky factor L of the task weight W_T.
+    pub(super) task_weight_factor: DMatrix<f64>,
+    /// Task residual over q̈, Lᵀ J_T q̈ − Lᵀ(ẍ_T* − J̇_T q̇).
+    pub(super) task_rows: DMatrix<f64>,
+    pub(super) task_target: Vec<f64>,
+    /// Posture reference acceleration K_post(q_rest − q) − D_post q̇ (the rows are the identity).
+    pub(super) posture_target: Vec<f64>,
+    /// The posture level's metric is M (kinetic energy) instead of the identity.
+    pub(super) posture_inertia: bool,
+    /// The same residuals over u.
+    pub(super) safety_rows_u: DMatrix<f64>,
+    pub(super) safety_target_u: Vec<f64>,
+    pub(super) task_rows_u: DMatrix<f64>,
+    pub(super) task_target_u: Vec<f64>,
+    /// Posture reference minus d0 (the posture target over u in the identity metric).
+    pub(super) posture_offset: Vec<f64>,
+    /// Posture residual over u in its metric: T and `posture_offset`, or Lᵀ T and
+    /// Lᵀ `posture_offset` with M = L Lᵀ.
+    pub(super) posture_rows_u: DMatrix<f64>,
+    pub(super) posture_target_u: Vec<f64>,
+}
+
+/// The one-sided safety row over u, normalised: `coeffs`·u ≥ `bound`.
+pub(super) struct OneSidedRow {
+    /// The safety level is one-sided and active.
+    pub(super) on: bool,
+    pub(super) coeffs: Vec<f64>,
+    pub(super) bound: f64,
+    /// Norm of the row before normalisation (m/s² per unit of u).
+    pub(super) norm: f64,
+    /// Its minimal violation s₂* (normalised units), kept for the levels below level 2.
+    pub(super) min_violation: f64,
+}
+
+impl Objectives {
+    pub(super) fn new(n: usize, task_dim: usize) -> Self {
+        let m = |r, c| DMatrix::zeros(r, c);
+        let v = |k| vec![0.0; k];
+        Self {
+            safety_on: false,
+            activity: 0.0,
+            safety_rows: m(SAFETY_ROWS, n),
+            safety_target: v(SAFETY_ROWS),
+            task_weight_factor: m(task_dim, task_dim),
+            task_rows: m(task_dim, n),
+            task_target: v(task_dim),
+            posture_target: v(n),
+            posture_inertia: false,
+            safety_rows_u: m(SAFETY_ROWS, n),
+            safety_target_u: v(SAFETY_ROWS),
+            task_rows_u: m(task_dim, n),
+            task_target_u: v(task_dim),
+            posture_offset: v(n),
+            posture_rows_u: m(n, n),
+            posture_target_u: v(n),
+        }
+    }
+
+    /// W_T = L Lᵀ; false when W_T is not symmetric positive definite.
+    pub(super) fn factor_task_weight(&mut self, weight: &DMatrix<f64>, task_dim: usize) -> bool {
+        if !is_symmetric(weight, task_dim, 1e-8) {
+            return false;
+        }
+        self.task_weight_factor.copy_from(weight);
+        cholesky(&mut self.task_weight_factor, task_dim)
+    }
+}
+
+impl OneSidedRow {
+    pub(super) fn new(n: usize) -> Self {
+        Self {
+            on: false,
+            coeffs: vec![0.0; n],
+            bound: 0.0,
+            norm: 0.0,
+            min_violation: 0.0,
+        }
+    }
+
+    /// `coeffs`·u − `bound`: ≥ 0 when u meets the row.
+    pub(super) fn margin(&self, u: &[f64]) -> f64 {
+        let mut v = -self.bound;
+        for j in 0..self.coeffs.len() {
+            v += self.coeffs[j] * u[j];
+        }
+        v
+    }
+}
+
+/// R = A T and t = c − A d0 for the first `rows` rows (residual A q̈ − c = R u − t).
+fn rows_over_u(
+    a: &DMatrix<f64>,
+    c: &[f64],
+    r: &mut DMatrix<f64>,
+    t: &mut [f64],
+    rows: usize,
+    scaling: &Scaling,
+) {
+    let (qdd_per_u, qdd_at_centre) = (&scaling.qdd_per_u, &scaling.qdd_at_centre);
+    let n = qdd_at_centre.len();
+    for i in 0..rows {
+        let mut a_d0 = 0.0;
+        for j in 0..n {
+            let mut v = 0.0;
+            for l in 0..n {
+                v += a[(i, l)] * qdd_per_u[(l, j)];
+            }
+            r[(i, j)] = v;
+            a_d0 += a[(i, j)] * qdd_at_centre[j];
+        }
+        t[i] = c[i] - a_d0;
+    }
+}
+
+impl Prepared {
+    /// The residuals of levels 2-4 over q̈ and over u, the one-sided safety row, and the
+    /// damping rows of the task level.
+    pub(super) fn set_objectives(&mut self, input: &CycleInput, settings: &QpSettings) {
+        let (n, task_dim) = (self.n, self.task_dim);
+        let (scaling, obj) = (&self.scaling, &mut self.objectives);
+        let (t, d0) = (&scaling.qdd_per_u, &scaling.qdd_at_centre);
+        // Safety over q̈.
+        let activity = input.safety.activity.clamp(0.0, 1.0);
+        obj.activity = activity;
+        let jo = &input.safety.jacobian;
+        obj.safety_rows.fill(0.0);
+        obj.safety_target.iter_mut().for_each(|v| *v = 0.0);
+        let mut safety_on =
+            activity > settings.safety_activation && settings.lowest_level >= Level::Safety;
+        // The direction â: the input's, else a_O*'s.
+        let dir = if input.safety.direction.norm() > 0.0 {
+            &input.safety.direction
+        } else {
+            &input.safety.acc_des
+        };
+        let dir_norm = dir.norm();
+        match settings.safety_axes {
+            SafetyAxes::Full => {
+                for k in 0..SAFETY_ROWS {
+                    for j in 0..n {
+                        obj.safety_rows[(k, j)] = jo[(k, j)];
+                    }
+                    obj.safety_target[k] = input.safety.acc_des[k] - input.safety.jdot_qdot[k];
+                }
+            }
+            SafetyAxes::Normal | SafetyAxes::OneSided => {
+                if dir_norm > 0.0 {
+                    let e = [dir[0] / dir_norm, dir[1] / dir_norm, dir[2] / dir_norm];
+                    for j in 0..n {
+                        obj.safety_rows[(0, j)] = (0..SAFETY_ROWS).map(|k| e[k] * jo[(k, j)]).sum();
+                    }
+                    obj.safety_target[0] = (0..SAFETY_ROWS)
+                        .map(|k| e[k] * (input.safety.acc_des[k] - input.safety.jdot_qdot[k]))
+                        .sum::<f64>();
+                } else {
+                    safety_on = false;
+                }
+            }
+        }
+        if !(obj.safety_rows.norm() > 0.0) {
+            safety_on = false;
+        }
+        obj.safety_on = safety_on;
+        // Task over q̈: Lᵀ(J q̈ + J̇q̇ − ẍ*), W = L Lᵀ.
+        let jt = &input.task.jacobian;
+        let lw = &obj.task_weight_factor;
+        for i in 0..task_dim {
+            for j in 0..n {
+                let mut v = 0.0;
+                for k in i..task_dim {
+                    v += lw[(k, i)] * jt[(k, j)];
+                }
+                obj.task_rows[(i, j)] = v;
+            }
+            let mut v = 0.0;
+            for k in i..task_dim {
+                v += lw[(k, i)] * (input.task.acc_des[k] - input.task.jdot_qdot[k]);
+            }
+            obj.task_target[i] = v;
+        }
+        let posture = &input.posture;
+        for j in 0..n {
+            obj.posture_target[j] = posture.stiffness[j] * (posture.q_rest[j] - input.q[j])
+                - posture.damping[j] * input.qdot[j];
+        }
+        // The same over u.
+        rows_over_u(
+            &obj.safety_rows,
+            &obj.safety_target,
+            &mut obj.safety_rows_u,
+            &mut obj.safety_target_u,
+            SAFETY_ROWS,
+            scaling,
+        );
+        // The one-sided row over u, normalised: a q̈ ≥ c with q̈ = d0 + T u.
+        if safety_on && settings.safety_axes == SafetyAxes::OneSided {
+            let row = &mut self.one_sided;
+            let norm = (0..n)
+                .map(|j| obj.safety_rows_u[(0, j)].powi(2))
+                .sum::<f64>()
+                .sqrt();
+            if norm > 0.0 && norm.is_finite() {
+                row.on = true;
+                row.norm = norm;
+                for j in 0..n {
+                    row.coeffs[j] = obj.safety_rows_u[(0, j)] / norm;
+                }
+                row.bound = obj.safety_target_u[0] / norm;
+            } else {
+                // x_O cannot be moved along â by any torque: nothing to prescribe.
+                obj.safety_on = false;
+            }
+        }
+        rows_over_u(
+            &obj.task_rows,
+            &obj.task_target,
+            &mut obj.task_rows_u,
+            &mut obj.task_target_u,
+            task_dim,
+            scaling,
+        );
+        for j in 0..n {
+            obj.posture_offset[j] = obj.posture_target[j] - d0[j];
+        }
+        obj.posture_inertia = settings.posture_metric == PostureMetric::Inertia;
+        let factor = &self.dynamics.mass_factor;
+        let damping = &mut self.damping;
+        damping.weight = settings.task_damping;
+        damping.hessian_ok = false;
+        if damping.weight > 0.0 {
+            // ½ρ‖Lᵀ(q̈ − q̈⁰)‖², M = L Lᵀ: rows Lᵀ T (the target follows once q̈⁰ is known).
+            for i in 0..n {
+                for j in 0..n {
+                    let mut v = 0.0;
+                    for k in i..n {
+                        v += factor[(k, i)] * t[(k, j)];
+                    }
+                    damping.rows_u[(i, j)] = v;
+                }
+            }
+        }
+        if obj.posture_inertia {
+            // ½‖Lᵀ(q̈ − c4)‖², M = L Lᵀ: rows Lᵀ T, targets Lᵀ(c4 − d0).
+            for i in 0..n {
+                for j in 0..n {
+                    let mut v = 0.0;
+                    for k in i..n {
+                        v += factor[(k, i)] * t[(k, j)];
+                    }
+                    obj.posture_rows_u[(i, j)] = v;
+                }
+                let mut v = 0.0;
+                for k in i..n {
+                    v += factor[(k, i)] * obj.posture_offset[k];
+                }
+                obj.posture_target_u[i] = v;
+            }
+        } else {
+            obj.posture_rows_u.copy_from(t);
+            obj.posture_target_u.copy_from_slice(&obj.posture_offset);
+        }
+    }
+
+    /// The one-sided safety row's margin at a q̈ in m/s²: a q̈ − c (≥ 0 when it holds; +∞ when
+    /// the row is off).
+    pub(super) fn qdd_safety_margin(&self, qdd: &[f64]) -> f64 {
+        if !self.one_sided.on {
+            return f64::INFINITY;
+        }
+        let obj = &self.objectives;
+        let mut v = -obj.safety_target[0];
+        for j in 0..self.n {
+            v += obj.safety_rows[(0, j)] * qdd[j];
+        }
+        v
+    }
+}
