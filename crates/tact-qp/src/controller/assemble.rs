@@ -148,7 +148,7 @@ pub(super) fn fill_kept(
     u_star: &[f64],
 ) {
     let n = prep.n;
-    let (basis, t) = (&prep.chain.kept_basis, &prep.scaling.qdd_per_u);
+    let (basis, qdd_per_u) = (&prep.chain.kept_basis, &prep.scaling.qdd_per_u);
     let (a, b) = (&mut qp.a, &mut qp.b);
     for i in 0..rows {
         let row = row0 + i;
@@ -163,7 +163,7 @@ pub(super) fn fill_kept(
         for j in 0..n {
             let mut v = 0.0;
             for l in 0..n {
-                v += basis[(l, col)] * t[(l, j)];
+                v += basis[(l, col)] * qdd_per_u[(l, j)];
             }
             a[(row, j)] = v;
             norm += v * v;

@@ -217,13 +217,13 @@ impl Prepared {
             safety.null_dim = n;
         }
         // The task rows within the safety level's null space: B3 = A3 Z2.
-        let (z2, dim2) = (&safety.null_basis, safety.null_dim);
+        let (safety_null, safety_null_dim) = (&safety.null_basis, safety.null_dim);
         let task = &mut chain.task;
         for i in 0..task_dim {
-            for k in 0..dim2 {
+            for k in 0..safety_null_dim {
                 let mut s = 0.0;
                 for j in 0..n {
-                    s += obj.task_rows[(i, j)] * z2[(j, k)];
+                    s += obj.task_rows[(i, j)] * safety_null[(j, k)];
                 }
                 task.scaled_left[(i, k)] = s;
             }
@@ -231,13 +231,13 @@ impl Prepared {
         jacobi_svd(
             &mut task.scaled_left,
             task_dim,
-            dim2,
+            safety_null_dim,
             &mut task.right,
             &mut task.singular,
         );
         task.rank_threshold = rank * obj.task_rows.norm();
         let mut null_dim = 0;
-        for k in 0..dim2 {
+        for k in 0..safety_null_dim {
             let range = task.singular[k] > task.rank_threshold;
             let col = if range {
                 chain.kept_safety + chain.kept_task
@@ -246,8 +246,8 @@ impl Prepared {
             };
             for i in 0..n {
                 let mut s = 0.0;
-                for l in 0..dim2 {
-                    s += z2[(i, l)] * task.right[(l, k)];
+                for l in 0..safety_null_dim {
+                    s += safety_null[(i, l)] * task.right[(l, k)];
                 }
                 if range {
                     chain.kept_basis[(i, col)] = s;
@@ -262,36 +262,36 @@ impl Prepared {
             }
         }
         task.null_dim = null_dim;
-        let r = null_dim;
-        if obj.posture_inertia && r > 0 {
-            let (z3, mass) = (&task.null_basis, &self.dynamics.mass);
-            for l in 0..r {
+        let posture_dim = null_dim;
+        if obj.posture_inertia && posture_dim > 0 {
+            let (task_null, mass) = (&task.null_basis, &self.dynamics.mass);
+            for l in 0..posture_dim {
                 for i in 0..n {
                     let mut v = 0.0;
                     for j in 0..n {
-                        v += mass[(i, j)] * z3[(j, l)];
+                        v += mass[(i, j)] * task_null[(j, l)];
                     }
                     chain.mass_null[(i, l)] = v;
                 }
             }
-            for a in 0..r {
-                for b in 0..r {
+            for a in 0..posture_dim {
+                for b in 0..posture_dim {
                     let mut v = 0.0;
                     for i in 0..n {
-                        v += z3[(i, a)] * chain.mass_null[(i, b)];
+                        v += task_null[(i, a)] * chain.mass_null[(i, b)];
                     }
                     chain.null_gram_factor[(a, b)] = v;
                 }
             }
-            if !cholesky(&mut chain.null_gram_factor, r) {
+            if !cholesky(&mut chain.null_gram_factor, posture_dim) {
                 // Cannot happen for an orthonormal Z3 and M > 0; fall back to the identity metric.
-                for l in 0..r {
+                for l in 0..posture_dim {
                     for i in 0..n {
-                        chain.mass_null[(i, l)] = z3[(i, l)];
+                        chain.mass_null[(i, l)] = task_null[(i, l)];
                     }
                 }
-                for a in 0..r {
-                    for b in 0..r {
+                for a in 0..posture_dim {
+                    for b in 0..posture_dim {
                         chain.null_gram_factor[(a, b)] = if a == b { 1.0 } else { 0.0 };
                     }
                 }
@@ -325,7 +325,7 @@ impl Prepared {
                 .add_step(residual, SAFETY_ROWS, n, &mut qdd[..n]);
         }
         if from <= Level::Task && last >= Level::Task {
-            let dim2 = chain.safety.null_dim;
+            let safety_null_dim = chain.safety.null_dim;
             for i in 0..task_dim {
                 let mut s = obj.task_target[i];
                 for j in 0..n {
@@ -333,45 +333,52 @@ impl Prepared {
                 }
                 residual[i] = s;
             }
-            coords[..dim2].iter_mut().for_each(|v| *v = 0.0);
-            chain
-                .task
-                .add_step(residual, task_dim, dim2, &mut coords[..dim2]);
-            let z2 = &chain.safety.null_basis;
+            coords[..safety_null_dim].iter_mut().for_each(|v| *v = 0.0);
+            chain.task.add_step(
+                residual,
+                task_dim,
+                safety_null_dim,
+                &mut coords[..safety_null_dim],
+            );
+            let safety_null = &chain.safety.null_basis;
             for j in 0..n {
                 let mut s = 0.0;
-                for l in 0..dim2 {
-                    s += z2[(j, l)] * coords[l];
+                for l in 0..safety_null_dim {
+                    s += safety_null[(j, l)] * coords[l];
                 }
                 qdd[j] += s;
             }
         }
         if last >= Level::Posture {
-            let dim3 = chain.task.null_dim;
+            let task_null_dim = chain.task.null_dim;
             for j in 0..n {
                 residual[j] = obj.posture_target[j] - qdd[j];
             }
             // min ‖q̈ + Z3 z − c4‖² (identity), or in the metric M: z = (Z3ᵀ M Z3)⁻¹ (M Z3)ᵀ(c4 − q̈).
-            let zmat = if obj.posture_inertia {
+            let posture_basis = if obj.posture_inertia {
                 &chain.mass_null
             } else {
                 &chain.task.null_basis
             };
-            for l in 0..dim3 {
+            for l in 0..task_null_dim {
                 let mut s = 0.0;
                 for j in 0..n {
-                    s += zmat[(j, l)] * residual[j];
+                    s += posture_basis[(j, l)] * residual[j];
                 }
                 coords[l] = s;
             }
-            if obj.posture_inertia && dim3 > 0 {
-                cholesky_solve(&chain.null_gram_factor, dim3, &mut coords[..dim3]);
+            if obj.posture_inertia && task_null_dim > 0 {
+                cholesky_solve(
+                    &chain.null_gram_factor,
+                    task_null_dim,
+                    &mut coords[..task_null_dim],
+                );
             }
-            let z3 = &chain.task.null_basis;
+            let task_null = &chain.task.null_basis;
             for j in 0..n {
                 let mut s = 0.0;
-                for l in 0..dim3 {
-                    s += z3[(j, l)] * coords[l];
+                for l in 0..task_null_dim {
+                    s += task_null[(j, l)] * coords[l];
                 }
                 qdd[j] += s;
             }

@@ -121,10 +121,13 @@ impl HardRows {
     /// The joint rows over u: row i of T u ≤ q̈_hi − d0 and −(row i of T) u ≤ −(q̈_lo − d0).
     pub(super) fn set_joint_rows(&mut self, scaling: &Scaling) {
         let n = self.qdd_lo.len();
-        let t = &scaling.qdd_per_u;
+        let qdd_per_u = &scaling.qdd_per_u;
         for i in 0..n {
-            let norm = (0..n).map(|j| t[(i, j)].powi(2)).sum::<f64>().sqrt();
-            let (min, max) = scaling.row_range(|j| t[(i, j)]);
+            let norm = (0..n)
+                .map(|j| qdd_per_u[(i, j)].powi(2))
+                .sum::<f64>()
+                .sqrt();
+            let (min, max) = scaling.row_range(|j| qdd_per_u[(i, j)]);
             let up_bound = self.qdd_hi[i] - scaling.qdd_at_centre[i];
             let lo_bound = self.qdd_lo[i] - scaling.qdd_at_centre[i];
             let up_on = norm > 0.0 && up_bound.is_finite() && !(max <= up_bound);
@@ -132,8 +135,12 @@ impl HardRows {
             self.enabled[i] = up_on;
             self.enabled[n + i] = lo_on;
             for j in 0..n {
-                self.coeffs[(i, j)] = if up_on { t[(i, j)] / norm } else { 0.0 };
-                self.coeffs[(n + i, j)] = if lo_on { -t[(i, j)] / norm } else { 0.0 };
+                self.coeffs[(i, j)] = if up_on { qdd_per_u[(i, j)] / norm } else { 0.0 };
+                self.coeffs[(n + i, j)] = if lo_on {
+                    -qdd_per_u[(i, j)] / norm
+                } else {
+                    0.0
+                };
             }
             self.bounds[i] = if up_on { up_bound / norm } else { 1.0 };
             self.bounds[n + i] = if lo_on { -lo_bound / norm } else { 1.0 };
@@ -164,15 +171,17 @@ impl HardRows {
             b.normal[1] / normal_norm,
             b.normal[2] / normal_norm,
         ];
-        let jo = &input.safety.jacobian;
+        let safety_jacobian = &input.safety.jacobian;
         for j in 0..n {
-            self.barrier_qdd[j] = (0..SAFETY_ROWS).map(|k| normal[k] * jo[(k, j)]).sum();
+            self.barrier_qdd[j] = (0..SAFETY_ROWS)
+                .map(|k| normal[k] * safety_jacobian[(k, j)])
+                .sum();
         }
         let mut hdot = 0.0;
         for k in 0..SAFETY_ROWS {
             let mut v = -b.head_velocity[k];
             for j in 0..n {
-                v += jo[(k, j)] * input.qdot[j];
+                v += safety_jacobian[(k, j)] * input.qdot[j];
             }
             hdot += normal[k] * v;
         }
@@ -181,14 +190,16 @@ impl HardRows {
             .sum();
         let beta = -(n_jdot_qdot + b.k1 * hdot + b.k0 * (b.distance - b.d_min));
         // a·q̈ ≥ β  ⇔  −(a T) u ≤ −(β − a·d0).
-        let t = &scaling.qdd_per_u;
+        let qdd_per_u = &scaling.qdd_per_u;
         let a_d0: f64 = (0..n)
             .map(|j| self.barrier_qdd[j] * scaling.qdd_at_centre[j])
             .sum();
         let bound = beta - a_d0;
         let mut norm: f64 = 0.0;
         for j in 0..n {
-            let v: f64 = (0..n).map(|i| self.barrier_qdd[i] * t[(i, j)]).sum();
+            let v: f64 = (0..n)
+                .map(|i| self.barrier_qdd[i] * qdd_per_u[(i, j)])
+                .sum();
             self.coeffs[(row, j)] = v;
             norm += v * v;
         }

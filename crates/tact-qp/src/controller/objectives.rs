@@ -144,11 +144,11 @@ impl Prepared {
     pub(super) fn set_objectives(&mut self, input: &CycleInput, settings: &QpSettings) {
         let (n, task_dim) = (self.n, self.task_dim);
         let (scaling, obj) = (&self.scaling, &mut self.objectives);
-        let (t, d0) = (&scaling.qdd_per_u, &scaling.qdd_at_centre);
+        let (qdd_per_u, qdd_at_centre) = (&scaling.qdd_per_u, &scaling.qdd_at_centre);
         // Safety over q̈.
         let activity = input.safety.activity.clamp(0.0, 1.0);
         obj.activity = activity;
-        let jo = &input.safety.jacobian;
+        let safety_jacobian = &input.safety.jacobian;
         obj.safety_rows.fill(0.0);
         obj.safety_target.iter_mut().for_each(|v| *v = 0.0);
         let mut safety_on =
@@ -164,7 +164,7 @@ impl Prepared {
             SafetyAxes::Full => {
                 for k in 0..SAFETY_ROWS {
                     for j in 0..n {
-                        obj.safety_rows[(k, j)] = jo[(k, j)];
+                        obj.safety_rows[(k, j)] = safety_jacobian[(k, j)];
                     }
                     obj.safety_target[k] = input.safety.acc_des[k] - input.safety.jdot_qdot[k];
                 }
@@ -173,7 +173,9 @@ impl Prepared {
                 if dir_norm > 0.0 {
                     let e = [dir[0] / dir_norm, dir[1] / dir_norm, dir[2] / dir_norm];
                     for j in 0..n {
-                        obj.safety_rows[(0, j)] = (0..SAFETY_ROWS).map(|k| e[k] * jo[(k, j)]).sum();
+                        obj.safety_rows[(0, j)] = (0..SAFETY_ROWS)
+                            .map(|k| e[k] * safety_jacobian[(k, j)])
+                            .sum();
                     }
                     obj.safety_target[0] = (0..SAFETY_ROWS)
                         .map(|k| e[k] * (input.safety.acc_des[k] - input.safety.jdot_qdot[k]))
@@ -188,19 +190,19 @@ impl Prepared {
         }
         obj.safety_on = safety_on;
         // Task over q̈: Lᵀ(J q̈ + J̇q̇ − ẍ*), W = L Lᵀ.
-        let jt = &input.task.jacobian;
-        let lw = &obj.task_weight_factor;
+        let task_jacobian = &input.task.jacobian;
+        let weight_factor = &obj.task_weight_factor;
         for i in 0..task_dim {
             for j in 0..n {
                 let mut v = 0.0;
                 for k in i..task_dim {
-                    v += lw[(k, i)] * jt[(k, j)];
+                    v += weight_factor[(k, i)] * task_jacobian[(k, j)];
                 }
                 obj.task_rows[(i, j)] = v;
             }
             let mut v = 0.0;
             for k in i..task_dim {
-                v += lw[(k, i)] * (input.task.acc_des[k] - input.task.jdot_qdot[k]);
+                v += weight_factor[(k, i)] * (input.task.acc_des[k] - input.task.jdot_qdot[k]);
             }
             obj.task_target[i] = v;
         }
@@ -246,7 +248,7 @@ impl Prepared {
             scaling,
         );
         for j in 0..n {
-            obj.posture_offset[j] = obj.posture_target[j] - d0[j];
+            obj.posture_offset[j] = obj.posture_target[j] - qdd_at_centre[j];
         }
         obj.posture_inertia = settings.posture_metric == PostureMetric::Inertia;
         let factor = &self.dynamics.mass_factor;
@@ -259,7 +261,7 @@ impl Prepared {
                 for j in 0..n {
                     let mut v = 0.0;
                     for k in i..n {
-                        v += factor[(k, i)] * t[(k, j)];
+                        v += factor[(k, i)] * qdd_per_u[(k, j)];
                     }
                     damping.rows_u[(i, j)] = v;
                 }
@@ -271,7 +273,7 @@ impl Prepared {
                 for j in 0..n {
                     let mut v = 0.0;
                     for k in i..n {
-                        v += factor[(k, i)] * t[(k, j)];
+                        v += factor[(k, i)] * qdd_per_u[(k, j)];
                     }
                     obj.posture_rows_u[(i, j)] = v;
                 }
@@ -282,7 +284,7 @@ impl Prepared {
                 obj.posture_target_u[i] = v;
             }
         } else {
-            obj.posture_rows_u.copy_from(t);
+            obj.posture_rows_u.copy_from(qdd_per_u);
             obj.posture_target_u.copy_from_slice(&obj.posture_offset);
         }
     }

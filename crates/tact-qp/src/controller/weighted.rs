@@ -187,43 +187,46 @@ impl QpController {
         let (n, task_dim, scratch) = (prep.n, prep.task_dim, &mut self.scratch);
         let (obj, mass) = (&prep.objectives, &prep.dynamics.mass);
         let form = &mut prep.weighted;
-        let ws = if with_safety { weights.safety } else { 0.0 };
-        let (wt, wp) = (weights.task, weights.posture);
+        let w_safety = if with_safety { weights.safety } else { 0.0 };
+        let (w_task, w_posture) = (weights.task, weights.posture);
         let inertia = obj.posture_inertia;
-        let (a2, c2) = (&obj.safety_rows, &obj.safety_target);
-        let (a3, c3) = (&obj.task_rows, &obj.task_target);
-        let c4 = &obj.posture_target;
+        let (safety_rows, safety_target) = (&obj.safety_rows, &obj.safety_target);
+        let (task_rows, task_target) = (&obj.task_rows, &obj.task_target);
+        let posture_target = &obj.posture_target;
         for i in 0..n {
             for j in 0..n {
                 let mut h = if inertia {
-                    wp * mass[(i, j)]
+                    w_posture * mass[(i, j)]
                 } else if i == j {
-                    wp
+                    w_posture
                 } else {
                     0.0
                 };
-                if ws > 0.0 {
+                if w_safety > 0.0 {
                     for k in 0..SAFETY_ROWS {
-                        h += ws * a2[(k, i)] * a2[(k, j)];
+                        h += w_safety * safety_rows[(k, i)] * safety_rows[(k, j)];
                     }
                 }
                 for k in 0..task_dim {
-                    h += wt * a3[(k, i)] * a3[(k, j)];
+                    h += w_task * task_rows[(k, i)] * task_rows[(k, j)];
                 }
                 form.hessian[(i, j)] = h;
             }
             let mut g = if inertia {
-                wp * (0..n).map(|j| mass[(i, j)] * c4[j]).sum::<f64>()
+                w_posture
+                    * (0..n)
+                        .map(|j| mass[(i, j)] * posture_target[j])
+                        .sum::<f64>()
             } else {
-                wp * c4[i]
+                w_posture * posture_target[i]
             };
-            if ws > 0.0 {
+            if w_safety > 0.0 {
                 for k in 0..SAFETY_ROWS {
-                    g += ws * a2[(k, i)] * c2[k];
+                    g += w_safety * safety_rows[(k, i)] * safety_target[k];
                 }
             }
             for k in 0..task_dim {
-                g += wt * a3[(k, i)] * c3[k];
+                g += w_task * task_rows[(k, i)] * task_target[k];
             }
             form.rhs[i] = g;
         }
