@@ -1,0 +1,402 @@
+//! The closed-form strict hierarchy: each level's least-squares optimum within the null space of
+//! the levels above, without inequalities.
+//!
+//! When no inequality binds this is the strict optimum, and then no QP needs solving; otherwise
+//! it is the first candidate of every level and, with task damping ρ > 0, the reference q̈⁰ of
+//! the damped task level ½‖e‖²_W + ½ρ‖q̈ − q̈⁰‖²_M. The null spaces come from small one-sided
+//! Jacobi SVDs (at most n columns), rank-revealing to [`crate::Tolerances::rank`]: the safety
+//! rows A2 (when on top), then the task rows restricted to the null space Z2 of A2, leaving Z3
+//! for the posture. The range vectors found on the way are kept as an orthonormal basis of the
+//! rows the levels below must keep at their optimum.
+
+use nalgebra::DMatrix;
+
+use super::prepare::Prepared;
+use super::{QpController, SAFETY_ROWS};
+use crate::dense::{cholesky, cholesky_solve, jacobi_svd};
+use crate::settings::Level;
+
+/// One level of the chain: its rows B restricted to the null space of the levels above, and
+/// their SVD B V = U Σ.
+pub(super) struct ChainStage {
+    /// B V = U Σ (mutually orthogonal columns).
+    pub(super) scaled_left: DMatrix<f64>,
+    /// V.
+    pub(super) right: DMatrix<f64>,
+    /// Σ (column norms of `scaled_left`).
+    pub(super) singular: Vec<f64>,
+    /// Singular values above this are range, the others null space.
+    pub(super) rank_threshold: f64,
+    /// Orthonormal basis (columns, q̈-space) of the null space left below this level.
+    pub(super) null_basis: DMatrix<f64>,
+    /// Its dimension.
+    pub(super) null_dim: usize,
+}
+
+/// The null-space chain of the strict hierarchy.
+pub(super) struct NullSpaceChain {
+    /// The chain was built with the safety rows on top.
+    pub(super) with_safety: bool,
+    pub(super) safety: ChainStage,
+    pub(super) task: ChainStage,
+    /// Orthonormal basis (columns, q̈-space) of the row space of A2 (first `kept_safety`
+    /// columns) and of A3 within the null space of A2 (next `kept_task` columns): keeping A2 q̈
+    /// and A3 q̈ at their optimum is the same as keeping these independent rows there.
+    pub(super) kept_basis: DMatrix<f64>,
+    pub(super) kept_safety: usize,
+    pub(super) kept_task: usize,
+    /// M Z3 and the Cholesky factor of Z3ᵀ M Z3 (the posture in the metric M).
+    pub(super) mass_null: DMatrix<f64>,
+    pub(super) null_gram_factor: DMatrix<f64>,
+}
+
+/// The damped task level ½‖e‖²_W + ½ρ‖q̈ − q̈⁰‖²_M (strict), q̈⁰ the closed form.
+pub(super) struct TaskDamping {
+    /// ρ.
+    pub(super) weight: f64,
+    /// q̈⁰.
+    pub(super) reference: Vec<f64>,
+    /// Cholesky factor of A3ᵀA3 + ρM (the level's Hessian over q̈), valid when `hessian_ok`.
+    pub(super) hessian_factor: DMatrix<f64>,
+    pub(super) hessian_ok: bool,
+    /// The damping residual over u: Lᵀ T u − Lᵀ(q̈⁰ − d0), M = L Lᵀ.
+    pub(super) rows_u: DMatrix<f64>,
+    pub(super) target_u: Vec<f64>,
+}
+
+impl ChainStage {
+    fn new(rows: usize, n: usize, null_dim: usize) -> Self {
+        Self {
+            scaled_left: DMatrix::zeros(rows, n),
+            right: DMatrix::zeros(n, n),
+            singular: vec![0.0; n],
+            rank_threshold: 0.0,
+            null_basis: DMatrix::zeros(n, n),
+            null_dim,
+        }
+    }
+
+    /// out += V Σ⁻² (B V)ᵀ `residual` over the first `cols` columns that are range: the
+    /// minimum-norm least-squares step of this stage (`out` in the stage's coordinates).
+    fn add_step(&self, residual: &[f64], rows: usize, cols: usize, out: &mut [f64]) {
+        for k in 0..cols {
+            if self.singular[k] > self.rank_threshold {
+                let mut coef = 0.0;
+                for i in 0..rows {
+                    coef += self.scaled_left[(i, k)] * residual[i];
+                }
+                coef /= self.singular[k] * self.singular[k];
+                for l in 0..out.len() {
+                    out[l] += coef * self.right[(l, k)];
+                }
+            }
+        }
+    }
+}
+
+impl NullSpaceChain {
+    pub(super) fn new(n: usize, task_dim: usize) -> Self {
+        let m = |r, c| DMatrix::zeros(r, c);
+        Self {
+            with_safety: false,
+            safety: ChainStage::new(SAFETY_ROWS, n, n),
+            task: ChainStage::new(task_dim, n, 0),
+            kept_basis: m(n, n),
+            kept_safety: 0,
+            kept_task: 0,
+            mass_null: m(n, n),
+            null_gram_factor: m(n, n),
+        }
+    }
+}
+
+impl TaskDamping {
+    pub(super) fn new(n: usize) -> Self {
+        Self {
+            weight: 0.0,
+            reference: vec![0.0; n],
+            hessian_factor: DMatrix::zeros(n, n),
+            hessian_ok: false,
+            rows_u: DMatrix::zeros(n, n),
+            target_u: vec![0.0; n],
+        }
+    }
+}
+
+impl Prepared {
+    /// Records q̈⁰ = `qdd` (the closed-form hierarchy without inequalities) for the damped task
+    /// level: its target over u, and the factor of A3ᵀA3 + ρM.
+    pub(super) fn set_damping_reference(&mut self, qdd: &[f64]) {
+        let n = self.n;
+        let (factor, mass) = (&self.dynamics.mass_factor, &self.dynamics.mass);
+        let (d0, task_rows) = (&self.scaling.qdd_at_centre, &self.objectives.task_rows);
+        let damping = &mut self.damping;
+        damping.reference.copy_from_slice(qdd);
+        for i in 0..n {
+            let mut v = 0.0;
+            for k in i..n {
+                v += factor[(k, i)] * (qdd[k] - d0[k]);
+            }
+            damping.target_u[i] = v;
+        }
+        for i in 0..n {
+            for j in 0..n {
+                let mut h = damping.weight * mass[(i, j)];
+                for k in 0..self.task_dim {
+                    h += task_rows[(k, i)] * task_rows[(k, j)];
+                }
+                damping.hessian_factor[(i, j)] = h;
+            }
+        }
+        damping.hessian_ok = cholesky(&mut damping.hessian_factor, n);
+    }
+
+    /// The damped task level's optimum with the one-sided safety row a q̈ ≥ c as an equality,
+    /// from its unconstrained optimum q̈⁰ = `qdd`: q̈⁰ + λ H⁻¹aᵀ with a q̈ = c (a rank-one step;
+    /// `work` is scratch). False when H could not be factored.
+    pub(super) fn damped_row_step(&self, qdd: &mut [f64], work: &mut [f64]) -> bool {
+        let n = self.n;
+        let (damping, safety_rows) = (&self.damping, &self.objectives.safety_rows);
+        if !damping.hessian_ok {
+            return false;
+        }
+        for j in 0..n {
+            work[j] = safety_rows[(0, j)];
+        }
+        cholesky_solve(&damping.hessian_factor, n, work);
+        let curvature: f64 = (0..n).map(|j| safety_rows[(0, j)] * work[j]).sum();
+        if !(curvature > 0.0) {
+            return false;
+        }
+        let lambda = -self.qdd_safety_margin(qdd) / curvature;
+        for j in 0..n {
+            qdd[j] += lambda * work[j];
+        }
+        true
+    }
+
+    /// Builds the null-space chain, with the safety rows on top (as equalities) or without them.
+    pub(super) fn build_chain(&mut self, rank: f64, with_safety: bool) {
+        let (n, task_dim) = (self.n, self.task_dim);
+        let obj = &self.objectives;
+        let chain = &mut self.chain;
+        chain.kept_safety = 0;
+        chain.kept_task = 0;
+        chain.with_safety = with_safety && obj.safety_on;
+        let safety = &mut chain.safety;
+        if chain.with_safety {
+            safety.scaled_left.copy_from(&obj.safety_rows);
+            jacobi_svd(
+                &mut safety.scaled_left,
+                SAFETY_ROWS,
+                n,
+                &mut safety.right,
+                &mut safety.singular,
+            );
+            safety.rank_threshold = rank * obj.safety_rows.norm();
+            let mut null_dim = 0;
+            for k in 0..n {
+                if safety.singular[k] > safety.rank_threshold {
+                    for i in 0..n {
+                        chain.kept_basis[(i, chain.kept_safety)] = safety.right[(i, k)];
+                    }
+                    chain.kept_safety += 1;
+                } else {
+                    for i in 0..n {
+                        safety.null_basis[(i, null_dim)] = safety.right[(i, k)];
+                    }
+                    null_dim += 1;
+                }
+            }
+            safety.null_dim = null_dim;
+        } else {
+            safety.null_basis.fill(0.0);
+            for i in 0..n {
+                safety.null_basis[(i, i)] = 1.0;
+            }
+            safety.null_dim = n;
+        }
+        // The task rows within the safety level's null space: B3 = A3 Z2.
+        let (safety_null, safety_null_dim) = (&safety.null_basis, safety.null_dim);
+        let task = &mut chain.task;
+        for i in 0..task_dim {
+            for k in 0..safety_null_dim {
+                let mut s = 0.0;
+                for j in 0..n {
+                    s += obj.task_rows[(i, j)] * safety_null[(j, k)];
+                }
+                task.scaled_left[(i, k)] = s;
+            }
+        }
+        jacobi_svd(
+            &mut task.scaled_left,
+            task_dim,
+            safety_null_dim,
+            &mut task.right,
+            &mut task.singular,
+        );
+        task.rank_threshold = rank * obj.task_rows.norm();
+        let mut null_dim = 0;
+        for k in 0..safety_null_dim {
+            let range = task.singular[k] > task.rank_threshold;
+            let col = if range {
+                chain.kept_safety + chain.kept_task
+            } else {
+                null_dim
+            };
+            for i in 0..n {
+                let mut s = 0.0;
+                for l in 0..safety_null_dim {
+                    s += safety_null[(i, l)] * task.right[(l, k)];
+                }
+                if range {
+                    chain.kept_basis[(i, col)] = s;
+                } else {
+                    task.null_basis[(i, col)] = s;
+                }
+            }
+            if range {
+                chain.kept_task += 1;
+            } else {
+                null_dim += 1;
+            }
+        }
+        task.null_dim = null_dim;
+        let posture_dim = null_dim;
+        if obj.posture_inertia && posture_dim > 0 {
+            let (task_null, mass) = (&task.null_basis, &self.dynamics.mass);
+            for l in 0..posture_dim {
+                for i in 0..n {
+                    let mut v = 0.0;
+                    for j in 0..n {
+                        v += mass[(i, j)] * task_null[(j, l)];
+                    }
+                    chain.mass_null[(i, l)] = v;
+                }
+            }
+            for a in 0..posture_dim {
+                for b in 0..posture_dim {
+                    let mut v = 0.0;
+                    for i in 0..n {
+                        v += task_null[(i, a)] * chain.mass_null[(i, b)];
+                    }
+                    chain.null_gram_factor[(a, b)] = v;
+                }
+            }
+            if !cholesky(&mut chain.null_gram_factor, posture_dim) {
+                // Cannot happen for an orthonormal Z3 and M > 0; fall back to the identity metric.
+                for l in 0..posture_dim {
+                    for i in 0..n {
+                        chain.mass_null[(i, l)] = task_null[(i, l)];
+                    }
+                }
+                for a in 0..posture_dim {
+                    for b in 0..posture_dim {
+                        chain.null_gram_factor[(a, b)] = if a == b { 1.0 } else { 0.0 };
+                    }
+                }
+            }
+        }
+    }
+
+    /// The closed-form strict hierarchy from the anchor `qdd`, starting at level `from`: each
+    /// level's least-squares optimum within the null space of the levels above (`residual` and
+    /// `coords` are scratch).
+    pub(super) fn cascade(
+        &self,
+        from: Level,
+        last: Level,
+        qdd: &mut [f64],
+        residual: &mut [f64],
+        coords: &mut [f64],
+    ) {
+        let (n, task_dim) = (self.n, self.task_dim);
+        let (obj, chain) = (&self.objectives, &self.chain);
+        if from <= Level::Safety && last >= Level::Safety && chain.with_safety {
+            for i in 0..SAFETY_ROWS {
+                let mut s = obj.safety_target[i];
+                for j in 0..n {
+                    s -= obj.safety_rows[(i, j)] * qdd[j];
+                }
+                residual[i] = s;
+            }
+            chain
+                .safety
+                .add_step(residual, SAFETY_ROWS, n, &mut qdd[..n]);
+        }
+        if from <= Level::Task && last >= Level::Task {
+            let safety_null_dim = chain.safety.null_dim;
+            for i in 0..task_dim {
+                let mut s = obj.task_target[i];
+                for j in 0..n {
+                    s -= obj.task_rows[(i, j)] * qdd[j];
+                }
+                residual[i] = s;
+            }
+            coords[..safety_null_dim].iter_mut().for_each(|v| *v = 0.0);
+            chain.task.add_step(
+                residual,
+                task_dim,
+                safety_null_dim,
+                &mut coords[..safety_null_dim],
+            );
+            let safety_null = &chain.safety.null_basis;
+            for j in 0..n {
+                let mut s = 0.0;
+                for l in 0..safety_null_dim {
+                    s += safety_null[(j, l)] * coords[l];
+                }
+                qdd[j] += s;
+            }
+        }
+        if last >= Level::Posture {
+            let task_null_dim = chain.task.null_dim;
+            for j in 0..n {
+                residual[j] = obj.posture_target[j] - qdd[j];
+            }
+            // min ‖q̈ + Z3 z − c4‖² (identity), or in the metric M: z = (Z3ᵀ M Z3)⁻¹ (M Z3)ᵀ(c4 − q̈).
+            let posture_basis = if obj.posture_inertia {
+                &chain.mass_null
+            } else {
+                &chain.task.null_basis
+            };
+            for l in 0..task_null_dim {
+                let mut s = 0.0;
+                for j in 0..n {
+                    s += posture_basis[(j, l)] * residual[j];
+                }
+                coords[l] = s;
+            }
+            if obj.posture_inertia && task_null_dim > 0 {
+                cholesky_solve(
+                    &chain.null_gram_factor,
+                    task_null_dim,
+                    &mut coords[..task_null_dim],
+                );
+            }
+            let task_null = &chain.task.null_basis;
+            for j in 0..n {
+                let mut s = 0.0;
+                for l in 0..task_null_dim {
+                    s += task_null[(j, l)] * coords[l];
+                }
+                qdd[j] += s;
+            }
+        }
+    }
+}
+
+impl QpController {
+    /// `scratch.qdd` = the closed-form hierarchy (current chain) from q̈ = 0, down to `last`.
+    pub(super) fn closed_form(&mut self, last: Level) {
+        let scratch = &mut self.scratch;
+        scratch.qdd.iter_mut().for_each(|v| *v = 0.0);
+        self.prep.cascade(
+            Level::Safety,
+            last,
+            &mut scratch.qdd,
+            &mut scratch.work_rows,
+            &mut scratch.work_joints,
+        );
+    }
+}

@@ -1,0 +1,273 @@
+//! The prioritised QP controller (control mode (b)); the formulation is in the crate docs.
+//!
+//! A cycle runs in this order, one module per step:
+//!
+//! 1. [`prepare`] checks the input and factors M; [`scaling`] intersects the torque and rate
+//!    boxes and maps torques to the scaled variable u ∈ [−1, 1]; [`limits`] turns the joint limits
+//!    and the barrier into the level-1 rows over u; [`objectives`] writes levels 2-4 as
+//!    least-squares residuals over q̈ and over u.
+//! 2. [`strict`] or [`weighted`] resolves the levels. Both start from a closed form without
+//!    inequalities ([`hierarchy`] for the strict null-space hierarchy, [`weighted`] for the
+//!    weighted one), solve level 1 ([`hard`]), and go to Clarabel only where [`candidates`] finds no
+//!    point that already satisfies a level's rows.
+//! 3. [`assemble`] writes a level's QP into its solver's dense scratch in the row order that
+//!    [`layout`] fixed at construction; [`run`] solves it (active-set path, else Clarabel).
+//! 4. [`fallback`] gives the safe torque when anything fails.
+
+use std::time::Instant;
+
+use nalgebra::DVector;
+
+use crate::input::CycleInput;
+use crate::qp::{BuildError, DenseQp, clarabel_settings};
+use crate::settings::{FaultInjection, Level, QpSettings, Resolution};
+use crate::telemetry::{FallbackKind, LevelTelemetry, Outcome, Telemetry};
+
+mod assemble;
+mod candidates;
+mod fallback;
+mod hard;
+mod hierarchy;
+mod layout;
+mod limits;
+mod objectives;
+mod prepare;
+mod run;
+mod scaling;
+mod strict;
+mod weighted;
+
+use layout::Solvers;
+use prepare::Prepared;
+
+/// Number of safety rows: x_O is a point, so its acceleration has 3 linear components.
+const SAFETY_ROWS: usize = 3;
+
+/// Working-set changes the active-set path may make before it leaves the level to Clarabel.
+const ACTIVE_SET_STEPS: usize = 8;
+
+/// Per-cycle scratch vectors shared by the resolution steps.
+struct Scratch {
+    /// A joint acceleration q̈: the closed form, or a level's optimum mapped to q̈.
+    qdd: Vec<f64>,
+    /// Work space of max(n, task dimension, 3) entries (residuals, intermediate products).
+    work_rows: Vec<f64>,
+    /// Work space of n entries (null-space coordinates, intermediate products).
+    work_joints: Vec<f64>,
+    /// The torque of the step in progress [N·m].
+    tau: Vec<f64>,
+    /// The torque of this cycle's closed form [N·m] (the first candidate of every level).
+    tau_closed_form: Vec<f64>,
+    /// A scaled torque u (candidate or level-1 solution).
+    u: Vec<f64>,
+    /// The level-1 point of this cycle.
+    u_hard: Vec<f64>,
+    /// The optimum of the last level solved, whose residuals the levels below keep.
+    u_kept: Vec<f64>,
+    /// Violation of the level-1 rows per slack (n joints + barrier).
+    violation: Vec<f64>,
+}
+
+impl Scratch {
+    fn new(n: usize, task_dim: usize) -> Self {
+        let rows = n.max(task_dim).max(SAFETY_ROWS);
+        Self {
+            qdd: vec![0.0; n],
+            work_rows: vec![0.0; rows],
+            work_joints: vec![0.0; n],
+            tau: vec![0.0; n],
+            tau_closed_form: vec![0.0; n],
+            u: vec![0.0; n],
+            u_hard: vec![0.0; n],
+            u_kept: vec![0.0; n],
+            violation: vec![0.0; n + 1],
+        }
+    }
+}
+
+/// Control mode (b): prioritised QPs over the joint torques, solved with Clarabel.
+///
+/// Build once with [`QpController::new`], then call [`QpController::solve`] every cycle with a
+/// [`CycleInput`] made by [`CycleInput::new`] with the same dimensions. See the crate docs.
+pub struct QpController {
+    settings: QpSettings,
+    faults: FaultInjection,
+    prep: Prepared,
+    solvers: Solvers,
+    scratch: Scratch,
+    torque: DVector<f64>,
+    telemetry: Telemetry,
+    /// Kept safety rows (zero cone) of levels 3 and 4: 3, or 0 with a one-sided safety level
+    /// (whose row is kept as an inequality instead).
+    kept_safety_rows: usize,
+    /// The level-2 and weighted problems carry a safety slack (one-sided safety).
+    safety_slack: bool,
+}
+
+impl QpController {
+    /// Builds the controller for `n` joints and a task of dimension `task_dim` (3 or 6; any
+    /// value ≥ 1 works), with every Clarabel solver and every buffer allocated here, once.
+    pub fn new(n: usize, task_dim: usize, settings: QpSettings) -> Result<Self, BuildError> {
+        if n == 0 || task_dim == 0 {
+            return Err(BuildError::BadDimension);
+        }
+        settings.validate()?;
+        let built = layout::build(n, task_dim, &settings)?;
+        Ok(Self {
+            faults: FaultInjection::default(),
+            prep: Prepared::new(n, task_dim),
+            solvers: built.solvers,
+            scratch: Scratch::new(n, task_dim),
+            torque: DVector::zeros(n),
+            telemetry: Telemetry::default(),
+            kept_safety_rows: built.kept_safety_rows,
+            safety_slack: built.safety_slack,
+            settings,
+        })
+    }
+
+    /// Number of joints.
+    pub fn n(&self) -> usize {
+        self.prep.n
+    }
+
+    /// Task dimension.
+    pub fn task_dim(&self) -> usize {
+        self.prep.task_dim
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &QpSettings {
+        &self.settings
+    }
+
+    /// Switches between strict and weighted resolution (both are built; no allocation).
+    pub fn set_resolution(&mut self, r: Resolution) {
+        self.settings.resolution = r;
+    }
+
+    /// Sets the lowest level solved (see [`QpSettings::lowest_level`]).
+    pub fn set_lowest_level(&mut self, l: Level) {
+        self.settings.lowest_level = l;
+    }
+
+    /// Turns the fast paths on or off.
+    pub fn set_fast_paths(&mut self, on: bool) {
+        self.settings.fast_paths = on;
+    }
+
+    /// Sets the weights of the weighted resolution (validated like at construction).
+    pub fn set_weights(&mut self, w: crate::Weights) -> Result<(), BuildError> {
+        let mut s = self.settings.clone();
+        s.weights = w;
+        s.validate()?;
+        self.settings = s;
+        Ok(())
+    }
+
+    /// Injects faults for tests (allocates; not meant for the control loop).
+    pub fn set_fault_injection(&mut self, f: FaultInjection) {
+        self.faults = f;
+        let mut cs = clarabel_settings(&self.settings.solver);
+        if f.force_timeout {
+            cs.time_limit = 0.0;
+        }
+        for qp in self.solvers.all_mut() {
+            // Only mutable settings change, so this cannot be refused.
+            let _ = qp.set_settings(cs.clone());
+            qp.set_fail_callback(f.force_solver_failure);
+        }
+    }
+
+    /// Telemetry of the last cycle and cumulative counters.
+    pub fn telemetry(&self) -> &Telemetry {
+        &self.telemetry
+    }
+
+    /// The torque of the last cycle [N·m].
+    pub fn torque(&self) -> &DVector<f64> {
+        &self.torque
+    }
+
+    /// Sizes (variables, constraint rows, stored entries of P and A) of the five Clarabel
+    /// problems: level 1, 2, 3, 4, weighted.
+    pub fn problem_sizes(&self) -> [(usize, usize, usize, usize); 5] {
+        self.solvers.all().map(|q| {
+            let (p, a) = q.nnz();
+            (q.nv, q.m, p, a)
+        })
+    }
+
+    /// Runs one control cycle and returns the joint torque [N·m] to apply. Never panics on any
+    /// input and never returns a non-finite torque; see [`Telemetry`] for what happened.
+    pub fn solve(&mut self, input: &CycleInput) -> &DVector<f64> {
+        let start = Instant::now();
+        let tel = &mut self.telemetry;
+        tel.cycles += 1;
+        tel.resolution = Some(self.settings.resolution);
+        tel.levels = [LevelTelemetry::default(); 4];
+        tel.weighted = LevelTelemetry::default();
+        tel.hard_violation = 0.0;
+        tel.safety_violation = 0.0;
+        tel.unconstrained = false;
+        tel.rate_limit_relaxed = false;
+        tel.solver_calls = 0;
+        tel.solver_time = 0.0;
+        let result = match self.prepare(input) {
+            Ok(()) => match self.settings.resolution {
+                Resolution::Strict => self.solve_strict(),
+                Resolution::Weighted => self.solve_weighted(),
+            },
+            Err(kind) => Err(kind),
+        };
+        let one_sided = &self.prep.one_sided;
+        if one_sided.on {
+            // Reported in m/s²: the row is stored divided by its norm.
+            self.telemetry.safety_violation = one_sided.min_violation * one_sided.norm;
+        }
+        let result = result.and_then(|()| self.finish());
+        match result {
+            Ok(()) => self.telemetry.outcome = Outcome::Optimal,
+            Err(kind) => {
+                self.telemetry.outcome = Outcome::Fallback(kind);
+                self.telemetry.fallbacks.bump(kind);
+                fallback::safe_torque(input, self.prep.n, &mut self.torque);
+            }
+        }
+        self.telemetry.cycle_time = start.elapsed().as_secs_f64();
+        &self.torque
+    }
+
+    /// Clamps the solution (in `scratch.tau`) onto the exact box and checks it: the levels work
+    /// in a box shrunk by margins and Clarabel meets it only to its tolerance.
+    fn finish(&mut self) -> Result<(), FallbackKind> {
+        let scaling = &self.prep.scaling;
+        if self.faults.force_nan_output {
+            self.scratch.tau[0] = f64::NAN;
+        }
+        for i in 0..self.prep.n {
+            let t = self.scratch.tau[i];
+            if !t.is_finite() {
+                return Err(FallbackKind::NonFiniteOutput);
+            }
+            self.torque[i] = t.max(scaling.tau_lo[i]).min(scaling.tau_hi[i]);
+        }
+        Ok(())
+    }
+
+    /// Whether the fast paths may be taken (never under fault injection, whose faults sit in
+    /// Clarabel and would be skipped).
+    fn fast(&self) -> bool {
+        self.settings.fast_paths && !self.faults.any()
+    }
+
+    /// Read-only view for `crate::export`: the five Clarabel problems (levels 1-4, weighted) and
+    /// the torque scaling τ = c + w ∘ u of the last cycle.
+    pub(crate) fn export_view(&self) -> ([&DenseQp; 5], &[f64], &[f64]) {
+        (
+            self.solvers.all(),
+            &self.prep.scaling.centre,
+            &self.prep.scaling.half_width,
+        )
+    }
+}

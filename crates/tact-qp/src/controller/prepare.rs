@@ -1,0 +1,206 @@
+//! Per-cycle preparation: input checks, the factorisation of M, and the order in which the other
+//! preparation steps ([`super::scaling`], [`super::limits`], [`super::objectives`]) run.
+//!
+//! Every check happens before anything is solved, so that a bad input gives the fallback torque
+//! and never a half-solved one: non-finite values give [`FallbackKind::NonFiniteInput`],
+//! inconsistent ones (an empty box, a non-positive step, an M or W_T that is not symmetric
+//! positive definite, a bad barrier) [`FallbackKind::InvalidInput`].
+
+use nalgebra::{DMatrix, DVector};
+
+use super::QpController;
+use super::candidates::CandidateScratch;
+use super::hierarchy::{NullSpaceChain, TaskDamping};
+use super::limits::HardRows;
+use super::objectives::{Objectives, OneSidedRow};
+use super::scaling::Scaling;
+use super::weighted::WeightedClosedForm;
+use crate::dense::{cholesky, cholesky_solve, is_symmetric};
+use crate::input::CycleInput;
+use crate::telemetry::FallbackKind;
+
+/// Everything derived from one cycle's input, grouped by the step that computes it (all buffers
+/// preallocated in [`Prepared::new`]).
+pub(super) struct Prepared {
+    /// Number of joints.
+    pub(super) n: usize,
+    /// Task dimension.
+    pub(super) task_dim: usize,
+    pub(super) dynamics: Dynamics,
+    pub(super) scaling: Scaling,
+    pub(super) hard: HardRows,
+    pub(super) objectives: Objectives,
+    pub(super) one_sided: OneSidedRow,
+    pub(super) chain: NullSpaceChain,
+    pub(super) damping: TaskDamping,
+    pub(super) weighted: WeightedClosedForm,
+    pub(super) candidates: CandidateScratch,
+}
+
+/// The joint-space inertia of this cycle.
+pub(super) struct Dynamics {
+    /// M.
+    pub(super) mass: DMatrix<f64>,
+    /// Its Cholesky factor L, M = L Lᵀ (lower triangle).
+    pub(super) mass_factor: DMatrix<f64>,
+    /// M⁻¹.
+    pub(super) mass_inv: DMatrix<f64>,
+}
+
+impl Prepared {
+    pub(super) fn new(n: usize, task_dim: usize) -> Self {
+        let m = |r, c| DMatrix::zeros(r, c);
+        Self {
+            n,
+            task_dim,
+            dynamics: Dynamics {
+                mass: m(n, n),
+                mass_factor: m(n, n),
+                mass_inv: m(n, n),
+            },
+            scaling: Scaling::new(n),
+            hard: HardRows::new(n),
+            objectives: Objectives::new(n, task_dim),
+            one_sided: OneSidedRow::new(n),
+            chain: NullSpaceChain::new(n, task_dim),
+            damping: TaskDamping::new(n),
+            weighted: WeightedClosedForm::new(n),
+            candidates: CandidateScratch::new(n),
+        }
+    }
+}
+
+impl QpController {
+    /// Checks the input and derives from it everything the resolutions need.
+    pub(super) fn prepare(&mut self, input: &CycleInput) -> Result<(), FallbackKind> {
+        let settings = &self.settings;
+        let prep = &mut self.prep;
+        let (n, task_dim) = (prep.n, prep.task_dim);
+        prep.one_sided.on = false;
+        prep.one_sided.min_violation = 0.0;
+        prep.hard.margin_ratio =
+            settings.tolerances.violation_margin / settings.tolerances.soft_margin;
+        if !input.has_shape(n, task_dim) {
+            return Err(FallbackKind::InvalidInput);
+        }
+        if !is_finite(input) {
+            return Err(FallbackKind::NonFiniteInput);
+        }
+        let invalid = FallbackKind::InvalidInput;
+        if !bounds_are_consistent(input, n) {
+            return Err(invalid);
+        }
+        if !prep.dynamics.factor(&input.mass, n) {
+            return Err(invalid);
+        }
+        if !prep
+            .objectives
+            .factor_task_weight(&input.task.weight, task_dim)
+        {
+            return Err(invalid);
+        }
+        if prep.scaling.set_box(input, settings.torque_scale) {
+            self.telemetry.rate_limit_relaxed = true;
+        }
+        prep.scaling
+            .set_acceleration_map(&prep.dynamics.mass_inv, &input.bias);
+        prep.hard
+            .set_acceleration_bounds(input, settings.joint_limits, &prep.dynamics.mass_inv);
+        prep.hard.set_joint_rows(&prep.scaling);
+        if !prep.hard.set_barrier_row(input, &prep.scaling) {
+            return Err(invalid);
+        }
+        prep.set_objectives(input, settings);
+        prep.hard.min_violation.iter_mut().for_each(|v| *v = 0.0);
+        let candidates = &mut prep.candidates;
+        candidates
+            .tau_prev
+            .copy_from_slice(input.tau_prev.as_slice());
+        candidates.bias.copy_from_slice(input.bias.as_slice());
+        Ok(())
+    }
+}
+
+impl Dynamics {
+    /// M = L Lᵀ and M⁻¹; false when M is not symmetric positive definite.
+    fn factor(&mut self, mass: &DMatrix<f64>, n: usize) -> bool {
+        let scale = (0..n).fold(0.0f64, |a, i| a.max(mass[(i, i)].abs()));
+        if !is_symmetric(mass, n, 1e-8) || scale <= 0.0 {
+            return false;
+        }
+        self.mass_factor.copy_from(mass);
+        if !cholesky(&mut self.mass_factor, n) {
+            return false;
+        }
+        self.mass_inv.fill(0.0);
+        for j in 0..n {
+            self.mass_inv[(j, j)] = 1.0;
+            let col = &mut self.mass_inv.as_mut_slice()[j * n..(j + 1) * n];
+            cholesky_solve(&self.mass_factor, n, col);
+        }
+        self.mass.copy_from(mass);
+        true
+    }
+}
+
+/// Every value the cycle reads is finite; limits may be infinite but not NaN; the barrier is
+/// only read when it is enabled.
+fn is_finite(input: &CycleInput) -> bool {
+    let finite = |v: &DVector<f64>| v.iter().all(|x| x.is_finite());
+    let finite_matrix = |v: &DMatrix<f64>| v.iter().all(|x| x.is_finite());
+    let not_nan = |v: &DVector<f64>| v.iter().all(|x| !x.is_nan());
+    let state = input.dt.is_finite()
+        && finite_matrix(&input.mass)
+        && finite(&input.bias)
+        && finite(&input.q)
+        && finite(&input.qdot)
+        && finite(&input.tau_prev)
+        && not_nan(&input.tau_min)
+        && not_nan(&input.tau_max)
+        && not_nan(&input.dtau_max)
+        && not_nan(&input.q_min)
+        && not_nan(&input.q_max)
+        && not_nan(&input.qdot_max)
+        && finite_matrix(&input.task.jacobian)
+        && finite(&input.task.jdot_qdot)
+        && finite(&input.task.acc_des)
+        && finite_matrix(&input.task.weight)
+        && finite_matrix(&input.safety.jacobian)
+        && finite(&input.safety.jdot_qdot)
+        && finite(&input.safety.acc_des)
+        && finite(&input.safety.direction)
+        && input.safety.activity.is_finite()
+        && finite(&input.posture.q_rest)
+        && finite(&input.posture.stiffness)
+        && finite(&input.posture.damping);
+    let b = &input.barrier;
+    let barrier = !b.enabled
+        || (b.distance.is_finite()
+            && finite(&b.normal)
+            && b.d_min.is_finite()
+            && b.k0.is_finite()
+            && b.k1.is_finite()
+            && finite(&b.head_velocity));
+    state && barrier
+}
+
+/// A positive step, non-empty torque and position ranges, non-negative speed and rate limits.
+fn bounds_are_consistent(input: &CycleInput, n: usize) -> bool {
+    if input.dt <= 0.0 {
+        return false;
+    }
+    for i in 0..n {
+        let (tmin, tmax) = (input.tau_min[i], input.tau_max[i]);
+        let (qmin, qmax) = (input.q_min[i], input.q_max[i]);
+        if tmin == f64::INFINITY || tmax == f64::NEG_INFINITY || tmin > tmax {
+            return false;
+        }
+        if qmin == f64::INFINITY || qmax == f64::NEG_INFINITY || qmin > qmax {
+            return false;
+        }
+        if input.qdot_max[i] < 0.0 || input.dtau_max[i] < 0.0 {
+            return false;
+        }
+    }
+    true
+}
