@@ -185,7 +185,12 @@ fn claim3_ironing_is_stiff_vertically_and_compliant_in_the_plane() {
         let angle = stiffest.z.abs().clamp(0.0, 1.0).acos().to_degrees();
         // The stiffness along z and the largest stiffness of any direction in the table plane.
         let vertical = k_hat[(2, 2)];
-        let plane = k_hat.fixed_view::<2, 2>(0, 0).into_owned().symmetric_eigen().eigenvalues.max();
+        let plane = k_hat
+            .fixed_view::<2, 2>(0, 0)
+            .into_owned()
+            .symmetric_eigen()
+            .eigenvalues
+            .max();
         println!(
             "t = {t:.2} s: vertical {vertical:.0} 1/s², in the plane at most {plane:.0} 1/s² ({:.2} of it), stiffest axis {angle:.1}° from vertical",
             plane / vertical
@@ -193,7 +198,10 @@ fn claim3_ironing_is_stiff_vertically_and_compliant_in_the_plane() {
         // Margins: in the plane at most half the vertical stiffness, and the stiffest axis within 5° of
         // vertical, at every tenth of the movement.
         assert!(plane <= 0.5 * vertical, "t = {t:.2}: {plane} vs {vertical}");
-        assert!(angle < 5.0, "t = {t:.2}: stiffest axis {angle:.1}° from vertical");
+        assert!(
+            angle < 5.0,
+            "t = {t:.2}: stiffest axis {angle:.1}° from vertical"
+        );
     }
 }
 
@@ -291,7 +299,12 @@ fn a_late_user_beside_the_goal_does_not_keep_the_tray_from_it() {
                 m.completion_time_s,
                 m.min_phase_rate
             );
-            assert!(m.final_error_m < 0.02, "{} at {offset}: {}", kind.name(), m.final_error_m);
+            assert!(
+                m.final_error_m < 0.02,
+                "{} at {offset}: {}",
+                kind.name(),
+                m.final_error_m
+            );
         }
     }
 }
@@ -305,7 +318,13 @@ fn claim7_ironing_yields_more_to_a_parallel_push() {
         let reference = run_scenario(&s, kind, Scenario::None, None);
         for force in [5.0, 10.0, 15.0, 20.0] {
             let push = |direction| {
-                run_scenario(&s, kind, Scenario::Push { force, direction }, Some(&reference)).metrics
+                run_scenario(
+                    &s,
+                    kind,
+                    Scenario::Push { force, direction },
+                    Some(&reference),
+                )
+                .metrics
             };
             let (parallel, vertical) =
                 (push(PushDirection::Parallel), push(PushDirection::Vertical));

@@ -30,8 +30,20 @@ fn task_poses(task: Task) -> (TaskSetup, Vec<Vec<f64>>) {
         target /= demos.len() as f64;
         let o = d_orientation(&demos[0], f);
         let origin = target - o * Vector3::from(setup.tool_point);
-        let s = ik::solve(&robot, &mut data, tool, &origin, Some(&o), &q, &Default::default());
-        assert!(s.converged, "{task:?} at {f}: IK error {}", s.position_error);
+        let s = ik::solve(
+            &robot,
+            &mut data,
+            tool,
+            &origin,
+            Some(&o),
+            &q,
+            &Default::default(),
+        );
+        assert!(
+            s.converged,
+            "{task:?} at {f}: IK error {}",
+            s.position_error
+        );
         q = s.q.clone();
         poses.push(s.q);
     }
@@ -74,14 +86,17 @@ fn the_wam_sizing_is_derived_from_its_inertia_and_torque_limits() {
             lo = lo.min(e.min());
             hi = hi.max(e.max());
             for u in &directions {
-                cap = cap.min(sizing::force_capacity(&robot, &mut data, q, tool, &point, u));
+                cap = cap.min(sizing::force_capacity(
+                    &robot, &mut data, q, tool, &point, u,
+                ));
             }
         }
         println!("{task:?}: Λ eigenvalues {lo:.2} to {hi:.2} kg, force capacity {cap:.1} N");
         capacity = capacity.min(cap);
     }
     let mean = inertias.iter().sum::<f64>() / inertias.len() as f64;
-    let derived = TaskSizing::from_mass_and_force(sizing::WAM.virtual_mass, sizing::WAM.max_repulsion);
+    let derived =
+        TaskSizing::from_mass_and_force(sizing::WAM.virtual_mass, sizing::WAM.max_repulsion);
     println!(
         "mean Λ eigenvalue {mean:.3} kg, F_cap {capacity:.1} N; sizing::WAM {:?}; from its m_T and f_max: κ ∈ [{:.1}, {:.1}]",
         sizing::WAM,

@@ -4,8 +4,8 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
 use tact::skill::{
-    Blend, CovarianceNormalisation, LearnParams, RegScale, ReproduceOptions, SkillError, SkillModel, Task,
-    demos_io, learn as learn_model, synthetic,
+    Blend, CovarianceNormalisation, LearnParams, RegScale, ReproduceOptions, SkillError,
+    SkillModel, Task, demos_io, learn as learn_model, synthetic,
 };
 
 /// The normalisation of the residual covariance, eq. (3).

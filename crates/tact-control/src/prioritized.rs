@@ -251,7 +251,11 @@ fn task_weight(skill: &SkillModel, kind: TaskWeight, t: f64) -> Matrix3<f64> {
             let reg = skill.absolute_reg();
             let sigma = Matrix3::from_row_slice(&m);
             // A hand-built model carries no ρ: 1e-9 of Σ̂'s scale keeps the inverse defined.
-            let reg = if reg.is_finite() { reg } else { 1e-9 * sigma.trace().abs() };
+            let reg = if reg.is_finite() {
+                reg
+            } else {
+                1e-9 * sigma.trace().abs()
+            };
             let precision = (sigma + reg * Matrix3::identity()).try_inverse()?;
             let scale = if lambda_max.is_finite() && lambda_max > 0.0 {
                 lambda_max

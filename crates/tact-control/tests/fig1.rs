@@ -202,7 +202,10 @@ fn the_risk_clock_runs_at_real_time_and_traces_the_same_path() {
     let exact = &s.reference;
     let c = s.model.phase_time_scale();
     for (n, x) in exact.samples.iter().enumerate() {
-        assert!((x.phase_time - c * n as f64 * 1e-3).abs() < 1e-9, "step {n}");
+        assert!(
+            (x.phase_time - c * n as f64 * 1e-3).abs() < 1e-9,
+            "step {n}"
+        );
     }
     let discrete = run(
         &s.model,
@@ -453,4 +456,3 @@ fn the_results_do_not_depend_on_the_step() {
     assert!((d1 - d2).abs() < 1e-4);
     assert!((l1 - l2).abs() < 1e-3);
 }
-

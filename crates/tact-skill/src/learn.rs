@@ -109,7 +109,11 @@ pub(crate) fn data_scale(demos: &[Prepared]) -> f64 {
     }
     let scale = scatter.iter().sum::<f64>() / (count * dim as f64);
     let magnitude = mean.iter().map(|m| m * m).sum::<f64>() / dim as f64;
-    if scale > 1e-24 * magnitude { scale } else { 0.0 }
+    if scale > 1e-24 * magnitude {
+        scale
+    } else {
+        0.0
+    }
 }
 
 /// Checks a demonstration against the parameters and, if given, the first demonstration (dimension,

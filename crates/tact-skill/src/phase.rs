@@ -194,7 +194,11 @@ mod tests {
             }
             // 3 s of real time is the phase time of the sample 3 s after the start.
             let t = training_time(300, 2.0, 0.01, 1.0);
-            assert!((clock.time() - t).abs() < 1e-9 * t, "dt {dt}: {} vs {t}", clock.time());
+            assert!(
+                (clock.time() - t).abs() < 1e-9 * t,
+                "dt {dt}: {} vs {t}",
+                clock.time()
+            );
         }
         let mut half = PhaseClock::for_training(2.0, 0.01, 0.001).unwrap();
         half.advance_at(1.0);

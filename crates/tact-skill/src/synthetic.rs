@@ -173,9 +173,7 @@ fn tray(rng: &mut StdRng, m: usize) -> Result<Demonstration> {
             let spread: f64 = (0..2)
                 .map(|k| (offset[k] + bow[k] * bu) * across[k][d])
                 .sum();
-            pos.push(
-                p0[d] + (p1[d] - p0[d]) * be + arc[d] * bu + envelope * spread + e[d] * be,
-            );
+            pos.push(p0[d] + (p1[d] - p0[d]) * be + arc[d] * bu + envelope * spread + e[d] * be);
         }
     }
     Demonstration::new(format!("{}", m + 1), 3, DT, pos)?.with_orientation(vec![TOOL_DOWN; samples])

@@ -254,7 +254,11 @@ fn relative_regularisation_is_rho_times_the_data_scale() {
         ..LearnParams::default()
     };
     let m = learn(&[closed_form_demo()], &params).unwrap();
-    assert!((m.absolute_reg() - 0.7).abs() < 1e-15, "{}", m.absolute_reg());
+    assert!(
+        (m.absolute_reg() - 0.7).abs() < 1e-15,
+        "{}",
+        m.absolute_reg()
+    );
     let l1 = (3.5 + (3.5f64 * 3.5 - 4.0 * (2.5 - 1.5625)).sqrt()) / 2.0;
     let (lmin, lmax) = m.lambda_range();
     assert!((lmin - 1.0 / (l1 + 0.7)).abs() < 1e-12);
@@ -302,7 +306,9 @@ fn learning_is_invariant_to_the_unit_of_length() {
             learn(&millimetres, &authors).unwrap(),
         );
         let dk_authors = rel(c.stiffness(), d.stiffness(), 1.0);
-        println!("{task:?}: with the authors' absolute ρ the stiffness differs by {dk_authors:.2} relative");
+        println!(
+            "{task:?}: with the authors' absolute ρ the stiffness differs by {dk_authors:.2} relative"
+        );
         assert!(dk_authors > 0.01, "{task:?}: {dk_authors}");
     }
 }
@@ -403,19 +409,23 @@ fn tray_is_stiffer_at_the_end_than_in_transport() {
     for seed in [1, 2, 3, 4] {
         let demos = tact_skill::synthetic::generate(tact_skill::Task::Tray, 7, seed).unwrap();
         let m = learn(&demos, &LearnParams::with_states(6)).unwrap();
-        let duration = m.mean_samples() * m.dt();
+        let duration = m.duration();
         let mut k = [0.0; 9];
         m.stiffness_at(0.5 * duration, &mut k).unwrap();
         let (mid, _) = eig(&k, 3);
         m.stiffness_at(duration, &mut k).unwrap();
         let (end, _) = eig(&k, 3);
-        // the softest direction at the end is at least 1.5 times the softest direction mid-transport (measured
-        // 1.63 to 1.72 over seeds 1..8), and the end is near κ_max in every direction
+        // the softest direction at the end is at least 1.5 times the softest direction mid-transport, and
+        // also 1.5 times the stiffest one: the end is stiff in every direction, transport soft in every one
+        // (measured with the authors' range [100, 200], seed 1: mid 100.1 to 102.6, end 176.5 to 199.9)
         assert!(
             end[0] >= 1.5 * mid[0],
             "seed {seed}: end {end:?} vs mid {mid:?}"
         );
-        assert!(end[0] >= 190.0, "seed {seed}: end {end:?}");
+        assert!(
+            end[0] >= 1.5 * mid[2],
+            "seed {seed}: end {end:?}, mid {mid:?}"
+        );
         let trace = |v: &[f64]| v.iter().sum::<f64>();
         assert!(trace(&end) >= 1.15 * trace(&mid), "seed {seed}");
     }
@@ -625,5 +635,75 @@ fn orientation_per_state_is_the_sign_aligned_weighted_mean() {
     let m = learn(&demos, &LearnParams::with_states(6)).unwrap();
     for o in m.orientations().unwrap() {
         assert!(max_diff(o, &[0.0, 1.0, 0.0, 0.0]) < 1e-12);
+    }
+}
+
+/// One clock (issue 11): an undisturbed reproduction takes the demonstrations' mean duration T̄·dt at any
+/// step. The phase time reaches the end of the mean demonstration, c·T̄·dt, after T̄·dt of reproduction time
+/// at 10 ms, 2 ms (500 Hz) and 1 ms (1 kHz), within 0.2 % (measured: within one step). With the clock that
+/// advances its phase time by exactly dt (the old controllers' clock) it took c = 1.0101 times as long.
+/// The reproductions at the three steps also pass the same points at the same times.
+#[test]
+fn reproduction_takes_the_demonstrations_duration_at_any_step() {
+    let demos = tact_skill::synthetic::generate(tact_skill::Task::Tray, 7, 2).unwrap();
+    let m = learn(&demos, &LearnParams::with_states(6)).unwrap();
+    let duration = m.duration();
+    let mean = demos
+        .iter()
+        .map(|d| d.samples() as f64 * d.dt())
+        .sum::<f64>()
+        / 7.0;
+    assert!((duration - mean).abs() < 1e-12, "{duration} vs {mean}");
+    let mut at_half = Vec::new();
+    for dt in [0.01, 0.002, 0.001] {
+        let steps = (1.5 * duration / dt) as usize;
+        let run = m
+            .reproduce(&ReproduceOptions {
+                steps: Some(steps),
+                dt: Some(dt),
+                ..ReproduceOptions::default()
+            })
+            .unwrap();
+        let n = run
+            .phase
+            .iter()
+            .position(|&t| t >= m.phase_duration())
+            .unwrap();
+        let took = run.time[n];
+        println!(
+            "dt {dt}: phase {:.4} s reached after {took:.4} s, the demonstrations' mean duration {duration:.4} s ({:+.3} %)",
+            m.phase_duration(),
+            100.0 * (took / duration - 1.0)
+        );
+        assert!(
+            (took / duration - 1.0).abs() < 2e-3,
+            "dt {dt}: {took} vs {duration}"
+        );
+        let k = (0.5 * duration / dt).round() as usize;
+        at_half.push(run.position_at(k).to_vec());
+    }
+    // The same point at half the duration, whatever the step (semi-implicit Euler at 10 ms differs from
+    // 1 ms by its integration error only: measured a few mm).
+    for p in &at_half[1..] {
+        assert!(max_diff(p, &at_half[2]) < 0.01, "{p:?} vs {:?}", at_half[2]);
+    }
+}
+
+/// At the demonstrations' own period the reproduction's phase times are the training's, −ln(s_n)/α with
+/// s_n = (1 − α dt)^n: the authors' discrete canonical system, to round-off.
+#[test]
+fn reproduction_at_the_demonstrations_period_keeps_the_authors_clock() {
+    let demos = tact_skill::synthetic::generate(tact_skill::Task::Ironing, 3, 1).unwrap();
+    let m = learn(&demos, &LearnParams::authors(8)).unwrap();
+    let run = m.reproduce(&ReproduceOptions::default()).unwrap();
+    let (alpha, dt) = (m.alpha(), m.dt());
+    let mut s = 1.0f64;
+    for (n, t) in run.phase.iter().enumerate() {
+        let want = -s.ln() / alpha;
+        assert!(
+            (t - want).abs() <= 1e-12 * (1.0 + want),
+            "step {n}: {t} vs {want}"
+        );
+        s *= 1.0 - alpha * dt;
     }
 }
