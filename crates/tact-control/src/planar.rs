@@ -22,13 +22,12 @@
 //! # The clock
 //!
 //! [`PhaseIntegration::Exact`] (the default) is `tact_risk::PhaseClock`: ṡ = −α s integrated exactly over a
-//! step, t = −ln(s)/α_max, so t advances by exactly (1 − r) dt and runs at (1 − r) of real time, as SPEC.md
-//! section 2 asks. [`PhaseIntegration::Discrete`] is the skill crate's clock, s ← s(1 − α dt) with the same
-//! t = −ln(s)/α_max, which is the canonical system the model is *trained* with (SPEC.md section 1) and the
-//! one of [`SkillModel::reproduce`]; with no user it reproduces the skill crate's kinematic reproduction bit
-//! for bit. The two differ by the discretisation of the decay: at α = α_max the discrete clock advances
-//! −ln(1 − α_max dt)/α_max = dt(1 + α_max dt/2 + ...) per step, i.e. 0.1 % faster than real time at
-//! dt = 1 ms and α_max = 2/s (1 % at dt = 10 ms).
+//! step, t = −ln(s)/α_max, at the skill's training scale c = −ln(1 − α dt_d)/(α dt_d) (dt_d the
+//! demonstrations' period): t advances by exactly (1 − r)·c·dt, so the phase time describes the
+//! demonstrations' own time (docs/method.md §1.14). [`PhaseIntegration::Discrete`] is the skill crate's
+//! reproduction clock, `tact_skill::PhaseClock::for_training`, which advances by the same c·dt per step
+//! scaled by α/α_max; with no user it reproduces the skill crate's kinematic reproduction bit for bit, and
+//! the two clocks differ only by rounding.
 //!
 //! # Fig. 1
 //!
@@ -133,8 +132,8 @@ pub struct PlanarScenario {
     /// The user's head; `None` (default): no user, r = 0, α = α_max, f_O = 0.
     pub head: Option<PlanarHead>,
     /// m, the point's mass, in kg: ẍ = x̂̈ + f_O/m. Default 1 kg. The paper gives no value; with a unit mass
-    /// the learned stiffnesses (κ_min..κ_max = 100..200 1/s²) are also N/m, so a full repulsion
-    /// (f_max = 30 N) holds the point 15 to 30 cm off its attractor, about σ_d.
+    /// the learned stiffnesses ([`fig1_sizing`]: κ_min..κ_max = 200..3000 1/s²) are also N/m, so a full
+    /// repulsion (f_max = 30 N) holds the point 1 to 15 cm off its attractor.
     pub mass: f64,
     /// f_max, in N. Default 30 N (SPEC.md section 2).
     pub max_force: f64,
@@ -665,7 +664,7 @@ pub fn fig1_nominal(tau: f64) -> Vector2<f64> {
 /// With the defaults (R = 0.15 m, j = 0.2, 2 mm) the widest pair of demonstrations starts 35 cm apart (seed
 /// 1), and is 33 cm apart at τ = 0.2, 17 cm at τ = 0.5, 2.2 cm at τ = 0.8 and 5 mm at the end:
 /// loose early, tight late. Learned with [`Fig1Demos::learn`], the stiffness across the path is
-/// 110 at phase fraction 0.2 and 198 at 0.8 (of [κ_min, κ_max] = [100, 200]). A smaller ring gives less
+/// 201 at phase fraction 0.2 and 916 at 0.8 (of [κ_min, κ_max] = [200, 3000], [`fig1_sizing`]). A smaller ring gives less
 /// contrast: eq. (3)'s residuals also hold the path's own motion within each state's time window (about
 /// ±12 cm mid-path: 0.6 m/s over the window's 0.2 s standard deviation), which enters λ_min of eq. (4).
 #[derive(Debug, Clone, Copy, PartialEq)]

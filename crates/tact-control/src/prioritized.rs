@@ -13,8 +13,8 @@
 //!   active limit the tool then accelerates exactly as under mode (a) (mode (a) realises
 //!   J_T M⁻¹(τ − h) + J̇_T q̇ with τ − h = J_Tᵀ F_T − D q̇); only the arm's null-space motion differs (the
 //!   posture's). [`TaskTarget::Acceleration`] asks for x̂̈ itself (and ω̇* = K_ω e − D_ω ω): on the WAM,
-//!   whose operational-space inertia Λ is far above m_T, a far stiffer task than the paper's, which
-//!   saturates the torques.
+//!   whose operational-space inertia Λ reaches 3.3 times m_T in some directions, a stiffer task than
+//!   the paper's there, which can saturate the torques.
 //!   The task weight ([`TaskMetric::Inertia`], the default) is W_T = S (Λ/m_T) S with Λ = (J_T M⁻¹ J_Tᵀ)⁻¹
 //!   and S the square root of W_K = blockdiag(W_lin, w_o I), W_lin the learned precision
 //!   mapped onto the stiffness range, K̂(t)/κ_max ([`TaskWeight::Stiffness`], the default; or the precision
@@ -95,8 +95,8 @@ pub enum TaskTarget {
     #[default]
     Wrench,
     /// x̂̈ exactly (and, with orientations, ω̇* = K_ω e − D_ω ω with
-    /// [`PrioritizedParams::orientation_gains`]): J_T q̈ + J̇_T q̇ = [x̂̈; ω̇*]. A far stiffer task on the
-    /// WAM, whose operational-space inertia exceeds m_T.
+    /// [`PrioritizedParams::orientation_gains`]): J_T q̈ + J̇_T q̇ = [x̂̈; ω̇*]. A stiffer task on the WAM
+    /// wherever its operational-space inertia exceeds m_T (up to 3.3 times).
     Acceleration,
 }
 

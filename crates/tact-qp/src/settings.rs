@@ -23,7 +23,8 @@ pub enum Level {
     Hard = 0,
     /// Level 2: the repulsion objective at the closest robot point x_O.
     Safety = 1,
-    /// Level 3: the learned task acceleration at the tool, weighted by the learned precision.
+    /// Level 3: the learned task acceleration at the tool, weighted by the task weight (the learned stiffness
+    /// or precision).
     Task = 2,
     /// Level 4: damping and rest posture, in what is left.
     Posture = 3,

@@ -20,7 +20,7 @@
 //! [`PhaseClock::phase`] returns s = exp(−α_max t), which may be 0.
 //!
 //! t is clamped to [0, `max_phase_time`]; α is clamped to [0, α_max] (the clock never runs backwards nor
-//! faster than real time); a negative or non-finite dt or α counts as 0.
+//! faster than at r = 0); a negative or non-finite dt or α counts as 0.
 
 use crate::error::{SettingsError, require_positive};
 
@@ -121,7 +121,8 @@ impl PhaseClock {
         self.advance_by(rate * dt * self.settings.time_scale, rate)
     }
 
-    /// One step of length `dt` at the risk `risk` = r: α = (1 − r) α_max, so t ← t + (1 − r) dt.
+    /// One step of length `dt` at the risk `risk` = r: α = (1 − r) α_max, so t ← t + (1 − r)·c·dt, c the
+    /// settings' `time_scale`.
     /// r is clamped to [0, 1]; NaN counts as 1 (the clock stops).
     pub fn advance_at_risk(&mut self, risk: f64, dt: f64) -> f64 {
         let rate = if risk.is_nan() {

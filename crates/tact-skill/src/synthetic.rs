@@ -46,7 +46,7 @@
 //! Strokes on a table whose top is at z = 0.25 m, centred at (0.6, 0, 0.25); the iron is always in contact.
 //! Per demonstration m:
 //! 1. five waypoints w_k, k = 0..4: x = 0.5 for even k and 0.7 for odd k (strokes of 20 cm, forward and back),
-//!    y = −0.06 + 0.03·k (the strokes drift 3 cm to the robot's left each time), z = 0.25;
+//!    y = −0.08 + 0.04·k (the strokes drift 4 cm to the robot's left each time), z = 0.25;
 //! 2. each waypoint is perturbed by (draw N(0, 0.015²), draw N(0, 0.025²), draw N(0, 0.0003²)) m, drawn in the
 //!    order k = 0..4;
 //! 3. each stroke j = 0..3 bows sideways by bow_j = draw N(0, 0.02²) m (drawn for j = 0..3);
