@@ -147,7 +147,10 @@ impl TaskSpace {
             match closest_point(robot, data, &Point3::from(*head), margin) {
                 Some(c) => {
                     *closest_out = Some(c);
-                    RiskPoint::new(c.point_in_world.coords, c.direction.into_inner())
+                    // Inside the inflated geometry x_O lies on the bare shape, not at d = 0 from the head:
+                    // hand the indicator d = 0 itself, so that r = 1 with the geometry's direction.
+                    let x_o = if c.inside { *head } else { c.point_in_world.coords };
+                    RiskPoint::new(x_o, c.direction.into_inner())
                 }
                 None => RiskPoint::new(*head, Vector3::zeros()),
             }

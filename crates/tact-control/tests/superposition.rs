@@ -193,3 +193,44 @@ fn every_torque_is_finite_on_degenerate_and_random_states() {
         "each NaN velocity is counted as an input fault"
     );
 }
+
+/// A head within the collision margin of the robot (outside its bare shapes, inside the inflated ones) or
+/// inside a shape is in contact: r = 1 whatever the gaze, and the repulsion pushes the robot away from the
+/// head with the full f_max (SPEC: d = 0 gives r = 1). Before, the indicator re-measured d to the bare
+/// surface and a head 1 cm from the arm, watching it, got r ≈ 0.007.
+#[test]
+fn a_head_within_the_margin_is_in_contact() {
+    let robot = Arc::new(wam::model().unwrap());
+    let params = ControllerParams::default();
+    let margin = params.collision_margin;
+    let q = [0.0, 0.6, 0.0, 1.8, 0.0, 0.4, 0.0];
+    let mut data = RobotData::new(&robot);
+    kinematics::forward_kinematics(&robot, &mut data, &q);
+    // A far point, its closest point on the bare geometry and the outward direction there.
+    let far = Point3::new(1.5, 0.3, 0.6);
+    let bare = tact_robot::collision::closest_point(&robot, &mut data, &far, 0.0).unwrap();
+    let outward = -bare.direction.into_inner();
+    for (depth, what) in [(0.5 * margin, "within the margin"), (-0.01, "inside a shape")] {
+        let head = bare.point_in_world.coords + depth * outward;
+        let mut c = Superposition::new(robot.clone(), tray_skill(), params.clone()).unwrap();
+        // Looking straight at the robot: far away this gaze gives r ≈ 0.007.
+        let pose = HeadPose::looking_along(head, &(-outward));
+        let sample = HeadSample::new(0.0, pose);
+        c.step(&CycleInput {
+            time: 0.0,
+            q: &q,
+            qd: &[0.0; 7],
+            head: Some(sample),
+        });
+        let t = c.telemetry();
+        let f = Vector3::from(t.repulsion);
+        println!("{what}: r = {}, |f_O| = {:.2} N, f_O·outward = {:.2} N", t.risk, f.norm(), f.dot(&outward));
+        assert_eq!(t.risk, 1.0, "{what}");
+        assert!((f.norm() - 30.0).abs() < 1e-9, "{what}: {f:?}");
+        // The robot is pushed away from the head: against the outward normal (v = x_O − x_U points from
+        // the head into the robot), for a head outside the bare shape.
+        if depth > 0.0 {
+            assert!(f.dot(&outward) < -0.9 * 30.0, "{what}: {f:?}");
+        }
+    }
+}
