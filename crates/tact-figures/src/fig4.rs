@@ -82,7 +82,8 @@ const VIEWS: [View; 2] = [
 ];
 const SCALE: EllipseScale = EllipseScale {
     count: 10,
-    stiffness: 0.04 / 200.0,
+    // 5 cm of semi-axis at the WAM's κ_max.
+    stiffness: 0.05 / tact_control::sizing::WAM.stiffness_max,
 };
 
 impl Figure for TrayData {

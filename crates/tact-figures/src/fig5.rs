@@ -129,7 +129,8 @@ const SIDE: View = View {
 };
 const SCALE: EllipseScale = EllipseScale {
     count: 10,
-    stiffness: 0.025 / 200.0,
+    // 3 cm of semi-axis at the WAM's κ_max.
+    stiffness: 0.03 / tact_control::sizing::WAM.stiffness_max,
 };
 
 impl IroningData {

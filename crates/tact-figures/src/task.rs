@@ -344,7 +344,7 @@ impl TaskRuns {
         c.draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
             .map_err(draw::de)?
             .label(format!(
-                "K(t): semi-axis = eigenvalue × {:.2} mm·s²",
+                "K(t): semi-axis = eigenvalue × {:.3} mm·s²",
                 scale.stiffness * 1e3
             ))
             .legend(|(x, y)| {
