@@ -9,12 +9,24 @@ fn learn_with(name: &str, extra: &[&str]) -> serde_json::Value {
     let demos = dir.join("tray.csv");
     let model = dir.join("model.json");
     let o = tact(&[
-        "demos", "--task", "tray", "--count", "4", "--seed", "2", "--out",
+        "demos",
+        "--task",
+        "tray",
+        "--count",
+        "4",
+        "--seed",
+        "2",
+        "--out",
         demos.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", text(&o));
     let mut args = vec![
-        "learn", "--demos", demos.to_str().unwrap(), "--states", "5", "--out",
+        "learn",
+        "--demos",
+        demos.to_str().unwrap(),
+        "--states",
+        "5",
+        "--out",
         model.to_str().unwrap(),
     ];
     args.extend_from_slice(extra);
@@ -43,9 +55,31 @@ fn the_model_records_the_regularisation_it_was_learned_with() {
 fn reg_and_reg_rel_exclude_each_other() {
     fails_with(
         &[
-            "learn", "--demos", "x.csv", "--states", "3", "--out", "m.json", "--reg", "1e-3",
-            "--reg-rel", "1e-4",
+            "learn",
+            "--demos",
+            "x.csv",
+            "--states",
+            "3",
+            "--out",
+            "m.json",
+            "--reg",
+            "1e-3",
+            "--reg-rel",
+            "1e-4",
         ],
         &["--reg", "--reg-rel", "cannot be used with"],
     );
+}
+
+#[test]
+fn the_stiffness_range_is_the_authors_by_default_and_the_wams_on_request() {
+    let authors = learn_with("range_authors", &[]);
+    assert_eq!(authors["params"]["kp_min"], 100.0);
+    assert_eq!(authors["params"]["kp_max"], 200.0);
+    let wam = learn_with("range_wam", &["--range", "wam"]);
+    assert_eq!(wam["params"]["kp_min"], 125.0);
+    assert_eq!(wam["params"]["kp_max"], 1875.0);
+    let mixed = learn_with("range_override", &["--range", "wam", "--kp-max", "1000"]);
+    assert_eq!(mixed["params"]["kp_min"], 125.0);
+    assert_eq!(mixed["params"]["kp_max"], 1000.0);
 }

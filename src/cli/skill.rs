@@ -8,6 +8,15 @@ use tact::skill::{
     SkillModel, Task, demos_io, learn as learn_model, synthetic,
 };
 
+/// A named stiffness range of eq. (4).
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum RangeArg {
+    /// [100, 200], the authors' 2-D example.
+    Authors,
+    /// [125, 1875], sized to the WAM (tact_control::sizing::WAM).
+    Wam,
+}
+
 /// The normalisation of the residual covariance, eq. (3).
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum CovNorm {
@@ -54,12 +63,17 @@ pub struct LearnArgs {
     /// κ^V, the damping.
     #[arg(long, default_value_t = 20.0)]
     pub kv: f64,
-    /// κ_min of the stiffness rescale, eq. (4).
-    #[arg(long, default_value_t = 100.0)]
-    pub kp_min: f64,
-    /// κ_max of the stiffness rescale, eq. (4).
-    #[arg(long, default_value_t = 200.0)]
-    pub kp_max: f64,
+    /// The stiffness range [κ_min, κ_max] of eq. (4): `authors` is their 2-D example's [100, 200]; `wam` is
+    /// [125, 1875], sized to the WAM's inertia and torque limits (docs/method.md §5), what `tact simulate`
+    /// learns with. --kp-min and --kp-max override either end.
+    #[arg(long, value_enum, default_value = "authors")]
+    pub range: RangeArg,
+    /// κ_min of the stiffness rescale, eq. (4) (default: the --range's).
+    #[arg(long)]
+    pub kp_min: Option<f64>,
+    /// κ_max of the stiffness rescale, eq. (4) (default: the --range's).
+    #[arg(long)]
+    pub kp_max: Option<f64>,
     /// α of the training canonical system s_n = s_{n-1}(1 − α dt).
     #[arg(long, default_value_t = 2.0)]
     pub alpha: f64,
@@ -125,12 +139,22 @@ pub struct DemosArgs {
 /// `tact learn`.
 pub fn learn(args: &LearnArgs) -> anyhow::Result<()> {
     let demos = demos_io::read_demos_files(&args.demos)?;
+    let range = match args.range {
+        RangeArg::Authors => {
+            let d = LearnParams::default();
+            (d.kp_min, d.kp_max)
+        }
+        RangeArg::Wam => {
+            let s = tact::control::sizing::WAM;
+            (s.stiffness_min, s.stiffness_max)
+        }
+    };
     let params = LearnParams {
         states: args.states,
         kp: args.kp,
         kv: args.kv,
-        kp_min: args.kp_min,
-        kp_max: args.kp_max,
+        kp_min: args.kp_min.unwrap_or(range.0),
+        kp_max: args.kp_max.unwrap_or(range.1),
         alpha: args.alpha,
         cov_norm: match args.cov_norm {
             CovNorm::NMinusOne => CovarianceNormalisation::NMinusOne,

@@ -149,7 +149,11 @@ impl TaskSpace {
                     *closest_out = Some(c);
                     // Inside the inflated geometry x_O lies on the bare shape, not at d = 0 from the head:
                     // hand the indicator d = 0 itself, so that r = 1 with the geometry's direction.
-                    let x_o = if c.inside { *head } else { c.point_in_world.coords };
+                    let x_o = if c.inside {
+                        *head
+                    } else {
+                        c.point_in_world.coords
+                    };
                     RiskPoint::new(x_o, c.direction.into_inner())
                 }
                 None => RiskPoint::new(*head, Vector3::zeros()),

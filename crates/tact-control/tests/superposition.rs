@@ -210,7 +210,10 @@ fn a_head_within_the_margin_is_in_contact() {
     let far = Point3::new(1.5, 0.3, 0.6);
     let bare = tact_robot::collision::closest_point(&robot, &mut data, &far, 0.0).unwrap();
     let outward = -bare.direction.into_inner();
-    for (depth, what) in [(0.5 * margin, "within the margin"), (-0.01, "inside a shape")] {
+    for (depth, what) in [
+        (0.5 * margin, "within the margin"),
+        (-0.01, "inside a shape"),
+    ] {
         let head = bare.point_in_world.coords + depth * outward;
         let mut c = Superposition::new(robot.clone(), tray_skill(), params.clone()).unwrap();
         // Looking straight at the robot: far away this gaze gives r ≈ 0.007.
@@ -224,7 +227,12 @@ fn a_head_within_the_margin_is_in_contact() {
         });
         let t = c.telemetry();
         let f = Vector3::from(t.repulsion);
-        println!("{what}: r = {}, |f_O| = {:.2} N, f_O·outward = {:.2} N", t.risk, f.norm(), f.dot(&outward));
+        println!(
+            "{what}: r = {}, |f_O| = {:.2} N, f_O·outward = {:.2} N",
+            t.risk,
+            f.norm(),
+            f.dot(&outward)
+        );
         assert_eq!(t.risk, 1.0, "{what}");
         assert!((f.norm() - 30.0).abs() < 1e-9, "{what}: {f:?}");
         // The robot is pushed away from the head: against the outward normal (v = x_O − x_U points from
