@@ -3,7 +3,7 @@
 //! tact-sim (the tray with an early inattentive intrusion, the ironing with a push), beside Clarabel's own
 //! solve time on the same QPs.
 //!
-//! `cargo bench -p tact-control --bench prioritized` first records the two runs (strict mode (b), the
+//! `cargo bench --bench prioritized` (root package) first records the two runs (strict mode (b), the
 //! simulator's defaults), then replays every recorded cycle's input (time, q, q̇, head sample) through a
 //! fresh controller, in order, 5 times, and prints p50 / p99 / max of: the whole cycle (wall clock around
 //! `step`), the QP part (`QpController::solve`), and Clarabel's own solve time summed over the cycle's
