@@ -58,6 +58,14 @@
 //!    the vertical.
 //!
 //! So in the table plane the demonstrations differ by 1.5 to 2.5 cm, vertically by 0.3 mm.
+//!
+//! # Fig. 1 (2-D, [`Fig1Demos`], 6 states)
+//! The paper's Fig. 1 example in the plane: four demonstrations of a 1 m arch whose start points lie on a
+//! 15 cm ring and whose ends agree to 2 mm, for the planar point mass of `tact_figures::planar` (which
+//! learns them with the planar point's stiffness range). [`Fig1Demos`] gives every number; its random
+//! numbers come from its own seeded SplitMix64, not from `StdRng`.
+
+use std::f64::consts::PI;
 
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
@@ -214,6 +222,166 @@ fn ironing(rng: &mut StdRng, m: usize) -> Result<Demonstration> {
     Demonstration::new(format!("{}", m + 1), 3, DT, pos)?.with_orientation(vec![q; samples])
 }
 
+// ---------------------------------------------------------------------------------------------------------
+// Fig. 1 demonstrations (2-D)
+// ---------------------------------------------------------------------------------------------------------
+
+/// Sample period of the Fig. 1 demonstrations, in s.
+pub const FIG1_DT: f64 = 0.01;
+/// Samples per Fig. 1 demonstration (3 s).
+pub const FIG1_SAMPLES: usize = 300;
+/// The paper's Fig. 1 shows four demonstrations.
+pub const FIG1_DEMOS: usize = 4;
+/// States of the Fig. 1 model: six, so that the centres lie at phase fractions 0, 0.2, ..., 1.
+pub const FIG1_STATES: usize = 6;
+/// Nominal start p₀, in m.
+pub const FIG1_START: [f64; 2] = [0.0, 0.0];
+/// Nominal end p₁, in m.
+pub const FIG1_END: [f64; 2] = [1.0, 0.0];
+/// Height of the arch a, in m (the path bulges by a·b(τ) along +y).
+pub const FIG1_ARCH: [f64; 2] = [0.0, 0.3];
+/// Radius of the ring of start offsets, in m (see [`Fig1Demos`]).
+pub const FIG1_START_RADIUS: f64 = 0.15;
+/// Relative standard deviation of each start offset's radius.
+pub const FIG1_RADIUS_JITTER: f64 = 0.2;
+/// Standard deviation of each coordinate of a demonstration's end offset, in m.
+pub const FIG1_END_SPREAD: f64 = 0.002;
+
+/// The nominal Fig. 1 path at τ ∈ [0, 1]: p(τ) = p₀ + (p₁ − p₀) β(τ) + a b(τ) ([`min_jerk`], [`bump`]).
+pub fn fig1_nominal(tau: f64) -> [f64; 2] {
+    let (be, bu) = (min_jerk(tau), bump(tau));
+    [
+        FIG1_START[0] + (FIG1_END[0] - FIG1_START[0]) * be + FIG1_ARCH[0] * bu,
+        FIG1_START[1] + (FIG1_END[1] - FIG1_START[1]) * be + FIG1_ARCH[1] * bu,
+    ]
+}
+
+/// How to make a Fig.-1-like demonstration set (the paper's Fig. 1, top left). **The demonstrations are
+/// synthetic.** Exactly:
+///
+/// - each has [`FIG1_SAMPLES`] = 300 samples at [`FIG1_DT`] = 0.01 s (3 s), τ_n = n/299, n = 0..299;
+/// - the nominal path is an arch from p₀ = (0, 0) to p₁ = (1, 0) m rising 0.3 m:
+///   p(τ) = p₀ + (p₁ − p₀) β(τ) + (0, 0.3) b(τ), with the minimum-jerk blend β(τ) = 10τ³ − 15τ⁴ + 6τ⁵ and
+///   the bump b(τ) = 64τ³(1 − τ)³ (smooth, at rest at both ends; the tray uses the same two);
+/// - demonstration m (m = 0..M − 1) is x_n = p(τ_n) + s_m (1 − β(τ_n)) + e_m β(τ_n): a start offset s_m that
+///   fades out along the movement and an end offset e_m that fades in;
+/// - the start offsets lie on a ring around p₀, evenly spaced in angle, so that for M ≥ 3 their spread is
+///   the same in every direction (a random draw of four points is often narrow across the path by
+///   chance): s_m = R (1 + j z_m) (cos θ_m, sin θ_m), θ_m = 2π (u + m/M), with R = `start_radius`,
+///   j = `radius_jitter`, u a uniform in [0, 1) drawn once and z_m a normal; the end offsets e_m have each
+///   coordinate `end_spread`·z;
+/// - random numbers: SplitMix64 seeded with `seed` (state += 0x9E3779B97F4A7C15, then the standard
+///   mix); a uniform is the top 53 bits of a draw times 2⁻⁵³; a normal is Box–Muller
+///   √(−2 ln(1 − u₁)) cos(2π u₂) from two fresh uniforms, redrawn until |z| ≤ 3 (truncated at 3σ). The
+///   draws are, in order: u, then for each demonstration z_m, e_x, e_y.
+///
+/// With the defaults (R = 0.15 m, j = 0.2, 2 mm) the widest pair of demonstrations starts 35 cm apart (seed
+/// 1), and is 33 cm apart at τ = 0.2, 17 cm at τ = 0.5, 2.2 cm at τ = 0.8 and 5 mm at the end:
+/// loose early, tight late. Learned with [`FIG1_STATES`] = 6 states and the planar point's stiffness range
+/// (`tact_figures::planar`: `fig1_sizing`, `Fig1Learn::learn`), the stiffness across the path is 201 at
+/// phase fraction 0.2 and 916 at 0.8 (of [κ_min, κ_max] = [200, 3000]). A smaller ring gives less
+/// contrast: eq. (3)'s residuals also hold the path's own motion within each state's time window (about
+/// ±12 cm mid-path: 0.6 m/s over the window's 0.2 s standard deviation), which enters λ_min of eq. (4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fig1Demos {
+    /// M, the number of demonstrations. Default [`FIG1_DEMOS`] = 4, as in the paper's Fig. 1.
+    pub count: usize,
+    /// The seed. Default 1.
+    pub seed: u64,
+    /// R, in m. Default [`FIG1_START_RADIUS`] = 0.15 m.
+    pub start_radius: f64,
+    /// j. Default [`FIG1_RADIUS_JITTER`] = 0.2.
+    pub radius_jitter: f64,
+    /// Standard deviation of each end offset coordinate, in m. Default [`FIG1_END_SPREAD`] = 2 mm.
+    pub end_spread: f64,
+}
+
+impl Default for Fig1Demos {
+    fn default() -> Self {
+        Self {
+            count: FIG1_DEMOS,
+            seed: 1,
+            start_radius: FIG1_START_RADIUS,
+            radius_jitter: FIG1_RADIUS_JITTER,
+            end_spread: FIG1_END_SPREAD,
+        }
+    }
+}
+
+impl Fig1Demos {
+    /// The default set with `count` demonstrations from `seed`.
+    pub fn new(count: usize, seed: u64) -> Self {
+        Self {
+            count,
+            seed,
+            ..Self::default()
+        }
+    }
+
+    /// The demonstrations (2-D, at [`FIG1_DT`], labelled "1" to "M").
+    pub fn generate(&self) -> Result<Vec<Demonstration>> {
+        let mut rng = SplitMix64(self.seed);
+        let phase = rng.uniform();
+        (0..self.count)
+            .map(|m| {
+                let angle = 2.0 * PI * (phase + m as f64 / self.count as f64);
+                let radius =
+                    self.start_radius * (1.0 + self.radius_jitter * rng.truncated_normal());
+                let s = [angle.cos() * radius, angle.sin() * radius];
+                let e = [
+                    rng.truncated_normal() * self.end_spread,
+                    rng.truncated_normal() * self.end_spread,
+                ];
+                let mut pos = Vec::with_capacity(2 * FIG1_SAMPLES);
+                for n in 0..FIG1_SAMPLES {
+                    let tau = n as f64 / (FIG1_SAMPLES - 1) as f64;
+                    let be = min_jerk(tau);
+                    let p = fig1_nominal(tau);
+                    for d in 0..2 {
+                        pos.push(p[d] + s[d] * (1.0 - be) + e[d] * be);
+                    }
+                }
+                Demonstration::new(format!("{}", m + 1), 2, FIG1_DT, pos)
+            })
+            .collect()
+    }
+}
+
+/// [`Fig1Demos::new`]`(count, seed)`[`.generate()`](Fig1Demos::generate).
+pub fn fig1_demonstrations(count: usize, seed: u64) -> Result<Vec<Demonstration>> {
+    Fig1Demos::new(count, seed).generate()
+}
+
+/// SplitMix64 (Steele, Lea and Flood 2014): the Fig. 1 set's own seeded generator, kept so that the set
+/// stays what it has always been, bit for bit (the tray and ironing use `StdRng`).
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1).
+    fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// A standard normal truncated at ±3 (redrawn).
+    fn truncated_normal(&mut self) -> f64 {
+        loop {
+            let (u1, u2) = (self.uniform(), self.uniform());
+            let z = (-2.0 * (1.0 - u1).ln()).sqrt() * (2.0 * PI * u2).cos();
+            if z.abs() <= 3.0 {
+                return z;
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -234,5 +402,25 @@ mod tests {
         let q = quat_mul([(psi / 2.0).cos(), 0.0, 0.0, (psi / 2.0).sin()], TOOL_DOWN);
         assert!((q.iter().map(|v| v * v).sum::<f64>() - 1.0).abs() < 1e-15);
         assert_eq!(quat_mul([1.0, 0.0, 0.0, 0.0], TOOL_DOWN), TOOL_DOWN);
+    }
+
+    #[test]
+    fn splitmix_matches_reference_values() {
+        // First outputs of SplitMix64 seeded with 0 (the reference implementation's test vector).
+        let mut r = SplitMix64(0);
+        assert_eq!(r.next_u64(), 0xE220_A839_7B1D_CDAF);
+        assert_eq!(r.next_u64(), 0x6E78_9E6A_A1B9_65F4);
+    }
+
+    #[test]
+    fn truncated_normals_have_unit_spread() {
+        let mut r = SplitMix64(7);
+        let z: Vec<f64> = (0..20_000).map(|_| r.truncated_normal()).collect();
+        let mean = z.iter().sum::<f64>() / z.len() as f64;
+        let var = z.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / z.len() as f64;
+        assert!(mean.abs() < 0.03, "{mean}");
+        // Truncation at 3σ lowers the variance to 0.9733.
+        assert!((var - 0.9733).abs() < 0.03, "{var}");
+        assert!(z.iter().all(|v| v.abs() <= 3.0));
     }
 }
