@@ -8,12 +8,10 @@
 //! | [`orientation`] | M_T, the orientation PD toward the demonstrated orientation |
 //! | [`superposition`] | mode (a): τ = h + J_Tᵀ F_T + J_Oᵀ F_O through RNEA with external wrenches |
 //! | [`prioritized`] | mode (b): the task and the repulsion as prioritised QPs over torques (tact-qp) |
-//! | [`planar`] | the paper's Fig. 1: a 2-D point mass driven by the learned skill and the repulsion |
 pub mod error;
 pub mod interface;
 pub mod orientation;
 pub mod params;
-pub mod planar;
 pub mod prioritized;
 pub mod sizing;
 pub mod superposition;

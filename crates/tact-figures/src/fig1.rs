@@ -1,5 +1,5 @@
-//! Fig. 1: the 2-D example, from `tact_control::planar` (a 1 kg point driven by the learned mixture of PD
-//! systems plus the repulsion; no robot). Set up as `crates/tact-control/tests/fig1.rs` and its example:
+//! Fig. 1: the 2-D example, from [`crate::planar`] (a 1 kg point driven by the learned mixture of PD
+//! systems plus the repulsion; no robot). Set up as `crates/tact-figures/tests/fig1.rs` and its example:
 //! [`Fig1Demos::default`] (four synthetic demonstrations of a 1 m arch, loose at the start, tight at the
 //! end, seed 1), six states, SPEC.md's defaults; the head 10 cm to the left of the undisturbed path where
 //! it passes at 20 % ("early") and 80 % ("late") of the movement, watching that point or looking straight
@@ -10,11 +10,13 @@
 //! inattentive user; (e) |f_O| and (f) α along each movement.
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use tact_control::planar::{
-    Fig1Demos, Gaze, PlanarHead, PlanarRun, PlanarScenario, head_beside_path, movement_duration,
+use tact_skill::synthetic::Fig1Demos;
+use tact_skill::{ReproduceOptions, SkillModel};
+
+use crate::planar::{
+    Fig1Learn, Gaze, PlanarHead, PlanarRun, PlanarScenario, head_beside_path, movement_duration,
     run,
 };
-use tact_skill::{ReproduceOptions, SkillModel};
 
 use crate::draw::{self, Figure, colour};
 use crate::measure::{PlanarNumbers, PlanarRunNumbers};
@@ -230,7 +232,7 @@ impl Fig1Data {
         area: &DrawingArea<DB, Shift>,
         caption: &str,
         y_desc: &str,
-        value: impl Fn(&tact_control::planar::PlanarSample) -> f64,
+        value: impl Fn(&crate::planar::PlanarSample) -> f64,
         y_range: std::ops::Range<f64>,
     ) -> draw::DrawResult {
         let t_end = self.reference.last().time;
@@ -295,7 +297,7 @@ impl Figure for Fig1Data {
             root,
             "Fig. 1: learning and reproduction in 2-D, with a user beside the path",
             Some(
-                "tact_control::planar: 4 synthetic demonstrations, 6 states, 1 kg point; σ_d = 0.25 m, σ_ω = 1 rad, f_max = 30 N, α_max = 2/s; head 10 cm beside the path",
+                "tact_figures::planar: 4 synthetic demonstrations, 6 states, 1 kg point; σ_d = 0.25 m, σ_ω = 1 rad, f_max = 30 N, α_max = 2/s; head 10 cm beside the path",
             ),
         )?;
         let panels = body.split_evenly((3, 2));

@@ -1,7 +1,7 @@
 //! The figures of Calinon, Sardellitti and Caldwell, "Learning-based control strategy for safe human-robot
 //! interaction exploiting task and robot redundancies" (IROS 2010), made again by tact, plus one the paper
 //! could not make. Every figure is computed, never drawn by hand: Fig. 1 from the 2-D point mass of
-//! `tact_control::planar`, Figs. 3 to 5 and the new figure from closed-loop runs on the simulated WAM in
+//! [`planar`], Figs. 3 to 5 and the new figure from closed-loop runs on the simulated WAM in
 //! MuJoCo (`tact_sim`), Fig. 6 from `tact_risk`.
 //!
 //! | module | figure | file |
@@ -13,7 +13,8 @@
 //! | [`fig6`] | Fig. 6 left: the risk r over distance and gaze angle | `fig6-risk` |
 //! | [`modes`] | new: mode (a) against mode (b), strict and with the barrier, on the same intrusions | `modes-a-vs-b` |
 //!
-//! [`task`] holds what Figs. 3 to 5 share, [`sim`] the closed-loop runs, [`draw`] the drawing helpers.
+//! [`planar`] is Fig. 1's 2-D simulator and its measures, [`task`] holds what Figs. 3 to 5 share, [`sim`]
+//! the closed-loop runs, [`draw`] the drawing helpers.
 //!
 //! Each figure is written as `<file>.svg` and `<file>.png` by [`generate`], which also returns (and
 //! [`write_numbers`] writes as `numbers.json`) the numbers the figures show, computed by [`measure`] the way
@@ -39,6 +40,7 @@ pub mod fig5;
 pub mod fig6;
 pub mod measure;
 pub mod modes;
+pub mod planar;
 pub mod sim;
 pub mod task;
 

@@ -1,5 +1,5 @@
 //! The numbers the figures show, computed as the claim tests compute them (`tests/claims.rs` on the
-//! simulated WAM, `crates/tact-control/tests/fig1.rs` in 2-D), so that a figure and the table of
+//! simulated WAM, `crates/tact-figures/tests/fig1.rs` in 2-D), so that a figure and the table of
 //! `papers/calinon2010/README.md` quote the same measurement. [`Numbers`] gathers them for `numbers.json`.
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;

@@ -1,7 +1,7 @@
 //! Every figure is produced and is not empty: each SVG parses as a tree of tags with plot elements and
 //! text, each PNG has the PNG signature, its header's size and more than a few KB. Quick mode (less data,
 //! short runs) keeps this under half a minute; what the figures show is asserted by the claim tests
-//! (`tests/claims.rs`, `crates/tact-control/tests/fig1.rs`, `crates/tact-risk/tests/risk.rs`), not here.
+//! (`tests/claims.rs`, `crates/tact-figures/tests/fig1.rs`, `crates/tact-risk/tests/risk.rs`), not here.
 use std::path::PathBuf;
 
 use tact_figures::{FIGURES, Settings, generate, write_numbers};

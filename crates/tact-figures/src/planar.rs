@@ -31,13 +31,13 @@
 //!
 //! # Fig. 1
 //!
-//! [`Fig1Demos`] (and its shorthands [`fig1_demonstrations`], [`fig1_model`]) builds and learns a
-//! Fig.-1-like demonstration set (a curved 2-D path whose demonstrations spread widely at the start and
-//! agree at the end; every number is documented there), and [`head_beside_path`] places a head beside a point of an undisturbed run, watching that
-//! point or looking away from it. [`PlanarRun::path_deviation`] measures how far a run strays from another
-//! run's path.
+//! [`Fig1Demos`] (tact-skill's `synthetic`, beside the tray and ironing) builds a Fig.-1-like
+//! demonstration set (a curved 2-D path whose demonstrations spread widely at the start and agree at the
+//! end; every number is documented there); [`Fig1Learn::learn`] (and the shorthand [`fig1_model`]) learns
+//! it with the planar point's stiffness range ([`fig1_sizing`]), and [`head_beside_path`] places a head
+//! beside a point of an undisturbed run, watching that point or looking away from it.
+//! [`PlanarRun::path_deviation`] measures how far a run strays from another run's path.
 
-use std::f64::consts::PI;
 use std::fmt::Write as _;
 
 use nalgebra::{Vector2, Vector3};
@@ -45,7 +45,8 @@ use tact_risk::{
     ClockSettings, ClosestPoint, HeadPose, PhaseClock, RiskIndicator, RiskParams, RiskState,
     SettingsError,
 };
-use tact_skill::{Blend, BufferLengthError, Demonstration, LearnParams, SkillError, SkillModel};
+use tact_skill::synthetic::{FIG1_STATES, Fig1Demos};
+use tact_skill::{Blend, BufferLengthError, LearnParams, SkillError, SkillModel};
 
 /// What can go wrong when setting up a planar run.
 #[derive(Debug, thiserror::Error)]
@@ -597,220 +598,54 @@ pub fn head_beside_path(
 }
 
 // ---------------------------------------------------------------------------------------------------------
-// Fig. 1 demonstrations
+// Fig. 1 model
 // ---------------------------------------------------------------------------------------------------------
 
-/// Sample period of the Fig. 1 demonstrations, in s.
-pub const FIG1_DT: f64 = 0.01;
-/// Samples per Fig. 1 demonstration (3 s).
-pub const FIG1_SAMPLES: usize = 300;
-/// The paper's Fig. 1 shows four demonstrations.
-pub const FIG1_DEMOS: usize = 4;
-/// States of the Fig. 1 model: six, so that the centres lie at phase fractions 0, 0.2, ..., 1.
-pub const FIG1_STATES: usize = 6;
-/// Nominal start p₀, in m.
-pub const FIG1_START: [f64; 2] = [0.0, 0.0];
-/// Nominal end p₁, in m.
-pub const FIG1_END: [f64; 2] = [1.0, 0.0];
-/// Height of the arch a, in m (the path bulges by a·b(τ) along +y).
-pub const FIG1_ARCH: [f64; 2] = [0.0, 0.3];
-/// Radius of the ring of start offsets, in m (see [`Fig1Demos`]).
-pub const FIG1_START_RADIUS: f64 = 0.15;
-/// Relative standard deviation of each start offset's radius.
-pub const FIG1_RADIUS_JITTER: f64 = 0.2;
-/// Standard deviation of each coordinate of a demonstration's end offset, in m.
-pub const FIG1_END_SPREAD: f64 = 0.002;
-
-/// β(τ) = 10τ³ − 15τ⁴ + 6τ⁵ (minimum jerk, τ clamped to [0, 1]).
-fn min_jerk(tau: f64) -> f64 {
-    let t = tau.clamp(0.0, 1.0);
-    t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
-}
-
-/// b(τ) = 64τ³(1 − τ)³, zero outside [0, 1].
-fn bump(tau: f64) -> f64 {
-    let t = tau.clamp(0.0, 1.0);
-    64.0 * (t * (1.0 - t)).powi(3)
-}
-
-/// The nominal Fig. 1 path at τ ∈ [0, 1]: p(τ) = p₀ + (p₁ − p₀) β(τ) + a b(τ).
-pub fn fig1_nominal(tau: f64) -> Vector2<f64> {
-    let (be, bu) = (min_jerk(tau), bump(tau));
-    Vector2::new(
-        FIG1_START[0] + (FIG1_END[0] - FIG1_START[0]) * be + FIG1_ARCH[0] * bu,
-        FIG1_START[1] + (FIG1_END[1] - FIG1_START[1]) * be + FIG1_ARCH[1] * bu,
-    )
-}
-
-/// How to make a Fig.-1-like demonstration set (the paper's Fig. 1, top left). **The demonstrations are
-/// synthetic.** Exactly:
-///
-/// - each has [`FIG1_SAMPLES`] = 300 samples at [`FIG1_DT`] = 0.01 s (3 s), τ_n = n/299, n = 0..299;
-/// - the nominal path is an arch from p₀ = (0, 0) to p₁ = (1, 0) m rising 0.3 m:
-///   p(τ) = p₀ + (p₁ − p₀) β(τ) + (0, 0.3) b(τ), with the minimum-jerk blend β(τ) = 10τ³ − 15τ⁴ + 6τ⁵ and
-///   the bump b(τ) = 64τ³(1 − τ)³ (smooth, at rest at both ends; the skill crate's tray uses the same two);
-/// - demonstration m (m = 0..M − 1) is x_n = p(τ_n) + s_m (1 − β(τ_n)) + e_m β(τ_n): a start offset s_m that
-///   fades out along the movement and an end offset e_m that fades in;
-/// - the start offsets lie on a ring around p₀, evenly spaced in angle, so that for M ≥ 3 their spread is
-///   the same in every direction (a random draw of four points is often narrow across the path by
-///   chance): s_m = R (1 + j z_m) (cos θ_m, sin θ_m), θ_m = 2π (u + m/M), with R = `start_radius`,
-///   j = `radius_jitter`, u a uniform in [0, 1) drawn once and z_m a normal; the end offsets e_m have each
-///   coordinate `end_spread`·z;
-/// - random numbers: SplitMix64 seeded with `seed` (state += 0x9E3779B97F4A7C15, then the standard
-///   mix); a uniform is the top 53 bits of a draw times 2⁻⁵³; a normal is Box–Muller
-///   √(−2 ln(1 − u₁)) cos(2π u₂) from two fresh uniforms, redrawn until |z| ≤ 3 (truncated at 3σ). The
-///   draws are, in order: u, then for each demonstration z_m, e_x, e_y.
-///
-/// With the defaults (R = 0.15 m, j = 0.2, 2 mm) the widest pair of demonstrations starts 35 cm apart (seed
-/// 1), and is 33 cm apart at τ = 0.2, 17 cm at τ = 0.5, 2.2 cm at τ = 0.8 and 5 mm at the end:
-/// loose early, tight late. Learned with [`Fig1Demos::learn`], the stiffness across the path is
-/// 201 at phase fraction 0.2 and 916 at 0.8 (of [κ_min, κ_max] = [200, 3000], [`fig1_sizing`]). A smaller ring gives less
-/// contrast: eq. (3)'s residuals also hold the path's own motion within each state's time window (about
-/// ±12 cm mid-path: 0.6 m/s over the window's 0.2 s standard deviation), which enters λ_min of eq. (4).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Fig1Demos {
-    /// M, the number of demonstrations. Default [`FIG1_DEMOS`] = 4, as in the paper's Fig. 1.
-    pub count: usize,
-    /// The seed. Default 1.
-    pub seed: u64,
-    /// R, in m. Default [`FIG1_START_RADIUS`] = 0.15 m.
-    pub start_radius: f64,
-    /// j. Default [`FIG1_RADIUS_JITTER`] = 0.2.
-    pub radius_jitter: f64,
-    /// Standard deviation of each end offset coordinate, in m. Default [`FIG1_END_SPREAD`] = 2 mm.
-    pub end_spread: f64,
-}
-
-impl Default for Fig1Demos {
-    fn default() -> Self {
-        Self {
-            count: FIG1_DEMOS,
-            seed: 1,
-            start_radius: FIG1_START_RADIUS,
-            radius_jitter: FIG1_RADIUS_JITTER,
-            end_spread: FIG1_END_SPREAD,
-        }
-    }
-}
-
-impl Fig1Demos {
-    /// The default set with `count` demonstrations from `seed`.
-    pub fn new(count: usize, seed: u64) -> Self {
-        Self {
-            count,
-            seed,
-            ..Self::default()
-        }
-    }
-
-    /// The demonstrations.
-    pub fn generate(&self) -> Result<Vec<Demonstration>, PlanarError> {
-        let mut rng = SplitMix64(self.seed);
-        let phase = rng.uniform();
-        (0..self.count)
-            .map(|m| {
-                let angle = 2.0 * PI * (phase + m as f64 / self.count as f64);
-                let radius =
-                    self.start_radius * (1.0 + self.radius_jitter * rng.truncated_normal());
-                let s = Vector2::new(angle.cos(), angle.sin()) * radius;
-                let e =
-                    Vector2::new(rng.truncated_normal(), rng.truncated_normal()) * self.end_spread;
-                let mut pos = Vec::with_capacity(2 * FIG1_SAMPLES);
-                for n in 0..FIG1_SAMPLES {
-                    let tau = n as f64 / (FIG1_SAMPLES - 1) as f64;
-                    let be = min_jerk(tau);
-                    let x = fig1_nominal(tau) + s * (1.0 - be) + e * be;
-                    pos.extend_from_slice(&[x.x, x.y]);
-                }
-                Ok(Demonstration::new(format!("{}", m + 1), 2, FIG1_DT, pos)?)
-            })
-            .collect()
-    }
-
-    /// The demonstrations learned with SPEC.md section 1's defaults, [`FIG1_STATES`] = 6 states and the
-    /// stiffness range sized to the planar point ([`fig1_sizing`]).
-    pub fn learn(&self) -> Result<SkillModel, PlanarError> {
-        let demos = self.generate()?;
-        let sizing = fig1_sizing();
-        let params = LearnParams {
-            kp_min: sizing.stiffness_min,
-            kp_max: sizing.stiffness_max,
-            ..LearnParams::with_states(FIG1_STATES)
-        };
-        Ok(tact_skill::learn(&demos, &params)?)
-    }
-}
-
-/// The planar point's sizing ([`crate::sizing`]): its default mass (1 kg) as m_T and SPEC.md's f_max = 30 N,
-/// so κ ∈ [200, 3000] 1/s²: the full repulsion moves the stiffest phase 1 cm and the softest 15 cm.
-pub fn fig1_sizing() -> crate::sizing::TaskSizing {
+/// The planar point's sizing ([`tact_control::sizing`]): its default mass (1 kg) as m_T and SPEC.md's
+/// f_max = 30 N, so κ ∈ [200, 3000] 1/s²: the full repulsion moves the stiffest phase 1 cm and the softest
+/// 15 cm.
+pub fn fig1_sizing() -> tact_control::sizing::TaskSizing {
     let s = PlanarScenario::default();
-    crate::sizing::TaskSizing::from_mass_and_force(s.mass, s.max_force)
+    tact_control::sizing::TaskSizing::from_mass_and_force(s.mass, s.max_force)
 }
 
-/// [`Fig1Demos::new`]`(count, seed)`[`.generate()`](Fig1Demos::generate).
-pub fn fig1_demonstrations(count: usize, seed: u64) -> Result<Vec<Demonstration>, PlanarError> {
-    Fig1Demos::new(count, seed).generate()
+/// SPEC.md section 1's defaults with [`FIG1_STATES`] = 6 states and the stiffness range sized to the planar
+/// point ([`fig1_sizing`]).
+pub fn fig1_learn_params() -> LearnParams {
+    let sizing = fig1_sizing();
+    LearnParams {
+        kp_min: sizing.stiffness_min,
+        kp_max: sizing.stiffness_max,
+        ..LearnParams::with_states(FIG1_STATES)
+    }
 }
 
-/// [`Fig1Demos::new`]`(count, seed)`[`.learn()`](Fig1Demos::learn).
+/// Learning a Fig. 1 demonstration set for the planar point. [`Fig1Demos`] is tact-skill's (beside the tray
+/// and ironing generators), which cannot know tact-control's sizing, so the method that learns it with the
+/// planar point's stiffness range is added here.
+pub trait Fig1Learn {
+    /// The demonstrations learned with [`fig1_learn_params`].
+    fn learn(&self) -> Result<SkillModel, PlanarError>;
+}
+
+impl Fig1Learn for Fig1Demos {
+    fn learn(&self) -> Result<SkillModel, PlanarError> {
+        let demos = self.generate()?;
+        Ok(tact_skill::learn(&demos, &fig1_learn_params())?)
+    }
+}
+
+/// [`Fig1Demos::new`]`(count, seed)`[`.learn()`](Fig1Learn::learn).
 pub fn fig1_model(count: usize, seed: u64) -> Result<SkillModel, PlanarError> {
     Fig1Demos::new(count, seed).learn()
 }
 
-/// SplitMix64 (Steele, Lea and Flood 2014), enough for seeded demonstration offsets without a
-/// dependency.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-
-    /// A standard normal truncated at ±3 (redrawn).
-    fn truncated_normal(&mut self) -> f64 {
-        loop {
-            let (u1, u2) = (self.uniform(), self.uniform());
-            let z = (-2.0 * (1.0 - u1).ln()).sqrt() * (2.0 * PI * u2).cos();
-            if z.abs() <= 3.0 {
-                return z;
-            }
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
+    use std::f64::consts::PI;
+
     use super::*;
-
-    #[test]
-    fn splitmix_matches_reference_values() {
-        // First outputs of SplitMix64 seeded with 0 (the reference implementation's test vector).
-        let mut r = SplitMix64(0);
-        assert_eq!(r.next_u64(), 0xE220_A839_7B1D_CDAF);
-        assert_eq!(r.next_u64(), 0x6E78_9E6A_A1B9_65F4);
-    }
-
-    #[test]
-    fn truncated_normals_have_unit_spread() {
-        let mut r = SplitMix64(7);
-        let z: Vec<f64> = (0..20_000).map(|_| r.truncated_normal()).collect();
-        let mean = z.iter().sum::<f64>() / z.len() as f64;
-        let var = z.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / z.len() as f64;
-        assert!(mean.abs() < 0.03, "{mean}");
-        // Truncation at 3σ lowers the variance to 0.9733.
-        assert!((var - 0.9733).abs() < 0.03, "{var}");
-        assert!(z.iter().all(|v| v.abs() <= 3.0));
-    }
+    use tact_skill::synthetic::FIG1_DEMOS;
 
     #[test]
     fn distance_to_polyline_is_the_segment_distance() {

@@ -3,7 +3,7 @@
 //! of the path (the set-up of `tests/fig1.rs`).
 //!
 //! ```text
-//! cargo run --release -p tact-control --example fig1 -- [OUT_DIR] [SEED]
+//! cargo run --release -p tact-figures --example fig1 -- [OUT_DIR] [SEED]
 //! ```
 //!
 //! writes into OUT_DIR (default `target/fig1`):
@@ -17,9 +17,10 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use tact_control::planar::{
-    Fig1Demos, Gaze, PlanarScenario, head_beside_path, movement_duration, run,
+use tact_figures::planar::{
+    Fig1Learn, Gaze, PlanarScenario, head_beside_path, movement_duration, run,
 };
+use tact_skill::synthetic::Fig1Demos;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);

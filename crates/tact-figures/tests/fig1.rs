@@ -1,5 +1,5 @@
 //! The paper's Fig. 1 behaviour (SPEC.md section 6, claims 4, 5 and 6) on a 2-D point mass driven by the
-//! learned mixture of PD systems plus the repulsion, with no robot (`tact_control::planar`).
+//! learned mixture of PD systems plus the repulsion, with no robot (`tact_figures::planar`).
 //!
 //! # Set-up
 //!
@@ -26,7 +26,7 @@
 //!
 //! # The stiffness range
 //!
-//! The skill is learned with the planar point's sizing ([`tact_control::planar::fig1_sizing`]): the point's
+//! The skill is learned with the planar point's sizing ([`tact_figures::planar::fig1_sizing`]): the point's
 //! 1 kg as m_T and f_max = 30 N give [κ_min, κ_max] = [200, 3000] 1/s², so that the full repulsion moves the
 //! stiffest phase 1 cm and the softest 15 cm (`tact_control::sizing`). With the authors' [100, 200] the only
 //! difference the model makes between early and late, the stiffness across the path, differed by at most 2,
@@ -35,10 +35,11 @@
 use std::sync::OnceLock;
 
 use nalgebra::{Matrix2, Vector2};
-use tact_control::planar::{
-    Fig1Demos, Gaze, PhaseIntegration, PlanarRun, PlanarScenario, head_beside_path,
+use tact_figures::planar::{
+    Fig1Learn, Gaze, PhaseIntegration, PlanarRun, PlanarScenario, head_beside_path,
     movement_duration, run,
 };
+use tact_skill::synthetic::Fig1Demos;
 use tact_skill::{Blend, ReproduceOptions, SkillModel};
 
 /// Head 10 cm beside the path.
@@ -137,7 +138,7 @@ fn the_demonstrations_are_loose_early_and_tight_late() {
     );
     assert!(spread(EARLY) > 0.2, "{}", spread(EARLY));
     assert!(spread(LATE) < 0.03, "{}", spread(LATE));
-    let sizing = tact_control::planar::fig1_sizing();
+    let sizing = tact_figures::planar::fig1_sizing();
     assert!(k_early < 1.1 * sizing.stiffness_min, "{k_early}");
     assert!(k_late > 3.0 * k_early, "{k_late} vs {k_early}");
 }
@@ -240,7 +241,7 @@ fn the_risk_clock_runs_at_real_time_and_traces_the_same_path() {
 /// margin of 1.5 (measured 4.10 left, 1.75 right: on the right the late watcher stands on the inside of
 /// the arch, and its largest push comes at phase fraction 0.6, off its gaze line, where the stiffness is
 /// still rising, not at 0.8). The
-/// stiffness range is the planar point's sizing ([`tact_control::planar::fig1_sizing`], [200, 3000]); with
+/// stiffness range is the planar point's sizing ([`tact_figures::planar::fig1_sizing`], [200, 3000]); with
 /// the authors' [100, 200] the ratio of static deflections was bounded by 2 and measured 1.46 to 2.17.
 #[test]
 fn claim4_a_user_early_on_the_path_deviates_the_movement_more_than_late() {
@@ -413,7 +414,7 @@ fn a_user_beside_the_goal_holds_the_point_off_it() {
         let r = with_user(LATE, side, Gaze::LookingAway);
         let last = r.last();
         let off = (last.position - last_attractor(&s.model)).norm();
-        let static_offset = last.force_norm() / tact_control::planar::fig1_sizing().stiffness_max;
+        let static_offset = last.force_norm() / tact_figures::planar::fig1_sizing().stiffness_max;
         eprintln!(
             "late user, {name}: final offset {off:.4} m (static f_O/κ_max = {static_offset:.4} m), final α {:.3} α_max",
             last.phase_rate / alpha_max()
