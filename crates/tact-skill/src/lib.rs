@@ -17,7 +17,7 @@
 //! | [`model`] | [`SkillModel`], Σ̂(t), K̂(t), JSON |
 //! | [`reproduce`] | eq. (1) in the control loop (no allocation), kinematic and stochastic reproduction |
 //! | [`demos_io`] | demonstrations and trajectories as CSV |
-//! | [`synthetic`] | the synthetic tray and ironing demonstrations (how they are made is documented there) |
+//! | [`synthetic`] | the synthetic tray, ironing and 2-D Fig. 1 demonstrations (how they are made is documented there) |
 //!
 //! The demonstrations that [`synthetic`] generates are **synthetic**: no recordings of the paper's
 //! demonstrations exist. They are smooth minimum-jerk paths with smooth, seeded per-demonstration perturbations
