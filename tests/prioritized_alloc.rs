@@ -9,7 +9,7 @@ use nalgebra::{DVector, Vector3};
 use tact_alloc_count::{CountingAllocator, count_allocations};
 use tact_control::prioritized::PrioritizedParams;
 use tact_control::{Controller, ControllerParams, CycleInput, HeadPose, HeadSample, Prioritized};
-use tact_qp::{CycleInput as QpInput, QpController, QpSettings, Resolution};
+use tact_qp::{CycleInput as QpInput, QpController, QpProblem, QpSettings, Resolution};
 use tact_robot::{RobotData, crba, kinematics, rnea};
 use tact_skill::{LearnParams, Task, learn, synthetic};
 
@@ -25,15 +25,18 @@ fn clarabel_per_solve() -> u64 {
         fast_paths: false,
         ..PrioritizedParams::default().qp
     };
-    let mut c = QpController::new(7, 6, settings).unwrap();
+    let mut problem = QpProblem::new(7, 6);
+    for i in 0..7 {
+        problem.tau_min[i] = -20.0;
+        problem.tau_max[i] = 20.0;
+        problem.tau_rate_max[i] = 1.0 / problem.dt;
+        problem.q_min[i] = -2.0;
+        problem.q_max[i] = 2.0;
+        problem.qdot_max[i] = 1.0;
+    }
+    let mut c = QpController::new(problem, settings).unwrap();
     let mut inp = QpInput::new(7, 6);
     for i in 0..7 {
-        inp.tau_min[i] = -20.0;
-        inp.tau_max[i] = 20.0;
-        inp.dtau_max[i] = 1.0;
-        inp.q_min[i] = -2.0;
-        inp.q_max[i] = 2.0;
-        inp.qdot_max[i] = 1.0;
         inp.mass[(i, i)] = 0.5 + 0.1 * i as f64;
         for j in 0..6 {
             inp.task.jacobian[(j, i)] = ((i * 7 + j) as f64).sin();

@@ -1,9 +1,9 @@
-//! The recording format (`tact-solver-bench/1`): one JSON document per simulated run. See
+//! The recording format (`tact-solver-bench/2`): one JSON document per simulated run. See
 //! `solver-bench/README.md` for the layout with every field; this module is its definition.
 //!
 //! Numbers are JSON numbers written with the shortest representation that reads back to the same
 //! `f64` (the bench parses them back exactly), except in the fields of [`Ext`] type (limits of the
-//! QP input), which may be infinite and then hold the strings `"inf"` or `"-inf"`. OSQP's lower
+//! QP problem), which may be infinite and then hold the strings `"inf"` or `"-inf"`. OSQP's lower
 //! bounds `l` write −∞ as −1e30 (OSQP's `OSQP_INFTY`).
 use std::path::Path;
 
@@ -14,7 +14,7 @@ use tact_qp::{ClarabelProblem, Cone, Csc, ExportedQp};
 use tact_risk::{HeadPose, HeadSample};
 
 /// The format's name and version, the document's `format` field.
-pub const FORMAT: &str = "tact-solver-bench/1";
+pub const FORMAT: &str = "tact-solver-bench/2";
 
 /// −∞ in OSQP's bounds.
 pub const OSQP_INFTY: f64 = 1e30;
@@ -183,21 +183,71 @@ pub struct Cycle {
     pub active: Active,
 }
 
+/// tact-qp's `QpProblem`, field for field: the constants of every cycle of a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct QpProblemRecord {
+    /// Control period [s].
+    pub dt: f64,
+    pub tau_min: Vec<Ext>,
+    pub tau_max: Vec<Ext>,
+    /// Torque-rate limit τ̇_max [N·m/s] (Δτ_max = τ̇_max·dt per cycle).
+    pub tau_rate_max: Vec<Ext>,
+    pub q_min: Vec<Ext>,
+    pub q_max: Vec<Ext>,
+    pub qdot_max: Vec<Ext>,
+    pub barrier_d_min: f64,
+    pub barrier_k0: f64,
+    pub barrier_k1: f64,
+    pub posture_stiffness: Vec<f64>,
+    pub posture_damping: Vec<f64>,
+}
+
+impl QpProblemRecord {
+    pub fn from_problem(p: &tact_qp::QpProblem) -> Self {
+        Self {
+            dt: p.dt,
+            tau_min: ext(&p.tau_min),
+            tau_max: ext(&p.tau_max),
+            tau_rate_max: ext(&p.tau_rate_max),
+            q_min: ext(&p.q_min),
+            q_max: ext(&p.q_max),
+            qdot_max: ext(&p.qdot_max),
+            barrier_d_min: p.barrier.d_min,
+            barrier_k0: p.barrier.k0,
+            barrier_k1: p.barrier.k1,
+            posture_stiffness: vecf(&p.posture.stiffness),
+            posture_damping: vecf(&p.posture.damping),
+        }
+    }
+
+    /// The tact-qp problem for `task_dim` (n is the length of the limits).
+    pub fn to_problem(&self, task_dim: usize) -> tact_qp::QpProblem {
+        let dv = DVector::from_column_slice;
+        let mut p = tact_qp::QpProblem::new(self.tau_min.len(), task_dim);
+        p.dt = self.dt;
+        p.tau_min = unext(&self.tau_min);
+        p.tau_max = unext(&self.tau_max);
+        p.tau_rate_max = unext(&self.tau_rate_max);
+        p.q_min = unext(&self.q_min);
+        p.q_max = unext(&self.q_max);
+        p.qdot_max = unext(&self.qdot_max);
+        p.barrier.d_min = self.barrier_d_min;
+        p.barrier.k0 = self.barrier_k0;
+        p.barrier.k1 = self.barrier_k1;
+        p.posture.stiffness = dv(&self.posture_stiffness);
+        p.posture.damping = dv(&self.posture_damping);
+        p
+    }
+}
+
 /// tact-qp's `CycleInput`, field for field (matrices as rows).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct QpInput {
-    pub dt: f64,
     pub mass: Vec<Vec<f64>>,
     pub bias: Vec<f64>,
     pub q: Vec<f64>,
     pub qdot: Vec<f64>,
     pub tau_prev: Vec<f64>,
-    pub tau_min: Vec<Ext>,
-    pub tau_max: Vec<Ext>,
-    pub dtau_max: Vec<Ext>,
-    pub q_min: Vec<Ext>,
-    pub q_max: Vec<Ext>,
-    pub qdot_max: Vec<Ext>,
     pub task_jacobian: Vec<Vec<f64>>,
     pub task_jdot_qdot: Vec<f64>,
     pub task_acc_des: Vec<f64>,
@@ -210,31 +260,19 @@ pub struct QpInput {
     pub barrier_enabled: bool,
     pub barrier_distance: f64,
     pub barrier_normal: Vec<f64>,
-    pub barrier_d_min: f64,
-    pub barrier_k0: f64,
-    pub barrier_k1: f64,
     pub barrier_head_velocity: Vec<f64>,
     pub posture_q_rest: Vec<f64>,
-    pub posture_stiffness: Vec<f64>,
-    pub posture_damping: Vec<f64>,
     pub tau_fallback: Vec<f64>,
 }
 
 impl QpInput {
     pub fn from_input(i: &tact_qp::CycleInput) -> Self {
         Self {
-            dt: i.dt,
             mass: rows(&i.mass),
             bias: vecf(&i.bias),
             q: vecf(&i.q),
             qdot: vecf(&i.qdot),
             tau_prev: vecf(&i.tau_prev),
-            tau_min: ext(&i.tau_min),
-            tau_max: ext(&i.tau_max),
-            dtau_max: ext(&i.dtau_max),
-            q_min: ext(&i.q_min),
-            q_max: ext(&i.q_max),
-            qdot_max: ext(&i.qdot_max),
             task_jacobian: rows(&i.task.jacobian),
             task_jdot_qdot: vecf(&i.task.jdot_qdot),
             task_acc_des: vecf(&i.task.acc_des),
@@ -247,13 +285,8 @@ impl QpInput {
             barrier_enabled: i.barrier.enabled,
             barrier_distance: i.barrier.distance,
             barrier_normal: vecf(&i.barrier.normal),
-            barrier_d_min: i.barrier.d_min,
-            barrier_k0: i.barrier.k0,
-            barrier_k1: i.barrier.k1,
             barrier_head_velocity: vecf(&i.barrier.head_velocity),
             posture_q_rest: vecf(&i.posture.q_rest),
-            posture_stiffness: vecf(&i.posture.stiffness),
-            posture_damping: vecf(&i.posture.damping),
             tau_fallback: vecf(&i.tau_fallback),
         }
     }
@@ -262,18 +295,11 @@ impl QpInput {
     pub fn write_into(&self, out: &mut tact_qp::CycleInput) {
         let n = self.q.len();
         let dv = DVector::from_column_slice;
-        out.dt = self.dt;
         out.mass = unrows(&self.mass, n);
         out.bias = dv(&self.bias);
         out.q = dv(&self.q);
         out.qdot = dv(&self.qdot);
         out.tau_prev = dv(&self.tau_prev);
-        out.tau_min = unext(&self.tau_min);
-        out.tau_max = unext(&self.tau_max);
-        out.dtau_max = unext(&self.dtau_max);
-        out.q_min = unext(&self.q_min);
-        out.q_max = unext(&self.q_max);
-        out.qdot_max = unext(&self.qdot_max);
         out.task.jacobian = unrows(&self.task_jacobian, n);
         out.task.jdot_qdot = dv(&self.task_jdot_qdot);
         out.task.acc_des = dv(&self.task_acc_des);
@@ -286,13 +312,8 @@ impl QpInput {
         out.barrier.enabled = self.barrier_enabled;
         out.barrier.distance = self.barrier_distance;
         out.barrier.normal = dv(&self.barrier_normal);
-        out.barrier.d_min = self.barrier_d_min;
-        out.barrier.k0 = self.barrier_k0;
-        out.barrier.k1 = self.barrier_k1;
         out.barrier.head_velocity = dv(&self.barrier_head_velocity);
         out.posture.q_rest = dv(&self.posture_q_rest);
-        out.posture.stiffness = dv(&self.posture_stiffness);
-        out.posture.damping = dv(&self.posture_damping);
         out.tau_fallback = dv(&self.tau_fallback);
     }
 
@@ -517,6 +538,9 @@ pub struct Recording {
     /// Joints and task dimension.
     pub n: usize,
     pub task_dim: usize,
+    /// The QP problem of mode (b), the same in every cycle: control period, limits, rate limit,
+    /// barrier and posture constants.
+    pub problem: QpProblemRecord,
     /// Every cycle of the run.
     pub cycles: Vec<Cycle>,
     /// Every `run.qp_stride`-th cycle's QPs.
@@ -581,7 +605,6 @@ mod tests {
             inp.mass[(i, i)] = 1.0 / 7.0 + i as f64;
             inp.task.jacobian[(5, i)] = std::f64::consts::PI * i as f64;
         }
-        inp.tau_max[1] = 12.345_678_901_234_567;
         inp.barrier.enabled = true;
         let rec = QpInput::from_input(&inp);
         let back: QpInput = serde_json::from_str(&serde_json::to_string(&rec).unwrap()).unwrap();
@@ -589,9 +612,20 @@ mod tests {
         let out = back.to_input();
         assert_eq!(out.mass, inp.mass);
         assert_eq!(out.task.jacobian, inp.task.jacobian);
-        assert_eq!(out.tau_max[1], inp.tau_max[1]);
-        assert_eq!(out.tau_min[0], f64::NEG_INFINITY);
+        assert!(out.barrier.enabled);
         assert!(out.has_shape(3, 6));
+
+        let mut p = tact_qp::QpProblem::new(3, 6);
+        p.dt = 1.0 / 3.0 * 1e-2;
+        p.tau_max[1] = 12.345_678_901_234_567;
+        p.tau_rate_max[2] = 1e3 / 7.0;
+        p.posture.damping[0] = 0.1;
+        let rec = QpProblemRecord::from_problem(&p);
+        let text = serde_json::to_string(&rec).unwrap();
+        let back: QpProblemRecord = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, rec);
+        assert_eq!(back.to_problem(6), p);
+        assert_eq!(back.to_problem(6).tau_min[0], f64::NEG_INFINITY);
 
         let pose = HeadPose::new(
             Vector3::new(0.3, -1.0 / 3.0, 1.7),

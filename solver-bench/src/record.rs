@@ -16,7 +16,9 @@ use tact_sim::run::{RunSettings, TaskSetup, run};
 use tact_sim::scenario::{EARLY, Gaze, PushDirection, Scenario, ScenarioPlan};
 use tact_skill::Task;
 
-use crate::format::{Active, Cycle, FORMAT, Head, Qp, QpCycle, QpInput, Recording, RunInfo};
+use crate::format::{
+    Active, Cycle, FORMAT, Head, Qp, QpCycle, QpInput, QpProblemRecord, Recording, RunInfo,
+};
 
 /// A run to record.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -140,11 +142,16 @@ pub fn shadow(of: &Prioritized, resolution: Resolution, fast_paths: bool) -> QpC
     let mut s = of.qp().settings().clone();
     s.resolution = resolution;
     s.fast_paths = fast_paths;
-    QpController::new(of.qp().n(), of.qp().task_dim(), s).expect("settings already accepted")
+    QpController::new(of.qp().problem().clone(), s).expect("problem and settings already accepted")
 }
 
-/// Which constraints bind `tau` for `input` (the QP input as the cycle used it).
-pub fn activity(input: &tact_qp::CycleInput, tau: &[f64], qp: &tact_qp::Telemetry) -> Active {
+/// Which constraints bind `tau` for `input` (the QP input as the cycle used it, of `problem`).
+pub fn activity(
+    problem: &tact_qp::QpProblem,
+    input: &tact_qp::CycleInput,
+    tau: &[f64],
+    qp: &tact_qp::Telemetry,
+) -> Active {
     let n = tau.len();
     let mut a = Active {
         hard_violation: qp.hard_violation,
@@ -152,8 +159,8 @@ pub fn activity(input: &tact_qp::CycleInput, tau: &[f64], qp: &tact_qp::Telemetr
         ..Active::default()
     };
     for (i, &t) in tau.iter().enumerate() {
-        let (tmin, tmax) = (input.tau_min[i], input.tau_max[i]);
-        let (tp, d) = (input.tau_prev[i], input.dtau_max[i]);
+        let (tmin, tmax) = (problem.tau_min[i], problem.tau_max[i]);
+        let (tp, d) = (input.tau_prev[i], problem.dtau_max(i));
         let (lo, hi) = (tmin.max(tp - d), tmax.min(tp + d));
         let w = if lo.is_finite() && hi.is_finite() {
             0.5 * (hi - lo)
@@ -191,7 +198,8 @@ pub fn activity(input: &tact_qp::CycleInput, tau: &[f64], qp: &tact_qp::Telemetr
         let j: &DMatrix<f64> = &input.safety.jacobian;
         let hd = normal.dot(&(j * &input.qdot - &b.head_velocity));
         let hdd = normal.dot(&(j * &qdd + &input.safety.jdot_qdot));
-        let margin = hdd + b.k1 * hd + b.k0 * (b.distance - b.d_min);
+        let g = &problem.barrier;
+        let margin = hdd + g.k1 * hd + g.k0 * (b.distance - g.d_min);
         a.barrier_margin = Some(margin);
         // Binding or violated; a NaN margin (M not factorable) counts as binding.
         a.barrier = margin.is_nan() || margin <= 1e-3;
@@ -260,7 +268,8 @@ impl Controller for Recorder {
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max);
         self.replay_max_dtau = self.replay_max_dtau.max(dtau);
-        let active = activity(&qin, &tau, self.inner.qp().telemetry());
+        let qp = self.inner.qp();
+        let active = activity(qp.problem(), &qin, &tau, qp.telemetry());
         self.cycles.push(Cycle {
             k: self.k,
             time: input.time,
@@ -387,6 +396,7 @@ pub fn record_run(spec: &RunSpec, opts: &RecordOptions) -> anyhow::Result<(Recor
         },
         n: robot.dof_count(),
         task_dim: rec.inner.qp().task_dim(),
+        problem: QpProblemRecord::from_problem(rec.inner.qp().problem()),
         cycles: std::mem::take(&mut rec.cycles),
         qp_cycles: std::mem::take(&mut rec.qp_cycles),
     };

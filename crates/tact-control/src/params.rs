@@ -32,6 +32,13 @@ pub struct ControllerParams {
     /// The controlled point x in the tool link's frame [m], where F_T acts: the point the demonstrations
     /// recorded (e.g. an iron's sole). Default the link's origin.
     pub tool_point: [f64; 3],
+    /// The control period [s], the time between two calls of [`crate::Controller::step`] (finite, > 0).
+    /// Default 0.001 (1 kHz). Mode (b) poses its QP over this step: the next-step joint limits and the
+    /// torque-rate limit per cycle ([`crate::PrioritizedParams::rate_limit_fraction`], a rate per
+    /// millisecond) are taken over it. Mode (a)'s torque is instantaneous and reads no period. In both
+    /// modes the phase clock and the head's tracking advance by the cycles' time stamps, which should be
+    /// this period apart.
+    pub control_period: f64,
 }
 
 impl Default for ControllerParams {
@@ -48,6 +55,7 @@ impl Default for ControllerParams {
             monitor: MonitorSettings::default(),
             tool_link: tact_robot::wam::TOOL_LINK.to_string(),
             tool_point: [0.0; 3],
+            control_period: 1e-3,
         }
     }
 }

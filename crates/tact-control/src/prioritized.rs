@@ -50,10 +50,13 @@
 //!   over their time stamps, at most 3 m/s) and the held pose's distance extrapolated over its age when
 //!   the head approaches.
 //! * **Hard limits (level 1).** Effort limits; a torque-rate limit of
-//!   [`PrioritizedParams::rate_limit_fraction`] of each effort limit per cycle; the URDF's joint speed
-//!   limits on the next step's velocity and its position limits on the next step's position and as a
-//!   velocity damper q̇ ≤ 10·(q_max − q) ([`tact_qp::JointLimitForm::Damper`]): with the next step alone,
-//!   a joint reached its limit faster than its rate-limited torque could stop it and overshot it.
+//!   [`PrioritizedParams::rate_limit_fraction`] of each effort limit per millisecond (a rate, so each
+//!   cycle allows fraction·effort·dt/1 ms); the URDF's joint speed limits on the next step's velocity
+//!   and its position limits on the next step's position and as a velocity damper q̇ ≤ 10·(q_max − q)
+//!   ([`tact_qp::JointLimitForm::Damper`]): with the next step alone, a joint reached its limit faster
+//!   than its rate-limited torque could stop it and overshot it. The step dt is
+//!   [`ControllerParams::control_period`]; these constants are the QP's [`tact_qp::QpProblem`], built once
+//!   here, and each cycle fills only the QP's [`tact_qp::CycleInput`].
 //! * **Posture (level 4).** q̈ = K_post(q_rest − q) − D_post q̇ in the metric M
 //!   ([`tact_qp::PostureMetric::Inertia`]: the dynamically consistent null space, as a task wrench
 //!   resolves the redundancy), with q_rest the configuration of the first cycle after construction or
@@ -76,7 +79,7 @@ use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3};
 use tact_qp::linalg::{cholesky, cholesky_solve};
 use tact_qp::{
     CycleInput as QpInput, JointLimitForm, Level, LevelStatus, Outcome, PostureMetric,
-    QpController, QpSettings, Resolution, SafetyAxes,
+    QpController, QpProblem, QpSettings, Resolution, SafetyAxes,
 };
 use tact_risk::TrackingStatus;
 use tact_robot::{RobotModel, crba, jacobian, rnea};
@@ -192,8 +195,10 @@ pub struct PrioritizedParams {
     /// Weight w_o of the angular rows in W_K = blockdiag(W_lin, w_o I) (the linear rows W_lin as
     /// [`TaskWeight`] says, eigenvalues in (0, 1]). Default 1.
     pub orientation_weight: f64,
-    /// Torque-rate limit, as a fraction of each joint's effort limit per cycle. Default 0.05 (the
-    /// full range in 20 ms).
+    /// Torque-rate limit, as a fraction of each joint's effort limit per millisecond: the rate
+    /// τ̇_max = fraction·effort/(1 ms) [N·m/s], so a cycle of [`ControllerParams::control_period`] dt
+    /// allows fraction·effort·dt/(1 ms) (at 1 kHz, the fraction per cycle). Default 0.05: 50 × the
+    /// effort per second, from 0 to the effort limit in 20 ms at any control period.
     pub rate_limit_fraction: f64,
     /// Posture gains K_post [1/s²] and D_post [1/s]. Default 25 and 10.
     pub posture_gains: (f64, f64),
@@ -361,6 +366,9 @@ impl Prioritized {
         let task_dim = if skill.orientations().is_some() { 6 } else { 3 };
         let bad = |name: &'static str, value: f64| Err(ControlError::Parameter { name, value });
         let p = &prioritized;
+        if !(params.control_period.is_finite() && params.control_period > 0.0) {
+            return bad("control_period", params.control_period);
+        }
         if !(p.rate_limit_fraction.is_finite() && p.rate_limit_fraction > 0.0) {
             return bad("rate_limit_fraction", p.rate_limit_fraction);
         }
@@ -389,25 +397,27 @@ impl Prioritized {
         if kmax > 0.0 && kmin > 0.0 {
             qp_settings.weights.posture *= kmin / kmax;
         }
-        let qp = QpController::new(n, task_dim, qp_settings)
-            .map_err(|e| ControlError::Qp(format!("{e:?}")))?;
-        let mut input = QpInput::new(n, task_dim);
+        let mut problem = QpProblem::new(n, task_dim);
+        problem.dt = params.control_period;
         for (i, l) in robot.limits().iter().enumerate() {
-            input.tau_min[i] = -l.effort;
-            input.tau_max[i] = l.effort;
-            input.dtau_max[i] = if l.effort.is_finite() {
-                prioritized.rate_limit_fraction * l.effort
+            problem.tau_min[i] = -l.effort;
+            problem.tau_max[i] = l.effort;
+            problem.tau_rate_max[i] = if l.effort.is_finite() {
+                prioritized.rate_limit_fraction * l.effort / 1e-3
             } else {
                 f64::INFINITY
             };
-            input.q_min[i] = l.position_lower;
-            input.q_max[i] = l.position_upper;
-            input.qdot_max[i] = l.velocity;
+            problem.q_min[i] = l.position_lower;
+            problem.q_max[i] = l.position_upper;
+            problem.qdot_max[i] = l.velocity;
         }
-        input.barrier.d_min = prioritized.barrier_distance;
-        (input.barrier.k0, input.barrier.k1) = prioritized.barrier_gains;
-        input.posture.stiffness.fill(prioritized.posture_gains.0);
-        input.posture.damping.fill(prioritized.posture_gains.1);
+        problem.barrier.d_min = prioritized.barrier_distance;
+        (problem.barrier.k0, problem.barrier.k1) = prioritized.barrier_gains;
+        problem.posture.stiffness.fill(prioritized.posture_gains.0);
+        problem.posture.damping.fill(prioritized.posture_gains.1);
+        let qp = QpController::new(problem, qp_settings)
+            .map_err(|e| ControlError::Qp(format!("{e:?}")))?;
+        let input = QpInput::new(n, task_dim);
         let front = Superposition::new(robot, skill, params)?;
         Ok(Self {
             front,
@@ -438,7 +448,8 @@ impl Prioritized {
         &mut self.qp
     }
 
-    /// The QP input of the last cycle (for recording and replaying cycles).
+    /// The QP input of the last cycle (for recording and replaying cycles; the constants are
+    /// `qp().problem()`).
     pub fn qp_input(&self) -> &QpInput {
         &self.input
     }
@@ -726,7 +737,8 @@ impl Prioritized {
     fn count_saturation(&mut self) {
         let mut saturated = 0;
         for i in 0..self.n {
-            let (lo, hi) = (self.input.tau_min[i], self.input.tau_max[i]);
+            let problem = self.qp.problem();
+            let (lo, hi) = (problem.tau_min[i], problem.tau_max[i]);
             let t = self.torques[i];
             let tol = 1e-9 * (1.0 + hi.abs().max(lo.abs()).min(1e6));
             if t >= hi - tol || t <= lo + tol {

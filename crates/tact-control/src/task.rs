@@ -71,6 +71,7 @@ impl TaskSpace {
             }
         };
         positive(params.virtual_mass, "virtual_mass")?;
+        positive(params.control_period, "control_period")?;
         non_negative(params.orientation_stiffness, "orientation_stiffness")?;
         non_negative(params.orientation_damping, "orientation_damping")?;
         non_negative(params.joint_damping, "joint_damping")?;

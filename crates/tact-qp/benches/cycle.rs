@@ -19,10 +19,22 @@ use common::*;
 use criterion::{Criterion, criterion_group, criterion_main};
 use tact_qp::*;
 
+/// The problems of the states of `states`: the recorded states have one, the random ones alternate
+/// between the hard problem (even indices) and the nominal one (odd).
+fn problems() -> (Vec<QpProblem>, Vec<QpProblem>) {
+    (
+        vec![record_problem(7, 6)],
+        vec![
+            problem(&Scenario::hard(), 7),
+            problem(&Scenario::nominal(), 7),
+        ],
+    )
+}
+
 fn states(res: Resolution) -> (Vec<CycleInput>, Vec<CycleInput>) {
     let mut s = QpSettings::default();
     s.resolution = res;
-    let mut rec = QpController::new(7, 6, s).unwrap();
+    let mut rec = QpController::new(record_problem(7, 6), s).unwrap();
     let mut recorded = record(21, 400, &mut rec, true);
     recorded.extend(record(22, 400, &mut rec, false));
     let mut r = rng(23);
@@ -55,18 +67,28 @@ fn table() {
     );
     for res in [Resolution::Strict, Resolution::Weighted] {
         let (recorded, random) = states(res);
-        for (name, set) in [("recorded", &recorded), ("random", &random)] {
+        let (recorded_problems, random_problems) = problems();
+        for (name, set, problems) in [
+            ("recorded", &recorded, &recorded_problems),
+            ("random", &random, &random_problems),
+        ] {
             for fast in [true, false] {
                 let mut s = QpSettings::default();
                 s.resolution = res;
                 s.fast_paths = fast;
-                let mut c = QpController::new(7, 6, s).unwrap();
-                for inp in set.iter() {
-                    c.solve(inp);
+                // A controller's problem is fixed: state k goes to controller k mod their number.
+                let mut cs: Vec<QpController> = problems
+                    .iter()
+                    .map(|p| QpController::new(p.clone(), s.clone()).unwrap())
+                    .collect();
+                let count = cs.len();
+                for (k, inp) in set.iter().enumerate() {
+                    cs[k % count].solve(inp);
                 }
                 let (mut wall, mut solver, mut calls, mut fb) = (vec![], vec![], 0u64, 0u64);
                 for _rep in 0..5 {
-                    for inp in set.iter() {
+                    for (k, inp) in set.iter().enumerate() {
+                        let c = &mut cs[k % count];
                         let t0 = Instant::now();
                         std::hint::black_box(c.solve(std::hint::black_box(inp)));
                         wall.push(t0.elapsed().as_secs_f64() * 1e6);
@@ -105,7 +127,7 @@ fn bench(c: &mut Criterion) {
         let (recorded, _) = states(res);
         let mut s = QpSettings::default();
         s.resolution = res;
-        let mut ctrl = QpController::new(7, 6, s).unwrap();
+        let mut ctrl = QpController::new(record_problem(7, 6), s).unwrap();
         let mut k = 0;
         c.bench_function(&format!("cycle/{res:?}/recorded"), |b| {
             b.iter(|| {

@@ -297,9 +297,25 @@ impl QpController {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{CycleInput, QpSettings, Resolution};
+    use crate::{CycleInput, QpProblem, QpSettings, Resolution};
     use clarabel::algebra::CscMatrix;
     use clarabel::solver::{DefaultSolver, IPSolver};
+
+    /// Torque limits ±`tau` with a rate of `dtau` per 1 ms cycle, position limits ±1 rad, speed
+    /// limits 2 rad/s.
+    fn problem(tau: f64, dtau: f64) -> QpProblem {
+        let n = 3;
+        let mut p = QpProblem::new(n, 3);
+        for i in 0..n {
+            p.tau_min[i] = -tau;
+            p.tau_max[i] = tau;
+            p.tau_rate_max[i] = dtau / p.dt;
+            p.q_min[i] = -1.0;
+            p.q_max[i] = 1.0;
+            p.qdot_max[i] = 2.0;
+        }
+        p
+    }
 
     /// A state where the level-1 rows bind: a joint close to its upper limit moving towards it.
     fn input() -> CycleInput {
@@ -307,12 +323,6 @@ mod tests {
         let mut inp = CycleInput::new(n, 3);
         for i in 0..n {
             inp.mass[(i, i)] = 0.5 + 0.1 * i as f64;
-            inp.tau_min[i] = -5.0;
-            inp.tau_max[i] = 5.0;
-            inp.dtau_max[i] = 2.0;
-            inp.q_min[i] = -1.0;
-            inp.q_max[i] = 1.0;
-            inp.qdot_max[i] = 2.0;
             inp.task.jacobian[(i, i)] = 1.0;
             inp.task.acc_des[i] = 3.0 - i as f64;
         }
@@ -356,7 +366,7 @@ mod tests {
                 fast_paths: false,
                 ..QpSettings::default()
             };
-            let mut c = QpController::new(3, 3, settings).unwrap();
+            let mut c = QpController::new(problem(5.0, 2.0), settings).unwrap();
             let inp = input();
             c.solve(&inp);
             let solved = c.solved_last_cycle();
@@ -390,15 +400,10 @@ mod tests {
 
     #[test]
     fn fast_paths_solve_nothing_in_free_motion() {
-        let mut c = QpController::new(3, 3, QpSettings::default()).unwrap();
+        let mut c = QpController::new(problem(50.0, 50.0), QpSettings::default()).unwrap();
         let mut inp = input();
         inp.q[0] = 0.0;
         inp.qdot[0] = 0.0;
-        for i in 0..3 {
-            inp.tau_min[i] = -50.0;
-            inp.tau_max[i] = 50.0;
-            inp.dtau_max[i] = 50.0;
-        }
         c.solve(&inp);
         assert!(c.solved_last_cycle().is_empty());
     }

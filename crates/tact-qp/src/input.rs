@@ -1,12 +1,14 @@
 //! The per-cycle input, filled by the controller from the robot model, the learned skill and the
-//! risk indicator. Every buffer is allocated once by [`CycleInput::new`]; writing into the
-//! buffers (element-wise, `copy_from`, `fill`, ...) never allocates. Replacing a buffer by one of
-//! another size makes the cycle fall back ([`crate::FallbackKind::InvalidInput`]).
+//! risk indicator: only what changes every cycle (the state, the dynamics, the levels' Jacobians
+//! and targets, the barrier's geometry); the constants (control period, limits, rate limit, gains)
+//! are the controller's [`crate::QpProblem`]. Every buffer is allocated once by
+//! [`CycleInput::new`]; writing into the buffers (element-wise, `copy_from`, `fill`, ...) never
+//! allocates. Replacing a buffer by one of another size makes the cycle fall back
+//! ([`crate::FallbackKind::InvalidInput`]).
 //!
 //! Conventions: joint space has n joints (fixed at construction); Cartesian quantities are in the
 //! world frame; a Jacobian maps joint velocities [rad/s] to the point's linear velocity [m/s]
 //! (rows 0..3) and, for a 6-row task, then to the angular velocity [rad/s] (rows 3..6).
-//! Bounds may be ±∞ where absent (never NaN).
 
 use nalgebra::{DMatrix, DVector};
 
@@ -46,7 +48,8 @@ pub struct SafetyInput {
 }
 
 /// Distance barrier input (optional part of level 1): a second-order control barrier function
-/// on h = d − d_min (see the crate docs for the approximation made).
+/// on h = d − d_min (see the crate docs for the approximation made; d_min and the gains are
+/// [`crate::BarrierParams`]).
 #[derive(Debug, Clone)]
 pub struct BarrierInput {
     /// Whether the barrier row is imposed this cycle. Default false.
@@ -56,32 +59,23 @@ pub struct BarrierInput {
     /// Unit normal n (3), from the head towards the robot point, world frame (normalised
     /// internally; a zero vector is invalid while enabled).
     pub normal: DVector<f64>,
-    /// Minimum distance d_min [m]. Default 0.15 m.
-    pub d_min: f64,
-    /// Barrier gain k0 [1/s²]. Default 100.
-    pub k0: f64,
-    /// Barrier gain k1 [1/s]. Default 20 (critically damped with k0 = 100).
-    pub k1: f64,
     /// Velocity of the head ẋ_U (3) [m/s], world frame, entering ḣ = nᵀ(J_O q̇ − ẋ_U). Default 0.
     pub head_velocity: DVector<f64>,
 }
 
-/// Posture level input (level 4): q̈_post* = K_post (q_rest − q) − D_post q̇, per joint.
+/// Posture level input (level 4): q̈_post* = K_post (q_rest − q) − D_post q̇, per joint (the gains
+/// are [`crate::PostureGains`]).
 #[derive(Debug, Clone)]
 pub struct PostureInput {
     /// Rest posture q_rest (n) [rad].
     pub q_rest: DVector<f64>,
-    /// Diagonal stiffness K_post (n) [1/s²]. Default 25.
-    pub stiffness: DVector<f64>,
-    /// Diagonal damping D_post (n) [1/s]. Default 10.
-    pub damping: DVector<f64>,
 }
 
-/// Everything one control cycle needs. The dynamics are M(q) q̈ + h(q, q̇) = τ.
+/// Everything that changes from one control cycle to the next. The dynamics are
+/// M(q) q̈ + h(q, q̇) = τ; the control period, the limits and the gains are the controller's
+/// [`crate::QpProblem`].
 #[derive(Debug, Clone)]
 pub struct CycleInput {
-    /// Control period dt [s] (> 0). Default 1e-3.
-    pub dt: f64,
     /// Joint-space inertia M(q) (n×n) [kg·m²], including the rotor inertias (armature); symmetric
     /// positive definite (symmetry is checked, the lower triangle is used).
     pub mass: DMatrix<f64>,
@@ -93,19 +87,6 @@ pub struct CycleInput {
     pub qdot: DVector<f64>,
     /// Torque commanded in the previous cycle τ_prev (n) [N·m] (the rate limit's reference).
     pub tau_prev: DVector<f64>,
-    /// Lower torque limits (n) [N·m], −∞ if absent. Default −∞.
-    pub tau_min: DVector<f64>,
-    /// Upper torque limits (n) [N·m], +∞ if absent. Default +∞.
-    pub tau_max: DVector<f64>,
-    /// Torque-rate limit Δτ_max (n) [N·m per cycle]: |τ − τ_prev| ≤ Δτ_max; +∞ if absent.
-    /// Default +∞.
-    pub dtau_max: DVector<f64>,
-    /// Lower joint position limits (n) [rad], −∞ if absent. Default −∞.
-    pub q_min: DVector<f64>,
-    /// Upper joint position limits (n) [rad], +∞ if absent. Default +∞.
-    pub q_max: DVector<f64>,
-    /// Joint speed limits (n) [rad/s]: |q̇| ≤ q̇_max; +∞ if absent. Default +∞.
-    pub qdot_max: DVector<f64>,
     /// Task (level 3).
     pub task: TaskInput,
     /// Safety (level 2).
@@ -121,22 +102,15 @@ pub struct CycleInput {
 
 impl CycleInput {
     /// Allocates an input for `n` joints and a task of dimension `task_dim` (3: position, 6:
-    /// position and orientation; any value ≥ 1 is accepted). Matrices start at zero except
-    /// M = I and W_T = I; limits start absent (±∞); gains at their documented defaults.
+    /// position and orientation; any value ≥ 1 is accepted), the dimensions of the controller's
+    /// [`crate::QpProblem`]. Matrices start at zero except M = I and W_T = I.
     pub fn new(n: usize, task_dim: usize) -> Self {
         Self {
-            dt: 1e-3,
             mass: DMatrix::identity(n, n),
             bias: DVector::zeros(n),
             q: DVector::zeros(n),
             qdot: DVector::zeros(n),
             tau_prev: DVector::zeros(n),
-            tau_min: DVector::from_element(n, f64::NEG_INFINITY),
-            tau_max: DVector::from_element(n, f64::INFINITY),
-            dtau_max: DVector::from_element(n, f64::INFINITY),
-            q_min: DVector::from_element(n, f64::NEG_INFINITY),
-            q_max: DVector::from_element(n, f64::INFINITY),
-            qdot_max: DVector::from_element(n, f64::INFINITY),
             task: TaskInput {
                 jacobian: DMatrix::zeros(task_dim, n),
                 jdot_qdot: DVector::zeros(task_dim),
@@ -154,15 +128,10 @@ impl CycleInput {
                 enabled: false,
                 distance: 1.0,
                 normal: DVector::from_column_slice(&[1.0, 0.0, 0.0]),
-                d_min: 0.15,
-                k0: 100.0,
-                k1: 20.0,
                 head_velocity: DVector::zeros(3),
             },
             posture: PostureInput {
                 q_rest: DVector::zeros(n),
-                stiffness: DVector::from_element(n, 25.0),
-                damping: DVector::from_element(n, 10.0),
             },
             tau_fallback: DVector::zeros(n),
         }
@@ -187,12 +156,6 @@ impl CycleInput {
             && v(&self.q, n)
             && v(&self.qdot, n)
             && v(&self.tau_prev, n)
-            && v(&self.tau_min, n)
-            && v(&self.tau_max, n)
-            && v(&self.dtau_max, n)
-            && v(&self.q_min, n)
-            && v(&self.q_max, n)
-            && v(&self.qdot_max, n)
             && mm(&self.task.jacobian, m, n)
             && v(&self.task.jdot_qdot, m)
             && v(&self.task.acc_des, m)
@@ -204,8 +167,6 @@ impl CycleInput {
             && v(&self.barrier.normal, 3)
             && v(&self.barrier.head_velocity, 3)
             && v(&self.posture.q_rest, n)
-            && v(&self.posture.stiffness, n)
-            && v(&self.posture.damping, n)
             && v(&self.tau_fallback, n)
     }
 }

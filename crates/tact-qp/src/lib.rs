@@ -3,15 +3,31 @@
 //!
 //! # Use
 //! ```
-//! use tact_qp::{CycleInput, QpController, QpSettings, Outcome};
-//! let mut ctrl = QpController::new(7, 6, QpSettings::default()).unwrap(); // solvers built once
-//! let mut input = CycleInput::new(7, 6);                                   // buffers allocated once
-//! for i in 0..7 { input.tau_min[i] = -20.0; input.tau_max[i] = 20.0; input.dtau_max[i] = 1.0; }
-//! // every cycle: write M, h, q, q̇, τ_prev, limits, task, safety, barrier, posture, fallback ...
+//! use tact_qp::{CycleInput, QpController, QpProblem, QpSettings, Outcome};
+//! let mut problem = QpProblem::new(7, 6);        // the constants: built once, kept by the controller
+//! problem.dt = 1e-3;                             // control period [s] (1 kHz)
+//! for i in 0..7 {
+//!     problem.tau_min[i] = -20.0;
+//!     problem.tau_max[i] = 20.0;
+//!     problem.tau_rate_max[i] = 1000.0;          // N·m/s: 1 N·m per 1 ms cycle
+//! }
+//! let mut ctrl = QpController::new(problem, QpSettings::default()).unwrap(); // solvers built once
+//! let mut input = CycleInput::new(7, 6);         // per-cycle buffers, allocated once
+//! // every cycle: write M, h, q, q̇, τ_prev, task, safety, barrier state, rest posture, fallback ...
 //! let tau = ctrl.solve(&input).clone();
 //! assert_eq!(ctrl.telemetry().outcome, Outcome::Optimal);
 //! assert!(tau.iter().all(|t| t.abs() <= 1.0));
 //! ```
+//!
+//! # Problem and cycle input
+//! As tact-robot splits its immutable `RobotModel` from the per-cycle `RobotData`, a
+//! [`QpProblem`] holds what is fixed for a controller's lifetime: the dimensions, the control
+//! period dt, the torque, position and speed limits, the torque-rate limit, the barrier's d_min,
+//! k0, k1 and the posture gains; it is checked once by [`QpController::new`]
+//! ([`BuildError::BadProblem`] names a bad field) and kept. A [`CycleInput`] holds only what
+//! changes each cycle. The torque-rate limit is a rate per second, τ̇_max [N·m/s]: each cycle
+//! allows Δτ_max = τ̇_max·dt, so a limit means the same at every control period (at 1 kHz,
+//! 0.05 of the effort per cycle is τ̇_max = 50 × the effort per second).
 //!
 //! # Formulation
 //! Decision variable τ (n); q̈ = M⁻¹(τ − h) with M = L Lᵀ factored once per cycle. Clarabel works
@@ -21,11 +37,11 @@
 //! computed once at set-up and would be stale), so is presolve (data updates need it off).
 //!
 //! * **Level 1 (hard).** Torque box ∩ rate box [max(τ_min, τ_prev − Δτ), min(τ_max, τ_prev + Δτ)]
-//!   is always hard (if they do not meet, τ_prev lying outside the torque box by more than Δτ,
-//!   the torque box wins; telemetry `rate_limit_relaxed`). Joint limits on the next step,
+//!   with Δτ = τ̇_max·dt is always hard (if they do not meet, τ_prev lying outside the torque box
+//!   by more than Δτ, the torque box wins; telemetry `rate_limit_relaxed`). Joint limits on the next step,
 //!   q̇⁺ = q̇ + q̈ dt, q⁺ = q + q̇⁺ dt, give per joint a q̈ interval, narrowed by velocity dampers
 //!   with [`JointLimitForm::Damper`] (q̇⁺ ≤ k(q_max − q⁺), and the speed limit approached as
-//!   q̈ ≤ k_v(q̇_max − q̇) with k_v automatic from the rate limit and (M⁻¹)_ii); the barrier
+//!   q̈ ≤ k_v(q̇_max − q̇) with k_v automatic from the rate limit τ̇_max and (M⁻¹)_ii); the barrier
 //!   h = d − d_min, ḣ = nᵀ(J_O q̇ − ẋ_U), ḧ ≈ nᵀ(J_O q̈ + J̇_O q̇) (the rate of the normal n and
 //!   the head's acceleration are neglected) gives ḧ + k1 ḣ + k0 h ≥ 0. These rows (rows the box
 //!   makes redundant are dropped) get one slack per joint and one for the barrier; level 1
@@ -118,6 +134,7 @@ pub mod linalg {
     pub use crate::dense::{cholesky, cholesky_solve};
 }
 mod input;
+mod problem;
 mod qp;
 mod settings;
 mod telemetry;
@@ -125,6 +142,7 @@ mod telemetry;
 pub use controller::QpController;
 pub use export::{ClarabelProblem, Cone, Csc, ExportedQp, TorqueScaling};
 pub use input::{BarrierInput, CycleInput, PostureInput, SafetyInput, TaskInput};
+pub use problem::{BarrierParams, PostureGains, QpProblem};
 pub use qp::BuildError;
 pub use settings::{
     FaultInjection, JointLimitForm, Level, PostureMetric, QpSettings, Resolution, SafetyAxes,

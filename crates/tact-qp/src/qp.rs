@@ -21,6 +21,9 @@ pub enum BuildError {
     BadDimension,
     /// A setting is out of range (the message names it).
     BadSetting(&'static str),
+    /// A field of the [`crate::QpProblem`] is out of range or of the wrong length (the message
+    /// names it).
+    BadProblem(&'static str),
     /// Clarabel refused the problem or its settings (message from Clarabel).
     Solver(String),
     /// Clarabel would not accept data updates for this problem.
@@ -34,6 +37,7 @@ impl std::fmt::Display for BuildError {
                 write!(f, "number of joints and task dimension must be > 0")
             }
             BuildError::BadSetting(s) => write!(f, "setting out of range: {s}"),
+            BuildError::BadProblem(s) => write!(f, "problem field out of range: {s}"),
             BuildError::Solver(s) => write!(f, "Clarabel: {s}"),
             BuildError::UpdatesNotAllowed => write!(f, "Clarabel does not allow data updates"),
         }

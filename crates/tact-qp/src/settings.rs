@@ -78,9 +78,9 @@ pub enum JointLimitForm {
         gain: f64,
         /// k_v [1/s] for every joint (> 0; +∞ leaves the speed limit to the next step alone), or
         /// `None` (automatic, per joint and cycle): the fastest exponential approach that the
-        /// rate-limited torque can follow, k_v = √(j / (2 q̇_max)) with j = Δτ_max (M⁻¹)_ii / dt the
-        /// joint's acceleration rate [rad/s³] (from rest at full speed, q̈ decays as k_v q̈ ≤ j);
-        /// no damper where Δτ_max is infinite.
+        /// rate-limited torque can follow, k_v = √(j / (2 q̇_max)) with j = τ̇_max (M⁻¹)_ii
+        /// (= Δτ_max (M⁻¹)_ii / dt) the joint's acceleration rate [rad/s³] (from rest at full
+        /// speed, q̈ decays as k_v q̈ ≤ j); no damper where τ̇_max is infinite.
         speed_gain: Option<f64>,
     },
 }

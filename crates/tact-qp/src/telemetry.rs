@@ -52,10 +52,11 @@ pub enum FallbackKind {
     SolverStatus,
     /// Clarabel hit its time limit (`MaxTime`).
     Timeout,
-    /// A NaN or infinite number where only finite ones are allowed (limits may be ±∞, never NaN).
+    /// A NaN or infinite number in the cycle's input.
     NonFiniteInput,
     /// A finite but invalid input: wrong buffer shape, M or W_T not symmetric positive definite,
-    /// dt ≤ 0, lower limit above upper limit, negative rate or speed limit, zero barrier normal.
+    /// zero barrier normal while the barrier is enabled. (A bad limit, step or gain is refused
+    /// once, by [`crate::QpController::new`]: [`crate::BuildError::BadProblem`].)
     InvalidInput,
     /// The solution contained a non-finite number.
     NonFiniteOutput,

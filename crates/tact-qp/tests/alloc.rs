@@ -140,46 +140,53 @@ fn allocations_per_cycle() {
         let mut s = QpSettings::default();
         s.resolution = res;
         s.solver.time_limit = 0.05;
-        let mut c = QpController::new(7, 6, s).unwrap();
-        let mut inputs = Vec::new();
+        let mut rec = QpController::new(record_problem(7, 6), s.clone()).unwrap();
+        let (hard, nominal) = (Scenario::hard(), Scenario::nominal());
+        // A controller's problem is fixed: one controller per group of states.
+        let mut groups = vec![
+            (record_problem(7, 6), record(12, 300, &mut rec, false)),
+            (problem(&hard, 7), Vec::new()),
+            (problem(&nominal, 7), Vec::new()),
+        ];
         let mut r = rng(77);
-        let mut rec = QpController::new(7, 6, c.settings().clone()).unwrap();
-        inputs.extend(record(12, 300, &mut rec, false));
         for k in 0..300 {
             let mut inp = CycleInput::new(7, 6);
-            let sc = if k % 2 == 0 {
-                Scenario::hard()
+            let (g, sc) = if k % 2 == 0 {
+                (1, &hard)
             } else {
-                Scenario::nominal()
+                (2, &nominal)
             };
-            fill(&mut r, &mut inp, &sc);
-            inputs.push(inp);
-        }
-        // Warm-up: every solver has run once (first-use effects).
-        for inp in &inputs {
-            c.solve(inp);
+            fill(&mut r, &mut inp, sc);
+            groups[g].1.push(inp);
         }
         let (mut fast_cycles, mut solver_cycles, mut calls) = (0u64, 0u64, 0u64);
-        for inp in &inputs {
-            let (n_calls, count, _) = counted(|| {
+        for (p, inputs) in &groups {
+            let mut c = QpController::new(p.clone(), s.clone()).unwrap();
+            // Warm-up: every solver has run once (first-use effects).
+            for inp in inputs {
                 c.solve(inp);
-                c.telemetry().solver_calls as u64
-            });
-            assert_eq!(c.telemetry().outcome, Outcome::Optimal);
-            if n_calls == 0 {
-                fast_cycles += 1;
-                assert_eq!(
-                    count, 0,
-                    "{res:?}: a closed-form cycle allocated {count} times"
-                );
-            } else {
-                solver_cycles += 1;
-                calls += n_calls;
-                assert_eq!(
-                    count,
-                    n_calls * per_solve,
-                    "{res:?}: {count} allocations with {n_calls} Clarabel solves of {per_solve} each"
-                );
+            }
+            for inp in inputs {
+                let (n_calls, count, _) = counted(|| {
+                    c.solve(inp);
+                    c.telemetry().solver_calls as u64
+                });
+                assert_eq!(c.telemetry().outcome, Outcome::Optimal);
+                if n_calls == 0 {
+                    fast_cycles += 1;
+                    assert_eq!(
+                        count, 0,
+                        "{res:?}: a closed-form cycle allocated {count} times"
+                    );
+                } else {
+                    solver_cycles += 1;
+                    calls += n_calls;
+                    assert_eq!(
+                        count,
+                        n_calls * per_solve,
+                        "{res:?}: {count} allocations with {n_calls} Clarabel solves of {per_solve} each"
+                    );
+                }
             }
         }
         println!(

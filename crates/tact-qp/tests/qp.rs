@@ -23,15 +23,13 @@ fn settings(res: Resolution) -> QpSettings {
 }
 
 /// No joint-limit rows, and a torque box that is finite but far from binding.
-fn no_active_limits(inp: &mut CycleInput) {
-    for i in 0..inp.n() {
-        inp.tau_min[i] = -1e4;
-        inp.tau_max[i] = 1e4;
-        inp.dtau_max[i] = f64::INFINITY;
-        inp.q_min[i] = f64::NEG_INFINITY;
-        inp.q_max[i] = f64::INFINITY;
-        inp.qdot_max[i] = f64::INFINITY;
+fn no_active_limits(mt: usize) -> QpProblem {
+    let mut p = QpProblem::new(N, mt);
+    for i in 0..N {
+        p.tau_min[i] = -1e4;
+        p.tau_max[i] = 1e4;
     }
+    p
 }
 
 /// With no user and no active limit, the strict task level realises ẍ_T* exactly (closed form,
@@ -39,15 +37,16 @@ fn no_active_limits(inp: &mut CycleInput) {
 #[test]
 fn unconstrained_task_is_exact() {
     for mt in [3, 6] {
-        let mut fast = QpController::new(N, mt, settings(Resolution::Strict)).unwrap();
-        let mut plain = QpController::new(N, mt, settings(Resolution::Strict)).unwrap();
+        let mut fast =
+            QpController::new(no_active_limits(mt), settings(Resolution::Strict)).unwrap();
+        let mut plain =
+            QpController::new(no_active_limits(mt), settings(Resolution::Strict)).unwrap();
         plain.set_fast_paths(false);
         let mut inp = CycleInput::new(N, mt);
         let mut r = rng(11 + mt as u64);
         let (mut worst_fast, mut worst_plain): (f64, f64) = (0.0, 0.0);
         for _ in 0..300 {
             fill(&mut r, &mut inp, &Scenario::nominal());
-            no_active_limits(&mut inp);
             inp.safety.activity = 0.0;
             let tau = fast.solve(&inp).clone();
             assert_eq!(fast.telemetry().outcome, Outcome::Optimal);
@@ -76,13 +75,14 @@ fn unconstrained_task_is_exact() {
 /// optimum of each higher level as the full hierarchy, up to the stated tolerances.
 #[test]
 fn strict_lower_levels_do_not_degrade_higher_ones() {
-    let mut full = QpController::new(N, 6, settings(Resolution::Strict)).unwrap();
+    let p = problem(&Scenario::hard(), N);
+    let mut full = QpController::new(p.clone(), settings(Resolution::Strict)).unwrap();
     let mut alone: Vec<QpController> = [Level::Hard, Level::Safety, Level::Task]
         .iter()
         .map(|&l| {
             let mut s = settings(Resolution::Strict);
             s.lowest_level = l;
-            QpController::new(N, 6, s).unwrap()
+            QpController::new(p.clone(), s).unwrap()
         })
         .collect();
     let mut inp = CycleInput::new(N, 6);
@@ -98,14 +98,14 @@ fn strict_lower_levels_do_not_degrade_higher_ones() {
         // Level 1: next-step position and velocity violations.
         let t1 = alone[0].solve(&inp).clone();
         assert_eq!(alone[0].telemetry().outcome, Outcome::Optimal);
-        let dt = inp.dt;
+        let dt = p.dt;
         let (a_full, a_one) = (qdd(&inp, &tau), qdd(&inp, &t1));
         for i in 0..N {
             let viol = |a: f64| {
                 let v = inp.qdot[i] + a * dt;
                 let q = inp.q[i] + v * dt;
-                let pv = (q - inp.q_max[i]).max(inp.q_min[i] - q).max(0.0);
-                let vv = (v.abs() - inp.qdot_max[i]).max(0.0);
+                let pv = (q - p.q_max[i]).max(p.q_min[i] - q).max(0.0);
+                let vv = (v.abs() - p.qdot_max[i]).max(0.0);
                 (pv, vv)
             };
             let (pf, vf) = viol(a_full[i]);
@@ -144,33 +144,32 @@ fn strict_lower_levels_do_not_degrade_higher_ones() {
 #[test]
 fn limits_hold_in_both_modes() {
     for res in [Resolution::Strict, Resolution::Weighted] {
-        let mut c = QpController::new(N, 6, settings(res)).unwrap();
+        let scenarios = [Scenario::hard(), Scenario::nominal()];
+        let mut controllers =
+            scenarios.map(|sc| QpController::new(problem(&sc, N), settings(res)).unwrap());
         let mut inp = CycleInput::new(N, 6);
         let mut r = rng(7);
         let (mut box_v, mut pos_v, mut vel_v): (f64, f64, f64) = (0.0, 0.0, 0.0);
         let mut infeasible = 0;
         for k in 0..10_000 {
-            let sc = if k % 2 == 0 {
-                Scenario::hard()
-            } else {
-                Scenario::nominal()
-            };
-            fill(&mut r, &mut inp, &sc);
+            let (sc, c) = (&scenarios[k % 2], &mut controllers[k % 2]);
+            fill(&mut r, &mut inp, sc);
             let tau = c.solve(&inp).clone();
             let t = c.telemetry();
+            let p = c.problem();
             assert_eq!(t.outcome, Outcome::Optimal, "{res:?} {:?}", t.levels);
             assert!(!t.rate_limit_relaxed);
-            box_v = box_v.max(box_violation(&inp, &tau));
+            box_v = box_v.max(box_violation(p, &inp, &tau));
             if t.hard_violation > 0.0 {
                 infeasible += 1;
                 continue;
             }
             let a = qdd(&inp, &tau);
             for i in 0..N {
-                let v = inp.qdot[i] + a[i] * inp.dt;
-                let q = inp.q[i] + v * inp.dt;
-                pos_v = pos_v.max(q - inp.q_max[i]).max(inp.q_min[i] - q);
-                vel_v = vel_v.max(v.abs() - inp.qdot_max[i]);
+                let v = inp.qdot[i] + a[i] * p.dt;
+                let q = inp.q[i] + v * p.dt;
+                pos_v = pos_v.max(q - p.q_max[i]).max(p.q_min[i] - q);
+                vel_v = vel_v.max(v.abs() - p.qdot_max[i]);
             }
         }
         println!(
@@ -187,12 +186,13 @@ fn limits_hold_in_both_modes() {
 #[test]
 fn barrier_holds_when_feasible() {
     for res in [Resolution::Strict, Resolution::Weighted] {
-        let mut c = QpController::new(N, 6, settings(res)).unwrap();
         let mut inp = CycleInput::new(N, 6);
         let mut r = rng(99);
         let mut sc = Scenario::nominal();
         sc.barrier = true;
         sc.p_user = 1.0;
+        let p = problem(&sc, N);
+        let mut c = QpController::new(p.clone(), settings(res)).unwrap();
         let (mut worst, mut active, mut infeasible): (f64, usize, usize) = (0.0, 0, 0);
         for _ in 0..3000 {
             fill(&mut r, &mut inp, &sc);
@@ -205,7 +205,7 @@ fn barrier_holds_when_feasible() {
                 infeasible += 1;
                 continue;
             }
-            let v = barrier_value(&inp, &tau);
+            let v = barrier_value(&p, &inp, &tau);
             if v < 1e-3 {
                 active += 1;
             }
@@ -219,12 +219,12 @@ fn barrier_holds_when_feasible() {
     }
 }
 
-fn posture_objective(inp: &CycleInput, tau: &DVector<f64>) -> f64 {
-    let target = inp
+fn posture_objective(p: &QpProblem, inp: &CycleInput, tau: &DVector<f64>) -> f64 {
+    let target = p
         .posture
         .stiffness
         .component_mul(&(&inp.posture.q_rest - &inp.q))
-        - inp.posture.damping.component_mul(&inp.qdot);
+        - p.posture.damping.component_mul(&inp.qdot);
     0.5 * (qdd(inp, tau) - target).norm_squared()
 }
 
@@ -232,12 +232,12 @@ fn safety_objective(inp: &CycleInput, tau: &DVector<f64>) -> f64 {
     0.5 * safety_residual(inp, tau).norm_squared()
 }
 
-fn weighted_objective(inp: &CycleInput, tau: &DVector<f64>, w: &Weights) -> f64 {
+fn weighted_objective(p: &QpProblem, inp: &CycleInput, tau: &DVector<f64>, w: &Weights) -> f64 {
     let r = inp.safety.activity;
     let ws = if r > 1e-3 { w.safety * r } else { 0.0 };
     ws * safety_objective(inp, tau)
         + w.task * task_objective(inp, tau)
-        + w.posture * posture_objective(inp, tau)
+        + w.posture * posture_objective(p, inp, tau)
 }
 
 /// Every fast path against a plain Clarabel solve of the same QPs (fast paths off, tolerances
@@ -250,7 +250,6 @@ fn weighted_objective(inp: &CycleInput, tau: &DVector<f64>, w: &Weights) -> f64 
 fn fast_paths_match_clarabel() {
     let w = Weights::default();
     for res in [Resolution::Strict, Resolution::Weighted] {
-        let mut fast = QpController::new(N, 6, settings(res)).unwrap();
         let mut ps = settings(res);
         // A reference tight enough to tell lexicographic levels apart.
         ps.solver.tol_gap_abs = 1e-12;
@@ -258,85 +257,97 @@ fn fast_paths_match_clarabel() {
         ps.solver.tol_feas = 1e-12;
         ps.solver.max_iter = 200;
         ps.solver.accept_almost_solved = true;
-        let mut plain = QpController::new(N, 6, ps).unwrap();
-        plain.set_fast_paths(false);
-        let mut rec = QpController::new(N, 6, settings(res)).unwrap();
-        let mut states = record(5, 600, &mut rec, false);
+        let mut rec = QpController::new(record_problem(N, 6), settings(res)).unwrap();
+        let (hard, nominal) = (Scenario::hard(), Scenario::nominal());
+        let mut groups = vec![
+            (record_problem(N, 6), record(5, 600, &mut rec, false)),
+            (problem(&hard, N), Vec::new()),
+            (problem(&nominal, N), Vec::new()),
+        ];
         let mut r = rng(5);
         for k in 0..600 {
             let mut inp = CycleInput::new(N, 6);
-            let sc = if k % 3 == 0 {
-                Scenario::hard()
+            let (g, sc) = if k % 3 == 0 {
+                (1, &hard)
             } else {
-                Scenario::nominal()
+                (2, &nominal)
             };
-            fill(&mut r, &mut inp, &sc);
-            states.push(inp);
+            fill(&mut r, &mut inp, sc);
+            groups[g].1.push(inp);
         }
+        let total: usize = groups.iter().map(|g| g.1.len()).sum();
         let mut hits = [0usize; 5];
         let (mut worst_obj, mut worst_tau): (f64, f64) = (f64::NEG_INFINITY, 0.0);
         let (mut compared, mut mixed) = (0usize, 0usize);
-        for inp in &states {
-            let tf = fast.solve(inp).clone();
-            let tel = fast.telemetry().clone();
-            assert_eq!(tel.outcome, Outcome::Optimal);
-            let tp = plain.solve(inp).clone();
-            assert_eq!(plain.telemetry().outcome, Outcome::Optimal);
-            assert!(box_violation(inp, &tf) <= 0.0);
-            let any_hit = tel
-                .levels
-                .iter()
-                .chain([&tel.weighted])
-                .any(|l| l.fast_path_hit());
-            for (i, l) in tel.levels.iter().chain([&tel.weighted]).enumerate() {
-                if l.fast_path_hit() {
-                    hits[i] += 1;
-                }
-            }
-            if !any_hit {
-                continue;
-            }
-            // Only cycles whose every level was closed form (exact) are compared; mixed cycles
-            // inherit Clarabel's accuracy at the levels above and are checked for limits only.
-            let exact = tel.solver_calls == 0;
-            if !exact {
-                mixed += 1;
-                continue;
-            }
-            compared += 1;
-            // Lexicographic: at the first level where they differ by more than 1e-6
-            // (relative), the exact result must be the better one.
-            let levels: Vec<(f64, f64)> = match res {
-                Resolution::Strict => {
-                    let mut v = vec![];
-                    if inp.safety.activity > 1e-3 {
-                        v.push((safety_objective(inp, &tf), safety_objective(inp, &tp)));
+        // A controller's problem is fixed: one pair of controllers per group of states.
+        for (p, states) in &groups {
+            let mut fast = QpController::new(p.clone(), settings(res)).unwrap();
+            let mut plain = QpController::new(p.clone(), ps.clone()).unwrap();
+            plain.set_fast_paths(false);
+            for inp in states {
+                let tf = fast.solve(inp).clone();
+                let tel = fast.telemetry().clone();
+                assert_eq!(tel.outcome, Outcome::Optimal);
+                let tp = plain.solve(inp).clone();
+                assert_eq!(plain.telemetry().outcome, Outcome::Optimal);
+                assert!(box_violation(p, inp, &tf) <= 0.0);
+                let any_hit = tel
+                    .levels
+                    .iter()
+                    .chain([&tel.weighted])
+                    .any(|l| l.fast_path_hit());
+                for (i, l) in tel.levels.iter().chain([&tel.weighted]).enumerate() {
+                    if l.fast_path_hit() {
+                        hits[i] += 1;
                     }
-                    v.push((task_objective(inp, &tf), task_objective(inp, &tp)));
-                    v.push((posture_objective(inp, &tf), posture_objective(inp, &tp)));
-                    v
                 }
-                Resolution::Weighted => vec![(
-                    weighted_objective(inp, &tf, &w),
-                    weighted_objective(inp, &tp, &w),
-                )],
-            };
-            let mut d = 0.0;
-            for (f, p) in levels {
-                let x = (f - p) / (1.0 + f.abs().max(p.abs()));
-                if x.abs() > 1e-6 {
+                if !any_hit {
+                    continue;
+                }
+                // Only cycles whose every level was closed form (exact) are compared; mixed cycles
+                // inherit Clarabel's accuracy at the levels above and are checked for limits only.
+                let exact = tel.solver_calls == 0;
+                if !exact {
+                    mixed += 1;
+                    continue;
+                }
+                compared += 1;
+                // Lexicographic: at the first level where they differ by more than 1e-6
+                // (relative), the exact result must be the better one.
+                let levels: Vec<(f64, f64)> = match res {
+                    Resolution::Strict => {
+                        let mut v = vec![];
+                        if inp.safety.activity > 1e-3 {
+                            v.push((safety_objective(inp, &tf), safety_objective(inp, &tp)));
+                        }
+                        v.push((task_objective(inp, &tf), task_objective(inp, &tp)));
+                        v.push((
+                            posture_objective(p, inp, &tf),
+                            posture_objective(p, inp, &tp),
+                        ));
+                        v
+                    }
+                    Resolution::Weighted => vec![(
+                        weighted_objective(p, inp, &tf, &w),
+                        weighted_objective(p, inp, &tp, &w),
+                    )],
+                };
+                let mut d = 0.0;
+                for (f, p) in levels {
+                    let x = (f - p) / (1.0 + f.abs().max(p.abs()));
+                    if x.abs() > 1e-6 {
+                        d = x;
+                        break;
+                    }
                     d = x;
-                    break;
                 }
-                d = x;
+                worst_obj = worst_obj.max(d);
+                worst_tau = worst_tau.max((&tf - &tp).amax() / (1.0 + tp.amax()));
             }
-            worst_obj = worst_obj.max(d);
-            worst_tau = worst_tau.max((&tf - &tp).amax() / (1.0 + tp.amax()));
         }
         println!(
-            "{res:?}: fast-path hits per level {hits:?} over {} states; {compared} closed-form cycles compared \
-             ({mixed} mixed): worst lexicographic excess {worst_obj:.2e}, worst torque difference {worst_tau:.2e} (relative)",
-            states.len()
+            "{res:?}: fast-path hits per level {hits:?} over {total} states; {compared} closed-form cycles compared \
+             ({mixed} mixed): worst lexicographic excess {worst_obj:.2e}, worst torque difference {worst_tau:.2e} (relative)"
         );
         assert!(compared > 200);
         assert!(worst_obj <= 1e-6, "{res:?}: {worst_obj}");
@@ -363,20 +374,19 @@ fn weighted_matches_independent_clarabel_formulation() {
     use clarabel::algebra::CscMatrix;
     use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SupportedConeT};
     let w = Weights::default();
-    let mut c = QpController::new(N, 6, settings(Resolution::Weighted)).unwrap();
+    let scenarios = [Scenario::hard(), Scenario::nominal()];
+    let mut controllers = scenarios
+        .map(|sc| QpController::new(problem(&sc, N), settings(Resolution::Weighted)).unwrap());
     let mut inp = CycleInput::new(N, 6);
     let mut r = rng(31);
     let (mut worst, mut worst_viol, mut worst_tau): (f64, f64, f64) =
         (f64::NEG_INFINITY, f64::NEG_INFINITY, 0.0);
     let mut compared = 0;
     for k in 0..400 {
-        let sc = if k % 2 == 0 {
-            Scenario::hard()
-        } else {
-            Scenario::nominal()
-        };
-        fill(&mut r, &mut inp, &sc);
+        let (sc, c) = (&scenarios[k % 2], &mut controllers[k % 2]);
+        fill(&mut r, &mut inp, sc);
         let tau = c.solve(&inp).clone();
+        let pb = c.problem();
         if c.telemetry().hard_violation > 0.0 {
             continue;
         }
@@ -397,11 +407,11 @@ fn weighted_matches_independent_clarabel_formulation() {
             &(l.transpose() * &inp.task.jacobian),
             &(l.transpose() * (&inp.task.acc_des - &inp.task.jdot_qdot)),
         );
-        let post = inp
+        let post = pb
             .posture
             .stiffness
             .component_mul(&(&inp.posture.q_rest - &inp.q))
-            - inp.posture.damping.component_mul(&inp.qdot);
+            - pb.posture.damping.component_mul(&inp.qdot);
         let (a4, b4) = term(&nalgebra::DMatrix::identity(N, N), &post);
         let ws = if act > 1e-3 { w.safety * act } else { 0.0 };
         let p = a2.transpose() * &a2 * ws
@@ -412,18 +422,17 @@ fn weighted_matches_independent_clarabel_formulation() {
             + a4.transpose() * &b4 * w.posture);
         // Rows G τ ≤ g: box ∩ rate, next-step joint limits on q̈ = M⁻¹(τ − h).
         let mut rows: Vec<(Vec<f64>, f64)> = Vec::new();
-        let dt = inp.dt;
+        let dt = pb.dt;
         for i in 0..N {
-            let lo = inp.tau_min[i].max(inp.tau_prev[i] - inp.dtau_max[i]);
-            let hi = inp.tau_max[i].min(inp.tau_prev[i] + inp.dtau_max[i]);
+            let (lo, hi) = torque_box(pb, &inp, i);
             let mut e = vec![0.0; N];
             e[i] = 1.0;
             rows.push((e.clone(), hi));
             rows.push((e.iter().map(|v| -v).collect(), -lo));
-            let acc_hi = ((inp.qdot_max[i] - inp.qdot[i]) / dt)
-                .min((inp.q_max[i] - inp.q[i] - inp.qdot[i] * dt) / (dt * dt));
-            let acc_lo = ((-inp.qdot_max[i] - inp.qdot[i]) / dt)
-                .max((inp.q_min[i] - inp.q[i] - inp.qdot[i] * dt) / (dt * dt));
+            let acc_hi = ((pb.qdot_max[i] - inp.qdot[i]) / dt)
+                .min((pb.q_max[i] - inp.q[i] - inp.qdot[i] * dt) / (dt * dt));
+            let acc_lo = ((-pb.qdot_max[i] - inp.qdot[i]) / dt)
+                .max((pb.q_min[i] - inp.q[i] - inp.qdot[i] * dt) / (dt * dt));
             let mrow: Vec<f64> = (0..N).map(|j| minv[(i, j)]).collect();
             let mh: f64 = (0..N).map(|j| minv[(i, j)] * inp.bias[j]).sum();
             rows.push((mrow.clone(), acc_hi + mh));
@@ -482,15 +491,14 @@ fn weighted_matches_independent_clarabel_formulation() {
     assert!(worst_viol <= 1e-8, "{worst_viol}");
 }
 
-fn in_box(inp: &CycleInput, tau: &DVector<f64>) -> bool {
-    tau.iter().all(|v| v.is_finite()) && box_violation(inp, tau) <= 0.0
+fn in_box(p: &QpProblem, inp: &CycleInput, tau: &DVector<f64>) -> bool {
+    tau.iter().all(|v| v.is_finite()) && box_violation(p, inp, tau) <= 0.0
 }
 
 /// The fallback torque is the caller's fallback saturated to the torque box and rate-limited.
-fn expected_fallback(inp: &CycleInput) -> DVector<f64> {
+fn expected_fallback(p: &QpProblem, inp: &CycleInput) -> DVector<f64> {
     DVector::from_fn(inp.n(), |i, _| {
-        let lo = inp.tau_min[i].max(inp.tau_prev[i] - inp.dtau_max[i]);
-        let hi = inp.tau_max[i].min(inp.tau_prev[i] + inp.dtau_max[i]);
+        let (lo, hi) = torque_box(p, inp, i);
         inp.tau_fallback[i].max(lo).min(hi)
     })
 }
@@ -498,11 +506,12 @@ fn expected_fallback(inp: &CycleInput) -> DVector<f64> {
 #[test]
 fn injected_faults_give_the_fallback_torque() {
     for res in [Resolution::Strict, Resolution::Weighted] {
-        let mut c = QpController::new(N, 6, settings(res)).unwrap();
         let mut inp = CycleInput::new(N, 6);
         let mut r = rng(3);
         let mut sc = Scenario::nominal();
         sc.prev_spread = 0.2; // fallback torques outside the rate box: saturation matters
+        let p = problem(&sc, N);
+        let mut c = QpController::new(p.clone(), settings(res)).unwrap();
         let cases = [
             (
                 FaultInjection {
@@ -534,8 +543,8 @@ fn injected_faults_give_the_fallback_torque() {
                 let tau = c.solve(&inp).clone();
                 let t = c.telemetry();
                 assert_eq!(t.outcome, Outcome::Fallback(kind), "{res:?} {fault:?}");
-                assert!(in_box(&inp, &tau));
-                assert_eq!(tau, expected_fallback(&inp));
+                assert!(in_box(&p, &inp, &tau));
+                assert_eq!(tau, expected_fallback(&p, &inp));
                 if kind != FallbackKind::NonFiniteOutput {
                     let failed = t
                         .levels
@@ -557,7 +566,8 @@ fn injected_faults_give_the_fallback_torque() {
 
 #[test]
 fn nan_and_invalid_inputs_give_the_fallback_torque() {
-    let mut c = QpController::new(N, 6, settings(Resolution::Strict)).unwrap();
+    let p = problem(&Scenario::nominal(), N);
+    let mut c = QpController::new(p.clone(), settings(Resolution::Strict)).unwrap();
     let mut r = rng(4);
     let mut base = CycleInput::new(N, 6);
     fill(&mut r, &mut base, &Scenario::nominal());
@@ -569,8 +579,11 @@ fn nan_and_invalid_inputs_give_the_fallback_torque() {
         |i| i.task.acc_des[1] = f64::NAN,
         |i| i.task.weight[(0, 0)] = f64::NAN,
         |i| i.safety.activity = f64::NAN,
-        |i| i.tau_max[3] = f64::NAN,
-        |i| i.dt = f64::NAN,
+        |i| i.posture.q_rest[3] = f64::NAN,
+        |i| {
+            i.barrier.enabled = true;
+            i.barrier.head_velocity[1] = f64::INFINITY;
+        },
     ];
     for edit in nan_cases {
         let mut inp = base.clone();
@@ -586,12 +599,14 @@ fn nan_and_invalid_inputs_give_the_fallback_torque() {
         c.telemetry().fallbacks.non_finite_input,
         nan_cases.len() as u64
     );
-    let invalid_cases: [Edit; 5] = [
+    let invalid_cases: [Edit; 4] = [
         |i| i.mass[(0, 0)] = -1.0,
         |i| i.mass[(0, 1)] += 1.0,
-        |i| i.dt = 0.0,
-        |i| i.tau_min[2] = i.tau_max[2] + 1.0,
         |i| i.task.weight[(1, 1)] = -2.0,
+        |i| {
+            i.barrier.enabled = true;
+            i.barrier.normal.fill(0.0);
+        },
     ];
     for edit in invalid_cases {
         let mut inp = base.clone();
@@ -614,14 +629,13 @@ fn nan_and_invalid_inputs_give_the_fallback_torque() {
     inp.tau_prev[1] = f64::NAN;
     let tau = c.solve(&inp).clone();
     assert!(tau.iter().all(|v| v.is_finite()));
-    let lim = inp.tau_max[0];
+    let lim = p.tau_max[0];
     assert!(tau[0] <= lim && tau[0] >= -lim);
-    let lo0 = inp.tau_min[0].max(inp.tau_prev[0] - inp.dtau_max[0]);
-    let hi0 = inp.tau_max[0].min(inp.tau_prev[0] + inp.dtau_max[0]);
+    let (lo0, hi0) = torque_box(&p, &inp, 0);
     assert_eq!(tau[0], inp.tau_prev[0].max(lo0).min(hi0));
     assert_eq!(
         tau[1],
-        inp.tau_fallback[1].max(inp.tau_min[1]).min(inp.tau_max[1])
+        inp.tau_fallback[1].max(p.tau_min[1]).min(p.tau_max[1])
     );
     // Wrong buffer size.
     let mut inp = base.clone();
@@ -635,7 +649,7 @@ fn nan_and_invalid_inputs_give_the_fallback_torque() {
     // And the controller recovers.
     let tau = c.solve(&base).clone();
     assert_eq!(c.telemetry().outcome, Outcome::Optimal);
-    assert!(in_box(&base, &tau));
+    assert!(in_box(&p, &base, &tau));
 }
 
 /// Closed loop on the synthetic model: no fallback, limits held, and the recorded run exercises
@@ -643,15 +657,16 @@ fn nan_and_invalid_inputs_give_the_fallback_torque() {
 #[test]
 fn closed_loop_recording_runs_clean() {
     for res in [Resolution::Strict, Resolution::Weighted] {
-        let mut c = QpController::new(N, 6, settings(res)).unwrap();
+        let p = record_problem(N, 6);
+        let mut c = QpController::new(p.clone(), settings(res)).unwrap();
         let states = record(9, 600, &mut c, true);
         assert_eq!(c.telemetry().fallbacks.total(), 0);
         assert_eq!(c.telemetry().cycles, states.len() as u64);
-        let mut r2 = QpController::new(N, 6, settings(res)).unwrap();
+        let mut r2 = QpController::new(p.clone(), settings(res)).unwrap();
         for inp in &states {
             let tau = r2.solve(inp).clone();
             assert_eq!(r2.telemetry().outcome, Outcome::Optimal);
-            assert!(in_box(inp, &tau));
+            assert!(in_box(&p, inp, &tau));
         }
     }
 }
@@ -661,14 +676,14 @@ fn bad_settings_are_rejected() {
     let mut s = QpSettings::default();
     s.weights.posture = 0.0;
     assert!(matches!(
-        QpController::new(N, 6, s),
+        QpController::new(QpProblem::new(N, 6), s),
         Err(BuildError::BadSetting(_))
     ));
     assert!(matches!(
-        QpController::new(0, 6, QpSettings::default()),
+        QpController::new(QpProblem::new(0, 6), QpSettings::default()),
         Err(BuildError::BadDimension)
     ));
-    let c = QpController::new(N, 6, QpSettings::default()).unwrap();
+    let c = QpController::new(QpProblem::new(N, 6), QpSettings::default()).unwrap();
     let sizes = c.problem_sizes();
     assert_eq!(sizes[1].0, N);
     assert_eq!(sizes[0].1, 5 * N + 2);
@@ -696,59 +711,64 @@ fn damped_and_one_sided_fast_paths_match_clarabel() {
         s.task_damping = 1e-2;
         s.tolerances.violation_margin = 1e-3;
         s.weights.posture = 1e-2;
-        let mut fast = QpController::new(N, 6, s.clone()).unwrap();
         let mut ps = s.clone();
         ps.solver.tol_gap_abs = 1e-12;
         ps.solver.tol_gap_rel = 1e-12;
         ps.solver.tol_feas = 1e-12;
         ps.solver.max_iter = 200;
         ps.solver.accept_almost_solved = true;
-        let mut plain = QpController::new(N, 6, ps).unwrap();
-        plain.set_fast_paths(false);
-        let mut rec = QpController::new(N, 6, s.clone()).unwrap();
-        let mut states = record(5, 600, &mut rec, true);
-        states.extend(record(6, 600, &mut rec, false));
+        let mut rec = QpController::new(record_problem(N, 6), s.clone()).unwrap();
+        let mut recorded = record(5, 600, &mut rec, true);
+        recorded.extend(record(6, 600, &mut rec, false));
+        let (hard, nominal) = (Scenario::hard(), Scenario::nominal());
+        let mut groups = vec![
+            (record_problem(N, 6), recorded),
+            (problem(&hard, N), Vec::new()),
+            (problem(&nominal, N), Vec::new()),
+        ];
         let mut r = rng(8);
         for k in 0..2400 {
             let mut inp = CycleInput::new(N, 6);
             // Mostly free states with the user present (infeasible limits are left out below).
-            let mut sc = if k % 4 == 0 {
-                Scenario::hard()
-            } else {
-                Scenario::nominal()
-            };
+            let (g, mut sc) = if k % 4 == 0 { (1, hard) } else { (2, nominal) };
             sc.p_user = 0.8;
             sc.p_near_limit = 0.0;
             sc.prev_spread = 0.002;
             fill(&mut r, &mut inp, &sc);
-            states.push(inp);
+            groups[g].1.push(inp);
         }
         let (mut worst_exact, mut worst_solver) = (0.0f64, 0.0f64);
         let (mut exact, mut constrained_exact, mut compared, mut infeasible) = (0, 0, 0, 0);
-        for inp in &states {
-            let tf = fast.solve(inp).clone();
-            let tel = fast.telemetry().clone();
-            let tp = plain.solve(inp).clone();
-            assert_eq!(tel.outcome, Outcome::Optimal);
-            if plain.telemetry().outcome != Outcome::Optimal {
-                continue;
-            }
-            // Where level 1 is infeasible the plain resolution keeps its own (slightly different)
-            // minimal violation: left out.
-            if tel.hard_violation > 0.0 || plain.telemetry().hard_violation > 0.0 {
-                infeasible += 1;
-                continue;
-            }
-            compared += 1;
-            let d = (&tf - &tp).amax() / (1.0 + tp.amax());
-            if tel.solver_calls == 0 {
-                exact += 1;
-                if !tel.unconstrained {
-                    constrained_exact += 1;
+        // A controller's problem is fixed: one pair of controllers per group of states.
+        for (p, states) in &groups {
+            let mut fast = QpController::new(p.clone(), s.clone()).unwrap();
+            let mut plain = QpController::new(p.clone(), ps.clone()).unwrap();
+            plain.set_fast_paths(false);
+            for inp in states {
+                let tf = fast.solve(inp).clone();
+                let tel = fast.telemetry().clone();
+                let tp = plain.solve(inp).clone();
+                assert_eq!(tel.outcome, Outcome::Optimal);
+                if plain.telemetry().outcome != Outcome::Optimal {
+                    continue;
                 }
-                worst_exact = worst_exact.max(d);
-            } else {
-                worst_solver = worst_solver.max(d);
+                // Where level 1 is infeasible the plain resolution keeps its own (slightly different)
+                // minimal violation: left out.
+                if tel.hard_violation > 0.0 || plain.telemetry().hard_violation > 0.0 {
+                    infeasible += 1;
+                    continue;
+                }
+                compared += 1;
+                let d = (&tf - &tp).amax() / (1.0 + tp.amax());
+                if tel.solver_calls == 0 {
+                    exact += 1;
+                    if !tel.unconstrained {
+                        constrained_exact += 1;
+                    }
+                    worst_exact = worst_exact.max(d);
+                } else {
+                    worst_solver = worst_solver.max(d);
+                }
             }
         }
         println!(
@@ -762,5 +782,103 @@ fn damped_and_one_sided_fast_paths_match_clarabel() {
             "{res:?}: the active-set path must be exercised"
         );
         assert!(worst_exact <= 1e-4, "{res:?}: {worst_exact}");
+    }
+}
+
+/// The problem's constants are checked once, at construction: each bad field is refused with
+/// its name (in place of the per-cycle fallbacks they gave while they travelled in the input).
+#[test]
+fn bad_problems_are_rejected() {
+    type Edit = fn(&mut QpProblem);
+    let cases: [(Edit, &str); 13] = [
+        (|p| p.dt = 0.0, "dt"),
+        (|p| p.dt = -1e-3, "dt"),
+        (|p| p.dt = f64::NAN, "dt"),
+        (|p| p.dt = f64::INFINITY, "dt"),
+        (|p| p.tau_max[3] = f64::NAN, "tau_max"),
+        (|p| p.tau_min[2] = p.tau_max[2] + 1.0, "tau_min, tau_max"),
+        (|p| p.q_min[1] = f64::INFINITY, "q_min, q_max"),
+        (|p| p.qdot_max[0] = -1.0, "qdot_max"),
+        (|p| p.tau_rate_max[4] = -1.0, "tau_rate_max"),
+        (|p| p.tau_rate_max = DVector::zeros(N + 1), "tau_rate_max"),
+        (
+            |p| p.posture.stiffness[5] = f64::INFINITY,
+            "posture.stiffness",
+        ),
+        (|p| p.barrier.k0 = -1.0, "barrier.k0"),
+        (|p| p.barrier.d_min = f64::NAN, "barrier.d_min"),
+    ];
+    for (edit, name) in cases {
+        let mut p = problem(&Scenario::nominal(), N);
+        edit(&mut p);
+        match QpController::new(p, settings(Resolution::Strict)) {
+            Err(BuildError::BadProblem(n)) => assert_eq!(n, name),
+            Err(e) => panic!("{name}: {e}"),
+            Ok(_) => panic!("{name}: accepted"),
+        }
+    }
+    // Infinite limits, a zero rate (the torque is held) and zero gains are valid.
+    let mut p = problem(&Scenario::nominal(), N);
+    p.tau_rate_max[0] = 0.0;
+    p.q_max[1] = f64::INFINITY;
+    p.barrier.k1 = 0.0;
+    assert!(QpController::new(p, settings(Resolution::Strict)).is_ok());
+}
+
+/// The control period is the problem's: at 250 Hz, 500 Hz, 1 kHz and 2 kHz, with one torque-rate
+/// limit per second, the torque meets the rate box of its own period (Δτ_max = τ̇_max·dt) exactly,
+/// reaches it (so the period is not ignored: a coarser period allows a larger step), and meets
+/// the next-step joint limits over its own dt wherever level 1 is feasible. A closed loop on the
+/// synthetic model runs clean at every period.
+#[test]
+fn limits_hold_at_every_control_period() {
+    for res in [Resolution::Strict, Resolution::Weighted] {
+        for hz in [250.0, 500.0, 1000.0, 2000.0] {
+            let mut p = problem(&Scenario::hard(), N);
+            p.dt = 1.0 / hz;
+            let mut c = QpController::new(p.clone(), settings(res)).unwrap();
+            let mut inp = CycleInput::new(N, 6);
+            let mut r = rng(17);
+            let (mut box_v, mut limit_v, mut step_ratio) = (0.0f64, 0.0f64, 0.0f64);
+            for _ in 0..2000 {
+                fill(&mut r, &mut inp, &Scenario::hard());
+                let tau = c.solve(&inp).clone();
+                let t = c.telemetry();
+                assert_eq!(t.outcome, Outcome::Optimal, "{res:?} {hz} Hz");
+                box_v = box_v.max(box_violation(&p, &inp, &tau));
+                for i in 0..N {
+                    let step = (tau[i] - inp.tau_prev[i]).abs();
+                    step_ratio = step_ratio.max(step / (p.tau_rate_max[i] * 1e-3));
+                }
+                if t.hard_violation == 0.0 {
+                    // In rad/s² of q̈ over this dt: 1e-3 rad/s² is the tolerance of
+                    // `limits_hold_in_both_modes` at 1 kHz (1e-9 rad, 1e-6 rad/s).
+                    limit_v = limit_v.max(joint_limit_violation(&p, &inp, &tau));
+                }
+            }
+            let want = p.dt / 1e-3;
+            println!(
+                "{res:?} {hz} Hz: box {box_v:.2e} N·m, largest step {step_ratio:.3} × the 1 ms step \
+                 (allowed {want:.3}), next-step limit excess {limit_v:.2e} rad/s²"
+            );
+            assert!(box_v <= 0.0, "{res:?} {hz} Hz: box {box_v}");
+            assert!(
+                step_ratio <= want * (1.0 + 1e-12) && step_ratio >= 0.999 * want,
+                "{res:?} {hz} Hz: step {step_ratio} of {want}"
+            );
+            assert!(limit_v <= 1e-3, "{res:?} {hz} Hz: limits {limit_v}");
+
+            let mut rp = record_problem(N, 6);
+            rp.dt = 1.0 / hz;
+            let mut c = QpController::new(rp.clone(), settings(res)).unwrap();
+            let states = record(9, (0.6 * hz) as usize, &mut c, true);
+            assert_eq!(c.telemetry().fallbacks.total(), 0, "{res:?} {hz} Hz");
+            let mut r2 = QpController::new(rp.clone(), settings(res)).unwrap();
+            for inp in &states {
+                let tau = r2.solve(inp).clone();
+                assert_eq!(r2.telemetry().outcome, Outcome::Optimal);
+                assert!(in_box(&rp, inp, &tau));
+            }
+        }
     }
 }

@@ -7,12 +7,19 @@
 use nalgebra::DVector;
 
 use crate::input::CycleInput;
+use crate::problem::QpProblem;
 
 /// The safe torque: the caller's fallback torque (else τ_prev, else h, else 0, the first that
 /// is finite per joint), saturated to the torque box and then, where the rate box meets the
-/// torque box, rate-limited around τ_prev. NaN bounds are ignored. Works on any input, including
-/// buffers of the wrong size.
-pub(super) fn safe_torque(input: &CycleInput, n: usize, out: &mut DVector<f64>) {
+/// torque box, rate-limited around τ_prev. NaN bounds are ignored (the problem was checked at
+/// construction; this does not rely on it). Works on any input, including buffers of the wrong
+/// size.
+pub(super) fn safe_torque(
+    problem: &QpProblem,
+    input: &CycleInput,
+    n: usize,
+    out: &mut DVector<f64>,
+) {
     let get = |v: &DVector<f64>, i: usize| v.get(i).copied().unwrap_or(f64::NAN);
     for i in 0..n {
         let base = [
@@ -24,8 +31,8 @@ pub(super) fn safe_torque(input: &CycleInput, n: usize, out: &mut DVector<f64>) 
         .into_iter()
         .find(|v| v.is_finite())
         .unwrap_or(0.0);
-        let mut tmin = get(&input.tau_min, i);
-        let mut tmax = get(&input.tau_max, i);
+        let mut tmin = get(&problem.tau_min, i);
+        let mut tmax = get(&problem.tau_max, i);
         if tmin.is_nan() || tmin == f64::INFINITY {
             tmin = f64::NEG_INFINITY;
         }
@@ -38,7 +45,11 @@ pub(super) fn safe_torque(input: &CycleInput, n: usize, out: &mut DVector<f64>) 
         }
         let mut t = base.max(tmin).min(tmax);
         let tp = get(&input.tau_prev, i);
-        let d = get(&input.dtau_max, i);
+        let d = if i < problem.tau_rate_max.len() {
+            problem.dtau_max(i)
+        } else {
+            f64::NAN
+        };
         if tp.is_finite() && d >= 0.0 {
             let lo = tmin.max(tp - d);
             let hi = tmax.min(tp + d);

@@ -15,6 +15,7 @@ use nalgebra::DMatrix;
 use super::SAFETY_ROWS;
 use super::scaling::Scaling;
 use crate::input::CycleInput;
+use crate::problem::QpProblem;
 use crate::settings::JointLimitForm;
 
 /// Level 1's rows, normalised, and their minimal violation.
@@ -69,17 +70,19 @@ impl HardRows {
     /// Next-step bounds on q̈ from the position and speed limits (and the dampers).
     pub(super) fn set_acceleration_bounds(
         &mut self,
+        problem: &QpProblem,
         input: &CycleInput,
         form: JointLimitForm,
         mass_inv: &DMatrix<f64>,
     ) {
-        let dt = input.dt;
+        let p = problem;
+        let dt = p.dt;
         let (damper, speed_damper) = match form {
             JointLimitForm::NextStep => (None, None),
             JointLimitForm::Damper { gain, speed_gain } => (Some(gain), Some(speed_gain)),
         };
         for i in 0..self.qdd_lo.len() {
-            let (q, qd, vmax) = (input.q[i], input.qdot[i], input.qdot_max[i]);
+            let (q, qd, vmax) = (input.q[i], input.qdot[i], p.qdot_max[i]);
             let mut lo = f64::NEG_INFINITY;
             let mut hi = f64::INFINITY;
             if vmax.is_finite() {
@@ -87,9 +90,9 @@ impl HardRows {
                 hi = hi.min((vmax - qd) / dt);
                 let speed_gain = match speed_damper {
                     Some(Some(k)) => k,
-                    // √(j / (2 q̇_max)), j = Δτ_max (M⁻¹)_ii / dt.
+                    // √(j / (2 q̇_max)), j = Δτ_max (M⁻¹)_ii / dt = τ̇_max (M⁻¹)_ii.
                     Some(None) if vmax > 0.0 => {
-                        (input.dtau_max[i] * mass_inv[(i, i)] / dt / (2.0 * vmax)).sqrt()
+                        (p.tau_rate_max[i] * mass_inv[(i, i)] / (2.0 * vmax)).sqrt()
                     }
                     _ => f64::INFINITY,
                 };
@@ -99,18 +102,18 @@ impl HardRows {
                     hi = hi.min(speed_gain * (vmax - qd));
                 }
             }
-            if input.q_min[i].is_finite() {
-                lo = lo.max((input.q_min[i] - q - qd * dt) / (dt * dt));
+            if p.q_min[i].is_finite() {
+                lo = lo.max((p.q_min[i] - q - qd * dt) / (dt * dt));
                 if let Some(k) = damper {
                     // q̇⁺ ≥ −k (q⁺ − q_min), q⁺ = q + q̇⁺ dt.
-                    lo = lo.max((-k * (q + qd * dt - input.q_min[i]) - qd) / (dt * (1.0 + k * dt)));
+                    lo = lo.max((-k * (q + qd * dt - p.q_min[i]) - qd) / (dt * (1.0 + k * dt)));
                 }
             }
-            if input.q_max[i].is_finite() {
-                hi = hi.min((input.q_max[i] - q - qd * dt) / (dt * dt));
+            if p.q_max[i].is_finite() {
+                hi = hi.min((p.q_max[i] - q - qd * dt) / (dt * dt));
                 if let Some(k) = damper {
                     // q̇⁺ ≤ k (q_max − q⁺).
-                    hi = hi.min((k * (input.q_max[i] - q - qd * dt) - qd) / (dt * (1.0 + k * dt)));
+                    hi = hi.min((k * (p.q_max[i] - q - qd * dt) - qd) / (dt * (1.0 + k * dt)));
                 }
             }
             self.qdd_lo[i] = lo;
@@ -149,8 +152,13 @@ impl HardRows {
 
     /// The barrier row, h = d − d_min, ḣ = nᵀ(J_O q̇ − ẋ_U), ḧ ≈ nᵀ(J_O q̈ + J̇_O q̇) ≥ −k1 ḣ − k0 h
     /// (the rate of the normal and the head's acceleration are neglected). False when the
-    /// barrier is enabled with a zero normal or negative gains.
-    pub(super) fn set_barrier_row(&mut self, input: &CycleInput, scaling: &Scaling) -> bool {
+    /// barrier is enabled with a zero normal.
+    pub(super) fn set_barrier_row(
+        &mut self,
+        problem: &QpProblem,
+        input: &CycleInput,
+        scaling: &Scaling,
+    ) -> bool {
         let n = self.qdd_lo.len();
         let row = 2 * n;
         self.enabled[row] = false;
@@ -159,11 +167,12 @@ impl HardRows {
             self.coeffs[(row, j)] = 0.0;
         }
         let b = &input.barrier;
+        let gains = &problem.barrier;
         if !b.enabled {
             return true;
         }
         let normal_norm = b.normal.norm();
-        if !(normal_norm > 1e-9) || b.k0 < 0.0 || b.k1 < 0.0 {
+        if !(normal_norm > 1e-9) {
             return false;
         }
         let normal = [
@@ -188,7 +197,7 @@ impl HardRows {
         let n_jdot_qdot: f64 = (0..SAFETY_ROWS)
             .map(|k| normal[k] * input.safety.jdot_qdot[k])
             .sum();
-        let beta = -(n_jdot_qdot + b.k1 * hdot + b.k0 * (b.distance - b.d_min));
+        let beta = -(n_jdot_qdot + gains.k1 * hdot + gains.k0 * (b.distance - gains.d_min));
         // a·q̈ ≥ β  ⇔  −(a T) u ≤ −(β − a·d0).
         let qdd_per_u = &scaling.qdd_per_u;
         let a_d0: f64 = (0..n)

@@ -19,6 +19,7 @@ use std::time::Instant;
 use nalgebra::DVector;
 
 use crate::input::CycleInput;
+use crate::problem::QpProblem;
 use crate::qp::{BuildError, DenseQp, clarabel_settings};
 use crate::settings::{FaultInjection, Level, QpSettings, Resolution};
 use crate::telemetry::{FallbackKind, LevelTelemetry, Outcome, Telemetry};
@@ -87,9 +88,11 @@ impl Scratch {
 
 /// Control mode (b): prioritised QPs over the joint torques, solved with Clarabel.
 ///
-/// Build once with [`QpController::new`], then call [`QpController::solve`] every cycle with a
-/// [`CycleInput`] made by [`CycleInput::new`] with the same dimensions. See the crate docs.
+/// Build once with [`QpController::new`] from the problem's constants ([`QpProblem`]: dimensions,
+/// control period, limits, gains), which it keeps; then call [`QpController::solve`] every cycle
+/// with a [`CycleInput`] made by [`CycleInput::new`] with the same dimensions. See the crate docs.
 pub struct QpController {
+    problem: QpProblem,
     settings: QpSettings,
     faults: FaultInjection,
     prep: Prepared,
@@ -105,15 +108,16 @@ pub struct QpController {
 }
 
 impl QpController {
-    /// Builds the controller for `n` joints and a task of dimension `task_dim` (3 or 6; any
-    /// value ≥ 1 works), with every Clarabel solver and every buffer allocated here, once.
-    pub fn new(n: usize, task_dim: usize, settings: QpSettings) -> Result<Self, BuildError> {
-        if n == 0 || task_dim == 0 {
-            return Err(BuildError::BadDimension);
-        }
+    /// Builds the controller for `problem` (n joints and a task of dimension m = 3 or 6, any
+    /// value ≥ 1 works; the problem is checked against its documented ranges and kept), with
+    /// every Clarabel solver and every buffer allocated here, once.
+    pub fn new(problem: QpProblem, settings: QpSettings) -> Result<Self, BuildError> {
+        problem.validate()?;
         settings.validate()?;
+        let (n, task_dim) = (problem.n(), problem.task_dim());
         let built = layout::build(n, task_dim, &settings)?;
         Ok(Self {
+            problem,
             faults: FaultInjection::default(),
             prep: Prepared::new(n, task_dim),
             solvers: built.solvers,
@@ -134,6 +138,11 @@ impl QpController {
     /// Task dimension.
     pub fn task_dim(&self) -> usize {
         self.prep.task_dim
+    }
+
+    /// The problem (fixed at construction).
+    pub fn problem(&self) -> &QpProblem {
+        &self.problem
     }
 
     /// The settings.
@@ -231,7 +240,7 @@ impl QpController {
             Err(kind) => {
                 self.telemetry.outcome = Outcome::Fallback(kind);
                 self.telemetry.fallbacks.bump(kind);
-                fallback::safe_torque(input, self.prep.n, &mut self.torque);
+                fallback::safe_torque(&self.problem, input, self.prep.n, &mut self.torque);
             }
         }
         self.telemetry.cycle_time = start.elapsed().as_secs_f64();

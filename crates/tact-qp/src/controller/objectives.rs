@@ -13,6 +13,7 @@ use super::prepare::Prepared;
 use super::scaling::Scaling;
 use crate::dense::{cholesky, is_symmetric};
 use crate::input::CycleInput;
+use crate::problem::QpProblem;
 use crate::settings::{Level, PostureMetric, QpSettings, SafetyAxes};
 
 /// The residuals of levels 2-4 (the task's already weighted).
@@ -141,7 +142,12 @@ fn rows_over_u(
 impl Prepared {
     /// The residuals of levels 2-4 over q̈ and over u, the one-sided safety row, and the
     /// damping rows of the task level.
-    pub(super) fn set_objectives(&mut self, input: &CycleInput, settings: &QpSettings) {
+    pub(super) fn set_objectives(
+        &mut self,
+        problem: &QpProblem,
+        input: &CycleInput,
+        settings: &QpSettings,
+    ) {
         let (n, task_dim) = (self.n, self.task_dim);
         let (scaling, obj) = (&self.scaling, &mut self.objectives);
         let (qdd_per_u, qdd_at_centre) = (&scaling.qdd_per_u, &scaling.qdd_at_centre);
@@ -206,10 +212,10 @@ impl Prepared {
             }
             obj.task_target[i] = v;
         }
-        let posture = &input.posture;
+        let gains = &problem.posture;
         for j in 0..n {
-            obj.posture_target[j] = posture.stiffness[j] * (posture.q_rest[j] - input.q[j])
-                - posture.damping[j] * input.qdot[j];
+            obj.posture_target[j] = gains.stiffness[j] * (input.posture.q_rest[j] - input.q[j])
+                - gains.damping[j] * input.qdot[j];
         }
         // The same over u.
         rows_over_u(

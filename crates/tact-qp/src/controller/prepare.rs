@@ -3,8 +3,9 @@
 //!
 //! Every check happens before anything is solved, so that a bad input gives the fallback torque
 //! and never a half-solved one: non-finite values give [`FallbackKind::NonFiniteInput`],
-//! inconsistent ones (an empty box, a non-positive step, an M or W_T that is not symmetric
-//! positive definite, a bad barrier) [`FallbackKind::InvalidInput`].
+//! inconsistent ones (buffers of the wrong size, an M or W_T that is not symmetric positive
+//! definite, an enabled barrier without a normal) [`FallbackKind::InvalidInput`]. The problem's
+//! constants (limits, step, gains) were checked once, in [`QpController::new`].
 
 use nalgebra::{DMatrix, DVector};
 
@@ -87,9 +88,6 @@ impl QpController {
             return Err(FallbackKind::NonFiniteInput);
         }
         let invalid = FallbackKind::InvalidInput;
-        if !bounds_are_consistent(input, n) {
-            return Err(invalid);
-        }
         if !prep.dynamics.factor(&input.mass, n) {
             return Err(invalid);
         }
@@ -99,18 +97,23 @@ impl QpController {
         {
             return Err(invalid);
         }
-        if prep.scaling.set_box(input, settings.torque_scale) {
+        let problem = &self.problem;
+        if prep.scaling.set_box(problem, input, settings.torque_scale) {
             self.telemetry.rate_limit_relaxed = true;
         }
         prep.scaling
             .set_acceleration_map(&prep.dynamics.mass_inv, &input.bias);
-        prep.hard
-            .set_acceleration_bounds(input, settings.joint_limits, &prep.dynamics.mass_inv);
+        prep.hard.set_acceleration_bounds(
+            problem,
+            input,
+            settings.joint_limits,
+            &prep.dynamics.mass_inv,
+        );
         prep.hard.set_joint_rows(&prep.scaling);
-        if !prep.hard.set_barrier_row(input, &prep.scaling) {
+        if !prep.hard.set_barrier_row(problem, input, &prep.scaling) {
             return Err(invalid);
         }
-        prep.set_objectives(input, settings);
+        prep.set_objectives(problem, input, settings);
         prep.hard.min_violation.iter_mut().for_each(|v| *v = 0.0);
         let candidates = &mut prep.candidates;
         candidates
@@ -143,24 +146,15 @@ impl Dynamics {
     }
 }
 
-/// Every value the cycle reads is finite; limits may be infinite but not NaN; the barrier is
-/// only read when it is enabled.
+/// Every value the cycle reads is finite; the barrier is only read when it is enabled.
 fn is_finite(input: &CycleInput) -> bool {
     let finite = |v: &DVector<f64>| v.iter().all(|x| x.is_finite());
     let finite_matrix = |v: &DMatrix<f64>| v.iter().all(|x| x.is_finite());
-    let not_nan = |v: &DVector<f64>| v.iter().all(|x| !x.is_nan());
-    let state = input.dt.is_finite()
-        && finite_matrix(&input.mass)
+    let state = finite_matrix(&input.mass)
         && finite(&input.bias)
         && finite(&input.q)
         && finite(&input.qdot)
         && finite(&input.tau_prev)
-        && not_nan(&input.tau_min)
-        && not_nan(&input.tau_max)
-        && not_nan(&input.dtau_max)
-        && not_nan(&input.q_min)
-        && not_nan(&input.q_max)
-        && not_nan(&input.qdot_max)
         && finite_matrix(&input.task.jacobian)
         && finite(&input.task.jdot_qdot)
         && finite(&input.task.acc_des)
@@ -170,37 +164,9 @@ fn is_finite(input: &CycleInput) -> bool {
         && finite(&input.safety.acc_des)
         && finite(&input.safety.direction)
         && input.safety.activity.is_finite()
-        && finite(&input.posture.q_rest)
-        && finite(&input.posture.stiffness)
-        && finite(&input.posture.damping);
+        && finite(&input.posture.q_rest);
     let b = &input.barrier;
-    let barrier = !b.enabled
-        || (b.distance.is_finite()
-            && finite(&b.normal)
-            && b.d_min.is_finite()
-            && b.k0.is_finite()
-            && b.k1.is_finite()
-            && finite(&b.head_velocity));
+    let barrier =
+        !b.enabled || (b.distance.is_finite() && finite(&b.normal) && finite(&b.head_velocity));
     state && barrier
-}
-
-/// A positive step, non-empty torque and position ranges, non-negative speed and rate limits.
-fn bounds_are_consistent(input: &CycleInput, n: usize) -> bool {
-    if input.dt <= 0.0 {
-        return false;
-    }
-    for i in 0..n {
-        let (tmin, tmax) = (input.tau_min[i], input.tau_max[i]);
-        let (qmin, qmax) = (input.q_min[i], input.q_max[i]);
-        if tmin == f64::INFINITY || tmax == f64::NEG_INFINITY || tmin > tmax {
-            return false;
-        }
-        if qmin == f64::INFINITY || qmax == f64::NEG_INFINITY || qmin > qmax {
-            return false;
-        }
-        if input.qdot_max[i] < 0.0 || input.dtau_max[i] < 0.0 {
-            return false;
-        }
-    }
-    true
 }

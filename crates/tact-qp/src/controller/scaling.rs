@@ -10,6 +10,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::QpController;
 use crate::input::CycleInput;
+use crate::problem::QpProblem;
 
 /// The box and the maps between τ, u and q̈.
 pub(super) struct Scaling {
@@ -43,13 +44,19 @@ impl Scaling {
         }
     }
 
-    /// Sets the box and the scaling from the torque and rate limits; true when the two boxes do
-    /// not meet (τ_prev outside the torque box by more than Δτ_max) and the torque box won.
-    pub(super) fn set_box(&mut self, input: &CycleInput, torque_scale: f64) -> bool {
+    /// Sets the box and the scaling from the torque and rate limits (Δτ_max = τ̇_max·dt); true
+    /// when the two boxes do not meet (τ_prev outside the torque box by more than Δτ_max) and the
+    /// torque box won.
+    pub(super) fn set_box(
+        &mut self,
+        problem: &QpProblem,
+        input: &CycleInput,
+        torque_scale: f64,
+    ) -> bool {
         let mut relaxed = false;
         for i in 0..self.centre.len() {
-            let (tmin, tmax) = (input.tau_min[i], input.tau_max[i]);
-            let (tp, d) = (input.tau_prev[i], input.dtau_max[i]);
+            let (tmin, tmax) = (problem.tau_min[i], problem.tau_max[i]);
+            let (tp, d) = (input.tau_prev[i], problem.dtau_max(i));
             let (mut lo, mut hi) = (tmin.max(tp - d), tmax.min(tp + d));
             if lo > hi {
                 // The torque limit is the actuator's; the rate limit only smooths.

@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
-use tact_qp::CycleInput;
+use tact_qp::{CycleInput, QpProblem};
 
 /// WAM 7-DOF figures (shared/reference/wam7-parameters.md): armature, link diag(M) at q = 0,
 /// continuous torque limits, joint ranges, OWD speed limits, gravity torque scale.
@@ -29,7 +29,7 @@ pub struct Scenario {
     pub p_user: f64,
     /// Probability that a joint starts near a position limit moving towards it.
     pub p_near_limit: f64,
-    /// Torque-rate limit per cycle as a fraction of the torque limit.
+    /// Torque-rate limit per 1 ms cycle as a fraction of the torque limit.
     pub rate_fraction: f64,
     /// Spread of the previous torque around h, as a fraction of the torque limit.
     pub prev_spread: f64,
@@ -64,6 +64,46 @@ impl Scenario {
             barrier: false,
         }
     }
+}
+
+/// The problem of a scenario's states: the WAM's torque, position and speed limits, 1 kHz, the
+/// scenario's rate limit, the posture gains 25 and 10, the barrier's defaults (d_min 0.15 m,
+/// k0 100, k1 20).
+pub fn problem(sc: &Scenario, n: usize) -> QpProblem {
+    let mut p = QpProblem::new(n, sc.task_dim);
+    p.dt = 1e-3;
+    for i in 0..n {
+        let lim = w7(&TAU_MAX, i);
+        p.tau_min[i] = -lim;
+        p.tau_max[i] = lim;
+        p.tau_rate_max[i] = sc.rate_fraction * lim / p.dt;
+        p.q_min[i] = w7(&Q_MIN, i);
+        p.q_max[i] = w7(&Q_MAX, i);
+        p.qdot_max[i] = w7(&QD_MAX, i);
+        p.posture.stiffness[i] = 25.0;
+        p.posture.damping[i] = 10.0;
+    }
+    p.barrier.d_min = 0.15;
+    p.barrier.k0 = 100.0;
+    p.barrier.k1 = 20.0;
+    p
+}
+
+/// The problem of [`record`]'s closed loop: the WAM's torque and position limits, speed limits of
+/// 2 rad/s, a rate limit of 0.1 of the torque limit per 1 ms cycle.
+pub fn record_problem(n: usize, mt: usize) -> QpProblem {
+    let mut p = QpProblem::new(n, mt);
+    p.dt = 1e-3;
+    for i in 0..n {
+        let lim = w7(&TAU_MAX, i);
+        p.tau_min[i] = -lim;
+        p.tau_max[i] = lim;
+        p.tau_rate_max[i] = 0.1 * lim / p.dt;
+        p.q_min[i] = w7(&Q_MIN, i);
+        p.q_max[i] = w7(&Q_MAX, i);
+        p.qdot_max[i] = 2.0;
+    }
+    p
 }
 
 pub fn rng(seed: u64) -> StdRng {
@@ -111,22 +151,15 @@ pub fn random_mass(r: &mut StdRng, n: usize) -> DMatrix<f64> {
     (&m + m.transpose()) * 0.5
 }
 
-/// Fills `inp` with a random state of the scenario.
+/// Fills `inp` with a random state of the scenario (its limits are [`problem`]'s).
 pub fn fill(r: &mut StdRng, inp: &mut CycleInput, sc: &Scenario) {
     let n = inp.n();
     let mt = inp.task_dim();
-    inp.dt = 1e-3;
     inp.mass.copy_from(&random_mass(r, n));
     for i in 0..n {
         let lim = w7(&TAU_MAX, i);
         inp.bias[i] = w7(&GRAVITY, i) * (2.0 * r.random::<f64>() - 1.0);
-        inp.tau_min[i] = -lim;
-        inp.tau_max[i] = lim;
-        inp.dtau_max[i] = sc.rate_fraction * lim;
-        inp.q_min[i] = w7(&Q_MIN, i);
-        inp.q_max[i] = w7(&Q_MAX, i);
-        inp.qdot_max[i] = w7(&QD_MAX, i);
-        let (qmin, qmax, vmax) = (inp.q_min[i], inp.q_max[i], inp.qdot_max[i]);
+        let (qmin, qmax, vmax) = (w7(&Q_MIN, i), w7(&Q_MAX, i), w7(&QD_MAX, i));
         if r.random::<f64>() < sc.p_near_limit {
             // Near a limit, moving towards it.
             let up = r.random::<bool>();
@@ -147,8 +180,6 @@ pub fn fill(r: &mut StdRng, inp: &mut CycleInput, sc: &Scenario) {
         inp.tau_prev[i] = tp.clamp(-lim, lim);
         inp.tau_fallback[i] = inp.bias[i] + 0.5 * sc.prev_spread * lim * normal(r);
         inp.posture.q_rest[i] = qmin + (qmax - qmin) * (0.2 + 0.6 * r.random::<f64>());
-        inp.posture.stiffness[i] = 25.0;
-        inp.posture.damping[i] = 10.0;
     }
     for i in 0..mt {
         let scale = if i < 3 { 0.5 } else { 1.0 };
@@ -185,9 +216,6 @@ pub fn fill(r: &mut StdRng, inp: &mut CycleInput, sc: &Scenario) {
     }
     inp.barrier.enabled = sc.barrier;
     inp.barrier.distance = 0.1 + 0.9 * r.random::<f64>();
-    inp.barrier.d_min = 0.15;
-    inp.barrier.k0 = 100.0;
-    inp.barrier.k1 = 20.0;
 }
 
 /// q̈ = M⁻¹(τ − h).
@@ -200,37 +228,45 @@ pub fn qdd(inp: &CycleInput, tau: &DVector<f64>) -> DVector<f64> {
 }
 
 /// Largest violation of the next-step joint limits [rad/s² of q̈] by a torque.
-pub fn joint_limit_violation(inp: &CycleInput, tau: &DVector<f64>) -> f64 {
+pub fn joint_limit_violation(p: &QpProblem, inp: &CycleInput, tau: &DVector<f64>) -> f64 {
     let a = qdd(inp, tau);
-    let dt = inp.dt;
+    let dt = p.dt;
     let mut worst: f64 = 0.0;
     for i in 0..inp.n() {
         let v = inp.qdot[i] + a[i] * dt;
         let q = inp.q[i] + v * dt;
-        worst = worst.max((v.abs() - inp.qdot_max[i]) / dt);
-        worst = worst.max((q - inp.q_max[i]) / (dt * dt));
-        worst = worst.max((inp.q_min[i] - q) / (dt * dt));
+        worst = worst.max((v.abs() - p.qdot_max[i]) / dt);
+        worst = worst.max((q - p.q_max[i]) / (dt * dt));
+        worst = worst.max((p.q_min[i] - q) / (dt * dt));
     }
     worst
 }
 
 /// Barrier value ḧ + k1 ḣ + k0 h (must be ≥ 0).
-pub fn barrier_value(inp: &CycleInput, tau: &DVector<f64>) -> f64 {
+pub fn barrier_value(p: &QpProblem, inp: &CycleInput, tau: &DVector<f64>) -> f64 {
     let a = qdd(inp, tau);
-    let b = &inp.barrier;
+    let (b, g) = (&inp.barrier, &p.barrier);
     let nrm = &b.normal / b.normal.norm();
     let jo = &inp.safety.jacobian;
     let hdot = nrm.dot(&(jo * &inp.qdot - &b.head_velocity));
     let hdd = nrm.dot(&(jo * &a + &inp.safety.jdot_qdot));
-    hdd + b.k1 * hdot + b.k0 * (b.distance - b.d_min)
+    hdd + g.k1 * hdot + g.k0 * (b.distance - g.d_min)
+}
+
+/// The torque box ∩ rate box of joint `i` [N·m].
+pub fn torque_box(p: &QpProblem, inp: &CycleInput, i: usize) -> (f64, f64) {
+    let d = p.dtau_max(i);
+    (
+        p.tau_min[i].max(inp.tau_prev[i] - d),
+        p.tau_max[i].min(inp.tau_prev[i] + d),
+    )
 }
 
 /// Largest violation of the torque box ∩ rate box [N·m].
-pub fn box_violation(inp: &CycleInput, tau: &DVector<f64>) -> f64 {
+pub fn box_violation(p: &QpProblem, inp: &CycleInput, tau: &DVector<f64>) -> f64 {
     let mut worst: f64 = 0.0;
     for i in 0..inp.n() {
-        let lo = inp.tau_min[i].max(inp.tau_prev[i] - inp.dtau_max[i]);
-        let hi = inp.tau_max[i].min(inp.tau_prev[i] + inp.dtau_max[i]);
+        let (lo, hi) = torque_box(p, inp, i);
         worst = worst.max(lo - tau[i]).max(tau[i] - hi);
     }
     worst
@@ -341,9 +377,10 @@ impl SynthModel {
     }
 }
 
-/// Runs `steps` cycles of a closed loop (dt = 1 ms) on a synthetic model with `ctrl`, tracking
-/// a smooth task reference, with a user passing by (activity peaking mid-run) and, if asked,
-/// the barrier on; returns every cycle's input.
+/// Runs `steps` cycles of a closed loop on a synthetic model with `ctrl` (built with
+/// [`record_problem`], or any problem of the same dimensions: the step is the problem's),
+/// tracking a smooth task reference, with a user passing by (activity peaking mid-run) and, if
+/// asked, the barrier on; returns every cycle's input.
 pub fn record(
     seed: u64,
     steps: usize,
@@ -354,17 +391,10 @@ pub fn record(
     let (n, mt) = (ctrl.n(), ctrl.task_dim());
     let model = SynthModel::new(&mut r, n, mt);
     let mut inp = CycleInput::new(n, mt);
-    let dt = 1e-3;
-    inp.dt = dt;
+    let dt = ctrl.problem().dt;
     for i in 0..n {
-        let lim = w7(&TAU_MAX, i);
-        inp.tau_min[i] = -lim;
-        inp.tau_max[i] = lim;
-        inp.dtau_max[i] = 0.1 * lim;
-        inp.q_min[i] = w7(&Q_MIN, i);
-        inp.q_max[i] = w7(&Q_MAX, i);
-        inp.qdot_max[i] = 2.0;
-        inp.q[i] = inp.q_min[i] + (inp.q_max[i] - inp.q_min[i]) * (0.3 + 0.4 * r.random::<f64>());
+        let (qmin, qmax) = (w7(&Q_MIN, i), w7(&Q_MAX, i));
+        inp.q[i] = qmin + (qmax - qmin) * (0.3 + 0.4 * r.random::<f64>());
         inp.posture.q_rest[i] = inp.q[i];
     }
     model.fill_model(&mut inp);
