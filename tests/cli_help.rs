@@ -42,6 +42,7 @@ fn every_subcommand_has_help() {
         "--seed",
         "--model",
         "--latency",
+        "--rate",
         "--out",
         "tray:",
         "ironing:",
@@ -64,6 +65,7 @@ fn every_subcommand_has_help() {
         "--barrier",
         "--shard",
         "--jobs",
+        "--rate",
         "--out",
     ] {
         assert!(study.contains(flag), "study --help lacks {flag}: {study}");

@@ -140,6 +140,49 @@ fn scenario_flags_override_the_preset() {
     assert!(m["min_head_distance_m"].as_f64().unwrap() > 1.0, "{m}");
 }
 
+/// `--rate`: the controller and MuJoCo step at 1/HZ, recorded in metrics.json; the default is 1 kHz.
+#[test]
+fn simulate_at_another_control_rate() {
+    let dir = out_dir("rate");
+    let o = tact(&[
+        "simulate",
+        "--task",
+        "tray",
+        "--controller",
+        "qp-strict",
+        "--scenario",
+        "none",
+        "--rate",
+        "500",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    check_run(&dir, "qp-strict", "none");
+    let m = metrics(&dir);
+    assert_eq!(m["rate_hz"], 500.0);
+    let steps = m["steps"].as_f64().unwrap();
+    let simulated = m["simulated_s"].as_f64().unwrap();
+    assert!((simulated - steps * 0.002).abs() < 1e-9, "{m}");
+    assert!(m["completion_time_s"].as_f64().is_some(), "{m}");
+    assert!(text(&o).contains("500 Hz"), "{}", text(&o));
+    // The default.
+    let dir = out_dir("rate_default");
+    let o = tact(&[
+        "simulate",
+        "--task",
+        "tray",
+        "--controller",
+        "superposition",
+        "--scenario",
+        "none",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(metrics(&dir)["rate_hz"], 1000.0);
+}
+
 #[test]
 fn simulate_from_a_learned_model_file() {
     let dir = out_dir("model");
@@ -312,6 +355,13 @@ fn bad_names_and_values_list_the_valid_ones() {
         &["--latency", "5"],
         &["[0, 1]"],
     );
+    for rate in ["0", "-1000", "50", "20000", "fast"] {
+        run(
+            base("tray", "superposition", "none"),
+            &["--rate", rate],
+            &["[100, 10000]", "1000"],
+        );
+    }
     run(
         base("tray", "superposition", "none"),
         &["--barrier"],

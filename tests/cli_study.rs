@@ -278,6 +278,66 @@ fn study_of_both_modes() {
     );
 }
 
+/// `--rate`: every run at 1/HZ, the rate in study.json; shards of studies at different rates do not
+/// merge.
+#[test]
+fn study_at_another_control_rate() {
+    let dir = out_dir("rate");
+    let o = tact(&[
+        "study",
+        "--tasks",
+        "tray",
+        "--controllers",
+        "superposition",
+        "--scenarios",
+        "none",
+        "--rate",
+        "500",
+        "--out",
+        s(&dir),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let info: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("study.json")).unwrap()).unwrap();
+    assert_eq!(info["rate_hz"], 500.0);
+    let (header, rows) = runs(&dir);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let steps: f64 = rows[0][col("steps")].parse().unwrap();
+    let simulated: f64 = rows[0][col("simulated_s")].parse().unwrap();
+    assert!((simulated - steps * 0.002).abs() < 1e-9);
+    assert!(
+        std::fs::read_to_string(dir.join("summary.md"))
+            .unwrap()
+            .contains("--rate 500")
+    );
+    let other = out_dir("rate_1000");
+    let o = tact(&[
+        "study",
+        "--tasks",
+        "tray",
+        "--controllers",
+        "superposition",
+        "--scenarios",
+        "none",
+        "--shard",
+        "0/1",
+        "--out",
+        s(&other),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    fails_with(
+        &[
+            "study",
+            "merge",
+            s(&dir),
+            s(&other),
+            "--out",
+            s(&out_dir("rate_merged")),
+        ],
+        &["different studies", "rate"],
+    );
+}
+
 #[test]
 fn bad_study_arguments_list_the_valid_values() {
     let out = out_dir("never");

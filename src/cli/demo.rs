@@ -11,6 +11,7 @@ use clap::Args;
 use tact::robot::wam;
 use tact::sim::controllers::ControllerKind;
 use tact::sim::mocap::MocapSettings;
+use tact::sim::run::DEFAULT_RATE;
 use tact::sim::scenario::Scenario;
 
 use crate::cli::simulate::{TaskName, scenario_preset};
@@ -149,7 +150,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         },
     ];
     let all_jobs = demo_jobs(&wanted, &seeds)?;
-    let setups = engine::learn_tasks(&all_jobs, threads)?;
+    let setups = engine::learn_tasks(&all_jobs, threads, DEFAULT_RATE)?;
     println!(
         "\nclosed loop: learned the tray (6 states) and ironing (8 states) tasks from 7 synthetic \
          demonstrations per seed ({} seed{}) in {:.2} s",
@@ -198,6 +199,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         seeds: seeds.clone(),
         latency_s: MocapSettings::default().latency,
         push_force_n: None,
+        rate_hz: DEFAULT_RATE,
         jobs_total: jobs.len(),
         shard: None,
     };

@@ -1,5 +1,5 @@
-//! `tact simulate`: one closed-loop run of a task under a controller and a scenario, in MuJoCo at 1 kHz
-//! (SPEC.md section 5). It runs the undisturbed `none` run of the same task, controller and seed first
+//! `tact simulate`: one closed-loop run of a task under a controller and a scenario, in MuJoCo at the
+//! control rate (`--rate`, 1 kHz by default; SPEC.md section 5). It runs the undisturbed `none` run of the same task, controller and seed first
 //! (the scenario places the head relative to its path, and `max_deviation_m` is measured from it), then
 //! the scenario, and writes `metrics.json` and the per-step `log.csv`.
 use std::fs;
@@ -16,7 +16,7 @@ use tact::robot::RobotModel;
 use tact::sim::controllers::{ControllerKind, ControllerOptions, build_controller};
 use tact::sim::metrics::Metrics;
 use tact::sim::mocap::MocapSettings;
-use tact::sim::run::{RunResult, RunSettings, TaskSetup, run_in_scene};
+use tact::sim::run::{DEFAULT_RATE, RATES, RunResult, RunSettings, TaskSetup, run_in_scene};
 use tact::sim::scenario::{Gaze, PushDirection, SCENARIO_NAMES, Scenario, ScenarioPlan};
 use tact::sim::scene::{Scene, build_scene};
 use tact::skill::{SkillModel, Task};
@@ -232,6 +232,18 @@ pub fn parse_latency(s: &str) -> Result<f64, String> {
     }
 }
 
+/// `--rate`: a control rate in Hz within tact-sim's range, [100, 10000].
+pub fn parse_rate(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if RATES.contains(&v) => Ok(v),
+        _ => Err(format!(
+            "`{s}` is not a control rate in Hz in [{}, {}] (the default is {DEFAULT_RATE})",
+            RATES.start(),
+            RATES.end()
+        )),
+    }
+}
+
 #[derive(Args)]
 pub struct SimulateArgs {
     /// The task.
@@ -258,6 +270,10 @@ pub struct SimulateArgs {
     #[arg(long, default_value_t = MocapSettings::default().latency, allow_negative_numbers = true,
           value_parser = parse_latency)]
     pub latency: f64,
+    /// Control rate [Hz], in [100, 10000]: the controller's period and MuJoCo's step are both 1/HZ.
+    #[arg(long, value_name = "HZ", default_value_t = DEFAULT_RATE, allow_negative_numbers = true,
+          value_parser = parse_rate)]
+    pub rate: f64,
     /// Output folder: metrics.json and log.csv.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -268,14 +284,16 @@ pub fn wam() -> anyhow::Result<Arc<RobotModel>> {
     Ok(Arc::new(tact::robot::wam::model()?))
 }
 
-/// The task learned from 7 synthetic demonstrations of `seed`, or from `model`.
+/// The task learned from 7 synthetic demonstrations of `seed`, or from `model`, controlled and simulated
+/// at `rate` Hz.
 pub fn task_setup(
     robot: &Arc<RobotModel>,
     task: TaskName,
     seed: u64,
     model: Option<&Path>,
+    rate: f64,
 ) -> anyhow::Result<TaskSetup> {
-    Ok(match model {
+    let setup = match model {
         None => TaskSetup::synthetic(Arc::clone(robot), task.task(), 7, seed)
             .with_context(|| format!("learning the {} task (seed {seed})", task.name()))?,
         Some(path) => {
@@ -284,7 +302,8 @@ pub fn task_setup(
             TaskSetup::from_skill(Arc::clone(robot), task.task(), Arc::new(skill))
                 .with_context(|| format!("placing the skill {} on the WAM", path.display()))?
         }
-    })
+    };
+    Ok(setup.with_rate(rate)?)
 }
 
 /// The scene of a task.
@@ -377,6 +396,8 @@ struct MetricsFile<'a> {
     /// The skill file, or `null` for 7 synthetic demonstrations of `seed`.
     model: Option<String>,
     latency_s: f64,
+    /// The control rate [Hz]: the controller's period and MuJoCo's step are 1/rate.
+    rate_hz: f64,
     nominal_duration_s: f64,
     simulated_s: f64,
     wall_s: f64,
@@ -452,7 +473,13 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         bail!("--barrier applies to the mode (b) controllers only: qp-strict, qp-weighted");
     }
     let robot = wam()?;
-    let setup = task_setup(&robot, args.task, args.seed, args.model.as_deref())?;
+    let setup = task_setup(
+        &robot,
+        args.task,
+        args.seed,
+        args.model.as_deref(),
+        args.rate,
+    )?;
     let scene = task_scene(&setup)?;
     let settings = RunSettings {
         mocap: MocapSettings {
@@ -481,6 +508,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         seed: args.seed,
         model: args.model.as_ref().map(|p| p.display().to_string()),
         latency_s: args.latency,
+        rate_hz: args.rate,
         nominal_duration_s: setup.duration(),
         simulated_s: simulated,
         wall_s: pair.wall_s,
@@ -494,10 +522,11 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     write_log(&args.out.join("log.csv"), &pair.run)?;
 
     println!(
-        "{} / {label} / {} (seed {}): {:.2} s simulated in {:.2} s wall ({:.0}x real time)",
+        "{} / {label} / {} (seed {}, {} Hz): {:.2} s simulated in {:.2} s wall ({:.0}x real time)",
         args.task.name(),
         args.scenario,
         args.seed,
+        args.rate,
         simulated,
         pair.wall_s,
         file.real_time_factor

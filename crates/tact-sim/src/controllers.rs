@@ -51,10 +51,12 @@ pub struct ControllerOptions {
     pub solver_time_limit: Option<f64>,
 }
 
-/// The shared parameters for a task: the controlled point is the task's (the tray, the iron's sole).
+/// The shared parameters for a task: the controlled point is the task's (the tray, the iron's sole), the
+/// control period the scene's step ([`TaskSetup::set_rate`]).
 pub fn task_params(setup: &TaskSetup) -> ControllerParams {
     ControllerParams {
         tool_point: setup.tool_point,
+        control_period: setup.scene.timestep,
         ..ControllerParams::default()
     }
 }

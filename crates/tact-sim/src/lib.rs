@@ -1,6 +1,6 @@
 //! Closed-loop validation in MuJoCo (SPEC.md section 5): the simulated robot, built from the same
 //! `models/wam7.urdf` that the project's own dynamics read, its scene, the scenarios, the closed loop at
-//! 1 kHz and the metrics of a run.
+//! its control rate (1 kHz by default; MuJoCo steps once per control cycle) and the metrics of a run.
 //!
 //! | module | concept |
 //! | --- | --- |
@@ -8,7 +8,7 @@
 //! | [`scene`] | table, task object, the user's head (mocap), torque motors |
 //! | [`mocap`] | head poses at 30 Hz with latency, jitter and dropouts |
 //! | [`scenario`] | `none`, `intrude` and its presets, `walk-through`, `push`, `tracking-dropout` |
-//! | [`run`] | the closed loop |
+//! | [`run`] | the closed loop, its control rate |
 //! | [`metrics`] | `metrics.json` |
 //! | [`hold`] | gravity compensation alone, the first check |
 //!

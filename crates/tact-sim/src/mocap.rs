@@ -1,6 +1,6 @@
 //! Head poses as a motion-capture system delivers them: sampled at ~30 Hz with jitter, delivered after a
-//! latency, and lost during dropouts. The controller runs at 1 kHz and sees a sample only in the cycle
-//! it arrives.
+//! latency, and lost during dropouts. The controller runs at its control rate (1 kHz by default) and
+//! sees a sample only in the cycle it arrives.
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 use tact_risk::{HeadPose, HeadSample};

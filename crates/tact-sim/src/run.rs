@@ -1,5 +1,5 @@
-//! The closed loop: the controller at 1 kHz on the simulated robot, head poses through the motion
-//! capture, and the metrics of a run.
+//! The closed loop: the controller at its control rate (1 kHz by default, [`TaskSetup::set_rate`]) on
+//! the simulated robot, head poses through the motion capture, and the metrics of a run.
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -15,12 +15,23 @@ use crate::robot::SimError;
 use crate::scenario::ScenarioPlan;
 use crate::scene::{IRON_SOLE_OFFSET, Scene, SceneSpec, TaskObject, build_scene};
 
+/// The control rates a run accepts [Hz]. Above 10 kHz a run costs more than it shows; below 100 Hz the
+/// 30 Hz motion capture is no longer several cycles apart and the wrist's orientation loop comes close to
+/// the step's stability limit.
+pub const RATES: std::ops::RangeInclusive<f64> = 100.0..=10_000.0;
+
+/// The default control rate [Hz]: the WAM's 1 kHz.
+pub const DEFAULT_RATE: f64 = 1000.0;
+
 /// A task ready to run: its learned skill, the scene and the start configuration.
 #[derive(Debug, Clone)]
 pub struct TaskSetup {
     pub task: Task,
     pub skill: Arc<SkillModel>,
     pub robot: Arc<RobotModel>,
+    /// The scene. Its `timestep` is the control period: MuJoCo steps once per control cycle, and the
+    /// controllers built for this set-up ([`crate::controllers::task_params`]) take it as their
+    /// [`tact_control::ControllerParams::control_period`]; set it with [`TaskSetup::set_rate`].
     pub scene: SceneSpec,
     /// The controlled point in the tool frame (the demonstrations' point: the tray's centre, the sole).
     pub tool_point: [f64; 3],
@@ -146,6 +157,31 @@ impl TaskSetup {
     pub fn duration(&self) -> f64 {
         self.skill.duration()
     }
+
+    /// The control rate [Hz], 1 / the control period.
+    pub fn rate(&self) -> f64 {
+        1.0 / self.scene.timestep
+    }
+
+    /// Sets the control rate [Hz]: the one value that sets both MuJoCo's step and the controllers'
+    /// control period, 1/`hz`. Refuses a rate outside [`RATES`].
+    pub fn set_rate(&mut self, hz: f64) -> Result<(), SimError> {
+        if !RATES.contains(&hz) {
+            return Err(SimError::Setup(format!(
+                "a control rate of {hz} Hz is outside {}..={} Hz",
+                RATES.start(),
+                RATES.end()
+            )));
+        }
+        self.scene.timestep = 1.0 / hz;
+        Ok(())
+    }
+
+    /// [`TaskSetup::set_rate`], by value.
+    pub fn with_rate(mut self, hz: f64) -> Result<Self, SimError> {
+        self.set_rate(hz)?;
+        Ok(self)
+    }
 }
 
 /// Settings of a run.
@@ -213,7 +249,8 @@ pub fn run(
     run_in_scene(&scene, setup, controller, plan, reference_path, settings)
 }
 
-/// [`run`] in a scene already built (a study reuses one scene per task).
+/// [`run`] in a scene already built (a study reuses one scene per task) from `setup.scene`: a scene
+/// whose step is not the set-up's control period is refused.
 pub fn run_in_scene(
     scene: &Scene,
     setup: &TaskSetup,
@@ -224,6 +261,14 @@ pub fn run_in_scene(
 ) -> Result<RunResult, SimError> {
     let robot = &*setup.robot;
     let n = robot.dof_count();
+    let dt = setup.scene.timestep;
+    let scene_step = scene.model.ffi().opt.timestep;
+    if scene_step != dt {
+        return Err(SimError::Setup(format!(
+            "the scene steps {scene_step} s, the set-up's control period is {dt} s: build the scene from \
+             the set-up's scene"
+        )));
+    }
     let mut data = scene.model.make_data();
     data.qpos_mut()[..n].copy_from_slice(&setup.q_start);
     data.forward();
@@ -233,7 +278,6 @@ pub fn run_in_scene(
     let mut kin = RobotData::new(robot);
     let duration = setup.duration();
     let phase_duration = setup.skill.phase_duration();
-    let dt = setup.scene.timestep;
     let max_steps =
         ((settings.max_time_factor * duration + settings.settle_time) / dt).ceil() as usize;
     let mut recorder = MetricsRecorder::new(robot, max_steps, reference_path.map(<[_]>::to_vec));

@@ -34,7 +34,8 @@ pub struct SceneSpec {
     pub joint_damping: [f64; 7],
     /// Dry friction of each joint [N·m] (MuJoCo `frictionloss`).
     pub joint_friction: [f64; 7],
-    /// Simulation time step [s].
+    /// Simulation time step [s], the control period: the closed loop runs one control cycle per step
+    /// (set it through [`crate::run::TaskSetup::set_rate`]). Default 0.001 (1 kHz).
     pub timestep: f64,
 }
 

@@ -100,10 +100,11 @@ pub fn probe_controller(controller: ControllerVariant, setup: &TaskSetup) -> any
         .map_err(|e| anyhow!("controller {}: {e}", controller.label()))
 }
 
-/// Learns the task of every (task, seed) of `jobs` once.
+/// Learns the task of every (task, seed) of `jobs` once, to run at `rate` Hz.
 pub fn learn_tasks(
     jobs: &[Job],
     threads: usize,
+    rate: f64,
 ) -> anyhow::Result<BTreeMap<(TaskName, u64), Arc<TaskSetup>>> {
     let robot = wam()?;
     let keys: Vec<(TaskName, u64)> = jobs
@@ -113,7 +114,7 @@ pub fn learn_tasks(
         .into_iter()
         .collect();
     let setups = parallel_map(&keys, threads, None, |&(task, seed)| {
-        task_setup(&robot, task, seed, None).map(Arc::new)
+        task_setup(&robot, task, seed, None, rate).map(Arc::new)
     })?;
     Ok(keys.into_iter().zip(setups).collect())
 }

@@ -17,9 +17,10 @@ use clap::{Args, Subcommand, ValueEnum};
 use serde::{Deserialize, Serialize};
 use tact::sim::controllers::ControllerKind;
 use tact::sim::mocap::MocapSettings;
+use tact::sim::run::DEFAULT_RATE;
 use tact::sim::scenario::Scenario;
 
-use crate::cli::simulate::{TaskName, parse_latency, scenario_names, scenario_preset};
+use crate::cli::simulate::{TaskName, parse_latency, parse_rate, scenario_names, scenario_preset};
 use engine::{ControllerVariant, EngineSettings, ScenarioVariant};
 use table::{RunRecord, Summary};
 
@@ -124,6 +125,11 @@ pub struct StudyRunArgs {
     #[arg(long, default_value_t = MocapSettings::default().latency, allow_negative_numbers = true,
           value_parser = parse_latency)]
     pub latency: f64,
+    /// Control rate [Hz], in [100, 10000], of every run: the controller's period and MuJoCo's step are
+    /// both 1/HZ.
+    #[arg(long, value_name = "HZ", default_value_t = DEFAULT_RATE, allow_negative_numbers = true,
+          value_parser = parse_rate)]
+    pub rate: f64,
     /// Run only the jobs i, i+n, i+2n, … of the job order (0 ≤ i < n), for a cluster; merge the
     /// folders with `tact study merge`.
     #[arg(long, value_name = "i/n", value_parser = parse_shard)]
@@ -155,10 +161,18 @@ pub struct StudyInfo {
     pub seeds: Vec<u64>,
     pub latency_s: f64,
     pub push_force_n: Option<f64>,
+    /// The control rate of every run [Hz] (a study.json written before the rate was a flag ran at
+    /// 1000).
+    #[serde(default = "default_rate")]
+    pub rate_hz: f64,
     /// Jobs of the whole study.
     pub jobs_total: usize,
     /// The shard this folder holds, if it is one.
     pub shard: Option<Shard>,
+}
+
+fn default_rate() -> f64 {
+    DEFAULT_RATE
 }
 
 impl StudyInfo {
@@ -258,12 +272,13 @@ fn run_study(args: &StudyRunArgs) -> anyhow::Result<()> {
         seeds: seeds.clone(),
         latency_s: args.latency,
         push_force_n: args.push_force,
+        rate_hz: args.rate,
         jobs_total: all.len(),
         shard: args.shard,
     };
     let threads = args.jobs.map_or_else(default_jobs, |j| j as usize);
     let started = Instant::now();
-    let setups = engine::learn_tasks(&jobs, threads)?;
+    let setups = engine::learn_tasks(&jobs, threads, args.rate)?;
     if let Some(setup) = setups.values().next() {
         for c in &controllers {
             engine::probe_controller(*c, setup)?;
@@ -323,6 +338,9 @@ fn made_by_study(args: &StudyRunArgs) -> String {
     }
     if let Some(f) = args.push_force {
         s.push_str(&format!(" --push-force {f}"));
+    }
+    if args.rate != DEFAULT_RATE {
+        s.push_str(&format!(" --rate {}", args.rate));
     }
     s
 }
@@ -403,7 +421,7 @@ fn merge(args: &MergeArgs) -> anyhow::Result<()> {
             match &info {
                 Some((first, first_dir)) if !first.same_study(&i) => bail!(
                     "{} and {} come from different studies (their study.json differ in tasks, controllers, \
-                     scenarios, seeds, latency or push force)",
+                     scenarios, seeds, latency, push force or rate)",
                     first_dir.display(),
                     dir.display()
                 ),
@@ -458,6 +476,7 @@ fn merge(args: &MergeArgs) -> anyhow::Result<()> {
             seeds: Vec::new(),
             latency_s: MocapSettings::default().latency,
             push_force_n: None,
+            rate_hz: DEFAULT_RATE,
             jobs_total: records.len(),
             shard: None,
         },
