@@ -12,6 +12,10 @@
 //! 250 Hz; with the table lowered out of reach J7 stays 0.30 rad/s below it). So the ironing's speed
 //! limits are checked against an allowance for contact of 0.4 rad/s, the tray's (free motion) within
 //! 1 % of the limit.
+//!
+//! At 250 Hz mode (a) (no rate limit) chatters against the wrist's effort limits in the ironing: 839
+//! saturated steps, none at 300 Hz and above (`tact_sim::run::RATES`); its torque still meets the limits
+//! (it is clamped) and the claims still hold.
 use std::sync::Arc;
 
 use tact::control::{
@@ -201,9 +205,10 @@ fn completes(what: &str, m: &Metrics) -> f64 {
         .completion_time_s
         .unwrap_or_else(|| panic!("{what} did not complete"));
     println!(
-        "  {what}: completes at {t:.3} s, final error {:.1} mm, peak torque {:.1} N·m",
+        "  {what}: completes at {t:.3} s, final error {:.1} mm, peak torque {:.1} N·m, {} saturated steps",
         m.final_error_m * 1e3,
-        m.peak_torque_nm
+        m.peak_torque_nm,
+        m.saturated_steps
     );
     t
 }

@@ -82,8 +82,8 @@ impl Default for Telemetry {
     }
 }
 
-/// A torque controller called every cycle (1 kHz). Implementations never allocate in [`Self::step`]
-/// and never output a non-finite torque.
+/// A torque controller called every cycle ([`crate::ControllerParams::control_period`] apart, 1 ms by
+/// default). Implementations never allocate in [`Self::step`] and never output a non-finite torque.
 pub trait Controller {
     /// A short name of the mode, e.g. `superposition`.
     fn mode(&self) -> &'static str;

@@ -116,9 +116,9 @@ impl QpProblem {
     }
 
     /// The torque-rate limit per cycle of joint `i`, Δτ_max = τ̇_max·dt [N·m] (+∞ where the rate
-    /// is unlimited).
+    /// is unlimited; NaN for a joint i ≥ n).
     pub fn dtau_max(&self, i: usize) -> f64 {
-        let rate = self.tau_rate_max[i];
+        let rate = self.tau_rate_max.get(i).copied().unwrap_or(f64::NAN);
         if rate == f64::INFINITY {
             f64::INFINITY
         } else {

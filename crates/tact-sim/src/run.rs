@@ -15,9 +15,12 @@ use crate::robot::SimError;
 use crate::scenario::ScenarioPlan;
 use crate::scene::{IRON_SOLE_OFFSET, Scene, SceneSpec, TaskObject, build_scene};
 
-/// The control rates a run accepts [Hz]. Above 10 kHz a run costs more than it shows; below 100 Hz the
-/// 30 Hz motion capture is no longer several cycles apart and the wrist's orientation loop comes close to
-/// the step's stability limit.
+/// The control rates a run accepts [Hz]. Measured on the undisturbed tasks (seed 1): from 300 Hz up both
+/// modes run as at 1 kHz; at 250 Hz and below mode (a)'s torque chatters against the wrist's effort limits
+/// in the ironing (839 saturated steps at 250 Hz, none at 300 Hz; at 100 Hz the iron ends 54 mm from its
+/// goal, against 3 mm at 1 kHz), while rate-limited mode (b) does not saturate. Below 100 Hz the 30 Hz
+/// motion capture would no longer be several cycles apart; above 10 kHz a run costs more than it shows
+/// (mode (b) runs at 4 times real time there).
 pub const RATES: std::ops::RangeInclusive<f64> = 100.0..=10_000.0;
 
 /// The default control rate [Hz]: the WAM's 1 kHz.

@@ -45,11 +45,7 @@ pub(super) fn safe_torque(
         }
         let mut t = base.max(tmin).min(tmax);
         let tp = get(&input.tau_prev, i);
-        let d = if i < problem.tau_rate_max.len() {
-            problem.dtau_max(i)
-        } else {
-            f64::NAN
-        };
+        let d = problem.dtau_max(i);
         if tp.is_finite() && d >= 0.0 {
             let lo = tmin.max(tp - d);
             let hi = tmax.min(tp + d);
