@@ -16,14 +16,14 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    // Skill commands (SPEC.md section 1): learn, reproduce, demos.
+    // Skill commands (docs/method.md §1): learn, reproduce, demos.
     /// Learn attractors, residual covariances and stiffness matrices from demonstrations (CSV -> JSON).
     Learn(cli::skill::LearnArgs),
     /// Reproduce a learned skill kinematically, or stochastically with attractors drawn from N(μ_i, Σ_i).
     Reproduce(cli::skill::ReproduceArgs),
     /// Generate synthetic demonstrations of the paper's tray or ironing task.
     Demos(cli::skill::DemosArgs),
-    // Simulation commands (SPEC.md section 5).
+    // Simulation commands (docs/method.md §6).
     /// Regenerate every figure of the paper, and one new, as SVG and PNG (papers/calinon2010/figures).
     Figures(cli::figures::FiguresArgs),
     /// Run one task under a controller and a scenario in MuJoCo; write metrics.json and log.csv.

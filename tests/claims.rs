@@ -1,4 +1,4 @@
-//! The paper's claims (SPEC.md section 6, claims 1-7) on the simulated WAM in closed loop at 1 kHz,
+//! The paper's claims (docs/method.md §7, claims 1-7) on the simulated WAM in closed loop at 1 kHz,
 //! under each control mode. Every test prints its numbers and states its margin next to the value it
 //! checks; the margins are what the claims say (issue 11), not fitted per mode. Every mode (b) run is
 //! checked to have been in charge: no cycle fell back to mode (a)'s torque.

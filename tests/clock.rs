@@ -30,15 +30,14 @@ fn an_undisturbed_movement_takes_the_demonstrations_mean_duration() {
     for task in [Task::Tray, Task::Ironing] {
         let setup = TaskSetup::synthetic(Arc::clone(&robot), task, 7, 3).unwrap();
         let duration = setup.duration();
-        let mut cases = vec![
+        for (rate, kind) in [
             (1000.0, ControllerKind::Superposition),
             (1000.0, ControllerKind::QpStrict),
-        ];
-        // Mode (b)'s QP still assumes a 1 ms period (issue 12); mode (a) has no period of its own.
-        cases.push((500.0, ControllerKind::Superposition));
-        for (rate, kind) in cases {
+            (500.0, ControllerKind::Superposition),
+            (500.0, ControllerKind::QpStrict),
+        ] {
             let mut s = setup.clone();
-            s.scene.timestep = 1.0 / rate;
+            s.set_rate(rate).unwrap();
             let took = completion(&s, kind);
             println!(
                 "{task:?}, {} at {rate} Hz: completes after {took:.4} s, the demonstrations' mean duration {duration:.4} s ({:+.3} %)",

@@ -1,5 +1,5 @@
 //! `tact simulate`: one closed-loop run of a task under a controller and a scenario, in MuJoCo at the
-//! control rate (`--rate`, 1 kHz by default; SPEC.md section 5). It runs the undisturbed `none` run of the same task, controller and seed first
+//! control rate (`--rate`, 1 kHz by default; docs/method.md §6). It runs the undisturbed `none` run of the same task, controller and seed first
 //! (the scenario places the head relative to its path, and `max_deviation_m` is measured from it), then
 //! the scenario, and writes `metrics.json` and the per-step `log.csv`.
 use std::fs;

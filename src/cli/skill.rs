@@ -1,4 +1,4 @@
-//! `tact learn`, `tact reproduce`, `tact demos`: the skill commands (SPEC.md section 1).
+//! `tact learn`, `tact reproduce`, `tact demos`: the skill commands (docs/method.md §1).
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};

@@ -1,4 +1,4 @@
-//! The controller interface and control mode (a), force superposition (SPEC.md section 3).
+//! The controller interface and control mode (a), force superposition (docs/method.md §3).
 //!
 //! | module | concept |
 //! | --- | --- |

@@ -1,5 +1,5 @@
 //! Control mode (b) on the robot: the learned stiffness and the repulsion posed as prioritised QPs over
-//! joint torques (SPEC.md section 4), solved by [`tact_qp::QpController`] with Clarabel every cycle.
+//! joint torques (docs/method.md §4), solved by [`tact_qp::QpController`] with Clarabel every cycle.
 //!
 //! Each cycle fills the QP input from the shared front end ([`crate::TaskSpace`], the same one mode (a)
 //! uses, whose torque is computed every cycle anyway and is the fallback torque):
@@ -153,7 +153,7 @@ pub enum TaskWeight {
     /// the WAM's sizing).
     #[default]
     Stiffness,
-    /// The learned precision itself, as SPEC.md section 4 level 3 words it: W_K = (Σ̂(t) + ρI)⁻¹/λ_max with
+    /// The learned precision itself, as docs/method.md §4 level 3 words it: W_K = (Σ̂(t) + ρI)⁻¹/λ_max with
     /// ρ the regularisation the skill was learned with (in data units) and λ_max the largest eigenvalue of
     /// any (Σ_i^x + ρI)⁻¹, so W_K ∈ (0, 1] keeps the whole contrast that the demonstrations show (three orders
     /// of magnitude on the synthetic tasks).

@@ -12,7 +12,7 @@
 //! 2. **f_max** is at most half the force capacity F_cap, the smallest over poses and directions of the
 //!    largest force the joints can exert at the controlled point without leaving their effort limits, gravity
 //!    included: the other half is left for gravity changes, the motion and the orientation moment. On the
-//!    WAM F_cap = 67.8 N (the ironing poses, limited by the elbow), so SPEC.md's f_max = 30 N fits.
+//!    WAM F_cap = 67.8 N (the ironing poses, limited by the elbow), so the f_max of docs/method.md §2.3 = 30 N fits.
 //! 3. **κ_max** holds the full repulsion within `hold` (1 cm: half the 2 cm a task must end within):
 //!    κ_max = f_max/(m_T·hold).
 //! 4. **κ_min** lets the full repulsion through by `yield_distance` (15 cm: more than a head's radius and

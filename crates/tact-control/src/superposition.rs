@@ -1,5 +1,5 @@
 //! Control mode (a), exactly as the paper: joint torques from recursive Newton-Euler with external
-//! wrenches, τ = h(q, q̇) + J_T(q)ᵀ F_T + J_O(q)ᵀ F_O (SPEC.md section 3).
+//! wrenches, τ = h(q, q̇) + J_T(q)ᵀ F_T + J_O(q)ᵀ F_O (docs/method.md §3).
 //!
 //! F_T = [m_T x̂̈; M_T] acts at the tool frame's origin; F_O = [f_O; 0] acts at x_O on its link, and is
 //! moved to the link's centre of gravity with its moment (x_O − c) × f_O, so that this RNEA form and

@@ -1,7 +1,7 @@
 //! Fig. 1: the 2-D example, from [`crate::planar`] (a 1 kg point driven by the learned mixture of PD
 //! systems plus the repulsion; no robot). Set up as `crates/tact-figures/tests/fig1.rs` and its example:
 //! [`Fig1Demos::default`] (four synthetic demonstrations of a 1 m arch, loose at the start, tight at the
-//! end, seed 1), six states, SPEC.md's defaults; the head 10 cm to the left of the undisturbed path where
+//! end, seed 1), six states, the defaults of docs/method.md; the head 10 cm to the left of the undisturbed path where
 //! it passes at 20 % ("early") and 80 % ("late") of the movement, watching that point or looking straight
 //! away from it.
 //!

@@ -1,5 +1,5 @@
 //! Fig. 6 left: the risk indicator r = exp(−d²/(2σ_d²)) · exp(−(ω − π)²/(2σ_ω²)) of `tact_risk` with
-//! SPEC.md's defaults (σ_d = 0.25 m, σ_ω = 1 rad), over the head's distance d to the robot and the angle
+//! the defaults of docs/method.md (σ_d = 0.25 m, σ_ω = 1 rad), over the head's distance d to the robot and the angle
 //! ω between its gaze and the direction to the robot (ω = 0: looking at the robot; π: facing away). Left,
 //! a heat map with contours; right, r against d for a few gaze angles. Claim 8.
 use std::f64::consts::PI;
@@ -28,7 +28,7 @@ pub struct RiskData {
 }
 
 impl RiskData {
-    /// The indicator with SPEC.md's defaults and its value at a few points.
+    /// The indicator with the defaults of docs/method.md and its value at a few points.
     pub fn compute() -> Result<Self> {
         let indicator = RiskIndicator::default();
         let p = *indicator.params();

@@ -1,5 +1,5 @@
 //! The paper's Fig. 1 behaviour in 2-D: a point mass driven by the learned mixture of PD systems plus the
-//! human-aware repulsion, with no robot (paper II.B, SPEC.md sections 1, 2 and 6, claims 4 to 6).
+//! human-aware repulsion, with no robot (paper II.B, docs/method.md §1, §2 and §7, claims 4 to 6).
 //!
 //! # The model
 //!
@@ -10,7 +10,7 @@
 //!    t = 0, as in the skill crate's reproduction);
 //! 2. the risk indicator of `tact-risk` gives, from the head pose and x_O = x, the risk r, the repulsion
 //!    f_O = r f_max v/|v| with v = x_O − x_U (from the head to the point) and the phase rate
-//!    α = (1 − r) α_max (SPEC.md section 2);
+//!    α = (1 − r) α_max (docs/method.md §2);
 //! 3. the acceleration is ẍ = x̂̈(t, x, ẋ) + f_O/m, with x̂̈ eq. (1) of the learned
 //!    [`SkillModel`] ([`SkillModel::desired_acceleration_with`], per-state form by default);
 //! 4. semi-implicit Euler, as the skill crate's kinematic reproduction: ẋ += ẍ dt, then x += ẋ dt;
@@ -119,7 +119,7 @@ impl PlanarHead {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum PhaseIntegration {
     /// `tact_risk::PhaseClock`: s ← s·exp(−α dt), t advances by exactly (1 − r)·c·dt, c the skill's
-    /// training scale (default; SPEC.md section 2).
+    /// training scale (default; docs/method.md §2).
     #[default]
     Exact,
     /// `tact_skill::PhaseClock::for_training`: the skill crate's reproduction clock, c·dt per step scaled by
@@ -136,13 +136,13 @@ pub struct PlanarScenario {
     /// the learned stiffnesses ([`fig1_sizing`]: κ_min..κ_max = 200..3000 1/s²) are also N/m, so a full
     /// repulsion (f_max = 30 N) holds the point 1 to 15 cm off its attractor.
     pub mass: f64,
-    /// f_max, in N. Default 30 N (SPEC.md section 2).
+    /// f_max, in N. Default 30 N (docs/method.md §2).
     pub max_force: f64,
-    /// σ_d, standard deviation of the distance Gaussian, in m. Default 0.25 m (SPEC.md section 2).
+    /// σ_d, standard deviation of the distance Gaussian, in m. Default 0.25 m (docs/method.md §2).
     pub sigma_distance: f64,
-    /// σ_ω, standard deviation of the gaze-angle Gaussian, in rad. Default 1.0 rad (SPEC.md section 2).
+    /// σ_ω, standard deviation of the gaze-angle Gaussian, in rad. Default 1.0 rad (docs/method.md §2).
     pub sigma_gaze: f64,
-    /// α_max, in 1/s. Default 2/s, the rate the skill is trained with (SPEC.md section 1).
+    /// α_max, in 1/s. Default 2/s, the rate the skill is trained with (docs/method.md §1).
     pub max_phase_rate: f64,
     /// Length of the run in real time, in s. `None` (default): twice the movement's duration (the phase
     /// time of the model's last state), which leaves room for the slowing near the user. The run has
@@ -601,7 +601,7 @@ pub fn head_beside_path(
 // Fig. 1 model
 // ---------------------------------------------------------------------------------------------------------
 
-/// The planar point's sizing ([`tact_control::sizing`]): its default mass (1 kg) as m_T and SPEC.md's
+/// The planar point's sizing ([`tact_control::sizing`]): its default mass (1 kg) as m_T and docs/method.md's
 /// f_max = 30 N, so κ ∈ [200, 3000] 1/s²: the full repulsion moves the stiffest phase 1 cm and the softest
 /// 15 cm.
 pub fn fig1_sizing() -> tact_control::sizing::TaskSizing {
@@ -609,7 +609,7 @@ pub fn fig1_sizing() -> tact_control::sizing::TaskSizing {
     tact_control::sizing::TaskSizing::from_mass_and_force(s.mass, s.max_force)
 }
 
-/// SPEC.md section 1's defaults with [`FIG1_STATES`] = 6 states and the stiffness range sized to the planar
+/// docs/method.md §1's defaults with [`FIG1_STATES`] = 6 states and the stiffness range sized to the planar
 /// point ([`fig1_sizing`]).
 pub fn fig1_learn_params() -> LearnParams {
     let sizing = fig1_sizing();

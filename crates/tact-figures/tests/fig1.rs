@@ -1,12 +1,12 @@
-//! The paper's Fig. 1 behaviour (SPEC.md section 6, claims 4, 5 and 6) on a 2-D point mass driven by the
+//! The paper's Fig. 1 behaviour (docs/method.md §7, claims 4, 5 and 6) on a 2-D point mass driven by the
 //! learned mixture of PD systems plus the repulsion, with no robot (`tact_figures::planar`).
 //!
 //! # Set-up
 //!
 //! - Skill: [`Fig1Demos::default`] (four synthetic demonstrations of a 1 m arch whose start points lie
-//!   on a 15 cm ring and whose ends agree to 2 mm, seed 1), learned with SPEC.md section 1's defaults and
+//!   on a 15 cm ring and whose ends agree to 2 mm, seed 1), learned with docs/method.md §1's defaults and
 //!   six states (κ^P = 150, κ^V = 20, stiffness range [κ_min, κ_max] = [200, 3000], see below).
-//! - Risk and dynamics: SPEC.md section 2's defaults (σ_d = 0.25 m, σ_ω = 1 rad, f_max = 30 N,
+//! - Risk and dynamics: docs/method.md §2's defaults (σ_d = 0.25 m, σ_ω = 1 rad, f_max = 30 N,
 //!   α_max = 2/s), a 1 kg point, 1 ms steps, the run twice the movement's 3 s.
 //! - The head: beside the point p that the undisturbed run passes at phase fraction 0.2 ("early") or 0.8
 //!   ("late") of the movement's duration, 10 cm along the normal of the direction of motion (a head's

@@ -1,5 +1,5 @@
 //! Control mode (b): prioritised quadratic programs over joint torques, solved with Clarabel
-//! (SPEC.md section 4).
+//! (docs/method.md §4).
 //!
 //! # Use
 //! ```

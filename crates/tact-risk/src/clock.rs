@@ -1,4 +1,4 @@
-//! The phase clock: the canonical system ṡ = −α s with a varying phase rate α (SPEC.md section 2).
+//! The phase clock: the canonical system ṡ = −α s with a varying phase rate α (docs/method.md §2).
 //!
 //! The movement's phase s starts at s = 1 and decays with ṡ = −α s, where α = (1 − r) α_max follows the
 //! risk. The skill is indexed by the phase time

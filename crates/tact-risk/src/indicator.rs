@@ -1,10 +1,10 @@
-//! The risk indicator r, the repulsive force f_O and the phase rate α (paper II.B, SPEC.md section 2).
+//! The risk indicator r, the repulsive force f_O and the phase rate α (paper II.B, docs/method.md §2).
 //!
 //! From the head pose (x_U, R_U) and the robot's closest point x_O:
 //!
 //! - v = x_O − x_U, **from the head to the robot**. The paper prints x_U − x_O, but only x_O − x_U makes its
 //!   own text hold (the risk peaks when the user is close and facing away, and f_O pushes the robot away
-//!   from the user); SPEC.md section 2 fixes this sign.
+//!   from the user); docs/method.md §2 fixes this sign.
 //! - d = |v|.
 //! - u = R_U e_1, the gaze; ω = arccos(u·v/|v|) ∈ [0, π] (the cosine is clamped to [−1, 1] before the
 //!   arccos): ω = 0 when the user looks straight at the robot, π when facing away.
@@ -27,7 +27,7 @@ use crate::tracking::HeadEstimate;
 
 /// Parameters of the risk indicator, the repulsion and the phase rate.
 ///
-/// The paper gives no values ("determined by the experimenter"); the defaults are those of SPEC.md
+/// The paper gives no values ("determined by the experimenter"); the defaults are those of docs/method.md
 /// section 2.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RiskParams {
@@ -39,7 +39,7 @@ pub struct RiskParams {
     /// f_max: magnitude of the repulsive force at r = 1, in N. Default 30 N.
     pub max_force: f64,
     /// α_max: phase rate of the canonical system at r = 0, in 1/s. Default 2.0 1/s: the decay the skill
-    /// crate trains with (SPEC.md section 1, s_n = s_{n−1}(1 − α dt) with α = 2), so that s here equals
+    /// crate trains with (docs/method.md §1, s_n = s_{n−1}(1 − α dt) with α = 2), so that s here equals
     /// the training s at the same phase time. The phase time t = −ln(s)/α_max itself advances at
     /// (1 − r) of real time whatever α_max is; α_max only fixes the scale of s.
     pub max_phase_rate: f64,

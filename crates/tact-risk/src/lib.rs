@@ -1,4 +1,4 @@
-//! The risk indicator, the repulsion and the phase clock (paper II.B, SPEC.md section 2).
+//! The risk indicator, the repulsion and the phase clock (paper II.B, docs/method.md §2).
 //!
 //! From the user's head pose (x_U, R_U), tracked by a motion-capture system, and the robot's point x_O
 //! closest to the head (computed by the robot model and passed in), this crate computes every control

@@ -1,5 +1,5 @@
 //! Rigid-body model of a robot read from URDF: kinematics, Jacobians, dynamics and collision geometry
-//! (SPEC.md section 5, and the inverse dynamics of section 3).
+//! (docs/method.md §6, and the inverse dynamics of section 3).
 //!
 //! As in Pinocchio and MuJoCo, a [`RobotModel`] never changes after loading, and a [`RobotData`] owns
 //! every buffer that the algorithms write, one module per algorithm:

@@ -1,4 +1,4 @@
-//! Closed-loop validation in MuJoCo (SPEC.md section 5): the simulated robot, built from the same
+//! Closed-loop validation in MuJoCo (docs/method.md §6): the simulated robot, built from the same
 //! `models/wam7.urdf` that the project's own dynamics read, its scene, the scenarios, the closed loop at
 //! its control rate (1 kHz by default; MuJoCo steps once per control cycle) and the metrics of a run.
 //!

@@ -43,7 +43,7 @@ pub struct TaskSetup {
     pub q_start: Vec<f64>,
 }
 
-/// SPEC.md section 1's learning defaults with the stiffness range sized to the WAM
+/// docs/method.md §1's learning defaults with the stiffness range sized to the WAM
 /// ([`tact_control::sizing::WAM`]: [125, 1875] 1/s²) in place of the authors' 2-D [100, 200].
 pub fn wam_learn_params(states: usize) -> LearnParams {
     let sizing = tact_control::sizing::WAM;

@@ -1,4 +1,4 @@
-//! The time basis h(t) (paper eq. 2, SPEC.md section 1).
+//! The time basis h(t) (paper eq. 2, docs/method.md §1).
 //!
 //! K Gaussians N(t; μ_i^T, Σ^T) with centres μ_i^T = linspace(0, T·dt, K) (both ends included; K = 1 gives the
 //! single centre 0, as numpy's linspace does) and one common VARIANCE Σ^T = 0.08·T·dt/K, where T is the mean

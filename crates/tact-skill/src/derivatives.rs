@@ -1,6 +1,6 @@
 //! Velocities and accelerations from positions, as numpy's `gradient` computes them with a scalar spacing
 //! (edge order 1): the central difference (x_{n+1} − x_{n−1})/(2 dt) inside, the one-sided differences
-//! (x_1 − x_0)/dt and (x_{T−1} − x_{T−2})/dt at the two ends. SPEC.md section 1: velocity from position, then
+//! (x_1 − x_0)/dt and (x_{T−1} − x_{T−2})/dt at the two ends. docs/method.md §1: velocity from position, then
 //! acceleration from velocity.
 
 /// The gradient of a T×D row-major series along its rows, at spacing `dt`. Needs T ≥ 2 (T < 2 gives zeros).

@@ -1,5 +1,5 @@
 //! Batch learning of the attractors μ_i^x, the residual covariances Σ_i^x and the stiffness matrices K_i^P
-//! (paper II.A, eqs. 1–4; SPEC.md section 1).
+//! (paper II.A, eqs. 1–4; docs/method.md §1).
 //!
 //! 1. Per demonstration: ẋ and ẍ (recorded, or [`crate::derivatives::gradient`]), the regression target
 //!    Y = ẍ/κ^P + ẋ κ^V/κ^P + x, and the training phase times t_n ([`crate::phase`]) with the common dt: the

@@ -1,4 +1,4 @@
-//! Learning the task constraints from demonstrations (SPEC.md section 1; Calinon, Sardellitti and Caldwell,
+//! Learning the task constraints from demonstrations (docs/method.md §1; Calinon, Sardellitti and Caldwell,
 //! IROS 2010, section II.A).
 //!
 //! From M demonstrations of an end-effector path, learn K attractors μ_i^x, their residual covariances Σ_i^x

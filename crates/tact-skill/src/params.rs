@@ -1,4 +1,4 @@
-//! The parameters of learning, with SPEC.md section 1's defaults.
+//! The parameters of learning, with docs/method.md §1's defaults.
 
 use serde::{Deserialize, Serialize};
 

@@ -1,4 +1,4 @@
-//! The canonical system ṡ = −α s and the phase time t = −ln(s)/α (paper II.A, SPEC.md section 1).
+//! The canonical system ṡ = −α s and the phase time t = −ln(s)/α (paper II.A, docs/method.md §1).
 //!
 //! **Training.** s_0 = 1 and s_n = s_{n−1}(1 − α dt), and the n-th sample (n = 1..T, 1-based) gets the phase
 //! time t_n = −ln(s_n)/α, so t_1 ≈ dt (this is what the authors' code does). The product is evaluated in log
@@ -14,7 +14,7 @@
 //! undisturbed movement takes the demonstrations' duration at any control rate and any demonstration period.
 //!
 //! **Reproduction.** [`PhaseClock`]: the phase time of a step is read before it is advanced, so the first step has
-//! t = 0. With a varying rate α (the risk-modulated α = (1 − r) α_max of SPEC.md section 2) the phase time
+//! t = 0. With a varying rate α (the risk-modulated α = (1 − r) α_max of docs/method.md §2) the phase time
 //! advances by α/α_ref of a step, α_ref = α_max, so the movement's clock runs at α/α_max of its undisturbed rate.
 
 use crate::error::{Result, SkillError};

@@ -1,4 +1,4 @@
-//! Synthetic demonstrations of the paper's two tasks (SPEC.md section 5). **These are synthetic**: no
+//! Synthetic demonstrations of the paper's two tasks (docs/method.md §6). **These are synthetic**: no
 //! recordings of the paper's demonstrations exist. They are made so that their variability has the structure the
 //! paper describes, exactly as follows.
 //!

@@ -1,4 +1,4 @@
-//! Learning against constructed truth and closed forms, and the invariants of SPEC.md section 1.
+//! Learning against constructed truth and closed forms, and the invariants of docs/method.md §1.
 mod common;
 
 use common::*;
@@ -23,7 +23,7 @@ fn known_model(sigma_cm: [f64; 4]) -> SkillModel {
 
 /// Demonstrations from reproductions of `truth` with attractors drawn from N(μ_i, Σ_i); reproductions of 201
 /// steps whose first step (phase time 0) is dropped, so that the n-th sample kept has the reproduction phase time
-/// −n·ln(1 − α dt)/α, exactly the training phase time t_n of SPEC.md.
+/// −n·ln(1 − α dt)/α, exactly the training phase time t_n of docs/method.md.
 fn aligned_demos(truth: &SkillModel, runs: &[tact_skill::Trajectory]) -> Vec<Demonstration> {
     runs.iter()
         .enumerate()
@@ -601,7 +601,7 @@ fn model_records_what_it_was_learned_with() {
     assert_eq!(back.samples(), n);
     assert_eq!(back.mean_samples(), n as f64 / 3.0);
     assert_stiffness_invariants(&m);
-    // the basis is the one of SPEC.md: centres linspace(0, T̄ dt, K), variance 0.08 T̄ dt / K
+    // the basis is the one of docs/method.md: centres linspace(0, T̄ dt, K), variance 0.08 T̄ dt / K
     let b = TimeBasis::new(4, n as f64 / 3.0, 0.01);
     let dt_mean = demos.iter().map(|d| d.dt()).sum::<f64>() / 3.0;
     assert!((m.dt() - dt_mean).abs() < 1e-15);

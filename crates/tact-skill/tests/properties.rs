@@ -1,4 +1,4 @@
-//! Property tests on random valid demonstrations: no panic, finite outputs, and the invariants of SPEC.md
+//! Property tests on random valid demonstrations: no panic, finite outputs, and the invariants of docs/method.md
 //! section 1 (stiffness SPD in [κ_min, κ_max] with both extremes reached, h sums to 1, incremental = batch,
 //! JSON round trip exact). Random CSV text never panics the reader.
 mod common;

@@ -1,5 +1,5 @@
 //! The synthetic demonstrations: in the WAM's workspace, at 0.01 s, seeded, with the variability structure of
-//! SPEC.md section 5; stochastic reproductions of the learned models vary like them (SPEC.md section 6, claim 1).
+//! docs/method.md §6; stochastic reproductions of the learned models vary like them (docs/method.md §7, claim 1).
 use tact_skill::synthetic::{SHOULDER, TOOL_DOWN, generate};
 use tact_skill::{LearnParams, ReproduceOptions, Task, learn};
 

@@ -1,5 +1,5 @@
 //! `tact study` and `tact study merge`: the cross product of tasks, controllers, scenarios and seeds,
-//! run in parallel, and its tables and plots (SPEC.md section 5).
+//! run in parallel, and its tables and plots (docs/method.md §6).
 //!
 //! A study folder holds `study.json` (what was asked), `runs.csv` and `runs.json` (one row per run),
 //! and, for a whole study or a merge, `summary.csv`, `summary.md` and `plots/<metric>.svg|png`.
