@@ -52,7 +52,7 @@ struct Excess {
     rate: f64,
     /// |q̇_i| − q̇_max,i [rad/s].
     speed: f64,
-    /// Beyond [q_min, q_max] [rad].
+    /// Beyond [q_min, q_max] \[rad\].
     position: f64,
     /// Largest |Δτ_i| / (effort_i·dt/1 ms): how close the torque came to the rate limit (0.05 at it).
     rate_used: f64,

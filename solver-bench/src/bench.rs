@@ -253,7 +253,7 @@ pub struct Checks {
     /// max |x_replay − x_recorded| of Clarabel on the exported QPs.
     pub clarabel_replay_max_dx: f64,
     /// p50 and p99 of Clarabel's data update (update_P/q/A/b) alone, included in the
-    /// `clarabel/*` rows [µs].
+    /// `clarabel/*` rows \[µs\].
     pub clarabel_update_p50_us: f64,
     pub clarabel_update_p99_us: f64,
     /// Whether heap allocations were counted (the counting allocator is installed).

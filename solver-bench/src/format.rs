@@ -103,9 +103,9 @@ pub struct RunInfo {
     pub seed: u64,
     /// Seed of the motion capture's jitter.
     pub mocap_seed: u64,
-    /// Control period [s].
+    /// Control period \[s\].
     pub dt: f64,
-    /// Nominal duration of the movement [s].
+    /// Nominal duration of the movement \[s\].
     pub duration_s: f64,
     /// Every `qp_stride`-th cycle carries its QPs (`qp_cycles`), and so does every cycle where a
     /// constraint binds (see [`QpCycle::binding`]).
@@ -115,9 +115,9 @@ pub struct RunInfo {
 /// A head sample as the controller received it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Head {
-    /// Capture time stamp on the controller's clock [s].
+    /// Capture time stamp on the controller's clock \[s\].
     pub time: f64,
-    /// x_U, world frame [m].
+    /// x_U, world frame \[m\].
     pub position: [f64; 3],
     /// R_U as a unit quaternion (w, x, y, z).
     pub orientation_wxyz: [f64; 4],
@@ -170,9 +170,9 @@ pub struct Active {
 pub struct Cycle {
     /// Index from 0.
     pub k: usize,
-    /// Controller time [s].
+    /// Controller time \[s\].
     pub time: f64,
-    /// q [rad] and q̇ [rad/s].
+    /// q \[rad\] and q̇ [rad/s].
     pub q: Vec<f64>,
     pub qd: Vec<f64>,
     /// The head sample that arrived in this cycle, if any.
@@ -186,7 +186,7 @@ pub struct Cycle {
 /// tact-qp's `QpProblem`, field for field: the constants of every cycle of a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct QpProblemRecord {
-    /// Control period [s].
+    /// Control period \[s\].
     pub dt: f64,
     pub tau_min: Vec<Ext>,
     pub tau_max: Vec<Ext>,
@@ -388,7 +388,7 @@ pub struct ClarabelResult {
     /// Clarabel's status, e.g. `Solved`.
     pub status: String,
     pub iterations: u32,
-    /// Clarabel's own solve time in the recording run [s] (not used by the bench).
+    /// Clarabel's own solve time in the recording run \[s\] (not used by the bench).
     pub solve_time_s: f64,
     /// Primal solution x.
     pub x: Vec<f64>,

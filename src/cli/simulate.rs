@@ -111,13 +111,13 @@ pub struct ScenarioFlags {
     /// intrude: phase fraction of the movement at which the head stands beside the path, in [0, 1].
     #[arg(long, value_name = "F", allow_negative_numbers = true)]
     pub head_at: Option<f64>,
-    /// intrude, walk-through: horizontal distance of the head from the path [m], in [0, 3].
+    /// intrude, walk-through: horizontal distance of the head from the path \[m\], in [0, 3].
     #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub head_offset: Option<f64>,
     /// intrude, walk-through: where the user looks.
     #[arg(long, value_enum)]
     pub gaze: Option<GazeArg>,
-    /// push: the force at the tool [N], in [0, 200].
+    /// push: the force at the tool \[N\], in [0, 200].
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub push_force: Option<f64>,
     /// push: its direction.
@@ -266,11 +266,11 @@ pub struct SimulateArgs {
     /// A learned skill (JSON from `tact learn`) instead of learning from 7 synthetic demonstrations.
     #[arg(long, value_name = "MODEL.json")]
     pub model: Option<PathBuf>,
-    /// Motion-capture latency [s], in [0, 1].
+    /// Motion-capture latency \[s\], in [0, 1].
     #[arg(long, default_value_t = MocapSettings::default().latency, allow_negative_numbers = true,
           value_parser = parse_latency)]
     pub latency: f64,
-    /// Control rate [Hz], in [100, 10000]: the controller's period and MuJoCo's step are both 1/HZ.
+    /// Control rate \[Hz\], in [100, 10000]: the controller's period and MuJoCo's step are both 1/HZ.
     #[arg(long, value_name = "HZ", default_value_t = DEFAULT_RATE, allow_negative_numbers = true,
           value_parser = parse_rate)]
     pub rate: f64,
@@ -396,7 +396,7 @@ struct MetricsFile<'a> {
     /// The skill file, or `null` for 7 synthetic demonstrations of `seed`.
     model: Option<String>,
     latency_s: f64,
-    /// The control rate [Hz]: the controller's period and MuJoCo's step are 1/rate.
+    /// The control rate \[Hz\]: the controller's period and MuJoCo's step are 1/rate.
     rate_hz: f64,
     nominal_duration_s: f64,
     simulated_s: f64,

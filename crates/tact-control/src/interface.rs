@@ -4,9 +4,9 @@ use tact_risk::{HeadSample, TrackingStatus};
 /// What a controller receives every cycle.
 #[derive(Debug, Clone, Copy)]
 pub struct CycleInput<'a> {
-    /// Controller time [s], non-decreasing.
+    /// Controller time \[s\], non-decreasing.
     pub time: f64,
-    /// Measured joint positions q (length n) [rad].
+    /// Measured joint positions q (length n) \[rad\].
     pub q: &'a [f64],
     /// Measured joint velocities q̇ (length n) [rad/s].
     pub qd: &'a [f64],
@@ -26,9 +26,9 @@ pub enum InputFault {
 /// What every mode reports after each cycle. Vectors are in the world frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Telemetry {
-    /// The cycle's time [s].
+    /// The cycle's time \[s\].
     pub time: f64,
-    /// Phase time t of the skill [s] (runs at (1 − r) of real time).
+    /// Phase time t of the skill \[s\] (runs at (1 − r) of real time).
     pub phase_time: f64,
     /// Risk r ∈ [0, 1].
     pub risk: f64,
@@ -36,19 +36,19 @@ pub struct Telemetry {
     pub phase_rate: f64,
     /// The head's tracking status.
     pub tracking: TrackingStatus,
-    /// x_O, the robot point closest to the head [m] (NaN while no head is known).
+    /// x_O, the robot point closest to the head \[m\] (NaN while no head is known).
     pub closest_point: [f64; 3],
     /// The link x_O lies on (`None` while no head is known).
     pub closest_link: Option<usize>,
-    /// d, the distance from the head to the robot's inflated geometry [m] (∞ while no head is known).
+    /// d, the distance from the head to the robot's inflated geometry \[m\] (∞ while no head is known).
     pub distance: f64,
-    /// f_O, the repulsive force at x_O [N].
+    /// f_O, the repulsive force at x_O \[N\].
     pub repulsion: [f64; 3],
-    /// The tool position x [m].
+    /// The tool position x \[m\].
     pub tool_position: [f64; 3],
     /// x̂̈, the desired tool acceleration of eq. (1) [m/s²].
     pub desired_acceleration: [f64; 3],
-    /// The task wrench F_T = [m_T x̂̈; M_T]: force [N] and moment [N·m].
+    /// The task wrench F_T = [m_T x̂̈; M_T]: force \[N\] and moment [N·m].
     pub task_force: [f64; 3],
     pub task_moment: [f64; 3],
     /// Number of joints whose torque was clamped to its limit this cycle.

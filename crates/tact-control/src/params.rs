@@ -5,7 +5,7 @@ use tact_skill::Blend;
 /// Parameters shared by every control mode. `Default` gives the documented defaults.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControllerParams {
-    /// m_T, the virtual mass of the task force f_T = m_T x̂̈ [kg]. Default 1.6 kg, the mean eigenvalue of
+    /// m_T, the virtual mass of the task force f_T = m_T x̂̈ \[kg\]. Default 1.6 kg, the mean eigenvalue of
     /// the WAM's operational-space inertia at the controlled point over the tasks' poses
     /// ([`crate::sizing`]).
     pub virtual_mass: f64,
@@ -18,7 +18,7 @@ pub struct ControllerParams {
     pub orientation_damping: f64,
     /// Viscous joint damping added to the torques, −D·q̇ [N·m·s/rad]. Not in the paper: default 0.
     pub joint_damping: f64,
-    /// Safety margin added around the robot's collision shapes before x_O and d are computed [m].
+    /// Safety margin added around the robot's collision shapes before x_O and d are computed \[m\].
     /// Default 0.02.
     pub collision_margin: f64,
     /// Form of eq. (1). Default: the per-state form of the paper.
@@ -29,10 +29,10 @@ pub struct ControllerParams {
     pub monitor: MonitorSettings,
     /// Name of the tool link, where F_T acts. Default `wam_tool`.
     pub tool_link: String,
-    /// The controlled point x in the tool link's frame [m], where F_T acts: the point the demonstrations
+    /// The controlled point x in the tool link's frame \[m\], where F_T acts: the point the demonstrations
     /// recorded (e.g. an iron's sole). Default the link's origin.
     pub tool_point: [f64; 3],
-    /// The control period [s], the time between two calls of [`crate::Controller::step`] (finite, > 0).
+    /// The control period \[s\], the time between two calls of [`crate::Controller::step`] (finite, > 0).
     /// Default 0.001 (1 kHz). Mode (b) poses its QP over this step: the next-step joint limits and the
     /// torque-rate limit per cycle ([`crate::PrioritizedParams::rate_limit_fraction`], a rate per
     /// millisecond) are taken over it. Mode (a)'s torque is instantaneous and reads no period. In both

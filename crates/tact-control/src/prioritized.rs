@@ -176,7 +176,7 @@ pub struct PrioritizedParams {
     pub safety_reference: SafetyReference,
     /// Enforce the distance barrier d ≥ d_min on the closest point. Default false.
     pub barrier: bool,
-    /// d_min of the barrier [m] (on the distance to the robot's geometry inflated by the collision
+    /// d_min of the barrier \[m\] (on the distance to the robot's geometry inflated by the collision
     /// margin, the d of the risk indicator). Default 0.15.
     pub barrier_distance: f64,
     /// Barrier gains k0 [1/s²] and k1 [1/s]. Default 100 and 20.
@@ -285,7 +285,7 @@ struct HeadVelocity {
 }
 
 impl HeadVelocity {
-    /// Longest gap between two samples that is differenced [s].
+    /// Longest gap between two samples that is differenced \[s\].
     const MAX_GAP: f64 = 0.2;
     /// Largest head speed believed [m/s] (a brisk walk with a quick head movement); a faster estimate
     /// (jitter, a mislabelled marker) is scaled down to it.

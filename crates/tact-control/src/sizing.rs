@@ -26,17 +26,17 @@
 use nalgebra::{DMatrix, Matrix3, Point3, Vector3};
 use tact_robot::{RobotData, RobotModel, crba, jacobian, kinematics, rnea};
 
-/// How far the stiffest phase may yield to the full repulsion [m].
+/// How far the stiffest phase may yield to the full repulsion \[m\].
 pub const HOLD_DISTANCE: f64 = 0.01;
-/// How far the softest phase yields to the full repulsion [m].
+/// How far the softest phase yields to the full repulsion \[m\].
 pub const YIELD_DISTANCE: f64 = 0.15;
 
 /// The gains a task uses on a robot.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TaskSizing {
-    /// m_T [kg].
+    /// m_T \[kg\].
     pub virtual_mass: f64,
-    /// f_max [N].
+    /// f_max \[N\].
     pub max_repulsion: f64,
     /// κ_min [1/s²].
     pub stiffness_min: f64,
@@ -65,7 +65,7 @@ impl TaskSizing {
         }
     }
 
-    /// The static deflection of the tool under force `force` along a direction of stiffness `stiffness` [m].
+    /// The static deflection of the tool under force `force` along a direction of stiffness `stiffness` \[m\].
     pub fn deflection(&self, force: f64, stiffness: f64) -> f64 {
         force / (self.virtual_mass * stiffness)
     }
@@ -92,7 +92,7 @@ pub fn operational_inertia(
 }
 
 /// The largest force the joints can exert at `point` along `direction` at `q`, holding gravity, without any
-/// joint leaving its effort limit: max F with |g_i + F (Jᵀu)_i| ≤ τ_max,i for every joint [N]. Zero when
+/// joint leaving its effort limit: max F with |g_i + F (Jᵀu)_i| ≤ τ_max,i for every joint \[N\]. Zero when
 /// gravity alone exceeds a limit.
 pub fn force_capacity(
     robot: &RobotModel,

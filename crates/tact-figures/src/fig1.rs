@@ -24,7 +24,7 @@ use crate::{FigureError, Result};
 
 /// File stem.
 pub const NAME: &str = "fig1-planar";
-/// Head offset from the path [m] (as `tests/fig1.rs`).
+/// Head offset from the path \[m\] (as `tests/fig1.rs`).
 pub const OFFSET: f64 = 0.1;
 /// Phase fractions of the early and late user.
 pub const EARLY: f64 = 0.2;
@@ -32,7 +32,7 @@ pub const LATE: f64 = 0.8;
 /// Stochastic reproductions in panel (b) and their seed.
 pub const STOCHASTIC: usize = 8;
 pub const STOCHASTIC_SEED: u64 = 3;
-/// Length of the gaze line [m].
+/// Length of the gaze line \[m\].
 const HEAD_LINE: f64 = 0.12;
 /// Dots every this many seconds along the runs.
 const DOT_EVERY: f64 = 0.1;

@@ -20,9 +20,9 @@ use crate::task::{EllipseScale, PAPER_MODE, TaskRuns, View, run_points};
 
 /// File stem.
 pub const NAME: &str = "fig5-ironing";
-/// Length of the gaze line [m].
+/// Length of the gaze line \[m\].
 const HEAD_LINE: f64 = 0.08;
-/// The push of claim 7 [N].
+/// The push of claim 7 \[N\].
 pub const PUSH: f64 = 10.0;
 
 /// A perturbed run and how it was perturbed.

@@ -16,7 +16,7 @@ use crate::measure::RiskNumbers;
 
 /// File stem.
 pub const NAME: &str = "fig6-risk";
-/// The distance axis [m].
+/// The distance axis \[m\].
 pub const D_MAX: f64 = 1.0;
 const CELLS: (usize, usize) = (100, 63);
 const CONTOURS: [f64; 5] = [0.1, 0.3, 0.5, 0.7, 0.9];

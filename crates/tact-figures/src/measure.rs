@@ -21,13 +21,13 @@ pub struct Numbers {
 pub struct PlanarRunNumbers {
     /// `early-watching`, `late-away`, ...
     pub run: String,
-    /// Largest distance from the run to the undisturbed path [m].
+    /// Largest distance from the run to the undisturbed path \[m\].
     pub deviation_m: f64,
     /// Smallest phase rate α [1/s].
     pub min_phase_rate: f64,
-    /// Largest |f_O| [N].
+    /// Largest |f_O| \[N\].
     pub max_force_n: f64,
-    /// Real time minus phase time at the end of the run [s].
+    /// Real time minus phase time at the end of the run \[s\].
     pub lag_s: f64,
 }
 
@@ -46,9 +46,9 @@ pub struct SpreadNumbers {
     /// The undisturbed tray run.
     pub reference: ReferenceNumbers,
     pub reproductions: usize,
-    /// Mean standard deviation across runs over 35 % to 60 % of the movement [m].
+    /// Mean standard deviation across runs over 35 % to 60 % of the movement \[m\].
     pub demos_mid_m: f64,
-    /// Over 90 % to 100 % [m].
+    /// Over 90 % to 100 % \[m\].
     pub demos_end_m: f64,
     pub reproductions_mid_m: f64,
     pub reproductions_end_m: f64,
@@ -71,7 +71,7 @@ pub struct IroningNumbers {
     /// K̂'s eigenvalues at mid-movement, ascending [1/s²].
     pub stiffness_mid: [f64; 3],
     pub controller: String,
-    /// Largest deviation from the undisturbed path [m] under a 10 N push parallel to the table.
+    /// Largest deviation from the undisturbed path \[m\] under a 10 N push parallel to the table.
     pub push_parallel_m: f64,
     /// The same, vertical.
     pub push_vertical_m: f64,
@@ -146,12 +146,12 @@ pub struct ModesNumbers {
 /// How the undisturbed run of a task on the WAM tracks its task (mode (a)).
 #[derive(Debug, Clone, Serialize)]
 pub struct ReferenceNumbers {
-    /// Distance from the tool's final position to the last attractor [m].
+    /// Distance from the tool's final position to the last attractor \[m\].
     pub final_error_m: f64,
-    /// When the phase clock reached the nominal duration [s].
+    /// When the phase clock reached the nominal duration \[s\].
     pub completion_time_s: Option<f64>,
     /// Largest height of the tool above the demonstrations' mean height at the same phase fraction,
-    /// and lowest (negative: below) [m].
+    /// and lowest (negative: below) \[m\].
     pub max_above_demos_m: f64,
     pub max_below_demos_m: f64,
 }
@@ -209,7 +209,7 @@ pub fn resample(d: &Demonstration, steps: usize) -> Vec<Vector3<f64>> {
 }
 
 /// Standard deviation across runs of the position at each step, averaged over the steps of the window
-/// [a, b) (fractions of `steps`), as `tests/claims.rs` (claim 1) computes it [m]. The window is cut to
+/// [a, b) (fractions of `steps`), as `tests/claims.rs` (claim 1) computes it \[m\]. The window is cut to
 /// the shortest path; NaN if nothing is left.
 pub fn spread(paths: &[Vec<Vector3<f64>>], steps: usize, a: f64, b: f64) -> f64 {
     let shortest = paths.iter().map(Vec::len).min().unwrap_or(0);
@@ -272,7 +272,7 @@ pub fn stiffness_eigenvalues(skill: &SkillModel, t: f64) -> [f64; 3] {
     v
 }
 
-/// For each point of `path`, the distance to the nearest point of `reference` [m] (the per-step
+/// For each point of `path`, the distance to the nearest point of `reference` \[m\] (the per-step
 /// quantity whose maximum is `tact_sim`'s `max_deviation_m`).
 pub fn deviation_series(path: &[Vector3<f64>], reference: &[Vector3<f64>]) -> Vec<f64> {
     path.iter()

@@ -73,7 +73,7 @@ pub struct ModeRun {
 /// The figure's data.
 pub struct ModesData {
     pub runs: Vec<ModeRun>,
-    /// The barrier's d_min [m].
+    /// The barrier's d_min \[m\].
     pub d_min: f64,
     pub numbers: ModesNumbers,
 }

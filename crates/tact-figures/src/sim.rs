@@ -101,7 +101,7 @@ pub struct Job<'a> {
     /// The undisturbed run of the same task and controller, on whose path the scenario is placed and
     /// from which the deviation is measured (`None` for the undisturbed run itself).
     pub reference: Option<&'a RunResult>,
-    /// A push on the tool (world force [N], from and to [s]) replacing the scenario's.
+    /// A push on the tool (world force \[N\], from and to \[s\]) replacing the scenario's.
     pub push: Option<(Vector3<f64>, f64, f64)>,
 }
 
@@ -230,7 +230,7 @@ pub fn parallel_map<T: Sync, R: Send>(
         .collect()
 }
 
-/// Sim times of a run's log [s].
+/// Sim times of a run's log \[s\].
 pub fn times(r: &RunResult) -> Vec<f64> {
     r.log.iter().map(|l| l.t).collect()
 }

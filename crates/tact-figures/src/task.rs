@@ -29,7 +29,7 @@ pub struct TaskRuns {
     pub reference: RunResult,
     /// Runs with attractors drawn from N(μ_i, Σ_i), claim 1's draws.
     pub stochastic: Vec<RunResult>,
-    /// Nominal duration T̄·dt [s].
+    /// Nominal duration T̄·dt \[s\].
     pub duration: f64,
 }
 

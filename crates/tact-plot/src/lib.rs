@@ -46,7 +46,7 @@ pub struct Panel {
 #[derive(Debug, Clone, PartialEq)]
 pub struct GroupedBars {
     pub title: String,
-    /// The y axis label, with its unit, e.g. `max deviation [m]`.
+    /// The y axis label, with its unit, e.g. `max deviation \[m\]`.
     pub y_label: String,
     /// The x axis label, e.g. `scenario`.
     pub x_label: String,

@@ -148,7 +148,7 @@ pub struct ExportedQp {
     pub status: SolverStatus,
     /// Its iterations.
     pub iterations: u32,
-    /// Its own solve time [s].
+    /// Its own solve time \[s\].
     pub solve_time: f64,
     /// Its primal solution x (n).
     pub x: Vec<f64>,

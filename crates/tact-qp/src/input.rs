@@ -54,7 +54,7 @@ pub struct SafetyInput {
 pub struct BarrierInput {
     /// Whether the barrier row is imposed this cycle. Default false.
     pub enabled: bool,
-    /// Distance d = |x_O − x_U| [m] from the head to the closest robot point.
+    /// Distance d = |x_O − x_U| \[m\] from the head to the closest robot point.
     pub distance: f64,
     /// Unit normal n (3), from the head towards the robot point, world frame (normalised
     /// internally; a zero vector is invalid while enabled).
@@ -67,7 +67,7 @@ pub struct BarrierInput {
 /// are [`crate::PostureGains`]).
 #[derive(Debug, Clone)]
 pub struct PostureInput {
-    /// Rest posture q_rest (n) [rad].
+    /// Rest posture q_rest (n) \[rad\].
     pub q_rest: DVector<f64>,
 }
 
@@ -81,7 +81,7 @@ pub struct CycleInput {
     pub mass: DMatrix<f64>,
     /// h(q, q̇) (n) [N·m]: Coriolis, centrifugal and gravity torques.
     pub bias: DVector<f64>,
-    /// Joint positions q (n) [rad].
+    /// Joint positions q (n) \[rad\].
     pub q: DVector<f64>,
     /// Joint velocities q̇ (n) [rad/s].
     pub qdot: DVector<f64>,

@@ -5,7 +5,7 @@
 //! ```
 //! use tact_qp::{CycleInput, QpController, QpProblem, QpSettings, Outcome};
 //! let mut problem = QpProblem::new(7, 6);        // the constants: built once, kept by the controller
-//! problem.dt = 1e-3;                             // control period [s] (1 kHz)
+//! problem.dt = 1e-3;                             // control period \[s\] (1 kHz)
 //! for i in 0..7 {
 //!     problem.tau_min[i] = -20.0;
 //!     problem.tau_max[i] = 20.0;

@@ -13,7 +13,7 @@ use crate::qp::BuildError;
 /// The distance barrier's constants (the barrier's per-cycle state is [`crate::BarrierInput`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BarrierParams {
-    /// Minimum distance d_min [m] (finite). Default 0.15 m.
+    /// Minimum distance d_min \[m\] (finite). Default 0.15 m.
     pub d_min: f64,
     /// Barrier gain k0 [1/s²] (finite, ≥ 0). Default 100.
     pub k0: f64,
@@ -59,7 +59,7 @@ pub struct PostureGains {
 pub struct QpProblem {
     n: usize,
     task_dim: usize,
-    /// Control period dt [s] (finite, > 0): the step of the next-step joint limits and the
+    /// Control period dt \[s\] (finite, > 0): the step of the next-step joint limits and the
     /// period over which the torque-rate limit allows Δτ_max = τ̇_max·dt. Default 1e-3 (1 kHz).
     pub dt: f64,
     /// Lower torque limits (n) [N·m], −∞ if absent. Default −∞.
@@ -70,9 +70,9 @@ pub struct QpProblem {
     /// |τ − τ_prev| ≤ Δτ_max = τ̇_max·dt, so the limit means the same at any control period.
     /// Default +∞.
     pub tau_rate_max: DVector<f64>,
-    /// Lower joint position limits (n) [rad], −∞ if absent. Default −∞.
+    /// Lower joint position limits (n) \[rad\], −∞ if absent. Default −∞.
     pub q_min: DVector<f64>,
-    /// Upper joint position limits (n) [rad], +∞ if absent. Default +∞. q_min ≤ q_max.
+    /// Upper joint position limits (n) \[rad\], +∞ if absent. Default +∞. q_min ≤ q_max.
     pub q_max: DVector<f64>,
     /// Joint speed limits (n) [rad/s] (≥ 0): |q̇| ≤ q̇_max; +∞ if absent. Default +∞.
     pub qdot_max: DVector<f64>,

@@ -33,7 +33,7 @@ pub struct LevelTelemetry {
     pub solver_status: Option<SolverStatus>,
     /// Clarabel iterations (0 when it did not run).
     pub iterations: u32,
-    /// Clarabel's own solve time [s] (0 when it did not run).
+    /// Clarabel's own solve time \[s\] (0 when it did not run).
     pub solve_time: f64,
 }
 
@@ -154,9 +154,9 @@ pub struct Telemetry {
     pub unconstrained: bool,
     /// Number of Clarabel solves this cycle.
     pub solver_calls: u32,
-    /// Sum of Clarabel's own solve times this cycle [s].
+    /// Sum of Clarabel's own solve times this cycle \[s\].
     pub solver_time: f64,
-    /// Wall time of the whole `solve` call [s].
+    /// Wall time of the whole `solve` call \[s\].
     pub cycle_time: f64,
 }
 

@@ -12,13 +12,13 @@ use crate::model::RobotModel;
 /// capsules along z, centred on the origin).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ShapeGeometry {
-    /// A ball of this radius [m].
+    /// A ball of this radius \[m\].
     Sphere { radius: f64 },
-    /// A segment from −half_length to +half_length along z, swept by a ball of `radius` [m].
+    /// A segment from −half_length to +half_length along z, swept by a ball of `radius` \[m\].
     Capsule { radius: f64, half_length: f64 },
-    /// A cylinder along z [m].
+    /// A cylinder along z \[m\].
     Cylinder { radius: f64, half_length: f64 },
-    /// A box with these half extents [m].
+    /// A box with these half extents \[m\].
     Box { half_extents: Vector3<f64> },
 }
 
@@ -152,7 +152,7 @@ pub struct ClosestPoint {
     pub point_in_world: Point3<f64>,
     /// The same point in the link's frame (for its Jacobian).
     pub point_in_link: Point3<f64>,
-    /// d: the distance from the query point to the inflated geometry, 0 when inside it [m].
+    /// d: the distance from the query point to the inflated geometry, 0 when inside it \[m\].
     pub distance: f64,
     /// A unit vector from the query point toward the robot: (x_O − x_U)/|x_O − x_U| outside; when the
     /// point is inside, from the query point toward the shape's core, so it still points into the robot.
@@ -168,7 +168,7 @@ pub fn update_shape_poses(model: &RobotModel, data: &mut RobotData) {
     }
 }
 
-/// The point of the robot's collision geometry, inflated by `margin` [m], closest to `query` (world).
+/// The point of the robot's collision geometry, inflated by `margin` \[m\], closest to `query` (world).
 ///
 /// Needs a kinematics call; it places the shapes itself. `None` only for a model without collision
 /// shapes or a non-finite query.

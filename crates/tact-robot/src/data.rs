@@ -7,7 +7,7 @@ use crate::model::RobotModel;
 /// mass (MuJoCo's `xfrc_applied` convention).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Wrench {
-    /// Force f [N], world frame.
+    /// Force f \[N\], world frame.
     pub force: Vector3<f64>,
     /// Moment about the link's centre of mass [N·m], world frame.
     pub torque: Vector3<f64>,

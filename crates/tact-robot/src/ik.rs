@@ -14,11 +14,11 @@ pub struct IkSettings {
     pub max_iterations: usize,
     /// Damping λ of the least squares. Default 0.05.
     pub damping: f64,
-    /// Position tolerance [m]. Default 1e-6.
+    /// Position tolerance \[m\]. Default 1e-6.
     pub position_tolerance: f64,
-    /// Orientation tolerance [rad]. Default 1e-5.
+    /// Orientation tolerance \[rad\]. Default 1e-5.
     pub orientation_tolerance: f64,
-    /// Largest joint step per iteration [rad]. Default 0.2.
+    /// Largest joint step per iteration \[rad\]. Default 0.2.
     pub max_step: f64,
 }
 
@@ -39,9 +39,9 @@ impl Default for IkSettings {
 pub struct IkSolution {
     /// The joint positions reached (within the limits).
     pub q: Vec<f64>,
-    /// Remaining position error [m].
+    /// Remaining position error \[m\].
     pub position_error: f64,
-    /// Remaining orientation error [rad] (0 when no orientation was asked).
+    /// Remaining orientation error \[rad\] (0 when no orientation was asked).
     pub orientation_error: f64,
     /// Whether both errors are within tolerance.
     pub converged: bool,

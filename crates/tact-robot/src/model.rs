@@ -30,9 +30,9 @@ impl JointKind {
 /// Mass, centre of mass and rotational inertia of one link, in that link's frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LinkInertia {
-    /// Mass m [kg].
+    /// Mass m \[kg\].
     pub mass: f64,
-    /// Centre of mass c in the link frame [m].
+    /// Centre of mass c in the link frame \[m\].
     pub com: Vector3<f64>,
     /// Inertia tensor about the centre of mass, axes parallel to the link frame [kg·m²].
     pub inertia_about_com: Matrix3<f64>,
@@ -150,7 +150,7 @@ impl RobotModel {
     pub fn collision_shapes(&self) -> &[CollisionShape] {
         &self.shapes
     }
-    /// Total mass of the moving links [kg].
+    /// Total mass of the moving links \[kg\].
     pub fn moving_mass(&self) -> f64 {
         self.links.iter().skip(1).map(|l| l.inertia.mass).sum()
     }

@@ -12,7 +12,7 @@ pub const URDF: &str = include_str!("../../../models/wam7.urdf");
 /// Rotor inertia reflected to joints J1…J7 [kg·m²]: j2mpᵀ·diag(J_rotor)·j2mp, section 3 of the reference.
 pub const ARMATURE: [f64; 7] = [0.1639, 0.1483, 0.0526, 0.0301, 0.00277, 0.00277, 0.000301];
 
-/// libbarrett's home pose (folded, J2 and J4 on their stops) [rad].
+/// libbarrett's home pose (folded, J2 and J4 on their stops) \[rad\].
 pub const HOME: [f64; 7] = [0.0, -2.0, 0.0, 3.13, 0.0, 0.0, 0.0];
 
 /// Name of the tool link (the tool plate, DH frame 7).

@@ -47,7 +47,7 @@ impl ControllerKind {
 pub struct ControllerOptions {
     /// Mode (b): enforce the distance barrier d ≥ d_min.
     pub barrier: bool,
-    /// Mode (b): Clarabel's time limit per solve [s]; `None` (the default in simulation) for none.
+    /// Mode (b): Clarabel's time limit per solve \[s\]; `None` (the default in simulation) for none.
     pub solver_time_limit: Option<f64>,
 }
 

@@ -9,15 +9,15 @@ use crate::robot::SimError;
 /// What [`hold_pose`] measured.
 #[derive(Debug, Clone, PartialEq)]
 pub struct HoldReport {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub seconds: f64,
     /// Control and simulation steps taken (1 kHz).
     pub steps: usize,
-    /// Largest joint drift from the start pose under compensation [rad].
+    /// Largest joint drift from the start pose under compensation \[rad\].
     pub max_joint_drift: f64,
-    /// Largest tool drift from its start position under compensation [m].
+    /// Largest tool drift from its start position under compensation \[m\].
     pub max_tool_drift: f64,
-    /// Tool drift after the same time with no torque at all [m], for scale.
+    /// Tool drift after the same time with no torque at all \[m\], for scale.
     pub uncompensated_tool_drop: f64,
     /// Largest |τ| commanded [N·m].
     pub peak_torque: f64,

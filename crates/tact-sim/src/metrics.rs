@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 use tact_control::Telemetry;
 use tact_robot::RobotModel;
 
-/// Percentiles of the controller's cycle time [µs].
+/// Percentiles of the controller's cycle time \[µs\].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 pub struct CycleTimes {
     pub p50: f64,
@@ -15,19 +15,19 @@ pub struct CycleTimes {
 /// The metrics of a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
-    /// Smallest distance from the head's centre to the robot's collision geometry (no margin) [m].
+    /// Smallest distance from the head's centre to the robot's collision geometry (no margin) \[m\].
     pub min_head_distance_m: f64,
-    /// Sim time at which the phase clock reached the movement's nominal duration [s]; `None` if it never
+    /// Sim time at which the phase clock reached the movement's nominal duration \[s\]; `None` if it never
     /// did within the run's time limit.
     pub completion_time_s: Option<f64>,
-    /// Distance from the tool's final position to the last attractor μ_K [m].
+    /// Distance from the tool's final position to the last attractor μ_K \[m\].
     pub final_error_m: f64,
     /// Largest distance from a point of this run's tool path to the undisturbed path (the same task,
-    /// controller and seed with no user) [m]; 0 for the undisturbed run.
+    /// controller and seed with no user) \[m\]; 0 for the undisturbed run.
     pub max_deviation_m: f64,
     /// Largest |τ_i| over the run [N·m].
     pub peak_torque_nm: f64,
-    /// ∫ r dt [s].
+    /// ∫ r dt \[s\].
     pub risk_integral_s: f64,
     /// Lowest phase rate α over the run [1/s].
     pub min_phase_rate: f64,
@@ -35,7 +35,7 @@ pub struct Metrics {
     pub fallbacks: u64,
     /// Steps with at least one torque at its limit.
     pub saturated_steps: u64,
-    /// Largest joint limit violation [rad] (0 when the limits held).
+    /// Largest joint limit violation \[rad\] (0 when the limits held).
     pub joint_limit_violation_rad: f64,
     /// Controller cycle time.
     pub cycle_us: CycleTimes,

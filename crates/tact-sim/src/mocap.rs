@@ -8,11 +8,11 @@ use tact_risk::{HeadPose, HeadSample};
 /// Settings of the simulated motion capture.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MocapSettings {
-    /// Frame rate [Hz]. Default 30 (the paper's OptiTrack).
+    /// Frame rate \[Hz\]. Default 30 (the paper's OptiTrack).
     pub rate: f64,
-    /// Delay from capture to delivery [s]. Default 0.02.
+    /// Delay from capture to delivery \[s\]. Default 0.02.
     pub latency: f64,
-    /// Each frame's capture time is jittered uniformly by ± this [s]. Default 0.002.
+    /// Each frame's capture time is jittered uniformly by ± this \[s\]. Default 0.002.
     pub jitter: f64,
 }
 

@@ -15,7 +15,7 @@ use crate::robot::SimError;
 use crate::scenario::ScenarioPlan;
 use crate::scene::{IRON_SOLE_OFFSET, Scene, SceneSpec, TaskObject, build_scene};
 
-/// The control rates a run accepts [Hz]. Measured on the undisturbed tasks (seed 1): from 300 Hz up both
+/// The control rates a run accepts \[Hz\]. Measured on the undisturbed tasks (seed 1): from 300 Hz up both
 /// modes run as at 1 kHz; at 250 Hz and below mode (a)'s torque chatters against the wrist's effort limits
 /// in the ironing (839 saturated steps at 250 Hz, none at 300 Hz; at 100 Hz the iron ends 54 mm from its
 /// goal, against 3 mm at 1 kHz), while rate-limited mode (b) does not saturate. Below 100 Hz the 30 Hz
@@ -23,7 +23,7 @@ use crate::scene::{IRON_SOLE_OFFSET, Scene, SceneSpec, TaskObject, build_scene};
 /// (mode (b) runs at 4 times real time there).
 pub const RATES: std::ops::RangeInclusive<f64> = 100.0..=10_000.0;
 
-/// The default control rate [Hz]: the WAM's 1 kHz.
+/// The default control rate \[Hz\]: the WAM's 1 kHz.
 pub const DEFAULT_RATE: f64 = 1000.0;
 
 /// A task ready to run: its learned skill, the scene and the start configuration.
@@ -156,17 +156,17 @@ impl TaskSetup {
         })
     }
 
-    /// Nominal duration of the movement: T̄·dt [s], the demonstrations' mean duration.
+    /// Nominal duration of the movement: T̄·dt \[s\], the demonstrations' mean duration.
     pub fn duration(&self) -> f64 {
         self.skill.duration()
     }
 
-    /// The control rate [Hz], 1 / the control period.
+    /// The control rate \[Hz\], 1 / the control period.
     pub fn rate(&self) -> f64 {
         1.0 / self.scene.timestep
     }
 
-    /// Sets the control rate [Hz]: the one value that sets both MuJoCo's step and the controllers'
+    /// Sets the control rate \[Hz\]: the one value that sets both MuJoCo's step and the controllers'
     /// control period, 1/`hz`. Refuses a rate outside [`RATES`].
     pub fn set_rate(&mut self, hz: f64) -> Result<(), SimError> {
         if !RATES.contains(&hz) {
@@ -193,7 +193,7 @@ pub struct RunSettings {
     pub mocap: MocapSettings,
     /// Seed of the motion capture's jitter.
     pub seed: u64,
-    /// Time simulated after the movement completes [s]. Default 0.5.
+    /// Time simulated after the movement completes \[s\]. Default 0.5.
     pub settle_time: f64,
     /// The run stops at this multiple of the nominal duration even if it has not completed. Default 4.
     pub max_time_factor: f64,

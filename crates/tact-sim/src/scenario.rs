@@ -67,7 +67,7 @@ pub const SCENARIO_NAMES: &[&str] = &[
 /// Phase fractions of the presets: early and late on the path.
 pub const EARLY: f64 = 0.25;
 pub const LATE: f64 = 0.8;
-/// Default distance of the head from the path [m].
+/// Default distance of the head from the path \[m\].
 pub const DEFAULT_OFFSET: f64 = 0.3;
 
 impl Scenario {
@@ -153,7 +153,7 @@ impl Scenario {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ScenarioPlan {
     pub scenario: Scenario,
-    /// Nominal duration of the movement [s].
+    /// Nominal duration of the movement \[s\].
     pub duration: f64,
     head_from: Vector3<f64>,
     head_to: Vector3<f64>,
@@ -292,7 +292,7 @@ impl ScenarioPlan {
         self.dropout.is_none_or(|(a, b)| t < a || t >= b)
     }
 
-    /// The push on the tool at sim time `t` (world frame) [N].
+    /// The push on the tool at sim time `t` (world frame) \[N\].
     pub fn push_at(&self, t: f64) -> Vector3<f64> {
         match self.push {
             Some((f, a, b)) if t >= a && t < b => f,

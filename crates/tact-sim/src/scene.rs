@@ -23,23 +23,23 @@ pub enum TaskObject {
 /// The scene around the robot. Positions in the world frame (the robot's mounting surface, z up).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneSpec {
-    /// Table top centre and half extents (x, y) [m]; the top is at `table_centre.z`.
+    /// Table top centre and half extents (x, y) \[m\]; the top is at `table_centre.z`.
     pub table_centre: [f64; 3],
     pub table_half_extents: [f64; 2],
     /// The object on the tool.
     pub object: TaskObject,
-    /// Radius of the head sphere [m].
+    /// Radius of the head sphere \[m\].
     pub head_radius: f64,
     /// Viscous damping of each joint [N·m·s/rad] (the URDF's `<dynamics damping>` is used where given).
     pub joint_damping: [f64; 7],
     /// Dry friction of each joint [N·m] (MuJoCo `frictionloss`).
     pub joint_friction: [f64; 7],
-    /// Simulation time step [s], the control period: the closed loop runs one control cycle per step
+    /// Simulation time step \[s\], the control period: the closed loop runs one control cycle per step
     /// (set it through [`crate::run::TaskSetup::set_rate`]). Default 0.001 (1 kHz).
     pub timestep: f64,
 }
 
-/// Distance from the tool plate to the iron's sole [m].
+/// Distance from the tool plate to the iron's sole \[m\].
 pub const IRON_SOLE_OFFSET: f64 = 0.045;
 
 impl SceneSpec {

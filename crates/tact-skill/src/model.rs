@@ -212,7 +212,7 @@ impl SkillModel {
     pub fn lambda_range(&self) -> (f64, f64) {
         (self.lambda_min, self.lambda_max)
     }
-    /// The mean duration of the demonstrations, T̄·dt [s]: what an undisturbed reproduction takes.
+    /// The mean duration of the demonstrations, T̄·dt \[s\]: what an undisturbed reproduction takes.
     pub fn duration(&self) -> f64 {
         self.mean_samples * self.dt
     }

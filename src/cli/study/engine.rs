@@ -61,7 +61,7 @@ pub struct Job {
 pub struct EngineSettings {
     /// Worker threads.
     pub jobs: usize,
-    /// Motion-capture latency [s].
+    /// Motion-capture latency \[s\].
     pub latency: f64,
     /// Show a progress bar (on a terminal only).
     pub progress: bool,

@@ -45,7 +45,7 @@ pub struct RunRecord {
     pub cycle_us_max: f64,
     pub steps: usize,
     pub simulated_s: f64,
-    /// Wall-clock time of the run [s].
+    /// Wall-clock time of the run \[s\].
     pub wall_s: f64,
 }
 
