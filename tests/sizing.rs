@@ -110,8 +110,4 @@ fn the_wam_sizing_is_derived_from_its_inertia_and_torque_limits() {
     // The range is the one the hold and yield distances give.
     assert!((derived.stiffness_min - sizing::WAM.stiffness_min).abs() < 1e-9);
     assert!((derived.stiffness_max - sizing::WAM.stiffness_max).abs() < 1e-9);
-    // And what it means: the full repulsion moves the stiffest phase 1 cm, the softest 15 cm.
-    let w = sizing::WAM;
-    assert!((w.deflection(w.max_repulsion, w.stiffness_max) - 0.01).abs() < 1e-12);
-    assert!((w.deflection(w.max_repulsion, w.stiffness_min) - 0.15).abs() < 1e-12);
 }

@@ -20,7 +20,8 @@
 //!    Σ_i^x + ρI, whose eigenvalues invert to Λ_i), one global [λ_min, λ_max] over all eigenvalues of all states,
 //!    D_i = κ_min + (κ_max − κ_min)(Λ_i − λ_min)/(λ_max − λ_min), K_i^P = V_i D_i V_iᵀ (computed on and above
 //!    the diagonal and mirrored, so exactly symmetric). When λ_max − λ_min ≤ 1e-12·λ_max every eigenvalue maps
-//!    to κ_max and [`SkillModel::stiffness_range_degenerate`] is true.
+//!    to κ_max and [`SkillModel::stiffness_range_degenerate`] is true; so it is, with K_i^P = κ_max I, when
+//!    the demonstrations never move and a relative ρ has no scale to be relative to.
 //! 6. Orientation, when every demonstration carries one: per state i, the quaternion q_ref of the sample with
 //!    the largest h_i, then q̄_i = normalise(Σ_j H_{j,i} sign(q_j·q_ref) q_j) (sign-aligned, h-weighted mean).
 
