@@ -167,7 +167,7 @@ pub struct PrioritizedParams {
     /// strict, the one-sided safety level ([`SafetyAxes::OneSided`]) active above r = 0.02, the joint
     /// position limits also as a velocity damper of gain 10/s ([`JointLimitForm::Damper`]), the posture
     /// in the metric M ([`PostureMetric::Inertia`]), task damping ρ = 10⁻², weighted posture weight
-    /// 10⁻², a kept level-1 violation relaxed by 10⁻³ of itself per level
+    /// 10⁻² (applied times the skill's κ_min/κ_max, see the module docs), a kept level-1 violation relaxed by 10⁻³ of itself per level
     /// ([`tact_qp::Tolerances::violation_margin`]); otherwise tact-qp's defaults (see the module docs).
     pub qp: QpSettings,
     /// The task level's target. Default [`TaskTarget::Wrench`].

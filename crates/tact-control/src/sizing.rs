@@ -64,11 +64,6 @@ impl TaskSizing {
             stiffness_max: unit / HOLD_DISTANCE,
         }
     }
-
-    /// The static deflection of the tool under force `force` along a direction of stiffness `stiffness` \[m\].
-    pub fn deflection(&self, force: f64, stiffness: f64) -> f64 {
-        force / (self.virtual_mass * stiffness)
-    }
 }
 
 /// The translational operational-space inertia Λ = (J M⁻¹ Jᵀ)⁻¹ at `point` (in `link`'s frame) at `q`, M with
