@@ -19,9 +19,10 @@ use tact_control::prioritized::PrioritizedParams;
 use tact_control::{Controller, CycleInput, HeadSample, Prioritized, Telemetry};
 use tact_qp::{Outcome, Resolution};
 use tact_sim::controllers::task_params;
-use tact_sim::run::{RunSettings, TaskSetup, run};
-use tact_sim::scenario::{PushDirection, Scenario, ScenarioPlan};
+use tact_sim::run::{RunSettings, TaskSetup};
+use tact_sim::scenario::{PushDirection, Scenario};
 use tact_skill::Task;
+use tact_study::Reference;
 
 /// One cycle's input as the controller received it.
 #[derive(Clone)]
@@ -87,21 +88,17 @@ fn record(setup: &TaskSetup, scenario: Scenario) -> Vec<Recorded> {
         .unwrap()
     };
     let mut none = make();
-    let plan = ScenarioPlan::new(Scenario::None, setup.duration(), &[]);
-    let base = run(setup, &mut none, &plan, None, &RunSettings::default()).unwrap();
+    let scene = tact::study::paired::scene(setup).unwrap();
+    let settings = RunSettings::default();
+    let base = Reference::run(&scene, setup, &mut none, &settings).unwrap();
     let mut rec = Recorder {
         inner: make(),
         log: Vec::new(),
     };
-    let plan = ScenarioPlan::new(scenario, setup.duration(), &base.tool_path);
-    let r = run(
-        setup,
-        &mut rec,
-        &plan,
-        Some(&base.tool_path),
-        &RunSettings::default(),
-    )
-    .unwrap();
+    let r = base
+        .disturbed(&scene, setup, &mut rec, &scenario.into(), &settings)
+        .unwrap()
+        .run;
     assert_eq!(r.metrics.fallbacks, 0);
     rec.log
 }

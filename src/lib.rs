@@ -7,3 +7,4 @@ pub use tact_risk as risk;
 pub use tact_robot as robot;
 pub use tact_sim as sim;
 pub use tact_skill as skill;
+pub use tact_study as study;

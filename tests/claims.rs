@@ -8,9 +8,10 @@ use nalgebra::Vector3;
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 use tact::sim::controllers::{ControllerKind, ControllerOptions, build_controller};
-use tact::sim::run::{RunResult, RunSettings, TaskSetup, run};
-use tact::sim::scenario::{Gaze, PushDirection, Scenario, ScenarioPlan};
+use tact::sim::run::{RunResult, RunSettings, TaskSetup};
+use tact::sim::scenario::{Gaze, PushDirection, Scenario};
 use tact::skill::Task;
+use tact::study::{Disturbance, run_on_path};
 use tact_figures::measure::{resample, spread};
 
 /// The modes every claim is checked under.
@@ -27,33 +28,36 @@ fn run_scenario(
     scenario: Scenario,
     reference: Option<&RunResult>,
 ) -> RunResult {
-    let path = reference.map(|r| r.tool_path.as_slice()).unwrap_or(&[]);
-    let plan = ScenarioPlan::new(scenario, setup.duration(), path);
-    run_plan(setup, kind, &plan, reference)
+    run_disturbed(setup, kind, &scenario.into(), reference)
 }
 
-/// Runs `plan` and checks that mode (b), when it is the controller, never fell back.
-fn run_plan(
+/// Runs `disturbance` on the path of `reference` (none: the undisturbed run) through tact-study, and
+/// checks that mode (b), when it is the controller, never fell back.
+fn run_disturbed(
     setup: &TaskSetup,
     kind: ControllerKind,
-    plan: &ScenarioPlan,
+    disturbance: &Disturbance,
     reference: Option<&RunResult>,
 ) -> RunResult {
     let mut controller = build_controller(kind, setup, &ControllerOptions::default()).unwrap();
-    let r = run(
+    let scene = tact::study::paired::scene(setup).unwrap();
+    let path = reference.map_or(&[][..], |r| r.tool_path.as_slice());
+    let r = run_on_path(
+        &scene,
         setup,
         controller.as_mut(),
-        plan,
-        reference.map(|r| r.tool_path.as_slice()),
+        path,
+        disturbance,
         &RunSettings::default(),
     )
-    .unwrap();
+    .unwrap()
+    .run;
     assert_eq!(
         r.metrics.fallbacks,
         0,
         "{}: {:?} fell back to mode (a) in {} cycles",
         kind.name(),
-        plan.scenario,
+        disturbance,
         r.metrics.fallbacks
     );
     r
@@ -119,10 +123,13 @@ fn deflection(
     force: Vector3<f64>,
     window: (f64, f64),
 ) -> f64 {
-    let mut plan = ScenarioPlan::new(Scenario::None, setup.duration(), &reference.tool_path);
     let (a, b) = (window.0 * setup.duration(), window.1 * setup.duration());
-    plan.push = Some((force, a, b));
-    let r = run_plan(setup, kind, &plan, Some(reference));
+    let r = run_disturbed(
+        setup,
+        kind,
+        &Disturbance::push(force, a, b),
+        Some(reference),
+    );
     // Settled part of the window: its second half.
     let (i0, i1) = (((a + b) / 2.0 / 0.001) as usize, (b / 0.001) as usize);
     (i0..i1)

@@ -7,12 +7,12 @@ use std::sync::Arc;
 
 use tact::sim::controllers::{ControllerKind, ControllerOptions, build_controller};
 use tact::sim::run::{RunSettings, TaskSetup, run};
-use tact::sim::scenario::{Scenario, ScenarioPlan};
+use tact::sim::scenario::ScenarioPlan;
 use tact::skill::Task;
 
 fn completion(setup: &TaskSetup, kind: ControllerKind) -> f64 {
     let mut controller = build_controller(kind, setup, &ControllerOptions::default()).unwrap();
-    let plan = ScenarioPlan::new(Scenario::None, setup.duration(), &[]);
+    let plan = ScenarioPlan::undisturbed(setup.duration());
     let r = run(
         setup,
         controller.as_mut(),

@@ -3,9 +3,10 @@
 use std::sync::Arc;
 
 use tact::sim::controllers::{ControllerKind, ControllerOptions, build_controller};
-use tact::sim::run::{RunResult, RunSettings, TaskSetup, run};
+use tact::sim::run::{RunResult, RunSettings, TaskSetup};
 use tact::sim::scenario::{Scenario, ScenarioPlan};
 use tact::skill::Task;
+use tact::study::{Disturbance, run_paired};
 
 fn setup(task: Task) -> TaskSetup {
     TaskSetup::synthetic(Arc::new(tact::robot::wam::model().unwrap()), task, 7, 1).unwrap()
@@ -18,14 +19,11 @@ fn simulate(
     scenario: Scenario,
 ) -> (RunResult, ScenarioPlan) {
     let mut c = build_controller(kind, s, &options).unwrap();
-    let settings = RunSettings::default();
-    let none = ScenarioPlan::new(Scenario::None, s.duration(), &[]);
-    let reference = run(s, c.as_mut(), &none, None, &settings).unwrap();
-    let plan = ScenarioPlan::new(scenario, s.duration(), &reference.tool_path);
-    (
-        run(s, c.as_mut(), &plan, Some(&reference.tool_path), &settings).unwrap(),
-        plan,
-    )
+    let scene = tact::study::paired::scene(s).unwrap();
+    let disturbance = Disturbance::from(scenario);
+    let pair = run_paired(&scene, s, c.as_mut(), &disturbance, &RunSettings::default()).unwrap();
+    let plan = pair.reference.plan(s, &disturbance);
+    (pair.run().run.clone(), plan)
 }
 
 #[test]

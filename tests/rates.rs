@@ -25,9 +25,10 @@ use tact::control::{
 use tact::robot::RobotModel;
 use tact::sim::controllers::{ControllerKind, ControllerOptions, build_controller, task_params};
 use tact::sim::metrics::Metrics;
-use tact::sim::run::{RunResult, RunSettings, TaskSetup, run};
+use tact::sim::run::{RunResult, RunSettings, TaskSetup};
 use tact::sim::scenario::{EARLY, Gaze, LATE, PushDirection, Scenario, ScenarioPlan};
 use tact::skill::Task;
+use tact::study::{Disturbance, run_on_path};
 
 const MODES: [ControllerKind; 2] = [ControllerKind::Superposition, ControllerKind::QpStrict];
 
@@ -130,30 +131,29 @@ impl Controller for Watch {
     }
 }
 
-/// Runs `plan` under `kind`; mode (b) never falls back.
+/// Runs `disturbance` on the path of `reference` (none: the undisturbed run) under `kind`, watched;
+/// mode (b) never falls back.
 fn run_watched(
     setup: &TaskSetup,
     kind: ControllerKind,
-    plan: &ScenarioPlan,
+    disturbance: &Disturbance,
     reference: Option<&RunResult>,
 ) -> (RunResult, Excess) {
     let inner = build_controller(kind, setup, &ControllerOptions::default()).unwrap();
     let mut c = Watch::new(inner, setup);
-    let r = run(
+    let scene = tact::study::paired::scene(setup).unwrap();
+    let path = reference.map_or(&[][..], |r| r.tool_path.as_slice());
+    let r = run_on_path(
+        &scene,
         setup,
         &mut c,
-        plan,
-        reference.map(|r| r.tool_path.as_slice()),
+        path,
+        disturbance,
         &RunSettings::default(),
     )
-    .unwrap();
-    assert_eq!(
-        r.metrics.fallbacks,
-        0,
-        "{}: {:?}",
-        kind.name(),
-        plan.scenario
-    );
+    .unwrap()
+    .run;
+    assert_eq!(r.metrics.fallbacks, 0, "{}: {:?}", kind.name(), disturbance);
     (r, c.excess)
 }
 
@@ -163,9 +163,7 @@ fn run_scenario(
     scenario: Scenario,
     reference: Option<&RunResult>,
 ) -> (RunResult, Excess) {
-    let path = reference.map(|r| r.tool_path.as_slice()).unwrap_or(&[]);
-    let plan = ScenarioPlan::new(scenario, setup.duration(), path);
-    run_watched(setup, kind, &plan, reference)
+    run_watched(setup, kind, &scenario.into(), reference)
 }
 
 fn intrude(head_at: f64, gaze: Gaze) -> Scenario {
@@ -371,7 +369,7 @@ fn the_rate_sets_the_step_and_the_control_period() {
     let slow = base.clone().with_rate(500.0).unwrap();
     let mut c =
         build_controller(ControllerKind::Superposition, &slow, &Default::default()).unwrap();
-    let plan = ScenarioPlan::new(Scenario::None, slow.duration(), &[]);
+    let plan = ScenarioPlan::undisturbed(slow.duration());
     let err = tact::sim::run::run_in_scene(
         &scene,
         &slow,

@@ -20,4 +20,15 @@ fn main() {
         std::process::exit(1);
     }
     println!("cargo::rustc-link-search=native={}", lib_dir.display());
+    // Cargo puts the link-search folders inside the target directory on the library path of what it
+    // runs, doc tests included (they run from a temporary folder that the binaries' rpath misses): a
+    // link to the library in OUT_DIR is found there. The folder holds no `libmujoco.so`, so linking
+    // still goes through `native/`.
+    if let Some(out) = std::env::var_os("OUT_DIR").map(PathBuf::from) {
+        let link = out.join(format!("libmujoco.so.{MUJOCO_VERSION}"));
+        let _ = std::fs::remove_file(&link);
+        if std::os::unix::fs::symlink(&lib, &link).is_ok() {
+            println!("cargo::rustc-link-search=native={}", out.display());
+        }
+    }
 }

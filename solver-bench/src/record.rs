@@ -12,9 +12,10 @@ use tact_control::{
 use tact_qp::{QpController, Resolution};
 use tact_robot::RobotModel;
 use tact_sim::controllers::task_params;
-use tact_sim::run::{RunSettings, TaskSetup, run};
-use tact_sim::scenario::{EARLY, Gaze, PushDirection, Scenario, ScenarioPlan};
+use tact_sim::run::{RunSettings, TaskSetup};
+use tact_sim::scenario::{EARLY, Gaze, PushDirection, Scenario};
 use tact_skill::Task;
+use tact_study::{Reference, run_on_path};
 
 use crate::format::{
     Active, Cycle, FORMAT, Head, Qp, QpCycle, QpInput, QpProblemRecord, Recording, RunInfo,
@@ -355,29 +356,21 @@ pub fn record_run(spec: &RunSpec, opts: &RecordOptions) -> anyhow::Result<(Recor
         keep_log: false,
         ..RunSettings::default()
     };
-    let duration = setup.duration();
+    let scene = tact_study::paired::scene(&setup)?;
     let needs_path = !matches!(scenario, Scenario::Push { .. } | Scenario::None);
     let reference = if needs_path {
         let mut c = prioritized(&setup, Resolution::Strict, spec.barrier)?;
-        let plan = ScenarioPlan::new(Scenario::None, duration, &[]);
-        Some(run(&setup, &mut c, &plan, None, &settings).context("the undisturbed run")?)
+        Some(Reference::run(&scene, &setup, &mut c, &settings)?)
     } else {
         None
     };
-    let path: &[nalgebra::Vector3<f64>] = reference.as_ref().map_or(&[], |r| &r.tool_path);
-    let plan = ScenarioPlan::new(scenario, duration, path);
+    let path: &[nalgebra::Vector3<f64>] = reference.as_ref().map_or(&[], |r| r.path());
     let mut rec = Recorder::new(
         prioritized(&setup, Resolution::Strict, spec.barrier)?,
         opts.qp_stride,
     );
-    run(
-        &setup,
-        &mut rec,
-        &plan,
-        reference.as_ref().map(|r| r.tool_path.as_slice()),
-        &settings,
-    )
-    .with_context(|| format!("the {} run", spec.name))?;
+    run_on_path(&scene, &setup, &mut rec, path, &scenario.into(), &settings)
+        .with_context(|| format!("the {} run", spec.name))?;
     let recording = Recording {
         format: FORMAT.to_string(),
         run: RunInfo {
@@ -391,7 +384,7 @@ pub fn record_run(spec: &RunSpec, opts: &RecordOptions) -> anyhow::Result<(Recor
             seed: opts.seed,
             mocap_seed: opts.mocap_seed,
             dt: setup.scene.timestep,
-            duration_s: duration,
+            duration_s: setup.duration(),
             qp_stride: rec.stride,
         },
         n: robot.dof_count(),

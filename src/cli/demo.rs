@@ -6,18 +6,19 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::Context;
+use std::sync::Arc;
+
 use clap::Args;
 use tact::robot::wam;
-use tact::sim::controllers::ControllerKind;
-use tact::sim::mocap::MocapSettings;
-use tact::sim::run::DEFAULT_RATE;
+use tact::sim::controllers::{ControllerKind, ControllerOptions};
 use tact::sim::scenario::Scenario;
-
-use crate::cli::simulate::{TaskName, scenario_preset};
-use crate::cli::study::engine::{self, ControllerVariant, EngineSettings, Job, ScenarioVariant};
-use crate::cli::study::table::{RunRecord, Summary, fmt_num};
-use crate::cli::study::{StudyInfo, default_jobs, write_study};
+use tact::skill::Task;
+use tact::study::folder::write_study;
+use tact::study::parallel::default_threads;
+use tact::study::summary::fmt_num;
+use tact::study::{
+    NamedScenario, RunRecord, Study, StudyController, StudySpec, Summary, TerminalBar,
+};
 
 #[derive(Args)]
 pub struct DemoArgs {
@@ -59,34 +60,50 @@ const IRONING_SCENARIOS: &[&str] = &[
     "push-vertical",
 ];
 
-/// The demo's jobs: every scenario under every controller, except the barrier variant on the pushes
-/// (no one is near).
-fn demo_jobs(controllers: &[ControllerVariant], seeds: &[u64]) -> anyhow::Result<Vec<Job>> {
-    let mut jobs = Vec::new();
-    for (task, names) in [
-        (TaskName::Tray, TRAY_SCENARIOS),
-        (TaskName::Ironing, IRONING_SCENARIOS),
-    ] {
-        let scenarios = names
+/// The demo's study: every scenario of a task under every controller, except the barrier variant on
+/// the pushes (no one is near).
+fn demo_study(seeds: Vec<u64>) -> anyhow::Result<Study> {
+    let robot = Arc::new(wam::model()?);
+    let builtin = |kind, barrier| {
+        StudyController::builtin(
+            kind,
+            ControllerOptions {
+                barrier,
+                ..ControllerOptions::default()
+            },
+        )
+    };
+    let controllers = vec![
+        builtin(ControllerKind::Superposition, false),
+        builtin(ControllerKind::QpStrict, false),
+        builtin(ControllerKind::QpStrict, true),
+    ];
+    let mut names: Vec<&str> = TRAY_SCENARIOS.to_vec();
+    names.extend(
+        IRONING_SCENARIOS
             .iter()
-            .map(|n| {
-                Ok(ScenarioVariant {
-                    label: n.to_string(),
-                    scenario: scenario_preset(n).with_context(|| format!("no preset {n}"))?,
-                })
-            })
-            .collect::<anyhow::Result<Vec<_>>>()?;
-        for job in engine::cross_product(&[task], controllers, &scenarios, seeds) {
-            if job.controller.barrier && matches!(job.scenario.scenario, Scenario::Push { .. }) {
-                continue;
-            }
-            jobs.push(job);
-        }
-    }
-    for (k, j) in jobs.iter_mut().enumerate() {
-        j.index = k;
-    }
-    Ok(jobs)
+            .filter(|n| !TRAY_SCENARIOS.contains(n)),
+    );
+    let scenarios = names
+        .iter()
+        .map(|n| NamedScenario::preset(n))
+        .collect::<Result<_, _>>()?;
+    let spec = StudySpec {
+        seeds,
+        ..StudySpec::new(robot, controllers, scenarios)
+    };
+    Ok(Study::new(spec)?.retain(|job| {
+        let listed = match job.task {
+            Task::Tray => TRAY_SCENARIOS,
+            Task::Ironing => IRONING_SCENARIOS,
+        };
+        let barrier = job
+            .controller
+            .builtin_kind()
+            .is_some_and(|(_, o)| o.barrier);
+        listed.contains(&job.scenario.label.as_str())
+            && !(barrier && matches!(job.scenario.scenario, Scenario::Push { .. }))
+    }))
 }
 
 pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
@@ -134,75 +151,19 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
 
     let started = Instant::now();
     let seeds: Vec<u64> = if args.quick { vec![1] } else { vec![1, 2, 3] };
-    let threads = args.jobs.map_or_else(default_jobs, |j| j as usize);
-    let wanted = [
-        ControllerVariant {
-            kind: ControllerKind::Superposition,
-            barrier: false,
-        },
-        ControllerVariant {
-            kind: ControllerKind::QpStrict,
-            barrier: false,
-        },
-        ControllerVariant {
-            kind: ControllerKind::QpStrict,
-            barrier: true,
-        },
-    ];
-    let all_jobs = demo_jobs(&wanted, &seeds)?;
-    let setups = engine::learn_tasks(&all_jobs, threads, DEFAULT_RATE)?;
+    let threads = args.jobs.map_or_else(default_threads, |j| j as usize);
+    let study = demo_study(seeds.clone())?;
     println!(
-        "\nclosed loop: learned the tray (6 states) and ironing (8 states) tasks from 7 synthetic \
-         demonstrations per seed ({} seed{}) in {:.2} s",
+        "\nclosed loop: learning the tray (6 states) and ironing (8 states) tasks from 7 synthetic \
+         demonstrations per seed ({} seed{}), then {} runs",
         seeds.len(),
         if seeds.len() == 1 { "" } else { "s" },
-        started.elapsed().as_secs_f64()
+        study.jobs().len()
     );
-    // Mode (b) is built by the sim crate; while it is not there yet the demo runs mode (a) alone.
-    let mut controllers = Vec::new();
-    if let Some(setup) = setups.values().next() {
-        for c in wanted {
-            match engine::probe_controller(c, setup) {
-                Ok(()) => controllers.push(c),
-                Err(e) if e.to_string().contains("is being integrated") => {
-                    println!("  note: skipping {}: {e}", c.label());
-                }
-                Err(e) => return Err(e),
-            }
-        }
-    }
-    let jobs = demo_jobs(&controllers, &seeds)?;
     let run_started = Instant::now();
-    let records = engine::execute(
-        &jobs,
-        &setups,
-        &EngineSettings {
-            jobs: threads,
-            latency: MocapSettings::default().latency,
-            progress: true,
-        },
-    )?;
+    let records = study.run(None, threads, &TerminalBar::new("runs"))?;
     let run_wall = run_started.elapsed().as_secs_f64();
-    let info = StudyInfo {
-        tasks: vec!["tray".into(), "ironing".into()],
-        controllers: controllers.iter().map(ControllerVariant::label).collect(),
-        scenarios: TRAY_SCENARIOS
-            .iter()
-            .chain(IRONING_SCENARIOS)
-            .map(|s| s.to_string())
-            .fold(Vec::new(), |mut v, s| {
-                if !v.contains(&s) {
-                    v.push(s);
-                }
-                v
-            }),
-        seeds: seeds.clone(),
-        latency_s: MocapSettings::default().latency,
-        push_force_n: None,
-        rate_hz: DEFAULT_RATE,
-        jobs_total: jobs.len(),
-        shard: None,
-    };
+    let info = study.info(None);
     let made_by = if args.quick {
         "tact demo --quick"
     } else {

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use tact_sim::run::RunResult;
-use tact_sim::scenario::{DEFAULT_OFFSET, EARLY, Gaze, PushDirection, Scenario, ScenarioPlan};
+use tact_sim::scenario::{DEFAULT_OFFSET, EARLY, Gaze, PushDirection, Scenario};
 use tact_skill::Task;
 
 use crate::Result;
@@ -69,14 +69,17 @@ impl IroningData {
             .iter()
             .map(|(_, s)| Job::new(setup, PAPER_MODE, *s, Some(&runs.reference)))
             .collect();
-        let results = lab.run_all(NAME, &jobs)?;
+        let results = lab.run_all(&jobs)?;
         let perturbed: Vec<Perturbed> = cases
             .iter()
             .zip(results)
             .map(|((label, scenario), run)| {
                 let head = matches!(scenario, Scenario::Intrude { .. }).then(|| {
-                    let plan =
-                        ScenarioPlan::new(*scenario, runs.duration, &runs.reference.tool_path);
+                    let plan = tact_study::paired::plan_on_path(
+                        setup,
+                        &runs.reference.tool_path,
+                        &(*scenario).into(),
+                    );
                     let pose = plan.head_pose(0.0);
                     let g = pose.gaze();
                     (pose.position.into(), [g.x, g.y, g.z])

@@ -61,6 +61,9 @@ pub enum FigureError {
         figure: &'static str,
         message: String,
     },
+    /// A closed-loop run behind a figure failed.
+    #[error(transparent)]
+    Run(#[from] tact_study::StudyError),
     /// The output folder could not be made or a file written.
     #[error("{path}: {source}")]
     Io {

@@ -90,7 +90,7 @@ impl ModesData {
                 Job::new(setup, kind, Scenario::None, None).with_barrier(barrier)
             })
             .collect();
-        let references = lab.run_all(NAME, &references)?;
+        let references = lab.run_all(&references)?;
         let mut jobs = Vec::new();
         let mut keys = Vec::new();
         for (c, &(kind, barrier, _)) in CONTROLLERS.iter().enumerate() {
@@ -101,7 +101,7 @@ impl ModesData {
                 keys.push((c, s));
             }
         }
-        let results = lab.run_all(NAME, &jobs)?;
+        let results = lab.run_all(&jobs)?;
         let runs: Vec<ModeRun> = keys
             .into_iter()
             .zip(results)

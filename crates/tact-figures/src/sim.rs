@@ -3,17 +3,18 @@
 //! number of states, the controllers of `tact_sim::controllers` with their defaults, each scenario placed on
 //! the undisturbed path of the same task and controller, `RunSettings::default()` (motion capture at 30 Hz
 //! with its default latency and jitter, seed 0).
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 use nalgebra::Vector3;
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 use tact_robot::RobotModel;
 use tact_sim::controllers::{ControllerKind, ControllerOptions, build_controller};
-use tact_sim::run::{RunResult, RunSettings, TaskSetup, run};
-use tact_sim::scenario::{Scenario, ScenarioPlan};
+use tact_sim::run::{RunResult, RunSettings, TaskSetup};
+use tact_sim::scenario::Scenario;
 use tact_skill::{ModelParts, SkillModel, Task};
+use tact_study::paired::scene;
+use tact_study::{Disturbance, Reference, Silent, parallel_map, run_on_path};
 
 use crate::{FigureError, Result, Settings};
 
@@ -83,10 +84,9 @@ impl Lab {
     }
 
     /// Runs every job on the lab's threads; the results in job order.
-    pub fn run_all(&self, figure: &'static str, jobs: &[Job<'_>]) -> Result<Vec<RunResult>> {
-        parallel_map(jobs, self.settings.threads, |job| {
+    pub fn run_all(&self, jobs: &[Job<'_>]) -> Result<Vec<RunResult>> {
+        parallel_map(jobs, self.settings.threads, &Silent, |job| {
             job.run(&self.run_settings)
-                .map_err(|m| FigureError::Compute { figure, message: m })
         })
     }
 }
@@ -129,26 +129,30 @@ impl<'a> Job<'a> {
         self
     }
 
-    /// Runs it: as `run_scenario` of `tests/claims.rs`.
-    pub fn run(&self, settings: &RunSettings) -> std::result::Result<RunResult, String> {
-        let mut controller =
-            build_controller(self.kind, &self.setup, &self.options).map_err(|e| e.to_string())?;
-        let path = self
-            .reference
-            .map(|r| r.tool_path.as_slice())
-            .unwrap_or(&[]);
-        let mut plan = ScenarioPlan::new(self.scenario, self.setup.duration(), path);
-        if self.push.is_some() {
-            plan.push = self.push;
-        }
-        run(
-            &self.setup,
-            controller.as_mut(),
-            &plan,
-            self.reference.map(|r| r.tool_path.as_slice()),
-            settings,
-        )
-        .map_err(|e| e.to_string())
+    /// Runs it: the undisturbed reference when it has none, else the scenario on its reference's path,
+    /// both through tact-study (as `tests/claims.rs` runs them).
+    pub fn run(&self, settings: &RunSettings) -> Result<RunResult> {
+        let options = self.options;
+        let mut controller = build_controller(self.kind, &self.setup, &options)
+            .map_err(tact_study::StudyError::from)?;
+        let scene = scene(&self.setup)?;
+        let timed = match self.reference {
+            None if self.push.is_none() && self.scenario == Scenario::None => {
+                Reference::run(&scene, &self.setup, controller.as_mut(), settings)?.0
+            }
+            reference => run_on_path(
+                &scene,
+                &self.setup,
+                controller.as_mut(),
+                reference.map_or(&[][..], |r| r.tool_path.as_slice()),
+                &Disturbance {
+                    scenario: self.scenario,
+                    push: self.push,
+                },
+                settings,
+            )?,
+        };
+        Ok(timed.run)
     }
 }
 
@@ -187,44 +191,6 @@ pub fn stochastic_setups(base: &TaskSetup, count: usize) -> Result<Vec<TaskSetup
             Ok(TaskSetup {
                 skill: Arc::new(with_attractors(&base.skill, mu)?),
                 ..base.clone()
-            })
-        })
-        .collect()
-}
-
-/// `f` over `items` on `threads` workers; the results in item order, or the first error in item order.
-pub fn parallel_map<T: Sync, R: Send>(
-    items: &[T],
-    threads: usize,
-    f: impl Fn(&T) -> Result<R> + Sync,
-) -> Result<Vec<R>> {
-    let next = AtomicUsize::new(0);
-    let slots: Mutex<Vec<Option<Result<R>>>> = Mutex::new((0..items.len()).map(|_| None).collect());
-    std::thread::scope(|scope| {
-        for _ in 0..threads.clamp(1, items.len().max(1)) {
-            scope.spawn(|| {
-                loop {
-                    let k = next.fetch_add(1, Ordering::Relaxed);
-                    if k >= items.len() {
-                        break;
-                    }
-                    let r = f(&items[k]);
-                    if let Ok(mut s) = slots.lock() {
-                        s[k] = Some(r);
-                    }
-                }
-            });
-        }
-    });
-    let slots = slots.into_inner().unwrap_or_default();
-    slots
-        .into_iter()
-        .map(|s| {
-            s.unwrap_or_else(|| {
-                Err(FigureError::Compute {
-                    figure: "runs",
-                    message: "a worker thread stopped before its run finished".into(),
-                })
             })
         })
         .collect()

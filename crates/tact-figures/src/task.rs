@@ -55,7 +55,7 @@ impl TaskRuns {
                 .iter()
                 .map(|s| Job::new(s, PAPER_MODE, Scenario::None, None)),
         );
-        let mut results = lab.run_all(figure, &jobs)?;
+        let mut results = lab.run_all(&jobs)?;
         let reference = results.remove(0);
         Ok(Self {
             task,

@@ -7,7 +7,7 @@ use std::time::Instant;
 use criterion::{Criterion, criterion_group, criterion_main};
 use tact_sim::controllers::{ControllerKind, ControllerOptions, build_controller};
 use tact_sim::run::{RunSettings, TaskSetup, run_in_scene};
-use tact_sim::scenario::{Scenario, ScenarioPlan};
+use tact_sim::scenario::ScenarioPlan;
 use tact_sim::scene::build_scene;
 use tact_skill::Task;
 
@@ -15,7 +15,7 @@ fn realtime(c: &mut Criterion) {
     let robot = Arc::new(tact_robot::wam::model().unwrap());
     let setup = TaskSetup::synthetic(Arc::clone(&robot), Task::Tray, 7, 1).unwrap();
     let scene = build_scene(&robot, &tact_robot::wam::urdf_path(), &setup.scene).unwrap();
-    let plan = ScenarioPlan::new(Scenario::None, setup.duration(), &[]);
+    let plan = ScenarioPlan::undisturbed(setup.duration());
     let settings = RunSettings {
         keep_log: false,
         ..RunSettings::default()

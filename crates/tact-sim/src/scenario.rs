@@ -180,18 +180,27 @@ fn looking(dir: &Vector3<f64>) -> UnitQuaternion<f64> {
     UnitQuaternion::from_rotation_matrix(&Rotation3::from_basis_unchecked(&[x, y, z]))
 }
 
-/// The point of `path` (tool positions of the undisturbed run, in time order) at fraction `f` of its
-/// length in time, and the horizontal unit vector beside it, away from the robot's base.
-fn beside(path: &[Vector3<f64>], f: f64) -> (Vector3<f64>, Vector3<f64>) {
+/// Half the window over which the path's direction is taken at a point \[s\] (20 samples at 1 kHz).
+const TANGENT_HALF_WINDOW: f64 = 0.02;
+
+/// The point of `path` (tool positions of the undisturbed run, one per `step` seconds) at fraction `f`
+/// of its length in time, and the horizontal unit vector beside it, away from the robot's base.
+fn beside(path: &[Vector3<f64>], step: f64, f: f64) -> (Vector3<f64>, Vector3<f64>) {
     let k = ((path.len() - 1) as f64 * f).round() as usize;
     let p = path[k];
-    let a = path[k.saturating_sub(20)];
-    let b = path[(k + 20).min(path.len() - 1)];
+    // The window is a time, so that a placement means the same at every control rate.
+    let half = if step > 0.0 && step.is_finite() {
+        ((TANGENT_HALF_WINDOW / step).round() as usize).max(1)
+    } else {
+        1
+    };
+    let a = path[k.saturating_sub(half)];
+    let b = path[(k + half).min(path.len() - 1)];
     let tangent = Vector3::new(b.x - a.x, b.y - a.y, 0.0);
     let outward = Vector3::new(p.x, p.y, 0.0)
         .try_normalize(1e-9)
         .unwrap_or_else(Vector3::x);
-    // At rest (under 1 mm of travel over the ±20 samples) the path has no direction: outward.
+    // At rest (under 1 mm of travel over the window) the path has no direction: outward.
     let side = match tangent.try_normalize(1e-3) {
         Some(t) => {
             let n = Vector3::new(-t.y, t.x, 0.0);
@@ -203,9 +212,19 @@ fn beside(path: &[Vector3<f64>], f: f64) -> (Vector3<f64>, Vector3<f64>) {
 }
 
 impl ScenarioPlan {
+    /// The undisturbed plan: nobody near, no push.
+    pub fn undisturbed(duration: f64) -> Self {
+        Self::new(Scenario::None, duration, &[], 0.0)
+    }
+
     /// Makes `scenario` concrete for a movement of nominal `duration` seconds whose undisturbed tool path
-    /// (sampled in time over the movement) is `reference_path`.
-    pub fn new(scenario: Scenario, duration: f64, reference_path: &[Vector3<f64>]) -> Self {
+    /// is `reference_path`, one point per `step` seconds (the control period of the run that made it).
+    pub fn new(
+        scenario: Scenario,
+        duration: f64,
+        reference_path: &[Vector3<f64>],
+        step: f64,
+    ) -> Self {
         let far = Vector3::new(-3.0, 0.0, 1.6);
         let mut plan = ScenarioPlan {
             scenario,
@@ -226,13 +245,13 @@ impl ScenarioPlan {
                 head_offset,
                 gaze,
             } if path_ok => {
-                let (p, side) = beside(reference_path, head_at);
+                let (p, side) = beside(reference_path, step, head_at);
                 plan.head_from = p + head_offset * side;
                 plan.head_to = plan.head_from;
                 plan.set_gaze(gaze, p, side);
             }
             Scenario::WalkThrough { head_offset, gaze } if path_ok => {
-                let (p, side) = beside(reference_path, 0.5);
+                let (p, side) = beside(reference_path, step, 0.5);
                 let centre = p + head_offset * side;
                 let across = Vector3::new(0.0, -1.0, 0.0);
                 plan.head_from = centre - 0.8 * across;
@@ -252,6 +271,7 @@ impl ScenarioPlan {
                     Scenario::preset("early-inattentive").unwrap_or(Scenario::None),
                     duration,
                     reference_path,
+                    step,
                 );
                 plan.scenario = scenario;
                 plan.dropout = Some((start * duration, (start + d) * duration));
@@ -313,7 +333,12 @@ mod tests {
 
     #[test]
     fn intrusion_stands_beside_the_path_and_looks_as_asked() {
-        let plan = ScenarioPlan::new(Scenario::preset("early-attentive").unwrap(), 3.0, &line());
+        let plan = ScenarioPlan::new(
+            Scenario::preset("early-attentive").unwrap(),
+            3.0,
+            &line(),
+            0.03,
+        );
         let head = plan.head_pose(1.0);
         let p = line()[25];
         assert!(((head.position - p).norm() - DEFAULT_OFFSET).abs() < 1e-12);
@@ -323,7 +348,12 @@ mod tests {
             (u - (p - head.position).normalize()).norm() < 1e-12,
             "attentive: looks at the path"
         );
-        let away = ScenarioPlan::new(Scenario::preset("early-inattentive").unwrap(), 3.0, &line());
+        let away = ScenarioPlan::new(
+            Scenario::preset("early-inattentive").unwrap(),
+            3.0,
+            &line(),
+            0.03,
+        );
         let u_away = away.head_pose(1.0).gaze();
         assert!(
             (u_away + (p - head.position).normalize()).norm() < 1e-12,
@@ -347,7 +377,12 @@ mod tests {
                 .unwrap_err()
                 .contains("head-at = 1.5 is outside [0, 1]")
         );
-        let plan = ScenarioPlan::new(Scenario::preset("tracking-dropout").unwrap(), 2.0, &line());
+        let plan = ScenarioPlan::new(
+            Scenario::preset("tracking-dropout").unwrap(),
+            2.0,
+            &line(),
+            0.02,
+        );
         assert!(plan.visible(0.5) && !plan.visible(0.7) && plan.visible(0.95));
         let push = ScenarioPlan::new(
             Scenario::Push {
@@ -356,8 +391,39 @@ mod tests {
             },
             2.0,
             &line(),
+            0.02,
         );
         assert_eq!(push.push_at(1.0), Vector3::new(0.0, 0.0, 10.0));
         assert_eq!(push.push_at(1.6), Vector3::zeros());
+    }
+
+    /// The same slow path sampled at 1 kHz and at 250 Hz places the head at the same point: the
+    /// direction is taken over ±20 ms, not ±20 samples. At 20 mm/s the path moves 0.8 mm in ±20 ms,
+    /// under the 1 mm at which it counts as at rest (the head goes outward), but 3.2 mm in ±20 samples
+    /// at 250 Hz (the head would go beside the diagonal, 45° from outward: 0.23 m away).
+    #[test]
+    fn placement_does_not_depend_on_the_path_sample_rate() {
+        let path = |hz: f64| -> Vec<Vector3<f64>> {
+            let n = (2.0 * hz) as usize;
+            let along = Vector3::new(1.0, 1.0, 0.0).normalize();
+            (0..=n)
+                .map(|k| Vector3::new(0.5, 0.0, 0.6) + 0.02 * (k as f64 / hz) * along)
+                .collect()
+        };
+        let scenario = Scenario::preset("late-inattentive").unwrap();
+        let fast = ScenarioPlan::new(scenario, 2.0, &path(1000.0), 1e-3);
+        let slow = ScenarioPlan::new(scenario, 2.0, &path(250.0), 4e-3);
+        let (hf, hs) = (fast.head_pose(1.0).position, slow.head_pose(1.0).position);
+        assert!(
+            (hf - hs).norm() < 1e-9,
+            "heads {} m apart",
+            (hf - hs).norm()
+        );
+        let p = path(1000.0)[1600];
+        let outward = Vector3::new(p.x, p.y, 0.0).normalize();
+        assert!(
+            (hf - p - DEFAULT_OFFSET * outward).norm() < 1e-9,
+            "outward of the path"
+        );
     }
 }

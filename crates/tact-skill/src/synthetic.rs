@@ -75,7 +75,7 @@ use crate::demonstration::Demonstration;
 use crate::error::Result;
 
 /// The two tasks of the paper.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Task {
     /// Carrying a tray from the robot's left to a table at its right, level.
     Tray,
@@ -90,6 +90,14 @@ impl Task {
             "tray" => Some(Task::Tray),
             "ironing" => Some(Task::Ironing),
             _ => None,
+        }
+    }
+
+    /// "tray" or "ironing": the name [`Task::parse`] reads.
+    pub fn name(self) -> &'static str {
+        match self {
+            Task::Tray => "tray",
+            Task::Ironing => "ironing",
         }
     }
 

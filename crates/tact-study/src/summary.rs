@@ -1,208 +1,11 @@
-//! The tables of a study: one row per run (`runs.csv`, `runs.json`), and the comparison aggregated over
-//! seeds (`summary.csv`, `summary.md`).
+//! The comparison aggregated over seeds (`summary.csv`, `summary.md`): per task, scenario and controller
+//! the mean and range of every metric.
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::{Context, bail};
-use serde::{Deserialize, Serialize};
-use tact::sim::metrics::Metrics;
-use tact::sim::scenario::{Gaze, PushDirection, Scenario};
-
-use super::engine::Job;
-
-/// One run of a study, flat (a CSV row).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct RunRecord {
-    /// Position in the study's job order.
-    pub job: usize,
-    pub task: String,
-    pub controller: String,
-    pub scenario: String,
-    pub seed: u64,
-    // The scenario's parameters (empty where they do not apply).
-    pub head_at: Option<f64>,
-    pub head_offset_m: Option<f64>,
-    pub gaze: Option<String>,
-    pub push_force_n: Option<f64>,
-    pub push_dir: Option<String>,
-    pub dropout_start: Option<f64>,
-    pub dropout_duration: Option<f64>,
-    // The metrics.
-    pub completed: bool,
-    pub completion_time_s: Option<f64>,
-    pub min_head_distance_m: f64,
-    pub final_error_m: f64,
-    pub max_deviation_m: f64,
-    pub peak_torque_nm: f64,
-    pub risk_integral_s: f64,
-    pub min_phase_rate: f64,
-    pub fallbacks: u64,
-    pub saturated_steps: u64,
-    pub joint_limit_violation_rad: f64,
-    pub cycle_us_p50: f64,
-    pub cycle_us_p99: f64,
-    pub cycle_us_max: f64,
-    pub steps: usize,
-    pub simulated_s: f64,
-    /// Wall-clock time of the run \[s\].
-    pub wall_s: f64,
-}
-
-fn gaze_name(g: Gaze) -> String {
-    match g {
-        Gaze::Toward => "toward",
-        Gaze::Away => "away",
-    }
-    .into()
-}
-
-impl RunRecord {
-    /// The record of `job`, which produced `metrics` in `wall_s` seconds with steps of `dt`.
-    pub fn new(job: &Job, metrics: &Metrics, wall_s: f64, dt: f64) -> Self {
-        let mut r = RunRecord {
-            job: job.index,
-            task: job.task.name().into(),
-            controller: job.controller.label(),
-            scenario: job.scenario.label.clone(),
-            seed: job.seed,
-            head_at: None,
-            head_offset_m: None,
-            gaze: None,
-            push_force_n: None,
-            push_dir: None,
-            dropout_start: None,
-            dropout_duration: None,
-            completed: metrics.completion_time_s.is_some(),
-            completion_time_s: metrics.completion_time_s,
-            min_head_distance_m: metrics.min_head_distance_m,
-            final_error_m: metrics.final_error_m,
-            max_deviation_m: metrics.max_deviation_m,
-            peak_torque_nm: metrics.peak_torque_nm,
-            risk_integral_s: metrics.risk_integral_s,
-            min_phase_rate: metrics.min_phase_rate,
-            fallbacks: metrics.fallbacks,
-            saturated_steps: metrics.saturated_steps,
-            joint_limit_violation_rad: metrics.joint_limit_violation_rad,
-            cycle_us_p50: metrics.cycle_us.p50,
-            cycle_us_p99: metrics.cycle_us.p99,
-            cycle_us_max: metrics.cycle_us.max,
-            steps: metrics.steps,
-            simulated_s: metrics.steps as f64 * dt,
-            wall_s,
-        };
-        match job.scenario.scenario {
-            Scenario::None => {}
-            Scenario::Intrude {
-                head_at,
-                head_offset,
-                gaze,
-            } => {
-                r.head_at = Some(head_at);
-                r.head_offset_m = Some(head_offset);
-                r.gaze = Some(gaze_name(gaze));
-            }
-            Scenario::WalkThrough { head_offset, gaze } => {
-                r.head_offset_m = Some(head_offset);
-                r.gaze = Some(gaze_name(gaze));
-            }
-            Scenario::Push { force, direction } => {
-                r.push_force_n = Some(force);
-                r.push_dir = Some(
-                    match direction {
-                        PushDirection::Parallel => "parallel",
-                        PushDirection::Vertical => "vertical",
-                    }
-                    .into(),
-                );
-            }
-            Scenario::TrackingDropout { start, duration } => {
-                r.dropout_start = Some(start);
-                r.dropout_duration = Some(duration);
-            }
-        }
-        r
-    }
-
-    /// What identifies a run within a study.
-    pub fn key(&self) -> (String, String, String, u64) {
-        (
-            self.task.clone(),
-            self.controller.clone(),
-            self.scenario.clone(),
-            self.seed,
-        )
-    }
-}
-
-/// The column names of `runs.csv`, in order.
-pub fn run_columns() -> Vec<String> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let _ = w.serialize(RunRecord::default());
-    let bytes = w.into_inner().unwrap_or_default();
-    let text = String::from_utf8_lossy(&bytes);
-    text.lines()
-        .next()
-        .unwrap_or("")
-        .split(',')
-        .map(String::from)
-        .collect()
-}
-
-/// Writes `runs.csv`.
-pub fn write_runs_csv(path: &Path, records: &[RunRecord]) -> anyhow::Result<()> {
-    let mut w =
-        csv::Writer::from_path(path).with_context(|| format!("creating {}", path.display()))?;
-    if records.is_empty() {
-        w.write_record(run_columns())?;
-    }
-    for r in records {
-        w.serialize(r)?;
-    }
-    w.flush()
-        .with_context(|| format!("writing {}", path.display()))?;
-    Ok(())
-}
-
-/// Reads a `runs.csv`, refusing one whose columns are not this version's.
-pub fn read_runs_csv(path: &Path) -> anyhow::Result<Vec<RunRecord>> {
-    let mut r =
-        csv::Reader::from_path(path).with_context(|| format!("opening {}", path.display()))?;
-    let header: Vec<String> = r
-        .headers()
-        .with_context(|| format!("reading the header of {}", path.display()))?
-        .iter()
-        .map(String::from)
-        .collect();
-    let expected = run_columns();
-    if header != expected {
-        let missing: Vec<&str> = expected
-            .iter()
-            .filter(|c| !header.contains(c))
-            .map(String::as_str)
-            .collect();
-        let extra: Vec<&str> = header
-            .iter()
-            .filter(|c| !expected.contains(c))
-            .map(String::as_str)
-            .collect();
-        bail!(
-            "{}: its columns do not match a study's runs.csv (missing: [{}]; unexpected: [{}]{})",
-            path.display(),
-            missing.join(", "),
-            extra.join(", "),
-            if missing.is_empty() && extra.is_empty() {
-                "; the order differs"
-            } else {
-                ""
-            }
-        );
-    }
-    r.deserialize()
-        .enumerate()
-        .map(|(k, row)| row.with_context(|| format!("{}: row {}", path.display(), k + 2)))
-        .collect()
-}
+use crate::error::{Result, StudyError};
+use crate::record::RunRecord;
 
 /// A metric of the summary and its plot.
 pub struct MetricDef {
@@ -411,9 +214,9 @@ impl Summary {
     }
 
     /// Writes `summary.csv`: per metric its mean, min and max over seeds.
-    pub fn write_csv(&self, path: &Path) -> anyhow::Result<()> {
-        let mut w =
-            csv::Writer::from_path(path).with_context(|| format!("creating {}", path.display()))?;
+    pub fn write_csv(&self, path: &Path) -> Result<()> {
+        let csv_err = || StudyError::csv(path, None);
+        let mut w = csv::Writer::from_path(path).map_err(csv_err())?;
         let mut header: Vec<String> = ["task", "controller", "scenario", "runs", "completed"]
             .map(String::from)
             .to_vec();
@@ -422,7 +225,7 @@ impl Summary {
                 header.push(format!("{}_{s}", m.key));
             }
         }
-        w.write_record(&header)?;
+        w.write_record(&header).map_err(csv_err())?;
         for row in &self.rows {
             let mut rec = vec![
                 row.task.clone(),
@@ -437,11 +240,9 @@ impl Summary {
                     None => rec.extend(["", "", ""].map(String::from)),
                 }
             }
-            w.write_record(&rec)?;
+            w.write_record(&rec).map_err(csv_err())?;
         }
-        w.flush()
-            .with_context(|| format!("writing {}", path.display()))?;
-        Ok(())
+        w.flush().map_err(StudyError::io(path))
     }
 
     /// A Markdown table over `metrics` (indices into [`METRICS`]): of one task, or of every task with a

@@ -2,10 +2,10 @@
 //! controller, whiskers over seeds.
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
 use tact_plot::{Bar, GroupedBars, Panel};
 
-use super::table::{METRICS, Summary, seeds_text};
+use crate::error::{Result, StudyError};
+use crate::summary::{METRICS, Summary, seeds_text};
 
 /// The figure of metric `k` (an index into [`METRICS`]).
 pub fn figure(summary: &Summary, k: usize) -> GroupedBars {
@@ -65,8 +65,8 @@ pub fn figure(summary: &Summary, k: usize) -> GroupedBars {
 }
 
 /// Writes `dir/<metric>.svg` and `.png` for every metric; returns the files.
-pub fn write_all(summary: &Summary, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+pub fn write_all(summary: &Summary, dir: &Path) -> Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).map_err(StudyError::io(dir))?;
     let mut files = Vec::new();
     for (k, m) in METRICS.iter().enumerate() {
         let fig = figure(summary, k);

@@ -1,0 +1,190 @@
+//! A study's folder: `study.json` (what was asked), `runs.csv` and `runs.json` (one row per run), and,
+//! for a whole study or a merge of its shards, `summary.csv`, `summary.md` and `plots/<metric>.svg|png`.
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use tact_sim::mocap::MocapSettings;
+use tact_sim::run::DEFAULT_RATE;
+
+use crate::error::{Result, StudyError};
+use crate::plots;
+use crate::record::{RunRecord, read_runs_csv, write_runs_csv};
+use crate::study::Shard;
+use crate::summary::Summary;
+
+/// `study.json`: what a study (or a shard of it) was asked to run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StudyInfo {
+    pub tasks: Vec<String>,
+    pub controllers: Vec<String>,
+    pub scenarios: Vec<String>,
+    pub seeds: Vec<u64>,
+    pub latency_s: f64,
+    pub push_force_n: Option<f64>,
+    /// The control rate of every run \[Hz\] (a study.json written before the rate was a flag ran at
+    /// 1000).
+    #[serde(default = "default_rate")]
+    pub rate_hz: f64,
+    /// Jobs of the whole study.
+    pub jobs_total: usize,
+    /// The shard this folder holds, if it is one.
+    pub shard: Option<Shard>,
+}
+
+fn default_rate() -> f64 {
+    DEFAULT_RATE
+}
+
+impl StudyInfo {
+    /// Whether two folders come from the same study (they may hold different shards).
+    pub fn same_study(&self, other: &StudyInfo) -> bool {
+        let whole = |i: &StudyInfo| StudyInfo {
+            shard: None,
+            ..i.clone()
+        };
+        whole(self) == whole(other)
+    }
+
+    /// The info of a merge whose folders had none.
+    fn unknown(jobs_total: usize) -> Self {
+        StudyInfo {
+            tasks: Vec::new(),
+            controllers: Vec::new(),
+            scenarios: Vec::new(),
+            seeds: Vec::new(),
+            latency_s: MocapSettings::default().latency,
+            push_force_n: None,
+            rate_hz: DEFAULT_RATE,
+            jobs_total,
+            shard: None,
+        }
+    }
+}
+
+fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
+    let text = serde_json::to_string_pretty(value).map_err(StudyError::json(path))?;
+    std::fs::write(path, text + "\n").map_err(StudyError::io(path))
+}
+
+/// Writes a study's folder: `study.json`, `runs.csv`, `runs.json`, and with `summary` also
+/// `summary.csv`, `summary.md` (whose header quotes `made_by`) and the plots. Returns the files written.
+pub fn write_study(
+    out: &Path,
+    records: &[RunRecord],
+    info: &StudyInfo,
+    summary: bool,
+    made_by: &str,
+) -> Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(out).map_err(StudyError::io(out))?;
+    let info_path = out.join("study.json");
+    write_json(&info_path, info)?;
+    let csv_path = out.join("runs.csv");
+    write_runs_csv(&csv_path, records)?;
+    let json_path = out.join("runs.json");
+    write_json(&json_path, &records)?;
+    let mut files = vec![info_path, csv_path, json_path];
+    if summary {
+        let s = Summary::new(records);
+        let csv_path = out.join("summary.csv");
+        s.write_csv(&csv_path)?;
+        let md_path = out.join("summary.md");
+        std::fs::write(&md_path, s.markdown(made_by)).map_err(StudyError::io(&md_path))?;
+        files.extend([csv_path, md_path]);
+        files.extend(plots::write_all(&s, &out.join("plots"))?);
+    }
+    Ok(files)
+}
+
+/// A folder's `study.json`, if it has one.
+pub fn read_info(dir: &Path) -> Result<Option<StudyInfo>> {
+    let path = dir.join("study.json");
+    if !path.exists() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(&path).map_err(StudyError::io(&path))?;
+    serde_json::from_str(&text)
+        .map(Some)
+        .map_err(StudyError::json(&path))
+}
+
+/// The shards merged: every run in job order and the study's info.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Merged {
+    pub records: Vec<RunRecord>,
+    pub info: StudyInfo,
+}
+
+impl Merged {
+    /// Whether some of the study's jobs are missing from the shards.
+    pub fn is_partial(&self) -> bool {
+        self.records.len() < self.info.jobs_total
+    }
+}
+
+type RunKey = (String, String, String, u64);
+
+fn describe(k: &RunKey) -> String {
+    format!("{} / {} / {} / seed {}", k.0, k.1, k.2, k.3)
+}
+
+/// Reads the folders of a study's shards and merges their runs, refusing folders of different studies,
+/// a run in two folders, and a job number that means two runs.
+pub fn merge(dirs: &[PathBuf]) -> Result<Merged> {
+    let mut records: Vec<RunRecord> = Vec::new();
+    let mut origin: BTreeMap<RunKey, &Path> = BTreeMap::new();
+    let mut jobs: BTreeMap<usize, RunKey> = BTreeMap::new();
+    let mut info: Option<(StudyInfo, &Path)> = None;
+    for dir in dirs {
+        let path = dir.join("runs.csv");
+        if !path.exists() {
+            return Err(StudyError::Merge(format!(
+                "{} has no runs.csv: is it a study's folder?",
+                dir.display()
+            )));
+        }
+        if let Some(i) = read_info(dir)? {
+            match &info {
+                Some((first, first_dir)) if !first.same_study(&i) => {
+                    return Err(StudyError::Merge(format!(
+                        "{} and {} come from different studies (their study.json differ in tasks, \
+                         controllers, scenarios, seeds, latency, push force or rate)",
+                        first_dir.display(),
+                        dir.display()
+                    )));
+                }
+                Some(_) => {}
+                None => info = Some((i, dir)),
+            }
+        }
+        for r in read_runs_csv(&path)? {
+            let key = r.key();
+            if let Some(other) = origin.get(&key) {
+                return Err(StudyError::Merge(format!(
+                    "the run {} is in both {} and {}: a shard was given twice, or the shards overlap",
+                    describe(&key),
+                    other.display(),
+                    dir.display()
+                )));
+            }
+            if let Some(k) = jobs.get(&r.job).filter(|k| **k != key) {
+                return Err(StudyError::Merge(format!(
+                    "job {} is {} in one shard and {} in {}: the shards come from different studies",
+                    r.job,
+                    describe(k),
+                    describe(&key),
+                    dir.display()
+                )));
+            }
+            jobs.insert(r.job, key.clone());
+            origin.insert(key, dir);
+            records.push(r);
+        }
+    }
+    records.sort_by_key(|r| r.job);
+    let info = match info {
+        Some((i, _)) => StudyInfo { shard: None, ..i },
+        None => StudyInfo::unknown(records.len()),
+    };
+    Ok(Merged { records, info })
+}

@@ -1,0 +1,83 @@
+//! Comparison studies of tact's controllers in MuJoCo (docs/method.md §6).
+//!
+//! | module | concept |
+//! | --- | --- |
+//! | [`scenarios`] | the scenario presets by name, a preset's values overridden |
+//! | [`controllers`] | the controllers compared: tact's modes by name, or a user's own [`tact_control::Controller`] |
+//! | [`paired`] | the undisturbed reference, then the scenario on its path: [`run_paired`] |
+//! | [`study`] | the cross product of tasks, controllers, scenarios and seeds, run in parallel, sharded |
+//! | [`record`] | one row per run: `runs.csv`, `runs.json` |
+//! | [`summary`] | the comparison over seeds: `summary.csv`, `summary.md` |
+//! | [`plots`] | one figure per metric, SVG and PNG |
+//! | [`folder`] | a study's folder, and the merge of its shards |
+//! | [`report`] | one run's `metrics.json` and `log.csv` |
+//! | [`parallel`] | work over threads, progress reporting |
+//!
+//! A small study from Rust, with a controller of one's own next to mode (a): here a wrapper that runs
+//! mode (a) and halves every torque beyond what gravity needs would be the idea; for brevity it passes
+//! mode (a)'s torques through and renames the mode.
+//!
+//! ```
+//! use std::sync::Arc;
+//! use tact_control::{Controller, CycleInput, Telemetry};
+//! use tact_sim::controllers::{ControllerKind, ControllerOptions, build_controller};
+//! use tact_study::{NamedScenario, Silent, Study, StudyController, StudySpec};
+//!
+//! /// Mode (a) with its torques scaled by a gain: a user's own controller.
+//! struct Scaled {
+//!     inner: Box<dyn Controller + Send>,
+//!     gain: f64,
+//!     torques: Vec<f64>,
+//! }
+//!
+//! impl Controller for Scaled {
+//!     fn mode(&self) -> &'static str { "scaled" }
+//!     fn step(&mut self, input: &CycleInput<'_>) -> &[f64] {
+//!         let tau = self.inner.step(input);
+//!         for (out, t) in self.torques.iter_mut().zip(tau) {
+//!             *out = self.gain * t;
+//!         }
+//!         &self.torques
+//!     }
+//!     fn torques(&self) -> &[f64] { &self.torques }
+//!     fn telemetry(&self) -> &Telemetry { self.inner.telemetry() }
+//!     fn visit_mode_fields(&self, _: &mut dyn FnMut(&'static str, f64)) {}
+//!     fn reset(&mut self) { self.inner.reset() }
+//! }
+//!
+//! let robot = Arc::new(tact_robot::wam::model()?);
+//! let mine = StudyController::custom("scaled-superposition", |setup| {
+//!     let inner = build_controller(ControllerKind::Superposition, setup, &ControllerOptions::default())?;
+//!     let torques = vec![0.0; setup.robot.dof_count()];
+//!     Ok(Box::new(Scaled { inner, gain: 1.0, torques }))
+//! });
+//! let builtin = StudyController::builtin(ControllerKind::Superposition, ControllerOptions::default());
+//! let mut spec = StudySpec::new(robot, vec![builtin, mine], vec![NamedScenario::preset("late-inattentive")?]);
+//! spec.tasks = vec![tact_skill::Task::Tray];
+//! let records = Study::new(spec)?.run(None, 2, &Silent)?;
+//! assert_eq!(records.len(), 2);
+//! // A gain of 1 is mode (a) itself: the same run, to the last bit.
+//! assert_eq!(records[0].max_deviation_m, records[1].max_deviation_m);
+//! assert!(records.iter().all(|r| r.completed));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+pub mod controllers;
+pub mod error;
+pub mod folder;
+pub mod paired;
+pub mod parallel;
+pub mod plots;
+pub mod record;
+pub mod report;
+pub mod scenarios;
+pub mod study;
+pub mod summary;
+
+pub use controllers::{BoxedController, StudyController};
+pub use error::{BuildError, Result, StudyError};
+pub use paired::{Disturbance, Paired, Reference, Timed, run_on_path, run_paired};
+pub use parallel::{Progress, Silent, TerminalBar, parallel_map};
+pub use record::RunRecord;
+pub use scenarios::{NamedScenario, ScenarioOverrides};
+pub use study::{Job, Shard, Study, StudySpec};
+pub use summary::Summary;

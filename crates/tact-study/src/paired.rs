@@ -1,0 +1,195 @@
+//! The run every comparison is made of: the undisturbed reference of a task, controller and seed, then
+//! the scenario placed on the reference's path (docs/method.md §6). The head is placed beside that path
+//! and the deviation is measured from it, so a scenario means the same for every controller.
+use std::time::Instant;
+
+use nalgebra::Vector3;
+use tact_control::Controller;
+use tact_sim::run::{RunResult, RunSettings, TaskSetup, run_in_scene};
+use tact_sim::scenario::{Scenario, ScenarioPlan};
+use tact_sim::scene::{Scene, build_scene};
+
+use crate::error::Result;
+
+/// A scenario, and optionally a push of the caller's own replacing the scenario's: the force (world
+/// frame) \[N\] from and to the given sim times \[s\].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Disturbance {
+    pub scenario: Scenario,
+    pub push: Option<(Vector3<f64>, f64, f64)>,
+}
+
+impl From<Scenario> for Disturbance {
+    fn from(scenario: Scenario) -> Self {
+        Self {
+            scenario,
+            push: None,
+        }
+    }
+}
+
+impl Disturbance {
+    /// No scenario, only a push of `force` from `from` to `to` \[s\].
+    pub fn push(force: Vector3<f64>, from: f64, to: f64) -> Self {
+        Self {
+            scenario: Scenario::None,
+            push: Some((force, from, to)),
+        }
+    }
+
+    /// Whether it disturbs the run at all.
+    pub fn is_none(&self) -> bool {
+        self.scenario == Scenario::None && self.push.is_none()
+    }
+}
+
+/// A run and its wall-clock time.
+#[derive(Debug, Clone)]
+pub struct Timed {
+    pub run: RunResult,
+    /// Wall-clock time of the run \[s\].
+    pub wall_s: f64,
+}
+
+/// The undisturbed run of a task under a controller: the path every scenario of that pair is placed on.
+#[derive(Debug, Clone)]
+pub struct Reference(pub Timed);
+
+/// The scene of a task set-up (one per task is enough: runs reuse it).
+pub fn scene(setup: &TaskSetup) -> Result<Scene> {
+    Ok(build_scene(
+        &setup.robot,
+        &tact_robot::wam::urdf_path(),
+        &setup.scene,
+    )?)
+}
+
+fn timed(f: impl FnOnce() -> Result<RunResult>) -> Result<Timed> {
+    let started = Instant::now();
+    let run = f()?;
+    Ok(Timed {
+        run,
+        wall_s: started.elapsed().as_secs_f64(),
+    })
+}
+
+impl Reference {
+    /// Runs `controller` on `setup` with nobody near.
+    pub fn run(
+        scene: &Scene,
+        setup: &TaskSetup,
+        controller: &mut dyn Controller,
+        settings: &RunSettings,
+    ) -> Result<Self> {
+        let plan = ScenarioPlan::undisturbed(setup.duration());
+        timed(|| {
+            Ok(run_in_scene(
+                scene, setup, controller, &plan, None, settings,
+            )?)
+        })
+        .map(Self)
+        .map_err(|e| e.in_run("the undisturbed run"))
+    }
+
+    /// The reference's run.
+    pub fn result(&self) -> &RunResult {
+        &self.0.run
+    }
+
+    /// The reference's tool path.
+    pub fn path(&self) -> &[Vector3<f64>] {
+        &self.0.run.tool_path
+    }
+
+    /// `disturbance` made concrete on this reference's path.
+    pub fn plan(&self, setup: &TaskSetup, disturbance: &Disturbance) -> ScenarioPlan {
+        plan_on_path(setup, self.path(), disturbance)
+    }
+
+    /// Runs `disturbance` on this reference's path ([`run_on_path`]).
+    pub fn disturbed(
+        &self,
+        scene: &Scene,
+        setup: &TaskSetup,
+        controller: &mut dyn Controller,
+        disturbance: &Disturbance,
+        settings: &RunSettings,
+    ) -> Result<Timed> {
+        run_on_path(scene, setup, controller, self.path(), disturbance, settings)
+    }
+}
+
+/// `disturbance` made concrete on `path`, the undisturbed tool path of `setup` (one point per control
+/// period).
+pub fn plan_on_path(
+    setup: &TaskSetup,
+    path: &[Vector3<f64>],
+    disturbance: &Disturbance,
+) -> ScenarioPlan {
+    let mut plan = ScenarioPlan::new(
+        disturbance.scenario,
+        setup.duration(),
+        path,
+        setup.scene.timestep,
+    );
+    if disturbance.push.is_some() {
+        plan.push = disturbance.push;
+    }
+    plan
+}
+
+/// Runs `disturbance` placed on `path`, the undisturbed tool path of the same task and controller, and
+/// measures the deviation from it (an empty path: no deviation measured, nobody placed). `controller`
+/// is reset first, so it may be the one that ran the reference.
+pub fn run_on_path(
+    scene: &Scene,
+    setup: &TaskSetup,
+    controller: &mut dyn Controller,
+    path: &[Vector3<f64>],
+    disturbance: &Disturbance,
+    settings: &RunSettings,
+) -> Result<Timed> {
+    let plan = plan_on_path(setup, path, disturbance);
+    let reference = (!path.is_empty()).then_some(path);
+    timed(|| {
+        Ok(run_in_scene(
+            scene, setup, controller, &plan, reference, settings,
+        )?)
+    })
+    .map_err(|e| e.in_run(format!("the {} run", disturbance.scenario.name())))
+}
+
+/// A reference and its disturbed run (`None` when the disturbance is none: the reference is the run).
+#[derive(Debug, Clone)]
+pub struct Paired {
+    pub reference: Reference,
+    pub disturbed: Option<Timed>,
+}
+
+impl Paired {
+    /// The run the disturbance asked for: the disturbed one, or the reference itself.
+    pub fn run(&self) -> &Timed {
+        self.disturbed.as_ref().unwrap_or(&self.reference.0)
+    }
+}
+
+/// The undisturbed reference of `setup` under `controller`, then `disturbance` on its path: the one
+/// place this is done, for `tact simulate`, studies, figures, claims and benchmarks.
+pub fn run_paired(
+    scene: &Scene,
+    setup: &TaskSetup,
+    controller: &mut dyn Controller,
+    disturbance: &Disturbance,
+    settings: &RunSettings,
+) -> Result<Paired> {
+    let reference = Reference::run(scene, setup, controller, settings)?;
+    let disturbed = if disturbance.is_none() {
+        None
+    } else {
+        Some(reference.disturbed(scene, setup, controller, disturbance, settings)?)
+    };
+    Ok(Paired {
+        reference,
+        disturbed,
+    })
+}

@@ -1,0 +1,173 @@
+//! One row per run of a study (`runs.csv`, `runs.json`): what was run and what it measured.
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use tact_sim::metrics::Metrics;
+use tact_sim::scenario::Scenario;
+
+use crate::error::{Result, StudyError};
+use crate::scenarios::{gaze_name, push_direction_name};
+use crate::study::Job;
+
+/// One run of a study, flat (a CSV row).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// Position in the study's job order.
+    pub job: usize,
+    pub task: String,
+    pub controller: String,
+    pub scenario: String,
+    pub seed: u64,
+    // The scenario's parameters (empty where they do not apply).
+    pub head_at: Option<f64>,
+    pub head_offset_m: Option<f64>,
+    pub gaze: Option<String>,
+    pub push_force_n: Option<f64>,
+    pub push_dir: Option<String>,
+    pub dropout_start: Option<f64>,
+    pub dropout_duration: Option<f64>,
+    // The metrics.
+    pub completed: bool,
+    pub completion_time_s: Option<f64>,
+    pub min_head_distance_m: f64,
+    pub final_error_m: f64,
+    pub max_deviation_m: f64,
+    pub peak_torque_nm: f64,
+    pub risk_integral_s: f64,
+    pub min_phase_rate: f64,
+    pub fallbacks: u64,
+    pub saturated_steps: u64,
+    pub joint_limit_violation_rad: f64,
+    pub cycle_us_p50: f64,
+    pub cycle_us_p99: f64,
+    pub cycle_us_max: f64,
+    pub steps: usize,
+    pub simulated_s: f64,
+    /// Wall-clock time of the run \[s\].
+    pub wall_s: f64,
+}
+
+impl RunRecord {
+    /// The record of `job`, which produced `metrics` in `wall_s` seconds with steps of `dt`.
+    pub fn new(job: &Job, metrics: &Metrics, wall_s: f64, dt: f64) -> Self {
+        let mut r = RunRecord {
+            job: job.index,
+            task: job.task.name().into(),
+            controller: job.controller.label().to_string(),
+            scenario: job.scenario.label.clone(),
+            seed: job.seed,
+            head_at: None,
+            head_offset_m: None,
+            gaze: None,
+            push_force_n: None,
+            push_dir: None,
+            dropout_start: None,
+            dropout_duration: None,
+            completed: metrics.completion_time_s.is_some(),
+            completion_time_s: metrics.completion_time_s,
+            min_head_distance_m: metrics.min_head_distance_m,
+            final_error_m: metrics.final_error_m,
+            max_deviation_m: metrics.max_deviation_m,
+            peak_torque_nm: metrics.peak_torque_nm,
+            risk_integral_s: metrics.risk_integral_s,
+            min_phase_rate: metrics.min_phase_rate,
+            fallbacks: metrics.fallbacks,
+            saturated_steps: metrics.saturated_steps,
+            joint_limit_violation_rad: metrics.joint_limit_violation_rad,
+            cycle_us_p50: metrics.cycle_us.p50,
+            cycle_us_p99: metrics.cycle_us.p99,
+            cycle_us_max: metrics.cycle_us.max,
+            steps: metrics.steps,
+            simulated_s: metrics.steps as f64 * dt,
+            wall_s,
+        };
+        match job.scenario.scenario {
+            Scenario::None => {}
+            Scenario::Intrude {
+                head_at,
+                head_offset,
+                gaze,
+            } => {
+                r.head_at = Some(head_at);
+                r.head_offset_m = Some(head_offset);
+                r.gaze = Some(gaze_name(gaze).into());
+            }
+            Scenario::WalkThrough { head_offset, gaze } => {
+                r.head_offset_m = Some(head_offset);
+                r.gaze = Some(gaze_name(gaze).into());
+            }
+            Scenario::Push { force, direction } => {
+                r.push_force_n = Some(force);
+                r.push_dir = Some(push_direction_name(direction).into());
+            }
+            Scenario::TrackingDropout { start, duration } => {
+                r.dropout_start = Some(start);
+                r.dropout_duration = Some(duration);
+            }
+        }
+        r
+    }
+
+    /// What identifies a run within a study.
+    pub fn key(&self) -> (String, String, String, u64) {
+        (
+            self.task.clone(),
+            self.controller.clone(),
+            self.scenario.clone(),
+            self.seed,
+        )
+    }
+}
+
+/// The column names of `runs.csv`, in order.
+pub fn run_columns() -> Vec<String> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let _ = w.serialize(RunRecord::default());
+    let bytes = w.into_inner().unwrap_or_default();
+    let text = String::from_utf8_lossy(&bytes);
+    text.lines()
+        .next()
+        .unwrap_or("")
+        .split(',')
+        .map(String::from)
+        .collect()
+}
+
+/// Writes `runs.csv`.
+pub fn write_runs_csv(path: &Path, records: &[RunRecord]) -> Result<()> {
+    let mut w = csv::Writer::from_path(path).map_err(StudyError::csv(path, None))?;
+    if records.is_empty() {
+        w.write_record(run_columns())
+            .map_err(StudyError::csv(path, None))?;
+    }
+    for r in records {
+        w.serialize(r).map_err(StudyError::csv(path, None))?;
+    }
+    w.flush().map_err(StudyError::io(path))
+}
+
+/// Reads a `runs.csv`, refusing one whose columns are not this version's.
+pub fn read_runs_csv(path: &Path) -> Result<Vec<RunRecord>> {
+    let mut r = csv::Reader::from_path(path).map_err(StudyError::csv(path, None))?;
+    let header: Vec<String> = r
+        .headers()
+        .map_err(StudyError::csv(path, Some(1)))?
+        .iter()
+        .map(String::from)
+        .collect();
+    let expected = run_columns();
+    if header != expected {
+        let not_in = |a: &[String], b: &[String]| -> Vec<String> {
+            a.iter().filter(|c| !b.contains(c)).cloned().collect()
+        };
+        return Err(StudyError::Columns {
+            path: path.to_path_buf(),
+            missing: not_in(&expected, &header),
+            unexpected: not_in(&header, &expected),
+        });
+    }
+    r.deserialize()
+        .enumerate()
+        .map(|(k, row)| row.map_err(StudyError::csv(path, Some(k + 2))))
+        .collect()
+}

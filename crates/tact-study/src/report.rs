@@ -1,0 +1,141 @@
+//! What one run writes (`tact simulate`): `metrics.json`, the run and what it was, and `log.csv`, one
+//! row per control cycle.
+use std::fs;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+
+use serde::Serialize;
+use tact_sim::metrics::Metrics;
+use tact_sim::run::RunResult;
+use tact_sim::scenario::Scenario;
+
+use crate::error::{Result, StudyError};
+use crate::paired::Timed;
+use crate::scenarios::parameters;
+
+/// `metrics.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunReport<'a> {
+    pub task: &'static str,
+    pub controller: &'a str,
+    pub barrier: bool,
+    /// The name the scenario was given (e.g. `push-vertical`).
+    pub scenario: &'a str,
+    /// Its kind (`push`).
+    pub scenario_kind: &'static str,
+    pub parameters: serde_json::Value,
+    pub seed: u64,
+    /// The skill file, or `null` for synthetic demonstrations of `seed`.
+    pub model: Option<String>,
+    pub latency_s: f64,
+    /// The control rate \[Hz\]: the controller's period and MuJoCo's step are 1/rate.
+    pub rate_hz: f64,
+    pub nominal_duration_s: f64,
+    pub simulated_s: f64,
+    pub wall_s: f64,
+    pub real_time_factor: f64,
+    pub mode_fields: &'a [&'static str],
+    #[serde(flatten)]
+    pub metrics: &'a Metrics,
+}
+
+/// What a run was, for its report.
+#[derive(Debug, Clone, Copy)]
+pub struct RunDescription<'a> {
+    pub task: &'static str,
+    pub controller: &'a str,
+    pub barrier: bool,
+    pub scenario_label: &'a str,
+    pub scenario: Scenario,
+    pub seed: u64,
+    pub model: Option<&'a Path>,
+    pub latency_s: f64,
+    pub rate_hz: f64,
+    pub nominal_duration_s: f64,
+}
+
+impl<'a> RunReport<'a> {
+    /// The report of `run`, described by `what`.
+    pub fn new(what: &RunDescription<'a>, run: &'a Timed) -> Self {
+        let simulated = run.run.metrics.steps as f64 / what.rate_hz;
+        RunReport {
+            task: what.task,
+            controller: what.controller,
+            barrier: what.barrier,
+            scenario: what.scenario_label,
+            scenario_kind: what.scenario.name(),
+            parameters: parameters(&what.scenario),
+            seed: what.seed,
+            model: what.model.map(|p| p.display().to_string()),
+            latency_s: what.latency_s,
+            rate_hz: what.rate_hz,
+            nominal_duration_s: what.nominal_duration_s,
+            simulated_s: simulated,
+            wall_s: run.wall_s,
+            real_time_factor: simulated / run.wall_s.max(1e-9),
+            mode_fields: &run.run.mode_fields,
+            metrics: &run.run.metrics,
+        }
+    }
+
+    /// Writes it as JSON.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        let text = serde_json::to_string_pretty(self).map_err(StudyError::json(path))?;
+        fs::write(path, text + "\n").map_err(StudyError::io(path))
+    }
+}
+
+/// Writes the per-cycle log of `result` (a robot of `dofs` joints): time, phase, r, α, d, the tool, x_O,
+/// the head, the torques τ1..τn and the mode's own fields.
+pub fn write_log(path: &Path, result: &RunResult, dofs: usize) -> Result<()> {
+    let file = fs::File::create(path).map_err(StudyError::io(path))?;
+    let mut w = BufWriter::new(file);
+    let mut header: Vec<String> = [
+        "t",
+        "phase_time",
+        "r",
+        "alpha",
+        "d",
+        "tool_x",
+        "tool_y",
+        "tool_z",
+        "xo_x",
+        "xo_y",
+        "xo_z",
+        "head_x",
+        "head_y",
+        "head_z",
+    ]
+    .map(String::from)
+    .to_vec();
+    header.extend((1..=dofs).map(|k| format!("tau{k}")));
+    header.extend(result.mode_fields.iter().map(|s| s.to_string()));
+    let io = StudyError::io(path);
+    let mut rows = || -> std::io::Result<()> {
+        writeln!(w, "{}", header.join(","))?;
+        for row in &result.log {
+            let fields = [
+                row.t,
+                row.phase_time,
+                row.risk,
+                row.phase_rate,
+                row.distance,
+            ]
+            .into_iter()
+            .chain(row.tool)
+            .chain(row.closest_point)
+            .chain(row.head)
+            .chain(row.tau.iter().copied().take(dofs))
+            .chain(row.mode.iter().copied());
+            for (k, v) in fields.enumerate() {
+                if k > 0 {
+                    w.write_all(b",")?;
+                }
+                write!(w, "{v}")?;
+            }
+            w.write_all(b"\n")?;
+        }
+        w.flush()
+    };
+    rows().map_err(io)
+}

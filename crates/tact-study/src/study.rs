@@ -1,0 +1,417 @@
+//! A study: the cross product of tasks, controllers, scenarios and seeds, run in parallel. Each task is
+//! learned once per seed and its scene built once; the undisturbed reference of each task, controller
+//! and seed runs once and serves every scenario of that triple (docs/method.md §6).
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+use tact_robot::RobotModel;
+use tact_sim::mocap::MocapSettings;
+use tact_sim::run::{DEFAULT_RATE, RunSettings, TaskSetup};
+use tact_sim::scenario::Scenario;
+use tact_sim::scene::Scene;
+use tact_skill::{SkillModel, Task};
+
+use crate::controllers::StudyController;
+use crate::error::{Result, StudyError};
+use crate::paired::{Disturbance, Reference, Timed, scene};
+use crate::parallel::{Progress, parallel_map};
+use crate::record::RunRecord;
+use crate::scenarios::{NamedScenario, validate};
+
+/// What a study compares.
+#[derive(Debug, Clone)]
+pub struct StudySpec {
+    /// The robot every task runs on.
+    pub robot: Arc<RobotModel>,
+    pub tasks: Vec<Task>,
+    pub controllers: Vec<StudyController>,
+    pub scenarios: Vec<NamedScenario>,
+    /// Each seed learns every task from its own synthetic demonstrations and draws its own
+    /// motion-capture jitter.
+    pub seeds: Vec<u64>,
+    /// Synthetic demonstrations per task and seed. Default 7, the paper's.
+    pub demonstrations: usize,
+    /// The control rate of every run \[Hz\]. Default 1000.
+    pub rate: f64,
+    /// Motion-capture latency \[s\]. Default tact-sim's (20 ms).
+    pub latency: f64,
+    /// The force of every push scenario \[N\], replacing its preset's; `None` keeps them.
+    pub push_force: Option<f64>,
+}
+
+impl StudySpec {
+    /// A study of `controllers` on the WAM's two tasks, under `scenarios`, seed 1, at the defaults.
+    pub fn new(
+        robot: Arc<RobotModel>,
+        controllers: Vec<StudyController>,
+        scenarios: Vec<NamedScenario>,
+    ) -> Self {
+        Self {
+            robot,
+            tasks: vec![Task::Tray, Task::Ironing],
+            controllers,
+            scenarios,
+            seeds: vec![1],
+            demonstrations: tact_skill::synthetic::DEFAULT_COUNT,
+            rate: DEFAULT_RATE,
+            latency: MocapSettings::default().latency,
+            push_force: None,
+        }
+    }
+}
+
+/// One run of a study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Job {
+    /// Position in the study's deterministic job order.
+    pub index: usize,
+    pub task: Task,
+    pub controller: StudyController,
+    pub scenario: NamedScenario,
+    pub seed: u64,
+}
+
+impl Job {
+    /// `task / controller / scenario / seed N`, for messages.
+    pub fn describe(&self) -> String {
+        format!(
+            "{} / {} / {} / seed {}",
+            self.task.name(),
+            self.controller.label(),
+            self.scenario.label,
+            self.seed
+        )
+    }
+}
+
+/// `--shard i/n`: the jobs i, i + n, i + 2n, … of the study's job order (0 ≤ i < n).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl Shard {
+    /// Reads `i/n`.
+    pub fn parse(s: &str) -> std::result::Result<Self, String> {
+        let bad = || {
+            format!(
+                "`{s}` is not a shard i/n with 0 ≤ i < n (e.g. 0/4, 1/4, 2/4, 3/4 for four slices)"
+            )
+        };
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let index: usize = i.trim().parse().map_err(|_| bad())?;
+        let count: usize = n.trim().parse().map_err(|_| bad())?;
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// Whether the job at `index` is in this shard.
+    pub fn holds(&self, index: usize) -> bool {
+        index % self.count == self.index
+    }
+}
+
+/// A study ready to run: its spec checked, its jobs in order.
+#[derive(Debug, Clone)]
+pub struct Study {
+    spec: StudySpec,
+    jobs: Vec<Job>,
+}
+
+fn unique<T>(items: &[T], what: &str, name: impl Fn(&T) -> String) -> Result<()> {
+    for (k, a) in items.iter().enumerate() {
+        if items[..k].iter().any(|b| name(b) == name(a)) {
+            return Err(StudyError::Spec(format!(
+                "{what} `{}` is listed twice",
+                name(a)
+            )));
+        }
+    }
+    Ok(())
+}
+
+impl Study {
+    /// Checks `spec` (no name twice, scenarios in range, a rate tact-sim runs) and lays out the cross
+    /// product in its deterministic order: task, controller, scenario, seed (innermost).
+    pub fn new(mut spec: StudySpec) -> Result<Self> {
+        unique(&spec.tasks, "task", |t| t.name().into())?;
+        unique(&spec.controllers, "controller", |c| c.label().into())?;
+        unique(&spec.scenarios, "scenario", |s| s.label.clone())?;
+        unique(&spec.seeds, "seed", u64::to_string)?;
+        if !tact_sim::run::RATES.contains(&spec.rate) {
+            return Err(StudyError::Spec(format!(
+                "a control rate of {} Hz is outside {}..={} Hz",
+                spec.rate,
+                tact_sim::run::RATES.start(),
+                tact_sim::run::RATES.end()
+            )));
+        }
+        for s in &mut spec.scenarios {
+            if let (Scenario::Push { force, .. }, Some(f)) = (&mut s.scenario, spec.push_force) {
+                *force = f;
+            }
+            validate(&s.label, &s.scenario)?;
+        }
+        let mut jobs = Vec::new();
+        for &task in &spec.tasks {
+            for controller in &spec.controllers {
+                for scenario in &spec.scenarios {
+                    for &seed in &spec.seeds {
+                        jobs.push(Job {
+                            index: jobs.len(),
+                            task,
+                            controller: controller.clone(),
+                            scenario: scenario.clone(),
+                            seed,
+                        });
+                    }
+                }
+            }
+        }
+        Ok(Self { spec, jobs })
+    }
+
+    /// Keeps the jobs `keep` accepts and numbers them again (a study that skips some combinations).
+    pub fn retain(mut self, keep: impl Fn(&Job) -> bool) -> Self {
+        self.jobs.retain(keep);
+        for (k, j) in self.jobs.iter_mut().enumerate() {
+            j.index = k;
+        }
+        self
+    }
+
+    pub fn spec(&self) -> &StudySpec {
+        &self.spec
+    }
+
+    /// Every job, in order.
+    pub fn jobs(&self) -> &[Job] {
+        &self.jobs
+    }
+
+    /// `study.json` for this study, or for its `shard`.
+    pub fn info(&self, shard: Option<Shard>) -> crate::folder::StudyInfo {
+        crate::folder::StudyInfo {
+            tasks: self.spec.tasks.iter().map(|t| t.name().into()).collect(),
+            controllers: self
+                .spec
+                .controllers
+                .iter()
+                .map(|c| c.label().into())
+                .collect(),
+            scenarios: self
+                .spec
+                .scenarios
+                .iter()
+                .map(|s| s.label.clone())
+                .collect(),
+            seeds: self.spec.seeds.clone(),
+            latency_s: self.spec.latency,
+            push_force_n: self.spec.push_force,
+            rate_hz: self.spec.rate,
+            jobs_total: self.jobs.len(),
+            shard,
+        }
+    }
+
+    /// Runs the jobs of `shard` (all of them for `None`) on `threads` workers and returns one record per
+    /// job, in job order. Every controller is built once for the first set-up before anything runs, so
+    /// that a controller that cannot be built fails the study at once.
+    pub fn run(
+        &self,
+        shard: Option<Shard>,
+        threads: usize,
+        progress: &dyn Progress,
+    ) -> Result<Vec<RunRecord>> {
+        let jobs: Vec<&Job> = self
+            .jobs
+            .iter()
+            .filter(|j| shard.is_none_or(|s| s.holds(j.index)))
+            .collect();
+        let setups = self.learn(&jobs, threads)?;
+        if let Some(setup) = setups.values().next() {
+            for c in &self.spec.controllers {
+                c.build(setup)?;
+            }
+        }
+        let mut scenes: BTreeMap<Task, Scene> = BTreeMap::new();
+        for (&(task, _), setup) in &setups {
+            if let std::collections::btree_map::Entry::Vacant(slot) = scenes.entry(task) {
+                slot.insert(scene(setup)?);
+            }
+        }
+        let lab = Lab {
+            setups: &setups,
+            scenes: &scenes,
+            settings: |seed| RunSettings {
+                mocap: MocapSettings {
+                    latency: self.spec.latency,
+                    ..MocapSettings::default()
+                },
+                seed,
+                keep_log: false,
+                ..RunSettings::default()
+            },
+        };
+        lab.execute(&jobs, threads, progress)
+    }
+
+    /// Learns the task of every (task, seed) of `jobs` once.
+    fn learn(&self, jobs: &[&Job], threads: usize) -> Result<BTreeMap<(Task, u64), TaskSetup>> {
+        let keys: Vec<(Task, u64)> = jobs
+            .iter()
+            .map(|j| (j.task, j.seed))
+            .collect::<BTreeSet<_>>()
+            .into_iter()
+            .collect();
+        let setups = parallel_map(&keys, threads, &crate::parallel::Silent, |&(task, seed)| {
+            task_setup(
+                &self.spec.robot,
+                task,
+                seed,
+                self.spec.demonstrations,
+                None,
+                self.spec.rate,
+            )
+        })?;
+        Ok(keys.into_iter().zip(setups).collect())
+    }
+}
+
+/// `task` learned from `demonstrations` synthetic demonstrations of `seed`, or from the skill file
+/// `model`, placed on `robot` and run at `rate` Hz.
+pub fn task_setup(
+    robot: &Arc<RobotModel>,
+    task: Task,
+    seed: u64,
+    demonstrations: usize,
+    model: Option<&Path>,
+    rate: f64,
+) -> Result<TaskSetup> {
+    let setup = match model {
+        None => {
+            TaskSetup::synthetic(Arc::clone(robot), task, demonstrations, seed).map_err(|e| {
+                StudyError::from(e)
+                    .in_run(format!("learning the {} task (seed {seed})", task.name()))
+            })?
+        }
+        Some(path) => {
+            let skill = SkillModel::load(path).map_err(|e| {
+                StudyError::Spec(format!("loading the skill {}: {e}", path.display()))
+            })?;
+            TaskSetup::from_skill(Arc::clone(robot), task, Arc::new(skill)).map_err(|e| {
+                StudyError::from(e).in_run(format!("placing the skill {}", path.display()))
+            })?
+        }
+    };
+    Ok(setup.with_rate(rate)?)
+}
+
+/// What the runs share: the set-ups, the scenes and the run settings per seed.
+struct Lab<'a, F: Fn(u64) -> RunSettings + Sync> {
+    setups: &'a BTreeMap<(Task, u64), TaskSetup>,
+    scenes: &'a BTreeMap<Task, Scene>,
+    settings: F,
+}
+
+/// The reference a job's scenario is placed on: one per task, controller and seed.
+type RefKey = (Task, String, u64);
+
+fn ref_key(job: &Job) -> RefKey {
+    (job.task, job.controller.label().to_string(), job.seed)
+}
+
+impl<F: Fn(u64) -> RunSettings + Sync> Lab<'_, F> {
+    fn setup(&self, job: &Job) -> Result<&TaskSetup> {
+        self.setups
+            .get(&(job.task, job.seed))
+            .ok_or_else(|| StudyError::Spec(format!("no set-up for {}", job.describe())))
+    }
+
+    fn scene(&self, job: &Job) -> Result<&Scene> {
+        self.scenes
+            .get(&job.task)
+            .ok_or_else(|| StudyError::Spec(format!("no scene for {}", job.describe())))
+    }
+
+    fn reference(&self, job: &Job) -> Result<Reference> {
+        let setup = self.setup(job)?;
+        let mut controller = job.controller.build(setup)?;
+        Reference::run(
+            self.scene(job)?,
+            setup,
+            controller.as_mut(),
+            &(self.settings)(job.seed),
+        )
+        .map_err(|e| e.in_run(job.describe()))
+    }
+
+    fn disturbed(&self, job: &Job, reference: &Reference) -> Result<Timed> {
+        let setup = self.setup(job)?;
+        let mut controller = job.controller.build(setup)?;
+        reference
+            .disturbed(
+                self.scene(job)?,
+                setup,
+                controller.as_mut(),
+                &Disturbance::from(job.scenario.scenario),
+                &(self.settings)(job.seed),
+            )
+            .map_err(|e| e.in_run(job.describe()))
+    }
+
+    fn execute(
+        &self,
+        jobs: &[&Job],
+        threads: usize,
+        progress: &dyn Progress,
+    ) -> Result<Vec<RunRecord>> {
+        let mut seen = BTreeSet::new();
+        let ref_jobs: Vec<&Job> = jobs
+            .iter()
+            .copied()
+            .filter(|j| seen.insert(ref_key(j)))
+            .collect();
+        let disturbed: Vec<&Job> = jobs
+            .iter()
+            .copied()
+            .filter(|j| j.scenario.scenario != Scenario::None)
+            .collect();
+        progress.add((ref_jobs.len() + disturbed.len()) as u64);
+        let references = parallel_map(&ref_jobs, threads, progress, |job| self.reference(job))?;
+        let references: BTreeMap<RefKey, Reference> = ref_jobs
+            .iter()
+            .map(|j| ref_key(j))
+            .zip(references)
+            .collect();
+        let results = parallel_map(&disturbed, threads, progress, |job| {
+            let reference = references
+                .get(&ref_key(job))
+                .ok_or_else(|| StudyError::Spec(format!("no reference for {}", job.describe())))?;
+            self.disturbed(job, reference)
+        })?;
+        progress.finish();
+        let mut by_index: BTreeMap<usize, Timed> =
+            disturbed.iter().map(|j| j.index).zip(results).collect();
+        jobs.iter()
+            .map(|job| {
+                let dt = self.setup(job)?.scene.timestep;
+                let run = match by_index.remove(&job.index) {
+                    Some(r) => r,
+                    None => references
+                        .get(&ref_key(job))
+                        .map(|r| r.0.clone())
+                        .ok_or_else(|| {
+                            StudyError::Spec(format!("no reference for {}", job.describe()))
+                        })?,
+                };
+                Ok(RunRecord::new(job, &run.run.metrics, run.wall_s, dt))
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,272 @@
+//! `tact study` and `tact study merge`: the arguments of [`tact::study`]'s cross product of tasks,
+//! controllers, scenarios and seeds, and what it printed (docs/method.md §6).
+//!
+//! A study folder holds `study.json` (what was asked), `runs.csv` and `runs.json` (one row per run),
+//! and, for a whole study or a merge, `summary.csv`, `summary.md` and `plots/<metric>.svg|png`.
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::bail;
+use clap::builder::PossibleValuesParser;
+use clap::{Args, Subcommand, ValueEnum};
+use tact::sim::controllers::{ControllerKind, ControllerOptions};
+use tact::sim::mocap::MocapSettings;
+use tact::sim::run::DEFAULT_RATE;
+use tact::study::folder::{merge, write_study};
+use tact::study::parallel::default_threads;
+use tact::study::{
+    NamedScenario, Shard, Study, StudyController, StudySpec, TerminalBar, scenarios,
+};
+
+use crate::cli::simulate::{TaskName, parse_latency, parse_rate, wam};
+
+/// A controller of a study; the `+barrier` variants are mode (b) with the distance barrier on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ControllerArg {
+    /// Mode (a): force superposition.
+    Superposition,
+    /// Mode (b), strict priorities.
+    QpStrict,
+    /// Mode (b), weighted priorities.
+    QpWeighted,
+    /// Mode (b), strict priorities, with the barrier d ≥ d_min.
+    #[value(name = "qp-strict+barrier")]
+    QpStrictBarrier,
+    /// Mode (b), weighted priorities, with the barrier d ≥ d_min.
+    #[value(name = "qp-weighted+barrier")]
+    QpWeightedBarrier,
+}
+
+impl ControllerArg {
+    /// The study's controller; `barrier` turns the barrier on for mode (b).
+    fn controller(self, barrier: bool) -> StudyController {
+        let (kind, own) = match self {
+            ControllerArg::Superposition => (ControllerKind::Superposition, false),
+            ControllerArg::QpStrict => (ControllerKind::QpStrict, false),
+            ControllerArg::QpWeighted => (ControllerKind::QpWeighted, false),
+            ControllerArg::QpStrictBarrier => (ControllerKind::QpStrict, true),
+            ControllerArg::QpWeightedBarrier => (ControllerKind::QpWeighted, true),
+        };
+        let options = ControllerOptions {
+            barrier: own || barrier,
+            ..ControllerOptions::default()
+        };
+        StudyController::builtin(kind, options)
+    }
+}
+
+fn parse_force(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if (0.0..=200.0).contains(&v) => Ok(v),
+        _ => Err(format!("`{s}` is not a force in newtons in [0, 200]")),
+    }
+}
+
+#[derive(Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct StudyArgs {
+    #[command(subcommand)]
+    pub command: Option<StudyCommand>,
+    #[command(flatten)]
+    pub run: StudyRunArgs,
+}
+
+#[derive(Subcommand)]
+pub enum StudyCommand {
+    /// Merge the folders of shards (`tact study --shard i/n`) into one study with its summary and plots.
+    Merge(MergeArgs),
+}
+
+#[derive(Args)]
+pub struct StudyRunArgs {
+    /// Tasks, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [TaskName::Tray, TaskName::Ironing])]
+    pub tasks: Vec<TaskName>,
+    /// Controllers, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', required = true)]
+    pub controllers: Vec<ControllerArg>,
+    /// Scenarios (presets), comma-separated; each is run with its preset values.
+    #[arg(long, value_delimiter = ',', required = true,
+          value_parser = PossibleValuesParser::new(scenarios::names()))]
+    pub scenarios: Vec<String>,
+    /// Number of seeds (1, 2, …, N): each seed learns the task from its own 7 synthetic demonstrations
+    /// and draws its own motion-capture jitter.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    pub seeds: u64,
+    /// Turn the distance barrier on for every mode (b) controller.
+    #[arg(long)]
+    pub barrier: bool,
+    /// The force of the push scenarios \[N\], in [0, 200] (default: the preset's).
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_force)]
+    pub push_force: Option<f64>,
+    /// Motion-capture latency \[s\], in [0, 1].
+    #[arg(long, default_value_t = MocapSettings::default().latency, allow_negative_numbers = true,
+          value_parser = parse_latency)]
+    pub latency: f64,
+    /// Control rate \[Hz\], in [100, 10000], of every run: the controller's period and MuJoCo's step are
+    /// both 1/HZ.
+    #[arg(long, value_name = "HZ", default_value_t = DEFAULT_RATE, allow_negative_numbers = true,
+          value_parser = parse_rate)]
+    pub rate: f64,
+    /// Run only the jobs i, i+n, i+2n, … of the job order (0 ≤ i < n), for a cluster; merge the
+    /// folders with `tact study merge`.
+    #[arg(long, value_name = "i/n", value_parser = Shard::parse)]
+    pub shard: Option<Shard>,
+    /// Parallel runs (default: the number of cores).
+    #[arg(long, value_name = "J", value_parser = clap::value_parser!(u64).range(1..=256))]
+    pub jobs: Option<u64>,
+    /// Output folder.
+    #[arg(long, value_name = "DIR", required = true)]
+    pub out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub struct MergeArgs {
+    /// The shards' folders, each with its runs.csv.
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// Output folder for the merged study.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// `tact study` and `tact study merge`.
+pub fn run(args: &StudyArgs) -> anyhow::Result<()> {
+    match &args.command {
+        Some(StudyCommand::Merge(m)) => merge_shards(m),
+        None => run_study(&args.run),
+    }
+}
+
+fn run_study(args: &StudyRunArgs) -> anyhow::Result<()> {
+    let Some(out) = &args.out else {
+        bail!("--out is required");
+    };
+    if args.barrier
+        && args
+            .controllers
+            .iter()
+            .all(|c| *c == ControllerArg::Superposition)
+    {
+        bail!("--barrier applies to the mode (b) controllers only: qp-strict, qp-weighted");
+    }
+    let spec = StudySpec {
+        tasks: args.tasks.iter().map(|t| t.task()).collect(),
+        seeds: (1..=args.seeds).collect(),
+        rate: args.rate,
+        latency: args.latency,
+        push_force: args.push_force,
+        ..StudySpec::new(
+            wam()?,
+            args.controllers
+                .iter()
+                .map(|c| c.controller(args.barrier))
+                .collect(),
+            args.scenarios
+                .iter()
+                .map(|n| NamedScenario::preset(n))
+                .collect::<Result<_, _>>()?,
+        )
+    };
+    let study = Study::new(spec)?;
+    let threads = args.jobs.map_or_else(default_threads, |j| j as usize);
+    let started = Instant::now();
+    let records = study.run(args.shard, threads, &TerminalBar::new("runs"))?;
+    let wall = started.elapsed().as_secs_f64();
+    let whole = args.shard.is_none_or(|s| s.count == 1);
+    let info = study.info(args.shard);
+    let files = write_study(out, &records, &info, whole, &made_by_study(args))?;
+    let simulated: f64 = records.iter().map(|r| r.simulated_s).sum();
+    println!(
+        "{} runs{} ({:.0} s simulated) in {:.1} s wall on {threads} worker(s)",
+        records.len(),
+        match args.shard {
+            Some(s) if !whole => format!(
+                " of shard {}/{} ({} jobs in the study)",
+                s.index,
+                s.count,
+                study.jobs().len()
+            ),
+            _ => String::new(),
+        },
+        simulated,
+        wall
+    );
+    print_files(out, &files);
+    if !whole {
+        println!("merge the shards' folders with `tact study merge DIR... --out DIR`");
+    }
+    Ok(())
+}
+
+fn made_by_study(args: &StudyRunArgs) -> String {
+    let list = |v: Vec<String>| v.join(",");
+    let mut s = format!(
+        "tact study --tasks {} --controllers {} --scenarios {} --seeds {}",
+        list(
+            args.tasks
+                .iter()
+                .map(|t| t.task().name().to_string())
+                .collect()
+        ),
+        list(
+            args.controllers
+                .iter()
+                .filter_map(|c| c.to_possible_value().map(|v| v.get_name().to_string()))
+                .collect()
+        ),
+        list(args.scenarios.clone()),
+        args.seeds
+    );
+    if args.barrier {
+        s.push_str(" --barrier");
+    }
+    if let Some(f) = args.push_force {
+        s.push_str(&format!(" --push-force {f}"));
+    }
+    if args.rate != DEFAULT_RATE {
+        s.push_str(&format!(" --rate {}", args.rate));
+    }
+    s
+}
+
+fn print_files(out: &Path, files: &[PathBuf]) {
+    let plots = files
+        .iter()
+        .filter(|f| f.starts_with(out.join("plots")))
+        .count();
+    for f in files.iter().filter(|f| !f.starts_with(out.join("plots"))) {
+        println!("  -> {}", f.display());
+    }
+    if plots > 0 {
+        println!("  -> {} ({plots} files)", out.join("plots").display());
+    }
+}
+
+/// `tact study merge`.
+fn merge_shards(args: &MergeArgs) -> anyhow::Result<()> {
+    let merged = merge(&args.dirs)?;
+    if merged.is_partial() {
+        eprintln!(
+            "warning: the merged shards hold {} of the study's {} jobs; the summary covers those only",
+            merged.records.len(),
+            merged.info.jobs_total
+        );
+    }
+    let made_by = format!(
+        "tact study merge {}",
+        args.dirs
+            .iter()
+            .map(|d| d.display().to_string())
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    let files = write_study(&args.out, &merged.records, &merged.info, true, &made_by)?;
+    println!(
+        "merged {} runs from {} folders",
+        merged.records.len(),
+        args.dirs.len()
+    );
+    print_files(&args.out, &files);
+    Ok(())
+}
