@@ -5,8 +5,10 @@ use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
 use tact::skill::{
     Blend, CovarianceNormalisation, LearnParams, RegScale, ReproduceOptions, SkillError,
-    SkillModel, Task, demos_io, learn as learn_model, synthetic,
+    SkillModel, demos_io, learn as learn_model, synthetic,
 };
+
+use crate::cli::simulate::TaskName;
 
 /// A named stiffness range of eq. (4).
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -35,15 +37,6 @@ pub enum BlendArg {
     PerState,
     /// (Σ h_i K_i)(Σ h_i μ_i − x) − κ^V ẋ, the authors' code.
     Mixed,
-}
-
-/// The task of the synthetic demonstrations.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum TaskArg {
-    /// Carry a tray from the robot's left to a table at its right, level.
-    Tray,
-    /// Iron a napkin: strokes on a table.
-    Ironing,
 }
 
 #[derive(Args)]
@@ -124,7 +117,7 @@ pub struct ReproduceArgs {
 pub struct DemosArgs {
     /// The task.
     #[arg(long, value_enum)]
-    pub task: TaskArg,
+    pub task: TaskName,
     /// Number of demonstrations.
     #[arg(long, default_value_t = synthetic::DEFAULT_COUNT)]
     pub count: usize,
@@ -251,16 +244,13 @@ pub fn demos(args: &DemosArgs) -> anyhow::Result<()> {
     if args.count == 0 {
         bail!("--count must be at least 1");
     }
-    let task = match args.task {
-        TaskArg::Tray => Task::Tray,
-        TaskArg::Ironing => Task::Ironing,
-    };
+    let task = args.task.task();
     let demos = synthetic::generate(task, args.count, args.seed)?;
     demos_io::write_demos(&args.out, &demos)?;
     println!(
-        "{} synthetic {:?} demonstrations ({} samples at {} s; the paper uses {} states) -> {}",
+        "{} synthetic {} demonstrations ({} samples at {} s; the paper uses {} states) -> {}",
         demos.len(),
-        args.task,
+        task.name(),
         demos.iter().map(|d| d.samples()).sum::<usize>(),
         synthetic::DT,
         task.paper_states(),

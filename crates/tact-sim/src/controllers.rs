@@ -19,9 +19,6 @@ pub enum ControllerKind {
     QpWeighted,
 }
 
-/// The valid controller names, for messages.
-pub const CONTROLLER_NAMES: &[&str] = &["superposition", "qp-strict", "qp-weighted"];
-
 impl ControllerKind {
     /// From its command-line name.
     pub fn parse(name: &str) -> Option<Self> {
