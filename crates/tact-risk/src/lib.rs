@@ -12,7 +12,8 @@
 //!   ṡ = −α s, at which the learned skill is evaluated.
 //!
 //! Modules, one concept each: [`pose`] (x_U, R_U, u), [`indicator`] (r, f_O, α), [`clock`] (s, t),
-//! [`tracking`] (30 Hz samples with dropouts at a 1 kHz control rate) and [`monitor`] (all of them in one
+//! [`tracking`] (30 Hz samples with dropouts at a 1 kHz control rate), [`prediction`] (the head
+//! now, from delayed samples) and [`monitor`] (all of them in one
 //! per-cycle call). Nothing on the per-cycle path allocates, panics or returns NaN.
 //!
 //! # Per-cycle use
@@ -45,6 +46,7 @@ pub mod indicator;
 pub mod monitor;
 mod numeric;
 pub mod pose;
+pub mod prediction;
 pub mod tracking;
 
 pub use clock::{ClockSettings, ClockStatus, PhaseClock};
@@ -54,6 +56,7 @@ pub use indicator::{
 };
 pub use monitor::{MonitorSettings, RiskMonitor, RiskOutput};
 pub use pose::HeadPose;
+pub use prediction::{HeadPrediction, HeadPredictor, PredictorCounters, PredictorSettings};
 pub use tracking::{
     HeadEstimate, HeadSample, HeadTracker, NeverSeenPolicy, TrackerCounters, TrackerSettings,
     TrackingStatus,

@@ -4,7 +4,9 @@
 //! controller runs at 1 kHz. The [`HeadTracker`] is called every control cycle with the sample that
 //! arrived since the last cycle, if any, and returns a [`HeadEstimate`]:
 //!
-//! - between samples the last pose is held ([`TrackingStatus::Holding`]);
+//! - between samples the head is predicted from the samples so far ([`crate::prediction`]: a
+//!   constant-velocity filter updated at the capture stamps and extrapolated to the controller's time),
+//!   or, with [`TrackerSettings::prediction`] off, the last pose is held ([`TrackingStatus::Holding`]);
 //! - once `timeout` (default 0.1 s) has passed since the last sample's time stamp, the user is treated
 //!   as at maximal risk ([`TrackingStatus::Stale`]): r = 1, α = 0, repulsion from the last known head
 //!   position;
@@ -23,6 +25,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use crate::error::{SettingsError, require_positive};
 use crate::numeric::{is_finite_quaternion, is_finite_vector};
 use crate::pose::HeadPose;
+use crate::prediction::{HeadPredictor, PredictorSettings};
 
 /// One head pose as the motion-capture system delivers it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,6 +73,9 @@ pub struct TrackerSettings {
     pub timeout: f64,
     /// What to assume before the first sample. Default [`NeverSeenPolicy::MaximalRisk`].
     pub never_seen: NeverSeenPolicy,
+    /// The head predicted to the controller's time from the delayed samples (the default), or `None`
+    /// to hold the last sample's pose as it came.
+    pub prediction: Option<PredictorSettings>,
 }
 
 impl Default for TrackerSettings {
@@ -77,14 +83,18 @@ impl Default for TrackerSettings {
         Self {
             timeout: 0.1,
             never_seen: NeverSeenPolicy::MaximalRisk,
+            prediction: Some(PredictorSettings::default()),
         }
     }
 }
 
 impl TrackerSettings {
-    /// Checks that `timeout` is finite and > 0.
+    /// Checks that `timeout` is finite and > 0, and the predictor's settings.
     pub fn validate(&self) -> Result<(), SettingsError> {
-        require_positive("timeout", self.timeout)
+        require_positive("timeout", self.timeout)?;
+        self.prediction
+            .as_ref()
+            .map_or(Ok(()), PredictorSettings::validate)
     }
 }
 
@@ -108,8 +118,14 @@ pub enum TrackingStatus {
 pub struct HeadEstimate {
     /// State of the tracking.
     pub status: TrackingStatus,
-    /// The pose to use (the latest accepted sample's), `None` before the first sample.
+    /// The pose to use: the position predicted to the controller's time (or the latest accepted
+    /// sample's, without prediction) and the latest sample's orientation; `None` before the first sample.
     pub pose: Option<HeadPose>,
+    /// The head's estimated velocity \[m/s\] (zero without prediction).
+    pub velocity: Vector3<f64>,
+    /// σ_p, the standard deviation of each coordinate of the position \[m\] (zero without prediction:
+    /// a held pose has no model of its error).
+    pub sigma: f64,
     /// Time since the latest accepted sample's time stamp, in s (≥ 0), `None` before the first sample.
     pub age: Option<f64>,
     /// Whether the risk must be taken as maximal (r = 1, α = 0) whatever the geometry: when stale, or
@@ -145,6 +161,7 @@ pub struct TrackerCounters {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HeadTracker {
     settings: TrackerSettings,
+    predictor: Option<HeadPredictor>,
     /// The latest accepted pose and its time stamp.
     last: Option<(HeadPose, f64)>,
     estimate: HeadEstimate,
@@ -155,12 +172,16 @@ impl HeadTracker {
     /// A tracker that has seen no sample yet.
     pub fn new(settings: TrackerSettings) -> Result<Self, SettingsError> {
         settings.validate()?;
+        let predictor = settings.prediction.map(HeadPredictor::new).transpose()?;
         let mut tracker = Self {
             settings,
+            predictor,
             last: None,
             estimate: HeadEstimate {
                 status: TrackingStatus::NeverSeen,
                 pose: None,
+                velocity: Vector3::zeros(),
+                sigma: 0.0,
                 age: None,
                 assume_max_risk: true,
             },
@@ -173,6 +194,9 @@ impl HeadTracker {
     /// Forget every sample and zero the counters.
     pub fn reset(&mut self) {
         self.last = None;
+        if let Some(p) = &mut self.predictor {
+            p.reset();
+        }
         self.counters = TrackerCounters::default();
         self.estimate = self.never_seen();
     }
@@ -183,11 +207,10 @@ impl HeadTracker {
         if !now.is_finite() {
             self.counters.invalid_times += 1;
             let estimate = match self.last {
-                Some((pose, _)) => HeadEstimate {
+                Some(_) => HeadEstimate {
                     status: TrackingStatus::Stale,
-                    pose: Some(pose),
-                    age: self.estimate.age,
                     assume_max_risk: true,
+                    ..self.estimate
                 },
                 None => HeadEstimate {
                     assume_max_risk: true,
@@ -209,9 +232,12 @@ impl HeadTracker {
                 } else {
                     TrackingStatus::Holding
                 };
+                let (pose, velocity, sigma) = self.predicted(now, pose);
                 HeadEstimate {
                     status,
                     pose: Some(pose),
+                    velocity,
+                    sigma,
                     age: Some(age),
                     assume_max_risk: status == TrackingStatus::Stale,
                 }
@@ -244,8 +270,28 @@ impl HeadTracker {
         }
         let orientation = UnitQuaternion::new_unchecked(sample.orientation.into_inner() / norm);
         self.last = Some((HeadPose::new(sample.position, orientation), sample.time));
+        if let Some(p) = &mut self.predictor {
+            p.observe(sample.time, &sample.position);
+        }
         self.counters.accepted += 1;
         true
+    }
+
+    /// The last sample's `pose` with its position predicted to `now`, the velocity and σ_p.
+    fn predicted(&self, now: f64, pose: HeadPose) -> (HeadPose, Vector3<f64>, f64) {
+        match self.predictor.as_ref().and_then(|p| p.predict(now)) {
+            Some(e) => (
+                HeadPose::new(e.position, pose.orientation),
+                e.velocity,
+                e.sigma,
+            ),
+            None => (pose, Vector3::zeros(), 0.0),
+        }
+    }
+
+    /// The head predictor, when prediction is on.
+    pub fn predictor(&self) -> Option<&HeadPredictor> {
+        self.predictor.as_ref()
     }
 
     fn set(&mut self, estimate: HeadEstimate) -> HeadEstimate {
@@ -261,6 +307,8 @@ impl HeadTracker {
         HeadEstimate {
             status: TrackingStatus::NeverSeen,
             pose: None,
+            velocity: Vector3::zeros(),
+            sigma: 0.0,
             age: None,
             assume_max_risk: self.settings.never_seen == NeverSeenPolicy::MaximalRisk,
         }

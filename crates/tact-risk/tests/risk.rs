@@ -271,7 +271,15 @@ impl Mocap {
 
 #[test]
 fn dropouts_go_stale_after_timeout_and_recover() {
-    let mut monitor = RiskMonitor::new(MonitorSettings::default()).unwrap();
+    // The last pose held as it came (prediction off): what the gap does to a held pose.
+    let mut monitor = RiskMonitor::new(MonitorSettings {
+        tracker: TrackerSettings {
+            prediction: None,
+            ..Default::default()
+        },
+        ..Default::default()
+    })
+    .unwrap();
     let robot = Vector3::new(0.7, 0.0, 0.0);
     let closest = ClosestPoint::new(robot, Vector3::z());
     let mut mocap = Mocap::new(0.0);
@@ -435,4 +443,66 @@ fn update_with_queries_the_held_head_position() {
     assert_eq!(out.head.status, TrackingStatus::Holding);
     assert_eq!(asked, Some(head.position));
     assert!((out.risk.geometry.unwrap().distance - 0.3).abs() < 1e-12);
+}
+
+/// A head walking at 1.6 m/s (ISO 13855's walking speed) on a circle of 1 m radius (2.6 m/s² toward
+/// its centre, a tight turn), captured at 30 Hz and delivered 20 ms later: held, the pose the
+/// controller uses lags the true head by up to 1.6 × (20 + 33) ms = 85 mm; predicted (the default), by
+/// under 10 mm once the filter has seen a few frames (a constant-velocity model cuts the turn's chord:
+/// a·τ²/2 = 3.6 mm at τ = 53 ms, plus the filter's lag), and the truth stays within 3σ_p per axis.
+#[test]
+fn a_walking_head_is_predicted_through_the_latency() {
+    let speed = 1.6;
+    let truth = |t: f64| {
+        let a = speed * t;
+        Vector3::new(a.cos(), a.sin(), 1.5)
+    };
+    let closest = ClosestPoint::new(Vector3::new(0.5, 0.0, 1.0), Vector3::z());
+    let run = |prediction| {
+        let mut monitor = RiskMonitor::new(MonitorSettings {
+            tracker: TrackerSettings {
+                prediction,
+                ..Default::default()
+            },
+            ..Default::default()
+        })
+        .unwrap();
+        let (mut worst, mut outside_3_sigma) = (0.0f64, 0);
+        let mut next_capture = 0.0;
+        let mut in_flight: Option<HeadSample> = None;
+        for k in 0..1500 {
+            let now = k as f64 * 1e-3;
+            // Capture every 1/30 s; deliver 20 ms later.
+            if in_flight.is_none() && now >= next_capture {
+                let pose = HeadPose::looking_along(truth(next_capture), &Vector3::x());
+                in_flight = Some(HeadSample::new(next_capture, pose));
+                next_capture += 1.0 / 30.0;
+            }
+            let delivered = in_flight.filter(|s| now >= s.time + 0.02);
+            if delivered.is_some() {
+                in_flight = None;
+            }
+            let out = monitor.update(now, delivered, closest);
+            if now > 0.3 {
+                let e = out.head;
+                let error = (e.pose.unwrap().position - truth(now)).norm();
+                worst = worst.max(error);
+                let per_axis = (e.pose.unwrap().position - truth(now)).amax();
+                if e.sigma > 0.0 && per_axis > 3.0 * e.sigma {
+                    outside_3_sigma += 1;
+                }
+            }
+        }
+        (worst, outside_3_sigma)
+    };
+    let (held, _) = run(None);
+    let (predicted, outside) = run(Some(tact_risk::PredictorSettings::default()));
+    println!(
+        "held: {:.1} mm behind at worst; predicted: {:.2} mm",
+        held * 1e3,
+        predicted * 1e3
+    );
+    assert!(held > 0.08, "held {held}");
+    assert!(predicted < 0.010, "predicted {predicted}");
+    assert_eq!(outside, 0);
 }
