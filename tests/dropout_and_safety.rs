@@ -136,6 +136,7 @@ fn the_barrier_keeps_the_head_beyond_d_min() {
         let crossing = Scenario::WalkThrough {
             head_offset: 0.0,
             gaze: tact::sim::scenario::Gaze::Away,
+            head_speed: tact::sim::scenario::DEFAULT_HEAD_SPEED,
         };
         let (guarded, _) = simulate(&s, ControllerKind::QpStrict, with_barrier, crossing);
         let (free, _) = simulate(

@@ -101,11 +101,11 @@ pub struct SimulateArgs {
     /// A learned skill (JSON from `tact learn`) instead of learning from 7 synthetic demonstrations.
     #[arg(long, value_name = "MODEL.json")]
     pub model: Option<PathBuf>,
-    /// Motion-capture latency \[s\], in [0, 1].
+    /// Motion-capture latency in s, in [0, 1].
     #[arg(long, default_value_t = MocapSettings::default().latency, allow_negative_numbers = true,
           value_parser = parse_latency)]
     pub latency: f64,
-    /// Control rate \[Hz\], in [100, 10000]: the controller's period and MuJoCo's step are both 1/HZ.
+    /// Control rate in Hz, in [100, 10000]: the controller's period and MuJoCo's step are both 1/HZ.
     #[arg(long, value_name = "HZ", default_value_t = DEFAULT_RATE, allow_negative_numbers = true,
           value_parser = parse_rate)]
     pub rate: f64,

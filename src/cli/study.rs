@@ -96,14 +96,14 @@ pub struct StudyRunArgs {
     /// Turn the distance barrier on for every mode (b) controller.
     #[arg(long)]
     pub barrier: bool,
-    /// The force of the push scenarios \[N\], in [0, 200] (default: the preset's).
+    /// The force of the push scenarios in N, in [0, 200] (default: the preset's).
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_force)]
     pub push_force: Option<f64>,
-    /// Motion-capture latency \[s\], in [0, 1].
+    /// Motion-capture latency in s, in [0, 1].
     #[arg(long, default_value_t = MocapSettings::default().latency, allow_negative_numbers = true,
           value_parser = parse_latency)]
     pub latency: f64,
-    /// Control rate \[Hz\], in [100, 10000], of every run: the controller's period and MuJoCo's step are
+    /// Control rate in Hz, in [100, 10000], of every run: the controller's period and MuJoCo's step are
     /// both 1/HZ.
     #[arg(long, value_name = "HZ", default_value_t = DEFAULT_RATE, allow_negative_numbers = true,
           value_parser = parse_rate)]

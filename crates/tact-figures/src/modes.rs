@@ -54,6 +54,7 @@ pub fn intrusions() -> [(&'static str, Scenario); 5] {
             Scenario::WalkThrough {
                 head_offset: 0.0,
                 gaze: Gaze::Away,
+                head_speed: tact_sim::scenario::DEFAULT_HEAD_SPEED,
             },
         ),
     ]

@@ -37,10 +37,15 @@ pub enum Scenario {
         head_offset: f64,
         gaze: Gaze,
     },
-    /// The head crosses the workspace on a horizontal line that passes
-    /// `head_offset` from the path's midpoint, from the robot's left to its right, during the middle 60 %
-    /// of the movement, looking `gaze` (toward: at the path's midpoint; away: along its walk).
-    WalkThrough { head_offset: f64, gaze: Gaze },
+    /// The head crosses the workspace on a horizontal line that passes `head_offset` from the path's
+    /// midpoint, from the robot's left to its right, 1.6 m at `head_speed` m/s, halfway across at the
+    /// middle of the movement, looking `gaze` (toward: at the path's midpoint; away: along its walk).
+    WalkThrough {
+        head_offset: f64,
+        gaze: Gaze,
+        #[serde(default = "default_head_speed")]
+        head_speed: f64,
+    },
     /// A constant force of `force` newtons at the tool, in `direction`, from 25 % to 75 % of the movement.
     Push {
         force: f64,
@@ -69,6 +74,15 @@ pub const EARLY: f64 = 0.25;
 pub const LATE: f64 = 0.8;
 /// Default distance of the head from the path \[m\].
 pub const DEFAULT_OFFSET: f64 = 0.3;
+/// Default walking speed of `walk-through` \[m/s\]: 1.6 m over the middle 60 % of the tray's 3 s, as the
+/// scenario was first defined (ISO 13855 takes 1.6 m/s for walking).
+pub const DEFAULT_HEAD_SPEED: f64 = 0.9;
+/// The length of the walk-through's walk \[m\].
+pub const WALK_LENGTH: f64 = 1.6;
+
+fn default_head_speed() -> f64 {
+    DEFAULT_HEAD_SPEED
+}
 
 impl Scenario {
     /// A preset by name (`intrude`, `push` and the others take their defaults).
@@ -87,6 +101,7 @@ impl Scenario {
             "walk-through" => Scenario::WalkThrough {
                 head_offset: 0.2,
                 gaze: Gaze::Away,
+                head_speed: DEFAULT_HEAD_SPEED,
             },
             "push" => Scenario::Push {
                 force: 10.0,
@@ -134,7 +149,17 @@ impl Scenario {
                 head_offset,
                 ..
             } => fraction(head_at, "head-at").and(offset(head_offset)),
-            Scenario::WalkThrough { head_offset, .. } => offset(head_offset),
+            Scenario::WalkThrough {
+                head_offset,
+                head_speed,
+                ..
+            } => offset(head_offset).and(
+                if head_speed.is_finite() && head_speed > 0.0 && head_speed <= 3.0 {
+                    Ok(())
+                } else {
+                    Err(format!("head-speed = {head_speed} m/s is outside (0, 3]"))
+                },
+            ),
             Scenario::Push { force, .. } => {
                 if force.is_finite() && (0.0..=200.0).contains(&force) {
                     Ok(())
@@ -250,13 +275,18 @@ impl ScenarioPlan {
                 plan.head_to = plan.head_from;
                 plan.set_gaze(gaze, p, side);
             }
-            Scenario::WalkThrough { head_offset, gaze } if path_ok => {
+            Scenario::WalkThrough {
+                head_offset,
+                gaze,
+                head_speed,
+            } if path_ok => {
                 let (p, side) = beside(reference_path, step, 0.5);
                 let centre = p + head_offset * side;
                 let across = Vector3::new(0.0, -1.0, 0.0);
-                plan.head_from = centre - 0.8 * across;
-                plan.head_to = centre + 0.8 * across;
-                plan.walk = (0.2 * duration, 0.8 * duration);
+                plan.head_from = centre - 0.5 * WALK_LENGTH * across;
+                plan.head_to = centre + 0.5 * WALK_LENGTH * across;
+                let half = 0.5 * WALK_LENGTH / head_speed.max(1e-3);
+                plan.walk = (0.5 * duration - half, 0.5 * duration + half);
                 plan.set_gaze(gaze, p, across);
             }
             Scenario::Push { force, direction } => {
@@ -424,6 +454,37 @@ mod tests {
         assert!(
             (hf - p - DEFAULT_OFFSET * outward).norm() < 1e-9,
             "outward of the path"
+        );
+    }
+
+    /// The walk-through's head moves at its speed, halfway across at the movement's middle.
+    #[test]
+    fn the_walk_through_head_walks_at_its_speed() {
+        for speed in [0.3, 0.9, 1.6] {
+            let scenario = Scenario::WalkThrough {
+                head_offset: 0.2,
+                gaze: Gaze::Away,
+                head_speed: speed,
+            };
+            let plan = ScenarioPlan::new(scenario, 3.0, &line(), 0.03);
+            let (a, b) = (plan.head_pose(1.45), plan.head_pose(1.55));
+            assert!(
+                ((b.position - a.position).norm() - 0.1 * speed).abs() < 1e-12,
+                "{speed}"
+            );
+            let centre = plan.head_pose(1.5).position;
+            let (from, to) = (plan.head_pose(0.0).position, plan.head_pose(3.0).position);
+            assert!(((from + to) / 2.0 - centre).norm() < 1e-12);
+        }
+        let fast = Scenario::WalkThrough {
+            head_offset: 0.2,
+            gaze: Gaze::Away,
+            head_speed: 3.5,
+        };
+        assert!(
+            fast.validate()
+                .unwrap_err()
+                .contains("head-speed = 3.5 m/s is outside (0, 3]")
         );
     }
 }

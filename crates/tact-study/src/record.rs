@@ -22,6 +22,7 @@ pub struct RunRecord {
     pub head_at: Option<f64>,
     pub head_offset_m: Option<f64>,
     pub gaze: Option<String>,
+    pub head_speed_m_per_s: Option<f64>,
     pub push_force_n: Option<f64>,
     pub push_dir: Option<String>,
     pub dropout_start: Option<f64>,
@@ -59,6 +60,7 @@ impl RunRecord {
             head_at: None,
             head_offset_m: None,
             gaze: None,
+            head_speed_m_per_s: None,
             push_force_n: None,
             push_dir: None,
             dropout_start: None,
@@ -92,9 +94,14 @@ impl RunRecord {
                 r.head_offset_m = Some(head_offset);
                 r.gaze = Some(gaze_name(gaze).into());
             }
-            Scenario::WalkThrough { head_offset, gaze } => {
+            Scenario::WalkThrough {
+                head_offset,
+                gaze,
+                head_speed,
+            } => {
                 r.head_offset_m = Some(head_offset);
                 r.gaze = Some(gaze_name(gaze).into());
+                r.head_speed_m_per_s = Some(head_speed);
             }
             Scenario::Push { force, direction } => {
                 r.push_force_n = Some(force);

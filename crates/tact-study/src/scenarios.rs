@@ -62,7 +62,7 @@ pub struct ScenarioOverrides {
         arg(long, value_name = "F", allow_negative_numbers = true)
     )]
     pub head_at: Option<f64>,
-    /// intrude, walk-through: horizontal distance of the head from the path \[m\], in [0, 3].
+    /// intrude, walk-through: horizontal distance of the head from the path in m, in [0, 3].
     #[cfg_attr(
         feature = "clap",
         arg(long, value_name = "M", allow_negative_numbers = true)
@@ -71,7 +71,13 @@ pub struct ScenarioOverrides {
     /// intrude, walk-through: where the user looks.
     #[cfg_attr(feature = "clap", arg(long, value_parser = cli::gaze()))]
     pub gaze: Option<Gaze>,
-    /// push: the force at the tool \[N\], in [0, 200].
+    /// walk-through: the walking speed in m/s, in (0, 3] (default 0.9; ISO 13855 takes 1.6 for walking).
+    #[cfg_attr(
+        feature = "clap",
+        arg(long, value_name = "M_PER_S", allow_negative_numbers = true)
+    )]
+    pub head_speed: Option<f64>,
+    /// push: the force at the tool in N, in [0, 200].
     #[cfg_attr(
         feature = "clap",
         arg(long, value_name = "N", allow_negative_numbers = true)
@@ -95,10 +101,11 @@ pub struct ScenarioOverrides {
 }
 
 /// The overrides' names, as flags.
-const FLAGS: [&str; 7] = [
+const FLAGS: [&str; 8] = [
     "--head-at",
     "--head-offset",
     "--gaze",
+    "--head-speed",
     "--push-force",
     "--push-dir",
     "--dropout-start",
@@ -112,6 +119,7 @@ impl ScenarioOverrides {
             self.head_at.is_some(),
             self.head_offset.is_some(),
             self.gaze.is_some(),
+            self.head_speed.is_some(),
             self.push_force.is_some(),
             self.push_dir.is_some(),
             self.dropout_start.is_some(),
@@ -131,9 +139,9 @@ fn applicable(s: &Scenario) -> &'static [&'static str] {
     match s {
         Scenario::None => &[],
         Scenario::Intrude { .. } => &FLAGS[0..3],
-        Scenario::WalkThrough { .. } => &FLAGS[1..3],
-        Scenario::Push { .. } => &FLAGS[3..5],
-        Scenario::TrackingDropout { .. } => &FLAGS[5..7],
+        Scenario::WalkThrough { .. } => &FLAGS[1..4],
+        Scenario::Push { .. } => &FLAGS[4..6],
+        Scenario::TrackingDropout { .. } => &FLAGS[6..8],
     }
 }
 
@@ -164,9 +172,14 @@ pub fn resolve(name: &str, overrides: &ScenarioOverrides) -> Result<Scenario> {
             *head_offset = o.head_offset.unwrap_or(*head_offset);
             *gaze = o.gaze.unwrap_or(*gaze);
         }
-        Scenario::WalkThrough { head_offset, gaze } => {
+        Scenario::WalkThrough {
+            head_offset,
+            gaze,
+            head_speed,
+        } => {
             *head_offset = o.head_offset.unwrap_or(*head_offset);
             *gaze = o.gaze.unwrap_or(*gaze);
+            *head_speed = o.head_speed.unwrap_or(*head_speed);
         }
         Scenario::Push { force, direction } => {
             *force = o.push_force.unwrap_or(*force);
