@@ -10,7 +10,8 @@ use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 use tact_control::prioritized::{PrioritizedParams, TaskTarget};
 use tact_control::{
-    Controller, ControllerParams, CycleInput, HeadPose, HeadSample, Prioritized, Superposition,
+    Controller, ControllerParams, CycleInput, CycleOutcome, HeadPose, HeadSample, InputFault,
+    Prioritized, Superposition,
 };
 use tact_qp::{FallbackKind, FaultInjection, LevelStatus, Outcome, Resolution};
 use tact_risk::NeverSeenPolicy;
@@ -86,7 +87,7 @@ fn tool_acceleration(robot: &RobotModel, q: &[f64], qd: &[f64], tau: &[f64]) -> 
         .unwrap()
         .solve(&(DVector::from_column_slice(tau) - h));
     kinematics::forward_velocities(robot, &mut data, q, qd);
-    let tool = robot.link_count() - 1;
+    let tool = robot.link_index(tact_robot::wam::TOOL_LINK).unwrap();
     let mut j = DMatrix::zeros(6, robot.dof_count());
     jacobian::jacobian_at_point(robot, &data, tool, &Point3::origin(), &mut j);
     let (bl, ba) = jacobian::point_bias_acceleration(&data, tool, &Point3::origin());
@@ -597,6 +598,8 @@ fn injected_faults_give_the_fallback_torque() {
             cycle(&mut c, &mut plant, None);
         }
         assert_eq!(c.qp().telemetry().fallbacks.total(), 0);
+        assert_eq!(c.telemetry().outcome, CycleOutcome::Solved);
+        assert_eq!(c.telemetry().fallbacks, 0);
         let cases = [
             (
                 FaultInjection {
@@ -623,10 +626,12 @@ fn injected_faults_give_the_fallback_torque() {
         for (fault, kind) in cases {
             c.qp_mut().set_fault_injection(fault);
             let before = c.qp().telemetry().fallbacks;
+            let before_typed = c.telemetry().fallbacks;
             for _ in 0..50 {
                 let (prev, tau) = cycle(&mut c, &mut plant, None);
                 let t = c.qp().telemetry();
                 assert_eq!(t.outcome, Outcome::Fallback(kind), "{res:?} {fault:?}");
+                assert_eq!(c.telemetry().outcome, CycleOutcome::Fallback(kind));
                 if kind != FallbackKind::NonFiniteOutput {
                     let failed = t
                         .levels
@@ -651,32 +656,49 @@ fn injected_faults_give_the_fallback_torque() {
             let after = c.qp().telemetry().fallbacks;
             assert_eq!(after.get(kind), before.get(kind) + 50);
             assert_eq!(after.total(), before.total() + 50);
+            assert_eq!(c.telemetry().fallbacks, before_typed + 50);
+            assert_eq!(c.telemetry().input_faults, 0);
         }
+        // Three kinds of 50 injected fallbacks each, counted once in the shared telemetry.
+        assert_eq!(c.telemetry().fallbacks, 150);
+        assert_eq!(c.qp().telemetry().fallbacks.total(), 150);
         c.qp_mut().set_fault_injection(FaultInjection::default());
-        // NaN state: the last torque is held and counted.
-        let faults_before = c.input_faults();
+        // NaN state: the last torque is held, counted once, as an input fault and not as a fallback.
         let (prev, tau) = cycle(&mut c, &mut plant, Some(f64::NAN));
         assert_eq!(tau, prev);
-        assert_eq!(c.input_faults(), faults_before + 1);
-        let mut fallbacks_field = 0.0;
-        c.visit_mode_fields(&mut |name, v| {
-            if name == "fallbacks" {
-                fallbacks_field = v;
-            }
-        });
+        let t = c.telemetry();
         assert_eq!(
-            fallbacks_field as u64,
-            c.qp().telemetry().fallbacks.total() + c.input_faults()
+            t.outcome,
+            CycleOutcome::InputFault(InputFault::NotFinite),
+            "{res:?}"
         );
+        assert_eq!(t.input_faults, 1);
+        assert_eq!(t.fallbacks, 150);
+        assert_eq!(c.qp().telemetry().fallbacks.total(), 150);
+        // The mode's log columns no longer carry the shared outcome or counts.
+        c.visit_mode_fields(&mut |name, _| {
+            assert!(name != "fallbacks" && name != "outcome", "{name}");
+        });
         // And the controller recovers.
         for _ in 0..100 {
             cycle(&mut c, &mut plant, None);
         }
         assert_eq!(c.qp().telemetry().outcome, Outcome::Optimal, "{res:?}");
+        assert_eq!(c.telemetry().outcome, CycleOutcome::Solved);
+        assert_eq!(
+            (c.telemetry().fallbacks, c.telemetry().input_faults),
+            (150, 1)
+        );
+        // A reset starts both counts again.
+        c.reset();
+        assert_eq!(c.telemetry().outcome, CycleOutcome::NoCycle);
+        assert_eq!(
+            (c.telemetry().fallbacks, c.telemetry().input_faults),
+            (0, 0)
+        );
         println!(
-            "{res:?}: fallbacks {:?}, input faults {}",
+            "{res:?}: fallbacks {:?}, input faults 1",
             c.qp().telemetry().fallbacks,
-            c.input_faults()
         );
     }
 }

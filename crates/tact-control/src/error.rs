@@ -1,6 +1,9 @@
 //! Errors of building a controller.
 
 /// Why a controller could not be built.
+///
+/// A variant that wraps another crate's error names the step that refused; the wrapped error is its
+/// [`std::error::Error::source`] and says what was expected (print the chain, e.g. with anyhow's `{:#}`).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ControlError {
     /// The robot controllers need a skill learned on 3-D positions.
@@ -12,10 +15,10 @@ pub enum ControlError {
     /// A parameter out of its range.
     #[error("ControllerParams::{name} = {value} is out of range")]
     Parameter { name: &'static str, value: f64 },
-    /// The QP controller could not be built.
-    #[error("mode (b): {0}")]
-    Qp(String),
+    /// Mode (b)'s QP controller refused its problem or settings.
+    #[error("mode (b): the QP controller refused its problem or settings")]
+    Qp(#[from] tact_qp::BuildError),
     /// The risk monitor's settings were refused.
-    #[error("risk settings: {0}")]
-    Risk(String),
+    #[error("the risk monitor refused its settings (ControllerParams::monitor)")]
+    Risk(#[from] tact_risk::SettingsError),
 }

@@ -23,6 +23,42 @@ pub enum InputFault {
     NotFinite,
 }
 
+/// What a control cycle did with its input: the one place that says, in both modes, whether the torque
+/// is the mode's own, mode (b)'s fallback, or the held torque of an unusable input.
+///
+/// Each cycle has exactly one outcome, so each event is counted once: an input fault is not also a
+/// fallback ([`Telemetry::input_faults`] counts the one, [`Telemetry::fallbacks`] the other).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CycleOutcome {
+    /// No cycle since construction or the last [`Controller::reset`].
+    #[default]
+    NoCycle,
+    /// The mode's own torque: mode (a)'s superposition (clamped to the effort limits when
+    /// [`crate::ControllerParams::saturate`]), mode (b)'s QP optimum. Mode (a) has no other outcome
+    /// besides [`CycleOutcome::InputFault`].
+    Solved,
+    /// Mode (b) posed its QP but output its safe fallback torque (mode (a)'s torque of the cycle within the
+    /// torque and rate limits), for this reason.
+    Fallback(tact_qp::FallbackKind),
+    /// The cycle's state (q, q̇, time) could not be used: no torque was computed and the last one is held.
+    InputFault(InputFault),
+}
+
+impl CycleOutcome {
+    /// The input fault, if the cycle had one.
+    pub fn input_fault(self) -> Option<InputFault> {
+        match self {
+            Self::InputFault(f) => Some(f),
+            _ => None,
+        }
+    }
+
+    /// Whether mode (b) fell back this cycle.
+    pub fn is_fallback(self) -> bool {
+        matches!(self, Self::Fallback(_))
+    }
+}
+
 /// What every mode reports after each cycle. Vectors are in the world frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Telemetry {
@@ -53,10 +89,14 @@ pub struct Telemetry {
     pub task_moment: [f64; 3],
     /// Number of joints whose torque was clamped to its limit this cycle.
     pub saturated_joints: usize,
-    /// The input fault of this cycle, if any.
-    pub input_fault: Option<InputFault>,
-    /// Cycles with an input fault since the start.
+    /// What this cycle did: the mode's own torque, mode (b)'s fallback, or an input fault.
+    pub outcome: CycleOutcome,
+    /// Cycles with an input fault ([`CycleOutcome::InputFault`]) since construction or the last
+    /// [`Controller::reset`].
     pub input_faults: u64,
+    /// Cycles on which mode (b) fell back ([`CycleOutcome::Fallback`]) since construction or the last
+    /// [`Controller::reset`]; always 0 in mode (a). Input faults are not counted here.
+    pub fallbacks: u64,
 }
 
 impl Default for Telemetry {
@@ -76,8 +116,9 @@ impl Default for Telemetry {
             task_force: [0.0; 3],
             task_moment: [0.0; 3],
             saturated_joints: 0,
-            input_fault: None,
+            outcome: CycleOutcome::NoCycle,
             input_faults: 0,
+            fallbacks: 0,
         }
     }
 }
@@ -93,7 +134,8 @@ pub trait Controller {
     fn torques(&self) -> &[f64];
     /// What the last cycle measured and decided.
     fn telemetry(&self) -> &Telemetry;
-    /// Mode-specific telemetry as named numbers (statuses as codes), for logs. Never allocates.
+    /// The mode's own extra log columns as named numbers (statuses as codes), beyond the shared
+    /// [`Telemetry`] (which holds the cycle's outcome and the fallback count). Never allocates.
     fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, f64));
     /// Back to the state before the first cycle (phase clock at 0, no head seen).
     fn reset(&mut self);

@@ -18,7 +18,7 @@ pub mod superposition;
 pub mod task;
 
 pub use error::ControlError;
-pub use interface::{Controller, CycleInput, InputFault, Telemetry};
+pub use interface::{Controller, CycleInput, CycleOutcome, InputFault, Telemetry};
 pub use params::ControllerParams;
 pub use prioritized::{Prioritized, PrioritizedParams, TaskWeight};
 pub use superposition::Superposition;

@@ -70,6 +70,13 @@
 //! In the first cycle after construction or a reset there is no previous command: the torque-rate
 //! limit is taken around mode (a)'s torque of that cycle.
 //!
+//! The shared [`Telemetry`] says what each cycle did ([`Telemetry::outcome`]): the QP's optimum
+//! ([`CycleOutcome::Solved`]), its fallback torque ([`CycleOutcome::Fallback`], counted in
+//! [`Telemetry::fallbacks`]; the QP's own [`tact_qp::Telemetry::fallbacks`] splits them by kind, since
+//! construction), or an input fault ([`CycleOutcome::InputFault`], counted in [`Telemetry::input_faults`]
+//! only: no QP is posed and the last torque is held). [`Controller::visit_mode_fields`] gives the QP's
+//! extra log columns (level statuses, iterations, solve times, violations).
+//!
 //! The WAM's speed limits (0.75 rad/s on J1 and J2, 2.5 rad/s on J7) are below what the synthetic tray
 //! task asks (mode (a), which has no limits, reaches 1.4 rad/s on J1): mode (b) carries the tray slower
 //! in the middle of the transport and catches up at the end.
@@ -86,7 +93,7 @@ use tact_robot::{RobotModel, crba, jacobian, rnea};
 use tact_skill::SkillModel;
 
 use crate::error::ControlError;
-use crate::interface::{Controller, CycleInput, Telemetry};
+use crate::interface::{Controller, CycleInput, CycleOutcome, Telemetry};
 use crate::params::ControllerParams;
 use crate::superposition::Superposition;
 
@@ -343,7 +350,6 @@ pub struct Prioritized {
     torques: DVector<f64>,
     have_rest: bool,
     head: HeadVelocity,
-    fallbacks_on_input: u64,
 }
 
 impl std::fmt::Debug for Prioritized {
@@ -415,8 +421,7 @@ impl Prioritized {
         (problem.barrier.k0, problem.barrier.k1) = prioritized.barrier_gains;
         problem.posture.stiffness.fill(prioritized.posture_gains.0);
         problem.posture.damping.fill(prioritized.posture_gains.1);
-        let qp = QpController::new(problem, qp_settings)
-            .map_err(|e| ControlError::Qp(format!("{e:?}")))?;
+        let qp = QpController::new(problem, qp_settings)?;
         let input = QpInput::new(n, task_dim);
         let front = Superposition::new(robot, skill, params)?;
         Ok(Self {
@@ -434,7 +439,6 @@ impl Prioritized {
             torques: DVector::zeros(n),
             have_rest: false,
             head: HeadVelocity::default(),
-            fallbacks_on_input: 0,
         })
     }
 
@@ -452,11 +456,6 @@ impl Prioritized {
     /// `qp().problem()`).
     pub fn qp_input(&self) -> &QpInput {
         &self.input
-    }
-
-    /// Cycles whose state (q, q̇, time) was not valid: the last torque was held.
-    pub fn input_faults(&self) -> u64 {
-        self.fallbacks_on_input
     }
 
     /// The mode (a) controller that computes the front end and the fallback torque.
@@ -759,10 +758,10 @@ impl Controller for Prioritized {
 
     fn step(&mut self, input: &CycleInput<'_>) -> &[f64] {
         self.front.step(input);
-        if self.front.telemetry().input_fault.is_some() {
+        if self.front.telemetry().outcome.input_fault().is_some() {
             // Without a valid state there is no QP to pose: the last torque is held (it met the torque
-            // limits, and holding it meets the rate limit). Counted in the `fallbacks` field.
-            self.fallbacks_on_input += 1;
+            // limits, and holding it meets the rate limit). The front end counted the input fault; it is
+            // not a fallback.
             return self.torques.as_slice();
         }
         self.fill(input.q, input.qd);
@@ -770,6 +769,16 @@ impl Controller for Prioritized {
         self.torques.copy_from(tau);
         self.input.tau_prev.copy_from(&self.torques);
         self.count_saturation();
+        let outcome = match self.qp.telemetry().outcome {
+            Outcome::Fallback(kind) => CycleOutcome::Fallback(kind),
+            // (`NoCycle` cannot follow a solve.)
+            Outcome::Optimal | Outcome::NoCycle => CycleOutcome::Solved,
+        };
+        let telemetry = self.front.task_mut().telemetry_mut();
+        telemetry.outcome = outcome;
+        if outcome.is_fallback() {
+            telemetry.fallbacks += 1;
+        }
         self.torques.as_slice()
     }
 
@@ -790,18 +799,6 @@ impl Controller for Prioritized {
             LevelStatus::Solved => 3.0,
             LevelStatus::Failed(_) => -1.0,
         };
-        visit(
-            "outcome",
-            if matches!(t.outcome, Outcome::Fallback(_)) {
-                1.0
-            } else {
-                0.0
-            },
-        );
-        visit(
-            "fallbacks",
-            (t.fallbacks.total() + self.fallbacks_on_input) as f64,
-        );
         for (name, level) in [
             ("hard", Level::Hard),
             ("safety", Level::Safety),

@@ -9,7 +9,7 @@ use tact_robot::{ClosestPoint, RobotData, RobotModel, jacobian, kinematics};
 use tact_skill::SkillModel;
 
 use crate::error::ControlError;
-use crate::interface::{CycleInput, InputFault, Telemetry};
+use crate::interface::{CycleInput, CycleOutcome, InputFault, Telemetry};
 use crate::orientation::{orientation_moment, quaternion_wxyz};
 use crate::params::ControllerParams;
 
@@ -88,8 +88,7 @@ impl TaskSpace {
         // The clock reads the skill: its phase time runs at the skill's training scale (one clock).
         let mut monitor_settings = params.monitor;
         monitor_settings.clock.time_scale = skill.phase_time_scale();
-        let monitor =
-            RiskMonitor::new(monitor_settings).map_err(|e| ControlError::Risk(e.to_string()))?;
+        let monitor = RiskMonitor::new(monitor_settings)?;
         let data = RobotData::new(&robot);
         Ok(Self {
             robot,
@@ -113,7 +112,8 @@ impl TaskSpace {
     }
 
     /// Checks the input, then runs kinematics, risk, phase clock and eq. (1). On a fault nothing but the
-    /// telemetry's fault fields changes.
+    /// telemetry's outcome ([`CycleOutcome::InputFault`]) and fault count changes; otherwise the outcome is
+    /// [`CycleOutcome::Solved`] (mode (b) overwrites it with its QP's).
     pub fn update(&mut self, input: &CycleInput<'_>) -> Result<(), InputFault> {
         let n = self.robot.dof_count();
         let fault = if input.q.len() != n || input.qd.len() != n {
@@ -124,8 +124,8 @@ impl TaskSpace {
         } else {
             None
         };
-        self.telemetry.input_fault = fault;
         if let Some(f) = fault {
+            self.telemetry.outcome = CycleOutcome::InputFault(f);
             self.telemetry.input_faults += 1;
             return Err(f);
         }
@@ -184,6 +184,7 @@ impl TaskSpace {
             None => Vector3::zeros(),
         };
         self.fill_telemetry(input.time, phase_time, risk.risk, risk.phase_rate);
+        self.telemetry.outcome = CycleOutcome::Solved;
         Ok(())
     }
 

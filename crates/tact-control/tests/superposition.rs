@@ -4,7 +4,10 @@ use std::sync::Arc;
 use nalgebra::{DMatrix, DVector, Point3, UnitQuaternion, Vector3};
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
-use tact_control::{Controller, ControllerParams, CycleInput, HeadPose, HeadSample, Superposition};
+use tact_control::{
+    Controller, ControllerParams, CycleInput, CycleOutcome, HeadPose, HeadSample, InputFault,
+    Superposition,
+};
 use tact_robot::{RobotData, RobotModel, jacobian, kinematics, rnea, wam};
 use tact_skill::{LearnParams, SkillModel, Task, learn, synthetic};
 
@@ -147,7 +150,10 @@ fn every_torque_is_finite_on_degenerate_and_random_states() {
                 // A head inside the arm: at the tool.
                 let mut d = RobotData::new(&robot);
                 kinematics::forward_kinematics(&robot, &mut d, &q);
-                let p = d.link_in_world(robot.link_count() - 1).translation.vector;
+                let tool = robot
+                    .link_index(&ControllerParams::default().tool_link)
+                    .unwrap();
+                let p = d.link_in_world(tool).translation.vector;
                 Some(HeadSample::new(
                     time,
                     HeadPose::new(p, UnitQuaternion::identity()),
@@ -185,6 +191,14 @@ fn every_torque_is_finite_on_degenerate_and_random_states() {
             );
         }
         faults = controller.telemetry().input_faults;
+        // Mode (a) has two outcomes, and never falls back.
+        let expected = if k % 1000 == 999 {
+            CycleOutcome::InputFault(InputFault::NotFinite)
+        } else {
+            CycleOutcome::Solved
+        };
+        assert_eq!(controller.telemetry().outcome, expected, "state {k}");
+        assert_eq!(controller.telemetry().fallbacks, 0);
         let r = controller.telemetry().risk;
         assert!((0.0..=1.0).contains(&r), "risk {r}");
     }
@@ -241,4 +255,40 @@ fn a_head_within_the_margin_is_in_contact() {
             assert!(f.dot(&outward) < -0.9 * 30.0, "{what}: {f:?}");
         }
     }
+}
+
+/// Building errors carry their sources as types: the QP's refusal in mode (b), the risk monitor's in
+/// both modes (through the shared front end).
+#[test]
+fn building_errors_carry_their_typed_sources() {
+    use std::error::Error;
+    use tact_control::{ControlError, Prioritized, PrioritizedParams};
+    let robot = Arc::new(wam::model().unwrap());
+    let mut qp = PrioritizedParams::default();
+    qp.qp.safety_activation = -1.0;
+    let err = Prioritized::new(
+        Arc::clone(&robot),
+        tray_skill(),
+        ControllerParams::default(),
+        qp,
+    )
+    .unwrap_err();
+    assert_eq!(
+        err,
+        ControlError::Qp(tact_qp::BuildError::BadSetting("safety_activation"))
+    );
+    let source = err.source().expect("a source").to_string();
+    assert_eq!(source, "setting out of range: safety_activation");
+
+    let mut params = ControllerParams::default();
+    params.monitor.risk.sigma_distance = 0.0;
+    let err = Superposition::new(Arc::clone(&robot), tray_skill(), params).unwrap_err();
+    assert_eq!(
+        err,
+        ControlError::Risk(tact_risk::SettingsError::NotPositive {
+            name: "sigma_distance",
+            value: 0.0
+        })
+    );
+    assert!(err.source().is_some(), "{err}");
 }
