@@ -365,9 +365,7 @@ fn the_rate_sets_the_step_and_the_control_period() {
         assert!(b.is_err(), "mode (b) at {period} s");
     }
     // A scene built at 1 kHz does not run a 500 Hz set-up.
-    let scene =
-        tact::sim::scene::build_scene(&base.robot, &tact::robot::wam::urdf_path(), &base.scene)
-            .unwrap();
+    let scene = base.build_scene().unwrap();
     let slow = base.clone().with_rate(500.0).unwrap();
     let mut c =
         build_controller(ControllerKind::Superposition, &slow, &Default::default()).unwrap();

@@ -16,7 +16,7 @@ fn task_poses(task: Task) -> (TaskSetup, Vec<Vec<f64>>) {
     let robot = Arc::new(tact::robot::wam::model().unwrap());
     let setup = TaskSetup::synthetic(Arc::clone(&robot), task, 7, 1).unwrap();
     let demos = tact::skill::synthetic::generate(task, 7, 1).unwrap();
-    let tool = robot.link_count() - 1;
+    let tool = setup.tool_link;
     let mut data = RobotData::new(&robot);
     let mut q = setup.q_start.clone();
     let mut poses = Vec::new();
@@ -60,7 +60,7 @@ fn d_orientation(d: &tact::skill::Demonstration, f: f64) -> UnitQuaternion<f64> 
 #[test]
 fn the_wam_sizing_is_derived_from_its_inertia_and_torque_limits() {
     let robot = tact::robot::wam::model().unwrap();
-    let tool = robot.link_count() - 1;
+    let tool = robot.link_index(tact::robot::wam::TOOL_LINK).unwrap();
     let mut data = RobotData::new(&robot);
     let mut inertias = Vec::new();
     let mut capacity = f64::INFINITY;

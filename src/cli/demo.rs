@@ -105,7 +105,10 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         "  holding q0 = {q0:?} rad under gravity compensation for {} s at 1 kHz",
         args.seconds
     );
-    let r = tact::sim::hold_pose(&model, &urdf, &q0, args.seconds)?;
+    let tool = model
+        .link_index(wam::TOOL_LINK)
+        .context("the WAM's tool link")?;
+    let r = tact::sim::hold_pose(&model, &urdf, tool, &q0, args.seconds)?;
     println!("  steps                              {}", r.steps);
     println!(
         "  |g_tact - g_MuJoCo| max            {:.2e} N·m",

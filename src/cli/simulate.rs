@@ -308,11 +308,7 @@ pub fn task_setup(
 
 /// The scene of a task.
 pub fn task_scene(setup: &TaskSetup) -> anyhow::Result<Scene> {
-    Ok(build_scene(
-        &setup.robot,
-        &tact::robot::wam::urdf_path(),
-        &setup.scene,
-    )?)
+    Ok(build_scene(&setup.robot, &setup.scene)?)
 }
 
 /// A controller's label: its name, `+barrier` when the barrier is on.
@@ -449,7 +445,7 @@ pub fn write_log(path: &Path, result: &RunResult) -> anyhow::Result<()> {
         .chain(row.tool)
         .chain(row.closest_point)
         .chain(row.head)
-        .chain(row.tau)
+        .chain(row.tau.iter().copied())
         .chain(row.mode.iter().copied());
         for v in fields {
             if !first {

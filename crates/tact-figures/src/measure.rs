@@ -325,7 +325,8 @@ mod tests {
             tool: [0.0; 3],
             closest_point: x_o,
             head: [0.0; 3],
-            tau: [0.0; 7],
+            tau: vec![0.0; 7],
+            outcome: tact_control::CycleOutcome::Solved,
             mode: Vec::new(),
         };
         let log = [

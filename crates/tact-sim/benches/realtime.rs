@@ -14,7 +14,7 @@ use tact_skill::Task;
 fn realtime(c: &mut Criterion) {
     let robot = Arc::new(tact_robot::wam::model().unwrap());
     let setup = TaskSetup::synthetic(Arc::clone(&robot), Task::Tray, 7, 1).unwrap();
-    let scene = build_scene(&robot, &tact_robot::wam::urdf_path(), &setup.scene).unwrap();
+    let scene = build_scene(&robot, &setup.scene).unwrap();
     let plan = ScenarioPlan::new(Scenario::None, setup.duration(), &[]);
     let settings = RunSettings {
         keep_log: false,

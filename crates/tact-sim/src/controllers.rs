@@ -51,10 +51,11 @@ pub struct ControllerOptions {
     pub solver_time_limit: Option<f64>,
 }
 
-/// The shared parameters for a task: the controlled point is the task's (the tray, the iron's sole), the
-/// control period the scene's step ([`TaskSetup::set_rate`]).
+/// The shared parameters for a task: the set-up's tool link, the task's controlled point (the tray, the
+/// iron's sole), the control period the scene's step ([`TaskSetup::set_rate`]).
 pub fn task_params(setup: &TaskSetup) -> ControllerParams {
     ControllerParams {
+        tool_link: setup.tool_link_name().to_string(),
         tool_point: setup.tool_point,
         control_period: setup.scene.timestep,
         ..ControllerParams::default()
@@ -70,11 +71,8 @@ pub fn build_controller(
     let params = task_params(setup);
     let robot = Arc::clone(&setup.robot);
     let skill = Arc::clone(&setup.skill);
-    let err = |e: tact_control::ControlError| SimError::Setup(e.to_string());
     match kind {
-        ControllerKind::Superposition => Ok(Box::new(
-            Superposition::new(robot, skill, params).map_err(err)?,
-        )),
+        ControllerKind::Superposition => Ok(Box::new(Superposition::new(robot, skill, params)?)),
         ControllerKind::QpStrict | ControllerKind::QpWeighted => {
             let mut p = PrioritizedParams {
                 barrier: options.barrier,
@@ -88,9 +86,7 @@ pub fn build_controller(
             // In simulation only the iteration limit stops a solve: a wall-clock limit would make a run's
             // result depend on how loaded the machine is. The real-time default stays in tact-qp.
             p.qp.solver.time_limit = options.solver_time_limit.unwrap_or(f64::INFINITY);
-            Ok(Box::new(
-                Prioritized::new(robot, skill, params, p).map_err(err)?,
-            ))
+            Ok(Box::new(Prioritized::new(robot, skill, params, p)?))
         }
     }
 }

@@ -1,5 +1,5 @@
-//! The first closed-loop check: the WAM held by gravity compensation computed with tact-robot's RNEA,
-//! simulated by MuJoCo at 1 kHz.
+//! The first closed-loop check: a robot (the WAM, or any other from its URDF) held by gravity compensation
+//! computed with tact-robot's RNEA, simulated by MuJoCo at 1 kHz.
 use std::time::Instant;
 
 use tact_robot::{RobotData, RobotModel, kinematics, rnea};
@@ -15,7 +15,7 @@ pub struct HoldReport {
     pub steps: usize,
     /// Largest joint drift from the start pose under compensation \[rad\].
     pub max_joint_drift: f64,
-    /// Largest tool drift from its start position under compensation \[m\].
+    /// Largest drift of the tool link's origin from its start position under compensation \[m\].
     pub max_tool_drift: f64,
     /// Tool drift after the same time with no torque at all \[m\], for scale.
     pub uncompensated_tool_drop: f64,
@@ -27,17 +27,18 @@ pub struct HoldReport {
     pub real_time_factor: f64,
 }
 
-/// Holds the robot at `q0` with τ = g(q) from tact-robot for `seconds` of simulated time at 1 kHz.
+/// Holds the robot `model` (read from `urdf`) at `q0` with τ = g(q) from tact-robot for `seconds` of
+/// simulated time at 1 kHz; the tool drift is measured at the origin of link `tool`.
 pub fn hold_pose(
     model: &RobotModel,
     urdf: &std::path::Path,
+    tool: usize,
     q0: &[f64],
     seconds: f64,
 ) -> Result<HoldReport, SimError> {
     let mut mj = crate::robot::load_robot(urdf, model.armature())?;
     unsafe { mj.ffi_mut().opt.timestep = 0.001 };
     let steps = (seconds / 0.001).round() as usize;
-    let tool = model.links().len() - 1;
     let mut data = RobotData::new(model);
     kinematics::forward_kinematics(model, &mut data, q0);
     let tool_start = data.link_in_world(tool).translation.vector;
@@ -102,7 +103,8 @@ mod tests {
     fn gravity_compensation_holds_the_wam_still() {
         let model = tact_robot::wam::model().unwrap();
         let q0 = [0.3, 0.8, -0.5, 1.57, 0.4, -0.7, 0.2];
-        let r = hold_pose(&model, &tact_robot::wam::urdf_path(), &q0, 1.0).unwrap();
+        let tool = model.link_index(tact_robot::wam::TOOL_LINK).unwrap();
+        let r = hold_pose(&model, &tact_robot::wam::urdf_path(), tool, &q0, 1.0).unwrap();
         // MuJoCo's own bias force at rest is the gravity torque: the two models agree to round-off,
         // so the arm stays put (drift only from integration round-off).
         assert!(r.max_gravity_mismatch < 1e-12, "{r:?}");

@@ -1,10 +1,11 @@
-//! Closed-loop validation in MuJoCo (docs/method.md §6): the simulated robot, built from the same
-//! `models/wam7.urdf` that the project's own dynamics read, its scene, the scenarios, the closed loop at
+//! Closed-loop validation in MuJoCo (docs/method.md §6): the simulated robot, built from the same URDF
+//! that the project's own dynamics read (`models/wam7.urdf` by default; any serial robot with primitive
+//! collision shapes through [`RobotSpec`] and [`TaskSetup::synthetic_for`]), its scene, the scenarios, the closed loop at
 //! its control rate (1 kHz by default; MuJoCo steps once per control cycle) and the metrics of a run.
 //!
 //! | module | concept |
 //! | --- | --- |
-//! | [`robot`] | the URDF in MuJoCo, armature added |
+//! | [`robot`] | the URDF in MuJoCo, armature added; [`RobotSpec`]: which robot, its tool link |
 //! | [`scene`] | table, task object, the user's head (mocap), torque motors |
 //! | [`mocap`] | head poses at 30 Hz with latency, jitter and dropouts |
 //! | [`scenario`] | `none`, `intrude` and its presets, `walk-through`, `push`, `tracking-dropout` |
@@ -25,4 +26,5 @@ pub mod scene;
 
 pub use hold::{HoldReport, hold_pose};
 pub use mujoco_rs;
-pub use robot::{SimError, load_robot, load_wam};
+pub use robot::{RobotSpec, SimError, load_robot, load_wam};
+pub use run::TaskSetup;

@@ -31,7 +31,8 @@ pub struct Metrics {
     pub risk_integral_s: f64,
     /// Lowest phase rate α over the run [1/s].
     pub min_phase_rate: f64,
-    /// Times the controller fell back to its safe torque (mode (b)).
+    /// Cycles on which the controller fell back to its safe torque: the run's share of
+    /// [`Telemetry::fallbacks`] (mode (b); always 0 in mode (a); input faults are not fallbacks).
     pub fallbacks: u64,
     /// Steps with at least one torque at its limit.
     pub saturated_steps: u64,

@@ -4,16 +4,16 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use nalgebra::{Point3, Vector3};
-use tact_control::{Controller, CycleInput};
+use tact_control::{Controller, CycleInput, CycleOutcome};
 use tact_robot::collision::closest_point;
 use tact_robot::{RobotData, RobotModel, ik, kinematics};
 use tact_skill::{LearnParams, SkillModel, Task, learn, synthetic};
 
 use crate::metrics::{Metrics, MetricsRecorder};
 use crate::mocap::{MocapSettings, MotionCapture};
-use crate::robot::SimError;
+use crate::robot::{RobotSpec, SimError};
 use crate::scenario::ScenarioPlan;
-use crate::scene::{IRON_SOLE_OFFSET, Scene, SceneSpec, TaskObject, build_scene};
+use crate::scene::{Scene, SceneSpec, TaskObject, build_scene};
 
 /// The control rates a run accepts \[Hz\]. Measured on the undisturbed tasks (seed 1): from 300 Hz up both
 /// modes run as at 1 kHz; at 250 Hz and below mode (a)'s torque chatters against the wrist's effort limits
@@ -26,19 +26,24 @@ pub const RATES: std::ops::RangeInclusive<f64> = 100.0..=10_000.0;
 /// The default control rate \[Hz\]: the WAM's 1 kHz.
 pub const DEFAULT_RATE: f64 = 1000.0;
 
-/// A task ready to run: its learned skill, the scene and the start configuration.
+/// A task ready to run: its learned skill, the robot, the scene and the start configuration.
 #[derive(Debug, Clone)]
 pub struct TaskSetup {
     pub task: Task,
     pub skill: Arc<SkillModel>,
     pub robot: Arc<RobotModel>,
-    /// The scene. Its `timestep` is the control period: MuJoCo steps once per control cycle, and the
-    /// controllers built for this set-up ([`crate::controllers::task_params`]) take it as their
-    /// [`tact_control::ControllerParams::control_period`]; set it with [`TaskSetup::set_rate`].
+    /// The tool link's index in `robot`: the link the controllers drive
+    /// ([`tact_control::ControllerParams::tool_link`]) and whose tool point the metrics follow.
+    pub tool_link: usize,
+    /// The robot's URDF and the scene around it. Its `timestep` is the control period: MuJoCo steps once
+    /// per control cycle, and the controllers built for this set-up ([`crate::controllers::task_params`])
+    /// take it as their [`tact_control::ControllerParams::control_period`]; set it with
+    /// [`TaskSetup::set_rate`].
     pub scene: SceneSpec,
-    /// The controlled point in the tool frame (the demonstrations' point: the tray's centre, the sole).
+    /// The controlled point in the tool frame, the task's own ([`Task::tool_point`]: the tray's centre,
+    /// the iron's sole).
     pub tool_point: [f64; 3],
-    /// The start configuration: the tool at the demonstrations' mean start, in the first state's
+    /// The start configuration: the tool point at the demonstrations' mean start, in the first state's
     /// orientation.
     pub q_start: Vec<f64>,
 }
@@ -57,43 +62,77 @@ pub fn wam_learn_params(states: usize) -> LearnParams {
 
 /// Everything needed to learn and place a task.
 impl TaskSetup {
-    /// Learns `task` from `count` synthetic demonstrations (seeded) with the paper's number of states and
-    /// the WAM's stiffness range ([`wam_learn_params`]).
+    /// Learns `task` on the WAM (`robot` is [`tact_robot::wam::model`]; [`TaskSetup::synthetic_for`] takes
+    /// any robot) from `count` synthetic demonstrations (seeded) with the paper's number of states and the
+    /// WAM's stiffness range ([`wam_learn_params`]).
     pub fn synthetic(
         robot: Arc<RobotModel>,
         task: Task,
         count: usize,
         seed: u64,
     ) -> Result<Self, SimError> {
-        let demos =
-            synthetic::generate(task, count, seed).map_err(|e| SimError::Setup(e.to_string()))?;
-        let params = wam_learn_params(task.paper_states());
-        let skill = learn(&demos, &params).map_err(|e| SimError::Setup(e.to_string()))?;
-        Self::from_skill(robot, task, Arc::new(skill))
+        Self::place(
+            &RobotSpec::wam(),
+            robot,
+            task,
+            learn_synthetic(task, count, seed)?,
+        )
     }
 
-    /// Places an already learned skill.
+    /// Places an already learned skill on the WAM (`robot` is [`tact_robot::wam::model`];
+    /// [`TaskSetup::from_skill_for`] takes any robot).
     pub fn from_skill(
         robot: Arc<RobotModel>,
         task: Task,
         skill: Arc<SkillModel>,
     ) -> Result<Self, SimError> {
+        Self::place(&RobotSpec::wam(), robot, task, skill)
+    }
+
+    /// [`TaskSetup::synthetic`] on any robot: loads `robot` ([`RobotSpec::load`]) and learns `task` from
+    /// `count` synthetic demonstrations (seeded) with [`wam_learn_params`]. The synthetic tasks lie where
+    /// the WAM reaches (from 0.3 to 0.9 m in front of its base, 0.25 to 0.8 m up): the robot must reach the
+    /// demonstrations' start. (For another stiffness range, size it with [`tact_control::sizing`], learn
+    /// the skill and use [`TaskSetup::from_skill_for`].)
+    pub fn synthetic_for(
+        robot: &RobotSpec,
+        task: Task,
+        count: usize,
+        seed: u64,
+    ) -> Result<Self, SimError> {
+        let model = Arc::new(robot.load()?);
+        Self::place(robot, model, task, learn_synthetic(task, count, seed)?)
+    }
+
+    /// [`TaskSetup::from_skill`] on any robot: loads `robot` ([`RobotSpec::load`]) and places `skill`.
+    pub fn from_skill_for(
+        robot: &RobotSpec,
+        task: Task,
+        skill: Arc<SkillModel>,
+    ) -> Result<Self, SimError> {
+        let model = Arc::new(robot.load()?);
+        Self::place(robot, model, task, skill)
+    }
+
+    /// Places `skill` on `model` (the tact-robot model of `spec`): the controlled point is the task's,
+    /// the start configuration comes from the IK of that point onto the skill's mean start, from each of
+    /// the spec's seeds.
+    fn place(
+        spec: &RobotSpec,
+        robot: Arc<RobotModel>,
+        task: Task,
+        skill: Arc<SkillModel>,
+    ) -> Result<Self, SimError> {
+        let tool = spec.check(&robot)?;
         if skill.dim() != 3 {
-            return Err(SimError::Setup(format!(
-                "the skill has {}-D positions; the WAM needs 3-D",
-                skill.dim()
-            )));
+            return Err(SimError::SkillDimension { found: skill.dim() });
         }
-        let (object, tool_point) = match task {
-            Task::Tray => (TaskObject::Tray, [0.0, 0.0, 0.0]),
-            Task::Ironing => (TaskObject::Iron, [0.0, 0.0, IRON_SOLE_OFFSET]),
-        };
+        let tool_point = task.tool_point();
         let start = skill.mean_start();
         let target = Vector3::new(start[0], start[1], start[2]);
         let orientation = skill
             .state_orientation(0)
             .and_then(tact_control::orientation::quaternion_wxyz);
-        let tool = robot.link_count() - 1;
         let mut data = RobotData::new(&robot);
         // IK on the controlled point: aim the tool origin so that the point lands on the start.
         let offset = Vector3::from(tool_point);
@@ -101,19 +140,16 @@ impl TaskSetup {
             Some(r) => target - r * offset,
             None => target - offset,
         };
-        // A few elbow and wrist seeds; the converged solution farthest from every joint limit wins.
-        let yaw = target.y.atan2(target.x);
+        // The spec's seeds, the first joint aimed at the start when it turns about the vertical; the
+        // converged solution farthest from every joint limit wins.
+        let azimuth = first_joint_azimuth(&robot, &target);
         let mut best: Option<(f64, Vec<f64>)> = None;
         let mut closest_error = f64::INFINITY;
-        let seeds = [
-            (0.0, 0.0, 0.0),
-            (0.0, -1.57, 0.0),
-            (0.0, 1.0, 1.57),
-            (0.7, -1.57, -1.57),
-            (-0.7, -1.57, 1.57),
-        ];
-        for (q3, q5, q7) in seeds {
-            let seed = [yaw, 0.6, q3, 1.8, q5, 0.6, q7];
+        for seed in &spec.ik_seeds {
+            let mut seed = seed.clone();
+            if let (Some(a), Some(first)) = (azimuth, seed.first_mut()) {
+                *first = a;
+            }
             let settings = ik::IkSettings::default();
             let s = ik::solve(
                 &robot,
@@ -142,18 +178,30 @@ impl TaskSetup {
             }
         }
         let Some((_, q_start)) = best else {
-            return Err(SimError::Setup(format!(
-                "the start {target:?} is out of the robot's reach (IK error {closest_error:.3} m)"
-            )));
+            return Err(SimError::OutOfReach {
+                target: target.into(),
+                ik_error: closest_error,
+            });
         };
         Ok(Self {
             task,
             skill,
             robot,
-            scene: SceneSpec::for_object(object),
+            tool_link: tool,
+            scene: SceneSpec::for_object(spec, TaskObject::for_task(task)),
             tool_point,
             q_start,
         })
+    }
+
+    /// The tool link's URDF name (for [`tact_control::ControllerParams::tool_link`]).
+    pub fn tool_link_name(&self) -> &str {
+        &self.robot.link(self.tool_link).name
+    }
+
+    /// The scene of this set-up, built and compiled ([`build_scene`] from [`TaskSetup::scene`]).
+    pub fn build_scene(&self) -> Result<Scene, SimError> {
+        build_scene(&self.robot, &self.scene)
     }
 
     /// Nominal duration of the movement: T̄·dt \[s\], the demonstrations' mean duration.
@@ -170,11 +218,11 @@ impl TaskSetup {
     /// control period, 1/`hz`. Refuses a rate outside [`RATES`].
     pub fn set_rate(&mut self, hz: f64) -> Result<(), SimError> {
         if !RATES.contains(&hz) {
-            return Err(SimError::Setup(format!(
-                "a control rate of {hz} Hz is outside {}..={} Hz",
-                RATES.start(),
-                RATES.end()
-            )));
+            return Err(SimError::Rate {
+                hz,
+                min: *RATES.start(),
+                max: *RATES.end(),
+            });
         }
         self.scene.timestep = 1.0 / hz;
         Ok(())
@@ -184,6 +232,40 @@ impl TaskSetup {
     pub fn with_rate(mut self, hz: f64) -> Result<Self, SimError> {
         self.set_rate(hz)?;
         Ok(self)
+    }
+}
+
+/// `count` synthetic demonstrations of `task` (seeded), learned with the paper's number of states and
+/// [`wam_learn_params`].
+fn learn_synthetic(task: Task, count: usize, seed: u64) -> Result<Arc<SkillModel>, SimError> {
+    let demos = synthetic::generate(task, count, seed)
+        .map_err(|source| SimError::Demonstrations { task, source })?;
+    let params = wam_learn_params(task.paper_states());
+    let skill = learn(&demos, &params).map_err(SimError::Learn)?;
+    Ok(Arc::new(skill))
+}
+
+/// The azimuth of `target` about the first joint, when that joint is a revolute joint on the root whose
+/// axis is the root frame's vertical (±z): the angle that turns the arm towards the target (the WAM's J1).
+fn first_joint_azimuth(robot: &RobotModel, target: &Vector3<f64>) -> Option<f64> {
+    if robot.dof_count() == 0 {
+        return None;
+    }
+    let link = robot.link(robot.dof_link(0));
+    let tact_robot::JointKind::Revolute { axis } = link.joint else {
+        return None;
+    };
+    if link.parent != Some(0) {
+        return None;
+    }
+    let vertical = link.joint_in_parent.rotation * axis.into_inner();
+    let yaw = target.y.atan2(target.x);
+    if (vertical - Vector3::z()).norm() < 1e-12 {
+        Some(yaw)
+    } else if (vertical + Vector3::z()).norm() < 1e-12 {
+        Some(-yaw)
+    } else {
+        None
     }
 }
 
@@ -224,9 +306,44 @@ pub struct LogRow {
     pub tool: [f64; 3],
     pub closest_point: [f64; 3],
     pub head: [f64; 3],
-    pub tau: [f64; 7],
+    /// The commanded joint torques, one per dof [N·m].
+    pub tau: Vec<f64>,
+    /// What the controller's cycle did ([`tact_control::Telemetry::outcome`]).
+    pub outcome: CycleOutcome,
     /// The mode's own fields, named in [`RunResult::mode_fields`].
     pub mode: Vec<f64>,
+}
+
+impl LogRow {
+    /// The row's numbers in the order of [`RunResult::log_columns`]; the outcome as
+    /// [`outcome_code`].
+    pub fn values(&self) -> impl Iterator<Item = f64> + '_ {
+        [
+            self.t,
+            self.phase_time,
+            self.risk,
+            self.phase_rate,
+            self.distance,
+        ]
+        .into_iter()
+        .chain(self.tool)
+        .chain(self.closest_point)
+        .chain(self.head)
+        .chain(self.tau.iter().copied())
+        .chain([outcome_code(self.outcome)])
+        .chain(self.mode.iter().copied())
+    }
+}
+
+/// A cycle's outcome as a number for logs: 0 the mode's own torque, 1 mode (b)'s fallback, −1 an input
+/// fault, NaN before the first cycle.
+pub fn outcome_code(outcome: CycleOutcome) -> f64 {
+    match outcome {
+        CycleOutcome::Solved => 0.0,
+        CycleOutcome::Fallback(_) => 1.0,
+        CycleOutcome::InputFault(_) => -1.0,
+        CycleOutcome::NoCycle => f64::NAN,
+    }
 }
 
 /// What a run produced.
@@ -239,6 +356,26 @@ pub struct RunResult {
     pub tool_path: Vec<Vector3<f64>>,
 }
 
+impl RunResult {
+    /// The names of a log row's columns ([`LogRow::values`]): `t, phase_time, r, alpha, d`, the tool
+    /// point, x_O and the head (`_x, _y, _z` each), `tau1` to `tau<n>`, `outcome`, then the mode's fields.
+    pub fn log_columns(&self) -> Vec<String> {
+        let n = self.log.first().map_or(0, |r| r.tau.len());
+        ["t", "phase_time", "r", "alpha", "d"]
+            .into_iter()
+            .map(String::from)
+            .chain(
+                ["tool", "xo", "head"]
+                    .into_iter()
+                    .flat_map(|p| ["x", "y", "z"].map(|a| format!("{p}_{a}"))),
+            )
+            .chain((1..=n).map(|i| format!("tau{i}")))
+            .chain(std::iter::once("outcome".to_string()))
+            .chain(self.mode_fields.iter().map(|f| f.to_string()))
+            .collect()
+    }
+}
+
 /// Runs `controller` on `setup` under `plan`. `reference_path` is the undisturbed tool path of the same
 /// task and controller (for the deviation metric); `None` for the undisturbed run itself.
 pub fn run(
@@ -248,12 +385,12 @@ pub fn run(
     reference_path: Option<&[Vector3<f64>]>,
     settings: &RunSettings,
 ) -> Result<RunResult, SimError> {
-    let scene = build_scene(&setup.robot, &tact_robot::wam::urdf_path(), &setup.scene)?;
+    let scene = setup.build_scene()?;
     run_in_scene(&scene, setup, controller, plan, reference_path, settings)
 }
 
-/// [`run`] in a scene already built (a study reuses one scene per task) from `setup.scene`: a scene
-/// whose step is not the set-up's control period is refused.
+/// [`run`] in a scene already built (a study reuses one scene per task) from `setup.scene`: a scene of
+/// another robot, or whose step is not the set-up's control period, is refused.
 pub fn run_in_scene(
     scene: &Scene,
     setup: &TaskSetup,
@@ -266,17 +403,23 @@ pub fn run_in_scene(
     let n = robot.dof_count();
     let dt = setup.scene.timestep;
     let scene_step = scene.model.ffi().opt.timestep;
+    if scene.urdf != setup.scene.urdf {
+        return Err(SimError::SceneRobot {
+            scene: scene.urdf.clone(),
+            setup: setup.scene.urdf.clone(),
+        });
+    }
     if scene_step != dt {
-        return Err(SimError::Setup(format!(
-            "the scene steps {scene_step} s, the set-up's control period is {dt} s: build the scene from \
-             the set-up's scene"
-        )));
+        return Err(SimError::SceneStep {
+            scene_step,
+            control_period: dt,
+        });
     }
     let mut data = scene.model.make_data();
     data.qpos_mut()[..n].copy_from_slice(&setup.q_start);
     data.forward();
     controller.reset();
-    let fallbacks_before = fallback_count(controller);
+    let fallbacks_before = controller.telemetry().fallbacks;
     let mut mocap = MotionCapture::new(settings.mocap, settings.seed);
     let mut kin = RobotData::new(robot);
     let duration = setup.duration();
@@ -322,9 +465,7 @@ pub fn run_in_scene(
         *xfrc = [push.x, push.y, push.z, 0.0, 0.0, 0.0];
 
         kinematics::forward_kinematics(robot, &mut kin, &q);
-        let tool = kin
-            .point_in_world(robot.link_count() - 1, &tool_point)
-            .coords;
+        let tool = kin.point_in_world(setup.tool_link, &tool_point).coords;
         let true_distance = closest_point(robot, &mut kin, &Point3::from(head.position), 0.0)
             .map_or(f64::INFINITY, |c| c.distance);
         let telemetry = *controller.telemetry();
@@ -334,8 +475,6 @@ pub fn run_in_scene(
         if settings.keep_log {
             let mut mode = Vec::with_capacity(mode_fields.len());
             controller.visit_mode_fields(&mut |_, v| mode.push(v));
-            let mut tau7 = [0.0; 7];
-            tau7[..n.min(7)].copy_from_slice(&tau[..n.min(7)]);
             log.push(LogRow {
                 t,
                 phase_time: telemetry.phase_time,
@@ -345,7 +484,8 @@ pub fn run_in_scene(
                 tool: tool.into(),
                 closest_point: telemetry.closest_point,
                 head: head.position.into(),
-                tau: tau7,
+                tau: tau.to_vec(),
+                outcome: telemetry.outcome,
                 mode,
             });
         }
@@ -367,7 +507,10 @@ pub fn run_in_scene(
     let last = setup.skill.attractor(setup.skill.states() - 1);
     let goal = Vector3::new(last[0], last[1], last[2]);
     let mut metrics = recorder.finish(completed_at, &goal);
-    metrics.fallbacks = fallback_count(controller).saturating_sub(fallbacks_before);
+    metrics.fallbacks = controller
+        .telemetry()
+        .fallbacks
+        .saturating_sub(fallbacks_before);
     Ok(RunResult {
         metrics,
         log,
@@ -376,13 +519,61 @@ pub fn run_in_scene(
     })
 }
 
-/// The mode's fallback count, if it reports one (mode (b)); 0 for mode (a).
-fn fallback_count(controller: &dyn Controller) -> u64 {
-    let mut total = 0.0;
-    controller.visit_mode_fields(&mut |name, v| {
-        if name == "fallbacks" {
-            total = v;
-        }
-    });
-    total as u64
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The WAM's IK seeds are the ones it always had, [J1 aimed at the start, 0.6, q3, 1.8, q5, 0.6, q7],
+    /// bit for bit: its start configurations do not move.
+    #[test]
+    fn the_wam_keeps_its_ik_seeds() {
+        let robot = tact_robot::wam::model().unwrap();
+        let spec = RobotSpec::wam();
+        let target = Vector3::<f64>::new(0.45, -0.3, 0.6);
+        let yaw = target.y.atan2(target.x);
+        assert_eq!(first_joint_azimuth(&robot, &target), Some(yaw));
+        let former: Vec<Vec<f64>> = [
+            (0.0, 0.0, 0.0),
+            (0.0, -1.57, 0.0),
+            (0.0, 1.0, 1.57),
+            (0.7, -1.57, -1.57),
+            (-0.7, -1.57, 1.57),
+        ]
+        .iter()
+        .map(|&(q3, q5, q7)| vec![yaw, 0.6, q3, 1.8, q5, 0.6, q7])
+        .collect();
+        let aimed: Vec<Vec<f64>> = spec
+            .ik_seeds
+            .iter()
+            .map(|s| {
+                let mut s = s.clone();
+                s[0] = yaw;
+                s
+            })
+            .collect();
+        assert_eq!(aimed, former);
+        assert_eq!(spec.check(&robot).unwrap(), robot.link_count() - 1);
+    }
+
+    #[test]
+    fn rates_out_of_range_are_refused_by_type() {
+        let mut setup = TaskSetup::synthetic(
+            Arc::new(tact_robot::wam::model().unwrap()),
+            Task::Tray,
+            3,
+            1,
+        )
+        .unwrap();
+        let err = setup.set_rate(50.0).unwrap_err();
+        assert!(
+            matches!(err, SimError::Rate { hz, min, max } if hz == 50.0 && min == 100.0 && max == 10_000.0),
+            "{err:?}"
+        );
+        assert_eq!(
+            err.to_string(),
+            "a control rate of 50 Hz is outside 100..=10000 Hz"
+        );
+        assert_eq!(setup.tool_link_name(), tact_robot::wam::TOOL_LINK);
+        assert_eq!(setup.tool_point, [0.0; 3]);
+    }
 }

@@ -1,13 +1,15 @@
-//! The MuJoCo scene: the robot exactly as `models/wam7.urdf` describes it (parsed by MuJoCo's URDF
-//! importer into a model spec, never copied by hand), plus a table, the task object on the tool, the
-//! user's head as a mocap body with its gaze shown, and one torque motor per joint.
+//! The MuJoCo scene: the robot exactly as its URDF describes it (`models/wam7.urdf` for the WAM; parsed by
+//! MuJoCo's URDF importer into a model spec, never copied by hand), plus a table, the task object on the
+//! tool link, the user's head as a mocap body with its gaze shown, and one torque motor per joint.
 use std::path::{Path, PathBuf};
 
 use mujoco_rs::prelude::*;
 use mujoco_rs::wrappers::mj_editing::MjtLimited;
 use tact_robot::RobotModel;
+use tact_skill::Task;
+use tact_skill::synthetic::IRON_SOLE_OFFSET;
 
-use crate::robot::{ROBOT_CONTACT_BIT, SimError};
+use crate::robot::{ROBOT_CONTACT_BIT, RobotSpec, SimError};
 
 /// The task object carried on the tool.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -16,13 +18,29 @@ pub enum TaskObject {
     None,
     /// A tray of 0.3 kg, 30 × 20 cm, under the tool plate.
     Tray,
-    /// An iron of 0.6 kg, its sole 4.5 cm below the tool plate, over a napkin on the table.
+    /// An iron of 0.6 kg, its sole 4.5 cm below the tool plate ([`IRON_SOLE_OFFSET`]), over a napkin on
+    /// the table.
     Iron,
 }
 
-/// The scene around the robot. Positions in the world frame (the robot's mounting surface, z up).
+impl TaskObject {
+    /// The object a task carries: the tray, or the iron.
+    pub fn for_task(task: Task) -> Self {
+        match task {
+            Task::Tray => Self::Tray,
+            Task::Ironing => Self::Iron,
+        }
+    }
+}
+
+/// The robot and the scene around it. Positions in the world frame (the robot's root link: for the WAM
+/// its mounting surface, z up).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneSpec {
+    /// The robot's URDF (the file its tact-robot model was read from).
+    pub urdf: PathBuf,
+    /// The link that carries the task object and receives the scenario's pushes.
+    pub tool_link: String,
     /// Table top centre and half extents (x, y) \[m\]; the top is at `table_centre.z`.
     pub table_centre: [f64; 3],
     pub table_half_extents: [f64; 2],
@@ -30,31 +48,30 @@ pub struct SceneSpec {
     pub object: TaskObject,
     /// Radius of the head sphere \[m\].
     pub head_radius: f64,
-    /// Viscous damping of each joint [N·m·s/rad] (the URDF's `<dynamics damping>` is used where given).
-    pub joint_damping: [f64; 7],
-    /// Dry friction of each joint [N·m] (MuJoCo `frictionloss`).
-    pub joint_friction: [f64; 7],
+    /// Viscous damping of each joint, one entry per dof [N·m·s/rad] (replaces the URDF's
+    /// `<dynamics damping>`).
+    pub joint_damping: Vec<f64>,
+    /// Dry friction of each joint, one entry per dof [N·m] (MuJoCo `frictionloss`).
+    pub joint_friction: Vec<f64>,
     /// Simulation time step \[s\], the control period: the closed loop runs one control cycle per step
     /// (set it through [`crate::run::TaskSetup::set_rate`]). Default 0.001 (1 kHz).
     pub timestep: f64,
 }
 
-/// Distance from the tool plate to the iron's sole \[m\].
-pub const IRON_SOLE_OFFSET: f64 = 0.045;
-
 impl SceneSpec {
-    /// The scene of a task: the ironing table in front of the robot with its top at 0.25 m, which the
-    /// tray task uses as its destination table too.
-    pub fn for_object(object: TaskObject) -> Self {
+    /// The scene of `object` on `robot` (its URDF, tool link, joint damping and friction): the ironing
+    /// table in front of the robot with its top at 0.25 m, which the tray task uses as its destination
+    /// table too.
+    pub fn for_object(robot: &RobotSpec, object: TaskObject) -> Self {
         Self {
+            urdf: robot.urdf.clone(),
+            tool_link: robot.tool_link.clone(),
             table_centre: [0.6, 0.0, 0.25],
             table_half_extents: [0.3, 0.6],
             object,
             head_radius: 0.1,
-            // Assumed: Barrett publishes no joint friction. Small next to the task torques, and the same for
-            // every controller: they are unmodelled disturbances.
-            joint_damping: [0.5, 0.5, 0.3, 0.3, 0.05, 0.05, 0.01],
-            joint_friction: [0.2, 0.2, 0.1, 0.1, 0.02, 0.02, 0.005],
+            joint_damping: robot.joint_damping.clone(),
+            joint_friction: robot.joint_friction.clone(),
             timestep: 0.001,
         }
     }
@@ -83,8 +100,20 @@ fn load_err(urdf: &Path, e: impl std::fmt::Display) -> SimError {
     }
 }
 
-/// Builds the scene for `robot` (loaded from `urdf`) and compiles it.
-pub fn build_scene(robot: &RobotModel, urdf: &Path, spec: &SceneSpec) -> Result<Scene, SimError> {
+/// Builds the scene for `robot` (the tact-robot model of `spec.urdf`) and compiles it. MuJoCo gets the
+/// model's armature.
+pub fn build_scene(robot: &RobotModel, spec: &SceneSpec) -> Result<Scene, SimError> {
+    let urdf = spec.urdf.as_path();
+    let n = robot.dof_count();
+    for given in [spec.joint_damping.len(), spec.joint_friction.len()] {
+        if given != n {
+            return Err(SimError::DofCount {
+                file: spec.urdf.clone(),
+                given,
+                dofs: n,
+            });
+        }
+    }
     let mut s = MjSpec::from_xml(urdf).map_err(|e| load_err(urdf, e))?;
     s.option_mut().timestep = spec.timestep;
     let world = s.world_body_mut();
@@ -137,14 +166,16 @@ pub fn build_scene(robot: &RobotModel, urdf: &Path, spec: &SceneSpec) -> Result<
         .with_rgba([0.1, 0.1, 0.1, 1.0])
         .with_contype(0)
         .with_conaffinity(0);
-    let tool_name = robot
-        .links()
-        .last()
-        .map(|l| l.name.clone())
-        .unwrap_or_default();
+    let tool_name = spec.tool_link.as_str();
+    if robot.link_index(tool_name).is_none() {
+        return Err(SimError::ToolLink {
+            file: spec.urdf.clone(),
+            name: tool_name.to_string(),
+        });
+    }
     let tool = s
         .world_body_mut()
-        .child_mut(&tool_name)
+        .child_mut(tool_name)
         .ok_or_else(|| load_err(urdf, format!("no body {tool_name}")))?;
     match spec.object {
         TaskObject::None => {}
@@ -211,7 +242,7 @@ fn finish(
         .map(|l| body(&l.name))
         .collect::<Result<Vec<_>, _>>()?;
     let head_body = body("head")?;
-    let tool_body = *link_bodies.last().unwrap_or(&0);
+    let tool_body = body(&spec.tool_link)?;
     let head_mocap = model.body_mocapid()[head_body] as usize;
     model.dof_armature_mut().copy_from_slice(robot.armature());
     model.dof_damping_mut().copy_from_slice(&spec.joint_damping);

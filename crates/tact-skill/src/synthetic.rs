@@ -100,7 +100,22 @@ impl Task {
             Task::Ironing => 8,
         }
     }
+
+    /// The task's controlled point in the tool link's frame \[m\]: the point whose positions the
+    /// demonstrations record and the controllers drive along the skill (the tool point of
+    /// `tact_control::ControllerParams::tool_point`). The tray's centre sits on the tool plate, at the
+    /// tool frame's origin; the iron's sole is [`IRON_SOLE_OFFSET`] along the tool frame's z.
+    pub fn tool_point(self) -> [f64; 3] {
+        match self {
+            Task::Tray => [0.0, 0.0, 0.0],
+            Task::Ironing => [0.0, 0.0, IRON_SOLE_OFFSET],
+        }
+    }
 }
+
+/// Distance from the tool plate to the iron's sole, along the tool frame's z \[m\] (the ironing's
+/// [`Task::tool_point`]; the simulated iron is this tall).
+pub const IRON_SOLE_OFFSET: f64 = 0.045;
 
 /// The sample period of the synthetic demonstrations.
 pub const DT: f64 = 0.01;
