@@ -1,0 +1,657 @@
+//! Robots other than the WAM (issue 12, item 6): a 3-DOF and a 6-DOF serial chain written here as URDF, with
+//! primitive collision shapes (boxes, cylinders, spheres), masses and inertias of aluminium-and-motor links of
+//! their size (some with products of inertia and rotated inertial frames), revolute joints about various
+//! axes (some in rotated joint frames), effort and speed limits. For each:
+//!
+//! 1. tact-robot's forward kinematics, Jacobians, J̇q̇, mass matrix (CRBA, with armature), bias forces and
+//!    RNEA with external wrenches agree with MuJoCo loading the same file, to the WAM's tolerance
+//!    (`tests/mujoco_agreement.rs`: 1e-9, norm-wise relative);
+//! 2. gravity compensation computed by tact-robot holds the robot in MuJoCo for 5 s ([`hold_pose`]);
+//!
+//! and the 6-DOF chain carries the tray under both modes in the full scene ([`TaskSetup::synthetic_for`]).
+//!
+//! Measured (this machine): every agreement error under 1e-14; over the 5 s hold the 6-DOF arm drifts
+//! 2e-13 rad and its flange 3e-14 m, the 3-DOF chain not at all (0 to round-off), against falls of 0.9 and
+//! 0.57 m without compensation.
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use nalgebra::{DMatrix, Point3, Vector3};
+use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
+use tact_robot::{ModelOptions, RobotData, RobotModel, Wrench, crba, jacobian, kinematics, rnea};
+use tact_sim::controllers::{ControllerKind, build_controller};
+use tact_sim::mujoco_rs::mujoco_c;
+use tact_sim::mujoco_rs::prelude::{MjData, MjModel, MjtObjBase};
+use tact_sim::run::{RunSettings, run};
+use tact_sim::scenario::{Scenario, ScenarioPlan};
+use tact_sim::{RobotSpec, SimError, TaskSetup, hold_pose};
+use tact_skill::Task;
+
+/// A 3-DOF spatial chain, 0.85 m tall at q = 0: base yaw (z), a shoulder about y in a joint frame tilted by
+/// 0.3 rad about x, an elbow about x; a box base, cylinder and box links, a sphere at the tip.
+const THREE_DOF: &str = r#"<?xml version="1.0"?>
+<robot name="chain3">
+  <mujoco><compiler fusestatic="false" discardvisual="false" inertiafromgeom="false"/></mujoco>
+  <link name="c3_base">
+    <collision name="c3_base_box">
+      <origin xyz="0 0 0.05" rpy="0 0 0"/>
+      <geometry><box size="0.16 0.16 0.1"/></geometry>
+    </collision>
+  </link>
+  <link name="c3_link1">
+    <inertial>
+      <origin xyz="0.002 -0.001 0.05" rpy="0 0 0"/>
+      <mass value="1.5"/>
+      <inertia ixx="0.00185" ixy="0.00002" ixz="-0.00001" iyy="0.00185" iyz="0.00003" izz="0.0012"/>
+    </inertial>
+    <collision name="c3_link1_cylinder">
+      <origin xyz="0 0 0.05" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.1"/></geometry>
+    </collision>
+  </link>
+  <joint name="c3_joint1" type="revolute">
+    <parent link="c3_base"/>
+    <child link="c3_link1"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.8" upper="2.8" velocity="2.0" effort="40"/>
+  </joint>
+  <link name="c3_link2">
+    <inertial>
+      <origin xyz="0.003 0 0.175" rpy="0.1 -0.2 0.3"/>
+      <mass value="1.2"/>
+      <inertia ixx="0.0126175" ixy="0.0001" ixz="0.00005" iyy="0.0126175" iyz="-0.0002" izz="0.000735"/>
+    </inertial>
+    <collision name="c3_link2_cylinder">
+      <origin xyz="0 0 0.175" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.035" length="0.35"/></geometry>
+    </collision>
+  </link>
+  <joint name="c3_joint2" type="revolute">
+    <parent link="c3_link1"/>
+    <child link="c3_link2"/>
+    <origin xyz="0 0 0.1" rpy="0.3 0 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-2.0" upper="2.0" velocity="2.0" effort="30"/>
+  </joint>
+  <link name="c3_link3">
+    <inertial>
+      <origin xyz="0 0.002 0.15" rpy="0 0 0"/>
+      <mass value="0.8"/>
+      <inertia ixx="0.00610667" ixy="0" ixz="0.00002" iyy="0.00610667" iyz="0" izz="0.000213333"/>
+    </inertial>
+    <collision name="c3_link3_box">
+      <origin xyz="0 0 0.15" rpy="0 0 0"/>
+      <geometry><box size="0.04 0.04 0.3"/></geometry>
+    </collision>
+    <collision name="c3_link3_tip">
+      <origin xyz="0 0 0.3" rpy="0 0 0"/>
+      <geometry><sphere radius="0.03"/></geometry>
+    </collision>
+  </link>
+  <joint name="c3_joint3" type="revolute">
+    <parent link="c3_link2"/>
+    <child link="c3_link3"/>
+    <origin xyz="0 0 0.35" rpy="0 0 0"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="-2.4" upper="2.4" velocity="3.0" effort="12"/>
+  </joint>
+  <link name="c3_tip"/>
+  <joint name="c3_tip_joint" type="fixed">
+    <parent link="c3_link3"/>
+    <child link="c3_tip"/>
+    <origin xyz="0 0 0.3" rpy="0 0 0"/>
+  </joint>
+</robot>
+"#;
+
+/// A 6-DOF arm, 1.3 m tall at q = 0 (shoulder at 0.35 m, a 0.45 m upper arm, a 0.4 m forearm, a 0.16 m
+/// wrist): base yaw (z), shoulder and elbow (y), wrist roll (z) in a joint frame turned a quarter turn about
+/// z, wrist pitch about x of that frame, flange roll about −z. Cylinders, a sphere and boxes.
+const SIX_DOF: &str = r#"<?xml version="1.0"?>
+<robot name="arm6">
+  <mujoco><compiler fusestatic="false" discardvisual="false" inertiafromgeom="false"/></mujoco>
+  <link name="a6_base">
+    <collision name="a6_base_box">
+      <origin xyz="0 0 0.075" rpy="0 0 0"/>
+      <geometry><box size="0.2 0.2 0.15"/></geometry>
+    </collision>
+  </link>
+  <link name="a6_link1">
+    <inertial>
+      <origin xyz="0 0.003 0.1" rpy="0 0 0"/>
+      <mass value="4.0"/>
+      <inertia ixx="0.0169333" ixy="0.0001" ixz="0" iyy="0.0169333" iyz="0.0002" izz="0.0072"/>
+    </inertial>
+    <collision name="a6_link1_cylinder">
+      <origin xyz="0 0 0.1" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.2"/></geometry>
+    </collision>
+  </link>
+  <joint name="a6_joint1" type="revolute">
+    <parent link="a6_base"/>
+    <child link="a6_link1"/>
+    <origin xyz="0 0 0.15" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.9" upper="2.9" velocity="2.0" effort="150"/>
+  </joint>
+  <link name="a6_link2">
+    <inertial>
+      <origin xyz="0.004 0 0.225" rpy="0 0.05 0"/>
+      <mass value="3.5"/>
+      <inertia ixx="0.06125" ixy="-0.0003" ixz="0.0004" iyy="0.06125" iyz="0" izz="0.004375"/>
+    </inertial>
+    <collision name="a6_link2_cylinder">
+      <origin xyz="0 0 0.225" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.05" length="0.45"/></geometry>
+    </collision>
+  </link>
+  <joint name="a6_joint2" type="revolute">
+    <parent link="a6_link1"/>
+    <child link="a6_link2"/>
+    <origin xyz="0 0 0.2" rpy="0 0 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-2.0" upper="2.0" velocity="2.0" effort="150"/>
+  </joint>
+  <link name="a6_link3">
+    <inertial>
+      <origin xyz="0 -0.002 0.2" rpy="0 0 0"/>
+      <mass value="2.0"/>
+      <inertia ixx="0.0274667" ixy="0" ixz="-0.0001" iyy="0.0274667" iyz="0.0001" izz="0.0016"/>
+    </inertial>
+    <collision name="a6_link3_cylinder">
+      <origin xyz="0 0 0.2" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.4"/></geometry>
+    </collision>
+  </link>
+  <joint name="a6_joint3" type="revolute">
+    <parent link="a6_link2"/>
+    <child link="a6_link3"/>
+    <origin xyz="0 0 0.45" rpy="0 0 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-2.6" upper="2.6" velocity="2.5" effort="80"/>
+  </joint>
+  <link name="a6_link4">
+    <inertial>
+      <origin xyz="0 0 0.04" rpy="0 0 0"/>
+      <mass value="0.8"/>
+      <inertia ixx="0.000648" ixy="0" ixz="0" iyy="0.000648" iyz="0" izz="0.000648"/>
+    </inertial>
+    <collision name="a6_link4_sphere">
+      <origin xyz="0 0 0.04" rpy="0 0 0"/>
+      <geometry><sphere radius="0.045"/></geometry>
+    </collision>
+  </link>
+  <joint name="a6_joint4" type="revolute">
+    <parent link="a6_link3"/>
+    <child link="a6_link4"/>
+    <origin xyz="0 0 0.4" rpy="0 0 1.5707963267948966"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.9" upper="2.9" velocity="3.0" effort="28"/>
+  </joint>
+  <link name="a6_link5">
+    <inertial>
+      <origin xyz="0.001 0 0.04" rpy="0 0 0"/>
+      <mass value="0.6"/>
+      <inertia ixx="0.0005" ixy="0.00001" ixz="0" iyy="0.0005" iyz="0" izz="0.00036"/>
+    </inertial>
+    <collision name="a6_link5_box">
+      <origin xyz="0 0 0.04" rpy="0 0 0"/>
+      <geometry><box size="0.06 0.06 0.08"/></geometry>
+    </collision>
+  </link>
+  <joint name="a6_joint5" type="revolute">
+    <parent link="a6_link4"/>
+    <child link="a6_link5"/>
+    <origin xyz="0 0 0.08" rpy="0 0 0"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="-2.0" upper="2.0" velocity="3.0" effort="28"/>
+  </joint>
+  <link name="a6_link6">
+    <inertial>
+      <origin xyz="0 0 0.015" rpy="0 0 0"/>
+      <mass value="0.2"/>
+      <inertia ixx="7.625e-05" ixy="0" ixz="0" iyy="7.625e-05" iyz="0" izz="0.0001225"/>
+    </inertial>
+    <collision name="a6_link6_cylinder">
+      <origin xyz="0 0 0.015" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.035" length="0.03"/></geometry>
+    </collision>
+  </link>
+  <joint name="a6_joint6" type="revolute">
+    <parent link="a6_link5"/>
+    <child link="a6_link6"/>
+    <origin xyz="0 0 0.08" rpy="0 0 0"/>
+    <axis xyz="0 0 -1"/>
+    <limit lower="-3.0" upper="3.0" velocity="3.0" effort="10"/>
+  </joint>
+  <link name="a6_flange"/>
+  <joint name="a6_flange_joint" type="fixed">
+    <parent link="a6_link6"/>
+    <child link="a6_flange"/>
+    <origin xyz="0 0 0.03" rpy="0 0 0"/>
+  </joint>
+</robot>
+"#;
+
+/// The 6-DOF arm's rotor inertias [kg·m²] (URDF has no field for them: added on both sides).
+const SIX_DOF_ARMATURE: [f64; 6] = [0.12, 0.12, 0.05, 0.01, 0.01, 0.004];
+
+/// The WAM's tolerance of `tests/mujoco_agreement.rs`.
+const TOLERANCE: f64 = 1e-9;
+const STATES: usize = 1000;
+
+/// Writes `text` to a file of its own in the temporary directory (MuJoCo loads from files).
+fn write_urdf(name: &str, text: &str) -> PathBuf {
+    static COUNTER: AtomicUsize = AtomicUsize::new(0);
+    let k = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let path = std::env::temp_dir().join(format!(
+        "tact-small-robot-{}-{k}-{name}.urdf",
+        std::process::id()
+    ));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn load_model(path: &PathBuf, armature: &[f64]) -> RobotModel {
+    let options = ModelOptions {
+        armature: Some(armature.to_vec()),
+        ..ModelOptions::default()
+    };
+    tact_robot::urdf::from_file(path, &options).unwrap()
+}
+
+struct Worst {
+    name: &'static str,
+    value: f64,
+}
+
+impl Worst {
+    fn new(name: &'static str) -> Self {
+        Self { name, value: 0.0 }
+    }
+    fn update(&mut self, ours: &[f64], theirs: &[f64]) {
+        assert_eq!(ours.len(), theirs.len());
+        let scale = theirs.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let diff = ours
+            .iter()
+            .zip(theirs)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        let rel = if scale > 0.0 { diff / scale } else { diff };
+        assert!(rel.is_finite(), "{}: non-finite error", self.name);
+        self.value = self.value.max(rel);
+    }
+    fn check(&self, robot: &str) {
+        println!(
+            "{robot} {:>22}: max relative error {:.2e}",
+            self.name, self.value
+        );
+        assert!(
+            self.value <= TOLERANCE,
+            "{robot} {}: relative error {:.3e} > {TOLERANCE:e}",
+            self.name,
+            self.value
+        );
+    }
+}
+
+struct State {
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+    wrenches: Vec<(usize, Vector3<f64>, Vector3<f64>)>,
+    point_link: usize,
+    point_in_link: Point3<f64>,
+}
+
+fn random_state(model: &RobotModel, rng: &mut StdRng) -> State {
+    let n = model.dof_count();
+    let lim = model.limits();
+    let q = (0..n)
+        .map(|i| rng.random_range(lim[i].position_lower..=lim[i].position_upper))
+        .collect();
+    let qd = (0..n)
+        .map(|i| rng.random_range(-lim[i].velocity..=lim[i].velocity))
+        .collect();
+    let qdd = (0..n).map(|_| rng.random_range(-5.0..=5.0)).collect();
+    let links = model.link_count();
+    let mut v3 = |s: f64| {
+        Vector3::new(
+            rng.random_range(-s..s),
+            rng.random_range(-s..s),
+            rng.random_range(-s..s),
+        )
+    };
+    let wrenches = (0..2).map(|_| (0, v3(20.0), v3(2.0))).collect::<Vec<_>>();
+    let point_in_link = Point3::from(v3(0.3));
+    let mut s = State {
+        q,
+        qd,
+        qdd,
+        wrenches,
+        point_link: 0,
+        point_in_link,
+    };
+    for w in &mut s.wrenches {
+        w.0 = rng.random_range(1..links);
+    }
+    s.point_link = rng.random_range(1..links);
+    s
+}
+
+fn set_state(data: &mut MjData<&MjModel>, s: &State) {
+    data.qpos_mut().copy_from_slice(&s.q);
+    data.qvel_mut().copy_from_slice(&s.qd);
+    data.qacc_mut().copy_from_slice(&s.qdd);
+    data.forward();
+    // forward() overwrites qacc with the forward-dynamics result.
+    data.qacc_mut().copy_from_slice(&s.qdd);
+}
+
+/// Kinematics and dynamics of `urdf` in tact-robot and in MuJoCo, over 1000 random states within the
+/// limits (as `tests/mujoco_agreement.rs` does for the WAM).
+fn agree_with_mujoco(robot: &str, urdf: &str, armature: &[f64]) {
+    let path = write_urdf(robot, urdf);
+    let model = load_model(&path, armature);
+    assert_eq!(model.dof_count(), armature.len());
+    let mj = tact_sim::load_robot(&path, armature).unwrap();
+    let mut mjd = mj.make_data();
+    let ids: Vec<usize> = model
+        .links()
+        .iter()
+        .map(|l| {
+            mj.name_to_id(MjtObjBase::mjOBJ_BODY, &l.name)
+                .unwrap_or_else(|| panic!("MuJoCo has no body {}", l.name))
+        })
+        .collect();
+    let n = model.dof_count();
+    let mut data = RobotData::new(&model);
+    let mut jac = DMatrix::zeros(6, n);
+    let mut rng = StdRng::seed_from_u64(2010);
+    let mut w_fk_pos = Worst::new("link positions");
+    let mut w_fk_rot = Worst::new("link rotations");
+    let mut w_jac = Worst::new("point Jacobians");
+    let mut w_jdot = Worst::new("point J̇q̇");
+    let mut w_m = Worst::new("mass matrix");
+    let mut w_h = Worst::new("bias forces h");
+    let mut w_g = Worst::new("gravity torques");
+    let mut w_rnea = Worst::new("RNEA with wrenches");
+    for _ in 0..STATES {
+        let s = random_state(&model, &mut rng);
+        set_state(&mut mjd, &s);
+
+        kinematics::forward_velocities(&model, &mut data, &s.q, &s.qd);
+        for (link, &b) in ids.iter().enumerate() {
+            let pose = data.link_in_world(link);
+            w_fk_pos.update(pose.translation.vector.as_slice(), &mjd.xpos()[b]);
+            let r = pose.rotation.to_rotation_matrix();
+            let row_major: Vec<f64> = (0..3)
+                .flat_map(|i| (0..3).map(move |j| (i, j)))
+                .map(|(i, j)| r[(i, j)])
+                .collect();
+            w_fk_rot.update(&row_major, &mjd.xmat()[b]);
+        }
+
+        let point = data.point_in_world(s.point_link, &s.point_in_link);
+        let p = [point.x, point.y, point.z];
+        let (jacp, jacr) = mjd.jac(true, true, &p, ids[s.point_link]);
+        jacobian::jacobian_at_point(&model, &data, s.point_link, &s.point_in_link, &mut jac);
+        let ours: Vec<f64> = (0..6)
+            .flat_map(|r| (0..n).map(move |c| (r, c)))
+            .map(|(r, c)| jac[(r, c)])
+            .collect();
+        let theirs: Vec<f64> = jacp.iter().chain(jacr.iter()).copied().collect();
+        w_jac.update(&ours, &theirs);
+
+        let mut jdp = vec![0.0; 3 * n];
+        let mut jdr = vec![0.0; 3 * n];
+        unsafe {
+            mujoco_c::mj_jacDot(
+                mj.ffi(),
+                mjd.ffi(),
+                jdp.as_mut_ptr(),
+                jdr.as_mut_ptr(),
+                &p,
+                ids[s.point_link] as i32,
+            );
+        }
+        let jdot_qd = |m: &[f64]| -> Vec<f64> {
+            (0..3)
+                .map(|r| (0..n).map(|c| m[r * n + c] * s.qd[c]).sum())
+                .collect()
+        };
+        let (lin, ang) = jacobian::point_bias_acceleration(&data, s.point_link, &s.point_in_link);
+        let ours: Vec<f64> = lin.iter().chain(ang.iter()).copied().collect();
+        let theirs: Vec<f64> = jdot_qd(&jdp).into_iter().chain(jdot_qd(&jdr)).collect();
+        w_jdot.update(&ours, &theirs);
+
+        let mut full_m = vec![0.0; n * n];
+        mjd.full_m(&mut full_m).unwrap();
+        let m = crba::mass_matrix(&model, &mut data, &s.q);
+        let ours: Vec<f64> = (0..n)
+            .flat_map(|r| (0..n).map(move |c| (r, c)))
+            .map(|(r, c)| m[(r, c)])
+            .collect();
+        w_m.update(&ours, &full_m);
+
+        let h = rnea::bias_forces(&model, &mut data, &s.q, &s.qd);
+        w_h.update(h.as_slice(), mjd.qfrc_bias());
+
+        // MuJoCo: τ = M(q)q̈ + C (mj_rne, without armature) + armature·q̈ − Σ Jᵀ w.
+        let mut expected = vec![0.0; n];
+        mjd.rne_into(true, &mut expected);
+        for ((e, a), qdd) in expected.iter_mut().zip(armature).zip(&s.qdd) {
+            *e += a * qdd;
+        }
+        data.clear_external_wrenches();
+        kinematics::forward_kinematics(&model, &mut data, &s.q);
+        for (link, force, torque) in &s.wrenches {
+            let com = data.com_in_world(&model, *link);
+            let prev = *data.external_wrench(*link);
+            data.set_external_wrench(
+                *link,
+                Wrench {
+                    force: prev.force + force,
+                    torque: prev.torque + torque,
+                },
+            );
+            let mut generalized = vec![0.0; n];
+            mjd.apply_ft(
+                &[force.x, force.y, force.z],
+                &[torque.x, torque.y, torque.z],
+                &[com.x, com.y, com.z],
+                ids[*link],
+                &mut generalized,
+            )
+            .unwrap();
+            for (e, g) in expected.iter_mut().zip(&generalized) {
+                *e -= g;
+            }
+        }
+        let tau = rnea::rnea(&model, &mut data, &s.q, &s.qd, &s.qdd);
+        w_rnea.update(tau.as_slice(), &expected);
+
+        // Gravity alone: MuJoCo's bias force at rest.
+        mjd.qvel_mut().fill(0.0);
+        mjd.forward();
+        let g = rnea::gravity_torques(&model, &mut data, &s.q);
+        w_g.update(g.as_slice(), mjd.qfrc_bias());
+    }
+    for w in [
+        &w_fk_pos, &w_fk_rot, &w_jac, &w_jdot, &w_m, &w_h, &w_g, &w_rnea,
+    ] {
+        w.check(robot);
+    }
+    std::fs::remove_file(&path).ok();
+}
+
+/// τ = g(q) from tact-robot, applied in MuJoCo at 1 kHz for 5 s from `q0`: the robot stays put, while without
+/// the compensation it falls.
+fn holds_under_gravity_compensation(robot: &str, urdf: &str, armature: &[f64], q0: &[f64]) {
+    /// Largest drift accepted over the 5 s: of any joint \[rad\], of the tool link's origin \[m\].
+    const JOINT_DRIFT: f64 = 1e-9;
+    const TOOL_DRIFT: f64 = 1e-9;
+    let path = write_urdf(robot, urdf);
+    let model = load_model(&path, armature);
+    let tool = model.link_count() - 1;
+    let spec = RobotSpec::from_urdf(&path).unwrap();
+    assert_eq!(
+        model.link(tool).name,
+        spec.tool_link,
+        "the end of the chain"
+    );
+    let r = hold_pose(&model, &path, tool, q0, 5.0).unwrap();
+    println!(
+        "{robot}: hold 5 s: joint drift {:.2e} rad, tool drift {:.2e} m, uncompensated drop {:.3} m, \
+         |g_tact − g_MuJoCo| {:.2e} N·m, peak torque {:.2} N·m",
+        r.max_joint_drift,
+        r.max_tool_drift,
+        r.uncompensated_tool_drop,
+        r.max_gravity_mismatch,
+        r.peak_torque
+    );
+    assert_eq!(r.steps, 5000);
+    assert!(r.max_gravity_mismatch < 1e-12, "{robot}: {r:?}");
+    assert!(r.max_joint_drift < JOINT_DRIFT, "{robot}: {r:?}");
+    assert!(r.max_tool_drift < TOOL_DRIFT, "{robot}: {r:?}");
+    assert!(r.uncompensated_tool_drop > 0.1, "{robot}: {r:?}");
+    std::fs::remove_file(&path).ok();
+}
+
+#[test]
+fn three_dof_chain_agrees_with_mujoco() {
+    agree_with_mujoco("chain3", THREE_DOF, &[0.0; 3]);
+}
+
+#[test]
+fn six_dof_arm_agrees_with_mujoco() {
+    agree_with_mujoco("arm6", SIX_DOF, &SIX_DOF_ARMATURE);
+}
+
+#[test]
+fn three_dof_chain_holds_under_gravity_compensation() {
+    holds_under_gravity_compensation("chain3", THREE_DOF, &[0.0; 3], &[0.4, 0.9, -1.1]);
+}
+
+#[test]
+fn six_dof_arm_holds_under_gravity_compensation() {
+    holds_under_gravity_compensation(
+        "arm6",
+        SIX_DOF,
+        &SIX_DOF_ARMATURE,
+        &[0.3, 0.7, 1.2, -0.4, 0.8, 0.5],
+    );
+}
+
+/// A robot spec from a URDF: its dof count, the end of its chain as the tool link, the checks of its
+/// per-dof vectors and tool link, and a start it cannot reach refused by type.
+#[test]
+fn a_spec_from_any_urdf() {
+    let path = write_urdf("chain3-spec", THREE_DOF);
+    let spec = RobotSpec::from_urdf(&path).unwrap();
+    assert_eq!(spec.tool_link, "c3_tip");
+    assert_eq!(spec.armature, vec![0.0; 3]);
+    assert_eq!(spec.ik_seeds.len(), 5);
+    assert!(spec.ik_seeds.iter().all(|s| s.len() == 3));
+    // Mid-range, then ±0.3 of each half range.
+    assert_eq!(spec.ik_seeds[0], vec![0.0; 3]);
+    assert_eq!(spec.ik_seeds[1], vec![0.3 * 2.8, -0.3 * 2.0, 0.3 * 2.4]);
+    let model = spec.load().unwrap();
+    assert_eq!(model.dof_count(), 3);
+
+    let wrong = RobotSpec {
+        joint_friction: vec![0.0; 7],
+        ..spec.clone()
+    };
+    assert!(
+        matches!(
+            wrong.load(),
+            Err(SimError::DofCount {
+                given: 7,
+                dofs: 3,
+                ..
+            })
+        ),
+        "{:?}",
+        wrong.load()
+    );
+    let wrong = RobotSpec {
+        tool_link: "wam_tool".into(),
+        ..spec.clone()
+    };
+    let err = wrong.load().unwrap_err();
+    assert!(
+        matches!(&err, SimError::ToolLink { name, .. } if name == "wam_tool"),
+        "{err:?}"
+    );
+
+    // The 3-DOF chain cannot hold the tray level at its start (0.45, 0.40, 0.50) m.
+    let err = TaskSetup::synthetic_for(&spec, Task::Tray, 3, 1).unwrap_err();
+    match err {
+        SimError::OutOfReach { target, ik_error } => {
+            assert!((target[0] - 0.45).abs() < 0.05, "{target:?}");
+            assert!(ik_error > 1e-4, "{ik_error}");
+            println!("chain3: tray start {target:?} out of reach, IK error {ik_error:.3} m");
+        }
+        other => panic!("{other:?}"),
+    }
+    std::fs::remove_file(&path).ok();
+}
+
+/// The 6-DOF arm in the full scene under mode (a) and mode (b): it carries the tray (learned from synthetic
+/// demonstrations, as on the WAM) to its goal within 2 cm (measured: 1.0 mm in both modes, on time), with
+/// finite torques within its effort limits, its joint limits held and no fallback.
+#[test]
+fn six_dof_arm_carries_the_tray_under_both_modes() {
+    let path = write_urdf("arm6-tray", SIX_DOF);
+    let spec = RobotSpec {
+        armature: SIX_DOF_ARMATURE.to_vec(),
+        ..RobotSpec::from_urdf(&path).unwrap()
+    };
+    let setup = TaskSetup::synthetic_for(&spec, Task::Tray, 7, 1).unwrap();
+    assert_eq!(setup.robot.dof_count(), 6);
+    assert_eq!(setup.tool_link_name(), "a6_flange");
+    assert_eq!(setup.scene.urdf, path);
+    assert_eq!(setup.robot.armature(), SIX_DOF_ARMATURE.as_slice());
+    for kind in [ControllerKind::Superposition, ControllerKind::QpStrict] {
+        let mut controller = build_controller(kind, &setup, &Default::default()).unwrap();
+        let plan = ScenarioPlan::new(Scenario::None, setup.duration(), &[]);
+        let result = run(
+            &setup,
+            controller.as_mut(),
+            &plan,
+            None,
+            &RunSettings::default(),
+        )
+        .unwrap();
+        let m = &result.metrics;
+        println!(
+            "arm6 tray, {}: completed at {:?} s (nominal {:.2} s), final error {:.1} mm, peak torque \
+             {:.1} N·m, {} saturated steps, {} fallbacks",
+            kind.name(),
+            m.completion_time_s,
+            setup.duration(),
+            m.final_error_m * 1e3,
+            m.peak_torque_nm,
+            m.saturated_steps,
+            m.fallbacks
+        );
+        assert!(m.completion_time_s.is_some(), "{m:?}");
+        assert!(m.final_error_m < 0.02, "{m:?}");
+        assert_eq!(m.fallbacks, 0);
+        assert_eq!(m.joint_limit_violation_rad, 0.0, "{m:?}");
+        let limits = setup.robot.limits();
+        for row in &result.log {
+            assert_eq!(row.tau.len(), 6);
+            for (t, l) in row.tau.iter().zip(limits) {
+                assert!(t.is_finite() && t.abs() <= l.effort, "{t} at {}", row.t);
+            }
+        }
+        assert_eq!(
+            result.log_columns().len(),
+            14 + 6 + 1 + result.mode_fields.len()
+        );
+    }
+    std::fs::remove_file(&path).ok();
+}
