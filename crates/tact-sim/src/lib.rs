@@ -1,7 +1,7 @@
-//! Closed-loop validation in MuJoCo (docs/method.md §6): the simulated robot, built from the same URDF
-//! that the project's own dynamics read (`models/wam7.urdf` by default; any serial robot with primitive
-//! collision shapes through [`RobotSpec`] and [`TaskSetup::synthetic_for`]), its scene, the scenarios, the closed loop at
-//! its control rate (1 kHz by default; MuJoCo steps once per control cycle) and the metrics of a run.
+//! Closed-loop validation in MuJoCo (docs/method.md §6): the simulated robot, built from the same URDF that
+//! the project's own dynamics read (`models/wam7.urdf` by default; any serial robot with primitive collision
+//! shapes through [`RobotSpec`] and [`TaskSetup::synthetic_for`]), its scene, the scenarios, the closed loop
+//! at its control rate (1 kHz by default; MuJoCo steps once per control cycle) and the metrics of a run.
 //!
 //! | module | concept |
 //! | --- | --- |
