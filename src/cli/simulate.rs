@@ -3,13 +3,12 @@
 //! the undisturbed run of the same task, controller and seed first, then the scenario on its path. It
 //! writes `metrics.json` and the per-step `log.csv`.
 use std::fs;
-use std::path::PathBuf;
-use std::sync::Arc;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use clap::builder::PossibleValuesParser;
 use clap::{Args, ValueEnum};
-use tact::robot::RobotModel;
+use tact::sim::RobotSpec;
 use tact::sim::controllers::{ControllerKind, ControllerOptions};
 use tact::sim::metrics::Metrics;
 use tact::sim::mocap::MocapSettings;
@@ -109,14 +108,22 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "HZ", default_value_t = DEFAULT_RATE, allow_negative_numbers = true,
           value_parser = parse_rate)]
     pub rate: f64,
+    /// The robot: a URDF of a serial chain with primitive collision shapes (its last link is the tool).
+    /// Default: the WAM of models/wam7.urdf.
+    #[arg(long, value_name = "PATH.urdf")]
+    pub robot: Option<PathBuf>,
     /// Output folder: metrics.json and log.csv.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
 }
 
-/// The WAM of `models/wam7.urdf`.
-pub fn wam() -> anyhow::Result<Arc<RobotModel>> {
-    Ok(Arc::new(tact::robot::wam::model()?))
+/// `--robot`: the WAM of `models/wam7.urdf` by default, or any serial robot's URDF with primitive
+/// collision shapes (no armature, joint damping or friction; its last link is the tool).
+pub fn robot_spec(urdf: Option<&Path>) -> anyhow::Result<RobotSpec> {
+    Ok(match urdf {
+        None => RobotSpec::wam(),
+        Some(path) => RobotSpec::from_urdf(path)?,
+    })
 }
 
 /// `tact simulate`.
@@ -126,7 +133,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     if args.barrier && kind == ControllerKind::Superposition {
         bail!("--barrier applies to the mode (b) controllers only: qp-strict, qp-weighted");
     }
-    let robot = wam()?;
+    let robot = robot_spec(args.robot.as_deref())?;
     let setup = tact::study::study::task_setup(
         &robot,
         args.task.task(),
@@ -163,6 +170,8 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let report = RunReport::new(
         &RunDescription {
+            robot: &robot.urdf,
+            dofs: setup.robot.dof_count(),
             task: args.task.task().name(),
             controller: kind.name(),
             barrier: args.barrier,
@@ -179,7 +188,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let metrics_path = args.out.join("metrics.json");
     report.write(&metrics_path)?;
     let log_path = args.out.join("log.csv");
-    write_log(&log_path, &run.run, setup.robot.dof_count())?;
+    write_log(&log_path, &run.run)?;
     println!(
         "{} / {} / {} (seed {}, {} Hz): {:.2} s simulated in {:.2} s wall ({:.0}x real time)",
         report.task,

@@ -18,7 +18,7 @@ use tact::study::{
     NamedScenario, Shard, Study, StudyController, StudySpec, TerminalBar, scenarios,
 };
 
-use crate::cli::simulate::{TaskName, parse_latency, parse_rate, wam};
+use crate::cli::simulate::{TaskName, parse_latency, parse_rate, robot_spec};
 
 /// A controller of a study; the `+barrier` variants are mode (b) with the distance barrier on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -115,6 +115,10 @@ pub struct StudyRunArgs {
     /// Parallel runs (default: the number of cores).
     #[arg(long, value_name = "J", value_parser = clap::value_parser!(u64).range(1..=256))]
     pub jobs: Option<u64>,
+    /// The robot: a URDF of a serial chain with primitive collision shapes (its last link is the tool).
+    /// Default: the WAM of models/wam7.urdf.
+    #[arg(long, value_name = "PATH.urdf")]
+    pub robot: Option<PathBuf>,
     /// Output folder.
     #[arg(long, value_name = "DIR", required = true)]
     pub out: Option<PathBuf>,
@@ -157,7 +161,7 @@ fn run_study(args: &StudyRunArgs) -> anyhow::Result<()> {
         latency: args.latency,
         push_force: args.push_force,
         ..StudySpec::new(
-            wam()?,
+            robot_spec(args.robot.as_deref())?,
             args.controllers
                 .iter()
                 .map(|c| c.controller(args.barrier))

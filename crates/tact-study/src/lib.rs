@@ -18,7 +18,6 @@
 //! mode (a)'s torques through and renames the mode.
 //!
 //! ```
-//! use std::sync::Arc;
 //! use tact_control::{Controller, CycleInput, Telemetry};
 //! use tact_sim::controllers::{ControllerKind, ControllerOptions, build_controller};
 //! use tact_study::{NamedScenario, Silent, Study, StudyController, StudySpec};
@@ -45,7 +44,7 @@
 //!     fn reset(&mut self) { self.inner.reset() }
 //! }
 //!
-//! let robot = Arc::new(tact_robot::wam::model()?);
+//! let robot = tact_sim::RobotSpec::wam();
 //! let mine = StudyController::custom("scaled-superposition", |setup| {
 //!     let inner = build_controller(ControllerKind::Superposition, setup, &ControllerOptions::default())?;
 //!     let torques = vec![0.0; setup.robot.dof_count()];

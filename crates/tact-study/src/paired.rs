@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 use tact_control::Controller;
 use tact_sim::run::{RunResult, RunSettings, TaskSetup, run_in_scene};
 use tact_sim::scenario::{Scenario, ScenarioPlan};
-use tact_sim::scene::{Scene, build_scene};
+use tact_sim::scene::Scene;
 
 use crate::error::Result;
 
@@ -57,11 +57,7 @@ pub struct Reference(pub Timed);
 
 /// The scene of a task set-up (one per task is enough: runs reuse it).
 pub fn scene(setup: &TaskSetup) -> Result<Scene> {
-    Ok(build_scene(
-        &setup.robot,
-        &tact_robot::wam::urdf_path(),
-        &setup.scene,
-    )?)
+    Ok(setup.build_scene()?)
 }
 
 fn timed(f: impl FnOnce() -> Result<RunResult>) -> Result<Timed> {

@@ -16,6 +16,10 @@ use crate::scenarios::parameters;
 /// `metrics.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunReport<'a> {
+    /// The robot's URDF.
+    pub robot: String,
+    /// Its degrees of freedom.
+    pub dofs: usize,
     pub task: &'static str,
     pub controller: &'a str,
     pub barrier: bool,
@@ -42,6 +46,8 @@ pub struct RunReport<'a> {
 /// What a run was, for its report.
 #[derive(Debug, Clone, Copy)]
 pub struct RunDescription<'a> {
+    pub robot: &'a Path,
+    pub dofs: usize,
     pub task: &'static str,
     pub controller: &'a str,
     pub barrier: bool,
@@ -59,6 +65,8 @@ impl<'a> RunReport<'a> {
     pub fn new(what: &RunDescription<'a>, run: &'a Timed) -> Self {
         let simulated = run.run.metrics.steps as f64 / what.rate_hz;
         RunReport {
+            robot: what.robot.display().to_string(),
+            dofs: what.dofs,
             task: what.task,
             controller: what.controller,
             barrier: what.barrier,
@@ -85,49 +93,16 @@ impl<'a> RunReport<'a> {
     }
 }
 
-/// Writes the per-cycle log of `result` (a robot of `dofs` joints): time, phase, r, α, d, the tool, x_O,
-/// the head, the torques τ1..τn and the mode's own fields.
-pub fn write_log(path: &Path, result: &RunResult, dofs: usize) -> Result<()> {
+/// Writes the per-cycle log of `result`: time, phase, r, α, d, the tool, x_O, the head, the torques
+/// τ1..τn, the cycle's outcome and the mode's own fields ([`RunResult::log_columns`]).
+pub fn write_log(path: &Path, result: &RunResult) -> Result<()> {
     let file = fs::File::create(path).map_err(StudyError::io(path))?;
     let mut w = BufWriter::new(file);
-    let mut header: Vec<String> = [
-        "t",
-        "phase_time",
-        "r",
-        "alpha",
-        "d",
-        "tool_x",
-        "tool_y",
-        "tool_z",
-        "xo_x",
-        "xo_y",
-        "xo_z",
-        "head_x",
-        "head_y",
-        "head_z",
-    ]
-    .map(String::from)
-    .to_vec();
-    header.extend((1..=dofs).map(|k| format!("tau{k}")));
-    header.extend(result.mode_fields.iter().map(|s| s.to_string()));
     let io = StudyError::io(path);
     let mut rows = || -> std::io::Result<()> {
-        writeln!(w, "{}", header.join(","))?;
+        writeln!(w, "{}", result.log_columns().join(","))?;
         for row in &result.log {
-            let fields = [
-                row.t,
-                row.phase_time,
-                row.risk,
-                row.phase_rate,
-                row.distance,
-            ]
-            .into_iter()
-            .chain(row.tool)
-            .chain(row.closest_point)
-            .chain(row.head)
-            .chain(row.tau.iter().copied().take(dofs))
-            .chain(row.mode.iter().copied());
-            for (k, v) in fields.enumerate() {
+            for (k, v) in row.values().enumerate() {
                 if k > 0 {
                     w.write_all(b",")?;
                 }

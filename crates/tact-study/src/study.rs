@@ -6,7 +6,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
-use tact_robot::RobotModel;
+use tact_sim::RobotSpec;
 use tact_sim::mocap::MocapSettings;
 use tact_sim::run::{DEFAULT_RATE, RunSettings, TaskSetup};
 use tact_sim::scenario::Scenario;
@@ -23,8 +23,8 @@ use crate::scenarios::{NamedScenario, validate};
 /// What a study compares.
 #[derive(Debug, Clone)]
 pub struct StudySpec {
-    /// The robot every task runs on.
-    pub robot: Arc<RobotModel>,
+    /// The robot every task runs on ([`RobotSpec::wam`] by default).
+    pub robot: RobotSpec,
     pub tasks: Vec<Task>,
     pub controllers: Vec<StudyController>,
     pub scenarios: Vec<NamedScenario>,
@@ -44,7 +44,7 @@ pub struct StudySpec {
 impl StudySpec {
     /// A study of `controllers` on the WAM's two tasks, under `scenarios`, seed 1, at the defaults.
     pub fn new(
-        robot: Arc<RobotModel>,
+        robot: RobotSpec,
         controllers: Vec<StudyController>,
         scenarios: Vec<NamedScenario>,
     ) -> Self {
@@ -286,7 +286,7 @@ impl Study {
 /// `task` learned from `demonstrations` synthetic demonstrations of `seed`, or from the skill file
 /// `model`, placed on `robot` and run at `rate` Hz.
 pub fn task_setup(
-    robot: &Arc<RobotModel>,
+    robot: &RobotSpec,
     task: Task,
     seed: u64,
     demonstrations: usize,
@@ -294,17 +294,14 @@ pub fn task_setup(
     rate: f64,
 ) -> Result<TaskSetup> {
     let setup = match model {
-        None => {
-            TaskSetup::synthetic(Arc::clone(robot), task, demonstrations, seed).map_err(|e| {
-                StudyError::from(e)
-                    .in_run(format!("learning the {} task (seed {seed})", task.name()))
-            })?
-        }
+        None => TaskSetup::synthetic_for(robot, task, demonstrations, seed).map_err(|e| {
+            StudyError::from(e).in_run(format!("learning the {} task (seed {seed})", task.name()))
+        })?,
         Some(path) => {
             let skill = SkillModel::load(path).map_err(|e| {
                 StudyError::Spec(format!("loading the skill {}: {e}", path.display()))
             })?;
-            TaskSetup::from_skill(Arc::clone(robot), task, Arc::new(skill)).map_err(|e| {
+            TaskSetup::from_skill_for(robot, task, Arc::new(skill)).map_err(|e| {
                 StudyError::from(e).in_run(format!("placing the skill {}", path.display()))
             })?
         }
