@@ -45,10 +45,10 @@
 //!   wrist through the arm's null space at any cost, up to the torque limits (an algorithmic
 //!   singularity), and an ironing run with a wrist joint at its limit oscillated. The posture then acts
 //!   through q̈⁰ (level 4 has nothing left).
-//! * **Barrier (level 1, optional).** h = d − d_min on the closest point, ḧ + k₁ḣ + k₀h ≥ 0, with the
-//!   head's velocity ẋ_U estimated from the motion-capture samples (finite differences of their poses
-//!   over their time stamps, at most 3 m/s) and the held pose's distance extrapolated over its age when
-//!   the head approaches.
+//! * **Barrier (level 1, optional).** h = d − 3σ_p − d_min on the closest point, ḧ + k₁ḣ + k₀h ≥ 0,
+//!   with the head predicted to the controller's time and its velocity ẋ_U estimated by tact-risk's
+//!   tracker ([`tact_risk::prediction`]: latency compensated, speed bounded), and σ_p the prediction's
+//!   standard deviation (it grows with the time since the last sample).
 //! * **Hard limits (level 1).** Effort limits; a torque-rate limit of
 //!   [`PrioritizedParams::rate_limit_fraction`] of each effort limit per millisecond (a rate, so each
 //!   cycle allows fraction·effort·dt/1 ms); the URDF's joint speed limits on the next step's velocity
@@ -88,7 +88,6 @@ use tact_qp::{
     CycleInput as QpInput, JointLimitForm, Level, LevelStatus, Outcome, PostureMetric,
     QpController, QpProblem, QpSettings, Resolution, SafetyAxes,
 };
-use tact_risk::TrackingStatus;
 use tact_robot::{RobotModel, crba, jacobian, rnea};
 use tact_skill::SkillModel;
 
@@ -96,6 +95,11 @@ use crate::error::ControlError;
 use crate::interface::{Controller, CycleInput, CycleOutcome, Telemetry};
 use crate::params::ControllerParams;
 use crate::superposition::Superposition;
+
+/// Standard deviations of the head prediction that the barrier keeps between the predicted head and
+/// d_min: 3σ covers the head's true position along the normal 99.9 % of the time under the filter's
+/// model.
+pub const BARRIER_SIGMAS: f64 = 3.0;
 
 /// What the task level asks of the tool.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -188,8 +192,7 @@ pub struct PrioritizedParams {
     pub barrier_distance: f64,
     /// Barrier gains k0 [1/s²] and k1 [1/s]. Default 100 and 20.
     pub barrier_gains: (f64, f64),
-    /// Use the head's estimated velocity in the barrier (ḣ, and the held pose's distance extrapolated
-    /// over its age when the head approaches). Default true.
+    /// Use the head's estimated velocity in the barrier's ḣ. Default true.
     pub barrier_head_velocity: bool,
     /// Orientation gains of the angular rows under [`TaskTarget::Acceleration`]: ω̇* = K_ω e − D_ω ω
     /// [1/s², 1/s]. Default 100, 20. (Under [`TaskTarget::Wrench`] the orientation PD of mode (a),
@@ -283,52 +286,6 @@ fn task_weight(skill: &SkillModel, kind: TaskWeight, t: f64) -> Matrix3<f64> {
     }
 }
 
-/// The head's velocity from successive motion-capture samples.
-#[derive(Debug, Clone, Copy, Default)]
-struct HeadVelocity {
-    /// Time stamp and position of the last accepted sample.
-    last: Option<(f64, Vector3<f64>)>,
-    velocity: Vector3<f64>,
-}
-
-impl HeadVelocity {
-    /// Longest gap between two samples that is differenced \[s\].
-    const MAX_GAP: f64 = 0.2;
-    /// Largest head speed believed [m/s] (a brisk walk with a quick head movement); a faster estimate
-    /// (jitter, a mislabelled marker) is scaled down to it.
-    const MAX_SPEED: f64 = 3.0;
-
-    fn update(&mut self, status: TrackingStatus, stamp: f64, position: &Vector3<f64>) {
-        match status {
-            TrackingStatus::Tracking => {
-                if let Some((t0, p0)) = self.last {
-                    let dt = stamp - t0;
-                    if dt > 1e-4 && dt <= Self::MAX_GAP {
-                        let v = (position - p0) / dt;
-                        if v.iter().all(|x| x.is_finite()) {
-                            let speed = v.norm();
-                            self.velocity = if speed > Self::MAX_SPEED {
-                                v * (Self::MAX_SPEED / speed)
-                            } else {
-                                v
-                            };
-                        }
-                    } else if dt > Self::MAX_GAP {
-                        self.velocity = Vector3::zeros();
-                    }
-                }
-                if stamp.is_finite() {
-                    self.last = Some((stamp, *position));
-                }
-            }
-            TrackingStatus::Holding => {}
-            TrackingStatus::Stale | TrackingStatus::NeverSeen => {
-                self.velocity = Vector3::zeros();
-            }
-        }
-    }
-}
-
 /// Mode (b): prioritised QPs over joint torques.
 pub struct Prioritized {
     front: Superposition,
@@ -349,7 +306,6 @@ pub struct Prioritized {
     qdd_repulsion: DVector<f64>,
     torques: DVector<f64>,
     have_rest: bool,
-    head: HeadVelocity,
 }
 
 impl std::fmt::Debug for Prioritized {
@@ -438,7 +394,6 @@ impl Prioritized {
             qdd_repulsion: DVector::zeros(n),
             torques: DVector::zeros(n),
             have_rest: false,
-            head: HeadVelocity::default(),
         })
     }
 
@@ -503,13 +458,6 @@ impl Prioritized {
         let point = task.tool_point();
         let skill = Arc::clone(&task.skill);
         let head = task.monitor().output().head;
-        let time = task.telemetry().time;
-        if let (Some(pose), Some(age)) = (head.pose, head.age) {
-            self.head.update(head.status, time - age, &pose.position);
-        } else {
-            self.head
-                .update(TrackingStatus::NeverSeen, time, &Vector3::zeros());
-        }
 
         // Tool: J_T and J̇_T q̇ at the controlled point, from this cycle's kinematics.
         let data = task.data_mut();
@@ -709,17 +657,18 @@ impl Prioritized {
                 input.safety.activity = risk;
                 input.barrier.enabled = self.params.barrier;
                 input.barrier.normal.copy_from_slice(c.direction.as_slice());
-                let mut distance = c.distance;
+                // The head is predicted to now (tact-risk's tracker); its error along the barrier's
+                // normal has the standard deviation σ_p, and the barrier keeps BARRIER_SIGMAS of them.
+                let margin = BARRIER_SIGMAS * head.sigma;
+                input.barrier.distance = (c.distance - margin).max(0.0);
                 if self.params.barrier_head_velocity {
-                    let v = self.head.velocity;
-                    input.barrier.head_velocity.copy_from_slice(v.as_slice());
-                    // The held pose is `age` old: where the head is now, if it approaches.
-                    let approach = c.direction.dot(&v).max(0.0);
-                    distance = (distance - approach * head.age.unwrap_or(0.0)).max(0.0);
+                    input
+                        .barrier
+                        .head_velocity
+                        .copy_from_slice(head.velocity.as_slice());
                 } else {
                     input.barrier.head_velocity.fill(0.0);
                 }
-                input.barrier.distance = distance;
             }
             None => {
                 input.safety.activity = 0.0;
@@ -828,7 +777,6 @@ impl Controller for Prioritized {
         self.torques.fill(0.0);
         self.input.tau_prev.fill(0.0);
         self.have_rest = false;
-        self.head = HeadVelocity::default();
     }
 }
 
