@@ -13,79 +13,102 @@
 use nalgebra::{DMatrix, DVector};
 
 /// Task level input (level 3): the learned reproduction at the tool.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct TaskInput {
     /// Tool Jacobian J_T (m×n, world frame, linear rows first), m = 3 or 6.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::matrix"))]
     pub jacobian: DMatrix<f64>,
     /// J̇_T q̇ (m): linear [m/s²] then angular [rad/s²].
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub jdot_qdot: DVector<f64>,
     /// Desired task acceleration ẍ_T* (m): linear [m/s²] then angular [rad/s²].
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub acc_des: DVector<f64>,
     /// Task weight W_T (m×m, symmetric positive definite): the learned precision, e.g. K̂(t)
     /// normalised, so the task yields where the demonstrations varied. Its lower triangle is used.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::matrix"))]
     pub weight: DMatrix<f64>,
 }
 
 /// Safety level input (level 2): the repulsion at the closest robot point x_O.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SafetyInput {
     /// Point Jacobian J_O (3×n, world frame) of x_O on its link.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::matrix"))]
     pub jacobian: DMatrix<f64>,
     /// J̇_O q̇ (3) [m/s²].
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub jdot_qdot: DVector<f64>,
     /// Reference acceleration a_O* of x_O (3) [m/s²], world frame: the target of
     /// [`crate::SafetyAxes::Full`], and along the direction â the target of
     /// [`crate::SafetyAxes::Normal`] and the lower bound of [`crate::SafetyAxes::OneSided`]
     /// (e.g. f_O/m_T, or the acceleration x_O gets under mode (a)).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub acc_des: DVector<f64>,
     /// Repulsion direction â (3), from the user towards x_O, world frame (normalised internally).
     /// Zero: â = a_O*/|a_O*| (and the level is inactive when both are zero). Used by
     /// [`crate::SafetyAxes::Normal`] and [`crate::SafetyAxes::OneSided`].
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub direction: DVector<f64>,
     /// Activity r ∈ [0, 1] (the risk indicator; values outside are clamped). The level is
     /// inactive at or below [`crate::QpSettings::safety_activation`].
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::number"))]
     pub activity: f64,
 }
 
 /// Distance barrier input (optional part of level 1): a second-order control barrier function
 /// on h = d − d_min (see the crate docs for the approximation made; d_min and the gains are
 /// [`crate::BarrierParams`]).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct BarrierInput {
     /// Whether the barrier row is imposed this cycle. Default false.
     pub enabled: bool,
     /// Distance d = |x_O − x_U| \[m\] from the head to the closest robot point.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::number"))]
     pub distance: f64,
     /// Unit normal n (3), from the head towards the robot point, world frame (normalised
     /// internally; a zero vector is invalid while enabled).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub normal: DVector<f64>,
     /// Velocity of the head ẋ_U (3) [m/s], world frame, entering ḣ = nᵀ(J_O q̇ − ẋ_U). Default 0.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub head_velocity: DVector<f64>,
 }
 
 /// Posture level input (level 4): q̈_post* = K_post (q_rest − q) − D_post q̇, per joint (the gains
 /// are [`crate::PostureGains`]).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct PostureInput {
     /// Rest posture q_rest (n) \[rad\].
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub q_rest: DVector<f64>,
 }
 
 /// Everything that changes from one control cycle to the next. The dynamics are
 /// M(q) q̈ + h(q, q̇) = τ; the control period, the limits and the gains are the controller's
 /// [`crate::QpProblem`].
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct CycleInput {
     /// Joint-space inertia M(q) (n×n) [kg·m²], including the rotor inertias (armature); symmetric
     /// positive definite (symmetry is checked, the lower triangle is used).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::matrix"))]
     pub mass: DMatrix<f64>,
     /// h(q, q̇) (n) [N·m]: Coriolis, centrifugal and gravity torques.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub bias: DVector<f64>,
     /// Joint positions q (n) \[rad\].
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub q: DVector<f64>,
     /// Joint velocities q̇ (n) [rad/s].
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub qdot: DVector<f64>,
     /// Torque commanded in the previous cycle τ_prev (n) [N·m] (the rate limit's reference).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub tau_prev: DVector<f64>,
     /// Task (level 3).
     pub task: TaskInput,
@@ -97,6 +120,7 @@ pub struct CycleInput {
     pub posture: PostureInput,
     /// The caller's fallback torque (n) [N·m], mode (a)'s torque. On a fallback it is saturated
     /// to the torque box and rate-limited (see the crate docs).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub tau_fallback: DVector<f64>,
 }
 

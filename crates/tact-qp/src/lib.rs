@@ -29,6 +29,10 @@
 //! allows Δτ_max = τ̇_max·dt, so a limit means the same at every control period (at 1 kHz,
 //! 0.05 of the effort per cycle is τ̇_max = 50 × the effort per second).
 //!
+//! With the feature `serde`, [`QpProblem`], [`CycleInput`] and their parts are `Serialize` and
+//! `Deserialize`, field by field, matrices as rows and ±∞ as `"inf"` / `"-inf"` (the module
+//! `serde_form` documents the form), so that a cycle can be recorded and solved again.
+//!
 //! # Formulation
 //! Decision variable τ (n); q̈ = M⁻¹(τ − h) with M = L Lᵀ factored once per cycle. Clarabel works
 //! on scaled torques τ = c + w∘u (c, w: centre and half-width of the box, so the box is u ∈ [−1, 1];
@@ -136,6 +140,8 @@ pub mod linalg {
 mod input;
 mod problem;
 mod qp;
+#[cfg(feature = "serde")]
+pub mod serde_form;
 mod settings;
 mod telemetry;
 

@@ -12,12 +12,16 @@ use crate::qp::BuildError;
 
 /// The distance barrier's constants (the barrier's per-cycle state is [`crate::BarrierInput`]).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct BarrierParams {
     /// Minimum distance d_min \[m\] (finite). Default 0.15 m.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::number"))]
     pub d_min: f64,
     /// Barrier gain k0 [1/s²] (finite, ≥ 0). Default 100.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::number"))]
     pub k0: f64,
     /// Barrier gain k1 [1/s] (finite, ≥ 0). Default 20 (critically damped with k0 = 100).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::number"))]
     pub k1: f64,
 }
 
@@ -34,10 +38,13 @@ impl Default for BarrierParams {
 /// The posture level's gains: q̈_post* = K_post (q_rest − q) − D_post q̇, per joint (the rest
 /// posture q_rest is per cycle, [`crate::PostureInput`]).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct PostureGains {
     /// Diagonal stiffness K_post (n) [1/s²] (finite). Default 25.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub stiffness: DVector<f64>,
     /// Diagonal damping D_post (n) [1/s] (finite). Default 10.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub damping: DVector<f64>,
 }
 
@@ -56,25 +63,33 @@ pub struct PostureGains {
 /// assert_eq!(p.dtau_max(0), 2.0);
 /// ```
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct QpProblem {
     n: usize,
     task_dim: usize,
     /// Control period dt \[s\] (finite, > 0): the step of the next-step joint limits and the
     /// period over which the torque-rate limit allows Δτ_max = τ̇_max·dt. Default 1e-3 (1 kHz).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::number"))]
     pub dt: f64,
     /// Lower torque limits (n) [N·m], −∞ if absent. Default −∞.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub tau_min: DVector<f64>,
     /// Upper torque limits (n) [N·m], +∞ if absent. Default +∞. τ_min ≤ τ_max.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub tau_max: DVector<f64>,
     /// Torque-rate limit τ̇_max (n) [N·m/s], a rate per second (≥ 0; +∞ if absent): each cycle
     /// |τ − τ_prev| ≤ Δτ_max = τ̇_max·dt, so the limit means the same at any control period.
     /// Default +∞.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub tau_rate_max: DVector<f64>,
     /// Lower joint position limits (n) \[rad\], −∞ if absent. Default −∞.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub q_min: DVector<f64>,
     /// Upper joint position limits (n) \[rad\], +∞ if absent. Default +∞. q_min ≤ q_max.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub q_max: DVector<f64>,
     /// Joint speed limits (n) [rad/s] (≥ 0): |q̇| ≤ q̇_max; +∞ if absent. Default +∞.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub qdot_max: DVector<f64>,
     /// The distance barrier's constants.
     pub barrier: BarrierParams,
