@@ -68,7 +68,7 @@ fn dynamics(c: &mut Criterion, recs: &[Recording]) {
                     .zip(&w[1].qd)
                     .map(|(a, b)| (b - a) / dt)
                     .collect();
-                (w[0].q.clone(), w[0].qd.clone(), qdd)
+                (w[0].q.as_slice().to_vec(), w[0].qd.as_slice().to_vec(), qdd)
             })
         })
         .take(STATES)
@@ -147,8 +147,8 @@ fn bench_cycles<C: Controller>(
             let c = &cycles[k];
             let input = CycleInput {
                 time: c.time,
-                q: &c.q,
-                qd: &c.qd,
+                q: c.q.as_slice(),
+                qd: c.qd.as_slice(),
                 head: heads[k],
             };
             k += 1;
@@ -180,7 +180,7 @@ fn cycles(c: &mut Criterion, recs: &[Recording], setups: &[TaskSetup]) {
     ] {
         let inputs: Vec<tact_qp::CycleInput> = recs
             .iter()
-            .flat_map(|r| r.qp_cycles.iter().map(|q| q.input.to_input()))
+            .flat_map(|r| r.qp_cycles.iter().map(|q| q.input.clone()))
             .collect();
         let front = prioritized(&setups[0], res, recs[0].run.barrier).unwrap();
         let mut qp = shadow(&front, res, true);

@@ -364,8 +364,8 @@ pub fn replay<C: Controller>(
         let (time, head) = input_of(cyc);
         let input = CycleInput {
             time,
-            q: &cyc.q,
-            qd: &cyc.qd,
+            q: cyc.q.as_slice(),
+            qd: cyc.qd.as_slice(),
             head,
         };
         samples.time(|| c.step(&input)[0]);
@@ -645,7 +645,7 @@ pub fn run(
         for (k, c) in cs.iter().enumerate() {
             let next = p.rec.cycles.get(k + 1).unwrap_or(c);
             let qdd: Vec<f64> = (0..n).map(|i| (next.qd[i] - c.qd[i]) / dt).collect();
-            states.push((c.q.clone(), c.qd.clone(), qdd));
+            states.push((c.q.as_slice().to_vec(), c.qd.as_slice().to_vec(), qdd));
         }
     }
     let mut s_tact = Samples::with_capacity(states.len() * passes);
@@ -796,7 +796,7 @@ pub fn run(
             let inputs: Vec<tact_qp::CycleInput> = p
                 .qp_cycles
                 .iter()
-                .map(|&i| p.rec.qp_cycles[i].input.to_input())
+                .map(|&i| p.rec.qp_cycles[i].input.clone())
                 .collect();
             for _ in 0..passes {
                 for inp in &inputs {

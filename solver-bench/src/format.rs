@@ -1,10 +1,11 @@
-//! The recording format (`tact-solver-bench/2`): one JSON document per simulated run. See
+//! The recording format (`tact-solver-bench/3`): one JSON document per simulated run. See
 //! `solver-bench/README.md` for the layout with every field; this module is its definition.
 //!
 //! Numbers are JSON numbers written with the shortest representation that reads back to the same
-//! `f64` (the bench parses them back exactly), except in the fields of [`Ext`] type (limits of the
-//! QP problem), which may be infinite and then hold the strings `"inf"` or `"-inf"`. OSQP's lower
-//! bounds `l` write −∞ as −1e30 (OSQP's `OSQP_INFTY`).
+//! `f64` (the bench parses them back exactly). The QP problem and the QP inputs are tact-qp's own
+//! [`tact_qp::QpProblem`] and [`tact_qp::CycleInput`] in their serde form (tact-qp's `serde`
+//! feature, [`tact_qp::serde_form`]: field by field, matrices as rows, ±∞ as `"inf"` / `"-inf"`).
+//! OSQP's lower bounds `l` write −∞ as −1e30 (OSQP's `OSQP_INFTY`).
 use std::path::Path;
 
 use anyhow::Context;
@@ -14,74 +15,10 @@ use tact_qp::{ClarabelProblem, Cone, Csc, ExportedQp};
 use tact_risk::{HeadPose, HeadSample};
 
 /// The format's name and version, the document's `format` field.
-pub const FORMAT: &str = "tact-solver-bench/2";
+pub const FORMAT: &str = "tact-solver-bench/3";
 
 /// −∞ in OSQP's bounds.
 pub const OSQP_INFTY: f64 = 1e30;
-
-/// A number that may be ±∞ (written as `"inf"` / `"-inf"`) or NaN (`"nan"`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Ext(pub f64);
-
-impl Serialize for Ext {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let v = self.0;
-        if v.is_finite() {
-            s.serialize_f64(v)
-        } else if v == f64::INFINITY {
-            s.serialize_str("inf")
-        } else if v == f64::NEG_INFINITY {
-            s.serialize_str("-inf")
-        } else {
-            s.serialize_str("nan")
-        }
-    }
-}
-
-impl<'de> Deserialize<'de> for Ext {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        #[derive(Deserialize)]
-        #[serde(untagged)]
-        enum Repr {
-            Num(f64),
-            Str(String),
-        }
-        match Repr::deserialize(d)? {
-            Repr::Num(v) => Ok(Ext(v)),
-            Repr::Str(s) => match s.as_str() {
-                "inf" => Ok(Ext(f64::INFINITY)),
-                "-inf" => Ok(Ext(f64::NEG_INFINITY)),
-                "nan" => Ok(Ext(f64::NAN)),
-                other => Err(serde::de::Error::custom(format!(
-                    "expected a number, \"inf\", \"-inf\" or \"nan\", got \"{other}\""
-                ))),
-            },
-        }
-    }
-}
-
-fn ext(v: &DVector<f64>) -> Vec<Ext> {
-    v.iter().map(|&x| Ext(x)).collect()
-}
-
-fn unext(v: &[Ext]) -> DVector<f64> {
-    DVector::from_iterator(v.len(), v.iter().map(|x| x.0))
-}
-
-/// A dense matrix as rows.
-fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
-    (0..m.nrows())
-        .map(|i| m.row(i).iter().copied().collect())
-        .collect()
-}
-
-fn unrows(r: &[Vec<f64>], ncols: usize) -> DMatrix<f64> {
-    DMatrix::from_fn(r.len(), ncols, |i, j| r[i][j])
-}
-
-fn vecf(v: &DVector<f64>) -> Vec<f64> {
-    v.as_slice().to_vec()
-}
 
 /// How the run was made: enough to rebuild its task and controllers.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -172,157 +109,17 @@ pub struct Cycle {
     pub k: usize,
     /// Controller time \[s\].
     pub time: f64,
-    /// q \[rad\] and q̇ [rad/s].
-    pub q: Vec<f64>,
-    pub qd: Vec<f64>,
+    /// q \[rad\] and q̇ [rad/s] (as the QP input holds them, so that they compare).
+    #[serde(with = "tact_qp::serde_form::vector")]
+    pub q: DVector<f64>,
+    #[serde(with = "tact_qp::serde_form::vector")]
+    pub qd: DVector<f64>,
     /// The head sample that arrived in this cycle, if any.
     pub head: Option<Head>,
     /// The torque the closed loop applied [N·m].
     pub tau: Vec<f64>,
     /// What bound it.
     pub active: Active,
-}
-
-/// tact-qp's `QpProblem`, field for field: the constants of every cycle of a run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct QpProblemRecord {
-    /// Control period \[s\].
-    pub dt: f64,
-    pub tau_min: Vec<Ext>,
-    pub tau_max: Vec<Ext>,
-    /// Torque-rate limit τ̇_max [N·m/s] (Δτ_max = τ̇_max·dt per cycle).
-    pub tau_rate_max: Vec<Ext>,
-    pub q_min: Vec<Ext>,
-    pub q_max: Vec<Ext>,
-    pub qdot_max: Vec<Ext>,
-    pub barrier_d_min: f64,
-    pub barrier_k0: f64,
-    pub barrier_k1: f64,
-    pub posture_stiffness: Vec<f64>,
-    pub posture_damping: Vec<f64>,
-}
-
-impl QpProblemRecord {
-    pub fn from_problem(p: &tact_qp::QpProblem) -> Self {
-        Self {
-            dt: p.dt,
-            tau_min: ext(&p.tau_min),
-            tau_max: ext(&p.tau_max),
-            tau_rate_max: ext(&p.tau_rate_max),
-            q_min: ext(&p.q_min),
-            q_max: ext(&p.q_max),
-            qdot_max: ext(&p.qdot_max),
-            barrier_d_min: p.barrier.d_min,
-            barrier_k0: p.barrier.k0,
-            barrier_k1: p.barrier.k1,
-            posture_stiffness: vecf(&p.posture.stiffness),
-            posture_damping: vecf(&p.posture.damping),
-        }
-    }
-
-    /// The tact-qp problem for `task_dim` (n is the length of the limits).
-    pub fn to_problem(&self, task_dim: usize) -> tact_qp::QpProblem {
-        let dv = DVector::from_column_slice;
-        let mut p = tact_qp::QpProblem::new(self.tau_min.len(), task_dim);
-        p.dt = self.dt;
-        p.tau_min = unext(&self.tau_min);
-        p.tau_max = unext(&self.tau_max);
-        p.tau_rate_max = unext(&self.tau_rate_max);
-        p.q_min = unext(&self.q_min);
-        p.q_max = unext(&self.q_max);
-        p.qdot_max = unext(&self.qdot_max);
-        p.barrier.d_min = self.barrier_d_min;
-        p.barrier.k0 = self.barrier_k0;
-        p.barrier.k1 = self.barrier_k1;
-        p.posture.stiffness = dv(&self.posture_stiffness);
-        p.posture.damping = dv(&self.posture_damping);
-        p
-    }
-}
-
-/// tact-qp's `CycleInput`, field for field (matrices as rows).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct QpInput {
-    pub mass: Vec<Vec<f64>>,
-    pub bias: Vec<f64>,
-    pub q: Vec<f64>,
-    pub qdot: Vec<f64>,
-    pub tau_prev: Vec<f64>,
-    pub task_jacobian: Vec<Vec<f64>>,
-    pub task_jdot_qdot: Vec<f64>,
-    pub task_acc_des: Vec<f64>,
-    pub task_weight: Vec<Vec<f64>>,
-    pub safety_jacobian: Vec<Vec<f64>>,
-    pub safety_jdot_qdot: Vec<f64>,
-    pub safety_acc_des: Vec<f64>,
-    pub safety_direction: Vec<f64>,
-    pub safety_activity: f64,
-    pub barrier_enabled: bool,
-    pub barrier_distance: f64,
-    pub barrier_normal: Vec<f64>,
-    pub barrier_head_velocity: Vec<f64>,
-    pub posture_q_rest: Vec<f64>,
-    pub tau_fallback: Vec<f64>,
-}
-
-impl QpInput {
-    pub fn from_input(i: &tact_qp::CycleInput) -> Self {
-        Self {
-            mass: rows(&i.mass),
-            bias: vecf(&i.bias),
-            q: vecf(&i.q),
-            qdot: vecf(&i.qdot),
-            tau_prev: vecf(&i.tau_prev),
-            task_jacobian: rows(&i.task.jacobian),
-            task_jdot_qdot: vecf(&i.task.jdot_qdot),
-            task_acc_des: vecf(&i.task.acc_des),
-            task_weight: rows(&i.task.weight),
-            safety_jacobian: rows(&i.safety.jacobian),
-            safety_jdot_qdot: vecf(&i.safety.jdot_qdot),
-            safety_acc_des: vecf(&i.safety.acc_des),
-            safety_direction: vecf(&i.safety.direction),
-            safety_activity: i.safety.activity,
-            barrier_enabled: i.barrier.enabled,
-            barrier_distance: i.barrier.distance,
-            barrier_normal: vecf(&i.barrier.normal),
-            barrier_head_velocity: vecf(&i.barrier.head_velocity),
-            posture_q_rest: vecf(&i.posture.q_rest),
-            tau_fallback: vecf(&i.tau_fallback),
-        }
-    }
-
-    /// Writes this input into `out` (made by `CycleInput::new(n, task_dim)`).
-    pub fn write_into(&self, out: &mut tact_qp::CycleInput) {
-        let n = self.q.len();
-        let dv = DVector::from_column_slice;
-        out.mass = unrows(&self.mass, n);
-        out.bias = dv(&self.bias);
-        out.q = dv(&self.q);
-        out.qdot = dv(&self.qdot);
-        out.tau_prev = dv(&self.tau_prev);
-        out.task.jacobian = unrows(&self.task_jacobian, n);
-        out.task.jdot_qdot = dv(&self.task_jdot_qdot);
-        out.task.acc_des = dv(&self.task_acc_des);
-        out.task.weight = unrows(&self.task_weight, self.task_acc_des.len());
-        out.safety.jacobian = unrows(&self.safety_jacobian, n);
-        out.safety.jdot_qdot = dv(&self.safety_jdot_qdot);
-        out.safety.acc_des = dv(&self.safety_acc_des);
-        out.safety.direction = dv(&self.safety_direction);
-        out.safety.activity = self.safety_activity;
-        out.barrier.enabled = self.barrier_enabled;
-        out.barrier.distance = self.barrier_distance;
-        out.barrier.normal = dv(&self.barrier_normal);
-        out.barrier.head_velocity = dv(&self.barrier_head_velocity);
-        out.posture.q_rest = dv(&self.posture_q_rest);
-        out.tau_fallback = dv(&self.tau_fallback);
-    }
-
-    /// A new tact-qp input holding this one.
-    pub fn to_input(&self) -> tact_qp::CycleInput {
-        let mut out = tact_qp::CycleInput::new(self.q.len(), self.task_acc_des.len());
-        self.write_into(&mut out);
-        out
-    }
 }
 
 /// A sparse matrix, compressed sparse columns, 0-based.
@@ -514,8 +311,9 @@ pub struct QpCycle {
     /// their QPs besides every `qp_stride`-th one: all where a torque limit binds or s* > 0,
     /// every fifth where only the barrier binds.
     pub binding: bool,
-    /// The QP input mode (b) built in this cycle.
-    pub input: QpInput,
+    /// The QP input mode (b) built in this cycle, tact-qp's own (its τ_prev: the command of the
+    /// cycle before).
+    pub input: tact_qp::CycleInput,
     /// τ = centre + half_width ∘ u: the map from the QPs' scaled torques u (the first n
     /// variables) to torques [N·m].
     pub torque_centre: Vec<f64>,
@@ -540,7 +338,7 @@ pub struct Recording {
     pub task_dim: usize,
     /// The QP problem of mode (b), the same in every cycle: control period, limits, rate limit,
     /// barrier and posture constants.
-    pub problem: QpProblemRecord,
+    pub problem: tact_qp::QpProblem,
     /// Every cycle of the run.
     pub cycles: Vec<Cycle>,
     /// Every `run.qp_stride`-th cycle's QPs.
@@ -559,16 +357,48 @@ impl Recording {
         Ok(())
     }
 
+    /// Reads a recording of [`FORMAT`]; a file of another format (an older layout does not parse
+    /// as this one) is an error naming both formats.
     pub fn load(path: &Path) -> anyhow::Result<Self> {
         let text = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-        let r: Recording = serde_json::from_slice(&text)
-            .with_context(|| format!("parsing {} (format {FORMAT})", path.display()))?;
+        let stale = |format: &str| {
+            anyhow::anyhow!(
+                "{}: format {format}, expected {FORMAT}; rerun `solver-bench record`",
+                path.display()
+            )
+        };
+        let r: Recording = match serde_json::from_slice(&text) {
+            Ok(r) => r,
+            Err(e) => {
+                #[derive(Deserialize)]
+                struct Format {
+                    format: String,
+                }
+                return Err(match serde_json::from_slice::<Format>(&text) {
+                    Ok(f) if f.format != FORMAT => stale(&f.format),
+                    _ => anyhow::Error::new(e)
+                        .context(format!("parsing {} (format {FORMAT})", path.display())),
+                });
+            }
+        };
+        if r.format != FORMAT {
+            return Err(stale(&r.format));
+        }
+        let (n, m) = (r.n, r.task_dim);
         anyhow::ensure!(
-            r.format == FORMAT,
-            "{}: format {} is not {FORMAT}; rerun `solver-bench record`",
+            (r.problem.n(), r.problem.task_dim()) == (n, m),
+            "{}: the problem is for {} joints and a task of dimension {}, the recording for {n} and {m}",
             path.display(),
-            r.format
+            r.problem.n(),
+            r.problem.task_dim()
         );
+        if let Some(c) = r.qp_cycles.iter().find(|c| !c.input.has_shape(n, m)) {
+            anyhow::bail!(
+                "{}: the QP input of cycle {} is not of {n} joints and a task of dimension {m}",
+                path.display(),
+                c.k
+            );
+        }
         Ok(r)
     }
 }
@@ -582,51 +412,105 @@ pub fn problem_names() -> Vec<&'static str> {
 mod tests {
     use super::*;
 
-    #[test]
-    fn extended_numbers_round_trip() {
-        let v = vec![
-            Ext(1.5),
-            Ext(f64::INFINITY),
-            Ext(f64::NEG_INFINITY),
-            Ext(-0.1),
-        ];
-        let text = serde_json::to_string(&v).unwrap();
-        assert_eq!(text, r#"[1.5,"inf","-inf",-0.1]"#);
-        let back: Vec<Ext> = serde_json::from_str(&text).unwrap();
-        assert_eq!(back, v);
-        assert!(serde_json::from_str::<Ext>(r#""big""#).is_err());
+    fn recording(format: &str) -> Recording {
+        let mut input = tact_qp::CycleInput::new(3, 6);
+        input.q[1] = 1.0 / 3.0;
+        input.mass[(0, 2)] = 0.1;
+        let mut problem = tact_qp::QpProblem::new(3, 6);
+        problem.tau_max[1] = 12.345_678_901_234_567;
+        Recording {
+            format: format.to_string(),
+            run: RunInfo {
+                name: "test".into(),
+                task: "tray".into(),
+                scenario: "none".into(),
+                scenario_parameters: serde_json::Value::Null,
+                controller: "qp-strict".into(),
+                barrier: true,
+                demos: 7,
+                seed: 1,
+                mocap_seed: 0,
+                dt: 1e-3,
+                duration_s: 3.0,
+                qp_stride: 20,
+            },
+            n: 3,
+            task_dim: 6,
+            problem,
+            cycles: vec![Cycle {
+                k: 0,
+                time: 0.0,
+                q: input.q.clone(),
+                qd: input.qdot.clone(),
+                head: None,
+                tau: vec![0.5, f64::MIN_POSITIVE, -1.0],
+                active: Active::default(),
+            }],
+            qp_cycles: vec![QpCycle {
+                k: 0,
+                binding: false,
+                input,
+                torque_centre: vec![0.0; 3],
+                torque_half_width: vec![1.0; 3],
+                strict: Vec::new(),
+                weighted: Vec::new(),
+                strict_tau: vec![0.0; 3],
+                weighted_tau: vec![0.0; 3],
+            }],
+        }
     }
 
     #[test]
-    fn qp_input_and_head_round_trip_bit_for_bit() {
-        let mut inp = tact_qp::CycleInput::new(3, 6);
-        for i in 0..3 {
-            inp.q[i] = 0.1 * (i as f64 + 1.0) / 3.0;
-            inp.mass[(i, i)] = 1.0 / 7.0 + i as f64;
-            inp.task.jacobian[(5, i)] = std::f64::consts::PI * i as f64;
-        }
-        inp.barrier.enabled = true;
-        let rec = QpInput::from_input(&inp);
-        let back: QpInput = serde_json::from_str(&serde_json::to_string(&rec).unwrap()).unwrap();
+    fn recordings_round_trip_and_other_formats_are_named() {
+        let dir = std::env::temp_dir().join(format!("solver-bench-format-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("r.json");
+        let rec = recording(FORMAT);
+        rec.save(&path).unwrap();
+        let back = Recording::load(&path).unwrap();
         assert_eq!(back, rec);
-        let out = back.to_input();
-        assert_eq!(out.mass, inp.mass);
-        assert_eq!(out.task.jacobian, inp.task.jacobian);
-        assert!(out.barrier.enabled);
-        assert!(out.has_shape(3, 6));
+        assert_eq!(back.problem.tau_min[0], f64::NEG_INFINITY);
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(
+            text.contains(r#""tau_max":["inf",12.345678901234567,"inf"]"#),
+            "{text}"
+        );
+        assert!(text.contains(r#""mass":[[1.0,0.0,0.1],[0.0,1.0,0.0],[0.0,0.0,1.0]]"#));
 
-        let mut p = tact_qp::QpProblem::new(3, 6);
-        p.dt = 1.0 / 3.0 * 1e-2;
-        p.tau_max[1] = 12.345_678_901_234_567;
-        p.tau_rate_max[2] = 1e3 / 7.0;
-        p.posture.damping[0] = 0.1;
-        let rec = QpProblemRecord::from_problem(&p);
-        let text = serde_json::to_string(&rec).unwrap();
-        let back: QpProblemRecord = serde_json::from_str(&text).unwrap();
-        assert_eq!(back, rec);
-        assert_eq!(back.to_problem(6), p);
-        assert_eq!(back.to_problem(6).tau_min[0], f64::NEG_INFINITY);
+        // The previous format's QP input was flat: it does not parse, and the error says why.
+        let old = text
+            .replace(FORMAT, "tact-solver-bench/2")
+            .replace(r#""task":{"#, r#""task_flat":{"#);
+        std::fs::write(&path, old).unwrap();
+        let e = Recording::load(&path).unwrap_err().to_string();
+        assert!(
+            e.ends_with(
+                "format tact-solver-bench/2, expected tact-solver-bench/3; rerun `solver-bench record`"
+            ),
+            "{e}"
+        );
+        recording("tact-solver-bench/4").save(&path).unwrap();
+        let e = Recording::load(&path).unwrap_err().to_string();
+        assert!(e.contains("format tact-solver-bench/4, expected"), "{e}");
+        std::fs::write(&path, "{}").unwrap();
+        let e = format!("{:#}", Recording::load(&path).unwrap_err());
+        assert!(
+            e.contains("(format tact-solver-bench/3): missing field"),
+            "{e}"
+        );
+        let mut bad = recording(FORMAT);
+        bad.qp_cycles[0].input.q = DVector::zeros(2);
+        bad.save(&path).unwrap();
+        let e = Recording::load(&path).unwrap_err().to_string();
+        assert!(
+            e.contains("the QP input of cycle 0 is not of 3 joints"),
+            "{e}"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 
+    #[test]
+    fn heads_round_trip_bit_for_bit() {
         let pose = HeadPose::new(
             Vector3::new(0.3, -1.0 / 3.0, 1.7),
             UnitQuaternion::from_euler_angles(0.1, 0.2, 0.3),

@@ -17,9 +17,7 @@ use tact_sim::scenario::{EARLY, Gaze, PushDirection, Scenario};
 use tact_skill::Task;
 use tact_study::{Reference, run_on_path};
 
-use crate::format::{
-    Active, Cycle, FORMAT, Head, Qp, QpCycle, QpInput, QpProblemRecord, Recording, RunInfo,
-};
+use crate::format::{Active, Cycle, FORMAT, Head, Qp, QpCycle, Recording, RunInfo};
 
 /// A run to record.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -274,8 +272,8 @@ impl Controller for Recorder {
         self.cycles.push(Cycle {
             k: self.k,
             time: input.time,
-            q: input.q.to_vec(),
-            qd: input.qd.to_vec(),
+            q: DVector::from_column_slice(input.q),
+            qd: DVector::from_column_slice(input.qd),
             head: input.head.as_ref().map(Head::from_sample),
             tau: tau.clone(),
             active,
@@ -297,7 +295,7 @@ impl Controller for Recorder {
             self.qp_cycles.push(QpCycle {
                 k: self.k,
                 binding,
-                input: QpInput::from_input(&qin),
+                input: qin,
                 torque_centre: scaling.centre,
                 torque_half_width: scaling.half_width,
                 strict,
@@ -389,7 +387,7 @@ pub fn record_run(spec: &RunSpec, opts: &RecordOptions) -> anyhow::Result<(Recor
         },
         n: robot.dof_count(),
         task_dim: rec.inner.qp().task_dim(),
-        problem: QpProblemRecord::from_problem(rec.inner.qp().problem()),
+        problem: rec.inner.qp().problem().clone(),
         cycles: std::mem::take(&mut rec.cycles),
         qp_cycles: std::mem::take(&mut rec.qp_cycles),
     };
