@@ -10,6 +10,7 @@
 //! | [`prioritized`] | mode (b): the task and the repulsion as prioritised QPs over torques (tact-qp) |
 pub mod error;
 pub mod interface;
+pub mod observed;
 pub mod orientation;
 pub mod params;
 pub mod prioritized;
@@ -19,6 +20,7 @@ pub mod task;
 
 pub use error::ControlError;
 pub use interface::{Controller, CycleInput, InputFault, Telemetry};
+pub use observed::{CycleObserver, Observed};
 pub use params::ControllerParams;
 pub use prioritized::{Prioritized, PrioritizedParams, TaskWeight};
 pub use superposition::Superposition;

@@ -1,8 +1,11 @@
-//! A whole mode (a) control step allocates nothing.
+//! A whole mode (a) control step allocates nothing, nor does an [`Observed`] wrapper around it.
 use std::sync::Arc;
 
 use nalgebra::{UnitQuaternion, Vector3};
-use tact_control::{Controller, ControllerParams, CycleInput, HeadPose, HeadSample, Superposition};
+use tact_control::{
+    Controller, ControllerParams, CycleInput, CycleObserver, HeadPose, HeadSample, Observed,
+    Superposition,
+};
 use tact_skill::{LearnParams, Task, learn, synthetic};
 
 #[global_allocator]
@@ -48,6 +51,27 @@ fn a_control_step_does_not_allocate() {
     let made = tact_alloc_count::allocations() - before;
     assert!(checksum.is_finite());
     assert_eq!(made, 0, "{made} allocations in 3000 control steps");
+
+    /// Sums the first joint's torque.
+    struct Sum(f64);
+    impl CycleObserver<Superposition> for Sum {
+        fn after(&mut self, c: &Superposition, _input: &CycleInput<'_>) {
+            self.0 += c.torques()[0];
+        }
+    }
+    let mut observed = Observed::new(controller, Sum(0.0));
+    let before = tact_alloc_count::allocations();
+    for k in 3000..3300 {
+        observed.step(&CycleInput {
+            time: k as f64 * 1e-3,
+            q: &q,
+            qd: &qd,
+            head: None,
+        });
+    }
+    let made = tact_alloc_count::allocations() - before;
+    assert!(observed.observer().0.is_finite());
+    assert_eq!(made, 0, "{made} allocations in 300 observed control steps");
     let before = tact_alloc_count::allocations();
     let v: Vec<u8> = std::hint::black_box(Vec::with_capacity(8));
     assert!(
