@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use tact_control::prioritized::PrioritizedParams;
-use tact_control::{Controller, CycleInput, HeadSample, Prioritized, Telemetry};
+use tact_control::{Controller, CycleInput, CycleObserver, HeadSample, Observed, Prioritized};
 use tact_qp::{Outcome, Resolution};
 use tact_sim::controllers::task_params;
 use tact_sim::run::{RunSettings, TaskSetup};
@@ -33,37 +33,21 @@ struct Recorded {
     head: Option<HeadSample>,
 }
 
-/// A controller that records its inputs.
-struct Recorder {
-    inner: Prioritized,
-    log: Vec<Recorded>,
-}
+/// Records the inputs of the controller it observes.
+#[derive(Default)]
+struct Inputs(Vec<Recorded>);
 
-impl Controller for Recorder {
-    fn mode(&self) -> &'static str {
-        self.inner.mode()
-    }
-    fn step(&mut self, input: &CycleInput<'_>) -> &[f64] {
-        self.log.push(Recorded {
+impl<C: Controller> CycleObserver<C> for Inputs {
+    fn after(&mut self, _controller: &C, input: &CycleInput<'_>) {
+        self.0.push(Recorded {
             time: input.time,
             q: input.q.to_vec(),
             qd: input.qd.to_vec(),
             head: input.head,
         });
-        self.inner.step(input)
-    }
-    fn torques(&self) -> &[f64] {
-        self.inner.torques()
-    }
-    fn telemetry(&self) -> &Telemetry {
-        self.inner.telemetry()
-    }
-    fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, f64)) {
-        self.inner.visit_mode_fields(visit)
     }
     fn reset(&mut self) {
-        self.inner.reset();
-        self.log.clear();
+        self.0.clear();
     }
 }
 
@@ -91,16 +75,13 @@ fn record(setup: &TaskSetup, scenario: Scenario) -> Vec<Recorded> {
     let scene = tact::study::paired::scene(setup).unwrap();
     let settings = RunSettings::default();
     let base = Reference::run(&scene, setup, &mut none, &settings).unwrap();
-    let mut rec = Recorder {
-        inner: make(),
-        log: Vec::new(),
-    };
+    let mut rec = Observed::new(make(), Inputs::default());
     let r = base
         .disturbed(&scene, setup, &mut rec, &scenario.into(), &settings)
         .unwrap()
         .run;
     assert_eq!(r.metrics.fallbacks, 0);
-    rec.log
+    rec.into_parts().1.0
 }
 
 struct Run {

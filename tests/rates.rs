@@ -19,8 +19,8 @@
 use std::sync::Arc;
 
 use tact::control::{
-    Controller, ControllerParams, CycleInput, Prioritized, PrioritizedParams, Superposition,
-    Telemetry,
+    Controller, ControllerParams, CycleInput, CycleObserver, Observed, Prioritized,
+    PrioritizedParams, Superposition,
 };
 use tact::robot::RobotModel;
 use tact::sim::controllers::{ControllerKind, ControllerOptions, build_controller, task_params};
@@ -59,9 +59,8 @@ struct Excess {
     rate_used: f64,
 }
 
-/// A controller that measures [`Excess`] while it runs.
+/// Measures [`Excess`] while the controller it observes runs.
 struct Watch {
-    inner: Box<dyn Controller + Send>,
     robot: Arc<RobotModel>,
     dt: f64,
     prev: Option<Vec<f64>>,
@@ -69,9 +68,8 @@ struct Watch {
 }
 
 impl Watch {
-    fn new(inner: Box<dyn Controller + Send>, setup: &TaskSetup) -> Self {
+    fn new(setup: &TaskSetup) -> Self {
         Self {
-            inner,
             robot: Arc::clone(&setup.robot),
             dt: setup.scene.timestep,
             prev: None,
@@ -86,13 +84,9 @@ impl Watch {
     }
 }
 
-impl Controller for Watch {
-    fn mode(&self) -> &'static str {
-        self.inner.mode()
-    }
-
-    fn step(&mut self, input: &CycleInput<'_>) -> &[f64] {
-        let tau = self.inner.step(input).to_vec();
+impl<C: Controller> CycleObserver<C> for Watch {
+    fn after(&mut self, controller: &C, input: &CycleInput<'_>) {
+        let tau = controller.torques().to_vec();
         let e = &mut self.excess;
         for (i, l) in self.robot.limits().iter().enumerate() {
             e.torque = e.torque.max(tau[i].abs() - l.effort);
@@ -110,23 +104,9 @@ impl Controller for Watch {
             }
         }
         self.prev = Some(tau);
-        self.inner.torques()
-    }
-
-    fn torques(&self) -> &[f64] {
-        self.inner.torques()
-    }
-
-    fn telemetry(&self) -> &Telemetry {
-        self.inner.telemetry()
-    }
-
-    fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, f64)) {
-        self.inner.visit_mode_fields(visit)
     }
 
     fn reset(&mut self) {
-        self.inner.reset();
         self.prev = None;
     }
 }
@@ -140,7 +120,7 @@ fn run_watched(
     reference: Option<&RunResult>,
 ) -> (RunResult, Excess) {
     let inner = build_controller(kind, setup, &ControllerOptions::default()).unwrap();
-    let mut c = Watch::new(inner, setup);
+    let mut c = Observed::new(inner, Watch::new(setup));
     let scene = tact::study::paired::scene(setup).unwrap();
     let path = reference.map_or(&[][..], |r| r.tool_path.as_slice());
     let r = run_on_path(
@@ -154,7 +134,7 @@ fn run_watched(
     .unwrap()
     .run;
     assert_eq!(r.metrics.fallbacks, 0, "{}: {:?}", kind.name(), disturbance);
-    (r, c.excess)
+    (r, c.observer().excess)
 }
 
 fn run_scenario(

@@ -7,7 +7,7 @@ use std::time::Instant;
 use anyhow::Context;
 use nalgebra::{DMatrix, DVector};
 use tact_control::{
-    Controller, CycleInput, Prioritized, PrioritizedParams, Superposition, Telemetry,
+    Controller, CycleInput, CycleObserver, Observed, Prioritized, PrioritizedParams, Superposition,
 };
 use tact_qp::{QpController, Resolution};
 use tact_robot::RobotModel;
@@ -206,9 +206,8 @@ pub fn activity(
     a
 }
 
-/// Wraps the closed-loop mode (b) controller and records each cycle.
+/// Records each cycle of the closed-loop mode (b) controller it observes.
 struct Recorder {
-    inner: Prioritized,
     strict_off: QpController,
     weighted_off: QpController,
     /// Same settings as the closed loop (fast paths on): checks that the QP input is recorded as
@@ -216,20 +215,22 @@ struct Recorder {
     check: QpController,
     stride: usize,
     k: usize,
+    /// The QP input's τ_prev when the cycle starts.
+    tau_prev: DVector<f64>,
     cycles: Vec<Cycle>,
     qp_cycles: Vec<QpCycle>,
     replay_max_dtau: f64,
 }
 
 impl Recorder {
-    fn new(inner: Prioritized, stride: usize) -> Self {
+    fn new(of: &Prioritized, stride: usize) -> Self {
         Self {
-            strict_off: shadow(&inner, Resolution::Strict, false),
-            weighted_off: shadow(&inner, Resolution::Weighted, false),
-            check: shadow(&inner, Resolution::Strict, true),
-            inner,
+            strict_off: shadow(of, Resolution::Strict, false),
+            weighted_off: shadow(of, Resolution::Weighted, false),
+            check: shadow(of, Resolution::Strict, true),
             stride: stride.max(1),
             k: 0,
+            tau_prev: of.qp_input().tau_prev.clone(),
             cycles: Vec::new(),
             qp_cycles: Vec::new(),
             replay_max_dtau: 0.0,
@@ -244,21 +245,20 @@ fn exports(c: &QpController) -> Vec<Qp> {
         .collect()
 }
 
-impl Controller for Recorder {
-    fn mode(&self) -> &'static str {
-        self.inner.mode()
-    }
-
-    fn step(&mut self, input: &CycleInput<'_>) -> &[f64] {
+impl CycleObserver<Prioritized> for Recorder {
+    fn before(&mut self, inner: &Prioritized, _input: &CycleInput<'_>) {
         // The QP input's τ_prev is the last command when the cycle starts (mode (a)'s torque of
         // the cycle in the first one); the controller overwrites it with the new command.
-        let tau_prev = self.inner.qp_input().tau_prev.clone();
-        let tau = self.inner.step(input).to_vec();
-        let mut qin = self.inner.qp_input().clone();
+        self.tau_prev = inner.qp_input().tau_prev.clone();
+    }
+
+    fn after(&mut self, inner: &Prioritized, input: &CycleInput<'_>) {
+        let tau = inner.torques().to_vec();
+        let mut qin = inner.qp_input().clone();
         qin.tau_prev = if self.k == 0 {
             qin.tau_fallback.clone()
         } else {
-            tau_prev
+            self.tau_prev.clone()
         };
         let check = self.check.solve(&qin).clone();
         let dtau = check
@@ -267,7 +267,7 @@ impl Controller for Recorder {
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max);
         self.replay_max_dtau = self.replay_max_dtau.max(dtau);
-        let qp = self.inner.qp();
+        let qp = inner.qp();
         let active = activity(qp.problem(), &qin, &tau, qp.telemetry());
         self.cycles.push(Cycle {
             k: self.k,
@@ -305,23 +305,9 @@ impl Controller for Recorder {
             });
         }
         self.k += 1;
-        self.inner.torques()
-    }
-
-    fn torques(&self) -> &[f64] {
-        self.inner.torques()
-    }
-
-    fn telemetry(&self) -> &Telemetry {
-        self.inner.telemetry()
-    }
-
-    fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, f64)) {
-        self.inner.visit_mode_fields(visit)
     }
 
     fn reset(&mut self) {
-        self.inner.reset();
         self.k = 0;
         self.cycles.clear();
         self.qp_cycles.clear();
@@ -363,12 +349,19 @@ pub fn record_run(spec: &RunSpec, opts: &RecordOptions) -> anyhow::Result<(Recor
         None
     };
     let path: &[nalgebra::Vector3<f64>] = reference.as_ref().map_or(&[], |r| r.path());
-    let mut rec = Recorder::new(
-        prioritized(&setup, Resolution::Strict, spec.barrier)?,
-        opts.qp_stride,
-    );
-    run_on_path(&scene, &setup, &mut rec, path, &scenario.into(), &settings)
-        .with_context(|| format!("the {} run", spec.name))?;
+    let inner = prioritized(&setup, Resolution::Strict, spec.barrier)?;
+    let recorder = Recorder::new(&inner, opts.qp_stride);
+    let mut observed = Observed::new(inner, recorder);
+    run_on_path(
+        &scene,
+        &setup,
+        &mut observed,
+        path,
+        &scenario.into(),
+        &settings,
+    )
+    .with_context(|| format!("the {} run", spec.name))?;
+    let (inner, rec) = observed.into_parts();
     let recording = Recording {
         format: FORMAT.to_string(),
         run: RunInfo {
@@ -386,10 +379,10 @@ pub fn record_run(spec: &RunSpec, opts: &RecordOptions) -> anyhow::Result<(Recor
             qp_stride: rec.stride,
         },
         n: robot.dof_count(),
-        task_dim: rec.inner.qp().task_dim(),
-        problem: rec.inner.qp().problem().clone(),
-        cycles: std::mem::take(&mut rec.cycles),
-        qp_cycles: std::mem::take(&mut rec.qp_cycles),
+        task_dim: inner.qp().task_dim(),
+        problem: inner.qp().problem().clone(),
+        cycles: rec.cycles,
+        qp_cycles: rec.qp_cycles,
     };
     Ok((recording, rec.replay_max_dtau))
 }
