@@ -11,6 +11,7 @@
 //!   absent limits are ±∞, which JSON has no number for (serde_json writes them as `null`, which
 //!   does not read back).
 //!
+//! Reading needs a self-describing format (JSON, for one), since a number may be a string.
 //! Finite numbers are written as the serializer writes an `f64`; serde_json's shortest form reads
 //! back to the same `f64` (with its `float_roundtrip` feature, bit for bit). nalgebra's own
 //! `serde-serialize` feature is not used: it writes a matrix as `[[column-major entries], nrows,
@@ -137,7 +138,7 @@ impl<'de> serde::Deserialize<'de> for Numbers {
     }
 }
 
-/// Row `1` of matrix `0`, as a sequence of numbers.
+/// Row `.1` of the matrix `.0`, as a sequence of numbers.
 struct Row<'a>(&'a DMatrix<f64>, usize);
 
 impl Serialize for Row<'_> {
@@ -215,18 +216,18 @@ mod tests {
         for i in 0..3 {
             inp.q[i] = 0.1 * (i as f64 + 1.0) / 3.0;
             inp.mass[(i, i)] = 1.0 / 7.0 + i as f64;
-            inp.mass[(0, i)] = 1e-300 * i as f64;
+            inp.mass[(0, i)] += 1e-300 * i as f64;
             inp.task.jacobian[(5, i)] = std::f64::consts::PI * i as f64;
         }
         inp.task.weight[(2, 4)] = -1.0 / 3.0;
         inp.safety.activity = 0.7;
         inp.barrier.enabled = true;
         inp.barrier.distance = f64::INFINITY;
-        let text = serde_json::to_string(&inp).unwrap();
-        let back: CycleInput = serde_json::from_str(&text).unwrap();
+        let input_text = serde_json::to_string(&inp).unwrap();
+        let back: CycleInput = serde_json::from_str(&input_text).unwrap();
         assert_eq!(back, inp);
         assert!(back.has_shape(3, 6));
-        assert!(text.contains(r#""distance":"inf""#), "{text}");
+        assert!(input_text.contains(r#""distance":"inf""#), "{input_text}");
 
         let mut p = QpProblem::new(3, 6);
         p.dt = 1.0 / 3.0 * 1e-2;
@@ -251,22 +252,15 @@ mod tests {
             Some(BuildError::BadProblem("tau_min"))
         );
         // A ragged matrix or a word is an error that says so.
-        let t = serde_json::to_string(&inp)
-            .unwrap()
-            .replacen("\"mass\":[[", "\"mass\":[[0.0,", 1);
-        let e = serde_json::from_str::<CycleInput>(&t).unwrap_err();
+        fn error<T: serde::de::DeserializeOwned + std::fmt::Debug>(text: &str) -> String {
+            serde_json::from_str::<T>(text).unwrap_err().to_string()
+        }
+        let ragged = input_text.replacen(r#""mass":[["#, r#""mass":[[0.0,"#, 1);
+        let e = error::<CycleInput>(&ragged);
+        assert!(e.contains("matrix row 1 has 3 entries, row 0 has 4"), "{e}");
+        let e = error::<QpProblem>(&text.replacen(r#""-inf""#, r#""big""#, 1));
         assert!(
-            e.to_string()
-                .contains("matrix row 1 has 3 entries, row 0 has 4"),
-            "{e}"
-        );
-        let t = serde_json::to_string(&p)
-            .unwrap()
-            .replacen("\"-inf\"", "\"big\"", 1);
-        let e = serde_json::from_str::<QpProblem>(&t).unwrap_err();
-        assert!(
-            e.to_string()
-                .contains(r#"expected a number, "inf", "-inf" or "nan""#),
+            e.contains(r#"expected a number, "inf", "-inf" or "nan""#),
             "{e}"
         );
     }
