@@ -140,3 +140,31 @@ pub trait Controller {
     /// Back to the state before the first cycle (phase clock at 0, no head seen).
     fn reset(&mut self);
 }
+
+/// A boxed controller is a controller (so that `Observed<Box<dyn Controller + Send>, O>`, e.g. of
+/// what tact-sim's `build_controller` returns, is one).
+impl<C: Controller + ?Sized> Controller for Box<C> {
+    fn mode(&self) -> &'static str {
+        (**self).mode()
+    }
+
+    fn step(&mut self, input: &CycleInput<'_>) -> &[f64] {
+        (**self).step(input)
+    }
+
+    fn torques(&self) -> &[f64] {
+        (**self).torques()
+    }
+
+    fn telemetry(&self) -> &Telemetry {
+        (**self).telemetry()
+    }
+
+    fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, f64)) {
+        (**self).visit_mode_fields(visit)
+    }
+
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+}

@@ -3,13 +3,16 @@
 //! | module | concept |
 //! | --- | --- |
 //! | [`interface`] | [`Controller`], [`CycleInput`], [`Telemetry`]: what every mode implements |
+//! | [`observed`] | [`Observed`]: a controller with a per-cycle observer (recording, checks) |
 //! | [`params`] | [`ControllerParams`]: m_T, κ^V, orientation gains, margin, risk settings |
 //! | [`task`] | [`TaskSpace`]: tool state, head → x_O → r, f_O, α, phase time, x̂̈ of eq. (1), F_T |
 //! | [`orientation`] | M_T, the orientation PD toward the demonstrated orientation |
 //! | [`superposition`] | mode (a): τ = h + J_Tᵀ F_T + J_Oᵀ F_O through RNEA with external wrenches |
 //! | [`prioritized`] | mode (b): the task and the repulsion as prioritised QPs over torques (tact-qp) |
+//! | [`sizing`] | m_T, f_max and the stiffness range from the robot's operational inertia |
 pub mod error;
 pub mod interface;
+pub mod observed;
 pub mod orientation;
 pub mod params;
 pub mod prioritized;
@@ -19,6 +22,7 @@ pub mod task;
 
 pub use error::ControlError;
 pub use interface::{Controller, CycleInput, CycleOutcome, InputFault, Telemetry};
+pub use observed::{CycleObserver, Observed};
 pub use params::ControllerParams;
 pub use prioritized::{Prioritized, PrioritizedParams, TaskWeight};
 pub use superposition::Superposition;
