@@ -9,7 +9,8 @@
 //! | [`scene`] | table, task object, the user's head (mocap), torque motors |
 //! | [`mocap`] | head poses at 30 Hz with latency, jitter and dropouts |
 //! | [`scenario`] | `none`, `intrude` and its presets, `walk-through`, `push`, `tracking-dropout` |
-//! | [`run`] | the closed loop, its control rate |
+//! | [`setup`] | a task placed on a robot: the skill, the IK start, the scene, the control rate |
+//! | [`run`] | the closed loop |
 //! | [`metrics`] | `metrics.json` |
 //! | [`hold`] | gravity compensation alone, the first check |
 //!
@@ -23,6 +24,7 @@ pub mod robot;
 pub mod run;
 pub mod scenario;
 pub mod scene;
+pub mod setup;
 
 pub use hold::{HoldReport, hold_pose};
 pub use mujoco_rs;
