@@ -35,24 +35,38 @@ impl TaskName {
     }
 }
 
-/// A control mode.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, ValueEnum)]
-pub enum ControllerName {
-    /// Mode (a): the paper's force superposition through inverse dynamics.
+/// A controller by name; the `+barrier` variants are mode (b) with the distance barrier on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ControllerArg {
+    /// Mode (a): force superposition.
     Superposition,
-    /// Mode (b): prioritised torque QPs, strict priorities.
+    /// Mode (b), strict priorities.
     QpStrict,
-    /// Mode (b): prioritised torque QPs, weighted priorities.
+    /// Mode (b), weighted priorities.
     QpWeighted,
+    /// Mode (b), strict priorities, with the barrier d ≥ d_min.
+    #[value(name = "qp-strict+barrier")]
+    QpStrictBarrier,
+    /// Mode (b), weighted priorities, with the barrier d ≥ d_min.
+    #[value(name = "qp-weighted+barrier")]
+    QpWeightedBarrier,
 }
 
-impl ControllerName {
-    pub fn kind(self) -> ControllerKind {
-        match self {
-            ControllerName::Superposition => ControllerKind::Superposition,
-            ControllerName::QpStrict => ControllerKind::QpStrict,
-            ControllerName::QpWeighted => ControllerKind::QpWeighted,
-        }
+impl ControllerArg {
+    /// The controller; `barrier` turns the barrier on for mode (b).
+    pub fn controller(self, barrier: bool) -> StudyController {
+        let (kind, own) = match self {
+            ControllerArg::Superposition => (ControllerKind::Superposition, false),
+            ControllerArg::QpStrict => (ControllerKind::QpStrict, false),
+            ControllerArg::QpWeighted => (ControllerKind::QpWeighted, false),
+            ControllerArg::QpStrictBarrier => (ControllerKind::QpStrict, true),
+            ControllerArg::QpWeightedBarrier => (ControllerKind::QpWeighted, true),
+        };
+        let options = ControllerOptions {
+            barrier: own || barrier,
+            ..ControllerOptions::default()
+        };
+        StudyController::builtin(kind, options)
     }
 }
 
@@ -85,7 +99,7 @@ pub struct SimulateArgs {
     pub task: TaskName,
     /// The control mode.
     #[arg(long, value_enum)]
-    pub controller: ControllerName,
+    pub controller: ControllerArg,
     /// The scenario: a preset, whose values the scenario flags override.
     #[arg(long, value_parser = PossibleValuesParser::new(scenarios::names()))]
     pub scenario: String,
@@ -129,10 +143,13 @@ pub fn robot_spec(urdf: Option<&Path>) -> anyhow::Result<RobotSpec> {
 /// `tact simulate`.
 pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let scenario = scenarios::resolve(&args.scenario, &args.flags)?;
-    let kind = args.controller.kind();
-    if args.barrier && kind == ControllerKind::Superposition {
+    if args.barrier && args.controller == ControllerArg::Superposition {
         bail!("--barrier applies to the mode (b) controllers only: qp-strict, qp-weighted");
     }
+    let controller = args.controller.controller(args.barrier);
+    let (kind, options) = controller
+        .builtin_kind()
+        .context("the command line's controllers are tact's own")?;
     let robot = robot_spec(args.robot.as_deref())?;
     let setup = tact::study::study::task_setup(
         &robot,
@@ -151,13 +168,6 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         seed: args.seed,
         ..RunSettings::default()
     };
-    let controller = StudyController::builtin(
-        kind,
-        ControllerOptions {
-            barrier: args.barrier,
-            ..ControllerOptions::default()
-        },
-    );
     let mut c = controller.build(&setup)?;
     let pair = run_paired(
         &scene,
@@ -174,7 +184,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             dofs: setup.robot.dof_count(),
             task: args.task.task().name(),
             controller: kind.name(),
-            barrier: args.barrier,
+            barrier: options.barrier,
             scenario_label: &args.scenario,
             scenario,
             seed: args.seed,

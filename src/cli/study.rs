@@ -9,51 +9,13 @@ use std::time::Instant;
 use anyhow::bail;
 use clap::builder::PossibleValuesParser;
 use clap::{Args, Subcommand, ValueEnum};
-use tact::sim::controllers::{ControllerKind, ControllerOptions};
 use tact::sim::mocap::MocapSettings;
 use tact::sim::run::DEFAULT_RATE;
 use tact::study::folder::{merge, write_study};
 use tact::study::parallel::default_threads;
-use tact::study::{
-    NamedScenario, Shard, Study, StudyController, StudySpec, TerminalBar, scenarios,
-};
+use tact::study::{NamedScenario, Shard, Study, StudySpec, TerminalBar, scenarios};
 
-use crate::cli::simulate::{TaskName, parse_latency, parse_rate, robot_spec};
-
-/// A controller of a study; the `+barrier` variants are mode (b) with the distance barrier on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum ControllerArg {
-    /// Mode (a): force superposition.
-    Superposition,
-    /// Mode (b), strict priorities.
-    QpStrict,
-    /// Mode (b), weighted priorities.
-    QpWeighted,
-    /// Mode (b), strict priorities, with the barrier d ≥ d_min.
-    #[value(name = "qp-strict+barrier")]
-    QpStrictBarrier,
-    /// Mode (b), weighted priorities, with the barrier d ≥ d_min.
-    #[value(name = "qp-weighted+barrier")]
-    QpWeightedBarrier,
-}
-
-impl ControllerArg {
-    /// The study's controller; `barrier` turns the barrier on for mode (b).
-    fn controller(self, barrier: bool) -> StudyController {
-        let (kind, own) = match self {
-            ControllerArg::Superposition => (ControllerKind::Superposition, false),
-            ControllerArg::QpStrict => (ControllerKind::QpStrict, false),
-            ControllerArg::QpWeighted => (ControllerKind::QpWeighted, false),
-            ControllerArg::QpStrictBarrier => (ControllerKind::QpStrict, true),
-            ControllerArg::QpWeightedBarrier => (ControllerKind::QpWeighted, true),
-        };
-        let options = ControllerOptions {
-            barrier: own || barrier,
-            ..ControllerOptions::default()
-        };
-        StudyController::builtin(kind, options)
-    }
-}
+use crate::cli::simulate::{ControllerArg, TaskName, parse_latency, parse_rate, robot_spec};
 
 fn parse_force(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
