@@ -149,8 +149,31 @@ fn the_barrier_keeps_the_head_beyond_d_min() {
             guarded.metrics.min_head_distance_m - margin,
             free.metrics.min_head_distance_m - margin,
         );
+        let (gm, fm) = (&guarded.metrics, &free.metrics);
         println!(
-            "{task:?} head crossing the path: closest approach {g:.3} m with the barrier, {f:.3} m without"
+            "{task:?} head crossing the path: closest approach {g:.3} m with the barrier, {f:.3} m without; \
+             robot approaching at {:.3} and {:.3} m/s there; {} and {} cycles inside d_min; {} and {} cycles \
+             of contact while approaching",
+            gm.approach_speed_at_closest_m_per_s,
+            fm.approach_speed_at_closest_m_per_s,
+            gm.cycles_inside_protective_distance,
+            fm.cycles_inside_protective_distance,
+            gm.contact_while_approaching,
+            fm.contact_while_approaching
+        );
+        // The barrier never lets the robot run into the head.
+        assert_eq!(gm.contact_while_approaching, 0, "{task:?}");
+        // Inside d_min means within d_min + margin of the head's centre: the count agrees with the
+        // closest approach.
+        assert_eq!(
+            gm.cycles_inside_protective_distance > 0,
+            g < 0.15,
+            "{task:?}"
+        );
+        assert_eq!(
+            fm.cycles_inside_protective_distance > 0,
+            f < 0.15,
+            "{task:?}"
         );
         assert!(
             g > f + 0.03,

@@ -38,11 +38,40 @@ pub struct Metrics {
     pub saturated_steps: u64,
     /// Largest joint limit violation \[rad\] (0 when the limits held).
     pub joint_limit_violation_rad: f64,
+    /// The speed at which the robot's point nearest the true head moved toward it at the closest
+    /// approach \[m/s\] (negative: away; 0 when no head came near).
+    pub approach_speed_at_closest_m_per_s: f64,
+    /// Cycles with the true head's centre nearer the bare geometry than the protective distance
+    /// (`RunSettings::protective_distance`: d_min plus the collision margin).
+    pub cycles_inside_protective_distance: u64,
+    /// Cycles in contact with the true head (its sphere touching or inside the bare geometry: the centre
+    /// within the head's radius) while the robot's nearest point moved toward it faster than 1 cm/s.
+    pub contact_while_approaching: u64,
     /// Controller cycle time.
     pub cycle_us: CycleTimes,
     /// Steps simulated.
     pub steps: usize,
 }
+
+/// The true head against the robot in one cycle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeadApproach {
+    /// From the head's centre to the bare geometry \[m\] (0 inside).
+    pub distance: f64,
+    /// The velocity of the robot's nearest material point toward the head \[m/s\].
+    pub speed_toward: f64,
+}
+
+impl HeadApproach {
+    /// No head near.
+    pub const FAR: Self = Self {
+        distance: f64::INFINITY,
+        speed_toward: 0.0,
+    };
+}
+
+/// The approach speed above which contact counts as the robot approaching \[m/s\] (1 cm/s).
+pub const APPROACHING: f64 = 0.01;
 
 /// Accumulates [`Metrics`] step by step.
 #[derive(Debug)]
@@ -58,6 +87,11 @@ pub struct MetricsRecorder {
     limit_violation: f64,
     cycle_us: Vec<f64>,
     last_tool: Vector3<f64>,
+    protective_distance: f64,
+    head_radius: f64,
+    speed_at_closest: f64,
+    inside_protective: u64,
+    contact_approaching: u64,
 }
 
 impl MetricsRecorder {
@@ -79,7 +113,24 @@ impl MetricsRecorder {
             limit_violation: 0.0,
             cycle_us: Vec::with_capacity(steps),
             last_tool: Vector3::zeros(),
+            protective_distance: 0.17,
+            head_radius: 0.1,
+            speed_at_closest: 0.0,
+            inside_protective: 0,
+            contact_approaching: 0,
         }
+    }
+
+    /// With the protective distance of `cycles_inside_protective_distance` (on the head's centre) \[m\].
+    pub fn with_protective_distance(mut self, distance: f64) -> Self {
+        self.protective_distance = distance;
+        self
+    }
+
+    /// With the radius of the head sphere, within which of the bare geometry its centre is in contact \[m\].
+    pub fn with_head_radius(mut self, radius: f64) -> Self {
+        self.head_radius = radius;
+        self
     }
 
     /// One step.
@@ -90,11 +141,20 @@ impl MetricsRecorder {
         dt: f64,
         tool: &Vector3<f64>,
         tau: &[f64],
-        head_distance: f64,
+        head: HeadApproach,
         telemetry: &Telemetry,
         cycle_us: f64,
     ) {
-        self.min_distance = self.min_distance.min(head_distance);
+        if head.distance < self.min_distance {
+            self.min_distance = head.distance;
+            self.speed_at_closest = head.speed_toward;
+        }
+        if head.distance < self.protective_distance {
+            self.inside_protective += 1;
+        }
+        if head.distance <= self.head_radius && head.speed_toward > APPROACHING {
+            self.contact_approaching += 1;
+        }
         self.peak_torque = tau.iter().fold(self.peak_torque, |m, v| m.max(v.abs()));
         self.risk_integral += telemetry.risk * dt;
         self.min_phase_rate = self.min_phase_rate.min(telemetry.phase_rate);
@@ -146,6 +206,13 @@ impl MetricsRecorder {
             fallbacks: 0,
             saturated_steps: self.saturated_steps,
             joint_limit_violation_rad: self.limit_violation.max(0.0),
+            approach_speed_at_closest_m_per_s: if self.speed_at_closest.is_finite() {
+                self.speed_at_closest
+            } else {
+                0.0
+            },
+            cycles_inside_protective_distance: self.inside_protective,
+            contact_while_approaching: self.contact_approaching,
             cycle_us: CycleTimes {
                 p50: pct(0.5),
                 p99: pct(0.99),

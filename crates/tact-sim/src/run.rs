@@ -5,9 +5,10 @@ use std::time::Instant;
 use nalgebra::{Point3, Vector3};
 use tact_control::{Controller, CycleInput, CycleOutcome};
 use tact_robot::collision::closest_point;
+use tact_robot::jacobian::point_velocity;
 use tact_robot::{RobotData, kinematics};
 
-use crate::metrics::{Metrics, MetricsRecorder};
+use crate::metrics::{HeadApproach, Metrics, MetricsRecorder};
 use crate::mocap::{MocapSettings, MotionCapture};
 use crate::robot::SimError;
 use crate::scenario::ScenarioPlan;
@@ -27,6 +28,10 @@ pub struct RunSettings {
     pub max_time_factor: f64,
     /// Whether to keep the per-step log. Default true.
     pub keep_log: bool,
+    /// The distance from the true head's centre to the bare geometry under which a cycle counts as
+    /// inside the protective distance (`cycles_inside_protective_distance`) \[m\]. Default 0.17: mode
+    /// (b)'s d_min = 0.15 m on the geometry inflated by the controllers' 0.02 m collision margin.
+    pub protective_distance: f64,
 }
 
 impl Default for RunSettings {
@@ -37,6 +42,7 @@ impl Default for RunSettings {
             settle_time: 0.5,
             max_time_factor: 4.0,
             keep_log: true,
+            protective_distance: 0.17,
         }
     }
 }
@@ -172,7 +178,9 @@ pub fn run_in_scene(
     let phase_duration = setup.skill.phase_duration();
     let max_steps =
         ((settings.max_time_factor * duration + settings.settle_time) / dt).ceil() as usize;
-    let mut recorder = MetricsRecorder::new(robot, max_steps, reference_path.map(<[_]>::to_vec));
+    let mut recorder = MetricsRecorder::new(robot, max_steps, reference_path.map(<[_]>::to_vec))
+        .with_protective_distance(settings.protective_distance)
+        .with_head_radius(setup.scene.head_radius);
     let mut mode_fields = Vec::new();
     controller.visit_mode_fields(&mut |name, _| mode_fields.push(name));
     let mut log = Vec::with_capacity(if settings.keep_log { max_steps } else { 0 });
@@ -210,12 +218,19 @@ pub fn run_in_scene(
         let xfrc = &mut data.xfrc_applied_mut()[scene.tool_body];
         *xfrc = [push.x, push.y, push.z, 0.0, 0.0, 0.0];
 
-        kinematics::forward_kinematics(robot, &mut kin, &q);
+        kinematics::forward_velocities(robot, &mut kin, &q, &qd);
         let tool = kin.point_in_world(setup.tool_link, &tool_point).coords;
-        let true_distance = closest_point(robot, &mut kin, &Point3::from(head.position), 0.0)
-            .map_or(f64::INFINITY, |c| c.distance);
+        // The true head against the bare geometry, and how fast the robot's nearest material point
+        // moves toward it (the closest point's direction points from the head into the robot).
+        let approach = closest_point(robot, &mut kin, &Point3::from(head.position), 0.0).map_or(
+            HeadApproach::FAR,
+            |c| HeadApproach {
+                distance: c.distance,
+                speed_toward: -point_velocity(&kin, c.link, &c.point_in_link).dot(&c.direction),
+            },
+        );
         let telemetry = *controller.telemetry();
-        recorder.record(t, dt, &tool, tau, true_distance, &telemetry, cycle_us);
+        recorder.record(t, dt, &tool, tau, approach, &telemetry, cycle_us);
         recorder.record_joints(&q);
         tool_path.push(tool);
         if settings.keep_log {

@@ -90,6 +90,20 @@ pub const METRICS: &[MetricDef] = &[
         get: |r| Some(r.joint_limit_violation_rad),
     },
     MetricDef {
+        key: "cycles_inside_protective_distance",
+        label: "cycles with the true head inside d_min",
+        short: "inside d_min",
+        unit: "cycles",
+        get: |r| Some(r.cycles_inside_protective_distance as f64),
+    },
+    MetricDef {
+        key: "contact_while_approaching",
+        label: "cycles in contact while the robot approached",
+        short: "contact approaching",
+        unit: "cycles",
+        get: |r| Some(r.contact_while_approaching as f64),
+    },
+    MetricDef {
         key: "cycle_us_p50",
         label: "controller cycle time, median",
         short: "cycle p50",
