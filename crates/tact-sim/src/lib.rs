@@ -16,6 +16,7 @@
 //!
 //! MuJoCo's native library comes from PyPI's `mujoco` wheel (`scripts/fetch-mujoco`), at exactly the
 //! version that mujoco-rs binds.
+pub mod agreement;
 pub mod controllers;
 pub mod hold;
 pub mod metrics;
