@@ -1,13 +1,19 @@
 # The two commands of the README: `make demo` runs the main job, `make test` runs every test.
 CARGO ?= cargo
 
-.PHONY: demo test mujoco tools
+.PHONY: demo test python mujoco tools
 
 demo: mujoco
 	$(CARGO) run --release -p tact -- demo
 
+# The Rust tests, then the Python package built into .venv/ and its pytest suite (scripts/python-env).
 test: mujoco tools
 	$(CARGO) test --release --workspace
+	scripts/python-env
+
+# The Python package alone: build it into .venv/ and run its tests.
+python: mujoco
+	scripts/python-env
 
 mujoco:
 	scripts/fetch-mujoco

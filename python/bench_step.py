@@ -1,0 +1,109 @@
+"""The cost of ``ctrl.step`` from Python against the Rust cycle alone, in the same run.
+
+The inputs are the cycles of a tray run with a user beside the path (early-inattentive), recorded in
+the MuJoCo-Python loop of examples/mujoco_loop.py. Each controller replays them (reset first) in
+rounds that alternate: the Rust cycle alone (``tact._tact._testing.bench_cycle``: the same
+controller stepped in a Rust loop, each cycle timed with ``Instant``), ``ctrl.step`` returning a new
+array, and ``ctrl.step(..., out=buffer)``, each call timed with ``time.perf_counter_ns``. The
+overhead is the difference of the medians (and of the 99th percentiles); the timer's own cost,
+measured in the same way around nothing, is printed and included in the Python columns.
+
+    .venv/bin/python python/bench_step.py [--rounds 5]
+"""
+
+import argparse
+import importlib.util
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+import tact
+from tact._tact import _testing
+
+HERE = Path(__file__).resolve().parent
+
+
+def load_example():
+    spec = importlib.util.spec_from_file_location("mujoco_loop", HERE / "examples" / "mujoco_loop.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def record_inputs(loop, setup):
+    scene = loop.Scene(setup)
+    ctrl = tact.Superposition(setup.robot, setup.skill)
+    _, path = loop.run(setup, ctrl, scene, loop.undisturbed(setup))
+    plan = setup.plan("early-inattentive", path)
+    record = []
+    loop.run(setup, ctrl, scene, plan, reference_path=path, record=record)
+    t = np.array([r[0] for r in record])
+    q = np.array([r[1] for r in record])
+    qd = np.array([r[2] for r in record])
+    heads = [r[3] for r in record]
+    ht = np.array([h[0] if h else np.nan for h in heads])
+    hp = np.array([h[1] if h else np.zeros(3) for h in heads])
+    hq = np.array([h[2] if h else np.array([1.0, 0, 0, 0]) for h in heads])
+    return t, q, qd, heads, ht, hp, hq
+
+
+def python_steps(ctrl, t, q, qd, heads, out):
+    ctrl.reset()
+    ns = np.empty(len(t))
+    clock = time.perf_counter_ns
+    step = ctrl.step
+    for k in range(len(t)):
+        started = clock()
+        step(t[k], q[k], qd[k], heads[k], out)
+        ns[k] = clock() - started
+    return ns
+
+
+def timer_cost(count):
+    ns = np.empty(count)
+    clock = time.perf_counter_ns
+    for k in range(count):
+        started = clock()
+        ns[k] = clock() - started
+    return ns
+
+
+def stats(ns):
+    us = np.asarray(ns) / 1e3
+    return float(np.median(us)), float(np.percentile(us, 99))
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--rounds", type=int, default=5)
+    args = p.parse_args(argv)
+    loop = load_example()
+    setup = tact.task_setup("tray", seed=1)
+    t, q, qd, heads, ht, hp, hq = record_inputs(loop, setup)
+    print(f"{len(t)} recorded cycles of tray / early-inattentive; {args.rounds} alternating rounds each")
+    timer = stats(timer_cost(len(t) * args.rounds))
+    print(f"perf_counter_ns around nothing: median {timer[0]:.3f} µs, p99 {timer[1]:.3f} µs")
+    rows = []
+    for name, ctrl in loop.controllers(setup).items():
+        rust, new, into = [], [], []
+        buffer = np.empty(ctrl.dof)
+        for _ in range(args.rounds):
+            rust.append(_testing.bench_cycle(ctrl, t, q, qd, ht, hp, hq))
+            new.append(python_steps(ctrl, t, q, qd, heads, None))
+            into.append(python_steps(ctrl, t, q, qd, heads, buffer))
+        r, a, b = (stats(np.concatenate(x)) for x in (rust, new, into))
+        rows.append((name, r, a, b))
+    print()
+    print("| controller | Rust cycle alone p50 / p99 [µs] | ctrl.step p50 / p99 [µs] | ctrl.step(out=) p50 / p99 [µs] "
+          "| overhead p50 (new array / out=) [µs] | overhead p99 [µs] |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: |")
+    for name, r, a, b in rows:
+        print(f"| {name} | {r[0]:.2f} / {r[1]:.2f} | {a[0]:.2f} / {a[1]:.2f} | {b[0]:.2f} / {b[1]:.2f} "
+              f"| {a[0] - r[0]:.2f} / {b[0] - r[0]:.2f} | {a[1] - r[1]:.2f} / {b[1] - r[1]:.2f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,589 @@
+//! `tact.Controller` and its two modes, `tact.Superposition` (mode (a)) and `tact.Prioritized` (mode
+//! (b)): the Rust controllers, stepped from Python with the GIL released.
+use std::sync::{Mutex, MutexGuard, TryLockError};
+
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use numpy::PyArray1;
+use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use tact_control::prioritized::{SafetyReference, TaskMetric, TaskTarget};
+use tact_control::{
+    Controller, ControllerParams, CycleInput, HeadPose, HeadSample, Prioritized,
+    PrioritizedParams, Superposition, TaskWeight, TrackingStatus,
+};
+use tact_qp::Resolution;
+use tact_skill::Blend;
+
+use crate::arrays::{self, read_vector, vec_out, write_into};
+use crate::robot::PyRobot;
+use crate::skill::{PySkill, blend_name};
+
+/// What a controller object owns: the Rust controller and the buffers its input is copied into, so
+/// that a step allocates nothing.
+pub struct Stepper {
+    pub ctrl: Box<dyn Controller + Send>,
+    pub q: Vec<f64>,
+    pub qd: Vec<f64>,
+    /// The last cycle's time (NaN before the first cycle).
+    pub last_time: f64,
+}
+
+impl Stepper {
+    pub fn new(ctrl: Box<dyn Controller + Send>, dof: usize) -> Self {
+        Self {
+            ctrl,
+            q: vec![0.0; dof],
+            qd: vec![0.0; dof],
+            last_time: f64::NAN,
+        }
+    }
+}
+
+/// A torque controller: ``step`` once per control cycle (``control_period`` apart, 1 ms by default)
+/// with the measured joint state and, when one has arrived, the head sample of the motion capture.
+///
+/// ``tact.Superposition`` (mode (a)) and ``tact.Prioritized`` (mode (b)) are the two modes;
+/// ``tact.TaskSetup.controller`` builds either as a study does. A controller is used from one thread
+/// at a time (a second thread stepping it concurrently gets a RuntimeError).
+#[pyclass(name = "Controller", module = "tact", subclass, frozen)]
+pub struct PyController {
+    inner: Mutex<Stepper>,
+    dof: usize,
+    link_names: Vec<String>,
+}
+
+impl PyController {
+    pub fn from_box(ctrl: Box<dyn Controller + Send>, robot: &tact_robot::RobotModel) -> Self {
+        let dof = robot.dof_count();
+        Self {
+            inner: Mutex::new(Stepper::new(ctrl, dof)),
+            dof,
+            link_names: robot.links().iter().map(|l| l.name.clone()).collect(),
+        }
+    }
+
+    /// The controller, or a RuntimeError when another thread is stepping it.
+    pub fn lock(&self) -> PyResult<MutexGuard<'_, Stepper>> {
+        match self.inner.try_lock() {
+            Ok(g) => Ok(g),
+            Err(TryLockError::Poisoned(p)) => Ok(p.into_inner()),
+            Err(TryLockError::WouldBlock) => Err(PyRuntimeError::new_err(
+                "the controller is in use by another thread",
+            )),
+        }
+    }
+}
+
+/// A head sample `(stamp, position[3], quaternion_wxyz[4])`.
+pub fn parse_head(h: &Bound<'_, PyAny>) -> PyResult<HeadSample> {
+    let form = "head must be (stamp, position[3], quaternion_wxyz[4]) or None";
+    let len = h.len().map_err(|_| PyTypeError::new_err(form))?;
+    if len != 3 {
+        return Err(PyValueError::new_err(format!("{form}; got {len} items")));
+    }
+    let stamp: f64 = h
+        .get_item(0)?
+        .extract()
+        .map_err(|_| PyTypeError::new_err(format!("{form}: the stamp is not a number")))?;
+    if !stamp.is_finite() {
+        return Err(PyValueError::new_err(format!(
+            "head stamp = {stamp} is not finite"
+        )));
+    }
+    let p = arrays::fixed::<3>(&h.get_item(1)?, "head position")?;
+    let q = arrays::fixed::<4>(&h.get_item(2)?, "head quaternion")?;
+    head_sample(stamp, p, q)
+}
+
+pub fn head_sample(stamp: f64, p: [f64; 3], q: [f64; 4]) -> PyResult<HeadSample> {
+    let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if !(norm > 1e-9) {
+        return Err(PyValueError::new_err(
+            "head quaternion has zero norm (expected a unit quaternion w, x, y, z)",
+        ));
+    }
+    let orientation = UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3]));
+    Ok(HeadSample::new(
+        stamp,
+        HeadPose::new(Vector3::from(p), orientation),
+    ))
+}
+
+fn tracking_name(s: TrackingStatus) -> &'static str {
+    match s {
+        TrackingStatus::NeverSeen => "never-seen",
+        TrackingStatus::Tracking => "tracking",
+        TrackingStatus::Holding => "holding",
+        TrackingStatus::Stale => "stale",
+    }
+}
+
+fn level_status(code: f64) -> &'static str {
+    match code as i64 {
+        0 => "not-run",
+        1 => "inactive",
+        2 => "fast-path",
+        3 => "solved",
+        _ => "failed",
+    }
+}
+
+/// The telemetry of `ctrl`'s last cycle as a dict.
+pub fn telemetry_dict<'py>(
+    py: Python<'py>,
+    ctrl: &dyn Controller,
+    link_names: &[String],
+) -> PyResult<Bound<'py, PyDict>> {
+    let t = ctrl.telemetry();
+    let d = PyDict::new(py);
+    d.set_item("mode", ctrl.mode())?;
+    d.set_item("time", t.time)?;
+    d.set_item("phase_time", t.phase_time)?;
+    d.set_item("risk", t.risk)?;
+    d.set_item("phase_rate", t.phase_rate)?;
+    d.set_item("tracking", tracking_name(t.tracking))?;
+    d.set_item("distance", t.distance)?;
+    d.set_item("closest_point", vec_out(py, &t.closest_point))?;
+    d.set_item("closest_link", t.closest_link)?;
+    d.set_item(
+        "closest_link_name",
+        t.closest_link.and_then(|l| link_names.get(l)),
+    )?;
+    d.set_item("repulsion", vec_out(py, &t.repulsion))?;
+    d.set_item("tool_position", vec_out(py, &t.tool_position))?;
+    d.set_item("desired_acceleration", vec_out(py, &t.desired_acceleration))?;
+    d.set_item("task_force", vec_out(py, &t.task_force))?;
+    d.set_item("task_moment", vec_out(py, &t.task_moment))?;
+    d.set_item("saturated_joints", t.saturated_joints)?;
+    d.set_item("input_faults", t.input_faults)?;
+    d.set_item("torques", vec_out(py, ctrl.torques()))?;
+    let mut failed: Option<PyErr> = None;
+    ctrl.visit_mode_fields(&mut |name, value| {
+        let r = if name.ends_with("_status") {
+            d.set_item(name, level_status(value))
+        } else if name == "outcome" {
+            d.set_item(name, if value != 0.0 { "fallback" } else { "ok" })
+        } else if name.ends_with("_iterations")
+            || matches!(name, "fallbacks" | "solver_calls" | "saturated_joints")
+        {
+            d.set_item(name, value as u64)
+        } else {
+            d.set_item(name, value)
+        };
+        if let Err(e) = r {
+            failed.get_or_insert(e);
+        }
+    });
+    match failed {
+        Some(e) => Err(e),
+        None => Ok(d),
+    }
+}
+
+#[pymethods]
+impl PyController {
+    /// One control cycle at time ``t`` [s] (non-decreasing) from the measured joint positions ``q``
+    /// [rad] and velocities ``qd`` [rad/s] (length ``dof``) and ``head``, the motion-capture sample
+    /// received since the last cycle, if any: ``(stamp [s, on the controller's clock], position [m]
+    /// (3,), quaternion w, x, y, z (4,))``. Returns the joint torques [N·m] as a new float64 array,
+    /// or writes them into ``out`` (a float64 array of length ``dof``) and returns it.
+    ///
+    /// The Rust cycle runs with the GIL released and allocates nothing. A wrong length, a NaN or
+    /// infinite number, a malformed head or a time that goes backwards raise ValueError before the
+    /// controller is touched.
+    #[pyo3(signature = (t, q, qd, head=None, out=None))]
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        head: Option<&Bound<'py, PyAny>>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let mut guard = self.lock()?;
+        let s = &mut *guard;
+        if !t.is_finite() {
+            return Err(PyValueError::new_err(format!("t = {t} is not finite")));
+        }
+        if t < s.last_time {
+            return Err(PyValueError::new_err(format!(
+                "time went backwards: t = {t} after {} (call reset() to start again)",
+                s.last_time
+            )));
+        }
+        read_vector(q, "q", &mut s.q)?;
+        read_vector(qd, "qd", &mut s.qd)?;
+        let head = match head {
+            Some(h) if !h.is_none() => Some(parse_head(h)?),
+            _ => None,
+        };
+        let (ctrl, q, qd) = (&mut s.ctrl, &s.q[..], &s.qd[..]);
+        py.detach(|| {
+            ctrl.step(&CycleInput {
+                time: t,
+                q,
+                qd,
+                head,
+            });
+        });
+        s.last_time = t;
+        let tau = s.ctrl.torques();
+        match out {
+            Some(o) => {
+                write_into(o, tau)?;
+                Ok(o.clone())
+            }
+            None => Ok(vec_out(py, tau).into_any()),
+        }
+    }
+
+    /// The last cycle's torques [N·m] (zeros before the first cycle).
+    #[getter]
+    fn torques<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(vec_out(py, self.lock()?.ctrl.torques()))
+    }
+
+    /// What the last cycle measured and decided: ``risk`` r, ``phase_rate`` α [1/s],
+    /// ``phase_time`` [s], ``distance`` d [m], ``tracking``, ``closest_point``, ``repulsion`` f_O [N],
+    /// ``tool_position``, ``desired_acceleration``, ``task_force``, ``task_moment``,
+    /// ``saturated_joints``, ``input_faults``, ``torques`` and the mode's own fields (mode (b):
+    /// ``fallbacks``, ``outcome``, each level's ``*_status`` and ``*_iterations``, ``solver_calls``,
+    /// ``solver_time_us``, ``hard_violation``, ``safety_violation``, ``qp_cycle_us``).
+    fn telemetry<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let guard = self.lock()?;
+        telemetry_dict(py, guard.ctrl.as_ref(), &self.link_names)
+    }
+
+    /// Back to the state before the first cycle: the phase clock at 0, no head seen, no previous
+    /// torque (mode (b): the rest posture is taken again at the next cycle).
+    fn reset(&self) -> PyResult<()> {
+        let mut guard = self.lock()?;
+        guard.ctrl.reset();
+        guard.last_time = f64::NAN;
+        Ok(())
+    }
+
+    /// The mode's name: ``superposition``, ``qp-strict`` or ``qp-weighted``.
+    #[getter]
+    fn mode(&self) -> PyResult<&'static str> {
+        Ok(self.lock()?.ctrl.mode())
+    }
+
+    /// The number of joints it controls.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.dof
+    }
+
+    fn __repr__(&self) -> PyResult<String> {
+        Ok(format!(
+            "tact.Controller(mode='{}', dof={})",
+            self.lock()?.ctrl.mode(),
+            self.dof
+        ))
+    }
+}
+
+/// The keyword options shared by both modes (`tact_control::ControllerParams`).
+const SHARED: [&str; 11] = [
+    "virtual_mass",
+    "damping",
+    "orientation_stiffness",
+    "orientation_damping",
+    "joint_damping",
+    "collision_margin",
+    "blend",
+    "saturate",
+    "tool_link",
+    "tool_point",
+    "control_period",
+];
+
+/// The keyword options of mode (b) beyond the shared ones (`tact_control::PrioritizedParams`).
+const MODE_B: [&str; 12] = [
+    "barrier_distance",
+    "barrier_gains",
+    "barrier_head_velocity",
+    "rate_limit_fraction",
+    "posture_gains",
+    "orientation_gains",
+    "orientation_weight",
+    "task_target",
+    "safety_reference",
+    "task_metric",
+    "task_weight",
+    "solver_time_limit",
+];
+
+fn choice<T: Copy>(name: &str, v: &Bound<'_, PyAny>, options: &[(&str, T)]) -> PyResult<T> {
+    let s: String = v
+        .extract()
+        .map_err(|_| PyTypeError::new_err(format!("{name} must be a string")))?;
+    options
+        .iter()
+        .find(|(n, _)| *n == s)
+        .map(|(_, t)| *t)
+        .ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "{name} = '{s}': expected one of {}",
+                options
+                    .iter()
+                    .map(|(n, _)| format!("'{n}'"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+        })
+}
+
+fn number(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
+    v.extract::<f64>()
+        .map_err(|_| PyTypeError::new_err(format!("{name} must be a number")))
+}
+
+fn pair(name: &str, v: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
+    let [a, b] = arrays::fixed::<2>(v, name)?;
+    Ok((a, b))
+}
+
+/// Applies the shared options of `options` to `params`; returns the keys it did not know.
+fn shared_params(
+    options: Option<&Bound<'_, PyDict>>,
+    params: &mut ControllerParams,
+    others: &[&str],
+) -> PyResult<()> {
+    let Some(options) = options else {
+        return Ok(());
+    };
+    for (k, v) in options.iter() {
+        let key: String = k.extract()?;
+        match key.as_str() {
+            "virtual_mass" => params.virtual_mass = number(&key, &v)?,
+            "damping" => {
+                params.damping = if v.is_none() {
+                    None
+                } else {
+                    Some(number(&key, &v)?)
+                }
+            }
+            "orientation_stiffness" => params.orientation_stiffness = number(&key, &v)?,
+            "orientation_damping" => params.orientation_damping = number(&key, &v)?,
+            "joint_damping" => params.joint_damping = number(&key, &v)?,
+            "collision_margin" => params.collision_margin = number(&key, &v)?,
+            "blend" => {
+                params.blend = choice(
+                    &key,
+                    &v,
+                    &[("per-state", Blend::PerState), ("mixed", Blend::Mixed)],
+                )?
+            }
+            "saturate" => params.saturate = v.extract()?,
+            "tool_link" => params.tool_link = v.extract()?,
+            "tool_point" => params.tool_point = arrays::fixed::<3>(&v, "tool_point")?,
+            "control_period" => params.control_period = number(&key, &v)?,
+            k if others.contains(&k) => {}
+            other => {
+                let mut known: Vec<&str> = SHARED.to_vec();
+                known.extend_from_slice(others);
+                return Err(PyTypeError::new_err(format!(
+                    "unexpected keyword argument '{other}'; the options are: {}",
+                    known.join(", ")
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn prioritized_params(
+    options: Option<&Bound<'_, PyDict>>,
+    p: &mut PrioritizedParams,
+) -> PyResult<()> {
+    let Some(options) = options else {
+        return Ok(());
+    };
+    for (k, v) in options.iter() {
+        let key: String = k.extract()?;
+        match key.as_str() {
+            "barrier_distance" => p.barrier_distance = number(&key, &v)?,
+            "barrier_gains" => p.barrier_gains = pair(&key, &v)?,
+            "barrier_head_velocity" => p.barrier_head_velocity = v.extract()?,
+            "rate_limit_fraction" => p.rate_limit_fraction = number(&key, &v)?,
+            "posture_gains" => p.posture_gains = pair(&key, &v)?,
+            "orientation_gains" => p.orientation_gains = pair(&key, &v)?,
+            "orientation_weight" => p.orientation_weight = number(&key, &v)?,
+            "task_target" => {
+                p.task_target = choice(
+                    &key,
+                    &v,
+                    &[
+                        ("wrench", TaskTarget::Wrench),
+                        ("acceleration", TaskTarget::Acceleration),
+                    ],
+                )?
+            }
+            "safety_reference" => {
+                p.safety_reference = choice(
+                    &key,
+                    &v,
+                    &[
+                        ("superposition", SafetyReference::Superposition),
+                        ("repulsion", SafetyReference::Repulsion),
+                        ("virtual-mass", SafetyReference::VirtualMass),
+                    ],
+                )?
+            }
+            "task_metric" => {
+                p.task_metric = choice(
+                    &key,
+                    &v,
+                    &[("inertia", TaskMetric::Inertia), ("plain", TaskMetric::Plain)],
+                )?
+            }
+            "task_weight" => {
+                p.task_weight = choice(
+                    &key,
+                    &v,
+                    &[
+                        ("stiffness", TaskWeight::Stiffness),
+                        ("precision", TaskWeight::Precision),
+                    ],
+                )?
+            }
+            "solver_time_limit" => {
+                let limit = number(&key, &v)?;
+                if !(limit > 0.0) {
+                    return Err(PyValueError::new_err(format!(
+                        "solver_time_limit = {limit} must be positive (inf for none)"
+                    )));
+                }
+                p.qp.solver.time_limit = limit;
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+fn control_error(e: tact_control::ControlError) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// Control mode (a), the paper's force superposition: τ = h(q, q̇) + J_Tᵀ F_T + J_Oᵀ F_O through
+/// recursive Newton-Euler with external wrenches (docs/method.md §3), for ``skill`` (3-D) on
+/// ``robot``.
+///
+/// Keyword options (``tact_control::ControllerParams``; defaults in brackets): ``virtual_mass`` m_T
+/// [1.6 kg], ``damping`` κ^V [None: the skill's], ``orientation_stiffness`` [10 N·m/rad],
+/// ``orientation_damping`` [1 N·m·s/rad], ``joint_damping`` [0], ``collision_margin`` [0.02 m],
+/// ``blend`` ["per-state" or "mixed"], ``saturate`` [True: clamp to the effort limits],
+/// ``tool_link`` ["wam_tool"], ``tool_point`` [(0, 0, 0), the controlled point in the tool frame],
+/// ``control_period`` [0.001 s].
+#[pyclass(name = "Superposition", module = "tact", extends = PyController, frozen)]
+pub struct PySuperposition;
+
+#[pymethods]
+impl PySuperposition {
+    #[new]
+    #[pyo3(signature = (robot, skill, **options))]
+    fn py_new(
+        robot: &Bound<'_, PyRobot>,
+        skill: &Bound<'_, PySkill>,
+        options: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let mut params = ControllerParams::default();
+        shared_params(options, &mut params, &[])?;
+        let model = std::sync::Arc::clone(&robot.get().model);
+        let ctrl = Superposition::new(
+            std::sync::Arc::clone(&model),
+            std::sync::Arc::clone(&skill.get().inner),
+            params,
+        )
+        .map_err(control_error)?;
+        Ok(PyClassInitializer::from(PyController::from_box(Box::new(ctrl), &model)).add_subclass(Self))
+    }
+}
+
+/// Control mode (b): the task, the repulsion and the limits as prioritised quadratic programs over
+/// joint torques, solved by Clarabel every cycle (docs/method.md §4), for ``skill`` on ``robot``.
+///
+/// ``resolution``: "strict" (lexicographic levels) or "weighted" (one QP after the hard level).
+/// ``barrier``: enforce the distance barrier d ≥ d_min on the closest point.
+///
+/// Keyword options: those of ``tact.Superposition``, and (``tact_control::PrioritizedParams``)
+/// ``barrier_distance`` [0.15 m], ``barrier_gains`` [(100, 20)], ``barrier_head_velocity`` [True],
+/// ``rate_limit_fraction`` [0.05 of the effort per ms], ``posture_gains`` [(25, 10)],
+/// ``orientation_gains`` [(100, 20)], ``orientation_weight`` [1], ``task_target`` ["wrench" or
+/// "acceleration"], ``safety_reference`` ["superposition", "repulsion" or "virtual-mass"],
+/// ``task_metric`` ["inertia" or "plain"], ``task_weight`` ["stiffness" or "precision"],
+/// ``solver_time_limit`` [250e-6 s per solve, tact-qp's real-time default; ``tact.simulate`` runs
+/// with ``float("inf")`` so that a run does not depend on the machine's load].
+#[pyclass(name = "Prioritized", module = "tact", extends = PyController, frozen)]
+pub struct PyPrioritized;
+
+#[pymethods]
+impl PyPrioritized {
+    #[new]
+    #[pyo3(signature = (robot, skill, resolution="strict", barrier=false, **options))]
+    fn py_new(
+        robot: &Bound<'_, PyRobot>,
+        skill: &Bound<'_, PySkill>,
+        resolution: &str,
+        barrier: bool,
+        options: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let mut params = ControllerParams::default();
+        shared_params(options, &mut params, &MODE_B)?;
+        let mut p = PrioritizedParams {
+            barrier,
+            ..PrioritizedParams::default()
+        };
+        p.qp.resolution = match resolution {
+            "strict" => Resolution::Strict,
+            "weighted" => Resolution::Weighted,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "resolution = '{other}': expected 'strict' or 'weighted'"
+                )));
+            }
+        };
+        prioritized_params(options, &mut p)?;
+        let model = std::sync::Arc::clone(&robot.get().model);
+        let ctrl = Prioritized::new(
+            std::sync::Arc::clone(&model),
+            std::sync::Arc::clone(&skill.get().inner),
+            params,
+            p,
+        )
+        .map_err(control_error)?;
+        Ok(PyClassInitializer::from(PyController::from_box(Box::new(ctrl), &model)).add_subclass(Self))
+    }
+}
+
+/// The defaults of the shared options, for the stubs and for users.
+#[pyfunction]
+pub fn controller_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let p = ControllerParams::default();
+    let d = PyDict::new(py);
+    d.set_item("virtual_mass", p.virtual_mass)?;
+    d.set_item("damping", p.damping)?;
+    d.set_item("orientation_stiffness", p.orientation_stiffness)?;
+    d.set_item("orientation_damping", p.orientation_damping)?;
+    d.set_item("joint_damping", p.joint_damping)?;
+    d.set_item("collision_margin", p.collision_margin)?;
+    d.set_item("blend", blend_name(p.blend))?;
+    d.set_item("saturate", p.saturate)?;
+    d.set_item("tool_link", p.tool_link)?;
+    d.set_item("tool_point", p.tool_point.to_vec())?;
+    d.set_item("control_period", p.control_period)?;
+    Ok(d)
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyController>()?;
+    m.add_class::<PySuperposition>()?;
+    m.add_class::<PyPrioritized>()?;
+    m.add_function(wrap_pyfunction!(controller_defaults, m)?)?;
+    Ok(())
+}

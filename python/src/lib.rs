@@ -1,0 +1,74 @@
+//! `tact._tact`, the native module of the `tact` Python package (python/tact/__init__.py re-exports
+//! it; python/tact/_tact.pyi types it): the Rust crates of the workspace from Python.
+//!
+//! | Python | Rust |
+//! | --- | --- |
+//! | `Robot` | tact-robot: URDF model, RNEA, CRBA, kinematics, closest point |
+//! | `Demonstration`, `read_demos`, `synthetic_demos`, `learn`, `Skill` | tact-skill, as `tact learn` / `tact reproduce` / `tact demos` |
+//! | `Controller`, `Superposition`, `Prioritized` | tact-control (mode (a)) and tact-qp (mode (b)) |
+//! | `TaskSetup`, `ScenarioPlan`, `simulate`, `study` | tact-sim and tact-study, as `tact simulate` / `tact study` |
+use pyo3::prelude::*;
+
+mod arrays;
+mod control;
+mod errors;
+mod robot;
+mod sim;
+mod skill;
+
+/// Counts the Rust heap allocations of each thread (`_allocations()`), so that the test suite can
+/// check that a control step allocates nothing; it forwards every call to the system allocator.
+#[global_allocator]
+static ALLOCATOR: tact_alloc_count::CountingAllocator = tact_alloc_count::CountingAllocator;
+
+#[pymodule]
+fn _tact(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<robot::PyRobot>()?;
+    skill::register(m)?;
+    control::register(m)?;
+    sim::register(m)?;
+    let testing = PyModule::new(m.py(), "_testing")?;
+    sim::testing::register(&testing)?;
+    m.add_submodule(&testing)?;
+    m.add("WAM_ARMATURE", tact_robot::wam::ARMATURE.to_vec())?;
+    m.add(
+        "WAM_URDF",
+        tact_robot::wam::urdf_path().display().to_string(),
+    )?;
+    m.add("WAM_HOME", tact_robot::wam::HOME.to_vec())?;
+    m.add("TASKS", vec!["tray", "ironing"])?;
+    m.add(
+        "CONTROLLERS",
+        vec![
+            "superposition",
+            "qp-strict",
+            "qp-weighted",
+            "qp-strict+barrier",
+            "qp-weighted+barrier",
+        ],
+    )?;
+    m.add("SCENARIOS", tact_study::scenarios::names())?;
+    m.add(
+        "RATES",
+        (
+            *tact_sim::run::RATES.start(),
+            *tact_sim::run::RATES.end(),
+        ),
+    )?;
+    m.add("DEFAULT_RATE", tact_sim::run::DEFAULT_RATE)?;
+    let mocap = tact_sim::mocap::MocapSettings::default();
+    let d = pyo3::types::PyDict::new(m.py());
+    d.set_item("rate", mocap.rate)?;
+    d.set_item("latency", mocap.latency)?;
+    d.set_item("jitter", mocap.jitter)?;
+    m.add("MOCAP", d)?;
+    let s = tact_control::sizing::WAM;
+    let d = pyo3::types::PyDict::new(m.py());
+    d.set_item("virtual_mass", s.virtual_mass)?;
+    d.set_item("stiffness_min", s.stiffness_min)?;
+    d.set_item("stiffness_max", s.stiffness_max)?;
+    m.add("WAM_SIZING", d)?;
+    m.add("MUJOCO_VERSION", "3.17.0")?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

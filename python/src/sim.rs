@@ -1,0 +1,902 @@
+//! The MuJoCo closed loop and the studies from Python (tact-sim through tact-study, as `tact
+//! simulate` and `tact study` run them), the task set-ups and the scenario plans.
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use nalgebra::Vector3;
+use numpy::{PyArray1, PyArray2};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyList};
+use serde_json::Value;
+use tact_sim::controllers::{ControllerKind, ControllerOptions};
+use tact_sim::mocap::MocapSettings;
+use tact_sim::run::{DEFAULT_RATE, RATES, RunSettings, TaskSetup};
+use tact_sim::scenario::{Gaze, PushDirection, ScenarioPlan};
+use tact_sim::scene::TaskObject;
+use tact_study::report::{RunDescription, RunReport, write_log};
+use tact_study::{
+    Disturbance, NamedScenario, ScenarioOverrides, Shard, Silent, Study, StudyController,
+    StudySpec, run_paired, scenarios,
+};
+
+use crate::arrays::{self, mat_out, vec_out};
+use crate::control::PyController;
+use crate::errors;
+use crate::robot::PyRobot;
+use crate::skill::{PySkill, parse_task};
+
+/// A JSON value as the Python object `json.loads` would make of it.
+pub fn json_to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => PyBool::new(py, *b).to_owned().into_any(),
+        Value::Number(n) => {
+            if let Some(u) = n.as_u64() {
+                u.into_pyobject(py)?.into_any()
+            } else if let Some(i) = n.as_i64() {
+                i.into_pyobject(py)?.into_any()
+            } else {
+                n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any()
+            }
+        }
+        Value::String(s) => s.into_pyobject(py)?.into_any(),
+        Value::Array(a) => {
+            let items = a
+                .iter()
+                .map(|x| json_to_py(py, x))
+                .collect::<PyResult<Vec<_>>>()?;
+            PyList::new(py, items)?.into_any()
+        }
+        Value::Object(m) => {
+            let d = PyDict::new(py);
+            for (k, x) in m {
+                d.set_item(k, json_to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+fn wam() -> PyResult<Arc<tact_robot::RobotModel>> {
+    Ok(Arc::new(
+        tact_robot::wam::model().map_err(errors::model)?,
+    ))
+}
+
+fn check_rate(rate: f64) -> PyResult<()> {
+    if !RATES.contains(&rate) {
+        return Err(PyValueError::new_err(format!(
+            "rate = {rate} Hz is outside [{}, {}] (the default is {DEFAULT_RATE})",
+            RATES.start(),
+            RATES.end()
+        )));
+    }
+    Ok(())
+}
+
+fn check_latency(latency: f64) -> PyResult<()> {
+    if !(0.0..=1.0).contains(&latency) {
+        return Err(PyValueError::new_err(format!(
+            "latency = {latency} s is outside [0, 1] (the default is {})",
+            MocapSettings::default().latency
+        )));
+    }
+    Ok(())
+}
+
+/// A controller name of `tact simulate --controller` or `tact study --controllers`, the latter's
+/// `+barrier` variants included: the mode and whether it has the barrier.
+fn parse_controller(name: &str) -> PyResult<(ControllerKind, bool)> {
+    let (base, own) = match name.strip_suffix("+barrier") {
+        Some(b) => (b, true),
+        None => (name, false),
+    };
+    match ControllerKind::parse(base) {
+        Some(ControllerKind::Superposition) if own => Err(PyValueError::new_err(
+            "the barrier applies to the mode (b) controllers only: qp-strict, qp-weighted",
+        )),
+        Some(kind) => Ok((kind, own)),
+        None => Err(PyValueError::new_err(format!(
+            "unknown controller '{name}'; the controllers are: superposition, qp-strict, qp-weighted, \
+             qp-strict+barrier, qp-weighted+barrier"
+        ))),
+    }
+}
+
+fn builtin(kind: ControllerKind, barrier: bool) -> StudyController {
+    StudyController::builtin(
+        kind,
+        ControllerOptions {
+            barrier,
+            ..ControllerOptions::default()
+        },
+    )
+}
+
+fn gaze(v: Option<&str>) -> PyResult<Option<Gaze>> {
+    match v {
+        None => Ok(None),
+        Some("toward") => Ok(Some(Gaze::Toward)),
+        Some("away") => Ok(Some(Gaze::Away)),
+        Some(other) => Err(PyValueError::new_err(format!(
+            "gaze = '{other}': expected 'toward' (attentive) or 'away' (inattentive)"
+        ))),
+    }
+}
+
+fn push_dir(v: Option<&str>) -> PyResult<Option<PushDirection>> {
+    match v {
+        None => Ok(None),
+        Some("parallel") => Ok(Some(PushDirection::Parallel)),
+        Some("vertical") => Ok(Some(PushDirection::Vertical)),
+        Some(other) => Err(PyValueError::new_err(format!(
+            "push_dir = '{other}': expected 'parallel' or 'vertical'"
+        ))),
+    }
+}
+
+/// The scenario overrides given as keywords (`tact simulate`'s scenario flags).
+#[allow(clippy::too_many_arguments)]
+fn overrides(
+    head_at: Option<f64>,
+    head_offset: Option<f64>,
+    gaze_: Option<&str>,
+    push_force: Option<f64>,
+    push_dir_: Option<&str>,
+    dropout_start: Option<f64>,
+    dropout_duration: Option<f64>,
+) -> PyResult<ScenarioOverrides> {
+    Ok(ScenarioOverrides {
+        head_at,
+        head_offset,
+        gaze: gaze(gaze_)?,
+        push_force,
+        push_dir: push_dir(push_dir_)?,
+        dropout_start,
+        dropout_duration,
+    })
+}
+
+/// A task learned and placed on the WAM, as every simulation and study sets it up: the skill, the
+/// start configuration, the controlled point, the scene and the control rate.
+#[pyclass(name = "TaskSetup", module = "tact", frozen)]
+pub struct PyTaskSetup {
+    pub inner: TaskSetup,
+}
+
+/// Learns ``task`` ("tray" or "ironing") from ``demonstrations`` synthetic demonstrations of ``seed``
+/// with the WAM's stiffness range (or reads the skill file ``model``), places it on the WAM (inverse
+/// kinematics of the demonstrations' mean start) and sets the control rate ``rate`` [Hz], exactly as
+/// ``tact simulate`` and ``tact study`` do.
+#[pyfunction]
+#[pyo3(signature = (task="tray", seed=1, *, demonstrations=tact_skill::synthetic::DEFAULT_COUNT, model=None, rate=DEFAULT_RATE))]
+pub fn task_setup(
+    py: Python<'_>,
+    task: &str,
+    seed: u64,
+    demonstrations: usize,
+    model: Option<PathBuf>,
+    rate: f64,
+) -> PyResult<PyTaskSetup> {
+    let task = parse_task(task)?;
+    check_rate(rate)?;
+    if demonstrations == 0 {
+        return Err(PyValueError::new_err("demonstrations must be at least 1"));
+    }
+    let robot = wam()?;
+    let setup = py
+        .detach(|| {
+            tact_study::study::task_setup(&robot, task, seed, demonstrations, model.as_deref(), rate)
+        })
+        .map_err(errors::study)?;
+    Ok(PyTaskSetup { inner: setup })
+}
+
+#[pymethods]
+impl PyTaskSetup {
+    /// "tray" or "ironing".
+    #[getter]
+    fn task(&self) -> &'static str {
+        self.inner.task.name()
+    }
+
+    /// The learned skill.
+    #[getter]
+    fn skill(&self) -> PySkill {
+        PySkill {
+            inner: Arc::clone(&self.inner.skill),
+        }
+    }
+
+    /// The robot (the WAM).
+    #[getter]
+    fn robot(&self) -> PyRobot {
+        PyRobot::new(Arc::clone(&self.inner.robot))
+    }
+
+    /// The start configuration [rad]: the controlled point at the demonstrations' mean start.
+    #[getter]
+    fn q_start<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, &self.inner.q_start)
+    }
+
+    /// The controlled point in the tool frame [m] (the tray's centre, the iron's sole).
+    #[getter]
+    fn tool_point<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, &self.inner.tool_point)
+    }
+
+    /// The nominal duration of the movement [s].
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.inner.duration()
+    }
+
+    /// The phase time at which the movement is complete [s].
+    #[getter]
+    fn phase_duration(&self) -> f64 {
+        self.inner.skill.phase_duration()
+    }
+
+    /// The control rate [Hz] and its period, MuJoCo's step [s].
+    #[getter]
+    fn rate(&self) -> f64 {
+        self.inner.rate()
+    }
+
+    #[getter]
+    fn timestep(&self) -> f64 {
+        self.inner.scene.timestep
+    }
+
+    /// The goal: the last attractor μ_K [m].
+    #[getter]
+    fn goal<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let s = &self.inner.skill;
+        vec_out(py, s.attractor(s.states() - 1))
+    }
+
+    /// The scene of tact-sim (crates/tact-sim/src/scene.rs): ``table_centre`` (top centre [m]),
+    /// ``table_half_extents``, ``object`` ("tray", "iron" or "none"), ``head_radius``,
+    /// ``joint_damping`` [N·m·s/rad], ``joint_friction`` [N·m] and ``timestep`` [s].
+    #[getter]
+    fn scene<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = &self.inner.scene;
+        let d = PyDict::new(py);
+        d.set_item("table_centre", vec_out(py, &s.table_centre))?;
+        d.set_item("table_half_extents", vec_out(py, &s.table_half_extents))?;
+        d.set_item(
+            "object",
+            match s.object {
+                TaskObject::None => "none",
+                TaskObject::Tray => "tray",
+                TaskObject::Iron => "iron",
+            },
+        )?;
+        d.set_item("head_radius", s.head_radius)?;
+        d.set_item("joint_damping", vec_out(py, &s.joint_damping))?;
+        d.set_item("joint_friction", vec_out(py, &s.joint_friction))?;
+        d.set_item("timestep", s.timestep)?;
+        d.set_item("iron_sole_offset", tact_sim::scene::IRON_SOLE_OFFSET)?;
+        Ok(d)
+    }
+
+    /// A fresh controller for this task as a study builds it (the task's controlled point and control
+    /// period; mode (b) without a wall-clock limit on its solves): ``name`` is "superposition",
+    /// "qp-strict", "qp-weighted" or a "+barrier" variant of mode (b).
+    #[pyo3(signature = (name="superposition", barrier=false))]
+    fn controller(&self, py: Python<'_>, name: &str, barrier: bool) -> PyResult<Py<PyController>> {
+        let (kind, own) = parse_controller(name)?;
+        if barrier && kind == ControllerKind::Superposition {
+            return Err(PyValueError::new_err(
+                "the barrier applies to the mode (b) controllers only: qp-strict, qp-weighted",
+            ));
+        }
+        let ctrl = builtin(kind, own || barrier)
+            .build(&self.inner)
+            .map_err(errors::study)?;
+        Py::new(py, PyController::from_box(ctrl, &self.inner.robot))
+    }
+
+    /// The scenario ``scenario`` (a preset of ``tact.SCENARIOS``, its values overridden by the keywords
+    /// as ``tact simulate``'s flags do) made concrete on ``reference_path``, the (N, 3) tool path of the
+    /// undisturbed run of this task, one point per control period: where the head is and looks, when
+    /// the motion capture sees it, and the push.
+    #[pyo3(signature = (scenario, reference_path, *, head_at=None, head_offset=None, gaze=None,
+                        push_force=None, push_dir=None, dropout_start=None, dropout_duration=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn plan(
+        &self,
+        scenario: &str,
+        reference_path: &Bound<'_, PyAny>,
+        head_at: Option<f64>,
+        head_offset: Option<f64>,
+        gaze: Option<&str>,
+        push_force: Option<f64>,
+        push_dir: Option<&str>,
+        dropout_start: Option<f64>,
+        dropout_duration: Option<f64>,
+    ) -> PyResult<PyScenarioPlan> {
+        let o = overrides(
+            head_at,
+            head_offset,
+            gaze,
+            push_force,
+            push_dir,
+            dropout_start,
+            dropout_duration,
+        )?;
+        let resolved = scenarios::resolve(scenario, &o).map_err(errors::study)?;
+        let (_, _, flat) = arrays::matrix(reference_path, "reference_path", Some(3))?;
+        let path: Vec<Vector3<f64>> = flat
+            .chunks(3)
+            .map(|c| Vector3::new(c[0], c[1], c[2]))
+            .collect();
+        let plan =
+            tact_study::paired::plan_on_path(&self.inner, &path, &Disturbance::from(resolved));
+        Ok(PyScenarioPlan {
+            inner: plan,
+            label: scenario.to_string(),
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "tact.TaskSetup('{}', states={}, duration={} s, rate={} Hz)",
+            self.inner.task.name(),
+            self.inner.skill.states(),
+            self.inner.duration(),
+            self.inner.rate()
+        )
+    }
+}
+
+/// A scenario made concrete for one task (``TaskSetup.plan``): the head's true pose over sim time,
+/// when the motion capture sees it, and the push on the tool.
+#[pyclass(name = "ScenarioPlan", module = "tact", frozen)]
+pub struct PyScenarioPlan {
+    inner: ScenarioPlan,
+    label: String,
+}
+
+#[pymethods]
+impl PyScenarioPlan {
+    /// The head's true pose at sim time ``t`` [s]: (position [m] (3,), quaternion w, x, y, z (4,)).
+    fn head_pose<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+    ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+        let h = self.inner.head_pose(t);
+        let q = h.orientation;
+        (
+            vec_out(py, h.position.as_slice()),
+            vec_out(py, &[q.w, q.i, q.j, q.k]),
+        )
+    }
+
+    /// Whether the motion capture sees the head at sim time ``t``.
+    fn visible(&self, t: f64) -> bool {
+        self.inner.visible(t)
+    }
+
+    /// The push on the tool at sim time ``t`` (world frame) [N].
+    fn push<'py>(&self, py: Python<'py>, t: f64) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, self.inner.push_at(t).as_slice())
+    }
+
+    /// The scenario's name as given, and its kind's parameters.
+    #[getter]
+    fn scenario(&self) -> String {
+        self.label.clone()
+    }
+
+    #[getter]
+    fn parameters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &scenarios::parameters(&self.inner.scenario))
+    }
+
+    /// The nominal duration of the movement [s].
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.inner.duration
+    }
+}
+
+/// What a `simulate` run gives back, made while the GIL is released.
+struct Simulated {
+    report: Value,
+    log: Option<LogData>,
+}
+
+struct LogData {
+    columns: Vec<(&'static str, Vec<f64>)>,
+    vectors: Vec<(&'static str, Vec<f64>)>,
+    tau: Vec<f64>,
+    dofs: usize,
+    tool_path: Vec<f64>,
+    reference_path: Vec<f64>,
+    mode_fields: Vec<&'static str>,
+    mode: Vec<f64>,
+}
+
+fn flat_path(path: &[Vector3<f64>]) -> Vec<f64> {
+    path.iter().flat_map(|p| [p.x, p.y, p.z]).collect()
+}
+
+/// One closed-loop run in MuJoCo, exactly as ``tact simulate``: the undisturbed run of the same task,
+/// controller and seed first (the scenario places the head beside its path and the deviation is
+/// measured from it), then the scenario. Returns the metrics as ``metrics.json`` holds them (a dict:
+/// the task, controller, scenario, its parameters, seed, rate, ``completion_time_s``,
+/// ``min_head_distance_m``, ``max_deviation_m``, ``final_error_m``, ``min_phase_rate``,
+/// ``risk_integral_s``, ``peak_torque_nm``, ``fallbacks``, ``cycle_us``, ...).
+///
+/// ``controller``: "superposition", "qp-strict", "qp-weighted" (``barrier=True`` or a "+barrier"
+/// name for mode (b) with the barrier). ``scenario``: a name of ``tact.SCENARIOS``; the keywords
+/// ``head_at``, ``head_offset``, ``gaze``, ``push_force``, ``push_dir``, ``dropout_start``,
+/// ``dropout_duration`` override its values (one that does not apply to it is a ValueError).
+/// ``model``: a skill file instead of learning from 7 synthetic demonstrations of ``seed``.
+/// ``out``: also write ``metrics.json`` and ``log.csv`` there. ``log=True``: add ``"log"``, a dict of
+/// the per-step arrays (``t``, ``phase_time``, ``risk``, ``phase_rate``, ``distance``, ``tool``,
+/// ``closest_point``, ``head``, ``tau`` and the mode's fields) with ``tool_path`` and
+/// ``reference_path`` (N, 3).
+#[pyfunction]
+#[pyo3(signature = (task="tray", controller="superposition", scenario="none", seed=1, *, barrier=false,
+                    model=None, latency=None, rate=DEFAULT_RATE, out=None, log=false, head_at=None,
+                    head_offset=None, gaze=None, push_force=None, push_dir=None, dropout_start=None,
+                    dropout_duration=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    task: &str,
+    controller: &str,
+    scenario: &str,
+    seed: u64,
+    barrier: bool,
+    model: Option<PathBuf>,
+    latency: Option<f64>,
+    rate: f64,
+    out: Option<PathBuf>,
+    log: bool,
+    head_at: Option<f64>,
+    head_offset: Option<f64>,
+    gaze: Option<&str>,
+    push_force: Option<f64>,
+    push_dir: Option<&str>,
+    dropout_start: Option<f64>,
+    dropout_duration: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let task = parse_task(task)?;
+    let (kind, own) = parse_controller(controller)?;
+    if barrier && kind == ControllerKind::Superposition {
+        return Err(PyValueError::new_err(
+            "barrier applies to the mode (b) controllers only: qp-strict, qp-weighted",
+        ));
+    }
+    let barrier = barrier || own;
+    let o = overrides(
+        head_at,
+        head_offset,
+        gaze,
+        push_force,
+        push_dir,
+        dropout_start,
+        dropout_duration,
+    )?;
+    let resolved = scenarios::resolve(scenario, &o).map_err(errors::study)?;
+    let latency = latency.unwrap_or(MocapSettings::default().latency);
+    check_latency(latency)?;
+    check_rate(rate)?;
+    let robot = wam()?;
+    let label = scenario.to_string();
+    let result = py.detach(|| -> tact_study::Result<Simulated> {
+        let setup = tact_study::study::task_setup(
+            &robot,
+            task,
+            seed,
+            tact_skill::synthetic::DEFAULT_COUNT,
+            model.as_deref(),
+            rate,
+        )?;
+        let scene = tact_study::paired::scene(&setup)?;
+        let settings = RunSettings {
+            mocap: MocapSettings {
+                latency,
+                ..MocapSettings::default()
+            },
+            seed,
+            keep_log: log || out.is_some(),
+            ..RunSettings::default()
+        };
+        let study_controller = builtin(kind, barrier);
+        let mut c = study_controller.build(&setup)?;
+        let pair = run_paired(
+            &scene,
+            &setup,
+            c.as_mut(),
+            &Disturbance::from(resolved),
+            &settings,
+        )?;
+        let run = pair.run();
+        let report = RunReport::new(
+            &RunDescription {
+                task: task.name(),
+                controller: kind.name(),
+                barrier,
+                scenario_label: &label,
+                scenario: resolved,
+                seed,
+                model: model.as_deref(),
+                latency_s: latency,
+                rate_hz: rate,
+                nominal_duration_s: setup.duration(),
+            },
+            run,
+        );
+        if let Some(dir) = &out {
+            std::fs::create_dir_all(dir).map_err(|source| tact_study::StudyError::Io {
+                path: dir.clone(),
+                source,
+            })?;
+            report.write(&dir.join("metrics.json"))?;
+            write_log(&dir.join("log.csv"), &run.run, setup.robot.dof_count())?;
+        }
+        let value = serde_json::to_value(&report).unwrap_or(Value::Null);
+        let log = log.then(|| {
+            let rows = &run.run.log;
+            let n = setup.robot.dof_count().min(7);
+            let col = |f: fn(&tact_sim::run::LogRow) -> f64| rows.iter().map(f).collect::<Vec<_>>();
+            let vec3 =
+                |f: fn(&tact_sim::run::LogRow) -> [f64; 3]| rows.iter().flat_map(f).collect::<Vec<_>>();
+            LogData {
+                columns: vec![
+                    ("t", col(|r| r.t)),
+                    ("phase_time", col(|r| r.phase_time)),
+                    ("risk", col(|r| r.risk)),
+                    ("phase_rate", col(|r| r.phase_rate)),
+                    ("distance", col(|r| r.distance)),
+                ],
+                vectors: vec![
+                    ("tool", vec3(|r| r.tool)),
+                    ("closest_point", vec3(|r| r.closest_point)),
+                    ("head", vec3(|r| r.head)),
+                ],
+                tau: rows.iter().flat_map(|r| r.tau[..n].to_vec()).collect(),
+                dofs: n,
+                tool_path: flat_path(&run.run.tool_path),
+                reference_path: flat_path(pair.reference.path()),
+                mode_fields: run.run.mode_fields.clone(),
+                mode: rows.iter().flat_map(|r| r.mode.iter().copied()).collect(),
+            }
+        });
+        Ok(Simulated { report: value, log })
+    });
+    let result = result.map_err(errors::study)?;
+    let d = json_to_py(py, &result.report)?.cast_into::<PyDict>()?;
+    if let Some(l) = result.log {
+        let ld = PyDict::new(py);
+        let steps = l.columns.first().map_or(0, |c| c.1.len());
+        for (name, v) in &l.columns {
+            ld.set_item(*name, vec_out(py, v))?;
+        }
+        for (name, v) in l.vectors {
+            ld.set_item(name, mat_out(py, steps, 3, v))?;
+        }
+        ld.set_item("tau", mat_out(py, steps, l.dofs, l.tau))?;
+        let k = l.mode_fields.len();
+        for (j, name) in l.mode_fields.iter().enumerate() {
+            let v: Vec<f64> = (0..steps).map(|i| l.mode[i * k + j]).collect();
+            ld.set_item(*name, vec_out(py, &v))?;
+        }
+        let path = |p: Vec<f64>| mat_out(py, p.len() / 3, 3, p);
+        ld.set_item("tool_path", path(l.tool_path))?;
+        ld.set_item("reference_path", path(l.reference_path))?;
+        d.set_item("log", ld)?;
+    }
+    Ok(d)
+}
+
+fn seeds(obj: &Bound<'_, PyAny>) -> PyResult<Vec<u64>> {
+    if let Ok(n) = obj.extract::<u64>() {
+        if !(1..=1000).contains(&n) {
+            return Err(PyValueError::new_err(format!(
+                "seeds = {n}: a number of seeds is in [1, 1000] (or give the list of seeds)"
+            )));
+        }
+        return Ok((1..=n).collect());
+    }
+    let list: Vec<u64> = obj.extract().map_err(|_| {
+        PyTypeError::new_err("seeds must be a number of seeds N (1..N) or a list of seeds")
+    })?;
+    if list.is_empty() {
+        return Err(PyValueError::new_err("seeds is empty"));
+    }
+    Ok(list)
+}
+
+fn shard(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Shard>> {
+    let Some(obj) = obj else { return Ok(None) };
+    if obj.is_none() {
+        return Ok(None);
+    }
+    let text = if let Ok(s) = obj.extract::<String>() {
+        s
+    } else if let Ok((i, n)) = obj.extract::<(usize, usize)>() {
+        format!("{i}/{n}")
+    } else {
+        return Err(PyTypeError::new_err(
+            "shard must be 'i/n' or a tuple (i, n)",
+        ));
+    };
+    Shard::parse(&text).map(Some).map_err(PyValueError::new_err)
+}
+
+/// A study, exactly as ``tact study``: the cross product of ``tasks`` (default both), ``controllers``
+/// (names as ``simulate``'s, "+barrier" variants included), ``scenarios`` (``tact.SCENARIOS``, each
+/// with its preset values) and ``seeds`` (N: seeds 1..N; or a list), run in parallel on ``jobs``
+/// threads (default the number of cores), each undisturbed reference once per task, controller and
+/// seed. ``barrier`` turns the barrier on for every mode (b) controller; ``push_force`` replaces the
+/// push scenarios' force; ``shard`` ("i/n" or (i, n)) runs only the jobs i, i + n, ... Returns the
+/// runs as a list of dicts (the rows of ``runs.json``), in job order; ``out``: also write the study's
+/// folder (study.json, runs.csv, runs.json and, for a whole study, the summary and plots).
+#[pyfunction]
+#[pyo3(signature = (*, controllers, scenarios, tasks=None, seeds=None, barrier=false, push_force=None,
+                    latency=None, rate=DEFAULT_RATE, jobs=None, shard=None, out=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn study<'py>(
+    py: Python<'py>,
+    controllers: Vec<String>,
+    scenarios: Vec<String>,
+    tasks: Option<Vec<String>>,
+    seeds: Option<&Bound<'py, PyAny>>,
+    barrier: bool,
+    push_force: Option<f64>,
+    latency: Option<f64>,
+    rate: f64,
+    jobs: Option<usize>,
+    shard: Option<&Bound<'py, PyAny>>,
+    out: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyList>> {
+    let tasks = match tasks {
+        Some(t) => t.iter().map(|n| parse_task(n)).collect::<PyResult<Vec<_>>>()?,
+        None => vec![tact_skill::Task::Tray, tact_skill::Task::Ironing],
+    };
+    if controllers.is_empty() || scenarios.is_empty() || tasks.is_empty() {
+        return Err(PyValueError::new_err(
+            "a study needs at least one task, one controller and one scenario",
+        ));
+    }
+    let parsed = controllers
+        .iter()
+        .map(|c| parse_controller(c))
+        .collect::<PyResult<Vec<_>>>()?;
+    if barrier && parsed.iter().all(|(k, _)| *k == ControllerKind::Superposition) {
+        return Err(PyValueError::new_err(
+            "barrier applies to the mode (b) controllers only: qp-strict, qp-weighted",
+        ));
+    }
+    if let Some(f) = push_force
+        && !(0.0..=200.0).contains(&f)
+    {
+        return Err(PyValueError::new_err(format!(
+            "push_force = {f} N is outside [0, 200]"
+        )));
+    }
+    let latency = latency.unwrap_or(MocapSettings::default().latency);
+    check_latency(latency)?;
+    check_rate(rate)?;
+    if jobs == Some(0) {
+        return Err(PyValueError::new_err("jobs must be at least 1"));
+    }
+    let seed_list = match seeds {
+        Some(s) if !s.is_none() => self::seeds(s)?,
+        _ => vec![1],
+    };
+    let shard = self::shard(shard)?;
+    let named = scenarios
+        .iter()
+        .map(|n| NamedScenario::preset(n))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(errors::study)?;
+    let spec = StudySpec {
+        tasks,
+        seeds: seed_list,
+        rate,
+        latency,
+        push_force,
+        ..StudySpec::new(
+            wam()?,
+            parsed
+                .iter()
+                .map(|&(kind, own)| builtin(kind, own || barrier))
+                .collect(),
+            named,
+        )
+    };
+    let made_by = format!(
+        "tact.study(controllers={controllers:?}, scenarios={scenarios:?}, ...)"
+    );
+    let threads = jobs.unwrap_or_else(tact_study::parallel::default_threads);
+    let records = py
+        .detach(|| -> tact_study::Result<Vec<Value>> {
+            let study = Study::new(spec)?;
+            let records = study.run(shard, threads, &Silent)?;
+            if let Some(dir) = &out {
+                let whole = shard.is_none_or(|s| s.count == 1);
+                tact_study::folder::write_study(dir, &records, &study.info(shard), whole, &made_by)?;
+            }
+            Ok(records
+                .iter()
+                .map(|r| serde_json::to_value(r).unwrap_or(Value::Null))
+                .collect())
+        })
+        .map_err(errors::study)?;
+    let items = records
+        .iter()
+        .map(|r| json_to_py(py, r))
+        .collect::<PyResult<Vec<_>>>()?;
+    PyList::new(py, items)
+}
+
+/// Helpers for the test suite and the benchmark: the same inputs through the Rust side alone.
+pub mod testing {
+    use std::time::Instant;
+
+    use super::*;
+    use crate::control::{Stepper, head_sample};
+    use numpy::{PyArrayMethods, PyUntypedArrayMethods};
+    use tact_control::{CycleInput, HeadSample};
+
+    /// A recorded sequence of controller inputs.
+    struct Replay {
+        times: Vec<f64>,
+        q: Vec<f64>,
+        qd: Vec<f64>,
+        heads: Vec<Option<HeadSample>>,
+        n: usize,
+    }
+
+    fn raw(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
+        let a = arrays::as_array(obj, name)?;
+        let shape = a.shape().to_vec();
+        Ok((shape, unsafe { a.as_array() }.iter().copied().collect()))
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn replay(
+        times: &Bound<'_, PyAny>,
+        q: &Bound<'_, PyAny>,
+        qd: &Bound<'_, PyAny>,
+        head_time: Option<&Bound<'_, PyAny>>,
+        head_position: Option<&Bound<'_, PyAny>>,
+        head_quaternion: Option<&Bound<'_, PyAny>>,
+        n: usize,
+    ) -> PyResult<Replay> {
+        let times = arrays::vector(times, "times")?;
+        let steps = times.len();
+        let (_, _, qv) = arrays::matrix(q, "q", Some(n))?;
+        let (_, _, qdv) = arrays::matrix(qd, "qd", Some(n))?;
+        if qv.len() != steps * n || qdv.len() != steps * n {
+            return Err(PyValueError::new_err("times, q and qd must have as many rows"));
+        }
+        let mut heads = vec![None; steps];
+        if let (Some(ht), Some(hp), Some(hq)) = (head_time, head_position, head_quaternion) {
+            let (_, ht) = raw(ht, "head_time")?;
+            let (_, _, hp) = arrays::matrix(hp, "head_position", Some(3))?;
+            let (_, _, hq) = arrays::matrix(hq, "head_quaternion", Some(4))?;
+            if ht.len() != steps || hp.len() != 3 * steps || hq.len() != 4 * steps {
+                return Err(PyValueError::new_err(
+                    "the head arrays must have a row per step",
+                ));
+            }
+            for (k, h) in heads.iter_mut().enumerate() {
+                if ht[k].is_finite() {
+                    let p = [hp[3 * k], hp[3 * k + 1], hp[3 * k + 2]];
+                    let qq = [hq[4 * k], hq[4 * k + 1], hq[4 * k + 2], hq[4 * k + 3]];
+                    *h = Some(head_sample(ht[k], p, qq)?);
+                }
+            }
+        }
+        Ok(Replay {
+            times,
+            q: qv,
+            qd: qdv,
+            heads,
+            n,
+        })
+    }
+
+    fn input<'a>(r: &'a Replay, k: usize) -> CycleInput<'a> {
+        CycleInput {
+            time: r.times[k],
+            q: &r.q[k * r.n..(k + 1) * r.n],
+            qd: &r.qd[k * r.n..(k + 1) * r.n],
+            head: r.heads[k],
+        }
+    }
+
+    /// The torques (steps, n) of `controller` (a name as ``simulate``'s), built for ``setup`` as a
+    /// study builds it, stepped in Rust over the recorded inputs (head_time NaN: no sample).
+    #[pyfunction]
+    #[pyo3(signature = (setup, controller, times, q, qd, head_time=None, head_position=None, head_quaternion=None))]
+    #[allow(clippy::too_many_arguments)]
+    pub fn reference_torques<'py>(
+        py: Python<'py>,
+        setup: &Bound<'py, PyTaskSetup>,
+        controller: &str,
+        times: &Bound<'py, PyAny>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        head_time: Option<&Bound<'py, PyAny>>,
+        head_position: Option<&Bound<'py, PyAny>>,
+        head_quaternion: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let setup = &setup.get().inner;
+        let n = setup.robot.dof_count();
+        let r = replay(times, q, qd, head_time, head_position, head_quaternion, n)?;
+        let (kind, barrier) = parse_controller(controller)?;
+        let mut c = builtin(kind, barrier).build(setup).map_err(errors::study)?;
+        let mut out = Vec::with_capacity(r.times.len() * n);
+        for k in 0..r.times.len() {
+            out.extend_from_slice(c.step(&input(&r, k)));
+        }
+        Ok(mat_out(py, r.times.len(), n, out))
+    }
+
+    /// The Rust cycle alone: resets ``ctrl`` and steps it over the recorded inputs in Rust, timing each
+    /// cycle; returns the cycle times [ns] (steps,). The controller is left after the last cycle.
+    #[pyfunction]
+    #[pyo3(signature = (ctrl, times, q, qd, head_time=None, head_position=None, head_quaternion=None))]
+    #[allow(clippy::too_many_arguments)]
+    pub fn bench_cycle<'py>(
+        py: Python<'py>,
+        ctrl: &Bound<'py, PyController>,
+        times: &Bound<'py, PyAny>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        head_time: Option<&Bound<'py, PyAny>>,
+        head_position: Option<&Bound<'py, PyAny>>,
+        head_quaternion: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let c = ctrl.get();
+        let mut guard = c.lock()?;
+        let s: &mut Stepper = &mut guard;
+        let n = s.q.len();
+        let r = replay(times, q, qd, head_time, head_position, head_quaternion, n)?;
+        let ns = py.detach(|| {
+            s.ctrl.reset();
+            let mut ns = Vec::with_capacity(r.times.len());
+            for k in 0..r.times.len() {
+                let started = Instant::now();
+                s.ctrl.step(&input(&r, k));
+                ns.push(started.elapsed().as_nanos() as f64);
+            }
+            ns
+        });
+        s.last_time = r.times.last().copied().unwrap_or(f64::NAN);
+        Ok(vec_out(py, &ns))
+    }
+
+    /// Rust heap allocations made by this thread so far (the extension's counting allocator).
+    #[pyfunction]
+    pub fn allocations() -> u64 {
+        tact_alloc_count::allocations()
+    }
+
+    pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        m.add_function(wrap_pyfunction!(reference_torques, m)?)?;
+        m.add_function(wrap_pyfunction!(bench_cycle, m)?)?;
+        m.add_function(wrap_pyfunction!(allocations, m)?)?;
+        Ok(())
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyTaskSetup>()?;
+    m.add_class::<PyScenarioPlan>()?;
+    m.add_function(wrap_pyfunction!(task_setup, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(study, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,61 @@
+"""The independent closed loop (python/examples/mujoco_loop.py): the WAM in MuJoCo's own Python bindings,
+stepped by tact.Superposition and tact.Prioritized from MuJoCo's state with a simulated 30 Hz head,
+completes the tray task, and its metrics agree with tact.simulate (tact-sim's Rust loop) on the same
+set-up; and tact.Robot's gravity torques hold the arm in MuJoCo.
+
+What differs between the two loops: the motion capture's jitter is drawn by numpy here, by Rust's
+StdRng in tact-sim (the sample times differ by up to 4 ms), and the scene is built from Python. With
+nobody near, the head's samples do not matter and the two runs agree to round-off; with the user
+beside the path they differ by the jitter's effect."""
+
+import pytest
+
+import tact
+
+# |python − rust| allowed per metric: (absolute, relative to rust's value).
+TOLERANCES = {
+    "completion_time_s": (0.01, 0.0),
+    "final_error_m": (0.5e-3, 0.0),
+    "max_deviation_m": (2e-3, 0.1),
+    "min_head_distance_m": (2e-3, 0.0),
+    "min_phase_rate": (0.02, 0.0),
+    "risk_integral_s": (0.01, 0.05),
+    "peak_torque_nm": (0.0, 0.02),
+    "fallbacks": (0, 0.0),
+    "saturated_steps": (5, 0.0),
+}
+
+
+def agree(mine, theirs):
+    bad = []
+    for key, (absolute, relative) in TOLERANCES.items():
+        a, b = mine[key], theirs[key]
+        if a is None or b is None:
+            if a is not b:
+                bad.append(f"{key}: {a} vs {b}")
+            continue
+        if abs(a - b) > absolute + relative * abs(b):
+            bad.append(f"{key}: {a} vs {b}")
+    return bad
+
+
+@pytest.mark.parametrize("scenario", ["none", "early-inattentive"])
+def test_mujoco_python_loop_completes_the_tray_task_and_agrees_with_tact_simulate(mujoco_loop, tray, scenario):
+    scene = mujoco_loop.Scene(tray)
+    for name, ctrl in mujoco_loop.controllers(tray).items():
+        mine = mujoco_loop.paired(tray, ctrl, scene, scenario, seed=1)
+        theirs = tact.simulate("tray", name, scenario, seed=1)
+        print(f"\n{name} / {scenario}: " + ", ".join(
+            f"{k} {mine[k]!r} (tact.simulate {theirs[k]!r})" for k in TOLERANCES))
+        assert mine["completion_time_s"] is not None, f"{name} did not complete the tray task"
+        assert mine["final_error_m"] < 0.01
+        assert not agree(mine, theirs), agree(mine, theirs)
+        if scenario != "none":
+            assert mine["max_deviation_m"] > 0.01 and mine["min_phase_rate"] < 1.5
+
+
+def test_gravity_hold_drifts_less_than_a_micrometre(mujoco_loop):
+    drift, drop = mujoco_loop.gravity_hold(seconds=3.0)
+    print(f"\ngravity hold 3 s: drift {drift:.2e} m, uncompensated drop {drop:.3f} m")
+    assert drift < 1e-6
+    assert drop > 0.1

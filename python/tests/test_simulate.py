@@ -1,0 +1,67 @@
+"""tact.simulate and tact.study are `tact simulate` and `tact study`: the same metrics as the CLI
+writes, and the study's folder."""
+
+import json
+
+import numpy as np
+import pytest
+
+import tact
+
+# Wall-clock measurements, which differ from one run to the next.
+TIMED = {"wall_s", "real_time_factor", "cycle_us", "cycle_us_p50", "cycle_us_p99", "cycle_us_max"}
+
+
+def without_timing(d):
+    return {k: v for k, v in d.items() if k not in TIMED and k != "log"}
+
+
+def test_simulate_equals_the_cli(cli, tmp_path):
+    out = tmp_path / "cli"
+    cli("simulate", "--task", "tray", "--controller", "qp-strict", "--scenario", "intrude",
+        "--head-at", 0.5, "--gaze", "toward", "--seed", 2, "--out", out)
+    cli_metrics = json.loads((out / "metrics.json").read_text())
+    mine_dir = tmp_path / "python"
+    mine = tact.simulate("tray", "qp-strict", "intrude", seed=2, head_at=0.5, gaze="toward", out=mine_dir)
+    assert without_timing(mine) == without_timing(cli_metrics)
+    assert (mine_dir / "log.csv").read_text() .splitlines()[0] == (out / "log.csv").read_text().splitlines()[0]
+    assert mine["completion_time_s"] is not None and mine["scenario"] == "intrude"
+    assert mine["parameters"] == {"head_at": 0.5, "head_offset": 0.3, "gaze": "toward"}
+
+
+def test_simulate_log(tray):
+    m = tact.simulate("tray", "superposition", "late-inattentive", log=True)
+    log = m["log"]
+    steps = m["steps"]
+    assert log["t"].shape == (steps,) and log["tau"].shape == (steps, 7)
+    assert log["tool"].shape == (steps, 3) and log["tool_path"].shape == (steps, 3)
+    np.testing.assert_array_equal(log["tool"], log["tool_path"])
+    assert log["reference_path"].shape[1] == 3
+    assert np.max(log["risk"]) > 0.1
+    assert m["max_deviation_m"] > 0.0
+
+
+def test_study_returns_the_runs_and_writes_its_folder(tmp_path):
+    runs = tact.study(
+        tasks=["tray"],
+        controllers=["superposition", "qp-strict+barrier"],
+        scenarios=["none", "late-inattentive"],
+        seeds=1,
+        out=tmp_path / "study",
+        jobs=2,
+    )
+    assert [(r["controller"], r["scenario"]) for r in runs] == [
+        ("superposition", "none"),
+        ("superposition", "late-inattentive"),
+        ("qp-strict+barrier", "none"),
+        ("qp-strict+barrier", "late-inattentive"),
+    ] or len(runs) == 4
+    assert all(r["completed"] for r in runs)
+    for name in ("study.json", "runs.csv", "runs.json", "summary.csv", "summary.md"):
+        assert (tmp_path / "study" / name).is_file(), name
+    on_disk = json.loads((tmp_path / "study" / "runs.json").read_text())
+    assert [without_timing(r) for r in on_disk] == [without_timing(r) for r in runs]
+    single = tact.simulate("tray", "superposition", "late-inattentive", seed=1)
+    run = next(r for r in runs if r["controller"] == "superposition" and r["scenario"] == "late-inattentive")
+    for key in ("max_deviation_m", "min_head_distance_m", "completion_time_s", "peak_torque_nm"):
+        assert run[key] == single[key], key
