@@ -13,16 +13,19 @@ measured in the same way around nothing, is printed and included in the Python c
 
 import argparse
 import importlib.util
-import math
+import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
-import tact
-from tact._tact import _testing
-
 HERE = Path(__file__).resolve().parent
+# Python puts this script's folder first on sys.path, and python/tact there is the package's source,
+# without its compiled module: import the installed package instead.
+sys.path = [p for p in sys.path if Path(p or ".").resolve() != HERE]
+
+import numpy as np  # noqa: E402
+
+import tact  # noqa: E402
+from tact._tact import _testing  # noqa: E402
 
 
 def load_example():

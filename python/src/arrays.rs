@@ -21,6 +21,11 @@ pub fn as_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py,
     if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
         return Ok(a.clone());
     }
+    if obj.is_none() {
+        return Err(PyTypeError::new_err(format!(
+            "{name} must be an array of numbers, got None"
+        )));
+    }
     let np = obj.py().import("numpy")?;
     let converted = np
         .getattr("asarray")?
@@ -61,9 +66,9 @@ pub fn read_vector(obj: &Bound<'_, PyAny>, name: &str, out: &mut [f64]) -> PyRes
             let item = obj.get_item(i)?;
             *o = match item.cast::<PyFloat>() {
                 Ok(f) => f.value(),
-                Err(_) => item.extract::<f64>().map_err(|_| {
-                    PyTypeError::new_err(format!("{name}[{i}] is not a number"))
-                })?,
+                Err(_) => item
+                    .extract::<f64>()
+                    .map_err(|_| PyTypeError::new_err(format!("{name}[{i}] is not a number")))?,
             };
         }
     } else {
@@ -150,7 +155,8 @@ pub fn write_into(out: &Bound<'_, PyAny>, values: &[f64]) -> PyResult<()> {
         ));
     }
     // SAFETY: reads the flags of a live array object, with the GIL held.
-    let writeable = unsafe { (*_PyArray_GET_ITEM_DATA(a.as_array_ptr())).flags } & NPY_ARRAY_WRITEABLE;
+    let writeable =
+        unsafe { (*_PyArray_GET_ITEM_DATA(a.as_array_ptr())).flags } & NPY_ARRAY_WRITEABLE;
     if writeable == 0 {
         return Err(PyValueError::new_err("out is read-only"));
     }

@@ -9,8 +9,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use tact_control::prioritized::{SafetyReference, TaskMetric, TaskTarget};
 use tact_control::{
-    Controller, ControllerParams, CycleInput, HeadPose, HeadSample, Prioritized,
-    PrioritizedParams, Superposition, TaskWeight, TrackingStatus,
+    Controller, ControllerParams, CycleInput, HeadPose, HeadSample, Prioritized, PrioritizedParams,
+    Superposition, TaskWeight, TrackingStatus,
 };
 use tact_qp::Resolution;
 use tact_skill::Blend;
@@ -438,7 +438,10 @@ fn prioritized_params(
                 p.task_metric = choice(
                     &key,
                     &v,
-                    &[("inertia", TaskMetric::Inertia), ("plain", TaskMetric::Plain)],
+                    &[
+                        ("inertia", TaskMetric::Inertia),
+                        ("plain", TaskMetric::Plain),
+                    ],
                 )?
             }
             "task_weight" => {
@@ -501,7 +504,10 @@ impl PySuperposition {
             params,
         )
         .map_err(control_error)?;
-        Ok(PyClassInitializer::from(PyController::from_box(Box::new(ctrl), &model)).add_subclass(Self))
+        Ok(
+            PyClassInitializer::from(PyController::from_box(Box::new(ctrl), &model))
+                .add_subclass(Self),
+        )
     }
 }
 
@@ -557,7 +563,10 @@ impl PyPrioritized {
             p,
         )
         .map_err(control_error)?;
-        Ok(PyClassInitializer::from(PyController::from_box(Box::new(ctrl), &model)).add_subclass(Self))
+        Ok(
+            PyClassInitializer::from(PyController::from_box(Box::new(ctrl), &model))
+                .add_subclass(Self),
+        )
     }
 }
 

@@ -50,10 +50,7 @@ fn _tact(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SCENARIOS", tact_study::scenarios::names())?;
     m.add(
         "RATES",
-        (
-            *tact_sim::run::RATES.start(),
-            *tact_sim::run::RATES.end(),
-        ),
+        (*tact_sim::run::RATES.start(), *tact_sim::run::RATES.end()),
     )?;
     m.add("DEFAULT_RATE", tact_sim::run::DEFAULT_RATE)?;
     let mocap = tact_sim::mocap::MocapSettings::default();

@@ -59,9 +59,7 @@ pub fn json_to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>
 }
 
 fn wam() -> PyResult<Arc<tact_robot::RobotModel>> {
-    Ok(Arc::new(
-        tact_robot::wam::model().map_err(errors::model)?,
-    ))
+    Ok(Arc::new(tact_robot::wam::model().map_err(errors::model)?))
 }
 
 fn check_rate(rate: f64) -> PyResult<()> {
@@ -187,7 +185,14 @@ pub fn task_setup(
     let robot = wam()?;
     let setup = py
         .detach(|| {
-            tact_study::study::task_setup(&robot, task, seed, demonstrations, model.as_deref(), rate)
+            tact_study::study::task_setup(
+                &robot,
+                task,
+                seed,
+                demonstrations,
+                model.as_deref(),
+                rate,
+            )
         })
         .map_err(errors::study)?;
     Ok(PyTaskSetup { inner: setup })
@@ -547,8 +552,9 @@ pub fn simulate<'py>(
             let rows = &run.run.log;
             let n = setup.robot.dof_count().min(7);
             let col = |f: fn(&tact_sim::run::LogRow) -> f64| rows.iter().map(f).collect::<Vec<_>>();
-            let vec3 =
-                |f: fn(&tact_sim::run::LogRow) -> [f64; 3]| rows.iter().flat_map(f).collect::<Vec<_>>();
+            let vec3 = |f: fn(&tact_sim::run::LogRow) -> [f64; 3]| {
+                rows.iter().flat_map(f).collect::<Vec<_>>()
+            };
             LogData {
                 columns: vec![
                     ("t", col(|r| r.t)),
@@ -659,7 +665,10 @@ pub fn study<'py>(
     out: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyList>> {
     let tasks = match tasks {
-        Some(t) => t.iter().map(|n| parse_task(n)).collect::<PyResult<Vec<_>>>()?,
+        Some(t) => t
+            .iter()
+            .map(|n| parse_task(n))
+            .collect::<PyResult<Vec<_>>>()?,
         None => vec![tact_skill::Task::Tray, tact_skill::Task::Ironing],
     };
     if controllers.is_empty() || scenarios.is_empty() || tasks.is_empty() {
@@ -671,7 +680,11 @@ pub fn study<'py>(
         .iter()
         .map(|c| parse_controller(c))
         .collect::<PyResult<Vec<_>>>()?;
-    if barrier && parsed.iter().all(|(k, _)| *k == ControllerKind::Superposition) {
+    if barrier
+        && parsed
+            .iter()
+            .all(|(k, _)| *k == ControllerKind::Superposition)
+    {
         return Err(PyValueError::new_err(
             "barrier applies to the mode (b) controllers only: qp-strict, qp-weighted",
         ));
@@ -714,9 +727,7 @@ pub fn study<'py>(
             named,
         )
     };
-    let made_by = format!(
-        "tact.study(controllers={controllers:?}, scenarios={scenarios:?}, ...)"
-    );
+    let made_by = format!("tact.study(controllers={controllers:?}, scenarios={scenarios:?}, ...)");
     let threads = jobs.unwrap_or_else(tact_study::parallel::default_threads);
     let records = py
         .detach(|| -> tact_study::Result<Vec<Value>> {
@@ -724,7 +735,13 @@ pub fn study<'py>(
             let records = study.run(shard, threads, &Silent)?;
             if let Some(dir) = &out {
                 let whole = shard.is_none_or(|s| s.count == 1);
-                tact_study::folder::write_study(dir, &records, &study.info(shard), whole, &made_by)?;
+                tact_study::folder::write_study(
+                    dir,
+                    &records,
+                    &study.info(shard),
+                    whole,
+                    &made_by,
+                )?;
             }
             Ok(records
                 .iter()
@@ -778,7 +795,9 @@ pub mod testing {
         let (_, _, qv) = arrays::matrix(q, "q", Some(n))?;
         let (_, _, qdv) = arrays::matrix(qd, "qd", Some(n))?;
         if qv.len() != steps * n || qdv.len() != steps * n {
-            return Err(PyValueError::new_err("times, q and qd must have as many rows"));
+            return Err(PyValueError::new_err(
+                "times, q and qd must have as many rows",
+            ));
         }
         let mut heads = vec![None; steps];
         if let (Some(ht), Some(hp), Some(hq)) = (head_time, head_position, head_quaternion) {

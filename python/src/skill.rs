@@ -363,7 +363,11 @@ pub fn blend_name(b: Blend) -> &'static str {
     }
 }
 
-fn trajectory_dict<'py>(py: Python<'py>, runs: &[Trajectory], stacked: bool) -> PyResult<Bound<'py, PyDict>> {
+fn trajectory_dict<'py>(
+    py: Python<'py>,
+    runs: &[Trajectory],
+    stacked: bool,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let first = &runs[0];
     let steps = first.steps();
@@ -462,7 +466,12 @@ impl PySkill {
     /// The attractors μ_i, (K, D).
     #[getter]
     fn attractors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat_out(py, self.inner.states(), self.inner.dim(), self.inner.mu().to_vec())
+        mat_out(
+            py,
+            self.inner.states(),
+            self.inner.dim(),
+            self.inner.mu().to_vec(),
+        )
     }
 
     /// The residual covariances Σ_i, (K, D, D).

@@ -12,23 +12,30 @@ import pytest
 
 import tact
 
-# |python − rust| allowed per metric: (absolute, relative to rust's value).
+# |python − rust| allowed per metric: (absolute, relative to rust's value). Measured (seed 1, a head
+# walking through, where the jitter matters): 0 s, 3e-8 m, 7.6e-5 m, 3.1e-5 m, 3.8e-4 1/s, 6e-5 of
+# the integral, 7e-6 of the peak torque, 0 fallbacks and saturated steps.
 TOLERANCES = {
-    "completion_time_s": (0.01, 0.0),
-    "final_error_m": (0.5e-3, 0.0),
-    "max_deviation_m": (2e-3, 0.1),
-    "min_head_distance_m": (2e-3, 0.0),
-    "min_phase_rate": (0.02, 0.0),
-    "risk_integral_s": (0.01, 0.05),
-    "peak_torque_nm": (0.0, 0.02),
+    "completion_time_s": (0.005, 0.0),
+    "final_error_m": (1e-4, 0.0),
+    "max_deviation_m": (1e-3, 0.02),
+    "min_head_distance_m": (1e-3, 0.0),
+    "min_phase_rate": (0.01, 0.0),
+    "risk_integral_s": (1e-3, 0.02),
+    "peak_torque_nm": (0.0, 0.01),
     "fallbacks": (0, 0.0),
-    "saturated_steps": (5, 0.0),
+    "saturated_steps": (2, 0.0),
 }
+# A head that stands still is seen the same whatever the sample times: the loops agree to round-off.
+ROUND_OFF = (1e-12, 1e-9)
+STATIC_HEAD = {"none", "early-inattentive"}
 
 
-def agree(mine, theirs):
+def agree(mine, theirs, tolerance=None):
     bad = []
     for key, (absolute, relative) in TOLERANCES.items():
+        if tolerance is not None:
+            absolute, relative = tolerance
         a, b = mine[key], theirs[key]
         if a is None or b is None:
             if a is not b:
@@ -39,7 +46,7 @@ def agree(mine, theirs):
     return bad
 
 
-@pytest.mark.parametrize("scenario", ["none", "early-inattentive"])
+@pytest.mark.parametrize("scenario", ["none", "early-inattentive", "walk-through"])
 def test_mujoco_python_loop_completes_the_tray_task_and_agrees_with_tact_simulate(mujoco_loop, tray, scenario):
     scene = mujoco_loop.Scene(tray)
     for name, ctrl in mujoco_loop.controllers(tray).items():
@@ -50,8 +57,11 @@ def test_mujoco_python_loop_completes_the_tray_task_and_agrees_with_tact_simulat
         assert mine["completion_time_s"] is not None, f"{name} did not complete the tray task"
         assert mine["final_error_m"] < 0.01
         assert not agree(mine, theirs), agree(mine, theirs)
+        if scenario in STATIC_HEAD:
+            assert not agree(mine, theirs, ROUND_OFF), agree(mine, theirs, ROUND_OFF)
         if scenario != "none":
             assert mine["max_deviation_m"] > 0.01 and mine["min_phase_rate"] < 1.5
+        assert mine["min_head_distance_m"] > 0.15
 
 
 def test_gravity_hold_drifts_less_than_a_micrometre(mujoco_loop):

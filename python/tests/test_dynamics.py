@@ -64,7 +64,7 @@ def test_dynamics_equal_mujoco_on_random_states(wam):
         d.qacc[:] = qdd
         mujoco.mj_rne(m, d, 1, rne)
         worst["rnea"].update(wam.rnea(q, qd, qdd), rne + m.dof_armature * qdd)
-        mujoco.mj_fullM(m, full, d.qM)
+        mujoco.mj_fullM(m, d, full)
         worst["mass_matrix"].update(wam.mass_matrix(q), full)
         worst["bias_forces"].update(wam.bias_forces(q, qd), d.qfrc_bias)
         worst["tool_position"].update(wam.tool_position(q), d.xpos[tool])
@@ -86,6 +86,8 @@ def test_arrays_lists_and_strides_give_the_same_numbers(wam):
     strided = np.zeros(14)
     strided[::2] = q
     as_list = list(q)
-    for same in (strided[::2], as_list, tuple(as_list), q.astype(np.float32).astype(np.float64)):
+    for same in (strided[::2], as_list, tuple(as_list)):
         np.testing.assert_array_equal(wam.gravity(same), wam.gravity(q))
+    single = q.astype(np.float32)
+    np.testing.assert_array_equal(wam.gravity(single), wam.gravity(single.astype(np.float64)))
     assert wam.gravity(q).dtype == np.float64

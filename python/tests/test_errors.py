@@ -48,13 +48,13 @@ def test_dynamics_inputs(wam):
     q = np.zeros(7)
     with pytest.raises(ValueError, match="q must be 7 numbers"):
         wam.gravity(np.zeros(6))
-    with pytest.raises(ValueError, match=r"q\[2\] = nan is not finite"):
+    with pytest.raises(ValueError, match=r"q\[2\] = NaN is not finite"):
         wam.gravity([0, 0, math.nan, 0, 0, 0, 0])
     with pytest.raises(ValueError, match="qdd must be 7 numbers"):
         wam.rnea(q, q, np.zeros((1, 7)))
     with pytest.raises(TypeError):
         wam.mass_matrix(["a"] * 7)
-    with pytest.raises(TypeError):
+    with pytest.raises(TypeError, match="q must be an array of numbers, got None"):
         wam.gravity(None)
     with pytest.raises(ValueError, match="no link named 'hand'"):
         wam.link_pose(q, "hand")
@@ -64,7 +64,7 @@ def test_dynamics_inputs(wam):
 
 def test_learning_inputs(tmp_path):
     demos = tact.synthetic_demos("tray", count=3, seed=1)
-    with pytest.raises(ValueError, match="states"):
+    with pytest.raises(ValueError, match="K = 0: at least 1 state"):
         tact.learn(demos, states=0)
     with pytest.raises(ValueError):
         tact.learn(demos, states=100000)
@@ -127,14 +127,14 @@ def test_bad_steps_raise_and_leave_the_controller_alone(wam, tray, tmp_path, mod
         (ValueError, "qd must be 7 numbers", lambda: ctrl.step(0.001, q, np.zeros(8))),
         (ValueError, r"qd\[4\] = inf is not finite", lambda: ctrl.step(0.001, q, [0, 0, 0, 0, math.inf, 0, 0])),
         (ValueError, "q must be 7 numbers", lambda: ctrl.step(0.001, np.zeros((7, 1)), qd)),
-        (ValueError, "t = nan is not finite", lambda: ctrl.step(math.nan, q, qd)),
+        (ValueError, "t = NaN is not finite", lambda: ctrl.step(math.nan, q, qd)),
         (ValueError, "time went backwards", lambda: ctrl.step(-1.0, q, qd)),
         (ValueError, "head must be", lambda: ctrl.step(0.001, q, qd, head=(0.0, [1, 0, 0]))),
         (TypeError, "head must be", lambda: ctrl.step(0.001, q, qd, head=3.0)),
         (ValueError, "head position must be 3 numbers", lambda: ctrl.step(0.001, q, qd, head=(0.0, [1, 0], [1, 0, 0, 0]))),
         (ValueError, "zero norm", lambda: ctrl.step(0.001, q, qd, head=(0.0, [1, 0, 0], [0, 0, 0, 0]))),
         (ValueError, "head stamp", lambda: ctrl.step(0.001, q, qd, head=(math.nan, [1, 0, 0], [1, 0, 0, 0]))),
-        (ValueError, r"head quaternion\[1\] = nan", lambda: ctrl.step(0.001, q, qd, head=(0.0, [1, 0, 0], [1, math.nan, 0, 0]))),
+        (ValueError, r"head quaternion\[1\] = NaN", lambda: ctrl.step(0.001, q, qd, head=(0.0, [1, 0, 0], [1, math.nan, 0, 0]))),
         (TypeError, "out must be", lambda: ctrl.step(0.001, q, qd, out=[0.0] * 7)),
         (ValueError, "out must be 7 numbers", lambda: ctrl.step(0.001, q, qd, out=np.empty(3))),
     ]
