@@ -98,7 +98,7 @@ pub fn parse_head(h: &Bound<'_, PyAny>) -> PyResult<HeadSample> {
 
 pub fn head_sample(stamp: f64, p: [f64; 3], q: [f64; 4]) -> PyResult<HeadSample> {
     let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-    if !(norm > 1e-9) {
+    if norm.is_nan() || norm <= 1e-9 {
         return Err(PyValueError::new_err(
             "head quaternion has zero norm (expected a unit quaternion w, x, y, z)",
         ));
@@ -456,7 +456,7 @@ fn prioritized_params(
             }
             "solver_time_limit" => {
                 let limit = number(&key, &v)?;
-                if !(limit > 0.0) {
+                if limit.is_nan() || limit <= 0.0 {
                     return Err(PyValueError::new_err(format!(
                         "solver_time_limit = {limit} must be positive (inf for none)"
                     )));

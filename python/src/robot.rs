@@ -10,6 +10,9 @@ use pyo3::types::PyDict;
 use tact_robot::{ModelOptions, RobotData, RobotModel, collision, crba, kinematics, rnea, urdf};
 
 use crate::arrays::{self, mat_out, read_vector, vec_out};
+
+/// A position (3,) and a rotation matrix (3, 3).
+type Pose<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
 use crate::errors;
 
 /// A robot model read from URDF: a serial chain of links with its mass properties, limits, armature
@@ -227,7 +230,7 @@ impl PyRobot {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         link: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+    ) -> PyResult<Pose<'py>> {
         let index = self.link_index(link)?;
         let mut guard = self.scratch();
         let s = &mut *guard;

@@ -24,7 +24,7 @@ def test_simulate_equals_the_cli(cli, tmp_path):
     mine_dir = tmp_path / "python"
     mine = tact.simulate("tray", "qp-strict", "intrude", seed=2, head_at=0.5, gaze="toward", out=mine_dir)
     assert without_timing(mine) == without_timing(cli_metrics)
-    assert (mine_dir / "log.csv").read_text() .splitlines()[0] == (out / "log.csv").read_text().splitlines()[0]
+    assert (mine_dir / "log.csv").read_text().splitlines()[0] == (out / "log.csv").read_text().splitlines()[0]
     assert mine["completion_time_s"] is not None and mine["scenario"] == "intrude"
     assert mine["parameters"] == {"head_at": 0.5, "head_offset": 0.3, "gaze": "toward"}
 
@@ -50,12 +50,13 @@ def test_study_returns_the_runs_and_writes_its_folder(tmp_path):
         out=tmp_path / "study",
         jobs=2,
     )
-    assert [(r["controller"], r["scenario"]) for r in runs] == [
-        ("superposition", "none"),
-        ("superposition", "late-inattentive"),
-        ("qp-strict+barrier", "none"),
+    assert sorted((r["controller"], r["scenario"]) for r in runs) == [
         ("qp-strict+barrier", "late-inattentive"),
-    ] or len(runs) == 4
+        ("qp-strict+barrier", "none"),
+        ("superposition", "late-inattentive"),
+        ("superposition", "none"),
+    ]
+    assert [r["job"] for r in runs] == [0, 1, 2, 3]
     assert all(r["completed"] for r in runs)
     for name in ("study.json", "runs.csv", "runs.json", "summary.csv", "summary.md"):
         assert (tmp_path / "study" / name).is_file(), name

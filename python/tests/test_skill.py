@@ -60,7 +60,7 @@ def test_learning_from_arrays_equals_learning_from_csv(cli, tmp_path):
         f.write("demo,t,x,y,z\n")
         for k, a in enumerate(arrays):
             for n, row in enumerate(a):
-                f.write(f"{k + 1},{repr(n * 0.01)},{repr(row[0])},{repr(row[1])},{repr(row[2])}\n")
+                f.write(f"{k + 1},{n * 0.01!r}," + ",".join(repr(float(x)) for x in row) + "\n")
     out = tmp_path / "cli.json"
     cli("learn", "--demos", csv, "--states", 4, "--out", out)
     from_arrays = tact.learn(arrays, states=4, dt=0.01)
