@@ -142,15 +142,18 @@ pub fn matrix(
     Ok((shape[0], shape[1], v))
 }
 
-/// Writes `values` into the float64 array `out` (1-D, their length, writeable).
-pub fn write_into(out: &Bound<'_, PyAny>, values: &[f64]) -> PyResult<()> {
+/// `out` as a writeable 1-D float64 array of length `n`, for [`write_into`].
+pub fn check_out<'a, 'py>(
+    out: &'a Bound<'py, PyAny>,
+    n: usize,
+) -> PyResult<&'a Bound<'py, PyArray1<f64>>> {
     let a = out.cast::<PyArray1<f64>>().map_err(|_| {
         PyTypeError::new_err("out must be a 1-D numpy array of float64 (numpy.empty(n))")
     })?;
-    if a.len() != values.len() {
+    if a.len() != n {
         return Err(shape_error(
             "out",
-            &format!("{} numbers", values.len()),
+            &format!("{n} numbers"),
             format!("{}", a.len()),
         ));
     }
@@ -160,12 +163,16 @@ pub fn write_into(out: &Bound<'_, PyAny>, values: &[f64]) -> PyResult<()> {
     if writeable == 0 {
         return Err(PyValueError::new_err("out is read-only"));
     }
+    Ok(a)
+}
+
+/// Writes `values` into `out`, checked by [`check_out`] for their length.
+pub fn write_into(out: &Bound<'_, PyArray1<f64>>, values: &[f64]) {
     // SAFETY: the GIL is held and no other Rust view of `out` exists.
-    let mut view = unsafe { a.as_array_mut() };
+    let mut view = unsafe { out.as_array_mut() };
     for (o, v) in view.iter_mut().zip(values) {
         *o = *v;
     }
-    Ok(())
 }
 
 pub fn vec_out<'py>(py: Python<'py>, values: &[f64]) -> Bound<'py, PyArray1<f64>> {

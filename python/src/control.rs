@@ -215,6 +215,10 @@ impl PyController {
         }
         read_vector(q, "q", &mut s.q)?;
         read_vector(qd, "qd", &mut s.qd)?;
+        let out = match out {
+            Some(o) if !o.is_none() => Some(arrays::check_out(o, self.dof)?),
+            _ => None,
+        };
         let head = match head {
             Some(h) if !h.is_none() => Some(parse_head(h)?),
             _ => None,
@@ -232,8 +236,8 @@ impl PyController {
         let tau = s.ctrl.torques();
         match out {
             Some(o) => {
-                write_into(o, tau)?;
-                Ok(o.clone())
+                write_into(o, tau);
+                Ok(o.clone().into_any())
             }
             None => Ok(vec_out(py, tau).into_any()),
         }

@@ -83,7 +83,10 @@ except ImportError as e:  # pragma: no cover - the message is the point
         ) from e
     raise
 
+from . import qp  # noqa: E402  (solver-bench's recorded QPs: tact.qp.load_recording)
+
 __all__ = [
+    "qp",
     "CONTROLLERS",
     "DEFAULT_RATE",
     "MOCAP",

@@ -137,14 +137,16 @@ def test_bad_steps_raise_and_leave_the_controller_alone(wam, tray, tmp_path, mod
         (ValueError, r"head quaternion\[1\] = NaN", lambda: ctrl.step(0.001, q, qd, head=(0.0, [1, 0, 0], [1, math.nan, 0, 0]))),
         (TypeError, "out must be", lambda: ctrl.step(0.001, q, qd, out=[0.0] * 7)),
         (ValueError, "out must be 7 numbers", lambda: ctrl.step(0.001, q, qd, out=np.empty(3))),
+        (ValueError, "out is read-only", lambda: ctrl.step(0.001, q, qd, out=np.broadcast_to(np.zeros(1), (7,)))),
     ]
     for error, message, call in cases:
         with pytest.raises(error, match=message):
             call()
-    # The failed out= case stepped the controller (the check of `out` comes after the cycle); every
-    # other case was refused before it.
+    # Every case was refused before the controller was touched.
     after = ctrl.telemetry()
     assert after["input_faults"] == before["input_faults"] == 0
+    assert after["time"] == before["time"] == 0.0
+    np.testing.assert_array_equal(after["torques"], first)
     np.testing.assert_array_equal(ctrl.step(0.002, q, qd), ctrl.torques)
     assert np.all(np.isfinite(first))
 
