@@ -85,6 +85,20 @@ class QP:
         """P, symmetric (dense)."""
         return self.P_upper + np.triu(self.P_upper, 1).T
 
+    def strictly_convex(self) -> bool:
+        """Whether P is positive definite (a unique optimum), as solver-bench decides it
+        (``ExportedQp::strictly_convex``): the Cholesky factor of P / max(diag P) has every pivot above
+        1e-6."""
+        P = self.P
+        dmax = float(np.max(np.diag(P))) if self.n else 0.0
+        if dmax <= 0.0:
+            return False
+        try:
+            L = np.linalg.cholesky(P / dmax)
+        except np.linalg.LinAlgError:
+            return False
+        return bool(np.all(np.diag(L) > 1e-6))
+
     def zero_rows(self) -> np.ndarray:
         """A boolean mask of the rows of the zero cones (equalities)."""
         mask = np.zeros(self.m, dtype=bool)

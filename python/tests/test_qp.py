@@ -48,6 +48,7 @@ def test_load_recording(tmp_path):
     assert qp.objective(qp.clarabel["x"]) == qp.clarabel["objective"]
     assert qp.violation(qp.clarabel["x"]) < 1e-15
     assert qp.violation([1.0, 1.0]) == pytest.approx(1.0)
+    assert qp.strictly_convex()
     P, q, G, h, A, b = qp.standard_form()
     np.testing.assert_array_equal(A, [[1.0, 1.0]])
     np.testing.assert_array_equal(h, [0.8, 0.0])
@@ -71,3 +72,17 @@ def test_recorded_solutions_meet_their_qps():
         x = qp.clarabel["x"]
         assert abs(qp.objective(x) - qp.clarabel["objective"]) <= 1e-9 * (1 + abs(qp.clarabel["objective"]))
         assert qp.violation(x) < 1e-6
+
+
+@pytest.mark.skipif(not RECORDINGS, reason="no solver-bench recording (cargo run --release -p solver-bench -- record)")
+def test_compare_runs_on_the_recordings(capsys):
+    """solver-bench/python/compare.py, on a few QPs of each recording (needs its requirements)."""
+    pytest.importorskip("qpsolvers")
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("compare", ROOT / "solver-bench" / "python" / "compare.py")
+    compare = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(compare)
+    assert compare.main(["--limit", "30"]) == 0
+    out = capsys.readouterr().out
+    assert "| clarabel/hard |" in out and "### Agreement with Clarabel" in out

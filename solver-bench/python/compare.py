@@ -26,7 +26,8 @@ Settings: Clarabel qpsolvers' defaults; OSQP eps_abs = eps_rel = 1e-6, polishing
 iterations (as solver-bench's Rust OSQP row); ProxQP eps_abs = 1e-9; DAQP and quadprog their
 defaults. Agreement with Clarabel's solution in the same run, as solver-bench checks OSQP:
 |f − f_Clarabel| ≤ 1e-6 + 1e-5·|f_Clarabel|, the solver's largest row violation ≤ 1e-5, and where P is
-positive definite (a unique optimum) ‖x − x_Clarabel‖∞ ≤ 1e-3.
+positive definite (a unique optimum; as solver-bench decides it, ``QP.strictly_convex``)
+‖x − x_Clarabel‖∞ ≤ 1e-3.
 """
 
 import argparse
@@ -67,14 +68,6 @@ def machine():
     return model, os.cpu_count(), os.getloadavg()[0]
 
 
-def positive_definite(P):
-    try:
-        np.linalg.cholesky(P)
-        return True
-    except np.linalg.LinAlgError:
-        return False
-
-
 def solve_daqp(qp):
     """DAQP directly (qpsolvers' conversion: G and A stacked, equality rows of sense 5): (x, µs)."""
     import daqp
@@ -93,8 +86,8 @@ def solve_daqp(qp):
 
 
 SETTINGS = {
-    "osqp": dict(eps_abs=1e-6, eps_rel=1e-6, polishing=True, max_iter=10000),
-    "proxqp": dict(eps_abs=1e-9, eps_rel=0.0),
+    "osqp": dict(eps_abs=1e-6, eps_rel=1e-6, polishing=True, max_iter=10000, verbose=False),
+    "proxqp": dict(eps_abs=1e-9, eps_rel=0.0, compute_timings=True),
 }
 
 
@@ -161,12 +154,14 @@ def main(argv=None):
     timers = {}
     agreement = {}  # (solver, problem) -> dict
     recorded = {"worst_df": 0.0, "count": 0}
+    cross = {}  # problem -> DAQP against quadprog where P ≻ 0
     for rec in recs:
         for qp in rec:
             P, q, G, h, A, b = qp.standard_form()
             problem = qpsolvers.Problem(P, q, G, h, A, b)
-            pd = positive_definite(P)
+            pd = qp.strictly_convex()
             reference = None
+            solved = {}
             for name in solvers:
                 x = None
                 for _ in range(args.passes):
@@ -182,6 +177,7 @@ def main(argv=None):
                 if x is None:
                     continue
                 a["solved"] += 1
+                solved[name] = x
                 if name == "clarabel":
                     reference = (x, qp.objective(x))
                     df = abs(reference[1] - qp.clarabel["objective"])
@@ -202,6 +198,15 @@ def main(argv=None):
                     a["dx"] = max(a["dx"], dx)
                     if dx <= SOLUTION:
                         a["solution"] += 1
+            # The two active-set solvers against each other, and whose objective is lower.
+            if pd and {"daqp", "quadprog", "clarabel"} <= solved.keys():
+                c = cross.setdefault(qp.problem, dict(qps=0, dx=0.0, clarabel_disagrees=0, clarabel_higher=0))
+                c["qps"] += 1
+                c["dx"] = max(c["dx"], float(np.max(np.abs(solved["daqp"] - solved["quadprog"]))))
+                if float(np.max(np.abs(solved["daqp"] - solved["clarabel"]))) > SOLUTION:
+                    c["clarabel_disagrees"] += 1
+                    if qp.objective(solved["clarabel"]) > qp.objective(solved["daqp"]):
+                        c["clarabel_higher"] += 1
     wall = time.perf_counter() - started
 
     print(f"Machine: {model}, {cores} logical cores; {platform.platform()}; load average {load_start:.2f} at the "
@@ -253,6 +258,18 @@ def main(argv=None):
                 continue
             print(f"| {name} | {problem} | {a['qps']} | {a['solved']} | {a['objective']} | "
                   f"{a['solution']}/{a['pd']} | {a['df']:.1e} | {a['dx']:.1e} | {a['violation']:.1e} |")
+    if cross:
+        print()
+        print("Where P ≻ 0 and all three solved: the two active-set solvers (DAQP, quadprog) against each other, and "
+              "the QPs where Clarabel's solution is more than the tolerance from DAQP's, with how many of them "
+              "Clarabel's objective is the higher.")
+        print()
+        print("| problem | QPs | max ‖x_DAQP − x_quadprog‖∞ | Clarabel's x off DAQP's | of which Clarabel's f higher |")
+        print("|---|---:|---:|---:|---:|")
+        for problem in PROBLEMS:
+            c = cross.get(problem)
+            if c:
+                print(f"| {problem} | {c['qps']} | {c['dx']:.1e} | {c['clarabel_disagrees']} | {c['clarabel_higher']} |")
     return 0
 
 
