@@ -58,6 +58,10 @@ pub fn json_to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>
     })
 }
 
+// The signatures below write tact-sim's default rate and tact-skill's default number of
+// demonstrations as literals, so that Python's help shows them.
+const _: () = assert!(DEFAULT_RATE == 1000.0 && tact_skill::synthetic::DEFAULT_COUNT == 7);
+
 fn wam() -> PyResult<Arc<tact_robot::RobotModel>> {
     Ok(Arc::new(tact_robot::wam::model().map_err(errors::model)?))
 }
@@ -168,7 +172,7 @@ pub struct PyTaskSetup {
 /// kinematics of the demonstrations' mean start) and sets the control rate ``rate`` [Hz], exactly as
 /// ``tact simulate`` and ``tact study`` do.
 #[pyfunction]
-#[pyo3(signature = (task="tray", seed=1, *, demonstrations=tact_skill::synthetic::DEFAULT_COUNT, model=None, rate=DEFAULT_RATE))]
+#[pyo3(signature = (task="tray", seed=1, *, demonstrations=7, model=None, rate=1000.0))]
 pub fn task_setup(
     py: Python<'_>,
     task: &str,
@@ -448,7 +452,7 @@ fn flat_path(path: &[Vector3<f64>]) -> Vec<f64> {
 /// ``reference_path`` (N, 3).
 #[pyfunction]
 #[pyo3(signature = (task="tray", controller="superposition", scenario="none", seed=1, *, barrier=false,
-                    model=None, latency=None, rate=DEFAULT_RATE, out=None, log=false, head_at=None,
+                    model=None, latency=None, rate=1000.0, out=None, log=false, head_at=None,
                     head_offset=None, gaze=None, push_force=None, push_dir=None, dropout_start=None,
                     dropout_duration=None))]
 #[allow(clippy::too_many_arguments)]
@@ -648,7 +652,7 @@ fn shard(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Shard>> {
 /// folder (study.json, runs.csv, runs.json and, for a whole study, the summary and plots).
 #[pyfunction]
 #[pyo3(signature = (*, controllers, scenarios, tasks=None, seeds=None, barrier=false, push_force=None,
-                    latency=None, rate=DEFAULT_RATE, jobs=None, shard=None, out=None))]
+                    latency=None, rate=1000.0, jobs=None, shard=None, out=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn study<'py>(
     py: Python<'py>,

@@ -185,7 +185,7 @@ pub fn parse_task(task: &str) -> PyResult<Task> {
 /// ``count`` synthetic demonstrations of ``task`` ("tray" or "ironing") from ``seed``, as
 /// ``tact demos`` writes them (3-D positions and orientations at 100 Hz).
 #[pyfunction]
-#[pyo3(signature = (task, count=synthetic::DEFAULT_COUNT, seed=1))]
+#[pyo3(signature = (task, count=7, seed=1))]
 pub fn synthetic_demos(task: &str, count: usize, seed: u64) -> PyResult<Vec<PyDemonstration>> {
     if count == 0 {
         return Err(PyValueError::new_err("count must be at least 1"));
