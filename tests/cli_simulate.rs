@@ -107,6 +107,59 @@ fn simulate_writes_metrics_and_a_log_row_per_step() {
     assert!(text(&o).contains("max deviation"), "{}", text(&o));
 }
 
+/// Another robot than the WAM: the 6-DOF arm of tact-sim's small-robot tests carries the tray under
+/// both modes, and the log has one torque column per joint.
+#[test]
+fn simulate_another_robot_from_its_urdf() {
+    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/tact-sim/tests/robots/arm6.urdf");
+    for controller in ["superposition", "qp-strict"] {
+        let dir = out_dir(&format!("arm6-{controller}"));
+        let o = tact(&[
+            "simulate",
+            "--robot",
+            urdf.to_str().unwrap(),
+            "--task",
+            "tray",
+            "--controller",
+            controller,
+            "--scenario",
+            "none",
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        let m = metrics(&dir);
+        assert_eq!(m["dofs"], 6);
+        assert!(m["robot"].as_str().unwrap().ends_with("arm6.urdf"), "{m}");
+        assert!(
+            m["completion_time_s"].as_f64().is_some(),
+            "{controller} did not complete: {m}"
+        );
+        // Within 1 cm of the last attractor (the WAM ends within 1.1 mm) and 0 fallbacks: the task, not
+        // a bare survival.
+        assert!(m["final_error_m"].as_f64().unwrap() < 0.01, "{m}");
+        assert_eq!(m["fallbacks"], 0, "{m}");
+        let (header, _) = log_rows(&dir);
+        assert!(header.iter().any(|h| h == "tau6") && !header.iter().any(|h| h == "tau7"));
+    }
+    fails_with(
+        &[
+            "simulate",
+            "--robot",
+            "/nonexistent/robot.urdf",
+            "--task",
+            "tray",
+            "--controller",
+            "superposition",
+            "--scenario",
+            "none",
+            "--out",
+            out_dir("arm6-missing").to_str().unwrap(),
+        ],
+        &["/nonexistent/robot.urdf"],
+    );
+}
+
 #[test]
 fn scenario_flags_override_the_preset() {
     let dir = out_dir("override");

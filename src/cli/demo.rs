@@ -6,8 +6,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use std::sync::Arc;
-
+use anyhow::Context;
 use clap::Args;
 use tact::robot::wam;
 use tact::sim::controllers::{ControllerKind, ControllerOptions};
@@ -63,7 +62,7 @@ const IRONING_SCENARIOS: &[&str] = &[
 /// The demo's study: every scenario of a task under every controller, except the barrier variant on
 /// the pushes (no one is near).
 fn demo_study(seeds: Vec<u64>) -> anyhow::Result<Study> {
-    let robot = Arc::new(wam::model()?);
+    let robot = tact::sim::RobotSpec::wam();
     let builtin = |kind, barrier| {
         StudyController::builtin(
             kind,
@@ -122,7 +121,10 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         "  holding q0 = {q0:?} rad under gravity compensation for {} s at 1 kHz",
         args.seconds
     );
-    let r = tact::sim::hold_pose(&model, &urdf, &q0, args.seconds)?;
+    let tool = model
+        .link_index(wam::TOOL_LINK)
+        .context("the WAM's tool link")?;
+    let r = tact::sim::hold_pose(&model, &urdf, tool, &q0, args.seconds)?;
     println!("  steps                              {}", r.steps);
     println!(
         "  |g_tact - g_MuJoCo| max            {:.2e} N·m",

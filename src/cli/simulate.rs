@@ -3,13 +3,12 @@
 //! the undisturbed run of the same task, controller and seed first, then the scenario on its path. It
 //! writes `metrics.json` and the per-step `log.csv`.
 use std::fs;
-use std::path::PathBuf;
-use std::sync::Arc;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use clap::builder::PossibleValuesParser;
 use clap::{Args, ValueEnum};
-use tact::robot::RobotModel;
+use tact::sim::RobotSpec;
 use tact::sim::controllers::{ControllerKind, ControllerOptions};
 use tact::sim::metrics::Metrics;
 use tact::sim::mocap::MocapSettings;
@@ -36,24 +35,38 @@ impl TaskName {
     }
 }
 
-/// A control mode.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, ValueEnum)]
-pub enum ControllerName {
-    /// Mode (a): the paper's force superposition through inverse dynamics.
+/// A controller by name; the `+barrier` variants are mode (b) with the distance barrier on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ControllerArg {
+    /// Mode (a): force superposition.
     Superposition,
-    /// Mode (b): prioritised torque QPs, strict priorities.
+    /// Mode (b), strict priorities.
     QpStrict,
-    /// Mode (b): prioritised torque QPs, weighted priorities.
+    /// Mode (b), weighted priorities.
     QpWeighted,
+    /// Mode (b), strict priorities, with the barrier d ≥ d_min.
+    #[value(name = "qp-strict+barrier")]
+    QpStrictBarrier,
+    /// Mode (b), weighted priorities, with the barrier d ≥ d_min.
+    #[value(name = "qp-weighted+barrier")]
+    QpWeightedBarrier,
 }
 
-impl ControllerName {
-    pub fn kind(self) -> ControllerKind {
-        match self {
-            ControllerName::Superposition => ControllerKind::Superposition,
-            ControllerName::QpStrict => ControllerKind::QpStrict,
-            ControllerName::QpWeighted => ControllerKind::QpWeighted,
-        }
+impl ControllerArg {
+    /// The controller; `barrier` turns the barrier on for mode (b).
+    pub fn controller(self, barrier: bool) -> StudyController {
+        let (kind, own) = match self {
+            ControllerArg::Superposition => (ControllerKind::Superposition, false),
+            ControllerArg::QpStrict => (ControllerKind::QpStrict, false),
+            ControllerArg::QpWeighted => (ControllerKind::QpWeighted, false),
+            ControllerArg::QpStrictBarrier => (ControllerKind::QpStrict, true),
+            ControllerArg::QpWeightedBarrier => (ControllerKind::QpWeighted, true),
+        };
+        let options = ControllerOptions {
+            barrier: own || barrier,
+            ..ControllerOptions::default()
+        };
+        StudyController::builtin(kind, options)
     }
 }
 
@@ -86,7 +99,7 @@ pub struct SimulateArgs {
     pub task: TaskName,
     /// The control mode.
     #[arg(long, value_enum)]
-    pub controller: ControllerName,
+    pub controller: ControllerArg,
     /// The scenario: a preset, whose values the scenario flags override.
     #[arg(long, value_parser = PossibleValuesParser::new(scenarios::names()))]
     pub scenario: String,
@@ -101,32 +114,43 @@ pub struct SimulateArgs {
     /// A learned skill (JSON from `tact learn`) instead of learning from 7 synthetic demonstrations.
     #[arg(long, value_name = "MODEL.json")]
     pub model: Option<PathBuf>,
-    /// Motion-capture latency \[s\], in [0, 1].
+    /// Motion-capture latency in s, in [0, 1].
     #[arg(long, default_value_t = MocapSettings::default().latency, allow_negative_numbers = true,
           value_parser = parse_latency)]
     pub latency: f64,
-    /// Control rate \[Hz\], in [100, 10000]: the controller's period and MuJoCo's step are both 1/HZ.
+    /// Control rate in Hz, in [100, 10000]: the controller's period and MuJoCo's step are both 1/HZ.
     #[arg(long, value_name = "HZ", default_value_t = DEFAULT_RATE, allow_negative_numbers = true,
           value_parser = parse_rate)]
     pub rate: f64,
+    /// The robot: a URDF of a serial chain with primitive collision shapes (its last link is the tool).
+    /// Default: the WAM of models/wam7.urdf.
+    #[arg(long, value_name = "PATH.urdf")]
+    pub robot: Option<PathBuf>,
     /// Output folder: metrics.json and log.csv.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
 }
 
-/// The WAM of `models/wam7.urdf`.
-pub fn wam() -> anyhow::Result<Arc<RobotModel>> {
-    Ok(Arc::new(tact::robot::wam::model()?))
+/// `--robot`: the WAM of `models/wam7.urdf` by default, or any serial robot's URDF with primitive
+/// collision shapes (no armature, joint damping or friction; its last link is the tool).
+pub fn robot_spec(urdf: Option<&Path>) -> anyhow::Result<RobotSpec> {
+    Ok(match urdf {
+        None => RobotSpec::wam(),
+        Some(path) => RobotSpec::from_urdf(path)?,
+    })
 }
 
 /// `tact simulate`.
 pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let scenario = scenarios::resolve(&args.scenario, &args.flags)?;
-    let kind = args.controller.kind();
-    if args.barrier && kind == ControllerKind::Superposition {
+    if args.barrier && args.controller == ControllerArg::Superposition {
         bail!("--barrier applies to the mode (b) controllers only: qp-strict, qp-weighted");
     }
-    let robot = wam()?;
+    let controller = args.controller.controller(args.barrier);
+    let (kind, options) = controller
+        .builtin_kind()
+        .context("the command line's controllers are tact's own")?;
+    let robot = robot_spec(args.robot.as_deref())?;
     let setup = tact::study::study::task_setup(
         &robot,
         args.task.task(),
@@ -144,13 +168,6 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         seed: args.seed,
         ..RunSettings::default()
     };
-    let controller = StudyController::builtin(
-        kind,
-        ControllerOptions {
-            barrier: args.barrier,
-            ..ControllerOptions::default()
-        },
-    );
     let mut c = controller.build(&setup)?;
     let pair = run_paired(
         &scene,
@@ -163,9 +180,11 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let report = RunReport::new(
         &RunDescription {
+            robot: &robot.urdf,
+            dofs: setup.robot.dof_count(),
             task: args.task.task().name(),
             controller: kind.name(),
-            barrier: args.barrier,
+            barrier: options.barrier,
             scenario_label: &args.scenario,
             scenario,
             seed: args.seed,
@@ -179,7 +198,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let metrics_path = args.out.join("metrics.json");
     report.write(&metrics_path)?;
     let log_path = args.out.join("log.csv");
-    write_log(&log_path, &run.run, setup.robot.dof_count())?;
+    write_log(&log_path, &run.run)?;
     println!(
         "{} / {} / {} (seed {}, {} Hz): {:.2} s simulated in {:.2} s wall ({:.0}x real time)",
         report.task,

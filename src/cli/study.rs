@@ -9,51 +9,13 @@ use std::time::Instant;
 use anyhow::bail;
 use clap::builder::PossibleValuesParser;
 use clap::{Args, Subcommand, ValueEnum};
-use tact::sim::controllers::{ControllerKind, ControllerOptions};
 use tact::sim::mocap::MocapSettings;
 use tact::sim::run::DEFAULT_RATE;
 use tact::study::folder::{merge, write_study};
 use tact::study::parallel::default_threads;
-use tact::study::{
-    NamedScenario, Shard, Study, StudyController, StudySpec, TerminalBar, scenarios,
-};
+use tact::study::{NamedScenario, Shard, Study, StudySpec, TerminalBar, scenarios};
 
-use crate::cli::simulate::{TaskName, parse_latency, parse_rate, wam};
-
-/// A controller of a study; the `+barrier` variants are mode (b) with the distance barrier on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum ControllerArg {
-    /// Mode (a): force superposition.
-    Superposition,
-    /// Mode (b), strict priorities.
-    QpStrict,
-    /// Mode (b), weighted priorities.
-    QpWeighted,
-    /// Mode (b), strict priorities, with the barrier d ≥ d_min.
-    #[value(name = "qp-strict+barrier")]
-    QpStrictBarrier,
-    /// Mode (b), weighted priorities, with the barrier d ≥ d_min.
-    #[value(name = "qp-weighted+barrier")]
-    QpWeightedBarrier,
-}
-
-impl ControllerArg {
-    /// The study's controller; `barrier` turns the barrier on for mode (b).
-    fn controller(self, barrier: bool) -> StudyController {
-        let (kind, own) = match self {
-            ControllerArg::Superposition => (ControllerKind::Superposition, false),
-            ControllerArg::QpStrict => (ControllerKind::QpStrict, false),
-            ControllerArg::QpWeighted => (ControllerKind::QpWeighted, false),
-            ControllerArg::QpStrictBarrier => (ControllerKind::QpStrict, true),
-            ControllerArg::QpWeightedBarrier => (ControllerKind::QpWeighted, true),
-        };
-        let options = ControllerOptions {
-            barrier: own || barrier,
-            ..ControllerOptions::default()
-        };
-        StudyController::builtin(kind, options)
-    }
-}
+use crate::cli::simulate::{ControllerArg, TaskName, parse_latency, parse_rate, robot_spec};
 
 fn parse_force(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
@@ -96,14 +58,14 @@ pub struct StudyRunArgs {
     /// Turn the distance barrier on for every mode (b) controller.
     #[arg(long)]
     pub barrier: bool,
-    /// The force of the push scenarios \[N\], in [0, 200] (default: the preset's).
+    /// The force of the push scenarios in N, in [0, 200] (default: the preset's).
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_force)]
     pub push_force: Option<f64>,
-    /// Motion-capture latency \[s\], in [0, 1].
+    /// Motion-capture latency in s, in [0, 1].
     #[arg(long, default_value_t = MocapSettings::default().latency, allow_negative_numbers = true,
           value_parser = parse_latency)]
     pub latency: f64,
-    /// Control rate \[Hz\], in [100, 10000], of every run: the controller's period and MuJoCo's step are
+    /// Control rate in Hz, in [100, 10000], of every run: the controller's period and MuJoCo's step are
     /// both 1/HZ.
     #[arg(long, value_name = "HZ", default_value_t = DEFAULT_RATE, allow_negative_numbers = true,
           value_parser = parse_rate)]
@@ -115,6 +77,10 @@ pub struct StudyRunArgs {
     /// Parallel runs (default: the number of cores).
     #[arg(long, value_name = "J", value_parser = clap::value_parser!(u64).range(1..=256))]
     pub jobs: Option<u64>,
+    /// The robot: a URDF of a serial chain with primitive collision shapes (its last link is the tool).
+    /// Default: the WAM of models/wam7.urdf.
+    #[arg(long, value_name = "PATH.urdf")]
+    pub robot: Option<PathBuf>,
     /// Output folder.
     #[arg(long, value_name = "DIR", required = true)]
     pub out: Option<PathBuf>,
@@ -157,7 +123,7 @@ fn run_study(args: &StudyRunArgs) -> anyhow::Result<()> {
         latency: args.latency,
         push_force: args.push_force,
         ..StudySpec::new(
-            wam()?,
+            robot_spec(args.robot.as_deref())?,
             args.controllers
                 .iter()
                 .map(|c| c.controller(args.barrier))

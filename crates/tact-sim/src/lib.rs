@@ -1,19 +1,22 @@
-//! Closed-loop validation in MuJoCo (docs/method.md §6): the simulated robot, built from the same
-//! `models/wam7.urdf` that the project's own dynamics read, its scene, the scenarios, the closed loop at
-//! its control rate (1 kHz by default; MuJoCo steps once per control cycle) and the metrics of a run.
+//! Closed-loop validation in MuJoCo (docs/method.md §6): the simulated robot, built from the same URDF that
+//! the project's own dynamics read (`models/wam7.urdf` by default; any serial robot with primitive collision
+//! shapes through [`RobotSpec`] and [`TaskSetup::synthetic_for`]), its scene, the scenarios, the closed loop
+//! at its control rate (1 kHz by default; MuJoCo steps once per control cycle) and the metrics of a run.
 //!
 //! | module | concept |
 //! | --- | --- |
-//! | [`robot`] | the URDF in MuJoCo, armature added |
+//! | [`robot`] | the URDF in MuJoCo, armature added; [`RobotSpec`]: which robot, its tool link |
 //! | [`scene`] | table, task object, the user's head (mocap), torque motors |
 //! | [`mocap`] | head poses at 30 Hz with latency, jitter and dropouts |
 //! | [`scenario`] | `none`, `intrude` and its presets, `walk-through`, `push`, `tracking-dropout` |
-//! | [`run`] | the closed loop, its control rate |
+//! | [`setup`] | a task placed on a robot: the skill, the IK start, the scene, the control rate |
+//! | [`run`] | the closed loop |
 //! | [`metrics`] | `metrics.json` |
 //! | [`hold`] | gravity compensation alone, the first check |
 //!
 //! MuJoCo's native library comes from PyPI's `mujoco` wheel (`scripts/fetch-mujoco`), at exactly the
 //! version that mujoco-rs binds.
+pub mod agreement;
 pub mod controllers;
 pub mod hold;
 pub mod metrics;
@@ -22,7 +25,9 @@ pub mod robot;
 pub mod run;
 pub mod scenario;
 pub mod scene;
+pub mod setup;
 
 pub use hold::{HoldReport, hold_pose};
 pub use mujoco_rs;
-pub use robot::{SimError, load_robot, load_wam};
+pub use robot::{RobotSpec, SimError, load_robot, load_wam};
+pub use run::TaskSetup;

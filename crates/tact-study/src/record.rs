@@ -22,6 +22,7 @@ pub struct RunRecord {
     pub head_at: Option<f64>,
     pub head_offset_m: Option<f64>,
     pub gaze: Option<String>,
+    pub head_speed_m_per_s: Option<f64>,
     pub push_force_n: Option<f64>,
     pub push_dir: Option<String>,
     pub dropout_start: Option<f64>,
@@ -38,6 +39,9 @@ pub struct RunRecord {
     pub fallbacks: u64,
     pub saturated_steps: u64,
     pub joint_limit_violation_rad: f64,
+    pub approach_speed_at_closest_m_per_s: f64,
+    pub cycles_inside_protective_distance: u64,
+    pub contact_while_approaching: u64,
     pub cycle_us_p50: f64,
     pub cycle_us_p99: f64,
     pub cycle_us_max: f64,
@@ -59,6 +63,7 @@ impl RunRecord {
             head_at: None,
             head_offset_m: None,
             gaze: None,
+            head_speed_m_per_s: None,
             push_force_n: None,
             push_dir: None,
             dropout_start: None,
@@ -74,6 +79,9 @@ impl RunRecord {
             fallbacks: metrics.fallbacks,
             saturated_steps: metrics.saturated_steps,
             joint_limit_violation_rad: metrics.joint_limit_violation_rad,
+            approach_speed_at_closest_m_per_s: metrics.approach_speed_at_closest_m_per_s,
+            cycles_inside_protective_distance: metrics.cycles_inside_protective_distance,
+            contact_while_approaching: metrics.contact_while_approaching,
             cycle_us_p50: metrics.cycle_us.p50,
             cycle_us_p99: metrics.cycle_us.p99,
             cycle_us_max: metrics.cycle_us.max,
@@ -92,9 +100,14 @@ impl RunRecord {
                 r.head_offset_m = Some(head_offset);
                 r.gaze = Some(gaze_name(gaze).into());
             }
-            Scenario::WalkThrough { head_offset, gaze } => {
+            Scenario::WalkThrough {
+                head_offset,
+                gaze,
+                head_speed,
+            } => {
                 r.head_offset_m = Some(head_offset);
                 r.gaze = Some(gaze_name(gaze).into());
+                r.head_speed_m_per_s = Some(head_speed);
             }
             Scenario::Push { force, direction } => {
                 r.push_force_n = Some(force);
