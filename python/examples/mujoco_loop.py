@@ -34,9 +34,9 @@ class Scene:
     """The compiled MuJoCo model of a task and the ids the loop needs."""
 
     def __init__(self, setup, table=True):
-        spec = mujoco.MjSpec.from_file(tact.WAM_URDF)
-        spec.option.timestep = setup.timestep
         s = setup.scene
+        spec = mujoco.MjSpec.from_file(s["urdf"])
+        spec.option.timestep = setup.timestep
         world = spec.worldbody
         if table:
             cx, cy, top = s["table_centre"]
@@ -77,7 +77,7 @@ class Scene:
             conaffinity=0,
         )
         robot = setup.robot
-        tool = spec.body(robot.link_names[-1])
+        tool = spec.body(s["tool_link"])
         if s["object"] == "tray":
             tray = tool.add_body(name="tray", pos=list(TRAY["pos"]))
             tray.mass = TRAY["mass"]
@@ -121,7 +121,7 @@ class Scene:
                 m.geom_conaffinity[g] = 0
         self.model = m
         self.n = robot.dof
-        self.tool_body = links[-1]
+        self.tool_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, s["tool_link"])
         head_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "head")
         self.head_mocap = m.body_mocapid[head_body]
 
@@ -175,7 +175,7 @@ def run(setup, ctrl, scene, plan, reference_path=None, seed=1, settle=0.5, max_f
     limits = robot.limits
     limit_violation = 0.0
     phase_duration = setup.phase_duration
-    fallbacks_before = ctrl.telemetry().get("fallbacks", 0)
+    fallbacks_before = ctrl.telemetry()["fallbacks"]
     cycle_ns = []
     k = 0
     for k in range(steps):
@@ -230,7 +230,7 @@ def run(setup, ctrl, scene, plan, reference_path=None, seed=1, settle=0.5, max_f
         "peak_torque_nm": peak,
         "risk_integral_s": risk_integral,
         "min_phase_rate": min_rate if math.isfinite(min_rate) else 0.0,
-        "fallbacks": ctrl.telemetry().get("fallbacks", 0) - fallbacks_before,
+        "fallbacks": ctrl.telemetry()["fallbacks"] - fallbacks_before,
         "saturated_steps": saturated,
         "joint_limit_violation_rad": max(limit_violation, 0.0),
         "steps": len(tool_path),

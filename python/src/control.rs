@@ -9,8 +9,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use tact_control::prioritized::{SafetyReference, TaskMetric, TaskTarget};
 use tact_control::{
-    Controller, ControllerParams, CycleInput, HeadPose, HeadSample, Prioritized, PrioritizedParams,
-    Superposition, TaskWeight, TrackingStatus,
+    Controller, ControllerParams, CycleInput, CycleOutcome, HeadPose, HeadSample, Prioritized,
+    PrioritizedParams, Superposition, TaskWeight, TrackingStatus,
 };
 use tact_qp::Resolution;
 use tact_skill::Blend;
@@ -157,13 +157,23 @@ pub fn telemetry_dict<'py>(
     d.set_item("task_moment", vec_out(py, &t.task_moment))?;
     d.set_item("saturated_joints", t.saturated_joints)?;
     d.set_item("input_faults", t.input_faults)?;
+    d.set_item("fallbacks", t.fallbacks)?;
+    let (outcome, detail) = match t.outcome {
+        CycleOutcome::NoCycle => ("no-cycle", None),
+        CycleOutcome::Solved => ("solved", None),
+        CycleOutcome::Fallback(kind) => ("fallback", Some(format!("{kind:?}"))),
+        CycleOutcome::InputFault(fault) => ("input-fault", Some(format!("{fault:?}"))),
+    };
+    d.set_item("outcome", outcome)?;
+    d.set_item("outcome_detail", detail)?;
     d.set_item("torques", vec_out(py, ctrl.torques()))?;
     let mut failed: Option<PyErr> = None;
     ctrl.visit_mode_fields(&mut |name, value| {
         let r = if name.ends_with("_status") {
             d.set_item(name, level_status(value))
-        } else if name == "outcome" {
-            d.set_item(name, if value != 0.0 { "fallback" } else { "ok" })
+        } else if d.contains(name).unwrap_or(false) {
+            // A shared field (Telemetry's) the mode reports again: the shared one stays.
+            Ok(())
         } else if name.ends_with("_iterations")
             || matches!(name, "fallbacks" | "solver_calls" | "saturated_joints")
         {
@@ -252,8 +262,9 @@ impl PyController {
     /// What the last cycle measured and decided: ``risk`` r, ``phase_rate`` α [1/s],
     /// ``phase_time`` [s], ``distance`` d [m], ``tracking``, ``closest_point``, ``repulsion`` f_O [N],
     /// ``tool_position``, ``desired_acceleration``, ``task_force``, ``task_moment``,
-    /// ``saturated_joints``, ``input_faults``, ``torques`` and the mode's own fields (mode (b):
-    /// ``fallbacks``, ``outcome``, each level's ``*_status`` and ``*_iterations``, ``solver_calls``,
+    /// ``saturated_joints``, ``input_faults``, ``fallbacks``, ``outcome`` ("no-cycle", "solved",
+    /// "fallback", "input-fault") with ``outcome_detail``, ``torques`` and the mode's own fields
+    /// (mode (b): each level's ``*_status`` and ``*_iterations``, ``solver_calls``,
     /// ``solver_time_us``, ``hard_violation``, ``safety_violation``, ``qp_cycle_us``).
     fn telemetry<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let guard = self.lock()?;

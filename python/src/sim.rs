@@ -9,6 +9,7 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyList};
 use serde_json::Value;
+use tact_sim::RobotSpec;
 use tact_sim::controllers::{ControllerKind, ControllerOptions};
 use tact_sim::mocap::MocapSettings;
 use tact_sim::run::{DEFAULT_RATE, RATES, RunSettings, TaskSetup};
@@ -62,8 +63,16 @@ pub fn json_to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>
 // demonstrations as literals, so that Python's help shows them.
 const _: () = assert!(DEFAULT_RATE == 1000.0 && tact_skill::synthetic::DEFAULT_COUNT == 7);
 
-fn wam() -> PyResult<Arc<tact_robot::RobotModel>> {
-    Ok(Arc::new(tact_robot::wam::model().map_err(errors::model)?))
+/// The robot of a simulation: the WAM of `models/wam7.urdf` by default, or any serial robot's URDF
+/// with primitive collision shapes (as `tact simulate --robot`).
+fn robot_spec(urdf: Option<PathBuf>) -> PyResult<RobotSpec> {
+    match urdf {
+        None => Ok(RobotSpec::wam()),
+        Some(path) => RobotSpec::from_urdf(path).map_err(|e| match e {
+            tact_sim::SimError::Model(m) => errors::model(m),
+            other => PyValueError::new_err(other.to_string()),
+        }),
+    }
 }
 
 fn check_rate(rate: f64) -> PyResult<()> {
@@ -144,6 +153,7 @@ fn overrides(
     head_at: Option<f64>,
     head_offset: Option<f64>,
     gaze_: Option<&str>,
+    head_speed: Option<f64>,
     push_force: Option<f64>,
     push_dir_: Option<&str>,
     dropout_start: Option<f64>,
@@ -153,6 +163,7 @@ fn overrides(
         head_at,
         head_offset,
         gaze: gaze(gaze_)?,
+        head_speed,
         push_force,
         push_dir: push_dir(push_dir_)?,
         dropout_start,
@@ -172,7 +183,7 @@ pub struct PyTaskSetup {
 /// kinematics of the demonstrations' mean start) and sets the control rate ``rate`` [Hz], exactly as
 /// ``tact simulate`` and ``tact study`` do.
 #[pyfunction]
-#[pyo3(signature = (task="tray", seed=1, *, demonstrations=7, model=None, rate=1000.0))]
+#[pyo3(signature = (task="tray", seed=1, *, demonstrations=7, model=None, rate=1000.0, robot=None))]
 pub fn task_setup(
     py: Python<'_>,
     task: &str,
@@ -180,13 +191,14 @@ pub fn task_setup(
     demonstrations: usize,
     model: Option<PathBuf>,
     rate: f64,
+    robot: Option<PathBuf>,
 ) -> PyResult<PyTaskSetup> {
     let task = parse_task(task)?;
     check_rate(rate)?;
     if demonstrations == 0 {
         return Err(PyValueError::new_err("demonstrations must be at least 1"));
     }
-    let robot = wam()?;
+    let robot = robot_spec(robot)?;
     let setup = py
         .detach(|| {
             tact_study::study::task_setup(
@@ -287,7 +299,9 @@ impl PyTaskSetup {
         d.set_item("joint_damping", vec_out(py, &s.joint_damping))?;
         d.set_item("joint_friction", vec_out(py, &s.joint_friction))?;
         d.set_item("timestep", s.timestep)?;
-        d.set_item("iron_sole_offset", tact_sim::scene::IRON_SOLE_OFFSET)?;
+        d.set_item("iron_sole_offset", tact_skill::synthetic::IRON_SOLE_OFFSET)?;
+        d.set_item("urdf", s.urdf.display().to_string())?;
+        d.set_item("tool_link", &s.tool_link)?;
         Ok(d)
     }
 
@@ -313,7 +327,8 @@ impl PyTaskSetup {
     /// undisturbed run of this task, one point per control period: where the head is and looks, when
     /// the motion capture sees it, and the push.
     #[pyo3(signature = (scenario, reference_path, *, head_at=None, head_offset=None, gaze=None,
-                        push_force=None, push_dir=None, dropout_start=None, dropout_duration=None))]
+                        head_speed=None, push_force=None, push_dir=None, dropout_start=None,
+                        dropout_duration=None))]
     #[allow(clippy::too_many_arguments)]
     fn plan(
         &self,
@@ -322,6 +337,7 @@ impl PyTaskSetup {
         head_at: Option<f64>,
         head_offset: Option<f64>,
         gaze: Option<&str>,
+        head_speed: Option<f64>,
         push_force: Option<f64>,
         push_dir: Option<&str>,
         dropout_start: Option<f64>,
@@ -331,6 +347,7 @@ impl PyTaskSetup {
             head_at,
             head_offset,
             gaze,
+            head_speed,
             push_force,
             push_dir,
             dropout_start,
@@ -452,9 +469,9 @@ fn flat_path(path: &[Vector3<f64>]) -> Vec<f64> {
 /// ``reference_path`` (N, 3).
 #[pyfunction]
 #[pyo3(signature = (task="tray", controller="superposition", scenario="none", seed=1, *, barrier=false,
-                    model=None, latency=None, rate=1000.0, out=None, log=false, head_at=None,
-                    head_offset=None, gaze=None, push_force=None, push_dir=None, dropout_start=None,
-                    dropout_duration=None))]
+                    model=None, latency=None, rate=1000.0, out=None, log=false, robot=None,
+                    head_at=None, head_offset=None, gaze=None, head_speed=None, push_force=None,
+                    push_dir=None, dropout_start=None, dropout_duration=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -468,9 +485,11 @@ pub fn simulate<'py>(
     rate: f64,
     out: Option<PathBuf>,
     log: bool,
+    robot: Option<PathBuf>,
     head_at: Option<f64>,
     head_offset: Option<f64>,
     gaze: Option<&str>,
+    head_speed: Option<f64>,
     push_force: Option<f64>,
     push_dir: Option<&str>,
     dropout_start: Option<f64>,
@@ -488,6 +507,7 @@ pub fn simulate<'py>(
         head_at,
         head_offset,
         gaze,
+        head_speed,
         push_force,
         push_dir,
         dropout_start,
@@ -497,7 +517,7 @@ pub fn simulate<'py>(
     let latency = latency.unwrap_or(MocapSettings::default().latency);
     check_latency(latency)?;
     check_rate(rate)?;
-    let robot = wam()?;
+    let robot = robot_spec(robot)?;
     let label = scenario.to_string();
     let result = py.detach(|| -> tact_study::Result<Simulated> {
         let setup = tact_study::study::task_setup(
@@ -530,6 +550,8 @@ pub fn simulate<'py>(
         let run = pair.run();
         let report = RunReport::new(
             &RunDescription {
+                robot: &robot.urdf,
+                dofs: setup.robot.dof_count(),
                 task: task.name(),
                 controller: kind.name(),
                 barrier,
@@ -549,12 +571,12 @@ pub fn simulate<'py>(
                 source,
             })?;
             report.write(&dir.join("metrics.json"))?;
-            write_log(&dir.join("log.csv"), &run.run, setup.robot.dof_count())?;
+            write_log(&dir.join("log.csv"), &run.run)?;
         }
         let value = serde_json::to_value(&report).unwrap_or(Value::Null);
         let log = log.then(|| {
             let rows = &run.run.log;
-            let n = setup.robot.dof_count().min(7);
+            let n = setup.robot.dof_count();
             let col = |f: fn(&tact_sim::run::LogRow) -> f64| rows.iter().map(f).collect::<Vec<_>>();
             let vec3 = |f: fn(&tact_sim::run::LogRow) -> [f64; 3]| {
                 rows.iter().flat_map(f).collect::<Vec<_>>()
@@ -572,7 +594,7 @@ pub fn simulate<'py>(
                     ("closest_point", vec3(|r| r.closest_point)),
                     ("head", vec3(|r| r.head)),
                 ],
-                tau: rows.iter().flat_map(|r| r.tau[..n].to_vec()).collect(),
+                tau: rows.iter().flat_map(|r| r.tau.iter().copied()).collect(),
                 dofs: n,
                 tool_path: flat_path(&run.run.tool_path),
                 reference_path: flat_path(pair.reference.path()),
@@ -652,7 +674,7 @@ fn shard(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Shard>> {
 /// folder (study.json, runs.csv, runs.json and, for a whole study, the summary and plots).
 #[pyfunction]
 #[pyo3(signature = (*, controllers, scenarios, tasks=None, seeds=None, barrier=false, push_force=None,
-                    latency=None, rate=1000.0, jobs=None, shard=None, out=None))]
+                    latency=None, rate=1000.0, jobs=None, shard=None, out=None, robot=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn study<'py>(
     py: Python<'py>,
@@ -667,6 +689,7 @@ pub fn study<'py>(
     jobs: Option<usize>,
     shard: Option<&Bound<'py, PyAny>>,
     out: Option<PathBuf>,
+    robot: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyList>> {
     let tasks = match tasks {
         Some(t) => t
@@ -723,7 +746,7 @@ pub fn study<'py>(
         latency,
         push_force,
         ..StudySpec::new(
-            wam()?,
+            robot_spec(robot)?,
             parsed
                 .iter()
                 .map(|&(kind, own)| builtin(kind, own || barrier))

@@ -215,8 +215,9 @@ class Controller:
     def telemetry(self) -> dict[str, Any]:
         """``risk``, ``phase_rate``, ``phase_time``, ``distance``, ``tracking``, ``closest_point``,
         ``repulsion``, ``tool_position``, ``desired_acceleration``, ``task_force``,
-        ``task_moment``, ``saturated_joints``, ``input_faults``, ``torques`` and the mode's fields
-        (mode (b): ``fallbacks``, ``outcome``, ``*_status``, ``*_iterations``, ``solver_calls``,
+        ``task_moment``, ``saturated_joints``, ``input_faults``, ``fallbacks``, ``outcome``
+        ("no-cycle", "solved", "fallback", "input-fault") and ``outcome_detail``, ``torques`` and the
+        mode's fields (mode (b): ``*_status``, ``*_iterations``, ``solver_calls``,
         ``solver_time_us``, ...)."""
     def reset(self) -> None: ...
     @property
@@ -332,6 +333,7 @@ class TaskSetup:
         head_at: Optional[float] = None,
         head_offset: Optional[float] = None,
         gaze: Optional[Literal["toward", "away"]] = None,
+        head_speed: Optional[float] = None,
         push_force: Optional[float] = None,
         push_dir: Optional[Literal["parallel", "vertical"]] = None,
         dropout_start: Optional[float] = None,
@@ -345,7 +347,10 @@ def task_setup(
     demonstrations: int = 7,
     model: Optional[PathLike] = None,
     rate: float = 1000.0,
-) -> TaskSetup: ...
+    robot: Optional[PathLike] = None,
+) -> TaskSetup:
+    """``robot``: a serial robot's URDF with primitive collision shapes instead of the WAM (as
+    ``tact simulate --robot``)."""
 def simulate(
     task: str = "tray",
     controller: str = "superposition",
@@ -358,9 +363,11 @@ def simulate(
     rate: float = 1000.0,
     out: Optional[PathLike] = None,
     log: bool = False,
+    robot: Optional[PathLike] = None,
     head_at: Optional[float] = None,
     head_offset: Optional[float] = None,
     gaze: Optional[Literal["toward", "away"]] = None,
+    head_speed: Optional[float] = None,
     push_force: Optional[float] = None,
     push_dir: Optional[Literal["parallel", "vertical"]] = None,
     dropout_start: Optional[float] = None,
@@ -382,5 +389,6 @@ def study(
     jobs: Optional[int] = None,
     shard: Union[str, Tuple[int, int], None] = None,
     out: Optional[PathLike] = None,
+    robot: Optional[PathLike] = None,
 ) -> list[dict[str, Any]]:
     """``tact study``: the runs as dicts (rows of runs.json), in job order."""

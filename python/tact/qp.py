@@ -1,5 +1,5 @@
 """solver-bench's recorded QPs from Python: ``load_recording`` reads a recording of format
-``tact-solver-bench/2`` (solver-bench/README.md, solver-bench/src/format.rs) and gives every QP that
+``tact-solver-bench/3`` (or /2; solver-bench/README.md, solver-bench/src/format.rs) and gives every QP that
 tact-qp's controller posed to Clarabel in it as numpy arrays (scipy sparse matrices on request), so
 that any QP solver can be run on exactly the same problems (solver-bench/python/compare.py does).
 
@@ -19,10 +19,12 @@ from typing import Any, Dict, Iterator, List, Optional, Tuple
 
 import numpy as np
 
-FORMAT = "tact-solver-bench/2"
+FORMAT = "tact-solver-bench/3"
+# The QPs' layout is the same in both versions (/3 changed the QP problem's and inputs' form only).
+FORMATS = ("tact-solver-bench/2", FORMAT)
 OSQP_INFTY = 1e30
 
-__all__ = ["FORMAT", "QP", "Recording", "load_recording", "recordings"]
+__all__ = ["FORMAT", "FORMATS", "QP", "Recording", "load_recording", "recordings"]
 
 
 def _csc_dense(m: Dict[str, Any]) -> np.ndarray:
@@ -188,16 +190,18 @@ def _qp(name: str, cycle: Dict[str, Any], resolution: str, raw: Dict[str, Any]) 
 
 
 def load_recording(path, resolutions=("strict", "weighted"), limit: Optional[int] = None) -> Recording:
-    """Reads a solver-bench recording (``tact-solver-bench/2``) and returns its QPs, in the order of the
+    """Reads a solver-bench recording (``tact-solver-bench/3`` or ``/2``) and returns its QPs, in the order of the
     recording's QP cycles (each cycle's strict cascade, then its weighted QPs). ``resolutions`` selects
     the strict and/or weighted ones; ``limit`` keeps the first ``limit`` QPs. A file of another format
     raises ValueError."""
     path = Path(path)
     with open(path) as f:
         doc = json.load(f)
-    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+    if not isinstance(doc, dict) or doc.get("format") not in FORMATS:
         found = doc.get("format") if isinstance(doc, dict) else type(doc).__name__
-        raise ValueError(f"{path}: not a solver-bench recording of format {FORMAT} (format: {found!r})")
+        raise ValueError(
+            f"{path}: not a solver-bench recording of format {' or '.join(FORMATS)} (format: {found!r})"
+        )
     for r in resolutions:
         if r not in ("strict", "weighted"):
             raise ValueError(f"resolutions: {r!r} is neither 'strict' nor 'weighted'")

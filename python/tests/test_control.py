@@ -110,7 +110,7 @@ def test_telemetry(wam, tray):
         assert 0.0 < t["distance"] < 0.5 and t["closest_link_name"].startswith("wam_")
         np.testing.assert_allclose(t["tool_position"], tray.robot.tool_position(tray.q_start), atol=1e-12)
     t = b.telemetry()
-    assert t["fallbacks"] == 0 and t["outcome"] == "ok"
+    assert t["fallbacks"] == 0 and t["outcome"] == "solved"
     assert t["hard_status"] in ("fast-path", "solved", "inactive", "not-run")
     assert isinstance(t["solver_calls"], int)
 

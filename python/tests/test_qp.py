@@ -1,4 +1,4 @@
-"""tact.qp.load_recording reads solver-bench's recordings (format tact-solver-bench/2)."""
+"""tact.qp.load_recording reads solver-bench's recordings (format tact-solver-bench/3, and /2)."""
 
 import json
 
@@ -26,7 +26,7 @@ def tiny_recording(path):
         "clarabel": {"status": "Solved", "iterations": 5, "solve_time_s": 1e-5, "x": [-0.25, 1.25], "objective": -4.125},
     }
     doc = {
-        "format": "tact-solver-bench/2",
+        "format": "tact-solver-bench/3",
         "run": {"name": "tiny", "task": "tray", "scenario": "none"},
         "n": 2,
         "task_dim": 3,
