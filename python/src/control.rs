@@ -394,7 +394,11 @@ fn shared_params(
                 )?
             }
             "saturate" => params.saturate = v.extract()?,
-            "tool_link" => params.tool_link = v.extract()?,
+            "tool_link" => {
+                if !v.is_none() {
+                    params.tool_link = v.extract()?;
+                }
+            }
             "tool_point" => params.tool_point = arrays::fixed::<3>(&v, "tool_point")?,
             "control_period" => params.control_period = number(&key, &v)?,
             k if others.contains(&k) => {}
@@ -484,6 +488,15 @@ fn prioritized_params(
     Ok(())
 }
 
+/// `ControllerParams::default()` with the robot's last link as the tool link (the WAM's `wam_tool`).
+fn default_params(model: &tact_robot::RobotModel) -> ControllerParams {
+    let mut params = ControllerParams::default();
+    if let Some(last) = model.links().last() {
+        params.tool_link = last.name.clone();
+    }
+    params
+}
+
 fn control_error(e: tact_control::ControlError) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
@@ -496,7 +509,7 @@ fn control_error(e: tact_control::ControlError) -> PyErr {
 /// [1.6 kg], ``damping`` κ^V [None: the skill's], ``orientation_stiffness`` [10 N·m/rad],
 /// ``orientation_damping`` [1 N·m·s/rad], ``joint_damping`` [0], ``collision_margin`` [0.02 m],
 /// ``blend`` ["per-state" or "mixed"], ``saturate`` [True: clamp to the effort limits],
-/// ``tool_link`` ["wam_tool"], ``tool_point`` [(0, 0, 0), the controlled point in the tool frame],
+/// ``tool_link`` [the robot's last link, the WAM's "wam_tool"], ``tool_point`` [(0, 0, 0), the controlled point in the tool frame],
 /// ``control_period`` [0.001 s].
 #[pyclass(name = "Superposition", module = "tact", extends = PyController, frozen)]
 pub struct PySuperposition;
@@ -510,9 +523,9 @@ impl PySuperposition {
         skill: &Bound<'_, PySkill>,
         options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let mut params = ControllerParams::default();
-        shared_params(options, &mut params, &[])?;
         let model = std::sync::Arc::clone(&robot.get().model);
+        let mut params = default_params(&model);
+        shared_params(options, &mut params, &[])?;
         let ctrl = Superposition::new(
             std::sync::Arc::clone(&model),
             std::sync::Arc::clone(&skill.get().inner),
@@ -554,7 +567,8 @@ impl PyPrioritized {
         barrier: bool,
         options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let mut params = ControllerParams::default();
+        let model = std::sync::Arc::clone(&robot.get().model);
+        let mut params = default_params(&model);
         shared_params(options, &mut params, &MODE_B)?;
         let mut p = PrioritizedParams {
             barrier,
@@ -570,7 +584,6 @@ impl PyPrioritized {
             }
         };
         prioritized_params(options, &mut p)?;
-        let model = std::sync::Arc::clone(&robot.get().model);
         let ctrl = Prioritized::new(
             std::sync::Arc::clone(&model),
             std::sync::Arc::clone(&skill.get().inner),

@@ -226,7 +226,8 @@ class Controller:
     def dof(self) -> int: ...
 
 class Superposition(Controller):
-    """Mode (a), force superposition through RNEA (docs/method.md §3)."""
+    """Mode (a), force superposition through RNEA (docs/method.md §3). ``tool_link`` defaults to the
+    robot's last link (the WAM's ``wam_tool``)."""
 
     def __init__(
         self,
@@ -241,7 +242,7 @@ class Superposition(Controller):
         collision_margin: float = 0.02,
         blend: Literal["per-state", "mixed"] = "per-state",
         saturate: bool = True,
-        tool_link: str = "wam_tool",
+        tool_link: Optional[str] = None,
         tool_point: ArrayLike = (0.0, 0.0, 0.0),
         control_period: float = 0.001,
     ) -> None: ...
@@ -264,7 +265,7 @@ class Prioritized(Controller):
         collision_margin: float = 0.02,
         blend: Literal["per-state", "mixed"] = "per-state",
         saturate: bool = True,
-        tool_link: str = "wam_tool",
+        tool_link: Optional[str] = None,
         tool_point: ArrayLike = (0.0, 0.0, 0.0),
         control_period: float = 0.001,
         barrier_distance: float = 0.15,

@@ -135,3 +135,15 @@ def test_a_step_allocates_nothing_on_the_rust_side(wam, tray, mode):
             free += 1
     assert free > 0.9 * (len(t) - 5)
 
+
+
+def test_another_robot_is_controlled_at_its_last_link(tmp_path):
+    from test_errors import small_urdf
+
+    robot = tact.Robot.from_urdf(small_urdf(tmp_path))
+    t = np.linspace(0.0, 1.0, 101)
+    demos = [np.stack([0.1 + 0.1 * t, 0.0 * t + 0.01 * k, 0.5 - 0.1 * t], axis=1) for k in range(3)]
+    skill = tact.learn(demos, states=3, dt=0.01)
+    for ctrl in (tact.Superposition(robot, skill), tact.Prioritized(robot, skill)):
+        tau = ctrl.step(0.0, np.zeros(3), np.zeros(3))
+        assert tau.shape == (3,) and np.all(np.isfinite(tau))
