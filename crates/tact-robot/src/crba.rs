@@ -1,38 +1,15 @@
 //! The joint-space mass matrix M(q) by the composite rigid body algorithm.
-use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3, Vector6};
+//!
+//! In world coordinates about the world origin O, as MuJoCo's `mj_crb` (about a fixed point): every
+//! spatial inertia and every motion subspace refers to the same point, so a subtree's composite
+//! inertia is a plain sum (10 numbers per link) and M_ij = S_jᵀ (I^c_i S_i) is one 6-vector dot
+//! product, with no 6×6 transform anywhere. A revolute joint about the world axis z through the
+//! point p has S = (z, p × z), a prismatic one S = (0, z).
+use nalgebra::{DMatrix, Vector3};
 
-use crate::data::RobotData;
-use crate::kinematics::forward_kinematics;
-use crate::model::{LinkInertia, RobotModel};
-
-fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
-}
-
-/// Spatial inertia [angular; linear] about the link origin, link frame.
-fn spatial_inertia(i: &LinkInertia) -> Matrix6<f64> {
-    let c = skew(&i.com);
-    let m = i.mass;
-    let mut s = Matrix6::zeros();
-    s.fixed_view_mut::<3, 3>(0, 0)
-        .copy_from(&(i.inertia_about_com + m * c * c.transpose()));
-    s.fixed_view_mut::<3, 3>(0, 3).copy_from(&(m * c));
-    s.fixed_view_mut::<3, 3>(3, 0)
-        .copy_from(&(m * c.transpose()));
-    s.fixed_view_mut::<3, 3>(3, 3)
-        .copy_from(&(Matrix3::identity() * m));
-    s
-}
-
-/// The motion transform from a parent's frame to the child's, for the child pose (R, t) in the parent.
-fn motion_transform(rotation: &Matrix3<f64>, t: &Vector3<f64>) -> Matrix6<f64> {
-    let e = rotation.transpose();
-    let mut x = Matrix6::zeros();
-    x.fixed_view_mut::<3, 3>(0, 0).copy_from(&e);
-    x.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-e * skew(t)));
-    x.fixed_view_mut::<3, 3>(3, 3).copy_from(&e);
-    x
-}
+use crate::data::{BodyInertia, RobotData};
+use crate::kinematics::{forward_kinematics, position_stage};
+use crate::model::{Motion, NONE, RobotModel};
 
 /// M(q), the n×n joint-space mass matrix, with the armature on its diagonal. Kept in `data`.
 pub fn mass_matrix<'a>(model: &RobotModel, data: &'a mut RobotData, q: &[f64]) -> &'a DMatrix<f64> {
@@ -40,49 +17,83 @@ pub fn mass_matrix<'a>(model: &RobotModel, data: &'a mut RobotData, q: &[f64]) -
     mass_matrix_at_current_kinematics(model, data)
 }
 
-/// M(q) from link poses that a [`forward_kinematics`] call at q has already computed.
+/// M(q) from link poses that a [`forward_kinematics`] (or
+/// [`crate::kinematics::forward_velocities`]) call at q has already computed.
 pub fn mass_matrix_at_current_kinematics<'a>(
     model: &RobotModel,
     data: &'a mut RobotData,
 ) -> &'a DMatrix<f64> {
-    for (i, link) in model.links.iter().enumerate() {
-        data.composite_inertia[i] = spatial_inertia(&link.inertia);
+    position_stage(data);
+    data.factor_valid = false;
+    // Each body's spatial inertia about O: m, h = m x_c and I_O = I_c + m(|x_c|² 1 − x_c x_cᵀ).
+    for i in 0..data.links.len() {
+        let c = &data.links[i];
+        let w = &data.inertial[i];
+        let x = data.link_in_world[i].translation.vector + w.com_offset;
+        let m = c.mass;
+        let mut inertia = w.inertia;
+        let (mx, my, mz) = (m * x.x, m * x.y, m * x.z);
+        let (xx, yy, zz) = (mx * x.x, my * x.y, mz * x.z);
+        inertia[(0, 0)] += yy + zz;
+        inertia[(1, 1)] += xx + zz;
+        inertia[(2, 2)] += xx + yy;
+        let (xy, xz, yz) = (mx * x.y, mx * x.z, my * x.z);
+        inertia[(0, 1)] -= xy;
+        inertia[(1, 0)] -= xy;
+        inertia[(0, 2)] -= xz;
+        inertia[(2, 0)] -= xz;
+        inertia[(1, 2)] -= yz;
+        inertia[(2, 1)] -= yz;
+        data.composite[i] = BodyInertia {
+            mass: m,
+            first_moment: Vector3::new(mx, my, mz),
+            inertia,
+        };
+    }
+    // Composite inertias: children come after their parents.
+    for i in (0..data.links.len()).rev() {
+        let p = data.links[i].parent;
+        if p != NONE {
+            let child = data.composite[i];
+            let parent = &mut data.composite[p];
+            parent.mass += child.mass;
+            parent.first_moment += child.first_moment;
+            parent.inertia += child.inertia;
+        }
+    }
+    // Motion subspaces about O.
+    for (s, &l) in data.dof_motion.iter_mut().zip(&data.dof_link) {
+        let z = data.frames[l].axis;
+        *s = match data.links[l].motion {
+            Motion::Prismatic => (Vector3::zeros(), z),
+            _ => (z, data.link_in_world[l].translation.vector.cross(&z)),
+        };
     }
     let m = &mut data.mass_matrix;
-    m.fill(0.0);
-    for i in (0..model.links.len()).rev() {
-        let link = &model.links[i];
-        let ic = data.composite_inertia[i];
-        if let Some(p) = link.parent {
-            let x = data.link_in_parent[i];
-            let xm = motion_transform(
-                x.rotation.to_rotation_matrix().matrix(),
-                &x.translation.vector,
-            );
-            data.composite_inertia[p] += xm.transpose() * ic * xm;
-        }
-        let (Some((s_w, s_v)), Some(di)) = (link.joint.motion(), link.dof) else {
-            continue;
-        };
-        let s = Vector6::new(s_w.x, s_w.y, s_w.z, s_v.x, s_v.y, s_v.z);
-        let mut f = ic * s;
-        m[(di, di)] = s.dot(&f) + model.armature[di];
-        let mut j = i;
-        while let Some(p) = model.links[j].parent {
-            let x = data.link_in_parent[j];
-            let xm = motion_transform(
-                x.rotation.to_rotation_matrix().matrix(),
-                &x.translation.vector,
-            );
-            f = xm.transpose() * f;
-            j = p;
-            let lj = &model.links[j];
-            if let (Some((w, v)), Some(dj)) = (lj.joint.motion(), lj.dof) {
-                let sj = Vector6::new(w.x, w.y, w.z, v.x, v.y, v.z);
-                let value = sj.dot(&f);
-                m[(di, dj)] = value;
-                m[(dj, di)] = value;
-            }
+    let n = m.nrows();
+    let tree = data
+        .dof_parent
+        .iter()
+        .enumerate()
+        .any(|(d, &p)| d > 0 && p != d - 1);
+    if tree {
+        m.fill(0.0);
+    }
+    for i in 0..n {
+        let ic = &data.composite[data.dof_link[i]];
+        let (w, v) = &data.dof_motion[i];
+        // F = I^c S: moment about O and force.
+        let h = &ic.first_moment;
+        let moment = ic.inertia * w + h.cross(v);
+        let force = ic.mass * v - h.cross(w);
+        m[(i, i)] = w.dot(&moment) + v.dot(&force) + model.armature[i];
+        let mut j = data.dof_parent[i];
+        while j != NONE {
+            let (wj, vj) = &data.dof_motion[j];
+            let value = wj.dot(&moment) + vj.dot(&force);
+            m[(i, j)] = value;
+            m[(j, i)] = value;
+            j = data.dof_parent[j];
         }
     }
     &data.mass_matrix

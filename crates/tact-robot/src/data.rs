@@ -1,7 +1,7 @@
 //! The workspace: every buffer the algorithms write, sized once from a model.
-use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Matrix6, Point3, Vector3};
+use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Point3, Vector3};
 
-use crate::model::RobotModel;
+use crate::model::{LinkConstants, NONE, RobotModel};
 
 /// A wrench that the environment applies to a link, in world coordinates, about the link's centre of
 /// mass (MuJoCo's `xfrc_applied` convention).
@@ -23,17 +23,40 @@ impl Wrench {
     }
 }
 
-/// One link's RNEA quantities in world coordinates.
-#[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct WorldLink {
-    /// Position stage: joint axis, centre of mass − origin, inertia about the centre of mass, origin −
-    /// parent's origin.
+/// What forward kinematics leaves for every link besides its pose, world frame.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Frame {
+    /// R: the link frame's rotation (the matrix of the pose's quaternion).
+    pub(crate) rotation: Matrix3<f64>,
+    /// z: the joint axis (zero for a fixed joint).
     pub(crate) axis: Vector3<f64>,
-    pub(crate) com_offset: Vector3<f64>,
-    pub(crate) inertia: Matrix3<f64>,
+    /// r: the link's origin minus its parent's origin.
     pub(crate) from_parent: Vector3<f64>,
-    /// Recursions: angular velocity and acceleration, acceleration of the origin, force and moment
-    /// about the origin.
+}
+
+/// The position stage of the dynamics (like MuJoCo's `mj_comPos`), world frame, computed once per
+/// kinematics call by the first dynamics call that needs it.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Inertial {
+    /// c: the centre of mass minus the link's origin.
+    pub(crate) com_offset: Vector3<f64>,
+    /// R I Rᵀ: the inertia about the centre of mass.
+    pub(crate) inertia: Matrix3<f64>,
+}
+
+/// The velocity stage of [`crate::kinematics::forward_velocities`], world frame: the link origin's
+/// velocities, and its accelerations with q̈ = 0 and no gravity (the J̇q̇ terms).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct LinkMotion {
+    pub(crate) angular_velocity: Vector3<f64>,
+    pub(crate) linear_velocity: Vector3<f64>,
+    pub(crate) angular_acceleration: Vector3<f64>,
+    pub(crate) acceleration: Vector3<f64>,
+}
+
+/// One link's accelerations and its force and moment about its origin in an RNEA pass, world frame.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct PassLink {
     pub(crate) angular_velocity: Vector3<f64>,
     pub(crate) angular_acceleration: Vector3<f64>,
     pub(crate) acceleration: Vector3<f64>,
@@ -41,36 +64,65 @@ pub(crate) struct WorldLink {
     pub(crate) moment: Vector3<f64>,
 }
 
+/// A rigid body's (or a subtree's) spatial inertia about the world origin O: mass m, first moment
+/// h = m·x_c, and rotational inertia about O.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct BodyInertia {
+    pub(crate) mass: f64,
+    pub(crate) first_moment: Vector3<f64>,
+    pub(crate) inertia: Matrix3<f64>,
+}
+
 /// Buffers of one robot's algorithms. Create one per model (and per thread) with [`RobotData::new`];
 /// nothing in it allocates afterwards.
+///
+/// A control cycle computes its kinematics once, with [`crate::kinematics::forward_velocities`] at
+/// (q, q̇), and every later call of the cycle reuses them: Jacobians and J̇q̇
+/// ([`crate::jacobian`]), the mass matrix and its factorisation ([`crate::crba`],
+/// [`crate::factor`]), the bias forces and RNEA ([`crate::rnea::bias_forces_with_kinematics`],
+/// [`crate::rnea::rnea_with_kinematics`]). The stages computed from the poses (world-frame inertias)
+/// and from the velocities (the bias forces' inertial wrenches) are computed by the first call that
+/// needs them and kept until the next kinematics call.
 #[derive(Debug, Clone)]
 pub struct RobotData {
-    /// Pose of each link frame in its parent's frame, at the last kinematics call.
-    pub(crate) link_in_parent: Vec<Isometry3<f64>>,
-    /// Pose of each link frame in the world frame.
+    /// The model's links laid out for the recursions.
+    pub(crate) links: Vec<LinkConstants>,
+    /// λ: the nearest ancestor dof of each dof ([`crate::model::NONE`] for none); λ(i) < i.
+    pub(crate) dof_parent: Vec<usize>,
+    /// The link each dof moves.
+    pub(crate) dof_link: Vec<usize>,
+    /// Pose of each link frame in the world frame, at the last kinematics call.
     pub(crate) link_in_world: Vec<Isometry3<f64>>,
-    /// Angular and linear velocity of each link's origin, in the link's frame.
-    pub(crate) angular_velocity: Vec<Vector3<f64>>,
-    pub(crate) linear_velocity: Vec<Vector3<f64>>,
-    /// Angular and linear acceleration with q̈ = 0 and no gravity (the J̇q̇ terms), in the link's frame.
-    pub(crate) bias_angular_acceleration: Vec<Vector3<f64>>,
-    pub(crate) bias_linear_acceleration: Vec<Vector3<f64>>,
-    /// RNEA in world coordinates: the position stage (axes, centre-of-mass offsets from the link
-    /// origin, inertia tensors) and the recursions (angular velocity and acceleration, acceleration of
-    /// the link origin, force and moment about the origin).
-    pub(crate) world: Vec<WorldLink>,
-    /// Whether the position-stage quantities belong to the current link poses.
-    pub(crate) world_stage_valid: bool,
+    /// Rotation matrix, joint axis and offset from the parent of each link, world frame.
+    pub(crate) frames: Vec<Frame>,
+    /// The position stage, valid for the current poses when `position_stage_valid`.
+    pub(crate) inertial: Vec<Inertial>,
+    pub(crate) position_stage_valid: bool,
+    /// The velocity stage, valid for the current poses and the q̇ of the last
+    /// [`crate::kinematics::forward_velocities`] when `velocity_stage_valid`.
+    pub(crate) motion: Vec<LinkMotion>,
+    pub(crate) velocity_stage_valid: bool,
+    /// Force and moment about each link's origin at q̈ = 0, gravity included, no external wrench
+    /// (computed from the velocity stage by the first call that needs them).
+    pub(crate) bias_wrench: Vec<(Vector3<f64>, Vector3<f64>)>,
+    pub(crate) bias_wrench_valid: bool,
+    /// The recursions of one RNEA call.
+    pub(crate) pass: Vec<PassLink>,
     /// External wrenches on each link, used by [`crate::rnea::rnea`].
     pub(crate) external: Vec<Wrench>,
-    /// Composite spatial inertia of each subtree, link frame.
-    pub(crate) composite_inertia: Vec<Matrix6<f64>>,
+    /// Composite inertia of each subtree about the world origin.
+    pub(crate) composite: Vec<BodyInertia>,
+    /// Motion subspace of each dof about the world origin: (angular, linear) parts.
+    pub(crate) dof_motion: Vec<(Vector3<f64>, Vector3<f64>)>,
     /// Outputs.
     pub(crate) tau: DVector<f64>,
     pub(crate) mass_matrix: DMatrix<f64>,
     pub(crate) bias_forces: DVector<f64>,
     pub(crate) gravity_torques: DVector<f64>,
-    pub(crate) zeros: DVector<f64>,
+    /// M = Lᵀ D L of [`crate::factor`]: L below the diagonal and D on it, row-major n×n, with 1/D.
+    pub(crate) factor: Vec<f64>,
+    pub(crate) factor_diagonal_inverse: Vec<f64>,
+    pub(crate) factor_valid: bool,
     /// Pose of each collision shape in the world frame.
     pub(crate) shape_in_world: Vec<Isometry3<f64>>,
 }
@@ -80,25 +132,55 @@ impl RobotData {
     pub fn new(model: &RobotModel) -> Self {
         let l = model.link_count();
         let n = model.dof_count();
-        let v = vec![Vector3::zeros(); l];
+        let links: Vec<LinkConstants> = model.links.iter().map(LinkConstants::of).collect();
+        let dof_parent = (0..n)
+            .map(|d| {
+                let mut k = links[model.dof_link[d]].parent;
+                while k != NONE && links[k].dof == NONE {
+                    k = links[k].parent;
+                }
+                let parent = if k == NONE { NONE } else { links[k].dof };
+                debug_assert!(parent == NONE || parent < d, "dofs in topological order");
+                parent
+            })
+            .collect();
+        let frame = Frame {
+            rotation: Matrix3::identity(),
+            axis: Vector3::zeros(),
+            from_parent: Vector3::zeros(),
+        };
         Self {
-            link_in_parent: vec![Isometry3::identity(); l],
+            links,
+            dof_parent,
+            dof_link: model.dof_link.clone(),
             link_in_world: vec![Isometry3::identity(); l],
-            angular_velocity: v.clone(),
-            linear_velocity: v.clone(),
-            bias_angular_acceleration: v.clone(),
-            bias_linear_acceleration: v.clone(),
-            world: vec![WorldLink::default(); l],
-            world_stage_valid: false,
+            frames: vec![frame; l],
+            inertial: vec![Inertial::default(); l],
+            position_stage_valid: false,
+            motion: vec![LinkMotion::default(); l],
+            velocity_stage_valid: false,
+            bias_wrench: vec![(Vector3::zeros(), Vector3::zeros()); l],
+            bias_wrench_valid: false,
+            pass: vec![PassLink::default(); l],
             external: vec![Wrench::zero(); l],
-            composite_inertia: vec![Matrix6::zeros(); l],
+            composite: vec![BodyInertia::default(); l],
+            dof_motion: vec![(Vector3::zeros(), Vector3::zeros()); n],
             tau: DVector::zeros(n),
             mass_matrix: DMatrix::zeros(n, n),
             bias_forces: DVector::zeros(n),
             gravity_torques: DVector::zeros(n),
-            zeros: DVector::zeros(n),
+            factor: vec![0.0; n * n],
+            factor_diagonal_inverse: vec![0.0; n],
+            factor_valid: false,
             shape_in_world: vec![Isometry3::identity(); model.collision_shapes().len()],
         }
+    }
+
+    /// Marks everything computed from the poses as out of date (a kinematics call is starting).
+    pub(crate) fn invalidate_stages(&mut self) {
+        self.position_stage_valid = false;
+        self.velocity_stage_valid = false;
+        self.bias_wrench_valid = false;
     }
 
     /// Pose of link `link` in the world frame, from the last kinematics call.
@@ -107,7 +189,10 @@ impl RobotData {
     }
     /// A point given in link `link`'s frame, in the world frame.
     pub fn point_in_world(&self, link: usize, point_in_link: &Point3<f64>) -> Point3<f64> {
-        self.link_in_world[link] * point_in_link
+        let f = &self.frames[link];
+        Point3::from(
+            self.link_in_world[link].translation.vector + f.rotation * point_in_link.coords,
+        )
     }
     /// Centre of mass of link `link` in the world frame.
     pub fn com_in_world(&self, model: &RobotModel, link: usize) -> Point3<f64> {
@@ -121,11 +206,11 @@ impl RobotData {
     pub fn tau(&self) -> &DVector<f64> {
         &self.tau
     }
-    /// The mass matrix M(q) of the last [`crate::crba::mass_matrix`] call (armature included).
+    /// The mass matrix M(q) of the last [`crate::crba`] call (armature included).
     pub fn mass_matrix(&self) -> &DMatrix<f64> {
         &self.mass_matrix
     }
-    /// h(q, q̇) of the last [`crate::rnea::bias_forces`] call.
+    /// h(q, q̇) of the last bias-force call ([`crate::rnea::bias_forces`] or its variants).
     pub fn bias_forces(&self) -> &DVector<f64> {
         &self.bias_forces
     }

@@ -2,7 +2,7 @@
 use nalgebra::{DMatrix, Point3, Vector3};
 
 use crate::data::RobotData;
-use crate::model::{JointKind, RobotModel};
+use crate::model::{Motion, NONE, RobotModel};
 
 /// Writes the 6×n world-frame Jacobian of the point `point_in_link` (in link `link`'s frame) into
 /// `jacobian`: rows 0-2 map q̇ to the point's linear velocity, rows 3-5 to the link's angular velocity.
@@ -14,27 +14,28 @@ pub fn jacobian_at_point(
     point_in_link: &Point3<f64>,
     jacobian: &mut DMatrix<f64>,
 ) {
+    debug_assert_eq!(
+        data.links.len(),
+        model.link_count(),
+        "data of another model"
+    );
     jacobian.fill(0.0);
-    let point = data.link_in_world[link] * point_in_link;
-    let mut k = Some(link);
-    while let Some(i) = k {
-        let l = &model.links[i];
-        if let Some(d) = l.dof {
-            let frame = &data.link_in_world[i];
-            match l.joint {
-                JointKind::Revolute { axis } => {
-                    let z = frame.rotation * axis.into_inner();
-                    let lin = z.cross(&(point - Point3::from(frame.translation.vector)));
-                    set_column(jacobian, d, &lin, &z);
-                }
-                JointKind::Prismatic { axis } => {
-                    let z = frame.rotation * axis.into_inner();
-                    set_column(jacobian, d, &z, &Vector3::zeros());
-                }
-                JointKind::Fixed => {}
+    let point = data.point_in_world(link, point_in_link).coords;
+    let mut i = link;
+    while i != NONE {
+        let c = &data.links[i];
+        let f = &data.frames[i];
+        match c.motion {
+            Motion::Revolute => {
+                let lin = f
+                    .axis
+                    .cross(&(point - data.link_in_world[i].translation.vector));
+                set_column(jacobian, c.dof, &lin, &f.axis);
             }
+            Motion::Prismatic => set_column(jacobian, c.dof, &f.axis, &Vector3::zeros()),
+            Motion::Fixed => {}
         }
-        k = l.parent;
+        i = c.parent;
     }
 }
 
@@ -58,17 +59,20 @@ pub fn point_bias_acceleration(
     link: usize,
     point_in_link: &Point3<f64>,
 ) -> (Vector3<f64>, Vector3<f64>) {
-    let r = point_in_link.coords;
-    let w = data.angular_velocity[link];
-    let alpha = data.bias_angular_acceleration[link];
-    let a = data.bias_linear_acceleration[link] + alpha.cross(&r) + w.cross(&w.cross(&r));
-    let rot = data.link_in_world[link].rotation;
-    (rot * a, rot * alpha)
+    let r = data.frames[link].rotation * point_in_link.coords;
+    let m = &data.motion[link];
+    let w = m.angular_velocity;
+    let alpha = m.angular_acceleration;
+    (
+        m.acceleration + alpha.cross(&r) + w.cross(&w.cross(&r)),
+        alpha,
+    )
 }
 
 /// Linear velocity of the point `point_in_link` on link `link` in the world frame. Needs a
 /// [`crate::kinematics::forward_velocities`] call.
 pub fn point_velocity(data: &RobotData, link: usize, point_in_link: &Point3<f64>) -> Vector3<f64> {
-    let v = data.linear_velocity[link] + data.angular_velocity[link].cross(&point_in_link.coords);
-    data.link_in_world[link].rotation * v
+    let r = data.frames[link].rotation * point_in_link.coords;
+    let m = &data.motion[link];
+    m.linear_velocity + m.angular_velocity.cross(&r)
 }

@@ -3,8 +3,10 @@
 //!
 //! As in Pinocchio and MuJoCo, a [`RobotModel`] never changes after loading, and a [`RobotData`] owns
 //! every buffer that the algorithms write, one module per algorithm:
-//! [`kinematics`], [`jacobian`], [`rnea`], [`crba`], [`collision`]. After [`RobotData::new`] none of
-//! them allocates.
+//! [`kinematics`], [`jacobian`], [`rnea`], [`crba`], [`factor`], [`collision`]. After
+//! [`RobotData::new`] none of them allocates. A control cycle runs its kinematics once
+//! ([`kinematics::forward_velocities`]) and every other call of the cycle reuses them (see
+//! [`RobotData`]).
 //!
 //! Frames: the world frame is the root link's frame (for the WAM, the base mounting surface, z up).
 //! Jacobians are 6×n in the world frame, linear rows first.
@@ -22,11 +24,13 @@ pub mod collision;
 pub mod crba;
 mod data;
 mod error;
+pub mod factor;
 pub mod ik;
 pub mod jacobian;
 pub mod kinematics;
 mod model;
 pub mod rnea;
+mod trig;
 pub mod urdf;
 pub mod wam;
 

@@ -1,7 +1,7 @@
 //! The immutable robot model: links in topological order, the joint that carries each link, limits and
 //! collision shapes. Built once by [`crate::urdf`], never changed afterwards; every algorithm writes into
 //! a [`crate::RobotData`] instead.
-use nalgebra::{Isometry3, Matrix3, Unit, Vector3};
+use nalgebra::{Isometry3, Matrix3, Quaternion, Unit, Vector3};
 
 use crate::collision::CollisionShape;
 
@@ -14,17 +14,6 @@ pub enum JointKind {
     Prismatic { axis: Unit<Vector3<f64>> },
     /// No motion.
     Fixed,
-}
-
-impl JointKind {
-    /// The motion subspace as (angular, linear) unit parts in the child frame, for a moving joint.
-    pub(crate) fn motion(&self) -> Option<(Vector3<f64>, Vector3<f64>)> {
-        match self {
-            Self::Revolute { axis } => Some((axis.into_inner(), Vector3::zeros())),
-            Self::Prismatic { axis } => Some((Vector3::zeros(), axis.into_inner())),
-            Self::Fixed => None,
-        }
-    }
 }
 
 /// Mass, centre of mass and rotational inertia of one link, in that link's frame.
@@ -164,5 +153,81 @@ impl RobotModel {
             k = self.links[i].parent;
         }
         false
+    }
+}
+
+/// Marks "none" in the index fields of [`LinkConstants`] (the root's parent, a fixed joint's dof).
+pub(crate) const NONE: usize = usize::MAX;
+
+/// How the recursions treat a link's joint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Motion {
+    Revolute,
+    Prismatic,
+    /// A fixed joint, the root, or a joint without a dof.
+    Fixed,
+}
+
+/// What every algorithm needs of one link, laid out for the recursions: computed once from the model
+/// by [`crate::RobotData::new`] (the model never changes), so that a joint's motion is a few products
+/// and no rotation is converted per call.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LinkConstants {
+    /// The parent link, [`NONE`] for the root.
+    pub(crate) parent: usize,
+    /// The dof the joint moves, [`NONE`] if it moves none.
+    pub(crate) dof: usize,
+    pub(crate) motion: Motion,
+    /// E: the joint frame's rotation in the parent's frame (URDF `<origin>`), as a unit quaternion.
+    pub(crate) fixed_rotation: Quaternion<f64>,
+    /// E ⊗ (0, a): a revolute joint's local rotation E ⊗ (cos θ/2 + sin θ/2 (0, a)) is then
+    /// cos θ/2 · E + sin θ/2 · (E ⊗ (0, a)).
+    pub(crate) fixed_rotation_axis: Quaternion<f64>,
+    /// The joint frame's origin in the parent's frame.
+    pub(crate) fixed_translation: Vector3<f64>,
+    /// E a: the joint axis in the parent's frame (the direction of a prismatic joint's travel).
+    pub(crate) axis_in_parent: Vector3<f64>,
+    /// a: the joint axis in the link's frame (zero for a fixed joint).
+    pub(crate) axis: Vector3<f64>,
+    /// The axis as ±(unit coordinate axis) when it is one: (index, sign).
+    pub(crate) axis_coordinate: Option<(usize, f64)>,
+    pub(crate) mass: f64,
+    /// Centre of mass and inertia about it, in the link's frame.
+    pub(crate) com: Vector3<f64>,
+    pub(crate) inertia: Matrix3<f64>,
+}
+
+impl LinkConstants {
+    pub(crate) fn of(link: &Link) -> Self {
+        let (motion, axis) = match (link.joint, link.dof) {
+            (JointKind::Revolute { axis }, Some(_)) => (Motion::Revolute, axis.into_inner()),
+            (JointKind::Prismatic { axis }, Some(_)) => (Motion::Prismatic, axis.into_inner()),
+            _ => (Motion::Fixed, Vector3::zeros()),
+        };
+        let e = link.joint_in_parent.rotation;
+        let fixed_rotation = *e.quaternion();
+        let fixed_rotation_axis = fixed_rotation * Quaternion::from_imag(axis);
+        let axis_coordinate = (0..3).find_map(|k| {
+            let others_zero = (0..3).all(|j| j == k || axis[j] == 0.0);
+            (others_zero && axis[k].abs() == 1.0).then_some((k, axis[k]))
+        });
+        Self {
+            parent: link.parent.unwrap_or(NONE),
+            dof: if motion == Motion::Fixed {
+                NONE
+            } else {
+                link.dof.unwrap_or(NONE)
+            },
+            motion,
+            fixed_rotation,
+            fixed_rotation_axis,
+            fixed_translation: link.joint_in_parent.translation.vector,
+            axis_in_parent: e * axis,
+            axis,
+            axis_coordinate,
+            mass: link.inertia.mass,
+            com: link.inertia.com,
+            inertia: link.inertia.inertia_about_com,
+        }
     }
 }

@@ -1,10 +1,17 @@
 //! Recursive Newton-Euler inverse dynamics with external wrenches (the form of control mode (a)), the
 //! bias forces h(q, q̇) and the gravity torques g(q).
+//!
+//! Classical Newton-Euler in world coordinates, as MuJoCo does after its position stage: the joint
+//! axes, origin offsets and inertias are already in the world frame
+//! ([`crate::kinematics::forward_kinematics`] and the position stage), so the recursions have no
+//! frame changes. After [`crate::kinematics::forward_velocities`], [`rnea_with_kinematics`] and
+//! [`bias_forces_with_kinematics`] also reuse the velocity pass and the inertial wrenches at q̈ = 0,
+//! which a control cycle needs several times (mode (a)'s torque, mode (b)'s h).
 use nalgebra::{DVector, Vector3};
 
-use crate::data::RobotData;
-use crate::kinematics::forward_kinematics;
-use crate::model::{JointKind, RobotModel};
+use crate::data::{PassLink, RobotData};
+use crate::kinematics::{forward_kinematics, position_stage};
+use crate::model::{Motion, NONE, RobotModel};
 
 /// τ = M(q)q̈ + h(q, q̇) − Σ_k J_kᵀ w_k, where w_k are the external wrenches set in `data` (applied by
 /// the environment to link k, about its centre of mass, world frame) and M includes the armature.
@@ -17,8 +24,8 @@ pub fn rnea<'a>(
     qd: &[f64],
     qdd: &[f64],
 ) -> &'a DVector<f64> {
-    run(model, data, q, qd, qdd, true, true);
-    &data.tau
+    forward_kinematics(model, data, q);
+    rnea_at_current_kinematics(model, data, qd, qdd)
 }
 
 /// h(q, q̇): Coriolis, centrifugal and gravity torques (τ for q̈ = 0 and no external wrench).
@@ -38,9 +45,7 @@ pub fn bias_forces_at_current_kinematics<'a>(
     data: &'a mut RobotData,
     qd: &[f64],
 ) -> &'a DVector<f64> {
-    let zeros = std::mem::take(&mut data.zeros);
-    rnea_from_kinematics(model, data, qd, zeros.as_slice(), true, false);
-    data.zeros = zeros;
+    full_pass(model, data, qd, None, false);
     data.bias_forces.copy_from(&data.tau);
     &data.bias_forces
 }
@@ -51,32 +56,23 @@ pub fn gravity_torques<'a>(
     data: &'a mut RobotData,
     q: &[f64],
 ) -> &'a DVector<f64> {
-    let zeros = std::mem::take(&mut data.zeros);
-    run(
-        model,
-        data,
-        q,
-        zeros.as_slice(),
-        zeros.as_slice(),
-        true,
-        false,
-    );
-    data.zeros = zeros;
+    forward_kinematics(model, data, q);
+    position_stage(data);
+    // At rest every link origin accelerates at −gravity (the base's acceleration) and nothing turns.
+    let up = -model.gravity;
+    for i in 0..data.links.len() {
+        let c = &data.links[i];
+        let l = &mut data.pass[i];
+        (l.force, l.moment) = if c.mass > 0.0 {
+            let f = up * c.mass;
+            (f, data.inertial[i].com_offset.cross(&f))
+        } else {
+            (Vector3::zeros(), Vector3::zeros())
+        };
+    }
+    backward(model, data, None);
     data.gravity_torques.copy_from(&data.tau);
     &data.gravity_torques
-}
-
-fn run(
-    model: &RobotModel,
-    data: &mut RobotData,
-    q: &[f64],
-    qd: &[f64],
-    qdd: &[f64],
-    gravity: bool,
-    external: bool,
-) {
-    forward_kinematics(model, data, q);
-    rnea_from_kinematics(model, data, qd, qdd, gravity, external);
 }
 
 /// RNEA from link poses that a [`forward_kinematics`] call at the same q has already computed (a control
@@ -89,125 +85,222 @@ pub fn rnea_at_current_kinematics<'a>(
     qd: &[f64],
     qdd: &[f64],
 ) -> &'a DVector<f64> {
-    rnea_from_kinematics(model, data, qd, qdd, true, true);
+    full_pass(model, data, qd, Some(qdd), true);
     &data.tau
 }
 
-/// The position stage: joint axes, centre-of-mass offsets and inertia tensors in world coordinates,
-/// computed once per kinematics call (like MuJoCo's `mj_comPos`).
-fn world_quantities(model: &RobotModel, data: &mut RobotData) {
-    if data.world_stage_valid {
-        return;
-    }
-    data.world_stage_valid = true;
-    for (i, link) in model.links.iter().enumerate() {
-        let r = data.link_in_world[i]
-            .rotation
-            .to_rotation_matrix()
-            .into_inner();
-        let inertia = &link.inertia;
-        let w = &mut data.world[i];
-        w.com_offset = r * inertia.com;
-        w.inertia = r * inertia.inertia_about_com * r.transpose();
-        w.axis = match link.joint {
-            JointKind::Revolute { axis } | JointKind::Prismatic { axis } => r * axis.into_inner(),
-            JointKind::Fixed => Vector3::zeros(),
-        };
-        w.from_parent = match link.parent {
-            Some(p) => {
-                data.link_in_world[i].translation.vector - data.link_in_world[p].translation.vector
+/// RNEA at the (q, q̇) of the last [`crate::kinematics::forward_velocities`] call, with `qdd` (length
+/// n) and the external wrenches set in `data`: the same torques as [`rnea`], without repeating the
+/// kinematics or the velocity pass (the inertial wrenches at q̈ = 0 are computed by the first call
+/// after the kinematics and reused; a q̈ ≠ 0 adds a pass over accelerations only).
+///
+/// # Panics
+/// If no [`crate::kinematics::forward_velocities`] call preceded it (since the last
+/// [`forward_kinematics`]).
+pub fn rnea_with_kinematics<'a>(
+    model: &RobotModel,
+    data: &'a mut RobotData,
+    qdd: &[f64],
+) -> &'a DVector<f64> {
+    bias_wrenches(model, data);
+    let moving = qdd.iter().any(|&v| v != 0.0);
+    for i in 0..data.links.len() {
+        let c = &data.links[i];
+        let (mut f, mut n) = data.bias_wrench[i];
+        if moving && c.parent != NONE {
+            // The accelerations that q̈ adds (the velocity terms are in the bias wrench).
+            let parent = data.pass[c.parent];
+            let fr = &data.frames[i];
+            let mut alpha = parent.angular_acceleration;
+            let mut a = parent.acceleration + alpha.cross(&fr.from_parent);
+            match c.motion {
+                Motion::Revolute => alpha += fr.axis * qdd[c.dof],
+                Motion::Prismatic => a += fr.axis * qdd[c.dof],
+                Motion::Fixed => {}
             }
-            None => Vector3::zeros(),
-        };
+            let l = &mut data.pass[i];
+            l.angular_acceleration = alpha;
+            l.acceleration = a;
+            if c.mass > 0.0 {
+                let w = &data.inertial[i];
+                let df = c.mass * (a + alpha.cross(&w.com_offset));
+                f += df;
+                n += w.inertia * alpha + w.com_offset.cross(&df);
+            }
+        } else if moving {
+            let l = &mut data.pass[i];
+            l.angular_acceleration = Vector3::zeros();
+            l.acceleration = Vector3::zeros();
+        }
+        let ext = &data.external[i];
+        let l = &mut data.pass[i];
+        l.force = f - ext.force;
+        l.moment = n - (ext.torque + data.inertial[i].com_offset.cross(&ext.force));
     }
+    backward(model, data, Some(qdd));
+    &data.tau
 }
 
-/// Classical Newton-Euler in world coordinates: no frame changes in the recursions, as MuJoCo does
-/// after its position stage.
-fn rnea_from_kinematics(
+/// h(q, q̇) at the (q, q̇) of the last [`crate::kinematics::forward_velocities`] call (the same as
+/// [`bias_forces`], from the kinematics already computed). Kept in `data` ([`RobotData::bias_forces`]).
+///
+/// # Panics
+/// If no [`crate::kinematics::forward_velocities`] call preceded it (since the last
+/// [`forward_kinematics`]).
+pub fn bias_forces_with_kinematics<'a>(
+    model: &RobotModel,
+    data: &'a mut RobotData,
+) -> &'a DVector<f64> {
+    bias_wrenches(model, data);
+    for (l, &(f, n)) in data.pass.iter_mut().zip(&data.bias_wrench) {
+        l.force = f;
+        l.moment = n;
+    }
+    backward(model, data, None);
+    data.bias_forces.copy_from(&data.tau);
+    &data.bias_forces
+}
+
+/// Force and moment about the origin of a link with mass `mass`, centre-of-mass offset `c` and
+/// world inertia `ic`, moving with (ω, α, a).
+#[inline(always)]
+fn inertial_wrench(
+    mass: f64,
+    c: &Vector3<f64>,
+    ic: &nalgebra::Matrix3<f64>,
+    w: &Vector3<f64>,
+    alpha: &Vector3<f64>,
+    a: &Vector3<f64>,
+) -> (Vector3<f64>, Vector3<f64>) {
+    let force = mass * (a + alpha.cross(c) + w.cross(&w.cross(c)));
+    let moment = ic * alpha + w.cross(&(ic * w)) + c.cross(&force);
+    (force, moment)
+}
+
+/// The inertial wrenches at q̈ = 0 with gravity, from the velocity stage (once per kinematics call).
+fn bias_wrenches(model: &RobotModel, data: &mut RobotData) {
+    assert!(
+        data.velocity_stage_valid,
+        "tact-robot: the *_with_kinematics dynamics need a forward_velocities call first"
+    );
+    if data.bias_wrench_valid {
+        return;
+    }
+    position_stage(data);
+    let down = model.gravity;
+    for i in 0..data.links.len() {
+        let c = &data.links[i];
+        data.bias_wrench[i] = if c.mass > 0.0 && c.parent != NONE {
+            let m = &data.motion[i];
+            let w = &data.inertial[i];
+            inertial_wrench(
+                c.mass,
+                &w.com_offset,
+                &w.inertia,
+                &m.angular_velocity,
+                &m.angular_acceleration,
+                &(m.acceleration - down),
+            )
+        } else {
+            (Vector3::zeros(), Vector3::zeros())
+        };
+    }
+    data.bias_wrench_valid = true;
+}
+
+/// Velocities, accelerations and inertial wrenches of every link (minus the external wrenches when
+/// `external`) at q̇ and q̈ (zero when `None`), with gravity; then the backward pass into `data.tau`.
+fn full_pass(
     model: &RobotModel,
     data: &mut RobotData,
     qd: &[f64],
-    qdd: &[f64],
-    gravity: bool,
+    qdd: Option<&[f64]>,
     external: bool,
 ) {
-    world_quantities(model, data);
+    position_stage(data);
     // Gravity enters as an upward acceleration of the base.
-    let base_acceleration = if gravity {
-        -model.gravity
-    } else {
-        Vector3::zeros()
-    };
-    let world = &mut data.world;
-    for (i, link) in model.links.iter().enumerate() {
-        let (w, alpha, a) = match link.parent {
-            None => (Vector3::zeros(), Vector3::zeros(), base_acceleration),
-            Some(p) => {
-                let parent = &world[p];
-                let (w_p, al_p, a_p) = (
-                    parent.angular_velocity,
-                    parent.angular_acceleration,
-                    parent.acceleration,
-                );
-                let r = world[i].from_parent;
-                let mut w = w_p;
-                let mut alpha = al_p;
-                let mut a = a_p + al_p.cross(&r) + w_p.cross(&w_p.cross(&r));
-                if let Some(d) = link.dof {
-                    let z = world[i].axis;
-                    match link.joint {
-                        JointKind::Revolute { .. } => {
-                            w += z * qd[d];
-                            alpha += z * qdd[d] + w_p.cross(&(z * qd[d]));
-                        }
-                        JointKind::Prismatic { .. } => {
-                            a += z * qdd[d] + 2.0 * w_p.cross(&(z * qd[d]))
-                        }
-                        JointKind::Fixed => {}
-                    }
-                }
-                (w, alpha, a)
+    let base_acceleration = -model.gravity;
+    for i in 0..data.links.len() {
+        let c = &data.links[i];
+        let p = c.parent;
+        if p == NONE {
+            data.pass[i] = PassLink {
+                acceleration: base_acceleration,
+                ..PassLink::default()
+            };
+            continue;
+        }
+        let parent = &data.pass[p];
+        let (w_p, al_p) = (parent.angular_velocity, parent.angular_acceleration);
+        let fr = &data.frames[i];
+        let r = fr.from_parent;
+        let mut w = w_p;
+        let mut alpha = al_p;
+        let mut a = parent.acceleration + al_p.cross(&r) + w_p.cross(&w_p.cross(&r));
+        let acc = qdd.map_or(0.0, |qdd| if c.dof == NONE { 0.0 } else { qdd[c.dof] });
+        match c.motion {
+            Motion::Revolute => {
+                let zq = fr.axis * qd[c.dof];
+                w += zq;
+                alpha += fr.axis * acc + w_p.cross(&zq);
             }
-        };
-        let mass = link.inertia.mass;
-        let me = &mut world[i];
-        me.angular_velocity = w;
-        me.angular_acceleration = alpha;
-        me.acceleration = a;
-        let c = me.com_offset;
-        let (mut f, mut n) = if mass > 0.0 {
-            let ic = &me.inertia;
-            let force = mass * (a + alpha.cross(&c) + w.cross(&w.cross(&c)));
-            let moment = ic * alpha + w.cross(&(ic * w));
-            (force, moment + c.cross(&force))
+            Motion::Prismatic => {
+                a += fr.axis * acc + 2.0 * w_p.cross(&(fr.axis * qd[c.dof]));
+            }
+            Motion::Fixed => {}
+        }
+        let inertial = &data.inertial[i];
+        let (mut f, mut n) = if c.mass > 0.0 {
+            inertial_wrench(
+                c.mass,
+                &inertial.com_offset,
+                &inertial.inertia,
+                &w,
+                &alpha,
+                &a,
+            )
         } else {
             (Vector3::zeros(), Vector3::zeros())
         };
         if external {
             let ext = &data.external[i];
             f -= ext.force;
-            n -= ext.torque + c.cross(&ext.force);
+            n -= ext.torque + inertial.com_offset.cross(&ext.force);
         }
-        me.force = f;
-        me.moment = n;
+        data.pass[i] = PassLink {
+            angular_velocity: w,
+            angular_acceleration: alpha,
+            acceleration: a,
+            force: f,
+            moment: n,
+        };
     }
-    for i in (0..model.links.len()).rev() {
-        let link = &model.links[i];
-        let me = world[i];
-        if let Some(d) = link.dof {
-            let along = match link.joint {
-                JointKind::Revolute { .. } => me.axis.dot(&me.moment),
-                JointKind::Prismatic { .. } => me.axis.dot(&me.force),
-                JointKind::Fixed => 0.0,
+    backward(model, data, qdd);
+}
+
+/// The backward pass over the forces and moments in `data.pass`: each joint's torque (plus the
+/// armature's, for q̈) into `data.tau`, each link's wrench added to its parent's.
+fn backward(model: &RobotModel, data: &mut RobotData, qdd: Option<&[f64]>) {
+    for i in (0..data.links.len()).rev() {
+        let c = &data.links[i];
+        let me = data.pass[i];
+        if c.dof != NONE {
+            let fr = &data.frames[i];
+            let along = match c.motion {
+                Motion::Revolute => fr.axis.dot(&me.moment),
+                Motion::Prismatic => fr.axis.dot(&me.force),
+                Motion::Fixed => 0.0,
             };
-            data.tau[d] = along + model.armature[d] * qdd[d];
+            let armature = qdd.map_or(0.0, |qdd| model.armature[c.dof] * qdd[c.dof]);
+            data.tau[c.dof] = along + armature;
         }
         // The root has no joint: what reaches it is not needed.
-        if let Some(p) = link.parent.filter(|&p| model.links[p].parent.is_some()) {
-            let parent = &mut world[p];
+        let p = c.parent;
+        if p != NONE && data.links[p].parent != NONE {
+            let r = data.frames[i].from_parent;
+            let parent = &mut data.pass[p];
             parent.force += me.force;
-            parent.moment += me.moment + me.from_parent.cross(&me.force);
+            parent.moment += me.moment + r.cross(&me.force);
         }
     }
 }

@@ -1,0 +1,123 @@
+//! The factorisation M = Lᵀ D L of the mass matrix that exploits the tree's sparsity (Featherstone's
+//! LTDL, *Rigid Body Dynamics Algorithms* §6.5; MuJoCo's `mj_factorM` computes the same), and solves
+//! with it.
+//!
+//! L is unit lower triangular with L_ij ≠ 0 only where dof j is an ancestor of dof i, the pattern of
+//! M itself: processed from the last dof to the first, the factorisation creates no fill-in, and
+//! every loop walks the dof-parent chain λ (for a serial chain it is the dense factorisation, in
+//! n³/6 multiply-adds). No square roots; the solves multiply by the stored 1/D.
+//!
+//! ```
+//! use tact_robot::{crba, factor, wam, RobotData};
+//! let model = wam::model().unwrap();
+//! let mut data = RobotData::new(&model);
+//! let m = crba::mass_matrix(&model, &mut data, &[0.3, 0.8, -0.5, 1.57, 0.4, -0.7, 0.2]).clone();
+//! assert!(factor::factor_mass_matrix(&model, &mut data));
+//! let v = [1.0, -2.0, 0.5, 0.0, 3.0, -1.0, 0.25];
+//! let mut x: Vec<f64> = (0..7).map(|i| (0..7).map(|j| m[(i, j)] * v[j]).sum()).collect();
+//! factor::solve(&data, &mut x); // x = M⁻¹ (M v)
+//! assert!(x.iter().zip(&v).all(|(a, b)| (a - b).abs() < 1e-10));
+//! ```
+use crate::data::RobotData;
+use crate::model::{NONE, RobotModel};
+
+/// Factors the mass matrix of the last [`crate::crba`] call, M = Lᵀ D L, into `data`. False (and
+/// [`solve`] then gives NaN) if M is not positive definite or not finite.
+pub fn factor_mass_matrix(model: &RobotModel, data: &mut RobotData) -> bool {
+    let n = model.dof_count();
+    debug_assert_eq!(data.mass_matrix.nrows(), n, "data of another model");
+    let lambda = &data.dof_parent;
+    let h = &mut data.factor;
+    // The entries of M where the factor lives: (i, j) for j = i and its ancestor dofs.
+    for i in 0..n {
+        let mut j = i;
+        while j != NONE {
+            h[i * n + j] = data.mass_matrix[(i, j)];
+            j = lambda[j];
+        }
+    }
+    let mut ok = true;
+    for k in (0..n).rev() {
+        let d = h[k * n + k];
+        if !(d > 0.0 && d.is_finite()) {
+            ok = false;
+            break;
+        }
+        let d_inv = 1.0 / d;
+        data.factor_diagonal_inverse[k] = d_inv;
+        let mut i = lambda[k];
+        while i != NONE {
+            let a = h[k * n + i] * d_inv;
+            // Row i, columns i and its ancestors, minus a × row k there.
+            let mut j = i;
+            while j != NONE {
+                h[i * n + j] -= h[k * n + j] * a;
+                j = lambda[j];
+            }
+            h[k * n + i] = a;
+            i = lambda[i];
+        }
+    }
+    data.factor_valid = ok;
+    ok
+}
+
+/// Solves M x = b in place (`x` holds b on entry) with the factor of the last
+/// [`factor_mass_matrix`]: Lᵀ y = b, then D⁻¹, then L x = D⁻¹ y. All NaN if that factorisation
+/// failed or none was made since the last mass matrix.
+pub fn solve(data: &RobotData, x: &mut [f64]) {
+    let n = data.factor_diagonal_inverse.len();
+    assert_eq!(x.len(), n, "right-hand side of the wrong length");
+    if !data.factor_valid {
+        x.fill(f64::NAN);
+        return;
+    }
+    let (h, lambda) = (&data.factor, &data.dof_parent);
+    transposed_unit_solve(h, lambda, n, x);
+    for (v, d) in x.iter_mut().zip(&data.factor_diagonal_inverse) {
+        *v *= d;
+    }
+    for i in 0..n {
+        let mut s = x[i];
+        let mut j = lambda[i];
+        while j != NONE {
+            s -= h[i * n + j] * x[j];
+            j = lambda[j];
+        }
+        x[i] = s;
+    }
+}
+
+/// y = D^(−1/2) L⁻ᵀ b in place: with M = Uᵀ U, U = D^(1/2) L, this is U⁻ᵀ b, so that for any B,
+/// Bᵀ M⁻¹ B = Yᵀ Y (how an operational-space inertia J M⁻¹ Jᵀ is formed from J's columns). All NaN
+/// if no valid factorisation is there, as for [`solve`].
+pub fn half_solve(data: &RobotData, x: &mut [f64]) {
+    let n = data.factor_diagonal_inverse.len();
+    assert_eq!(x.len(), n, "right-hand side of the wrong length");
+    if !data.factor_valid {
+        x.fill(f64::NAN);
+        return;
+    }
+    transposed_unit_solve(&data.factor, &data.dof_parent, n, x);
+    for (v, d) in x.iter_mut().zip(&data.factor_diagonal_inverse) {
+        *v *= d.sqrt();
+    }
+}
+
+/// Whether the last [`factor_mass_matrix`] succeeded and still belongs to the current mass matrix.
+pub fn is_factored(data: &RobotData) -> bool {
+    data.factor_valid
+}
+
+/// Lᵀ y = b in place, L unit lower triangular in the tree pattern: the leaves first.
+#[inline]
+fn transposed_unit_solve(h: &[f64], lambda: &[usize], n: usize, x: &mut [f64]) {
+    for i in (0..n).rev() {
+        let xi = x[i];
+        let mut j = lambda[i];
+        while j != NONE {
+            x[j] -= h[i * n + j] * xi;
+            j = lambda[j];
+        }
+    }
+}
