@@ -2,7 +2,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{DMatrix, Point3, Vector3};
 use std::hint::black_box;
-use tact::robot::{RobotData, collision, crba, jacobian, kinematics, rnea, wam};
+use tact::robot::{RobotData, collision, crba, factor, jacobian, kinematics, rnea, wam};
 use tact::sim::mujoco_rs::mujoco_c;
 
 const Q: [f64; 7] = [0.3, 0.8, -0.5, 1.57, 0.4, -0.7, 0.2];
@@ -68,6 +68,50 @@ fn robot(c: &mut Criterion) {
     g.bench_function("tact crba", |b| {
         b.iter(|| crba::mass_matrix(&model, &mut data, black_box(&Q))[(0, 0)])
     });
+    g.bench_function("tact crba + factor", |b| {
+        b.iter(|| {
+            crba::mass_matrix(&model, &mut data, black_box(&Q));
+            factor::factor_mass_matrix(&model, &mut data)
+        })
+    });
+    // Positions precomputed, as for mj_crb below (the first call runs the position stage).
+    kinematics::forward_kinematics(&model, &mut data, &Q);
+    crba::mass_matrix_at_current_kinematics(&model, &mut data);
+    g.bench_function("tact crba (positions precomputed)", |b| {
+        b.iter(|| crba::mass_matrix_at_current_kinematics(&model, &mut data)[(0, 0)])
+    });
+    g.bench_function("tact crba + factor (positions precomputed)", |b| {
+        b.iter(|| {
+            crba::mass_matrix_at_current_kinematics(&model, &mut data);
+            factor::factor_mass_matrix(&model, &mut data)
+        })
+    });
+    g.bench_function("tact factor", |b| {
+        b.iter(|| factor::factor_mass_matrix(&model, &mut data))
+    });
+    // The dynamics of one mode (b) cycle after its kinematics: mode (a)'s torque (q̈ = 0, wrenches),
+    // h and M with its factor, through the shared kinematics and through the old entry points.
+    let zeros = [0.0; 7];
+    g.bench_function("tact cycle dynamics, shared kinematics", |b| {
+        b.iter(|| {
+            kinematics::forward_velocities(&model, &mut data, black_box(&Q), black_box(&QD));
+            let t = rnea::rnea_with_kinematics(&model, &mut data, &zeros)[0];
+            let h = rnea::bias_forces_with_kinematics(&model, &mut data)[0];
+            crba::mass_matrix_at_current_kinematics(&model, &mut data);
+            factor::factor_mass_matrix(&model, &mut data);
+            t + h
+        })
+    });
+    g.bench_function("tact cycle dynamics, separate passes", |b| {
+        b.iter(|| {
+            kinematics::forward_velocities(&model, &mut data, black_box(&Q), black_box(&QD));
+            let t = rnea::rnea_at_current_kinematics(&model, &mut data, &QD, &zeros)[0];
+            let h = rnea::bias_forces_at_current_kinematics(&model, &mut data, &QD)[0];
+            crba::mass_matrix_at_current_kinematics(&model, &mut data);
+            factor::factor_mass_matrix(&model, &mut data);
+            t + h
+        })
+    });
     g.bench_function("tact kinematics + tool jacobian", |b| {
         b.iter(|| {
             kinematics::forward_kinematics(&model, &mut data, black_box(&Q));
@@ -103,6 +147,34 @@ fn robot(c: &mut Criterion) {
             mujoco_c::mj_comPos(mj.ffi(), md.ffi_mut());
             mujoco_c::mj_rne(mj.ffi(), md.ffi_mut(), 1, out.as_mut_ptr());
             black_box(out[0])
+        })
+    });
+    g.bench_function("mujoco mj_crb (positions precomputed)", |b| {
+        b.iter(|| unsafe {
+            mujoco_c::mj_crb(mj.ffi(), md.ffi_mut());
+            black_box(md.ffi().M.read())
+        })
+    });
+    g.bench_function("mujoco mj_crb + mj_factorM (positions precomputed)", |b| {
+        b.iter(|| unsafe {
+            mujoco_c::mj_crb(mj.ffi(), md.ffi_mut());
+            mujoco_c::mj_factorM(mj.ffi(), md.ffi_mut());
+            black_box(md.ffi().qLD.read())
+        })
+    });
+    g.bench_function("mujoco mj_factorM", |b| {
+        b.iter(|| unsafe {
+            mujoco_c::mj_factorM(mj.ffi(), md.ffi_mut());
+            black_box(md.ffi().qLD.read())
+        })
+    });
+    g.bench_function("mujoco mj_kinematics + mj_comPos + mj_crb + mj_factorM", |b| {
+        b.iter(|| unsafe {
+            mujoco_c::mj_kinematics(mj.ffi(), md.ffi_mut());
+            mujoco_c::mj_comPos(mj.ffi(), md.ffi_mut());
+            mujoco_c::mj_crb(mj.ffi(), md.ffi_mut());
+            mujoco_c::mj_factorM(mj.ffi(), md.ffi_mut());
+            black_box(md.ffi().qLD.read())
         })
     });
     g.finish();

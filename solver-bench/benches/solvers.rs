@@ -15,7 +15,7 @@ use solver_bench::format::{Qp, Recording};
 use solver_bench::record::{self, RecordOptions, prioritized, shadow, superposition, task_setup};
 use tact_control::{Controller, CycleInput};
 use tact_qp::Resolution;
-use tact_robot::{RobotData, kinematics, rnea};
+use tact_robot::{RobotData, crba, factor, kinematics, rnea};
 use tact_sim::mujoco_rs::mujoco_c;
 use tact_sim::run::TaskSetup;
 
@@ -122,6 +122,53 @@ fn dynamics(c: &mut Criterion, recs: &[Recording]) {
                 mujoco_c::mj_rne(mj.ffi(), md.ffi_mut(), 1, out.as_mut_ptr());
             }
             black_box(out[0])
+        })
+    });
+    g.finish();
+
+    // CRBA + factorisation, as the crba/* rows of the run.
+    let mut g = c.benchmark_group("crba");
+    g.bench_function("tact", |b| {
+        b.iter(cycling(&states, |(q, _, _)| {
+            crba::mass_matrix(&model, &mut data, q);
+            f64::from(u8::from(factor::factor_mass_matrix(&model, &mut data)))
+        }))
+    });
+    g.bench_function("mujoco", |b| {
+        b.iter(cycling(&states, |(q, _, _)| {
+            md.qpos_mut().copy_from_slice(q);
+            // SAFETY: MuJoCo's own model and data.
+            unsafe {
+                mujoco_c::mj_kinematics(mj.ffi(), md.ffi_mut());
+                mujoco_c::mj_comPos(mj.ffi(), md.ffi_mut());
+                mujoco_c::mj_crb(mj.ffi(), md.ffi_mut());
+                mujoco_c::mj_factorM(mj.ffi(), md.ffi_mut());
+                md.ffi().qLD.read()
+            }
+        }))
+    });
+    kinematics::forward_kinematics(&model, &mut data, q);
+    crba::mass_matrix_at_current_kinematics(&model, &mut data);
+    g.bench_function("tact positions precomputed", |b| {
+        b.iter(|| {
+            crba::mass_matrix_at_current_kinematics(&model, &mut data);
+            factor::factor_mass_matrix(&model, &mut data)
+        })
+    });
+    md.qpos_mut().copy_from_slice(q);
+    // SAFETY: as above.
+    unsafe {
+        mujoco_c::mj_kinematics(mj.ffi(), md.ffi_mut());
+        mujoco_c::mj_comPos(mj.ffi(), md.ffi_mut());
+    }
+    g.bench_function("mujoco positions precomputed", |b| {
+        b.iter(|| {
+            // SAFETY: as above.
+            unsafe {
+                mujoco_c::mj_crb(mj.ffi(), md.ffi_mut());
+                mujoco_c::mj_factorM(mj.ffi(), md.ffi_mut());
+                black_box(md.ffi().qLD.read())
+            }
         })
     });
     g.finish();

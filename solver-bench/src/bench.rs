@@ -10,7 +10,7 @@ use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SupportedConeT}
 use serde::Serialize;
 use tact_control::{Controller, CycleInput};
 use tact_qp::{LevelStatus, QpController, Resolution};
-use tact_robot::{RobotData, kinematics, rnea};
+use tact_robot::{RobotData, crba, factor, kinematics, rnea};
 use tact_sim::mujoco_rs::mujoco_c;
 use tact_sim::run::TaskSetup;
 
@@ -248,6 +248,8 @@ pub struct Checks {
     /// max |τ_tact − (τ_mujoco + armature ∘ q̈)| over the RNEA states [N·m] (mj_rne leaves the
     /// armature out).
     pub rnea_max_diff_nm: f64,
+    /// max |M_tact − M_mujoco| (entries, armature included in both) over the same states [kg·m²].
+    pub mass_matrix_max_diff: f64,
     /// max |τ_replay − τ_recorded| of mode (b) strict replayed on the recorded states [N·m].
     pub replay_max_dtau_nm: f64,
     /// max |x_replay − x_recorded| of Clarabel on the exported QPs.
@@ -303,6 +305,10 @@ pub fn core_rows() -> Vec<String> {
         "rnea/mujoco",
         "rnea/tact-positions-precomputed",
         "rnea/mujoco-positions-precomputed",
+        "crba/tact",
+        "crba/mujoco",
+        "crba/tact-positions-precomputed",
+        "crba/mujoco-positions-precomputed",
         "cycle/mode-a",
         "cycle/mode-b-strict",
         "cycle/mode-b-weighted",
@@ -694,6 +700,62 @@ pub fn run(
     push("rnea/tact-positions-precomputed", &s_tact_pre);
     push("rnea/mujoco-positions-precomputed", &s_mj_pre);
 
+    // The mass matrix and its factorisation on the same states: tact's CRBA with its LᵀDL factor,
+    // MuJoCo's mj_crb with mj_factorM (its LᵀDL, the same algorithm); from the state (the position
+    // stages included) and with the positions precomputed.
+    progress("CRBA and factorisation: tact and MuJoCo");
+    let mut c_tact = Samples::with_capacity(states.len() * passes);
+    let mut c_mj = Samples::with_capacity(states.len() * passes);
+    let mut c_tact_pre = Samples::with_capacity(states.len() * passes);
+    let mut c_mj_pre = Samples::with_capacity(states.len() * passes);
+    let mut full_m = vec![0.0; n * n];
+    let mut m_diff: f64 = 0.0;
+    for pass in 0..passes {
+        for (q, _, _) in &states {
+            c_tact.time(|| {
+                crba::mass_matrix(&model, &mut data, q);
+                f64::from(u8::from(factor::factor_mass_matrix(&model, &mut data)))
+            });
+            md.qpos_mut().copy_from_slice(q);
+            // SAFETY: as above; qLD has the model's nC entries.
+            c_mj.time(|| unsafe {
+                mujoco_c::mj_kinematics(mj.ffi(), md.ffi_mut());
+                mujoco_c::mj_comPos(mj.ffi(), md.ffi_mut());
+                mujoco_c::mj_crb(mj.ffi(), md.ffi_mut());
+                mujoco_c::mj_factorM(mj.ffi(), md.ffi_mut());
+                md.ffi().qLD.read()
+            });
+            if pass == 0 {
+                // SAFETY: `full_m` has nv × nv entries.
+                unsafe { mujoco_c::mj_fullM(mj.ffi(), md.ffi(), full_m.as_mut_ptr()) };
+                let m = data.mass_matrix();
+                for i in 0..n {
+                    for j in 0..n {
+                        m_diff = m_diff.max((m[(i, j)] - full_m[i * n + j]).abs());
+                    }
+                }
+            }
+            // Positions precomputed: after the kinematics, the first call computes the position
+            // stage (as mj_kinematics + mj_comPos), the timed call reuses it.
+            kinematics::forward_kinematics(&model, &mut data, q);
+            crba::mass_matrix_at_current_kinematics(&model, &mut data);
+            c_tact_pre.time(|| {
+                crba::mass_matrix_at_current_kinematics(&model, &mut data);
+                f64::from(u8::from(factor::factor_mass_matrix(&model, &mut data)))
+            });
+            // SAFETY: as above.
+            c_mj_pre.time(|| unsafe {
+                mujoco_c::mj_crb(mj.ffi(), md.ffi_mut());
+                mujoco_c::mj_factorM(mj.ffi(), md.ffi_mut());
+                md.ffi().qLD.read()
+            });
+        }
+    }
+    push("crba/tact", &c_tact);
+    push("crba/mujoco", &c_mj);
+    push("crba/tact-positions-precomputed", &c_tact_pre);
+    push("crba/mujoco-positions-precomputed", &c_mj_pre);
+
     // ---------------------------------------------------------------------------------------
     // Whole cycles.
     progress("mode (a) cycles");
@@ -957,6 +1019,16 @@ pub fn run(
         "rnea/mujoco-positions-precomputed",
     );
     ratio(
+        "tact CRBA + factor / MuJoCo mj_crb + mj_factorM (with kinematics)",
+        "crba/tact",
+        "crba/mujoco",
+    );
+    ratio(
+        "tact CRBA + factor / MuJoCo mj_crb + mj_factorM (positions precomputed)",
+        "crba/tact-positions-precomputed",
+        "crba/mujoco-positions-precomputed",
+    );
+    ratio(
         "mode (a) cycle / MuJoCo RNEA",
         "cycle/mode-a",
         "rnea/mujoco",
@@ -1025,6 +1097,7 @@ pub fn run(
         disagreements,
         checks: Checks {
             rnea_max_diff_nm: rnea_diff,
+            mass_matrix_max_diff: m_diff,
             replay_max_dtau_nm: replay_dtau,
             clarabel_replay_max_dx: clarabel_replay_dx,
             clarabel_update_p50_us: update_row.p50_us,

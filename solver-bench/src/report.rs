@@ -10,6 +10,10 @@ pub fn label(name: &str) -> String {
         "rnea/mujoco" => "MuJoCo mj_kinematics + mj_comPos + mj_comVel + mj_rne",
         "rnea/tact-positions-precomputed" => "tact RNEA, positions precomputed",
         "rnea/mujoco-positions-precomputed" => "MuJoCo mj_comVel + mj_rne, positions precomputed",
+        "crba/tact" => "tact CRBA + LᵀDL factor (kinematics included)",
+        "crba/mujoco" => "MuJoCo mj_kinematics + mj_comPos + mj_crb + mj_factorM",
+        "crba/tact-positions-precomputed" => "tact CRBA + LᵀDL factor, positions precomputed",
+        "crba/mujoco-positions-precomputed" => "MuJoCo mj_crb + mj_factorM, positions precomputed",
         "cycle/mode-a" => "mode (a) cycle (superposition)",
         "cycle/mode-b-strict" => "mode (b) cycle, strict",
         "cycle/mode-b-weighted" => "mode (b) cycle, weighted",
@@ -292,6 +296,11 @@ pub fn markdown(r: &Report) -> String {
         s,
         "- tact RNEA against MuJoCo mj_rne + armature·q̈ on the same states: max |Δτ| = {} N·m.",
         sci(c.rnea_max_diff_nm)
+    );
+    let _ = writeln!(
+        s,
+        "- tact CRBA against MuJoCo mj_fullM on the same states: max |ΔM| = {} kg·m².",
+        sci(c.mass_matrix_max_diff)
     );
     let _ = writeln!(
         s,

@@ -78,7 +78,7 @@ fn quick_run_reports_every_row_with_finite_numbers() {
     assert!(allocations.iter().all(|a| finite(&a["per_call_mean"])));
     assert_eq!(report["checks"]["allocations_counted"], Value::Bool(true));
     // The mode (a) cycle and the RNEA calls allocate nothing.
-    for name in ["cycle/mode-a", "rnea/tact", "rnea/mujoco"] {
+    for name in ["cycle/mode-a", "rnea/tact", "rnea/mujoco", "crba/tact", "crba/mujoco"] {
         let a = allocations.iter().find(|a| a["name"] == name).unwrap();
         assert_eq!(a["per_call_max"].as_u64(), Some(0), "{a}");
     }
@@ -99,6 +99,7 @@ fn quick_run_reports_every_row_with_finite_numbers() {
     assert!(report["checks"]["replay_max_dtau_nm"].as_f64().unwrap() < 1e-9);
     assert!(report["checks"]["clarabel_replay_max_dx"].as_f64().unwrap() < 1e-9);
     assert!(report["checks"]["rnea_max_diff_nm"].as_f64().unwrap() < 1e-9);
+    assert!(report["checks"]["mass_matrix_max_diff"].as_f64().unwrap() < 1e-12);
 
     // The recordings: the documented format, consistent QPs, constraints binding somewhere.
     let recs = record::load_all(&recordings).unwrap();

@@ -548,7 +548,7 @@ impl Prioritized {
             .copy_from(crba::mass_matrix_at_current_kinematics(&robot, data));
         input
             .bias
-            .copy_from(rnea::bias_forces_at_current_kinematics(&robot, data, qd));
+            .copy_from(rnea::bias_forces_with_kinematics(&robot, data));
 
         // M⁻¹(J_Tᵀ F_T − D q̇) and M⁻¹ J_Oᵀ f_O. If M cannot be factored the targets become NaN and the
         // QP falls back (counted as a non-finite input).

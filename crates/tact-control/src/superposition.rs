@@ -86,7 +86,8 @@ impl Superposition {
         if let Some(c) = closest {
             data.add_force_at_point(&robot, c.link, &-repulsion, &c.point_in_world);
         }
-        let tau = rnea::rnea_at_current_kinematics(&robot, data, qd, self.zeros.as_slice());
+        // The kinematics and velocity pass of `TaskSpace::update` at this (q, q̇) are reused.
+        let tau = rnea::rnea_with_kinematics(&robot, data, self.zeros.as_slice());
         self.raw.copy_from(tau);
         let damping = self.task.params.joint_damping;
         if damping > 0.0 {

@@ -26,7 +26,7 @@ pub fn mass_matrix_at_current_kinematics<'a>(
     position_stage(data);
     data.factor_valid = false;
     // Each body's spatial inertia about O: m, h = m x_c and I_O = I_c + m(|x_c|² 1 − x_c x_cᵀ).
-    for i in 0..data.links.len() {
+    for &i in &data.dynamic {
         let c = &data.links[i];
         let w = &data.inertial[i];
         let x = data.link_in_world[i].translation.vector + w.com_offset;
@@ -50,10 +50,10 @@ pub fn mass_matrix_at_current_kinematics<'a>(
             inertia,
         };
     }
-    // Composite inertias: children come after their parents.
-    for i in (0..data.links.len()).rev() {
+    // Composite inertias: children come after their parents (the root's is not needed).
+    for &i in data.dynamic.iter().rev() {
         let p = data.links[i].parent;
-        if p != NONE {
+        if data.links[p].parent != NONE {
             let child = data.composite[i];
             let parent = &mut data.composite[p];
             parent.mass += child.mass;
@@ -69,14 +69,11 @@ pub fn mass_matrix_at_current_kinematics<'a>(
             _ => (z, data.link_in_world[l].translation.vector.cross(&z)),
         };
     }
-    let m = &mut data.mass_matrix;
-    let n = m.nrows();
-    let tree = data
-        .dof_parent
-        .iter()
-        .enumerate()
-        .any(|(d, &p)| d > 0 && p != d - 1);
-    if tree {
+    let n = data.dof_link.len();
+    // Column-major n×n.
+    let m = data.mass_matrix.as_mut_slice();
+    if data.dof_parent.iter().enumerate().any(|(d, &p)| d > 0 && p != d - 1) {
+        // A tree: the entries of dofs on different branches stay zero.
         m.fill(0.0);
     }
     for i in 0..n {
@@ -86,13 +83,13 @@ pub fn mass_matrix_at_current_kinematics<'a>(
         let h = &ic.first_moment;
         let moment = ic.inertia * w + h.cross(v);
         let force = ic.mass * v - h.cross(w);
-        m[(i, i)] = w.dot(&moment) + v.dot(&force) + model.armature[i];
+        m[i * n + i] = w.dot(&moment) + v.dot(&force) + model.armature[i];
         let mut j = data.dof_parent[i];
         while j != NONE {
             let (wj, vj) = &data.dof_motion[j];
             let value = wj.dot(&moment) + vj.dot(&force);
-            m[(i, j)] = value;
-            m[(j, i)] = value;
+            m[j * n + i] = value;
+            m[i * n + j] = value;
             j = data.dof_parent[j];
         }
     }

@@ -91,6 +91,11 @@ pub struct RobotData {
     pub(crate) dof_parent: Vec<usize>,
     /// The link each dof moves.
     pub(crate) dof_link: Vec<usize>,
+    /// The links the dynamics visit, in topological order: all but the root and the massless leaves
+    /// on fixed joints (frames such as the tool plate), which carry nothing.
+    pub(crate) dynamic: Vec<usize>,
+    /// (sin, cos) of half of each joint position, at the last kinematics call.
+    pub(crate) half_angles: Vec<(f64, f64)>,
     /// Pose of each link frame in the world frame, at the last kinematics call.
     pub(crate) link_in_world: Vec<Isometry3<f64>>,
     /// Rotation matrix, joint axis and offset from the parent of each link, world frame.
@@ -144,6 +149,20 @@ impl RobotData {
                 parent
             })
             .collect();
+        // A link matters to the dynamics if it has mass or inertia, a joint, or such a descendant.
+        let mut matters: Vec<bool> = links
+            .iter()
+            .map(|c| c.mass != 0.0 || c.inertia != Matrix3::zeros() || c.dof != NONE)
+            .collect();
+        for i in (0..l).rev() {
+            let p = links[i].parent;
+            if matters[i] && p != NONE {
+                matters[p] = true;
+            }
+        }
+        let dynamic = (0..l)
+            .filter(|&i| matters[i] && links[i].parent != NONE)
+            .collect();
         let frame = Frame {
             rotation: Matrix3::identity(),
             axis: Vector3::zeros(),
@@ -153,6 +172,8 @@ impl RobotData {
             links,
             dof_parent,
             dof_link: model.dof_link.clone(),
+            dynamic,
+            half_angles: vec![(0.0, 1.0); n],
             link_in_world: vec![Isometry3::identity(); l],
             frames: vec![frame; l],
             inertial: vec![Inertial::default(); l],

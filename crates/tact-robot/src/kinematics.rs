@@ -7,8 +7,18 @@
 use nalgebra::{Isometry3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vector3};
 
 use crate::data::{LinkMotion, RobotData};
-use crate::model::{Motion, NONE, RobotModel};
-use crate::trig::sin_cos;
+use crate::model::{Axis, Motion, NONE, RobotModel};
+
+/// The Hamilton product a ⊗ b.
+#[inline(always)]
+fn product(a: &Quaternion<f64>, b: &Quaternion<f64>) -> Quaternion<f64> {
+    Quaternion::new(
+        a.w * b.w - a.i * b.i - a.j * b.j - a.k * b.k,
+        a.w * b.i + a.i * b.w + a.j * b.k - a.k * b.j,
+        a.w * b.j - a.i * b.k + a.j * b.w + a.k * b.i,
+        a.w * b.k + a.i * b.j - a.j * b.i + a.k * b.w,
+    )
+}
 
 /// The rotation matrix of a unit quaternion (w, x, y, z).
 #[inline(always)]
@@ -42,6 +52,11 @@ pub fn forward_kinematics(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
     );
     debug_assert!(q.len() >= model.dof_count());
     data.invalidate_stages();
+    // sin and cos of every half angle first: the library call would otherwise spill the loop's
+    // registers once per joint.
+    for (sc, &v) in data.half_angles.iter_mut().zip(q) {
+        *sc = (0.5 * v).sin_cos();
+    }
     for i in 0..data.links.len() {
         let c = &data.links[i];
         let p = c.parent;
@@ -55,7 +70,7 @@ pub fn forward_kinematics(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
         }
         let (local_rotation, local_translation) = match c.motion {
             Motion::Revolute => {
-                let (s, co) = sin_cos(0.5 * q[c.dof]);
+                let (s, co) = data.half_angles[c.dof];
                 (
                     c.fixed_rotation * co + c.fixed_rotation_axis * s,
                     c.fixed_translation,
@@ -69,14 +84,16 @@ pub fn forward_kinematics(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
         };
         let parent_pose = &data.link_in_world[p];
         let parent_rotation = &data.frames[p].rotation;
-        let rotation = parent_pose.rotation.quaternion() * local_rotation;
+        let rotation = product(parent_pose.rotation.quaternion(), &local_rotation);
         let from_parent = parent_rotation * local_translation;
         let origin = parent_pose.translation.vector + from_parent;
         let r = rotation_matrix(&rotation);
-        let axis = match (c.motion, c.axis_coordinate) {
-            (Motion::Fixed, _) => Vector3::zeros(),
-            (_, Some((k, sign))) => r.column(k) * sign,
-            (_, None) => r * c.axis,
+        let axis = match c.axis {
+            Axis::None => Vector3::zeros(),
+            Axis::X => r.column(0).into_owned(),
+            Axis::Y => r.column(1).into_owned(),
+            Axis::Z => r.column(2).into_owned(),
+            Axis::Other(a) => r * a,
         };
         data.link_in_world[i] = Isometry3::from_parts(
             Translation3::from(origin),
@@ -150,13 +167,9 @@ pub(crate) fn position_stage(data: &mut RobotData) {
         return;
     }
     data.position_stage_valid = true;
-    for ((c, f), w) in data
-        .links
-        .iter()
-        .zip(&data.frames)
-        .zip(data.inertial.iter_mut())
-    {
-        let r = &f.rotation;
+    for &i in &data.dynamic {
+        let (c, w) = (&data.links[i], &mut data.inertial[i]);
+        let r = &data.frames[i].rotation;
         w.com_offset = r * c.com;
         // R I Rᵀ from A = R I: the upper triangle, mirrored (exactly symmetric).
         let a = r * c.inertia;

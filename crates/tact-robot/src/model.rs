@@ -168,6 +168,20 @@ pub(crate) enum Motion {
     Fixed,
 }
 
+/// A joint axis a in the link's frame: a unit coordinate axis (most URDF joints, all of the WAM's)
+/// or any other unit vector.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Axis {
+    /// No axis (a fixed joint).
+    None,
+    /// +x, +y or +z.
+    X,
+    Y,
+    Z,
+    /// Any other direction (−x, −y, −z included).
+    Other(Vector3<f64>),
+}
+
 /// What every algorithm needs of one link, laid out for the recursions: computed once from the model
 /// by [`crate::RobotData::new`] (the model never changes), so that a joint's motion is a few products
 /// and no rotation is converted per call.
@@ -185,12 +199,12 @@ pub(crate) struct LinkConstants {
     pub(crate) fixed_rotation_axis: Quaternion<f64>,
     /// The joint frame's origin in the parent's frame.
     pub(crate) fixed_translation: Vector3<f64>,
-    /// E a: the joint axis in the parent's frame (the direction of a prismatic joint's travel).
+    /// E a: the joint axis a (a unit vector in the link's frame, zero for a fixed joint) in the
+    /// parent's frame; a joint does not move its own axis, so this is also a in the parent's frame
+    /// after the joint's motion.
     pub(crate) axis_in_parent: Vector3<f64>,
-    /// a: the joint axis in the link's frame (zero for a fixed joint).
-    pub(crate) axis: Vector3<f64>,
-    /// The axis as ±(unit coordinate axis) when it is one: (index, sign).
-    pub(crate) axis_coordinate: Option<(usize, f64)>,
+    /// a itself: in the world frame it is then a column of the link's rotation matrix.
+    pub(crate) axis: Axis,
     pub(crate) mass: f64,
     /// Centre of mass and inertia about it, in the link's frame.
     pub(crate) com: Vector3<f64>,
@@ -207,10 +221,6 @@ impl LinkConstants {
         let e = link.joint_in_parent.rotation;
         let fixed_rotation = *e.quaternion();
         let fixed_rotation_axis = fixed_rotation * Quaternion::from_imag(axis);
-        let axis_coordinate = (0..3).find_map(|k| {
-            let others_zero = (0..3).all(|j| j == k || axis[j] == 0.0);
-            (others_zero && axis[k].abs() == 1.0).then_some((k, axis[k]))
-        });
         Self {
             parent: link.parent.unwrap_or(NONE),
             dof: if motion == Motion::Fixed {
@@ -223,8 +233,17 @@ impl LinkConstants {
             fixed_rotation_axis,
             fixed_translation: link.joint_in_parent.translation.vector,
             axis_in_parent: e * axis,
-            axis,
-            axis_coordinate,
+            axis: if motion == Motion::Fixed {
+                Axis::None
+            } else if axis == Vector3::x() {
+                Axis::X
+            } else if axis == Vector3::y() {
+                Axis::Y
+            } else if axis == Vector3::z() {
+                Axis::Z
+            } else {
+                Axis::Other(axis)
+            },
             mass: link.inertia.mass,
             com: link.inertia.com,
             inertia: link.inertia.inertia_about_com,

@@ -60,7 +60,7 @@ pub fn gravity_torques<'a>(
     position_stage(data);
     // At rest every link origin accelerates at −gravity (the base's acceleration) and nothing turns.
     let up = -model.gravity;
-    for i in 0..data.links.len() {
+    for &i in &data.dynamic {
         let c = &data.links[i];
         let l = &mut data.pass[i];
         (l.force, l.moment) = if c.mass > 0.0 {
@@ -104,12 +104,17 @@ pub fn rnea_with_kinematics<'a>(
 ) -> &'a DVector<f64> {
     bias_wrenches(model, data);
     let moving = qdd.iter().any(|&v| v != 0.0);
-    for i in 0..data.links.len() {
+    if moving {
+        data.pass[0].angular_acceleration = Vector3::zeros();
+        data.pass[0].acceleration = Vector3::zeros();
+    }
+    for &i in &data.dynamic {
         let c = &data.links[i];
+        let inertial = &data.inertial[i];
         let (mut f, mut n) = data.bias_wrench[i];
-        if moving && c.parent != NONE {
+        if moving {
             // The accelerations that q̈ adds (the velocity terms are in the bias wrench).
-            let parent = data.pass[c.parent];
+            let parent = &data.pass[c.parent];
             let fr = &data.frames[i];
             let mut alpha = parent.angular_acceleration;
             let mut a = parent.acceleration + alpha.cross(&fr.from_parent);
@@ -118,24 +123,19 @@ pub fn rnea_with_kinematics<'a>(
                 Motion::Prismatic => a += fr.axis * qdd[c.dof],
                 Motion::Fixed => {}
             }
+            if c.mass > 0.0 {
+                let df = c.mass * (a + alpha.cross(&inertial.com_offset));
+                f += df;
+                n += inertial.inertia * alpha + inertial.com_offset.cross(&df);
+            }
             let l = &mut data.pass[i];
             l.angular_acceleration = alpha;
             l.acceleration = a;
-            if c.mass > 0.0 {
-                let w = &data.inertial[i];
-                let df = c.mass * (a + alpha.cross(&w.com_offset));
-                f += df;
-                n += w.inertia * alpha + w.com_offset.cross(&df);
-            }
-        } else if moving {
-            let l = &mut data.pass[i];
-            l.angular_acceleration = Vector3::zeros();
-            l.acceleration = Vector3::zeros();
         }
         let ext = &data.external[i];
         let l = &mut data.pass[i];
         l.force = f - ext.force;
-        l.moment = n - (ext.torque + data.inertial[i].com_offset.cross(&ext.force));
+        l.moment = n - (ext.torque + inertial.com_offset.cross(&ext.force));
     }
     backward(model, data, Some(qdd));
     &data.tau
@@ -152,9 +152,8 @@ pub fn bias_forces_with_kinematics<'a>(
     data: &'a mut RobotData,
 ) -> &'a DVector<f64> {
     bias_wrenches(model, data);
-    for (l, &(f, n)) in data.pass.iter_mut().zip(&data.bias_wrench) {
-        l.force = f;
-        l.moment = n;
+    for &i in &data.dynamic {
+        (data.pass[i].force, data.pass[i].moment) = data.bias_wrench[i];
     }
     backward(model, data, None);
     data.bias_forces.copy_from(&data.tau);
@@ -188,9 +187,9 @@ fn bias_wrenches(model: &RobotModel, data: &mut RobotData) {
     }
     position_stage(data);
     let down = model.gravity;
-    for i in 0..data.links.len() {
+    for &i in &data.dynamic {
         let c = &data.links[i];
-        data.bias_wrench[i] = if c.mass > 0.0 && c.parent != NONE {
+        data.bias_wrench[i] = if c.mass > 0.0 {
             let m = &data.motion[i];
             let w = &data.inertial[i];
             inertial_wrench(
@@ -219,18 +218,13 @@ fn full_pass(
 ) {
     position_stage(data);
     // Gravity enters as an upward acceleration of the base.
-    let base_acceleration = -model.gravity;
-    for i in 0..data.links.len() {
+    data.pass[0] = PassLink {
+        acceleration: -model.gravity,
+        ..PassLink::default()
+    };
+    for &i in &data.dynamic {
         let c = &data.links[i];
-        let p = c.parent;
-        if p == NONE {
-            data.pass[i] = PassLink {
-                acceleration: base_acceleration,
-                ..PassLink::default()
-            };
-            continue;
-        }
-        let parent = &data.pass[p];
+        let parent = &data.pass[c.parent];
         let (w_p, al_p) = (parent.angular_velocity, parent.angular_acceleration);
         let fr = &data.frames[i];
         let r = fr.from_parent;
@@ -281,7 +275,7 @@ fn full_pass(
 /// The backward pass over the forces and moments in `data.pass`: each joint's torque (plus the
 /// armature's, for q̈) into `data.tau`, each link's wrench added to its parent's.
 fn backward(model: &RobotModel, data: &mut RobotData, qdd: Option<&[f64]>) {
-    for i in (0..data.links.len()).rev() {
+    for &i in data.dynamic.iter().rev() {
         let c = &data.links[i];
         let me = data.pass[i];
         if c.dof != NONE {
@@ -296,7 +290,7 @@ fn backward(model: &RobotModel, data: &mut RobotData, qdd: Option<&[f64]>) {
         }
         // The root has no joint: what reaches it is not needed.
         let p = c.parent;
-        if p != NONE && data.links[p].parent != NONE {
+        if data.links[p].parent != NONE {
             let r = data.frames[i].from_parent;
             let parent = &mut data.pass[p];
             parent.force += me.force;
