@@ -7,7 +7,7 @@
 //! point p has S = (z, p × z), a prismatic one S = (0, z).
 use nalgebra::{DMatrix, Vector3};
 
-use crate::data::{BodyInertia, RobotData};
+use crate::data::RobotData;
 use crate::kinematics::{forward_kinematics, position_stage};
 use crate::model::{Motion, NONE, RobotModel};
 
@@ -27,71 +27,88 @@ pub fn mass_matrix_at_current_kinematics<'a>(
     data.factor_valid = false;
     // Each body's spatial inertia about O: m, h = m x_c and I_O = I_c + m(|x_c|² 1 − x_c x_cᵀ).
     for &i in &data.dynamic {
-        let c = &data.links[i];
         let w = &data.inertial[i];
         let x = data.link_in_world[i].translation.vector + w.com_offset;
-        let m = c.mass;
-        let mut inertia = w.inertia;
+        let m = data.links[i].mass;
+        let ic = &w.inertia;
         let (mx, my, mz) = (m * x.x, m * x.y, m * x.z);
         let (xx, yy, zz) = (mx * x.x, my * x.y, mz * x.z);
-        inertia[(0, 0)] += yy + zz;
-        inertia[(1, 1)] += xx + zz;
-        inertia[(2, 2)] += xx + yy;
         let (xy, xz, yz) = (mx * x.y, mx * x.z, my * x.z);
-        inertia[(0, 1)] -= xy;
-        inertia[(1, 0)] -= xy;
-        inertia[(0, 2)] -= xz;
-        inertia[(2, 0)] -= xz;
-        inertia[(1, 2)] -= yz;
-        inertia[(2, 1)] -= yz;
-        data.composite[i] = BodyInertia {
-            mass: m,
-            first_moment: Vector3::new(mx, my, mz),
-            inertia,
-        };
+        data.composite[i] = [
+            m,
+            mx,
+            my,
+            mz,
+            ic[(0, 0)] + (yy + zz),
+            ic[(1, 1)] + (xx + zz),
+            ic[(2, 2)] + (xx + yy),
+            ic[(0, 1)] - xy,
+            ic[(0, 2)] - xz,
+            ic[(1, 2)] - yz,
+        ];
     }
     // Composite inertias: children come after their parents (the root's is not needed).
     for &i in data.dynamic.iter().rev() {
         let p = data.links[i].parent;
         if data.links[p].parent != NONE {
             let child = data.composite[i];
-            let parent = &mut data.composite[p];
-            parent.mass += child.mass;
-            parent.first_moment += child.first_moment;
-            parent.inertia += child.inertia;
+            for (a, b) in data.composite[p].iter_mut().zip(child) {
+                *a += b;
+            }
         }
     }
-    // Motion subspaces about O.
+    // Motion subspaces about O: (z, p × z) for a revolute joint, (0, z) for a prismatic one.
     for (s, &l) in data.dof_motion.iter_mut().zip(&data.dof_link) {
         let z = data.frames[l].axis;
-        *s = match data.links[l].motion {
-            Motion::Prismatic => (Vector3::zeros(), z),
-            _ => (z, data.link_in_world[l].translation.vector.cross(&z)),
+        let v = match data.links[l].motion {
+            Motion::Prismatic => z,
+            _ => data.link_in_world[l].translation.vector.cross(&z),
         };
+        let w = match data.links[l].motion {
+            Motion::Prismatic => Vector3::zeros(),
+            _ => z,
+        };
+        *s = [w.x, w.y, w.z, v.x, v.y, v.z];
     }
     let n = data.dof_link.len();
     // Column-major n×n.
     let m = data.mass_matrix.as_mut_slice();
-    if data.dof_parent.iter().enumerate().any(|(d, &p)| d > 0 && p != d - 1) {
+    if !data.chain {
         // A tree: the entries of dofs on different branches stay zero.
         m.fill(0.0);
     }
     for i in 0..n {
-        let ic = &data.composite[data.dof_link[i]];
-        let (w, v) = &data.dof_motion[i];
-        // F = I^c S: moment about O and force.
-        let h = &ic.first_moment;
-        let moment = ic.inertia * w + h.cross(v);
-        let force = ic.mass * v - h.cross(w);
-        m[i * n + i] = w.dot(&moment) + v.dot(&force) + model.armature[i];
+        let f = inertia_times(&data.composite[data.dof_link[i]], &data.dof_motion[i]);
+        m[i * n + i] = dot6(&data.dof_motion[i], &f) + model.armature[i];
         let mut j = data.dof_parent[i];
         while j != NONE {
-            let (wj, vj) = &data.dof_motion[j];
-            let value = wj.dot(&moment) + vj.dot(&force);
+            let value = dot6(&data.dof_motion[j], &f);
             m[j * n + i] = value;
             m[i * n + j] = value;
             j = data.dof_parent[j];
         }
     }
     &data.mass_matrix
+}
+
+/// The spatial force I s (moment about O, then force) of the inertia
+/// [m, h, I_xx, I_yy, I_zz, I_xy, I_xz, I_yz] moving with s = (ω, v):
+/// (I_O ω + h × v, m v − h × ω).
+#[inline(always)]
+fn inertia_times(i: &[f64; 10], s: &[f64; 6]) -> [f64; 6] {
+    let [m, hx, hy, hz, ixx, iyy, izz, ixy, ixz, iyz] = *i;
+    let [wx, wy, wz, vx, vy, vz] = *s;
+    [
+        ixx * wx + ixy * wy + ixz * wz + (hy * vz - hz * vy),
+        ixy * wx + iyy * wy + iyz * wz + (hz * vx - hx * vz),
+        ixz * wx + iyz * wy + izz * wz + (hx * vy - hy * vx),
+        m * vx - (hy * wz - hz * wy),
+        m * vy - (hz * wx - hx * wz),
+        m * vz - (hx * wy - hy * wx),
+    ]
+}
+
+#[inline(always)]
+fn dot6(a: &[f64; 6], b: &[f64; 6]) -> f64 {
+    (a[0] * b[0] + a[1] * b[1]) + (a[2] * b[2] + a[3] * b[3]) + (a[4] * b[4] + a[5] * b[5])
 }

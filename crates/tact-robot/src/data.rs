@@ -64,15 +64,6 @@ pub(crate) struct PassLink {
     pub(crate) moment: Vector3<f64>,
 }
 
-/// A rigid body's (or a subtree's) spatial inertia about the world origin O: mass m, first moment
-/// h = m·x_c, and rotational inertia about O.
-#[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct BodyInertia {
-    pub(crate) mass: f64,
-    pub(crate) first_moment: Vector3<f64>,
-    pub(crate) inertia: Matrix3<f64>,
-}
-
 /// Buffers of one robot's algorithms. Create one per model (and per thread) with [`RobotData::new`];
 /// nothing in it allocates afterwards.
 ///
@@ -89,6 +80,8 @@ pub struct RobotData {
     pub(crate) links: Vec<LinkConstants>,
     /// λ: the nearest ancestor dof of each dof ([`crate::model::NONE`] for none); λ(i) < i.
     pub(crate) dof_parent: Vec<usize>,
+    /// Whether the dofs form one chain, λ(i) = i − 1 (the dense special case of the tree loops).
+    pub(crate) chain: bool,
     /// The link each dof moves.
     pub(crate) dof_link: Vec<usize>,
     /// The links the dynamics visit, in topological order: all but the root and the massless leaves
@@ -115,10 +108,11 @@ pub struct RobotData {
     pub(crate) pass: Vec<PassLink>,
     /// External wrenches on each link, used by [`crate::rnea::rnea`].
     pub(crate) external: Vec<Wrench>,
-    /// Composite inertia of each subtree about the world origin.
-    pub(crate) composite: Vec<BodyInertia>,
-    /// Motion subspace of each dof about the world origin: (angular, linear) parts.
-    pub(crate) dof_motion: Vec<(Vector3<f64>, Vector3<f64>)>,
+    /// Composite spatial inertia of each subtree about the world origin O: mass m, first moment
+    /// h = m·x_c, rotational inertia about O as (xx, yy, zz, xy, xz, yz).
+    pub(crate) composite: Vec<[f64; 10]>,
+    /// Motion subspace of each dof about the world origin: angular, then linear part.
+    pub(crate) dof_motion: Vec<[f64; 6]>,
     /// Outputs.
     pub(crate) tau: DVector<f64>,
     pub(crate) mass_matrix: DMatrix<f64>,
@@ -138,7 +132,7 @@ impl RobotData {
         let l = model.link_count();
         let n = model.dof_count();
         let links: Vec<LinkConstants> = model.links.iter().map(LinkConstants::of).collect();
-        let dof_parent = (0..n)
+        let dof_parent: Vec<usize> = (0..n)
             .map(|d| {
                 let mut k = links[model.dof_link[d]].parent;
                 while k != NONE && links[k].dof == NONE {
@@ -149,6 +143,10 @@ impl RobotData {
                 parent
             })
             .collect();
+        let chain = dof_parent
+            .iter()
+            .enumerate()
+            .all(|(d, &p)| if d == 0 { p == NONE } else { p == d - 1 });
         // A link matters to the dynamics if it has mass or inertia, a joint, or such a descendant.
         let mut matters: Vec<bool> = links
             .iter()
@@ -171,6 +169,7 @@ impl RobotData {
         Self {
             links,
             dof_parent,
+            chain,
             dof_link: model.dof_link.clone(),
             dynamic,
             half_angles: vec![(0.0, 1.0); n],
@@ -184,8 +183,8 @@ impl RobotData {
             bias_wrench_valid: false,
             pass: vec![PassLink::default(); l],
             external: vec![Wrench::zero(); l],
-            composite: vec![BodyInertia::default(); l],
-            dof_motion: vec![(Vector3::zeros(), Vector3::zeros()); n],
+            composite: vec![[0.0; 10]; l],
+            dof_motion: vec![[0.0; 6]; n],
             tau: DVector::zeros(n),
             mass_matrix: DMatrix::zeros(n, n),
             bias_forces: DVector::zeros(n),

@@ -26,16 +26,12 @@ use crate::model::{NONE, RobotModel};
 pub fn factor_mass_matrix(model: &RobotModel, data: &mut RobotData) -> bool {
     let n = model.dof_count();
     debug_assert_eq!(data.mass_matrix.nrows(), n, "data of another model");
-    let lambda = &data.dof_parent;
+    // M is exactly symmetric (the CRBA writes both halves), so its column-major storage is also
+    // its row-major one.
     let h = &mut data.factor;
-    // The entries of M where the factor lives: (i, j) for j = i and its ancestor dofs.
-    for i in 0..n {
-        let mut j = i;
-        while j != NONE {
-            h[i * n + j] = data.mass_matrix[(i, j)];
-            j = lambda[j];
-        }
-    }
+    h.copy_from_slice(data.mass_matrix.as_slice());
+    let lambda = &data.dof_parent;
+    let d_inv = &mut data.factor_diagonal_inverse;
     let mut ok = true;
     for k in (0..n).rev() {
         let d = h[k * n + k];
@@ -43,19 +39,34 @@ pub fn factor_mass_matrix(model: &RobotModel, data: &mut RobotData) -> bool {
             ok = false;
             break;
         }
-        let d_inv = 1.0 / d;
-        data.factor_diagonal_inverse[k] = d_inv;
-        let mut i = lambda[k];
-        while i != NONE {
-            let a = h[k * n + i] * d_inv;
-            // Row i, columns i and its ancestors, minus a × row k there.
-            let mut j = i;
-            while j != NONE {
-                h[i * n + j] -= h[k * n + j] * a;
-                j = lambda[j];
+        let inv = 1.0 / d;
+        d_inv[k] = inv;
+        let (rows_above, rest) = h.split_at_mut(k * n);
+        let row_k = &mut rest[..n];
+        if data.chain {
+            // Every i < k is an ancestor: row i's columns 0..=i minus a × row k's.
+            for i in (0..k).rev() {
+                let a = row_k[i] * inv;
+                let row_i = &mut rows_above[i * n..i * n + i + 1];
+                for (x, y) in row_i.iter_mut().zip(&row_k[..=i]) {
+                    *x -= y * a;
+                }
+                row_k[i] = a;
             }
-            h[k * n + i] = a;
-            i = lambda[i];
+        } else {
+            let mut i = lambda[k];
+            while i != NONE {
+                let a = row_k[i] * inv;
+                // Row i, columns i and its ancestors, minus a × row k there.
+                let row_i = &mut rows_above[i * n..(i + 1) * n];
+                let mut j = i;
+                while j != NONE {
+                    row_i[j] -= row_k[j] * a;
+                    j = lambda[j];
+                }
+                row_k[i] = a;
+                i = lambda[i];
+            }
         }
     }
     data.factor_valid = ok;
@@ -72,17 +83,22 @@ pub fn solve(data: &RobotData, x: &mut [f64]) {
         x.fill(f64::NAN);
         return;
     }
-    let (h, lambda) = (&data.factor, &data.dof_parent);
-    transposed_unit_solve(h, lambda, n, x);
+    transposed_unit_solve(data, x);
     for (v, d) in x.iter_mut().zip(&data.factor_diagonal_inverse) {
         *v *= d;
     }
+    let (h, lambda) = (&data.factor, &data.dof_parent);
     for i in 0..n {
+        let row = &h[i * n..(i + 1) * n];
         let mut s = x[i];
-        let mut j = lambda[i];
-        while j != NONE {
-            s -= h[i * n + j] * x[j];
-            j = lambda[j];
+        if data.chain {
+            s -= row[..i].iter().zip(&x[..i]).map(|(l, v)| l * v).sum::<f64>();
+        } else {
+            let mut j = lambda[i];
+            while j != NONE {
+                s -= row[j] * x[j];
+                j = lambda[j];
+            }
         }
         x[i] = s;
     }
@@ -98,7 +114,7 @@ pub fn half_solve(data: &RobotData, x: &mut [f64]) {
         x.fill(f64::NAN);
         return;
     }
-    transposed_unit_solve(&data.factor, &data.dof_parent, n, x);
+    transposed_unit_solve(data, x);
     for (v, d) in x.iter_mut().zip(&data.factor_diagonal_inverse) {
         *v *= d.sqrt();
     }
@@ -111,13 +127,23 @@ pub fn is_factored(data: &RobotData) -> bool {
 
 /// Lᵀ y = b in place, L unit lower triangular in the tree pattern: the leaves first.
 #[inline]
-fn transposed_unit_solve(h: &[f64], lambda: &[usize], n: usize, x: &mut [f64]) {
+fn transposed_unit_solve(data: &RobotData, x: &mut [f64]) {
+    let (h, lambda) = (&data.factor, &data.dof_parent);
+    let n = x.len();
     for i in (0..n).rev() {
-        let xi = x[i];
-        let mut j = lambda[i];
-        while j != NONE {
-            x[j] -= h[i * n + j] * xi;
-            j = lambda[j];
+        let row = &h[i * n..(i + 1) * n];
+        let (head, tail) = x.split_at_mut(i);
+        let xi = tail[0];
+        if data.chain {
+            for (v, l) in head.iter_mut().zip(&row[..i]) {
+                *v -= l * xi;
+            }
+        } else {
+            let mut j = lambda[i];
+            while j != NONE {
+                head[j] -= row[j] * xi;
+                j = lambda[j];
+            }
         }
     }
 }
