@@ -119,6 +119,9 @@ fn main() {
             data.link_in_world(8).translation.vector.x
         });
     }
+    if on("rs") {
+        time("rs: rnea from state", || rnea::rnea(&model, &mut data, black_box(&Q), black_box(&QD), black_box(&QDD))[0]);
+    }
     if on("pre") {
         rnea::rnea(&model, &mut data, &Q, &QD, &QDD);
         time("pre: rnea positions precomputed", || rnea::rnea_at_current_kinematics(&model, &mut data, black_box(&QD), black_box(&QDD))[0]);

@@ -4,7 +4,9 @@
 //! spatial inertia and every motion subspace refers to the same point, so a subtree's composite
 //! inertia is a plain sum (10 numbers per link) and M_ij = S_jᵀ (I^c_i S_i) is one 6-vector dot
 //! product, with no 6×6 transform anywhere. A revolute joint about the world axis z through the
-//! point p has S = (z, p × z), a prismatic one S = (0, z).
+//! point p has S = (z, p × z), a prismatic one S = (0, z). Each body's spatial inertia about O and
+//! the motion subspaces are computed once per kinematics call (as MuJoCo's `mj_comPos` does for its
+//! `mj_crb`).
 use nalgebra::{DMatrix, Vector3};
 
 use crate::data::RobotData;
@@ -23,30 +25,8 @@ pub fn mass_matrix_at_current_kinematics<'a>(
     model: &RobotModel,
     data: &'a mut RobotData,
 ) -> &'a DMatrix<f64> {
-    position_stage(data);
+    spatial_stage(data);
     data.factor_valid = false;
-    // Each body's spatial inertia about O: m, h = m x_c and I_O = I_c + m(|x_c|² 1 − x_c x_cᵀ).
-    for &i in &data.dynamic {
-        let w = &data.inertial[i];
-        let x = data.link_in_world[i].translation.vector + w.com_offset;
-        let m = data.links[i].mass;
-        let ic = &w.inertia;
-        let (mx, my, mz) = (m * x.x, m * x.y, m * x.z);
-        let (xx, yy, zz) = (mx * x.x, my * x.y, mz * x.z);
-        let (xy, xz, yz) = (mx * x.y, mx * x.z, my * x.z);
-        data.composite[i] = [
-            m,
-            mx,
-            my,
-            mz,
-            ic[(0, 0)] + (yy + zz),
-            ic[(1, 1)] + (xx + zz),
-            ic[(2, 2)] + (xx + yy),
-            ic[(0, 1)] - xy,
-            ic[(0, 2)] - xz,
-            ic[(1, 2)] - yz,
-        ];
-    }
     // Composite inertias: children come after their parents (the root's is not needed).
     for &i in data.dynamic.iter().rev() {
         let p = data.links[i].parent;
@@ -56,19 +36,6 @@ pub fn mass_matrix_at_current_kinematics<'a>(
                 *a += b;
             }
         }
-    }
-    // Motion subspaces about O: (z, p × z) for a revolute joint, (0, z) for a prismatic one.
-    for (s, &l) in data.dof_motion.iter_mut().zip(&data.dof_link) {
-        let z = data.frames[l].axis;
-        let v = match data.links[l].motion {
-            Motion::Prismatic => z,
-            _ => data.link_in_world[l].translation.vector.cross(&z),
-        };
-        let w = match data.links[l].motion {
-            Motion::Prismatic => Vector3::zeros(),
-            _ => z,
-        };
-        *s = [w.x, w.y, w.z, v.x, v.y, v.z];
     }
     let n = data.dof_link.len();
     // Column-major n×n.
@@ -89,6 +56,50 @@ pub fn mass_matrix_at_current_kinematics<'a>(
         }
     }
     &data.mass_matrix
+}
+
+/// What the CRBA needs of the poses, once per kinematics call (MuJoCo's `mj_comPos` computes the
+/// same, its `cinert` and `cdof`): each body's spatial inertia about O, m, h = m x_c and
+/// I_O = I_c + m(|x_c|² 1 − x_c x_cᵀ), into `data.body_inertia` (and `data.composite`, which the
+/// CRBA then sums up), and each dof's motion subspace about O.
+fn spatial_stage(data: &mut RobotData) {
+    if data.spatial_stage_valid {
+        data.composite.copy_from_slice(&data.body_inertia);
+        return;
+    }
+    position_stage(data);
+    data.spatial_stage_valid = true;
+    for &i in &data.dynamic {
+        let w = &data.inertial[i];
+        let x = data.link_in_world[i].translation.vector + w.com_offset;
+        let m = data.links[i].mass;
+        let ic = &w.inertia;
+        let (mx, my, mz) = (m * x.x, m * x.y, m * x.z);
+        let (xx, yy, zz) = (mx * x.x, my * x.y, mz * x.z);
+        let (xy, xz, yz) = (mx * x.y, mx * x.z, my * x.z);
+        data.body_inertia[i] = [
+            m,
+            mx,
+            my,
+            mz,
+            ic[(0, 0)] + (yy + zz),
+            ic[(1, 1)] + (xx + zz),
+            ic[(2, 2)] + (xx + yy),
+            ic[(0, 1)] - xy,
+            ic[(0, 2)] - xz,
+            ic[(1, 2)] - yz,
+        ];
+    }
+    data.composite.copy_from_slice(&data.body_inertia);
+    // (z, p × z) for a revolute joint, (0, z) for a prismatic one.
+    for (s, &l) in data.dof_motion.iter_mut().zip(&data.dof_link) {
+        let z = data.frames[l].axis;
+        let (w, v) = match data.links[l].motion {
+            Motion::Prismatic => (Vector3::zeros(), z),
+            _ => (z, data.link_in_world[l].translation.vector.cross(&z)),
+        };
+        *s = [w.x, w.y, w.z, v.x, v.y, v.z];
+    }
 }
 
 /// The spatial force I s (moment about O, then force) of the inertia

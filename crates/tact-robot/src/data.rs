@@ -108,11 +108,14 @@ pub struct RobotData {
     pub(crate) pass: Vec<PassLink>,
     /// External wrenches on each link, used by [`crate::rnea::rnea`].
     pub(crate) external: Vec<Wrench>,
-    /// Composite spatial inertia of each subtree about the world origin O: mass m, first moment
-    /// h = m·x_c, rotational inertia about O as (xx, yy, zz, xy, xz, yz).
-    pub(crate) composite: Vec<[f64; 10]>,
-    /// Motion subspace of each dof about the world origin: angular, then linear part.
+    /// The CRBA's stage of the poses, valid when `spatial_stage_valid`: the spatial inertia of each
+    /// body about the world origin O (mass m, first moment h = m·x_c, rotational inertia about O as
+    /// xx, yy, zz, xy, xz, yz), and the motion subspace of each dof about O (angular, then linear).
+    pub(crate) body_inertia: Vec<[f64; 10]>,
     pub(crate) dof_motion: Vec<[f64; 6]>,
+    pub(crate) spatial_stage_valid: bool,
+    /// Composite spatial inertia of each subtree about O, as `body_inertia`.
+    pub(crate) composite: Vec<[f64; 10]>,
     /// Outputs.
     pub(crate) tau: DVector<f64>,
     pub(crate) mass_matrix: DMatrix<f64>,
@@ -183,8 +186,10 @@ impl RobotData {
             bias_wrench_valid: false,
             pass: vec![PassLink::default(); l],
             external: vec![Wrench::zero(); l],
-            composite: vec![[0.0; 10]; l],
+            body_inertia: vec![[0.0; 10]; l],
             dof_motion: vec![[0.0; 6]; n],
+            spatial_stage_valid: false,
+            composite: vec![[0.0; 10]; l],
             tau: DVector::zeros(n),
             mass_matrix: DMatrix::zeros(n, n),
             bias_forces: DVector::zeros(n),
@@ -199,6 +204,7 @@ impl RobotData {
     /// Marks everything computed from the poses as out of date (a kinematics call is starting).
     pub(crate) fn invalidate_stages(&mut self) {
         self.position_stage_valid = false;
+        self.spatial_stage_valid = false;
         self.velocity_stage_valid = false;
         self.bias_wrench_valid = false;
     }
