@@ -45,14 +45,29 @@ pub fn mass_matrix_at_current_kinematics<'a>(
         m.fill(0.0);
     }
     for i in 0..n {
-        let f = inertia_times(&data.composite[data.dof_link[i]], &data.dof_motion[i]);
-        m[i * n + i] = dot6(&data.dof_motion[i], &f) + model.armature[i];
-        let mut j = data.dof_parent[i];
-        while j != NONE {
-            let value = dot6(&data.dof_motion[j], &f);
-            m[j * n + i] = value;
-            m[i * n + j] = value;
-            j = data.dof_parent[j];
+        let s = &data.dof_motion[i];
+        let f = inertia_times(&data.composite[data.dof_link[i]], s);
+        m[i * n + i] = dot6(s, &f) + model.armature[i];
+        if data.chain {
+            // Every j < i is an ancestor: row i and column i of M up to the diagonal.
+            let (before, from_i) = m.split_at_mut(i * n);
+            for ((sj, mij), mji) in data.dof_motion[..i]
+                .iter()
+                .zip(&mut from_i[..i])
+                .zip(before.iter_mut().skip(i).step_by(n))
+            {
+                let value = dot6(sj, &f);
+                *mij = value;
+                *mji = value;
+            }
+        } else {
+            let mut j = data.dof_parent[i];
+            while j != NONE {
+                let value = dot6(&data.dof_motion[j], &f);
+                m[j * n + i] = value;
+                m[i * n + j] = value;
+                j = data.dof_parent[j];
+            }
         }
     }
     &data.mass_matrix

@@ -46,9 +46,12 @@ pub fn factor_mass_matrix(model: &RobotModel, data: &mut RobotData) -> bool {
         if data.chain {
             // Every i < k is an ancestor: row i's columns 0..=i minus a × row k's.
             for i in (0..k).rev() {
-                let a = row_k[i] * inv;
+                let r = row_k[i];
+                let a = r * inv;
                 let row_i = &mut rows_above[i * n..i * n + i + 1];
-                for (x, y) in row_i.iter_mut().zip(&row_k[..=i]) {
+                // The next pivot is on the critical path: r² is ready before 1/d.
+                row_i[i] -= (r * r) * inv;
+                for (x, y) in row_i[..i].iter_mut().zip(&row_k[..i]) {
                     *x -= y * a;
                 }
                 row_k[i] = a;
