@@ -86,7 +86,7 @@ fn spatial_stage(data: &mut RobotData) {
     data.spatial_stage_valid = true;
     for &i in &data.dynamic {
         let w = &data.inertial[i];
-        let x = data.link_in_world[i].translation.vector + w.com_offset;
+        let x = w.com;
         let m = data.links[i].mass;
         let ic = &w.inertia;
         let (mx, my, mz) = (m * x.x, m * x.y, m * x.z);

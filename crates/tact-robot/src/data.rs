@@ -40,6 +40,8 @@ pub(crate) struct Frame {
 pub(crate) struct Inertial {
     /// c: the centre of mass minus the link's origin.
     pub(crate) com_offset: Vector3<f64>,
+    /// x_c: the centre of mass.
+    pub(crate) com: Vector3<f64>,
     /// R I Rᵀ: the inertia about the centre of mass.
     pub(crate) inertia: Matrix3<f64>,
 }
@@ -54,7 +56,8 @@ pub(crate) struct LinkMotion {
     pub(crate) acceleration: Vector3<f64>,
 }
 
-/// One link's accelerations and its force and moment about its origin in an RNEA pass, world frame.
+/// One link's accelerations, and its force and moment about the world origin O, in an RNEA pass,
+/// world frame.
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct PassLink {
     pub(crate) angular_velocity: Vector3<f64>,
@@ -100,7 +103,7 @@ pub struct RobotData {
     /// [`crate::kinematics::forward_velocities`] when `velocity_stage_valid`.
     pub(crate) motion: Vec<LinkMotion>,
     pub(crate) velocity_stage_valid: bool,
-    /// Force and moment about each link's origin at q̈ = 0, gravity included, no external wrench
+    /// Force and moment about O of each link at q̈ = 0, gravity included, no external wrench
     /// (computed from the velocity stage by the first call that needs them).
     pub(crate) bias_wrench: Vec<(Vector3<f64>, Vector3<f64>)>,
     pub(crate) bias_wrench_valid: bool,

@@ -159,8 +159,8 @@ pub fn link_velocity(data: &RobotData, link: usize) -> (Vector3<f64>, Vector3<f6
     (m.angular_velocity, m.linear_velocity)
 }
 
-/// The position stage of the dynamics (like MuJoCo's `mj_comPos`): each link's centre-of-mass
-/// offset R c and inertia R I Rᵀ in world coordinates, once per kinematics call (the first dynamics
+/// The position stage of the dynamics (like MuJoCo's `mj_comPos`): each link's centre of mass, its
+/// offset R c from the link's origin and the inertia R I Rᵀ in world coordinates, once per kinematics call (the first dynamics
 /// call after it computes them, the others reuse them).
 pub(crate) fn position_stage(data: &mut RobotData) {
     if data.position_stage_valid {
@@ -171,6 +171,7 @@ pub(crate) fn position_stage(data: &mut RobotData) {
         let (c, w) = (&data.links[i], &mut data.inertial[i]);
         let r = &data.frames[i].rotation;
         w.com_offset = r * c.com;
+        w.com = data.link_in_world[i].translation.vector + w.com_offset;
         // R I Rᵀ from A = R I: the upper triangle, mirrored (exactly symmetric).
         let a = r * c.inertia;
         let dot = |i: usize, j: usize| {

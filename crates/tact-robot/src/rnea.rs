@@ -65,7 +65,7 @@ pub fn gravity_torques<'a>(
         let l = &mut data.pass[i];
         (l.force, l.moment) = if c.mass > 0.0 {
             let f = up * c.mass;
-            (f, data.inertial[i].com_offset.cross(&f))
+            (f, data.inertial[i].com.cross(&f))
         } else {
             (Vector3::zeros(), Vector3::zeros())
         };
@@ -126,7 +126,7 @@ pub fn rnea_with_kinematics<'a>(
             if c.mass > 0.0 {
                 let df = c.mass * (a + alpha.cross(&inertial.com_offset));
                 f += df;
-                n += inertial.inertia * alpha + inertial.com_offset.cross(&df);
+                n += inertial.inertia * alpha + inertial.com.cross(&df);
             }
             let l = &mut data.pass[i];
             l.angular_acceleration = alpha;
@@ -135,7 +135,7 @@ pub fn rnea_with_kinematics<'a>(
         let ext = &data.external[i];
         let l = &mut data.pass[i];
         l.force = f - ext.force;
-        l.moment = n - (ext.torque + inertial.com_offset.cross(&ext.force));
+        l.moment = n - (ext.torque + inertial.com.cross(&ext.force));
     }
     backward(model, data, Some(qdd));
     &data.tau
@@ -160,19 +160,19 @@ pub fn bias_forces_with_kinematics<'a>(
     &data.bias_forces
 }
 
-/// Force and moment about the origin of a link with mass `mass`, centre-of-mass offset `c` and
-/// world inertia `ic`, moving with (ω, α, a).
+/// Force and moment about O of a link with mass `mass`, centre of mass `x_c` at the offset `c` from
+/// its origin, and world inertia `ic`, whose origin moves with (ω, α, a).
 #[inline(always)]
 fn inertial_wrench(
     mass: f64,
-    c: &Vector3<f64>,
-    ic: &nalgebra::Matrix3<f64>,
+    inertial: &crate::data::Inertial,
     w: &Vector3<f64>,
     alpha: &Vector3<f64>,
     a: &Vector3<f64>,
 ) -> (Vector3<f64>, Vector3<f64>) {
+    let (c, ic) = (&inertial.com_offset, &inertial.inertia);
     let force = mass * (a + alpha.cross(c) + w.cross(&w.cross(c)));
-    let moment = ic * alpha + w.cross(&(ic * w)) + c.cross(&force);
+    let moment = ic * alpha + w.cross(&(ic * w)) + inertial.com.cross(&force);
     (force, moment)
 }
 
@@ -191,11 +191,9 @@ fn bias_wrenches(model: &RobotModel, data: &mut RobotData) {
         let c = &data.links[i];
         data.bias_wrench[i] = if c.mass > 0.0 {
             let m = &data.motion[i];
-            let w = &data.inertial[i];
             inertial_wrench(
                 c.mass,
-                &w.com_offset,
-                &w.inertia,
+                &data.inertial[i],
                 &m.angular_velocity,
                 &m.angular_acceleration,
                 &(m.acceleration - down),
@@ -245,21 +243,14 @@ fn full_pass(
         }
         let inertial = &data.inertial[i];
         let (mut f, mut n) = if c.mass > 0.0 {
-            inertial_wrench(
-                c.mass,
-                &inertial.com_offset,
-                &inertial.inertia,
-                &w,
-                &alpha,
-                &a,
-            )
+            inertial_wrench(c.mass, inertial, &w, &alpha, &a)
         } else {
             (Vector3::zeros(), Vector3::zeros())
         };
         if external {
             let ext = &data.external[i];
             f -= ext.force;
-            n -= ext.torque + inertial.com_offset.cross(&ext.force);
+            n -= ext.torque + inertial.com.cross(&ext.force);
         }
         data.pass[i] = PassLink {
             angular_velocity: w,
@@ -272,17 +263,22 @@ fn full_pass(
     backward(model, data, qdd);
 }
 
-/// The backward pass over the forces and moments in `data.pass`: each joint's torque (plus the
-/// armature's, for q̈) into `data.tau`, each link's wrench added to its parent's.
+/// The backward pass over the forces and moments about O in `data.pass`: each subtree's wrench is
+/// the sum of its links' (no transport, so the pass is a chain of additions), each joint's torque the
+/// subtree's moment about the joint, τ = z · (N − p × F) (plus the armature's, for q̈), into
+/// `data.tau`.
 fn backward(model: &RobotModel, data: &mut RobotData, qdd: Option<&[f64]>) {
     for &i in data.dynamic.iter().rev() {
         let c = &data.links[i];
         let me = data.pass[i];
         if c.dof != NONE {
-            let fr = &data.frames[i];
+            let axis = &data.frames[i].axis;
             let along = match c.motion {
-                Motion::Revolute => fr.axis.dot(&me.moment),
-                Motion::Prismatic => fr.axis.dot(&me.force),
+                Motion::Revolute => {
+                    let p = &data.link_in_world[i].translation.vector;
+                    axis.dot(&(me.moment - p.cross(&me.force)))
+                }
+                Motion::Prismatic => axis.dot(&me.force),
                 Motion::Fixed => 0.0,
             };
             let armature = qdd.map_or(0.0, |qdd| model.armature[c.dof] * qdd[c.dof]);
@@ -291,10 +287,9 @@ fn backward(model: &RobotModel, data: &mut RobotData, qdd: Option<&[f64]>) {
         // The root has no joint: what reaches it is not needed.
         let p = c.parent;
         if data.links[p].parent != NONE {
-            let r = data.frames[i].from_parent;
             let parent = &mut data.pass[p];
             parent.force += me.force;
-            parent.moment += me.moment + r.cross(&me.force);
+            parent.moment += me.moment;
         }
     }
 }
