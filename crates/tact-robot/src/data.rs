@@ -90,8 +90,12 @@ pub struct RobotData {
     /// The links the dynamics visit, in topological order: all but the root and the massless leaves
     /// on fixed joints (frames such as the tool plate), which carry nothing.
     pub(crate) dynamic: Vec<usize>,
-    /// (sin, cos) of half of each joint position, at the last kinematics call.
-    pub(crate) half_angles: Vec<(f64, f64)>,
+    /// The other links below a dynamic one, with that nearest dynamic ancestor: an external wrench
+    /// on them acts on it.
+    pub(crate) passive: Vec<(usize, usize)>,
+    /// sin and cos of half of each joint position, at the last kinematics call.
+    pub(crate) half_sin: Vec<f64>,
+    pub(crate) half_cos: Vec<f64>,
     /// Pose of each link frame in the world frame, at the last kinematics call.
     pub(crate) link_in_world: Vec<Isometry3<f64>>,
     /// Rotation matrix, joint axis and offset from the parent of each link, world frame.
@@ -167,6 +171,16 @@ impl RobotData {
         let dynamic = (0..l)
             .filter(|&i| matters[i] && links[i].parent != NONE)
             .collect();
+        let passive = (0..l)
+            .filter(|&i| !matters[i])
+            .filter_map(|i| {
+                let mut a = links[i].parent;
+                while a != NONE && !matters[a] {
+                    a = links[a].parent;
+                }
+                (a != NONE && links[a].parent != NONE).then_some((i, a))
+            })
+            .collect();
         let frame = Frame {
             rotation: Matrix3::identity(),
             axis: Vector3::zeros(),
@@ -178,7 +192,9 @@ impl RobotData {
             chain,
             dof_link: model.dof_link.clone(),
             dynamic,
-            half_angles: vec![(0.0, 1.0); n],
+            passive,
+            half_sin: vec![0.0; n],
+            half_cos: vec![1.0; n],
             link_in_world: vec![Isometry3::identity(); l],
             frames: vec![frame; l],
             inertial: vec![Inertial::default(); l],

@@ -95,7 +95,11 @@ pub fn solve(data: &RobotData, x: &mut [f64]) {
         let row = &h[i * n..(i + 1) * n];
         let mut s = x[i];
         if data.chain {
-            s -= row[..i].iter().zip(&x[..i]).map(|(l, v)| l * v).sum::<f64>();
+            s -= row[..i]
+                .iter()
+                .zip(&x[..i])
+                .map(|(l, v)| l * v)
+                .sum::<f64>();
         } else {
             let mut j = lambda[i];
             while j != NONE {

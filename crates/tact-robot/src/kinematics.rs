@@ -8,6 +8,7 @@ use nalgebra::{Isometry3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vec
 
 use crate::data::{LinkMotion, RobotData};
 use crate::model::{Axis, Motion, NONE, RobotModel};
+use crate::trig::half_angles;
 
 /// The Hamilton product a ⊗ b.
 #[inline(always)]
@@ -52,11 +53,9 @@ pub fn forward_kinematics(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
     );
     debug_assert!(q.len() >= model.dof_count());
     data.invalidate_stages();
-    // sin and cos of every half angle first: the library call would otherwise spill the loop's
-    // registers once per joint.
-    for (sc, &v) in data.half_angles.iter_mut().zip(q) {
-        *sc = (0.5 * v).sin_cos();
-    }
+    // sin and cos of every half angle first, in one vectorised pass.
+    let n = data.half_sin.len();
+    half_angles(&q[..n], &mut data.half_sin, &mut data.half_cos);
     for i in 0..data.links.len() {
         let c = &data.links[i];
         let p = c.parent;
@@ -70,7 +69,7 @@ pub fn forward_kinematics(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
         }
         let (local_rotation, local_translation) = match c.motion {
             Motion::Revolute => {
-                let (s, co) = data.half_angles[c.dof];
+                let (s, co) = (data.half_sin[c.dof], data.half_cos[c.dof]);
                 (
                     c.fixed_rotation * co + c.fixed_rotation_axis * s,
                     c.fixed_translation,

@@ -30,6 +30,7 @@ pub mod jacobian;
 pub mod kinematics;
 mod model;
 pub mod rnea;
+mod trig;
 pub mod urdf;
 pub mod wam;
 

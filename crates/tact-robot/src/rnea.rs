@@ -137,6 +137,7 @@ pub fn rnea_with_kinematics<'a>(
         l.force = f - ext.force;
         l.moment = n - (ext.torque + inertial.com.cross(&ext.force));
     }
+    passive_external_wrenches(data);
     backward(model, data, Some(qdd));
     &data.tau
 }
@@ -260,7 +261,23 @@ fn full_pass(
             moment: n,
         };
     }
+    if external {
+        passive_external_wrenches(data);
+    }
     backward(model, data, qdd);
+}
+
+/// The external wrenches on the links that the passes skip (massless leaves such as the tool
+/// frame), added to their nearest moving ancestor: about O, no transport is needed.
+fn passive_external_wrenches(data: &mut RobotData) {
+    for &(k, a) in &data.passive {
+        let ext = &data.external[k];
+        let x =
+            data.link_in_world[k].translation.vector + data.frames[k].rotation * data.links[k].com;
+        let l = &mut data.pass[a];
+        l.force -= ext.force;
+        l.moment -= ext.torque + x.cross(&ext.force);
+    }
 }
 
 /// The backward pass over the forces and moments about O in `data.pass`: each subtree's wrench is

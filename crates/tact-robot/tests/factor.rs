@@ -70,7 +70,11 @@ fn check_solves(model: &RobotModel, seed: u64) -> (f64, f64, f64) {
 
         let mut x = b.clone();
         factor::solve(&data, &mut x);
-        let dense = m.clone().cholesky().unwrap().solve(&DVector::from_column_slice(&b));
+        let dense = m
+            .clone()
+            .cholesky()
+            .unwrap()
+            .solve(&DVector::from_column_slice(&b));
         worst_dense = worst_dense.max(relative(&x, dense.as_slice()));
 
         let mv = &m * DVector::from_column_slice(&b);

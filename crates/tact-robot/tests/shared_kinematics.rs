@@ -114,7 +114,10 @@ fn new_kinematics_replace_every_stage() {
     let model = wam::model().unwrap();
     let n = model.dof_count();
     let mut rng = StdRng::seed_from_u64(5);
-    let (a, b) = (random_state(&model, &mut rng), random_state(&model, &mut rng));
+    let (a, b) = (
+        random_state(&model, &mut rng),
+        random_state(&model, &mut rng),
+    );
     let mut data = RobotData::new(&model);
     kinematics::forward_velocities(&model, &mut data, &a.q, &a.qd);
     rnea::rnea_with_kinematics(&model, &mut data, &a.qdd);
@@ -170,7 +173,9 @@ fn a_cycle_on_shared_kinematics_does_not_allocate() {
     for s in &states {
         kinematics::forward_velocities(&model, &mut data, &s.q, &s.qd);
         jacobian::jacobian_at_point(&model, &data, tool, &Point3::origin(), &mut jac);
-        checksum += jacobian::point_bias_acceleration(&data, tool, &Point3::origin()).0.x;
+        checksum += jacobian::point_bias_acceleration(&data, tool, &Point3::origin())
+            .0
+            .x;
         push(&model, &mut data, s);
         checksum += rnea::rnea_with_kinematics(&model, &mut data, &zeros)[0];
         checksum += rnea::bias_forces_with_kinematics(&model, &mut data)[1];
@@ -185,4 +190,52 @@ fn a_cycle_on_shared_kinematics_does_not_allocate() {
     let made = tact_alloc_count::allocations() - before;
     assert!(checksum.is_finite());
     assert_eq!(made, 0, "{made} allocations in {} cycles", states.len());
+}
+
+#[test]
+fn a_wrench_on_the_massless_tool_frame_acts_on_its_link() {
+    // The tool plate is a massless frame on a fixed joint (which the passes skip): a force at a
+    // point of it is the same force at the same point of link 7, and −Jᵀ f at that point.
+    let model = wam::model().unwrap();
+    let n = model.dof_count();
+    let tool = model.link_index(wam::TOOL_LINK).unwrap();
+    let link7 = model.link(tool).parent.unwrap();
+    let mut rng = StdRng::seed_from_u64(77);
+    let (mut a, mut b) = (RobotData::new(&model), RobotData::new(&model));
+    let mut jac = nalgebra::DMatrix::zeros(6, n);
+    for _ in 0..100 {
+        let s = random_state(&model, &mut rng);
+        let f = Vector3::new(3.0, -7.0, 12.0);
+        let torque = Vector3::new(0.5, 0.2, -0.4);
+        for (data, link) in [(&mut a, tool), (&mut b, link7)] {
+            kinematics::forward_velocities(&model, data, &s.q, &s.qd);
+            let x = data.point_in_world(tool, &Point3::new(0.02, -0.01, 0.05));
+            data.clear_external_wrenches();
+            data.add_wrench_at_point(&model, link, &f, &torque, &x);
+        }
+        let ta = rnea::rnea_with_kinematics(&model, &mut a, &s.qdd).clone();
+        let tb = rnea::rnea_with_kinematics(&model, &mut b, &s.qdd).clone();
+        assert!(
+            relative(ta.as_slice(), tb.as_slice()) < 1e-12,
+            "{ta} vs {tb}"
+        );
+        let full = rnea::rnea(&model, &mut a, &s.q, &s.qd, &s.qdd).clone();
+        assert!(
+            relative(full.as_slice(), tb.as_slice()) < 1e-12,
+            "{full} vs {tb}"
+        );
+        // τ(wrench) − τ(none) = −Jᵀ (f, m) at the point.
+        let x = a.point_in_world(tool, &Point3::new(0.02, -0.01, 0.05));
+        let point_in_tool = a.link_in_world(tool).inverse_transform_point(&x);
+        jacobian::jacobian_at_point(&model, &a, tool, &point_in_tool, &mut jac);
+        a.clear_external_wrenches();
+        let free = rnea::rnea(&model, &mut a, &s.q, &s.qd, &s.qdd).clone();
+        let wrench =
+            nalgebra::DVector::from_column_slice(&[f.x, f.y, f.z, torque.x, torque.y, torque.z]);
+        let expected = free - jac.transpose() * wrench;
+        assert!(
+            relative(full.as_slice(), expected.as_slice()) < 1e-12,
+            "{full} vs {expected}"
+        );
+    }
 }
