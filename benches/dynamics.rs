@@ -168,15 +168,18 @@ fn robot(c: &mut Criterion) {
             black_box(md.ffi().qLD.read())
         })
     });
-    g.bench_function("mujoco mj_kinematics + mj_comPos + mj_crb + mj_factorM", |b| {
-        b.iter(|| unsafe {
-            mujoco_c::mj_kinematics(mj.ffi(), md.ffi_mut());
-            mujoco_c::mj_comPos(mj.ffi(), md.ffi_mut());
-            mujoco_c::mj_crb(mj.ffi(), md.ffi_mut());
-            mujoco_c::mj_factorM(mj.ffi(), md.ffi_mut());
-            black_box(md.ffi().qLD.read())
-        })
-    });
+    g.bench_function(
+        "mujoco mj_kinematics + mj_comPos + mj_crb + mj_factorM",
+        |b| {
+            b.iter(|| unsafe {
+                mujoco_c::mj_kinematics(mj.ffi(), md.ffi_mut());
+                mujoco_c::mj_comPos(mj.ffi(), md.ffi_mut());
+                mujoco_c::mj_crb(mj.ffi(), md.ffi_mut());
+                mujoco_c::mj_factorM(mj.ffi(), md.ffi_mut());
+                black_box(md.ffi().qLD.read())
+            })
+        },
+    );
     g.finish();
 }
 

@@ -659,10 +659,17 @@ pub fn run(
     let mut s_tact_pre = Samples::with_capacity(states.len() * passes);
     let mut s_mj_pre = Samples::with_capacity(states.len() * passes);
     let mut out = vec![0.0; n];
+    let mut state = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
     let mut rnea_diff: f64 = 0.0;
     let armature = model.armature().to_vec();
     for pass in 0..passes {
-        for (q, qd, qdd) in &states {
+        for (q_rec, qd_rec, qdd_rec) in &states {
+            // Both sides read the state from warm buffers: MuJoCo's is copied into its mjData
+            // before its timed calls, tact's into these.
+            state[0].copy_from_slice(q_rec);
+            state[1].copy_from_slice(qd_rec);
+            state[2].copy_from_slice(qdd_rec);
+            let [q, qd, qdd] = &state;
             s_tact.time(|| rnea::rnea(&model, &mut data, q, qd, qdd)[0]);
             md.qpos_mut().copy_from_slice(q);
             md.qvel_mut().copy_from_slice(qd);
@@ -711,7 +718,10 @@ pub fn run(
     let mut full_m = vec![0.0; n * n];
     let mut m_diff: f64 = 0.0;
     for pass in 0..passes {
-        for (q, _, _) in &states {
+        for (q_rec, _, _) in &states {
+            // Warm inputs on both sides, as above.
+            state[0].copy_from_slice(q_rec);
+            let q = &state[0];
             c_tact.time(|| {
                 crba::mass_matrix(&model, &mut data, q);
                 f64::from(u8::from(factor::factor_mass_matrix(&model, &mut data)))

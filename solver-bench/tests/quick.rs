@@ -78,7 +78,13 @@ fn quick_run_reports_every_row_with_finite_numbers() {
     assert!(allocations.iter().all(|a| finite(&a["per_call_mean"])));
     assert_eq!(report["checks"]["allocations_counted"], Value::Bool(true));
     // The mode (a) cycle and the RNEA calls allocate nothing.
-    for name in ["cycle/mode-a", "rnea/tact", "rnea/mujoco", "crba/tact", "crba/mujoco"] {
+    for name in [
+        "cycle/mode-a",
+        "rnea/tact",
+        "rnea/mujoco",
+        "crba/tact",
+        "crba/mujoco",
+    ] {
         let a = allocations.iter().find(|a| a["name"] == name).unwrap();
         assert_eq!(a["per_call_max"].as_u64(), Some(0), "{a}");
     }
