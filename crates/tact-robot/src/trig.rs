@@ -10,29 +10,30 @@
 //! the standard library.
 
 /// 2/π.
-const INV_PIO2: f64 = 6.366_197_723_675_813_824_33e-1;
+const INV_PIO2: f64 = std::f64::consts::FRAC_2_PI;
 /// The first 33 bits of π/2, so that n·PIO2_1 is exact for |n| < 2²⁰.
-const PIO2_1: f64 = 1.570_796_326_734_125_614_17e0;
+const PIO2_1: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
 /// π/2 − PIO2_1.
-const PIO2_1T: f64 = 6.077_100_506_506_192_249_32e-11;
+const PIO2_1T: f64 = f64::from_bits(0x3DD0_B461_1A62_6331);
 /// 1.5·2⁵²: adding it rounds |v| < 2⁵¹ to the nearest integer n, held in the low mantissa bits.
 const ROUNDER: f64 = 6_755_399_441_055_744.0;
 /// Below this |x| the two-part reduction is accurate (fdlibm uses it up to 2¹⁹·π/2).
 const REDUCTION_LIMIT: f64 = 823_549.6;
 
-const S1: f64 = -1.666_666_666_666_663_243_48e-1;
-const S2: f64 = 8.333_333_333_322_489_461_24e-3;
-const S3: f64 = -1.984_126_982_985_794_931_34e-4;
-const S4: f64 = 2.755_731_370_707_006_767_89e-6;
-const S5: f64 = -2.505_076_025_340_686_341_95e-8;
-const S6: f64 = 1.589_690_995_211_550_102_21e-10;
+// fdlibm's kernel coefficients, as the bit patterns its sources give them.
+const S1: f64 = f64::from_bits(0xBFC5_5555_5555_5549);
+const S2: f64 = f64::from_bits(0x3F81_1111_1110_F8A6);
+const S3: f64 = f64::from_bits(0xBF2A_01A0_19C1_61D5);
+const S4: f64 = f64::from_bits(0x3EC7_1DE3_57B1_FE7D);
+const S5: f64 = f64::from_bits(0xBE5A_E5E6_8A2B_9CEB);
+const S6: f64 = f64::from_bits(0x3DE5_D93A_5ACF_D57C);
 
-const C1: f64 = 4.166_666_666_666_660_190_37e-2;
-const C2: f64 = -1.388_888_888_887_410_957_49e-3;
-const C3: f64 = 2.480_158_728_947_672_941_78e-5;
-const C4: f64 = -2.755_731_435_139_066_330_35e-7;
-const C5: f64 = 2.087_572_321_298_174_827_90e-9;
-const C6: f64 = -1.135_964_755_778_819_482_65e-11;
+const C1: f64 = f64::from_bits(0x3FA5_5555_5555_554C);
+const C2: f64 = f64::from_bits(0xBF56_C16C_16C1_5177);
+const C3: f64 = f64::from_bits(0x3EFA_01A0_19CB_1590);
+const C4: f64 = f64::from_bits(0xBE92_7E4F_809C_52AD);
+const C5: f64 = f64::from_bits(0x3E21_EE9E_BDB4_B1C4);
+const C6: f64 = f64::from_bits(0xBDA8_FAE9_BE88_38D4);
 
 /// sin(x/2) and cos(x/2) of every x in `x`, into `sin` and `cos` (all of the same length).
 pub(crate) fn half_angles(x: &[f64], sin: &mut [f64], cos: &mut [f64]) {
@@ -66,8 +67,7 @@ pub(crate) fn half_angles(x: &[f64], sin: &mut [f64], cos: &mut [f64]) {
         *co = f64::from_bits(cos_bits ^ ((quadrant.wrapping_add(1) & 2) << 62));
     }
     for ((&x, so), co) in x.iter().zip(sin.iter_mut()).zip(cos.iter_mut()) {
-        // `!(a < b)` also catches NaN.
-        if !((0.5 * x).abs() < REDUCTION_LIMIT) {
+        if (0.5 * x).abs() >= REDUCTION_LIMIT || x.is_nan() {
             (*so, *co) = (0.5 * x).sin_cos();
         }
     }
