@@ -32,6 +32,11 @@ pub fn factor_mass_matrix(model: &RobotModel, data: &mut RobotData) -> bool {
     h.copy_from_slice(data.mass_matrix.as_slice());
     let lambda = &data.dof_parent;
     let d_inv = &mut data.factor_diagonal_inverse;
+    if data.chain {
+        let ok = chain_ltdl(h, n, d_inv);
+        data.factor_valid = ok;
+        return ok;
+    }
     let mut ok = true;
     for k in (0..n).rev() {
         let d = h[k * n + k];
@@ -43,20 +48,7 @@ pub fn factor_mass_matrix(model: &RobotModel, data: &mut RobotData) -> bool {
         d_inv[k] = inv;
         let (rows_above, rest) = h.split_at_mut(k * n);
         let row_k = &mut rest[..n];
-        if data.chain {
-            // Every i < k is an ancestor: row i's columns 0..=i minus a × row k's.
-            for i in (0..k).rev() {
-                let r = row_k[i];
-                let a = r * inv;
-                let row_i = &mut rows_above[i * n..i * n + i + 1];
-                // The next pivot is on the critical path: r² is ready before 1/d.
-                row_i[i] -= (r * r) * inv;
-                for (x, y) in row_i[..i].iter_mut().zip(&row_k[..i]) {
-                    *x -= y * a;
-                }
-                row_k[i] = a;
-            }
-        } else {
+        {
             let mut i = lambda[k];
             while i != NONE {
                 let a = row_k[i] * inv;
@@ -74,6 +66,57 @@ pub fn factor_mass_matrix(model: &RobotModel, data: &mut RobotData) -> bool {
     }
     data.factor_valid = ok;
     ok
+}
+
+/// The LTDL of a chain (every dof an ancestor of the next: the dense case), two steps at a time:
+/// steps k and k − 1 update each row above them in one pass, which halves the short loops.
+fn chain_ltdl(h: &mut [f64], n: usize, d_inv: &mut [f64]) -> bool {
+    let pivot = |d: f64| (d > 0.0 && d.is_finite()).then(|| 1.0 / d);
+    let mut k = n;
+    while k >= 2 {
+        let (ka, kb) = (k - 1, k - 2);
+        let (rows_below_a, rest) = h.split_at_mut(ka * n);
+        let row_a = &mut rest[..n];
+        let (rows_above, rest) = rows_below_a.split_at_mut(kb * n);
+        let row_b = &mut rest[..n];
+        // Step ka: its pivot, and its update of row kb.
+        let Some(ia) = pivot(row_a[ka]) else {
+            return false;
+        };
+        d_inv[ka] = ia;
+        let r = row_a[kb];
+        let f = r * ia;
+        // The next pivot is on the critical path: r² is ready before 1/d.
+        row_b[kb] -= (r * r) * ia;
+        for (x, y) in row_b[..kb].iter_mut().zip(&row_a[..kb]) {
+            *x -= y * f;
+        }
+        row_a[kb] = f;
+        let Some(ib) = pivot(row_b[kb]) else {
+            return false;
+        };
+        d_inv[kb] = ib;
+        // Steps ka and kb on every row i < kb.
+        for (i, row_i) in rows_above.chunks_exact_mut(n).enumerate().rev() {
+            let (ra, rb) = (row_a[i], row_b[i]);
+            let (fa, fb) = (ra * ia, rb * ib);
+            let row_i = &mut row_i[..=i];
+            row_i[i] -= (ra * ra) * ia + (rb * rb) * ib;
+            for ((x, ya), yb) in row_i[..i].iter_mut().zip(&row_a[..i]).zip(&row_b[..i]) {
+                *x -= ya * fa + yb * fb;
+            }
+            row_a[i] = fa;
+            row_b[i] = fb;
+        }
+        k -= 2;
+    }
+    if k == 1 {
+        let Some(i0) = pivot(h[0]) else {
+            return false;
+        };
+        d_inv[0] = i0;
+    }
+    true
 }
 
 /// Solves M x = b in place (`x` holds b on entry) with the factor of the last
