@@ -50,15 +50,10 @@ pub fn mass_matrix_at_current_kinematics<'a>(
         m[i * n + i] = dot6(s, &f) + model.armature[i];
         if data.chain {
             // Every j < i is an ancestor: row i and column i of M up to the diagonal.
-            let (before, from_i) = m.split_at_mut(i * n);
-            for ((sj, mij), mji) in data.dof_motion[..i]
-                .iter()
-                .zip(&mut from_i[..i])
-                .zip(before.iter_mut().skip(i).step_by(n))
-            {
+            for (j, sj) in data.dof_motion[..i].iter().enumerate() {
                 let value = dot6(sj, &f);
-                *mij = value;
-                *mji = value;
+                m[i * n + j] = value;
+                m[j * n + i] = value;
             }
         } else {
             let mut j = data.dof_parent[i];
