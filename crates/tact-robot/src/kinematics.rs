@@ -1,8 +1,8 @@
 //! Forward kinematics: link poses, and link velocities with the q̈ = 0 accelerations behind J̇q̇.
 //!
 //! Poses are composed as quaternions (a revolute joint's local rotation from one sin/cos of θ/2 and
-//! two constants of its fixed transform, [`crate::model::LinkConstants`]), each world rotation turned
-//! into a matrix once; the joint axes and the offsets between link origins are kept in world
+//! two constants of its fixed transform, precomputed by [`RobotData::new`]), each world rotation
+//! turned into a matrix once; the joint axes and the offsets between link origins are kept in world
 //! coordinates for the Jacobians and the dynamics, which thus never convert a rotation themselves.
 use nalgebra::{Isometry3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vector3};
 
