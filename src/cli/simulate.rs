@@ -92,6 +92,24 @@ pub fn parse_rate(s: &str) -> Result<f64, String> {
     }
 }
 
+/// What every closed-loop command takes: the robot, the control rate and the motion capture's latency.
+#[derive(Args, Clone, Debug)]
+pub struct RunFlags {
+    /// Motion-capture latency in s, in [0, 1].
+    #[arg(long, default_value_t = MocapSettings::default().latency, allow_negative_numbers = true,
+          value_parser = parse_latency)]
+    pub latency: f64,
+    /// Control rate in Hz, in [100, 10000] (of every run): the controller's period and MuJoCo's step are
+    /// both 1/HZ.
+    #[arg(long, value_name = "HZ", default_value_t = DEFAULT_RATE, allow_negative_numbers = true,
+          value_parser = parse_rate)]
+    pub rate: f64,
+    /// The robot: a URDF of a serial chain with primitive collision shapes (its last link is the tool).
+    /// Default: the WAM of models/wam7.urdf.
+    #[arg(long, value_name = "PATH.urdf")]
+    pub robot: Option<PathBuf>,
+}
+
 #[derive(Args)]
 pub struct SimulateArgs {
     /// The task.
@@ -114,18 +132,8 @@ pub struct SimulateArgs {
     /// A learned skill (JSON from `tact learn`) instead of learning from 7 synthetic demonstrations.
     #[arg(long, value_name = "MODEL.json")]
     pub model: Option<PathBuf>,
-    /// Motion-capture latency in s, in [0, 1].
-    #[arg(long, default_value_t = MocapSettings::default().latency, allow_negative_numbers = true,
-          value_parser = parse_latency)]
-    pub latency: f64,
-    /// Control rate in Hz, in [100, 10000]: the controller's period and MuJoCo's step are both 1/HZ.
-    #[arg(long, value_name = "HZ", default_value_t = DEFAULT_RATE, allow_negative_numbers = true,
-          value_parser = parse_rate)]
-    pub rate: f64,
-    /// The robot: a URDF of a serial chain with primitive collision shapes (its last link is the tool).
-    /// Default: the WAM of models/wam7.urdf.
-    #[arg(long, value_name = "PATH.urdf")]
-    pub robot: Option<PathBuf>,
+    #[command(flatten)]
+    pub run: RunFlags,
     /// Output folder: metrics.json and log.csv.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -150,19 +158,19 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let (kind, options) = controller
         .builtin_kind()
         .context("the command line's controllers are tact's own")?;
-    let robot = robot_spec(args.robot.as_deref())?;
+    let robot = robot_spec(args.run.robot.as_deref())?;
     let setup = tact::study::study::task_setup(
         &robot,
         args.task.task(),
         args.seed,
         tact::skill::synthetic::DEFAULT_COUNT,
         args.model.as_deref(),
-        args.rate,
+        args.run.rate,
     )?;
     let scene = tact::study::paired::scene(&setup)?;
     let settings = RunSettings {
         mocap: MocapSettings {
-            latency: args.latency,
+            latency: args.run.latency,
             ..MocapSettings::default()
         },
         seed: args.seed,
@@ -189,8 +197,8 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             scenario,
             seed: args.seed,
             model: args.model.as_deref(),
-            latency_s: args.latency,
-            rate_hz: args.rate,
+            latency_s: args.run.latency,
+            rate_hz: args.run.rate,
             nominal_duration_s: setup.duration(),
         },
         run,
@@ -205,7 +213,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         controller.label(),
         args.scenario,
         args.seed,
-        args.rate,
+        args.run.rate,
         report.simulated_s,
         report.wall_s,
         report.real_time_factor

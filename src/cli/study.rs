@@ -9,13 +9,12 @@ use std::time::Instant;
 use anyhow::bail;
 use clap::builder::PossibleValuesParser;
 use clap::{Args, Subcommand, ValueEnum};
-use tact::sim::mocap::MocapSettings;
 use tact::sim::run::DEFAULT_RATE;
 use tact::study::folder::{merge, write_study};
 use tact::study::parallel::default_threads;
 use tact::study::{NamedScenario, Shard, Study, StudySpec, TerminalBar, scenarios};
 
-use crate::cli::simulate::{ControllerArg, TaskName, parse_latency, parse_rate, robot_spec};
+use crate::cli::simulate::{ControllerArg, RunFlags, TaskName, robot_spec};
 
 fn parse_force(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
@@ -61,15 +60,8 @@ pub struct StudyRunArgs {
     /// The force of the push scenarios in N, in [0, 200] (default: the preset's).
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_force)]
     pub push_force: Option<f64>,
-    /// Motion-capture latency in s, in [0, 1].
-    #[arg(long, default_value_t = MocapSettings::default().latency, allow_negative_numbers = true,
-          value_parser = parse_latency)]
-    pub latency: f64,
-    /// Control rate in Hz, in [100, 10000], of every run: the controller's period and MuJoCo's step are
-    /// both 1/HZ.
-    #[arg(long, value_name = "HZ", default_value_t = DEFAULT_RATE, allow_negative_numbers = true,
-          value_parser = parse_rate)]
-    pub rate: f64,
+    #[command(flatten)]
+    pub run: RunFlags,
     /// Run only the jobs i, i+n, i+2n, … of the job order (0 ≤ i < n), for a cluster; merge the
     /// folders with `tact study merge`.
     #[arg(long, value_name = "i/n", value_parser = Shard::parse)]
@@ -77,10 +69,6 @@ pub struct StudyRunArgs {
     /// Parallel runs (default: the number of cores).
     #[arg(long, value_name = "J", value_parser = clap::value_parser!(u64).range(1..=256))]
     pub jobs: Option<u64>,
-    /// The robot: a URDF of a serial chain with primitive collision shapes (its last link is the tool).
-    /// Default: the WAM of models/wam7.urdf.
-    #[arg(long, value_name = "PATH.urdf")]
-    pub robot: Option<PathBuf>,
     /// Output folder.
     #[arg(long, value_name = "DIR", required = true)]
     pub out: Option<PathBuf>,
@@ -119,11 +107,11 @@ fn run_study(args: &StudyRunArgs) -> anyhow::Result<()> {
     let spec = StudySpec {
         tasks: args.tasks.iter().map(|t| t.task()).collect(),
         seeds: (1..=args.seeds).collect(),
-        rate: args.rate,
-        latency: args.latency,
+        rate: args.run.rate,
+        latency: args.run.latency,
         push_force: args.push_force,
         ..StudySpec::new(
-            robot_spec(args.robot.as_deref())?,
+            robot_spec(args.run.robot.as_deref())?,
             args.controllers
                 .iter()
                 .map(|c| c.controller(args.barrier))
@@ -190,8 +178,8 @@ fn made_by_study(args: &StudyRunArgs) -> String {
     if let Some(f) = args.push_force {
         s.push_str(&format!(" --push-force {f}"));
     }
-    if args.rate != DEFAULT_RATE {
-        s.push_str(&format!(" --rate {}", args.rate));
+    if args.run.rate != DEFAULT_RATE {
+        s.push_str(&format!(" --rate {}", args.run.rate));
     }
     s
 }
