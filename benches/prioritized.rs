@@ -72,7 +72,7 @@ fn record(setup: &TaskSetup, scenario: Scenario) -> Vec<Recorded> {
         .unwrap()
     };
     let mut none = make();
-    let scene = tact::study::paired::scene(setup).unwrap();
+    let scene = setup.build_scene().unwrap();
     let settings = RunSettings::default();
     let base = Reference::run(&scene, setup, &mut none, &settings).unwrap();
     let mut rec = Observed::new(make(), Inputs::default());

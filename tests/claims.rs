@@ -40,7 +40,7 @@ fn run_disturbed(
     reference: Option<&RunResult>,
 ) -> RunResult {
     let mut controller = build_controller(kind, setup, &ControllerOptions::default()).unwrap();
-    let scene = tact::study::paired::scene(setup).unwrap();
+    let scene = setup.build_scene().unwrap();
     let path = reference.map_or(&[][..], |r| r.tool_path.as_slice());
     let r = run_on_path(
         &scene,

@@ -19,7 +19,7 @@ fn simulate(
     scenario: Scenario,
 ) -> (RunResult, ScenarioPlan) {
     let mut c = build_controller(kind, s, &options).unwrap();
-    let scene = tact::study::paired::scene(s).unwrap();
+    let scene = s.build_scene().unwrap();
     let disturbance = Disturbance::from(scenario);
     let pair = run_paired(&scene, s, c.as_mut(), &disturbance, &RunSettings::default()).unwrap();
     let plan = pair.reference.plan(s, &disturbance);

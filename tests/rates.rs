@@ -121,7 +121,7 @@ fn run_watched(
 ) -> (RunResult, Excess) {
     let inner = build_controller(kind, setup, &ControllerOptions::default()).unwrap();
     let mut c = Observed::new(inner, Watch::new(setup));
-    let scene = tact::study::paired::scene(setup).unwrap();
+    let scene = setup.build_scene().unwrap();
     let path = reference.map_or(&[][..], |r| r.tool_path.as_slice());
     let r = run_on_path(
         &scene,

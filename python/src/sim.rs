@@ -528,7 +528,7 @@ pub fn simulate<'py>(
             model.as_deref(),
             rate,
         )?;
-        let scene = tact_study::paired::scene(&setup)?;
+        let scene = setup.build_scene()?;
         let settings = RunSettings {
             mocap: MocapSettings {
                 latency,

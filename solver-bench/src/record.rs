@@ -340,7 +340,7 @@ pub fn record_run(spec: &RunSpec, opts: &RecordOptions) -> anyhow::Result<(Recor
         keep_log: false,
         ..RunSettings::default()
     };
-    let scene = tact_study::paired::scene(&setup)?;
+    let scene = setup.build_scene()?;
     let needs_path = !matches!(scenario, Scenario::Push { .. } | Scenario::None);
     let reference = if needs_path {
         let mut c = prioritized(&setup, Resolution::Strict, spec.barrier)?;

@@ -167,7 +167,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         args.model.as_deref(),
         args.run.rate,
     )?;
-    let scene = tact::study::paired::scene(&setup)?;
+    let scene = setup.build_scene()?;
     let settings = RunSettings {
         mocap: MocapSettings {
             latency: args.run.latency,

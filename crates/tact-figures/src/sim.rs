@@ -13,8 +13,7 @@ use tact_sim::controllers::{ControllerKind, ControllerOptions, build_controller}
 use tact_sim::run::{RunResult, RunSettings, TaskSetup};
 use tact_sim::scenario::Scenario;
 use tact_skill::{ModelParts, SkillModel, Task};
-use tact_study::paired::scene;
-use tact_study::{Disturbance, Reference, Silent, parallel_map, run_on_path};
+use tact_study::{Disturbance, Silent, parallel_map, run_on_path};
 
 use crate::{FigureError, Result, Settings};
 
@@ -135,23 +134,23 @@ impl<'a> Job<'a> {
         let options = self.options;
         let mut controller = build_controller(self.kind, &self.setup, &options)
             .map_err(tact_study::StudyError::from)?;
-        let scene = scene(&self.setup)?;
-        let timed = match self.reference {
-            None if self.push.is_none() && self.scenario == Scenario::None => {
-                Reference::run(&scene, &self.setup, controller.as_mut(), settings)?.0
-            }
-            reference => run_on_path(
-                &scene,
-                &self.setup,
-                controller.as_mut(),
-                reference.map_or(&[][..], |r| r.tool_path.as_slice()),
-                &Disturbance {
-                    scenario: self.scenario,
-                    push: self.push,
-                },
-                settings,
-            )?,
+        let scene = self
+            .setup
+            .build_scene()
+            .map_err(tact_study::StudyError::from)?;
+        let path = self.reference.map_or(&[][..], |r| r.tool_path.as_slice());
+        let disturbance = Disturbance {
+            scenario: self.scenario,
+            push: self.push,
         };
+        let timed = run_on_path(
+            &scene,
+            &self.setup,
+            controller.as_mut(),
+            path,
+            &disturbance,
+            settings,
+        )?;
         Ok(timed.run)
     }
 }

@@ -5,7 +5,6 @@ use std::sync::Arc;
 use tact_sim::controllers::{ControllerKind, ControllerOptions};
 use tact_sim::run::{RunSettings, TaskSetup};
 use tact_skill::Task;
-use tact_study::paired::scene;
 use tact_study::{Disturbance, Reference, StudyController, scenarios};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -23,7 +22,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let settings = RunSettings::default();
     for task in [Task::Tray, Task::Ironing] {
         let setup = TaskSetup::synthetic(Arc::clone(&robot), task, 7, 1)?;
-        let scene = scene(&setup)?;
+        let scene = setup.build_scene()?;
         let mut c = controller.build(&setup)?;
         let reference = Reference::run(&scene, &setup, c.as_mut(), &settings)?;
         println!(

@@ -55,11 +55,6 @@ pub struct Timed {
 #[derive(Debug, Clone)]
 pub struct Reference(pub Timed);
 
-/// The scene of a task set-up (one per task is enough: runs reuse it).
-pub fn scene(setup: &TaskSetup) -> Result<Scene> {
-    Ok(setup.build_scene()?)
-}
-
 fn timed(f: impl FnOnce() -> Result<RunResult>) -> Result<Timed> {
     let started = Instant::now();
     let run = f()?;
@@ -70,21 +65,15 @@ fn timed(f: impl FnOnce() -> Result<RunResult>) -> Result<Timed> {
 }
 
 impl Reference {
-    /// Runs `controller` on `setup` with nobody near.
+    /// Runs `controller` on `setup` with nobody near ([`run_on_path`] on no path).
     pub fn run(
         scene: &Scene,
         setup: &TaskSetup,
         controller: &mut dyn Controller,
         settings: &RunSettings,
     ) -> Result<Self> {
-        let plan = ScenarioPlan::undisturbed(setup.duration());
-        timed(|| {
-            Ok(run_in_scene(
-                scene, setup, controller, &plan, None, settings,
-            )?)
-        })
-        .map(Self)
-        .map_err(|e| e.in_run("the undisturbed run"))
+        let none = Disturbance::from(Scenario::None);
+        run_on_path(scene, setup, controller, &[], &none, settings).map(Self)
     }
 
     /// The reference's run.
@@ -152,7 +141,13 @@ pub fn run_on_path(
             scene, setup, controller, &plan, reference, settings,
         )?)
     })
-    .map_err(|e| e.in_run(format!("the {} run", disturbance.scenario.name())))
+    .map_err(|e| {
+        e.in_run(if disturbance.is_none() {
+            "the undisturbed run".to_string()
+        } else {
+            format!("the {} run", disturbance.scenario.name())
+        })
+    })
 }
 
 /// A reference and its disturbed run (`None` when the disturbance is none: the reference is the run).

@@ -15,7 +15,7 @@ use tact_skill::{SkillModel, Task};
 
 use crate::controllers::StudyController;
 use crate::error::{Result, StudyError};
-use crate::paired::{Disturbance, Reference, Timed, scene};
+use crate::paired::{Disturbance, Reference, Timed};
 use crate::parallel::{Progress, parallel_map};
 use crate::record::RunRecord;
 use crate::scenarios::{NamedScenario, validate};
@@ -242,7 +242,7 @@ impl Study {
         let mut scenes: BTreeMap<Task, Scene> = BTreeMap::new();
         for (&(task, _), setup) in &setups {
             if let std::collections::btree_map::Entry::Vacant(slot) = scenes.entry(task) {
-                slot.insert(scene(setup)?);
+                slot.insert(setup.build_scene()?);
             }
         }
         let lab = Lab {
