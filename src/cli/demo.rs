@@ -72,11 +72,12 @@ fn demo_study(seeds: Vec<u64>) -> anyhow::Result<Study> {
             },
         )
     };
-    let controllers = vec![
+    let mut controllers = vec![
         builtin(ControllerKind::Superposition, false),
         builtin(ControllerKind::QpStrict, false),
         builtin(ControllerKind::QpStrict, true),
     ];
+    controllers.extend(BASELINES.iter().map(|&k| builtin(k, false)));
     let mut names: Vec<&str> = TRAY_SCENARIOS.to_vec();
     names.extend(
         IRONING_SCENARIOS
@@ -100,9 +101,80 @@ fn demo_study(seeds: Vec<u64>) -> anyhow::Result<Study> {
             .controller
             .builtin_kind()
             .is_some_and(|(_, o)| o.barrier);
-        listed.contains(&job.scenario.label.as_str())
+        let baseline = job
+            .controller
+            .builtin_kind()
+            .is_some_and(|(k, _)| BASELINES.contains(&k));
+        let scenario = job.scenario.label.as_str();
+        listed.contains(&scenario)
             && !(barrier && matches!(job.scenario.scenario, Scenario::Push { .. }))
+            && !(baseline && (job.task != Task::Tray || !STRATEGY_SCENARIOS.contains(&scenario)))
     }))
+}
+
+/// The baseline strategies the demo compares the paper's with (docs/method.md §3.4).
+const BASELINES: &[ControllerKind] = &[
+    ControllerKind::Impedance,
+    ControllerKind::DistanceOnly,
+    ControllerKind::Ssm,
+    ControllerKind::TaskOnly,
+];
+
+/// The tray's scenarios with a user near, over which the strategy table averages.
+const STRATEGY_SCENARIOS: &[&str] = &[
+    "early-attentive",
+    "early-inattentive",
+    "late-attentive",
+    "late-inattentive",
+    "walk-through",
+];
+
+/// The strategy table: per controller, the means over the tray's scenarios with a user near.
+pub fn strategy_table(summary: &Summary) -> String {
+    let columns: [(&str, usize); 6] = [
+        ("max deviation [m]", DEV),
+        ("final error [m]", FINAL),
+        ("completion [s]", DONE),
+        ("closest approach [m]", HEAD),
+        ("∫r dt [s]", RISK),
+        ("stopped [s]", STOPPED),
+    ];
+    let mut out = format!(
+        "| strategy | {} |\n| --- |{}\n",
+        columns.map(|c| c.0).join(" | "),
+        " ---: |".repeat(columns.len())
+    );
+    for c in &summary.controllers {
+        let rows: Vec<_> = STRATEGY_SCENARIOS
+            .iter()
+            .filter_map(|s| summary.row("tray", c, s))
+            .collect();
+        if rows.len() < STRATEGY_SCENARIOS.len() {
+            continue;
+        }
+        let cell = |metric: usize| {
+            let means: Vec<f64> = rows
+                .iter()
+                .filter_map(|r| r.stats[metric].map(|s| s.mean))
+                .collect();
+            match metric {
+                HEAD => means
+                    .iter()
+                    .copied()
+                    .reduce(f64::min)
+                    .map_or("–".into(), fmt_num),
+                _ if means.len() == rows.len() => {
+                    fmt_num(means.iter().sum::<f64>() / means.len() as f64)
+                }
+                _ => format!("{}/{} completed", means.len(), rows.len()),
+            }
+        };
+        out.push_str(&format!(
+            "| {c} | {} |\n",
+            columns.map(|(_, m)| cell(m)).join(" | ")
+        ));
+    }
+    out
 }
 
 pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
@@ -182,6 +254,17 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     let summary = Summary::new(&records);
     print_overview(&summary);
     print_headlines(&summary, &records);
+    let table = strategy_table(&summary);
+    println!(
+        "\n  strategies on the tray with a user near (means over {}; closest approach: the smallest):\n",
+        STRATEGY_SCENARIOS.join(", ")
+    );
+    for line in table.lines() {
+        println!("    {line}");
+    }
+    let table_file = args.out.join("strategies.md");
+    std::fs::write(&table_file, &table)
+        .with_context(|| format!("writing {}", table_file.display()))?;
     println!(
         "\n  -> {} (runs.csv, runs.json, summary.csv, summary.md, plots/*.svg|png); total {:.1} s",
         args.out.display(),
@@ -190,10 +273,14 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Indices into tact-study's METRICS.
 const DEV: usize = 0;
 const HEAD: usize = 1;
 const DONE: usize = 2;
+const FINAL: usize = 3;
 const ALPHA: usize = 4;
+const STOPPED: usize = 5;
+const RISK: usize = 6;
 
 fn mean(
     summary: &Summary,
@@ -308,6 +395,27 @@ fn print_headlines(summary: &Summary, records: &[RunRecord]) {
                 "      simulation speed                            {:.0}x real time per run",
                 sim / wall
             );
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use tact::study::summary::METRICS;
+
+    #[test]
+    fn the_metric_indices_name_their_metrics() {
+        for (k, key) in [
+            (DEV, "max_deviation_m"),
+            (HEAD, "min_head_distance_m"),
+            (DONE, "completion_time_s"),
+            (FINAL, "final_error_m"),
+            (ALPHA, "min_phase_rate"),
+            (STOPPED, "stopped_s"),
+            (RISK, "risk_integral_s"),
+        ] {
+            assert_eq!(METRICS[k].key, key);
         }
     }
 }

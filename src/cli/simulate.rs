@@ -50,20 +50,33 @@ pub enum ControllerArg {
     /// Mode (b), weighted priorities, with the barrier d ≥ d_min.
     #[value(name = "qp-weighted+barrier")]
     QpWeightedBarrier,
+    /// Baseline: mode (a) with one constant stiffness (`--stiffness`), no learning.
+    Impedance,
+    /// Baseline: the paper's repulsion and slow-down with a risk from distance alone (no gaze).
+    DistanceOnly,
+    /// Baseline: speed and separation monitoring after ISO/TS 15066.
+    Ssm,
+    /// Baseline: the task alone, no safety.
+    TaskOnly,
 }
 
 impl ControllerArg {
     /// The controller; `barrier` turns the barrier on for mode (b).
-    pub fn controller(self, barrier: bool) -> StudyController {
+    pub fn controller(self, barrier: bool, strategy: &StrategyFlags) -> StudyController {
         let (kind, own) = match self {
             ControllerArg::Superposition => (ControllerKind::Superposition, false),
             ControllerArg::QpStrict => (ControllerKind::QpStrict, false),
             ControllerArg::QpWeighted => (ControllerKind::QpWeighted, false),
             ControllerArg::QpStrictBarrier => (ControllerKind::QpStrict, true),
             ControllerArg::QpWeightedBarrier => (ControllerKind::QpWeighted, true),
+            ControllerArg::Impedance => (ControllerKind::Impedance, false),
+            ControllerArg::DistanceOnly => (ControllerKind::DistanceOnly, false),
+            ControllerArg::Ssm => (ControllerKind::Ssm, false),
+            ControllerArg::TaskOnly => (ControllerKind::TaskOnly, false),
         };
         let options = ControllerOptions {
             barrier: own || barrier,
+            stiffness: strategy.stiffness,
             ..ControllerOptions::default()
         };
         StudyController::builtin(kind, options)
@@ -90,6 +103,25 @@ pub fn parse_rate(s: &str) -> Result<f64, String> {
             RATES.end()
         )),
     }
+}
+
+/// `--stiffness`: a stiffness in s⁻², finite and > 0.
+pub fn parse_stiffness(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!(
+            "`{s}` is not a stiffness in 1/s² (finite, > 0; the default is the learned range's mean)"
+        )),
+    }
+}
+
+/// The baselines' parameters.
+#[derive(Args, Clone, Debug, Default)]
+pub struct StrategyFlags {
+    /// `impedance` only: its constant stiffness κ in 1/s². Default: the mean of the learned range
+    /// (κ_min + κ_max)/2.
+    #[arg(long, value_name = "KAPPA", allow_negative_numbers = true, value_parser = parse_stiffness)]
+    pub stiffness: Option<f64>,
 }
 
 /// What every closed-loop command takes: the robot, the control rate and the motion capture's latency.
@@ -126,6 +158,8 @@ pub struct SimulateArgs {
     /// Mode (b) only: enforce the distance barrier d ≥ d_min.
     #[arg(long)]
     pub barrier: bool,
+    #[command(flatten)]
+    pub strategy: StrategyFlags,
     /// Seed of the synthetic demonstrations and of the motion capture's jitter.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -151,10 +185,16 @@ pub fn robot_spec(urdf: Option<&Path>) -> anyhow::Result<RobotSpec> {
 /// `tact simulate`.
 pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let scenario = scenarios::resolve(&args.scenario, &args.flags)?;
-    if args.barrier && args.controller == ControllerArg::Superposition {
+    let controller = args.controller.controller(args.barrier, &args.strategy);
+    let (kind, _) = controller
+        .builtin_kind()
+        .context("the command line's controllers are tact's own")?;
+    if args.barrier && !kind.is_qp() {
         bail!("--barrier applies to the mode (b) controllers only: qp-strict, qp-weighted");
     }
-    let controller = args.controller.controller(args.barrier);
+    if args.strategy.stiffness.is_some() && kind != ControllerKind::Impedance {
+        bail!("--stiffness applies to the `impedance` controller only");
+    }
     let (kind, options) = controller
         .builtin_kind()
         .context("the command line's controllers are tact's own")?;

@@ -9,12 +9,13 @@ use std::time::Instant;
 use anyhow::bail;
 use clap::builder::PossibleValuesParser;
 use clap::{Args, Subcommand, ValueEnum};
+use tact::sim::controllers::ControllerKind;
 use tact::sim::run::DEFAULT_RATE;
 use tact::study::folder::{merge, write_study};
 use tact::study::parallel::default_threads;
 use tact::study::{NamedScenario, Shard, Study, StudySpec, TerminalBar, scenarios};
 
-use crate::cli::simulate::{ControllerArg, RunFlags, TaskName, robot_spec};
+use crate::cli::simulate::{ControllerArg, RunFlags, StrategyFlags, TaskName, robot_spec};
 
 fn parse_force(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
@@ -57,6 +58,8 @@ pub struct StudyRunArgs {
     /// Turn the distance barrier on for every mode (b) controller.
     #[arg(long)]
     pub barrier: bool,
+    #[command(flatten)]
+    pub strategy: StrategyFlags,
     /// The force of the push scenarios in N, in [0, 200] (default: the preset's).
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_force)]
     pub push_force: Option<f64>,
@@ -96,13 +99,20 @@ fn run_study(args: &StudyRunArgs) -> anyhow::Result<()> {
     let Some(out) = &args.out else {
         bail!("--out is required");
     };
-    if args.barrier
-        && args
-            .controllers
-            .iter()
-            .all(|c| *c == ControllerArg::Superposition)
-    {
+    let controllers: Vec<_> = args
+        .controllers
+        .iter()
+        .map(|c| c.controller(args.barrier, &args.strategy))
+        .collect();
+    let kinds: Vec<_> = controllers
+        .iter()
+        .filter_map(|c| c.builtin_kind().map(|(k, _)| k))
+        .collect();
+    if args.barrier && !kinds.iter().any(|k| k.is_qp()) {
         bail!("--barrier applies to the mode (b) controllers only: qp-strict, qp-weighted");
+    }
+    if args.strategy.stiffness.is_some() && !kinds.contains(&ControllerKind::Impedance) {
+        bail!("--stiffness applies to the `impedance` controller only");
     }
     let spec = StudySpec {
         tasks: args.tasks.iter().map(|t| t.task()).collect(),
@@ -112,10 +122,7 @@ fn run_study(args: &StudyRunArgs) -> anyhow::Result<()> {
         push_force: args.push_force,
         ..StudySpec::new(
             robot_spec(args.run.robot.as_deref())?,
-            args.controllers
-                .iter()
-                .map(|c| c.controller(args.barrier))
-                .collect(),
+            controllers,
             args.scenarios
                 .iter()
                 .map(|n| NamedScenario::preset(n))
@@ -174,6 +181,9 @@ fn made_by_study(args: &StudyRunArgs) -> String {
     );
     if args.barrier {
         s.push_str(" --barrier");
+    }
+    if let Some(k) = args.strategy.stiffness {
+        s.push_str(&format!(" --stiffness {k}"));
     }
     if let Some(f) = args.push_force {
         s.push_str(&format!(" --push-force {f}"));

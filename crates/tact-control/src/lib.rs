@@ -8,8 +8,10 @@
 //! | [`task`] | [`TaskSpace`]: tool state, head → x_O → r, f_O, α, phase time, x̂̈ of eq. (1), F_T |
 //! | [`orientation`] | M_T, the orientation PD toward the demonstrated orientation |
 //! | [`superposition`] | mode (a): τ = h + J_Tᵀ F_T + J_Oᵀ F_O through RNEA with external wrenches |
+//! | [`baselines`] | the strategies a study compares with: impedance, distance-only, ssm, task-only |
 //! | [`prioritized`] | mode (b): the task and the repulsion as prioritised QPs over torques (tact-qp) |
 //! | [`sizing`] | m_T, f_max and the stiffness range from the robot's operational inertia |
+pub mod baselines;
 pub mod error;
 pub mod interface;
 pub mod observed;
@@ -20,6 +22,7 @@ pub mod sizing;
 pub mod superposition;
 pub mod task;
 
+pub use baselines::{Baseline, BaselineController};
 pub use error::ControlError;
 pub use interface::{Controller, CycleInput, CycleOutcome, InputFault, Telemetry};
 pub use observed::{CycleObserver, Observed};

@@ -13,8 +13,8 @@
 //!
 //! Modules, one concept each: [`pose`] (x_U, R_U, u), [`indicator`] (r, f_O, α), [`clock`] (s, t),
 //! [`tracking`] (30 Hz samples with dropouts at a 1 kHz control rate), [`prediction`] (the head
-//! now, from delayed samples) and [`monitor`] (all of them in one
-//! per-cycle call). Nothing on the per-cycle path allocates, panics or returns NaN.
+//! now, from delayed samples), [`policy`] (the paper's reaction or a baseline's), [`separation`]
+//! (ISO/TS 15066 speed and separation monitoring) and [`monitor`] (all of them in one per-cycle call). Nothing on the per-cycle path allocates, panics or returns NaN.
 //!
 //! # Per-cycle use
 //!
@@ -45,8 +45,10 @@ mod error;
 pub mod indicator;
 pub mod monitor;
 mod numeric;
+pub mod policy;
 pub mod pose;
 pub mod prediction;
+pub mod separation;
 pub mod tracking;
 
 pub use clock::{ClockSettings, ClockStatus, PhaseClock};
@@ -55,8 +57,10 @@ pub use indicator::{
     ClosestPoint, DirectionSource, Geometry, RiskBasis, RiskIndicator, RiskParams, RiskState,
 };
 pub use monitor::{MonitorSettings, RiskMonitor, RiskOutput};
+pub use policy::SafetyPolicy;
 pub use pose::HeadPose;
 pub use prediction::{HeadPrediction, HeadPredictor, PredictorCounters, PredictorSettings};
+pub use separation::{HumanSpeed, SeparationParams};
 pub use tracking::{
     HeadEstimate, HeadSample, HeadTracker, NeverSeenPolicy, TrackerCounters, TrackerSettings,
     TrackingStatus,

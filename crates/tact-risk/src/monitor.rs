@@ -5,6 +5,7 @@ use nalgebra::Vector3;
 use crate::clock::{ClockSettings, PhaseClock};
 use crate::error::SettingsError;
 use crate::indicator::{ClosestPoint, RiskIndicator, RiskParams, RiskState};
+use crate::policy::SafetyPolicy;
 use crate::tracking::{HeadEstimate, HeadSample, HeadTracker, TrackerSettings};
 
 /// Settings of a [`RiskMonitor`]; every default is documented on its field's struct.
@@ -16,6 +17,8 @@ pub struct MonitorSettings {
     pub tracker: TrackerSettings,
     /// Saturation of the phase clock.
     pub clock: ClockSettings,
+    /// What the robot does about the user: the paper's reaction (default) or a baseline's.
+    pub policy: SafetyPolicy,
 }
 
 impl MonitorSettings {
@@ -23,7 +26,8 @@ impl MonitorSettings {
     pub fn validate(&self) -> Result<(), SettingsError> {
         self.risk.validate()?;
         self.tracker.validate()?;
-        self.clock.validate()
+        self.clock.validate()?;
+        self.policy.validate()
     }
 }
 
@@ -56,7 +60,8 @@ pub struct RiskOutput {
 ///    held or stale) and its verdict;
 /// 2. asks the caller for the robot's closest point x_O to that head position (the closest point depends
 ///    on the head, hence the closure), unless no head pose is known;
-/// 3. evaluates the [`RiskIndicator`]: r, f_O, α;
+/// 3. evaluates the [`RiskIndicator`]: r, f_O, α, and lets the [`SafetyPolicy`] choose the f_O and α
+///    to act on (the paper's by default);
 /// 4. advances the [`PhaseClock`] by the time elapsed since the previous cycle, with this cycle's α held
 ///    over that interval (so the clock stops as soon as the risk reaches 1, and the first cycle has phase
 ///    time 0), and reports the phase time at which to evaluate the skill.
@@ -67,6 +72,7 @@ pub struct RiskMonitor {
     tracker: HeadTracker,
     indicator: RiskIndicator,
     clock: PhaseClock,
+    policy: SafetyPolicy,
     last_time: Option<f64>,
     non_monotonic_times: u64,
     output: RiskOutput,
@@ -81,11 +87,15 @@ impl RiskMonitor {
         let clock = PhaseClock::new(settings.risk.max_phase_rate, settings.clock)?;
         let head = *tracker.estimate();
         let closest_point = ClosestPoint::new(Vector3::zeros(), Vector3::zeros());
-        let risk = indicator.assess(&head, &closest_point);
+        let risk =
+            settings
+                .policy
+                .apply(&indicator, &head, indicator.assess(&head, &closest_point));
         Ok(Self {
             tracker,
             indicator,
             clock,
+            policy: settings.policy,
             last_time: None,
             non_monotonic_times: 0,
             output: RiskOutput {
@@ -129,7 +139,8 @@ impl RiskMonitor {
             Some(position) => closest_point_to(position),
             None => ClosestPoint::new(Vector3::zeros(), Vector3::zeros()),
         };
-        let risk = self.indicator.assess(&head, &closest_point);
+        let assessed = self.indicator.assess(&head, &closest_point);
+        let risk = self.policy.apply(&self.indicator, &head, assessed);
 
         let step = match self.last_time {
             _ if !time.is_finite() => 0.0,

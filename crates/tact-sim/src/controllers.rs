@@ -1,8 +1,12 @@
 //! The controllers a study can compare, built by name for a task.
 use std::sync::Arc;
 
-use tact_control::{Controller, ControllerParams, Prioritized, PrioritizedParams, Superposition};
+use tact_control::{
+    Baseline, BaselineController, Controller, ControllerParams, Prioritized, PrioritizedParams,
+    Superposition,
+};
 use tact_qp::Resolution;
+use tact_risk::SeparationParams;
 
 use crate::robot::SimError;
 use crate::run::TaskSetup;
@@ -17,17 +21,31 @@ pub enum ControllerKind {
     QpStrict,
     /// Mode (b), weighted priorities.
     QpWeighted,
+    /// Baseline: mode (a) with one constant stiffness ([`ControllerOptions::stiffness`]).
+    Impedance,
+    /// Baseline: mode (a) with a risk from the distance alone (no gaze).
+    DistanceOnly,
+    /// Baseline: speed and separation monitoring after ISO/TS 15066 ([`ControllerOptions::separation`]).
+    Ssm,
+    /// Baseline: the task alone, no safety.
+    TaskOnly,
 }
+
+/// Every controller's command-line name, tact's modes first, then the baselines.
+pub const CONTROLLER_KINDS: &[ControllerKind] = &[
+    ControllerKind::Superposition,
+    ControllerKind::QpStrict,
+    ControllerKind::QpWeighted,
+    ControllerKind::Impedance,
+    ControllerKind::DistanceOnly,
+    ControllerKind::Ssm,
+    ControllerKind::TaskOnly,
+];
 
 impl ControllerKind {
     /// From its command-line name.
     pub fn parse(name: &str) -> Option<Self> {
-        match name {
-            "superposition" => Some(Self::Superposition),
-            "qp-strict" => Some(Self::QpStrict),
-            "qp-weighted" => Some(Self::QpWeighted),
-            _ => None,
-        }
+        CONTROLLER_KINDS.iter().copied().find(|k| k.name() == name)
     }
     /// Its command-line name.
     pub fn name(self) -> &'static str {
@@ -35,7 +53,16 @@ impl ControllerKind {
             Self::Superposition => "superposition",
             Self::QpStrict => "qp-strict",
             Self::QpWeighted => "qp-weighted",
+            Self::Impedance => "impedance",
+            Self::DistanceOnly => "distance-only",
+            Self::Ssm => "ssm",
+            Self::TaskOnly => "task-only",
         }
+    }
+
+    /// Whether it is mode (b), to which the barrier applies.
+    pub fn is_qp(self) -> bool {
+        matches!(self, Self::QpStrict | Self::QpWeighted)
     }
 }
 
@@ -46,6 +73,50 @@ pub struct ControllerOptions {
     pub barrier: bool,
     /// Mode (b): Clarabel's time limit per solve \[s\]; `None` (the default in simulation) for none.
     pub solver_time_limit: Option<f64>,
+    /// `impedance`: its constant stiffness κ \[s⁻²\]; `None` (the default) for the mean of the learned
+    /// range.
+    pub stiffness: Option<f64>,
+    /// `ssm`: the constants of speed and separation monitoring (v_max `None`: from the skill).
+    pub separation: SeparationParams,
+}
+
+/// What a study records of a controller: its kind and the options that apply to it, with the baselines'
+/// constants spelled out (docs/method.md §3.4).
+pub fn describe(kind: ControllerKind, options: &ControllerOptions) -> serde_json::Value {
+    use serde_json::json;
+    let mut v = json!({ "kind": kind.name() });
+    if kind.is_qp() {
+        v["barrier"] = json!(options.barrier);
+        v["solver_time_limit_s"] = json!(options.solver_time_limit);
+    }
+    match kind {
+        ControllerKind::Impedance => {
+            v["stiffness"] = match options.stiffness {
+                Some(k) => json!(k),
+                None => json!("mean of the learned range, (kp_min + kp_max)/2"),
+            };
+        }
+        ControllerKind::Ssm => {
+            let p = &options.separation;
+            v["separation"] = json!({
+                "human_speed": match p.human_speed {
+                    tact_risk::HumanSpeed::Measured => json!("measured"),
+                    tact_risk::HumanSpeed::Constant(s) => json!(s),
+                },
+                "reaction_time_s": p.reaction_time,
+                "stopping_time_s": p.stopping_time,
+                "intrusion_distance_m": p.intrusion_distance,
+                "human_uncertainty_m": p.human_uncertainty,
+                "robot_uncertainty_m": p.robot_uncertainty,
+                "max_robot_speed_m_per_s": match p.max_robot_speed {
+                    Some(s) => json!(s),
+                    None => json!("the skill's reference top speed"),
+                },
+            });
+        }
+        _ => {}
+    }
+    v
 }
 
 /// The shared parameters for a task: the set-up's tool link, the task's controlled point (the tray, the
@@ -70,6 +141,22 @@ pub fn build_controller(
     let skill = Arc::clone(&setup.skill);
     match kind {
         ControllerKind::Superposition => Ok(Box::new(Superposition::new(robot, skill, params)?)),
+        ControllerKind::Impedance
+        | ControllerKind::DistanceOnly
+        | ControllerKind::Ssm
+        | ControllerKind::TaskOnly => {
+            let baseline = match kind {
+                ControllerKind::Impedance => Baseline::Impedance {
+                    stiffness: options.stiffness,
+                },
+                ControllerKind::DistanceOnly => Baseline::DistanceOnly,
+                ControllerKind::Ssm => Baseline::SpeedSeparation(options.separation),
+                _ => Baseline::TaskOnly,
+            };
+            Ok(Box::new(BaselineController::new(
+                baseline, robot, skill, params,
+            )?))
+        }
         ControllerKind::QpStrict | ControllerKind::QpWeighted => {
             let mut p = PrioritizedParams {
                 barrier: options.barrier,

@@ -31,6 +31,9 @@ pub struct Metrics {
     pub risk_integral_s: f64,
     /// Lowest phase rate α over the run [1/s].
     pub min_phase_rate: f64,
+    /// Time the movement stood still: the phase rate α below [`STOPPED_PHASE_RATE`] \[s\].
+    #[serde(default)]
+    pub stopped_s: f64,
     /// Cycles on which the controller fell back to its safe torque: the run's share of
     /// [`Telemetry::fallbacks`] (mode (b); always 0 in mode (a); input faults are not fallbacks).
     pub fallbacks: u64,
@@ -52,6 +55,10 @@ pub struct Metrics {
     /// Steps simulated.
     pub steps: usize,
 }
+
+/// Below this phase rate the movement counts as stopped \[1/s\]: 1 % of the default α_max (2 1/s), so
+/// that a protective stop (α = 0) and the paper's near-halt (r → 1) both count.
+pub const STOPPED_PHASE_RATE: f64 = 0.02;
 
 /// The true head against the robot in one cycle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -83,6 +90,7 @@ pub struct MetricsRecorder {
     peak_torque: f64,
     risk_integral: f64,
     min_phase_rate: f64,
+    stopped: f64,
     saturated_steps: u64,
     limit_violation: f64,
     cycle_us: Vec<f64>,
@@ -109,6 +117,7 @@ impl MetricsRecorder {
             peak_torque: 0.0,
             risk_integral: 0.0,
             min_phase_rate: f64::INFINITY,
+            stopped: 0.0,
             saturated_steps: 0,
             limit_violation: 0.0,
             cycle_us: Vec::with_capacity(steps),
@@ -158,6 +167,9 @@ impl MetricsRecorder {
         self.peak_torque = tau.iter().fold(self.peak_torque, |m, v| m.max(v.abs()));
         self.risk_integral += telemetry.risk * dt;
         self.min_phase_rate = self.min_phase_rate.min(telemetry.phase_rate);
+        if telemetry.phase_rate < STOPPED_PHASE_RATE {
+            self.stopped += dt;
+        }
         if telemetry.saturated_joints > 0 {
             self.saturated_steps += 1;
         }
@@ -203,6 +215,7 @@ impl MetricsRecorder {
             } else {
                 0.0
             },
+            stopped_s: self.stopped,
             fallbacks: 0,
             saturated_steps: self.saturated_steps,
             joint_limit_violation_rad: self.limit_violation.max(0.0),

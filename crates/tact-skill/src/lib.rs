@@ -39,6 +39,7 @@ pub mod params;
 pub mod phase;
 pub mod reproduce;
 pub mod synthetic;
+pub mod uniform;
 
 pub use basis::TimeBasis;
 pub use demonstration::Demonstration;

@@ -54,7 +54,7 @@ impl StudyController {
     /// (a), whose label then has no `+barrier`).
     pub fn builtin(kind: ControllerKind, options: ControllerOptions) -> Self {
         let options = ControllerOptions {
-            barrier: options.barrier && kind != ControllerKind::Superposition,
+            barrier: options.barrier && kind.is_qp(),
             ..options
         };
         Self {
@@ -88,6 +88,14 @@ impl StudyController {
     /// The built-in mode and its options, if it is one of tact's.
     pub fn builtin_kind(&self) -> Option<(ControllerKind, ControllerOptions)> {
         self.builtin
+    }
+
+    /// Its parameters for `study.json`: a built-in's kind and options, `null` for a user's own.
+    pub fn params(&self) -> serde_json::Value {
+        match self.builtin {
+            Some((kind, options)) => tact_sim::controllers::describe(kind, &options),
+            None => serde_json::Value::Null,
+        }
     }
 
     /// A fresh controller for `setup`.

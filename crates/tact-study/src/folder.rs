@@ -30,6 +30,61 @@ pub struct StudyInfo {
     pub jobs_total: usize,
     /// The shard this folder holds, if it is one.
     pub shard: Option<Shard>,
+    /// The robot: its URDF, a digest of the file's content, and the simulation's per-joint constants.
+    #[serde(default)]
+    pub robot: Option<RobotRecord>,
+    /// Each controller's parameters, by label (what a rerun must build again).
+    #[serde(default)]
+    pub strategies: Vec<StrategyRecord>,
+    /// Each scenario's parameters, by label, and the text of the file it came from, if any.
+    #[serde(default)]
+    pub scenario_details: Vec<ScenarioRecord>,
+    /// The commit of the code that ran the study (`-dirty` when the build had uncommitted changes).
+    #[serde(default)]
+    pub commit: Option<String>,
+}
+
+/// The robot of a study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobotRecord {
+    pub urdf: String,
+    /// FNV-1a (64 bit) of the URDF file's bytes, in hex: the same name with other content is another robot.
+    pub urdf_fnv1a64: String,
+    pub tool_link: String,
+    pub armature: Vec<f64>,
+    pub joint_damping: Vec<f64>,
+    pub joint_friction: Vec<f64>,
+}
+
+/// A controller of a study and its parameters (`null` for a user's own controller).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StrategyRecord {
+    pub label: String,
+    pub params: serde_json::Value,
+}
+
+/// A scenario of a study: its parameters and, for one read from a file, the file's path and text.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ScenarioRecord {
+    pub label: String,
+    pub scenario: serde_json::Value,
+    #[serde(default)]
+    pub file: Option<String>,
+    #[serde(default)]
+    pub content: Option<String>,
+}
+
+/// FNV-1a over `bytes`, 64 bit, as 16 hex digits.
+pub fn fnv1a64(bytes: &[u8]) -> String {
+    let hash = bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3)
+    });
+    format!("{hash:016x}")
+}
+
+/// The commit this library was built from (`unknown` outside a git checkout).
+pub fn built_commit() -> &'static str {
+    env!("TACT_COMMIT")
 }
 
 fn default_rate() -> f64 {
@@ -58,6 +113,10 @@ impl StudyInfo {
             rate_hz: DEFAULT_RATE,
             jobs_total,
             shard: None,
+            robot: None,
+            strategies: Vec::new(),
+            scenario_details: Vec::new(),
+            commit: None,
         }
     }
 }

@@ -36,6 +36,8 @@ pub struct RunRecord {
     pub peak_torque_nm: f64,
     pub risk_integral_s: f64,
     pub min_phase_rate: f64,
+    #[serde(default)]
+    pub stopped_s: f64,
     pub fallbacks: u64,
     pub saturated_steps: u64,
     pub joint_limit_violation_rad: f64,
@@ -76,6 +78,7 @@ impl RunRecord {
             peak_torque_nm: metrics.peak_torque_nm,
             risk_integral_s: metrics.risk_integral_s,
             min_phase_rate: metrics.min_phase_rate,
+            stopped_s: metrics.stopped_s,
             fallbacks: metrics.fallbacks,
             saturated_steps: metrics.saturated_steps,
             joint_limit_violation_rad: metrics.joint_limit_violation_rad,

@@ -216,6 +216,28 @@ impl Study {
             rate_hz: self.spec.rate,
             jobs_total: self.jobs.len(),
             shard,
+            robot: Some(robot_record(&self.spec.robot)),
+            strategies: self
+                .spec
+                .controllers
+                .iter()
+                .map(|c| crate::folder::StrategyRecord {
+                    label: c.label().into(),
+                    params: c.params(),
+                })
+                .collect(),
+            scenario_details: self
+                .spec
+                .scenarios
+                .iter()
+                .map(|s| crate::folder::ScenarioRecord {
+                    label: s.label.clone(),
+                    scenario: serde_json::to_value(s.scenario).unwrap_or_default(),
+                    file: None,
+                    content: None,
+                })
+                .collect(),
+            commit: Some(crate::folder::built_commit().to_string()),
         }
     }
 
@@ -410,5 +432,18 @@ impl<F: Fn(u64) -> RunSettings + Sync> Lab<'_, F> {
                 Ok(RunRecord::new(job, &run.run.metrics, run.wall_s, dt))
             })
             .collect()
+    }
+}
+
+/// What `study.json` says of the robot; the digest of a URDF that cannot be read is `unreadable`.
+fn robot_record(robot: &RobotSpec) -> crate::folder::RobotRecord {
+    crate::folder::RobotRecord {
+        urdf: robot.urdf.display().to_string(),
+        urdf_fnv1a64: std::fs::read(&robot.urdf)
+            .map_or_else(|_| "unreadable".into(), |b| crate::folder::fnv1a64(&b)),
+        tool_link: robot.tool_link.clone(),
+        armature: robot.armature.clone(),
+        joint_damping: robot.joint_damping.clone(),
+        joint_friction: robot.joint_friction.clone(),
     }
 }

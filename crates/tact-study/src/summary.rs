@@ -55,6 +55,13 @@ pub const METRICS: &[MetricDef] = &[
         get: |r| Some(r.min_phase_rate),
     },
     MetricDef {
+        key: "stopped_s",
+        label: "time stopped (α < 0.02 1/s)",
+        short: "stopped",
+        unit: "s",
+        get: |r| Some(r.stopped_s),
+    },
+    MetricDef {
         key: "risk_integral_s",
         label: "risk integral ∫r dt",
         short: "∫r dt",
