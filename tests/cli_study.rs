@@ -464,3 +464,58 @@ fn bad_study_arguments_list_the_valid_values() {
     );
     fails_with(&["study", "merge", "--out", o], &["DIR"]);
 }
+
+/// study.json says what was compared: the robot (with a digest of its URDF), every strategy's
+/// parameters, every scenario's, and the commit.
+#[test]
+fn study_json_records_what_a_rerun_needs() {
+    let out = out_dir("records");
+    let o = tact(&[
+        "study",
+        "--tasks",
+        "tray",
+        "--controllers",
+        "impedance,ssm,task-only",
+        "--stiffness",
+        "500",
+        "--scenarios",
+        "none",
+        "--out",
+        s(&out),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let info: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("study.json")).unwrap()).unwrap();
+    let robot = &info["robot"];
+    assert!(robot["urdf"].as_str().unwrap().ends_with("wam7.urdf"));
+    assert_eq!(robot["urdf_fnv1a64"].as_str().unwrap().len(), 16);
+    assert_eq!(robot["armature"].as_array().unwrap().len(), 7);
+    let strategies = info["strategies"].as_array().unwrap();
+    assert_eq!(strategies.len(), 3);
+    assert_eq!(strategies[0]["label"], "impedance");
+    assert_eq!(strategies[0]["params"]["stiffness"], 500.0);
+    assert_eq!(
+        strategies[1]["params"]["separation"]["reaction_time_s"],
+        0.06
+    );
+    assert_eq!(strategies[2]["params"]["kind"], "task-only");
+    assert_eq!(info["scenario_details"][0]["scenario"]["name"], "none");
+    let commit = info["commit"].as_str().unwrap();
+    assert!(commit == "unknown" || commit.len() >= 40, "{commit}");
+    fails_with(
+        &[
+            "study",
+            "--tasks",
+            "tray",
+            "--controllers",
+            "ssm",
+            "--stiffness",
+            "500",
+            "--scenarios",
+            "none",
+            "--out",
+            s(&out),
+        ],
+        &["--stiffness applies to the `impedance` controller only"],
+    );
+}

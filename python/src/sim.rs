@@ -104,13 +104,14 @@ fn parse_controller(name: &str) -> PyResult<(ControllerKind, bool)> {
         None => (name, false),
     };
     match ControllerKind::parse(base) {
-        Some(ControllerKind::Superposition) if own => Err(PyValueError::new_err(
+        Some(kind) if own && !kind.is_qp() => Err(PyValueError::new_err(
             "the barrier applies to the mode (b) controllers only: qp-strict, qp-weighted",
         )),
         Some(kind) => Ok((kind, own)),
         None => Err(PyValueError::new_err(format!(
             "unknown controller '{name}'; the controllers are: superposition, qp-strict, qp-weighted, \
-             qp-strict+barrier, qp-weighted+barrier"
+             qp-strict+barrier, qp-weighted+barrier, and the baselines impedance, distance-only, ssm, \
+             task-only"
         ))),
     }
 }
@@ -307,11 +308,12 @@ impl PyTaskSetup {
 
     /// A fresh controller for this task as a study builds it (the task's controlled point and control
     /// period; mode (b) without a wall-clock limit on its solves): ``name`` is "superposition",
-    /// "qp-strict", "qp-weighted" or a "+barrier" variant of mode (b).
+    /// "qp-strict", "qp-weighted", a "+barrier" variant of mode (b), or a baseline: "impedance",
+    /// "distance-only", "ssm", "task-only".
     #[pyo3(signature = (name="superposition", barrier=false))]
     fn controller(&self, py: Python<'_>, name: &str, barrier: bool) -> PyResult<Py<PyController>> {
         let (kind, own) = parse_controller(name)?;
-        if barrier && kind == ControllerKind::Superposition {
+        if barrier && !kind.is_qp() {
             return Err(PyValueError::new_err(
                 "the barrier applies to the mode (b) controllers only: qp-strict, qp-weighted",
             ));
@@ -497,7 +499,7 @@ pub fn simulate<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let task = parse_task(task)?;
     let (kind, own) = parse_controller(controller)?;
-    if barrier && kind == ControllerKind::Superposition {
+    if barrier && !kind.is_qp() {
         return Err(PyValueError::new_err(
             "barrier applies to the mode (b) controllers only: qp-strict, qp-weighted",
         ));
@@ -710,7 +712,7 @@ pub fn study<'py>(
     if barrier
         && parsed
             .iter()
-            .all(|(k, _)| *k == ControllerKind::Superposition)
+            .all(|(k, _)| !k.is_qp())
     {
         return Err(PyValueError::new_err(
             "barrier applies to the mode (b) controllers only: qp-strict, qp-weighted",

@@ -66,3 +66,18 @@ def test_study_returns_the_runs_and_writes_its_folder(tmp_path):
     run = next(r for r in runs if r["controller"] == "superposition" and r["scenario"] == "late-inattentive")
     for key in ("max_deviation_m", "min_head_distance_m", "completion_time_s", "peak_torque_nm"):
         assert run[key] == single[key], key
+
+
+@pytest.mark.parametrize("baseline", ["impedance", "distance-only", "ssm", "task-only"])
+def test_baselines_by_name_equal_the_cli(cli, tmp_path, baseline):
+    out = tmp_path / baseline
+    cli("simulate", "--task", "tray", "--controller", baseline, "--scenario", "early-inattentive", "--out", out)
+    cli_metrics = json.loads((out / "metrics.json").read_text())
+    mine = tact.simulate("tray", baseline, "early-inattentive")
+    assert without_timing(mine) == without_timing(cli_metrics)
+    assert mine["completion_time_s"] is not None
+
+
+def test_a_baseline_takes_no_barrier():
+    with pytest.raises(ValueError, match="mode \\(b\\) controllers only"):
+        tact.simulate("tray", "ssm+barrier", "none")

@@ -108,7 +108,9 @@ fn demo_study(seeds: Vec<u64>) -> anyhow::Result<Study> {
         let scenario = job.scenario.label.as_str();
         listed.contains(&scenario)
             && !(barrier && matches!(job.scenario.scenario, Scenario::Push { .. }))
-            && !(baseline && (job.task != Task::Tray || !STRATEGY_SCENARIOS.contains(&scenario)))
+            && !(baseline
+                && (job.task != Task::Tray
+                    || !(scenario == "none" || STRATEGY_SCENARIOS.contains(&scenario))))
     }))
 }
 
