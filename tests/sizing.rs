@@ -1,20 +1,21 @@
-//! The WAM's task sizing (`tact_control::sizing`), derived again from `models/wam7.urdf` and the poses of the
+//! The task sizing of each robot (`tact_control::sizing`), derived again from its URDF and the poses of the
 //! tray and ironing tasks: the robot's operational inertia at the controlled point and its force capacity
-//! there give m_T and f_max, and those the stiffness range. The constants in `sizing::WAM` must be these
-//! numbers, rounded.
+//! there give m_T and f_max, and those the stiffness range. The constants in `sizing::WAM` and
+//! `sizing::PANDA` must be these numbers, rounded.
 use std::sync::Arc;
 
 use nalgebra::{Point3, UnitQuaternion, Vector3};
 use tact::control::sizing::{self, TaskSizing};
+use tact::sim::RobotSpec;
 use tact::robot::{RobotData, ik};
 use tact::sim::run::TaskSetup;
 use tact::skill::Task;
 
 /// Joint positions along the mean demonstration of `task`, at 21 fractions of the movement, by IK chained
 /// from the task's start pose.
-fn task_poses(task: Task) -> (TaskSetup, Vec<Vec<f64>>) {
-    let robot = Arc::new(tact::robot::wam::model().unwrap());
-    let setup = TaskSetup::synthetic(Arc::clone(&robot), task, 7, 1).unwrap();
+fn task_poses(spec: &RobotSpec, task: Task) -> (TaskSetup, Vec<Vec<f64>>) {
+    let setup = TaskSetup::synthetic_for(spec, task, 7, 1).unwrap();
+    let robot = Arc::clone(&setup.robot);
     let demos = tact::skill::synthetic::generate(task, 7, 1).unwrap();
     let tool = setup.tool_link;
     let mut data = RobotData::new(&robot);
@@ -57,10 +58,11 @@ fn d_orientation(d: &tact::skill::Demonstration, f: f64) -> UnitQuaternion<f64> 
     UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[0], q[1], q[2], q[3]))
 }
 
-#[test]
-fn the_wam_sizing_is_derived_from_its_inertia_and_torque_limits() {
-    let robot = tact::robot::wam::model().unwrap();
-    let tool = robot.link_index(tact::robot::wam::TOOL_LINK).unwrap();
+/// The mean eigenvalue of Λ at the controlled point and the force capacity F_cap over both tasks' poses on
+/// `spec`'s robot.
+fn derive(spec: &RobotSpec) -> (f64, f64) {
+    let robot = spec.load().unwrap();
+    let tool = robot.link_index(&spec.tool_link).unwrap();
     let mut data = RobotData::new(&robot);
     let mut inertias = Vec::new();
     let mut capacity = f64::INFINITY;
@@ -76,7 +78,7 @@ fn the_wam_sizing_is_derived_from_its_inertia_and_torque_limits() {
         }
     }
     for task in [Task::Tray, Task::Ironing] {
-        let (setup, poses) = task_poses(task);
+        let (setup, poses) = task_poses(spec, task);
         let point = Point3::from(setup.tool_point);
         let (mut lo, mut hi, mut cap) = (f64::INFINITY, 0.0f64, f64::INFINITY);
         for q in &poses {
@@ -95,19 +97,33 @@ fn the_wam_sizing_is_derived_from_its_inertia_and_torque_limits() {
         capacity = capacity.min(cap);
     }
     let mean = inertias.iter().sum::<f64>() / inertias.len() as f64;
-    let derived =
-        TaskSizing::from_mass_and_force(sizing::WAM.virtual_mass, sizing::WAM.max_repulsion);
+    (mean, capacity)
+}
+
+/// `given` is what [`derive`] gives on `spec`'s robot, rounded.
+fn check_sizing(name: &str, spec: &RobotSpec, given: TaskSizing) {
+    assert_eq!(spec.sizing, given, "{name}'s spec carries its sizing");
+    let (mean, capacity) = derive(spec);
+    let derived = TaskSizing::from_mass_and_force(given.virtual_mass, given.max_repulsion);
     println!(
-        "mean Λ eigenvalue {mean:.3} kg, F_cap {capacity:.1} N; sizing::WAM {:?}; from its m_T and f_max: κ ∈ [{:.1}, {:.1}]",
-        sizing::WAM,
-        derived.stiffness_min,
-        derived.stiffness_max
+        "{name}: mean Λ eigenvalue {mean:.3} kg, F_cap {capacity:.1} N; sizing {given:?}; from its m_T and f_max: κ ∈ [{:.1}, {:.1}]",
+        derived.stiffness_min, derived.stiffness_max
     );
     // m_T is the mean eigenvalue of Λ to the 0.1 kg it is given in.
-    assert!((sizing::WAM.virtual_mass - mean).abs() <= 0.05, "{mean}");
+    assert!((given.virtual_mass - mean).abs() <= 0.05, "{name}: {mean}");
     // f_max leaves at least half the force capacity free.
-    assert!(sizing::WAM.max_repulsion <= capacity / 2.0, "{capacity}");
+    assert!(given.max_repulsion <= capacity / 2.0, "{name}: {capacity}");
     // The range is the one the hold and yield distances give.
-    assert!((derived.stiffness_min - sizing::WAM.stiffness_min).abs() < 1e-9);
-    assert!((derived.stiffness_max - sizing::WAM.stiffness_max).abs() < 1e-9);
+    assert!((derived.stiffness_min - given.stiffness_min).abs() < 1e-9);
+    assert!((derived.stiffness_max - given.stiffness_max).abs() < 1e-9);
+}
+
+#[test]
+fn the_wam_sizing_is_derived_from_its_inertia_and_torque_limits() {
+    check_sizing("WAM", &RobotSpec::wam(), sizing::WAM);
+}
+
+#[test]
+fn the_panda_sizing_is_derived_from_its_inertia_and_torque_limits() {
+    check_sizing("Panda", &RobotSpec::panda(), sizing::PANDA);
 }

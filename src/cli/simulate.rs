@@ -104,9 +104,10 @@ pub struct RunFlags {
     #[arg(long, value_name = "HZ", default_value_t = DEFAULT_RATE, allow_negative_numbers = true,
           value_parser = parse_rate)]
     pub rate: f64,
-    /// The robot: a URDF of a serial chain with primitive collision shapes (its last link is the tool).
-    /// Default: the WAM of models/wam7.urdf.
-    #[arg(long, value_name = "PATH.urdf")]
+    /// The robot: `wam` (models/wam7.urdf, the default), `panda` (the Franka Emika Panda of
+    /// models/panda.urdf), or the URDF of any serial chain with primitive collision shapes (its last link
+    /// is the tool).
+    #[arg(long, value_name = "wam|panda|PATH.urdf")]
     pub robot: Option<PathBuf>,
 }
 
@@ -139,13 +140,18 @@ pub struct SimulateArgs {
     pub out: PathBuf,
 }
 
-/// `--robot`: the WAM of `models/wam7.urdf` by default, or any serial robot's URDF with primitive
-/// collision shapes (no armature, joint damping or friction; its last link is the tool).
-pub fn robot_spec(urdf: Option<&Path>) -> anyhow::Result<RobotSpec> {
-    Ok(match urdf {
-        None => RobotSpec::wam(),
-        Some(path) => RobotSpec::from_urdf(path)?,
-    })
+/// `--robot`: the WAM of `models/wam7.urdf` by default, a robot the project ships by name
+/// ([`RobotSpec::by_name`]: `wam`, `panda`), or any serial robot's URDF with primitive collision shapes (no
+/// armature, joint damping or friction; its last link is the tool). A name wins over a file of that name
+/// in the working directory: write `./panda` for the file.
+pub fn robot_spec(robot: Option<&Path>) -> anyhow::Result<RobotSpec> {
+    let Some(path) = robot else {
+        return Ok(RobotSpec::wam());
+    };
+    if let Some(spec) = path.to_str().and_then(RobotSpec::by_name) {
+        return Ok(spec);
+    }
+    Ok(RobotSpec::from_urdf(path)?)
 }
 
 /// `tact simulate`.

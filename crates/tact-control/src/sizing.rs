@@ -53,6 +53,18 @@ pub const WAM: TaskSizing = TaskSizing {
     stiffness_max: 1875.0,
 };
 
+/// The Franka Emika Panda's sizing for the same tasks (`models/panda.urdf`, derived as the module docs
+/// say, rounded; `tests/sizing.rs` derives them again). Its Λ eigenvalues run from 2.2 to 11.5 kg over the
+/// tasks' poses, mean 5.28 kg: m_T = 5.3 kg (heavier than the WAM's 1.6 kg, mostly Menagerie's 0.1 kg·m²
+/// armature on the wrist). F_cap = 60.7 N (the ironing poses), so the WAM's f_max = 30 N fits again.
+pub const PANDA: TaskSizing = TaskSizing {
+    virtual_mass: 5.3,
+    max_repulsion: 30.0,
+    // f_max/(m_T·0.15 m) = 37.7/s² and f_max/(m_T·0.01 m) = 566.0/s².
+    stiffness_min: 30.0 / 5.3 / YIELD_DISTANCE,
+    stiffness_max: 30.0 / 5.3 / HOLD_DISTANCE,
+};
+
 impl TaskSizing {
     /// Steps 3 and 4 of the derivation from m_T and f_max.
     pub fn from_mass_and_force(virtual_mass: f64, max_repulsion: f64) -> Self {

@@ -49,14 +49,35 @@ pub struct ControllerOptions {
 }
 
 /// The shared parameters for a task: the set-up's tool link, the task's controlled point (the tray, the
-/// iron's sole), the control period the scene's step ([`TaskSetup::set_rate`]).
+/// iron's sole), the control period the scene's step ([`TaskSetup::set_rate`]), and m_T and f_max of the
+/// robot's sizing ([`TaskSetup::sizing`]).
 pub fn task_params(setup: &TaskSetup) -> ControllerParams {
-    ControllerParams {
+    let mut params = ControllerParams {
         tool_link: setup.tool_link_name().to_string(),
         tool_point: setup.tool_point,
         control_period: setup.scene.timestep,
+        virtual_mass: setup.sizing.virtual_mass,
         ..ControllerParams::default()
+    };
+    params.monitor.risk.max_force = setup.sizing.max_repulsion;
+    params
+}
+
+/// Mode (b)'s torque-rate limit for a robot whose joints may change their torque by at most `rate`
+/// [N·m/s]: mode (b) takes the limit as one fraction of each joint's effort per millisecond, so the
+/// fraction is the one that keeps the strongest joint within `rate` (the weaker ones stay further
+/// within it). `None` for a rate that is not finite and positive, or a robot without a finite effort.
+pub fn rate_limit_fraction(robot: &tact_robot::RobotModel, rate: f64) -> Option<f64> {
+    if !(rate.is_finite() && rate > 0.0) {
+        return None;
     }
+    let strongest = robot
+        .limits()
+        .iter()
+        .map(|l| l.effort)
+        .filter(|e| e.is_finite() && *e > 0.0)
+        .fold(0.0f64, f64::max);
+    (strongest > 0.0).then(|| rate * 1e-3 / strongest)
 }
 
 /// Builds a controller of `kind` for `setup`.
@@ -75,6 +96,12 @@ pub fn build_controller(
                 barrier: options.barrier,
                 ..PrioritizedParams::default()
             };
+            if let Some(fraction) = setup
+                .torque_rate_limit
+                .and_then(|rate| rate_limit_fraction(&setup.robot, rate))
+            {
+                p.rate_limit_fraction = fraction;
+            }
             p.qp.resolution = if kind == ControllerKind::QpStrict {
                 Resolution::Strict
             } else {

@@ -6,6 +6,7 @@
 //! | module | concept |
 //! | --- | --- |
 //! | [`robot`] | the URDF in MuJoCo, armature added; [`RobotSpec`]: which robot, its tool link |
+//! | [`panda`] | the Franka Emika Panda's constants beyond its URDF |
 //! | [`scene`] | table, task object, the user's head (mocap), torque motors |
 //! | [`mocap`] | head poses at 30 Hz with latency, jitter and dropouts |
 //! | [`scenario`] | `none`, `intrude` and its presets, `walk-through`, `push`, `tracking-dropout` |
@@ -21,6 +22,7 @@ pub mod controllers;
 pub mod hold;
 pub mod metrics;
 pub mod mocap;
+pub mod panda;
 pub mod robot;
 pub mod run;
 pub mod scenario;

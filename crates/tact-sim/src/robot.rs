@@ -2,6 +2,7 @@
 use std::path::{Path, PathBuf};
 
 use mujoco_rs::prelude::MjModel;
+use tact_control::sizing::TaskSizing;
 
 /// Why a robot, a task or a run could not be set up, or a run stopped.
 ///
@@ -111,8 +112,9 @@ pub fn load_wam() -> Result<MjModel, SimError> {
 
 /// A robot to simulate: the URDF that tact-robot and MuJoCo both read (a serial chain of revolute or
 /// prismatic joints with primitive collision shapes: spheres, boxes, cylinders, capsules), what URDF
-/// cannot carry, and the link the controllers drive. [`RobotSpec::wam`] is the default robot;
-/// [`RobotSpec::from_urdf`] takes any other.
+/// cannot carry, and the link the controllers drive. [`RobotSpec::wam`] is the default robot,
+/// [`RobotSpec::panda`] the second; [`RobotSpec::by_name`] names them and [`RobotSpec::from_urdf`] takes any
+/// other.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobotSpec {
     /// The URDF file.
@@ -131,6 +133,12 @@ pub struct RobotSpec {
     /// converged solution farthest from the joint limits wins). When the first joint turns about the
     /// vertical axis of the root frame its entry is replaced by the start's azimuth.
     pub ik_seeds: Vec<Vec<f64>>,
+    /// The task gains sized to this robot ([`tact_control::sizing`]): m_T and f_max of the controllers,
+    /// and the stiffness range the synthetic tasks are learned with.
+    pub sizing: TaskSizing,
+    /// The largest torque rate a joint may be commanded [N·m/s]; `None` leaves mode (b) its default
+    /// ([`tact_control::PrioritizedParams::rate_limit_fraction`]: 5 % of each effort limit per ms).
+    pub torque_rate_limit: Option<f64>,
 }
 
 /// The WAM's joint damping in simulation [N·m·s/rad]. Assumed: Barrett publishes no joint friction. Small
@@ -161,12 +169,57 @@ impl RobotSpec {
             joint_damping: WAM_JOINT_DAMPING.to_vec(),
             joint_friction: WAM_JOINT_FRICTION.to_vec(),
             ik_seeds,
+            sizing: tact_control::sizing::WAM,
+            torque_rate_limit: None,
         }
     }
 
+    /// The Franka Emika Panda of `models/panda.urdf` ([`crate::panda`]): Menagerie's armature and joint
+    /// damping, the flange `panda_flange` as tool, its own sizing ([`tact_control::sizing::PANDA`]),
+    /// libfranka's torque-rate limit of 1000 N·m/s, and five IK seeds around Franka's ready pose (J2 = 0,
+    /// J4 = −1.8, J6 = 1.9 rad, the flange down; J3, J5, J7 from (0, 0, π/4), (0.5, 0, 0), (−0.5, 0, 0),
+    /// (0, 0.5, π/4), (0, −0.5, π/4); J1 aimed at the start).
+    pub fn panda() -> Self {
+        let quarter = std::f64::consts::FRAC_PI_4;
+        let ik_seeds = [
+            (0.0, 0.0, quarter),
+            (0.5, 0.0, 0.0),
+            (-0.5, 0.0, 0.0),
+            (0.0, 0.5, quarter),
+            (0.0, -0.5, quarter),
+        ]
+        .iter()
+        .map(|&(q3, q5, q7)| vec![0.0, 0.0, q3, -1.8, q5, 1.9, q7])
+        .collect();
+        Self {
+            urdf: crate::panda::urdf_path(),
+            armature: crate::panda::ARMATURE.to_vec(),
+            tool_link: crate::panda::TOOL_LINK.to_string(),
+            joint_damping: crate::panda::JOINT_DAMPING.to_vec(),
+            joint_friction: crate::panda::JOINT_FRICTION.to_vec(),
+            ik_seeds,
+            sizing: tact_control::sizing::PANDA,
+            torque_rate_limit: Some(crate::panda::TORQUE_RATE_LIMIT),
+        }
+    }
+
+    /// The robots the project ships, by name: `wam` ([`RobotSpec::wam`]) and `panda`
+    /// ([`RobotSpec::panda`]).
+    pub fn by_name(name: &str) -> Option<Self> {
+        match name {
+            "wam" => Some(Self::wam()),
+            "panda" => Some(Self::panda()),
+            _ => None,
+        }
+    }
+
+    /// The names [`RobotSpec::by_name`] knows.
+    pub const NAMES: [&'static str; 2] = ["wam", "panda"];
+
     /// Any robot from its URDF: no armature, no joint damping or friction in simulation, the tool link the
-    /// end of the chain (the last link of tact-robot's order, every parent before its children) and
-    /// [`default_ik_seeds`]. Change the public fields to say more.
+    /// end of the chain (the last link of tact-robot's order, every parent before its children),
+    /// [`default_ik_seeds`], the WAM's sizing and mode (b)'s default torque rate. Change the public fields to
+    /// say more (size another robot's gains as `tests/sizing.rs` does).
     pub fn from_urdf(urdf: impl Into<PathBuf>) -> Result<Self, SimError> {
         let urdf = urdf.into();
         let model = tact_robot::urdf::from_file(&urdf, &tact_robot::ModelOptions::default())?;
@@ -183,6 +236,8 @@ impl RobotSpec {
             joint_damping: vec![0.0; n],
             joint_friction: vec![0.0; n],
             ik_seeds: default_ik_seeds(&model),
+            sizing: tact_control::sizing::WAM,
+            torque_rate_limit: None,
         })
     }
 

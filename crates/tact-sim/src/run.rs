@@ -14,7 +14,7 @@ use crate::robot::SimError;
 use crate::scenario::ScenarioPlan;
 use crate::scene::Scene;
 // The set-up of a run lives in its own module; these names stay reachable from here.
-pub use crate::setup::{DEFAULT_RATE, RATES, TaskSetup, wam_learn_params};
+pub use crate::setup::{DEFAULT_RATE, RATES, TaskSetup, learn_params_for, wam_learn_params};
 
 /// Settings of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]

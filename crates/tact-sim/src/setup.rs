@@ -3,6 +3,7 @@
 use std::sync::Arc;
 
 use nalgebra::Vector3;
+use tact_control::sizing::TaskSizing;
 use tact_robot::{RobotData, RobotModel, ik};
 use tact_skill::{LearnParams, SkillModel, Task, learn, synthetic};
 
@@ -40,12 +41,21 @@ pub struct TaskSetup {
     /// The start configuration: the tool point at the demonstrations' mean start, in the first state's
     /// orientation.
     pub q_start: Vec<f64>,
+    /// The robot's task sizing ([`RobotSpec::sizing`]): the controllers' m_T and f_max.
+    pub sizing: TaskSizing,
+    /// The robot's torque-rate limit [N·m/s] ([`RobotSpec::torque_rate_limit`]), which mode (b) keeps.
+    pub torque_rate_limit: Option<f64>,
 }
 
 /// docs/method.md §1's learning defaults with the stiffness range sized to the WAM
 /// ([`tact_control::sizing::WAM`]: [125, 1875] 1/s²) in place of the authors' 2-D [100, 200].
 pub fn wam_learn_params(states: usize) -> LearnParams {
-    let sizing = tact_control::sizing::WAM;
+    learn_params_for(&tact_control::sizing::WAM, states)
+}
+
+/// docs/method.md §1's learning defaults with the stiffness range of `sizing` (a robot's
+/// [`RobotSpec::sizing`]).
+pub fn learn_params_for(sizing: &TaskSizing, states: usize) -> LearnParams {
     LearnParams {
         states,
         kp_min: sizing.stiffness_min,
@@ -69,7 +79,7 @@ impl TaskSetup {
             &RobotSpec::wam(),
             robot,
             task,
-            learn_synthetic(task, count, seed)?,
+            learn_synthetic(task, count, seed, &tact_control::sizing::WAM)?,
         )
     }
 
@@ -84,10 +94,10 @@ impl TaskSetup {
     }
 
     /// [`TaskSetup::synthetic`] on any robot: loads `robot` ([`RobotSpec::load`]) and learns `task` from
-    /// `count` synthetic demonstrations (seeded) with [`wam_learn_params`]. The synthetic tasks lie where
-    /// the WAM reaches (from 0.3 to 0.9 m in front of its base, 0.25 to 0.8 m up): the robot must reach the
-    /// demonstrations' start. (For another stiffness range, size it with [`tact_control::sizing`], learn
-    /// the skill and use [`TaskSetup::from_skill_for`].)
+    /// `count` synthetic demonstrations (seeded) with the robot's stiffness range ([`learn_params_for`] of
+    /// [`RobotSpec::sizing`]). The synthetic tasks lie where the WAM reaches (from 0.3 to 0.9 m in front of
+    /// its base, 0.25 to 0.8 m up), and the Panda too, with its base at the same origin: the robot must
+    /// reach the demonstrations' start.
     pub fn synthetic_for(
         robot: &RobotSpec,
         task: Task,
@@ -95,7 +105,8 @@ impl TaskSetup {
         seed: u64,
     ) -> Result<Self, SimError> {
         let model = Arc::new(robot.load()?);
-        Self::place(robot, model, task, learn_synthetic(task, count, seed)?)
+        let skill = learn_synthetic(task, count, seed, &robot.sizing)?;
+        Self::place(robot, model, task, skill)
     }
 
     /// [`TaskSetup::from_skill`] on any robot: loads `robot` ([`RobotSpec::load`]) and places `skill`.
@@ -185,6 +196,8 @@ impl TaskSetup {
             scene: SceneSpec::for_object(spec, TaskObject::for_task(task)),
             tool_point,
             q_start,
+            sizing: spec.sizing,
+            torque_rate_limit: spec.torque_rate_limit,
         })
     }
 
@@ -230,11 +243,16 @@ impl TaskSetup {
 }
 
 /// `count` synthetic demonstrations of `task` (seeded), learned with the paper's number of states and
-/// [`wam_learn_params`].
-fn learn_synthetic(task: Task, count: usize, seed: u64) -> Result<Arc<SkillModel>, SimError> {
+/// the stiffness range of `sizing`.
+fn learn_synthetic(
+    task: Task,
+    count: usize,
+    seed: u64,
+    sizing: &TaskSizing,
+) -> Result<Arc<SkillModel>, SimError> {
     let demos = synthetic::generate(task, count, seed)
         .map_err(|source| SimError::Demonstrations { task, source })?;
-    let params = wam_learn_params(task.paper_states());
+    let params = learn_params_for(sizing, task.paper_states());
     let skill = learn(&demos, &params).map_err(SimError::Learn)?;
     Ok(Arc::new(skill))
 }
