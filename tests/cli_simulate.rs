@@ -160,6 +160,36 @@ fn simulate_another_robot_from_its_urdf() {
     );
 }
 
+/// The Panda by name: an early, inattentive user on the tray under mode (b) strict, on models/panda.urdf; the
+/// log has its seven torques.
+#[test]
+fn simulate_the_panda_by_name() {
+    let dir = out_dir("panda-intrude");
+    let o = tact(&[
+        "simulate",
+        "--robot",
+        "panda",
+        "--task",
+        "tray",
+        "--controller",
+        "qp-strict",
+        "--scenario",
+        "early-inattentive",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let m = metrics(&dir);
+    assert_eq!(m["dofs"], 7);
+    assert!(m["robot"].as_str().unwrap().ends_with("panda.urdf"), "{m}");
+    assert!(m["completion_time_s"].as_f64().is_some(), "{m}");
+    assert!(m["final_error_m"].as_f64().unwrap() < 0.02, "{m}");
+    assert_eq!(m["fallbacks"], 0, "{m}");
+    assert!(m["max_deviation_m"].as_f64().unwrap() > 0.0, "{m}");
+    let (header, _) = log_rows(&dir);
+    assert!(header.iter().any(|h| h == "tau7"));
+}
+
 #[test]
 fn scenario_flags_override_the_preset() {
     let dir = out_dir("override");

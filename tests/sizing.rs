@@ -6,8 +6,8 @@ use std::sync::Arc;
 
 use nalgebra::{Point3, UnitQuaternion, Vector3};
 use tact::control::sizing::{self, TaskSizing};
-use tact::sim::RobotSpec;
 use tact::robot::{RobotData, ik};
+use tact::sim::RobotSpec;
 use tact::sim::run::TaskSetup;
 use tact::skill::Task;
 
