@@ -66,6 +66,13 @@ const _: () = assert!(DEFAULT_RATE == 1000.0 && tact_skill::synthetic::DEFAULT_C
 /// The robot of a simulation: the WAM of `models/wam7.urdf` by default, or any serial robot's URDF
 /// with primitive collision shapes (as `tact simulate --robot`).
 fn robot_spec(urdf: Option<PathBuf>) -> PyResult<RobotSpec> {
+    if let Some(spec) = urdf
+        .as_deref()
+        .and_then(|p| p.to_str())
+        .and_then(RobotSpec::by_name)
+    {
+        return Ok(spec);
+    }
     match urdf {
         None => Ok(RobotSpec::wam()),
         Some(path) => RobotSpec::from_urdf(path).map_err(|e| match e {

@@ -33,6 +33,9 @@ pub struct DemoArgs {
     /// Parallel runs (default: the number of cores).
     #[arg(long, value_name = "J", value_parser = clap::value_parser!(u64).range(1..=256))]
     pub jobs: Option<u64>,
+    /// The robot: `wam` (default), `panda`, or a URDF of a serial chain with primitive collision shapes.
+    #[arg(long, value_name = "NAME|PATH.urdf")]
+    pub robot: Option<PathBuf>,
 }
 
 fn positive_seconds(s: &str) -> Result<f64, String> {
@@ -61,8 +64,7 @@ const IRONING_SCENARIOS: &[&str] = &[
 
 /// The demo's study: every scenario of a task under every controller, except the barrier variant on
 /// the pushes (no one is near).
-fn demo_study(seeds: Vec<u64>) -> anyhow::Result<Study> {
-    let robot = tact::sim::RobotSpec::wam();
+fn demo_study(robot: tact::sim::RobotSpec, seeds: Vec<u64>) -> anyhow::Result<Study> {
     let builtin = |kind, barrier| {
         StudyController::builtin(
             kind,
@@ -180,9 +182,10 @@ pub fn strategy_table(summary: &Summary) -> String {
 }
 
 pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
-    let model = wam::model()?;
-    let urdf = wam::urdf_path();
-    println!("tact demo: the Barrett WAM of {} in MuJoCo", urdf.display());
+    let spec = crate::cli::simulate::robot_spec(args.robot.as_deref())?;
+    let model = spec.load()?;
+    let urdf = spec.urdf.clone();
+    println!("tact demo: the robot of {} in MuJoCo", urdf.display());
     println!(
         "  {} links, {} joints, moving mass {:.4} kg, {} collision shapes",
         model.link_count(),
@@ -190,14 +193,24 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         model.moving_mass(),
         model.collision_shapes().len()
     );
-    let q0 = [0.3, 0.8, -0.5, 1.57, 0.4, -0.7, 0.2];
+    // The WAM's pose of the README's first numbers, the Panda's ready pose, another robot's first IK seed.
+    let q0 = if urdf == wam::urdf_path() {
+        vec![0.3, 0.8, -0.5, 1.57, 0.4, -0.7, 0.2]
+    } else if urdf == tact::sim::panda::urdf_path() {
+        tact::sim::panda::READY.to_vec()
+    } else {
+        spec.ik_seeds
+            .first()
+            .cloned()
+            .unwrap_or_else(|| vec![0.0; model.dof_count()])
+    };
     println!(
         "  holding q0 = {q0:?} rad under gravity compensation for {} s at 1 kHz",
         args.seconds
     );
     let tool = model
-        .link_index(wam::TOOL_LINK)
-        .context("the WAM's tool link")?;
+        .link_index(&spec.tool_link)
+        .context("the robot's tool link")?;
     let r = tact::sim::hold_pose(&model, &urdf, tool, &q0, args.seconds)?;
     println!("  steps                              {}", r.steps);
     println!(
@@ -228,7 +241,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     let started = Instant::now();
     let seeds: Vec<u64> = if args.quick { vec![1] } else { vec![1, 2, 3] };
     let threads = args.jobs.map_or_else(default_threads, |j| j as usize);
-    let study = demo_study(seeds.clone())?;
+    let study = demo_study(spec, seeds.clone())?;
     println!(
         "\nclosed loop: learning the tray (6 states) and ironing (8 states) tasks from 7 synthetic \
          demonstrations per seed ({} seed{}), then {} runs",
