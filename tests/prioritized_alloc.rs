@@ -86,18 +86,25 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
         orientation_damping: 0.2,
         ..ControllerParams::default()
     };
-    for (res, fast) in [
-        (Resolution::Strict, true),
-        (Resolution::Weighted, true),
-        (Resolution::Strict, false),
-        (Resolution::Weighted, false),
+    // The deadline path too: a budget spent before any solve (1e-9 of the period) and one that
+    // stops solves (30 µs); a budget needs a finite wall-clock limit, here one no solve reaches.
+    for (res, fast, budget) in [
+        (Resolution::Strict, true, None),
+        (Resolution::Weighted, true, None),
+        (Resolution::Strict, false, None),
+        (Resolution::Weighted, false, None),
+        (Resolution::Strict, false, Some(1e-9)),
+        (Resolution::Weighted, false, Some(1e-9)),
+        (Resolution::Strict, false, Some(0.03)),
+        (Resolution::Weighted, true, Some(0.03)),
     ] {
         let mut pp = PrioritizedParams {
             barrier: true,
             ..PrioritizedParams::default()
         };
         pp.qp.resolution = res;
-        pp.qp.solver.time_limit = f64::INFINITY;
+        pp.qp.budget = budget;
+        pp.qp.solver.time_limit = if budget.is_some() { 1.0 } else { f64::INFINITY };
         let mut c = Prioritized::new(robot.clone(), skill.clone(), params.clone(), pp).unwrap();
         // With the fast paths off every level reaches Clarabel.
         c.qp_mut().set_fast_paths(fast);
@@ -151,15 +158,22 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
             }
         }
         assert!(checksum.is_finite());
-        if !fast {
+        let events = c.telemetry().deadline_events;
+        if budget == Some(1e-9) {
+            assert!(
+                events > 100,
+                "{res:?}: the run must reach the deadline ({events} events)"
+            );
+            assert_eq!(solves, 0);
+        } else if budget.is_none() && !fast {
             assert!(
                 solves > 1000,
                 "{res:?}: the run must exercise the solver ({solves} solves)"
             );
         }
         println!(
-            "{res:?}, fast paths {fast}: {steps} steps, {solves} Clarabel solves, {allocs} allocations = solves × {per_solve}; \
-             the project's own code: 0"
+            "{res:?}, fast paths {fast}, budget {budget:?}: {steps} steps, {solves} Clarabel solves, {events} deadline \
+             events, {allocs} allocations = solves × {per_solve}; the project's own code: 0"
         );
         assert_eq!(allocs, solves * per_solve);
     }

@@ -252,6 +252,10 @@ pub struct Checks {
     pub mass_matrix_max_diff: f64,
     /// max |τ_replay − τ_recorded| of mode (b) strict replayed on the recorded states [N·m].
     pub replay_max_dtau_nm: f64,
+    /// max |τ − τ_reference| [N·m] over every recorded QP input, strict and weighted, fast paths
+    /// on and off: tact-qp's solver settings against [`reference_solver_settings`] (the settings
+    /// before the tuning).
+    pub reference_settings_max_dtau_nm: f64,
     /// max |x_replay − x_recorded| of Clarabel on the exported QPs.
     pub clarabel_replay_max_dx: f64,
     /// p50 and p99 of Clarabel's data update (update_P/q/A/b) alone, included in the
@@ -292,6 +296,8 @@ pub struct Report {
     pub agreement: Vec<Agreement>,
     pub disagreements: Vec<Disagreement>,
     pub checks: Checks,
+    /// Mode (b) under its cycle budget (default and small).
+    pub deadline: Vec<crate::deadline::DeadlineRun>,
     /// Problems of [`PROBLEMS`] that Clarabel never solved in the recordings (no rows for them).
     pub absent_problems: Vec<String>,
     pub wall_s: f64,
@@ -314,6 +320,10 @@ pub fn core_rows() -> Vec<String> {
         "cycle/mode-b-weighted",
         "cycle/mode-b-strict-no-fast-paths",
         "cycle/mode-b-weighted-no-fast-paths",
+        "cycle/mode-b-strict-budget-default",
+        "cycle/mode-b-weighted-budget-default",
+        "cycle/mode-b-strict-budget-small",
+        "cycle/mode-b-weighted-budget-small",
         "qp-solve/strict",
         "qp-solve/weighted",
     ]
@@ -377,6 +387,26 @@ pub fn replay<C: Controller>(
         samples.time(|| c.step(&input)[0]);
         after(cyc.k, c);
     }
+}
+
+/// tact-qp's solver settings before the tuning of issue 16 (iterative refinement on), the reference
+/// of the accuracy check.
+pub fn reference_solver_settings() -> tact_qp::SolverSettings {
+    tact_qp::SolverSettings {
+        iterative_refinement: true,
+        time_limit: f64::INFINITY,
+        ..tact_qp::SolverSettings::default()
+    }
+}
+
+/// The largest iteration count of a cycle's Clarabel solves (0 without any).
+fn max_iterations(t: &tact_qp::Telemetry) -> u32 {
+    t.levels
+        .iter()
+        .chain([&t.weighted])
+        .map(|l| l.iterations)
+        .max()
+        .unwrap_or(0)
 }
 
 fn level_stats(name: &str, s: &[LevelStatus]) -> LevelFastPath {
@@ -798,6 +828,7 @@ pub fn run(
         progress(name);
         let mut s = Samples::with_capacity(total_cycles * passes);
         let mut levels: Vec<Vec<LevelStatus>> = vec![Vec::new(); 5];
+        let mut iterations = Vec::with_capacity(total_cycles * passes);
         let mut without = 0;
         let mut counted = 0;
         for p in &prepared {
@@ -805,10 +836,11 @@ pub fn run(
             c.qp_mut().set_fast_paths(fast);
             for pass in 0..passes {
                 replay(&mut c, p.rec, p.cycles, &mut s, |k, c| {
+                    let t = c.qp().telemetry();
+                    iterations.push(max_iterations(t));
                     if pass > 0 {
                         return;
                     }
-                    let t = c.qp().telemetry();
                     counted += 1;
                     if t.solver_calls == 0 {
                         without += 1;
@@ -826,6 +858,7 @@ pub fn run(
                 });
             }
         }
+        s.iterations = iterations;
         push(name, &s);
         if fast {
             let names: &[(usize, &str)] = if resolution == Resolution::Strict {
@@ -852,9 +885,50 @@ pub fn run(
     }
 
     // ---------------------------------------------------------------------------------------
+    // The cycle budget: the controller as it runs on the robot, at the default budget and at an
+    // artificially small one.
+    let mut deadline = Vec::new();
+    {
+        let recs: Vec<_> = prepared
+            .iter()
+            .map(|p| (p.rec, &p.setup, p.cycles))
+            .collect();
+        let default_budget = tact_qp::QpSettings::default().budget.unwrap_or(1.0);
+        for (resolution, fraction, name) in [
+            (
+                Resolution::Strict,
+                default_budget,
+                "cycle/mode-b-strict-budget-default",
+            ),
+            (
+                Resolution::Weighted,
+                default_budget,
+                "cycle/mode-b-weighted-budget-default",
+            ),
+            (
+                Resolution::Strict,
+                crate::deadline::SMALL_BUDGET,
+                "cycle/mode-b-strict-budget-small",
+            ),
+            (
+                Resolution::Weighted,
+                crate::deadline::SMALL_BUDGET,
+                "cycle/mode-b-weighted-budget-small",
+            ),
+        ] {
+            progress(name);
+            let (s, run) =
+                crate::deadline::replay_with_budget(&recs, resolution, fraction, passes, name)?;
+            push(name, &s);
+            deadline.push(run);
+        }
+    }
+
+    // ---------------------------------------------------------------------------------------
     // tact-qp's solve() alone on the recorded QP inputs.
     progress("tact-qp solve() on the recorded QP inputs");
     let mut clarabel_settings = None;
+    let mut reference_dtau: f64 = 0.0;
     for (resolution, name) in [
         (Resolution::Strict, "qp-solve/strict"),
         (Resolution::Weighted, "qp-solve/weighted"),
@@ -873,6 +947,23 @@ pub fn run(
             for _ in 0..passes {
                 for inp in &inputs {
                     s.time(|| qp.solve(inp)[0]);
+                    s.iterations.push(max_iterations(qp.telemetry()));
+                }
+            }
+            // The accuracy of the settings: every recorded QP input solved under them and under
+            // the reference settings (tact-qp's before the tuning: iterative refinement on), with
+            // the fast paths off (every active level through Clarabel) and on.
+            for fast in [false, true] {
+                let mut new = shadow(&front, resolution, fast);
+                let mut settings = new.settings().clone();
+                settings.solver = reference_solver_settings();
+                let mut reference = QpController::new(new.problem().clone(), settings)?;
+                for inp in &inputs {
+                    let a = new.solve(inp).clone();
+                    let b = reference.solve(inp);
+                    for (x, y) in a.iter().zip(b.iter()) {
+                        reference_dtau = reference_dtau.max((x - y).abs());
+                    }
                 }
             }
         }
@@ -934,6 +1025,7 @@ pub fn run(
                     let t2 = Instant::now();
                     let a1 = tact_alloc_count::allocations();
                     s_c.push((t2 - t0).as_nanos() as u64, a1 - a0);
+                    s_c.iterations.push(cl.solution.iterations);
                     s_update.push((t1 - t0).as_nanos() as u64, 0);
                     if pass == 0 {
                         c_answers.push(Answer {
@@ -963,14 +1055,15 @@ pub fn run(
                             os = osqp_problem(qp, cfg.eps)?;
                             pattern = qp;
                         }
-                        let answer = s_o.time(|| {
+                        let (answer, iterations) = s_o.time(|| {
                             os.update_P(osqp_csc(&qp.P));
                             os.update_A(osqp_csc(&qp.A));
                             os.update_lin_cost(&qp.q);
                             os.update_bounds(&qp.l, &qp.u);
                             let st = os.solve();
-                            (pass == 0).then(|| osqp_answer(&st))
+                            ((pass == 0).then(|| osqp_answer(&st)), st.iter())
                         });
+                        s_o.iterations.push(iterations);
                         if let Some(a) = answer {
                             o_answers.push(a);
                         }
@@ -1109,11 +1202,13 @@ pub fn run(
             rnea_max_diff_nm: rnea_diff,
             mass_matrix_max_diff: m_diff,
             replay_max_dtau_nm: replay_dtau,
+            reference_settings_max_dtau_nm: reference_dtau,
             clarabel_replay_max_dx: clarabel_replay_dx,
             clarabel_update_p50_us: update_row.p50_us,
             clarabel_update_p99_us: update_row.p99_us,
             allocations_counted: crate::allocations_counted(),
         },
+        deadline,
         absent_problems,
         wall_s: started.elapsed().as_secs_f64(),
     })

@@ -19,6 +19,14 @@ pub fn label(name: &str) -> String {
         "cycle/mode-b-weighted" => "mode (b) cycle, weighted",
         "cycle/mode-b-strict-no-fast-paths" => "mode (b) cycle, strict, fast paths off",
         "cycle/mode-b-weighted-no-fast-paths" => "mode (b) cycle, weighted, fast paths off",
+        "cycle/mode-b-strict-budget-default" => {
+            "mode (b) cycle, strict, as on the robot (default budget)"
+        }
+        "cycle/mode-b-weighted-budget-default" => {
+            "mode (b) cycle, weighted, as on the robot (default budget)"
+        }
+        "cycle/mode-b-strict-budget-small" => "mode (b) cycle, strict, small budget (30 µs)",
+        "cycle/mode-b-weighted-budget-small" => "mode (b) cycle, weighted, small budget (30 µs)",
         "qp-solve/strict" => "tact-qp solve() alone, strict",
         "qp-solve/weighted" => "tact-qp solve() alone, weighted",
         _ => "",
@@ -106,9 +114,9 @@ pub fn markdown(r: &Report) -> String {
     let _ = writeln!(s, "\n## Time per call [µs] and heap allocations per call\n");
     let _ = writeln!(
         s,
-        "| item | count | p50 | p99 | max | allocs/call mean | allocs/call max |"
+        "| item | count | p50 | p99 | p99.9 | max | iterations max | allocs/call mean | allocs/call max |"
     );
-    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|");
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---:|");
     for row in &r.rows {
         let a = r.allocations.iter().find(|a| a.name == row.name);
         let (mean, max) = match (a, r.checks.allocations_counted) {
@@ -120,12 +128,15 @@ pub fn markdown(r: &Report) -> String {
         };
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             label(&row.name),
             row.count,
             us(row.p50_us),
             us(row.p99_us),
+            us(row.p999_us),
             us(row.max_us),
+            row.max_iterations
+                .map_or_else(|| "–".to_string(), |i| i.to_string()),
             mean,
             max
         );
@@ -136,6 +147,40 @@ pub fn markdown(r: &Report) -> String {
     let _ = writeln!(s, "|---|---:|---:|");
     for q in &r.ratios {
         let _ = writeln!(s, "| {} | {:.2} | {:.2} |", q.name, q.p50, q.p99);
+    }
+
+    if !r.deadline.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n## Cycle budget (mode (b) as on the robot: Clarabel's time limit and the budget on)\n\nDeadline events (cycles that ran out of budget) by cause, those that fell back (level 1 unfinished), other fallbacks, how far past the budget any cycle returned (p99 and max over every cycle; max over the cycles with an event), and the largest excess of a torque over its effort limit and of a torque step over its rate limit.\n"
+        );
+        let _ = writeln!(
+            s,
+            "| run | budget [µs] | cycles | events | before a solve | in a solve | fell back | other fallbacks | overshoot p99 [µs] | overshoot max [µs] | max with an event [µs] | effort excess [N·m] | rate excess [N·m] |"
+        );
+        let _ = writeln!(
+            s,
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+        );
+        for d in &r.deadline {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1e} | {:.1e} |",
+                label(&d.name),
+                us(d.budget_us),
+                d.cycles,
+                d.events,
+                d.before_solve,
+                d.in_solve,
+                d.fell_back,
+                d.other_fallbacks,
+                us(d.overshoot_p99_us),
+                us(d.overshoot_max_us),
+                us(d.overshoot_max_event_us),
+                d.effort_excess_nm,
+                d.rate_excess_nm
+            );
+        }
     }
 
     let _ = writeln!(
@@ -306,6 +351,11 @@ pub fn markdown(r: &Report) -> String {
         s,
         "- Mode (b) strict replayed on the recorded states against the recorded torques: max |Δτ| = {} N·m.",
         sci(c.replay_max_dtau_nm)
+    );
+    let _ = writeln!(
+        s,
+        "- Accuracy of the solver settings: every recorded QP input (strict and weighted, fast paths on and off) against the settings before the tuning (iterative refinement on): max |Δτ| = {} N·m.",
+        sci(c.reference_settings_max_dtau_nm)
     );
     let _ = writeln!(
         s,

@@ -9,6 +9,9 @@ use serde::Serialize;
 pub struct Samples {
     pub ns: Vec<u64>,
     pub allocs: Vec<u64>,
+    /// Solver iterations per call, for the items that run a solver (the largest of a call's
+    /// solves for a whole cycle); empty otherwise.
+    pub iterations: Vec<u32>,
 }
 
 impl Samples {
@@ -16,6 +19,7 @@ impl Samples {
         Self {
             ns: Vec::with_capacity(n),
             allocs: Vec::with_capacity(n),
+            iterations: Vec::new(),
         }
     }
 
@@ -48,14 +52,18 @@ impl Samples {
     }
 }
 
-/// One timing row of the report: `{name, p50_us, p99_us, max_us, count}`.
+/// One timing row of the report: `{name, p50_us, p99_us, p999_us, max_us, count,
+/// max_iterations}` (`max_iterations`: the largest iteration count of one solve, for the rows
+/// that run a solver; `null` otherwise).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Row {
     pub name: String,
     pub p50_us: f64,
     pub p99_us: f64,
+    pub p999_us: f64,
     pub max_us: f64,
     pub count: usize,
+    pub max_iterations: Option<u32>,
 }
 
 /// Heap allocations per call of one item.
@@ -84,8 +92,10 @@ impl Samples {
             name: name.to_string(),
             p50_us: percentile(&s, 0.5) * 1e-3,
             p99_us: percentile(&s, 0.99) * 1e-3,
+            p999_us: percentile(&s, 0.999) * 1e-3,
             max_us: s.last().map_or(f64::NAN, |&v| v as f64 * 1e-3),
             count: s.len(),
+            max_iterations: self.iterations.iter().copied().max(),
         }
     }
 

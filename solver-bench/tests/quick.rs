@@ -62,16 +62,24 @@ fn quick_run_reports_every_row_with_finite_numbers() {
     );
     assert!(names.iter().any(|n| n.starts_with("osqp/")), "{names:?}");
     for row in rows {
-        for key in ["p50_us", "p99_us", "max_us"] {
+        for key in ["p50_us", "p99_us", "p999_us", "max_us"] {
             assert!(finite(&row[key]), "{row}");
         }
         assert!(row["count"].as_u64().unwrap() > 0, "{row}");
-        let (p50, p99, max) = (
+        let (p50, p99, p999, max) = (
             row["p50_us"].as_f64().unwrap(),
             row["p99_us"].as_f64().unwrap(),
+            row["p999_us"].as_f64().unwrap(),
             row["max_us"].as_f64().unwrap(),
         );
-        assert!(0.0 < p50 && p50 <= p99 && p99 <= max, "{row}");
+        assert!(
+            0.0 < p50 && p50 <= p99 && p99 <= p999 && p999 <= max,
+            "{row}"
+        );
+        let name = row["name"].as_str().unwrap();
+        if name.starts_with("clarabel/") || name.starts_with("osqp") {
+            assert!(row["max_iterations"].as_u64().unwrap() > 0, "{row}");
+        }
     }
     let allocations = report["allocations"].as_array().unwrap();
     assert_eq!(allocations.len(), rows.len());

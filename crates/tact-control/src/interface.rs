@@ -97,6 +97,15 @@ pub struct Telemetry {
     /// Cycles on which mode (b) fell back ([`CycleOutcome::Fallback`]) since construction or the last
     /// [`Controller::reset`]; always 0 in mode (a). Input faults are not counted here.
     pub fallbacks: u64,
+    /// Mode (b): the cycle ran out of its time budget ([`tact_qp::QpSettings::budget`]), where, and
+    /// which level's optimum it returned (then the outcome is [`CycleOutcome::Solved`]) or that it
+    /// fell back ([`CycleOutcome::Fallback`] with [`tact_qp::FallbackKind::Deadline`]). `None` in
+    /// mode (a) and in every cycle that finished in time.
+    pub deadline: Option<tact_qp::DeadlineEvent>,
+    /// Cycles with a [`Telemetry::deadline`] event since construction or the last
+    /// [`Controller::reset`] (mode (b); the qp's own [`tact_qp::Telemetry::deadline_events`] splits
+    /// them by cause).
+    pub deadline_events: u64,
 }
 
 impl Default for Telemetry {
@@ -119,6 +128,8 @@ impl Default for Telemetry {
             outcome: CycleOutcome::NoCycle,
             input_faults: 0,
             fallbacks: 0,
+            deadline: None,
+            deadline_events: 0,
         }
     }
 }

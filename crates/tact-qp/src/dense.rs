@@ -110,9 +110,17 @@ pub(crate) fn jacobi_svd(
                     continue;
                 }
                 rotated = true;
+                // √(1 + x²) directly: libm's `hypot` (exact to the last bit) was a fifth of a mode
+                // (b) cycle, and here |t| ≤ 1 while |ζ| is capped where ζ² would overflow.
                 let zeta = (beta - alpha) / (2.0 * gamma);
-                let t = zeta.signum() / (zeta.abs() + zeta.hypot(1.0));
-                let c = 1.0 / t.hypot(1.0);
+                let za = zeta.abs();
+                let root = if za < 1e150 {
+                    (1.0 + za * za).sqrt()
+                } else {
+                    za
+                };
+                let t = zeta.signum() / (za + root);
+                let c = 1.0 / (1.0 + t * t).sqrt();
                 let s = c * t;
                 for i in 0..m {
                     let (x, y) = (b[(i, p)], b[(i, q)]);

@@ -227,7 +227,7 @@ impl QpController {
     /// module docs). Allocates.
     pub fn export(&self, problem: ClarabelProblem) -> ExportedQp {
         let (qps, _, _) = self.export_view();
-        let solver = &qps[problem.index()].solver;
+        let solver = qps[problem.index()].last_solver();
         let d = &solver.data;
         let csc = |m: &clarabel::algebra::CscMatrix<f64>| Csc {
             nrows: m.m,

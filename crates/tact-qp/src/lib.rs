@@ -130,6 +130,7 @@
 
 mod active;
 mod controller;
+mod deadline;
 mod dense;
 mod export;
 /// Small allocation-free dense kernels (in-place Cholesky factorisation and solve) that the
@@ -155,5 +156,6 @@ pub use settings::{
     SolverSettings, Tolerances, Weights,
 };
 pub use telemetry::{
-    FallbackCounts, FallbackKind, LevelStatus, LevelTelemetry, Outcome, SolverStatus, Telemetry,
+    DeadlineCause, DeadlineCounts, DeadlineEvent, FallbackCounts, FallbackKind, LevelStatus,
+    LevelTelemetry, Outcome, SolverStatus, Telemetry,
 };

@@ -12,6 +12,7 @@ use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, S
 use nalgebra::DMatrix;
 
 use crate::active::ActiveSet;
+use crate::deadline::DeadlineClock;
 use crate::settings::SolverSettings;
 
 /// Error while building a solver.
@@ -89,10 +90,30 @@ pub(crate) struct DenseQp {
     p_nz: Vec<f64>,
     a_nz: Vec<f64>,
     pub solver: DefaultSolver<f64>,
+    /// The same problem with iterative refinement on, when `solver` has it off: a solve that
+    /// ends in anything but `Solved` (or a deadline or time limit) is repeated here once.
+    refined: Option<DefaultSolver<f64>>,
     /// The exact active-set fast path and its guess.
     aset: ActiveSet,
     /// The last solution (Clarabel's or the active-set path's).
     x_out: Vec<f64>,
+    /// The cycle's deadline, read by Clarabel's termination callback.
+    clock: DeadlineClock,
+    /// The last solution came from `refined`.
+    last_refined: bool,
+}
+
+fn solve_once(solver: &mut DefaultSolver<f64>) -> SolveInfo {
+    if let Some(t) = solver.timers.as_mut() {
+        t.reset_timer("post-process");
+    }
+    solver.solve();
+    let s = &solver.solution;
+    SolveInfo {
+        status: s.status,
+        iterations: s.iterations,
+        solve_time: s.solve_time,
+    }
 }
 
 fn csc_from_mask(
@@ -131,12 +152,53 @@ impl DenseQp {
         a_mask: &dyn Fn(usize, usize) -> bool,
         cones: &[SupportedConeT<f64>],
         settings: DefaultSettings<f64>,
+        clock: &DeadlineClock,
     ) -> Result<Self, BuildError> {
         let (p_csc, p_pos) = csc_from_mask(nv, nv, &|i, j| i <= j && p_mask(i, j));
         let (a_csc, a_pos) = csc_from_mask(m, nv, a_mask);
         let q = vec![0.0; nv];
         let b = vec![1.0; m];
-        let mut solver = DefaultSolver::new(&p_csc, &q, &a_csc, &b, cones, settings)
+        let refined = if settings.iterative_refinement_enable {
+            None
+        } else {
+            let s = DefaultSettings {
+                iterative_refinement_enable: true,
+                ..settings.clone()
+            };
+            Some(Self::ready(&p_csc, &q, &a_csc, &b, cones, s, clock)?)
+        };
+        let solver = Self::ready(&p_csc, &q, &a_csc, &b, cones, settings, clock)?;
+        Ok(Self {
+            nv,
+            m,
+            p: DMatrix::zeros(nv, nv),
+            q,
+            a: DMatrix::zeros(m, nv),
+            b,
+            p_nz: vec![0.0; p_pos.len()],
+            a_nz: vec![0.0; a_pos.len()],
+            p_pos,
+            a_pos,
+            solver,
+            refined,
+            aset: ActiveSet::new(nv, m),
+            x_out: vec![0.0; nv],
+            clock: clock.clone(),
+            last_refined: false,
+        })
+    }
+
+    /// A solver for the pattern, ready for data updates in the control loop.
+    fn ready(
+        p_csc: &CscMatrix<f64>,
+        q: &[f64],
+        a_csc: &CscMatrix<f64>,
+        b: &[f64],
+        cones: &[SupportedConeT<f64>],
+        settings: DefaultSettings<f64>,
+        clock: &DeadlineClock,
+    ) -> Result<DefaultSolver<f64>, BuildError> {
+        let mut solver = DefaultSolver::new(p_csc, q, a_csc, b, cones, settings)
             .map_err(|e| BuildError::Solver(e.to_string()))?;
         // Clarabel 0.11 reports `solve_time`, and checks `time_limit` against it, as the sum of
         // all its root timers: the one-time "setup" timer of the constructor and the
@@ -154,21 +216,9 @@ impl DenseQp {
         if !solver.is_data_update_allowed() {
             return Err(BuildError::UpdatesNotAllowed);
         }
-        Ok(Self {
-            nv,
-            m,
-            p: DMatrix::zeros(nv, nv),
-            q,
-            a: DMatrix::zeros(m, nv),
-            b,
-            p_nz: vec![0.0; p_pos.len()],
-            a_nz: vec![0.0; a_pos.len()],
-            p_pos,
-            a_pos,
-            solver,
-            aset: ActiveSet::new(nv, m),
-            x_out: vec![0.0; nv],
-        })
+        // Boxed once here; each cycle only moves the deadline it reads.
+        solver.set_termination_callback(clock.callback());
+        Ok(solver)
     }
 
     /// Number of stored entries of P (upper triangle) and A.
@@ -191,17 +241,34 @@ impl DenseQp {
     }
 
     pub fn solve(&mut self) -> SolveInfo {
-        if let Some(t) = self.solver.timers.as_mut() {
-            t.reset_timer("post-process");
+        let mut info = solve_once(&mut self.solver);
+        let retry = !matches!(
+            info.status,
+            SolverStatus::Solved | SolverStatus::MaxTime | SolverStatus::CallbackTerminated
+        );
+        let mut from_refined = false;
+        if let (true, Some(refined)) = (retry, self.refined.as_mut()) {
+            let uploaded = refined.update_P(&self.p_nz).is_ok()
+                && refined.update_q(&self.q).is_ok()
+                && refined.update_A(&self.a_nz).is_ok()
+                && refined.update_b(&self.b).is_ok();
+            if uploaded {
+                let again = solve_once(refined);
+                info = SolveInfo {
+                    status: again.status,
+                    iterations: info.iterations + again.iterations,
+                    solve_time: info.solve_time + again.solve_time,
+                };
+                from_refined = true;
+            }
         }
-        self.solver.solve();
-        let s = &self.solver.solution;
-        self.x_out.copy_from_slice(&s.x);
-        SolveInfo {
-            status: s.status,
-            iterations: s.iterations,
-            solve_time: s.solve_time,
-        }
+        let solver = match (&self.refined, from_refined) {
+            (Some(r), true) => r,
+            _ => &self.solver,
+        };
+        self.x_out.copy_from_slice(&solver.solution.x);
+        self.last_refined = from_refined;
+        info
     }
 
     /// The last solution (of Clarabel, or of [`DenseQp::solve_active_set`]).
@@ -223,21 +290,39 @@ impl DenseQp {
 
     /// Records the rows active at the last Clarabel solution as the next guess.
     pub fn record_active(&mut self, n_eq: usize) {
-        self.aset
-            .record(&self.a, &self.b, n_eq, &self.solver.solution.x);
+        self.aset.record(&self.a, &self.b, n_eq, &self.x_out);
     }
 
     /// Replaces the Clarabel settings (allocates; not for the cycle).
     pub fn set_settings(&mut self, s: DefaultSettings<f64>) -> bool {
-        self.solver.update_settings(s).is_ok()
+        let refined = match self.refined.as_mut() {
+            Some(r) => r
+                .update_settings(DefaultSettings {
+                    iterative_refinement_enable: true,
+                    ..s.clone()
+                })
+                .is_ok(),
+            None => true,
+        };
+        self.solver.update_settings(s).is_ok() && refined
     }
 
-    pub fn set_fail_callback(&mut self, fail: bool) {
-        if fail {
-            self.solver
-                .set_termination_callback(|_info: &clarabel::solver::DefaultInfo<f64>| true);
-        } else {
-            self.solver.unset_termination_callback();
+    /// The solver whose solution is the last one (the twin with refinement when it re-solved).
+    pub fn last_solver(&self) -> &DefaultSolver<f64> {
+        match (&self.refined, self.last_refined) {
+            (Some(r), true) => r,
+            _ => &self.solver,
         }
+    }
+
+    /// Whether the cycle's deadline has passed.
+    pub fn deadline_passed(&self) -> bool {
+        self.clock.passed()
+    }
+
+    /// Whether the last solve was stopped by the deadline (not by fault injection).
+    pub fn stopped_by_deadline(&self) -> bool {
+        self.last_solver().solution.status == SolverStatus::CallbackTerminated
+            && !self.clock.failing()
     }
 }

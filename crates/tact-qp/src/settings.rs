@@ -184,10 +184,13 @@ pub struct SolverSettings {
     /// 1e-8 and ends in `AlmostSolved`; the crate's data are normalised, so the smaller constant
     /// is safe).
     pub static_regularization: f64,
-    /// Clarabel `iterative_refinement_enable`. Default true. Turning it off saves about 30 % of
-    /// the solve time on these small problems, but on the crate's stress states about 1 solve in
-    /// 1000 then ends in `AlmostSolved` (mostly the level-1 problem, whose objective ignores the
-    /// torques).
+    /// Clarabel `iterative_refinement_enable`. Default false: without it a solve takes about
+    /// 25 % less time on the recorded closed-loop QPs (solver-bench), every one of which still
+    /// ends `Solved`, with torques within 1e-5 N·m of the refined solve's (solver-bench's
+    /// accuracy check). On rare states a solve without refinement ends in `AlmostSolved` (about
+    /// 1 in 1000 of the crate's stress states, mostly level 1, whose objective ignores the
+    /// torques): any solve that ends neither `Solved` nor stopped by a time limit is then
+    /// repeated once by a twin solver with refinement on, built alongside.
     pub iterative_refinement: bool,
     /// Accept `AlmostSolved` (reduced accuracy) as success. Default false: it counts as a solver
     /// failure and the cycle falls back.
@@ -204,7 +207,7 @@ impl Default for SolverSettings {
             tol_feas: 1e-8,
             tol_ktratio: 1e-6,
             static_regularization: 1e-10,
-            iterative_refinement: true,
+            iterative_refinement: false,
             accept_almost_solved: false,
         }
     }
@@ -257,6 +260,19 @@ pub struct QpSettings {
     /// Scale [N·m] of a scaled torque variable whose torque box is unbounded on a side (with both
     /// sides finite the scale is the box half-width). Default 10 N·m.
     pub torque_scale: f64,
+    /// Time budget of one cycle, as a fraction of the control period [`crate::QpProblem::dt`],
+    /// counted from the start of [`crate::QpController::solve`] (or the instant given to
+    /// [`crate::QpController::solve_from`]); `None`: no budget. Default 0.5 (500 µs at 1 kHz).
+    ///
+    /// The clock is read before every Clarabel solve and at every Clarabel iteration; when the
+    /// budget is spent the cycle returns the optimum of the last level it finished (it meets
+    /// level 1 and the exact torque and rate boxes), or the safe fallback torque when level 1
+    /// itself did not finish, and counts a [`crate::DeadlineEvent`]. It returns at most one
+    /// Clarabel iteration or one exact fast path (each a few µs, see solver-bench's deadline
+    /// rows) after the budget. Like Clarabel's own time limit this is a wall-clock limit: it is
+    /// off while [`SolverSettings::time_limit`] is infinite (a simulation whose result must not
+    /// depend on the machine's load turns every wall-clock limit off that way).
+    pub budget: Option<f64>,
 }
 
 impl Default for QpSettings {
@@ -274,6 +290,7 @@ impl Default for QpSettings {
             solver: SolverSettings::default(),
             fast_paths: true,
             torque_scale: 10.0,
+            budget: Some(0.5),
         }
     }
 }
@@ -317,6 +334,9 @@ impl QpSettings {
         }
         if s.solver.time_limit.is_nan() || s.solver.time_limit < 0.0 {
             return Err(BuildError::BadSetting("solver.time_limit"));
+        }
+        if s.budget.is_some_and(|b| !pos(b)) {
+            return Err(BuildError::BadSetting("budget"));
         }
         Ok(())
     }

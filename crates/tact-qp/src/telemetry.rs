@@ -2,6 +2,7 @@
 
 pub use clarabel::solver::SolverStatus;
 
+use crate::export::ClarabelProblem;
 use crate::settings::{Level, Resolution};
 
 /// What happened to one level (or to the weighted QP) in the last cycle.
@@ -60,6 +61,72 @@ pub enum FallbackKind {
     InvalidInput,
     /// The solution contained a non-finite number.
     NonFiniteOutput,
+    /// The cycle's time budget ([`crate::QpSettings::budget`]) ran out before level 1 had a point
+    /// (see [`DeadlineEvent`]).
+    Deadline,
+}
+
+/// Where a cycle ran out of its time budget ([`crate::QpSettings::budget`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum DeadlineCause {
+    /// The budget was spent before this problem's Clarabel solve could start (the clock is read
+    /// before every solve).
+    BeforeSolve(ClarabelProblem),
+    /// This problem's Clarabel solve was stopped by the budget (the clock is read at every
+    /// interior-point iteration).
+    InSolve(ClarabelProblem),
+}
+
+impl DeadlineCause {
+    /// The problem that could not be solved in time.
+    pub fn problem(self) -> ClarabelProblem {
+        match self {
+            Self::BeforeSolve(p) | Self::InSolve(p) => p,
+        }
+    }
+}
+
+/// A cycle that ran out of its time budget, and what it returned instead of its optimum.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct DeadlineEvent {
+    /// Where the budget ran out.
+    pub cause: DeadlineCause,
+    /// The level whose optimum the torque is (the last level finished: it meets level 1, the
+    /// torque box and the rate box), or `None` when level 1 had no point yet and the torque is
+    /// the safe fallback torque ([`FallbackKind::Deadline`]).
+    pub answer: Option<Level>,
+}
+
+/// Cumulative deadline events since construction, by cause, indexed like
+/// [`ClarabelProblem::ALL`] (hard, safety, task, posture, weighted).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct DeadlineCounts {
+    /// [`DeadlineCause::BeforeSolve`], per problem.
+    pub before_solve: [u64; 5],
+    /// [`DeadlineCause::InSolve`], per problem.
+    pub in_solve: [u64; 5],
+}
+
+impl DeadlineCounts {
+    /// Events of one cause.
+    pub fn get(&self, cause: DeadlineCause) -> u64 {
+        match cause {
+            DeadlineCause::BeforeSolve(p) => self.before_solve[p.index()],
+            DeadlineCause::InSolve(p) => self.in_solve[p.index()],
+        }
+    }
+
+    pub(crate) fn bump(&mut self, cause: DeadlineCause) {
+        match cause {
+            DeadlineCause::BeforeSolve(p) => self.before_solve[p.index()] += 1,
+            DeadlineCause::InSolve(p) => self.in_solve[p.index()] += 1,
+        }
+    }
+
+    /// Sum over all causes.
+    pub fn total(&self) -> u64 {
+        self.before_solve.iter().sum::<u64>() + self.in_solve.iter().sum::<u64>()
+    }
 }
 
 /// Outcome of the last cycle.
@@ -73,6 +140,9 @@ pub enum Outcome {
     Optimal,
     /// The torque is the safe fallback torque.
     Fallback(FallbackKind),
+    /// The time budget ran out after level 1 had a point: the torque is the optimum of the last
+    /// level finished ([`DeadlineEvent::answer`]), within every hard limit.
+    Deadline(DeadlineEvent),
 }
 
 /// Cumulative fallback counters since construction, one per [`FallbackKind`].
@@ -88,6 +158,8 @@ pub struct FallbackCounts {
     pub invalid_input: u64,
     /// [`FallbackKind::NonFiniteOutput`].
     pub non_finite_output: u64,
+    /// [`FallbackKind::Deadline`].
+    pub deadline: u64,
 }
 
 impl FallbackCounts {
@@ -99,6 +171,7 @@ impl FallbackCounts {
             FallbackKind::NonFiniteInput => self.non_finite_input,
             FallbackKind::InvalidInput => self.invalid_input,
             FallbackKind::NonFiniteOutput => self.non_finite_output,
+            FallbackKind::Deadline => self.deadline,
         }
     }
 
@@ -109,6 +182,7 @@ impl FallbackCounts {
             FallbackKind::NonFiniteInput => self.non_finite_input += 1,
             FallbackKind::InvalidInput => self.invalid_input += 1,
             FallbackKind::NonFiniteOutput => self.non_finite_output += 1,
+            FallbackKind::Deadline => self.deadline += 1,
         }
     }
 
@@ -119,6 +193,7 @@ impl FallbackCounts {
             + self.non_finite_input
             + self.invalid_input
             + self.non_finite_output
+            + self.deadline
     }
 }
 
@@ -138,6 +213,11 @@ pub struct Telemetry {
     pub weighted: LevelTelemetry,
     /// Cumulative fallbacks by kind.
     pub fallbacks: FallbackCounts,
+    /// The deadline event of the last cycle, if its budget ran out.
+    pub deadline: Option<DeadlineEvent>,
+    /// Cumulative deadline events by cause (those that fell back are also in
+    /// [`Telemetry::fallbacks`] as [`FallbackKind::Deadline`]).
+    pub deadline_events: DeadlineCounts,
     /// Minimal violation s* of the level-1 rows found this cycle (∞-norm, normalised row units;
     /// 0 when every joint-limit and barrier row can be met).
     pub hard_violation: f64,

@@ -12,7 +12,16 @@ use nalgebra::DMatrix;
 
 use super::QpController;
 use super::prepare::Prepared;
+use crate::active::ActiveSet;
 use crate::dense::{cholesky, cholesky_solve};
+
+/// Working-set changes of the exact projection onto level 1's feasible set: a clamped point can
+/// start with every box side and a few rows to add.
+const PROJECTION_STEPS: usize = 24;
+
+/// Tightening of every row of the projection (row units), so that its KKT point, exact to the
+/// active-set path's tolerance, passes the exact feasibility test.
+const PROJECTION_TIGHTENING: f64 = 1e-9;
 
 /// Candidate sources and the projection's scratch.
 pub(super) struct CandidateScratch {
@@ -23,6 +32,13 @@ pub(super) struct CandidateScratch {
     violated_rows: DMatrix<f64>,
     violated_gram: DMatrix<f64>,
     violated_residual: Vec<f64>,
+    /// The projection min ½‖u − u_c‖² over the box and the level-1 rows: P = I, q, the rows
+    /// (box 2n, level-1 rows 2n + 1), and its exact active-set path.
+    projection_p: DMatrix<f64>,
+    projection_q: Vec<f64>,
+    projection_a: DMatrix<f64>,
+    projection_b: Vec<f64>,
+    projection: ActiveSet,
 }
 
 impl CandidateScratch {
@@ -34,6 +50,11 @@ impl CandidateScratch {
             violated_rows: DMatrix::zeros(rows, n),
             violated_gram: DMatrix::zeros(rows, rows),
             violated_residual: vec![0.0; rows],
+            projection_p: DMatrix::identity(n, n),
+            projection_q: vec![0.0; n],
+            projection_a: DMatrix::zeros(4 * n + 1, n),
+            projection_b: vec![0.0; 4 * n + 1],
+            projection: ActiveSet::new(n, 4 * n + 1),
         }
     }
 }
@@ -165,6 +186,66 @@ impl Prepared {
             }
         }
         false
+    }
+}
+
+impl Prepared {
+    /// The point of level 1's feasible set (the box shrunk by `shrink`, the level-1 rows at their
+    /// own bounds) nearest to `tau`'s u, by the exact active-set path, warm-started from the rows
+    /// active in its last success: when the cheap candidates all miss a feasible set that is not
+    /// empty, this finds a point of it, which certifies s* = 0 (the level's optimum). True: `u`
+    /// holds it, checked by [`Prepared::feasible`]. False when the path does not settle (the set
+    /// may be empty: then only Clarabel can tell s*).
+    pub(super) fn hard_projection(&mut self, tau: &[f64], u: &mut [f64], shrink: f64) -> bool {
+        let n = self.n;
+        let (hard, scaling, work) = (&self.hard, &self.scaling, &mut self.candidates);
+        scaling.u_of_tau_lenient(tau, u);
+        scaling.clamp_u(u, shrink);
+        for j in 0..n {
+            work.projection_q[j] = -u[j];
+        }
+        let (a, b) = (&mut work.projection_a, &mut work.projection_b);
+        a.fill(0.0);
+        let tight = shrink + PROJECTION_TIGHTENING;
+        for i in 0..n {
+            // An unbounded side is the vacuous 0·u ≤ 1.
+            b[i] = 1.0;
+            b[n + i] = 1.0;
+            if scaling.half_width[i] == 0.0 {
+                continue;
+            }
+            if scaling.u_hi[i].is_finite() {
+                a[(i, i)] = 1.0;
+                b[i] = scaling.u_hi[i] - tight;
+            }
+            if scaling.u_lo[i].is_finite() {
+                a[(n + i, i)] = -1.0;
+                b[n + i] = -(scaling.u_lo[i] + tight);
+            }
+        }
+        for r in 0..hard.count() {
+            let row = 2 * n + r;
+            b[row] = 1.0;
+            if hard.enabled[r] {
+                for j in 0..n {
+                    a[(row, j)] = hard.coeffs[(r, j)];
+                }
+                b[row] = hard.bounds[r] + hard.bound_offset - PROJECTION_TIGHTENING;
+            }
+        }
+        let solved = work.projection.solve(
+            &work.projection_p,
+            &work.projection_q,
+            a,
+            b,
+            0,
+            PROJECTION_STEPS,
+        );
+        if !solved {
+            return false;
+        }
+        u.copy_from_slice(&work.projection.x);
+        self.feasible(u, shrink, false, 0.0, None)
     }
 }
 

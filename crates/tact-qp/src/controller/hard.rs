@@ -49,6 +49,13 @@ impl QpController {
         if !use_clarabel {
             return Ok(false);
         }
+        // After the caller's own attempt (`use_clarabel` false), which, when it succeeds, solves
+        // more than level 1.
+        if fast && prep.hard_projection(&scratch.tau, &mut scratch.u, shrink) {
+            prep.hard.min_violation.iter_mut().for_each(|v| *v = 0.0);
+            *status = LevelStatus::FastPath;
+            return Ok(true);
+        }
         // Should Clarabel fail on this always-feasible problem (with violations of hundreds of
         // row units, e.g. a barrier row while a head moves fast inside d_min, it declared it
         // infeasible), it is solved once more with the slacks scaled, s = S s', S = the largest

@@ -18,6 +18,7 @@
 use clarabel::solver::SupportedConeT::{self, NonnegativeConeT, ZeroConeT};
 
 use super::SAFETY_ROWS;
+use crate::deadline::DeadlineClock;
 use crate::qp::{BuildError, DenseQp, clarabel_settings};
 use crate::settings::{QpSettings, SafetyAxes};
 
@@ -96,7 +97,12 @@ fn level_mask(n: usize, kept: usize, slack: bool) -> impl Fn(usize, usize) -> bo
 }
 
 /// Builds the five solvers for `n` joints and a task of dimension `task_dim`.
-pub(super) fn build(n: usize, task_dim: usize, settings: &QpSettings) -> Result<Built, BuildError> {
+pub(super) fn build(
+    n: usize,
+    task_dim: usize,
+    settings: &QpSettings,
+    clock: &DeadlineClock,
+) -> Result<Built, BuildError> {
     let cs = clarabel_settings(&settings.solver);
     let rows = level_rows(n);
     let dense_u = |i: usize, j: usize| i < n && j < n;
@@ -121,6 +127,7 @@ pub(super) fn build(n: usize, task_dim: usize, settings: &QpSettings) -> Result<
         },
         &[NonnegativeConeT(5 * n + 2)],
         cs.clone(),
+        clock,
     )?;
     // Level 2: over u (objective, equality modes) or over (u, s₂) (one-sided: ½s₂² + s₂).
     let safety = if one_sided {
@@ -131,6 +138,7 @@ pub(super) fn build(n: usize, task_dim: usize, settings: &QpSettings) -> Result<
             &level_mask(n, 0, true),
             &[NonnegativeConeT(rows + 1)],
             cs.clone(),
+            clock,
         )?
     } else {
         DenseQp::new(
@@ -140,6 +148,7 @@ pub(super) fn build(n: usize, task_dim: usize, settings: &QpSettings) -> Result<
             &level_mask(n, 0, false),
             &[NonnegativeConeT(rows)],
             cs.clone(),
+            clock,
         )?
     };
     let cones = |kept: usize| -> Vec<SupportedConeT<f64>> {
@@ -156,6 +165,7 @@ pub(super) fn build(n: usize, task_dim: usize, settings: &QpSettings) -> Result<
         &level_mask(n, kept_safety_rows, false),
         &cones(kept_safety_rows),
         cs.clone(),
+        clock,
     )?;
     let posture_kept = kept_safety_rows + task_dim;
     let posture = DenseQp::new(
@@ -165,6 +175,7 @@ pub(super) fn build(n: usize, task_dim: usize, settings: &QpSettings) -> Result<
         &level_mask(n, posture_kept, false),
         &cones(posture_kept),
         cs.clone(),
+        clock,
     )?;
     let weighted = DenseQp::new(
         n + slack_vars,
@@ -173,6 +184,7 @@ pub(super) fn build(n: usize, task_dim: usize, settings: &QpSettings) -> Result<
         &level_mask(n, 0, one_sided),
         &[NonnegativeConeT(rows + slack_vars)],
         cs,
+        clock,
     )?;
     Ok(Built {
         solvers: Solvers {

@@ -14,15 +14,17 @@
 //!    [`layout`] fixed at construction; [`run`] solves it (active-set path, else Clarabel).
 //! 4. [`fallback`] gives the safe torque when anything fails.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use nalgebra::DVector;
 
+use crate::deadline::DeadlineClock;
+use crate::export::ClarabelProblem;
 use crate::input::CycleInput;
 use crate::problem::QpProblem;
 use crate::qp::{BuildError, DenseQp, clarabel_settings};
 use crate::settings::{FaultInjection, Level, QpSettings, Resolution};
-use crate::telemetry::{FallbackKind, LevelTelemetry, Outcome, Telemetry};
+use crate::telemetry::{DeadlineEvent, FallbackKind, LevelTelemetry, Outcome, Telemetry};
 
 mod assemble;
 mod candidates;
@@ -67,6 +69,10 @@ struct Scratch {
     u_kept: Vec<f64>,
     /// Violation of the level-1 rows per slack (n joints + barrier).
     violation: Vec<f64>,
+    /// The optimum of the last level finished this cycle (`best`), the answer when the budget
+    /// runs out.
+    u_best: Vec<f64>,
+    best: Option<Level>,
 }
 
 impl Scratch {
@@ -82,6 +88,8 @@ impl Scratch {
             u_hard: vec![0.0; n],
             u_kept: vec![0.0; n],
             violation: vec![0.0; n + 1],
+            u_best: vec![0.0; n],
+            best: None,
         }
     }
 }
@@ -105,6 +113,8 @@ pub struct QpController {
     kept_safety_rows: usize,
     /// The level-2 and weighted problems carry a safety slack (one-sided safety).
     safety_slack: bool,
+    /// The cycle's deadline, shared with every solver.
+    clock: DeadlineClock,
 }
 
 impl QpController {
@@ -115,7 +125,8 @@ impl QpController {
         problem.validate()?;
         settings.validate()?;
         let (n, task_dim) = (problem.n(), problem.task_dim());
-        let built = layout::build(n, task_dim, &settings)?;
+        let clock = DeadlineClock::new();
+        let built = layout::build(n, task_dim, &settings, &clock)?;
         Ok(Self {
             problem,
             faults: FaultInjection::default(),
@@ -127,6 +138,7 @@ impl QpController {
             kept_safety_rows: built.kept_safety_rows,
             safety_slack: built.safety_slack,
             settings,
+            clock,
         })
     }
 
@@ -184,8 +196,8 @@ impl QpController {
         for qp in self.solvers.all_mut() {
             // Only mutable settings change, so this cannot be refused.
             let _ = qp.set_settings(cs.clone());
-            qp.set_fail_callback(f.force_solver_failure);
         }
+        self.clock.set_fail(f.force_solver_failure);
     }
 
     /// Telemetry of the last cycle and cumulative counters.
@@ -208,10 +220,23 @@ impl QpController {
     }
 
     /// Runs one control cycle and returns the joint torque [N·m] to apply. Never panics on any
-    /// input and never returns a non-finite torque; see [`Telemetry`] for what happened.
+    /// input and never returns a non-finite torque; see [`Telemetry`] for what happened. The
+    /// cycle's budget ([`QpSettings::budget`]) counts from this call.
     pub fn solve(&mut self, input: &CycleInput) -> &DVector<f64> {
-        let start = Instant::now();
+        self.solve_from(input, Instant::now())
+    }
+
+    /// [`QpController::solve`] with the cycle's budget counted from `start` (the start of the
+    /// caller's control cycle, which did its own work before).
+    pub fn solve_from(&mut self, input: &CycleInput, start: Instant) -> &DVector<f64> {
+        let budget = self
+            .settings
+            .budget
+            .filter(|_| self.settings.solver.time_limit.is_finite())
+            .map(|f| Duration::from_secs_f64(f * self.problem.dt));
+        self.clock.arm(start, budget);
         let tel = &mut self.telemetry;
+        tel.deadline = None;
         tel.cycles += 1;
         tel.resolution = Some(self.settings.resolution);
         tel.levels = [LevelTelemetry::default(); 4];
@@ -222,6 +247,7 @@ impl QpController {
         tel.rate_limit_relaxed = false;
         tel.solver_calls = 0;
         tel.solver_time = 0.0;
+        self.scratch.best = None;
         let result = match self.prepare(input) {
             Ok(()) => match self.settings.resolution {
                 Resolution::Strict => self.solve_strict(),
@@ -234,17 +260,56 @@ impl QpController {
             // Reported in m/s²: the row is stored divided by its norm.
             self.telemetry.safety_violation = one_sided.min_violation * one_sided.norm;
         }
-        let result = result.and_then(|()| self.finish());
+        let result = match result {
+            Err(FallbackKind::Deadline) => self.at_deadline(),
+            r => r.and_then(|()| self.finish()),
+        };
         match result {
-            Ok(()) => self.telemetry.outcome = Outcome::Optimal,
+            Ok(()) => {
+                self.telemetry.outcome = match self.telemetry.deadline {
+                    Some(event) => Outcome::Deadline(event),
+                    None => Outcome::Optimal,
+                }
+            }
             Err(kind) => {
                 self.telemetry.outcome = Outcome::Fallback(kind);
                 self.telemetry.fallbacks.bump(kind);
                 fallback::safe_torque(&self.problem, input, self.prep.n, &mut self.torque);
             }
         }
+        self.clock.arm(start, None);
         self.telemetry.cycle_time = start.elapsed().as_secs_f64();
         &self.torque
+    }
+
+    /// The budget ran out (`telemetry.deadline` says where): the optimum of the last level
+    /// finished, if level 1 finished, else the fallback (`Err`).
+    fn at_deadline(&mut self) -> Result<(), FallbackKind> {
+        let cause = self
+            .telemetry
+            .deadline
+            .map(|e| e.cause)
+            .unwrap_or(crate::DeadlineCause::BeforeSolve(ClarabelProblem::Hard));
+        self.telemetry.deadline_events.bump(cause);
+        let answer = self.scratch.best;
+        let event = DeadlineEvent { cause, answer };
+        self.telemetry.deadline = Some(event);
+        if answer.is_none() {
+            return Err(FallbackKind::Deadline);
+        }
+        let scratch = &mut self.scratch;
+        self.prep
+            .scaling
+            .tau_of_u(&scratch.u_best, &mut scratch.tau);
+        self.finish()
+    }
+
+    /// Records `u` as the optimum of `level`, finished this cycle.
+    fn keep_best(&mut self, level: Level, u_hard: bool) {
+        let scratch = &mut self.scratch;
+        let u = if u_hard { &scratch.u } else { &scratch.u_kept };
+        scratch.u_best.copy_from_slice(u);
+        scratch.best = Some(level);
     }
 
     /// Clamps the solution (in `scratch.tau`) onto the exact box and checks it: the levels work

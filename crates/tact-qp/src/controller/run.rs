@@ -8,15 +8,39 @@
 use clarabel::solver::SolverStatus;
 
 use super::ACTIVE_SET_STEPS;
+use crate::export::ClarabelProblem;
 use crate::qp::DenseQp;
 use crate::settings::Level;
-use crate::telemetry::{FallbackKind, LevelStatus, LevelTelemetry, Telemetry};
+use crate::telemetry::{
+    DeadlineCause, DeadlineEvent, FallbackKind, LevelStatus, LevelTelemetry, Telemetry,
+};
 
 /// Where a solve is recorded in the telemetry.
 #[derive(Debug, Clone, Copy)]
 pub(super) enum Slot {
     Level(Level),
     Weighted,
+}
+
+impl Slot {
+    fn problem(self) -> ClarabelProblem {
+        match self {
+            Slot::Level(Level::Hard) => ClarabelProblem::Hard,
+            Slot::Level(Level::Safety) => ClarabelProblem::Safety,
+            Slot::Level(Level::Task) => ClarabelProblem::Task,
+            Slot::Level(Level::Posture) => ClarabelProblem::Posture,
+            Slot::Weighted => ClarabelProblem::Weighted,
+        }
+    }
+}
+
+/// Ends the cycle at its deadline (the caller returns the best answer it has).
+fn deadline(telemetry: &mut Telemetry, cause: DeadlineCause) -> Result<(), FallbackKind> {
+    telemetry.deadline = Some(DeadlineEvent {
+        cause,
+        answer: None,
+    });
+    Err(FallbackKind::Deadline)
 }
 
 fn slot_mut(telemetry: &mut Telemetry, slot: Slot) -> &mut LevelTelemetry {
@@ -54,6 +78,9 @@ pub(super) fn run_clarabel(
     slot: Slot,
     accept_almost: bool,
 ) -> Result<(), FallbackKind> {
+    if qp.deadline_passed() {
+        return deadline(telemetry, DeadlineCause::BeforeSolve(slot.problem()));
+    }
     if !qp.upload() {
         slot_mut(telemetry, slot).status = LevelStatus::Failed(SolverStatus::Unsolved);
         return Err(FallbackKind::SolverStatus);
@@ -65,6 +92,10 @@ pub(super) fn run_clarabel(
     record.solver_status = Some(info.status);
     record.iterations = info.iterations;
     record.solve_time = info.solve_time;
+    if qp.stopped_by_deadline() {
+        record.status = LevelStatus::Failed(info.status);
+        return deadline(telemetry, DeadlineCause::InSolve(slot.problem()));
+    }
     let ok = info.status == SolverStatus::Solved
         || (accept_almost && info.status == SolverStatus::AlmostSolved);
     if !ok {

@@ -56,6 +56,7 @@ impl QpController {
             self.solve_hard(3.0 * box_margin)?;
         }
         self.scratch.u_hard.copy_from_slice(&self.scratch.u);
+        self.keep_best(Level::Hard, true);
         if last == Level::Hard {
             self.prep
                 .scaling
@@ -145,6 +146,7 @@ impl QpController {
                 return Ok(Next::Done);
             }
             self.one_sided_safety(2.0 * box_margin, soft_margin)?;
+            self.keep_best(Level::Safety, false);
             if last == Level::Safety {
                 self.prep
                     .scaling
@@ -168,6 +170,8 @@ impl QpController {
             let accept = self.settings.solver.accept_almost_solved;
             run_clarabel(qp, &mut self.telemetry, Slot::Level(Level::Safety), accept)?;
             self.scratch.u_kept.copy_from_slice(&qp.x()[..n]);
+            self.scratch.u_best.copy_from_slice(&self.scratch.u_kept);
+            self.scratch.best = Some(Level::Safety);
             if last == Level::Safety {
                 prep.scaling
                     .tau_of_u(&self.scratch.u_kept, &mut self.scratch.tau);
@@ -241,6 +245,8 @@ impl QpController {
         let slot = Slot::Level(Level::Task);
         solve_convex_level(qp, kept_rows, fast, &mut self.telemetry, slot, accept)?;
         self.scratch.u_kept.copy_from_slice(&qp.x()[..n]);
+        self.scratch.u_best.copy_from_slice(&self.scratch.u_kept);
+        self.scratch.best = Some(Level::Task);
         if last == Level::Task || damped {
             prep.scaling
                 .tau_of_u(&self.scratch.u_kept, &mut self.scratch.tau);

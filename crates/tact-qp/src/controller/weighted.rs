@@ -92,6 +92,7 @@ impl QpController {
             }
             self.solve_hard(box_margin)?;
         }
+        self.keep_best(Level::Hard, true);
         if last == Level::Hard {
             self.prep
                 .scaling

@@ -1,0 +1,217 @@
+//! Experiment: Clarabel on the recorded QPs under other settings and with the rows that cannot
+//! bind removed, against tact-qp's settings: time, iterations, and the largest torque change.
+//!
+//! `cargo run --release -p solver-bench --example clarabel_tune [recordings dir]`
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SupportedConeT};
+use solver_bench::format::{ConeBlock, Qp};
+use solver_bench::stats::percentile;
+
+struct Dense {
+    nv: usize,
+    p: Vec<Vec<f64>>,
+    q: Vec<f64>,
+    rows: Vec<(Vec<f64>, f64, bool)>, // (a, b, equality)
+}
+
+fn dense(qp: &Qp) -> Dense {
+    let nv = qp.n;
+    let mut p = vec![vec![0.0; nv]; nv];
+    for j in 0..nv {
+        for k in qp.P.colptr[j]..qp.P.colptr[j + 1] {
+            p[qp.P.rowval[k]][j] = qp.P.nzval[k];
+        }
+    }
+    let mut a = vec![vec![0.0; nv]; qp.m];
+    for j in 0..nv {
+        for k in qp.A.colptr[j]..qp.A.colptr[j + 1] {
+            a[qp.A.rowval[k]][j] = qp.A.nzval[k];
+        }
+    }
+    let mut eq = vec![false; qp.m];
+    let mut r = 0;
+    for c in &qp.cones {
+        match *c {
+            ConeBlock::Zero(k) => {
+                eq[r..r + k].iter_mut().for_each(|e| *e = true);
+                r += k
+            }
+            ConeBlock::Nonnegative(k) => r += k,
+        }
+    }
+    Dense {
+        nv,
+        p,
+        q: qp.q.clone(),
+        rows: (0..qp.m).map(|i| (a[i].clone(), qp.b[i], eq[i])).collect(),
+    }
+}
+
+/// Keeps the rows `keep` says, and drops variables that then appear in no row and have a
+/// separable objective ½p x² + q x with p > 0 and q ≥ 0 (their optimum is then 0 under x ≥ 0
+/// rows... only used for the hard level's slacks).
+fn build(
+    d: &Dense,
+    keep: &dyn Fn(usize) -> bool,
+) -> (
+    CscMatrix<f64>,
+    Vec<f64>,
+    CscMatrix<f64>,
+    Vec<f64>,
+    Vec<SupportedConeT<f64>>,
+) {
+    let nv = d.nv;
+    let rows: Vec<usize> = (0..d.rows.len()).filter(|&i| keep(i)).collect();
+    let eqs: Vec<usize> = rows.iter().copied().filter(|&i| d.rows[i].2).collect();
+    let ins: Vec<usize> = rows.iter().copied().filter(|&i| !d.rows[i].2).collect();
+    let order: Vec<usize> = eqs.iter().chain(&ins).copied().collect();
+    let mut pc = vec![0];
+    let (mut pr, mut pv) = (vec![], vec![]);
+    for j in 0..nv {
+        for i in 0..=j {
+            if d.p[i][j] != 0.0 || (i == j) {
+                pr.push(i);
+                pv.push(d.p[i][j]);
+            }
+        }
+        pc.push(pr.len());
+    }
+    let mut ac = vec![0];
+    let (mut ar, mut av) = (vec![], vec![]);
+    for j in 0..nv {
+        for (r, &i) in order.iter().enumerate() {
+            if d.rows[i].0[j] != 0.0 {
+                ar.push(r);
+                av.push(d.rows[i].0[j]);
+            }
+        }
+        ac.push(ar.len());
+    }
+    let b: Vec<f64> = order.iter().map(|&i| d.rows[i].1).collect();
+    let mut cones = vec![];
+    if !eqs.is_empty() {
+        cones.push(SupportedConeT::ZeroConeT(eqs.len()));
+    }
+    if !ins.is_empty() {
+        cones.push(SupportedConeT::NonnegativeConeT(ins.len()));
+    }
+    (
+        CscMatrix::new(nv, nv, pc, pr, pv),
+        d.q.clone(),
+        CscMatrix::new(order.len(), nv, ac, ar, av),
+        b,
+        cones,
+    )
+}
+
+fn base_settings() -> DefaultSettings<f64> {
+    DefaultSettings {
+        max_iter: 50,
+        time_limit: f64::INFINITY,
+        verbose: false,
+        tol_gap_abs: 1e-8,
+        tol_gap_rel: 1e-8,
+        tol_feas: 1e-8,
+        tol_ktratio: 1e-6,
+        static_regularization_constant: 1e-10,
+        iterative_refinement_enable: true,
+        presolve_enable: false,
+        equilibrate_enable: false,
+        input_sparse_dropzeros: false,
+        direct_solve_method: "qdldl".to_string(),
+        max_threads: 1,
+        ..DefaultSettings::default()
+    }
+}
+
+fn main() -> anyhow::Result<()> {
+    let dir = std::env::args()
+        .nth(1)
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("target/solver-bench/recordings"));
+    let recs = solver_bench::record::load_all(&dir)?;
+    let mut configs: Vec<(&str, DefaultSettings<f64>, bool)> = vec![];
+    configs.push(("current", base_settings(), false));
+    let mut s = base_settings();
+    s.iterative_refinement_max_iter = 3;
+    configs.push(("refine at most 3", s.clone(), false));
+    s.iterative_refinement_max_iter = 1;
+    configs.push(("refine at most 1", s.clone(), false));
+    let mut s = base_settings();
+    s.iterative_refinement_enable = false;
+    configs.push(("no refinement", s.clone(), false));
+    let mut s = base_settings();
+    s.max_step_fraction = 0.995;
+    configs.push(("step fraction 0.995", s.clone(), false));
+    configs.push(("current again", base_settings(), false));
+    for problem in ["hard", "safety", "task", "posture", "weighted"] {
+        let mut qps: Vec<(&Qp, &[f64])> = vec![];
+        for r in &recs {
+            for c in &r.qp_cycles {
+                for qp in c
+                    .strict
+                    .iter()
+                    .chain(&c.weighted)
+                    .filter(|q| q.problem == problem)
+                {
+                    qps.push((qp, &c.torque_half_width));
+                }
+            }
+        }
+        if qps.is_empty() {
+            continue;
+        }
+        println!("\n{problem}: {} QPs", qps.len());
+        let mut reference: Vec<Vec<f64>> = vec![];
+        for (name, settings, remove) in &configs {
+            let mut ns = vec![];
+            let mut iters = vec![];
+            let mut dtau: f64 = 0.0;
+            let mut bad = 0;
+            let mut rows = 0usize;
+            for (k, (qp, hw)) in qps.iter().enumerate() {
+                let d = dense(qp);
+                let keep = |i: usize| !*remove || d.rows[i].0.iter().any(|&v| v != 0.0);
+                let (p, q, a, b, cones) = build(&d, &keep);
+                rows += a.m;
+                let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings.clone())
+                    .map_err(|e| anyhow::anyhow!("{e}"))?;
+                let t0 = Instant::now();
+                solver.solve();
+                ns.push(t0.elapsed().as_nanos() as u64);
+                iters.push(solver.solution.iterations);
+                if !matches!(
+                    solver.solution.status,
+                    clarabel::solver::SolverStatus::Solved
+                ) {
+                    bad += 1;
+                }
+                let x = solver.solution.x.clone();
+                if reference.len() < qps.len() {
+                    reference.push(x);
+                } else {
+                    for (i, w) in hw.iter().enumerate() {
+                        dtau = dtau.max((x[i] - reference[k][i]).abs() * w);
+                    }
+                }
+            }
+            ns.sort_unstable();
+            let mut it = iters.clone();
+            it.sort_unstable();
+            println!(
+                "  {name:45} rows {:5.1}  p50 {:6.1}  p99 {:6.1}  p99.9 {:6.1}  max {:6.1} µs  iters p50 {:2} max {:2}  not solved {bad}  max|Δτ| {dtau:.2e} N·m",
+                rows as f64 / qps.len() as f64,
+                percentile(&ns, 0.5) * 1e-3,
+                percentile(&ns, 0.99) * 1e-3,
+                percentile(&ns, 0.999) * 1e-3,
+                *ns.last().unwrap() as f64 * 1e-3,
+                it[it.len() / 2],
+                it.last().unwrap(),
+            );
+        }
+    }
+    Ok(())
+}

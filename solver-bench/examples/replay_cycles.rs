@@ -1,0 +1,44 @@
+//! Replays the recorded cycles through mode (b) in a loop (for a profiler):
+//! `cargo run --release -p solver-bench --example replay_cycles -- strict|weighted [fast|slow] [passes]`
+use std::sync::Arc;
+
+use solver_bench::record::{prioritized, task_setup};
+use solver_bench::stats::Samples;
+use tact_qp::Resolution;
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args().collect();
+    let resolution = if args.get(1).map(String::as_str) == Some("weighted") {
+        Resolution::Weighted
+    } else {
+        Resolution::Strict
+    };
+    let fast = args.get(2).map(String::as_str) != Some("slow");
+    let passes: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(5);
+    let recs =
+        solver_bench::record::load_all(std::path::Path::new("target/solver-bench/recordings"))?;
+    let robot = Arc::new(tact_robot::wam::model()?);
+    let mut s = Samples::default();
+    let mut calls = 0u64;
+    let mut per_level = [0u64; 5];
+    for rec in &recs {
+        let setup = task_setup(&robot, &rec.run.task, rec.run.demos, rec.run.seed)?;
+        let mut c = prioritized(&setup, resolution, rec.run.barrier)?;
+        c.qp_mut().set_fast_paths(fast);
+        for _ in 0..passes {
+            solver_bench::bench::replay(&mut c, rec, rec.cycles.len(), &mut s, |_, c| {
+                let t = c.qp().telemetry();
+                calls += u64::from(t.solver_calls > 0);
+                for (i, l) in t.levels.iter().chain([&t.weighted]).enumerate() {
+                    per_level[i] += u64::from(l.status == tact_qp::LevelStatus::Solved);
+                }
+            });
+        }
+    }
+    let r = s.row("cycles");
+    println!(
+        "{resolution:?} fast {fast}: {} cycles, p50 {:.2} p99 {:.2} p99.9 {:.2} max {:.1} µs, cycles with Clarabel {calls}, Clarabel solves per level (hard, safety, task, posture, weighted) {per_level:?}",
+        r.count, r.p50_us, r.p99_us, r.p999_us, r.max_us
+    );
+    Ok(())
+}
