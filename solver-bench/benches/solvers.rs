@@ -216,6 +216,22 @@ fn cycles(c: &mut Criterion, recs: &[Recording], setups: &[TaskSetup]) {
         ] {
             let mut b = prioritized(setup, res, rec.run.barrier).unwrap();
             bench_cycles(&mut g, &format!("{label} {name}"), &mut b, rec);
+            b.qp_mut().set_fast_paths(false);
+            bench_cycles(
+                &mut g,
+                &format!("{label}-no-fast-paths {name}"),
+                &mut b,
+                rec,
+            );
+            let default_budget = tact_qp::QpSettings::default().budget.unwrap_or(1.0);
+            for (fraction, budget) in [
+                (default_budget, "budget-default"),
+                (solver_bench::deadline::SMALL_BUDGET, "budget-small"),
+            ] {
+                let mut b = solver_bench::deadline::budgeted(setup, res, rec.run.barrier, fraction)
+                    .unwrap();
+                bench_cycles(&mut g, &format!("{label}-{budget} {name}"), &mut b, rec);
+            }
         }
     }
     g.finish();

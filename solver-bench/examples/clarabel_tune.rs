@@ -1,5 +1,7 @@
-//! Experiment: Clarabel on the recorded QPs under other settings and with the rows that cannot
-//! bind removed, against tact-qp's settings: time, iterations, and the largest torque change.
+//! Experiment: Clarabel on the recorded QPs under other settings (and optionally with the vacuous
+//! rows 0·x ≤ b removed), against the reference settings (tact-qp's before issue 16: iterative
+//! refinement on): time, iterations, and the largest torque change. Each QP gets a fresh solver,
+//! so the times include a first solve's extra work; compare the configurations with each other.
 //!
 //! `cargo run --release -p solver-bench --example clarabel_tune [recordings dir]`
 use std::path::PathBuf;

@@ -296,6 +296,8 @@ pub struct Report {
     pub agreement: Vec<Agreement>,
     pub disagreements: Vec<Disagreement>,
     pub checks: Checks,
+    /// Whole undisturbed tray runs in MuJoCo per mode: the real-time factor.
+    pub closed_loop: Vec<crate::closed_loop::ClosedLoop>,
     /// Mode (b) under its cycle budget (default and small).
     pub deadline: Vec<crate::deadline::DeadlineRun>,
     /// Problems of [`PROBLEMS`] that Clarabel never solved in the recordings (no rows for them).
@@ -1097,6 +1099,11 @@ pub fn run(
     }
 
     // ---------------------------------------------------------------------------------------
+    // The closed loop in MuJoCo.
+    progress("closed-loop runs in MuJoCo");
+    let closed_loop = crate::closed_loop::measure(if opts.quick { 1 } else { 3 })?;
+
+    // ---------------------------------------------------------------------------------------
     // Ratios.
     let find = |name: &str| rows.iter().find(|r| r.name == name).cloned();
     let mut ratios = Vec::new();
@@ -1209,6 +1216,7 @@ pub fn run(
             allocations_counted: crate::allocations_counted(),
         },
         deadline,
+        closed_loop,
         absent_problems,
         wall_s: started.elapsed().as_secs_f64(),
     })

@@ -14,6 +14,22 @@ use crate::stats::{Samples, percentile};
 /// Clarabel solves, above the fast paths' median.
 pub const SMALL_BUDGET: f64 = 0.03;
 
+/// Mode (b) as on the robot: tact-qp's default Clarabel time limit, and the budget `fraction` of
+/// the period.
+pub fn budgeted(
+    setup: &TaskSetup,
+    resolution: Resolution,
+    barrier: bool,
+    fraction: f64,
+) -> anyhow::Result<tact_control::Prioritized> {
+    let mut c = prioritized(setup, resolution, barrier)?;
+    let mut settings = c.qp().settings().clone();
+    settings.solver.time_limit = tact_qp::SolverSettings::default().time_limit;
+    settings.budget = Some(fraction);
+    *c.qp_mut() = tact_qp::QpController::new(c.qp().problem().clone(), settings)?;
+    Ok(c)
+}
+
 /// One budget's replay of every recorded cycle.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DeadlineRun {
@@ -72,11 +88,7 @@ pub fn replay_with_budget(
     };
     let mut overshoot = Vec::with_capacity(total * passes);
     for &(rec, setup, count) in recordings {
-        let mut c = prioritized(setup, resolution, rec.run.barrier)?;
-        let mut settings = c.qp().settings().clone();
-        settings.solver.time_limit = tact_qp::SolverSettings::default().time_limit;
-        settings.budget = Some(fraction);
-        *c.qp_mut() = tact_qp::QpController::new(c.qp().problem().clone(), settings)?;
+        let mut c = budgeted(setup, resolution, rec.run.barrier, fraction)?;
         let problem = c.qp().problem().clone();
         let budget_ns = fraction * problem.dt * 1e9;
         run.budget_us = budget_ns * 1e-3;

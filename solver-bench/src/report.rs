@@ -149,6 +149,30 @@ pub fn markdown(r: &Report) -> String {
         let _ = writeln!(s, "| {} | {:.2} | {:.2} |", q.name, q.p50, q.p99);
     }
 
+    if !r.closed_loop.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n## The closed loop in MuJoCo\n\nWhole undisturbed tray runs (1 kHz control, MuJoCo at 1 ms, tact-sim's run loop without its log), the median of the runs: simulated time over wall time, the controller's median cycle and the rest of a step.\n"
+        );
+        let _ = writeln!(
+            s,
+            "| mode | simulated [s] | runs | real-time factor | cycle p50 [µs] | rest of a step [µs] |"
+        );
+        let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|");
+        for c in &r.closed_loop {
+            let _ = writeln!(
+                s,
+                "| {} | {:.2} | {} | {:.0}× | {} | {} |",
+                c.mode,
+                c.simulated_s,
+                c.wall_s.len(),
+                c.real_time_factor,
+                us(c.cycle_p50_us),
+                us(c.rest_per_step_us)
+            );
+        }
+    }
+
     if !r.deadline.is_empty() {
         let _ = writeln!(
             s,

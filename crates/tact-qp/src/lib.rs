@@ -117,6 +117,19 @@
 //! "post-process" timers into `solve_time` and the `time_limit` check; the crate resets both
 //! before each solve.
 //!
+//! # Deadline
+//! A cycle has a time budget ([`QpSettings::budget`], half the control period by default, counted
+//! from [`QpController::solve`] or the instant given to [`QpController::solve_from`]). The clock
+//! is read before every Clarabel solve and, through Clarabel's termination callback (boxed once at
+//! construction; arming it per cycle stores two atomics), at every interior-point iteration. When
+//! the budget is spent the cycle returns the optimum of the last level it finished, which meets
+//! level 1 and the exact torque and rate boxes ([`Outcome::Deadline`]), or, when level 1 itself
+//! did not finish, the safe torque below ([`FallbackKind::Deadline`]); either way
+//! [`Telemetry::deadline`] says where ([`DeadlineCause`]) and [`Telemetry::deadline_events`]
+//! counts it by cause. The deadline path allocates nothing. The budget is off while
+//! [`SolverSettings::time_limit`] is infinite (the simulator's setting: results independent of
+//! the machine's load).
+//!
 //! # Fallback
 //! Any Clarabel status other than `Solved` (`AlmostSolved` too unless
 //! [`SolverSettings::accept_almost_solved`]), a non-finite input, an invalid input or a

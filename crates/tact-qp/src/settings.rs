@@ -267,9 +267,12 @@ pub struct QpSettings {
     /// The clock is read before every Clarabel solve and at every Clarabel iteration; when the
     /// budget is spent the cycle returns the optimum of the last level it finished (it meets
     /// level 1 and the exact torque and rate boxes), or the safe fallback torque when level 1
-    /// itself did not finish, and counts a [`crate::DeadlineEvent`]. It returns at most one
-    /// Clarabel iteration or one exact fast path (each a few µs, see solver-bench's deadline
-    /// rows) after the budget. Like Clarabel's own time limit this is a wall-clock limit: it is
+    /// itself did not finish, and counts a [`crate::DeadlineEvent`]. The stated bound: a cycle
+    /// returns no later than the budget plus the longest stretch between two clock reads, which
+    /// is either one Clarabel iteration (5-10 µs on these problems) or the work before the first
+    /// solve (the preparation and the exact fast paths, a fast-path cycle's own time: its p99.9
+    /// in solver-bench), plus the clamp onto the box; solver-bench's "Cycle budget" section
+    /// measures the overshoot. Like Clarabel's own time limit this is a wall-clock limit: it is
     /// off while [`SolverSettings::time_limit`] is infinite (a simulation whose result must not
     /// depend on the machine's load turns every wall-clock limit off that way).
     pub budget: Option<f64>,
