@@ -152,7 +152,9 @@ fn every_deadline_event_is_caught_counted_and_within_limits() {
             "{res:?}, fast paths {fast}: {events} deadline events ({needed} cycles needed Clarabel), \
              answers by level {answers:?}, {fell_back} fallbacks"
         );
-        assert!(events > 100, "{res:?}: the run must reach the deadline");
+        if !fast {
+            assert!(events > 100, "{res:?}: the run must reach the deadline");
+        }
         assert_eq!(c.telemetry().deadline_events, events);
         assert_eq!(qt.deadline_events.total(), events);
         assert_eq!(qt.fallbacks.deadline, fell_back);

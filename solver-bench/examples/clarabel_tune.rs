@@ -4,6 +4,8 @@
 //! so the times include a first solve's extra work; compare the configurations with each other.
 //!
 //! `cargo run --release -p solver-bench --example clarabel_tune [recordings dir]`
+// Dense kernels index several arrays by the same loop variable.
+#![allow(clippy::needless_range_loop)]
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -52,19 +54,17 @@ fn dense(qp: &Qp) -> Dense {
     }
 }
 
-/// Keeps the rows `keep` says, and drops variables that then appear in no row and have a
-/// separable objective ½p x² + q x with p > 0 and q ≥ 0 (their optimum is then 0 under x ≥ 0
-/// rows... only used for the hard level's slacks).
-fn build(
-    d: &Dense,
-    keep: &dyn Fn(usize) -> bool,
-) -> (
+/// Clarabel's data: P, q, A, b, cones.
+type Problem = (
     CscMatrix<f64>,
     Vec<f64>,
     CscMatrix<f64>,
     Vec<f64>,
     Vec<SupportedConeT<f64>>,
-) {
+);
+
+/// The QP with only the rows `keep` says (equalities first: Clarabel's cones come in blocks).
+fn build(d: &Dense, keep: &dyn Fn(usize) -> bool) -> Problem {
     let nv = d.nv;
     let rows: Vec<usize> = (0..d.rows.len()).filter(|&i| keep(i)).collect();
     let eqs: Vec<usize> = rows.iter().copied().filter(|&i| d.rows[i].2).collect();

@@ -70,6 +70,14 @@
 //! In the first cycle after construction or a reset there is no previous command: the torque-rate
 //! limit is taken around mode (a)'s torque of that cycle.
 //!
+//! **Cycle budget.** [`tact_qp::QpSettings::budget`] (default half the control period) counts from the
+//! start of [`Controller::step`], the front end and the QP's input included. When it runs out, the cycle
+//! returns the optimum of the last QP level it finished (within every hard limit; the outcome stays
+//! [`CycleOutcome::Solved`]) or, when level 1 did not finish, the fallback torque, and
+//! [`Telemetry::deadline`] says where; [`Telemetry::deadline_events`] counts them. Like Clarabel's own
+//! time limit the budget is a wall-clock limit and is off while `qp.solver.time_limit` is infinite
+//! (tact-sim's setting, so that a simulated run does not depend on the machine's load).
+//!
 //! The shared [`Telemetry`] says what each cycle did ([`Telemetry::outcome`]): the QP's optimum
 //! ([`CycleOutcome::Solved`]), its fallback torque ([`CycleOutcome::Fallback`], counted in
 //! [`Telemetry::fallbacks`]; the QP's own [`tact_qp::Telemetry::fallbacks`] splits them by kind, since

@@ -140,6 +140,9 @@ fn allocations_per_cycle() {
         let mut s = QpSettings::default();
         s.resolution = res;
         s.solver.time_limit = 0.05;
+        // Every cycle must reach its optimum here, whatever the machine's load: no cycle budget
+        // (its own allocation-free path is tested with the robot, tests/prioritized_alloc.rs).
+        s.budget = None;
         let mut rec = QpController::new(record_problem(7, 6), s.clone()).unwrap();
         let (hard, nominal) = (Scenario::hard(), Scenario::nominal());
         // A controller's problem is fixed: one controller per group of states.
