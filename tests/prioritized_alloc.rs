@@ -135,11 +135,20 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
             if k >= 100 {
                 // (The first cycles are warm-up: nothing is allocated there either, but they are left
                 // out of the count so that a lazily initialised global of a dependency could not count.)
-                assert_eq!(
-                    made,
-                    calls * per_solve,
-                    "{res:?} cycle {k}: {made} allocations, {calls} solves"
-                );
+                if c.telemetry().deadline.is_some() {
+                    // A solve the deadline stops at its first check ends before Clarabel allocates
+                    // its timer map: at most Clarabel's count.
+                    assert!(
+                        made <= calls * per_solve,
+                        "{res:?} cycle {k}: {made} allocations, {calls} solves"
+                    );
+                } else {
+                    assert_eq!(
+                        made,
+                        calls * per_solve,
+                        "{res:?} cycle {k}: {made} allocations, {calls} solves"
+                    );
+                }
                 steps += 1;
                 solves += calls;
                 allocs += made;
@@ -175,6 +184,10 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
             "{res:?}, fast paths {fast}, budget {budget:?}: {steps} steps, {solves} Clarabel solves, {events} deadline \
              events, {allocs} allocations = solves × {per_solve}; the project's own code: 0"
         );
-        assert_eq!(allocs, solves * per_solve);
+        if budget.is_some() {
+            assert!(allocs <= solves * per_solve);
+        } else {
+            assert_eq!(allocs, solves * per_solve);
+        }
     }
 }
