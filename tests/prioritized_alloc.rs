@@ -21,8 +21,10 @@ const DT: f64 = 1e-3;
 /// Allocations per Clarabel solve, measured on a bare `tact_qp::QpController` with its fast paths off
 /// (every level reaches Clarabel), the robot's settings and a conflicting input.
 fn clarabel_per_solve() -> u64 {
+    // Complete solves only, whatever the machine's load: no cycle budget here.
     let settings = QpSettings {
         fast_paths: false,
+        budget: None,
         ..PrioritizedParams::default().qp
     };
     let mut problem = QpProblem::new(7, 6);
