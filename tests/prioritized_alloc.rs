@@ -21,8 +21,10 @@ const DT: f64 = 1e-3;
 /// Allocations per Clarabel solve, measured on a bare `tact_qp::QpController` with its fast paths off
 /// (every level reaches Clarabel), the robot's settings and a conflicting input.
 fn clarabel_per_solve() -> u64 {
+    // Complete solves only, whatever the machine's load: no cycle budget here.
     let settings = QpSettings {
         fast_paths: false,
+        budget: None,
         ..PrioritizedParams::default().qp
     };
     let mut problem = QpProblem::new(7, 6);
@@ -86,18 +88,25 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
         orientation_damping: 0.2,
         ..ControllerParams::default()
     };
-    for (res, fast) in [
-        (Resolution::Strict, true),
-        (Resolution::Weighted, true),
-        (Resolution::Strict, false),
-        (Resolution::Weighted, false),
+    // The deadline path too: a budget spent before any solve (1e-9 of the period) and one that
+    // stops solves (30 µs); a budget needs a finite wall-clock limit, here one no solve reaches.
+    for (res, fast, budget) in [
+        (Resolution::Strict, true, None),
+        (Resolution::Weighted, true, None),
+        (Resolution::Strict, false, None),
+        (Resolution::Weighted, false, None),
+        (Resolution::Strict, false, Some(1e-9)),
+        (Resolution::Weighted, false, Some(1e-9)),
+        (Resolution::Strict, false, Some(0.03)),
+        (Resolution::Weighted, true, Some(0.03)),
     ] {
         let mut pp = PrioritizedParams {
             barrier: true,
             ..PrioritizedParams::default()
         };
         pp.qp.resolution = res;
-        pp.qp.solver.time_limit = f64::INFINITY;
+        pp.qp.budget = budget;
+        pp.qp.solver.time_limit = if budget.is_some() { 1.0 } else { f64::INFINITY };
         let mut c = Prioritized::new(robot.clone(), skill.clone(), params.clone(), pp).unwrap();
         // With the fast paths off every level reaches Clarabel.
         c.qp_mut().set_fast_paths(fast);
@@ -128,11 +137,20 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
             if k >= 100 {
                 // (The first cycles are warm-up: nothing is allocated there either, but they are left
                 // out of the count so that a lazily initialised global of a dependency could not count.)
-                assert_eq!(
-                    made,
-                    calls * per_solve,
-                    "{res:?} cycle {k}: {made} allocations, {calls} solves"
-                );
+                if c.telemetry().deadline.is_some() {
+                    // A solve the deadline stops at its first check ends before Clarabel allocates
+                    // its timer map: at most Clarabel's count.
+                    assert!(
+                        made <= calls * per_solve,
+                        "{res:?} cycle {k}: {made} allocations, {calls} solves"
+                    );
+                } else {
+                    assert_eq!(
+                        made,
+                        calls * per_solve,
+                        "{res:?} cycle {k}: {made} allocations, {calls} solves"
+                    );
+                }
                 steps += 1;
                 solves += calls;
                 allocs += made;
@@ -151,16 +169,27 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
             }
         }
         assert!(checksum.is_finite());
-        if !fast {
+        let events = c.telemetry().deadline_events;
+        if budget == Some(1e-9) {
+            assert!(
+                events > 100,
+                "{res:?}: the run must reach the deadline ({events} events)"
+            );
+            assert_eq!(solves, 0);
+        } else if budget.is_none() && !fast {
             assert!(
                 solves > 1000,
                 "{res:?}: the run must exercise the solver ({solves} solves)"
             );
         }
         println!(
-            "{res:?}, fast paths {fast}: {steps} steps, {solves} Clarabel solves, {allocs} allocations = solves × {per_solve}; \
-             the project's own code: 0"
+            "{res:?}, fast paths {fast}, budget {budget:?}: {steps} steps, {solves} Clarabel solves, {events} deadline \
+             events, {allocs} allocations = solves × {per_solve}; the project's own code: 0"
         );
-        assert_eq!(allocs, solves * per_solve);
+        if budget.is_some() {
+            assert!(allocs <= solves * per_solve);
+        } else {
+            assert_eq!(allocs, solves * per_solve);
+        }
     }
 }
