@@ -154,6 +154,30 @@ impl SparseMatrix {
         }
     }
 
+    /// Checks that the matrix is a well-formed `nrows × ncols` CSC matrix: `colptr` of `ncols + 1`
+    /// non-decreasing offsets from 0 to the number of entries, and every row index below `nrows`.
+    pub fn check(&self, nrows: usize, ncols: usize) -> Result<(), String> {
+        if (self.nrows, self.ncols) != (nrows, ncols) {
+            return Err(format!(
+                "is {} × {}, expected {nrows} × {ncols}",
+                self.nrows, self.ncols
+            ));
+        }
+        let nnz = self.rowval.len();
+        if self.colptr.len() != ncols + 1
+            || self.colptr.first() != Some(&0)
+            || self.colptr.last() != Some(&nnz)
+            || self.colptr.windows(2).any(|w| w[0] > w[1])
+            || self.nzval.len() != nnz
+        {
+            return Err("has column offsets that do not describe its entries".into());
+        }
+        if self.rowval.iter().any(|&r| r >= nrows) {
+            return Err("has a row index beyond its rows".into());
+        }
+        Ok(())
+    }
+
     /// Same pattern as `other`.
     pub fn same_pattern(&self, other: &SparseMatrix) -> bool {
         self.nrows == other.nrows
@@ -244,6 +268,31 @@ impl Qp {
                 objective: e.objective,
             },
         }
+    }
+
+    /// Checks every size against `n` and `m`, so that the evaluations below cannot index out of
+    /// range: P is n × n, A is m × n, q and x have n entries, b, l and u have m, and the cones cover m.
+    pub fn check(&self) -> Result<(), String> {
+        let (n, m) = (self.n, self.m);
+        self.P.check(n, n).map_err(|e| format!("P {e}"))?;
+        self.A.check(m, n).map_err(|e| format!("A {e}"))?;
+        for (name, len, want) in [
+            ("q", self.q.len(), n),
+            ("clarabel.x", self.clarabel.x.len(), n),
+            ("b", self.b.len(), m),
+            ("l", self.l.len(), m),
+            ("u", self.u.len(), m),
+            (
+                "cones",
+                self.cones.iter().map(|c| c.dim()).fold(0usize, usize::saturating_add),
+                m,
+            ),
+        ] {
+            if len != want {
+                return Err(format!("{name} has {len} entries, expected {want}"));
+            }
+        }
+        Ok(())
     }
 
     /// ½ xᵀ P x + qᵀ x (P from its upper triangle).
@@ -361,20 +410,25 @@ impl Recording {
     /// as this one) is an error naming both formats.
     pub fn load(path: &Path) -> anyhow::Result<Self> {
         let text = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+        Self::from_slice(&text, path)
+    }
+
+    /// [`Recording::load`] on the bytes of a file; `path` names it in errors.
+    pub fn from_slice(text: &[u8], path: &Path) -> anyhow::Result<Self> {
         let stale = |format: &str| {
             anyhow::anyhow!(
                 "{}: format {format}, expected {FORMAT}; rerun `solver-bench record`",
                 path.display()
             )
         };
-        let r: Recording = match serde_json::from_slice(&text) {
+        let r: Recording = match serde_json::from_slice(text) {
             Ok(r) => r,
             Err(e) => {
                 #[derive(Deserialize)]
                 struct Format {
                     format: String,
                 }
-                return Err(match serde_json::from_slice::<Format>(&text) {
+                return Err(match serde_json::from_slice::<Format>(text) {
                     Ok(f) if f.format != FORMAT => stale(&f.format),
                     _ => anyhow::Error::new(e)
                         .context(format!("parsing {} (format {FORMAT})", path.display())),
@@ -398,6 +452,40 @@ impl Recording {
                 path.display(),
                 c.k
             );
+        }
+        // The bench indexes these by the sizes they state: a file that lies about one is refused here.
+        for c in &r.qp_cycles {
+            anyhow::ensure!(
+                c.k < r.cycles.len(),
+                "{}: QP cycle {} names a cycle beyond the {} recorded",
+                path.display(),
+                c.k,
+                r.cycles.len()
+            );
+            let lens = [
+                c.torque_centre.len(),
+                c.torque_half_width.len(),
+                c.strict_tau.len(),
+                c.weighted_tau.len(),
+            ];
+            anyhow::ensure!(
+                lens.iter().all(|&l| l == n),
+                "{}: the torques of QP cycle {} are not of {n} joints",
+                path.display(),
+                c.k
+            );
+            for (i, qp) in c.strict.iter().chain(&c.weighted).enumerate() {
+                qp.check().map_err(|e| {
+                    anyhow::anyhow!("{}: QP {i} of cycle {}: {e}", path.display(), c.k)
+                })?;
+            }
+        }
+        if let Some(c) = r
+            .cycles
+            .iter()
+            .find(|c| c.q.len() != n || c.qd.len() != n || c.tau.len() != n)
+        {
+            anyhow::bail!("{}: cycle {} is not of {n} joints", path.display(), c.k);
         }
         Ok(r)
     }

@@ -35,6 +35,9 @@ pub enum ModelErrorKind {
     UnsupportedJoint { joint_type: String },
     /// A number is NaN or infinite where a finite one is required.
     NotFinite { field: String },
+    /// A length, mass or inertia beyond ±[`crate::urdf::LARGEST`], where the dynamics' products
+    /// overflow.
+    TooLarge { field: String, value: f64 },
     /// A mass is negative, or an inertia tensor is not symmetric positive definite.
     BadInertia { detail: String },
     /// A joint axis of zero length.
@@ -64,6 +67,11 @@ impl fmt::Display for ModelErrorKind {
                 "joint type '{joint_type}' is not supported; expected revolute, continuous, prismatic or fixed"
             ),
             Self::NotFinite { field } => write!(f, "{field} is not a finite number"),
+            Self::TooLarge { field, value } => write!(
+                f,
+                "{field} is {value:e}, beyond ±{:e}, the largest length, mass or inertia a model takes",
+                crate::urdf::LARGEST
+            ),
             Self::BadInertia { detail } => write!(f, "{detail}"),
             Self::BadAxis => write!(f, "the joint axis has zero length"),
             Self::BadLimit { detail } => write!(f, "{detail}"),

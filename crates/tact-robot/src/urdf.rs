@@ -289,6 +289,25 @@ fn topological_order<'a>(ctx: &Ctx, robot: &'a urdf_rs::Robot) -> Result<Ordered
     Ok(order)
 }
 
+/// The largest magnitude of a length \[m\], mass \[kg\] or inertia \[kg·m²\] in a model: no robot comes
+/// near it, and the dynamics (products of up to three of these over the links) cannot overflow below it,
+/// while a finite 1e308 does at once.
+pub const LARGEST: f64 = 1e9;
+
+fn bounded(ctx: &Ctx, tag: &str, name: &str, v: f64, field: &str) -> Result<(), ModelError> {
+    if v.abs() > LARGEST {
+        return Err(ctx.err(
+            tag,
+            name,
+            ModelErrorKind::TooLarge {
+                field: field.into(),
+                value: v,
+            },
+        ));
+    }
+    Ok(())
+}
+
 fn finite3(
     ctx: &Ctx,
     tag: &str,
@@ -317,6 +336,9 @@ fn pose(
     field: &str,
 ) -> Result<Isometry3<f64>, ModelError> {
     let xyz = finite3(ctx, tag, name, &p.xyz.0, &format!("{field} xyz"))?;
+    for v in xyz.iter() {
+        bounded(ctx, tag, name, *v, &format!("{field} xyz"))?;
+    }
     let rpy = finite3(ctx, tag, name, &p.rpy.0, &format!("{field} rpy"))?;
     Ok(Isometry3::from_parts(
         Translation3::from(xyz),
@@ -394,6 +416,9 @@ fn link_inertia(ctx: &Ctx, link: &urdf_rs::Link) -> Result<LinkInertia, ModelErr
             },
         ));
     }
+    for (v, f) in values.iter().zip(fields) {
+        bounded(ctx, "link", &link.name, *v, &format!("inertial {f}"))?;
+    }
     if mass < 0.0 {
         let detail = format!("inertial mass is {mass}, expected a non-negative mass");
         return Err(ctx.err("link", &link.name, ModelErrorKind::BadInertia { detail }));
@@ -406,7 +431,8 @@ fn link_inertia(ctx: &Ctx, link: &urdf_rs::Link) -> Result<LinkInertia, ModelErr
         return Ok(LinkInertia::zero());
     }
     let eigen = tensor.symmetric_eigenvalues();
-    if mass == 0.0 || eigen.iter().any(|e| *e <= 0.0) {
+    // An entry near f64::MAX is finite, but its eigenvalues or rotated tensor overflow (NaN or ∞).
+    if mass == 0.0 || eigen.iter().any(|e| !(*e > 0.0 && e.is_finite())) {
         let detail = format!(
             "inertia tensor with eigenvalues ({:.3e}, {:.3e}, {:.3e}) and mass {mass}: expected a positive mass and a positive definite tensor",
             eigen[0], eigen[1], eigen[2]
@@ -416,6 +442,10 @@ fn link_inertia(ctx: &Ctx, link: &urdf_rs::Link) -> Result<LinkInertia, ModelErr
     let frame = pose(ctx, "link", &link.name, &inertial.origin, "inertial origin")?;
     let r: Rotation3<f64> = frame.rotation.to_rotation_matrix();
     let in_link = r.matrix() * tensor * r.matrix().transpose();
+    if !in_link.iter().all(|v| v.is_finite()) {
+        let detail = "inertia tensor overflows when rotated into the link frame".to_string();
+        return Err(ctx.err("link", &link.name, ModelErrorKind::BadInertia { detail }));
+    }
     Ok(LinkInertia {
         mass,
         com: frame.translation.vector,
@@ -436,7 +466,7 @@ fn collision_shapes(
             .clone()
             .unwrap_or_else(|| format!("{}[{k}]", link.name));
         let positive = |v: f64, what: &str| -> Result<f64, ModelError> {
-            if v.is_finite() && v > 0.0 {
+            if v.is_finite() && v > 0.0 && v <= LARGEST {
                 Ok(v)
             } else {
                 let detail = format!("collision {what} is {v}, expected a positive number");

@@ -98,12 +98,28 @@ impl TimeBasis {
         if t.is_nan() {
             max = f64::NAN;
         }
+        if max == f64::NEG_INFINITY {
+            // Every exponent underflowed (a variance near 0, as a model file may hold): the softmax's
+            // limit, all the weight on the nearest centres.
+            self.nearest_weights(t, f);
+            return;
+        }
         let mut sum = 0.0;
         for i in 0..k {
             sum += (self.exponent(t, i) - max).exp();
         }
         for i in 0..k {
             f(i, (self.exponent(t, i) - max).exp() / sum);
+        }
+    }
+
+    fn nearest_weights(&self, t: f64, mut f: impl FnMut(usize, f64)) {
+        let distance = |i: usize| (t - self.centres[i]).abs();
+        let k = self.centres.len();
+        let nearest = (0..k).map(distance).fold(f64::INFINITY, f64::min);
+        let ties = (0..k).filter(|&i| distance(i) == nearest).count() as f64;
+        for i in 0..k {
+            f(i, if distance(i) == nearest { 1.0 / ties } else { 0.0 });
         }
     }
 

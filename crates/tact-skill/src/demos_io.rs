@@ -341,6 +341,19 @@ fn finish(b: Building, file: &str, dim: usize, cols: &Columns) -> Result<Demonst
     if cols.quat.is_some() {
         d = d.with_orientation(b.quat)?;
     }
+    // Finite positions can still differentiate to ±∞ (1e308 m, or samples 1e-300 s apart), and
+    // learning divides by what they give.
+    for (column, series) in [("velocity", d.velocity()), ("acceleration", d.acceleration())] {
+        if let Some(k) = series.iter().position(|v| !v.is_finite()) {
+            return Err(SkillError::NonFinite {
+                file: file.to_string(),
+                line: b.lines[(k / dim).min(n - 1)],
+                column: format!("{} {column} (derived from x)", axes(dim)[k % dim]),
+                position: k % dim,
+                value: series[k],
+            });
+        }
+    }
     Ok(d)
 }
 

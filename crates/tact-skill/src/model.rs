@@ -512,6 +512,12 @@ impl SkillModel {
                 });
             }
         }
+        // Training checked α·dt < 1; a file must too, or the phase clock's rate is NaN.
+        crate::phase::check_rate(self.params.alpha, self.dt).map_err(|e| SkillError::ModelInvalid {
+            file: file.to_string(),
+            field: "params.alpha".to_string(),
+            reason: e.to_string(),
+        })?;
         for (name, mats) in [("sigma", &self.sigma), ("stiffness", &self.stiffness)] {
             for i in 0..k {
                 let m = &mats[i * dd..(i + 1) * dd];
@@ -724,7 +730,8 @@ impl Reader<'_> {
 
     /// A nested array of the given shape, flattened row-major.
     fn matrix(&self, v: &Value, field: &str, shape: &[usize]) -> Result<Vec<f64>> {
-        let mut out = Vec::with_capacity(shape.iter().product());
+        // Not sized from `shape`: the file states it, and a huge `states` would overflow the product.
+        let mut out = Vec::new();
         self.walk(v, field, shape, &mut out)?;
         Ok(out)
     }

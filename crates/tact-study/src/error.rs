@@ -66,6 +66,14 @@ pub enum StudyError {
         missing: Vec<String>,
         unexpected: Vec<String>,
     },
+    /// A `runs.csv` value that no run writes: NaN, or an infinity where a run writes a finite number.
+    #[error("{}: row {row}: {column} = {value} is not a value a run writes", path.display())]
+    Value {
+        path: PathBuf,
+        row: usize,
+        column: &'static str,
+        value: f64,
+    },
     /// Study folders that cannot be merged.
     #[error("{0}")]
     Merge(String),

@@ -121,6 +121,45 @@ impl RunRecord {
         r
     }
 
+    /// The first column holding a value that no run writes, with that value: every number of a record
+    /// is finite, but the distance to the head, which is +∞ in a run without one.
+    pub fn unwritten_value(&self) -> Option<(&'static str, f64)> {
+        let finite = [
+            ("final_error_m", self.final_error_m),
+            ("max_deviation_m", self.max_deviation_m),
+            ("peak_torque_nm", self.peak_torque_nm),
+            ("risk_integral_s", self.risk_integral_s),
+            ("min_phase_rate", self.min_phase_rate),
+            ("joint_limit_violation_rad", self.joint_limit_violation_rad),
+            (
+                "approach_speed_at_closest_m_per_s",
+                self.approach_speed_at_closest_m_per_s,
+            ),
+            ("cycle_us_p50", self.cycle_us_p50),
+            ("cycle_us_p99", self.cycle_us_p99),
+            ("cycle_us_max", self.cycle_us_max),
+            ("simulated_s", self.simulated_s),
+            ("wall_s", self.wall_s),
+        ];
+        let optional = [
+            ("head_at", self.head_at),
+            ("head_offset_m", self.head_offset_m),
+            ("head_speed_m_per_s", self.head_speed_m_per_s),
+            ("push_force_n", self.push_force_n),
+            ("dropout_start", self.dropout_start),
+            ("dropout_duration", self.dropout_duration),
+            ("completion_time_s", self.completion_time_s),
+        ];
+        let d = self.min_head_distance_m;
+        if d.is_nan() || d == f64::NEG_INFINITY {
+            return Some(("min_head_distance_m", d));
+        }
+        finite
+            .into_iter()
+            .chain(optional.into_iter().filter_map(|(c, v)| Some((c, v?))))
+            .find(|(_, v)| !v.is_finite())
+    }
+
     /// What identifies a run within a study.
     pub fn key(&self) -> (String, String, String, u64) {
         (
@@ -179,8 +218,20 @@ pub fn read_runs_csv(path: &Path) -> Result<Vec<RunRecord>> {
             unexpected: not_in(&header, &expected),
         });
     }
+    // A NaN or an overflowing number (1e309 reads as ∞) would reach the summary's statistics.
     r.deserialize()
         .enumerate()
-        .map(|(k, row)| row.map_err(StudyError::csv(path, Some(k + 2))))
+        .map(|(k, row)| {
+            let rec: RunRecord = row.map_err(StudyError::csv(path, Some(k + 2)))?;
+            match rec.unwritten_value() {
+                Some((column, value)) => Err(StudyError::Value {
+                    path: path.to_path_buf(),
+                    row: k + 2,
+                    column,
+                    value,
+                }),
+                None => Ok(rec),
+            }
+        })
         .collect()
 }
