@@ -87,9 +87,9 @@ fn no_crate_depends_on_a_crate_that_depends_on_it() {
 
 #[test]
 fn no_library_source_file_is_over_800_lines() {
-    let crates = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut files = 0;
-    let mut stack = vec![crates];
+    let mut stack = vec![root.join("crates"), root.join("fuzz")];
     while let Some(dir) = stack.pop() {
         for entry in std::fs::read_dir(&dir).expect("a folder").flatten() {
             let path = entry.path();

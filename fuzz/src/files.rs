@@ -86,11 +86,7 @@ pub fn urdf() -> FileTarget {
     FileTarget {
         name: "urdf",
         syntax: Syntax::Xml,
-        seeds: vec![
-            tact_robot::wam::URDF.into(),
-            CHAIN3.into(),
-            ARM6.into(),
-        ],
+        seeds: vec![tact_robot::wam::URDF.into(), CHAIN3.into(), ARM6.into()],
         exec: exec_urdf,
     }
 }
@@ -169,8 +165,9 @@ fn thinned(demos: &[tact_skill::Demonstration], keep: usize) -> Vec<tact_skill::
                 .flatten()
                 .copied()
                 .collect();
-            let mut out = tact_skill::Demonstration::new(format!("d{k}"), dim, d.dt() * keep as f64, p)
-                .expect("a thinned demonstration is valid");
+            let mut out =
+                tact_skill::Demonstration::new(format!("d{k}"), dim, d.dt() * keep as f64, p)
+                    .expect("a thinned demonstration is valid");
             if let Some(o) = d.orientation() {
                 out = out
                     .with_orientation(o.iter().step_by(keep).copied().collect())
@@ -205,14 +202,18 @@ pub fn exec_demos(bytes: &[u8], _: usize, _: &Path) -> Outcome {
         let checks = [
             ("dt", d.dt().is_finite() && d.dt() > 0.0),
             ("position", all_finite(d.position())),
-            ("recorded velocity", d.recorded_velocity().is_none_or(|v| all_finite(v))),
+            (
+                "recorded velocity",
+                d.recorded_velocity().is_none_or(all_finite),
+            ),
             (
                 "recorded acceleration",
-                d.recorded_acceleration().is_none_or(|v| all_finite(v)),
+                d.recorded_acceleration().is_none_or(all_finite),
             ),
             (
                 "orientation",
-                d.orientation().is_none_or(|o| all_finite(o.iter().flatten())),
+                d.orientation()
+                    .is_none_or(|o| all_finite(o.iter().flatten())),
             ),
             ("velocity", all_finite(&d.velocity())),
             ("acceleration", all_finite(&d.acceleration())),
@@ -270,7 +271,8 @@ pub fn exec_model(bytes: &[u8], _: usize, _: &Path) -> Outcome {
         && all_finite(m.sigma())
         && all_finite(m.stiffness())
         && all_finite(m.mean_start())
-        && m.orientations().is_none_or(|o| all_finite(o.iter().flatten()));
+        && m.orientations()
+            .is_none_or(|o| all_finite(o.iter().flatten()));
     if !stored {
         return Outcome::Bad("a stored value".into());
     }
@@ -446,7 +448,12 @@ fn shards() -> Vec<Vec<u8>> {
     let record = |job: usize, scenario: &str, seed: u64| RunRecord {
         job,
         task: "tray".into(),
-        controller: if job % 2 == 0 { "superposition" } else { "qp-strict" }.into(),
+        controller: if job.is_multiple_of(2) {
+            "superposition"
+        } else {
+            "qp-strict"
+        }
+        .into(),
         scenario: scenario.into(),
         seed,
         head_at: (scenario == "intrude").then_some(0.5),
@@ -454,7 +461,11 @@ fn shards() -> Vec<Vec<u8>> {
         gaze: (scenario == "intrude").then(|| "away".into()),
         completed: job != 3,
         completion_time_s: (job != 3).then_some(3.1 + job as f64 * 0.01),
-        min_head_distance_m: if scenario == "none" { f64::INFINITY } else { 0.21 },
+        min_head_distance_m: if scenario == "none" {
+            f64::INFINITY
+        } else {
+            0.21
+        },
         final_error_m: 0.003,
         max_deviation_m: 0.05 + job as f64 * 0.001,
         peak_torque_nm: 41.0,
@@ -544,7 +555,11 @@ impl Worker for StudyWorker<'_> {
         self.input = self.target.files.iter().cloned().map(Some).collect();
         for _ in 0..1 + usize::from(rng.chance(0.3)) {
             let k = rng.below(4);
-            let syntax = if k % 2 == 0 { Syntax::Csv } else { Syntax::Json };
+            let syntax = if k.is_multiple_of(2) {
+                Syntax::Csv
+            } else {
+                Syntax::Json
+            };
             if rng.chance(0.03) {
                 self.input[k] = None;
             } else if let Some(f) = &self.input[k] {
@@ -627,13 +642,18 @@ pub fn exec_merge(dirs: &[PathBuf]) -> Outcome {
         ];
         // The distance to a head is +∞ without one; nothing else may be non-finite, and nothing NaN.
         if v.iter().chain(opt.iter().flatten()).any(|x| x.is_nan())
-            || v[1..].iter().chain(opt.iter().flatten()).any(|x| x.is_infinite())
+            || v[1..]
+                .iter()
+                .chain(opt.iter().flatten())
+                .any(|x| x.is_infinite())
         {
             return Outcome::Bad("a run record".into());
         }
     }
     let i = &merged.info;
-    if !(i.latency_s.is_finite() && i.rate_hz.is_finite()) || i.push_force_n.is_some_and(|f| !f.is_finite()) {
+    if !(i.latency_s.is_finite() && i.rate_hz.is_finite())
+        || i.push_force_n.is_some_and(|f| !f.is_finite())
+    {
         return Outcome::Bad("the study's info".into());
     }
     let summary = tact_study::Summary::new(&merged.records);

@@ -41,6 +41,9 @@ pub fn target(name: &str) -> anyhow::Result<Box<dyn Target>> {
         "states-mode-a" => Box::new(states::target(Mode::A)?),
         "states-mode-b-strict" => Box::new(states::target(Mode::B(Resolution::Strict))?),
         "states-mode-b-weighted" => Box::new(states::target(Mode::B(Resolution::Weighted))?),
-        other => anyhow::bail!("no target `{other}`; the targets are {}", TARGETS.join(", ")),
+        other => anyhow::bail!(
+            "no target `{other}`; the targets are {}",
+            TARGETS.join(", ")
+        ),
     })
 }

@@ -95,7 +95,9 @@ fn main() -> anyhow::Result<()> {
                 f.kind,
                 f.index,
                 f.message,
-                f.file.as_ref().map_or("not saved".into(), |p| p.display().to_string())
+                f.file
+                    .as_ref()
+                    .map_or("not saved".into(), |p| p.display().to_string())
             );
         }
         reports.push(r);

@@ -104,9 +104,41 @@ pub const SPECIAL_NUMBERS: &[&str] = &[
 /// Characters worth inserting: structure (quotes, brackets, separators), whitespace, a BOM, a
 /// non-ASCII letter and a control character.
 const INSERTS: &[&str] = &[
-    "<", ">", "/>", "\"", "'", "=", ",", ";", ":", "\n", "\r\n", "\t", " ", "{", "}", "[", "]", "#",
-    "-", ".", "e", "0", "9", "\0", "\u{feff}", "é", "\u{2028}", "&amp;", "&#0;", "<!--", "-->",
-    "<![CDATA[", "]]>", "\\", "\\u0000",
+    "<",
+    ">",
+    "/>",
+    "\"",
+    "'",
+    "=",
+    ",",
+    ";",
+    ":",
+    "\n",
+    "\r\n",
+    "\t",
+    " ",
+    "{",
+    "}",
+    "[",
+    "]",
+    "#",
+    "-",
+    ".",
+    "e",
+    "0",
+    "9",
+    "\0",
+    "\u{feff}",
+    "é",
+    "\u{2028}",
+    "&amp;",
+    "&#0;",
+    "<!--",
+    "-->",
+    "<![CDATA[",
+    "]]>",
+    "\\",
+    "\\u0000",
 ];
 
 /// The nesting syntax of a file kind, for the deep-nesting operator.
@@ -133,8 +165,7 @@ fn numbers(text: &[u8]) -> Vec<(usize, usize)> {
             while i < text.len()
                 && (text[i].is_ascii_digit()
                     || matches!(text[i], b'.' | b'e' | b'E')
-                    || ((text[i] == b'-' || text[i] == b'+')
-                        && matches!(text[i - 1], b'e' | b'E')))
+                    || ((text[i] == b'-' || text[i] == b'+') && matches!(text[i - 1], b'e' | b'E')))
             {
                 i += 1;
             }

@@ -283,10 +283,8 @@ fn work(
         let mut rng = Rng::for_case(opts.seed, name, index);
         slot.index.store(index, Ordering::Relaxed);
         let start = Instant::now();
-        slot.started.store(
-            (start - t0).as_nanos().max(1) as u64,
-            Ordering::Relaxed,
-        );
+        slot.started
+            .store((start - t0).as_nanos().max(1) as u64, Ordering::Relaxed);
         let result = panic::catch_unwind(AssertUnwindSafe(|| w.run(&mut rng, index)));
         let took = start.elapsed();
         slot.started.store(0, Ordering::Relaxed);

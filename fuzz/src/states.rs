@@ -273,8 +273,16 @@ impl StatesWorker<'_> {
             4..=7 => Some(HeadSample::new(
                 t - 0.02,
                 HeadPose::looking_along(
-                    Vector3::new(rng.range(0.0, 0.9), rng.range(-0.7, 0.7), rng.range(0.0, 1.4)),
-                    &Vector3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)),
+                    Vector3::new(
+                        rng.range(0.0, 0.9),
+                        rng.range(-0.7, 0.7),
+                        rng.range(0.0, 1.4),
+                    ),
+                    &Vector3::new(
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                    ),
                 ),
             )),
             8 => {
@@ -287,7 +295,10 @@ impl StatesWorker<'_> {
                 } else {
                     Vector3::new(0.3, 0.0, 0.8)
                 };
-                Some(HeadSample::new(t, HeadPose::new(p, UnitQuaternion::identity())))
+                Some(HeadSample::new(
+                    t,
+                    HeadPose::new(p, UnitQuaternion::identity()),
+                ))
             }
             9 => {
                 let bad = *rng.pick(&[f64::NAN, f64::INFINITY, 1e300, -1e6]);
@@ -337,7 +348,7 @@ impl StatesWorker<'_> {
 impl Worker for StatesWorker<'_> {
     fn run(&mut self, rng: &mut Rng, index: u64) -> Outcome {
         // Barrier on and off, in blocks, so that both QP layouts see every kind of state.
-        let barrier = (index / 50_000) % 2 == 0;
+        let barrier = (index / 50_000).is_multiple_of(2);
         if barrier != self.barrier && matches!(self.target.mode, Mode::B(_)) {
             match self.target.build(barrier) {
                 Ok(c) => self.ctl = c,
@@ -428,7 +439,11 @@ impl Worker for StatesWorker<'_> {
                 }
             }
         }
-        self.fresh = false;
+        // The rate limit binds from the first torque the controller computed: a held torque before it
+        // (an unusable first state) is the zero it started from, not one it chose.
+        if outcome.input_fault().is_none() {
+            self.fresh = false;
+        }
         if let Some(i) = injected {
             self.c.injected[i] += 1;
             let expected = FAULTS[i].1;

@@ -284,7 +284,10 @@ impl Qp {
             ("u", self.u.len(), m),
             (
                 "cones",
-                self.cones.iter().map(|c| c.dim()).fold(0usize, usize::saturating_add),
+                self.cones
+                    .iter()
+                    .map(|c| c.dim())
+                    .fold(0usize, usize::saturating_add),
                 m,
             ),
         ] {
@@ -546,6 +549,58 @@ mod tests {
                 weighted_tau: vec![0.0; 3],
             }],
         }
+    }
+
+    /// Found by tact-fuzz (issue 14): a QP whose sizes disagree with its matrices loaded, and the
+    /// bench's evaluations then indexed out of range (a panic).
+    #[test]
+    fn qps_whose_sizes_disagree_are_refused() {
+        let m = SparseMatrix {
+            nrows: 2,
+            ncols: 2,
+            colptr: vec![0, 1, 2],
+            rowval: vec![0, 1],
+            nzval: vec![1.0, 1.0],
+        };
+        let qp = Qp {
+            problem: "hard".into(),
+            n: 2,
+            m: 2,
+            P: m.clone(),
+            q: vec![0.0; 2],
+            A: m,
+            b: vec![0.0; 2],
+            cones: vec![ConeBlock::Nonnegative(2)],
+            l: vec![0.0; 2],
+            u: vec![0.0; 2],
+            clarabel: ClarabelResult {
+                status: "Solved".into(),
+                iterations: 1,
+                solve_time_s: 0.0,
+                x: vec![0.0; 2],
+                objective: 0.0,
+            },
+        };
+        let mut rec = recording(FORMAT);
+        rec.qp_cycles[0].strict.push(qp.clone());
+        let load = |r: &Recording| {
+            Recording::from_slice(&serde_json::to_vec(r).unwrap(), Path::new("r.json"))
+        };
+        assert!(load(&rec).is_ok());
+        let mut bad = rec.clone();
+        bad.qp_cycles[0].strict[0].A.colptr = vec![0, 2, 3];
+        let e = load(&bad).unwrap_err().to_string();
+        assert!(e.contains("A has column offsets"), "{e}");
+        let mut bad = rec.clone();
+        bad.qp_cycles[0].strict[0].m = 0;
+        let e = load(&bad).unwrap_err().to_string();
+        assert!(
+            e.contains("QP 0 of cycle 0: A is 2 × 2, expected 0 × 2"),
+            "{e}"
+        );
+        let mut bad = rec;
+        bad.qp_cycles[0].k = 5;
+        assert!(load(&bad).is_err());
     }
 
     #[test]

@@ -210,3 +210,24 @@ fn mesh_collision_is_refused_unless_ignored() {
     let model = urdf::from_str(&text, &ignore).unwrap();
     assert_eq!(model.collision_shapes().len(), 0);
 }
+
+/// Found by tact-fuzz (issue 14): a finite inertia near f64::MAX whose rotated tensor is ∞, and an
+/// origin whose kinematics overflow, are refused by name.
+#[test]
+fn magnitudes_that_overflow_the_dynamics_are_refused() {
+    let huge = r#"<inertial><origin rpy="0 1.57 0.3"/><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="1e308" iyz="0" izz="0.1"/></inertial>"#;
+    let text = chain(
+        &format!("<link name=\"c\">{huge}</link>"),
+        &(revolute("j1", "base", "a") + &revolute("j2", "a", "b") + &revolute("j3", "b", "c")),
+    );
+    let e = error_of(&text);
+    assert!(
+        matches!(&e.kind, ModelErrorKind::TooLarge { field, .. } if field == "inertial inertia iyy"),
+        "{e}"
+    );
+    assert_eq!(e.element, "link 'c'");
+    let far = revolute("j1", "base", "a").replace("<axis", "<origin xyz=\"1e300 0 0\"/>\n  <axis");
+    let e = error_of(&chain("", &(far + &revolute("j2", "a", "b"))));
+    assert!(matches!(e.kind, ModelErrorKind::TooLarge { .. }), "{e}");
+    assert!(e.to_string().contains("beyond ±1e9"), "{e}");
+}

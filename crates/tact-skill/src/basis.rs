@@ -119,7 +119,14 @@ impl TimeBasis {
         let nearest = (0..k).map(distance).fold(f64::INFINITY, f64::min);
         let ties = (0..k).filter(|&i| distance(i) == nearest).count() as f64;
         for i in 0..k {
-            f(i, if distance(i) == nearest { 1.0 / ties } else { 0.0 });
+            f(
+                i,
+                if distance(i) == nearest {
+                    1.0 / ties
+                } else {
+                    0.0
+                },
+            );
         }
     }
 

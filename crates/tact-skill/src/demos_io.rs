@@ -343,7 +343,10 @@ fn finish(b: Building, file: &str, dim: usize, cols: &Columns) -> Result<Demonst
     }
     // Finite positions can still differentiate to ±∞ (1e308 m, or samples 1e-300 s apart), and
     // learning divides by what they give.
-    for (column, series) in [("velocity", d.velocity()), ("acceleration", d.acceleration())] {
+    for (column, series) in [
+        ("velocity", d.velocity()),
+        ("acceleration", d.acceleration()),
+    ] {
         if let Some(k) = series.iter().position(|v| !v.is_finite()) {
             return Err(SkillError::NonFinite {
                 file: file.to_string(),

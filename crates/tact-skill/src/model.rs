@@ -512,11 +512,31 @@ impl SkillModel {
                 });
             }
         }
+        // The basis squares phase-time differences and pads the centres' span: a finite 1e308 there
+        // overflows to ∞ − ∞. Phase times beyond 1e9 s (31 years) are no skill's.
+        let span = self
+            .basis
+            .centres()
+            .iter()
+            .map(|c| c.abs())
+            .fold(0.0, f64::max);
+        if span > 1e9 || self.basis.variance() > 1e18 {
+            return Err(SkillError::ModelInvalid {
+                file: file.to_string(),
+                field: "time_centres".to_string(),
+                reason: format!(
+                    "phase times up to {span:e} s with variance {:e} s²: beyond 1e9 s and 1e18 s²",
+                    self.basis.variance()
+                ),
+            });
+        }
         // Training checked α·dt < 1; a file must too, or the phase clock's rate is NaN.
-        crate::phase::check_rate(self.params.alpha, self.dt).map_err(|e| SkillError::ModelInvalid {
-            file: file.to_string(),
-            field: "params.alpha".to_string(),
-            reason: e.to_string(),
+        crate::phase::check_rate(self.params.alpha, self.dt).map_err(|e| {
+            SkillError::ModelInvalid {
+                file: file.to_string(),
+                field: "params.alpha".to_string(),
+                reason: e.to_string(),
+            }
         })?;
         for (name, mats) in [("sigma", &self.sigma), ("stiffness", &self.stiffness)] {
             for i in 0..k {

@@ -42,6 +42,14 @@ pub fn check_rate(alpha: f64, dt: f64) -> Result<()> {
             reason: "alpha·dt must be below 1, or s = s(1 − α dt) stops being positive",
         });
     }
+    // A subnormal α (5e-324) times dt is 0, and the clock's rate ln(1 − α dt)/(α dt) is 0/0.
+    if !(alpha * dt).is_normal() {
+        return Err(SkillError::InvalidParameter {
+            name: "alpha",
+            value: alpha,
+            reason: "alpha·dt underflows to 0 or a subnormal number",
+        });
+    }
     Ok(())
 }
 

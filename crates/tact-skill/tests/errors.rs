@@ -382,3 +382,47 @@ fn bad_parameters() {
     let e = learn(&[], &LearnParams::with_states(1)).unwrap_err();
     assert!(matches!(e, SkillError::NoDemonstrations));
 }
+
+/// Found by tact-fuzz (issue 14): files whose every number is finite but whose use is not.
+#[test]
+fn fuzz_found_models_and_demos_are_refused_or_stay_finite() {
+    // α·dt ≥ 1: training refuses it, and the phase clock's rate would be NaN.
+    let mut v = model_json();
+    v["params"]["alpha"] = serde_json::json!(1e308);
+    let e = load_err(&v);
+    assert!(
+        matches!(&e, SkillError::ModelInvalid { field, .. } if field == "params.alpha"),
+        "{e:?}"
+    );
+    // A subnormal α: α·dt is 0 and the rate 0/0.
+    v["params"]["alpha"] = serde_json::json!(5e-324);
+    assert!(
+        matches!(&load_err(&v), SkillError::ModelInvalid { field, .. } if field == "params.alpha")
+    );
+    // A phase time near f64::MAX: the basis's span overflows.
+    let mut v = model_json();
+    v["time_centres"][1] = serde_json::json!(1.7976931348623157e308);
+    assert!(
+        matches!(&load_err(&v), SkillError::ModelInvalid { field, .. } if field == "time_centres")
+    );
+    // A states count near usize::MAX used to overflow the buffer's size (a panic).
+    let mut v = model_json();
+    v["states"] = serde_json::json!(u64::MAX);
+    assert!(matches!(&load_err(&v), SkillError::ModelShape { .. }));
+    // A variance near 0 underflows every exponent of the basis: the weights go to the nearest state
+    // instead of 0/0.
+    let mut v = model_json();
+    v["time_variance"] = serde_json::json!(1e-320);
+    let m = SkillModel::from_json(&v.to_string(), "model.json").unwrap();
+    let mut k = vec![0.0; 9];
+    for t in [0.0, 1.1433, 2.0, 10.0] {
+        m.stiffness_at(t, &mut k).unwrap();
+        assert!(k.iter().all(|x| x.is_finite()), "t = {t}: {k:?}");
+    }
+    // Finite positions whose derivative overflows.
+    let e = parse_err("demo,t,x,y\nd,0,0,0\nd,1,1e308,0\nd,2,-1e308,0\n");
+    assert!(
+        matches!(&e, SkillError::NonFinite { column, .. } if column.contains("derived")),
+        "{e:?}"
+    );
+}
