@@ -182,7 +182,9 @@ fn words(text: &[u8]) -> Vec<(usize, usize)> {
     let mut out = Vec::new();
     let mut i = 0;
     while i < text.len() {
-        if text[i].is_ascii_alphabetic() {
+        // Not the exponent of a number (the `e` of 1.5e-3).
+        let after_number = i > 0 && (text[i - 1].is_ascii_digit() || text[i - 1] == b'.');
+        if text[i].is_ascii_alphabetic() && !after_number {
             let s = i;
             while i < text.len()
                 && (text[i].is_ascii_alphanumeric() || text[i] == b'_' || text[i] == b'-')

@@ -1,5 +1,6 @@
 //! Every input the fuzzer found to crash a loader or to be accepted with a non-finite result, kept in
-//! `fuzz/regressions/` and replayed: each must now be refused with an error.
+//! `fuzz/regressions/` and replayed: each must now be refused with an error, or (the near-zero basis
+//! variance, whose weights now go to the nearest state) accepted with every value finite.
 use std::path::{Path, PathBuf};
 
 use tact_fuzz::Outcome;
@@ -61,7 +62,11 @@ fn every_kept_crash_is_refused() {
             panic!("{name}: no target for this file");
         };
         println!("{name}: {outcome:?}");
-        assert!(matches!(outcome, Outcome::Err(_)), "{name}: {outcome:?}");
+        let accepted_finite = name.contains("variance") && outcome == Outcome::Ok;
+        assert!(
+            matches!(outcome, Outcome::Err(_)) || accepted_finite,
+            "{name}: {outcome:?}"
+        );
         seen += 1;
     }
     let _ = std::fs::remove_dir_all(&scratch);
