@@ -495,6 +495,10 @@ fn shards() -> Vec<Vec<u8>> {
         rate_hz: 1000.0,
         jobs_total: 4,
         shard: Some(Shard { index, count: 2 }),
+        robot: None,
+        strategies: Vec::new(),
+        scenario_details: Vec::new(),
+        commit: Some("0123456789abcdef".into()),
     };
     let dir = std::env::temp_dir().join(format!("tact-fuzz-seed-{}", std::process::id()));
     let csv = |records: &[RunRecord]| {
