@@ -36,7 +36,7 @@ fn the_clock_stops_while_the_head_is_lost_and_the_task_then_completes() {
             ControllerOptions::default(),
             Scenario::preset("tracking-dropout").unwrap(),
         );
-        let (lost, back) = plan.dropout.unwrap();
+        let (lost, back) = plan.dropouts[0];
         // Stale 0.1 s after the last frame was captured (at most one frame period before `lost`).
         let frozen: Vec<_> = r
             .log

@@ -15,7 +15,7 @@ use tact::sim::mocap::MocapSettings;
 use tact::sim::run::{DEFAULT_RATE, RATES, RunSettings};
 use tact::skill::Task;
 use tact::study::report::{RunDescription, RunReport, write_log};
-use tact::study::{Disturbance, ScenarioOverrides, StudyController, run_paired, scenarios};
+use tact::study::{NamedScenario, ScenarioOverrides, StudyController, run_paired, scenarios};
 
 /// A task of the paper.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, ValueEnum)]
@@ -118,8 +118,9 @@ pub struct SimulateArgs {
     /// The control mode.
     #[arg(long, value_enum)]
     pub controller: ControllerArg,
-    /// The scenario: a preset, whose values the scenario flags override.
-    #[arg(long, value_parser = PossibleValuesParser::new(scenarios::names()))]
+    /// The scenario: a preset, whose values the scenario flags override, or a scenario file PATH.toml
+    /// (README "Scenario files"; `scenarios/` holds the presets' own).
+    #[arg(long, value_name = "PRESET|PATH.toml", value_parser = scenarios::parse_scenario_arg)]
     pub scenario: String,
     #[command(flatten)]
     pub flags: ScenarioOverrides,
@@ -150,7 +151,7 @@ pub fn robot_spec(urdf: Option<&Path>) -> anyhow::Result<RobotSpec> {
 
 /// `tact simulate`.
 pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
-    let scenario = scenarios::resolve(&args.scenario, &args.flags)?;
+    let named = NamedScenario::resolve(&args.scenario, &args.flags)?;
     if args.barrier && args.controller == ControllerArg::Superposition {
         bail!("--barrier applies to the mode (b) controllers only: qp-strict, qp-weighted");
     }
@@ -181,7 +182,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         &scene,
         &setup,
         c.as_mut(),
-        &Disturbance::from(scenario),
+        &named.disturbance(),
         &settings,
     )?;
     let run = pair.run();
@@ -193,8 +194,9 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             task: args.task.task().name(),
             controller: kind.name(),
             barrier: options.barrier,
-            scenario_label: &args.scenario,
-            scenario,
+            scenario_label: &named.label,
+            scenario: named.scenario,
+            file: named.file.as_ref(),
             seed: args.seed,
             model: args.model.as_deref(),
             latency_s: args.run.latency,

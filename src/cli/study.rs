@@ -46,9 +46,10 @@ pub struct StudyRunArgs {
     /// Controllers, comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', required = true)]
     pub controllers: Vec<ControllerArg>,
-    /// Scenarios (presets), comma-separated; each is run with its preset values.
-    #[arg(long, value_delimiter = ',', required = true,
-          value_parser = PossibleValuesParser::new(scenarios::names()))]
+    /// Scenarios, comma-separated: presets (each run with its preset values) or scenario files
+    /// PATH.toml (labelled by their stems).
+    #[arg(long, value_delimiter = ',', required = true, value_name = "PRESET|PATH.toml",
+          value_parser = scenarios::parse_scenario_arg)]
     pub scenarios: Vec<String>,
     /// Number of seeds (1, 2, …, N): each seed learns the task from its own 7 synthetic demonstrations
     /// and draws its own motion-capture jitter.
@@ -118,7 +119,7 @@ fn run_study(args: &StudyRunArgs) -> anyhow::Result<()> {
                 .collect(),
             args.scenarios
                 .iter()
-                .map(|n| NamedScenario::preset(n))
+                .map(|n| NamedScenario::resolve(n, &Default::default()))
                 .collect::<Result<_, _>>()?,
         )
     };

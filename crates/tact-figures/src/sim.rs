@@ -139,10 +139,7 @@ impl<'a> Job<'a> {
             .build_scene()
             .map_err(tact_study::StudyError::from)?;
         let path = self.reference.map_or(&[][..], |r| r.tool_path.as_slice());
-        let disturbance = Disturbance {
-            scenario: self.scenario,
-            push: self.push,
-        };
+        let disturbance = Disturbance::from(self.scenario).with_push(self.push);
         let timed = run_on_path(
             &scene,
             &self.setup,

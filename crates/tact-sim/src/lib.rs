@@ -7,8 +7,8 @@
 //! | --- | --- |
 //! | [`robot`] | the URDF in MuJoCo, armature added; [`RobotSpec`]: which robot, its tool link |
 //! | [`scene`] | table, task object, the user's head (mocap), torque motors |
-//! | [`mocap`] | head poses at 30 Hz with latency, jitter and dropouts |
-//! | [`scenario`] | `none`, `intrude` and its presets, `walk-through`, `push`, `tracking-dropout` |
+//! | [`mocap`] | head poses at 30 Hz with latency, jitter, dropouts and a scenario's faults |
+//! | [`scenario`] | scenario files ([`scenario::ScenarioSpec`]) and the presets `none`, `intrude`, `walk-through`, `push`, `tracking-dropout` |
 //! | [`setup`] | a task placed on a robot: the skill, the IK start, the scene, the control rate |
 //! | [`run`] | the closed loop |
 //! | [`metrics`] | `metrics.json` |

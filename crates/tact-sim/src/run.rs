@@ -172,7 +172,7 @@ pub fn run_in_scene(
     data.forward();
     controller.reset();
     let fallbacks_before = controller.telemetry().fallbacks;
-    let mut mocap = MotionCapture::new(settings.mocap, settings.seed);
+    let mut mocap = MotionCapture::with_faults(settings.mocap, settings.seed, plan.faults);
     let mut kin = RobotData::new(robot);
     let duration = setup.duration();
     let phase_duration = setup.skill.phase_duration();

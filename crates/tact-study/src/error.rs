@@ -30,6 +30,9 @@ pub enum StudyError {
     /// What the study was asked is not a study (a name listed twice, a scenario out of range, …).
     #[error("{0}")]
     Spec(String),
+    /// A scenario file that could not be read, or is not a scenario.
+    #[error(transparent)]
+    ScenarioFile(#[from] tact_sim::scenario::ScenarioFileError),
     /// A scenario name that is not a preset.
     #[error("unknown scenario `{name}`; valid scenarios: {valid}")]
     UnknownScenario { name: String, valid: String },

@@ -6,25 +6,28 @@ use std::time::Instant;
 use nalgebra::Vector3;
 use tact_control::Controller;
 use tact_sim::run::{RunResult, RunSettings, TaskSetup, run_in_scene};
-use tact_sim::scenario::{Scenario, ScenarioPlan};
+use tact_sim::scenario::{Scenario, ScenarioPlan, ScenarioSpec};
 use tact_sim::scene::Scene;
 
 use crate::error::Result;
 
-/// A scenario, and optionally a push of the caller's own replacing the scenario's: the force (world
-/// frame) \[N\] from and to the given sim times \[s\].
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A scenario's description, and optionally a push of the caller's own replacing the description's:
+/// the force (world frame) \[N\] from and to the given sim times \[s\].
+#[derive(Debug, Clone, PartialEq)]
 pub struct Disturbance {
-    pub scenario: Scenario,
+    pub spec: ScenarioSpec,
     pub push: Option<(Vector3<f64>, f64, f64)>,
 }
 
 impl From<Scenario> for Disturbance {
     fn from(scenario: Scenario) -> Self {
-        Self {
-            scenario,
-            push: None,
-        }
+        Self::from(scenario.spec())
+    }
+}
+
+impl From<ScenarioSpec> for Disturbance {
+    fn from(spec: ScenarioSpec) -> Self {
+        Self { spec, push: None }
     }
 }
 
@@ -32,14 +35,26 @@ impl Disturbance {
     /// No scenario, only a push of `force` from `from` to `to` \[s\].
     pub fn push(force: Vector3<f64>, from: f64, to: f64) -> Self {
         Self {
-            scenario: Scenario::None,
+            spec: ScenarioSpec::default(),
             push: Some((force, from, to)),
         }
     }
 
+    /// This one with `push` replacing the description's pushes, if given.
+    pub fn with_push(mut self, push: Option<(Vector3<f64>, f64, f64)>) -> Self {
+        self.push = push;
+        self
+    }
+
     /// Whether it disturbs the run at all.
     pub fn is_none(&self) -> bool {
-        self.scenario == Scenario::None && self.push.is_none()
+        self.spec == ScenarioSpec::default() && self.push.is_none()
+    }
+
+    /// What it is, for messages: the preset's name, or the description's kind.
+    pub fn name(&self) -> String {
+        Scenario::from_spec(&self.spec)
+            .map_or_else(|| self.spec.kind(), |s| s.name().to_string())
     }
 }
 
@@ -111,14 +126,14 @@ pub fn plan_on_path(
     path: &[Vector3<f64>],
     disturbance: &Disturbance,
 ) -> ScenarioPlan {
-    let mut plan = ScenarioPlan::new(
-        disturbance.scenario,
+    let mut plan = ScenarioPlan::from_spec(
+        &disturbance.spec,
         setup.duration(),
         path,
         setup.scene.timestep,
     );
-    if disturbance.push.is_some() {
-        plan.push = disturbance.push;
+    if let Some(push) = disturbance.push {
+        plan.pushes = vec![push];
     }
     plan
 }
@@ -145,7 +160,7 @@ pub fn run_on_path(
         e.in_run(if disturbance.is_none() {
             "the undisturbed run".to_string()
         } else {
-            format!("the {} run", disturbance.scenario.name())
+            format!("the {} run", disturbance.name())
         })
     })
 }

@@ -7,11 +7,11 @@ use std::path::Path;
 use serde::Serialize;
 use tact_sim::metrics::Metrics;
 use tact_sim::run::RunResult;
-use tact_sim::scenario::Scenario;
+use tact_sim::scenario::{Scenario, ScenarioFile};
 
 use crate::error::{Result, StudyError};
 use crate::paired::Timed;
-use crate::scenarios::parameters;
+use crate::scenarios::{parameters, spec_parameters};
 
 /// `metrics.json`.
 #[derive(Debug, Clone, Serialize)]
@@ -53,6 +53,8 @@ pub struct RunDescription<'a> {
     pub barrier: bool,
     pub scenario_label: &'a str,
     pub scenario: Scenario,
+    /// The scenario file it was read from, if it was: the report shows the file's description.
+    pub file: Option<&'a ScenarioFile>,
     pub seed: u64,
     pub model: Option<&'a Path>,
     pub latency_s: f64,
@@ -71,8 +73,14 @@ impl<'a> RunReport<'a> {
             controller: what.controller,
             barrier: what.barrier,
             scenario: what.scenario_label,
-            scenario_kind: what.scenario.name(),
-            parameters: parameters(&what.scenario),
+            scenario_kind: match what.file {
+                Some(_) => "file",
+                None => what.scenario.name(),
+            },
+            parameters: match what.file {
+                Some(f) => spec_parameters(&f.spec),
+                None => parameters(&what.scenario),
+            },
             seed: what.seed,
             model: what.model.map(|p| p.display().to_string()),
             latency_s: what.latency_s,

@@ -1,15 +1,27 @@
 //! The scenarios a study or a single run names: tact-sim's presets, the two push directions as presets
-//! of their own, and a preset's values overridden one by one (what `tact simulate`'s scenario flags do).
+//! of their own, a preset's values overridden one by one (what `tact simulate`'s scenario flags do), and
+//! scenario files (`PATH.toml`, tact-sim's [`tact_sim::scenario::file`]).
+use std::path::Path;
+
 use serde::{Deserialize, Serialize};
-use tact_sim::scenario::{Gaze, PushDirection, SCENARIO_NAMES, Scenario};
+use tact_sim::scenario::{
+    Gaze, PushDirection, SCENARIO_NAMES, Scenario, ScenarioFile, ScenarioSpec,
+};
 
 use crate::error::{Result, StudyError};
+use crate::paired::Disturbance;
 
-/// A scenario under the name a study was given (e.g. `push-vertical`): the name labels its runs.
+/// A scenario under the name a study was given (e.g. `push-vertical`, or a file's stem): the name
+/// labels its runs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NamedScenario {
     pub label: String,
+    /// The preset; for a file, the preset it equals, else [`Scenario::None`] (its description is the
+    /// file's: [`Self::spec`]).
     pub scenario: Scenario,
+    /// The scenario file it was read from, with its text.
+    #[serde(skip)]
+    pub file: Option<ScenarioFile>,
 }
 
 impl NamedScenario {
@@ -19,8 +31,94 @@ impl NamedScenario {
         Ok(Self {
             label: name.to_string(),
             scenario,
+            file: None,
         })
     }
+
+    /// The scenario file at `path`, labelled by its stem.
+    pub fn file(path: &Path) -> Result<Self> {
+        let file = ScenarioFile::read(path)?;
+        Ok(Self {
+            label: file.stem(),
+            scenario: Scenario::from_spec(&file.spec).unwrap_or(Scenario::None),
+            file: Some(file),
+        })
+    }
+
+    /// `name_or_path` as `--scenario` takes it: a preset ([`resolve`] with `overrides`), or a scenario
+    /// file (`PATH.toml`; the overrides do not apply to it).
+    pub fn resolve(name_or_path: &str, overrides: &ScenarioOverrides) -> Result<Self> {
+        if !is_file_name(name_or_path) {
+            return Ok(Self {
+                label: name_or_path.to_string(),
+                scenario: resolve(name_or_path, overrides)?,
+                file: None,
+            });
+        }
+        if let Some(flag) = overrides.given().first() {
+            return Err(StudyError::Spec(format!(
+                "{flag} applies to the presets only; write the value in {name_or_path}"
+            )));
+        }
+        Self::file(Path::new(name_or_path))
+    }
+
+    /// The scenario's description: the file's, or the preset's.
+    pub fn spec(&self) -> ScenarioSpec {
+        match &self.file {
+            Some(f) => f.spec.clone(),
+            None => self.scenario.spec(),
+        }
+    }
+
+    /// The file's text, for a scenario read from a file.
+    pub fn text(&self) -> Option<&str> {
+        self.file.as_ref().map(|f| f.text.as_str())
+    }
+
+    /// What a run of it is disturbed by.
+    pub fn disturbance(&self) -> Disturbance {
+        Disturbance::from(self.spec())
+    }
+
+    /// Whether it disturbs a run at all (its run is then the undisturbed reference).
+    pub fn is_undisturbed(&self) -> bool {
+        self.disturbance().is_none()
+    }
+
+    /// A push preset's force replaced by `force` \[N\] (a study's `--push-force`); other scenarios,
+    /// files among them, keep theirs.
+    pub fn set_push_force(&mut self, force: f64) {
+        if let (None, Scenario::Push { force: f, .. }) = (&self.file, &mut self.scenario) {
+            *f = force;
+        }
+    }
+
+    /// Checks its values' ranges (a file's were checked as it was read).
+    pub fn validate(&self) -> Result<()> {
+        match &self.file {
+            Some(_) => Ok(()),
+            None => validate(&self.label, &self.scenario),
+        }
+    }
+}
+
+/// `--scenario`'s value: a preset's name or a scenario file's path (read, and its errors told, when it
+/// is resolved).
+pub fn parse_scenario_arg(s: &str) -> std::result::Result<String, String> {
+    if is_file_name(s) || names().contains(&s) {
+        Ok(s.to_string())
+    } else {
+        Err(format!(
+            "`{s}` is neither a preset ({}) nor a scenario file PATH.toml",
+            names().join(", ")
+        ))
+    }
+}
+
+/// Whether `--scenario` names a file rather than a preset.
+pub fn is_file_name(name_or_path: &str) -> bool {
+    name_or_path.ends_with(".toml") || name_or_path.contains(std::path::MAIN_SEPARATOR)
 }
 
 /// The scenario names a study accepts: the library's presets, and `push-parallel` and `push-vertical`
@@ -198,6 +296,11 @@ pub fn resolve(name: &str, overrides: &ScenarioOverrides) -> Result<Scenario> {
 pub fn validate(name: &str, s: &Scenario) -> Result<()> {
     s.validate()
         .map_err(|e| StudyError::Spec(format!("scenario `{name}`: {e}")))
+}
+
+/// A description's values as JSON (what a report of a file's scenario shows).
+pub fn spec_parameters(s: &ScenarioSpec) -> serde_json::Value {
+    serde_json::to_value(s).unwrap_or(serde_json::Value::Null)
 }
 
 /// The scenario's parameters as JSON, without its name.

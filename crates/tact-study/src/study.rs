@@ -18,7 +18,7 @@ use crate::error::{Result, StudyError};
 use crate::paired::{Disturbance, Reference, Timed};
 use crate::parallel::{Progress, parallel_map};
 use crate::record::RunRecord;
-use crate::scenarios::{NamedScenario, validate};
+use crate::scenarios::NamedScenario;
 
 /// What a study compares.
 #[derive(Debug, Clone)]
@@ -152,10 +152,10 @@ impl Study {
             )));
         }
         for s in &mut spec.scenarios {
-            if let (Scenario::Push { force, .. }, Some(f)) = (&mut s.scenario, spec.push_force) {
-                *force = f;
+            if let Some(f) = spec.push_force {
+                s.set_push_force(f);
             }
-            validate(&s.label, &s.scenario)?;
+            s.validate()?;
         }
         let mut jobs = Vec::new();
         for &task in &spec.tasks {
@@ -356,7 +356,7 @@ impl<F: Fn(u64) -> RunSettings + Sync> Lab<'_, F> {
                 self.scene(job)?,
                 setup,
                 controller.as_mut(),
-                &Disturbance::from(job.scenario.scenario),
+                &job.scenario.disturbance(),
                 &(self.settings)(job.seed),
             )
             .map_err(|e| e.in_run(job.describe()))
@@ -377,7 +377,7 @@ impl<F: Fn(u64) -> RunSettings + Sync> Lab<'_, F> {
         let disturbed: Vec<&Job> = jobs
             .iter()
             .copied()
-            .filter(|j| j.scenario.scenario != Scenario::None)
+            .filter(|j| !j.scenario.is_undisturbed())
             .collect();
         progress.add((ref_jobs.len() + disturbed.len()) as u64);
         let references = parallel_map(&ref_jobs, threads, progress, |job| self.reference(job))?;

@@ -1,8 +1,22 @@
-//! Named, parameterised scenarios: where the user's head is, where it looks, whether the motion capture
-//! sees it, and what pushes the tool. Head placement is defined relative to the undisturbed path of the
-//! same task, controller and seed, so a scenario means the same thing for every controller.
-use nalgebra::{Rotation3, UnitQuaternion, Vector3};
-use tact_risk::HeadPose;
+//! Scenarios: where the user's head is, where it looks, whether and how the motion capture sees it, and
+//! what pushes the tool. Head placement is defined relative to the undisturbed path of the same task,
+//! controller and seed, so a scenario means the same thing for every controller.
+//!
+//! | module | concept |
+//! | --- | --- |
+//! | [`spec`] | [`ScenarioSpec`], the general description a scenario file writes |
+//! | [`file`] | scenario files (TOML): reading them, errors naming the file, line and key |
+//! | [`plan`] | [`ScenarioPlan`], a description made concrete on a task's undisturbed path |
+//! | here | the named presets ([`Scenario`]), each a particular description |
+pub mod file;
+pub mod plan;
+pub mod spec;
+
+pub use file::{ScenarioFile, ScenarioFileError};
+pub use plan::ScenarioPlan;
+pub use spec::{
+    Dropout, GazeSpec, Head, Push, ScenarioSpec, SpecError, Stand, Times, Tracking, Walk, Waypoint,
+};
 
 /// Where the user looks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -74,6 +88,8 @@ pub const EARLY: f64 = 0.25;
 pub const LATE: f64 = 0.8;
 /// Default distance of the head from the path \[m\].
 pub const DEFAULT_OFFSET: f64 = 0.3;
+/// Default distance of the walk-through's line from the path's midpoint \[m\].
+pub const DEFAULT_WALK_OFFSET: f64 = 0.2;
 /// Default walking speed of `walk-through` \[m/s\]: 1.6 m over the middle 60 % of the tray's 3 s, as the
 /// scenario was first defined (ISO 13855 takes 1.6 m/s for walking).
 pub const DEFAULT_HEAD_SPEED: f64 = 0.9;
@@ -99,7 +115,7 @@ impl Scenario {
             "late-attentive" => intrude(LATE, Gaze::Toward),
             "late-inattentive" => intrude(LATE, Gaze::Away),
             "walk-through" => Scenario::WalkThrough {
-                head_offset: 0.2,
+                head_offset: DEFAULT_WALK_OFFSET,
                 gaze: Gaze::Away,
                 head_speed: DEFAULT_HEAD_SPEED,
             },
@@ -124,6 +140,108 @@ impl Scenario {
             Scenario::Push { .. } => "push",
             Scenario::TrackingDropout { .. } => "tracking-dropout",
         }
+    }
+
+    /// The scenario as a general description: what [`ScenarioPlan::new`] makes concrete and what its
+    /// shipped file (`scenarios/<name>.toml`) reads as.
+    pub fn spec(&self) -> ScenarioSpec {
+        let toward = |g: Gaze, away: GazeSpec| match g {
+            Gaze::Toward => GazeSpec::TowardPath,
+            Gaze::Away => away,
+        };
+        match *self {
+            Scenario::None => ScenarioSpec::default(),
+            Scenario::Intrude {
+                head_at,
+                head_offset,
+                gaze,
+            } => ScenarioSpec {
+                head: Head::Stand(Stand {
+                    at: head_at,
+                    offset: head_offset,
+                }),
+                gaze: Some(toward(gaze, GazeSpec::AwayFromPath)),
+                ..ScenarioSpec::default()
+            },
+            Scenario::WalkThrough {
+                head_offset,
+                gaze,
+                head_speed,
+            } => ScenarioSpec {
+                head: Head::Walk(Walk {
+                    at: 0.5,
+                    offset: head_offset,
+                    speed: head_speed,
+                    length: WALK_LENGTH,
+                    direction: [0.0, -1.0, 0.0],
+                }),
+                gaze: Some(toward(gaze, GazeSpec::AlongWalk)),
+                ..ScenarioSpec::default()
+            },
+            Scenario::Push { force, direction } => ScenarioSpec {
+                pushes: vec![Push {
+                    force,
+                    direction: match direction {
+                        PushDirection::Parallel => [0.0, 1.0, 0.0],
+                        PushDirection::Vertical => [0.0, 0.0, 1.0],
+                    },
+                    from: 0.25,
+                    to: 0.75,
+                }],
+                ..ScenarioSpec::default()
+            },
+            Scenario::TrackingDropout { start, duration } => {
+                let mut spec = Scenario::preset("early-inattentive")
+                    .unwrap_or(Scenario::None)
+                    .spec();
+                spec.tracking.dropouts = vec![Dropout { start, duration }];
+                spec
+            }
+        }
+    }
+
+    /// The preset a description is, if it is one (the inverse of [`Self::spec`]).
+    pub fn from_spec(spec: &ScenarioSpec) -> Option<Self> {
+        let candidate = match (&spec.head, spec.gaze, spec.pushes.as_slice()) {
+            (Head::Absent, _, []) => Scenario::None,
+            (Head::Absent, _, [p]) => Scenario::Push {
+                force: p.force,
+                direction: if p.direction == [0.0, 0.0, 1.0] {
+                    PushDirection::Vertical
+                } else {
+                    PushDirection::Parallel
+                },
+            },
+            (Head::Stand(s), Some(g), []) => {
+                let gaze = if g == GazeSpec::TowardPath {
+                    Gaze::Toward
+                } else {
+                    Gaze::Away
+                };
+                match spec.tracking.dropouts.as_slice() {
+                    [d] => Scenario::TrackingDropout {
+                        start: d.start,
+                        duration: d.duration,
+                    },
+                    _ => Scenario::Intrude {
+                        head_at: s.at,
+                        head_offset: s.offset,
+                        gaze,
+                    },
+                }
+            }
+            (Head::Walk(w), Some(g), []) => Scenario::WalkThrough {
+                head_offset: w.offset,
+                gaze: if g == GazeSpec::TowardPath {
+                    Gaze::Toward
+                } else {
+                    Gaze::Away
+                },
+                head_speed: w.speed,
+            },
+            _ => return None,
+        };
+        (candidate.spec() == *spec).then_some(candidate)
     }
 
     /// Checks the parameters' ranges; the message names the parameter and its range.
@@ -174,186 +292,10 @@ impl Scenario {
     }
 }
 
-/// A scenario made concrete for one task: the head's pose over time, when it is visible, and the push.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ScenarioPlan {
-    pub scenario: Scenario,
-    /// Nominal duration of the movement \[s\].
-    pub duration: f64,
-    head_from: Vector3<f64>,
-    head_to: Vector3<f64>,
-    /// Sim times over which the head moves from `head_from` to `head_to` (equal: it stands).
-    walk: (f64, f64),
-    look_at: Option<Vector3<f64>>,
-    look_along: Vector3<f64>,
-    /// Sim times during which the motion capture does not see the head.
-    pub dropout: Option<(f64, f64)>,
-    /// The push force (world) and its sim-time window.
-    pub push: Option<(Vector3<f64>, f64, f64)>,
-}
-
-/// The orientation whose x axis (the gaze u = R_U e_1) points along `dir`, z as close to up as it can.
-fn looking(dir: &Vector3<f64>) -> UnitQuaternion<f64> {
-    let x = dir.try_normalize(1e-12).unwrap_or_else(Vector3::x);
-    let up = if x.z.abs() > 0.99 {
-        Vector3::x()
-    } else {
-        Vector3::z()
-    };
-    let y = up.cross(&x).normalize();
-    let z = x.cross(&y);
-    UnitQuaternion::from_rotation_matrix(&Rotation3::from_basis_unchecked(&[x, y, z]))
-}
-
-/// Half the window over which the path's direction is taken at a point \[s\] (20 samples at 1 kHz).
-const TANGENT_HALF_WINDOW: f64 = 0.02;
-
-/// The point of `path` (tool positions of the undisturbed run, one per `step` seconds) at fraction `f`
-/// of its length in time, and the horizontal unit vector beside it, away from the robot's base.
-fn beside(path: &[Vector3<f64>], step: f64, f: f64) -> (Vector3<f64>, Vector3<f64>) {
-    let k = ((path.len() - 1) as f64 * f).round() as usize;
-    let p = path[k];
-    // The window is a time, so that a placement means the same at every control rate.
-    let half = if step > 0.0 && step.is_finite() {
-        ((TANGENT_HALF_WINDOW / step).round() as usize).max(1)
-    } else {
-        1
-    };
-    let a = path[k.saturating_sub(half)];
-    let b = path[(k + half).min(path.len() - 1)];
-    let tangent = Vector3::new(b.x - a.x, b.y - a.y, 0.0);
-    let outward = Vector3::new(p.x, p.y, 0.0)
-        .try_normalize(1e-9)
-        .unwrap_or_else(Vector3::x);
-    // At rest (under 1 mm of travel over the window) the path has no direction: outward.
-    let side = match tangent.try_normalize(1e-3) {
-        Some(t) => {
-            let n = Vector3::new(-t.y, t.x, 0.0);
-            if n.dot(&outward) >= 0.0 { n } else { -n }
-        }
-        None => outward,
-    };
-    (p, side)
-}
-
-impl ScenarioPlan {
-    /// The undisturbed plan: nobody near, no push.
-    pub fn undisturbed(duration: f64) -> Self {
-        Self::new(Scenario::None, duration, &[], 0.0)
-    }
-
-    /// Makes `scenario` concrete for a movement of nominal `duration` seconds whose undisturbed tool path
-    /// is `reference_path`, one point per `step` seconds (the control period of the run that made it).
-    pub fn new(
-        scenario: Scenario,
-        duration: f64,
-        reference_path: &[Vector3<f64>],
-        step: f64,
-    ) -> Self {
-        let far = Vector3::new(-3.0, 0.0, 1.6);
-        let mut plan = ScenarioPlan {
-            scenario,
-            duration,
-            head_from: far,
-            head_to: far,
-            walk: (0.0, 0.0),
-            look_at: None,
-            look_along: Vector3::new(-1.0, 0.0, 0.0),
-            dropout: None,
-            push: None,
-        };
-        let path_ok = reference_path.len() > 1;
-        match scenario {
-            Scenario::None => {}
-            Scenario::Intrude {
-                head_at,
-                head_offset,
-                gaze,
-            } if path_ok => {
-                let (p, side) = beside(reference_path, step, head_at);
-                plan.head_from = p + head_offset * side;
-                plan.head_to = plan.head_from;
-                plan.set_gaze(gaze, p, side);
-            }
-            Scenario::WalkThrough {
-                head_offset,
-                gaze,
-                head_speed,
-            } if path_ok => {
-                let (p, side) = beside(reference_path, step, 0.5);
-                let centre = p + head_offset * side;
-                let across = Vector3::new(0.0, -1.0, 0.0);
-                plan.head_from = centre - 0.5 * WALK_LENGTH * across;
-                plan.head_to = centre + 0.5 * WALK_LENGTH * across;
-                let half = 0.5 * WALK_LENGTH / head_speed.max(1e-3);
-                plan.walk = (0.5 * duration - half, 0.5 * duration + half);
-                plan.set_gaze(gaze, p, across);
-            }
-            Scenario::Push { force, direction } => {
-                let dir = match direction {
-                    PushDirection::Parallel => Vector3::y(),
-                    PushDirection::Vertical => Vector3::z(),
-                };
-                plan.push = Some((force * dir, 0.25 * duration, 0.75 * duration));
-            }
-            Scenario::TrackingDropout { start, duration: d } if path_ok => {
-                plan = ScenarioPlan::new(
-                    Scenario::preset("early-inattentive").unwrap_or(Scenario::None),
-                    duration,
-                    reference_path,
-                    step,
-                );
-                plan.scenario = scenario;
-                plan.dropout = Some((start * duration, (start + d) * duration));
-            }
-            _ => {}
-        }
-        plan
-    }
-
-    fn set_gaze(&mut self, gaze: Gaze, target: Vector3<f64>, along: Vector3<f64>) {
-        match gaze {
-            Gaze::Toward => self.look_at = Some(target),
-            Gaze::Away => {
-                self.look_at = None;
-                self.look_along = along;
-            }
-        }
-    }
-
-    /// The head's true pose at sim time `t`.
-    pub fn head_pose(&self, t: f64) -> HeadPose {
-        let (a, b) = self.walk;
-        let s = if b > a {
-            ((t - a) / (b - a)).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let position = self.head_from + s * (self.head_to - self.head_from);
-        let gaze = match self.look_at {
-            Some(target) => target - position,
-            None => self.look_along,
-        };
-        HeadPose::new(position, looking(&gaze))
-    }
-
-    /// Whether the motion capture sees the head at sim time `t`.
-    pub fn visible(&self, t: f64) -> bool {
-        self.dropout.is_none_or(|(a, b)| t < a || t >= b)
-    }
-
-    /// The push on the tool at sim time `t` (world frame) \[N\].
-    pub fn push_at(&self, t: f64) -> Vector3<f64> {
-        match self.push {
-            Some((f, a, b)) if t >= a && t < b => f,
-            _ => Vector3::zeros(),
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Vector3;
 
     fn line() -> Vec<Vector3<f64>> {
         (0..=100)
