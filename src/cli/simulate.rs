@@ -6,7 +6,6 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use clap::builder::PossibleValuesParser;
 use clap::{Args, ValueEnum};
 use tact::sim::RobotSpec;
 use tact::sim::controllers::{ControllerKind, ControllerOptions};

@@ -9,13 +9,12 @@ use serde::{Deserialize, Serialize};
 use tact_sim::RobotSpec;
 use tact_sim::mocap::MocapSettings;
 use tact_sim::run::{DEFAULT_RATE, RunSettings, TaskSetup};
-use tact_sim::scenario::Scenario;
 use tact_sim::scene::Scene;
 use tact_skill::{SkillModel, Task};
 
 use crate::controllers::StudyController;
 use crate::error::{Result, StudyError};
-use crate::paired::{Disturbance, Reference, Timed};
+use crate::paired::{Reference, Timed};
 use crate::parallel::{Progress, parallel_map};
 use crate::record::RunRecord;
 use crate::scenarios::NamedScenario;
