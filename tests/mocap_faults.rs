@@ -160,7 +160,10 @@ fn every_motion_capture_fault_is_survived_in_both_modes() {
                 if finite && s.time > last_taken {
                     last_taken = s.time;
                     assert!(
-                        matches!(tel.tracking, TrackingStatus::Tracking | TrackingStatus::Stale),
+                        matches!(
+                            tel.tracking,
+                            TrackingStatus::Tracking | TrackingStatus::Stale
+                        ),
                         "{what}: a good frame at {} not taken ({:?})",
                         tel.time,
                         tel.tracking
@@ -183,7 +186,10 @@ fn every_motion_capture_fault_is_survived_in_both_modes() {
                 .filter(|d| d.is_finite())
                 .fold(0.0, f64::max);
             if name == "jumps-1m" {
-                assert!(worst_step < 0.05, "{what}: d moved {worst_step} m in a cycle");
+                assert!(
+                    worst_step < 0.05,
+                    "{what}: d moved {worst_step} m in a cycle"
+                );
             }
             let done = m
                 .completion_time_s
@@ -205,7 +211,11 @@ fn every_motion_capture_fault_is_survived_in_both_modes() {
             // The task resumes when tracking returns: the last cycles are tracked, not stale.
             let last = rows.last().unwrap().1;
             assert_ne!(last.tracking, TrackingStatus::Stale, "{what}");
-            assert!(m.final_error_m < 0.02, "{what}: final error {}", m.final_error_m);
+            assert!(
+                m.final_error_m < 0.02,
+                "{what}: final error {}",
+                m.final_error_m
+            );
             match name {
                 "dropout-2s" => {
                     assert!(stale_s > 2.0 - timeout - 0.05, "{what}: stale {stale_s} s")

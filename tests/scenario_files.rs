@@ -26,7 +26,10 @@ fn every_preset_ships_as_a_file_that_reads_as_the_preset() {
         let named = NamedScenario::resolve(path.to_str().unwrap(), &Default::default()).unwrap();
         assert_eq!(named.label, name);
         assert_eq!(named.scenario, preset);
-        assert_eq!(named.text(), Some(std::fs::read_to_string(&path).unwrap().as_str()));
+        assert_eq!(
+            named.text(),
+            Some(std::fs::read_to_string(&path).unwrap().as_str())
+        );
     }
     // No file without its preset.
     for entry in std::fs::read_dir(root().join("scenarios")).unwrap() {
@@ -55,7 +58,13 @@ fn a_file_plans_as_its_preset() {
 
 fn simulate(scenario: &str, out: &Path) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_tact"))
-        .args(["simulate", "--task", "tray", "--controller", "superposition"])
+        .args([
+            "simulate",
+            "--task",
+            "tray",
+            "--controller",
+            "superposition",
+        ])
         .args(["--scenario", scenario, "--out"])
         .arg(out)
         .output()
@@ -112,7 +121,12 @@ fn the_cli_runs_shipped_and_user_files() {
         serde_json::from_str(&std::fs::read_to_string(d.join("metrics.json")).unwrap()).unwrap()
     };
     let (a, b) = (read(&by_name), read(&dir.join("walk-through")));
-    for key in ["completion_time_s", "min_head_distance_m", "max_deviation_m", "peak_torque_nm"] {
+    for key in [
+        "completion_time_s",
+        "min_head_distance_m",
+        "max_deviation_m",
+        "peak_torque_nm",
+    ] {
         assert_eq!(a[key], b[key], "{key}");
     }
     // A broken file fails the command with the file, the line and the key.
@@ -136,36 +150,85 @@ fn the_cli_runs_shipped_and_user_files() {
 fn broken_files_are_refused_with_file_line_and_key() {
     let cases: &[(&str, &str, &str)] = &[
         // TOML syntax.
-        ("times = \"phase\"\nhead = = 1\n", "bad.toml:2: head: ", "expected"),
+        (
+            "times = \"phase\"\nhead = = 1\n",
+            "bad.toml:2: head: ",
+            "expected",
+        ),
         // An unknown key.
-        ("[tracking]\nloss = 0.1\nlatncy = 0.1\n", "bad.toml:3: tracking.latncy: ", "unknown field `latncy`"),
+        (
+            "[tracking]\nloss = 0.1\nlatncy = 0.1\n",
+            "bad.toml:3: tracking.latncy: ",
+            "unknown field `latncy`",
+        ),
         // A value of the wrong type.
-        ("[tracking]\nloss = \"often\"\n", "bad.toml:2: tracking.loss: ", "invalid type"),
+        (
+            "[tracking]\nloss = \"often\"\n",
+            "bad.toml:2: tracking.loss: ",
+            "invalid type",
+        ),
         // An unknown variant.
-        ("gaze = \"sideways\"\n", "bad.toml:1: gaze: ", "unknown variant `sideways`"),
-        ("times = \"minutes\"\n", "bad.toml:1: times: ", "unknown variant `minutes`"),
+        (
+            "gaze = \"sideways\"\n",
+            "bad.toml:1: gaze: ",
+            "unknown variant `sideways`",
+        ),
+        (
+            "times = \"minutes\"\n",
+            "bad.toml:1: times: ",
+            "unknown variant `minutes`",
+        ),
         // A missing key.
-        ("[[push]]\nforce = 10\ndirection = [0, 1, 0]\nfrom = 0.2\n", "bad.toml:1: push[0]: ", "missing field `to`"),
+        (
+            "[[push]]\nforce = 10\ndirection = [0, 1, 0]\nfrom = 0.2\n",
+            "bad.toml:1: push[0]: ",
+            "missing field `to`",
+        ),
         // A value out of range.
-        ("[tracking]\nloss = 1.5\n", "bad.toml:2: tracking.loss: ", "1.5 is outside [0, 1]"),
-        ("[head.walk]\nspeed = 4\n", "bad.toml:1: head.walk.speed: ", "4 m/s is outside (0, 3]"),
+        (
+            "[tracking]\nloss = 1.5\n",
+            "bad.toml:2: tracking.loss: ",
+            "1.5 is outside [0, 1]",
+        ),
+        (
+            "[head.walk]\nspeed = 4\n",
+            "bad.toml:2: head.walk.speed: ",
+            "4 m/s is outside (0, 3]",
+        ),
         // Values inconsistent with each other.
         (
             "times = \"seconds\"\n[[head.waypoints]]\nt = 1\nposition = [0, 0, 1]\n[[head.waypoints]]\nt = 0.5\nposition = [0, 1, 1]\n",
             "bad.toml:6: head.waypoints[1].t: ",
             "0.5 is not after the waypoint before it (1)",
         ),
-        ("gaze = \"toward-path\"\n", "bad.toml:1: gaze: ", "`toward-path` does not apply to a head that is absent"),
-        ("[[push]]\nforce = 10\ndirection = [0, 0, 0]\nfrom = 0.2\nto = 0.5\n", "bad.toml:3: push[0].direction: ", "is not a direction"),
-        ("[tracking]\nwindow = [0.6, 0.2]\n", "bad.toml:2: tracking.window: ", "ends before it starts"),
+        (
+            "gaze = \"toward-path\"\n",
+            "bad.toml:1: gaze: ",
+            "`toward-path` does not apply to a head that is absent",
+        ),
+        (
+            "[[push]]\nforce = 10\ndirection = [0, 0, 0]\nfrom = 0.2\nto = 0.5\n",
+            "bad.toml:3: push[0].direction: ",
+            "is not a direction",
+        ),
+        (
+            "[tracking]\nwindow = [0.6, 0.2]\n",
+            "bad.toml:2: tracking.window: ",
+            "ends before it starts",
+        ),
     ];
     for (text, prefix, message) in cases {
         let e = ScenarioFile::parse(Path::new("bad.toml"), text.to_string())
             .expect_err(text)
             .to_string();
-        assert!(e.starts_with(prefix) && e.contains(message), "{text:?}\n -> {e}");
+        assert!(
+            e.starts_with(prefix) && e.contains(message),
+            "{text:?}\n -> {e}"
+        );
     }
-    let e = ScenarioFile::read(Path::new("nowhere/gone.toml")).unwrap_err().to_string();
+    let e = ScenarioFile::read(Path::new("nowhere/gone.toml"))
+        .unwrap_err()
+        .to_string();
     assert!(e.starts_with("nowhere/gone.toml: cannot read it"), "{e}");
     // The presets' flags do not apply to a file.
     let flags = tact::study::ScenarioOverrides {

@@ -177,13 +177,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         ..RunSettings::default()
     };
     let mut c = controller.build(&setup)?;
-    let pair = run_paired(
-        &scene,
-        &setup,
-        c.as_mut(),
-        &named.disturbance(),
-        &settings,
-    )?;
+    let pair = run_paired(&scene, &setup, c.as_mut(), &named.disturbance(), &settings)?;
     let run = pair.run();
     fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let report = RunReport::new(

@@ -53,8 +53,7 @@ impl Disturbance {
 
     /// What it is, for messages: the preset's name, or the description's kind.
     pub fn name(&self) -> String {
-        Scenario::from_spec(&self.spec)
-            .map_or_else(|| self.spec.kind(), |s| s.name().to_string())
+        Scenario::from_spec(&self.spec).map_or_else(|| self.spec.kind(), |s| s.name().to_string())
     }
 }
 

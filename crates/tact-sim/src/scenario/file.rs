@@ -99,16 +99,21 @@ impl ScenarioFile {
 
     /// The file's name without its extension: what a study labels its runs with.
     pub fn stem(&self) -> String {
-        self.path
-            .file_stem()
-            .map_or_else(|| self.path.display().to_string(), |s| s.to_string_lossy().into_owned())
+        self.path.file_stem().map_or_else(
+            || self.path.display().to_string(),
+            |s| s.to_string_lossy().into_owned(),
+        )
     }
 }
 
 /// The 1-based line of the byte `at` of `text`.
 fn line_of(text: &str, at: usize) -> usize {
     let at = at.min(text.len());
-    text.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1
+    text.as_bytes()[..at]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
 }
 
 /// The bare key assigned on the line of byte `at`, for a syntax error (the tree is not there to ask).
@@ -196,7 +201,10 @@ mod tests {
     #[test]
     fn errors_name_the_file_the_line_and_the_key() {
         let e = parse("[tracking]\nloss = 1.5\n").unwrap_err();
-        assert_eq!(e.to_string(), "my.toml:2: tracking.loss: 1.5 is outside [0, 1]");
+        assert_eq!(
+            e.to_string(),
+            "my.toml:2: tracking.loss: 1.5 is outside [0, 1]"
+        );
         let e = parse("[head.stand]\nat = 0.2\nofset = 0.3\n").unwrap_err();
         assert_eq!(e.line, Some(3));
         assert_eq!(e.key.as_deref(), Some("head.stand.ofset"));
