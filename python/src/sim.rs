@@ -420,7 +420,13 @@ impl PyScenarioPlan {
 
     #[getter]
     fn parameters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        json_to_py(py, &scenarios::parameters(&self.inner.scenario))
+        json_to_py(
+            py,
+            &tact_sim::scenario::Scenario::from_spec(&self.inner.spec).map_or_else(
+                || scenarios::spec_parameters(&self.inner.spec),
+                |s| scenarios::parameters(&s),
+            ),
+        )
     }
 
     /// The nominal duration of the movement [s].
@@ -557,6 +563,7 @@ pub fn simulate<'py>(
                 barrier,
                 scenario_label: &label,
                 scenario: resolved,
+                file: None,
                 seed,
                 model: model.as_deref(),
                 latency_s: latency,
