@@ -479,7 +479,7 @@ fn study_json_records_what_a_rerun_needs() {
         "--stiffness",
         "500",
         "--scenarios",
-        "none",
+        "none,scenarios/late-inattentive.toml",
         "--out",
         s(&out),
     ]);
@@ -499,7 +499,20 @@ fn study_json_records_what_a_rerun_needs() {
         0.06
     );
     assert_eq!(strategies[2]["params"]["kind"], "task-only");
-    assert_eq!(info["scenario_details"][0]["scenario"]["name"], "none");
+    assert!(info["scenario_details"][0]["scenario"].is_object());
+    assert_eq!(info["scenario_details"][0]["label"], "none");
+    let file = &info["scenario_details"][1];
+    assert_eq!(
+        file["content"].as_str().unwrap(),
+        std::fs::read_to_string("scenarios/late-inattentive.toml").unwrap(),
+        "study.json holds the scenario file's text"
+    );
+    assert!(
+        file["file"]
+            .as_str()
+            .unwrap()
+            .ends_with("late-inattentive.toml")
+    );
     let commit = info["commit"].as_str().unwrap();
     assert!(commit == "unknown" || commit.len() >= 40, "{commit}");
     fails_with(

@@ -6,7 +6,6 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use clap::builder::PossibleValuesParser;
 use clap::{Args, ValueEnum};
 use tact::sim::RobotSpec;
 use tact::sim::controllers::{ControllerKind, ControllerOptions};
@@ -15,7 +14,7 @@ use tact::sim::mocap::MocapSettings;
 use tact::sim::run::{DEFAULT_RATE, RATES, RunSettings};
 use tact::skill::Task;
 use tact::study::report::{RunDescription, RunReport, write_log};
-use tact::study::{Disturbance, ScenarioOverrides, StudyController, run_paired, scenarios};
+use tact::study::{NamedScenario, ScenarioOverrides, StudyController, run_paired, scenarios};
 
 /// A task of the paper.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, ValueEnum)]
@@ -151,8 +150,9 @@ pub struct SimulateArgs {
     /// The control mode.
     #[arg(long, value_enum)]
     pub controller: ControllerArg,
-    /// The scenario: a preset, whose values the scenario flags override.
-    #[arg(long, value_parser = PossibleValuesParser::new(scenarios::names()))]
+    /// The scenario: a preset, whose values the scenario flags override, or a scenario file PATH.toml
+    /// (README "Scenario files"; `scenarios/` holds the presets' own).
+    #[arg(long, value_name = "PRESET|PATH.toml", value_parser = scenarios::parse_scenario_arg)]
     pub scenario: String,
     #[command(flatten)]
     pub flags: ScenarioOverrides,
@@ -190,7 +190,7 @@ pub fn robot_spec(robot: Option<&Path>) -> anyhow::Result<RobotSpec> {
 
 /// `tact simulate`.
 pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
-    let scenario = scenarios::resolve(&args.scenario, &args.flags)?;
+    let named = NamedScenario::resolve(&args.scenario, &args.flags)?;
     let controller = args.controller.controller(args.barrier, &args.strategy);
     let (kind, _) = controller
         .builtin_kind()
@@ -223,13 +223,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         ..RunSettings::default()
     };
     let mut c = controller.build(&setup)?;
-    let pair = run_paired(
-        &scene,
-        &setup,
-        c.as_mut(),
-        &Disturbance::from(scenario),
-        &settings,
-    )?;
+    let pair = run_paired(&scene, &setup, c.as_mut(), &named.disturbance(), &settings)?;
     let run = pair.run();
     fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let report = RunReport::new(
@@ -239,8 +233,9 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             task: args.task.task().name(),
             controller: kind.name(),
             barrier: options.barrier,
-            scenario_label: &args.scenario,
-            scenario,
+            scenario_label: &named.label,
+            scenario: named.scenario,
+            file: named.file.as_ref(),
             seed: args.seed,
             model: args.model.as_deref(),
             latency_s: args.run.latency,

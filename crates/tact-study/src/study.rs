@@ -9,16 +9,15 @@ use serde::{Deserialize, Serialize};
 use tact_sim::RobotSpec;
 use tact_sim::mocap::MocapSettings;
 use tact_sim::run::{DEFAULT_RATE, RunSettings, TaskSetup};
-use tact_sim::scenario::Scenario;
 use tact_sim::scene::Scene;
 use tact_skill::{SkillModel, Task};
 
 use crate::controllers::StudyController;
 use crate::error::{Result, StudyError};
-use crate::paired::{Disturbance, Reference, Timed};
+use crate::paired::{Reference, Timed};
 use crate::parallel::{Progress, parallel_map};
 use crate::record::RunRecord;
-use crate::scenarios::{NamedScenario, validate};
+use crate::scenarios::NamedScenario;
 
 /// What a study compares.
 #[derive(Debug, Clone)]
@@ -152,10 +151,10 @@ impl Study {
             )));
         }
         for s in &mut spec.scenarios {
-            if let (Scenario::Push { force, .. }, Some(f)) = (&mut s.scenario, spec.push_force) {
-                *force = f;
+            if let Some(f) = spec.push_force {
+                s.set_push_force(f);
             }
-            validate(&s.label, &s.scenario)?;
+            s.validate()?;
         }
         let mut jobs = Vec::new();
         for &task in &spec.tasks {
@@ -232,9 +231,9 @@ impl Study {
                 .iter()
                 .map(|s| crate::folder::ScenarioRecord {
                     label: s.label.clone(),
-                    scenario: serde_json::to_value(s.scenario).unwrap_or_default(),
-                    file: None,
-                    content: None,
+                    scenario: crate::scenarios::spec_parameters(&s.spec()),
+                    file: s.file.as_ref().map(|f| f.path.display().to_string()),
+                    content: s.text().map(str::to_string),
                 })
                 .collect(),
             commit: Some(crate::folder::built_commit().to_string()),
@@ -378,7 +377,7 @@ impl<F: Fn(u64) -> RunSettings + Sync> Lab<'_, F> {
                 self.scene(job)?,
                 setup,
                 controller.as_mut(),
-                &Disturbance::from(job.scenario.scenario),
+                &job.scenario.disturbance(),
                 &(self.settings)(job.seed),
             )
             .map_err(|e| e.in_run(job.describe()))
@@ -399,7 +398,7 @@ impl<F: Fn(u64) -> RunSettings + Sync> Lab<'_, F> {
         let disturbed: Vec<&Job> = jobs
             .iter()
             .copied()
-            .filter(|j| j.scenario.scenario != Scenario::None)
+            .filter(|j| !j.scenario.is_undisturbed())
             .collect();
         progress.add((ref_jobs.len() + disturbed.len()) as u64);
         let references = parallel_map(&ref_jobs, threads, progress, |job| self.reference(job))?;
