@@ -15,13 +15,14 @@ pub mod states;
 pub use runner::{Outcome, Report, RunOptions, Target, Worker};
 
 /// The targets' names, in the table's order.
-pub const TARGETS: [&str; 9] = [
+pub const TARGETS: [&str; 10] = [
     "urdf",
     "demos-csv",
     "model-json",
     "recording",
     "study-merge",
     "scenario",
+    "scenario-file",
     "states-mode-a",
     "states-mode-b-strict",
     "states-mode-b-weighted",
@@ -38,6 +39,7 @@ pub fn target(name: &str) -> anyhow::Result<Box<dyn Target>> {
         "recording" => Box::new(files::recording_json()),
         "study-merge" => Box::new(files::study()),
         "scenario" => Box::new(files::ScenarioTarget),
+        "scenario-file" => Box::new(files::scenario_file()),
         "states-mode-a" => Box::new(states::target(Mode::A)?),
         "states-mode-b-strict" => Box::new(states::target(Mode::B(Resolution::Strict))?),
         "states-mode-b-weighted" => Box::new(states::target(Mode::B(Resolution::Weighted))?),
