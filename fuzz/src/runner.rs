@@ -99,7 +99,7 @@ pub struct Report {
     pub hangs: u64,
     pub non_finite: u64,
     pub seconds: f64,
-    /// The slowest input [s].
+    /// The slowest input \[s\].
     pub slowest: f64,
     pub counters: BTreeMap<String, u64>,
     /// The first findings (at most 20).

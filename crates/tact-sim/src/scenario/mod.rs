@@ -5,7 +5,7 @@
 //! | module | concept |
 //! | --- | --- |
 //! | [`spec`] | [`ScenarioSpec`], the general description a scenario file writes |
-//! | [`file`] | scenario files (TOML): reading them, errors naming the file, line and key |
+//! | [`file`](mod@file) | scenario files (TOML): reading them, errors naming the file, line and key |
 //! | [`plan`] | [`ScenarioPlan`], a description made concrete on a task's undisturbed path |
 //! | here | the named presets ([`Scenario`]), each a particular description |
 pub mod file;
