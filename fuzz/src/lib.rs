@@ -10,6 +10,7 @@
 pub mod files;
 pub mod mutate;
 pub mod runner;
+pub mod scenario_files;
 pub mod states;
 
 pub use runner::{Outcome, Report, RunOptions, Target, Worker};
@@ -39,7 +40,7 @@ pub fn target(name: &str) -> anyhow::Result<Box<dyn Target>> {
         "recording" => Box::new(files::recording_json()),
         "study-merge" => Box::new(files::study()),
         "scenario" => Box::new(files::ScenarioTarget),
-        "scenario-file" => Box::new(files::scenario_file()),
+        "scenario-file" => Box::new(scenario_files::scenario_file()),
         "states-mode-a" => Box::new(states::target(Mode::A)?),
         "states-mode-b-strict" => Box::new(states::target(Mode::B(Resolution::Strict))?),
         "states-mode-b-weighted" => Box::new(states::target(Mode::B(Resolution::Weighted))?),
