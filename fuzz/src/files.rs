@@ -692,17 +692,6 @@ impl Target for ScenarioTarget {
     }
 }
 
-const FLAGS: [&str; 8] = [
-    "--head-at",
-    "--head-offset",
-    "--gaze",
-    "--head-speed",
-    "--push-force",
-    "--push-dir",
-    "--dropout-start",
-    "--dropout-duration",
-];
-
 /// A value near a range's edges, non-finite, malformed, or anywhere.
 fn value(rng: &mut Rng) -> String {
     match rng.below(4) {
@@ -732,7 +721,7 @@ impl Worker for ScenarioWorker {
         self.argv = vec!["tact".into(), "--scenario".into(), word(rng, &names)];
         // Mostly the flags that apply, so that most inputs reach the range checks.
         for _ in 0..rng.below(5) {
-            let flag = *rng.pick(&FLAGS);
+            let flag = *rng.pick(&tact_study::scenarios::FLAGS);
             let v = match flag {
                 "--gaze" => word(rng, &["toward", "away"]),
                 "--push-dir" => word(rng, &["parallel", "vertical"]),

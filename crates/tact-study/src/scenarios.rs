@@ -199,7 +199,7 @@ pub struct ScenarioOverrides {
 }
 
 /// The overrides' names, as flags.
-const FLAGS: [&str; 8] = [
+pub const FLAGS: [&str; 8] = [
     "--head-at",
     "--head-offset",
     "--gaze",
