@@ -90,15 +90,18 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
     };
     // The deadline path too: a budget spent before any solve (1e-9 of the period) and one that
     // stops solves (30 µs); a budget needs a finite wall-clock limit, here one no solve reaches.
-    for (res, fast, budget) in [
-        (Resolution::Strict, true, None),
-        (Resolution::Weighted, true, None),
-        (Resolution::Strict, false, None),
-        (Resolution::Weighted, false, None),
-        (Resolution::Strict, false, Some(1e-9)),
-        (Resolution::Weighted, false, Some(1e-9)),
-        (Resolution::Strict, false, Some(0.03)),
-        (Resolution::Weighted, true, Some(0.03)),
+    // The last two walk at 1.6 m/s, which sets off the protective reaction (retreat, then hold).
+    for (res, fast, budget, speed) in [
+        (Resolution::Strict, true, None, 0.4),
+        (Resolution::Weighted, true, None, 0.4),
+        (Resolution::Strict, false, None, 0.4),
+        (Resolution::Weighted, false, None, 0.4),
+        (Resolution::Strict, false, Some(1e-9), 0.4),
+        (Resolution::Weighted, false, Some(1e-9), 0.4),
+        (Resolution::Strict, false, Some(0.03), 0.4),
+        (Resolution::Weighted, true, Some(0.03), 0.4),
+        (Resolution::Strict, true, None, 1.6),
+        (Resolution::Weighted, false, None, 1.6),
     ] {
         let mut pp = PrioritizedParams {
             barrier: true,
@@ -119,9 +122,9 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
         let mut checksum = 0.0;
         for k in 0..3000 {
             let time = k as f64 * DT;
-            // A user walks at 0.4 m/s, backwards, towards the wrist's start position (30 Hz samples),
-            // so that the safety level, the barrier and the solver all have work.
-            let head = wrist + (0.9 - (0.4 * time).min(0.7)) * outward;
+            // A user walks at `speed` (m/s), backwards, towards the wrist's start position (30 Hz
+            // samples), so that the safety level, the barrier and the solver all have work.
+            let head = wrist + (0.9 - (speed * time).min(0.7)) * outward;
             let sample = (k % 33 == 0)
                 .then(|| HeadSample::new(time, HeadPose::looking_along(head, &outward)));
             let input = CycleInput {
@@ -170,6 +173,13 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
         }
         assert!(checksum.is_finite());
         let events = c.telemetry().deadline_events;
+        let reactions = c.telemetry().protective_reactions;
+        if speed > 1.0 {
+            assert!(
+                reactions >= 1,
+                "{res:?}: the protective reaction never fired"
+            );
+        }
         if budget == Some(1e-9) {
             assert!(
                 events > 100,
@@ -183,8 +193,9 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
             );
         }
         println!(
-            "{res:?}, fast paths {fast}, budget {budget:?}: {steps} steps, {solves} Clarabel solves, {events} deadline \
-             events, {allocs} allocations = solves × {per_solve}; the project's own code: 0"
+            "{res:?}, fast paths {fast}, budget {budget:?}, head at {speed} m/s: {steps} steps, {solves} Clarabel \
+             solves, {events} deadline events, {reactions} protective reaction(s), {allocs} allocations = solves × \
+             {per_solve}; the project's own code: 0"
         );
         if budget.is_some() {
             assert!(allocs <= solves * per_solve);

@@ -1,6 +1,8 @@
 //! The interface that every control mode implements, so studies and user code can swap modes.
 use tact_risk::{HeadSample, TrackingStatus};
 
+use crate::protective::ProtectiveState;
+
 /// What a controller receives every cycle.
 #[derive(Debug, Clone, Copy)]
 pub struct CycleInput<'a> {
@@ -106,6 +108,11 @@ pub struct Telemetry {
     /// [`Controller::reset`] (mode (b); the qp's own [`tact_qp::Telemetry::deadline_events`] splits
     /// them by cause).
     pub deadline_events: u64,
+    /// Mode (b) with the barrier: where its protective reaction stands
+    /// ([`crate::protective`]); always [`ProtectiveState::Monitoring`] otherwise.
+    pub protective: ProtectiveState,
+    /// Times the protective reaction fired since construction or the last [`Controller::reset`].
+    pub protective_reactions: u64,
 }
 
 impl Default for Telemetry {
@@ -130,6 +137,8 @@ impl Default for Telemetry {
             fallbacks: 0,
             deadline: None,
             deadline_events: 0,
+            protective: ProtectiveState::Monitoring,
+            protective_reactions: 0,
         }
     }
 }

@@ -10,6 +10,7 @@
 //! | [`superposition`] | mode (a): τ = h + J_Tᵀ F_T + J_Oᵀ F_O through RNEA with external wrenches |
 //! | [`baselines`] | the strategies a study compares with: impedance, distance-only, ssm, task-only |
 //! | [`prioritized`] | mode (b): the task and the repulsion as prioritised QPs over torques (tact-qp) |
+//! | [`protective`] | mode (b)'s protective reaction when its barrier cannot be met: retreat, hold |
 //! | [`sizing`] | m_T, f_max and the stiffness range from the robot's operational inertia |
 pub mod baselines;
 pub mod error;
@@ -18,6 +19,7 @@ pub mod observed;
 pub mod orientation;
 pub mod params;
 pub mod prioritized;
+pub mod protective;
 pub mod sizing;
 pub mod superposition;
 pub mod task;
@@ -28,6 +30,7 @@ pub use interface::{Controller, CycleInput, CycleOutcome, InputFault, Telemetry}
 pub use observed::{CycleObserver, Observed};
 pub use params::ControllerParams;
 pub use prioritized::{Prioritized, PrioritizedParams, TaskWeight};
+pub use protective::{ProtectiveParams, ProtectiveState};
 pub use superposition::Superposition;
 pub use tact_risk::{HeadPose, HeadSample, TrackingStatus};
 pub use task::TaskSpace;

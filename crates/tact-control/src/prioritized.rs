@@ -102,9 +102,11 @@ use tact_skill::SkillModel;
 use crate::error::ControlError;
 use crate::interface::{Controller, CycleInput, CycleOutcome, Telemetry};
 use crate::params::ControllerParams;
+use crate::protective::{ProtectiveParams, ProtectiveReaction};
 use crate::superposition::Superposition;
 
 mod fill;
+mod reaction;
 
 /// Standard deviations of the head prediction that the barrier keeps between the predicted head and
 /// d_min: 3σ covers the head's true position along the normal 99.9 % of the time under the filter's
@@ -222,6 +224,9 @@ pub struct PrioritizedParams {
     pub rate_limit_fraction: f64,
     /// Posture gains K_post [1/s²] and D_post [1/s]. Default 25 and 10.
     pub posture_gains: (f64, f64),
+    /// The protective reaction when the barrier cannot be met ([`crate::protective`]; it acts only
+    /// with [`Self::barrier`]). Default [`ProtectiveParams::default`], enabled.
+    pub protective: ProtectiveParams,
 }
 
 impl Default for PrioritizedParams {
@@ -258,6 +263,7 @@ impl Default for PrioritizedParams {
             orientation_weight: 1.0,
             rate_limit_fraction: 0.05,
             posture_gains: (25.0, 10.0),
+            protective: ProtectiveParams::default(),
         }
     }
 }
@@ -279,6 +285,9 @@ pub struct Prioritized {
     qdd_task: DVector<f64>,
     qdd_repulsion: DVector<f64>,
     torques: DVector<f64>,
+    /// M⁻¹(τ − h): the joint accelerations the applied torque produces (the barrier's check).
+    qdd_applied: DVector<f64>,
+    protective: ProtectiveReaction,
     have_rest: bool,
 }
 
@@ -326,6 +335,9 @@ impl Prioritized {
         if !(p.orientation_weight.is_finite() && p.orientation_weight > 0.0) {
             return bad("orientation_weight", p.orientation_weight);
         }
+        if let Some((name, value)) = p.protective.invalid() {
+            return bad(name, value);
+        }
         // The weighted posture is the QP's regulariser: relative to the task's softest direction, whose
         // weight is κ_min/κ_max of the stiffest, so that it stays a regulariser whatever the learned range.
         let mut qp_settings = prioritized.qp.clone();
@@ -354,6 +366,7 @@ impl Prioritized {
         let qp = QpController::new(problem, qp_settings)?;
         let input = QpInput::new(n, task_dim);
         let front = Superposition::new(robot, skill, params)?;
+        let protective = ProtectiveReaction::new(prioritized.protective);
         Ok(Self {
             front,
             params: prioritized,
@@ -366,6 +379,8 @@ impl Prioritized {
             qdd_task: DVector::zeros(n),
             qdd_repulsion: DVector::zeros(n),
             torques: DVector::zeros(n),
+            qdd_applied: DVector::zeros(n),
+            protective,
             have_rest: false,
         })
     }
@@ -429,6 +444,8 @@ impl Controller for Prioritized {
     fn step(&mut self, input: &CycleInput<'_>) -> &[f64] {
         // The cycle's budget counts from here: the front end and the QP's input are part of it.
         let start = Instant::now();
+        let held = self.protective.holds_clock();
+        self.front.task_mut().monitor_mut().set_clock_held(held);
         self.front.step(input);
         if self.front.telemetry().outcome.input_fault().is_some() {
             // Without a valid state there is no QP to pose: the last torque is held (it met the torque
@@ -437,10 +454,12 @@ impl Controller for Prioritized {
             return self.torques.as_slice();
         }
         self.fill(input.q, input.qd);
+        self.apply_protective();
         let tau = self.qp.solve_from(&self.input, start);
         self.torques.copy_from(tau);
         self.input.tau_prev.copy_from(&self.torques);
         self.count_saturation();
+        self.react();
         let qp_telemetry = self.qp.telemetry();
         let outcome = match qp_telemetry.outcome {
             Outcome::Fallback(kind) => CycleOutcome::Fallback(kind),
@@ -500,12 +519,14 @@ impl Controller for Prioritized {
         visit("hard_violation", t.hard_violation);
         visit("safety_violation", t.safety_violation);
         visit("qp_cycle_us", t.cycle_time * 1e6);
+        visit("protective_state", self.protective.state().code());
     }
 
     fn reset(&mut self) {
         self.front.reset();
         self.torques.fill(0.0);
         self.input.tau_prev.fill(0.0);
+        self.protective.reset();
         self.have_rest = false;
     }
 }

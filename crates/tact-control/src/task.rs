@@ -315,6 +315,12 @@ impl TaskSpace {
     pub fn monitor(&self) -> &RiskMonitor {
         &self.monitor
     }
+
+    /// The risk monitor, mutable (e.g. to hold its phase clock).
+    pub fn monitor_mut(&mut self) -> &mut RiskMonitor {
+        &mut self.monitor
+    }
+
     /// The common telemetry of this cycle.
     pub fn telemetry(&self) -> &Telemetry {
         &self.telemetry

@@ -75,6 +75,7 @@ pub struct RiskMonitor {
     policy: SafetyPolicy,
     last_time: Option<f64>,
     non_monotonic_times: u64,
+    clock_held: bool,
     output: RiskOutput,
 }
 
@@ -98,6 +99,7 @@ impl RiskMonitor {
             policy: settings.policy,
             last_time: None,
             non_monotonic_times: 0,
+            clock_held: false,
             output: RiskOutput {
                 time: 0.0,
                 head,
@@ -140,7 +142,10 @@ impl RiskMonitor {
             None => ClosestPoint::new(Vector3::zeros(), Vector3::zeros()),
         };
         let assessed = self.indicator.assess(&head, &closest_point);
-        let risk = self.policy.apply(&self.indicator, &head, assessed);
+        let mut risk = self.policy.apply(&self.indicator, &head, assessed);
+        if self.clock_held {
+            risk.phase_rate = 0.0;
+        }
 
         let step = match self.last_time {
             _ if !time.is_finite() => 0.0,
@@ -168,6 +173,18 @@ impl RiskMonitor {
         &self.output
     }
 
+    /// Holds the phase clock (α = 0 from the next cycle on, whatever r) until released: a controller's
+    /// protective stop (tact-control's mode (b) when its barrier cannot be met). r and f_O are
+    /// assessed as usual. [`Self::reset`] releases it.
+    pub fn set_clock_held(&mut self, held: bool) {
+        self.clock_held = held;
+    }
+
+    /// Whether the phase clock is held ([`Self::set_clock_held`]).
+    pub fn clock_held(&self) -> bool {
+        self.clock_held
+    }
+
     /// The output of the last cycle.
     pub fn output(&self) -> &RiskOutput {
         &self.output
@@ -186,6 +203,7 @@ impl RiskMonitor {
     pub fn reset(&mut self) {
         self.tracker.reset();
         self.non_monotonic_times = 0;
+        self.clock_held = false;
         self.restart_clock();
     }
 

@@ -429,6 +429,30 @@ fn monitor_clock_follows_risk_in_real_time() {
 }
 
 #[test]
+fn a_held_clock_stops_the_phase_but_not_the_risk() {
+    // r = e^{-1/2} as above; held for the middle 400 ms, the phase advances (1 − r)·0.6 s in all.
+    let mut monitor = RiskMonitor::new(MonitorSettings::default()).unwrap();
+    let head = HeadPose::looking_along(Vector3::zeros(), &Vector3::new(-1.0, 0.0, 0.0));
+    let closest = ClosestPoint::new(Vector3::new(0.25, 0.0, 0.0), Vector3::z());
+    let r = (-0.5f64).exp();
+    for k in 0..=1000 {
+        let now = k as f64 * 1e-3;
+        monitor.set_clock_held((300..700).contains(&k));
+        let sample = (k % 33 == 0).then(|| HeadSample::new(now, head));
+        let out = monitor.update(now, sample, closest);
+        if (301..700).contains(&k) {
+            assert_eq!(out.risk.phase_rate, 0.0, "cycle {k}");
+            assert!((out.risk.risk - r).abs() < 1e-12);
+        }
+    }
+    let phase_time = monitor.output().phase_time;
+    assert!((phase_time - (1.0 - r) * 0.6).abs() < 1e-9, "{phase_time}");
+    monitor.set_clock_held(true);
+    monitor.reset();
+    assert!(!monitor.clock_held());
+}
+
+#[test]
 fn update_with_queries_the_held_head_position() {
     let mut monitor = RiskMonitor::new(MonitorSettings::default()).unwrap();
     let head = HeadPose::looking_along(Vector3::new(0.5, 0.5, 1.5), &Vector3::x());

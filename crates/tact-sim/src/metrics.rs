@@ -1,7 +1,7 @@
 //! The metrics of one run, as `metrics.json` carries them.
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
-use tact_control::Telemetry;
+use tact_control::{ProtectiveState, Telemetry};
 use tact_robot::RobotModel;
 
 /// Percentiles of the controller's cycle time \[µs\].
@@ -37,6 +37,13 @@ pub struct Metrics {
     /// Cycles on which the controller fell back to its safe torque: the run's share of
     /// [`Telemetry::fallbacks`] (mode (b); always 0 in mode (a); input faults are not fallbacks).
     pub fallbacks: u64,
+    /// Times mode (b)'s protective reaction fired in the run (`tact_control::protective`: the barrier
+    /// could not be met; 0 without the barrier and in mode (a)).
+    #[serde(default)]
+    pub protective_reactions: u64,
+    /// Time the protective reaction held the movement (retreat and hold) \[s\].
+    #[serde(default)]
+    pub protective_s: f64,
     /// Steps with at least one torque at its limit.
     pub saturated_steps: u64,
     /// Largest joint limit violation \[rad\] (0 when the limits held).
@@ -91,6 +98,7 @@ pub struct MetricsRecorder {
     risk_integral: f64,
     min_phase_rate: f64,
     stopped: f64,
+    protective: f64,
     saturated_steps: u64,
     limit_violation: f64,
     cycle_us: Vec<f64>,
@@ -118,6 +126,7 @@ impl MetricsRecorder {
             risk_integral: 0.0,
             min_phase_rate: f64::INFINITY,
             stopped: 0.0,
+            protective: 0.0,
             saturated_steps: 0,
             limit_violation: 0.0,
             cycle_us: Vec::with_capacity(steps),
@@ -170,6 +179,9 @@ impl MetricsRecorder {
         if telemetry.phase_rate < STOPPED_PHASE_RATE {
             self.stopped += dt;
         }
+        if telemetry.protective != ProtectiveState::Monitoring {
+            self.protective += dt;
+        }
         if telemetry.saturated_joints > 0 {
             self.saturated_steps += 1;
         }
@@ -217,6 +229,8 @@ impl MetricsRecorder {
             },
             stopped_s: self.stopped,
             fallbacks: 0,
+            protective_reactions: 0,
+            protective_s: self.protective,
             saturated_steps: self.saturated_steps,
             joint_limit_violation_rad: self.limit_violation.max(0.0),
             approach_speed_at_closest_m_per_s: if self.speed_at_closest.is_finite() {

@@ -172,6 +172,7 @@ pub fn run_in_scene(
     data.forward();
     controller.reset();
     let fallbacks_before = controller.telemetry().fallbacks;
+    let reactions_before = controller.telemetry().protective_reactions;
     let mut mocap = MotionCapture::with_faults(settings.mocap, settings.seed, plan.faults);
     let mut kin = RobotData::new(robot);
     let duration = setup.duration();
@@ -272,6 +273,10 @@ pub fn run_in_scene(
         .telemetry()
         .fallbacks
         .saturating_sub(fallbacks_before);
+    metrics.protective_reactions = controller
+        .telemetry()
+        .protective_reactions
+        .saturating_sub(reactions_before);
     Ok(RunResult {
         metrics,
         log,

@@ -1,0 +1,118 @@
+//! Mode (b)'s side of the protective reaction ([`crate::protective`]): what the barrier measured in a
+//! cycle, and what the reaction asks of the next cycle's QP.
+use tact_robot::factor;
+
+use crate::protective::{BarrierReading, ProtectiveState};
+
+use super::Prioritized;
+
+impl Prioritized {
+    /// After the cycle's QP: reads the barrier at the applied torque, advances the reaction and
+    /// reports it in the telemetry.
+    pub(super) fn react(&mut self) {
+        if self.params.barrier {
+            let reading = self.barrier_reading();
+            let dt = self.front.task().params.control_period;
+            let (tool, _, _, _) = self.front.task().tool_state();
+            self.protective.update(dt, reading, &tool);
+        }
+        let telemetry = self.front.task_mut().telemetry_mut();
+        telemetry.protective = self.protective.state();
+        telemetry.protective_reactions = self.protective.reactions();
+    }
+
+    /// h = d − 3σ_p − d_min and the foreseen breach Δ/k₀, Δ the shortfall of the barrier's
+    /// acceleration at the applied torque: ḧ = nᵀ(J_O M⁻¹(τ − h(q, q̇)) + J̇_O q̇) against
+    /// −k₁ḣ − k₀h, with the model the QP used.
+    fn barrier_reading(&mut self) -> BarrierReading {
+        let input = &self.input;
+        if !input.barrier.enabled {
+            return BarrierReading {
+                margin: f64::INFINITY,
+                foreseen: 0.0,
+            };
+        }
+        let n = self.n;
+        for j in 0..n {
+            self.qdd_applied[j] = self.torques[j] - input.bias[j];
+        }
+        factor::solve(self.front.task().data(), self.qdd_applied.as_mut_slice());
+        let input = &self.input;
+        let (k0, k1) = self.params.barrier_gains;
+        let h = input.barrier.distance - self.params.barrier_distance;
+        let (mut hdot, mut acc) = (0.0, 0.0);
+        for k in 0..3 {
+            let normal = input.barrier.normal[k];
+            let mut v = -input.barrier.head_velocity[k];
+            let mut a = input.safety.jdot_qdot[k];
+            for j in 0..n {
+                v += input.safety.jacobian[(k, j)] * input.qdot[j];
+                a += input.safety.jacobian[(k, j)] * self.qdd_applied[j];
+            }
+            hdot += normal * v;
+            acc += normal * a;
+        }
+        // NaN (no factor of M, a non-finite state) stays NaN: the reaction counts it as a breach.
+        let shortfall = -k1 * hdot - k0 * h - acc;
+        let shortfall = if shortfall > 0.0 || shortfall.is_nan() {
+            shortfall
+        } else {
+            0.0
+        };
+        // With k₀ = 0 the barrier never settles inside: any shortfall counts in full.
+        let foreseen = if k0 > 0.0 { shortfall / k0 } else { shortfall };
+        BarrierReading {
+            margin: h,
+            foreseen,
+        }
+    }
+
+    /// Replaces the QP input's task and safety targets as the reaction's state asks (see
+    /// [`crate::protective`]); nothing in Monitoring.
+    pub(super) fn apply_protective(&mut self) {
+        let state = self.protective.state();
+        if state == ProtectiveState::Monitoring {
+            return;
+        }
+        let (position, velocity, _, angular) = self.front.task().tool_state();
+        if let Some(target) = self.protective.tool_target(&position, &velocity) {
+            for k in 0..3 {
+                self.input.task.acc_des[k] = target[k];
+            }
+        }
+        // The angular rows brake too: their usual target, under `TaskTarget::Wrench`, is what the
+        // task wrench's pull toward the path does to the light wrist (tens of rad/s² once the tool is
+        // held off the path), which drove the wrist into its joint limits.
+        if self.input.task.acc_des.len() == 6 {
+            let target = self.protective.angular_target(&angular);
+            for k in 0..3 {
+                self.input.task.acc_des[3 + k] = target[k];
+            }
+        }
+        let input = &mut self.input;
+        if state == ProtectiveState::Retreat && input.barrier.enabled {
+            // n points from the head to x_O.
+            let (mut speed_away, mut head_approach) = (0.0, 0.0);
+            for k in 0..3 {
+                let v: f64 = (0..self.n)
+                    .map(|j| input.safety.jacobian[(k, j)] * input.qdot[j])
+                    .sum();
+                speed_away += input.barrier.normal[k] * v;
+                head_approach += input.barrier.normal[k] * input.barrier.head_velocity[k];
+            }
+            let a = self
+                .protective
+                .retreat_acceleration(speed_away, head_approach);
+            for k in 0..3 {
+                input.safety.direction[k] = input.barrier.normal[k];
+                input.safety.acc_des[k] = a * input.barrier.normal[k];
+            }
+            input.safety.activity = 1.0;
+        } else if state == ProtectiveState::Hold {
+            // A stop: the safety level's row would keep the arm moving (its reference is mode (a)'s
+            // acceleration of x_O, the task's pull toward the path and f_O's push); the barrier, at
+            // level 1, still moves it away from a head that comes nearer.
+            input.safety.activity = 0.0;
+        }
+    }
+}

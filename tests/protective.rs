@@ -1,0 +1,259 @@
+//! Mode (b)'s protective reaction (tact-control's `protective` module) in closed loop on the WAM: it
+//! fires when the barrier cannot be met (a head walking into the arm), retreats along the barrier's
+//! normal, holds the tool and the clock, resumes, and stays silent where the barrier can be met.
+use std::sync::Arc;
+
+use tact::control::{Controller, Prioritized, PrioritizedParams, ProtectiveParams};
+use tact::qp::Resolution;
+use tact::sim::controllers::task_params;
+use tact::sim::run::{RunResult, RunSettings, TaskSetup};
+use tact::sim::scenario::{Gaze, Scenario};
+use tact::skill::Task;
+use tact::study::{Disturbance, run_paired};
+
+fn setup(task: Task) -> TaskSetup {
+    TaskSetup::synthetic(Arc::new(tact::robot::wam::model().unwrap()), task, 7, 1).unwrap()
+}
+
+fn mode_b(s: &TaskSetup, resolution: Resolution, protective: bool) -> Prioritized {
+    let mut p = PrioritizedParams {
+        barrier: true,
+        protective: ProtectiveParams {
+            enabled: protective,
+            ..ProtectiveParams::default()
+        },
+        ..PrioritizedParams::default()
+    };
+    p.qp.resolution = resolution;
+    p.qp.solver.time_limit = f64::INFINITY;
+    let (robot, skill) = (Arc::clone(&s.robot), Arc::clone(&s.skill));
+    Prioritized::new(robot, skill, task_params(s), p).unwrap()
+}
+
+fn simulate(s: &TaskSetup, c: &mut dyn Controller, scenario: Scenario) -> RunResult {
+    let scene = s.build_scene().unwrap();
+    let disturbance = Disturbance::from(scenario);
+    let pair = run_paired(&scene, s, c, &disturbance, &RunSettings::default()).unwrap();
+    pair.run().run.clone()
+}
+
+/// The log's `protective_state` column (0 monitoring, 1 retreat, 2 hold).
+fn states(r: &RunResult) -> Vec<f64> {
+    let k = r
+        .mode_fields
+        .iter()
+        .position(|f| *f == "protective_state")
+        .expect("a protective_state column");
+    r.log.iter().map(|row| row.mode[k]).collect()
+}
+
+fn crossing(speed: f64) -> Scenario {
+    Scenario::WalkThrough {
+        head_offset: 0.0,
+        gaze: Gaze::Away,
+        head_speed: speed,
+    }
+}
+
+#[test]
+fn a_head_walking_into_the_arm_gets_a_retreat_a_hold_and_then_the_task() {
+    let s = setup(Task::Tray);
+    for resolution in [Resolution::Strict, Resolution::Weighted] {
+        let mut c = mode_b(&s, resolution, true);
+        let r = simulate(&s, &mut c, crossing(1.6));
+        let m = &r.metrics;
+        let st = states(&r);
+        let dt = s.scene.timestep;
+        let retreat = st.iter().filter(|&&v| v == 1.0).count() as f64 * dt;
+        let hold = st.iter().filter(|&&v| v == 2.0).count() as f64 * dt;
+        println!(
+            "{resolution:?}, head crossing at 1.6 m/s: {} reaction(s), {retreat:.3} s retreating, {hold:.3} s \
+             holding; closest {:.3} m, {} cycles inside d_min, {} of contact while approaching; \
+             completed at {:?} s, {:.4} m from the goal",
+            m.protective_reactions,
+            m.min_head_distance_m,
+            m.cycles_inside_protective_distance,
+            m.contact_while_approaching,
+            m.completion_time_s,
+            m.final_error_m
+        );
+        assert!(m.protective_reactions >= 1, "{resolution:?}: never fired");
+        assert!((m.protective_s - (retreat + hold)).abs() < 1.5 * dt);
+        assert_eq!(m.contact_while_approaching, 0, "{resolution:?}");
+        // The clock is held from the cycle after the reaction fired until it ends.
+        for (k, w) in st.windows(2).enumerate() {
+            if w[0] != 0.0 && w[1] != 0.0 {
+                let (a, b) = (&r.log[k], &r.log[k + 1]);
+                assert_eq!(
+                    a.phase_time, b.phase_time,
+                    "{resolution:?}: clock moved at {}",
+                    b.t
+                );
+                assert_eq!(b.phase_rate, 0.0);
+            }
+        }
+        // The movement resumes and completes once the head has passed.
+        assert_eq!(
+            st.last().copied(),
+            Some(0.0),
+            "{resolution:?}: still reacting"
+        );
+        assert!(
+            m.completion_time_s.is_some(),
+            "{resolution:?}: never completed"
+        );
+        assert!(
+            m.final_error_m < 0.005,
+            "{resolution:?}: {}",
+            m.final_error_m
+        );
+    }
+}
+
+#[test]
+fn the_retreat_moves_the_closest_point_away() {
+    let s = setup(Task::Tray);
+    let mut c = mode_b(&s, Resolution::Strict, true);
+    let r = simulate(&s, &mut c, crossing(1.6));
+    let st = states(&r);
+    let dt = s.scene.timestep;
+    // Along the retreat: x_O's velocity along the normal (from the head towards x_O) is, on average
+    // over the retreat, away from the head.
+    let mut away = Vec::new();
+    for k in 1..st.len() {
+        let (a, b) = (&r.log[k - 1], &r.log[k]);
+        if st[k - 1] == 1.0 && st[k] == 1.0 && a.distance.is_finite() {
+            let n: Vec<f64> = (0..3).map(|i| a.closest_point[i] - a.head[i]).collect();
+            let norm = n.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let v: f64 = (0..3)
+                .map(|i| (b.closest_point[i] - a.closest_point[i]) / dt * n[i] / norm)
+                .sum();
+            away.push(v);
+        }
+    }
+    assert!(!away.is_empty());
+    let mean = away.iter().sum::<f64>() / away.len() as f64;
+    println!("mean speed of x_O away from the head in the retreat: {mean:.3} m/s");
+    assert!(mean > 0.0, "{mean}");
+}
+
+/// A head that walks at 1.6 m/s toward the tray's path, stops 0.12 m from the path's middle until
+/// 2.5 s, and walks back out.
+const WALK_IN_AND_STOP: &str = r#"
+times = "seconds"
+gaze = "along-walk"
+[[head.waypoints]]
+t = 0.0
+position = [0.5, -1.2, 0.41]
+[[head.waypoints]]
+t = 0.9
+position = [0.5, -0.12, 0.41]
+[[head.waypoints]]
+t = 2.5
+position = [0.5, -0.12, 0.41]
+[[head.waypoints]]
+t = 3.1
+position = [0.5, -1.2, 0.41]
+"#;
+
+#[test]
+fn the_hold_keeps_the_arm_below_the_reduced_speed_and_the_task_resumes() {
+    let s = setup(Task::Tray);
+    let path = std::path::Path::new("walk-in.toml");
+    let spec = tact::sim::scenario::ScenarioFile::parse(path, WALK_IN_AND_STOP.to_string())
+        .unwrap()
+        .spec;
+    let mut c = mode_b(&s, Resolution::Strict, true);
+    let scene = s.build_scene().unwrap();
+    let disturbance = Disturbance::from(spec);
+    let pair = run_paired(&scene, &s, &mut c, &disturbance, &RunSettings::default()).unwrap();
+    let r = &pair.run().run;
+    let st = states(r);
+    let dt = s.scene.timestep;
+    // From 0.2 s into a hold (the brake's time constant is 50 ms) the tool moves slower than ISO
+    // 10218-1's reduced speed, 0.25 m/s.
+    let (mut since, mut fastest, mut checked) = (0usize, 0.0f64, 0);
+    for (k, state) in st.iter().enumerate().skip(1) {
+        since = if *state == 2.0 { since + 1 } else { 0 };
+        if since as f64 * dt > 0.2 {
+            let (a, b) = (&r.log[k - 1], &r.log[k]);
+            let v = (0..3)
+                .map(|i| ((b.tool[i] - a.tool[i]) / dt).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            fastest = fastest.max(v);
+            checked += 1;
+        }
+    }
+    let m = &r.metrics;
+    println!(
+        "walk in and stop: {} reaction(s), {:.3} s reacting, {checked} hold cycles checked, tool at most \
+         {fastest:.4} m/s there; closest {:.3} m; completed at {:?} s, {:.4} m from the goal",
+        m.protective_reactions,
+        m.protective_s,
+        m.min_head_distance_m,
+        m.completion_time_s,
+        m.final_error_m
+    );
+    assert!(m.protective_reactions >= 1);
+    assert!(checked > 100, "{checked}");
+    assert!(fastest < 0.25, "{fastest}");
+    assert_eq!(st.last().copied(), Some(0.0));
+    assert!(m.completion_time_s.is_some());
+    assert!(m.final_error_m < 0.005, "{}", m.final_error_m);
+    assert_eq!(m.contact_while_approaching, 0);
+}
+
+#[test]
+fn no_reaction_where_the_barrier_can_be_met() {
+    for task in [Task::Tray, Task::Ironing] {
+        let s = setup(task);
+        for name in [
+            "none",
+            "early-attentive",
+            "early-inattentive",
+            "late-attentive",
+            "late-inattentive",
+            "walk-through",
+            "push",
+        ] {
+            let mut c = mode_b(&s, Resolution::Strict, true);
+            let r = simulate(&s, &mut c, Scenario::preset(name).unwrap());
+            assert_eq!(
+                r.metrics.protective_reactions, 0,
+                "{task:?} {name}: the reaction fired"
+            );
+            assert_eq!(r.metrics.protective_s, 0.0);
+        }
+    }
+}
+
+#[test]
+fn the_reaction_against_none_on_a_fast_crossing() {
+    // Measured and reported: what the reaction changes on the crossing (both with the barrier). The
+    // defined behaviour is checked above; here only that it does not bring the robot into contact.
+    let s = setup(Task::Tray);
+    for speed in [0.9, 1.6] {
+        let mut on = mode_b(&s, Resolution::Strict, true);
+        let mut off = mode_b(&s, Resolution::Strict, false);
+        let (a, b) = (
+            simulate(&s, &mut on, crossing(speed)),
+            simulate(&s, &mut off, crossing(speed)),
+        );
+        let (ma, mb) = (&a.metrics, &b.metrics);
+        println!(
+            "crossing at {speed} m/s: closest {:.3} m with the reaction, {:.3} m without; {} and {} cycles \
+             inside d_min; approach speed at the closest {:.3} and {:.3} m/s; completed at {:?} and {:?} s",
+            ma.min_head_distance_m,
+            mb.min_head_distance_m,
+            ma.cycles_inside_protective_distance,
+            mb.cycles_inside_protective_distance,
+            ma.approach_speed_at_closest_m_per_s,
+            mb.approach_speed_at_closest_m_per_s,
+            ma.completion_time_s,
+            mb.completion_time_s
+        );
+        assert_eq!(ma.contact_while_approaching, 0);
+        assert_eq!(mb.protective_reactions, 0);
+    }
+}
