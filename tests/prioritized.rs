@@ -696,6 +696,19 @@ fn injected_faults_give_the_fallback_torque() {
             (c.telemetry().fallbacks, c.telemetry().input_faults),
             (0, 0)
         );
+        // A NaN first cycle after the reset holds 0 N·m; that was a command, so the next torque is
+        // rate-limited around it (5 % of each effort per 1 ms cycle), not around mode (a)'s torque.
+        let (_, held) = cycle(&mut c, &mut plant, Some(f64::NAN));
+        assert!(held.iter().all(|&t| t == 0.0), "{held:?}");
+        let (_, tau) = cycle(&mut c, &mut plant, None);
+        for i in 0..7 {
+            assert!(
+                tau[i].abs() <= 0.05 * eff[i] * (1.0 + 1e-9),
+                "{res:?} joint {i}: {}",
+                tau[i]
+            );
+        }
+        c.reset();
         println!(
             "{res:?}: fallbacks {:?}, input faults 1",
             c.qp().telemetry().fallbacks,

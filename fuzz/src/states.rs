@@ -439,11 +439,9 @@ impl Worker for StatesWorker<'_> {
                 }
             }
         }
-        // The rate limit binds from the first torque the controller computed: a held torque before it
-        // (an unusable first state) is the zero it started from, not one it chose.
-        if outcome.input_fault().is_none() {
-            self.fresh = false;
-        }
+        // The rate limit binds from the first torque the controller output, the zero held on an unusable
+        // first state included (mode (b) then rate-limits around it).
+        self.fresh = false;
         if let Some(i) = injected {
             self.c.injected[i] += 1;
             let expected = FAULTS[i].1;

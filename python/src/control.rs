@@ -10,7 +10,7 @@ use pyo3::types::PyDict;
 use tact_control::prioritized::{SafetyReference, TaskMetric, TaskTarget};
 use tact_control::{
     Controller, ControllerParams, CycleInput, CycleOutcome, HeadPose, HeadSample, Prioritized,
-    PrioritizedParams, Superposition, TaskWeight, TrackingStatus,
+    PrioritizedParams, ProtectiveState, Superposition, TaskWeight, TrackingStatus,
 };
 use tact_qp::Resolution;
 use tact_skill::Blend;
@@ -158,6 +158,15 @@ pub fn telemetry_dict<'py>(
     d.set_item("saturated_joints", t.saturated_joints)?;
     d.set_item("input_faults", t.input_faults)?;
     d.set_item("fallbacks", t.fallbacks)?;
+    d.set_item(
+        "protective",
+        match t.protective {
+            ProtectiveState::Monitoring => "monitoring",
+            ProtectiveState::Retreat => "retreat",
+            ProtectiveState::Hold => "hold",
+        },
+    )?;
+    d.set_item("protective_reactions", t.protective_reactions)?;
     let (outcome, detail) = match t.outcome {
         CycleOutcome::NoCycle => ("no-cycle", None),
         CycleOutcome::Solved => ("solved", None),

@@ -111,6 +111,8 @@ def test_telemetry(wam, tray):
         np.testing.assert_allclose(t["tool_position"], tray.robot.tool_position(tray.q_start), atol=1e-12)
     t = b.telemetry()
     assert t["fallbacks"] == 0 and t["outcome"] == "solved"
+    # No barrier here: the protective reaction stays in its monitoring state.
+    assert t["protective"] == "monitoring" and t["protective_reactions"] == 0
     assert t["hard_status"] in ("fast-path", "solved", "inactive", "not-run")
     assert isinstance(t["solver_calls"], int)
 

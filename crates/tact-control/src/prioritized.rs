@@ -68,7 +68,8 @@
 //!   acceleration in free motion departed from mode (a)'s by up to 0.58 of its size).
 //!
 //! In the first cycle after construction or a reset there is no previous command: the torque-rate
-//! limit is taken around mode (a)'s torque of that cycle.
+//! limit is taken around mode (a)'s torque of that cycle. (After an input fault in the first cycles,
+//! the held torque, 0 N·m, was a command: the limit is taken around it.)
 //!
 //! **Cycle budget.** [`tact_qp::QpSettings::budget`] (default half the control period) counts from the
 //! start of [`Controller::step`], the front end and the QP's input included. When it runs out, the cycle
@@ -289,6 +290,9 @@ pub struct Prioritized {
     qdd_applied: DVector<f64>,
     protective: ProtectiveReaction,
     have_rest: bool,
+    /// Whether a torque was output since construction or the last reset (the held one of an input
+    /// fault included): then the torque-rate limit is taken around it.
+    commanded: bool,
 }
 
 impl std::fmt::Debug for Prioritized {
@@ -382,6 +386,7 @@ impl Prioritized {
             qdd_applied: DVector::zeros(n),
             protective,
             have_rest: false,
+            commanded: false,
         })
     }
 
@@ -450,7 +455,8 @@ impl Controller for Prioritized {
         if self.front.telemetry().outcome.input_fault().is_some() {
             // Without a valid state there is no QP to pose: the last torque is held (it met the torque
             // limits, and holding it meets the rate limit). The front end counted the input fault; it is
-            // not a fallback.
+            // not a fallback. A held torque is a command: the next one is rate-limited around it.
+            self.commanded = true;
             return self.torques.as_slice();
         }
         self.fill(input.q, input.qd);
@@ -458,6 +464,7 @@ impl Controller for Prioritized {
         let tau = self.qp.solve_from(&self.input, start);
         self.torques.copy_from(tau);
         self.input.tau_prev.copy_from(&self.torques);
+        self.commanded = true;
         self.count_saturation();
         self.react();
         let qp_telemetry = self.qp.telemetry();
@@ -528,5 +535,6 @@ impl Controller for Prioritized {
         self.input.tau_prev.fill(0.0);
         self.protective.reset();
         self.have_rest = false;
+        self.commanded = false;
     }
 }

@@ -1,4 +1,4 @@
-//! The protective reaction of mode (b) when its distance barrier cannot be met (docs/method.md §4.6).
+//! The protective reaction of mode (b) when its distance barrier cannot be met (docs/method.md §4.10).
 //!
 //! The barrier h = d − 3σ_p − d_min ≥ 0 is a constraint of level 1 ([`crate::prioritized`]); level 1
 //! minimises its violation under the torque and rate limits, so a barrier that cannot be met is already

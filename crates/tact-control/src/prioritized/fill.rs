@@ -53,11 +53,13 @@ impl Prioritized {
         input.q.copy_from_slice(q);
         input.qdot.copy_from_slice(qd);
         if !self.have_rest {
-            // First cycle: the rest posture, and the rate limit's reference (there is no previous
-            // command yet) is mode (a)'s torque.
+            // First valid state: the rest posture.
             input.posture.q_rest.copy_from_slice(q);
-            input.tau_prev.copy_from_slice(self.front.torques());
             self.have_rest = true;
+        }
+        if !self.commanded {
+            // No previous command yet: the rate limit's reference is mode (a)'s torque.
+            input.tau_prev.copy_from_slice(self.front.torques());
         }
         let task = self.front.task_mut();
         let robot = Arc::clone(&task.robot);
