@@ -206,24 +206,31 @@ fn the_hold_keeps_the_arm_below_the_reduced_speed_and_the_task_resumes() {
 
 #[test]
 fn no_reaction_where_the_barrier_can_be_met() {
+    // Every preset with a head, on both tasks, demonstrations of seeds 1 and 3 (the ironing's dropout
+    // of seed 3 meets a joint limit with the head 0.41 m away: no breach).
     for task in [Task::Tray, Task::Ironing] {
-        let s = setup(task);
-        for name in [
-            "none",
-            "early-attentive",
-            "early-inattentive",
-            "late-attentive",
-            "late-inattentive",
-            "walk-through",
-            "push",
-        ] {
-            let mut c = mode_b(&s, Resolution::Strict, true);
-            let r = simulate(&s, &mut c, Scenario::preset(name).unwrap());
-            assert_eq!(
-                r.metrics.protective_reactions, 0,
-                "{task:?} {name}: the reaction fired"
-            );
-            assert_eq!(r.metrics.protective_s, 0.0);
+        for seed in [1, 3] {
+            let s =
+                TaskSetup::synthetic(Arc::new(tact::robot::wam::model().unwrap()), task, 7, seed)
+                    .unwrap();
+            for name in [
+                "none",
+                "early-attentive",
+                "early-inattentive",
+                "late-attentive",
+                "late-inattentive",
+                "walk-through",
+                "push",
+                "tracking-dropout",
+            ] {
+                let mut c = mode_b(&s, Resolution::Strict, true);
+                let r = simulate(&s, &mut c, Scenario::preset(name).unwrap());
+                assert_eq!(
+                    r.metrics.protective_reactions, 0,
+                    "{task:?} seed {seed} {name}: the reaction fired"
+                );
+                assert_eq!(r.metrics.protective_s, 0.0);
+            }
         }
     }
 }

@@ -8,8 +8,9 @@
 //! monitoring (a protective stop when the separation falls below the protective distance), the
 //! reaction is a small state machine, [`ProtectiveReaction`]:
 //!
-//! * **Monitoring** (no reaction). A *breach* ends it: the torque and rate limits left the barrier's
-//!   acceleration ḧ ≥ −k₁ḣ − k₀h short by a Δ that would take the barrier deeper than
+//! * **Monitoring** (no reaction). A *breach* ends it: the barrier demands that x_O move away
+//!   (−k₁ḣ − k₀h > 0) and the torque and rate limits left its acceleration
+//!   ḧ ≥ −k₁ḣ − k₀h short by a Δ that would take the barrier deeper than
 //!   [`ProtectiveParams::breach_tolerance`], Δ/k₀ > tol (the barrier's dynamics ḧ + k₁ḣ + k₀h = −Δ
 //!   settle at h = −Δ/k₀). A head predicted inside the barrier (h < 0, e.g. while σ_p grows with no
 //!   sample) whose barrier the arm can still meet is no breach: the barrier itself moves the arm out.
