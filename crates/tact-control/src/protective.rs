@@ -29,9 +29,12 @@
 //!   keep the arm moving: its reference, mode (a)'s acceleration of x_O, carries the task's pull
 //!   toward the path and f_O's push); the barrier, at level 1, still moves the arm away from a head
 //!   that comes nearer. A
-//!   new breach retreats again. The movement resumes (back to Monitoring) once the head has been at
-//!   least [`ProtectiveParams::resume_clearance`] outside the barrier for
-//!   [`ProtectiveParams::resume_after`].
+//!   new breach retreats again. The movement resumes (back to Monitoring) once, for
+//!   [`ProtectiveParams::resume_after`] without interruption, the head has been at least
+//!   [`ProtectiveParams::resume_clearance`] outside the barrier, or outside it by
+//!   [`ProtectiveParams::clearance`] and no longer approaching (toward x_O at most
+//!   [`ProtectiveParams::still_speed`]): a head that stands beside the path leaves the barrier
+//!   feasible, and the barrier alone then keeps it clear as the task goes on.
 //!
 //! The barrier stays at level 1 in every state. The reaction acts from the cycle after the one that
 //! measured the breach (the shortfall is known only after that cycle's QP). Everything here is `Copy`
@@ -60,6 +63,9 @@ pub struct ProtectiveParams {
     pub resume_clearance: f64,
     /// ... for this long without interruption \[s\]. Default 0.5.
     pub resume_after: f64,
+    /// A head approaching x_O at most this fast counts as no longer approaching (a standing person's
+    /// sway; the resume above) \[m/s\]. Default 0.05.
+    pub still_speed: f64,
     /// Stiffness K [1/s²] and damping D [1/s] of the tool's hold; D alone brakes it in the retreat.
     /// Default 100 and 20 (critically damped at 10 rad/s; D the skill's κ^V).
     pub hold_gains: (f64, f64),
@@ -76,6 +82,7 @@ impl Default for ProtectiveParams {
             max_retreat_time: 1.0,
             resume_clearance: 0.05,
             resume_after: 0.5,
+            still_speed: 0.05,
             hold_gains: (100.0, 20.0),
         }
     }
@@ -92,6 +99,7 @@ impl ProtectiveParams {
             ("protective.max_retreat_time", self.max_retreat_time),
             ("protective.resume_clearance", self.resume_clearance),
             ("protective.resume_after", self.resume_after),
+            ("protective.still_speed", self.still_speed),
             ("protective.hold_gains.0", self.hold_gains.0),
             ("protective.hold_gains.1", self.hold_gains.1),
         ]
@@ -131,6 +139,8 @@ pub struct BarrierReading {
     /// How deep the barrier is foreseen to be breached: Δ/k₀ for the shortfall Δ of its
     /// acceleration at the applied torque \[m\] (0 when it was met).
     pub foreseen: f64,
+    /// The head's estimated speed toward x_O along the barrier's normal \[m/s\] (0 when no head).
+    pub approach: f64,
 }
 
 /// The protective reaction's state machine (see the module docs).
@@ -218,7 +228,8 @@ impl ProtectiveReaction {
                 if reading.margin < p.clearance {
                     self.anchor(tool_position);
                 }
-                if reading.margin >= p.resume_clearance {
+                let still = reading.margin >= p.clearance && reading.approach <= p.still_speed;
+                if reading.margin >= p.resume_clearance || still {
                     self.clear_for += dt;
                 } else {
                     self.clear_for = 0.0;
@@ -297,6 +308,7 @@ mod tests {
         BarrierReading {
             margin,
             foreseen: (-margin).max(0.0),
+            approach: 1.0,
         }
     }
 
@@ -316,6 +328,7 @@ mod tests {
         let met_inside = BarrierReading {
             margin: -0.05,
             foreseen: 0.0,
+            approach: 1.0,
         };
         run(&mut r, 10, met_inside);
         assert_eq!(r.state(), ProtectiveState::Monitoring);
@@ -344,6 +357,7 @@ mod tests {
         let foreseen = BarrierReading {
             margin: 0.1,
             foreseen: 0.004,
+            approach: 1.0,
         };
         run(&mut r, 1, foreseen);
         assert_eq!(r.state(), ProtectiveState::Retreat);
@@ -363,6 +377,7 @@ mod tests {
             BarrierReading {
                 margin: f64::NAN,
                 foreseen: f64::NAN,
+                approach: f64::NAN,
             },
         );
         assert_eq!(r.state(), ProtectiveState::Retreat);
@@ -400,5 +415,35 @@ mod tests {
         let pushed = Vector3::new(0.02, 0.0, 0.0);
         r.update(DT, reading(0.01), &pushed);
         assert_eq!((r.state(), r.hold_point()), (ProtectiveState::Hold, pushed));
+    }
+
+    #[test]
+    fn a_head_that_stands_clear_of_the_barrier_resumes_the_movement() {
+        let mut r = ProtectiveReaction::new(ProtectiveParams::default());
+        run(&mut r, 1, reading(-0.01));
+        run(&mut r, 1, reading(0.03));
+        assert_eq!(r.state(), ProtectiveState::Hold);
+        // 3 cm outside the barrier: below the resume clearance, but the head stands (0.01 m/s).
+        let standing = BarrierReading {
+            margin: 0.03,
+            foreseen: 0.0,
+            approach: 0.01,
+        };
+        run(&mut r, 499, standing);
+        assert_eq!(r.state(), ProtectiveState::Hold);
+        run(&mut r, 1, standing);
+        assert_eq!(r.state(), ProtectiveState::Monitoring);
+        // Approaching at 0.3 m/s the same margin holds the arm.
+        run(&mut r, 1, reading(-0.01));
+        run(&mut r, 1, reading(0.03));
+        run(
+            &mut r,
+            2000,
+            BarrierReading {
+                approach: 0.3,
+                ..standing
+            },
+        );
+        assert_eq!(r.state(), ProtectiveState::Hold);
     }
 }

@@ -30,6 +30,7 @@ impl Prioritized {
             return BarrierReading {
                 margin: f64::INFINITY,
                 foreseen: 0.0,
+                approach: 0.0,
             };
         }
         let n = self.n;
@@ -40,9 +41,10 @@ impl Prioritized {
         let input = &self.input;
         let (k0, k1) = self.params.barrier_gains;
         let h = input.barrier.distance - self.params.barrier_distance;
-        let (mut hdot, mut acc) = (0.0, 0.0);
+        let (mut hdot, mut acc, mut approach) = (0.0, 0.0, 0.0);
         for k in 0..3 {
             let normal = input.barrier.normal[k];
+            approach += normal * input.barrier.head_velocity[k];
             let mut v = -input.barrier.head_velocity[k];
             let mut a = input.safety.jdot_qdot[k];
             for j in 0..n {
@@ -70,6 +72,7 @@ impl Prioritized {
         BarrierReading {
             margin: h,
             foreseen,
+            approach,
         }
     }
 
