@@ -499,6 +499,8 @@ fn shards() -> Vec<Vec<u8>> {
         strategies: Vec::new(),
         scenario_details: Vec::new(),
         commit: Some("0123456789abcdef".into()),
+        randomize: None,
+        variations: Vec::new(),
     };
     let dir = std::env::temp_dir().join(format!("tact-fuzz-seed-{}", std::process::id()));
     let csv = |records: &[RunRecord]| {

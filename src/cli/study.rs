@@ -55,9 +55,18 @@ pub struct StudyRunArgs {
     /// and draws its own motion-capture jitter.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1000))]
     pub seeds: u64,
-    /// Turn the distance barrier on for every mode (b) controller.
+    /// Turn the distance barrier on for every mode (b) controller (or name it per controller:
+    /// `qp-strict+barrier`, `qp-weighted+barrier`).
     #[arg(long)]
     pub barrier: bool,
+    /// N variations of every scenario per task and seed, drawn from the seed and the same for every
+    /// controller: `walk-through` (head speed U[0.3, 1.6] m/s, offset U[0.05, 0.5] m, gaze, halfway
+    /// across at phase U[0.2, 0.8]) and `intrude` (at phase U[0.1, 0.9], offset U[0.1, 0.5] m, gaze),
+    /// each with motion-capture latency U[0, 0.1] s, jitter U[0, 0.01] s and frame loss U[0, 0.2]
+    /// (docs/method.md §6.8). Only those two scenarios; each variation's scenario file is written to
+    /// DIR/variations/.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub randomize: Option<u64>,
     #[command(flatten)]
     pub strategy: StrategyFlags,
     /// The force of the push scenarios in N, in [0, 200] (default: the preset's).
@@ -120,6 +129,7 @@ fn run_study(args: &StudyRunArgs) -> anyhow::Result<()> {
         rate: args.run.rate,
         latency: args.run.latency,
         push_force: args.push_force,
+        randomize: args.randomize.map(|n| n as usize),
         ..StudySpec::new(
             robot_spec(args.run.robot.as_deref())?,
             controllers,
@@ -187,6 +197,9 @@ fn made_by_study(args: &StudyRunArgs) -> String {
     }
     if let Some(f) = args.push_force {
         s.push_str(&format!(" --push-force {f}"));
+    }
+    if let Some(n) = args.randomize {
+        s.push_str(&format!(" --randomize {n}"));
     }
     if args.run.rate != DEFAULT_RATE {
         s.push_str(&format!(" --rate {}", args.run.rate));

@@ -9,6 +9,7 @@ use tact_sim::run::DEFAULT_RATE;
 
 use crate::error::{Result, StudyError};
 use crate::plots;
+use crate::randomize::VariationRecord;
 use crate::record::{RunRecord, read_runs_csv, write_runs_csv};
 use crate::study::Shard;
 use crate::summary::Summary;
@@ -42,6 +43,13 @@ pub struct StudyInfo {
     /// The commit of the code that ran the study (`-dirty` when the build had uncommitted changes).
     #[serde(default)]
     pub commit: Option<String>,
+    /// `--randomize N`: the variations per scenario and seed, if the study was randomised.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub randomize: Option<usize>,
+    /// Every variation of a randomised study: its drawn values, its scenario file in the folder
+    /// (`variations/…toml`) and its description.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub variations: Vec<VariationRecord>,
 }
 
 /// The robot of a study.
@@ -117,6 +125,8 @@ impl StudyInfo {
             strategies: Vec::new(),
             scenario_details: Vec::new(),
             commit: None,
+            randomize: None,
+            variations: Vec::new(),
         }
     }
 }
@@ -143,6 +153,15 @@ pub fn write_study(
     let json_path = out.join("runs.json");
     write_json(&json_path, &records)?;
     let mut files = vec![info_path, csv_path, json_path];
+    if !info.variations.is_empty() {
+        let dir = out.join("variations");
+        std::fs::create_dir_all(&dir).map_err(StudyError::io(&dir))?;
+        for v in &info.variations {
+            let path = out.join(&v.file);
+            std::fs::write(&path, v.variation.toml()).map_err(StudyError::io(&path))?;
+        }
+        files.push(dir);
+    }
     if summary {
         let s = Summary::new(records);
         let csv_path = out.join("summary.csv");
@@ -181,11 +200,7 @@ impl Merged {
     }
 }
 
-type RunKey = (String, String, String, u64);
-
-fn describe(k: &RunKey) -> String {
-    format!("{} / {} / {} / seed {}", k.0, k.1, k.2, k.3)
-}
+use crate::record::{RunKey, describe_key as describe};
 
 /// Reads the folders of a study's shards and merges their runs, refusing folders of different studies,
 /// a run in two folders, and a job number that means two runs.

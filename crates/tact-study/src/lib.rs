@@ -9,6 +9,7 @@
 //! | [`record`] | one row per run: `runs.csv`, `runs.json` |
 //! | [`summary`] | the comparison over seeds: `summary.csv`, `summary.md` |
 //! | [`plots`] | one figure per metric, SVG and PNG |
+//! | [`randomize`] | randomised studies: variations of `walk-through` and `intrude` drawn from the seed |
 //! | [`folder`] | a study's folder, and the merge of its shards |
 //! | [`report`] | one run's `metrics.json` and `log.csv` |
 //! | [`parallel`] | work over threads, progress reporting |
@@ -66,6 +67,7 @@ pub mod folder;
 pub mod paired;
 pub mod parallel;
 pub mod plots;
+pub mod randomize;
 pub mod record;
 pub mod report;
 pub mod scenarios;
@@ -76,6 +78,7 @@ pub use controllers::{BoxedController, StudyController};
 pub use error::{BuildError, Result, StudyError};
 pub use paired::{Disturbance, Paired, Reference, Timed, run_on_path, run_paired};
 pub use parallel::{Progress, Silent, TerminalBar, parallel_map};
+pub use randomize::{RANGES, Variation, Varied};
 pub use record::RunRecord;
 pub use scenarios::{NamedScenario, ScenarioOverrides};
 pub use study::{Job, Shard, Study, StudySpec};

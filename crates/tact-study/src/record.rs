@@ -6,8 +6,21 @@ use tact_sim::metrics::Metrics;
 use tact_sim::scenario::Scenario;
 
 use crate::error::{Result, StudyError};
+use crate::randomize::Varied;
 use crate::scenarios::{gaze_name, push_direction_name};
 use crate::study::Job;
+
+/// What identifies a run within a study: task, controller, scenario, seed and variation.
+pub type RunKey = (String, String, String, u64, Option<usize>);
+
+/// `task / controller / scenario / seed N[ / variation I]`.
+pub fn describe_key(k: &RunKey) -> String {
+    let mut s = format!("{} / {} / {} / seed {}", k.0, k.1, k.2, k.3);
+    if let Some(v) = k.4 {
+        s.push_str(&format!(" / variation {v}"));
+    }
+    s
+}
 
 /// One run of a study, flat (a CSV row).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -27,6 +40,19 @@ pub struct RunRecord {
     pub push_dir: Option<String>,
     pub dropout_start: Option<f64>,
     pub dropout_duration: Option<f64>,
+    // A randomised study's drawn variation (docs/method.md §6.8; empty otherwise): its index, the phase
+    // fraction at which a walker is halfway across (an intrusion's is `head_at`), and the motion
+    // capture's latency, latency jitter and frame loss.
+    #[serde(default)]
+    pub variation: Option<usize>,
+    #[serde(default)]
+    pub walk_at: Option<f64>,
+    #[serde(default)]
+    pub latency_s: Option<f64>,
+    #[serde(default)]
+    pub latency_jitter_s: Option<f64>,
+    #[serde(default)]
+    pub loss: Option<f64>,
     // The metrics.
     pub completed: bool,
     pub completion_time_s: Option<f64>,
@@ -44,6 +70,11 @@ pub struct RunRecord {
     pub approach_speed_at_closest_m_per_s: f64,
     pub cycles_inside_protective_distance: u64,
     pub contact_while_approaching: u64,
+    // TODO(protective metrics): when tact_sim::Metrics has them (main, another change), one line each:
+    //   #[serde(default)] pub protective_reactions: u64,
+    //   #[serde(default)] pub protective_s: f64,
+    // and in `RunRecord::new` `protective_reactions: metrics.protective_reactions,` and
+    // `protective_s: metrics.protective_s,`; then `campaign::protective` reads them.
     pub cycle_us_p50: f64,
     pub cycle_us_p99: f64,
     pub cycle_us_max: f64,
@@ -70,6 +101,11 @@ impl RunRecord {
             push_dir: None,
             dropout_start: None,
             dropout_duration: None,
+            variation: None,
+            walk_at: None,
+            latency_s: None,
+            latency_jitter_s: None,
+            loss: None,
             completed: metrics.completion_time_s.is_some(),
             completion_time_s: metrics.completion_time_s,
             min_head_distance_m: metrics.min_head_distance_m,
@@ -92,7 +128,20 @@ impl RunRecord {
             simulated_s: metrics.steps as f64 * dt,
             wall_s,
         };
-        match job.scenario.scenario {
+        let scenario = match &job.variation {
+            Some(v) => {
+                r.variation = Some(v.index);
+                r.latency_s = Some(v.latency_s);
+                r.latency_jitter_s = Some(v.latency_jitter_s);
+                r.loss = Some(v.loss);
+                if v.scenario == Varied::WalkThrough {
+                    r.walk_at = Some(v.at);
+                }
+                v.preset()
+            }
+            None => job.scenario.scenario,
+        };
+        match scenario {
             Scenario::None => {}
             Scenario::Intrude {
                 head_at,
@@ -151,6 +200,10 @@ impl RunRecord {
             ("push_force_n", self.push_force_n),
             ("dropout_start", self.dropout_start),
             ("dropout_duration", self.dropout_duration),
+            ("walk_at", self.walk_at),
+            ("latency_s", self.latency_s),
+            ("latency_jitter_s", self.latency_jitter_s),
+            ("loss", self.loss),
             ("completion_time_s", self.completion_time_s),
         ];
         let d = self.min_head_distance_m;
@@ -164,12 +217,13 @@ impl RunRecord {
     }
 
     /// What identifies a run within a study.
-    pub fn key(&self) -> (String, String, String, u64) {
+    pub fn key(&self) -> RunKey {
         (
             self.task.clone(),
             self.controller.clone(),
             self.scenario.clone(),
             self.seed,
+            self.variation,
         )
     }
 }

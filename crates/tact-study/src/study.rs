@@ -14,8 +14,9 @@ use tact_skill::{SkillModel, Task};
 
 use crate::controllers::StudyController;
 use crate::error::{Result, StudyError};
-use crate::paired::{Reference, Timed};
+use crate::paired::{Disturbance, Reference, Timed};
 use crate::parallel::{Progress, parallel_map};
+use crate::randomize::{Variation, Varied};
 use crate::record::RunRecord;
 use crate::scenarios::NamedScenario;
 
@@ -38,6 +39,9 @@ pub struct StudySpec {
     pub latency: f64,
     /// The force of every push scenario \[N\], replacing its preset's; `None` keeps them.
     pub push_force: Option<f64>,
+    /// `--randomize N`: N variations of every scenario per task and seed, drawn from the seed
+    /// ([`crate::randomize`]; `walk-through` and `intrude` only). `None`: each scenario as it is.
+    pub randomize: Option<usize>,
 }
 
 impl StudySpec {
@@ -57,6 +61,7 @@ impl StudySpec {
             rate: DEFAULT_RATE,
             latency: MocapSettings::default().latency,
             push_force: None,
+            randomize: None,
         }
     }
 }
@@ -70,18 +75,37 @@ pub struct Job {
     pub controller: StudyController,
     pub scenario: NamedScenario,
     pub seed: u64,
+    /// The scenario's drawn variation, in a randomised study.
+    pub variation: Option<Variation>,
 }
 
 impl Job {
-    /// `task / controller / scenario / seed N`, for messages.
+    /// `task / controller / scenario / seed N[ / variation I]`, for messages.
     pub fn describe(&self) -> String {
-        format!(
+        let mut s = format!(
             "{} / {} / {} / seed {}",
             self.task.name(),
             self.controller.label(),
             self.scenario.label,
             self.seed
-        )
+        );
+        if let Some(v) = &self.variation {
+            s.push_str(&format!(" / variation {}", v.index));
+        }
+        s
+    }
+
+    /// What the run is disturbed by: the variation's description, or the scenario's.
+    pub fn disturbance(&self) -> Disturbance {
+        match &self.variation {
+            Some(v) => Disturbance::from(v.spec()),
+            None => self.scenario.disturbance(),
+        }
+    }
+
+    /// Whether the run is its undisturbed reference.
+    pub fn is_undisturbed(&self) -> bool {
+        self.variation.is_none() && self.scenario.is_undisturbed()
     }
 }
 
@@ -135,8 +159,10 @@ fn unique<T>(items: &[T], what: &str, name: impl Fn(&T) -> String) -> Result<()>
 }
 
 impl Study {
-    /// Checks `spec` (no name twice, scenarios in range, a rate tact-sim runs) and lays out the cross
-    /// product in its deterministic order: task, controller, scenario, seed (innermost).
+    /// Checks `spec` (no name twice, scenarios in range, a rate tact-sim runs, only scenarios that vary
+    /// when randomised) and lays out the cross product in its deterministic order: task, controller,
+    /// scenario, seed, variation (innermost). A variation depends on the scenario, the seed and its
+    /// index only, so every controller (and task) runs the same ones.
     pub fn new(mut spec: StudySpec) -> Result<Self> {
         unique(&spec.tasks, "task", |t| t.name().into())?;
         unique(&spec.controllers, "controller", |c| c.label().into())?;
@@ -156,18 +182,43 @@ impl Study {
             }
             s.validate()?;
         }
+        let varied = match spec.randomize {
+            None => None,
+            Some(0) => {
+                return Err(StudyError::Spec(
+                    "--randomize takes a number of variations ≥ 1".into(),
+                ));
+            }
+            Some(n) => Some((
+                n,
+                spec.scenarios
+                    .iter()
+                    .map(Varied::of)
+                    .collect::<Result<Vec<_>>>()?,
+            )),
+        };
         let mut jobs = Vec::new();
         for &task in &spec.tasks {
             for controller in &spec.controllers {
-                for scenario in &spec.scenarios {
+                for (k, scenario) in spec.scenarios.iter().enumerate() {
                     for &seed in &spec.seeds {
-                        jobs.push(Job {
-                            index: jobs.len(),
-                            task,
-                            controller: controller.clone(),
-                            scenario: scenario.clone(),
-                            seed,
-                        });
+                        let variations: Vec<Option<Variation>> = match &varied {
+                            None => vec![None],
+                            Some((n, kinds)) => Variation::draw_many(kinds[k], seed, *n)
+                                .into_iter()
+                                .map(Some)
+                                .collect(),
+                        };
+                        for variation in variations {
+                            jobs.push(Job {
+                                index: jobs.len(),
+                                task,
+                                controller: controller.clone(),
+                                scenario: scenario.clone(),
+                                seed,
+                                variation,
+                            });
+                        }
                     }
                 }
             }
@@ -237,7 +288,19 @@ impl Study {
                 })
                 .collect(),
             commit: Some(crate::folder::built_commit().to_string()),
+            randomize: self.spec.randomize,
+            variations: self.variations().iter().map(Variation::record).collect(),
         }
+    }
+
+    /// Every variation of a randomised study, once each (in job order of their first run).
+    pub fn variations(&self) -> Vec<Variation> {
+        let mut seen = BTreeSet::new();
+        self.jobs
+            .iter()
+            .filter_map(|j| j.variation)
+            .filter(|v| seen.insert((v.scenario, v.seed, v.index)))
+            .collect()
     }
 
     /// Runs the jobs of `shard` (all of them for `None`) on `threads` workers and returns one record per
@@ -377,7 +440,7 @@ impl<F: Fn(u64) -> RunSettings + Sync> Lab<'_, F> {
                 self.scene(job)?,
                 setup,
                 controller.as_mut(),
-                &job.scenario.disturbance(),
+                &job.disturbance(),
                 &(self.settings)(job.seed),
             )
             .map_err(|e| e.in_run(job.describe()))
@@ -398,7 +461,7 @@ impl<F: Fn(u64) -> RunSettings + Sync> Lab<'_, F> {
         let disturbed: Vec<&Job> = jobs
             .iter()
             .copied()
-            .filter(|j| !j.scenario.is_undisturbed())
+            .filter(|j| !j.is_undisturbed())
             .collect();
         progress.add((ref_jobs.len() + disturbed.len()) as u64);
         let references = parallel_map(&ref_jobs, threads, progress, |job| self.reference(job))?;
