@@ -1,4 +1,4 @@
-//! Grouped bar charts of study metrics, written as SVG and PNG.
+//! Grouped bar charts of study metrics, written as SVG and PNG; scatter and step charts ([`xy`]).
 //!
 //! A [`GroupedBars`] chart has one panel per task; in each panel one group of bars per scenario and one
 //! bar per controller (one colour per controller, the same in every panel), with a whisker from the
@@ -11,6 +11,9 @@ use std::sync::Once;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+pub mod xy;
+pub use xy::{Corner, RefLine, SeriesKind, XyChart, XyPanel, XySeries};
 
 /// DejaVu Sans, subset to Latin-1, Greek and a few symbols (see `fonts/LICENSE`).
 const FONT: &[u8] = include_bytes!("../fonts/DejaVuSans-subset.ttf");
