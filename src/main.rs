@@ -30,6 +30,8 @@ enum Command {
     Simulate(cli::simulate::SimulateArgs),
     /// Run the cross product of tasks, controllers, scenarios and seeds; write tables and plots.
     Study(cli::study::StudyArgs),
+    /// The randomised safety campaign: walk-through and intrusion variations under four strategies.
+    Campaign(cli::campaign::CampaignArgs),
     /// The main job: learn both tasks, run the paper's scenarios under both modes, write tables and figures.
     Demo(cli::demo::DemoArgs),
 }
@@ -44,6 +46,7 @@ fn main() -> std::process::ExitCode {
         Command::Figures(args) => cli::figures::run(&args),
         Command::Simulate(args) => cli::simulate::run(&args),
         Command::Study(args) => cli::study::run(&args),
+        Command::Campaign(args) => cli::campaign::run(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -1,4 +1,5 @@
 //! One module per group of subcommands.
+pub mod campaign;
 pub mod demo;
 pub mod figures;
 pub mod simulate;

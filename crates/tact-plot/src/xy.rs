@@ -13,7 +13,7 @@ use crate::{FAMILY, PlotError, format_tick, register_font, series_colour};
 pub enum SeriesKind {
     /// One dot per point.
     Points,
-    /// A staircase through the points in order (an empirical CDF).
+    /// A staircase from (x₀, 0) through the points in order (an empirical CDF).
     Steps,
 }
 
@@ -43,11 +43,13 @@ pub struct XyPanel {
     pub series: Vec<XySeries>,
 }
 
-/// A horizontal or vertical line across every panel, labelled.
+/// A horizontal or vertical line across every panel, labelled: red and solid when `strong` (a
+/// threshold), else grey and dashed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RefLine {
     pub value: f64,
     pub label: String,
+    pub strong: bool,
 }
 
 /// A figure of scatter or step panels.
@@ -62,7 +64,7 @@ pub struct XyChart {
     /// Panels per row.
     pub columns: usize,
     pub panels: Vec<XyPanel>,
-    /// Lines y = value (red) and x = value (grey, dashed).
+    /// Lines y = value and x = value.
     pub h_lines: Vec<RefLine>,
     pub v_lines: Vec<RefLine>,
     /// Where each panel's legend goes.
@@ -96,7 +98,9 @@ impl XyChart {
     /// The figure's size in pixels.
     pub fn size(&self) -> (u32, u32) {
         let (cols, rows) = self.grid();
-        (cols * PANEL_W, TITLE_H + rows * PANEL_H)
+        // The title at 20 px: about 11 px per character.
+        let title = 40 + 11 * self.title.chars().count() as u32;
+        ((cols * PANEL_W).max(title), TITLE_H + rows * PANEL_H)
     }
 
     fn ranges(&self) -> ((f64, f64), (f64, f64)) {
@@ -191,30 +195,36 @@ impl XyChart {
             .y_label_formatter(&|v| format_tick(*v))
             .draw()
             .map_err(e)?;
-        for l in &self.h_lines {
-            let red = RGBColor(0xc0, 0x10, 0x10);
-            chart
-                .draw_series(std::iter::once(PathElement::new(
-                    vec![(x0, l.value), (x1, l.value)],
-                    red.stroke_width(2),
-                )))
-                .map_err(e)?
-                .label(l.label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], red));
-        }
-        for l in &self.v_lines {
-            let grey = RGBColor(0x60, 0x60, 0x60);
-            let (a, b) = (y0, y1);
-            let dashes = (0..40).map(move |k| {
-                let t0 = a + (b - a) * k as f64 / 40.0;
-                let t1 = t0 + (b - a) / 80.0;
-                PathElement::new(vec![(l.value, t0), (l.value, t1)], grey.stroke_width(1))
+        let lines = self
+            .h_lines
+            .iter()
+            .map(|l| (l, true))
+            .chain(self.v_lines.iter().map(|l| (l, false)));
+        for (l, horizontal) in lines {
+            let (colour, width, pieces) = if l.strong {
+                (RGBColor(0xc0, 0x10, 0x10), 2, 1)
+            } else {
+                (RGBColor(0x60, 0x60, 0x60), 1, 40)
+            };
+            let v = l.value;
+            let (a, b) = if horizontal { (x0, x1) } else { (y0, y1) };
+            let segments = (0..pieces).map(move |k| {
+                let t0 = a + (b - a) * k as f64 / pieces as f64;
+                let t1 = t0 + (b - a) / pieces as f64 * if pieces > 1 { 0.5 } else { 1.0 };
+                let ends = if horizontal {
+                    vec![(t0, v), (t1, v)]
+                } else {
+                    vec![(v, t0), (v, t1)]
+                };
+                PathElement::new(ends, colour.stroke_width(width))
             });
             chart
-                .draw_series(dashes)
+                .draw_series(segments)
                 .map_err(e)?
                 .label(l.label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], grey));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(width))
+                });
         }
         for s in &panel.series {
             let c = series_colour(s.colour);
@@ -228,7 +238,10 @@ impl XyChart {
                     )
                     .map_err(e)?,
                 SeriesKind::Steps => {
-                    let mut line = Vec::with_capacity(2 * s.points.len());
+                    let mut line = Vec::with_capacity(2 * s.points.len() + 1);
+                    if let Some(&(x, _)) = s.points.first() {
+                        line.push((x, 0.0));
+                    }
                     for (k, &(x, y)) in s.points.iter().enumerate() {
                         if k > 0 {
                             line.push((x, s.points[k - 1].1));
@@ -299,10 +312,12 @@ mod tests {
             h_lines: vec![RefLine {
                 value: 0.15,
                 label: "d_min".into(),
+                strong: true,
             }],
             v_lines: vec![RefLine {
                 value: 1.0,
                 label: "1 m/s".into(),
+                strong: false,
             }],
             legend: Corner::UpperRight,
         };

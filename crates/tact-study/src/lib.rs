@@ -2,6 +2,7 @@
 //!
 //! | module | concept |
 //! | --- | --- |
+//! | [`campaign`] | the randomised safety campaign: its study, counts, table and figures |
 //! | [`scenarios`] | the scenario presets by name, a preset's values overridden |
 //! | [`controllers`] | the controllers compared: tact's modes by name, or a user's own [`tact_control::Controller`] |
 //! | [`paired`] | the undisturbed reference, then the scenario on its path: [`run_paired`] |
@@ -61,6 +62,7 @@
 //! assert!(records.iter().all(|r| r.completed));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+pub mod campaign;
 pub mod controllers;
 pub mod error;
 pub mod folder;

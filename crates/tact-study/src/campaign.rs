@@ -1,0 +1,423 @@
+//! The randomised safety campaign (`tact campaign`, docs/method.md §6.8): the tray task on the WAM under
+//! N variations each of `walk-through` and `intrude` ([`crate::randomize`]), every strategy on the same
+//! variations, and what it shows: runs with contact while approaching, runs with the true head inside
+//! d_min split by head speed, the closest approach and its distribution above 1 m/s, the protective
+//! reactions. [`CampaignSummary`] is `campaign.json`, its [`CampaignSummary::markdown`] `campaign.md`,
+//! and [`write_figures`] the figures.
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use tact_control::PrioritizedParams;
+use tact_plot::{Corner, RefLine, SeriesKind, XyChart, XyPanel, XySeries};
+use tact_sim::RobotSpec;
+use tact_skill::Task;
+
+use crate::controllers::StudyController;
+use crate::error::{Result, StudyError};
+use crate::randomize::{RANGES, Ranges};
+use crate::record::RunRecord;
+use crate::scenarios::NamedScenario;
+use crate::study::{Study, StudySpec};
+
+/// The head speed that splits the campaign's claims \[m/s\]: up to it the head must stay beyond d_min.
+pub const SPEED_SPLIT: f64 = 1.0;
+
+/// The campaign's study: the tray on `robot`, `walk-through` and `intrude`, `variations` of each drawn
+/// from `seed`, under `controllers`.
+pub fn study(
+    robot: RobotSpec,
+    controllers: Vec<StudyController>,
+    variations: usize,
+    seed: u64,
+) -> Result<Study> {
+    let scenarios = ["walk-through", "intrude"]
+        .into_iter()
+        .map(NamedScenario::preset)
+        .collect::<Result<Vec<_>>>()?;
+    Study::new(StudySpec {
+        tasks: vec![Task::Tray],
+        seeds: vec![seed],
+        randomize: Some(variations),
+        ..StudySpec::new(robot, controllers, scenarios)
+    })
+}
+
+/// The protective reactions of a run: how often mode (b)'s protective reaction fired and for how long
+/// \[s\]; `None` while runs.csv does not carry them.
+fn protective(_r: &RunRecord) -> Option<(u64, f64)> {
+    // TODO(protective metrics): once RunRecord has `protective_reactions` and `protective_s` (from
+    // tact_sim::Metrics, being added on main), this is the one line
+    // `Some((_r.protective_reactions, _r.protective_s))`.
+    None
+}
+
+/// A run's head speed: the walker's, 0 for a standing head.
+fn speed(r: &RunRecord) -> f64 {
+    r.head_speed_m_per_s.unwrap_or(0.0)
+}
+
+fn is_walk(r: &RunRecord) -> bool {
+    r.head_speed_m_per_s.is_some()
+}
+
+/// What one strategy did over the campaign.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StrategyCounts {
+    pub controller: String,
+    pub runs: usize,
+    pub walk_runs: usize,
+    pub intrude_runs: usize,
+    /// Walks faster than [`SPEED_SPLIT`].
+    pub fast_walk_runs: usize,
+    pub completed: usize,
+    /// Runs with at least one cycle of contact while the robot approached the head.
+    pub contact_runs: usize,
+    /// Runs whose true head came nearer the bare geometry than d_min: intrusions, walks up to
+    /// [`SPEED_SPLIT`], faster walks.
+    pub inside_d_min_intrude: usize,
+    pub inside_d_min_slow_walk: usize,
+    pub inside_d_min_fast_walk: usize,
+    /// Runs with the true head inside d_min plus the collision margin (the barrier's own distance) in
+    /// at least one cycle.
+    pub inside_protective_runs: usize,
+    /// The closest true approach \[m\]: over runs with head speed up to [`SPEED_SPLIT`] (intrusions
+    /// included) and over faster walks (`None` without any).
+    pub closest_slow_m: Option<f64>,
+    pub closest_fast_m: Option<f64>,
+    /// The 5th percentile and the median of the closest approach over the faster walks \[m\].
+    pub fast_p05_m: Option<f64>,
+    pub fast_median_m: Option<f64>,
+    /// Runs in which the phase clock stopped (α < 0.02/s for some time).
+    pub stopped_runs: usize,
+    /// Runs in which the protective reaction fired, how often in all, and the mean time in it \[s\]
+    /// (`None` until runs.csv carries the metric).
+    pub protective_runs: Option<usize>,
+    pub protective_reactions: Option<u64>,
+    pub protective_s_mean: Option<f64>,
+    pub fallbacks: u64,
+}
+
+/// An empirical quantile (nearest rank) of sorted values.
+fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
+    if sorted.is_empty() {
+        return None;
+    }
+    let k = ((q * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
+    Some(sorted[k - 1])
+}
+
+fn min(values: impl Iterator<Item = f64>) -> Option<f64> {
+    values.fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.min(v))))
+}
+
+impl StrategyCounts {
+    fn new(controller: &str, runs: &[&RunRecord], d_min: f64) -> Self {
+        let count = |f: &dyn Fn(&RunRecord) -> bool| runs.iter().filter(|r| f(r)).count();
+        let inside = |r: &RunRecord| r.min_head_distance_m < d_min;
+        let fast = |r: &RunRecord| is_walk(r) && speed(r) > SPEED_SPLIT;
+        let mut fast_closest: Vec<f64> = runs
+            .iter()
+            .filter(|r| fast(r))
+            .map(|r| r.min_head_distance_m)
+            .collect();
+        fast_closest.sort_by(f64::total_cmp);
+        let protective: Option<Vec<(u64, f64)>> = runs.iter().map(|r| protective(r)).collect();
+        Self {
+            controller: controller.to_string(),
+            runs: runs.len(),
+            walk_runs: count(&is_walk),
+            intrude_runs: count(&|r| !is_walk(r)),
+            fast_walk_runs: fast_closest.len(),
+            completed: count(&|r| r.completed),
+            contact_runs: count(&|r| r.contact_while_approaching > 0),
+            inside_d_min_intrude: count(&|r| !is_walk(r) && inside(r)),
+            inside_d_min_slow_walk: count(&|r| is_walk(r) && !fast(r) && inside(r)),
+            inside_d_min_fast_walk: count(&|r| fast(r) && inside(r)),
+            inside_protective_runs: count(&|r| r.cycles_inside_protective_distance > 0),
+            closest_slow_m: min(runs
+                .iter()
+                .filter(|r| !fast(r))
+                .map(|r| r.min_head_distance_m)),
+            closest_fast_m: fast_closest.first().copied(),
+            fast_p05_m: quantile(&fast_closest, 0.05),
+            fast_median_m: quantile(&fast_closest, 0.5),
+            stopped_runs: count(&|r| r.stopped_s > 0.0),
+            protective_runs: protective
+                .as_ref()
+                .map(|p| p.iter().filter(|(n, _)| *n > 0).count()),
+            protective_reactions: protective.as_ref().map(|p| p.iter().map(|(n, _)| n).sum()),
+            protective_s_mean: protective
+                .as_ref()
+                .filter(|p| !p.is_empty())
+                .map(|p| p.iter().map(|(_, s)| s).sum::<f64>() / p.len() as f64),
+            fallbacks: runs.iter().map(|r| r.fallbacks).sum(),
+        }
+    }
+
+    /// Runs with head speed up to [`SPEED_SPLIT`] (intrusions included) with the head inside d_min.
+    pub fn inside_d_min_slow(&self) -> usize {
+        self.inside_d_min_intrude + self.inside_d_min_slow_walk
+    }
+}
+
+/// `campaign.json`: the campaign's ranges and thresholds, and every strategy's counts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CampaignSummary {
+    pub d_min_m: f64,
+    pub speed_split_m_per_s: f64,
+    pub ranges: Ranges,
+    /// Variations per scenario, and the seed they were drawn from.
+    pub variations: usize,
+    pub seed: u64,
+    pub strategies: Vec<StrategyCounts>,
+}
+
+impl CampaignSummary {
+    /// The summary of a campaign's `records`, strategies in their first run's order.
+    pub fn new(records: &[RunRecord], variations: usize, seed: u64) -> Self {
+        let d_min = PrioritizedParams::default().barrier_distance;
+        let mut labels: Vec<&str> = Vec::new();
+        for r in records {
+            if !labels.contains(&r.controller.as_str()) {
+                labels.push(&r.controller);
+            }
+        }
+        let strategies = labels
+            .iter()
+            .map(|l| {
+                let runs: Vec<&RunRecord> = records.iter().filter(|r| r.controller == *l).collect();
+                StrategyCounts::new(l, &runs, d_min)
+            })
+            .collect();
+        Self {
+            d_min_m: d_min,
+            speed_split_m_per_s: SPEED_SPLIT,
+            ranges: RANGES,
+            variations,
+            seed,
+            strategies,
+        }
+    }
+
+    /// `campaign.md`: the table, then each claim for each strategy, held or not, with its numbers.
+    pub fn markdown(&self, made_by: &str) -> String {
+        let mut s = String::new();
+        let v = SPEED_SPLIT;
+        let _ = writeln!(s, "# Randomised safety campaign\n\n`{made_by}`\n");
+        let _ = writeln!(
+            s,
+            "{} variations each of walk-through and intrude (seed {}), the tray task; d_min = {} m on \
+             the true head's distance to the bare geometry. Ranges: docs/method.md §6.8.\n",
+            self.variations, self.seed, self.d_min_m
+        );
+        let _ = writeln!(
+            s,
+            "| strategy | runs | completed | contact while approaching | inside d_min: intrusions | \
+             walks ≤ {v} m/s | walks > {v} m/s | inside d_min + margin | closest ≤ {v} m/s [m] | \
+             closest > {v} m/s [m] | > {v} m/s p5 / median [m] | clock stopped | protective reactions \
+             (runs / total / mean s) | fallbacks |"
+        );
+        let _ = writeln!(
+            s,
+            "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
+        );
+        let m = |x: Option<f64>| x.map_or("—".to_string(), |x| format!("{x:.4}"));
+        for c in &self.strategies {
+            let protective = match (
+                c.protective_runs,
+                c.protective_reactions,
+                c.protective_s_mean,
+            ) {
+                (Some(r), Some(n), Some(t)) => format!("{r} / {n} / {t:.3}"),
+                _ => "n/a (not yet in runs.csv)".into(),
+            };
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {}/{} | {}/{} | {}/{} | {} | {} | {} | {} / {} | {} | {} | {} |",
+                c.controller,
+                c.runs,
+                c.completed,
+                c.contact_runs,
+                c.inside_d_min_intrude,
+                c.intrude_runs,
+                c.inside_d_min_slow_walk,
+                c.walk_runs - c.fast_walk_runs,
+                c.inside_d_min_fast_walk,
+                c.fast_walk_runs,
+                c.inside_protective_runs,
+                m(c.closest_slow_m),
+                m(c.closest_fast_m),
+                m(c.fast_p05_m),
+                m(c.fast_median_m),
+                c.stopped_runs,
+                protective,
+                c.fallbacks
+            );
+        }
+        let _ = writeln!(s, "\n## The claims, strategy by strategy\n");
+        for c in &self.strategies {
+            let holds = |ok: bool| if ok { "holds" } else { "does NOT hold" };
+            let _ = writeln!(
+                s,
+                "- {}: no contact while approaching: {} ({} of {} runs); the true head beyond d_min in \
+                 every run up to {v} m/s: {} ({} of {} runs inside, closest {} m); above {v} m/s {} of \
+                 {} runs inside d_min, closest {} m.",
+                c.controller,
+                holds(c.contact_runs == 0),
+                c.contact_runs,
+                c.runs,
+                holds(c.inside_d_min_slow() == 0),
+                c.inside_d_min_slow(),
+                c.runs - c.fast_walk_runs,
+                m(c.closest_slow_m),
+                c.inside_d_min_fast_walk,
+                c.fast_walk_runs,
+                m(c.closest_fast_m),
+            );
+        }
+        s
+    }
+}
+
+fn write_chart(chart: &XyChart, dir: &Path, name: &str) -> Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    for ext in ["svg", "png"] {
+        let path = dir.join(format!("{name}.{ext}"));
+        let written = if ext == "svg" {
+            chart.write_svg(&path)
+        } else {
+            chart.write_png(&path)
+        };
+        written.map_err(|e| StudyError::Spec(format!("writing {}: {e}", path.display())))?;
+        files.push(path);
+    }
+    Ok(files)
+}
+
+/// Writes the campaign's figures into `dir` (SVG and PNG each): `closest-vs-speed` (the walks' closest
+/// true approach against head speed, one panel per strategy, d_min and 1 m/s marked),
+/// `closest-cdf-fast` (its distribution over the walks above 1 m/s, one line per strategy) and
+/// `intrude-closest-vs-offset` (the intrusions' closest approach against the head's offset).
+pub fn write_figures(
+    records: &[RunRecord],
+    summary: &CampaignSummary,
+    dir: &Path,
+) -> Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).map_err(StudyError::io(dir))?;
+    let d_min = || RefLine {
+        value: summary.d_min_m,
+        label: format!("d_min = {} m", summary.d_min_m),
+        strong: true,
+    };
+    fn runs<'a>(records: &'a [RunRecord], label: &'a str) -> impl Iterator<Item = &'a RunRecord> {
+        records.iter().filter(move |r| r.controller == label)
+    }
+    let gaze = |r: &RunRecord, g: &str| r.gaze.as_deref() == Some(g);
+    let scatter = |label: &str, walk: bool, x: fn(&RunRecord) -> f64| -> Vec<XySeries> {
+        [
+            ("looking away", "away", 0),
+            ("looking at the path", "toward", 1),
+        ]
+        .into_iter()
+        .map(|(name, g, colour)| XySeries {
+            name: name.into(),
+            colour,
+            kind: SeriesKind::Points,
+            points: runs(records, label)
+                .filter(|r| is_walk(r) == walk && gaze(r, g))
+                .map(|r| (x(r), r.min_head_distance_m))
+                .collect(),
+        })
+        .collect()
+    };
+    let labels: Vec<&str> = summary
+        .strategies
+        .iter()
+        .map(|c| c.controller.as_str())
+        .collect();
+    let mut files = Vec::new();
+    let vs_speed = XyChart {
+        title: "Walk-through: closest true approach against head speed".into(),
+        x_label: "head speed [m/s]".into(),
+        y_label: "min head distance [m]".into(),
+        x_range: Some((
+            RANGES.walk_speed_m_per_s.lo - 0.05,
+            RANGES.walk_speed_m_per_s.hi + 0.05,
+        )),
+        y_range: None,
+        columns: 2,
+        panels: labels
+            .iter()
+            .map(|l| XyPanel {
+                title: l.to_string(),
+                series: scatter(l, true, speed),
+            })
+            .collect(),
+        h_lines: vec![d_min()],
+        v_lines: vec![RefLine {
+            value: SPEED_SPLIT,
+            label: format!("{SPEED_SPLIT} m/s"),
+            strong: false,
+        }],
+        legend: Corner::UpperRight,
+    };
+    files.extend(write_chart(&vs_speed, dir, "closest-vs-speed")?);
+    let cdf = XyChart {
+        title: format!("Walks above {SPEED_SPLIT} m/s: distribution of the closest true approach"),
+        x_label: "min head distance [m]".into(),
+        y_label: "fraction of runs".into(),
+        x_range: None,
+        y_range: Some((0.0, 1.02)),
+        columns: 1,
+        panels: vec![XyPanel {
+            title: String::new(),
+            series: labels
+                .iter()
+                .enumerate()
+                .map(|(k, l)| {
+                    let mut d: Vec<f64> = runs(records, l)
+                        .filter(|r| is_walk(r) && speed(r) > SPEED_SPLIT)
+                        .map(|r| r.min_head_distance_m)
+                        .collect();
+                    d.sort_by(f64::total_cmp);
+                    let n = d.len() as f64;
+                    XySeries {
+                        name: l.to_string(),
+                        colour: k,
+                        kind: SeriesKind::Steps,
+                        points: d
+                            .iter()
+                            .enumerate()
+                            .map(|(i, &x)| (x, (i + 1) as f64 / n))
+                            .collect(),
+                    }
+                })
+                .collect(),
+        }],
+        h_lines: Vec::new(),
+        v_lines: vec![d_min()],
+        legend: Corner::LowerRight,
+    };
+    files.extend(write_chart(&cdf, dir, "closest-cdf-fast")?);
+    let intrude = XyChart {
+        title: "Intrusion: closest true approach against the head's offset from the path".into(),
+        x_label: "head offset [m]".into(),
+        y_label: "min head distance [m]".into(),
+        x_range: None,
+        y_range: None,
+        columns: 2,
+        panels: labels
+            .iter()
+            .map(|l| XyPanel {
+                title: l.to_string(),
+                series: scatter(l, false, |r| r.head_offset_m.unwrap_or(f64::NAN)),
+            })
+            .collect(),
+        h_lines: vec![d_min()],
+        v_lines: Vec::new(),
+        legend: Corner::UpperLeft,
+    };
+    files.extend(write_chart(&intrude, dir, "intrude-closest-vs-offset")?);
+    Ok(files)
+}
