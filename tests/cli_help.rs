@@ -20,7 +20,15 @@ fn help(args: &[&str]) -> String {
 #[test]
 fn every_subcommand_has_help() {
     let top = help(&[]);
-    for sub in ["learn", "reproduce", "demos", "simulate", "study", "demo"] {
+    for sub in [
+        "learn",
+        "reproduce",
+        "demos",
+        "simulate",
+        "study",
+        "campaign",
+        "demo",
+    ] {
         assert!(top.contains(sub), "tact --help lacks {sub}: {top}");
     }
     for sub in ["learn", "reproduce", "demos"] {
@@ -63,6 +71,7 @@ fn every_subcommand_has_help() {
         "--scenarios",
         "--seeds",
         "--barrier",
+        "--randomize",
         "--shard",
         "--jobs",
         "--rate",
@@ -72,6 +81,21 @@ fn every_subcommand_has_help() {
     }
     let merge = help(&["study", "merge"]);
     assert!(merge.contains("--out") && merge.contains("DIR"), "{merge}");
+    let campaign = help(&["campaign"]);
+    for flag in [
+        "--variations",
+        "--seed",
+        "--controllers",
+        "--threads",
+        "--out",
+        "out/campaign",
+        "campaign.md",
+    ] {
+        assert!(
+            campaign.contains(flag),
+            "campaign --help lacks {flag}: {campaign}"
+        );
+    }
     let demo = help(&["demo"]);
     for flag in ["--out", "--quick", "out/demo"] {
         assert!(demo.contains(flag), "demo --help lacks {flag}: {demo}");
