@@ -43,13 +43,10 @@ pub fn study(
     })
 }
 
-/// The protective reactions of a run: how often mode (b)'s protective reaction fired and for how long
-/// \[s\]; `None` while runs.csv does not carry them.
-fn protective(_r: &RunRecord) -> Option<(u64, f64)> {
-    // TODO(protective metrics): once RunRecord has `protective_reactions` and `protective_s` (from
-    // tact_sim::Metrics, being added on main), this is the one line
-    // `Some((_r.protective_reactions, _r.protective_s))`.
-    None
+/// The protective reactions of a run: how often mode (b)'s protective reaction fired and the time it
+/// held the movement \[s\] (`None` would mark records without them).
+fn protective(r: &RunRecord) -> Option<(u64, f64)> {
+    Some((r.protective_reactions, r.protective_s))
 }
 
 /// A run's head speed: the walker's, 0 for a standing head.
@@ -90,8 +87,8 @@ pub struct StrategyCounts {
     pub fast_median_m: Option<f64>,
     /// Runs in which the phase clock stopped (α < 0.02/s for some time).
     pub stopped_runs: usize,
-    /// Runs in which the protective reaction fired, how often in all, and the mean time in it \[s\]
-    /// (`None` until runs.csv carries the metric).
+    /// Runs in which the protective reaction fired, how often in all, and the mean time it held the
+    /// movement in those runs \[s\].
     pub protective_runs: Option<usize>,
     pub protective_reactions: Option<u64>,
     pub protective_s_mean: Option<f64>,
@@ -147,10 +144,14 @@ impl StrategyCounts {
                 .as_ref()
                 .map(|p| p.iter().filter(|(n, _)| *n > 0).count()),
             protective_reactions: protective.as_ref().map(|p| p.iter().map(|(n, _)| n).sum()),
-            protective_s_mean: protective
-                .as_ref()
-                .filter(|p| !p.is_empty())
-                .map(|p| p.iter().map(|(_, s)| s).sum::<f64>() / p.len() as f64),
+            protective_s_mean: protective.as_ref().map(|p| {
+                let fired: Vec<f64> = p.iter().filter(|(n, _)| *n > 0).map(|(_, s)| *s).collect();
+                if fired.is_empty() {
+                    0.0
+                } else {
+                    fired.iter().sum::<f64>() / fired.len() as f64
+                }
+            }),
             fallbacks: runs.iter().map(|r| r.fallbacks).sum(),
         }
     }
@@ -215,8 +216,8 @@ impl CampaignSummary {
             s,
             "| strategy | runs | completed | contact while approaching | inside d_min: intrusions | \
              walks ≤ {v} m/s | walks > {v} m/s | inside d_min + margin | closest ≤ {v} m/s [m] | \
-             closest > {v} m/s [m] | > {v} m/s p5 / median [m] | clock stopped | protective reactions \
-             (runs / total / mean s) | fallbacks |"
+             closest > {v} m/s [m] | > {v} m/s p5 / median [m] | clock stopped | protective reaction: \
+             runs / firings / mean s held | fallbacks |"
         );
         let _ = writeln!(
             s,
@@ -230,7 +231,7 @@ impl CampaignSummary {
                 c.protective_s_mean,
             ) {
                 (Some(r), Some(n), Some(t)) => format!("{r} / {n} / {t:.3}"),
-                _ => "n/a (not yet in runs.csv)".into(),
+                _ => "—".into(),
             };
             let _ = writeln!(
                 s,

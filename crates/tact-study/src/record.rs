@@ -70,11 +70,11 @@ pub struct RunRecord {
     pub approach_speed_at_closest_m_per_s: f64,
     pub cycles_inside_protective_distance: u64,
     pub contact_while_approaching: u64,
-    // TODO(protective metrics): when tact_sim::Metrics has them (main, another change), one line each:
-    //   #[serde(default)] pub protective_reactions: u64,
-    //   #[serde(default)] pub protective_s: f64,
-    // and in `RunRecord::new` `protective_reactions: metrics.protective_reactions,` and
-    // `protective_s: metrics.protective_s,`; then `campaign::protective` reads them.
+    /// Times mode (b)'s protective reaction fired, and the time it held the movement \[s\].
+    #[serde(default)]
+    pub protective_reactions: u64,
+    #[serde(default)]
+    pub protective_s: f64,
     pub cycle_us_p50: f64,
     pub cycle_us_p99: f64,
     pub cycle_us_max: f64,
@@ -121,6 +121,8 @@ impl RunRecord {
             approach_speed_at_closest_m_per_s: metrics.approach_speed_at_closest_m_per_s,
             cycles_inside_protective_distance: metrics.cycles_inside_protective_distance,
             contact_while_approaching: metrics.contact_while_approaching,
+            protective_reactions: metrics.protective_reactions,
+            protective_s: metrics.protective_s,
             cycle_us_p50: metrics.cycle_us.p50,
             cycle_us_p99: metrics.cycle_us.p99,
             cycle_us_max: metrics.cycle_us.max,
@@ -187,6 +189,7 @@ impl RunRecord {
                 "approach_speed_at_closest_m_per_s",
                 self.approach_speed_at_closest_m_per_s,
             ),
+            ("protective_s", self.protective_s),
             ("cycle_us_p50", self.cycle_us_p50),
             ("cycle_us_p99", self.cycle_us_p99),
             ("cycle_us_max", self.cycle_us_max),

@@ -111,6 +111,20 @@ pub const METRICS: &[MetricDef] = &[
         get: |r| Some(r.contact_while_approaching as f64),
     },
     MetricDef {
+        key: "protective_reactions",
+        label: "protective reactions (the barrier could not be met)",
+        short: "protective reactions",
+        unit: "count",
+        get: |r| Some(r.protective_reactions as f64),
+    },
+    MetricDef {
+        key: "protective_s",
+        label: "time held by the protective reaction",
+        short: "protective",
+        unit: "s",
+        get: |r| Some(r.protective_s),
+    },
+    MetricDef {
         key: "cycle_us_p50",
         label: "controller cycle time, median",
         short: "cycle p50",
