@@ -84,6 +84,7 @@ fn a_tiny_campaign_writes_everything_and_a_variation_replays() {
         "latency_s",
         "latency_jitter_s",
         "loss",
+        "initial_head_distance_m",
     ] {
         assert!(runs[0].contains_key(col), "runs.csv has no {col}");
     }

@@ -75,6 +75,11 @@ pub struct StrategyCounts {
     pub inside_d_min_intrude: usize,
     pub inside_d_min_slow_walk: usize,
     pub inside_d_min_fast_walk: usize,
+    /// Runs whose true head was inside d_min at t = 0 already (placed there by the variation, before
+    /// anything moved), and of the runs inside d_min up to and above [`SPEED_SPLIT`] those that were not.
+    pub started_inside_d_min: usize,
+    pub inside_d_min_slow_not_at_start: usize,
+    pub inside_d_min_fast_not_at_start: usize,
     /// Runs with the true head inside d_min plus the collision margin (the barrier's own distance) in
     /// at least one cycle.
     pub inside_protective_runs: usize,
@@ -112,6 +117,7 @@ impl StrategyCounts {
     fn new(controller: &str, runs: &[&RunRecord], d_min: f64) -> Self {
         let count = |f: &dyn Fn(&RunRecord) -> bool| runs.iter().filter(|r| f(r)).count();
         let inside = |r: &RunRecord| r.min_head_distance_m < d_min;
+        let at_start = |r: &RunRecord| r.initial_head_distance_m.is_some_and(|d| d < d_min);
         let fast = |r: &RunRecord| is_walk(r) && speed(r) > SPEED_SPLIT;
         let mut fast_closest: Vec<f64> = runs
             .iter()
@@ -131,6 +137,9 @@ impl StrategyCounts {
             inside_d_min_intrude: count(&|r| !is_walk(r) && inside(r)),
             inside_d_min_slow_walk: count(&|r| is_walk(r) && !fast(r) && inside(r)),
             inside_d_min_fast_walk: count(&|r| fast(r) && inside(r)),
+            started_inside_d_min: count(&at_start),
+            inside_d_min_slow_not_at_start: count(&|r| !fast(r) && inside(r) && !at_start(r)),
+            inside_d_min_fast_not_at_start: count(&|r| fast(r) && inside(r) && !at_start(r)),
             inside_protective_runs: count(&|r| r.cycles_inside_protective_distance > 0),
             closest_slow_m: min(runs
                 .iter()
@@ -215,13 +224,13 @@ impl CampaignSummary {
         let _ = writeln!(
             s,
             "| strategy | runs | completed | contact while approaching | inside d_min: intrusions | \
-             walks ≤ {v} m/s | walks > {v} m/s | inside d_min + margin | closest ≤ {v} m/s [m] | \
+             walks ≤ {v} m/s | walks > {v} m/s | head inside d_min at t = 0 | inside d_min + margin | closest ≤ {v} m/s [m] | \
              closest > {v} m/s [m] | > {v} m/s p5 / median [m] | clock stopped | protective reaction: \
              runs / firings / mean s held | fallbacks |"
         );
         let _ = writeln!(
             s,
-            "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
+            "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
         );
         let m = |x: Option<f64>| x.map_or("—".to_string(), |x| format!("{x:.4}"));
         for c in &self.strategies {
@@ -235,7 +244,7 @@ impl CampaignSummary {
             };
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} | {}/{} | {}/{} | {}/{} | {} | {} | {} | {} / {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {}/{} | {}/{} | {}/{} | {} | {} | {} | {} | {} / {} | {} | {} | {} |",
                 c.controller,
                 c.runs,
                 c.completed,
@@ -246,6 +255,7 @@ impl CampaignSummary {
                 c.walk_runs - c.fast_walk_runs,
                 c.inside_d_min_fast_walk,
                 c.fast_walk_runs,
+                c.started_inside_d_min,
                 c.inside_protective_runs,
                 m(c.closest_slow_m),
                 m(c.closest_fast_m),
@@ -262,8 +272,9 @@ impl CampaignSummary {
             let _ = writeln!(
                 s,
                 "- {}: no contact while approaching: {} ({} of {} runs); the true head beyond d_min in \
-                 every run up to {v} m/s: {} ({} of {} runs inside, closest {} m); above {v} m/s {} of \
-                 {} runs inside d_min, closest {} m.",
+                 every run up to {v} m/s: {} ({} of {} runs inside, closest {} m; {} of them not \
+                 already inside at t = 0); above {v} m/s {} of {} runs inside d_min ({} not already at \
+                 t = 0), closest {} m.",
                 c.controller,
                 holds(c.contact_runs == 0),
                 c.contact_runs,
@@ -272,8 +283,10 @@ impl CampaignSummary {
                 c.inside_d_min_slow(),
                 c.runs - c.fast_walk_runs,
                 m(c.closest_slow_m),
+                c.inside_d_min_slow_not_at_start,
                 c.inside_d_min_fast_walk,
                 c.fast_walk_runs,
+                c.inside_d_min_fast_not_at_start,
                 m(c.closest_fast_m),
             );
         }

@@ -53,6 +53,10 @@ pub struct RunRecord {
     pub latency_jitter_s: Option<f64>,
     #[serde(default)]
     pub loss: Option<f64>,
+    /// The true head's distance to the bare geometry at t = 0, the robot at its start configuration
+    /// \[m\] (a randomised run's; a head placed inside d_min there is inside before anything moves).
+    #[serde(default)]
+    pub initial_head_distance_m: Option<f64>,
     // The metrics.
     pub completed: bool,
     pub completion_time_s: Option<f64>,
@@ -106,6 +110,7 @@ impl RunRecord {
             latency_s: None,
             latency_jitter_s: None,
             loss: None,
+            initial_head_distance_m: None,
             completed: metrics.completion_time_s.is_some(),
             completion_time_s: metrics.completion_time_s,
             min_head_distance_m: metrics.min_head_distance_m,
@@ -207,6 +212,7 @@ impl RunRecord {
             ("latency_s", self.latency_s),
             ("latency_jitter_s", self.latency_jitter_s),
             ("loss", self.loss),
+            ("initial_head_distance_m", self.initial_head_distance_m),
             ("completion_time_s", self.completion_time_s),
         ];
         let d = self.min_head_distance_m;

@@ -474,27 +474,46 @@ impl<F: Fn(u64) -> RunSettings + Sync> Lab<'_, F> {
             let reference = references
                 .get(&ref_key(job))
                 .ok_or_else(|| StudyError::Spec(format!("no reference for {}", job.describe())))?;
-            self.disturbed(job, reference)
+            let initial = match job.variation {
+                Some(_) => Some(initial_head_distance(
+                    self.setup(job)?,
+                    &reference.plan(self.setup(job)?, &job.disturbance()),
+                )),
+                None => None,
+            };
+            Ok::<_, StudyError>((self.disturbed(job, reference)?, initial))
         })?;
         progress.finish();
-        let mut by_index: BTreeMap<usize, Timed> =
+        let mut by_index: BTreeMap<usize, (Timed, Option<f64>)> =
             disturbed.iter().map(|j| j.index).zip(results).collect();
         jobs.iter()
             .map(|job| {
                 let dt = self.setup(job)?.scene.timestep;
-                let run = match by_index.remove(&job.index) {
+                let (run, initial) = match by_index.remove(&job.index) {
                     Some(r) => r,
                     None => references
                         .get(&ref_key(job))
-                        .map(|r| r.0.clone())
+                        .map(|r| (r.0.clone(), None))
                         .ok_or_else(|| {
                             StudyError::Spec(format!("no reference for {}", job.describe()))
                         })?,
                 };
-                Ok(RunRecord::new(job, &run.run.metrics, run.wall_s, dt))
+                let mut record = RunRecord::new(job, &run.run.metrics, run.wall_s, dt);
+                record.initial_head_distance_m = initial;
+                Ok(record)
             })
             .collect()
     }
+}
+
+/// The true head's distance to the bare geometry at t = 0 under `plan`, the robot at `setup`'s start
+/// configuration \[m\] (+∞ when there is no head or no geometry).
+pub fn initial_head_distance(setup: &TaskSetup, plan: &tact_sim::scenario::ScenarioPlan) -> f64 {
+    let mut data = tact_robot::RobotData::new(&setup.robot);
+    tact_robot::kinematics::forward_kinematics(&setup.robot, &mut data, &setup.q_start);
+    let head = nalgebra::Point3::from(plan.head_pose(0.0).position);
+    tact_robot::collision::closest_point(&setup.robot, &mut data, &head, 0.0)
+        .map_or(f64::INFINITY, |c| c.distance)
 }
 
 /// What `study.json` says of the robot; the digest of a URDF that cannot be read is `unreadable`.

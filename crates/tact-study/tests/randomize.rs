@@ -242,6 +242,10 @@ fn runs_carry_their_variation_and_do_not_depend_on_the_threads() {
             Varied::Intrude => assert_eq!((r.walk_at, r.head_at), (None, Some(v.at))),
         }
         assert!(r.min_head_distance_m.is_finite(), "a head is near");
+        let d0 = r
+            .initial_head_distance_m
+            .expect("a randomised run's distance at t = 0");
+        assert!(d0.is_finite() && d0 >= r.min_head_distance_m, "{d0}");
     }
     // The two controllers ran the same variations, paired run for run.
     let half = one.len() / 2;
