@@ -31,10 +31,10 @@
 //!   that comes nearer. A
 //!   new breach retreats again. The movement resumes (back to Monitoring) once, for
 //!   [`ProtectiveParams::resume_after`] without interruption, the head has been at least
-//!   [`ProtectiveParams::resume_clearance`] outside the barrier, or outside it by
-//!   [`ProtectiveParams::clearance`] and no longer approaching (toward x_O at most
-//!   [`ProtectiveParams::still_speed`]): a head that stands beside the path leaves the barrier
-//!   feasible, and the barrier alone then keeps it clear as the task goes on.
+//!   [`ProtectiveParams::resume_clearance`] outside the barrier, or the barrier has been met with the
+//!   head no longer approaching (toward x_O at most [`ProtectiveParams::still_speed`]): a head that
+//!   stands beside the path leaves the barrier feasible, and the barrier alone then keeps it clear as
+//!   the task goes on.
 //!
 //! The barrier stays at level 1 in every state. The reaction acts from the cycle after the one that
 //! measured the breach (the shortfall is known only after that cycle's QP). Everything here is `Copy`
@@ -228,7 +228,10 @@ impl ProtectiveReaction {
                 if reading.margin < p.clearance {
                     self.anchor(tool_position);
                 }
-                let still = reading.margin >= p.clearance && reading.approach <= p.still_speed;
+                // The barrier met (no breach) with the head standing: it stays feasible as the task goes
+                // on. (A margin test here would hang on σ_p, which swells by centimetres with every frame a
+                // lossy motion capture drops.)
+                let still = !breach && reading.approach <= p.still_speed;
                 if reading.margin >= p.resume_clearance || still {
                     self.clear_for += dt;
                 } else {
