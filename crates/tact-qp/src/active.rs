@@ -25,6 +25,8 @@ pub(crate) struct ActiveSet {
     m: usize,
     /// The guess: inequality rows active at the last optimum.
     active: Vec<bool>,
+    /// A copy of the guess while a retry runs.
+    saved: Vec<bool>,
     /// Cholesky factor of P.
     l: DMatrix<f64>,
     /// z = L⁻¹ q.
@@ -38,6 +40,9 @@ pub(crate) struct ActiveSet {
     /// The solution.
     pub x: Vec<f64>,
     tmp: Vec<f64>,
+    /// Residuals and corrections of the refinement step.
+    dz: Vec<f64>,
+    dlam: Vec<f64>,
 }
 
 impl ActiveSet {
@@ -46,6 +51,7 @@ impl ActiveSet {
             nv,
             m,
             active: vec![false; m],
+            saved: vec![false; m],
             l: DMatrix::zeros(nv, nv),
             z: vec![0.0; nv],
             y: DMatrix::zeros(nv, m),
@@ -54,7 +60,19 @@ impl ActiveSet {
             work: vec![0; m],
             x: vec![0.0; nv],
             tmp: vec![0.0; nv],
+            dz: vec![0.0; nv],
+            dlam: vec![0.0; m],
         }
+    }
+
+    /// The guess: the inequality rows active at the last optimum (or record).
+    pub fn guess(&self) -> &[bool] {
+        &self.active
+    }
+
+    /// Forgets the guess (the next solve starts from the equality rows alone).
+    pub fn clear_guess(&mut self) {
+        self.active.iter_mut().for_each(|a| *a = false);
     }
 
     /// Marks the inequality rows (from `n_eq` on) active at `x` (after a Clarabel solve).
@@ -78,6 +96,32 @@ impl ActiveSet {
     /// `max_steps` working-set changes. On success `self.x` holds the optimum and the guess is
     /// updated.
     pub fn solve(
+        &mut self,
+        p: &DMatrix<f64>,
+        q: &[f64],
+        a: &DMatrix<f64>,
+        b: &[f64],
+        n_eq: usize,
+        max_steps: usize,
+    ) -> bool {
+        if self.solve_from_guess(p, q, a, b, n_eq, max_steps) {
+            return true;
+        }
+        if !self.active.iter().any(|&a| a) {
+            return false;
+        }
+        // The last optimum's rows may have become dependent, or too many of them changed: once
+        // more from the equality rows alone, keeping the guess should that fail too.
+        self.saved.copy_from_slice(&self.active);
+        self.clear_guess();
+        if self.solve_from_guess(p, q, a, b, n_eq, max_steps) {
+            return true;
+        }
+        self.active.copy_from_slice(&self.saved);
+        false
+    }
+
+    fn solve_from_guess(
         &mut self,
         p: &DMatrix<f64>,
         q: &[f64],
@@ -165,14 +209,12 @@ impl ActiveSet {
                 return false;
             }
             // The working rows must hold: nearly dependent rows pass the factorisation with a
-            // tiny pivot and give a point that does not meet them.
-            for c in 0..k {
-                let r = self.work[c];
-                let mut v = -b[r];
-                for j in 0..nv {
-                    v += a[(r, j)] * self.x[j];
-                }
-                if !(v.abs() <= TOL_PRIMAL * (1.0 + b[r].abs())) {
+            // tiny pivot and give a point that does not meet them. One step of iterative
+            // refinement with the same factors first recovers what round-off lost on a
+            // merely ill-conditioned set (only then, so a point that passed is unchanged).
+            if !self.working_rows_hold(a, b, k) {
+                self.refine(p, q, a, b, k);
+                if !self.x.iter().all(|v| v.is_finite()) || !self.working_rows_hold(a, b, k) {
                     return false;
                 }
             }
@@ -213,13 +255,102 @@ impl ActiveSet {
                 }
                 return true;
             }
-            if k >= nv || k == m {
-                // The working rows already fix x: a further row makes them dependent.
+            if k == m {
                 return false;
+            }
+            if k >= nv {
+                // The working rows fix x, so a further row would make them dependent: it takes
+                // the place of the inequality row with the smallest multiplier (the guess is
+                // checked like any other).
+                let mut drop = usize::MAX;
+                for c in 0..k {
+                    if self.work[c] >= n_eq && (drop == usize::MAX || self.lam[c] < self.lam[drop])
+                    {
+                        drop = c;
+                    }
+                }
+                if drop == usize::MAX {
+                    return false;
+                }
+                self.work[drop] = worst_r;
+                continue;
             }
             self.work[k] = worst_r;
             k += 1;
         }
         false
+    }
+
+    /// Whether the `k` working rows hold at `self.x` to [`TOL_PRIMAL`].
+    fn working_rows_hold(&self, a: &DMatrix<f64>, b: &[f64], k: usize) -> bool {
+        (0..k).all(|c| {
+            let r = self.work[c];
+            let mut v = -b[r];
+            for j in 0..self.nv {
+                v += a[(r, j)] * self.x[j];
+            }
+            v.abs() <= TOL_PRIMAL * (1.0 + b[r].abs())
+        })
+    }
+
+    /// One step of iterative refinement of (x, λ) on the working set, with the factors of the
+    /// last solve: the KKT residuals r₁ = P x + q + A_Wᵀλ and r₂ = A_W x − b_W, and the
+    /// correction of [P A_Wᵀ; A_W 0](dx, dλ) = −(r₁, r₂) by the same elimination as the solve.
+    fn refine(&mut self, p: &DMatrix<f64>, q: &[f64], a: &DMatrix<f64>, b: &[f64], k: usize) {
+        let nv = self.nv;
+        for j in 0..nv {
+            let mut r = q[j];
+            for i in 0..nv {
+                r += p[(i.min(j), i.max(j))] * self.x[i];
+            }
+            for c in 0..k {
+                r += a[(self.work[c], j)] * self.lam[c];
+            }
+            self.tmp[j] = r;
+        }
+        // dz = L⁻¹ r₁.
+        for i in 0..nv {
+            let mut s = self.tmp[i];
+            for t in 0..i {
+                s -= self.l[(i, t)] * self.dz[t];
+            }
+            self.dz[i] = s / self.l[(i, i)];
+        }
+        // dλ = G⁻¹(r₂ − Yᵀ dz).
+        for c in 0..k {
+            let r = self.work[c];
+            let mut s = -b[r];
+            for j in 0..nv {
+                s += a[(r, j)] * self.x[j];
+            }
+            for i in 0..nv {
+                s -= self.y[(i, c)] * self.dz[i];
+            }
+            self.dlam[c] = s;
+        }
+        if k > 0 {
+            cholesky_solve(&self.g, k, &mut self.dlam[..k]);
+        }
+        // dx = −L⁻ᵀ(dz + Y dλ).
+        for i in 0..nv {
+            let mut s = self.dz[i];
+            for c in 0..k {
+                s += self.y[(i, c)] * self.dlam[c];
+            }
+            self.tmp[i] = s;
+        }
+        for i in (0..nv).rev() {
+            let mut s = self.tmp[i];
+            for t in (i + 1)..nv {
+                s -= self.l[(t, i)] * self.dz[t];
+            }
+            self.dz[i] = s / self.l[(i, i)];
+        }
+        for i in 0..nv {
+            self.x[i] -= self.dz[i];
+        }
+        for c in 0..k {
+            self.lam[c] += self.dlam[c];
+        }
     }
 }

@@ -152,6 +152,7 @@ pub mod linalg {
     pub use crate::dense::{cholesky, cholesky_solve};
 }
 mod input;
+mod kkt;
 mod problem;
 mod qp;
 #[cfg(feature = "serde")]

@@ -13,6 +13,7 @@ use nalgebra::DMatrix;
 
 use crate::active::ActiveSet;
 use crate::deadline::DeadlineClock;
+use crate::kkt::ExactKkt;
 use crate::settings::SolverSettings;
 
 /// Error while building a solver.
@@ -95,6 +96,8 @@ pub(crate) struct DenseQp {
     refined: Option<DefaultSolver<f64>>,
     /// The exact active-set fast path and its guess.
     aset: ActiveSet,
+    /// The exact KKT solve on the active-set path's working set (for a singular P).
+    exact: ExactKkt,
     /// The last solution (Clarabel's or the active-set path's).
     x_out: Vec<f64>,
     /// The cycle's deadline, read by Clarabel's termination callback.
@@ -182,6 +185,7 @@ impl DenseQp {
             solver,
             refined,
             aset: ActiveSet::new(nv, m),
+            exact: ExactKkt::new(nv, m),
             x_out: vec![0.0; nv],
             clock: clock.clone(),
             last_refined: false,
@@ -286,6 +290,23 @@ impl DenseQp {
             self.x_out.copy_from_slice(&self.aset.x);
         }
         ok
+    }
+
+    /// The QP's optimum on the working set of the active-set path's last success or record (see
+    /// `crate::kkt`), for a P that may be singular. On success the optimum is in [`DenseQp::x`].
+    pub fn solve_exact_on_guess(&mut self, n_eq: usize) -> bool {
+        let ok = self
+            .exact
+            .solve(&self.p, &self.q, &self.a, &self.b, n_eq, self.aset.guess());
+        if ok {
+            self.x_out.copy_from_slice(&self.exact.x);
+        }
+        ok
+    }
+
+    /// Forgets the active-set path's guess.
+    pub fn clear_guess(&mut self) {
+        self.aset.clear_guess();
     }
 
     /// Records the rows active at the last Clarabel solution as the next guess.

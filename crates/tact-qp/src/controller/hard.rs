@@ -21,7 +21,8 @@ impl QpController {
     }
 
     /// [`Self::solve_hard`]; with `use_clarabel` false, returns `Ok(false)` instead of calling
-    /// Clarabel when no candidate meets every row (the caller then tries something else first).
+    /// Clarabel when no candidate meets every row and s* > 0 is not certain (the caller then
+    /// tries something else first, which assumes s* = 0).
     pub(super) fn solve_hard_with(
         &mut self,
         shrink: f64,
@@ -46,16 +47,35 @@ impl QpController {
             *status = LevelStatus::FastPath;
             return Ok(true);
         }
-        if !use_clarabel {
-            return Ok(false);
+        // Rows that conflict by themselves make s* > 0 certain: the caller's own attempt, which
+        // assumes s* = 0, and the projection onto the rows would both fail.
+        let positive = fast && prep.slack_lower_bounds();
+        if !positive {
+            if !use_clarabel {
+                return Ok(false);
+            }
+            // After the caller's own attempt (`use_clarabel` false), which, when it succeeds,
+            // solves more than level 1.
+            if fast && prep.hard_projection(&scratch.tau, &mut scratch.u, shrink) {
+                prep.hard.min_violation.iter_mut().for_each(|v| *v = 0.0);
+                *status = LevelStatus::FastPath;
+                return Ok(true);
+            }
         }
-        // After the caller's own attempt (`use_clarabel` false), which, when it succeeds, solves
-        // more than level 1.
-        if fast && prep.hard_projection(&scratch.tau, &mut scratch.u, shrink) {
-            prep.hard.min_violation.iter_mut().for_each(|v| *v = 0.0);
-            *status = LevelStatus::FastPath;
+        let certified = fast
+            && ((positive && prep.attain_lower_bounds(&scratch.tau, &mut scratch.u, shrink))
+                || self.hard_vertex(shrink));
+        if certified {
+            let hard = &self.prep.hard;
+            self.telemetry.hard_violation =
+                hard.min_violation.iter().fold(0.0, |a: f64, &b| a.max(b));
+            self.telemetry.levels[Level::Hard.index()].status = LevelStatus::FastPath;
             return Ok(true);
         }
+        if !use_clarabel && !positive {
+            return Ok(false);
+        }
+        let (prep, scratch) = (&mut self.prep, &mut self.scratch);
         // Should Clarabel fail on this always-feasible problem (with violations of hundreds of
         // row units, e.g. a barrier row while a head moves fast inside d_min, it declared it
         // infeasible), it is solved once more with the slacks scaled, s = S s', S = the largest
@@ -76,6 +96,20 @@ impl QpController {
                 Ok(()) => break,
                 Err(FallbackKind::SolverStatus) if scale == 1.0 && largest > 1.0 => scale = largest,
                 Err(e) => return Err(e),
+            }
+        }
+        // The next cycle's vertex certificate starts from this working set. With the fast paths
+        // on, Clarabel's point is polished to the exact KKT point of that working set where it
+        // certifies (see `slack`): s* is then the same to round-off whichever way it was found,
+        // and the levels below, which are sensitive to it, do not depend on the path taken.
+        let qp = &mut self.solvers.hard;
+        qp.record_active(0);
+        if fast {
+            if scale != 1.0 {
+                fill_hard(prep, qp, shrink, 1.0);
+            }
+            if qp.solve_exact_on_guess(0) {
+                scale = 1.0;
             }
         }
         let x = self.solvers.hard.x();

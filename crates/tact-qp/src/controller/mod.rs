@@ -8,8 +8,8 @@
 //!    least-squares residuals over q̈ and over u.
 //! 2. [`strict`] or [`weighted`] resolves the levels. Both start from a closed form without
 //!    inequalities ([`hierarchy`] for the strict null-space hierarchy, [`weighted`] for the
-//!    weighted one), solve level 1 ([`hard`]), and go to Clarabel only where [`candidates`] finds no
-//!    point that already satisfies a level's rows.
+//!    weighted one), solve level 1 ([`hard`]; [`slack`] where s* > 0), and go to Clarabel only
+//!    where [`candidates`] finds no point that already satisfies a level's rows.
 //! 3. [`assemble`] writes a level's QP into its solver's dense scratch in the row order that
 //!    [`layout`] fixed at construction; [`run`] solves it (active-set path, else Clarabel).
 //! 4. [`fallback`] gives the safe torque when anything fails.
@@ -37,6 +37,7 @@ mod objectives;
 mod prepare;
 mod run;
 mod scaling;
+mod slack;
 mod strict;
 mod weighted;
 
@@ -47,7 +48,7 @@ use prepare::Prepared;
 const SAFETY_ROWS: usize = 3;
 
 /// Working-set changes the active-set path may make before it leaves the level to Clarabel.
-const ACTIVE_SET_STEPS: usize = 8;
+const ACTIVE_SET_STEPS: usize = 12;
 
 /// Per-cycle scratch vectors shared by the resolution steps.
 struct Scratch {

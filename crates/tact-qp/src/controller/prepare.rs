@@ -15,6 +15,7 @@ use super::hierarchy::{NullSpaceChain, TaskDamping};
 use super::limits::HardRows;
 use super::objectives::{Objectives, OneSidedRow};
 use super::scaling::Scaling;
+use super::slack::SlackScratch;
 use super::weighted::WeightedClosedForm;
 use crate::dense::{cholesky, cholesky_solve, is_symmetric};
 use crate::input::CycleInput;
@@ -36,6 +37,7 @@ pub(super) struct Prepared {
     pub(super) damping: TaskDamping,
     pub(super) weighted: WeightedClosedForm,
     pub(super) candidates: CandidateScratch,
+    pub(super) slack: SlackScratch,
 }
 
 /// The joint-space inertia of this cycle.
@@ -67,6 +69,7 @@ impl Prepared {
             damping: TaskDamping::new(n),
             weighted: WeightedClosedForm::new(n),
             candidates: CandidateScratch::new(n),
+            slack: SlackScratch::new(n),
         }
     }
 }

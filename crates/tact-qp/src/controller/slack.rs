@@ -1,0 +1,230 @@
+//! Level 1 when s* > 0, exactly and without Clarabel where a certificate exists.
+//!
+//! s* is unique (the objective Σ(½s² + s) is strictly convex in s) and the level's point u only
+//! has to attain it, so two certificates suffice, tried in this order:
+//!
+//! 1. **A lower bound attained.** A joint whose two rows conflict (a·u ≤ B⁺ + s and −a·u ≤ B⁻ + s
+//!    with B⁺ + B⁻ < 0: a joint too fast to stop within its position limit in one step) needs
+//!    s ≥ g = −(B⁺ + B⁻)/2 whatever u, every other slack s ≥ 0; the objective increases in each
+//!    slack, so a point of the box that meets every row with these slacks (the two rows of a
+//!    conflicting joint then meet as the equality a·u = (B⁺ − B⁻)/2) proves s* = g. It is looked
+//!    for by the exact projection of the closed-form torque onto that set.
+//! 2. **A vertex.** Otherwise the optimum is typically a vertex (its working rows fix u and s):
+//!    the active-set path on the level's QP with a small proximal term δ/2‖u − u_c‖² (strictly
+//!    convex, so `crate::active` applies) finds the working set, and the exact KKT solve of the
+//!    level's own QP (δ = 0, `crate::kkt`) on it is accepted only when every KKT condition holds.
+//!
+//! Either way s* is taken as the larger of the certified value and the rows' violation at u (as
+//! after Clarabel), so u meets every row relaxed by s* exactly.
+
+use nalgebra::DMatrix;
+
+use super::QpController;
+use super::assemble::fill_hard;
+use super::prepare::Prepared;
+use crate::active::ActiveSet;
+
+/// Working-set changes of the projection of certificate 1.
+const PROJECTION_STEPS: usize = 24;
+/// Row tightening of that projection (see `candidates::PROJECTION_TIGHTENING`).
+const TIGHTENING: f64 = 1e-9;
+/// Weight δ of the proximal term of certificate 2 (the objective's slack diagonal is 1): small
+/// enough that it does not move the working set off the vertex (the multipliers are ≥ 1 on the
+/// violated rows, δ‖u − u_c‖ ≤ 2δ√n), large enough for a well-conditioned factorisation.
+const PROXIMAL: f64 = 1e-1;
+const PROXIMAL_ROUNDS: usize = 4;
+/// Working-set changes of certificate 2 (from an empty guess: every slack's sign row and the
+/// rows and box sides of the vertex).
+const VERTEX_STEPS: usize = 32;
+
+/// Scratch of certificate 1.
+pub(super) struct SlackScratch {
+    /// The lower bound g of each slack (n joints + barrier).
+    lower: Vec<f64>,
+    /// The rows' violation at a point, per slack.
+    violation: Vec<f64>,
+    /// The projection min ½‖u − u_c‖²: P = I, q, rows (n equalities, box 2n, level-1 rows
+    /// 2n + 1) and its active-set path.
+    p: DMatrix<f64>,
+    q: Vec<f64>,
+    a: DMatrix<f64>,
+    b: Vec<f64>,
+    projection: ActiveSet,
+}
+
+impl SlackScratch {
+    pub(super) fn new(n: usize) -> Self {
+        let rows = 5 * n + 1;
+        Self {
+            lower: vec![0.0; n + 1],
+            violation: vec![0.0; n + 1],
+            p: DMatrix::identity(n, n),
+            q: vec![0.0; n],
+            a: DMatrix::zeros(rows, n),
+            b: vec![0.0; rows],
+            projection: ActiveSet::new(n, rows),
+        }
+    }
+}
+
+impl Prepared {
+    /// The lower bounds g of certificate 1 into `slack.lower`; true when one is > 0 (s* > 0 for
+    /// certain).
+    pub(super) fn slack_lower_bounds(&mut self) -> bool {
+        let n = self.n;
+        let (hard, lower) = (&self.hard, &mut self.slack.lower);
+        let mut any = false;
+        lower.iter_mut().for_each(|v| *v = 0.0);
+        for k in 0..n {
+            if !(hard.enabled[k] && hard.enabled[n + k]) {
+                continue;
+            }
+            let sum = hard.bounds[k] + hard.bounds[n + k] + 2.0 * hard.bound_offset;
+            if sum < 0.0 {
+                lower[k] = -0.5 * sum;
+                any = true;
+            }
+        }
+        any
+    }
+
+    /// Certificate 1: a point of the box shrunk by `shrink` meeting every level-1 row relaxed by
+    /// the lower bounds, nearest to `tau`'s u. True: `u` holds it and s* is set.
+    pub(super) fn attain_lower_bounds(&mut self, tau: &[f64], u: &mut [f64], shrink: f64) -> bool {
+        let n = self.n;
+        let (hard, scaling, work) = (&self.hard, &self.scaling, &mut self.slack);
+        scaling.u_of_tau_lenient(tau, u);
+        scaling.clamp_u(u, shrink);
+        for j in 0..n {
+            work.q[j] = -u[j];
+        }
+        let (a, b) = (&mut work.a, &mut work.b);
+        a.fill(0.0);
+        let offset = hard.bound_offset;
+        for k in 0..n {
+            b[k] = 0.0;
+            if work.lower[k] > 0.0 {
+                // a·u ≤ B⁺ + g and −a·u ≤ B⁻ + g: a·u = (B⁺ − B⁻)/2.
+                for j in 0..n {
+                    a[(k, j)] = hard.coeffs[(k, j)];
+                }
+                b[k] = 0.5 * (hard.bounds[k] - hard.bounds[n + k]);
+            }
+        }
+        let tight = shrink + TIGHTENING;
+        for i in 0..n {
+            let (up, lo) = (n + i, 2 * n + i);
+            b[up] = 1.0;
+            b[lo] = 1.0;
+            if scaling.half_width[i] == 0.0 {
+                continue;
+            }
+            if scaling.u_hi[i].is_finite() {
+                a[(up, i)] = 1.0;
+                b[up] = scaling.u_hi[i] - tight;
+            }
+            if scaling.u_lo[i].is_finite() {
+                a[(lo, i)] = -1.0;
+                b[lo] = -(scaling.u_lo[i] + tight);
+            }
+        }
+        for r in 0..hard.count() {
+            let row = 3 * n + r;
+            b[row] = 1.0;
+            if hard.enabled[r] && !(work.lower[hard.slack_of(r)] > 0.0) {
+                for j in 0..n {
+                    a[(row, j)] = hard.coeffs[(r, j)];
+                }
+                b[row] = hard.bounds[r] + offset - TIGHTENING;
+            }
+        }
+        // From no guess, so that the point depends on the cycle's data alone (see `hard_vertex`).
+        work.projection.clear_guess();
+        let solved = work
+            .projection
+            .solve(&work.p, &work.q, a, b, n, PROJECTION_STEPS);
+        if !solved {
+            return false;
+        }
+        u.copy_from_slice(&work.projection.x);
+        self.set_min_violation(u, None);
+        self.feasible(u, shrink, true, 0.0, None)
+    }
+
+    /// s* per slack: the rows' violation at `u`, at least the certified slacks `s` (or the
+    /// lower bounds of certificate 1), at least 0.
+    fn set_min_violation(&mut self, u: &[f64], s: Option<&[f64]>) {
+        let n = self.n;
+        let (hard, work) = (&mut self.hard, &mut self.slack);
+        hard.violation(u, &mut work.violation);
+        for k in 0..=n {
+            let certified = match s {
+                Some(s) => s[k],
+                None => work.lower[k],
+            };
+            hard.min_violation[k] = work.violation[k].max(certified).max(0.0);
+        }
+        // v − B rounds: where B + s* would round below v, s* grows by the rounding, so that u
+        // passes the exact test `v ≤ B + s*` of the levels below.
+        for r in 0..hard.count() {
+            if !hard.enabled[r] {
+                continue;
+            }
+            let mut v = 0.0;
+            for j in 0..n {
+                v += hard.coeffs[(r, j)] * u[j];
+            }
+            let bound = hard.bounds[r] + hard.bound_offset;
+            let k = hard.slack_of(r);
+            if !(v <= bound + hard.min_violation[k]) {
+                hard.min_violation[k] = v - bound + 4.0 * f64::EPSILON * (v.abs() + bound.abs());
+            }
+        }
+    }
+}
+
+impl QpController {
+    /// Certificate 2 under the box shrunk by `shrink`. True:
+    /// `scratch.u` holds the level-1 point and s* is set. Leaves the level's QP data as
+    /// `fill_hard` writes it (for Clarabel next).
+    pub(super) fn hard_vertex(&mut self, shrink: f64) -> bool {
+        let n = self.prep.n;
+        let (prep, scratch) = (&mut self.prep, &mut self.scratch);
+        let qp = &mut self.solvers.hard;
+        fill_hard(prep, qp, shrink, 1.0);
+        // From no guess and centred on the box centre u = 0: the result is then a function of
+        // level 1's data alone, like Clarabel's, whatever the lowest level or the last cycles
+        // (the levels below are sensitive to s* at round-off level).
+        qp.clear_guess();
+        let mut solved = false;
+        scratch.u.iter_mut().for_each(|v| *v = 0.0);
+        for _ in 0..PROXIMAL_ROUNDS {
+            if solved {
+                break;
+            }
+            for j in 0..n {
+                qp.p[(j, j)] = PROXIMAL;
+                qp.q[j] = -PROXIMAL * scratch.u[j];
+            }
+            let found = qp.solve_active_set(0, VERTEX_STEPS);
+            for j in 0..n {
+                qp.p[(j, j)] = 0.0;
+                qp.q[j] = 0.0;
+            }
+            if !found {
+                break;
+            }
+            solved = qp.solve_exact_on_guess(0);
+            // A proximal step towards the vertex: the next round's centre.
+            scratch.u.copy_from_slice(&qp.x()[..n]);
+        }
+        if !solved {
+            return false;
+        }
+        let x = qp.x();
+        scratch.u.copy_from_slice(&x[..n]);
+        prep.scaling.clamp_u(&mut scratch.u, shrink);
+        prep.set_min_violation(&scratch.u, Some(&x[n..]));
+        prep.feasible(&scratch.u, shrink, true, 0.0, None)
+    }
+}

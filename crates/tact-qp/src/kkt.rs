@@ -1,0 +1,216 @@
+//! The KKT system of a convex QP with a possibly singular P, on a given working set, solved
+//! exactly and accepted only when the KKT conditions of the whole QP hold.
+//!
+//! [`crate::active::ActiveSet`] needs P positive definite (it factors P). Level 1's P is singular
+//! in u (its objective Σ(½s² + s) is over the slacks only), and where s* > 0 its optimum is
+//! typically a vertex: the working rows fix u and the slacks. Then the KKT matrix
+//! [P A_Wᵀ; A_W 0] is regular and one LU solve gives x and the multipliers λ; x is the optimum of
+//! the QP if A_W x = b_W, every other row a_i x ≤ b_i, λ ≥ 0 on the inequalities and
+//! P x + q + A_Wᵀ λ = 0 (all checked, to the tolerances below). A singular or ill-conditioned
+//! matrix, or any failed condition, rejects the working set.
+use nalgebra::DMatrix;
+
+/// Primal tolerance (row units, relative to 1 + |b_i|), dual tolerance on λ and on the
+/// stationarity residual (the objective is scaled to a largest diagonal of 1).
+const TOL_PRIMAL: f64 = 1e-9;
+const TOL_DUAL: f64 = 1e-9;
+/// A pivot below this (relative to the largest entry of the matrix) counts as singular.
+const PIVOT_FLOOR: f64 = 1e-12;
+
+pub(crate) struct ExactKkt {
+    nv: usize,
+    m: usize,
+    /// The KKT matrix, LU-factored in place (room for nv working rows).
+    kkt: DMatrix<f64>,
+    rhs: Vec<f64>,
+    /// The working rows.
+    work: Vec<usize>,
+    /// The solution x.
+    pub x: Vec<f64>,
+}
+
+impl ExactKkt {
+    pub fn new(nv: usize, m: usize) -> Self {
+        Self {
+            nv,
+            m,
+            kkt: DMatrix::zeros(2 * nv, 2 * nv),
+            rhs: vec![0.0; 2 * nv],
+            work: vec![0; nv],
+            x: vec![0.0; nv],
+        }
+    }
+
+    /// Solves the QP (P: upper triangle used; the first `n_eq` rows are equalities, the rest
+    /// inequalities) on the working set `active` (every equality row is in it) and checks the
+    /// KKT conditions. True: `self.x` is the optimum.
+    pub fn solve(
+        &mut self,
+        p: &DMatrix<f64>,
+        q: &[f64],
+        a: &DMatrix<f64>,
+        b: &[f64],
+        n_eq: usize,
+        active: &[bool],
+    ) -> bool {
+        let (nv, m) = (self.nv, self.m);
+        let mut k = 0;
+        for i in 0..m {
+            let zero = (0..nv).all(|j| a[(i, j)] == 0.0);
+            if zero || !(i < n_eq || active[i]) {
+                continue;
+            }
+            if k == nv {
+                // More working rows than variables: dependent.
+                return false;
+            }
+            self.work[k] = i;
+            k += 1;
+        }
+        let dim = nv + k;
+        let kkt = &mut self.kkt;
+        for j in 0..dim {
+            for i in 0..dim {
+                kkt[(i, j)] = match (i < nv, j < nv) {
+                    (true, true) => p[(i.min(j), i.max(j))],
+                    (true, false) => a[(self.work[j - nv], i)],
+                    (false, true) => a[(self.work[i - nv], j)],
+                    (false, false) => 0.0,
+                };
+            }
+        }
+        for i in 0..nv {
+            self.rhs[i] = -q[i];
+        }
+        for c in 0..k {
+            self.rhs[nv + c] = b[self.work[c]];
+        }
+        if !lu_solve(kkt, dim, &mut self.rhs[..dim]) {
+            return false;
+        }
+        let (x, lam) = self.rhs[..dim].split_at(nv);
+        if !x.iter().chain(lam).all(|v| v.is_finite()) {
+            return false;
+        }
+        for (c, &l) in lam.iter().enumerate() {
+            if self.work[c] >= n_eq && l < -TOL_DUAL {
+                return false;
+            }
+        }
+        // Stationarity, against the original data (the factorisation may have lost accuracy).
+        for j in 0..nv {
+            let mut r = q[j];
+            for i in 0..nv {
+                r += p[(i.min(j), i.max(j))] * x[i];
+            }
+            for c in 0..k {
+                r += a[(self.work[c], j)] * lam[c];
+            }
+            if !(r.abs() <= TOL_DUAL) {
+                return false;
+            }
+        }
+        let mut c = 0;
+        for i in 0..m {
+            let mut v = -b[i];
+            for j in 0..nv {
+                v += a[(i, j)] * x[j];
+            }
+            let tol = TOL_PRIMAL * (1.0 + b[i].abs());
+            let in_work = c < k && self.work[c] == i;
+            if in_work {
+                c += 1;
+            }
+            let ok = if in_work || i < n_eq {
+                v.abs() <= tol
+            } else {
+                v <= tol
+            };
+            if !ok {
+                return false;
+            }
+        }
+        self.x.copy_from_slice(x);
+        true
+    }
+}
+
+/// Solves K y = r in place (`r` holds y on return) by LU with partial pivoting of the leading
+/// `dim`×`dim` block of `k` (overwritten). False when a pivot is below [`PIVOT_FLOOR`] relative to
+/// the largest entry.
+fn lu_solve(k: &mut DMatrix<f64>, dim: usize, r: &mut [f64]) -> bool {
+    let mut scale: f64 = 0.0;
+    for j in 0..dim {
+        for i in 0..dim {
+            scale = scale.max(k[(i, j)].abs());
+        }
+    }
+    if !(scale > 0.0) || !scale.is_finite() {
+        return false;
+    }
+    let floor = PIVOT_FLOOR * scale;
+    for col in 0..dim {
+        let mut piv = col;
+        for i in (col + 1)..dim {
+            if k[(i, col)].abs() > k[(piv, col)].abs() {
+                piv = i;
+            }
+        }
+        if !(k[(piv, col)].abs() > floor) {
+            return false;
+        }
+        if piv != col {
+            for j in 0..dim {
+                k.swap((piv, j), (col, j));
+            }
+            r.swap(piv, col);
+        }
+        let d = k[(col, col)];
+        for i in (col + 1)..dim {
+            let f = k[(i, col)] / d;
+            if f == 0.0 {
+                continue;
+            }
+            k[(i, col)] = 0.0;
+            for j in (col + 1)..dim {
+                k[(i, j)] -= f * k[(col, j)];
+            }
+            r[i] -= f * r[col];
+        }
+    }
+    for i in (0..dim).rev() {
+        let mut s = r[i];
+        for j in (i + 1)..dim {
+            s -= k[(i, j)] * r[j];
+        }
+        r[i] = s / k[(i, i)];
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// min ½s² + s over (u, s), u ∈ [−1, 1], u − s ≤ −2, s ≥ 0: the vertex u = −1, s = 1.
+    #[test]
+    fn solves_a_vertex_of_a_singular_qp() {
+        let mut p = DMatrix::zeros(2, 2);
+        p[(1, 1)] = 1.0;
+        let q = [0.0, 1.0];
+        let mut a = DMatrix::zeros(4, 2);
+        a[(0, 0)] = 1.0;
+        a[(1, 0)] = -1.0;
+        a[(2, 0)] = 1.0;
+        a[(2, 1)] = -1.0;
+        a[(3, 1)] = -1.0;
+        let b = [1.0, 1.0, -2.0, 0.0];
+        let mut kkt = ExactKkt::new(2, 4);
+        assert!(kkt.solve(&p, &q, &a, &b, 0, &[false, true, true, false]));
+        assert!((kkt.x[0] + 1.0).abs() < 1e-15 && (kkt.x[1] - 1.0).abs() < 1e-15);
+        // A wrong working set fails the checks (the upper side: λ < 0; the row alone: u = −3 is
+        // outside the box).
+        assert!(!kkt.solve(&p, &q, &a, &b, 0, &[true, false, true, false]));
+        assert!(!kkt.solve(&p, &q, &a, &b, 0, &[false, false, true, false]));
+    }
+}
