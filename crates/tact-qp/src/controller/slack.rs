@@ -31,11 +31,11 @@ const TIGHTENING: f64 = 1e-9;
 /// Weight δ of the proximal term of certificate 2 (the objective's slack diagonal is 1): small
 /// enough that it does not move the working set off the vertex (the multipliers are ≥ 1 on the
 /// violated rows, δ‖u − u_c‖ ≤ 2δ√n), large enough for a well-conditioned factorisation.
-const PROXIMAL: f64 = 1e-1;
-const PROXIMAL_ROUNDS: usize = 4;
+const PROXIMAL: f64 = 1e-3;
+const PROXIMAL_ROUNDS: usize = 1;
 /// Working-set changes of certificate 2 (from an empty guess: every slack's sign row and the
 /// rows and box sides of the vertex).
-const VERTEX_STEPS: usize = 32;
+const VERTEX_STEPS: usize = 48;
 
 /// Scratch of certificate 1.
 pub(super) struct SlackScratch {
