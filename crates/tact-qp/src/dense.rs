@@ -77,9 +77,14 @@ pub(crate) fn jacobi_svd(
     v: &mut DMatrix<f64>,
     sigma: &mut [f64],
 ) {
+    // Columns as slices of the column-major storage (no bounds checks in the inner loops; the
+    // arithmetic, and its order, is the plain loops').
+    let (ldb, ldv) = (b.nrows(), v.nrows());
+    let b = b.as_mut_slice();
+    let v = v.as_mut_slice();
     for j in 0..r {
-        for i in 0..r {
-            v[(i, j)] = if i == j { 1.0 } else { 0.0 };
+        for (i, x) in v[j * ldv..j * ldv + r].iter_mut().enumerate() {
+            *x = if i == j { 1.0 } else { 0.0 };
         }
     }
     // A column whose squared norm is below 1e-30 of the block's is numerically zero: it is not
@@ -87,8 +92,8 @@ pub(crate) fn jacobi_svd(
     // round-off of the other column, and the sweeps would run to their limit).
     let mut fro2 = 0.0;
     for j in 0..r {
-        for i in 0..m {
-            fro2 += b[(i, j)] * b[(i, j)];
+        for x in &b[j * ldb..j * ldb + m] {
+            fro2 += x * x;
         }
     }
     let negligible = 1e-30 * fro2;
@@ -96,9 +101,10 @@ pub(crate) fn jacobi_svd(
         let mut rotated = false;
         for p in 0..r {
             for q in (p + 1)..r {
+                let (head, tail) = b.split_at_mut(q * ldb);
+                let (bp, bq) = (&mut head[p * ldb..p * ldb + m], &mut tail[..m]);
                 let (mut alpha, mut beta, mut gamma) = (0.0, 0.0, 0.0);
-                for i in 0..m {
-                    let (x, y) = (b[(i, p)], b[(i, q)]);
+                for (x, y) in bp.iter().zip(bq.iter()) {
                     alpha += x * x;
                     beta += y * y;
                     gamma += x * y;
@@ -122,15 +128,17 @@ pub(crate) fn jacobi_svd(
                 let t = zeta.signum() / (za + root);
                 let c = 1.0 / (1.0 + t * t).sqrt();
                 let s = c * t;
-                for i in 0..m {
-                    let (x, y) = (b[(i, p)], b[(i, q)]);
-                    b[(i, p)] = c * x - s * y;
-                    b[(i, q)] = s * x + c * y;
+                for (x, y) in bp.iter_mut().zip(bq.iter_mut()) {
+                    let (xv, yv) = (*x, *y);
+                    *x = c * xv - s * yv;
+                    *y = s * xv + c * yv;
                 }
-                for i in 0..r {
-                    let (x, y) = (v[(i, p)], v[(i, q)]);
-                    v[(i, p)] = c * x - s * y;
-                    v[(i, q)] = s * x + c * y;
+                let (head, tail) = v.split_at_mut(q * ldv);
+                let (vp, vq) = (&mut head[p * ldv..p * ldv + r], &mut tail[..r]);
+                for (x, y) in vp.iter_mut().zip(vq.iter_mut()) {
+                    let (xv, yv) = (*x, *y);
+                    *x = c * xv - s * yv;
+                    *y = s * xv + c * yv;
                 }
             }
         }
@@ -140,8 +148,8 @@ pub(crate) fn jacobi_svd(
     }
     for (j, s) in sigma.iter_mut().enumerate().take(r) {
         let mut acc = 0.0;
-        for i in 0..m {
-            acc += b[(i, j)] * b[(i, j)];
+        for x in &b[j * ldb..j * ldb + m] {
+            acc += x * x;
         }
         *s = acc.sqrt();
     }
