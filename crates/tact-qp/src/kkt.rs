@@ -44,6 +44,13 @@ impl ExactKkt {
     /// Solves the QP (P: upper triangle used; the first `n_eq` rows are equalities, the rest
     /// inequalities) on the working set `active` (every equality row is in it) and checks the
     /// KKT conditions. True: `self.x` is the optimum.
+    ///
+    /// With `prox` = (ε, c), the system solved has ε/2‖x_c − c‖² added (x_c: the first c.len()
+    /// variables), which makes it regular where the working rows leave some variables free (the
+    /// optimum is then a set); the KKT conditions are still checked on the QP itself, whose
+    /// stationarity residual is then ε(x_c − c): a small ε and a c near the optimal set keep it
+    /// within the tolerance.
+    #[allow(clippy::too_many_arguments)]
     pub fn solve(
         &mut self,
         p: &DMatrix<f64>,
@@ -52,6 +59,7 @@ impl ExactKkt {
         b: &[f64],
         n_eq: usize,
         active: &[bool],
+        prox: Option<(f64, &[f64])>,
     ) -> bool {
         let (nv, m) = (self.nv, self.m);
         let mut k = 0;
@@ -81,6 +89,12 @@ impl ExactKkt {
         }
         for i in 0..nv {
             self.rhs[i] = -q[i];
+        }
+        if let Some((eps, centre)) = prox {
+            for (i, &c) in centre.iter().enumerate() {
+                kkt[(i, i)] += eps;
+                self.rhs[i] += eps * c;
+            }
         }
         for c in 0..k {
             self.rhs[nv + c] = b[self.work[c]];
@@ -206,11 +220,11 @@ mod tests {
         a[(3, 1)] = -1.0;
         let b = [1.0, 1.0, -2.0, 0.0];
         let mut kkt = ExactKkt::new(2, 4);
-        assert!(kkt.solve(&p, &q, &a, &b, 0, &[false, true, true, false]));
+        assert!(kkt.solve(&p, &q, &a, &b, 0, &[false, true, true, false], None));
         assert!((kkt.x[0] + 1.0).abs() < 1e-15 && (kkt.x[1] - 1.0).abs() < 1e-15);
         // A wrong working set fails the checks (the upper side: λ < 0; the row alone: u = −3 is
         // outside the box).
-        assert!(!kkt.solve(&p, &q, &a, &b, 0, &[true, false, true, false]));
-        assert!(!kkt.solve(&p, &q, &a, &b, 0, &[false, false, true, false]));
+        assert!(!kkt.solve(&p, &q, &a, &b, 0, &[true, false, true, false], None));
+        assert!(!kkt.solve(&p, &q, &a, &b, 0, &[false, false, true, false], None));
     }
 }

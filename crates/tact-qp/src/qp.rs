@@ -293,11 +293,18 @@ impl DenseQp {
     }
 
     /// The QP's optimum on the working set of the active-set path's last success or record (see
-    /// `crate::kkt`), for a P that may be singular. On success the optimum is in [`DenseQp::x`].
-    pub fn solve_exact_on_guess(&mut self, n_eq: usize) -> bool {
-        let ok = self
-            .exact
-            .solve(&self.p, &self.q, &self.a, &self.b, n_eq, self.aset.guess());
+    /// `crate::kkt`), for a P that may be singular, regularised by `prox` (see
+    /// `ExactKkt::solve`). On success the optimum is in [`DenseQp::x`].
+    pub fn solve_exact_on_guess(&mut self, n_eq: usize, prox: Option<(f64, &[f64])>) -> bool {
+        let ok = self.exact.solve(
+            &self.p,
+            &self.q,
+            &self.a,
+            &self.b,
+            n_eq,
+            self.aset.guess(),
+            prox,
+        );
         if ok {
             self.x_out.copy_from_slice(&self.exact.x);
         }

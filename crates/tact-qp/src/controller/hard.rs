@@ -9,6 +9,7 @@
 use super::QpController;
 use super::assemble::fill_hard;
 use super::run::{Slot, run_clarabel};
+use super::slack::EXACT_PROXIMAL;
 use crate::settings::Level;
 use crate::telemetry::{FallbackKind, LevelStatus};
 
@@ -108,7 +109,9 @@ impl QpController {
             if scale != 1.0 {
                 fill_hard(prep, qp, shrink, 1.0);
             }
-            if qp.solve_exact_on_guess(0) {
+            let n = prep.n;
+            scratch.u.copy_from_slice(&qp.x()[..n]);
+            if qp.solve_exact_on_guess(0, Some((EXACT_PROXIMAL, &scratch.u))) {
                 scale = 1.0;
             }
         }

@@ -9,10 +9,11 @@
 //!    slack, so a point of the box that meets every row with these slacks (the two rows of a
 //!    conflicting joint then meet as the equality a·u = (B⁺ − B⁻)/2) proves s* = g. It is looked
 //!    for by the exact projection of the closed-form torque onto that set.
-//! 2. **A vertex.** Otherwise the optimum is typically a vertex (its working rows fix u and s):
-//!    the active-set path on the level's QP with a small proximal term δ/2‖u − u_c‖² (strictly
-//!    convex, so `crate::active` applies) finds the working set, and the exact KKT solve of the
-//!    level's own QP (δ = 0, `crate::kkt`) on it is accepted only when every KKT condition holds.
+//! 2. **The level's KKT conditions.** Otherwise the active-set path on the level's QP with a
+//!    small proximal term δ/2‖u − u_c‖² (strictly convex, so `crate::active` applies) finds the
+//!    working set, and the level's own QP (δ = 0) is solved on it (`crate::kkt`; where the
+//!    working rows leave part of u free, a point of the optimal set nearest the proximal point)
+//!    and accepted only when every KKT condition of the level holds to 1e-9.
 //!
 //! Either way s* is taken as the larger of the certified value and the rows' violation at u (as
 //! after Clarabel), so u meets every row relaxed by s* exactly.
@@ -29,10 +30,14 @@ const PROJECTION_STEPS: usize = 24;
 /// Row tightening of that projection (see `candidates::PROJECTION_TIGHTENING`).
 const TIGHTENING: f64 = 1e-9;
 /// Weight δ of the proximal term of certificate 2 (the objective's slack diagonal is 1): small
-/// enough that it does not move the working set off the vertex (the multipliers are ≥ 1 on the
-/// violated rows, δ‖u − u_c‖ ≤ 2δ√n), large enough for a well-conditioned factorisation.
-const PROXIMAL: f64 = 1e-3;
-const PROXIMAL_ROUNDS: usize = 1;
+/// enough that it does not move the working set off the optimum's (the multipliers are ≥ 1 on
+/// the violated rows, δ‖u − u_c‖ ≤ 2δ√n; on the recordings 1e-3 missed a third of the cases that
+/// 1e-5 finds), large enough for the active-set path's factorisations.
+const PROXIMAL: f64 = 1e-5;
+/// Proximal rounds (each centred on the last round's point) before Clarabel.
+const PROXIMAL_ROUNDS: usize = 2;
+/// ε of the exact KKT solve of certificate 2 (see `ExactKkt::solve`).
+pub(super) const EXACT_PROXIMAL: f64 = 1e-8;
 /// Working-set changes of certificate 2 (from an empty guess: every slack's sign row and the
 /// rows and box sides of the vertex).
 const VERTEX_STEPS: usize = 48;
@@ -214,9 +219,11 @@ impl QpController {
             if !found {
                 break;
             }
-            solved = qp.solve_exact_on_guess(0);
-            // A proximal step towards the vertex: the next round's centre.
+            // Centred on the proximal point, which lies within O(δ) of the optimal set: exact
+            // at a vertex, and where the working rows leave u free (the optimum is then a set)
+            // a point of that set to a stationarity residual of ε·O(δ).
             scratch.u.copy_from_slice(&qp.x()[..n]);
+            solved = qp.solve_exact_on_guess(0, Some((EXACT_PROXIMAL, &scratch.u)));
         }
         if !solved {
             return false;
