@@ -259,14 +259,39 @@ impl ActiveSet {
                 return false;
             }
             if k >= nv {
-                // The working rows fix x, so a further row would make them dependent: it takes
-                // the place of the inequality row with the smallest multiplier (the guess is
-                // checked like any other).
-                let mut drop = usize::MAX;
+                // The working rows fix x, so the new row is a combination Σ cᵢ aᵢ of them (in
+                // the metric of P: c = G⁻¹ Yᵀ L⁻¹ a_newᵀ); it takes the place of the inequality
+                // row with the smallest ratio λᵢ/cᵢ over cᵢ > 0 (a dual ratio test, which keeps
+                // the rows independent; the result is checked like any other guess).
+                for i in 0..nv {
+                    let mut s = a[(worst_r, i)];
+                    for t in 0..i {
+                        s -= self.l[(i, t)] * self.dz[t];
+                    }
+                    self.dz[i] = s / self.l[(i, i)];
+                }
+                let mut cmax: f64 = 0.0;
                 for c in 0..k {
-                    if self.work[c] >= n_eq && (drop == usize::MAX || self.lam[c] < self.lam[drop])
-                    {
-                        drop = c;
+                    let mut s = 0.0;
+                    for i in 0..nv {
+                        s += self.y[(i, c)] * self.dz[i];
+                    }
+                    self.dlam[c] = s;
+                }
+                cholesky_solve(&self.g, k, &mut self.dlam[..k]);
+                for c in 0..k {
+                    cmax = cmax.max(self.dlam[c].abs());
+                }
+                let mut drop = usize::MAX;
+                let mut best = f64::INFINITY;
+                for c in 0..k {
+                    let coef = self.dlam[c];
+                    if self.work[c] >= n_eq && coef > 1e-12 * cmax {
+                        let ratio = self.lam[c].max(0.0) / coef;
+                        if ratio < best {
+                            best = ratio;
+                            drop = c;
+                        }
                     }
                 }
                 if drop == usize::MAX {

@@ -24,6 +24,7 @@ use super::QpController;
 use super::assemble::fill_hard;
 use super::prepare::Prepared;
 use crate::active::ActiveSet;
+use crate::qp::DenseQp;
 
 /// Working-set changes of the projection of certificate 1.
 const PROJECTION_STEPS: usize = 24;
@@ -200,32 +201,7 @@ impl QpController {
         // From no guess and centred on the box centre u = 0: the result is then a function of
         // level 1's data alone, like Clarabel's, whatever the lowest level or the last cycles
         // (the levels below are sensitive to s* at round-off level).
-        qp.clear_guess();
-        let mut solved = false;
-        scratch.u.iter_mut().for_each(|v| *v = 0.0);
-        for _ in 0..PROXIMAL_ROUNDS {
-            if solved {
-                break;
-            }
-            for j in 0..n {
-                qp.p[(j, j)] = PROXIMAL;
-                qp.q[j] = -PROXIMAL * scratch.u[j];
-            }
-            let found = qp.solve_active_set(0, VERTEX_STEPS);
-            for j in 0..n {
-                qp.p[(j, j)] = 0.0;
-                qp.q[j] = 0.0;
-            }
-            if !found {
-                break;
-            }
-            // Centred on the proximal point, which lies within O(δ) of the optimal set: exact
-            // at a vertex, and where the working rows leave u free (the optimum is then a set)
-            // a point of that set to a stationarity residual of ε·O(δ).
-            scratch.u.copy_from_slice(&qp.x()[..n]);
-            solved = qp.solve_exact_on_guess(0, Some((EXACT_PROXIMAL, &scratch.u)));
-        }
-        if !solved {
+        if !minimal_violation_kkt(qp, n, &mut scratch.u) {
             return false;
         }
         let x = qp.x();
@@ -234,4 +210,35 @@ impl QpController {
         prep.set_min_violation(&scratch.u, Some(&x[n..]));
         prep.feasible(&scratch.u, shrink, true, 0.0, None)
     }
+}
+
+/// Certificate 2 on a minimal-violation QP whose data are written (variables u (n), then the
+/// slacks; P zero on u): the active-set path with the proximal term from no guess, centred on
+/// u = 0, then the QP's own KKT system on its working set. True: [`DenseQp::x`] is an optimum.
+/// `centre` (n) is scratch. The QP's data are as on entry.
+pub(super) fn minimal_violation_kkt(qp: &mut DenseQp, n: usize, centre: &mut [f64]) -> bool {
+    qp.clear_guess();
+    centre.iter_mut().for_each(|v| *v = 0.0);
+    for _ in 0..PROXIMAL_ROUNDS {
+        for j in 0..n {
+            qp.p[(j, j)] = PROXIMAL;
+            qp.q[j] = -PROXIMAL * centre[j];
+        }
+        let found = qp.solve_active_set(0, VERTEX_STEPS);
+        for j in 0..n {
+            qp.p[(j, j)] = 0.0;
+            qp.q[j] = 0.0;
+        }
+        if !found {
+            return false;
+        }
+        // Centred on the proximal point, which lies within O(δ) of the optimal set: exact at a
+        // vertex, and where the working rows leave u free (the optimum is then a set) a point of
+        // that set to a stationarity residual of ε·O(δ).
+        centre.copy_from_slice(&qp.x()[..n]);
+        if qp.solve_exact_on_guess(0, Some((EXACT_PROXIMAL, centre))) {
+            return true;
+        }
+    }
+    false
 }

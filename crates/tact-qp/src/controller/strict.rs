@@ -16,6 +16,7 @@ use super::QpController;
 use super::assemble::{fill_kept, fill_level_rows, fill_objective, fill_slack_safety_row};
 use super::layout::safety_row;
 use super::run::{Slot, run_clarabel, solve_convex_level};
+use super::slack::minimal_violation_kkt;
 use crate::settings::Level;
 use crate::telemetry::{FallbackKind, LevelStatus};
 
@@ -398,8 +399,13 @@ impl QpController {
         qp.a.fill(0.0);
         fill_level_rows(prep, qp, 0, shrink, soft_margin, None);
         fill_slack_safety_row(prep, qp, safety_row(n), 1.0);
-        let accept = self.settings.solver.accept_almost_solved;
-        run_clarabel(qp, &mut self.telemetry, Slot::Level(Level::Safety), accept)?;
+        // The same minimal-violation structure as level 1 (one slack): its KKT certificate.
+        if fast && minimal_violation_kkt(qp, n, &mut self.scratch.work_joints) {
+            self.telemetry.levels[Level::Safety.index()].status = LevelStatus::FastPath;
+        } else {
+            let accept = self.settings.solver.accept_almost_solved;
+            run_clarabel(qp, &mut self.telemetry, Slot::Level(Level::Safety), accept)?;
+        }
         let x = qp.x();
         self.scratch.u_kept.copy_from_slice(&x[..n]);
         let margin = prep.one_sided.margin(&self.scratch.u_kept);
