@@ -65,8 +65,11 @@ type Problem = (
 
 /// The QP with only the rows `keep` says (equalities first: Clarabel's cones come in blocks).
 fn build(d: &Dense, keep: &dyn Fn(usize) -> bool) -> Problem {
+    let d = &drop_columns(d, keep);
     let nv = d.nv;
-    let rows: Vec<usize> = (0..d.rows.len()).filter(|&i| keep(i)).collect();
+    let rows: Vec<usize> = (0..d.rows.len())
+        .filter(|&i| keep(i) && !d.rows[i].0.is_empty() && d.rows[i].1.is_finite())
+        .collect();
     let eqs: Vec<usize> = rows.iter().copied().filter(|&i| d.rows[i].2).collect();
     let ins: Vec<usize> = rows.iter().copied().filter(|&i| !d.rows[i].2).collect();
     let order: Vec<usize> = eqs.iter().chain(&ins).copied().collect();
@@ -109,6 +112,89 @@ fn build(d: &Dense, keep: &dyn Fn(usize) -> bool) -> Problem {
     )
 }
 
+/// Drops (when DROP is set) the variables that only appear in their own bound rows with a
+/// diagonal P and q = 0 (their optimum is 0); their bound rows get b = NaN (skipped by build).
+fn drop_columns(d: &Dense, keep: &dyn Fn(usize) -> bool) -> Dense {
+    let mut out = Dense {
+        nv: d.nv,
+        p: d.p.clone(),
+        q: d.q.clone(),
+        rows: d.rows.clone(),
+    };
+    if std::env::var("DROP").is_err() {
+        return out;
+    }
+    let nv = d.nv;
+    let multi = |a: &[f64]| a.iter().filter(|&&v| v != 0.0).count() > 1;
+    let droppable: Vec<bool> = (0..nv)
+        .map(|j| {
+            d.q[j] == 0.0
+                && (0..nv).all(|k| k == j || (d.p[k][j] == 0.0 && d.p[j][k] == 0.0))
+                && (0..d.rows.len())
+                    .all(|i| !keep(i) || d.rows[i].0[j] == 0.0 || !multi(&d.rows[i].0))
+        })
+        .collect();
+    let cols: Vec<usize> = (0..nv).filter(|&j| !droppable[j]).collect();
+    out.nv = cols.len();
+    out.p = cols
+        .iter()
+        .map(|&i| cols.iter().map(|&j| d.p[i][j]).collect())
+        .collect();
+    out.q = cols.iter().map(|&j| d.q[j]).collect();
+    out.rows = d
+        .rows
+        .iter()
+        .map(|(a, b, e)| {
+            let dead = (0..nv).any(|j| droppable[j] && a[j] != 0.0);
+            let a2: Vec<f64> = cols.iter().map(|&j| a[j]).collect();
+            (a2, if dead { f64::NAN } else { *b }, *e)
+        })
+        .collect();
+    out
+}
+
+/// Rows whose largest value over the bounds of the single-variable rows is below b.
+fn implied_rows(d: &Dense) -> Vec<bool> {
+    let nv = d.nv;
+    let mut lo = vec![f64::NEG_INFINITY; nv];
+    let mut hi = vec![f64::INFINITY; nv];
+    let single = |a: &[f64]| {
+        let nz: Vec<usize> = (0..a.len()).filter(|&j| a[j] != 0.0).collect();
+        if nz.len() == 1 { Some(nz[0]) } else { None }
+    };
+    for (a, b, eq) in &d.rows {
+        if *eq {
+            continue;
+        }
+        if let Some(j) = single(a) {
+            if a[j] > 0.0 {
+                hi[j] = hi[j].min(b / a[j]);
+            } else {
+                lo[j] = lo[j].max(b / a[j]);
+            }
+        }
+    }
+    d.rows
+        .iter()
+        .map(|(a, b, eq)| {
+            if *eq || single(a).is_some() {
+                return a.iter().all(|&v| v == 0.0) && !*eq;
+            }
+            let mut top = 0.0;
+            for j in 0..nv {
+                top += if a[j] > 0.0 {
+                    a[j] * hi[j]
+                } else if a[j] < 0.0 {
+                    a[j] * lo[j]
+                } else {
+                    0.0
+                };
+            }
+            top.is_finite() && top <= b - 1e-9 * (1.0 + b.abs())
+        })
+        .collect()
+}
+
 fn base_settings() -> DefaultSettings<f64> {
     DefaultSettings {
         max_iter: 50,
@@ -149,6 +235,13 @@ fn main() -> anyhow::Result<()> {
     s.max_step_fraction = 0.995;
     configs.push(("step fraction 0.995", s.clone(), false));
     configs.push(("current again", base_settings(), false));
+    let mut s = base_settings();
+    s.iterative_refinement_enable = false;
+    configs.push(("no refinement, implied rows removed", s.clone(), true));
+    configs.push(("implied rows removed", base_settings(), true));
+    if std::env::var("CYCLES").is_ok() {
+        return cycles(&recs);
+    }
     for problem in ["hard", "safety", "task", "posture", "weighted"] {
         let mut qps: Vec<(&Qp, &[f64])> = vec![];
         for r in &recs {
@@ -168,7 +261,11 @@ fn main() -> anyhow::Result<()> {
         }
         println!("\n{problem}: {} QPs", qps.len());
         let mut reference: Vec<Vec<f64>> = vec![];
-        for (name, settings, remove) in &configs {
+        let only = std::env::var("CONFIG").ok();
+        for (name, settings, remove) in configs
+            .iter()
+            .filter(|c| only.as_deref().is_none_or(|o| c.0 == o))
+        {
             let mut ns = vec![];
             let mut iters = vec![];
             let mut dtau: f64 = 0.0;
@@ -176,7 +273,8 @@ fn main() -> anyhow::Result<()> {
             let mut rows = 0usize;
             for (k, (qp, hw)) in qps.iter().enumerate() {
                 let d = dense(qp);
-                let keep = |i: usize| !*remove || d.rows[i].0.iter().any(|&v| v != 0.0);
+                let implied = implied_rows(&d);
+                let keep = |i: usize| !*remove || !implied[i];
                 let (p, q, a, b, cones) = build(&d, &keep);
                 rows += a.m;
                 let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings.clone())
@@ -212,6 +310,93 @@ fn main() -> anyhow::Result<()> {
                 *ns.last().unwrap() as f64 * 1e-3,
                 it[it.len() / 2],
                 it.last().unwrap(),
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Per strict cycle: the sum of the levels' solve times under several configurations.
+fn cycles(recs: &[solver_bench::format::Recording]) -> anyhow::Result<()> {
+    let mut configs: Vec<(&str, DefaultSettings<f64>, bool, bool)> = vec![];
+    let mut s = base_settings();
+    s.iterative_refinement_enable = false;
+    configs.push(("no refinement", s.clone(), false, false));
+    configs.push(("removed", s.clone(), true, false));
+    configs.push(("removed, empty L1 skipped", s.clone(), true, true));
+    for tol in [1e-7, 1e-6, 1e-5] {
+        let mut t = s.clone();
+        t.tol_gap_abs = tol;
+        t.tol_gap_rel = tol;
+        t.tol_feas = tol;
+        configs.push((
+            Box::leak(format!("removed, skipped, tol {tol:.0e}").into_boxed_str()),
+            t,
+            true,
+            true,
+        ));
+    }
+    for resolution in ["strict", "weighted"] {
+        for (name, settings, remove, skip) in &configs {
+            let mut ns = vec![];
+            let mut iters = vec![];
+            let mut skipped = 0;
+            let mut dtau: f64 = 0.0;
+            for _pass in 0..3 {
+                for r in recs {
+                    for c in &r.qp_cycles {
+                        let list = if resolution == "strict" {
+                            &c.strict
+                        } else {
+                            &c.weighted
+                        };
+                        let mut t = 0u64;
+                        let mut it = 0;
+                        for qp in list {
+                            let d = dense(qp);
+                            let implied = implied_rows(&d);
+                            let general = (0..d.rows.len())
+                                .filter(|&i| {
+                                    !implied[i] && !d.rows[i].2 && {
+                                        let a = &d.rows[i].0;
+                                        a.iter().filter(|&&v| v != 0.0).count() > 1
+                                    }
+                                })
+                                .count();
+                            if *skip && qp.problem == "hard" && general == 0 {
+                                skipped += 1;
+                                continue;
+                            }
+                            let keep = |i: usize| !*remove || !implied[i];
+                            let (p, q, a, b, cones) = build(&d, &keep);
+                            let mut solver =
+                                DefaultSolver::new(&p, &q, &a, &b, &cones, settings.clone())
+                                    .map_err(|e| anyhow::anyhow!("{e}"))?;
+                            let t0 = Instant::now();
+                            solver.solve();
+                            t += t0.elapsed().as_nanos() as u64;
+                            it += solver.solution.iterations;
+                            if qp.problem != "hard" && qp.problem == list.last().unwrap().problem {
+                                for (i, w) in c.torque_half_width.iter().enumerate() {
+                                    dtau = dtau
+                                        .max((solver.solution.x[i] - qp.clarabel.x[i]).abs() * w);
+                                }
+                            }
+                        }
+                        ns.push(t);
+                        iters.push(it);
+                    }
+                }
+            }
+            ns.sort_unstable();
+            iters.sort_unstable();
+            println!(
+                "{resolution:8} {name:40} p50 {:6.1}  p99 {:6.1}  p99.9 {:6.1} µs  iters p50 {:2} max {:2}  L1 skipped {skipped}  max|Δτ| last level {dtau:.1e}",
+                percentile(&ns, 0.5) * 1e-3,
+                percentile(&ns, 0.99) * 1e-3,
+                percentile(&ns, 0.999) * 1e-3,
+                iters[iters.len() / 2],
+                iters.last().unwrap(),
             );
         }
     }

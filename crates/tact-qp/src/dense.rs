@@ -77,16 +77,82 @@ pub(crate) fn jacobi_svd(
     v: &mut DMatrix<f64>,
     sigma: &mut [f64],
 ) {
+    let ldv = v.nrows();
+    let vs = v.as_mut_slice();
+    for j in 0..r {
+        for (i, x) in vs[j * ldv..j * ldv + r].iter_mut().enumerate() {
+            *x = if i == j { 1.0 } else { 0.0 };
+        }
+    }
+    jacobi_sweeps(b, m, r, v, sigma);
+}
+
+/// [`jacobi_svd`] started from the V already in `v` (leading r×r, e.g. the last cycle's): V is
+/// first made orthonormal again (modified Gram-Schmidt, so that round-off cannot build up over
+/// cycles) and B replaced by B V, so the sweeps start from nearly orthogonal columns when B
+/// changed little. The result meets the same convergence test as from the identity; only the
+/// basis chosen within a repeated (or zero) singular value can differ. `work` holds r numbers.
+/// Falls back to the identity start if V has lost rank.
+pub(crate) fn jacobi_svd_from(
+    b: &mut DMatrix<f64>,
+    m: usize,
+    r: usize,
+    v: &mut DMatrix<f64>,
+    sigma: &mut [f64],
+    work: &mut [f64],
+) {
+    if !orthonormalize_columns(v, r) {
+        jacobi_svd(b, m, r, v, sigma);
+        return;
+    }
+    for i in 0..m {
+        for (k, w) in work[..r].iter_mut().enumerate() {
+            let mut acc = 0.0;
+            for j in 0..r {
+                acc += b[(i, j)] * v[(j, k)];
+            }
+            *w = acc;
+        }
+        for k in 0..r {
+            b[(i, k)] = work[k];
+        }
+    }
+    jacobi_sweeps(b, m, r, v, sigma);
+}
+
+/// Modified Gram-Schmidt on the leading r×r block's columns; false if one is (nearly) dependent.
+fn orthonormalize_columns(v: &mut DMatrix<f64>, r: usize) -> bool {
+    for k in 0..r {
+        for p in 0..k {
+            let dot: f64 = (0..r).map(|i| v[(i, p)] * v[(i, k)]).sum();
+            for i in 0..r {
+                v[(i, k)] -= dot * v[(i, p)];
+            }
+        }
+        let norm = (0..r).map(|i| v[(i, k)] * v[(i, k)]).sum::<f64>().sqrt();
+        if !(norm > 0.5) {
+            return false;
+        }
+        for i in 0..r {
+            v[(i, k)] /= norm;
+        }
+    }
+    true
+}
+
+/// The sweeps of [`jacobi_svd`] from the orthogonal V in `v` and the columns B V in `b`.
+fn jacobi_sweeps(
+    b: &mut DMatrix<f64>,
+    m: usize,
+    r: usize,
+    v: &mut DMatrix<f64>,
+    sigma: &mut [f64],
+) {
     // Columns as slices of the column-major storage (no bounds checks in the inner loops; the
     // arithmetic, and its order, is the plain loops').
     let (ldb, ldv) = (b.nrows(), v.nrows());
     let b = b.as_mut_slice();
     let v = v.as_mut_slice();
-    for j in 0..r {
-        for (i, x) in v[j * ldv..j * ldv + r].iter_mut().enumerate() {
-            *x = if i == j { 1.0 } else { 0.0 };
-        }
-    }
     // A column whose squared norm is below 1e-30 of the block's is numerically zero: it is not
     // rotated against (the plain |γ| ≤ ε√(αβ) test never settles on such a column, whose γ is
     // round-off of the other column, and the sweeps would run to their limit).
@@ -194,5 +260,48 @@ mod tests {
         let bv = &a * &v;
         assert!((bv - b).abs().max() < 1e-12);
         assert!((v.transpose() * &v - DMatrix::identity(4, 4)).abs().max() < 1e-12);
+    }
+
+    #[test]
+    fn a_warm_start_from_the_last_v_gives_the_same_decomposition() {
+        let a = DMatrix::from_fn(6, 7, |i, j| {
+            ((i * 7 + j) as f64 * 0.37).sin() + (i == j) as u8 as f64
+        });
+        let (mut b, mut v, mut s) = (a.clone(), DMatrix::zeros(7, 7), [0.0; 7]);
+        jacobi_svd(&mut b, 6, 7, &mut v, &mut s);
+        // The next "cycle": B changed a little; start from the last V, slightly non-orthogonal.
+        let a2 = a.map(|x| x * (1.0 + 1e-4)) + DMatrix::from_fn(6, 7, |i, j| 1e-5 * (i + j) as f64);
+        v[(0, 0)] += 1e-9;
+        let (mut b2, mut s2, mut work) = (a2.clone(), [0.0; 7], [0.0; 7]);
+        jacobi_svd_from(&mut b2, 6, 7, &mut v, &mut s2, &mut work);
+        let (mut b3, mut v3, mut s3) = (a2.clone(), DMatrix::zeros(7, 7), [0.0; 7]);
+        jacobi_svd(&mut b3, 6, 7, &mut v3, &mut s3);
+        let sorted = |x: [f64; 7]| {
+            let mut x = x.to_vec();
+            x.sort_by(|p, q| q.partial_cmp(p).unwrap());
+            x
+        };
+        let (w, c) = (sorted(s2), sorted(s3));
+        for k in 0..7 {
+            assert!(
+                (w[k] - c[k]).abs() < 1e-12 * c[0],
+                "σ{k}: {} against {}",
+                w[k],
+                c[k]
+            );
+        }
+        assert!((&a2 * &v - &b2).abs().max() < 1e-12);
+        assert!((v.transpose() * &v - DMatrix::identity(7, 7)).abs().max() < 1e-13);
+        // The columns of B V are mutually orthogonal (the numerically zero one aside: B has rank 6).
+        let g = b2.transpose() * &b2;
+        let big = (0..7).map(|p| g[(p, p)]).fold(0.0, f64::max);
+        for p in 0..7 {
+            for q in 0..p {
+                if g[(p, p)].min(g[(q, q)]) <= 1e-24 * big {
+                    continue;
+                }
+                assert!(g[(p, q)].abs() <= 1e-13 * (g[(p, p)] * g[(q, q)]).sqrt());
+            }
+        }
     }
 }

@@ -13,7 +13,7 @@ use nalgebra::DMatrix;
 
 use super::prepare::Prepared;
 use super::{QpController, SAFETY_ROWS};
-use crate::dense::{cholesky, cholesky_solve, jacobi_svd};
+use crate::dense::{cholesky, cholesky_solve, jacobi_svd_from};
 use crate::settings::Level;
 
 /// One level of the chain: its rows B restricted to the null space of the levels above, and
@@ -31,6 +31,11 @@ pub(super) struct ChainStage {
     pub(super) null_basis: DMatrix<f64>,
     /// Its dimension.
     pub(super) null_dim: usize,
+    /// `right` holds the V of this stage's last SVD with this many columns (0: none yet): the
+    /// next SVD starts from it, the rows changing little from one cycle to the next.
+    warm_cols: usize,
+    /// Scratch of the warm start.
+    work: Vec<f64>,
 }
 
 /// The null-space chain of the strict hierarchy.
@@ -73,7 +78,29 @@ impl ChainStage {
             rank_threshold: 0.0,
             null_basis: DMatrix::zeros(n, n),
             null_dim,
+            warm_cols: 0,
+            work: vec![0.0; n],
         }
+    }
+
+    /// The SVD of the leading `rows`×`cols` block of `scaled_left`, from the last V when it has
+    /// the same size.
+    fn svd(&mut self, rows: usize, cols: usize) {
+        if self.warm_cols != cols {
+            self.right.fill(0.0);
+            for k in 0..cols {
+                self.right[(k, k)] = 1.0;
+            }
+        }
+        jacobi_svd_from(
+            &mut self.scaled_left,
+            rows,
+            cols,
+            &mut self.right,
+            &mut self.singular,
+            &mut self.work,
+        );
+        self.warm_cols = cols;
     }
 
     /// out += V Σ⁻² (B V)ᵀ `residual` over the first `cols` columns that are range: the
@@ -186,13 +213,7 @@ impl Prepared {
         let safety = &mut chain.safety;
         if chain.with_safety {
             safety.scaled_left.copy_from(&obj.safety_rows);
-            jacobi_svd(
-                &mut safety.scaled_left,
-                SAFETY_ROWS,
-                n,
-                &mut safety.right,
-                &mut safety.singular,
-            );
+            safety.svd(SAFETY_ROWS, n);
             safety.rank_threshold = rank * obj.safety_rows.norm();
             let mut null_dim = 0;
             for k in 0..n {
@@ -228,13 +249,7 @@ impl Prepared {
                 task.scaled_left[(i, k)] = s;
             }
         }
-        jacobi_svd(
-            &mut task.scaled_left,
-            task_dim,
-            safety_null_dim,
-            &mut task.right,
-            &mut task.singular,
-        );
+        task.svd(task_dim, safety_null_dim);
         task.rank_threshold = rank * obj.task_rows.norm();
         let mut null_dim = 0;
         for k in 0..safety_null_dim {

@@ -1,0 +1,40 @@
+//! Runs the undisturbed tray closed loop in MuJoCo repeatedly (for a profiler):
+//! `cargo run --release -p solver-bench --example closed_loop_profile -- [superposition|qp-strict] [runs]`
+use std::sync::Arc;
+use std::time::Instant;
+
+use tact_sim::controllers::{ControllerKind, ControllerOptions, build_controller};
+use tact_sim::run::{RunSettings, TaskSetup, run_in_scene};
+use tact_sim::scenario::ScenarioPlan;
+use tact_skill::Task;
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args().collect();
+    let kind = if args.get(1).map(String::as_str) == Some("qp-strict") {
+        ControllerKind::QpStrict
+    } else {
+        ControllerKind::Superposition
+    };
+    let runs: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(10);
+    let robot = Arc::new(tact_robot::wam::model()?);
+    let setup = TaskSetup::synthetic(Arc::clone(&robot), Task::Tray, 7, 1)?;
+    let scene = setup.build_scene()?;
+    let plan = ScenarioPlan::undisturbed(setup.duration());
+    let settings = RunSettings {
+        keep_log: false,
+        ..RunSettings::default()
+    };
+    let mut controller = build_controller(kind, &setup, &ControllerOptions::default())?;
+    for _ in 0..runs {
+        let start = Instant::now();
+        let r = run_in_scene(&scene, &setup, controller.as_mut(), &plan, None, &settings)?;
+        let wall = start.elapsed().as_secs_f64();
+        println!(
+            "{} steps, {:.1} µs per step, cycle p50 {:.2} µs",
+            r.metrics.steps,
+            wall / r.metrics.steps as f64 * 1e6,
+            r.metrics.cycle_us.p50
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,88 @@
+//! Experiment: where the slow mode (b) cycles go. Replays the recorded cycles (fast paths on) and
+//! groups each cycle's time by what the cycle did: per level its status, the unconstrained flag and
+//! the Clarabel calls. `cargo run --release -p solver-bench --example tail -- strict|weighted [passes]`
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+use solver_bench::record::{prioritized, task_setup};
+use solver_bench::stats::{Samples, percentile};
+use tact_qp::{LevelStatus, Resolution};
+
+fn code(s: LevelStatus) -> char {
+    match s {
+        LevelStatus::NotRun => '-',
+        LevelStatus::Inactive => 'i',
+        LevelStatus::FastPath => 'f',
+        LevelStatus::Solved => 'C',
+        LevelStatus::Failed(_) => 'X',
+    }
+}
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args().collect();
+    let resolution = if args.get(1).map(String::as_str) == Some("weighted") {
+        Resolution::Weighted
+    } else {
+        Resolution::Strict
+    };
+    let passes: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(5);
+    let recs =
+        solver_bench::record::load_all(std::path::Path::new("target/solver-bench/recordings"))?;
+    let robot = Arc::new(tact_robot::wam::model()?);
+    let mut groups: BTreeMap<String, Vec<u64>> = BTreeMap::new();
+    let mut all = vec![];
+    let mut qp_time = vec![];
+    for rec in &recs {
+        let setup = task_setup(&robot, &rec.run.task, rec.run.demos, rec.run.seed)?;
+        let mut c = prioritized(&setup, resolution, rec.run.barrier)?;
+        for _ in 0..passes {
+            let mut s = Samples::default();
+            let mut keys = vec![];
+            solver_bench::bench::replay(&mut c, rec, rec.cycles.len(), &mut s, |_, c| {
+                let t = c.qp().telemetry();
+                let mut k: String = t.levels.iter().map(|l| code(l.status)).collect();
+                if resolution == Resolution::Weighted {
+                    k.truncate(1);
+                    k.push(code(t.weighted.status));
+                }
+                k.push_str(if t.unconstrained { " U" } else { " c" });
+                k.push_str(if t.hard_violation > 0.0 { " s>0" } else { "" });
+                if std::env::var("REC").is_ok() {
+                    k = format!("{} {k}", &rec.run.name[..4]);
+                }
+                keys.push((k, t.cycle_time));
+            });
+            for ((k, qt), ns) in keys.into_iter().zip(s.ns) {
+                groups.entry(k).or_default().push(ns);
+                all.push(ns);
+                qp_time.push((qt * 1e9) as u64);
+            }
+        }
+    }
+    all.sort_unstable();
+    qp_time.sort_unstable();
+    let p99 = percentile(&all, 0.99);
+    println!(
+        "{resolution:?}: {} cycles, p50 {:.1} p99 {:.1} p99.9 {:.1} µs; tact-qp solve alone p50 {:.1} p99 {:.1} p99.9 {:.1}",
+        all.len(),
+        percentile(&all, 0.5) * 1e-3,
+        p99 * 1e-3,
+        percentile(&all, 0.999) * 1e-3,
+        percentile(&qp_time, 0.5) * 1e-3,
+        percentile(&qp_time, 0.99) * 1e-3,
+        percentile(&qp_time, 0.999) * 1e-3,
+    );
+    println!("levels (H S T P) U/c | cycles | p50 | p99 | max | cycles above the overall p99");
+    for (k, mut v) in groups {
+        v.sort_unstable();
+        let above = v.iter().filter(|&&x| x as f64 > p99).count();
+        println!(
+            "{k:8} | {:6} | {:6.1} | {:6.1} | {:7.1} | {above}",
+            v.len(),
+            percentile(&v, 0.5) * 1e-3,
+            percentile(&v, 0.99) * 1e-3,
+            *v.last().unwrap() as f64 * 1e-3
+        );
+    }
+    Ok(())
+}
