@@ -163,22 +163,27 @@ fn jacobi_sweeps(
         }
     }
     let negligible = 1e-30 * fro2;
+    // The squared column norms live in `sigma` during the sweeps: recomputed at the start of
+    // each sweep (so round-off cannot build up) and updated by each rotation in closed form
+    // (α' = α − tγ, β' = β + tγ), which leaves one dot product per pair instead of three.
     for _sweep in 0..40 {
+        for (j, n2) in sigma.iter_mut().enumerate().take(r) {
+            *n2 = b[j * ldb..j * ldb + m].iter().map(|x| x * x).sum();
+        }
         let mut rotated = false;
         for p in 0..r {
             for q in (p + 1)..r {
                 let (head, tail) = b.split_at_mut(q * ldb);
                 let (bp, bq) = (&mut head[p * ldb..p * ldb + m], &mut tail[..m]);
-                let (mut alpha, mut beta, mut gamma) = (0.0, 0.0, 0.0);
+                let (alpha, beta) = (sigma[p], sigma[q]);
+                if alpha.min(beta) <= negligible {
+                    continue;
+                }
+                let mut gamma = 0.0;
                 for (x, y) in bp.iter().zip(bq.iter()) {
-                    alpha += x * x;
-                    beta += y * y;
                     gamma += x * y;
                 }
-                if gamma == 0.0
-                    || gamma.abs() <= 1e-15 * (alpha * beta).sqrt()
-                    || alpha.min(beta) <= negligible
-                {
+                if gamma == 0.0 || gamma.abs() <= 1e-15 * (alpha * beta).sqrt() {
                     continue;
                 }
                 rotated = true;
@@ -194,6 +199,8 @@ fn jacobi_sweeps(
                 let t = zeta.signum() / (za + root);
                 let c = 1.0 / (1.0 + t * t).sqrt();
                 let s = c * t;
+                sigma[p] = alpha - t * gamma;
+                sigma[q] = beta + t * gamma;
                 for (x, y) in bp.iter_mut().zip(bq.iter_mut()) {
                     let (xv, yv) = (*x, *y);
                     *x = c * xv - s * yv;
