@@ -316,59 +316,43 @@ fn main() -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Per strict cycle: the sum of the levels' solve times under several configurations.
+/// Per cycle of a resolution: the sum of its levels' solve times under several configurations,
+/// interleaved cycle by cycle (so that the machine's drift hits all of them alike).
 fn cycles(recs: &[solver_bench::format::Recording]) -> anyhow::Result<()> {
-    let mut configs: Vec<(&str, DefaultSettings<f64>, bool, bool)> = vec![];
+    let mut configs: Vec<(String, DefaultSettings<f64>, bool)> = vec![];
     let mut s = base_settings();
     s.iterative_refinement_enable = false;
-    configs.push(("no refinement", s.clone(), false, false));
-    configs.push(("removed", s.clone(), true, false));
-    configs.push(("removed, empty L1 skipped", s.clone(), true, true));
-    for tol in [1e-7, 1e-6, 1e-5] {
+    configs.push(("tact-qp's settings".into(), s.clone(), false));
+    configs.push(("implied rows removed".into(), s.clone(), true));
+    for tol in [1e-7, 1e-6] {
         let mut t = s.clone();
         t.tol_gap_abs = tol;
         t.tol_gap_rel = tol;
         t.tol_feas = tol;
-        configs.push((
-            Box::leak(format!("removed, skipped, tol {tol:.0e}").into_boxed_str()),
-            t,
-            true,
-            true,
-        ));
+        configs.push((format!("removed, tolerances {tol:.0e}"), t.clone(), true));
     }
     for resolution in ["strict", "weighted"] {
-        for (name, settings, remove, skip) in &configs {
-            let mut ns = vec![];
-            let mut iters = vec![];
-            let mut skipped = 0;
-            let mut dtau: f64 = 0.0;
-            for _pass in 0..3 {
-                for r in recs {
-                    for c in &r.qp_cycles {
-                        let list = if resolution == "strict" {
-                            &c.strict
-                        } else {
-                            &c.weighted
-                        };
-                        let mut t = 0u64;
-                        let mut it = 0;
+        let k = configs.len();
+        let mut ns = vec![vec![]; k];
+        let mut iters = vec![vec![]; k];
+        let mut rows = vec![0usize; k];
+        let mut dtau = vec![0.0f64; k];
+        for _pass in 0..3 {
+            for r in recs {
+                for c in &r.qp_cycles {
+                    let list = if resolution == "strict" {
+                        &c.strict
+                    } else {
+                        &c.weighted
+                    };
+                    for (ci, (_, settings, remove)) in configs.iter().enumerate() {
+                        let (mut t, mut it) = (0u64, 0);
                         for qp in list {
                             let d = dense(qp);
                             let implied = implied_rows(&d);
-                            let general = (0..d.rows.len())
-                                .filter(|&i| {
-                                    !implied[i] && !d.rows[i].2 && {
-                                        let a = &d.rows[i].0;
-                                        a.iter().filter(|&&v| v != 0.0).count() > 1
-                                    }
-                                })
-                                .count();
-                            if *skip && qp.problem == "hard" && general == 0 {
-                                skipped += 1;
-                                continue;
-                            }
                             let keep = |i: usize| !*remove || !implied[i];
                             let (p, q, a, b, cones) = build(&d, &keep);
+                            rows[ci] += a.m;
                             let mut solver =
                                 DefaultSolver::new(&p, &q, &a, &b, &cones, settings.clone())
                                     .map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -376,27 +360,33 @@ fn cycles(recs: &[solver_bench::format::Recording]) -> anyhow::Result<()> {
                             solver.solve();
                             t += t0.elapsed().as_nanos() as u64;
                             it += solver.solution.iterations;
-                            if qp.problem != "hard" && qp.problem == list.last().unwrap().problem {
+                            // The torque of the last level (P ≻ 0 there for the weighted QP).
+                            if std::ptr::eq(qp, list.last().unwrap()) && qp.problem != "hard" {
                                 for (i, w) in c.torque_half_width.iter().enumerate() {
-                                    dtau = dtau
-                                        .max((solver.solution.x[i] - qp.clarabel.x[i]).abs() * w);
+                                    let dx = (solver.solution.x[i] - qp.clarabel.x[i]).abs();
+                                    dtau[ci] = dtau[ci].max(dx * w);
                                 }
                             }
                         }
-                        ns.push(t);
-                        iters.push(it);
+                        ns[ci].push(t);
+                        iters[ci].push(it);
                     }
                 }
             }
-            ns.sort_unstable();
-            iters.sort_unstable();
+        }
+        for (ci, (name, _, _)) in configs.iter().enumerate() {
+            let (v, it) = (&mut ns[ci], &mut iters[ci]);
+            v.sort_unstable();
+            it.sort_unstable();
             println!(
-                "{resolution:8} {name:40} p50 {:6.1}  p99 {:6.1}  p99.9 {:6.1} µs  iters p50 {:2} max {:2}  L1 skipped {skipped}  max|Δτ| last level {dtau:.1e}",
-                percentile(&ns, 0.5) * 1e-3,
-                percentile(&ns, 0.99) * 1e-3,
-                percentile(&ns, 0.999) * 1e-3,
-                iters[iters.len() / 2],
-                iters.last().unwrap(),
+                "{resolution:8} {name:32} rows/cycle {:5.1}  p50 {:6.1}  p99 {:6.1}  p99.9 {:6.1} µs  iterations/cycle p50 {:2} max {:2}  max|Δτ| last level {:.1e} N·m",
+                rows[ci] as f64 / v.len() as f64,
+                percentile(v, 0.5) * 1e-3,
+                percentile(v, 0.99) * 1e-3,
+                percentile(v, 0.999) * 1e-3,
+                it[it.len() / 2],
+                it.last().unwrap(),
+                dtau[ci],
             );
         }
     }

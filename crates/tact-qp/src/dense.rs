@@ -87,6 +87,94 @@ pub(crate) fn jacobi_svd(
     jacobi_sweeps(b, m, r, v, sigma);
 }
 
+/// Householder QR of Bᵀ for the leading `m`×`r` block B of `b` with m ≤ r: Bᵀ = Q₁ R, Q = (Q₁ Q₂)
+/// orthogonal (r×r, into the leading block of `q`), R upper triangular (m×m, into the leading
+/// block of `r_factor`). The columns of Q₁ span B's row space, those of Q₂ its null space, and
+/// the minimum-norm solution of B x = y is Q₁ R⁻ᵀ y. `work` (r×m) holds the reflectors.
+///
+/// Returns a lower bound on B's smallest singular value, 1/‖R⁻¹‖_F (σ_min(B) = σ_min(R) and
+/// ‖R⁻¹‖₂ ≤ ‖R⁻¹‖_F), or 0 when a column of the reduction vanished (B does not have full row
+/// rank). About a fifth of a Jacobi SVD's work on a 6×7 block, and no iteration.
+pub(crate) fn qr_of_transpose(
+    b: &DMatrix<f64>,
+    m: usize,
+    r: usize,
+    q: &mut DMatrix<f64>,
+    r_factor: &mut DMatrix<f64>,
+    work: &mut DMatrix<f64>,
+) -> f64 {
+    debug_assert!(m <= r);
+    for i in 0..r {
+        for k in 0..m {
+            work[(i, k)] = b[(k, i)];
+        }
+    }
+    // Reflector k: v = x − α e₁ (stored over column k from row k), H = I − 2vvᵀ/vᵀv.
+    for k in 0..m {
+        let norm = (k..r)
+            .map(|i| work[(i, k)] * work[(i, k)])
+            .sum::<f64>()
+            .sqrt();
+        if !(norm > 0.0) {
+            return 0.0;
+        }
+        let alpha = if work[(k, k)] > 0.0 { -norm } else { norm };
+        work[(k, k)] -= alpha;
+        let vv: f64 = (k..r).map(|i| work[(i, k)] * work[(i, k)]).sum();
+        for j in (k + 1)..m {
+            let d: f64 = (k..r).map(|i| work[(i, k)] * work[(i, j)]).sum();
+            let f = 2.0 * d / vv;
+            for i in k..r {
+                work[(i, j)] -= f * work[(i, k)];
+            }
+            r_factor[(k, j)] = work[(k, j)];
+        }
+        r_factor[(k, k)] = alpha;
+        for j in 0..k {
+            r_factor[(k, j)] = 0.0;
+        }
+        // Stored as a unit vector, so that forming Q needs no per-reflector factor.
+        let scale = 1.0 / vv.sqrt();
+        for i in k..r {
+            work[(i, k)] *= scale;
+        }
+    }
+    // Q = H₀ H₁ ⋯ H_{m−1} I, applied from the last reflector (each acts on rows k.. only).
+    for j in 0..r {
+        for i in 0..r {
+            q[(i, j)] = if i == j { 1.0 } else { 0.0 };
+        }
+    }
+    for k in (0..m).rev() {
+        for j in k..r {
+            let d: f64 = (k..r).map(|i| work[(i, k)] * q[(i, j)]).sum();
+            for i in k..r {
+                q[(i, j)] -= 2.0 * d * work[(i, k)];
+            }
+        }
+    }
+    // ‖R⁻¹‖_F by columns of R⁻¹: column j = R⁻¹ e_j (zero below row j), by back substitution
+    // into a stack buffer (no allocation; a larger block is left to the caller's SVD).
+    let mut col = [0.0f64; 16];
+    if m > col.len() {
+        return 0.0;
+    }
+    let mut fro2 = 0.0;
+    for j in 0..m {
+        col[j] = 1.0 / r_factor[(j, j)];
+        for i in (0..j).rev() {
+            let mut s = 0.0;
+            for l in (i + 1)..=j {
+                s += r_factor[(i, l)] * col[l];
+            }
+            col[i] = -s / r_factor[(i, i)];
+        }
+        fro2 += col[..=j].iter().map(|x| x * x).sum::<f64>();
+    }
+    let bound = 1.0 / fro2.sqrt();
+    if bound.is_finite() { bound } else { 0.0 }
+}
+
 /// [`jacobi_svd`] started from the V already in `v` (leading r×r, e.g. the last cycle's): V is
 /// first made orthonormal again (modified Gram-Schmidt, so that round-off cannot build up over
 /// cycles) and B replaced by B V, so the sweeps start from nearly orthogonal columns when B
@@ -310,5 +398,41 @@ mod tests {
                 assert!(g[(p, q)].abs() <= 1e-13 * (g[(p, p)] * g[(q, q)]).sqrt());
             }
         }
+    }
+
+    #[test]
+    fn qr_of_the_transpose_spans_the_row_and_null_spaces_with_a_true_bound() {
+        let a = DMatrix::from_fn(6, 7, |i, j| {
+            ((i * 7 + j) as f64 * 0.61).cos() + 2.0 * (i == j) as u8 as f64
+        });
+        let (mut q, mut r, mut w) = (
+            DMatrix::zeros(7, 7),
+            DMatrix::zeros(6, 6),
+            DMatrix::zeros(7, 6),
+        );
+        let bound = qr_of_transpose(&a, 6, 7, &mut q, &mut r, &mut w);
+        assert!((q.transpose() * &q - DMatrix::identity(7, 7)).abs().max() < 1e-14);
+        // Bᵀ = Q₁ R, and B annihilates Q₂.
+        let q1 = q.columns(0, 6).into_owned();
+        assert!((&q1 * &r - a.transpose()).abs().max() < 1e-13);
+        assert!((&a * q.column(6)).abs().max() < 1e-13);
+        for i in 0..6 {
+            for j in 0..i {
+                assert_eq!(r[(i, j)], 0.0);
+            }
+        }
+        // σ_min/√6 ≤ bound ≤ σ_min (‖R⁻¹‖₂ ≤ ‖R⁻¹‖_F ≤ √6 ‖R⁻¹‖₂).
+        let sigma_min = a.clone().svd(false, false).singular_values.min();
+        assert!(
+            bound <= sigma_min * (1.0 + 1e-12),
+            "{bound} > σ_min = {sigma_min}"
+        );
+        assert!(bound >= sigma_min / 6f64.sqrt() * (1.0 - 1e-12));
+        // A row that repeats another: no full row rank, and a bound at round-off level.
+        let mut dep = a.clone();
+        let row0 = dep.row(0).into_owned();
+        dep.row_mut(5).copy_from(&row0);
+        let bound = qr_of_transpose(&dep, 6, 7, &mut q, &mut r, &mut w);
+        assert!(bound < 1e-14, "{bound}");
     }
 }

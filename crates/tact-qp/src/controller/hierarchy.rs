@@ -13,17 +13,19 @@ use nalgebra::DMatrix;
 
 use super::prepare::Prepared;
 use super::{QpController, SAFETY_ROWS};
-use crate::dense::{cholesky, cholesky_solve, jacobi_svd_from};
+use crate::dense::{cholesky, cholesky_solve, jacobi_svd_from, qr_of_transpose};
 use crate::settings::Level;
 
 /// One level of the chain: its rows B restricted to the null space of the levels above, and
-/// their SVD B V = U Σ.
+/// either their SVD B V = U Σ or, when B certainly has full row rank, the QR factors Bᵀ = Q₁ R.
 pub(super) struct ChainStage {
-    /// B V = U Σ (mutually orthogonal columns).
+    /// B; after an SVD, B V = U Σ (mutually orthogonal columns).
     pub(super) scaled_left: DMatrix<f64>,
-    /// V.
+    /// V, or Q = (Q₁ Q₂) after a QR: in both, the columns counted as range span B's row space
+    /// and the others its null space.
     pub(super) right: DMatrix<f64>,
-    /// Σ (column norms of `scaled_left`).
+    /// Σ (column norms of `scaled_left`); after a QR, the certified lower bound on every
+    /// singular value for the range columns and 0 for the null columns.
     pub(super) singular: Vec<f64>,
     /// Singular values above this are range, the others null space.
     pub(super) rank_threshold: f64,
@@ -31,11 +33,16 @@ pub(super) struct ChainStage {
     pub(super) null_basis: DMatrix<f64>,
     /// Its dimension.
     pub(super) null_dim: usize,
-    /// `right` holds the V of this stage's last SVD with this many columns (0: none yet): the
-    /// next SVD starts from it, the rows changing little from one cycle to the next.
+    /// `right` holds the V (or Q) of this stage's last factorisation with this many columns (0:
+    /// none yet): the next SVD starts from it, the rows changing little from one cycle to the
+    /// next.
     warm_cols: usize,
     /// Scratch of the warm start.
     work: Vec<f64>,
+    /// The last factorisation was the QR: R (rows×rows) and the reflectors.
+    qr: bool,
+    r_factor: DMatrix<f64>,
+    reflectors: DMatrix<f64>,
 }
 
 /// The null-space chain of the strict hierarchy.
@@ -80,7 +87,38 @@ impl ChainStage {
             null_dim,
             warm_cols: 0,
             work: vec![0.0; n],
+            qr: false,
+            r_factor: DMatrix::zeros(rows, rows),
+            reflectors: DMatrix::zeros(n, rows),
         }
+    }
+
+    /// Factors the leading `rows`×`cols` block B of `scaled_left`, with `rank_threshold` set.
+    /// The rank decision is always the SVD's (singular values above the threshold are range):
+    /// with `qr_allowed`, the QR is used when it proves every singular value above the threshold
+    /// (B has full row rank, the usual case), and then its row and null spaces and minimum-norm
+    /// solutions are the SVD's, for about a fifth of the work; otherwise the Jacobi SVD decides.
+    fn factor(&mut self, rows: usize, cols: usize, qr_allowed: bool) {
+        if qr_allowed && rows <= cols {
+            let bound = qr_of_transpose(
+                &self.scaled_left,
+                rows,
+                cols,
+                &mut self.right,
+                &mut self.r_factor,
+                &mut self.reflectors,
+            );
+            if bound > self.rank_threshold {
+                self.qr = true;
+                for (k, s) in self.singular.iter_mut().enumerate().take(cols) {
+                    *s = if k < rows { bound } else { 0.0 };
+                }
+                self.warm_cols = cols;
+                return;
+            }
+        }
+        self.qr = false;
+        self.svd(rows, cols);
     }
 
     /// The SVD of the leading `rows`×`cols` block of `scaled_left`, from the last V when it has
@@ -103,9 +141,26 @@ impl ChainStage {
         self.warm_cols = cols;
     }
 
-    /// out += V Σ⁻² (B V)ᵀ `residual` over the first `cols` columns that are range: the
-    /// minimum-norm least-squares step of this stage (`out` in the stage's coordinates).
+    /// out += V Σ⁻² (B V)ᵀ `residual` over the first `cols` columns that are range (after a QR,
+    /// the same vector as Q₁ R⁻ᵀ `residual`): the minimum-norm least-squares step of this stage
+    /// (`out` in the stage's coordinates).
     fn add_step(&self, residual: &[f64], rows: usize, cols: usize, out: &mut [f64]) {
+        if self.qr {
+            // Q₁ R⁻ᵀ residual (forward substitution with Rᵀ; `factor` took the QR only for
+            // rows ≤ 16).
+            let mut y = [0.0f64; 16];
+            for k in 0..rows {
+                let mut s = residual[k];
+                for l in 0..k {
+                    s -= self.r_factor[(l, k)] * y[l];
+                }
+                y[k] = s / self.r_factor[(k, k)];
+            }
+            for (l, o) in out.iter_mut().enumerate() {
+                *o += (0..rows).map(|k| y[k] * self.right[(l, k)]).sum::<f64>();
+            }
+            return;
+        }
         for k in 0..cols {
             if self.singular[k] > self.rank_threshold {
                 let mut coef = 0.0;
@@ -213,8 +268,13 @@ impl Prepared {
         let safety = &mut chain.safety;
         if chain.with_safety {
             safety.scaled_left.copy_from(&obj.safety_rows);
-            safety.svd(SAFETY_ROWS, n);
             safety.rank_threshold = rank * obj.safety_rows.norm();
+            // The safety stage keeps the SVD: its null basis Z2 is the task stage's coordinates,
+            // and the warm-started V keeps Z2 continuous from cycle to cycle where Householder's
+            // sign choice can flip Q₂'s columns. (Measured on 120 000 random hard-scenario strict
+            // cycles: 4 Clarabel fallbacks with the SVD or with the QR on the task stage only, 7
+            // with the QR on both.)
+            safety.factor(SAFETY_ROWS, n, false);
             let mut null_dim = 0;
             for k in 0..n {
                 if safety.singular[k] > safety.rank_threshold {
@@ -249,8 +309,8 @@ impl Prepared {
                 task.scaled_left[(i, k)] = s;
             }
         }
-        task.svd(task_dim, safety_null_dim);
         task.rank_threshold = rank * obj.task_rows.norm();
+        task.factor(task_dim, safety_null_dim, true);
         let mut null_dim = 0;
         for k in 0..safety_null_dim {
             let range = task.singular[k] > task.rank_threshold;
