@@ -17,7 +17,7 @@ use super::objectives::{Objectives, OneSidedRow};
 use super::scaling::Scaling;
 use super::slack::SlackScratch;
 use super::weighted::WeightedClosedForm;
-use crate::dense::{cholesky, cholesky_solve, is_symmetric};
+use crate::dense::{cholesky, is_symmetric};
 use crate::input::CycleInput;
 use crate::telemetry::FallbackKind;
 
@@ -48,6 +48,8 @@ pub(super) struct Dynamics {
     pub(super) mass_factor: DMatrix<f64>,
     /// M⁻¹.
     pub(super) mass_inv: DMatrix<f64>,
+    /// L⁻¹ (lower triangle), the way to M⁻¹ = L⁻ᵀ L⁻¹.
+    factor_inv: DMatrix<f64>,
 }
 
 impl Prepared {
@@ -60,6 +62,7 @@ impl Prepared {
                 mass: m(n, n),
                 mass_factor: m(n, n),
                 mass_inv: m(n, n),
+                factor_inv: m(n, n),
             },
             scaling: Scaling::new(n),
             hard: HardRows::new(n),
@@ -138,11 +141,27 @@ impl Dynamics {
         if !cholesky(&mut self.mass_factor, n) {
             return false;
         }
-        self.mass_inv.fill(0.0);
+        // M⁻¹ = L⁻ᵀ L⁻¹ from the triangular inverse: a third of the work of n solves with L.
+        let (l, li) = (&self.mass_factor, &mut self.factor_inv);
         for j in 0..n {
-            self.mass_inv[(j, j)] = 1.0;
-            let col = &mut self.mass_inv.as_mut_slice()[j * n..(j + 1) * n];
-            cholesky_solve(&self.mass_factor, n, col);
+            li[(j, j)] = 1.0 / l[(j, j)];
+            for i in (j + 1)..n {
+                let mut s = 0.0;
+                for k in j..i {
+                    s += l[(i, k)] * li[(k, j)];
+                }
+                li[(i, j)] = -s / l[(i, i)];
+            }
+        }
+        for j in 0..n {
+            for i in j..n {
+                let mut s = 0.0;
+                for k in i..n {
+                    s += li[(k, i)] * li[(k, j)];
+                }
+                self.mass_inv[(i, j)] = s;
+                self.mass_inv[(j, i)] = s;
+            }
         }
         self.mass.copy_from(mass);
         true
