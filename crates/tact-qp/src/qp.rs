@@ -75,6 +75,8 @@ pub(crate) struct SolveInfo {
     pub status: SolverStatus,
     pub iterations: u32,
     pub solve_time: f64,
+    /// Clarabel solves it took: 2 when it was repeated with iterative refinement.
+    pub solves: u32,
 }
 
 pub(crate) struct DenseQp {
@@ -116,6 +118,7 @@ fn solve_once(solver: &mut DefaultSolver<f64>) -> SolveInfo {
         status: s.status,
         iterations: s.iterations,
         solve_time: s.solve_time,
+        solves: 1,
     }
 }
 
@@ -262,6 +265,7 @@ impl DenseQp {
                     status: again.status,
                     iterations: info.iterations + again.iterations,
                     solve_time: info.solve_time + again.solve_time,
+                    solves: 2,
                 };
                 from_refined = true;
             }

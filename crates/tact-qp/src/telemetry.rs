@@ -232,7 +232,8 @@ pub struct Telemetry {
     /// safety row is active. False when any inequality shaped the result (whether the active-set
     /// path or Clarabel found it) or the cycle fell back.
     pub unconstrained: bool,
-    /// Number of Clarabel solves this cycle.
+    /// Number of Clarabel solves this cycle (a solve repeated with iterative refinement counts
+    /// twice).
     pub solver_calls: u32,
     /// Sum of Clarabel's own solve times this cycle \[s\].
     pub solver_time: f64,

@@ -86,7 +86,7 @@ pub(super) fn run_clarabel(
         return Err(FallbackKind::SolverStatus);
     }
     let info = qp.solve();
-    telemetry.solver_calls += 1;
+    telemetry.solver_calls += info.solves;
     telemetry.solver_time += info.solve_time;
     let record = slot_mut(telemetry, slot);
     record.solver_status = Some(info.status);
