@@ -32,13 +32,16 @@ fn main() -> anyhow::Result<()> {
     let mut groups: BTreeMap<String, Vec<u64>> = BTreeMap::new();
     let mut all = vec![];
     let mut qp_time = vec![];
+    let mut per_cycle: BTreeMap<(String, usize), (String, Vec<u64>)> = BTreeMap::new();
     for rec in &recs {
         let setup = task_setup(&robot, &rec.run.task, rec.run.demos, rec.run.seed)?;
         let mut c = prioritized(&setup, resolution, rec.run.barrier)?;
         for _ in 0..passes {
             let mut s = Samples::default();
             let mut keys = vec![];
-            solver_bench::bench::replay(&mut c, rec, rec.cycles.len(), &mut s, |_, c| {
+            let mut ks = vec![];
+            solver_bench::bench::replay(&mut c, rec, rec.cycles.len(), &mut s, |k, c| {
+                ks.push(k);
                 let t = c.qp().telemetry();
                 let mut k: String = t.levels.iter().map(|l| code(l.status)).collect();
                 if resolution == Resolution::Weighted {
@@ -52,7 +55,11 @@ fn main() -> anyhow::Result<()> {
                 }
                 keys.push((k, t.cycle_time));
             });
-            for ((k, qt), ns) in keys.into_iter().zip(s.ns) {
+            for ((k, qt), (ns, idx)) in keys.into_iter().zip(s.ns.into_iter().zip(ks)) {
+                let e = per_cycle
+                    .entry((rec.run.name.clone(), idx))
+                    .or_insert_with(|| (k.clone(), vec![]));
+                e.1.push(ns);
                 groups.entry(k).or_default().push(ns);
                 all.push(ns);
                 qp_time.push((qt * 1e9) as u64);
@@ -72,6 +79,18 @@ fn main() -> anyhow::Result<()> {
         percentile(&qp_time, 0.99) * 1e-3,
         percentile(&qp_time, 0.999) * 1e-3,
     );
+    // Cycles slow in every pass: the code's, not the scheduler's.
+    let mut slow: Vec<(u64, &(String, usize), &String)> = per_cycle
+        .iter()
+        .map(|(id, (k, v))| (*v.iter().min().unwrap(), id, k))
+        .collect();
+    slow.sort_by(|a, b| b.0.cmp(&a.0));
+    println!("slowest cycles by their fastest pass:");
+    for (ns, (rec, idx), k) in slow.iter().take(25) {
+        println!("  {rec} cycle {idx}: {:.1} µs ({k})", *ns as f64 * 1e-3);
+    }
+    let above = slow.iter().filter(|s| s.0 > 25_000).count();
+    println!("cycles above 25 µs in every pass: {above} of {}", slow.len());
     println!("levels (H S T P) U/c | cycles | p50 | p99 | max | cycles above the overall p99");
     for (k, mut v) in groups {
         v.sort_unstable();
