@@ -76,30 +76,12 @@ impl ExactKkt {
             k += 1;
         }
         let dim = nv + k;
-        let kkt = &mut self.kkt;
-        for j in 0..dim {
-            for i in 0..dim {
-                kkt[(i, j)] = match (i < nv, j < nv) {
-                    (true, true) => p[(i.min(j), i.max(j))],
-                    (true, false) => a[(self.work[j - nv], i)],
-                    (false, true) => a[(self.work[i - nv], j)],
-                    (false, false) => 0.0,
-                };
-            }
-        }
-        for i in 0..nv {
-            self.rhs[i] = -q[i];
-        }
-        if let Some((eps, centre)) = prox {
-            for (i, &c) in centre.iter().enumerate() {
-                kkt[(i, i)] += eps;
-                self.rhs[i] += eps * c;
-            }
-        }
-        for c in 0..k {
-            self.rhs[nv + c] = b[self.work[c]];
-        }
-        if !lu_solve(kkt, dim, &mut self.rhs[..dim]) {
+        let solved = if k == nv {
+            self.solve_vertex(p, q, a, b, prox)
+        } else {
+            self.solve_full(p, q, a, b, k, prox)
+        };
+        if !solved {
             return false;
         }
         let (x, lam) = self.rhs[..dim].split_at(nv);
@@ -147,6 +129,88 @@ impl ExactKkt {
         self.x.copy_from_slice(x);
         true
     }
+
+    /// The KKT system [P + εE, A_Wᵀ; A_W, 0](x, λ) = (−q + εc, b_W) of `k` working rows into
+    /// `rhs[..nv + k]`, by one LU of the whole matrix.
+    fn solve_full(
+        &mut self,
+        p: &DMatrix<f64>,
+        q: &[f64],
+        a: &DMatrix<f64>,
+        b: &[f64],
+        k: usize,
+        prox: Option<(f64, &[f64])>,
+    ) -> bool {
+        let nv = self.nv;
+        let dim = nv + k;
+        let kkt = &mut self.kkt;
+        for j in 0..dim {
+            for i in 0..dim {
+                kkt[(i, j)] = match (i < nv, j < nv) {
+                    (true, true) => p[(i.min(j), i.max(j))],
+                    (true, false) => a[(self.work[j - nv], i)],
+                    (false, true) => a[(self.work[i - nv], j)],
+                    (false, false) => 0.0,
+                };
+            }
+        }
+        for i in 0..nv {
+            self.rhs[i] = -q[i];
+        }
+        if let Some((eps, centre)) = prox {
+            for (i, &c) in centre.iter().enumerate() {
+                kkt[(i, i)] += eps;
+                self.rhs[i] += eps * c;
+            }
+        }
+        for c in 0..k {
+            self.rhs[nv + c] = b[self.work[c]];
+        }
+        lu_solve(kkt, dim, &mut self.rhs[..dim])
+    }
+
+    /// The same system when the working rows are as many as the variables (a vertex, level 1's
+    /// usual case): A_W x = b_W fixes x and A_Wᵀλ = −q + εc − (P + εE)x gives λ, two LUs of
+    /// nv×nv instead of one of 2nv×2nv.
+    fn solve_vertex(
+        &mut self,
+        p: &DMatrix<f64>,
+        q: &[f64],
+        a: &DMatrix<f64>,
+        b: &[f64],
+        prox: Option<(f64, &[f64])>,
+    ) -> bool {
+        let nv = self.nv;
+        let kkt = &mut self.kkt;
+        for j in 0..nv {
+            for i in 0..nv {
+                kkt[(i, j)] = a[(self.work[i], j)];
+            }
+        }
+        let (x, lam) = self.rhs[..2 * nv].split_at_mut(nv);
+        for c in 0..nv {
+            x[c] = b[self.work[c]];
+        }
+        if !lu_solve(kkt, nv, x) {
+            return false;
+        }
+        for j in 0..nv {
+            for i in 0..nv {
+                kkt[(i, j)] = a[(self.work[j], i)];
+            }
+            let mut g = -q[j];
+            for i in 0..nv {
+                g -= p[(i.min(j), i.max(j))] * x[i];
+            }
+            lam[j] = g;
+        }
+        if let Some((eps, centre)) = prox {
+            for (i, &c) in centre.iter().enumerate() {
+                lam[i] += eps * (c - x[i]);
+            }
+        }
+        lu_solve(kkt, nv, lam)
+    }
 }
 
 /// Solves K y = r in place (`r` holds y on return) by LU with partial pivoting of the leading
@@ -179,17 +243,26 @@ fn lu_solve(k: &mut DMatrix<f64>, dim: usize, r: &mut [f64]) -> bool {
             }
             r.swap(piv, col);
         }
+        // Column by column (the storage order): the multipliers into column `col`, then each
+        // later column j takes f_i·k[col, j] off its rows below `col`.
         let d = k[(col, col)];
+        let ld = k.nrows();
+        let data = k.as_mut_slice();
         for i in (col + 1)..dim {
-            let f = k[(i, col)] / d;
-            if f == 0.0 {
+            data[col * ld + i] /= d;
+            r[i] -= data[col * ld + i] * r[col];
+        }
+        let (left, right) = data.split_at_mut((col + 1) * ld);
+        let f = &left[col * ld + col + 1..col * ld + dim];
+        for j in (col + 1)..dim {
+            let cj = &mut right[(j - col - 1) * ld..(j - col - 1) * ld + dim];
+            let pivot_row = cj[col];
+            if pivot_row == 0.0 {
                 continue;
             }
-            k[(i, col)] = 0.0;
-            for j in (col + 1)..dim {
-                k[(i, j)] -= f * k[(col, j)];
+            for (v, &fi) in cj[col + 1..dim].iter_mut().zip(f) {
+                *v -= fi * pivot_row;
             }
-            r[i] -= f * r[col];
         }
     }
     for i in (0..dim).rev() {

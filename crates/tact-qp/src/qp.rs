@@ -311,9 +311,36 @@ impl DenseQp {
         ok
     }
 
-    /// Forgets the active-set path's guess.
-    pub fn clear_guess(&mut self) {
+    /// The guess at x = 0 of a minimal-violation QP whose variables from `first` on are slacks
+    /// with sign rows −s_j ≤ 0 (one negative entry, b = 0): for each slack, the row that would
+    /// need it largest there (a row a·x − c s_j ≤ b, c > 0, with −b/c > 0 largest), else its sign
+    /// row. A function of the QP's data alone.
+    pub fn guess_at_origin(&mut self, first: usize) {
+        let (a, b, nv, m) = (&self.a, &self.b, self.nv, self.m);
         self.aset.clear_guess();
+        for j in first..nv {
+            let (mut pick, mut need) = (usize::MAX, 0.0);
+            for i in 0..m {
+                if !(a[(i, j)] < 0.0) {
+                    continue;
+                }
+                let sign_row = (0..nv).all(|t| t == j || a[(i, t)] == 0.0);
+                if sign_row && b[i] == 0.0 {
+                    if pick == usize::MAX {
+                        pick = i;
+                    }
+                    continue;
+                }
+                let v = b[i] / a[(i, j)];
+                if v > need {
+                    need = v;
+                    pick = i;
+                }
+            }
+            if pick != usize::MAX {
+                self.aset.add_to_guess(pick);
+            }
+        }
     }
 
     /// Records the rows active at the last Clarabel solution as the next guess.

@@ -39,8 +39,8 @@ const PROXIMAL: f64 = 1e-5;
 const PROXIMAL_ROUNDS: usize = 2;
 /// ε of the exact KKT solve of certificate 2 (see `ExactKkt::solve`).
 pub(super) const EXACT_PROXIMAL: f64 = 1e-8;
-/// Working-set changes of certificate 2 (from an empty guess: every slack's sign row and the
-/// rows and box sides of the vertex).
+/// Working-set changes of certificate 2 (from the guess at u = 0, s = 0: the rows and box sides
+/// of the vertex the guess lacks, and the rows it has wrong).
 const VERTEX_STEPS: usize = 48;
 
 /// Scratch of certificate 1.
@@ -198,8 +198,8 @@ impl QpController {
         let (prep, scratch) = (&mut self.prep, &mut self.scratch);
         let qp = &mut self.solvers.hard;
         fill_hard(prep, qp, shrink, 1.0);
-        // From no guess and centred on the box centre u = 0: the result is then a function of
-        // level 1's data alone, like Clarabel's, whatever the lowest level or the last cycles
+        // From the guess at the origin (see `DenseQp::guess_at_origin`) and centred on the box
+        // centre u = 0: the result is then a function of level 1's data alone, like Clarabel's, whatever the lowest level or the last cycles
         // (the levels below are sensitive to s* at round-off level).
         if !minimal_violation_kkt(qp, n, &mut scratch.u) {
             return false;
@@ -213,11 +213,11 @@ impl QpController {
 }
 
 /// Certificate 2 on a minimal-violation QP whose data are written (variables u (n), then the
-/// slacks; P zero on u): the active-set path with the proximal term from no guess, centred on
-/// u = 0, then the QP's own KKT system on its working set. True: [`DenseQp::x`] is an optimum.
+/// slacks; P zero on u): the active-set path with the proximal term from the guess at the origin
+/// (each slack's most demanding row at u = 0), centred on u = 0, then the QP's own KKT system on its working set. True: [`DenseQp::x`] is an optimum.
 /// `centre` (n) is scratch. The QP's data are as on entry.
 pub(super) fn minimal_violation_kkt(qp: &mut DenseQp, n: usize, centre: &mut [f64]) -> bool {
-    qp.clear_guess();
+    qp.guess_at_origin(n);
     centre.iter_mut().for_each(|v| *v = 0.0);
     for _ in 0..PROXIMAL_ROUNDS {
         for j in 0..n {
