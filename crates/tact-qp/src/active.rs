@@ -53,6 +53,8 @@ pub(crate) struct ActiveSet {
     r_inv: Vec<f64>,
     /// 1/(1 + |b_i|): the rows' relative scale in the primal check.
     row_scale: Vec<f64>,
+    /// The column of a row's only non-zero entry (box sides, sign rows), else usize::MAX.
+    row_single: Vec<usize>,
     /// Aᵀ (column i: row i), so that the rows' dot products read contiguous memory.
     at: DMatrix<f64>,
     /// z = L⁻¹ q.
@@ -90,6 +92,7 @@ impl ActiveSet {
             l_inv: vec![0.0; nv],
             r_inv: vec![0.0; nv],
             row_scale: vec![0.0; m],
+            row_single: vec![usize::MAX; m],
             at: DMatrix::zeros(nv, m),
             z: vec![0.0; nv],
             y: DMatrix::zeros(nv, nv),
@@ -194,9 +197,17 @@ impl ActiveSet {
             self.l_inv[i] = 1.0 / self.l[(i, i)];
         }
         for i in 0..m {
+            let mut single = usize::MAX;
+            let mut count = 0;
             for j in 0..nv {
-                self.at[(j, i)] = a[(i, j)];
+                let v = a[(i, j)];
+                self.at[(j, i)] = v;
+                if v != 0.0 {
+                    single = j;
+                    count += 1;
+                }
             }
+            self.row_single[i] = if count == 1 { single } else { usize::MAX };
             self.row_scale[i] = 1.0 / (1.0 + b[i].abs());
         }
         forward_solve(&self.l, &self.l_inv, self.diagonal, q, &mut self.z);
@@ -246,7 +257,13 @@ impl ActiveSet {
                 if self.in_work[i] {
                     continue;
                 }
-                let v = (dot(self.at.column(i).as_slice(), &self.x) - b[i]) * self.row_scale[i];
+                let j = self.row_single[i];
+                let ax = if j == usize::MAX {
+                    dot(self.at.column(i).as_slice(), &self.x)
+                } else {
+                    self.at[(j, i)] * self.x[j]
+                };
+                let v = (ax - b[i]) * self.row_scale[i];
                 if v > TOL_PRIMAL && v > worst_v {
                     worst_v = v;
                     worst_r = i;
