@@ -199,8 +199,9 @@ impl QpController {
         let qp = &mut self.solvers.hard;
         fill_hard(prep, qp, shrink, 1.0);
         // From the guess at the origin (see `DenseQp::guess_at_origin`) and centred on the box
-        // centre u = 0: the result is then a function of level 1's data alone, like Clarabel's, whatever the lowest level or the last cycles
-        // (the levels below are sensitive to s* at round-off level).
+        // centre u = 0: the result is then a function of level 1's data alone, like Clarabel's,
+        // whatever the lowest level or the last cycles (the levels below are sensitive to s* at
+        // round-off level).
         if !minimal_violation_kkt(qp, n, &mut scratch.u) {
             return false;
         }
@@ -214,8 +215,9 @@ impl QpController {
 
 /// Certificate 2 on a minimal-violation QP whose data are written (variables u (n), then the
 /// slacks; P zero on u): the active-set path with the proximal term from the guess at the origin
-/// (each slack's most demanding row at u = 0), centred on u = 0, then the QP's own KKT system on its working set. True: [`DenseQp::x`] is an optimum.
-/// `centre` (n) is scratch. The QP's data are as on entry.
+/// (each slack's most demanding row at u = 0), centred on u = 0, then the QP's own KKT system on
+/// its working set. True: [`DenseQp::x`] is an optimum. `centre` (n) is scratch. The QP's data
+/// are as on entry.
 pub(super) fn minimal_violation_kkt(qp: &mut DenseQp, n: usize, centre: &mut [f64]) -> bool {
     qp.guess_at_origin(n);
     centre.iter_mut().for_each(|v| *v = 0.0);
