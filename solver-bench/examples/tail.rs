@@ -90,7 +90,10 @@ fn main() -> anyhow::Result<()> {
         println!("  {rec} cycle {idx}: {:.1} µs ({k})", *ns as f64 * 1e-3);
     }
     let above = slow.iter().filter(|s| s.0 > 25_000).count();
-    println!("cycles above 25 µs in every pass: {above} of {}", slow.len());
+    println!(
+        "cycles above 25 µs in every pass: {above} of {}",
+        slow.len()
+    );
     println!("levels (H S T P) U/c | cycles | p50 | p99 | max | cycles above the overall p99");
     for (k, mut v) in groups {
         v.sort_unstable();
