@@ -86,7 +86,12 @@ fn main() -> anyhow::Result<()> {
         .collect();
     slow.sort_by(|a, b| b.0.cmp(&a.0));
     println!("slowest cycles by their fastest pass:");
-    for (ns, (rec, idx), k) in slow.iter().take(25) {
+    for (ns, (rec, idx), k) in slow.iter().take(
+        std::env::var("TOP")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(25),
+    ) {
         println!("  {rec} cycle {idx}: {:.1} µs ({k})", *ns as f64 * 1e-3);
     }
     let above = slow.iter().filter(|s| s.0 > 25_000).count();

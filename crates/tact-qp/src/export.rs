@@ -361,11 +361,14 @@ mod tests {
     #[test]
     fn exported_problems_resolve_to_the_same_solution() {
         for resolution in [Resolution::Strict, Resolution::Weighted] {
-            let settings = QpSettings {
+            // Without the time limit (and so the budget): this checks the data, not the speed,
+            // and test threads sharing two cores can stretch a solve past its 250 µs.
+            let mut settings = QpSettings {
                 resolution,
                 fast_paths: false,
                 ..QpSettings::default()
             };
+            settings.solver.time_limit = f64::INFINITY;
             let mut c = QpController::new(problem(5.0, 2.0), settings).unwrap();
             let inp = input();
             c.solve(&inp);
