@@ -81,13 +81,9 @@ def test_reset_repeats_the_run_and_out_is_filled(wam, tray, mode):
     first = step_all(ctrl, *data)
     ctrl.reset()
     second = step_all(ctrl, *data)
-    if mode == "qp-strict":
-        # tact-qp's Clarabel solvers are not reset with the controller (Prioritized::reset resets the
-        # front end, the previous torque, the rest posture and the head's velocity): a strict cascade
-        # that reaches Clarabel after a reset differs from a fresh controller's in the 8th digit.
-        np.testing.assert_allclose(second, first, rtol=1e-6, atol=1e-6)
-    else:
-        np.testing.assert_array_equal(first, second)
+    # Bit for bit, every mode: reset also forgets tact-qp's warm starts (the active-set working sets
+    # and the SVDs' starting V), which the cycles after would otherwise follow to round-off.
+    np.testing.assert_array_equal(first, second)
     ctrl.reset()
     out = np.empty(7)
     got = ctrl.step(0.0, data[1][0], data[2][0], (data[3][0], data[4][0], data[5][0]), out=out)

@@ -1,12 +1,9 @@
 //! Runs the undisturbed tray closed loop in MuJoCo repeatedly (for a profiler):
 //! `cargo run --release -p solver-bench --example closed_loop_profile -- [superposition|qp-strict] [runs]`
-use std::sync::Arc;
 use std::time::Instant;
 
 use tact_sim::controllers::{ControllerKind, ControllerOptions, build_controller};
-use tact_sim::run::{RunSettings, TaskSetup, run_in_scene};
-use tact_sim::scenario::ScenarioPlan;
-use tact_skill::Task;
+use tact_sim::run::run_in_scene;
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().collect();
@@ -16,14 +13,7 @@ fn main() -> anyhow::Result<()> {
         ControllerKind::Superposition
     };
     let runs: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(10);
-    let robot = Arc::new(tact_robot::wam::model()?);
-    let setup = TaskSetup::synthetic(Arc::clone(&robot), Task::Tray, 7, 1)?;
-    let scene = setup.build_scene()?;
-    let plan = ScenarioPlan::undisturbed(setup.duration());
-    let settings = RunSettings {
-        keep_log: false,
-        ..RunSettings::default()
-    };
+    let (setup, scene, plan, settings) = solver_bench::closed_loop::undisturbed_tray()?;
     let mut controller = build_controller(kind, &setup, &ControllerOptions::default())?;
     for _ in 0..runs {
         let start = Instant::now();

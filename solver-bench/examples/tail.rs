@@ -84,7 +84,7 @@ fn main() -> anyhow::Result<()> {
         .iter()
         .map(|(id, (k, v))| (*v.iter().min().unwrap(), id, k))
         .collect();
-    slow.sort_by(|a, b| b.0.cmp(&a.0));
+    slow.sort_by_key(|s| std::cmp::Reverse(s.0));
     println!("slowest cycles by their fastest pass:");
     for (ns, (rec, idx), k) in slow.iter().take(
         std::env::var("TOP")

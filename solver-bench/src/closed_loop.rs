@@ -8,6 +8,7 @@ use serde::Serialize;
 use tact_sim::controllers::{ControllerKind, ControllerOptions, build_controller};
 use tact_sim::run::{RunSettings, TaskSetup, run_in_scene};
 use tact_sim::scenario::ScenarioPlan;
+use tact_sim::scene::Scene;
 use tact_skill::Task;
 
 /// One mode's runs.
@@ -24,8 +25,9 @@ pub struct ClosedLoop {
     pub rest_per_step_us: f64,
 }
 
-/// `runs` undisturbed tray runs under each mode (the synthetic task, 7 demonstrations, seed 1).
-pub fn measure(runs: usize) -> anyhow::Result<Vec<ClosedLoop>> {
+/// The undisturbed tray run of [`measure`] (the synthetic task, 7 demonstrations, seed 1): its
+/// setup, scene, plan and run settings (no log).
+pub fn undisturbed_tray() -> anyhow::Result<(TaskSetup, Scene, ScenarioPlan, RunSettings)> {
     let robot = Arc::new(tact_robot::wam::model()?);
     let setup = TaskSetup::synthetic(Arc::clone(&robot), Task::Tray, 7, 1)?;
     let scene = setup.build_scene()?;
@@ -34,6 +36,12 @@ pub fn measure(runs: usize) -> anyhow::Result<Vec<ClosedLoop>> {
         keep_log: false,
         ..RunSettings::default()
     };
+    Ok((setup, scene, plan, settings))
+}
+
+/// `runs` undisturbed tray runs under each mode ([`undisturbed_tray`]).
+pub fn measure(runs: usize) -> anyhow::Result<Vec<ClosedLoop>> {
+    let (setup, scene, plan, settings) = undisturbed_tray()?;
     let mut out = Vec::new();
     for kind in [
         ControllerKind::Superposition,

@@ -531,6 +531,7 @@ impl Controller for Prioritized {
 
     fn reset(&mut self) {
         self.front.reset();
+        self.qp.reset();
         self.torques.fill(0.0);
         self.input.tau_prev.fill(0.0);
         self.protective.reset();

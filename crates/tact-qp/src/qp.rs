@@ -347,6 +347,11 @@ impl DenseQp {
         }
     }
 
+    /// Forgets the active-set path's guess (see [`crate::QpController::reset`]).
+    pub fn clear_guess(&mut self) {
+        self.aset.clear_guess();
+    }
+
     /// Records the rows active at the last Clarabel solution as the next guess.
     pub fn record_active(&mut self, n_eq: usize) {
         self.aset.record(&self.a, &self.b, n_eq, &self.x_out);

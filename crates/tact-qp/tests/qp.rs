@@ -882,3 +882,41 @@ fn limits_hold_at_every_control_period() {
         }
     }
 }
+
+/// `reset` forgets the warm starts (the active-set working sets, the SVDs' starting V): after it,
+/// the same inputs give a fresh controller's torques bit for bit. Without it the strict cascade's
+/// differ in the last digits (its null-space chain starts from the last V), which is what makes
+/// the comparison a test; the weighted QP's exact paths land on the same bits either way.
+#[test]
+fn a_reset_controller_repeats_a_fresh_one_bit_for_bit() {
+    for res in [Resolution::Strict, Resolution::Weighted] {
+        let sc = Scenario::hard();
+        let mut c = QpController::new(problem(&sc, N), settings(res)).unwrap();
+        let mut inp = CycleInput::new(N, 6);
+        let mut run = |c: &mut QpController| -> Vec<f64> {
+            let mut r = rng(23);
+            let mut out = Vec::new();
+            for _ in 0..500 {
+                fill(&mut r, &mut inp, &sc);
+                out.extend_from_slice(c.solve(&inp).as_slice());
+            }
+            out
+        };
+        let first = run(&mut c);
+        let carried = run(&mut c);
+        c.reset();
+        let again = run(&mut c);
+        assert!(
+            first == again,
+            "{res:?}: a reset controller differs from a fresh one"
+        );
+        let differ = first.iter().zip(&carried).filter(|(a, b)| a != b).count();
+        println!(
+            "{res:?}: {differ} of {} torques differ without the reset",
+            first.len()
+        );
+        if res == Resolution::Strict {
+            assert!(differ > 0, "the warm starts changed nothing");
+        }
+    }
+}

@@ -192,6 +192,14 @@ impl NullSpaceChain {
     }
 }
 
+impl NullSpaceChain {
+    /// The next SVDs start from the identity, as a fresh chain's.
+    pub(super) fn forget_warm_start(&mut self) {
+        self.safety.warm_cols = 0;
+        self.task.warm_cols = 0;
+    }
+}
+
 impl TaskDamping {
     pub(super) fn new(n: usize) -> Self {
         Self {

@@ -173,6 +173,16 @@ impl QpController {
         self.settings.lowest_level = l;
     }
 
+    /// Forgets what the last cycles leave for the next one (the active-set paths' working sets,
+    /// the SVDs' starting V), so that the cycles after are a fresh controller's, bit for bit: to
+    /// repeat a run. Allocation-free; the telemetry's counters are kept.
+    pub fn reset(&mut self) {
+        for qp in self.solvers.all_mut() {
+            qp.clear_guess();
+        }
+        self.prep.chain.forget_warm_start();
+    }
+
     /// Turns the fast paths on or off.
     pub fn set_fast_paths(&mut self, on: bool) {
         self.settings.fast_paths = on;
