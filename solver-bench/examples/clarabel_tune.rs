@@ -65,11 +65,8 @@ type Problem = (
 
 /// The QP with only the rows `keep` says (equalities first: Clarabel's cones come in blocks).
 fn build(d: &Dense, keep: &dyn Fn(usize) -> bool) -> Problem {
-    let d = &drop_columns(d, keep);
     let nv = d.nv;
-    let rows: Vec<usize> = (0..d.rows.len())
-        .filter(|&i| keep(i) && !d.rows[i].0.is_empty() && d.rows[i].1.is_finite())
-        .collect();
+    let rows: Vec<usize> = (0..d.rows.len()).filter(|&i| keep(i)).collect();
     let eqs: Vec<usize> = rows.iter().copied().filter(|&i| d.rows[i].2).collect();
     let ins: Vec<usize> = rows.iter().copied().filter(|&i| !d.rows[i].2).collect();
     let order: Vec<usize> = eqs.iter().chain(&ins).copied().collect();
@@ -110,47 +107,6 @@ fn build(d: &Dense, keep: &dyn Fn(usize) -> bool) -> Problem {
         b,
         cones,
     )
-}
-
-/// Drops (when DROP is set) the variables that only appear in their own bound rows with a
-/// diagonal P and q = 0 (their optimum is 0); their bound rows get b = NaN (skipped by build).
-fn drop_columns(d: &Dense, keep: &dyn Fn(usize) -> bool) -> Dense {
-    let mut out = Dense {
-        nv: d.nv,
-        p: d.p.clone(),
-        q: d.q.clone(),
-        rows: d.rows.clone(),
-    };
-    if std::env::var("DROP").is_err() {
-        return out;
-    }
-    let nv = d.nv;
-    let multi = |a: &[f64]| a.iter().filter(|&&v| v != 0.0).count() > 1;
-    let droppable: Vec<bool> = (0..nv)
-        .map(|j| {
-            d.q[j] == 0.0
-                && (0..nv).all(|k| k == j || (d.p[k][j] == 0.0 && d.p[j][k] == 0.0))
-                && (0..d.rows.len())
-                    .all(|i| !keep(i) || d.rows[i].0[j] == 0.0 || !multi(&d.rows[i].0))
-        })
-        .collect();
-    let cols: Vec<usize> = (0..nv).filter(|&j| !droppable[j]).collect();
-    out.nv = cols.len();
-    out.p = cols
-        .iter()
-        .map(|&i| cols.iter().map(|&j| d.p[i][j]).collect())
-        .collect();
-    out.q = cols.iter().map(|&j| d.q[j]).collect();
-    out.rows = d
-        .rows
-        .iter()
-        .map(|(a, b, e)| {
-            let dead = (0..nv).any(|j| droppable[j] && a[j] != 0.0);
-            let a2: Vec<f64> = cols.iter().map(|&j| a[j]).collect();
-            (a2, if dead { f64::NAN } else { *b }, *e)
-        })
-        .collect();
-    out
 }
 
 /// Rows whose largest value over the bounds of the single-variable rows is below b.

@@ -495,22 +495,8 @@ fn dot(u: &[f64], v: &[f64]) -> f64 {
 /// when `diagonal`).
 fn forward_solve(l: &DMatrix<f64>, inv: &[f64], diagonal: bool, v: &[f64], out: &mut [f64]) {
     let n = inv.len();
-    if diagonal {
-        for i in 0..n {
-            out[i] = v[i] * inv[i];
-        }
-        return;
-    }
     out[..n].copy_from_slice(&v[..n]);
-    for i in 0..n {
-        let col = l.column(i);
-        let col = &col.as_slice()[..n];
-        let oi = out[i] * inv[i];
-        out[i] = oi;
-        for (o, &li) in out[i + 1..n].iter_mut().zip(&col[i + 1..]) {
-            *o -= li * oi;
-        }
-    }
+    forward_in_place(l, inv, diagonal, &mut out[..n]);
 }
 
 /// out = L⁻ᵀ v for a lower triangular L with inverse diagonal `inv` (its size; only the
@@ -523,32 +509,40 @@ fn lower_transpose_solve(
     out: &mut [f64],
 ) {
     let n = inv.len();
+    out[..n].copy_from_slice(&v[..n]);
+    transpose_in_place(l, inv, diagonal, &mut out[..n]);
+}
+
+/// Solves R Rᵀ x = v in place for a lower triangular R with inverse diagonal `inv` (its size).
+fn gram_solve(r: &DMatrix<f64>, inv: &[f64], v: &mut [f64]) {
+    forward_in_place(r, inv, false, v);
+    transpose_in_place(r, inv, false, v);
+}
+
+/// v ← L⁻¹ v, by columns (the storage order).
+fn forward_in_place(l: &DMatrix<f64>, inv: &[f64], diagonal: bool, v: &mut [f64]) {
+    let n = inv.len();
+    for i in 0..n {
+        let vi = v[i] * inv[i];
+        v[i] = vi;
+        if !diagonal {
+            let col = l.column(i);
+            for (vt, &lt) in v[i + 1..n].iter_mut().zip(&col.as_slice()[i + 1..n]) {
+                *vt -= lt * vi;
+            }
+        }
+    }
+}
+
+/// v ← L⁻ᵀ v.
+fn transpose_in_place(l: &DMatrix<f64>, inv: &[f64], diagonal: bool, v: &mut [f64]) {
+    let n = inv.len();
     for i in (0..n).rev() {
         let mut s = v[i];
         if !diagonal {
             let col = l.column(i);
-            s -= dot(&col.as_slice()[i + 1..n], &out[i + 1..n]);
+            s -= dot(&col.as_slice()[i + 1..n], &v[i + 1..n]);
         }
-        out[i] = s * inv[i];
-    }
-}
-
-/// Solves R Rᵀ x = v in place for a lower triangular R with inverse diagonal `inv` (its size),
-/// by columns (the storage order).
-fn gram_solve(r: &DMatrix<f64>, inv: &[f64], v: &mut [f64]) {
-    let n = inv.len();
-    for i in 0..n {
-        let col = r.column(i);
-        let col = &col.as_slice()[..n];
-        let vi = v[i] * inv[i];
-        v[i] = vi;
-        for (vt, &rt) in v[i + 1..n].iter_mut().zip(&col[i + 1..]) {
-            *vt -= rt * vi;
-        }
-    }
-    for i in (0..n).rev() {
-        let col = r.column(i);
-        let s = v[i] - dot(&col.as_slice()[i + 1..n], &v[i + 1..n]);
         v[i] = s * inv[i];
     }
 }

@@ -104,6 +104,12 @@ pub(crate) fn qr_of_transpose(
     work: &mut DMatrix<f64>,
 ) -> f64 {
     debug_assert!(m <= r);
+    // ‖R⁻¹‖_F is formed in a stack buffer (no allocation); a larger block is left to the
+    // caller's SVD.
+    let mut col = [0.0f64; 16];
+    if m > col.len() {
+        return 0.0;
+    }
     for i in 0..r {
         for k in 0..m {
             work[(i, k)] = b[(k, i)];
@@ -153,12 +159,7 @@ pub(crate) fn qr_of_transpose(
             }
         }
     }
-    // ‖R⁻¹‖_F by columns of R⁻¹: column j = R⁻¹ e_j (zero below row j), by back substitution
-    // into a stack buffer (no allocation; a larger block is left to the caller's SVD).
-    let mut col = [0.0f64; 16];
-    if m > col.len() {
-        return 0.0;
-    }
+    // ‖R⁻¹‖_F by columns of R⁻¹: column j = R⁻¹ e_j (zero below row j), by back substitution.
     let mut fro2 = 0.0;
     for j in 0..m {
         col[j] = 1.0 / r_factor[(j, j)];

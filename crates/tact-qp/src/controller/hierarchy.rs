@@ -13,7 +13,7 @@ use nalgebra::DMatrix;
 
 use super::prepare::Prepared;
 use super::{QpController, SAFETY_ROWS};
-use crate::dense::{cholesky, cholesky_solve, jacobi_svd_from, qr_of_transpose};
+use crate::dense::{cholesky, cholesky_solve, jacobi_svd, jacobi_svd_from, qr_of_transpose};
 use crate::settings::Level;
 
 /// One level of the chain: its rows B restricted to the null space of the levels above, and
@@ -124,20 +124,12 @@ impl ChainStage {
     /// The SVD of the leading `rows`×`cols` block of `scaled_left`, from the last V when it has
     /// the same size.
     fn svd(&mut self, rows: usize, cols: usize) {
-        if self.warm_cols != cols {
-            self.right.fill(0.0);
-            for k in 0..cols {
-                self.right[(k, k)] = 1.0;
-            }
+        let (b, v, sigma) = (&mut self.scaled_left, &mut self.right, &mut self.singular);
+        if self.warm_cols == cols {
+            jacobi_svd_from(b, rows, cols, v, sigma, &mut self.work);
+        } else {
+            jacobi_svd(b, rows, cols, v, sigma);
         }
-        jacobi_svd_from(
-            &mut self.scaled_left,
-            rows,
-            cols,
-            &mut self.right,
-            &mut self.singular,
-            &mut self.work,
-        );
         self.warm_cols = cols;
     }
 
@@ -190,9 +182,7 @@ impl NullSpaceChain {
             null_gram_factor: m(n, n),
         }
     }
-}
 
-impl NullSpaceChain {
     /// The next SVDs start from the identity, as a fresh chain's.
     pub(super) fn forget_warm_start(&mut self) {
         self.safety.warm_cols = 0;
@@ -279,9 +269,8 @@ impl Prepared {
             safety.rank_threshold = rank * obj.safety_rows.norm();
             // The safety stage keeps the SVD: its null basis Z2 is the task stage's coordinates,
             // and the warm-started V keeps Z2 continuous from cycle to cycle where Householder's
-            // sign choice can flip Q₂'s columns. (Measured on 120 000 random hard-scenario strict
-            // cycles: 4 Clarabel fallbacks with the SVD or with the QR on the task stage only, 7
-            // with the QR on both.)
+            // sign choice can flip Q₂'s columns (a variant with the QR here too fell back more
+            // often on random hard-scenario strict cycles: 7 against 4 in 120 000).
             safety.factor(SAFETY_ROWS, n, false);
             let mut null_dim = 0;
             for k in 0..n {
