@@ -1,5 +1,6 @@
 //! Replays the recorded cycles through mode (b) in a loop (for a profiler):
 //! `cargo run --release -p solver-bench --example replay_cycles -- strict|weighted [fast|slow] [passes]`
+//! (`ONLY=ironing` replays only the recordings whose name starts so)
 use std::sync::Arc;
 
 use solver_bench::record::{prioritized, task_setup};
@@ -21,7 +22,9 @@ fn main() -> anyhow::Result<()> {
     let mut s = Samples::default();
     let mut calls = 0u64;
     let mut per_level = [0u64; 5];
-    for rec in &recs {
+    // ONLY=name-prefix replays one recording.
+    let only = std::env::var("ONLY").unwrap_or_default();
+    for rec in recs.iter().filter(|r| r.run.name.starts_with(&only)) {
         let setup = task_setup(&robot, &rec.run.task, rec.run.demos, rec.run.seed)?;
         let mut c = prioritized(&setup, resolution, rec.run.barrier)?;
         c.qp_mut().set_fast_paths(fast);

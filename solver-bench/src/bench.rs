@@ -320,6 +320,8 @@ pub fn core_rows() -> Vec<String> {
         "cycle/mode-a",
         "cycle/mode-b-strict",
         "cycle/mode-b-weighted",
+        "cycle/mode-b-strict-fastest-pass",
+        "cycle/mode-b-weighted-fastest-pass",
         "cycle/mode-b-strict-no-fast-paths",
         "cycle/mode-b-weighted-no-fast-paths",
         "cycle/mode-b-strict-budget-default",
@@ -863,6 +865,10 @@ pub fn run(
         s.iterations = iterations;
         push(name, &s);
         if fast {
+            let cycles: Vec<usize> = prepared.iter().map(|p| p.cycles).collect();
+            if let Some(f) = s.fastest_pass(&cycles, passes) {
+                push(&format!("{name}-fastest-pass"), &f);
+            }
             let names: &[(usize, &str)] = if resolution == Resolution::Strict {
                 &[
                     (0, "L1 hard"),

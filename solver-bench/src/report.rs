@@ -17,6 +17,10 @@ pub fn label(name: &str) -> String {
         "cycle/mode-a" => "mode (a) cycle (superposition)",
         "cycle/mode-b-strict" => "mode (b) cycle, strict",
         "cycle/mode-b-weighted" => "mode (b) cycle, weighted",
+        "cycle/mode-b-strict-fastest-pass" => "mode (b) cycle, strict, each cycle's fastest pass",
+        "cycle/mode-b-weighted-fastest-pass" => {
+            "mode (b) cycle, weighted, each cycle's fastest pass"
+        }
         "cycle/mode-b-strict-no-fast-paths" => "mode (b) cycle, strict, fast paths off",
         "cycle/mode-b-weighted-no-fast-paths" => "mode (b) cycle, weighted, fast paths off",
         "cycle/mode-b-strict-budget-default" => {

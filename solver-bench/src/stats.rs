@@ -99,6 +99,30 @@ impl Samples {
         }
     }
 
+    /// One sample per cycle, its fastest pass. `self` holds, for each recording in turn,
+    /// `passes` consecutive passes over its `cycles[i]` cycles (as the cycle rows are measured).
+    /// On a shared machine the scheduler only ever adds time to a cycle, so the fastest of a
+    /// cycle's passes is the best estimate of what the code itself takes there; its tail is the
+    /// code's tail, where the tail of all samples is also the scheduler's. The allocations are the
+    /// most of a cycle's passes. `None` when the counts do not add up to the samples.
+    pub fn fastest_pass(&self, cycles: &[usize], passes: usize) -> Option<Samples> {
+        if passes == 0 || cycles.iter().sum::<usize>() * passes != self.ns.len() {
+            return None;
+        }
+        let mut out = Samples::with_capacity(cycles.iter().sum());
+        let mut start = 0;
+        for &n in cycles {
+            for k in 0..n {
+                let at = (0..passes).map(|pass| start + pass * n + k);
+                let ns = at.clone().map(|i| self.ns[i]).min()?;
+                let allocs = at.map(|i| self.allocs.get(i).copied().unwrap_or(0)).max()?;
+                out.push(ns, allocs);
+            }
+            start += n * passes;
+        }
+        Some(out)
+    }
+
     pub fn allocations(&self, name: &str) -> Allocations {
         let n = self.allocs.len().max(1) as f64;
         Allocations {
@@ -122,5 +146,22 @@ mod tests {
         assert_eq!(percentile(&v, 1.0), 100.0);
         assert_eq!(percentile(&[7], 0.99), 7.0);
         assert!(percentile(&[], 0.5).is_nan());
+    }
+
+    #[test]
+    fn fastest_pass_takes_each_cycles_minimum_over_its_passes() {
+        // Two recordings of 2 and 1 cycles, 3 passes each: [a0 a1] ×3, then [b0] ×3.
+        let mut s = Samples::default();
+        for (ns, allocs) in [(5, 0), (9, 1), (4, 2), (12, 0), (6, 0), (7, 0)] {
+            s.push(ns, allocs);
+        }
+        for (ns, allocs) in [(30, 0), (20, 3), (25, 1)] {
+            s.push(ns, allocs);
+        }
+        let f = s.fastest_pass(&[2, 1], 3).unwrap();
+        assert_eq!(f.ns, vec![4, 7, 20]);
+        assert_eq!(f.allocs, vec![2, 1, 3]);
+        assert!(s.fastest_pass(&[2, 2], 3).is_none());
+        assert!(s.fastest_pass(&[2, 1], 0).is_none());
     }
 }

@@ -3,15 +3,18 @@
 
 use nalgebra::DMatrix;
 
+/// The smallest pivot of [`cholesky`], relative to the largest diagonal entry.
+pub(crate) const CHOLESKY_FLOOR: f64 = 1e-14;
+
 /// In-place Cholesky factorisation of the leading `n`×`n` block of `a` (lower triangle read),
 /// leaving L (lower, upper part zeroed) with A = L Lᵀ. Returns false when a pivot is not
-/// positive (relative to the largest diagonal) or not finite.
+/// positive (relative to the largest diagonal, [`CHOLESKY_FLOOR`]) or not finite.
 pub fn cholesky(a: &mut DMatrix<f64>, n: usize) -> bool {
     let mut dmax: f64 = 0.0;
     for i in 0..n {
         dmax = dmax.max(a[(i, i)].abs());
     }
-    let floor = 1e-14 * dmax;
+    let floor = CHOLESKY_FLOOR * dmax;
     for j in 0..n {
         let mut d = a[(j, j)];
         for k in 0..j {

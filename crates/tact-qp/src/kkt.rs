@@ -25,6 +25,9 @@ pub(crate) struct ExactKkt {
     rhs: Vec<f64>,
     /// The working rows.
     work: Vec<usize>,
+    /// The LU's row order, and scratch of its solves.
+    perm: Vec<usize>,
+    tmp: Vec<f64>,
     /// The solution x.
     pub x: Vec<f64>,
 }
@@ -37,6 +40,8 @@ impl ExactKkt {
             kkt: DMatrix::zeros(2 * nv, 2 * nv),
             rhs: vec![0.0; 2 * nv],
             work: vec![0; nv],
+            perm: vec![0; 2 * nv],
+            tmp: vec![0.0; 2 * nv],
             x: vec![0.0; nv],
         }
     }
@@ -166,12 +171,18 @@ impl ExactKkt {
         for c in 0..k {
             self.rhs[nv + c] = b[self.work[c]];
         }
-        lu_solve(kkt, dim, &mut self.rhs[..dim])
+        lu_solve(
+            kkt,
+            dim,
+            &mut self.rhs[..dim],
+            &mut self.perm,
+            &mut self.tmp,
+        )
     }
 
     /// The same system when the working rows are as many as the variables (a vertex, level 1's
-    /// usual case): A_W x = b_W fixes x and A_Wᵀλ = −q + εc − (P + εE)x gives λ, two LUs of
-    /// nv×nv instead of one of 2nv×2nv.
+    /// usual case): A_W x = b_W fixes x and A_Wᵀλ = −q + εc − (P + εE)x gives λ, both from one
+    /// LU of the nv×nv matrix A_W instead of one of the 2nv×2nv KKT matrix.
     fn solve_vertex(
         &mut self,
         p: &DMatrix<f64>,
@@ -187,17 +198,15 @@ impl ExactKkt {
                 kkt[(i, j)] = a[(self.work[i], j)];
             }
         }
+        if !lu_factor(kkt, nv, &mut self.perm) {
+            return false;
+        }
         let (x, lam) = self.rhs[..2 * nv].split_at_mut(nv);
         for c in 0..nv {
             x[c] = b[self.work[c]];
         }
-        if !lu_solve(kkt, nv, x) {
-            return false;
-        }
+        lu_solve_factored(kkt, nv, &self.perm, x, &mut self.tmp);
         for j in 0..nv {
-            for i in 0..nv {
-                kkt[(i, j)] = a[(self.work[j], i)];
-            }
             let mut g = -q[j];
             for i in 0..nv {
                 g -= p[(i.min(j), i.max(j))] * x[i];
@@ -209,14 +218,32 @@ impl ExactKkt {
                 lam[i] += eps * (c - x[i]);
             }
         }
-        lu_solve(kkt, nv, lam)
+        lu_solve_transposed(kkt, nv, &self.perm, lam, &mut self.tmp);
+        true
     }
 }
 
-/// Solves K y = r in place (`r` holds y on return) by LU with partial pivoting of the leading
-/// `dim`×`dim` block of `k` (overwritten). False when a pivot is below [`PIVOT_FLOOR`] relative to
-/// the largest entry.
-fn lu_solve(k: &mut DMatrix<f64>, dim: usize, r: &mut [f64]) -> bool {
+/// Solves k x = r for the leading dim×dim block of k by Gaussian elimination with partial
+/// pivoting (k is overwritten by its factors, r by x). False when a pivot is below
+/// [`PIVOT_FLOOR`] relative to the largest entry, or k is zero or not finite.
+fn lu_solve(
+    k: &mut DMatrix<f64>,
+    dim: usize,
+    r: &mut [f64],
+    perm: &mut [usize],
+    tmp: &mut [f64],
+) -> bool {
+    if !lu_factor(k, dim, perm) {
+        return false;
+    }
+    lu_solve_factored(k, dim, perm, r, tmp);
+    true
+}
+
+/// P k = L U in place for the leading dim×dim block of k (L unit lower triangular below the
+/// diagonal, U on and above it; row i of the factors is row `perm[i]` of k). False as for
+/// [`lu_solve`].
+fn lu_factor(k: &mut DMatrix<f64>, dim: usize, perm: &mut [usize]) -> bool {
     let mut scale: f64 = 0.0;
     for j in 0..dim {
         for i in 0..dim {
@@ -227,6 +254,9 @@ fn lu_solve(k: &mut DMatrix<f64>, dim: usize, r: &mut [f64]) -> bool {
         return false;
     }
     let floor = PIVOT_FLOOR * scale;
+    for (i, p) in perm[..dim].iter_mut().enumerate() {
+        *p = i;
+    }
     for col in 0..dim {
         let mut piv = col;
         for i in (col + 1)..dim {
@@ -241,17 +271,15 @@ fn lu_solve(k: &mut DMatrix<f64>, dim: usize, r: &mut [f64]) -> bool {
             for j in 0..dim {
                 k.swap((piv, j), (col, j));
             }
-            r.swap(piv, col);
+            perm.swap(piv, col);
         }
-        // Column by column (the storage order): the multipliers into column `col`, then each
-        // later column j takes f_i·k[col, j] off its rows below `col`.
         let d = k[(col, col)];
         let ld = k.nrows();
         let data = k.as_mut_slice();
         for i in (col + 1)..dim {
             data[col * ld + i] /= d;
-            r[i] -= data[col * ld + i] * r[col];
         }
+        // Column-major: update the trailing block column by column (contiguous).
         let (left, right) = data.split_at_mut((col + 1) * ld);
         let f = &left[col * ld + col + 1..col * ld + dim];
         for j in (col + 1)..dim {
@@ -265,6 +293,23 @@ fn lu_solve(k: &mut DMatrix<f64>, dim: usize, r: &mut [f64]) -> bool {
             }
         }
     }
+    true
+}
+
+/// Solves k x = r in place with the factors of [`lu_factor`] (the forward substitution by
+/// columns, each entry updated in the order the elimination would have applied it to r).
+/// `tmp` (dim) is scratch.
+fn lu_solve_factored(k: &DMatrix<f64>, dim: usize, perm: &[usize], r: &mut [f64], tmp: &mut [f64]) {
+    for i in 0..dim {
+        tmp[i] = r[perm[i]];
+    }
+    r[..dim].copy_from_slice(&tmp[..dim]);
+    for col in 0..dim {
+        let rc = r[col];
+        for i in (col + 1)..dim {
+            r[i] -= k[(i, col)] * rc;
+        }
+    }
     for i in (0..dim).rev() {
         let mut s = r[i];
         for j in (i + 1)..dim {
@@ -272,7 +317,35 @@ fn lu_solve(k: &mut DMatrix<f64>, dim: usize, r: &mut [f64]) -> bool {
         }
         r[i] = s / k[(i, i)];
     }
-    true
+}
+
+/// Solves kᵀ y = r in place with the factors of [`lu_factor`]: Uᵀw = r, Lᵀv = w, y = Pᵀv.
+/// `tmp` (dim) is scratch.
+fn lu_solve_transposed(
+    k: &DMatrix<f64>,
+    dim: usize,
+    perm: &[usize],
+    r: &mut [f64],
+    tmp: &mut [f64],
+) {
+    for i in 0..dim {
+        let mut s = r[i];
+        for j in 0..i {
+            s -= k[(j, i)] * r[j];
+        }
+        r[i] = s / k[(i, i)];
+    }
+    for i in (0..dim).rev() {
+        let mut s = r[i];
+        for j in (i + 1)..dim {
+            s -= k[(j, i)] * r[j];
+        }
+        r[i] = s;
+    }
+    for i in 0..dim {
+        tmp[perm[i]] = r[i];
+    }
+    r[..dim].copy_from_slice(&tmp[..dim]);
 }
 
 #[cfg(test)]
@@ -299,5 +372,38 @@ mod tests {
         // outside the box).
         assert!(!kkt.solve(&p, &q, &a, &b, 0, &[true, false, true, false], None));
         assert!(!kkt.solve(&p, &q, &a, &b, 0, &[false, false, true, false], None));
+    }
+
+    /// One factorisation solves both k x = r and kᵀ y = r, with pivoting (the first column's
+    /// largest entry is in its last row).
+    #[test]
+    fn one_lu_solves_the_matrix_and_its_transpose() {
+        let k0 = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                0.1, 2.0, -1.0, 0.5, //
+                1.0, -0.3, 0.7, 2.0, //
+                -2.0, 0.4, 3.0, -1.0, //
+                4.0, 1.0, 0.2, 0.9,
+            ],
+        );
+        let r = [1.0, -2.0, 0.5, 3.0];
+        let (mut perm, mut tmp) = ([0; 4], [0.0; 4]);
+        let mut k = k0.clone();
+        assert!(lu_factor(&mut k, 4, &mut perm));
+        assert_ne!(perm, [0, 1, 2, 3]);
+        let (mut x, mut y) = (r, r);
+        lu_solve_factored(&k, 4, &perm, &mut x, &mut tmp);
+        lu_solve_transposed(&k, 4, &perm, &mut y, &mut tmp);
+        let rx = &k0 * nalgebra::DVector::from_column_slice(&x);
+        let ry = k0.transpose() * nalgebra::DVector::from_column_slice(&y);
+        for i in 0..4 {
+            assert!((rx[i] - r[i]).abs() < 1e-14, "k x: {rx}");
+            assert!((ry[i] - r[i]).abs() < 1e-14, "kᵀ y: {ry}");
+        }
+        // A singular matrix is refused.
+        let mut singular = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]);
+        assert!(!lu_factor(&mut singular, 2, &mut perm));
     }
 }
