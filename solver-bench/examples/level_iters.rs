@@ -4,15 +4,11 @@ use std::sync::Arc;
 
 use solver_bench::record::{prioritized, task_setup};
 use solver_bench::stats::{Samples, percentile};
-use tact_qp::{LevelStatus, Resolution};
+use tact_qp::LevelStatus;
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().collect();
-    let resolution = if args.get(1).map(String::as_str) == Some("weighted") {
-        Resolution::Weighted
-    } else {
-        Resolution::Strict
-    };
+    let resolution = solver_bench::resolution_arg(args.get(1).map(String::as_str));
     let recs =
         solver_bench::record::load_all(std::path::Path::new("target/solver-bench/recordings"))?;
     let robot = Arc::new(tact_robot::wam::model()?);

@@ -5,15 +5,10 @@ use std::sync::Arc;
 
 use solver_bench::record::{prioritized, task_setup};
 use solver_bench::stats::Samples;
-use tact_qp::Resolution;
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().collect();
-    let resolution = if args.get(1).map(String::as_str) == Some("weighted") {
-        Resolution::Weighted
-    } else {
-        Resolution::Strict
-    };
+    let resolution = solver_bench::resolution_arg(args.get(1).map(String::as_str));
     let fast = args.get(2).map(String::as_str) != Some("slow");
     let passes: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(5);
     let recs =

@@ -20,11 +20,7 @@ fn code(s: LevelStatus) -> char {
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().collect();
-    let resolution = if args.get(1).map(String::as_str) == Some("weighted") {
-        Resolution::Weighted
-    } else {
-        Resolution::Strict
-    };
+    let resolution = solver_bench::resolution_arg(args.get(1).map(String::as_str));
     let passes: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(5);
     let recs =
         solver_bench::record::load_all(std::path::Path::new("target/solver-bench/recordings"))?;

@@ -17,3 +17,12 @@ pub fn allocations_counted() -> bool {
     drop(std::hint::black_box(Box::new([0u8; 16])));
     tact_alloc_count::allocations() > before
 }
+
+/// The resolution an example's argument names: `weighted`, else strict.
+pub fn resolution_arg(arg: Option<&str>) -> tact_qp::Resolution {
+    if arg == Some("weighted") {
+        tact_qp::Resolution::Weighted
+    } else {
+        tact_qp::Resolution::Strict
+    }
+}

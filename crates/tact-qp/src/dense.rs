@@ -8,7 +8,7 @@ pub(crate) const CHOLESKY_FLOOR: f64 = 1e-14;
 
 /// In-place Cholesky factorisation of the leading `n`×`n` block of `a` (lower triangle read),
 /// leaving L (lower, upper part zeroed) with A = L Lᵀ. Returns false when a pivot is not
-/// positive (relative to the largest diagonal, [`CHOLESKY_FLOOR`]) or not finite.
+/// above 1e-14 of the largest diagonal entry or not finite.
 pub fn cholesky(a: &mut DMatrix<f64>, n: usize) -> bool {
     let mut dmax: f64 = 0.0;
     for i in 0..n {
