@@ -146,7 +146,7 @@ fn allocations_per_cycle() {
         let mut rec = QpController::new(record_problem(7, 6), s.clone()).unwrap();
         let (hard, nominal) = (Scenario::hard(), Scenario::nominal());
         // A controller's problem is fixed: one controller per group of states.
-        let mut groups = vec![
+        let mut groups = [
             (record_problem(7, 6), record(12, 300, &mut rec, false)),
             (problem(&hard, 7), Vec::new()),
             (problem(&nominal, 7), Vec::new()),
@@ -163,8 +163,11 @@ fn allocations_per_cycle() {
             groups[g].1.push(inp);
         }
         let (mut fast_cycles, mut solver_cycles, mut calls) = (0u64, 0u64, 0u64);
-        for (p, inputs) in &groups {
+        // With the fast paths on, and off (every active level through Clarabel, so that solver
+        // cycles are counted whatever the fast paths' hit rate).
+        for ((p, inputs), fast) in groups.iter().flat_map(|g| [(g, true), (g, false)]) {
             let mut c = QpController::new(p.clone(), s.clone()).unwrap();
+            c.set_fast_paths(fast);
             // Warm-up: every solver has run once (first-use effects).
             for inp in inputs {
                 c.solve(inp);

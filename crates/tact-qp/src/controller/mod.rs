@@ -47,8 +47,13 @@ use prepare::Prepared;
 /// Number of safety rows: x_O is a point, so its acceleration has 3 linear components.
 const SAFETY_ROWS: usize = 3;
 
-/// Working-set changes the active-set path may make before it leaves the level to Clarabel.
-const ACTIVE_SET_STEPS: usize = 12;
+/// Working-set changes the active-set path may make on a level of `nv` variables before it
+/// leaves the level to Clarabel: three per variable. A vertex reached from an empty start takes nv
+/// additions; the rest leaves room for rows that leave and enter again. (A fixed budget of 12 sent
+/// the weighted QP, nv = 8, to Clarabel in the 2 recorded cycles that needed 13 and 17.)
+fn active_set_steps(nv: usize) -> usize {
+    3 * nv
+}
 
 /// Per-cycle scratch vectors shared by the resolution steps.
 struct Scratch {

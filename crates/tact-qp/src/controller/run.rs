@@ -7,7 +7,7 @@
 
 use clarabel::solver::SolverStatus;
 
-use super::ACTIVE_SET_STEPS;
+use super::active_set_steps;
 use crate::export::ClarabelProblem;
 use crate::qp::DenseQp;
 use crate::settings::Level;
@@ -62,7 +62,7 @@ pub(super) fn solve_convex_level(
     slot: Slot,
     accept_almost: bool,
 ) -> Result<(), FallbackKind> {
-    if fast && qp.solve_active_set(kept_rows, ACTIVE_SET_STEPS) {
+    if fast && qp.solve_active_set(kept_rows, active_set_steps(qp.nv)) {
         slot_mut(telemetry, slot).status = LevelStatus::FastPath;
         return Ok(());
     }

@@ -11,8 +11,8 @@
 //! when it meets a level's rows, is that level's optimum and the optimum of every level below;
 //! after a Clarabel level the cascade restarts from its optimum.
 
-use super::ACTIVE_SET_STEPS;
 use super::QpController;
+use super::active_set_steps;
 use super::assemble::{fill_kept, fill_level_rows, fill_objective, fill_slack_safety_row};
 use super::layout::safety_row;
 use super::run::{Slot, run_clarabel, solve_convex_level};
@@ -336,7 +336,7 @@ impl QpController {
             qp.a.fill(0.0);
             fill_kept(prep, qp, 0, kept_rows, 0..0, &scratch.u_kept);
             fill_level_rows(prep, qp, kept_rows, shrink, 0.0, Some(0.0));
-            if !qp.solve_active_set(kept_rows, ACTIVE_SET_STEPS) {
+            if !qp.solve_active_set(kept_rows, active_set_steps(qp.nv)) {
                 return false;
             }
             scratch.u_kept.copy_from_slice(&qp.x()[..n]);
@@ -356,7 +356,7 @@ impl QpController {
                 2.0 * soft_margin,
                 Some(soft_margin),
             );
-            if qp.solve_active_set(kept_rows, ACTIVE_SET_STEPS) {
+            if qp.solve_active_set(kept_rows, active_set_steps(qp.nv)) {
                 scratch.u_kept.copy_from_slice(&qp.x()[..n]);
             }
         }

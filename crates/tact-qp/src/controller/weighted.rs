@@ -12,7 +12,7 @@ use nalgebra::DMatrix;
 use super::assemble::{add_least_squares, fill_level_rows, fill_slack_safety_row, scale_objective};
 use super::layout::safety_row;
 use super::run::{Slot, solve_convex_level};
-use super::{ACTIVE_SET_STEPS, QpController, SAFETY_ROWS};
+use super::{QpController, SAFETY_ROWS, active_set_steps};
 use crate::dense::{cholesky, cholesky_solve};
 use crate::settings::Level;
 use crate::telemetry::{FallbackKind, LevelStatus};
@@ -75,10 +75,16 @@ impl QpController {
                 .iter_mut()
                 .for_each(|v| *v = 0.0);
             self.fill_weighted(box_margin, 0.0, weights, one_sided_term);
-            if self.solvers.weighted.solve_active_set(0, ACTIVE_SET_STEPS) {
+            if self
+                .solvers
+                .weighted
+                .solve_active_set(0, active_set_steps(self.solvers.weighted.nv))
+            {
                 // s* = 0 certified; the weighted QP with its own margins from that working set.
                 self.fill_weighted(0.0, soft_margin, weights, one_sided_term);
-                self.solvers.weighted.solve_active_set(0, ACTIVE_SET_STEPS);
+                self.solvers
+                    .weighted
+                    .solve_active_set(0, active_set_steps(self.solvers.weighted.nv));
                 self.telemetry.levels[Level::Hard.index()].status = LevelStatus::FastPath;
                 self.telemetry.weighted.status = LevelStatus::FastPath;
                 let scratch = &mut self.scratch;
