@@ -1,10 +1,13 @@
 //! Replays the recorded cycles through mode (b) in a loop (for a profiler):
 //! `cargo run --release -p solver-bench --example replay_cycles -- strict|weighted [fast|slow] [passes]`
-//! (`ONLY=ironing` replays only the recordings whose name starts so)
+//! (`ONLY=ironing` replays only the recordings whose name starts so; `TORQUES=FILE` writes every
+//! torque of the first pass to FILE as the bits of its f64, so that two builds compare with `cmp`)
+use std::io::Write;
 use std::sync::Arc;
 
 use solver_bench::record::{prioritized, task_setup};
 use solver_bench::stats::Samples;
+use tact_control::Controller;
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().collect();
@@ -17,14 +20,18 @@ fn main() -> anyhow::Result<()> {
     let mut s = Samples::default();
     let mut calls = 0u64;
     let mut per_level = [0u64; 5];
+    let mut torques: Vec<u8> = Vec::new();
     // ONLY=name-prefix replays one recording.
     let only = std::env::var("ONLY").unwrap_or_default();
     for rec in recs.iter().filter(|r| r.run.name.starts_with(&only)) {
         let setup = task_setup(&robot, &rec.run.task, rec.run.demos, rec.run.seed)?;
         let mut c = prioritized(&setup, resolution, rec.run.barrier)?;
         c.qp_mut().set_fast_paths(fast);
-        for _ in 0..passes {
+        for pass in 0..passes {
             solver_bench::bench::replay(&mut c, rec, rec.cycles.len(), &mut s, |_, c| {
+                if pass == 0 {
+                    torques.extend(c.torques().iter().flat_map(|v| v.to_bits().to_le_bytes()));
+                }
                 let t = c.qp().telemetry();
                 calls += u64::from(t.solver_calls > 0);
                 for (i, l) in t.levels.iter().chain([&t.weighted]).enumerate() {
@@ -32,6 +39,9 @@ fn main() -> anyhow::Result<()> {
                 }
             });
         }
+    }
+    if let Ok(path) = std::env::var("TORQUES") {
+        std::fs::File::create(&path)?.write_all(&torques)?;
     }
     let r = s.row("cycles");
     println!(

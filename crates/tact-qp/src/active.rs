@@ -16,7 +16,7 @@
 //! Clarabel.
 use nalgebra::DMatrix;
 
-use crate::dense::{CHOLESKY_FLOOR, cholesky};
+use crate::dense::{cholesky, diagonal_cholesky};
 
 /// Primal tolerance (row units; the rows are normalised and the box is [−1, 1]) and dual
 /// tolerance (the objective is scaled to a largest diagonal of 1).
@@ -190,8 +190,7 @@ impl ActiveSet {
                 self.diagonal &= i == j || v == 0.0;
             }
         }
-        // A diagonal P (level 1, the projections) is its own factor's square: the same L as
-        // `cholesky` computes, without its O(nv³) loops over zeros.
+        // Level 1 and the projections have a diagonal P.
         let factored = if self.diagonal {
             diagonal_cholesky(&mut self.l, nv)
         } else {
@@ -488,20 +487,6 @@ impl ActiveSet {
 }
 
 /// v += α u.
-/// [`cholesky`] of a diagonal matrix, to the bit: L_jj = √a_jj, false under the same floor.
-fn diagonal_cholesky(a: &mut DMatrix<f64>, n: usize) -> bool {
-    let dmax = (0..n).fold(0.0f64, |m, i| m.max(a[(i, i)].abs()));
-    let floor = CHOLESKY_FLOOR * dmax;
-    for j in 0..n {
-        let d = a[(j, j)];
-        if !(d > floor) || !d.is_finite() {
-            return false;
-        }
-        a[(j, j)] = d.sqrt();
-    }
-    true
-}
-
 fn axpy(alpha: f64, u: &[f64], v: &mut [f64]) {
     for (v, u) in v.iter_mut().zip(u) {
         *v += alpha * u;

@@ -4,7 +4,7 @@
 use nalgebra::DMatrix;
 
 /// The smallest pivot of [`cholesky`], relative to the largest diagonal entry.
-pub(crate) const CHOLESKY_FLOOR: f64 = 1e-14;
+const CHOLESKY_FLOOR: f64 = 1e-14;
 
 /// In-place Cholesky factorisation of the leading `n`×`n` block of `a` (lower triangle read),
 /// leaving L (lower, upper part zeroed) with A = L Lᵀ. Returns false when a pivot is not
@@ -35,6 +35,21 @@ pub fn cholesky(a: &mut DMatrix<f64>, n: usize) -> bool {
         for i in 0..j {
             a[(i, j)] = 0.0;
         }
+    }
+    true
+}
+
+/// [`cholesky`] of a diagonal matrix, to the bit (L_jj = √a_jj, false under the same floor),
+/// without its loops over the zeros.
+pub(crate) fn diagonal_cholesky(a: &mut DMatrix<f64>, n: usize) -> bool {
+    let dmax = (0..n).fold(0.0f64, |m, i| m.max(a[(i, i)].abs()));
+    let floor = CHOLESKY_FLOOR * dmax;
+    for j in 0..n {
+        let d = a[(j, j)];
+        if !(d > floor) || !d.is_finite() {
+            return false;
+        }
+        a[(j, j)] = d.sqrt();
     }
     true
 }

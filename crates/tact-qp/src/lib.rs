@@ -77,8 +77,9 @@
 //! # Fast paths (exact)
 //! * **Closed forms.** The strict closed-form hierarchy (null-space projections through small
 //!   Jacobi SVDs started from the last cycle's V, or for the task rows a Householder QR where it
-//!   proves full row rank above the rank threshold; with a one-sided safety row: without it, and if that violates it, with it on top
-//!   as an equality, or one rank-one step of the damped task level) or the weighted closed form
+//!   proves full row rank above the rank threshold; with a one-sided safety row: without it, and
+//!   if that violates it, with it on top as an equality, or one rank-one step of the damped task
+//!   level) or the weighted closed form
 //!   (Cholesky; one-sided: the piece of the piecewise-quadratic objective that is consistent) is
 //!   computed first; if it satisfies every inequality of a level (tighter than the level's own),
 //!   it is that level's optimum and Clarabel is skipped for it and the levels below; after a

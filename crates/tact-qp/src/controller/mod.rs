@@ -50,7 +50,7 @@ const SAFETY_ROWS: usize = 3;
 /// Working-set changes the active-set path may make on a level of `nv` variables before it
 /// leaves the level to Clarabel: three per variable. A vertex reached from an empty start takes nv
 /// additions; the rest leaves room for rows that leave and enter again. (A fixed budget of 12 sent
-/// the weighted QP, nv = 8, to Clarabel in the 2 recorded cycles that needed 13 and 17.)
+/// the weighted QP, nv = 8, to Clarabel in 2 of the recorded cycles.)
 fn active_set_steps(nv: usize) -> usize {
     3 * nv
 }
