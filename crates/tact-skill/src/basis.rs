@@ -5,6 +5,12 @@
 //! number of samples of the demonstrations. The weights are
 //! h_i(t) = N(t; μ_i^T, Σ^T) / Σ_k N(t; μ_k^T, Σ^T).
 //!
+//! Σ^T is used as a variance of t, in s² (the exponents below divide s² by it), but the formula that sets it is
+//! linear in the duration T·dt [s]: read in s², its factor 0.08 carries the unit s. So the Gaussians' standard
+//! deviation √Σ^T grows as the square root of the duration while their spacing T·dt/(K − 1) grows linearly:
+//! relative to the spacing, a longer demonstration gets narrower Gaussians (K = 6: σ/spacing = 0.33 at 3 s,
+//! 0.17 at 12 s), and the basis is not invariant to the unit of time. The numbers are the specification's.
+//!
 //! The normalising constants of the Gaussians cancel (the variance is common), and the weights are evaluated as a
 //! softmax of the exponents e_i = −(t − μ_i^T)²/(2Σ^T) with the largest exponent subtracted, so at least one term
 //! is exp(0) = 1 and the weights never become 0/0, however far t is from every centre. Times further than
@@ -71,7 +77,7 @@ impl TimeBasis {
         &self.centres
     }
 
-    /// The common variance Σ^T.
+    /// The common variance Σ^T \[s²\] (0.08·T·dt/K from [`TimeBasis::new`]: see the module docs for its unit).
     pub fn variance(&self) -> f64 {
         self.variance
     }

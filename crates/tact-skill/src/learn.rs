@@ -2,8 +2,9 @@
 //! (paper II.A, eqs. 1–4; docs/method.md §1).
 //!
 //! 1. Per demonstration: ẋ and ẍ (recorded, or [`crate::derivatives::gradient`]), the regression target
-//!    Y = ẍ/κ^P + ẋ κ^V/κ^P + x, and the training phase times t_n ([`crate::phase`]) with the common dt: the
-//!    mean of the demonstrations' periods, which must agree within 1 %.
+//!    Y = ẍ/κ^P + ẋ κ^V/κ^P + x, and the training phase times t_n ([`crate::phase`], n 1-based: the 0-based
+//!    sample j gets t_{j+1} = c·(j + 1)·dt before the rescaling by T̄/T_m) with the common dt: the mean of the
+//!    demonstrations' periods, which must agree within 1 %.
 //! 2. The basis h(t) ([`crate::basis`]) over the mean length T̄ and the common period dt, and H ∈ R^{N×K}.
 //! 3. Attractors μ^x = H^† Y. H is never formed whole and HᵀH is never formed: the rows [h(t_j) | Y_j] are
 //!    streamed through a tall-skinny QR (Householder QR, via faer, of the running triangular factor stacked on
@@ -368,6 +369,8 @@ impl SampleIter<'_> {
         for p in self.demos {
             let scale = self.mean_samples / p.samples as f64;
             for n in 0..p.samples {
+                // The 0-based sample n is the authors' 1-based n + 1: t = −ln(s_{n+1})/α, so the first
+                // sample's phase time is one step of the clock, not 0.
                 let t = phase::training_time(n + 1, self.alpha, self.dt, scale);
                 let y = &p.target[n * p.dim..(n + 1) * p.dim];
                 f(t, y, p.orientation.as_ref().map(|o| &o[n]));

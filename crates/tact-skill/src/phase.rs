@@ -7,14 +7,18 @@
 //! samples among demonstrations of mean length T̄ has its phase times rescaled linearly by T̄/T_m, so that its
 //! duration equals the mean duration (the factor is exactly 1 when all lengths are equal).
 //!
-//! **One clock.** The training phase time of the sample n periods after the start is t_n = c·n·dt with
-//! c = −ln(1 − α dt)/(α dt) ([`time_scale`], 1.0101 at α = 2/s and dt = 10 ms): phase time runs c times faster
-//! than the demonstrations' own time. Every clock that reads the skill (reproduction here, the controllers'
-//! risk-modulated clock in tact-risk) therefore advances its phase time by c per second, so that an
-//! undisturbed movement takes the demonstrations' duration at any control rate and any demonstration period.
+//! **One clock.** The training phase time is linear in the sample index: the 1-based n-th sample gets
+//! t_n = c·n·dt, that is the 0-based sample j, recorded j·dt after the start, gets c·(j + 1)·dt (the first
+//! sample, recorded at 0, has c·dt, not 0; before the rescaling by T̄/T_m), with c = −ln(1 − α dt)/(α dt)
+//! ([`time_scale`], 1.0101 at α = 2/s and dt = 10 ms): phase time runs c times faster than the demonstrations'
+//! own time. Every clock that reads the skill (reproduction here, the controllers' risk-modulated clock in
+//! tact-risk) therefore advances its phase time by c per second, so that an undisturbed movement reaches the
+//! last sample's phase time c·T̄·dt after T̄·dt at any control rate and any demonstration period.
 //!
-//! **Reproduction.** [`PhaseClock`]: the phase time of a step is read before it is advanced, so the first step has
-//! t = 0. With a varying rate α (the risk-modulated α = (1 − r) α_max of docs/method.md §2) the phase time
+//! **Reproduction.** [`PhaseClock`]: the phase time of a step is read before it is advanced, so the 0-based step
+//! k, at k·dt, reads c·k·dt: the first step has t = 0, and at the demonstrations' period step k reads the phase
+//! time that training gave the 0-based sample k − 1 (the reproduction runs one period behind the samples in
+//! phase). With a varying rate α (the risk-modulated α = (1 − r) α_max of docs/method.md §2) the phase time
 //! advances by α/α_ref of a step, α_ref = α_max, so the movement's clock runs at α/α_max of its undisturbed rate.
 
 use crate::error::{Result, SkillError};
@@ -75,9 +79,10 @@ pub fn training_times(samples: usize, mean_samples: f64, alpha: f64, dt: f64) ->
 }
 
 /// The training clock's phase time per second of demonstration, c = −ln(1 − α dt)/(α dt) (≈ 1 + α dt/2:
-/// 1.0101 at α = 2/s, dt = 10 ms). Training gives the sample recorded n periods after the start the phase time
-/// t_n = c·n·dt, so a clock that is to describe the demonstrations' own time must advance its phase time by
-/// c per second, at any step: this is how [`PhaseClock::for_training`] and the controllers' clocks tick.
+/// 1.0101 at α = 2/s, dt = 10 ms). Training gives the 1-based n-th sample the phase time t_n = c·n·dt (the
+/// 0-based sample j, recorded j·dt after the start, c·(j + 1)·dt), so a clock that is to describe the
+/// demonstrations' own time must advance its phase time by c per second, at any step: this is how
+/// [`PhaseClock::for_training`] and the controllers' clocks tick.
 #[inline]
 pub fn time_scale(alpha: f64, dt: f64) -> f64 {
     -log_decay(alpha, dt) / (alpha * dt)
