@@ -19,14 +19,14 @@ fn tray() -> TaskSetup {
 
 fn run(setup: &TaskSetup, kind: ControllerKind, scenario: Scenario) -> (RunResult, RunResult) {
     let scene = setup.build_scene().unwrap();
-    let go = |path: &[nalgebra::Vector3<f64>], d: &Disturbance| {
+    let go = |path: tact::sim::run::ReferencePath<'_>, d: &Disturbance| {
         let mut c = build_controller(kind, setup, &ControllerOptions::default()).unwrap();
         run_on_path(&scene, setup, c.as_mut(), path, d, &RunSettings::default())
             .unwrap()
             .run
     };
-    let reference = go(&[], &Disturbance::from(Scenario::None));
-    let disturbed = go(&reference.tool_path, &Disturbance::from(scenario));
+    let reference = go(Default::default(), &Disturbance::from(Scenario::None));
+    let disturbed = go(reference.as_reference(), &Disturbance::from(scenario));
     (reference, disturbed)
 }
 

@@ -21,9 +21,24 @@ fn panda_claim3_ironing_is_stiff_vertically_and_compliant_in_the_plane() {
     claim_checks::claim3_ironing_is_stiff_vertically_and_compliant_in_the_plane(&RobotSpec::panda());
 }
 
+/// Claims 4-6 over 3 seeds × 2 head offsets × 2 (early, late) phase pairs, both modes
+/// ([`claim_checks::claims4_5_6_over_setups`]); the set-ups where a claim does not hold are listed in
+/// `KNOWN`, and the README and papers/calinon2010 say why.
 #[test]
-fn panda_claims4_5_6_intrusions_on_the_tray() {
-    claim_checks::claims4_5_6_intrusions_on_the_tray(&RobotSpec::panda());
+fn panda_claims4_5_6_intrusions_on_the_tray_over_setups() {
+    // Mode (b), every seed and offset, the (0.2, 0.75) pair: the late user at 75 % deflects the tray as
+    // much as the early one (ratio 0.99-1.22), as it did at 78 %; mode (a) holds everywhere.
+    const KNOWN: &[(&str, &str, &str)] = &[
+        ("claim4", "qp-strict", "seed 1 offset 0.20 m early 0.20 late 0.75"),
+        ("claim4", "qp-strict", "seed 1 offset 0.30 m early 0.20 late 0.75"),
+        ("claim4", "qp-strict", "seed 2 offset 0.20 m early 0.20 late 0.75"),
+        ("claim4", "qp-strict", "seed 2 offset 0.30 m early 0.20 late 0.75"),
+        ("claim4", "qp-strict", "seed 3 offset 0.20 m early 0.20 late 0.75"),
+        ("claim4", "qp-strict", "seed 3 offset 0.30 m early 0.20 late 0.75"),
+    ];
+    let robot = RobotSpec::panda();
+    let failures = claim_checks::claims4_5_6_over_setups(&robot);
+    claim_checks::assert_failures(&robot, &failures, KNOWN);
 }
 
 #[test]
@@ -31,7 +46,40 @@ fn panda_a_late_user_beside_the_goal_does_not_keep_the_tray_from_it() {
     claim_checks::a_late_user_beside_the_goal_does_not_keep_the_tray_from_it(&RobotSpec::panda());
 }
 
+/// Claim 7 over 4 forces × 3 seeds, both modes, counting only parallel pushes under which the ironing
+/// succeeds ([`claim_checks::claim7_over_setups`]); the set-ups where it does not hold are listed in
+/// `KNOWN`, and the README and papers/calinon2010 say why.
 #[test]
-fn panda_claim7_ironing_yields_more_to_a_parallel_push() {
-    claim_checks::claim7_ironing_yields_more_to_a_parallel_push(&RobotSpec::panda());
+fn panda_claim7_ironing_yields_more_to_a_parallel_push_over_setups() {
+    // Every set-up: on the Panda the ironing ends 37 mm from μ_K even undisturbed (seed 1, mode (a)),
+    // beyond the task's 2 cm, so no parallel push counts; the ratios themselves are 10-15.
+    const KNOWN: &[(&str, &str, &str)] = &[
+        ("claim7", "superposition", "seed 1 force 5 N"),
+        ("claim7", "superposition", "seed 1 force 10 N"),
+        ("claim7", "superposition", "seed 1 force 15 N"),
+        ("claim7", "superposition", "seed 1 force 20 N"),
+        ("claim7", "qp-strict", "seed 1 force 5 N"),
+        ("claim7", "qp-strict", "seed 1 force 10 N"),
+        ("claim7", "qp-strict", "seed 1 force 15 N"),
+        ("claim7", "qp-strict", "seed 1 force 20 N"),
+        ("claim7", "superposition", "seed 2 force 5 N"),
+        ("claim7", "superposition", "seed 2 force 10 N"),
+        ("claim7", "superposition", "seed 2 force 15 N"),
+        ("claim7", "superposition", "seed 2 force 20 N"),
+        ("claim7", "qp-strict", "seed 2 force 5 N"),
+        ("claim7", "qp-strict", "seed 2 force 10 N"),
+        ("claim7", "qp-strict", "seed 2 force 15 N"),
+        ("claim7", "qp-strict", "seed 2 force 20 N"),
+        ("claim7", "superposition", "seed 3 force 5 N"),
+        ("claim7", "superposition", "seed 3 force 10 N"),
+        ("claim7", "superposition", "seed 3 force 15 N"),
+        ("claim7", "superposition", "seed 3 force 20 N"),
+        ("claim7", "qp-strict", "seed 3 force 5 N"),
+        ("claim7", "qp-strict", "seed 3 force 10 N"),
+        ("claim7", "qp-strict", "seed 3 force 15 N"),
+        ("claim7", "qp-strict", "seed 3 force 20 N"),
+    ];
+    let robot = RobotSpec::panda();
+    let failures = claim_checks::claim7_over_setups(&robot);
+    claim_checks::assert_failures(&robot, &failures, KNOWN);
 }

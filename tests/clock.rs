@@ -17,7 +17,7 @@ fn completion(setup: &TaskSetup, kind: ControllerKind) -> f64 {
         setup,
         controller.as_mut(),
         &plan,
-        None,
+        Default::default(),
         &RunSettings::default(),
     )
     .unwrap();

@@ -122,7 +122,7 @@ fn run_watched(
     let inner = build_controller(kind, setup, &ControllerOptions::default()).unwrap();
     let mut c = Observed::new(inner, Watch::new(setup));
     let scene = setup.build_scene().unwrap();
-    let path = reference.map_or(&[][..], |r| r.tool_path.as_slice());
+    let path = reference.map(RunResult::as_reference).unwrap_or_default();
     let r = run_on_path(
         &scene,
         setup,
@@ -353,7 +353,7 @@ fn the_rate_sets_the_step_and_the_control_period() {
         &slow,
         c.as_mut(),
         &plan,
-        None,
+        Default::default(),
         &RunSettings::default(),
     )
     .unwrap_err();

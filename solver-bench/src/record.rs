@@ -348,7 +348,10 @@ pub fn record_run(spec: &RunSpec, opts: &RecordOptions) -> anyhow::Result<(Recor
     } else {
         None
     };
-    let path: &[nalgebra::Vector3<f64>] = reference.as_ref().map_or(&[], |r| r.path());
+    let path = reference
+        .as_ref()
+        .map(|r| r.result().as_reference())
+        .unwrap_or_default();
     let inner = prioritized(&setup, Resolution::Strict, spec.barrier)?;
     let recorder = Recorder::new(&inner, opts.qp_stride);
     let mut observed = Observed::new(inner, recorder);

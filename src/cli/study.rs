@@ -16,6 +16,35 @@ use tact::study::{NamedScenario, Shard, Study, StudySpec, TerminalBar, scenarios
 
 use crate::cli::simulate::{ControllerArg, RunFlags, StrategyFlags, TaskName, robot_spec};
 
+/// One item of `--stiffness`: a value or the sweep.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StiffnessItem {
+    Value(f64),
+    Sweep,
+}
+
+fn parse_stiffness_item(s: &str) -> Result<StiffnessItem, String> {
+    if s == "sweep" {
+        return Ok(StiffnessItem::Sweep);
+    }
+    crate::cli::simulate::parse_stiffness(s)
+        .map(StiffnessItem::Value)
+        .map_err(|e| format!("{e}, or `sweep`"))
+}
+
+/// The stiffnesses `items` name on `robot` (the sweep: [`tact::study::tradeoff::stiffness_sweep`] of
+/// its sized range).
+pub fn stiffnesses(items: &[StiffnessItem], robot: &tact::sim::RobotSpec) -> Vec<f64> {
+    let mut out = Vec::new();
+    for item in items {
+        match item {
+            StiffnessItem::Value(k) => out.push(*k),
+            StiffnessItem::Sweep => out.extend(tact::study::tradeoff::stiffness_sweep(&robot.sizing)),
+        }
+    }
+    out
+}
+
 fn parse_force(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if (0.0..=200.0).contains(&v) => Ok(v),
@@ -67,8 +96,13 @@ pub struct StudyRunArgs {
     /// DIR/variations/.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub randomize: Option<u64>,
-    #[command(flatten)]
-    pub strategy: StrategyFlags,
+    /// `impedance` only: its constant stiffnesses κ in 1/s², comma-separated, each a controller of its own
+    /// (`impedance@κ`; one value keeps the label `impedance`), or `sweep`: the constant-stiffness frontier,
+    /// 9 values spaced geometrically from κ_min/2 to 2·κ_max of the robot's sized range. Default: one,
+    /// the learned range's mean.
+    #[arg(long, value_name = "KAPPA,...|sweep", value_delimiter = ',', allow_negative_numbers = true,
+          value_parser = parse_stiffness_item)]
+    pub stiffness: Vec<StiffnessItem>,
     /// The force of the push scenarios in N, in [0, 200] (default: the preset's).
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_force)]
     pub push_force: Option<f64>,
@@ -108,11 +142,23 @@ fn run_study(args: &StudyRunArgs) -> anyhow::Result<()> {
     let Some(out) = &args.out else {
         bail!("--out is required");
     };
-    let controllers: Vec<_> = args
-        .controllers
-        .iter()
-        .map(|c| c.controller(args.barrier, &args.strategy))
-        .collect();
+    let robot = robot_spec(args.run.robot.as_deref())?;
+    let kappas = stiffnesses(&args.stiffness, &robot);
+    let mut controllers = Vec::new();
+    for c in &args.controllers {
+        if *c == ControllerArg::Impedance && kappas.len() > 1 {
+            controllers.extend(
+                kappas
+                    .iter()
+                    .map(|&k| tact::study::tradeoff::impedance_at(k)),
+            );
+        } else {
+            let strategy = StrategyFlags {
+                stiffness: kappas.first().copied(),
+            };
+            controllers.push(c.controller(args.barrier, &strategy));
+        }
+    }
     let kinds: Vec<_> = controllers
         .iter()
         .filter_map(|c| c.builtin_kind().map(|(k, _)| k))
@@ -120,7 +166,7 @@ fn run_study(args: &StudyRunArgs) -> anyhow::Result<()> {
     if args.barrier && !kinds.iter().any(|k| k.is_qp()) {
         bail!("--barrier applies to the mode (b) controllers only: qp-strict, qp-weighted");
     }
-    if args.strategy.stiffness.is_some() && !kinds.contains(&ControllerKind::Impedance) {
+    if !args.stiffness.is_empty() && !kinds.contains(&ControllerKind::Impedance) {
         bail!("--stiffness applies to the `impedance` controller only");
     }
     let spec = StudySpec {
@@ -131,7 +177,7 @@ fn run_study(args: &StudyRunArgs) -> anyhow::Result<()> {
         push_force: args.push_force,
         randomize: args.randomize.map(|n| n as usize),
         ..StudySpec::new(
-            robot_spec(args.run.robot.as_deref())?,
+            robot,
             controllers,
             args.scenarios
                 .iter()
@@ -192,8 +238,16 @@ fn made_by_study(args: &StudyRunArgs) -> String {
     if args.barrier {
         s.push_str(" --barrier");
     }
-    if let Some(k) = args.strategy.stiffness {
-        s.push_str(&format!(" --stiffness {k}"));
+    if !args.stiffness.is_empty() {
+        let items: Vec<String> = args
+            .stiffness
+            .iter()
+            .map(|i| match i {
+                StiffnessItem::Value(k) => k.to_string(),
+                StiffnessItem::Sweep => "sweep".into(),
+            })
+            .collect();
+        s.push_str(&format!(" --stiffness {}", items.join(",")));
     }
     if let Some(f) = args.push_force {
         s.push_str(&format!(" --push-force {f}"));

@@ -42,16 +42,27 @@ fn run_disturbed(
     disturbance: &Disturbance,
     reference: Option<&RunResult>,
 ) -> RunResult {
+    run_with(setup, kind, disturbance, reference, &RunSettings::default())
+}
+
+/// [`run_disturbed`] with `settings` (a set-up's seed of the motion capture's jitter).
+fn run_with(
+    setup: &TaskSetup,
+    kind: ControllerKind,
+    disturbance: &Disturbance,
+    reference: Option<&RunResult>,
+    settings: &RunSettings,
+) -> RunResult {
     let mut controller = build_controller(kind, setup, &ControllerOptions::default()).unwrap();
     let scene = setup.build_scene().unwrap();
-    let path = reference.map_or(&[][..], |r| r.tool_path.as_slice());
+    let path = reference.map(RunResult::as_reference).unwrap_or_default();
     let r = run_on_path(
         &scene,
         setup,
         controller.as_mut(),
         path,
         disturbance,
-        &RunSettings::default(),
+        settings,
     )
     .unwrap()
     .run;
@@ -66,12 +77,12 @@ fn run_disturbed(
     r
 }
 
-fn intrude(head_at: f64, gaze: Gaze) -> Scenario {
-    Scenario::Intrude {
-        head_at,
-        head_offset: tact::sim::scenario::DEFAULT_OFFSET,
-        gaze,
-    }
+/// The robot's name for messages: its URDF's stem.
+pub fn robot_name(robot: &RobotSpec) -> String {
+    robot
+        .urdf
+        .file_stem()
+        .map_or_else(|| "robot".into(), |s| s.to_string_lossy().into_owned())
 }
 
 /// Claim 1 (Fig. 3): stochastic reproductions on the robot vary along the movement like the
@@ -212,75 +223,164 @@ pub fn claim3_ironing_is_stiff_vertically_and_compliant_in_the_plane(robot: &Rob
     }
 }
 
-/// Claims 4, 5 and 6 (Fig. 1) on the tray: deviation early vs late and looking away vs watching, and
-/// the slow-down near the user.
-pub fn claims4_5_6_intrusions_on_the_tray(robot: &RobotSpec) {
-    let s = setup(robot, Task::Tray);
-    for kind in MODES {
-        let reference = run_scenario(&s, kind, Scenario::None, None);
-        let dev = |head_at, gaze| {
-            run_scenario(&s, kind, intrude(head_at, gaze), Some(&reference)).metrics
-        };
-        let early_away = dev(tact::sim::scenario::EARLY, Gaze::Away);
-        let late_away = dev(tact::sim::scenario::LATE, Gaze::Away);
-        let early_toward = dev(tact::sim::scenario::EARLY, Gaze::Toward);
-        let late_toward = dev(tact::sim::scenario::LATE, Gaze::Toward);
-        println!(
-            "{}: deviation early/late looking away {:.1}/{:.1} mm, watching {:.1}/{:.1} mm; min α early away {:.2}",
-            kind.name(),
-            early_away.max_deviation_m * 1e3,
-            late_away.max_deviation_m * 1e3,
-            early_toward.max_deviation_m * 1e3,
-            late_toward.max_deviation_m * 1e3,
-            early_away.min_phase_rate
-        );
-        // Claim 4, margin: the early user deviates the tray at least twice as far as the late one ("far
-        // more"). With the authors' stiffness range [100, 200] and ρ = 1e-3 m² this was 1.01-1.05.
-        println!(
-            "{}: claim 4, early/late {:.2} (margin 2)",
-            kind.name(),
-            early_away.max_deviation_m / late_away.max_deviation_m
-        );
-        assert!(
-            early_away.max_deviation_m >= 2.0 * late_away.max_deviation_m,
-            "{}",
-            kind.name()
-        );
-        // Claim 5, margin: looking away deviates at least 5 times as far as watching, early and late.
-        assert!(
-            early_away.max_deviation_m > 5.0 * early_toward.max_deviation_m,
-            "{}",
-            kind.name()
-        );
-        assert!(
-            late_away.max_deviation_m > 5.0 * late_toward.max_deviation_m,
-            "{}",
-            kind.name()
-        );
-        // Claim 6, margins: α dips below 0.6 α_max near the user, the movement completes, at least 0.5 s
-        // later than undisturbed, and ends within 2 cm of its goal.
-        let alpha_max = 2.0;
-        assert!(
-            early_away.min_phase_rate < 0.6 * alpha_max,
-            "{}",
-            kind.name()
-        );
-        let done = early_away
-            .completion_time_s
-            .expect("the movement completes");
-        let undisturbed = reference.metrics.completion_time_s.unwrap();
-        assert!(
-            done > undisturbed + 0.5,
-            "{}: {done} vs {undisturbed}",
-            kind.name()
-        );
-        assert!(
-            early_away.final_error_m < 0.02,
-            "{}: {}",
-            kind.name(),
-            early_away.final_error_m
-        );
+/// The seeds every claim over set-ups runs: each learns the task from its own 7 synthetic demonstrations
+/// and draws its own motion-capture jitter.
+pub const SEEDS: [u64; 3] = [1, 2, 3];
+/// The head offsets from the path of claims 4-6 \[m\].
+pub const OFFSETS: [f64; 2] = [0.2, 0.3];
+/// The (early, late) phase fractions of claims 4-6: the presets' 0.25 and 0.8, each moved by 0.05, one
+/// pair both earlier and one both later, fixed before any was measured.
+pub const PHASES: [(f64, f64); 2] = [(0.2, 0.75), (0.3, 0.85)];
+
+/// One set-up of claims 4-6.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IntrusionSetup {
+    pub seed: u64,
+    pub offset: f64,
+    pub early: f64,
+    pub late: f64,
+}
+
+impl std::fmt::Display for IntrusionSetup {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "seed {} offset {:.2} m early {:.2} late {:.2}",
+            self.seed, self.offset, self.early, self.late
+        )
     }
+}
+
+/// A claim that failed on a set-up: which claim, under which mode, where, and the measured value against
+/// its margin.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Failure {
+    pub claim: &'static str,
+    pub mode: &'static str,
+    pub setup: String,
+    pub detail: String,
+}
+
+/// Fails the test unless the failures are exactly `known` (claim, mode, set-up), each of which the
+/// README and papers/calinon2010 state with its reason: a claim that starts holding on a listed set-up
+/// fails the test as much as one that stops holding on another.
+pub fn assert_failures(robot: &RobotSpec, failures: &[Failure], known: &[(&str, &str, &str)]) {
+    println!("{}: {} failing set-ups", robot_name(robot), failures.len());
+    for f in failures {
+        println!("  FAIL {} {} {}: {}", f.claim, f.mode, f.setup, f.detail);
+    }
+    let found: Vec<(&str, &str, &str)> = failures
+        .iter()
+        .map(|f| (f.claim, f.mode, f.setup.as_str()))
+        .collect();
+    let unexpected: Vec<_> = found.iter().filter(|f| !known.contains(f)).collect();
+    let resolved: Vec<_> = known.iter().filter(|k| !found.contains(k)).collect();
+    assert!(
+        unexpected.is_empty() && resolved.is_empty(),
+        "{}: claims failing on set-ups not listed as known: {unexpected:?}; listed but now holding: {resolved:?}",
+        robot_name(robot)
+    );
+}
+
+/// Claims 4, 5 and 6 (Fig. 1) on the tray, over [`SEEDS`] × [`OFFSETS`] × [`PHASES`], both modes: the
+/// deviation early vs late and looking away vs watching, and the slow-down near the user. Every margin
+/// holds on every set-up, or the set-up is returned as a failure.
+pub fn claims4_5_6_over_setups(robot: &RobotSpec) -> Vec<Failure> {
+    let mut failures = Vec::new();
+    for seed in SEEDS {
+        let s = TaskSetup::synthetic_for(robot, Task::Tray, 7, seed).unwrap();
+        let settings = RunSettings {
+            seed,
+            ..RunSettings::default()
+        };
+        for kind in MODES {
+            let reference = run_with(&s, kind, &Scenario::None.into(), None, &settings);
+            for offset in OFFSETS {
+                for (early, late) in PHASES {
+                    let setup = IntrusionSetup {
+                        seed,
+                        offset,
+                        early,
+                        late,
+                    };
+                    let dev = |head_at, gaze| {
+                        let scenario = Scenario::Intrude {
+                            head_at,
+                            head_offset: offset,
+                            gaze,
+                        };
+                        run_with(&s, kind, &scenario.into(), Some(&reference), &settings).metrics
+                    };
+                    let early_away = dev(early, Gaze::Away);
+                    let late_away = dev(late, Gaze::Away);
+                    let early_toward = dev(early, Gaze::Toward);
+                    let late_toward = dev(late, Gaze::Toward);
+                    let mut fail = |claim, detail: String| {
+                        failures.push(Failure {
+                            claim,
+                            mode: kind.name(),
+                            setup: setup.to_string(),
+                            detail,
+                        })
+                    };
+                    let ratio = early_away.max_deviation_m / late_away.max_deviation_m;
+                    println!(
+                        "{} {}: {setup}: early/late away {:.1}/{:.1} mm ({ratio:.2}, margin 2), watching {:.1}/{:.1} mm; min α {:.2}; completes {:?} (undisturbed {:?}), final error {:.1} mm; task success {}/{}/{}/{}",
+                        robot_name(robot),
+                        kind.name(),
+                        early_away.max_deviation_m * 1e3,
+                        late_away.max_deviation_m * 1e3,
+                        early_toward.max_deviation_m * 1e3,
+                        late_toward.max_deviation_m * 1e3,
+                        early_away.min_phase_rate,
+                        early_away.completion_time_s,
+                        reference.metrics.completion_time_s,
+                        early_away.final_error_m * 1e3,
+                        early_away.quality.task_success,
+                        late_away.quality.task_success,
+                        early_toward.quality.task_success,
+                        late_toward.quality.task_success,
+                    );
+                    // Claim 4, margin: the early user deviates the tray at least twice as far as the
+                    // late one ("far more").
+                    if !(ratio >= 2.0) {
+                        fail("claim4", format!("early/late {ratio:.2} < 2"));
+                    }
+                    // Claim 5, margin: looking away deviates at least 5 times as far as watching, early
+                    // and late.
+                    for (phase, away, toward) in [
+                        ("early", &early_away, &early_toward),
+                        ("late", &late_away, &late_toward),
+                    ] {
+                        let r = away.max_deviation_m / toward.max_deviation_m;
+                        if !(r > 5.0) {
+                            fail("claim5", format!("{phase}: away/watching {r:.2} <= 5"));
+                        }
+                    }
+                    // Claim 6, margins: α dips below 0.6 α_max near the early user, the movement
+                    // completes at least 0.5 s later than undisturbed, within 2 cm of its goal.
+                    let alpha_max = 2.0;
+                    let undisturbed = reference.metrics.completion_time_s.unwrap();
+                    let done = early_away.completion_time_s;
+                    if !(early_away.min_phase_rate < 0.6 * alpha_max
+                        && done.is_some_and(|d| d > undisturbed + 0.5)
+                        && early_away.final_error_m < 0.02)
+                    {
+                        fail(
+                            "claim6",
+                            format!(
+                                "min α {:.2} (< 1.2), completed {done:?} (> {:.2}), final error {:.1} mm (< 20)",
+                                early_away.min_phase_rate,
+                                undisturbed + 0.5,
+                                early_away.final_error_m * 1e3
+                            ),
+                        );
+                    }
+                }
+            }
+        }
+    }
+    failures
 }
 
 /// A user who stands beside the goal for the rest of the run, looking away, 0.1 to 0.3 m from the path:
@@ -314,37 +414,70 @@ pub fn a_late_user_beside_the_goal_does_not_keep_the_tray_from_it(robot: &RobotS
     }
 }
 
+/// The forces of claim 7 \[N\].
+pub const FORCES: [f64; 4] = [5.0, 10.0, 15.0, 20.0];
+
 /// Claim 7 (Fig. 5, bottom): a constant force parallel to the table deforms the ironing motion more
-/// than the same force applied vertically, at every force from 5 to 20 N.
-pub fn claim7_ironing_yields_more_to_a_parallel_push(robot: &RobotSpec) {
-    let s = setup(robot, Task::Ironing);
-    for kind in MODES {
-        let reference = run_scenario(&s, kind, Scenario::None, None);
-        for force in [5.0, 10.0, 15.0, 20.0] {
-            let push = |direction| {
-                run_scenario(
-                    &s,
-                    kind,
-                    Scenario::Push { force, direction },
-                    Some(&reference),
-                )
-                .metrics
-            };
-            let (parallel, vertical) =
-                (push(PushDirection::Parallel), push(PushDirection::Vertical));
-            println!(
-                "{}: {force} N push deforms the motion {:.1} mm parallel, {:.1} mm vertical, ratio {:.1} (margin 1.5)",
-                kind.name(),
-                parallel.max_deviation_m * 1e3,
-                vertical.max_deviation_m * 1e3,
-                parallel.max_deviation_m / vertical.max_deviation_m
-            );
-            // Margin: at least 1.5 times more in the plane.
-            assert!(
-                parallel.max_deviation_m >= 1.5 * vertical.max_deviation_m,
-                "{} at {force} N",
-                kind.name()
-            );
+/// than the same force applied vertically, at every force of [`FORCES`], over [`SEEDS`], both modes.
+/// Only a parallel push under which the ironing succeeds counts (`tact_sim::quality`): a run that leaves
+/// the task is a failure of the claim there, whatever its ratio.
+pub fn claim7_over_setups(robot: &RobotSpec) -> Vec<Failure> {
+    let mut failures = Vec::new();
+    for seed in SEEDS {
+        let s = TaskSetup::synthetic_for(robot, Task::Ironing, 7, seed).unwrap();
+        let settings = RunSettings {
+            seed,
+            ..RunSettings::default()
+        };
+        for kind in MODES {
+            let reference = run_with(&s, kind, &Scenario::None.into(), None, &settings);
+            for force in FORCES {
+                let push = |direction| {
+                    run_with(
+                        &s,
+                        kind,
+                        &Scenario::Push { force, direction }.into(),
+                        Some(&reference),
+                        &settings,
+                    )
+                    .metrics
+                };
+                let (parallel, vertical) =
+                    (push(PushDirection::Parallel), push(PushDirection::Vertical));
+                let ratio = parallel.max_deviation_m / vertical.max_deviation_m;
+                println!(
+                    "{} {}: seed {seed}, {force} N push deforms the motion {:.1} mm parallel (task {}{:?}), {:.1} mm vertical (task {}{:?}), ratio {ratio:.1} (margin 1.5)",
+                    robot_name(robot),
+                    kind.name(),
+                    parallel.max_deviation_m * 1e3,
+                    parallel.quality.task_success,
+                    parallel.quality.task_failures,
+                    vertical.max_deviation_m * 1e3,
+                    vertical.quality.task_success,
+                    vertical.quality.task_failures,
+                );
+                let setup = format!("seed {seed} force {force} N");
+                if !parallel.quality.task_success {
+                    failures.push(Failure {
+                        claim: "claim7",
+                        mode: kind.name(),
+                        setup: setup.clone(),
+                        detail: format!(
+                            "the parallel push leaves the task ({:?}, {:.1} mm off the path)",
+                            parallel.quality.task_failures,
+                            parallel.max_deviation_m * 1e3
+                        ),
+                    });
+                } else if !(ratio >= 1.5) {
+                    failures.push(Failure {
+                        claim: "claim7",
+                        mode: kind.name(),
+                        setup,
+                        detail: format!("parallel/vertical {ratio:.2} < 1.5"),
+                    });
+                }
+            }
         }
     }
+    failures
 }

@@ -138,7 +138,10 @@ impl<'a> Job<'a> {
             .setup
             .build_scene()
             .map_err(tact_study::StudyError::from)?;
-        let path = self.reference.map_or(&[][..], |r| r.tool_path.as_slice());
+        let path = self
+            .reference
+            .map(RunResult::as_reference)
+            .unwrap_or_default();
         let disturbance = Disturbance::from(self.scenario).with_push(self.push);
         let timed = run_on_path(
             &scene,

@@ -13,6 +13,7 @@
 //! | [`setup`] | a task placed on a robot: the skill, the IK start, the scene, the control rate |
 //! | [`run`] | the closed loop |
 //! | [`metrics`] | `metrics.json` |
+//! | [`quality`] | task quality: the Mahalanobis deviation, the tasks' success criteria |
 //! | [`hold`] | gravity compensation alone, the first check |
 //!
 //! MuJoCo's native library comes from PyPI's `mujoco` wheel (`scripts/fetch-mujoco`), at exactly the
@@ -23,6 +24,7 @@ pub mod hold;
 pub mod metrics;
 pub mod mocap;
 pub mod panda;
+pub mod quality;
 pub mod robot;
 pub mod run;
 pub mod scenario;

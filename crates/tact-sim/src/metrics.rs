@@ -4,6 +4,8 @@ use serde::{Deserialize, Serialize};
 use tact_control::{ProtectiveState, Telemetry};
 use tact_robot::RobotModel;
 
+use crate::quality::TaskQuality;
+
 /// Percentiles of the controller's cycle time \[µs\].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 pub struct CycleTimes {
@@ -61,6 +63,10 @@ pub struct Metrics {
     pub cycle_us: CycleTimes,
     /// Steps simulated.
     pub steps: usize,
+    /// Whether the run stayed within what the task allows ([`crate::quality`]): the Mahalanobis
+    /// deviation from the undisturbed run and the task's own success criteria.
+    #[serde(flatten)]
+    pub quality: TaskQuality,
 }
 
 /// Below this phase rate the movement counts as stopped \[1/s\]: 1 % of the default α_max (2 1/s), so
@@ -246,6 +252,7 @@ impl MetricsRecorder {
                 max: pct(1.0),
             },
             steps,
+            quality: TaskQuality::default(),
         }
     }
 }

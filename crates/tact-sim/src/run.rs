@@ -10,6 +10,8 @@ use tact_robot::{RobotData, kinematics};
 
 use crate::metrics::{HeadApproach, Metrics, MetricsRecorder};
 use crate::mocap::{MocapSettings, MotionCapture};
+pub use crate::quality::ReferencePath;
+use crate::quality::QualityRecorder;
 use crate::robot::SimError;
 use crate::scenario::ScenarioPlan;
 use crate::scene::Scene;
@@ -106,9 +108,16 @@ pub struct RunResult {
     pub mode_fields: Vec<&'static str>,
     /// The tool path, one point per step.
     pub tool_path: Vec<Vector3<f64>>,
+    /// The controller's phase time at each point of `tool_path` \[s\].
+    pub phase_times: Vec<f64>,
 }
 
 impl RunResult {
+    /// This run as the reference of others: its tool path with the phase time of each point.
+    pub fn as_reference(&self) -> ReferencePath<'_> {
+        ReferencePath::new(&self.tool_path, &self.phase_times)
+    }
+
     /// The names of a log row's columns ([`LogRow::values`]): `t, phase_time, r, alpha, d`, the tool
     /// point, x_O and the head (`_x, _y, _z` each), `tau1` to `tau<n>`, `outcome`, then the mode's fields.
     pub fn log_columns(&self) -> Vec<String> {
@@ -128,17 +137,18 @@ impl RunResult {
     }
 }
 
-/// Runs `controller` on `setup` under `plan`. `reference_path` is the undisturbed tool path of the same
-/// task and controller (for the deviation metric); `None` for the undisturbed run itself.
+/// Runs `controller` on `setup` under `plan`. `reference` is the undisturbed run of the same task and
+/// controller ([`RunResult::as_reference`]: for the deviation and task-quality metrics); empty
+/// ([`ReferencePath::default`]) for the undisturbed run itself.
 pub fn run(
     setup: &TaskSetup,
     controller: &mut dyn Controller,
     plan: &ScenarioPlan,
-    reference_path: Option<&[Vector3<f64>]>,
+    reference: ReferencePath<'_>,
     settings: &RunSettings,
 ) -> Result<RunResult, SimError> {
     let scene = setup.build_scene()?;
-    run_in_scene(&scene, setup, controller, plan, reference_path, settings)
+    run_in_scene(&scene, setup, controller, plan, reference, settings)
 }
 
 /// [`run`] in a scene already built (a study reuses one scene per task) from `setup.scene`: a scene of
@@ -148,7 +158,7 @@ pub fn run_in_scene(
     setup: &TaskSetup,
     controller: &mut dyn Controller,
     plan: &ScenarioPlan,
-    reference_path: Option<&[Vector3<f64>]>,
+    reference: ReferencePath<'_>,
     settings: &RunSettings,
 ) -> Result<RunResult, SimError> {
     let robot = &*setup.robot;
@@ -179,13 +189,19 @@ pub fn run_in_scene(
     let phase_duration = setup.skill.phase_duration();
     let max_steps =
         ((settings.max_time_factor * duration + settings.settle_time) / dt).ceil() as usize;
-    let mut recorder = MetricsRecorder::new(robot, max_steps, reference_path.map(<[_]>::to_vec))
-        .with_protective_distance(settings.protective_distance)
-        .with_head_radius(setup.scene.head_radius);
+    let mut recorder = MetricsRecorder::new(
+        robot,
+        max_steps,
+        (!reference.is_empty()).then(|| reference.points.to_vec()),
+    )
+    .with_protective_distance(settings.protective_distance)
+    .with_head_radius(setup.scene.head_radius);
+    let mut quality = QualityRecorder::new(setup.criteria, &setup.skill, reference);
     let mut mode_fields = Vec::new();
     controller.visit_mode_fields(&mut |name, _| mode_fields.push(name));
     let mut log = Vec::with_capacity(if settings.keep_log { max_steps } else { 0 });
     let mut tool_path = Vec::with_capacity(max_steps);
+    let mut phase_times = Vec::with_capacity(max_steps);
     let mut completed_at: Option<f64> = None;
     let tool_point = Point3::from(setup.tool_point);
     let mut q = vec![0.0; n];
@@ -233,7 +249,16 @@ pub fn run_in_scene(
         let telemetry = *controller.telemetry();
         recorder.record(t, dt, &tool, tau, approach, &telemetry, cycle_us);
         recorder.record_joints(&q);
+        quality.record(
+            &setup.skill,
+            dt,
+            telemetry.phase_time,
+            &tool,
+            &kin.link_in_world(setup.tool_link).rotation.to_rotation_matrix(),
+            completed_at.is_none(),
+        );
         tool_path.push(tool);
+        phase_times.push(telemetry.phase_time);
         if settings.keep_log {
             let mut mode = Vec::with_capacity(mode_fields.len());
             controller.visit_mode_fields(&mut |_, v| mode.push(v));
@@ -269,6 +294,7 @@ pub fn run_in_scene(
     let last = setup.skill.attractor(setup.skill.states() - 1);
     let goal = Vector3::new(last[0], last[1], last[2]);
     let mut metrics = recorder.finish(completed_at, &goal);
+    metrics.quality = quality.finish(completed_at.is_some(), metrics.final_error_m);
     metrics.fallbacks = controller
         .telemetry()
         .fallbacks
@@ -282,5 +308,6 @@ pub fn run_in_scene(
         log,
         mode_fields,
         tool_path,
+        phase_times,
     })
 }

@@ -11,6 +11,9 @@ use tact_skill::synthetic::IRON_SOLE_OFFSET;
 
 use crate::robot::{ROBOT_CONTACT_BIT, RobotSpec, SimError};
 
+/// Half extents (x, y) of the napkin on the ironing table, centred on the table \[m\].
+pub const NAPKIN_HALF_EXTENTS: [f64; 2] = [0.15, 0.15];
+
 /// The task object carried on the tool.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TaskObject {
@@ -140,7 +143,7 @@ pub fn build_scene(robot: &RobotModel, spec: &SceneSpec) -> Result<Scene, SimErr
             .with_name("napkin")
             .with_type(MjtGeomBase::mjGEOM_BOX)
             .with_pos([0.0, 0.0, 0.0205])
-            .with_size([0.15, 0.15, 0.0005])
+            .with_size([NAPKIN_HALF_EXTENTS[0], NAPKIN_HALF_EXTENTS[1], 0.0005])
             .with_rgba([0.9, 0.9, 1.0, 1.0])
             .with_contype(0)
             .with_conaffinity(0);

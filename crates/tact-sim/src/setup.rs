@@ -7,6 +7,7 @@ use tact_control::sizing::TaskSizing;
 use tact_robot::{RobotData, RobotModel, ik};
 use tact_skill::{LearnParams, SkillModel, Task, learn, synthetic};
 
+use crate::quality::TaskCriteria;
 use crate::robot::{RobotSpec, SimError};
 use crate::scene::{Scene, SceneSpec, TaskObject, build_scene};
 
@@ -45,6 +46,8 @@ pub struct TaskSetup {
     pub sizing: TaskSizing,
     /// The robot's torque-rate limit [N·m/s] ([`RobotSpec::torque_rate_limit`]), which mode (b) keeps.
     pub torque_rate_limit: Option<f64>,
+    /// What a run of this task must achieve to succeed ([`TaskCriteria::for_task`] in this scene).
+    pub criteria: TaskCriteria,
 }
 
 /// docs/method.md §1's learning defaults with the stiffness range sized to the WAM
@@ -188,12 +191,14 @@ impl TaskSetup {
                 ik_error: closest_error,
             });
         };
+        let scene = SceneSpec::for_object(spec, TaskObject::for_task(task));
         Ok(Self {
             task,
             skill,
             robot,
             tool_link: tool,
-            scene: SceneSpec::for_object(spec, TaskObject::for_task(task)),
+            criteria: TaskCriteria::for_task(task, &scene),
+            scene,
             tool_point,
             q_start,
             sizing: spec.sizing,

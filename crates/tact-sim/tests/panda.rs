@@ -154,7 +154,7 @@ fn both_tasks_complete_on_the_panda_within_its_limits() {
                 &setup,
                 controller.as_mut(),
                 &plan,
-                None,
+                Default::default(),
                 &RunSettings::default(),
             )
             .unwrap();
@@ -223,7 +223,7 @@ fn both_tasks_complete_on_the_panda_within_its_limits() {
             keep_log: false,
             ..RunSettings::default()
         };
-        let m = run(&setup, controller.as_mut(), &plan, None, &settings)
+        let m = run(&setup, controller.as_mut(), &plan, Default::default(), &settings)
             .unwrap()
             .metrics;
         println!(

@@ -215,7 +215,7 @@ fn six_dof_arm_carries_the_tray_under_both_modes() {
             &setup,
             controller.as_mut(),
             &plan,
-            None,
+            Default::default(),
             &RunSettings::default(),
         )
         .unwrap();

@@ -80,6 +80,13 @@ impl StudyController {
         }
     }
 
+    /// This controller under another label (a built-in at one of several settings, such as
+    /// `impedance@250`).
+    pub fn with_label(mut self, label: impl Into<String>) -> Self {
+        self.label = label.into();
+        self
+    }
+
     /// The label of its runs.
     pub fn label(&self) -> &str {
         &self.label

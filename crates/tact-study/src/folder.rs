@@ -170,6 +170,7 @@ pub fn write_study(
         std::fs::write(&md_path, s.markdown(made_by)).map_err(StudyError::io(&md_path))?;
         files.extend([csv_path, md_path]);
         files.extend(plots::write_all(&s, &out.join("plots"))?);
+        files.extend(crate::tradeoff::write(out, records)?);
     }
     Ok(files)
 }

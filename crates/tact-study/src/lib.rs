@@ -75,6 +75,7 @@ pub mod report;
 pub mod scenarios;
 pub mod study;
 pub mod summary;
+pub mod tradeoff;
 
 pub use controllers::{BoxedController, StudyController};
 pub use error::{BuildError, Result, StudyError};

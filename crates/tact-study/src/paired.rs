@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use nalgebra::Vector3;
 use tact_control::Controller;
-use tact_sim::run::{RunResult, RunSettings, TaskSetup, run_in_scene};
+use tact_sim::run::{ReferencePath, RunResult, RunSettings, TaskSetup, run_in_scene};
 use tact_sim::scenario::{Scenario, ScenarioPlan, ScenarioSpec};
 use tact_sim::scene::Scene;
 
@@ -87,7 +87,15 @@ impl Reference {
         settings: &RunSettings,
     ) -> Result<Self> {
         let none = Disturbance::from(Scenario::None);
-        run_on_path(scene, setup, controller, &[], &none, settings).map(Self)
+        run_on_path(
+            scene,
+            setup,
+            controller,
+            ReferencePath::default(),
+            &none,
+            settings,
+        )
+        .map(Self)
     }
 
     /// The reference's run.
@@ -114,7 +122,14 @@ impl Reference {
         disturbance: &Disturbance,
         settings: &RunSettings,
     ) -> Result<Timed> {
-        run_on_path(scene, setup, controller, self.path(), disturbance, settings)
+        run_on_path(
+            scene,
+            setup,
+            controller,
+            self.0.run.as_reference(),
+            disturbance,
+            settings,
+        )
     }
 }
 
@@ -137,19 +152,19 @@ pub fn plan_on_path(
     plan
 }
 
-/// Runs `disturbance` placed on `path`, the undisturbed tool path of the same task and controller, and
-/// measures the deviation from it (an empty path: no deviation measured, nobody placed). `controller`
-/// is reset first, so it may be the one that ran the reference.
+/// Runs `disturbance` placed on `reference`, the undisturbed run of the same task and controller
+/// ([`RunResult::as_reference`]), and measures the deviation and the task quality against it (an empty
+/// reference: no deviation measured, nobody placed). `controller` is reset first, so it may be the one
+/// that ran the reference.
 pub fn run_on_path(
     scene: &Scene,
     setup: &TaskSetup,
     controller: &mut dyn Controller,
-    path: &[Vector3<f64>],
+    reference: ReferencePath<'_>,
     disturbance: &Disturbance,
     settings: &RunSettings,
 ) -> Result<Timed> {
-    let plan = plan_on_path(setup, path, disturbance);
-    let reference = (!path.is_empty()).then_some(path);
+    let plan = plan_on_path(setup, reference.points, disturbance);
     timed(|| {
         Ok(run_in_scene(
             scene, setup, controller, &plan, reference, settings,

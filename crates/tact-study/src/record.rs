@@ -79,6 +79,27 @@ pub struct RunRecord {
     pub protective_reactions: u64,
     #[serde(default)]
     pub protective_s: f64,
+    // Task quality (tact_sim::quality, docs/method.md §6.6): the Mahalanobis deviation from the
+    // undisturbed run at the same phase time, and the task's own success criteria.
+    #[serde(default)]
+    pub task_success: bool,
+    /// The failed criteria, `;`-separated (empty when the run succeeded).
+    #[serde(default)]
+    pub task_failures: String,
+    #[serde(default)]
+    pub mahalanobis_max: Option<f64>,
+    #[serde(default)]
+    pub mahalanobis_integral_s: Option<f64>,
+    #[serde(default)]
+    pub outside_envelope_fraction: Option<f64>,
+    #[serde(default)]
+    pub tray_max_tilt_deg: Option<f64>,
+    #[serde(default)]
+    pub iron_contact_fraction: Option<f64>,
+    #[serde(default)]
+    pub iron_max_lift_m: Option<f64>,
+    #[serde(default)]
+    pub iron_off_napkin_m: Option<f64>,
     pub cycle_us_p50: f64,
     pub cycle_us_p99: f64,
     pub cycle_us_max: f64,
@@ -128,6 +149,15 @@ impl RunRecord {
             contact_while_approaching: metrics.contact_while_approaching,
             protective_reactions: metrics.protective_reactions,
             protective_s: metrics.protective_s,
+            task_success: metrics.quality.task_success,
+            task_failures: metrics.quality.task_failures.join(";"),
+            mahalanobis_max: metrics.quality.mahalanobis_max,
+            mahalanobis_integral_s: metrics.quality.mahalanobis_integral_s,
+            outside_envelope_fraction: metrics.quality.outside_envelope_fraction,
+            tray_max_tilt_deg: metrics.quality.tray_max_tilt_deg,
+            iron_contact_fraction: metrics.quality.iron_contact_fraction,
+            iron_max_lift_m: metrics.quality.iron_max_lift_m,
+            iron_off_napkin_m: metrics.quality.iron_off_napkin_m,
             cycle_us_p50: metrics.cycle_us.p50,
             cycle_us_p99: metrics.cycle_us.p99,
             cycle_us_max: metrics.cycle_us.max,
@@ -214,6 +244,13 @@ impl RunRecord {
             ("loss", self.loss),
             ("initial_head_distance_m", self.initial_head_distance_m),
             ("completion_time_s", self.completion_time_s),
+            ("mahalanobis_max", self.mahalanobis_max),
+            ("mahalanobis_integral_s", self.mahalanobis_integral_s),
+            ("outside_envelope_fraction", self.outside_envelope_fraction),
+            ("tray_max_tilt_deg", self.tray_max_tilt_deg),
+            ("iron_contact_fraction", self.iron_contact_fraction),
+            ("iron_max_lift_m", self.iron_max_lift_m),
+            ("iron_off_napkin_m", self.iron_off_napkin_m),
         ];
         let d = self.min_head_distance_m;
         if d.is_nan() || d == f64::NEG_INFINITY {

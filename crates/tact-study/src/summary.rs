@@ -27,6 +27,34 @@ pub const METRICS: &[MetricDef] = &[
         get: |r| Some(r.max_deviation_m),
     },
     MetricDef {
+        key: "task_success",
+        label: "share of runs meeting the task's success criteria",
+        short: "task success",
+        unit: "share",
+        get: |r| Some(if r.task_success { 1.0 } else { 0.0 }),
+    },
+    MetricDef {
+        key: "mahalanobis_max",
+        label: "max Mahalanobis deviation d_M from the undisturbed run (the demonstrations' units)",
+        short: "max d_M",
+        unit: "σ",
+        get: |r| r.mahalanobis_max,
+    },
+    MetricDef {
+        key: "mahalanobis_integral_s",
+        label: "Mahalanobis deviation integral ∫d_M dt",
+        short: "∫d_M dt",
+        unit: "s",
+        get: |r| r.mahalanobis_integral_s,
+    },
+    MetricDef {
+        key: "outside_envelope_fraction",
+        label: "share of cycles outside the demonstrations' 95 % envelope",
+        short: "outside 95 %",
+        unit: "share",
+        get: |r| r.outside_envelope_fraction,
+    },
+    MetricDef {
         key: "min_head_distance_m",
         label: "min head distance",
         short: "min head distance",
@@ -336,6 +364,8 @@ impl Summary {
     pub fn comparison_table(&self) -> String {
         let keys = [
             "max_deviation_m",
+            "task_success",
+            "mahalanobis_integral_s",
             "min_head_distance_m",
             "completion_time_s",
             "final_error_m",

@@ -1,0 +1,60 @@
+//! The paper's thesis as a claim over the safety–task trade-off (docs/method.md §6.6,
+//! `tact_study::tradeoff`): the learned stiffness, under both modes, is not dominated by any constant
+//! stiffness (no constant κ of the sweep from κ_min/2 to 2·κ_max is both safer, a larger mean closest
+//! approach, and better at the task, a smaller mean ∫d_M dt with at least as many successes), on both
+//! tasks, on the WAM and the Panda, over 3 seeds and the intrusions early and late, looking away.
+//!
+//! Where it does not hold, `KNOWN` lists the (robot, task, strategy) with the dominating stiffnesses, and
+//! the README and papers/calinon2010 say why; a change either way fails the test.
+use tact::sim::RobotSpec;
+use tact::sim::controllers::{ControllerKind, ControllerOptions};
+use tact::study::tradeoff::{dominated, impedance_at, markdown, points, stiffness_sweep};
+use tact::study::{NamedScenario, Silent, Study, StudyController, StudySpec};
+
+fn thesis(robot: RobotSpec, name: &str, known: &[(&str, &str)]) {
+    let mut controllers = vec![
+        StudyController::builtin(ControllerKind::Superposition, ControllerOptions::default()),
+        StudyController::builtin(ControllerKind::QpStrict, ControllerOptions::default()),
+    ];
+    let sweep = stiffness_sweep(&robot.sizing);
+    assert!(sweep.len() >= 8);
+    controllers.extend(sweep.iter().map(|&k| impedance_at(k)));
+    let scenarios = ["early-inattentive", "late-inattentive"]
+        .iter()
+        .map(|s| NamedScenario::preset(s).unwrap())
+        .collect();
+    let spec = StudySpec {
+        seeds: vec![1, 2, 3],
+        ..StudySpec::new(robot, controllers, scenarios)
+    };
+    let records = Study::new(spec).unwrap().run(None, 2, &Silent).unwrap();
+    let pts = points(&records);
+    println!("{name}:\n{}", markdown(&pts));
+    let found: Vec<(String, String)> = dominated(&pts)
+        .into_iter()
+        .filter(|(_, by)| !by.is_empty())
+        .map(|(l, _)| (l.task.clone(), l.controller.clone()))
+        .collect();
+    let known: Vec<(String, String)> = known
+        .iter()
+        .map(|(t, c)| (t.to_string(), c.to_string()))
+        .collect();
+    assert_eq!(
+        found, known,
+        "{name}: the learned strategies dominated by a constant stiffness differ from the known list"
+    );
+}
+
+#[test]
+fn wam_learned_stiffness_is_not_dominated_by_a_constant_one() {
+    // Mode (b) on the ironing, with users early and late looking away: impedance@62.5 comes nearer
+    // neither the head (0.341 against 0.332 m) nor the task's end (∫d_M dt 94 against 97 s); none of
+    // their 6 runs meets the ironing's criteria (3 seeds × 2 intrusions, `cargo test --release --test
+    // tradeoff -- --nocapture` prints the table).
+    thesis(RobotSpec::wam(), "wam", &[("ironing", "qp-strict")]);
+}
+
+#[test]
+fn panda_learned_stiffness_is_not_dominated_by_a_constant_one() {
+    thesis(RobotSpec::panda(), "panda", &[]);
+}
