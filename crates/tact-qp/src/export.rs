@@ -152,6 +152,9 @@ pub struct ExportedQp {
     pub solve_time: f64,
     /// Its primal solution x (n).
     pub x: Vec<f64>,
+    /// Its dual solution z (m), the rows' multipliers: P x + q + Aᵀ z = 0 at the optimum, z ≥ 0 on
+    /// the nonnegative cones.
+    pub z: Vec<f64>,
     /// Its objective ½ xᵀ P x + qᵀ x at x.
     pub objective: f64,
 }
@@ -258,6 +261,7 @@ impl QpController {
             iterations: s.iterations,
             solve_time: s.solve_time,
             x: s.x.clone(),
+            z: s.z.clone(),
             objective: s.obj_val,
         }
     }

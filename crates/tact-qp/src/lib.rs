@@ -1,5 +1,5 @@
-//! Control mode (b): prioritised quadratic programs over joint torques, solved with Clarabel
-//! (docs/method.md §4).
+//! Control mode (b): prioritised quadratic programs over joint torques, answered by exact fast paths
+//! with Clarabel behind them (docs/method.md §4).
 //!
 //! # Use
 //! ```
@@ -83,17 +83,26 @@
 //!   (Cholesky; one-sided: the piece of the piecewise-quadratic objective that is consistent) is
 //!   computed first; if it satisfies every inequality of a level (tighter than the level's own),
 //!   it is that level's optimum and Clarabel is skipped for it and the levels below; after a
-//!   Clarabel level the cascade restarts from its optimum. Level 1 is skipped when any point
-//!   (closed-form torque, it clamped or projected, τ_prev or h clamped) meets every row: s* = 0;
-//!   the one-sided level 2 likewise (the level-1 point, moved onto the row, the closed form
-//!   projected).
+//!   Clarabel level the cascade restarts from its optimum.
+//! * **Minimal violations.** Level 1 is skipped when any point (closed-form torque, it clamped or
+//!   projected, τ_prev or h clamped) meets every row: s* = 0; the one-sided level 2 likewise (the
+//!   level-1 point, moved onto the row, the closed form projected). Where no point does, s* > 0
+//!   is certified exactly: by a point attaining the lower bounds of the joints whose two rows
+//!   conflict, or by the KKT conditions of level 1's own QP on the working set that an active-set
+//!   solve with a small proximal term finds (the vertex certificate, every condition to 1e-9);
+//!   s₂* > 0 by the same KKT certificate. After a Clarabel solve of level 1 its point is polished
+//!   to the exact KKT point of its working set where that certifies, so s* is the same to
+//!   round-off whichever way it was found.
 //! * **Active set.** A strictly convex level (P positive definite: the damped task level, the
 //!   posture level, the weighted QP) is first solved as the equality-constrained QP of the rows
-//!   that were active at its last optimum, with at most 8 working-set changes (add the most
-//!   violated row, drop the most negative multiplier); the result is accepted only when the KKT
-//!   conditions of the whole QP hold (every working row met, multipliers ≥ 0, every other row
-//!   met, to 1e-9), which makes it the unique optimum. Else Clarabel, whose active rows are the
-//!   next guess.
+//!   that were active at its last optimum, with at most three working-set changes per variable
+//!   (3·nv: 21 on a 7-joint level, 24 on the weighted QP with its safety slack; a vertex from an
+//!   empty start takes nv), once more from the equality rows alone when the last optimum's rows
+//!   do not lead there (add the most violated row, drop the most negative multiplier, a violated
+//!   row that depends on the working rows taking the place of the one a dual ratio test picks);
+//!   the result is accepted only when the KKT conditions of the whole QP hold (every working row
+//!   met, multipliers ≥ 0, every other row met, to 1e-9), which makes it the unique optimum. Else
+//!   Clarabel, whose active rows are the next guess.
 //! * **Optimistic hierarchy.** With the task damped and nothing but inequalities kept above it,
 //!   when no candidate shows s* = 0 (or s₂* = 0), the task level (weighted: the weighted QP) is
 //!   solved by the active-set path with every level-1 row at level 1's own bound and the one-sided
@@ -101,7 +110,13 @@
 //!   rows from that working set. One solve of a 7-variable system replaces up to three Clarabel
 //!   solves.
 //!
-//! Tested against plain Clarabel solves of the same QPs (`tests/qp.rs`).
+//! Clarabel is the fallback behind every fast path: it answers a level only where none proves the
+//! optimum. Tested against plain Clarabel solves of the same QPs (`tests/qp.rs`, and
+//! `tests/agreement.rs`: `fast_paths_agree_with_clarabel_level_by_level` compares every level's
+//! objective, s* and s₂*, and the torque where the optimum is unique, with Clarabel's at 1e-12 on
+//! 3000 seeded random and closed-loop cycles in each of four configurations, within the fast
+//! paths' 1e-9 KKT tolerance carried to the objective, and level 1 with Clarabel at the
+//! controller's own settings).
 //!
 //! # Infinite bounds
 //! Clarabel 0.11 with presolve off caps +∞ in `b` at its global infinity (1e20) at set-up only,

@@ -226,6 +226,19 @@ impl QpController {
         &self.torque
     }
 
+    /// The minimal violations of the last cycle in the rows' normalised units (a row divided by
+    /// the 2-norm of its coefficients over the scaled torques): s* per level-1 slack (n joints,
+    /// then the barrier; [`Telemetry::hard_violation`] is their largest) and s₂* of the one-sided
+    /// safety row (0 when the row is off or met; [`Telemetry::safety_violation`] is it in m/s²).
+    /// Level 1's optimum is Σ(½s*² + s*), the one-sided level 2's ½s₂*² + s₂*, which is how the
+    /// tests compare them with Clarabel's. Meaningful after an [`Outcome::Optimal`] cycle.
+    pub fn minimal_violations(&self) -> (&[f64], f64) {
+        (
+            &self.prep.hard.min_violation,
+            self.prep.one_sided.min_violation,
+        )
+    }
+
     /// Sizes (variables, constraint rows, stored entries of P and A) of the five Clarabel
     /// problems: level 1, 2, 3, 4, weighted.
     pub fn problem_sizes(&self) -> [(usize, usize, usize, usize); 5] {

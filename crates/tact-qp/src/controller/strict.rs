@@ -362,7 +362,11 @@ impl QpController {
         }
         let safety_on = self.prep.objectives.safety_on;
         let levels = &mut self.telemetry.levels;
-        levels[Level::Hard.index()].status = LevelStatus::FastPath;
+        // Level 1 is answered here only when it was not already (after level 1, from level 2, it
+        // keeps its own status: inactive, a fast path or Clarabel).
+        if levels[Level::Hard.index()].status == LevelStatus::NotRun {
+            levels[Level::Hard.index()].status = LevelStatus::FastPath;
+        }
         levels[Level::Safety.index()].status = if safety_on {
             LevelStatus::FastPath
         } else {
