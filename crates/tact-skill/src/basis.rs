@@ -6,7 +6,7 @@
 //! h_i(t) = N(t; μ_i^T, Σ^T) / Σ_k N(t; μ_k^T, Σ^T).
 //!
 //! Σ^T is used as a variance of t, in s² (the exponents below divide s² by it), but the formula that sets it is
-//! linear in the duration T·dt [s]: read in s², its factor 0.08 carries the unit s. So the Gaussians' standard
+//! linear in the duration T·dt \[s\]: read in s², its factor 0.08 carries the unit s. So the Gaussians' standard
 //! deviation √Σ^T grows as the square root of the duration while their spacing T·dt/(K − 1) grows linearly:
 //! relative to the spacing, a longer demonstration gets narrower Gaussians (K = 6: σ/spacing = 0.33 at 3 s,
 //! 0.17 at 12 s), and the basis is not invariant to the unit of time. The numbers are the specification's.
