@@ -30,10 +30,26 @@ fn claims4_5_6_intrusions_on_the_tray_over_setups() {
     // ≈ 0.01 at ω = 0, acts on the link nearest the head, and mode (b)'s task level yields to it in
     // transport); claim 4 once, where the late user at 0.75 is still in the compliant transport.
     const KNOWN: &[(&str, &str, &str)] = &[
-        ("claim5", "qp-strict", "seed 1 offset 0.20 m early 0.20 late 0.75"),
-        ("claim5", "qp-strict", "seed 3 offset 0.20 m early 0.20 late 0.75"),
-        ("claim5", "qp-strict", "seed 3 offset 0.20 m early 0.30 late 0.85"),
-        ("claim4", "qp-strict", "seed 3 offset 0.30 m early 0.20 late 0.75"),
+        (
+            "claim5",
+            "qp-strict",
+            "seed 1 offset 0.20 m early 0.20 late 0.75",
+        ),
+        (
+            "claim5",
+            "qp-strict",
+            "seed 3 offset 0.20 m early 0.20 late 0.75",
+        ),
+        (
+            "claim5",
+            "qp-strict",
+            "seed 3 offset 0.20 m early 0.30 late 0.85",
+        ),
+        (
+            "claim4",
+            "qp-strict",
+            "seed 3 offset 0.30 m early 0.20 late 0.75",
+        ),
     ];
     let robot = RobotSpec::wam();
     let failures = claim_checks::claims4_5_6_over_setups(&robot);
@@ -52,9 +68,7 @@ fn a_late_user_beside_the_goal_does_not_keep_the_tray_from_it() {
 fn claim7_ironing_yields_more_to_a_parallel_push_over_setups() {
     // Mode (b) at 20 N on seed 1 drives the iron 0.59 m off the path (J5 to its limit, level 1
     // infeasible): the ratio is large, and the run has left the task.
-    const KNOWN: &[(&str, &str, &str)] = &[
-        ("claim7", "qp-strict", "seed 1 force 20 N"),
-    ];
+    const KNOWN: &[(&str, &str, &str)] = &[("claim7", "qp-strict", "seed 1 force 20 N")];
     let robot = RobotSpec::wam();
     let failures = claim_checks::claim7_over_setups(&robot);
     claim_checks::assert_failures(&robot, &failures, KNOWN);

@@ -29,12 +29,36 @@ fn panda_claims4_5_6_intrusions_on_the_tray_over_setups() {
     // Mode (b), every seed and offset, the (0.2, 0.75) pair: the late user at 75 % deflects the tray as
     // much as the early one (ratio 0.99-1.22), as it did at 78 %; mode (a) holds everywhere.
     const KNOWN: &[(&str, &str, &str)] = &[
-        ("claim4", "qp-strict", "seed 1 offset 0.20 m early 0.20 late 0.75"),
-        ("claim4", "qp-strict", "seed 1 offset 0.30 m early 0.20 late 0.75"),
-        ("claim4", "qp-strict", "seed 2 offset 0.20 m early 0.20 late 0.75"),
-        ("claim4", "qp-strict", "seed 2 offset 0.30 m early 0.20 late 0.75"),
-        ("claim4", "qp-strict", "seed 3 offset 0.20 m early 0.20 late 0.75"),
-        ("claim4", "qp-strict", "seed 3 offset 0.30 m early 0.20 late 0.75"),
+        (
+            "claim4",
+            "qp-strict",
+            "seed 1 offset 0.20 m early 0.20 late 0.75",
+        ),
+        (
+            "claim4",
+            "qp-strict",
+            "seed 1 offset 0.30 m early 0.20 late 0.75",
+        ),
+        (
+            "claim4",
+            "qp-strict",
+            "seed 2 offset 0.20 m early 0.20 late 0.75",
+        ),
+        (
+            "claim4",
+            "qp-strict",
+            "seed 2 offset 0.30 m early 0.20 late 0.75",
+        ),
+        (
+            "claim4",
+            "qp-strict",
+            "seed 3 offset 0.20 m early 0.20 late 0.75",
+        ),
+        (
+            "claim4",
+            "qp-strict",
+            "seed 3 offset 0.30 m early 0.20 late 0.75",
+        ),
     ];
     let robot = RobotSpec::panda();
     let failures = claim_checks::claims4_5_6_over_setups(&robot);

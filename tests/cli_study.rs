@@ -532,3 +532,56 @@ fn study_json_records_what_a_rerun_needs() {
         &["--stiffness applies to the `impedance` controller only"],
     );
 }
+
+/// `--stiffness` takes a list: each value its own `impedance@κ` controller, and the study writes the
+/// safety–task trade-off (tradeoff.csv, tradeoff.md, plots/tradeoff.svg|png) with the task-quality
+/// columns in runs.csv; a bad item names what is expected.
+#[test]
+fn a_stiffness_list_draws_the_tradeoff() {
+    let dir = out_dir("tradeoff");
+    let o = tact(&[
+        "study",
+        "--tasks",
+        "tray",
+        "--controllers",
+        "superposition,impedance",
+        "--stiffness",
+        "100,800",
+        "--scenarios",
+        "early-inattentive",
+        "--out",
+        s(&dir),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let (header, rows) = runs(&dir);
+    let controller = header.iter().position(|h| h == "controller").unwrap();
+    let labels: Vec<&str> = rows.iter().map(|r| r[controller].as_str()).collect();
+    assert_eq!(labels, ["superposition", "impedance@100", "impedance@800"]);
+    for col in [
+        "task_success",
+        "mahalanobis_integral_s",
+        "tray_max_tilt_deg",
+    ] {
+        assert!(header.iter().any(|h| h == col), "runs.csv lacks {col}");
+    }
+    let md = std::fs::read_to_string(dir.join("tradeoff.md")).unwrap();
+    assert!(md.contains("| tray | impedance@800 |"), "{md}");
+    assert!(md.contains("tray / superposition:"), "{md}");
+    let csv = std::fs::read_to_string(dir.join("tradeoff.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 4, "{csv}");
+    assert!(dir.join("plots/tradeoff.svg").exists() && dir.join("plots/tradeoff.png").exists());
+    fails_with(
+        &[
+            "study",
+            "--controllers",
+            "impedance",
+            "--stiffness",
+            "100,soft",
+            "--scenarios",
+            "none",
+            "--out",
+            s(&dir),
+        ],
+        &["`soft` is not a stiffness", "`sweep`"],
+    );
+}

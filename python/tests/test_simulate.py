@@ -81,3 +81,19 @@ def test_baselines_by_name_equal_the_cli(cli, tmp_path, baseline):
 def test_a_baseline_takes_no_barrier():
     with pytest.raises(ValueError, match="mode \\(b\\) controllers only"):
         tact.simulate("tray", "ssm+barrier", "none")
+
+
+def test_simulate_reports_task_quality():
+    """The task-quality metrics (docs/method.md §6.6) come with every run: the Mahalanobis deviation
+    from the undisturbed run, the tray's tilt and the success criteria."""
+    m = tact.simulate("tray", "superposition", "early-inattentive")
+    assert m["mahalanobis_max"] > 0.0 and m["mahalanobis_integral_s"] > 0.0
+    assert 0.0 <= m["outside_envelope_fraction"] <= 1.0
+    assert 0.0 <= m["tray_max_tilt_deg"] < 90.0
+    assert m["iron_contact_fraction"] is None
+    assert m["task_success"] == (m["task_failures"] == [])
+    undisturbed = tact.simulate("ironing", "superposition", "none")
+    # The undisturbed run is its own reference: no deviation in any unit.
+    assert undisturbed["mahalanobis_max"] == 0.0
+    assert 0.9 <= undisturbed["iron_contact_fraction"] <= 1.0
+    assert undisturbed["iron_off_napkin_m"] == 0.0

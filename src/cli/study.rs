@@ -39,7 +39,9 @@ pub fn stiffnesses(items: &[StiffnessItem], robot: &tact::sim::RobotSpec) -> Vec
     for item in items {
         match item {
             StiffnessItem::Value(k) => out.push(*k),
-            StiffnessItem::Sweep => out.extend(tact::study::tradeoff::stiffness_sweep(&robot.sizing)),
+            StiffnessItem::Sweep => {
+                out.extend(tact::study::tradeoff::stiffness_sweep(&robot.sizing))
+            }
         }
     }
     out

@@ -33,8 +33,15 @@ fn realtime(c: &mut Criterion) {
         group.bench_function(kind.name(), |b| {
             b.iter(|| {
                 let start = Instant::now();
-                let r = run_in_scene(&scene, &setup, controller.as_mut(), &plan, Default::default(), &settings)
-                    .unwrap();
+                let r = run_in_scene(
+                    &scene,
+                    &setup,
+                    controller.as_mut(),
+                    &plan,
+                    Default::default(),
+                    &settings,
+                )
+                .unwrap();
                 walls.push(start.elapsed().as_secs_f64());
                 simulated = r.metrics.steps as f64 * setup.scene.timestep;
             })

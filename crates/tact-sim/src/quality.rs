@@ -148,6 +148,8 @@ pub struct TaskQuality {
 pub struct QualityRecorder {
     criteria: TaskCriteria,
     reference: Option<(Vec<Vector3<f64>>, Vec<f64>)>,
+    /// No reference at all: this run is the undisturbed one, its own reference (d_M = 0).
+    undisturbed: bool,
     cursor: usize,
     reg: f64,
     mahalanobis_max: f64,
@@ -172,9 +174,14 @@ impl QualityRecorder {
             reference: reference
                 .has_phase_times()
                 .then(|| (reference.points.to_vec(), reference.phase_times.to_vec())),
+            undisturbed: reference.is_empty(),
             cursor: 0,
             // A hand-built model records no ρ: then none is added (the learned Σ_i^x alone).
-            reg: if reg.is_finite() && reg > 0.0 { reg } else { 0.0 },
+            reg: if reg.is_finite() && reg > 0.0 {
+                reg
+            } else {
+                0.0
+            },
             mahalanobis_max: 0.0,
             mahalanobis_integral: 0.0,
             outside: 0,
@@ -282,7 +289,7 @@ impl QualityRecorder {
 
     /// The measures, given whether and where the movement ended: `completed` and its `final_error` \[m\].
     pub fn finish(self, completed: bool, final_error: f64) -> TaskQuality {
-        let measured = self.reference.is_some();
+        let measured = self.reference.is_some() || self.undisturbed;
         let cycles = self.cycles.max(1) as f64;
         let mut failures = Vec::new();
         if !completed {

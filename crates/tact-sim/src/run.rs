@@ -10,8 +10,8 @@ use tact_robot::{RobotData, kinematics};
 
 use crate::metrics::{HeadApproach, Metrics, MetricsRecorder};
 use crate::mocap::{MocapSettings, MotionCapture};
-pub use crate::quality::ReferencePath;
 use crate::quality::QualityRecorder;
+pub use crate::quality::ReferencePath;
 use crate::robot::SimError;
 use crate::scenario::ScenarioPlan;
 use crate::scene::Scene;
@@ -254,7 +254,9 @@ pub fn run_in_scene(
             dt,
             telemetry.phase_time,
             &tool,
-            &kin.link_in_world(setup.tool_link).rotation.to_rotation_matrix(),
+            &kin.link_in_world(setup.tool_link)
+                .rotation
+                .to_rotation_matrix(),
             completed_at.is_none(),
         );
         tool_path.push(tool);

@@ -223,9 +223,15 @@ fn both_tasks_complete_on_the_panda_within_its_limits() {
             keep_log: false,
             ..RunSettings::default()
         };
-        let m = run(&setup, controller.as_mut(), &plan, Default::default(), &settings)
-            .unwrap()
-            .metrics;
+        let m = run(
+            &setup,
+            controller.as_mut(),
+            &plan,
+            Default::default(),
+            &settings,
+        )
+        .unwrap()
+        .metrics;
         println!(
             "panda ironing / {}, 3 s to settle: final error {:.1} mm",
             kind.name(),

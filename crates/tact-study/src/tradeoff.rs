@@ -157,10 +157,12 @@ pub fn figure(points: &[TradeoffPoint], tasks: &[String]) -> XyChart {
             let constant: Vec<&&TradeoffPoint> =
                 of_task.iter().filter(|p| p.stiffness.is_some()).collect();
             if !constant.is_empty() {
-                let (lo, hi) = constant.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
-                    let k = p.stiffness.unwrap_or(0.0);
-                    (lo.min(k), hi.max(k))
-                });
+                let (lo, hi) = constant
+                    .iter()
+                    .fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
+                        let k = p.stiffness.unwrap_or(0.0);
+                        (lo.min(k), hi.max(k))
+                    });
                 series.push(XySeries {
                     name: format!("constant κ, {lo} to {hi} 1/s²"),
                     colour: 0,
