@@ -26,7 +26,10 @@ const DEFAULT_TOL: f64 = 1e-8;
 /// conditions to ε (primal residual ε·(1 + |b_i|) per row, dual residual ε) is within
 /// ε·(‖z‖₁·(1 + ‖b‖∞) + 2·nv) of the optimum, z the rows' multipliers (|x| ≤ 1 on the box); the
 /// reference adds its gap, ε_ref·max(1, |f|). Ten times the sum, with ε = [`FAST_TOL`]; z, b and f
-/// are the reference's. Fixed from the two solvers' tolerances, not from measured differences.
+/// are the reference's. The multiplier term is needed: a fixed fraction of max(1, |f|) alone does
+/// not bound what the fast paths' tolerance allows, as one cycle shows (a damped task level whose
+/// fast-path point meets a row to 3.4e-10, within that tolerance, where the row's multiplier is
+/// about 5e4: its objective is 1.6e-5 below the reference's −7.96, at a torque 1.1e-7 N·m away).
 fn objective_tol(e: &ExportedQp, f: f64) -> f64 {
     let z1: f64 = e.z.iter().map(|v| v.abs()).sum();
     let b_inf = e.b.iter().fold(0.0f64, |a, v| a.max(v.abs()));
@@ -291,9 +294,9 @@ fn groups(settings: &QpSettings) -> Vec<(QpProblem, Vec<CycleInput>)> {
 /// accuracy at its default settings, which is coarser than the fast paths' in three ways:
 ///
 /// * at its relative gap of 1e-8 it resolves level 1's objective to 1e-8 of its value, which
-///   reaches 4e5 where joints at their speed limits are inside their position limits (s* of
-///   hundreds of row units): slacks that are 0 stay at 1e-4 (the 1e-12 reference agrees with the
-///   fast paths' 0 to 1e-8);
+///   reaches 4e5 where joints move at up to their speed limits within 1 mm of their position
+///   limits (s* of hundreds of row units): slacks that are 0 stay at 1e-4 (the 1e-12 reference
+///   agrees with the fast paths' slacks to 7.1e-8);
 /// * where two slacks trade through u the objective is flat to first order, so a slack is resolved
 ///   only to √(2·gap) (hence [`default_slack_tol`]);
 /// * at its absolute gap of 1e-8, on a weighted QP whose scaled objective is 1e-6 (the task nearly
