@@ -17,7 +17,14 @@ fn main() -> anyhow::Result<()> {
     let mut controller = build_controller(kind, &setup, &ControllerOptions::default())?;
     for _ in 0..runs {
         let start = Instant::now();
-        let r = run_in_scene(&scene, &setup, controller.as_mut(), &plan, Default::default(), &settings)?;
+        let r = run_in_scene(
+            &scene,
+            &setup,
+            controller.as_mut(),
+            &plan,
+            Default::default(),
+            &settings,
+        )?;
         let wall = start.elapsed().as_secs_f64();
         println!(
             "{} steps, {:.1} µs per step, cycle p50 {:.2} µs",

@@ -53,7 +53,14 @@ pub fn measure(runs: usize) -> anyhow::Result<Vec<ClosedLoop>> {
         let mut results = Vec::new();
         for _ in 0..runs.max(1) {
             let start = Instant::now();
-            let r = run_in_scene(&scene, &setup, controller.as_mut(), &plan, Default::default(), &settings)?;
+            let r = run_in_scene(
+                &scene,
+                &setup,
+                controller.as_mut(),
+                &plan,
+                Default::default(),
+                &settings,
+            )?;
             walls.push(start.elapsed().as_secs_f64());
             results.push(r.metrics);
         }
