@@ -13,8 +13,8 @@
 //! A step of length dt with α held constant is integrated exactly: s ← s·exp(−α dt), which in phase time
 //! is t ← t + (α/α_max)·dt. With a constant r the phase time therefore advances by exactly (1 − r)·dt per
 //! step (to rounding), whatever dt is. [`ClockSettings::time_scale`] c multiplies that step: the skill's
-//! training clock gives the sample n periods after the start the phase time c·n·dt_demo (c = 1.0101 at
-//! α = 2/s and 10 ms samples), so with c set from the skill the undisturbed movement takes the demonstrations'
+//! training clock gives the 0-based sample j, recorded j periods after the start, the phase time
+//! c·(j + 1)·dt_demo (c = 1.0101 at α = 2/s and 10 ms samples), so with c set from the skill the undisturbed movement takes the demonstrations'
 //! own duration at any control rate. The clock stores t, i.e. −ln(s)/α_max, rather than s: s underflows
 //! to zero at t ≈ 745/α_max (≈ 6 min at α_max = 2), but t does not, and no −ln(0) is ever taken.
 //! [`PhaseClock::phase`] returns s = exp(−α_max t), which may be 0.
