@@ -8,6 +8,13 @@ array, and ``ctrl.step(..., out=buffer)``, each call timed with ``time.perf_coun
 overhead is the difference of the medians (and of the 99th percentiles); the timer's own cost,
 measured in the same way around nothing, is printed and included in the Python columns.
 
+Then the cost of a strategy written in Python as ``tact.study`` runs it (``_testing.step_strategy``:
+the study's wrapper stepping the Python object on a Rust thread, the GIL taken each cycle, each cycle
+timed with ``Instant``), over the same cycles: a strategy that returns a constant array (what the
+wrapper itself costs: the GIL, the arguments, reading the torques), one that wraps
+``tact.Superposition`` without ``telemetry``, and the same with ``telemetry()`` (as a study needs
+it), against mode (a)'s Rust cycle alone.
+
     .venv/bin/python python/bench_step.py [--rounds 5]
 """
 
@@ -73,6 +80,42 @@ def timer_cost(count):
     return ns
 
 
+class Constant:
+    """The wrapper's own cost: no work in Python but returning the torques."""
+
+    name = "constant"
+
+    def __init__(self, setup):
+        self.tau = np.zeros(setup.robot.dof)
+
+    def step(self, t, q, qd, head):
+        return self.tau
+
+
+class Wrapped:
+    """tact.Superposition as a Python strategy, as python/tests/test_strategy.py runs it."""
+
+    name = "wrapped"
+
+    def __init__(self, setup):
+        self.inner = tact.Superposition(
+            setup.robot, setup.skill, tool_point=setup.tool_point, control_period=setup.timestep
+        )
+
+    def step(self, t, q, qd, head):
+        return self.inner.step(t, q, qd, head)
+
+    def reset(self):
+        self.inner.reset()
+
+
+class WrappedWithTelemetry(Wrapped):
+    name = "wrapped-telemetry"
+
+    def telemetry(self):
+        return self.inner.telemetry()
+
+
 def stats(ns):
     us = np.asarray(ns) / 1e3
     return float(np.median(us)), float(np.percentile(us, 99))
@@ -105,6 +148,27 @@ def main(argv=None):
     for name, r, a, b in rows:
         print(f"| {name} | {r[0]:.2f} / {r[1]:.2f} | {a[0]:.2f} / {a[1]:.2f} | {b[0]:.2f} / {b[1]:.2f} "
               f"| {a[0] - r[0]:.2f} / {b[0] - r[0]:.2f} | {a[1] - r[1]:.2f} / {b[1] - r[1]:.2f} |")
+    print()
+    rust = tact.Superposition(setup.robot, setup.skill, tool_point=setup.tool_point, control_period=setup.timestep)
+    strategies = (Constant, Wrapped, WrappedWithTelemetry)
+    times = {s.name: [] for s in strategies}
+    alone = []
+    for _ in range(args.rounds):
+        alone.append(_testing.bench_cycle(rust, t, q, qd, ht, hp, hq))
+        for s in strategies:
+            times[s.name].append(_testing.step_strategy(setup, s, t, q, qd, ht, hp, hq)["ns"])
+    r = stats(np.concatenate(alone))
+    print("| a Python strategy in a study, per cycle | p50 / p99 [µs] | beyond mode (a)'s Rust cycle, p50 [µs] |")
+    print("| --- | ---: | ---: |")
+    print(f"| mode (a), the Rust cycle alone | {r[0]:.2f} / {r[1]:.2f} | |")
+    for name, label in (
+        ("constant", "returns a constant array (the wrapper alone)"),
+        ("wrapped", "wraps tact.Superposition, no telemetry"),
+        ("wrapped-telemetry", "wraps tact.Superposition with telemetry() (as a study runs it)"),
+    ):
+        a = stats(np.concatenate(times[name]))
+        beyond = "" if name == "constant" else f"{a[0] - r[0]:.2f}"
+        print(f"| {label} | {a[0]:.2f} / {a[1]:.2f} | {beyond} |")
     return 0
 
 

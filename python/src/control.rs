@@ -13,10 +13,11 @@ use tact_control::{
     PrioritizedParams, ProtectiveState, Superposition, TaskWeight, TrackingStatus,
 };
 use tact_qp::Resolution;
+use tact_risk::{NeverSeenPolicy, PredictorSettings};
 use tact_skill::Blend;
 
 use crate::arrays::{self, read_vector, vec_out, write_into};
-use crate::robot::PyRobot;
+use crate::robot::{Profile, PyRobot};
 use crate::skill::{PySkill, blend_name};
 
 /// What a controller object owns: the Rust controller and the buffers its input is copied into, so
@@ -51,15 +52,26 @@ pub struct PyController {
     inner: Mutex<Stepper>,
     dof: usize,
     link_names: Vec<String>,
+    /// The parameters it was built with (mode (b)'s own beside the shared ones), for ``params``.
+    params: ControllerParams,
+    prioritized: Option<PrioritizedParams>,
 }
 
 impl PyController {
-    pub fn from_box(ctrl: Box<dyn Controller + Send>, robot: &tact_robot::RobotModel) -> Self {
+    /// `ctrl`, built for `robot` with `params` (and mode (b)'s `prioritized`).
+    pub fn from_box(
+        ctrl: Box<dyn Controller + Send>,
+        robot: &tact_robot::RobotModel,
+        params: ControllerParams,
+        prioritized: Option<PrioritizedParams>,
+    ) -> Self {
         let dof = robot.dof_count();
         Self {
             inner: Mutex::new(Stepper::new(ctrl, dof)),
             dof,
             link_names: robot.links().iter().map(|l| l.name.clone()).collect(),
+            params,
+            prioritized,
         }
     }
 
@@ -301,6 +313,29 @@ impl PyController {
         self.dof
     }
 
+    /// The parameters it was built with, every default resolved (those of the robot included): the
+    /// keyword options of ``tact.Superposition`` (``virtual_mass``, ``max_repulsion``, ``never_seen``,
+    /// ``prediction``, ...) and, for mode (b), ``resolution``, ``barrier``, ``barrier_distance``,
+    /// ``rate_limit_fraction`` and ``solver_time_limit``.
+    #[getter]
+    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = params_dict(py, &self.params)?;
+        if let Some(p) = &self.prioritized {
+            d.set_item(
+                "resolution",
+                match p.qp.resolution {
+                    Resolution::Strict => "strict",
+                    Resolution::Weighted => "weighted",
+                },
+            )?;
+            d.set_item("barrier", p.barrier)?;
+            d.set_item("barrier_distance", p.barrier_distance)?;
+            d.set_item("rate_limit_fraction", p.rate_limit_fraction)?;
+            d.set_item("solver_time_limit", p.qp.solver.time_limit)?;
+        }
+        Ok(d)
+    }
+
     fn __repr__(&self) -> PyResult<String> {
         Ok(format!(
             "tact.Controller(mode='{}', dof={})",
@@ -324,6 +359,43 @@ const SHARED: [&str; 11] = [
     "tool_point",
     "control_period",
 ];
+
+/// The keyword options of the risk monitor, shared by both modes (`tact_risk::MonitorSettings` in
+/// `ControllerParams::monitor`).
+const MONITOR: [&str; 9] = [
+    "never_seen",
+    "tracking_timeout",
+    "prediction",
+    "sigma_distance",
+    "sigma_gaze",
+    "max_repulsion",
+    "max_phase_rate",
+    "contact_distance",
+    "max_phase_time",
+];
+
+/// The keys of ``prediction=dict(...)`` (`tact_risk::PredictorSettings`), each finite and > 0.
+const PREDICTION: [&str; 6] = [
+    "acceleration_noise",
+    "measurement_noise",
+    "initial_speed",
+    "horizon",
+    "max_speed",
+    "jump_gate",
+];
+
+/// The never-seen policies by their Python names.
+const NEVER_SEEN: [(&str, NeverSeenPolicy); 2] = [
+    ("maximal-risk", NeverSeenPolicy::MaximalRisk),
+    ("no-user", NeverSeenPolicy::NoUser),
+];
+
+fn never_seen_name(p: NeverSeenPolicy) -> &'static str {
+    NEVER_SEEN
+        .iter()
+        .find(|(_, q)| *q == p)
+        .map_or("maximal-risk", |(n, _)| n)
+}
 
 /// The keyword options of mode (b) beyond the shared ones (`tact_control::PrioritizedParams`).
 const MODE_B: [&str; 12] = [
@@ -366,6 +438,72 @@ fn number(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
         .map_err(|_| PyTypeError::new_err(format!("{name} must be a number")))
 }
 
+/// A finite number > 0 (the controllers and the risk monitor refuse anything else when built; checked
+/// here so that the message names the keyword).
+fn positive(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
+    let x = number(name, v)?;
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(PyValueError::new_err(format!(
+            "{name} = {x}: expected a finite number > 0"
+        )))
+    }
+}
+
+/// A finite number ≥ 0.
+fn non_negative(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
+    let x = number(name, v)?;
+    if x.is_finite() && x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(PyValueError::new_err(format!(
+            "{name} = {x}: expected a finite number >= 0"
+        )))
+    }
+}
+
+fn flag(name: &str, v: &Bound<'_, PyAny>) -> PyResult<bool> {
+    v.extract::<bool>()
+        .map_err(|_| PyTypeError::new_err(format!("{name} must be True or False")))
+}
+
+/// ``prediction``: True (tact-risk's predictor at its defaults), False or None (the last sample's pose
+/// held as it came), or a dict overriding some of the predictor's settings.
+fn prediction(v: &Bound<'_, PyAny>) -> PyResult<Option<PredictorSettings>> {
+    let form = "prediction must be True, False, None or a dict of the predictor's settings";
+    if v.is_none() {
+        return Ok(None);
+    }
+    if let Ok(b) = v.cast::<pyo3::types::PyBool>() {
+        return Ok(b.is_true().then(PredictorSettings::default));
+    }
+    let d = v.cast::<PyDict>().map_err(|_| PyTypeError::new_err(form))?;
+    let mut p = PredictorSettings::default();
+    for (k, x) in d.iter() {
+        let key: String = k
+            .extract()
+            .map_err(|_| PyTypeError::new_err("prediction's keys must be strings"))?;
+        let name = format!("prediction['{key}']");
+        let field = match key.as_str() {
+            "acceleration_noise" => &mut p.acceleration_noise,
+            "measurement_noise" => &mut p.measurement_noise,
+            "initial_speed" => &mut p.initial_speed,
+            "horizon" => &mut p.horizon,
+            "max_speed" => &mut p.max_speed,
+            "jump_gate" => &mut p.jump_gate,
+            _ => {
+                return Err(PyTypeError::new_err(format!(
+                    "{name}: unknown setting; the predictor's settings are: {}",
+                    PREDICTION.join(", ")
+                )));
+            }
+        };
+        *field = positive(&name, &x)?;
+    }
+    Ok(Some(p))
+}
+
 fn pair(name: &str, v: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
     let [a, b] = arrays::fixed::<2>(v, name)?;
     Ok((a, b))
@@ -383,18 +521,18 @@ fn shared_params(
     for (k, v) in options.iter() {
         let key: String = k.extract()?;
         match key.as_str() {
-            "virtual_mass" => params.virtual_mass = number(&key, &v)?,
+            "virtual_mass" => params.virtual_mass = positive(&key, &v)?,
             "damping" => {
                 params.damping = if v.is_none() {
                     None
                 } else {
-                    Some(number(&key, &v)?)
+                    Some(non_negative(&key, &v)?)
                 }
             }
-            "orientation_stiffness" => params.orientation_stiffness = number(&key, &v)?,
-            "orientation_damping" => params.orientation_damping = number(&key, &v)?,
-            "joint_damping" => params.joint_damping = number(&key, &v)?,
-            "collision_margin" => params.collision_margin = number(&key, &v)?,
+            "orientation_stiffness" => params.orientation_stiffness = non_negative(&key, &v)?,
+            "orientation_damping" => params.orientation_damping = non_negative(&key, &v)?,
+            "joint_damping" => params.joint_damping = non_negative(&key, &v)?,
+            "collision_margin" => params.collision_margin = non_negative(&key, &v)?,
             "blend" => {
                 params.blend = choice(
                     &key,
@@ -402,17 +540,29 @@ fn shared_params(
                     &[("per-state", Blend::PerState), ("mixed", Blend::Mixed)],
                 )?
             }
-            "saturate" => params.saturate = v.extract()?,
+            "saturate" => params.saturate = flag(&key, &v)?,
             "tool_link" => {
                 if !v.is_none() {
-                    params.tool_link = v.extract()?;
+                    params.tool_link = v
+                        .extract()
+                        .map_err(|_| PyTypeError::new_err("tool_link must be a link name"))?;
                 }
             }
             "tool_point" => params.tool_point = arrays::fixed::<3>(&v, "tool_point")?,
-            "control_period" => params.control_period = number(&key, &v)?,
+            "control_period" => params.control_period = positive(&key, &v)?,
+            "never_seen" => params.monitor.tracker.never_seen = choice(&key, &v, &NEVER_SEEN)?,
+            "tracking_timeout" => params.monitor.tracker.timeout = positive(&key, &v)?,
+            "prediction" => params.monitor.tracker.prediction = prediction(&v)?,
+            "sigma_distance" => params.monitor.risk.sigma_distance = positive(&key, &v)?,
+            "sigma_gaze" => params.monitor.risk.sigma_gaze = positive(&key, &v)?,
+            "max_repulsion" => params.monitor.risk.max_force = non_negative(&key, &v)?,
+            "max_phase_rate" => params.monitor.risk.max_phase_rate = positive(&key, &v)?,
+            "contact_distance" => params.monitor.risk.contact_distance = non_negative(&key, &v)?,
+            "max_phase_time" => params.monitor.clock.max_phase_time = positive(&key, &v)?,
             k if others.contains(&k) => {}
             other => {
                 let mut known: Vec<&str> = SHARED.to_vec();
+                known.extend_from_slice(&MONITOR);
                 known.extend_from_slice(others);
                 return Err(PyTypeError::new_err(format!(
                     "unexpected keyword argument '{other}'; the options are: {}",
@@ -497,29 +647,112 @@ fn prioritized_params(
     Ok(())
 }
 
-/// `ControllerParams::default()` with the robot's last link as the tool link (the WAM's `wam_tool`).
-fn default_params(model: &tact_robot::RobotModel) -> ControllerParams {
-    let mut params = ControllerParams::default();
-    if let Some(last) = model.links().last() {
-        params.tool_link = last.name.clone();
-    }
+/// The controllers' defaults on a robot: `ControllerParams::default()` with the robot's tool link, and
+/// m_T and f_max of its sizing, as a study sizes its controllers (`tact_sim::controllers::task_params`,
+/// which adds the task's controlled point and the scene's period).
+pub fn default_params(profile: &Profile) -> ControllerParams {
+    let mut params = ControllerParams {
+        tool_link: profile.tool_link.clone(),
+        virtual_mass: profile.sizing.virtual_mass,
+        ..ControllerParams::default()
+    };
+    params.monitor.risk.max_force = profile.sizing.max_repulsion;
     params
 }
 
+/// Mode (b)'s defaults on a robot: `PrioritizedParams::default()` with the torque-rate limit of the
+/// robot (the Panda's 1000 N·m/s) as its fraction of the efforts, as a study builds mode (b)
+/// (`tact_sim::controllers::rate_limit_fraction`).
+pub fn default_prioritized(model: &tact_robot::RobotModel, profile: &Profile) -> PrioritizedParams {
+    let mut p = PrioritizedParams::default();
+    if let Some(fraction) = profile
+        .torque_rate_limit
+        .and_then(|rate| tact_sim::controllers::rate_limit_fraction(model, rate))
+    {
+        p.rate_limit_fraction = fraction;
+    }
+    p
+}
+
+/// The controller's refusal with its causes (the risk monitor's own message says which setting).
 fn control_error(e: tact_control::ControlError) -> PyErr {
-    PyValueError::new_err(e.to_string())
+    let mut message = e.to_string();
+    let mut source = std::error::Error::source(&e);
+    while let Some(s) = source {
+        message.push_str(": ");
+        message.push_str(&s.to_string());
+        source = s.source();
+    }
+    PyValueError::new_err(message)
+}
+
+/// The parameters as the keyword options name them.
+pub fn params_dict<'py>(py: Python<'py>, p: &ControllerParams) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("virtual_mass", p.virtual_mass)?;
+    d.set_item("damping", p.damping)?;
+    d.set_item("orientation_stiffness", p.orientation_stiffness)?;
+    d.set_item("orientation_damping", p.orientation_damping)?;
+    d.set_item("joint_damping", p.joint_damping)?;
+    d.set_item("collision_margin", p.collision_margin)?;
+    d.set_item("blend", blend_name(p.blend))?;
+    d.set_item("saturate", p.saturate)?;
+    d.set_item("tool_link", &p.tool_link)?;
+    d.set_item("tool_point", p.tool_point.to_vec())?;
+    d.set_item("control_period", p.control_period)?;
+    let m = &p.monitor;
+    d.set_item("never_seen", never_seen_name(m.tracker.never_seen))?;
+    d.set_item("tracking_timeout", m.tracker.timeout)?;
+    match &m.tracker.prediction {
+        None => d.set_item("prediction", py.None())?,
+        Some(s) => {
+            let pd = PyDict::new(py);
+            pd.set_item("acceleration_noise", s.acceleration_noise)?;
+            pd.set_item("measurement_noise", s.measurement_noise)?;
+            pd.set_item("initial_speed", s.initial_speed)?;
+            pd.set_item("horizon", s.horizon)?;
+            pd.set_item("max_speed", s.max_speed)?;
+            pd.set_item("jump_gate", s.jump_gate)?;
+            d.set_item("prediction", pd)?;
+        }
+    }
+    d.set_item("sigma_distance", m.risk.sigma_distance)?;
+    d.set_item("sigma_gaze", m.risk.sigma_gaze)?;
+    d.set_item("max_repulsion", m.risk.max_force)?;
+    d.set_item("max_phase_rate", m.risk.max_phase_rate)?;
+    d.set_item("contact_distance", m.risk.contact_distance)?;
+    d.set_item("max_phase_time", m.clock.max_phase_time)?;
+    Ok(d)
 }
 
 /// Control mode (a), the paper's force superposition: τ = h(q, q̇) + J_Tᵀ F_T + J_Oᵀ F_O through
 /// recursive Newton-Euler with external wrenches (docs/method.md §3), for ``skill`` (3-D) on
 /// ``robot``.
 ///
-/// Keyword options (``tact_control::ControllerParams``; defaults in brackets): ``virtual_mass`` m_T
-/// [1.6 kg], ``damping`` κ^V [None: the skill's], ``orientation_stiffness`` [10 N·m/rad],
-/// ``orientation_damping`` [1 N·m·s/rad], ``joint_damping`` [0], ``collision_margin`` [0.02 m],
-/// ``blend`` ["per-state" or "mixed"], ``saturate`` [True: clamp to the effort limits],
-/// ``tool_link`` [the robot's last link, the WAM's "wam_tool"], ``tool_point`` [(0, 0, 0), the controlled point in the tool frame],
-/// ``control_period`` [0.001 s].
+/// The defaults come from ``robot`` (``robot.sizing``, ``robot.tool_link``), as a study sizes its
+/// controllers: on ``tact.Robot.panda()`` m_T = 5.3 kg, on the WAM 1.6 kg (``ctrl.params`` shows
+/// every value in use). Keyword options (``tact_control::ControllerParams``; defaults in brackets):
+/// ``virtual_mass`` m_T [the robot's sizing], ``damping`` κ^V [None: the skill's],
+/// ``orientation_stiffness`` [10 N·m/rad], ``orientation_damping`` [1 N·m·s/rad], ``joint_damping``
+/// [0], ``collision_margin`` [0.02 m], ``blend`` ["per-state" or "mixed"], ``saturate`` [True: clamp
+/// to the effort limits], ``tool_link`` [the robot's: "wam_tool", "panda_flange", or a URDF's last
+/// link], ``tool_point`` [(0, 0, 0), the controlled point in the tool frame], ``control_period``
+/// [0.001 s].
+///
+/// The risk monitor's (``tact_risk::MonitorSettings``): ``never_seen`` ["maximal-risk" or "no-user"],
+/// ``tracking_timeout`` [0.1 s without a head sample, then the head is stale: r = 1, α = 0],
+/// ``prediction`` [True: the head extrapolated to the cycle's time; False or None: the last sample
+/// held; or a dict of ``acceleration_noise`` (4 m²/s³), ``measurement_noise`` (0.002 m),
+/// ``initial_speed`` (1 m/s), ``horizon`` (0.1 s), ``max_speed`` (2.5 m/s), ``jump_gate`` (0.3 m)],
+/// ``sigma_distance`` σ_d [0.25 m], ``sigma_gaze`` σ_ω [1 rad], ``max_repulsion`` f_max [the robot's
+/// sizing, 30 N], ``max_phase_rate`` α_max [2 1/s], ``contact_distance`` [1e-6 m],
+/// ``max_phase_time`` [1e9 s]. A value out of range raises ValueError naming the keyword.
+///
+/// ``never_seen`` decides what the controller assumes before its first head sample. The default,
+/// "maximal-risk", is the fail-safe reading (a user may be anywhere): r = 1 and α = 0, so a
+/// controller that is never given a head (``ctrl.step(t, q, qd)`` alone) holds the skill's start
+/// and never moves along it. "no-user" takes the workspace as empty until a head is seen (r = 0,
+/// α = α_max): for runs without a motion capture.
 #[pyclass(name = "Superposition", module = "tact", extends = PyController, frozen)]
 pub struct PySuperposition;
 
@@ -532,17 +765,18 @@ impl PySuperposition {
         skill: &Bound<'_, PySkill>,
         options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let model = std::sync::Arc::clone(&robot.get().model);
-        let mut params = default_params(&model);
+        let robot = robot.get();
+        let model = std::sync::Arc::clone(&robot.model);
+        let mut params = default_params(&robot.profile);
         shared_params(options, &mut params, &[])?;
         let ctrl = Superposition::new(
             std::sync::Arc::clone(&model),
             std::sync::Arc::clone(&skill.get().inner),
-            params,
+            params.clone(),
         )
         .map_err(control_error)?;
         Ok(
-            PyClassInitializer::from(PyController::from_box(Box::new(ctrl), &model))
+            PyClassInitializer::from(PyController::from_box(Box::new(ctrl), &model, params, None))
                 .add_subclass(Self),
         )
     }
@@ -554,9 +788,11 @@ impl PySuperposition {
 /// ``resolution``: "strict" (lexicographic levels) or "weighted" (one QP after the hard level).
 /// ``barrier``: enforce the distance barrier d ≥ d_min on the closest point.
 ///
-/// Keyword options: those of ``tact.Superposition``, and (``tact_control::PrioritizedParams``)
-/// ``barrier_distance`` [0.15 m], ``barrier_gains`` [(100, 20)], ``barrier_head_velocity`` [True],
-/// ``rate_limit_fraction`` [0.05 of the effort per ms], ``posture_gains`` [(25, 10)],
+/// Keyword options: those of ``tact.Superposition`` (the robot's sizing and the risk monitor's,
+/// ``never_seen`` included), and (``tact_control::PrioritizedParams``) ``barrier_distance``
+/// [0.15 m], ``barrier_gains`` [(100, 20)], ``barrier_head_velocity`` [True],
+/// ``rate_limit_fraction`` [the robot's torque-rate limit as a fraction of its efforts per ms (the
+/// Panda's 1000 N·m/s), else 0.05], ``posture_gains`` [(25, 10)],
 /// ``orientation_gains`` [(100, 20)], ``orientation_weight`` [1], ``task_target`` ["wrench" or
 /// "acceleration"], ``safety_reference`` ["superposition", "repulsion" or "virtual-mass"],
 /// ``task_metric`` ["inertia" or "plain"], ``task_weight`` ["stiffness" or "precision"],
@@ -576,12 +812,13 @@ impl PyPrioritized {
         barrier: bool,
         options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let model = std::sync::Arc::clone(&robot.get().model);
-        let mut params = default_params(&model);
+        let robot = robot.get();
+        let model = std::sync::Arc::clone(&robot.model);
+        let mut params = default_params(&robot.profile);
         shared_params(options, &mut params, &MODE_B)?;
         let mut p = PrioritizedParams {
             barrier,
-            ..PrioritizedParams::default()
+            ..default_prioritized(&model, &robot.profile)
         };
         p.qp.resolution = match resolution {
             "strict" => Resolution::Strict,
@@ -596,34 +833,32 @@ impl PyPrioritized {
         let ctrl = Prioritized::new(
             std::sync::Arc::clone(&model),
             std::sync::Arc::clone(&skill.get().inner),
-            params,
-            p,
+            params.clone(),
+            p.clone(),
         )
         .map_err(control_error)?;
-        Ok(
-            PyClassInitializer::from(PyController::from_box(Box::new(ctrl), &model))
-                .add_subclass(Self),
-        )
+        Ok(PyClassInitializer::from(PyController::from_box(
+            Box::new(ctrl),
+            &model,
+            params,
+            Some(p),
+        ))
+        .add_subclass(Self))
     }
 }
 
-/// The defaults of the shared options, for the stubs and for users.
+/// The defaults of the shared options (those of the risk monitor included) on ``robot``, or without
+/// one ``ControllerParams::default()``'s (the WAM's sizing and tool link).
 #[pyfunction]
-pub fn controller_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    let p = ControllerParams::default();
-    let d = PyDict::new(py);
-    d.set_item("virtual_mass", p.virtual_mass)?;
-    d.set_item("damping", p.damping)?;
-    d.set_item("orientation_stiffness", p.orientation_stiffness)?;
-    d.set_item("orientation_damping", p.orientation_damping)?;
-    d.set_item("joint_damping", p.joint_damping)?;
-    d.set_item("collision_margin", p.collision_margin)?;
-    d.set_item("blend", blend_name(p.blend))?;
-    d.set_item("saturate", p.saturate)?;
-    d.set_item("tool_link", p.tool_link)?;
-    d.set_item("tool_point", p.tool_point.to_vec())?;
-    d.set_item("control_period", p.control_period)?;
-    Ok(d)
+#[pyo3(signature = (robot=None))]
+pub fn controller_defaults<'py>(
+    py: Python<'py>,
+    robot: Option<&Bound<'py, PyRobot>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    match robot {
+        Some(r) => params_dict(py, &default_params(&r.get().profile)),
+        None => params_dict(py, &ControllerParams::default()),
+    }
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -48,6 +48,15 @@ pub fn skill(e: SkillError) -> PyErr {
     }
 }
 
+/// tact-sim's refusal of a robot or a set-up: the model's error as [`model`] maps it, any other as
+/// ValueError.
+pub fn sim(e: SimError) -> PyErr {
+    match e {
+        SimError::Model(m) => model(m),
+        other => PyValueError::new_err(other.to_string()),
+    }
+}
+
 /// The exception of the innermost cause, with the whole message (which names the run).
 pub fn study(e: StudyError) -> PyErr {
     let message = e.to_string();

@@ -5,12 +5,14 @@
 //! | --- | --- |
 //! | `Robot` | tact-robot: URDF model, RNEA, CRBA, kinematics, closest point |
 //! | `Demonstration`, `read_demos`, `synthetic_demos`, `learn`, `Skill` | tact-skill, as `tact learn` / `tact reproduce` / `tact demos` |
-//! | `Controller`, `Superposition`, `Prioritized` | tact-control (mode (a)) and tact-qp (mode (b)) |
+//! | `Controller`, `Superposition`, `Prioritized` | tact-control (mode (a)) and tact-qp (mode (b)), sized to their robot |
 //! | `TaskSetup`, `ScenarioPlan`, `simulate`, `study` | tact-sim and tact-study, as `tact simulate` / `tact study` |
+//! | a Python class in `study(controllers=[...])` | tact-study's `StudyController::custom` (src/custom.rs) |
 use pyo3::prelude::*;
 
 mod arrays;
 mod control;
+mod custom;
 mod errors;
 mod robot;
 mod sim;
@@ -29,6 +31,7 @@ fn _tact(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sim::register(m)?;
     let testing = PyModule::new(m.py(), "_testing")?;
     sim::testing::register(&testing)?;
+    custom::register_testing(&testing)?;
     m.add_submodule(&testing)?;
     m.add("WAM_ARMATURE", tact_robot::wam::ARMATURE.to_vec())?;
     m.add(
@@ -59,12 +62,15 @@ fn _tact(m: &Bound<'_, PyModule>) -> PyResult<()> {
     d.set_item("latency", mocap.latency)?;
     d.set_item("jitter", mocap.jitter)?;
     m.add("MOCAP", d)?;
-    let s = tact_control::sizing::WAM;
-    let d = pyo3::types::PyDict::new(m.py());
-    d.set_item("virtual_mass", s.virtual_mass)?;
-    d.set_item("stiffness_min", s.stiffness_min)?;
-    d.set_item("stiffness_max", s.stiffness_max)?;
-    m.add("WAM_SIZING", d)?;
+    m.add(
+        "WAM_SIZING",
+        robot::sizing_dict(m.py(), &tact_control::sizing::WAM)?,
+    )?;
+    m.add(
+        "PANDA_SIZING",
+        robot::sizing_dict(m.py(), &tact_control::sizing::PANDA)?,
+    )?;
+    m.add("ROBOTS", tact_sim::RobotSpec::NAMES.to_vec())?;
     m.add("MUJOCO_VERSION", "3.17.0")?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -7,7 +7,9 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use tact_control::sizing::TaskSizing;
 use tact_robot::{ModelOptions, RobotData, RobotModel, collision, crba, kinematics, rnea, urdf};
+use tact_sim::RobotSpec;
 
 use crate::arrays::{self, mat_out, read_vector, vec_out};
 
@@ -23,7 +25,50 @@ use crate::errors;
 #[pyclass(name = "Robot", module = "tact", frozen)]
 pub struct PyRobot {
     pub model: Arc<RobotModel>,
+    /// What the URDF cannot say and the controllers' defaults read.
+    pub profile: Profile,
     data: Mutex<Scratch>,
+}
+
+/// What a robot is beyond its URDF, as tact-sim's [`RobotSpec`] says it: the tool link the controllers
+/// drive, the task gains sized to it ([`tact_control::sizing`]), mode (b)'s torque-rate limit, and the
+/// joints' damping and friction in simulation (which the controllers do not model). A controller built
+/// for the robot takes its defaults from here, so that `tact.Superposition(robot, skill)` is sized to
+/// the robot it is given, as a study's controllers are (`tact_sim::controllers::task_params`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Profile {
+    /// `wam` or `panda` for the robots the project ships, `None` for any other URDF.
+    pub name: Option<&'static str>,
+    pub tool_link: String,
+    pub sizing: TaskSizing,
+    pub torque_rate_limit: Option<f64>,
+    pub joint_damping: Vec<f64>,
+    pub joint_friction: Vec<f64>,
+}
+
+impl Profile {
+    /// The profile of `spec`, named `name` when it is a shipped robot.
+    pub fn of_spec(spec: &RobotSpec, name: Option<&'static str>) -> Self {
+        Self {
+            name,
+            tool_link: spec.tool_link.clone(),
+            sizing: spec.sizing,
+            torque_rate_limit: spec.torque_rate_limit,
+            joint_damping: spec.joint_damping.clone(),
+            joint_friction: spec.joint_friction.clone(),
+        }
+    }
+}
+
+/// The sizing as a dict: ``virtual_mass`` m_T [kg], ``max_repulsion`` f_max [N], ``stiffness_min`` and
+/// ``stiffness_max`` [κ_min, κ_max] [1/s²].
+pub fn sizing_dict<'py>(py: Python<'py>, s: &TaskSizing) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("virtual_mass", s.virtual_mass)?;
+    d.set_item("max_repulsion", s.max_repulsion)?;
+    d.set_item("stiffness_min", s.stiffness_min)?;
+    d.set_item("stiffness_max", s.stiffness_max)?;
+    Ok(d)
 }
 
 struct Scratch {
@@ -34,11 +79,12 @@ struct Scratch {
 }
 
 impl PyRobot {
-    pub fn new(model: Arc<RobotModel>) -> Self {
+    pub fn new(model: Arc<RobotModel>, profile: Profile) -> Self {
         let n = model.dof_count();
         let data = RobotData::new(&model);
         Self {
             model,
+            profile,
             data: Mutex::new(Scratch {
                 data,
                 q: vec![0.0; n],
@@ -52,18 +98,47 @@ impl PyRobot {
         self.data.lock().unwrap_or_else(|e| e.into_inner())
     }
 
+    /// The tool link's index: the profile's tool link (checked to exist when the robot was made).
     fn tool(&self) -> usize {
-        self.model.link_count() - 1
+        self.model
+            .link_index(&self.profile.tool_link)
+            .unwrap_or(self.model.link_count() - 1)
+    }
+
+    /// A shipped robot by name: its URDF with its armature, and its profile.
+    fn shipped(name: &str) -> PyResult<Self> {
+        let Some((name, spec)) = RobotSpec::NAMES
+            .into_iter()
+            .find(|n| *n == name)
+            .and_then(|n| RobotSpec::by_name(n).map(|s| (n, s)))
+        else {
+            return Err(PyValueError::new_err(format!(
+                "robot '{name}': expected one of {}",
+                RobotSpec::NAMES.map(|n| format!("'{n}'")).join(", ")
+            )));
+        };
+        let model = if name == "wam" {
+            tact_robot::wam::model().map_err(errors::model)?
+        } else {
+            spec.load().map_err(errors::sim)?
+        };
+        Ok(Self::new(
+            Arc::new(model),
+            Profile::of_spec(&spec, Some(name)),
+        ))
     }
 }
 
 #[pymethods]
 impl PyRobot {
-    /// Reads a robot from a URDF file.
+    /// Reads a robot from a URDF file: only what the file says (the shipped robots with what their
+    /// URDF cannot carry are ``Robot.wam()``, ``Robot.panda()``, ``Robot.by_name``).
     ///
     /// ``armature``: rotor inertia reflected to each joint [kg·m²], added to the mass matrix's
     /// diagonal (URDF has no field for it; default none). ``gravity``: in the root frame [m/s²],
-    /// default (0, 0, -9.81).
+    /// default (0, 0, -9.81). Its tool link is its last link and its ``sizing`` the WAM's, as
+    /// ``tact simulate --robot PATH.urdf`` takes any URDF: give a controller ``virtual_mass`` and
+    /// ``max_repulsion`` sized to the robot.
     #[staticmethod]
     #[pyo3(signature = (path, armature=None, gravity=None))]
     fn from_urdf(
@@ -79,16 +154,34 @@ impl PyRobot {
             options.gravity = Vector3::from(arrays::fixed::<3>(g, "gravity")?);
         }
         let model = urdf::from_file(&path, &options).map_err(errors::model)?;
-        Ok(Self::new(Arc::new(model)))
+        // What tact-sim takes any URDF to be (`tact simulate --robot PATH.urdf`): the last link as
+        // tool, the WAM's sizing (a robot's own needs its tasks' poses: tests/sizing.rs), mode (b)'s
+        // default torque rate, no joint damping or friction.
+        let spec = RobotSpec::from_urdf(&path).map_err(errors::sim)?;
+        Ok(Self::new(Arc::new(model), Profile::of_spec(&spec, None)))
     }
 
     /// The 7-DOF Barrett WAM of ``models/wam7.urdf`` with its rotor inertias
-    /// (``tact.WAM_ARMATURE``): the robot of every task, simulation and study.
+    /// (``tact.WAM_ARMATURE``), the tool plate ``wam_tool`` and its sizing (``tact.WAM_SIZING``): the
+    /// default robot of every task, simulation and study.
     #[staticmethod]
     fn wam() -> PyResult<Self> {
-        Ok(Self::new(Arc::new(
-            tact_robot::wam::model().map_err(errors::model)?,
-        )))
+        Self::shipped("wam")
+    }
+
+    /// The Franka Emika Panda of ``models/panda.urdf`` with what its URDF cannot carry (as
+    /// ``tact_sim::RobotSpec::panda``): MuJoCo Menagerie's armature (0.1 kg·m² per joint) and joint
+    /// damping in simulation (1 N·m·s/rad), the flange ``panda_flange`` as tool, its own sizing
+    /// (``tact.PANDA_SIZING``) and libfranka's torque-rate limit (1000 N·m/s, which mode (b) keeps).
+    #[staticmethod]
+    fn panda() -> PyResult<Self> {
+        Self::shipped("panda")
+    }
+
+    /// A robot the project ships, by the name ``tact simulate --robot`` takes: "wam" or "panda".
+    #[staticmethod]
+    fn by_name(name: &str) -> PyResult<Self> {
+        Self::shipped(name)
     }
 
     /// The number of degrees of freedom n.
@@ -103,7 +196,50 @@ impl PyRobot {
         self.model.name().to_string()
     }
 
-    /// The link names, root first; the last is the tool link.
+    /// The shipped robot's name ("wam", "panda"), None for a robot read with ``from_urdf``.
+    #[getter]
+    fn robot(&self) -> Option<&'static str> {
+        self.profile.name
+    }
+
+    /// The tool link: where the controllers' task force acts by default, and the link of
+    /// ``tool_position`` and ``link_pose`` (a URDF read with ``from_urdf``: its last link).
+    #[getter]
+    fn tool_link(&self) -> String {
+        self.profile.tool_link.clone()
+    }
+
+    /// The task gains sized to this robot (``tact_control::sizing``), the controllers' defaults: a
+    /// dict of ``virtual_mass`` m_T [kg], ``max_repulsion`` f_max [N], ``stiffness_min`` and
+    /// ``stiffness_max`` [1/s²] (the range its tasks are learned with). A URDF read with
+    /// ``from_urdf`` has the WAM's (as ``tact simulate --robot PATH.urdf``): override them with the
+    /// controllers' ``virtual_mass`` and ``max_repulsion``.
+    #[getter]
+    fn sizing<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        sizing_dict(py, &self.profile.sizing)
+    }
+
+    /// The largest torque rate a joint may be commanded [N·m/s] (the Panda's 1000), which mode (b)
+    /// keeps by default; None where mode (b)'s own default applies (5 % of each effort per ms).
+    #[getter]
+    fn torque_rate_limit(&self) -> Option<f64> {
+        self.profile.torque_rate_limit
+    }
+
+    /// Viscous damping of each joint in simulation [N·m·s/rad] (MuJoCo's, the scene's): a disturbance
+    /// the controllers do not model (their ``joint_damping`` stays 0).
+    #[getter]
+    fn joint_damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, &self.profile.joint_damping)
+    }
+
+    /// Dry friction of each joint in simulation [N·m], unmodelled by the controllers as well.
+    #[getter]
+    fn joint_friction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, &self.profile.joint_friction)
+    }
+
+    /// The link names, root first (for a URDF read with ``from_urdf`` the last is the tool link).
     #[getter]
     fn link_names(&self) -> Vec<String> {
         self.model.links().iter().map(|l| l.name.clone()).collect()

@@ -23,8 +23,9 @@ use tact_study::{
 
 use crate::arrays::{self, mat_out, vec_out};
 use crate::control::PyController;
+use crate::custom::{self, Failures};
 use crate::errors;
-use crate::robot::PyRobot;
+use crate::robot::{Profile, PyRobot};
 use crate::skill::{PySkill, parse_task};
 
 /// A JSON value as the Python object `json.loads` would make of it.
@@ -63,23 +64,32 @@ pub fn json_to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>
 // demonstrations as literals, so that Python's help shows them.
 const _: () = assert!(DEFAULT_RATE == 1000.0 && tact_skill::synthetic::DEFAULT_COUNT == 7);
 
-/// The robot of a simulation: the WAM of `models/wam7.urdf` by default, or any serial robot's URDF
-/// with primitive collision shapes (as `tact simulate --robot`).
-fn robot_spec(urdf: Option<PathBuf>) -> PyResult<RobotSpec> {
-    if let Some(spec) = urdf
-        .as_deref()
-        .and_then(|p| p.to_str())
-        .and_then(RobotSpec::by_name)
-    {
-        return Ok(spec);
+/// The robot of a simulation (as `tact simulate --robot`): the WAM by default, a shipped robot by name
+/// ("wam", "panda") or by its URDF's path (`models/panda.urdf` is the Panda with its armature, tool
+/// link and sizing, not a bare URDF), or any serial robot's URDF with primitive collision shapes
+/// (`RobotSpec::from_urdf`: no armature, the last link as tool, the WAM's sizing). With it, the
+/// profile of the robot for the objects made from it (`TaskSetup.robot`).
+fn robot_spec(urdf: Option<PathBuf>) -> PyResult<(RobotSpec, Profile)> {
+    let Some(path) = urdf else {
+        return Ok((
+            RobotSpec::wam(),
+            Profile::of_spec(&RobotSpec::wam(), Some("wam")),
+        ));
+    };
+    let canonical = path.canonicalize().ok();
+    for name in RobotSpec::NAMES {
+        let Some(spec) = RobotSpec::by_name(name) else {
+            continue;
+        };
+        let same_file = canonical.is_some() && spec.urdf.canonicalize().ok() == canonical;
+        if path.to_str() == Some(name) || same_file {
+            let profile = Profile::of_spec(&spec, Some(name));
+            return Ok((spec, profile));
+        }
     }
-    match urdf {
-        None => Ok(RobotSpec::wam()),
-        Some(path) => RobotSpec::from_urdf(path).map_err(|e| match e {
-            tact_sim::SimError::Model(m) => errors::model(m),
-            other => PyValueError::new_err(other.to_string()),
-        }),
-    }
+    let spec = RobotSpec::from_urdf(path).map_err(errors::sim)?;
+    let profile = Profile::of_spec(&spec, None);
+    Ok((spec, profile))
 }
 
 fn check_rate(rate: f64) -> PyResult<()> {
@@ -179,17 +189,21 @@ fn overrides(
     })
 }
 
-/// A task learned and placed on the WAM, as every simulation and study sets it up: the skill, the
-/// start configuration, the controlled point, the scene and the control rate.
+/// A task learned and placed on a robot (the WAM by default), as every simulation and study sets it
+/// up: the skill, the start configuration, the controlled point, the scene and the control rate.
 #[pyclass(name = "TaskSetup", module = "tact", frozen)]
 pub struct PyTaskSetup {
     pub inner: TaskSetup,
+    /// The robot's profile, for `robot` (whose controllers then take the set-up's sizing).
+    pub profile: Profile,
 }
 
 /// Learns ``task`` ("tray" or "ironing") from ``demonstrations`` synthetic demonstrations of ``seed``
-/// with the WAM's stiffness range (or reads the skill file ``model``), places it on the WAM (inverse
-/// kinematics of the demonstrations' mean start) and sets the control rate ``rate`` [Hz], exactly as
-/// ``tact simulate`` and ``tact study`` do.
+/// with the robot's stiffness range (or reads the skill file ``model``), places it on the robot
+/// (inverse kinematics of the demonstrations' mean start) and sets the control rate ``rate`` [Hz],
+/// exactly as ``tact simulate`` and ``tact study`` do. ``robot``: "wam" (the default), "panda", a
+/// shipped robot's URDF path (``models/panda.urdf`` is the Panda with its armature, tool link and
+/// sizing), or any serial robot's URDF with primitive collision shapes.
 #[pyfunction]
 #[pyo3(signature = (task="tray", seed=1, *, demonstrations=7, model=None, rate=1000.0, robot=None))]
 pub fn task_setup(
@@ -206,7 +220,7 @@ pub fn task_setup(
     if demonstrations == 0 {
         return Err(PyValueError::new_err("demonstrations must be at least 1"));
     }
-    let robot = robot_spec(robot)?;
+    let (robot, profile) = robot_spec(robot)?;
     let setup = py
         .detach(|| {
             tact_study::study::task_setup(
@@ -219,7 +233,10 @@ pub fn task_setup(
             )
         })
         .map_err(errors::study)?;
-    Ok(PyTaskSetup { inner: setup })
+    Ok(PyTaskSetup {
+        inner: setup,
+        profile,
+    })
 }
 
 #[pymethods]
@@ -238,10 +255,12 @@ impl PyTaskSetup {
         }
     }
 
-    /// The robot (the WAM).
+    /// The robot, with its armature, tool link and sizing: a controller built for it with
+    /// ``tact.Superposition(setup.robot, setup.skill, tool_point=setup.tool_point,
+    /// control_period=setup.timestep)`` is the study's own (``controller``).
     #[getter]
     fn robot(&self) -> PyRobot {
-        PyRobot::new(Arc::clone(&self.inner.robot))
+        PyRobot::new(Arc::clone(&self.inner.robot), self.profile.clone())
     }
 
     /// The start configuration [rad]: the controlled point at the demonstrations' mean start.
@@ -328,7 +347,15 @@ impl PyTaskSetup {
         let ctrl = builtin(kind, own || barrier)
             .build(&self.inner)
             .map_err(errors::study)?;
-        Py::new(py, PyController::from_box(ctrl, &self.inner.robot))
+        Py::new(
+            py,
+            PyController::from_box(
+                ctrl,
+                &self.inner.robot,
+                tact_sim::controllers::task_params(&self.inner),
+                None,
+            ),
+        )
     }
 
     /// The scenario ``scenario`` (a preset of ``tact.SCENARIOS``, its values overridden by the keywords
@@ -532,7 +559,7 @@ pub fn simulate<'py>(
     let latency = latency.unwrap_or(MocapSettings::default().latency);
     check_latency(latency)?;
     check_rate(rate)?;
-    let robot = robot_spec(robot)?;
+    let (robot, _) = robot_spec(robot)?;
     let label = scenario.to_string();
     let result = py.detach(|| -> tact_study::Result<Simulated> {
         let setup = tact_study::study::task_setup(
@@ -680,21 +707,60 @@ fn shard(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Shard>> {
     Shard::parse(&text).map(Some).map_err(PyValueError::new_err)
 }
 
-/// A study, exactly as ``tact study``: the cross product of ``tasks`` (default both), ``controllers``
-/// (names as ``simulate``'s, "+barrier" variants included), ``scenarios`` (``tact.SCENARIOS``, each
-/// with its preset values) and ``seeds`` (N: seeds 1..N; or a list), run in parallel on ``jobs``
-/// threads (default the number of cores), each undisturbed reference once per task, controller and
-/// seed. ``barrier`` turns the barrier on for every mode (b) controller; ``push_force`` replaces the
-/// push scenarios' force; ``shard`` ("i/n" or (i, n)) runs only the jobs i, i + n, ... Returns the
-/// runs as a list of dicts (the rows of ``runs.json``), in job order; ``out``: also write the study's
-/// folder (study.json, runs.csv, runs.json and, for a whole study, the summary and plots).
+/// A controller of ``tact.study``'s list: a built-in by name, or a Python strategy.
+enum Entry {
+    Builtin(ControllerKind, bool),
+    Python(StudyController),
+}
+
+/// A study, exactly as ``tact study``: the cross product of ``tasks`` (default both), ``controllers``,
+/// ``scenarios`` (``tact.SCENARIOS``, each with its preset values) and ``seeds`` (N: seeds 1..N; or a
+/// list), run in parallel on ``jobs`` threads (default the number of cores), each undisturbed
+/// reference once per task, controller and seed. ``barrier`` turns the barrier on for every mode (b)
+/// controller; ``push_force`` replaces the push scenarios' force; ``shard`` ("i/n" or (i, n)) runs only
+/// the jobs i, i + n, ... ``robot``: as ``task_setup``'s. Returns the runs as a list of dicts (the rows
+/// of ``runs.json``), in job order; ``out``: also write the study's folder (study.json, runs.csv,
+/// runs.json and, for a whole study, the summary and plots).
+///
+/// A controller is a name as ``simulate``'s ("+barrier" variants included), or a strategy of one's
+/// own in Python: a class, or any callable, that the study calls with each run's ``tact.TaskSetup``
+/// (the task learned for the seed, on the study's robot, at the study's rate) for a fresh object per
+/// run, with ``step(t, q, qd, head) -> torques`` and, optionally, ``reset()`` and ``telemetry()``.
+/// ``step`` gets what ``tact.Controller.step`` gets (``head`` None or (stamp, position (3,),
+/// quaternion w, x, y, z (4,))) and returns ``dof`` torques [N·m]; ``telemetry()`` returns a dict
+/// with the keys of ``tact.Controller.telemetry()`` (``phase_time``, ``risk``, ``phase_rate``,
+/// ``distance``, ``closest_point``, ``saturated_joints``, ``fallbacks``, ``tracking``, ...): the run
+/// takes the completion, the risk integral and the phase rate from it, so a strategy without it
+/// never completes (it runs 4 × the nominal duration) and has r = 0. Its runs carry its ``name``
+/// attribute, or its ``__name__``, in the records, the tables and the plots, beside the built-ins'.
+/// A strategy that wraps a built-in is that built-in, run for run:
+///
+///     class Mine:
+///         name = "mine"
+///         def __init__(self, setup):
+///             self.inner = tact.Superposition(setup.robot, setup.skill,
+///                                             tool_point=setup.tool_point,
+///                                             control_period=setup.timestep)
+///         def step(self, t, q, qd, head):
+///             return self.inner.step(t, q, qd, head)
+///         def telemetry(self):
+///             return self.inner.telemetry()
+///
+/// The workers run a Python strategy's ``step`` under the GIL, one at a time across threads, while
+/// the Rust part of every run (MuJoCo, the built-in controllers) stays parallel; the calling thread
+/// releases the GIL for the study. Torques of the wrong length or with NaN or ±inf are not applied:
+/// the cycle outputs gravity compensation g(q) within the effort limits (the arm held against
+/// gravity, no task force), counted in the run's ``fallbacks``. An exception in the class, ``step``,
+/// ``telemetry`` or ``reset`` (or a ``step`` that returns no numbers) ends the study: no further run
+/// starts, the runs under way finish on the fallback torque, and ``study`` raises RuntimeError naming
+/// the controller, the task and the time, with the exception as its ``__cause__``.
 #[pyfunction]
 #[pyo3(signature = (*, controllers, scenarios, tasks=None, seeds=None, barrier=false, push_force=None,
                     latency=None, rate=1000.0, jobs=None, shard=None, out=None, robot=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn study<'py>(
     py: Python<'py>,
-    controllers: Vec<String>,
+    controllers: &Bound<'py, PyAny>,
     scenarios: Vec<String>,
     tasks: Option<Vec<String>>,
     seeds: Option<&Bound<'py, PyAny>>,
@@ -714,19 +780,35 @@ pub fn study<'py>(
             .collect::<PyResult<Vec<_>>>()?,
         None => vec![tact_skill::Task::Tray, tact_skill::Task::Ironing],
     };
-    if controllers.is_empty() || scenarios.is_empty() || tasks.is_empty() {
+    let (robot, profile) = robot_spec(robot)?;
+    let failures = Arc::new(Failures::default());
+    if controllers.is_instance_of::<pyo3::types::PyString>() {
+        return Err(PyTypeError::new_err(
+            "controllers must be a list of names and Python controllers, e.g. ['superposition']",
+        ));
+    }
+    let entries = controllers
+        .try_iter()
+        .map_err(|_| PyTypeError::new_err("controllers must be a list"))?
+        .map(|item| {
+            let item = item?;
+            if let Ok(name) = item.extract::<String>() {
+                let (kind, own) = parse_controller(&name)?;
+                Ok(Entry::Builtin(kind, own))
+            } else {
+                custom::study_controller(&item, &profile, &failures).map(Entry::Python)
+            }
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    if entries.is_empty() || scenarios.is_empty() || tasks.is_empty() {
         return Err(PyValueError::new_err(
             "a study needs at least one task, one controller and one scenario",
         ));
     }
-    let parsed = controllers
-        .iter()
-        .map(|c| parse_controller(c))
-        .collect::<PyResult<Vec<_>>>()?;
     if barrier
-        && parsed
+        && entries
             .iter()
-            .all(|(k, _)| !k.is_qp())
+            .all(|e| !matches!(e, Entry::Builtin(k, _) if k.is_qp()))
     {
         return Err(PyValueError::new_err(
             "barrier applies to the mode (b) controllers only: qp-strict, qp-weighted",
@@ -755,43 +837,46 @@ pub fn study<'py>(
         .map(|n| NamedScenario::preset(n))
         .collect::<Result<Vec<_>, _>>()
         .map_err(errors::study)?;
+    let study_controllers: Vec<StudyController> = entries
+        .into_iter()
+        .map(|e| match e {
+            Entry::Builtin(kind, own) => builtin(kind, own || barrier),
+            Entry::Python(c) => c,
+        })
+        .collect();
+    let labels: Vec<&str> = study_controllers.iter().map(|c| c.label()).collect();
+    let made_by = format!("tact.study(controllers={labels:?}, scenarios={scenarios:?}, ...)");
     let spec = StudySpec {
         tasks,
         seeds: seed_list,
         rate,
         latency,
         push_force,
-        ..StudySpec::new(
-            robot_spec(robot)?,
-            parsed
-                .iter()
-                .map(|&(kind, own)| builtin(kind, own || barrier))
-                .collect(),
-            named,
-        )
+        ..StudySpec::new(robot, study_controllers, named)
     };
-    let made_by = format!("tact.study(controllers={controllers:?}, scenarios={scenarios:?}, ...)");
     let threads = jobs.unwrap_or_else(tact_study::parallel::default_threads);
-    let records = py
-        .detach(|| -> tact_study::Result<Vec<Value>> {
-            let study = Study::new(spec)?;
-            let records = study.run(shard, threads, &Silent)?;
-            if let Some(dir) = &out {
-                let whole = shard.is_none_or(|s| s.count == 1);
-                tact_study::folder::write_study(
-                    dir,
-                    &records,
-                    &study.info(shard),
-                    whole,
-                    &made_by,
-                )?;
-            }
-            Ok(records
-                .iter()
-                .map(|r| serde_json::to_value(r).unwrap_or(Value::Null))
-                .collect())
-        })
-        .map_err(errors::study)?;
+    let records = py.detach(|| -> tact_study::Result<Vec<Value>> {
+        let study = Study::new(spec)?;
+        let records = study.run(shard, threads, &Silent)?;
+        if failures.failed() {
+            // Runs that ended on the fallback torque are not the strategy's: no folder of them.
+            return Ok(Vec::new());
+        }
+        if let Some(dir) = &out {
+            let whole = shard.is_none_or(|s| s.count == 1);
+            tact_study::folder::write_study(dir, &records, &study.info(shard), whole, &made_by)?;
+        }
+        Ok(records
+            .iter()
+            .map(|r| serde_json::to_value(r).unwrap_or(Value::Null))
+            .collect())
+    });
+    // A Python strategy's failure is the study's error, whether or not a later run was refused for it
+    // (the last run may be the one that failed).
+    if let Some(e) = failures.take(py) {
+        return Err(e);
+    }
+    let records = records.map_err(errors::study)?;
     let items = records
         .iter()
         .map(|r| json_to_py(py, r))

@@ -253,13 +253,20 @@ fn learn_params(
             let d = LearnParams::default();
             (d.kp_min, d.kp_max)
         }
-        "wam" => {
-            let s = tact_control::sizing::WAM;
+        "wam" | "panda" => {
+            let s = if range == "wam" {
+                tact_control::sizing::WAM
+            } else {
+                tact_control::sizing::PANDA
+            };
             (s.stiffness_min, s.stiffness_max)
         }
         other => {
+            let p = tact_control::sizing::PANDA;
             return Err(PyValueError::new_err(format!(
-                "range = '{other}': expected 'authors' ([100, 200]) or 'wam' ([125, 1875])"
+                "range = '{other}': expected 'authors' ([100, 200]), 'wam' ([125, 1875]) or 'panda' \
+                 ([{:.1}, {:.1}])",
+                p.stiffness_min, p.stiffness_max
             )));
         }
     };
@@ -302,7 +309,8 @@ fn learn_params(
 /// ``demos``: a CSV path or a list of paths (as ``tact learn --demos``), a list of
 /// ``tact.Demonstration``, or a list of (T, D) position arrays sampled every ``dt`` seconds.
 /// The keywords are ``tact learn``'s options: ``kp`` and ``kv`` (κ^P, κ^V of the regression target),
-/// ``range`` ("authors": [100, 200]; "wam": [125, 1875], what the simulations learn with),
+/// ``range`` ("authors": [100, 200]; "wam": [125, 1875] and "panda": [37.7, 566], the robots'
+/// sizings, ``Robot.sizing``, which the simulations learn with),
 /// ``kp_min``/``kp_max`` (override either end), ``alpha`` (the training clock), ``cov_norm``
 /// ("n-1" or "n"), ``reg`` (ρ absolute, the authors' form) or ``reg_rel`` (ρ relative to the data's
 /// scale; default 3e-5 relative).

@@ -3,13 +3,14 @@
 The package wraps the Rust crates of the tact workspace (PyO3); every array in and out is float64
 numpy. The main objects:
 
-* ``tact.Robot`` -- a URDF model and its rigid-body algorithms (``Robot.wam()``, ``Robot.from_urdf``).
+* ``tact.Robot`` -- a URDF model and its rigid-body algorithms (``Robot.wam()``, ``Robot.panda()``,
+  ``Robot.by_name``, ``Robot.from_urdf``), with the tool link and the gains sized to it.
 * ``tact.read_demos``, ``tact.synthetic_demos``, ``tact.learn``, ``tact.Skill`` -- learning the
   per-phase stiffness from demonstrations, as ``tact learn`` does.
-* ``tact.Superposition`` (mode (a)) and ``tact.Prioritized`` (mode (b)) -- the torque controllers:
-  ``ctrl.step(t, q, qd, head=None)`` every control cycle.
+* ``tact.Superposition`` (mode (a)) and ``tact.Prioritized`` (mode (b)) -- the torque controllers,
+  sized to the robot they are given: ``ctrl.step(t, q, qd, head=None)`` every control cycle.
 * ``tact.simulate``, ``tact.study``, ``tact.task_setup`` -- the MuJoCo closed loop of ``tact simulate``
-  and ``tact study``.
+  and ``tact study``; ``tact.study`` also runs a strategy written in Python beside tact's own.
 
 See python/README section of the repository's README.md, and ``python/examples/mujoco_loop.py`` for
 the controllers in a MuJoCo loop built with MuJoCo's own Python bindings.
@@ -50,7 +51,9 @@ try:
         DEFAULT_RATE,
         MOCAP,
         MUJOCO_VERSION,
+        PANDA_SIZING,
         RATES,
+        ROBOTS,
         SCENARIOS,
         TASKS,
         WAM_ARMATURE,
@@ -91,7 +94,9 @@ __all__ = [
     "DEFAULT_RATE",
     "MOCAP",
     "MUJOCO_VERSION",
+    "PANDA_SIZING",
     "RATES",
+    "ROBOTS",
     "SCENARIOS",
     "TASKS",
     "WAM_ARMATURE",

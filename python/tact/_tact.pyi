@@ -1,7 +1,7 @@
 """Type stubs of ``tact._tact``, the native module (python/src/*.rs). Every array is float64."""
 
 import os
-from typing import Any, Literal, Optional, Sequence, Tuple, TypedDict, Union
+from typing import Any, Callable, Literal, Optional, Protocol, Sequence, Tuple, TypedDict, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -26,7 +26,12 @@ DEFAULT_RATE: float
 MOCAP: dict[str, float]
 """The simulated motion capture: ``rate`` 30 Hz, ``latency`` 0.02 s, ``jitter`` ±0.002 s."""
 WAM_SIZING: dict[str, float]
-"""m_T and the stiffness range [κ_min, κ_max] sized to the WAM (tact_control::sizing::WAM)."""
+"""``virtual_mass`` m_T [kg], ``max_repulsion`` f_max [N] and the stiffness range ``stiffness_min``,
+``stiffness_max`` [1/s²] sized to the WAM (tact_control::sizing::WAM): 1.6, 30, 125, 1875."""
+PANDA_SIZING: dict[str, float]
+"""The same sized to the Panda (tact_control::sizing::PANDA): 5.3, 30, 37.7, 566."""
+ROBOTS: list[str]
+"""The robots the project ships, by the names ``Robot.by_name`` and ``robot=`` take: wam, panda."""
 MUJOCO_VERSION: str
 __version__: str
 
@@ -44,14 +49,42 @@ class Robot:
         (0, 0, -9.81). A missing file raises FileNotFoundError, a bad URDF ValueError."""
     @staticmethod
     def wam() -> "Robot":
-        """The WAM of models/wam7.urdf with ``WAM_ARMATURE``."""
+        """The WAM of models/wam7.urdf with ``WAM_ARMATURE``, tool ``wam_tool``, ``WAM_SIZING``."""
+    @staticmethod
+    def panda() -> "Robot":
+        """The Panda of models/panda.urdf with Menagerie's armature (0.1 kg·m²) and joint damping
+        (1 N·m·s/rad, in simulation), tool ``panda_flange``, ``PANDA_SIZING``, and libfranka's
+        torque-rate limit (1000 N·m/s), which mode (b) keeps."""
+    @staticmethod
+    def by_name(name: Literal["wam", "panda"]) -> "Robot":
+        """A shipped robot by name (``ROBOTS``); another name raises ValueError."""
     @property
     def dof(self) -> int: ...
     @property
-    def name(self) -> str: ...
+    def name(self) -> str:
+        """The URDF's robot name."""
+    @property
+    def robot(self) -> Optional[str]:
+        """"wam" or "panda" for a shipped robot, None for ``from_urdf``."""
+    @property
+    def tool_link(self) -> str:
+        """The controllers' default tool link (``from_urdf``: the last link)."""
+    @property
+    def sizing(self) -> dict[str, float]:
+        """``virtual_mass``, ``max_repulsion``, ``stiffness_min``, ``stiffness_max``: the controllers'
+        defaults (``from_urdf``: the WAM's)."""
+    @property
+    def torque_rate_limit(self) -> Optional[float]:
+        """[N·m/s]; None: mode (b)'s default fraction."""
+    @property
+    def joint_damping(self) -> Array:
+        """Viscous joint damping in simulation [N·m·s/rad] (not modelled by the controllers)."""
+    @property
+    def joint_friction(self) -> Array:
+        """Dry joint friction in simulation [N·m]."""
     @property
     def link_names(self) -> list[str]:
-        """Root first; the last is the tool link."""
+        """Root first."""
     @property
     def joint_names(self) -> list[str]: ...
     @property
@@ -123,7 +156,7 @@ def learn(
     dt: Optional[float] = None,
     kp: float = 150.0,
     kv: float = 20.0,
-    range: Literal["authors", "wam"] = "authors",
+    range: Literal["authors", "wam", "panda"] = "authors",
     kp_min: Optional[float] = None,
     kp_max: Optional[float] = None,
     alpha: float = 2.0,
@@ -224,17 +257,36 @@ class Controller:
     def mode(self) -> str: ...
     @property
     def dof(self) -> int: ...
+    @property
+    def params(self) -> dict[str, Any]:
+        """The parameters it was built with, every default resolved (the robot's included)."""
+
+NeverSeen = Literal["maximal-risk", "no-user"]
+"""What a controller assumes before its first head sample: "maximal-risk" (the default: r = 1,
+α = 0, so a controller never given a head holds the skill's start) or "no-user" (r = 0, α = α_max)."""
+
+class Prediction(TypedDict, total=False):
+    """The head predictor's settings (tact_risk::PredictorSettings), each finite and > 0."""
+
+    acceleration_noise: float
+    measurement_noise: float
+    initial_speed: float
+    horizon: float
+    max_speed: float
+    jump_gate: float
 
 class Superposition(Controller):
-    """Mode (a), force superposition through RNEA (docs/method.md §3). ``tool_link`` defaults to the
-    robot's last link (the WAM's ``wam_tool``)."""
+    """Mode (a), force superposition through RNEA (docs/method.md §3). The defaults of
+    ``virtual_mass``, ``max_repulsion`` and ``tool_link`` are the robot's (``robot.sizing``,
+    ``robot.tool_link``); ``None`` below marks them. A value out of range raises ValueError naming
+    the keyword."""
 
     def __init__(
         self,
         robot: Robot,
         skill: Skill,
         *,
-        virtual_mass: float = 1.6,
+        virtual_mass: Optional[float] = None,
         damping: Optional[float] = None,
         orientation_stiffness: float = 10.0,
         orientation_damping: float = 1.0,
@@ -245,10 +297,21 @@ class Superposition(Controller):
         tool_link: Optional[str] = None,
         tool_point: ArrayLike = (0.0, 0.0, 0.0),
         control_period: float = 0.001,
+        never_seen: NeverSeen = "maximal-risk",
+        tracking_timeout: float = 0.1,
+        prediction: Union[bool, None, Prediction] = True,
+        sigma_distance: float = 0.25,
+        sigma_gaze: float = 1.0,
+        max_repulsion: Optional[float] = None,
+        max_phase_rate: float = 2.0,
+        contact_distance: float = 1e-6,
+        max_phase_time: float = 1e9,
     ) -> None: ...
 
 class Prioritized(Controller):
-    """Mode (b), prioritised torque QPs solved by Clarabel (docs/method.md §4)."""
+    """Mode (b), prioritised torque QPs solved by Clarabel (docs/method.md §4). The defaults marked
+    ``None`` are the robot's, as in ``Superposition``; ``rate_limit_fraction`` keeps the robot's
+    torque-rate limit (the Panda's 1000 N·m/s), else 0.05."""
 
     def __init__(
         self,
@@ -257,7 +320,7 @@ class Prioritized(Controller):
         resolution: Literal["strict", "weighted"] = "strict",
         barrier: bool = False,
         *,
-        virtual_mass: float = 1.6,
+        virtual_mass: Optional[float] = None,
         damping: Optional[float] = None,
         orientation_stiffness: float = 10.0,
         orientation_damping: float = 1.0,
@@ -268,10 +331,19 @@ class Prioritized(Controller):
         tool_link: Optional[str] = None,
         tool_point: ArrayLike = (0.0, 0.0, 0.0),
         control_period: float = 0.001,
+        never_seen: NeverSeen = "maximal-risk",
+        tracking_timeout: float = 0.1,
+        prediction: Union[bool, None, Prediction] = True,
+        sigma_distance: float = 0.25,
+        sigma_gaze: float = 1.0,
+        max_repulsion: Optional[float] = None,
+        max_phase_rate: float = 2.0,
+        contact_distance: float = 1e-6,
+        max_phase_time: float = 1e9,
         barrier_distance: float = 0.15,
         barrier_gains: Tuple[float, float] = (100.0, 20.0),
         barrier_head_velocity: bool = True,
-        rate_limit_fraction: float = 0.05,
+        rate_limit_fraction: Optional[float] = None,
         posture_gains: Tuple[float, float] = (25.0, 10.0),
         orientation_gains: Tuple[float, float] = (100.0, 20.0),
         orientation_weight: float = 1.0,
@@ -282,8 +354,9 @@ class Prioritized(Controller):
         solver_time_limit: float = 250e-6,
     ) -> None: ...
 
-def controller_defaults() -> dict[str, Any]:
-    """The shared options' defaults (tact_control::ControllerParams::default())."""
+def controller_defaults(robot: Optional[Robot] = None) -> dict[str, Any]:
+    """The shared options' defaults, the risk monitor's included, on ``robot`` (without one
+    tact_control::ControllerParams::default(): the WAM's sizing and tool link)."""
 
 class ScenarioPlan:
     """A scenario made concrete on a task's undisturbed path (``TaskSetup.plan``)."""
@@ -300,14 +373,16 @@ class ScenarioPlan:
     def duration(self) -> float: ...
 
 class TaskSetup:
-    """A task learned and placed on the WAM as every simulation sets it up."""
+    """A task learned and placed on a robot (the WAM by default) as every simulation sets it up."""
 
     @property
     def task(self) -> str: ...
     @property
     def skill(self) -> Skill: ...
     @property
-    def robot(self) -> Robot: ...
+    def robot(self) -> Robot:
+        """With its sizing and tool link: ``Superposition(setup.robot, setup.skill,
+        tool_point=setup.tool_point, control_period=setup.timestep)`` is the study's own."""
     @property
     def q_start(self) -> Array: ...
     @property
@@ -350,8 +425,9 @@ def task_setup(
     rate: float = 1000.0,
     robot: Optional[PathLike] = None,
 ) -> TaskSetup:
-    """``robot``: a serial robot's URDF with primitive collision shapes instead of the WAM (as
-    ``tact simulate --robot``)."""
+    """``robot``: "wam" (default), "panda", a shipped robot's URDF path (models/panda.urdf is the
+    Panda with its armature and sizing), or any serial robot's URDF with primitive collision shapes
+    (as ``tact simulate --robot``)."""
 def simulate(
     task: str = "tray",
     controller: str = "superposition",
@@ -377,9 +453,23 @@ def simulate(
     """``tact simulate``: the metrics dict of ``metrics.json`` (``log=True`` adds the per-step
     arrays under ``"log"``)."""
 
+class Strategy(Protocol):
+    """A controller of one's own for ``study``: one object per run."""
+
+    def step(self, t: float, q: Array, qd: Array, head: Optional[Tuple[float, Array, Array]]) -> ArrayLike:
+        """The ``dof`` joint torques [N·m] of the cycle. The wrong length or a NaN: the cycle applies
+        g(q) instead (counted in ``fallbacks``); an exception ends the study."""
+    # Optional: ``reset(self) -> None``; ``telemetry(self) -> dict[str, Any]`` with the keys of
+    # ``Controller.telemetry()`` (``phase_time``, ``risk``, ``phase_rate``, ``distance``, ...), from
+    # which the run takes its completion, risk integral and phase rate.
+
+StrategyFactory = Callable[[TaskSetup], Strategy]
+"""A class (or callable) called with each run's TaskSetup; its ``name`` attribute (a string) or its
+``__name__`` names its runs."""
+
 def study(
     *,
-    controllers: Sequence[str],
+    controllers: Sequence[Union[str, StrategyFactory]],
     scenarios: Sequence[str],
     tasks: Optional[Sequence[str]] = None,
     seeds: Union[int, Sequence[int], None] = None,
@@ -392,4 +482,7 @@ def study(
     out: Optional[PathLike] = None,
     robot: Optional[PathLike] = None,
 ) -> list[dict[str, Any]]:
-    """``tact study``: the runs as dicts (rows of runs.json), in job order."""
+    """``tact study``: the runs as dicts (rows of runs.json), in job order. A controller is a name
+    or a ``StrategyFactory``: a Python strategy runs in the same paired reference/scenario runs as
+    the built-ins, its ``step`` under the GIL on the study's worker threads; an exception in it
+    raises RuntimeError naming the controller, with the exception as ``__cause__``."""

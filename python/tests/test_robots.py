@@ -1,0 +1,182 @@
+"""A controller for any robot: the shipped robots by name with what their URDF cannot carry, the
+controllers' defaults from the robot they are given (the Rust sizing, read through the bindings), and
+the risk monitor's settings as keywords, with their checks."""
+
+import math
+
+import numpy as np
+import pytest
+
+import tact
+from test_control import inputs, step_all
+
+
+@pytest.fixture(scope="module")
+def panda():
+    return tact.Robot.panda()
+
+
+@pytest.fixture(scope="module")
+def panda_tray():
+    return tact.task_setup("tray", seed=1, robot="panda")
+
+
+def test_the_shipped_robots_by_name(panda):
+    assert tact.ROBOTS == ["wam", "panda"]
+    assert (panda.robot, panda.dof, panda.tool_link) == ("panda", 7, "panda_flange")
+    # Menagerie's armature and joint damping (crates/tact-sim/src/panda.rs), libfranka's rate limit.
+    np.testing.assert_array_equal(panda.armature, np.full(7, 0.1))
+    np.testing.assert_array_equal(panda.joint_damping, np.full(7, 1.0))
+    np.testing.assert_array_equal(panda.joint_friction, np.zeros(7))
+    assert panda.torque_rate_limit == 1000.0
+    assert panda.sizing == tact.PANDA_SIZING
+    wam = tact.Robot.by_name("wam")
+    assert (wam.robot, wam.tool_link, wam.torque_rate_limit) == ("wam", "wam_tool", None)
+    assert wam.sizing == tact.WAM_SIZING
+    np.testing.assert_array_equal(wam.armature, tact.WAM_ARMATURE)
+    # The same model as Robot.wam(), whose dynamics test_dynamics checks against MuJoCo.
+    q = np.linspace(-0.5, 0.5, 7)
+    np.testing.assert_array_equal(wam.mass_matrix(q), tact.Robot.wam().mass_matrix(q))
+    np.testing.assert_array_equal(tact.Robot.by_name("panda").gravity(q), panda.gravity(q))
+    with pytest.raises(ValueError, match="robot 'kuka': expected one of 'wam', 'panda'"):
+        tact.Robot.by_name("kuka")
+    # A bare URDF is only what it says.
+    bare = tact.Robot.from_urdf(tact.WAM_URDF)
+    assert bare.robot is None and bare.tool_link == bare.link_names[-1]
+    assert bare.sizing == tact.WAM_SIZING and bare.torque_rate_limit is None
+
+
+def test_the_sizings_are_the_rust_librarys():
+    # Read from tact_control::sizing through the bindings; the literals guard against a sizing that
+    # silently became the other robot's.
+    p, w = tact.PANDA_SIZING, tact.WAM_SIZING
+    assert (w["virtual_mass"], w["max_repulsion"], w["stiffness_min"], w["stiffness_max"]) == (1.6, 30.0, 125.0, 1875.0)
+    assert (p["virtual_mass"], p["max_repulsion"]) == (5.3, 30.0)
+    # Steps 3 and 4 of the sizing: κ = f_max/(m_T·distance), 15 cm and 1 cm.
+    assert p["stiffness_min"] == 30.0 / 5.3 / 0.15 and p["stiffness_max"] == 30.0 / 5.3 / 0.01
+    skill = tact.learn(tact.synthetic_demos("tray", count=3), states=6, range="panda")
+    assert (skill.params["kp_min"], skill.params["kp_max"]) == (p["stiffness_min"], p["stiffness_max"])
+
+
+def test_a_panda_controller_with_no_options_is_sized_to_the_panda(panda, panda_tray):
+    skill = panda_tray.skill
+    for ctrl in (tact.Superposition(panda, skill), tact.Prioritized(panda, skill)):
+        params = ctrl.params
+        assert params["virtual_mass"] == panda.sizing["virtual_mass"] == tact.PANDA_SIZING["virtual_mass"]
+        assert params["max_repulsion"] == panda.sizing["max_repulsion"] == tact.PANDA_SIZING["max_repulsion"]
+        assert params["virtual_mass"] != tact.WAM_SIZING["virtual_mass"]
+        assert params["tool_link"] == "panda_flange"
+        # The risk monitor's defaults (tact_risk): the maximal-risk policy kept.
+        assert params["never_seen"] == "maximal-risk"
+        assert (params["sigma_distance"], params["sigma_gaze"], params["tracking_timeout"]) == (0.25, 1.0, 0.1)
+    # Mode (b) keeps the Panda's 1000 N·m/s as a fraction of its strongest joint's 87 N·m per ms.
+    assert tact.Prioritized(panda, skill).params["rate_limit_fraction"] == 1000.0 * 1e-3 / 87.0
+    assert tact.controller_defaults(panda)["virtual_mass"] == tact.PANDA_SIZING["virtual_mass"]
+    assert tact.controller_defaults()["virtual_mass"] == tact.WAM_SIZING["virtual_mass"]
+
+
+@pytest.mark.parametrize("mode", ["superposition", "qp-strict"])
+def test_panda_controllers_equal_the_studys(panda, panda_tray, mode):
+    """Built from Python with only the task's point and period, both modes are the study's own
+    controllers on the Panda (tact_sim::controllers::task_params and rate_limit_fraction), bit for
+    bit; before, they ran the WAM's m_T and rate limit."""
+    setup = panda_tray
+    common = dict(tool_point=setup.tool_point, control_period=setup.timestep)
+    if mode == "superposition":
+        ours = tact.Superposition(panda, setup.skill, **common)
+    else:
+        ours = tact.Prioritized(panda, setup.skill, "strict", solver_time_limit=math.inf, **common)
+    data = inputs(panda, setup, steps=300)
+    np.testing.assert_array_equal(step_all(ours, *data), step_all(setup.controller(mode), *data))
+    assert setup.controller(mode).params["virtual_mass"] == tact.PANDA_SIZING["virtual_mass"]
+
+
+def test_a_shipped_robots_urdf_path_is_that_robot():
+    setup = tact.task_setup("tray", seed=1, robot=tact.WAM_URDF.replace("wam7.urdf", "panda.urdf"))
+    robot = setup.robot
+    assert robot.robot == "panda" and robot.tool_link == "panda_flange"
+    np.testing.assert_array_equal(robot.armature, np.full(7, 0.1))
+    assert setup.scene["tool_link"] == "panda_flange"
+    np.testing.assert_array_equal(setup.scene["joint_damping"], np.full(7, 1.0))
+
+
+def no_head_run(ctrl, setup, steps=20):
+    for k in range(steps):
+        ctrl.step(k * setup.timestep, setup.q_start, np.zeros(7))
+    return ctrl.telemetry()
+
+
+def test_never_seen_no_user_moves_and_the_default_holds(wam, tray):
+    common = dict(tool_point=tray.tool_point, control_period=tray.timestep)
+    held = no_head_run(tact.Superposition(wam, tray.skill, **common), tray)
+    # The default: a user may be anywhere until seen, so r = 1 and α = 0: the clock never starts.
+    assert (held["tracking"], held["risk"], held["phase_rate"], held["phase_time"]) == ("never-seen", 1.0, 0.0, 0.0)
+    for ctrl in (
+        tact.Superposition(wam, tray.skill, never_seen="no-user", **common),
+        tact.Prioritized(wam, tray.skill, never_seen="no-user", solver_time_limit=math.inf, **common),
+    ):
+        moving = no_head_run(ctrl, tray)
+        assert moving["risk"] == 0.0
+        assert moving["phase_rate"] == ctrl.params["max_phase_rate"] == 2.0
+        assert moving["phase_time"] > 0.0
+    faster = no_head_run(tact.Superposition(wam, tray.skill, never_seen="no-user", max_phase_rate=3.0, **common), tray)
+    assert faster["phase_rate"] == 3.0
+
+
+def test_the_tracking_timeout_and_the_prediction(wam, tray):
+    q, qd = tray.q_start, np.zeros(7)
+    tool = wam.tool_position(q)
+    away = [0.0, 0.0, 0.0, 1.0]
+
+    def run(**options):
+        ctrl = tact.Superposition(wam, tray.skill, tool_point=tray.tool_point, **options)
+        seen = []
+        for k in range(40):
+            t = k * 1e-3
+            head = None
+            if k in (0, 33):  # 30 Hz, the head walking 1 m/s along +y
+                head = (t - 0.02, tool + [0.3, t, 0.0], away)
+            ctrl.step(t, q, qd, head)
+            seen.append(ctrl.telemetry())
+        return seen
+
+    default = run()
+    assert [t["tracking"] for t in default[:3]] == ["tracking", "holding", "holding"]
+    stale = run(tracking_timeout=0.025)
+    # The first sample is 20 ms old when it arrives: 5 ms later it is stale (r = 1, α = 0).
+    assert stale[4]["tracking"] == "holding" and stale[6]["tracking"] == "stale"
+    assert stale[6]["risk"] == 1.0 and stale[6]["phase_rate"] == 0.0
+    # Between samples the predicted head moves with its estimated velocity; the held one does not.
+    held = run(prediction=False)
+    assert held[34]["distance"] == held[39]["distance"]
+    assert default[34]["distance"] != default[39]["distance"]
+    tuned = run(prediction={"max_speed": 0.5, "horizon": 0.05})
+    assert tuned[39]["distance"] != default[39]["distance"]
+    assert tact.Superposition(wam, tray.skill, prediction=False).params["prediction"] is None
+    assert tact.Superposition(wam, tray.skill, prediction={"horizon": 0.05}).params["prediction"]["horizon"] == 0.05
+
+
+@pytest.mark.parametrize(
+    "options, error, message",
+    [
+        (dict(never_seen="nobody"), ValueError, "never_seen = 'nobody': expected one of 'maximal-risk', 'no-user'"),
+        (dict(never_seen=1), TypeError, "never_seen must be a string"),
+        (dict(sigma_distance=-0.1), ValueError, r"sigma_distance = -0.1: expected a finite number > 0"),
+        (dict(sigma_gaze="wide"), TypeError, "sigma_gaze must be a number"),
+        (dict(tracking_timeout=0.0), ValueError, r"tracking_timeout = 0: expected a finite number > 0"),
+        (dict(max_repulsion=math.nan), ValueError, r"max_repulsion = NaN: expected a finite number >= 0"),
+        (dict(max_phase_rate=math.inf), ValueError, r"max_phase_rate = inf: expected a finite number > 0"),
+        (dict(contact_distance=-1.0), ValueError, r"contact_distance = -1: expected a finite number >= 0"),
+        (dict(max_phase_time=0.0), ValueError, r"max_phase_time = 0: expected a finite number > 0"),
+        (dict(prediction="yes"), TypeError, "prediction must be True, False, None or a dict"),
+        (dict(prediction={"horizon": -1.0}), ValueError, r"prediction\['horizon'\] = -1: expected a finite number > 0"),
+        (dict(prediction={"speed": 1.0}), TypeError, r"prediction\['speed'\]: unknown setting; the predictor's settings are: acceleration_noise"),
+        (dict(virtual_mass=0.0), ValueError, r"virtual_mass = 0: expected a finite number > 0"),
+        (dict(saturate="no"), TypeError, "saturate must be True or False"),
+        (dict(never_sen="no-user"), TypeError, "unexpected keyword argument 'never_sen'; the options are: .*never_seen"),
+    ],
+)
+def test_bad_monitor_settings_name_the_keyword(wam, tray, options, error, message):
+    for build in (tact.Superposition, tact.Prioritized):
+        with pytest.raises(error, match=message):
+            build(wam, tray.skill, **options)
