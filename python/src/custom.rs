@@ -6,7 +6,10 @@
 //! torques and (when it has one) its `telemetry()`, and detaches again. The Rust parts of the study
 //! (MuJoCo, the built-in controllers) keep running in parallel; the Python calls of all workers take
 //! turns on the GIL. Nothing here holds a Rust lock while it waits for the GIL, and the thread that
-//! called `tact.study` has released the GIL for the whole study, so a worker always gets it.
+//! called `tact.study` has released the GIL for the whole study, so a worker always gets it. Each
+//! worker keeps one Python thread state from its first call to its exit ([`KeptThreadState`]), so
+//! that a cycle's attach only takes the GIL (0.6 µs per cycle for the whole wrapper, against 10 µs
+//! when every attach made and deleted a thread state; `python/bench_step.py`).
 //!
 //! What the `Controller` contract asks (crates/tact-control/src/interface.rs: a step never fails and
 //! never outputs a non-finite torque) is kept whatever the Python side does:
@@ -53,8 +56,11 @@ struct KeptThreadState {
 
 impl Drop for KeptThreadState {
     /// At the thread's exit: takes the GIL back with the saved state and lets `PyGILState_Release`
-    /// delete the state. A study's workers exit before `tact.study` returns, the interpreter alive and
-    /// the calling thread detached, so this cannot wait on a GIL that nobody gives up.
+    /// delete the state. A worker's thread-local destructors may run just after its scope has
+    /// returned and the calling thread holds the GIL again: this then waits for the GIL as any Python
+    /// thread does, and the interpreter hands it over at its switch interval, so it never waits on a
+    /// GIL that nobody gives up. During the interpreter's shutdown pyo3's `PyEval_RestoreThread`
+    /// parks the exiting thread instead of unwinding through Rust.
     fn drop(&mut self) {
         // SAFETY: runs on the thread that made the state (thread-local), which holds no GIL here
         // (every attach of it has been released) and whose state `saved` is.

@@ -748,7 +748,9 @@ enum Entry {
 ///
 /// The workers run a Python strategy's ``step`` under the GIL, one at a time across threads, while
 /// the Rust part of every run (MuJoCo, the built-in controllers) stays parallel; the calling thread
-/// releases the GIL for the study. Torques of the wrong length or with NaN or ±inf are not applied:
+/// releases the GIL for the study. Another Python thread that computes without blocking meanwhile
+/// keeps the GIL for the interpreter's switch interval (``sys.getswitchinterval()``, 5 ms) whenever
+/// a worker asks for it, and every cycle of the strategy waits that long. Torques of the wrong length or with NaN or ±inf are not applied:
 /// the cycle outputs gravity compensation g(q) within the effort limits (the arm held against
 /// gravity, no task force), counted in the run's ``fallbacks``. An exception in the class, ``step``,
 /// ``telemetry`` or ``reset`` (or a ``step`` that returns no numbers) ends the study: no further run

@@ -218,3 +218,32 @@ def test_bad_controller_entries_are_refused():
         tact.study(controllers="superposition", scenarios=["none"], tasks=["tray"])
     with pytest.raises(ValueError, match="listed twice"):
         tact.study(controllers=[Wrapped, Wrapped], scenarios=["none"], tasks=["tray"])
+
+
+def test_python_threads_run_beside_a_study_of_python_strategies():
+    """The study's workers take the GIL per cycle and give it back: a Python thread of the user's keeps
+    running meanwhile, and the records are those of a study run alone. (The thread sleeps between its
+    counts: a thread that never blocks holds the GIL for the interpreter's switch interval, 5 ms, each
+    time a worker asks for it, and the study then waits about that long per cycle.)"""
+    import threading
+    import time
+
+    stop = threading.Event()
+    counted = [0]
+
+    def count():
+        while not stop.is_set():
+            counted[0] += 1
+            time.sleep(1e-3)
+
+    alone = tact.study(controllers=[Wrapped], scenarios=["early-inattentive"], tasks=["tray"], jobs=2)
+    worker = threading.Thread(target=count)
+    worker.start()
+    try:
+        beside = tact.study(controllers=[Wrapped], scenarios=["early-inattentive"], tasks=["tray"], jobs=2)
+    finally:
+        stop.set()
+        worker.join()
+    assert counted[0] > 0
+    for a, b in zip(alone, beside):
+        assert {k: v for k, v in a.items() if k not in TIMING} == {k: v for k, v in b.items() if k not in TIMING}
