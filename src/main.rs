@@ -32,6 +32,8 @@ enum Command {
     Study(cli::study::StudyArgs),
     /// The randomised safety campaign: walk-through and intrusion variations under four strategies.
     Campaign(cli::campaign::CampaignArgs),
+    /// The claims' margins with one design choice varied at a time around the defaults.
+    Sensitivity(cli::sensitivity::SensitivityArgs),
     /// The main job: learn both tasks, run the paper's scenarios under both modes, write tables and figures.
     Demo(cli::demo::DemoArgs),
 }
@@ -47,6 +49,7 @@ fn main() -> std::process::ExitCode {
         Command::Simulate(args) => cli::simulate::run(&args),
         Command::Study(args) => cli::study::run(&args),
         Command::Campaign(args) => cli::campaign::run(&args),
+        Command::Sensitivity(args) => cli::sensitivity::run(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -27,6 +27,7 @@ fn every_subcommand_has_help() {
         "simulate",
         "study",
         "campaign",
+        "sensitivity",
         "demo",
     ] {
         assert!(top.contains(sub), "tact --help lacks {sub}: {top}");

@@ -280,6 +280,28 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     let table_file = args.out.join("strategies.md");
     std::fs::write(&table_file, &table)
         .with_context(|| format!("writing {}", table_file.display()))?;
+    // The thesis: the learned stiffness against the constant-stiffness frontier (docs/method.md §6.6).
+    let trade_started = Instant::now();
+    let settings = tact_figures::Settings {
+        quick: args.quick,
+        threads,
+    };
+    let robot = crate::cli::simulate::robot_spec(args.robot.as_deref())?;
+    let points = tact_figures::tradeoff::study_points(robot, &settings)?;
+    tact::study::tradeoff::write_points(&args.out, &points)?;
+    println!(
+        "\n  the learned stiffness against constant ones ({} s; tradeoff.md, plots/tradeoff.svg):\n",
+        fmt_num(trade_started.elapsed().as_secs_f64())
+    );
+    for (learned, by) in tact::study::tradeoff::dominated(&points) {
+        let verdict = if by.is_empty() {
+            "not dominated by any constant stiffness".to_string()
+        } else {
+            let names: Vec<&str> = by.iter().map(|p| p.controller.as_str()).collect();
+            format!("dominated by {}", names.join(", "))
+        };
+        println!("    {} / {}: {verdict}", learned.task, learned.controller);
+    }
     println!(
         "\n  -> {} (runs.csv, runs.json, summary.csv, summary.md, plots/*.svg|png); total {:.1} s",
         args.out.display(),

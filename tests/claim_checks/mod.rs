@@ -46,7 +46,7 @@ fn run_disturbed(
 }
 
 /// [`run_disturbed`] with `settings` (a set-up's seed of the motion capture's jitter).
-fn run_with(
+pub fn run_with(
     setup: &TaskSetup,
     kind: ControllerKind,
     disturbance: &Disturbance,

@@ -18,6 +18,11 @@
 //! 4. **κ_min** lets the full repulsion through by `yield_distance` (15 cm: more than a head's radius and
 //!    σ_d/2, so a compliant phase clears the user's head): κ_min = f_max/(m_T·yield_distance).
 //!
+//! 5. **κ^V**, the reproduction's damping, stays the specification's 20/s. [`TaskSizing::damping`] gives
+//!    the damping critical at the softest stiffness, 2√κ_min (the authors' 20 for their κ_min = 100), which
+//!    docs/method.md §5.4 measures against it: on the Panda (κ_min = 38/s², ζ = 1.6 at κ^V = 20) it brings
+//!    the ironing within 2 cm of its goal but weakens claim 4.
+//!
 //! The ratio κ_max/κ_min = yield/hold = 15 is what lets the learned stiffness shape the robot's response:
 //! the paper's 2-D example used [100, 200], a ratio of 2, under which an early user can deflect the movement
 //! at most twice as far as a late one. [`WAM`] holds the WAM's numbers, rounded; the workspace test
@@ -66,6 +71,13 @@ pub const PANDA: TaskSizing = TaskSizing {
 };
 
 impl TaskSizing {
+    /// 2√κ_min \[1/s\]: the κ^V under which the reproduction x̂̈ = K̂(μ − x) − κ^V ẋ is critically damped
+    /// at the softest learned stiffness (step 5 of the module docs; 20 for the authors' κ_min = 100). Not
+    /// the default: `tact sensitivity --vary kv=<this>` measures it.
+    pub fn damping(&self) -> f64 {
+        2.0 * self.stiffness_min.sqrt()
+    }
+
     /// Steps 3 and 4 of the derivation from m_T and f_max.
     pub fn from_mass_and_force(virtual_mass: f64, max_repulsion: f64) -> Self {
         let unit = max_repulsion / virtual_mass;

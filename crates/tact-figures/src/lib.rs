@@ -43,6 +43,7 @@ pub mod modes;
 pub mod planar;
 pub mod sim;
 pub mod task;
+pub mod tradeoff;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -120,6 +121,10 @@ pub const FIGURES: &[(&str, &str)] = &[
         modes::NAME,
         "new: mode (a) vs mode (b) strict and with the barrier on the same intrusions",
     ),
+    (
+        tradeoff::NAME,
+        "new: safety against task quality, the learned stiffness against constant ones (WAM, Panda)",
+    ),
 ];
 
 /// What [`generate`] wrote.
@@ -194,6 +199,11 @@ pub fn generate(
         let data = modes::ModesData::compute(&lab)?;
         numbers.modes = Some(data.numbers.clone());
         modes::write(out, &data)
+    })?;
+    timed(tradeoff::NAME, &mut files, &mut || {
+        let data = tradeoff::TradeoffData::compute(settings)?;
+        numbers.tradeoff = Some(data.points.clone());
+        tradeoff::write(out, &data)
     })?;
     Ok(Generated {
         files,

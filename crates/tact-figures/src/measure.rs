@@ -14,6 +14,8 @@ pub struct Numbers {
     pub fig5: Option<IroningNumbers>,
     pub fig6: Option<RiskNumbers>,
     pub modes: Option<ModesNumbers>,
+    /// The safety–task trade-off: a point per robot, task and strategy.
+    pub tradeoff: Option<Vec<tact_study::tradeoff::TradeoffPoint>>,
 }
 
 /// One 2-D run of Fig. 1 (claims 4 to 6 in 2-D).

@@ -78,6 +78,12 @@ pub struct ControllerOptions {
     pub stiffness: Option<f64>,
     /// `ssm`: the constants of speed and separation monitoring (v_max `None`: from the skill).
     pub separation: SeparationParams,
+    /// Every controller with a risk: σ_ω of the risk indicator \[rad\]; `None`: the default
+    /// ([`tact_risk::RiskParams`]).
+    pub sigma_gaze: Option<f64>,
+    /// Mode (b): the risk above which the safety level acts; `None`: the default
+    /// ([`tact_qp::QpSettings::safety_activation`] as [`PrioritizedParams`] sets it).
+    pub safety_activation: Option<f64>,
 }
 
 /// What a study records of a controller: its kind and the options that apply to it, with the baselines'
@@ -88,6 +94,12 @@ pub fn describe(kind: ControllerKind, options: &ControllerOptions) -> serde_json
     if kind.is_qp() {
         v["barrier"] = json!(options.barrier);
         v["solver_time_limit_s"] = json!(options.solver_time_limit);
+        if let Some(a) = options.safety_activation {
+            v["safety_activation"] = json!(a);
+        }
+    }
+    if let Some(s) = options.sigma_gaze {
+        v["sigma_gaze"] = json!(s);
     }
     match kind {
         ControllerKind::Impedance => {
@@ -157,7 +169,10 @@ pub fn build_controller(
     setup: &TaskSetup,
     options: &ControllerOptions,
 ) -> Result<Box<dyn Controller + Send>, SimError> {
-    let params = task_params(setup);
+    let mut params = task_params(setup);
+    if let Some(s) = options.sigma_gaze {
+        params.monitor.risk.sigma_gaze = s;
+    }
     let robot = Arc::clone(&setup.robot);
     let skill = Arc::clone(&setup.skill);
     match kind {
@@ -188,6 +203,9 @@ pub fn build_controller(
                 .and_then(|rate| rate_limit_fraction(&setup.robot, rate))
             {
                 p.rate_limit_fraction = fraction;
+            }
+            if let Some(a) = options.safety_activation {
+                p.qp.safety_activation = a;
             }
             p.qp.resolution = if kind == ControllerKind::QpStrict {
                 Resolution::Strict

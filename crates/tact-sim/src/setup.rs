@@ -57,7 +57,8 @@ pub fn wam_learn_params(states: usize) -> LearnParams {
 }
 
 /// docs/method.md §1's learning defaults with the stiffness range of `sizing` (a robot's
-/// [`RobotSpec::sizing`]).
+/// [`RobotSpec::sizing`]). κ^V stays the specification's 20/s; [`TaskSizing::damping`] is the
+/// derivation from the range that docs/method.md §5.4 measures against it.
 pub fn learn_params_for(sizing: &TaskSizing, states: usize) -> LearnParams {
     LearnParams {
         states,

@@ -83,6 +83,9 @@ pub enum StudyError {
     /// A figure could not be written.
     #[error(transparent)]
     Plot(#[from] tact_plot::PlotError),
+    /// A configuration of a sensitivity study could not be set up.
+    #[error("sensitivity: {message}")]
+    Sensitivity { message: String },
     /// A worker thread stopped before its item was done (it panicked).
     #[error("a worker thread stopped before its run was done")]
     Unfinished,

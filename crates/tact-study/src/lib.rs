@@ -73,6 +73,7 @@ pub mod randomize;
 pub mod record;
 pub mod report;
 pub mod scenarios;
+pub mod sensitivity;
 pub mod study;
 pub mod summary;
 pub mod tradeoff;

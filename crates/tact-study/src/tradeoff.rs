@@ -240,29 +240,34 @@ pub fn markdown(points: &[TradeoffPoint]) -> String {
 /// Writes `tradeoff.csv`, `tradeoff.md` and `plots/tradeoff.svg|png` into `out` when the study compared a
 /// constant stiffness with another strategy; returns the files.
 pub fn write(out: &Path, records: &[RunRecord]) -> Result<Vec<PathBuf>> {
-    let points = points(records);
+    write_points(out, &points(records))
+}
+
+/// [`write`] from the points themselves.
+pub fn write_points(out: &Path, points: &[TradeoffPoint]) -> Result<Vec<PathBuf>> {
     let has_constant = points.iter().any(|p| p.stiffness.is_some());
     let has_learned = points.iter().any(|p| p.stiffness.is_none());
     if !(has_constant && has_learned) {
         return Ok(Vec::new());
     }
+    std::fs::create_dir_all(out).map_err(StudyError::io(out))?;
     let csv_path = out.join("tradeoff.csv");
     let mut w = csv::Writer::from_path(&csv_path).map_err(StudyError::csv(&csv_path, None))?;
-    for p in &points {
+    for p in points {
         w.serialize(p).map_err(StudyError::csv(&csv_path, None))?;
     }
     w.flush().map_err(StudyError::io(&csv_path))?;
     let md_path = out.join("tradeoff.md");
     std::fs::write(
         &md_path,
-        format!("# Safety against task quality\n\n{}", markdown(&points)),
+        format!("# Safety against task quality\n\n{}", markdown(points)),
     )
     .map_err(StudyError::io(&md_path))?;
     let mut tasks: Vec<String> = points.iter().map(|p| p.task.clone()).collect();
     tasks.dedup();
     let dir = out.join("plots");
     std::fs::create_dir_all(&dir).map_err(StudyError::io(&dir))?;
-    let fig = figure(&points, &tasks);
+    let fig = figure(points, &tasks);
     let (svg, png) = (dir.join("tradeoff.svg"), dir.join("tradeoff.png"));
     fig.write_svg(&svg)?;
     fig.write_png(&png)?;
