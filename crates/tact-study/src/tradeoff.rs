@@ -189,7 +189,7 @@ pub fn figure(points: &[TradeoffPoint], tasks: &[String]) -> XyChart {
         panels,
         h_lines: Vec::new(),
         v_lines: Vec::new(),
-        legend: Corner::UpperRight,
+        legend: Corner::LowerRight,
     }
 }
 
