@@ -179,17 +179,23 @@ pub fn figure(points: &[TradeoffPoint], tasks: &[String]) -> XyChart {
             }
         })
         .collect();
+    // Head room above the highest point for the legend, so that it hides none.
+    let top = points
+        .iter()
+        .map(|p| p.mahalanobis_integral_s)
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, f64::max);
     XyChart {
         title: "Safety against task quality (means over the runs with a user)".into(),
         x_label: "closest approach of the head [m] (safer →)".into(),
         y_label: "∫ d_M dt [s] (better at the task ↓)".into(),
         x_range: None,
-        y_range: None,
+        y_range: (top > 0.0).then_some((0.0, 1.5 * top)),
         columns: tasks.len().max(1),
         panels,
         h_lines: Vec::new(),
         v_lines: Vec::new(),
-        legend: Corner::LowerRight,
+        legend: Corner::UpperRight,
     }
 }
 
