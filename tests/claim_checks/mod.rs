@@ -343,7 +343,7 @@ pub fn claims4_5_6_over_setups(robot: &RobotSpec) -> Vec<Failure> {
                     );
                     // Claim 4, margin: the early user deviates the tray at least twice as far as the
                     // late one ("far more").
-                    if !(ratio >= 2.0) {
+                    if ratio.is_nan() || ratio < 2.0 {
                         fail("claim4", format!("early/late {ratio:.2} < 2"));
                     }
                     // Claim 5, margin: looking away deviates at least 5 times as far as watching, early
@@ -353,7 +353,7 @@ pub fn claims4_5_6_over_setups(robot: &RobotSpec) -> Vec<Failure> {
                         ("late", &late_away, &late_toward),
                     ] {
                         let r = away.max_deviation_m / toward.max_deviation_m;
-                        if !(r > 5.0) {
+                        if r.is_nan() || r <= 5.0 {
                             fail("claim5", format!("{phase}: away/watching {r:.2} <= 5"));
                         }
                     }
@@ -468,7 +468,7 @@ pub fn claim7_over_setups(robot: &RobotSpec) -> Vec<Failure> {
                             parallel.max_deviation_m * 1e3
                         ),
                     });
-                } else if !(ratio >= 1.5) {
+                } else if ratio.is_nan() || ratio < 1.5 {
                     failures.push(Failure {
                         claim: "claim7",
                         mode: kind.name(),
