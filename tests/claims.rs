@@ -25,32 +25,13 @@ fn claim3_ironing_is_stiff_vertically_and_compliant_in_the_plane() {
 /// `KNOWN`, and the README and papers/calinon2010 say why.
 #[test]
 fn claims4_5_6_intrusions_on_the_tray_over_setups() {
-    // Mode (b) only, all at the nearer offset or the earlier pair: claim 5 where the watching user at
-    // 0.2 m still deflects the tray 32-50 mm (the repulsion of a watcher, r = e^{-d²/2σ_d²}·e^{-π²/2σ_ω²}
-    // ≈ 0.01 at ω = 0, acts on the link nearest the head, and mode (b)'s task level yields to it in
-    // transport); claim 4 once, where the late user at 0.75 is still in the compliant transport.
-    const KNOWN: &[(&str, &str, &str)] = &[
-        (
-            "claim5",
-            "qp-strict",
-            "seed 1 offset 0.20 m early 0.20 late 0.75",
-        ),
-        (
-            "claim5",
-            "qp-strict",
-            "seed 3 offset 0.20 m early 0.20 late 0.75",
-        ),
-        (
-            "claim5",
-            "qp-strict",
-            "seed 3 offset 0.20 m early 0.30 late 0.85",
-        ),
-        (
-            "claim4",
-            "qp-strict",
-            "seed 3 offset 0.30 m early 0.20 late 0.75",
-        ),
-    ];
+    // Mode (b), once: claim 5 at seed 3, 0.2 m, early at 0.3, where the watching user still deflects
+    // the tray (away/watching 4.46 against 5).
+    const KNOWN: &[(&str, &str, &str)] = &[(
+        "claim5",
+        "qp-strict",
+        "seed 3 offset 0.20 m early 0.30 late 0.85",
+    )];
     let robot = RobotSpec::wam();
     let failures = claim_checks::claims4_5_6_over_setups(&robot);
     claim_checks::assert_failures(&robot, &failures, KNOWN);
@@ -66,9 +47,8 @@ fn a_late_user_beside_the_goal_does_not_keep_the_tray_from_it() {
 /// `KNOWN`, and the README and papers/calinon2010 say why.
 #[test]
 fn claim7_ironing_yields_more_to_a_parallel_push_over_setups() {
-    // Mode (b) at 20 N on seed 1 drives the iron 0.59 m off the path (J5 to its limit, level 1
-    // infeasible): the ratio is large, and the run has left the task.
-    const KNOWN: &[(&str, &str, &str)] = &[("claim7", "qp-strict", "seed 1 force 20 N")];
+    // None: under mode (b) every parallel push keeps the iron on the task (docs/method.md §4.4).
+    const KNOWN: &[(&str, &str, &str)] = &[];
     let robot = RobotSpec::wam();
     let failures = claim_checks::claim7_over_setups(&robot);
     claim_checks::assert_failures(&robot, &failures, KNOWN);

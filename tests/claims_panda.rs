@@ -26,40 +26,8 @@ fn panda_claim3_ironing_is_stiff_vertically_and_compliant_in_the_plane() {
 /// `KNOWN`, and the README and papers/calinon2010 say why.
 #[test]
 fn panda_claims4_5_6_intrusions_on_the_tray_over_setups() {
-    // Mode (b), every seed and offset, the (0.2, 0.75) pair: the late user at 75 % deflects the tray as
-    // much as the early one (ratio 0.99-1.22), as it did at 78 %; mode (a) holds everywhere.
-    const KNOWN: &[(&str, &str, &str)] = &[
-        (
-            "claim4",
-            "qp-strict",
-            "seed 1 offset 0.20 m early 0.20 late 0.75",
-        ),
-        (
-            "claim4",
-            "qp-strict",
-            "seed 1 offset 0.30 m early 0.20 late 0.75",
-        ),
-        (
-            "claim4",
-            "qp-strict",
-            "seed 2 offset 0.20 m early 0.20 late 0.75",
-        ),
-        (
-            "claim4",
-            "qp-strict",
-            "seed 2 offset 0.30 m early 0.20 late 0.75",
-        ),
-        (
-            "claim4",
-            "qp-strict",
-            "seed 3 offset 0.20 m early 0.20 late 0.75",
-        ),
-        (
-            "claim4",
-            "qp-strict",
-            "seed 3 offset 0.30 m early 0.20 late 0.75",
-        ),
-    ];
+    // None: both modes hold claims 4-6 on every set-up.
+    const KNOWN: &[(&str, &str, &str)] = &[];
     let robot = RobotSpec::panda();
     let failures = claim_checks::claims4_5_6_over_setups(&robot);
     claim_checks::assert_failures(&robot, &failures, KNOWN);

@@ -3,7 +3,7 @@
 //! deviates the tray at least twice as far as the late one (the claim's margin) on at least 90 % of the
 //! set-ups, every run ends within 2 cm of its goal, and no mode (b) cycle falls back.
 //!
-//! Where the 90 % does not hold the test asserts the measured share instead, names it in `KNOWN_SHARE`,
+//! Where the 90 % does not hold the test asserts the measured share instead, lists it in the `known` argument of `check`,
 //! and the README and papers/calinon2010 say why: a change either way fails the test.
 mod claim_checks;
 
@@ -99,17 +99,12 @@ fn check(robot: RobotSpec, known: &[(ControllerKind, usize)]) {
     }
 }
 
-/// Mode (b) holds on 24 of 27, one short of 90 %: the three failures are all at the farthest offset, 0.35 m
-/// (1.88, 0.95 and 1.76), where the early user's repulsion is weak and the late one's deflection is not.
 #[test]
 fn wam_claim4_holds_on_nine_tenths_of_the_sweep() {
-    check(RobotSpec::wam(), &[(ControllerKind::QpStrict, 24)]);
+    check(RobotSpec::wam(), &[]);
 }
 
-/// Mode (b) holds on 18 of 27, failing on every set-up of the (0.2, 0.75) pair (0.95 to 1.80): with the
-/// late user at 0.75 the tray deflects about as far as with the early one, the closest point on the hand 0.11 m from the tray's centre and the tray tilting up to 27°; why
-/// mode (b) and not mode (a) does this on the Panda is not yet found (docs/method.md §7).
 #[test]
 fn panda_claim4_holds_on_nine_tenths_of_the_sweep() {
-    check(RobotSpec::panda(), &[(ControllerKind::QpStrict, 18)]);
+    check(RobotSpec::panda(), &[]);
 }

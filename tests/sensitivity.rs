@@ -31,9 +31,8 @@ fn early_late_ratio(robot: &RobotSpec) -> f64 {
     dev("early-inattentive") / dev("late-inattentive")
 }
 
-/// At the defaults on the WAM the margins are the claims tests' at the presets' set-up: claims 4-6 hold
-/// under both modes and claim 7 under mode (a); under mode (b) the 20 N parallel push of seed 1 leaves the
-/// ironing (`tests/claims.rs` lists it), so claim 7's margin there is 0. A varied κ^V gives its own row.
+/// At the defaults on the WAM every claim holds under both modes at the presets' set-up, as the claims
+/// tests find on their set-ups. A varied κ^V gives its own row.
 #[test]
 fn the_defaults_row_is_the_claims_and_a_choice_gets_its_row() {
     let robot = RobotSpec::wam();
@@ -45,11 +44,7 @@ fn the_defaults_row_is_the_claims_and_a_choice_gets_its_row() {
     println!("{}", markdown(&rows));
     assert!(d.is_default && d.choice == "defaults");
     for (name, m) in d.columns() {
-        if name == "claim 7 (b)" {
-            assert_eq!(m, 0.0, "{name}");
-        } else {
-            assert!(m >= 1.0, "{name}: {m}");
-        }
+        assert!(m >= 1.0, "{name}: {m}");
     }
     // Claim 4's margin is the early/late deviation ratio over 2, as `tact simulate` measures the two runs
     // (the same paired machinery, the motion capture's jitter from seed 1): equal to round-off.

@@ -47,11 +47,7 @@ fn thesis(robot: RobotSpec, name: &str, known: &[(&str, &str)]) {
 
 #[test]
 fn wam_learned_stiffness_is_not_dominated_by_a_constant_one() {
-    // Mode (b) on the ironing, with users early and late looking away: impedance@62.5 comes nearer
-    // neither the head (0.341 against 0.332 m) nor the task's end (∫d_M dt 94 against 97 s); none of
-    // their 6 runs meets the ironing's criteria (3 seeds × 2 intrusions, `cargo test --release --test
-    // tradeoff -- --nocapture` prints the table).
-    thesis(RobotSpec::wam(), "wam", &[("ironing", "qp-strict")]);
+    thesis(RobotSpec::wam(), "wam", &[]);
 }
 
 #[test]

@@ -38,10 +38,13 @@
 //!   the row would still pin x_O's motion whenever a limit makes the task compromise: with the
 //!   threshold at 10⁻³ an attentive user 0.3 m away deflected the tray by 66 mm on the WAM, against
 //!   1 mm under mode (a). Below the threshold r still slows the clock (front end).
-//! * **Task damping.** The strict task level minimises ½‖e‖²_{W_T} + ½ρ‖q̈ − q̈⁰‖²_M, ρ = 10⁻²
+//! * **Task damping.** The strict task level minimises ½‖e‖²_{W_T} + ½ρ‖q̈ − q̈⁰‖²_M, ρ = 1
 //!   ([`tact_qp::QpSettings::task_damping`]), with q̈⁰ the closed-form hierarchy without inequalities:
 //!   exact (q̈ = q̈⁰) when nothing binds; when the safety row or a limit binds, the task yields as little
-//!   as it can without sending the arm far from q̈⁰. Undamped (ρ = 0) the task met a safety row at the
+//!   as it can without sending the arm far from q̈⁰. ρ = 1 is the weight of the task's stiffest
+//!   direction (W_lin's eigenvalues lie in [κ_min/κ_max, 1]): no direction of the task is cheaper to give
+//!   up than a departure from q̈⁰, so a binding safety row never makes the task yield along its soft
+//!   directions beyond what the superposition of mode (a) does (docs/method.md §4.4 has the measurements). Undamped (ρ = 0) the task met a safety row at the
 //!   wrist through the arm's null space at any cost, up to the torque limits (an algorithmic
 //!   singularity), and an ironing run with a wrist joint at its limit oscillated. The posture then acts
 //!   through q̈⁰ (level 4 has nothing left).
@@ -190,7 +193,7 @@ pub struct PrioritizedParams {
     /// The QP settings (resolution, weights, tolerances, Clarabel limits, joint-limit form). Default:
     /// strict, the one-sided safety level ([`SafetyAxes::OneSided`]) active above r = 0.02, the joint
     /// position limits also as a velocity damper of gain 10/s ([`JointLimitForm::Damper`]), the posture
-    /// in the metric M ([`PostureMetric::Inertia`]), task damping ρ = 10⁻², weighted posture weight
+    /// in the metric M ([`PostureMetric::Inertia`]), task damping ρ = 1, weighted posture weight
     /// 10⁻² (applied times the skill's κ_min/κ_max, see the module docs), a kept level-1 violation relaxed by 10⁻³ of itself per level
     /// ([`tact_qp::Tolerances::violation_margin`]); otherwise tact-qp's defaults (see the module docs).
     pub qp: QpSettings,
@@ -240,7 +243,7 @@ impl Default for PrioritizedParams {
                     speed_gain: None,
                 },
                 posture_metric: PostureMetric::Inertia,
-                task_damping: 1e-2,
+                task_damping: 1.0,
                 safety_activation: 0.02,
                 tolerances: tact_qp::Tolerances {
                     violation_margin: 1e-3,
