@@ -22,7 +22,7 @@ fn claim3_ironing_is_stiff_vertically_and_compliant_in_the_plane() {
 
 /// Claims 4-6 over 3 seeds × 2 head offsets × 2 (early, late) phase pairs, both modes
 /// ([`claim_checks::claims4_5_6_over_setups`]); the set-ups where a claim does not hold are listed in
-/// `KNOWN`, and the README and papers/calinon2010 say why.
+/// `KNOWN`, and docs/results.md and papers/calinon2010 say why.
 #[test]
 fn claims4_5_6_intrusions_on_the_tray_over_setups() {
     // Mode (b), once: claim 5 at seed 3, 0.2 m, early at 0.3, where the watching user still deflects
@@ -44,7 +44,7 @@ fn a_late_user_beside_the_goal_does_not_keep_the_tray_from_it() {
 
 /// Claim 7 over 4 forces × 3 seeds, both modes, counting only parallel pushes under which the ironing
 /// succeeds ([`claim_checks::claim7_over_setups`]); the set-ups where it does not hold are listed in
-/// `KNOWN`, and the README and papers/calinon2010 say why.
+/// `KNOWN`, and docs/results.md and papers/calinon2010 say why.
 #[test]
 fn claim7_ironing_yields_more_to_a_parallel_push_over_setups() {
     // None: under mode (b) every parallel push keeps the iron on the task (docs/method.md §4.4).

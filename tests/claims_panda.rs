@@ -23,7 +23,7 @@ fn panda_claim3_ironing_is_stiff_vertically_and_compliant_in_the_plane() {
 
 /// Claims 4-6 over 3 seeds × 2 head offsets × 2 (early, late) phase pairs, both modes
 /// ([`claim_checks::claims4_5_6_over_setups`]); the set-ups where a claim does not hold are listed in
-/// `KNOWN`, and the README and papers/calinon2010 say why.
+/// `KNOWN`, and docs/results.md and papers/calinon2010 say why.
 #[test]
 fn panda_claims4_5_6_intrusions_on_the_tray_over_setups() {
     // None: both modes hold claims 4-6 on every set-up.
@@ -40,7 +40,7 @@ fn panda_a_late_user_beside_the_goal_does_not_keep_the_tray_from_it() {
 
 /// Claim 7 over 4 forces × 3 seeds, both modes, counting only parallel pushes under which the ironing
 /// succeeds ([`claim_checks::claim7_over_setups`]); the set-ups where it does not hold are listed in
-/// `KNOWN`, and the README and papers/calinon2010 say why.
+/// `KNOWN`, and docs/results.md and papers/calinon2010 say why.
 #[test]
 fn panda_claim7_ironing_yields_more_to_a_parallel_push_over_setups() {
     // Every set-up: on the Panda the ironing ends 37 mm from μ_K even undisturbed (seed 1, mode (a)),

@@ -4,7 +4,7 @@
 //! set-ups, every run ends within 2 cm of its goal, and no mode (b) cycle falls back.
 //!
 //! Where the 90 % does not hold the test asserts the measured share instead, lists it in the `known` argument of `check`,
-//! and the README and papers/calinon2010 say why: a change either way fails the test.
+//! and docs/results.md and papers/calinon2010 say why: a change either way fails the test.
 mod claim_checks;
 
 use tact::sim::RobotSpec;

@@ -6,7 +6,7 @@
 //!   head was stale (the time its tracking was lost);
 //! - every commanded torque is within the robot's effort limits, and the joint limits hold (1 mrad);
 //! - nothing non-finite reaches the torques, r, α, d, or the repulsion;
-//! - the defined behaviour (README "Motion-capture faults") is what the telemetry shows: while the head
+//! - the defined behaviour (docs/simulation.md "Motion-capture faults") is what the telemetry shows: while the head
 //!   is stale r = 1 and α = 0 with the repulsion pushing away from the last estimate; a frame that is not
 //!   finite or not newer than the last one is not taken (the cycle is not `Tracking`); a one-frame 1 m
 //!   jump does not move the head the controller uses (d changes by under 5 cm from one cycle to the next).

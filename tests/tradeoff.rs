@@ -5,7 +5,7 @@
 //! tasks, on the WAM and the Panda, over 3 seeds and the intrusions early and late, looking away.
 //!
 //! Where it does not hold, `KNOWN` lists the (robot, task, strategy) with the dominating stiffnesses, and
-//! the README and papers/calinon2010 say why; a change either way fails the test.
+//! docs/results.md and papers/calinon2010 say why; a change either way fails the test.
 use tact::sim::RobotSpec;
 use tact::sim::controllers::{ControllerKind, ControllerOptions};
 use tact::study::tradeoff::{dominated, impedance_at, markdown, points, stiffness_sweep};

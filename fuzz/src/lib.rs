@@ -6,7 +6,7 @@
 //! plain binary on stable instead: each target mutates valid seeds that the project's own writers
 //! make, with operators aware of the files' tokens (numbers, names, lines, fields, nesting), and runs
 //! each input under `catch_unwind` with a time limit. `tact-fuzz --target all --count 1000000` prints
-//! the table the README quotes.
+//! the table docs/fuzzing.md quotes.
 pub mod files;
 pub mod mutate;
 pub mod runner;

@@ -12,7 +12,7 @@ numpy. The main objects:
 * ``tact.simulate``, ``tact.study``, ``tact.task_setup`` -- the MuJoCo closed loop of ``tact simulate``
   and ``tact study``; ``tact.study`` also runs a strategy written in Python beside tact's own.
 
-See python/README section of the repository's README.md, and ``python/examples/mujoco_loop.py`` for
+See docs/python.md in the repository, and ``python/examples/mujoco_loop.py`` for
 the controllers in a MuJoCo loop built with MuJoCo's own Python bindings.
 """
 

@@ -193,7 +193,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         model.moving_mass(),
         model.collision_shapes().len()
     );
-    // The WAM's pose of the README's first numbers, the Panda's ready pose, another robot's first IK seed.
+    // The WAM's pose of docs/robots.md's first numbers, the Panda's ready pose, another robot's first IK seed.
     let q0 = if urdf == wam::urdf_path() {
         vec![0.3, 0.8, -0.5, 1.57, 0.4, -0.7, 0.2]
     } else if urdf == tact::sim::panda::urdf_path() {

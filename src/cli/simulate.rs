@@ -151,7 +151,7 @@ pub struct SimulateArgs {
     #[arg(long, value_enum)]
     pub controller: ControllerArg,
     /// The scenario: a preset, whose values the scenario flags override, or a scenario file PATH.toml
-    /// (README "Scenario files"; `scenarios/` holds the presets' own).
+    /// (docs/simulation.md "Scenario files"; `scenarios/` holds the presets' own).
     #[arg(long, value_name = "PRESET|PATH.toml", value_parser = scenarios::parse_scenario_arg)]
     pub scenario: String,
     #[command(flatten)]

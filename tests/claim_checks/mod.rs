@@ -262,7 +262,7 @@ pub struct Failure {
 }
 
 /// Fails the test unless the failures are exactly `known` (claim, mode, set-up), each of which the
-/// README and papers/calinon2010 state with its reason: a claim that starts holding on a listed set-up
+/// docs/results.md and papers/calinon2010 state with its reason: a claim that starts holding on a listed set-up
 /// fails the test as much as one that stops holding on another.
 pub fn assert_failures(robot: &RobotSpec, failures: &[Failure], known: &[(&str, &str, &str)]) {
     println!("{}: {} failing set-ups", robot_name(robot), failures.len());

@@ -1,4 +1,4 @@
-//! Scenario files: a [`ScenarioSpec`] in TOML (`scenarios/*.toml`, README "Scenario files"). An error
+//! Scenario files: a [`ScenarioSpec`] in TOML (`scenarios/*.toml`, docs/simulation.md "Scenario files"). An error
 //! names the file, the line and the key: `my.toml:7: tracking.loss: 1.5 is outside [0, 1]`.
 use std::ops::Range;
 use std::path::{Path, PathBuf};
