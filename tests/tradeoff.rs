@@ -7,28 +7,17 @@
 //! Where it does not hold, `KNOWN` lists the (robot, task, strategy) with the dominating stiffnesses, and
 //! docs/results.md and papers/calinon2010 say why; a change either way fails the test.
 use tact::sim::RobotSpec;
-use tact::sim::controllers::{ControllerKind, ControllerOptions};
-use tact::study::tradeoff::{dominated, impedance_at, markdown, points, stiffness_sweep};
-use tact::study::{NamedScenario, Silent, Study, StudyController, StudySpec};
+use tact::study::tradeoff::{dominated, markdown};
+use tact_figures::tradeoff::study_points;
 
 fn thesis(robot: RobotSpec, name: &str, known: &[(&str, &str)]) {
-    let mut controllers = vec![
-        StudyController::builtin(ControllerKind::Superposition, ControllerOptions::default()),
-        StudyController::builtin(ControllerKind::QpStrict, ControllerOptions::default()),
-    ];
-    let sweep = stiffness_sweep(&robot.sizing);
-    assert!(sweep.len() >= 8);
-    controllers.extend(sweep.iter().map(|&k| impedance_at(k)));
-    let scenarios = ["early-inattentive", "late-inattentive"]
-        .iter()
-        .map(|s| NamedScenario::preset(s).unwrap())
-        .collect();
-    let spec = StudySpec {
-        seeds: vec![1, 2, 3],
-        ..StudySpec::new(robot, controllers, scenarios)
+    // The study of the committed figure (papers/calinon2010/figures/tradeoff.png): seeds 1-3, the sweep of
+    // the robot's range, the early and late inattentive users.
+    let settings = tact_figures::Settings {
+        quick: false,
+        threads: 2,
     };
-    let records = Study::new(spec).unwrap().run(None, 2, &Silent).unwrap();
-    let pts = points(&records);
+    let pts = study_points(robot, &settings).unwrap();
     println!("{name}:\n{}", markdown(&pts));
     let found: Vec<(String, String)> = dominated(&pts)
         .into_iter()

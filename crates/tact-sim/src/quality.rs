@@ -143,11 +143,12 @@ pub struct TaskQuality {
     pub task_failures: Vec<String>,
 }
 
-/// Accumulates [`TaskQuality`] cycle by cycle. Allocates only when built.
+/// Accumulates [`TaskQuality`] cycle by cycle, borrowing the reference it measures from. Never allocates.
 #[derive(Debug)]
-pub struct QualityRecorder {
+pub struct QualityRecorder<'a> {
     criteria: TaskCriteria,
-    reference: Option<(Vec<Vector3<f64>>, Vec<f64>)>,
+    /// The reference, when it carries its phase times.
+    reference: Option<ReferencePath<'a>>,
     /// No reference at all: this run is the undisturbed one, its own reference (d_M = 0).
     undisturbed: bool,
     cursor: usize,
@@ -164,16 +165,14 @@ pub struct QualityRecorder {
     covariance: [f64; 9],
 }
 
-impl QualityRecorder {
+impl<'a> QualityRecorder<'a> {
     /// A recorder judging against `criteria`, measuring the Mahalanobis distance from `reference` (if it
     /// carries phase times) under the covariance of `skill`.
-    pub fn new(criteria: TaskCriteria, skill: &SkillModel, reference: ReferencePath<'_>) -> Self {
+    pub fn new(criteria: TaskCriteria, skill: &SkillModel, reference: ReferencePath<'a>) -> Self {
         let reg = skill.absolute_reg();
         Self {
             criteria,
-            reference: reference
-                .has_phase_times()
-                .then(|| (reference.points.to_vec(), reference.phase_times.to_vec())),
+            reference: reference.has_phase_times().then_some(reference),
             undisturbed: reference.is_empty(),
             cursor: 0,
             // A hand-built model records no ρ: then none is added (the learned Σ_i^x alone).
@@ -197,7 +196,10 @@ impl QualityRecorder {
 
     /// The reference's point at phase time `phase` (linear between its cycles; its last point past its end).
     fn reference_at(&mut self, phase: f64) -> Option<Vector3<f64>> {
-        let (points, times) = self.reference.as_ref()?;
+        let ReferencePath {
+            points,
+            phase_times: times,
+        } = self.reference?;
         let last = points.len() - 1;
         // The phase time never decreases, so the cursor only moves forward.
         while self.cursor < last && times[self.cursor + 1] <= phase {

@@ -206,9 +206,11 @@ fn options(v: &Variation) -> ControllerOptions {
     o
 }
 
-/// The margins of one mode at one configuration, and its fallbacks.
+/// The margins of one mode at one configuration (its `tray` and `ironing` learned and placed by
+/// [`setup`]), and its fallbacks.
 fn margins_of_mode(
-    robot: &RobotSpec,
+    tray: &TaskSetup,
+    ironing: &TaskSetup,
     v: &Variation,
     kind: ControllerKind,
 ) -> Result<([f64; 4], u64)> {
@@ -240,7 +242,6 @@ fn margins_of_mode(
             .chain(std::iter::once(Ok(reference.result().clone())))
             .collect()
     };
-    let tray = setup(robot, Task::Tray, v)?;
     let intrude = |head_at, gaze| {
         Disturbance::from(Scenario::Intrude {
             head_at,
@@ -250,7 +251,7 @@ fn margins_of_mode(
     };
     let (early, late) = (tact_sim::scenario::EARLY, tact_sim::scenario::LATE);
     let runs = run_all(
-        &tray,
+        tray,
         &[
             intrude(early, Gaze::Away),
             intrude(late, Gaze::Away),
@@ -271,10 +272,9 @@ fn margins_of_mode(
                 .map_or(0.0, |d| (d - undisturbed) / 0.5),
         )
         .min(0.02 / early_away.final_error_m.max(1e-12));
-    let ironing = setup(robot, Task::Ironing, v)?;
     let push = |force, direction| Disturbance::from(Scenario::Push { force, direction });
     let runs = run_all(
-        &ironing,
+        ironing,
         &[
             push(10.0, PushDirection::Parallel),
             push(10.0, PushDirection::Vertical),
@@ -298,8 +298,12 @@ fn margins_of_mode(
 
 /// The margins at `v`, both modes.
 pub fn margins(robot: &RobotSpec, v: &Variation) -> Result<Margins> {
-    let (a, _) = margins_of_mode(robot, v, ControllerKind::Superposition)?;
-    let (b, fallbacks) = margins_of_mode(robot, v, ControllerKind::QpStrict)?;
+    let (tray, ironing) = (
+        setup(robot, Task::Tray, v)?,
+        setup(robot, Task::Ironing, v)?,
+    );
+    let (a, _) = margins_of_mode(&tray, &ironing, v, ControllerKind::Superposition)?;
+    let (b, fallbacks) = margins_of_mode(&tray, &ironing, v, ControllerKind::QpStrict)?;
     Ok(Margins {
         choice: if v.is_default {
             "defaults"
