@@ -15,6 +15,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use tact::control::InstrumentedController;
 use tact_control::prioritized::PrioritizedParams;
 use tact_control::{Controller, CycleInput, CycleObserver, HeadSample, Observed, Prioritized};
 use tact_qp::{Outcome, Resolution};
@@ -38,7 +39,7 @@ struct Recorded {
 struct Inputs(Vec<Recorded>);
 
 impl<C: Controller> CycleObserver<C> for Inputs {
-    fn after(&mut self, _controller: &C, input: &CycleInput<'_>) {
+    fn after(&mut self, _controller: &C, input: &CycleInput<'_>, _torques: &[f64]) {
         self.0.push(Recorded {
             time: input.time,
             q: input.q.to_vec(),
@@ -129,7 +130,7 @@ fn controller(run: &Run, res: Resolution, fast: bool) -> Prioritized {
 }
 
 fn step(c: &mut Prioritized, s: &Recorded) -> f64 {
-    c.step(&CycleInput {
+    c.cycle(&CycleInput {
         time: s.time,
         q: &s.q,
         qd: &s.qd,

@@ -4,7 +4,7 @@
 //! numbers next to what it checks.
 use std::sync::Arc;
 
-use tact::control::{Baseline, BaselineController, ControllerParams};
+use tact::control::{Baseline, BaselineController};
 use tact::risk::SeparationParams;
 use tact::sim::controllers::{ControllerKind, ControllerOptions, build_controller, task_params};
 use tact::sim::run::{RunResult, RunSettings, TaskSetup};
@@ -192,7 +192,7 @@ fn task_only_never_reacts() {
         ControllerKind::TaskOnly,
         intrude(0.25, 0.3, Gaze::Away),
     );
-    let alpha_max = ControllerParams::default().monitor.risk.max_phase_rate;
+    let alpha_max = tact_testkit::wam_params().monitor.risk.max_phase_rate;
     let m = &disturbed.metrics;
     println!(
         "task-only, early inattentive user: deviation {:.2e} m, min α {} 1/s, risk integral {:.3} s",

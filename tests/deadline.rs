@@ -7,10 +7,9 @@
 use std::sync::Arc;
 
 use nalgebra::{DVector, Vector3};
+use tact::control::{Instrumented, InstrumentedController};
 use tact_control::prioritized::PrioritizedParams;
-use tact_control::{
-    Controller, ControllerParams, CycleInput, CycleOutcome, HeadPose, HeadSample, Prioritized,
-};
+use tact_control::{ControllerParams, CycleInput, CycleOutcome, HeadPose, HeadSample, Prioritized};
 use tact_qp::{DeadlineCause, FallbackKind, QpController, Resolution};
 use tact_robot::{RobotData, crba, kinematics, rnea};
 use tact_skill::{LearnParams, Task, learn, synthetic};
@@ -36,7 +35,7 @@ fn every_deadline_event_is_caught_counted_and_within_limits() {
         .q_start;
     let params = ControllerParams {
         orientation_damping: 0.2,
-        ..ControllerParams::default()
+        ..tact_testkit::wam_params()
     };
     for (res, fast) in [
         (Resolution::Strict, false),
@@ -80,7 +79,7 @@ fn every_deadline_event_is_caught_counted_and_within_limits() {
                 qd: &qd,
                 head: sample,
             };
-            let tau = c.step(&input).to_vec();
+            let tau = c.cycle(&input).to_vec();
             let qt = c.qp().telemetry();
             // No solve ran past the budget: each was refused before it started.
             assert_eq!(qt.solver_calls, 0, "{res:?} cycle {k}");

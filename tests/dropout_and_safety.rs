@@ -91,7 +91,7 @@ fn the_clock_stops_while_the_head_is_lost_and_the_task_then_completes() {
 #[test]
 fn the_barrier_keeps_the_head_beyond_d_min() {
     let d_min = tact::control::PrioritizedParams::default().barrier_distance;
-    let margin = tact::control::ControllerParams::default().collision_margin;
+    let margin = tact_testkit::wam_params().collision_margin;
     let with_barrier = ControllerOptions {
         barrier: true,
         ..ControllerOptions::default()

@@ -13,7 +13,9 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use tact::control::{Controller, CycleInput, Telemetry, TrackingStatus};
+use tact::control::{
+    Controller, CycleInput, Instrumented, InstrumentedController, Telemetry, TrackingStatus,
+};
 use tact::sim::controllers::{ControllerKind, ControllerOptions, build_controller};
 use tact::sim::run::{RunResult, RunSettings, TaskSetup};
 use tact::sim::scenario::{ScenarioFile, ScenarioSpec, Tracking};
@@ -22,31 +24,21 @@ use tact::study::{Disturbance, Reference};
 
 /// A controller that records, each cycle, the sample it was given and the telemetry it produced.
 struct Tap {
-    inner: Box<dyn Controller>,
+    inner: Box<dyn InstrumentedController>,
     rows: Vec<(Option<tact::risk::HeadSample>, Telemetry)>,
 }
 
 impl Controller for Tap {
-    fn mode(&self) -> &'static str {
-        self.inner.mode()
-    }
-    fn step(&mut self, input: &CycleInput<'_>) -> &[f64] {
-        self.inner.step(input);
+    fn step(&mut self, input: &CycleInput<'_>, torques: &mut [f64]) {
+        self.inner.step(input, torques);
         self.rows.push((input.head, *self.inner.telemetry()));
-        self.inner.torques()
-    }
-    fn torques(&self) -> &[f64] {
-        self.inner.torques()
-    }
-    fn telemetry(&self) -> &Telemetry {
-        self.inner.telemetry()
-    }
-    fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, f64)) {
-        self.inner.visit_mode_fields(visit)
     }
     fn reset(&mut self) {
         self.rows.clear();
         self.inner.reset()
+    }
+    fn instrumented(&self) -> Option<&dyn Instrumented> {
+        Some(&*self.inner)
     }
 }
 

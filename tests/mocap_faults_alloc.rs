@@ -6,8 +6,9 @@
 //! allocates. (Mode (b) adds only Clarabel's own allocations: tests/prioritized_alloc.rs.)
 use std::sync::Arc;
 
+use tact::control::InstrumentedController;
 use tact_alloc_count::{CountingAllocator, count_allocations};
-use tact_control::{Controller, ControllerParams, CycleInput, Superposition};
+use tact_control::{CycleInput, Superposition};
 use tact_sim::mocap::{MocapSettings, MotionCapture};
 use tact_sim::scenario::{Dropout, GazeSpec, Head, ScenarioPlan, ScenarioSpec, Tracking, Waypoint};
 use tact_skill::{LearnParams, Task, learn, synthetic};
@@ -29,7 +30,7 @@ fn the_cycle_with_a_faulty_motion_capture_does_not_allocate() {
         )
         .unwrap(),
     );
-    let mut controller = Superposition::new(robot, skill, ControllerParams::default()).unwrap();
+    let mut controller = Superposition::new(robot, skill, tact_testkit::wam_params()).unwrap();
     let spec = ScenarioSpec {
         times: tact_sim::scenario::Times::Seconds,
         head: Head::Waypoints(vec![
@@ -73,7 +74,7 @@ fn the_cycle_with_a_faulty_motion_capture_does_not_allocate() {
             let pose = plan.head_pose(time);
             let head = mocap.poll(time, &pose, plan.visible(time));
             samples += u64::from(head.is_some());
-            controller.step(&CycleInput {
+            controller.cycle(&CycleInput {
                 time,
                 q: &q,
                 qd: &qd,

@@ -8,6 +8,7 @@ use std::sync::Arc;
 use nalgebra::{DMatrix, DVector, Point3, UnitQuaternion, Vector3};
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
+use tact::control::{Instrumented, InstrumentedController};
 use tact_control::prioritized::{PrioritizedParams, TaskTarget};
 use tact_control::{
     Controller, ControllerParams, CycleInput, CycleOutcome, HeadPose, HeadSample, InputFault,
@@ -33,6 +34,18 @@ fn skill(task: Task) -> Arc<SkillModel> {
     Arc::new(learn(&demos, &params).unwrap())
 }
 
+/// `params` with each joint's torque allowed to change by its whole effort per millisecond (the
+/// strongest joint's effort × 1000 /s, shared in proportion to the efforts).
+fn full_rate(mut params: ControllerParams) -> ControllerParams {
+    let strongest = robot()
+        .limits()
+        .iter()
+        .map(|l| l.effort)
+        .fold(0.0, f64::max);
+    params.torque_rate_limit = Some(strongest * 1e3);
+    params
+}
+
 /// The task's start configuration, as the simulator places it (tact-sim's `TaskSetup`).
 fn start(robot: &Arc<RobotModel>, skill: &Arc<SkillModel>, task: Task) -> Vec<f64> {
     tact_sim::run::TaskSetup::from_skill(Arc::clone(robot), task, Arc::clone(skill))
@@ -56,7 +69,7 @@ fn mode_b(res: Resolution) -> PrioritizedParams {
 fn params() -> ControllerParams {
     ControllerParams {
         orientation_damping: 0.2,
-        ..ControllerParams::default()
+        ..tact_testkit::wam_params()
     }
 }
 
@@ -171,7 +184,7 @@ fn tray_trajectory(every: usize) -> Vec<(f64, Vec<f64>, Vec<f64>)> {
             out.push((time, q.clone(), qd.clone()));
         }
         let tau = b
-            .step(&CycleInput {
+            .cycle(&CycleInput {
                 time,
                 q: &q,
                 qd: &qd,
@@ -200,11 +213,14 @@ fn tool_acceleration_matches_mode_a_on_random_states() {
     let skill = skill(Task::Tray);
     let states = tray_trajectory(1);
     for res in [Resolution::Strict, Resolution::Weighted] {
-        let pp = PrioritizedParams {
-            rate_limit_fraction: 1.0,
-            ..mode_b(res)
-        };
-        let mut b = Prioritized::new(robot.clone(), skill.clone(), no_user_params(), pp).unwrap();
+        let pp = mode_b(res);
+        let mut b = Prioritized::new(
+            robot.clone(),
+            skill.clone(),
+            full_rate(no_user_params()),
+            pp,
+        )
+        .unwrap();
         let mut a = Superposition::new(robot.clone(), skill.clone(), no_user_params()).unwrap();
         let mut rng = StdRng::seed_from_u64(11);
         let (mut worst_lin, mut worst_ang, mut worst_rel): (f64, f64, f64) = (0.0, 0.0, 0.0);
@@ -225,8 +241,8 @@ fn tool_acceleration_matches_mode_a_on_random_states() {
                 qd: &qd,
                 head: None,
             };
-            let ta = a.step(&input).to_vec();
-            let tb = b.step(&input).to_vec();
+            let ta = a.cycle(&input).to_vec();
+            let tb = b.cycle(&input).to_vec();
             if !free_cycle(&b) || a.telemetry().saturated_joints > 0 {
                 skipped += 1;
                 continue;
@@ -297,8 +313,8 @@ fn tool_acceleration_matches_mode_a_in_closed_loop() {
             qd: &qd,
             head: None,
         };
-        let ta = a.step(&input).to_vec();
-        let tb = b.step(&input).to_vec();
+        let ta = a.cycle(&input).to_vec();
+        let tb = b.cycle(&input).to_vec();
         assert!(matches!(b.qp().telemetry().outcome, Outcome::Optimal));
         if free_cycle(&b) && a.telemetry().saturated_joints == 0 {
             free += 1;
@@ -338,13 +354,18 @@ fn exact_acceleration_option_tracks_the_reproduction() {
     let q0 = start(&robot, &skill, Task::Tray);
     let pp = PrioritizedParams {
         task_target: TaskTarget::Acceleration,
-        rate_limit_fraction: 1.0,
         ..mode_b(Resolution::Strict)
     };
-    let mut b = Prioritized::new(robot.clone(), skill.clone(), no_user_params(), pp).unwrap();
+    let mut b = Prioritized::new(
+        robot.clone(),
+        skill.clone(),
+        full_rate(no_user_params()),
+        pp,
+    )
+    .unwrap();
     let qd = vec![0.0; 7];
     let tau = b
-        .step(&CycleInput {
+        .cycle(&CycleInput {
             time: 0.0,
             q: &q0,
             qd: &qd,
@@ -415,7 +436,7 @@ fn torque_and_rate_limits_hold_on_random_states() {
                     HeadSample::new(time, HeadPose::looking_along(p, &gaze))
                 });
                 let tau = c
-                    .step(&CycleInput {
+                    .cycle(&CycleInput {
                         time,
                         q: &q,
                         qd: &qd,
@@ -468,7 +489,7 @@ fn user_walking_into_the_arm_keeps_joint_limits_and_distance() {
     let robot = robot();
     let skill = skill(Task::Tray);
     let q0 = start(&robot, &skill, Task::Tray);
-    let margin = ControllerParams::default().collision_margin;
+    let margin = tact_testkit::wam_params().collision_margin;
     // Where the forearm (between the elbow and the wrist) is at t = 1.2 s without a user.
     let (t_meet, speed, run_up) = (1.2, 0.5, 0.8);
     let traj = tray_trajectory(1);
@@ -508,7 +529,7 @@ fn user_walking_into_the_arm_keeps_joint_limits_and_distance() {
                 .map(|i| in_flight.remove(i).1);
             let (q, qd) = (plant.q.clone(), plant.qd.clone());
             let tau = c
-                .step(&CycleInput {
+                .cycle(&CycleInput {
                     time,
                     q: &q,
                     qd: &qd,
@@ -584,7 +605,7 @@ fn injected_faults_give_the_fallback_torque() {
             let prev = c.torques().to_vec();
             let sample = (k % 33 == 1).then(|| HeadSample::new(time, head));
             let tau = c
-                .step(&CycleInput {
+                .cycle(&CycleInput {
                     time,
                     q: &q,
                     qd: &qd,

@@ -6,9 +6,10 @@
 use std::sync::Arc;
 
 use nalgebra::{DVector, Vector3};
+use tact::control::{Instrumented, InstrumentedController};
 use tact_alloc_count::{CountingAllocator, count_allocations};
 use tact_control::prioritized::PrioritizedParams;
-use tact_control::{Controller, ControllerParams, CycleInput, HeadPose, HeadSample, Prioritized};
+use tact_control::{ControllerParams, CycleInput, HeadPose, HeadSample, Prioritized};
 use tact_qp::{CycleInput as QpInput, QpController, QpProblem, QpSettings, Resolution};
 use tact_robot::{RobotData, crba, kinematics, rnea};
 use tact_skill::{LearnParams, Task, learn, synthetic};
@@ -86,7 +87,7 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
     // The bare model's light wrist: see tests/prioritized.rs.
     let params = ControllerParams {
         orientation_damping: 0.2,
-        ..ControllerParams::default()
+        ..tact_testkit::wam_params()
     };
     // The deadline path too: a budget spent before any solve (1e-9 of the period) and one that
     // stops solves (30 µs); a budget needs a finite wall-clock limit, here one no solve reaches.
@@ -133,7 +134,7 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
                 qd: &qd,
                 head: sample,
             };
-            let (made, tau) = count_allocations(|| c.step(&input).to_vec().into_boxed_slice());
+            let (made, tau) = count_allocations(|| c.cycle(&input).to_vec().into_boxed_slice());
             // The boxed copy of the torque is the test's own allocation.
             let made = made - 1;
             let calls = u64::from(c.qp().telemetry().solver_calls);

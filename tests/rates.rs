@@ -85,8 +85,8 @@ impl Watch {
 }
 
 impl<C: Controller> CycleObserver<C> for Watch {
-    fn after(&mut self, controller: &C, input: &CycleInput<'_>) {
-        let tau = controller.torques().to_vec();
+    fn after(&mut self, _controller: &C, input: &CycleInput<'_>, torques: &[f64]) {
+        let tau = torques.to_vec();
         let e = &mut self.excess;
         for (i, l) in self.robot.limits().iter().enumerate() {
             e.torque = e.torque.max(tau[i].abs() - l.effort);

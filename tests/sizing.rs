@@ -59,45 +59,26 @@ fn d_orientation(d: &tact::skill::Demonstration, f: f64) -> UnitQuaternion<f64> 
 }
 
 /// The mean eigenvalue of Λ at the controlled point and the force capacity F_cap over both tasks' poses on
-/// `spec`'s robot.
+/// `spec`'s robot ([`sizing::measure`]).
 fn derive(spec: &RobotSpec) -> (f64, f64) {
     let robot = spec.load().unwrap();
     let tool = robot.link_index(&spec.tool_link).unwrap();
     let mut data = RobotData::new(&robot);
-    let mut inertias = Vec::new();
-    let mut capacity = f64::INFINITY;
-    // 26 directions: the axes, the face diagonals and the corners of a cube.
-    let mut directions = Vec::new();
-    for x in -1..=1 {
-        for y in -1..=1 {
-            for z in -1..=1 {
-                if (x, y, z) != (0, 0, 0) {
-                    directions.push(Vector3::new(x as f64, y as f64, z as f64));
-                }
-            }
-        }
-    }
+    // Both tasks' controlled points differ (the tray, the iron's sole): the mean over all their poses.
+    let (mut sum, mut count, mut capacity) = (0.0, 0usize, f64::INFINITY);
     for task in [Task::Tray, Task::Ironing] {
         let (setup, poses) = task_poses(spec, task);
         let point = Point3::from(setup.tool_point);
-        let (mut lo, mut hi, mut cap) = (f64::INFINITY, 0.0f64, f64::INFINITY);
-        for q in &poses {
-            let lambda = sizing::operational_inertia(&robot, &mut data, q, tool, &point).unwrap();
-            let e = lambda.symmetric_eigen().eigenvalues;
-            inertias.extend(e.iter().copied());
-            lo = lo.min(e.min());
-            hi = hi.max(e.max());
-            for u in &directions {
-                cap = cap.min(sizing::force_capacity(
-                    &robot, &mut data, q, tool, &point, u,
-                ));
-            }
-        }
-        println!("{task:?}: Λ eigenvalues {lo:.2} to {hi:.2} kg, force capacity {cap:.1} N");
-        capacity = capacity.min(cap);
+        let m = sizing::measure(&robot, &mut data, tool, &point, &poses).unwrap();
+        println!(
+            "{task:?}: Λ eigenvalues {:.2} to {:.2} kg, force capacity {:.1} N",
+            m.inertia_range.0, m.inertia_range.1, m.force_capacity
+        );
+        sum += m.mean_inertia * poses.len() as f64;
+        count += poses.len();
+        capacity = capacity.min(m.force_capacity);
     }
-    let mean = inertias.iter().sum::<f64>() / inertias.len() as f64;
-    (mean, capacity)
+    (sum / count as f64, capacity)
 }
 
 /// `given` is what [`derive`] gives on `spec`'s robot, rounded.

@@ -9,8 +9,7 @@ use std::sync::Arc;
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use tact_control::prioritized::PrioritizedParams;
 use tact_control::{
-    Controller, ControllerParams, CycleInput, CycleOutcome, HeadPose, HeadSample, Prioritized,
-    Superposition,
+    ControllerParams, CycleInput, CycleOutcome, HeadPose, HeadSample, Prioritized, Superposition,
 };
 use tact_qp::{FallbackKind, FaultInjection, Resolution};
 use tact_robot::{RobotData, RobotModel, kinematics};
@@ -18,6 +17,7 @@ use tact_skill::SkillModel;
 
 use crate::mutate::Rng;
 use crate::runner::{Outcome, Target, Worker};
+use tact_control::InstrumentedController;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mode {
@@ -62,7 +62,7 @@ enum Ctl {
 }
 
 impl Ctl {
-    fn as_dyn(&mut self) -> &mut dyn Controller {
+    fn as_dyn(&mut self) -> &mut dyn InstrumentedController {
         match self {
             Ctl::A(c) => &mut **c,
             Ctl::B(c) => &mut **c,
@@ -146,7 +146,7 @@ const FAULTS: [(FaultInjection, FallbackKind); 3] = [
 impl StatesTarget {
     fn build(&self, barrier: bool) -> anyhow::Result<Ctl> {
         let (robot, skill) = (Arc::clone(&self.robot), Arc::clone(&self.skill));
-        let params = ControllerParams::default();
+        let params = ControllerParams::for_robot(&tact_control::RobotDescription::wam());
         Ok(match self.mode {
             Mode::A => Ctl::A(Box::new(Superposition::new(robot, skill, params)?)),
             Mode::B(resolution) => {
@@ -169,11 +169,10 @@ impl Target for StatesTarget {
     fn worker(&self, _thread: usize) -> anyhow::Result<Box<dyn Worker + '_>> {
         let n = self.robot.dof_count();
         let effort: Vec<f64> = self.robot.limits().iter().map(|l| l.effort).collect();
-        let p = ControllerParams::default();
-        let frac = PrioritizedParams::default().rate_limit_fraction;
-        let rate = effort
+        let p = ControllerParams::for_robot(&tact_control::RobotDescription::wam());
+        let rate = tact_control::params::joint_rate_limits(&effort, p.torque_rate_limit)
             .iter()
-            .map(|e| frac * e * p.control_period / 1e-3)
+            .map(|r| r * p.control_period)
             .collect();
         Ok(Box::new(StatesWorker {
             target: self,
@@ -372,7 +371,7 @@ impl Worker for StatesWorker<'_> {
         let ctl = self.ctl.as_dyn();
         self.prev.copy_from_slice(ctl.torques());
         let before = tact_alloc_count::allocations();
-        let tau = ctl.step(&CycleInput {
+        let tau = ctl.cycle(&CycleInput {
             time: self.time,
             q: &self.q,
             qd: &self.qd,

@@ -9,8 +9,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use tact_control::prioritized::{SafetyReference, TaskMetric, TaskTarget};
 use tact_control::{
-    Controller, ControllerParams, CycleInput, CycleOutcome, HeadPose, HeadSample, Prioritized,
-    PrioritizedParams, ProtectiveState, Superposition, TaskWeight, TrackingStatus,
+    ControllerParams, CycleInput, CycleOutcome, HeadPose, HeadSample, Instrumented,
+    InstrumentedController, ModeValue, Prioritized, PrioritizedParams, ProtectiveState,
+    Superposition, TaskWeight, TrackingStatus,
 };
 use tact_qp::Resolution;
 use tact_risk::{NeverSeenPolicy, PredictorSettings};
@@ -23,7 +24,7 @@ use crate::skill::{PySkill, blend_name};
 /// What a controller object owns: the Rust controller and the buffers its input is copied into, so
 /// that a step allocates nothing.
 pub struct Stepper {
-    pub ctrl: Box<dyn Controller + Send>,
+    pub ctrl: Box<dyn InstrumentedController + Send>,
     pub q: Vec<f64>,
     pub qd: Vec<f64>,
     /// The last cycle's time (NaN before the first cycle).
@@ -31,7 +32,7 @@ pub struct Stepper {
 }
 
 impl Stepper {
-    pub fn new(ctrl: Box<dyn Controller + Send>, dof: usize) -> Self {
+    pub fn new(ctrl: Box<dyn InstrumentedController + Send>, dof: usize) -> Self {
         Self {
             ctrl,
             q: vec![0.0; dof],
@@ -60,7 +61,7 @@ pub struct PyController {
 impl PyController {
     /// `ctrl`, built for `robot` with `params` (and mode (b)'s `prioritized`).
     pub fn from_box(
-        ctrl: Box<dyn Controller + Send>,
+        ctrl: Box<dyn InstrumentedController + Send>,
         robot: &tact_robot::RobotModel,
         params: ControllerParams,
         prioritized: Option<PrioritizedParams>,
@@ -131,20 +132,20 @@ fn tracking_name(s: TrackingStatus) -> &'static str {
     }
 }
 
-fn level_status(code: f64) -> &'static str {
-    match code as i64 {
-        0 => "not-run",
-        1 => "inactive",
-        2 => "fast-path",
-        3 => "solved",
-        _ => "failed",
+fn level_status(status: tact_qp::LevelStatus) -> &'static str {
+    match status {
+        tact_qp::LevelStatus::NotRun => "not-run",
+        tact_qp::LevelStatus::Inactive => "inactive",
+        tact_qp::LevelStatus::FastPath => "fast-path",
+        tact_qp::LevelStatus::Solved => "solved",
+        tact_qp::LevelStatus::Failed(_) => "failed",
     }
 }
 
 /// The telemetry of `ctrl`'s last cycle as a dict.
 pub fn telemetry_dict<'py>(
     py: Python<'py>,
-    ctrl: &dyn Controller,
+    ctrl: &dyn Instrumented,
     link_names: &[String],
 ) -> PyResult<Bound<'py, PyDict>> {
     let t = ctrl.telemetry();
@@ -190,17 +191,16 @@ pub fn telemetry_dict<'py>(
     d.set_item("torques", vec_out(py, ctrl.torques()))?;
     let mut failed: Option<PyErr> = None;
     ctrl.visit_mode_fields(&mut |name, value| {
-        let r = if name.ends_with("_status") {
-            d.set_item(name, level_status(value))
-        } else if d.contains(name).unwrap_or(false) {
+        let r = if d.contains(name).unwrap_or(false) {
             // A shared field (Telemetry's) the mode reports again: the shared one stays.
             Ok(())
-        } else if name.ends_with("_iterations")
-            || matches!(name, "fallbacks" | "solver_calls" | "saturated_joints")
-        {
-            d.set_item(name, value as u64)
         } else {
-            d.set_item(name, value)
+            match value {
+                ModeValue::Level(status) => d.set_item(name, level_status(status)),
+                ModeValue::Count(c) => d.set_item(name, c),
+                ModeValue::Number(v) => d.set_item(name, v),
+                ModeValue::Protective(p) => d.set_item(name, p.code()),
+            }
         };
         if let Err(e) = r {
             failed.get_or_insert(e);
@@ -256,7 +256,7 @@ impl PyController {
         };
         let (ctrl, q, qd) = (&mut s.ctrl, &s.q[..], &s.qd[..]);
         py.detach(|| {
-            ctrl.step(&CycleInput {
+            ctrl.cycle(&CycleInput {
                 time: t,
                 q,
                 qd,
@@ -316,7 +316,7 @@ impl PyController {
     /// The parameters it was built with, every default resolved (those of the robot included): the
     /// keyword options of ``tact.Superposition`` (``virtual_mass``, ``max_repulsion``, ``never_seen``,
     /// ``prediction``, ...) and, for mode (b), ``resolution``, ``barrier``, ``barrier_distance``,
-    /// ``rate_limit_fraction`` and ``solver_time_limit``.
+    /// and ``solver_time_limit``.
     #[getter]
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = params_dict(py, &self.params)?;
@@ -330,7 +330,6 @@ impl PyController {
             )?;
             d.set_item("barrier", p.barrier)?;
             d.set_item("barrier_distance", p.barrier_distance)?;
-            d.set_item("rate_limit_fraction", p.rate_limit_fraction)?;
             d.set_item("solver_time_limit", p.qp.solver.time_limit)?;
         }
         Ok(d)
@@ -346,7 +345,7 @@ impl PyController {
 }
 
 /// The keyword options shared by both modes (`tact_control::ControllerParams`).
-const SHARED: [&str; 11] = [
+const SHARED: [&str; 12] = [
     "virtual_mass",
     "damping",
     "orientation_stiffness",
@@ -358,6 +357,7 @@ const SHARED: [&str; 11] = [
     "tool_link",
     "tool_point",
     "control_period",
+    "torque_rate_limit",
 ];
 
 /// The keyword options of the risk monitor, shared by both modes (`tact_risk::MonitorSettings` in
@@ -398,11 +398,10 @@ fn never_seen_name(p: NeverSeenPolicy) -> &'static str {
 }
 
 /// The keyword options of mode (b) beyond the shared ones (`tact_control::PrioritizedParams`).
-const MODE_B: [&str; 12] = [
+const MODE_B: [&str; 11] = [
     "barrier_distance",
     "barrier_gains",
     "barrier_head_velocity",
-    "rate_limit_fraction",
     "posture_gains",
     "orientation_gains",
     "orientation_weight",
@@ -550,6 +549,13 @@ fn shared_params(
             }
             "tool_point" => params.tool_point = arrays::fixed::<3>(&v, "tool_point")?,
             "control_period" => params.control_period = positive(&key, &v)?,
+            "torque_rate_limit" => {
+                params.torque_rate_limit = if v.is_none() {
+                    None
+                } else {
+                    Some(positive(&key, &v)?)
+                }
+            }
             "never_seen" => params.monitor.tracker.never_seen = choice(&key, &v, &NEVER_SEEN)?,
             "tracking_timeout" => params.monitor.tracker.timeout = positive(&key, &v)?,
             "prediction" => params.monitor.tracker.prediction = prediction(&v)?,
@@ -587,7 +593,6 @@ fn prioritized_params(
             "barrier_distance" => p.barrier_distance = number(&key, &v)?,
             "barrier_gains" => p.barrier_gains = pair(&key, &v)?,
             "barrier_head_velocity" => p.barrier_head_velocity = v.extract()?,
-            "rate_limit_fraction" => p.rate_limit_fraction = number(&key, &v)?,
             "posture_gains" => p.posture_gains = pair(&key, &v)?,
             "orientation_gains" => p.orientation_gains = pair(&key, &v)?,
             "orientation_weight" => p.orientation_weight = number(&key, &v)?,
@@ -647,31 +652,15 @@ fn prioritized_params(
     Ok(())
 }
 
-/// The controllers' defaults on a robot: `ControllerParams::default()` with the robot's tool link, and
-/// m_T and f_max of its sizing, as a study sizes its controllers (`tact_sim::controllers::task_params`,
-/// which adds the task's controlled point and the scene's period).
+/// The controllers' defaults on a robot: its tool link, m_T and f_max of its sizing and its torque-rate
+/// limit (`ControllerParams::with_sizing`), as a study sizes its controllers
+/// (`tact_sim::controllers::task_params`, which adds the task's controlled point and the scene's period).
 pub fn default_params(profile: &Profile) -> ControllerParams {
-    let mut params = ControllerParams {
-        tool_link: profile.tool_link.clone(),
-        virtual_mass: profile.sizing.virtual_mass,
-        ..ControllerParams::default()
-    };
-    params.monitor.risk.max_force = profile.sizing.max_repulsion;
-    params
-}
-
-/// Mode (b)'s defaults on a robot: `PrioritizedParams::default()` with the torque-rate limit of the
-/// robot (the Panda's 1000 N·m/s) as its fraction of the efforts, as a study builds mode (b)
-/// (`tact_sim::controllers::rate_limit_fraction`).
-pub fn default_prioritized(model: &tact_robot::RobotModel, profile: &Profile) -> PrioritizedParams {
-    let mut p = PrioritizedParams::default();
-    if let Some(fraction) = profile
-        .torque_rate_limit
-        .and_then(|rate| tact_sim::controllers::rate_limit_fraction(model, rate))
-    {
-        p.rate_limit_fraction = fraction;
-    }
-    p
+    ControllerParams::with_sizing(
+        &profile.tool_link,
+        &profile.sizing,
+        profile.torque_rate_limit,
+    )
 }
 
 /// The controller's refusal with its causes (the risk monitor's own message says which setting).
@@ -700,6 +689,7 @@ pub fn params_dict<'py>(py: Python<'py>, p: &ControllerParams) -> PyResult<Bound
     d.set_item("tool_link", &p.tool_link)?;
     d.set_item("tool_point", p.tool_point.to_vec())?;
     d.set_item("control_period", p.control_period)?;
+    d.set_item("torque_rate_limit", p.torque_rate_limit)?;
     let m = &p.monitor;
     d.set_item("never_seen", never_seen_name(m.tracker.never_seen))?;
     d.set_item("tracking_timeout", m.tracker.timeout)?;
@@ -791,8 +781,7 @@ impl PySuperposition {
 /// Keyword options: those of ``tact.Superposition`` (the robot's sizing and the risk monitor's,
 /// ``never_seen`` included), and (``tact_control::PrioritizedParams``) ``barrier_distance``
 /// [0.15 m], ``barrier_gains`` [(100, 20)], ``barrier_head_velocity`` [True],
-/// ``rate_limit_fraction`` [the robot's torque-rate limit as a fraction of its efforts per ms (the
-/// Panda's 1000 N·m/s), else 0.05], ``posture_gains`` [(25, 10)],
+/// ``posture_gains`` [(25, 10)],
 /// ``orientation_gains`` [(100, 20)], ``orientation_weight`` [1], ``task_target`` ["wrench" or
 /// "acceleration"], ``safety_reference`` ["superposition", "repulsion" or "virtual-mass"],
 /// ``task_metric`` ["inertia" or "plain"], ``task_weight`` ["stiffness" or "precision"],
@@ -818,7 +807,7 @@ impl PyPrioritized {
         shared_params(options, &mut params, &MODE_B)?;
         let mut p = PrioritizedParams {
             barrier,
-            ..default_prioritized(&model, &robot.profile)
+            ..PrioritizedParams::default()
         };
         p.qp.resolution = match resolution {
             "strict" => Resolution::Strict,
@@ -848,7 +837,7 @@ impl PyPrioritized {
 }
 
 /// The defaults of the shared options (those of the risk monitor included) on ``robot``, or without
-/// one ``ControllerParams::default()``'s (the WAM's sizing and tool link).
+/// one the WAM's (the default robot's sizing, tool link and rate limit).
 #[pyfunction]
 #[pyo3(signature = (robot=None))]
 pub fn controller_defaults<'py>(
@@ -857,7 +846,10 @@ pub fn controller_defaults<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     match robot {
         Some(r) => params_dict(py, &default_params(&r.get().profile)),
-        None => params_dict(py, &ControllerParams::default()),
+        None => params_dict(
+            py,
+            &ControllerParams::for_robot(&tact_robot::RobotDescription::wam()),
+        ),
     }
 }
 

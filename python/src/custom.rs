@@ -33,7 +33,8 @@ use pyo3::ffi;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyFloat, PyList, PyString, PyTuple};
 use tact_control::{
-    Controller, CycleInput, CycleOutcome, ProtectiveState, Telemetry, TrackingStatus,
+    Controller, CycleInput, CycleOutcome, Instrumented, InstrumentedController, ModeValue,
+    ProtectiveState, Telemetry, TrackingStatus,
 };
 use tact_qp::FallbackKind;
 use tact_robot::{RobotData, RobotModel, rnea};
@@ -369,12 +370,8 @@ impl PyStrategy {
     }
 }
 
-impl Controller for PyStrategy {
-    fn mode(&self) -> &'static str {
-        "python"
-    }
-
-    fn step(&mut self, input: &CycleInput<'_>) -> &[f64] {
+impl InstrumentedController for PyStrategy {
+    fn cycle(&mut self, input: &CycleInput<'_>) -> &[f64] {
         let proposal = if self.failures.failed() {
             None
         } else {
@@ -403,6 +400,12 @@ impl Controller for PyStrategy {
         self.telemetry.fallbacks = self.strategy_fallbacks + self.own_fallbacks;
         &self.torques
     }
+}
+
+impl Instrumented for PyStrategy {
+    fn mode(&self) -> &'static str {
+        "python"
+    }
 
     fn torques(&self) -> &[f64] {
         &self.torques
@@ -412,7 +415,22 @@ impl Controller for PyStrategy {
         &self.telemetry
     }
 
-    fn visit_mode_fields(&self, _: &mut dyn FnMut(&'static str, f64)) {}
+    fn visit_mode_fields(&self, _: &mut dyn FnMut(&'static str, ModeValue)) {}
+}
+
+impl Controller for PyStrategy {
+    fn step(&mut self, input: &CycleInput<'_>, torques: &mut [f64]) {
+        let own = self.cycle(input);
+        if own.len() == torques.len() {
+            torques.copy_from_slice(own);
+        } else {
+            torques.fill(0.0);
+        }
+    }
+
+    fn instrumented(&self) -> Option<&dyn Instrumented> {
+        Some(self)
+    }
 
     fn reset(&mut self) {
         self.torques.iter_mut().for_each(|t| *t = 0.0);
@@ -675,7 +693,7 @@ pub fn step_strategy<'py>(
                             head: heads[k],
                         };
                         let started = std::time::Instant::now();
-                        controller.step(&input);
+                        controller.cycle(&input);
                         ns.push(started.elapsed().as_nanos() as f64);
                         torques.extend_from_slice(controller.torques());
                         outcomes.push(controller.telemetry().outcome.is_fallback());

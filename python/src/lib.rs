@@ -36,7 +36,7 @@ fn _tact(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("WAM_ARMATURE", tact_robot::wam::ARMATURE.to_vec())?;
     m.add(
         "WAM_URDF",
-        tact_robot::wam::urdf_path().display().to_string(),
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../models/wam7.urdf"),
     )?;
     m.add("WAM_HOME", tact_robot::wam::HOME.to_vec())?;
     m.add("TASKS", vec!["tray", "ironing"])?;

@@ -136,9 +136,10 @@ impl PyRobot {
     ///
     /// ``armature``: rotor inertia reflected to each joint [kg·m²], added to the mass matrix's
     /// diagonal (URDF has no field for it; default none). ``gravity``: in the root frame [m/s²],
-    /// default (0, 0, -9.81). Its tool link is its last link and its ``sizing`` the WAM's, as
-    /// ``tact simulate --robot PATH.urdf`` takes any URDF: give a controller ``virtual_mass`` and
-    /// ``max_repulsion`` sized to the robot.
+    /// default (0, 0, -9.81). Its tool link is its last link and its ``sizing`` derived at its own
+    /// postures (``tact_robot::sizing::derive`` over IK seeds spread across the joint ranges), as
+    /// ``tact simulate --robot PATH.urdf`` takes any URDF; give a controller ``virtual_mass`` and
+    /// ``max_repulsion`` sized to the robot's task poses where they are known.
     #[staticmethod]
     #[pyo3(signature = (path, armature=None, gravity=None))]
     fn from_urdf(
@@ -155,8 +156,8 @@ impl PyRobot {
         }
         let model = urdf::from_file(&path, &options).map_err(errors::model)?;
         // What tact-sim takes any URDF to be (`tact simulate --robot PATH.urdf`): the last link as
-        // tool, the WAM's sizing (a robot's own needs its tasks' poses: tests/sizing.rs), mode (b)'s
-        // default torque rate, no joint damping or friction.
+        // tool, its sizing derived at its own postures, mode (b)'s default torque rate, no joint
+        // damping or friction.
         let spec = RobotSpec::from_urdf(&path).map_err(errors::sim)?;
         Ok(Self::new(Arc::new(model), Profile::of_spec(&spec, None)))
     }
@@ -212,15 +213,16 @@ impl PyRobot {
     /// The task gains sized to this robot (``tact_control::sizing``), the controllers' defaults: a
     /// dict of ``virtual_mass`` m_T [kg], ``max_repulsion`` f_max [N], ``stiffness_min`` and
     /// ``stiffness_max`` [1/s²] (the range its tasks are learned with). A URDF read with
-    /// ``from_urdf`` has the WAM's (as ``tact simulate --robot PATH.urdf``): override them with the
-    /// controllers' ``virtual_mass`` and ``max_repulsion``.
+    /// ``from_urdf`` has the one derived at its own postures (as ``tact simulate --robot PATH.urdf``):
+    /// override it with the controllers' ``virtual_mass`` and ``max_repulsion``.
     #[getter]
     fn sizing<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         sizing_dict(py, &self.profile.sizing)
     }
 
     /// The largest torque rate a joint may be commanded [N·m/s] (the Panda's 1000), which mode (b)
-    /// keeps by default; None where mode (b)'s own default applies (5 % of each effort per ms).
+    /// keeps by default; None where mode (b)'s own default applies (each joint 50 times its effort
+    /// per second).
     #[getter]
     fn torque_rate_limit(&self) -> Option<f64> {
         self.profile.torque_rate_limit

@@ -76,13 +76,14 @@ fn robot_spec(urdf: Option<PathBuf>) -> PyResult<(RobotSpec, Profile)> {
             Profile::of_spec(&RobotSpec::wam(), Some("wam")),
         ));
     };
-    let canonical = path.canonicalize().ok();
+    // A shipped robot by its name, or by its URDF's text wherever the file is.
+    let text = std::fs::read_to_string(&path).ok();
     for name in RobotSpec::NAMES {
         let Some(spec) = RobotSpec::by_name(name) else {
             continue;
         };
-        let same_file = canonical.is_some() && spec.urdf.canonicalize().ok() == canonical;
-        if path.to_str() == Some(name) || same_file {
+        let same_text = text.is_some() && spec.urdf.text().ok().as_deref() == text.as_deref();
+        if path.to_str() == Some(name) || same_text {
             let profile = Profile::of_spec(&spec, Some(name));
             return Ok((spec, profile));
         }
@@ -141,6 +142,19 @@ fn builtin(kind: ControllerKind, barrier: bool) -> StudyController {
             ..ControllerOptions::default()
         },
     )
+}
+
+/// A built-in controller of `kind` for `setup` as [`builtin`] builds it for a study, with its report.
+fn build_builtin(
+    kind: ControllerKind,
+    barrier: bool,
+    setup: &TaskSetup,
+) -> PyResult<Box<dyn tact_control::InstrumentedController + Send>> {
+    let options = ControllerOptions {
+        barrier: barrier && kind.is_qp(),
+        ..ControllerOptions::default()
+    };
+    tact_sim::controllers::build_controller(kind, setup, &options).map_err(errors::sim)
 }
 
 fn gaze(v: Option<&str>) -> PyResult<Option<Gaze>> {
@@ -327,7 +341,7 @@ impl PyTaskSetup {
         d.set_item("joint_friction", vec_out(py, &s.joint_friction))?;
         d.set_item("timestep", s.timestep)?;
         d.set_item("iron_sole_offset", tact_skill::synthetic::IRON_SOLE_OFFSET)?;
-        d.set_item("urdf", s.urdf.display().to_string())?;
+        d.set_item("urdf", s.urdf.file().display().to_string())?;
         d.set_item("tool_link", &s.tool_link)?;
         Ok(d)
     }
@@ -344,9 +358,7 @@ impl PyTaskSetup {
                 "the barrier applies to the mode (b) controllers only: qp-strict, qp-weighted",
             ));
         }
-        let ctrl = builtin(kind, own || barrier)
-            .build(&self.inner)
-            .map_err(errors::study)?;
+        let ctrl = build_builtin(kind, own || barrier, &self.inner)?;
         Py::new(
             py,
             PyController::from_box(
@@ -592,7 +604,7 @@ pub fn simulate<'py>(
         let run = pair.run();
         let report = RunReport::new(
             &RunDescription {
-                robot: &robot.urdf,
+                robot: robot.urdf.file(),
                 dofs: setup.robot.dof_count(),
                 task: task.name(),
                 controller: kind.name(),
@@ -985,10 +997,10 @@ pub mod testing {
         let n = setup.robot.dof_count();
         let r = replay(times, q, qd, head_time, head_position, head_quaternion, n)?;
         let (kind, barrier) = parse_controller(controller)?;
-        let mut c = builtin(kind, barrier).build(setup).map_err(errors::study)?;
+        let mut c = super::build_builtin(kind, barrier, setup)?;
         let mut out = Vec::with_capacity(r.times.len() * n);
         for k in 0..r.times.len() {
-            out.extend_from_slice(c.step(&input(&r, k)));
+            out.extend_from_slice(c.cycle(&input(&r, k)));
         }
         Ok(mat_out(py, r.times.len(), n, out))
     }
@@ -1018,7 +1030,7 @@ pub mod testing {
             let mut ns = Vec::with_capacity(r.times.len());
             for k in 0..r.times.len() {
                 let started = Instant::now();
-                s.ctrl.step(&input(&r, k));
+                s.ctrl.cycle(&input(&r, k));
                 ns.push(started.elapsed().as_nanos() as f64);
             }
             ns

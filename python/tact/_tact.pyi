@@ -297,6 +297,7 @@ class Superposition(Controller):
         tool_link: Optional[str] = None,
         tool_point: ArrayLike = (0.0, 0.0, 0.0),
         control_period: float = 0.001,
+        torque_rate_limit: Optional[float] = None,
         never_seen: NeverSeen = "maximal-risk",
         tracking_timeout: float = 0.1,
         prediction: Union[bool, None, Prediction] = True,
@@ -310,8 +311,8 @@ class Superposition(Controller):
 
 class Prioritized(Controller):
     """Mode (b), prioritised torque QPs solved by Clarabel (docs/method.md §4). The defaults marked
-    ``None`` are the robot's, as in ``Superposition``; ``rate_limit_fraction`` keeps the robot's
-    torque-rate limit (the Panda's 1000 N·m/s), else 0.05."""
+    ``None`` are the robot's, as in ``Superposition``; ``torque_rate_limit`` is the robot's (the
+    Panda's 1000 N·m/s; None: each joint 50 times its effort per second)."""
 
     def __init__(
         self,
@@ -331,6 +332,7 @@ class Prioritized(Controller):
         tool_link: Optional[str] = None,
         tool_point: ArrayLike = (0.0, 0.0, 0.0),
         control_period: float = 0.001,
+        torque_rate_limit: Optional[float] = None,
         never_seen: NeverSeen = "maximal-risk",
         tracking_timeout: float = 0.1,
         prediction: Union[bool, None, Prediction] = True,
@@ -343,7 +345,6 @@ class Prioritized(Controller):
         barrier_distance: float = 0.15,
         barrier_gains: Tuple[float, float] = (100.0, 20.0),
         barrier_head_velocity: bool = True,
-        rate_limit_fraction: Optional[float] = None,
         posture_gains: Tuple[float, float] = (25.0, 10.0),
         orientation_gains: Tuple[float, float] = (100.0, 20.0),
         orientation_weight: float = 1.0,

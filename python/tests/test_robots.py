@@ -69,8 +69,10 @@ def test_a_panda_controller_with_no_options_is_sized_to_the_panda(panda, panda_t
         # The risk monitor's defaults (tact_risk): the maximal-risk policy kept.
         assert params["never_seen"] == "maximal-risk"
         assert (params["sigma_distance"], params["sigma_gaze"], params["tracking_timeout"]) == (0.25, 1.0, 0.1)
-    # Mode (b) keeps the Panda's 1000 N·m/s as a fraction of its strongest joint's 87 N·m per ms.
-    assert tact.Prioritized(panda, skill).params["rate_limit_fraction"] == 1000.0 * 1e-3 / 87.0
+    # Both modes carry the Panda's own 1000 N·m/s, which mode (b) keeps.
+    assert tact.Prioritized(panda, skill).params["torque_rate_limit"] == 1000.0
+    assert tact.Superposition(panda, skill).params["torque_rate_limit"] == 1000.0
+    assert tact.controller_defaults()["torque_rate_limit"] is None
     assert tact.controller_defaults(panda)["virtual_mass"] == tact.PANDA_SIZING["virtual_mass"]
     assert tact.controller_defaults()["virtual_mass"] == tact.WAM_SIZING["virtual_mass"]
 
@@ -78,7 +80,7 @@ def test_a_panda_controller_with_no_options_is_sized_to_the_panda(panda, panda_t
 @pytest.mark.parametrize("mode", ["superposition", "qp-strict"])
 def test_panda_controllers_equal_the_studys(panda, panda_tray, mode):
     """Built from Python with only the task's point and period, both modes are the study's own
-    controllers on the Panda (tact_sim::controllers::task_params and rate_limit_fraction), bit for
+    controllers on the Panda (tact_sim::controllers::task_params with the robot's rate limit), bit for
     bit; before, they ran the WAM's m_T and rate limit."""
     setup = panda_tray
     common = dict(tool_point=setup.tool_point, control_period=setup.timestep)

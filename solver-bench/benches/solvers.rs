@@ -13,7 +13,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use solver_bench::bench::{OSQP_CONFIGS, PROBLEMS, clarabel_solver, osqp_csc, osqp_problem};
 use solver_bench::format::{Qp, Recording};
 use solver_bench::record::{self, RecordOptions, prioritized, shadow, superposition, task_setup};
-use tact_control::{Controller, CycleInput};
+use tact_control::CycleInput;
+use tact_control::InstrumentedController;
 use tact_qp::Resolution;
 use tact_robot::{RobotData, crba, factor, kinematics, rnea};
 use tact_sim::mujoco_rs::mujoco_c;
@@ -175,7 +176,7 @@ fn dynamics(c: &mut Criterion, recs: &[Recording]) {
 }
 
 /// Steps `ctrl` through the recorded cycles, one per iteration, resetting at the wrap.
-fn bench_cycles<C: Controller>(
+fn bench_cycles<C: InstrumentedController>(
     g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
     name: &str,
     ctrl: &mut C,
@@ -199,7 +200,7 @@ fn bench_cycles<C: Controller>(
                 head: heads[k],
             };
             k += 1;
-            ctrl.step(&input)[0]
+            ctrl.cycle(&input)[0]
         })
     });
 }

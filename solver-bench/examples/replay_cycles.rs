@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use solver_bench::record::{prioritized, task_setup};
 use solver_bench::stats::Samples;
-use tact_control::Controller;
+use tact_control::Instrumented;
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().collect();

@@ -8,7 +8,7 @@ use anyhow::Context;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SupportedConeT};
 use serde::Serialize;
-use tact_control::{Controller, CycleInput};
+use tact_control::CycleInput;
 use tact_qp::{LevelStatus, QpController, Resolution};
 use tact_robot::{RobotData, crba, factor, kinematics, rnea};
 use tact_sim::mujoco_rs::mujoco_c;
@@ -18,6 +18,7 @@ use crate::format::{ConeBlock, Qp, Recording};
 use crate::machine::Machine;
 use crate::record::{prioritized, shadow, superposition, task_setup};
 use crate::stats::{Allocations, Row, Samples};
+use tact_control::{Instrumented, InstrumentedController};
 
 /// What to run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -372,7 +373,7 @@ fn input_of(c: &crate::format::Cycle) -> (f64, Option<tact_risk::HeadSample>) {
 
 /// Steps `c` (reset first) through the first `count` cycles of `rec`, timing each step; `after` sees each
 /// cycle's index and the controller after its step.
-pub fn replay<C: Controller>(
+pub fn replay<C: InstrumentedController>(
     c: &mut C,
     rec: &Recording,
     count: usize,
@@ -388,7 +389,7 @@ pub fn replay<C: Controller>(
             qd: cyc.qd.as_slice(),
             head,
         };
-        samples.time(|| c.step(&input)[0]);
+        samples.time(|| c.cycle(&input)[0]);
         after(cyc.k, c);
     }
 }

@@ -9,6 +9,7 @@ use tact_sim::run::TaskSetup;
 use crate::format::Recording;
 use crate::record::prioritized;
 use crate::stats::{Samples, percentile};
+use tact_control::{Instrumented, InstrumentedController};
 
 /// The artificially small budget, as a fraction of the 1 ms period: below the time of most
 /// Clarabel solves, above the fast paths' median.
@@ -104,7 +105,7 @@ pub fn replay_with_budget(
                     qd: cyc.qd.as_slice(),
                     head: cyc.head.map(|h| h.sample()),
                 };
-                s.time(|| c.step(&input)[0]);
+                s.time(|| c.cycle(&input)[0]);
                 let ns = *s.ns.last().unwrap_or(&0) as f64;
                 let over = (ns - budget_ns).max(0.0);
                 overshoot.push(over as u64);

@@ -7,7 +7,7 @@ use std::time::Instant;
 use anyhow::Context;
 use nalgebra::{DMatrix, DVector};
 use tact_control::{
-    Controller, CycleInput, CycleObserver, Observed, Prioritized, PrioritizedParams, Superposition,
+    CycleInput, CycleObserver, Observed, Prioritized, PrioritizedParams, Superposition,
 };
 use tact_qp::{QpController, Resolution};
 use tact_robot::RobotModel;
@@ -252,8 +252,8 @@ impl CycleObserver<Prioritized> for Recorder {
         self.tau_prev = inner.qp_input().tau_prev.clone();
     }
 
-    fn after(&mut self, inner: &Prioritized, input: &CycleInput<'_>) {
-        let tau = inner.torques().to_vec();
+    fn after(&mut self, inner: &Prioritized, input: &CycleInput<'_>, torques: &[f64]) {
+        let tau = torques.to_vec();
         let mut qin = inner.qp_input().clone();
         qin.tau_prev = if self.k == 0 {
             qin.tau_fallback.clone()

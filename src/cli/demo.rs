@@ -8,7 +8,6 @@ use std::time::Instant;
 
 use anyhow::Context;
 use clap::Args;
-use tact::robot::wam;
 use tact::sim::controllers::{ControllerKind, ControllerOptions};
 use tact::sim::scenario::Scenario;
 use tact::skill::Task;
@@ -185,7 +184,10 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     let spec = crate::cli::simulate::robot_spec(args.robot.as_deref())?;
     let model = spec.load()?;
     let urdf = spec.urdf.clone();
-    println!("tact demo: the robot of {} in MuJoCo", urdf.display());
+    println!(
+        "tact demo: the robot of {} in MuJoCo",
+        urdf.file().display()
+    );
     println!(
         "  {} links, {} joints, moving mass {:.4} kg, {} collision shapes",
         model.link_count(),
@@ -193,16 +195,12 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         model.moving_mass(),
         model.collision_shapes().len()
     );
-    // The WAM's pose of docs/robots.md's first numbers, the Panda's ready pose, another robot's first IK seed.
-    let q0 = if urdf == wam::urdf_path() {
+    // The WAM's pose of docs/robots.md's first numbers; another robot's home (the Panda's ready pose,
+    // a URDF's first IK seed).
+    let q0 = if spec.name == "wam" {
         vec![0.3, 0.8, -0.5, 1.57, 0.4, -0.7, 0.2]
-    } else if urdf == tact::sim::panda::urdf_path() {
-        tact::sim::panda::READY.to_vec()
     } else {
-        spec.ik_seeds
-            .first()
-            .cloned()
-            .unwrap_or_else(|| vec![0.0; model.dof_count()])
+        spec.home.clone()
     };
     println!(
         "  holding q0 = {q0:?} rad under gravity compensation for {} s at 1 kHz",

@@ -228,7 +228,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let report = RunReport::new(
         &RunDescription {
-            robot: &robot.urdf,
+            robot: robot.urdf.file(),
             dofs: setup.robot.dof_count(),
             task: args.task.task().name(),
             controller: kind.name(),

@@ -81,6 +81,7 @@ pub fn run_with(
 pub fn robot_name(robot: &RobotSpec) -> String {
     robot
         .urdf
+        .file()
         .file_stem()
         .map_or_else(|| "robot".into(), |s| s.to_string_lossy().into_owned())
 }

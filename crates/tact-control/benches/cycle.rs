@@ -1,27 +1,13 @@
 //! The whole mode (a) cycle: kinematics, the closest point over all shapes, the risk, the mixture of
 //! eq. (1), the orientation PD and RNEA with two external wrenches.
 use std::hint::black_box;
-use std::sync::Arc;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{UnitQuaternion, Vector3};
-use tact_control::{Controller, ControllerParams, CycleInput, HeadPose, HeadSample, Superposition};
-use tact_skill::{LearnParams, Task, learn, synthetic};
+use tact_control::{CycleInput, HeadPose, HeadSample, InstrumentedController};
 
 fn cycle(c: &mut Criterion) {
-    let robot = Arc::new(tact_robot::wam::model().unwrap());
-    let demos = synthetic::generate(Task::Tray, 7, 3).unwrap();
-    let skill = Arc::new(
-        learn(
-            &demos,
-            &LearnParams {
-                states: 6,
-                ..LearnParams::default()
-            },
-        )
-        .unwrap(),
-    );
-    let mut controller = Superposition::new(robot, skill, ControllerParams::default()).unwrap();
+    let mut controller = tact_testkit::wam_superposition(tact_testkit::wam_params());
     let q = [0.1, 0.6, -0.2, 1.7, 0.1, 0.3, 0.2];
     let qd = [0.1, -0.1, 0.2, 0.1, -0.2, 0.3, 0.1];
     let pose = HeadPose::new(
@@ -35,7 +21,7 @@ fn cycle(c: &mut Criterion) {
             let time = k as f64 * 1e-3;
             let head = k.is_multiple_of(33).then(|| HeadSample::new(time, pose));
             black_box(
-                controller.step(&CycleInput {
+                controller.cycle(&CycleInput {
                     time,
                     q: black_box(&q),
                     qd: black_box(&qd),

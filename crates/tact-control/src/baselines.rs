@@ -11,15 +11,17 @@
 //! ```
 //! use std::sync::Arc;
 //! use tact_control::baselines::{Baseline, BaselineController};
-//! use tact_control::{Controller, ControllerParams, CycleInput};
-//! let robot = Arc::new(tact_robot::wam::model().unwrap());
+//! use tact_control::{Controller, ControllerParams, CycleInput, Instrumented, RobotDescription};
+//! let wam = RobotDescription::wam();
+//! let robot = Arc::new(wam.model().unwrap());
 //! let demos = tact_skill::synthetic::generate(tact_skill::Task::Tray, 3, 1).unwrap();
 //! let skill = Arc::new(tact_skill::learn(&demos, &tact_skill::LearnParams::with_states(6)).unwrap());
-//! let params = ControllerParams::default();
+//! let params = ControllerParams::for_robot(&wam);
 //! let mut ssm = BaselineController::new(Baseline::ssm(), robot, skill, params).unwrap();
 //! assert_eq!(ssm.mode(), "ssm");
 //! let q = [0.0, 0.6, 0.0, 1.8, 0.0, 0.4, 0.0];
-//! let tau = ssm.step(&CycleInput { time: 0.0, q: &q, qd: &[0.0; 7], head: None });
+//! let mut tau = [0.0; 7];
+//! ssm.step(&CycleInput { time: 0.0, q: &q, qd: &[0.0; 7], head: None }, &mut tau);
 //! assert!(tau.iter().all(|t| t.is_finite()));
 //! ```
 use std::sync::Arc;
@@ -29,7 +31,9 @@ use tact_robot::RobotModel;
 use tact_skill::{ReproduceOptions, SkillModel};
 
 use crate::error::ControlError;
-use crate::interface::{Controller, CycleInput, Telemetry};
+use crate::interface::{
+    Controller, CycleInput, Instrumented, InstrumentedController, ModeValue, Telemetry,
+};
 use crate::params::ControllerParams;
 use crate::superposition::Superposition;
 
@@ -149,11 +153,26 @@ pub fn reference_top_speed(skill: &SkillModel) -> Result<f64, ControlError> {
 }
 
 impl Controller for BaselineController {
+    fn step(&mut self, input: &CycleInput<'_>, torques: &mut [f64]) {
+        self.inner.step(input, torques)
+    }
+    fn reset(&mut self) {
+        self.inner.reset()
+    }
+    fn instrumented(&self) -> Option<&dyn Instrumented> {
+        Some(self)
+    }
+}
+
+impl InstrumentedController for BaselineController {
+    fn cycle(&mut self, input: &CycleInput<'_>) -> &[f64] {
+        self.inner.cycle(input)
+    }
+}
+
+impl Instrumented for BaselineController {
     fn mode(&self) -> &'static str {
         self.baseline.name()
-    }
-    fn step(&mut self, input: &CycleInput<'_>) -> &[f64] {
-        self.inner.step(input)
     }
     fn torques(&self) -> &[f64] {
         self.inner.torques()
@@ -161,10 +180,7 @@ impl Controller for BaselineController {
     fn telemetry(&self) -> &Telemetry {
         self.inner.telemetry()
     }
-    fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, f64)) {
+    fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, ModeValue)) {
         self.inner.visit_mode_fields(visit)
-    }
-    fn reset(&mut self) {
-        self.inner.reset()
     }
 }

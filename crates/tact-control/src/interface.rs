@@ -144,32 +144,120 @@ impl Default for Telemetry {
 }
 
 /// A torque controller called every cycle ([`crate::ControllerParams::control_period`] apart, 1 ms by
-/// default). Implementations never allocate in [`Self::step`] and never output a non-finite torque.
+/// default): the whole contract a controller of a user's own meets to run in tact's loops and studies.
+/// Implementations never allocate in [`Self::step`] and never output a non-finite torque.
+///
+/// tact's own controllers also implement [`Instrumented`] (the paper's quantities of each cycle) and
+/// say so through [`Self::instrumented`]; a loop that finds none judges the run by what it sees itself.
+///
+/// ```
+/// use tact_control::{Controller, CycleInput};
+/// /// Holds every joint against a spring to zero.
+/// struct Spring(f64);
+/// impl Controller for Spring {
+///     fn step(&mut self, input: &CycleInput<'_>, torques: &mut [f64]) {
+///         for (t, (q, qd)) in torques.iter_mut().zip(input.q.iter().zip(input.qd)) {
+///             *t = -self.0 * q - qd;
+///         }
+///     }
+///     fn reset(&mut self) {}
+/// }
+/// let mut c = Spring(2.0);
+/// let mut tau = [0.0; 2];
+/// c.step(&CycleInput { time: 0.0, q: &[0.5, -1.0], qd: &[0.0, 0.0], head: None }, &mut tau);
+/// assert_eq!(tau, [-1.0, 2.0]);
+/// assert!(c.instrumented().is_none());
+/// ```
 pub trait Controller {
+    /// One control cycle: writes the joint torques [N·m] for `input` into `torques` (one per joint).
+    fn step(&mut self, input: &CycleInput<'_>, torques: &mut [f64]);
+    /// Back to the state before the first cycle (phase clock at 0, no head seen).
+    fn reset(&mut self);
+    /// The controller's report of its cycles, if it gives one (tact's controllers do). Default: none.
+    fn instrumented(&self) -> Option<&dyn Instrumented> {
+        None
+    }
+}
+
+/// A value a mode reports beyond the shared [`Telemetry`], typed: a log writes [`ModeValue::code`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ModeValue {
+    /// A measured number (a time, a violation).
+    Number(f64),
+    /// A count (iterations, calls, joints).
+    Count(u64),
+    /// How a QP level of mode (b) ended.
+    Level(tact_qp::LevelStatus),
+    /// Where mode (b)'s protective reaction stands.
+    Protective(ProtectiveState),
+}
+
+impl ModeValue {
+    /// The number a log column holds. A level: 0 not run, 1 inactive, 2 fast path, 3 solved, −1 failed;
+    /// the protective state: [`ProtectiveState::code`].
+    pub fn code(self) -> f64 {
+        match self {
+            Self::Number(v) => v,
+            Self::Count(c) => c as f64,
+            Self::Level(s) => match s {
+                tact_qp::LevelStatus::NotRun => 0.0,
+                tact_qp::LevelStatus::Inactive => 1.0,
+                tact_qp::LevelStatus::FastPath => 2.0,
+                tact_qp::LevelStatus::Solved => 3.0,
+                tact_qp::LevelStatus::Failed(_) => -1.0,
+            },
+            Self::Protective(p) => p.code(),
+        }
+    }
+}
+
+/// What tact's controllers report of each cycle: the paper's quantities ([`Telemetry`]) and the mode's
+/// own fields. Optional for a user's controller ([`Controller::instrumented`]).
+pub trait Instrumented {
     /// A short name of the mode, e.g. `superposition`.
     fn mode(&self) -> &'static str;
-    /// One control cycle: writes the joint torques into the controller's own buffer and returns it.
-    fn step(&mut self, input: &CycleInput<'_>) -> &[f64];
     /// The torques of the last cycle [N·m].
     fn torques(&self) -> &[f64];
     /// What the last cycle measured and decided.
     fn telemetry(&self) -> &Telemetry;
-    /// The mode's own extra log columns as named numbers (statuses as codes), beyond the shared
-    /// [`Telemetry`] (which holds the cycle's outcome and the fallback count). Never allocates.
-    fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, f64));
-    /// Back to the state before the first cycle (phase clock at 0, no head seen).
-    fn reset(&mut self);
+    /// The mode's own extra log columns, beyond the shared [`Telemetry`] (which holds the cycle's
+    /// outcome and the fallback count). Never allocates.
+    fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, ModeValue));
 }
 
-/// A boxed controller is a controller (so that `Observed<Box<dyn Controller + Send>, O>`, e.g. of
-/// what tact-sim's `build_controller` returns, is one).
+/// A controller with its report: what tact's own controllers are, and what a study's built-in
+/// controllers are boxed as. Their natural cycle leaves the torques in their own buffer
+/// ([`Instrumented::torques`]); [`Controller::step`] copies them into the caller's.
+pub trait InstrumentedController: Controller + Instrumented {
+    /// One control cycle, the torques left in the controller's own buffer and returned.
+    fn cycle(&mut self, input: &CycleInput<'_>) -> &[f64];
+}
+
+impl<C: InstrumentedController + ?Sized> InstrumentedController for Box<C> {
+    fn cycle(&mut self, input: &CycleInput<'_>) -> &[f64] {
+        (**self).cycle(input)
+    }
+}
+
+/// A boxed controller is a controller (so that `Observed<Box<dyn InstrumentedController + Send>, O>`,
+/// e.g. of what tact-sim's `build_controller` returns, is one).
 impl<C: Controller + ?Sized> Controller for Box<C> {
-    fn mode(&self) -> &'static str {
-        (**self).mode()
+    fn step(&mut self, input: &CycleInput<'_>, torques: &mut [f64]) {
+        (**self).step(input, torques)
     }
 
-    fn step(&mut self, input: &CycleInput<'_>) -> &[f64] {
-        (**self).step(input)
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+
+    fn instrumented(&self) -> Option<&dyn Instrumented> {
+        (**self).instrumented()
+    }
+}
+
+impl<C: Instrumented + ?Sized> Instrumented for Box<C> {
+    fn mode(&self) -> &'static str {
+        (**self).mode()
     }
 
     fn torques(&self) -> &[f64] {
@@ -180,11 +268,17 @@ impl<C: Controller + ?Sized> Controller for Box<C> {
         (**self).telemetry()
     }
 
-    fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, f64)) {
+    fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, ModeValue)) {
         (**self).visit_mode_fields(visit)
     }
+}
 
-    fn reset(&mut self) {
-        (**self).reset()
+/// Copies a controller's own torque buffer into the caller's. A caller's buffer of another length than
+/// the robot's joints gets zeros: no joint is commanded a torque computed for another one.
+pub(crate) fn copy_torques(own: &[f64], out: &mut [f64]) {
+    if own.len() == out.len() {
+        out.copy_from_slice(own);
+    } else {
+        out.fill(0.0);
     }
 }

@@ -2,7 +2,7 @@
 //!
 //! | module | concept |
 //! | --- | --- |
-//! | [`interface`] | [`Controller`], [`CycleInput`], [`Telemetry`]: what every mode implements |
+//! | [`interface`] | [`Controller`] (step, reset: the whole contract), [`Instrumented`] ([`Telemetry`]: what tact's modes report) |
 //! | [`observed`] | [`Observed`]: a controller with a per-cycle observer (recording, checks) |
 //! | [`params`] | [`ControllerParams`]: m_T, κ^V, orientation gains, margin, risk settings |
 //! | [`task`] | [`TaskSpace`]: tool state, head → x_O → r, f_O, α, phase time, x̂̈ of eq. (1), F_T |
@@ -20,17 +20,21 @@ pub mod orientation;
 pub mod params;
 pub mod prioritized;
 pub mod protective;
-pub mod sizing;
+pub use tact_robot::sizing;
 pub mod superposition;
 pub mod task;
 
 pub use baselines::{Baseline, BaselineController};
 pub use error::ControlError;
-pub use interface::{Controller, CycleInput, CycleOutcome, InputFault, Telemetry};
+pub use interface::{
+    Controller, CycleInput, CycleOutcome, InputFault, Instrumented, InstrumentedController,
+    ModeValue, Telemetry,
+};
 pub use observed::{CycleObserver, Observed};
-pub use params::ControllerParams;
+pub use params::{ControllerParams, DEFAULT_CONTROL_PERIOD};
 pub use prioritized::{Prioritized, PrioritizedParams, TaskWeight};
 pub use protective::{ProtectiveParams, ProtectiveState};
 pub use superposition::Superposition;
-pub use tact_risk::{HeadPose, HeadSample, TrackingStatus};
+pub use tact_risk::{HeadPose, HeadSample, MonitorSettings, NeverSeenPolicy, TrackingStatus};
+pub use tact_robot::{RobotDescription, RobotModel};
 pub use task::TaskSpace;

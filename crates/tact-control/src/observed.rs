@@ -5,8 +5,9 @@
 //! ```
 //! use std::sync::Arc;
 //! use tact_control::{
-//!     Controller, ControllerParams, CycleInput, CycleObserver, Observed, Superposition,
+//!     Controller, ControllerParams, CycleInput, CycleObserver, Instrumented, Observed, Superposition,
 //! };
+//! use tact_robot::RobotDescription;
 //! use tact_skill::{LearnParams, Task, learn, synthetic};
 //!
 //! /// The largest torque magnitude seen [N·m].
@@ -14,8 +15,8 @@
 //! struct Peak(f64);
 //!
 //! impl<C: Controller> CycleObserver<C> for Peak {
-//!     fn after(&mut self, controller: &C, _input: &CycleInput<'_>) {
-//!         let peak = controller.torques().iter().fold(0.0_f64, |m, t| m.max(t.abs()));
+//!     fn after(&mut self, _controller: &C, _input: &CycleInput<'_>, torques: &[f64]) {
+//!         let peak = torques.iter().fold(0.0_f64, |m, t| m.max(t.abs()));
 //!         self.0 = self.0.max(peak);
 //!     }
 //!     fn reset(&mut self) {
@@ -23,14 +24,16 @@
 //!     }
 //! }
 //!
-//! let robot = Arc::new(tact_robot::wam::model().unwrap());
+//! let wam = RobotDescription::wam();
+//! let robot = Arc::new(wam.model().unwrap());
 //! let demos = synthetic::generate(Task::Tray, 7, 3).unwrap();
 //! let skill = Arc::new(learn(&demos, &LearnParams { states: 6, ..LearnParams::default() }).unwrap());
-//! let mode_a = Superposition::new(robot, skill, ControllerParams::default()).unwrap();
+//! let mode_a = Superposition::new(robot, skill, ControllerParams::for_robot(&wam)).unwrap();
 //! let mut c = Observed::new(mode_a, Peak::default());
 //! let (q, qd) = ([0.0, 0.6, 0.0, 1.7, 0.0, 0.3, 0.0], [0.0; 7]);
+//! let mut tau = [0.0; 7];
 //! for k in 0..10 {
-//!     c.step(&CycleInput { time: k as f64 * 1e-3, q: &q, qd: &qd, head: None });
+//!     c.step(&CycleInput { time: k as f64 * 1e-3, q: &q, qd: &qd, head: None }, &mut tau);
 //! }
 //! assert_eq!(c.mode(), "superposition");
 //! assert!(c.observer().0 > 0.0); // gravity alone needs torque
@@ -39,7 +42,9 @@
 //!
 //! The wrapper itself allocates nothing in its step (it calls the observer's `before`, the
 //! controller's `step` and the observer's `after`); what the observer does is its own.
-use crate::interface::{Controller, CycleInput, Telemetry};
+use crate::interface::{
+    Controller, CycleInput, Instrumented, InstrumentedController, ModeValue, Telemetry,
+};
 
 /// What an [`Observed`] controller shows each cycle: the controller as it is before its step and
 /// after it, with the cycle's input. An observer sees the controller only through `&C`, so it
@@ -50,17 +55,17 @@ pub trait CycleObserver<C: ?Sized> {
         let _ = (controller, input);
     }
 
-    /// After `controller` stepped on `input`: its torques, telemetry and mode fields are this
-    /// cycle's.
-    fn after(&mut self, controller: &C, input: &CycleInput<'_>);
+    /// After `controller` stepped on `input` and output `torques`: its telemetry and mode fields (when
+    /// it has them) are this cycle's.
+    fn after(&mut self, controller: &C, input: &CycleInput<'_>, torques: &[f64]);
 
     /// When the controller is reset (after its own reset). Does nothing by default.
     fn reset(&mut self) {}
 }
 
 /// A [`Controller`] that runs `C` and shows each cycle to the observer `O`. Every method but
-/// [`Controller::step`] and [`Controller::reset`] is `C`'s; `step` is `O::before`, `C::step`,
-/// `O::after`; `reset` resets `C`, then `O`.
+/// [`Controller::step`] and [`Controller::reset`] is `C`'s (its [`Instrumented`] report too); `step` is
+/// `O::before`, `C::step`, `O::after`; `reset` resets `C`, then `O`.
 #[derive(Debug, Clone)]
 pub struct Observed<C, O> {
     controller: C,
@@ -103,15 +108,35 @@ impl<C, O> Observed<C, O> {
 }
 
 impl<C: Controller, O: CycleObserver<C>> Controller for Observed<C, O> {
-    fn mode(&self) -> &'static str {
-        self.controller.mode()
+    fn step(&mut self, input: &CycleInput<'_>, torques: &mut [f64]) {
+        self.observer.before(&self.controller, input);
+        self.controller.step(input, torques);
+        self.observer.after(&self.controller, input, torques);
     }
 
-    fn step(&mut self, input: &CycleInput<'_>) -> &[f64] {
+    fn reset(&mut self) {
+        self.controller.reset();
+        self.observer.reset();
+    }
+
+    fn instrumented(&self) -> Option<&dyn Instrumented> {
+        self.controller.instrumented()
+    }
+}
+
+impl<C: InstrumentedController, O: CycleObserver<C>> InstrumentedController for Observed<C, O> {
+    fn cycle(&mut self, input: &CycleInput<'_>) -> &[f64] {
         self.observer.before(&self.controller, input);
-        self.controller.step(input);
-        self.observer.after(&self.controller, input);
+        self.controller.cycle(input);
+        self.observer
+            .after(&self.controller, input, self.controller.torques());
         self.controller.torques()
+    }
+}
+
+impl<C: Instrumented, O> Instrumented for Observed<C, O> {
+    fn mode(&self) -> &'static str {
+        self.controller.mode()
     }
 
     fn torques(&self) -> &[f64] {
@@ -122,13 +147,8 @@ impl<C: Controller, O: CycleObserver<C>> Controller for Observed<C, O> {
         self.controller.telemetry()
     }
 
-    fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, f64)) {
+    fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, ModeValue)) {
         self.controller.visit_mode_fields(visit)
-    }
-
-    fn reset(&mut self) {
-        self.controller.reset();
-        self.observer.reset();
     }
 }
 
@@ -144,13 +164,31 @@ mod tests {
     }
 
     impl Controller for Clock {
-        fn mode(&self) -> &'static str {
-            "clock"
+        fn step(&mut self, input: &CycleInput<'_>, torques: &mut [f64]) {
+            self.tau = [input.time; 2];
+            self.telemetry.time = input.time;
+            torques.copy_from_slice(&self.tau);
         }
-        fn step(&mut self, input: &CycleInput<'_>) -> &[f64] {
+        fn reset(&mut self) {
+            self.tau = [0.0; 2];
+            self.resets += 1;
+        }
+        fn instrumented(&self) -> Option<&dyn Instrumented> {
+            Some(self)
+        }
+    }
+
+    impl InstrumentedController for Clock {
+        fn cycle(&mut self, input: &CycleInput<'_>) -> &[f64] {
             self.tau = [input.time; 2];
             self.telemetry.time = input.time;
             &self.tau
+        }
+    }
+
+    impl Instrumented for Clock {
+        fn mode(&self) -> &'static str {
+            "clock"
         }
         fn torques(&self) -> &[f64] {
             &self.tau
@@ -158,12 +196,8 @@ mod tests {
         fn telemetry(&self) -> &Telemetry {
             &self.telemetry
         }
-        fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, f64)) {
-            visit("resets", f64::from(self.resets));
-        }
-        fn reset(&mut self) {
-            self.tau = [0.0; 2];
-            self.resets += 1;
+        fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, ModeValue)) {
+            visit("resets", ModeValue::Count(u64::from(self.resets)));
         }
     }
 
@@ -179,9 +213,10 @@ mod tests {
         fn before(&mut self, c: &Clock, _input: &CycleInput<'_>) {
             self.seen[self.cycles].0 = c.torques()[0];
         }
-        fn after(&mut self, c: &Clock, input: &CycleInput<'_>) {
+        fn after(&mut self, c: &Clock, input: &CycleInput<'_>, torques: &[f64]) {
             assert_eq!(c.telemetry().time, input.time);
-            self.seen[self.cycles].1 = c.torques()[0];
+            assert_eq!(torques, c.torques());
+            self.seen[self.cycles].1 = torques[0];
             self.cycles += 1;
         }
         fn reset(&mut self) {
@@ -205,25 +240,32 @@ mod tests {
             qd: &qd,
             head: None,
         };
-        assert_eq!(c.step(&input(1.0)), &[1.0, 1.0]);
-        assert_eq!(c.step(&input(2.0)), &[2.0, 2.0]);
+        let mut tau = [0.0; 2];
+        c.step(&input(1.0), &mut tau);
+        assert_eq!(tau, [1.0, 1.0]);
+        c.step(&input(2.0), &mut tau);
+        assert_eq!(tau, [2.0, 2.0]);
         assert_eq!(c.observer().seen[..2], [(0.0, 1.0), (1.0, 2.0)]);
         assert_eq!(
             (c.mode(), c.torques(), c.telemetry().time),
             ("clock", &[2.0, 2.0][..], 2.0)
         );
+        assert_eq!(c.instrumented().map(|i| i.mode()), Some("clock"));
 
         c.reset();
         assert_eq!((c.controller().resets, c.observer().resets), (1, 1));
         assert_eq!(c.observer().cycles, 0);
         let mut fields = Vec::new();
         c.visit_mode_fields(&mut |name, v| fields.push((name, v)));
-        assert_eq!(fields, [("resets", 1.0)]);
+        assert_eq!(fields, [("resets", ModeValue::Count(1))]);
 
         // Boxed, as tact-sim's factory returns controllers.
         let (clock, log) = c.into_parts();
-        let mut b = Observed::new(Box::new(clock) as Box<dyn Controller + Send>, Peak(0.0));
-        b.step(&input(3.0));
+        let mut b = Observed::new(
+            Box::new(clock) as Box<dyn InstrumentedController + Send>,
+            Peak(0.0),
+        );
+        b.step(&input(3.0), &mut tau);
         assert_eq!((b.torques(), b.observer().0), (&[3.0, 3.0][..], 3.0));
         assert_eq!(log.resets, 1);
     }
@@ -231,8 +273,8 @@ mod tests {
     struct Peak(f64);
 
     impl<C: Controller + ?Sized> CycleObserver<C> for Peak {
-        fn after(&mut self, c: &C, _input: &CycleInput<'_>) {
-            self.0 = c.torques().iter().fold(self.0, |m, t| m.max(*t));
+        fn after(&mut self, _c: &C, _input: &CycleInput<'_>, torques: &[f64]) {
+            self.0 = torques.iter().fold(self.0, |m, t| m.max(*t));
         }
     }
 }

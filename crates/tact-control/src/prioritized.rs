@@ -52,9 +52,9 @@
 //!   with the head predicted to the controller's time and its velocity ẋ_U estimated by tact-risk's
 //!   tracker ([`tact_risk::prediction`]: latency compensated, speed bounded), and σ_p the prediction's
 //!   standard deviation (it grows with the time since the last sample).
-//! * **Hard limits (level 1).** Effort limits; a torque-rate limit of
-//!   [`PrioritizedParams::rate_limit_fraction`] of each effort limit per millisecond (a rate, so each
-//!   cycle allows fraction·effort·dt/1 ms); the URDF's joint speed limits on the next step's velocity
+//! * **Hard limits (level 1).** Effort limits; the torque-rate limit of
+//!   [`ControllerParams::torque_rate_limit`] (the robot's own, shared by the joints in proportion to their
+//!   efforts, or 50 times each effort per second; a cycle of dt allows the rate times dt); the URDF's joint speed limits on the next step's velocity
 //!   and its position limits on the next step's position and as a velocity damper q̇ ≤ 10·(q_max − q)
 //!   ([`tact_qp::JointLimitForm::Damper`]): with the next step alone, a joint reached its limit faster
 //!   than its rate-limited torque could stop it and overshot it. The step dt is
@@ -97,14 +97,17 @@ use std::time::Instant;
 
 use nalgebra::{DMatrix, DVector};
 use tact_qp::{
-    CycleInput as QpInput, JointLimitForm, Level, LevelStatus, Outcome, PostureMetric,
-    QpController, QpProblem, QpSettings, Resolution, SafetyAxes,
+    CycleInput as QpInput, JointLimitForm, Level, Outcome, PostureMetric, QpController, QpProblem,
+    QpSettings, Resolution, SafetyAxes,
 };
 use tact_robot::RobotModel;
 use tact_skill::SkillModel;
 
 use crate::error::ControlError;
-use crate::interface::{Controller, CycleInput, CycleOutcome, Telemetry};
+use crate::interface::{
+    Controller, CycleInput, CycleOutcome, Instrumented, InstrumentedController, ModeValue,
+    Telemetry, copy_torques,
+};
 use crate::params::ControllerParams;
 use crate::protective::{ProtectiveParams, ProtectiveReaction};
 use crate::superposition::Superposition;
@@ -221,11 +224,6 @@ pub struct PrioritizedParams {
     /// Weight w_o of the angular rows in W_K = blockdiag(W_lin, w_o I) (the linear rows W_lin as
     /// [`TaskWeight`] says, eigenvalues in (0, 1]). Default 1.
     pub orientation_weight: f64,
-    /// Torque-rate limit, as a fraction of each joint's effort limit per millisecond: the rate
-    /// τ̇_max = fraction·effort/(1 ms) [N·m/s], so a cycle of [`ControllerParams::control_period`] dt
-    /// allows fraction·effort·dt/(1 ms) (at 1 kHz, the fraction per cycle). Default 0.05: 50 × the
-    /// effort per second, from 0 to the effort limit in 20 ms at any control period.
-    pub rate_limit_fraction: f64,
     /// Posture gains K_post [1/s²] and D_post [1/s]. Default 25 and 10.
     pub posture_gains: (f64, f64),
     /// The protective reaction when the barrier cannot be met ([`crate::protective`]; it acts only
@@ -265,7 +263,6 @@ impl Default for PrioritizedParams {
             task_metric: TaskMetric::default(),
             task_weight: TaskWeight::default(),
             orientation_weight: 1.0,
-            rate_limit_fraction: 0.05,
             posture_gains: (25.0, 10.0),
             protective: ProtectiveParams::default(),
         }
@@ -321,8 +318,10 @@ impl Prioritized {
         if !(params.control_period.is_finite() && params.control_period > 0.0) {
             return bad("control_period", params.control_period);
         }
-        if !(p.rate_limit_fraction.is_finite() && p.rate_limit_fraction > 0.0) {
-            return bad("rate_limit_fraction", p.rate_limit_fraction);
+        if let Some(rate) = params.torque_rate_limit
+            && !(rate.is_finite() && rate > 0.0)
+        {
+            return bad("torque_rate_limit", rate);
         }
         if !(p.barrier_distance.is_finite() && p.barrier_distance >= 0.0) {
             return bad("barrier_distance", p.barrier_distance);
@@ -354,14 +353,12 @@ impl Prioritized {
         }
         let mut problem = QpProblem::new(n, task_dim);
         problem.dt = params.control_period;
+        let efforts: Vec<f64> = robot.limits().iter().map(|l| l.effort).collect();
+        let rates = crate::params::joint_rate_limits(&efforts, params.torque_rate_limit);
         for (i, l) in robot.limits().iter().enumerate() {
             problem.tau_min[i] = -l.effort;
             problem.tau_max[i] = l.effort;
-            problem.tau_rate_max[i] = if l.effort.is_finite() {
-                prioritized.rate_limit_fraction * l.effort / 1e-3
-            } else {
-                f64::INFINITY
-            };
+            problem.tau_rate_max[i] = rates[i];
             problem.q_min[i] = l.position_lower;
             problem.q_max[i] = l.position_upper;
             problem.qdot_max[i] = l.velocity;
@@ -441,26 +438,20 @@ impl Prioritized {
     }
 }
 
-impl Controller for Prioritized {
-    fn mode(&self) -> &'static str {
-        match self.qp.settings().resolution {
-            Resolution::Strict => "qp-strict",
-            Resolution::Weighted => "qp-weighted",
-        }
-    }
-
-    fn step(&mut self, input: &CycleInput<'_>) -> &[f64] {
+impl Prioritized {
+    /// One cycle into the controller's own buffer, which [`Instrumented::torques`] then holds.
+    fn compute(&mut self, input: &CycleInput<'_>) {
         // The cycle's budget counts from here: the front end and the QP's input are part of it.
         let start = Instant::now();
         let held = self.protective.holds_clock();
         self.front.task_mut().monitor_mut().set_clock_held(held);
-        self.front.step(input);
+        self.front.compute(input);
         if self.front.telemetry().outcome.input_fault().is_some() {
             // Without a valid state there is no QP to pose: the last torque is held (it met the torque
             // limits, and holding it meets the rate limit). The front end counted the input fault; it is
             // not a fallback. A held torque is a command: the next one is rate-limited around it.
             self.commanded = true;
-            return self.torques.as_slice();
+            return;
         }
         self.fill(input.q, input.qd);
         self.apply_protective();
@@ -487,7 +478,22 @@ impl Controller for Prioritized {
         if outcome.is_fallback() {
             telemetry.fallbacks += 1;
         }
+    }
+}
+
+impl InstrumentedController for Prioritized {
+    fn cycle(&mut self, input: &CycleInput<'_>) -> &[f64] {
+        self.compute(input);
         self.torques.as_slice()
+    }
+}
+
+impl Instrumented for Prioritized {
+    fn mode(&self) -> &'static str {
+        match self.qp.settings().resolution {
+            Resolution::Strict => "qp-strict",
+            Resolution::Weighted => "qp-weighted",
+        }
     }
 
     fn torques(&self) -> &[f64] {
@@ -498,15 +504,8 @@ impl Controller for Prioritized {
         self.front.telemetry()
     }
 
-    fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, f64)) {
+    fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, ModeValue)) {
         let t = self.qp.telemetry();
-        let code = |s: LevelStatus| match s {
-            LevelStatus::NotRun => 0.0,
-            LevelStatus::Inactive => 1.0,
-            LevelStatus::FastPath => 2.0,
-            LevelStatus::Solved => 3.0,
-            LevelStatus::Failed(_) => -1.0,
-        };
         for (name, level) in [
             ("hard", Level::Hard),
             ("safety", Level::Safety),
@@ -520,16 +519,30 @@ impl Controller for Prioritized {
                 "task" => ("task_status", "task_iterations"),
                 _ => ("posture_status", "posture_iterations"),
             };
-            visit(status, code(l.status));
-            visit(iterations, l.iterations as f64);
+            visit(status, ModeValue::Level(l.status));
+            visit(iterations, ModeValue::Count(l.iterations as u64));
         }
-        visit("weighted_status", code(t.weighted.status));
-        visit("solver_calls", t.solver_calls as f64);
-        visit("solver_time_us", t.solver_time * 1e6);
-        visit("hard_violation", t.hard_violation);
-        visit("safety_violation", t.safety_violation);
-        visit("qp_cycle_us", t.cycle_time * 1e6);
-        visit("protective_state", self.protective.state().code());
+        visit("weighted_status", ModeValue::Level(t.weighted.status));
+        visit("solver_calls", ModeValue::Count(t.solver_calls as u64));
+        visit("solver_time_us", ModeValue::Number(t.solver_time * 1e6));
+        visit("hard_violation", ModeValue::Number(t.hard_violation));
+        visit("safety_violation", ModeValue::Number(t.safety_violation));
+        visit("qp_cycle_us", ModeValue::Number(t.cycle_time * 1e6));
+        visit(
+            "protective_state",
+            ModeValue::Protective(self.protective.state()),
+        );
+    }
+}
+
+impl Controller for Prioritized {
+    fn step(&mut self, input: &CycleInput<'_>, torques: &mut [f64]) {
+        self.compute(input);
+        copy_torques(self.torques.as_slice(), torques);
+    }
+
+    fn instrumented(&self) -> Option<&dyn Instrumented> {
+        Some(self)
     }
 
     fn reset(&mut self) {

@@ -13,7 +13,10 @@ use tact_robot::{RobotModel, rnea};
 use tact_skill::SkillModel;
 
 use crate::error::ControlError;
-use crate::interface::{Controller, CycleInput, Telemetry};
+use crate::interface::{
+    Controller, CycleInput, Instrumented, InstrumentedController, ModeValue, Telemetry,
+    copy_torques,
+};
 use crate::params::ControllerParams;
 use crate::task::TaskSpace;
 
@@ -21,14 +24,16 @@ use crate::task::TaskSpace;
 ///
 /// ```
 /// use std::sync::Arc;
-/// use tact_control::{Controller, ControllerParams, CycleInput, Superposition};
-/// let robot = Arc::new(tact_robot::wam::model().unwrap());
+/// use tact_control::{Controller, ControllerParams, CycleInput, RobotDescription, Superposition};
+/// let panda = RobotDescription::panda();
+/// let robot = Arc::new(panda.model().unwrap());
 /// let demos = tact_skill::synthetic::generate(tact_skill::Task::Tray, 3, 1).unwrap();
 /// let params = tact_skill::LearnParams { states: 6, ..Default::default() };
 /// let skill = Arc::new(tact_skill::learn(&demos, &params).unwrap());
-/// let mut controller = Superposition::new(robot, skill, ControllerParams::default()).unwrap();
-/// let q = [0.0, 0.6, 0.0, 1.8, 0.0, 0.4, 0.0];
-/// let tau = controller.step(&CycleInput { time: 0.0, q: &q, qd: &[0.0; 7], head: None });
+/// let mut controller = Superposition::new(robot, skill, ControllerParams::for_robot(&panda)).unwrap();
+/// let q = tact_robot::panda::READY;
+/// let mut tau = [0.0; 7];
+/// controller.step(&CycleInput { time: 0.0, q: &q, qd: &[0.0; 7], head: None }, &mut tau);
 /// assert!(tau.iter().all(|t| t.is_finite()));
 /// ```
 #[derive(Debug, Clone)]
@@ -122,12 +127,9 @@ impl Superposition {
     }
 }
 
-impl Controller for Superposition {
-    fn mode(&self) -> &'static str {
-        "superposition"
-    }
-
-    fn step(&mut self, input: &CycleInput<'_>) -> &[f64] {
+impl Superposition {
+    /// One cycle into the controller's own buffer, which [`Instrumented::torques`] then holds.
+    pub(crate) fn compute(&mut self, input: &CycleInput<'_>) {
         match self.task.update(input) {
             Ok(()) => {
                 self.superpose(input.qd);
@@ -135,7 +137,36 @@ impl Controller for Superposition {
             }
             Err(_) => self.hold_last(),
         }
+    }
+}
+
+impl Controller for Superposition {
+    fn step(&mut self, input: &CycleInput<'_>, torques: &mut [f64]) {
+        self.compute(input);
+        copy_torques(self.torques.as_slice(), torques);
+    }
+
+    fn reset(&mut self) {
+        self.task.reset();
+        self.torques.fill(0.0);
+        self.raw.fill(0.0);
+    }
+
+    fn instrumented(&self) -> Option<&dyn Instrumented> {
+        Some(self)
+    }
+}
+
+impl InstrumentedController for Superposition {
+    fn cycle(&mut self, input: &CycleInput<'_>) -> &[f64] {
+        self.compute(input);
         self.torques.as_slice()
+    }
+}
+
+impl Instrumented for Superposition {
+    fn mode(&self) -> &'static str {
+        "superposition"
     }
 
     fn torques(&self) -> &[f64] {
@@ -146,16 +177,10 @@ impl Controller for Superposition {
         self.task.telemetry()
     }
 
-    fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, f64)) {
+    fn visit_mode_fields(&self, visit: &mut dyn FnMut(&'static str, ModeValue)) {
         visit(
             "saturated_joints",
-            self.task.telemetry().saturated_joints as f64,
+            ModeValue::Count(self.task.telemetry().saturated_joints as u64),
         );
-    }
-
-    fn reset(&mut self) {
-        self.task.reset();
-        self.torques.fill(0.0);
-        self.raw.fill(0.0);
     }
 }

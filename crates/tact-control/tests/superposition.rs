@@ -5,54 +5,19 @@ use nalgebra::{DMatrix, DVector, Point3, UnitQuaternion, Vector3};
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 use tact_control::{
-    Controller, ControllerParams, CycleInput, CycleOutcome, HeadPose, HeadSample, InputFault,
-    Superposition,
+    ControllerParams, CycleInput, CycleOutcome, HeadPose, HeadSample, InputFault, Superposition,
 };
-use tact_robot::{RobotData, RobotModel, jacobian, kinematics, rnea, wam};
-use tact_skill::{LearnParams, SkillModel, Task, learn, synthetic};
+use tact_control::{Instrumented, InstrumentedController};
+use tact_robot::{RobotData, jacobian, kinematics, rnea, wam};
 
-fn tray_skill() -> Arc<SkillModel> {
-    let demos = synthetic::generate(Task::Tray, 7, 3).unwrap();
-    Arc::new(
-        learn(
-            &demos,
-            &LearnParams {
-                states: 6,
-                ..LearnParams::default()
-            },
-        )
-        .unwrap(),
-    )
-}
-
-fn random_q(model: &RobotModel, rng: &mut StdRng) -> Vec<f64> {
-    model
-        .limits()
-        .iter()
-        .map(|l| rng.random_range(l.position_lower..=l.position_upper))
-        .collect()
-}
-
-fn random_head(rng: &mut StdRng, time: f64) -> HeadSample {
-    let position = Vector3::new(
-        rng.random_range(-1.0..1.0),
-        rng.random_range(-1.0..1.0),
-        rng.random_range(0.0..1.6),
-    );
-    let orientation = UnitQuaternion::from_euler_angles(
-        rng.random_range(-3.0..3.0),
-        rng.random_range(-1.5..1.5),
-        rng.random_range(-3.0..3.0),
-    );
-    HeadSample::new(time, HeadPose::new(position, orientation))
-}
+use tact_testkit::{random_head, random_q, tray_skill};
 
 #[test]
 fn rnea_form_equals_the_jacobian_form() {
     let robot = Arc::new(wam::model().unwrap());
     let params = ControllerParams {
         saturate: false,
-        ..ControllerParams::default()
+        ..tact_testkit::wam_params()
     };
     let mut controller = Superposition::new(Arc::clone(&robot), tray_skill(), params).unwrap();
     let mut data = RobotData::new(&robot);
@@ -70,7 +35,7 @@ fn rnea_form_equals_the_jacobian_form() {
             .map(|l| rng.random_range(-l.velocity..l.velocity))
             .collect();
         let time = k as f64 * 1e-3;
-        controller.step(&CycleInput {
+        controller.cycle(&CycleInput {
             time,
             q: &q,
             qd: &qd,
@@ -114,12 +79,8 @@ fn rnea_form_equals_the_jacobian_form() {
 #[test]
 fn every_torque_is_finite_on_degenerate_and_random_states() {
     let robot = Arc::new(wam::model().unwrap());
-    let mut controller = Superposition::new(
-        Arc::clone(&robot),
-        tray_skill(),
-        ControllerParams::default(),
-    )
-    .unwrap();
+    let mut controller =
+        Superposition::new(Arc::clone(&robot), tray_skill(), tact_testkit::wam_params()).unwrap();
     let mut rng = StdRng::seed_from_u64(5);
     let lim = robot.limits().to_vec();
     let n = robot.dof_count();
@@ -151,7 +112,7 @@ fn every_torque_is_finite_on_degenerate_and_random_states() {
                 let mut d = RobotData::new(&robot);
                 kinematics::forward_kinematics(&robot, &mut d, &q);
                 let tool = robot
-                    .link_index(&ControllerParams::default().tool_link)
+                    .link_index(&tact_testkit::wam_params().tool_link)
                     .unwrap();
                 let p = d.link_in_world(tool).translation.vector;
                 Some(HeadSample::new(
@@ -173,7 +134,7 @@ fn every_torque_is_finite_on_degenerate_and_random_states() {
         if k % 1000 == 999 {
             qd[0] = f64::NAN;
         }
-        let tau = controller.step(&CycleInput {
+        let tau = controller.cycle(&CycleInput {
             time,
             q: &q,
             qd: &qd,
@@ -215,7 +176,7 @@ fn every_torque_is_finite_on_degenerate_and_random_states() {
 #[test]
 fn a_head_within_the_margin_is_in_contact() {
     let robot = Arc::new(wam::model().unwrap());
-    let params = ControllerParams::default();
+    let params = tact_testkit::wam_params();
     let margin = params.collision_margin;
     let q = [0.0, 0.6, 0.0, 1.8, 0.0, 0.4, 0.0];
     let mut data = RobotData::new(&robot);
@@ -233,7 +194,7 @@ fn a_head_within_the_margin_is_in_contact() {
         // Looking straight at the robot: far away this gaze gives r ≈ 0.007.
         let pose = HeadPose::looking_along(head, &(-outward));
         let sample = HeadSample::new(0.0, pose);
-        c.step(&CycleInput {
+        c.cycle(&CycleInput {
             time: 0.0,
             q: &q,
             qd: &[0.0; 7],
@@ -269,7 +230,7 @@ fn building_errors_carry_their_typed_sources() {
     let err = Prioritized::new(
         Arc::clone(&robot),
         tray_skill(),
-        ControllerParams::default(),
+        tact_testkit::wam_params(),
         qp,
     )
     .unwrap_err();
@@ -280,7 +241,7 @@ fn building_errors_carry_their_typed_sources() {
     let source = err.source().expect("a source").to_string();
     assert_eq!(source, "setting out of range: safety_activation");
 
-    let mut params = ControllerParams::default();
+    let mut params = tact_testkit::wam_params();
     params.monitor.risk.sigma_distance = 0.0;
     let err = Superposition::new(Arc::clone(&robot), tray_skill(), params).unwrap_err();
     assert_eq!(

@@ -132,6 +132,8 @@ pub struct RobotData {
     pub(crate) factor: Vec<f64>,
     pub(crate) factor_diagonal_inverse: Vec<f64>,
     pub(crate) factor_valid: bool,
+    /// q̈ of the last [`crate::forward::forward_dynamics`].
+    pub(crate) qdd: DVector<f64>,
     /// Pose of each collision shape in the world frame.
     pub(crate) shape_in_world: Vec<Isometry3<f64>>,
 }
@@ -216,6 +218,7 @@ impl RobotData {
             factor: vec![0.0; n * n],
             factor_diagonal_inverse: vec![0.0; n],
             factor_valid: false,
+            qdd: DVector::zeros(n),
             shape_in_world: vec![Isometry3::identity(); model.collision_shapes().len()],
         }
     }
@@ -262,6 +265,11 @@ impl RobotData {
     /// g(q) of the last [`crate::rnea::gravity_torques`] call.
     pub fn gravity_torques(&self) -> &DVector<f64> {
         &self.gravity_torques
+    }
+
+    /// q̈ of the last [`crate::forward::forward_dynamics`] call.
+    pub fn joint_accelerations(&self) -> &DVector<f64> {
+        &self.qdd
     }
 
     /// Removes every external wrench.

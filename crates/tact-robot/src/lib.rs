@@ -3,7 +3,7 @@
 //!
 //! As in Pinocchio and MuJoCo, a [`RobotModel`] never changes after loading, and a [`RobotData`] owns
 //! every buffer that the algorithms write, one module per algorithm:
-//! [`kinematics`], [`jacobian`], [`rnea`], [`crba`], [`factor`], [`collision`]. After
+//! [`kinematics`], [`jacobian`], [`rnea`], [`crba`], [`factor`], [`forward`] (q̈ from τ), [`collision`]. After
 //! [`RobotData::new`] none of them allocates. A control cycle runs its kinematics once
 //! ([`kinematics::forward_velocities`]) and every other call of the cycle reuses them (see
 //! [`RobotData`]).
@@ -23,19 +23,24 @@
 pub mod collision;
 pub mod crba;
 mod data;
+pub mod description;
 mod error;
 pub mod factor;
+pub mod forward;
 pub mod ik;
 pub mod jacobian;
 pub mod kinematics;
 mod model;
+pub mod panda;
 pub mod rnea;
+pub mod sizing;
 mod trig;
 pub mod urdf;
 pub mod wam;
 
 pub use collision::{ClosestPoint, CollisionShape, ShapeGeometry};
 pub use data::{RobotData, Wrench};
+pub use description::{RobotDescription, UrdfSource};
 pub use error::{ModelError, ModelErrorKind};
 pub use model::{DofLimits, JointKind, Link, LinkInertia, RobotModel};
 pub use urdf::{MeshCollision, ModelOptions};

@@ -206,6 +206,12 @@ fn bias_wrenches(model: &RobotModel, data: &mut RobotData) {
     data.bias_wrench_valid = true;
 }
 
+/// h(q, q̇) − Σ_k J_kᵀ w_k into `data.tau`: the RNEA at q̈ = 0 with the external wrenches, from the
+/// kinematics already computed at q (forward dynamics' right-hand side).
+pub(crate) fn bias_with_external(model: &RobotModel, data: &mut RobotData, qd: &[f64]) {
+    full_pass(model, data, qd, None, true);
+}
+
 /// Velocities, accelerations and inertial wrenches of every link (minus the external wrenches when
 /// `external`) at q̇ and q̈ (zero when `None`), with gravity; then the backward pass into `data.tau`.
 fn full_pass(

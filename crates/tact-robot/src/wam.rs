@@ -18,12 +18,6 @@ pub const HOME: [f64; 7] = [0.0, -2.0, 0.0, 3.13, 0.0, 0.0, 0.0];
 /// Name of the tool link (the tool plate, DH frame 7).
 pub const TOOL_LINK: &str = "wam_tool";
 
-/// The path of `models/wam7.urdf` in this source tree (for MuJoCo, which reads the same file).
-pub fn urdf_path() -> PathBuf {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/wam7.urdf");
-    path.canonicalize().unwrap_or(path)
-}
-
 /// The model options of the WAM: its armature and standard gravity.
 pub fn options() -> ModelOptions {
     ModelOptions {

@@ -87,7 +87,8 @@ fn bias_acceleration_is_the_derivative_of_the_jacobian() {
 
 #[test]
 fn the_embedded_urdf_is_the_file() {
-    let on_disk = std::fs::read_to_string(wam::urdf_path()).unwrap();
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/wam7.urdf");
+    let on_disk = std::fs::read_to_string(file).unwrap();
     assert_eq!(on_disk, wam::URDF);
     let model = wam::model().unwrap();
     assert!((model.moving_mass() - 19.4588).abs() < 1e-4);

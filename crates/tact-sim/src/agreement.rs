@@ -300,7 +300,7 @@ mod tests {
     #[test]
     fn a_missing_armature_is_caught() {
         let model = tact_robot::wam::model().unwrap();
-        let bare = crate::load_robot(&tact_robot::wam::urdf_path(), &[0.0; 7]).unwrap();
+        let bare = crate::load_robot(&tact_robot::RobotDescription::wam().urdf, &[0.0; 7]).unwrap();
         let a = agree_with_mujoco(&model, &bare, &[0.0; 7], 20, 1).unwrap();
         let error = |name: &str| {
             a.quantities

@@ -2,8 +2,8 @@
 use std::sync::Arc;
 
 use tact_control::{
-    Baseline, BaselineController, Controller, ControllerParams, Prioritized, PrioritizedParams,
-    Superposition,
+    Baseline, BaselineController, ControllerParams, InstrumentedController, Prioritized,
+    PrioritizedParams, Superposition,
 };
 use tact_qp::Resolution;
 use tact_risk::SeparationParams;
@@ -131,36 +131,18 @@ pub fn describe(kind: ControllerKind, options: &ControllerOptions) -> serde_json
     v
 }
 
-/// The shared parameters for a task: the set-up's tool link, the task's controlled point (the tray, the
-/// iron's sole), the control period the scene's step ([`TaskSetup::set_rate`]), and m_T and f_max of the
-/// robot's sizing ([`TaskSetup::sizing`]).
+/// The shared parameters for a task: the robot's ([`ControllerParams::for_robot`]: its tool link, m_T and
+/// f_max of its sizing ([`TaskSetup::sizing`]), its torque-rate limit), the task's controlled point (the
+/// tray, the iron's sole) and the control period the scene's step ([`TaskSetup::set_rate`]).
 pub fn task_params(setup: &TaskSetup) -> ControllerParams {
-    let mut params = ControllerParams {
-        tool_link: setup.tool_link_name().to_string(),
-        tool_point: setup.tool_point,
-        control_period: setup.scene.timestep,
-        virtual_mass: setup.sizing.virtual_mass,
-        ..ControllerParams::default()
-    };
-    params.monitor.risk.max_force = setup.sizing.max_repulsion;
+    let mut params = ControllerParams::with_sizing(
+        setup.tool_link_name(),
+        &setup.sizing,
+        setup.torque_rate_limit,
+    );
+    params.tool_point = setup.tool_point;
+    params.control_period = setup.scene.timestep;
     params
-}
-
-/// Mode (b)'s torque-rate limit for a robot whose joints may change their torque by at most `rate`
-/// [N·m/s]: mode (b) takes the limit as one fraction of each joint's effort per millisecond, so the
-/// fraction is the one that keeps the strongest joint within `rate` (the weaker ones stay further
-/// within it). `None` for a rate that is not finite and positive, or a robot without a finite effort.
-pub fn rate_limit_fraction(robot: &tact_robot::RobotModel, rate: f64) -> Option<f64> {
-    if !(rate.is_finite() && rate > 0.0) {
-        return None;
-    }
-    let strongest = robot
-        .limits()
-        .iter()
-        .map(|l| l.effort)
-        .filter(|e| e.is_finite() && *e > 0.0)
-        .fold(0.0f64, f64::max);
-    (strongest > 0.0).then(|| rate * 1e-3 / strongest)
 }
 
 /// Builds a controller of `kind` for `setup`.
@@ -168,7 +150,7 @@ pub fn build_controller(
     kind: ControllerKind,
     setup: &TaskSetup,
     options: &ControllerOptions,
-) -> Result<Box<dyn Controller + Send>, SimError> {
+) -> Result<Box<dyn InstrumentedController + Send>, SimError> {
     let mut params = task_params(setup);
     if let Some(s) = options.sigma_gaze {
         params.monitor.risk.sigma_gaze = s;
@@ -198,12 +180,6 @@ pub fn build_controller(
                 barrier: options.barrier,
                 ..PrioritizedParams::default()
             };
-            if let Some(fraction) = setup
-                .torque_rate_limit
-                .and_then(|rate| rate_limit_fraction(&setup.robot, rate))
-            {
-                p.rate_limit_fraction = fraction;
-            }
             if let Some(a) = options.safety_activation {
                 p.qp.safety_activation = a;
             }

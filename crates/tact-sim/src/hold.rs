@@ -31,7 +31,7 @@ pub struct HoldReport {
 /// simulated time at 1 kHz; the tool drift is measured at the origin of link `tool`.
 pub fn hold_pose(
     model: &RobotModel,
-    urdf: &std::path::Path,
+    urdf: &tact_robot::UrdfSource,
     tool: usize,
     q0: &[f64],
     seconds: f64,
@@ -104,7 +104,8 @@ mod tests {
         let model = tact_robot::wam::model().unwrap();
         let q0 = [0.3, 0.8, -0.5, 1.57, 0.4, -0.7, 0.2];
         let tool = model.link_index(tact_robot::wam::TOOL_LINK).unwrap();
-        let r = hold_pose(&model, &tact_robot::wam::urdf_path(), tool, &q0, 1.0).unwrap();
+        let urdf = tact_robot::RobotDescription::wam().urdf;
+        let r = hold_pose(&model, &urdf, tool, &q0, 1.0).unwrap();
         // MuJoCo's own bias force at rest is the gravity torque: the two models agree to round-off,
         // so the arm stays put (drift only from integration round-off).
         assert!(r.max_gravity_mismatch < 1e-12, "{r:?}");

@@ -1,8 +1,8 @@
 //! Loading a robot URDF into MuJoCo, with what URDF cannot say (the armature) added afterwards.
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use mujoco_rs::prelude::MjModel;
-use tact_control::sizing::TaskSizing;
+use mujoco_rs::prelude::{MjModel, MjSpec};
+use tact_robot::{RobotDescription, UrdfSource};
 
 /// Why a robot, a task or a run could not be set up, or a run stopped.
 ///
@@ -82,16 +82,34 @@ pub enum SimError {
 /// `conaffinity`.
 pub const ROBOT_CONTACT_BIT: i32 = 2;
 
-/// Loads `urdf` with MuJoCo's URDF importer and sets each dof's rotor inertia to `armature`.
-pub fn load_robot(urdf: &Path, armature: &[f64]) -> Result<MjModel, SimError> {
-    let mut model = MjModel::from_xml(urdf).map_err(|e| SimError::Load {
-        file: urdf.to_path_buf(),
+fn load_error(urdf: &UrdfSource, e: impl std::fmt::Display) -> SimError {
+    SimError::Load {
+        file: urdf.file().to_path_buf(),
         message: e.to_string(),
-    })?;
+    }
+}
+
+/// MuJoCo's model editor on `urdf`: an embedded text from memory, a file from its path (so that a
+/// URDF's relative paths resolve beside it).
+pub(crate) fn urdf_spec(urdf: &UrdfSource) -> Result<MjSpec, SimError> {
+    match urdf {
+        UrdfSource::Embedded { text, .. } => MjSpec::from_xml_string(text),
+        UrdfSource::File(path) => MjSpec::from_xml(path),
+    }
+    .map_err(|e| load_error(urdf, e))
+}
+
+/// Loads `urdf` with MuJoCo's URDF importer and sets each dof's rotor inertia to `armature`.
+pub fn load_robot(urdf: &UrdfSource, armature: &[f64]) -> Result<MjModel, SimError> {
+    let mut model = match urdf {
+        UrdfSource::Embedded { text, .. } => MjModel::from_xml_string(text),
+        UrdfSource::File(path) => MjModel::from_xml(path),
+    }
+    .map_err(|e| load_error(urdf, e))?;
     let nv = model.ffi().nv as usize;
     if armature.len() != nv {
         return Err(SimError::Armature {
-            file: urdf.to_path_buf(),
+            file: urdf.file().to_path_buf(),
             given: armature.len(),
             dofs: nv,
         });
@@ -107,38 +125,37 @@ pub fn load_robot(urdf: &Path, armature: &[f64]) -> Result<MjModel, SimError> {
 
 /// The WAM of `models/wam7.urdf` with its armature.
 pub fn load_wam() -> Result<MjModel, SimError> {
-    load_robot(&tact_robot::wam::urdf_path(), &tact_robot::wam::ARMATURE)
+    let wam = RobotDescription::wam();
+    load_robot(&wam.urdf, &wam.armature)
 }
 
-/// A robot to simulate: the URDF that tact-robot and MuJoCo both read (a serial chain of revolute or
-/// prismatic joints with primitive collision shapes: spheres, boxes, cylinders, capsules), what URDF
-/// cannot carry, and the link the controllers drive. [`RobotSpec::wam`] is the default robot,
+/// A robot to simulate: its description ([`RobotDescription`]: the URDF that tact-robot and MuJoCo both
+/// read, a serial chain of revolute or prismatic joints with primitive collision shapes; what URDF cannot
+/// carry; the link the controllers drive; its sizing and rate limit), and what only the simulation has:
+/// the joints' unmodelled damping and friction. [`RobotSpec::wam`] is the default robot,
 /// [`RobotSpec::panda`] the second; [`RobotSpec::by_name`] names them and [`RobotSpec::from_urdf`] takes any
-/// other.
+/// other. The description's fields read through it (`spec.tool_link`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobotSpec {
-    /// The URDF file.
-    pub urdf: PathBuf,
-    /// Rotor inertia reflected to each dof [kg·m²], added on both sides (tact-robot's mass matrix and
-    /// MuJoCo's `dof_armature`).
-    pub armature: Vec<f64>,
-    /// The tool link: where the task wrench acts, whose frame holds the task's tool point
-    /// ([`tact_skill::Task::tool_point`]) and which carries the task object in the scene.
-    pub tool_link: String,
+    /// What the controllers know of the robot.
+    pub description: RobotDescription,
     /// Viscous damping of each joint in simulation [N·m·s/rad]: a disturbance the controllers do not model.
     pub joint_damping: Vec<f64>,
     /// Dry friction of each joint in simulation [N·m] (MuJoCo's `frictionloss`), unmodelled as well.
     pub joint_friction: Vec<f64>,
-    /// Start postures of the inverse kinematics that places a task's start (one entry per dof; the
-    /// converged solution farthest from the joint limits wins). When the first joint turns about the
-    /// vertical axis of the root frame its entry is replaced by the start's azimuth.
-    pub ik_seeds: Vec<Vec<f64>>,
-    /// The task gains sized to this robot ([`tact_control::sizing`]): m_T and f_max of the controllers,
-    /// and the stiffness range the synthetic tasks are learned with.
-    pub sizing: TaskSizing,
-    /// The largest torque rate a joint may be commanded [N·m/s]; `None` leaves mode (b) its default
-    /// ([`tact_control::PrioritizedParams::rate_limit_fraction`]: 5 % of each effort limit per ms).
-    pub torque_rate_limit: Option<f64>,
+}
+
+impl std::ops::Deref for RobotSpec {
+    type Target = RobotDescription;
+    fn deref(&self) -> &RobotDescription {
+        &self.description
+    }
+}
+
+impl std::ops::DerefMut for RobotSpec {
+    fn deref_mut(&mut self) -> &mut RobotDescription {
+        &mut self.description
+    }
 }
 
 /// The WAM's joint damping in simulation [N·m·s/rad]. Assumed: Barrett publishes no joint friction. Small
@@ -148,58 +165,22 @@ pub const WAM_JOINT_DAMPING: [f64; 7] = [0.5, 0.5, 0.3, 0.3, 0.05, 0.05, 0.01];
 pub const WAM_JOINT_FRICTION: [f64; 7] = [0.2, 0.2, 0.1, 0.1, 0.02, 0.02, 0.005];
 
 impl RobotSpec {
-    /// The WAM of `models/wam7.urdf`: its armature, the tool plate `wam_tool`, the assumed joint damping
-    /// and friction, and five elbow-and-wrist IK seeds (J2 = 0.6, J4 = 1.8, J6 = 0.6 rad; J3, J5, J7 from
-    /// (0, 0, 0), (0, −1.57, 0), (0, 1, 1.57), (0.7, −1.57, −1.57), (−0.7, −1.57, 1.57); J1 aimed at the start).
+    /// The WAM ([`RobotDescription::wam`]) with the assumed joint damping and friction.
     pub fn wam() -> Self {
-        let ik_seeds = [
-            (0.0, 0.0, 0.0),
-            (0.0, -1.57, 0.0),
-            (0.0, 1.0, 1.57),
-            (0.7, -1.57, -1.57),
-            (-0.7, -1.57, 1.57),
-        ]
-        .iter()
-        .map(|&(q3, q5, q7)| vec![0.0, 0.6, q3, 1.8, q5, 0.6, q7])
-        .collect();
         Self {
-            urdf: tact_robot::wam::urdf_path(),
-            armature: tact_robot::wam::ARMATURE.to_vec(),
-            tool_link: tact_robot::wam::TOOL_LINK.to_string(),
+            description: RobotDescription::wam(),
             joint_damping: WAM_JOINT_DAMPING.to_vec(),
             joint_friction: WAM_JOINT_FRICTION.to_vec(),
-            ik_seeds,
-            sizing: tact_control::sizing::WAM,
-            torque_rate_limit: None,
         }
     }
 
-    /// The Franka Emika Panda of `models/panda.urdf` ([`crate::panda`]): Menagerie's armature and joint
-    /// damping, the flange `panda_flange` as tool, its own sizing ([`tact_control::sizing::PANDA`]),
-    /// libfranka's torque-rate limit of 1000 N·m/s, and five IK seeds around Franka's ready pose (J2 = 0,
-    /// J4 = −1.8, J6 = 1.9 rad, the flange down; J3, J5, J7 from (0, 0, π/4), (0.5, 0, 0), (−0.5, 0, 0),
-    /// (0, 0.5, π/4), (0, −0.5, π/4); J1 aimed at the start).
+    /// The Franka Emika Panda ([`RobotDescription::panda`]) with Menagerie's joint damping
+    /// ([`crate::panda`]).
     pub fn panda() -> Self {
-        let quarter = std::f64::consts::FRAC_PI_4;
-        let ik_seeds = [
-            (0.0, 0.0, quarter),
-            (0.5, 0.0, 0.0),
-            (-0.5, 0.0, 0.0),
-            (0.0, 0.5, quarter),
-            (0.0, -0.5, quarter),
-        ]
-        .iter()
-        .map(|&(q3, q5, q7)| vec![0.0, 0.0, q3, -1.8, q5, 1.9, q7])
-        .collect();
         Self {
-            urdf: crate::panda::urdf_path(),
-            armature: crate::panda::ARMATURE.to_vec(),
-            tool_link: crate::panda::TOOL_LINK.to_string(),
+            description: RobotDescription::panda(),
             joint_damping: crate::panda::JOINT_DAMPING.to_vec(),
             joint_friction: crate::panda::JOINT_FRICTION.to_vec(),
-            ik_seeds,
-            sizing: tact_control::sizing::PANDA,
-            torque_rate_limit: Some(crate::panda::TORQUE_RATE_LIMIT),
         }
     }
 
@@ -214,41 +195,35 @@ impl RobotSpec {
     }
 
     /// The names [`RobotSpec::by_name`] knows.
-    pub const NAMES: [&'static str; 2] = ["wam", "panda"];
+    pub const NAMES: [&'static str; 2] = tact_robot::description::NAMES;
 
-    /// Any robot from its URDF: no armature, no joint damping or friction in simulation, the tool link the
-    /// end of the chain (the last link of tact-robot's order, every parent before its children),
-    /// [`default_ik_seeds`], the WAM's sizing and mode (b)'s default torque rate. Change the public fields to
-    /// say more (size another robot's gains as `tests/sizing.rs` does).
+    /// Any robot from its URDF ([`RobotDescription::from_urdf`]: no armature, the end of the chain as
+    /// tool, its gains sized at its own postures), with no joint damping or friction in simulation.
+    /// Change the public fields to say more.
     pub fn from_urdf(urdf: impl Into<PathBuf>) -> Result<Self, SimError> {
-        let urdf = urdf.into();
-        let model = tact_robot::urdf::from_file(&urdf, &tact_robot::ModelOptions::default())?;
-        let n = model.dof_count();
-        let tool_link = model
-            .links()
-            .last()
-            .map(|l| l.name.clone())
-            .unwrap_or_default();
+        let description = RobotDescription::from_urdf(urdf)?;
+        let n = description.armature.len();
         Ok(Self {
-            urdf,
-            armature: vec![0.0; n],
-            tool_link,
+            description,
             joint_damping: vec![0.0; n],
             joint_friction: vec![0.0; n],
-            ik_seeds: default_ik_seeds(&model),
-            sizing: tact_control::sizing::WAM,
-            torque_rate_limit: None,
         })
+    }
+
+    /// A description simulated without joint damping or friction.
+    pub fn from_description(description: RobotDescription) -> Self {
+        let n = description.armature.len();
+        Self {
+            description,
+            joint_damping: vec![0.0; n],
+            joint_friction: vec![0.0; n],
+        }
     }
 
     /// The tact-robot model of the URDF with the armature. Refuses a per-dof vector (armature, damping,
     /// friction, IK seed) of another length than the dof count, and a tool link the robot lacks.
     pub fn load(&self) -> Result<tact_robot::RobotModel, SimError> {
-        let options = tact_robot::ModelOptions {
-            armature: Some(self.armature.clone()),
-            ..tact_robot::ModelOptions::default()
-        };
-        let model = tact_robot::urdf::from_file(&self.urdf, &options)?;
+        let model = self.description.model()?;
         self.check(&model)?;
         Ok(model)
     }
@@ -257,66 +232,21 @@ impl RobotSpec {
     /// of its links. Returns the tool link's index. (The scene gives MuJoCo the model's own armature.)
     pub fn check(&self, model: &tact_robot::RobotModel) -> Result<usize, SimError> {
         let dofs = model.dof_count();
-        let seeds = self.ik_seeds.iter().map(Vec::len);
-        for given in [
-            self.armature.len(),
-            self.joint_damping.len(),
-            self.joint_friction.len(),
-        ]
-        .into_iter()
-        .chain(seeds)
-        {
+        for given in [self.joint_damping.len(), self.joint_friction.len()] {
             if given != dofs {
                 return Err(SimError::DofCount {
-                    file: self.urdf.clone(),
+                    file: self.urdf.file().to_path_buf(),
                     given,
                     dofs,
                 });
             }
         }
-        model
-            .link_index(&self.tool_link)
-            .ok_or_else(|| SimError::ToolLink {
-                file: self.urdf.clone(),
-                name: self.tool_link.clone(),
-            })
+        Ok(self.description.check(model)?)
     }
 }
 
-/// IK seeds for any robot from its joint limits: the middle of each joint's range (0 where a limit is
-/// missing), then four deterministic perturbations of it by 0.3 of each half range (π where a limit is
-/// missing), with the signs (+, −, +, …), (−, +, −, …), (+, +, …) and (−, −, …).
-pub fn default_ik_seeds(model: &tact_robot::RobotModel) -> Vec<Vec<f64>> {
-    let (mid, half): (Vec<f64>, Vec<f64>) = model
-        .limits()
-        .iter()
-        .map(|l| {
-            if l.position_lower.is_finite() && l.position_upper.is_finite() {
-                (
-                    0.5 * (l.position_lower + l.position_upper),
-                    0.5 * (l.position_upper - l.position_lower),
-                )
-            } else {
-                (0.0, std::f64::consts::PI)
-            }
-        })
-        .unzip();
-    let signs: [fn(usize) -> f64; 4] = [
-        |i| if i % 2 == 0 { 1.0 } else { -1.0 },
-        |i| if i % 2 == 0 { -1.0 } else { 1.0 },
-        |_| 1.0,
-        |_| -1.0,
-    ];
-    std::iter::once(mid.clone())
-        .chain(signs.iter().map(|sign| {
-            mid.iter()
-                .zip(&half)
-                .enumerate()
-                .map(|(i, (m, h))| m + 0.3 * h * sign(i))
-                .collect()
-        }))
-        .collect()
-}
+/// IK seeds for any robot from its joint limits ([`tact_robot::description::default_ik_seeds`]).
+pub use tact_robot::description::default_ik_seeds;
 
 #[cfg(test)]
 mod tests {
@@ -334,7 +264,7 @@ mod tests {
 
     #[test]
     fn wrong_armature_is_refused() {
-        let err = load_robot(&tact_robot::wam::urdf_path(), &[0.1; 3]).unwrap_err();
+        let err = load_robot(&RobotDescription::wam().urdf, &[0.1; 3]).unwrap_err();
         assert!(err.to_string().contains("armature has 3 entries"), "{err}");
     }
 }

@@ -3,7 +3,7 @@
 use std::time::Instant;
 
 use nalgebra::{Point3, Vector3};
-use tact_control::{Controller, CycleInput, CycleOutcome};
+use tact_control::{Controller, CycleInput, CycleOutcome, Telemetry};
 use tact_robot::collision::closest_point;
 use tact_robot::jacobian::point_velocity;
 use tact_robot::{RobotData, kinematics};
@@ -151,6 +151,21 @@ pub fn run(
     run_in_scene(&scene, setup, controller, plan, reference, settings)
 }
 
+/// What a run records of a cycle of a controller that reports nothing ([`Controller::instrumented`] is
+/// `None`): its phase is taken as real time (the loop cannot see a phase clock it is not told about), the
+/// risk and the phase rate as unknown (NaN), the tool where the simulation has it, no head known.
+fn unreported(time: f64, tool: &Vector3<f64>) -> Telemetry {
+    Telemetry {
+        time,
+        phase_time: time,
+        risk: f64::NAN,
+        phase_rate: f64::NAN,
+        tool_position: (*tool).into(),
+        outcome: tact_control::CycleOutcome::Solved,
+        ..Telemetry::default()
+    }
+}
+
 /// [`run`] in a scene already built (a study reuses one scene per task) from `setup.scene`: a scene of
 /// another robot, or whose step is not the set-up's control period, is refused.
 pub fn run_in_scene(
@@ -167,8 +182,8 @@ pub fn run_in_scene(
     let scene_step = scene.model.ffi().opt.timestep;
     if scene.urdf != setup.scene.urdf {
         return Err(SimError::SceneRobot {
-            scene: scene.urdf.clone(),
-            setup: setup.scene.urdf.clone(),
+            scene: scene.urdf.file().to_path_buf(),
+            setup: setup.scene.urdf.file().to_path_buf(),
         });
     }
     if scene_step != dt {
@@ -181,8 +196,13 @@ pub fn run_in_scene(
     data.qpos_mut()[..n].copy_from_slice(&setup.q_start);
     data.forward();
     controller.reset();
-    let fallbacks_before = controller.telemetry().fallbacks;
-    let reactions_before = controller.telemetry().protective_reactions;
+    let counters = |c: &dyn Controller| {
+        c.instrumented().map_or((0, 0), |i| {
+            let t = i.telemetry();
+            (t.fallbacks, t.protective_reactions)
+        })
+    };
+    let (fallbacks_before, reactions_before) = counters(controller);
     let mut mocap = MotionCapture::with_faults(settings.mocap, settings.seed, plan.faults);
     let mut kin = RobotData::new(robot);
     let duration = setup.duration();
@@ -198,7 +218,9 @@ pub fn run_in_scene(
     .with_head_radius(setup.scene.head_radius);
     let mut quality = QualityRecorder::new(setup.criteria, &setup.skill, reference);
     let mut mode_fields = Vec::new();
-    controller.visit_mode_fields(&mut |name, _| mode_fields.push(name));
+    if let Some(i) = controller.instrumented() {
+        i.visit_mode_fields(&mut |name, _| mode_fields.push(name));
+    }
     let mut log = Vec::with_capacity(if settings.keep_log { max_steps } else { 0 });
     let mut tool_path = Vec::with_capacity(max_steps);
     let mut phase_times = Vec::with_capacity(max_steps);
@@ -206,6 +228,7 @@ pub fn run_in_scene(
     let tool_point = Point3::from(setup.tool_point);
     let mut q = vec![0.0; n];
     let mut qd = vec![0.0; n];
+    let mut tau = vec![0.0; n];
     for _ in 0..max_steps {
         let t = data.time();
         let head = plan.head_pose(t);
@@ -222,15 +245,19 @@ pub fn run_in_scene(
         qd.copy_from_slice(&data.qvel()[..n]);
 
         let started = Instant::now();
-        controller.step(&CycleInput {
+        let input = CycleInput {
             time: t,
             q: &q,
             qd: &qd,
             head: sample,
-        });
+        };
+        controller.step(&input, &mut tau);
         let cycle_us = started.elapsed().as_secs_f64() * 1e6;
-        let tau = controller.torques();
-        data.ctrl_mut()[..n].copy_from_slice(tau);
+        // A torque that is not finite is not applied (the contract promises none; a user's controller may
+        // break it): the joint gets no torque this cycle.
+        for (c, t) in data.ctrl_mut()[..n].iter_mut().zip(&tau) {
+            *c = if t.is_finite() { *t } else { 0.0 };
+        }
         let push = plan.push_at(t);
         let xfrc = &mut data.xfrc_applied_mut()[scene.tool_body];
         *xfrc = [push.x, push.y, push.z, 0.0, 0.0, 0.0];
@@ -246,8 +273,11 @@ pub fn run_in_scene(
                 speed_toward: -point_velocity(&kin, c.link, &c.point_in_link).dot(&c.direction),
             },
         );
-        let telemetry = *controller.telemetry();
-        recorder.record(t, dt, &tool, tau, approach, &telemetry, cycle_us);
+        let telemetry = match controller.instrumented() {
+            Some(i) => *i.telemetry(),
+            None => unreported(t, &tool),
+        };
+        recorder.record(t, dt, &tool, &tau, approach, &telemetry, cycle_us);
         recorder.record_joints(&q);
         quality.record(
             &setup.skill,
@@ -263,7 +293,9 @@ pub fn run_in_scene(
         phase_times.push(telemetry.phase_time);
         if settings.keep_log {
             let mut mode = Vec::with_capacity(mode_fields.len());
-            controller.visit_mode_fields(&mut |_, v| mode.push(v));
+            if let Some(i) = controller.instrumented() {
+                i.visit_mode_fields(&mut |_, v| mode.push(v.code()));
+            }
             log.push(LogRow {
                 t,
                 phase_time: telemetry.phase_time,
@@ -297,14 +329,9 @@ pub fn run_in_scene(
     let goal = Vector3::new(last[0], last[1], last[2]);
     let mut metrics = recorder.finish(completed_at, &goal);
     metrics.quality = quality.finish(completed_at.is_some(), metrics.final_error_m);
-    metrics.fallbacks = controller
-        .telemetry()
-        .fallbacks
-        .saturating_sub(fallbacks_before);
-    metrics.protective_reactions = controller
-        .telemetry()
-        .protective_reactions
-        .saturating_sub(reactions_before);
+    let (fallbacks, reactions) = counters(controller);
+    metrics.fallbacks = fallbacks.saturating_sub(fallbacks_before);
+    metrics.protective_reactions = reactions.saturating_sub(reactions_before);
     Ok(RunResult {
         metrics,
         log,

@@ -1,11 +1,10 @@
 //! The MuJoCo scene: the robot exactly as its URDF describes it (`models/wam7.urdf` for the WAM; parsed by
 //! MuJoCo's URDF importer into a model spec, never copied by hand), plus a table, the task object on the
 //! tool link, the user's head as a mocap body with its gaze shown, and one torque motor per joint.
-use std::path::{Path, PathBuf};
 
 use mujoco_rs::prelude::*;
 use mujoco_rs::wrappers::mj_editing::MjtLimited;
-use tact_robot::RobotModel;
+use tact_robot::{RobotModel, UrdfSource};
 use tact_skill::Task;
 use tact_skill::synthetic::IRON_SOLE_OFFSET;
 
@@ -40,8 +39,8 @@ impl TaskObject {
 /// its mounting surface, z up).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneSpec {
-    /// The robot's URDF (the file its tact-robot model was read from).
-    pub urdf: PathBuf,
+    /// The robot's URDF (the text its tact-robot model was read from).
+    pub urdf: UrdfSource,
     /// The link that carries the task object and receives the scenario's pushes.
     pub tool_link: String,
     /// Table top centre and half extents (x, y) \[m\]; the top is at `table_centre.z`.
@@ -84,8 +83,8 @@ impl SceneSpec {
 #[derive(Debug)]
 pub struct Scene {
     pub model: MjModel,
-    /// The file the robot came from.
-    pub urdf: PathBuf,
+    /// The URDF the robot came from.
+    pub urdf: UrdfSource,
     /// MuJoCo body of each robot link, in tact-robot's link order.
     pub link_bodies: Vec<usize>,
     /// The mocap index of the head.
@@ -96,9 +95,9 @@ pub struct Scene {
     pub tool_body: usize,
 }
 
-fn load_err(urdf: &Path, e: impl std::fmt::Display) -> SimError {
+fn load_err(urdf: &UrdfSource, e: impl std::fmt::Display) -> SimError {
     SimError::Load {
-        file: urdf.to_path_buf(),
+        file: urdf.file().to_path_buf(),
         message: e.to_string(),
     }
 }
@@ -106,18 +105,18 @@ fn load_err(urdf: &Path, e: impl std::fmt::Display) -> SimError {
 /// Builds the scene for `robot` (the tact-robot model of `spec.urdf`) and compiles it. MuJoCo gets the
 /// model's armature.
 pub fn build_scene(robot: &RobotModel, spec: &SceneSpec) -> Result<Scene, SimError> {
-    let urdf = spec.urdf.as_path();
+    let urdf = &spec.urdf;
     let n = robot.dof_count();
     for given in [spec.joint_damping.len(), spec.joint_friction.len()] {
         if given != n {
             return Err(SimError::DofCount {
-                file: spec.urdf.clone(),
+                file: spec.urdf.file().to_path_buf(),
                 given,
                 dofs: n,
             });
         }
     }
-    let mut s = MjSpec::from_xml(urdf).map_err(|e| load_err(urdf, e))?;
+    let mut s = crate::robot::urdf_spec(urdf)?;
     s.option_mut().timestep = spec.timestep;
     let world = s.world_body_mut();
     let [cx, cy, top] = spec.table_centre;
@@ -172,7 +171,7 @@ pub fn build_scene(robot: &RobotModel, spec: &SceneSpec) -> Result<Scene, SimErr
     let tool_name = spec.tool_link.as_str();
     if robot.link_index(tool_name).is_none() {
         return Err(SimError::ToolLink {
-            file: spec.urdf.clone(),
+            file: spec.urdf.file().to_path_buf(),
             name: tool_name.to_string(),
         });
     }
@@ -230,7 +229,7 @@ pub fn build_scene(robot: &RobotModel, spec: &SceneSpec) -> Result<Scene, SimErr
 
 fn finish(
     robot: &RobotModel,
-    urdf: &Path,
+    urdf: &UrdfSource,
     mut model: MjModel,
     spec: &SceneSpec,
 ) -> Result<Scene, SimError> {
@@ -263,7 +262,7 @@ fn finish(
     }
     Ok(Scene {
         model,
-        urdf: urdf.to_path_buf(),
+        urdf: urdf.clone(),
         link_bodies,
         head_mocap,
         head_body,

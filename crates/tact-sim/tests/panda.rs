@@ -8,7 +8,7 @@
 //!    1000 N·m/s held on every cycle.
 use nalgebra::Vector3;
 use tact_robot::{RobotData, kinematics};
-use tact_sim::controllers::{ControllerKind, build_controller, rate_limit_fraction};
+use tact_sim::controllers::{ControllerKind, build_controller};
 use tact_sim::run::{RunResult, RunSettings, run};
 use tact_sim::scenario::ScenarioPlan;
 use tact_sim::{RobotSpec, TaskSetup, hold_pose, panda};
@@ -57,9 +57,12 @@ fn the_panda_loads_with_menagerie_masses_and_franka_limits() {
     kinematics::forward_kinematics(&model, &mut data, &[0.0; 7]);
     let p = data.link_in_world(tool).translation.vector;
     assert!((p - Vector3::new(0.088, 0.0, 0.926)).norm() < 1e-12, "{p}");
-    // Mode (b)'s one fraction of each effort per millisecond keeps the 87 N·m joints at 1000 N·m/s.
-    let fraction = rate_limit_fraction(&model, panda::TORQUE_RATE_LIMIT).unwrap();
-    assert!((fraction * 87.0 / 1e-3 - 1000.0).abs() < 1e-9, "{fraction}");
+    // Mode (b) gives the 87 N·m joints the whole 1000 N·m/s, the 12 N·m wrist the same share of its effort.
+    let efforts: Vec<f64> = model.limits().iter().map(|l| l.effort).collect();
+    let rates = tact_control::params::joint_rate_limits(&efforts, spec.torque_rate_limit);
+    assert_eq!(spec.torque_rate_limit, Some(panda::TORQUE_RATE_LIMIT));
+    assert!((rates[0] - 1000.0).abs() < 1e-9, "{rates:?}");
+    assert!((rates[6] - 1000.0 * 12.0 / 87.0).abs() < 1e-9, "{rates:?}");
 }
 
 /// Kinematics, Jacobians, J̇q̇, M, h, g and RNEA with wrenches on 1000 random states, each to 1e-9 of MuJoCo's

@@ -16,7 +16,7 @@
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use tact_robot::{ModelOptions, RobotModel};
+use tact_robot::{ModelOptions, RobotModel, UrdfSource};
 use tact_sim::controllers::{ControllerKind, build_controller};
 use tact_sim::run::{RunSettings, run};
 use tact_sim::scenario::ScenarioPlan;
@@ -65,7 +65,7 @@ fn agree_with_mujoco(robot: &str, urdf: &str, armature: &[f64]) {
     let path = write_urdf(robot, urdf);
     let model = load_model(&path, armature);
     assert_eq!(model.dof_count(), armature.len());
-    let mj = tact_sim::load_robot(&path, armature).unwrap();
+    let mj = tact_sim::load_robot(&UrdfSource::File(path.clone()), armature).unwrap();
     let a = tact_sim::agreement::agree_with_mujoco(&model, &mj, armature, STATES, 2010).unwrap();
     print!("{robot}:\n{a}");
     assert_eq!(a.quantities.len(), 8);
@@ -95,7 +95,7 @@ fn holds_under_gravity_compensation(robot: &str, urdf: &str, armature: &[f64], q
         spec.tool_link,
         "the end of the chain"
     );
-    let r = hold_pose(&model, &path, tool, q0, 5.0).unwrap();
+    let r = hold_pose(&model, &UrdfSource::File(path.clone()), tool, q0, 5.0).unwrap();
     println!(
         "{robot}: hold 5 s: joint drift {:.2e} rad, tool drift {:.2e} m, uncompensated drop {:.3} m, \
          |g_tact − g_MuJoCo| {:.2e} N·m, peak torque {:.2} N·m",
@@ -170,15 +170,10 @@ fn a_spec_from_any_urdf() {
         "{:?}",
         wrong.load()
     );
-    let wrong = RobotSpec {
-        tool_link: "wam_tool".into(),
-        ..spec.clone()
-    };
+    let mut wrong = spec.clone();
+    wrong.tool_link = "wam_tool".into();
     let err = wrong.load().unwrap_err();
-    assert!(
-        matches!(&err, SimError::ToolLink { name, .. } if name == "wam_tool"),
-        "{err:?}"
-    );
+    assert!(err.to_string().contains("wam_tool"), "{err:?}");
 
     // The 3-DOF chain cannot hold the tray level at its start (0.45, 0.40, 0.50) m.
     let err = TaskSetup::synthetic_for(&spec, Task::Tray, 3, 1).unwrap_err();
@@ -199,14 +194,12 @@ fn a_spec_from_any_urdf() {
 #[test]
 fn six_dof_arm_carries_the_tray_under_both_modes() {
     let path = write_urdf("arm6-tray", SIX_DOF);
-    let spec = RobotSpec {
-        armature: SIX_DOF_ARMATURE.to_vec(),
-        ..RobotSpec::from_urdf(&path).unwrap()
-    };
+    let mut spec = RobotSpec::from_urdf(&path).unwrap();
+    spec.armature = SIX_DOF_ARMATURE.to_vec();
     let setup = TaskSetup::synthetic_for(&spec, Task::Tray, 7, 1).unwrap();
     assert_eq!(setup.robot.dof_count(), 6);
     assert_eq!(setup.tool_link_name(), "a6_flange");
-    assert_eq!(setup.scene.urdf, path);
+    assert_eq!(setup.scene.urdf, UrdfSource::File(path.clone()));
     assert_eq!(setup.robot.armature(), SIX_DOF_ARMATURE.as_slice());
     for kind in [ControllerKind::Superposition, ControllerKind::QpStrict] {
         let mut controller = build_controller(kind, &setup, &Default::default()).unwrap();

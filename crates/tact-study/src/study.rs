@@ -519,9 +519,11 @@ pub fn initial_head_distance(setup: &TaskSetup, plan: &tact_sim::scenario::Scena
 /// What `study.json` says of the robot; the digest of a URDF that cannot be read is `unreadable`.
 fn robot_record(robot: &RobotSpec) -> crate::folder::RobotRecord {
     crate::folder::RobotRecord {
-        urdf: robot.urdf.display().to_string(),
-        urdf_fnv1a64: std::fs::read(&robot.urdf)
-            .map_or_else(|_| "unreadable".into(), |b| crate::folder::fnv1a64(&b)),
+        urdf: robot.urdf.file().display().to_string(),
+        urdf_fnv1a64: robot.urdf.text().map_or_else(
+            |_| "unreadable".into(),
+            |t| crate::folder::fnv1a64(t.as_bytes()),
+        ),
         tool_link: robot.tool_link.clone(),
         armature: robot.armature.clone(),
         joint_damping: robot.joint_damping.clone(),

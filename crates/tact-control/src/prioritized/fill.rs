@@ -6,7 +6,7 @@ use nalgebra::{Matrix3, Matrix6, Vector3};
 use tact_robot::{crba, factor, jacobian, rnea};
 use tact_skill::SkillModel;
 
-use crate::interface::Controller;
+use crate::interface::Instrumented;
 
 use super::{BARRIER_SIGMAS, Prioritized, SafetyReference, TaskMetric, TaskTarget, TaskWeight};
 

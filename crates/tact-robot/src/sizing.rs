@@ -28,8 +28,8 @@
 //! at most twice as far as a late one. [`WAM`] holds the WAM's numbers, rounded; the workspace test
 //! `tests/sizing.rs` derives them again from `models/wam7.urdf` and the tasks' poses.
 
+use crate::{RobotData, RobotModel, crba, jacobian, kinematics, rnea};
 use nalgebra::{DMatrix, Matrix3, Point3, Vector3};
-use tact_robot::{RobotData, RobotModel, crba, jacobian, kinematics, rnea};
 
 /// How far the stiffest phase may yield to the full repulsion \[m\].
 pub const HOLD_DISTANCE: f64 = 0.01;
@@ -141,4 +141,76 @@ pub fn force_capacity(
         }
     }
     capacity
+}
+
+/// What [`measure`] finds at a robot's poses: the mean eigenvalue of Λ and the force capacity F_cap.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measured {
+    /// The mean over poses of the eigenvalues of Λ at the controlled point \[kg\].
+    pub mean_inertia: f64,
+    /// The smallest and largest eigenvalue of Λ over the poses \[kg\].
+    pub inertia_range: (f64, f64),
+    /// F_cap: the smallest over poses and 26 directions (the axes, the face diagonals and the corners
+    /// of a cube) of [`force_capacity`] \[N\].
+    pub force_capacity: f64,
+}
+
+/// Steps 1 and 2 of the derivation at `poses`: Λ's eigenvalues and F_cap at the controlled point
+/// `point` of `link`, over the poses where Λ is regular (a singular pose has no operational inertia).
+/// `None` when there is no such pose.
+pub fn measure(
+    robot: &RobotModel,
+    data: &mut RobotData,
+    link: usize,
+    point: &Point3<f64>,
+    poses: &[Vec<f64>],
+) -> Option<Measured> {
+    let mut directions = Vec::with_capacity(26);
+    for x in -1..=1 {
+        for y in -1..=1 {
+            for z in -1..=1 {
+                if (x, y, z) != (0, 0, 0) {
+                    directions.push(Vector3::new(x as f64, y as f64, z as f64));
+                }
+            }
+        }
+    }
+    let (mut sum, mut count) = (0.0, 0usize);
+    let (mut lo, mut hi, mut capacity) = (f64::INFINITY, 0.0f64, f64::INFINITY);
+    for q in poses {
+        let Some(lambda) = operational_inertia(robot, data, q, link, point) else {
+            continue;
+        };
+        let eigen = lambda.symmetric_eigen().eigenvalues;
+        sum += eigen.sum();
+        count += 3;
+        lo = lo.min(eigen.min());
+        hi = hi.max(eigen.max());
+        for u in &directions {
+            capacity = capacity.min(force_capacity(robot, data, q, link, point, u));
+        }
+    }
+    (count > 0).then(|| Measured {
+        mean_inertia: sum / count as f64,
+        inertia_range: (lo, hi),
+        force_capacity: capacity,
+    })
+}
+
+/// The sizing of the derivation at `poses`, for a robot that has none of its own: m_T the mean
+/// eigenvalue of Λ (to 0.1 kg), f_max the [`WAM`]'s 30 N where half of F_cap allows it and half of F_cap
+/// where it does not, and the range from them (steps 3 and 4). `None` as for [`measure`], or when F_cap is
+/// 0 (gravity alone exceeds a joint's effort somewhere).
+pub fn derive(
+    robot: &RobotModel,
+    data: &mut RobotData,
+    link: usize,
+    point: &Point3<f64>,
+    poses: &[Vec<f64>],
+) -> Option<TaskSizing> {
+    let m = measure(robot, data, link, point, poses)?;
+    let virtual_mass = ((m.mean_inertia * 10.0).round() / 10.0).max(0.1);
+    let max_repulsion = WAM.max_repulsion.min(0.5 * m.force_capacity);
+    (max_repulsion > 0.0 && max_repulsion.is_finite())
+        .then(|| TaskSizing::from_mass_and_force(virtual_mass, max_repulsion))
 }
