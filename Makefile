@@ -1,14 +1,17 @@
 # The two commands of the README: `make demo` runs the main job, `make test` runs every test.
 CARGO ?= cargo
 
-.PHONY: demo test python mujoco tools
+.PHONY: demo test python mujoco tools book
 
 demo: mujoco
 	$(CARGO) run --release -p tact -- demo
 
-# The Rust tests, then the Python package built into .venv/ and its pytest suite (scripts/python-env).
+# The Rust tests, the quickstart run to its end, the book built, then the Python package built into
+# .venv/ and its pytest suite (scripts/python-env).
 test: mujoco tools
 	$(CARGO) test --release --workspace
+	$(CARGO) run --release --example quickstart
+	mdbook build docs
 	scripts/python-env
 
 # The Python package alone: build it into .venv/ and run its tests.
@@ -20,3 +23,7 @@ mujoco:
 
 tools:
 	scripts/ensure-tools
+
+# The book (docs/, mdBook) into target/book/.
+book: tools
+	mdbook build docs

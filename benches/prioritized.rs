@@ -92,7 +92,7 @@ struct Run {
 }
 
 fn runs() -> Vec<Run> {
-    let robot = Arc::new(tact_robot::wam::model().unwrap());
+    let robot = tact_testkit::wam();
     let tray = TaskSetup::synthetic(robot.clone(), Task::Tray, 7, 1).unwrap();
     let iron = TaskSetup::synthetic(robot, Task::Ironing, 7, 1).unwrap();
     let tray_states = record(&tray, Scenario::preset("early-inattentive").unwrap());

@@ -7,7 +7,8 @@ mod cli;
 #[command(
     name = "tact",
     version,
-    about = "Safe physical human-robot interaction on a Barrett WAM"
+    about = "Safe physical human-robot interaction: a learned task stiffness, a gaze-aware risk and two torque \
+             controllers, on the Barrett WAM, the Franka Emika Panda or any serial robot from its URDF"
 )]
 struct Cli {
     #[command(subcommand)]

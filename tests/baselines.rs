@@ -13,7 +13,7 @@ use tact::skill::Task;
 use tact::study::{Disturbance, run_on_path};
 
 fn tray() -> TaskSetup {
-    let robot = Arc::new(tact::robot::wam::model().unwrap());
+    let robot = tact_testkit::wam();
     TaskSetup::synthetic(robot, Task::Tray, 7, 1).unwrap()
 }
 

@@ -26,7 +26,7 @@ fn completion(setup: &TaskSetup, kind: ControllerKind) -> f64 {
 
 #[test]
 fn an_undisturbed_movement_takes_the_demonstrations_mean_duration() {
-    let robot = Arc::new(tact::robot::wam::model().unwrap());
+    let robot = tact_testkit::wam();
     for task in [Task::Tray, Task::Ironing] {
         let setup = TaskSetup::synthetic(Arc::clone(&robot), task, 7, 3).unwrap();
         let duration = setup.duration();

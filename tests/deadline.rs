@@ -18,18 +18,8 @@ const DT: f64 = 1e-3;
 
 #[test]
 fn every_deadline_event_is_caught_counted_and_within_limits() {
-    let robot = Arc::new(tact_robot::wam::model().unwrap());
-    let demos = synthetic::generate(Task::Tray, 7, 1).unwrap();
-    let skill = Arc::new(
-        learn(
-            &demos,
-            &LearnParams {
-                states: 6,
-                ..LearnParams::default()
-            },
-        )
-        .unwrap(),
-    );
+    let robot = tact_testkit::wam();
+    let skill = tact_testkit::skill(Task::Tray, 6, 1);
     let q0 = tact_sim::run::TaskSetup::from_skill(robot.clone(), Task::Tray, skill.clone())
         .unwrap()
         .q_start;

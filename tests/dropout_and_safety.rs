@@ -9,7 +9,7 @@ use tact::skill::Task;
 use tact::study::{Disturbance, run_paired};
 
 fn setup(task: Task) -> TaskSetup {
-    TaskSetup::synthetic(Arc::new(tact::robot::wam::model().unwrap()), task, 7, 1).unwrap()
+    tact_testkit::sim::wam_setup(task)
 }
 
 fn simulate(

@@ -63,7 +63,7 @@ fn fault(name: &str) -> ScenarioSpec {
 
 #[test]
 fn every_motion_capture_fault_is_survived_in_both_modes() {
-    let robot = Arc::new(tact::robot::wam::model().unwrap());
+    let robot = tact_testkit::wam();
     let setup = TaskSetup::synthetic(robot.clone(), Task::Tray, 7, 1).unwrap();
     let scene = setup.build_scene().unwrap();
     let settings = RunSettings::default();

@@ -18,18 +18,8 @@ static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn the_cycle_with_a_faulty_motion_capture_does_not_allocate() {
-    let robot = Arc::new(tact_robot::wam::model().unwrap());
-    let demos = synthetic::generate(Task::Tray, 7, 3).unwrap();
-    let skill = Arc::new(
-        learn(
-            &demos,
-            &LearnParams {
-                states: 6,
-                ..LearnParams::default()
-            },
-        )
-        .unwrap(),
-    );
+    let robot = tact_testkit::wam();
+    let skill = tact_testkit::skill(Task::Tray, 6, 3);
     let mut controller = Superposition::new(robot, skill, tact_testkit::wam_params()).unwrap();
     let spec = ScenarioSpec {
         times: tact_sim::scenario::Times::Seconds,

@@ -22,16 +22,11 @@ use tact_skill::{LearnParams, SkillModel, Task, learn, synthetic};
 const DT: f64 = 1e-3;
 
 fn robot() -> Arc<RobotModel> {
-    Arc::new(tact_robot::wam::model().unwrap())
+    tact_testkit::wam()
 }
 
 fn skill(task: Task) -> Arc<SkillModel> {
-    let demos = synthetic::generate(task, 7, 1).unwrap();
-    let params = LearnParams {
-        states: task.paper_states(),
-        ..LearnParams::default()
-    };
-    Arc::new(learn(&demos, &params).unwrap())
+    tact_testkit::paper_skill(task, 1)
 }
 
 /// `params` with each joint's torque allowed to change by its whole effort per millisecond (the

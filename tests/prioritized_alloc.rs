@@ -69,18 +69,8 @@ fn clarabel_per_solve() -> u64 {
 fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
     let per_solve = clarabel_per_solve();
     println!("Clarabel allocates {per_solve} heap block(s) per solve");
-    let robot = Arc::new(tact_robot::wam::model().unwrap());
-    let demos = synthetic::generate(Task::Tray, 7, 1).unwrap();
-    let skill = Arc::new(
-        learn(
-            &demos,
-            &LearnParams {
-                states: 6,
-                ..LearnParams::default()
-            },
-        )
-        .unwrap(),
-    );
+    let robot = tact_testkit::wam();
+    let skill = tact_testkit::skill(Task::Tray, 6, 1);
     let q0 = tact_sim::run::TaskSetup::from_skill(robot.clone(), Task::Tray, skill.clone())
         .unwrap()
         .q_start;

@@ -12,7 +12,7 @@ use tact::skill::Task;
 use tact::study::{Disturbance, run_paired};
 
 fn setup(task: Task) -> TaskSetup {
-    TaskSetup::synthetic(Arc::new(tact::robot::wam::model().unwrap()), task, 7, 1).unwrap()
+    tact_testkit::sim::wam_setup(task)
 }
 
 fn mode_b(s: &TaskSetup, resolution: Resolution, protective: bool) -> Prioritized {
@@ -210,9 +210,7 @@ fn no_reaction_where_the_barrier_can_be_met() {
     // of seed 3 meets a joint limit with the head 0.41 m away: no breach).
     for task in [Task::Tray, Task::Ironing] {
         for seed in [1, 3] {
-            let s =
-                TaskSetup::synthetic(Arc::new(tact::robot::wam::model().unwrap()), task, 7, seed)
-                    .unwrap();
+            let s = TaskSetup::synthetic(tact_testkit::wam(), task, 7, seed).unwrap();
             for name in [
                 "none",
                 "early-attentive",

@@ -36,7 +36,7 @@ const MODES: [ControllerKind; 2] = [ControllerKind::Superposition, ControllerKin
 const RATE_FRACTION_PER_MS: f64 = 0.05;
 
 fn setup(task: Task, hz: f64) -> TaskSetup {
-    let robot = Arc::new(tact::robot::wam::model().unwrap());
+    let robot = tact_testkit::wam();
     TaskSetup::synthetic(robot, task, 7, 1)
         .unwrap()
         .with_rate(hz)
@@ -289,13 +289,7 @@ fn at_2000_hz() {
 /// outside the range, and a scene built at another rate, are refused.
 #[test]
 fn the_rate_sets_the_step_and_the_control_period() {
-    let base = TaskSetup::synthetic(
-        Arc::new(tact::robot::wam::model().unwrap()),
-        Task::Tray,
-        7,
-        1,
-    )
-    .unwrap();
+    let base = TaskSetup::synthetic(tact_testkit::wam(), Task::Tray, 7, 1).unwrap();
     assert_eq!(base.rate(), 1000.0);
     for hz in [250.0, 500.0, 2000.0] {
         let s = base.clone().with_rate(hz).unwrap();

@@ -356,8 +356,8 @@ class Prioritized(Controller):
     ) -> None: ...
 
 def controller_defaults(robot: Optional[Robot] = None) -> dict[str, Any]:
-    """The shared options' defaults, the risk monitor's included, on ``robot`` (without one
-    tact_control::ControllerParams::default(): the WAM's sizing and tool link)."""
+    """The shared options' defaults, the risk monitor's included, on ``robot`` (without one the WAM's,
+    the default robot: its sizing, tool link and torque-rate limit)."""
 
 class ScenarioPlan:
     """A scenario made concrete on a task's undisturbed path (``TaskSetup.plan``)."""

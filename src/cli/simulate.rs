@@ -144,15 +144,15 @@ pub struct RunFlags {
 
 #[derive(Args)]
 pub struct SimulateArgs {
-    /// The task.
-    #[arg(long, value_enum)]
-    pub task: TaskName,
+    /// The task. With --model it may be left out: the task whose demonstrations start and end nearest
+    /// the skill's (said on stderr).
+    #[arg(long, value_enum, required_unless_present = "model")]
+    pub task: Option<TaskName>,
     /// The control mode.
     #[arg(long, value_enum)]
     pub controller: ControllerArg,
-    /// The scenario: a preset, whose values the scenario flags override, or a scenario file PATH.toml
-    /// (docs/simulation.md "Scenario files"; `scenarios/` holds the presets' own).
-    #[arg(long, value_name = "PRESET|PATH.toml", value_parser = scenarios::parse_scenario_arg)]
+    #[arg(long, value_name = "PRESET|PATH.toml", value_parser = scenarios::parse_scenario_arg,
+          help = scenarios::help())]
     pub scenario: String,
     #[command(flatten)]
     pub flags: ScenarioOverrides,
@@ -175,9 +175,11 @@ pub struct SimulateArgs {
 }
 
 /// `--robot`: the WAM of `models/wam7.urdf` by default, a robot the project ships by name
-/// ([`RobotSpec::by_name`]: `wam`, `panda`), or any serial robot's URDF with primitive collision shapes (no
-/// armature, joint damping or friction; its last link is the tool). A name wins over a file of that name
-/// in the working directory: write `./panda` for the file.
+/// ([`RobotSpec::by_name`]: `wam`, `panda`) or by its URDF (a file with a shipped robot's text is that
+/// robot, with its armature, tool link and sizing, wherever it lies), or any serial robot's URDF with
+/// primitive collision shapes (no armature, joint damping or friction; its last link is the tool; its
+/// gains sized at its own postures). A name wins over a file of that name in the working directory:
+/// write `./panda` for the file.
 pub fn robot_spec(robot: Option<&Path>) -> anyhow::Result<RobotSpec> {
     let Some(path) = robot else {
         return Ok(RobotSpec::wam());
@@ -185,7 +187,66 @@ pub fn robot_spec(robot: Option<&Path>) -> anyhow::Result<RobotSpec> {
     if let Some(spec) = path.to_str().and_then(RobotSpec::by_name) {
         return Ok(spec);
     }
+    if let Ok(text) = std::fs::read_to_string(path) {
+        let shipped = RobotSpec::NAMES
+            .iter()
+            .filter_map(|name| RobotSpec::by_name(name))
+            .find(|spec| spec.urdf.text().is_ok_and(|t| t == text));
+        if let Some(spec) = shipped {
+            return Ok(spec);
+        }
+    }
     Ok(RobotSpec::from_urdf(path)?)
+}
+
+/// A warning for a skill learned with another stiffness range than the robot's sizing (a skill learned
+/// for one robot run on another): `None` when the ranges agree to 1 %.
+pub fn range_warning(skill: &tact::skill::SkillModel, robot: &RobotSpec) -> Option<String> {
+    let (lo, hi) = (skill.params().kp_min, skill.params().kp_max);
+    let s = robot.sizing;
+    let off = |a: f64, b: f64| (a - b).abs() > 0.01 * b.abs();
+    (off(lo, s.stiffness_min) || off(hi, s.stiffness_max)).then(|| {
+        format!(
+            "the skill was learned with the stiffness range [{lo:.1}, {hi:.1}] 1/s², the {} robot's \
+             sizing is [{:.1}, {:.1}] (learn it with `tact learn --robot {}`)",
+            robot.name, s.stiffness_min, s.stiffness_max, robot.name
+        )
+    })
+}
+
+/// The task whose synthetic demonstrations' mean start and end lie nearest the skill's first and last
+/// attractors, and that distance (the start's plus the end's) \[m\].
+fn nearest_task(skill: &tact::skill::SkillModel) -> anyhow::Result<(Task, f64)> {
+    let point = |p: &[f64]| tact::robot::nalgebra::Vector3::new(p[0], p[1], p[2]);
+    if skill.dim() != 3 {
+        bail!(
+            "the skill has {}-D positions; a task on a robot needs 3-D ones",
+            skill.dim()
+        );
+    }
+    let (start, end) = (
+        point(skill.attractor(0)),
+        point(skill.attractor(skill.states() - 1)),
+    );
+    let mut best: Option<(Task, f64)> = None;
+    for task in [Task::Tray, Task::Ironing] {
+        let demos =
+            tact::skill::synthetic::generate(task, tact::skill::synthetic::DEFAULT_COUNT, 1)?;
+        let mean = |at_end: bool| {
+            demos
+                .iter()
+                .fold(tact::robot::nalgebra::Vector3::zeros(), |acc, d| {
+                    let k = if at_end { d.samples() - 1 } else { 0 };
+                    acc + point(&d.position()[3 * k..3 * k + 3])
+                })
+                / demos.len() as f64
+        };
+        let gap = (mean(false) - start).norm() + (mean(true) - end).norm();
+        if best.is_none_or(|(_, g)| gap < g) {
+            best = Some((task, gap));
+        }
+    }
+    best.context("no task")
 }
 
 /// `tact simulate`.
@@ -205,14 +266,36 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         .builtin_kind()
         .context("the command line's controllers are tact's own")?;
     let robot = robot_spec(args.run.robot.as_deref())?;
+    let task = match (args.task, &args.model) {
+        (Some(t), _) => t.task(),
+        (None, Some(model)) => {
+            let skill = tact::skill::SkillModel::load(model)
+                .with_context(|| format!("loading the skill {}", model.display()))?;
+            let (task, gap) = nearest_task(&skill)?;
+            eprintln!(
+                "tact simulate: {} is run as the {} task (its start and end lie {:.0} mm from the task's \
+                 demonstrations' in all; --task chooses)",
+                model.display(),
+                task.name(),
+                gap * 1e3
+            );
+            task
+        }
+        (None, None) => bail!("--task is needed without --model"),
+    };
     let setup = tact::study::study::task_setup(
         &robot,
-        args.task.task(),
+        task,
         args.seed,
         tact::skill::synthetic::DEFAULT_COUNT,
         args.model.as_deref(),
         args.run.rate,
     )?;
+    if args.model.is_some()
+        && let Some(warning) = range_warning(&setup.skill, &robot)
+    {
+        eprintln!("tact simulate: warning: {warning}");
+    }
     let scene = setup.build_scene()?;
     let settings = RunSettings {
         mocap: MocapSettings {
@@ -230,7 +313,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         &RunDescription {
             robot: robot.urdf.file(),
             dofs: setup.robot.dof_count(),
-            task: args.task.task().name(),
+            task: task.name(),
             controller: kind.name(),
             barrier: options.barrier,
             scenario_label: &named.label,

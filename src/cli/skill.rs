@@ -17,6 +17,8 @@ pub enum RangeArg {
     Authors,
     /// [125, 1875], sized to the WAM (tact_control::sizing::WAM).
     Wam,
+    /// [37.7, 566], sized to the Franka Emika Panda (tact_control::sizing::PANDA).
+    Panda,
 }
 
 /// The normalisation of the residual covariance, eq. (3).
@@ -56,11 +58,15 @@ pub struct LearnArgs {
     /// κ^V, the damping.
     #[arg(long, default_value_t = 20.0)]
     pub kv: f64,
-    /// The stiffness range [κ_min, κ_max] of eq. (4): `authors` is their 2-D example's [100, 200]; `wam` is
-    /// [125, 1875], sized to the WAM's inertia and torque limits (docs/method.md §5), what `tact simulate`
-    /// learns with. --kp-min and --kp-max override either end.
-    #[arg(long, value_enum, default_value = "authors")]
-    pub range: RangeArg,
+    /// The stiffness range [κ_min, κ_max] of eq. (4): `authors` is their 2-D example's [100, 200]; `wam`
+    /// and `panda` are sized to that robot's inertia and torque limits (docs/method.md §5), what `tact
+    /// simulate` learns with. Default: the --robot's range, else `authors`. --kp-min and --kp-max override
+    /// either end.
+    #[arg(long, value_enum)]
+    pub range: Option<RangeArg>,
+    /// The robot the skill is for (`wam`, `panda` or a URDF file): the stiffness range is its sizing.
+    #[arg(long, value_name = "wam|panda|PATH.urdf")]
+    pub robot: Option<PathBuf>,
     /// κ_min of the stiffness rescale, eq. (4) (default: the --range's).
     #[arg(long)]
     pub kp_min: Option<f64>,
@@ -132,14 +138,16 @@ pub struct DemosArgs {
 /// `tact learn`.
 pub fn learn(args: &LearnArgs) -> anyhow::Result<()> {
     let demos = demos_io::read_demos_files(&args.demos)?;
-    let range = match args.range {
-        RangeArg::Authors => {
+    let sized = |s: tact::control::sizing::TaskSizing| (s.stiffness_min, s.stiffness_max);
+    let range = match (args.range, &args.robot) {
+        (Some(RangeArg::Wam), _) => sized(tact::control::sizing::WAM),
+        (Some(RangeArg::Panda), _) => sized(tact::control::sizing::PANDA),
+        (None, Some(robot)) => {
+            sized(crate::cli::simulate::robot_spec(Some(robot.as_path()))?.sizing)
+        }
+        (Some(RangeArg::Authors), _) | (None, None) => {
             let d = LearnParams::default();
             (d.kp_min, d.kp_max)
-        }
-        RangeArg::Wam => {
-            let s = tact::control::sizing::WAM;
-            (s.stiffness_min, s.stiffness_max)
         }
     };
     let params = LearnParams {

@@ -80,7 +80,7 @@ pub struct StudyRunArgs {
     /// Scenarios, comma-separated: presets (each run with its preset values) or scenario files
     /// PATH.toml (labelled by their stems).
     #[arg(long, value_delimiter = ',', required = true, value_name = "PRESET|PATH.toml",
-          value_parser = scenarios::parse_scenario_arg)]
+          value_parser = scenarios::parse_scenario_arg, long_help = scenarios::help())]
     pub scenarios: Vec<String>,
     /// Number of seeds (1, 2, …, N): each seed learns the task from its own 7 synthetic demonstrations
     /// and draws its own motion-capture jitter.

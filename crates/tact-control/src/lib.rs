@@ -36,5 +36,5 @@ pub use prioritized::{Prioritized, PrioritizedParams, TaskWeight};
 pub use protective::{ProtectiveParams, ProtectiveState};
 pub use superposition::Superposition;
 pub use tact_risk::{HeadPose, HeadSample, MonitorSettings, NeverSeenPolicy, TrackingStatus};
-pub use tact_robot::{RobotDescription, RobotModel};
+pub use tact_robot::{RobotDescription, RobotModel, nalgebra};
 pub use task::TaskSpace;

@@ -38,6 +38,9 @@ mod trig;
 pub mod urdf;
 pub mod wam;
 
+/// The linear algebra of every interface (vectors, isometries, quaternions), for callers' own use.
+pub use nalgebra;
+
 pub use collision::{ClosestPoint, CollisionShape, ShapeGeometry};
 pub use data::{RobotData, Wrench};
 pub use description::{RobotDescription, UrdfSource};

@@ -1,11 +1,10 @@
 //! The Franka Emika Panda of `models/panda.urdf` (written from Franka's published kinematics and limits and
 //! MuJoCo Menagerie's dynamic model, both Apache-2.0; the URDF's header cites each), with what URDF cannot
 //! carry: its rotor inertias and its torque-rate limit.
-use std::path::PathBuf;
-
+use crate::description::RobotDescription;
 use crate::error::ModelError;
 use crate::model::RobotModel;
-use crate::urdf::{self, ModelOptions};
+use crate::urdf::ModelOptions;
 
 /// The text of `models/panda.urdf`, embedded at build time.
 pub const URDF: &str = include_str!("../../../models/panda.urdf");
@@ -35,16 +34,10 @@ pub const READY: [f64; 7] = [
 
 /// The model options of the Panda: its armature and standard gravity.
 pub fn options() -> ModelOptions {
-    ModelOptions {
-        armature: Some(ARMATURE.to_vec()),
-        ..ModelOptions::default()
-    }
+    RobotDescription::panda().options()
 }
 
-/// The Panda model with its armature, from the embedded URDF.
+/// The Panda model with its armature, from the embedded URDF ([`RobotDescription::panda`]).
 pub fn model() -> Result<RobotModel, ModelError> {
-    urdf::from_str(URDF, &options()).map_err(|mut e| {
-        e.file = Some(PathBuf::from("models/panda.urdf"));
-        e
-    })
+    RobotDescription::panda().model()
 }

@@ -1,10 +1,9 @@
 //! The 7-DOF Barrett WAM of `models/wam7.urdf` (written from the parameter reference), with its rotor
 //! inertias, which URDF cannot carry.
-use std::path::PathBuf;
-
+use crate::description::RobotDescription;
 use crate::error::ModelError;
 use crate::model::RobotModel;
-use crate::urdf::{self, ModelOptions};
+use crate::urdf::ModelOptions;
 
 /// The text of `models/wam7.urdf`, embedded at build time.
 pub const URDF: &str = include_str!("../../../models/wam7.urdf");
@@ -20,16 +19,10 @@ pub const TOOL_LINK: &str = "wam_tool";
 
 /// The model options of the WAM: its armature and standard gravity.
 pub fn options() -> ModelOptions {
-    ModelOptions {
-        armature: Some(ARMATURE.to_vec()),
-        ..ModelOptions::default()
-    }
+    RobotDescription::wam().options()
 }
 
-/// The WAM model, from the embedded URDF.
+/// The WAM model with its armature, from the embedded URDF ([`RobotDescription::wam`]).
 pub fn model() -> Result<RobotModel, ModelError> {
-    urdf::from_str(URDF, &options()).map_err(|mut e| {
-        e.file = Some(PathBuf::from("models/wam7.urdf"));
-        e
-    })
+    RobotDescription::wam().model()
 }

@@ -15,42 +15,34 @@
 //! | [`report`] | one run's `metrics.json` and `log.csv` |
 //! | [`parallel`] | work over threads, progress reporting |
 //!
-//! A small study from Rust, with a controller of one's own next to mode (a): here a wrapper that runs
-//! mode (a) and halves every torque beyond what gravity needs would be the idea; for brevity it passes
-//! mode (a)'s torques through and renames the mode.
+//! A small study from Rust, with a controller of one's own next to mode (a): a wrapper that scales mode
+//! (a)'s torques by a gain (1 here, so that the two runs must agree to the bit).
 //!
 //! ```
-//! use tact_control::{Controller, CycleInput, Telemetry};
+//! use tact_control::{Controller, CycleInput, Instrumented, InstrumentedController};
 //! use tact_sim::controllers::{ControllerKind, ControllerOptions, build_controller};
 //! use tact_study::{NamedScenario, Silent, Study, StudyController, StudySpec};
 //!
-//! /// Mode (a) with its torques scaled by a gain: a user's own controller.
+//! /// Mode (a) with its torques scaled by a gain: a user's own controller. It implements the minimal
+//! /// contract (step, reset) and lends the study mode (a)'s report (phase, risk, distance).
 //! struct Scaled {
-//!     inner: Box<dyn Controller + Send>,
+//!     inner: Box<dyn InstrumentedController + Send>,
 //!     gain: f64,
-//!     torques: Vec<f64>,
 //! }
 //!
 //! impl Controller for Scaled {
-//!     fn mode(&self) -> &'static str { "scaled" }
-//!     fn step(&mut self, input: &CycleInput<'_>) -> &[f64] {
-//!         let tau = self.inner.step(input);
-//!         for (out, t) in self.torques.iter_mut().zip(tau) {
-//!             *out = self.gain * t;
-//!         }
-//!         &self.torques
+//!     fn step(&mut self, input: &CycleInput<'_>, torques: &mut [f64]) {
+//!         self.inner.step(input, torques);
+//!         torques.iter_mut().for_each(|t| *t *= self.gain);
 //!     }
-//!     fn torques(&self) -> &[f64] { &self.torques }
-//!     fn telemetry(&self) -> &Telemetry { self.inner.telemetry() }
-//!     fn visit_mode_fields(&self, _: &mut dyn FnMut(&'static str, f64)) {}
 //!     fn reset(&mut self) { self.inner.reset() }
+//!     fn instrumented(&self) -> Option<&dyn Instrumented> { Some(&*self.inner) }
 //! }
 //!
 //! let robot = tact_sim::RobotSpec::wam();
 //! let mine = StudyController::custom("scaled-superposition", |setup| {
 //!     let inner = build_controller(ControllerKind::Superposition, setup, &ControllerOptions::default())?;
-//!     let torques = vec![0.0; setup.robot.dof_count()];
-//!     Ok(Box::new(Scaled { inner, gain: 1.0, torques }))
+//!     Ok(Box::new(Scaled { inner, gain: 1.0 }))
 //! });
 //! let builtin = StudyController::builtin(ControllerKind::Superposition, ControllerOptions::default());
 //! let mut spec = StudySpec::new(robot, vec![builtin, mine], vec![NamedScenario::preset("late-inattentive")?]);

@@ -116,6 +116,15 @@ pub fn parse_scenario_arg(s: &str) -> std::result::Result<String, String> {
     }
 }
 
+/// The `--help` of a scenario argument, with the presets listed.
+pub fn help() -> String {
+    format!(
+        "The scenario: a preset ({}), whose values the scenario flags override, or a scenario file \
+         PATH.toml (docs/simulation.md \"Scenario files\"; `scenarios/` holds the presets' own)",
+        names().join(", ")
+    )
+}
+
 /// Whether `--scenario` names a file rather than a preset.
 pub fn is_file_name(name_or_path: &str) -> bool {
     name_or_path.ends_with(".toml") || name_or_path.contains(std::path::MAIN_SEPARATOR)

@@ -75,11 +75,15 @@ impl ScenarioFile {
             Ok(spec) => spec,
             Err(e) => {
                 let at = e.span().map(|s| s.start);
-                return Err(error(
-                    at.map(|a| line_of(&text, a)),
-                    at.and_then(|a| key_at(tree.get_ref(), a)),
-                    e.message().trim().to_string(),
-                ));
+                let key = at.and_then(|a| key_at(tree.get_ref(), a));
+                let message = e.message().trim();
+                let message = if message.contains("exactly 1 element") {
+                    one_variant_message(tree.get_ref(), key.as_deref())
+                } else {
+                    None
+                }
+                .unwrap_or_else(|| message.to_string());
+                return Err(error(at.map(|a| line_of(&text, a)), key, message));
             }
         };
         if let Err(e) = spec.validate() {
@@ -104,6 +108,40 @@ impl ScenarioFile {
             |s| s.to_string_lossy().into_owned(),
         )
     }
+}
+
+/// The keys whose value is one of several variants, with the variants' names: a table under such a key
+/// holds exactly one of them.
+const VARIANTS: [(&str, &str); 2] = [
+    (
+        "head",
+        "head = \"absent\", [head.stand], [head.walk] or [[head.waypoints]]",
+    ),
+    (
+        "gaze",
+        "gaze = \"toward-path\", \"away-from-path\", \"along-walk\", { toward-point = [x, y, z] } or \
+         { fixed = [dx, dy, dz] }",
+    ),
+];
+
+/// For a variant key written as a table of other keys than one variant (`[head]` with `at = 0.2`), what
+/// the variants are and what the table holds instead of serde's "wanted exactly 1 element".
+fn one_variant_message(table: &DeTable<'_>, key: Option<&str>) -> Option<String> {
+    let key = key?;
+    let (_, variants) = VARIANTS.iter().find(|(k, _)| *k == key)?;
+    let DeValue::Table(inner) = table.get(key)?.get_ref() else {
+        return None;
+    };
+    let found: Vec<String> = inner.keys().map(|k| k.get_ref().to_string()).collect();
+    Some(format!(
+        "expected exactly one variant, {variants}; the table holds {}: {}",
+        if found.len() == 1 {
+            "the key"
+        } else {
+            "the keys"
+        },
+        found.join(", ")
+    ))
 }
 
 /// The 1-based line of the byte `at` of `text`.
@@ -212,6 +250,13 @@ mod tests {
         let e = parse("[[push]]\nforce = 1\ndirection = [0, 1, 0]\nfrom = 0.1\nto = 0.2\n\n[[push]]\nforce = \"hard\"\n").unwrap_err();
         assert_eq!(e.line, Some(8), "{e}");
         assert_eq!(e.key.as_deref(), Some("push[1].force"), "{e}");
+        let e = parse("[head]\nat = 0.2\noffset = 0.3\n").unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("head"), "{e}");
+        assert_eq!(
+            e.message,
+            "expected exactly one variant, head = \"absent\", [head.stand], [head.walk] or \
+             [[head.waypoints]]; the table holds the keys: at, offset"
+        );
         let e = parse("times = \"phase\"\nloss = = 2\n").unwrap_err();
         assert_eq!(e.line, Some(2), "{e}");
         assert_eq!(e.key.as_deref(), Some("loss"), "{e}");

@@ -14,7 +14,7 @@ use tact_testkit::{random_head, random_q, tray_skill};
 
 #[test]
 fn rnea_form_equals_the_jacobian_form() {
-    let robot = Arc::new(wam::model().unwrap());
+    let robot = tact_testkit::wam();
     let params = ControllerParams {
         saturate: false,
         ..tact_testkit::wam_params()
@@ -78,7 +78,7 @@ fn rnea_form_equals_the_jacobian_form() {
 
 #[test]
 fn every_torque_is_finite_on_degenerate_and_random_states() {
-    let robot = Arc::new(wam::model().unwrap());
+    let robot = tact_testkit::wam();
     let mut controller =
         Superposition::new(Arc::clone(&robot), tray_skill(), tact_testkit::wam_params()).unwrap();
     let mut rng = StdRng::seed_from_u64(5);
@@ -175,7 +175,7 @@ fn every_torque_is_finite_on_degenerate_and_random_states() {
 /// surface and a head 1 cm from the arm, watching it, got r ≈ 0.007.
 #[test]
 fn a_head_within_the_margin_is_in_contact() {
-    let robot = Arc::new(wam::model().unwrap());
+    let robot = tact_testkit::wam();
     let params = tact_testkit::wam_params();
     let margin = params.collision_margin;
     let q = [0.0, 0.6, 0.0, 1.8, 0.0, 0.4, 0.0];
@@ -224,7 +224,7 @@ fn a_head_within_the_margin_is_in_contact() {
 fn building_errors_carry_their_typed_sources() {
     use std::error::Error;
     use tact_control::{ControlError, Prioritized, PrioritizedParams};
-    let robot = Arc::new(wam::model().unwrap());
+    let robot = tact_testkit::wam();
     let mut qp = PrioritizedParams::default();
     qp.qp.safety_activation = -1.0;
     let err = Prioritized::new(
