@@ -11,6 +11,7 @@
 use pyo3::prelude::*;
 
 mod arrays;
+mod cluster;
 mod control;
 mod custom;
 mod errors;
@@ -29,6 +30,7 @@ fn _tact(m: &Bound<'_, PyModule>) -> PyResult<()> {
     skill::register(m)?;
     control::register(m)?;
     sim::register(m)?;
+    cluster::register(m)?;
     let testing = PyModule::new(m.py(), "_testing")?;
     sim::testing::register(&testing)?;
     custom::register_testing(&testing)?;

@@ -17,8 +17,8 @@ use tact_sim::scenario::{Gaze, PushDirection, ScenarioPlan};
 use tact_sim::scene::TaskObject;
 use tact_study::report::{RunDescription, RunReport, write_log};
 use tact_study::{
-    Disturbance, NamedScenario, ScenarioOverrides, Shard, Silent, Study, StudyController,
-    StudySpec, run_paired, scenarios,
+    Disturbance, NamedScenario, RunRecord, ScenarioOverrides, Shard, Silent, Study,
+    StudyController, StudySpec, run_paired, scenarios,
 };
 
 use crate::arrays::{self, mat_out, vec_out};
@@ -69,7 +69,7 @@ const _: () = assert!(DEFAULT_RATE == 1000.0 && tact_skill::synthetic::DEFAULT_C
 /// link and sizing, not a bare URDF), or any serial robot's URDF with primitive collision shapes
 /// (`RobotSpec::from_urdf`: no armature, the last link as tool, the WAM's sizing). With it, the
 /// profile of the robot for the objects made from it (`TaskSetup.robot`).
-fn robot_spec(urdf: Option<PathBuf>) -> PyResult<(RobotSpec, Profile)> {
+pub fn robot_spec(urdf: Option<PathBuf>) -> PyResult<(RobotSpec, Profile)> {
     let Some(path) = urdf else {
         return Ok((
             RobotSpec::wam(),
@@ -690,7 +690,7 @@ fn seeds(obj: &Bound<'_, PyAny>) -> PyResult<Vec<u64>> {
     Ok(list)
 }
 
-fn shard(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Shard>> {
+pub fn shard(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Shard>> {
     let Some(obj) = obj else { return Ok(None) };
     if obj.is_none() {
         return Ok(None);
@@ -714,13 +714,17 @@ enum Entry {
 }
 
 /// A study, exactly as ``tact study``: the cross product of ``tasks`` (default both), ``controllers``,
-/// ``scenarios`` (``tact.SCENARIOS``, each with its preset values) and ``seeds`` (N: seeds 1..N; or a
-/// list), run in parallel on ``jobs`` threads (default the number of cores), each undisturbed
-/// reference once per task, controller and seed. ``barrier`` turns the barrier on for every mode (b)
-/// controller; ``push_force`` replaces the push scenarios' force; ``shard`` ("i/n" or (i, n)) runs only
-/// the jobs i, i + n, ... ``robot``: as ``task_setup``'s. Returns the runs as a list of dicts (the rows
-/// of ``runs.json``), in job order; ``out``: also write the study's folder (study.json, runs.csv,
-/// runs.json and, for a whole study, the summary and plots).
+/// ``scenarios`` (``tact.SCENARIOS``, each with its preset values, or scenario files ``PATH.toml``
+/// labelled by their stems) and ``seeds`` (N: seeds 1..N; or a list), run in parallel on ``jobs``
+/// threads (default the number of cores), each undisturbed reference once per task, controller and
+/// seed. ``barrier`` turns the barrier on for every mode (b) controller; ``push_force`` replaces the
+/// push scenarios' force; ``randomize`` (N) runs N variations of every scenario per task and seed
+/// drawn from the seed, the same for every controller (``walk-through`` and ``intrude`` only, as
+/// ``tact study --randomize``); ``shard`` ("i/n" or (i, n)) runs only the jobs i, i + n, ... of the job
+/// order, as ``tact study --shard i/n`` (``tact.merge`` merges the shards' folders; ``tact.cluster``
+/// runs them on an executor). ``robot``: as ``task_setup``'s. Returns the runs as a list of dicts (the
+/// rows of ``runs.json``), in job order; ``out``: also write the study's folder (study.json, runs.csv,
+/// runs.json, variations/ for a randomised study and, for a whole study, the summary and plots).
 ///
 /// A controller is a name as ``simulate``'s ("+barrier" variants included), or a strategy of one's
 /// own in Python: a class, or any callable, that the study calls with each run's ``tact.TaskSetup``
@@ -758,7 +762,8 @@ enum Entry {
 /// the controller, the task and the time, with the exception as its ``__cause__``.
 #[pyfunction]
 #[pyo3(signature = (*, controllers, scenarios, tasks=None, seeds=None, barrier=false, push_force=None,
-                    latency=None, rate=1000.0, jobs=None, shard=None, out=None, robot=None))]
+                    latency=None, rate=1000.0, randomize=None, jobs=None, shard=None, out=None,
+                    robot=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn study<'py>(
     py: Python<'py>,
@@ -770,6 +775,7 @@ pub fn study<'py>(
     push_force: Option<f64>,
     latency: Option<f64>,
     rate: f64,
+    randomize: Option<usize>,
     jobs: Option<usize>,
     shard: Option<&Bound<'py, PyAny>>,
     out: Option<PathBuf>,
@@ -784,6 +790,126 @@ pub fn study<'py>(
     };
     let (robot, profile) = robot_spec(robot)?;
     let failures = Arc::new(Failures::default());
+    let study_controllers = study_controllers(controllers, &profile, &failures, barrier)?;
+    if scenarios.is_empty() || tasks.is_empty() {
+        return Err(PyValueError::new_err(
+            "a study needs at least one task, one controller and one scenario",
+        ));
+    }
+    if let Some(f) = push_force
+        && !(0.0..=200.0).contains(&f)
+    {
+        return Err(PyValueError::new_err(format!(
+            "push_force = {f} N is outside [0, 200]"
+        )));
+    }
+    let latency = latency.unwrap_or(MocapSettings::default().latency);
+    check_latency(latency)?;
+    check_rate(rate)?;
+    check_randomize(randomize)?;
+    let threads = threads(jobs)?;
+    let seed_list = match seeds {
+        Some(s) if !s.is_none() => self::seeds(s)?,
+        _ => vec![1],
+    };
+    let shard = self::shard(shard)?;
+    let named = scenarios
+        .iter()
+        .map(|n| NamedScenario::resolve(n, &ScenarioOverrides::default()))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(errors::study)?;
+    let labels: Vec<&str> = study_controllers.iter().map(|c| c.label()).collect();
+    let made_by = format!("tact.study(controllers={labels:?}, scenarios={scenarios:?}, ...)");
+    let spec = StudySpec {
+        tasks,
+        seeds: seed_list,
+        rate,
+        latency,
+        push_force,
+        randomize,
+        ..StudySpec::new(robot, study_controllers, named)
+    };
+    let records = run_study(
+        py,
+        || Study::new(spec),
+        shard,
+        threads,
+        out.as_deref(),
+        &made_by,
+        &failures,
+    )?;
+    records_to_py(py, &records)
+}
+
+/// `randomize` (a number of variations, as `tact study --randomize`) checked.
+pub fn check_randomize(randomize: Option<usize>) -> PyResult<()> {
+    match randomize {
+        Some(n) if !(1..=100_000).contains(&n) => Err(PyValueError::new_err(format!(
+            "randomize = {n}: the number of variations per scenario, task and seed is in [1, 100000]"
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// The worker threads of `jobs` (default: the number of cores).
+pub fn threads(jobs: Option<usize>) -> PyResult<usize> {
+    match jobs {
+        Some(0) => Err(PyValueError::new_err("jobs must be at least 1")),
+        Some(j) => Ok(j),
+        None => Ok(tact_study::parallel::default_threads()),
+    }
+}
+
+/// Records as the Python list of dicts (the rows of `runs.json`).
+pub fn records_to_py<'py>(py: Python<'py>, records: &[RunRecord]) -> PyResult<Bound<'py, PyList>> {
+    let items = records
+        .iter()
+        .map(|r| json_to_py(py, &serde_json::to_value(r).unwrap_or(Value::Null)))
+        .collect::<PyResult<Vec<_>>>()?;
+    PyList::new(py, items)
+}
+
+/// Runs the study that `make` lays out (its jobs of `shard`) on `threads` workers with the GIL
+/// released, as `tact study` runs it, and writes its folder into `out` (with the summary and plots for
+/// a whole study). A Python strategy's failure is the error (and nothing is written: runs that ended
+/// on the fallback torque are not the strategy's).
+pub fn run_study(
+    py: Python<'_>,
+    make: impl FnOnce() -> tact_study::Result<Study> + Send,
+    shard: Option<Shard>,
+    threads: usize,
+    out: Option<&std::path::Path>,
+    made_by: &str,
+    failures: &Failures,
+) -> PyResult<Vec<RunRecord>> {
+    let records = py.detach(|| -> tact_study::Result<Vec<RunRecord>> {
+        let study = make()?;
+        let records = study.run(shard, threads, &Silent)?;
+        if failures.failed() {
+            return Ok(Vec::new());
+        }
+        if let Some(dir) = out {
+            let whole = shard.is_none_or(|s| s.count == 1);
+            tact_study::folder::write_study(dir, &records, &study.info(shard), whole, made_by)?;
+        }
+        Ok(records)
+    });
+    // A Python strategy's failure is the study's error, whether or not a later run was refused for it
+    // (the last run may be the one that failed).
+    if let Some(e) = failures.take(py) {
+        return Err(e);
+    }
+    records.map_err(errors::study)
+}
+
+/// The controllers of a study's list: built-ins by name (`barrier`: the barrier on for every mode (b)
+/// one), Python strategies by their class or factory.
+pub fn study_controllers(
+    controllers: &Bound<'_, PyAny>,
+    profile: &Profile,
+    failures: &Arc<Failures>,
+    barrier: bool,
+) -> PyResult<Vec<StudyController>> {
     if controllers.is_instance_of::<pyo3::types::PyString>() {
         return Err(PyTypeError::new_err(
             "controllers must be a list of names and Python controllers, e.g. ['superposition']",
@@ -802,7 +928,7 @@ pub fn study<'py>(
             }
         })
         .collect::<PyResult<Vec<_>>>()?;
-    if entries.is_empty() || scenarios.is_empty() || tasks.is_empty() {
+    if entries.is_empty() {
         return Err(PyValueError::new_err(
             "a study needs at least one task, one controller and one scenario",
         ));
@@ -816,74 +942,13 @@ pub fn study<'py>(
             "barrier applies to the mode (b) controllers only: qp-strict, qp-weighted",
         ));
     }
-    if let Some(f) = push_force
-        && !(0.0..=200.0).contains(&f)
-    {
-        return Err(PyValueError::new_err(format!(
-            "push_force = {f} N is outside [0, 200]"
-        )));
-    }
-    let latency = latency.unwrap_or(MocapSettings::default().latency);
-    check_latency(latency)?;
-    check_rate(rate)?;
-    if jobs == Some(0) {
-        return Err(PyValueError::new_err("jobs must be at least 1"));
-    }
-    let seed_list = match seeds {
-        Some(s) if !s.is_none() => self::seeds(s)?,
-        _ => vec![1],
-    };
-    let shard = self::shard(shard)?;
-    let named = scenarios
-        .iter()
-        .map(|n| NamedScenario::preset(n))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(errors::study)?;
-    let study_controllers: Vec<StudyController> = entries
+    Ok(entries
         .into_iter()
         .map(|e| match e {
             Entry::Builtin(kind, own) => builtin(kind, own || barrier),
             Entry::Python(c) => c,
         })
-        .collect();
-    let labels: Vec<&str> = study_controllers.iter().map(|c| c.label()).collect();
-    let made_by = format!("tact.study(controllers={labels:?}, scenarios={scenarios:?}, ...)");
-    let spec = StudySpec {
-        tasks,
-        seeds: seed_list,
-        rate,
-        latency,
-        push_force,
-        ..StudySpec::new(robot, study_controllers, named)
-    };
-    let threads = jobs.unwrap_or_else(tact_study::parallel::default_threads);
-    let records = py.detach(|| -> tact_study::Result<Vec<Value>> {
-        let study = Study::new(spec)?;
-        let records = study.run(shard, threads, &Silent)?;
-        if failures.failed() {
-            // Runs that ended on the fallback torque are not the strategy's: no folder of them.
-            return Ok(Vec::new());
-        }
-        if let Some(dir) = &out {
-            let whole = shard.is_none_or(|s| s.count == 1);
-            tact_study::folder::write_study(dir, &records, &study.info(shard), whole, &made_by)?;
-        }
-        Ok(records
-            .iter()
-            .map(|r| serde_json::to_value(r).unwrap_or(Value::Null))
-            .collect())
-    });
-    // A Python strategy's failure is the study's error, whether or not a later run was refused for it
-    // (the last run may be the one that failed).
-    if let Some(e) = failures.take(py) {
-        return Err(e);
-    }
-    let records = records.map_err(errors::study)?;
-    let items = records
-        .iter()
-        .map(|r| json_to_py(py, r))
-        .collect::<PyResult<Vec<_>>>()?;
-    PyList::new(py, items)
+        .collect())
 }
 
 /// Helpers for the test suite and the benchmark: the same inputs through the Rust side alone.

@@ -11,6 +11,9 @@ numpy. The main objects:
   sized to the robot they are given: ``ctrl.step(t, q, qd, head=None)`` every control cycle.
 * ``tact.simulate``, ``tact.study``, ``tact.task_setup`` -- the MuJoCo closed loop of ``tact simulate``
   and ``tact study``; ``tact.study`` also runs a strategy written in Python beside tact's own.
+* ``tact.merge``, ``tact.campaign``, ``tact.campaign_summary``, ``tact.cluster`` -- a study's shards
+  merged (``tact study merge``), the randomised campaign (``tact campaign``), and studies whose
+  shards run on any ``concurrent.futures.Executor`` (Dask's, for one).
 
 See docs/python.md in the repository, and ``python/examples/mujoco_loop.py`` for
 the controllers in a MuJoCo loop built with MuJoCo's own Python bindings.
@@ -69,8 +72,11 @@ try:
         Superposition,
         TaskSetup,
         __version__,
+        campaign,
+        campaign_summary,
         controller_defaults,
         learn,
+        merge,
         read_demos,
         simulate,
         study,
@@ -87,8 +93,10 @@ except ImportError as e:  # pragma: no cover - the message is the point
     raise
 
 from . import qp  # noqa: E402  (solver-bench's recorded QPs: tact.qp.load_recording)
+from . import cluster  # noqa: E402  (studies whose shards run on an executor: tact.cluster.study)
 
 __all__ = [
+    "cluster",
     "qp",
     "CONTROLLERS",
     "DEFAULT_RATE",
@@ -111,8 +119,11 @@ __all__ = [
     "Skill",
     "Superposition",
     "TaskSetup",
+    "campaign",
+    "campaign_summary",
     "controller_defaults",
     "learn",
+    "merge",
     "read_demos",
     "simulate",
     "study",

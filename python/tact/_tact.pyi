@@ -477,6 +477,7 @@ def study(
     push_force: Optional[float] = None,
     latency: Optional[float] = None,
     rate: float = 1000.0,
+    randomize: Optional[int] = None,
     jobs: Optional[int] = None,
     shard: Union[str, Tuple[int, int], None] = None,
     out: Optional[PathLike] = None,
@@ -485,4 +486,27 @@ def study(
     """``tact study``: the runs as dicts (rows of runs.json), in job order. A controller is a name
     or a ``StrategyFactory``: a Python strategy runs in the same paired reference/scenario runs as
     the built-ins, its ``step`` under the GIL on the study's worker threads; an exception in it
-    raises RuntimeError naming the controller, with the exception as ``__cause__``."""
+    raises RuntimeError naming the controller, with the exception as ``__cause__``. ``randomize``:
+    N drawn variations of every scenario (``tact study --randomize``); ``shard``: the jobs i, i + n,
+    ... only (``tact study --shard i/n``)."""
+
+def merge(dirs: Sequence[PathLike], *, out: Optional[PathLike] = None) -> list[dict[str, Any]]:
+    """``tact study merge``: the shards' folders merged, every run in job order (the merged
+    runs.csv's rows); ``out``: also write the merged study's folder with its summary and plots."""
+
+def campaign(
+    *,
+    controllers: Sequence[Union[str, StrategyFactory]],
+    variations: int = 500,
+    seed: int = 1,
+    jobs: Optional[int] = None,
+    shard: Union[str, Tuple[int, int], None] = None,
+    out: Optional[PathLike] = None,
+    robot: Optional[PathLike] = None,
+) -> dict[str, Any]:
+    """``tact campaign``: ``{"runs", "summary", "markdown"}`` (summary and markdown None for a
+    shard); ``out``: the study's folder with campaign.json, campaign.md and figures/."""
+
+def campaign_summary(dir: PathLike, *, out: Optional[PathLike] = None) -> dict[str, Any]:
+    """A whole (or merged) campaign folder's counts, as ``campaign`` returns them, written into
+    ``out`` (default ``dir``)."""

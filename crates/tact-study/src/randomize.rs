@@ -133,6 +133,9 @@ pub const RANGES: Ranges = Ranges {
 /// One drawn variation of a scenario: what a run of it was.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Variation {
+    /// Written `varied`: in `study.json` a [`VariationRecord`] flattens the variation beside its
+    /// `scenario` description, and one key twice would make the file unreadable (`tact study merge`).
+    #[serde(rename = "varied")]
     pub scenario: Varied,
     /// The seed it was drawn from (the job's).
     pub seed: u64,
@@ -368,6 +371,14 @@ mod tests {
                 assert_eq!(file.spec, v.spec(), "{}", v.toml());
             }
         }
+    }
+
+    #[test]
+    fn a_variation_record_reads_back() {
+        let v = Variation::draw(Varied::WalkThrough, 1, 3);
+        let text = serde_json::to_string(&v.record()).unwrap();
+        let back: VariationRecord = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, v.record());
     }
 
     #[test]
