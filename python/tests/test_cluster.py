@@ -20,6 +20,9 @@ from conftest import EXAMPLES, cli_binary
 # What differs between two runs of the same job: the machine's timing.
 TIMING = {"cycle_us_p50", "cycle_us_p99", "cycle_us_max", "wall_s"}
 SLURM = EXAMPLES / "slurm"
+# What names a randomised run's variation (its drawn values), beside its metrics.
+DRAWN = {"job", "scenario", "variation", "gaze", "head_offset_m", "head_speed_m_per_s", "head_at", "walk_at",
+         "latency_s", "latency_jitter_s", "loss", "initial_head_distance_m"}
 
 
 class Gentle:
@@ -153,6 +156,13 @@ def test_a_randomised_study_merges_equal_to_the_one_process_study(tmp_path):
     assert sorted(os.listdir(tmp_path / "sharded" / "variations")) == sorted(
         os.listdir(tmp_path / "whole" / "variations")
     )
+    # A variation's scenario file replays its run: the same metrics, under the file's name.
+    replayed = tmp_path / "whole" / "variations" / "walk-through-s1-v0001.toml"
+    (replay,) = tact.study(controllers=["superposition"], scenarios=[str(replayed)], tasks=["tray"], jobs=1)
+    assert replay["scenario"] == "walk-through-s1-v0001" and replay["variation"] is None
+    metrics = [k for k in whole[1] if k not in TIMING | DRAWN]
+    assert "min_head_distance_m" in metrics and "completion_time_s" in metrics
+    assert {k: replay[k] for k in metrics} == {k: whole[1][k] for k in metrics}
     with pytest.raises(ValueError, match="randomize = 0"):
         tact.study(**{**spec, "randomize": 0})
     with pytest.raises(ValueError, match="walk-through"):
