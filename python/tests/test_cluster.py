@@ -88,8 +88,9 @@ def test_a_dask_local_cluster_study_equals_the_one_process_study(one_process, tm
     distributed = pytest.importorskip("distributed")
     records, folder = one_process
     out = tmp_path / "dask"
+    # Two worker processes (each a Python of this environment), the scheduler on the loopback.
     with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
     ) as cluster, distributed.Client(cluster) as client:
         with distributed.get_task_stream(client) as stream:
             merged = tact.cluster.study(client.get_executor(), 3, **MIXED, jobs=1, out=out)
