@@ -1,11 +1,12 @@
 """Studies in shards: a shard from Python is the CLI's shard; the merge of a study's shards, run on a
-Dask local cluster, on a thread pool, or as a Slurm job array would run python/examples/slurm, is the
+Dask local cluster, on a process or thread pool, or as a Slurm job array would run python/examples/slurm, is the
 one-process study run for run (every column but the machine's timing, to the last digit); the
 randomised study and the campaign merge the same way; and bad merges are refused by name."""
 
 import concurrent.futures
 import csv
 import json
+import multiprocessing
 import os
 import subprocess
 import warnings
@@ -111,9 +112,11 @@ def test_a_dask_local_cluster_study_equals_the_one_process_study(one_process, tm
     assert json.loads((out / "study.json").read_text()) == json.loads((folder / "study.json").read_text())
 
 
-def test_a_thread_pool_study_equals_the_one_process_study(one_process):
+def test_a_process_pool_study_equals_the_one_process_study(one_process):
+    """Processes started afresh (spawn), which import the strategy's class by its module."""
     records, _ = one_process
-    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+    spawn = multiprocessing.get_context("spawn")
+    with concurrent.futures.ProcessPoolExecutor(2, mp_context=spawn) as pool:
         merged = tact.cluster.study(pool, 2, **MIXED, jobs=1)
     assert without_timing(merged) == without_timing(records)
 
