@@ -86,7 +86,8 @@ def one_process(tmp_path_factory):
 
 
 def test_a_dask_local_cluster_study_equals_the_one_process_study(one_process, tmp_path):
-    distributed = pytest.importorskip("distributed")
+    import distributed  # here, not at the top: the process pool's workers import this module
+
     records, folder = one_process
     out = tmp_path / "dask"
     # Two worker processes (each a Python of this environment), the scheduler on the loopback.
