@@ -924,7 +924,7 @@ pub fn study_controllers(
                 let (kind, own) = parse_controller(&name)?;
                 Ok(Entry::Builtin(kind, own))
             } else {
-                custom::study_controller(&item, &profile, &failures).map(Entry::Python)
+                custom::study_controller(&item, profile, failures).map(Entry::Python)
             }
         })
         .collect::<PyResult<Vec<_>>>()?;
