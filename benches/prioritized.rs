@@ -11,7 +11,6 @@
 //! same QPs solved by Clarabel alone). Then criterion measures the whole cycle on the same states.
 //! The replay uses the real-time settings (Clarabel's 250 µs time limit per solve); fallbacks are counted.
 use std::hint::black_box;
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};

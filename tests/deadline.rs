@@ -4,7 +4,6 @@
 //! it is a finished level's optimum or the fallback. No timing is measured here (solver-bench reports how
 //! far past its budget a cycle returns); a budget of 10⁻⁹ of the period is spent before any solve can
 //! start, whatever the machine's load.
-use std::sync::Arc;
 
 use nalgebra::{DVector, Vector3};
 use tact::control::{Instrumented, InstrumentedController};
@@ -12,7 +11,7 @@ use tact_control::prioritized::PrioritizedParams;
 use tact_control::{ControllerParams, CycleInput, CycleOutcome, HeadPose, HeadSample, Prioritized};
 use tact_qp::{DeadlineCause, FallbackKind, QpController, Resolution};
 use tact_robot::{RobotData, crba, kinematics, rnea};
-use tact_skill::{LearnParams, Task, learn, synthetic};
+use tact_skill::Task;
 
 const DT: f64 = 1e-3;
 

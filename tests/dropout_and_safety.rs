@@ -1,6 +1,5 @@
 //! Issue 6's closed-loop checks beyond the paper's claims: the task clock under a motion-capture dropout,
 //! and the distance barrier of mode (b) on the intrusion and walk-through scenarios.
-use std::sync::Arc;
 
 use tact::sim::controllers::{ControllerKind, ControllerOptions, build_controller};
 use tact::sim::run::{RunResult, RunSettings, TaskSetup};

@@ -11,7 +11,6 @@
 //!   finite or not newer than the last one is not taken (the cycle is not `Tracking`); a one-frame 1 m
 //!   jump does not move the head the controller uses (d changes by under 5 cm from one cycle to the next).
 use std::path::PathBuf;
-use std::sync::Arc;
 
 use tact::control::{
     Controller, CycleInput, Instrumented, InstrumentedController, Telemetry, TrackingStatus,

@@ -4,14 +4,13 @@
 //! latency with jitter, out-of-order and repeated stamps, NaN poses, 1 m jumps), and a mode (a) step
 //! (the tracker, its constant-velocity filter with its jump gate, the risk, the torque): no cycle
 //! allocates. (Mode (b) adds only Clarabel's own allocations: tests/prioritized_alloc.rs.)
-use std::sync::Arc;
 
 use tact::control::InstrumentedController;
 use tact_alloc_count::{CountingAllocator, count_allocations};
 use tact_control::{CycleInput, Superposition};
 use tact_sim::mocap::{MocapSettings, MotionCapture};
 use tact_sim::scenario::{Dropout, GazeSpec, Head, ScenarioPlan, ScenarioSpec, Tracking, Waypoint};
-use tact_skill::{LearnParams, Task, learn, synthetic};
+use tact_skill::Task;
 
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;

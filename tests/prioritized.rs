@@ -17,7 +17,7 @@ use tact_control::{
 use tact_qp::{FallbackKind, FaultInjection, LevelStatus, Outcome, Resolution};
 use tact_risk::NeverSeenPolicy;
 use tact_robot::{RobotData, RobotModel, crba, jacobian, kinematics, rnea};
-use tact_skill::{LearnParams, SkillModel, Task, learn, synthetic};
+use tact_skill::{SkillModel, Task};
 
 const DT: f64 = 1e-3;
 

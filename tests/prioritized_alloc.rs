@@ -3,7 +3,6 @@
 //! allocations equals its number of Clarabel solves (from the telemetry) times what Clarabel itself is
 //! measured to allocate per solve. Strict and weighted, with the fast paths on (the controller as it
 //! runs: a solver call is rare) and off (every level through Clarabel).
-use std::sync::Arc;
 
 use nalgebra::{DVector, Vector3};
 use tact::control::{Instrumented, InstrumentedController};
@@ -12,7 +11,7 @@ use tact_control::prioritized::PrioritizedParams;
 use tact_control::{ControllerParams, CycleInput, HeadPose, HeadSample, Prioritized};
 use tact_qp::{CycleInput as QpInput, QpController, QpProblem, QpSettings, Resolution};
 use tact_robot::{RobotData, crba, kinematics, rnea};
-use tact_skill::{LearnParams, Task, learn, synthetic};
+use tact_skill::Task;
 
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
