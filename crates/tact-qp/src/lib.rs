@@ -74,7 +74,14 @@
 //! minimising w_s·r·safety + w_t·task + w_p·posture ([`Weights`]; one-sided: w_s·r·½s₂² with a
 //! slack) under the same rows.
 //!
-//! # Fast paths (exact)
+//! # The cascade: checkpoints, then the primary solver
+//! Both resolutions run as one loop over their levels (strict: 1-4; weighted: 1 and the weighted
+//! QP): a level is answered by the first of its [`Checkpoint`]s that certifies it, else its QP is
+//! solved by the primary solver, [`QpSettings::level_solver`] ([`LevelSolverKind::ActiveSet`], the
+//! default: the exact active-set method, with Clarabel where it does not settle; or
+//! [`LevelSolverKind::Clarabel`] on every level, taking no checkpoint), and its optimum is kept
+//! for the levels below. The checkpoints and the active-set method, all exact:
+//!
 //! * **Closed forms.** The strict closed-form hierarchy (null-space projections through small
 //!   Jacobi SVDs started from the last cycle's V, or for the task rows a Householder QR where it
 //!   proves full row rank above the rank threshold; with a one-sided safety row: without it, and
@@ -183,10 +190,10 @@ pub use input::{BarrierInput, CycleInput, PostureInput, SafetyInput, TaskInput};
 pub use problem::{BarrierParams, PostureGains, QpProblem};
 pub use qp::BuildError;
 pub use settings::{
-    FaultInjection, JointLimitForm, Level, PostureMetric, QpSettings, Resolution, SafetyAxes,
-    SolverSettings, Tolerances, Weights,
+    Checkpoint, Checkpoints, FaultInjection, JointLimitForm, Level, LevelSolverKind, PostureMetric,
+    QpSettings, Resolution, SafetyAxes, SolverSettings, Tolerances, Weights,
 };
 pub use telemetry::{
-    DeadlineCause, DeadlineCounts, DeadlineEvent, FallbackCounts, FallbackKind, LevelStatus,
-    LevelTelemetry, Outcome, SolverStatus, Telemetry,
+    CheckpointCounts, DeadlineCause, DeadlineCounts, DeadlineEvent, FallbackCounts, FallbackKind,
+    LevelStatus, LevelTelemetry, Outcome, SolverStatus, Telemetry,
 };

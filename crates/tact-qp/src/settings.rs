@@ -213,6 +213,101 @@ impl Default for SolverSettings {
     }
 }
 
+/// The solver of every level's QP: the primary solver of the cascade (both resolutions).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum LevelSolverKind {
+    /// The exact active-set method (`crate::active`, `crate::kkt`) after the level's
+    /// [`Checkpoint`]s; Clarabel where the method does not settle within its step budget or does
+    /// not apply (a level whose P is singular and that is not a minimal-violation level). The
+    /// default.
+    #[default]
+    ActiveSet,
+    /// Clarabel on every active level, with no checkpoint: the reference the active-set cascade
+    /// is tested against (same QPs, same margins).
+    Clarabel,
+}
+
+/// The named shortcuts of the cascade: each certifies a level's optimum (and, for some, the
+/// optimum of every level below) without solving the level's QP. Each is exact: a candidate is
+/// accepted only by a test against rows tighter than the level's own.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Checkpoint {
+    /// A cheap point meets every level-1 row in the level's box (the closed-form torque, it or
+    /// τ_prev or h clamped into the box, the closed form moved onto the rows it violates):
+    /// s* = 0.
+    HardCandidate = 0,
+    /// The exact projection of the closed-form torque onto level 1's feasible set: s* = 0.
+    HardProjection = 1,
+    /// A joint whose two rows conflict bounds its slack below; a point attaining every bound
+    /// proves s* (crate docs, "Level 1").
+    SlackLowerBound = 2,
+    /// The damped task level (weighted: the weighted QP) by the active-set method with every
+    /// level-1 row and the one-sided safety row at their unrelaxed bounds: a KKT point certifies
+    /// s* = s₂* = 0 and answers every level at once.
+    Optimistic = 3,
+    /// A point meets the one-sided safety row and every level-1 row relaxed by s*: s₂* = 0.
+    SafetyCandidate = 4,
+    /// The closed-form hierarchy from the optimum of the level above meets this level's rows: it
+    /// is the optimum of this level and of every level below.
+    ClosedForm = 5,
+}
+
+impl Checkpoint {
+    /// Every checkpoint, in the order of [`Checkpoint::index`].
+    pub const ALL: [Checkpoint; 6] = [
+        Checkpoint::HardCandidate,
+        Checkpoint::HardProjection,
+        Checkpoint::SlackLowerBound,
+        Checkpoint::Optimistic,
+        Checkpoint::SafetyCandidate,
+        Checkpoint::ClosedForm,
+    ];
+
+    /// Index 0..6 of the checkpoint.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// A short name (`hard-candidate`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            Checkpoint::HardCandidate => "hard-candidate",
+            Checkpoint::HardProjection => "hard-projection",
+            Checkpoint::SlackLowerBound => "slack-lower-bound",
+            Checkpoint::Optimistic => "optimistic",
+            Checkpoint::SafetyCandidate => "safety-candidate",
+            Checkpoint::ClosedForm => "closed-form",
+        }
+    }
+}
+
+/// A set of [`Checkpoint`]s (which ones the cascade may take).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Checkpoints(u8);
+
+impl Checkpoints {
+    /// Every checkpoint.
+    pub const ALL: Checkpoints = Checkpoints((1 << Checkpoint::ALL.len()) - 1);
+    /// None.
+    pub const NONE: Checkpoints = Checkpoints(0);
+
+    /// Whether `c` is in the set.
+    pub fn contains(self, c: Checkpoint) -> bool {
+        self.0 & (1 << c.index()) != 0
+    }
+
+    /// The set without `c`.
+    pub fn without(self, c: Checkpoint) -> Checkpoints {
+        Checkpoints(self.0 & !(1 << c.index()))
+    }
+}
+
+impl Default for Checkpoints {
+    fn default() -> Self {
+        Self::ALL
+    }
+}
+
 /// All settings of a [`crate::QpController`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct QpSettings {
@@ -254,8 +349,15 @@ pub struct QpSettings {
     pub tolerances: Tolerances,
     /// Clarabel settings.
     pub solver: SolverSettings,
-    /// Use the exact fast paths (closed-form optima checked against every inequality). Turning
-    /// them off sends every level through Clarabel (same QPs). Default true.
+    /// The primary solver of every level (both resolutions). Default
+    /// [`LevelSolverKind::ActiveSet`]; [`LevelSolverKind::Clarabel`] solves every active level
+    /// with Clarabel and takes no checkpoint.
+    pub level_solver: LevelSolverKind,
+    /// The checkpoints the active-set cascade may take (with [`LevelSolverKind::Clarabel`] none
+    /// is taken). Default all; solver-bench measures each one's worth by leaving it out.
+    pub checkpoints: Checkpoints,
+    /// False is the same as [`QpSettings::level_solver`] = [`LevelSolverKind::Clarabel`] (the
+    /// older name of that switch, kept for its callers). Default true.
     pub fast_paths: bool,
     /// Scale [N·m] of a scaled torque variable whose torque box is unbounded on a side (with both
     /// sides finite the scale is the box half-width). Default 10 N·m.
@@ -291,6 +393,8 @@ impl Default for QpSettings {
             safety_activation: 1e-3,
             tolerances: Tolerances::default(),
             solver: SolverSettings::default(),
+            level_solver: LevelSolverKind::ActiveSet,
+            checkpoints: Checkpoints::ALL,
             fast_paths: true,
             torque_scale: 10.0,
             budget: Some(0.5),
@@ -299,6 +403,16 @@ impl Default for QpSettings {
 }
 
 impl QpSettings {
+    /// The solver every level is given: [`QpSettings::level_solver`], or Clarabel when
+    /// [`QpSettings::fast_paths`] is off.
+    pub fn effective_level_solver(&self) -> LevelSolverKind {
+        if self.fast_paths {
+            self.level_solver
+        } else {
+            LevelSolverKind::Clarabel
+        }
+    }
+
     /// Checks every setting against its documented range (at construction and in
     /// [`crate::QpController::set_weights`]).
     pub(crate) fn validate(&self) -> Result<(), BuildError> {

@@ -3,7 +3,7 @@
 pub use clarabel::solver::SolverStatus;
 
 use crate::export::ClarabelProblem;
-use crate::settings::{Level, Resolution};
+use crate::settings::{Checkpoint, Level, Resolution};
 
 /// What happened to one level (or to the weighted QP) in the last cycle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -36,6 +36,9 @@ pub struct LevelTelemetry {
     pub iterations: u32,
     /// Clarabel's own solve time \[s\] (0 when it did not run).
     pub solve_time: f64,
+    /// The checkpoint that answered the level without its QP being solved (`None`: solved, by
+    /// the active-set method when [`LevelStatus::FastPath`], else by Clarabel; or inactive).
+    pub checkpoint: Option<Checkpoint>,
 }
 
 impl LevelTelemetry {
@@ -197,6 +200,22 @@ impl FallbackCounts {
     }
 }
 
+/// Cumulative checkpoint counters since construction, indexed by [`Checkpoint::index`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct CheckpointCounts {
+    /// How often each checkpoint was tried.
+    pub tried: [u64; 6],
+    /// How often it certified its level.
+    pub hit: [u64; 6],
+}
+
+impl CheckpointCounts {
+    pub(crate) fn record(&mut self, c: Checkpoint, hit: bool) {
+        self.tried[c.index()] += 1;
+        self.hit[c.index()] += u64::from(hit);
+    }
+}
+
 /// Telemetry of the last cycle plus cumulative counters.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Telemetry {
@@ -213,6 +232,8 @@ pub struct Telemetry {
     pub weighted: LevelTelemetry,
     /// Cumulative fallbacks by kind.
     pub fallbacks: FallbackCounts,
+    /// Cumulative checkpoint attempts and hits.
+    pub checkpoints: CheckpointCounts,
     /// The deadline event of the last cycle, if its budget ran out.
     pub deadline: Option<DeadlineEvent>,
     /// Cumulative deadline events by cause (those that fell back are also in

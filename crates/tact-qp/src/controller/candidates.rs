@@ -11,17 +11,37 @@
 use nalgebra::DMatrix;
 
 use super::QpController;
+use super::limits::HardRows;
 use super::prepare::Prepared;
+use super::scaling::Scaling;
 use crate::active::ActiveSet;
 use crate::dense::{cholesky, cholesky_solve};
 
-/// Working-set changes of the exact projection onto level 1's feasible set: a clamped point can
-/// start with every box side and a few rows to add.
-const PROJECTION_STEPS: usize = 24;
+/// Working-set changes of an exact projection onto level 1's feasible set (here and in `slack`):
+/// a clamped point can start with every box side and a few rows to add.
+pub(super) const PROJECTION_STEPS: usize = 24;
 
-/// Tightening of every row of the projection (row units), so that its KKT point, exact to the
-/// active-set path's tolerance, passes the exact feasibility test.
-const PROJECTION_TIGHTENING: f64 = 1e-9;
+/// Tightening of every row of a projection (row units), so that its KKT point, exact to the
+/// active-set method's tolerance, passes the exact feasibility test.
+pub(super) const PROJECTION_TIGHTENING: f64 = 1e-9;
+
+/// The bound a point is tested against on the level-1 rows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Level1Rows {
+    /// Their own (tightened) bounds: s = 0.
+    Unrelaxed,
+    /// Relaxed by this cycle's minimal violation s*.
+    WithMinViolation,
+}
+
+/// Whether a point is tested against the one-sided safety row.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum SafetyRow {
+    /// Not tested.
+    Ignored,
+    /// Tested (when the row is on) relaxed by s₂* + this much.
+    RelaxedBy(f64),
+}
 
 /// Candidate sources and the projection's scratch.
 pub(super) struct CandidateScratch {
@@ -60,20 +80,18 @@ impl CandidateScratch {
 }
 
 impl Prepared {
-    /// Does u satisfy the box shrunk by `shrink`, every level-1 row relaxed by s* + `extra`
-    /// (when `with_min_violation`) or by nothing, and (when `safety` is given and the one-sided
-    /// safety row is on) the safety row relaxed by s₂* + `safety`?
+    /// Does u satisfy the box shrunk by `shrink`, every level-1 row at the bound `rows` names,
+    /// and the one-sided safety row as `safety` says?
     pub(super) fn feasible(
         &self,
         u: &[f64],
         shrink: f64,
-        with_min_violation: bool,
-        extra: f64,
-        safety: Option<f64>,
+        rows: Level1Rows,
+        safety: SafetyRow,
     ) -> bool {
         let n = self.n;
         let (scaling, hard, row) = (&self.scaling, &self.hard, &self.one_sided);
-        if let Some(relax) = safety
+        if let SafetyRow::RelaxedBy(relax) = safety
             && row.on
             && !(row.margin(u) >= -(row.min_violation + relax))
         {
@@ -99,8 +117,8 @@ impl Prepared {
                 v += hard.coeffs[(r, j)] * u[j];
             }
             let mut bound = hard.bounds[r] + hard.bound_offset;
-            if with_min_violation {
-                bound += hard.min_violation[hard.slack_of(r)] + extra;
+            if rows == Level1Rows::WithMinViolation {
+                bound += hard.min_violation[hard.slack_of(r)];
             }
             if !(v <= bound) {
                 return false;
@@ -181,7 +199,7 @@ impl Prepared {
             if candidate == 4 {
                 self.project_rows(u, shrink, 1e-9);
             }
-            if ok && self.feasible(u, shrink, false, 0.0, None) {
+            if ok && self.feasible(u, shrink, Level1Rows::Unrelaxed, SafetyRow::Ignored) {
                 return true;
             }
         }
@@ -206,33 +224,7 @@ impl Prepared {
         }
         let (a, b) = (&mut work.projection_a, &mut work.projection_b);
         a.fill(0.0);
-        let tight = shrink + PROJECTION_TIGHTENING;
-        for i in 0..n {
-            // An unbounded side is the vacuous 0·u ≤ 1.
-            b[i] = 1.0;
-            b[n + i] = 1.0;
-            if scaling.half_width[i] == 0.0 {
-                continue;
-            }
-            if scaling.u_hi[i].is_finite() {
-                a[(i, i)] = 1.0;
-                b[i] = scaling.u_hi[i] - tight;
-            }
-            if scaling.u_lo[i].is_finite() {
-                a[(n + i, i)] = -1.0;
-                b[n + i] = -(scaling.u_lo[i] + tight);
-            }
-        }
-        for r in 0..hard.count() {
-            let row = 2 * n + r;
-            b[row] = 1.0;
-            if hard.enabled[r] {
-                for j in 0..n {
-                    a[(row, j)] = hard.coeffs[(r, j)];
-                }
-                b[row] = hard.bounds[r] + hard.bound_offset - PROJECTION_TIGHTENING;
-            }
-        }
+        fill_projection_rows(hard, scaling, a, b, 0, shrink, None);
         let solved = work.projection.solve(
             &work.projection_p,
             &work.projection_q,
@@ -245,7 +237,52 @@ impl Prepared {
             return false;
         }
         u.copy_from_slice(&work.projection.x);
-        self.feasible(u, shrink, false, 0.0, None)
+        self.feasible(u, shrink, Level1Rows::Unrelaxed, SafetyRow::Ignored)
+    }
+}
+
+/// The rows of a projection onto level 1's feasible set from `row0` on: the box shrunk by
+/// `shrink` (2n rows: upper sides, then lower; an unbounded side is the vacuous 0·u ≤ 1), then
+/// the level-1 rows at their bounds (2n + 1; vacuous where disabled or where their slack has a
+/// lower bound > 0 in `skip`), every row tightened by [`PROJECTION_TIGHTENING`]. `a`'s rows
+/// there are zero on entry.
+pub(super) fn fill_projection_rows(
+    hard: &HardRows,
+    scaling: &Scaling,
+    a: &mut DMatrix<f64>,
+    b: &mut [f64],
+    row0: usize,
+    shrink: f64,
+    skip: Option<&[f64]>,
+) {
+    let n = scaling.half_width.len();
+    let tight = shrink + PROJECTION_TIGHTENING;
+    for i in 0..n {
+        let (up, lo) = (row0 + i, row0 + n + i);
+        b[up] = 1.0;
+        b[lo] = 1.0;
+        if scaling.half_width[i] == 0.0 {
+            continue;
+        }
+        if scaling.u_hi[i].is_finite() {
+            a[(up, i)] = 1.0;
+            b[up] = scaling.u_hi[i] - tight;
+        }
+        if scaling.u_lo[i].is_finite() {
+            a[(lo, i)] = -1.0;
+            b[lo] = -(scaling.u_lo[i] + tight);
+        }
+    }
+    for r in 0..hard.count() {
+        let row = row0 + 2 * n + r;
+        b[row] = 1.0;
+        let skipped = skip.is_some_and(|lower| lower[hard.slack_of(r)] > 0.0);
+        if hard.enabled[r] && !skipped {
+            for j in 0..n {
+                a[(row, j)] = hard.coeffs[(r, j)];
+            }
+            b[row] = hard.bounds[r] + hard.bound_offset - PROJECTION_TIGHTENING;
+        }
     }
 }
 
@@ -276,25 +313,11 @@ impl QpController {
                     prep.project_rows(&mut scratch.u_kept, shrink, 1e-9);
                 }
             }
-            if prep.feasible(&scratch.u_kept, shrink, true, 0.0, Some(0.0)) {
+            let (rows, safety) = (Level1Rows::WithMinViolation, SafetyRow::RelaxedBy(0.0));
+            if prep.feasible(&scratch.u_kept, shrink, rows, safety) {
                 return true;
             }
         }
         false
-    }
-
-    /// Is `scratch.tau` feasible for a level with box shrink `shrink`, with the level-1 rows
-    /// relaxed by s* only (tighter than any level's own rows, which add a margin: a candidate
-    /// that passes is feasible, hence optimal, for the level, and the margin is never used up
-    /// by a fast path)?
-    ///
-    /// With `safety` (strict levels below the safety level) a one-sided safety row must hold
-    /// too, relaxed by s₂* + σ/2 (levels 3 and 4 relax it by s₂* + σ and s₂* + 2σ).
-    pub(super) fn check_tau(&mut self, shrink: f64, safety: bool) -> bool {
-        let half_sigma = 0.5 * self.settings.tolerances.soft_margin;
-        let (prep, scratch) = (&self.prep, &mut self.scratch);
-        let relax = safety.then_some(half_sigma);
-        prep.scaling.u_of_tau(&scratch.tau, &mut scratch.u)
-            && prep.feasible(&scratch.u, shrink, true, 0.0, relax)
     }
 }

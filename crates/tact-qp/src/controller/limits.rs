@@ -56,6 +56,11 @@ impl HardRows {
         }
     }
 
+    /// Whether any row can bind this cycle (else level 1 is inactive).
+    pub(super) fn any_enabled(&self) -> bool {
+        self.enabled.iter().any(|&b| b)
+    }
+
     /// Number of rows, 2n + 1.
     pub(super) fn count(&self) -> usize {
         self.enabled.len()

@@ -6,12 +6,15 @@
 //!    boxes and maps torques to the scaled variable u ∈ [−1, 1]; [`limits`] turns the joint limits
 //!    and the barrier into the level-1 rows over u; [`objectives`] writes levels 2-4 as
 //!    least-squares residuals over q̈ and over u.
-//! 2. [`strict`] or [`weighted`] resolves the levels. Both start from a closed form without
-//!    inequalities ([`hierarchy`] for the strict null-space hierarchy, [`weighted`] for the
-//!    weighted one), solve level 1 ([`hard`]; [`slack`] where s* > 0), and go to Clarabel only
-//!    where [`candidates`] finds no point that already satisfies a level's rows.
+//! 2. [`cascade`] resolves the levels in one loop, the same for both resolutions: each level is
+//!    a description (objective, rows, kept rows, margins from its depth); a level is answered by
+//!    one of its checkpoints ([`checkpoints`], on the candidate points of [`candidates`] and the
+//!    certificates of [`slack`]) or its QP is solved ([`hard`], [`strict`], [`weighted`]) by the
+//!    primary solver ([`solver`]: the active-set method or Clarabel), and its optimum is kept.
+//!    The closed forms without inequalities come first ([`hierarchy`] for the strict null-space
+//!    hierarchy, [`weighted`] for the weighted one).
 //! 3. [`assemble`] writes a level's QP into its solver's dense scratch in the row order that
-//!    [`layout`] fixed at construction; [`run`] solves it (active-set path, else Clarabel).
+//!    [`layout`] fixed at construction.
 //! 4. [`fallback`] gives the safe torque when anything fails.
 
 use std::time::{Duration, Instant};
@@ -23,11 +26,13 @@ use crate::export::ClarabelProblem;
 use crate::input::CycleInput;
 use crate::problem::QpProblem;
 use crate::qp::{BuildError, DenseQp, clarabel_settings};
-use crate::settings::{FaultInjection, Level, QpSettings, Resolution};
+use crate::settings::{Checkpoint, FaultInjection, Level, LevelSolverKind, QpSettings, Resolution};
 use crate::telemetry::{DeadlineEvent, FallbackKind, LevelTelemetry, Outcome, Telemetry};
 
 mod assemble;
 mod candidates;
+mod cascade;
+mod checkpoints;
 mod fallback;
 mod hard;
 mod hierarchy;
@@ -35,9 +40,9 @@ mod layout;
 mod limits;
 mod objectives;
 mod prepare;
-mod run;
 mod scaling;
 mod slack;
+mod solver;
 mod strict;
 mod weighted;
 
@@ -46,14 +51,6 @@ use prepare::Prepared;
 
 /// Number of safety rows: x_O is a point, so its acceleration has 3 linear components.
 const SAFETY_ROWS: usize = 3;
-
-/// Working-set changes the active-set path may make on a level of `nv` variables before it
-/// leaves the level to Clarabel: three per variable. A vertex reached from an empty start takes nv
-/// additions; the rest leaves room for rows that leave and enter again. (A fixed budget of 12 sent
-/// the weighted QP, nv = 8, to Clarabel in 2 of the recorded cycles.)
-fn active_set_steps(nv: usize) -> usize {
-    3 * nv
-}
 
 /// Per-cycle scratch vectors shared by the resolution steps.
 struct Scratch {
@@ -188,9 +185,20 @@ impl QpController {
         self.prep.chain.forget_warm_start();
     }
 
-    /// Turns the fast paths on or off.
+    /// Turns the fast paths on or off: off is [`LevelSolverKind::Clarabel`] on every level (see
+    /// [`QpSettings::fast_paths`]).
     pub fn set_fast_paths(&mut self, on: bool) {
         self.settings.fast_paths = on;
+    }
+
+    /// Sets the primary solver of every level (both are built; no allocation).
+    pub fn set_level_solver(&mut self, kind: LevelSolverKind) {
+        self.settings.level_solver = kind;
+    }
+
+    /// Sets the checkpoints the active-set cascade may take.
+    pub fn set_checkpoints(&mut self, c: crate::Checkpoints) {
+        self.settings.checkpoints = c;
     }
 
     /// Sets the weights of the weighted resolution (validated like at construction).
@@ -277,13 +285,7 @@ impl QpController {
         tel.solver_calls = 0;
         tel.solver_time = 0.0;
         self.scratch.best = None;
-        let result = match self.prepare(input) {
-            Ok(()) => match self.settings.resolution {
-                Resolution::Strict => self.solve_strict(),
-                Resolution::Weighted => self.solve_weighted(),
-            },
-            Err(kind) => Err(kind),
-        };
+        let result = self.prepare(input).and_then(|()| self.solve_cascade());
         let one_sided = &self.prep.one_sided;
         if one_sided.on {
             // Reported in m/s²: the row is stored divided by its norm.
@@ -333,14 +335,6 @@ impl QpController {
         self.finish()
     }
 
-    /// Records `u` as the optimum of `level`, finished this cycle.
-    fn keep_best(&mut self, level: Level, u_hard: bool) {
-        let scratch = &mut self.scratch;
-        let u = if u_hard { &scratch.u } else { &scratch.u_kept };
-        scratch.u_best.copy_from_slice(u);
-        scratch.best = Some(level);
-    }
-
     /// Clamps the solution (in `scratch.tau`) onto the exact box and checks it: the levels work
     /// in a box shrunk by margins and Clarabel meets it only to its tolerance.
     fn finish(&mut self) -> Result<(), FallbackKind> {
@@ -358,10 +352,20 @@ impl QpController {
         Ok(())
     }
 
-    /// Whether the fast paths may be taken (never under fault injection, whose faults sit in
-    /// Clarabel and would be skipped).
-    fn fast(&self) -> bool {
-        self.settings.fast_paths && !self.faults.any()
+    /// The primary solver of every level: the settings' (Clarabel under fault injection, whose
+    /// faults sit in Clarabel and would be skipped).
+    fn primary(&self) -> LevelSolverKind {
+        if self.faults.any() {
+            LevelSolverKind::Clarabel
+        } else {
+            self.settings.effective_level_solver()
+        }
+    }
+
+    /// Whether checkpoint `c` may be taken: it is on and the primary solver is the active-set
+    /// method.
+    fn checkpoint_on(&self, c: Checkpoint) -> bool {
+        self.primary() == LevelSolverKind::ActiveSet && self.settings.checkpoints.contains(c)
     }
 
     /// Read-only view for `crate::export`: the five Clarabel problems (levels 1-4, weighted) and

@@ -20,16 +20,11 @@
 
 use nalgebra::DMatrix;
 
-use super::QpController;
-use super::assemble::fill_hard;
+use super::candidates::{Level1Rows, PROJECTION_STEPS, SafetyRow, fill_projection_rows};
 use super::prepare::Prepared;
 use crate::active::ActiveSet;
 use crate::qp::DenseQp;
 
-/// Working-set changes of the projection of certificate 1.
-const PROJECTION_STEPS: usize = 24;
-/// Row tightening of that projection (see `candidates::PROJECTION_TIGHTENING`).
-const TIGHTENING: f64 = 1e-9;
 /// Weight δ of the proximal term of certificate 2 (the objective's slack diagonal is 1): small
 /// enough that it does not move the working set off the optimum's (the multipliers are ≥ 1 on
 /// the violated rows, δ‖u − u_c‖ ≤ 2δ√n; on the recordings 1e-3 missed a third of the cases that
@@ -106,7 +101,6 @@ impl Prepared {
         }
         let (a, b) = (&mut work.a, &mut work.b);
         a.fill(0.0);
-        let offset = hard.bound_offset;
         for k in 0..n {
             b[k] = 0.0;
             if work.lower[k] > 0.0 {
@@ -117,33 +111,7 @@ impl Prepared {
                 b[k] = 0.5 * (hard.bounds[k] - hard.bounds[n + k]);
             }
         }
-        let tight = shrink + TIGHTENING;
-        for i in 0..n {
-            let (up, lo) = (n + i, 2 * n + i);
-            b[up] = 1.0;
-            b[lo] = 1.0;
-            if scaling.half_width[i] == 0.0 {
-                continue;
-            }
-            if scaling.u_hi[i].is_finite() {
-                a[(up, i)] = 1.0;
-                b[up] = scaling.u_hi[i] - tight;
-            }
-            if scaling.u_lo[i].is_finite() {
-                a[(lo, i)] = -1.0;
-                b[lo] = -(scaling.u_lo[i] + tight);
-            }
-        }
-        for r in 0..hard.count() {
-            let row = 3 * n + r;
-            b[row] = 1.0;
-            if hard.enabled[r] && !(work.lower[hard.slack_of(r)] > 0.0) {
-                for j in 0..n {
-                    a[(row, j)] = hard.coeffs[(r, j)];
-                }
-                b[row] = hard.bounds[r] + offset - TIGHTENING;
-            }
-        }
+        fill_projection_rows(hard, scaling, a, b, n, shrink, Some(&work.lower));
         // From no guess, so that the point depends on the cycle's data alone (see `hard_vertex`).
         work.projection.clear_guess();
         let solved = work
@@ -154,7 +122,7 @@ impl Prepared {
         }
         u.copy_from_slice(&work.projection.x);
         self.set_min_violation(u, None);
-        self.feasible(u, shrink, true, 0.0, None)
+        self.feasible(u, shrink, Level1Rows::WithMinViolation, SafetyRow::Ignored)
     }
 
     /// s* per slack: the rows' violation at `u`, at least the certified slacks `s` (or the
@@ -189,27 +157,16 @@ impl Prepared {
     }
 }
 
-impl QpController {
-    /// Certificate 2 under the box shrunk by `shrink`. True:
-    /// `scratch.u` holds the level-1 point and s* is set. Leaves the level's QP data as
-    /// `fill_hard` writes it (for Clarabel next).
-    pub(super) fn hard_vertex(&mut self, shrink: f64) -> bool {
-        let n = self.prep.n;
-        let (prep, scratch) = (&mut self.prep, &mut self.scratch);
-        let qp = &mut self.solvers.hard;
-        fill_hard(prep, qp, shrink, 1.0);
-        // From the guess at the origin (see `DenseQp::guess_at_origin`) and centred on the box
-        // centre u = 0: the result is then a function of level 1's data alone, like Clarabel's,
-        // whatever the lowest level or the last cycles (the levels below are sensitive to s* at
-        // round-off level).
-        if !minimal_violation_kkt(qp, n, &mut scratch.u) {
-            return false;
-        }
-        let x = qp.x();
-        scratch.u.copy_from_slice(&x[..n]);
-        prep.scaling.clamp_u(&mut scratch.u, shrink);
-        prep.set_min_violation(&scratch.u, Some(&x[n..]));
-        prep.feasible(&scratch.u, shrink, true, 0.0, None)
+impl Prepared {
+    /// Certificate 2's point: `u` = the optimum in `x` (n torques, then the slacks, found by
+    /// [`minimal_violation_kkt`]) clamped into the box shrunk by `shrink`, s* set from it. True
+    /// when the point meets every level-1 row relaxed by s*.
+    pub(super) fn accept_vertex(&mut self, x: &[f64], u: &mut [f64], shrink: f64) -> bool {
+        let n = self.n;
+        u.copy_from_slice(&x[..n]);
+        self.scaling.clamp_u(u, shrink);
+        self.set_min_violation(u, Some(&x[n..]));
+        self.feasible(u, shrink, Level1Rows::WithMinViolation, SafetyRow::Ignored)
     }
 }
 

@@ -10,12 +10,13 @@
 use nalgebra::DMatrix;
 
 use super::assemble::{add_least_squares, fill_level_rows, fill_slack_safety_row, scale_objective};
+use super::cascade::{Answer, LevelSpec, Margins, Plan, SafetyForm};
 use super::layout::safety_row;
-use super::run::{Slot, solve_convex_level};
-use super::{QpController, SAFETY_ROWS, active_set_steps};
+use super::solver::{QpForm, Slot, SolveRun, solve_level};
+use super::{QpController, SAFETY_ROWS};
 use crate::dense::{cholesky, cholesky_solve};
-use crate::settings::Level;
-use crate::telemetry::{FallbackKind, LevelStatus};
+use crate::settings::{Level, LevelSolverKind, Resolution};
+use crate::telemetry::FallbackKind;
 
 /// H and g of the weighted closed form H q̈ = g.
 pub(super) struct WeightedClosedForm {
@@ -45,15 +46,11 @@ struct LevelWeights {
 }
 
 impl QpController {
-    pub(super) fn solve_weighted(&mut self) -> Result<(), FallbackKind> {
-        let fast = self.fast();
-        let box_margin = self.settings.tolerances.box_margin;
-        let soft_margin = self.settings.tolerances.soft_margin;
-        let accept = self.settings.solver.accept_almost_solved;
+    /// The weighted cascade's plan (level 1, then the weighted QP), after its closed form (into
+    /// `scratch.tau` and `scratch.tau_closed_form`).
+    pub(super) fn weighted_plan(&mut self) -> Plan {
         let last = self.settings.lowest_level;
-        let n = self.prep.n;
         let weights = self.weights_now(last);
-        self.prep.hard.bound_offset = -soft_margin;
         let one_sided_term = self.prep.one_sided.on && weights.safety > 0.0;
         self.weighted_closed_form(weights, !one_sided_term);
         let mut row_imposed = false;
@@ -65,76 +62,48 @@ impl QpController {
         self.scratch
             .tau_closed_form
             .copy_from_slice(&self.scratch.tau);
-        // Level 1; when no candidate meets every row, first the weighted QP itself by the exact
-        // active-set path with the level-1 rows at level 1's bounds (see `optimistic_strict`).
-        let optimistic = fast && last > Level::Hard;
-        if !self.solve_hard_with(box_margin, !optimistic)? {
-            self.prep
-                .hard
-                .min_violation
-                .iter_mut()
-                .for_each(|v| *v = 0.0);
-            self.fill_weighted(box_margin, 0.0, weights, one_sided_term);
-            if self
-                .solvers
-                .weighted
-                .solve_active_set(0, active_set_steps(self.solvers.weighted.nv))
-            {
-                // s* = 0 certified; the weighted QP with its own margins from that working set.
-                self.fill_weighted(0.0, soft_margin, weights, one_sided_term);
-                self.solvers
-                    .weighted
-                    .solve_active_set(0, active_set_steps(self.solvers.weighted.nv));
-                self.telemetry.levels[Level::Hard.index()].status = LevelStatus::FastPath;
-                self.telemetry.weighted.status = LevelStatus::FastPath;
-                let scratch = &mut self.scratch;
-                scratch
-                    .u_kept
-                    .copy_from_slice(&self.solvers.weighted.x()[..n]);
-                self.prep
-                    .scaling
-                    .tau_of_u(&scratch.u_kept, &mut scratch.tau);
-                return Ok(());
-            }
-            self.solve_hard(box_margin)?;
+        Plan {
+            resolution: Resolution::Weighted,
+            last,
+            margins: Margins::new(&self.settings.tolerances, 2),
+            damped: false,
+            safety: SafetyForm::Inactive,
+            // When no candidate meets every level-1 row, the weighted QP itself is tried first
+            // with the level-1 rows at level 1's bounds (the optimistic checkpoint).
+            optimistic: self.primary() == LevelSolverKind::ActiveSet && last > Level::Hard,
+            row_imposed,
+            positive: None,
+            one_sided_term,
         }
-        self.keep_best(Level::Hard, true);
-        if last == Level::Hard {
-            self.prep
-                .scaling
-                .tau_of_u(&self.scratch.u, &mut self.scratch.tau);
-            return Ok(());
-        }
-        self.scratch
-            .tau
-            .copy_from_slice(&self.scratch.tau_closed_form);
-        if fast && self.check_tau(0.0, false) {
-            self.telemetry.weighted.status = LevelStatus::FastPath;
-            self.telemetry.unconstrained = !row_imposed;
-            return Ok(());
-        }
-        self.fill_weighted(0.0, soft_margin, weights, one_sided_term);
+    }
+
+    /// The weighted QP (its checkpoints missed), into `scratch.u_kept`.
+    pub(super) fn solve_weighted_qp(
+        &mut self,
+        plan: &Plan,
+        spec: &LevelSpec,
+    ) -> Result<Answer, FallbackKind> {
+        let n = self.prep.n;
+        let (primary, accept_almost) = (self.primary(), self.settings.solver.accept_almost_solved);
+        self.fill_weighted(spec.shrink, spec.row_relax, plan.one_sided_term);
         let qp = &mut self.solvers.weighted;
-        solve_convex_level(qp, 0, fast, &mut self.telemetry, Slot::Weighted, accept)?;
-        let scratch = &mut self.scratch;
-        scratch.u_kept.copy_from_slice(&qp.x()[..n]);
-        self.prep
-            .scaling
-            .tau_of_u(&scratch.u_kept, &mut scratch.tau);
-        Ok(())
+        let mut run = SolveRun {
+            telemetry: &mut self.telemetry,
+            slot: Slot::Weighted,
+            accept_almost,
+            centre: &mut self.scratch.work_joints,
+        };
+        solve_level(primary, qp, QpForm::LeastSquares { kept: 0 }, &mut run)?;
+        self.scratch.u_kept.copy_from_slice(&qp.x()[..n]);
+        Ok(Answer::Level)
     }
 
     /// The weighted QP's data: the objective and the rows: the box shrunk by `shrink`, the
     /// level-1 rows relaxed by s* + `extra`, the one-sided safety row with its slack (in the
     /// objective when `one_sided_term`).
-    fn fill_weighted(
-        &mut self,
-        shrink: f64,
-        extra: f64,
-        weights: LevelWeights,
-        one_sided_term: bool,
-    ) {
+    pub(super) fn fill_weighted(&mut self, shrink: f64, extra: f64, one_sided_term: bool) {
         let n = self.prep.n;
+        let weights = self.weights_now(self.settings.lowest_level);
         let (prep, obj) = (&self.prep, &self.prep.objectives);
         let qp = &mut self.solvers.weighted;
         qp.p.fill(0.0);
