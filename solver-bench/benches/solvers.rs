@@ -216,13 +216,9 @@ fn cycles(c: &mut Criterion, recs: &[Recording], setups: &[TaskSetup]) {
         ] {
             let mut b = prioritized(setup, res, rec.run.barrier).unwrap();
             bench_cycles(&mut g, &format!("{label} {name}"), &mut b, rec);
-            b.qp_mut().set_fast_paths(false);
-            bench_cycles(
-                &mut g,
-                &format!("{label}-no-fast-paths {name}"),
-                &mut b,
-                rec,
-            );
+            b.qp_mut()
+                .set_level_solver(tact_qp::LevelSolverKind::Clarabel);
+            bench_cycles(&mut g, &format!("{label}-clarabel {name}"), &mut b, rec);
             let default_budget = tact_qp::QpSettings::default().budget.unwrap_or(1.0);
             for (fraction, budget) in [
                 (default_budget, "budget-default"),
@@ -246,7 +242,7 @@ fn cycles(c: &mut Criterion, recs: &[Recording], setups: &[TaskSetup]) {
             .flat_map(|r| r.qp_cycles.iter().map(|q| q.input.clone()))
             .collect();
         let front = prioritized(&setups[0], res, recs[0].run.barrier).unwrap();
-        let mut qp = shadow(&front, res, true);
+        let mut qp = shadow(&front, res, tact_qp::LevelSolverKind::ActiveSet);
         g.bench_function(label, |b| b.iter(cycling(&inputs, |inp| qp.solve(inp)[0])));
     }
     g.finish();

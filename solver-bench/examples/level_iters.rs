@@ -1,4 +1,4 @@
-//! Experiment: Clarabel's iterations and solve time per level with the fast paths off.
+//! Experiment: Clarabel's iterations and solve time per level with Clarabel on every level.
 //! `cargo run --release -p solver-bench --example level_iters -- strict|weighted`
 use std::sync::Arc;
 
@@ -18,7 +18,8 @@ fn main() -> anyhow::Result<()> {
     for rec in &recs {
         let setup = task_setup(&robot, &rec.run.task, rec.run.demos, rec.run.seed)?;
         let mut c = prioritized(&setup, resolution, rec.run.barrier)?;
-        c.qp_mut().set_fast_paths(false);
+        c.qp_mut()
+            .set_level_solver(tact_qp::LevelSolverKind::Clarabel);
         solver_bench::bench::replay(&mut c, rec, rec.cycles.len(), &mut s, |_, c| {
             let t = c.qp().telemetry();
             for (i, l) in t.levels.iter().chain([&t.weighted]).enumerate() {

@@ -9,7 +9,7 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SupportedConeT};
 use serde::Serialize;
 use tact_control::{Controller, CycleInput};
-use tact_qp::{LevelStatus, QpController, Resolution};
+use tact_qp::{LevelSolverKind, LevelStatus, QpController, Resolution};
 use tact_robot::{RobotData, crba, factor, kinematics, rnea};
 use tact_sim::mujoco_rs::mujoco_c;
 use tact_sim::run::TaskSetup;
@@ -27,6 +27,9 @@ pub struct BenchOptions {
     pub quick: bool,
     /// Passes over the recorded cycles (every pass is measured).
     pub passes: usize,
+    /// Mode (b)'s primary solver in every row but the `-clarabel` references (solver-bench's
+    /// `--solver`).
+    pub solver: LevelSolverKind,
 }
 
 impl BenchOptions {
@@ -34,6 +37,7 @@ impl BenchOptions {
         Self {
             quick: false,
             passes: 5,
+            solver: LevelSolverKind::ActiveSet,
         }
     }
 
@@ -41,6 +45,7 @@ impl BenchOptions {
         Self {
             quick: true,
             passes: 1,
+            solver: LevelSolverKind::ActiveSet,
         }
     }
 }
@@ -291,6 +296,8 @@ pub struct Report {
     pub ratios: Vec<Ratio>,
     pub allocations: Vec<Allocations>,
     pub fast_paths: Vec<FastPath>,
+    /// Each checkpoint's attempts, hits and worth in time.
+    pub checkpoints: Vec<crate::checkpoints::CheckpointStats>,
     pub active: Vec<ActiveFractions>,
     pub tolerance: Tolerance,
     pub agreement: Vec<Agreement>,
@@ -322,8 +329,8 @@ pub fn core_rows() -> Vec<String> {
         "cycle/mode-b-weighted",
         "cycle/mode-b-strict-fastest-pass",
         "cycle/mode-b-weighted-fastest-pass",
-        "cycle/mode-b-strict-no-fast-paths",
-        "cycle/mode-b-weighted-no-fast-paths",
+        "cycle/mode-b-strict-clarabel",
+        "cycle/mode-b-weighted-clarabel",
         "cycle/mode-b-strict-budget-default",
         "cycle/mode-b-weighted-budget-default",
         "cycle/mode-b-strict-budget-small",
@@ -818,15 +825,11 @@ pub fn run(
     for (resolution, fast, name) in [
         (Resolution::Strict, true, "cycle/mode-b-strict"),
         (Resolution::Weighted, true, "cycle/mode-b-weighted"),
-        (
-            Resolution::Strict,
-            false,
-            "cycle/mode-b-strict-no-fast-paths",
-        ),
+        (Resolution::Strict, false, "cycle/mode-b-strict-clarabel"),
         (
             Resolution::Weighted,
             false,
-            "cycle/mode-b-weighted-no-fast-paths",
+            "cycle/mode-b-weighted-clarabel",
         ),
     ] {
         progress(name);
@@ -837,7 +840,11 @@ pub fn run(
         let mut counted = 0;
         for p in &prepared {
             let mut c = prioritized(&p.setup, resolution, p.rec.run.barrier)?;
-            c.qp_mut().set_fast_paths(fast);
+            c.qp_mut().set_level_solver(if fast {
+                opts.solver
+            } else {
+                LevelSolverKind::Clarabel
+            });
             for pass in 0..passes {
                 replay(&mut c, p.rec, p.cycles, &mut s, |k, c| {
                     let t = c.qp().telemetry();
@@ -853,7 +860,10 @@ pub fn run(
                         levels[i].push(l.status);
                     }
                     levels[4].push(t.weighted.status);
-                    if fast && resolution == Resolution::Strict {
+                    if fast
+                        && resolution == Resolution::Strict
+                        && opts.solver == LevelSolverKind::ActiveSet
+                    {
                         let rec = &p.rec.cycles[k].tau;
                         for (a, b) in c.torques().iter().zip(rec) {
                             replay_dtau = replay_dtau.max((a - b).abs());
@@ -891,6 +901,16 @@ pub fn run(
             });
         }
     }
+
+    let replayed: Vec<_> = prepared
+        .iter()
+        .map(|p| crate::checkpoints::Replayed {
+            rec: p.rec,
+            setup: &p.setup,
+            cycles: p.cycles,
+        })
+        .collect();
+    let checkpoints = crate::checkpoints::measure(&replayed, passes, progress)?;
 
     // ---------------------------------------------------------------------------------------
     // The cycle budget: the controller as it runs on the robot, at the default budget and at an
@@ -946,7 +966,7 @@ pub fn run(
         for p in &prepared {
             let front = prioritized(&p.setup, resolution, p.rec.run.barrier)?;
             clarabel_settings.get_or_insert_with(|| front.qp().clarabel_settings());
-            let mut qp: QpController = shadow(&front, resolution, true);
+            let mut qp: QpController = shadow(&front, resolution, opts.solver);
             let inputs: Vec<tact_qp::CycleInput> = p
                 .qp_cycles
                 .iter()
@@ -960,9 +980,9 @@ pub fn run(
             }
             // The accuracy of the settings: every recorded QP input solved under them and under
             // the reference settings (tact-qp's before the tuning: iterative refinement on), with
-            // the fast paths off (every active level through Clarabel) and on.
-            for fast in [false, true] {
-                let mut new = shadow(&front, resolution, fast);
+            // Clarabel on every active level and with the active-set cascade.
+            for solver in [LevelSolverKind::Clarabel, LevelSolverKind::ActiveSet] {
+                let mut new = shadow(&front, resolution, solver);
                 let mut settings = new.settings().clone();
                 settings.solver = reference_solver_settings();
                 let mut reference = QpController::new(new.problem().clone(), settings)?;
@@ -1207,6 +1227,7 @@ pub fn run(
         ratios,
         allocations,
         fast_paths,
+        checkpoints,
         active,
         tolerance: TOLERANCE,
         agreement,

@@ -2,6 +2,7 @@
 //! Clarabel compares with OSQP on exactly the same QPs, all measured in one run on recorded
 //! closed-loop cycles. See `solver-bench/README.md` for the recording format and the output.
 pub mod bench;
+pub mod checkpoints;
 pub mod closed_loop;
 pub mod deadline;
 pub mod format;

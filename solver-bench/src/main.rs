@@ -32,10 +32,22 @@ struct Cli {
     /// Passes over the recorded cycles (default 5; 1 with --quick).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=100))]
     passes: Option<u32>,
+    /// Mode (b)'s primary solver for every level, in every mode (b) row but the
+    /// `cycle/mode-b-*-clarabel` references: `active-set` (the exact active-set method after the
+    /// checkpoints, Clarabel where it does not settle) or `clarabel` (Clarabel on every level).
+    #[arg(long, value_enum, default_value_t = Solver::ActiveSet)]
+    solver: Solver,
     /// Also write the results as JSON: rows {name, p50_us, p99_us, max_us, count}, ratios,
     /// allocations, fast paths, active constraints, solver agreement, machine.
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
+}
+
+/// `--solver`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Solver {
+    ActiveSet,
+    Clarabel,
 }
 
 #[derive(Debug, Subcommand)]
@@ -113,6 +125,10 @@ fn main() -> anyhow::Result<()> {
     if let Some(p) = cli.passes {
         opts.passes = p as usize;
     }
+    opts.solver = match cli.solver {
+        Solver::ActiveSet => tact_qp::LevelSolverKind::ActiveSet,
+        Solver::Clarabel => tact_qp::LevelSolverKind::Clarabel,
+    };
     let report = bench::run(&recs, &opts, &mut |msg| {
         eprintln!(
             "solver-bench: [{:5.1} s] {msg}",

@@ -9,7 +9,7 @@ use nalgebra::{DMatrix, DVector};
 use tact_control::{
     Controller, CycleInput, CycleObserver, Observed, Prioritized, PrioritizedParams, Superposition,
 };
-use tact_qp::{QpController, Resolution};
+use tact_qp::{LevelSolverKind, QpController, Resolution};
 use tact_robot::RobotModel;
 use tact_sim::controllers::task_params;
 use tact_sim::run::{RunSettings, TaskSetup};
@@ -136,11 +136,11 @@ pub fn superposition(setup: &TaskSetup) -> anyhow::Result<Superposition> {
     )?)
 }
 
-/// A QP controller with mode (b)'s settings and the given resolution and fast paths.
-pub fn shadow(of: &Prioritized, resolution: Resolution, fast_paths: bool) -> QpController {
+/// A QP controller with mode (b)'s settings and the given resolution and primary solver.
+pub fn shadow(of: &Prioritized, resolution: Resolution, solver: LevelSolverKind) -> QpController {
     let mut s = of.qp().settings().clone();
     s.resolution = resolution;
-    s.fast_paths = fast_paths;
+    s.level_solver = solver;
     QpController::new(of.qp().problem().clone(), s).expect("problem and settings already accepted")
 }
 
@@ -225,9 +225,9 @@ struct Recorder {
 impl Recorder {
     fn new(of: &Prioritized, stride: usize) -> Self {
         Self {
-            strict_off: shadow(of, Resolution::Strict, false),
-            weighted_off: shadow(of, Resolution::Weighted, false),
-            check: shadow(of, Resolution::Strict, true),
+            strict_off: shadow(of, Resolution::Strict, LevelSolverKind::Clarabel),
+            weighted_off: shadow(of, Resolution::Weighted, LevelSolverKind::Clarabel),
+            check: shadow(of, Resolution::Strict, LevelSolverKind::ActiveSet),
             stride: stride.max(1),
             k: 0,
             tau_prev: of.qp_input().tau_prev.clone(),

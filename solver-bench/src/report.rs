@@ -21,8 +21,8 @@ pub fn label(name: &str) -> String {
         "cycle/mode-b-weighted-fastest-pass" => {
             "mode (b) cycle, weighted, each cycle's fastest pass"
         }
-        "cycle/mode-b-strict-no-fast-paths" => "mode (b) cycle, strict, fast paths off",
-        "cycle/mode-b-weighted-no-fast-paths" => "mode (b) cycle, weighted, fast paths off",
+        "cycle/mode-b-strict-clarabel" => "mode (b) cycle, strict, Clarabel on every level",
+        "cycle/mode-b-weighted-clarabel" => "mode (b) cycle, weighted, Clarabel on every level",
         "cycle/mode-b-strict-budget-default" => {
             "mode (b) cycle, strict, as on the robot (default budget)"
         }
@@ -242,6 +242,8 @@ pub fn markdown(r: &Report) -> String {
         );
     }
 
+    checkpoints_table(&mut s, r);
+
     let _ = writeln!(
         s,
         "\n## Active constraints in the recorded closed loop (mode (b) strict)\n\nTorque limits: some joint's torque at its effort limit or at its rate limit |τ − τ_prev| = Δτ_max (within 1e-6 of the box half-width). Barrier active: ḧ + k1ḣ + k0h ≤ 1e-3 m/s² at the applied torque. s* > 0: the joint-limit/barrier rows could not all be met.\n"
@@ -358,7 +360,7 @@ pub fn markdown(r: &Report) -> String {
     if !r.absent_problems.is_empty() {
         let _ = writeln!(
             s,
-            "\nNot in the recordings (Clarabel never solved them, even with the fast paths off): {}.",
+            "\nNot in the recordings (Clarabel never solved them, even on every level): {}.",
             r.absent_problems.join(", ")
         );
     }
@@ -403,4 +405,36 @@ pub fn markdown(r: &Report) -> String {
         );
     }
     s
+}
+
+/// The checkpoints' table: attempts and hits in one pass, and the cycle with each left out.
+fn checkpoints_table(s: &mut String, r: &Report) {
+    let _ = writeln!(
+        s,
+        "\n## Checkpoints (mode (b), active-set cascade)\n\nEach of tact-qp's checkpoints (`tact_qp::Checkpoint`): how often the cascade tried it and how often it certified its level in one pass over the recorded cycles, and the cycle time with every checkpoint on and with this one left out (`Checkpoints::ALL.without(..)`; the two controllers interleaved pass by pass), with the cycles that then reach Clarabel; and the same comparison on the cycles where the checkpoint hits (each such cycle timed both ways, in every pass).\n"
+    );
+    let _ = writeln!(
+        s,
+        "| mode | checkpoint | cycles | tried | hit | hit rate | with: p50 / p99 [µs] | without: p50 / p99 [µs] | without: cycles with Clarabel | hit cycles p50, with / without [µs] |"
+    );
+    let _ = writeln!(s, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for c in &r.checkpoints {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} / {} | {} / {} | {} | {} / {} |",
+            c.mode,
+            c.checkpoint,
+            c.cycles,
+            c.tried,
+            c.hit,
+            pct(c.hit_rate),
+            us(c.with_p50_us),
+            us(c.with_p99_us),
+            us(c.without_p50_us),
+            us(c.without_p99_us),
+            c.without_clarabel_cycles,
+            us(c.hit_cycles_with_p50_us),
+            us(c.hit_cycles_without_p50_us)
+        );
+    }
 }

@@ -328,9 +328,9 @@ fn fast_paths_agree_with_clarabel_level_by_level() {
         for (group, (p, states)) in groups(&config.settings).into_iter().enumerate() {
             let mut fast = QpController::new(p.clone(), config.settings.clone()).unwrap();
             let mut reference = QpController::new(p.clone(), reference_settings.clone()).unwrap();
-            reference.set_fast_paths(false);
+            reference.set_level_solver(LevelSolverKind::Clarabel);
             let mut fallback = QpController::new(p.clone(), config.settings.clone()).unwrap();
-            fallback.set_fast_paths(false);
+            fallback.set_level_solver(LevelSolverKind::Clarabel);
             for inp in &states {
                 let tf = fast.solve(inp).clone();
                 let tel = fast.telemetry().clone();
@@ -572,4 +572,97 @@ fn fast_paths_agree_with_clarabel_level_by_level() {
         }
     }
     println!("{:.1} s", started.elapsed().as_secs_f64());
+}
+
+/// Every checkpoint is exact: with any one of them left out (`Checkpoints::ALL.without`) the
+/// cascade reaches the same final optimum. On the configurations whose final level is strictly
+/// convex (its optimum unique), in every cycle where the full cascade took the checkpoint and
+/// neither controller called Clarabel, the two torques are compared on the final level of a
+/// reference (Clarabel on every level at 1e-12, as in
+/// `fast_paths_agree_with_clarabel_level_by_level`): each is within `objective_tol` of the
+/// optimum in objective, so by strong convexity ½‖x_a − x_b‖²_P ≤ 4·tol.
+#[test]
+fn each_checkpoint_left_out_gives_the_same_optimum() {
+    const STATES: usize = 150;
+    for config in configs() {
+        let Some(problem) = config.unique else {
+            continue;
+        };
+        let mut reference_settings = config.settings.clone();
+        reference_settings.level_solver = LevelSolverKind::Clarabel;
+        reference_settings.solver.tol_gap_abs = REFERENCE_TOL;
+        reference_settings.solver.tol_gap_rel = REFERENCE_TOL;
+        reference_settings.solver.tol_feas = REFERENCE_TOL;
+        reference_settings.solver.max_iter = 200;
+        reference_settings.solver.accept_almost_solved = true;
+        let (mut hits, mut compared) = ([0usize; 6], [0usize; 6]);
+        let mut worst = 0.0f64;
+        for (p, states) in groups(&config.settings) {
+            let mut all = QpController::new(p.clone(), config.settings.clone()).unwrap();
+            let mut reference = QpController::new(p.clone(), reference_settings.clone()).unwrap();
+            let mut without: Vec<QpController> = Checkpoint::ALL
+                .iter()
+                .map(|&c| {
+                    let mut s = config.settings.clone();
+                    s.checkpoints = Checkpoints::ALL.without(c);
+                    QpController::new(p.clone(), s).unwrap()
+                })
+                .collect();
+            for inp in states.iter().take(STATES) {
+                let before = all.telemetry().checkpoints.hit;
+                let ta = all.solve(inp).clone();
+                let tel = all.telemetry().clone();
+                assert_eq!(tel.outcome, Outcome::Optimal, "{}", config.name);
+                reference.solve(inp);
+                let optimal = reference.telemetry().outcome == Outcome::Optimal;
+                let e = reference.export(problem);
+                let scaling = reference.torque_scaling();
+                let xa = with_slacks(&e, &scaled(&scaling, &ta));
+                for (k, &c) in Checkpoint::ALL.iter().enumerate() {
+                    let tw = without[k].solve(inp).clone();
+                    let wtel = without[k].telemetry();
+                    assert_eq!(wtel.outcome, Outcome::Optimal, "{}", config.name);
+                    if tel.checkpoints.hit[c.index()] == before[c.index()] {
+                        continue;
+                    }
+                    hits[k] += 1;
+                    if !optimal || tel.solver_calls > 0 || wtel.solver_calls > 0 {
+                        continue;
+                    }
+                    compared[k] += 1;
+                    let xw = with_slacks(&e, &scaled(&scaling, &tw));
+                    let dx: Vec<f64> = xa.iter().zip(&xw).map(|(a, b)| a - b).collect();
+                    let tol = objective_tol(&e, e.objective_at(&e.x));
+                    let ratio = half_quad(&e.p, &dx) / (4.0 * tol);
+                    worst = worst.max(ratio);
+                    assert!(
+                        ratio <= 1.0,
+                        "{}: without {}: ½‖Δx‖²_P at {ratio} of 4·tol",
+                        config.name,
+                        c.name()
+                    );
+                }
+            }
+        }
+        println!(
+            "{}: per checkpoint (hits, compared): {:?}; worst ½‖Δx‖²_P at {worst:.3} of 4·tol",
+            config.name,
+            Checkpoint::ALL
+                .iter()
+                .enumerate()
+                .map(|(k, c)| (c.name(), hits[k], compared[k]))
+                .collect::<Vec<_>>()
+        );
+        // Coverage: every checkpoint that hits is compared somewhere.
+        for k in 0..6 {
+            assert!(
+                hits[k] == 0 || compared[k] > 0,
+                "{}: {} hit {} times, never compared",
+                config.name,
+                Checkpoint::ALL[k].name(),
+                hits[k]
+            );
+        }
+        assert!(compared.iter().sum::<usize>() > 200, "{}", config.name);
+    }
 }
