@@ -1,7 +1,9 @@
 //! Replays the recorded cycles through mode (b) in a loop (for a profiler):
 //! `cargo run --release -p solver-bench --example replay_cycles -- strict|weighted [fast|slow] [passes]`
 //! (`ONLY=ironing` replays only the recordings whose name starts so; `TORQUES=FILE` writes every
-//! torque of the first pass to FILE as the bits of its f64, so that two builds compare with `cmp`)
+//! torque of the first pass to FILE as the bits of its f64, so that two builds compare with `cmp`;
+//! `COMPARE=FILE` reads such a file of another build and fails when a torque of the first pass
+//! differs from it by more than `TOL` N·m, default 0: bit for bit)
 use std::io::Write;
 use std::sync::Arc;
 
@@ -42,6 +44,25 @@ fn main() -> anyhow::Result<()> {
     }
     if let Ok(path) = std::env::var("TORQUES") {
         std::fs::File::create(&path)?.write_all(&torques)?;
+    }
+    if let Ok(path) = std::env::var("COMPARE") {
+        let other = std::fs::read(&path)?;
+        anyhow::ensure!(
+            other.len() == torques.len(),
+            "{path}: another number of torques"
+        );
+        let tol: f64 = std::env::var("TOL").map_or(Ok(0.0), |t| t.parse())?;
+        let f = |b: &[u8]| f64::from_bits(u64::from_le_bytes(b.try_into().unwrap_or([0; 8])));
+        let (mut max, mut differing) = (0.0f64, 0usize);
+        for (a, b) in torques.chunks(8).zip(other.chunks(8)) {
+            let d = (f(a) - f(b)).abs();
+            differing += usize::from(a != b);
+            max = max.max(if d.is_nan() { f64::INFINITY } else { d });
+        }
+        println!(
+            "against {path}: {differing} torques differ, max |Δτ| = {max:.3e} N·m (TOL {tol:e})"
+        );
+        anyhow::ensure!(max <= tol, "max |Δτ| = {max:e} N·m > TOL = {tol:e}");
     }
     let r = s.row("cycles");
     println!(

@@ -91,13 +91,12 @@
 //!   computed first; if it satisfies every inequality of a level (tighter than the level's own),
 //!   it is that level's optimum and Clarabel is skipped for it and the levels below; after a
 //!   Clarabel level the cascade restarts from its optimum.
-//! * **Minimal violations.** Level 1 is skipped when any point (closed-form torque, it clamped or
-//!   projected, τ_prev or h clamped) meets every row: s* = 0; the one-sided level 2 likewise (the
-//!   level-1 point, moved onto the row, the closed form projected). Where no point does, s* > 0
-//!   is certified exactly: by a point attaining the lower bounds of the joints whose two rows
-//!   conflict, or by the KKT conditions of level 1's own QP on the working set that an active-set
-//!   solve with a small proximal term finds (the vertex certificate, every condition to 1e-9);
-//!   s₂* > 0 by the same KKT certificate. After a Clarabel solve of level 1 its point is polished
+//! * **Minimal violations.** Level 1 is answered when any point (closed-form torque, it clamped or
+//!   projected, τ_prev or h clamped) meets every row: s* = 0 ([`Checkpoint::HardCandidate`]); the
+//!   one-sided level 2 likewise ([`Checkpoint::SafetyCandidate`]: the level-1 point, moved onto
+//!   the row, the closed form projected). Else the active-set method solves the level: its KKT
+//!   conditions on the working set that an active-set solve with a small proximal term finds
+//!   certify s* (the vertex certificate, every condition to 1e-9); s₂* likewise. After a Clarabel solve of level 1 its point is polished
 //!   to the exact KKT point of its working set where that certifies, so s* is the same to
 //!   round-off whichever way it was found.
 //! * **Active set.** A strictly convex level (P positive definite: the damped task level, the
@@ -111,11 +110,13 @@
 //!   met, multipliers ≥ 0, every other row met, to 1e-9), which makes it the unique optimum. Else
 //!   Clarabel, whose active rows are the next guess.
 //! * **Optimistic hierarchy.** With the task damped and nothing but inequalities kept above it,
-//!   when no candidate shows s* = 0 (or s₂* = 0), the task level (weighted: the weighted QP) is
-//!   solved by the active-set path with every level-1 row at level 1's own bound and the one-sided
+//!   when no candidate shows s* = 0 (or s₂* = 0), the task level is solved by the active-set
+//!   method with every level-1 row at level 1's own bound and the one-sided
 //!   row unrelaxed: a KKT point certifies s* = s₂* = 0, and the level is then solved on its own
-//!   rows from that working set. One solve of a 7-variable system replaces up to three Clarabel
-//!   solves.
+//!   rows from that working set ([`Checkpoint::Optimistic`]).
+//!
+//! Each checkpoint is justified by a number solver-bench prints (section "Checkpoints": its hit
+//! rate on the recordings and the cycle's time with it left out).
 //!
 //! Clarabel is the fallback behind every fast path: it answers a level only where none proves the
 //! optimum. Tested against plain Clarabel solves of the same QPs (`tests/qp.rs`, and

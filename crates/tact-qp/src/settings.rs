@@ -236,34 +236,27 @@ pub enum Checkpoint {
     /// τ_prev or h clamped into the box, the closed form moved onto the rows it violates):
     /// s* = 0.
     HardCandidate = 0,
-    /// The exact projection of the closed-form torque onto level 1's feasible set: s* = 0.
-    HardProjection = 1,
-    /// A joint whose two rows conflict bounds its slack below; a point attaining every bound
-    /// proves s* (crate docs, "Level 1").
-    SlackLowerBound = 2,
-    /// The damped task level (weighted: the weighted QP) by the active-set method with every
-    /// level-1 row and the one-sided safety row at their unrelaxed bounds: a KKT point certifies
+    /// Strict, with the task damped: the task level by the active-set method with every level-1
+    /// row and the one-sided safety row at their unrelaxed bounds; a KKT point certifies
     /// s* = s₂* = 0 and answers every level at once.
-    Optimistic = 3,
+    Optimistic = 1,
     /// A point meets the one-sided safety row and every level-1 row relaxed by s*: s₂* = 0.
-    SafetyCandidate = 4,
+    SafetyCandidate = 2,
     /// The closed-form hierarchy from the optimum of the level above meets this level's rows: it
     /// is the optimum of this level and of every level below.
-    ClosedForm = 5,
+    ClosedForm = 3,
 }
 
 impl Checkpoint {
     /// Every checkpoint, in the order of [`Checkpoint::index`].
-    pub const ALL: [Checkpoint; 6] = [
+    pub const ALL: [Checkpoint; 4] = [
         Checkpoint::HardCandidate,
-        Checkpoint::HardProjection,
-        Checkpoint::SlackLowerBound,
         Checkpoint::Optimistic,
         Checkpoint::SafetyCandidate,
         Checkpoint::ClosedForm,
     ];
 
-    /// Index 0..6 of the checkpoint.
+    /// Index 0..4 of the checkpoint.
     pub fn index(self) -> usize {
         self as usize
     }
@@ -272,8 +265,6 @@ impl Checkpoint {
     pub fn name(self) -> &'static str {
         match self {
             Checkpoint::HardCandidate => "hard-candidate",
-            Checkpoint::HardProjection => "hard-projection",
-            Checkpoint::SlackLowerBound => "slack-lower-bound",
             Checkpoint::Optimistic => "optimistic",
             Checkpoint::SafetyCandidate => "safety-candidate",
             Checkpoint::ClosedForm => "closed-form",

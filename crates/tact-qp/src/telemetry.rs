@@ -204,9 +204,9 @@ impl FallbackCounts {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct CheckpointCounts {
     /// How often each checkpoint was tried.
-    pub tried: [u64; 6],
+    pub tried: [u64; 4],
     /// How often it certified its level.
-    pub hit: [u64; 6],
+    pub hit: [u64; 4],
 }
 
 impl CheckpointCounts {

@@ -11,19 +11,8 @@
 use nalgebra::DMatrix;
 
 use super::QpController;
-use super::limits::HardRows;
 use super::prepare::Prepared;
-use super::scaling::Scaling;
-use crate::active::ActiveSet;
 use crate::dense::{cholesky, cholesky_solve};
-
-/// Working-set changes of an exact projection onto level 1's feasible set (here and in `slack`):
-/// a clamped point can start with every box side and a few rows to add.
-pub(super) const PROJECTION_STEPS: usize = 24;
-
-/// Tightening of every row of a projection (row units), so that its KKT point, exact to the
-/// active-set method's tolerance, passes the exact feasibility test.
-pub(super) const PROJECTION_TIGHTENING: f64 = 1e-9;
 
 /// The bound a point is tested against on the level-1 rows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -52,13 +41,6 @@ pub(super) struct CandidateScratch {
     violated_rows: DMatrix<f64>,
     violated_gram: DMatrix<f64>,
     violated_residual: Vec<f64>,
-    /// The projection min ½‖u − u_c‖² over the box and the level-1 rows: P = I, q, the rows
-    /// (box 2n, level-1 rows 2n + 1), and its exact active-set path.
-    projection_p: DMatrix<f64>,
-    projection_q: Vec<f64>,
-    projection_a: DMatrix<f64>,
-    projection_b: Vec<f64>,
-    projection: ActiveSet,
 }
 
 impl CandidateScratch {
@@ -70,11 +52,6 @@ impl CandidateScratch {
             violated_rows: DMatrix::zeros(rows, n),
             violated_gram: DMatrix::zeros(rows, rows),
             violated_residual: vec![0.0; rows],
-            projection_p: DMatrix::identity(n, n),
-            projection_q: vec![0.0; n],
-            projection_a: DMatrix::zeros(4 * n + 1, n),
-            projection_b: vec![0.0; 4 * n + 1],
-            projection: ActiveSet::new(n, 4 * n + 1),
         }
     }
 }
@@ -204,85 +181,6 @@ impl Prepared {
             }
         }
         false
-    }
-}
-
-impl Prepared {
-    /// The point of level 1's feasible set (the box shrunk by `shrink`, the level-1 rows at their
-    /// own bounds) nearest to `tau`'s u, by the exact active-set path, warm-started from the rows
-    /// active in its last success: when the cheap candidates all miss a feasible set that is not
-    /// empty, this finds a point of it, which certifies s* = 0 (the level's optimum). True: `u`
-    /// holds it, checked by [`Prepared::feasible`]. False when the path does not settle (the set
-    /// may be empty: then only Clarabel can tell s*).
-    pub(super) fn hard_projection(&mut self, tau: &[f64], u: &mut [f64], shrink: f64) -> bool {
-        let n = self.n;
-        let (hard, scaling, work) = (&self.hard, &self.scaling, &mut self.candidates);
-        scaling.u_of_tau_lenient(tau, u);
-        scaling.clamp_u(u, shrink);
-        for j in 0..n {
-            work.projection_q[j] = -u[j];
-        }
-        let (a, b) = (&mut work.projection_a, &mut work.projection_b);
-        a.fill(0.0);
-        fill_projection_rows(hard, scaling, a, b, 0, shrink, None);
-        let solved = work.projection.solve(
-            &work.projection_p,
-            &work.projection_q,
-            a,
-            b,
-            0,
-            PROJECTION_STEPS,
-        );
-        if !solved {
-            return false;
-        }
-        u.copy_from_slice(&work.projection.x);
-        self.feasible(u, shrink, Level1Rows::Unrelaxed, SafetyRow::Ignored)
-    }
-}
-
-/// The rows of a projection onto level 1's feasible set from `row0` on: the box shrunk by
-/// `shrink` (2n rows: upper sides, then lower; an unbounded side is the vacuous 0·u ≤ 1), then
-/// the level-1 rows at their bounds (2n + 1; vacuous where disabled or where their slack has a
-/// lower bound > 0 in `skip`), every row tightened by [`PROJECTION_TIGHTENING`]. `a`'s rows
-/// there are zero on entry.
-pub(super) fn fill_projection_rows(
-    hard: &HardRows,
-    scaling: &Scaling,
-    a: &mut DMatrix<f64>,
-    b: &mut [f64],
-    row0: usize,
-    shrink: f64,
-    skip: Option<&[f64]>,
-) {
-    let n = scaling.half_width.len();
-    let tight = shrink + PROJECTION_TIGHTENING;
-    for i in 0..n {
-        let (up, lo) = (row0 + i, row0 + n + i);
-        b[up] = 1.0;
-        b[lo] = 1.0;
-        if scaling.half_width[i] == 0.0 {
-            continue;
-        }
-        if scaling.u_hi[i].is_finite() {
-            a[(up, i)] = 1.0;
-            b[up] = scaling.u_hi[i] - tight;
-        }
-        if scaling.u_lo[i].is_finite() {
-            a[(lo, i)] = -1.0;
-            b[lo] = -(scaling.u_lo[i] + tight);
-        }
-    }
-    for r in 0..hard.count() {
-        let row = row0 + 2 * n + r;
-        b[row] = 1.0;
-        let skipped = skip.is_some_and(|lower| lower[hard.slack_of(r)] > 0.0);
-        if hard.enabled[r] && !skipped {
-            for j in 0..n {
-                a[(row, j)] = hard.coeffs[(r, j)];
-            }
-            b[row] = hard.bounds[r] + hard.bound_offset - PROJECTION_TIGHTENING;
-        }
     }
 }
 

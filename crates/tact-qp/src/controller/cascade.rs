@@ -133,8 +133,8 @@ pub(super) struct Plan {
     /// q̈⁰ and level 4 has nothing left to do.
     pub(super) damped: bool,
     pub(super) safety: SafetyForm,
-    /// The optimistic checkpoint may apply (strict: the damped task level with nothing but
-    /// inequalities kept above it; weighted: a level below level 1).
+    /// The optimistic checkpoint may apply (strict, the damped task level with nothing but
+    /// inequalities kept above it).
     pub(super) optimistic: bool,
     /// The closed form had to impose the one-sided safety row as an equality.
     pub(super) row_imposed: bool,
@@ -144,13 +144,12 @@ pub(super) struct Plan {
     pub(super) one_sided_term: bool,
 }
 
-/// The checkpoints of a level, in the order they are tried. Level 1's: the cheap candidates
-/// first; then, when s* > 0 is not certain, the optimistic hierarchy (which answers every level)
-/// and the projection, or, when it is, the lower bounds' certificate.
+/// The checkpoints of a level, in the order they are tried. Level 1's: the cheap candidates,
+/// then the optimistic hierarchy (which answers every level).
 pub(super) fn checkpoints_of(stage: Stage) -> &'static [Checkpoint] {
     use Checkpoint::*;
     match stage {
-        Stage::Level(Level::Hard) => &[HardCandidate, Optimistic, HardProjection, SlackLowerBound],
+        Stage::Level(Level::Hard) => &[HardCandidate, Optimistic],
         Stage::Level(Level::Safety) => &[ClosedForm, SafetyCandidate, Optimistic],
         Stage::Level(_) | Stage::Weighted => &[ClosedForm],
     }

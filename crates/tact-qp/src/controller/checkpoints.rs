@@ -35,29 +35,7 @@ impl QpController {
                 let (prep, scratch) = (&mut self.prep, &mut self.scratch);
                 let ok = prep.hard_candidate(&scratch.tau, &mut scratch.u, spec.shrink);
                 if ok {
-                    self.hard_certified(c, false);
-                }
-                hit(ok, Answer::Level)
-            }
-            (Checkpoint::HardProjection, _) => {
-                if self.slack_positive(plan) {
-                    return Tried::NotApplicable;
-                }
-                let (prep, scratch) = (&mut self.prep, &mut self.scratch);
-                let ok = prep.hard_projection(&scratch.tau, &mut scratch.u, spec.shrink);
-                if ok {
-                    self.hard_certified(c, false);
-                }
-                hit(ok, Answer::Level)
-            }
-            (Checkpoint::SlackLowerBound, _) => {
-                if !self.slack_positive(plan) {
-                    return Tried::NotApplicable;
-                }
-                let (prep, scratch) = (&mut self.prep, &mut self.scratch);
-                let ok = prep.attain_lower_bounds(&scratch.tau, &mut scratch.u, spec.shrink);
-                if ok {
-                    self.hard_certified(c, true);
+                    self.hard_certified(c);
                 }
                 hit(ok, Answer::Level)
             }
@@ -73,11 +51,7 @@ impl QpController {
                 if !applies {
                     return Tried::NotApplicable;
                 }
-                let level1_shrink = plan.margins.box_shrink(1);
-                let ok = match plan.resolution {
-                    Resolution::Strict => self.optimistic_strict(level1_shrink, plan),
-                    Resolution::Weighted => self.optimistic_weighted(level1_shrink, plan),
-                };
+                let ok = self.optimistic_strict(plan.margins.box_shrink(1), plan);
                 hit(ok, Answer::Cycle)
             }
             (Checkpoint::SafetyCandidate, _) => {
@@ -98,7 +72,7 @@ impl QpController {
         }
     }
 
-    /// Whether some slack's lower bound is > 0 (s* > 0 for certain: the checkpoints that assume
+    /// Whether some slack's lower bound is > 0 (s* > 0 for certain: a checkpoint that assumes
     /// s* = 0 would fail).
     fn slack_positive(&mut self, plan: &mut Plan) -> bool {
         *plan
@@ -106,16 +80,10 @@ impl QpController {
             .get_or_insert_with(|| self.prep.slack_lower_bounds())
     }
 
-    /// Level 1 answered by checkpoint `c` (`scratch.u` holds its point); `certified`: s* is
-    /// set, else s* = 0.
-    fn hard_certified(&mut self, c: Checkpoint, certified: bool) {
+    /// Level 1 answered by checkpoint `c` with s* = 0 (`scratch.u` holds its point).
+    fn hard_certified(&mut self, c: Checkpoint) {
         let hard = &mut self.prep.hard;
-        if certified {
-            self.telemetry.hard_violation =
-                hard.min_violation.iter().fold(0.0, |a: f64, &b| a.max(b));
-        } else {
-            hard.min_violation.iter_mut().for_each(|v| *v = 0.0);
-        }
+        hard.min_violation.iter_mut().for_each(|v| *v = 0.0);
         let record = &mut self.telemetry.levels[Level::Hard.index()];
         record.status = LevelStatus::FastPath;
         record.checkpoint = Some(c);
@@ -268,36 +236,6 @@ impl QpController {
         self.prep
             .scaling
             .tau_of_u(&self.scratch.u_kept, &mut self.scratch.tau);
-        true
-    }
-
-    /// The weighted QP by the exact active-set method with the level-1 rows at level 1's bounds
-    /// (see [`Self::optimistic_strict`]): a KKT point certifies s* = 0; the weighted QP is then
-    /// solved with its own margins from that working set.
-    fn optimistic_weighted(&mut self, shrink: f64, plan: &Plan) -> bool {
-        let n = self.prep.n;
-        let prep = &mut self.prep;
-        prep.hard.min_violation.iter_mut().for_each(|v| *v = 0.0);
-        let spec = self.level_spec(plan, Stage::Weighted);
-        self.fill_weighted(shrink, 0.0, plan.one_sided_term);
-        let qp = &mut self.solvers.weighted;
-        if !qp.solve_active_set(0, active_set_steps(qp.nv)) {
-            return false;
-        }
-        self.fill_weighted(spec.shrink, spec.row_relax, plan.one_sided_term);
-        let qp = &mut self.solvers.weighted;
-        qp.solve_active_set(0, active_set_steps(qp.nv));
-        let optimistic = Some(Checkpoint::Optimistic);
-        let tel = &mut self.telemetry;
-        tel.levels[Level::Hard.index()].status = LevelStatus::FastPath;
-        tel.levels[Level::Hard.index()].checkpoint = optimistic;
-        tel.weighted.status = LevelStatus::FastPath;
-        tel.weighted.checkpoint = optimistic;
-        let scratch = &mut self.scratch;
-        scratch.u_kept.copy_from_slice(&qp.x()[..n]);
-        self.prep
-            .scaling
-            .tau_of_u(&scratch.u_kept, &mut scratch.tau);
         true
     }
 

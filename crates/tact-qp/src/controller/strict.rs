@@ -92,21 +92,29 @@ impl QpController {
     ) -> Result<Answer, FallbackKind> {
         let n = self.prep.n;
         let (primary, accept_almost) = (self.primary(), self.settings.solver.accept_almost_solved);
-        let (level, form) = match (spec.stage, spec.form) {
+        let (slot, form) = match (spec.stage, spec.form) {
             (Stage::Level(Level::Hard), _) => return self.solve_hard(spec.shrink),
-            (Stage::Weighted, _) => return self.solve_weighted_qp(plan, spec),
             (Stage::Level(level), None) => {
                 self.telemetry.levels[level.index()].status = LevelStatus::Inactive;
                 return Ok(Answer::Level);
             }
-            (Stage::Level(level), Some(form)) => (level, form),
+            (Stage::Level(level), Some(form)) => (Slot::Level(level), form),
+            (Stage::Weighted, form) => {
+                self.fill_weighted(spec.shrink, spec.row_relax, plan.one_sided_term);
+                (
+                    Slot::Weighted,
+                    form.unwrap_or(QpForm::LeastSquares { kept: 0 }),
+                )
+            }
         };
-        let one_sided = plan.safety == SafetyForm::OneSided && level == Level::Safety;
+        let one_sided =
+            plan.safety == SafetyForm::OneSided && spec.stage == Stage::Level(Level::Safety);
         let (prep, scratch) = (&mut self.prep, &mut self.scratch);
-        let qp = match level {
-            Level::Safety => &mut self.solvers.safety,
-            Level::Task => &mut self.solvers.task,
-            _ => &mut self.solvers.posture,
+        let qp = match spec.stage {
+            Stage::Weighted => &mut self.solvers.weighted,
+            Stage::Level(Level::Safety) => &mut self.solvers.safety,
+            Stage::Level(Level::Task) => &mut self.solvers.task,
+            Stage::Level(_) => &mut self.solvers.posture,
         };
         if one_sided {
             // min ½s₂² + s₂ over (u, s₂): the row with its slack, every level-1 row relaxed.
@@ -118,7 +126,7 @@ impl QpController {
             qp.a.fill(0.0);
             fill_level_rows(prep, qp, 0, spec.shrink, spec.row_relax, None);
             fill_slack_safety_row(prep, qp, safety_row(n), 1.0);
-        } else {
+        } else if let Slot::Level(level) = slot {
             fill_objective(prep, qp, level);
             qp.a.fill(0.0);
             let (rows, cols) = (spec.kept_rows, spec.kept_cols);
@@ -128,7 +136,7 @@ impl QpController {
         }
         let mut run = SolveRun {
             telemetry: &mut self.telemetry,
-            slot: Slot::Level(level),
+            slot,
             accept_almost,
             centre: &mut scratch.work_joints,
         };

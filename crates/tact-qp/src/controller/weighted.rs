@@ -10,13 +10,11 @@
 use nalgebra::DMatrix;
 
 use super::assemble::{add_least_squares, fill_level_rows, fill_slack_safety_row, scale_objective};
-use super::cascade::{Answer, LevelSpec, Margins, Plan, SafetyForm};
+use super::cascade::{Margins, Plan, SafetyForm};
 use super::layout::safety_row;
-use super::solver::{QpForm, Slot, SolveRun, solve_level};
 use super::{QpController, SAFETY_ROWS};
 use crate::dense::{cholesky, cholesky_solve};
-use crate::settings::{Level, LevelSolverKind, Resolution};
-use crate::telemetry::FallbackKind;
+use crate::settings::{Level, Resolution};
 
 /// H and g of the weighted closed form H q̈ = g.
 pub(super) struct WeightedClosedForm {
@@ -68,34 +66,14 @@ impl QpController {
             margins: Margins::new(&self.settings.tolerances, 2),
             damped: false,
             safety: SafetyForm::Inactive,
-            // When no candidate meets every level-1 row, the weighted QP itself is tried first
-            // with the level-1 rows at level 1's bounds (the optimistic checkpoint).
-            optimistic: self.primary() == LevelSolverKind::ActiveSet && last > Level::Hard,
+            // Solving the weighted QP with the level-1 rows at level 1's bounds before level 1
+            // measured slower on the recordings than level 1 by the active-set method
+            // (solver-bench/RESULTS.md, "The cascade as one loop").
+            optimistic: false,
             row_imposed,
             positive: None,
             one_sided_term,
         }
-    }
-
-    /// The weighted QP (its checkpoints missed), into `scratch.u_kept`.
-    pub(super) fn solve_weighted_qp(
-        &mut self,
-        plan: &Plan,
-        spec: &LevelSpec,
-    ) -> Result<Answer, FallbackKind> {
-        let n = self.prep.n;
-        let (primary, accept_almost) = (self.primary(), self.settings.solver.accept_almost_solved);
-        self.fill_weighted(spec.shrink, spec.row_relax, plan.one_sided_term);
-        let qp = &mut self.solvers.weighted;
-        let mut run = SolveRun {
-            telemetry: &mut self.telemetry,
-            slot: Slot::Weighted,
-            accept_almost,
-            centre: &mut self.scratch.work_joints,
-        };
-        solve_level(primary, qp, QpForm::LeastSquares { kept: 0 }, &mut run)?;
-        self.scratch.u_kept.copy_from_slice(&qp.x()[..n]);
-        Ok(Answer::Level)
     }
 
     /// The weighted QP's data: the objective and the rows: the box shrunk by `shrink`, the
