@@ -110,8 +110,8 @@
 //!   met, multipliers ≥ 0, every other row met, to 1e-9), which makes it the unique optimum. Else
 //!   Clarabel, whose active rows are the next guess.
 //! * **Optimistic hierarchy.** With the task damped and nothing but inequalities kept above it,
-//!   when no candidate shows s* = 0 (or s₂* = 0), the task level is solved by the active-set
-//!   method with every level-1 row at level 1's own bound and the one-sided
+//!   when no candidate shows s* = 0 (or s₂* = 0), the task level (weighted: the weighted QP) is
+//!   solved by the active-set method with every level-1 row at level 1's own bound and the one-sided
 //!   row unrelaxed: a KKT point certifies s* = s₂* = 0, and the level is then solved on its own
 //!   rows from that working set ([`Checkpoint::Optimistic`]).
 //!

@@ -236,8 +236,8 @@ pub enum Checkpoint {
     /// τ_prev or h clamped into the box, the closed form moved onto the rows it violates):
     /// s* = 0.
     HardCandidate = 0,
-    /// Strict, with the task damped: the task level by the active-set method with every level-1
-    /// row and the one-sided safety row at their unrelaxed bounds; a KKT point certifies
+    /// The damped task level (weighted: the weighted QP) by the active-set method with every
+    /// level-1 row and the one-sided safety row at their unrelaxed bounds: a KKT point certifies
     /// s* = s₂* = 0 and answers every level at once.
     Optimistic = 1,
     /// A point meets the one-sided safety row and every level-1 row relaxed by s*: s₂* = 0.

@@ -133,8 +133,8 @@ pub(super) struct Plan {
     /// q̈⁰ and level 4 has nothing left to do.
     pub(super) damped: bool,
     pub(super) safety: SafetyForm,
-    /// The optimistic checkpoint may apply (strict, the damped task level with nothing but
-    /// inequalities kept above it).
+    /// The optimistic checkpoint may apply (strict: the damped task level with nothing but
+    /// inequalities kept above it; weighted: a level below level 1).
     pub(super) optimistic: bool,
     /// The closed form had to impose the one-sided safety row as an equality.
     pub(super) row_imposed: bool,

@@ -51,7 +51,11 @@ impl QpController {
                 if !applies {
                     return Tried::NotApplicable;
                 }
-                let ok = self.optimistic_strict(plan.margins.box_shrink(1), plan);
+                let level1_shrink = plan.margins.box_shrink(1);
+                let ok = match plan.resolution {
+                    Resolution::Strict => self.optimistic_strict(level1_shrink, plan),
+                    Resolution::Weighted => self.optimistic_weighted(level1_shrink, plan),
+                };
                 hit(ok, Answer::Cycle)
             }
             (Checkpoint::SafetyCandidate, _) => {
@@ -236,6 +240,36 @@ impl QpController {
         self.prep
             .scaling
             .tau_of_u(&self.scratch.u_kept, &mut self.scratch.tau);
+        true
+    }
+
+    /// The weighted QP by the exact active-set method with the level-1 rows at level 1's bounds
+    /// (see [`Self::optimistic_strict`]): a KKT point certifies s* = 0; the weighted QP is then
+    /// solved with its own margins from that working set.
+    fn optimistic_weighted(&mut self, shrink: f64, plan: &Plan) -> bool {
+        let n = self.prep.n;
+        let prep = &mut self.prep;
+        prep.hard.min_violation.iter_mut().for_each(|v| *v = 0.0);
+        let spec = self.level_spec(plan, Stage::Weighted);
+        self.fill_weighted(shrink, 0.0, plan.one_sided_term);
+        let qp = &mut self.solvers.weighted;
+        if !qp.solve_active_set(0, active_set_steps(qp.nv)) {
+            return false;
+        }
+        self.fill_weighted(spec.shrink, spec.row_relax, plan.one_sided_term);
+        let qp = &mut self.solvers.weighted;
+        qp.solve_active_set(0, active_set_steps(qp.nv));
+        let optimistic = Some(Checkpoint::Optimistic);
+        let tel = &mut self.telemetry;
+        tel.levels[Level::Hard.index()].status = LevelStatus::FastPath;
+        tel.levels[Level::Hard.index()].checkpoint = optimistic;
+        tel.weighted.status = LevelStatus::FastPath;
+        tel.weighted.checkpoint = optimistic;
+        let scratch = &mut self.scratch;
+        scratch.u_kept.copy_from_slice(&qp.x()[..n]);
+        self.prep
+            .scaling
+            .tau_of_u(&scratch.u_kept, &mut scratch.tau);
         true
     }
 

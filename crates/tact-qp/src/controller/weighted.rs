@@ -14,7 +14,7 @@ use super::cascade::{Margins, Plan, SafetyForm};
 use super::layout::safety_row;
 use super::{QpController, SAFETY_ROWS};
 use crate::dense::{cholesky, cholesky_solve};
-use crate::settings::{Level, Resolution};
+use crate::settings::{Level, LevelSolverKind, Resolution};
 
 /// H and g of the weighted closed form H q̈ = g.
 pub(super) struct WeightedClosedForm {
@@ -66,10 +66,9 @@ impl QpController {
             margins: Margins::new(&self.settings.tolerances, 2),
             damped: false,
             safety: SafetyForm::Inactive,
-            // Solving the weighted QP with the level-1 rows at level 1's bounds before level 1
-            // measured slower on the recordings than level 1 by the active-set method
-            // (solver-bench/RESULTS.md, "The cascade as one loop").
-            optimistic: false,
+            // When no candidate meets every level-1 row, the weighted QP itself is tried first
+            // with the level-1 rows at level 1's bounds (the optimistic checkpoint).
+            optimistic: self.primary() == LevelSolverKind::ActiveSet && last > Level::Hard,
             row_imposed,
             positive: None,
             one_sided_term,
