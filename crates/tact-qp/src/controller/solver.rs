@@ -85,17 +85,15 @@ pub(super) struct SolveRun<'a> {
     pub(super) centre: &'a mut [f64],
 }
 
+/// A solver's answer: `Ok(true)`, the optimum is in [`DenseQp::x`]; `Ok(false)`, the solver does
+/// not settle the level (the next one runs); `Err`, the cycle ends in the fallback (or at its
+/// deadline).
+pub(super) type Settled = Result<bool, FallbackKind>;
+
 /// One of tact's two QP solvers, as a level sees it.
 pub(super) trait LevelSolver {
-    /// Solves `qp` (its data written). `Ok(true)`: the optimum is in [`DenseQp::x`];
-    /// `Ok(false)`: this solver does not settle the level (the next one runs); `Err`: the cycle
-    /// ends in the fallback (or at its deadline).
-    fn solve(
-        &self,
-        qp: &mut DenseQp,
-        form: QpForm,
-        run: &mut SolveRun,
-    ) -> Result<bool, FallbackKind>;
+    /// Solves `qp` (its data written).
+    fn solve(&self, qp: &mut DenseQp, form: QpForm, run: &mut SolveRun) -> Settled;
 }
 
 /// The exact active-set method: from the last optimum's active rows (a minimal-violation level:
@@ -108,12 +106,7 @@ pub(super) struct ActiveSetSolver;
 pub(super) struct ClarabelSolver;
 
 impl LevelSolver for ActiveSetSolver {
-    fn solve(
-        &self,
-        qp: &mut DenseQp,
-        form: QpForm,
-        run: &mut SolveRun,
-    ) -> Result<bool, FallbackKind> {
+    fn solve(&self, qp: &mut DenseQp, form: QpForm, run: &mut SolveRun) -> Settled {
         let solved = match form {
             QpForm::LeastSquares { kept } => qp.solve_active_set(kept, active_set_steps(qp.nv)),
             QpForm::Semidefinite => false,
@@ -127,12 +120,7 @@ impl LevelSolver for ActiveSetSolver {
 }
 
 impl LevelSolver for ClarabelSolver {
-    fn solve(
-        &self,
-        qp: &mut DenseQp,
-        form: QpForm,
-        run: &mut SolveRun,
-    ) -> Result<bool, FallbackKind> {
+    fn solve(&self, qp: &mut DenseQp, form: QpForm, run: &mut SolveRun) -> Settled {
         run_clarabel(qp, run.telemetry, run.slot, run.accept_almost)?;
         match form {
             QpForm::LeastSquares { kept } => qp.record_active(kept),
