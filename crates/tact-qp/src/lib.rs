@@ -74,7 +74,14 @@
 //! minimising w_s·r·safety + w_t·task + w_p·posture ([`Weights`]; one-sided: w_s·r·½s₂² with a
 //! slack) under the same rows.
 //!
-//! # Fast paths (exact)
+//! # The cascade: checkpoints, then the primary solver
+//! Both resolutions run as one loop over their levels (strict: 1-4; weighted: 1 and the weighted
+//! QP): a level is answered by the first of its [`Checkpoint`]s that certifies it, else its QP is
+//! solved by the primary solver, [`QpSettings::level_solver`] ([`LevelSolverKind::ActiveSet`], the
+//! default: the exact active-set method, with Clarabel where it does not settle; or
+//! [`LevelSolverKind::Clarabel`] on every level, taking no checkpoint), and its optimum is kept
+//! for the levels below. The checkpoints and the active-set method, all exact:
+//!
 //! * **Closed forms.** The strict closed-form hierarchy (null-space projections through small
 //!   Jacobi SVDs started from the last cycle's V, or for the task rows a Householder QR where it
 //!   proves full row rank above the rank threshold; with a one-sided safety row: without it, and
@@ -84,13 +91,12 @@
 //!   computed first; if it satisfies every inequality of a level (tighter than the level's own),
 //!   it is that level's optimum and Clarabel is skipped for it and the levels below; after a
 //!   Clarabel level the cascade restarts from its optimum.
-//! * **Minimal violations.** Level 1 is skipped when any point (closed-form torque, it clamped or
-//!   projected, τ_prev or h clamped) meets every row: s* = 0; the one-sided level 2 likewise (the
-//!   level-1 point, moved onto the row, the closed form projected). Where no point does, s* > 0
-//!   is certified exactly: by a point attaining the lower bounds of the joints whose two rows
-//!   conflict, or by the KKT conditions of level 1's own QP on the working set that an active-set
-//!   solve with a small proximal term finds (the vertex certificate, every condition to 1e-9);
-//!   s₂* > 0 by the same KKT certificate. After a Clarabel solve of level 1 its point is polished
+//! * **Minimal violations.** Level 1 is answered when any point (closed-form torque, it clamped or
+//!   projected, τ_prev or h clamped) meets every row: s* = 0 ([`Checkpoint::HardCandidate`]); the
+//!   one-sided level 2 likewise ([`Checkpoint::SafetyCandidate`]: the level-1 point, moved onto
+//!   the row, the closed form projected). Else the active-set method solves the level: its KKT
+//!   conditions on the working set that an active-set solve with a small proximal term finds
+//!   certify s* (the vertex certificate, every condition to 1e-9); s₂* likewise. After a Clarabel solve of level 1 its point is polished
 //!   to the exact KKT point of its working set where that certifies, so s* is the same to
 //!   round-off whichever way it was found.
 //! * **Active set.** A strictly convex level (P positive definite: the damped task level, the
@@ -105,10 +111,12 @@
 //!   Clarabel, whose active rows are the next guess.
 //! * **Optimistic hierarchy.** With the task damped and nothing but inequalities kept above it,
 //!   when no candidate shows s* = 0 (or s₂* = 0), the task level (weighted: the weighted QP) is
-//!   solved by the active-set path with every level-1 row at level 1's own bound and the one-sided
+//!   solved by the active-set method with every level-1 row at level 1's own bound and the one-sided
 //!   row unrelaxed: a KKT point certifies s* = s₂* = 0, and the level is then solved on its own
-//!   rows from that working set. One solve of a 7-variable system replaces up to three Clarabel
-//!   solves.
+//!   rows from that working set ([`Checkpoint::Optimistic`]).
+//!
+//! Each checkpoint is justified by a number solver-bench prints (section "Checkpoints": its hit
+//! rate on the recordings and the cycle's time with it left out).
 //!
 //! Clarabel is the fallback behind every fast path: it answers a level only where none proves the
 //! optimum. Tested against plain Clarabel solves of the same QPs (`tests/qp.rs`, and
@@ -183,10 +191,10 @@ pub use input::{BarrierInput, CycleInput, PostureInput, SafetyInput, TaskInput};
 pub use problem::{BarrierParams, PostureGains, QpProblem};
 pub use qp::BuildError;
 pub use settings::{
-    FaultInjection, JointLimitForm, Level, PostureMetric, QpSettings, Resolution, SafetyAxes,
-    SolverSettings, Tolerances, Weights,
+    Checkpoint, Checkpoints, FaultInjection, JointLimitForm, Level, LevelSolverKind, PostureMetric,
+    QpSettings, Resolution, SafetyAxes, SolverSettings, Tolerances, Weights,
 };
 pub use telemetry::{
-    DeadlineCause, DeadlineCounts, DeadlineEvent, FallbackCounts, FallbackKind, LevelStatus,
-    LevelTelemetry, Outcome, SolverStatus, Telemetry,
+    CheckpointCounts, DeadlineCause, DeadlineCounts, DeadlineEvent, FallbackCounts, FallbackKind,
+    LevelStatus, LevelTelemetry, Outcome, SolverStatus, Telemetry,
 };

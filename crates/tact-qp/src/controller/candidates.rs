@@ -12,16 +12,25 @@ use nalgebra::DMatrix;
 
 use super::QpController;
 use super::prepare::Prepared;
-use crate::active::ActiveSet;
 use crate::dense::{cholesky, cholesky_solve};
 
-/// Working-set changes of the exact projection onto level 1's feasible set: a clamped point can
-/// start with every box side and a few rows to add.
-const PROJECTION_STEPS: usize = 24;
+/// The bound a point is tested against on the level-1 rows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Level1Rows {
+    /// Their own (tightened) bounds: s = 0.
+    Unrelaxed,
+    /// Relaxed by this cycle's minimal violation s*.
+    WithMinViolation,
+}
 
-/// Tightening of every row of the projection (row units), so that its KKT point, exact to the
-/// active-set path's tolerance, passes the exact feasibility test.
-const PROJECTION_TIGHTENING: f64 = 1e-9;
+/// Whether a point is tested against the one-sided safety row.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum SafetyRow {
+    /// Not tested.
+    Ignored,
+    /// Tested (when the row is on) relaxed by s₂* + this much.
+    RelaxedBy(f64),
+}
 
 /// Candidate sources and the projection's scratch.
 pub(super) struct CandidateScratch {
@@ -32,13 +41,6 @@ pub(super) struct CandidateScratch {
     violated_rows: DMatrix<f64>,
     violated_gram: DMatrix<f64>,
     violated_residual: Vec<f64>,
-    /// The projection min ½‖u − u_c‖² over the box and the level-1 rows: P = I, q, the rows
-    /// (box 2n, level-1 rows 2n + 1), and its exact active-set path.
-    projection_p: DMatrix<f64>,
-    projection_q: Vec<f64>,
-    projection_a: DMatrix<f64>,
-    projection_b: Vec<f64>,
-    projection: ActiveSet,
 }
 
 impl CandidateScratch {
@@ -50,30 +52,23 @@ impl CandidateScratch {
             violated_rows: DMatrix::zeros(rows, n),
             violated_gram: DMatrix::zeros(rows, rows),
             violated_residual: vec![0.0; rows],
-            projection_p: DMatrix::identity(n, n),
-            projection_q: vec![0.0; n],
-            projection_a: DMatrix::zeros(4 * n + 1, n),
-            projection_b: vec![0.0; 4 * n + 1],
-            projection: ActiveSet::new(n, 4 * n + 1),
         }
     }
 }
 
 impl Prepared {
-    /// Does u satisfy the box shrunk by `shrink`, every level-1 row relaxed by s* + `extra`
-    /// (when `with_min_violation`) or by nothing, and (when `safety` is given and the one-sided
-    /// safety row is on) the safety row relaxed by s₂* + `safety`?
+    /// Does u satisfy the box shrunk by `shrink`, every level-1 row at the bound `rows` names,
+    /// and the one-sided safety row as `safety` says?
     pub(super) fn feasible(
         &self,
         u: &[f64],
         shrink: f64,
-        with_min_violation: bool,
-        extra: f64,
-        safety: Option<f64>,
+        rows: Level1Rows,
+        safety: SafetyRow,
     ) -> bool {
         let n = self.n;
         let (scaling, hard, row) = (&self.scaling, &self.hard, &self.one_sided);
-        if let Some(relax) = safety
+        if let SafetyRow::RelaxedBy(relax) = safety
             && row.on
             && !(row.margin(u) >= -(row.min_violation + relax))
         {
@@ -99,8 +94,8 @@ impl Prepared {
                 v += hard.coeffs[(r, j)] * u[j];
             }
             let mut bound = hard.bounds[r] + hard.bound_offset;
-            if with_min_violation {
-                bound += hard.min_violation[hard.slack_of(r)] + extra;
+            if rows == Level1Rows::WithMinViolation {
+                bound += hard.min_violation[hard.slack_of(r)];
             }
             if !(v <= bound) {
                 return false;
@@ -181,71 +176,11 @@ impl Prepared {
             if candidate == 4 {
                 self.project_rows(u, shrink, 1e-9);
             }
-            if ok && self.feasible(u, shrink, false, 0.0, None) {
+            if ok && self.feasible(u, shrink, Level1Rows::Unrelaxed, SafetyRow::Ignored) {
                 return true;
             }
         }
         false
-    }
-}
-
-impl Prepared {
-    /// The point of level 1's feasible set (the box shrunk by `shrink`, the level-1 rows at their
-    /// own bounds) nearest to `tau`'s u, by the exact active-set path, warm-started from the rows
-    /// active in its last success: when the cheap candidates all miss a feasible set that is not
-    /// empty, this finds a point of it, which certifies s* = 0 (the level's optimum). True: `u`
-    /// holds it, checked by [`Prepared::feasible`]. False when the path does not settle (the set
-    /// may be empty: then only Clarabel can tell s*).
-    pub(super) fn hard_projection(&mut self, tau: &[f64], u: &mut [f64], shrink: f64) -> bool {
-        let n = self.n;
-        let (hard, scaling, work) = (&self.hard, &self.scaling, &mut self.candidates);
-        scaling.u_of_tau_lenient(tau, u);
-        scaling.clamp_u(u, shrink);
-        for j in 0..n {
-            work.projection_q[j] = -u[j];
-        }
-        let (a, b) = (&mut work.projection_a, &mut work.projection_b);
-        a.fill(0.0);
-        let tight = shrink + PROJECTION_TIGHTENING;
-        for i in 0..n {
-            // An unbounded side is the vacuous 0·u ≤ 1.
-            b[i] = 1.0;
-            b[n + i] = 1.0;
-            if scaling.half_width[i] == 0.0 {
-                continue;
-            }
-            if scaling.u_hi[i].is_finite() {
-                a[(i, i)] = 1.0;
-                b[i] = scaling.u_hi[i] - tight;
-            }
-            if scaling.u_lo[i].is_finite() {
-                a[(n + i, i)] = -1.0;
-                b[n + i] = -(scaling.u_lo[i] + tight);
-            }
-        }
-        for r in 0..hard.count() {
-            let row = 2 * n + r;
-            b[row] = 1.0;
-            if hard.enabled[r] {
-                for j in 0..n {
-                    a[(row, j)] = hard.coeffs[(r, j)];
-                }
-                b[row] = hard.bounds[r] + hard.bound_offset - PROJECTION_TIGHTENING;
-            }
-        }
-        let solved = work.projection.solve(
-            &work.projection_p,
-            &work.projection_q,
-            a,
-            b,
-            0,
-            PROJECTION_STEPS,
-        );
-        if !solved {
-            return false;
-        }
-        u.copy_from_slice(&work.projection.x);
-        self.feasible(u, shrink, false, 0.0, None)
     }
 }
 
@@ -276,25 +211,11 @@ impl QpController {
                     prep.project_rows(&mut scratch.u_kept, shrink, 1e-9);
                 }
             }
-            if prep.feasible(&scratch.u_kept, shrink, true, 0.0, Some(0.0)) {
+            let (rows, safety) = (Level1Rows::WithMinViolation, SafetyRow::RelaxedBy(0.0));
+            if prep.feasible(&scratch.u_kept, shrink, rows, safety) {
                 return true;
             }
         }
         false
-    }
-
-    /// Is `scratch.tau` feasible for a level with box shrink `shrink`, with the level-1 rows
-    /// relaxed by s* only (tighter than any level's own rows, which add a margin: a candidate
-    /// that passes is feasible, hence optimal, for the level, and the margin is never used up
-    /// by a fast path)?
-    ///
-    /// With `safety` (strict levels below the safety level) a one-sided safety row must hold
-    /// too, relaxed by s₂* + σ/2 (levels 3 and 4 relax it by s₂* + σ and s₂* + 2σ).
-    pub(super) fn check_tau(&mut self, shrink: f64, safety: bool) -> bool {
-        let half_sigma = 0.5 * self.settings.tolerances.soft_margin;
-        let (prep, scratch) = (&self.prep, &mut self.scratch);
-        let relax = safety.then_some(half_sigma);
-        prep.scaling.u_of_tau(&scratch.tau, &mut scratch.u)
-            && prep.feasible(&scratch.u, shrink, true, 0.0, relax)
     }
 }
