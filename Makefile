@@ -1,13 +1,13 @@
 # The two commands of the README: `make demo` runs the main job, `make test` runs every test.
 CARGO ?= cargo
 
-.PHONY: demo test python mujoco tools
+.PHONY: demo test python mujoco tools render-libs
 
 demo: mujoco
 	$(CARGO) run --release -p tact -- demo
 
 # The Rust tests, then the Python package built into .venv/ and its pytest suite (scripts/python-env).
-test: mujoco tools
+test: mujoco tools render-libs
 	$(CARGO) test --release --workspace
 	scripts/python-env
 
@@ -20,3 +20,7 @@ mujoco:
 
 tools:
 	scripts/ensure-tools
+
+# EGL with Mesa's software renderer and ffmpeg, for `tact render` and its tests (docs/rendering.md).
+render-libs:
+	scripts/ensure-render

@@ -28,6 +28,8 @@ enum Command {
     Figures(cli::figures::FiguresArgs),
     /// Run one task under a controller and a scenario in MuJoCo; write metrics.json and log.csv.
     Simulate(cli::simulate::SimulateArgs),
+    /// Render a run folder of `tact simulate` offscreen: a video (MP4, GIF), a still or stills (PNG).
+    Render(cli::render::RenderArgs),
     /// Run the cross product of tasks, controllers, scenarios and seeds; write tables and plots.
     Study(cli::study::StudyArgs),
     /// The randomised safety campaign: walk-through and intrusion variations under four strategies.
@@ -47,6 +49,7 @@ fn main() -> std::process::ExitCode {
         Command::Demo(args) => cli::demo::run(&args),
         Command::Figures(args) => cli::figures::run(&args),
         Command::Simulate(args) => cli::simulate::run(&args),
+        Command::Render(args) => cli::render::run(&args),
         Command::Study(args) => cli::study::run(&args),
         Command::Campaign(args) => cli::campaign::run(&args),
         Command::Sensitivity(args) => cli::sensitivity::run(&args),

@@ -49,6 +49,8 @@ pub struct CampaignArgs {
     /// Output folder.
     #[arg(long, value_name = "DIR", default_value = "out/campaign")]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub render: crate::cli::render::ExtremesFlags,
 }
 
 pub fn run(args: &CampaignArgs) -> anyhow::Result<()> {
@@ -89,6 +91,14 @@ pub fn run(args: &CampaignArgs) -> anyhow::Result<()> {
         "{} runs in {wall:.1} s wall on {threads} worker(s)",
         records.len()
     );
+    crate::cli::render::render_extremes(
+        &study,
+        &records,
+        &args.render,
+        &args.out,
+        &args.out.join("campaign.md"),
+        "tact campaign",
+    )?;
     for f in files
         .iter()
         .filter(|f| !f.starts_with(args.out.join("plots")))

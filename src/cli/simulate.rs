@@ -169,9 +169,13 @@ pub struct SimulateArgs {
     pub model: Option<PathBuf>,
     #[command(flatten)]
     pub run: RunFlags,
-    /// Output folder: metrics.json and log.csv.
+    /// Output folder: metrics.json, log.csv and reference.csv (the undisturbed tool path).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Also render the run (as `tact render DIR --out FILE` would, with its defaults): a video
+    /// FILE.mp4 or FILE.gif, a still FILE.png or a folder of stills.
+    #[arg(long, value_name = "FILE.mp4|FILE.gif|FILE.png|DIR/")]
+    pub render: Option<PathBuf>,
 }
 
 /// `--robot`: the WAM of `models/wam7.urdf` by default, a robot the project ships by name
@@ -248,6 +252,11 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     report.write(&metrics_path)?;
     let log_path = args.out.join("log.csv");
     write_log(&log_path, &run.run)?;
+    tact::render::write_reference(
+        &args.out.join("reference.csv"),
+        pair.reference.result(),
+        1.0 / args.run.rate,
+    )?;
     println!(
         "{} / {} / {} (seed {}, {} Hz): {:.2} s simulated in {:.2} s wall ({:.0}x real time)",
         report.task,
@@ -266,6 +275,14 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         log_path.display(),
         run.run.log.len()
     );
+    if let Some(out) = &args.render {
+        super::render::render_dir(
+            &args.out,
+            out,
+            &super::render::default_view(),
+            &Default::default(),
+        )?;
+    }
     Ok(())
 }
 

@@ -120,6 +120,8 @@ pub struct StudyRunArgs {
     /// Output folder.
     #[arg(long, value_name = "DIR", required = true)]
     pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub render: crate::cli::render::ExtremesFlags,
 }
 
 #[derive(Args)]
@@ -212,6 +214,16 @@ fn run_study(args: &StudyRunArgs) -> anyhow::Result<()> {
         wall
     );
     print_files(out, &files);
+    if whole {
+        crate::cli::render::render_extremes(
+            &study,
+            &records,
+            &args.render,
+            out,
+            &out.join("summary.md"),
+            "tact study",
+        )?;
+    }
     if !whole {
         println!("merge the shards' folders with `tact study merge DIR... --out DIR`");
     }

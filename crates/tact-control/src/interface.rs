@@ -1,5 +1,5 @@
 //! The interface that every control mode implements, so studies and user code can swap modes.
-use tact_risk::{HeadSample, TrackingStatus};
+use tact_risk::{HeadPose, HeadSample, TrackingStatus};
 
 use crate::protective::ProtectiveState;
 
@@ -74,6 +74,9 @@ pub struct Telemetry {
     pub phase_rate: f64,
     /// The head's tracking status.
     pub tracking: TrackingStatus,
+    /// The head pose this cycle used (the latest sample's, held or predicted to the cycle's time, or the
+    /// last known while stale; `None` before the first sample): what `tracking` says of it.
+    pub believed_head: Option<HeadPose>,
     /// x_O, the robot point closest to the head \[m\] (NaN while no head is known).
     pub closest_point: [f64; 3],
     /// The link x_O lies on (`None` while no head is known).
@@ -123,6 +126,7 @@ impl Default for Telemetry {
             risk: 0.0,
             phase_rate: 0.0,
             tracking: TrackingStatus::NeverSeen,
+            believed_head: None,
             closest_point: [f64::NAN; 3],
             closest_link: None,
             distance: f64::INFINITY,

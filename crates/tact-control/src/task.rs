@@ -221,6 +221,7 @@ impl TaskSpace {
         t.risk = risk;
         t.phase_rate = phase_rate;
         t.tracking = self.monitor.output().head.status;
+        t.believed_head = self.monitor.output().head.pose;
         match &self.closest {
             Some(c) => {
                 t.closest_point = c.point_in_world.coords.into();

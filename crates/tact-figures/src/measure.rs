@@ -330,6 +330,7 @@ mod tests {
             tau: vec![0.0; 7],
             outcome: tact_control::CycleOutcome::Solved,
             mode: Vec::new(),
+            render: Default::default(),
         };
         let log = [
             row(0.5, [0.05, 0.0, 0.0]),

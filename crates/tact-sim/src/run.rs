@@ -50,7 +50,7 @@ impl Default for RunSettings {
 }
 
 /// One row of the per-step log.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct LogRow {
     pub t: f64,
     pub phase_time: f64,
@@ -66,6 +66,95 @@ pub struct LogRow {
     pub outcome: CycleOutcome,
     /// The mode's own fields, named in [`RunResult::mode_fields`].
     pub mode: Vec<f64>,
+    /// What a rendering of the run needs besides ([`RenderFields`]).
+    pub render: RenderFields,
+}
+
+/// The state of a cycle that a rendering shows (tact-render): the robot's pose, the head's, the head the
+/// controller believed in, the forces and the learned stiffness at the tool.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RenderFields {
+    /// The joint positions q, one per dof \[rad\].
+    pub q: Vec<f64>,
+    /// The true head's orientation R_U (w, x, y, z): its gaze is u = R_U e_1.
+    pub head_orientation: [f64; 4],
+    /// The head position the controller used ([`tact_control::Telemetry::believed_head`]; NaN before the
+    /// first sample) \[m\].
+    pub believed_head: [f64; 3],
+    /// Its gaze u \[unit vector; NaN before the first sample\].
+    pub believed_gaze: [f64; 3],
+    /// The tracking status as [`tracking_code`].
+    pub tracking: f64,
+    /// The protective reaction ([`tact_control::ProtectiveState::code`]: 0 monitoring, 1 retreat, 2 hold).
+    pub protective: f64,
+    /// f_O, the repulsive force at x_O \[N\].
+    pub repulsion: [f64; 3],
+    /// The scenario's push on the tool body \[N\].
+    pub push: [f64; 3],
+    /// K̂(t) = Σ_i h_i(t) K_i^P at the controller's phase time, its entries xx, yy, zz, xy, xz, yz
+    /// \[1/s²\] (NaN for a skill not in 3-D).
+    pub stiffness: [f64; 6],
+}
+
+impl RenderFields {
+    /// The column names of [`RenderFields::values`] for `dofs` joints.
+    pub fn columns(dofs: usize) -> impl Iterator<Item = String> {
+        (1..=dofs).map(|i| format!("q{i}")).chain(
+            [
+                "head_qw",
+                "head_qx",
+                "head_qy",
+                "head_qz",
+                "believed_x",
+                "believed_y",
+                "believed_z",
+                "believed_gaze_x",
+                "believed_gaze_y",
+                "believed_gaze_z",
+                "tracking",
+                "protective",
+                "fo_x",
+                "fo_y",
+                "fo_z",
+                "push_x",
+                "push_y",
+                "push_z",
+                "k_xx",
+                "k_yy",
+                "k_zz",
+                "k_xy",
+                "k_xz",
+                "k_yz",
+            ]
+            .into_iter()
+            .map(String::from),
+        )
+    }
+
+    /// The numbers in the order of [`RenderFields::columns`].
+    pub fn values(&self) -> impl Iterator<Item = f64> + '_ {
+        self.q
+            .iter()
+            .copied()
+            .chain(self.head_orientation)
+            .chain(self.believed_head)
+            .chain(self.believed_gaze)
+            .chain([self.tracking, self.protective])
+            .chain(self.repulsion)
+            .chain(self.push)
+            .chain(self.stiffness)
+    }
+}
+
+/// A tracking status as a number for logs: 0 never seen, 1 tracking, 2 holding, 3 stale.
+pub fn tracking_code(status: tact_control::TrackingStatus) -> f64 {
+    use tact_control::TrackingStatus as S;
+    match status {
+        S::NeverSeen => 0.0,
+        S::Tracking => 1.0,
+        S::Holding => 2.0,
+        S::Stale => 3.0,
+    }
 }
 
 impl LogRow {
@@ -86,6 +175,7 @@ impl LogRow {
         .chain(self.tau.iter().copied())
         .chain([outcome_code(self.outcome)])
         .chain(self.mode.iter().copied())
+        .chain(self.render.values())
     }
 }
 
@@ -119,7 +209,8 @@ impl RunResult {
     }
 
     /// The names of a log row's columns ([`LogRow::values`]): `t, phase_time, r, alpha, d`, the tool
-    /// point, x_O and the head (`_x, _y, _z` each), `tau1` to `tau<n>`, `outcome`, then the mode's fields.
+    /// point, x_O and the head (`_x, _y, _z` each), `tau1` to `tau<n>`, `outcome`, the mode's fields, then
+    /// the rendering's ([`RenderFields::columns`]).
     pub fn log_columns(&self) -> Vec<String> {
         let n = self.log.first().map_or(0, |r| r.tau.len());
         ["t", "phase_time", "r", "alpha", "d"]
@@ -133,7 +224,36 @@ impl RunResult {
             .chain((1..=n).map(|i| format!("tau{i}")))
             .chain(std::iter::once("outcome".to_string()))
             .chain(self.mode_fields.iter().map(|f| f.to_string()))
+            .chain(RenderFields::columns(n))
             .collect()
+    }
+}
+
+/// The rendering's fields of a cycle.
+fn render_fields(
+    setup: &TaskSetup,
+    q: &[f64],
+    head: &tact_risk::HeadPose,
+    telemetry: &tact_control::Telemetry,
+    push: &Vector3<f64>,
+) -> RenderFields {
+    let hq = head.orientation;
+    let believed = telemetry.believed_head;
+    let mut k = [f64::NAN; 9];
+    let stiffness = match setup.skill.stiffness_at(telemetry.phase_time, &mut k) {
+        Ok(()) => [k[0], k[4], k[8], k[1], k[2], k[5]],
+        Err(_) => [f64::NAN; 6],
+    };
+    RenderFields {
+        q: q.to_vec(),
+        head_orientation: [hq.w, hq.i, hq.j, hq.k],
+        believed_head: believed.map_or([f64::NAN; 3], |p| p.position.into()),
+        believed_gaze: believed.map_or([f64::NAN; 3], |p| p.gaze().into()),
+        tracking: tracking_code(telemetry.tracking),
+        protective: telemetry.protective.code(),
+        repulsion: telemetry.repulsion,
+        push: [push.x, push.y, push.z],
+        stiffness,
     }
 }
 
@@ -264,6 +384,7 @@ pub fn run_in_scene(
         if settings.keep_log {
             let mut mode = Vec::with_capacity(mode_fields.len());
             controller.visit_mode_fields(&mut |_, v| mode.push(v));
+            let render = render_fields(setup, &q, &head, &telemetry, &push);
             log.push(LogRow {
                 t,
                 phase_time: telemetry.phase_time,
@@ -276,6 +397,7 @@ pub fn run_in_scene(
                 tau: tau.to_vec(),
                 outcome: telemetry.outcome,
                 mode,
+                render,
             });
         }
         data.step();

@@ -244,7 +244,7 @@ fn six_dof_arm_carries_the_tray_under_both_modes() {
         }
         assert_eq!(
             result.log_columns().len(),
-            14 + 6 + 1 + result.mode_fields.len()
+            14 + 6 + 1 + result.mode_fields.len() + 6 + 24
         );
     }
     std::fs::remove_file(&path).ok();
