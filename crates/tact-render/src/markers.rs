@@ -82,7 +82,7 @@ pub struct MarkerSettings {
     pub barrier_distance: f64,
     /// Radius of the head sphere \[m\]. Default 0.1 (the scene's).
     pub head_radius: f64,
-    /// Arrow length per newton \[m/N\]. Default 0.005.
+    /// Arrow length per newton \[m/N\]. Default 0.02.
     pub force_scale: f64,
     /// The longest arrow \[m\]. Default 0.4.
     pub max_arrow: f64,
@@ -104,7 +104,7 @@ impl Default for MarkerSettings {
             barrier_radius: d_min + margin,
             barrier_distance: d_min,
             head_radius: 0.1,
-            force_scale: 0.005,
+            force_scale: 0.02,
             max_arrow: 0.4,
             compliance_axis: 0.08,
             path_segments: 120,
@@ -358,9 +358,12 @@ mod tests {
 
     #[test]
     fn margin_colour_runs_red_yellow_green() {
-        assert_eq!(margin_colour(-0.1), [0.9, 0.1, 0.1]);
-        assert_eq!(margin_colour(0.05), [0.95, 0.85, 0.1]);
-        assert_eq!(margin_colour(0.5), [0.1, 0.8, 0.2]);
+        let near = |a: [f32; 3], b: [f32; 3]| (0..3).all(|i| (a[i] - b[i]).abs() < 1e-6);
+        assert!(near(margin_colour(-0.1), [0.9, 0.1, 0.1]));
+        assert!(near(margin_colour(0.05), [0.95, 0.85, 0.1]));
+        assert!(near(margin_colour(0.5), [0.1, 0.8, 0.2]));
+        // Halfway between yellow and green at 7.5 cm.
+        assert!(near(margin_colour(0.075), [0.525, 0.825, 0.15]));
     }
 
     #[test]
