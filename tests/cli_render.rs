@@ -97,3 +97,69 @@ fn render_refuses_what_is_not_a_run() {
         &["641x480", "even"],
     );
 }
+
+/// The links of a report's "Rendered runs" section, each checked to name a file that exists.
+fn rendered_links(dir: &std::path::Path, report: &str) -> usize {
+    let text = std::fs::read_to_string(dir.join(report)).unwrap();
+    let section = text
+        .split("## Rendered runs")
+        .nth(1)
+        .unwrap_or_else(|| panic!("{report} has no rendered runs: {text}"));
+    let mut links = 0;
+    for part in section.split("](").skip(1) {
+        let target = part.split(')').next().unwrap();
+        assert!(
+            dir.join(target).is_file(),
+            "{report} links {target}, which is not there"
+        );
+        links += 1;
+    }
+    links
+}
+
+#[test]
+fn study_and_campaign_render_their_extreme_runs_when_asked() {
+    let dir = common::out_dir("cli_render", "study");
+    let d = dir.to_str().unwrap();
+    let study = [
+        "study",
+        "--tasks",
+        "tray",
+        "--controllers",
+        "superposition",
+        "--scenarios",
+        "walk-through",
+        "--seeds",
+        "1",
+        "--out",
+        d,
+    ];
+    let o = tact(&study);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(!dir.join("renders").exists(), "off by default");
+    assert!(
+        !std::fs::read_to_string(dir.join("summary.md"))
+            .unwrap()
+            .contains("Rendered runs")
+    );
+    let o = tact(&[&study[..], &["--render-extremes"]].concat());
+    assert!(o.status.success(), "{}", text(&o));
+    // The closest approach of the one strategy: a still and a clip.
+    assert_eq!(rendered_links(&dir, "summary.md"), 2);
+
+    let dir = common::out_dir("cli_render", "campaign");
+    let o = tact(&[
+        "campaign",
+        "--variations",
+        "1",
+        "--controllers",
+        "superposition",
+        "--out",
+        dir.to_str().unwrap(),
+        "--render-extremes",
+        "--render-max",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(rendered_links(&dir, "campaign.md"), 2);
+}
