@@ -176,6 +176,10 @@ pub struct SimulateArgs {
     /// FILE.mp4 or FILE.gif, a still FILE.png or a folder of stills.
     #[arg(long, value_name = "FILE.mp4|FILE.gif|FILE.png|DIR/")]
     pub render: Option<PathBuf>,
+    /// Play the run in a window once it is simulated, with the markers of `tact render` (where there is a
+    /// display; without one it says so before simulating).
+    #[arg(long)]
+    pub view: bool,
 }
 
 /// `--robot`: the WAM of `models/wam7.urdf` by default, a robot the project ships by name
@@ -194,6 +198,9 @@ pub fn robot_spec(robot: Option<&Path>) -> anyhow::Result<RobotSpec> {
 
 /// `tact simulate`.
 pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
+    if args.view {
+        tact::render::display()?;
+    }
     let named = NamedScenario::resolve(&args.scenario, &args.flags)?;
     let controller = args.controller.controller(args.barrier, &args.strategy);
     let (kind, _) = controller
@@ -275,6 +282,11 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         log_path.display(),
         run.run.log.len()
     );
+    if args.view {
+        let log = tact::render::RunLog::read(&args.out)?;
+        let settings = tact::render::RenderSettings::for_run(&log);
+        tact::render::view_run(&log, settings, &Default::default())?;
+    }
     if let Some(out) = &args.render {
         super::render::render_dir(
             &args.out,

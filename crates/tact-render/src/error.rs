@@ -30,6 +30,11 @@ pub enum RenderError {
     NoGl(String),
     #[error("encoding {} needs ffmpeg, which was not found: {ENSURE_RENDER}", file.display())]
     NoFfmpeg { file: PathBuf },
+    #[error(
+        "no display ({0}): the view opens a window; render the run offscreen instead, e.g. \
+         `tact render RUN_DIR --out run.mp4`"
+    )]
+    NoDisplay(String),
     #[error("ffmpeg failed on {}: {message}", file.display())]
     Ffmpeg { file: PathBuf, message: String },
     #[error("the scene: {0}")]

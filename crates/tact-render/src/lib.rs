@@ -221,6 +221,41 @@ pub fn render_run(
     })
 }
 
+/// Whether a display is there to open a window on: `DISPLAY` or `WAYLAND_DISPLAY` set (the error says
+/// which were looked at).
+pub fn display() -> Result<(), RenderError> {
+    let set = |v: &str| std::env::var_os(v).is_some_and(|x| !x.is_empty());
+    if set("DISPLAY") || set("WAYLAND_DISPLAY") {
+        Ok(())
+    } else {
+        Err(RenderError::NoDisplay(
+            "neither DISPLAY nor WAYLAND_DISPLAY is set".into(),
+        ))
+    }
+}
+
+/// Plays `run` in a window at `clip.fps`, in real time, with the markers: its frames rendered offscreen
+/// and shown by ffplay. Fails with [`RenderError::NoDisplay`] where there is no display.
+pub fn view_run(run: &RunLog, settings: RenderSettings, clip: &Clip) -> Result<usize, RenderError> {
+    display()?;
+    let times = clip.frame_times(run)?;
+    let mut renderer = FrameRenderer::new(run, settings)?;
+    let (w, h) = (renderer.settings().width, renderer.settings().height);
+    let title = format!(
+        "tact: {} / {} / {} / seed {}",
+        run.info.task.name(),
+        run.info.controller,
+        run.info.scenario,
+        run.info.seed
+    );
+    let mut viewer = encode::VideoWriter::start_viewer(&title, w, h, clip.fps)?;
+    for &t in &times {
+        let rgb = renderer.render(run, run.index_at(t))?;
+        viewer.push(rgb)?;
+    }
+    viewer.finish()
+}
+
 /// The stills of a folder: the start, the closest approach, the strongest push (if any), the end, and
 /// `at` if given.
 pub fn still_times(run: &RunLog, at: Option<At>) -> Vec<(String, f64)> {
