@@ -70,6 +70,19 @@ impl CameraSpec {
         })
     }
 
+    /// As MuJoCo's free camera.
+    pub fn mjv_camera(&self) -> mujoco_rs::prelude::MjvCamera {
+        use mujoco_rs::prelude::{MjtCamera, MjvCamera};
+        MjvCamera {
+            type_: MjtCamera::mjCAMERA_FREE as i32,
+            lookat: self.lookat,
+            distance: self.distance,
+            azimuth: self.azimuth,
+            elevation: self.elevation,
+            ..MjvCamera::default()
+        }
+    }
+
     /// MuJoCo's camera frame: the camera's position and its forward, up and right unit vectors (as
     /// `mjv_cameraFrame` computes them for a free camera).
     pub fn frame(&self) -> ([f64; 3], [f64; 3], [f64; 3], [f64; 3]) {

@@ -113,13 +113,7 @@ impl FrameRenderer {
         }
         let model = Rc::new(model);
         let data = MjData::new(model.clone());
-        let c = settings.camera;
-        let mut camera = MjvCamera::default();
-        camera.type_ = MjtCamera::mjCAMERA_FREE as i32;
-        camera.lookat = c.lookat;
-        camera.distance = c.distance;
-        camera.azimuth = c.azimuth;
-        camera.elevation = c.elevation;
+        let camera = settings.camera.mjv_camera();
         let renderer = MjRenderer::builder()
             .width(settings.width as u32)
             .height(settings.height as u32)

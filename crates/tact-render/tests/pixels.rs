@@ -97,12 +97,7 @@ fn the_camera_frame_is_mujocos() {
     let model = MjModel::from_xml_string("<mujoco><worldbody/></mujoco>").unwrap();
     let data = model.make_data();
     let spec = tact_render::CameraSpec::for_task(Task::Ironing);
-    let mut cam = MjvCamera::default();
-    cam.type_ = MjtCamera::mjCAMERA_FREE as i32;
-    cam.lookat = spec.lookat;
-    cam.distance = spec.distance;
-    cam.azimuth = spec.azimuth;
-    cam.elevation = spec.elevation;
+    let cam = spec.mjv_camera();
     let theirs = cam.frame(&data);
     let ours = spec.frame();
     for (a, b) in [
