@@ -163,3 +163,31 @@ fn study_and_campaign_render_their_extreme_runs_when_asked() {
     assert!(o.status.success(), "{}", text(&o));
     assert_eq!(rendered_links(&dir, "campaign.md"), 2);
 }
+
+#[test]
+fn view_says_there_is_no_display_before_simulating() {
+    let dir = common::out_dir("cli_render", "view");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_tact"))
+        .args([
+            "simulate",
+            "--task",
+            "tray",
+            "--controller",
+            "superposition",
+        ])
+        .args([
+            "--scenario",
+            "none",
+            "--view",
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert!(!o.status.success(), "{t}");
+    assert!(t.contains("no display") && t.contains("tact render"), "{t}");
+    assert!(!dir.exists(), "nothing simulated: {t}");
+}
