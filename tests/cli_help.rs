@@ -25,6 +25,7 @@ fn every_subcommand_has_help() {
         "reproduce",
         "demos",
         "simulate",
+        "render",
         "study",
         "campaign",
         "sensitivity",
@@ -34,6 +35,10 @@ fn every_subcommand_has_help() {
     }
     for sub in ["learn", "reproduce", "demos"] {
         help(&[sub]);
+    }
+    let render = help(&["render"]);
+    for flag in ["--out", "--fps", "--size", "--camera", "--lookat", "--at", "--hide"] {
+        assert!(render.contains(flag), "render --help lacks {flag}: {render}");
     }
     let simulate = help(&["simulate"]);
     for flag in [
