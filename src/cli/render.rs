@@ -413,7 +413,7 @@ pub fn render_extremes(
         .with_context(|| format!("rendering {}", dir.display()))?;
         let clip = dir.join("clip.gif");
         let mut small = RenderSettings::for_run(&log);
-        (small.width, small.height) = (320, 240);
+        (small.width, small.height) = (400, 300);
         let around = Clip {
             fps: 10.0,
             from: Some(closest - 1.5),

@@ -118,6 +118,13 @@ impl FrameRenderer {
             .width(settings.width as u32)
             .height(settings.height as u32)
             .num_visual_user_geom(USER_GEOMS as u32)
+            // MuJoCo's font has a fixed size in pixels: half of it keeps the heads-up line inside a
+            // small image.
+            .font_scale(if settings.width < 560 {
+                MjtFontScale::mjFONTSCALE_50
+            } else {
+                MjtFontScale::mjFONTSCALE_100
+            })
             .camera(camera)
             .build(&model)
             .map_err(|e| {
