@@ -37,8 +37,13 @@ fn every_subcommand_has_help() {
         help(&[sub]);
     }
     let render = help(&["render"]);
-    for flag in ["--out", "--fps", "--size", "--camera", "--lookat", "--at", "--hide"] {
-        assert!(render.contains(flag), "render --help lacks {flag}: {render}");
+    for flag in [
+        "--out", "--fps", "--size", "--camera", "--lookat", "--at", "--hide",
+    ] {
+        assert!(
+            render.contains(flag),
+            "render --help lacks {flag}: {render}"
+        );
     }
     let simulate = help(&["simulate"]);
     for flag in [
