@@ -1,14 +1,14 @@
 # The two commands of the README: `make demo` runs the main job, `make test` runs every test.
 CARGO ?= cargo
 
-.PHONY: demo test python mujoco tools book
+.PHONY: demo test python mujoco tools book render-libs
 
 demo: mujoco
 	$(CARGO) run --release -p tact -- demo
 
 # The Rust tests, the quickstart run to its end, the book built, then the Python package built into
 # .venv/ and its pytest suite (scripts/python-env).
-test: mujoco tools
+test: mujoco tools render-libs
 	$(CARGO) test --release --workspace
 	$(CARGO) run --release --example quickstart
 	mdbook build docs
@@ -27,3 +27,7 @@ tools:
 # The book (docs/, mdBook) into target/book/.
 book: tools
 	mdbook build docs
+
+# EGL with Mesa's software renderer and ffmpeg, for `tact render` and its tests (docs/rendering.md).
+render-libs:
+	scripts/ensure-render

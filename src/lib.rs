@@ -36,6 +36,7 @@
 //! (`docs/`, `mdbook build docs`) has a tutorial per use.
 pub use tact_control as control;
 pub use tact_qp as qp;
+pub use tact_render as render;
 pub use tact_risk as risk;
 pub use tact_robot as robot;
 pub use tact_sim as sim;

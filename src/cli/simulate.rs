@@ -169,9 +169,17 @@ pub struct SimulateArgs {
     pub model: Option<PathBuf>,
     #[command(flatten)]
     pub run: RunFlags,
-    /// Output folder: metrics.json and log.csv.
+    /// Output folder: metrics.json, log.csv and reference.csv (the undisturbed tool path).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Also render the run (as `tact render DIR --out FILE` would, with its defaults): a video
+    /// FILE.mp4 or FILE.gif, a still FILE.png or a folder of stills.
+    #[arg(long, value_name = "FILE.mp4|FILE.gif|FILE.png|DIR/")]
+    pub render: Option<PathBuf>,
+    /// Play the run in a window once it is simulated, with the markers of `tact render` (where there is a
+    /// display; without one it says so before simulating).
+    #[arg(long)]
+    pub view: bool,
 }
 
 /// `--robot`: the WAM of `models/wam7.urdf` by default, a robot the project ships by name
@@ -251,6 +259,9 @@ fn nearest_task(skill: &tact::skill::SkillModel) -> anyhow::Result<(Task, f64)> 
 
 /// `tact simulate`.
 pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
+    if args.view {
+        tact::render::display()?;
+    }
     let named = NamedScenario::resolve(&args.scenario, &args.flags)?;
     let controller = args.controller.controller(args.barrier, &args.strategy);
     let (kind, _) = controller
@@ -331,6 +342,11 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     report.write(&metrics_path)?;
     let log_path = args.out.join("log.csv");
     write_log(&log_path, &run.run)?;
+    tact::render::write_reference(
+        &args.out.join("reference.csv"),
+        pair.reference.result(),
+        1.0 / args.run.rate,
+    )?;
     println!(
         "{} / {} / {} (seed {}, {} Hz): {:.2} s simulated in {:.2} s wall ({:.0}x real time)",
         report.task,
@@ -349,6 +365,19 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         log_path.display(),
         run.run.log.len()
     );
+    if args.view {
+        let log = tact::render::RunLog::read(&args.out)?;
+        let settings = tact::render::RenderSettings::for_run(&log);
+        tact::render::view_run(&log, settings, &Default::default())?;
+    }
+    if let Some(out) = &args.render {
+        super::render::render_dir(
+            &args.out,
+            out,
+            &super::render::default_view(),
+            &Default::default(),
+        )?;
+    }
     Ok(())
 }
 

@@ -5,6 +5,10 @@ use tact_robot::RobotDescription;
 use tact_robot::sizing::TaskSizing;
 use tact_skill::Blend;
 
+/// The safety margin around the robot's collision shapes \[m\], [`ControllerParams::collision_margin`]'s
+/// default.
+pub const DEFAULT_COLLISION_MARGIN: f64 = 0.02;
+
 /// The control period of a 1 kHz loop \[s\], [`ControllerParams::control_period`]'s default.
 pub const DEFAULT_CONTROL_PERIOD: f64 = 1e-3;
 
@@ -112,7 +116,7 @@ impl ControllerParams {
             orientation_stiffness: 10.0,
             orientation_damping: 1.0,
             joint_damping: 0.0,
-            collision_margin: 0.02,
+            collision_margin: DEFAULT_COLLISION_MARGIN,
             blend: Blend::PerState,
             saturate: true,
             monitor,
