@@ -9,6 +9,8 @@ pub mod format;
 pub mod machine;
 pub mod record;
 pub mod report;
+pub mod results;
+pub mod solvers;
 pub mod stats;
 
 /// Whether heap allocations are counted (`tact_alloc_count::CountingAllocator` is the global
