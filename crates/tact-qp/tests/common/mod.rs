@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
-use tact_qp::{CycleInput, QpProblem};
+use tact_qp::{CycleInput, QpProblem, QpSettings, Resolution};
 
 /// WAM 7-DOF figures (shared/reference/wam7-parameters.md): armature, link diag(M) at q = 0,
 /// continuous torque limits, joint ranges, OWD speed limits, gravity torque scale.
@@ -448,4 +448,17 @@ pub fn record(
         inp.tau_prev.copy_from(&tau);
     }
     out
+}
+
+/// Test settings: no wall-clock limit (the iteration limit still applies), so that a loaded test
+/// machine cannot turn a preempted solve into a timeout; the timeout path has its own test.
+pub fn settings(res: Resolution) -> QpSettings {
+    let mut s = QpSettings::default();
+    s.resolution = res;
+    s.solver.time_limit = f64::INFINITY;
+    s
+}
+
+pub fn in_box(p: &QpProblem, inp: &CycleInput, tau: &DVector<f64>) -> bool {
+    tau.iter().all(|v| v.is_finite()) && box_violation(p, inp, tau) <= 0.0
 }
