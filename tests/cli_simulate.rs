@@ -463,3 +463,102 @@ fn bad_names_and_values_list_the_valid_ones() {
         &["--out"],
     );
 }
+
+/// `--solver clarabel` runs every level of mode (b) on Clarabel: the same QPs as the active-set cascade,
+/// solved to Clarabel's tolerances, so the run agrees with the default's to 1 µm of deviation and final
+/// error (measured: 3e-8 m), with no fallback.
+#[test]
+fn mode_b_on_clarabel_at_every_level_agrees_with_the_active_set_cascade() {
+    let mut runs = Vec::new();
+    for solver in ["active-set", "clarabel"] {
+        let dir = out_dir(&format!("solver-{solver}"));
+        let o = tact(&[
+            "simulate",
+            "--task",
+            "tray",
+            "--controller",
+            "qp-strict",
+            "--solver",
+            solver,
+            "--scenario",
+            "early-inattentive",
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        let m = metrics(&dir);
+        assert_eq!(m["fallbacks"], 0, "{solver}: {m}");
+        runs.push(m);
+    }
+    for key in ["max_deviation_m", "final_error_m"] {
+        let (a, b) = (
+            runs[0][key].as_f64().unwrap(),
+            runs[1][key].as_f64().unwrap(),
+        );
+        assert!((a - b).abs() < 1e-6, "{key}: active set {a}, Clarabel {b}");
+    }
+    fails_with(
+        &[
+            "simulate",
+            "--task",
+            "tray",
+            "--controller",
+            "qp-strict",
+            "--solver",
+            "osqp",
+            "--scenario",
+            "none",
+            "--out",
+            "x",
+        ],
+        &["osqp", "active-set", "clarabel"],
+    );
+}
+
+/// A skill learned for the Panda (`tact learn --robot panda`: the Panda's stiffness range) runs without
+/// `--task` as the task its demonstrations belong to, said on stderr; on the WAM a warning names the ranges.
+#[test]
+fn a_learned_model_finds_its_task_and_warns_on_another_robot() {
+    let dir = out_dir("model-robot");
+    std::fs::create_dir_all(&dir).unwrap();
+    let demos = dir.join("demos.csv");
+    let model = dir.join("ironing.json");
+    let (demos_s, model_s) = (demos.to_str().unwrap(), model.to_str().unwrap());
+    let o = tact(&[
+        "demos", "--task", "ironing", "--seed", "2", "--out", demos_s,
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = tact(&[
+        "learn", "--demos", demos_s, "--states", "8", "--robot", "panda", "--out", model_s,
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let learned: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&model).unwrap()).unwrap();
+    let kp_min = learned["params"]["kp_min"].as_f64().unwrap();
+    assert!((kp_min - 30.0 / 5.3 / 0.15).abs() < 1e-9, "{learned}");
+    for (robot, warned) in [("panda", false), ("wam", true)] {
+        let run = dir.join(format!("run-{robot}"));
+        let o = tact(&[
+            "simulate",
+            "--controller",
+            "superposition",
+            "--scenario",
+            "none",
+            "--robot",
+            robot,
+            "--model",
+            model_s,
+            "--out",
+            run.to_str().unwrap(),
+        ]);
+        let out = text(&o);
+        assert!(o.status.success(), "{out}");
+        assert!(out.contains("is run as the ironing task"), "{out}");
+        assert_eq!(
+            out.contains("warning: the skill was learned with the stiffness range"),
+            warned,
+            "{out}"
+        );
+        assert_eq!(metrics(&run)["task"], "ironing");
+    }
+}

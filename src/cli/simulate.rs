@@ -76,6 +76,10 @@ impl ControllerArg {
         let options = ControllerOptions {
             barrier: own || barrier,
             stiffness: strategy.stiffness,
+            solver: match strategy.solver {
+                SolverArg::ActiveSet => tact::qp::LevelSolverKind::ActiveSet,
+                SolverArg::Clarabel => tact::qp::LevelSolverKind::Clarabel,
+            },
             ..ControllerOptions::default()
         };
         StudyController::builtin(kind, options)
@@ -121,6 +125,20 @@ pub struct StrategyFlags {
     /// (κ_min + κ_max)/2.
     #[arg(long, value_name = "KAPPA", allow_negative_numbers = true, value_parser = parse_stiffness)]
     pub stiffness: Option<f64>,
+    /// Mode (b) only: the solver of every level's QP: `active-set`, the exact active-set method after
+    /// its checkpoints, or `clarabel` on every level (solver-bench compares them).
+    #[arg(long, value_enum, default_value = "active-set")]
+    pub solver: SolverArg,
+}
+
+/// Mode (b)'s level solver.
+#[derive(Clone, Copy, Debug, Default, ValueEnum, PartialEq, Eq)]
+pub enum SolverArg {
+    /// The exact active-set method, after the checkpoints solver-bench keeps.
+    #[default]
+    ActiveSet,
+    /// Clarabel on every level.
+    Clarabel,
 }
 
 /// What every closed-loop command takes: the robot, the control rate and the motion capture's latency.

@@ -105,6 +105,10 @@ pub struct StudyRunArgs {
     #[arg(long, value_name = "KAPPA,...|sweep", value_delimiter = ',', allow_negative_numbers = true,
           value_parser = parse_stiffness_item)]
     pub stiffness: Vec<StiffnessItem>,
+    /// Mode (b) only: the solver of every level's QP: `active-set` (the default) or `clarabel` on
+    /// every level.
+    #[arg(long, value_enum, default_value = "active-set")]
+    pub solver: crate::cli::simulate::SolverArg,
     /// The force of the push scenarios in N, in [0, 200] (default: the preset's).
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_force)]
     pub push_force: Option<f64>,
@@ -159,6 +163,7 @@ fn run_study(args: &StudyRunArgs) -> anyhow::Result<()> {
         } else {
             let strategy = StrategyFlags {
                 stiffness: kappas.first().copied(),
+                solver: args.solver,
             };
             controllers.push(c.controller(args.barrier, &strategy));
         }

@@ -81,6 +81,9 @@ pub struct ControllerOptions {
     /// Every controller with a risk: σ_ω of the risk indicator \[rad\]; `None`: the default
     /// ([`tact_risk::RiskParams`]).
     pub sigma_gaze: Option<f64>,
+    /// Mode (b): the solver of every level's QP ([`tact_qp::QpSettings::level_solver`]): the exact
+    /// active-set method after its checkpoints (the default) or Clarabel on every level.
+    pub solver: tact_qp::LevelSolverKind,
     /// Mode (b): the risk above which the safety level acts; `None`: the default
     /// ([`tact_qp::QpSettings::safety_activation`] as [`PrioritizedParams`] sets it).
     pub safety_activation: Option<f64>,
@@ -94,6 +97,9 @@ pub fn describe(kind: ControllerKind, options: &ControllerOptions) -> serde_json
     if kind.is_qp() {
         v["barrier"] = json!(options.barrier);
         v["solver_time_limit_s"] = json!(options.solver_time_limit);
+        if options.solver == tact_qp::LevelSolverKind::Clarabel {
+            v["solver"] = json!("clarabel");
+        }
         if let Some(a) = options.safety_activation {
             v["safety_activation"] = json!(a);
         }
@@ -183,6 +189,7 @@ pub fn build_controller(
             if let Some(a) = options.safety_activation {
                 p.qp.safety_activation = a;
             }
+            p.qp.level_solver = options.solver;
             p.qp.resolution = if kind == ControllerKind::QpStrict {
                 Resolution::Strict
             } else {
