@@ -35,7 +35,7 @@ class Scene:
 
     def __init__(self, setup, table=True):
         s = setup.scene
-        spec = mujoco.MjSpec.from_file(s["urdf"])
+        spec = mujoco.MjSpec.from_string(s["urdf_xml"])
         spec.option.timestep = setup.timestep
         world = spec.worldbody
         if table:

@@ -41,6 +41,17 @@ fn _tact(m: &Bound<'_, PyModule>) -> PyResult<()> {
         concat!(env!("CARGO_MANIFEST_DIR"), "/../models/wam7.urdf"),
     )?;
     m.add("WAM_HOME", tact_robot::wam::HOME.to_vec())?;
+    // The shipped robots' URDFs, embedded, by the file a run records for them (`models/wam7.urdf`).
+    let urdfs = pyo3::types::PyDict::new(m.py());
+    for name in tact_robot::description::NAMES {
+        if let Some(d) = tact_robot::RobotDescription::by_name(name) {
+            urdfs.set_item(
+                d.urdf.file().display().to_string(),
+                d.urdf.text().map_err(errors::model)?.as_ref(),
+            )?;
+        }
+    }
+    m.add("URDFS", urdfs)?;
     m.add("TASKS", vec!["tray", "ironing"])?;
     m.add(
         "CONTROLLERS",

@@ -342,6 +342,7 @@ impl PyTaskSetup {
         d.set_item("timestep", s.timestep)?;
         d.set_item("iron_sole_offset", tact_skill::synthetic::IRON_SOLE_OFFSET)?;
         d.set_item("urdf", s.urdf.file().display().to_string())?;
+        d.set_item("urdf_xml", s.urdf.text().map_err(errors::model)?.as_ref())?;
         d.set_item("tool_link", &s.tool_link)?;
         Ok(d)
     }

@@ -97,8 +97,15 @@ def export(run_dir, rrd_path, fps=30.0):
     import mujoco
     import rerun as rr
 
+    import tact
+
     metrics, log, reference = read_run(run_dir)
-    model = mujoco.MjModel.from_xml_path(str(metrics["robot"]))
+    # A shipped robot's run records the file its URDF was written as; the package carries its text.
+    shipped = tact.URDFS.get(str(metrics["robot"]))
+    if shipped is not None:
+        model = mujoco.MjModel.from_xml_string(shipped)
+    else:
+        model = mujoco.MjModel.from_xml_path(str(metrics["robot"]))
     data = mujoco.MjData(model)
     q = _numbered(log, "q")
     tau = _numbered(log, "tau")

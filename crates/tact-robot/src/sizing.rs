@@ -156,8 +156,9 @@ pub struct Measured {
 }
 
 /// Steps 1 and 2 of the derivation at `poses`: Λ's eigenvalues and F_cap at the controlled point
-/// `point` of `link`, over the poses where Λ is regular (a singular pose has no operational inertia).
-/// `None` when there is no such pose.
+/// `point` of `link`. Where Λ is singular (a planar arm's tool cannot move out of its plane) the
+/// eigenvalues are those of the directions the point can move in: 1/λ for the eigenvalues λ of
+/// J M⁻¹ Jᵀ above 10⁻⁹ of the largest. `None` when there is no pose or the point cannot move at all.
 pub fn measure(
     robot: &RobotModel,
     data: &mut RobotData,
@@ -178,14 +179,21 @@ pub fn measure(
     let (mut sum, mut count) = (0.0, 0usize);
     let (mut lo, mut hi, mut capacity) = (f64::INFINITY, 0.0f64, f64::INFINITY);
     for q in poses {
-        let Some(lambda) = operational_inertia(robot, data, q, link, point) else {
-            continue;
+        let eigen: Vec<f64> = match operational_inertia(robot, data, q, link, point) {
+            Some(lambda) => lambda
+                .symmetric_eigen()
+                .eigenvalues
+                .iter()
+                .copied()
+                .collect(),
+            None => reachable_inertias(robot, data, q, link, point),
         };
-        let eigen = lambda.symmetric_eigen().eigenvalues;
-        sum += eigen.sum();
-        count += 3;
-        lo = lo.min(eigen.min());
-        hi = hi.max(eigen.max());
+        sum += eigen.iter().sum::<f64>();
+        count += eigen.len();
+        for e in eigen {
+            lo = lo.min(e);
+            hi = hi.max(e);
+        }
         for u in &directions {
             capacity = capacity.min(force_capacity(robot, data, q, link, point, u));
         }
@@ -195,6 +203,33 @@ pub fn measure(
         inertia_range: (lo, hi),
         force_capacity: capacity,
     })
+}
+
+/// The inertias 1/λ along the directions `point` can move in at `q`: λ the eigenvalues of J M⁻¹ Jᵀ
+/// above 10⁻⁹ of the largest (none when M is not positive definite or the point cannot move).
+fn reachable_inertias(
+    robot: &RobotModel,
+    data: &mut RobotData,
+    q: &[f64],
+    link: usize,
+    point: &Point3<f64>,
+) -> Vec<f64> {
+    let n = robot.dof_count();
+    let mass = crba::mass_matrix(robot, data, q).clone();
+    let mut jac = DMatrix::zeros(6, n);
+    jacobian::jacobian_at_point(robot, data, link, point, &mut jac);
+    let jv = jac.rows(0, 3).into_owned();
+    let Some(chol) = mass.cholesky() else {
+        return Vec::new();
+    };
+    let a = &jv * chol.solve(&jv.transpose());
+    let eigen = a.symmetric_eigen().eigenvalues;
+    let largest = eigen.iter().copied().fold(0.0f64, f64::max);
+    eigen
+        .iter()
+        .filter(|&&l| largest > 0.0 && l > 1e-9 * largest)
+        .map(|l| 1.0 / l)
+        .collect()
 }
 
 /// The sizing of the derivation at `poses`, for a robot that has none of its own: m_T the mean
