@@ -420,12 +420,7 @@ impl Instrumented for PyStrategy {
 
 impl Controller for PyStrategy {
     fn step(&mut self, input: &CycleInput<'_>, torques: &mut [f64]) {
-        let own = self.cycle(input);
-        if own.len() == torques.len() {
-            torques.copy_from_slice(own);
-        } else {
-            torques.fill(0.0);
-        }
+        tact_control::interface::copy_torques(self.cycle(input), torques);
     }
 
     fn instrumented(&self) -> Option<&dyn Instrumented> {

@@ -77,16 +77,15 @@ pub fn robot_spec(urdf: Option<PathBuf>) -> PyResult<(RobotSpec, Profile)> {
         ));
     };
     // A shipped robot by its name, or by its URDF's text wherever the file is.
-    let text = std::fs::read_to_string(&path).ok();
-    for name in RobotSpec::NAMES {
-        let Some(spec) = RobotSpec::by_name(name) else {
-            continue;
-        };
-        let same_text = text.is_some() && spec.urdf.text().ok().as_deref() == text.as_deref();
-        if path.to_str() == Some(name) || same_text {
-            let profile = Profile::of_spec(&spec, Some(name));
-            return Ok((spec, profile));
-        }
+    let shipped = path.to_str().and_then(RobotSpec::by_name).or_else(|| {
+        std::fs::read_to_string(&path)
+            .ok()
+            .and_then(|text| RobotSpec::by_urdf_text(&text))
+    });
+    if let Some(spec) = shipped {
+        let name = RobotSpec::NAMES.into_iter().find(|n| *n == spec.name);
+        let profile = Profile::of_spec(&spec, name);
+        return Ok((spec, profile));
     }
     let spec = RobotSpec::from_urdf(path).map_err(errors::sim)?;
     let profile = Profile::of_spec(&spec, None);

@@ -213,14 +213,11 @@ pub fn robot_spec(robot: Option<&Path>) -> anyhow::Result<RobotSpec> {
     if let Some(spec) = path.to_str().and_then(RobotSpec::by_name) {
         return Ok(spec);
     }
-    if let Ok(text) = std::fs::read_to_string(path) {
-        let shipped = RobotSpec::NAMES
-            .iter()
-            .filter_map(|name| RobotSpec::by_name(name))
-            .find(|spec| spec.urdf.text().is_ok_and(|t| t == text));
-        if let Some(spec) = shipped {
-            return Ok(spec);
-        }
+    if let Some(spec) = std::fs::read_to_string(path)
+        .ok()
+        .and_then(|text| RobotSpec::by_urdf_text(&text))
+    {
+        return Ok(spec);
     }
     Ok(RobotSpec::from_urdf(path)?)
 }

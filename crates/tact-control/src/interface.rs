@@ -277,9 +277,10 @@ impl<C: Instrumented + ?Sized> Instrumented for Box<C> {
     }
 }
 
-/// Copies a controller's own torque buffer into the caller's. A caller's buffer of another length than
-/// the robot's joints gets zeros: no joint is commanded a torque computed for another one.
-pub(crate) fn copy_torques(own: &[f64], out: &mut [f64]) {
+/// Copies a controller's own torque buffer into the caller's, as [`Controller::step`] of a controller that
+/// computes into its own buffer does. A caller's buffer of another length than the robot's joints gets
+/// zeros: no joint is commanded a torque computed for another one.
+pub fn copy_torques(own: &[f64], out: &mut [f64]) {
     if own.len() == out.len() {
         out.copy_from_slice(own);
     } else {

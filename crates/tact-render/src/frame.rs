@@ -47,18 +47,20 @@ impl RenderSettings {
 /// as a run of a shipped robot records it, or a file of that name holding the shipped text), else that
 /// URDF.
 pub fn robot_spec(urdf: &Path) -> Result<RobotSpec, RenderError> {
-    let text = std::fs::read_to_string(urdf).ok();
-    for spec in [RobotSpec::wam(), RobotSpec::panda()] {
-        let shipped = spec.urdf.file();
-        let same = match &text {
-            Some(t) => spec.urdf.text().is_ok_and(|s| s == *t),
-            None => urdf == shipped || urdf.file_name() == shipped.file_name(),
-        };
-        if same {
-            return Ok(spec);
-        }
+    let shipped = match std::fs::read_to_string(urdf) {
+        Ok(text) => RobotSpec::by_urdf_text(&text),
+        Err(_) => RobotSpec::NAMES
+            .iter()
+            .filter_map(|name| RobotSpec::by_name(name))
+            .find(|spec| {
+                let file = spec.urdf.file();
+                urdf == file || urdf.file_name() == file.file_name()
+            }),
+    };
+    match shipped {
+        Some(spec) => Ok(spec),
+        None => Ok(RobotSpec::from_urdf(urdf)?),
     }
-    Ok(RobotSpec::from_urdf(urdf)?)
 }
 
 /// Draws the frames of one run.

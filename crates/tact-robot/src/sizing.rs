@@ -99,6 +99,18 @@ pub fn operational_inertia(
     link: usize,
     point: &Point3<f64>,
 ) -> Option<Matrix3<f64>> {
+    mobility(robot, data, q, link, point)?.try_inverse()
+}
+
+/// J M⁻¹ Jᵀ, the translational mobility at `point` (in `link`'s frame) at `q`: Λ's inverse. `None` when
+/// M is not positive definite.
+fn mobility(
+    robot: &RobotModel,
+    data: &mut RobotData,
+    q: &[f64],
+    link: usize,
+    point: &Point3<f64>,
+) -> Option<Matrix3<f64>> {
     let n = robot.dof_count();
     let mass = crba::mass_matrix(robot, data, q).clone();
     let mut jac = DMatrix::zeros(6, n);
@@ -107,7 +119,7 @@ pub fn operational_inertia(
     let chol = mass.cholesky()?;
     let minv_jt = chol.solve(&jv.transpose());
     let a = &jv * minv_jt;
-    Matrix3::from_iterator(a.iter().copied()).try_inverse()
+    Some(Matrix3::from_iterator(a.iter().copied()))
 }
 
 /// The largest force the joints can exert at `point` along `direction` at `q`, holding gravity, without any
@@ -214,15 +226,9 @@ fn reachable_inertias(
     link: usize,
     point: &Point3<f64>,
 ) -> Vec<f64> {
-    let n = robot.dof_count();
-    let mass = crba::mass_matrix(robot, data, q).clone();
-    let mut jac = DMatrix::zeros(6, n);
-    jacobian::jacobian_at_point(robot, data, link, point, &mut jac);
-    let jv = jac.rows(0, 3).into_owned();
-    let Some(chol) = mass.cholesky() else {
+    let Some(a) = mobility(robot, data, q, link, point) else {
         return Vec::new();
     };
-    let a = &jv * chol.solve(&jv.transpose());
     let eigen = a.symmetric_eigen().eigenvalues;
     let largest = eigen.iter().copied().fold(0.0f64, f64::max);
     eigen

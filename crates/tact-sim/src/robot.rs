@@ -194,6 +194,14 @@ impl RobotSpec {
         }
     }
 
+    /// The shipped robot whose URDF is `text` ([`RobotSpec::NAMES`]), wherever its file lies.
+    pub fn by_urdf_text(text: &str) -> Option<Self> {
+        Self::NAMES
+            .iter()
+            .filter_map(|name| Self::by_name(name))
+            .find(|spec| spec.urdf.text().is_ok_and(|t| t == text))
+    }
+
     /// The names [`RobotSpec::by_name`] knows.
     pub const NAMES: [&'static str; 2] = tact_robot::description::NAMES;
 
