@@ -41,7 +41,19 @@ enum Command {
     Demo(cli::demo::DemoArgs),
 }
 
+/// A closed pipe (`tact study merge … | head`) ends tact quietly, as it ends any Unix filter, instead of
+/// a panic in `println!`: Rust's runtime ignores SIGPIPE, so the default action is restored first.
+#[cfg(unix)]
+fn end_quietly_on_closed_pipe() {
+    // SAFETY: called first in main, before any other thread exists; SIG_DFL is a valid disposition.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> std::process::ExitCode {
+    #[cfg(unix)]
+    end_quietly_on_closed_pipe();
     let cli = Cli::parse();
     let result: anyhow::Result<()> = match cli.command {
         Command::Learn(args) => cli::skill::learn(&args),

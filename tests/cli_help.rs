@@ -112,3 +112,36 @@ fn every_subcommand_has_help() {
         assert!(demo.contains(flag), "demo --help lacks {flag}: {demo}");
     }
 }
+
+/// A reader that closes the pipe early (`tact … | head`) ends tact by SIGPIPE, as any Unix filter,
+/// never by a panic in its printing.
+#[cfg(unix)]
+#[test]
+fn a_closed_pipe_ends_tact_without_a_panic() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::Stdio;
+    let dir = std::env::temp_dir().join(format!("tact-pipe-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tact"))
+        .args(["demos", "--task", "tray", "--count", "1", "--out"])
+        .arg(dir.join("demos.csv"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the tact binary runs");
+    // Close the read end before tact prints its one line (it prints after generating the demonstration).
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !stderr.contains("panicked"),
+        "tact panicked on a closed pipe: {stderr}"
+    );
+    assert_eq!(
+        out.status.signal(),
+        Some(libc::SIGPIPE),
+        "tact should end by SIGPIPE: {:?} {stderr}",
+        out.status
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
