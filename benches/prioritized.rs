@@ -17,7 +17,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use tact::control::InstrumentedController;
 use tact_control::prioritized::PrioritizedParams;
 use tact_control::{Controller, CycleInput, CycleObserver, HeadSample, Observed, Prioritized};
-use tact_qp::{Outcome, Resolution};
+use tact_qp::{LevelSolverKind, Outcome, Resolution};
 use tact_sim::controllers::task_params;
 use tact_sim::run::{RunSettings, TaskSetup};
 use tact_sim::scenario::{PushDirection, Scenario};
@@ -116,7 +116,7 @@ fn runs() -> Vec<Run> {
     ]
 }
 
-fn controller(run: &Run, res: Resolution, fast: bool) -> Prioritized {
+fn controller(run: &Run, res: Resolution, solver: LevelSolverKind) -> Prioritized {
     let mut c = Prioritized::new(
         run.setup.robot.clone(),
         run.setup.skill.clone(),
@@ -124,7 +124,7 @@ fn controller(run: &Run, res: Resolution, fast: bool) -> Prioritized {
         mode_b(res),
     )
     .unwrap();
-    c.qp_mut().set_fast_paths(fast);
+    c.qp_mut().set_level_solver(solver);
     c
 }
 
@@ -150,8 +150,8 @@ fn table(runs: &[Run]) {
     );
     for run in runs {
         for res in [Resolution::Strict, Resolution::Weighted] {
-            for fast in [true, false] {
-                let mut c = controller(run, res, fast);
+            for solver in [LevelSolverKind::ActiveSet, LevelSolverKind::Clarabel] {
+                let mut c = controller(run, res, solver);
                 let (mut wall, mut qp, mut clar) = (vec![], vec![], vec![]);
                 let (mut calls, mut with_calls, mut fallbacks) = (0u64, 0u64, 0u64);
                 let mut per_level = [0u64; 5];
@@ -174,11 +174,11 @@ fn table(runs: &[Run]) {
                 }
                 let k = wall.len() as f64;
                 println!(
-                    "{:<30} {:<8} fast paths {:<5}: {:6.1} / {:6.1} / {:7.1} | {:6.1} / {:6.1} / {:7.1} | \
+                    "{:<30} {:<8} {:<10}: {:6.1} / {:6.1} / {:7.1} | {:6.1} / {:6.1} / {:7.1} | \
                      {:6.1} / {:6.1} / {:7.1} | {:.2} | {:5.1} % | {} | per level {:?}",
                     run.name,
                     format!("{res:?}"),
-                    fast,
+                    format!("{solver:?}"),
                     pct(&mut wall, 0.5),
                     pct(&mut wall, 0.99),
                     pct(&mut wall, 1.0),

@@ -9,7 +9,7 @@ use nalgebra::{DVector, Vector3};
 use tact::control::{Instrumented, InstrumentedController};
 use tact_control::prioritized::PrioritizedParams;
 use tact_control::{ControllerParams, CycleInput, CycleOutcome, HeadPose, HeadSample, Prioritized};
-use tact_qp::{DeadlineCause, FallbackKind, QpController, Resolution};
+use tact_qp::{DeadlineCause, FallbackKind, LevelSolverKind, QpController, Resolution};
 use tact_robot::{RobotData, crba, kinematics, rnea};
 use tact_skill::Task;
 
@@ -26,11 +26,12 @@ fn every_deadline_event_is_caught_counted_and_within_limits() {
         orientation_damping: 0.2,
         ..tact_testkit::wam_params()
     };
-    for (res, fast) in [
-        (Resolution::Strict, false),
-        (Resolution::Weighted, false),
-        (Resolution::Strict, true),
-        (Resolution::Weighted, true),
+    let (active_set, clarabel) = (LevelSolverKind::ActiveSet, LevelSolverKind::Clarabel);
+    for (res, solver) in [
+        (Resolution::Strict, clarabel),
+        (Resolution::Weighted, clarabel),
+        (Resolution::Strict, active_set),
+        (Resolution::Weighted, active_set),
     ] {
         let mut pp = PrioritizedParams {
             barrier: true,
@@ -41,7 +42,7 @@ fn every_deadline_event_is_caught_counted_and_within_limits() {
         // A finite wall-clock limit turns the budget on; no solve runs long enough to meet this one.
         pp.qp.solver.time_limit = 1.0;
         let mut c = Prioritized::new(robot.clone(), skill.clone(), params.clone(), pp).unwrap();
-        c.qp_mut().set_fast_paths(fast);
+        c.qp_mut().set_level_solver(solver);
         // The same QP without a budget, on the same QP input: which cycles needed Clarabel.
         let mut settings = c.qp().settings().clone();
         settings.budget = None;
@@ -74,7 +75,7 @@ fn every_deadline_event_is_caught_counted_and_within_limits() {
             assert_eq!(qt.solver_calls, 0, "{res:?} cycle {k}");
             let t = c.telemetry();
             assert_eq!(t.deadline, qt.deadline, "{res:?} cycle {k}");
-            if let (false, Some(p)) = (fast, &prev) {
+            if let (LevelSolverKind::Clarabel, Some(p)) = (solver, &prev) {
                 // With the fast paths off every active level is a Clarabel problem: the cycle ends at
                 // its deadline exactly when the unbudgeted QP solves anything. (The input as the cycle
                 // used it: the controller has already moved τ_prev on to this cycle's torque.)
@@ -137,17 +138,17 @@ fn every_deadline_event_is_caught_counted_and_within_limits() {
         }
         let qt = c.qp().telemetry();
         println!(
-            "{res:?}, fast paths {fast}: {events} deadline events ({needed} cycles needed Clarabel), \
+            "{res:?}, {solver:?}: {events} deadline events ({needed} cycles needed Clarabel), \
              answers by level {answers:?}, {fell_back} fallbacks"
         );
-        if !fast {
+        if solver == clarabel {
             assert!(events > 100, "{res:?}: the run must reach the deadline");
         }
         assert_eq!(c.telemetry().deadline_events, events);
         assert_eq!(qt.deadline_events.total(), events);
         assert_eq!(qt.fallbacks.deadline, fell_back);
         assert_eq!(c.telemetry().fallbacks, fell_back);
-        if !fast {
+        if solver == clarabel {
             // (The first cycle is not compared.)
             assert!(
                 events >= needed && events <= needed + 1,

@@ -9,7 +9,9 @@ use tact::control::{Instrumented, InstrumentedController};
 use tact_alloc_count::{CountingAllocator, count_allocations};
 use tact_control::prioritized::PrioritizedParams;
 use tact_control::{ControllerParams, CycleInput, HeadPose, HeadSample, Prioritized};
-use tact_qp::{CycleInput as QpInput, QpController, QpProblem, QpSettings, Resolution};
+use tact_qp::{
+    CycleInput as QpInput, LevelSolverKind, QpController, QpProblem, QpSettings, Resolution,
+};
 use tact_robot::{RobotData, crba, kinematics, rnea};
 use tact_skill::Task;
 
@@ -23,7 +25,7 @@ const DT: f64 = 1e-3;
 fn clarabel_per_solve() -> u64 {
     // Complete solves only, whatever the machine's load: no cycle budget here.
     let settings = QpSettings {
-        fast_paths: false,
+        level_solver: LevelSolverKind::Clarabel,
         budget: None,
         ..PrioritizedParams::default().qp
     };
@@ -81,17 +83,18 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
     // The deadline path too: a budget spent before any solve (1e-9 of the period) and one that
     // stops solves (30 µs); a budget needs a finite wall-clock limit, here one no solve reaches.
     // The last two walk at 1.6 m/s, which sets off the protective reaction (retreat, then hold).
-    for (res, fast, budget, speed) in [
-        (Resolution::Strict, true, None, 0.4),
-        (Resolution::Weighted, true, None, 0.4),
-        (Resolution::Strict, false, None, 0.4),
-        (Resolution::Weighted, false, None, 0.4),
-        (Resolution::Strict, false, Some(1e-9), 0.4),
-        (Resolution::Weighted, false, Some(1e-9), 0.4),
-        (Resolution::Strict, false, Some(0.03), 0.4),
-        (Resolution::Weighted, true, Some(0.03), 0.4),
-        (Resolution::Strict, true, None, 1.6),
-        (Resolution::Weighted, false, None, 1.6),
+    let (active_set, clarabel) = (LevelSolverKind::ActiveSet, LevelSolverKind::Clarabel);
+    for (res, solver, budget, speed) in [
+        (Resolution::Strict, active_set, None, 0.4),
+        (Resolution::Weighted, active_set, None, 0.4),
+        (Resolution::Strict, clarabel, None, 0.4),
+        (Resolution::Weighted, clarabel, None, 0.4),
+        (Resolution::Strict, clarabel, Some(1e-9), 0.4),
+        (Resolution::Weighted, clarabel, Some(1e-9), 0.4),
+        (Resolution::Strict, clarabel, Some(0.03), 0.4),
+        (Resolution::Weighted, active_set, Some(0.03), 0.4),
+        (Resolution::Strict, active_set, None, 1.6),
+        (Resolution::Weighted, clarabel, None, 1.6),
     ] {
         let mut pp = PrioritizedParams {
             barrier: true,
@@ -101,8 +104,8 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
         pp.qp.budget = budget;
         pp.qp.solver.time_limit = if budget.is_some() { 1.0 } else { f64::INFINITY };
         let mut c = Prioritized::new(robot.clone(), skill.clone(), params.clone(), pp).unwrap();
-        // With the fast paths off every level reaches Clarabel.
-        c.qp_mut().set_fast_paths(fast);
+        // With Clarabel as the primary solver every active level reaches it.
+        c.qp_mut().set_level_solver(solver);
         let mut data = RobotData::new(&robot);
         let (mut q, mut qd) = (q0.clone(), vec![0.0; 7]);
         kinematics::forward_kinematics(&robot, &mut data, &q);
@@ -176,7 +179,7 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
                 "{res:?}: the run must reach the deadline ({events} events)"
             );
             assert_eq!(solves, 0);
-        } else if budget.is_none() && !fast {
+        } else if budget.is_none() && solver == clarabel {
             assert!(
                 solves > 1000,
                 "{res:?}: the run must exercise the solver ({solves} solves)"

@@ -14,7 +14,12 @@ use tact_control::Instrumented;
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().collect();
     let resolution = solver_bench::resolution_arg(args.get(1).map(String::as_str));
-    let fast = args.get(2).map(String::as_str) != Some("slow");
+    // `fast`: the active-set cascade (the default); `slow`: Clarabel on every level.
+    let solver = if args.get(2).map(String::as_str) == Some("slow") {
+        tact_qp::LevelSolverKind::Clarabel
+    } else {
+        tact_qp::LevelSolverKind::ActiveSet
+    };
     let passes: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(5);
     let recs =
         solver_bench::record::load_all(std::path::Path::new("target/solver-bench/recordings"))?;
@@ -28,7 +33,7 @@ fn main() -> anyhow::Result<()> {
     for rec in recs.iter().filter(|r| r.run.name.starts_with(&only)) {
         let setup = task_setup(&robot, &rec.run.task, rec.run.demos, rec.run.seed)?;
         let mut c = prioritized(&setup, resolution, rec.run.barrier)?;
-        c.qp_mut().set_fast_paths(fast);
+        c.qp_mut().set_level_solver(solver);
         for pass in 0..passes {
             solver_bench::bench::replay(&mut c, rec, rec.cycles.len(), &mut s, |_, c| {
                 if pass == 0 {
@@ -66,7 +71,7 @@ fn main() -> anyhow::Result<()> {
     }
     let r = s.row("cycles");
     println!(
-        "{resolution:?} fast {fast}: {} cycles, p50 {:.2} p99 {:.2} p99.9 {:.2} max {:.1} µs, cycles with Clarabel {calls}, Clarabel solves per level (hard, safety, task, posture, weighted) {per_level:?}",
+        "{resolution:?} {solver:?}: {} cycles, p50 {:.2} p99 {:.2} p99.9 {:.2} max {:.1} µs, cycles with Clarabel {calls}, Clarabel solves per level (hard, safety, task, posture, weighted) {per_level:?}",
         r.count, r.p50_us, r.p99_us, r.p999_us, r.max_us
     );
     Ok(())

@@ -72,10 +72,10 @@ fn table() {
             ("recorded", &recorded, &recorded_problems),
             ("random", &random, &random_problems),
         ] {
-            for fast in [true, false] {
+            for solver in [LevelSolverKind::ActiveSet, LevelSolverKind::Clarabel] {
                 let mut s = QpSettings::default();
                 s.resolution = res;
-                s.fast_paths = fast;
+                s.level_solver = solver;
                 // A controller's problem is fixed: state k goes to controller k mod their number.
                 let mut cs: Vec<QpController> = problems
                     .iter()
@@ -102,10 +102,10 @@ fn table() {
                 }
                 let k = wall.len() as f64;
                 println!(
-                    "{:<8} {:<8} fast paths {:<5}: cycle {:6.1} / {:6.1} / {:7.1}   clarabel {:6.1} / {:6.1} / {:7.1}   {:.2} solves/cycle, {} fallbacks",
+                    "{:<8} {:<8} {:<10}: cycle {:6.1} / {:6.1} / {:7.1}   clarabel {:6.1} / {:6.1} / {:7.1}   {:.2} solves/cycle, {} fallbacks",
                     format!("{res:?}"),
                     name,
-                    fast,
+                    format!("{solver:?}"),
                     pct(&mut wall, 0.5),
                     pct(&mut wall, 0.99),
                     pct(&mut wall, 1.0),

@@ -369,7 +369,7 @@ mod tests {
             // and test threads sharing two cores can stretch a solve past its 250 µs.
             let mut settings = QpSettings {
                 resolution,
-                fast_paths: false,
+                level_solver: LevelSolverKind::Clarabel,
                 ..QpSettings::default()
             };
             settings.solver.time_limit = f64::INFINITY;

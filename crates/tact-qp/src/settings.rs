@@ -347,9 +347,6 @@ pub struct QpSettings {
     /// The checkpoints the active-set cascade may take (with [`LevelSolverKind::Clarabel`] none
     /// is taken). Default all; solver-bench measures each one's worth by leaving it out.
     pub checkpoints: Checkpoints,
-    /// False is the same as [`QpSettings::level_solver`] = [`LevelSolverKind::Clarabel`] (the
-    /// older name of that switch, kept for its callers). Default true.
-    pub fast_paths: bool,
     /// Scale [N·m] of a scaled torque variable whose torque box is unbounded on a side (with both
     /// sides finite the scale is the box half-width). Default 10 N·m.
     pub torque_scale: f64,
@@ -386,7 +383,6 @@ impl Default for QpSettings {
             solver: SolverSettings::default(),
             level_solver: LevelSolverKind::ActiveSet,
             checkpoints: Checkpoints::ALL,
-            fast_paths: true,
             torque_scale: 10.0,
             budget: Some(0.5),
         }
@@ -394,16 +390,6 @@ impl Default for QpSettings {
 }
 
 impl QpSettings {
-    /// The solver every level is given: [`QpSettings::level_solver`], or Clarabel when
-    /// [`QpSettings::fast_paths`] is off.
-    pub fn effective_level_solver(&self) -> LevelSolverKind {
-        if self.fast_paths {
-            self.level_solver
-        } else {
-            LevelSolverKind::Clarabel
-        }
-    }
-
     /// Checks every setting against its documented range (at construction and in
     /// [`crate::QpController::set_weights`]).
     pub(crate) fn validate(&self) -> Result<(), BuildError> {

@@ -165,9 +165,10 @@ fn allocations_per_cycle() {
         let (mut fast_cycles, mut solver_cycles, mut calls) = (0u64, 0u64, 0u64);
         // With the fast paths on, and off (every active level through Clarabel, so that solver
         // cycles are counted whatever the fast paths' hit rate).
-        for ((p, inputs), fast) in groups.iter().flat_map(|g| [(g, true), (g, false)]) {
+        let solvers = [LevelSolverKind::ActiveSet, LevelSolverKind::Clarabel];
+        for ((p, inputs), solver) in groups.iter().flat_map(|g| solvers.map(|s| (g, s))) {
             let mut c = QpController::new(p.clone(), s.clone()).unwrap();
-            c.set_fast_paths(fast);
+            c.set_level_solver(solver);
             // Warm-up: every solver has run once (first-use effects).
             for inp in inputs {
                 c.solve(inp);

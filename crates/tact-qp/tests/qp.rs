@@ -32,7 +32,7 @@ fn unconstrained_task_is_exact() {
             QpController::new(no_active_limits(mt), settings(Resolution::Strict)).unwrap();
         let mut plain =
             QpController::new(no_active_limits(mt), settings(Resolution::Strict)).unwrap();
-        plain.set_fast_paths(false);
+        plain.set_level_solver(LevelSolverKind::Clarabel);
         let mut inp = CycleInput::new(N, mt);
         let mut r = rng(11 + mt as u64);
         let (mut worst_fast, mut worst_plain): (f64, f64) = (0.0, 0.0);
@@ -274,7 +274,7 @@ fn fast_paths_match_clarabel() {
         for (p, states) in &groups {
             let mut fast = QpController::new(p.clone(), settings(res)).unwrap();
             let mut plain = QpController::new(p.clone(), ps.clone()).unwrap();
-            plain.set_fast_paths(false);
+            plain.set_level_solver(LevelSolverKind::Clarabel);
             for inp in states {
                 let tf = fast.solve(inp).clone();
                 let tel = fast.telemetry().clone();
@@ -536,7 +536,7 @@ fn damped_and_one_sided_fast_paths_match_clarabel() {
         for (p, states) in &groups {
             let mut fast = QpController::new(p.clone(), s.clone()).unwrap();
             let mut plain = QpController::new(p.clone(), ps.clone()).unwrap();
-            plain.set_fast_paths(false);
+            plain.set_level_solver(LevelSolverKind::Clarabel);
             for inp in states {
                 let tf = fast.solve(inp).clone();
                 let tel = fast.telemetry().clone();

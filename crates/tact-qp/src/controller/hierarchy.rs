@@ -11,26 +11,44 @@
 
 use nalgebra::DMatrix;
 
-use super::prepare::Prepared;
-use super::{QpController, SAFETY_ROWS};
+use super::{Prepared, SAFETY_ROWS, Scratch};
 use crate::dense::{cholesky, cholesky_solve, jacobi_svd, jacobi_svd_from, qr_of_transpose};
-use crate::settings::Level;
+use crate::qp::DenseQp;
+use crate::settings::{Level, PostureMetric};
+
+/// Whether the chain puts the safety rows on top, as equalities.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum SafetyRows {
+    /// The safety rows first (when the safety level is on), the task in their null space.
+    OnTop,
+    /// The task rows first (a one-sided safety row is met as an inequality instead).
+    LeftOut,
+}
+
+/// How a stage of the chain is factored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Factorisation {
+    /// The Jacobi SVD.
+    Svd,
+    /// The Householder QR of Bᵀ where it certifies full row rank, else the SVD.
+    QrWhereCertified,
+}
 
 /// One level of the chain: its rows B restricted to the null space of the levels above, and
 /// either their SVD B V = U Σ or, when B certainly has full row rank, the QR factors Bᵀ = Q₁ R.
 pub(super) struct ChainStage {
     /// B; after an SVD, B V = U Σ (mutually orthogonal columns).
-    pub(super) scaled_left: DMatrix<f64>,
+    scaled_left: DMatrix<f64>,
     /// V, or Q = (Q₁ Q₂) after a QR: in both, the columns counted as range span B's row space
     /// and the others its null space.
-    pub(super) right: DMatrix<f64>,
+    right: DMatrix<f64>,
     /// Σ (column norms of `scaled_left`); after a QR, the certified lower bound on every
     /// singular value for the range columns and 0 for the null columns.
-    pub(super) singular: Vec<f64>,
+    singular: Vec<f64>,
     /// Singular values above this are range, the others null space.
-    pub(super) rank_threshold: f64,
+    rank_threshold: f64,
     /// Orthonormal basis (columns, q̈-space) of the null space left below this level.
-    pub(super) null_basis: DMatrix<f64>,
+    null_basis: DMatrix<f64>,
     /// Its dimension.
     pub(super) null_dim: usize,
     /// `right` holds the V (or Q) of this stage's last factorisation with this many columns (0:
@@ -39,8 +57,8 @@ pub(super) struct ChainStage {
     warm_cols: usize,
     /// Scratch of the warm start.
     work: Vec<f64>,
-    /// The last factorisation was the QR: R (rows×rows) and the reflectors.
-    qr: bool,
+    /// The last factorisation: the SVD, or the QR with R (rows×rows) and the reflectors.
+    factored: Factorisation,
     r_factor: DMatrix<f64>,
     reflectors: DMatrix<f64>,
 }
@@ -49,17 +67,17 @@ pub(super) struct ChainStage {
 pub(super) struct NullSpaceChain {
     /// The chain was built with the safety rows on top.
     pub(super) with_safety: bool,
-    pub(super) safety: ChainStage,
+    safety: ChainStage,
     pub(super) task: ChainStage,
     /// Orthonormal basis (columns, q̈-space) of the row space of A2 (first `kept_safety`
     /// columns) and of A3 within the null space of A2 (next `kept_task` columns): keeping A2 q̈
     /// and A3 q̈ at their optimum is the same as keeping these independent rows there.
-    pub(super) kept_basis: DMatrix<f64>,
+    kept_basis: DMatrix<f64>,
     pub(super) kept_safety: usize,
     pub(super) kept_task: usize,
     /// M Z3 and the Cholesky factor of Z3ᵀ M Z3 (the posture in the metric M).
-    pub(super) mass_null: DMatrix<f64>,
-    pub(super) null_gram_factor: DMatrix<f64>,
+    mass_null: DMatrix<f64>,
+    null_gram_factor: DMatrix<f64>,
 }
 
 /// The damped task level ½‖e‖²_W + ½ρ‖q̈ − q̈⁰‖²_M (strict), q̈⁰ the closed form.
@@ -67,9 +85,9 @@ pub(super) struct TaskDamping {
     /// ρ.
     pub(super) weight: f64,
     /// q̈⁰.
-    pub(super) reference: Vec<f64>,
+    reference: Vec<f64>,
     /// Cholesky factor of A3ᵀA3 + ρM (the level's Hessian over q̈), valid when `hessian_ok`.
-    pub(super) hessian_factor: DMatrix<f64>,
+    hessian_factor: DMatrix<f64>,
     pub(super) hessian_ok: bool,
     /// The damping residual over u: Lᵀ T u − Lᵀ(q̈⁰ − d0), M = L Lᵀ.
     pub(super) rows_u: DMatrix<f64>,
@@ -87,7 +105,7 @@ impl ChainStage {
             null_dim,
             warm_cols: 0,
             work: vec![0.0; n],
-            qr: false,
+            factored: Factorisation::Svd,
             r_factor: DMatrix::zeros(rows, rows),
             reflectors: DMatrix::zeros(n, rows),
         }
@@ -98,8 +116,8 @@ impl ChainStage {
     /// with `qr_allowed`, the QR is used when it proves every singular value above the threshold
     /// (B has full row rank, the usual case), and then its row and null spaces and minimum-norm
     /// solutions are the SVD's, for about a fifth of the work; otherwise the Jacobi SVD decides.
-    fn factor(&mut self, rows: usize, cols: usize, qr_allowed: bool) {
-        if qr_allowed && rows <= cols {
+    fn factor(&mut self, rows: usize, cols: usize, allowed: Factorisation) {
+        if allowed == Factorisation::QrWhereCertified && rows <= cols {
             let bound = qr_of_transpose(
                 &self.scaled_left,
                 rows,
@@ -109,7 +127,7 @@ impl ChainStage {
                 &mut self.reflectors,
             );
             if bound > self.rank_threshold {
-                self.qr = true;
+                self.factored = Factorisation::QrWhereCertified;
                 for (k, s) in self.singular.iter_mut().enumerate().take(cols) {
                     *s = if k < rows { bound } else { 0.0 };
                 }
@@ -117,7 +135,7 @@ impl ChainStage {
                 return;
             }
         }
-        self.qr = false;
+        self.factored = Factorisation::Svd;
         self.svd(rows, cols);
     }
 
@@ -137,7 +155,7 @@ impl ChainStage {
     /// the same vector as Q₁ R⁻ᵀ `residual`): the minimum-norm least-squares step of this stage
     /// (`out` in the stage's coordinates).
     fn add_step(&self, residual: &[f64], rows: usize, cols: usize, out: &mut [f64]) {
-        if self.qr {
+        if self.factored == Factorisation::QrWhereCertified {
             // Q₁ R⁻ᵀ residual (forward substitution with Rᵀ; `factor` took the QR only for
             // rows ≤ 16).
             let mut y = [0.0f64; 16];
@@ -256,13 +274,13 @@ impl Prepared {
     }
 
     /// Builds the null-space chain, with the safety rows on top (as equalities) or without them.
-    pub(super) fn build_chain(&mut self, rank: f64, with_safety: bool) {
+    pub(super) fn build_chain(&mut self, rank: f64, top: SafetyRows) {
         let (n, task_dim) = (self.n, self.task_dim);
         let obj = &self.objectives;
         let chain = &mut self.chain;
         chain.kept_safety = 0;
         chain.kept_task = 0;
-        chain.with_safety = with_safety && obj.safety_on;
+        chain.with_safety = top == SafetyRows::OnTop && obj.safety_on;
         let safety = &mut chain.safety;
         if chain.with_safety {
             safety.scaled_left.copy_from(&obj.safety_rows);
@@ -271,7 +289,7 @@ impl Prepared {
             // and the warm-started V keeps Z2 continuous from cycle to cycle where Householder's
             // sign choice can flip Q₂'s columns (a variant with the QR here too fell back more
             // often on random hard-scenario strict cycles: 7 against 4 in 120 000).
-            safety.factor(SAFETY_ROWS, n, false);
+            safety.factor(SAFETY_ROWS, n, Factorisation::Svd);
             let mut null_dim = 0;
             for k in 0..n {
                 if safety.singular[k] > safety.rank_threshold {
@@ -307,7 +325,7 @@ impl Prepared {
             }
         }
         task.rank_threshold = rank * obj.task_rows.norm();
-        task.factor(task_dim, safety_null_dim, true);
+        task.factor(task_dim, safety_null_dim, Factorisation::QrWhereCertified);
         let mut null_dim = 0;
         for k in 0..safety_null_dim {
             let range = task.singular[k] > task.rank_threshold;
@@ -335,7 +353,8 @@ impl Prepared {
         }
         task.null_dim = null_dim;
         let posture_dim = null_dim;
-        if obj.posture_inertia && posture_dim > 0 {
+        let inertia = obj.posture_metric == PostureMetric::Inertia;
+        if inertia && posture_dim > 0 {
             let (task_null, mass) = (&task.null_basis, &self.dynamics.mass);
             for l in 0..posture_dim {
                 for i in 0..n {
@@ -427,7 +446,8 @@ impl Prepared {
                 residual[j] = obj.posture_target[j] - qdd[j];
             }
             // min ‖q̈ + Z3 z − c4‖² (identity), or in the metric M: z = (Z3ᵀ M Z3)⁻¹ (M Z3)ᵀ(c4 − q̈).
-            let posture_basis = if obj.posture_inertia {
+            let inertia = obj.posture_metric == PostureMetric::Inertia;
+            let posture_basis = if inertia {
                 &chain.mass_null
             } else {
                 &chain.task.null_basis
@@ -439,7 +459,7 @@ impl Prepared {
                 }
                 coords[l] = s;
             }
-            if obj.posture_inertia && task_null_dim > 0 {
+            if inertia && task_null_dim > 0 {
                 cholesky_solve(
                     &chain.null_gram_factor,
                     task_null_dim,
@@ -458,17 +478,58 @@ impl Prepared {
     }
 }
 
-impl QpController {
-    /// `scratch.qdd` = the closed-form hierarchy (current chain) from q̈ = 0, down to `last`.
-    pub(super) fn closed_form(&mut self, last: Level) {
-        let scratch = &mut self.scratch;
-        scratch.qdd.iter_mut().for_each(|v| *v = 0.0);
-        self.prep.cascade(
-            Level::Safety,
-            last,
-            &mut scratch.qdd,
-            &mut scratch.work_rows,
-            &mut scratch.work_joints,
-        );
+/// `scratch.qdd` = the closed-form hierarchy (current chain) from q̈ = 0, down to `last`.
+pub(super) fn closed_form(prep: &Prepared, scratch: &mut Scratch, last: Level) {
+    scratch.qdd.iter_mut().for_each(|v| *v = 0.0);
+    prep.cascade(
+        Level::Safety,
+        last,
+        &mut scratch.qdd,
+        &mut scratch.work_rows,
+        &mut scratch.work_joints,
+    );
+}
+
+/// Kept-optimum rows (zero cone) at `row0`, `rows` of them: for each basis column g of the
+/// chain's kept basis in `cols` (q̈-space), gᵀ T u = gᵀ T u*, normalised; the remaining rows are
+/// 0 = 0.
+pub(super) fn fill_kept(
+    prep: &Prepared,
+    qp: &mut DenseQp,
+    row0: usize,
+    rows: usize,
+    cols: std::ops::Range<usize>,
+    u_star: &[f64],
+) {
+    let n = prep.n;
+    let (basis, qdd_per_u) = (&prep.chain.kept_basis, &prep.scaling.qdd_per_u);
+    let (a, b) = (&mut qp.a, &mut qp.b);
+    for i in 0..rows {
+        let row = row0 + i;
+        for j in 0..n {
+            a[(row, j)] = 0.0;
+        }
+        b[row] = 0.0;
+    }
+    for (i, col) in cols.enumerate() {
+        let row = row0 + i;
+        let mut norm = 0.0;
+        for j in 0..n {
+            let mut v = 0.0;
+            for l in 0..n {
+                v += basis[(l, col)] * qdd_per_u[(l, j)];
+            }
+            a[(row, j)] = v;
+            norm += v * v;
+        }
+        let norm: f64 = norm.sqrt();
+        if norm > 0.0 {
+            let mut v = 0.0;
+            for j in 0..n {
+                a[(row, j)] /= norm;
+                v += a[(row, j)] * u_star[j];
+            }
+            b[row] = v;
+        }
     }
 }

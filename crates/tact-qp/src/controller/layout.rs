@@ -19,6 +19,7 @@ use clarabel::solver::SupportedConeT::{self, NonnegativeConeT, ZeroConeT};
 
 use super::SAFETY_ROWS;
 use crate::deadline::DeadlineClock;
+use crate::export::ClarabelProblem;
 use crate::qp::{BuildError, DenseQp, clarabel_settings};
 use crate::settings::{QpSettings, SafetyAxes};
 
@@ -33,46 +34,25 @@ pub(super) fn safety_row(n: usize) -> usize {
     4 * n + 1
 }
 
-/// The Clarabel solvers, one per level plus the weighted QP, built once.
-pub(super) struct Solvers {
-    pub(super) hard: DenseQp,
-    pub(super) safety: DenseQp,
-    pub(super) task: DenseQp,
-    pub(super) posture: DenseQp,
-    pub(super) weighted: DenseQp,
-}
+/// The level QPs with their Clarabel solvers, one per level plus the weighted QP, built once, in
+/// the order of [`ClarabelProblem::ALL`].
+pub(super) struct Solvers([DenseQp; 5]);
 
 impl Solvers {
-    /// The five problems in the order of [`crate::ClarabelProblem::ALL`].
+    /// The QP of one problem.
+    pub(super) fn get_mut(&mut self, problem: ClarabelProblem) -> &mut DenseQp {
+        &mut self.0[problem as usize]
+    }
+
+    /// The five problems in the order of [`ClarabelProblem::ALL`].
     pub(super) fn all(&self) -> [&DenseQp; 5] {
-        [
-            &self.hard,
-            &self.safety,
-            &self.task,
-            &self.posture,
-            &self.weighted,
-        ]
+        self.0.each_ref()
     }
 
     /// The five problems, mutably, in the same order.
     pub(super) fn all_mut(&mut self) -> [&mut DenseQp; 5] {
-        [
-            &mut self.hard,
-            &mut self.safety,
-            &mut self.task,
-            &mut self.posture,
-            &mut self.weighted,
-        ]
+        self.0.each_mut()
     }
-}
-
-/// The solvers and the layout choices that depend on the settings.
-pub(super) struct Built {
-    pub(super) solvers: Solvers,
-    /// Kept safety rows of levels 3 and 4 (none with a one-sided safety level).
-    pub(super) kept_safety_rows: usize,
-    /// Level 2 and the weighted QP carry the one-sided safety slack.
-    pub(super) safety_slack: bool,
 }
 
 /// Pattern of A for levels 2-4 and the weighted QP: `kept` dense kept-optimum rows, then the
@@ -102,7 +82,7 @@ pub(super) fn build(
     task_dim: usize,
     settings: &QpSettings,
     clock: &DeadlineClock,
-) -> Result<Built, BuildError> {
+) -> Result<Solvers, BuildError> {
     let cs = clarabel_settings(&settings.solver);
     let rows = level_rows(n);
     let dense_u = |i: usize, j: usize| i < n && j < n;
@@ -186,15 +166,5 @@ pub(super) fn build(
         cs,
         clock,
     )?;
-    Ok(Built {
-        solvers: Solvers {
-            hard,
-            safety,
-            task,
-            posture,
-            weighted,
-        },
-        kept_safety_rows,
-        safety_slack: one_sided,
-    })
+    Ok(Solvers([hard, safety, task, posture, weighted]))
 }

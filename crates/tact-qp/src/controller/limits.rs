@@ -14,6 +14,7 @@ use nalgebra::DMatrix;
 
 use super::SAFETY_ROWS;
 use super::scaling::Scaling;
+use crate::dense::{cholesky, cholesky_solve};
 use crate::input::CycleInput;
 use crate::problem::QpProblem;
 use crate::settings::JointLimitForm;
@@ -21,15 +22,15 @@ use crate::settings::JointLimitForm;
 /// Level 1's rows, normalised, and their minimal violation.
 pub(super) struct HardRows {
     /// Next-step joint-limit bounds on q̈ [rad/s²].
-    pub(super) qdd_lo: Vec<f64>,
-    pub(super) qdd_hi: Vec<f64>,
+    qdd_lo: Vec<f64>,
+    qdd_hi: Vec<f64>,
     /// The rows over u in "≤" form, unit norm: `coeffs` · u ≤ `bounds` (2n + 1 rows).
-    pub(super) coeffs: DMatrix<f64>,
-    pub(super) bounds: Vec<f64>,
+    coeffs: DMatrix<f64>,
+    bounds: Vec<f64>,
     /// Whether each row is in the problem (false: the box makes it redundant, or it is absent).
-    pub(super) enabled: Vec<bool>,
+    enabled: Vec<bool>,
     /// The barrier row over q̈, nᵀ J_O (aᵀ q̈ ≥ β).
-    pub(super) barrier_qdd: Vec<f64>,
+    barrier_qdd: Vec<f64>,
     /// Offset added to every bound: −Lσ (L = number of levels below level 1), so that the
     /// relaxations s* + (k − 1)σ of the lower levels end at s* on the exact rows.
     pub(super) bound_offset: f64,
@@ -38,6 +39,20 @@ pub(super) struct HardRows {
     pub(super) margin_ratio: f64,
     /// The minimal violation s* kept for the levels below, per slack (n joints + barrier).
     pub(super) min_violation: Vec<f64>,
+    /// The projection's scratch: the rows a point violates, their Gram matrix and the
+    /// violations (one row each).
+    violated_rows: DMatrix<f64>,
+    violated_gram: DMatrix<f64>,
+    violated_residual: Vec<f64>,
+}
+
+/// The bound a point is tested against on the level-1 rows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Level1Rows {
+    /// Their own (tightened) bounds: s = 0.
+    Unrelaxed,
+    /// Relaxed by this cycle's minimal violation s*.
+    WithMinViolation,
 }
 
 impl HardRows {
@@ -53,6 +68,9 @@ impl HardRows {
             bound_offset: 0.0,
             margin_ratio: 0.0,
             min_violation: v(n + 1),
+            violated_rows: DMatrix::zeros(2 * n + 1, n),
+            violated_gram: DMatrix::zeros(2 * n + 1, 2 * n + 1),
+            violated_residual: v(2 * n + 1),
         }
     }
 
@@ -62,12 +80,12 @@ impl HardRows {
     }
 
     /// Number of rows, 2n + 1.
-    pub(super) fn count(&self) -> usize {
+    fn count(&self) -> usize {
         self.enabled.len()
     }
 
     /// The slack of a row: its joint, or n for the barrier.
-    pub(super) fn slack_of(&self, row: usize) -> usize {
+    fn slack_of(&self, row: usize) -> usize {
         let n = self.qdd_lo.len();
         if row < 2 * n { row % n } else { n }
     }
@@ -235,18 +253,186 @@ impl HardRows {
 
     /// Largest violation of the rows (at their shifted bounds) by u, per slack.
     pub(super) fn violation(&self, u: &[f64], out: &mut [f64]) {
-        let n = self.qdd_lo.len();
         out.iter_mut().for_each(|s| *s = 0.0);
         for r in 0..self.count() {
             if !self.enabled[r] {
                 continue;
             }
-            let mut v = -(self.bounds[r] + self.bound_offset);
-            for j in 0..n {
-                v += self.coeffs[(r, j)] * u[j];
-            }
+            let v = self.excess(r, u);
             let k = self.slack_of(r);
             out[k] = out[k].max(v);
+        }
+    }
+
+    /// a·u of row `r`.
+    fn value(&self, r: usize, u: &[f64]) -> f64 {
+        let mut v = 0.0;
+        for j in 0..self.coeffs.ncols() {
+            v += self.coeffs[(r, j)] * u[j];
+        }
+        v
+    }
+
+    /// a·u − (b + offset) of row `r`: > 0 where u violates the tightened row.
+    fn excess(&self, r: usize, u: &[f64]) -> f64 {
+        let mut v = -(self.bounds[r] + self.bound_offset);
+        for j in 0..self.coeffs.ncols() {
+            v += self.coeffs[(r, j)] * u[j];
+        }
+        v
+    }
+
+    /// Does u meet every enabled row at the bound `rows` names?
+    pub(super) fn met_by(&self, u: &[f64], rows: Level1Rows) -> bool {
+        for r in 0..self.count() {
+            if !self.enabled[r] {
+                continue;
+            }
+            let v = self.value(r, u);
+            let mut bound = self.bounds[r] + self.bound_offset;
+            if rows == Level1Rows::WithMinViolation {
+                bound += self.min_violation[self.slack_of(r)];
+            }
+            if !(v <= bound) {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Grows s* where B + s* rounds below a·u, so that u passes the exact test `a·u ≤ B + s*` of
+    /// the levels below.
+    pub(super) fn cover_rounding(&mut self, u: &[f64]) {
+        for r in 0..self.count() {
+            if !self.enabled[r] {
+                continue;
+            }
+            let v = self.value(r, u);
+            let bound = self.bounds[r] + self.bound_offset;
+            let k = self.slack_of(r);
+            if !(v <= bound + self.min_violation[k]) {
+                self.min_violation[k] = v - bound + 4.0 * f64::EPSILON * (v.abs() + bound.abs());
+            }
+        }
+    }
+
+    /// Whether some slack's lower bound is > 0: a joint whose two rows conflict
+    /// (a·u ≤ B⁺ + s and −a·u ≤ B⁻ + s with B⁺ + B⁻ < 0) needs s ≥ −(B⁺ + B⁻)/2 whatever u, so
+    /// s* > 0 for certain.
+    pub(super) fn slack_certainly_positive(&self) -> bool {
+        let n = self.qdd_lo.len();
+        let mut any = false;
+        for k in 0..n {
+            if !(self.enabled[k] && self.enabled[n + k]) {
+                continue;
+            }
+            let sum = self.bounds[k] + self.bounds[n + k] + 2.0 * self.bound_offset;
+            if sum < 0.0 {
+                any = true;
+            }
+        }
+        any
+    }
+
+    /// Moves u onto the rows it violates (minimum-norm correction, rows aimed at `target`
+    /// inside their bound), then clamps into the box shrunk by `shrink`; two passes. A
+    /// heuristic that only produces a candidate point; feasibility is checked by the caller.
+    pub(super) fn project(&mut self, scaling: &Scaling, u: &mut [f64], shrink: f64, target: f64) {
+        let n = self.qdd_lo.len();
+        for _pass in 0..2 {
+            let mut k = 0;
+            for r in 0..self.count() {
+                if !self.enabled[r] {
+                    continue;
+                }
+                let v = self.excess(r, u);
+                if v > -target {
+                    for j in 0..n {
+                        self.violated_rows[(k, j)] = self.coeffs[(r, j)];
+                    }
+                    self.violated_residual[k] = v + target;
+                    k += 1;
+                }
+            }
+            if k == 0 {
+                return;
+            }
+            for a in 0..k {
+                for b in 0..k {
+                    let mut g = if a == b { 1e-12 } else { 0.0 };
+                    for j in 0..n {
+                        g += self.violated_rows[(a, j)] * self.violated_rows[(b, j)];
+                    }
+                    self.violated_gram[(a, b)] = g;
+                }
+            }
+            if !cholesky(&mut self.violated_gram, k) {
+                return;
+            }
+            cholesky_solve(&self.violated_gram, k, &mut self.violated_residual[..k]);
+            for j in 0..n {
+                let mut d = 0.0;
+                for a in 0..k {
+                    d += self.violated_rows[(a, j)] * self.violated_residual[a];
+                }
+                u[j] -= d;
+            }
+            scaling.clamp_u(u, shrink);
+        }
+    }
+
+    /// Writes the rows minus their slacks into a QP from row `row0` on: a·u − `scale`·s'_k ≤ b
+    /// (slack k of a row is variable n + k), vacuous (0 ≤ 1) where disabled. A is zero there on
+    /// entry.
+    pub(super) fn write_with_slacks(
+        &self,
+        a: &mut DMatrix<f64>,
+        b: &mut [f64],
+        row0: usize,
+        scale: f64,
+    ) {
+        let n = self.qdd_lo.len();
+        for r in 0..self.count() {
+            let row = row0 + r;
+            if self.enabled[r] {
+                for j in 0..n {
+                    a[(row, j)] = self.coeffs[(r, j)];
+                }
+                a[(row, n + self.slack_of(r))] = -scale;
+                b[row] = self.bounds[r] + self.bound_offset;
+            } else {
+                b[row] = 1.0;
+            }
+        }
+    }
+
+    /// Writes the rows relaxed by s*(1 + `extra`·κ/σ) + `extra` into a QP from row `row0` on,
+    /// vacuous (0·u ≤ 1) where disabled.
+    pub(super) fn write_relaxed(
+        &self,
+        a: &mut DMatrix<f64>,
+        b: &mut [f64],
+        row0: usize,
+        extra: f64,
+    ) {
+        let n = self.qdd_lo.len();
+        for r in 0..self.count() {
+            let row = row0 + r;
+            if self.enabled[r] {
+                for j in 0..n {
+                    a[(row, j)] = self.coeffs[(r, j)];
+                }
+                let kept = self.min_violation[self.slack_of(r)];
+                b[row] = self.bounds[r]
+                    + self.bound_offset
+                    + kept * (1.0 + self.margin_ratio * extra)
+                    + extra;
+            } else {
+                for j in 0..n {
+                    a[(row, j)] = 0.0;
+                }
+                b[row] = 1.0;
+            }
         }
     }
 }

@@ -8,8 +8,8 @@
 
 use nalgebra::DMatrix;
 
+use super::Prepared;
 use super::SAFETY_ROWS;
-use super::prepare::Prepared;
 use super::scaling::Scaling;
 use crate::dense::{cholesky, is_symmetric};
 use crate::input::CycleInput;
@@ -32,8 +32,8 @@ pub(super) struct Objectives {
     pub(super) task_target: Vec<f64>,
     /// Posture reference acceleration K_post(q_rest − q) − D_post q̇ (the rows are the identity).
     pub(super) posture_target: Vec<f64>,
-    /// The posture level's metric is M (kinetic energy) instead of the identity.
-    pub(super) posture_inertia: bool,
+    /// The posture level's metric: the identity, or M (kinetic energy).
+    pub(super) posture_metric: PostureMetric,
     /// The same residuals over u.
     pub(super) safety_rows_u: DMatrix<f64>,
     pub(super) safety_target_u: Vec<f64>,
@@ -72,7 +72,7 @@ impl Objectives {
             task_rows: m(task_dim, n),
             task_target: v(task_dim),
             posture_target: v(n),
-            posture_inertia: false,
+            posture_metric: PostureMetric::Joint,
             safety_rows_u: m(SAFETY_ROWS, n),
             safety_target_u: v(SAFETY_ROWS),
             task_rows_u: m(task_dim, n),
@@ -256,7 +256,7 @@ impl Prepared {
         for j in 0..n {
             obj.posture_offset[j] = obj.posture_target[j] - qdd_at_centre[j];
         }
-        obj.posture_inertia = settings.posture_metric == PostureMetric::Inertia;
+        obj.posture_metric = settings.posture_metric;
         let factor = &self.dynamics.mass_factor;
         let damping = &mut self.damping;
         damping.weight = settings.task_damping;
@@ -273,7 +273,7 @@ impl Prepared {
                 }
             }
         }
-        if obj.posture_inertia {
+        if obj.posture_metric == PostureMetric::Inertia {
             // ½‖Lᵀ(q̈ − c4)‖², M = L Lᵀ: rows Lᵀ T, targets Lᵀ(c4 − d0).
             for i in 0..n {
                 for j in 0..n {

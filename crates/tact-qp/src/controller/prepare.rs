@@ -5,40 +5,14 @@
 //! and never a half-solved one: non-finite values give [`FallbackKind::NonFiniteInput`],
 //! inconsistent ones (buffers of the wrong size, an M or W_T that is not symmetric positive
 //! definite, an enabled barrier without a normal) [`FallbackKind::InvalidInput`]. The problem's
-//! constants (limits, step, gains) were checked once, in [`QpController::new`].
+//! constants (limits, step, gains) were checked once, in [`super::QpController::new`].
 
 use nalgebra::{DMatrix, DVector};
 
-use super::QpController;
-use super::candidates::CandidateScratch;
-use super::hierarchy::{NullSpaceChain, TaskDamping};
-use super::limits::HardRows;
-use super::objectives::{Objectives, OneSidedRow};
-use super::scaling::Scaling;
-use super::slack::SlackScratch;
-use super::weighted::WeightedClosedForm;
+use super::{Model, Workspace};
 use crate::dense::{cholesky, is_symmetric};
 use crate::input::CycleInput;
 use crate::telemetry::FallbackKind;
-
-/// Everything derived from one cycle's input, grouped by the step that computes it (all buffers
-/// preallocated in [`Prepared::new`]).
-pub(super) struct Prepared {
-    /// Number of joints.
-    pub(super) n: usize,
-    /// Task dimension.
-    pub(super) task_dim: usize,
-    pub(super) dynamics: Dynamics,
-    pub(super) scaling: Scaling,
-    pub(super) hard: HardRows,
-    pub(super) objectives: Objectives,
-    pub(super) one_sided: OneSidedRow,
-    pub(super) chain: NullSpaceChain,
-    pub(super) damping: TaskDamping,
-    pub(super) weighted: WeightedClosedForm,
-    pub(super) candidates: CandidateScratch,
-    pub(super) slack: SlackScratch,
-}
 
 /// The joint-space inertia of this cycle.
 pub(super) struct Dynamics {
@@ -52,85 +26,64 @@ pub(super) struct Dynamics {
     factor_inv: DMatrix<f64>,
 }
 
-impl Prepared {
-    pub(super) fn new(n: usize, task_dim: usize) -> Self {
-        let m = |r, c| DMatrix::zeros(r, c);
-        Self {
-            n,
-            task_dim,
-            dynamics: Dynamics {
-                mass: m(n, n),
-                mass_factor: m(n, n),
-                mass_inv: m(n, n),
-                factor_inv: m(n, n),
-            },
-            scaling: Scaling::new(n),
-            hard: HardRows::new(n),
-            objectives: Objectives::new(n, task_dim),
-            one_sided: OneSidedRow::new(n),
-            chain: NullSpaceChain::new(n, task_dim),
-            damping: TaskDamping::new(n),
-            weighted: WeightedClosedForm::new(n),
-            candidates: CandidateScratch::new(n),
-            slack: SlackScratch::new(n),
-        }
+/// Checks the input and derives from it everything the resolutions need.
+pub(super) fn run(m: &Model, ws: &mut Workspace, input: &CycleInput) -> Result<(), FallbackKind> {
+    let settings = &m.settings;
+    let prep = &mut ws.prep;
+    let (n, task_dim) = (prep.n, prep.task_dim);
+    prep.one_sided.on = false;
+    prep.one_sided.min_violation = 0.0;
+    prep.hard.margin_ratio = settings.tolerances.violation_margin / settings.tolerances.soft_margin;
+    if !input.has_shape(n, task_dim) {
+        return Err(FallbackKind::InvalidInput);
     }
-}
-
-impl QpController {
-    /// Checks the input and derives from it everything the resolutions need.
-    pub(super) fn prepare(&mut self, input: &CycleInput) -> Result<(), FallbackKind> {
-        let settings = &self.settings;
-        let prep = &mut self.prep;
-        let (n, task_dim) = (prep.n, prep.task_dim);
-        prep.one_sided.on = false;
-        prep.one_sided.min_violation = 0.0;
-        prep.hard.margin_ratio =
-            settings.tolerances.violation_margin / settings.tolerances.soft_margin;
-        if !input.has_shape(n, task_dim) {
-            return Err(FallbackKind::InvalidInput);
-        }
-        if !is_finite(input) {
-            return Err(FallbackKind::NonFiniteInput);
-        }
-        let invalid = FallbackKind::InvalidInput;
-        if !prep.dynamics.factor(&input.mass, n) {
-            return Err(invalid);
-        }
-        if !prep
-            .objectives
-            .factor_task_weight(&input.task.weight, task_dim)
-        {
-            return Err(invalid);
-        }
-        let problem = &self.problem;
-        if prep.scaling.set_box(problem, input, settings.torque_scale) {
-            self.telemetry.rate_limit_relaxed = true;
-        }
-        prep.scaling
-            .set_acceleration_map(&prep.dynamics.mass_inv, &input.bias);
-        prep.hard.set_acceleration_bounds(
-            problem,
-            input,
-            settings.joint_limits,
-            &prep.dynamics.mass_inv,
-        );
-        prep.hard.set_joint_rows(&prep.scaling);
-        if !prep.hard.set_barrier_row(problem, input, &prep.scaling) {
-            return Err(invalid);
-        }
-        prep.set_objectives(problem, input, settings);
-        prep.hard.min_violation.iter_mut().for_each(|v| *v = 0.0);
-        let candidates = &mut prep.candidates;
-        candidates
-            .tau_prev
-            .copy_from_slice(input.tau_prev.as_slice());
-        candidates.bias.copy_from_slice(input.bias.as_slice());
-        Ok(())
+    if !is_finite(input) {
+        return Err(FallbackKind::NonFiniteInput);
     }
+    let invalid = FallbackKind::InvalidInput;
+    if !prep.dynamics.factor(&input.mass, n) {
+        return Err(invalid);
+    }
+    if !prep
+        .objectives
+        .factor_task_weight(&input.task.weight, task_dim)
+    {
+        return Err(invalid);
+    }
+    let problem = &m.problem;
+    if prep.scaling.set_box(problem, input, settings.torque_scale) {
+        ws.telemetry.rate_limit_relaxed = true;
+    }
+    prep.scaling
+        .set_acceleration_map(&prep.dynamics.mass_inv, &input.bias);
+    prep.hard.set_acceleration_bounds(
+        problem,
+        input,
+        settings.joint_limits,
+        &prep.dynamics.mass_inv,
+    );
+    prep.hard.set_joint_rows(&prep.scaling);
+    if !prep.hard.set_barrier_row(problem, input, &prep.scaling) {
+        return Err(invalid);
+    }
+    prep.set_objectives(problem, input, settings);
+    prep.hard.min_violation.iter_mut().for_each(|v| *v = 0.0);
+    prep.tau_prev.copy_from_slice(input.tau_prev.as_slice());
+    prep.bias.copy_from_slice(input.bias.as_slice());
+    Ok(())
 }
 
 impl Dynamics {
+    pub(super) fn new(n: usize) -> Self {
+        let m = || DMatrix::zeros(n, n);
+        Self {
+            mass: m(),
+            mass_factor: m(),
+            mass_inv: m(),
+            factor_inv: m(),
+        }
+    }
+
     /// M = L Lᵀ and M⁻¹; false when M is not symmetric positive definite.
     fn factor(&mut self, mass: &DMatrix<f64>, n: usize) -> bool {
         let scale = (0..n).fold(0.0f64, |a, i| a.max(mass[(i, i)].abs()));

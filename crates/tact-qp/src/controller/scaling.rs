@@ -8,7 +8,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::QpController;
+use super::{Prepared, Scratch};
 use crate::input::CycleInput;
 use crate::problem::QpProblem;
 
@@ -162,6 +162,50 @@ impl Scaling {
         }
     }
 
+    /// Whether u lies in the box shrunk by `shrink` (joints with a zero-width box are not
+    /// tested: their u is 0 by construction).
+    pub(super) fn contains(&self, u: &[f64], shrink: f64) -> bool {
+        for i in 0..self.centre.len() {
+            if self.half_width[i] == 0.0 {
+                continue;
+            }
+            if self.u_hi[i].is_finite() && u[i] > self.u_hi[i] - shrink {
+                return false;
+            }
+            if self.u_lo[i].is_finite() && u[i] < self.u_lo[i] + shrink {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Box rows at `row0` (2n rows) of a QP's A and b: u ≤ u_hi − shrink, −u ≤ −(u_lo + shrink);
+    /// vacuous (0 ≤ 1) where the side is unbounded.
+    pub(super) fn write_box(&self, a: &mut DMatrix<f64>, b: &mut [f64], row0: usize, shrink: f64) {
+        let n = self.u_hi.len();
+        for i in 0..n {
+            if self.u_hi[i].is_finite() {
+                a[(row0 + i, i)] = 1.0;
+                b[row0 + i] = self.u_hi[i] - shrink;
+            } else {
+                a[(row0 + i, i)] = 0.0;
+                b[row0 + i] = 1.0;
+            }
+            if self.u_lo[i].is_finite() {
+                a[(row0 + n + i, i)] = -1.0;
+                b[row0 + n + i] = -(self.u_lo[i] + shrink);
+            } else {
+                a[(row0 + n + i, i)] = 0.0;
+                b[row0 + n + i] = 1.0;
+            }
+        }
+    }
+
+    /// τ clamped onto the box of joint `i`.
+    pub(super) fn clamp_tau(&self, i: usize, tau: f64) -> f64 {
+        tau.max(self.tau_lo[i]).min(self.tau_hi[i])
+    }
+
     /// Clamps u into the box shrunk by `shrink`.
     pub(super) fn clamp_u(&self, u: &mut [f64], shrink: f64) {
         for i in 0..self.centre.len() {
@@ -192,32 +236,29 @@ impl Scaling {
     }
 }
 
-impl QpController {
-    /// `scratch.tau` = M `scratch.qdd` + h, through the cycle's factor M = L Lᵀ.
-    pub(super) fn tau_from_qdd(&mut self) {
-        let (prep, scratch) = (&self.prep, &mut self.scratch);
-        let n = prep.n;
-        let (factor, scaling) = (&prep.dynamics.mass_factor, &prep.scaling);
-        // τ − c = M (q̈ − d0)  since q̈ = M⁻¹(τ − h) and d0 = M⁻¹(c − h).
-        let shifted = &mut scratch.work_joints;
-        for i in 0..n {
-            shifted[i] = scratch.qdd[i] - scaling.qdd_at_centre[i];
+/// `scratch.tau` = M `scratch.qdd` + h, through the cycle's factor M = L Lᵀ.
+pub(super) fn tau_from_qdd(prep: &Prepared, scratch: &mut Scratch) {
+    let n = prep.n;
+    let (factor, scaling) = (&prep.dynamics.mass_factor, &prep.scaling);
+    // τ − c = M (q̈ − d0)  since q̈ = M⁻¹(τ − h) and d0 = M⁻¹(c − h).
+    let shifted = &mut scratch.work_joints;
+    for i in 0..n {
+        shifted[i] = scratch.qdd[i] - scaling.qdd_at_centre[i];
+    }
+    // y = Lᵀ (q̈ − d0), then τ − c = L y.
+    let y = &mut scratch.work_rows;
+    for i in 0..n {
+        let mut s = 0.0;
+        for k in i..n {
+            s += factor[(k, i)] * shifted[k];
         }
-        // y = Lᵀ (q̈ − d0), then τ − c = L y.
-        let y = &mut scratch.work_rows;
-        for i in 0..n {
-            let mut s = 0.0;
-            for k in i..n {
-                s += factor[(k, i)] * shifted[k];
-            }
-            y[i] = s;
+        y[i] = s;
+    }
+    for i in 0..n {
+        let mut s = 0.0;
+        for k in 0..=i {
+            s += factor[(i, k)] * y[k];
         }
-        for i in 0..n {
-            let mut s = 0.0;
-            for k in 0..=i {
-                s += factor[(i, k)] * y[k];
-            }
-            scratch.tau[i] = scaling.centre[i] + s;
-        }
+        scratch.tau[i] = scaling.centre[i] + s;
     }
 }

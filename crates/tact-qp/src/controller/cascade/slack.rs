@@ -12,8 +12,9 @@
 //! too fast to stop within its position limit in one step) needs s ≥ −(B⁺ + B⁻)/2 whatever u:
 //! then s* > 0 for certain, and the checkpoints that assume s* = 0 are not tried.
 
-use super::candidates::{Level1Rows, SafetyRow};
-use super::prepare::Prepared;
+use super::super::Prepared;
+use super::super::limits::Level1Rows;
+use super::candidates::{SafetyRow, feasible};
 use crate::qp::DenseQp;
 
 /// Weight δ of the proximal term of the vertex certificate (the objective's slack diagonal is 1): small
@@ -29,82 +30,42 @@ pub(super) const EXACT_PROXIMAL: f64 = 1e-8;
 /// of the vertex the guess lacks, and the rows it has wrong).
 const VERTEX_STEPS: usize = 48;
 
-/// Scratch of the slacks' lower bounds.
-pub(super) struct SlackScratch {
-    /// The lower bound g of each slack (n joints + barrier).
-    lower: Vec<f64>,
-    /// The rows' violation at a point, per slack.
-    violation: Vec<f64>,
+/// s* per slack: the rows' violation at `u` (into `violation`, n + 1 entries), at least the
+/// certified slacks `s`, at least 0.
+fn set_min_violation(prep: &mut Prepared, u: &[f64], s: &[f64], violation: &mut [f64]) {
+    let n = prep.n;
+    let hard = &mut prep.hard;
+    hard.violation(u, violation);
+    for k in 0..=n {
+        hard.min_violation[k] = violation[k].max(s[k]).max(0.0);
+    }
+    // v − B rounds: where B + s* would round below v, s* grows by the rounding, so that u
+    // passes the exact test `v ≤ B + s*` of the levels below.
+    hard.cover_rounding(u);
 }
 
-impl SlackScratch {
-    pub(super) fn new(n: usize) -> Self {
-        Self {
-            lower: vec![0.0; n + 1],
-            violation: vec![0.0; n + 1],
-        }
-    }
-}
-
-impl Prepared {
-    /// The slacks' lower bounds g into `slack.lower`; true when one is > 0 (s* > 0 for
-    /// certain).
-    pub(super) fn slack_lower_bounds(&mut self) -> bool {
-        let n = self.n;
-        let (hard, lower) = (&self.hard, &mut self.slack.lower);
-        let mut any = false;
-        lower.iter_mut().for_each(|v| *v = 0.0);
-        for k in 0..n {
-            if !(hard.enabled[k] && hard.enabled[n + k]) {
-                continue;
-            }
-            let sum = hard.bounds[k] + hard.bounds[n + k] + 2.0 * hard.bound_offset;
-            if sum < 0.0 {
-                lower[k] = -0.5 * sum;
-                any = true;
-            }
-        }
-        any
-    }
-
-    /// s* per slack: the rows' violation at `u`, at least the certified slacks `s`, at least 0.
-    fn set_min_violation(&mut self, u: &[f64], s: &[f64]) {
-        let n = self.n;
-        let (hard, work) = (&mut self.hard, &mut self.slack);
-        hard.violation(u, &mut work.violation);
-        for k in 0..=n {
-            hard.min_violation[k] = work.violation[k].max(s[k]).max(0.0);
-        }
-        // v − B rounds: where B + s* would round below v, s* grows by the rounding, so that u
-        // passes the exact test `v ≤ B + s*` of the levels below.
-        for r in 0..hard.count() {
-            if !hard.enabled[r] {
-                continue;
-            }
-            let mut v = 0.0;
-            for j in 0..n {
-                v += hard.coeffs[(r, j)] * u[j];
-            }
-            let bound = hard.bounds[r] + hard.bound_offset;
-            let k = hard.slack_of(r);
-            if !(v <= bound + hard.min_violation[k]) {
-                hard.min_violation[k] = v - bound + 4.0 * f64::EPSILON * (v.abs() + bound.abs());
-            }
-        }
-    }
-}
-
-impl Prepared {
-    /// The vertex certificate's point: `u` = the optimum in `x` (n torques, then the slacks, found by
-    /// [`minimal_violation_kkt`]) clamped into the box shrunk by `shrink`, s* set from it. True
-    /// when the point meets every level-1 row relaxed by s*.
-    pub(super) fn accept_vertex(&mut self, x: &[f64], u: &mut [f64], shrink: f64) -> bool {
-        let n = self.n;
-        u.copy_from_slice(&x[..n]);
-        self.scaling.clamp_u(u, shrink);
-        self.set_min_violation(u, &x[n..]);
-        self.feasible(u, shrink, Level1Rows::WithMinViolation, SafetyRow::Ignored)
-    }
+/// The vertex certificate's point: `u` = the optimum in `x` (n torques, then the slacks, found
+/// by [`minimal_violation_kkt`]) clamped into the box shrunk by `shrink`, s* set from it
+/// (`violation`: n + 1 entries of scratch). True when the point meets every level-1 row relaxed
+/// by s*.
+pub(super) fn accept_vertex(
+    prep: &mut Prepared,
+    x: &[f64],
+    u: &mut [f64],
+    violation: &mut [f64],
+    shrink: f64,
+) -> bool {
+    let n = prep.n;
+    u.copy_from_slice(&x[..n]);
+    prep.scaling.clamp_u(u, shrink);
+    set_min_violation(prep, u, &x[n..], violation);
+    feasible(
+        prep,
+        u,
+        shrink,
+        Level1Rows::WithMinViolation,
+        SafetyRow::Ignored,
+    )
 }
 
 /// The vertex certificate on a minimal-violation QP whose data are written (variables u (n), then the

@@ -7,40 +7,14 @@
 //! solve cannot make the next one infeasible. Absent rows are written as the vacuous 0·u ≤ 1,
 //! never as an infinite bound (see the crate docs on infinite bounds).
 
-use super::prepare::Prepared;
-use super::scaling::Scaling;
-use super::{SAFETY_ROWS, layout};
+use super::super::{Prepared, SAFETY_ROWS, layout};
 use crate::qp::DenseQp;
 use crate::settings::Level;
-
-/// Box rows at `row0` (2n rows): u ≤ u_hi − shrink, −u ≤ −(u_lo + shrink); vacuous (0 ≤ 1) where
-/// the side is unbounded.
-pub(super) fn fill_box(scaling: &Scaling, qp: &mut DenseQp, row0: usize, shrink: f64) {
-    let (a, b) = (&mut qp.a, &mut qp.b);
-    let n = scaling.u_hi.len();
-    for i in 0..n {
-        if scaling.u_hi[i].is_finite() {
-            a[(row0 + i, i)] = 1.0;
-            b[row0 + i] = scaling.u_hi[i] - shrink;
-        } else {
-            a[(row0 + i, i)] = 0.0;
-            b[row0 + i] = 1.0;
-        }
-        if scaling.u_lo[i].is_finite() {
-            a[(row0 + n + i, i)] = -1.0;
-            b[row0 + n + i] = -(scaling.u_lo[i] + shrink);
-        } else {
-            a[(row0 + n + i, i)] = 0.0;
-            b[row0 + n + i] = 1.0;
-        }
-    }
-}
 
 /// Level 1: min Σ (½ s² + s/`scale`) over (u, s') with s = `scale`·s', under the box shrunk by
 /// `shrink`, every row minus its slack within its bound, and s' ≥ 0.
 pub(super) fn fill_hard(prep: &Prepared, qp: &mut DenseQp, shrink: f64, scale: f64) {
     let n = prep.n;
-    let hard = &prep.hard;
     qp.p.fill(0.0);
     qp.q.iter_mut().for_each(|v| *v = 0.0);
     for j in n..(2 * n + 1) {
@@ -48,19 +22,9 @@ pub(super) fn fill_hard(prep: &Prepared, qp: &mut DenseQp, shrink: f64, scale: f
         qp.q[j] = 1.0 / scale;
     }
     qp.a.fill(0.0);
-    fill_box(&prep.scaling, qp, 0, shrink);
-    for r in 0..hard.count() {
-        let row = 2 * n + r;
-        if hard.enabled[r] {
-            for j in 0..n {
-                qp.a[(row, j)] = hard.coeffs[(r, j)];
-            }
-            qp.a[(row, n + hard.slack_of(r))] = -scale;
-            qp.b[row] = hard.bounds[r] + hard.bound_offset;
-        } else {
-            qp.b[row] = 1.0;
-        }
-    }
+    prep.scaling.write_box(&mut qp.a, &mut qp.b, 0, shrink);
+    prep.hard
+        .write_with_slacks(&mut qp.a, &mut qp.b, 2 * n, scale);
     for k in 0..(n + 1) {
         let row = 4 * n + 1 + k;
         qp.a[(row, n + k)] = -1.0;
@@ -81,26 +45,9 @@ pub(super) fn fill_level_rows(
 ) {
     let n = prep.n;
     let (hard, one_sided) = (&prep.hard, &prep.one_sided);
-    fill_box(&prep.scaling, qp, row0, shrink);
     let (a, b) = (&mut qp.a, &mut qp.b);
-    for r in 0..hard.count() {
-        let row = row0 + 2 * n + r;
-        if hard.enabled[r] {
-            for j in 0..n {
-                a[(row, j)] = hard.coeffs[(r, j)];
-            }
-            let kept = hard.min_violation[hard.slack_of(r)];
-            b[row] = hard.bounds[r]
-                + hard.bound_offset
-                + kept * (1.0 + hard.margin_ratio * extra)
-                + extra;
-        } else {
-            for j in 0..n {
-                a[(row, j)] = 0.0;
-            }
-            b[row] = 1.0;
-        }
-    }
+    prep.scaling.write_box(a, b, row0, shrink);
+    hard.write_relaxed(a, b, row0 + 2 * n, extra);
     let row = row0 + layout::safety_row(n);
     match safety {
         Some(relax) if one_sided.on => {
@@ -134,50 +81,6 @@ pub(super) fn fill_slack_safety_row(prep: &Prepared, qp: &mut DenseQp, row: usiz
     b[row] = -one_sided.bound;
     a[(row + 1, n)] = -1.0;
     b[row + 1] = 0.0;
-}
-
-/// Kept-optimum rows (zero cone) at `row0`, `rows` of them: for each basis column g of the
-/// chain's kept basis in `cols` (q̈-space), gᵀ T u = gᵀ T u*, normalised; the remaining rows are
-/// 0 = 0.
-pub(super) fn fill_kept(
-    prep: &Prepared,
-    qp: &mut DenseQp,
-    row0: usize,
-    rows: usize,
-    cols: std::ops::Range<usize>,
-    u_star: &[f64],
-) {
-    let n = prep.n;
-    let (basis, qdd_per_u) = (&prep.chain.kept_basis, &prep.scaling.qdd_per_u);
-    let (a, b) = (&mut qp.a, &mut qp.b);
-    for i in 0..rows {
-        let row = row0 + i;
-        for j in 0..n {
-            a[(row, j)] = 0.0;
-        }
-        b[row] = 0.0;
-    }
-    for (i, col) in cols.enumerate() {
-        let row = row0 + i;
-        let mut norm = 0.0;
-        for j in 0..n {
-            let mut v = 0.0;
-            for l in 0..n {
-                v += basis[(l, col)] * qdd_per_u[(l, j)];
-            }
-            a[(row, j)] = v;
-            norm += v * v;
-        }
-        let norm: f64 = norm.sqrt();
-        if norm > 0.0 {
-            let mut v = 0.0;
-            for j in 0..n {
-                a[(row, j)] /= norm;
-                v += a[(row, j)] * u_star[j];
-            }
-            b[row] = v;
-        }
-    }
 }
 
 /// P += w RᵀR, q −= w Rᵀt (rows 0..`rows` of R; the columns of R are the first variables): adds
