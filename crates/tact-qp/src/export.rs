@@ -301,7 +301,7 @@ impl QpController {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{CycleInput, QpProblem, QpSettings, Resolution};
+    use crate::{CycleInput, LevelSolverKind, QpProblem, QpSettings, Resolution};
     use clarabel::algebra::CscMatrix;
     use clarabel::solver::{DefaultSolver, IPSolver};
 
