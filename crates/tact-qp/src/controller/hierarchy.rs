@@ -36,7 +36,7 @@ enum Factorisation {
 
 /// One level of the chain: its rows B restricted to the null space of the levels above, and
 /// either their SVD B V = U Σ or, when B certainly has full row rank, the QR factors Bᵀ = Q₁ R.
-pub(super) struct ChainStage {
+struct ChainStage {
     /// B; after an SVD, B V = U Σ (mutually orthogonal columns).
     scaled_left: DMatrix<f64>,
     /// V, or Q = (Q₁ Q₂) after a QR: in both, the columns counted as range span B's row space
@@ -50,7 +50,7 @@ pub(super) struct ChainStage {
     /// Orthonormal basis (columns, q̈-space) of the null space left below this level.
     null_basis: DMatrix<f64>,
     /// Its dimension.
-    pub(super) null_dim: usize,
+    null_dim: usize,
     /// `right` holds the V (or Q) of this stage's last factorisation with this many columns (0:
     /// none yet): the next SVD starts from it, the rows changing little from one cycle to the
     /// next.
@@ -68,7 +68,7 @@ pub(super) struct NullSpaceChain {
     /// The chain was built with the safety rows on top.
     pub(super) with_safety: bool,
     safety: ChainStage,
-    pub(super) task: ChainStage,
+    task: ChainStage,
     /// Orthonormal basis (columns, q̈-space) of the row space of A2 (first `kept_safety`
     /// columns) and of A3 within the null space of A2 (next `kept_task` columns): keeping A2 q̈
     /// and A3 q̈ at their optimum is the same as keeping these independent rows there.
@@ -199,6 +199,11 @@ impl NullSpaceChain {
             mass_null: m(n, n),
             null_gram_factor: m(n, n),
         }
+    }
+
+    /// The dimension of the null space left below the task: the posture's freedom.
+    pub(super) fn posture_freedom(&self) -> usize {
+        self.task.null_dim
     }
 
     /// The next SVDs start from the identity, as a fresh chain's.

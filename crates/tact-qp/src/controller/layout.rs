@@ -25,7 +25,7 @@ use crate::settings::{QpSettings, SafetyAxes};
 
 /// Inequality rows of levels 2-4 and of the weighted QP, without the slack row: box (2n),
 /// level-1 rows (2n + 1), the one-sided safety row (1).
-pub(super) fn level_rows(n: usize) -> usize {
+fn level_rows(n: usize) -> usize {
     4 * n + 2
 }
 

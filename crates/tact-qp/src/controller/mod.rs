@@ -431,10 +431,7 @@ impl QpController {
     /// Read-only view for `crate::export`: the five Clarabel problems (levels 1-4, weighted) and
     /// the torque scaling τ = c + w ∘ u of the last cycle.
     pub(crate) fn export_view(&self) -> ([&DenseQp; 5], &[f64], &[f64]) {
-        (
-            self.ws.solvers.all(),
-            &self.ws.prep.scaling.centre,
-            &self.ws.prep.scaling.half_width,
-        )
+        let (centre, half_width) = self.ws.prep.scaling.torque_map();
+        (self.ws.solvers.all(), centre, half_width)
     }
 }

@@ -14,6 +14,7 @@ use super::scaling::Scaling;
 use crate::dense::{cholesky, is_symmetric};
 use crate::input::CycleInput;
 use crate::problem::QpProblem;
+use crate::qp::DenseQp;
 use crate::settings::{Level, PostureMetric, QpSettings, SafetyAxes};
 
 /// The residuals of levels 2-4 (the task's already weighted).
@@ -26,7 +27,7 @@ pub(super) struct Objectives {
     pub(super) safety_rows: DMatrix<f64>,
     pub(super) safety_target: Vec<f64>,
     /// Cholesky factor L of the task weight W_T.
-    pub(super) task_weight_factor: DMatrix<f64>,
+    task_weight_factor: DMatrix<f64>,
     /// Task residual over q̈, Lᵀ J_T q̈ − Lᵀ(ẍ_T* − J̇_T q̇).
     pub(super) task_rows: DMatrix<f64>,
     pub(super) task_target: Vec<f64>,
@@ -35,16 +36,16 @@ pub(super) struct Objectives {
     /// The posture level's metric: the identity, or M (kinetic energy).
     pub(super) posture_metric: PostureMetric,
     /// The same residuals over u.
-    pub(super) safety_rows_u: DMatrix<f64>,
-    pub(super) safety_target_u: Vec<f64>,
-    pub(super) task_rows_u: DMatrix<f64>,
-    pub(super) task_target_u: Vec<f64>,
+    safety_rows_u: DMatrix<f64>,
+    safety_target_u: Vec<f64>,
+    task_rows_u: DMatrix<f64>,
+    task_target_u: Vec<f64>,
     /// Posture reference minus d0 (the posture target over u in the identity metric).
-    pub(super) posture_offset: Vec<f64>,
+    posture_offset: Vec<f64>,
     /// Posture residual over u in its metric: T and `posture_offset`, or Lᵀ T and
     /// Lᵀ `posture_offset` with M = L Lᵀ.
-    pub(super) posture_rows_u: DMatrix<f64>,
-    pub(super) posture_target_u: Vec<f64>,
+    posture_rows_u: DMatrix<f64>,
+    posture_target_u: Vec<f64>,
 }
 
 /// The one-sided safety row over u, normalised: `coeffs`·u ≥ `bound`.
@@ -308,4 +309,108 @@ impl Prepared {
         }
         v
     }
+}
+
+/// P += w RᵀR, q −= w Rᵀt (rows 0..`rows` of R; the columns of R are the first variables): adds
+/// w·½‖R u − t‖² to the objective, up to a constant.
+fn add_least_squares(qp: &mut DenseQp, r: &nalgebra::DMatrix<f64>, t: &[f64], rows: usize, w: f64) {
+    let n = r.ncols();
+    for j in 0..n {
+        for i in 0..=j {
+            let mut s = 0.0;
+            for l in 0..rows {
+                s += r[(l, i)] * r[(l, j)];
+            }
+            qp.p[(i, j)] += w * s;
+        }
+        let mut s = 0.0;
+        for l in 0..rows {
+            s += r[(l, j)] * t[l];
+        }
+        qp.q[j] -= w * s;
+    }
+}
+
+/// Divides P and q by P's largest diagonal entry: the argmin is unchanged, and Clarabel's gap
+/// tolerances then mean the same whatever the level's units.
+fn scale_objective(qp: &mut DenseQp) {
+    let n = qp.nv;
+    let mut d: f64 = 0.0;
+    for i in 0..n {
+        d = d.max(qp.p[(i, i)]);
+    }
+    if d > 0.0 && d.is_finite() {
+        let s = 1.0 / d;
+        for j in 0..n {
+            for i in 0..=j {
+                qp.p[(i, j)] *= s;
+            }
+            qp.q[j] *= s;
+        }
+    }
+}
+
+/// Objective of one strict level over u.
+pub(super) fn fill_objective(prep: &Prepared, qp: &mut DenseQp, level: Level) {
+    let (obj, damping) = (&prep.objectives, &prep.damping);
+    let w = 1.0;
+    qp.p.fill(0.0);
+    qp.q.iter_mut().for_each(|v| *v = 0.0);
+    match level {
+        Level::Safety => {
+            add_least_squares(qp, &obj.safety_rows_u, &obj.safety_target_u, SAFETY_ROWS, w)
+        }
+        Level::Task => {
+            add_least_squares(qp, &obj.task_rows_u, &obj.task_target_u, prep.task_dim, w);
+            if damping.weight > 0.0 {
+                add_least_squares(
+                    qp,
+                    &damping.rows_u,
+                    &damping.target_u,
+                    prep.n,
+                    damping.weight,
+                );
+            }
+        }
+        Level::Posture => {
+            add_least_squares(qp, &obj.posture_rows_u, &obj.posture_target_u, prep.n, w)
+        }
+        Level::Hard => {}
+    }
+    scale_objective(qp);
+}
+
+/// The weighted QP's objective: w_s·r·safety (unless one-sided) + w_t·task + w_p·posture over u,
+/// with `slack` the P entry of the one-sided safety slack (variable n) when the QP carries it.
+pub(super) fn fill_weighted_objective(
+    prep: &Prepared,
+    qp: &mut DenseQp,
+    (safety, task, posture): (f64, f64, f64),
+    slack: Option<f64>,
+) {
+    let n = prep.n;
+    let obj = &prep.objectives;
+    qp.p.fill(0.0);
+    qp.q.iter_mut().for_each(|v| *v = 0.0);
+    if safety > 0.0 && !prep.one_sided.on {
+        add_least_squares(
+            qp,
+            &obj.safety_rows_u,
+            &obj.safety_target_u,
+            SAFETY_ROWS,
+            safety,
+        );
+    }
+    add_least_squares(
+        qp,
+        &obj.task_rows_u,
+        &obj.task_target_u,
+        prep.task_dim,
+        task,
+    );
+    add_least_squares(qp, &obj.posture_rows_u, &obj.posture_target_u, n, posture);
+    if let Some(p) = slack {
+        qp.p[(n, n)] = p;
+    }
+    scale_objective(qp);
 }

@@ -15,14 +15,14 @@ use crate::problem::QpProblem;
 /// The box and the maps between τ, u and q̈.
 pub(super) struct Scaling {
     /// The box of this cycle, torque box ∩ rate box [N·m].
-    pub(super) tau_lo: Vec<f64>,
-    pub(super) tau_hi: Vec<f64>,
+    tau_lo: Vec<f64>,
+    tau_hi: Vec<f64>,
     /// c and w of τ = c + w ∘ u.
-    pub(super) centre: Vec<f64>,
-    pub(super) half_width: Vec<f64>,
+    centre: Vec<f64>,
+    half_width: Vec<f64>,
     /// The box over u: −1, 0 or −∞, and 1, 0 or +∞.
-    pub(super) u_lo: Vec<f64>,
-    pub(super) u_hi: Vec<f64>,
+    u_lo: Vec<f64>,
+    u_hi: Vec<f64>,
     /// T of q̈ = d0 + T u: M⁻¹ diag(w).
     pub(super) qdd_per_u: DMatrix<f64>,
     /// d0 of q̈ = d0 + T u: M⁻¹(c − h), the acceleration at the box centre.
@@ -199,6 +199,11 @@ impl Scaling {
                 b[row0 + n + i] = 1.0;
             }
         }
+    }
+
+    /// c and w of τ = c + w ∘ u.
+    pub(super) fn torque_map(&self) -> (&[f64], &[f64]) {
+        (&self.centre, &self.half_width)
     }
 
     /// τ clamped onto the box of joint `i`.

@@ -7,9 +7,8 @@
 //! solve cannot make the next one infeasible. Absent rows are written as the vacuous 0·u ≤ 1,
 //! never as an infinite bound (see the crate docs on infinite bounds).
 
-use super::super::{Prepared, SAFETY_ROWS, layout};
+use super::super::{Prepared, layout};
 use crate::qp::DenseQp;
-use crate::settings::Level;
 
 /// Level 1: min Σ (½ s² + s/`scale`) over (u, s') with s = `scale`·s', under the box shrunk by
 /// `shrink`, every row minus its slack within its bound, and s' ≥ 0.
@@ -81,79 +80,4 @@ pub(super) fn fill_slack_safety_row(prep: &Prepared, qp: &mut DenseQp, row: usiz
     b[row] = -one_sided.bound;
     a[(row + 1, n)] = -1.0;
     b[row + 1] = 0.0;
-}
-
-/// P += w RᵀR, q −= w Rᵀt (rows 0..`rows` of R; the columns of R are the first variables): adds
-/// w·½‖R u − t‖² to the objective, up to a constant.
-pub(super) fn add_least_squares(
-    qp: &mut DenseQp,
-    r: &nalgebra::DMatrix<f64>,
-    t: &[f64],
-    rows: usize,
-    w: f64,
-) {
-    let n = r.ncols();
-    for j in 0..n {
-        for i in 0..=j {
-            let mut s = 0.0;
-            for l in 0..rows {
-                s += r[(l, i)] * r[(l, j)];
-            }
-            qp.p[(i, j)] += w * s;
-        }
-        let mut s = 0.0;
-        for l in 0..rows {
-            s += r[(l, j)] * t[l];
-        }
-        qp.q[j] -= w * s;
-    }
-}
-
-/// Divides P and q by P's largest diagonal entry: the argmin is unchanged, and Clarabel's gap
-/// tolerances then mean the same whatever the level's units.
-pub(super) fn scale_objective(qp: &mut DenseQp) {
-    let n = qp.nv;
-    let mut d: f64 = 0.0;
-    for i in 0..n {
-        d = d.max(qp.p[(i, i)]);
-    }
-    if d > 0.0 && d.is_finite() {
-        let s = 1.0 / d;
-        for j in 0..n {
-            for i in 0..=j {
-                qp.p[(i, j)] *= s;
-            }
-            qp.q[j] *= s;
-        }
-    }
-}
-
-/// Objective of one strict level over u.
-pub(super) fn fill_objective(prep: &Prepared, qp: &mut DenseQp, level: Level) {
-    let (obj, damping) = (&prep.objectives, &prep.damping);
-    let w = 1.0;
-    qp.p.fill(0.0);
-    qp.q.iter_mut().for_each(|v| *v = 0.0);
-    match level {
-        Level::Safety => {
-            add_least_squares(qp, &obj.safety_rows_u, &obj.safety_target_u, SAFETY_ROWS, w)
-        }
-        Level::Task => {
-            add_least_squares(qp, &obj.task_rows_u, &obj.task_target_u, prep.task_dim, w);
-            if damping.weight > 0.0 {
-                add_least_squares(
-                    qp,
-                    &damping.rows_u,
-                    &damping.target_u,
-                    prep.n,
-                    damping.weight,
-                );
-            }
-        }
-        Level::Posture => {
-            add_least_squares(qp, &obj.posture_rows_u, &obj.posture_target_u, prep.n, w)
-        }
-        Level::Hard => {}
-    }
-    scale_objective(qp);
 }

@@ -9,8 +9,9 @@
 
 use super::super::hierarchy::fill_kept;
 use super::super::limits::Level1Rows;
+use super::super::objectives::fill_objective;
 use super::super::scaling::tau_from_qdd;
-use super::assemble::{fill_level_rows, fill_objective};
+use super::assemble::fill_level_rows;
 use super::candidates::{SafetyRow, feasible, hard_candidate, one_sided_candidate};
 use super::solver::active_set_steps;
 use super::{
@@ -143,7 +144,7 @@ fn closed_form(ws: &mut Workspace, plan: &Plan, spec: &LevelSpec) -> Tried {
         Stage::Level(Level::Posture) => {
             let (prep, scratch) = (&ws.prep, &mut ws.scratch);
             prep.scaling.tau_of_u(&scratch.u_kept, &mut scratch.tau);
-            if prep.chain.task.null_dim == 0 {
+            if prep.chain.posture_freedom() == 0 {
                 // No freedom left below the task: the posture cannot change anything.
                 mark_checkpoint(ws, Level::Posture, last, Checkpoint::ClosedForm);
                 return Tried::Hit(Answer::Cycle);

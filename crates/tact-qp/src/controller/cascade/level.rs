@@ -5,7 +5,8 @@
 use super::super::Workspace;
 use super::super::hierarchy::fill_kept;
 use super::super::layout::safety_row;
-use super::assemble::{fill_level_rows, fill_objective, fill_slack_safety_row};
+use super::super::objectives::fill_objective;
+use super::assemble::{fill_level_rows, fill_slack_safety_row};
 use super::solver::{QpForm, Slot, SolveRun, solve_level};
 use super::{Answer, LevelSpec, Model, Plan, SafetyForm, Stage, hard, weighted};
 use crate::export::ClarabelProblem;

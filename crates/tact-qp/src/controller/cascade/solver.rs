@@ -133,7 +133,7 @@ impl LevelSolver for ClarabelSolver {
 }
 
 /// The solver of a kind.
-pub(super) fn solver(kind: LevelSolverKind) -> &'static dyn LevelSolver {
+fn solver(kind: LevelSolverKind) -> &'static dyn LevelSolver {
     match kind {
         LevelSolverKind::ActiveSet => &ActiveSetSolver,
         LevelSolverKind::Clarabel => &ClarabelSolver,
@@ -156,7 +156,7 @@ pub(super) fn solve_level(
 }
 
 /// Runs one Clarabel solve and records it.
-pub(super) fn run_clarabel(
+fn run_clarabel(
     qp: &mut DenseQp,
     telemetry: &mut Telemetry,
     slot: Slot,

@@ -11,9 +11,10 @@ use nalgebra::DMatrix;
 
 use super::super::layout::safety_row;
 use super::super::objectives::Objectives;
+use super::super::objectives::fill_weighted_objective;
 use super::super::scaling::tau_from_qdd;
 use super::super::{Prepared, SAFETY_ROWS};
-use super::assemble::{add_least_squares, fill_level_rows, fill_slack_safety_row, scale_objective};
+use super::assemble::{fill_level_rows, fill_slack_safety_row};
 use super::{ClosedFormRow, Margins, Model, Plan, SafetyForm, SafetyTerm, TaskForm, Workspace};
 use crate::dense::{cholesky, cholesky_solve};
 use crate::export::ClarabelProblem;
@@ -104,43 +105,16 @@ pub(super) fn fill(m: &Model, ws: &mut Workspace, shrink: f64, extra: f64, term:
         &prep.objectives,
         m.settings.lowest_level,
     );
-    let obj = &prep.objectives;
     let qp = ws.solvers.get_mut(ClarabelProblem::Weighted);
-    qp.p.fill(0.0);
-    qp.q.iter_mut().for_each(|v| *v = 0.0);
-    if weights.safety > 0.0 && !prep.one_sided.on {
-        add_least_squares(
-            qp,
-            &obj.safety_rows_u,
-            &obj.safety_target_u,
-            SAFETY_ROWS,
-            weights.safety,
-        );
-    }
-    add_least_squares(
-        qp,
-        &obj.task_rows_u,
-        &obj.task_target_u,
-        prep.task_dim,
-        weights.task,
-    );
-    add_least_squares(
-        qp,
-        &obj.posture_rows_u,
-        &obj.posture_target_u,
-        n,
-        weights.posture,
-    );
     let slack = m.one_sided_safety();
-    if slack {
-        // ½ w_s (a q̈ − c)² = ½ w_s ν² (coeffs·u − bound)² on the violated side: ½ w_s ν² s².
-        let norm = prep.one_sided.norm;
-        qp.p[(n, n)] = match term {
-            SafetyTerm::InObjective => weights.safety * norm * norm,
-            SafetyTerm::Absent => weights.posture,
-        };
-    }
-    scale_objective(qp);
+    // ½ w_s (a q̈ − c)² = ½ w_s ν² (coeffs·u − bound)² on the violated side: ½ w_s ν² s².
+    let norm = prep.one_sided.norm;
+    let slack_weight = slack.then_some(match term {
+        SafetyTerm::InObjective => weights.safety * norm * norm,
+        SafetyTerm::Absent => weights.posture,
+    });
+    let w = (weights.safety, weights.task, weights.posture);
+    fill_weighted_objective(prep, qp, w, slack_weight);
     qp.a.fill(0.0);
     fill_level_rows(prep, qp, 0, shrink, extra, None);
     if slack {
