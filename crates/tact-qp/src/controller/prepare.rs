@@ -21,7 +21,7 @@ pub(super) struct Dynamics {
     /// Its Cholesky factor L, M = L Lᵀ (lower triangle).
     pub(super) mass_factor: DMatrix<f64>,
     /// M⁻¹.
-    pub(super) mass_inv: DMatrix<f64>,
+    mass_inv: DMatrix<f64>,
     /// L⁻¹ (lower triangle), the way to M⁻¹ = L⁻ᵀ L⁻¹.
     factor_inv: DMatrix<f64>,
 }

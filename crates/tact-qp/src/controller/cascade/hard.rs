@@ -31,7 +31,6 @@ pub(super) fn solve(m: &Model, ws: &mut Workspace, shrink: f64) -> Result<Answer
         prep.scaling.clamp_u(&mut scratch.u, shrink);
         return Ok(Answer::Level);
     }
-    let accept_almost = m.settings.solver.accept_almost_solved;
     let slot = Slot::Level(Level::Hard);
     let form = QpForm::MinViolation { n };
     if primary == LevelSolverKind::ActiveSet {
@@ -40,12 +39,7 @@ pub(super) fn solve(m: &Model, ws: &mut Workspace, shrink: f64) -> Result<Answer
         // From the guess at the origin and centred on the box centre u = 0: the result is
         // then a function of level 1's data alone, like Clarabel's, whatever the lowest level
         // or the last cycles (the levels below are sensitive to s* at round-off level).
-        let mut run = SolveRun {
-            telemetry: &mut ws.telemetry,
-            slot,
-            accept_almost,
-            centre: &mut scratch.u,
-        };
+        let mut run = SolveRun::new(m, &mut ws.telemetry, slot, &mut scratch.u);
         if ActiveSetSolver.solve(qp, form, &mut run)?
             && accept_vertex(prep, qp.x(), &mut scratch.u, &mut scratch.violation, shrink)
         {
@@ -70,12 +64,7 @@ pub(super) fn solve(m: &Model, ws: &mut Workspace, shrink: f64) -> Result<Answer
     loop {
         let qp = ws.solvers.get_mut(ClarabelProblem::Hard);
         fill_hard(prep, qp, shrink, scale);
-        let mut run = SolveRun {
-            telemetry: &mut ws.telemetry,
-            slot,
-            accept_almost,
-            centre: &mut scratch.work_joints,
-        };
+        let mut run = SolveRun::new(m, &mut ws.telemetry, slot, &mut scratch.work_joints);
         match ClarabelSolver.solve(qp, form, &mut run) {
             Ok(_) => break,
             Err(FallbackKind::SolverStatus) if scale == 1.0 && largest > 1.0 => scale = largest,

@@ -22,7 +22,7 @@ pub(super) fn solve(
     spec: &LevelSpec,
 ) -> Result<Answer, FallbackKind> {
     let n = ws.prep.n;
-    let (primary, accept_almost) = (m.primary(), m.settings.solver.accept_almost_solved);
+    let primary = m.primary();
     let (slot, form) = match (spec.stage, spec.form) {
         (Stage::Level(Level::Hard), _) => return hard::solve(m, ws, spec.shrink),
         (Stage::Level(level), None) => {
@@ -65,12 +65,7 @@ pub(super) fn solve(
         let relax = (spec.row_relax, spec.safety_relax);
         fill_level_rows(prep, qp, rows, spec.shrink, relax.0, relax.1);
     }
-    let mut run = SolveRun {
-        telemetry: &mut ws.telemetry,
-        slot,
-        accept_almost,
-        centre: &mut scratch.work_joints,
-    };
+    let mut run = SolveRun::new(m, &mut ws.telemetry, slot, &mut scratch.work_joints);
     solve_level(primary, qp, form, &mut run)?;
     let x = qp.x();
     scratch.u_kept.copy_from_slice(&x[..n]);

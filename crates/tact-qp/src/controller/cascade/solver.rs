@@ -9,6 +9,7 @@
 
 use clarabel::solver::SolverStatus;
 
+use super::Model;
 use super::slack::minimal_violation_kkt;
 use crate::export::ClarabelProblem;
 use crate::qp::DenseQp;
@@ -77,18 +78,36 @@ pub(super) enum QpForm {
 
 /// What a solve is recorded as, and the scratch it may use.
 pub(super) struct SolveRun<'a> {
-    pub(super) telemetry: &'a mut Telemetry,
-    pub(super) slot: Slot,
+    telemetry: &'a mut Telemetry,
+    slot: Slot,
     /// Accept Clarabel's `AlmostSolved`.
-    pub(super) accept_almost: bool,
+    accept_almost: bool,
     /// n entries of scratch (the proximal centre of a minimal-violation level).
-    pub(super) centre: &'a mut [f64],
+    centre: &'a mut [f64],
+}
+
+impl<'a> SolveRun<'a> {
+    /// A solve of the level `slot` recorded in `telemetry`, with `centre` (n entries) as
+    /// scratch.
+    pub(super) fn new(
+        m: &Model,
+        telemetry: &'a mut Telemetry,
+        slot: Slot,
+        centre: &'a mut [f64],
+    ) -> Self {
+        Self {
+            telemetry,
+            slot,
+            accept_almost: m.settings.solver.accept_almost_solved,
+            centre,
+        }
+    }
 }
 
 /// A solver's answer: `Ok(true)`, the optimum is in [`DenseQp::x`]; `Ok(false)`, the solver does
 /// not settle the level (the next one runs); `Err`, the cycle ends in the fallback (or at its
 /// deadline).
-pub(super) type Settled = Result<bool, FallbackKind>;
+type Settled = Result<bool, FallbackKind>;
 
 /// One of tact's two QP solvers, as a level sees it.
 pub(super) trait LevelSolver {
