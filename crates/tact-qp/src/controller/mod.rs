@@ -40,10 +40,10 @@ mod objectives;
 mod prepare;
 mod scaling;
 
-use hierarchy::{NullSpaceChain, TaskDamping};
+use hierarchy::NullSpaceChain;
 use layout::Solvers;
 use limits::HardRows;
-use objectives::{Objectives, OneSidedRow};
+use objectives::{Objectives, OneSidedRow, TaskDamping};
 use prepare::Dynamics;
 use scaling::Scaling;
 

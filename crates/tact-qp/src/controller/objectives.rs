@@ -5,13 +5,17 @@
 //! are plain Jacobians; the QPs work over u, where the box is simple. The task residual is
 //! weighted, Lᵀ(J_T q̈ + J̇_T q̇ − ẍ_T*) with W_T = L Lᵀ, so that ½‖residual‖² is the task objective.
 //! The one-sided safety level is kept as a row (normalised like the level-1 rows) instead.
+//! The strict task level with damping ρ > 0 adds ½ρ‖q̈ − q̈⁰‖²_M ([`TaskDamping`]: its rows over u,
+//! its reference q̈⁰ once the closed form is known, and the rank-one step that imposes the
+//! one-sided safety row on its optimum). This module also writes the objectives into a level's
+//! QP.
 
 use nalgebra::DMatrix;
 
 use super::Prepared;
 use super::SAFETY_ROWS;
 use super::scaling::Scaling;
-use crate::dense::{cholesky, is_symmetric};
+use crate::dense::{cholesky, cholesky_solve, is_symmetric};
 use crate::input::CycleInput;
 use crate::problem::QpProblem;
 use crate::qp::DenseQp;
@@ -112,6 +116,33 @@ impl OneSidedRow {
             v += self.coeffs[j] * u[j];
         }
         v
+    }
+}
+
+/// The damped task level ½‖e‖²_W + ½ρ‖q̈ − q̈⁰‖²_M (strict), q̈⁰ the closed form.
+pub(super) struct TaskDamping {
+    /// ρ.
+    pub(super) weight: f64,
+    /// q̈⁰.
+    reference: Vec<f64>,
+    /// Cholesky factor of A3ᵀA3 + ρM (the level's Hessian over q̈), valid when `hessian_ok`.
+    hessian_factor: DMatrix<f64>,
+    hessian_ok: bool,
+    /// The damping residual over u: Lᵀ T u − Lᵀ(q̈⁰ − d0), M = L Lᵀ.
+    rows_u: DMatrix<f64>,
+    target_u: Vec<f64>,
+}
+
+impl TaskDamping {
+    pub(super) fn new(n: usize) -> Self {
+        Self {
+            weight: 0.0,
+            reference: vec![0.0; n],
+            hessian_factor: DMatrix::zeros(n, n),
+            hessian_ok: false,
+            rows_u: DMatrix::zeros(n, n),
+            target_u: vec![0.0; n],
+        }
     }
 }
 
@@ -308,6 +339,57 @@ impl Prepared {
             v += obj.safety_rows[(0, j)] * qdd[j];
         }
         v
+    }
+
+    /// Records q̈⁰ = `qdd` (the closed-form hierarchy without inequalities) for the damped task
+    /// level: its target over u, and the factor of A3ᵀA3 + ρM.
+    pub(super) fn set_damping_reference(&mut self, qdd: &[f64]) {
+        let n = self.n;
+        let (factor, mass) = (&self.dynamics.mass_factor, &self.dynamics.mass);
+        let (d0, task_rows) = (&self.scaling.qdd_at_centre, &self.objectives.task_rows);
+        let damping = &mut self.damping;
+        damping.reference.copy_from_slice(qdd);
+        for i in 0..n {
+            let mut v = 0.0;
+            for k in i..n {
+                v += factor[(k, i)] * (qdd[k] - d0[k]);
+            }
+            damping.target_u[i] = v;
+        }
+        for i in 0..n {
+            for j in 0..n {
+                let mut h = damping.weight * mass[(i, j)];
+                for k in 0..self.task_dim {
+                    h += task_rows[(k, i)] * task_rows[(k, j)];
+                }
+                damping.hessian_factor[(i, j)] = h;
+            }
+        }
+        damping.hessian_ok = cholesky(&mut damping.hessian_factor, n);
+    }
+
+    /// The damped task level's optimum with the one-sided safety row a q̈ ≥ c as an equality,
+    /// from its unconstrained optimum q̈⁰ = `qdd`: q̈⁰ + λ H⁻¹aᵀ with a q̈ = c (a rank-one step;
+    /// `work` is scratch). False when H could not be factored.
+    pub(super) fn damped_row_step(&self, qdd: &mut [f64], work: &mut [f64]) -> bool {
+        let n = self.n;
+        let (damping, safety_rows) = (&self.damping, &self.objectives.safety_rows);
+        if !damping.hessian_ok {
+            return false;
+        }
+        for j in 0..n {
+            work[j] = safety_rows[(0, j)];
+        }
+        cholesky_solve(&damping.hessian_factor, n, work);
+        let curvature: f64 = (0..n).map(|j| safety_rows[(0, j)] * work[j]).sum();
+        if !(curvature > 0.0) {
+            return false;
+        }
+        let lambda = -self.qdd_safety_margin(qdd) / curvature;
+        for j in 0..n {
+            qdd[j] += lambda * work[j];
+        }
+        true
     }
 }
 
