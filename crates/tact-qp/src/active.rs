@@ -18,6 +18,29 @@ use nalgebra::DMatrix;
 
 use crate::dense::{cholesky, diagonal_cholesky};
 
+/// A QP's data as the exact solvers read them: minimise ½ xᵀP x + qᵀx (P: upper triangle used)
+/// subject to a_i x = b_i for the first `n_eq` rows of A and a_i x ≤ b_i for the others.
+#[derive(Clone, Copy)]
+pub(crate) struct QpData<'a> {
+    pub p: &'a DMatrix<f64>,
+    pub q: &'a [f64],
+    pub a: &'a DMatrix<f64>,
+    pub b: &'a [f64],
+    pub n_eq: usize,
+}
+
+impl<'a> QpData<'a> {
+    pub fn new(
+        p: &'a DMatrix<f64>,
+        q: &'a [f64],
+        a: &'a DMatrix<f64>,
+        b: &'a [f64],
+        n_eq: usize,
+    ) -> Self {
+        Self { p, q, a, b, n_eq }
+    }
+}
+
 /// Primal tolerance (row units; the rows are normalised and the box is [−1, 1]) and dual
 /// tolerance (the objective is scaled to a largest diagonal of 1).
 const TOL_PRIMAL: f64 = 1e-9;
@@ -145,16 +168,8 @@ impl ActiveSet {
     /// Tries to solve the QP (P: upper triangle used) exactly from the current guess, in at most
     /// `max_steps` working-set changes. On success `self.x` holds the optimum and the guess is
     /// updated.
-    pub fn solve(
-        &mut self,
-        p: &DMatrix<f64>,
-        q: &[f64],
-        a: &DMatrix<f64>,
-        b: &[f64],
-        n_eq: usize,
-        max_steps: usize,
-    ) -> bool {
-        if self.solve_from_guess(p, q, a, b, n_eq, max_steps) {
+    pub fn solve(&mut self, qp: QpData, max_steps: usize) -> bool {
+        if self.solve_from_guess(qp, max_steps) {
             return true;
         }
         if self.infeasible || !self.active.iter().any(|&a| a) {
@@ -164,22 +179,15 @@ impl ActiveSet {
         // alone, keeping the guess should that fail too.
         self.saved.copy_from_slice(&self.active);
         self.clear_guess();
-        if self.solve_from_guess(p, q, a, b, n_eq, max_steps) {
+        if self.solve_from_guess(qp, max_steps) {
             return true;
         }
         self.active.copy_from_slice(&self.saved);
         false
     }
 
-    fn solve_from_guess(
-        &mut self,
-        p: &DMatrix<f64>,
-        q: &[f64],
-        a: &DMatrix<f64>,
-        b: &[f64],
-        n_eq: usize,
-        max_steps: usize,
-    ) -> bool {
+    fn solve_from_guess(&mut self, qp: QpData, max_steps: usize) -> bool {
+        let QpData { p, q, a, b, n_eq } = qp;
         let (nv, m) = (self.nv, self.m);
         self.infeasible = false;
         self.diagonal = true;
@@ -580,7 +588,7 @@ mod tests {
         s.add_to_guess(0);
         s.add_to_guess(1);
         // Replace, drop, done: three passes (two working-set changes), from the guess itself.
-        assert!(s.solve_from_guess(&p, &q, &a, &b, 0, 2));
+        assert!(s.solve_from_guess(QpData::new(&p, &q, &a, &b, 0), 2));
         let expected = [-0.5, -0.5, 0.0];
         for (x, e) in s.x.iter().zip(expected) {
             assert!((x - e).abs() < 1e-14, "{:?}", s.x);
@@ -606,7 +614,7 @@ mod tests {
         let mut s = ActiveSet::new(2, 3);
         s.record(&a, &b, 0, &[1.0, 1.0]);
         assert_eq!(s.guess(), &[true, true, false]);
-        assert!(s.solve_from_guess(&p, &q, &a, &b, 0, 0));
+        assert!(s.solve_from_guess(QpData::new(&p, &q, &a, &b, 0), 0));
         assert!((s.x[0] - 1.0).abs() < 1e-14 && (s.x[1] - 1.0).abs() < 1e-14);
         assert_eq!(s.guess(), &[true, false, false]);
         assert!((s.lam[0] - 2.0).abs() < 1e-14);
@@ -623,7 +631,7 @@ mod tests {
         a[(1, 0)] = -1.0;
         let b = vec![-1.0, 0.0];
         let mut s = ActiveSet::new(1, 2);
-        assert!(!s.solve(&p, &q, &a, &b, 0, 10));
+        assert!(!s.solve(QpData::new(&p, &q, &a, &b, 0), 10));
         assert!(s.infeasible);
     }
 }

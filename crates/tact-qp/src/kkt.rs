@@ -10,6 +10,8 @@
 //! matrix, or any failed condition, rejects the working set.
 use nalgebra::DMatrix;
 
+use crate::active::QpData;
+
 /// Primal tolerance (row units, relative to 1 + |b_i|), dual tolerance on λ and on the
 /// stationarity residual (the objective is scaled to a largest diagonal of 1).
 const TOL_PRIMAL: f64 = 1e-9;
@@ -55,17 +57,8 @@ impl ExactKkt {
     /// optimum is then a set); the KKT conditions are still checked on the QP itself, whose
     /// stationarity residual is then ε(x_c − c): a small ε and a c near the optimal set keep it
     /// within the tolerance.
-    #[allow(clippy::too_many_arguments)]
-    pub fn solve(
-        &mut self,
-        p: &DMatrix<f64>,
-        q: &[f64],
-        a: &DMatrix<f64>,
-        b: &[f64],
-        n_eq: usize,
-        active: &[bool],
-        prox: Option<(f64, &[f64])>,
-    ) -> bool {
+    pub fn solve(&mut self, qp: QpData, active: &[bool], prox: Option<(f64, &[f64])>) -> bool {
+        let QpData { p, q, a, b, n_eq } = qp;
         let (nv, m) = (self.nv, self.m);
         let mut k = 0;
         for i in 0..m {
@@ -82,9 +75,9 @@ impl ExactKkt {
         }
         let dim = nv + k;
         let solved = if k == nv {
-            self.solve_vertex(p, q, a, b, prox)
+            self.solve_vertex(qp, prox)
         } else {
-            self.solve_full(p, q, a, b, k, prox)
+            self.solve_full(qp, k, prox)
         };
         if !solved {
             return false;
@@ -137,15 +130,8 @@ impl ExactKkt {
 
     /// The KKT system [P + εE, A_Wᵀ; A_W, 0](x, λ) = (−q + εc, b_W) of `k` working rows into
     /// `rhs[..nv + k]`, by one LU of the whole matrix.
-    fn solve_full(
-        &mut self,
-        p: &DMatrix<f64>,
-        q: &[f64],
-        a: &DMatrix<f64>,
-        b: &[f64],
-        k: usize,
-        prox: Option<(f64, &[f64])>,
-    ) -> bool {
+    fn solve_full(&mut self, qp: QpData, k: usize, prox: Option<(f64, &[f64])>) -> bool {
+        let QpData { p, q, a, b, .. } = qp;
         let nv = self.nv;
         let dim = nv + k;
         let kkt = &mut self.kkt;
@@ -183,14 +169,8 @@ impl ExactKkt {
     /// The same system when the working rows are as many as the variables (a vertex, level 1's
     /// usual case): A_W x = b_W fixes x and A_Wᵀλ = −q + εc − (P + εE)x gives λ, both from one
     /// LU of the nv×nv matrix A_W instead of one of the 2nv×2nv KKT matrix.
-    fn solve_vertex(
-        &mut self,
-        p: &DMatrix<f64>,
-        q: &[f64],
-        a: &DMatrix<f64>,
-        b: &[f64],
-        prox: Option<(f64, &[f64])>,
-    ) -> bool {
+    fn solve_vertex(&mut self, qp: QpData, prox: Option<(f64, &[f64])>) -> bool {
+        let QpData { p, q, a, b, .. } = qp;
         let nv = self.nv;
         let kkt = &mut self.kkt;
         for j in 0..nv {
@@ -366,12 +346,24 @@ mod tests {
         a[(3, 1)] = -1.0;
         let b = [1.0, 1.0, -2.0, 0.0];
         let mut kkt = ExactKkt::new(2, 4);
-        assert!(kkt.solve(&p, &q, &a, &b, 0, &[false, true, true, false], None));
+        assert!(kkt.solve(
+            QpData::new(&p, &q, &a, &b, 0),
+            &[false, true, true, false],
+            None
+        ));
         assert!((kkt.x[0] + 1.0).abs() < 1e-15 && (kkt.x[1] - 1.0).abs() < 1e-15);
         // A wrong working set fails the checks (the upper side: λ < 0; the row alone: u = −3 is
         // outside the box).
-        assert!(!kkt.solve(&p, &q, &a, &b, 0, &[true, false, true, false], None));
-        assert!(!kkt.solve(&p, &q, &a, &b, 0, &[false, false, true, false], None));
+        assert!(!kkt.solve(
+            QpData::new(&p, &q, &a, &b, 0),
+            &[true, false, true, false],
+            None
+        ));
+        assert!(!kkt.solve(
+            QpData::new(&p, &q, &a, &b, 0),
+            &[false, false, true, false],
+            None
+        ));
     }
 
     /// One factorisation solves both k x = r and kᵀ y = r, with pivoting (the first column's

@@ -11,7 +11,7 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::DMatrix;
 
-use crate::active::ActiveSet;
+use crate::active::{ActiveSet, QpData};
 use crate::deadline::DeadlineClock;
 use crate::kkt::ExactKkt;
 use crate::settings::SolverSettings;
@@ -287,9 +287,8 @@ impl DenseQp {
     /// The exact active-set fast path on the scratch data (see `crate::active`); `n_eq` leading
     /// rows are equalities (the problem's zero cone). On success the optimum is in [`DenseQp::x`].
     pub fn solve_active_set(&mut self, n_eq: usize, max_steps: usize) -> bool {
-        let ok = self
-            .aset
-            .solve(&self.p, &self.q, &self.a, &self.b, n_eq, max_steps);
+        let data = QpData::new(&self.p, &self.q, &self.a, &self.b, n_eq);
+        let ok = self.aset.solve(data, max_steps);
         if ok {
             self.x_out.copy_from_slice(&self.aset.x);
         }
@@ -300,15 +299,8 @@ impl DenseQp {
     /// `crate::kkt`), for a P that may be singular, regularised by `prox` (see
     /// `ExactKkt::solve`). On success the optimum is in [`DenseQp::x`].
     pub fn solve_exact_on_guess(&mut self, n_eq: usize, prox: Option<(f64, &[f64])>) -> bool {
-        let ok = self.exact.solve(
-            &self.p,
-            &self.q,
-            &self.a,
-            &self.b,
-            n_eq,
-            self.aset.guess(),
-            prox,
-        );
+        let data = QpData::new(&self.p, &self.q, &self.a, &self.b, n_eq);
+        let ok = self.exact.solve(data, self.aset.guess(), prox);
         if ok {
             self.x_out.copy_from_slice(&self.exact.x);
         }

@@ -429,7 +429,7 @@ pub(super) fn fill_kept(
     u_star: &[f64],
 ) {
     let n = prep.n;
-    let (basis, qdd_per_u) = (&prep.chain.kept_basis, &prep.scaling.qdd_per_u);
+    let basis = &prep.chain.kept_basis;
     let (a, b) = (&mut qp.a, &mut qp.b);
     for i in 0..rows {
         let row = row0 + i;
@@ -442,10 +442,7 @@ pub(super) fn fill_kept(
         let row = row0 + i;
         let mut norm = 0.0;
         for j in 0..n {
-            let mut v = 0.0;
-            for l in 0..n {
-                v += basis[(l, col)] * qdd_per_u[(l, j)];
-            }
+            let v = prep.scaling.row_over_u(|l| basis[(l, col)], j);
             a[(row, j)] = v;
             norm += v * v;
         }

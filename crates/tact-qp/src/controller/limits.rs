@@ -46,6 +46,15 @@ pub(super) struct HardRows {
     violated_residual: Vec<f64>,
 }
 
+/// How the level-1 rows enter a QP.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum RowForm {
+    /// Level 1: a·u − `scale`·s'_k ≤ b with the row's slack s_k = `scale`·s'_k (variable n + k).
+    WithSlack { scale: f64 },
+    /// A level below: a·u ≤ b + s*(1 + `extra`·κ/σ) + `extra`.
+    Relaxed { extra: f64 },
+}
+
 /// The bound a point is tested against on the level-1 rows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Level1Rows {
@@ -381,58 +390,33 @@ impl HardRows {
         }
     }
 
-    /// Writes the rows minus their slacks into a QP from row `row0` on: a·u − `scale`·s'_k ≤ b
-    /// (slack k of a row is variable n + k), vacuous (0 ≤ 1) where disabled. A is zero there on
-    /// entry.
-    pub(super) fn write_with_slacks(
-        &self,
-        a: &mut DMatrix<f64>,
-        b: &mut [f64],
-        row0: usize,
-        scale: f64,
-    ) {
+    /// Writes the rows into a QP's A and b from row `row0` on, in the form `form` says; a row
+    /// that is disabled is written as the vacuous 0·u ≤ 1.
+    pub(super) fn write(&self, a: &mut DMatrix<f64>, b: &mut [f64], row0: usize, form: RowForm) {
         let n = self.qdd_lo.len();
         for r in 0..self.count() {
             let row = row0 + r;
-            if self.enabled[r] {
-                for j in 0..n {
-                    a[(row, j)] = self.coeffs[(r, j)];
-                }
-                a[(row, n + self.slack_of(r))] = -scale;
-                b[row] = self.bounds[r] + self.bound_offset;
-            } else {
-                b[row] = 1.0;
-            }
-        }
-    }
-
-    /// Writes the rows relaxed by s*(1 + `extra`·κ/σ) + `extra` into a QP from row `row0` on,
-    /// vacuous (0·u ≤ 1) where disabled.
-    pub(super) fn write_relaxed(
-        &self,
-        a: &mut DMatrix<f64>,
-        b: &mut [f64],
-        row0: usize,
-        extra: f64,
-    ) {
-        let n = self.qdd_lo.len();
-        for r in 0..self.count() {
-            let row = row0 + r;
-            if self.enabled[r] {
-                for j in 0..n {
-                    a[(row, j)] = self.coeffs[(r, j)];
-                }
-                let kept = self.min_violation[self.slack_of(r)];
-                b[row] = self.bounds[r]
-                    + self.bound_offset
-                    + kept * (1.0 + self.margin_ratio * extra)
-                    + extra;
-            } else {
+            if !self.enabled[r] {
                 for j in 0..n {
                     a[(row, j)] = 0.0;
                 }
                 b[row] = 1.0;
+                continue;
             }
+            for j in 0..n {
+                a[(row, j)] = self.coeffs[(r, j)];
+            }
+            let bound = self.bounds[r] + self.bound_offset;
+            b[row] = match form {
+                RowForm::WithSlack { scale } => {
+                    a[(row, n + self.slack_of(r))] = -scale;
+                    bound
+                }
+                RowForm::Relaxed { extra } => {
+                    let kept = self.min_violation[self.slack_of(r)];
+                    bound + kept * (1.0 + self.margin_ratio * extra) + extra
+                }
+            };
         }
     }
 }

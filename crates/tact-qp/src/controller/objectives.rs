@@ -155,16 +155,12 @@ fn rows_over_u(
     rows: usize,
     scaling: &Scaling,
 ) {
-    let (qdd_per_u, qdd_at_centre) = (&scaling.qdd_per_u, &scaling.qdd_at_centre);
+    let qdd_at_centre = &scaling.qdd_at_centre;
     let n = qdd_at_centre.len();
     for i in 0..rows {
         let mut a_d0 = 0.0;
         for j in 0..n {
-            let mut v = 0.0;
-            for l in 0..n {
-                v += a[(i, l)] * qdd_per_u[(l, j)];
-            }
-            r[(i, j)] = v;
+            r[(i, j)] = scaling.row_over_u(|l| a[(i, l)], j);
             a_d0 += a[(i, j)] * qdd_at_centre[j];
         }
         t[i] = c[i] - a_d0;

@@ -150,6 +150,15 @@ impl Scaling {
         }
     }
 
+    /// Entry j of a row a over q̈ written over u, (a T)_j = Σ_l a_l T_lj (a_l = `row(l)`).
+    pub(super) fn row_over_u(&self, row: impl Fn(usize) -> f64, j: usize) -> f64 {
+        let mut v = 0.0;
+        for l in 0..self.centre.len() {
+            v += row(l) * self.qdd_per_u[(l, j)];
+        }
+        v
+    }
+
     /// q̈ = d0 + T u.
     pub(super) fn qdd_of_u(&self, u: &[f64], qdd: &mut [f64]) {
         let n = self.centre.len();

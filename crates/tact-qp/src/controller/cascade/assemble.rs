@@ -7,6 +7,7 @@
 //! solve cannot make the next one infeasible. Absent rows are written as the vacuous 0·u ≤ 1,
 //! never as an infinite bound (see the crate docs on infinite bounds).
 
+use super::super::limits::RowForm;
 use super::super::{Prepared, layout};
 use crate::qp::DenseQp;
 
@@ -22,8 +23,8 @@ pub(super) fn fill_hard(prep: &Prepared, qp: &mut DenseQp, shrink: f64, scale: f
     }
     qp.a.fill(0.0);
     prep.scaling.write_box(&mut qp.a, &mut qp.b, 0, shrink);
-    prep.hard
-        .write_with_slacks(&mut qp.a, &mut qp.b, 2 * n, scale);
+    let rows = RowForm::WithSlack { scale };
+    prep.hard.write(&mut qp.a, &mut qp.b, 2 * n, rows);
     for k in 0..(n + 1) {
         let row = 4 * n + 1 + k;
         qp.a[(row, n + k)] = -1.0;
@@ -46,7 +47,7 @@ pub(super) fn fill_level_rows(
     let (hard, one_sided) = (&prep.hard, &prep.one_sided);
     let (a, b) = (&mut qp.a, &mut qp.b);
     prep.scaling.write_box(a, b, row0, shrink);
-    hard.write_relaxed(a, b, row0 + 2 * n, extra);
+    hard.write(a, b, row0 + 2 * n, RowForm::Relaxed { extra });
     let row = row0 + layout::safety_row(n);
     match safety {
         Some(relax) if one_sided.on => {
