@@ -1,8 +1,8 @@
 //! A whole mode (b) control step (`Prioritized::step`: front end, mode (a)'s fallback torque, the QP's
 //! input, the prioritised QPs) allocates nothing in the project's own code: every cycle's count of heap
 //! allocations equals its number of Clarabel solves (from the telemetry) times what Clarabel itself is
-//! measured to allocate per solve. Strict and weighted, with the fast paths on (the controller as it
-//! runs: a solver call is rare) and off (every level through Clarabel).
+//! measured to allocate per solve. Strict and weighted, with the active-set cascade (the controller as
+//! it runs: a solver call is rare) and with Clarabel on every level (`LevelSolverKind::Clarabel`).
 
 use nalgebra::{DVector, Vector3};
 use tact::control::{Instrumented, InstrumentedController};
@@ -20,8 +20,8 @@ static GLOBAL: CountingAllocator = CountingAllocator;
 
 const DT: f64 = 1e-3;
 
-/// Allocations per Clarabel solve, measured on a bare `tact_qp::QpController` with its fast paths off
-/// (every level reaches Clarabel), the robot's settings and a conflicting input.
+/// Allocations per Clarabel solve, measured on a bare `tact_qp::QpController` with Clarabel on every
+/// level, the robot's settings and a conflicting input.
 fn clarabel_per_solve() -> u64 {
     // Complete solves only, whatever the machine's load: no cycle budget here.
     let settings = QpSettings {
@@ -186,7 +186,7 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
             );
         }
         println!(
-            "{res:?}, fast paths {fast}, budget {budget:?}, head at {speed} m/s: {steps} steps, {solves} Clarabel \
+            "{res:?}, {solver:?}, budget {budget:?}, head at {speed} m/s: {steps} steps, {solves} Clarabel \
              solves, {events} deadline events, {reactions} protective reaction(s), {allocs} allocations = solves × \
              {per_solve}; the project's own code: 0"
         );
