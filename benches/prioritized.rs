@@ -204,7 +204,7 @@ fn bench(c: &mut Criterion) {
     table(&runs);
     for run in &runs {
         for res in [Resolution::Strict, Resolution::Weighted] {
-            let mut ctrl = controller(run, res, true);
+            let mut ctrl = controller(run, res, LevelSolverKind::ActiveSet);
             let mut k = 0;
             c.bench_function(&format!("mode (b) {res:?} cycle/{}", run.name), |b| {
                 b.iter(|| {
