@@ -301,7 +301,7 @@ impl QpController {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{CycleInput, QpProblem, QpSettings, Resolution};
+    use crate::{CycleInput, LevelSolverKind, QpProblem, QpSettings, Resolution};
     use clarabel::algebra::CscMatrix;
     use clarabel::solver::{DefaultSolver, IPSolver};
 
@@ -369,7 +369,7 @@ mod tests {
             // and test threads sharing two cores can stretch a solve past its 250 µs.
             let mut settings = QpSettings {
                 resolution,
-                fast_paths: false,
+                level_solver: LevelSolverKind::Clarabel,
                 ..QpSettings::default()
             };
             settings.solver.time_limit = f64::INFINITY;

@@ -5,15 +5,20 @@
 //! are plain Jacobians; the QPs work over u, where the box is simple. The task residual is
 //! weighted, Lᵀ(J_T q̈ + J̇_T q̇ − ẍ_T*) with W_T = L Lᵀ, so that ½‖residual‖² is the task objective.
 //! The one-sided safety level is kept as a row (normalised like the level-1 rows) instead.
+//! The strict task level with damping ρ > 0 adds ½ρ‖q̈ − q̈⁰‖²_M ([`TaskDamping`]: its rows over u,
+//! its reference q̈⁰ once the closed form is known, and the rank-one step that imposes the
+//! one-sided safety row on its optimum). This module also writes the objectives into a level's
+//! QP.
 
 use nalgebra::DMatrix;
 
+use super::Prepared;
 use super::SAFETY_ROWS;
-use super::prepare::Prepared;
 use super::scaling::Scaling;
-use crate::dense::{cholesky, is_symmetric};
+use crate::dense::{cholesky, cholesky_solve, is_symmetric};
 use crate::input::CycleInput;
 use crate::problem::QpProblem;
+use crate::qp::DenseQp;
 use crate::settings::{Level, PostureMetric, QpSettings, SafetyAxes};
 
 /// The residuals of levels 2-4 (the task's already weighted).
@@ -26,25 +31,25 @@ pub(super) struct Objectives {
     pub(super) safety_rows: DMatrix<f64>,
     pub(super) safety_target: Vec<f64>,
     /// Cholesky factor L of the task weight W_T.
-    pub(super) task_weight_factor: DMatrix<f64>,
+    task_weight_factor: DMatrix<f64>,
     /// Task residual over q̈, Lᵀ J_T q̈ − Lᵀ(ẍ_T* − J̇_T q̇).
     pub(super) task_rows: DMatrix<f64>,
     pub(super) task_target: Vec<f64>,
     /// Posture reference acceleration K_post(q_rest − q) − D_post q̇ (the rows are the identity).
     pub(super) posture_target: Vec<f64>,
-    /// The posture level's metric is M (kinetic energy) instead of the identity.
-    pub(super) posture_inertia: bool,
+    /// The posture level's metric: the identity, or M (kinetic energy).
+    pub(super) posture_metric: PostureMetric,
     /// The same residuals over u.
-    pub(super) safety_rows_u: DMatrix<f64>,
-    pub(super) safety_target_u: Vec<f64>,
-    pub(super) task_rows_u: DMatrix<f64>,
-    pub(super) task_target_u: Vec<f64>,
+    safety_rows_u: DMatrix<f64>,
+    safety_target_u: Vec<f64>,
+    task_rows_u: DMatrix<f64>,
+    task_target_u: Vec<f64>,
     /// Posture reference minus d0 (the posture target over u in the identity metric).
-    pub(super) posture_offset: Vec<f64>,
+    posture_offset: Vec<f64>,
     /// Posture residual over u in its metric: T and `posture_offset`, or Lᵀ T and
     /// Lᵀ `posture_offset` with M = L Lᵀ.
-    pub(super) posture_rows_u: DMatrix<f64>,
-    pub(super) posture_target_u: Vec<f64>,
+    posture_rows_u: DMatrix<f64>,
+    posture_target_u: Vec<f64>,
 }
 
 /// The one-sided safety row over u, normalised: `coeffs`·u ≥ `bound`.
@@ -72,7 +77,7 @@ impl Objectives {
             task_rows: m(task_dim, n),
             task_target: v(task_dim),
             posture_target: v(n),
-            posture_inertia: false,
+            posture_metric: PostureMetric::Joint,
             safety_rows_u: m(SAFETY_ROWS, n),
             safety_target_u: v(SAFETY_ROWS),
             task_rows_u: m(task_dim, n),
@@ -114,6 +119,33 @@ impl OneSidedRow {
     }
 }
 
+/// The damped task level ½‖e‖²_W + ½ρ‖q̈ − q̈⁰‖²_M (strict), q̈⁰ the closed form.
+pub(super) struct TaskDamping {
+    /// ρ.
+    pub(super) weight: f64,
+    /// q̈⁰.
+    reference: Vec<f64>,
+    /// Cholesky factor of A3ᵀA3 + ρM (the level's Hessian over q̈), valid when `hessian_ok`.
+    hessian_factor: DMatrix<f64>,
+    hessian_ok: bool,
+    /// The damping residual over u: Lᵀ T u − Lᵀ(q̈⁰ − d0), M = L Lᵀ.
+    rows_u: DMatrix<f64>,
+    target_u: Vec<f64>,
+}
+
+impl TaskDamping {
+    pub(super) fn new(n: usize) -> Self {
+        Self {
+            weight: 0.0,
+            reference: vec![0.0; n],
+            hessian_factor: DMatrix::zeros(n, n),
+            hessian_ok: false,
+            rows_u: DMatrix::zeros(n, n),
+            target_u: vec![0.0; n],
+        }
+    }
+}
+
 /// R = A T and t = c − A d0 for the first `rows` rows (residual A q̈ − c = R u − t).
 fn rows_over_u(
     a: &DMatrix<f64>,
@@ -123,16 +155,12 @@ fn rows_over_u(
     rows: usize,
     scaling: &Scaling,
 ) {
-    let (qdd_per_u, qdd_at_centre) = (&scaling.qdd_per_u, &scaling.qdd_at_centre);
+    let qdd_at_centre = &scaling.qdd_at_centre;
     let n = qdd_at_centre.len();
     for i in 0..rows {
         let mut a_d0 = 0.0;
         for j in 0..n {
-            let mut v = 0.0;
-            for l in 0..n {
-                v += a[(i, l)] * qdd_per_u[(l, j)];
-            }
-            r[(i, j)] = v;
+            r[(i, j)] = scaling.row_over_u(|l| a[(i, l)], j);
             a_d0 += a[(i, j)] * qdd_at_centre[j];
         }
         t[i] = c[i] - a_d0;
@@ -256,7 +284,7 @@ impl Prepared {
         for j in 0..n {
             obj.posture_offset[j] = obj.posture_target[j] - qdd_at_centre[j];
         }
-        obj.posture_inertia = settings.posture_metric == PostureMetric::Inertia;
+        obj.posture_metric = settings.posture_metric;
         let factor = &self.dynamics.mass_factor;
         let damping = &mut self.damping;
         damping.weight = settings.task_damping;
@@ -273,7 +301,7 @@ impl Prepared {
                 }
             }
         }
-        if obj.posture_inertia {
+        if obj.posture_metric == PostureMetric::Inertia {
             // ½‖Lᵀ(q̈ − c4)‖², M = L Lᵀ: rows Lᵀ T, targets Lᵀ(c4 − d0).
             for i in 0..n {
                 for j in 0..n {
@@ -308,4 +336,159 @@ impl Prepared {
         }
         v
     }
+
+    /// Records q̈⁰ = `qdd` (the closed-form hierarchy without inequalities) for the damped task
+    /// level: its target over u, and the factor of A3ᵀA3 + ρM.
+    pub(super) fn set_damping_reference(&mut self, qdd: &[f64]) {
+        let n = self.n;
+        let (factor, mass) = (&self.dynamics.mass_factor, &self.dynamics.mass);
+        let (d0, task_rows) = (&self.scaling.qdd_at_centre, &self.objectives.task_rows);
+        let damping = &mut self.damping;
+        damping.reference.copy_from_slice(qdd);
+        for i in 0..n {
+            let mut v = 0.0;
+            for k in i..n {
+                v += factor[(k, i)] * (qdd[k] - d0[k]);
+            }
+            damping.target_u[i] = v;
+        }
+        for i in 0..n {
+            for j in 0..n {
+                let mut h = damping.weight * mass[(i, j)];
+                for k in 0..self.task_dim {
+                    h += task_rows[(k, i)] * task_rows[(k, j)];
+                }
+                damping.hessian_factor[(i, j)] = h;
+            }
+        }
+        damping.hessian_ok = cholesky(&mut damping.hessian_factor, n);
+    }
+
+    /// The damped task level's optimum with the one-sided safety row a q̈ ≥ c as an equality,
+    /// from its unconstrained optimum q̈⁰ = `qdd`: q̈⁰ + λ H⁻¹aᵀ with a q̈ = c (a rank-one step;
+    /// `work` is scratch). False when H could not be factored.
+    pub(super) fn damped_row_step(&self, qdd: &mut [f64], work: &mut [f64]) -> bool {
+        let n = self.n;
+        let (damping, safety_rows) = (&self.damping, &self.objectives.safety_rows);
+        if !damping.hessian_ok {
+            return false;
+        }
+        for j in 0..n {
+            work[j] = safety_rows[(0, j)];
+        }
+        cholesky_solve(&damping.hessian_factor, n, work);
+        let curvature: f64 = (0..n).map(|j| safety_rows[(0, j)] * work[j]).sum();
+        if !(curvature > 0.0) {
+            return false;
+        }
+        let lambda = -self.qdd_safety_margin(qdd) / curvature;
+        for j in 0..n {
+            qdd[j] += lambda * work[j];
+        }
+        true
+    }
+}
+
+/// P += w RᵀR, q −= w Rᵀt (rows 0..`rows` of R; the columns of R are the first variables): adds
+/// w·½‖R u − t‖² to the objective, up to a constant.
+fn add_least_squares(qp: &mut DenseQp, r: &nalgebra::DMatrix<f64>, t: &[f64], rows: usize, w: f64) {
+    let n = r.ncols();
+    for j in 0..n {
+        for i in 0..=j {
+            let mut s = 0.0;
+            for l in 0..rows {
+                s += r[(l, i)] * r[(l, j)];
+            }
+            qp.p[(i, j)] += w * s;
+        }
+        let mut s = 0.0;
+        for l in 0..rows {
+            s += r[(l, j)] * t[l];
+        }
+        qp.q[j] -= w * s;
+    }
+}
+
+/// Divides P and q by P's largest diagonal entry: the argmin is unchanged, and Clarabel's gap
+/// tolerances then mean the same whatever the level's units.
+fn scale_objective(qp: &mut DenseQp) {
+    let n = qp.nv;
+    let mut d: f64 = 0.0;
+    for i in 0..n {
+        d = d.max(qp.p[(i, i)]);
+    }
+    if d > 0.0 && d.is_finite() {
+        let s = 1.0 / d;
+        for j in 0..n {
+            for i in 0..=j {
+                qp.p[(i, j)] *= s;
+            }
+            qp.q[j] *= s;
+        }
+    }
+}
+
+/// Objective of one strict level over u.
+pub(super) fn fill_objective(prep: &Prepared, qp: &mut DenseQp, level: Level) {
+    let (obj, damping) = (&prep.objectives, &prep.damping);
+    let w = 1.0;
+    qp.p.fill(0.0);
+    qp.q.iter_mut().for_each(|v| *v = 0.0);
+    match level {
+        Level::Safety => {
+            add_least_squares(qp, &obj.safety_rows_u, &obj.safety_target_u, SAFETY_ROWS, w)
+        }
+        Level::Task => {
+            add_least_squares(qp, &obj.task_rows_u, &obj.task_target_u, prep.task_dim, w);
+            if damping.weight > 0.0 {
+                add_least_squares(
+                    qp,
+                    &damping.rows_u,
+                    &damping.target_u,
+                    prep.n,
+                    damping.weight,
+                );
+            }
+        }
+        Level::Posture => {
+            add_least_squares(qp, &obj.posture_rows_u, &obj.posture_target_u, prep.n, w)
+        }
+        Level::Hard => {}
+    }
+    scale_objective(qp);
+}
+
+/// The weighted QP's objective: w_s·r·safety (unless one-sided) + w_t·task + w_p·posture over u,
+/// with `slack` the P entry of the one-sided safety slack (variable n) when the QP carries it.
+pub(super) fn fill_weighted_objective(
+    prep: &Prepared,
+    qp: &mut DenseQp,
+    (safety, task, posture): (f64, f64, f64),
+    slack: Option<f64>,
+) {
+    let n = prep.n;
+    let obj = &prep.objectives;
+    qp.p.fill(0.0);
+    qp.q.iter_mut().for_each(|v| *v = 0.0);
+    if safety > 0.0 && !prep.one_sided.on {
+        add_least_squares(
+            qp,
+            &obj.safety_rows_u,
+            &obj.safety_target_u,
+            SAFETY_ROWS,
+            safety,
+        );
+    }
+    add_least_squares(
+        qp,
+        &obj.task_rows_u,
+        &obj.task_target_u,
+        prep.task_dim,
+        task,
+    );
+    add_least_squares(qp, &obj.posture_rows_u, &obj.posture_target_u, n, posture);
+    if let Some(p) = slack {
+        qp.p[(n, n)] = p;
+    }
+    scale_objective(qp);
 }
