@@ -24,6 +24,8 @@ pub const DEFAULT_CONTROL_PERIOD: f64 = 1e-3;
 /// assert_eq!(params.virtual_mass, 5.3);
 /// assert_eq!(params.torque_rate_limit, Some(1000.0));
 /// ```
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControllerParams {
     /// m_T, the virtual mass of the task force f_T = m_T x̂̈ \[kg\]: the robot's sizing

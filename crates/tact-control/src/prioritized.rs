@@ -121,6 +121,8 @@ mod reaction;
 pub const BARRIER_SIGMAS: f64 = 3.0;
 
 /// What the task level asks of the tool.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum TaskTarget {
     /// The acceleration mode (a)'s task wrench F_T = [m_T x̂̈; M_T] produces in free motion:
@@ -135,6 +137,8 @@ pub enum TaskTarget {
 
 /// The reference acceleration a_O* of x_O that the safety level prescribes (along â for the
 /// one-sided and normal forms).
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum SafetyReference {
     /// The acceleration x_O gets under mode (a): J_O M⁻¹(J_Tᵀ F_T − D q̇ + J_Oᵀ f_O) + J̇_O q̇ (the default).
@@ -150,6 +154,8 @@ pub enum SafetyReference {
 
 /// The metric in which the task level measures its residual e = J_T q̈ + J̇_T q̇ − a_T* (it matters only
 /// when the task cannot be met: a limit binds, or the safety level takes a freedom).
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum TaskMetric {
     /// W_T = S (Λ/m_T) S with S = W_K^{1/2} and Λ = (J_T M⁻¹ J_Tᵀ)⁻¹ the operational-space inertia at the
@@ -176,6 +182,8 @@ pub enum TaskMetric {
 /// posture in free motion: the tool acceleration departed from mode (a)'s by up to 2.7 times its size over
 /// random tray states (`tests/prioritized.rs`; under 0.5 with the stiffness weight), and a user walking into
 /// the arm came to 14.7 cm of it against a barrier at 15 cm. The stiffness is therefore the default.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum TaskWeight {
     /// The rescaled stiffness W_K = K̂(t)/κ_max, eigenvalues in [κ_min/κ_max, 1] (the default): the learned
@@ -191,6 +199,8 @@ pub enum TaskWeight {
 }
 
 /// Parameters of mode (b) beyond [`ControllerParams`].
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 #[derive(Debug, Clone, PartialEq)]
 pub struct PrioritizedParams {
     /// The QP settings (resolution, weights, tolerances, Clarabel limits, joint-limit form). Default:

@@ -42,6 +42,8 @@
 use nalgebra::Vector3;
 
 /// The protective reaction's parameters.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ProtectiveParams {
     /// React at all (when the barrier is on). Default true.

@@ -4,6 +4,11 @@
 use crate::qp::BuildError;
 
 /// How the priority levels are resolved.
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Resolution {
     /// Lexicographic: each level is solved with the optimum of the levels above it kept as a
@@ -15,6 +20,11 @@ pub enum Resolution {
 }
 
 /// The priority levels, highest first.
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Level {
     /// Level 1: torque box ∩ torque-rate box (always hard), next-step joint position and velocity
@@ -43,6 +53,11 @@ impl Level {
 /// What the safety level prescribes at the closest point x_O. â is the repulsion direction
 /// ([`crate::SafetyInput::direction`], or a_O*/|a_O*| when that is zero) and a_O* the reference
 /// acceleration ([`crate::SafetyInput::acc_des`]).
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum SafetyAxes {
     /// All three components, as an objective: J_O q̈ + J̇_O q̇ = a_O* (the crate's default). In
@@ -60,6 +75,11 @@ pub enum SafetyAxes {
 }
 
 /// How the joint position limits enter level 1 (the speed limits are always |q̇ + q̈ dt| ≤ q̇_max).
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum JointLimitForm {
     /// Next step only: q_min ≤ q + (q̇ + q̈ dt) dt ≤ q_max (the crate's default). Looks one cycle
@@ -86,6 +106,11 @@ pub enum JointLimitForm {
 }
 
 /// The metric of the posture objective q̈ − q̈_post*.
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum PostureMetric {
     /// ½‖q̈ − q̈_post*‖² (the crate's default).
@@ -100,6 +125,11 @@ pub enum PostureMetric {
 
 /// Level weights of the [`Resolution::Weighted`] mode. Each objective is ½‖residual‖² in its
 /// own units (see the crate docs); the weighted QP minimises Σ weight · objective.
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(default, deny_unknown_fields)
+)]
 #[derive(Debug, Clone, PartialEq)]
 pub struct Weights {
     /// Weight of the safety objective, multiplied by the activity r ∈ [0, 1] of the input.
@@ -123,6 +153,11 @@ impl Default for Weights {
 }
 
 /// Tolerances of the strict resolution and of the fast paths.
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(default, deny_unknown_fields)
+)]
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tolerances {
     /// Nested torque-box margin ε, relative to the box half-width: priority level k sees the
@@ -164,6 +199,11 @@ impl Default for Tolerances {
 /// Settings passed to every Clarabel solver (fixed at construction; see
 /// [`crate::QpController::new`]). Presolve, Clarabel's own equilibration and structural-zero
 /// dropping are always off (the crate scales each cycle's data itself), whatever these say.
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(default, deny_unknown_fields)
+)]
 #[derive(Debug, Clone, PartialEq)]
 pub struct SolverSettings {
     /// Iteration limit of one solve. Default 50.
@@ -214,6 +254,11 @@ impl Default for SolverSettings {
 }
 
 /// The solver of every level's QP: the primary solver of the cascade (both resolutions).
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum LevelSolverKind {
     /// The exact active-set method (`crate::active`, `crate::kkt`) after the level's
@@ -273,6 +318,7 @@ impl Checkpoint {
 }
 
 /// A set of [`Checkpoint`]s (which ones the cascade may take).
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Checkpoints(u8);
 
@@ -300,6 +346,11 @@ impl Default for Checkpoints {
 }
 
 /// All settings of a [`crate::QpController`].
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(default, deny_unknown_fields)
+)]
 #[derive(Debug, Clone, PartialEq)]
 pub struct QpSettings {
     /// Strict or weighted resolution. Default [`Resolution::Strict`]. Can be changed between

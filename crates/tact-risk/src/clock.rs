@@ -25,6 +25,8 @@
 use crate::error::{SettingsError, require_positive};
 
 /// Settings of the phase clock.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClockSettings {
     /// Largest phase time, in s: the clock saturates there ([`ClockStatus::Saturated`]). Default 1e9 s,

@@ -29,6 +29,8 @@ use crate::tracking::HeadEstimate;
 ///
 /// The paper gives no values ("determined by the experimenter"); the defaults are those of docs/method.md
 /// section 2.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RiskParams {
     /// σ_d: standard deviation of the distance Gaussian, in m. Default 0.25 m (r = e^{−1/2} ≈ 0.61 at

@@ -9,6 +9,8 @@ use crate::policy::SafetyPolicy;
 use crate::tracking::{HeadEstimate, HeadSample, HeadTracker, TrackerSettings};
 
 /// Settings of a [`RiskMonitor`]; every default is documented on its field's struct.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct MonitorSettings {
     /// σ_d, σ_ω, f_max, α_max and the contact distance.

@@ -20,6 +20,8 @@ use crate::separation::SeparationParams;
 use crate::tracking::HeadEstimate;
 
 /// What the robot does about the user. Default: [`SafetyPolicy::Paper`].
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum SafetyPolicy {
     /// The paper (II.B): repulsion and slow-down from the risk of distance and gaze.

@@ -25,6 +25,8 @@ use nalgebra::{Matrix2, Vector2, Vector3};
 use crate::error::{SettingsError, require_positive};
 
 /// Settings of the head predictor.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PredictorSettings {
     /// Spectral density q of the head's acceleration noise \[m²/s³\]. Default 4: a head changes its

@@ -22,6 +22,8 @@
 use crate::error::{SettingsError, require_non_negative, require_positive};
 
 /// The human's speed toward the robot, v_h.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum HumanSpeed {
     /// The tracked head's speed toward the robot's closest point, from the tracker's velocity estimate
@@ -33,6 +35,8 @@ pub enum HumanSpeed {
 }
 
 /// The constants of speed and separation monitoring. `Default` gives the documented values.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SeparationParams {
     /// v_h. Default [`HumanSpeed::Measured`].

@@ -55,6 +55,8 @@ impl HeadSample {
 }
 
 /// What to assume before the first head sample has been received.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum NeverSeenPolicy {
     /// The default, fail-safe: a user may be anywhere, so r = 1 and α = 0 (the movement waits for the
@@ -66,6 +68,8 @@ pub enum NeverSeenPolicy {
 }
 
 /// Settings of the head tracker.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackerSettings {
     /// Time without a valid sample after which the head pose is stale, in s. Default 0.1 s (three

@@ -37,6 +37,8 @@ use crate::model::SkillModel;
 use crate::phase::PhaseClock;
 
 /// Which form of eq. (1) to evaluate.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Blend {
     /// Σ_i h_i [K_i^P (μ_i − x) − κ^V ẋ], the paper's eq. (1) (default).
