@@ -2,7 +2,7 @@
 
 The inputs are the cycles of a tray run with a user beside the path (early-inattentive), recorded in
 the MuJoCo-Python loop of examples/mujoco_loop.py. Each controller replays them (reset first) in
-rounds that alternate: the Rust cycle alone (``tact._tact._testing.bench_cycle``: the same
+rounds that alternate: the Rust cycle alone (``tact._testing.bench_cycle``: the same
 controller stepped in a Rust loop, each cycle timed with ``Instant``), ``ctrl.step`` returning a new
 array, and ``ctrl.step(..., out=buffer)``, each call timed with ``time.perf_counter_ns``. The
 overhead is the difference of the medians (and of the 99th percentiles); the timer's own cost,
@@ -32,7 +32,7 @@ sys.path = [p for p in sys.path if Path(p or ".").resolve() != HERE]
 import numpy as np  # noqa: E402
 
 import tact  # noqa: E402
-from tact._tact import _testing  # noqa: E402
+from tact import _testing  # noqa: E402
 
 
 def load_example():

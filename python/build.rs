@@ -1,17 +1,10 @@
-//! The run path of the extension: the repository's `.mujoco/lib` (where `scripts/fetch-mujoco` puts the
-//! MuJoCo library that tact-sim links), by its absolute path, so that the module finds libmujoco
-//! wherever the wheel is installed on this machine. `tact/__init__.py` loads the same library from the
-//! `mujoco` package first when that is installed, so a wheel moved elsewhere still imports.
-use std::path::PathBuf;
-
+//! The run path of the simulation extension (`_tact_sim`, the `sim` feature), which links MuJoCo's
+//! native library: the installed `mujoco` package's folder, found relative to the extension
+//! (`$ORIGIN/../mujoco` beside `site-packages/_tact_sim/`), never by an absolute path, so that the
+//! wheel works wherever it is installed. `tact/__init__.py` loads the same library from the `mujoco`
+//! package first in any case. The control extension (`tact._tact`) links no MuJoCo.
 fn main() {
-    println!("cargo::rerun-if-env-changed=TACT_MUJOCO_DIR");
-    let dir = std::env::var_os("TACT_MUJOCO_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../.mujoco"));
-    let dir = dir.canonicalize().unwrap_or(dir);
-    println!(
-        "cargo::rustc-cdylib-link-arg=-Wl,-rpath,{}",
-        dir.join("lib").display()
-    );
+    if std::env::var_os("CARGO_FEATURE_SIM").is_some() {
+        println!("cargo::rustc-cdylib-link-arg=-Wl,-rpath,$ORIGIN/../mujoco:$ORIGIN/mujoco");
+    }
 }

@@ -263,11 +263,11 @@ def controllers(setup):
 
 
 def gravity_hold(seconds=3.0, q0=(0.3, 0.8, -0.5, 1.57, 0.4, -0.7, 0.2)):
-    """The WAM of models/wam7.urdf in MuJoCo held by τ = g(q) from tact.Robot at 1 kHz, as
+    """The WAM of the package's models/wam7.urdf (``tact.URDFS``) in MuJoCo held by τ = g(q) from tact.Robot at 1 kHz, as
     crates/tact-sim/src/hold.rs holds it: returns the largest tool drift [m] and the drop without
     compensation [m]."""
     robot = tact.Robot.wam()
-    m = mujoco.MjModel.from_xml_path(tact.WAM_URDF)
+    m = mujoco.MjModel.from_xml_string(tact.URDFS["models/wam7.urdf"])
     m.dof_armature[:] = robot.armature
     # As tact-sim's load_robot: the collision shapes (there for the distance to the user) overlap at
     # the joints, and with MuJoCo's default contact bits the arm would push itself apart.

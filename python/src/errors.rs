@@ -5,11 +5,9 @@ use std::fmt::Display;
 use std::io::ErrorKind;
 
 use pyo3::PyErr;
-use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyValueError};
 use tact_robot::{ModelError, ModelErrorKind};
-use tact_sim::SimError;
 use tact_skill::SkillError;
-use tact_study::StudyError;
 
 pub fn value_error(message: impl Display) -> PyErr {
     PyValueError::new_err(message.to_string())
@@ -50,7 +48,9 @@ pub fn skill(e: SkillError) -> PyErr {
 
 /// tact-sim's refusal of a robot or a set-up: the model's error as [`model`] maps it, any other as
 /// ValueError.
-pub fn sim(e: SimError) -> PyErr {
+#[cfg(feature = "sim")]
+pub fn sim(e: tact_sim::SimError) -> PyErr {
+    use tact_sim::SimError;
     match e {
         SimError::Model(m) => model(m),
         other => PyValueError::new_err(other.to_string()),
@@ -58,7 +58,11 @@ pub fn sim(e: SimError) -> PyErr {
 }
 
 /// The exception of the innermost cause, with the whole message (which names the run).
-pub fn study(e: StudyError) -> PyErr {
+#[cfg(feature = "sim")]
+pub fn study(e: tact_study::StudyError) -> PyErr {
+    use pyo3::exceptions::PyRuntimeError;
+    use tact_sim::SimError;
+    use tact_study::StudyError;
     let message = e.to_string();
     let mut inner = &e;
     while let StudyError::Run { source, .. } = inner {

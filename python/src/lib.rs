@@ -1,5 +1,9 @@
-//! `tact._tact`, the native module of the `tact` Python package (python/tact/__init__.py re-exports
-//! it; python/tact/_tact.pyi types it): the Rust crates of the workspace from Python.
+//! The native module of the `tact` Python package (python/tact/__init__.py re-exports it;
+//! python/tact/_tact.pyi types it): the Rust crates of the workspace from Python. It is built twice:
+//! without the `sim` feature as `tact._tact` (the control parts: robot, skill, risk, controllers; no
+//! MuJoCo), with it as `_tact_sim` (all of it, the simulation parts too; it links MuJoCo's native
+//! library). `tact` imports the second when it loads, else the first, so that every object of one
+//! process comes from one module.
 //!
 //! | Python | Rust |
 //! | --- | --- |
@@ -11,13 +15,17 @@
 use pyo3::prelude::*;
 
 mod arrays;
+#[cfg(feature = "sim")]
 mod cluster;
 mod control;
+#[cfg(feature = "sim")]
 mod custom;
 mod errors;
 mod robot;
+#[cfg(feature = "sim")]
 mod sim;
 mod skill;
+mod testing;
 
 /// Counts the Rust heap allocations of each thread (`_allocations()`), so that the test suite can
 /// check that a control step allocates nothing; it forwards every call to the system allocator.
@@ -25,21 +33,24 @@ mod skill;
 static ALLOCATOR: tact_alloc_count::CountingAllocator = tact_alloc_count::CountingAllocator;
 
 #[pymodule]
+#[cfg_attr(feature = "sim", pyo3(name = "_tact_sim"))]
 fn _tact(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::PyRobot>()?;
     skill::register(m)?;
     control::register(m)?;
-    sim::register(m)?;
-    cluster::register(m)?;
     let testing = PyModule::new(m.py(), "_testing")?;
-    sim::testing::register(&testing)?;
-    custom::register_testing(&testing)?;
+    testing::register(&testing)?;
+    #[cfg(feature = "sim")]
+    {
+        sim::register(m)?;
+        cluster::register(m)?;
+        sim::testing::register(&testing)?;
+        custom::register_testing(&testing)?;
+        add_sim_constants(m)?;
+    }
     m.add_submodule(&testing)?;
+    m.add("SIMULATION", cfg!(feature = "sim"))?;
     m.add("WAM_ARMATURE", tact_robot::wam::ARMATURE.to_vec())?;
-    m.add(
-        "WAM_URDF",
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../models/wam7.urdf"),
-    )?;
     m.add("WAM_HOME", tact_robot::wam::HOME.to_vec())?;
     // The shipped robots' URDFs, embedded, by the file a run records for them (`models/wam7.urdf`).
     let urdfs = pyo3::types::PyDict::new(m.py());
@@ -63,6 +74,23 @@ fn _tact(m: &Bound<'_, PyModule>) -> PyResult<()> {
             "qp-weighted+barrier",
         ],
     )?;
+    m.add(
+        "WAM_SIZING",
+        robot::sizing_dict(m.py(), &tact_control::sizing::WAM)?,
+    )?;
+    m.add(
+        "PANDA_SIZING",
+        robot::sizing_dict(m.py(), &tact_control::sizing::PANDA)?,
+    )?;
+    m.add("ROBOTS", tact_robot::description::NAMES.to_vec())?;
+    m.add("MUJOCO_VERSION", "3.17.0")?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
+
+/// The constants of the simulation parts (`tact.sim`).
+#[cfg(feature = "sim")]
+fn add_sim_constants(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SCENARIOS", tact_study::scenarios::names())?;
     m.add(
         "RATES",
@@ -74,17 +102,5 @@ fn _tact(m: &Bound<'_, PyModule>) -> PyResult<()> {
     d.set_item("rate", mocap.rate)?;
     d.set_item("latency", mocap.latency)?;
     d.set_item("jitter", mocap.jitter)?;
-    m.add("MOCAP", d)?;
-    m.add(
-        "WAM_SIZING",
-        robot::sizing_dict(m.py(), &tact_control::sizing::WAM)?,
-    )?;
-    m.add(
-        "PANDA_SIZING",
-        robot::sizing_dict(m.py(), &tact_control::sizing::PANDA)?,
-    )?;
-    m.add("ROBOTS", tact_sim::RobotSpec::NAMES.to_vec())?;
-    m.add("MUJOCO_VERSION", "3.17.0")?;
-    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    Ok(())
+    m.add("MOCAP", d)
 }

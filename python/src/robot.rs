@@ -8,7 +8,10 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use tact_control::sizing::TaskSizing;
-use tact_robot::{ModelOptions, RobotData, RobotModel, collision, crba, kinematics, rnea, urdf};
+use tact_robot::{
+    ModelOptions, RobotData, RobotDescription, RobotModel, collision, crba, kinematics, rnea, urdf,
+};
+#[cfg(feature = "sim")]
 use tact_sim::RobotSpec;
 
 use crate::arrays::{self, mat_out, read_vector, vec_out};
@@ -30,9 +33,10 @@ pub struct PyRobot {
     data: Mutex<Scratch>,
 }
 
-/// What a robot is beyond its URDF, as tact-sim's [`RobotSpec`] says it: the tool link the controllers
-/// drive, the task gains sized to it ([`tact_control::sizing`]), mode (b)'s torque-rate limit, and the
-/// joints' damping and friction in simulation (which the controllers do not model). A controller built
+/// What a robot is beyond its URDF, as tact-robot's [`RobotDescription`] says it: the tool link the
+/// controllers drive, the task gains sized to it ([`tact_control::sizing`]), mode (b)'s torque-rate
+/// limit; and in the simulation build, the joints' damping and friction in simulation (tact-sim's
+/// `RobotSpec`; the controllers do not model them). A controller built
 /// for the robot takes its defaults from here, so that `tact.Superposition(robot, skill)` is sized to
 /// the robot it is given, as a study's controllers are (`tact_sim::controllers::task_params`).
 #[derive(Debug, Clone, PartialEq)]
@@ -42,12 +46,26 @@ pub struct Profile {
     pub tool_link: String,
     pub sizing: TaskSizing,
     pub torque_rate_limit: Option<f64>,
+    #[cfg(feature = "sim")]
     pub joint_damping: Vec<f64>,
+    #[cfg(feature = "sim")]
     pub joint_friction: Vec<f64>,
 }
 
 impl Profile {
+    /// The profile of `description`, named `name` when it is a shipped robot.
+    #[cfg(not(feature = "sim"))]
+    pub fn of_description(description: &RobotDescription, name: Option<&'static str>) -> Self {
+        Self {
+            name,
+            tool_link: description.tool_link.clone(),
+            sizing: description.sizing,
+            torque_rate_limit: description.torque_rate_limit,
+        }
+    }
+
     /// The profile of `spec`, named `name` when it is a shipped robot.
+    #[cfg(feature = "sim")]
     pub fn of_spec(spec: &RobotSpec, name: Option<&'static str>) -> Self {
         Self {
             name,
@@ -57,6 +75,25 @@ impl Profile {
             joint_damping: spec.joint_damping.clone(),
             joint_friction: spec.joint_friction.clone(),
         }
+    }
+
+    /// A shipped robot's profile by name.
+    fn shipped(name: &'static str) -> Option<Self> {
+        #[cfg(feature = "sim")]
+        return RobotSpec::by_name(name).map(|s| Self::of_spec(&s, Some(name)));
+        #[cfg(not(feature = "sim"))]
+        return RobotDescription::by_name(name).map(|d| Self::of_description(&d, Some(name)));
+    }
+
+    /// Any URDF's profile, as tact-sim takes any URDF to be (`tact simulate --robot PATH.urdf`): the last
+    /// link as tool, its sizing derived at its own postures, mode (b)'s default torque rate, no joint
+    /// damping or friction.
+    fn of_urdf(path: &std::path::Path) -> PyResult<Self> {
+        let description = RobotDescription::from_urdf(path).map_err(errors::model)?;
+        #[cfg(feature = "sim")]
+        return Ok(Self::of_spec(&RobotSpec::from_description(description), None));
+        #[cfg(not(feature = "sim"))]
+        return Ok(Self::of_description(&description, None));
     }
 }
 
@@ -107,25 +144,18 @@ impl PyRobot {
 
     /// A shipped robot by name: its URDF with its armature, and its profile.
     fn shipped(name: &str) -> PyResult<Self> {
-        let Some((name, spec)) = RobotSpec::NAMES
-            .into_iter()
-            .find(|n| *n == name)
-            .and_then(|n| RobotSpec::by_name(n).map(|s| (n, s)))
-        else {
+        let names = tact_robot::description::NAMES;
+        let (Some(description), Some(profile)) = (
+            RobotDescription::by_name(name),
+            names.into_iter().find(|n| *n == name).and_then(Profile::shipped),
+        ) else {
             return Err(PyValueError::new_err(format!(
                 "robot '{name}': expected one of {}",
-                RobotSpec::NAMES.map(|n| format!("'{n}'")).join(", ")
+                names.map(|n| format!("'{n}'")).join(", ")
             )));
         };
-        let model = if name == "wam" {
-            tact_robot::wam::model().map_err(errors::model)?
-        } else {
-            spec.load().map_err(errors::sim)?
-        };
-        Ok(Self::new(
-            Arc::new(model),
-            Profile::of_spec(&spec, Some(name)),
-        ))
+        let model = description.model().map_err(errors::model)?;
+        Ok(Self::new(Arc::new(model), profile))
     }
 }
 
@@ -155,11 +185,7 @@ impl PyRobot {
             options.gravity = Vector3::from(arrays::fixed::<3>(g, "gravity")?);
         }
         let model = urdf::from_file(&path, &options).map_err(errors::model)?;
-        // What tact-sim takes any URDF to be (`tact simulate --robot PATH.urdf`): the last link as
-        // tool, its sizing derived at its own postures, mode (b)'s default torque rate, no joint
-        // damping or friction.
-        let spec = RobotSpec::from_urdf(&path).map_err(errors::sim)?;
-        Ok(Self::new(Arc::new(model), Profile::of_spec(&spec, None)))
+        Ok(Self::new(Arc::new(model), Profile::of_urdf(&path)?))
     }
 
     /// The 7-DOF Barrett WAM of ``models/wam7.urdf`` with its rotor inertias
@@ -229,13 +255,16 @@ impl PyRobot {
     }
 
     /// Viscous damping of each joint in simulation [N·m·s/rad] (MuJoCo's, the scene's): a disturbance
-    /// the controllers do not model (their ``joint_damping`` stays 0).
+    /// the controllers do not model (their ``joint_damping`` stays 0). Simulation build only.
+    #[cfg(feature = "sim")]
     #[getter]
     fn joint_damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vec_out(py, &self.profile.joint_damping)
     }
 
     /// Dry friction of each joint in simulation [N·m], unmodelled by the controllers as well.
+    /// Simulation build only.
+    #[cfg(feature = "sim")]
     #[getter]
     fn joint_friction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vec_out(py, &self.profile.joint_friction)

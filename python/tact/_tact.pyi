@@ -1,4 +1,6 @@
-"""Type stubs of ``tact._tact``, the native module (python/src/*.rs). Every array is float64."""
+"""Type stubs of the native module (python/src/*.rs): ``tact._tact`` (the control parts, no MuJoCo) or
+``_tact_sim._tact_sim`` (every part; the simulation parts are marked "simulation build only"). Every
+array is float64."""
 
 import os
 from typing import Any, Callable, Literal, Optional, Protocol, Sequence, Tuple, TypedDict, Union
@@ -14,12 +16,16 @@ Head = Tuple[float, ArrayLike, ArrayLike]
 
 WAM_ARMATURE: list[float]
 """The WAM's rotor inertia reflected to joints J1..J7 [kg·m²] (URDF cannot carry it)."""
-WAM_URDF: str
-"""The absolute path of models/wam7.urdf in the repository the package was built from."""
+URDFS: dict[str, str]
+"""The shipped robots' URDFs, inside the package, by the file a run records for them
+(``models/wam7.urdf``, ``models/panda.urdf``): write one out for a tool that reads a file."""
+SIMULATION: bool
+"""Whether this is the simulation build (``_tact_sim``)."""
 WAM_HOME: list[float]
 TASKS: list[str]
 CONTROLLERS: list[str]
 SCENARIOS: list[str]
+"""Simulation build only (as ``RATES``, ``DEFAULT_RATE``, ``MOCAP``)."""
 RATES: Tuple[float, float]
 """The control rates a simulation accepts [Hz]."""
 DEFAULT_RATE: float
@@ -78,10 +84,11 @@ class Robot:
         """[N·m/s]; None: mode (b)'s default fraction."""
     @property
     def joint_damping(self) -> Array:
-        """Viscous joint damping in simulation [N·m·s/rad] (not modelled by the controllers)."""
+        """Viscous joint damping in simulation [N·m·s/rad] (not modelled by the controllers).
+        Simulation build only."""
     @property
     def joint_friction(self) -> Array:
-        """Dry joint friction in simulation [N·m]."""
+        """Dry joint friction in simulation [N·m]. Simulation build only."""
     @property
     def link_names(self) -> list[str]:
         """Root first."""

@@ -10,8 +10,9 @@ import pytest
 
 import tact
 
+# The folder that holds python/tests: the repository, or the copy scripts/python-env runs the suite
+# from with the repository out of reach (python/tests, python/examples, target/release/tact, ...).
 ROOT = Path(__file__).resolve().parents[2]
-URDF = ROOT / "models" / "wam7.urdf"
 EXAMPLES = ROOT / "python" / "examples"
 
 
@@ -36,6 +37,20 @@ def cli():
         return done.stdout
 
     return run
+
+
+@pytest.fixture(scope="session")
+def urdf_file(tmp_path_factory):
+    """A shipped robot's URDF ("wam7.urdf", "panda.urdf") written from the package's own copy
+    (``tact.URDFS``) into a temporary folder: its path."""
+    folder = tmp_path_factory.mktemp("models")
+
+    def write(name):
+        path = folder / name
+        path.write_text(tact.URDFS[f"models/{name}"])
+        return path
+
+    return write
 
 
 @pytest.fixture(scope="session")

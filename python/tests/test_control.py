@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import tact
-from tact._tact import _testing
+from tact import _testing
 
 # Python's constructors against the study's controllers (crates/tact-sim/src/controllers.rs).
 MODES = {

@@ -1,4 +1,4 @@
-"""tact.Robot against MuJoCo's own Python bindings on the same models/wam7.urdf (as
+"""tact.Robot against MuJoCo's own Python bindings on the same URDF, the package's models/wam7.urdf (as
 tests/mujoco_agreement.rs does in Rust): 1000 random in-limit states, norm-wise relative errors
 ‖tact − MuJoCo‖∞ / ‖MuJoCo‖∞ per quantity, all under 1e-9."""
 
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import tact
-from conftest import URDF, random_states
+from conftest import random_states
 
 STATES = 1000
 TOLERANCE = 1e-9
@@ -16,7 +16,7 @@ TOLERANCE = 1e-9
 def load_wam():
     """MuJoCo's URDF import of the WAM, the armature added (URDF cannot carry it), as
     crates/tact-sim/src/robot.rs's load_robot does."""
-    m = mujoco.MjModel.from_xml_path(str(URDF))
+    m = mujoco.MjModel.from_xml_string(tact.URDFS["models/wam7.urdf"])
     assert m.nv == 7
     m.dof_armature[:] = tact.WAM_ARMATURE
     return m
@@ -35,7 +35,7 @@ class Worst:
         self.value = max(self.value, rel)
 
 
-def test_robot_model_matches_the_urdf(wam):
+def test_robot_model_matches_the_urdf(wam, urdf_file):
     m = load_wam()
     assert wam.dof == m.nv == 7
     assert wam.link_names[-1] == "wam_tool"
@@ -44,7 +44,7 @@ def test_robot_model_matches_the_urdf(wam):
     np.testing.assert_array_equal(wam.armature, tact.WAM_ARMATURE)
     np.testing.assert_array_equal(wam.limits["lower"], m.jnt_range[:, 0])
     np.testing.assert_array_equal(wam.limits["upper"], m.jnt_range[:, 1])
-    from_file = tact.Robot.from_urdf(URDF, armature=tact.WAM_ARMATURE)
+    from_file = tact.Robot.from_urdf(urdf_file("wam7.urdf"), armature=tact.WAM_ARMATURE)
     q = np.linspace(-0.5, 0.5, 7)
     np.testing.assert_array_equal(from_file.mass_matrix(q), wam.mass_matrix(q))
 

@@ -21,7 +21,7 @@ def panda_tray():
     return tact.task_setup("tray", seed=1, robot="panda")
 
 
-def test_the_shipped_robots_by_name(panda):
+def test_the_shipped_robots_by_name(panda, urdf_file):
     assert tact.ROBOTS == ["wam", "panda"]
     assert (panda.robot, panda.dof, panda.tool_link) == ("panda", 7, "panda_flange")
     # Menagerie's armature and joint damping (crates/tact-sim/src/panda.rs), libfranka's rate limit.
@@ -41,7 +41,7 @@ def test_the_shipped_robots_by_name(panda):
     with pytest.raises(ValueError, match="robot 'kuka': expected one of 'wam', 'panda'"):
         tact.Robot.by_name("kuka")
     # A bare URDF is only what it says.
-    bare = tact.Robot.from_urdf(tact.WAM_URDF)
+    bare = tact.Robot.from_urdf(urdf_file("wam7.urdf"))
     assert bare.robot is None and bare.tool_link == bare.link_names[-1]
     assert bare.sizing == tact.WAM_SIZING and bare.torque_rate_limit is None
 
@@ -93,8 +93,8 @@ def test_panda_controllers_equal_the_studys(panda, panda_tray, mode):
     assert setup.controller(mode).params["virtual_mass"] == tact.PANDA_SIZING["virtual_mass"]
 
 
-def test_a_shipped_robots_urdf_path_is_that_robot():
-    setup = tact.task_setup("tray", seed=1, robot=tact.WAM_URDF.replace("wam7.urdf", "panda.urdf"))
+def test_a_shipped_robots_urdf_path_is_that_robot(urdf_file):
+    setup = tact.task_setup("tray", seed=1, robot=urdf_file("panda.urdf"))
     robot = setup.robot
     assert robot.robot == "panda" and robot.tool_link == "panda_flange"
     np.testing.assert_array_equal(robot.armature, np.full(7, 0.1))

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import tact
-from tact._tact import _testing
+from tact import _testing
 
 # What differs between two runs of the same controller: the machine's timing.
 TIMING = {"cycle_us_p50", "cycle_us_p99", "cycle_us_max", "wall_s"}
