@@ -7,15 +7,13 @@ use numpy::PyArray1;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use tact_control::prioritized::{SafetyReference, TaskMetric, TaskTarget};
 use tact_control::{
     ControllerParams, CycleInput, CycleOutcome, HeadPose, HeadSample, Instrumented,
     InstrumentedController, ModeValue, Prioritized, PrioritizedParams, ProtectiveState,
-    Superposition, TaskWeight, TrackingStatus,
+    Superposition, TrackingStatus,
 };
 use tact_qp::Resolution;
 use tact_risk::{NeverSeenPolicy, PredictorSettings};
-use tact_skill::Blend;
 
 use crate::arrays::{self, read_vector, vec_out, write_into};
 use crate::robot::{Profile, PyRobot};
@@ -374,27 +372,12 @@ const MONITOR: [&str; 9] = [
     "max_phase_time",
 ];
 
-/// The keys of ``prediction=dict(...)`` (`tact_risk::PredictorSettings`), each finite and > 0.
-const PREDICTION: [&str; 6] = [
-    "acceleration_noise",
-    "measurement_noise",
-    "initial_speed",
-    "horizon",
-    "max_speed",
-    "jump_gate",
-];
-
-/// The never-seen policies by their Python names.
-const NEVER_SEEN: [(&str, NeverSeenPolicy); 2] = [
-    ("maximal-risk", NeverSeenPolicy::MaximalRisk),
-    ("no-user", NeverSeenPolicy::NoUser),
-];
-
-fn never_seen_name(p: NeverSeenPolicy) -> &'static str {
-    NEVER_SEEN
-        .iter()
-        .find(|(_, q)| *q == p)
-        .map_or("maximal-risk", |(n, _)| n)
+/// The never-seen policy's name, as its serde form spells it (`tact_risk::NeverSeenPolicy`).
+fn never_seen_name(p: NeverSeenPolicy) -> String {
+    serde_json::to_value(p)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
 }
 
 /// The keyword options of mode (b) beyond the shared ones (`tact_control::PrioritizedParams`).
@@ -412,24 +395,17 @@ const MODE_B: [&str; 11] = [
     "solver_time_limit",
 ];
 
-fn choice<T: Copy>(name: &str, v: &Bound<'_, PyAny>, options: &[(&str, T)]) -> PyResult<T> {
-    let s: String = v
-        .extract()
-        .map_err(|_| PyTypeError::new_err(format!("{name} must be a string")))?;
-    options
-        .iter()
-        .find(|(n, _)| *n == s)
-        .map(|(_, t)| *t)
-        .ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "{name} = '{s}': expected one of {}",
-                options
-                    .iter()
-                    .map(|(n, _)| format!("'{n}'"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ))
-        })
+/// The name of a string keyword (`name`, `v`) read as the enum its field has in the parameters' serde
+/// form (tact-control's schema, the variants in kebab case): an unknown name is refused naming the
+/// keyword and the variants. (A macro: the field's type is inferred where it is assigned.)
+macro_rules! variant {
+    ($name:expr, $v:expr) => {{
+        let s: String = $v
+            .extract()
+            .map_err(|_| PyTypeError::new_err(format!("{} must be a string", $name)))?;
+        serde_json::from_value(serde_json::Value::String(s.clone()))
+            .map_err(|e| PyValueError::new_err(format!("{} = '{s}': {e}", $name)))?
+    }};
 }
 
 fn number(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
@@ -478,29 +454,19 @@ fn prediction(v: &Bound<'_, PyAny>) -> PyResult<Option<PredictorSettings>> {
         return Ok(b.is_true().then(PredictorSettings::default));
     }
     let d = v.cast::<PyDict>().map_err(|_| PyTypeError::new_err(form))?;
-    let mut p = PredictorSettings::default();
+    // Each value finite and > 0 (checked here so that the message names the key); the keys and the
+    // defaults of the others are the predictor's serde form.
+    let mut fields = serde_json::Map::new();
     for (k, x) in d.iter() {
         let key: String = k
             .extract()
             .map_err(|_| PyTypeError::new_err("prediction's keys must be strings"))?;
-        let name = format!("prediction['{key}']");
-        let field = match key.as_str() {
-            "acceleration_noise" => &mut p.acceleration_noise,
-            "measurement_noise" => &mut p.measurement_noise,
-            "initial_speed" => &mut p.initial_speed,
-            "horizon" => &mut p.horizon,
-            "max_speed" => &mut p.max_speed,
-            "jump_gate" => &mut p.jump_gate,
-            _ => {
-                return Err(PyTypeError::new_err(format!(
-                    "{name}: unknown setting; the predictor's settings are: {}",
-                    PREDICTION.join(", ")
-                )));
-            }
-        };
-        *field = positive(&name, &x)?;
+        let value = positive(&format!("prediction['{key}']"), &x)?;
+        fields.insert(key, value.into());
     }
-    Ok(Some(p))
+    serde_json::from_value(serde_json::Value::Object(fields))
+        .map(Some)
+        .map_err(|e| PyTypeError::new_err(format!("prediction: {e}")))
 }
 
 fn pair(name: &str, v: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
@@ -532,13 +498,7 @@ fn shared_params(
             "orientation_damping" => params.orientation_damping = non_negative(&key, &v)?,
             "joint_damping" => params.joint_damping = non_negative(&key, &v)?,
             "collision_margin" => params.collision_margin = non_negative(&key, &v)?,
-            "blend" => {
-                params.blend = choice(
-                    &key,
-                    &v,
-                    &[("per-state", Blend::PerState), ("mixed", Blend::Mixed)],
-                )?
-            }
+            "blend" => params.blend = variant!(&key, &v),
             "saturate" => params.saturate = flag(&key, &v)?,
             "tool_link" => {
                 if !v.is_none() {
@@ -556,7 +516,7 @@ fn shared_params(
                     Some(positive(&key, &v)?)
                 }
             }
-            "never_seen" => params.monitor.tracker.never_seen = choice(&key, &v, &NEVER_SEEN)?,
+            "never_seen" => params.monitor.tracker.never_seen = variant!(&key, &v),
             "tracking_timeout" => params.monitor.tracker.timeout = positive(&key, &v)?,
             "prediction" => params.monitor.tracker.prediction = prediction(&v)?,
             "sigma_distance" => params.monitor.risk.sigma_distance = positive(&key, &v)?,
@@ -596,47 +556,10 @@ fn prioritized_params(
             "posture_gains" => p.posture_gains = pair(&key, &v)?,
             "orientation_gains" => p.orientation_gains = pair(&key, &v)?,
             "orientation_weight" => p.orientation_weight = number(&key, &v)?,
-            "task_target" => {
-                p.task_target = choice(
-                    &key,
-                    &v,
-                    &[
-                        ("wrench", TaskTarget::Wrench),
-                        ("acceleration", TaskTarget::Acceleration),
-                    ],
-                )?
-            }
-            "safety_reference" => {
-                p.safety_reference = choice(
-                    &key,
-                    &v,
-                    &[
-                        ("superposition", SafetyReference::Superposition),
-                        ("repulsion", SafetyReference::Repulsion),
-                        ("virtual-mass", SafetyReference::VirtualMass),
-                    ],
-                )?
-            }
-            "task_metric" => {
-                p.task_metric = choice(
-                    &key,
-                    &v,
-                    &[
-                        ("inertia", TaskMetric::Inertia),
-                        ("plain", TaskMetric::Plain),
-                    ],
-                )?
-            }
-            "task_weight" => {
-                p.task_weight = choice(
-                    &key,
-                    &v,
-                    &[
-                        ("stiffness", TaskWeight::Stiffness),
-                        ("precision", TaskWeight::Precision),
-                    ],
-                )?
-            }
+            "task_target" => p.task_target = variant!(&key, &v),
+            "safety_reference" => p.safety_reference = variant!(&key, &v),
+            "task_metric" => p.task_metric = variant!(&key, &v),
+            "task_weight" => p.task_weight = variant!(&key, &v),
             "solver_time_limit" => {
                 let limit = number(&key, &v)?;
                 if limit.is_nan() || limit <= 0.0 {

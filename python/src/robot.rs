@@ -91,7 +91,10 @@ impl Profile {
     fn of_urdf(path: &std::path::Path) -> PyResult<Self> {
         let description = RobotDescription::from_urdf(path).map_err(errors::model)?;
         #[cfg(feature = "sim")]
-        return Ok(Self::of_spec(&RobotSpec::from_description(description), None));
+        return Ok(Self::of_spec(
+            &RobotSpec::from_description(description),
+            None,
+        ));
         #[cfg(not(feature = "sim"))]
         return Ok(Self::of_description(&description, None));
     }
@@ -147,7 +150,10 @@ impl PyRobot {
         let names = tact_robot::description::NAMES;
         let (Some(description), Some(profile)) = (
             RobotDescription::by_name(name),
-            names.into_iter().find(|n| *n == name).and_then(Profile::shipped),
+            names
+                .into_iter()
+                .find(|n| *n == name)
+                .and_then(Profile::shipped),
         ) else {
             return Err(PyValueError::new_err(format!(
                 "robot '{name}': expected one of {}",

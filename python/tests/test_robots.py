@@ -161,7 +161,7 @@ def test_the_tracking_timeout_and_the_prediction(wam, tray):
 @pytest.mark.parametrize(
     "options, error, message",
     [
-        (dict(never_seen="nobody"), ValueError, "never_seen = 'nobody': expected one of 'maximal-risk', 'no-user'"),
+        (dict(never_seen="nobody"), ValueError, "never_seen = 'nobody': unknown variant `nobody`, expected `maximal-risk` or `no-user`"),
         (dict(never_seen=1), TypeError, "never_seen must be a string"),
         (dict(sigma_distance=-0.1), ValueError, r"sigma_distance = -0.1: expected a finite number > 0"),
         (dict(sigma_gaze="wide"), TypeError, "sigma_gaze must be a number"),
@@ -172,7 +172,7 @@ def test_the_tracking_timeout_and_the_prediction(wam, tray):
         (dict(max_phase_time=0.0), ValueError, r"max_phase_time = 0: expected a finite number > 0"),
         (dict(prediction="yes"), TypeError, "prediction must be True, False, None or a dict"),
         (dict(prediction={"horizon": -1.0}), ValueError, r"prediction\['horizon'\] = -1: expected a finite number > 0"),
-        (dict(prediction={"speed": 1.0}), TypeError, r"prediction\['speed'\]: unknown setting; the predictor's settings are: acceleration_noise"),
+        (dict(prediction={"speed": 1.0}), TypeError, r"prediction: unknown field `speed`, expected one of `acceleration_noise`, `measurement_noise`"),
         (dict(virtual_mass=0.0), ValueError, r"virtual_mass = 0: expected a finite number > 0"),
         (dict(saturate="no"), TypeError, "saturate must be True or False"),
         (dict(never_sen="no-user"), TypeError, "unexpected keyword argument 'never_sen'; the options are: .*never_seen"),
