@@ -49,6 +49,7 @@ fn the_cycle_with_a_faulty_motion_capture_does_not_allocate() {
             jump_size: 1.0,
             window: None,
         },
+        payload: None,
     };
     spec.validate().unwrap();
     let plan = ScenarioPlan::from_spec(&spec, 3.0, &[], 1e-3);

@@ -96,6 +96,28 @@ pub fn parse_latency(s: &str) -> Result<f64, String> {
     }
 }
 
+/// `--payload MASS[,X,Y,Z]`: a point mass of MASS kg at (X, Y, Z) m in the tool link's frame (its
+/// origin when left out).
+pub fn parse_payload(s: &str) -> Result<tact::robot::Payload, String> {
+    let bad = |why: String| {
+        format!(
+            "`{s}` is not a payload MASS[,X,Y,Z] (kg, then m in the tool link's frame; e.g. 0.3 or \
+             0.3,0,0,0.01): {why}"
+        )
+    };
+    let numbers = s
+        .split(',')
+        .map(|v| v.trim().parse::<f64>().map_err(|e| bad(format!("`{v}`: {e}"))))
+        .collect::<Result<Vec<_>, _>>()?;
+    let payload = match numbers.as_slice() {
+        [m] => tact::robot::Payload::point(*m, [0.0; 3]),
+        [m, x, y, z] => tact::robot::Payload::point(*m, [*x, *y, *z]),
+        _ => return Err(bad(format!("{} numbers, expected 1 or 4", numbers.len()))),
+    };
+    payload.validate().map_err(bad)?;
+    Ok(payload)
+}
+
 /// `--rate`: a control rate in Hz within tact-sim's range, [100, 10000].
 pub fn parse_rate(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
@@ -182,6 +204,13 @@ pub struct SimulateArgs {
     /// Seed of the synthetic demonstrations and of the motion capture's jitter.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// The load the controllers are told the tool carries, MASS kg at (X, Y, Z) m in the tool link's
+    /// frame, replacing the task's own (the tray's 0.3 kg, the iron's 0.6 kg, which the scene carries
+    /// whatever is declared): `--payload 0` runs the controllers without the load in their model. A
+    /// scenario file's `[payload]` declares it too; this flag wins.
+    #[arg(long, value_name = "MASS[,X,Y,Z]", allow_negative_numbers = true,
+          value_parser = parse_payload)]
+    pub payload: Option<tact::robot::Payload>,
     /// A learned skill (JSON from `tact learn`) instead of learning from 7 synthetic demonstrations.
     #[arg(long, value_name = "MODEL.json")]
     pub model: Option<PathBuf>,
@@ -309,7 +338,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         }
         (None, None) => bail!("--task is needed without --model"),
     };
-    let setup = tact::study::study::task_setup(
+    let mut setup = tact::study::study::task_setup(
         &robot,
         task,
         args.seed,
@@ -317,6 +346,12 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         args.model.as_deref(),
         args.run.rate,
     )?;
+    let declared = args
+        .payload
+        .or_else(|| named.spec().payload.map(|p| p.payload()));
+    if let Some(payload) = declared {
+        setup.set_payload(payload)?;
+    }
     if args.model.is_some()
         && let Some(warning) = range_warning(&setup.skill, &robot)
     {

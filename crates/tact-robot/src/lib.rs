@@ -3,7 +3,8 @@
 //!
 //! As in Pinocchio and MuJoCo, a [`RobotModel`] never changes after loading, and a [`RobotData`] owns
 //! every buffer that the algorithms write, one module per algorithm:
-//! [`kinematics`], [`jacobian`], [`rnea`], [`crba`], [`factor`], [`forward`] (q̈ from τ), [`collision`]. After
+//! [`kinematics`], [`jacobian`], [`rnea`], [`crba`], [`factor`], [`forward`] (q̈ from τ), [`collision`]. A
+//! load on a link ([`Payload`]) makes a new model ([`RobotModel::with_payload`]). After
 //! [`RobotData::new`] none of them allocates. A control cycle runs its kinematics once
 //! ([`kinematics::forward_velocities`]) and every other call of the cycle reuses them (see
 //! [`RobotData`]).
@@ -32,6 +33,7 @@ pub mod jacobian;
 pub mod kinematics;
 mod model;
 pub mod panda;
+mod payload;
 pub mod rnea;
 pub mod sizing;
 mod trig;
@@ -46,4 +48,5 @@ pub use data::{RobotData, Wrench};
 pub use description::{RobotDescription, UrdfSource};
 pub use error::{ModelError, ModelErrorKind};
 pub use model::{DofLimits, JointKind, Link, LinkInertia, RobotModel};
+pub use payload::{MAX_PAYLOAD_MASS, MAX_PAYLOAD_OFFSET, Payload};
 pub use urdf::{MeshCollision, ModelOptions};

@@ -4,7 +4,7 @@
 
 use mujoco_rs::prelude::*;
 use mujoco_rs::wrappers::mj_editing::MjtLimited;
-use tact_robot::{RobotModel, UrdfSource};
+use tact_robot::{Payload, RobotModel, UrdfSource};
 use tact_skill::Task;
 use tact_skill::synthetic::IRON_SOLE_OFFSET;
 
@@ -33,6 +33,33 @@ impl TaskObject {
             Task::Ironing => Self::Iron,
         }
     }
+
+    /// Its mass, centre of mass and principal moments in the tool link's frame, as the scene builds its
+    /// body (the one place these numbers live): the tray 0.3 kg, 1 cm under the tool plate; the iron
+    /// 0.6 kg, halfway down to its sole. [`TaskObject::None`] carries nothing.
+    pub fn payload(self) -> Payload {
+        match self {
+            Self::None => Payload::none(),
+            Self::Tray => Payload::with_principal_inertia(0.3, [0.0, 0.0, 0.01], [0.001, 0.0023, 0.0033]),
+            Self::Iron => Payload::with_principal_inertia(
+                0.6,
+                [0.0, 0.0, IRON_SOLE_OFFSET * 0.5],
+                [0.0005, 0.0012, 0.0014],
+            ),
+        }
+    }
+}
+
+/// The body of `payload` on `parent`: its centre of mass at the body's origin, its principal axes the
+/// parent's (every task object's inertia is diagonal in the tool frame).
+fn payload_body<'a>(parent: &'a mut MjsBody, name: &str, payload: &Payload) -> &'a mut MjsBody {
+    let i = payload.inertia_about_com;
+    parent
+        .add_body()
+        .with_name(name)
+        .with_pos(payload.com.into())
+        .with_mass(payload.mass)
+        .with_inertia([i[(0, 0)], i[(1, 1)], i[(2, 2)]])
 }
 
 /// The robot and the scene around it. Positions in the world frame (the robot's root link: for the WAM
@@ -182,12 +209,7 @@ pub fn build_scene(robot: &RobotModel, spec: &SceneSpec) -> Result<Scene, SimErr
     match spec.object {
         TaskObject::None => {}
         TaskObject::Tray => {
-            let tray = tool
-                .add_body()
-                .with_name("tray")
-                .with_pos([0.0, 0.0, 0.01])
-                .with_mass(0.3)
-                .with_inertia([0.001, 0.0023, 0.0033]);
+            let tray = payload_body(tool, "tray", &TaskObject::Tray.payload());
             tray.add_geom()
                 .with_name("tray_plate")
                 .with_type(MjtGeomBase::mjGEOM_BOX)
@@ -197,12 +219,7 @@ pub fn build_scene(robot: &RobotModel, spec: &SceneSpec) -> Result<Scene, SimErr
                 .with_conaffinity(0);
         }
         TaskObject::Iron => {
-            let iron = tool
-                .add_body()
-                .with_name("iron")
-                .with_pos([0.0, 0.0, IRON_SOLE_OFFSET * 0.5])
-                .with_mass(0.6)
-                .with_inertia([0.0005, 0.0012, 0.0014]);
+            let iron = payload_body(tool, "iron", &TaskObject::Iron.payload());
             iron.add_geom()
                 .with_name("iron_sole")
                 .with_type(MjtGeomBase::mjGEOM_BOX)

@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use nalgebra::Vector3;
 use tact_control::sizing::TaskSizing;
-use tact_robot::{RobotData, RobotModel, ik};
+use tact_robot::{Payload, RobotData, RobotModel, ik};
 use tact_skill::{LearnParams, SkillModel, Task, learn, synthetic};
 
 use crate::quality::TaskCriteria;
@@ -27,7 +27,18 @@ pub const DEFAULT_RATE: f64 = 1000.0;
 pub struct TaskSetup {
     pub task: Task,
     pub skill: Arc<SkillModel>,
+    /// The controllers' model of the robot: its URDF with [`TaskSetup::payload`] on the tool link
+    /// ([`RobotModel::with_payload`]). The metrics and the closest-point queries of a run read it too
+    /// (a payload changes no collision shape).
     pub robot: Arc<RobotModel>,
+    /// The robot as its URDF describes it, without the payload ([`TaskSetup::set_payload`] builds
+    /// `robot` from it).
+    pub urdf_robot: Arc<RobotModel>,
+    /// The load the controllers are told the tool carries, in the tool link's frame: by default the
+    /// task's object as the scene builds it ([`TaskObject::payload`]: the tray's 0.3 kg, the iron's
+    /// 0.6 kg); [`TaskSetup::set_payload`] declares another (`tact simulate --payload`), which leaves
+    /// the simulated object as it is.
+    pub payload: Payload,
     /// The tool link's index in `robot`: the link the controllers drive
     /// ([`tact_control::ControllerParams::tool_link`]) and whose tool point the metrics follow.
     pub tool_link: usize,
@@ -193,10 +204,13 @@ impl TaskSetup {
             });
         };
         let scene = SceneSpec::for_object(spec, TaskObject::for_task(task));
+        let payload = scene.object.payload();
         Ok(Self {
             task,
             skill,
-            robot,
+            robot: Arc::new(robot.with_payload(tool, &payload)?),
+            urdf_robot: robot,
+            payload,
             tool_link: tool,
             criteria: TaskCriteria::for_task(task, &scene),
             scene,
@@ -205,6 +219,21 @@ impl TaskSetup {
             sizing: spec.sizing,
             torque_rate_limit: spec.torque_rate_limit,
         })
+    }
+
+    /// Declares the load the tool carries to the controllers (the simulated object stays the task's):
+    /// `robot` becomes `urdf_robot` with `payload` on the tool link. Refuses a payload
+    /// [`Payload::validate`] refuses.
+    pub fn set_payload(&mut self, payload: Payload) -> Result<(), SimError> {
+        self.robot = Arc::new(self.urdf_robot.with_payload(self.tool_link, &payload)?);
+        self.payload = payload;
+        Ok(())
+    }
+
+    /// [`TaskSetup::set_payload`], by value.
+    pub fn with_payload(mut self, payload: Payload) -> Result<Self, SimError> {
+        self.set_payload(payload)?;
+        Ok(self)
     }
 
     /// The tool link's URDF name (for [`tact_control::ControllerParams::tool_link`]).

@@ -181,6 +181,13 @@ impl Study {
                 s.set_push_force(f);
             }
             s.validate()?;
+            if s.spec().payload.is_some() {
+                return Err(StudyError::Spec(format!(
+                    "scenario `{}` declares a payload: a study runs every scenario with each task's own \
+                     (the tray's, the iron's); run it with `tact simulate`",
+                    s.label
+                )));
+            }
         }
         let varied = match spec.randomize {
             None => None,

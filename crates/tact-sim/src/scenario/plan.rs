@@ -3,7 +3,7 @@
 use nalgebra::{Rotation3, UnitQuaternion, Vector3};
 use tact_risk::HeadPose;
 
-use super::spec::{GazeSpec, Head, ScenarioSpec, Times};
+use super::spec::{ApproachLine, GazeSpec, Head, ScenarioSpec, Times};
 use super::{Scenario, WALK_LENGTH};
 use crate::mocap::MocapFaults;
 
@@ -76,6 +76,17 @@ fn path_index(len: usize, step: f64, at: f64, times: Times) -> usize {
 /// The point `k` of `path` (tool positions of the undisturbed run, one per `step` seconds), and the
 /// horizontal unit vector beside it, away from the robot's base.
 fn beside(path: &[Vector3<f64>], step: f64, k: usize) -> (Vector3<f64>, Vector3<f64>) {
+    let (p, side, _) = beside_along(path, step, k);
+    (p, side)
+}
+
+/// [`beside`], and the path's horizontal direction of travel there (square to the side, on the left of
+/// it, where the path is at rest).
+fn beside_along(
+    path: &[Vector3<f64>],
+    step: f64,
+    k: usize,
+) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
     let p = path[k];
     // The window is a time, so that a placement means the same at every control rate.
     let half = if step > 0.0 && step.is_finite() {
@@ -90,14 +101,13 @@ fn beside(path: &[Vector3<f64>], step: f64, k: usize) -> (Vector3<f64>, Vector3<
         .try_normalize(1e-9)
         .unwrap_or_else(Vector3::x);
     // At rest (under 1 mm of travel over the window) the path has no direction: outward.
-    let side = match tangent.try_normalize(1e-3) {
+    match tangent.try_normalize(1e-3) {
         Some(t) => {
             let n = Vector3::new(-t.y, t.x, 0.0);
-            if n.dot(&outward) >= 0.0 { n } else { -n }
+            (p, if n.dot(&outward) >= 0.0 { n } else { -n }, t)
         }
-        None => outward,
-    };
-    (p, side)
+        None => (p, outward, Vector3::new(-outward.y, outward.x, 0.0)),
+    }
 }
 
 fn vector(v: &[f64; 3]) -> Vector3<f64> {
@@ -182,6 +192,42 @@ impl ScenarioPlan {
                 look = match spec.gaze {
                     Some(GazeSpec::TowardPath) => Look::At(p),
                     _ => Look::Along(across),
+                };
+            }
+            Head::Approach(a) if path_ok => {
+                let k = path_index(reference_path.len(), step, a.at, spec.times);
+                let (p, side, travel) = beside_along(reference_path, step, k);
+                let horizontal = |v: Vector3<f64>| Vector3::new(v.x, v.y, 0.0).try_normalize(1e-9);
+                let along = match a.along {
+                    ApproachLine::World(d) => horizontal(vector(&d)),
+                    ApproachLine::AgainstPath => Some(-travel),
+                    ApproachLine::TowardRobot => Some(-side),
+                }
+                .unwrap_or_else(|| Vector3::new(0.0, -1.0, 0.0));
+                // The offset square to the line: toward the side away from the base, or along the
+                // path's travel for a line that runs toward the base.
+                let square = Vector3::new(-along.y, along.x, 0.0);
+                let toward = if square.dot(&side).abs() > 1e-9 {
+                    side
+                } else {
+                    travel
+                };
+                let square = if square.dot(&toward) >= 0.0 {
+                    square
+                } else {
+                    -square
+                };
+                let nearest = p + a.offset * square;
+                let speed = a.speed.max(1e-3);
+                let begin = (time(a.at) - a.start / speed).max(0.0);
+                head = HeadPath::Line {
+                    from: nearest - a.start * along,
+                    to: nearest + a.beyond * along,
+                    walk: (begin, begin + (a.start + a.beyond) / speed),
+                };
+                look = match spec.gaze {
+                    Some(GazeSpec::TowardPath) => Look::At(p),
+                    _ => Look::Along(along),
                 };
             }
             Head::Waypoints(points) if !points.is_empty() => {

@@ -26,6 +26,8 @@ pub enum Head {
     Stand(Stand),
     /// Walking on a straight line past the path.
     Walk(Walk),
+    /// Walking toward the path from a start outside it, then past it or stopping.
+    Approach(Approach),
     /// Through timed points in the world frame, straight between them, held before the first and after
     /// the last.
     Waypoints(Vec<Waypoint>),
@@ -56,6 +58,40 @@ pub struct Walk {
     pub length: f64,
     #[serde(default = "default_direction")]
     pub direction: [f64; 3],
+}
+
+/// How an approaching head's line runs, horizontally.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ApproachLine {
+    /// Along a fixed direction of the world (its horizontal part).
+    World([f64; 3]),
+    /// Against the undisturbed path's direction of travel at the point: head-on toward the arm that
+    /// comes along the path.
+    AgainstPath,
+    /// From outside the path toward the robot's base, square to the path (reaching in).
+    TowardRobot,
+}
+
+/// The head walking at `speed` on a horizontal line `along`, at the path's height, whose point nearest
+/// the undisturbed path's point at `at` lies `offset` metres from it (on the side away from the robot's
+/// base; along the path for a line toward the robot). The walk starts `start` metres before that
+/// nearest point and ends `beyond` metres past it (0: the head stops there), standing before and after.
+/// It reaches the nearest point at `at` (as a time) when it can: a walk that would have to start before
+/// the run starts at t = 0 from its start point and arrives later, so that the head is `start` metres
+/// up the line at t = 0 whatever its speed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", deny_unknown_fields)]
+pub struct Approach {
+    pub at: f64,
+    #[serde(default)]
+    pub offset: f64,
+    #[serde(default = "default_speed")]
+    pub speed: f64,
+    pub start: f64,
+    #[serde(default)]
+    pub beyond: f64,
+    pub along: ApproachLine,
 }
 
 /// The head at `position` (world frame \[m\]) at time `t`.
@@ -184,6 +220,34 @@ pub struct ScenarioSpec {
     pub pushes: Vec<Push>,
     #[serde(default)]
     pub tracking: Tracking,
+    /// The load the controllers are told the tool carries, replacing the task's own declaration
+    /// ([`crate::run::TaskSetup::payload`]); the simulated object stays the task's. `tact simulate` applies
+    /// it (as `--payload` does); a study refuses a scenario with one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub payload: Option<PayloadSpec>,
+}
+
+/// A declared payload as a scenario file writes it (`[payload]`): `mass` \[kg\], `com` in the tool link's
+/// frame \[m\] (default the link's origin) and optionally the principal moments `inertia` along the
+/// tool link's axes [kg·m²] (default none: a point mass).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", deny_unknown_fields)]
+pub struct PayloadSpec {
+    pub mass: f64,
+    #[serde(default)]
+    pub com: [f64; 3],
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inertia: Option<[f64; 3]>,
+}
+
+impl PayloadSpec {
+    /// The payload it declares.
+    pub fn payload(&self) -> tact_robot::Payload {
+        match self.inertia {
+            Some(i) => tact_robot::Payload::with_principal_inertia(self.mass, self.com, i),
+            None => tact_robot::Payload::point(self.mass, self.com),
+        }
+    }
 }
 
 fn default_offset() -> f64 {
@@ -312,6 +376,27 @@ impl ScenarioSpec {
                     );
                 }
             }
+            Head::Approach(a) => {
+                c.placement("head.approach.at".into(), a.at)?;
+                c.range("head.approach.offset".into(), a.offset, -3.0, 3.0, " m")?;
+                if !(a.speed.is_finite() && a.speed > 0.0 && a.speed <= 3.0) {
+                    return Check::err(
+                        "head.approach.speed".into(),
+                        format!("{} m/s is outside (0, 3]", a.speed),
+                    );
+                }
+                c.range("head.approach.start".into(), a.start, 0.0, 10.0, " m")?;
+                c.range("head.approach.beyond".into(), a.beyond, 0.0, 10.0, " m")?;
+                if let ApproachLine::World(d) = a.along {
+                    c.direction("head.approach.along".into(), &d)?;
+                    if d[0].hypot(d[1]) < 1e-9 {
+                        return Check::err(
+                            "head.approach.along".into(),
+                            format!("{d:?} is vertical; an approach is horizontal"),
+                        );
+                    }
+                }
+            }
             Head::Waypoints(points) => {
                 if points.is_empty() {
                     return Check::err("head.waypoints".into(), "no waypoint given".into());
@@ -332,9 +417,15 @@ impl ScenarioSpec {
         }
         if let Some(g) = &self.gaze {
             let fits = match g {
-                GazeSpec::TowardPath => matches!(self.head, Head::Stand(_) | Head::Walk(_)),
+                GazeSpec::TowardPath => matches!(
+                    self.head,
+                    Head::Stand(_) | Head::Walk(_) | Head::Approach(_)
+                ),
                 GazeSpec::AwayFromPath => matches!(self.head, Head::Stand(_)),
-                GazeSpec::AlongWalk => matches!(self.head, Head::Walk(_) | Head::Waypoints(_)),
+                GazeSpec::AlongWalk => matches!(
+                    self.head,
+                    Head::Walk(_) | Head::Waypoints(_) | Head::Approach(_)
+                ),
                 GazeSpec::TowardPoint(p) => {
                     c.vector("gaze.toward-point".into(), p, 10.0)?;
                     true
@@ -388,6 +479,12 @@ impl ScenarioSpec {
         c.probability("nan-poses", t.nan_poses)?;
         c.probability("jumps", t.jumps)?;
         c.range("tracking.jump-size".into(), t.jump_size, 0.0, 10.0, " m")?;
+        if let Some(p) = &self.payload {
+            p.payload().validate().map_err(|message| SpecError {
+                key: "payload".into(),
+                message,
+            })?;
+        }
         if let Some([from, to]) = t.window {
             c.time("tracking.window".into(), from)?;
             c.time("tracking.window".into(), to)?;
@@ -419,6 +516,7 @@ fn head_name(h: &Head) -> &'static str {
         Head::Absent => "absent",
         Head::Stand(_) => "standing",
         Head::Walk(_) => "walking",
+        Head::Approach(_) => "approaching",
         Head::Waypoints(_) => "on waypoints",
     }
 }
