@@ -18,10 +18,11 @@ fn rows(path: &Path) -> Vec<std::collections::BTreeMap<String, String>> {
 #[test]
 fn a_tiny_campaign_writes_everything_and_a_variation_replays() {
     let out = common::out_dir("cli_campaign", "tiny");
+    // The default scenarios, the four families; 8 runs over 4 families and 2 strategies: 1 variation each.
     let o = tact(&[
         "campaign",
-        "--variations",
-        "2",
+        "--runs",
+        "8",
         "--controllers",
         "superposition,qp-strict+barrier",
         "--threads",
@@ -34,7 +35,62 @@ fn a_tiny_campaign_writes_everything_and_a_variation_replays() {
     let t = text(&o);
     assert!(o.status.success(), "{t}");
     assert!(
-        t.contains("2 variations each of walk-through and intrude (seed 4)"),
+        t.contains(
+            "1 variations each of cross-left, cross-right, walk-along, reach-in (seed 4)"
+        ),
+        "{t}"
+    );
+    assert!(t.contains("8 runs in"), "{t}");
+    for section in [
+        "## Completion against latency",
+        "## Runs where a claim does not hold",
+        "## Where the time went",
+        "a ratio of",
+    ] {
+        assert!(t.contains(section), "{section}: {t}");
+    }
+    let profile: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("profile.json")).unwrap()).unwrap();
+    assert_eq!(profile["runs"], 8);
+    assert_eq!(profile["study"]["references"], 2);
+    // The campaign costs at least MuJoCo's step and the controller's cycle.
+    assert!(profile["ratio_to_floor"].as_f64().unwrap() >= 1.0, "{profile}");
+    assert!(profile["runs_profile"]["mujoco_s"].as_f64().unwrap() > 0.0);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("campaign.json")).unwrap()).unwrap();
+    // Every family's head starts outside d_min + margin.
+    for k in 0..2 {
+        assert_eq!(json["strategies"][k]["started_inside_protective"], 0, "{json}");
+    }
+    assert_eq!(json["family_ranges"]["speed_m_per_s"]["hi"], 2.0);
+    assert_eq!(
+        json["completion_by_latency"][0]["bins"]
+            .as_array()
+            .map(|b| b.iter().map(|x| x["runs"].as_u64().unwrap()).sum::<u64>()),
+        Some(4)
+    );
+    // The presets as before: 2 variations each of walk-through and intrude.
+    let families_out = out.clone();
+    let out = common::out_dir("cli_campaign", "tiny-presets");
+    let o = tact(&[
+        "campaign",
+        "--variations",
+        "2",
+        "--scenarios",
+        "walk-through,intrude",
+        "--controllers",
+        "superposition,qp-strict+barrier",
+        "--threads",
+        "2",
+        "--seed",
+        "4",
+        "--out",
+        s(&out),
+    ]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(
+        t.contains("2 variations each of walk-through, intrude (seed 4)"),
         "{t}"
     );
     assert!(t.contains("8 runs in"), "{t}");
@@ -100,16 +156,33 @@ fn a_tiny_campaign_writes_everything_and_a_variation_replays() {
             assert_eq!(a[col], b[col], "{col}");
         }
     }
-    // Walk-through variation 1, replayed from its scenario file: exactly under mode (a); under mode
-    // (b) to 1e-12 (`tact simulate` resets the controller of its undisturbed run, a study builds a
-    // fresh one, and mode (b)'s solver state differs in the last digits, as for any preset).
-    for (controller, tolerance) in [("superposition", 0.0), ("qp-strict+barrier", 1e-12)] {
+    // Walk-through variation 1 and a family's variation, replayed from their scenario files: exactly
+    // under mode (a); under mode (b) to 1e-12 (`tact simulate` resets the controller of its undisturbed
+    // run, a study builds a fresh one, and mode (b)'s solver state differs in the last digits, as for
+    // any preset).
+    let families = rows(&families_out.join("runs.csv"));
+    for (controller, tolerance, runs, dir, file) in [
+        ("superposition", 0.0, &runs, &out, "walk-through-s4-v0001.toml"),
+        ("qp-strict+barrier", 1e-12, &runs, &out, "walk-through-s4-v0001.toml"),
+        (
+            "superposition",
+            0.0,
+            &families,
+            &families_out,
+            "walk-along-s4-v0000.toml",
+        ),
+    ] {
+        let (scenario, variation) = if file.starts_with("walk-through") {
+            ("walk-through", "1")
+        } else {
+            ("walk-along", "0")
+        };
         let run = runs
             .iter()
             .find(|r| {
                 r["controller"] == controller
-                    && r["scenario"] == "walk-through"
-                    && r["variation"] == "1"
+                    && r["scenario"] == scenario
+                    && r["variation"] == variation
             })
             .expect("the run");
         let replay = common::out_dir("cli_campaign", &format!("replay-{controller}"));
@@ -122,7 +195,7 @@ fn a_tiny_campaign_writes_everything_and_a_variation_replays() {
             "--seed",
             "4",
             "--scenario",
-            s(&out.join("variations/walk-through-s4-v0001.toml")),
+            s(&dir.join("variations").join(file)),
             "--out",
             s(&replay),
         ]);

@@ -352,6 +352,8 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     if let Some(payload) = declared {
         setup.set_payload(payload)?;
     }
+    // The controllers' head tracking covers the latency the run simulates (the scenario's own wins).
+    setup.latency = named.spec().tracking.latency.unwrap_or(args.run.latency);
     if args.model.is_some()
         && let Some(warning) = range_warning(&setup.skill, &robot)
     {

@@ -62,6 +62,6 @@ pub use pose::HeadPose;
 pub use prediction::{HeadPrediction, HeadPredictor, PredictorCounters, PredictorSettings};
 pub use separation::{HumanSpeed, SeparationParams};
 pub use tracking::{
-    HeadEstimate, HeadSample, HeadTracker, NeverSeenPolicy, TrackerCounters, TrackerSettings,
-    TrackingStatus,
+    HeadEstimate, HeadSample, HeadTracker, NeverSeenPolicy, STALE_PAST_LATENCY, TrackerCounters,
+    TrackerSettings, TrackingStatus,
 };

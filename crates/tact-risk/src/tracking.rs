@@ -88,7 +88,28 @@ impl Default for TrackerSettings {
     }
 }
 
+/// How long a head may go unseen past the motion capture's own latency before it is stale \[s\]: the
+/// default timeout (0.1 s) less the default latency (tact-sim's 20 ms), 2.4 frames at 30 Hz.
+pub const STALE_PAST_LATENCY: f64 = 0.08;
+
 impl TrackerSettings {
+    /// These settings for a motion capture that delivers each frame `latency` seconds after its capture
+    /// (the configured latency): the timeout becomes at least `latency` + [`STALE_PAST_LATENCY`], and the
+    /// predictor's horizon at least the timeout, so that the age every frame arrives with counts against
+    /// neither. Without it a latency of 0.1 s or more leaves every frame stale on arrival: r = 1 and α = 0
+    /// for good. At the default latency (20 ms) nothing changes; a latency that is not a finite number ≥ 0
+    /// changes nothing either.
+    pub fn covering_latency(mut self, latency: f64) -> Self {
+        if !(latency.is_finite() && latency >= 0.0) {
+            return self;
+        }
+        self.timeout = self.timeout.max(latency + STALE_PAST_LATENCY);
+        if let Some(p) = &mut self.prediction {
+            p.horizon = p.horizon.max(self.timeout);
+        }
+        self
+    }
+
     /// Checks that `timeout` is finite and > 0, and the predictor's settings.
     pub fn validate(&self) -> Result<(), SettingsError> {
         require_positive("timeout", self.timeout)?;
@@ -427,6 +448,47 @@ mod tests {
         let estimate = tracker.update(0.0, Some(s));
         let q = estimate.pose.unwrap().orientation;
         assert!((q.coords.norm() - 1.0).abs() < 1e-15);
+    }
+
+    /// At 30 Hz with 100 ms of latency every frame arrives 0.1 s old: the default settings call the
+    /// head stale on every cycle, the covering ones never (the prediction reaches the controller's time).
+    #[test]
+    fn covering_the_latency_keeps_a_delayed_head_tracked() {
+        let covered = TrackerSettings::default().covering_latency(0.1);
+        assert!((covered.timeout - 0.18).abs() < 1e-15);
+        assert_eq!(covered.prediction.map(|p| p.horizon), Some(covered.timeout));
+        assert_eq!(
+            TrackerSettings::default().covering_latency(0.02),
+            TrackerSettings::default()
+        );
+        assert_eq!(
+            TrackerSettings::default().covering_latency(f64::NAN),
+            TrackerSettings::default()
+        );
+        let stale_cycles = |settings: TrackerSettings| {
+            let mut tracker = HeadTracker::new(settings).unwrap();
+            let (mut stale, mut last_error) = (0, 0.0f64);
+            for k in 0..2000 {
+                let now = k as f64 * 1e-3;
+                // A head walking at 1 m/s along x, captured every 1/30 s, delivered 0.1 s later.
+                let frame = ((now - 0.1) * 30.0).floor();
+                let due = frame >= 0.0 && ((now - 1e-3 - 0.1) * 30.0).floor() < frame;
+                let captured = frame / 30.0;
+                let s = due.then(|| sample(captured, captured));
+                let e = tracker.update(now, s);
+                if k > 200 {
+                    stale += usize::from(e.status == TrackingStatus::Stale);
+                    last_error = (e.position().unwrap().x - now).abs();
+                }
+            }
+            (stale, last_error)
+        };
+        let (stale_default, _) = stale_cycles(TrackerSettings::default());
+        let (stale_covered, error) = stale_cycles(covered);
+        assert!(stale_default > 1700, "{stale_default}");
+        assert_eq!(stale_covered, 0);
+        // The predicted head is where it is now, not where it was captured 0.1 to 0.133 s ago.
+        assert!(error < 0.01, "{error}");
     }
 
     #[test]

@@ -139,7 +139,8 @@ pub fn describe(kind: ControllerKind, options: &ControllerOptions) -> serde_json
 
 /// The shared parameters for a task: the robot's ([`ControllerParams::for_robot`]: its tool link, m_T and
 /// f_max of its sizing ([`TaskSetup::sizing`]), its torque-rate limit), the task's controlled point (the
-/// tray, the iron's sole) and the control period the scene's step ([`TaskSetup::set_rate`]).
+/// tray, the iron's sole), the control period the scene's step ([`TaskSetup::set_rate`]), and head
+/// tracking that covers the set-up's motion-capture latency ([`TaskSetup::latency`]).
 pub fn task_params(setup: &TaskSetup) -> ControllerParams {
     let mut params = ControllerParams::with_sizing(
         setup.tool_link_name(),
@@ -148,6 +149,7 @@ pub fn task_params(setup: &TaskSetup) -> ControllerParams {
     );
     params.tool_point = setup.tool_point;
     params.control_period = setup.scene.timestep;
+    params.monitor.tracker = params.monitor.tracker.covering_latency(setup.latency);
     params
 }
 

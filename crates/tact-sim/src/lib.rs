@@ -13,6 +13,7 @@
 //! | [`setup`] | a task placed on a robot: the skill, the IK start, the scene, the control rate |
 //! | [`run`] | the closed loop |
 //! | [`metrics`] | `metrics.json` |
+//! | [`nearest`] | the deviation's nearest-point query on the undisturbed path |
 //! | [`quality`] | task quality: the Mahalanobis deviation, the tasks' success criteria |
 //! | [`hold`] | gravity compensation alone, the first check |
 //!
@@ -23,6 +24,7 @@ pub mod controllers;
 pub mod hold;
 pub mod metrics;
 pub mod mocap;
+pub mod nearest;
 pub mod panda;
 pub mod quality;
 pub mod robot;

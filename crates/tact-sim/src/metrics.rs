@@ -97,7 +97,7 @@ pub const APPROACHING: f64 = 0.01;
 #[derive(Debug)]
 pub struct MetricsRecorder {
     limits: Vec<(f64, f64)>,
-    reference: Option<Vec<Vector3<f64>>>,
+    reference: Option<crate::nearest::NearestPath>,
     min_distance: f64,
     max_deviation: f64,
     peak_torque: f64,
@@ -125,7 +125,7 @@ impl MetricsRecorder {
                 .iter()
                 .map(|l| (l.position_lower, l.position_upper))
                 .collect(),
-            reference,
+            reference: reference.map(|r| crate::nearest::NearestPath::new(&r)),
             min_distance: f64::INFINITY,
             max_deviation: 0.0,
             peak_torque: 0.0,
@@ -191,13 +191,9 @@ impl MetricsRecorder {
         if telemetry.saturated_joints > 0 {
             self.saturated_steps += 1;
         }
-        if let Some(reference) = &self.reference {
-            let nearest = reference
-                .iter()
-                .map(|p| (p - tool).norm_squared())
-                .fold(f64::INFINITY, f64::min)
-                .sqrt();
-            self.max_deviation = self.max_deviation.max(nearest);
+        if let Some(reference) = &mut self.reference {
+            reference.record(tool);
+            self.max_deviation = reference.max_distance();
         }
         self.cycle_us.push(cycle_us);
         self.last_tool = *tool;

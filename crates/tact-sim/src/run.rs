@@ -190,9 +190,56 @@ pub fn outcome_code(outcome: CycleOutcome) -> f64 {
     }
 }
 
+/// Where a run's wall-clock time went \[s\], section by section of the loop (each cycle timed at its
+/// boundaries: a few clock reads per cycle, well under a microsecond).
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RunProfile {
+    /// Cycles run.
+    pub steps: usize,
+    /// MuJoCo: building the run's data and stepping it.
+    pub mujoco_s: f64,
+    /// The controller's cycles ([`Controller::step`]).
+    pub controller_s: f64,
+    /// The true head's closest point on the bare geometry, with the kinematics it needs (the metrics'
+    /// own query; the controller's on the believed head is in `controller_s`).
+    pub closest_point_s: f64,
+    /// The metrics and task-quality recorders, the tool path.
+    pub metrics_s: f64,
+    /// The per-step log (`keep_log`).
+    pub log_s: f64,
+    /// The whole run, set-up and the rest of the loop included.
+    pub total_s: f64,
+}
+
+impl RunProfile {
+    /// The sum of two profiles.
+    pub fn add(&mut self, other: &RunProfile) {
+        self.steps += other.steps;
+        self.mujoco_s += other.mujoco_s;
+        self.controller_s += other.controller_s;
+        self.closest_point_s += other.closest_point_s;
+        self.metrics_s += other.metrics_s;
+        self.log_s += other.log_s;
+        self.total_s += other.total_s;
+    }
+
+    /// What no section holds: the loop's own bookkeeping, the motion capture, the scenario.
+    pub fn other_s(&self) -> f64 {
+        (self.total_s
+            - self.mujoco_s
+            - self.controller_s
+            - self.closest_point_s
+            - self.metrics_s
+            - self.log_s)
+            .max(0.0)
+    }
+}
+
 /// What a run produced.
 #[derive(Debug, Clone)]
 pub struct RunResult {
+    /// Where its wall-clock time went.
+    pub profile: RunProfile,
     pub metrics: Metrics,
     pub log: Vec<LogRow>,
     pub mode_fields: Vec<&'static str>,
@@ -312,9 +359,12 @@ pub fn run_in_scene(
             control_period: dt,
         });
     }
+    let run_started = Instant::now();
+    let mut profile = RunProfile::default();
     let mut data = scene.model.make_data();
     data.qpos_mut()[..n].copy_from_slice(&setup.q_start);
     data.forward();
+    profile.mujoco_s += run_started.elapsed().as_secs_f64();
     controller.reset();
     let counters = |c: &dyn Controller| {
         c.instrumented().map_or((0, 0), |i| {
@@ -372,7 +422,9 @@ pub fn run_in_scene(
             head: sample,
         };
         controller.step(&input, &mut tau);
-        let cycle_us = started.elapsed().as_secs_f64() * 1e6;
+        let stepped = Instant::now();
+        let cycle_us = (stepped - started).as_secs_f64() * 1e6;
+        profile.controller_s += cycle_us * 1e-6;
         // A torque that is not finite is not applied (the contract promises none; a user's controller may
         // break it): the joint gets no torque this cycle.
         for (c, t) in data.ctrl_mut()[..n].iter_mut().zip(&tau) {
@@ -382,6 +434,7 @@ pub fn run_in_scene(
         let xfrc = &mut data.xfrc_applied_mut()[scene.tool_body];
         *xfrc = [push.x, push.y, push.z, 0.0, 0.0, 0.0];
 
+        let queried = Instant::now();
         kinematics::forward_velocities(robot, &mut kin, &q, &qd);
         let tool = kin.point_in_world(setup.tool_link, &tool_point).coords;
         // The true head against the bare geometry, and how fast the robot's nearest material point
@@ -393,6 +446,8 @@ pub fn run_in_scene(
                 speed_toward: -point_velocity(&kin, c.link, &c.point_in_link).dot(&c.direction),
             },
         );
+        let recorded = Instant::now();
+        profile.closest_point_s += (recorded - queried).as_secs_f64();
         let telemetry = match controller.instrumented() {
             Some(i) => *i.telemetry(),
             None => unreported(t, &tool),
@@ -411,6 +466,8 @@ pub fn run_in_scene(
         );
         tool_path.push(tool);
         phase_times.push(telemetry.phase_time);
+        let logged = Instant::now();
+        profile.metrics_s += (logged - recorded).as_secs_f64();
         if settings.keep_log {
             let mut mode = Vec::with_capacity(mode_fields.len());
             if let Some(i) = controller.instrumented() {
@@ -432,7 +489,11 @@ pub fn run_in_scene(
                 render,
             });
         }
+        let simulated = Instant::now();
+        profile.log_s += (simulated - logged).as_secs_f64();
         data.step();
+        profile.mujoco_s += simulated.elapsed().as_secs_f64();
+        profile.steps += 1;
         if !data.qpos()[..n]
             .iter()
             .chain(&data.qvel()[..n])
@@ -454,7 +515,9 @@ pub fn run_in_scene(
     let (fallbacks, reactions) = counters(controller);
     metrics.fallbacks = fallbacks.saturating_sub(fallbacks_before);
     metrics.protective_reactions = reactions.saturating_sub(reactions_before);
+    profile.total_s = run_started.elapsed().as_secs_f64();
     Ok(RunResult {
+        profile,
         metrics,
         log,
         mode_fields,

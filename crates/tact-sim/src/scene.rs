@@ -3,7 +3,7 @@
 //! tool link, the user's head as a mocap body with its gaze shown, and one torque motor per joint.
 
 use mujoco_rs::prelude::*;
-use mujoco_rs::wrappers::mj_editing::MjtLimited;
+use mujoco_rs::wrappers::mj_editing::{MjsBody, MjtLimited};
 use tact_robot::{Payload, RobotModel, UrdfSource};
 use tact_skill::Task;
 use tact_skill::synthetic::IRON_SOLE_OFFSET;
@@ -51,15 +51,20 @@ impl TaskObject {
 }
 
 /// The body of `payload` on `parent`: its centre of mass at the body's origin, its principal axes the
-/// parent's (every task object's inertia is diagonal in the tool frame).
+/// parent's (every task object's inertia is diagonal in the tool frame). The inertial frame is given
+/// explicitly: left to MuJoCo's compiler it lay a further `com` out (measured: the tray's centre of mass
+/// 2 cm from the tool plate, not 1 cm), so that the simulated object was not the one described.
 fn payload_body<'a>(parent: &'a mut MjsBody, name: &str, payload: &Payload) -> &'a mut MjsBody {
     let i = payload.inertia_about_com;
     parent
         .add_body()
         .with_name(name)
         .with_pos(payload.com.into())
+        .with_ipos([0.0; 3])
+        .with_iquat([1.0, 0.0, 0.0, 0.0])
         .with_mass(payload.mass)
         .with_inertia([i[(0, 0)], i[(1, 1)], i[(2, 2)]])
+        .with_explicitinertial(true)
 }
 
 /// The robot and the scene around it. Positions in the world frame (the robot's root link: for the WAM

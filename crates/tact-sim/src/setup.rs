@@ -59,6 +59,11 @@ pub struct TaskSetup {
     pub torque_rate_limit: Option<f64>,
     /// What a run of this task must achieve to succeed ([`TaskCriteria::for_task`] in this scene).
     pub criteria: TaskCriteria,
+    /// The motion capture's latency the controllers are configured for \[s\]: their head tracking's
+    /// timeout and prediction horizon cover it ([`crate::controllers::task_params`],
+    /// [`tact_risk::TrackerSettings::covering_latency`]). Default 0.02, tact-sim's motion capture's
+    /// ([`crate::mocap::MocapSettings`]); set it to the latency a run simulates.
+    pub latency: f64,
 }
 
 /// docs/method.md §1's learning defaults with the stiffness range sized to the WAM
@@ -218,6 +223,7 @@ impl TaskSetup {
             q_start,
             sizing: spec.sizing,
             torque_rate_limit: spec.torque_rate_limit,
+            latency: crate::mocap::MocapSettings::default().latency,
         })
     }
 
@@ -234,6 +240,12 @@ impl TaskSetup {
     pub fn with_payload(mut self, payload: Payload) -> Result<Self, SimError> {
         self.set_payload(payload)?;
         Ok(self)
+    }
+
+    /// [`TaskSetup::latency`], by value.
+    pub fn with_latency(mut self, latency: f64) -> Self {
+        self.latency = latency;
+        self
     }
 
     /// The tool link's URDF name (for [`tact_control::ControllerParams::tool_link`]).

@@ -38,9 +38,11 @@ fn the_loaded_model_is_mujocos_scene_with_the_object_attached() {
 }
 
 /// The tool point's acceleration in MuJoCo at rest under τ = g(q) of `model` (J q̈, J̇q̇ = 0 at rest)
-/// \[m/s²\], and the tool's largest drift over one second of that compensation \[m\].
+/// \[m/s²\], and the tool's largest drift over one second of that compensation \[m\]. The joints' dry
+/// friction is off, so that it cannot hold a residual the model leaves.
 fn sag(setup: &TaskSetup, model: &tact_robot::RobotModel) -> (f64, f64) {
-    let scene = setup.build_scene().unwrap();
+    let mut scene = setup.build_scene().unwrap();
+    scene.model.dof_frictionloss_mut().fill(0.0);
     let n = model.dof_count();
     let mut sim = scene.model.make_data();
     sim.qpos_mut()[..n].copy_from_slice(&setup.q_start);
@@ -89,7 +91,7 @@ fn the_hold_no_longer_sags_with_the_tray_in_the_model() {
     // The unmodelled weight m·g through the tool's mobility Λ⁻¹ = J M⁻¹ Jᵀ: between Λ's extremes.
     assert!(bare_a > 0.5 && bare_a < 5.0, "{bare_a}");
     assert!(bare_drift > 0.01, "{bare_drift}");
-    // MuJoCo's integrator and dry friction see the same forces the model holds: round-off only.
+    // MuJoCo sees the forces the model holds: round-off only.
     assert!(loaded_a < 1e-9, "{loaded_a}");
     assert!(loaded_drift < 1e-9, "{loaded_drift}");
 }

@@ -15,7 +15,8 @@ use tact_skill::Task;
 
 use crate::controllers::StudyController;
 use crate::error::{Result, StudyError};
-use crate::randomize::{RANGES, Ranges};
+use crate::families::{FAMILY_RANGES, FamilyRanges};
+use crate::randomize::{RANGES, Ranges, Variation, Varied};
 use crate::record::RunRecord;
 use crate::scenarios::NamedScenario;
 use crate::study::{Study, StudySpec};
@@ -23,17 +24,29 @@ use crate::study::{Study, StudySpec};
 /// The head speed that splits the campaign's claims \[m/s\]: up to it the head must stay beyond d_min.
 pub const SPEED_SPLIT: f64 = 1.0;
 
-/// The campaign's study: the tray on `robot`, `walk-through` and `intrude`, `variations` of each drawn
-/// from `seed`, under `controllers`.
+/// The campaign's study: the tray on `robot`, `variations` of each of `kinds` (the families
+/// [`crate::FAMILIES`] by default on the command line; the presets `walk-through` and `intrude` too)
+/// drawn from `seed`, under `controllers`.
 pub fn study(
     robot: RobotSpec,
     controllers: Vec<StudyController>,
+    kinds: &[Varied],
     variations: usize,
     seed: u64,
 ) -> Result<Study> {
-    let scenarios = ["walk-through", "intrude"]
-        .into_iter()
-        .map(NamedScenario::preset)
+    let scenarios = kinds
+        .iter()
+        .map(|k| {
+            if k.is_family() {
+                Ok(NamedScenario {
+                    label: k.name().to_string(),
+                    scenario: tact_sim::scenario::Scenario::None,
+                    file: None,
+                })
+            } else {
+                NamedScenario::preset(k.name())
+            }
+        })
         .collect::<Result<Vec<_>>>()?;
     Study::new(StudySpec {
         tasks: vec![Task::Tray],
@@ -83,6 +96,9 @@ pub struct StrategyCounts {
     /// Runs with the true head inside d_min plus the collision margin (the barrier's own distance) in
     /// at least one cycle.
     pub inside_protective_runs: usize,
+    /// Runs whose true head started inside d_min plus the collision margin (none in the families).
+    #[serde(default)]
+    pub started_inside_protective: usize,
     /// The closest true approach \[m\]: over runs with head speed up to [`SPEED_SPLIT`] (intrusions
     /// included) and over faster walks (`None` without any).
     pub closest_slow_m: Option<f64>,
@@ -118,6 +134,7 @@ impl StrategyCounts {
         let count = |f: &dyn Fn(&RunRecord) -> bool| runs.iter().filter(|r| f(r)).count();
         let inside = |r: &RunRecord| r.min_head_distance_m < d_min;
         let at_start = |r: &RunRecord| r.initial_head_distance_m.is_some_and(|d| d < d_min);
+        let margin = d_min + tact_control::params::DEFAULT_COLLISION_MARGIN;
         let fast = |r: &RunRecord| is_walk(r) && speed(r) > SPEED_SPLIT;
         let mut fast_closest: Vec<f64> = runs
             .iter()
@@ -141,6 +158,9 @@ impl StrategyCounts {
             inside_d_min_slow_not_at_start: count(&|r| !fast(r) && inside(r) && !at_start(r)),
             inside_d_min_fast_not_at_start: count(&|r| fast(r) && inside(r) && !at_start(r)),
             inside_protective_runs: count(&|r| r.cycles_inside_protective_distance > 0),
+            started_inside_protective: count(&|r| {
+                r.initial_head_distance_m.is_some_and(|d| d < margin)
+            }),
             closest_slow_m: min(runs
                 .iter()
                 .filter(|r| !fast(r))
@@ -177,14 +197,136 @@ pub struct CampaignSummary {
     pub d_min_m: f64,
     pub speed_split_m_per_s: f64,
     pub ranges: Ranges,
+    /// The families' ranges ([`FAMILY_RANGES`]).
+    #[serde(default = "family_ranges")]
+    pub family_ranges: FamilyRanges,
+    /// The scenarios varied (families or presets), in order.
+    #[serde(default)]
+    pub scenarios: Vec<String>,
     /// Variations per scenario, and the seed they were drawn from.
     pub variations: usize,
     pub seed: u64,
     pub strategies: Vec<StrategyCounts>,
+    /// Every run in which a claim does not hold, with its scenario file.
+    #[serde(default)]
+    pub failures: Vec<ClaimFailure>,
+    /// Completion against the motion capture's latency, per strategy.
+    #[serde(default)]
+    pub completion_by_latency: Vec<LatencyCompletion>,
+}
+
+fn family_ranges() -> FamilyRanges {
+    FAMILY_RANGES
+}
+
+/// The campaign's claims, checked run by run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Claim {
+    /// No cycle of contact while the robot approaches the head (every strategy, every run).
+    NoContactWhileApproaching,
+    /// The true head beyond d_min in every run up to [`SPEED_SPLIT`] (mode (b) with the barrier).
+    BeyondDMin,
+}
+
+impl Claim {
+    fn text(self) -> &'static str {
+        match self {
+            Claim::NoContactWhileApproaching => "contact while approaching",
+            Claim::BeyondDMin => "inside d_min at ≤ 1 m/s",
+        }
+    }
+}
+
+/// A run in which a claim does not hold: what it was, what it measured, and its scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ClaimFailure {
+    pub claim: Claim,
+    pub controller: String,
+    pub scenario: String,
+    pub seed: u64,
+    pub variation: Option<usize>,
+    pub head_speed_m_per_s: Option<f64>,
+    pub latency_s: Option<f64>,
+    pub initial_head_distance_m: Option<f64>,
+    pub min_head_distance_m: f64,
+    pub contact_while_approaching: u64,
+    /// The run's scenario file in the campaign's folder (`variations/…toml`), which
+    /// `tact simulate --scenario` replays.
+    pub file: Option<String>,
+}
+
+/// Completed runs of one strategy per latency bin.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LatencyCompletion {
+    pub controller: String,
+    pub bins: Vec<LatencyBin>,
+}
+
+/// Runs with a latency in [from, to) (the last bin closed) and how many completed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LatencyBin {
+    pub from_s: f64,
+    pub to_s: f64,
+    pub runs: usize,
+    pub completed: usize,
+}
+
+/// The latency bins' edges \[s\]: 20 ms wide over the campaigns' 0 to 100 ms.
+const LATENCY_EDGES: [f64; 6] = [0.0, 0.02, 0.04, 0.06, 0.08, 0.1];
+
+/// Whether a strategy has the barrier on (its label says so: `+barrier`).
+pub fn has_barrier(controller: &str) -> bool {
+    controller.ends_with("+barrier")
+}
+
+/// The claims `r` breaks.
+fn broken(r: &RunRecord, d_min: f64) -> Vec<Claim> {
+    let mut claims = Vec::new();
+    if r.contact_while_approaching > 0 {
+        claims.push(Claim::NoContactWhileApproaching);
+    }
+    if has_barrier(&r.controller) && speed(r) <= SPEED_SPLIT && r.min_head_distance_m < d_min {
+        claims.push(Claim::BeyondDMin);
+    }
+    claims
+}
+
+/// A record's scenario file in the campaign's folder.
+fn variation_file(r: &RunRecord) -> Option<String> {
+    let kind = Varied::parse(&r.scenario)?;
+    Some(Variation::draw(kind, r.seed, r.variation?).file_name())
+}
+
+fn latency_completion(controller: &str, runs: &[&RunRecord]) -> LatencyCompletion {
+    let last = LATENCY_EDGES.len() - 2;
+    let bins = LATENCY_EDGES
+        .windows(2)
+        .enumerate()
+        .map(|(k, w)| {
+            let inside: Vec<&&RunRecord> = runs
+                .iter()
+                .filter(|r| {
+                    r.latency_s
+                        .is_some_and(|l| l >= w[0] && (l < w[1] || (k == last && l <= w[1])))
+                })
+                .collect();
+            LatencyBin {
+                from_s: w[0],
+                to_s: w[1],
+                runs: inside.len(),
+                completed: inside.iter().filter(|r| r.completed).count(),
+            }
+        })
+        .collect();
+    LatencyCompletion {
+        controller: controller.to_string(),
+        bins,
+    }
 }
 
 impl CampaignSummary {
-    /// The summary of a campaign's `records`, strategies in their first run's order.
+    /// The summary of a campaign's `records`, strategies and scenarios in their first run's order.
     pub fn new(records: &[RunRecord], variations: usize, seed: u64) -> Self {
         let d_min = PrioritizedParams::default().barrier_distance;
         let mut labels: Vec<&str> = Vec::new();
@@ -193,20 +335,51 @@ impl CampaignSummary {
                 labels.push(&r.controller);
             }
         }
+        let mut scenarios: Vec<String> = Vec::new();
+        for r in records {
+            if !scenarios.contains(&r.scenario) {
+                scenarios.push(r.scenario.clone());
+            }
+        }
+        let by_label = |l: &str| -> Vec<&RunRecord> {
+            records.iter().filter(|r| r.controller == l).collect()
+        };
         let strategies = labels
             .iter()
-            .map(|l| {
-                let runs: Vec<&RunRecord> = records.iter().filter(|r| r.controller == *l).collect();
-                StrategyCounts::new(l, &runs, d_min)
+            .map(|l| StrategyCounts::new(l, &by_label(l), d_min))
+            .collect();
+        let failures = records
+            .iter()
+            .flat_map(|r| {
+                broken(r, d_min).into_iter().map(move |claim| ClaimFailure {
+                    claim,
+                    controller: r.controller.clone(),
+                    scenario: r.scenario.clone(),
+                    seed: r.seed,
+                    variation: r.variation,
+                    head_speed_m_per_s: r.head_speed_m_per_s,
+                    latency_s: r.latency_s,
+                    initial_head_distance_m: r.initial_head_distance_m,
+                    min_head_distance_m: r.min_head_distance_m,
+                    contact_while_approaching: r.contact_while_approaching,
+                    file: variation_file(r),
+                })
             })
             .collect();
         Self {
             d_min_m: d_min,
             speed_split_m_per_s: SPEED_SPLIT,
             ranges: RANGES,
+            family_ranges: FAMILY_RANGES,
+            scenarios,
             variations,
             seed,
             strategies,
+            failures,
+            completion_by_latency: labels
+                .iter()
+                .map(|l| latency_completion(l, &by_label(l)))
+                .collect(),
         }
     }
 
@@ -217,9 +390,12 @@ impl CampaignSummary {
         let _ = writeln!(s, "# Randomised safety campaign\n\n`{made_by}`\n");
         let _ = writeln!(
             s,
-            "{} variations each of walk-through and intrude (seed {}), the tray task; d_min = {} m on \
-             the true head's distance to the bare geometry. Ranges: docs/method.md §6.8.\n",
-            self.variations, self.seed, self.d_min_m
+            "{} variations each of {} (seed {}), the tray task; d_min = {} m on the true head's \
+             distance to the bare geometry. Ranges: docs/method.md §6.8.\n",
+            self.variations,
+            self.scenarios.join(", "),
+            self.seed,
+            self.d_min_m
         );
         let _ = writeln!(
             s,
@@ -290,7 +466,75 @@ impl CampaignSummary {
                 m(c.closest_fast_m),
             );
         }
+        let started: usize = self
+            .strategies
+            .iter()
+            .map(|c| c.started_inside_protective)
+            .sum();
+        let _ = writeln!(
+            s,
+            "\nRuns whose true head started inside d_min + the collision margin ({:.2} m): {started}.",
+            self.d_min_m + tact_control::params::DEFAULT_COLLISION_MARGIN
+        );
+        self.latency_markdown(&mut s);
+        self.failures_markdown(&mut s);
         s
+    }
+
+    fn latency_markdown(&self, s: &mut String) {
+        let Some(first) = self.completion_by_latency.first() else {
+            return;
+        };
+        let _ = writeln!(
+            s,
+            "\n## Completion against latency\n\nCompleted / runs, by the motion capture's latency.\n"
+        );
+        let mut header = "| strategy |".to_string();
+        let mut rule = "| --- |".to_string();
+        for b in &first.bins {
+            let _ = write!(header, " {:.0}–{:.0} ms |", b.from_s * 1e3, b.to_s * 1e3);
+            rule.push_str(" ---: |");
+        }
+        let _ = writeln!(s, "{header}\n{rule}");
+        for row in &self.completion_by_latency {
+            let mut line = format!("| {} |", row.controller);
+            for b in &row.bins {
+                let _ = write!(line, " {}/{} |", b.completed, b.runs);
+            }
+            let _ = writeln!(s, "{line}");
+        }
+    }
+
+    fn failures_markdown(&self, s: &mut String) {
+        let _ = writeln!(s, "\n## Runs where a claim does not hold\n");
+        if self.failures.is_empty() {
+            let _ = writeln!(s, "None.");
+            return;
+        }
+        let _ = writeln!(
+            s,
+            "Replay one: `tact simulate --task tray --controller C [--barrier] --seed S --scenario \
+             DIR/FILE`.\n\n| claim broken | strategy | scenario | variation | speed [m/s] | latency [ms] \
+             | start distance [m] | closest [m] | contact cycles | file |\n| --- | --- | --- | ---: | ---: \
+             | ---: | ---: | ---: | ---: | --- |"
+        );
+        let m = |x: Option<f64>, scale: f64| x.map_or("—".to_string(), |x| format!("{:.3}", x * scale));
+        for f in &self.failures {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {} | {} | {:.4} | {} | {} |",
+                f.claim.text(),
+                f.controller,
+                f.scenario,
+                f.variation.map_or("—".into(), |v| v.to_string()),
+                m(f.head_speed_m_per_s, 1.0),
+                m(f.latency_s, 1e3),
+                m(f.initial_head_distance_m, 1.0),
+                f.min_head_distance_m,
+                f.contact_while_approaching,
+                f.file.as_deref().unwrap_or("—"),
+            );
+        }
     }
 }
 
@@ -311,8 +555,9 @@ fn write_chart(chart: &XyChart, dir: &Path, name: &str) -> Result<Vec<PathBuf>> 
 
 /// Writes the campaign's figures into `dir` (SVG and PNG each): `closest-vs-speed` (the walks' closest
 /// true approach against head speed, one panel per strategy, d_min and 1 m/s marked),
-/// `closest-cdf-fast` (its distribution over the walks above 1 m/s, one line per strategy) and
-/// `intrude-closest-vs-offset` (the intrusions' closest approach against the head's offset).
+/// `closest-cdf-fast` (its distribution over the walks above 1 m/s, one line per strategy) and, when
+/// the campaign has intrusions, `intrude-closest-vs-offset` (their closest approach against the head's
+/// offset). A family's head moves: its runs are walks here.
 pub fn write_figures(
     records: &[RunRecord],
     summary: &CampaignSummary,
@@ -356,8 +601,16 @@ pub fn write_figures(
         x_label: "head speed [m/s]".into(),
         y_label: "min head distance [m]".into(),
         x_range: Some((
-            RANGES.walk_speed_m_per_s.lo - 0.05,
-            RANGES.walk_speed_m_per_s.hi + 0.05,
+            RANGES
+                .walk_speed_m_per_s
+                .lo
+                .min(FAMILY_RANGES.speed_m_per_s.lo)
+                - 0.05,
+            RANGES
+                .walk_speed_m_per_s
+                .hi
+                .max(FAMILY_RANGES.speed_m_per_s.hi)
+                + 0.05,
         )),
         y_range: None,
         columns: 2,
@@ -414,6 +667,9 @@ pub fn write_figures(
         legend: Corner::LowerRight,
     };
     files.extend(write_chart(&cdf, dir, "closest-cdf-fast")?);
+    if !records.iter().any(|r| !is_walk(r)) {
+        return Ok(files);
+    }
     let intrude = XyChart {
         title: "Intrusion: closest true approach against the head's offset from the path".into(),
         x_label: "head offset [m]".into(),

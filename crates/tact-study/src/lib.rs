@@ -10,7 +10,9 @@
 //! | [`record`] | one row per run: `runs.csv`, `runs.json` |
 //! | [`summary`] | the comparison over seeds: `summary.csv`, `summary.md` |
 //! | [`plots`] | one figure per metric, SVG and PNG |
-//! | [`randomize`] | randomised studies: variations of `walk-through` and `intrude` drawn from the seed |
+//! | [`randomize`] | randomised studies: variations of `walk-through`, `intrude` and the families drawn from the seed |
+//! | [`families`] | the campaign's families: heads that start outside d_min + margin and come in |
+//! | [`profile`] | where a campaign's time goes |
 //! | [`folder`] | a study's folder, and the merge of its shards |
 //! | [`report`] | one run's `metrics.json` and `log.csv` |
 //! | [`parallel`] | work over threads, progress reporting |
@@ -57,10 +59,12 @@
 pub mod campaign;
 pub mod controllers;
 pub mod error;
+pub mod families;
 pub mod folder;
 pub mod paired;
 pub mod parallel;
 pub mod plots;
+pub mod profile;
 pub mod randomize;
 pub mod record;
 pub mod report;
@@ -74,8 +78,8 @@ pub use controllers::{BoxedController, StudyController};
 pub use error::{BuildError, Result, StudyError};
 pub use paired::{Disturbance, Paired, Reference, Timed, run_on_path, run_paired};
 pub use parallel::{Progress, Silent, TerminalBar, parallel_map};
-pub use randomize::{RANGES, Variation, Varied};
+pub use randomize::{FAMILIES, RANGES, Variation, Varied};
 pub use record::RunRecord;
 pub use scenarios::{NamedScenario, ScenarioOverrides};
-pub use study::{Job, Shard, Study, StudySpec};
+pub use study::{Job, Shard, Study, StudyProfile, StudySpec};
 pub use summary::Summary;

@@ -16,13 +16,15 @@ use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use serde::{Deserialize, Serialize};
 use tact_sim::scenario::{
-    Gaze, GazeSpec, Head, Scenario, ScenarioSpec, Stand, Times, Tracking, WALK_LENGTH, Walk,
+    ApproachLine, Gaze, GazeSpec, Head, Scenario, ScenarioSpec, Stand, Times, Tracking, WALK_LENGTH,
+    Walk,
 };
 
 use crate::error::{Result, StudyError};
 use crate::scenarios::NamedScenario;
 
-/// The scenarios a study can randomise.
+/// The scenarios a study can randomise: the two presets, and the campaign's families
+/// ([`crate::families`]), in which every head starts outside d_min + margin.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Varied {
@@ -30,15 +32,55 @@ pub enum Varied {
     WalkThrough,
     /// `intrude`: a head standing beside the path.
     Intrude,
+    /// `cross-left`: walking across the path from the robot's left (+y) to its right.
+    CrossLeft,
+    /// `cross-right`: walking across the path from the robot's right (−y) to its left.
+    CrossRight,
+    /// `walk-along`: walking along the path, head-on toward the arm that comes along it.
+    WalkAlong,
+    /// `reach-in`: moving in from outside toward the path, square to it, and stopping near it.
+    ReachIn,
 }
 
+/// The campaign's families, in their order (docs/method.md §6.8).
+pub const FAMILIES: [Varied; 4] = [
+    Varied::CrossLeft,
+    Varied::CrossRight,
+    Varied::WalkAlong,
+    Varied::ReachIn,
+];
+
 impl Varied {
-    /// The preset it varies.
+    /// Its name: the preset it varies, or the family's.
     pub fn name(self) -> &'static str {
         match self {
             Varied::WalkThrough => "walk-through",
             Varied::Intrude => "intrude",
+            Varied::CrossLeft => "cross-left",
+            Varied::CrossRight => "cross-right",
+            Varied::WalkAlong => "walk-along",
+            Varied::ReachIn => "reach-in",
         }
+    }
+
+    /// Every kind, presets first.
+    pub const ALL: [Varied; 6] = [
+        Varied::WalkThrough,
+        Varied::Intrude,
+        Varied::CrossLeft,
+        Varied::CrossRight,
+        Varied::WalkAlong,
+        Varied::ReachIn,
+    ];
+
+    /// The kind of this name.
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
+    }
+
+    /// Whether it is one of the campaign's families (not a preset).
+    pub fn is_family(self) -> bool {
+        FAMILIES.contains(&self)
     }
 
     /// The tag in the generator's key.
@@ -46,15 +88,18 @@ impl Varied {
         match self {
             Varied::WalkThrough => 1,
             Varied::Intrude => 2,
+            Varied::CrossLeft => 3,
+            Varied::CrossRight => 4,
+            Varied::WalkAlong => 5,
+            Varied::ReachIn => 6,
         }
     }
 
     /// The scenario of a study that `--randomize` varies; others are refused with the reason.
     pub fn of(scenario: &NamedScenario) -> Result<Self> {
-        let kind = match (&scenario.file, scenario.label.as_str()) {
-            (None, "walk-through") => Some(Varied::WalkThrough),
-            (None, "intrude") => Some(Varied::Intrude),
-            _ => None,
+        let kind = match &scenario.file {
+            None => Self::parse(&scenario.label),
+            Some(_) => None,
         };
         kind.ok_or_else(|| {
             StudyError::Spec(format!(
@@ -74,7 +119,7 @@ pub struct Interval {
 }
 
 impl Interval {
-    const fn new(lo: f64, hi: f64) -> Self {
+    pub(crate) const fn new(lo: f64, hi: f64) -> Self {
         Self { lo, hi }
     }
 
@@ -83,13 +128,13 @@ impl Interval {
         (self.lo..=self.hi).contains(&v)
     }
 
-    fn draw(&self, rng: &mut ChaCha8Rng) -> f64 {
+    pub(crate) fn draw(&self, rng: &mut ChaCha8Rng) -> f64 {
         self.lo + (self.hi - self.lo) * unit(rng)
     }
 }
 
 /// A uniform draw on \[0, 1\) with 53 bits.
-fn unit(rng: &mut ChaCha8Rng) -> f64 {
+pub(crate) fn unit(rng: &mut ChaCha8Rng) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
@@ -152,6 +197,9 @@ pub struct Variation {
     pub latency_s: f64,
     pub latency_jitter_s: f64,
     pub loss: f64,
+    /// `reach-in` only: how far short of the path's point the head stops \[m\].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stop_short_m: Option<f64>,
 }
 
 impl Variation {
@@ -163,13 +211,16 @@ impl Variation {
         key[16..24].copy_from_slice(&(index as u64).to_le_bytes());
         key[24..32].copy_from_slice(b"tactrand");
         let mut rng = ChaCha8Rng::from_seed(key);
+        if scenario.is_family() {
+            return crate::families::draw(scenario, seed, index, &mut rng);
+        }
         let r = &RANGES;
         let (head_speed, offset) = match scenario {
             Varied::WalkThrough => {
                 let speed = r.walk_speed_m_per_s.draw(&mut rng);
                 (Some(speed), r.walk_offset_m.draw(&mut rng))
             }
-            Varied::Intrude => (None, r.intrude_offset_m.draw(&mut rng)),
+            _ => (None, r.intrude_offset_m.draw(&mut rng)),
         };
         let gaze = if unit(&mut rng) < r.gaze_toward {
             Gaze::Toward
@@ -178,7 +229,7 @@ impl Variation {
         };
         let at = match scenario {
             Varied::WalkThrough => r.walk_at.draw(&mut rng),
-            Varied::Intrude => r.intrude_at.draw(&mut rng),
+            _ => r.intrude_at.draw(&mut rng),
         };
         Self {
             scenario,
@@ -191,6 +242,7 @@ impl Variation {
             latency_s: r.latency_s.draw(&mut rng),
             latency_jitter_s: r.latency_jitter_s.draw(&mut rng),
             loss: r.loss.draw(&mut rng),
+            stop_short_m: None,
         }
     }
 
@@ -201,16 +253,20 @@ impl Variation {
 
     /// Whether every parameter lies in its range of [`RANGES`] (and only a walk has a speed).
     pub fn in_ranges(&self) -> bool {
+        if self.scenario.is_family() {
+            return crate::families::in_ranges(self);
+        }
         let r = &RANGES;
         let (offset, at) = match self.scenario {
             Varied::WalkThrough => (r.walk_offset_m, r.walk_at),
-            Varied::Intrude => (r.intrude_offset_m, r.intrude_at),
+            _ => (r.intrude_offset_m, r.intrude_at),
         };
         let speed = match (self.scenario, self.head_speed_m_per_s) {
             (Varied::WalkThrough, Some(v)) => r.walk_speed_m_per_s.holds(v),
             (Varied::Intrude, None) => true,
             _ => false,
         };
+        let speed = speed && self.stop_short_m.is_none();
         speed
             && offset.holds(self.offset_m)
             && at.holds(self.at)
@@ -222,6 +278,9 @@ impl Variation {
     /// The variation as a scenario description: the preset's head with the drawn values, and the drawn
     /// motion-capture faults (the latency replacing the study's).
     pub fn spec(&self) -> ScenarioSpec {
+        if self.scenario.is_family() {
+            return crate::families::spec(self);
+        }
         let (head, away) = match self.scenario {
             Varied::WalkThrough => (
                 Head::Walk(Walk {
@@ -233,7 +292,7 @@ impl Variation {
                 }),
                 GazeSpec::AlongWalk,
             ),
-            Varied::Intrude => (
+            _ => (
                 Head::Stand(Stand {
                     at: self.at,
                     offset: self.offset_m,
@@ -255,22 +314,25 @@ impl Variation {
                 loss: self.loss,
                 ..Tracking::default()
             },
+            payload: None,
         }
     }
 
-    /// The preset it varies, with the drawn head values (the faults are not part of a preset).
-    pub fn preset(&self) -> Scenario {
+    /// The preset it varies, with the drawn head values (the faults are not part of a preset); `None`
+    /// for a family, which no preset describes.
+    pub fn preset(&self) -> Option<Scenario> {
         match self.scenario {
-            Varied::WalkThrough => Scenario::WalkThrough {
+            Varied::WalkThrough => Some(Scenario::WalkThrough {
                 head_offset: self.offset_m,
                 gaze: self.gaze,
                 head_speed: self.head_speed_m_per_s.unwrap_or(0.0),
-            },
-            Varied::Intrude => Scenario::Intrude {
+            }),
+            Varied::Intrude => Some(Scenario::Intrude {
                 head_at: self.at,
                 head_offset: self.offset_m,
                 gaze: self.gaze,
-            },
+            }),
+            _ => None,
         }
     }
 
@@ -307,6 +369,12 @@ impl Variation {
             Some(GazeSpec::AwayFromPath) => "away-from-path",
             _ => "along-walk",
         };
+        let what = if self.scenario.is_family() {
+            "family"
+        } else {
+            "preset"
+        };
+        let _ = writeln!(s, "# The {what} `{}`.", self.scenario.name());
         let looks = match self.gaze {
             Gaze::Toward => "looking at the path",
             Gaze::Away => "looking away (drawn gaze: away)",
@@ -325,6 +393,19 @@ impl Variation {
                 let _ = writeln!(s, "\n[head.stand]");
                 let _ = writeln!(s, "at = {:?}", h.at);
                 let _ = writeln!(s, "offset = {:?}", h.offset);
+            }
+            Head::Approach(a) => {
+                let _ = writeln!(s, "\n[head.approach]");
+                let _ = writeln!(s, "at = {:?}", a.at);
+                let _ = writeln!(s, "offset = {:?}", a.offset);
+                let _ = writeln!(s, "speed = {:?}", a.speed);
+                let _ = writeln!(s, "start = {:?}", a.start);
+                let _ = writeln!(s, "beyond = {:?}", a.beyond);
+                let _ = match a.along {
+                    ApproachLine::World(d) => writeln!(s, "along = {{ world = {d:?} }}"),
+                    ApproachLine::AgainstPath => writeln!(s, "along = \"against-path\""),
+                    ApproachLine::TowardRobot => writeln!(s, "along = \"toward-robot\""),
+                };
             }
             _ => {}
         }
@@ -361,7 +442,7 @@ mod tests {
 
     #[test]
     fn a_variation_is_its_own_scenario_file() {
-        for kind in [Varied::WalkThrough, Varied::Intrude] {
+        for kind in Varied::ALL {
             for v in Variation::draw_many(kind, 3, 20) {
                 assert!(v.in_ranges(), "{v:?}");
                 assert!(v.spec().validate().is_ok(), "{v:?}");

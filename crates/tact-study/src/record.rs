@@ -107,6 +107,9 @@ pub struct RunRecord {
     pub simulated_s: f64,
     /// Wall-clock time of the run \[s\].
     pub wall_s: f64,
+    /// Where the run's time went (not in runs.csv: `tact campaign` writes its sum).
+    #[serde(skip)]
+    pub profile: tact_sim::run::RunProfile,
 }
 
 impl RunRecord {
@@ -164,6 +167,7 @@ impl RunRecord {
             steps: metrics.steps,
             simulated_s: metrics.steps as f64 * dt,
             wall_s,
+            profile: Default::default(),
         };
         let scenario = match &job.variation {
             Some(v) => {
@@ -171,10 +175,19 @@ impl RunRecord {
                 r.latency_s = Some(v.latency_s);
                 r.latency_jitter_s = Some(v.latency_jitter_s);
                 r.loss = Some(v.loss);
-                if v.scenario == Varied::WalkThrough {
+                if v.scenario != Varied::Intrude {
                     r.walk_at = Some(v.at);
                 }
-                v.preset()
+                match v.preset() {
+                    Some(preset) => preset,
+                    None => {
+                        // A family: no preset says it; its drawn head values.
+                        r.head_offset_m = Some(v.offset_m);
+                        r.gaze = Some(gaze_name(v.gaze).into());
+                        r.head_speed_m_per_s = v.head_speed_m_per_s;
+                        Scenario::None
+                    }
+                }
             }
             None => job.scenario.scenario,
         };

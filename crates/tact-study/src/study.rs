@@ -319,6 +319,18 @@ impl Study {
         threads: usize,
         progress: &dyn Progress,
     ) -> Result<Vec<RunRecord>> {
+        self.run_profiled(shard, threads, progress).map(|(records, _)| records)
+    }
+
+    /// [`Study::run`], and where its time went besides the runs: the learning, the scenes, the
+    /// undisturbed references (each record carries its own run's [`tact_sim::run::RunProfile`]).
+    pub fn run_profiled(
+        &self,
+        shard: Option<Shard>,
+        threads: usize,
+        progress: &dyn Progress,
+    ) -> Result<(Vec<RunRecord>, StudyProfile)> {
+        let started = std::time::Instant::now();
         let jobs: Vec<&Job> = self
             .jobs
             .iter()
@@ -330,15 +342,18 @@ impl Study {
                 c.build(setup)?;
             }
         }
+        let learned = std::time::Instant::now();
         let mut scenes: BTreeMap<Task, Scene> = BTreeMap::new();
         for (&(task, _), setup) in &setups {
             if let std::collections::btree_map::Entry::Vacant(slot) = scenes.entry(task) {
                 slot.insert(setup.build_scene()?);
             }
         }
+        let built = std::time::Instant::now();
         let lab = Lab {
             setups: &setups,
             scenes: &scenes,
+            latency: self.spec.latency,
             settings: |seed| RunSettings {
                 mocap: MocapSettings {
                     latency: self.spec.latency,
@@ -349,7 +364,16 @@ impl Study {
                 ..RunSettings::default()
             },
         };
-        lab.execute(&jobs, threads, progress)
+        let (records, references) = lab.execute(&jobs, threads, progress)?;
+        let profile = StudyProfile {
+            learn_s: (learned - started).as_secs_f64(),
+            scenes_s: (built - learned).as_secs_f64(),
+            references: references.0,
+            references_wall_s: references.1,
+            references_profile: references.2,
+            wall_s: started.elapsed().as_secs_f64(),
+        };
+        Ok((records, profile))
     }
 
     /// Learns the task of every (task, seed) of `jobs` once.
@@ -400,10 +424,28 @@ pub fn task_setup(
     Ok(setup.with_rate(rate)?)
 }
 
+/// Where a study's time went outside its runs' own profiles.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct StudyProfile {
+    /// Learning the tasks and building each controller once \[s\] (wall).
+    pub learn_s: f64,
+    /// Building the scenes \[s\] (wall).
+    pub scenes_s: f64,
+    /// The undisturbed references run (one per task, controller and seed), the sum of their wall times
+    /// \[s\] and of their profiles.
+    pub references: usize,
+    pub references_wall_s: f64,
+    pub references_profile: tact_sim::run::RunProfile,
+    /// The whole study \[s\] (wall).
+    pub wall_s: f64,
+}
+
 /// What the runs share: the set-ups, the scenes and the run settings per seed.
 struct Lab<'a, F: Fn(u64) -> RunSettings + Sync> {
     setups: &'a BTreeMap<(Task, u64), TaskSetup>,
     scenes: &'a BTreeMap<Task, Scene>,
+    /// The study's motion-capture latency \[s\] (a scenario's own replaces it in its runs).
+    latency: f64,
     settings: F,
 }
 
@@ -427,8 +469,20 @@ impl<F: Fn(u64) -> RunSettings + Sync> Lab<'_, F> {
             .ok_or_else(|| StudyError::Spec(format!("no scene for {}", job.describe())))
     }
 
-    fn reference(&self, job: &Job) -> Result<Reference> {
+    /// The set-up of `job`'s runs, its controllers configured for the latency the run simulates: the
+    /// scenario's own (`tracking.latency`, a variation's draw), else the study's.
+    fn configured(&self, job: &Job, latency: Option<f64>) -> Result<std::borrow::Cow<'_, TaskSetup>> {
         let setup = self.setup(job)?;
+        let latency = latency.unwrap_or(self.latency);
+        Ok(if setup.latency == latency {
+            std::borrow::Cow::Borrowed(setup)
+        } else {
+            std::borrow::Cow::Owned(setup.clone().with_latency(latency))
+        })
+    }
+
+    fn reference(&self, job: &Job) -> Result<Reference> {
+        let setup = &*self.configured(job, None)?;
         let mut controller = job.controller.build(setup)?;
         Reference::run(
             self.scene(job)?,
@@ -440,25 +494,27 @@ impl<F: Fn(u64) -> RunSettings + Sync> Lab<'_, F> {
     }
 
     fn disturbed(&self, job: &Job, reference: &Reference) -> Result<Timed> {
-        let setup = self.setup(job)?;
+        let disturbance = job.disturbance();
+        let setup = &*self.configured(job, disturbance.spec.tracking.latency)?;
         let mut controller = job.controller.build(setup)?;
         reference
             .disturbed(
                 self.scene(job)?,
                 setup,
                 controller.as_mut(),
-                &job.disturbance(),
+                &disturbance,
                 &(self.settings)(job.seed),
             )
             .map_err(|e| e.in_run(job.describe()))
     }
 
+    /// The records of `jobs`, and the references run: how many, their wall time's sum and profile.
     fn execute(
         &self,
         jobs: &[&Job],
         threads: usize,
         progress: &dyn Progress,
-    ) -> Result<Vec<RunRecord>> {
+    ) -> Result<(Vec<RunRecord>, (usize, f64, tact_sim::run::RunProfile))> {
         let mut seen = BTreeSet::new();
         let ref_jobs: Vec<&Job> = jobs
             .iter()
@@ -472,6 +528,15 @@ impl<F: Fn(u64) -> RunSettings + Sync> Lab<'_, F> {
             .collect();
         progress.add((ref_jobs.len() + disturbed.len()) as u64);
         let references = parallel_map(&ref_jobs, threads, progress, |job| self.reference(job))?;
+        let mut reference_profile = tact_sim::run::RunProfile::default();
+        for r in &references {
+            reference_profile.add(&r.0.run.profile);
+        }
+        let reference_cost = (
+            references.len(),
+            references.iter().map(|r| r.0.wall_s).sum::<f64>(),
+            reference_profile,
+        );
         let references: BTreeMap<RefKey, Reference> = ref_jobs
             .iter()
             .map(|j| ref_key(j))
@@ -507,9 +572,11 @@ impl<F: Fn(u64) -> RunSettings + Sync> Lab<'_, F> {
                 };
                 let mut record = RunRecord::new(job, &run.run.metrics, run.wall_s, dt);
                 record.initial_head_distance_m = initial;
+                record.profile = run.run.profile;
                 Ok(record)
             })
-            .collect()
+            .collect::<Result<Vec<_>>>()
+            .map(|records| (records, reference_cost))
     }
 }
 

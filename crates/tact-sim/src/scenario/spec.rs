@@ -76,7 +76,8 @@ pub enum ApproachLine {
 /// The head walking at `speed` on a horizontal line `along`, at the path's height, whose point nearest
 /// the undisturbed path's point at `at` lies `offset` metres from it (on the side away from the robot's
 /// base; along the path for a line toward the robot). The walk starts `start` metres before that
-/// nearest point and ends `beyond` metres past it (0: the head stops there), standing before and after.
+/// nearest point and ends `beyond` metres past it (0: the head stops there; negative: it stops that far
+/// short of it), standing before and after.
 /// It reaches the nearest point at `at` (as a time) when it can: a walk that would have to start before
 /// the run starts at t = 0 from its start point and arrives later, so that the head is `start` metres
 /// up the line at t = 0 whatever its speed.
@@ -386,7 +387,16 @@ impl ScenarioSpec {
                     );
                 }
                 c.range("head.approach.start".into(), a.start, 0.0, 10.0, " m")?;
-                c.range("head.approach.beyond".into(), a.beyond, 0.0, 10.0, " m")?;
+                c.range("head.approach.beyond".into(), a.beyond, -10.0, 10.0, " m")?;
+                if a.start + a.beyond < 0.0 {
+                    return Check::err(
+                        "head.approach.beyond".into(),
+                        format!(
+                            "{} m stops before the walk's start ({} m before the nearest point)",
+                            a.beyond, a.start
+                        ),
+                    );
+                }
                 if let ApproachLine::World(d) = a.along {
                     c.direction("head.approach.along".into(), &d)?;
                     if d[0].hypot(d[1]) < 1e-9 {
