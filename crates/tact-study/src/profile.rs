@@ -44,10 +44,7 @@ impl CampaignProfile {
     /// The profile of a campaign's `records` and its `study` profile, run on `threads` workers in
     /// `wall_s` seconds.
     pub fn new(records: &[RunRecord], study: &StudyProfile, threads: usize, wall_s: f64) -> Self {
-        let mut runs_profile = RunProfile::default();
-        for r in records {
-            runs_profile.add(&r.profile);
-        }
+        let runs_profile = study.runs_profile;
         let simulated_s: f64 = records.iter().map(|r| r.simulated_s).sum();
         let per_sim = |s: f64| {
             if simulated_s > 0.0 {

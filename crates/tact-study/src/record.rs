@@ -107,9 +107,6 @@ pub struct RunRecord {
     pub simulated_s: f64,
     /// Wall-clock time of the run \[s\].
     pub wall_s: f64,
-    /// Where the run's time went (not in runs.csv: `tact campaign` writes its sum).
-    #[serde(skip)]
-    pub profile: tact_sim::run::RunProfile,
 }
 
 impl RunRecord {
@@ -167,7 +164,6 @@ impl RunRecord {
             steps: metrics.steps,
             simulated_s: metrics.steps as f64 * dt,
             wall_s,
-            profile: Default::default(),
         };
         let scenario = match &job.variation {
             Some(v) => {

@@ -371,6 +371,7 @@ impl Study {
             references: references.0,
             references_wall_s: references.1,
             references_profile: references.2,
+            runs_profile: references.3,
             wall_s: started.elapsed().as_secs_f64(),
         };
         Ok((records, profile))
@@ -436,6 +437,8 @@ pub struct StudyProfile {
     pub references: usize,
     pub references_wall_s: f64,
     pub references_profile: tact_sim::run::RunProfile,
+    /// The study's runs (one per record), section by section, summed.
+    pub runs_profile: tact_sim::run::RunProfile,
     /// The whole study \[s\] (wall).
     pub wall_s: f64,
 }
@@ -508,13 +511,22 @@ impl<F: Fn(u64) -> RunSettings + Sync> Lab<'_, F> {
             .map_err(|e| e.in_run(job.describe()))
     }
 
-    /// The records of `jobs`, and the references run: how many, their wall time's sum and profile.
+    /// The records of `jobs`, and the references run (how many, their wall time's sum and profile) and the
+    /// profile of the records' runs (a reference that is a job's run counted again).
     fn execute(
         &self,
         jobs: &[&Job],
         threads: usize,
         progress: &dyn Progress,
-    ) -> Result<(Vec<RunRecord>, (usize, f64, tact_sim::run::RunProfile))> {
+    ) -> Result<(
+        Vec<RunRecord>,
+        (
+            usize,
+            f64,
+            tact_sim::run::RunProfile,
+            tact_sim::run::RunProfile,
+        ),
+    )> {
         let mut seen = BTreeSet::new();
         let ref_jobs: Vec<&Job> = jobs
             .iter()
@@ -572,11 +584,17 @@ impl<F: Fn(u64) -> RunSettings + Sync> Lab<'_, F> {
                 };
                 let mut record = RunRecord::new(job, &run.run.metrics, run.wall_s, dt);
                 record.initial_head_distance_m = initial;
-                record.profile = run.run.profile;
-                Ok(record)
+                Ok((record, run.run.profile))
             })
             .collect::<Result<Vec<_>>>()
-            .map(|records| (records, reference_cost))
+            .map(|rows| {
+                let mut runs = tact_sim::run::RunProfile::default();
+                for (_, p) in &rows {
+                    runs.add(p);
+                }
+                let records = rows.into_iter().map(|(r, _)| r).collect();
+                (records, (reference_cost.0, reference_cost.1, reference_cost.2, runs))
+            })
     }
 }
 

@@ -40,7 +40,7 @@ fn draws_are_deterministic_and_within_the_documented_ranges() {
         };
         let (offset, at) = match kind {
             Varied::WalkThrough => (RANGES.walk_offset_m, RANGES.walk_at),
-            Varied::Intrude => (RANGES.intrude_offset_m, RANGES.intrude_at),
+            _ => (RANGES.intrude_offset_m, RANGES.intrude_at),
         };
         fills(&|v| v.offset_m, offset);
         fills(&|v| v.at, at);
@@ -240,6 +240,7 @@ fn runs_carry_their_variation_and_do_not_depend_on_the_threads() {
         match v.scenario {
             Varied::WalkThrough => assert_eq!((r.walk_at, r.head_at), (Some(v.at), None)),
             Varied::Intrude => assert_eq!((r.walk_at, r.head_at), (None, Some(v.at))),
+            family => panic!("{family:?} is not in this study"),
         }
         assert!(r.min_head_distance_m.is_finite(), "a head is near");
         let d0 = r
