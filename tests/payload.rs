@@ -1,6 +1,6 @@
 //! The tray's load in both modes' model, in closed loop on the WAM: with the head never seen the phase
 //! clock stays at 0 and both modes hold the tool at the task's start; with the tray's 0.3 kg in the
-//! model the hold does not sag, without it the tool accelerates down at about 1 m/s² at once.
+//! model the hold does not sag, without it the tray's weight pulls the tool down by a centimetre.
 use tact::sim::controllers::{ControllerKind, ControllerOptions, build_controller};
 use tact::sim::run::{RunResult, RunSettings, TaskSetup, run};
 use tact::sim::scenario::{Dropout, ScenarioPlan, ScenarioSpec, Tracking};
@@ -30,19 +30,17 @@ fn blind_hold(setup: &TaskSetup, kind: ControllerKind) -> RunResult {
     run(setup, c.as_mut(), &plan, Default::default(), &settings).unwrap()
 }
 
-/// The tool's acceleration in the first cycle, |x₁ − x₀|/dt² from rest \[m/s²\], its fall over the
-/// second (start height minus lowest) \[m\] and its largest speed \[m/s\].
-fn sag(r: &RunResult, dt: f64) -> (f64, f64, f64) {
+/// The tool's fall over the second (start height minus lowest) \[m\] and its largest speed \[m/s\].
+fn sag(r: &RunResult, dt: f64) -> (f64, f64) {
     let z0 = r.log[0].tool[2];
     let d = |a: &[f64; 3], b: &[f64; 3]| (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt();
-    let first = d(&r.log[1].tool, &r.log[0].tool) / (dt * dt);
     let fall = r.log.iter().map(|l| z0 - l.tool[2]).fold(0.0, f64::max);
     let fastest = r
         .log
         .windows(2)
         .map(|w| d(&w[1].tool, &w[0].tool) / dt)
         .fold(0.0, f64::max);
-    (first, fall, fastest)
+    (fall, fastest)
 }
 
 #[test]
@@ -54,22 +52,20 @@ fn both_modes_hold_the_tray_without_sagging() {
         let with = blind_hold(&loaded, kind);
         let without = blind_hold(&bare, kind);
         assert!(with.log.iter().all(|l| l.phase_time == 0.0));
-        let (a_with, fall_with, v_with) = sag(&with, dt);
-        let (a_without, fall_without, v_without) = sag(&without, dt);
+        let (fall_with, v_with) = sag(&with, dt);
+        let (fall_without, v_without) = sag(&without, dt);
         println!(
-            "{}: held 1 s at the start; first-cycle acceleration {a_with:.2e} m/s² with the tray in the \
-             model, {a_without:.3} without; fall {:.3} mm with, {:.3} mm without; fastest {v_with:.2e} m/s \
-             with, {v_without:.4} without",
+            "{}: held 1 s at the start; fall {:.4} mm with the tray in the model, {:.3} mm without; \
+             fastest {v_with:.4} m/s with, {v_without:.4} without",
             kind.name(),
             fall_with * 1e3,
             fall_without * 1e3
         );
-        // Without the load: its weight through the tool's mobility, about 1 m/s² (docs/method.md §4.10).
-        assert!(a_without > 0.5, "{a_without}");
-        // With it the hold starts without an unmodelled acceleration: what remains is the task's own
-        // pull toward μ at phase 0 and the orientation PD, which differ by nothing between the two runs
-        // but the load.
-        assert!(a_with < 0.1 * a_without, "{a_with} against {a_without}");
-        assert!(fall_with < 0.1 * fall_without, "{fall_with} against {fall_without}");
+        // Without the load its 2.9 N settle against the task's stiffness at phase 0: millimetres
+        // (f/(m_T κ), docs/method.md §5.3). With it nothing pulls the tool down that the model does not
+        // hold: the task's own motion toward μ and the orientation PD, the same in both runs, are left,
+        // and they do not lower the tool by a tenth of a millimetre.
+        assert!(fall_without > 0.005, "{fall_without}");
+        assert!(fall_with < 1e-4, "{fall_with}");
     }
 }

@@ -116,7 +116,8 @@ fn campaign_result<'py>(
 }
 
 /// The randomised safety campaign, as ``tact campaign``: the tray task under ``variations`` variations
-/// each of ``walk-through`` and ``intrude`` drawn from ``seed`` (and the task learned from it), the
+/// each of the families ``cross-left``, ``cross-right``, ``walk-along`` and ``reach-in`` (every head
+/// starts outside d_min + margin) drawn from ``seed`` (and the task learned from it), the
 /// same for every one of ``controllers`` (names and Python strategies, as ``tact.study`` takes them),
 /// run on ``jobs`` threads (default the number of cores; the results do not depend on it). ``robot``:
 /// as ``tact.study``'s. Returns ``{"runs": [...], "summary": ..., "markdown": ...}``: the runs as

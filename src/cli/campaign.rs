@@ -118,7 +118,7 @@ pub fn run(args: &CampaignArgs) -> anyhow::Result<()> {
         .collect();
     let kinds: Vec<Varied> = args.scenarios.iter().map(|f| f.kind()).collect();
     let n = variations(args, kinds.len());
-    let study = campaign::study(tact::sim::RobotSpec::wam(), controllers, &kinds, n, args.seed)?;
+    let study = campaign::study_of(tact::sim::RobotSpec::wam(), controllers, &kinds, n, args.seed)?;
     let threads = args.threads.map_or_else(default_threads, |j| j as usize);
     let names: Vec<&str> = kinds.iter().map(|k| k.name()).collect();
     println!(

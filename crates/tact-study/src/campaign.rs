@@ -24,10 +24,21 @@ use crate::study::{Study, StudySpec};
 /// The head speed that splits the campaign's claims \[m/s\]: up to it the head must stay beyond d_min.
 pub const SPEED_SPLIT: f64 = 1.0;
 
-/// The campaign's study: the tray on `robot`, `variations` of each of `kinds` (the families
-/// [`crate::FAMILIES`] by default on the command line; the presets `walk-through` and `intrude` too)
-/// drawn from `seed`, under `controllers`.
+/// The default campaign's study: [`study_of`] the families [`crate::FAMILIES`], in which every head
+/// starts outside d_min + margin.
 pub fn study(
+    robot: RobotSpec,
+    controllers: Vec<StudyController>,
+    variations: usize,
+    seed: u64,
+) -> Result<Study> {
+    study_of(robot, controllers, &crate::FAMILIES, variations, seed)
+}
+
+/// The campaign's study: the tray on `robot`, `variations` of each of `kinds` (the families
+/// [`crate::FAMILIES`], the presets `walk-through` and `intrude`) drawn from `seed`, under
+/// `controllers`.
+pub fn study_of(
     robot: RobotSpec,
     controllers: Vec<StudyController>,
     kinds: &[Varied],
