@@ -35,9 +35,7 @@ fn a_tiny_campaign_writes_everything_and_a_variation_replays() {
     let t = text(&o);
     assert!(o.status.success(), "{t}");
     assert!(
-        t.contains(
-            "1 variations each of cross-left, cross-right, walk-along, reach-in (seed 4)"
-        ),
+        t.contains("1 variations each of cross-left, cross-right, walk-along, reach-in (seed 4)"),
         "{t}"
     );
     assert!(t.contains("8 runs in"), "{t}");
@@ -54,13 +52,19 @@ fn a_tiny_campaign_writes_everything_and_a_variation_replays() {
     assert_eq!(profile["runs"], 8);
     assert_eq!(profile["study"]["references"], 2);
     // The campaign costs at least MuJoCo's step and the controller's cycle.
-    assert!(profile["ratio_to_floor"].as_f64().unwrap() >= 1.0, "{profile}");
+    assert!(
+        profile["ratio_to_floor"].as_f64().unwrap() >= 1.0,
+        "{profile}"
+    );
     assert!(profile["runs_profile"]["mujoco_s"].as_f64().unwrap() > 0.0);
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("campaign.json")).unwrap()).unwrap();
     // Every family's head starts outside d_min + margin.
     for k in 0..2 {
-        assert_eq!(json["strategies"][k]["started_inside_protective"], 0, "{json}");
+        assert_eq!(
+            json["strategies"][k]["started_inside_protective"], 0,
+            "{json}"
+        );
     }
     assert_eq!(json["family_ranges"]["speed_m_per_s"]["hi"], 2.0);
     assert_eq!(
@@ -162,8 +166,20 @@ fn a_tiny_campaign_writes_everything_and_a_variation_replays() {
     // any preset).
     let families = rows(&families_out.join("runs.csv"));
     for (controller, tolerance, runs, dir, file) in [
-        ("superposition", 0.0, &runs, &out, "walk-through-s4-v0001.toml"),
-        ("qp-strict+barrier", 1e-12, &runs, &out, "walk-through-s4-v0001.toml"),
+        (
+            "superposition",
+            0.0,
+            &runs,
+            &out,
+            "walk-through-s4-v0001.toml",
+        ),
+        (
+            "qp-strict+barrier",
+            1e-12,
+            &runs,
+            &out,
+            "walk-through-s4-v0001.toml",
+        ),
         (
             "superposition",
             0.0,

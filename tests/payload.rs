@@ -1,11 +1,11 @@
 //! The tray's load in both modes' model, in closed loop on the WAM: with the head never seen the phase
 //! clock stays at 0 and both modes hold the tool at the task's start; with the tray's 0.3 kg in the
 //! model the hold does not sag, without it the tray's weight pulls the tool down by a centimetre.
+use tact::robot::Payload;
 use tact::sim::controllers::{ControllerKind, ControllerOptions, build_controller};
 use tact::sim::run::{RunResult, RunSettings, TaskSetup, run};
 use tact::sim::scenario::{Dropout, ScenarioPlan, ScenarioSpec, Tracking};
 use tact::skill::Task;
-use tact::robot::Payload;
 
 /// One second with the motion capture blind from the start: the monitor's never-seen policy (r = 1,
 /// α = 0, no repulsion) holds the movement at phase 0.

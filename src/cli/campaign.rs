@@ -9,10 +9,10 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use tact::study::campaign::{self, CampaignSummary};
-use tact::study::profile::CampaignProfile;
-use tact::study::{FAMILIES, Varied};
 use tact::study::folder::write_study;
 use tact::study::parallel::default_threads;
+use tact::study::profile::CampaignProfile;
+use tact::study::{FAMILIES, Varied};
 use tact::study::{StudyController, TerminalBar};
 
 use crate::cli::simulate::{ControllerArg, StrategyFlags};
@@ -118,7 +118,13 @@ pub fn run(args: &CampaignArgs) -> anyhow::Result<()> {
         .collect();
     let kinds: Vec<Varied> = args.scenarios.iter().map(|f| f.kind()).collect();
     let n = variations(args, kinds.len());
-    let study = campaign::study_of(tact::sim::RobotSpec::wam(), controllers, &kinds, n, args.seed)?;
+    let study = campaign::study_of(
+        tact::sim::RobotSpec::wam(),
+        controllers,
+        &kinds,
+        n,
+        args.seed,
+    )?;
     let threads = args.threads.map_or_else(default_threads, |j| j as usize);
     let names: Vec<&str> = kinds.iter().map(|k| k.name()).collect();
     println!(
@@ -143,7 +149,10 @@ pub fn run(args: &CampaignArgs) -> anyhow::Result<()> {
     std::fs::write(&json, serde_json::to_string_pretty(&summary)? + "\n")?;
     let profile = CampaignProfile::new(&records, &study_profile, threads, wall);
     let profile_json = args.out.join("profile.json");
-    std::fs::write(&profile_json, serde_json::to_string_pretty(&profile)? + "\n")?;
+    std::fs::write(
+        &profile_json,
+        serde_json::to_string_pretty(&profile)? + "\n",
+    )?;
     let profile_md = args.out.join("profile.md");
     std::fs::write(&profile_md, profile.markdown(&made_by))?;
     let md = args.out.join("campaign.md");
@@ -181,9 +190,7 @@ pub fn run(args: &CampaignArgs) -> anyhow::Result<()> {
 fn variations(args: &CampaignArgs, scenarios: usize) -> usize {
     match (args.variations, args.runs) {
         (Some(v), _) => v as usize,
-        (None, Some(runs)) => {
-            (runs as usize).div_ceil((scenarios * args.controllers.len()).max(1))
-        }
+        (None, Some(runs)) => (runs as usize).div_ceil((scenarios * args.controllers.len()).max(1)),
         (None, None) => DEFAULT_VARIATIONS,
     }
 }

@@ -107,7 +107,11 @@ pub fn parse_payload(s: &str) -> Result<tact::robot::Payload, String> {
     };
     let numbers = s
         .split(',')
-        .map(|v| v.trim().parse::<f64>().map_err(|e| bad(format!("`{v}`: {e}"))))
+        .map(|v| {
+            v.trim()
+                .parse::<f64>()
+                .map_err(|e| bad(format!("`{v}`: {e}")))
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let payload = match numbers.as_slice() {
         [m] => tact::robot::Payload::point(*m, [0.0; 3]),

@@ -189,13 +189,7 @@ mod tests {
         let gl = rnea::gravity_torques(&loaded, &mut dl, &q).clone();
         crate::kinematics::forward_kinematics(&bare, &mut db, &q);
         let mut jac = nalgebra::DMatrix::zeros(6, 7);
-        crate::jacobian::jacobian_at_point(
-            &bare,
-            &db,
-            tool,
-            &nalgebra::Point3::from(c),
-            &mut jac,
-        );
+        crate::jacobian::jacobian_at_point(&bare, &db, tool, &nalgebra::Point3::from(c), &mut jac);
         let jc = jac.rows(0, 3).into_owned();
         let expected_m = &mb + m * jc.transpose() * &jc;
         let expected_g = &gb - m * jc.transpose() * bare.gravity();
@@ -243,7 +237,9 @@ mod tests {
             )
             .unwrap_err();
         assert!(e.to_string().contains("each at most the sum"), "{e}");
-        let e = bare.with_payload(0, &Payload::point(1.0, [0.0; 3])).unwrap_err();
+        let e = bare
+            .with_payload(0, &Payload::point(1.0, [0.0; 3]))
+            .unwrap_err();
         assert!(e.to_string().contains("not a moving link"), "{e}");
         assert!(bare.with_payload(99, &Payload::none()).is_err());
     }

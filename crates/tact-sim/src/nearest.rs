@@ -97,7 +97,11 @@ mod tests {
         let path: Vec<Vector3<f64>> = (0..3000)
             .map(|k| {
                 let t = k as f64 * 1e-3;
-                Vector3::new(0.6 * t.cos(), 0.4 * (2.0 * t).sin(), 0.5 + 0.1 * (7.0 * t).sin())
+                Vector3::new(
+                    0.6 * t.cos(),
+                    0.4 * (2.0 * t).sin(),
+                    0.5 + 0.1 * (7.0 * t).sin(),
+                )
             })
             .collect();
         let mut nearest = NearestPath::new(&path);
@@ -116,6 +120,9 @@ mod tests {
         }
         assert_eq!(nearest.max_distance(), brute_max);
         assert!(brute_max > 0.1);
-        assert_eq!(NearestPath::new(&[]).nearest_squared(&path[0]).0, f64::INFINITY);
+        assert_eq!(
+            NearestPath::new(&[]).nearest_squared(&path[0]).0,
+            f64::INFINITY
+        );
     }
 }

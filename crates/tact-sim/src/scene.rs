@@ -40,7 +40,9 @@ impl TaskObject {
     pub fn payload(self) -> Payload {
         match self {
             Self::None => Payload::none(),
-            Self::Tray => Payload::with_principal_inertia(0.3, [0.0, 0.0, 0.01], [0.001, 0.0023, 0.0033]),
+            Self::Tray => {
+                Payload::with_principal_inertia(0.3, [0.0, 0.0, 0.01], [0.001, 0.0023, 0.0033])
+            }
             Self::Iron => Payload::with_principal_inertia(
                 0.6,
                 [0.0, 0.0, IRON_SOLE_OFFSET * 0.5],

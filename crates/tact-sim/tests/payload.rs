@@ -31,9 +31,18 @@ fn the_loaded_model_is_mujocos_scene_with_the_object_attached() {
                 .map(|q| q.max_relative_error)
                 .unwrap()
         };
-        assert!(error("gravity torques") > 1e-3, "{object:?} without:\n{without}");
-        assert!(error("mass matrix") > 1e-5, "{object:?} without:\n{without}");
-        assert!(error("link positions") < 1e-12, "{object:?} without:\n{without}");
+        assert!(
+            error("gravity torques") > 1e-3,
+            "{object:?} without:\n{without}"
+        );
+        assert!(
+            error("mass matrix") > 1e-5,
+            "{object:?} without:\n{without}"
+        );
+        assert!(
+            error("link positions") < 1e-12,
+            "{object:?} without:\n{without}"
+        );
     }
 }
 

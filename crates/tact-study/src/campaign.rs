@@ -352,9 +352,8 @@ impl CampaignSummary {
                 scenarios.push(r.scenario.clone());
             }
         }
-        let by_label = |l: &str| -> Vec<&RunRecord> {
-            records.iter().filter(|r| r.controller == l).collect()
-        };
+        let by_label =
+            |l: &str| -> Vec<&RunRecord> { records.iter().filter(|r| r.controller == l).collect() };
         let strategies = labels
             .iter()
             .map(|l| StrategyCounts::new(l, &by_label(l), d_min))
@@ -529,7 +528,9 @@ impl CampaignSummary {
              | start distance [m] | closest [m] | contact cycles | file |\n| --- | --- | --- | ---: | ---: \
              | ---: | ---: | ---: | ---: | --- |"
         );
-        let m = |x: Option<f64>, scale: f64| x.map_or("—".to_string(), |x| format!("{:.3}", x * scale));
+        let m = |x: Option<f64>, scale: f64| {
+            x.map_or("—".to_string(), |x| format!("{:.3}", x * scale))
+        };
         for f in &self.failures {
             let _ = writeln!(
                 s,

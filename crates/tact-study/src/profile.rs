@@ -82,16 +82,13 @@ impl CampaignProfile {
         let mut s = String::new();
         let p = &self.runs_profile;
         let steps = p.steps.max(1) as f64;
-        let total = p.total_s + self.study.references_wall_s + self.study.learn_s + self.study.scenes_s;
+        let total =
+            p.total_s + self.study.references_wall_s + self.study.learn_s + self.study.scenes_s;
         let _ = writeln!(
             s,
             "## Where the time went\n\n{} runs, {:.0} s simulated, in {:.1} s wall on {} worker(s) \
              ({:.3} s per run). Worker-seconds, summed over runs:\n",
-            self.runs,
-            self.simulated_s,
-            self.wall_s,
-            self.threads,
-            self.wall_per_run_s
+            self.runs, self.simulated_s, self.wall_s, self.threads, self.wall_per_run_s
         );
         let _ = writeln!(
             s,

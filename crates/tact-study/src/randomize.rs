@@ -16,8 +16,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use serde::{Deserialize, Serialize};
 use tact_sim::scenario::{
-    ApproachLine, Gaze, GazeSpec, Head, Scenario, ScenarioSpec, Stand, Times, Tracking, WALK_LENGTH,
-    Walk,
+    ApproachLine, Gaze, GazeSpec, Head, Scenario, ScenarioSpec, Stand, Times, Tracking,
+    WALK_LENGTH, Walk,
 };
 
 use crate::error::{Result, StudyError};

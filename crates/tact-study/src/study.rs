@@ -319,7 +319,8 @@ impl Study {
         threads: usize,
         progress: &dyn Progress,
     ) -> Result<Vec<RunRecord>> {
-        self.run_profiled(shard, threads, progress).map(|(records, _)| records)
+        self.run_profiled(shard, threads, progress)
+            .map(|(records, _)| records)
     }
 
     /// [`Study::run`], and where its time went besides the runs: the learning, the scenes, the
@@ -474,7 +475,11 @@ impl<F: Fn(u64) -> RunSettings + Sync> Lab<'_, F> {
 
     /// The set-up of `job`'s runs, its controllers configured for the latency the run simulates: the
     /// scenario's own (`tracking.latency`, a variation's draw), else the study's.
-    fn configured(&self, job: &Job, latency: Option<f64>) -> Result<std::borrow::Cow<'_, TaskSetup>> {
+    fn configured(
+        &self,
+        job: &Job,
+        latency: Option<f64>,
+    ) -> Result<std::borrow::Cow<'_, TaskSetup>> {
         let setup = self.setup(job)?;
         let latency = latency.unwrap_or(self.latency);
         Ok(if setup.latency == latency {
@@ -593,7 +598,10 @@ impl<F: Fn(u64) -> RunSettings + Sync> Lab<'_, F> {
                     runs.add(p);
                 }
                 let records = rows.into_iter().map(|(r, _)| r).collect();
-                (records, (reference_cost.0, reference_cost.1, reference_cost.2, runs))
+                (
+                    records,
+                    (reference_cost.0, reference_cost.1, reference_cost.2, runs),
+                )
             })
     }
 }

@@ -43,8 +43,13 @@ fn family_draws_fill_their_ranges() {
 /// START_M up its line from the line's point nearest the path, and bring it within 0.6 m of that point.
 #[test]
 fn every_family_head_starts_outside_d_min_plus_margin() {
-    let setup = TaskSetup::synthetic(Arc::new(tact_robot::wam::model().unwrap()), Task::Tray, 7, 1)
-        .unwrap();
+    let setup = TaskSetup::synthetic(
+        Arc::new(tact_robot::wam::model().unwrap()),
+        Task::Tray,
+        7,
+        1,
+    )
+    .unwrap();
     let scene = setup.build_scene().unwrap();
     let settings = RunSettings {
         keep_log: false,
@@ -66,7 +71,10 @@ fn every_family_head_starts_outside_d_min_plus_margin() {
                 let plan = reference.plan(&setup, &Disturbance::from(v.spec()));
                 let d = initial_head_distance(&setup, &plan);
                 closest_start = closest_start.min(d);
-                assert!(d > 0.17, "{family:?} {v:?}: the head starts {d} m from the robot");
+                assert!(
+                    d > 0.17,
+                    "{family:?} {v:?}: the head starts {d} m from the robot"
+                );
                 // START_M up the line at t = 0, and on the line at the end (or where it stops).
                 let start = plan.head_pose(0.0).position;
                 let end = plan.head_pose(1e3).position;
@@ -75,7 +83,10 @@ fn every_family_head_starts_outside_d_min_plus_margin() {
                     Varied::ReachIn => START_M - v.stop_short_m.unwrap(),
                     _ => 2.0 * START_M,
                 };
-                assert!((travelled - expected).abs() < 1e-9, "{family:?}: {travelled}");
+                assert!(
+                    (travelled - expected).abs() < 1e-9,
+                    "{family:?}: {travelled}"
+                );
                 // It comes in: somewhere on its way within 0.6 m of the path's point (offset ≤ 0.4 m,
                 // a reach stops ≤ 0.3 m short).
                 let path_point = {

@@ -15,8 +15,8 @@ pub mod spec;
 pub use file::{ScenarioFile, ScenarioFileError};
 pub use plan::ScenarioPlan;
 pub use spec::{
-    Approach, ApproachLine, Dropout, GazeSpec, Head, PayloadSpec, Push, ScenarioSpec, SpecError, Stand, Times, Tracking, Walk,
-    Waypoint,
+    Approach, ApproachLine, Dropout, GazeSpec, Head, PayloadSpec, Push, ScenarioSpec, SpecError,
+    Stand, Times, Tracking, Walk, Waypoint,
 };
 
 /// Where the user looks.
