@@ -369,10 +369,10 @@ impl Study {
         let profile = StudyProfile {
             learn_s: (learned - started).as_secs_f64(),
             scenes_s: (built - learned).as_secs_f64(),
-            references: references.0,
-            references_wall_s: references.1,
-            references_profile: references.2,
-            runs_profile: references.3,
+            references: references.references,
+            references_wall_s: references.references_wall_s,
+            references_profile: references.references_profile,
+            runs_profile: references.runs,
             wall_s: started.elapsed().as_secs_f64(),
         };
         Ok((records, profile))
@@ -442,6 +442,15 @@ pub struct StudyProfile {
     pub runs_profile: tact_sim::run::RunProfile,
     /// The whole study \[s\] (wall).
     pub wall_s: f64,
+}
+
+/// What [`Lab::execute`] measured besides the records: the references (how many, their wall time's sum,
+/// their profile) and the records' runs' profile.
+struct RunCosts {
+    references: usize,
+    references_wall_s: f64,
+    references_profile: tact_sim::run::RunProfile,
+    runs: tact_sim::run::RunProfile,
 }
 
 /// What the runs share: the set-ups, the scenes and the run settings per seed.
@@ -523,15 +532,7 @@ impl<F: Fn(u64) -> RunSettings + Sync> Lab<'_, F> {
         jobs: &[&Job],
         threads: usize,
         progress: &dyn Progress,
-    ) -> Result<(
-        Vec<RunRecord>,
-        (
-            usize,
-            f64,
-            tact_sim::run::RunProfile,
-            tact_sim::run::RunProfile,
-        ),
-    )> {
+    ) -> Result<(Vec<RunRecord>, RunCosts)> {
         let mut seen = BTreeSet::new();
         let ref_jobs: Vec<&Job> = jobs
             .iter()
@@ -598,10 +599,13 @@ impl<F: Fn(u64) -> RunSettings + Sync> Lab<'_, F> {
                     runs.add(p);
                 }
                 let records = rows.into_iter().map(|(r, _)| r).collect();
-                (
-                    records,
-                    (reference_cost.0, reference_cost.1, reference_cost.2, runs),
-                )
+                let costs = RunCosts {
+                    references: reference_cost.0,
+                    references_wall_s: reference_cost.1,
+                    references_profile: reference_cost.2,
+                    runs,
+                };
+                (records, costs)
             })
     }
 }
