@@ -25,13 +25,21 @@ fn claim3_ironing_is_stiff_vertically_and_compliant_in_the_plane() {
 /// `KNOWN`, and docs/results.md and papers/calinon2010 say why.
 #[test]
 fn claims4_5_6_intrusions_on_the_tray_over_setups() {
-    // Mode (b), once: claim 5 at seed 3, 0.2 m, early at 0.3, where the watching user still deflects
-    // the tray (away/watching 4.46 against 5).
-    const KNOWN: &[(&str, &str, &str)] = &[(
-        "claim5",
-        "qp-strict",
-        "seed 3 offset 0.20 m early 0.30 late 0.85",
-    )];
+    // Mode (b), claim 5 at seed 3, 0.2 m, early at 0.3 and at 0.2, where the watching user still
+    // deflects the tray (away/watching 3.64 and 4.92 against 5, with the tray's 0.3 kg in the model; 4.46
+    // and above 5 without it).
+    const KNOWN: &[(&str, &str, &str)] = &[
+        (
+            "claim5",
+            "qp-strict",
+            "seed 3 offset 0.20 m early 0.30 late 0.85",
+        ),
+        (
+            "claim5",
+            "qp-strict",
+            "seed 3 offset 0.20 m early 0.20 late 0.75",
+        ),
+    ];
     let robot = RobotSpec::wam();
     let failures = claim_checks::claims4_5_6_over_setups(&robot);
     claim_checks::assert_failures(&robot, &failures, KNOWN);
