@@ -171,10 +171,19 @@ impl RunRecord {
                 r.latency_s = Some(v.latency_s);
                 r.latency_jitter_s = Some(v.latency_jitter_s);
                 r.loss = Some(v.loss);
-                if v.scenario == Varied::WalkThrough {
+                if v.scenario != Varied::Intrude {
                     r.walk_at = Some(v.at);
                 }
-                v.preset()
+                match v.preset() {
+                    Some(preset) => preset,
+                    None => {
+                        // A family: no preset says it; its drawn head values.
+                        r.head_offset_m = Some(v.offset_m);
+                        r.gaze = Some(gaze_name(v.gaze).into());
+                        r.head_speed_m_per_s = v.head_speed_m_per_s;
+                        Scenario::None
+                    }
+                }
             }
             None => job.scenario.scenario,
         };
