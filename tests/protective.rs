@@ -3,9 +3,9 @@
 //! normal, holds the tool and the clock, resumes, and stays silent where the barrier can be met.
 use std::sync::Arc;
 
-use tact::control::{Controller, Prioritized, PrioritizedParams, ProtectiveParams};
+use tact::control::{Controller, Prioritized, PrioritizedParams, ProtectiveParams, TableTop};
 use tact::qp::Resolution;
-use tact::sim::controllers::task_params;
+use tact::sim::controllers::{scene_table, task_params};
 use tact::sim::run::{RunResult, RunSettings, TaskSetup};
 use tact::sim::scenario::{Gaze, Scenario};
 use tact::skill::Task;
@@ -16,10 +16,20 @@ fn setup(task: Task) -> TaskSetup {
 }
 
 fn mode_b(s: &TaskSetup, resolution: Resolution, protective: bool) -> Prioritized {
+    mode_b_with_table(s, resolution, protective, Some(scene_table(s)))
+}
+
+fn mode_b_with_table(
+    s: &TaskSetup,
+    resolution: Resolution,
+    protective: bool,
+    table: Option<TableTop>,
+) -> Prioritized {
     let mut p = PrioritizedParams {
         barrier: true,
         protective: ProtectiveParams {
             enabled: protective,
+            table,
             ..ProtectiveParams::default()
         },
         ..PrioritizedParams::default()
@@ -65,7 +75,7 @@ fn a_head_walking_into_the_arm_gets_a_retreat_a_hold_and_then_the_task() {
         let st = states(&r);
         let dt = s.scene.timestep;
         let retreat = st.iter().filter(|&&v| v == 1.0).count() as f64 * dt;
-        let hold = st.iter().filter(|&&v| v == 2.0).count() as f64 * dt;
+        let hold = st.iter().filter(|&&v| v >= 2.0).count() as f64 * dt;
         println!(
             "{resolution:?}, head crossing at 1.6 m/s: {} reaction(s), {retreat:.3} s retreating, {hold:.3} s \
              holding; closest {:.3} m, {} cycles inside d_min, {} of contact while approaching; \
@@ -261,4 +271,142 @@ fn the_reaction_against_none_on_a_fast_crossing() {
         assert_eq!(ma.contact_while_approaching, 0);
         assert_eq!(mb.protective_reactions, 0);
     }
+}
+
+/// The distinct states a run went through, in order, and its transition counts.
+fn sequence(r: &RunResult) -> (Vec<f64>, [u64; 6]) {
+    let mut seq: Vec<f64> = Vec::new();
+    for v in states(r) {
+        if seq.last() != Some(&v) {
+            seq.push(v);
+        }
+    }
+    let m = &r.metrics;
+    let counts = [
+        m.protective_reactions,
+        m.protective_retreats,
+        m.protective_holds,
+        m.protective_re_entries,
+        m.protective_failed_retreats,
+        m.protective_escalations,
+    ];
+    (seq, counts)
+}
+
+#[test]
+fn a_perturbation_of_1e_9_does_not_change_whether_or_how_the_reaction_fires() {
+    // The figure's crossing (0.9 m/s, through the path) and the fast one, strict and weighted: the
+    // start configuration moved by 1e-9 rad on every joint (far below any encoder's resolution) gives
+    // the same sequence of states and the same counts.
+    let s = setup(Task::Tray);
+    let mut perturbed = s.clone();
+    for q in perturbed.q_start.iter_mut() {
+        *q += 1e-9;
+    }
+    let mut fired = 0;
+    for resolution in [Resolution::Strict, Resolution::Weighted] {
+        for speed in [0.9, 1.6] {
+            let a = simulate(&s, &mut mode_b(&s, resolution, true), crossing(speed));
+            let b = simulate(
+                &perturbed,
+                &mut mode_b(&perturbed, resolution, true),
+                crossing(speed),
+            );
+            let (sa, sb) = (sequence(&a), sequence(&b));
+            println!(
+                "{resolution:?} crossing at {speed} m/s: states {:?}, counts {:?}; perturbed {:?}, {:?}",
+                sa.0, sa.1, sb.0, sb.1
+            );
+            assert_eq!(sa, sb, "{resolution:?} at {speed} m/s");
+            fired += usize::from(sa.1[0] > 0);
+        }
+    }
+    assert!(fired > 0, "the reaction never fired: the test says nothing");
+}
+
+#[test]
+fn the_reaction_does_not_press_the_iron_into_the_table_it_knows() {
+    // A head coming down from above and in front onto the iron's path at 1 m/s, standing 0.35 m over
+    // the sole for 1 s: the barrier's normal points down into the table. Told about the table, the
+    // retreat drops the downward part of its direction and the hold never pushes down; not told, the
+    // retreat drives the iron into it.
+    let s = setup(Task::Ironing);
+    let scene = s.build_scene().unwrap();
+    let settings = RunSettings::default();
+    let mut alone = mode_b(&s, Resolution::Strict, false);
+    let reference = tact::study::Reference::run(&scene, &s, &mut alone, &settings).unwrap();
+    let path = reference.path();
+    let k = path.len() / 2;
+    let (mid, t_mid) = (path[k], k as f64 * s.scene.timestep);
+    let p = |dx: f64, dz: f64| format!("[{}, {}, {}]", mid.x + dx, mid.y, mid.z + dz);
+    let length = (0.25f64.powi(2) + 0.55f64.powi(2)).sqrt();
+    let t0 = t_mid - length;
+    let text = format!(
+        "times = \"seconds\"\ngaze = \"along-walk\"\n\
+         [[head.waypoints]]\nt = {t0}\nposition = {}\n\
+         [[head.waypoints]]\nt = {t_mid}\nposition = {}\n\
+         [[head.waypoints]]\nt = {}\nposition = {}\n\
+         [[head.waypoints]]\nt = {}\nposition = {}\n",
+        p(0.3, 0.9),
+        p(0.05, 0.35),
+        t_mid + 1.0,
+        p(0.05, 0.35),
+        t_mid + 1.0 + length,
+        p(0.3, 0.9),
+    );
+    let spec = tact::sim::scenario::ScenarioFile::parse(std::path::Path::new("down.toml"), text)
+        .unwrap()
+        .spec;
+    let d = Disturbance::from(spec);
+    let top = s.scene.table_centre[2];
+    let lowest = |r: &RunResult| {
+        let st = states(r);
+        r.log
+            .iter()
+            .zip(&st)
+            .filter(|(_, s)| **s != 0.0)
+            .map(|(row, _)| row.tool[2] - top)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let undisturbed = reference
+        .result()
+        .log
+        .iter()
+        .map(|row| row.tool[2] - top)
+        .fold(f64::INFINITY, f64::min);
+    let mut known = mode_b(&s, Resolution::Strict, true);
+    let mut unknown = mode_b_with_table(&s, Resolution::Strict, true, None);
+    let a = reference
+        .disturbed(&scene, &s, &mut known, &d, &settings)
+        .unwrap()
+        .run;
+    let b = reference
+        .disturbed(&scene, &s, &mut unknown, &d, &settings)
+        .unwrap()
+        .run;
+    println!(
+        "head down onto the iron: lowest sole height {:.5} m in the reaction with the table known ({} fired, \
+         {} failed, {} escalations; closest {:.3} m), {:.5} m not known ({} fired; closest {:.3} m), \
+         {undisturbed:.5} m undisturbed",
+        lowest(&a),
+        a.metrics.protective_reactions,
+        a.metrics.protective_failed_retreats,
+        a.metrics.protective_escalations,
+        a.metrics.min_head_distance_m,
+        lowest(&b),
+        b.metrics.protective_reactions,
+        b.metrics.min_head_distance_m,
+    );
+    assert!(
+        a.metrics.protective_reactions > 0,
+        "the reaction never fired"
+    );
+    // The sole sinks into the napkin under the task's own pressure (MuJoCo's soft contact): with the
+    // table known, the reaction never presses it deeper than the task itself did, to 1 mm.
+    assert!(
+        lowest(&a) >= undisturbed - 1e-3,
+        "{} against {undisturbed}",
+        lowest(&a)
+    );
+    assert_eq!(a.metrics.contact_while_approaching, 0);
 }

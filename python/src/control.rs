@@ -177,6 +177,7 @@ pub fn telemetry_dict<'py>(
             ProtectiveState::Monitoring => "monitoring",
             ProtectiveState::Retreat => "retreat",
             ProtectiveState::Hold => "hold",
+            ProtectiveState::Stop => "stop",
         },
     )?;
     d.set_item("protective_reactions", t.protective_reactions)?;

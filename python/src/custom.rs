@@ -608,6 +608,7 @@ fn read_telemetry(d: &Bound<'_, PyDict>, into: &mut Telemetry) -> PyResult<()> {
             ("monitoring", ProtectiveState::Monitoring),
             ("retreat", ProtectiveState::Retreat),
             ("hold", ProtectiveState::Hold),
+            ("stop", ProtectiveState::Stop),
         ],
     )? {
         into.protective = v;

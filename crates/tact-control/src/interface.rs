@@ -1,7 +1,7 @@
 //! The interface that every control mode implements, so studies and user code can swap modes.
 use tact_risk::{HeadPose, HeadSample, TrackingStatus};
 
-use crate::protective::ProtectiveState;
+use crate::protective::{ProtectiveCounters, ProtectiveState};
 
 /// What a controller receives every cycle.
 #[derive(Debug, Clone, Copy)]
@@ -116,6 +116,9 @@ pub struct Telemetry {
     pub protective: ProtectiveState,
     /// Times the protective reaction fired since construction or the last [`Controller::reset`].
     pub protective_reactions: u64,
+    /// Every transition of the protective reaction (retreats, holds, re-entries, failed retreats,
+    /// escalations, resumes) since construction or the last [`Controller::reset`].
+    pub protective_counters: ProtectiveCounters,
 }
 
 impl Default for Telemetry {
@@ -143,6 +146,7 @@ impl Default for Telemetry {
             deadline_events: 0,
             protective: ProtectiveState::Monitoring,
             protective_reactions: 0,
+            protective_counters: ProtectiveCounters::default(),
         }
     }
 }

@@ -10,7 +10,7 @@
 //! | [`superposition`] | mode (a): τ = h + J_Tᵀ F_T + J_Oᵀ F_O through RNEA with external wrenches |
 //! | [`baselines`] | the strategies a study compares with: impedance, distance-only, ssm, task-only |
 //! | [`prioritized`] | mode (b): the task and the repulsion as prioritised QPs over torques (tact-qp) |
-//! | [`protective`] | mode (b)'s protective reaction when its barrier cannot be met: retreat, hold |
+//! | [`protective`] | mode (b)'s protective reaction when its barrier cannot be met: retreat, hold, stop |
 //! | [`sizing`] | m_T, f_max and the stiffness range from the robot's operational inertia |
 pub mod baselines;
 pub mod error;
@@ -33,7 +33,7 @@ pub use interface::{
 pub use observed::{CycleObserver, Observed};
 pub use params::{ControllerParams, DEFAULT_CONTROL_PERIOD};
 pub use prioritized::{Prioritized, PrioritizedParams, TaskWeight};
-pub use protective::{ProtectiveParams, ProtectiveState};
+pub use protective::{ProtectiveCounters, ProtectiveParams, ProtectiveState, TableTop};
 pub use superposition::Superposition;
 pub use tact_risk::{HeadPose, HeadSample, MonitorSettings, NeverSeenPolicy, TrackingStatus};
 pub use tact_robot::{RobotDescription, RobotModel, nalgebra};

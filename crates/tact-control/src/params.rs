@@ -64,7 +64,9 @@ pub struct ControllerParams {
     /// it has none. Mode (b) keeps every commanded torque within it: joint i may change by
     /// rate·τ_max,i/τ_max of the strongest joint per second, so the strongest joint gets the whole limit
     /// and the weaker ones the same share of their effort. Without a limit each joint may change by 50
-    /// times its effort limit per second (from 0 to the limit in 20 ms).
+    /// times its effort limit per second (from 0 to the limit in 20 ms). Mode (a) (and the baselines
+    /// built on it) clamps its torque to the same per-joint rates when a limit is given, and has no
+    /// rate limit without one (the paper's torque, as on the WAM).
     pub torque_rate_limit: Option<f64>,
 }
 

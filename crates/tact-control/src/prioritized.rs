@@ -369,7 +369,7 @@ impl Prioritized {
         problem.posture.damping.fill(prioritized.posture_gains.1);
         let qp = QpController::new(problem, qp_settings)?;
         let input = QpInput::new(n, task_dim);
-        let front = Superposition::new(robot, skill, params)?;
+        let front = Superposition::new(robot, skill, params)?.without_rate_limit();
         let protective = ProtectiveReaction::new(prioritized.protective);
         Ok(Self {
             front,

@@ -5,41 +5,71 @@
 //! met as nearly as the limits allow in that cycle. What the barrier alone does not define is what comes
 //! next: a user walking into the arm faster than it can move away keeps the barrier infeasible while
 //! the task keeps pulling the tool along its path. In the spirit of ISO/TS 15066's speed and separation
-//! monitoring (a protective stop when the separation falls below the protective distance), the
-//! reaction is a small state machine, [`ProtectiveReaction`]:
+//! monitoring, the reaction is a small state machine, [`ProtectiveReaction`], whose invariant is that
+//! it never stops the arm in front of a head that keeps coming while the arm can still move away:
 //!
 //! * **Monitoring** (no reaction). A *breach* ends it: the barrier demands that x_O move away
-//!   (−k₁ḣ − k₀h > 0) and the torque and rate limits left its acceleration
-//!   ḧ ≥ −k₁ḣ − k₀h short by a Δ that would take the barrier deeper than
-//!   [`ProtectiveParams::breach_tolerance`], Δ/k₀ > tol (the barrier's dynamics ḧ + k₁ḣ + k₀h = −Δ
-//!   settle at h = −Δ/k₀). A head predicted inside the barrier (h < 0, e.g. while σ_p grows with no
-//!   sample) whose barrier the arm can still meet is no breach: the barrier itself moves the arm out.
-//! * **Retreat.** The phase clock is held (α = 0), the closest point x_O is driven away from the head
-//!   along the barrier's normal n, at the head's own speed toward it plus
-//!   [`ProtectiveParams::retreat_speed`] (the safety level's row nᵀẍ_O ≥ k_r(v_r − nᵀẋ_O) with
-//!   v_r = max(nᵀẋ_U, 0) + retreat_speed, active whatever r: the separation grows if the arm can move
-//!   that fast), and the task's linear rows brake the tool (ẍ* = −D ẋ) instead of following the path.
-//!   It ends when the barrier is met again with [`ProtectiveParams::clearance`] to spare, or after
-//!   [`ProtectiveParams::max_retreat_time`].
-//! * **Hold** (a protective stop of category 2: controlled, with power kept). The clock stays held and
-//!   the tool is held at a point, ẍ* = K(x_hold − x) − D ẋ, its rotation braked, ω̇* = −D ω (a brake alone lets the tool drift with
-//!   the model's errors, 5 cm/s on the WAM), x_hold where the retreat left it and, while the head is
-//!   within [`ProtectiveParams::clearance`] of the barrier, wherever the barrier moves it: no spring
-//!   pulls the tool back toward a head that came near. The safety level is off (its row would
-//!   keep the arm moving: its reference, mode (a)'s acceleration of x_O, carries the task's pull
-//!   toward the path and f_O's push); the barrier, at level 1, still moves the arm away from a head
-//!   that comes nearer. A
-//!   new breach retreats again. The movement resumes (back to Monitoring) once, for
-//!   [`ProtectiveParams::resume_after`] without interruption, the head has been at least
-//!   [`ProtectiveParams::resume_clearance`] outside the barrier, or the barrier has been met with the
-//!   head no longer approaching (toward x_O at most [`ProtectiveParams::still_speed`]): a head that
-//!   stands beside the path leaves the barrier feasible, and the barrier alone then keeps it clear as
-//!   the task goes on.
+//!   (−k₁ḣ − k₀h > 0) and the torque and rate limits left its acceleration short by a Δ that would
+//!   take the barrier deeper than [`ProtectiveParams::breach_tolerance`], Δ/k₀ > tol, in every cycle
+//!   of [`ProtectiveParams::confirm_time`] (a single cycle's shortfall, e.g. an active set that changes
+//!   on round-off, does not decide whether the reaction fires). A non-finite reading fires at once.
+//! * **Retreat.** The phase clock is held (α = 0), x_O is driven away from the head along the
+//!   barrier's normal n (its component into a known static obstacle removed), at the head's own speed
+//!   toward it plus [`ProtectiveParams::retreat_speed`], and the task's linear rows brake the tool. It
+//!   ends in Hold once the barrier is met with [`ProtectiveParams::clearance`] to spare *and* the head
+//!   no longer approaches (at most [`ProtectiveParams::still_speed`]): while the head keeps coming the
+//!   arm keeps moving away. It *fails* when moving away no longer increases the distance: x_O moves
+//!   away slower than [`ProtectiveParams::stall_speed`] for [`ProtectiveParams::stall_time`] (a joint
+//!   or torque limit, an obstacle in the way), or after [`ProtectiveParams::max_retreat_time`]; a
+//!   failed retreat holds, and after [`ProtectiveParams::max_failed_retreats`] of them the reaction
+//!   escalates to a protective stop.
+//! * **Hold** (a protective stop of category 2: controlled, with power kept). The clock stays held, the
+//!   tool is held at a point (no spring pulls it back toward a head that came near: the point follows
+//!   the tool while the head is within the clearance), the safety level is off, the barrier still acts.
+//!   A confirmed breach, or a head that comes again (faster than [`ProtectiveParams::approach_speed`])
+//!   within the clearance, re-enters the retreat. The movement resumes (back to Monitoring) once, for
+//!   [`ProtectiveParams::resume_after`] without interruption, the barrier is met on its margin (h ≥ 0,
+//!   no breach) and the head does not approach.
+//! * **Stop** (the escalation). Like Hold, but no retreat is tried again: it lasts until the head has
+//!   left, h ≥ [`ProtectiveParams::resume_clearance`] and not approaching, for
+//!   [`ProtectiveParams::resume_after`].
 //!
-//! The barrier stays at level 1 in every state. The reaction acts from the cycle after the one that
-//! measured the breach (the shortfall is known only after that cycle's QP). Everything here is `Copy`
-//! arithmetic: no allocation on the cycle.
+//! The thresholds come in pairs (breach 2 mm against clearance 2 cm; approach 0.1 m/s against still
+//! 0.05 m/s; h ≥ 0 held for 0.5 s), so that no state is left and re-entered on the same reading: the
+//! hysteresis. Every transition is counted ([`ProtectiveCounters`]). The barrier stays at level 1 in
+//! every state. The reaction acts from the cycle after the one that measured the breach (the shortfall
+//! is known only after that cycle's QP). Everything here is `Copy` arithmetic: no allocation.
 use nalgebra::Vector3;
+
+/// A static obstacle the controller is told about: a table's top, the horizontal rectangle
+/// `centre` ± `half_extents` (x, y) at height `centre.z` (world frame \[m\]). The reaction's commands
+/// never move the tool or x_O down into it (docs/method.md §4.10).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TableTop {
+    /// The top's centre \[m\].
+    pub centre: [f64; 3],
+    /// Half its extents along x and y \[m\].
+    pub half_extents: [f64; 2],
+}
+
+impl TableTop {
+    /// The height of `point` above the top \[m\] where the point lies over the top (its footprint
+    /// grown by `margin` \[m\]), `None` elsewhere or for a non-finite point.
+    pub fn height_above(&self, point: &Vector3<f64>, margin: f64) -> Option<f64> {
+        let [cx, cy, top] = self.centre;
+        let over = (point.x - cx).abs() <= self.half_extents[0] + margin
+            && (point.y - cy).abs() <= self.half_extents[1] + margin;
+        (over && point.z.is_finite()).then(|| point.z - top)
+    }
+
+    fn finite(&self) -> bool {
+        self.centre
+            .iter()
+            .chain(&self.half_extents)
+            .all(|v| v.is_finite())
+            && self.half_extents.iter().all(|v| *v >= 0.0)
+    }
+}
 
 /// The protective reaction's parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,26 +79,47 @@ pub struct ProtectiveParams {
     /// How deep the barrier may be foreseen to be breached, Δ/k₀, before the reaction fires \[m\].
     /// Default 0.002.
     pub breach_tolerance: f64,
+    /// How long the foreseen breach must last, without interruption, before the reaction fires \[s\].
+    /// Default 0.005 (5 cycles at 1 kHz: a one-cycle shortfall does not decide).
+    pub confirm_time: f64,
     /// How much faster than the head approaches x_O moves away from it along the barrier's normal
     /// during the retreat \[m/s\]. Default 0.25, ISO 10218-1's reduced speed.
     pub retreat_speed: f64,
     /// Gain k_r of the retreat's speed loop [1/s]. Default 20.
     pub retreat_gain: f64,
-    /// The retreat ends when the barrier is met with this much to spare, h ≥ clearance \[m\]. Default
-    /// 0.02.
+    /// The retreat ends when the barrier is met with this much to spare, h ≥ clearance \[m\], and
+    /// the head no longer approaches. Default 0.02.
     pub clearance: f64,
-    /// Longest retreat \[s\]: then the arm holds wherever it is (the barrier still acts). Default 1.
+    /// A retreat whose x_O moves away from the head slower than this \[m/s\] ... Default 0.02.
+    pub stall_speed: f64,
+    /// ... for this long \[s\] has failed: moving away no longer increases the distance. Default 0.2.
+    pub stall_time: f64,
+    /// Longest retreat \[s\]: then it has failed. Default 3.
     pub max_retreat_time: f64,
-    /// The movement resumes when h ≥ resume_clearance \[m\] ... Default 0.05.
+    /// Failed retreats (without a resume between them) after which the reaction escalates to a
+    /// protective stop. Default 3.
+    pub max_failed_retreats: u32,
+    /// The stop ends when the head has left: h ≥ resume_clearance \[m\], not approaching ... Default
+    /// 0.05.
     pub resume_clearance: f64,
-    /// ... for this long without interruption \[s\]. Default 0.5.
+    /// ... and Hold ends with h ≥ 0 and the head not approaching, each for this long without
+    /// interruption \[s\]. Default 0.5.
     pub resume_after: f64,
     /// A head approaching x_O at most this fast counts as no longer approaching (a standing person's
-    /// sway; the resume above) \[m/s\]. Default 0.05.
+    /// sway) \[m/s\]. Default 0.05.
     pub still_speed: f64,
+    /// A head approaching faster than this within the clearance re-enters the retreat from Hold
+    /// \[m/s\]. Default 0.1 (twice the still speed: the hysteresis).
+    pub approach_speed: f64,
     /// Stiffness K [1/s²] and damping D [1/s] of the tool's hold; D alone brakes it in the retreat.
     /// Default 100 and 20 (critically damped at 10 rad/s; D the skill's κ^V).
     pub hold_gains: (f64, f64),
+    /// A table the reaction must not press the tool or x_O into (tact-sim passes its scene's).
+    /// Default none.
+    pub table: Option<TableTop>,
+    /// Within this height above the table the retreat drops its downward part and the hold does not
+    /// push down \[m\]. Default 0.05.
+    pub table_clearance: f64,
 }
 
 impl Default for ProtectiveParams {
@@ -76,14 +127,21 @@ impl Default for ProtectiveParams {
         Self {
             enabled: true,
             breach_tolerance: 0.002,
+            confirm_time: 0.005,
             retreat_speed: 0.25,
             retreat_gain: 20.0,
             clearance: 0.02,
-            max_retreat_time: 1.0,
+            stall_speed: 0.02,
+            stall_time: 0.2,
+            max_retreat_time: 3.0,
+            max_failed_retreats: 3,
             resume_clearance: 0.05,
             resume_after: 0.5,
             still_speed: 0.05,
+            approach_speed: 0.1,
             hold_gains: (100.0, 20.0),
+            table: None,
+            table_clearance: 0.05,
         }
     }
 }
@@ -91,17 +149,27 @@ impl Default for ProtectiveParams {
 impl ProtectiveParams {
     /// The first parameter that is not finite and ≥ 0, by name.
     pub fn invalid(&self) -> Option<(&'static str, f64)> {
+        if let Some(t) = &self.table
+            && !t.finite()
+        {
+            return Some(("protective.table", f64::NAN));
+        }
         [
             ("protective.breach_tolerance", self.breach_tolerance),
+            ("protective.confirm_time", self.confirm_time),
             ("protective.retreat_speed", self.retreat_speed),
             ("protective.retreat_gain", self.retreat_gain),
             ("protective.clearance", self.clearance),
+            ("protective.stall_speed", self.stall_speed),
+            ("protective.stall_time", self.stall_time),
             ("protective.max_retreat_time", self.max_retreat_time),
             ("protective.resume_clearance", self.resume_clearance),
             ("protective.resume_after", self.resume_after),
             ("protective.still_speed", self.still_speed),
+            ("protective.approach_speed", self.approach_speed),
             ("protective.hold_gains.0", self.hold_gains.0),
             ("protective.hold_gains.1", self.hold_gains.1),
+            ("protective.table_clearance", self.table_clearance),
         ]
         .into_iter()
         .find(|(_, v)| !(v.is_finite() && *v >= 0.0))
@@ -118,17 +186,39 @@ pub enum ProtectiveState {
     Retreat,
     /// Holding the tool still, the clock held, until the head is clear.
     Hold,
+    /// The escalation after failed retreats: held still until the head has left.
+    Stop,
 }
 
 impl ProtectiveState {
-    /// A log code: 0 monitoring, 1 retreat, 2 hold.
+    /// A log code: 0 monitoring, 1 retreat, 2 hold, 3 stop.
     pub fn code(self) -> f64 {
         match self {
             Self::Monitoring => 0.0,
             Self::Retreat => 1.0,
             Self::Hold => 2.0,
+            Self::Stop => 3.0,
         }
     }
+}
+
+/// Every transition of the reaction, counted since construction or [`ProtectiveReaction::reset`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct ProtectiveCounters {
+    /// Monitoring → Retreat: the reaction fired.
+    pub reactions: u64,
+    /// Entries into Retreat (the firings and the re-entries).
+    pub retreats: u64,
+    /// Entries into Hold (after a cleared or a failed retreat).
+    pub holds: u64,
+    /// Hold → Retreat.
+    pub re_entries: u64,
+    /// Retreats that ended because moving away no longer increased the distance, or on their time bound.
+    pub failed_retreats: u64,
+    /// → Stop.
+    pub escalations: u64,
+    /// Hold or Stop → Monitoring.
+    pub resumes: u64,
 }
 
 /// What a cycle measured of the barrier.
@@ -141,6 +231,18 @@ pub struct BarrierReading {
     pub foreseen: f64,
     /// The head's estimated speed toward x_O along the barrier's normal \[m/s\] (0 when no head).
     pub approach: f64,
+    /// x_O's speed away from the head along the barrier's normal \[m/s\] (0 when no head).
+    pub speed_away: f64,
+}
+
+impl BarrierReading {
+    /// The reading of a cycle without a head (or without the barrier): nothing to react to.
+    pub const NONE: Self = Self {
+        margin: f64::INFINITY,
+        foreseen: 0.0,
+        approach: 0.0,
+        speed_away: 0.0,
+    };
 }
 
 /// The protective reaction's state machine (see the module docs).
@@ -150,10 +252,22 @@ pub struct ProtectiveReaction {
     state: ProtectiveState,
     /// Time in the current state \[s\].
     in_state: f64,
-    /// Time the head has been beyond the resume clearance, in Hold \[s\].
+    /// Time the resume condition has held without interruption, in Hold or Stop \[s\].
     clear_for: f64,
+    /// Time the foreseen breach has lasted without interruption \[s\].
+    breach_for: f64,
+    /// Time x_O has moved away slower than the stall speed, in Retreat \[s\].
+    stall_for: f64,
+    /// Failed retreats since the last resume.
+    failed_run: u32,
     hold_point: Vector3<f64>,
-    reactions: u64,
+    counters: ProtectiveCounters,
+}
+
+/// Whether a clock that has run `elapsed` has reached `limit`, within half a cycle `dt` (a sum of
+/// cycles lands on a limit that is a whole number of them up to round-off, and must count as there).
+fn reached(elapsed: f64, limit: f64, dt: f64) -> bool {
+    elapsed + 0.5 * dt >= limit
 }
 
 impl ProtectiveReaction {
@@ -164,8 +278,11 @@ impl ProtectiveReaction {
             state: ProtectiveState::Monitoring,
             in_state: 0.0,
             clear_for: 0.0,
+            breach_for: 0.0,
+            stall_for: 0.0,
+            failed_run: 0,
             hold_point: Vector3::zeros(),
-            reactions: 0,
+            counters: ProtectiveCounters::default(),
         }
     }
 
@@ -179,84 +296,170 @@ impl ProtectiveReaction {
         self.state
     }
 
-    /// Whether the phase clock is to be held (Retreat or Hold).
+    /// Whether the phase clock is to be held (every state but Monitoring).
     pub fn holds_clock(&self) -> bool {
         self.state != ProtectiveState::Monitoring
     }
 
-    /// Where Hold keeps the tool \[m\].
+    /// Where Hold and Stop keep the tool \[m\].
     pub fn hold_point(&self) -> Vector3<f64> {
         self.hold_point
     }
 
     /// How often the reaction fired (Monitoring → Retreat) since construction or [`Self::reset`].
     pub fn reactions(&self) -> u64 {
-        self.reactions
+        self.counters.reactions
     }
 
-    /// Back to Monitoring, the count at 0.
+    /// Every transition, counted.
+    pub fn counters(&self) -> &ProtectiveCounters {
+        &self.counters
+    }
+
+    /// Back to Monitoring, the counts at 0.
     pub fn reset(&mut self) {
         *self = Self::new(self.params);
     }
 
     /// The transition after a cycle of `dt` seconds that measured `reading`, with the tool at
-    /// `tool_position`. Non-finite readings count as a breach (conservative).
+    /// `tool_position`. Non-finite readings count as a breach (conservative), a non-finite approach
+    /// speed as approaching, a non-finite retreat speed as a stall.
     pub fn update(&mut self, dt: f64, reading: BarrierReading, tool_position: &Vector3<f64>) {
         if !self.params.enabled {
             return;
         }
         let p = self.params;
         let dt = if dt.is_finite() && dt > 0.0 { dt } else { 0.0 };
-        let breach = reading.margin.is_nan()
-            || reading.foreseen.is_nan()
-            || reading.foreseen > p.breach_tolerance;
+        let invalid = reading.margin.is_nan() || reading.foreseen.is_nan();
+        let foreseen = invalid || reading.foreseen > p.breach_tolerance;
+        self.breach_for = if foreseen { self.breach_for + dt } else { 0.0 };
+        let breach = invalid || (foreseen && reached(self.breach_for, p.confirm_time, dt));
+        let still = reading.approach <= p.still_speed;
+        let coming = !(reading.approach <= p.approach_speed);
         self.in_state += dt;
         match self.state {
-            ProtectiveState::Monitoring if breach => {
-                self.reactions += 1;
-                self.enter(ProtectiveState::Retreat, tool_position);
-            }
-            ProtectiveState::Monitoring => {}
-            ProtectiveState::Retreat => {
-                let clear = !breach && reading.margin >= p.clearance;
-                if clear || self.in_state >= p.max_retreat_time {
-                    self.enter(ProtectiveState::Hold, tool_position);
+            ProtectiveState::Monitoring => {
+                if breach {
+                    self.counters.reactions += 1;
+                    self.enter(ProtectiveState::Retreat, tool_position);
                 }
             }
-            ProtectiveState::Hold if breach => self.enter(ProtectiveState::Retreat, tool_position),
+            ProtectiveState::Retreat => {
+                self.stall_for = if reading.speed_away >= p.stall_speed {
+                    0.0
+                } else {
+                    self.stall_for + dt
+                };
+                let cleared = !foreseen && reading.margin >= p.clearance && still;
+                let failed = reached(self.stall_for, p.stall_time, dt)
+                    || reached(self.in_state, p.max_retreat_time, dt);
+                if cleared {
+                    self.enter(ProtectiveState::Hold, tool_position);
+                } else if failed {
+                    self.counters.failed_retreats += 1;
+                    self.failed_run = self.failed_run.saturating_add(1);
+                    if self.failed_run >= p.max_failed_retreats {
+                        self.enter(ProtectiveState::Stop, tool_position);
+                    } else {
+                        self.enter(ProtectiveState::Hold, tool_position);
+                    }
+                }
+            }
             ProtectiveState::Hold => {
                 if reading.margin < p.clearance {
                     self.anchor(tool_position);
                 }
-                // The barrier met (no breach) with the head standing: it stays feasible as the task goes
-                // on. (A margin test here would hang on σ_p, which swells by centimetres with every frame a
-                // lossy motion capture drops.)
-                let still = !breach && reading.approach <= p.still_speed;
-                if reading.margin >= p.resume_clearance || still {
-                    self.clear_for += dt;
+                if breach || (coming && reading.margin < p.clearance) {
+                    self.counters.re_entries += 1;
+                    self.enter(ProtectiveState::Retreat, tool_position);
                 } else {
-                    self.clear_for = 0.0;
+                    // The barrier met on its margin, with the head not approaching: it stays met as
+                    // the task goes on.
+                    let met = !foreseen && reading.margin >= 0.0 && still;
+                    if self.resume_if(met, dt) {
+                        self.enter(ProtectiveState::Monitoring, tool_position);
+                    }
                 }
-                if self.clear_for >= p.resume_after {
+            }
+            ProtectiveState::Stop => {
+                if reading.margin < p.clearance {
+                    self.anchor(tool_position);
+                }
+                let left = !foreseen && reading.margin >= p.resume_clearance && still;
+                if self.resume_if(left, dt) {
                     self.enter(ProtectiveState::Monitoring, tool_position);
                 }
             }
         }
     }
 
+    /// Counts the time `ok` has held without interruption; whether it reached the resume time.
+    fn resume_if(&mut self, ok: bool, dt: f64) -> bool {
+        self.clear_for = if ok { self.clear_for + dt } else { 0.0 };
+        reached(self.clear_for, self.params.resume_after, dt)
+    }
+
     fn enter(&mut self, state: ProtectiveState, tool_position: &Vector3<f64>) {
+        match state {
+            ProtectiveState::Retreat => self.counters.retreats += 1,
+            ProtectiveState::Hold => self.counters.holds += 1,
+            ProtectiveState::Stop => self.counters.escalations += 1,
+            ProtectiveState::Monitoring => {
+                self.counters.resumes += 1;
+                self.failed_run = 0;
+            }
+        }
         self.state = state;
         self.in_state = 0.0;
         self.clear_for = 0.0;
-        if state == ProtectiveState::Hold {
+        self.stall_for = 0.0;
+        if matches!(state, ProtectiveState::Hold | ProtectiveState::Stop) {
             self.anchor(tool_position);
         }
     }
 
+    /// The hold point at `tool_position`, never below a known table's top.
     fn anchor(&mut self, tool_position: &Vector3<f64>) {
-        if tool_position.iter().all(|v| v.is_finite()) {
-            self.hold_point = *tool_position;
+        if !tool_position.iter().all(|v| v.is_finite()) {
+            return;
         }
+        let mut point = *tool_position;
+        if let Some(height) = self.table_height(&point)
+            && height < 0.0
+        {
+            point.z -= height;
+        }
+        self.hold_point = point;
+    }
+
+    /// The height of `point` above the known table, where it lies over it.
+    fn table_height(&self, point: &Vector3<f64>) -> Option<f64> {
+        let p = &self.params;
+        p.table
+            .as_ref()
+            .and_then(|t| t.height_above(point, p.table_clearance))
+    }
+
+    /// Whether `point` is within the table clearance above (or below) the known table's top.
+    fn near_table(&self, point: &Vector3<f64>) -> bool {
+        self.table_height(point)
+            .is_some_and(|h| h < self.params.table_clearance)
+    }
+
+    /// The direction in which the retreat moves x_O: the barrier's normal `normal` (from the head to
+    /// x_O), without its downward part when x_O at `closest` or the tool at `tool` is near a known
+    /// table. Not normalised: zero when the only way away is into the table.
+    pub fn retreat_direction(
+        &self,
+        normal: &Vector3<f64>,
+        closest: &Vector3<f64>,
+        tool: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let mut n = *normal;
+        if (self.near_table(closest) || self.near_table(tool)) && n.z < 0.0 {
+            n.z = 0.0;
+        }
+        n
     }
 
     /// The retreat's acceleration of x_O along the normal, k_r(v_r − v_O) with
@@ -269,7 +472,7 @@ impl ProtectiveReaction {
         if a.is_finite() { a } else { 0.0 }
     }
 
-    /// The tool's angular target in Retreat and Hold, the brake −D ω \[rad/s²\].
+    /// The tool's angular target in Retreat, Hold and Stop, the brake −D ω \[rad/s²\].
     pub fn angular_target(&self, angular_velocity: &Vector3<f64>) -> Vector3<f64> {
         let target = -self.params.hold_gains.1 * angular_velocity;
         if target.iter().all(|v| v.is_finite()) {
@@ -279,19 +482,24 @@ impl ProtectiveReaction {
         }
     }
 
-    /// The tool's linear target in Retreat (the brake −D ẋ) and Hold (K(x_hold − x) − D ẋ); `None` in
-    /// Monitoring \[m/s²\].
+    /// The tool's linear target in Retreat (the brake −D ẋ), Hold and Stop (K(x_hold − x) − D ẋ),
+    /// never downward near a known table; `None` in Monitoring \[m/s²\].
     pub fn tool_target(
         &self,
         position: &Vector3<f64>,
         velocity: &Vector3<f64>,
     ) -> Option<Vector3<f64>> {
         let (k, d) = self.params.hold_gains;
-        let target = match self.state {
+        let mut target = match self.state {
             ProtectiveState::Monitoring => return None,
             ProtectiveState::Retreat => -d * velocity,
-            ProtectiveState::Hold => k * (self.hold_point - position) - d * velocity,
+            ProtectiveState::Hold | ProtectiveState::Stop => {
+                k * (self.hold_point - position) - d * velocity
+            }
         };
+        if self.near_table(position) && target.z < 0.0 {
+            target.z = 0.0;
+        }
         Some(if target.iter().all(|v| v.is_finite()) {
             target
         } else {
@@ -301,152 +509,4 @@ impl ProtectiveReaction {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    const DT: f64 = 1e-3;
-
-    /// A barrier met (`foreseen` 0) at margin h, or, for h < 0, short by Δ = −k₀h (k₀ = 100).
-    fn reading(margin: f64) -> BarrierReading {
-        BarrierReading {
-            margin,
-            foreseen: (-margin).max(0.0),
-            approach: 1.0,
-        }
-    }
-
-    fn run(r: &mut ProtectiveReaction, cycles: usize, reading: BarrierReading) {
-        for _ in 0..cycles {
-            r.update(DT, reading, &Vector3::new(0.1, 0.2, 0.3));
-        }
-    }
-
-    #[test]
-    fn a_breach_retreats_then_holds_then_resumes() {
-        let mut r = ProtectiveReaction::new(ProtectiveParams::default());
-        run(&mut r, 100, reading(0.05));
-        assert_eq!(r.state(), ProtectiveState::Monitoring);
-        // Foreseen 1 mm deep: within the tolerance; deep inside but met: no breach either.
-        run(&mut r, 10, reading(-0.001));
-        let met_inside = BarrierReading {
-            margin: -0.05,
-            foreseen: 0.0,
-            approach: 1.0,
-        };
-        run(&mut r, 10, met_inside);
-        assert_eq!(r.state(), ProtectiveState::Monitoring);
-        run(&mut r, 1, reading(-0.003));
-        assert_eq!((r.state(), r.reactions()), (ProtectiveState::Retreat, 1));
-        assert!(r.holds_clock());
-        // Met again but within the clearance: still retreating; then clear: hold where the tool is.
-        run(&mut r, 50, reading(0.01));
-        assert_eq!(r.state(), ProtectiveState::Retreat);
-        run(&mut r, 1, reading(0.03));
-        assert_eq!(r.state(), ProtectiveState::Hold);
-        // Clear for 0.3 s, then interrupted: the 0.5 s count restarts.
-        run(&mut r, 300, reading(0.2));
-        run(&mut r, 1, reading(0.04));
-        run(&mut r, 499, reading(0.2));
-        assert_eq!(r.state(), ProtectiveState::Hold);
-        run(&mut r, 1, reading(0.2));
-        assert_eq!(r.state(), ProtectiveState::Monitoring);
-        assert!(!r.holds_clock());
-        assert_eq!(r.reactions(), 1);
-    }
-
-    #[test]
-    fn a_foreseen_breach_fires_and_a_retreat_is_bounded_in_time() {
-        let mut r = ProtectiveReaction::new(ProtectiveParams::default());
-        let foreseen = BarrierReading {
-            margin: 0.1,
-            foreseen: 0.004,
-            approach: 1.0,
-        };
-        run(&mut r, 1, foreseen);
-        assert_eq!(r.state(), ProtectiveState::Retreat);
-        // Still breached after the longest retreat: hold, then a new breach retreats again (same count).
-        run(&mut r, 1000, foreseen);
-        assert_eq!(r.state(), ProtectiveState::Hold);
-        run(&mut r, 1, foreseen);
-        assert_eq!((r.state(), r.reactions()), (ProtectiveState::Retreat, 1));
-    }
-
-    #[test]
-    fn non_finite_readings_are_breaches_and_disabled_never_reacts() {
-        let mut r = ProtectiveReaction::new(ProtectiveParams::default());
-        run(
-            &mut r,
-            1,
-            BarrierReading {
-                margin: f64::NAN,
-                foreseen: f64::NAN,
-                approach: f64::NAN,
-            },
-        );
-        assert_eq!(r.state(), ProtectiveState::Retreat);
-        let mut off = ProtectiveReaction::new(ProtectiveParams {
-            enabled: false,
-            ..ProtectiveParams::default()
-        });
-        run(&mut off, 10, reading(-1.0));
-        assert_eq!(
-            (off.state(), off.reactions()),
-            (ProtectiveState::Monitoring, 0)
-        );
-        r.reset();
-        assert_eq!((r.state(), r.reactions()), (ProtectiveState::Monitoring, 0));
-    }
-
-    #[test]
-    fn targets_brake_hold_and_retreat_faster_than_the_head() {
-        let mut r = ProtectiveReaction::new(ProtectiveParams::default());
-        let (x, v) = (Vector3::zeros(), Vector3::new(0.1, 0.0, 0.0));
-        assert_eq!(r.tool_target(&x, &v), None);
-        r.update(DT, reading(-0.01), &x);
-        assert_eq!(r.tool_target(&x, &v), Some(Vector3::new(-2.0, 0.0, 0.0)));
-        // 20·(0.25 − 0.05) with the head receding, 20·(1 + 0.25 − 0.05) with it approaching at 1 m/s.
-        assert!((r.retreat_acceleration(0.05, -0.3) - 4.0).abs() < 1e-12);
-        assert!((r.retreat_acceleration(0.05, 1.0) - 24.0).abs() < 1e-12);
-        let entered = Vector3::new(0.01, 0.0, 0.0);
-        r.update(DT, reading(0.05), &entered);
-        assert_eq!(r.state(), ProtectiveState::Hold);
-        let hold = r.tool_target(&x, &Vector3::zeros()).unwrap();
-        assert!((hold - Vector3::new(1.0, 0.0, 0.0)).norm() < 1e-12);
-        // Clear of the barrier the point stays; near it, it follows the tool.
-        r.update(DT, reading(0.05), &Vector3::new(0.5, 0.0, 0.0));
-        assert_eq!(r.hold_point(), entered);
-        let pushed = Vector3::new(0.02, 0.0, 0.0);
-        r.update(DT, reading(0.01), &pushed);
-        assert_eq!((r.state(), r.hold_point()), (ProtectiveState::Hold, pushed));
-    }
-
-    #[test]
-    fn a_head_that_stands_clear_of_the_barrier_resumes_the_movement() {
-        let mut r = ProtectiveReaction::new(ProtectiveParams::default());
-        run(&mut r, 1, reading(-0.01));
-        run(&mut r, 1, reading(0.03));
-        assert_eq!(r.state(), ProtectiveState::Hold);
-        // 3 cm outside the barrier: below the resume clearance, but the head stands (0.01 m/s).
-        let standing = BarrierReading {
-            margin: 0.03,
-            foreseen: 0.0,
-            approach: 0.01,
-        };
-        run(&mut r, 499, standing);
-        assert_eq!(r.state(), ProtectiveState::Hold);
-        run(&mut r, 1, standing);
-        assert_eq!(r.state(), ProtectiveState::Monitoring);
-        // Approaching at 0.3 m/s the same margin holds the arm.
-        run(&mut r, 1, reading(-0.01));
-        run(&mut r, 1, reading(0.03));
-        run(
-            &mut r,
-            2000,
-            BarrierReading {
-                approach: 0.3,
-                ..standing
-            },
-        );
-        assert_eq!(r.state(), ProtectiveState::Hold);
-    }
-}
+mod tests;

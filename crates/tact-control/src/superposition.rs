@@ -43,6 +43,11 @@ pub struct Superposition {
     /// τ before saturation.
     raw: DVector<f64>,
     torques: DVector<f64>,
+    /// The torque-rate limit of each joint per cycle [N·m] (the rate times the control period), when
+    /// the robot has one ([`ControllerParams::torque_rate_limit`]) and the limiter is on.
+    rate_step: Option<DVector<f64>>,
+    /// Whether a torque was output since construction or the last reset: the limit is taken around it.
+    commanded: bool,
 }
 
 impl Superposition {
@@ -53,12 +58,26 @@ impl Superposition {
         params: ControllerParams,
     ) -> Result<Self, ControlError> {
         let n = robot.dof_count();
+        let rate_step = params.torque_rate_limit.map(|rate| {
+            let efforts: Vec<f64> = robot.limits().iter().map(|l| l.effort).collect();
+            let rates = crate::params::joint_rate_limits(&efforts, Some(rate));
+            DVector::from_iterator(n, rates.iter().map(|r| r * params.control_period))
+        });
         Ok(Self {
             task: TaskSpace::new(robot, skill, params)?,
             zeros: DVector::zeros(n),
             raw: DVector::zeros(n),
             torques: DVector::zeros(n),
+            rate_step,
+            commanded: false,
         })
+    }
+
+    /// Without the torque-rate limiter (mode (b)'s front end: its QP limits the rate of what it
+    /// commands, and its fallback is limited around that).
+    pub(crate) fn without_rate_limit(mut self) -> Self {
+        self.rate_step = None;
+        self
     }
 
     /// The shared front end (tool state, risk, x̂̈, F_T, f_O of the last cycle).
@@ -84,12 +103,24 @@ impl Superposition {
         let tool = self.task.tool_link();
         let point = self.task.tool_point();
         let robot = Arc::clone(&self.task.robot);
+        // f_O at x_O, or, ramping after a change of link, shared with the old point (`TaskSpace`).
+        let old = self.task.link_switch().map(|(p, share)| (*p, share));
         let data = self.task.data_mut();
         data.clear_external_wrenches();
         let tool_point = data.point_in_world(tool, &point);
         data.add_wrench_at_point(&robot, tool, &-force, &-moment, &tool_point);
         if let Some(c) = closest {
-            data.add_force_at_point(&robot, c.link, &-repulsion, &c.point_in_world);
+            let share = old.map_or(0.0, |(_, s)| s);
+            data.add_force_at_point(
+                &robot,
+                c.link,
+                &(-repulsion * (1.0 - share)),
+                &c.point_in_world,
+            );
+            if let Some((p, share)) = old {
+                let at = data.point_in_world(p.link, &p.point_in_link);
+                data.add_force_at_point(&robot, p.link, &(-repulsion * share), &at);
+            }
         }
         // The kinematics and velocity pass of `TaskSpace::update` at this (q, q̇) are reused.
         let tau = rnea::rnea_with_kinematics(&robot, data, self.zeros.as_slice());
@@ -102,27 +133,39 @@ impl Superposition {
         }
     }
 
-    /// Clamps to the effort limits (when asked), and replaces anything non-finite by the safe torque.
+    /// Clamps to the effort limits (when asked), replaces anything non-finite by the safe torque, and,
+    /// with the robot's torque-rate limit, keeps every joint within its rate of the last command
+    /// (`crate::params::joint_rate_limits`, as mode (b) shares the limit; not in the first cycle after
+    /// construction or a reset, which has no last command).
     fn finish(&mut self) {
         let robot = &self.task.robot;
         let mut saturated = 0;
         let clamp = self.task.params.saturate;
+        let rate_step = self.rate_step.as_ref().filter(|_| self.commanded);
         for (i, (out, raw)) in self.torques.iter_mut().zip(self.raw.iter()).enumerate() {
             let limit = robot.limits()[i].effort;
             let v = if raw.is_finite() { *raw } else { 0.0 };
-            *out = if clamp && v.abs() > limit {
+            let v = if clamp && v.abs() > limit {
                 saturated += 1;
                 v.clamp(-limit, limit)
             } else {
                 v
             };
+            // `out` holds the last command (within the effort limits): v clamped toward it stays
+            // within them.
+            *out = match rate_step {
+                Some(step) => v.clamp(*out - step[i], *out + step[i]),
+                None => v,
+            };
         }
+        self.commanded = true;
         self.task.telemetry_mut().saturated_joints = saturated;
     }
 
     /// The safe torque for a cycle whose input cannot be used: the last torque, unchanged (it was finite
     /// and within the limits), since without a valid state there is nothing better to compute.
     fn hold_last(&mut self) {
+        self.commanded = true;
         self.task.telemetry_mut().saturated_joints = 0;
     }
 }
@@ -150,6 +193,7 @@ impl Controller for Superposition {
         self.task.reset();
         self.torques.fill(0.0);
         self.raw.fill(0.0);
+        self.commanded = false;
     }
 
     fn instrumented(&self) -> Option<&dyn Instrumented> {

@@ -13,6 +13,11 @@ use crate::interface::{CycleInput, CycleOutcome, InputFault, Telemetry};
 use crate::orientation::{orientation_moment, quaternion_wxyz};
 use crate::params::ControllerParams;
 
+/// The time over which f_O passes from the old closest point to the new one when the closest point
+/// changes link or shape \[s\]: the point's Jacobian steps there (a switch from link 7 to link 6 of
+/// the Panda stepped mode (a)'s torque by 1855 N·m/s), the ramp makes the torque continuous.
+pub const LINK_SWITCH_RAMP: f64 = 0.05;
+
 /// The shared front end of the control modes. Owns the robot workspace and the risk monitor.
 #[derive(Debug, Clone)]
 pub struct TaskSpace {
@@ -24,6 +29,10 @@ pub struct TaskSpace {
     pub(crate) tool: usize,
     /// The closest point of this cycle, when a head is known.
     pub(crate) closest: Option<ClosestPoint>,
+    /// The closest point before the last change of link or shape, while f_O is ramped away from it,
+    /// and the share of f_O the new point has (0 → 1 over [`LINK_SWITCH_RAMP`]).
+    pub(crate) switch_from: Option<ClosestPoint>,
+    pub(crate) switch_weight: f64,
     pub(crate) tool_position: Vector3<f64>,
     pub(crate) tool_velocity: Vector3<f64>,
     pub(crate) tool_orientation: UnitQuaternion<f64>,
@@ -98,6 +107,8 @@ impl TaskSpace {
             monitor,
             tool,
             closest: None,
+            switch_from: None,
+            switch_weight: 1.0,
             tool_position: Vector3::zeros(),
             tool_velocity: Vector3::zeros(),
             tool_orientation: UnitQuaternion::identity(),
@@ -143,7 +154,7 @@ impl TaskSpace {
             &mut self.closest,
             self.params.collision_margin,
         );
-        *closest_out = None;
+        let before = closest_out.take();
         let out = self.monitor.update_with(input.time, input.head, |head| {
             match closest_point(robot, data, &Point3::from(*head), margin) {
                 Some(c) => {
@@ -160,7 +171,8 @@ impl TaskSpace {
                 None => RiskPoint::new(*head, Vector3::zeros()),
             }
         });
-        let (phase_time, risk) = (out.phase_time, out.risk);
+        let (phase_time, risk, step) = (out.phase_time, out.risk, out.step);
+        self.ramp_link_switch(before, step);
         self.repulsion = if self.closest.is_some() && risk.force.iter().all(|v| v.is_finite()) {
             risk.force
         } else {
@@ -186,6 +198,42 @@ impl TaskSpace {
         self.fill_telemetry(input.time, phase_time, risk.risk, risk.phase_rate);
         self.telemetry.outcome = CycleOutcome::Solved;
         Ok(())
+    }
+
+    /// Starts a ramp when the closest point changed link or shape since `before` (last cycle's), and
+    /// advances it by `step` seconds.
+    fn ramp_link_switch(&mut self, before: Option<ClosestPoint>, step: f64) {
+        match (&self.closest, before) {
+            (Some(now), Some(before)) if (now.link, now.shape) != (before.link, before.shape) => {
+                // A switch during a ramp starts from the point that weighed more.
+                let from = match self.switch_from {
+                    Some(older) if self.switch_weight < 0.5 => older,
+                    _ => before,
+                };
+                self.switch_from = Some(from);
+                self.switch_weight = 0.0;
+            }
+            (Some(_), _) => {}
+            (None, _) => {
+                self.switch_from = None;
+                self.switch_weight = 1.0;
+            }
+        }
+        if self.switch_from.is_some() {
+            let step = if step.is_finite() { step.max(0.0) } else { 0.0 };
+            self.switch_weight = (self.switch_weight + step / LINK_SWITCH_RAMP).min(1.0);
+            if self.switch_weight >= 1.0 {
+                self.switch_from = None;
+            }
+        }
+    }
+
+    /// While f_O is ramped from an old closest point to the new one: the old point and its share of
+    /// f_O (1 − w; the new point has w). `None` when the new point has all of it.
+    pub fn link_switch(&self) -> Option<(&ClosestPoint, f64)> {
+        self.switch_from
+            .as_ref()
+            .map(|c| (c, 1.0 - self.switch_weight))
     }
 
     /// x̂̈ = Σ_i h_i(t)[K_i^P(μ_i^x − x) − κ^V ẋ]. Since Σ_i h_i = 1, another κ^V only shifts the
@@ -245,6 +293,8 @@ impl TaskSpace {
     pub fn reset(&mut self) {
         self.monitor.reset();
         self.closest = None;
+        self.switch_from = None;
+        self.switch_weight = 1.0;
         self.telemetry = Telemetry::default();
     }
 

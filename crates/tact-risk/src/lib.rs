@@ -12,7 +12,8 @@
 //!   ṡ = −α s, at which the learned skill is evaluated.
 //!
 //! Modules, one concept each: [`pose`] (x_U, R_U, u), [`indicator`] (r, f_O, α), [`clock`] (s, t),
-//! [`tracking`] (30 Hz samples with dropouts at a 1 kHz control rate), [`prediction`] (the head
+//! [`tracking`] (30 Hz samples with dropouts at a 1 kHz control rate), [`lost`] (the head no longer
+//! seen), [`prediction`] (the head
 //! now, from delayed samples), [`policy`] (the paper's reaction or a baseline's), [`separation`]
 //! (ISO/TS 15066 speed and separation monitoring) and [`monitor`] (all of them in one per-cycle call). Nothing on the per-cycle path allocates, panics or returns NaN.
 //!
@@ -43,6 +44,7 @@
 pub mod clock;
 mod error;
 pub mod indicator;
+pub mod lost;
 pub mod monitor;
 mod numeric;
 pub mod policy;
@@ -56,6 +58,7 @@ pub use error::SettingsError;
 pub use indicator::{
     ClosestPoint, DirectionSource, Geometry, RiskBasis, RiskIndicator, RiskParams, RiskState,
 };
+pub use lost::{LostRamp, LostTracking, LostTrackingSettings};
 pub use monitor::{MonitorSettings, RiskMonitor, RiskOutput};
 pub use policy::SafetyPolicy;
 pub use pose::HeadPose;

@@ -5,6 +5,7 @@ use nalgebra::Vector3;
 use crate::clock::{ClockSettings, PhaseClock};
 use crate::error::SettingsError;
 use crate::indicator::{ClosestPoint, RiskIndicator, RiskParams, RiskState};
+use crate::lost::{LostRamp, LostTrackingSettings};
 use crate::policy::SafetyPolicy;
 use crate::tracking::{HeadEstimate, HeadSample, HeadTracker, TrackerSettings};
 
@@ -19,6 +20,8 @@ pub struct MonitorSettings {
     pub clock: ClockSettings,
     /// What the robot does about the user: the paper's reaction (default) or a baseline's.
     pub policy: SafetyPolicy,
+    /// The repulsion while the head is lost, and the ramp into and out of it.
+    pub lost_tracking: LostTrackingSettings,
 }
 
 impl MonitorSettings {
@@ -27,6 +30,7 @@ impl MonitorSettings {
         self.risk.validate()?;
         self.tracker.validate()?;
         self.clock.validate()?;
+        self.lost_tracking.validate()?;
         self.policy.validate()
     }
 }
@@ -61,7 +65,8 @@ pub struct RiskOutput {
 /// 2. asks the caller for the robot's closest point x_O to that head position (the closest point depends
 ///    on the head, hence the closure), unless no head pose is known;
 /// 3. evaluates the [`RiskIndicator`]: r, f_O, α, and lets the [`SafetyPolicy`] choose the f_O and α
-///    to act on (the paper's by default);
+///    to act on (the paper's by default), for the head as tracked and as lost ([`crate::lost`]),
+///    ramped between the two;
 /// 4. advances the [`PhaseClock`] by the time elapsed since the previous cycle, with this cycle's α held
 ///    over that interval (so the clock stops as soon as the risk reaches 1, and the first cycle has phase
 ///    time 0), and reports the phase time at which to evaluate the skill.
@@ -73,6 +78,10 @@ pub struct RiskMonitor {
     indicator: RiskIndicator,
     clock: PhaseClock,
     policy: SafetyPolicy,
+    lost_tracking: LostTrackingSettings,
+    ramp: LostRamp,
+    /// Whether the head was lost before it was ever seen (the lost state then pushes nowhere).
+    lost_unseen: bool,
     last_time: Option<f64>,
     non_monotonic_times: u64,
     clock_held: bool,
@@ -97,6 +106,9 @@ impl RiskMonitor {
             indicator,
             clock,
             policy: settings.policy,
+            lost_tracking: settings.lost_tracking,
+            ramp: LostRamp::new(head.assume_max_risk),
+            lost_unseen: head.pose.is_none(),
             last_time: None,
             non_monotonic_times: 0,
             clock_held: false,
@@ -141,12 +153,6 @@ impl RiskMonitor {
             Some(position) => closest_point_to(position),
             None => ClosestPoint::new(Vector3::zeros(), Vector3::zeros()),
         };
-        let assessed = self.indicator.assess(&head, &closest_point);
-        let mut risk = self.policy.apply(&self.indicator, &head, assessed);
-        if self.clock_held {
-            risk.phase_rate = 0.0;
-        }
-
         let step = match self.last_time {
             _ if !time.is_finite() => 0.0,
             Some(last) if time < last => {
@@ -159,6 +165,7 @@ impl RiskMonitor {
         if time.is_finite() && self.last_time.is_none_or(|last| time >= last) {
             self.last_time = Some(time);
         }
+        let risk = self.assess(&head, &closest_point, step);
         let phase_time = self.clock.advance(risk.phase_rate, step);
 
         self.output = RiskOutput {
@@ -171,6 +178,55 @@ impl RiskMonitor {
             phase: self.clock.phase(),
         };
         &self.output
+    }
+
+    /// r, f_O and α of a cycle of `step` seconds: the policy's for the head as tracked and as lost,
+    /// ramped between the two ([`crate::lost`]), and α = 0 while the clock is held.
+    fn assess(
+        &mut self,
+        head: &HeadEstimate,
+        closest_point: &ClosestPoint,
+        step: f64,
+    ) -> RiskState {
+        let indicator = &self.indicator;
+        let lost = head.assume_max_risk;
+        if lost {
+            // A head lost before it was ever seen has no direction to push in, and none when it comes.
+            self.lost_unseen = head.pose.is_none();
+        }
+        let weight = self.ramp.advance(lost, step, self.lost_tracking.ramp_time);
+        let mut risk = match head.pose {
+            Some(pose) if weight > 0.0 => {
+                let as_tracked = HeadEstimate {
+                    assume_max_risk: false,
+                    ..*head
+                };
+                let as_lost = HeadEstimate {
+                    assume_max_risk: true,
+                    ..*head
+                };
+                let tracked = indicator.evaluate(&pose, closest_point);
+                let stale = indicator.assess(&as_lost, closest_point);
+                let mut lost_state = self
+                    .lost_tracking
+                    .lost_state(indicator, head, &tracked, &stale);
+                if self.lost_unseen {
+                    lost_state.force = nalgebra::Vector3::zeros();
+                }
+                let lost_state = self.policy.apply(indicator, &as_lost, lost_state);
+                let tracked = self.policy.apply(indicator, &as_tracked, tracked);
+                self.ramp.blend(&tracked, &lost_state)
+            }
+            // Tracked and ramped in, or lost before the first sample (nothing to blend with).
+            _ => {
+                let assessed = indicator.assess(head, closest_point);
+                self.policy.apply(indicator, head, assessed)
+            }
+        };
+        if self.clock_held {
+            risk.phase_rate = 0.0;
+        }
+        risk
     }
 
     /// Holds the phase clock (α = 0 from the next cycle on, whatever r) until released: a controller's
@@ -202,6 +258,8 @@ impl RiskMonitor {
     /// Restart everything: clock, tracking and counters.
     pub fn reset(&mut self) {
         self.tracker.reset();
+        self.ramp = LostRamp::new(self.tracker.estimate().assume_max_risk);
+        self.lost_unseen = self.tracker.estimate().pose.is_none();
         self.non_monotonic_times = 0;
         self.clock_held = false;
         self.restart_clock();

@@ -3,7 +3,7 @@ use std::sync::Arc;
 
 use tact_control::{
     Baseline, BaselineController, ControllerParams, InstrumentedController, Prioritized,
-    PrioritizedParams, Superposition,
+    PrioritizedParams, Superposition, TableTop,
 };
 use tact_qp::Resolution;
 use tact_risk::SeparationParams;
@@ -151,6 +151,14 @@ pub fn task_params(setup: &TaskSetup) -> ControllerParams {
     params
 }
 
+/// The table of `setup`'s scene, as the protective reaction is told about it.
+pub fn scene_table(setup: &TaskSetup) -> TableTop {
+    TableTop {
+        centre: setup.scene.table_centre,
+        half_extents: setup.scene.table_half_extents,
+    }
+}
+
 /// Builds a controller of `kind` for `setup`.
 pub fn build_controller(
     kind: ControllerKind,
@@ -186,6 +194,8 @@ pub fn build_controller(
                 barrier: options.barrier,
                 ..PrioritizedParams::default()
             };
+            // The protective reaction knows the scene's table: its retreat and hold do not press into it.
+            p.protective.table = Some(scene_table(setup));
             if let Some(a) = options.safety_activation {
                 p.qp.safety_activation = a;
             }

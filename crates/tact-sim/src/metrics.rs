@@ -46,6 +46,26 @@ pub struct Metrics {
     /// Time the protective reaction held the movement (retreat and hold) \[s\].
     #[serde(default)]
     pub protective_s: f64,
+    /// The reaction's transitions in the run (`tact_control::ProtectiveCounters`, docs/method.md
+    /// §4.10): entries into retreat (the firings and the re-entries from hold), ...
+    #[serde(default)]
+    pub protective_retreats: u64,
+    /// ... entries into hold, ...
+    #[serde(default)]
+    pub protective_holds: u64,
+    /// ... re-entries from hold into retreat, ...
+    #[serde(default)]
+    pub protective_re_entries: u64,
+    /// ... retreats that failed (moving away no longer increased the distance), ...
+    #[serde(default)]
+    pub protective_failed_retreats: u64,
+    /// ... and escalations to a protective stop.
+    #[serde(default)]
+    pub protective_escalations: u64,
+    /// Largest change of a joint torque between two cycles, per second, |τ_i(k) − τ_i(k−1)|/dt
+    /// [N·m/s] (a real arm refuses more than its own limit: 1000 N·m/s on the Franka).
+    #[serde(default)]
+    pub max_torque_rate_nm_per_s: f64,
     /// Steps with at least one torque at its limit.
     pub saturated_steps: u64,
     /// Largest joint limit violation \[rad\] (0 when the limits held).
@@ -101,6 +121,9 @@ pub struct MetricsRecorder {
     min_distance: f64,
     max_deviation: f64,
     peak_torque: f64,
+    /// The previous step's torques, for the torque rate (empty before the first step).
+    last_tau: Vec<f64>,
+    max_torque_rate: f64,
     risk_integral: f64,
     min_phase_rate: f64,
     stopped: f64,
@@ -129,6 +152,8 @@ impl MetricsRecorder {
             min_distance: f64::INFINITY,
             max_deviation: 0.0,
             peak_torque: 0.0,
+            last_tau: Vec::with_capacity(robot.dof_count()),
+            max_torque_rate: 0.0,
             risk_integral: 0.0,
             min_phase_rate: f64::INFINITY,
             stopped: 0.0,
@@ -180,6 +205,13 @@ impl MetricsRecorder {
             self.contact_approaching += 1;
         }
         self.peak_torque = tau.iter().fold(self.peak_torque, |m, v| m.max(v.abs()));
+        if self.last_tau.len() == tau.len() && dt > 0.0 {
+            for (now, before) in tau.iter().zip(&self.last_tau) {
+                self.max_torque_rate = self.max_torque_rate.max((now - before).abs() / dt);
+            }
+        }
+        self.last_tau.clear();
+        self.last_tau.extend_from_slice(tau);
         self.risk_integral += telemetry.risk * dt;
         self.min_phase_rate = self.min_phase_rate.min(telemetry.phase_rate);
         if telemetry.phase_rate < STOPPED_PHASE_RATE {
@@ -237,6 +269,12 @@ impl MetricsRecorder {
             fallbacks: 0,
             protective_reactions: 0,
             protective_s: self.protective,
+            protective_retreats: 0,
+            protective_holds: 0,
+            protective_re_entries: 0,
+            protective_failed_retreats: 0,
+            protective_escalations: 0,
+            max_torque_rate_nm_per_s: self.max_torque_rate,
             saturated_steps: self.saturated_steps,
             joint_limit_violation_rad: self.limit_violation.max(0.0),
             approach_speed_at_closest_m_per_s: if self.speed_at_closest.is_finite() {

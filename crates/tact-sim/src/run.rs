@@ -3,7 +3,7 @@
 use std::time::Instant;
 
 use nalgebra::{Point3, Vector3};
-use tact_control::{Controller, CycleInput, CycleOutcome, Telemetry};
+use tact_control::{Controller, CycleInput, CycleOutcome, ProtectiveCounters, Telemetry};
 use tact_robot::collision::closest_point;
 use tact_robot::jacobian::point_velocity;
 use tact_robot::{RobotData, kinematics};
@@ -85,7 +85,7 @@ pub struct RenderFields {
     pub believed_gaze: [f64; 3],
     /// The tracking status as [`tracking_code`].
     pub tracking: f64,
-    /// The protective reaction ([`tact_control::ProtectiveState::code`]: 0 monitoring, 1 retreat, 2 hold).
+    /// The protective reaction ([`tact_control::ProtectiveState::code`]: 0 monitoring, 1 retreat, 2 hold, 3 stop).
     pub protective: f64,
     /// f_O, the repulsive force at x_O \[N\].
     pub repulsion: [f64; 3],
@@ -317,12 +317,13 @@ pub fn run_in_scene(
     data.forward();
     controller.reset();
     let counters = |c: &dyn Controller| {
-        c.instrumented().map_or((0, 0), |i| {
-            let t = i.telemetry();
-            (t.fallbacks, t.protective_reactions)
-        })
+        c.instrumented()
+            .map_or((0, 0, ProtectiveCounters::default()), |i| {
+                let t = i.telemetry();
+                (t.fallbacks, t.protective_reactions, t.protective_counters)
+            })
     };
-    let (fallbacks_before, reactions_before) = counters(controller);
+    let (fallbacks_before, reactions_before, transitions_before) = counters(controller);
     let mut mocap = MotionCapture::with_faults(settings.mocap, settings.seed, plan.faults);
     let mut kin = RobotData::new(robot);
     let duration = setup.duration();
@@ -451,9 +452,15 @@ pub fn run_in_scene(
     let goal = Vector3::new(last[0], last[1], last[2]);
     let mut metrics = recorder.finish(completed_at, &goal);
     metrics.quality = quality.finish(completed_at.is_some(), metrics.final_error_m);
-    let (fallbacks, reactions) = counters(controller);
+    let (fallbacks, reactions, transitions) = counters(controller);
     metrics.fallbacks = fallbacks.saturating_sub(fallbacks_before);
     metrics.protective_reactions = reactions.saturating_sub(reactions_before);
+    let (now, before) = (transitions, transitions_before);
+    metrics.protective_retreats = now.retreats.saturating_sub(before.retreats);
+    metrics.protective_holds = now.holds.saturating_sub(before.holds);
+    metrics.protective_re_entries = now.re_entries.saturating_sub(before.re_entries);
+    metrics.protective_failed_retreats = now.failed_retreats.saturating_sub(before.failed_retreats);
+    metrics.protective_escalations = now.escalations.saturating_sub(before.escalations);
     Ok(RunResult {
         metrics,
         log,

@@ -79,6 +79,21 @@ pub struct RunRecord {
     pub protective_reactions: u64,
     #[serde(default)]
     pub protective_s: f64,
+    /// The reaction's transitions (docs/method.md §4.10): entries into retreat, into hold, re-entries
+    /// from hold into retreat, failed retreats, escalations to a protective stop.
+    #[serde(default)]
+    pub protective_retreats: u64,
+    #[serde(default)]
+    pub protective_holds: u64,
+    #[serde(default)]
+    pub protective_re_entries: u64,
+    #[serde(default)]
+    pub protective_failed_retreats: u64,
+    #[serde(default)]
+    pub protective_escalations: u64,
+    /// Largest joint torque change per second between two cycles [N·m/s].
+    #[serde(default)]
+    pub max_torque_rate_nm_per_s: f64,
     // Task quality (tact_sim::quality, docs/method.md §6.6): the Mahalanobis deviation from the
     // undisturbed run at the same phase time, and the task's own success criteria.
     #[serde(default)]
@@ -149,6 +164,12 @@ impl RunRecord {
             contact_while_approaching: metrics.contact_while_approaching,
             protective_reactions: metrics.protective_reactions,
             protective_s: metrics.protective_s,
+            protective_retreats: metrics.protective_retreats,
+            protective_holds: metrics.protective_holds,
+            protective_re_entries: metrics.protective_re_entries,
+            protective_failed_retreats: metrics.protective_failed_retreats,
+            protective_escalations: metrics.protective_escalations,
+            max_torque_rate_nm_per_s: metrics.max_torque_rate_nm_per_s,
             task_success: metrics.quality.task_success,
             task_failures: metrics.quality.task_failures.join(";"),
             mahalanobis_max: metrics.quality.mahalanobis_max,
@@ -225,6 +246,7 @@ impl RunRecord {
                 self.approach_speed_at_closest_m_per_s,
             ),
             ("protective_s", self.protective_s),
+            ("max_torque_rate_nm_per_s", self.max_torque_rate_nm_per_s),
             ("cycle_us_p50", self.cycle_us_p50),
             ("cycle_us_p99", self.cycle_us_p99),
             ("cycle_us_max", self.cycle_us_max),

@@ -77,6 +77,7 @@ impl Prioritized {
         let point = task.tool_point();
         let skill = Arc::clone(&task.skill);
         let head = task.monitor().output().head;
+        let switch = task.link_switch().map(|(p, share)| (*p, share));
 
         // Tool: J_T and J̇_T q̇ at the controlled point, from this cycle's kinematics.
         let data = task.data_mut();
@@ -108,6 +109,22 @@ impl Prioritized {
             input.safety.jdot_qdot.copy_from_slice(a.as_slice());
         }
 
+        // While f_O ramps from an old closest point (a change of link), J_old of that point, into the
+        // scratch (the safety row keeps the new point's J_O).
+        let old_share = match &switch {
+            Some((p, share)) if closest.is_some() => {
+                jacobian::jacobian_at_point(
+                    &robot,
+                    data,
+                    p.link,
+                    &p.point_in_link,
+                    &mut self.jacobian,
+                );
+                *share
+            }
+            _ => 0.0,
+        };
+
         // Dynamics, from the kinematics the front end computed this cycle at the same q.
         input
             .mass
@@ -131,7 +148,9 @@ impl Prioritized {
             let mut r = 0.0;
             if closest.is_some() {
                 for k in 0..3 {
-                    r += input.safety.jacobian[(k, j)] * repulsion[k];
+                    r += ((1.0 - old_share) * input.safety.jacobian[(k, j)]
+                        + old_share * self.jacobian[(k, j)])
+                        * repulsion[k];
                 }
             }
             self.qdd_repulsion[j] = r;

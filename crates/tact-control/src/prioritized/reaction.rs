@@ -2,6 +2,8 @@
 //! cycle, and what the reaction asks of the next cycle's QP.
 use tact_robot::factor;
 
+use nalgebra::Vector3;
+
 use crate::protective::{BarrierReading, ProtectiveState};
 
 use super::Prioritized;
@@ -19,6 +21,7 @@ impl Prioritized {
         let telemetry = self.front.task_mut().telemetry_mut();
         telemetry.protective = self.protective.state();
         telemetry.protective_reactions = self.protective.reactions();
+        telemetry.protective_counters = *self.protective.counters();
     }
 
     /// h = d − 3σ_p − d_min and the foreseen breach Δ/k₀, Δ the shortfall of the barrier's
@@ -27,11 +30,7 @@ impl Prioritized {
     fn barrier_reading(&mut self) -> BarrierReading {
         let input = &self.input;
         if !input.barrier.enabled {
-            return BarrierReading {
-                margin: f64::INFINITY,
-                foreseen: 0.0,
-                approach: 0.0,
-            };
+            return BarrierReading::NONE;
         }
         let n = self.n;
         for j in 0..n {
@@ -41,17 +40,18 @@ impl Prioritized {
         let input = &self.input;
         let (k0, k1) = self.params.barrier_gains;
         let h = input.barrier.distance - self.params.barrier_distance;
-        let (mut hdot, mut acc, mut approach) = (0.0, 0.0, 0.0);
+        let (mut hdot, mut acc, mut approach, mut speed_away) = (0.0, 0.0, 0.0, 0.0);
         for k in 0..3 {
             let normal = input.barrier.normal[k];
             approach += normal * input.barrier.head_velocity[k];
-            let mut v = -input.barrier.head_velocity[k];
+            let mut v = 0.0;
             let mut a = input.safety.jdot_qdot[k];
             for j in 0..n {
                 v += input.safety.jacobian[(k, j)] * input.qdot[j];
                 a += input.safety.jacobian[(k, j)] * self.qdd_applied[j];
             }
-            hdot += normal * v;
+            speed_away += normal * v;
+            hdot += normal * (v - input.barrier.head_velocity[k]);
             acc += normal * a;
         }
         // Only a demand to move away counts: while −k₁ḣ − k₀h ≤ 0 the barrier allows x_O to come
@@ -73,6 +73,7 @@ impl Prioritized {
             margin: h,
             foreseen,
             approach,
+            speed_away,
         }
     }
 
@@ -100,24 +101,40 @@ impl Prioritized {
         }
         let input = &mut self.input;
         if state == ProtectiveState::Retreat && input.barrier.enabled {
-            // n points from the head to x_O.
+            // n points from the head to x_O; the retreat moves x_O along n without its part into a
+            // known table (`ProtectiveReaction::retreat_direction`).
+            let normal = Vector3::from_column_slice(input.barrier.normal.as_slice());
+            let closest = self
+                .front
+                .task()
+                .closest()
+                .map_or(position, |c| c.point_in_world.coords);
+            let direction = self
+                .protective
+                .retreat_direction(&normal, &closest, &position);
+            let Some(direction) = direction.try_normalize(1e-3) else {
+                // The only way away is into the table: no retreat row (the barrier still acts, and the
+                // retreat, no longer moving away, fails).
+                input.safety.activity = 0.0;
+                return;
+            };
             let (mut speed_away, mut head_approach) = (0.0, 0.0);
             for k in 0..3 {
                 let v: f64 = (0..self.n)
                     .map(|j| input.safety.jacobian[(k, j)] * input.qdot[j])
                     .sum();
-                speed_away += input.barrier.normal[k] * v;
-                head_approach += input.barrier.normal[k] * input.barrier.head_velocity[k];
+                speed_away += direction[k] * v;
+                head_approach += direction[k] * input.barrier.head_velocity[k];
             }
             let a = self
                 .protective
                 .retreat_acceleration(speed_away, head_approach);
             for k in 0..3 {
-                input.safety.direction[k] = input.barrier.normal[k];
-                input.safety.acc_des[k] = a * input.barrier.normal[k];
+                input.safety.direction[k] = direction[k];
+                input.safety.acc_des[k] = a * direction[k];
             }
             input.safety.activity = 1.0;
-        } else if state == ProtectiveState::Hold {
+        } else if matches!(state, ProtectiveState::Hold | ProtectiveState::Stop) {
             // A stop: the safety level's row would keep the arm moving (its reference is mode (a)'s
             // acceleration of x_O, the task's pull toward the path and f_O's push); the barrier, at
             // level 1, still moves it away from a head that comes nearer.
