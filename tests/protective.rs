@@ -40,9 +40,9 @@ fn mode_b_with_table(
     Prioritized::new(robot, skill, task_params(s), p).unwrap()
 }
 
-fn simulate(s: &TaskSetup, c: &mut dyn Controller, scenario: Scenario) -> RunResult {
+fn simulate(s: &TaskSetup, c: &mut dyn Controller, scenario: impl Into<Disturbance>) -> RunResult {
     let scene = s.build_scene().unwrap();
-    let disturbance = Disturbance::from(scenario);
+    let disturbance = scenario.into();
     let pair = run_paired(&scene, s, c, &disturbance, &RunSettings::default()).unwrap();
     pair.run().run.clone()
 }
@@ -55,6 +55,17 @@ fn states(r: &RunResult) -> Vec<f64> {
         .position(|f| *f == "protective_state")
         .expect("a protective_state column");
     r.log.iter().map(|row| row.mode[k]).collect()
+}
+
+/// A head walking through the path's middle from the robot's right to its left (against the tray),
+/// looking along its walk: the barrier cannot be met there (`tests/reaction_never_worse.rs`).
+fn from_the_right(speed: f64) -> Disturbance {
+    let text = format!(
+        "times = \"phase\"\ngaze = \"along-walk\"\n[head.walk]\nat = 0.5\noffset = 0.0\nspeed = {speed}\n\
+         length = 1.6\ndirection = [0.0, 1.0, 0.0]\n"
+    );
+    let file = tact::sim::scenario::ScenarioFile::parse(std::path::Path::new("right.toml"), text);
+    Disturbance::from(file.unwrap().spec)
 }
 
 fn crossing(speed: f64) -> Scenario {
@@ -70,14 +81,14 @@ fn a_head_walking_into_the_arm_gets_a_retreat_a_hold_and_then_the_task() {
     let s = setup(Task::Tray);
     for resolution in [Resolution::Strict, Resolution::Weighted] {
         let mut c = mode_b(&s, resolution, true);
-        let r = simulate(&s, &mut c, crossing(1.6));
+        let r = simulate(&s, &mut c, from_the_right(1.6));
         let m = &r.metrics;
         let st = states(&r);
         let dt = s.scene.timestep;
         let retreat = st.iter().filter(|&&v| v == 1.0).count() as f64 * dt;
         let hold = st.iter().filter(|&&v| v >= 2.0).count() as f64 * dt;
         println!(
-            "{resolution:?}, head crossing at 1.6 m/s: {} reaction(s), {retreat:.3} s retreating, {hold:.3} s \
+            "{resolution:?}, head crossing from the right at 1.6 m/s: {} reaction(s), {retreat:.3} s retreating, {hold:.3} s \
              holding; closest {:.3} m, {} cycles inside d_min, {} of contact while approaching; \
              completed at {:?} s, {:.4} m from the goal",
             m.protective_reactions,
@@ -124,7 +135,7 @@ fn a_head_walking_into_the_arm_gets_a_retreat_a_hold_and_then_the_task() {
 fn the_retreat_moves_the_closest_point_away() {
     let s = setup(Task::Tray);
     let mut c = mode_b(&s, Resolution::Strict, true);
-    let r = simulate(&s, &mut c, crossing(1.6));
+    let r = simulate(&s, &mut c, from_the_right(1.6));
     let st = states(&r);
     let dt = s.scene.timestep;
     // Along the retreat: x_O's velocity along the normal (from the head towards x_O) is, on average
@@ -295,7 +306,8 @@ fn sequence(r: &RunResult) -> (Vec<f64>, [u64; 6]) {
 
 #[test]
 fn a_perturbation_of_1e_9_does_not_change_whether_or_how_the_reaction_fires() {
-    // The figure's crossing (0.9 m/s, through the path) and the fast one, strict and weighted: the
+    // The figure's crossing (0.9 m/s through the path, from the left) and two from the right on which
+    // the reaction fires, strict and weighted: the
     // start configuration moved by 1e-9 rad on every joint (far below any encoder's resolution) gives
     // the same sequence of states and the same counts.
     let s = setup(Task::Tray);
@@ -305,19 +317,23 @@ fn a_perturbation_of_1e_9_does_not_change_whether_or_how_the_reaction_fires() {
     }
     let mut fired = 0;
     for resolution in [Resolution::Strict, Resolution::Weighted] {
-        for speed in [0.9, 1.6] {
-            let a = simulate(&s, &mut mode_b(&s, resolution, true), crossing(speed));
-            let b = simulate(
-                &perturbed,
-                &mut mode_b(&perturbed, resolution, true),
-                crossing(speed),
-            );
+        for (name, speed, right) in [("left", 0.9, false), ("right", 1.6, true), ("right", 2.0, true)] {
+            let d = || {
+                if right {
+                    from_the_right(speed)
+                } else {
+                    Disturbance::from(crossing(speed))
+                }
+            };
+            let a = simulate(&s, &mut mode_b(&s, resolution, true), d());
+            let b = simulate(&perturbed, &mut mode_b(&perturbed, resolution, true), d());
+            let speed = format!("{speed} m/s from the {name}");
             let (sa, sb) = (sequence(&a), sequence(&b));
             println!(
-                "{resolution:?} crossing at {speed} m/s: states {:?}, counts {:?}; perturbed {:?}, {:?}",
+                "{resolution:?} crossing at {speed}: states {:?}, counts {:?}; perturbed {:?}, {:?}",
                 sa.0, sa.1, sb.0, sb.1
             );
-            assert_eq!(sa, sb, "{resolution:?} at {speed} m/s");
+            assert_eq!(sa, sb, "{resolution:?} at {speed}");
             fired += usize::from(sa.1[0] > 0);
         }
     }
@@ -397,16 +413,12 @@ fn the_reaction_does_not_press_the_iron_into_the_table_it_knows() {
         b.metrics.protective_reactions,
         b.metrics.min_head_distance_m,
     );
-    assert!(
-        a.metrics.protective_reactions > 0,
-        "the reaction never fired"
-    );
-    // The sole sinks into the napkin under the task's own pressure (MuJoCo's soft contact): with the
-    // table known, the reaction never presses it deeper than the task itself did, to 1 mm.
-    assert!(
-        lowest(&a) >= undisturbed - 1e-3,
-        "{} against {undisturbed}",
-        lowest(&a)
-    );
+    assert!(a.metrics.protective_reactions > 0, "the reaction never fired");
+    assert!(b.metrics.protective_reactions > 0, "the reaction never fired");
+    // The sole sinks into the napkin under the task's own pressure (MuJoCo's soft contact, 0.04 mm):
+    // with the table known the reaction presses it no deeper than the task does, to 20 µm; not known,
+    // it presses deeper (measured: 0.19 against 0.03 mm), which this test must be able to see.
+    assert!(lowest(&a) >= undisturbed - 2e-5, "{} against {undisturbed}", lowest(&a));
+    assert!(lowest(&b) < lowest(&a) - 1e-4, "{} against {}", lowest(&b), lowest(&a));
     assert_eq!(a.metrics.contact_while_approaching, 0);
 }

@@ -6,6 +6,7 @@
 //! torque to the robot's rate ([`tact::control::ControllerParams::torque_rate_limit`]), mode (b)'s QP
 //! poses it as a hard limit; f_O is ramped between links and into and out of a lost head, so that the
 //! limiter rarely has to act.
+use tact::control::Controller;
 use tact::sim::RobotSpec;
 use tact::sim::controllers::{ControllerKind, ControllerOptions, build_controller};
 use tact::sim::run::{RunSettings, TaskSetup};
@@ -97,4 +98,75 @@ fn every_controller_keeps_the_pandas_torque_rate_in_every_cycle() {
         failures.is_empty(),
         "over the Panda's torque rate: {failures:#?}"
     );
+}
+
+/// The largest |Δτ_i|/dt of `controller` held at the Panda's ready pose (q̇ = 0) while a head at 30 Hz
+/// moves at 1 m/s from `from` to `to` (0.8 m apart) and is then lost (no sample from 0.8 s on, stale
+/// from 0.9 s); and the number of changes of the closest point's link seen.
+fn user_loop(controller: &mut dyn Controller, from: [f64; 3], to: [f64; 3]) -> (f64, usize) {
+    use tact::control::CycleInput;
+    let q = tact::robot::panda::READY;
+    let dt = 1e-3;
+    let mut tau = [0.0; 7];
+    let mut last: Option<[f64; 7]> = None;
+    let (mut fastest, mut switches, mut link) = (0.0f64, 0, None);
+    for k in 0..1500 {
+        let t = k as f64 * dt;
+        let s = (t / 0.8).min(1.0);
+        let at = [0, 1, 2].map(|i| from[i] + s * (to[i] - from[i]));
+        let frame = k % 33 == 0 && t < 0.8;
+        let head = frame.then(|| tact_testkit::head_at(t, at, std::f64::consts::PI));
+        controller.step(&CycleInput { time: t, q: &q, qd: &[0.0; 7], head }, &mut tau);
+        if let Some(prev) = last {
+            for (a, b) in tau.iter().zip(prev) {
+                fastest = fastest.max((a - b).abs() / dt);
+            }
+        }
+        last = Some(tau);
+        let now = controller.instrumented().and_then(|i| i.telemetry().closest_link);
+        if link.is_some() && now.is_some() && now != link {
+            switches += 1;
+        }
+        link = now.or(link);
+    }
+    (fastest, switches)
+}
+
+#[test]
+fn a_users_loop_on_the_panda_sees_no_step_at_a_link_switch_or_a_lost_head() {
+    use std::sync::Arc;
+    use tact::control::{
+        ControllerParams, Prioritized, PrioritizedParams, RobotDescription, Superposition,
+    };
+    let robot = tact_testkit::panda();
+    let skill = tact_testkit::tray_skill();
+    let params = ControllerParams::for_robot(&RobotDescription::panda());
+    let mut a = Superposition::new(Arc::clone(&robot), Arc::clone(&skill), params.clone()).unwrap();
+    let mut b = Prioritized::new(robot, skill, params, PrioritizedParams::default()).unwrap();
+    // Vertical and horizontal sweeps past the wrist (the flange is near (0.31, 0, 0.59) at the ready
+    // pose); the first along which mode (a)'s closest point changes link is the test's.
+    let sweeps = [
+        ([0.55, 0.0, 1.0], [0.55, 0.0, 0.2]),
+        ([0.3, 0.3, 1.0], [0.3, 0.3, 0.2]),
+        ([0.3, -0.4, 0.75], [0.3, 0.4, 0.75]),
+        ([0.6, -0.4, 0.5], [0.6, 0.4, 0.5]),
+        ([0.0, 0.3, 1.0], [0.0, 0.3, 0.2]),
+    ];
+    let (from, to) = sweeps
+        .into_iter()
+        .find(|(from, to)| {
+            a.reset();
+            user_loop(&mut a, *from, *to).1 > 0
+        })
+        .expect("a sweep past a change of link");
+    for (name, c) in [("mode (a)", &mut a as &mut dyn Controller), ("mode (b)", &mut b)] {
+        c.reset();
+        let (fastest, switches) = user_loop(c, from, to);
+        println!(
+            "{name}, head from {from:?} to {to:?} then lost: {switches} link switch(es), torque rate at \
+             most {fastest:.1} N·m/s"
+        );
+        assert!(switches > 0, "{name}: the sweep never changed link");
+        assert!(fastest <= LIMIT * (1.0 + ROUND_OFF), "{name}: {fastest}");
+    }
 }
