@@ -8,9 +8,7 @@
 //! `cargo test --release --test lost_tracking -- --ignored --nocapture`.
 use std::sync::Arc;
 
-use tact::control::{
-    Controller, ControllerParams, Prioritized, PrioritizedParams, Superposition,
-};
+use tact::control::{Controller, ControllerParams, Prioritized, PrioritizedParams, Superposition};
 use tact::qp::Resolution;
 use tact::risk::{LostTracking, LostTrackingSettings};
 use tact::sim::controllers::{scene_table, task_params};
@@ -85,10 +83,17 @@ fn summary(runs: &[Metrics]) -> String {
         mean(&|m| m.max_deviation_m),
         max(&|m| m.max_deviation_m),
         min(&|m| m.min_head_distance_m),
-        runs.iter().filter(|m| m.contact_while_approaching > 0).count(),
-        runs.iter().filter(|m| m.completion_time_s.is_some()).count(),
+        runs.iter()
+            .filter(|m| m.contact_while_approaching > 0)
+            .count(),
+        runs.iter()
+            .filter(|m| m.completion_time_s.is_some())
+            .count(),
         runs.len(),
-        mean(&|m| m.completion_time_s.unwrap_or(f64::NAN)),
+        {
+            let done: Vec<f64> = runs.iter().filter_map(|m| m.completion_time_s).collect();
+            done.iter().sum::<f64>() / done.len().max(1) as f64
+        },
     )
 }
 
@@ -153,7 +158,7 @@ fn lost_tracking_compared_on_randomised_dropouts() {
         }
     }
     println!(
-        "| mode | lost tracking | mean deviation \\[m\\] | max deviation \\[m\\] | closest \\[m\\] | runs with contact while approaching | completed | mean completion \\[s\\] |"
+        "| mode | lost tracking | mean deviation \\[m\\] | max deviation \\[m\\] | closest \\[m\\] | runs with contact while approaching | completed | mean completion of those \\[s\\] |"
     );
     println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
     for mode_b in [false, true] {
@@ -161,7 +166,11 @@ fn lost_tracking_compared_on_randomised_dropouts() {
         for (lost, r) in SETTINGS.iter().zip(&runs) {
             println!(
                 "| {} | {} {}",
-                if mode_b { "(b) strict + barrier" } else { "(a)" },
+                if mode_b {
+                    "(b) strict + barrier"
+                } else {
+                    "(a)"
+                },
                 lost.name(),
                 summary(r)
             );

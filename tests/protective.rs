@@ -317,7 +317,11 @@ fn a_perturbation_of_1e_9_does_not_change_whether_or_how_the_reaction_fires() {
     }
     let mut fired = 0;
     for resolution in [Resolution::Strict, Resolution::Weighted] {
-        for (name, speed, right) in [("left", 0.9, false), ("right", 1.6, true), ("right", 2.0, true)] {
+        for (name, speed, right) in [
+            ("left", 0.9, false),
+            ("right", 1.6, true),
+            ("right", 2.0, true),
+        ] {
             let d = || {
                 if right {
                     from_the_right(speed)
@@ -413,12 +417,27 @@ fn the_reaction_does_not_press_the_iron_into_the_table_it_knows() {
         b.metrics.protective_reactions,
         b.metrics.min_head_distance_m,
     );
-    assert!(a.metrics.protective_reactions > 0, "the reaction never fired");
-    assert!(b.metrics.protective_reactions > 0, "the reaction never fired");
+    assert!(
+        a.metrics.protective_reactions > 0,
+        "the reaction never fired"
+    );
+    assert!(
+        b.metrics.protective_reactions > 0,
+        "the reaction never fired"
+    );
     // The sole sinks into the napkin under the task's own pressure (MuJoCo's soft contact, 0.04 mm):
     // with the table known the reaction presses it no deeper than the task does, to 20 µm; not known,
     // it presses deeper (measured: 0.19 against 0.03 mm), which this test must be able to see.
-    assert!(lowest(&a) >= undisturbed - 2e-5, "{} against {undisturbed}", lowest(&a));
-    assert!(lowest(&b) < lowest(&a) - 1e-4, "{} against {}", lowest(&b), lowest(&a));
+    assert!(
+        lowest(&a) >= undisturbed - 2e-5,
+        "{} against {undisturbed}",
+        lowest(&a)
+    );
+    assert!(
+        lowest(&b) < lowest(&a) - 1e-4,
+        "{} against {}",
+        lowest(&b),
+        lowest(&a)
+    );
     assert_eq!(a.metrics.contact_while_approaching, 0);
 }

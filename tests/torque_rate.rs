@@ -116,14 +116,24 @@ fn user_loop(controller: &mut dyn Controller, from: [f64; 3], to: [f64; 3]) -> (
         let at = [0, 1, 2].map(|i| from[i] + s * (to[i] - from[i]));
         let frame = k % 33 == 0 && t < 0.8;
         let head = frame.then(|| tact_testkit::head_at(t, at, std::f64::consts::PI));
-        controller.step(&CycleInput { time: t, q: &q, qd: &[0.0; 7], head }, &mut tau);
+        controller.step(
+            &CycleInput {
+                time: t,
+                q: &q,
+                qd: &[0.0; 7],
+                head,
+            },
+            &mut tau,
+        );
         if let Some(prev) = last {
             for (a, b) in tau.iter().zip(prev) {
                 fastest = fastest.max((a - b).abs() / dt);
             }
         }
         last = Some(tau);
-        let now = controller.instrumented().and_then(|i| i.telemetry().closest_link);
+        let now = controller
+            .instrumented()
+            .and_then(|i| i.telemetry().closest_link);
         if link.is_some() && now.is_some() && now != link {
             switches += 1;
         }
@@ -159,7 +169,10 @@ fn a_users_loop_on_the_panda_sees_no_step_at_a_link_switch_or_a_lost_head() {
             user_loop(&mut a, *from, *to).1 > 0
         })
         .expect("a sweep past a change of link");
-    for (name, c) in [("mode (a)", &mut a as &mut dyn Controller), ("mode (b)", &mut b)] {
+    for (name, c) in [
+        ("mode (a)", &mut a as &mut dyn Controller),
+        ("mode (b)", &mut b),
+    ] {
         c.reset();
         let (fastest, switches) = user_loop(c, from, to);
         println!(

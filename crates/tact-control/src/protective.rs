@@ -28,14 +28,15 @@
 //!   the tool while the head is within the clearance), the safety level is off, the barrier still acts.
 //!   A confirmed breach, or a head that comes again (faster than [`ProtectiveParams::approach_speed`])
 //!   within the clearance, re-enters the retreat. The movement resumes (back to Monitoring) once, for
-//!   [`ProtectiveParams::resume_after`] without interruption, the barrier is met on its margin (h ≥ 0,
-//!   no breach) and the head does not approach.
+//!   [`ProtectiveParams::resume_after`] without interruption, the barrier is met on the true
+//!   geometry's margin (d − d_min ≥ 0, without the prediction's 3σ_p; no breach) and the head does
+//!   not approach.
 //! * **Stop** (the escalation). Like Hold, but no retreat is tried again: it lasts until the head has
-//!   left, h ≥ [`ProtectiveParams::resume_clearance`] and not approaching, for
+//!   left, d − d_min ≥ [`ProtectiveParams::resume_clearance`] and not approaching, for
 //!   [`ProtectiveParams::resume_after`].
 //!
 //! The thresholds come in pairs (breach 2 mm against clearance 2 cm; approach 0.1 m/s against still
-//! 0.05 m/s; h ≥ 0 held for 0.5 s), so that no state is left and re-entered on the same reading: the
+//! 0.05 m/s; d − d_min ≥ 0 held for 0.5 s), so that no state is left and re-entered on the same reading: the
 //! hysteresis. Every transition is counted ([`ProtectiveCounters`]). The barrier stays at level 1 in
 //! every state. The reaction acts from the cycle after the one that measured the breach (the shortfall
 //! is known only after that cycle's QP). Everything here is `Copy` arithmetic: no allocation.
@@ -99,10 +100,10 @@ pub struct ProtectiveParams {
     /// Failed retreats (without a resume between them) after which the reaction escalates to a
     /// protective stop. Default 3.
     pub max_failed_retreats: u32,
-    /// The stop ends when the head has left: h ≥ resume_clearance \[m\], not approaching ... Default
-    /// 0.05.
+    /// The stop ends when the head has left: d − d_min ≥ resume_clearance \[m\], not approaching ...
+    /// Default 0.05.
     pub resume_clearance: f64,
-    /// ... and Hold ends with h ≥ 0 and the head not approaching, each for this long without
+    /// ... and Hold ends with d − d_min ≥ 0 and the head not approaching, each for this long without
     /// interruption \[s\]. Default 0.5.
     pub resume_after: f64,
     /// A head approaching x_O at most this fast counts as no longer approaching (a standing person's
@@ -226,6 +227,9 @@ pub struct ProtectiveCounters {
 pub struct BarrierReading {
     /// h = d − 3σ_p − d_min at the predicted head \[m\]; +∞ when no head is known.
     pub margin: f64,
+    /// d − d_min, the margin on the geometry alone, without the prediction's 3σ_p (which swells by
+    /// centimetres with every frame a lossy motion capture drops) \[m\]; +∞ when no head is known.
+    pub geometric_margin: f64,
     /// How deep the barrier is foreseen to be breached: Δ/k₀ for the shortfall Δ of its
     /// acceleration at the applied torque \[m\] (0 when it was met).
     pub foreseen: f64,
@@ -239,6 +243,7 @@ impl BarrierReading {
     /// The reading of a cycle without a head (or without the barrier): nothing to react to.
     pub const NONE: Self = Self {
         margin: f64::INFINITY,
+        geometric_margin: f64::INFINITY,
         foreseen: 0.0,
         approach: 0.0,
         speed_away: 0.0,
@@ -373,9 +378,9 @@ impl ProtectiveReaction {
                     self.counters.re_entries += 1;
                     self.enter(ProtectiveState::Retreat, tool_position);
                 } else {
-                    // The barrier met on its margin, with the head not approaching: it stays met as
-                    // the task goes on.
-                    let met = !foreseen && reading.margin >= 0.0 && still;
+                    // The barrier met on the true geometry's margin, with the head not approaching:
+                    // it stays met as the task goes on. (On h itself the resume hung on σ_p.)
+                    let met = !foreseen && reading.geometric_margin >= 0.0 && still;
                     if self.resume_if(met, dt) {
                         self.enter(ProtectiveState::Monitoring, tool_position);
                     }
@@ -385,7 +390,7 @@ impl ProtectiveReaction {
                 if reading.margin < p.clearance {
                     self.anchor(tool_position);
                 }
-                let left = !foreseen && reading.margin >= p.resume_clearance && still;
+                let left = !foreseen && reading.geometric_margin >= p.resume_clearance && still;
                 if self.resume_if(left, dt) {
                     self.enter(ProtectiveState::Monitoring, tool_position);
                 }

@@ -6,7 +6,8 @@ use std::f64::consts::PI;
 
 use nalgebra::{UnitQuaternion, Vector3};
 use tact_risk::{
-    ClockSettings, ClosestPoint, DirectionSource, HeadPose, HeadSample, MonitorSettings,
+    ClockSettings, ClosestPoint, DirectionSource, HeadPose, HeadSample, LostTracking,
+    LostTrackingSettings, MonitorSettings,
     NeverSeenPolicy, PhaseClock, RiskBasis, RiskIndicator, RiskMonitor, RiskParams,
     TrackerSettings, TrackingStatus,
 };
@@ -271,11 +272,17 @@ impl Mocap {
 
 #[test]
 fn dropouts_go_stale_after_timeout_and_recover() {
-    // The last pose held as it came (prediction off): what the gap does to a held pose.
+    // The last pose held as it came (prediction off): what the gap does to a held pose, with the
+    // maximal-risk behaviour (f_max from the last known pose), ramped over 50 ms both ways.
+    let ramp = 0.05;
     let mut monitor = RiskMonitor::new(MonitorSettings {
         tracker: TrackerSettings {
             prediction: None,
             ..Default::default()
+        },
+        lost_tracking: LostTrackingSettings {
+            policy: LostTracking::MaximalRisk,
+            ramp_time: ramp,
         },
         ..Default::default()
     })
@@ -325,7 +332,12 @@ fn dropouts_go_stale_after_timeout_and_recover() {
         if age < 0.1 - 1e-9 {
             assert_eq!(out.head.status, TrackingStatus::Holding, "age {age}");
             assert!(out.risk.risk < 1.0);
-        } else if age >= 0.1 + 1e-9 {
+        } else if age >= 0.1 + 1e-9 && age < 0.1 + ramp + 2e-3 {
+            // Ramping in: r rises from the tracked value toward 1, by 1/50 of the way per cycle.
+            stale_from.get_or_insert(now);
+            assert_eq!(out.head.status, TrackingStatus::Stale, "age {age}");
+            assert!(out.risk.risk >= r - 1e-12 && out.risk.risk <= 1.0);
+        } else if age >= 0.1 + ramp + 2e-3 {
             stale_from.get_or_insert(now);
             assert_eq!(out.head.status, TrackingStatus::Stale, "age {age}");
             assert_eq!(out.risk.basis, RiskBasis::HeadStale);
@@ -339,9 +351,10 @@ fn dropouts_go_stale_after_timeout_and_recover() {
     }
     let stale_from = stale_from.unwrap();
     assert!(stale_from - last.time < 0.1 + 1e-3 + 1e-9 && stale_from > gap_start);
-    // The clock stopped while stale: it advanced only during the holding part of the gap (< 0.1 s).
+    // The clock stopped while stale: it advanced only during the holding part of the gap (< 0.1 s) and
+    // the ramp (50 ms).
     let phase_after_gap = monitor.output().phase_time;
-    assert!(phase_after_gap - tracked_phase < 0.1);
+    assert!(phase_after_gap - tracked_phase < 0.1 + ramp);
     let phase_at_stale = phase_after_gap;
     let out = *monitor.update(cycle(1300), None, closest);
     assert_eq!(out.phase_time, phase_at_stale);
@@ -351,12 +364,14 @@ fn dropouts_go_stale_after_timeout_and_recover() {
     let mut mocap = Mocap::new(cycle(1301));
     let out = *monitor.update(cycle(1301), mocap.poll(cycle(1301)), closest);
     assert_eq!(out.head.status, TrackingStatus::Tracking);
-    assert_eq!(out.risk.basis, RiskBasis::Measured);
     assert!(out.risk.risk < 1.0 && out.risk.phase_rate > 0.0);
     for k in 1302..1600 {
         let now = cycle(k);
         let out = monitor.update(now, mocap.poll(now), closest);
         assert_ne!(out.head.status, TrackingStatus::Stale);
+        if now >= cycle(1301) + ramp + 1e-9 {
+            assert_eq!(out.risk.basis, RiskBasis::Measured, "cycle {k}");
+        }
     }
     assert!(monitor.output().phase_time > phase_at_stale + 0.1);
 }

@@ -69,8 +69,15 @@ impl Prioritized {
         };
         // With k₀ = 0 the barrier never settles inside: any shortfall counts in full.
         let foreseen = if k0 > 0.0 { shortfall / k0 } else { shortfall };
+        // d − d_min on the geometry alone: the front end's d, without the barrier's 3σ_p.
+        let geometric_margin = self
+            .front
+            .task()
+            .closest()
+            .map_or(f64::INFINITY, |c| c.distance - self.params.barrier_distance);
         BarrierReading {
             margin: h,
+            geometric_margin,
             foreseen,
             approach,
             speed_away,

@@ -8,6 +8,7 @@ const DT: f64 = 1e-3;
 fn reading(margin: f64) -> BarrierReading {
     BarrierReading {
         margin,
+        geometric_margin: margin,
         foreseen: (-margin).max(0.0),
         approach: 1.0,
         speed_away: 0.5,
@@ -131,11 +132,16 @@ fn hold_re_enters_the_retreat_on_a_breach_or_a_head_that_comes_near() {
 fn hold_resumes_only_with_the_barrier_met_and_the_head_not_approaching() {
     let mut r = fired();
     run(&mut r, 1, standing(0.03));
-    // A head standing inside the barrier whose barrier is met (σ_p swelling): no resume.
+    // A head standing inside d_min whose barrier is met: no resume.
     run(&mut r, 2000, standing(-0.01));
     assert_eq!(r.state(), ProtectiveState::Hold);
+    // Inside the barrier only by 3σ_p (a lossy motion capture), outside d_min: the resume counts.
+    let swelling = BarrierReading {
+        geometric_margin: 0.01,
+        ..standing(-0.01)
+    };
+    run(&mut r, 300, swelling);
     // Met and standing for 0.3 s, interrupted by an approach, then 0.5 s: resume.
-    run(&mut r, 300, standing(0.01));
     run(
         &mut r,
         1,
@@ -209,6 +215,7 @@ fn non_finite_readings_are_breaches_and_disabled_never_reacts() {
     let mut r = ProtectiveReaction::new(ProtectiveParams::default());
     let nan = BarrierReading {
         margin: f64::NAN,
+        geometric_margin: f64::NAN,
         foreseen: f64::NAN,
         approach: f64::NAN,
         speed_away: f64::NAN,
