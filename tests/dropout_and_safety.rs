@@ -36,13 +36,16 @@ fn the_clock_stops_while_the_head_is_lost_and_the_task_then_completes() {
             Scenario::preset("tracking-dropout").unwrap(),
         );
         let (lost, back) = plan.dropouts[0];
-        // Stale 0.1 s after the last frame was captured (at most one frame period before `lost`).
+        // Stale 0.1 s after the last frame was captured (at most one frame period before `lost`), and α
+        // ramped to 0 over the next 0.05 s (tact-risk's `lost`): frozen from 0.16 s after `lost`.
+        let from = lost + 0.1 + 0.05 + 0.01;
         let frozen: Vec<_> = r
             .log
             .iter()
-            .filter(|row| row.t >= lost + 0.11 && row.t < back)
+            .filter(|row| row.t >= from && row.t < back)
             .collect();
-        assert!(frozen.len() > 300, "{} frozen steps", frozen.len());
+        // The dropout lasts 15 % of the 3 s movement: about 0.29 s of it frozen.
+        assert!(frozen.len() > 250, "{} frozen steps", frozen.len());
         let first = frozen[0].phase_time;
         let drift = frozen
             .iter()

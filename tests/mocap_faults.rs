@@ -21,6 +21,9 @@ use tact::sim::scenario::{ScenarioFile, ScenarioSpec, Tracking};
 use tact::skill::Task;
 use tact::study::{Disturbance, Reference};
 
+/// The ramp of r, f_O and α into and out of a lost head (`tact_risk::LostTrackingSettings`) \[s\].
+const LOST_RAMP: f64 = 0.05;
+
 /// A controller that records, each cycle, the sample it was given and the telemetry it produced.
 struct Tap {
     inner: Box<dyn InstrumentedController>,
@@ -131,9 +134,23 @@ fn every_motion_capture_fault_is_survived_in_both_modes() {
                 .filter(|(_, t)| t.tracking == TrackingStatus::Stale)
                 .map(|(_, t)| t)
                 .collect();
+            // r and α pass to the lost values over the ramp (0.05 s, tact-risk's `lost`): from then on
+            // in every stale cycle r = 1 and α = 0.
+            let mut since = None;
+            let settled: Vec<_> = rows
+                .iter()
+                .filter_map(|(_, t)| {
+                    if t.tracking != TrackingStatus::Stale {
+                        since = None;
+                        return None;
+                    }
+                    let from = *since.get_or_insert(t.time);
+                    (t.time - from >= LOST_RAMP - 1e-9).then_some(t)
+                })
+                .collect();
             assert!(
-                stale.iter().all(|t| t.risk == 1.0 && t.phase_rate == 0.0),
-                "{what}: a stale cycle with r < 1 or α > 0"
+                settled.iter().all(|t| t.risk == 1.0 && t.phase_rate == 0.0),
+                "{what}: a stale cycle with r < 1 or α > 0 after the ramp"
             );
             let repulsing = stale
                 .iter()

@@ -7,9 +7,8 @@ use std::f64::consts::PI;
 use nalgebra::{UnitQuaternion, Vector3};
 use tact_risk::{
     ClockSettings, ClosestPoint, DirectionSource, HeadPose, HeadSample, LostTracking,
-    LostTrackingSettings, MonitorSettings,
-    NeverSeenPolicy, PhaseClock, RiskBasis, RiskIndicator, RiskMonitor, RiskParams,
-    TrackerSettings, TrackingStatus,
+    LostTrackingSettings, MonitorSettings, NeverSeenPolicy, PhaseClock, RiskBasis, RiskIndicator,
+    RiskMonitor, RiskParams, TrackerSettings, TrackingStatus,
 };
 
 /// A head at the origin with its gaze at angle `omega` from the direction (+x) to a robot point at
