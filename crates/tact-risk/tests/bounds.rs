@@ -54,6 +54,23 @@ fn assert_sound(state: &RiskState, max_force: f64) {
     assert!(n == 0.0 || (n - 1.0).abs() < 1e-12, "|n| = {n}");
 }
 
+/// The monitor's output: sound as the indicator's, except that f_O need not be r f_max n: the lost head's
+/// repulsion is the lost-tracking setting's (none under the default protective stop), and between the
+/// tracked and the lost values r and f_O are ramped, so |f_O| ≤ r f_max is what holds (α = (1 − r) α_max
+/// still does: the ramp is linear in both).
+fn assert_sound_monitored(state: &RiskState, max_force: f64) {
+    let lost = RiskState {
+        force: state.direction * (state.risk * max_force),
+        ..*state
+    };
+    assert_sound(&lost, max_force);
+    assert!(state.force.iter().all(|c| c.is_finite()));
+    assert!(
+        state.force.norm() <= state.risk * max_force * (1.0 + 1e-12) + 1e-12,
+        "{state:?}"
+    );
+}
+
 proptest! {
     #![proptest_config(ProptestConfig {
         cases: 4000,
@@ -86,7 +103,7 @@ proptest! {
                 orientation: q,
             });
             let out = monitor.update(now, sample, ClosestPoint::new(x_o, fallback));
-            assert_sound(&out.risk, 30.0);
+            assert_sound_monitored(&out.risk, 30.0);
             prop_assert!(out.phase_time.is_finite() && out.phase_time >= 0.0);
             prop_assert!((0.0..=1.0).contains(&out.phase));
             prop_assert!(out.phase_time <= now + 1e-12);
