@@ -340,7 +340,8 @@ impl ProtectiveReaction {
         self.breach_for = if foreseen { self.breach_for + dt } else { 0.0 };
         let breach = invalid || (foreseen && reached(self.breach_for, p.confirm_time, dt));
         let still = reading.approach <= p.still_speed;
-        let coming = !(reading.approach <= p.approach_speed);
+        // NaN counts as coming (conservative).
+        let coming = reading.approach > p.approach_speed || reading.approach.is_nan();
         self.in_state += dt;
         match self.state {
             ProtectiveState::Monitoring => {
