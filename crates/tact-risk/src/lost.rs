@@ -13,7 +13,9 @@
 //! The change between the tracked values and these is ramped: a weight w ∈ [0, 1] moves toward 1
 //! while the head is lost and toward 0 while it is tracked, by dt/ramp_time per cycle, and the
 //! monitor reports (1 − w)·tracked + w·lost for r, f_O and α. So the repulsion never steps (a step of
-//! f_max at the wrist was 11 982 N·m/s of torque rate on the Panda, against its limit of 1000).
+//! f_max at the wrist was 11 982 N·m/s of torque rate on the Panda, against its limit of 1000). The one
+//! exception is the first sample of a head never seen: the measured values hold from it on at once
+//! (there is no repulsion to ramp from; the movement waited for the tracking).
 use nalgebra::Vector3;
 
 use crate::error::{SettingsError, require_non_negative, require_positive};

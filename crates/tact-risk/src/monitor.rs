@@ -191,8 +191,13 @@ impl RiskMonitor {
         let indicator = &self.indicator;
         let lost = head.assume_max_risk;
         if lost {
-            // A head lost before it was ever seen has no direction to push in, and none when it comes.
             self.lost_unseen = head.pose.is_none();
+        } else if self.lost_unseen && head.pose.is_some() {
+            // The first sample after a head never seen: the measured values at once (there was no
+            // repulsion to ramp from, and the movement waited for the tracking; a step of the torque is
+            // the controllers' rate limit's).
+            self.lost_unseen = false;
+            self.ramp = LostRamp::new(false);
         }
         let weight = self.ramp.advance(lost, step, self.lost_tracking.ramp_time);
         let mut risk = match head.pose {
