@@ -103,7 +103,10 @@ fn the_default_does_not_swerve_the_tray_while_nobody_knows_where_the_user_is() {
     // maximal-risk behaviour the tray left its path by 12 cm (mode (a)) and 19 cm (mode (b)).
     let s = tact_testkit::sim::wam_setup(Task::Tray);
     // The same head tracked throughout (the preset's head is early-inattentive's): what the tray does
-    // for a user it knows; losing the user must add no more than 5 mm to it.
+    // for a user it knows; losing the user must add no more than 5 mm to it. A stronger claim, half of
+    // the maximal-risk behaviour's deviation, does not hold in mode (a): 0.0695 m against a 0.063 m
+    // bound (`cargo test --release --test lost_tracking -- --nocapture`), because the repulsion from
+    // the head while it is still seen already takes the tray 0.070 m off its path.
     let d = [
         Disturbance::from(Scenario::preset("tracking-dropout").unwrap()),
         Disturbance::from(Scenario::preset("early-inattentive").unwrap()),
