@@ -25,7 +25,7 @@ use crate::error::{ModelError, ModelErrorKind};
 use crate::model::RobotModel;
 use crate::sizing::{self, TaskSizing};
 use crate::urdf::{self, ModelOptions};
-use crate::{RobotData, panda, wam};
+use crate::{RobotData, fr3, panda, wam};
 
 /// Where a robot's URDF text comes from.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -93,7 +93,7 @@ pub struct RobotDescription {
 }
 
 /// The names [`RobotDescription::by_name`] knows.
-pub const NAMES: [&str; 2] = ["wam", "panda"];
+pub const NAMES: [&str; 3] = ["wam", "panda", "fr3"];
 
 impl RobotDescription {
     /// The 7-DOF Barrett WAM of `models/wam7.urdf`: its armature, the tool plate `wam_tool`, the
@@ -158,11 +158,33 @@ impl RobotDescription {
         }
     }
 
+    /// The Franka Research 3 of `models/fr3.urdf` ([`crate::fr3`]): Menagerie's armature, the flange
+    /// `fr3_flange` as tool, the [`sizing::FR3`] gains, Franka's torque-rate limit of 1000 N·m/s, the
+    /// ready pose, and the Panda's IK seeds (its joint frames are the Panda's, and the seeds lie within
+    /// the FR3's narrower ranges).
+    pub fn fr3() -> Self {
+        let panda = Self::panda();
+        Self {
+            name: "fr3".into(),
+            urdf: UrdfSource::Embedded {
+                file: "models/fr3.urdf",
+                text: fr3::URDF,
+            },
+            armature: fr3::ARMATURE.to_vec(),
+            tool_link: fr3::TOOL_LINK.into(),
+            ik_seeds: panda.ik_seeds,
+            sizing: sizing::FR3,
+            torque_rate_limit: Some(fr3::TORQUE_RATE_LIMIT),
+            home: fr3::READY.to_vec(),
+        }
+    }
+
     /// The robots tact ships, by name ([`NAMES`]).
     pub fn by_name(name: &str) -> Option<Self> {
         match name {
             "wam" => Some(Self::wam()),
             "panda" => Some(Self::panda()),
+            "fr3" => Some(Self::fr3()),
             _ => None,
         }
     }

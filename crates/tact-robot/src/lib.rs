@@ -26,6 +26,7 @@ mod data;
 pub mod description;
 mod error;
 pub mod factor;
+pub mod fr3;
 pub mod forward;
 pub mod ik;
 pub mod jacobian;

@@ -70,6 +70,15 @@ pub const PANDA: TaskSizing = TaskSizing {
     stiffness_max: 30.0 / 5.3 / HOLD_DISTANCE,
 };
 
+/// The Franka Research 3's sizing for the same tasks (`models/fr3.urdf`, derived as the module docs say,
+/// rounded; `tests/sizing.rs` derives them again). MEASURE_FR3
+pub const FR3: TaskSizing = TaskSizing {
+    virtual_mass: 5.3,
+    max_repulsion: 30.0,
+    stiffness_min: 30.0 / 5.3 / YIELD_DISTANCE,
+    stiffness_max: 30.0 / 5.3 / HOLD_DISTANCE,
+};
+
 impl TaskSizing {
     /// 2√κ_min \[1/s\]: the κ^V under which the reproduction x̂̈ = K̂(μ − x) − κ^V ẋ is critically damped
     /// at the softest learned stiffness (step 5 of the module docs; 20 for the authors' κ_min = 100). Not

@@ -184,12 +184,20 @@ impl RobotSpec {
         }
     }
 
-    /// The robots the project ships, by name: `wam` ([`RobotSpec::wam`]) and `panda`
-    /// ([`RobotSpec::panda`]).
+    /// The Franka Research 3 ([`RobotDescription::fr3`]) with no joint damping or friction in
+    /// simulation: the model `models/fr3.xml` gives franka-sim, so that `tact simulate --robot fr3` and
+    /// `tact run` on franka-sim simulate the same arm.
+    pub fn fr3() -> Self {
+        Self::from_description(RobotDescription::fr3())
+    }
+
+    /// The robots the project ships, by name: `wam` ([`RobotSpec::wam`]), `panda`
+    /// ([`RobotSpec::panda`]) and `fr3` ([`RobotSpec::fr3`]).
     pub fn by_name(name: &str) -> Option<Self> {
         match name {
             "wam" => Some(Self::wam()),
             "panda" => Some(Self::panda()),
+            "fr3" => Some(Self::fr3()),
             _ => None,
         }
     }
@@ -203,7 +211,7 @@ impl RobotSpec {
     }
 
     /// The names [`RobotSpec::by_name`] knows.
-    pub const NAMES: [&'static str; 2] = tact_robot::description::NAMES;
+    pub const NAMES: [&'static str; 3] = tact_robot::description::NAMES;
 
     /// Any robot from its URDF ([`RobotDescription::from_urdf`]: no armature, the end of the chain as
     /// tool, its gains sized at its own postures), with no joint damping or friction in simulation.

@@ -229,8 +229,8 @@ impl RunResult {
     }
 }
 
-/// The rendering's fields of a cycle.
-fn render_fields(
+/// The rendering's fields of a cycle (tact-sim's loop, and a loop on a robot that records like it).
+pub fn render_fields(
     setup: &TaskSetup,
     q: &[f64],
     head: &tact_risk::HeadPose,
