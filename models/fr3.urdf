@@ -13,8 +13,10 @@
        frankaemika.github.io/docs/control_parameters.html):
        q 2.7437 / 1.7837 / 2.9007 / [-3.0421, -0.1518] / 2.8065 / [0.5445, 4.5169] / 3.0159 rad,
        q_dot 2.62 (J1-J4), 5.26 / 4.18 / 5.26 (J5-J7) rad/s, tau 87 (J1-J4) and 12 (J5-J7) N·m; the torque-rate
-       limit (1000 N·m/s, the same documentation's tau_dot_max) has no URDF field: tact_sim::RobotSpec::fr3 carries
-       it;
+       limit (1000 N·m/s, the same documentation's tau_dot_max) has no URDF field: tact_robot::fr3 carries it;
+       position-based velocity limits: franka_description's robots/fr3/joint_limits.yaml (deceleration limit and
+       velocity offset of each joint), the element Franka's own FR3 URDF carries and libfranka (franka-rs) reads
+       from the URDF the robot serves;
      collision: the capsules of franka_description's self-collision model (the arm macro shared by the FR3 and
        the Panda, safety distance 0), each written as one URDF capsule, as in models/panda.urdf;
      tool: the flange, 0.107 m along z of link 7 (Franka's frame F, franka_description's link8), as fr3_flange
@@ -50,6 +52,7 @@
     <origin xyz="0 0 0.333" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-2.7437" upper="2.7437" velocity="2.62" effort="87"/>
+    <position_based_velocity_limits deceleration_limit="6.0" velocity_offset="0.30"/>
   </joint>
   <link name="fr3_link2">
     <inertial>
@@ -69,6 +72,7 @@
     <origin xyz="0 0 0" rpy="-1.5707963267948966 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-1.7837" upper="1.7837" velocity="2.62" effort="87"/>
+    <position_based_velocity_limits deceleration_limit="2.585" velocity_offset="0.20"/>
   </joint>
   <link name="fr3_link3">
     <inertial>
@@ -88,6 +92,7 @@
     <origin xyz="0 -0.316 0" rpy="1.5707963267948966 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-2.9007" upper="2.9007" velocity="2.62" effort="87"/>
+    <position_based_velocity_limits deceleration_limit="3.50" velocity_offset="0.20"/>
   </joint>
   <link name="fr3_link4">
     <inertial>
@@ -107,6 +112,7 @@
     <origin xyz="0.0825 0 0" rpy="1.5707963267948966 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3.0421" upper="-0.1518" velocity="2.62" effort="87"/>
+    <position_based_velocity_limits deceleration_limit="4.00" velocity_offset="0.30"/>
   </joint>
   <link name="fr3_link5">
     <inertial>
@@ -131,6 +137,7 @@
     <origin xyz="-0.0825 0.384 0" rpy="-1.5707963267948966 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-2.8065" upper="2.8065" velocity="5.26" effort="12"/>
+    <position_based_velocity_limits deceleration_limit="17.0" velocity_offset="0.35"/>
   </joint>
   <link name="fr3_link6">
     <inertial>
@@ -150,6 +157,7 @@
     <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="0.5445" upper="4.5169" velocity="4.18" effort="12"/>
+    <position_based_velocity_limits deceleration_limit="5.5" velocity_offset="0.35"/>
   </joint>
   <link name="fr3_link7">
     <inertial>
@@ -175,6 +183,7 @@
     <origin xyz="0.088 0 0" rpy="1.5707963267948966 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3.0159" upper="3.0159" velocity="5.26" effort="12"/>
+    <position_based_velocity_limits deceleration_limit="17.0" velocity_offset="0.35"/>
   </joint>
   <link name="fr3_flange"/>
   <!-- the flange: Franka's frame F, 0.107 m along z of link 7 -->
