@@ -35,6 +35,7 @@
 //! `examples/quickstart.rs` runs both modes through a whole movement in a loop of its own, and the book
 //! (`docs/`, `mdbook build docs`) has a tutorial per use.
 pub use tact_control as control;
+pub use tact_franka as franka;
 pub use tact_qp as qp;
 pub use tact_render as render;
 pub use tact_risk as risk;

@@ -29,6 +29,8 @@ enum Command {
     Figures(cli::figures::FiguresArgs),
     /// Run one task under a controller and a scenario in MuJoCo; write metrics.json and log.csv.
     Simulate(cli::simulate::SimulateArgs),
+    /// Run one movement on a Franka arm (FR3 or Panda) in torque control; write metrics.json and log.csv.
+    Run(cli::run::RunArgs),
     /// Render a run folder of `tact simulate` offscreen: a video (MP4, GIF), a still or stills (PNG).
     Render(cli::render::RenderArgs),
     /// Run the cross product of tasks, controllers, scenarios and seeds; write tables and plots.
@@ -50,6 +52,7 @@ fn main() -> std::process::ExitCode {
         Command::Demo(args) => cli::demo::run(&args),
         Command::Figures(args) => cli::figures::run(&args),
         Command::Simulate(args) => cli::simulate::run(&args),
+        Command::Run(args) => cli::run::run(&args),
         Command::Render(args) => cli::render::run(&args),
         Command::Study(args) => cli::study::run(&args),
         Command::Campaign(args) => cli::campaign::run(&args),

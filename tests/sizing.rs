@@ -1,7 +1,7 @@
 //! The task sizing of each robot (`tact_control::sizing`), derived again from its URDF and the poses of the
 //! tray and ironing tasks: the robot's operational inertia at the controlled point and its force capacity
 //! there give m_T and f_max, and those the stiffness range. The constants in `sizing::WAM` and
-//! `sizing::PANDA` must be these numbers, rounded.
+//! `sizing::PANDA` and `sizing::FR3` must be these numbers, rounded.
 use std::sync::Arc;
 
 use nalgebra::{Point3, UnitQuaternion, Vector3};
@@ -107,4 +107,9 @@ fn the_wam_sizing_is_derived_from_its_inertia_and_torque_limits() {
 #[test]
 fn the_panda_sizing_is_derived_from_its_inertia_and_torque_limits() {
     check_sizing("Panda", &RobotSpec::panda(), sizing::PANDA);
+}
+
+#[test]
+fn the_fr3_sizing_is_derived_from_its_inertia_and_torque_limits() {
+    check_sizing("FR3", &RobotSpec::fr3(), sizing::FR3);
 }

@@ -3,6 +3,7 @@ pub mod campaign;
 pub mod demo;
 pub mod figures;
 pub mod render;
+pub mod run;
 pub mod sensitivity;
 pub mod simulate;
 pub mod skill;

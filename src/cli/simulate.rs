@@ -396,7 +396,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn print_metrics(m: &Metrics) {
+pub fn print_metrics(m: &Metrics) {
     let completion = match m.completion_time_s {
         Some(t) => format!("{t:.3} s"),
         None => "did not complete".into(),

@@ -14,7 +14,7 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use tact_control::{CycleInput, InstrumentedController, ModeValue, Telemetry};
+use tact_control::{Controller, CycleInput, ModeValue, Telemetry};
 use tact_risk::HeadSample;
 use tact_robot::{RobotData, RobotModel, rnea};
 
@@ -77,8 +77,9 @@ pub struct CycleCounts {
     pub unrecorded: u64,
 }
 
-/// tact's controller in the robot's callback.
-pub struct TorqueCycle<C: InstrumentedController> {
+/// A controller in the robot's callback: tact's own (whose report, [`Controller::instrumented`], is
+/// recorded each cycle) or a user's.
+pub struct TorqueCycle<C: Controller> {
     controller: C,
     robot: Arc<RobotModel>,
     data: RobotData,
@@ -94,7 +95,7 @@ pub struct TorqueCycle<C: InstrumentedController> {
     counts: CycleCounts,
 }
 
-impl<C: InstrumentedController> TorqueCycle<C> {
+impl<C: Controller> TorqueCycle<C> {
     /// A cycle of `controller` on `robot` (7 dofs: a Franka), with the head from `head`, commands kept
     /// within `rate_limit` [N·m/s], and room for `capacity` cycles of record. The controller is reset.
     pub fn new(
@@ -168,7 +169,7 @@ impl<C: InstrumentedController> TorqueCycle<C> {
             head,
         };
         let mut tau = [0.0; DOF];
-        tau.copy_from_slice(&self.controller.cycle(&input)[..DOF]);
+        self.controller.step(&input, &mut tau);
         let gravity = rnea::gravity_torques(&self.robot, &mut self.data, q);
         let step = self.rate_limit * PERIOD;
         let mut limited = false;
@@ -202,13 +203,27 @@ impl<C: InstrumentedController> TorqueCycle<C> {
         if self.samples.len() < self.samples.capacity() {
             let mut mode = [0.0; MODE_FIELDS];
             let mut fields = 0;
-            self.controller
-                .visit_mode_fields(&mut |_, v: ModeValue| {
-                    if fields < MODE_FIELDS {
-                        mode[fields] = v.code();
-                        fields += 1;
-                    }
-                });
+            let telemetry = match self.controller.instrumented() {
+                Some(i) => {
+                    i.visit_mode_fields(&mut |_, v: ModeValue| {
+                        if fields < MODE_FIELDS {
+                            mode[fields] = v.code();
+                            fields += 1;
+                        }
+                    });
+                    *i.telemetry()
+                }
+                // A controller that reports nothing: its phase taken as real time, as tact-sim's loop
+                // records it.
+                None => Telemetry {
+                    time: self.time,
+                    phase_time: self.time,
+                    risk: f64::NAN,
+                    phase_rate: f64::NAN,
+                    outcome: tact_control::CycleOutcome::Solved,
+                    ..Telemetry::default()
+                },
+            };
             self.samples.push(CycleSample {
                 time: self.time,
                 period,
@@ -217,7 +232,7 @@ impl<C: InstrumentedController> TorqueCycle<C> {
                 tau,
                 command: self.command,
                 head,
-                telemetry: *self.controller.telemetry(),
+                telemetry,
                 mode,
                 mode_fields: fields,
                 compute_us: started.elapsed().as_secs_f64() * 1e6,

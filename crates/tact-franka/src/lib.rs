@@ -8,11 +8,13 @@
 //! - [`model_check`]: the robot's served URDF against tact's model;
 //! - [`link`]: connecting, the model check, the joint motion to the start pose and the torque loop;
 //! - [`record`]: the run's cycles as tact-sim's metrics and log.
+//! - [`session`]: one movement: the checks, the joint motion to the start, the run.
 pub mod cycle;
 pub mod head;
 pub mod link;
 pub mod model_check;
 pub mod record;
+pub mod session;
 pub mod slot;
 
 pub use cycle::{CycleCounts, CycleSample, TorqueCycle};

@@ -6,7 +6,7 @@ use franka::{
     ControllerMode, FciVersion, FrankaError, JointPositions, MAX_CUTOFF_FREQUENCY, RealtimeConfig,
     Robot, RobotOptions, Torques, VersionPolicy,
 };
-use tact_control::InstrumentedController;
+use tact_control::Controller;
 use tact_robot::RobotModel;
 
 use crate::cycle::{DOF, TorqueCycle};
@@ -270,7 +270,7 @@ impl Link {
     /// Runs `cycle` in the robot's torque loop until `done` says so (asked after every cycle with the
     /// cycle's state) or the robot ends the motion. franka-rs's own rate limiter and filter are off: the
     /// cycle keeps the rate limit itself, before the robot's check.
-    pub fn run_torque<C: InstrumentedController>(
+    pub fn run_torque<C: Controller>(
         &self,
         cycle: &mut TorqueCycle<C>,
         mut done: impl FnMut(&TorqueCycle<C>) -> bool,

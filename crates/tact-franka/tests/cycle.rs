@@ -3,7 +3,7 @@
 //! command within 1000 N·m/s·1 ms of the last, from 0), and with no allocation.
 use std::sync::Arc;
 
-use tact_control::InstrumentedController;
+use tact_control::{Controller, InstrumentedController};
 use tact_franka::cycle::{DOF, PERIOD};
 use tact_franka::{HeadSlot, TorqueCycle};
 use tact_robot::{RobotData, rnea};
@@ -52,7 +52,7 @@ fn the_command_is_tau_minus_gravity_within_the_rate_limit() {
         for k in 0..3000 {
             let (q, qd) = state(&q0, k);
             let command = cycle.step(if k == 0 { 0.0 } else { PERIOD }, &q, &qd);
-            let tau = cycle.controller().torques().to_vec();
+            let tau = cycle.controller().instrumented().unwrap().torques().to_vec();
             let g = rnea::gravity_torques(&model, &mut data, &q).clone();
             for i in 0..DOF {
                 let wanted = tau[i] - g[i];

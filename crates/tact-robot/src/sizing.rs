@@ -71,12 +71,15 @@ pub const PANDA: TaskSizing = TaskSizing {
 };
 
 /// The Franka Research 3's sizing for the same tasks (`models/fr3.urdf`, derived as the module docs say,
-/// rounded; `tests/sizing.rs` derives them again). MEASURE_FR3
+/// rounded; `tests/sizing.rs` derives them again). Its Λ eigenvalues run from 2.2 to 12.4 kg over the
+/// tasks' poses, mean 5.56 kg: m_T = 5.6 kg (Menagerie's FR3 armature, 0.195 kg·m² on J1-J4, is heavier
+/// than the Panda's 0.1). F_cap = 61.1 N (the ironing poses), so f_max = 30 N fits again.
 pub const FR3: TaskSizing = TaskSizing {
-    virtual_mass: 5.3,
+    virtual_mass: 5.6,
     max_repulsion: 30.0,
-    stiffness_min: 30.0 / 5.3 / YIELD_DISTANCE,
-    stiffness_max: 30.0 / 5.3 / HOLD_DISTANCE,
+    // f_max/(m_T·0.15 m) = 35.7/s² and f_max/(m_T·0.01 m) = 535.7/s².
+    stiffness_min: 30.0 / 5.6 / YIELD_DISTANCE,
+    stiffness_max: 30.0 / 5.6 / HOLD_DISTANCE,
 };
 
 impl TaskSizing {

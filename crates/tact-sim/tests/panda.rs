@@ -1,4 +1,5 @@
-//! The Franka Emika Panda (issue 15, item 3), `models/panda.urdf` through [`RobotSpec::panda`]:
+//! The Franka Emika Panda, `models/panda.urdf` through [`RobotSpec::panda`], and the Franka Research 3,
+//! `models/fr3.urdf` through [`RobotSpec::fr3`], by the same checks:
 //!
 //! 1. its kinematics and dynamics in tact-robot agree with MuJoCo loading the same file on 1000 random states
 //!    within the limits, to the WAM's tolerance (`tests/mujoco_agreement.rs`: 1e-9, norm-wise relative);
@@ -65,22 +66,61 @@ fn the_panda_loads_with_menagerie_masses_and_franka_limits() {
     assert!((rates[6] - 1000.0 * 12.0 / 87.0).abs() < 1e-9, "{rates:?}");
 }
 
+#[test]
+fn the_fr3_loads_with_menagerie_masses_and_franka_limits() {
+    let spec = RobotSpec::fr3();
+    assert_eq!(RobotSpec::by_name("fr3"), Some(spec.clone()));
+    let mj = tact_sim::load_robot(&spec.urdf, &spec.armature).unwrap();
+    assert_eq!(mj.ffi().nbody, 10, "world, base, 7 links, flange");
+    let total: f64 = mj.body_mass().iter().sum();
+    // Menagerie's seven link masses (franka_fr3/fr3.xml).
+    assert!((total - 15.494813).abs() < 1e-9, "moving mass {total}");
+    assert_eq!(mj.dof_armature(), &tact_robot::fr3::ARMATURE);
+    let model = tact_robot::fr3::model().unwrap();
+    let limits = model.limits();
+    let effort: Vec<f64> = limits.iter().map(|l| l.effort).collect();
+    assert_eq!(effort, [87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0]);
+    let velocity: Vec<f64> = limits.iter().map(|l| l.velocity).collect();
+    assert_eq!(velocity, [2.62, 2.62, 2.62, 2.62, 5.26, 4.18, 5.26]);
+    let lower: Vec<f64> = limits.iter().map(|l| l.position_lower).collect();
+    let upper: Vec<f64> = limits.iter().map(|l| l.position_upper).collect();
+    assert_eq!(lower, [-2.7437, -1.7837, -2.9007, -3.0421, -2.8065, 0.5445, -3.0159]);
+    assert_eq!(upper, [2.7437, 1.7837, 2.9007, -0.1518, 2.8065, 4.5169, 3.0159]);
+    // The Panda's joint frames: the flange at q = 0 where the Panda's is.
+    let tool = spec.check(&model).unwrap();
+    let mut data = RobotData::new(&model);
+    kinematics::forward_kinematics(&model, &mut data, &[0.0; 7]);
+    let p = data.link_in_world(tool).translation.vector;
+    assert!((p - Vector3::new(0.088, 0.0, 0.926)).norm() < 1e-12, "{p}");
+    assert_eq!(spec.torque_rate_limit, Some(1000.0));
+    assert_eq!(spec.sizing, tact_control::sizing::FR3);
+}
+
 /// Kinematics, Jacobians, J̇q̇, M, h, g and RNEA with wrenches on 1000 random states, each to 1e-9 of MuJoCo's
 /// ([`tact_sim::agreement`]).
 #[test]
 fn the_panda_agrees_with_mujoco() {
-    let spec = RobotSpec::panda();
+    agrees_with_mujoco(&RobotSpec::panda());
+}
+
+#[test]
+fn the_fr3_agrees_with_mujoco() {
+    agrees_with_mujoco(&RobotSpec::fr3());
+}
+
+fn agrees_with_mujoco(spec: &RobotSpec) {
     let model = spec.load().unwrap();
     let mj = tact_sim::load_robot(&spec.urdf, &spec.armature).unwrap();
     let a =
         tact_sim::agreement::agree_with_mujoco(&model, &mj, &spec.armature, STATES, 2010).unwrap();
-    print!("panda:\n{a}");
+    print!("{}:\n{a}", spec.name);
     assert_eq!(a.states, STATES);
     assert_eq!(a.quantities.len(), 8);
     for q in &a.quantities {
         assert!(
             q.max_relative_error <= TOLERANCE,
-            "panda {}: relative error {:.3e} > {TOLERANCE:e}",
+            "{} {}: relative error {:.3e} > {TOLERANCE:e}",
+            spec.name,
             q.name,
             q.max_relative_error
         );
@@ -91,23 +131,32 @@ fn the_panda_agrees_with_mujoco() {
 /// start configurations: the Panda stays put, while without the compensation it falls.
 #[test]
 fn the_panda_holds_under_gravity_compensation() {
+    holds_under_gravity_compensation(&RobotSpec::panda());
+}
+
+#[test]
+fn the_fr3_holds_under_gravity_compensation() {
+    holds_under_gravity_compensation(&RobotSpec::fr3());
+}
+
+fn holds_under_gravity_compensation(spec: &RobotSpec) {
     /// Largest drift accepted over the 5 s: of any joint \[rad\], of the flange \[m\] (the small robots'
     /// margins).
     const JOINT_DRIFT: f64 = 1e-9;
     const TOOL_DRIFT: f64 = 1e-9;
-    let spec = RobotSpec::panda();
     let model = spec.load().unwrap();
     let tool = spec.check(&model).unwrap();
-    let mut poses = vec![("ready", panda::READY.to_vec())];
+    let mut poses = vec![("ready", spec.home.clone())];
     for task in [Task::Tray, Task::Ironing] {
-        let setup = TaskSetup::synthetic_for(&spec, task, 7, 1).unwrap();
+        let setup = TaskSetup::synthetic_for(spec, task, 7, 1).unwrap();
         poses.push((task.name(), setup.q_start.clone()));
     }
     for (name, q0) in poses {
         let r = hold_pose(&model, &spec.urdf, tool, &q0, 5.0).unwrap();
         println!(
-            "panda at {name}: hold 5 s: joint drift {:.2e} rad, flange drift {:.2e} m, uncompensated drop \
+            "{} at {name}: hold 5 s: joint drift {:.2e} rad, flange drift {:.2e} m, uncompensated drop \
              {:.3} m, |g_tact − g_MuJoCo| {:.2e} N·m, peak torque {:.2} N·m",
+            spec.name,
             r.max_joint_drift,
             r.max_tool_drift,
             r.uncompensated_tool_drop,
@@ -143,12 +192,21 @@ fn peak_torque_rate(result: &RunResult, dt: f64) -> (f64, usize) {
 /// its own: its peak rate is printed, and checked against the robot's limit too.
 #[test]
 fn both_tasks_complete_on_the_panda_within_its_limits() {
-    let spec = RobotSpec::panda();
+    both_tasks_complete_within_limits(&RobotSpec::panda());
+}
+
+#[test]
+fn both_tasks_complete_on_the_fr3_within_its_limits() {
+    both_tasks_complete_within_limits(&RobotSpec::fr3());
+}
+
+fn both_tasks_complete_within_limits(spec: &RobotSpec) {
+    let spec = spec.clone();
     let mut final_errors = Vec::new();
     for task in [Task::Tray, Task::Ironing] {
         let setup = TaskSetup::synthetic_for(&spec, task, 7, 1).unwrap();
-        assert_eq!(setup.tool_link_name(), panda::TOOL_LINK);
-        assert_eq!(setup.sizing, tact_control::sizing::PANDA);
+        assert_eq!(setup.tool_link_name(), spec.tool_link);
+        assert_eq!(setup.sizing, spec.sizing);
         let dt = setup.scene.timestep;
         for kind in [ControllerKind::Superposition, ControllerKind::QpStrict] {
             let mut controller = build_controller(kind, &setup, &Default::default()).unwrap();
@@ -168,9 +226,10 @@ fn both_tasks_complete_on_the_panda_within_its_limits() {
                 .first()
                 .map_or(0.0, |r| r.tau.iter().fold(0.0f64, |a, t| a.max(t.abs())));
             println!(
-                "panda {} / {}: completed at {:?} s (nominal {:.2} s), final error {:.1} mm, peak torque \
+                "{} {} / {}: completed at {:?} s (nominal {:.2} s), final error {:.1} mm, peak torque \
                  {:.1} N·m, {} saturated steps, peak torque rate {:.0} N·m/s (J{}), first torque {:.1} N·m, \
                  {} fallbacks",
+                spec.name,
                 task.name(),
                 kind.name(),
                 m.completion_time_s,
@@ -195,7 +254,7 @@ fn both_tasks_complete_on_the_panda_within_its_limits() {
             }
             // The rate limit with 1e-6 of it for round-off in the QP's box.
             assert!(
-                rate <= panda::TORQUE_RATE_LIMIT * (1.0 + 1e-6),
+                rate <= spec.torque_rate_limit.unwrap() * (1.0 + 1e-6),
                 "{} / {}: {rate} N·m/s at J{}",
                 task.name(),
                 kind.name(),
@@ -236,7 +295,8 @@ fn both_tasks_complete_on_the_panda_within_its_limits() {
         .unwrap()
         .metrics;
         println!(
-            "panda ironing / {}, 3 s to settle: final error {:.1} mm",
+            "{} ironing / {}, 3 s to settle: final error {:.1} mm",
+            spec.name,
             kind.name(),
             m.final_error_m * 1e3
         );
