@@ -156,6 +156,25 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         seed: args.seed,
         ..SessionSettings::default()
     };
+    // The undisturbed run in simulation: the path the scenario's head is placed beside (as in
+    // `tact simulate`) and the deviation is measured from.
+    let scene = setup.build_scene()?;
+    let run_settings = RunSettings {
+        mocap: settings.mocap,
+        seed: args.seed,
+        ..RunSettings::default()
+    };
+    let mut simulated = controller.build(&setup)?;
+    let reference = Reference::run(&scene, &setup, simulated.as_mut(), &run_settings)?;
+    let disturbance = named.disturbance();
+    let plan = reference.plan(&setup, &disturbance);
+    if !plan.pushes.is_empty() {
+        bail!(
+            "the {} scenario pushes the tool, which only a simulation can do: on the robot a push is a \
+             person's (run the scenario's head alone with a scenario file without [push])",
+            args.scenario
+        );
+    }
     let link = Link::connect(&args.robot_ip, arm, realtime_from_env())?;
     let served = |m: &ModelCheck| match m {
         ModelCheck::Agrees { .. } => "agrees",
@@ -181,25 +200,6 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     let out = args.out.as_ref().context("--out is needed without --dry-run")?;
-    // The undisturbed run in simulation: the path the scenario's head is placed beside (as in
-    // `tact simulate`) and the deviation is measured from.
-    let scene = setup.build_scene()?;
-    let run_settings = RunSettings {
-        mocap: settings.mocap,
-        seed: args.seed,
-        ..RunSettings::default()
-    };
-    let mut simulated = controller.build(&setup)?;
-    let reference = Reference::run(&scene, &setup, simulated.as_mut(), &run_settings)?;
-    let disturbance = named.disturbance();
-    let plan = reference.plan(&setup, &disturbance);
-    if !plan.pushes.is_empty() {
-        bail!(
-            "the {} scenario pushes the tool, which only a simulation can do: on the robot a push is a \
-             person's (run the scenario's head alone with a scenario file without [push])",
-            args.scenario
-        );
-    }
     // Measured against the simulated undisturbed run: an undisturbed run's deviation is the robot's
     // from the simulation.
     let path_reference = reference.result().as_reference();

@@ -57,8 +57,8 @@ pub enum LinkError {
     Unreachable { address: String, detail: String },
     /// Something answered and refused the connection.
     #[error(
-        "the connection to {address} was refused (nothing listens on its FCI port; on a real arm, enable \
-         FCI in Desk): {detail}"
+        "the connection to {address} was refused (nothing listens on its FCI port, TCP 1337 unless \
+         ADDR:PORT; on a real arm, enable FCI in Desk): {detail}"
     )]
     Refused { address: String, detail: String },
     /// The robot speaks another protocol version than the arm named.

@@ -16,6 +16,8 @@ use tact_skill::{LearnParams, SkillModel, Task, learn, synthetic};
 
 pub use tact_alloc_count as alloc;
 
+pub mod franka_sim;
+
 /// The number of synthetic demonstrations every fixture skill is learned from.
 pub const DEMOS: usize = 7;
 

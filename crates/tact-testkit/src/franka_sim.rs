@@ -1,7 +1,7 @@
 //! A franka-sim server for a test: `scripts/franka-sim-server` (the environment of
 //! `scripts/franka-sim-env`, which `make test` sets up first) on a free loopback port, stopped when
 //! dropped.
-#![allow(dead_code)]
+
 use std::net::{TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 
 /// The repository root.
 pub fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().expect("the repository root")
 }
 
 /// A running server.

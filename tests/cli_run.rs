@@ -1,0 +1,152 @@
+//! `tact run` on the FR3 that franka-sim serves over loopback (`scripts/franka-sim-server`: models/fr3.xml,
+//! no joint damping or friction, the robot's gravity compensation), against `tact simulate --robot fr3` of
+//! the same skill and scenario: the tray under mode (a) and under mode (b) strict.
+//!
+//! The tolerances, stated before measuring: both runs complete, each within the task's 2 cm of the goal
+//! and within 1 cm of each other's final error; completion times within 0.1 s (the phase clock runs
+//! on the controller's time in both, and no head is near); the robot's tool path within 2 cm of the
+//! simulated one (the task's own tolerance: franka-sim applies a command a cycle or more after the state
+//! it answers, tact-sim in the same step); 0 fallbacks; every command within the FR3's 1000 N·m/s; the
+//! missed cycles reported (franka-sim runs slower than real time on a loaded machine, so they are
+//! printed, not bounded).
+use std::path::Path;
+use std::process::Command;
+
+mod common;
+use tact_testkit::franka_sim::SimServer;
+
+fn json(path: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap()
+}
+
+fn number(v: &serde_json::Value, key: &str) -> f64 {
+    v[key].as_f64().unwrap_or_else(|| panic!("{key} in {v}"))
+}
+
+fn tact_run(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_tact"))
+        .args(args)
+        .env("FRANKA_REALTIME", "ignore")
+        .output()
+        .expect("the tact binary runs")
+}
+
+#[test]
+fn the_tray_on_franka_sim_matches_the_simulation_under_both_modes() {
+    for controller in ["superposition", "qp-strict"] {
+        // A fresh server per run: the arm starts where franka-sim puts it.
+        let server = SimServer::start(None);
+        let sim = common::out_dir("cli_run_sim", controller);
+        let robot = common::out_dir("cli_run_robot", controller);
+        let o = common::tact(&[
+            "simulate", "--robot", "fr3", "--task", "tray", "--controller", controller, "--scenario",
+            "none", "--out", sim.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", common::text(&o));
+        let o = tact_run(&[
+            "run", "--robot-ip", &server.address(), "--robot", "fr3", "--task", "tray", "--controller",
+            controller, "--scenario", "none", "--out", robot.to_str().unwrap(),
+        ]);
+        assert!(
+            o.status.success(),
+            "{}\nserver log:\n{}",
+            common::text(&o),
+            server.log_text()
+        );
+        println!("{}", common::text(&o));
+        let (s, r) = (json(&sim.join("metrics.json")), json(&robot.join("metrics.json")));
+        let (s, r) = (&s["metrics"], &r["metrics"]);
+        let report = json(&robot.join("robot.json"));
+        let (ts, tr) = (number(s, "completion_time_s"), number(r, "completion_time_s"));
+        let (es, er) = (number(s, "final_error_m"), number(r, "final_error_m"));
+        let deviation = number(r, "max_deviation_m");
+        println!(
+            "{controller}: completion {ts:.3} s simulated, {tr:.3} s on franka-sim; final error {:.1} / \
+             {:.1} mm; deviation from the simulated path {:.1} mm; missed cycles {}, rate-limited {}, \
+             peak command rate {:.0} N·m/s, real-time factor {:.2}",
+            es * 1e3,
+            er * 1e3,
+            deviation * 1e3,
+            report["missed_cycles"],
+            report["rate_limited_cycles"],
+            number(&report, "peak_command_rate_nm_per_s"),
+            number(&report, "real_time_factor")
+        );
+        assert!((ts - tr).abs() <= 0.1, "{controller}: {ts} vs {tr}");
+        assert!(es < 0.02 && er < 0.02, "{controller}: {es} / {er}");
+        assert!((es - er).abs() <= 0.01, "{controller}: {es} vs {er}");
+        assert!(deviation <= 0.02, "{controller}: {deviation}");
+        assert_eq!(r["fallbacks"], 0, "{controller}");
+        assert!(number(&report, "peak_command_rate_nm_per_s") <= 1000.0 * (1.0 + 1e-12));
+        assert!(report["missed_cycles"].is_u64());
+        // The log has simulate's columns.
+        let header = |dir: &Path| {
+            std::fs::read_to_string(dir.join("log.csv"))
+                .unwrap()
+                .lines()
+                .next()
+                .unwrap()
+                .to_string()
+        };
+        assert_eq!(header(&sim), header(&robot));
+    }
+}
+
+/// The early inattentive user on the robot through the scenario's simulated head: the tray is repelled
+/// (its path leaves the undisturbed one by more than 2 cm) and slowed as in simulation.
+#[test]
+fn the_early_inattentive_user_repels_the_tray_on_franka_sim_as_in_simulation() {
+    let server = SimServer::start(None);
+    let sim = common::out_dir("cli_run_sim", "early-inattentive");
+    let robot = common::out_dir("cli_run_robot", "early-inattentive");
+    let o = common::tact(&[
+        "simulate", "--robot", "fr3", "--task", "tray", "--controller", "superposition", "--scenario",
+        "early-inattentive", "--out", sim.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", common::text(&o));
+    let o = tact_run(&[
+        "run", "--robot-ip", &server.address(), "--robot", "fr3", "--task", "tray", "--controller",
+        "superposition", "--scenario", "early-inattentive", "--out", robot.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", common::text(&o));
+    let (s, r) = (json(&sim.join("metrics.json")), json(&robot.join("metrics.json")));
+    let (s, r) = (&s["metrics"], &r["metrics"]);
+    let (ds, dr) = (number(s, "max_deviation_m"), number(r, "max_deviation_m"));
+    let (as_, ar) = (number(s, "min_phase_rate"), number(r, "min_phase_rate"));
+    println!(
+        "deviation {:.1} mm simulated, {:.1} mm on franka-sim; min phase rate {as_:.3} / {ar:.3} 1/s",
+        ds * 1e3,
+        dr * 1e3
+    );
+    assert!(ds > 0.02 && dr > 0.02, "{ds} / {dr}");
+    assert!((ds - dr).abs() <= 0.02, "{ds} vs {dr}");
+    assert!(ar < 1.0 && as_ < 1.0, "{as_} / {ar}");
+    assert!(r["completion_time_s"].is_f64());
+}
+
+#[test]
+fn tact_run_refuses_a_refused_connection_and_a_push() {
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let address = format!("127.0.0.1:{port}");
+    let out = common::out_dir("cli_run", "refused");
+    let o = tact_run(&[
+        "run", "--robot-ip", &address, "--robot", "fr3", "--task", "tray", "--controller",
+        "superposition", "--out", out.to_str().unwrap(),
+    ]);
+    let t = common::text(&o);
+    assert!(!o.status.success() && t.contains("refused") && t.contains(&address), "{t}");
+    let o = tact_run(&[
+        "run", "--robot-ip", &address, "--robot", "fr3", "--task", "tray", "--controller",
+        "superposition", "--scenario", "push", "--out", out.to_str().unwrap(),
+    ]);
+    let t = common::text(&o);
+    assert!(!o.status.success() && t.contains("pushes the tool"), "{t}");
+    let o = tact_run(&["run", "--help"]);
+    assert!(o.status.success());
+    assert!(common::text(&o).contains("--dry-run"));
+}
