@@ -1,14 +1,15 @@
 # The two commands of the README: `make demo` runs the main job, `make test` runs every test.
 CARGO ?= cargo
 
-.PHONY: demo test python mujoco tools book render-libs
+.PHONY: demo test python mujoco tools book render-libs franka-sim
 
 demo: mujoco
 	$(CARGO) run --release -p tact -- demo
 
-# The Rust tests, the quickstart run to its end, the book built, then the Python package built into
-# .venv/ and its pytest suite (scripts/python-env).
-test: mujoco tools render-libs
+# The Rust tests (the franka-sim environment first: tact-franka's and `tact run`'s tests start its
+# servers on loopback), the quickstart run to its end, the book built, then the Python package built
+# into .venv/ and its pytest suite (scripts/python-env).
+test: mujoco tools render-libs franka-sim
 	$(CARGO) test --release --workspace
 	$(CARGO) run --release --example quickstart
 	mdbook build docs
@@ -31,3 +32,7 @@ book: tools
 # EGL with Mesa's software renderer and ffmpeg, for `tact render` and its tests (docs/rendering.md).
 render-libs:
 	scripts/ensure-render
+
+# franka-sim (PyPI), the Franka protocol's simulator, in .venv-franka-sim/ (docs/franka.md).
+franka-sim:
+	scripts/franka-sim-env
