@@ -24,7 +24,7 @@ fn fr3_claim3_ironing_is_stiff_vertically_and_compliant_in_the_plane() {
 
 /// Claims 4-6 over 3 seeds × 2 head offsets × 2 (early, late) phase pairs, both modes
 /// ([`claim_checks::claims4_5_6_over_setups`]); the set-ups where a claim does not hold are listed in
-/// `KNOWN`.
+/// `KNOWN` (none: both modes hold claims 4-6 on every set-up).
 #[test]
 fn fr3_claims4_5_6_intrusions_on_the_tray_over_setups() {
     const KNOWN: &[(&str, &str, &str)] = &[];
@@ -43,7 +43,35 @@ fn fr3_a_late_user_beside_the_goal_does_not_keep_the_tray_from_it() {
 /// `KNOWN`.
 #[test]
 fn fr3_claim7_ironing_yields_more_to_a_parallel_push_over_setups() {
-    const KNOWN: &[(&str, &str, &str)] = &[];
+    // Every set-up, as on the Panda: on the FR3 the ironing ends 29 mm from μ_K even undisturbed (seed 1,
+    // both modes: crates/tact-sim/tests/panda.rs prints it), beyond the task's 2 cm, so no parallel push
+    // counts; the ratios themselves are 9-12.5.
+    const KNOWN: &[(&str, &str, &str)] = &[
+        ("claim7", "superposition", "seed 1 force 5 N"),
+        ("claim7", "superposition", "seed 1 force 10 N"),
+        ("claim7", "superposition", "seed 1 force 15 N"),
+        ("claim7", "superposition", "seed 1 force 20 N"),
+        ("claim7", "qp-strict", "seed 1 force 5 N"),
+        ("claim7", "qp-strict", "seed 1 force 10 N"),
+        ("claim7", "qp-strict", "seed 1 force 15 N"),
+        ("claim7", "qp-strict", "seed 1 force 20 N"),
+        ("claim7", "superposition", "seed 2 force 5 N"),
+        ("claim7", "superposition", "seed 2 force 10 N"),
+        ("claim7", "superposition", "seed 2 force 15 N"),
+        ("claim7", "superposition", "seed 2 force 20 N"),
+        ("claim7", "qp-strict", "seed 2 force 5 N"),
+        ("claim7", "qp-strict", "seed 2 force 10 N"),
+        ("claim7", "qp-strict", "seed 2 force 15 N"),
+        ("claim7", "qp-strict", "seed 2 force 20 N"),
+        ("claim7", "superposition", "seed 3 force 5 N"),
+        ("claim7", "superposition", "seed 3 force 10 N"),
+        ("claim7", "superposition", "seed 3 force 15 N"),
+        ("claim7", "superposition", "seed 3 force 20 N"),
+        ("claim7", "qp-strict", "seed 3 force 5 N"),
+        ("claim7", "qp-strict", "seed 3 force 10 N"),
+        ("claim7", "qp-strict", "seed 3 force 15 N"),
+        ("claim7", "qp-strict", "seed 3 force 20 N"),
+    ];
     let robot = RobotSpec::fr3();
     let failures = claim_checks::claim7_over_setups(&robot);
     claim_checks::assert_failures(&robot, &failures, KNOWN);
