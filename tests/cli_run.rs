@@ -41,13 +41,33 @@ fn the_tray_on_franka_sim_matches_the_simulation_under_both_modes() {
         let sim = common::out_dir("cli_run_sim", controller);
         let robot = common::out_dir("cli_run_robot", controller);
         let o = common::tact(&[
-            "simulate", "--robot", "fr3", "--task", "tray", "--controller", controller, "--scenario",
-            "none", "--out", sim.to_str().unwrap(),
+            "simulate",
+            "--robot",
+            "fr3",
+            "--task",
+            "tray",
+            "--controller",
+            controller,
+            "--scenario",
+            "none",
+            "--out",
+            sim.to_str().unwrap(),
         ]);
         assert!(o.status.success(), "{}", common::text(&o));
         let o = tact_run(&[
-            "run", "--robot-ip", &server.address(), "--robot", "fr3", "--task", "tray", "--controller",
-            controller, "--scenario", "none", "--out", robot.to_str().unwrap(),
+            "run",
+            "--robot-ip",
+            &server.address(),
+            "--robot",
+            "fr3",
+            "--task",
+            "tray",
+            "--controller",
+            controller,
+            "--scenario",
+            "none",
+            "--out",
+            robot.to_str().unwrap(),
         ]);
         assert!(
             o.status.success(),
@@ -56,10 +76,16 @@ fn the_tray_on_franka_sim_matches_the_simulation_under_both_modes() {
             server.log_text()
         );
         println!("{}", common::text(&o));
-        let (s, r) = (json(&sim.join("metrics.json")), json(&robot.join("metrics.json")));
+        let (s, r) = (
+            json(&sim.join("metrics.json")),
+            json(&robot.join("metrics.json")),
+        );
         let (s, r) = (&s, &r);
         let report = json(&robot.join("robot.json"));
-        let (ts, tr) = (number(s, "completion_time_s"), number(r, "completion_time_s"));
+        let (ts, tr) = (
+            number(s, "completion_time_s"),
+            number(r, "completion_time_s"),
+        );
         let (es, er) = (number(s, "final_error_m"), number(r, "final_error_m"));
         let deviation = number(r, "max_deviation_m");
         println!(
@@ -84,7 +110,10 @@ fn the_tray_on_franka_sim_matches_the_simulation_under_both_modes() {
         // least half of real time, and the deviation is printed either way.
         let rtf = number(&report, "real_time_factor");
         if rtf >= 0.5 {
-            assert!(deviation <= 0.02, "{controller}: {deviation} at {rtf:.2}x real time");
+            assert!(
+                deviation <= 0.02,
+                "{controller}: {deviation} at {rtf:.2}x real time"
+            );
         } else {
             println!(
                 "{controller}: franka-sim ran at {rtf:.2}x real time: the 2 cm deviation is not held \
@@ -116,16 +145,39 @@ fn the_early_inattentive_user_repels_the_tray_on_franka_sim_as_in_simulation() {
     let sim = common::out_dir("cli_run_sim", "early-inattentive");
     let robot = common::out_dir("cli_run_robot", "early-inattentive");
     let o = common::tact(&[
-        "simulate", "--robot", "fr3", "--task", "tray", "--controller", "superposition", "--scenario",
-        "early-inattentive", "--out", sim.to_str().unwrap(),
+        "simulate",
+        "--robot",
+        "fr3",
+        "--task",
+        "tray",
+        "--controller",
+        "superposition",
+        "--scenario",
+        "early-inattentive",
+        "--out",
+        sim.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", common::text(&o));
     let o = tact_run(&[
-        "run", "--robot-ip", &server.address(), "--robot", "fr3", "--task", "tray", "--controller",
-        "superposition", "--scenario", "early-inattentive", "--out", robot.to_str().unwrap(),
+        "run",
+        "--robot-ip",
+        &server.address(),
+        "--robot",
+        "fr3",
+        "--task",
+        "tray",
+        "--controller",
+        "superposition",
+        "--scenario",
+        "early-inattentive",
+        "--out",
+        robot.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", common::text(&o));
-    let (s, r) = (json(&sim.join("metrics.json")), json(&robot.join("metrics.json")));
+    let (s, r) = (
+        json(&sim.join("metrics.json")),
+        json(&robot.join("metrics.json")),
+    );
     let (s, r) = (&s, &r);
     let (ds, dr) = (number(s, "max_deviation_m"), number(r, "max_deviation_m"));
     let (as_, ar) = (number(s, "min_phase_rate"), number(r, "min_phase_rate"));
@@ -150,14 +202,37 @@ fn tact_run_refuses_a_refused_connection_and_a_push() {
     let address = format!("127.0.0.1:{port}");
     let out = common::out_dir("cli_run", "refused");
     let o = tact_run(&[
-        "run", "--robot-ip", &address, "--robot", "fr3", "--task", "tray", "--controller",
-        "superposition", "--out", out.to_str().unwrap(),
+        "run",
+        "--robot-ip",
+        &address,
+        "--robot",
+        "fr3",
+        "--task",
+        "tray",
+        "--controller",
+        "superposition",
+        "--out",
+        out.to_str().unwrap(),
     ]);
     let t = common::text(&o);
-    assert!(!o.status.success() && t.contains("refused") && t.contains(&address), "{t}");
+    assert!(
+        !o.status.success() && t.contains("refused") && t.contains(&address),
+        "{t}"
+    );
     let o = tact_run(&[
-        "run", "--robot-ip", &address, "--robot", "fr3", "--task", "tray", "--controller",
-        "superposition", "--scenario", "push", "--out", out.to_str().unwrap(),
+        "run",
+        "--robot-ip",
+        &address,
+        "--robot",
+        "fr3",
+        "--task",
+        "tray",
+        "--controller",
+        "superposition",
+        "--scenario",
+        "push",
+        "--out",
+        out.to_str().unwrap(),
     ]);
     let t = common::text(&o);
     assert!(!o.status.success() && t.contains("pushes the tool"), "{t}");

@@ -189,8 +189,10 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
             args.robot_ip,
             p.server_version,
             match p.model {
-                ModelCheck::Agrees { served_bytes } =>
-                    format!("agrees with {} ({served_bytes} bytes)", robot.urdf.file().display()),
+                ModelCheck::Agrees { served_bytes } => format!(
+                    "agrees with {} ({served_bytes} bytes)",
+                    robot.urdf.file().display()
+                ),
                 ModelCheck::NotServed => "not served (FCI v5): not checked".into(),
             },
             p.start_distance,
@@ -199,7 +201,10 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         );
         return Ok(());
     }
-    let out = args.out.as_ref().context("--out is needed without --dry-run")?;
+    let out = args
+        .out
+        .as_ref()
+        .context("--out is needed without --dry-run")?;
     // Measured against the simulated undisturbed run: an undisturbed run's deviation is the robot's
     // from the simulation.
     let path_reference = reference.result().as_reference();
@@ -253,8 +258,11 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         callback_us: done.result.metrics.cycle_us,
     };
     let robot_path = out.join("robot.json");
-    fs::write(&robot_path, serde_json::to_string_pretty(&robot_report)? + "\n")
-        .with_context(|| format!("writing {}", robot_path.display()))?;
+    fs::write(
+        &robot_path,
+        serde_json::to_string_pretty(&robot_report)? + "\n",
+    )
+    .with_context(|| format!("writing {}", robot_path.display()))?;
     println!(
         "{} / {} / {} on the {} at {} (FCI v{}): {:.2} s of control in {:.2} s wall ({:.2}x real time), \
          {} cycles, {} missed, {} rate-limited (peak command rate {:.0} N·m/s)",

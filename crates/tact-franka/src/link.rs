@@ -298,7 +298,8 @@ impl Link {
 /// `text` (a robot's served URDF) against `ours`: refused, naming each difference, beyond the default
 /// tolerances.
 pub fn check_served(text: &str, ours: &RobotModel) -> Result<(), LinkError> {
-    let served = model_check::served_model(text).map_err(|e| LinkError::ServedUrdf(e.to_string()))?;
+    let served =
+        model_check::served_model(text).map_err(|e| LinkError::ServedUrdf(e.to_string()))?;
     let differences = model_check::differences(&served, ours, &Tolerances::default());
     if differences.is_empty() {
         Ok(())
@@ -333,7 +334,10 @@ pub fn check_start(
         .zip(start)
         .map(|(a, s)| (a - s).abs())
         .enumerate()
-        .fold((0, 0.0f64), |best, (i, d)| if d > best.1 { (i, d) } else { best });
+        .fold(
+            (0, 0.0f64),
+            |best, (i, d)| if d > best.1 { (i, d) } else { best },
+        );
     if distance > allowed {
         return Err(LinkError::StartTooFar {
             joint: joint + 1,
@@ -376,4 +380,3 @@ impl JointMotion {
         std::array::from_fn(|i| self.from[i] + s * (self.to[i] - self.from[i]))
     }
 }
-

@@ -159,7 +159,12 @@ pub fn differences(served: &RobotModel, ours: &RobotModel, tol: &Tolerances) -> 
                 o.axis.as_slice()
             ));
         }
-        let body = format!("the body moved by joint {} ({} / tact's {})", k + 1, s.body, o.body);
+        let body = format!(
+            "the body moved by joint {} ({} / tact's {})",
+            k + 1,
+            s.body,
+            o.body
+        );
         let (si, oi) = (&s.inertia, &o.inertia);
         if (si.mass - oi.mass).abs() > tol.mass * oi.mass.abs().max(1e-9) {
             out.push(format!(
@@ -203,7 +208,11 @@ mod tests {
         let d = differences(&panda, &fr3, &Tolerances::default());
         // The same joint frames; every one of the seven bodies differs in mass.
         assert!(d.iter().all(|m| !m.contains("origin")), "{d:#?}");
-        assert_eq!(d.iter().filter(|m| m.contains("its mass")).count(), 7, "{d:#?}");
+        assert_eq!(
+            d.iter().filter(|m| m.contains("its mass")).count(),
+            7,
+            "{d:#?}"
+        );
     }
 
     #[test]

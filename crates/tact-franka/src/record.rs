@@ -3,16 +3,14 @@
 //! cycles the callback recorded. The head the distances are measured to is the scenario's true head
 //! when the head came from a scenario, the head the controller believed in otherwise (a network source:
 //! the truth is not known).
-use tact_robot::nalgebra::{self, Point3, Vector3};
 use tact_robot::collision::closest_point;
 use tact_robot::jacobian::point_velocity;
+use tact_robot::nalgebra::{self, Point3, Vector3};
 use tact_robot::{RobotData, kinematics};
 use tact_sim::metrics::{HeadApproach, MetricsRecorder};
 use tact_sim::quality::QualityRecorder;
 use tact_sim::run::{LogRow, ReferencePath, RunResult, RunSettings, TaskSetup, render_fields};
 use tact_sim::scenario::ScenarioPlan;
-
-
 
 use crate::cycle::{CycleSample, PERIOD};
 
@@ -60,7 +58,15 @@ pub fn run_result(
                 distance: c.distance,
                 speed_toward: -point_velocity(&kin, c.link, &c.point_in_link).dot(&c.direction),
             });
-        recorder.record(t, PERIOD, &tool, &s.tau[..n], approach, telemetry, s.compute_us);
+        recorder.record(
+            t,
+            PERIOD,
+            &tool,
+            &s.tau[..n],
+            approach,
+            telemetry,
+            s.compute_us,
+        );
         recorder.record_joints(q);
         quality.record(
             &setup.skill,
@@ -75,7 +81,10 @@ pub fn run_result(
         tool_path.push(tool);
         phase_times.push(telemetry.phase_time);
         let shown = head.unwrap_or_else(|| {
-            tact_risk::HeadPose::new(Vector3::repeat(f64::NAN), nalgebra::UnitQuaternion::identity())
+            tact_risk::HeadPose::new(
+                Vector3::repeat(f64::NAN),
+                nalgebra::UnitQuaternion::identity(),
+            )
         });
         log.push(LogRow {
             t,

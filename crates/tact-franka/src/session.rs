@@ -127,8 +127,8 @@ pub fn run<C: Controller>(
     let clock = Arc::new(SharedClock::new());
     let robot = Arc::clone(&setup.robot);
     let rate = setup.torque_rate_limit.unwrap_or(1000.0);
-    let mut cycle =
-        TorqueCycle::new(controller, robot, Arc::clone(&slot), rate, capacity).with_clock(Arc::clone(&clock));
+    let mut cycle = TorqueCycle::new(controller, robot, Arc::clone(&slot), rate, capacity)
+        .with_clock(Arc::clone(&clock));
     let head = ScenarioHead::start(plan.clone(), settings.mocap, settings.seed, clock, slot);
     let phase_duration = setup.skill.phase_duration();
     let mut completed_at: Option<f64> = None;
@@ -137,8 +137,7 @@ pub fn run<C: Controller>(
     let outcome = link.run_torque(&mut cycle, |c| {
         let t = c.time();
         if completed_at.is_none()
-            && c
-                .controller()
+            && c.controller()
                 .instrumented()
                 .is_some_and(|i| i.telemetry().phase_time >= phase_duration)
         {

@@ -54,7 +54,8 @@ impl HeadSlot {
         ];
         let start = self.sequence.load(Ordering::Relaxed);
         // Odd: a reader that sees it, or sees it change, retries.
-        self.sequence.store(start.wrapping_add(1), Ordering::Relaxed);
+        self.sequence
+            .store(start.wrapping_add(1), Ordering::Relaxed);
         fence(Ordering::Release);
         for (word, v) in self.words.iter().zip(values) {
             word.store(v.to_bits(), Ordering::Relaxed);
@@ -149,7 +150,10 @@ mod tests {
         assert_eq!(got.time.to_bits(), s.time.to_bits());
         assert_eq!(got.position, s.position);
         assert_eq!(got.orientation, s.orientation);
-        assert!(slot.read_newer(n).is_none(), "nothing newer than what was read");
+        assert!(
+            slot.read_newer(n).is_none(),
+            "nothing newer than what was read"
+        );
     }
 
     /// A writer publishing as fast as it can while a reader polls: every sample the reader accepts is

@@ -26,7 +26,13 @@ fn state(q0: &[f64], k: usize) -> ([f64; DOF], [f64; DOF]) {
     (q, qd)
 }
 
-fn cycle_for(kind: ControllerKind) -> (TorqueCycle<Box<dyn InstrumentedController + Send>>, Vec<f64>, Arc<HeadSlot>) {
+fn cycle_for(
+    kind: ControllerKind,
+) -> (
+    TorqueCycle<Box<dyn InstrumentedController + Send>>,
+    Vec<f64>,
+    Arc<HeadSlot>,
+) {
     let spec = RobotSpec::fr3();
     let setup = tact_testkit::sim::setup_for(&spec, Task::Tray, 1);
     let controller = build_controller(kind, &setup, &Default::default()).unwrap();
@@ -52,7 +58,12 @@ fn the_command_is_tau_minus_gravity_within_the_rate_limit() {
         for k in 0..3000 {
             let (q, qd) = state(&q0, k);
             let command = cycle.step(if k == 0 { 0.0 } else { PERIOD }, &q, &qd);
-            let tau = cycle.controller().instrumented().unwrap().torques().to_vec();
+            let tau = cycle
+                .controller()
+                .instrumented()
+                .unwrap()
+                .torques()
+                .to_vec();
             let g = rnea::gravity_torques(&model, &mut data, &q).clone();
             for i in 0..DOF {
                 let wanted = tau[i] - g[i];

@@ -30,7 +30,15 @@ fn the_tray_runs_to_completion_on_franka_sim() {
         build_controller(ControllerKind::Superposition, &setup, &Default::default()).unwrap();
     let plan = ScenarioPlan::undisturbed(setup.duration());
     let settings = SessionSettings::default();
-    let run = session::run(&link, &setup, controller, &plan, Default::default(), &settings).unwrap();
+    let run = session::run(
+        &link,
+        &setup,
+        controller,
+        &plan,
+        Default::default(),
+        &settings,
+    )
+    .unwrap();
     let m = &run.result.metrics;
     let c = run.counts;
     println!(
@@ -64,14 +72,20 @@ fn an_unreachable_address_is_named() {
     let e = Link::connect("no-such-robot.invalid", Arm::Fr3, RealtimeConfig::Ignore).unwrap_err();
     println!("{e}");
     assert!(matches!(e, LinkError::Unreachable { .. }), "{e:?}");
-    assert!(e.to_string().contains("no-such-robot.invalid") && e.to_string().contains("1337"), "{e}");
+    assert!(
+        e.to_string().contains("no-such-robot.invalid") && e.to_string().contains("1337"),
+        "{e}"
+    );
     let e = Link::connect("192.0.2.1", Arm::Fr3, RealtimeConfig::Ignore).unwrap_err();
     println!("{e}");
     assert!(
         matches!(e, LinkError::Unreachable { .. } | LinkError::Refused { .. }),
         "{e:?}"
     );
-    assert!(e.to_string().contains("192.0.2.1") && e.to_string().contains("1337"), "{e}");
+    assert!(
+        e.to_string().contains("192.0.2.1") && e.to_string().contains("1337"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -119,8 +133,15 @@ fn a_model_mismatch_is_named_and_nothing_moves() {
     let controller =
         build_controller(ControllerKind::Superposition, &setup, &Default::default()).unwrap();
     let plan = ScenarioPlan::undisturbed(setup.duration());
-    let e = session::run(&link, &setup, controller, &plan, Default::default(), &Default::default())
-        .unwrap_err();
+    let e = session::run(
+        &link,
+        &setup,
+        controller,
+        &plan,
+        Default::default(),
+        &Default::default(),
+    )
+    .unwrap_err();
     println!("{e}");
     let message = e.to_string();
     assert!(matches!(e, LinkError::Model { .. }), "{e:?}");
@@ -130,7 +151,11 @@ fn a_model_mismatch_is_named_and_nothing_moves() {
     );
     assert_eq!(message.matches("its mass").count(), 1, "{message}");
     let after = link.joint_positions().unwrap();
-    let moved = before.iter().zip(&after).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let moved = before
+        .iter()
+        .zip(&after)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
     assert!(moved < 1e-3, "the arm moved {moved} rad");
     let _ = std::fs::remove_file(file);
 }
@@ -150,7 +175,10 @@ fn franka_descriptions_fr3_agrees_with_models_fr3() {
     let text = std::fs::read_to_string(bundled).unwrap();
     check_served(&text, &tact_robot::fr3::model().unwrap()).unwrap();
     let panda = tact_robot::panda::model().unwrap();
-    assert!(matches!(check_served(&text, &panda), Err(LinkError::Model { .. })));
+    assert!(matches!(
+        check_served(&text, &panda),
+        Err(LinkError::Model { .. })
+    ));
 }
 
 #[test]
@@ -179,5 +207,8 @@ fn a_start_pose_out_of_reach_is_refused_with_the_distance() {
     outside.q_start[5] = 0.3;
     let e = session::preflight(&link, &outside, &SessionSettings::default()).unwrap_err();
     println!("{e}");
-    assert!(matches!(e, LinkError::StartOutOfRange { joint: 6, .. }), "{e:?}");
+    assert!(
+        matches!(e, LinkError::StartOutOfRange { joint: 6, .. }),
+        "{e:?}"
+    );
 }

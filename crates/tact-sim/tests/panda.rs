@@ -84,8 +84,14 @@ fn the_fr3_loads_with_menagerie_masses_and_franka_limits() {
     assert_eq!(velocity, [2.62, 2.62, 2.62, 2.62, 5.26, 4.18, 5.26]);
     let lower: Vec<f64> = limits.iter().map(|l| l.position_lower).collect();
     let upper: Vec<f64> = limits.iter().map(|l| l.position_upper).collect();
-    assert_eq!(lower, [-2.7437, -1.7837, -2.9007, -3.0421, -2.8065, 0.5445, -3.0159]);
-    assert_eq!(upper, [2.7437, 1.7837, 2.9007, -0.1518, 2.8065, 4.5169, 3.0159]);
+    assert_eq!(
+        lower,
+        [-2.7437, -1.7837, -2.9007, -3.0421, -2.8065, 0.5445, -3.0159]
+    );
+    assert_eq!(
+        upper,
+        [2.7437, 1.7837, 2.9007, -0.1518, 2.8065, 4.5169, 3.0159]
+    );
     // The Panda's joint frames: the flange at q = 0 where the Panda's is.
     let tool = spec.check(&model).unwrap();
     let mut data = RobotData::new(&model);
