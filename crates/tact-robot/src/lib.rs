@@ -28,6 +28,7 @@ pub mod description;
 mod error;
 pub mod factor;
 pub mod forward;
+pub mod fr3;
 pub mod ik;
 pub mod jacobian;
 pub mod kinematics;
