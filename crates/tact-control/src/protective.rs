@@ -45,6 +45,8 @@ use nalgebra::Vector3;
 /// A static obstacle the controller is told about: a table's top, the horizontal rectangle
 /// `centre` ± `half_extents` (x, y) at height `centre.z` (world frame \[m\]). The reaction's commands
 /// never move the tool or x_O down into it (docs/method.md §4.10).
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TableTop {
     /// The top's centre \[m\].

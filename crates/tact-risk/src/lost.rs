@@ -24,6 +24,8 @@ use crate::tracking::HeadEstimate;
 
 /// The repulsion while the head is lost. Default [`LostTracking::ProtectiveStop`] (docs/method.md §2.6
 /// has the measurements it was chosen by).
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case", deny_unknown_fields)]
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum LostTracking {
     /// f_O = f_max n from the last known position.
@@ -50,6 +52,8 @@ impl LostTracking {
 }
 
 /// Settings of the lost-tracking behaviour.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LostTrackingSettings {
     /// The repulsion while the head is lost. Default [`LostTracking::default`].
