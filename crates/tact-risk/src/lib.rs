@@ -14,7 +14,8 @@
 //! Modules, one concept each: [`pose`] (x_U, R_U, u), [`indicator`] (r, f_O, α), [`clock`] (s, t),
 //! [`tracking`] (30 Hz samples with dropouts at a 1 kHz control rate), [`prediction`] (the head
 //! now, from delayed samples), [`policy`] (the paper's reaction or a baseline's), [`separation`]
-//! (ISO/TS 15066 speed and separation monitoring) and [`monitor`] (all of them in one per-cycle call). Nothing on the per-cycle path allocates, panics or returns NaN.
+//! (ISO/TS 15066 speed and separation monitoring), [`source`] (where head samples come from: the
+//! network for a motion-capture bridge) and [`monitor`] (all of them in one per-cycle call). Nothing on the per-cycle path allocates, panics or returns NaN.
 //!
 //! # Per-cycle use
 //!
@@ -49,6 +50,7 @@ pub mod policy;
 pub mod pose;
 pub mod prediction;
 pub mod separation;
+pub mod source;
 pub mod tracking;
 
 pub use clock::{ClockSettings, ClockStatus, PhaseClock};
@@ -61,6 +63,7 @@ pub use policy::SafetyPolicy;
 pub use pose::HeadPose;
 pub use prediction::{HeadPrediction, HeadPredictor, PredictorCounters, PredictorSettings};
 pub use separation::{HumanSpeed, SeparationParams};
+pub use source::{HeadSource, UdpHeadSource, UdpSettings};
 pub use tracking::{
     HeadEstimate, HeadSample, HeadTracker, NeverSeenPolicy, TrackerCounters, TrackerSettings,
     TrackingStatus,
