@@ -1,6 +1,7 @@
 //! tact-fuzz: structure-aware fuzzing of every file tact reads (URDF, demonstrations CSV, skill model
-//! JSON, solver-bench recordings, study shards and their merge, scenario parameters), and both
-//! controllers on random, singular, boundary and non-finite states with injected solver faults.
+//! JSON, solver-bench recordings, study shards and their merge, scenario parameters, the network head
+//! source's datagrams), and both controllers on random, singular, boundary and non-finite states with
+//! injected solver faults.
 //!
 //! libFuzzer (cargo-fuzz) needs a nightly toolchain, which this project does not use; the harness is a
 //! plain binary on stable instead: each target mutates valid seeds that the project's own writers
@@ -8,6 +9,7 @@
 //! each input under `catch_unwind` with a time limit. `tact-fuzz --target all --count 1000000` prints
 //! the table docs/fuzzing.md quotes.
 pub mod files;
+pub mod head_datagram;
 pub mod mutate;
 pub mod runner;
 pub mod scenario_files;
@@ -16,7 +18,7 @@ pub mod states;
 pub use runner::{Outcome, Report, RunOptions, Target, Worker};
 
 /// The targets' names, in the table's order.
-pub const TARGETS: [&str; 10] = [
+pub const TARGETS: [&str; 11] = [
     "urdf",
     "demos-csv",
     "model-json",
@@ -24,6 +26,7 @@ pub const TARGETS: [&str; 10] = [
     "study-merge",
     "scenario",
     "scenario-file",
+    "head-datagram",
     "states-mode-a",
     "states-mode-b-strict",
     "states-mode-b-weighted",
@@ -41,6 +44,7 @@ pub fn target(name: &str) -> anyhow::Result<Box<dyn Target>> {
         "study-merge" => Box::new(files::study()),
         "scenario" => Box::new(files::ScenarioTarget),
         "scenario-file" => Box::new(scenario_files::scenario_file()),
+        "head-datagram" => Box::new(head_datagram::head_datagram()),
         "states-mode-a" => Box::new(states::target(Mode::A)?),
         "states-mode-b-strict" => Box::new(states::target(Mode::B(Resolution::Strict))?),
         "states-mode-b-weighted" => Box::new(states::target(Mode::B(Resolution::Weighted))?),

@@ -14,7 +14,7 @@ static GLOBAL: tact_alloc_count::CountingAllocator = tact_alloc_count::CountingA
 #[command(version)]
 struct Args {
     /// A target, or `all`: urdf, demos-csv, model-json, recording, study-merge, scenario,
-    /// states-mode-a, states-mode-b-strict, states-mode-b-weighted.
+    /// scenario-file, head-datagram, states-mode-a, states-mode-b-strict, states-mode-b-weighted.
     #[arg(long, default_value = "all")]
     target: String,
     /// Inputs per target.

@@ -51,14 +51,14 @@ fn short(name: &str, count: u64) {
 
 #[test]
 fn file_targets() {
-    for name in &TARGETS[..7] {
+    for name in &TARGETS[..8] {
         short(name, 3000);
     }
 }
 
 #[test]
 fn state_targets() {
-    for name in &TARGETS[7..] {
+    for name in &TARGETS[8..] {
         short(name, 3000);
     }
 }

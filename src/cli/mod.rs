@@ -2,6 +2,7 @@
 pub mod campaign;
 pub mod demo;
 pub mod figures;
+pub mod head_udp;
 pub mod render;
 pub mod sensitivity;
 pub mod simulate;

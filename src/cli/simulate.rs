@@ -194,6 +194,8 @@ pub struct SimulateArgs {
     /// FILE.mp4 or FILE.gif, a still FILE.png or a folder of stills.
     #[arg(long, value_name = "FILE.mp4|FILE.gif|FILE.png|DIR/")]
     pub render: Option<PathBuf>,
+    #[command(flatten)]
+    pub head: super::head_udp::HeadUdpFlags,
     /// Play the run in a window once it is simulated, with the markers of `tact render` (where there is a
     /// display; without one it says so before simulating).
     #[arg(long)]
@@ -332,7 +334,25 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         ..RunSettings::default()
     };
     let mut c = controller.build(&setup)?;
-    let pair = run_paired(&scene, &setup, c.as_mut(), &named.disturbance(), &settings)?;
+    let (pair, label) = match args.head.settings() {
+        None => (
+            run_paired(&scene, &setup, c.as_mut(), &named.disturbance(), &settings)?,
+            named.label.clone(),
+        ),
+        Some(udp) => {
+            let port = udp.bind.port();
+            let (pair, counters) = super::head_udp::run_paired_live(
+                &scene,
+                &setup,
+                c.as_mut(),
+                &named.disturbance(),
+                &settings,
+                udp,
+            )?;
+            eprintln!("tact simulate: {}", super::head_udp::describe(&counters));
+            (pair, format!("{} (head over UDP port {port})", named.label))
+        }
+    };
     let run = pair.run();
     fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let report = RunReport::new(
@@ -342,7 +362,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             task: task.name(),
             controller: kind.name(),
             barrier: options.barrier,
-            scenario_label: &named.label,
+            scenario_label: &label,
             scenario: named.scenario,
             file: named.file.as_ref(),
             seed: args.seed,

@@ -2,9 +2,13 @@
 //! latency, lost during dropouts, and with a scenario's faults ([`MocapFaults`]: lost frames, extra
 //! latency, frames out of order, repeated time stamps, NaN poses, jumps). The controller runs at its
 //! control rate (1 kHz by default) and sees a sample only in the cycle it arrives.
+//!
+//! [`PlannedHead`] is the scenario plan's [`HeadSource`]: the plan's head through this pipeline.
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
-use tact_risk::{HeadPose, HeadSample};
+use tact_risk::{HeadPose, HeadSample, HeadSource};
+
+use crate::scenario::ScenarioPlan;
 
 /// Settings of the simulated motion capture.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -216,6 +220,47 @@ impl MotionCapture {
     /// What the faults did so far.
     pub fn fault_counts(&self) -> FaultCounts {
         self.fault_counts
+    }
+}
+
+/// The scenario plan's head as a [`HeadSource`]: its pose and visibility through the motion capture.
+/// The capture was running before the controller started, so the first poll (at time 0, head visible)
+/// returns the frame captured one latency earlier.
+#[derive(Debug)]
+pub struct PlannedHead<'a> {
+    plan: &'a ScenarioPlan,
+    mocap: MotionCapture,
+    latency: f64,
+    started: bool,
+}
+
+impl<'a> PlannedHead<'a> {
+    /// `plan`'s head through a pipeline with `settings`, its jitter and faults drawn from `seed`.
+    pub fn new(plan: &'a ScenarioPlan, settings: MocapSettings, seed: u64) -> Self {
+        Self {
+            plan,
+            mocap: MotionCapture::with_faults(settings, seed, plan.faults),
+            latency: settings.latency,
+            started: false,
+        }
+    }
+
+    /// The motion capture (its counts).
+    pub fn mocap(&self) -> &MotionCapture {
+        &self.mocap
+    }
+}
+
+impl HeadSource for PlannedHead<'_> {
+    fn poll(&mut self, now: f64) -> Option<HeadSample> {
+        let head = self.plan.head_pose(now);
+        let first = !self.started && now == 0.0;
+        self.started = true;
+        if first && self.plan.visible(0.0) {
+            Some(HeadSample::new(-self.latency, head))
+        } else {
+            self.mocap.poll(now, &head, self.plan.visible(now))
+        }
     }
 }
 

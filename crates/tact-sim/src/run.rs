@@ -9,12 +9,13 @@ use tact_robot::jacobian::point_velocity;
 use tact_robot::{RobotData, kinematics};
 
 use crate::metrics::{HeadApproach, Metrics, MetricsRecorder};
-use crate::mocap::{MocapSettings, MotionCapture};
+use crate::mocap::{MocapSettings, PlannedHead};
 use crate::quality::QualityRecorder;
 pub use crate::quality::ReferencePath;
 use crate::robot::SimError;
 use crate::scenario::ScenarioPlan;
 use crate::scene::Scene;
+use tact_risk::HeadSource;
 // The set-up of a run lives in its own module; these names stay reachable from here.
 pub use crate::setup::{DEFAULT_RATE, RATES, TaskSetup, learn_params_for, wam_learn_params};
 
@@ -296,6 +297,38 @@ pub fn run_in_scene(
     reference: ReferencePath<'_>,
     settings: &RunSettings,
 ) -> Result<RunResult, SimError> {
+    run_in_scene_with(
+        scene,
+        setup,
+        controller,
+        plan,
+        reference,
+        settings,
+        HeadInput::Planned,
+    )
+}
+
+/// Where a run's head samples come from.
+pub enum HeadInput<'a> {
+    /// The scenario plan's head through the simulated motion capture ([`PlannedHead`]).
+    Planned,
+    /// A live source (e.g. [`tact_risk::UdpHeadSource`], its epoch set to the run's start): the loop
+    /// is paced to the wall clock (one control period per period of real time), and the scene's head
+    /// (drawn, and measured against for the metrics) is the latest finite sample received, the
+    /// scenario's until the first. The scenario's pushes still apply.
+    Live(&'a mut dyn HeadSource),
+}
+
+/// [`run_in_scene`] with the head samples from `head`.
+pub fn run_in_scene_with(
+    scene: &Scene,
+    setup: &TaskSetup,
+    controller: &mut dyn Controller,
+    plan: &ScenarioPlan,
+    reference: ReferencePath<'_>,
+    settings: &RunSettings,
+    mut head_input: HeadInput<'_>,
+) -> Result<RunResult, SimError> {
     let robot = &*setup.robot;
     let n = robot.dof_count();
     let dt = setup.scene.timestep;
@@ -323,7 +356,9 @@ pub fn run_in_scene(
         })
     };
     let (fallbacks_before, reactions_before) = counters(controller);
-    let mut mocap = MotionCapture::with_faults(settings.mocap, settings.seed, plan.faults);
+    let mut planned = PlannedHead::new(plan, settings.mocap, settings.seed);
+    let mut live_head: Option<tact_risk::HeadPose> = None;
+    let wall_start = Instant::now();
     let mut kin = RobotData::new(robot);
     let duration = setup.duration();
     let phase_duration = setup.skill.phase_duration();
@@ -351,16 +386,28 @@ pub fn run_in_scene(
     let mut tau = vec![0.0; n];
     for _ in 0..max_steps {
         let t = data.time();
-        let head = plan.head_pose(t);
+        let (head, sample) = match &mut head_input {
+            HeadInput::Planned => (plan.head_pose(t), planned.poll(t)),
+            HeadInput::Live(source) => {
+                let due = wall_start + std::time::Duration::from_secs_f64(t);
+                if let Some(wait) = due.checked_duration_since(Instant::now()) {
+                    std::thread::sleep(wait);
+                }
+                let sample = source.poll(t);
+                if let Some(s) = sample
+                    && s.position
+                        .iter()
+                        .chain(s.orientation.coords.iter())
+                        .all(|v| v.is_finite())
+                {
+                    live_head = Some(s.pose());
+                }
+                (live_head.unwrap_or_else(|| plan.head_pose(t)), sample)
+            }
+        };
         data.mocap_pos_mut()[scene.head_mocap] = head.position.into();
         let hq = head.orientation;
         data.mocap_quat_mut()[scene.head_mocap] = [hq.w, hq.i, hq.j, hq.k];
-        // The motion capture was running before the controller started: its first frame is there at t = 0.
-        let sample = if t == 0.0 && plan.visible(0.0) {
-            Some(tact_risk::HeadSample::new(-settings.mocap.latency, head))
-        } else {
-            mocap.poll(t, &head, plan.visible(t))
-        };
         q.copy_from_slice(&data.qpos()[..n]);
         qd.copy_from_slice(&data.qvel()[..n]);
 
