@@ -145,11 +145,12 @@ pub fn exec_head_datagram(bytes: &[u8], tracker: &mut HeadTracker) -> Outcome {
     // Plain norms (the parser's are scaled), with a rounding's slack at the bounds.
     let norm = d.orientation.iter().map(|q| q * q).sum::<f64>().sqrt();
     let distance = d.position.iter().map(|x| x * x).sum::<f64>().sqrt();
-    if !d.words().iter().all(|w| w.is_finite())
-        || !(distance <= limits.max_position * (1.0 + 1e-12))
-        || !((norm - 1.0).abs() <= limits.norm_tolerance + 1e-12)
-        || !(d.stamp - NOW <= limits.future && NOW - d.stamp <= limits.max_age)
-    {
+    let within = d.words().iter().all(|w| w.is_finite())
+        && distance <= limits.max_position * (1.0 + 1e-12)
+        && (norm - 1.0).abs() <= limits.norm_tolerance + 1e-12
+        && d.stamp - NOW <= limits.future
+        && NOW - d.stamp <= limits.max_age;
+    if !within {
         return Outcome::Bad(format!("accepted {d:?}"));
     }
     let epoch = NOW - 1.0;
