@@ -28,6 +28,7 @@ tools:
 book: tools
 	mdbook build docs
 
-# EGL with Mesa's software renderer and ffmpeg, for `tact render` and its tests (docs/rendering.md).
+# EGL with Mesa's software renderer and ffmpeg, for `tact render` and its tests, and Xvfb with the X
+# libraries MuJoCo's viewer opens, for the `tact simulate --view` test (docs/rendering.md).
 render-libs:
-	scripts/ensure-render
+	scripts/ensure-render --view

@@ -10,11 +10,15 @@ from ``tact.task_setup`` and ``TaskSetup.plan``, so the run is the one ``tact.si
 
     .venv/bin/python python/examples/mujoco_loop.py --scenario early-inattentive --compare
 
-``--hold`` runs the gravity-compensation hold instead (τ = g(q) from ``tact.Robot``, 3 s).
+``--hold`` runs the gravity-compensation hold instead (τ = g(q) from ``tact.Robot``, 3 s). ``--view``
+plays the (disturbed) run in MuJoCo's interactive viewer (``mujoco.viewer.launch_passive``) in real
+time, with the closest point x_O, the repulsion f_O as an arrow at it, the tool's path so far and a
+heads-up text (t, r, α, d, tracking); with no display it says so and suggests ``tact render``.
 """
 
 import argparse
 import math
+import os
 import sys
 import time
 
@@ -149,15 +153,82 @@ class MotionCapture:
         return max(arrived, key=lambda s: s[0])
 
 
+class View:
+    """MuJoCo's passive viewer on a run (``--view``): the scene every 1/30 s of simulated time, paced to
+    real time, with the markers ``tact render`` draws from the controller's telemetry: x_O, f_O at x_O
+    (1 cm per N), the tool's path so far, and a heads-up text."""
+
+    FPS = 30.0
+
+    def __init__(self, m, d):
+        import mujoco.viewer
+
+        self.viewer = mujoco.viewer.launch_passive(m, d, show_left_ui=False, show_right_ui=False)
+        self.started = time.perf_counter()
+        self.next = 0.0
+        self.path = []
+
+    def running(self):
+        return self.viewer.is_running()
+
+    def _geom(self, scn, kind, size, pos, rgba):
+        if scn.ngeom >= scn.maxgeom:
+            return None
+        g = scn.geoms[scn.ngeom]
+        mujoco.mjv_initGeom(g, kind, np.asarray(size, float), np.asarray(pos, float), np.eye(3).ravel(),
+                            np.asarray(rgba, np.float32))
+        scn.ngeom += 1
+        return g
+
+    def frame(self, t, tele, tool):
+        if t + 1e-12 < self.next or not self.viewer.is_running():
+            return
+        self.next += 1.0 / self.FPS
+        self.path.append(np.array(tool))
+        with self.viewer.lock():
+            scn = self.viewer.user_scn
+            scn.ngeom = 0
+            for p in self.path[-400:]:
+                self._geom(scn, mujoco.mjtGeom.mjGEOM_SPHERE, [0.006] * 3, p, [0.1, 0.4, 1.0, 0.8])
+            xo, fo = np.array(tele["closest_point"]), np.array(tele["repulsion"])
+            if np.all(np.isfinite(xo)) and math.isfinite(tele["distance"]):
+                self._geom(scn, mujoco.mjtGeom.mjGEOM_SPHERE, [0.02] * 3, xo, [1.0, 0.6, 0.0, 0.9])
+                if np.linalg.norm(fo) > 1e-6:
+                    g = self._geom(scn, mujoco.mjtGeom.mjGEOM_ARROW, [0.0] * 3, xo, [0.9, 0.1, 0.1, 1.0])
+                    if g is not None:
+                        mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_ARROW, 0.01, xo, xo + 0.01 * fo)
+        self.viewer.set_texts(
+            (None, None, f"t {t:.2f} s  r {tele['risk']:.2f}  alpha {tele['phase_rate']:.2f}  "
+             f"d {tele['distance']:.2f} m  {tele['tracking']}", "")
+        )
+        self.viewer.sync()
+        wait = self.started + t - time.perf_counter()
+        if wait > 0:
+            time.sleep(wait)
+
+    def close(self):
+        self.viewer.close()
+
+
+def display_or_exit():
+    """Exits with one sentence where no display exists."""
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        sys.exit("--view opens a window, and there is no display (neither DISPLAY nor WAYLAND_DISPLAY is "
+                 "set): render the run offscreen instead, e.g. `tact simulate ... --render run.mp4` or "
+                 "`tact render RUN_DIR --out run.mp4`")
+
+
 def undisturbed(setup):
     """The plan of the undisturbed run: nobody near (the head 3 m behind the robot), no push."""
     return setup.plan("none", np.zeros((0, 3)))
 
 
-def run(setup, ctrl, scene, plan, reference_path=None, seed=1, settle=0.5, max_factor=4.0, record=None):
+def run(setup, ctrl, scene, plan, reference_path=None, seed=1, settle=0.5, max_factor=4.0, record=None,
+        view=False):
     """One run of ``setup`` under ``ctrl`` in ``scene``, the head and push of ``plan``, measured as
     tact-sim measures a run (crates/tact-sim/src/run.rs, metrics.rs). Returns the metrics and the
-    tool path; ``record``, a list, gets every cycle's input (t, q, qd, head)."""
+    tool path; ``record``, a list, gets every cycle's input (t, q, qd, head); ``view`` plays it in
+    MuJoCo's viewer (:class:`View`)."""
     m = scene.model
     d = mujoco.MjData(m)
     n = scene.n
@@ -177,6 +248,7 @@ def run(setup, ctrl, scene, plan, reference_path=None, seed=1, settle=0.5, max_f
     phase_duration = setup.phase_duration
     fallbacks_before = ctrl.telemetry()["fallbacks"]
     cycle_ns = []
+    viewer = View(m, d) if view else None
     k = 0
     for k in range(steps):
         t = d.time
@@ -208,6 +280,8 @@ def run(setup, ctrl, scene, plan, reference_path=None, seed=1, settle=0.5, max_f
             limit_violation, float(np.max(limits["lower"] - q)), float(np.max(q - limits["upper"]))
         )
         tool_path[k] = tool
+        if viewer is not None:
+            viewer.frame(t, tele, tool)
         mujoco.mj_step(m, d)
         if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
             raise RuntimeError(f"the simulation diverged at t = {t} s")
@@ -215,6 +289,8 @@ def run(setup, ctrl, scene, plan, reference_path=None, seed=1, settle=0.5, max_f
             completed_at = t
         if completed_at is not None and t >= completed_at + settle:
             break
+    if viewer is not None:
+        viewer.close()
     tool_path = tool_path[: k + 1]
     deviation = 0.0
     if reference_path is not None:
@@ -239,13 +315,15 @@ def run(setup, ctrl, scene, plan, reference_path=None, seed=1, settle=0.5, max_f
     return metrics, tool_path
 
 
-def paired(setup, ctrl, scene, scenario="none", seed=1, **overrides):
-    """The undisturbed run, then ``scenario`` placed on its path (as tact-study's run_paired)."""
-    reference, path = run(setup, ctrl, scene, undisturbed(setup), seed=seed)
-    if scenario == "none" and not overrides:
+def paired(setup, ctrl, scene, scenario="none", seed=1, view=False, **overrides):
+    """The undisturbed run, then ``scenario`` placed on its path (as tact-study's run_paired); ``view``
+    plays the run the scenario asked for in MuJoCo's viewer."""
+    alone = scenario == "none" and not overrides
+    reference, path = run(setup, ctrl, scene, undisturbed(setup), seed=seed, view=view and alone)
+    if alone:
         return reference
     plan = setup.plan(scenario, path, **overrides)
-    metrics, _ = run(setup, ctrl, scene, plan=plan, reference_path=path, seed=seed)
+    metrics, _ = run(setup, ctrl, scene, plan=plan, reference_path=path, seed=seed, view=view)
     return metrics
 
 
@@ -312,7 +390,11 @@ def main(argv=None):
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--compare", action="store_true", help="also run tact.simulate and print both")
     p.add_argument("--hold", action="store_true", help="the 3 s gravity-compensation hold only")
+    p.add_argument("--view", action="store_true",
+                   help="play the run in MuJoCo's interactive viewer, in real time, with markers")
     args = p.parse_args(argv)
+    if args.view:
+        display_or_exit()
     if args.hold:
         drift, drop = gravity_hold()
         print(f"gravity hold, 3 s at 1 kHz: tool drift {drift:.2e} m (without compensation {drop:.3f} m)")
@@ -323,7 +405,7 @@ def main(argv=None):
         if args.controller not in (name, "both"):
             continue
         started = time.perf_counter()
-        mine = paired(setup, ctrl, scene, args.scenario, seed=args.seed)
+        mine = paired(setup, ctrl, scene, args.scenario, seed=args.seed, view=args.view)
         wall = time.perf_counter() - started
         print(f"{args.task} / {name} / {args.scenario} (seed {args.seed}): MuJoCo-Python loop {wall:.2f} s wall, "
               f"ctrl.step p50 {mine['step_us_p50']:.1f} µs")

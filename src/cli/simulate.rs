@@ -196,10 +196,14 @@ pub struct SimulateArgs {
     pub render: Option<PathBuf>,
     #[command(flatten)]
     pub head: super::head_udp::HeadUdpFlags,
-    /// Play the run in a window once it is simulated, with the markers of `tact render` (where there is a
-    /// display; without one it says so before simulating).
+    /// Play the run in MuJoCo's interactive viewer once it is simulated, with the markers of `tact render`
+    /// (where there is a display; without one it says so before simulating). The window stays on the
+    /// last cycle until closed.
     #[arg(long)]
     pub view: bool,
+    /// With --view: close the window when the playback ends.
+    #[arg(long, requires = "view")]
+    pub view_close: bool,
 }
 
 /// `--robot`: the WAM of `models/wam7.urdf` by default, a robot the project ships by name
@@ -403,7 +407,11 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     if args.view {
         let log = tact::render::RunLog::read(&args.out)?;
         let settings = tact::render::RenderSettings::for_run(&log);
-        tact::render::view_run(&log, settings, &Default::default())?;
+        let options = tact::render::ViewOptions {
+            close_at_end: args.view_close,
+        };
+        let shown = tact::render::view_run(&log, settings, &Default::default(), options)?;
+        eprintln!("tact simulate: {shown} frames shown in MuJoCo's viewer");
     }
     if let Some(out) = &args.render {
         super::render::render_dir(

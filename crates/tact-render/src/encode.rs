@@ -108,48 +108,6 @@ impl VideoWriter {
         })
     }
 
-    /// Starts ffplay to show frames of width × height at `fps` in a window titled `title` (it closes at
-    /// the last frame). Needs a display.
-    pub fn start_viewer(
-        title: &str,
-        width: usize,
-        height: usize,
-        fps: f64,
-    ) -> Result<Self, RenderError> {
-        let size = format!("{width}x{height}");
-        let rate = format!("{fps}");
-        let path = PathBuf::from("ffplay");
-        let mut cmd = Command::new("ffplay");
-        cmd.args(["-autoexit", "-loglevel", "error", "-window_title", title])
-            .args([
-                "-f",
-                "rawvideo",
-                "-pixel_format",
-                "rgb24",
-                "-video_size",
-                &size,
-            ])
-            .args(["-framerate", &rate, "-i", "-"])
-            .stdin(Stdio::piped())
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped());
-        let mut child = cmd.spawn().map_err(|e| {
-            if e.kind() == std::io::ErrorKind::NotFound {
-                RenderError::NoFfmpeg { file: path.clone() }
-            } else {
-                RenderError::io(&path, e)
-            }
-        })?;
-        let stdin = child.stdin.take();
-        Ok(Self {
-            path,
-            child: Some(child),
-            stdin,
-            frame_bytes: width * height * 3,
-            frames: 0,
-        })
-    }
-
     /// Appends one RGB frame (rows from the top).
     pub fn push(&mut self, rgb: &[u8]) -> Result<(), RenderError> {
         if rgb.len() != self.frame_bytes {

@@ -17,7 +17,7 @@ use crate::run_dir::{RunLog, Sample};
 
 /// The user geoms a frame may add: both paths, the forces, the heads, the barrier, the ellipsoid and the
 /// floor.
-const USER_GEOMS: usize = 400;
+pub(crate) const USER_GEOMS: usize = 400;
 
 /// How to render.
 #[derive(Debug, Clone, PartialEq)]
@@ -63,6 +63,25 @@ pub fn robot_spec(urdf: &Path) -> Result<RobotSpec, RenderError> {
     }
 }
 
+/// The scene of `run` (its robot, task object, table and head) as a MuJoCo model, with the head's mocap
+/// index and the robot's dofs; a log whose joint count is not the robot's is refused.
+pub(crate) fn run_model(run: &RunLog) -> Result<(MjModel, usize, usize), RenderError> {
+    let spec = robot_spec(&run.info.robot)?;
+    let robot = spec.load()?;
+    let dofs = robot.dof_count();
+    if let Some(s) = run.samples.iter().find(|s| s.q.len() != dofs) {
+        return Err(RenderError::Render(format!(
+            "the log's cycle at t = {} has {} joint positions, the robot {} has {dofs} dofs",
+            s.t,
+            s.q.len(),
+            spec.urdf.file().display()
+        )));
+    }
+    let scene_spec = SceneSpec::for_object(&spec, TaskObject::for_task(run.info.task));
+    let scene = build_scene(&robot, &scene_spec)?;
+    Ok((scene.model, scene.head_mocap, dofs))
+}
+
 /// Draws the frames of one run.
 pub struct FrameRenderer {
     model: Rc<MjModel>,
@@ -89,21 +108,7 @@ impl FrameRenderer {
                 settings.width, settings.height
             )));
         }
-        let spec = robot_spec(&run.info.robot)?;
-        let robot = spec.load()?;
-        let dofs = robot.dof_count();
-        if let Some(s) = run.samples.iter().find(|s| s.q.len() != dofs) {
-            return Err(RenderError::Render(format!(
-                "the log's cycle at t = {} has {} joint positions, the robot {} has {dofs} dofs",
-                s.t,
-                s.q.len(),
-                spec.urdf.file().display()
-            )));
-        }
-        let scene_spec = SceneSpec::for_object(&spec, TaskObject::for_task(run.info.task));
-        let scene = build_scene(&robot, &scene_spec)?;
-        let head_mocap = scene.head_mocap;
-        let mut model = scene.model;
+        let (mut model, head_mocap, dofs) = run_model(run)?;
         // SAFETY: only the offscreen buffer's size is written, before any data or context exists.
         unsafe {
             let global = &mut model.ffi_mut().vis.global;
@@ -228,7 +233,7 @@ impl FrameRenderer {
 }
 
 /// A grey floor under the robot's base (decoration: the simulation has none).
-fn add_floor(scene: &mut MjvScene) {
+pub(crate) fn add_floor(scene: &mut MjvScene) {
     // SAFETY: a plane of the scene's own kind, no model ids.
     unsafe {
         scene.create_geom(
@@ -241,7 +246,7 @@ fn add_floor(scene: &mut MjvScene) {
     }
 }
 
-fn add_marker(scene: &mut MjvScene, m: &Marker) -> Result<(), RenderError> {
+pub(crate) fn add_marker(scene: &mut MjvScene, m: &Marker) -> Result<(), RenderError> {
     let full = |e| RenderError::Render(format!("too many markers: {e}"));
     // SAFETY (each create): decoration geoms, which index no model array.
     match &m.shape {

@@ -12,12 +12,14 @@
 //! | [`markers`] | the markers as plain geometry |
 //! | [`frame`] | the scene and the offscreen renderer |
 //! | [`encode`] | PNG stills, MP4 and GIF through ffmpeg |
+//! | [`viewer`] | the interactive view in MuJoCo's viewer |
 pub mod camera;
 pub mod encode;
 pub mod error;
 pub mod frame;
 pub mod markers;
 pub mod run_dir;
+pub mod viewer;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -27,6 +29,7 @@ pub use error::RenderError;
 pub use frame::{FrameRenderer, RenderSettings};
 pub use markers::{MarkerSettings, Role};
 pub use run_dir::{RunInfo, RunLog, Sample, write_reference};
+pub use viewer::ViewOptions;
 
 /// What `tact render` makes, by the output path: a video (`.mp4`, `.gif`), one still (`.png`) or a
 /// folder of stills (anything else).
@@ -234,26 +237,15 @@ pub fn display() -> Result<(), RenderError> {
     }
 }
 
-/// Plays `run` in a window at `clip.fps`, in real time, with the markers: its frames rendered offscreen
-/// and shown by ffplay. Fails with [`RenderError::NoDisplay`] where there is no display.
-pub fn view_run(run: &RunLog, settings: RenderSettings, clip: &Clip) -> Result<usize, RenderError> {
-    display()?;
-    let times = clip.frame_times(run)?;
-    let mut renderer = FrameRenderer::new(run, settings)?;
-    let (w, h) = (renderer.settings().width, renderer.settings().height);
-    let title = format!(
-        "tact: {} / {} / {} / seed {}",
-        run.info.task.name(),
-        run.info.controller,
-        run.info.scenario,
-        run.info.seed
-    );
-    let mut viewer = encode::VideoWriter::start_viewer(&title, w, h, clip.fps)?;
-    for &t in &times {
-        let rgb = renderer.render(run, run.index_at(t))?;
-        viewer.push(rgb)?;
-    }
-    viewer.finish()
+/// Plays `run` in MuJoCo's interactive viewer at `clip.fps`, in real time, with the markers
+/// ([`viewer::view_interactive`]). Fails with [`RenderError::NoDisplay`] where there is no display.
+pub fn view_run(
+    run: &RunLog,
+    settings: RenderSettings,
+    clip: &Clip,
+    options: viewer::ViewOptions,
+) -> Result<usize, RenderError> {
+    viewer::view_interactive(run, &settings, clip, options)
 }
 
 /// The stills of a folder: the start, the closest approach, the strongest push (if any), the end, and
