@@ -227,10 +227,16 @@ pub struct SimulateArgs {
     /// FILE.mp4 or FILE.gif, a still FILE.png or a folder of stills.
     #[arg(long, value_name = "FILE.mp4|FILE.gif|FILE.png|DIR/")]
     pub render: Option<PathBuf>,
-    /// Play the run in a window once it is simulated, with the markers of `tact render` (where there is a
-    /// display; without one it says so before simulating).
+    #[command(flatten)]
+    pub head: super::head_udp::HeadUdpFlags,
+    /// Play the run in MuJoCo's interactive viewer once it is simulated, with the markers of `tact render`
+    /// (where there is a display; without one it says so before simulating). The window stays on the
+    /// last cycle until closed.
     #[arg(long)]
     pub view: bool,
+    /// With --view: close the window when the playback ends.
+    #[arg(long, requires = "view")]
+    pub view_close: bool,
 }
 
 /// `--robot`: the WAM of `models/wam7.urdf` by default, a robot the project ships by name
@@ -373,7 +379,25 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         ..RunSettings::default()
     };
     let mut c = controller.build(&setup)?;
-    let pair = run_paired(&scene, &setup, c.as_mut(), &named.disturbance(), &settings)?;
+    let (pair, label) = match args.head.settings() {
+        None => (
+            run_paired(&scene, &setup, c.as_mut(), &named.disturbance(), &settings)?,
+            named.label.clone(),
+        ),
+        Some(udp) => {
+            let port = udp.bind.port();
+            let (pair, counters) = super::head_udp::run_paired_live(
+                &scene,
+                &setup,
+                c.as_mut(),
+                &named.disturbance(),
+                &settings,
+                udp,
+            )?;
+            eprintln!("tact simulate: {}", super::head_udp::describe(&counters));
+            (pair, format!("{} (head over UDP port {port})", named.label))
+        }
+    };
     let run = pair.run();
     fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let report = RunReport::new(
@@ -383,7 +407,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             task: task.name(),
             controller: kind.name(),
             barrier: options.barrier,
-            scenario_label: &named.label,
+            scenario_label: &label,
             scenario: named.scenario,
             file: named.file.as_ref(),
             seed: args.seed,
@@ -424,7 +448,11 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     if args.view {
         let log = tact::render::RunLog::read(&args.out)?;
         let settings = tact::render::RenderSettings::for_run(&log);
-        tact::render::view_run(&log, settings, &Default::default())?;
+        let options = tact::render::ViewOptions {
+            close_at_end: args.view_close,
+        };
+        let shown = tact::render::view_run(&log, settings, &Default::default(), options)?;
+        eprintln!("tact simulate: {shown} frames shown in MuJoCo's viewer");
     }
     if let Some(out) = &args.render {
         super::render::render_dir(

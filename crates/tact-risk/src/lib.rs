@@ -15,7 +15,8 @@
 //! [`tracking`] (30 Hz samples with dropouts at a 1 kHz control rate), [`lost`] (the head no longer
 //! seen), [`prediction`] (the head
 //! now, from delayed samples), [`policy`] (the paper's reaction or a baseline's), [`separation`]
-//! (ISO/TS 15066 speed and separation monitoring) and [`monitor`] (all of them in one per-cycle call). Nothing on the per-cycle path allocates, panics or returns NaN.
+//! (ISO/TS 15066 speed and separation monitoring), [`source`] (where head samples come from: the
+//! network for a motion-capture bridge) and [`monitor`] (all of them in one per-cycle call). Nothing on the per-cycle path allocates, panics or returns NaN.
 //!
 //! # Per-cycle use
 //!
@@ -51,6 +52,7 @@ pub mod policy;
 pub mod pose;
 pub mod prediction;
 pub mod separation;
+pub mod source;
 pub mod tracking;
 
 pub use clock::{ClockSettings, ClockStatus, PhaseClock};
@@ -64,6 +66,7 @@ pub use policy::SafetyPolicy;
 pub use pose::HeadPose;
 pub use prediction::{HeadPrediction, HeadPredictor, PredictorCounters, PredictorSettings};
 pub use separation::{HumanSpeed, SeparationParams};
+pub use source::{HeadSource, UdpHeadSource, UdpSettings};
 pub use tracking::{
     HeadEstimate, HeadSample, HeadTracker, NeverSeenPolicy, STALE_PAST_LATENCY, TrackerCounters,
     TrackerSettings, TrackingStatus,
