@@ -240,3 +240,99 @@ fn tact_run_refuses_a_refused_connection_and_a_push() {
     assert!(o.status.success());
     assert!(common::text(&o).contains("--dry-run"));
 }
+
+/// `tact run --head-udp`: the head comes from a sender's datagrams over loopback (30 Hz, a head
+/// 1.6 m beside the path, looking away, so the movement completes), through the network source's
+/// thread into the callback: the logged head (the one the controller believed in) is the sent one from
+/// its first sample on, tracked or held in at least 90 % of the cycles after it.
+#[test]
+fn tact_run_takes_the_head_from_the_network() {
+    use std::net::UdpSocket;
+    use std::process::Stdio;
+    use std::time::{Duration, Instant};
+    use tact::risk::source::{HeadDatagram, unix_now};
+    const HEAD: [f64; 3] = [0.2, 1.6, 1.0];
+    let server = SimServer::start(None);
+    let dir = common::out_dir("cli_run_robot", "head-udp");
+    let port = UdpSocket::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tact"))
+        .args([
+            "run",
+            "--robot-ip",
+            &server.address(),
+            "--robot",
+            "fr3",
+            "--task",
+            "tray",
+            "--controller",
+            "superposition",
+            "--head-udp",
+            &port.to_string(),
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .env("FRANKA_REALTIME", "ignore")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let sender = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let started = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        assert!(started.elapsed() < Duration::from_secs(300), "no end");
+        let d = HeadDatagram {
+            stamp: unix_now(),
+            position: HEAD,
+            orientation: [0.0, 0.0, 0.0, 1.0],
+        };
+        // Before the source listens (the reference run and the approach come first) nothing receives
+        // them.
+        let _ = sender.send_to(&d.encode(), ("127.0.0.1", port));
+        std::thread::sleep(Duration::from_millis(33));
+    }
+    let out = child.wait_with_output().unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success(), "{text}");
+    assert!(
+        text.contains(&format!("UDP datagrams on 127.0.0.1:{port}")),
+        "{text}"
+    );
+    let robot = json(&dir.join("robot.json"));
+    assert!(number(&robot, "head_samples") > 0.0, "{robot}");
+    let log = std::fs::read_to_string(dir.join("log.csv")).unwrap();
+    let mut lines = log.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (hx, hy, hz, tracking) = (col("head_x"), col("head_y"), col("head_z"), col("tracking"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let first = rows
+        .iter()
+        .position(|r| r[tracking] != 0.0)
+        .expect("a sample reached the controller");
+    for (k, r) in rows[first..].iter().enumerate() {
+        assert_eq!([r[hx], r[hy], r[hz]], HEAD, "row {}", first + k);
+    }
+    let fresh = rows[first..]
+        .iter()
+        .filter(|r| r[tracking] == 1.0 || r[tracking] == 2.0)
+        .count();
+    let share = fresh as f64 / (rows.len() - first) as f64;
+    println!(
+        "first sample at cycle {first}, tracked or held in {:.1} % of {} cycles; {}",
+        100.0 * share,
+        rows.len() - first,
+        robot
+    );
+    assert!(share > 0.9, "{share}");
+    assert!(json(&dir.join("metrics.json"))["completion_time_s"].is_f64());
+}

@@ -1,5 +1,6 @@
 //! `tact run`: one movement on a Franka arm (the FR3 over FCI v10, the Panda over FCI v5) in torque
-//! control through tact-franka, the head from a scenario's simulated motion capture. It writes the same
+//! control through tact-franka, the head from a scenario's simulated motion capture or, with
+//! `--head-udp`, from a motion-capture bridge's datagrams (docs/head-source.md). It writes the same
 //! `metrics.json` and `log.csv` as `tact simulate`, and `robot.json` with what only a robot has (the
 //! callback's cycle times, missed cycles, the torque-rate limit's work, the served model's check).
 use std::fs;
@@ -15,6 +16,7 @@ use tact::sim::run::RunSettings;
 use tact::study::paired::{Reference, Timed};
 use tact::study::report::{RunDescription, RunReport, write_log};
 use tact::study::{NamedScenario, ScenarioOverrides, scenarios};
+use tact_franka::head::HeadFeed;
 use tact_franka::link::{Arm, Link, ModelCheck, realtime_from_env};
 use tact_franka::session::{self, SessionSettings};
 
@@ -68,6 +70,10 @@ pub struct RunArgs {
     pub scenario: String,
     #[command(flatten)]
     pub flags: ScenarioOverrides,
+    /// The head from a motion-capture bridge instead of the scenario's (which then only places the
+    /// run's reference): the metrics measure the head the controller believed in.
+    #[command(flatten)]
+    pub head: super::head_udp::HeadUdpFlags,
     /// Seed of the synthetic demonstrations and of the motion capture's jitter.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -209,7 +215,19 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     // from the simulation.
     let path_reference = reference.result().as_reference();
     let c = build_controller(kind, &setup, &options)?;
-    let done = session::run(&link, &setup, c, &plan, path_reference, &settings)?;
+    let feed = match args.head.settings() {
+        Some(udp) => {
+            let source =
+                tact::risk::UdpHeadSource::start(udp).context("starting the --head-udp source")?;
+            eprintln!(
+                "tact run: the head from UDP datagrams on {} (docs/head-source.md)",
+                source.local_addr()
+            );
+            HeadFeed::Live(source)
+        }
+        None => HeadFeed::Scenario,
+    };
+    let done = session::run(&link, &setup, c, &plan, feed, path_reference, &settings)?;
     fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let timed = Timed {
         run: done.result.clone(),

@@ -7,6 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
+use tact_risk::source::{HeadSource, UdpHeadSource, unix_now};
 use tact_sim::mocap::{MocapSettings, MotionCapture};
 use tact_sim::scenario::ScenarioPlan;
 
@@ -88,5 +89,81 @@ impl Drop for ScenarioHead {
         if let Some(t) = self.thread.take() {
             let _ = t.join();
         }
+    }
+}
+
+/// A motion-capture bridge's [`UdpHeadSource`] beside the robot's loop: a thread that polls it and
+/// publishes each sample into the [`HeadSlot`] the callback reads, stamped on the controller's clock by
+/// its age: a sample that left the bridge `a` seconds ago (its Unix stamp against this host's clock) is
+/// stamped `now − a` on the controller's clock. On an arm, whose controller time is real time, that is
+/// the Unix stamp less the run's start; on a simulator slower than real time (franka-sim on a loaded
+/// machine) it keeps the samples' latency instead of stamping them ahead of the controller. The
+/// source's reads never run in the callback, and the callback never waits for them.
+#[derive(Debug)]
+pub struct SourceHead {
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<u64>>,
+}
+
+impl SourceHead {
+    /// Starts polling `source`: its clock starts now ([`HeadSource::start_clock`]), as the
+    /// controller's does.
+    pub fn start(mut source: UdpHeadSource, clock: Arc<SharedClock>, slot: Arc<HeadSlot>) -> Self {
+        let stop = Arc::new(AtomicBool::new(false));
+        source.start_clock();
+        let thread = {
+            let stop = Arc::clone(&stop);
+            std::thread::spawn(move || {
+                let mut published = 0u64;
+                while !stop.load(Ordering::Acquire) {
+                    let now = clock.get();
+                    if let Some(mut sample) = source.poll(now) {
+                        let age = unix_now() - (source.epoch() + sample.time);
+                        sample.time = now - age;
+                        slot.publish(&sample);
+                        published += 1;
+                    }
+                    std::thread::sleep(POLL_PERIOD);
+                }
+                published
+            })
+        };
+        Self {
+            stop,
+            thread: Some(thread),
+        }
+    }
+
+    /// Stops polling; returns how many samples were published.
+    pub fn stop(mut self) -> u64 {
+        self.stop.store(true, Ordering::Release);
+        self.thread.take().map_or(0, |t| t.join().unwrap_or(0))
+    }
+}
+
+impl Drop for SourceHead {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Release);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+/// Where the controller's head comes from on the robot.
+pub enum HeadFeed {
+    /// The scenario's head through tact-sim's simulated motion capture ([`ScenarioHead`]).
+    Scenario,
+    /// A motion-capture bridge's datagrams ([`SourceHead`]); the run's metrics then measure the head
+    /// the controller believed in, there being no true head to compare with.
+    Live(UdpHeadSource),
+}
+
+impl std::fmt::Debug for HeadFeed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Scenario => "HeadFeed::Scenario",
+            Self::Live(_) => "HeadFeed::Live",
+        })
     }
 }

@@ -9,7 +9,9 @@ use tact_robot::nalgebra::{self, Point3, Vector3};
 use tact_robot::{RobotData, kinematics};
 use tact_sim::metrics::{HeadApproach, MetricsRecorder};
 use tact_sim::quality::QualityRecorder;
-use tact_sim::run::{LogRow, ReferencePath, RunResult, RunSettings, TaskSetup, render_fields};
+use tact_sim::run::{
+    LogRow, ReferencePath, RunProfile, RunResult, RunSettings, TaskSetup, render_fields,
+};
 use tact_sim::scenario::ScenarioPlan;
 
 use crate::cycle::{CycleSample, PERIOD};
@@ -112,7 +114,9 @@ pub fn run_result(
         metrics.fallbacks = last.telemetry.fallbacks;
         metrics.protective_reactions = last.telemetry.protective_reactions;
     }
+    // The robot's run has no simulation sections to time: its cycle times are in the metrics.
     RunResult {
+        profile: RunProfile::default(),
         metrics,
         log,
         mode_fields,

@@ -10,7 +10,7 @@ use tact_sim::run::{ReferencePath, RunResult, RunSettings, TaskSetup};
 use tact_sim::scenario::ScenarioPlan;
 
 use crate::cycle::{CycleCounts, DOF, PERIOD, TorqueCycle};
-use crate::head::ScenarioHead;
+use crate::head::{HeadFeed, ScenarioHead, SourceHead};
 use crate::link::{Link, LinkError, ModelCheck, check_start};
 use crate::slot::{HeadSlot, SharedClock};
 
@@ -105,15 +105,16 @@ fn start_pose(setup: &TaskSetup) -> Result<[f64; DOF], LinkError> {
     })
 }
 
-/// Runs `controller` (built for `setup`) on the robot under `plan`'s head: [`preflight`], the joint
-/// motion to the start pose, then the torque loop until the movement completed and `settle_time`
-/// passed (or the time limit). `reference` is the undisturbed simulated run of the same task and
-/// controller, for the deviation and the task quality.
+/// Runs `controller` (built for `setup`) on the robot with the head of `feed` (`plan`'s, or a live
+/// source's): [`preflight`], the joint motion to the start pose, then the torque loop until the
+/// movement completed and `settle_time` passed (or the time limit). `reference` is the undisturbed
+/// simulated run of the same task and controller, for the deviation and the task quality.
 pub fn run<C: Controller>(
     link: &Link,
     setup: &TaskSetup,
     controller: C,
     plan: &ScenarioPlan,
+    feed: HeadFeed,
     reference: ReferencePath<'_>,
     settings: &SessionSettings,
 ) -> Result<RobotRun, LinkError> {
@@ -129,7 +130,17 @@ pub fn run<C: Controller>(
     let rate = setup.torque_rate_limit.unwrap_or(1000.0);
     let mut cycle = TorqueCycle::new(controller, robot, Arc::clone(&slot), rate, capacity)
         .with_clock(Arc::clone(&clock));
-    let head = ScenarioHead::start(plan.clone(), settings.mocap, settings.seed, clock, slot);
+    let live = matches!(feed, HeadFeed::Live(_));
+    let head = match feed {
+        HeadFeed::Scenario => Feeder::Scenario(ScenarioHead::start(
+            plan.clone(),
+            settings.mocap,
+            settings.seed,
+            clock,
+            slot,
+        )),
+        HeadFeed::Live(source) => Feeder::Live(SourceHead::start(source, clock, slot)),
+    };
     let phase_duration = setup.skill.phase_duration();
     let mut completed_at: Option<f64> = None;
     let settle = settings.settle_time;
@@ -146,7 +157,10 @@ pub fn run<C: Controller>(
         completed_at.is_some_and(|at| t >= at + settle) || t >= limit
     });
     let wall_s = started.elapsed().as_secs_f64();
-    let head_samples = head.stop();
+    let head_samples = match head {
+        Feeder::Scenario(h) => h.stop(),
+        Feeder::Live(h) => h.stop(),
+    };
     outcome?;
     let controller_s = cycle.time();
     let (samples, counts, controller) = cycle.finish();
@@ -166,7 +180,7 @@ pub fn run<C: Controller>(
         setup,
         &samples,
         mode_fields,
-        Some(plan),
+        (!live).then_some(plan),
         reference,
         &run_settings,
     );
@@ -179,4 +193,10 @@ pub fn run<C: Controller>(
         wall_s,
         head_samples,
     })
+}
+
+/// The running head feed of a session.
+enum Feeder {
+    Scenario(ScenarioHead),
+    Live(SourceHead),
 }

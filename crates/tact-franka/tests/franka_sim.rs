@@ -5,6 +5,7 @@
 use std::path::PathBuf;
 
 use franka::RealtimeConfig;
+use tact_franka::head::HeadFeed;
 use tact_franka::link::{Arm, Link, LinkError, check_served};
 use tact_franka::session::{self, SessionSettings};
 use tact_sim::RobotSpec;
@@ -35,6 +36,7 @@ fn the_tray_runs_to_completion_on_franka_sim() {
         &setup,
         controller,
         &plan,
+        HeadFeed::Scenario,
         Default::default(),
         &settings,
     )
@@ -138,6 +140,7 @@ fn a_model_mismatch_is_named_and_nothing_moves() {
         &setup,
         controller,
         &plan,
+        HeadFeed::Scenario,
         Default::default(),
         &Default::default(),
     )

@@ -45,16 +45,29 @@ pub trait HeadSource {
     /// without blocking or allocating. The sample is not checked against the tracker's rules (order,
     /// freshness): the tracker does that.
     fn poll(&mut self, now: f64) -> Option<HeadSample>;
+
+    /// Controller time 0 is now: a source whose samples carry another clock's stamps (a network
+    /// source's Unix time) maps them onto the controller's clock from here on. Called once, when the
+    /// control loop starts. Default: nothing (the source's stamps are the controller's time already).
+    fn start_clock(&mut self) {}
 }
 
 impl<S: HeadSource + ?Sized> HeadSource for &mut S {
     fn poll(&mut self, now: f64) -> Option<HeadSample> {
         (**self).poll(now)
     }
+
+    fn start_clock(&mut self) {
+        (**self).start_clock()
+    }
 }
 
 impl<S: HeadSource + ?Sized> HeadSource for Box<S> {
     fn poll(&mut self, now: f64) -> Option<HeadSample> {
         (**self).poll(now)
+    }
+
+    fn start_clock(&mut self) {
+        (**self).start_clock()
     }
 }

@@ -222,6 +222,10 @@ impl UdpMonitor {
 }
 
 impl HeadSource for UdpHeadSource {
+    fn start_clock(&mut self) {
+        self.set_epoch_now();
+    }
+
     fn poll(&mut self, _now: f64) -> Option<HeadSample> {
         match self.shared.slot.read(self.seen) {
             Read::Unchanged => None,
