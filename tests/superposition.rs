@@ -49,9 +49,17 @@ fn rnea_form_equals_the_jacobian_form() {
         let wrench = DVector::from_iterator(6, t.task_force.iter().chain(&t.task_moment).copied());
         let mut expected = h + j_tool.transpose() * wrench;
         if let Some(c) = controller.task().closest() {
-            jacobian::jacobian_at_point(&robot, &data, c.link, &c.point_in_link, &mut j_point);
+            // While f_O passes from an old closest point to this one (a change of link), the old
+            // point carries its share 1 − w of f_O and this one w.
             let f = Vector3::from(t.repulsion);
-            expected += j_point.fixed_rows::<3>(0).transpose() * f;
+            let old = controller.task().link_switch().map(|(p, s)| (*p, s));
+            let share = old.map_or(0.0, |(_, s)| s);
+            jacobian::jacobian_at_point(&robot, &data, c.link, &c.point_in_link, &mut j_point);
+            expected += j_point.fixed_rows::<3>(0).transpose() * (f * (1.0 - share));
+            if let Some((p, share)) = old {
+                jacobian::jacobian_at_point(&robot, &data, p.link, &p.point_in_link, &mut j_point);
+                expected += j_point.fixed_rows::<3>(0).transpose() * (f * share);
+            }
             if f.norm() > 1e-3 {
                 with_repulsion += 1;
             }

@@ -126,7 +126,9 @@ pub fn run<C: Controller>(
     let capacity = (limit / PERIOD).ceil() as usize + 2;
     let slot = Arc::new(HeadSlot::new());
     let clock = Arc::new(SharedClock::new());
-    let robot = Arc::clone(&setup.robot);
+    // The robot compensates the gravity of its own model, the bare arm: the payload's weight stays in
+    // the command (tact's model carries the payload, the robot's does not).
+    let robot = Arc::clone(&setup.urdf_robot);
     let rate = setup.torque_rate_limit.unwrap_or(1000.0);
     let mut cycle = TorqueCycle::new(controller, robot, Arc::clone(&slot), rate, capacity)
         .with_clock(Arc::clone(&clock));

@@ -39,7 +39,7 @@ fn cycle_for(
     let slot = Arc::new(HeadSlot::new());
     let cycle = TorqueCycle::new(
         controller,
-        Arc::clone(&setup.robot),
+        Arc::clone(&setup.urdf_robot),
         Arc::clone(&slot),
         spec.torque_rate_limit.unwrap(),
         4000,
