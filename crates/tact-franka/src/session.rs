@@ -85,7 +85,8 @@ pub fn preflight(
     setup: &TaskSetup,
     settings: &SessionSettings,
 ) -> Result<Preflight, LinkError> {
-    let model = link.check_model(&setup.robot)?;
+    // The robot serves its own model, the bare arm: compared with tact's without the payload.
+    let model = link.check_model(&setup.urdf_robot)?;
     let q = link.joint_positions()?;
     let start_distance = check_start(&setup.robot, &q, &setup.q_start, settings.max_approach)?;
     Ok(Preflight {
