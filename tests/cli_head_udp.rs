@@ -3,9 +3,7 @@
 //! first sample on, and the tracker tracks it. Its flags' errors.
 use std::net::UdpSocket;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
-
-use tact::risk::source::{HeadDatagram, unix_now};
+use std::time::Duration;
 
 mod common;
 use common::fails_with;
@@ -40,21 +38,7 @@ fn the_head_comes_from_the_network() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let sender = UdpSocket::bind("127.0.0.1:0").unwrap();
-    let started = Instant::now();
-    let mut sent = 0u64;
-    while child.try_wait().unwrap().is_none() {
-        assert!(started.elapsed() < Duration::from_secs(120), "no end");
-        let d = HeadDatagram {
-            stamp: unix_now(),
-            position: HEAD,
-            orientation: [0.0, 0.0, 0.0, 1.0],
-        };
-        // Before the source listens (the undisturbed reference runs first) nothing receives them.
-        let _ = sender.send_to(&d.encode(), ("127.0.0.1", port));
-        sent += 1;
-        std::thread::sleep(Duration::from_millis(33));
-    }
+    let sent = common::send_head_until_exit(&mut child, port, HEAD, Duration::from_secs(120));
     let out = child.wait_with_output().unwrap();
     let text = format!(
         "{}{}",
@@ -68,32 +52,12 @@ fn the_head_comes_from_the_network() {
     );
     assert!(text.contains("refused: none"), "{text}");
 
-    let log = std::fs::read_to_string(dir.join("log.csv")).unwrap();
-    let mut lines = log.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let (hx, hy, hz, tracking) = (col("head_x"), col("head_y"), col("head_z"), col("tracking"));
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
-    let first = rows
-        .iter()
-        .position(|r| r[tracking] != 0.0)
-        .expect("a sample reached the tracker");
+    let (first, share, cycles) = common::logged_head_from_first_sample(&dir.join("log.csv"), HEAD);
     assert!(first < 100, "the first sample only at cycle {first}");
-    for (k, r) in rows[first..].iter().enumerate() {
-        assert_eq!([r[hx], r[hy], r[hz]], HEAD, "row {}", first + k);
-    }
-    // Tracking (1) or holding (2) in most cycles: stale (3) only if the machine stalls the sender.
-    let fresh = rows[first..]
-        .iter()
-        .filter(|r| r[tracking] == 1.0 || r[tracking] == 2.0)
-        .count();
-    let share = fresh as f64 / (rows.len() - first) as f64;
     println!(
         "{sent} sent, first sample at cycle {first}, tracking or holding in {:.1} % of {} cycles",
         100.0 * share,
-        rows.len() - first
+        cycles
     );
     assert!(share > 0.9, "{share}");
     let m: serde_json::Value =

@@ -249,8 +249,7 @@ fn tact_run_refuses_a_refused_connection_and_a_push() {
 fn tact_run_takes_the_head_from_the_network() {
     use std::net::UdpSocket;
     use std::process::Stdio;
-    use std::time::{Duration, Instant};
-    use tact::risk::source::{HeadDatagram, unix_now};
+    use std::time::Duration;
     const HEAD: [f64; 3] = [0.2, 1.6, 1.0];
     let server = SimServer::start(None);
     let dir = common::out_dir("cli_run_robot", "head-udp");
@@ -280,20 +279,7 @@ fn tact_run_takes_the_head_from_the_network() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let sender = UdpSocket::bind("127.0.0.1:0").unwrap();
-    let started = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        assert!(started.elapsed() < Duration::from_secs(300), "no end");
-        let d = HeadDatagram {
-            stamp: unix_now(),
-            position: HEAD,
-            orientation: [0.0, 0.0, 0.0, 1.0],
-        };
-        // Before the source listens (the reference run and the approach come first) nothing receives
-        // them.
-        let _ = sender.send_to(&d.encode(), ("127.0.0.1", port));
-        std::thread::sleep(Duration::from_millis(33));
-    }
+    common::send_head_until_exit(&mut child, port, HEAD, Duration::from_secs(300));
     let out = child.wait_with_output().unwrap();
     let text = format!(
         "{}{}",
@@ -307,30 +293,11 @@ fn tact_run_takes_the_head_from_the_network() {
     );
     let robot = json(&dir.join("robot.json"));
     assert!(number(&robot, "head_samples") > 0.0, "{robot}");
-    let log = std::fs::read_to_string(dir.join("log.csv")).unwrap();
-    let mut lines = log.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let (hx, hy, hz, tracking) = (col("head_x"), col("head_y"), col("head_z"), col("tracking"));
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
-    let first = rows
-        .iter()
-        .position(|r| r[tracking] != 0.0)
-        .expect("a sample reached the controller");
-    for (k, r) in rows[first..].iter().enumerate() {
-        assert_eq!([r[hx], r[hy], r[hz]], HEAD, "row {}", first + k);
-    }
-    let fresh = rows[first..]
-        .iter()
-        .filter(|r| r[tracking] == 1.0 || r[tracking] == 2.0)
-        .count();
-    let share = fresh as f64 / (rows.len() - first) as f64;
+    let (first, share, cycles) = common::logged_head_from_first_sample(&dir.join("log.csv"), HEAD);
     println!(
         "first sample at cycle {first}, tracked or held in {:.1} % of {} cycles; {}",
         100.0 * share,
-        rows.len() - first,
+        cycles,
         robot
     );
     assert!(share > 0.9, "{share}");

@@ -86,6 +86,9 @@ class Scene:
             tray = tool.add_body(name="tray", pos=list(TRAY["pos"]))
             tray.mass = TRAY["mass"]
             tray.inertia = list(TRAY["inertia"])
+            # The inertial frame given explicitly, as tact-sim's scene does: left to MuJoCo's compiler
+            # the centre of mass would lie a further `pos` out.
+            tray.ipos, tray.iquat, tray.explicitinertial = [0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], True
             tray.add_geom(
                 name="tray_plate",
                 type=mujoco.mjtGeom.mjGEOM_BOX,
@@ -98,6 +101,7 @@ class Scene:
             iron = tool.add_body(name="iron", pos=[0.0, 0.0, offset * 0.5])
             iron.mass = IRON_MASS
             iron.inertia = list(IRON_INERTIA)
+            iron.ipos, iron.iquat, iron.explicitinertial = [0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], True
             iron.add_geom(
                 name="iron_sole",
                 type=mujoco.mjtGeom.mjGEOM_BOX,

@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use tact_study::campaign::{self as campaigns, CampaignSummary};
 use tact_study::folder::{self, StudyInfo};
-use tact_study::{RunRecord, StudyError};
+use tact_study::{FAMILIES, RunRecord, StudyError};
 
 use crate::custom::Failures;
 use crate::errors;
@@ -182,14 +182,19 @@ fn campaign_of(info: &StudyInfo, dir: &Path) -> PyResult<(usize, u64)> {
     let not = |why: String| {
         PyValueError::new_err(format!(
             "{} is not a campaign's folder ({why}): a campaign is the tray task under randomised \
-             walk-through and intrude with one seed, as tact.campaign or `tact campaign` runs it",
-            dir.display()
+             families ({}) or the presets walk-through and intrude, with one seed, as tact.campaign \
+             or `tact campaign` runs it",
+            dir.display(),
+            FAMILIES.map(|f| f.name()).join(", ")
         ))
     };
     if info.tasks != ["tray"] {
         return Err(not(format!("its tasks are {:?}", info.tasks)));
     }
-    if info.scenarios != ["walk-through", "intrude"] {
+    let varied = |s: &String| {
+        FAMILIES.iter().any(|f| f.name() == s) || s == "walk-through" || s == "intrude"
+    };
+    if info.scenarios.is_empty() || !info.scenarios.iter().all(varied) {
         return Err(not(format!("its scenarios are {:?}", info.scenarios)));
     }
     let Some(n) = info.randomize else {

@@ -177,16 +177,18 @@ def test_a_randomised_study_merges_equal_to_the_one_process_study(tmp_path):
 def test_the_campaign_on_an_executor_equals_the_one_process_campaign(tmp_path):
     spec = dict(controllers=["superposition", Gentle], variations=2, seed=1)
     whole = tact.campaign(**spec, jobs=2, out=tmp_path / "whole")
-    assert len(whole["runs"]) == 8
+    # 4 families × 2 variations × 2 strategies.
+    assert len(whole["runs"]) == 16
     counts = {s["controller"]: s for s in whole["summary"]["strategies"]}
     assert set(counts) == {"superposition", "gentle"}
-    assert all(c["runs"] == 4 and c["walk_runs"] == 2 and c["intrude_runs"] == 2 for c in counts.values())
+    # Every family walks in (none is an intrusion of the old kind).
+    assert all(c["runs"] == 8 and c["walk_runs"] == 8 and c["intrude_runs"] == 0 for c in counts.values())
     assert "gentle" in whole["markdown"] and "superposition" in whole["markdown"]
     for f in ("campaign.json", "campaign.md", "figures/closest-vs-speed.svg", "runs.csv"):
         assert (tmp_path / "whole" / f).is_file(), f
     # A shard writes its study folder only.
     part = tact.campaign(**spec, jobs=1, shard=(1, 3))
-    assert part["summary"] is None and [r["job"] for r in part["runs"]] == [1, 4, 7]
+    assert part["summary"] is None and [r["job"] for r in part["runs"]] == [1, 4, 7, 10, 13]
     with concurrent.futures.ThreadPoolExecutor(2) as pool:
         sharded = tact.cluster.campaign(pool, 3, **spec, jobs=1, out=tmp_path / "sharded")
     assert sharded["summary"] == whole["summary"]
@@ -195,7 +197,7 @@ def test_the_campaign_on_an_executor_equals_the_one_process_campaign(tmp_path):
     # The counts of a whole campaign's folder again, and the refusals.
     again = tact.campaign_summary(tmp_path / "whole", out=tmp_path / "again")
     assert again["summary"] == whole["summary"]
-    with pytest.raises(ValueError, match="holds 3 of the campaign's 8 runs"):
+    with pytest.raises(ValueError, match="holds 5 of the campaign's 16 runs"):
         tact.campaign_summary(tmp_path / "sharded" / "shards" / "1")
 
 

@@ -60,8 +60,9 @@ def step_all(ctrl, t, q, qd, head_t, head_p, head_q):
 @pytest.mark.parametrize("mode", list(MODES))
 def test_torques_equal_the_rust_controllers(wam, task, mode):
     setup = tact.task_setup(task, seed=1)
-    ctrl = MODES[mode](wam, setup)
-    data = inputs(wam, setup)
+    # The task's robot: the arm with the task's load (the study's controllers' model).
+    ctrl = MODES[mode](setup.robot, setup)
+    data = inputs(setup.robot, setup)
     ours = step_all(ctrl, *data)
     theirs = _testing.reference_torques(setup, mode, *data)
     assert ours.shape == theirs.shape == (len(data[0]), 7)

@@ -22,7 +22,7 @@ def panda_tray():
 
 
 def test_the_shipped_robots_by_name(panda, urdf_file):
-    assert tact.ROBOTS == ["wam", "panda"]
+    assert tact.ROBOTS == ["wam", "panda", "fr3"]
     assert (panda.robot, panda.dof, panda.tool_link) == ("panda", 7, "panda_flange")
     # Menagerie's armature and joint damping (crates/tact-sim/src/panda.rs), libfranka's rate limit.
     np.testing.assert_array_equal(panda.armature, np.full(7, 0.1))
@@ -85,9 +85,9 @@ def test_panda_controllers_equal_the_studys(panda, panda_tray, mode):
     setup = panda_tray
     common = dict(tool_point=setup.tool_point, control_period=setup.timestep)
     if mode == "superposition":
-        ours = tact.Superposition(panda, setup.skill, **common)
+        ours = tact.Superposition(setup.robot, setup.skill, **common)
     else:
-        ours = tact.Prioritized(panda, setup.skill, "strict", solver_time_limit=math.inf, **common)
+        ours = tact.Prioritized(setup.robot, setup.skill, "strict", solver_time_limit=math.inf, **common)
     data = inputs(panda, setup, steps=300)
     np.testing.assert_array_equal(step_all(ours, *data), step_all(setup.controller(mode), *data))
     assert setup.controller(mode).params["virtual_mass"] == tact.PANDA_SIZING["virtual_mass"]
@@ -130,13 +130,13 @@ def test_the_tracking_timeout_and_the_prediction(wam, tray):
     tool = wam.tool_position(q)
     away = [0.0, 0.0, 0.0, 1.0]
 
-    def run(**options):
+    def run(steps=40, samples=(0, 33), **options):
         ctrl = tact.Superposition(wam, tray.skill, tool_point=tray.tool_point, **options)
         seen = []
-        for k in range(40):
+        for k in range(steps):
             t = k * 1e-3
             head = None
-            if k in (0, 33):  # 30 Hz, the head walking 1 m/s along +y
+            if k in samples:  # 30 Hz, the head walking 1 m/s along +y
                 head = (t - 0.02, tool + [0.3, t, 0.0], away)
             ctrl.step(t, q, qd, head)
             seen.append(ctrl.telemetry())
@@ -145,9 +145,12 @@ def test_the_tracking_timeout_and_the_prediction(wam, tray):
     default = run()
     assert [t["tracking"] for t in default[:3]] == ["tracking", "holding", "holding"]
     stale = run(tracking_timeout=0.025)
-    # The first sample is 20 ms old when it arrives: 5 ms later it is stale (r = 1, α = 0).
+    # The first sample is 20 ms old when it arrives: 5 ms later it is stale, and r and α pass to the lost
+    # head's values (r = 1, α = 0) over the 50 ms ramp.
     assert stale[4]["tracking"] == "holding" and stale[6]["tracking"] == "stale"
-    assert stale[6]["risk"] == 1.0 and stale[6]["phase_rate"] == 0.0
+    assert stale[4]["risk"] < stale[6]["risk"] < 1.0
+    lost = run(steps=70, samples=(0,), tracking_timeout=0.025)
+    assert lost[60]["risk"] == 1.0 and lost[60]["phase_rate"] == 0.0
     # Between samples the predicted head moves with its estimated velocity; the held one does not.
     held = run(prediction=False)
     assert held[34]["distance"] == held[39]["distance"]

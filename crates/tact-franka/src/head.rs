@@ -19,10 +19,7 @@ pub const POLL_PERIOD: Duration = Duration::from_micros(500);
 
 /// A running scenario head source; stops when dropped or [`ScenarioHead::stop`]ped.
 #[derive(Debug)]
-pub struct ScenarioHead {
-    stop: Arc<AtomicBool>,
-    thread: Option<JoinHandle<u64>>,
-}
+pub struct ScenarioHead(FeedThread);
 
 impl ScenarioHead {
     /// Starts the source for `plan`, the motion capture of `settings` seeded with `seed`, publishing
@@ -34,41 +31,60 @@ impl ScenarioHead {
         clock: Arc<SharedClock>,
         slot: Arc<HeadSlot>,
     ) -> Self {
+        Self(FeedThread::spawn(move |stop| {
+            let mut mocap = MotionCapture::with_faults(settings, seed, plan.faults);
+            // The motion capture was running before the controller started: its first frame is
+            // there at t = 0, as in tact-sim's loop.
+            if plan.visible(0.0) {
+                slot.publish(&tact_risk::HeadSample::new(
+                    -settings.latency,
+                    plan.head_pose(0.0),
+                ));
+            }
+            let mut last = f64::NEG_INFINITY;
+            let mut published = 0u64;
+            while !stop.load(Ordering::Acquire) {
+                let t = clock.get();
+                if t > last {
+                    // Every millisecond of controller time since the last look, as tact-sim's
+                    // loop polls it every cycle.
+                    let mut now = if last.is_finite() { last + 1e-3 } else { t };
+                    while now <= t + 1e-12 {
+                        let head = plan.head_pose(now);
+                        if let Some(sample) = mocap.poll(now, &head, plan.visible(now)) {
+                            slot.publish(&sample);
+                            published += 1;
+                        }
+                        now += 1e-3;
+                    }
+                    last = now - 1e-3;
+                }
+                std::thread::sleep(POLL_PERIOD);
+            }
+            published
+        }))
+    }
+
+    /// Stops the source; returns how many samples it published.
+    pub fn stop(self) -> u64 {
+        self.0.stop()
+    }
+}
+
+/// A thread that publishes head samples until told to stop (or dropped); it returns how many it
+/// published.
+#[derive(Debug)]
+struct FeedThread {
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<u64>>,
+}
+
+impl FeedThread {
+    fn spawn(body: impl FnOnce(&AtomicBool) -> u64 + Send + 'static) -> Self {
         let stop = Arc::new(AtomicBool::new(false));
         let thread = {
             let stop = Arc::clone(&stop);
-            std::thread::spawn(move || {
-                let mut mocap = MotionCapture::with_faults(settings, seed, plan.faults);
-                // The motion capture was running before the controller started: its first frame is
-                // there at t = 0, as in tact-sim's loop.
-                if plan.visible(0.0) {
-                    slot.publish(&tact_risk::HeadSample::new(
-                        -settings.latency,
-                        plan.head_pose(0.0),
-                    ));
-                }
-                let mut last = f64::NEG_INFINITY;
-                let mut published = 0u64;
-                while !stop.load(Ordering::Acquire) {
-                    let t = clock.get();
-                    if t > last {
-                        // Every millisecond of controller time since the last look, as tact-sim's
-                        // loop polls it every cycle.
-                        let mut now = if last.is_finite() { last + 1e-3 } else { t };
-                        while now <= t + 1e-12 {
-                            let head = plan.head_pose(now);
-                            if let Some(sample) = mocap.poll(now, &head, plan.visible(now)) {
-                                slot.publish(&sample);
-                                published += 1;
-                            }
-                            now += 1e-3;
-                        }
-                        last = now - 1e-3;
-                    }
-                    std::thread::sleep(POLL_PERIOD);
-                }
-                published
-            })
+            std::thread::spawn(move || body(&stop))
         };
         Self {
             stop,
@@ -76,14 +92,13 @@ impl ScenarioHead {
         }
     }
 
-    /// Stops the source; returns how many samples it published.
-    pub fn stop(mut self) -> u64 {
+    fn stop(mut self) -> u64 {
         self.stop.store(true, Ordering::Release);
         self.thread.take().map_or(0, |t| t.join().unwrap_or(0))
     }
 }
 
-impl Drop for ScenarioHead {
+impl Drop for FeedThread {
     fn drop(&mut self) {
         self.stop.store(true, Ordering::Release);
         if let Some(t) = self.thread.take() {
@@ -100,53 +115,32 @@ impl Drop for ScenarioHead {
 /// machine) it keeps the samples' latency instead of stamping them ahead of the controller. The
 /// source's reads never run in the callback, and the callback never waits for them.
 #[derive(Debug)]
-pub struct SourceHead {
-    stop: Arc<AtomicBool>,
-    thread: Option<JoinHandle<u64>>,
-}
+pub struct SourceHead(FeedThread);
 
 impl SourceHead {
     /// Starts polling `source`: its clock starts now ([`HeadSource::start_clock`]), as the
     /// controller's does.
     pub fn start(mut source: UdpHeadSource, clock: Arc<SharedClock>, slot: Arc<HeadSlot>) -> Self {
-        let stop = Arc::new(AtomicBool::new(false));
         source.start_clock();
-        let thread = {
-            let stop = Arc::clone(&stop);
-            std::thread::spawn(move || {
-                let mut published = 0u64;
-                while !stop.load(Ordering::Acquire) {
-                    let now = clock.get();
-                    if let Some(mut sample) = source.poll(now) {
-                        let age = unix_now() - (source.epoch() + sample.time);
-                        sample.time = now - age;
-                        slot.publish(&sample);
-                        published += 1;
-                    }
-                    std::thread::sleep(POLL_PERIOD);
+        Self(FeedThread::spawn(move |stop| {
+            let mut published = 0u64;
+            while !stop.load(Ordering::Acquire) {
+                let now = clock.get();
+                if let Some(mut sample) = source.poll(now) {
+                    let age = unix_now() - (source.epoch() + sample.time);
+                    sample.time = now - age;
+                    slot.publish(&sample);
+                    published += 1;
                 }
-                published
-            })
-        };
-        Self {
-            stop,
-            thread: Some(thread),
-        }
+                std::thread::sleep(POLL_PERIOD);
+            }
+            published
+        }))
     }
 
     /// Stops polling; returns how many samples were published.
-    pub fn stop(mut self) -> u64 {
-        self.stop.store(true, Ordering::Release);
-        self.thread.take().map_or(0, |t| t.join().unwrap_or(0))
-    }
-}
-
-impl Drop for SourceHead {
-    fn drop(&mut self) {
-        self.stop.store(true, Ordering::Release);
-        if let Some(t) = self.thread.take() {
-            let _ = t.join();
-        }
+    pub fn stop(self) -> u64 {
+        self.0.stop()
     }
 }
 
