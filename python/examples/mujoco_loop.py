@@ -163,11 +163,27 @@ class View:
     (1 cm per N), the tool's path so far, and a heads-up text."""
 
     FPS = 30.0
+    # The fixed camera per task of ``tact render`` (crates/tact-render/src/camera.rs, CameraSpec::for_task):
+    # lookat [m], distance [m], azimuth and elevation [degrees].
+    CAMERAS = {
+        "tray": ((0.45, 0.0, 0.5), 2.1, 150.0, -22.0),
+        "ironing": ((0.55, 0.0, 0.4), 1.7, 145.0, -28.0),
+    }
 
-    def __init__(self, m, d):
+    def __init__(self, m, d, task):
         import mujoco.viewer
 
+        # The scene has no light of its own: the brighter headlight ``tact render`` uses.
+        m.vis.headlight.ambient[:] = 0.35
+        m.vis.headlight.diffuse[:] = 0.65
+        m.vis.headlight.specular[:] = 0.2
         self.viewer = mujoco.viewer.launch_passive(m, d, show_left_ui=False, show_right_ui=False)
+        lookat, distance, azimuth, elevation = self.CAMERAS[task]
+        with self.viewer.lock():
+            cam = self.viewer.cam
+            cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+            cam.lookat[:] = lookat
+            cam.distance, cam.azimuth, cam.elevation = distance, azimuth, elevation
         self.started = time.perf_counter()
         self.next = 0.0
         self.path = []
@@ -203,7 +219,7 @@ class View:
                         mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_ARROW, 0.01, xo, xo + 0.01 * fo)
         self.viewer.set_texts(
             (None, None, f"t {t:.2f} s  r {tele['risk']:.2f}  alpha {tele['phase_rate']:.2f}  "
-             f"d {tele['distance']:.2f} m  {tele['tracking']}", "")
+             f"d {tele['distance']:.2f} m  head {tele['tracking']}", "")
         )
         self.viewer.sync()
         wait = self.started + t - time.perf_counter()
@@ -252,7 +268,7 @@ def run(setup, ctrl, scene, plan, reference_path=None, seed=1, settle=0.5, max_f
     phase_duration = setup.phase_duration
     fallbacks_before = ctrl.telemetry()["fallbacks"]
     cycle_ns = []
-    viewer = View(m, d) if view else None
+    viewer = View(m, d, setup.task) if view else None
     k = 0
     for k in range(steps):
         t = d.time

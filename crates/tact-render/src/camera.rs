@@ -83,6 +83,16 @@ impl CameraSpec {
         }
     }
 
+    /// The world point 1 m in front of the camera that projects to the image point (u, v), with u
+    /// and v in [−1, 1] from the image's centre to its right and top edges, for a vertical field of
+    /// view `fovy_deg` and an image `aspect` (width / height).
+    pub fn point_in_image(&self, u: f64, v: f64, fovy_deg: f64, aspect: f64) -> [f64; 3] {
+        let (pos, forward, up, right) = self.frame();
+        let half_h = (0.5 * fovy_deg.to_radians()).tan();
+        let half_w = half_h * aspect;
+        [0, 1, 2].map(|i| pos[i] + forward[i] + v * half_h * up[i] + u * half_w * right[i])
+    }
+
     /// MuJoCo's camera frame: the camera's position and its forward, up and right unit vectors (as
     /// `mjv_cameraFrame` computes them for a free camera).
     pub fn frame(&self) -> ([f64; 3], [f64; 3], [f64; 3], [f64; 3]) {

@@ -82,6 +82,32 @@ pub(crate) fn run_model(run: &RunLog) -> Result<(MjModel, usize, usize), RenderE
     Ok((scene.model, scene.head_mocap, dofs))
 }
 
+/// The scene has no light of its own: a brighter headlight than MuJoCo's default (ambient 0.1,
+/// diffuse 0.4), the same offscreen and in the viewer.
+pub(crate) fn brighten(model: &mut MjModel) {
+    // SAFETY: plain visual settings, written before any data or context is made from the model.
+    unsafe {
+        let light = &mut model.ffi_mut().vis.headlight;
+        light.ambient = [0.35; 3];
+        light.diffuse = [0.65; 3];
+        light.specular = [0.2; 3];
+    }
+}
+
+/// Makes `camera` the model's default free camera (what `mjv_defaultFreeCamera` computes from
+/// `stat.center`, `1.5 · stat.extent` and `vis.global`'s azimuth and elevation), so that a viewer
+/// that starts from the default, as MuJoCo's own does, opens on the run's camera.
+pub(crate) fn default_camera(model: &mut MjModel, camera: &CameraSpec) {
+    // SAFETY: plain statistics and visual settings, written before any data or context is made.
+    unsafe {
+        let m = model.ffi_mut();
+        m.stat.center = camera.lookat;
+        m.stat.extent = camera.distance / 1.5;
+        m.vis.global.azimuth = camera.azimuth as f32;
+        m.vis.global.elevation = camera.elevation as f32;
+    }
+}
+
 /// Draws the frames of one run.
 pub struct FrameRenderer {
     model: Rc<MjModel>,
@@ -114,13 +140,8 @@ impl FrameRenderer {
             let global = &mut model.ffi_mut().vis.global;
             global.offwidth = global.offwidth.max(settings.width as i32);
             global.offheight = global.offheight.max(settings.height as i32);
-            // The scene has no light of its own: a brighter headlight than MuJoCo's default (ambient
-            // 0.1, diffuse 0.4).
-            let light = &mut model.ffi_mut().vis.headlight;
-            light.ambient = [0.35; 3];
-            light.diffuse = [0.65; 3];
-            light.specular = [0.2; 3];
         }
+        brighten(&mut model);
         let model = Rc::new(model);
         let data = MjData::new(model.clone());
         let camera = settings.camera.mjv_camera();
@@ -216,11 +237,11 @@ impl FrameRenderer {
 
     /// The heads-up line, as a label near the image's top left corner: a point 1 m in front of the camera.
     fn hud(&self, sample: &Sample) -> Marker {
-        let (pos, forward, up, right) = self.settings.camera.frame();
-        let half_h = (0.5 * self.fovy().to_radians()).tan();
-        let half_w = half_h * self.settings.width as f64 / self.settings.height as f64;
-        let at = [0, 1, 2]
-            .map(|i| pos[i] + forward[i] + 0.9 * half_h * up[i] - 0.97 * half_w * right[i]);
+        let aspect = self.settings.width as f64 / self.settings.height as f64;
+        let at = self
+            .settings
+            .camera
+            .point_in_image(-0.97, 0.9, self.fovy(), aspect);
         Marker {
             role: Role::Hud,
             shape: Shape::Label {

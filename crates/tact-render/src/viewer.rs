@@ -1,14 +1,17 @@
 //! The interactive view: a run played in MuJoCo's own viewer (mujoco-rs' `MjViewer`, a window with
-//! MuJoCo's mouse camera), posed cycle by cycle in real time with the markers of [`crate::markers`].
+//! MuJoCo's mouse camera, opening on the run's camera), posed cycle by cycle in real time with the markers of [`crate::markers`].
 use std::time::{Duration, Instant};
 
 use mujoco_rs::prelude::*;
 use mujoco_rs::viewer::MjViewer;
 
 use crate::error::RenderError;
-use crate::frame::{USER_GEOMS, add_floor, add_marker, run_model};
+use crate::frame::{USER_GEOMS, add_floor, add_marker, brighten, default_camera, run_model};
 use crate::markers::{Marker, Role, Shape, hud_line, least_stiffness, markers};
 use crate::{Clip, RenderSettings, RunLog, display};
+
+/// The viewer's window as mujoco-rs opens it (1280 × 720).
+const WINDOW_ASPECT: f64 = 1280.0 / 720.0;
 
 /// How the view ends.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -28,7 +31,9 @@ pub fn view_interactive(
 ) -> Result<usize, RenderError> {
     display()?;
     let times = clip.frame_times(run)?;
-    let (model, head_mocap, dofs) = run_model(run)?;
+    let (mut model, head_mocap, dofs) = run_model(run)?;
+    brighten(&mut model);
+    default_camera(&mut model, &settings.camera);
     let mut data = MjData::new(&model);
     // winit and glutin panic on some failures to find a display configuration: a panic is a failure to
     // open the window, not a crash.
@@ -45,6 +50,7 @@ pub fn view_interactive(
         }
     };
     let least_kappa = least_stiffness(run);
+    let fovy = model.vis().global.fovy as f64;
     let started = Instant::now();
     let t0 = times.first().copied().unwrap_or(0.0);
     let mut shown = 0;
@@ -55,7 +61,7 @@ pub fn view_interactive(
         }
         index = run.index_at(t);
         pose(&mut data, run, index, dofs, head_mocap);
-        draw(&mut viewer, run, index, least_kappa, settings)?;
+        draw(&mut viewer, run, index, least_kappa, settings, fovy)?;
         viewer.sync_data(&mut data);
         viewer
             .render()
@@ -101,15 +107,21 @@ fn draw(
     index: usize,
     least_kappa: f64,
     settings: &RenderSettings,
+    fovy: f64,
 ) -> Result<(), RenderError> {
     let sample = &run.samples[index.min(run.samples.len() - 1)];
+    // The heads-up line at the top of the window as it opens (right of MuJoCo's help overlay); it
+    // stays in place in the world when the user moves the camera.
+    let hud_at = settings
+        .camera
+        .point_in_image(-0.35, 0.88, fovy, WINDOW_ASPECT);
     let mut list = markers(run, index, sample, least_kappa, &settings.markers);
     list.retain(|m| !settings.hidden.contains(&m.role));
     if !settings.hidden.contains(&Role::Hud) {
         list.push(Marker {
             role: Role::Hud,
             shape: Shape::Label {
-                at: [0.5, 0.0, 1.7],
+                at: hud_at,
                 text: hud_line(sample),
             },
             rgba: [1.0, 1.0, 1.0, 1.0],
