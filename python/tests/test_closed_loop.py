@@ -69,3 +69,26 @@ def test_gravity_hold_drifts_less_than_a_micrometre(mujoco_loop):
     print(f"\ngravity hold 3 s: drift {drift:.2e} m, uncompensated drop {drop:.3f} m")
     assert drift < 1e-6
     assert drop > 0.1
+
+
+def test_view_plays_the_run_in_mujocos_viewer_under_xvfb_and_says_so_without_a_display(mujoco_loop):
+    """``mujoco_loop.py --view`` end to end: under a virtual display (Xvfb, from scripts/ensure-render
+    --view) the run plays in ``mujoco.viewer`` and the example prints its metrics, as without the view;
+    with no display it ends in one sentence that suggests ``tact render``."""
+    import os
+    import shutil
+    import subprocess
+    import sys
+
+    assert shutil.which("xvfb-run"), "xvfb-run is missing: scripts/ensure-render --view installs it"
+    args = [sys.executable, mujoco_loop.__file__, "--controller", "superposition", "--view"]
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    shown = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1280x720x24", *args], env=env,
+                           capture_output=True, text=True, timeout=300)
+    assert shown.returncode == 0, shown.stderr
+    assert "tray / superposition / early-inattentive" in shown.stdout, shown.stdout
+    completion = next(l for l in shown.stdout.splitlines() if "completion_time_s" in l).split()[1]
+    assert float(completion) > 0, shown.stdout
+    headless = subprocess.run(args, env=env, capture_output=True, text=True, timeout=60)
+    assert headless.returncode != 0
+    assert "no display" in headless.stderr and "tact render" in headless.stderr, headless.stderr
