@@ -1,0 +1,279 @@
+//! The runs of the 10⁴-run campaign (`tact campaign --runs 10000 --threads 2`, seed 1) in which a claim
+//! of the barrier does not hold at ≤ 1 m/s, replayed from their scenario files with why each fails
+//! (docs/results.md, "The campaign's failing runs").
+//!
+//! The scenario files in `tests/fixtures/campaign/` are the campaign's generator's output (the test
+//! checks each against `Variation::draw(family, 1, index).toml()`). Every run is the campaign's: the tray
+//! on the WAM, the synthetic skill of seed 1, the run's latency in the controller's tracking.
+//!
+//! Two causes, told apart by what the simulation measures in the run's approach: the cycles from the
+//! last one with the true head beyond the barrier's own distance (d_min + the collision margin, 0.17
+//! m, to the bare geometry) to the true closest approach.
+//!
+//! - `TrayOnTable`: the tray rests on the table in the approach (a MuJoCo contact of the tray, whose
+//!   only possible partner is the table). The barrier's row is met in the QP's model (ḧ = nᵀ(J_O q̈ +
+//!   J̇_O q̇) at the applied torque equals its demand −k₁ḣ − k₀h), but the table's contact force, which
+//!   the model does not have, takes it: the normal n, from the head to x_O, points down into the table,
+//!   and the QP moves x_O (on the wrist) by turning the tray into it. Mode (b)'s protective reaction does
+//!   not fire either, since it judges the breach with the same model.
+//! - `ClosestPointSwitch`: no contact; the closest point of the true geometry alternates between the
+//!   elbow (link 4) and the wrist (links 5 to 7), which are about as far from the head. The barrier is
+//!   one row on the nearest point of each cycle, so the other point is free in that cycle, and the
+//!   distance of the pair slides down between switches.
+//!
+//! In none of them is the head's estimate the cause: at the closest approach the believed head is
+//! within 1 mm of the true one (the families' heads walk straight lines, which the predictor follows).
+//! A run that a fix brings beyond d_min, or that fails for neither cause, fails the test: KNOWN must
+//! then be updated.
+use std::path::Path;
+
+use nalgebra::{Point3, Vector3};
+use tact::control::PrioritizedParams;
+use tact::robot::RobotData;
+use tact::robot::collision::closest_point;
+use tact::robot::kinematics::forward_kinematics;
+use tact::sim::RobotSpec;
+use tact::sim::controllers::{ControllerKind, ControllerOptions, build_controller};
+use tact::sim::run::{RunResult, RunSettings, TaskSetup};
+use tact::sim::scenario::ScenarioFile;
+use tact::sim::scene::Scene;
+use tact::skill::Task;
+use tact::study::{Disturbance, Variation, Varied, run_paired};
+
+/// The campaign's seed.
+const SEED: u64 = 1;
+/// The elbow's link (the WAM's link 4) and the head's estimate's tolerance at the closest approach \[m\].
+const ELBOW: usize = 4;
+const ESTIMATE_TOLERANCE: f64 = 1e-3;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Cause {
+    TrayOnTable,
+    ClosestPointSwitch,
+}
+
+/// A failing run of the campaign: its strategy, family and variation, whether it also had contact
+/// while approaching, and its cause.
+struct Known {
+    kind: ControllerKind,
+    family: Varied,
+    index: usize,
+    contact: bool,
+    cause: Cause,
+}
+
+const fn known(
+    kind: ControllerKind,
+    family: Varied,
+    index: usize,
+    contact: bool,
+    cause: Cause,
+) -> Known {
+    Known {
+        kind,
+        family,
+        index,
+        contact,
+        cause,
+    }
+}
+
+/// The eight runs the campaign lists at ≤ 1 m/s (its campaign.md): four of mode (b) strict, four of
+/// weighted, both with the barrier.
+const KNOWN: [Known; 8] = {
+    use Cause::*;
+    use ControllerKind::{QpStrict as S, QpWeighted as W};
+    [
+        known(S, Varied::CrossRight, 438, false, TrayOnTable),
+        known(S, Varied::WalkAlong, 451, true, TrayOnTable),
+        known(S, Varied::ReachIn, 184, false, ClosestPointSwitch),
+        known(S, Varied::ReachIn, 604, false, ClosestPointSwitch),
+        known(W, Varied::CrossLeft, 40, false, ClosestPointSwitch),
+        known(W, Varied::CrossRight, 373, true, TrayOnTable),
+        known(W, Varied::WalkAlong, 451, true, TrayOnTable),
+        known(W, Varied::ReachIn, 452, false, ClosestPointSwitch),
+    ]
+};
+
+fn fixture(v: &Variation) -> ScenarioFile {
+    let name = v.file_name().replace("variations/", "");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/campaign")
+        .join(name);
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(
+        text,
+        v.toml(),
+        "{} is not the generator's variation",
+        path.display()
+    );
+    ScenarioFile::parse(&path, text).unwrap()
+}
+
+/// What the replayed run measured in its approach: the cycles from the last one with the true head
+/// beyond the barrier's own distance (d_min + the collision margin) to the true closest approach.
+#[derive(Debug)]
+struct Approach {
+    /// The true head's closest approach \[m\] and the approach's length \[cycles\].
+    closest: f64,
+    cycles: usize,
+    /// Cycles with the tray touching (the table), and changes of the true closest link between the
+    /// elbow and the wrist.
+    tray_contact_cycles: usize,
+    elbow_wrist_switches: usize,
+    /// |believed − true head| at the closest approach \[m\].
+    estimate_error: f64,
+}
+
+fn tray_body(scene: &Scene) -> usize {
+    let parents = scene.model.body_parentid();
+    (0..parents.len())
+        .find(|&b| parents[b] as usize == scene.tool_body)
+        .expect("the tray hangs from the tool link")
+}
+
+fn tray_touches(scene: &Scene, tray: usize, q: &[f64]) -> bool {
+    let mut data = scene.model.make_data();
+    data.qpos_mut()[..q.len()].copy_from_slice(q);
+    data.forward();
+    let raw = data.ffi();
+    let bodies = scene.model.geom_bodyid();
+    (0..raw.ncon as usize).any(|c| {
+        // SAFETY: MuJoCo's contact array holds `ncon` contacts after mj_forward.
+        let contact = unsafe { &*raw.contact.add(c) };
+        contact
+            .geom
+            .iter()
+            .any(|&g| bodies[g as usize] as usize == tray)
+    })
+}
+
+fn approach(setup: &TaskSetup, scene: &Scene, run: &RunResult, barrier_distance: f64) -> Approach {
+    let robot = &setup.robot;
+    let mut kin = RobotData::new(robot);
+    // The true head's distance to the bare geometry and its closest link, cycle by cycle.
+    let nearest: Vec<(f64, usize)> = run
+        .log
+        .iter()
+        .map(|row| {
+            forward_kinematics(robot, &mut kin, &row.render.q);
+            let c = closest_point(robot, &mut kin, &Point3::from(row.head), 0.0)
+                .expect("a closest point");
+            (c.distance, c.link)
+        })
+        .collect();
+    let closest = (0..nearest.len())
+        .min_by(|&a, &b| nearest[a].0.total_cmp(&nearest[b].0))
+        .expect("a run has cycles");
+    let start = (0..closest)
+        .rev()
+        .find(|&k| nearest[k].0 >= barrier_distance)
+        .map_or(0, |k| k + 1);
+    let tray = tray_body(scene);
+    let episode = start..=closest;
+    let row = &run.log[closest];
+    Approach {
+        closest: nearest[closest].0,
+        cycles: episode.clone().count(),
+        tray_contact_cycles: episode
+            .clone()
+            .filter(|&k| tray_touches(scene, tray, &run.log[k].render.q))
+            .count(),
+        elbow_wrist_switches: nearest[episode]
+            .windows(2)
+            .filter(|w| (w[0].1 == ELBOW) != (w[1].1 == ELBOW))
+            .count(),
+        estimate_error: (Vector3::from(row.render.believed_head) - Vector3::from(row.head)).norm(),
+    }
+}
+
+#[test]
+fn the_campaigns_failing_runs_fail_for_the_stated_causes() {
+    let robot = RobotSpec::wam();
+    let d_min = PrioritizedParams::default().barrier_distance;
+    let margin = tact::control::ControllerParams::for_robot(&robot.description).collision_margin;
+    let mut mismatches = Vec::new();
+    for k in &KNOWN {
+        let v = Variation::draw(k.family, SEED, k.index);
+        let file = fixture(&v);
+        let mut setup = tact::study::study::task_setup(
+            &robot,
+            Task::Tray,
+            SEED,
+            tact::skill::synthetic::DEFAULT_COUNT,
+            None,
+            1000.0,
+        )
+        .unwrap();
+        setup.latency = file.spec.tracking.latency.expect("a family's latency");
+        let scene = setup.build_scene().unwrap();
+        let options = ControllerOptions {
+            barrier: true,
+            ..ControllerOptions::default()
+        };
+        let mut controller = build_controller(k.kind, &setup, &options).unwrap();
+        let settings = RunSettings {
+            seed: SEED,
+            ..RunSettings::default()
+        };
+        let pair = run_paired(
+            &scene,
+            &setup,
+            controller.as_mut(),
+            &Disturbance::from(file.spec),
+            &settings,
+        )
+        .unwrap();
+        let run = &pair.run().run;
+        let m = &run.metrics;
+        let seen = approach(&setup, &scene, run, d_min + margin);
+        let label = format!("{} {}", k.kind.name(), v.file_name());
+        println!(
+            "{label}: {:.2} m/s, closest {:.4} m, contact while approaching {}; approach of {} cycles from \
+             {:.2} m, the tray on the table in {} of them, {} elbow/wrist switches, estimate off by {:.2e} m; \
+             protective reactions {}",
+            v.head_speed_m_per_s.unwrap(),
+            m.min_head_distance_m,
+            m.contact_while_approaching,
+            seen.cycles,
+            d_min + margin,
+            seen.tray_contact_cycles,
+            seen.elbow_wrist_switches,
+            seen.estimate_error,
+            m.protective_reactions
+        );
+        assert!(v.head_speed_m_per_s.unwrap() <= 1.0, "{label}");
+        // The metrics' closest approach is the one recomputed here from the log.
+        assert!(
+            (seen.closest - m.min_head_distance_m).abs() < 1e-9,
+            "{label}"
+        );
+        let cause = if seen.tray_contact_cycles > 0 {
+            Cause::TrayOnTable
+        } else if seen.tray_contact_cycles == 0 && seen.elbow_wrist_switches > 0 {
+            Cause::ClosestPointSwitch
+        } else {
+            mismatches.push(format!("{label}: neither cause: {seen:?}"));
+            continue;
+        };
+        if m.min_head_distance_m >= d_min {
+            mismatches.push(format!("{label}: now beyond d_min: remove it from KNOWN"));
+        }
+        if (m.contact_while_approaching > 0) != k.contact {
+            mismatches.push(format!(
+                "{label}: contact while approaching {} cycles, KNOWN says {}",
+                m.contact_while_approaching, k.contact
+            ));
+        }
+        if cause != k.cause {
+            mismatches.push(format!("{label}: {cause:?}, KNOWN says {:?}", k.cause));
+        }
+        if !(seen.estimate_error < ESTIMATE_TOLERANCE) {
+            mismatches.push(format!(
+                "{label}: the head's estimate is {} m off at the closest approach",
+                seen.estimate_error
+            ));
+        }
+    }
+    assert!(mismatches.is_empty(), "{mismatches:#?}");
+}
