@@ -85,8 +85,7 @@ fn every_wam_campaign_run_keeps_the_claims_and_mode_b_its_torque_rate() {
         if r.contact_while_approaching > 0 {
             failures.push(format!("{}: contact while approaching", name(r)));
         }
-        if r.head_speed_m_per_s.is_some_and(|s| s <= SPEED_SPLIT) && r.min_head_distance_m < d_min
-        {
+        if r.head_speed_m_per_s.is_some_and(|s| s <= SPEED_SPLIT) && r.min_head_distance_m < d_min {
             failures.push(format!(
                 "{}: inside d_min at {:.4} m",
                 name(r),
