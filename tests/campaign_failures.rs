@@ -26,14 +26,16 @@
 //! A run that a fix brings beyond d_min, or that fails for neither cause, fails the test: KNOWN must
 //! then be updated.
 use std::path::Path;
+use std::sync::Arc;
 
 use nalgebra::{Point3, Vector3};
-use tact::control::PrioritizedParams;
+use tact::control::{Controller, CycleInput, Instrumented, Prioritized, PrioritizedParams};
+use tact::qp::Resolution;
 use tact::robot::RobotData;
 use tact::robot::collision::closest_point;
 use tact::robot::kinematics::forward_kinematics;
 use tact::sim::RobotSpec;
-use tact::sim::controllers::{ControllerKind, ControllerOptions, build_controller};
+use tact::sim::controllers::{ControllerKind, scene_table, task_params};
 use tact::sim::run::{RunResult, RunSettings, TaskSetup};
 use tact::sim::scenario::ScenarioFile;
 use tact::sim::scene::Scene;
@@ -95,6 +97,85 @@ const KNOWN: [Known; 8] = {
     ]
 };
 
+/// The campaign's mode (b) controller with the barrier (as `tact::sim::controllers::build_controller`
+/// makes it), and per cycle what its barrier row asked and got: the demand −k₁ḣ − k₀h, the acceleration
+/// of x_O along n that the QP's model gives at the applied torque, nᵀ(J_O M⁻¹(τ − h) + J̇_O q̇), and the
+/// speed of x_O along n, whose change to the next cycle is the acceleration MuJoCo gave it.
+struct Watched {
+    controller: Prioritized,
+    cycles: Vec<BarrierCycle>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct BarrierCycle {
+    enabled: bool,
+    demand: f64,
+    modelled: f64,
+    speed_away: f64,
+    link: Option<usize>,
+}
+
+impl Watched {
+    fn new(kind: ControllerKind, setup: &TaskSetup) -> Self {
+        let mut p = PrioritizedParams {
+            barrier: true,
+            ..PrioritizedParams::default()
+        };
+        p.protective.table = Some(scene_table(setup));
+        p.qp.resolution = match kind {
+            ControllerKind::QpStrict => Resolution::Strict,
+            _ => Resolution::Weighted,
+        };
+        p.qp.solver.time_limit = f64::INFINITY;
+        let (robot, skill) = (Arc::clone(&setup.robot), Arc::clone(&setup.skill));
+        let controller = Prioritized::new(robot, skill, task_params(setup), p).unwrap();
+        Self {
+            controller,
+            cycles: Vec::new(),
+        }
+    }
+}
+
+impl Controller for Watched {
+    fn step(&mut self, input: &CycleInput<'_>, torques: &mut [f64]) {
+        self.controller.step(input, torques);
+        let i = self.controller.qp_input();
+        let b = &i.barrier;
+        let (k0, k1) = self.controller.params().barrier_gains;
+        let d_min = self.controller.params().barrier_distance;
+        let qdd = i
+            .mass
+            .clone()
+            .cholesky()
+            .map(|m| m.solve(&(nalgebra::DVector::from_column_slice(torques) - &i.bias)));
+        let (mut hdot, mut speed_away, mut modelled) = (0.0, 0.0, 0.0);
+        for k in 0..3 {
+            let (mut v, mut a) = (0.0, i.safety.jdot_qdot[k]);
+            for j in 0..i.qdot.len() {
+                v += i.safety.jacobian[(k, j)] * i.qdot[j];
+                a += i.safety.jacobian[(k, j)] * qdd.as_ref().map_or(f64::NAN, |q| q[j]);
+            }
+            speed_away += b.normal[k] * v;
+            hdot += b.normal[k] * (v - b.head_velocity[k]);
+            modelled += b.normal[k] * a;
+        }
+        self.cycles.push(BarrierCycle {
+            enabled: b.enabled,
+            demand: -k1 * hdot - k0 * (b.distance - d_min),
+            modelled,
+            speed_away,
+            link: Instrumented::telemetry(&self.controller).closest_link,
+        });
+    }
+    fn reset(&mut self) {
+        self.controller.reset();
+        self.cycles.clear();
+    }
+    fn instrumented(&self) -> Option<&dyn Instrumented> {
+        self.controller.instrumented()
+    }
+}
+
 fn fixture(v: &Variation) -> ScenarioFile {
     let name = v.file_name().replace("variations/", "");
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -123,6 +204,11 @@ struct Approach {
     elbow_wrist_switches: usize,
     /// |believed − true head| at the closest approach \[m\].
     estimate_error: f64,
+    /// Over the approach's cycles in which the barrier pushed (demand > 0) on the same link in this
+    /// and the next cycle: the mean acceleration of x_O along n in the QP's model and in MuJoCo
+    /// \[m/s²\].
+    modelled: f64,
+    measured: f64,
 }
 
 fn tray_body(scene: &Scene) -> usize {
@@ -148,7 +234,13 @@ fn tray_touches(scene: &Scene, tray: usize, q: &[f64]) -> bool {
     })
 }
 
-fn approach(setup: &TaskSetup, scene: &Scene, run: &RunResult, barrier_distance: f64) -> Approach {
+fn approach(
+    setup: &TaskSetup,
+    scene: &Scene,
+    run: &RunResult,
+    barrier: &[BarrierCycle],
+    barrier_distance: f64,
+) -> Approach {
     let robot = &setup.robot;
     let mut kin = RobotData::new(robot);
     // The true head's distance to the bare geometry and its closest link, cycle by cycle.
@@ -172,7 +264,24 @@ fn approach(setup: &TaskSetup, scene: &Scene, run: &RunResult, barrier_distance:
     let tray = tray_body(scene);
     let episode = start..=closest;
     let row = &run.log[closest];
+    let (mut modelled, mut measured, mut pushed) = (0.0, 0.0, 0);
+    for k in episode.clone() {
+        let (now, next) = (barrier[k], barrier.get(k + 1).copied());
+        if let Some(next) = next
+            && now.enabled
+            && next.enabled
+            && now.demand > 0.0
+            && now.link == next.link
+        {
+            modelled += now.modelled;
+            measured += (next.speed_away - now.speed_away) / setup.scene.timestep;
+            pushed += 1;
+        }
+    }
+    let pushed = f64::from(pushed.max(1));
     Approach {
+        modelled: modelled / pushed,
+        measured: measured / pushed,
         closest: nearest[closest].0,
         cycles: episode.clone().count(),
         tray_contact_cycles: episode
@@ -207,11 +316,7 @@ fn the_campaigns_failing_runs_fail_for_the_stated_causes() {
         .unwrap();
         setup.latency = file.spec.tracking.latency.expect("a family's latency");
         let scene = setup.build_scene().unwrap();
-        let options = ControllerOptions {
-            barrier: true,
-            ..ControllerOptions::default()
-        };
-        let mut controller = build_controller(k.kind, &setup, &options).unwrap();
+        let mut controller = Watched::new(k.kind, &setup);
         let settings = RunSettings {
             seed: SEED,
             ..RunSettings::default()
@@ -219,19 +324,20 @@ fn the_campaigns_failing_runs_fail_for_the_stated_causes() {
         let pair = run_paired(
             &scene,
             &setup,
-            controller.as_mut(),
+            &mut controller,
             &Disturbance::from(file.spec),
             &settings,
         )
         .unwrap();
         let run = &pair.run().run;
         let m = &run.metrics;
-        let seen = approach(&setup, &scene, run, d_min + margin);
+        assert_eq!(controller.cycles.len(), run.log.len(), "{}", v.file_name());
+        let seen = approach(&setup, &scene, run, &controller.cycles, d_min + margin);
         let label = format!("{} {}", k.kind.name(), v.file_name());
         println!(
             "{label}: {:.2} m/s, closest {:.4} m, contact while approaching {}; approach of {} cycles from \
              {:.2} m, the tray on the table in {} of them, {} elbow/wrist switches, estimate off by {:.2e} m; \
-             protective reactions {}",
+             the barrier's push on x_O {:.2} m/s² in the model, {:.2} m/s² in MuJoCo; protective reactions {}",
             v.head_speed_m_per_s.unwrap(),
             m.min_head_distance_m,
             m.contact_while_approaching,
@@ -240,6 +346,8 @@ fn the_campaigns_failing_runs_fail_for_the_stated_causes() {
             seen.tray_contact_cycles,
             seen.elbow_wrist_switches,
             seen.estimate_error,
+            seen.modelled,
+            seen.measured,
             m.protective_reactions
         );
         assert!(v.head_speed_m_per_s.unwrap() <= 1.0, "{label}");
@@ -267,6 +375,20 @@ fn the_campaigns_failing_runs_fail_for_the_stated_causes() {
         }
         if cause != k.cause {
             mismatches.push(format!("{label}: {cause:?}, KNOWN says {:?}", k.cause));
+        }
+        // The table takes the barrier's push: MuJoCo gives x_O less than half the acceleration along n
+        // that the QP's model does. Without contact the two agree within a quarter (the rest is the
+        // normal's turn and the joints' damping and friction, which the model does not have).
+        let ratio = seen.measured / seen.modelled;
+        let agrees = match cause {
+            Cause::TrayOnTable => ratio < 0.5,
+            Cause::ClosestPointSwitch => (ratio - 1.0).abs() <= 0.25,
+        };
+        if !(seen.modelled > 0.0 && agrees) {
+            mismatches.push(format!(
+                "{label}: {cause:?} with the barrier's push {} m/s² in the model, {} in MuJoCo",
+                seen.modelled, seen.measured
+            ));
         }
         if !(seen.estimate_error < ESTIMATE_TOLERANCE) {
             mismatches.push(format!(
