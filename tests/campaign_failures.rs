@@ -390,7 +390,7 @@ fn the_campaigns_failing_runs_fail_for_the_stated_causes() {
                 seen.modelled, seen.measured
             ));
         }
-        if !(seen.estimate_error < ESTIMATE_TOLERANCE) {
+        if seen.estimate_error.is_nan() || seen.estimate_error >= ESTIMATE_TOLERANCE {
             mismatches.push(format!(
                 "{label}: the head's estimate is {} m off at the closest approach",
                 seen.estimate_error
