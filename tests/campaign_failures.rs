@@ -1,6 +1,7 @@
-//! The runs of the 10⁴-run campaign (`tact campaign --runs 10000 --threads 2`, seed 1) in which a claim
-//! of the barrier does not hold at ≤ 1 m/s, replayed from their scenario files with why each fails
-//! (docs/results.md, "The campaign's failing runs").
+//! The runs of the 10⁴-run campaign (`tact campaign --runs 10000 --threads 2`, seed 1) in which the
+//! true head came inside d_min under the barrier (at ≤ 1 m/s, where the claim is made, and above),
+//! replayed from their scenario files with why each fails (docs/results.md, "The 10⁴-run campaign's
+//! failing runs").
 //!
 //! The scenario files in `tests/fixtures/campaign/` are the campaign's generator's output (the test
 //! checks each against `Variation::draw(family, 1, index).toml()`). Every run is the campaign's: the tray
@@ -80,9 +81,10 @@ const fn known(
     }
 }
 
-/// The eight runs the campaign lists at ≤ 1 m/s (its campaign.md): four of mode (b) strict, four of
-/// weighted, both with the barrier.
-const KNOWN: [Known; 8] = {
+/// The eight runs the campaign lists at ≤ 1 m/s (its campaign.md), four of mode (b) strict and four of
+/// weighted, both with the barrier; then the ten barrier runs above 1 m/s with the true head inside d_min
+/// (a claim the campaign reports but does not make).
+const KNOWN: [Known; 18] = {
     use Cause::*;
     use ControllerKind::{QpStrict as S, QpWeighted as W};
     [
@@ -94,6 +96,16 @@ const KNOWN: [Known; 8] = {
         known(W, Varied::CrossRight, 373, true, TrayOnTable),
         known(W, Varied::WalkAlong, 451, true, TrayOnTable),
         known(W, Varied::ReachIn, 452, false, ClosestPointSwitch),
+        known(S, Varied::CrossRight, 301, false, TrayOnTable),
+        known(S, Varied::CrossRight, 590, false, TrayOnTable),
+        known(S, Varied::CrossRight, 620, false, TrayOnTable),
+        known(S, Varied::ReachIn, 573, false, ClosestPointSwitch),
+        known(W, Varied::CrossRight, 301, false, TrayOnTable),
+        known(W, Varied::CrossRight, 590, false, TrayOnTable),
+        known(W, Varied::CrossRight, 612, false, TrayOnTable),
+        known(W, Varied::CrossRight, 620, false, TrayOnTable),
+        known(W, Varied::ReachIn, 141, false, TrayOnTable),
+        known(W, Varied::ReachIn, 160, false, ClosestPointSwitch),
     ]
 };
 
@@ -350,7 +362,6 @@ fn the_campaigns_failing_runs_fail_for_the_stated_causes() {
             seen.measured,
             m.protective_reactions
         );
-        assert!(v.head_speed_m_per_s.unwrap() <= 1.0, "{label}");
         // The metrics' closest approach is the one recomputed here from the log.
         assert!(
             (seen.closest - m.min_head_distance_m).abs() < 1e-9,
