@@ -1,26 +1,41 @@
 //! Mode (b)'s protective reaction against its barrier alone (docs/method.md §4.10): over a grid of head
-//! speeds (0.3 to 2.0 m/s) and approach directions on the tray task on the WAM (crossing the path from
-//! the robot's left and from its right, walking along the robot's x axis toward it onto the path,
-//! reaching in from above and in front and stopping beside the path), the closest approach of the
-//! true head with the reaction is, in every run, at least the barrier's alone less 1 mm.
+//! speeds (0.3 to 2.0 m/s) and the approach directions of the campaign's families (tact-study's
+//! `families`: crossing the path from the robot's left and from its right, walking along the path
+//! head-on toward the arm, reaching in toward the robot's base), on the tray task on the WAM and on the
+//! Panda, the closest approach of the true head with the reaction is, in every run, at least the
+//! barrier's alone less 1 mm.
+//!
+//! Each family's head is the campaign's ([`Approach`]) at its hardest: its line passes through the
+//! path's point at the middle of the movement (offset 0; `reach-in` stops on that point and stands
+//! there), it starts 1.2 m up its line ([`tact::study::families::START_M`]) and looks along its walk; the motion
+//! capture is the default one (no faults), so that nothing but the head's direction and speed varies.
 //!
 //! The tolerance, fixed before any run of this grid was measured: the two runs meet the same head path
 //! (placed on one undisturbed run) under the same motion capture (same seed), so nothing but the
 //! controllers differs; 1 mm is half the breach tolerance (2 mm, the depth by which the barrier may be
 //! foreseen breached before the reaction fires) and under the motion capture's noise (σ_m = 2 mm), so a
 //! difference below it says nothing about either controller.
+//!
+//! The CI grid is 4 speeds × 4 families on each robot; the full grid (every 0.1 m/s from 0.3 to 2.0,
+//! the tray and the ironing on both robots) runs with
+//! `cargo test --release --test reaction_never_worse -- --ignored --nocapture`.
 use std::sync::Arc;
 
 use tact::control::{Controller, Prioritized, PrioritizedParams, ProtectiveParams};
 use tact::qp::Resolution;
+use tact::sim::RobotSpec;
 use tact::sim::controllers::{scene_table, task_params};
 use tact::sim::run::{RunResult, RunSettings, TaskSetup};
-use tact::sim::scenario::ScenarioFile;
+use tact::sim::scenario::{Approach, ApproachLine, GazeSpec, Head, ScenarioSpec, Times};
 use tact::skill::Task;
+use tact::study::families::START_M;
 use tact::study::{Disturbance, Reference};
 
 /// The per-run tolerance \[m\] (see the module docs).
 const TOLERANCE: f64 = 1e-3;
+
+/// The CI grid's speeds \[m/s\].
+const SPEEDS: [f64; 4] = [0.3, 1.0, 1.6, 2.0];
 
 fn mode_b(s: &TaskSetup, protective: bool) -> Prioritized {
     let mut p = PrioritizedParams {
@@ -38,57 +53,30 @@ fn mode_b(s: &TaskSetup, protective: bool) -> Prioritized {
     Prioritized::new(robot, skill, task_params(s), p).unwrap()
 }
 
-/// The grid's approach directions: a name and the scenario file for a head at `speed` m/s, the path's
-/// point at the middle of the movement at `mid` (reached at `t_mid` s).
-fn directions(speed: f64, mid: [f64; 3], t_mid: f64) -> Vec<(&'static str, String)> {
-    let walk = |direction: &str| {
-        format!(
-            "times = \"phase\"\ngaze = \"along-walk\"\n[head.walk]\nat = 0.5\noffset = 0.0\n\
-             speed = {speed}\nlength = 1.6\ndirection = {direction}\n"
-        )
-    };
-    // Straight in from `start` (offset from the path's point) to `end`, arriving at t_mid, standing
-    // 1 s, and back out at the same speed.
-    let reach = |start: [f64; 3], end: [f64; 3]| {
-        let p = |o: [f64; 3]| format!("[{}, {}, {}]", mid[0] + o[0], mid[1] + o[1], mid[2] + o[2]);
-        let length = (0..3)
-            .map(|k| (start[k] - end[k]).powi(2))
-            .sum::<f64>()
-            .sqrt();
-        let travel = length / speed;
-        let t0 = (t_mid - travel).max(0.0);
-        format!(
-            "times = \"seconds\"\ngaze = \"along-walk\"\n\
-             [[head.waypoints]]\nt = {t0}\nposition = {}\n\
-             [[head.waypoints]]\nt = {}\nposition = {}\n\
-             [[head.waypoints]]\nt = {}\nposition = {}\n\
-             [[head.waypoints]]\nt = {}\nposition = {}\n",
-            p(start),
-            t0 + travel,
-            p(end),
-            t0 + travel + 1.0,
-            p(end),
-            t0 + 2.0 * travel + 1.0,
-            p(start),
-        )
-    };
-    vec![
-        ("crossing from the left", walk("[0.0, -1.0, 0.0]")),
-        ("crossing from the right", walk("[0.0, 1.0, 0.0]")),
-        (
-            "walking toward the robot onto the path",
-            reach([0.9, 0.0, 0.0], [0.0, 0.0, 0.0]),
-        ),
-        (
-            "reaching in from above and in front",
-            reach([0.6, 0.0, 0.4], [0.12, 0.0, 0.08]),
-        ),
-    ]
-}
+/// The campaign's families, by name: the line the head walks and how far past the path's point it
+/// ends (negative: short of it).
+const FAMILIES: [(&str, ApproachLine, f64); 4] = [
+    ("cross-left", ApproachLine::World([0.0, -1.0, 0.0]), START_M),
+    ("cross-right", ApproachLine::World([0.0, 1.0, 0.0]), START_M),
+    ("walk-along", ApproachLine::AgainstPath, START_M),
+    ("reach-in", ApproachLine::TowardRobot, 0.0),
+];
 
-fn disturbance(text: String) -> Disturbance {
-    let file = ScenarioFile::parse(std::path::Path::new("grid.toml"), text).unwrap();
-    Disturbance::from(file.spec)
+/// The family's head at `speed`, through the path's point at the middle of the movement.
+fn approach(along: ApproachLine, beyond: f64, speed: f64) -> Disturbance {
+    Disturbance::from(ScenarioSpec {
+        times: Times::Phase,
+        head: Head::Approach(Approach {
+            at: 0.5,
+            offset: 0.0,
+            speed,
+            start: START_M,
+            beyond,
+            along,
+        }),
+        gaze: Some(GazeSpec::AlongWalk),
+        ..ScenarioSpec::default()
+    })
 }
 
 fn transitions(r: &RunResult) -> String {
@@ -104,34 +92,37 @@ fn transitions(r: &RunResult) -> String {
     )
 }
 
-#[test]
-fn the_reaction_never_brings_the_head_closer_than_the_barrier_alone() {
-    let s = tact_testkit::sim::wam_setup(Task::Tray);
+/// What a grid measured: the points at which the reaction came closer than the barrier alone less the
+/// tolerance (by name), and the number of points at which it fired.
+struct Outcome {
+    closer: Vec<String>,
+    fired: usize,
+}
+
+/// Runs every family at every speed on `setup`, both controllers on the same head paths.
+fn grid(label: &str, s: &TaskSetup, speeds: &[f64]) -> Outcome {
     let scene = s.build_scene().unwrap();
     let settings = RunSettings::default();
     // One undisturbed run places every head, so that both controllers meet the same head path.
-    let mut alone = mode_b(&s, false);
-    let mut reacting = mode_b(&s, true);
-    let reference = Reference::run(&scene, &s, &mut alone, &settings).unwrap();
-    let path = reference.path();
-    let mid = path[path.len() / 2];
-    let t_mid = (path.len() / 2) as f64 * s.scene.timestep;
-    let mut failures = Vec::new();
-    let mut fired = 0;
-    for speed in [0.3, 1.0, 1.6, 2.0] {
-        for (name, text) in directions(speed, [mid.x, mid.y, mid.z], t_mid) {
-            let d = disturbance(text);
+    let mut alone = mode_b(s, false);
+    let mut reacting = mode_b(s, true);
+    let reference = Reference::run(&scene, s, &mut alone, &settings).unwrap();
+    let (mut closer, mut fired) = (Vec::new(), 0);
+    for &speed in speeds {
+        for (name, along, beyond) in FAMILIES {
+            let d = approach(along, beyond, speed);
             let run = |c: &mut dyn Controller| {
                 reference
-                    .disturbed(&scene, &s, c, &d, &settings)
+                    .disturbed(&scene, s, c, &d, &settings)
                     .unwrap()
                     .run
             };
             let (a, b) = (run(&mut alone), run(&mut reacting));
             let (da, db) = (a.metrics.min_head_distance_m, b.metrics.min_head_distance_m);
             println!(
-                "{name} at {speed} m/s: closest {db:.4} m with the reaction ({}), {da:.4} m with the barrier \
-                 alone; {} and {} cycles inside d_min + margin; contact while approaching {} and {}",
+                "{label}, {name} at {speed:.1} m/s: closest {db:.4} m with the reaction ({}), {da:.4} m with \
+                 the barrier alone; {} and {} cycles inside d_min + margin; contact while approaching {} \
+                 and {}",
                 transitions(&b),
                 b.metrics.cycles_inside_protective_distance,
                 a.metrics.cycles_inside_protective_distance,
@@ -141,24 +132,64 @@ fn the_reaction_never_brings_the_head_closer_than_the_barrier_alone() {
             assert_eq!(a.metrics.protective_reactions, 0);
             fired += usize::from(b.metrics.protective_reactions > 0);
             if db < da - TOLERANCE {
-                failures.push(format!("{name} at {speed} m/s: {db:.4} < {da:.4} m"));
+                closer.push(format!("{label}, {name} at {speed:.1} m/s: {db:.4} < {da:.4} m"));
             }
         }
     }
-    assert!(fired > 0, "the reaction never fired on the grid");
-    // A claim that does not hold: since the tray's 0.3 kg entered the controllers' model this grid
-    // point comes 1.4 mm closer with the reaction (0.2114 against 0.2128 m), beyond the tolerance. Not
-    // yet understood; listed so that any other point failing, or this one passing, fails the test.
-    const KNOWN: [&str; 1] = ["walking toward the robot onto the path at 1.6 m/s"];
-    let unknown: Vec<&String> = failures
+    Outcome { closer, fired }
+}
+
+/// Asserts that the points closer with the reaction are exactly `known` (each a prefix of a point's
+/// line): any other point failing, or a known one passing, fails.
+fn assert_only_known(outcome: &Outcome, known: &[&str]) {
+    let unknown: Vec<&String> = outcome
+        .closer
         .iter()
-        .filter(|f| !KNOWN.iter().any(|k| f.starts_with(k)))
+        .filter(|f| !known.iter().any(|k| f.starts_with(k)))
         .collect();
     assert!(unknown.is_empty(), "closer with the reaction: {unknown:#?}");
-    for k in KNOWN {
+    for k in known {
         assert!(
-            failures.iter().any(|f| f.starts_with(k)),
-            "{k} now holds: remove it from KNOWN"
+            outcome.closer.iter().any(|f| f.starts_with(k)),
+            "{k} now holds: remove it from the known points"
         );
     }
+}
+
+#[test]
+fn on_the_wam_the_reaction_never_brings_the_head_closer_than_the_barrier_alone() {
+    let s = tact_testkit::sim::wam_setup(Task::Tray);
+    let outcome = grid("WAM tray", &s, &SPEEDS);
+    assert!(outcome.fired > 0, "the reaction never fired on the grid");
+    assert_only_known(&outcome, &[]);
+}
+
+#[test]
+fn on_the_panda_the_reaction_never_brings_the_head_closer_than_the_barrier_alone() {
+    let s = tact_testkit::sim::setup_for(&RobotSpec::panda(), Task::Tray, 1);
+    let outcome = grid("Panda tray", &s, &SPEEDS);
+    assert!(outcome.fired > 0, "the reaction never fired on the grid");
+    assert_only_known(&outcome, &[]);
+}
+
+#[test]
+#[ignore = "the full grid, minutes: cargo test --release --test reaction_never_worse -- --ignored --nocapture"]
+fn over_the_full_grid_the_reaction_never_brings_the_head_closer_than_the_barrier_alone() {
+    let speeds: Vec<f64> = (3..=20).map(|k| f64::from(k) / 10.0).collect();
+    let mut closer = Vec::new();
+    let mut fired = 0;
+    for (label, spec) in [("WAM", RobotSpec::wam()), ("Panda", RobotSpec::panda())] {
+        for task in [Task::Tray, Task::Ironing] {
+            let s = tact_testkit::sim::setup_for(&spec, task, 1);
+            let outcome = grid(&format!("{label} {task:?}"), &s, &speeds);
+            closer.extend(outcome.closer);
+            fired += outcome.fired;
+        }
+    }
+    println!(
+        "the reaction fired on {fired} points; closer than the barrier alone on {}: {closer:#?}",
+        closer.len()
+    );
+    assert!(fired > 0, "the reaction never fired on the grid");
+    assert!(closer.is_empty(), "closer with the reaction: {closer:#?}");
 }
