@@ -82,12 +82,13 @@ fn approach(along: ApproachLine, beyond: f64, speed: f64) -> Disturbance {
 fn transitions(r: &RunResult) -> String {
     let m = &r.metrics;
     format!(
-        "{} fired, {} retreats, {} holds, {} re-entries, {} failed, {} escalations",
+        "{} fired, {} retreats, {} holds, {} re-entries, {} failed, {} failed resumes, {} escalations",
         m.protective_reactions,
         m.protective_retreats,
         m.protective_holds,
         m.protective_re_entries,
         m.protective_failed_retreats,
+        m.protective_failed_resumes,
         m.protective_escalations
     )
 }
@@ -132,7 +133,9 @@ fn grid(label: &str, s: &TaskSetup, speeds: &[f64]) -> Outcome {
             assert_eq!(a.metrics.protective_reactions, 0);
             fired += usize::from(b.metrics.protective_reactions > 0);
             if db < da - TOLERANCE {
-                closer.push(format!("{label}, {name} at {speed:.1} m/s: {db:.4} < {da:.4} m"));
+                closer.push(format!(
+                    "{label}, {name} at {speed:.1} m/s: {db:.4} < {da:.4} m"
+                ));
             }
         }
     }

@@ -21,8 +21,12 @@
 //!   arm keeps moving away. It *fails* when moving away no longer increases the distance: x_O moves
 //!   away slower than [`ProtectiveParams::stall_speed`] for [`ProtectiveParams::stall_time`] (a joint
 //!   or torque limit, an obstacle in the way), or after [`ProtectiveParams::max_retreat_time`]; a
-//!   failed retreat holds, and after [`ProtectiveParams::max_failed_retreats`] of them the reaction
-//!   escalates to a protective stop.
+//!   failed retreat holds. A resume *fails* when the reaction fires again within
+//!   [`ProtectiveParams::resume_probation`] of it (the task driven back into a head that stands where
+//!   the arm must pass: without this the resume, the breach, the retreat and the hold loop, and each
+//!   return to the task comes nearer). Once [`ProtectiveParams::max_failed_retreats`] failures,
+//!   retreats and resumes together, have run up without a lasting resume, a retreat that ends (cleared
+//!   or failed) escalates to a protective stop instead of holding.
 //! * **Hold** (a protective stop of category 2: controlled, with power kept). The clock stays held, the
 //!   tool is held at a point (no spring pulls it back toward a head that came near: the point follows
 //!   the tool while the head is within the clearance), the safety level is off, the barrier still acts.
@@ -101,9 +105,14 @@ pub struct ProtectiveParams {
     pub stall_time: f64,
     /// Longest retreat \[s\]: then it has failed. Default 3.
     pub max_retreat_time: f64,
-    /// Failed retreats (without a resume between them) after which the reaction escalates to a
-    /// protective stop. Default 3.
+    /// Failures (failed retreats and failed resumes, without a lasting resume between them) after
+    /// which the reaction escalates to a protective stop. Default 3.
     pub max_failed_retreats: u32,
+    /// A firing within this long after a resume \[s\] means the resume failed: it counts toward
+    /// `max_failed_retreats`, and a resume lasts (the failures start afresh) only once Monitoring has
+    /// run this long. Default 1 (twice `resume_after`; on the Panda a head standing on the tray's path
+    /// re-fired the reaction 0.05 to 0.14 s after each resume).
+    pub resume_probation: f64,
     /// The stop ends when the head has left: d − d_min ≥ resume_clearance \[m\], not approaching ...
     /// Default 0.05.
     pub resume_clearance: f64,
@@ -140,6 +149,7 @@ impl Default for ProtectiveParams {
             stall_time: 0.2,
             max_retreat_time: 3.0,
             max_failed_retreats: 3,
+            resume_probation: 1.0,
             resume_clearance: 0.05,
             resume_after: 0.5,
             still_speed: 0.05,
@@ -168,6 +178,7 @@ impl ProtectiveParams {
             ("protective.stall_speed", self.stall_speed),
             ("protective.stall_time", self.stall_time),
             ("protective.max_retreat_time", self.max_retreat_time),
+            ("protective.resume_probation", self.resume_probation),
             ("protective.resume_clearance", self.resume_clearance),
             ("protective.resume_after", self.resume_after),
             ("protective.still_speed", self.still_speed),
@@ -220,6 +231,8 @@ pub struct ProtectiveCounters {
     pub re_entries: u64,
     /// Retreats that ended because moving away no longer increased the distance, or on their time bound.
     pub failed_retreats: u64,
+    /// Resumes after which the reaction fired again within [`ProtectiveParams::resume_probation`].
+    pub failed_resumes: u64,
     /// → Stop.
     pub escalations: u64,
     /// Hold or Stop → Monitoring.
@@ -267,8 +280,10 @@ pub struct ProtectiveReaction {
     breach_for: f64,
     /// Time x_O has moved away slower than the stall speed, in Retreat \[s\].
     stall_for: f64,
-    /// Failed retreats since the last resume.
+    /// Failed retreats and failed resumes since the last lasting resume.
     failed_run: u32,
+    /// Whether the current Monitoring follows a resume still within its probation.
+    on_probation: bool,
     hold_point: Vector3<f64>,
     counters: ProtectiveCounters,
 }
@@ -290,6 +305,7 @@ impl ProtectiveReaction {
             breach_for: 0.0,
             stall_for: 0.0,
             failed_run: 0,
+            on_probation: false,
             hold_point: Vector3::zeros(),
             counters: ProtectiveCounters::default(),
         }
@@ -349,9 +365,19 @@ impl ProtectiveReaction {
         self.in_state += dt;
         match self.state {
             ProtectiveState::Monitoring => {
+                let within = !reached(self.in_state, p.resume_probation, dt);
                 if breach {
+                    if self.on_probation && within {
+                        self.counters.failed_resumes += 1;
+                        self.failed_run = self.failed_run.saturating_add(1);
+                    }
+                    self.on_probation = false;
                     self.counters.reactions += 1;
                     self.enter(ProtectiveState::Retreat, tool_position);
+                } else if !within {
+                    // The resume lasted: the failures start afresh.
+                    self.on_probation = false;
+                    self.failed_run = 0;
                 }
             }
             ProtectiveState::Retreat => {
@@ -363,11 +389,11 @@ impl ProtectiveReaction {
                 let cleared = !foreseen && reading.margin >= p.clearance && still;
                 let failed = reached(self.stall_for, p.stall_time, dt)
                     || reached(self.in_state, p.max_retreat_time, dt);
-                if cleared {
-                    self.enter(ProtectiveState::Hold, tool_position);
-                } else if failed {
+                if failed && !cleared {
                     self.counters.failed_retreats += 1;
                     self.failed_run = self.failed_run.saturating_add(1);
+                }
+                if cleared || failed {
                     if self.failed_run >= p.max_failed_retreats {
                         self.enter(ProtectiveState::Stop, tool_position);
                     } else {
@@ -416,7 +442,7 @@ impl ProtectiveReaction {
             ProtectiveState::Stop => self.counters.escalations += 1,
             ProtectiveState::Monitoring => {
                 self.counters.resumes += 1;
-                self.failed_run = 0;
+                self.on_probation = true;
             }
         }
         self.state = state;

@@ -59,6 +59,9 @@ pub struct Metrics {
     /// ... retreats that failed (moving away no longer increased the distance), ...
     #[serde(default)]
     pub protective_failed_retreats: u64,
+    /// ... resumes after which it fired again within its probation (a head that stays), ...
+    #[serde(default)]
+    pub protective_failed_resumes: u64,
     /// ... and escalations to a protective stop.
     #[serde(default)]
     pub protective_escalations: u64,
@@ -269,6 +272,7 @@ impl MetricsRecorder {
             protective_holds: 0,
             protective_re_entries: 0,
             protective_failed_retreats: 0,
+            protective_failed_resumes: 0,
             protective_escalations: 0,
             max_torque_rate_nm_per_s: self.max_torque_rate,
             saturated_steps: self.saturated_steps,

@@ -569,6 +569,7 @@ pub fn run_in_scene_with(
     metrics.protective_holds = now.holds.saturating_sub(before.holds);
     metrics.protective_re_entries = now.re_entries.saturating_sub(before.re_entries);
     metrics.protective_failed_retreats = now.failed_retreats.saturating_sub(before.failed_retreats);
+    metrics.protective_failed_resumes = now.failed_resumes.saturating_sub(before.failed_resumes);
     metrics.protective_escalations = now.escalations.saturating_sub(before.escalations);
     Ok(RunResult {
         profile,

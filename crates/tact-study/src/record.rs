@@ -80,7 +80,7 @@ pub struct RunRecord {
     #[serde(default)]
     pub protective_s: f64,
     /// The reaction's transitions (docs/method.md §4.10): entries into retreat, into hold, re-entries
-    /// from hold into retreat, failed retreats, escalations to a protective stop.
+    /// from hold into retreat, failed retreats, failed resumes, escalations to a protective stop.
     #[serde(default)]
     pub protective_retreats: u64,
     #[serde(default)]
@@ -89,6 +89,8 @@ pub struct RunRecord {
     pub protective_re_entries: u64,
     #[serde(default)]
     pub protective_failed_retreats: u64,
+    #[serde(default)]
+    pub protective_failed_resumes: u64,
     #[serde(default)]
     pub protective_escalations: u64,
     /// Largest joint torque change per second between two cycles [N·m/s].
@@ -168,6 +170,7 @@ impl RunRecord {
             protective_holds: metrics.protective_holds,
             protective_re_entries: metrics.protective_re_entries,
             protective_failed_retreats: metrics.protective_failed_retreats,
+            protective_failed_resumes: metrics.protective_failed_resumes,
             protective_escalations: metrics.protective_escalations,
             max_torque_rate_nm_per_s: metrics.max_torque_rate_nm_per_s,
             task_success: metrics.quality.task_success,

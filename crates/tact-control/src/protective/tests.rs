@@ -195,19 +195,75 @@ fn failed_retreats_escalate_to_a_stop_held_until_the_head_leaves() {
     run(&mut r, 2000, standing(0.03));
     assert_eq!(r.state(), ProtectiveState::Stop);
     assert!(r.holds_clock());
-    // The head gone (h ≥ 0.05, not approaching) for 0.5 s: resume; the failed count starts afresh.
+    // The head gone (h ≥ 0.05, not approaching) for 0.5 s: resume.
     run(&mut r, 499, standing(0.06));
     assert_eq!(r.state(), ProtectiveState::Stop);
     run(&mut r, 1, standing(0.06));
     assert_eq!(r.state(), ProtectiveState::Monitoring);
+    // Once the task has run for the probation (1 s) the failed count starts afresh: a new breach
+    // and a failed retreat hold again.
+    run(&mut r, 1000, standing(0.06));
     run(&mut r, 5, stalled);
     run(&mut r, 200, stalled);
     assert_eq!(r.state(), ProtectiveState::Hold);
     let c = r.counters();
     assert_eq!(
-        (c.reactions, c.failed_retreats, c.escalations, c.resumes),
-        (2, 4, 1, 1)
+        (
+            c.reactions,
+            c.failed_retreats,
+            c.escalations,
+            c.resumes,
+            c.failed_resumes
+        ),
+        (2, 4, 1, 1, 0)
     );
+}
+
+#[test]
+fn resumes_into_a_head_that_stays_escalate_to_a_stop() {
+    // A head standing where the arm must pass: each resume drives the task back into it and the
+    // reaction fires again at once. Each such resume fails; at the third failure the retreat that
+    // follows ends in Stop, which no resume into the same head ends.
+    let mut r = fired();
+    for k in 1..=3u64 {
+        // The retreat clears, the hold resumes (the barrier met, the head still, 0.5 s).
+        run(&mut r, 1, standing(0.03));
+        assert_eq!(r.state(), ProtectiveState::Hold, "loop {k}");
+        run(&mut r, 500, standing(0.03));
+        assert_eq!(r.state(), ProtectiveState::Monitoring, "loop {k}");
+        // 0.1 s into the task, a confirmed breach again.
+        run(&mut r, 100, standing(0.03));
+        run(&mut r, 5, reading(-0.003));
+        assert_eq!(r.state(), ProtectiveState::Retreat, "loop {k}");
+        assert_eq!(r.counters().failed_resumes, k);
+    }
+    run(&mut r, 1, standing(0.03));
+    assert_eq!(r.state(), ProtectiveState::Stop);
+    // Stop ends only once the head has left (h ≥ 0.05 m for 0.5 s), not at the hold's resume.
+    run(&mut r, 2000, standing(0.03));
+    assert_eq!(r.state(), ProtectiveState::Stop);
+    let c = r.counters();
+    assert_eq!(
+        (
+            c.reactions,
+            c.retreats,
+            c.holds,
+            c.failed_retreats,
+            c.failed_resumes,
+            c.escalations,
+            c.resumes
+        ),
+        (4, 4, 3, 0, 3, 1, 3)
+    );
+    // A resume that lasts (the probation over without a firing) starts the count afresh: one more
+    // firing after it holds, it does not stop.
+    run(&mut r, 500, standing(0.06));
+    assert_eq!(r.state(), ProtectiveState::Monitoring);
+    run(&mut r, 1000, standing(0.06));
+    run(&mut r, 5, reading(-0.003));
+    run(&mut r, 1, standing(0.03));
+    assert_eq!(r.state(), ProtectiveState::Hold);
+    assert_eq!(r.counters().failed_resumes, 3);
 }
 
 #[test]
