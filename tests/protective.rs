@@ -9,7 +9,7 @@ use tact::sim::controllers::{scene_table, task_params};
 use tact::sim::run::{RunResult, RunSettings, TaskSetup};
 use tact::sim::scenario::{Gaze, Scenario};
 use tact::skill::Task;
-use tact::study::{Disturbance, run_paired};
+use tact::study::{Disturbance, Reference, run_paired};
 
 fn setup(task: Task) -> TaskSetup {
     tact_testkit::sim::wam_setup(task)
@@ -160,39 +160,57 @@ fn the_retreat_moves_the_closest_point_away() {
     assert!(mean > 0.0, "{mean}");
 }
 
-/// A head that walks at 1.6 m/s toward the tray's path, stops 0.12 m from the path's middle until
-/// 2.5 s, and walks back out.
-const WALK_IN_AND_STOP: &str = r#"
-times = "seconds"
-gaze = "along-walk"
-[[head.waypoints]]
-t = 0.0
-position = [0.5, -1.2, 0.41]
-[[head.waypoints]]
-t = 0.9
-position = [0.5, -0.12, 0.41]
-[[head.waypoints]]
-t = 2.5
-position = [0.5, -0.12, 0.41]
-[[head.waypoints]]
-t = 3.1
-position = [0.5, -1.2, 0.41]
-"#;
+/// A head that walks into the tray's path at 1.6 m/s along the robot's x axis toward its base (the
+/// campaign's `reach-in` line) and arrives on the path's point at the middle of the movement when the
+/// tray does (placed on the undisturbed run), stands there for 1 s and walks back out.
+///
+/// The head is placed to meet the tray, not to wait for it: a head that stands on the path before the
+/// tray comes is met by the barrier alone, which brakes the tray in time, so no reaction and no hold
+/// follow (measured with the tray's 0.3 kg in the controllers' model: the earlier walk-in along the
+/// path, standing 0.12 m before its middle from 0.9 s, never fired, closest 0.159 m). The same walk
+/// along the path timed to arrive when the tray passes did not fire either (closest 0.134 m, inside
+/// d_min + margin with no foreseen breach over 2 mm: a barrier shortfall the reaction does not see,
+/// listed with the campaign's runs that come inside d_min).
+fn walk_into_the_tray(s: &TaskSetup, reference: &Reference, speed: f64) -> Disturbance {
+    let path = reference.path();
+    let k = path.len() / 2;
+    let (mid, t_mid) = (path[k], k as f64 * s.scene.timestep);
+    let p = |dx: f64| format!("[{}, {}, {}]", mid.x + dx, mid.y, mid.z);
+    let start = 0.9;
+    let travel = start / speed;
+    let t0 = (t_mid - travel).max(0.0);
+    let text = format!(
+        "times = \"seconds\"\ngaze = \"along-walk\"\n\
+         [[head.waypoints]]\nt = {t0}\nposition = {}\n\
+         [[head.waypoints]]\nt = {}\nposition = {}\n\
+         [[head.waypoints]]\nt = {}\nposition = {}\n\
+         [[head.waypoints]]\nt = {}\nposition = {}\n",
+        p(start),
+        t0 + travel,
+        p(0.0),
+        t0 + travel + 1.0,
+        p(0.0),
+        t0 + 2.0 * travel + 1.0,
+        p(start),
+    );
+    let file = tact::sim::scenario::ScenarioFile::parse(std::path::Path::new("walk-in.toml"), text);
+    Disturbance::from(file.unwrap().spec)
+}
 
 #[test]
-#[ignore = "known failure with the tray's 0.3 kg in the controllers' model: the reaction no longer \
-            fires on this walk-in (protective_reactions 0). Not yet investigated (CHANGELOG)"]
 fn the_hold_keeps_the_arm_below_the_reduced_speed_and_the_task_resumes() {
     let s = setup(Task::Tray);
-    let path = std::path::Path::new("walk-in.toml");
-    let spec = tact::sim::scenario::ScenarioFile::parse(path, WALK_IN_AND_STOP.to_string())
-        .unwrap()
-        .spec;
-    let mut c = mode_b(&s, Resolution::Strict, true);
     let scene = s.build_scene().unwrap();
-    let disturbance = Disturbance::from(spec);
-    let pair = run_paired(&scene, &s, &mut c, &disturbance, &RunSettings::default()).unwrap();
-    let r = &pair.run().run;
+    let settings = RunSettings::default();
+    let mut alone = mode_b(&s, Resolution::Strict, false);
+    let reference = Reference::run(&scene, &s, &mut alone, &settings).unwrap();
+    let disturbance = walk_into_the_tray(&s, &reference, 1.6);
+    let mut c = mode_b(&s, Resolution::Strict, true);
+    let r = reference
+        .disturbed(&scene, &s, &mut c, &disturbance, &settings)
+        .unwrap()
+        .run;
+    let r = &r;
     let st = states(r);
     let dt = s.scene.timestep;
     // From 0.2 s into a hold (the brake's time constant is 50 ms) the tool moves slower than ISO
@@ -212,8 +230,8 @@ fn the_hold_keeps_the_arm_below_the_reduced_speed_and_the_task_resumes() {
     }
     let m = &r.metrics;
     println!(
-        "walk in and stop: {} reaction(s), {:.3} s reacting, {checked} hold cycles checked, tool at most \
-         {fastest:.4} m/s there; closest {:.3} m; completed at {:?} s, {:.4} m from the goal",
+        "walk into the tray and stand: {} reaction(s), {:.3} s reacting, {checked} hold cycles checked, tool at \
+         most {fastest:.4} m/s there; closest {:.3} m; completed at {:?} s, {:.4} m from the goal",
         m.protective_reactions,
         m.protective_s,
         m.min_head_distance_m,
