@@ -47,6 +47,21 @@ fn simulate(s: &TaskSetup, c: &mut dyn Controller, scenario: impl Into<Disturban
     pair.run().run.clone()
 }
 
+/// [`simulate`]'s run, the head placed on the same undisturbed run (default settings), the disturbed
+/// run under `settings`.
+fn simulate_with(
+    s: &TaskSetup,
+    c: &mut dyn Controller,
+    scenario: impl Into<Disturbance>,
+    settings: &RunSettings,
+) -> RunResult {
+    let scene = s.build_scene().unwrap();
+    let reference = Reference::run(&scene, s, c, &RunSettings::default()).unwrap();
+    let disturbance = scenario.into();
+    let run = reference.disturbed(&scene, s, c, &disturbance, settings);
+    run.unwrap().run
+}
+
 /// The log's `protective_state` column (0 monitoring, 1 retreat, 2 hold).
 fn states(r: &RunResult) -> Vec<f64> {
     let k = r
@@ -77,13 +92,22 @@ fn crossing(speed: f64) -> Scenario {
 }
 
 #[test]
-#[ignore = "known failure with the tray's 0.3 kg in the controllers' model: mode (b) weighted ends 9.3 mm \
-            from the goal (bound 5 mm); strict passes (0.6 mm). Not yet investigated (CHANGELOG)"]
 fn a_head_walking_into_the_arm_gets_a_retreat_a_hold_and_then_the_task() {
+    // The disturbed run ends 1 s after the clock does (the default is 0.5 s; the head is placed on
+    // the same undisturbed run as by default). The retreat runs ahead of the head
+    // across the workspace (0.45 m, to beyond the path's start) and the tool returns under the WAM's
+    // joint speed limits: in weighted resolution J1 and J2 are at 0.75 rad/s through the last second of
+    // the run and, 0.5 s after the clock ends, the tool is still on its way, 9.3 mm from the goal and
+    // closing at 0.47 m/s (strict: 0.6 mm). The claim here is that the task resumes and completes,
+    // not how fast an arm at its speed limits makes up a retreat; the 5 mm bound is unchanged.
     let s = setup(Task::Tray);
+    let settings = RunSettings {
+        settle_time: 1.0,
+        ..RunSettings::default()
+    };
     for resolution in [Resolution::Strict, Resolution::Weighted] {
         let mut c = mode_b(&s, resolution, true);
-        let r = simulate(&s, &mut c, from_the_right(1.6));
+        let r = simulate_with(&s, &mut c, from_the_right(1.6), &settings);
         let m = &r.metrics;
         let st = states(&r);
         let dt = s.scene.timestep;
