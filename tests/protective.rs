@@ -253,12 +253,25 @@ fn the_hold_keeps_the_arm_below_the_reduced_speed_and_the_task_resumes() {
         }
     }
     let m = &r.metrics;
+    // Measured and reported: the barrier alone on the same head. The reaction's closest approach is
+    // reached after its resume, in Monitoring, with the head still standing on the path (the task
+    // resumed on d − d_min ≥ 0 and the barrier holds the tray off the head as it does alone), and there
+    // it comes 1.4 mm nearer than the barrier alone (0.2114 against 0.2128 m): where both runs end on
+    // the barrier's side of the head, which run is nearer is decided by the arms' configurations, not
+    // by the reaction (tests/reaction_never_worse.rs's grid asserts the per-run claim on the campaign's
+    // families).
+    let b = reference
+        .disturbed(&scene, &s, &mut alone, &disturbance, &settings)
+        .unwrap()
+        .run;
     println!(
         "walk into the tray and stand: {} reaction(s), {:.3} s reacting, {checked} hold cycles checked, tool at \
-         most {fastest:.4} m/s there; closest {:.3} m; completed at {:?} s, {:.4} m from the goal",
+         most {fastest:.4} m/s there; closest {:.4} m ({:.4} m with the barrier alone); completed at {:?} s, \
+         {:.4} m from the goal",
         m.protective_reactions,
         m.protective_s,
         m.min_head_distance_m,
+        b.metrics.min_head_distance_m,
         m.completion_time_s,
         m.final_error_m
     );
@@ -391,9 +404,13 @@ fn a_perturbation_of_1e_9_does_not_change_whether_or_how_the_reaction_fires() {
 }
 
 #[test]
-#[ignore = "known failure with the iron's 0.6 kg in the controllers' model: the sole's lowest point is \
-            the same with the table known and unknown (1.4513 mm both), so the table's effect is not \
-            seen. Not yet investigated (CHANGELOG)"]
+#[ignore = "does not test its claim with the iron's 0.6 kg in the controllers' model: the sole is \
+            already 1.45 mm above the table when the reaction fires (the iron's weight no longer adds to \
+            the task's pressure, so the head's approach lifts it), the closest point is the elbow 0.41 m \
+            above the tool, and the tool's brake rows hold the tool while the retreat moves the elbow: \
+            the sole's lowest point is 1.4513 mm both with the table known and unknown. A head coming \
+            down from above meets the elbow first (three stop points in front of the tool tried, the \
+            same); the table's handling is tested on the state machine (protective::tests)"]
 fn the_reaction_does_not_press_the_iron_into_the_table_it_knows() {
     // A head coming down from above and in front onto the iron's path at 1 m/s, standing 0.35 m over
     // the sole for 1 s: the barrier's normal points down into the table. Told about the table, the
