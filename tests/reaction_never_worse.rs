@@ -204,9 +204,12 @@ fn over_the_full_grid_the_reaction_never_brings_the_head_closer_than_the_barrier
     // retreat, one hold). On the ironing's walk-along (0.6 to 0.8 m/s) the head walks head-on at the
     // iron's height over the table and both controllers let it inside d_min (0.035 to 0.043 m: the
     // barrier alone fails there first); the retreat, which may not move down into the table, fails.
-    // The others (the tray crossed from the right at 0.5 m/s, 4.9 mm; the ironing reached into at 1.8
-    // to 2.0 m/s, 2 to 3 mm) keep d_min. Listed so that any other point failing, or one of these
-    // passing, fails the test.
+    // The tray crossed from the right at 0.5 m/s (4.9 mm) comes nearest in the retreat, while the head
+    // passes under the forearm and the closest point switches between links: the retreat drives the
+    // one point x_O away and brakes the tool, and the next link comes nearer (with the barrier alone
+    // the tool goes on along its path past the head). The ironing reached into at 1.8 to 2.0 m/s (2 to
+    // 3 mm) is not yet examined; these keep d_min. Listed so that any other point failing, or one of
+    // these passing, fails the test.
     const KNOWN: [&str; 7] = [
         "WAM Tray, cross-right at 0.5 m/s",
         "WAM Ironing, walk-along at 0.6 m/s",
