@@ -25,6 +25,12 @@ pub struct SimServer {
 impl SimServer {
     /// Starts franka-sim serving `urdf` (models/fr3.urdf by default) and waits until it accepts.
     pub fn start(urdf: Option<&Path>) -> Self {
+        Self::start_with(urdf, &[])
+    }
+
+    /// [`SimServer::start`] with more of franka-sim's options (`--enforce-comm-constraints`,
+    /// `--enforce-motion-limits`: the robot's reflexes, off by default in franka-sim).
+    pub fn start_with(urdf: Option<&Path>, options: &[&str]) -> Self {
         let python = root().join(".venv-franka-sim/bin/python");
         assert!(
             python.exists(),
@@ -41,6 +47,9 @@ impl SimServer {
         command.arg("--port").arg(port.to_string());
         if let Some(urdf) = urdf {
             command.arg("--urdf").arg(urdf);
+        }
+        if !options.is_empty() {
+            command.arg("--").args(options);
         }
         let child = command
             .stdout(Stdio::from(std::fs::File::create(&log).unwrap()))
