@@ -17,6 +17,7 @@ use std::time::Instant;
 use tact_control::{Controller, CycleInput, ModeValue, Telemetry};
 use tact_risk::HeadSample;
 use tact_robot::{RobotData, RobotModel, rnea};
+use tact_sim::metrics::RunCounters;
 
 use crate::slot::{HeadSlot, SharedClock};
 
@@ -93,6 +94,7 @@ pub struct TorqueCycle<C: Controller> {
     unlimited: [f64; DOF],
     samples: Vec<CycleSample>,
     counts: CycleCounts,
+    counters_at_start: RunCounters,
 }
 
 impl<C: Controller> TorqueCycle<C> {
@@ -106,6 +108,9 @@ impl<C: Controller> TorqueCycle<C> {
         capacity: usize,
     ) -> Self {
         controller.reset();
+        let counters_at_start = controller
+            .instrumented()
+            .map_or(RunCounters::default(), |i| RunCounters::of(i.telemetry()));
         let data = RobotData::new(&robot);
         Self {
             controller,
@@ -121,6 +126,7 @@ impl<C: Controller> TorqueCycle<C> {
             unlimited: [0.0; DOF],
             samples: Vec::with_capacity(capacity),
             counts: CycleCounts::default(),
+            counters_at_start,
         }
     }
 
@@ -242,6 +248,12 @@ impl<C: Controller> TorqueCycle<C> {
             self.counts.unrecorded += 1;
         }
         self.command
+    }
+
+    /// The controller's own counts (fallbacks, the protective reaction's transitions) when the run
+    /// started, after its reset: the run's metrics report what it added to them.
+    pub fn counters_at_start(&self) -> RunCounters {
+        self.counters_at_start
     }
 
     /// The counts so far.

@@ -110,12 +110,31 @@ pub enum LinkError {
         upper: f64,
     },
     /// The robot ended a motion (a reflex, a violated limit or communication constraint, a lost
-    /// connection): the robot stops the arm itself.
-    #[error("the robot ended the {what}: {detail}; the arm is stopped (robot mode after: {mode})")]
+    /// connection): the robot stops the arm itself. `errors` are the robot's names of the reflexes
+    /// (libfranka's), `expected` says what each of them expected.
+    #[error(
+        "the robot ended the {what}: {detail}{}; the arm is stopped (robot mode after: {mode})",
+        expected.iter().map(|e| format!("\n  {e}")).collect::<String>()
+    )]
     Robot {
         what: &'static str,
         detail: String,
+        errors: Vec<&'static str>,
+        expected: Vec<String>,
         mode: String,
+    },
+    /// The robot ended the torque-controlled run after it had started: `error` says why (a
+    /// [`LinkError::Robot`]), `run` holds the cycles recorded until then (the commands sent, the
+    /// counts, the metrics of the part run).
+    #[error(
+        "{error}\n  the run ended after {} cycles ({:.3} s of control); the cycles until then are \
+         recorded",
+        run.counts.cycles,
+        run.controller_s
+    )]
+    Ended {
+        error: Box<LinkError>,
+        run: Box<crate::session::RobotRun>,
     },
     /// Another franka-rs failure.
     #[error("franka-rs: {0}")]
@@ -233,9 +252,15 @@ impl Link {
             Ok(s) => format!("{:?}", s.robot_mode),
             Err(e) => format!("unknown: {e}"),
         };
+        let errors = match &e {
+            FrankaError::Control(c) => c.last_motion_errors.names(),
+            _ => Vec::new(),
+        };
         LinkError::Robot {
             what,
             detail: e.to_string(),
+            expected: errors.iter().map(|name| expectation(name)).collect(),
+            errors,
             mode,
         }
     }
@@ -293,6 +318,35 @@ impl Link {
     pub fn stop(&self) {
         let _ = self.robot.stop();
     }
+}
+
+/// What the robot expected when it raised the reflex `name` (libfranka's error name), in a line
+/// that names it.
+pub fn expectation(name: &str) -> String {
+    let expected = match name {
+        "communication_constraints_violation" => {
+            "a command answering each state within its 1 ms cycle (the robot stops after 20 cycles \
+             lost in a row: the control computer was late, or the network lost them)"
+        }
+        "controller_torque_discontinuity" => {
+            "commanded torques changing by at most 1000 N·m/s (the torque-rate limit)"
+        }
+        "tau_J_range_violation" => "commanded joint torques within the joints' torque ranges",
+        "joint_velocity_violation" => {
+            "joint velocities within the arm's limits (on the FR3 they depend on the joint positions)"
+        }
+        "cartesian_velocity_violation" => "the end effector slower than its Cartesian limit",
+        "joint_position_limits_violation" => "joint positions within the joints' ranges",
+        "cartesian_position_limits_violation" => "the end effector within its workspace",
+        "self_collision_avoidance_violation" => "the arm's links clear of each other",
+        "joint_reflex" | "cartesian_reflex" => {
+            "external torques and forces below the collision thresholds (the arm touched something)"
+        }
+        "power_limit_violation" => "the arm's power within its limit",
+        "instability_detected" => "a stable closed loop (the arm oscillated)",
+        _ => "what Franka's documentation of the error states",
+    };
+    format!("{name}: the robot expected {expected}")
 }
 
 /// `text` (a robot's served URDF) against `ours`: refused, naming each difference, beyond the default

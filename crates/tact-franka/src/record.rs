@@ -7,7 +7,7 @@ use tact_robot::collision::closest_point;
 use tact_robot::jacobian::point_velocity;
 use tact_robot::nalgebra::{self, Point3, Vector3};
 use tact_robot::{RobotData, kinematics};
-use tact_sim::metrics::{HeadApproach, MetricsRecorder};
+use tact_sim::metrics::{HeadApproach, MetricsRecorder, RunCounters};
 use tact_sim::quality::QualityRecorder;
 use tact_sim::run::{
     LogRow, ReferencePath, RunProfile, RunResult, RunSettings, TaskSetup, render_fields,
@@ -18,10 +18,13 @@ use crate::cycle::{CycleSample, PERIOD};
 
 /// The run's cycles as tact-sim's result. `plan` is the scenario the head came from (`None` for a
 /// network head), `reference` the undisturbed simulated run of the same task and controller (for the
-/// deviation and the task quality; empty for none), `mode_fields` the controller's field names.
+/// deviation and the task quality; empty for none), `mode_fields` the controller's field names,
+/// `counters_at_start` the controller's counts before the first cycle
+/// ([`crate::TorqueCycle::counters_at_start`]): the run's counters are the last cycle's less these.
 pub fn run_result(
     setup: &TaskSetup,
     samples: &[CycleSample],
+    counters_at_start: &RunCounters,
     mode_fields: Vec<&'static str>,
     plan: Option<&ScenarioPlan>,
     reference: ReferencePath<'_>,
@@ -111,8 +114,7 @@ pub fn run_result(
     let mut metrics = recorder.finish(completed_at, &goal);
     metrics.quality = quality.finish(completed_at.is_some(), metrics.final_error_m);
     if let Some(last) = samples.last() {
-        metrics.fallbacks = last.telemetry.fallbacks;
-        metrics.protective_reactions = last.telemetry.protective_reactions;
+        metrics.set_counters(counters_at_start, &RunCounters::of(&last.telemetry));
     }
     // The robot's run has no simulation sections to time: its cycle times are in the metrics.
     RunResult {

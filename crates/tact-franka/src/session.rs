@@ -110,6 +110,10 @@ fn start_pose(setup: &TaskSetup) -> Result<[f64; DOF], LinkError> {
 /// source's): [`preflight`], the joint motion to the start pose, then the torque loop until the
 /// movement completed and `settle_time` passed (or the time limit). `reference` is the undisturbed
 /// simulated run of the same task and controller, for the deviation and the task quality.
+///
+/// A failure before the torque loop started (a check, the joint motion) is returned as it is; one
+/// that ends the torque loop (a reflex, a lost connection) as [`LinkError::Ended`], with the cycles
+/// recorded until then.
 pub fn run<C: Controller>(
     link: &Link,
     setup: &TaskSetup,
@@ -164,8 +168,8 @@ pub fn run<C: Controller>(
         Feeder::Scenario(h) => h.stop(),
         Feeder::Live(h) => h.stop(),
     };
-    outcome?;
     let controller_s = cycle.time();
+    let counters_at_start = cycle.counters_at_start();
     let (samples, counts, controller) = cycle.finish();
     let mut mode_fields = Vec::new();
     if let Some(i) = controller.instrumented() {
@@ -182,12 +186,13 @@ pub fn run<C: Controller>(
     let result = crate::record::run_result(
         setup,
         &samples,
+        &counters_at_start,
         mode_fields,
         (!live).then_some(plan),
         reference,
         &run_settings,
     );
-    Ok(RobotRun {
+    let run = RobotRun {
         preflight,
         approach_s,
         result,
@@ -195,7 +200,15 @@ pub fn run<C: Controller>(
         controller_s,
         wall_s,
         head_samples,
-    })
+    };
+    match outcome {
+        Ok(()) => Ok(run),
+        // The run had started: what was recorded until the robot ended it is kept with the error.
+        Err(error) => Err(LinkError::Ended {
+            error: Box::new(error),
+            run: Box::new(run),
+        }),
+    }
 }
 
 /// The running head feed of a session.

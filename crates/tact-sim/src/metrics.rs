@@ -1,7 +1,7 @@
 //! The metrics of one run, as `metrics.json` carries them.
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
-use tact_control::{ProtectiveState, Telemetry};
+use tact_control::{ProtectiveCounters, ProtectiveState, Telemetry};
 use tact_robot::RobotModel;
 
 use crate::quality::TaskQuality;
@@ -87,6 +87,43 @@ pub struct Metrics {
     /// deviation from the undisturbed run and the task's own success criteria.
     #[serde(flatten)]
     pub quality: TaskQuality,
+}
+
+/// The controller's running counts ([`Telemetry`]'s, which a reset need not clear) that a run's
+/// metrics report as the run's share: the count at its end less the count at its start.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RunCounters {
+    pub fallbacks: u64,
+    pub protective_reactions: u64,
+    pub transitions: ProtectiveCounters,
+}
+
+impl RunCounters {
+    /// The counts a controller's report carries.
+    pub fn of(telemetry: &Telemetry) -> Self {
+        Self {
+            fallbacks: telemetry.fallbacks,
+            protective_reactions: telemetry.protective_reactions,
+            transitions: telemetry.protective_counters,
+        }
+    }
+}
+
+impl Metrics {
+    /// Sets every counter `metrics.json` reports from the controller's counts at the run's start
+    /// (`before`) and end (`after`).
+    pub fn set_counters(&mut self, before: &RunCounters, after: &RunCounters) {
+        let (b, a) = (&before.transitions, &after.transitions);
+        self.fallbacks = after.fallbacks.saturating_sub(before.fallbacks);
+        self.protective_reactions = after
+            .protective_reactions
+            .saturating_sub(before.protective_reactions);
+        self.protective_retreats = a.retreats.saturating_sub(b.retreats);
+        self.protective_holds = a.holds.saturating_sub(b.holds);
+        self.protective_re_entries = a.re_entries.saturating_sub(b.re_entries);
+        self.protective_failed_retreats = a.failed_retreats.saturating_sub(b.failed_retreats);
+        self.protective_escalations = a.escalations.saturating_sub(b.escalations);
+    }
 }
 
 /// Below this phase rate the movement counts as stopped \[1/s\]: 1 % of the default α_max (2 1/s), so

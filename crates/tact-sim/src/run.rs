@@ -3,12 +3,12 @@
 use std::time::Instant;
 
 use nalgebra::{Point3, Vector3};
-use tact_control::{Controller, CycleInput, CycleOutcome, ProtectiveCounters, Telemetry};
+use tact_control::{Controller, CycleInput, CycleOutcome, Telemetry};
 use tact_robot::collision::closest_point;
 use tact_robot::jacobian::point_velocity;
 use tact_robot::{RobotData, kinematics};
 
-use crate::metrics::{HeadApproach, Metrics, MetricsRecorder};
+use crate::metrics::{HeadApproach, Metrics, MetricsRecorder, RunCounters};
 use crate::mocap::{MocapSettings, PlannedHead};
 use crate::quality::QualityRecorder;
 pub use crate::quality::ReferencePath;
@@ -401,12 +401,9 @@ pub fn run_in_scene_with(
     controller.reset();
     let counters = |c: &dyn Controller| {
         c.instrumented()
-            .map_or((0, 0, ProtectiveCounters::default()), |i| {
-                let t = i.telemetry();
-                (t.fallbacks, t.protective_reactions, t.protective_counters)
-            })
+            .map_or(RunCounters::default(), |i| RunCounters::of(i.telemetry()))
     };
-    let (fallbacks_before, reactions_before, transitions_before) = counters(controller);
+    let counters_before = counters(controller);
     let mut planned = PlannedHead::new(plan, settings.mocap, settings.seed);
     let mut live_head: Option<tact_risk::HeadPose> = None;
     let wall_start = Instant::now();
@@ -560,16 +557,8 @@ pub fn run_in_scene_with(
     let goal = Vector3::new(last[0], last[1], last[2]);
     let mut metrics = recorder.finish(completed_at, &goal);
     metrics.quality = quality.finish(completed_at.is_some(), metrics.final_error_m);
-    let (fallbacks, reactions, transitions) = counters(controller);
-    metrics.fallbacks = fallbacks.saturating_sub(fallbacks_before);
-    metrics.protective_reactions = reactions.saturating_sub(reactions_before);
+    metrics.set_counters(&counters_before, &counters(controller));
     profile.total_s = run_started.elapsed().as_secs_f64();
-    let (now, before) = (transitions, transitions_before);
-    metrics.protective_retreats = now.retreats.saturating_sub(before.retreats);
-    metrics.protective_holds = now.holds.saturating_sub(before.holds);
-    metrics.protective_re_entries = now.re_entries.saturating_sub(before.re_entries);
-    metrics.protective_failed_retreats = now.failed_retreats.saturating_sub(before.failed_retreats);
-    metrics.protective_escalations = now.escalations.saturating_sub(before.escalations);
     Ok(RunResult {
         profile,
         metrics,
