@@ -247,6 +247,14 @@ impl Link {
             .map_err(|e| LinkError::Franka(e.to_string()))
     }
 
+    /// The measured joint velocities [rad/s] and the robot's mode.
+    pub fn joint_velocities(&self) -> Result<([f64; DOF], String), LinkError> {
+        self.robot
+            .read_once()
+            .map(|s| (s.dq, format!("{:?}", s.robot_mode)))
+            .map_err(|e| LinkError::Franka(e.to_string()))
+    }
+
     fn robot_error(&self, what: &'static str, e: FrankaError) -> LinkError {
         let mode = match self.robot.read_once() {
             Ok(s) => format!("{:?}", s.robot_mode),

@@ -3,6 +3,9 @@
 //! what was expected. The servers come from `scripts/franka-sim-server` (`make test` sets up its
 //! environment first).
 use std::path::PathBuf;
+use std::time::Duration;
+
+use tact_control::{Controller, CycleInput, Instrumented};
 
 use franka::RealtimeConfig;
 use tact_franka::head::HeadFeed;
@@ -214,4 +217,169 @@ fn a_start_pose_out_of_reach_is_refused_with_the_distance() {
         matches!(e, LinkError::StartOutOfRange { joint: 6, .. }),
         "{e:?}"
     );
+}
+
+/// A fault injected into tact's controller from `at` s of the run on.
+#[derive(Clone, Copy)]
+enum Fault {
+    /// The callback is late once by this long (the control computer stalled).
+    Stall(Duration),
+    /// The torque asks for this much more on a joint (a user's controller gone wrong).
+    Push { joint: usize, torque: f64 },
+}
+
+struct Faulty<C> {
+    inner: C,
+    at: f64,
+    fault: Fault,
+    stalled: bool,
+}
+
+impl<C: Controller> Controller for Faulty<C> {
+    fn step(&mut self, input: &CycleInput<'_>, torques: &mut [f64]) {
+        self.inner.step(input, torques);
+        if input.time < self.at {
+            return;
+        }
+        match self.fault {
+            Fault::Stall(late) if !self.stalled => {
+                self.stalled = true;
+                std::thread::sleep(late);
+            }
+            Fault::Stall(_) => {}
+            Fault::Push { joint, torque } => torques[joint] += torque,
+        }
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset();
+        self.stalled = false;
+    }
+
+    fn instrumented(&self) -> Option<&dyn Instrumented> {
+        self.inner.instrumented()
+    }
+}
+
+/// The tray under mode (a) on a franka-sim started with `options`, `fault` injected at 0.5 s: the
+/// run must end mid-movement with the robot's error. Checks what every such end must show (the
+/// cycles recorded until then, each command within 1 N·m of the last, the arm stopped) and returns
+/// the error's message, the reflexes named and the controller time the run ended at.
+fn run_into(options: &[&str], fault: Fault) -> (String, Vec<&'static str>, f64) {
+    const AT: f64 = 0.5;
+    let server = SimServer::start_with(None, options);
+    let link = connect(&server);
+    let spec = RobotSpec::fr3();
+    let setup = tact_testkit::sim::setup_for(&spec, Task::Tray, 1);
+    let inner =
+        build_controller(ControllerKind::Superposition, &setup, &Default::default()).unwrap();
+    let controller = Faulty {
+        inner,
+        at: AT,
+        fault,
+        stalled: false,
+    };
+    let plan = ScenarioPlan::undisturbed(setup.duration());
+    let e = session::run(
+        &link,
+        &setup,
+        controller,
+        &plan,
+        HeadFeed::Scenario,
+        Default::default(),
+        &SessionSettings::default(),
+    )
+    .unwrap_err();
+    let message = e.to_string();
+    println!("{message}");
+    let LinkError::Ended { error, run } = e else {
+        panic!(
+            "not ended mid-run: {e:?}\nserver log:\n{}",
+            server.log_text()
+        );
+    };
+    let LinkError::Robot { errors, mode, .. } = *error else {
+        panic!("not the robot's error: {error:?}");
+    };
+    assert_eq!(mode, "Reflex", "{message}");
+    // Ended mid-movement, at the fault: the cycles until then recorded, none after.
+    let c = run.counts;
+    let ended = run.controller_s;
+    assert!(
+        ended >= AT - 1e-9 && ended < setup.duration() * 0.5,
+        "ended at {ended} s"
+    );
+    assert!(run.result.metrics.completion_time_s.is_none());
+    assert_eq!(run.result.log.len() as u64, c.cycles);
+    assert_eq!(c.unrecorded, 0);
+    assert_eq!(c.non_finite, 0);
+    // Every command sent is the rate-limited τ − g(q) tact computed: within 1 N·m of the previous
+    // one (1000 N·m/s over 1 ms), the first within 1 N·m of 0.
+    assert!(c.peak_command_rate <= 1000.0 * (1.0 + 1e-12), "{c:?}");
+    // The arm is stopped: the robot's own controller holds it where it is, within 2 s. Measured by
+    // the position over 0.2 s windows (at most 0.2 mrad, a mean 1 mrad/s), not the velocity:
+    // franka-sim's hold chatters at about ±0.08 rad/s around a fixed pose (1e-5 rad of amplitude);
+    // after the joint-velocity reflex the hold brings the arm to rest in about 0.6 s.
+    let mut previous = link.joint_positions().unwrap();
+    let mut held_after = None;
+    for k in 1..=10 {
+        std::thread::sleep(Duration::from_millis(200));
+        let now = link.joint_positions().unwrap();
+        let drift = now
+            .iter()
+            .zip(&previous)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        previous = now;
+        if drift < 2e-4 {
+            held_after = Some(0.2 * k as f64);
+            break;
+        }
+    }
+    println!("held after {held_after:?} s");
+    assert!(
+        held_after.is_some(),
+        "the arm still moves 2 s after the end"
+    );
+    (message, errors, ended)
+}
+
+/// The control computer late by 50 ms mid-run (50 states unanswered; the robot stops after 20 in a
+/// row): the run ends with the communication constraint named and what the robot expected.
+#[test]
+fn a_late_reply_mid_run_ends_with_the_communication_constraint_named() {
+    let (message, errors, ended) = run_into(
+        &["--enforce-comm-constraints"],
+        Fault::Stall(Duration::from_millis(50)),
+    );
+    assert_eq!(errors, ["communication_constraints_violation"], "{message}");
+    assert!(
+        message.contains("expected a command answering each state within its 1 ms cycle"),
+        "{message}"
+    );
+    // The stall is the last cycle's: the run ended at it, not later.
+    assert!(ended < 0.5 + 0.1, "ended at {ended} s");
+}
+
+/// A controller asking joint 1 for 40 N·m more from mid-run on: the arm speeds up until the robot's
+/// joint-velocity reflex ends the run, named with what the robot expected.
+#[test]
+fn a_reflex_mid_run_ends_the_run_with_the_reflex_named() {
+    let (message, errors, _) = run_into(
+        &["--enforce-motion-limits"],
+        Fault::Push {
+            joint: 0,
+            torque: 40.0,
+        },
+    );
+    assert!(
+        message.contains("motion aborted by reflex") && !errors.is_empty(),
+        "{message}"
+    );
+    for name in &errors {
+        assert!(
+            message.contains(&format!("{name}: the robot expected")),
+            "{message}"
+        );
+    }
 }
