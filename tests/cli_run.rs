@@ -122,6 +122,17 @@ fn the_tray_on_franka_sim_matches_the_simulation_under_both_modes() {
             );
         }
         assert_eq!(r["fallbacks"], 0, "{controller}");
+        // The same metrics as `tact simulate`'s, key for key (every counter filled from the cycles:
+        // crates/tact-franka/tests/record.rs).
+        let keys = |v: &serde_json::Value| {
+            v.as_object()
+                .unwrap()
+                .keys()
+                .cloned()
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(keys(s), keys(r), "{controller}");
+        assert_eq!(r["protective_retreats"], 0, "{controller}");
         assert!(number(&report, "peak_command_rate_nm_per_s") <= 1000.0 * (1.0 + 1e-12));
         assert!(report["missed_cycles"].is_u64());
         // The log has simulate's columns.
@@ -302,4 +313,108 @@ fn tact_run_takes_the_head_from_the_network() {
     );
     assert!(share > 0.9, "{share}");
     assert!(json(&dir.join("metrics.json"))["completion_time_s"].is_f64());
+}
+
+/// The Panda serves no model (FCI v5): refused before anything is connected to, naming what cannot be
+/// checked and the flag that runs it unchecked.
+#[test]
+fn tact_run_refuses_the_panda_whose_model_it_cannot_check() {
+    let out = common::out_dir("cli_run", "panda");
+    let o = tact_run(&[
+        "run",
+        "--robot-ip",
+        "192.0.2.1",
+        "--robot",
+        "panda",
+        "--task",
+        "tray",
+        "--controller",
+        "superposition",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let t = common::text(&o);
+    assert!(!o.status.success(), "{t}");
+    assert!(
+        t.contains("the panda (FCI v5) serves no model")
+            && t.contains("panda.urdf")
+            && t.contains("--unchecked-model")
+            && !t.contains("192.0.2.1"),
+        "{t}"
+    );
+}
+
+/// `tact run` stopped for 60 ms mid-run (SIGSTOP: the control computer late) on a franka-sim that
+/// enforces the communication constraints: the robot ends the run; tact exits with the error naming
+/// the constraint and what the robot expected, and writes the cycles until then (metrics.json, log.csv,
+/// robot.json with `ended`).
+#[test]
+fn tact_run_writes_what_it_ran_when_the_robot_ends_the_run() {
+    use std::process::Stdio;
+    use std::time::{Duration, Instant};
+    let server = SimServer::start_with(None, &["--enforce-comm-constraints"]);
+    let dir = common::out_dir("cli_run_robot", "ended");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tact"))
+        .args([
+            "run",
+            "--robot-ip",
+            &server.address(),
+            "--robot",
+            "fr3",
+            "--task",
+            "tray",
+            "--controller",
+            "superposition",
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .env("FRANKA_REALTIME", "ignore")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The torque loop has started when franka-sim switches to torque control.
+    let started = Instant::now();
+    while !server.log_text().contains("Setting control mode to TORQUE") {
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "no torque loop: {}",
+            server.log_text()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    let pid = child.id().to_string();
+    let signal = |s: &str| {
+        assert!(Command::new("kill").args([s, &pid]).status().unwrap().success());
+    };
+    signal("-STOP");
+    std::thread::sleep(Duration::from_millis(60));
+    signal("-CONT");
+    let out = child.wait_with_output().unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    println!("{text}");
+    assert!(!out.status.success(), "{text}");
+    assert!(
+        text.contains("communication_constraints_violation")
+            && text.contains("the robot expected a command answering each state")
+            && text.contains("the run did not complete"),
+        "{text}"
+    );
+    let robot = json(&dir.join("robot.json"));
+    let ended = robot["ended"].as_str().unwrap_or_else(|| panic!("{robot}"));
+    assert!(ended.contains("communication_constraints_violation"), "{ended}");
+    let metrics = json(&dir.join("metrics.json"));
+    assert!(metrics["completion_time_s"].is_null(), "{metrics}");
+    let rows = std::fs::read_to_string(dir.join("log.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert_eq!(rows as f64, number(&robot, "cycles"), "{robot}");
+    assert!(number(&robot, "peak_command_rate_nm_per_s") <= 1000.0 * (1.0 + 1e-12));
 }

@@ -82,6 +82,10 @@ fn _tact(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "PANDA_SIZING",
         robot::sizing_dict(m.py(), &tact_control::sizing::PANDA)?,
     )?;
+    m.add(
+        "FR3_SIZING",
+        robot::sizing_dict(m.py(), &tact_control::sizing::FR3)?,
+    )?;
     m.add("ROBOTS", tact_robot::description::NAMES.to_vec())?;
     m.add("MUJOCO_VERSION", "3.17.0")?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

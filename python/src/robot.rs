@@ -41,7 +41,7 @@ pub struct PyRobot {
 /// the robot it is given, as a study's controllers are (`tact_sim::controllers::task_params`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Profile {
-    /// `wam` or `panda` for the robots the project ships, `None` for any other URDF.
+    /// `wam`, `panda` or `fr3` for the robots the project ships, `None` for any other URDF.
     pub name: Option<&'static str>,
     pub tool_link: String,
     pub sizing: TaskSizing,
@@ -211,7 +211,17 @@ impl PyRobot {
         Self::shipped("panda")
     }
 
-    /// A robot the project ships, by the name ``tact simulate --robot`` takes: "wam" or "panda".
+    /// The Franka Research 3 of ``models/fr3.urdf`` with what its URDF cannot carry (as
+    /// ``tact_sim::RobotSpec::fr3``): MuJoCo Menagerie's armature, the flange ``fr3_flange`` as tool,
+    /// its own sizing (``tact.FR3_SIZING``) and Franka's torque-rate limit (1000 N·m/s, which mode (b)
+    /// keeps).
+    #[staticmethod]
+    fn fr3() -> PyResult<Self> {
+        Self::shipped("fr3")
+    }
+
+    /// A robot the project ships, by the name ``tact simulate --robot`` takes: "wam", "panda" or
+    /// "fr3".
     #[staticmethod]
     fn by_name(name: &str) -> PyResult<Self> {
         Self::shipped(name)
@@ -229,7 +239,7 @@ impl PyRobot {
         self.model.name().to_string()
     }
 
-    /// The shipped robot's name ("wam", "panda"), None for a robot read with ``from_urdf``.
+    /// The shipped robot's name ("wam", "panda", "fr3"), None for a robot read with ``from_urdf``.
     #[getter]
     fn robot(&self) -> Option<&'static str> {
         self.profile.name

@@ -87,6 +87,7 @@ SIMULATION = _SIM_MISSING is None
 
 # The control parts: in both extensions.
 _CONTROL = (
+    "FR3_SIZING",
     "MUJOCO_VERSION",
     "PANDA_SIZING",
     "ROBOTS",

@@ -36,8 +36,10 @@ WAM_SIZING: dict[str, float]
 ``stiffness_max`` [1/s²] sized to the WAM (tact_control::sizing::WAM): 1.6, 30, 125, 1875."""
 PANDA_SIZING: dict[str, float]
 """The same sized to the Panda (tact_control::sizing::PANDA): 5.3, 30, 37.7, 566."""
+FR3_SIZING: dict[str, float]
+"""The same sized to the FR3 (tact_control::sizing::FR3): 5.6, 30, 35.7, 536."""
 ROBOTS: list[str]
-"""The robots the project ships, by the names ``Robot.by_name`` and ``robot=`` take: wam, panda."""
+"""The robots the project ships, by the names ``Robot.by_name`` and ``robot=`` take: wam, panda, fr3."""
 MUJOCO_VERSION: str
 __version__: str
 
@@ -62,7 +64,11 @@ class Robot:
         (1 N·m·s/rad, in simulation), tool ``panda_flange``, ``PANDA_SIZING``, and libfranka's
         torque-rate limit (1000 N·m/s), which mode (b) keeps."""
     @staticmethod
-    def by_name(name: Literal["wam", "panda"]) -> "Robot":
+    def fr3() -> "Robot":
+        """The FR3 of models/fr3.urdf with Menagerie's armature, tool ``fr3_flange``, ``FR3_SIZING``,
+        and Franka's torque-rate limit (1000 N·m/s), which mode (b) keeps."""
+    @staticmethod
+    def by_name(name: Literal["wam", "panda", "fr3"]) -> "Robot":
         """A shipped robot by name (``ROBOTS``); another name raises ValueError."""
     @property
     def dof(self) -> int: ...
@@ -71,7 +77,7 @@ class Robot:
         """The URDF's robot name."""
     @property
     def robot(self) -> Optional[str]:
-        """"wam" or "panda" for a shipped robot, None for ``from_urdf``."""
+        """"wam", "panda" or "fr3" for a shipped robot, None for ``from_urdf``."""
     @property
     def tool_link(self) -> str:
         """The controllers' default tool link (``from_urdf``: the last link)."""
@@ -433,7 +439,7 @@ def task_setup(
     rate: float = 1000.0,
     robot: Optional[PathLike] = None,
 ) -> TaskSetup:
-    """``robot``: "wam" (default), "panda", a shipped robot's URDF path (models/panda.urdf is the
+    """``robot``: "wam" (default), "panda", "fr3", a shipped robot's URDF path (models/panda.urdf is the
     Panda with its armature and sizing), or any serial robot's URDF with primitive collision shapes
     (as ``tact simulate --robot``)."""
 def simulate(

@@ -185,3 +185,49 @@ def test_bad_monitor_settings_name_the_keyword(wam, tray, options, error, messag
     for build in (tact.Superposition, tact.Prioritized):
         with pytest.raises(error, match=message):
             build(wam, tray.skill, **options)
+
+
+def test_the_fr3_is_a_shipped_robot():
+    fr3 = tact.Robot.fr3()
+    assert "fr3" in tact.ROBOTS and "models/fr3.urdf" in tact.URDFS
+    assert (fr3.robot, fr3.dof, fr3.tool_link, fr3.torque_rate_limit) == ("fr3", 7, "fr3_flange", 1000.0)
+    # tact_robot::sizing::FR3: m_T = 5.6 kg, κ = f_max/(m_T·distance) at 15 cm and 1 cm.
+    s = tact.FR3_SIZING
+    assert (s["virtual_mass"], s["max_repulsion"]) == (5.6, 30.0)
+    assert s["stiffness_min"] == 30.0 / 5.6 / 0.15 and s["stiffness_max"] == 30.0 / 5.6 / 0.01
+    assert fr3.sizing == s
+    # Menagerie's armature (crates/tact-robot/src/fr3.rs).
+    np.testing.assert_array_equal(fr3.armature, [0.195, 0.195, 0.195, 0.195, 0.074, 0.074, 0.074])
+    q = np.linspace(-0.5, 0.5, 7)
+    np.testing.assert_array_equal(tact.Robot.by_name("fr3").mass_matrix(q), fr3.mass_matrix(q))
+    with pytest.raises(ValueError, match="expected one of 'wam', 'panda', 'fr3'"):
+        tact.Robot.by_name("fr4")
+
+
+def test_the_fr3s_gravity_is_mujocos():
+    """Gravity torques of tact.Robot.fr3() against MuJoCo's URDF import of the package's
+    models/fr3.urdf at 200 random in-limit postures, norm-wise relative error under 1e-9 (the WAM's
+    test_dynamics check)."""
+    mujoco = pytest.importorskip("mujoco")
+    fr3 = tact.Robot.fr3()
+    m = mujoco.MjModel.from_xml_string(tact.URDFS["models/fr3.urdf"])
+    assert m.nv == 7
+    d = mujoco.MjData(m)
+    rng = np.random.default_rng(3)
+    lower, upper = fr3.limits["lower"], fr3.limits["upper"]
+    worst = 0.0
+    for _ in range(200):
+        q = rng.uniform(lower, upper)
+        d.qpos[:] = q
+        d.qvel[:] = 0.0
+        mujoco.mj_forward(m, d)
+        theirs = d.qfrc_bias.copy()
+        worst = max(worst, np.max(np.abs(fr3.gravity(q) - theirs)) / np.max(np.abs(theirs)))
+    assert worst < 1e-9, worst
+
+
+def test_a_task_on_the_fr3():
+    if not tact.SIMULATION:
+        pytest.skip("the control wheel has no task set-ups")
+    robot = tact.task_setup("tray", seed=1, robot="fr3").robot
+    assert (robot.robot, robot.dof, robot.tool_link) == ("fr3", 7, "fr3_flange")

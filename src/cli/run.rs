@@ -17,7 +17,7 @@ use tact::study::paired::{Reference, Timed};
 use tact::study::report::{RunDescription, RunReport, write_log};
 use tact::study::{NamedScenario, ScenarioOverrides, scenarios};
 use tact_franka::head::HeadFeed;
-use tact_franka::link::{Arm, Link, ModelCheck, realtime_from_env};
+use tact_franka::link::{Arm, Link, LinkError, ModelCheck, realtime_from_env};
 use tact_franka::session::{self, SessionSettings};
 
 use super::simulate::{ControllerArg, StrategyFlags, TaskName, parse_latency};
@@ -91,6 +91,11 @@ pub struct RunArgs {
     /// Connect, check the served model and the start pose, and command nothing.
     #[arg(long)]
     pub dry_run: bool,
+    /// Run on an arm that serves no model (the Panda over FCI v5), so that its kinematics and inertias
+    /// cannot be checked against tact's model; without it such an arm is refused before connecting
+    /// (docs/franka.md).
+    #[arg(long)]
+    pub unchecked_model: bool,
     /// Output folder: metrics.json, log.csv, reference.csv (the simulated undisturbed tool path) and
     /// robot.json. Required unless --dry-run.
     #[arg(long, value_name = "DIR", required_unless_present = "dry_run")]
@@ -103,7 +108,8 @@ struct RobotReport<'a> {
     address: &'a str,
     arm: &'static str,
     server_version: u16,
-    /// `agrees` (the served URDF within tact-franka's tolerances) or `not-served` (FCI v5).
+    /// `agrees` (the served URDF within tact-franka's tolerances) or `not-served` (FCI v5, run with
+    /// --unchecked-model).
     served_model: &'static str,
     start_distance_rad: f64,
     approach_s: f64,
@@ -123,6 +129,10 @@ struct RobotReport<'a> {
     head_samples: u64,
     /// The callback's work per cycle (controller, g(q), rate limit, record) \[µs\].
     callback_us: tact::sim::metrics::CycleTimes,
+    /// Why the robot ended the run before it completed (a reflex, a communication-constraint
+    /// violation, a lost connection), `null` when it ran to its end; the files hold the cycles until
+    /// then.
+    ended: Option<String>,
 }
 
 /// `tact run`.
@@ -160,8 +170,17 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
             ..MocapSettings::default()
         },
         seed: args.seed,
+        unchecked_model: args.unchecked_model,
         ..SessionSettings::default()
     };
+    // An arm that serves no model is refused before anything is connected to, unless told.
+    if !arm.serves_model() && !args.unchecked_model {
+        return Err(LinkError::ModelNotServed {
+            arm: arm.name(),
+            model: robot.urdf.file().display().to_string(),
+        }
+        .into());
+    }
     // The undisturbed run in simulation: the path the scenario's head is placed beside (as in
     // `tact simulate`) and the deviation is measured from.
     let scene = setup.build_scene()?;
@@ -199,7 +218,8 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
                     "agrees with {} ({served_bytes} bytes)",
                     robot.urdf.file().display()
                 ),
-                ModelCheck::NotServed => "not served (FCI v5): not checked".into(),
+                ModelCheck::NotServed =>
+                    "not served (FCI v5): not checked (--unchecked-model)".into(),
             },
             p.start_distance,
             task.name(),
@@ -227,7 +247,13 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         }
         None => HeadFeed::Scenario,
     };
-    let done = session::run(&link, &setup, c, &plan, feed, path_reference, &settings)?;
+    let (done, ended) = match session::run(&link, &setup, c, &plan, feed, path_reference, &settings)
+    {
+        Ok(done) => (done, None),
+        // The robot ended the run mid-movement: the cycles until then are written, then the error.
+        Err(LinkError::Ended { error, run }) => (*run, Some(*error)),
+        Err(e) => return Err(e.into()),
+    };
     fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let timed = Timed {
         run: done.result.clone(),
@@ -274,6 +300,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         non_finite_torques: counts.non_finite,
         head_samples: done.head_samples,
         callback_us: done.result.metrics.cycle_us,
+        ended: ended.as_ref().map(|e| e.to_string()),
     };
     let robot_path = out.join("robot.json");
     fs::write(
@@ -305,5 +332,12 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         done.result.log.len(),
         robot_path.display()
     );
-    Ok(())
+    match ended {
+        None => Ok(()),
+        Some(error) => Err(anyhow::Error::new(error).context(format!(
+            "the run did not complete: the {} cycles until the robot ended it are in {}",
+            done.counts.cycles,
+            out.display()
+        ))),
+    }
 }

@@ -38,6 +38,11 @@ impl Arm {
         }
     }
 
+    /// Whether the arm serves its model (a URDF) for tact to check.
+    pub fn serves_model(self) -> bool {
+        self == Arm::Fr3
+    }
+
     /// The arm's name, as tact's robots are named.
     pub fn name(self) -> &'static str {
         match self {
@@ -82,6 +87,15 @@ pub enum LinkError {
         ours: String,
         differences: Vec<String>,
     },
+    /// The arm serves no model (the Panda over FCI v5), and the run was not told to go on unchecked.
+    #[error(
+        "the {arm} (FCI v5) serves no model, so tact cannot check that the arm's kinematics and \
+         inertias are those of the model it controls with ({model}); checked are only the protocol \
+         version, the start pose within the model's joint ranges and its distance from the arm. Run \
+         with --unchecked-model (SessionSettings::unchecked_model) if the arm is a stock {arm} with \
+         nothing mounted beyond what the model and --payload hold"
+    )]
+    ModelNotServed { arm: &'static str, model: String },
     /// The served URDF could not be read.
     #[error("the robot's served URDF could not be read: {0}")]
     ServedUrdf(String),

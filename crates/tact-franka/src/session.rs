@@ -31,6 +31,9 @@ pub struct SessionSettings {
     pub max_time_factor: f64,
     /// The protective distance of the metrics \[m\] ([`RunSettings::protective_distance`]).
     pub protective_distance: f64,
+    /// Run on an arm that serves no model (the Panda), whose model tact cannot check. Default false:
+    /// such an arm is refused ([`LinkError::ModelNotServed`]).
+    pub unchecked_model: bool,
 }
 
 impl Default for SessionSettings {
@@ -44,6 +47,7 @@ impl Default for SessionSettings {
             settle_time: run.settle_time,
             max_time_factor: run.max_time_factor,
             protective_distance: run.protective_distance,
+            unchecked_model: false,
         }
     }
 }
@@ -78,8 +82,9 @@ pub struct RobotRun {
     pub head_samples: u64,
 }
 
-/// The checks before any motion: the served model against `setup`'s, and the start pose reachable by
-/// the joint motion the link makes ([`check_start`]). Commands nothing.
+/// The checks before any motion: the served model against `setup`'s (an arm that serves none is
+/// refused unless [`SessionSettings::unchecked_model`]), and the start pose reachable by the joint
+/// motion the link makes ([`check_start`]). Commands nothing.
 pub fn preflight(
     link: &Link,
     setup: &TaskSetup,
@@ -87,6 +92,12 @@ pub fn preflight(
 ) -> Result<Preflight, LinkError> {
     // The robot serves its own model, the bare arm: compared with tact's without the payload.
     let model = link.check_model(&setup.urdf_robot)?;
+    if model == ModelCheck::NotServed && !settings.unchecked_model {
+        return Err(LinkError::ModelNotServed {
+            arm: link.arm().name(),
+            model: setup.urdf_robot.name().to_string(),
+        });
+    }
     let q = link.joint_positions()?;
     let start_distance = check_start(&setup.robot, &q, &setup.q_start, settings.max_approach)?;
     Ok(Preflight {
