@@ -126,13 +126,8 @@ fn the_tray_on_franka_sim_matches_the_simulation_under_both_modes() {
         assert_eq!(r["fallbacks"], 0, "{controller}");
         // The same metrics as `tact simulate`'s, key for key (every counter filled from the cycles:
         // crates/tact-franka/tests/record.rs).
-        let keys = |v: &serde_json::Value| {
-            v.as_object()
-                .unwrap()
-                .keys()
-                .cloned()
-                .collect::<Vec<_>>()
-        };
+        let keys =
+            |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
         assert_eq!(keys(s), keys(r), "{controller}");
         assert_eq!(r["protective_retreats"], 0, "{controller}");
         assert!(number(&report, "peak_command_rate_nm_per_s") <= 1000.0 * (1.0 + 1e-12));
@@ -356,7 +351,7 @@ fn tact_run_writes_what_it_ran_when_the_robot_ends_the_run() {
     use std::time::{Duration, Instant};
     let server = SimServer::start_with(None, &["--enforce-comm-constraints"]);
     let dir = common::out_dir("cli_run_robot", "ended");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_tact"))
+    let child = Command::new(env!("CARGO_BIN_EXE_tact"))
         .args([
             "run",
             "--robot-ip",
@@ -388,7 +383,13 @@ fn tact_run_writes_what_it_ran_when_the_robot_ends_the_run() {
     std::thread::sleep(Duration::from_millis(300));
     let pid = child.id().to_string();
     let signal = |s: &str| {
-        assert!(Command::new("kill").args([s, &pid]).status().unwrap().success());
+        assert!(
+            Command::new("kill")
+                .args([s, &pid])
+                .status()
+                .unwrap()
+                .success()
+        );
     };
     signal("-STOP");
     std::thread::sleep(Duration::from_millis(60));
@@ -409,7 +410,10 @@ fn tact_run_writes_what_it_ran_when_the_robot_ends_the_run() {
     );
     let robot = json(&dir.join("robot.json"));
     let ended = robot["ended"].as_str().unwrap_or_else(|| panic!("{robot}"));
-    assert!(ended.contains("communication_constraints_violation"), "{ended}");
+    assert!(
+        ended.contains("communication_constraints_violation"),
+        "{ended}"
+    );
     let metrics = json(&dir.join("metrics.json"));
     assert!(metrics["completion_time_s"].is_null(), "{metrics}");
     let rows = std::fs::read_to_string(dir.join("log.csv"))
