@@ -109,7 +109,7 @@ fn the_tray_on_franka_sim_matches_the_simulation_under_both_modes() {
         // at 0.8x real time, 17 mm at 0.38x, 21 mm at 0.23x). The 2 cm is held where franka-sim keeps at
         // least half of real time, and the deviation is printed either way. It cannot be held whatever
         // the load: franka-sim has no mode stepping on the client's command, and the delay it gives is
-        // neither fixed nor reported (docs/franka.md, "What fails on this machine").
+        // neither fixed nor recorded (docs/franka.md, "What fails on this machine").
         let rtf = number(&report, "real_time_factor");
         if rtf >= 0.5 {
             assert!(
