@@ -31,6 +31,9 @@ pub struct SessionSettings {
     pub max_time_factor: f64,
     /// The protective distance of the metrics \[m\] ([`RunSettings::protective_distance`]).
     pub protective_distance: f64,
+    /// Run on an arm that serves no model (the Panda), whose model tact cannot check. Default false:
+    /// such an arm is refused ([`LinkError::ModelNotServed`]).
+    pub unchecked_model: bool,
 }
 
 impl Default for SessionSettings {
@@ -44,6 +47,7 @@ impl Default for SessionSettings {
             settle_time: run.settle_time,
             max_time_factor: run.max_time_factor,
             protective_distance: run.protective_distance,
+            unchecked_model: false,
         }
     }
 }
@@ -78,8 +82,9 @@ pub struct RobotRun {
     pub head_samples: u64,
 }
 
-/// The checks before any motion: the served model against `setup`'s, and the start pose reachable by
-/// the joint motion the link makes ([`check_start`]). Commands nothing.
+/// The checks before any motion: the served model against `setup`'s (an arm that serves none is
+/// refused unless [`SessionSettings::unchecked_model`]), and the start pose reachable by the joint
+/// motion the link makes ([`check_start`]). Commands nothing.
 pub fn preflight(
     link: &Link,
     setup: &TaskSetup,
@@ -87,6 +92,12 @@ pub fn preflight(
 ) -> Result<Preflight, LinkError> {
     // The robot serves its own model, the bare arm: compared with tact's without the payload.
     let model = link.check_model(&setup.urdf_robot)?;
+    if model == ModelCheck::NotServed && !settings.unchecked_model {
+        return Err(LinkError::ModelNotServed {
+            arm: link.arm().name(),
+            model: setup.urdf_robot.name().to_string(),
+        });
+    }
     let q = link.joint_positions()?;
     let start_distance = check_start(&setup.robot, &q, &setup.q_start, settings.max_approach)?;
     Ok(Preflight {
@@ -110,6 +121,10 @@ fn start_pose(setup: &TaskSetup) -> Result<[f64; DOF], LinkError> {
 /// source's): [`preflight`], the joint motion to the start pose, then the torque loop until the
 /// movement completed and `settle_time` passed (or the time limit). `reference` is the undisturbed
 /// simulated run of the same task and controller, for the deviation and the task quality.
+///
+/// A failure before the torque loop started (a check, the joint motion) is returned as it is; one
+/// that ends the torque loop (a reflex, a lost connection) as [`LinkError::Ended`], with the cycles
+/// recorded until then.
 pub fn run<C: Controller>(
     link: &Link,
     setup: &TaskSetup,
@@ -164,8 +179,8 @@ pub fn run<C: Controller>(
         Feeder::Scenario(h) => h.stop(),
         Feeder::Live(h) => h.stop(),
     };
-    outcome?;
     let controller_s = cycle.time();
+    let counters_at_start = cycle.counters_at_start();
     let (samples, counts, controller) = cycle.finish();
     let mut mode_fields = Vec::new();
     if let Some(i) = controller.instrumented() {
@@ -182,12 +197,13 @@ pub fn run<C: Controller>(
     let result = crate::record::run_result(
         setup,
         &samples,
+        &counters_at_start,
         mode_fields,
         (!live).then_some(plan),
         reference,
         &run_settings,
     );
-    Ok(RobotRun {
+    let run = RobotRun {
         preflight,
         approach_s,
         result,
@@ -195,7 +211,15 @@ pub fn run<C: Controller>(
         controller_s,
         wall_s,
         head_samples,
-    })
+    };
+    match outcome {
+        Ok(()) => Ok(run),
+        // The run had started: what was recorded until the robot ended it is kept with the error.
+        Err(error) => Err(LinkError::Ended {
+            error: Box::new(error),
+            run: Box::new(run),
+        }),
+    }
 }
 
 /// The running head feed of a session.
