@@ -11,6 +11,7 @@
 //! | [`baselines`] | the strategies a study compares with: impedance, distance-only, ssm, task-only |
 //! | [`prioritized`] | mode (b): the task and the repulsion as prioritised QPs over torques (tact-qp) |
 //! | [`protective`] | mode (b)'s protective reaction when its barrier cannot be met: retreat, hold, stop |
+//! | [`schema`] | [`ParamSet`]: the parameters' one serde tree, overlays from the CLI, Python and scenario files, range checks |
 //! | [`sizing`] | m_T, f_max and the stiffness range from the robot's operational inertia |
 pub mod baselines;
 pub mod error;
@@ -20,6 +21,7 @@ pub mod orientation;
 pub mod params;
 pub mod prioritized;
 pub mod protective;
+pub mod schema;
 pub use tact_robot::sizing;
 pub mod superposition;
 pub mod task;
@@ -34,6 +36,7 @@ pub use observed::{CycleObserver, Observed};
 pub use params::{ControllerParams, DEFAULT_CONTROL_PERIOD};
 pub use prioritized::{Prioritized, PrioritizedParams, TaskWeight};
 pub use protective::{ProtectiveCounters, ProtectiveParams, ProtectiveState, TableTop};
+pub use schema::{ParamError, ParamSet};
 pub use superposition::Superposition;
 pub use tact_risk::{HeadPose, HeadSample, MonitorSettings, NeverSeenPolicy, TrackingStatus};
 pub use tact_robot::{RobotDescription, RobotModel, nalgebra};

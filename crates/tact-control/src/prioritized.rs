@@ -323,36 +323,11 @@ impl Prioritized {
     ) -> Result<Self, ControlError> {
         let n = robot.dof_count();
         let task_dim = if skill.orientations().is_some() { 6 } else { 3 };
-        let bad = |name: &'static str, value: f64| Err(ControlError::Parameter { name, value });
-        let p = &prioritized;
-        if !(params.control_period.is_finite() && params.control_period > 0.0) {
-            return bad("control_period", params.control_period);
-        }
-        if let Some(rate) = params.torque_rate_limit
-            && !(rate.is_finite() && rate > 0.0)
-        {
-            return bad("torque_rate_limit", rate);
-        }
-        if !(p.barrier_distance.is_finite() && p.barrier_distance >= 0.0) {
-            return bad("barrier_distance", p.barrier_distance);
-        }
-        for (name, v) in [
-            ("barrier_gains.0", p.barrier_gains.0),
-            ("barrier_gains.1", p.barrier_gains.1),
-            ("orientation_gains.0", p.orientation_gains.0),
-            ("orientation_gains.1", p.orientation_gains.1),
-            ("posture_gains.0", p.posture_gains.0),
-            ("posture_gains.1", p.posture_gains.1),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return bad(name, v);
-            }
-        }
-        if !(p.orientation_weight.is_finite() && p.orientation_weight > 0.0) {
-            return bad("orientation_weight", p.orientation_weight);
-        }
-        if let Some((name, value)) = p.protective.invalid() {
-            return bad(name, value);
+        if let Some(e) = params.out_of_range().or_else(|| prioritized.out_of_range()) {
+            return Err(ControlError::Parameter {
+                name: e.path,
+                value: e.value,
+            });
         }
         // The weighted posture is the QP's regulariser: relative to the task's softest direction, whose
         // weight is κ_min/κ_max of the stiffest, so that it stays a regulariser whatever the learned range.

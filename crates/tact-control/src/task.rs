@@ -65,34 +65,11 @@ impl TaskSpace {
                 .ok_or_else(|| ControlError::UnknownLink {
                     name: params.tool_link.clone(),
                 })?;
-        let positive = |v: f64, name: &'static str| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(ControlError::Parameter { name, value: v })
-            }
-        };
-        let non_negative = |v: f64, name: &'static str| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(ControlError::Parameter { name, value: v })
-            }
-        };
-        positive(params.virtual_mass, "virtual_mass")?;
-        positive(params.control_period, "control_period")?;
-        non_negative(params.orientation_stiffness, "orientation_stiffness")?;
-        non_negative(params.orientation_damping, "orientation_damping")?;
-        non_negative(params.joint_damping, "joint_damping")?;
-        non_negative(params.collision_margin, "collision_margin")?;
-        if !params.tool_point.iter().all(|v| v.is_finite()) {
+        if let Some(e) = params.out_of_range() {
             return Err(ControlError::Parameter {
-                name: "tool_point",
-                value: f64::NAN,
+                name: e.path,
+                value: e.value,
             });
-        }
-        if let Some(kv) = params.damping {
-            non_negative(kv, "damping")?;
         }
         // The clock reads the skill: its phase time runs at the skill's training scale (one clock).
         let mut monitor_settings = params.monitor;

@@ -192,7 +192,7 @@ pub use problem::{BarrierParams, PostureGains, QpProblem};
 pub use qp::BuildError;
 pub use settings::{
     Checkpoint, Checkpoints, FaultInjection, JointLimitForm, Level, LevelSolverKind, PostureMetric,
-    QpSettings, Resolution, SafetyAxes, SolverSettings, Tolerances, Weights,
+    QpSettings, Resolution, SafetyAxes, SolverSettings, Tolerances, Weights, setting_range,
 };
 pub use telemetry::{
     CheckpointCounts, DeadlineCause, DeadlineCounts, DeadlineEvent, FallbackCounts, FallbackKind,

@@ -442,8 +442,8 @@ impl Default for QpSettings {
 
 impl QpSettings {
     /// Checks every setting against its documented range (at construction and in
-    /// [`crate::QpController::set_weights`]).
-    pub(crate) fn validate(&self) -> Result<(), BuildError> {
+    /// [`crate::QpController::set_weights`]); [`setting_range`] says each one's range.
+    pub fn validate(&self) -> Result<(), BuildError> {
         let s = self;
         let pos = |x: f64| x.is_finite() && x > 0.0;
         let nonneg = |x: f64| x.is_finite() && x >= 0.0;
@@ -484,6 +484,21 @@ impl QpSettings {
             return Err(BuildError::BadSetting("budget"));
         }
         Ok(())
+    }
+}
+
+/// The range of the setting [`QpSettings::validate`] names (`BuildError::BadSetting`).
+pub fn setting_range(name: &str) -> &'static str {
+    match name {
+        "weights" => "safety and task finite and >= 0, posture finite and > 0",
+        "safety_activation" | "tolerances.violation_margin" | "task_damping" => {
+            "a finite number >= 0"
+        }
+        "tolerances.box_margin" => "a number in (0, 0.1]",
+        "tolerances.rank" => "a number in [0, 1)",
+        "joint_limits.gain" => "gain and speed_gain finite and > 0",
+        "solver.time_limit" => "a number >= 0 (inf for none)",
+        _ => "a finite number > 0",
     }
 }
 
