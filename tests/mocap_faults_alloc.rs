@@ -50,6 +50,7 @@ fn the_cycle_with_a_faulty_motion_capture_does_not_allocate() {
             window: None,
         },
         payload: None,
+        controller: serde_json::Map::new(),
     };
     spec.validate().unwrap();
     let plan = ScenarioPlan::from_spec(&spec, 3.0, &[], 1e-3);

@@ -7,17 +7,16 @@ use numpy::PyArray1;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use serde_json::Value;
 use tact_control::{
     ControllerParams, CycleInput, CycleOutcome, HeadPose, HeadSample, Instrumented,
-    InstrumentedController, ModeValue, Prioritized, PrioritizedParams, ProtectiveState,
+    InstrumentedController, ModeValue, ParamSet, Prioritized, PrioritizedParams, ProtectiveState,
     Superposition, TrackingStatus,
 };
-use tact_qp::Resolution;
-use tact_risk::{NeverSeenPolicy, PredictorSettings};
 
 use crate::arrays::{self, read_vector, vec_out, write_into};
 use crate::robot::{Profile, PyRobot};
-use crate::skill::{PySkill, blend_name};
+use crate::skill::PySkill;
 
 /// What a controller object owns: the Rust controller and the buffers its input is copied into, so
 /// that a step allocates nothing.
@@ -52,8 +51,9 @@ pub struct PyController {
     dof: usize,
     link_names: Vec<String>,
     /// The parameters it was built with (mode (b)'s own beside the shared ones), for ``params``.
-    params: ControllerParams,
-    prioritized: Option<PrioritizedParams>,
+    params: ParamSet,
+    /// Whether mode (b)'s parameters are its own (the other modes read only the shared ones).
+    mode_b: bool,
 }
 
 impl PyController {
@@ -69,8 +69,11 @@ impl PyController {
             inner: Mutex::new(Stepper::new(ctrl, dof)),
             dof,
             link_names: robot.links().iter().map(|l| l.name.clone()).collect(),
-            params,
-            prioritized,
+            mode_b: prioritized.is_some(),
+            params: ParamSet {
+                shared: params,
+                prioritized: prioritized.unwrap_or_default(),
+            },
         }
     }
 
@@ -313,25 +316,18 @@ impl PyController {
     }
 
     /// The parameters it was built with, every default resolved (those of the robot included): the
-    /// keyword options of ``tact.Superposition`` (``virtual_mass``, ``max_repulsion``, ``never_seen``,
-    /// ``prediction``, ...) and, for mode (b), ``resolution``, ``barrier``, ``barrier_distance``,
-    /// and ``solver_time_limit``.
+    /// parameters' serde form (tact-control's ``ControllerParams`` and, for mode (b),
+    /// ``PrioritizedParams`` beside it), nested as the structs are (``params["monitor"]["risk"]
+    /// ["max_force"]`` is ``max_repulsion``). Given back as keywords (``tact.Superposition(robot, skill,
+    /// **ctrl.params)``), it builds the same controller.
     #[getter]
-    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = params_dict(py, &self.params)?;
-        if let Some(p) = &self.prioritized {
-            d.set_item(
-                "resolution",
-                match p.qp.resolution {
-                    Resolution::Strict => "strict",
-                    Resolution::Weighted => "weighted",
-                },
-            )?;
-            d.set_item("barrier", p.barrier)?;
-            d.set_item("barrier_distance", p.barrier_distance)?;
-            d.set_item("solver_time_limit", p.qp.solver.time_limit)?;
-        }
-        Ok(d)
+    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let tree = if self.mode_b {
+            self.params.to_value()
+        } else {
+            self.params.shared_value()
+        };
+        Ok(pythonize::pythonize(py, &tree)?)
     }
 
     fn __repr__(&self) -> PyResult<String> {
@@ -341,239 +337,6 @@ impl PyController {
             self.dof
         ))
     }
-}
-
-/// The keyword options shared by both modes (`tact_control::ControllerParams`).
-const SHARED: [&str; 12] = [
-    "virtual_mass",
-    "damping",
-    "orientation_stiffness",
-    "orientation_damping",
-    "joint_damping",
-    "collision_margin",
-    "blend",
-    "saturate",
-    "tool_link",
-    "tool_point",
-    "control_period",
-    "torque_rate_limit",
-];
-
-/// The keyword options of the risk monitor, shared by both modes (`tact_risk::MonitorSettings` in
-/// `ControllerParams::monitor`).
-const MONITOR: [&str; 9] = [
-    "never_seen",
-    "tracking_timeout",
-    "prediction",
-    "sigma_distance",
-    "sigma_gaze",
-    "max_repulsion",
-    "max_phase_rate",
-    "contact_distance",
-    "max_phase_time",
-];
-
-/// The never-seen policy's name, as its serde form spells it (`tact_risk::NeverSeenPolicy`).
-fn never_seen_name(p: NeverSeenPolicy) -> String {
-    serde_json::to_value(p)
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_string))
-        .unwrap_or_default()
-}
-
-/// The keyword options of mode (b) beyond the shared ones (`tact_control::PrioritizedParams`).
-const MODE_B: [&str; 11] = [
-    "barrier_distance",
-    "barrier_gains",
-    "barrier_head_velocity",
-    "posture_gains",
-    "orientation_gains",
-    "orientation_weight",
-    "task_target",
-    "safety_reference",
-    "task_metric",
-    "task_weight",
-    "solver_time_limit",
-];
-
-/// The name of a string keyword (`name`, `v`) read as the enum its field has in the parameters' serde
-/// form (tact-control's schema, the variants in kebab case): an unknown name is refused naming the
-/// keyword and the variants. (A macro: the field's type is inferred where it is assigned.)
-macro_rules! variant {
-    ($name:expr, $v:expr) => {{
-        let s: String = $v
-            .extract()
-            .map_err(|_| PyTypeError::new_err(format!("{} must be a string", $name)))?;
-        serde_json::from_value(serde_json::Value::String(s.clone()))
-            .map_err(|e| PyValueError::new_err(format!("{} = '{s}': {e}", $name)))?
-    }};
-}
-
-fn number(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
-    v.extract::<f64>()
-        .map_err(|_| PyTypeError::new_err(format!("{name} must be a number")))
-}
-
-/// A finite number > 0 (the controllers and the risk monitor refuse anything else when built; checked
-/// here so that the message names the keyword).
-fn positive(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
-    let x = number(name, v)?;
-    if x.is_finite() && x > 0.0 {
-        Ok(x)
-    } else {
-        Err(PyValueError::new_err(format!(
-            "{name} = {x}: expected a finite number > 0"
-        )))
-    }
-}
-
-/// A finite number ≥ 0.
-fn non_negative(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
-    let x = number(name, v)?;
-    if x.is_finite() && x >= 0.0 {
-        Ok(x)
-    } else {
-        Err(PyValueError::new_err(format!(
-            "{name} = {x}: expected a finite number >= 0"
-        )))
-    }
-}
-
-fn flag(name: &str, v: &Bound<'_, PyAny>) -> PyResult<bool> {
-    v.extract::<bool>()
-        .map_err(|_| PyTypeError::new_err(format!("{name} must be True or False")))
-}
-
-/// ``prediction``: True (tact-risk's predictor at its defaults), False or None (the last sample's pose
-/// held as it came), or a dict overriding some of the predictor's settings.
-fn prediction(v: &Bound<'_, PyAny>) -> PyResult<Option<PredictorSettings>> {
-    let form = "prediction must be True, False, None or a dict of the predictor's settings";
-    if v.is_none() {
-        return Ok(None);
-    }
-    if let Ok(b) = v.cast::<pyo3::types::PyBool>() {
-        return Ok(b.is_true().then(PredictorSettings::default));
-    }
-    let d = v.cast::<PyDict>().map_err(|_| PyTypeError::new_err(form))?;
-    // Each value finite and > 0 (checked here so that the message names the key); the keys and the
-    // defaults of the others are the predictor's serde form.
-    let mut fields = serde_json::Map::new();
-    for (k, x) in d.iter() {
-        let key: String = k
-            .extract()
-            .map_err(|_| PyTypeError::new_err("prediction's keys must be strings"))?;
-        let value = positive(&format!("prediction['{key}']"), &x)?;
-        fields.insert(key, value.into());
-    }
-    serde_json::from_value(serde_json::Value::Object(fields))
-        .map(Some)
-        .map_err(|e| PyTypeError::new_err(format!("prediction: {e}")))
-}
-
-fn pair(name: &str, v: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
-    let [a, b] = arrays::fixed::<2>(v, name)?;
-    Ok((a, b))
-}
-
-/// Applies the shared options of `options` to `params`; returns the keys it did not know.
-fn shared_params(
-    options: Option<&Bound<'_, PyDict>>,
-    params: &mut ControllerParams,
-    others: &[&str],
-) -> PyResult<()> {
-    let Some(options) = options else {
-        return Ok(());
-    };
-    for (k, v) in options.iter() {
-        let key: String = k.extract()?;
-        match key.as_str() {
-            "virtual_mass" => params.virtual_mass = positive(&key, &v)?,
-            "damping" => {
-                params.damping = if v.is_none() {
-                    None
-                } else {
-                    Some(non_negative(&key, &v)?)
-                }
-            }
-            "orientation_stiffness" => params.orientation_stiffness = non_negative(&key, &v)?,
-            "orientation_damping" => params.orientation_damping = non_negative(&key, &v)?,
-            "joint_damping" => params.joint_damping = non_negative(&key, &v)?,
-            "collision_margin" => params.collision_margin = non_negative(&key, &v)?,
-            "blend" => params.blend = variant!(&key, &v),
-            "saturate" => params.saturate = flag(&key, &v)?,
-            "tool_link" => {
-                if !v.is_none() {
-                    params.tool_link = v
-                        .extract()
-                        .map_err(|_| PyTypeError::new_err("tool_link must be a link name"))?;
-                }
-            }
-            "tool_point" => params.tool_point = arrays::fixed::<3>(&v, "tool_point")?,
-            "control_period" => params.control_period = positive(&key, &v)?,
-            "torque_rate_limit" => {
-                params.torque_rate_limit = if v.is_none() {
-                    None
-                } else {
-                    Some(positive(&key, &v)?)
-                }
-            }
-            "never_seen" => params.monitor.tracker.never_seen = variant!(&key, &v),
-            "tracking_timeout" => params.monitor.tracker.timeout = positive(&key, &v)?,
-            "prediction" => params.monitor.tracker.prediction = prediction(&v)?,
-            "sigma_distance" => params.monitor.risk.sigma_distance = positive(&key, &v)?,
-            "sigma_gaze" => params.monitor.risk.sigma_gaze = positive(&key, &v)?,
-            "max_repulsion" => params.monitor.risk.max_force = non_negative(&key, &v)?,
-            "max_phase_rate" => params.monitor.risk.max_phase_rate = positive(&key, &v)?,
-            "contact_distance" => params.monitor.risk.contact_distance = non_negative(&key, &v)?,
-            "max_phase_time" => params.monitor.clock.max_phase_time = positive(&key, &v)?,
-            k if others.contains(&k) => {}
-            other => {
-                let mut known: Vec<&str> = SHARED.to_vec();
-                known.extend_from_slice(&MONITOR);
-                known.extend_from_slice(others);
-                return Err(PyTypeError::new_err(format!(
-                    "unexpected keyword argument '{other}'; the options are: {}",
-                    known.join(", ")
-                )));
-            }
-        }
-    }
-    Ok(())
-}
-
-fn prioritized_params(
-    options: Option<&Bound<'_, PyDict>>,
-    p: &mut PrioritizedParams,
-) -> PyResult<()> {
-    let Some(options) = options else {
-        return Ok(());
-    };
-    for (k, v) in options.iter() {
-        let key: String = k.extract()?;
-        match key.as_str() {
-            "barrier_distance" => p.barrier_distance = number(&key, &v)?,
-            "barrier_gains" => p.barrier_gains = pair(&key, &v)?,
-            "barrier_head_velocity" => p.barrier_head_velocity = v.extract()?,
-            "posture_gains" => p.posture_gains = pair(&key, &v)?,
-            "orientation_gains" => p.orientation_gains = pair(&key, &v)?,
-            "orientation_weight" => p.orientation_weight = number(&key, &v)?,
-            "task_target" => p.task_target = variant!(&key, &v),
-            "safety_reference" => p.safety_reference = variant!(&key, &v),
-            "task_metric" => p.task_metric = variant!(&key, &v),
-            "task_weight" => p.task_weight = variant!(&key, &v),
-            "solver_time_limit" => {
-                let limit = number(&key, &v)?;
-                if limit.is_nan() || limit <= 0.0 {
-                    return Err(PyValueError::new_err(format!(
-                        "solver_time_limit = {limit} must be positive (inf for none)"
-                    )));
-                }
-                p.qp.solver.time_limit = limit;
-            }
-            _ => {}
-        }
-    }
-    Ok(())
 }
 
 /// The controllers' defaults on a robot: its tool link, m_T and f_max of its sizing and its torque-rate
@@ -597,46 +360,6 @@ fn control_error(e: tact_control::ControlError) -> PyErr {
         source = s.source();
     }
     PyValueError::new_err(message)
-}
-
-/// The parameters as the keyword options name them.
-pub fn params_dict<'py>(py: Python<'py>, p: &ControllerParams) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("virtual_mass", p.virtual_mass)?;
-    d.set_item("damping", p.damping)?;
-    d.set_item("orientation_stiffness", p.orientation_stiffness)?;
-    d.set_item("orientation_damping", p.orientation_damping)?;
-    d.set_item("joint_damping", p.joint_damping)?;
-    d.set_item("collision_margin", p.collision_margin)?;
-    d.set_item("blend", blend_name(p.blend))?;
-    d.set_item("saturate", p.saturate)?;
-    d.set_item("tool_link", &p.tool_link)?;
-    d.set_item("tool_point", p.tool_point.to_vec())?;
-    d.set_item("control_period", p.control_period)?;
-    d.set_item("torque_rate_limit", p.torque_rate_limit)?;
-    let m = &p.monitor;
-    d.set_item("never_seen", never_seen_name(m.tracker.never_seen))?;
-    d.set_item("tracking_timeout", m.tracker.timeout)?;
-    match &m.tracker.prediction {
-        None => d.set_item("prediction", py.None())?,
-        Some(s) => {
-            let pd = PyDict::new(py);
-            pd.set_item("acceleration_noise", s.acceleration_noise)?;
-            pd.set_item("measurement_noise", s.measurement_noise)?;
-            pd.set_item("initial_speed", s.initial_speed)?;
-            pd.set_item("horizon", s.horizon)?;
-            pd.set_item("max_speed", s.max_speed)?;
-            pd.set_item("jump_gate", s.jump_gate)?;
-            d.set_item("prediction", pd)?;
-        }
-    }
-    d.set_item("sigma_distance", m.risk.sigma_distance)?;
-    d.set_item("sigma_gaze", m.risk.sigma_gaze)?;
-    d.set_item("max_repulsion", m.risk.max_force)?;
-    d.set_item("max_phase_rate", m.risk.max_phase_rate)?;
-    d.set_item("contact_distance", m.risk.contact_distance)?;
-    d.set_item("max_phase_time", m.clock.max_phase_time)?;
-    Ok(d)
 }
 
 /// Control mode (a), the paper's force superposition: τ = h(q, q̇) + J_Tᵀ F_T + J_Oᵀ F_O through
@@ -681,8 +404,8 @@ impl PySuperposition {
     ) -> PyResult<PyClassInitializer<Self>> {
         let robot = robot.get();
         let model = std::sync::Arc::clone(&robot.model);
-        let mut params = default_params(&robot.profile);
-        shared_params(options, &mut params, &[])?;
+        let base = ParamSet::new(default_params(&robot.profile));
+        let params = crate::params::overlay(&base, options, Vec::new(), false)?.shared;
         let ctrl = Superposition::new(
             std::sync::Arc::clone(&model),
             std::sync::Arc::clone(&skill.get().inner),
@@ -717,32 +440,28 @@ pub struct PyPrioritized;
 #[pymethods]
 impl PyPrioritized {
     #[new]
-    #[pyo3(signature = (robot, skill, resolution="strict", barrier=false, **options))]
+    #[pyo3(signature = (robot, skill, resolution=None, barrier=None, **options))]
     fn py_new(
         robot: &Bound<'_, PyRobot>,
         skill: &Bound<'_, PySkill>,
-        resolution: &str,
-        barrier: bool,
+        resolution: Option<&str>,
+        barrier: Option<bool>,
         options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
         let robot = robot.get();
         let model = std::sync::Arc::clone(&robot.model);
-        let mut params = default_params(&robot.profile);
-        shared_params(options, &mut params, &MODE_B)?;
-        let mut p = PrioritizedParams {
-            barrier,
-            ..PrioritizedParams::default()
-        };
-        p.qp.resolution = match resolution {
-            "strict" => Resolution::Strict,
-            "weighted" => Resolution::Weighted,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "resolution = '{other}': expected 'strict' or 'weighted'"
-                )));
-            }
-        };
-        prioritized_params(options, &mut p)?;
+        let mut named = Vec::new();
+        if let Some(r) = resolution {
+            named.push(("resolution", Value::from(r)));
+        }
+        if let Some(b) = barrier {
+            named.push(("barrier", Value::from(b)));
+        }
+        let base = ParamSet::new(default_params(&robot.profile));
+        let ParamSet {
+            shared: params,
+            prioritized: p,
+        } = crate::params::overlay(&base, options, named, true)?;
         let ctrl = Prioritized::new(
             std::sync::Arc::clone(&model),
             std::sync::Arc::clone(&skill.get().inner),
@@ -767,14 +486,12 @@ impl PyPrioritized {
 pub fn controller_defaults<'py>(
     py: Python<'py>,
     robot: Option<&Bound<'py, PyRobot>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    match robot {
-        Some(r) => params_dict(py, &default_params(&r.get().profile)),
-        None => params_dict(
-            py,
-            &ControllerParams::for_robot(&tact_robot::RobotDescription::wam()),
-        ),
-    }
+) -> PyResult<Bound<'py, PyAny>> {
+    let params = match robot {
+        Some(r) => default_params(&r.get().profile),
+        None => ControllerParams::for_robot(&tact_robot::RobotDescription::wam()),
+    };
+    Ok(pythonize::pythonize(py, &ParamSet::new(params).shared_value())?)
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

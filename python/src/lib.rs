@@ -21,6 +21,7 @@ mod control;
 #[cfg(feature = "sim")]
 mod custom;
 mod errors;
+mod params;
 mod robot;
 #[cfg(feature = "sim")]
 mod sim;

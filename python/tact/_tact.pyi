@@ -266,7 +266,10 @@ class Controller:
     def dof(self) -> int: ...
     @property
     def params(self) -> dict[str, Any]:
-        """The parameters it was built with, every default resolved (the robot's included)."""
+        """The parameters it was built with, every default resolved (the robot's included): the serde
+        form of tact-control's ``ControllerParams`` (and mode (b)'s ``PrioritizedParams`` beside it),
+        nested as the structs are (``params["monitor"]["risk"]["max_force"]`` is ``max_repulsion``).
+        Given back as keywords it builds the same controller."""
 
 NeverSeen = Literal["maximal-risk", "no-user"]
 """What a controller assumes before its first head sample: "maximal-risk" (the default: r = 1,
@@ -285,8 +288,10 @@ class Prediction(TypedDict, total=False):
 class Superposition(Controller):
     """Mode (a), force superposition through RNEA (docs/method.md §3). The defaults of
     ``virtual_mass``, ``max_repulsion`` and ``tool_link`` are the robot's (``robot.sizing``,
-    ``robot.tool_link``); ``None`` below marks them. A value out of range raises ValueError naming
-    the keyword."""
+    ``robot.tool_link``); ``None`` below marks them. The keywords are the parameters' schema
+    (docs/simulation.md "Controller parameters"): the flat names below, or any top-level field of
+    ``params`` (``monitor={...}``). A value out of range raises ValueError naming the keyword, the
+    field's path and its range."""
 
     def __init__(
         self,
@@ -314,6 +319,7 @@ class Superposition(Controller):
         max_phase_rate: float = 2.0,
         contact_distance: float = 1e-6,
         max_phase_time: float = 1e9,
+        **fields: Any,
     ) -> None: ...
 
 class Prioritized(Controller):
@@ -325,8 +331,8 @@ class Prioritized(Controller):
         self,
         robot: Robot,
         skill: Skill,
-        resolution: Literal["strict", "weighted"] = "strict",
-        barrier: bool = False,
+        resolution: Optional[Literal["strict", "weighted"]] = None,
+        barrier: Optional[bool] = None,
         *,
         virtual_mass: Optional[float] = None,
         damping: Optional[float] = None,
@@ -360,11 +366,12 @@ class Prioritized(Controller):
         task_metric: Literal["inertia", "plain"] = "inertia",
         task_weight: Literal["stiffness", "precision"] = "stiffness",
         solver_time_limit: float = 250e-6,
+        **fields: Any,
     ) -> None: ...
 
 def controller_defaults(robot: Optional[Robot] = None) -> dict[str, Any]:
-    """The shared options' defaults, the risk monitor's included, on ``robot`` (without one the WAM's,
-    the default robot: its sizing, tool link and torque-rate limit)."""
+    """The shared parameters' defaults as ``Controller.params`` gives them, the risk monitor's included,
+    on ``robot`` (without one the WAM's, the default robot: its sizing, tool link and torque-rate limit)."""
 
 class ScenarioPlan:
     """A scenario made concrete on a task's undisturbed path (``TaskSetup.plan``)."""

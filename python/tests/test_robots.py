@@ -62,13 +62,14 @@ def test_a_panda_controller_with_no_options_is_sized_to_the_panda(panda, panda_t
     skill = panda_tray.skill
     for ctrl in (tact.Superposition(panda, skill), tact.Prioritized(panda, skill)):
         params = ctrl.params
+        risk, tracker = params["monitor"]["risk"], params["monitor"]["tracker"]
         assert params["virtual_mass"] == panda.sizing["virtual_mass"] == tact.PANDA_SIZING["virtual_mass"]
-        assert params["max_repulsion"] == panda.sizing["max_repulsion"] == tact.PANDA_SIZING["max_repulsion"]
+        assert risk["max_force"] == panda.sizing["max_repulsion"] == tact.PANDA_SIZING["max_repulsion"]
         assert params["virtual_mass"] != tact.WAM_SIZING["virtual_mass"]
         assert params["tool_link"] == "panda_flange"
         # The risk monitor's defaults (tact_risk): the maximal-risk policy kept.
-        assert params["never_seen"] == "maximal-risk"
-        assert (params["sigma_distance"], params["sigma_gaze"], params["tracking_timeout"]) == (0.25, 1.0, 0.1)
+        assert tracker["never_seen"] == "maximal-risk"
+        assert (risk["sigma_distance"], risk["sigma_gaze"], tracker["timeout"]) == (0.25, 1.0, 0.1)
     # Both modes carry the Panda's own 1000 N·m/s, which mode (b) keeps.
     assert tact.Prioritized(panda, skill).params["torque_rate_limit"] == 1000.0
     assert tact.Superposition(panda, skill).params["torque_rate_limit"] == 1000.0
@@ -119,7 +120,7 @@ def test_never_seen_no_user_moves_and_the_default_holds(wam, tray):
     ):
         moving = no_head_run(ctrl, tray)
         assert moving["risk"] == 0.0
-        assert moving["phase_rate"] == ctrl.params["max_phase_rate"] == 2.0
+        assert moving["phase_rate"] == ctrl.params["monitor"]["risk"]["max_phase_rate"] == 2.0
         assert moving["phase_time"] > 0.0
     faster = no_head_run(tact.Superposition(wam, tray.skill, never_seen="no-user", max_phase_rate=3.0, **common), tray)
     assert faster["phase_rate"] == 3.0
@@ -157,27 +158,31 @@ def test_the_tracking_timeout_and_the_prediction(wam, tray):
     assert default[34]["distance"] != default[39]["distance"]
     tuned = run(prediction={"max_speed": 0.5, "horizon": 0.05})
     assert tuned[39]["distance"] != default[39]["distance"]
-    assert tact.Superposition(wam, tray.skill, prediction=False).params["prediction"] is None
-    assert tact.Superposition(wam, tray.skill, prediction={"horizon": 0.05}).params["prediction"]["horizon"] == 0.05
+    def prediction(**options):
+        return tact.Superposition(wam, tray.skill, **options).params["monitor"]["tracker"]["prediction"]
+
+    assert prediction(prediction=False) is None
+    assert prediction(prediction={"horizon": 0.05})["horizon"] == 0.05
 
 
 @pytest.mark.parametrize(
     "options, error, message",
     [
-        (dict(never_seen="nobody"), ValueError, "never_seen = 'nobody': unknown variant `nobody`, expected `maximal-risk` or `no-user`"),
-        (dict(never_seen=1), TypeError, "never_seen must be a string"),
-        (dict(sigma_distance=-0.1), ValueError, r"sigma_distance = -0.1: expected a finite number > 0"),
-        (dict(sigma_gaze="wide"), TypeError, "sigma_gaze must be a number"),
-        (dict(tracking_timeout=0.0), ValueError, r"tracking_timeout = 0: expected a finite number > 0"),
-        (dict(max_repulsion=math.nan), ValueError, r"max_repulsion = NaN: expected a finite number >= 0"),
-        (dict(max_phase_rate=math.inf), ValueError, r"max_phase_rate = inf: expected a finite number > 0"),
-        (dict(contact_distance=-1.0), ValueError, r"contact_distance = -1: expected a finite number >= 0"),
-        (dict(max_phase_time=0.0), ValueError, r"max_phase_time = 0: expected a finite number > 0"),
-        (dict(prediction="yes"), TypeError, "prediction must be True, False, None or a dict"),
-        (dict(prediction={"horizon": -1.0}), ValueError, r"prediction\['horizon'\] = -1: expected a finite number > 0"),
-        (dict(prediction={"speed": 1.0}), TypeError, r"prediction: unknown field `speed`, expected one of `acceleration_noise`, `measurement_noise`"),
-        (dict(virtual_mass=0.0), ValueError, r"virtual_mass = 0: expected a finite number > 0"),
-        (dict(saturate="no"), TypeError, "saturate must be True or False"),
+        (dict(never_seen="nobody"), ValueError, r"never_seen \(monitor.tracker.never_seen\): unknown variant `nobody`, expected `maximal-risk` or `no-user`"),
+        (dict(never_seen=1), TypeError, r"never_seen \(monitor.tracker.never_seen\): invalid type: integer `1`"),
+        (dict(sigma_distance=-0.1), ValueError, r"sigma_distance \(monitor.risk.sigma_distance\): -0.1 is outside its range: expected a finite number > 0"),
+        (dict(sigma_gaze="wide"), TypeError, r"sigma_gaze \(monitor.risk.sigma_gaze\): invalid type: string \"wide\", expected f64"),
+        (dict(tracking_timeout=0.0), ValueError, r"tracking_timeout \(monitor.tracker.timeout\): 0 is outside its range: expected a finite number > 0"),
+        (dict(max_repulsion=math.nan), ValueError, r"max_repulsion \(monitor.risk.max_force\): nan is outside its range: expected a finite number"),
+        (dict(max_phase_rate=math.inf), ValueError, r"max_phase_rate \(monitor.risk.max_phase_rate\): inf is outside its range: expected a finite number"),
+        (dict(contact_distance=-1.0), ValueError, r"contact_distance \(monitor.risk.contact_distance\): -1 is outside its range: expected a finite number >= 0"),
+        (dict(max_phase_time=0.0), ValueError, r"max_phase_time \(monitor.clock.max_phase_time\): 0 is outside its range: expected a finite number > 0"),
+        (dict(prediction="yes"), TypeError, r"prediction \(monitor.tracker.prediction\): invalid type: string \"yes\""),
+        (dict(prediction={"horizon": -1.0}), ValueError, r"prediction \(monitor.tracker.prediction.horizon\): -1 is outside its range: expected a finite number > 0"),
+        (dict(prediction={"speed": 1.0}), TypeError, r"prediction \(monitor.tracker.prediction.speed\): unknown field; the fields of `monitor.tracker.prediction` are: acceleration_noise, "),
+        (dict(monitor={"risk": {"sigma_gaze": -1}}), ValueError, r"monitor \(monitor.risk.sigma_gaze\): -1 is outside its range: expected a finite number > 0"),
+        (dict(virtual_mass=0.0), ValueError, r"virtual_mass: 0 is outside its range: expected a finite number > 0"),
+        (dict(saturate="no"), TypeError, r"saturate: invalid type: string \"no\", expected a boolean"),
         (dict(never_sen="no-user"), TypeError, "unexpected keyword argument 'never_sen'; the options are: .*never_seen"),
     ],
 )

@@ -80,6 +80,7 @@ impl ControllerArg {
                 SolverArg::ActiveSet => tact::qp::LevelSolverKind::ActiveSet,
                 SolverArg::Clarabel => tact::qp::LevelSolverKind::Clarabel,
             },
+            params: strategy.param_table(&ParamTable::new()),
             ..ControllerOptions::default()
         };
         StudyController::builtin(kind, options)
@@ -155,6 +156,108 @@ pub struct StrategyFlags {
     /// its checkpoints, or `clarabel` on every level (solver-bench compares them).
     #[arg(long, value_enum, default_value = "active-set")]
     pub solver: SolverArg,
+    /// The controller's parameters beyond its defaults, from a file (TOML, or JSON for `.json`): a
+    /// partial tree of the parameters' schema, as a scenario file's `[controller]` table and Python's
+    /// keywords give it (e.g. `virtual_mass = 2.0`, `[monitor.risk]` `sigma_gaze = 0.8`; docs/simulation.md
+    /// "Controller parameters"). Over a scenario file's `[controller]`.
+    #[arg(long = "params", value_name = "FILE.toml|FILE.json", value_parser = parse_params_file)]
+    pub params: Option<ParamTable>,
+    /// One controller parameter, by its path or flat name, its value in TOML: `monitor.risk.sigma_gaze=0.8`,
+    /// `max_repulsion=20`, `never_seen=no-user`, `barrier_gains=[90, 18]`. Repeatable; over `--params`.
+    #[arg(long = "param", value_name = "PATH=VALUE", value_parser = parse_param)]
+    pub param: Vec<ParamTable>,
+}
+
+/// A partial tree of the controllers' parameters (`tact::control::schema`), every key nested.
+pub type ParamTable = serde_json::Map<String, serde_json::Value>;
+
+impl StrategyFlags {
+    /// The parameter tree of `--params` with every `--param` over it, over `under` (a scenario's
+    /// `[controller]`).
+    pub fn param_table(&self, under: &ParamTable) -> ParamTable {
+        let mut table = tact::control::schema::nested(under);
+        for over in self.params.iter().chain(&self.param) {
+            tact::control::schema::merge_tables(&mut table, over);
+        }
+        table
+    }
+}
+
+/// `--params FILE`: the file's parameter tree, checked against the schema.
+pub fn parse_params_file(s: &str) -> Result<ParamTable, String> {
+    tact::sim::scenario::read_params(Path::new(s))
+        .map(|t| tact::control::schema::nested(&t))
+        .map_err(|e| e.to_string())
+}
+
+/// `--param PATH=VALUE`: the one field as a tree, checked against the schema.
+pub fn parse_param(s: &str) -> Result<ParamTable, String> {
+    tact::control::schema::assignment(s).map_err(|e| e.to_string())
+}
+
+/// The baselines' parameters.
+#[derive(Args, Clone, Debug, Default)]
+pub struct StrategyFlags {
+    /// `impedance` only: its constant stiffness κ in 1/s². Default: the mean of the learned range
+    /// (κ_min + κ_max)/2.
+    #[arg(long, value_name = "KAPPA", allow_negative_numbers = true, value_parser = parse_stiffness)]
+    pub stiffness: Option<f64>,
+    /// Mode (b) only: the solver of every level's QP: `active-set`, the exact active-set method after
+    /// its checkpoints, or `clarabel` on every level (solver-bench compares them).
+    #[arg(long, value_enum, default_value = "active-set")]
+    pub solver: SolverArg,
+    /// The controller's parameters beyond its defaults, from a file (TOML, or JSON for `.json`): a
+    /// partial tree of the parameters' schema, as a scenario file's `[controller]` table and Python's
+    /// keywords give it (e.g. `virtual_mass = 2.0`, `[monitor.risk]` `sigma_gaze = 0.8`; docs/simulation.md
+    /// "Controller parameters"). Over a scenario file's `[controller]`.
+    #[arg(long = "params", value_name = "FILE.toml|FILE.json", value_parser = parse_params_file)]
+    pub params: Option<ParamTable>,
+    /// One controller parameter, by its path or flat name, its value in TOML: `monitor.risk.sigma_gaze=0.8`,
+    /// `max_repulsion=20`, `never_seen=no-user`, `barrier_gains=[90, 18]`. Repeatable; over `--params`.
+    #[arg(long = "param", value_name = "PATH=VALUE", value_parser = parse_param)]
+    pub param: Vec<ParamTable>,
+}
+
+/// A partial tree of the controllers' parameters (`tact::control::schema`), every key nested.
+pub type ParamTable = serde_json::Map<String, serde_json::Value>;
+
+impl StrategyFlags {
+    /// The parameter tree of `--params` with every `--param` over it, over `under` (a scenario's
+    /// `[controller]`).
+    pub fn param_table(&self, under: &ParamTable) -> ParamTable {
+        let mut table = tact::control::schema::nested(under);
+        for over in self.params.iter().chain(&self.param) {
+            tact::control::schema::merge_tables(&mut table, over);
+        }
+        table
+    }
+}
+
+/// `--params FILE`: the file's parameter tree, checked against the schema.
+pub fn parse_params_file(s: &str) -> Result<ParamTable, String> {
+    tact::sim::scenario::read_params(Path::new(s))
+        .map(|t| tact::control::schema::nested(&t))
+        .map_err(|e| e.to_string())
+}
+
+/// `--param PATH=VALUE`: the one field as a tree, checked against the schema. A VALUE that is not TOML
+/// is a string (`never_seen=no-user`).
+pub fn parse_param(s: &str) -> Result<ParamTable, String> {
+    let (path, value) = s.split_once('=').ok_or_else(|| {
+        format!("`{s}` is not PATH=VALUE (e.g. monitor.risk.sigma_gaze=0.8 or max_repulsion=20)")
+    })?;
+    let (path, text) = (path.trim(), value.trim());
+    let value: serde_json::Value = match toml::from_str::<toml::Table>(&format!("v = {text}")) {
+        Ok(mut t) => serde_json::to_value(t.remove("v")).map_err(|e| e.to_string())?,
+        Err(_) => serde_json::Value::String(text.to_string()),
+    };
+    let mut table = ParamTable::new();
+    table.insert(path.to_string(), value);
+    let wam = tact::control::ControllerParams::for_robot(&tact::robot::RobotDescription::wam());
+    tact::control::ParamSet::new(wam)
+        .overlay(&serde_json::Value::Object(table.clone()))
+        .map_err(|e| e.to_string())?;
+    Ok(tact::control::schema::nested(&table))
 }
 
 /// Mode (b)'s level solver.
@@ -327,9 +430,12 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     if args.strategy.stiffness.is_some() && kind != ControllerKind::Impedance {
         bail!("--stiffness applies to the `impedance` controller only");
     }
-    let (kind, options) = controller
+    let (kind, mut options) = controller
         .builtin_kind()
         .context("the command line's controllers are tact's own")?;
+    // The scenario file's `[controller]` under the flags' parameters.
+    options.params = args.strategy.param_table(&named.spec().controller);
+    let controller = StudyController::builtin(kind, options.clone()).with_label(controller.label());
     let robot = robot_spec(args.run.robot.as_deref())?;
     let task = match (args.task, &args.model) {
         (Some(t), _) => t.task(),

@@ -18,6 +18,10 @@ pub enum ControlError {
     /// Mode (b)'s QP controller refused its problem or settings.
     #[error("mode (b): the QP controller refused its problem or settings")]
     Qp(#[from] tact_qp::BuildError),
+    /// A parameter set given as a tree ([`crate::schema`]) was refused: the field's path and what was
+    /// expected.
+    #[error("parameter {0}")]
+    Params(#[from] crate::schema::ParamError),
     /// The risk monitor's settings were refused.
     #[error("the risk monitor refused its settings (ControllerParams::monitor)")]
     Risk(#[from] tact_risk::SettingsError),

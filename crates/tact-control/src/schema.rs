@@ -71,6 +71,69 @@ pub fn resolve_alias(name: &str) -> &str {
         .map_or(name, |(_, path)| path)
 }
 
+/// One field as a command line sets it, `PATH=VALUE` (`monitor.risk.sigma_gaze=0.8`, `max_repulsion=20`,
+/// `never_seen=no-user`, `barrier_gains=[90, 18]`): the value in TOML, or a string where it is not
+/// TOML. The tree it makes ([`nested`]), checked over the WAM's parameters (the fields and ranges are
+/// every robot's).
+pub fn assignment(s: &str) -> Result<Map<String, Value>, ParamError> {
+    let (path, text) = s.split_once('=').ok_or_else(|| {
+        ParamError::new(
+            s,
+            "expected PATH=VALUE (e.g. monitor.risk.sigma_gaze=0.8 or max_repulsion=20)",
+        )
+    })?;
+    let (path, text) = (path.trim(), text.trim());
+    let value = match toml::from_str::<toml::Table>(&format!("v = {text}")) {
+        Ok(mut t) => serde_json::to_value(t.remove("v"))
+            .map_err(|e| ParamError::new(path, e.to_string()))?,
+        Err(_) => Value::String(text.to_string()),
+    };
+    let mut table = Map::new();
+    table.insert(path.to_string(), value);
+    check(&table)?;
+    Ok(nested(&table))
+}
+
+/// Whether the schema takes `table` (laid over the WAM's parameters: the fields and ranges are every
+/// robot's; a tool link is checked when a controller is built).
+pub fn check(table: &Map<String, Value>) -> Result<(), ParamError> {
+    let wam = ControllerParams::for_robot(&tact_robot::RobotDescription::wam());
+    ParamSet::new(wam)
+        .overlay(&Value::Object(table.clone()))
+        .map(|_| ())
+}
+
+/// `table` with every key a field of the top level: a flat name ([`ALIASES`]) or a dotted path
+/// (`monitor.risk.sigma_gaze`) becomes the nested tables it names, so that tables from several front
+/// ends merge ([`merge_tables`]) field by field.
+pub fn nested(table: &Map<String, Value>) -> Map<String, Value> {
+    let mut out = Map::new();
+    for (key, value) in table {
+        let mut node = value.clone();
+        for part in resolve_alias(key).rsplit('.') {
+            let mut m = Map::new();
+            m.insert(part.to_string(), node);
+            node = Value::Object(m);
+        }
+        if let Value::Object(m) = node {
+            merge_tables(&mut out, &m);
+        }
+    }
+    out
+}
+
+/// `over` laid over `base` (both [`nested`]): a table key by key, any other value replacing.
+pub fn merge_tables(base: &mut Map<String, Value>, over: &Map<String, Value>) {
+    for (k, v) in over {
+        match (base.get_mut(k), v) {
+            (Some(Value::Object(b)), Value::Object(o)) => merge_tables(b, o),
+            _ => {
+                base.insert(k.clone(), v.clone());
+            }
+        }
+    }
+}
+
 /// The head predictor's path: `true` there is the predictor at its defaults, `false` none.
 const PREDICTION: &str = "monitor.tracker.prediction";
 
@@ -81,6 +144,17 @@ impl ParamSet {
             shared,
             prioritized: PrioritizedParams::default(),
         }
+    }
+
+    /// Whether the field at `path` (dotted, or an alias) is mode (b)'s.
+    pub fn is_mode_b(path: &str) -> bool {
+        let top = resolve_alias(path).split(['.', '[']).next().unwrap_or("");
+        object(&PrioritizedParams::default()).contains_key(top)
+    }
+
+    /// The serde form of the shared parameters alone (mode (a)'s and the baselines' whole set).
+    pub fn shared_value(&self) -> Value {
+        Value::Object(object(&self.shared))
     }
 
     /// The serde form: one table of the shared fields and mode (b)'s.
@@ -158,25 +232,32 @@ fn typed<T: serde::de::DeserializeOwned>(tree: Value) -> Result<T, ParamError> {
     serde_path_to_error::deserialize(tree).map_err(|e| {
         let path = e.path().to_string();
         let path = if path == "." { String::new() } else { path };
-        ParamError::new(path, e.into_inner().to_string())
+        let message = e.into_inner().to_string();
+        // A non-finite number comes as tact-qp's string form ("inf", "-inf", "nan"; JSON has no such
+        // number): where a number is expected, it is a number out of its range.
+        let message = ["inf", "-inf", "nan"]
+            .into_iter()
+            .find(|v| message.starts_with(&format!("invalid type: string \"{v}\", expected f64")))
+            .map_or(message.clone(), |v| {
+                format!("{v} is outside its range: expected a finite number")
+            });
+        ParamError::new(path, message)
     })
 }
 
 /// Lays `value` over the field at `path` of `tree`: a table over a table key by key, anything else
 /// replacing it. A key the tree does not have is refused, naming the keys it has.
 fn set_path(tree: &mut Value, path: &str, value: &Value) -> Result<(), ParamError> {
-    let value = if path == PREDICTION {
-        match value {
-            Value::Bool(true) => &Value::Object(Map::new()),
-            Value::Bool(false) => &Value::Null,
-            v => v,
-        }
-    } else {
-        value
-    };
     let mut node = tree;
     let mut walked = String::new();
     for part in path.split('.') {
+        // An optional table left out (`prediction = None`): its fields are its struct's defaults, and
+        // the struct refuses a key it does not have.
+        if node.is_null() {
+            let mut table = Map::new();
+            table.insert(part.to_string(), Value::Null);
+            *node = Value::Object(table);
+        }
         let Value::Object(table) = node else {
             return Err(ParamError::new(
                 walked,
@@ -210,6 +291,11 @@ fn join(prefix: &str, key: &str) -> String {
 }
 
 fn merge(base: &mut Value, over: &Value, path: &str) -> Result<(), ParamError> {
+    let over = match (path, over) {
+        (PREDICTION, Value::Bool(true)) => &Value::Object(Map::new()),
+        (PREDICTION, Value::Bool(false)) => &Value::Null,
+        _ => over,
+    };
     let (Value::Object(b), Value::Object(o)) = (&mut *base, over) else {
         *base = over.clone();
         return Ok(());

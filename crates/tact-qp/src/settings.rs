@@ -209,7 +209,9 @@ pub struct SolverSettings {
     /// Iteration limit of one solve. Default 50.
     pub max_iter: u32,
     /// Time limit of one solve, in seconds (Clarabel's `time_limit`). A strict cycle runs at most
-    /// four solves. Default 250e-6 s.
+    /// four solves. Default 250e-6 s; `inf` for none (written `"inf"` where the format has no
+    /// infinity, as [`crate::serde_form::number`] writes it).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::number"))]
     pub time_limit: f64,
     /// Clarabel `tol_gap_abs`. Default 1e-8.
     pub tol_gap_abs: f64,

@@ -2,8 +2,8 @@
 use std::sync::Arc;
 
 use tact_control::{
-    Baseline, BaselineController, ControllerParams, InstrumentedController, Prioritized,
-    PrioritizedParams, Superposition, TableTop,
+    Baseline, BaselineController, ControlError, ControllerParams, InstrumentedController, ParamError,
+    ParamSet, Prioritized, PrioritizedParams, Superposition, TableTop,
 };
 use tact_qp::Resolution;
 use tact_risk::SeparationParams;
@@ -67,7 +67,7 @@ impl ControllerKind {
 }
 
 /// Options of the controllers beyond their defaults.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct ControllerOptions {
     /// Mode (b): enforce the distance barrier d ≥ d_min.
     pub barrier: bool,
@@ -87,6 +87,10 @@ pub struct ControllerOptions {
     /// Mode (b): the risk above which the safety level acts; `None`: the default
     /// ([`tact_qp::QpSettings::safety_activation`] as [`PrioritizedParams`] sets it).
     pub safety_activation: Option<f64>,
+    /// A partial tree of the parameters' schema ([`tact_control::schema`]: a scenario file's
+    /// `[controller]`, `tact simulate --params` and `--param`) laid over the parameters the options
+    /// above give. Mode (b)'s fields apply to mode (b) only (any other controller refuses them).
+    pub params: serde_json::Map<String, serde_json::Value>,
 }
 
 /// What a study records of a controller: its kind and the options that apply to it, with the baselines'
@@ -106,6 +110,9 @@ pub fn describe(kind: ControllerKind, options: &ControllerOptions) -> serde_json
     }
     if let Some(s) = options.sigma_gaze {
         v["sigma_gaze"] = json!(s);
+    }
+    if !options.params.is_empty() {
+        v["params"] = json!(options.params);
     }
     match kind {
         ControllerKind::Impedance => {
@@ -167,10 +174,7 @@ pub fn build_controller(
     setup: &TaskSetup,
     options: &ControllerOptions,
 ) -> Result<Box<dyn InstrumentedController + Send>, SimError> {
-    let mut params = task_params(setup);
-    if let Some(s) = options.sigma_gaze {
-        params.monitor.risk.sigma_gaze = s;
-    }
+    let (params, p) = controller_params(kind, setup, options)?;
     let robot = Arc::clone(&setup.robot);
     let skill = Arc::clone(&setup.skill);
     match kind {
@@ -192,25 +196,61 @@ pub fn build_controller(
             )?))
         }
         ControllerKind::QpStrict | ControllerKind::QpWeighted => {
-            let mut p = PrioritizedParams {
-                barrier: options.barrier,
-                ..PrioritizedParams::default()
-            };
-            // The protective reaction knows the scene's table: its retreat and hold do not press into it.
-            p.protective.table = Some(scene_table(setup));
-            if let Some(a) = options.safety_activation {
-                p.qp.safety_activation = a;
-            }
-            p.qp.level_solver = options.solver;
-            p.qp.resolution = if kind == ControllerKind::QpStrict {
-                Resolution::Strict
-            } else {
-                Resolution::Weighted
-            };
-            // In simulation only the iteration limit stops a solve: a wall-clock limit would make a run's
-            // result depend on how loaded the machine is. The real-time default stays in tact-qp.
-            p.qp.solver.time_limit = options.solver_time_limit.unwrap_or(f64::INFINITY);
             Ok(Box::new(Prioritized::new(robot, skill, params, p)?))
         }
     }
+}
+
+/// The parameters [`build_controller`] builds a controller of `kind` for `setup` with: the task's
+/// ([`task_params`]), mode (b)'s defaults with the scene's table, the options, then the tree
+/// [`ControllerOptions::params`] laid over them and checked ([`ParamSet::overlay`]).
+pub fn controller_params(
+    kind: ControllerKind,
+    setup: &TaskSetup,
+    options: &ControllerOptions,
+) -> Result<(ControllerParams, PrioritizedParams), SimError> {
+    let mut params = task_params(setup);
+    if let Some(s) = options.sigma_gaze {
+        params.monitor.risk.sigma_gaze = s;
+    }
+    let mut p = PrioritizedParams {
+        barrier: options.barrier,
+        ..PrioritizedParams::default()
+    };
+    // The protective reaction knows the scene's table: its retreat and hold do not press into it.
+    p.protective.table = Some(scene_table(setup));
+    if let Some(a) = options.safety_activation {
+        p.qp.safety_activation = a;
+    }
+    p.qp.level_solver = options.solver;
+    p.qp.resolution = if kind == ControllerKind::QpWeighted {
+        Resolution::Weighted
+    } else {
+        Resolution::Strict
+    };
+    // In simulation only the iteration limit stops a solve: a wall-clock limit would make a run's
+    // result depend on how loaded the machine is. The real-time default stays in tact-qp.
+    p.qp.solver.time_limit = options.solver_time_limit.unwrap_or(f64::INFINITY);
+    if options.params.is_empty() {
+        return Ok((params, p));
+    }
+    if !kind.is_qp()
+        && let Some(key) = options.params.keys().find(|k| ParamSet::is_mode_b(k))
+    {
+        return Err(ControlError::Params(ParamError {
+            path: key.clone(),
+            message: format!(
+                "a parameter of mode (b) (qp-strict, qp-weighted), not of {}",
+                kind.name()
+            ),
+        })
+        .into());
+    }
+    let set = ParamSet {
+        shared: params,
+        prioritized: p,
+    }
+    .overlay(&serde_json::Value::Object(options.params.clone()))
+    .map_err(ControlError::Params)?;
+    Ok((set.shared, set.prioritized))
 }

@@ -59,7 +59,7 @@ impl StudyController {
         };
         Self {
             label: label(kind, options.barrier),
-            builtin: Some((kind, options)),
+            builtin: Some((kind, options.clone())),
             factory: Arc::new(move |setup: &TaskSetup| {
                 build_controller(kind, setup, &options)
                     .map(|c| c as BoxedController)
@@ -94,13 +94,13 @@ impl StudyController {
 
     /// The built-in mode and its options, if it is one of tact's.
     pub fn builtin_kind(&self) -> Option<(ControllerKind, ControllerOptions)> {
-        self.builtin
+        self.builtin.clone()
     }
 
     /// Its parameters for `study.json`: a built-in's kind and options, `null` for a user's own.
     pub fn params(&self) -> serde_json::Value {
-        match self.builtin {
-            Some((kind, options)) => tact_sim::controllers::describe(kind, &options),
+        match &self.builtin {
+            Some((kind, options)) => tact_sim::controllers::describe(*kind, options),
             None => serde_json::Value::Null,
         }
     }

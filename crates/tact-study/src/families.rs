@@ -147,5 +147,6 @@ pub(crate) fn spec(v: &Variation) -> ScenarioSpec {
             ..Tracking::default()
         },
         payload: None,
+        controller: serde_json::Map::new(),
     }
 }

@@ -315,6 +315,7 @@ impl Variation {
                 ..Tracking::default()
             },
             payload: None,
+            controller: serde_json::Map::new(),
         }
     }
 

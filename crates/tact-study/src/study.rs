@@ -188,6 +188,13 @@ impl Study {
                     s.label
                 )));
             }
+            if !s.spec().controller.is_empty() {
+                return Err(StudyError::Spec(format!(
+                    "scenario `{}` sets controller parameters ([controller]): a study runs every \
+                     controller with its own; run it with `tact simulate`",
+                    s.label
+                )));
+            }
         }
         let varied = match spec.randomize {
             None => None,

@@ -94,6 +94,7 @@ impl ScenarioFile {
                 e.message,
             ));
         }
+        check_params(path, &text, tree.get_ref(), "controller", &spec.controller)?;
         Ok(Self {
             path: path.to_path_buf(),
             text,
@@ -108,6 +109,95 @@ impl ScenarioFile {
             |s| s.to_string_lossy().into_owned(),
         )
     }
+}
+
+/// Reads a file of controller parameters (`tact simulate --params`): a partial tree of the parameters'
+/// one schema ([`tact_control::schema`]), in JSON for a `.json` file and TOML otherwise, checked against
+/// the schema (an error names the file, the line and the field's path).
+pub fn read_params(
+    path: &Path,
+) -> Result<serde_json::Map<String, serde_json::Value>, ScenarioFileError> {
+    let error = |line, key, message| ScenarioFileError {
+        path: path.to_path_buf(),
+        line,
+        key,
+        message,
+    };
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| error(None, None, format!("cannot read it: {e}")))?;
+    if path.extension().is_some_and(|e| e == "json") {
+        let table: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&text)
+            .map_err(|e| error(Some(e.line()), None, e.to_string()))?;
+        if let Err(e) = tact_control::schema::check(&table) {
+            // JSON has no spans to ask: the line where the refused field's last key is written.
+            let last = e.path.rsplit(['.', '[']).next().unwrap_or("");
+            let line = text
+                .find(&format!("\"{last}\""))
+                .map(|at| line_of(&text, at));
+            return Err(error(line, Some(e.path), e.message));
+        }
+        return Ok(table);
+    }
+    let tree = DeTable::parse(&text).map_err(|e| {
+        let at = e.span().map(|s| s.start);
+        error(
+            at.map(|a| line_of(&text, a)),
+            at.and_then(|a| key_on_line(&text, a)),
+            e.message().trim().to_string(),
+        )
+    })?;
+    let table: serde_json::Map<String, serde_json::Value> =
+        toml::from_str(&text).map_err(|e| {
+            let at = e.span().map(|s| s.start);
+            error(
+                at.map(|a| line_of(&text, a)),
+                at.and_then(|a| key_at(tree.get_ref(), a)),
+                e.message().trim().to_string(),
+            )
+        })?;
+    check_params(path, &text, tree.get_ref(), "", &table)?;
+    Ok(table)
+}
+
+/// Checks the parameter table `table`, written at `prefix` of the file's `tree`: an error names the line
+/// and the dotted key of the refused field (as written: a flat name where the file used one).
+fn check_params(
+    path: &Path,
+    text: &str,
+    tree: &DeTable<'_>,
+    prefix: &str,
+    table: &serde_json::Map<String, serde_json::Value>,
+) -> Result<(), ScenarioFileError> {
+    if table.is_empty() {
+        return Ok(());
+    }
+    let Err(e) = tact_control::schema::check(table) else {
+        return Ok(());
+    };
+    let written = |field: &str| {
+        if prefix.is_empty() {
+            field.to_string()
+        } else {
+            format!("{prefix}.{field}")
+        }
+    };
+    // The path as the file wrote it: through the alias that leads to it, if one does.
+    let key = tact_control::schema::ALIASES
+        .iter()
+        .find_map(|(alias, full)| {
+            let rest = e.path.strip_prefix(full)?;
+            (table.contains_key(*alias) && (rest.is_empty() || rest.starts_with(['.', '['])))
+                .then(|| format!("{alias}{rest}"))
+        })
+        .unwrap_or_else(|| e.path.clone());
+    let key = written(&key);
+    let line = span_of(tree, &key).map(|s| line_of(text, s.start));
+    Err(ScenarioFileError {
+        path: path.to_path_buf(),
+        line,
+        key: Some(key),
+        message: e.message,
+    })
 }
 
 /// The keys whose value is one of several variants, with the variants' names: a table under such a key

@@ -12,7 +12,7 @@ pub mod file;
 pub mod plan;
 pub mod spec;
 
-pub use file::{ScenarioFile, ScenarioFileError};
+pub use file::{ScenarioFile, ScenarioFileError, read_params};
 pub use plan::ScenarioPlan;
 pub use spec::{
     Approach, ApproachLine, Dropout, GazeSpec, Head, PayloadSpec, Push, ScenarioSpec, SpecError,

@@ -226,6 +226,11 @@ pub struct ScenarioSpec {
     /// it (as `--payload` does); a study refuses a scenario with one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub payload: Option<PayloadSpec>,
+    /// The controller's parameters beyond its defaults (`[controller]`): a partial tree of the
+    /// parameters' one schema ([`tact_control::schema`]), as `tact simulate --params` reads it and
+    /// Python's keywords give it. `tact simulate` applies it; a study refuses a scenario with one.
+    #[serde(default, skip_serializing_if = "serde_json::Map::is_empty")]
+    pub controller: serde_json::Map<String, serde_json::Value>,
 }
 
 /// A declared payload as a scenario file writes it (`[payload]`): `mass` \[kg\], `com` in the tool link's
