@@ -21,7 +21,7 @@ pub fn to_json(v: &Bound<'_, PyAny>) -> PyResult<Value> {
         return Ok(Value::Bool(b.is_true()));
     }
     if let Ok(s) = v.cast::<PyString>() {
-        return Ok(Value::String(s.to_str()?.to_string()));
+        return Ok(Value::String(s.extract::<String>()?));
     }
     if let Ok(i) = v.extract::<i64>() {
         return Ok(Value::from(i));
@@ -89,7 +89,7 @@ pub fn overlay(
     for (k, v) in named {
         over.insert(k.to_string(), v);
     }
-    base.overlay(&Value::Object(over)).map_err(|e| {
+    base.overlay(&Value::Object(over.clone())).map_err(|e| {
         // The keyword the refused field came from: its alias, or the field's top-level table.
         let keyword = ALIASES
             .iter()

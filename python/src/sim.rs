@@ -13,7 +13,7 @@ use tact_sim::RobotSpec;
 use tact_sim::controllers::{ControllerKind, ControllerOptions};
 use tact_sim::mocap::MocapSettings;
 use tact_sim::run::{DEFAULT_RATE, RATES, RunSettings, TaskSetup};
-use tact_sim::scenario::{Gaze, PushDirection, ScenarioPlan};
+use tact_sim::scenario::ScenarioPlan;
 use tact_sim::scene::TaskObject;
 use tact_study::report::{RunDescription, RunReport, write_log};
 use tact_study::{
@@ -129,26 +129,14 @@ fn build_builtin(
     tact_sim::controllers::build_controller(kind, setup, &options).map_err(errors::sim)
 }
 
-fn gaze(v: Option<&str>) -> PyResult<Option<Gaze>> {
-    match v {
-        None => Ok(None),
-        Some("toward") => Ok(Some(Gaze::Toward)),
-        Some("away") => Ok(Some(Gaze::Away)),
-        Some(other) => Err(PyValueError::new_err(format!(
-            "gaze = '{other}': expected 'toward' (attentive) or 'away' (inattentive)"
-        ))),
-    }
-}
-
-fn push_dir(v: Option<&str>) -> PyResult<Option<PushDirection>> {
-    match v {
-        None => Ok(None),
-        Some("parallel") => Ok(Some(PushDirection::Parallel)),
-        Some("vertical") => Ok(Some(PushDirection::Vertical)),
-        Some(other) => Err(PyValueError::new_err(format!(
-            "push_dir = '{other}': expected 'parallel' or 'vertical'"
-        ))),
-    }
+/// A keyword's variant by its serde name (tact-sim's kebab case), the error naming the keyword and the
+/// variants.
+fn variant<T: serde::de::DeserializeOwned>(name: &str, v: Option<&str>) -> PyResult<Option<T>> {
+    v.map(|s| {
+        serde_json::from_value(Value::from(s))
+            .map_err(|e| PyValueError::new_err(format!("{name} = '{s}': {e}")))
+    })
+    .transpose()
 }
 
 /// The scenario overrides given as keywords (`tact simulate`'s scenario flags).
@@ -166,10 +154,10 @@ fn overrides(
     Ok(ScenarioOverrides {
         head_at,
         head_offset,
-        gaze: gaze(gaze_)?,
+        gaze: variant("gaze", gaze_)?,
         head_speed,
         push_force,
-        push_dir: push_dir(push_dir_)?,
+        push_dir: variant("push_dir", push_dir_)?,
         dropout_start,
         dropout_duration,
     })

@@ -364,13 +364,6 @@ fn parse_blend(blend: &str) -> PyResult<Blend> {
     }
 }
 
-pub fn blend_name(b: Blend) -> &'static str {
-    match b {
-        Blend::PerState => "per-state",
-        Blend::Mixed => "mixed",
-    }
-}
-
 fn trajectory_dict<'py>(
     py: Python<'py>,
     runs: &[Trajectory],

@@ -164,6 +164,7 @@ fn run_study(args: &StudyRunArgs) -> anyhow::Result<()> {
             let strategy = StrategyFlags {
                 stiffness: kappas.first().copied(),
                 solver: args.solver,
+                ..StrategyFlags::default()
             };
             controllers.push(c.controller(args.barrier, &strategy));
         }
