@@ -383,7 +383,11 @@ fn control_error(e: tact_control::ControlError) -> PyErr {
 /// ``initial_speed`` (1 m/s), ``horizon`` (0.1 s), ``max_speed`` (2.5 m/s), ``jump_gate`` (0.3 m)],
 /// ``sigma_distance`` σ_d [0.25 m], ``sigma_gaze`` σ_ω [1 rad], ``max_repulsion`` f_max [the robot's
 /// sizing, 30 N], ``max_phase_rate`` α_max [2 1/s], ``contact_distance`` [1e-6 m],
-/// ``max_phase_time`` [1e9 s]. A value out of range raises ValueError naming the keyword.
+/// ``max_phase_time`` [1e9 s]. These are the parameters' one schema (tact-control's
+/// ``schema``, docs/simulation.md "Controller parameters"): the flat names map to the fields of
+/// ``params``, and any top-level field of it is a keyword too (``monitor={"risk": {"sigma_gaze":
+/// 0.8}}``, or a TOML file's tree, ``**tomllib.load(f)``). A value out of range raises ValueError
+/// naming the keyword, the field's path and its range.
 ///
 /// ``never_seen`` decides what the controller assumes before its first head sample. The default,
 /// "maximal-risk", is the fail-safe reading (a user may be anywhere): r = 1 and α = 0, so a
@@ -422,8 +426,8 @@ impl PySuperposition {
 /// Control mode (b): the task, the repulsion and the limits as prioritised quadratic programs over
 /// joint torques, solved by Clarabel every cycle (docs/method.md §4), for ``skill`` on ``robot``.
 ///
-/// ``resolution``: "strict" (lexicographic levels) or "weighted" (one QP after the hard level).
-/// ``barrier``: enforce the distance barrier d ≥ d_min on the closest point.
+/// ``resolution``: "strict" (lexicographic levels, the default) or "weighted" (one QP after the hard
+/// level). ``barrier``: enforce the distance barrier d ≥ d_min on the closest point (default False).
 ///
 /// Keyword options: those of ``tact.Superposition`` (the robot's sizing and the risk monitor's,
 /// ``never_seen`` included), and (``tact_control::PrioritizedParams``) ``barrier_distance``
@@ -433,7 +437,8 @@ impl PySuperposition {
 /// "acceleration"], ``safety_reference`` ["superposition", "repulsion" or "virtual-mass"],
 /// ``task_metric`` ["inertia" or "plain"], ``task_weight`` ["stiffness" or "precision"],
 /// ``solver_time_limit`` [250e-6 s per solve, tact-qp's real-time default; ``tact.simulate`` runs
-/// with ``float("inf")`` so that a run does not depend on the machine's load].
+/// with ``float("inf")`` so that a run does not depend on the machine's load], and the tables ``qp``
+/// (tact-qp's ``QpSettings``) and ``protective`` (the protective reaction's ``ProtectiveParams``).
 #[pyclass(name = "Prioritized", module = "tact", extends = PyController, frozen)]
 pub struct PyPrioritized;
 

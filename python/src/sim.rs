@@ -129,37 +129,23 @@ fn build_builtin(
     tact_sim::controllers::build_controller(kind, setup, &options).map_err(errors::sim)
 }
 
-/// A keyword's variant by its serde name (tact-sim's kebab case), the error naming the keyword and the
-/// variants.
-fn variant<T: serde::de::DeserializeOwned>(name: &str, v: Option<&str>) -> PyResult<Option<T>> {
-    v.map(|s| {
-        serde_json::from_value(Value::from(s))
-            .map_err(|e| PyValueError::new_err(format!("{name} = '{s}': {e}")))
-    })
-    .transpose()
-}
-
-/// The scenario overrides given as keywords (`tact simulate`'s scenario flags).
-#[allow(clippy::too_many_arguments)]
-fn overrides(
-    head_at: Option<f64>,
-    head_offset: Option<f64>,
-    gaze_: Option<&str>,
-    head_speed: Option<f64>,
-    push_force: Option<f64>,
-    push_dir_: Option<&str>,
-    dropout_start: Option<f64>,
-    dropout_duration: Option<f64>,
-) -> PyResult<ScenarioOverrides> {
-    Ok(ScenarioOverrides {
-        head_at,
-        head_offset,
-        gaze: variant("gaze", gaze_)?,
-        head_speed,
-        push_force,
-        push_dir: variant("push_dir", push_dir_)?,
-        dropout_start,
-        dropout_duration,
+/// The scenario overrides given as keywords (`tact simulate`'s scenario flags: tact-study's
+/// `ScenarioOverrides` through serde; None keeps the preset's value). An unknown keyword is a TypeError
+/// naming them, a value of the wrong type or an unknown variant a ValueError naming the keyword.
+fn overrides(keywords: Option<&Bound<'_, PyDict>>) -> PyResult<ScenarioOverrides> {
+    let mut table = serde_json::Map::new();
+    for (k, v) in keywords.into_iter().flat_map(|d| d.iter()) {
+        if !v.is_none() {
+            table.insert(k.extract()?, crate::params::to_json(&v)?);
+        }
+    }
+    serde_path_to_error::deserialize(Value::Object(table)).map_err(|e| {
+        let (path, message) = (e.path().to_string(), e.inner().to_string());
+        if message.starts_with("unknown field") {
+            PyTypeError::new_err(format!("unexpected keyword argument: {message}"))
+        } else {
+            PyValueError::new_err(format!("{path}: {message}"))
+        }
     })
 }
 
@@ -335,33 +321,14 @@ impl PyTaskSetup {
     /// as ``tact simulate``'s flags do) made concrete on ``reference_path``, the (N, 3) tool path of the
     /// undisturbed run of this task, one point per control period: where the head is and looks, when
     /// the motion capture sees it, and the push.
-    #[pyo3(signature = (scenario, reference_path, *, head_at=None, head_offset=None, gaze=None,
-                        head_speed=None, push_force=None, push_dir=None, dropout_start=None,
-                        dropout_duration=None))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (scenario, reference_path, **overrides))]
     fn plan(
         &self,
         scenario: &str,
         reference_path: &Bound<'_, PyAny>,
-        head_at: Option<f64>,
-        head_offset: Option<f64>,
-        gaze: Option<&str>,
-        head_speed: Option<f64>,
-        push_force: Option<f64>,
-        push_dir: Option<&str>,
-        dropout_start: Option<f64>,
-        dropout_duration: Option<f64>,
+        overrides: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyScenarioPlan> {
-        let o = overrides(
-            head_at,
-            head_offset,
-            gaze,
-            head_speed,
-            push_force,
-            push_dir,
-            dropout_start,
-            dropout_duration,
-        )?;
+        let o = self::overrides(overrides)?;
         let resolved = scenarios::resolve(scenario, &o).map_err(errors::study)?;
         let (_, _, flat) = arrays::matrix(reference_path, "reference_path", Some(3))?;
         let path: Vec<Vector3<f64>> = flat
@@ -485,8 +452,7 @@ fn flat_path(path: &[Vector3<f64>]) -> Vec<f64> {
 #[pyfunction]
 #[pyo3(signature = (task="tray", controller="superposition", scenario="none", seed=1, *, barrier=false,
                     model=None, latency=None, rate=1000.0, out=None, log=false, robot=None,
-                    head_at=None, head_offset=None, gaze=None, head_speed=None, push_force=None,
-                    push_dir=None, dropout_start=None, dropout_duration=None))]
+                    **overrides))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -501,14 +467,7 @@ pub fn simulate<'py>(
     out: Option<PathBuf>,
     log: bool,
     robot: Option<PathBuf>,
-    head_at: Option<f64>,
-    head_offset: Option<f64>,
-    gaze: Option<&str>,
-    head_speed: Option<f64>,
-    push_force: Option<f64>,
-    push_dir: Option<&str>,
-    dropout_start: Option<f64>,
-    dropout_duration: Option<f64>,
+    overrides: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let task = parse_task(task)?;
     let (kind, own) = parse_controller(controller)?;
@@ -518,16 +477,7 @@ pub fn simulate<'py>(
         ));
     }
     let barrier = barrier || own;
-    let o = overrides(
-        head_at,
-        head_offset,
-        gaze,
-        head_speed,
-        push_force,
-        push_dir,
-        dropout_start,
-        dropout_duration,
-    )?;
+    let o = self::overrides(overrides)?;
     let resolved = scenarios::resolve(scenario, &o).map_err(errors::study)?;
     let latency = latency.unwrap_or(MocapSettings::default().latency);
     check_latency(latency)?;

@@ -159,8 +159,9 @@ fn unknown(name: &str) -> StudyError {
 }
 
 /// A preset's values overridden one by one; `None` keeps the preset's. With the `clap` feature these
-/// are `tact simulate`'s scenario flags.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+/// are `tact simulate`'s scenario flags; their serde form (the same names) is Python's keywords.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 #[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct ScenarioOverrides {
     /// intrude: phase fraction of the movement at which the head stands beside the path, in [0, 1].
