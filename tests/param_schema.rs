@@ -174,23 +174,93 @@ fn every_front_end_gives_the_same_torques() {
 #[test]
 fn a_simulation_builds_its_controller_on_the_tree() {
     let setup = tact_testkit::sim::wam_setup(Task::Tray);
-    let (_, table) = trees().remove(0);
-    let options = ControllerOptions {
+    let (_, mut table) = trees().remove(0);
+    let options = |table: &Map<String, Value>| ControllerOptions {
         params: table.clone(),
         ..ControllerOptions::default()
     };
-    let (shared, p) = controller_params(ControllerKind::QpStrict, &setup, &options).unwrap();
+    // The controller's name says the resolution and the barrier: the tree may not.
+    let e = controller_params(ControllerKind::QpStrict, &setup, &options(&table)).unwrap_err();
+    assert!(e.to_string().contains("barrier: set by the controller's name"), "{e}");
+    table.remove("barrier");
+    let e = controller_params(ControllerKind::QpStrict, &setup, &options(&table)).unwrap_err();
+    assert!(e.to_string().contains("qp.resolution: set by the controller's name"), "{e}");
+    table.remove("qp");
+    let (shared, p) = controller_params(ControllerKind::QpStrict, &setup, &options(&table)).unwrap();
     assert_eq!(shared.virtual_mass, 2.5);
-    // The set-up's own values stay where the tree says nothing: the task's controlled point.
+    assert_eq!(shared.monitor.risk.max_force, 20.0);
+    assert_eq!(p.protective.retreat_speed, 0.2);
+    // The set-up's own values stay where the tree says nothing: the task's controlled point, the
+    // scene's table for the protective reaction.
     assert_eq!(shared.tool_point, setup.tool_point);
-    assert!(p.barrier);
-    assert_eq!(p.qp.resolution, Resolution::Weighted);
+    assert!(p.protective.table.is_some());
     // Mode (b)'s fields are refused for mode (a), naming one.
-    let e = tact::sim::controllers::build_controller(ControllerKind::Superposition, &setup, &options)
-        .err()
-        .expect("refused")
-        .to_string();
+    let e = tact::sim::controllers::build_controller(
+        ControllerKind::Superposition,
+        &setup,
+        &options(&table),
+    )
+    .err()
+    .expect("refused")
+    .to_string();
     assert!(e.contains("a parameter of mode (b)"), "{e}");
+}
+
+/// `tact simulate`'s log of a run of mode (b) with `args`: its torque columns.
+fn simulated_torques(args: &[&str]) -> Vec<String> {
+    let out = std::env::temp_dir().join(format!(
+        "tact-param-schema-{}-{}",
+        std::process::id(),
+        args.join("_").replace(['/', ' ', '='], "-")
+    ));
+    let o = Command::new(env!("CARGO_BIN_EXE_tact"))
+        .args(["simulate", "--task", "tray", "--controller", "qp-strict+barrier"])
+        .arg("--out")
+        .arg(&out)
+        .args(args)
+        .output()
+        .expect("the tact binary runs");
+    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    let log = std::fs::read_to_string(out.join("log.csv")).unwrap();
+    let mut lines = log.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let tau: Vec<usize> = (0..header.len()).filter(|&i| header[i].starts_with("tau")).collect();
+    assert_eq!(tau.len(), 7, "{header:?}");
+    lines
+        .map(|l| {
+            let v: Vec<&str> = l.split(',').collect();
+            tau.iter().map(|&i| v[i]).collect::<Vec<_>>().join(",")
+        })
+        .collect()
+}
+
+#[test]
+fn tact_simulate_runs_the_same_torques_from_every_front_end() {
+    let table = "virtual_mass = 2.5\nmax_repulsion = 20.0\n\n[protective]\nretreat_speed = 0.2\n";
+    let scenario = temp_file(
+        "walk-params.toml",
+        &format!(
+            "{}\n[controller]\n{}",
+            std::fs::read_to_string("scenarios/walk-through.toml").unwrap(),
+            table.replace("[protective]", "[controller.protective]")
+        ),
+    );
+    let params = temp_file("run-params.toml", table);
+    let walk = ["--scenario", "walk-through"];
+    let from_scenario = simulated_torques(&["--scenario", scenario.to_str().unwrap()]);
+    let from_file = simulated_torques(&[&walk[..], &["--params", params.to_str().unwrap()]].concat());
+    let from_flags = simulated_torques(
+        &[
+            &walk[..],
+            &["--param", "virtual_mass=2.5", "--param", "monitor.risk.max_force=20"],
+            &["--param", "protective.retreat_speed=0.2"],
+        ]
+        .concat(),
+    );
+    assert!(from_scenario.len() > 1000);
+    assert_eq!(from_file, from_scenario);
+    assert_eq!(from_flags, from_scenario);
+    assert_ne!(simulated_torques(&walk), from_scenario);
 }
 
 #[test]

@@ -234,23 +234,45 @@ pub fn controller_params(
     if options.params.is_empty() {
         return Ok((params, p));
     }
+    let table = tact_control::schema::nested(&options.params);
+    let refused = |path: &str, message: String| {
+        Err(ControlError::Params(ParamError {
+            path: path.to_string(),
+            message,
+        })
+        .into())
+    };
     if !kind.is_qp()
-        && let Some(key) = options.params.keys().find(|k| ParamSet::is_mode_b(k))
+        && let Some(key) = table.keys().find(|k| ParamSet::is_mode_b(k))
     {
-        return Err(ControlError::Params(ParamError {
-            path: key.clone(),
-            message: format!(
+        return refused(
+            key,
+            format!(
                 "a parameter of mode (b) (qp-strict, qp-weighted), not of {}",
                 kind.name()
             ),
-        })
-        .into());
+        );
+    }
+    // The controller's name says these (a run's label and records name them).
+    let resolution = table.get("qp").and_then(|q| q.get("resolution"));
+    for (path, given) in [
+        ("barrier", table.get("barrier")),
+        ("qp.resolution", resolution),
+    ] {
+        if given.is_some() {
+            return refused(
+                path,
+                "set by the controller's name (qp-strict, qp-weighted, a +barrier variant) and \
+                 --barrier"
+                    .to_string(),
+            );
+        }
     }
     let set = ParamSet {
         shared: params,
         prioritized: p,
     }
-    .overlay(&serde_json::Value::Object(options.params.clone()))
+    .overlay(&serde_json::Value::Object(table))
     .map_err(ControlError::Params)?;
     Ok((set.shared, set.prioritized))
 }
