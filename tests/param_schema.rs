@@ -181,12 +181,21 @@ fn a_simulation_builds_its_controller_on_the_tree() {
     };
     // The controller's name says the resolution and the barrier: the tree may not.
     let e = controller_params(ControllerKind::QpStrict, &setup, &options(&table)).unwrap_err();
-    assert!(e.to_string().contains("barrier: set by the controller's name"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("barrier: set by the controller's name"),
+        "{e}"
+    );
     table.remove("barrier");
     let e = controller_params(ControllerKind::QpStrict, &setup, &options(&table)).unwrap_err();
-    assert!(e.to_string().contains("qp.resolution: set by the controller's name"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("qp.resolution: set by the controller's name"),
+        "{e}"
+    );
     table.remove("qp");
-    let (shared, p) = controller_params(ControllerKind::QpStrict, &setup, &options(&table)).unwrap();
+    let (shared, p) =
+        controller_params(ControllerKind::QpStrict, &setup, &options(&table)).unwrap();
     assert_eq!(shared.virtual_mass, 2.5);
     assert_eq!(shared.monitor.risk.max_force, 20.0);
     assert_eq!(p.protective.retreat_speed, 0.2);
@@ -214,17 +223,29 @@ fn simulated_torques(args: &[&str]) -> Vec<String> {
         args.join("_").replace(['/', ' ', '='], "-")
     ));
     let o = Command::new(env!("CARGO_BIN_EXE_tact"))
-        .args(["simulate", "--task", "tray", "--controller", "qp-strict+barrier"])
+        .args([
+            "simulate",
+            "--task",
+            "tray",
+            "--controller",
+            "qp-strict+barrier",
+        ])
         .arg("--out")
         .arg(&out)
         .args(args)
         .output()
         .expect("the tact binary runs");
-    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let log = std::fs::read_to_string(out.join("log.csv")).unwrap();
     let mut lines = log.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let tau: Vec<usize> = (0..header.len()).filter(|&i| header[i].starts_with("tau")).collect();
+    let tau: Vec<usize> = (0..header.len())
+        .filter(|&i| header[i].starts_with("tau"))
+        .collect();
     assert_eq!(tau.len(), 7, "{header:?}");
     lines
         .map(|l| {
@@ -248,11 +269,17 @@ fn tact_simulate_runs_the_same_torques_from_every_front_end() {
     let params = temp_file("run-params.toml", table);
     let walk = ["--scenario", "walk-through"];
     let from_scenario = simulated_torques(&["--scenario", scenario.to_str().unwrap()]);
-    let from_file = simulated_torques(&[&walk[..], &["--params", params.to_str().unwrap()]].concat());
+    let from_file =
+        simulated_torques(&[&walk[..], &["--params", params.to_str().unwrap()]].concat());
     let from_flags = simulated_torques(
         &[
             &walk[..],
-            &["--param", "virtual_mass=2.5", "--param", "monitor.risk.max_force=20"],
+            &[
+                "--param",
+                "virtual_mass=2.5",
+                "--param",
+                "monitor.risk.max_force=20",
+            ],
             &["--param", "protective.retreat_speed=0.2"],
         ]
         .concat(),
@@ -294,15 +321,28 @@ fn a_scenario_file_names_the_line_the_field_and_the_range() {
 
 #[test]
 fn a_params_file_names_the_line_the_field_and_the_range() {
-    let toml = temp_file("bad.toml", "virtual_mass = 2\n\n[monitor.risk]\nsigma_gaze = 0\n");
+    let toml = temp_file(
+        "bad.toml",
+        "virtual_mass = 2\n\n[monitor.risk]\nsigma_gaze = 0\n",
+    );
     let e = read_params(&toml).unwrap_err();
-    assert_eq!((e.line, e.key.as_deref()), (Some(4), Some("monitor.risk.sigma_gaze")));
-    assert_eq!(e.message, "0 is outside its range: expected a finite number > 0");
-    let json = temp_file("bad.json", "{\n  \"virtual_mass\": 2,\n  \"virtual_mas\": 3\n}\n");
+    assert_eq!(
+        (e.line, e.key.as_deref()),
+        (Some(4), Some("monitor.risk.sigma_gaze"))
+    );
+    assert_eq!(
+        e.message,
+        "0 is outside its range: expected a finite number > 0"
+    );
+    let json = temp_file(
+        "bad.json",
+        "{\n  \"virtual_mass\": 2,\n  \"virtual_mas\": 3\n}\n",
+    );
     let e = read_params(&json).unwrap_err();
     assert_eq!((e.line, e.key.as_deref()), (Some(3), Some("virtual_mas")));
     assert!(
-        e.message.starts_with("unknown field; the fields are: ") && e.message.contains("virtual_mass"),
+        e.message.starts_with("unknown field; the fields are: ")
+            && e.message.contains("virtual_mass"),
         "{e}"
     );
 }

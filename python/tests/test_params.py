@@ -78,7 +78,7 @@ def test_mode_b_options_are_refused_by_mode_a(wam, tray):
     for option in (dict(barrier_distance=0.2), dict(qp={"task_damping": 2.0}), dict(resolution="weighted")):
         with pytest.raises(TypeError, match="unexpected keyword argument .*; the options are: "):
             tact.Superposition(wam, tray.skill, **option)
-    with pytest.raises(ValueError, match=r"barrier_gains\[1\]: -1 is outside its range: expected a finite number >= 0"):
+    with pytest.raises(ValueError, match=r"barrier_gains \(barrier_gains\[1\]\): -1 is outside its range: expected a finite number >= 0"):
         tact.Prioritized(wam, tray.skill, barrier_gains=[90, -1])
     with pytest.raises(TypeError, match=r"qp \(qp.task_dampin\): unknown field; the fields of `qp` are: "):
         tact.Prioritized(wam, tray.skill, qp={"task_dampin": 2.0})

@@ -84,8 +84,9 @@ pub fn assignment(s: &str) -> Result<Map<String, Value>, ParamError> {
     })?;
     let (path, text) = (path.trim(), text.trim());
     let value = match toml::from_str::<toml::Table>(&format!("v = {text}")) {
-        Ok(mut t) => serde_json::to_value(t.remove("v"))
-            .map_err(|e| ParamError::new(path, e.to_string()))?,
+        Ok(mut t) => {
+            serde_json::to_value(t.remove("v")).map_err(|e| ParamError::new(path, e.to_string()))?
+        }
         Err(_) => Value::String(text.to_string()),
     };
     let mut table = Map::new();
@@ -366,7 +367,11 @@ impl From<OutOfRange> for ParamError {
     fn from(e: OutOfRange) -> Self {
         ParamError::new(
             e.path,
-            format!("{} is outside its range: expected {}", e.value, e.range.expected()),
+            format!(
+                "{} is outside its range: expected {}",
+                e.value,
+                e.range.expected()
+            ),
         )
     }
 }
@@ -385,7 +390,10 @@ fn settings_error(prefix: &str, e: SettingsError) -> ParamError {
     };
     ParamError::new(
         join(prefix, name),
-        format!("{value} is outside its range: expected {}", range.expected()),
+        format!(
+            "{value} is outside its range: expected {}",
+            range.expected()
+        ),
     )
 }
 
@@ -401,13 +409,29 @@ impl ControllerParams {
         first_out(&[
             ("virtual_mass", self.virtual_mass, Range::Positive),
             ("control_period", self.control_period, Range::Positive),
-            ("orientation_stiffness", self.orientation_stiffness, Range::NonNegative),
-            ("orientation_damping", self.orientation_damping, Range::NonNegative),
+            (
+                "orientation_stiffness",
+                self.orientation_stiffness,
+                Range::NonNegative,
+            ),
+            (
+                "orientation_damping",
+                self.orientation_damping,
+                Range::NonNegative,
+            ),
             ("joint_damping", self.joint_damping, Range::NonNegative),
-            ("collision_margin", self.collision_margin, Range::NonNegative),
+            (
+                "collision_margin",
+                self.collision_margin,
+                Range::NonNegative,
+            ),
             ("tool_point", tool_point, Range::Finite),
             ("damping", self.damping.unwrap_or(0.0), Range::NonNegative),
-            ("torque_rate_limit", self.torque_rate_limit.unwrap_or(1.0), Range::Positive),
+            (
+                "torque_rate_limit",
+                self.torque_rate_limit.unwrap_or(1.0),
+                Range::Positive,
+            ),
         ])
     }
 
@@ -444,23 +468,37 @@ impl PrioritizedParams {
     /// constructor refuses the same).
     pub fn out_of_range(&self) -> Option<OutOfRange> {
         first_out(&[
-            ("barrier_distance", self.barrier_distance, Range::NonNegative),
+            (
+                "barrier_distance",
+                self.barrier_distance,
+                Range::NonNegative,
+            ),
             ("barrier_gains[0]", self.barrier_gains.0, Range::NonNegative),
             ("barrier_gains[1]", self.barrier_gains.1, Range::NonNegative),
-            ("orientation_gains[0]", self.orientation_gains.0, Range::NonNegative),
-            ("orientation_gains[1]", self.orientation_gains.1, Range::NonNegative),
+            (
+                "orientation_gains[0]",
+                self.orientation_gains.0,
+                Range::NonNegative,
+            ),
+            (
+                "orientation_gains[1]",
+                self.orientation_gains.1,
+                Range::NonNegative,
+            ),
             ("posture_gains[0]", self.posture_gains.0, Range::NonNegative),
             ("posture_gains[1]", self.posture_gains.1, Range::NonNegative),
-            ("orientation_weight", self.orientation_weight, Range::Positive),
+            (
+                "orientation_weight",
+                self.orientation_weight,
+                Range::Positive,
+            ),
         ])
         .or_else(|| {
-            self.protective
-                .invalid()
-                .map(|(path, value)| OutOfRange {
-                    path,
-                    value,
-                    range: Range::NonNegative,
-                })
+            self.protective.invalid().map(|(path, value)| OutOfRange {
+                path,
+                value,
+                range: Range::NonNegative,
+            })
         })
     }
 
@@ -472,7 +510,10 @@ impl PrioritizedParams {
         self.qp.validate().map_err(|e| match e {
             tact_qp::BuildError::BadSetting(name) => ParamError::new(
                 format!("qp.{name}"),
-                format!("out of its range: expected {}", tact_qp::setting_range(name)),
+                format!(
+                    "out of its range: expected {}",
+                    tact_qp::setting_range(name)
+                ),
             ),
             other => ParamError::new("qp", other.to_string()),
         })

@@ -2,8 +2,8 @@
 use std::sync::Arc;
 
 use tact_control::{
-    Baseline, BaselineController, ControlError, ControllerParams, InstrumentedController, ParamError,
-    ParamSet, Prioritized, PrioritizedParams, Superposition, TableTop,
+    Baseline, BaselineController, ControlError, ControllerParams, InstrumentedController,
+    ParamError, ParamSet, Prioritized, PrioritizedParams, Superposition, TableTop,
 };
 use tact_qp::Resolution;
 use tact_risk::SeparationParams;

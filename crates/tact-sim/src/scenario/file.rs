@@ -126,8 +126,8 @@ pub fn read_params(
     let text = std::fs::read_to_string(path)
         .map_err(|e| error(None, None, format!("cannot read it: {e}")))?;
     if path.extension().is_some_and(|e| e == "json") {
-        let table: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&text)
-            .map_err(|e| error(Some(e.line()), None, e.to_string()))?;
+        let table: serde_json::Map<String, serde_json::Value> =
+            serde_json::from_str(&text).map_err(|e| error(Some(e.line()), None, e.to_string()))?;
         if let Err(e) = tact_control::schema::check(&table) {
             // JSON has no spans to ask: the line where the refused field's last key is written.
             let last = e.path.rsplit(['.', '[']).next().unwrap_or("");
@@ -146,15 +146,14 @@ pub fn read_params(
             e.message().trim().to_string(),
         )
     })?;
-    let table: serde_json::Map<String, serde_json::Value> =
-        toml::from_str(&text).map_err(|e| {
-            let at = e.span().map(|s| s.start);
-            error(
-                at.map(|a| line_of(&text, a)),
-                at.and_then(|a| key_at(tree.get_ref(), a)),
-                e.message().trim().to_string(),
-            )
-        })?;
+    let table: serde_json::Map<String, serde_json::Value> = toml::from_str(&text).map_err(|e| {
+        let at = e.span().map(|s| s.start);
+        error(
+            at.map(|a| line_of(&text, a)),
+            at.and_then(|a| key_at(tree.get_ref(), a)),
+            e.message().trim().to_string(),
+        )
+    })?;
     check_params(path, &text, tree.get_ref(), "", &table)?;
     Ok(table)
 }
