@@ -175,19 +175,16 @@ fn every_front_end_gives_the_same_torques() {
 fn a_simulation_builds_its_controller_on_the_tree() {
     let setup = tact_testkit::sim::wam_setup(Task::Tray);
     let (_, mut table) = trees().remove(0);
-    let options = |table: &Map<String, Value>| ControllerOptions {
-        params: table.clone(),
-        ..ControllerOptions::default()
-    };
+    let options = ControllerOptions::default();
     // The controller's name says the resolution and the barrier: the tree may not.
-    let e = controller_params(ControllerKind::QpStrict, &setup, &options(&table)).unwrap_err();
+    let e = controller_params(ControllerKind::QpStrict, &setup, &options, &table).unwrap_err();
     assert!(
         e.to_string()
             .contains("barrier: set by the controller's name"),
         "{e}"
     );
     table.remove("barrier");
-    let e = controller_params(ControllerKind::QpStrict, &setup, &options(&table)).unwrap_err();
+    let e = controller_params(ControllerKind::QpStrict, &setup, &options, &table).unwrap_err();
     assert!(
         e.to_string()
             .contains("qp.resolution: set by the controller's name"),
@@ -195,7 +192,7 @@ fn a_simulation_builds_its_controller_on_the_tree() {
     );
     table.remove("qp");
     let (shared, p) =
-        controller_params(ControllerKind::QpStrict, &setup, &options(&table)).unwrap();
+        controller_params(ControllerKind::QpStrict, &setup, &options, &table).unwrap();
     assert_eq!(shared.virtual_mass, 2.5);
     assert_eq!(shared.monitor.risk.max_force, 20.0);
     assert_eq!(p.protective.retreat_speed, 0.2);
@@ -204,10 +201,11 @@ fn a_simulation_builds_its_controller_on_the_tree() {
     assert_eq!(shared.tool_point, setup.tool_point);
     assert!(p.protective.table.is_some());
     // Mode (b)'s fields are refused for mode (a), naming one.
-    let e = tact::sim::controllers::build_controller(
+    let e = tact::sim::controllers::build_controller_with(
         ControllerKind::Superposition,
         &setup,
-        &options(&table),
+        &options,
+        &table,
     )
     .err()
     .expect("refused")

@@ -496,7 +496,10 @@ pub fn controller_defaults<'py>(
         Some(r) => default_params(&r.get().profile),
         None => ControllerParams::for_robot(&tact_robot::RobotDescription::wam()),
     };
-    Ok(pythonize::pythonize(py, &ParamSet::new(params).shared_value())?)
+    Ok(pythonize::pythonize(
+        py,
+        &ParamSet::new(params).shared_value(),
+    )?)
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -26,6 +26,8 @@ mod robot;
 #[cfg(feature = "sim")]
 mod sim;
 mod skill;
+#[cfg(feature = "sim")]
+mod study;
 mod testing;
 
 /// Counts the Rust heap allocations of each thread (`_allocations()`), so that the test suite can

@@ -95,13 +95,7 @@ pub fn overlay(
             .iter()
             .find(|(alias, path)| over.contains_key(*alias) && within(&e.path, path))
             .map(|(alias, _)| alias.to_string())
-            .unwrap_or_else(|| {
-                e.path
-                    .split(['.', '['])
-                    .next()
-                    .unwrap_or("")
-                    .to_string()
-            });
+            .unwrap_or_else(|| e.path.split(['.', '[']).next().unwrap_or("").to_string());
         let message = if keyword == e.path {
             e.to_string()
         } else {

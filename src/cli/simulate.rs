@@ -80,10 +80,9 @@ impl ControllerArg {
                 SolverArg::ActiveSet => tact::qp::LevelSolverKind::ActiveSet,
                 SolverArg::Clarabel => tact::qp::LevelSolverKind::Clarabel,
             },
-            params: strategy.param_table(&ParamTable::new()),
             ..ControllerOptions::default()
         };
-        StudyController::builtin(kind, options)
+        StudyController::builtin_with(kind, options, strategy.param_table(&ParamTable::new()))
     }
 }
 
@@ -168,8 +167,7 @@ pub struct StrategyFlags {
     pub param: Vec<ParamTable>,
 }
 
-/// A partial tree of the controllers' parameters (`tact::control::schema`), every key nested.
-pub type ParamTable = serde_json::Map<String, serde_json::Value>;
+pub use tact::sim::controllers::ParamTable;
 
 impl StrategyFlags {
     /// The parameter tree of `--params` with every `--param` over it, over `under` (a scenario's
@@ -365,12 +363,13 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     if args.strategy.stiffness.is_some() && kind != ControllerKind::Impedance {
         bail!("--stiffness applies to the `impedance` controller only");
     }
-    let (kind, mut options) = controller
+    let (kind, options) = controller
         .builtin_kind()
         .context("the command line's controllers are tact's own")?;
     // The scenario file's `[controller]` under the flags' parameters.
-    options.params = args.strategy.param_table(&named.spec().controller);
-    let controller = StudyController::builtin(kind, options.clone()).with_label(controller.label());
+    let tree = args.strategy.param_table(&named.spec().controller);
+    let controller =
+        StudyController::builtin_with(kind, options, tree).with_label(controller.label());
     let robot = robot_spec(args.run.robot.as_deref())?;
     let task = match (args.task, &args.model) {
         (Some(t), _) => t.task(),

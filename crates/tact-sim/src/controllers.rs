@@ -67,7 +67,7 @@ impl ControllerKind {
 }
 
 /// Options of the controllers beyond their defaults.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ControllerOptions {
     /// Mode (b): enforce the distance barrier d ≥ d_min.
     pub barrier: bool,
@@ -87,11 +87,12 @@ pub struct ControllerOptions {
     /// Mode (b): the risk above which the safety level acts; `None`: the default
     /// ([`tact_qp::QpSettings::safety_activation`] as [`PrioritizedParams`] sets it).
     pub safety_activation: Option<f64>,
-    /// A partial tree of the parameters' schema ([`tact_control::schema`]: a scenario file's
-    /// `[controller]`, `tact simulate --params` and `--param`) laid over the parameters the options
-    /// above give. Mode (b)'s fields apply to mode (b) only (any other controller refuses them).
-    pub params: serde_json::Map<String, serde_json::Value>,
 }
+
+/// A partial tree of the parameters' schema ([`tact_control::schema`]: a scenario file's `[controller]`,
+/// `tact simulate --params` and `--param`), laid over the parameters the options give
+/// ([`build_controller_with`]).
+pub type ParamTable = serde_json::Map<String, serde_json::Value>;
 
 /// What a study records of a controller: its kind and the options that apply to it, with the baselines'
 /// constants spelled out (docs/method.md §3.4).
@@ -110,9 +111,6 @@ pub fn describe(kind: ControllerKind, options: &ControllerOptions) -> serde_json
     }
     if let Some(s) = options.sigma_gaze {
         v["sigma_gaze"] = json!(s);
-    }
-    if !options.params.is_empty() {
-        v["params"] = json!(options.params);
     }
     match kind {
         ControllerKind::Impedance => {
@@ -174,7 +172,18 @@ pub fn build_controller(
     setup: &TaskSetup,
     options: &ControllerOptions,
 ) -> Result<Box<dyn InstrumentedController + Send>, SimError> {
-    let (params, p) = controller_params(kind, setup, options)?;
+    build_controller_with(kind, setup, options, &ParamTable::new())
+}
+
+/// Builds a controller of `kind` for `setup` with the tree `params` laid over its parameters
+/// ([`controller_params`]).
+pub fn build_controller_with(
+    kind: ControllerKind,
+    setup: &TaskSetup,
+    options: &ControllerOptions,
+    params: &ParamTable,
+) -> Result<Box<dyn InstrumentedController + Send>, SimError> {
+    let (params, p) = controller_params(kind, setup, options, params)?;
     let robot = Arc::clone(&setup.robot);
     let skill = Arc::clone(&setup.skill);
     match kind {
@@ -201,13 +210,15 @@ pub fn build_controller(
     }
 }
 
-/// The parameters [`build_controller`] builds a controller of `kind` for `setup` with: the task's
-/// ([`task_params`]), mode (b)'s defaults with the scene's table, the options, then the tree
-/// [`ControllerOptions::params`] laid over them and checked ([`ParamSet::overlay`]).
+/// The parameters [`build_controller_with`] builds a controller of `kind` for `setup` with: the task's
+/// ([`task_params`]), mode (b)'s defaults with the scene's table, the options, then the tree `tree`
+/// laid over them and checked ([`ParamSet::overlay`]). Mode (b)'s fields apply to mode (b) only (any
+/// other controller refuses them); the resolution and the barrier are the controller's name's.
 pub fn controller_params(
     kind: ControllerKind,
     setup: &TaskSetup,
     options: &ControllerOptions,
+    tree: &ParamTable,
 ) -> Result<(ControllerParams, PrioritizedParams), SimError> {
     let mut params = task_params(setup);
     if let Some(s) = options.sigma_gaze {
@@ -231,10 +242,10 @@ pub fn controller_params(
     // In simulation only the iteration limit stops a solve: a wall-clock limit would make a run's
     // result depend on how loaded the machine is. The real-time default stays in tact-qp.
     p.qp.solver.time_limit = options.solver_time_limit.unwrap_or(f64::INFINITY);
-    if options.params.is_empty() {
+    if tree.is_empty() {
         return Ok((params, p));
     }
-    let table = tact_control::schema::nested(&options.params);
+    let table = tact_control::schema::nested(tree);
     let refused = |path: &str, message: String| {
         Err(ControlError::Params(ParamError {
             path: path.to_string(),

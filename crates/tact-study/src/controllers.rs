@@ -4,7 +4,7 @@ use std::fmt;
 use std::sync::Arc;
 
 use tact_control::Controller;
-use tact_sim::controllers::{ControllerKind, ControllerOptions, build_controller};
+use tact_sim::controllers::{ControllerKind, ControllerOptions, ParamTable, build_controller_with};
 use tact_sim::run::TaskSetup;
 
 use crate::error::{BuildError, Result, StudyError};
@@ -21,6 +21,8 @@ pub struct StudyController {
     label: String,
     /// The built-in mode it is, if it is one (for the records).
     builtin: Option<(ControllerKind, ControllerOptions)>,
+    /// A built-in's parameter tree beyond its options (`tact simulate --params`, `--param`).
+    tree: ParamTable,
     factory: Arc<Factory>,
 }
 
@@ -53,15 +55,27 @@ impl StudyController {
     /// One of tact's modes with `options` (the barrier applies to mode (b) only and is ignored by mode
     /// (a), whose label then has no `+barrier`).
     pub fn builtin(kind: ControllerKind, options: ControllerOptions) -> Self {
+        Self::builtin_with(kind, options, ParamTable::new())
+    }
+
+    /// One of tact's modes with `options` and the parameter tree `tree` laid over its parameters
+    /// ([`tact_sim::controllers::build_controller_with`]; recorded in `study.json`).
+    pub fn builtin_with(
+        kind: ControllerKind,
+        options: ControllerOptions,
+        tree: ParamTable,
+    ) -> Self {
         let options = ControllerOptions {
             barrier: options.barrier && kind.is_qp(),
             ..options
         };
+        let params = tree.clone();
         Self {
             label: label(kind, options.barrier),
-            builtin: Some((kind, options.clone())),
+            builtin: Some((kind, options)),
+            tree,
             factory: Arc::new(move |setup: &TaskSetup| {
-                build_controller(kind, setup, &options)
+                build_controller_with(kind, setup, &options, &params)
                     .map(|c| c as BoxedController)
                     .map_err(BuildError::from)
             }),
@@ -76,6 +90,7 @@ impl StudyController {
         Self {
             label: label.into(),
             builtin: None,
+            tree: ParamTable::new(),
             factory: Arc::new(build),
         }
     }
@@ -94,13 +109,19 @@ impl StudyController {
 
     /// The built-in mode and its options, if it is one of tact's.
     pub fn builtin_kind(&self) -> Option<(ControllerKind, ControllerOptions)> {
-        self.builtin.clone()
+        self.builtin
     }
 
     /// Its parameters for `study.json`: a built-in's kind and options, `null` for a user's own.
     pub fn params(&self) -> serde_json::Value {
-        match &self.builtin {
-            Some((kind, options)) => tact_sim::controllers::describe(*kind, options),
+        match self.builtin {
+            Some((kind, options)) => {
+                let mut v = tact_sim::controllers::describe(kind, &options);
+                if !self.tree.is_empty() {
+                    v["params"] = serde_json::Value::Object(self.tree.clone());
+                }
+                v
+            }
             None => serde_json::Value::Null,
         }
     }
