@@ -131,7 +131,7 @@ impl<'a> Job<'a> {
     /// Runs it: the undisturbed reference when it has none, else the scenario on its reference's path,
     /// both through tact-study (as `tests/claims.rs` runs them).
     pub fn run(&self, settings: &RunSettings) -> Result<RunResult> {
-        let options = self.options.clone();
+        let options = self.options;
         let mut controller = build_controller(self.kind, &self.setup, &options)
             .map_err(tact_study::StudyError::from)?;
         let scene = self
