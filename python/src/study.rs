@@ -57,7 +57,7 @@ pub fn shard(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Shard>> {
 /// A controller of ``tact.study``'s list: a built-in by name, or a Python strategy.
 enum Entry {
     Builtin(ControllerKind, bool),
-    Python(StudyController),
+    Python(Box<StudyController>),
 }
 
 /// A study, exactly as ``tact study``: the cross product of ``tasks`` (default both), ``controllers``,
@@ -271,7 +271,8 @@ pub fn study_controllers(
                 let (kind, own) = parse_controller(&name)?;
                 Ok(Entry::Builtin(kind, own))
             } else {
-                custom::study_controller(&item, profile, failures).map(Entry::Python)
+                custom::study_controller(&item, profile, failures)
+                    .map(|c| Entry::Python(Box::new(c)))
             }
         })
         .collect::<PyResult<Vec<_>>>()?;
@@ -293,7 +294,7 @@ pub fn study_controllers(
         .into_iter()
         .map(|e| match e {
             Entry::Builtin(kind, own) => builtin(kind, own || barrier),
-            Entry::Python(c) => c,
+            Entry::Python(c) => *c,
         })
         .collect())
 }
