@@ -21,10 +21,13 @@ mod control;
 #[cfg(feature = "sim")]
 mod custom;
 mod errors;
+mod params;
 mod robot;
 #[cfg(feature = "sim")]
 mod sim;
 mod skill;
+#[cfg(feature = "sim")]
+mod study;
 mod testing;
 
 /// Counts the Rust heap allocations of each thread (`_allocations()`), so that the test suite can

@@ -82,7 +82,7 @@ impl ControllerArg {
             },
             ..ControllerOptions::default()
         };
-        StudyController::builtin(kind, options)
+        StudyController::builtin_with(kind, options, strategy.param_table(&ParamTable::new()))
     }
 }
 
@@ -155,6 +155,42 @@ pub struct StrategyFlags {
     /// its checkpoints, or `clarabel` on every level (solver-bench compares them).
     #[arg(long, value_enum, default_value = "active-set")]
     pub solver: SolverArg,
+    /// The controller's parameters beyond its defaults, from a file (TOML, or JSON for `.json`): a
+    /// partial tree of the parameters' schema, as a scenario file's `[controller]` table and Python's
+    /// keywords give it (e.g. `virtual_mass = 2.0`, `[monitor.risk]` `sigma_gaze = 0.8`; docs/simulation.md
+    /// "Controller parameters"). Over a scenario file's `[controller]`.
+    #[arg(long = "params", value_name = "FILE.toml|FILE.json", value_parser = parse_params_file)]
+    pub params: Option<ParamTable>,
+    /// One controller parameter, by its path or flat name, its value in TOML: `monitor.risk.sigma_gaze=0.8`,
+    /// `max_repulsion=20`, `never_seen=no-user`, `barrier_gains=[90, 18]`. Repeatable; over `--params`.
+    #[arg(long = "param", value_name = "PATH=VALUE", value_parser = parse_param)]
+    pub param: Vec<ParamTable>,
+}
+
+pub use tact::sim::controllers::ParamTable;
+
+impl StrategyFlags {
+    /// The parameter tree of `--params` with every `--param` over it, over `under` (a scenario's
+    /// `[controller]`).
+    pub fn param_table(&self, under: &ParamTable) -> ParamTable {
+        let mut table = tact::control::schema::nested(under);
+        for over in self.params.iter().chain(&self.param) {
+            tact::control::schema::merge_tables(&mut table, over);
+        }
+        table
+    }
+}
+
+/// `--params FILE`: the file's parameter tree, checked against the schema.
+pub fn parse_params_file(s: &str) -> Result<ParamTable, String> {
+    tact::sim::scenario::read_params(Path::new(s))
+        .map(|t| tact::control::schema::nested(&t))
+        .map_err(|e| e.to_string())
+}
+
+/// `--param PATH=VALUE`: the one field as a tree, checked against the schema.
+pub fn parse_param(s: &str) -> Result<ParamTable, String> {
+    tact::control::schema::assignment(s).map_err(|e| e.to_string())
 }
 
 /// Mode (b)'s level solver.
@@ -330,6 +366,10 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let (kind, options) = controller
         .builtin_kind()
         .context("the command line's controllers are tact's own")?;
+    // The scenario file's `[controller]` under the flags' parameters.
+    let tree = args.strategy.param_table(&named.spec().controller);
+    let controller =
+        StudyController::builtin_with(kind, options, tree).with_label(controller.label());
     let robot = robot_spec(args.run.robot.as_deref())?;
     let task = match (args.task, &args.model) {
         (Some(t), _) => t.task(),

@@ -2,8 +2,8 @@
 use std::sync::Arc;
 
 use tact_control::{
-    Baseline, BaselineController, ControllerParams, InstrumentedController, Prioritized,
-    PrioritizedParams, Superposition, TableTop,
+    Baseline, BaselineController, ControlError, ControllerParams, InstrumentedController,
+    ParamError, ParamSet, Prioritized, PrioritizedParams, Superposition, TableTop,
 };
 use tact_qp::Resolution;
 use tact_risk::SeparationParams;
@@ -89,6 +89,11 @@ pub struct ControllerOptions {
     pub safety_activation: Option<f64>,
 }
 
+/// A partial tree of the parameters' schema ([`tact_control::schema`]: a scenario file's `[controller]`,
+/// `tact simulate --params` and `--param`), laid over the parameters the options give
+/// ([`build_controller_with`]).
+pub type ParamTable = serde_json::Map<String, serde_json::Value>;
+
 /// What a study records of a controller: its kind and the options that apply to it, with the baselines'
 /// constants spelled out (docs/method.md §3.4).
 pub fn describe(kind: ControllerKind, options: &ControllerOptions) -> serde_json::Value {
@@ -167,10 +172,18 @@ pub fn build_controller(
     setup: &TaskSetup,
     options: &ControllerOptions,
 ) -> Result<Box<dyn InstrumentedController + Send>, SimError> {
-    let mut params = task_params(setup);
-    if let Some(s) = options.sigma_gaze {
-        params.monitor.risk.sigma_gaze = s;
-    }
+    build_controller_with(kind, setup, options, &ParamTable::new())
+}
+
+/// Builds a controller of `kind` for `setup` with the tree `params` laid over its parameters
+/// ([`controller_params`]).
+pub fn build_controller_with(
+    kind: ControllerKind,
+    setup: &TaskSetup,
+    options: &ControllerOptions,
+    params: &ParamTable,
+) -> Result<Box<dyn InstrumentedController + Send>, SimError> {
+    let (params, p) = controller_params(kind, setup, options, params)?;
     let robot = Arc::clone(&setup.robot);
     let skill = Arc::clone(&setup.skill);
     match kind {
@@ -192,25 +205,85 @@ pub fn build_controller(
             )?))
         }
         ControllerKind::QpStrict | ControllerKind::QpWeighted => {
-            let mut p = PrioritizedParams {
-                barrier: options.barrier,
-                ..PrioritizedParams::default()
-            };
-            // The protective reaction knows the scene's table: its retreat and hold do not press into it.
-            p.protective.table = Some(scene_table(setup));
-            if let Some(a) = options.safety_activation {
-                p.qp.safety_activation = a;
-            }
-            p.qp.level_solver = options.solver;
-            p.qp.resolution = if kind == ControllerKind::QpStrict {
-                Resolution::Strict
-            } else {
-                Resolution::Weighted
-            };
-            // In simulation only the iteration limit stops a solve: a wall-clock limit would make a run's
-            // result depend on how loaded the machine is. The real-time default stays in tact-qp.
-            p.qp.solver.time_limit = options.solver_time_limit.unwrap_or(f64::INFINITY);
             Ok(Box::new(Prioritized::new(robot, skill, params, p)?))
         }
     }
+}
+
+/// The parameters [`build_controller_with`] builds a controller of `kind` for `setup` with: the task's
+/// ([`task_params`]), mode (b)'s defaults with the scene's table, the options, then the tree `tree`
+/// laid over them and checked ([`ParamSet::overlay`]). Mode (b)'s fields apply to mode (b) only (any
+/// other controller refuses them); the resolution and the barrier are the controller's name's.
+pub fn controller_params(
+    kind: ControllerKind,
+    setup: &TaskSetup,
+    options: &ControllerOptions,
+    tree: &ParamTable,
+) -> Result<(ControllerParams, PrioritizedParams), SimError> {
+    let mut params = task_params(setup);
+    if let Some(s) = options.sigma_gaze {
+        params.monitor.risk.sigma_gaze = s;
+    }
+    let mut p = PrioritizedParams {
+        barrier: options.barrier,
+        ..PrioritizedParams::default()
+    };
+    // The protective reaction knows the scene's table: its retreat and hold do not press into it.
+    p.protective.table = Some(scene_table(setup));
+    if let Some(a) = options.safety_activation {
+        p.qp.safety_activation = a;
+    }
+    p.qp.level_solver = options.solver;
+    p.qp.resolution = if kind == ControllerKind::QpWeighted {
+        Resolution::Weighted
+    } else {
+        Resolution::Strict
+    };
+    // In simulation only the iteration limit stops a solve: a wall-clock limit would make a run's
+    // result depend on how loaded the machine is. The real-time default stays in tact-qp.
+    p.qp.solver.time_limit = options.solver_time_limit.unwrap_or(f64::INFINITY);
+    if tree.is_empty() {
+        return Ok((params, p));
+    }
+    let table = tact_control::schema::nested(tree);
+    let refused = |path: &str, message: String| {
+        Err(ControlError::Params(ParamError {
+            path: path.to_string(),
+            message,
+        })
+        .into())
+    };
+    if !kind.is_qp()
+        && let Some(key) = table.keys().find(|k| ParamSet::is_mode_b(k))
+    {
+        return refused(
+            key,
+            format!(
+                "a parameter of mode (b) (qp-strict, qp-weighted), not of {}",
+                kind.name()
+            ),
+        );
+    }
+    // The controller's name says these (a run's label and records name them).
+    let resolution = table.get("qp").and_then(|q| q.get("resolution"));
+    for (path, given) in [
+        ("barrier", table.get("barrier")),
+        ("qp.resolution", resolution),
+    ] {
+        if given.is_some() {
+            return refused(
+                path,
+                "set by the controller's name (qp-strict, qp-weighted, a +barrier variant) and \
+                 --barrier"
+                    .to_string(),
+            );
+        }
+    }
+    let set = ParamSet {
+        shared: params,
+        prioritized: p,
+    }
+    .overlay(&serde_json::Value::Object(table))
+    .map_err(ControlError::Params)?;
+    Ok((set.shared, set.prioritized))
 }
