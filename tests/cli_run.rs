@@ -25,7 +25,32 @@ fn number(v: &serde_json::Value, key: &str) -> f64 {
     v[key].as_f64().unwrap_or_else(|| panic!("{key} in {v}"))
 }
 
-fn tact_run(args: &[&str]) -> std::process::Output {
+/// `tact run` of the tray on `robot` at `address` under `controller`, written to `out`, with `extra`
+/// flags.
+fn run_args(
+    address: &str,
+    robot: &str,
+    controller: &str,
+    out: &str,
+    extra: &[&str],
+) -> Vec<String> {
+    let mut args = vec![
+        "run",
+        "--robot-ip",
+        address,
+        "--robot",
+        robot,
+        "--task",
+        "tray",
+        "--controller",
+        controller,
+    ];
+    args.extend_from_slice(extra);
+    args.extend(["--out", out]);
+    args.into_iter().map(String::from).collect()
+}
+
+fn tact_run<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_tact"))
         .args(args)
         .env("FRANKA_REALTIME", "ignore")
@@ -54,21 +79,13 @@ fn the_tray_on_franka_sim_matches_the_simulation_under_both_modes() {
             sim.to_str().unwrap(),
         ]);
         assert!(o.status.success(), "{}", common::text(&o));
-        let o = tact_run(&[
-            "run",
-            "--robot-ip",
+        let o = tact_run(&run_args(
             &server.address(),
-            "--robot",
             "fr3",
-            "--task",
-            "tray",
-            "--controller",
             controller,
-            "--scenario",
-            "none",
-            "--out",
             robot.to_str().unwrap(),
-        ]);
+            &["--scenario", "none"],
+        ));
         assert!(
             o.status.success(),
             "{}\nserver log:\n{}",
@@ -166,21 +183,13 @@ fn the_early_inattentive_user_repels_the_tray_on_franka_sim_as_in_simulation() {
         sim.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", common::text(&o));
-    let o = tact_run(&[
-        "run",
-        "--robot-ip",
+    let o = tact_run(&run_args(
         &server.address(),
-        "--robot",
         "fr3",
-        "--task",
-        "tray",
-        "--controller",
         "superposition",
-        "--scenario",
-        "early-inattentive",
-        "--out",
         robot.to_str().unwrap(),
-    ]);
+        &["--scenario", "early-inattentive"],
+    ));
     assert!(o.status.success(), "{}", common::text(&o));
     let (s, r) = (
         json(&sim.join("metrics.json")),
@@ -209,39 +218,25 @@ fn tact_run_refuses_a_refused_connection_and_a_push() {
         .port();
     let address = format!("127.0.0.1:{port}");
     let out = common::out_dir("cli_run", "refused");
-    let o = tact_run(&[
-        "run",
-        "--robot-ip",
+    let o = tact_run(&run_args(
         &address,
-        "--robot",
         "fr3",
-        "--task",
-        "tray",
-        "--controller",
         "superposition",
-        "--out",
         out.to_str().unwrap(),
-    ]);
+        &[],
+    ));
     let t = common::text(&o);
     assert!(
         !o.status.success() && t.contains("refused") && t.contains(&address),
         "{t}"
     );
-    let o = tact_run(&[
-        "run",
-        "--robot-ip",
+    let o = tact_run(&run_args(
         &address,
-        "--robot",
         "fr3",
-        "--task",
-        "tray",
-        "--controller",
         "superposition",
-        "--scenario",
-        "push",
-        "--out",
         out.to_str().unwrap(),
-    ]);
+        &["--scenario", "push"],
+    ));
     let t = common::text(&o);
     assert!(!o.status.success() && t.contains("pushes the tool"), "{t}");
     let o = tact_run(&["run", "--help"]);
@@ -267,21 +262,13 @@ fn tact_run_takes_the_head_from_the_network() {
         .unwrap()
         .port();
     let mut child = Command::new(env!("CARGO_BIN_EXE_tact"))
-        .args([
-            "run",
-            "--robot-ip",
+        .args(run_args(
             &server.address(),
-            "--robot",
             "fr3",
-            "--task",
-            "tray",
-            "--controller",
             "superposition",
-            "--head-udp",
-            &port.to_string(),
-            "--out",
             dir.to_str().unwrap(),
-        ])
+            &["--head-udp", &port.to_string()],
+        ))
         .env("FRANKA_REALTIME", "ignore")
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -317,19 +304,13 @@ fn tact_run_takes_the_head_from_the_network() {
 #[test]
 fn tact_run_refuses_the_panda_whose_model_it_cannot_check() {
     let out = common::out_dir("cli_run", "panda");
-    let o = tact_run(&[
-        "run",
-        "--robot-ip",
+    let o = tact_run(&run_args(
         "192.0.2.1",
-        "--robot",
         "panda",
-        "--task",
-        "tray",
-        "--controller",
         "superposition",
-        "--out",
         out.to_str().unwrap(),
-    ]);
+        &[],
+    ));
     let t = common::text(&o);
     assert!(!o.status.success(), "{t}");
     assert!(
@@ -352,19 +333,13 @@ fn tact_run_writes_what_it_ran_when_the_robot_ends_the_run() {
     let server = SimServer::start_with(None, &["--enforce-comm-constraints"]);
     let dir = common::out_dir("cli_run_robot", "ended");
     let child = Command::new(env!("CARGO_BIN_EXE_tact"))
-        .args([
-            "run",
-            "--robot-ip",
+        .args(run_args(
             &server.address(),
-            "--robot",
             "fr3",
-            "--task",
-            "tray",
-            "--controller",
             "superposition",
-            "--out",
             dir.to_str().unwrap(),
-        ])
+            &[],
+        ))
         .env("FRANKA_REALTIME", "ignore")
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
