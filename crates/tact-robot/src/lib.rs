@@ -35,6 +35,7 @@ pub mod kinematics;
 mod model;
 pub mod panda;
 mod payload;
+pub mod payload_estimate;
 pub mod rnea;
 pub mod sizing;
 mod trig;
