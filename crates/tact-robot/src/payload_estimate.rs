@@ -2,7 +2,7 @@
 //! measured (or commanded) at rest, less the bare arm's g(q), are the load's gravity torques, and those
 //! are linear in θ = (m, m·c) (mass and first moment in the link's frame):
 //!
-//! τ_load(q) = m · J_v(q)ᵀ u − J_ω(q)ᵀ [u]× R(q) (m·c),  u = −gravity,
+//! τ_load(q) = m · J_v(q)ᵀ u − J_ω(q)ᵀ \[u\]× R(q) (m·c),  u = −gravity,
 //!
 //! with J_v the linear Jacobian of the link's origin, J_ω its angular Jacobian and R its orientation in
 //! the world. Each posture adds n rows Y(q) θ = r to a least-squares problem whose normal equations are
