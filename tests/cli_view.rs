@@ -119,13 +119,27 @@ fn view_shows_the_head_where_it_projects() {
         assert_eq!(o.stdout.len(), W * H * 3);
         o.stdout
     };
-    // Playing, every frame differs (the heads-up line carries t); held, two grabs 0.5 s apart are equal.
+    // The window shows the scene once its first frame is drawn (before that it is black, then blank: no
+    // contrast). Playing, every frame differs (the heads-up line carries t); held on the last cycle,
+    // grabs 0.5 s apart are equal. Held is accepted only once the playback's length (the run's
+    // simulated time, played in real time) has passed since the scene first showed.
+    let contrast = |f: &[u8]| {
+        let mean = f.iter().map(|&v| v as f64).sum::<f64>() / f.len() as f64;
+        (f.iter().map(|&v| (v as f64 - mean).powi(2)).sum::<f64>() / f.len() as f64).sqrt()
+    };
     let mut last = grab();
+    let mut shown_since: Option<std::time::Instant> = None;
     let frame = loop {
         wait();
         let now = grab();
-        if now == last && now.iter().any(|&v| v > 0) {
-            break now;
+        if contrast(&now) > 20.0 {
+            let since = *shown_since.get_or_insert_with(std::time::Instant::now);
+            let played = tact::render::RunLog::read(&dir)
+                .ok()
+                .and_then(|log| Some(log.samples.last()?.t - log.samples.first()?.t));
+            if now == last && played.is_some_and(|p| since.elapsed().as_secs_f64() >= p) {
+                break now;
+            }
         }
         assert!(
             std::time::Instant::now() < deadline,
