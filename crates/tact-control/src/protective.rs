@@ -110,8 +110,8 @@ pub struct ProtectiveParams {
     pub max_failed_retreats: u32,
     /// A firing within this long after a resume \[s\] means the resume failed: it counts toward
     /// `max_failed_retreats`, and a resume lasts (the failures start afresh) only once Monitoring has
-    /// run this long. Default 1 (twice `resume_after`; on the Panda a head standing on the tray's path
-    /// re-fired the reaction 0.05 to 0.14 s after each resume).
+    /// run this long. Default 1 (twice `resume_after`: a head standing where the arm must pass
+    /// re-fires the reaction well within it).
     pub resume_probation: f64,
     /// The stop ends when the head has left: d − d_min ≥ resume_clearance \[m\], not approaching ...
     /// Default 0.05.

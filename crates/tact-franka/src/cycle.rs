@@ -108,9 +108,7 @@ impl<C: Controller> TorqueCycle<C> {
         capacity: usize,
     ) -> Self {
         controller.reset();
-        let counters_at_start = controller
-            .instrumented()
-            .map_or(RunCounters::default(), |i| RunCounters::of(i.telemetry()));
+        let counters_at_start = RunCounters::of_controller(&controller);
         let data = RobotData::new(&robot);
         Self {
             controller,

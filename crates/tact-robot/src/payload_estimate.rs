@@ -188,15 +188,19 @@ mod tests {
     use super::*;
     use crate::wam;
 
-    fn postures(model: &RobotModel, count: usize) -> Vec<Vec<f64>> {
-        // A fixed, well-spread set inside the limits (a deterministic LCG: no test dependency on rand).
-        let mut s: u64 = 0x2545_f491_4f6c_dd1d;
-        let mut next = || {
-            s = s
+    /// Uniform draws in [0, 1) from a fixed seed (a deterministic LCG: no test dependency on rand).
+    fn uniform(mut state: u64) -> impl FnMut() -> f64 {
+        move || {
+            state = state
                 .wrapping_mul(6_364_136_223_846_793_005)
                 .wrapping_add(1_442_695_040_888_963_407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    fn postures(model: &RobotModel, count: usize) -> Vec<Vec<f64>> {
+        // A fixed, well-spread set inside the limits.
+        let mut next = uniform(0x2545_f491_4f6c_dd1d);
         let limits = model.limits();
         (0..count)
             .map(|_| {
@@ -251,14 +255,11 @@ mod tests {
         let loaded = bare.with_payload(link, &truth).unwrap();
         let mut data = RobotData::new(&loaded);
         let mut estimator = PayloadEstimator::new(&bare, link).unwrap();
-        let mut s: u64 = 7;
+        let mut noise = uniform(7);
         for q in postures(&bare, 200) {
             let mut tau = gravity_torques(&loaded, &mut data, &q).clone();
             for t in tau.iter_mut() {
-                s = s
-                    .wrapping_mul(6_364_136_223_846_793_005)
-                    .wrapping_add(1_442_695_040_888_963_407);
-                *t += 0.1 * ((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5);
+                *t += 0.1 * (noise() - 0.5);
             }
             estimator.add(&bare, &q, tau.as_slice()).unwrap();
         }

@@ -1,7 +1,7 @@
 //! The metrics of one run, as `metrics.json` carries them.
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
-use tact_control::{ProtectiveCounters, ProtectiveState, Telemetry};
+use tact_control::{Controller, ProtectiveCounters, ProtectiveState, Telemetry};
 use tact_robot::RobotModel;
 
 use crate::quality::TaskQuality;
@@ -109,6 +109,13 @@ impl RunCounters {
             protective_reactions: telemetry.protective_reactions,
             transitions: telemetry.protective_counters,
         }
+    }
+
+    /// The counts of `controller`'s report; zero for a controller that reports none.
+    pub fn of_controller(controller: &(impl Controller + ?Sized)) -> Self {
+        controller
+            .instrumented()
+            .map_or(Self::default(), |i| Self::of(i.telemetry()))
     }
 }
 

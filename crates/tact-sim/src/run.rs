@@ -399,11 +399,7 @@ pub fn run_in_scene_with(
     data.forward();
     profile.mujoco_s += run_started.elapsed().as_secs_f64();
     controller.reset();
-    let counters = |c: &dyn Controller| {
-        c.instrumented()
-            .map_or(RunCounters::default(), |i| RunCounters::of(i.telemetry()))
-    };
-    let counters_before = counters(controller);
+    let counters_before = RunCounters::of_controller(controller);
     let mut planned = PlannedHead::new(plan, settings.mocap, settings.seed);
     let mut live_head: Option<tact_risk::HeadPose> = None;
     let wall_start = Instant::now();
@@ -557,7 +553,7 @@ pub fn run_in_scene_with(
     let goal = Vector3::new(last[0], last[1], last[2]);
     let mut metrics = recorder.finish(completed_at, &goal);
     metrics.quality = quality.finish(completed_at.is_some(), metrics.final_error_m);
-    metrics.set_counters(&counters_before, &counters(controller));
+    metrics.set_counters(&counters_before, &RunCounters::of_controller(controller));
     profile.total_s = run_started.elapsed().as_secs_f64();
     Ok(RunResult {
         profile,
