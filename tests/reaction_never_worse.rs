@@ -221,3 +221,56 @@ fn over_the_full_grid_the_reaction_never_brings_the_head_closer_than_the_barrier
     ];
     assert_only_known(&all, &KNOWN);
 }
+
+/// The barrier alone on the Panda tray at the slow heads of docs/results.md ("The Panda at the grid's
+/// hardest offset"): with the Panda's torque-rate limit and without it, each of these heads comes inside
+/// d_min (a known limitation, not a claim that holds); the closest approaches and contact cycles are
+/// printed. `cargo test --release --test reaction_never_worse -- --ignored --nocapture panda_barrier`
+#[test]
+#[ignore = "a measurement behind docs/results.md (about 1 min)"]
+fn panda_barrier_alone_lets_slow_heads_inside_d_min() {
+    let s = tact_testkit::sim::setup_for(&RobotSpec::panda(), Task::Tray, 1);
+    let scene = s.build_scene().unwrap();
+    let settings = RunSettings::default();
+    let d_min = PrioritizedParams::default().barrier_distance;
+    let points = [
+        ("cross-right", 0.3),
+        ("walk-along", 0.3),
+        ("cross-right", 0.4),
+        ("walk-along", 0.4),
+        ("cross-left", 0.5),
+    ];
+    for limited in [true, false] {
+        let mut alone = mode_b(&s, false);
+        if !limited {
+            let mut params = task_params(&s);
+            params.torque_rate_limit = None;
+            let (robot, skill) = (Arc::clone(&s.robot), Arc::clone(&s.skill));
+            alone = Prioritized::new(robot, skill, params, alone.params().clone()).unwrap();
+        }
+        let reference = Reference::run(&scene, &s, &mut alone, &settings).unwrap();
+        for (name, speed) in points {
+            let (_, along, beyond) = FAMILIES.into_iter().find(|f| f.0 == name).unwrap();
+            let m = reference
+                .disturbed(
+                    &scene,
+                    &s,
+                    &mut alone,
+                    &approach(along, beyond, speed),
+                    &settings,
+                )
+                .unwrap()
+                .run
+                .metrics;
+            println!(
+                "Panda, {name} at {speed} m/s, rate limit {limited}: closest {:.3} m, {} cycles of contact \
+                 while approaching, peak torque rate {:.0} N·m/s",
+                m.min_head_distance_m, m.contact_while_approaching, m.max_torque_rate_nm_per_s
+            );
+            assert!(
+                m.min_head_distance_m < d_min,
+                "{name} at {speed} m/s now stays beyond d_min"
+            );
+        }
+    }
+}
