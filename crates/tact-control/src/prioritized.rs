@@ -120,6 +120,9 @@ mod reaction;
 /// model.
 pub const BARRIER_SIGMAS: f64 = 3.0;
 
+/// The most further links [`PrioritizedParams::barrier_links`] takes: more than a serial arm has.
+pub const MAX_BARRIER_LINKS: usize = 12;
+
 /// What the task level asks of the tool.
 #[derive(serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -223,6 +226,12 @@ pub struct PrioritizedParams {
     pub barrier_gains: (f64, f64),
     /// Use the head's estimated velocity in the barrier's ḣ. Default true.
     pub barrier_head_velocity: bool,
+    /// Further links that get a barrier row of their own (at most [`MAX_BARRIER_LINKS`]): the
+    /// links nearest the head after x_O's, each at its own closest point. x_O's row alone leaves the
+    /// other links free in a cycle, and where the closest point alternates between two links (the
+    /// elbow and the wrist) their distance slides down between switches. Default 3; 0 is x_O's row
+    /// alone.
+    pub barrier_links: usize,
     /// Orientation gains of the angular rows under [`TaskTarget::Acceleration`]: ω̇* = K_ω e − D_ω ω
     /// [1/s², 1/s]. Default 100, 20. (Under [`TaskTarget::Wrench`] the orientation PD of mode (a),
     /// [`ControllerParams::orientation_stiffness`] and `orientation_damping`, acts through M_T.)
@@ -269,6 +278,7 @@ impl Default for PrioritizedParams {
             barrier_distance: 0.15,
             barrier_gains: (100.0, 20.0),
             barrier_head_velocity: true,
+            barrier_links: 3,
             orientation_gains: (100.0, 20.0),
             task_metric: TaskMetric::default(),
             task_weight: TaskWeight::default(),
@@ -298,6 +308,10 @@ pub struct Prioritized {
     torques: DVector<f64>,
     /// M⁻¹(τ − h): the joint accelerations the applied torque produces (the barrier's check).
     qdd_applied: DVector<f64>,
+    /// Each link's closest point to the head this cycle (the further barrier rows' candidates), and
+    /// which of them already have a row.
+    link_points: Vec<Option<tact_robot::ClosestPoint>>,
+    link_taken: Vec<bool>,
     protective: ProtectiveReaction,
     have_rest: bool,
     /// Whether a torque was output since construction or the last reset (the held one of an input
@@ -336,7 +350,7 @@ impl Prioritized {
         if kmax > 0.0 && kmin > 0.0 {
             qp_settings.weights.posture *= kmin / kmax;
         }
-        let mut problem = QpProblem::new(n, task_dim);
+        let mut problem = QpProblem::new(n, task_dim).with_barrier_points(prioritized.barrier_links);
         problem.dt = params.control_period;
         let efforts: Vec<f64> = robot.limits().iter().map(|l| l.effort).collect();
         let rates = crate::params::joint_rate_limits(&efforts, params.torque_rate_limit);
@@ -353,7 +367,8 @@ impl Prioritized {
         problem.posture.stiffness.fill(prioritized.posture_gains.0);
         problem.posture.damping.fill(prioritized.posture_gains.1);
         let qp = QpController::new(problem, qp_settings)?;
-        let input = QpInput::new(n, task_dim);
+        let input = QpInput::for_problem(qp.problem());
+        let links = robot.links().len();
         let front = Superposition::new(robot, skill, params)?.without_rate_limit();
         let protective = ProtectiveReaction::new(prioritized.protective);
         Ok(Self {
@@ -369,6 +384,8 @@ impl Prioritized {
             qdd_repulsion: DVector::zeros(n),
             torques: DVector::zeros(n),
             qdd_applied: DVector::zeros(n),
+            link_points: vec![None; links],
+            link_taken: vec![false; links],
             protective,
             have_rest: false,
             commanded: false,

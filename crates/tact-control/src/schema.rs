@@ -335,6 +335,8 @@ pub enum Range {
     NonNegative,
     /// Finite.
     Finite,
+    /// A whole number of at most this many.
+    AtMost(usize),
 }
 
 impl Range {
@@ -343,14 +345,16 @@ impl Range {
             Range::Positive => v.is_finite() && v > 0.0,
             Range::NonNegative => v.is_finite() && v >= 0.0,
             Range::Finite => v.is_finite(),
+            Range::AtMost(k) => v.is_finite() && v >= 0.0 && v <= k as f64 && v.fract() == 0.0,
         }
     }
 
-    fn expected(self) -> &'static str {
+    fn expected(self) -> String {
         match self {
-            Range::Positive => "a finite number > 0",
-            Range::NonNegative => "a finite number >= 0",
-            Range::Finite => "finite numbers",
+            Range::Positive => "a finite number > 0".into(),
+            Range::NonNegative => "a finite number >= 0".into(),
+            Range::Finite => "finite numbers".into(),
+            Range::AtMost(k) => format!("a whole number from 0 to {k}"),
         }
     }
 }
@@ -468,6 +472,11 @@ impl PrioritizedParams {
     /// constructor refuses the same).
     pub fn out_of_range(&self) -> Option<OutOfRange> {
         first_out(&[
+            (
+                "barrier_links",
+                self.barrier_links as f64,
+                Range::AtMost(crate::prioritized::MAX_BARRIER_LINKS),
+            ),
             (
                 "barrier_distance",
                 self.barrier_distance,

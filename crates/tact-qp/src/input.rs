@@ -76,6 +76,64 @@ pub struct BarrierInput {
     /// Velocity of the head ẋ_U (3) [m/s], world frame, entering ḣ = nᵀ(J_O q̇ − ẋ_U). Default 0.
     #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
     pub head_velocity: DVector<f64>,
+    /// Further barrier points, one level-1 row each, as many as [`crate::QpProblem::barrier_points`]:
+    /// other links near the head (x_O's row covers only the nearest), or points of a carried
+    /// object above a static obstacle. Each row is imposed while both it and the barrier are
+    /// enabled.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub points: Vec<BarrierPoint>,
+}
+
+/// A further barrier row (level 1): h = d − d_min on a robot point x_P of its own, ḣ = nᵀ(J_P q̇ −
+/// v), ḧ ≈ nᵀ(J_P q̈ + J̇_P q̇) ≥ −k1 ḣ − k0 h, with the problem's k0 and k1 and this point's d_min.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct BarrierPoint {
+    /// Whether the row is imposed this cycle. Default false.
+    pub enabled: bool,
+    /// Distance d from the obstacle to x_P \[m\].
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::number"))]
+    pub distance: f64,
+    /// The row's own minimum distance d_min \[m\] (e.g. the problem's d_min for a head, 0 for a
+    /// table's top).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::number"))]
+    pub min_distance: f64,
+    /// Unit normal n (3), from the obstacle towards x_P, world frame (normalised internally; a
+    /// zero vector is invalid while enabled).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
+    pub normal: DVector<f64>,
+    /// Point Jacobian J_P (3×n, world frame) of x_P on its link.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::matrix"))]
+    pub jacobian: DMatrix<f64>,
+    /// J̇_P q̇ (3) [m/s²].
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
+    pub jdot_qdot: DVector<f64>,
+    /// The obstacle's velocity v (3) [m/s], world frame (a head's ẋ_U; 0 for a static obstacle).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::vector"))]
+    pub obstacle_velocity: DVector<f64>,
+}
+
+impl BarrierPoint {
+    /// A disabled point for `n` joints (d = 1 m, d_min = 0, n = x̂, J_P = 0).
+    pub fn new(n: usize) -> Self {
+        Self {
+            enabled: false,
+            distance: 1.0,
+            min_distance: 0.0,
+            normal: DVector::from_column_slice(&[1.0, 0.0, 0.0]),
+            jacobian: DMatrix::zeros(3, n),
+            jdot_qdot: DVector::zeros(3),
+            obstacle_velocity: DVector::zeros(3),
+        }
+    }
+
+    fn has_shape(&self, n: usize) -> bool {
+        self.normal.len() == 3
+            && self.jacobian.nrows() == 3
+            && self.jacobian.ncols() == n
+            && self.jdot_qdot.len() == 3
+            && self.obstacle_velocity.len() == 3
+    }
 }
 
 /// Posture level input (level 4): q̈_post* = K_post (q_rest − q) − D_post q̇, per joint (the gains
@@ -153,12 +211,24 @@ impl CycleInput {
                 distance: 1.0,
                 normal: DVector::from_column_slice(&[1.0, 0.0, 0.0]),
                 head_velocity: DVector::zeros(3),
+                points: Vec::new(),
             },
             posture: PostureInput {
                 q_rest: DVector::zeros(n),
             },
             tau_fallback: DVector::zeros(n),
         }
+    }
+
+    /// Allocates an input with the dimensions of `problem`, its further barrier points included
+    /// (disabled).
+    pub fn for_problem(problem: &crate::QpProblem) -> Self {
+        let n = problem.n();
+        let mut input = Self::new(n, problem.task_dim());
+        input.barrier.points = (0..problem.barrier_points())
+            .map(|_| BarrierPoint::new(n))
+            .collect();
+        input
     }
 
     /// Number of joints n.
@@ -171,7 +241,8 @@ impl CycleInput {
         self.task.acc_des.len()
     }
 
-    /// True when every buffer has the shape `new(n, task_dim)` gave it.
+    /// True when every buffer has the shape `new(n, task_dim)` gave it (and every further barrier
+    /// point the shape of `BarrierPoint::new(n)`; their number is checked against the problem's).
     pub fn has_shape(&self, n: usize, m: usize) -> bool {
         let v = |x: &DVector<f64>, k: usize| x.len() == k;
         let mm = |x: &DMatrix<f64>, r: usize, c: usize| x.nrows() == r && x.ncols() == c;
@@ -192,5 +263,6 @@ impl CycleInput {
             && v(&self.barrier.head_velocity, 3)
             && v(&self.posture.q_rest, n)
             && v(&self.tau_fallback, n)
+            && self.barrier.points.iter().all(|p| p.has_shape(n))
     }
 }

@@ -187,8 +187,8 @@ mod telemetry;
 
 pub use controller::QpController;
 pub use export::{ClarabelProblem, Cone, Csc, ExportedQp, TorqueScaling};
-pub use input::{BarrierInput, CycleInput, PostureInput, SafetyInput, TaskInput};
-pub use problem::{BarrierParams, PostureGains, QpProblem};
+pub use input::{BarrierInput, BarrierPoint, CycleInput, PostureInput, SafetyInput, TaskInput};
+pub use problem::{BarrierParams, MAX_BARRIER_POINTS, PostureGains, QpProblem};
 pub use qp::BuildError;
 pub use settings::{
     Checkpoint, Checkpoints, FaultInjection, JointLimitForm, Level, LevelSolverKind, PostureMetric,

@@ -35,6 +35,10 @@ impl Default for BarrierParams {
     }
 }
 
+/// The largest number of further barrier points a problem takes ([`QpProblem::with_barrier_points`]):
+/// more than a serial arm's links, and few enough that level 1 stays a small QP.
+pub const MAX_BARRIER_POINTS: usize = 16;
+
 /// The posture level's gains: q̈_post* = K_post (q_rest − q) − D_post q̇, per joint (the rest
 /// posture q_rest is per cycle, [`crate::PostureInput`]).
 #[derive(Debug, Clone, PartialEq)]
@@ -67,6 +71,10 @@ pub struct PostureGains {
 pub struct QpProblem {
     n: usize,
     task_dim: usize,
+    /// Number of further barrier points, each its own level-1 row besides x_O's
+    /// ([`crate::BarrierInput::points`]); fixed with the dimensions. Default 0.
+    #[cfg_attr(feature = "serde", serde(default))]
+    barrier_points: usize,
     /// Control period dt \[s\] (finite, > 0): the step of the next-step joint limits and the
     /// period over which the torque-rate limit allows Δτ_max = τ̇_max·dt. Default 1e-3 (1 kHz).
     #[cfg_attr(feature = "serde", serde(with = "crate::serde_form::number"))]
@@ -105,6 +113,7 @@ impl QpProblem {
         Self {
             n,
             task_dim,
+            barrier_points: 0,
             dt: 1e-3,
             tau_min: DVector::from_element(n, f64::NEG_INFINITY),
             tau_max: DVector::from_element(n, f64::INFINITY),
@@ -130,6 +139,19 @@ impl QpProblem {
         self.task_dim
     }
 
+    /// The problem with `k` further barrier points (at most [`MAX_BARRIER_POINTS`]): level 1 then
+    /// has one row per point besides x_O's, each with its own slack, and a [`crate::CycleInput`]
+    /// for it comes from [`crate::CycleInput::for_problem`].
+    pub fn with_barrier_points(mut self, k: usize) -> Self {
+        self.barrier_points = k;
+        self
+    }
+
+    /// Number of further barrier points (see [`QpProblem::with_barrier_points`]).
+    pub fn barrier_points(&self) -> usize {
+        self.barrier_points
+    }
+
     /// The torque-rate limit per cycle of joint `i`, Δτ_max = τ̇_max·dt [N·m] (+∞ where the rate
     /// is unlimited; NaN for a joint i ≥ n).
     pub fn dtau_max(&self, i: usize) -> f64 {
@@ -148,6 +170,9 @@ impl QpProblem {
             return Err(BuildError::BadDimension);
         }
         let bad = |name| Err(BuildError::BadProblem(name));
+        if self.barrier_points > MAX_BARRIER_POINTS {
+            return bad("barrier_points");
+        }
         let vectors = [
             (&self.tau_min, "tau_min"),
             (&self.tau_max, "tau_max"),

@@ -183,16 +183,77 @@ pub fn closest_point(
     }
     update_shape_poses(model, data);
     let mut best: Option<(f64, usize, Point3<f64>, bool)> = None;
-    for (k, s) in model.shapes.iter().enumerate() {
-        let local = data.shape_in_world[k].inverse_transform_point(query);
-        let (boundary, inside) = s.project(&local);
-        let gap = (local - boundary).norm();
-        let signed = if inside { -gap } else { gap };
+    for k in 0..model.shapes.len() {
+        let (signed, boundary, inside) = signed_gap(model, data, k, query);
         if best.is_none_or(|(b, ..)| signed < b) {
             best = Some((signed, k, boundary, inside));
         }
     }
     let (signed, k, boundary, inside_raw) = best?;
+    Some(shape_point(model, data, k, query, margin, signed, boundary, inside_raw))
+}
+
+/// Per link, the point of that link's collision geometry, inflated by `margin` \[m\], closest to
+/// `query` (world): `out[link]` (`None` for a link without shapes; `out` is cleared first, and
+/// links beyond its length are skipped). The nearest of them is [`closest_point`]'s. Needs a
+/// kinematics call; it places the shapes itself. Allocation-free. False for a non-finite query
+/// (then every entry is `None`).
+pub fn closest_point_per_link(
+    model: &RobotModel,
+    data: &mut RobotData,
+    query: &Point3<f64>,
+    margin: f64,
+    out: &mut [Option<ClosestPoint>],
+) -> bool {
+    out.iter_mut().for_each(|c| *c = None);
+    if !query.coords.iter().all(|v| v.is_finite()) {
+        return false;
+    }
+    update_shape_poses(model, data);
+    for k in 0..model.shapes.len() {
+        let link = model.shapes[k].link;
+        let Some(slot) = out.get(link) else {
+            continue;
+        };
+        let (signed, boundary, inside) = signed_gap(model, data, k, query);
+        // The ordering closest_point uses: the smallest signed gap, the first shape on a tie.
+        let nearer = match slot {
+            None => true,
+            Some(c) => signed < signed_gap(model, data, c.shape, query).0,
+        };
+        if nearer {
+            out[link] = Some(shape_point(model, data, k, query, margin, signed, boundary, inside));
+        }
+    }
+    true
+}
+
+/// Shape `k`'s boundary point nearest `query` (in its parry frame), the signed gap (negative
+/// inside) and whether `query` is inside the bare shape. The shapes must be placed.
+fn signed_gap(
+    model: &RobotModel,
+    data: &RobotData,
+    k: usize,
+    query: &Point3<f64>,
+) -> (f64, Point3<f64>, bool) {
+    let local = data.shape_in_world[k].inverse_transform_point(query);
+    let (boundary, inside) = model.shapes[k].project(&local);
+    let gap = (local - boundary).norm();
+    (if inside { -gap } else { gap }, boundary, inside)
+}
+
+/// The closest point on shape `k` inflated by `margin`, from its signed gap and boundary point.
+#[allow(clippy::too_many_arguments)]
+fn shape_point(
+    model: &RobotModel,
+    data: &RobotData,
+    k: usize,
+    query: &Point3<f64>,
+    margin: f64,
+    signed: f64,
+    boundary: Point3<f64>,
+    inside_raw: bool,
+) -> ClosestPoint {
     let shape = &model.shapes[k];
     let pose = data.shape_in_world[k];
     let margin = margin.max(0.0);
@@ -215,7 +276,7 @@ pub fn closest_point(
         (boundary_world + outward.into_inner() * margin, -outward)
     };
     let point_in_link = data.link_in_world[shape.link].inverse_transform_point(&point_world);
-    Some(ClosestPoint {
+    ClosestPoint {
         link: shape.link,
         shape: k,
         point_in_world: point_world,
@@ -223,5 +284,5 @@ pub fn closest_point(
         distance: if inside { 0.0 } else { signed - margin },
         direction,
         inside,
-    })
+    }
 }

@@ -6,7 +6,7 @@ use parry3d_f64::query;
 use parry3d_f64::shape::Ball;
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
-use tact_robot::collision::{closest_point, update_shape_poses};
+use tact_robot::collision::{closest_point, closest_point_per_link, update_shape_poses};
 use tact_robot::{RobotData, RobotModel, ShapeGeometry, kinematics, wam};
 
 fn random_q(model: &RobotModel, rng: &mut StdRng) -> Vec<f64> {
@@ -257,4 +257,63 @@ fn margin_inflates_the_geometry_and_inside_is_defined() {
     assert!(c.inside && c.distance == 0.0);
     assert!(c.direction.iter().all(|v| v.is_finite()));
     assert!(closest_point(&model, &mut data, &Point3::new(f64::NAN, 0.0, 0.0), 0.0).is_none());
+}
+
+/// Per link: each link's point is the nearest of its own shapes to the head (parry's distance per
+/// shape), the nearest link's is `closest_point`'s, bit for bit, and a link without shapes has none.
+#[test]
+fn per_link_points_are_each_links_nearest_and_their_minimum_is_the_closest_point() {
+    let model = wam::model().unwrap();
+    let mut data = RobotData::new(&model);
+    let mut rng = StdRng::seed_from_u64(8);
+    let ball = Ball::new(0.0);
+    let links = model.links().len();
+    let mut per_link = vec![None; links];
+    let (mut worst, mut compared) = (0.0f64, 0usize);
+    for _ in 0..100 {
+        let q = random_q(&model, &mut rng);
+        kinematics::forward_kinematics(&model, &mut data, &q);
+        for _ in 0..50 {
+            let head = random_point(&mut rng);
+            let margin = rng.random_range(0.0..0.03);
+            assert!(closest_point_per_link(&model, &mut data, &head, margin, &mut per_link));
+            let nearest = closest_point(&model, &mut data, &head, margin).unwrap();
+            let head_pose = Pose3::from_parts(PVec::new(head.x, head.y, head.z), Rot3::IDENTITY);
+            let mut by_link = vec![f64::INFINITY; links];
+            for (k, shape) in model.collision_shapes().iter().enumerate() {
+                let (s, _) = shape.parry_shape();
+                let d = query::distance(&parry_pose(data.shape_in_world(k)), s, &head_pose, &ball)
+                    .unwrap()
+                    .distance;
+                by_link[shape.link] = by_link[shape.link].min(d);
+            }
+            for (link, c) in per_link.iter().enumerate() {
+                match c {
+                    None => assert!(by_link[link].is_infinite(), "link {link} has shapes"),
+                    Some(c) => {
+                        assert_eq!(c.link, link);
+                        if by_link[link] > margin {
+                            compared += 1;
+                            worst = worst.max((c.distance - (by_link[link] - margin)).abs());
+                        } else {
+                            assert!(c.inside && c.distance == 0.0);
+                        }
+                    }
+                }
+            }
+            let min = per_link
+                .iter()
+                .flatten()
+                .min_by(|a, b| a.distance.total_cmp(&b.distance))
+                .unwrap();
+            assert_eq!(per_link[nearest.link], Some(nearest));
+            assert_eq!(min.distance, nearest.distance);
+        }
+    }
+    println!("{compared} link points outside: |d - parry per link| ≤ {worst:.2e}");
+    assert!(compared > 20000, "{compared}");
+    assert!(worst <= 1e-9, "{worst:e}");
+    let far = Point3::new(f64::NAN, 0.0, 0.0);
+    assert!(!closest_point_per_link(&model, &mut data, &far, 0.0, &mut per_link));
+    assert!(per_link.iter().all(|c| c.is_none()));
 }

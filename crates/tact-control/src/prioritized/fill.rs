@@ -2,8 +2,8 @@
 //! docs for what each level asks).
 use std::sync::Arc;
 
-use nalgebra::{Matrix3, Matrix6, Vector3};
-use tact_robot::{crba, factor, jacobian, rnea};
+use nalgebra::{Matrix3, Matrix6, Point3, Vector3};
+use tact_robot::{collision, crba, factor, jacobian, rnea};
 use tact_skill::SkillModel;
 
 use crate::interface::Instrumented;
@@ -316,6 +316,69 @@ impl Prioritized {
                 input.barrier.enabled = false;
                 input.barrier.head_velocity.fill(0.0);
             }
+        }
+        self.fill_barrier_links(closest.map(|c| c.link));
+    }
+
+    /// The further links' barrier rows: the [`super::PrioritizedParams::barrier_links`] links
+    /// nearest the head after x_O's (`closest_link`), each at its own closest point, with the
+    /// margin, d_min and head velocity of x_O's row. Rows beyond the links that have geometry, and
+    /// every row while the barrier is off, are disabled.
+    fn fill_barrier_links(&mut self, closest_link: Option<usize>) {
+        let input = &mut self.input;
+        input.barrier.points.iter_mut().for_each(|p| p.enabled = false);
+        let Some(x_o_link) = closest_link.filter(|_| input.barrier.enabled) else {
+            return;
+        };
+        let task = self.front.task_mut();
+        let robot = Arc::clone(&task.robot);
+        let margin = task.params.collision_margin;
+        let head = task.monitor().output().head;
+        let Some(head_position) = head.position().copied() else {
+            return;
+        };
+        let data = task.data_mut();
+        if !collision::closest_point_per_link(
+            &robot,
+            data,
+            &Point3::from(head_position),
+            margin,
+            &mut self.link_points,
+        ) {
+            return;
+        }
+        self.link_taken.iter_mut().for_each(|t| *t = false);
+        if let Some(t) = self.link_taken.get_mut(x_o_link) {
+            *t = true;
+        }
+        let sigma_margin = BARRIER_SIGMAS * head.sigma;
+        for point in input.barrier.points.iter_mut() {
+            // The nearest link without a row (the first on a tie: deterministic).
+            let mut next: Option<(usize, f64)> = None;
+            for (link, c) in self.link_points.iter().enumerate() {
+                if let Some(c) = c
+                    && !self.link_taken[link]
+                    && next.is_none_or(|(_, d)| c.distance < d)
+                {
+                    next = Some((link, c.distance));
+                }
+            }
+            let Some((link, _)) = next else {
+                break;
+            };
+            self.link_taken[link] = true;
+            let Some(c) = self.link_points[link] else {
+                break;
+            };
+            jacobian::jacobian_at_point(&robot, data, c.link, &c.point_in_link, &mut self.jacobian);
+            point.jacobian.copy_from(&self.jacobian.rows(0, 3));
+            let (a, _) = jacobian::point_bias_acceleration(data, c.link, &c.point_in_link);
+            point.jdot_qdot.copy_from_slice(a.as_slice());
+            point.normal.copy_from_slice(c.direction.as_slice());
+            point.distance = (c.distance - sigma_margin).max(0.0);
+            point.min_distance = self.params.barrier_distance;
+            point.obstacle_velocity.copy_from(&input.barrier.head_velocity);
+            point.enabled = true;
         }
     }
 }

@@ -8,30 +8,32 @@
 //! |---|---|---|
 //! | kept | zero cone: the residuals of the levels above, kept at their optimum (levels 3, 4) | dense over u |
 //! | 2n | the torque box, u ≤ u_hi and −u ≤ −u_lo | diagonal |
-//! | 2n + 1 | the level-1 rows (joint limits up, down, the barrier) | dense over u |
+//! | 2n + 1 + k | the level-1 rows (joint limits up, down, x_O's barrier, k further points) | dense over u |
 //! | 1 | the one-sided safety row | dense over u (and its slack) |
 //! | 0 or 1 | the safety slack ≥ 0 (one-sided level 2 and weighted QP) | the slack |
 //!
-//! Level 1 has its own layout: variables (u, s) with one slack per joint and one for the barrier,
-//! rows box (2n), level-1 rows each with its slack (2n + 1), and s ≥ 0 (n + 1).
+//! Level 1 has its own layout: variables (u, s) with one slack per joint and one per barrier row,
+//! rows box (2n), level-1 rows each with its slack (2n + 1 + k), and s ≥ 0 (n + 1 + k).
 
 use clarabel::solver::SupportedConeT::{self, NonnegativeConeT, ZeroConeT};
 
 use super::SAFETY_ROWS;
+use super::limits;
 use crate::deadline::DeadlineClock;
 use crate::export::ClarabelProblem;
 use crate::qp::{BuildError, DenseQp, clarabel_settings};
 use crate::settings::{QpSettings, SafetyAxes};
 
 /// Inequality rows of levels 2-4 and of the weighted QP, without the slack row: box (2n),
-/// level-1 rows (2n + 1), the one-sided safety row (1).
-fn level_rows(n: usize) -> usize {
-    4 * n + 2
+/// level-1 rows (2n + 1 + k), the one-sided safety row (1).
+fn level_rows(n: usize, points: usize) -> usize {
+    2 * n + limits::rows(n, points) + 1
 }
 
-/// Index of the one-sided safety row within the inequality block (its slack row follows it).
-pub(super) fn safety_row(n: usize) -> usize {
-    4 * n + 1
+/// Index of the one-sided safety row within the inequality block (its slack row follows it), for
+/// `n` joints and `points` further barrier points.
+pub(super) fn safety_row(n: usize, points: usize) -> usize {
+    2 * n + limits::rows(n, points)
 }
 
 /// The level QPs with their Clarabel solvers, one per level plus the weighted QP, built once, in
@@ -58,7 +60,8 @@ impl Solvers {
 /// Pattern of A for levels 2-4 and the weighted QP: `kept` dense kept-optimum rows, then the
 /// inequality block (see the module docs), the safety row also on the slack column n when
 /// `slack`, and with `slack` the row s ≥ 0.
-fn level_mask(n: usize, kept: usize, slack: bool) -> impl Fn(usize, usize) -> bool {
+fn level_mask(n: usize, points: usize, kept: usize, slack: bool) -> impl Fn(usize, usize) -> bool {
+    let safety = safety_row(n, points);
     move |i, j| {
         if i < kept {
             return j < n; // kept-optimum rows (dense)
@@ -66,9 +69,9 @@ fn level_mask(n: usize, kept: usize, slack: bool) -> impl Fn(usize, usize) -> bo
         let k = i - kept;
         if k < 2 * n {
             k % n == j
-        } else if k < 4 * n + 1 {
+        } else if k < safety {
             j < n
-        } else if k == 4 * n + 1 {
+        } else if k == safety {
             j < n || (slack && j == n)
         } else {
             j == n
@@ -76,36 +79,40 @@ fn level_mask(n: usize, kept: usize, slack: bool) -> impl Fn(usize, usize) -> bo
     }
 }
 
-/// Builds the five solvers for `n` joints and a task of dimension `task_dim`.
+/// Builds the five solvers for `n` joints, a task of dimension `task_dim` and `points` further
+/// barrier points.
 pub(super) fn build(
     n: usize,
     task_dim: usize,
+    points: usize,
     settings: &QpSettings,
     clock: &DeadlineClock,
 ) -> Result<Solvers, BuildError> {
     let cs = clarabel_settings(&settings.solver);
-    let rows = level_rows(n);
+    let rows = level_rows(n, points);
     let dense_u = |i: usize, j: usize| i < n && j < n;
     let one_sided = settings.safety_axes == SafetyAxes::OneSided;
     let kept_safety_rows = if one_sided { 0 } else { SAFETY_ROWS };
     let slack_vars = usize::from(one_sided);
-    // Level 1: variables (u, s), s = n joint slacks + 1 barrier slack.
+    // Level 1: variables (u, s), s = n joint slacks + 1 + k barrier slacks.
+    let (hard_rows, hard_slacks) = (limits::rows(n, points), limits::slacks(n, points));
+    let hard_m = 2 * n + hard_rows + hard_slacks;
     let hard = DenseQp::new(
-        2 * n + 1,
-        5 * n + 2,
+        n + hard_slacks,
+        hard_m,
         &|i, j| i == j && j >= n,
         &|i, j| {
             if i < 2 * n {
                 j == i % n
-            } else if i < 4 * n + 1 {
+            } else if i < 2 * n + hard_rows {
                 let r = i - 2 * n;
-                let slack = if r < 2 * n { n + r % n } else { 2 * n };
+                let slack = if r < 2 * n { n + r % n } else { r };
                 j < n || j == slack
             } else {
-                j == n + (i - (4 * n + 1))
+                j == n + (i - (2 * n + hard_rows))
             }
         },
-        &[NonnegativeConeT(5 * n + 2)],
+        &[NonnegativeConeT(hard_m)],
         cs.clone(),
         clock,
     )?;
@@ -115,7 +122,7 @@ pub(super) fn build(
             n + 1,
             rows + 1,
             &|i, j| i == n && j == n,
-            &level_mask(n, 0, true),
+            &level_mask(n, points, 0, true),
             &[NonnegativeConeT(rows + 1)],
             cs.clone(),
             clock,
@@ -125,7 +132,7 @@ pub(super) fn build(
             n,
             rows,
             &dense_u,
-            &level_mask(n, 0, false),
+            &level_mask(n, points, 0, false),
             &[NonnegativeConeT(rows)],
             cs.clone(),
             clock,
@@ -142,7 +149,7 @@ pub(super) fn build(
         n,
         kept_safety_rows + rows,
         &dense_u,
-        &level_mask(n, kept_safety_rows, false),
+        &level_mask(n, points, kept_safety_rows, false),
         &cones(kept_safety_rows),
         cs.clone(),
         clock,
@@ -152,7 +159,7 @@ pub(super) fn build(
         n,
         posture_kept + rows,
         &dense_u,
-        &level_mask(n, posture_kept, false),
+        &level_mask(n, points, posture_kept, false),
         &cones(posture_kept),
         cs.clone(),
         clock,
@@ -161,7 +168,7 @@ pub(super) fn build(
         n + slack_vars,
         rows + slack_vars,
         &|i, j| (i < n && j < n) || (i == n && j == n),
-        &level_mask(n, 0, one_sided),
+        &level_mask(n, points, 0, one_sided),
         &[NonnegativeConeT(rows + slack_vars)],
         cs,
         clock,

@@ -2,13 +2,16 @@
 //!
 //! Joint limits on the next step (q̇⁺ = q̇ + q̈ dt, q⁺ = q + q̇⁺ dt), narrowed by the dampers of
 //! [`JointLimitForm::Damper`], give each joint an interval of q̈; the barrier
-//! h = d − d_min gives ḧ + k1 ḣ + k0 h ≥ 0 with ḧ ≈ nᵀ(J_O q̈ + J̇_O q̇). Both are linear in u
-//! (q̈ = d0 + T u), so each becomes a row a·u ≤ b, divided by ‖a‖ so that a violation is measured
-//! in the same units for every row and Clarabel's tolerances mean the same on each. Rows the
-//! box already satisfies are dropped (left as the vacuous 0·u ≤ 1, since the pattern is fixed).
+//! h = d − d_min gives ḧ + k1 ḣ + k0 h ≥ 0 with ḧ ≈ nᵀ(J_O q̈ + J̇_O q̇), at x_O and at each further
+//! barrier point. Both are linear in u (q̈ = d0 + T u), so each becomes a row a·u ≤ b, divided by
+//! ‖a‖ so that a violation is measured in the same units for every row and Clarabel's tolerances
+//! mean the same on each. Rows the box already satisfies are dropped (left as the vacuous
+//! 0·u ≤ 1, since the pattern is fixed).
 //!
-//! The 2n + 1 rows are: upper joint rows 0..n, lower joint rows n..2n, the barrier row 2n. Each
-//! joint has one slack for both its rows (they cannot both be violated), the barrier one more.
+//! The 2n + 1 + k rows (k further barrier points) are: upper joint rows 0..n, lower joint rows
+//! n..2n, x_O's barrier row 2n, the further points' rows 2n + 1 .. 2n + 1 + k. Each joint has one
+//! slack for both its rows (they cannot both be violated), each barrier row one of its own: n + 1
+//! + k slacks.
 
 use nalgebra::DMatrix;
 
@@ -24,7 +27,7 @@ pub(super) struct HardRows {
     /// Next-step joint-limit bounds on q̈ [rad/s²].
     qdd_lo: Vec<f64>,
     qdd_hi: Vec<f64>,
-    /// The rows over u in "≤" form, unit norm: `coeffs` · u ≤ `bounds` (2n + 1 rows).
+    /// The rows over u in "≤" form, unit norm: `coeffs` · u ≤ `bounds` (2n + 1 + k rows).
     coeffs: DMatrix<f64>,
     bounds: Vec<f64>,
     /// Whether each row is in the problem (false: the box makes it redundant, or it is absent).
@@ -37,13 +40,36 @@ pub(super) struct HardRows {
     /// κ/σ of [`crate::Tolerances::violation_margin`]: a kept violation s* is relaxed by
     /// s*·κ·(k − 1) at level k (so by s*·κ/σ·extra for a row relaxed by `extra`).
     pub(super) margin_ratio: f64,
-    /// The minimal violation s* kept for the levels below, per slack (n joints + barrier).
+    /// The minimal violation s* kept for the levels below, per slack (n joints, then the barrier
+    /// rows).
     pub(super) min_violation: Vec<f64>,
     /// The projection's scratch: the rows a point violates, their Gram matrix and the
     /// violations (one row each).
     violated_rows: DMatrix<f64>,
     violated_gram: DMatrix<f64>,
     violated_residual: Vec<f64>,
+}
+
+/// Number of level-1 rows for `n` joints and `points` further barrier points: 2n + 1 + k.
+pub(super) fn rows(n: usize, points: usize) -> usize {
+    2 * n + 1 + points
+}
+
+/// Number of level-1 slacks: one per joint, one per barrier row (n + 1 + k).
+pub(super) fn slacks(n: usize, points: usize) -> usize {
+    n + 1 + points
+}
+
+/// One barrier row's data, borrowed from the input (x_O's from the safety level and the barrier,
+/// a further point's from its [`crate::BarrierPoint`]).
+struct BarrierRow<'a> {
+    enabled: bool,
+    distance: f64,
+    min_distance: f64,
+    normal: &'a [f64],
+    jacobian: &'a DMatrix<f64>,
+    jdot_qdot: &'a [f64],
+    obstacle_velocity: &'a [f64],
 }
 
 /// How the level-1 rows enter a QP.
@@ -65,22 +91,29 @@ pub(super) enum Level1Rows {
 }
 
 impl HardRows {
-    pub(super) fn new(n: usize) -> Self {
+    /// The rows of `n` joints and 1 + `points` barrier rows.
+    pub(super) fn new(n: usize, points: usize) -> Self {
         let v = |k| vec![0.0; k];
+        let rows = rows(n, points);
         Self {
             qdd_lo: v(n),
             qdd_hi: v(n),
-            coeffs: DMatrix::zeros(2 * n + 1, n),
-            bounds: v(2 * n + 1),
-            enabled: vec![false; 2 * n + 1],
+            coeffs: DMatrix::zeros(rows, n),
+            bounds: v(rows),
+            enabled: vec![false; rows],
             barrier_qdd: v(n),
             bound_offset: 0.0,
             margin_ratio: 0.0,
-            min_violation: v(n + 1),
-            violated_rows: DMatrix::zeros(2 * n + 1, n),
-            violated_gram: DMatrix::zeros(2 * n + 1, 2 * n + 1),
-            violated_residual: v(2 * n + 1),
+            min_violation: v(slacks(n, points)),
+            violated_rows: DMatrix::zeros(rows, n),
+            violated_gram: DMatrix::zeros(rows, rows),
+            violated_residual: v(rows),
         }
+    }
+
+    /// Number of further barrier points k.
+    pub(super) fn points(&self) -> usize {
+        self.count() - 2 * self.qdd_lo.len() - 1
     }
 
     /// Whether any row can bind this cycle (else level 1 is inactive).
@@ -88,15 +121,15 @@ impl HardRows {
         self.enabled.iter().any(|&b| b)
     }
 
-    /// Number of rows, 2n + 1.
+    /// Number of rows, 2n + 1 + k.
     fn count(&self) -> usize {
         self.enabled.len()
     }
 
-    /// The slack of a row: its joint, or n for the barrier.
+    /// The slack of a row: its joint, or n + i for barrier row i (x_O's is 0).
     fn slack_of(&self, row: usize) -> usize {
         let n = self.qdd_lo.len();
-        if row < 2 * n { row % n } else { n }
+        if row < 2 * n { row % n } else { row - n }
     }
 
     /// Next-step bounds on q̈ from the position and speed limits (and the dampers).
@@ -182,28 +215,67 @@ impl HardRows {
         }
     }
 
-    /// The barrier row, h = d − d_min, ḣ = nᵀ(J_O q̇ − ẋ_U), ḧ ≈ nᵀ(J_O q̈ + J̇_O q̇) ≥ −k1 ḣ − k0 h
-    /// (the rate of the normal and the head's acceleration are neglected). False when the
-    /// barrier is enabled with a zero normal.
-    pub(super) fn set_barrier_row(
+    /// The barrier rows: x_O's and each further point's, h = d − d_min, ḣ = nᵀ(J q̇ − v),
+    /// ḧ ≈ nᵀ(J q̈ + J̇ q̇) ≥ −k1 ḣ − k0 h (the rate of the normal and the obstacle's acceleration
+    /// are neglected). False when an enabled row has a zero normal.
+    pub(super) fn set_barrier_rows(
         &mut self,
         problem: &QpProblem,
         input: &CycleInput,
         scaling: &Scaling,
     ) -> bool {
         let n = self.qdd_lo.len();
-        let row = 2 * n;
+        let b = &input.barrier;
+        let primary = BarrierRow {
+            enabled: b.enabled,
+            distance: b.distance,
+            min_distance: problem.barrier.d_min,
+            normal: b.normal.as_slice(),
+            jacobian: &input.safety.jacobian,
+            jdot_qdot: input.safety.jdot_qdot.as_slice(),
+            obstacle_velocity: b.head_velocity.as_slice(),
+        };
+        if !self.set_barrier_row(2 * n, &primary, problem, input, scaling) {
+            return false;
+        }
+        for (i, p) in b.points.iter().enumerate() {
+            let row = BarrierRow {
+                enabled: b.enabled && p.enabled,
+                distance: p.distance,
+                min_distance: p.min_distance,
+                normal: p.normal.as_slice(),
+                jacobian: &p.jacobian,
+                jdot_qdot: p.jdot_qdot.as_slice(),
+                obstacle_velocity: p.obstacle_velocity.as_slice(),
+            };
+            if !self.set_barrier_row(2 * n + 1 + i, &row, problem, input, scaling) {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// One barrier row at `row` (see [`HardRows::set_barrier_rows`]).
+    fn set_barrier_row(
+        &mut self,
+        row: usize,
+        barrier: &BarrierRow,
+        problem: &QpProblem,
+        input: &CycleInput,
+        scaling: &Scaling,
+    ) -> bool {
+        let n = self.qdd_lo.len();
         self.enabled[row] = false;
         self.bounds[row] = 1.0;
         for j in 0..n {
             self.coeffs[(row, j)] = 0.0;
         }
-        let b = &input.barrier;
+        let b = barrier;
         let gains = &problem.barrier;
         if !b.enabled {
             return true;
         }
-        let normal_norm = b.normal.norm();
+        let normal_norm = (0..SAFETY_ROWS).map(|k| b.normal[k].powi(2)).sum::<f64>().sqrt();
         if !(normal_norm > 1e-9) {
             return false;
         }
@@ -212,24 +284,23 @@ impl HardRows {
             b.normal[1] / normal_norm,
             b.normal[2] / normal_norm,
         ];
-        let safety_jacobian = &input.safety.jacobian;
+        let jacobian = b.jacobian;
         for j in 0..n {
             self.barrier_qdd[j] = (0..SAFETY_ROWS)
-                .map(|k| normal[k] * safety_jacobian[(k, j)])
+                .map(|k| normal[k] * jacobian[(k, j)])
                 .sum();
         }
         let mut hdot = 0.0;
         for k in 0..SAFETY_ROWS {
-            let mut v = -b.head_velocity[k];
+            let mut v = -b.obstacle_velocity[k];
             for j in 0..n {
-                v += safety_jacobian[(k, j)] * input.qdot[j];
+                v += jacobian[(k, j)] * input.qdot[j];
             }
             hdot += normal[k] * v;
         }
-        let n_jdot_qdot: f64 = (0..SAFETY_ROWS)
-            .map(|k| normal[k] * input.safety.jdot_qdot[k])
-            .sum();
-        let beta = -(n_jdot_qdot + gains.k1 * hdot + gains.k0 * (b.distance - gains.d_min));
+        let n_jdot_qdot: f64 = (0..SAFETY_ROWS).map(|k| normal[k] * b.jdot_qdot[k]).sum();
+        let beta =
+            -(n_jdot_qdot + gains.k1 * hdot + gains.k0 * (b.distance - b.min_distance));
         // a·q̈ ≥ β  ⇔  −(a T) u ≤ −(β − a·d0).
         let qdd_per_u = &scaling.qdd_per_u;
         let a_d0: f64 = (0..n)

@@ -117,13 +117,13 @@ struct Prepared {
 }
 
 impl Prepared {
-    fn new(n: usize, task_dim: usize) -> Self {
+    fn new(n: usize, task_dim: usize, points: usize) -> Self {
         Self {
             n,
             task_dim,
             dynamics: Dynamics::new(n),
             scaling: Scaling::new(n),
-            hard: HardRows::new(n),
+            hard: HardRows::new(n, points),
             objectives: Objectives::new(n, task_dim),
             one_sided: OneSidedRow::new(n),
             chain: NullSpaceChain::new(n, task_dim),
@@ -152,7 +152,7 @@ struct Scratch {
     u_hard: Vec<f64>,
     /// The optimum of the last level solved, whose residuals the levels below keep.
     u_kept: Vec<f64>,
-    /// Violation of the level-1 rows per slack (n joints + barrier).
+    /// Violation of the level-1 rows per slack (n joints, then the barrier rows).
     violation: Vec<f64>,
     /// The optimum of the last level finished this cycle (`best`), the answer when the budget
     /// runs out.
@@ -161,7 +161,7 @@ struct Scratch {
 }
 
 impl Scratch {
-    fn new(n: usize, task_dim: usize) -> Self {
+    fn new(n: usize, task_dim: usize, points: usize) -> Self {
         let rows = n.max(task_dim).max(SAFETY_ROWS);
         Self {
             qdd: vec![0.0; n],
@@ -172,7 +172,7 @@ impl Scratch {
             u: vec![0.0; n],
             u_hard: vec![0.0; n],
             u_kept: vec![0.0; n],
-            violation: vec![0.0; n + 1],
+            violation: vec![0.0; limits::slacks(n, points)],
             u_best: vec![0.0; n],
             best: None,
         }
@@ -201,7 +201,8 @@ impl QpController {
         settings.validate()?;
         let (n, task_dim) = (problem.n(), problem.task_dim());
         let clock = DeadlineClock::new();
-        let solvers = layout::build(n, task_dim, &settings, &clock)?;
+        let points = problem.barrier_points();
+        let solvers = layout::build(n, task_dim, points, &settings, &clock)?;
         let one_sided = settings.safety_axes == SafetyAxes::OneSided;
         Ok(Self {
             model: Model {
@@ -211,9 +212,9 @@ impl QpController {
                 settings,
             },
             ws: Workspace {
-                prep: Prepared::new(n, task_dim),
+                prep: Prepared::new(n, task_dim, points),
                 solvers,
-                scratch: Scratch::new(n, task_dim),
+                scratch: Scratch::new(n, task_dim, points),
                 cascade: cascade::Buffers::new(n),
                 telemetry: Telemetry::default(),
             },
@@ -307,7 +308,8 @@ impl QpController {
 
     /// The minimal violations of the last cycle in the rows' normalised units (a row divided by
     /// the 2-norm of its coefficients over the scaled torques): s* per level-1 slack (n joints,
-    /// then the barrier; [`Telemetry::hard_violation`] is their largest) and s₂* of the one-sided
+    /// then x_O's barrier row, then the further barrier points' in their order;
+    /// [`Telemetry::hard_violation`] is their largest) and s₂* of the one-sided
     /// safety row (0 when the row is off or met; [`Telemetry::safety_violation`] is it in m/s²).
     /// Level 1's optimum is Σ(½s*² + s*), the one-sided level 2's ½s₂*² + s₂*, which is how the
     /// tests compare them with Clarabel's. Meaningful after an [`Outcome::Optimal`] cycle.

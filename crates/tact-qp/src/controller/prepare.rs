@@ -34,7 +34,7 @@ pub(super) fn run(m: &Model, ws: &mut Workspace, input: &CycleInput) -> Result<(
     prep.one_sided.on = false;
     prep.one_sided.min_violation = 0.0;
     prep.hard.margin_ratio = settings.tolerances.violation_margin / settings.tolerances.soft_margin;
-    if !input.has_shape(n, task_dim) {
+    if !input.has_shape(n, task_dim) || input.barrier.points.len() != prep.hard.points() {
         return Err(FallbackKind::InvalidInput);
     }
     if !is_finite(input) {
@@ -63,7 +63,7 @@ pub(super) fn run(m: &Model, ws: &mut Workspace, input: &CycleInput) -> Result<(
         &prep.dynamics.mass_inv,
     );
     prep.hard.set_joint_rows(&prep.scaling);
-    if !prep.hard.set_barrier_row(problem, input, &prep.scaling) {
+    if !prep.hard.set_barrier_rows(problem, input, &prep.scaling) {
         return Err(invalid);
     }
     prep.set_objectives(problem, input, settings);
@@ -143,5 +143,15 @@ fn is_finite(input: &CycleInput) -> bool {
     let b = &input.barrier;
     let barrier =
         !b.enabled || (b.distance.is_finite() && finite(&b.normal) && finite(&b.head_velocity));
-    state && barrier
+    let points = !b.enabled
+        || b.points.iter().all(|p| {
+            !p.enabled
+                || (p.distance.is_finite()
+                    && p.min_distance.is_finite()
+                    && finite(&p.normal)
+                    && finite_matrix(&p.jacobian)
+                    && finite(&p.jdot_qdot)
+                    && finite(&p.obstacle_velocity))
+        });
+    state && barrier && points
 }

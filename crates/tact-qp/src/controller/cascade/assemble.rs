@@ -7,7 +7,7 @@
 //! solve cannot make the next one infeasible. Absent rows are written as the vacuous 0·u ≤ 1,
 //! never as an infinite bound (see the crate docs on infinite bounds).
 
-use super::super::limits::RowForm;
+use super::super::limits::{self, RowForm};
 use super::super::{Prepared, layout};
 use crate::qp::DenseQp;
 
@@ -15,9 +15,11 @@ use crate::qp::DenseQp;
 /// `shrink`, every row minus its slack within its bound, and s' ≥ 0.
 pub(super) fn fill_hard(prep: &Prepared, qp: &mut DenseQp, shrink: f64, scale: f64) {
     let n = prep.n;
+    let points = prep.hard.points();
+    let (hard_rows, slacks) = (limits::rows(n, points), limits::slacks(n, points));
     qp.p.fill(0.0);
     qp.q.iter_mut().for_each(|v| *v = 0.0);
-    for j in n..(2 * n + 1) {
+    for j in n..(n + slacks) {
         qp.p[(j, j)] = 1.0;
         qp.q[j] = 1.0 / scale;
     }
@@ -25,8 +27,8 @@ pub(super) fn fill_hard(prep: &Prepared, qp: &mut DenseQp, shrink: f64, scale: f
     prep.scaling.write_box(&mut qp.a, &mut qp.b, 0, shrink);
     let rows = RowForm::WithSlack { scale };
     prep.hard.write(&mut qp.a, &mut qp.b, 2 * n, rows);
-    for k in 0..(n + 1) {
-        let row = 4 * n + 1 + k;
+    for k in 0..slacks {
+        let row = 2 * n + hard_rows + k;
         qp.a[(row, n + k)] = -1.0;
         qp.b[row] = 0.0;
     }
@@ -48,7 +50,7 @@ pub(super) fn fill_level_rows(
     let (a, b) = (&mut qp.a, &mut qp.b);
     prep.scaling.write_box(a, b, row0, shrink);
     hard.write(a, b, row0 + 2 * n, RowForm::Relaxed { extra });
-    let row = row0 + layout::safety_row(n);
+    let row = row0 + layout::safety_row(n, hard.points());
     match safety {
         Some(relax) if one_sided.on => {
             // coeffs·u ≥ bound − s₂* − relax  ⇔  −coeffs·u ≤ −bound + s₂* + relax.

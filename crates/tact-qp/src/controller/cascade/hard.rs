@@ -89,7 +89,7 @@ pub(super) fn solve(m: &Model, ws: &mut Workspace, shrink: f64) -> Result<Answer
     scratch.u.copy_from_slice(&x[..n]);
     prep.hard.violation(&scratch.u, &mut scratch.violation);
     let hard = &mut prep.hard;
-    for k in 0..(n + 1) {
+    for k in 0..hard.min_violation.len() {
         hard.min_violation[k] = scratch.violation[k].max(scale * x[n + k]).max(0.0);
     }
     ws.telemetry.hard_violation = hard.min_violation.iter().fold(0.0, |a: f64, &b| a.max(b));

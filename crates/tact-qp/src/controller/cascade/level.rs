@@ -56,7 +56,7 @@ pub(super) fn solve(
         qp.q[n] = 1.0;
         qp.a.fill(0.0);
         fill_level_rows(prep, qp, 0, spec.shrink, spec.row_relax, None);
-        fill_slack_safety_row(prep, qp, safety_row(n), 1.0);
+        fill_slack_safety_row(prep, qp, safety_row(n, prep.hard.points()), 1.0);
     } else if let Slot::Level(level) = slot {
         fill_objective(prep, qp, level);
         qp.a.fill(0.0);

@@ -30,13 +30,12 @@ pub(super) const EXACT_PROXIMAL: f64 = 1e-8;
 /// of the vertex the guess lacks, and the rows it has wrong).
 const VERTEX_STEPS: usize = 48;
 
-/// s* per slack: the rows' violation at `u` (into `violation`, n + 1 entries), at least the
+/// s* per slack: the rows' violation at `u` (into `violation`, one per slack), at least the
 /// certified slacks `s`, at least 0.
 fn set_min_violation(prep: &mut Prepared, u: &[f64], s: &[f64], violation: &mut [f64]) {
-    let n = prep.n;
     let hard = &mut prep.hard;
     hard.violation(u, violation);
-    for k in 0..=n {
+    for k in 0..hard.min_violation.len() {
         hard.min_violation[k] = violation[k].max(s[k]).max(0.0);
     }
     // v − B rounds: where B + s* would round below v, s* grows by the rounding, so that u
@@ -46,7 +45,7 @@ fn set_min_violation(prep: &mut Prepared, u: &[f64], s: &[f64], violation: &mut 
 
 /// The vertex certificate's point: `u` = the optimum in `x` (n torques, then the slacks, found
 /// by [`minimal_violation_kkt`]) clamped into the box shrunk by `shrink`, s* set from it
-/// (`violation`: n + 1 entries of scratch). True when the point meets every level-1 row relaxed
+/// (`violation`: one entry per slack, scratch). True when the point meets every level-1 row relaxed
 /// by s*.
 pub(super) fn accept_vertex(
     prep: &mut Prepared,

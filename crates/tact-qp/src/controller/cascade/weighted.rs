@@ -118,7 +118,7 @@ pub(super) fn fill(m: &Model, ws: &mut Workspace, shrink: f64, extra: f64, term:
     qp.a.fill(0.0);
     fill_level_rows(prep, qp, 0, shrink, extra, None);
     if slack {
-        let row = safety_row(n);
+        let row = safety_row(n, prep.hard.points());
         fill_slack_safety_row(prep, qp, row, 1.0);
         if term == SafetyTerm::Absent {
             // Inactive safety: the slack stays at 0 (vacuous row, ½ w_p s²).
