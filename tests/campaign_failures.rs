@@ -1,7 +1,11 @@
 //! The runs of the 10⁴-run campaign (`tact campaign --runs 10000 --threads 2`, seed 1) in which the
-//! true head came inside d_min under the barrier (at ≤ 1 m/s, where the claim is made, and above),
-//! replayed from their scenario files with why each fails (docs/results.md, "The 10⁴-run campaign's
-//! failing runs").
+//! true head came inside d_min under mode (b)'s barrier when it was x_O's row alone (at ≤ 1 m/s, where
+//! the claim is made, and above), replayed from their scenario files (docs/results.md, "The 10⁴-run
+//! campaign's failing runs"). The two causes below were found on them; the fixes are mode (b)'s
+//! defaults now: a barrier row on each of the further links nearest the head
+//! (`PrioritizedParams::barrier_links`), and rows that keep the tray's corners above the table
+//! (`PrioritizedParams::object_points`). The test asserts that 16 of the 18 runs now stay beyond d_min
+//! without contact while approaching, and the causes of the two that do not ([`STILL_INSIDE`]).
 //!
 //! The scenario files in `tests/fixtures/campaign/` are the campaign's generator's output (the test
 //! checks each against `Variation::draw(family, 1, index).toml()`). Every run is the campaign's: the tray
@@ -24,8 +28,8 @@
 //!
 //! In none of them is the head's estimate the cause: at the closest approach the believed head is
 //! within 1 mm of the true one (the families' heads walk straight lines, which the predictor follows).
-//! A run that a fix brings beyond d_min, or that fails for neither cause, fails the test: KNOWN must
-//! then be updated.
+//! A run of STILL_INSIDE that a fix brings beyond d_min, or that fails for neither cause, fails the
+//! test: STILL_INSIDE must then be updated.
 use std::path::Path;
 use std::sync::Arc;
 
@@ -39,7 +43,7 @@ use tact::sim::RobotSpec;
 use tact::sim::controllers::{ControllerKind, scene_table, task_params};
 use tact::sim::run::{RunResult, RunSettings, TaskSetup};
 use tact::sim::scenario::ScenarioFile;
-use tact::sim::scene::Scene;
+use tact::sim::scene::{Scene, TaskObject};
 use tact::skill::Task;
 use tact::study::{Disturbance, Variation, Varied, run_paired};
 
@@ -109,6 +113,16 @@ const KNOWN: [Known; 18] = {
     ]
 };
 
+/// The runs of [`KNOWN`] that still come inside d_min with the further links' barrier rows and the
+/// tray's corners kept above the table (mode (b)'s defaults since): both the 1.94 m/s crossing from the
+/// right, still with the tray on the table in the approach and the push taken by it. Why the corners'
+/// rows do not prevent it here is not examined. Every other run of KNOWN now stays beyond d_min without
+/// contact while approaching.
+const STILL_INSIDE: [(ControllerKind, Varied, usize); 2] = [
+    (ControllerKind::QpStrict, Varied::CrossRight, 301),
+    (ControllerKind::QpWeighted, Varied::CrossRight, 301),
+];
+
 /// The campaign's mode (b) controller with the barrier (as `tact::sim::controllers::build_controller`
 /// makes it), and per cycle what its barrier row asked and got: the demand −k₁ḣ − k₀h, the acceleration
 /// of x_O along n that the QP's model gives at the applied torque, nᵀ(J_O M⁻¹(τ − h) + J̇_O q̇), and the
@@ -134,6 +148,7 @@ impl Watched {
             ..PrioritizedParams::default()
         };
         p.protective.table = Some(scene_table(setup));
+        p.object_points = TaskObject::for_task(setup.task).bottom_corners();
         p.qp.resolution = match kind {
             ControllerKind::QpStrict => Resolution::Strict,
             _ => Resolution::Weighted,
@@ -309,11 +324,12 @@ fn approach(
 }
 
 #[test]
-fn the_campaigns_failing_runs_fail_for_the_stated_causes() {
+fn the_campaigns_failing_runs_are_fixed_but_two_that_fail_for_the_stated_cause() {
     let robot = RobotSpec::wam();
     let d_min = PrioritizedParams::default().barrier_distance;
     let margin = tact::control::ControllerParams::for_robot(&robot.description).collision_margin;
     let mut mismatches = Vec::new();
+    let mut fixed = 0;
     for k in &KNOWN {
         let v = Variation::draw(k.family, SEED, k.index);
         let file = fixture(&v);
@@ -367,6 +383,17 @@ fn the_campaigns_failing_runs_fail_for_the_stated_causes() {
             (seen.closest - m.min_head_distance_m).abs() < 1e-9,
             "{label}"
         );
+        if !STILL_INSIDE.contains(&(k.kind, k.family, k.index)) {
+            // Fixed by the further links' rows and the object's rows against the table.
+            if m.min_head_distance_m < d_min || m.contact_while_approaching > 0 {
+                mismatches.push(format!(
+                    "{label}: closest {} m, {} cycles of contact while approaching: fixed before",
+                    m.min_head_distance_m, m.contact_while_approaching
+                ));
+            }
+            fixed += 1;
+            continue;
+        }
         let cause = if seen.tray_contact_cycles > 0 {
             Cause::TrayOnTable
         } else if seen.tray_contact_cycles == 0 && seen.elbow_wrist_switches > 0 {
@@ -408,5 +435,10 @@ fn the_campaigns_failing_runs_fail_for_the_stated_causes() {
             ));
         }
     }
+    println!(
+        "{fixed} of {} runs beyond d_min without contact; {} still inside",
+        KNOWN.len(),
+        STILL_INSIDE.len()
+    );
     assert!(mismatches.is_empty(), "{mismatches:#?}");
 }

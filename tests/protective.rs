@@ -19,6 +19,19 @@ fn mode_b(s: &TaskSetup, resolution: Resolution, protective: bool) -> Prioritize
     mode_b_with_table(s, resolution, protective, Some(scene_table(s)))
 }
 
+/// Mode (b) whose barrier is x_O's row alone (`barrier_links = 0`): the reaction's mechanics are tested
+/// where that barrier cannot be met. With the further links' rows (the default) the barrier meets the
+/// crossing from the right at 1.6 m/s and the reaction does not fire
+/// (`the_further_links_rows_meet_the_crossing_that_x_os_row_alone_cannot`).
+fn mode_b_x_o_row_only(s: &TaskSetup, resolution: Resolution) -> Prioritized {
+    let mut c = mode_b(s, resolution, true);
+    let mut p = c.params().clone();
+    p.barrier_links = 0;
+    let (robot, skill) = (Arc::clone(&s.robot), Arc::clone(&s.skill));
+    c = Prioritized::new(robot, skill, task_params(s), p).unwrap();
+    c
+}
+
 fn mode_b_with_table(
     s: &TaskSetup,
     resolution: Resolution,
@@ -106,7 +119,7 @@ fn a_head_walking_into_the_arm_gets_a_retreat_a_hold_and_then_the_task() {
         ..RunSettings::default()
     };
     for resolution in [Resolution::Strict, Resolution::Weighted] {
-        let mut c = mode_b(&s, resolution, true);
+        let mut c = mode_b_x_o_row_only(&s, resolution);
         let r = simulate_with(&s, &mut c, from_the_right(1.6), &settings);
         let m = &r.metrics;
         let st = states(&r);
@@ -160,7 +173,7 @@ fn a_head_walking_into_the_arm_gets_a_retreat_a_hold_and_then_the_task() {
 #[test]
 fn the_retreat_moves_the_closest_point_away() {
     let s = setup(Task::Tray);
-    let mut c = mode_b(&s, Resolution::Strict, true);
+    let mut c = mode_b_x_o_row_only(&s, Resolution::Strict);
     let r = simulate(&s, &mut c, from_the_right(1.6));
     let st = states(&r);
     let dt = s.scene.timestep;
@@ -507,4 +520,37 @@ fn the_reaction_does_not_press_the_iron_into_the_table_it_knows() {
         lowest(&a)
     );
     assert_eq!(a.metrics.contact_while_approaching, 0);
+}
+
+/// The crossing from the right at 1.6 m/s, where x_O's row alone foresees a breach and the reaction
+/// fires (the two tests above), with the further links' rows (the default): the barrier is met, the
+/// reaction does not fire, and the closest approach stays beyond d_min with the reaction off and on.
+#[test]
+fn the_further_links_rows_meet_the_crossing_that_x_os_row_alone_cannot() {
+    let s = setup(Task::Tray);
+    let d_min = PrioritizedParams::default().barrier_distance;
+    for resolution in [Resolution::Strict, Resolution::Weighted] {
+        let single = simulate(
+            &s,
+            &mut mode_b_x_o_row_only(&s, resolution),
+            from_the_right(1.6),
+        );
+        let alone = simulate(&s, &mut mode_b(&s, resolution, false), from_the_right(1.6));
+        let on = simulate(&s, &mut mode_b(&s, resolution, true), from_the_right(1.6));
+        println!(
+            "{resolution:?}: closest {:.4} m with x_O's row alone ({} reactions), {:.4} m with the links' \
+             rows and no reaction, {:.4} m with the reaction ({} reactions)",
+            single.metrics.min_head_distance_m,
+            single.metrics.protective_reactions,
+            alone.metrics.min_head_distance_m,
+            on.metrics.min_head_distance_m,
+            on.metrics.protective_reactions
+        );
+        assert!(single.metrics.protective_reactions >= 1, "{resolution:?}");
+        for r in [&alone, &on] {
+            assert!(r.metrics.min_head_distance_m >= d_min, "{resolution:?}");
+            assert_eq!(r.metrics.contact_while_approaching, 0, "{resolution:?}");
+        }
+        assert_eq!(on.metrics.protective_reactions, 0, "{resolution:?}");
+    }
 }

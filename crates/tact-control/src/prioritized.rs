@@ -123,6 +123,9 @@ pub const BARRIER_SIGMAS: f64 = 3.0;
 /// The most further links [`PrioritizedParams::barrier_links`] takes: more than a serial arm has.
 pub const MAX_BARRIER_LINKS: usize = 12;
 
+/// The most object points [`PrioritizedParams::object_points`] takes.
+pub const MAX_OBJECT_POINTS: usize = 4;
+
 /// What the task level asks of the tool.
 #[derive(serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -232,6 +235,14 @@ pub struct PrioritizedParams {
     /// elbow and the wrist) their distance slides down between switches. Default 3; 0 is x_O's row
     /// alone.
     pub barrier_links: usize,
+    /// Points of the carried object in the tool link's frame \[m\] (its bottom's corners) that get a
+    /// barrier row against the known table ([`ProtectiveParams::table`]; at most
+    /// [`MAX_OBJECT_POINTS`]): h = the point's height above the top, n = up, d_min = 0, imposed
+    /// while the point lies over the top within [`ProtectiveParams::table_clearance`] and a head's
+    /// barrier row asks to move away (−k₁ḣ − k₀h > 0). The QP's model has no contact: without
+    /// these rows it counts a push of x_O into the table, which the table takes, as the barrier met.
+    /// Default none (tact-sim gives its task object's).
+    pub object_points: Vec<[f64; 3]>,
     /// Orientation gains of the angular rows under [`TaskTarget::Acceleration`]: ω̇* = K_ω e − D_ω ω
     /// [1/s², 1/s]. Default 100, 20. (Under [`TaskTarget::Wrench`] the orientation PD of mode (a),
     /// [`ControllerParams::orientation_stiffness`] and `orientation_damping`, acts through M_T.)
@@ -279,6 +290,7 @@ impl Default for PrioritizedParams {
             barrier_gains: (100.0, 20.0),
             barrier_head_velocity: true,
             barrier_links: 3,
+            object_points: Vec::new(),
             orientation_gains: (100.0, 20.0),
             task_metric: TaskMetric::default(),
             task_weight: TaskWeight::default(),
@@ -350,7 +362,8 @@ impl Prioritized {
         if kmax > 0.0 && kmin > 0.0 {
             qp_settings.weights.posture *= kmin / kmax;
         }
-        let mut problem = QpProblem::new(n, task_dim).with_barrier_points(prioritized.barrier_links);
+        let mut problem = QpProblem::new(n, task_dim)
+            .with_barrier_points(prioritized.barrier_links + prioritized.object_points.len());
         problem.dt = params.control_period;
         let efforts: Vec<f64> = robot.limits().iter().map(|l| l.effort).collect();
         let rates = crate::params::joint_rate_limits(&efforts, params.torque_rate_limit);

@@ -112,8 +112,14 @@ fn every_barrier_row_holds_when_feasible() {
              point rows, {broken_without} cycles whose points a controller without them breaks"
         );
         assert!(feasible > 500, "{res:?}: only {feasible} feasible cycles");
-        assert!(worst >= -1e-6, "{res:?}: a barrier row is broken by {worst} m/s²");
-        assert!(binding > 100, "{res:?}: the point rows must bind in these states");
+        assert!(
+            worst >= -1e-6,
+            "{res:?}: a barrier row is broken by {worst} m/s²"
+        );
+        assert!(
+            binding > 100,
+            "{res:?}: the point rows must bind in these states"
+        );
         assert!(
             broken_without > 100,
             "{res:?}: without the points their rows must be broken ({broken_without})"
@@ -145,7 +151,10 @@ fn points_agree_with_clarabel_and_disabled_points_change_nothing() {
             fill_points(&mut r, &mut inp, base.barrier.d_min);
             if k % 2 == 0 {
                 // All points off: the rows are vacuous.
-                inp.barrier.points.iter_mut().for_each(|p| p.enabled = false);
+                inp.barrier
+                    .points
+                    .iter_mut()
+                    .for_each(|p| p.enabled = false);
                 bare.clone_from(&inp);
                 bare.barrier.points.clear();
                 // From a fresh controller's state: the warm starts of the cycles before differ.
@@ -166,8 +175,7 @@ fn points_agree_with_clarabel_and_disabled_points_change_nothing() {
             assert_eq!(fast.telemetry().outcome, Outcome::Optimal);
             plain.solve(&inp);
             assert_eq!(plain.telemetry().outcome, Outcome::Optimal);
-            let objective =
-                |s: &[f64]| s.iter().map(|v| 0.5 * v * v + v).sum::<f64>();
+            let objective = |s: &[f64]| s.iter().map(|v| 0.5 * v * v + v).sum::<f64>();
             let (sf, _) = fast.minimal_violations();
             let (sp, _) = plain.minimal_violations();
             assert_eq!(sf.len(), N + 1 + POINTS);
@@ -182,11 +190,20 @@ fn points_agree_with_clarabel_and_disabled_points_change_nothing() {
              {infeasible} cycles with s* > 0; disabled points: max |Δτ| {worst_disabled:.2e} N·m over \
              {exact_cycles} cycles without Clarabel"
         );
-        assert!(exact_cycles > 50, "{res:?}: only {exact_cycles} cycles without Clarabel");
-        assert!(infeasible > 20, "{res:?}: the rows must conflict in some cycles");
+        assert!(
+            exact_cycles > 50,
+            "{res:?}: only {exact_cycles} cycles without Clarabel"
+        );
+        assert!(
+            infeasible > 20,
+            "{res:?}: the rows must conflict in some cycles"
+        );
         // Clarabel's own accuracy at its default tolerances (1e-8) bounds the comparison.
         assert!(worst_objective <= 1e-6, "{res:?}: {worst_objective}");
-        assert!(worst_disabled <= 1e-12, "{res:?}: disabled points moved τ by {worst_disabled}");
+        assert!(
+            worst_disabled <= 1e-12,
+            "{res:?}: disabled points moved τ by {worst_disabled}"
+        );
     }
 }
 
@@ -211,17 +228,26 @@ fn bad_points_fall_back_and_disabled_ones_are_not_read() {
     let mut wrong = inp.clone();
     wrong.barrier.points.pop();
     c.solve(&wrong);
-    assert_eq!(c.telemetry().outcome, Outcome::Fallback(FallbackKind::InvalidInput));
+    assert_eq!(
+        c.telemetry().outcome,
+        Outcome::Fallback(FallbackKind::InvalidInput)
+    );
 
     let mut zero = inp.clone();
     zero.barrier.points[1].normal.fill(0.0);
     c.solve(&zero);
-    assert_eq!(c.telemetry().outcome, Outcome::Fallback(FallbackKind::InvalidInput));
+    assert_eq!(
+        c.telemetry().outcome,
+        Outcome::Fallback(FallbackKind::InvalidInput)
+    );
 
     let mut nan = inp.clone();
     nan.barrier.points[0].jacobian[(0, 0)] = f64::NAN;
     let tau = c.solve(&nan).clone();
-    assert_eq!(c.telemetry().outcome, Outcome::Fallback(FallbackKind::NonFiniteInput));
+    assert_eq!(
+        c.telemetry().outcome,
+        Outcome::Fallback(FallbackKind::NonFiniteInput)
+    );
     assert!(tau.iter().all(|v| v.is_finite()));
 
     nan.barrier.points[0].enabled = false;

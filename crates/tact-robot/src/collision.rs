@@ -190,7 +190,9 @@ pub fn closest_point(
         }
     }
     let (signed, k, boundary, inside_raw) = best?;
-    Some(shape_point(model, data, k, query, margin, signed, boundary, inside_raw))
+    Some(shape_point(
+        model, data, k, query, margin, signed, boundary, inside_raw,
+    ))
 }
 
 /// Per link, the point of that link's collision geometry, inflated by `margin` \[m\], closest to
@@ -222,7 +224,9 @@ pub fn closest_point_per_link(
             Some(c) => signed < signed_gap(model, data, c.shape, query).0,
         };
         if nearer {
-            out[link] = Some(shape_point(model, data, k, query, margin, signed, boundary, inside));
+            out[link] = Some(shape_point(
+                model, data, k, query, margin, signed, boundary, inside,
+            ));
         }
     }
     true

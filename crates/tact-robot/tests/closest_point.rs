@@ -276,7 +276,13 @@ fn per_link_points_are_each_links_nearest_and_their_minimum_is_the_closest_point
         for _ in 0..50 {
             let head = random_point(&mut rng);
             let margin = rng.random_range(0.0..0.03);
-            assert!(closest_point_per_link(&model, &mut data, &head, margin, &mut per_link));
+            assert!(closest_point_per_link(
+                &model,
+                &mut data,
+                &head,
+                margin,
+                &mut per_link
+            ));
             let nearest = closest_point(&model, &mut data, &head, margin).unwrap();
             let head_pose = Pose3::from_parts(PVec::new(head.x, head.y, head.z), Rot3::IDENTITY);
             let mut by_link = vec![f64::INFINITY; links];
@@ -314,6 +320,12 @@ fn per_link_points_are_each_links_nearest_and_their_minimum_is_the_closest_point
     assert!(compared > 20000, "{compared}");
     assert!(worst <= 1e-9, "{worst:e}");
     let far = Point3::new(f64::NAN, 0.0, 0.0);
-    assert!(!closest_point_per_link(&model, &mut data, &far, 0.0, &mut per_link));
+    assert!(!closest_point_per_link(
+        &model,
+        &mut data,
+        &far,
+        0.0,
+        &mut per_link
+    ));
     assert!(per_link.iter().all(|c| c.is_none()));
 }

@@ -10,6 +10,7 @@ use tact_risk::SeparationParams;
 
 use crate::robot::SimError;
 use crate::run::TaskSetup;
+use crate::scene::TaskObject;
 
 /// The control modes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -228,8 +229,10 @@ pub fn controller_params(
         barrier: options.barrier,
         ..PrioritizedParams::default()
     };
-    // The protective reaction knows the scene's table: its retreat and hold do not press into it.
+    // The protective reaction knows the scene's table: its retreat and hold do not press into it;
+    // and the barrier keeps the carried object's corners above it.
     p.protective.table = Some(scene_table(setup));
+    p.object_points = TaskObject::for_task(setup.task).bottom_corners();
     if let Some(a) = options.safety_activation {
         p.qp.safety_activation = a;
     }

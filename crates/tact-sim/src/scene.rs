@@ -13,6 +13,11 @@ use crate::robot::{ROBOT_CONTACT_BIT, RobotSpec, SimError};
 /// Half extents (x, y) of the napkin on the ironing table, centred on the table \[m\].
 pub const NAPKIN_HALF_EXTENTS: [f64; 2] = [0.15, 0.15];
 
+/// Half extents of the tray's plate \[m\] (x, y, thickness/2).
+const TRAY_HALF_EXTENTS: [f64; 3] = [0.15, 0.1, 0.005];
+/// Half extents (x, y) of the iron's sole \[m\].
+const IRON_HALF_EXTENTS: [f64; 2] = [0.1, 0.05];
+
 /// The task object carried on the tool.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TaskObject {
@@ -32,6 +37,28 @@ impl TaskObject {
             Task::Tray => Self::Tray,
             Task::Ironing => Self::Iron,
         }
+    }
+
+    /// The corners of its bottom in the tool link's frame \[m\], as the scene builds its geometry:
+    /// the tray's plate (30 × 20 cm, 1 cm thick, centred 1 cm under the tool plate) and the iron's
+    /// sole (20 × 10 cm, [`IRON_SOLE_OFFSET`] under it). Mode (b)'s barrier keeps them above a known
+    /// table ([`tact_control::PrioritizedParams::object_points`]). None for [`TaskObject::None`].
+    pub fn bottom_corners(self) -> Vec<[f64; 3]> {
+        let (half, bottom) = match self {
+            Self::None => return Vec::new(),
+            Self::Tray => (
+                [TRAY_HALF_EXTENTS[0], TRAY_HALF_EXTENTS[1]],
+                0.01 + TRAY_HALF_EXTENTS[2],
+            ),
+            Self::Iron => (
+                [IRON_HALF_EXTENTS[0], IRON_HALF_EXTENTS[1]],
+                IRON_SOLE_OFFSET,
+            ),
+        };
+        [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
+            .iter()
+            .map(|(sx, sy)| [sx * half[0], sy * half[1], bottom])
+            .collect()
     }
 
     /// Its mass, centre of mass and principal moments in the tool link's frame, as the scene builds its
@@ -220,7 +247,7 @@ pub fn build_scene(robot: &RobotModel, spec: &SceneSpec) -> Result<Scene, SimErr
             tray.add_geom()
                 .with_name("tray_plate")
                 .with_type(MjtGeomBase::mjGEOM_BOX)
-                .with_size([0.15, 0.1, 0.005])
+                .with_size(TRAY_HALF_EXTENTS)
                 .with_rgba([0.8, 0.8, 0.85, 1.0])
                 .with_contype(ROBOT_CONTACT_BIT)
                 .with_conaffinity(0);
@@ -230,7 +257,11 @@ pub fn build_scene(robot: &RobotModel, spec: &SceneSpec) -> Result<Scene, SimErr
             iron.add_geom()
                 .with_name("iron_sole")
                 .with_type(MjtGeomBase::mjGEOM_BOX)
-                .with_size([0.1, 0.05, IRON_SOLE_OFFSET * 0.5])
+                .with_size([
+                    IRON_HALF_EXTENTS[0],
+                    IRON_HALF_EXTENTS[1],
+                    IRON_SOLE_OFFSET * 0.5,
+                ])
                 .with_rgba([0.3, 0.3, 0.7, 1.0])
                 .with_friction([0.1, 0.005, 0.0001])
                 .with_contype(ROBOT_CONTACT_BIT)

@@ -318,6 +318,95 @@ impl Prioritized {
             }
         }
         self.fill_barrier_links(closest.map(|c| c.link));
+        self.fill_table_rows();
+    }
+
+    /// The largest demand −k₁ḣ − k₀h of the head's barrier rows (x_O's and the further links'),
+    /// −∞ when none is enabled.
+    fn head_barrier_demand(&self) -> f64 {
+        let input = &self.input;
+        let (k0, k1) = self.params.barrier_gains;
+        let demand = |enabled: bool,
+                      distance: f64,
+                      min_distance: f64,
+                      normal: &[f64],
+                      jacobian: &nalgebra::DMatrix<f64>,
+                      velocity: &[f64]| {
+            if !enabled {
+                return f64::NEG_INFINITY;
+            }
+            let mut hdot = 0.0;
+            for k in 0..3 {
+                let v: f64 = (0..self.n).map(|j| jacobian[(k, j)] * input.qdot[j]).sum();
+                hdot += normal[k] * (v - velocity[k]);
+            }
+            -k1 * hdot - k0 * (distance - min_distance)
+        };
+        let b = &input.barrier;
+        let links = self.params.barrier_links.min(b.points.len());
+        let mut worst = demand(
+            b.enabled,
+            b.distance,
+            self.params.barrier_distance,
+            b.normal.as_slice(),
+            &input.safety.jacobian,
+            b.head_velocity.as_slice(),
+        );
+        for p in &b.points[..links] {
+            worst = worst.max(demand(
+                b.enabled && p.enabled,
+                p.distance,
+                p.min_distance,
+                p.normal.as_slice(),
+                &p.jacobian,
+                p.obstacle_velocity.as_slice(),
+            ));
+        }
+        worst
+    }
+
+    /// The carried object's rows against the known table (see
+    /// [`super::PrioritizedParams::object_points`]), after the further links' rows.
+    fn fill_table_rows(&mut self) {
+        let links = self
+            .params
+            .barrier_links
+            .min(self.input.barrier.points.len());
+        for p in self.input.barrier.points[links..].iter_mut() {
+            p.enabled = false;
+        }
+        let Some(table) = self.params.protective.table else {
+            return;
+        };
+        if !self.input.barrier.enabled || !(self.head_barrier_demand() > 0.0) {
+            return;
+        }
+        let clearance = self.params.protective.table_clearance;
+        let task = self.front.task_mut();
+        let robot = Arc::clone(&task.robot);
+        let tool = task.tool_link();
+        let data = task.data_mut();
+        let tool_in_world = *data.link_in_world(tool);
+        let points = &mut self.input.barrier.points[links..];
+        for (point, in_tool) in points.iter_mut().zip(&self.params.object_points) {
+            let in_tool = Point3::from(*in_tool);
+            let in_world = tool_in_world * in_tool;
+            let Some(height) = table.height_above(&in_world.coords, 0.0) else {
+                continue;
+            };
+            if !(height < clearance) {
+                continue;
+            }
+            jacobian::jacobian_at_point(&robot, data, tool, &in_tool, &mut self.jacobian);
+            point.jacobian.copy_from(&self.jacobian.rows(0, 3));
+            let (a, _) = jacobian::point_bias_acceleration(data, tool, &in_tool);
+            point.jdot_qdot.copy_from_slice(a.as_slice());
+            point.normal.copy_from_slice(&[0.0, 0.0, 1.0]);
+            point.distance = height;
+            point.min_distance = 0.0;
+            point.obstacle_velocity.fill(0.0);
+            point.enabled = true;
+        }
     }
 
     /// The further links' barrier rows: the [`super::PrioritizedParams::barrier_links`] links
@@ -326,7 +415,10 @@ impl Prioritized {
     /// every row while the barrier is off, are disabled.
     fn fill_barrier_links(&mut self, closest_link: Option<usize>) {
         let input = &mut self.input;
-        input.barrier.points.iter_mut().for_each(|p| p.enabled = false);
+        let links = self.params.barrier_links.min(input.barrier.points.len());
+        input.barrier.points[..links]
+            .iter_mut()
+            .for_each(|p| p.enabled = false);
         let Some(x_o_link) = closest_link.filter(|_| input.barrier.enabled) else {
             return;
         };
@@ -352,7 +444,7 @@ impl Prioritized {
             *t = true;
         }
         let sigma_margin = BARRIER_SIGMAS * head.sigma;
-        for point in input.barrier.points.iter_mut() {
+        for point in input.barrier.points[..links].iter_mut() {
             // The nearest link without a row (the first on a tie: deterministic).
             let mut next: Option<(usize, f64)> = None;
             for (link, c) in self.link_points.iter().enumerate() {
@@ -377,7 +469,9 @@ impl Prioritized {
             point.normal.copy_from_slice(c.direction.as_slice());
             point.distance = (c.distance - sigma_margin).max(0.0);
             point.min_distance = self.params.barrier_distance;
-            point.obstacle_velocity.copy_from(&input.barrier.head_velocity);
+            point
+                .obstacle_velocity
+                .copy_from(&input.barrier.head_velocity);
             point.enabled = true;
         }
     }

@@ -275,7 +275,10 @@ impl HardRows {
         if !b.enabled {
             return true;
         }
-        let normal_norm = (0..SAFETY_ROWS).map(|k| b.normal[k].powi(2)).sum::<f64>().sqrt();
+        let normal_norm = (0..SAFETY_ROWS)
+            .map(|k| b.normal[k].powi(2))
+            .sum::<f64>()
+            .sqrt();
         if !(normal_norm > 1e-9) {
             return false;
         }
@@ -286,9 +289,7 @@ impl HardRows {
         ];
         let jacobian = b.jacobian;
         for j in 0..n {
-            self.barrier_qdd[j] = (0..SAFETY_ROWS)
-                .map(|k| normal[k] * jacobian[(k, j)])
-                .sum();
+            self.barrier_qdd[j] = (0..SAFETY_ROWS).map(|k| normal[k] * jacobian[(k, j)]).sum();
         }
         let mut hdot = 0.0;
         for k in 0..SAFETY_ROWS {
@@ -299,8 +300,7 @@ impl HardRows {
             hdot += normal[k] * v;
         }
         let n_jdot_qdot: f64 = (0..SAFETY_ROWS).map(|k| normal[k] * b.jdot_qdot[k]).sum();
-        let beta =
-            -(n_jdot_qdot + gains.k1 * hdot + gains.k0 * (b.distance - b.min_distance));
+        let beta = -(n_jdot_qdot + gains.k1 * hdot + gains.k0 * (b.distance - b.min_distance));
         // a·q̈ ≥ β  ⇔  −(a T) u ≤ −(β − a·d0).
         let qdd_per_u = &scaling.qdd_per_u;
         let a_d0: f64 = (0..n)
