@@ -141,14 +141,26 @@ struct BarrierCycle {
     link: Option<usize>,
 }
 
+/// Which barrier rows the replay's controller has.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Rows {
+    /// x_O's row alone (`barrier_links = 0`, no object points): the campaign's controller when it ran.
+    XoAlone,
+    /// Mode (b)'s defaults: the further links' rows and the tray's corners above the table.
+    Default,
+}
+
 impl Watched {
-    fn new(kind: ControllerKind, setup: &TaskSetup) -> Self {
+    fn new(kind: ControllerKind, setup: &TaskSetup, rows: Rows) -> Self {
         let mut p = PrioritizedParams {
             barrier: true,
             ..PrioritizedParams::default()
         };
         p.protective.table = Some(scene_table(setup));
-        p.object_points = TaskObject::for_task(setup.task).bottom_corners();
+        match rows {
+            Rows::XoAlone => p.barrier_links = 0,
+            Rows::Default => p.object_points = TaskObject::for_task(setup.task).bottom_corners(),
+        }
         p.qp.resolution = match kind {
             ControllerKind::QpStrict => Resolution::Strict,
             _ => Resolution::Weighted,
@@ -344,95 +356,97 @@ fn the_campaigns_failing_runs_are_fixed_but_two_that_fail_for_the_stated_cause()
         .unwrap();
         setup.latency = file.spec.tracking.latency.expect("a family's latency");
         let scene = setup.build_scene().unwrap();
-        let mut controller = Watched::new(k.kind, &setup);
-        let settings = RunSettings {
-            seed: SEED,
-            ..RunSettings::default()
-        };
-        let pair = run_paired(
-            &scene,
-            &setup,
-            &mut controller,
-            &Disturbance::from(file.spec),
-            &settings,
-        )
-        .unwrap();
-        let run = &pair.run().run;
-        let m = &run.metrics;
-        assert_eq!(controller.cycles.len(), run.log.len(), "{}", v.file_name());
-        let seen = approach(&setup, &scene, run, &controller.cycles, d_min + margin);
-        let label = format!("{} {}", k.kind.name(), v.file_name());
-        println!(
-            "{label}: {:.2} m/s, closest {:.4} m, contact while approaching {}; approach of {} cycles from \
-             {:.2} m, the tray on the table in {} of them, {} elbow/wrist switches, estimate off by {:.2e} m; \
-             the barrier's push on x_O {:.2} m/s² in the model, {:.2} m/s² in MuJoCo; protective reactions {}",
-            v.head_speed_m_per_s.unwrap(),
-            m.min_head_distance_m,
-            m.contact_while_approaching,
-            seen.cycles,
-            d_min + margin,
-            seen.tray_contact_cycles,
-            seen.elbow_wrist_switches,
-            seen.estimate_error,
-            seen.modelled,
-            seen.measured,
-            m.protective_reactions
-        );
-        // The metrics' closest approach is the one recomputed here from the log.
-        assert!(
-            (seen.closest - m.min_head_distance_m).abs() < 1e-9,
-            "{label}"
-        );
-        if !STILL_INSIDE.contains(&(k.kind, k.family, k.index)) {
-            // Fixed by the further links' rows and the object's rows against the table.
-            if m.min_head_distance_m < d_min || m.contact_while_approaching > 0 {
+        for rows in [Rows::XoAlone, Rows::Default] {
+            let mut controller = Watched::new(k.kind, &setup, rows);
+            let settings = RunSettings {
+                seed: SEED,
+                ..RunSettings::default()
+            };
+            let pair = run_paired(
+                &scene,
+                &setup,
+                &mut controller,
+                &Disturbance::from(file.spec.clone()),
+                &settings,
+            )
+            .unwrap();
+            let run = &pair.run().run;
+            let m = &run.metrics;
+            assert_eq!(controller.cycles.len(), run.log.len(), "{}", v.file_name());
+            let seen = approach(&setup, &scene, run, &controller.cycles, d_min + margin);
+            let label = format!("{} {} {rows:?}", k.kind.name(), v.file_name());
+            println!(
+                "{label}: {:.2} m/s, closest {:.4} m, contact while approaching {}; approach of {} cycles from \
+                 {:.2} m, the tray on the table in {} of them, {} elbow/wrist switches, estimate off by {:.2e} m; \
+                 the barrier's push on x_O {:.2} m/s² in the model, {:.2} m/s² in MuJoCo; protective reactions {}",
+                v.head_speed_m_per_s.unwrap(),
+                m.min_head_distance_m,
+                m.contact_while_approaching,
+                seen.cycles,
+                d_min + margin,
+                seen.tray_contact_cycles,
+                seen.elbow_wrist_switches,
+                seen.estimate_error,
+                seen.modelled,
+                seen.measured,
+                m.protective_reactions
+            );
+            // The metrics' closest approach is the one recomputed here from the log.
+            assert!(
+                (seen.closest - m.min_head_distance_m).abs() < 1e-9,
+                "{label}"
+            );
+            if rows == Rows::Default && !STILL_INSIDE.contains(&(k.kind, k.family, k.index)) {
+                // Fixed by the further links' rows and the object's rows against the table.
+                if m.min_head_distance_m < d_min || m.contact_while_approaching > 0 {
+                    mismatches.push(format!(
+                        "{label}: closest {} m, {} cycles of contact while approaching: fixed before",
+                        m.min_head_distance_m, m.contact_while_approaching
+                    ));
+                }
+                fixed += 1;
+                continue;
+            }
+            let cause = if seen.tray_contact_cycles > 0 {
+                Cause::TrayOnTable
+            } else if seen.tray_contact_cycles == 0 && seen.elbow_wrist_switches > 0 {
+                Cause::ClosestPointSwitch
+            } else {
+                mismatches.push(format!("{label}: neither cause: {seen:?}"));
+                continue;
+            };
+            if rows == Rows::XoAlone && m.min_head_distance_m >= d_min {
+                mismatches.push(format!("{label}: now beyond d_min: remove it from KNOWN"));
+            }
+            if rows == Rows::XoAlone && (m.contact_while_approaching > 0) != k.contact {
                 mismatches.push(format!(
-                    "{label}: closest {} m, {} cycles of contact while approaching: fixed before",
-                    m.min_head_distance_m, m.contact_while_approaching
+                    "{label}: contact while approaching {} cycles, KNOWN says {}",
+                    m.contact_while_approaching, k.contact
                 ));
             }
-            fixed += 1;
-            continue;
-        }
-        let cause = if seen.tray_contact_cycles > 0 {
-            Cause::TrayOnTable
-        } else if seen.tray_contact_cycles == 0 && seen.elbow_wrist_switches > 0 {
-            Cause::ClosestPointSwitch
-        } else {
-            mismatches.push(format!("{label}: neither cause: {seen:?}"));
-            continue;
-        };
-        if m.min_head_distance_m >= d_min {
-            mismatches.push(format!("{label}: now beyond d_min: remove it from KNOWN"));
-        }
-        if (m.contact_while_approaching > 0) != k.contact {
-            mismatches.push(format!(
-                "{label}: contact while approaching {} cycles, KNOWN says {}",
-                m.contact_while_approaching, k.contact
-            ));
-        }
-        if cause != k.cause {
-            mismatches.push(format!("{label}: {cause:?}, KNOWN says {:?}", k.cause));
-        }
-        // The table takes the barrier's push: MuJoCo gives x_O less than half the acceleration along n
-        // that the QP's model does. Without contact the two agree within a quarter (the rest is the
-        // normal's turn and the joints' damping and friction, which the model does not have).
-        let ratio = seen.measured / seen.modelled;
-        let agrees = match cause {
-            Cause::TrayOnTable => ratio < 0.5,
-            Cause::ClosestPointSwitch => (ratio - 1.0).abs() <= 0.25,
-        };
-        if !(seen.modelled > 0.0 && agrees) {
-            mismatches.push(format!(
-                "{label}: {cause:?} with the barrier's push {} m/s² in the model, {} in MuJoCo",
-                seen.modelled, seen.measured
-            ));
-        }
-        if seen.estimate_error.is_nan() || seen.estimate_error >= ESTIMATE_TOLERANCE {
-            mismatches.push(format!(
-                "{label}: the head's estimate is {} m off at the closest approach",
-                seen.estimate_error
-            ));
+            if cause != k.cause {
+                mismatches.push(format!("{label}: {cause:?}, KNOWN says {:?}", k.cause));
+            }
+            // The table takes the barrier's push: MuJoCo gives x_O less than half the acceleration along n
+            // that the QP's model does. Without contact the two agree within a quarter (the rest is the
+            // normal's turn and the joints' damping and friction, which the model does not have).
+            let ratio = seen.measured / seen.modelled;
+            let agrees = match cause {
+                Cause::TrayOnTable => ratio < 0.5,
+                Cause::ClosestPointSwitch => (ratio - 1.0).abs() <= 0.25,
+            };
+            if !(seen.modelled > 0.0 && agrees) {
+                mismatches.push(format!(
+                    "{label}: {cause:?} with the barrier's push {} m/s² in the model, {} in MuJoCo",
+                    seen.modelled, seen.measured
+                ));
+            }
+            if seen.estimate_error.is_nan() || seen.estimate_error >= ESTIMATE_TOLERANCE {
+                mismatches.push(format!(
+                    "{label}: the head's estimate is {} m off at the closest approach",
+                    seen.estimate_error
+                ));
+            }
         }
     }
     println!(

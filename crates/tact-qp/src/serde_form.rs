@@ -27,7 +27,7 @@
 //! let mut problem = QpProblem::new(2, 3);
 //! problem.tau_max[0] = 20.0;
 //! let text = serde_json::to_string(&problem).unwrap();
-//! assert!(text.starts_with(r#"{"n":2,"task_dim":3,"dt":0.001,"tau_min":["-inf","-inf"],"tau_max":[20.0,"inf"]"#));
+//! assert!(text.starts_with(r#"{"n":2,"task_dim":3,"barrier_points":0,"dt":0.001,"tau_min":["-inf","-inf"],"tau_max":[20.0,"inf"]"#));
 //! assert_eq!(serde_json::from_str::<QpProblem>(&text).unwrap(), problem);
 //!
 //! let mut input = CycleInput::new(2, 3);
