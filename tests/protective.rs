@@ -8,6 +8,7 @@ use tact::qp::Resolution;
 use tact::sim::controllers::{scene_table, task_params};
 use tact::sim::run::{RunResult, RunSettings, TaskSetup};
 use tact::sim::scenario::{Gaze, Scenario};
+use tact::sim::scene::TaskObject;
 use tact::skill::Task;
 use tact::study::{Disturbance, Reference, run_paired};
 
@@ -47,6 +48,10 @@ fn mode_b_with_table(
         },
         ..PrioritizedParams::default()
     };
+    if table.is_some() {
+        // As tact-sim builds it: the task object's corners kept above the known table.
+        p.object_points = TaskObject::for_task(s.task).bottom_corners();
+    }
     p.qp.resolution = resolution;
     p.qp.solver.time_limit = f64::INFINITY;
     let (robot, skill) = (Arc::clone(&s.robot), Arc::clone(&s.skill));
