@@ -72,9 +72,9 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
     println!("Clarabel allocates {per_solve} heap block(s) per solve");
     let robot = tact_testkit::wam();
     let skill = tact_testkit::skill(Task::Tray, 6, 1);
-    let q0 = tact_sim::run::TaskSetup::from_skill(robot.clone(), Task::Tray, skill.clone())
-        .unwrap()
-        .q_start;
+    let setup =
+        tact_sim::run::TaskSetup::from_skill(robot.clone(), Task::Tray, skill.clone()).unwrap();
+    let (q0, tool_link) = (setup.q_start.clone(), setup.tool_link);
     // The bare model's light wrist: see tests/prioritized.rs.
     let params = ControllerParams {
         orientation_damping: 0.2,
@@ -84,6 +84,7 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
     // stops solves (30 µs); a budget needs a finite wall-clock limit, here one no solve reaches.
     // The last two walk at 1.6 m/s, which sets off the protective reaction (retreat, then hold).
     let (active_set, clarabel) = (LevelSolverKind::ActiveSet, LevelSolverKind::Clarabel);
+    let mut all_table_cycles = 0;
     for (res, solver, budget, speed) in [
         (Resolution::Strict, active_set, None, 0.4),
         (Resolution::Weighted, active_set, None, 0.4),
@@ -100,6 +101,21 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
             barrier: true,
             ..PrioritizedParams::default()
         };
+        // A table 1 cm under the tray's lowest corner at the start, so that the corners' rows have work.
+        let corners = tact_sim::scene::TaskObject::Tray.bottom_corners();
+        let mut start = RobotData::new(&robot);
+        kinematics::forward_kinematics(&robot, &mut start, &q0);
+        let tool_in_world = *start.link_in_world(tool_link);
+        let lowest = corners
+            .iter()
+            .map(|c| (tool_in_world * nalgebra::Point3::from(*c)).z)
+            .fold(f64::INFINITY, f64::min);
+        let tool = tool_in_world.translation.vector;
+        pp.protective.table = Some(tact_control::TableTop {
+            centre: [tool.x, tool.y, lowest - 0.01],
+            half_extents: [1.0, 1.0],
+        });
+        pp.object_points = corners;
         pp.qp.resolution = res;
         pp.qp.budget = budget;
         pp.qp.solver.time_limit = if budget.is_some() { 1.0 } else { f64::INFINITY };
@@ -111,7 +127,7 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
         kinematics::forward_kinematics(&robot, &mut data, &q);
         let wrist = data.link_in_world(5).translation.vector;
         let outward = Vector3::new(wrist.x, wrist.y, 0.0).normalize();
-        let (mut steps, mut solves, mut allocs) = (0u64, 0u64, 0u64);
+        let (mut steps, mut solves, mut allocs, mut table_cycles) = (0u64, 0u64, 0u64, 0u64);
         let mut checksum = 0.0;
         for k in 0..3000 {
             let time = k as f64 * DT;
@@ -152,6 +168,7 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
                 allocs += made;
             }
             checksum += tau[1];
+            table_cycles += u64::from(c.qp_input().barrier.points[3..].iter().any(|p| p.enabled));
             // The plant: the controller's own model.
             let m = crba::mass_matrix(&robot, &mut data, &q).clone();
             let h = rnea::bias_forces(&robot, &mut data, &q, &qd).clone();
@@ -165,6 +182,8 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
             }
         }
         assert!(checksum.is_finite());
+        println!("{res:?} at {speed} m/s: the table's rows had work in {table_cycles} cycles");
+        all_table_cycles += table_cycles;
         let events = c.telemetry().deadline_events;
         let reactions = c.telemetry().protective_reactions;
         if speed > 1.0 {
@@ -196,4 +215,6 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
             assert_eq!(allocs, solves * per_solve);
         }
     }
+    // The counted cycles include ones with the carried object's rows against the table.
+    assert!(all_table_cycles > 0, "the table's rows never had work");
 }
