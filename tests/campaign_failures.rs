@@ -123,6 +123,18 @@ const STILL_INSIDE: [(ControllerKind, Varied, usize); 2] = [
     (ControllerKind::QpWeighted, Varied::CrossRight, 301),
 ];
 
+/// The runs at ≤ 1 m/s that the 10⁴-run campaign with mode (b)'s defaults lists and x_O's row alone
+/// kept beyond d_min (both strict): the tray on the table in most of the approach (walk-along 93: 685
+/// of 760 cycles, with 117 of contact while approaching; cross-right 373: 520 of 537), the barrier's row
+/// met in the model in every pushing cycle with one or two of the tray's corners resting on the top
+/// (their rows met), and MuJoCo giving x_O none of the push: the table's contact and friction, which
+/// the model does not have, hold the tray where the model lets it slide or turn. With x_O's row alone
+/// the reaction fired once in each and kept the head beyond d_min (0.1718 and 0.1766 m).
+const WORSE_WITH_DEFAULTS: [(Varied, usize, bool); 2] = [
+    (Varied::WalkAlong, 93, true),
+    (Varied::CrossRight, 373, false),
+];
+
 /// The campaign's mode (b) controller with the barrier (as `tact::sim::controllers::build_controller`
 /// makes it), and per cycle what its barrier row asked and got: the demand −k₁ḣ − k₀h, the acceleration
 /// of x_O along n that the QP's model gives at the applied torque, nᵀ(J_O M⁻¹(τ − h) + J̇_O q̇), and the
@@ -454,5 +466,79 @@ fn the_campaigns_failing_runs_are_fixed_but_two_that_fail_for_the_stated_cause()
         KNOWN.len(),
         STILL_INSIDE.len()
     );
+    assert!(mismatches.is_empty(), "{mismatches:#?}");
+}
+
+/// The two runs of [`WORSE_WITH_DEFAULTS`], replayed under mode (b) strict with x_O's row alone and
+/// with the defaults: beyond d_min with the first, inside it with the tray on the table and the push
+/// taken by it with the second.
+#[test]
+fn two_runs_fail_with_the_defaults_that_xo_alone_kept_beyond_d_min() {
+    let robot = RobotSpec::wam();
+    let d_min = PrioritizedParams::default().barrier_distance;
+    let margin = tact::control::ControllerParams::for_robot(&robot.description).collision_margin;
+    let mut mismatches = Vec::new();
+    for (family, index, contact) in WORSE_WITH_DEFAULTS {
+        let v = Variation::draw(family, SEED, index);
+        let file = fixture(&v);
+        let mut setup = tact::study::study::task_setup(
+            &robot,
+            Task::Tray,
+            SEED,
+            tact::skill::synthetic::DEFAULT_COUNT,
+            None,
+            1000.0,
+        )
+        .unwrap();
+        setup.latency = file.spec.tracking.latency.expect("a family's latency");
+        let scene = setup.build_scene().unwrap();
+        for rows in [Rows::XoAlone, Rows::Default] {
+            let mut controller = Watched::new(ControllerKind::QpStrict, &setup, rows);
+            let settings = RunSettings {
+                seed: SEED,
+                ..RunSettings::default()
+            };
+            let disturbance = Disturbance::from(file.spec.clone());
+            let pair =
+                run_paired(&scene, &setup, &mut controller, &disturbance, &settings).unwrap();
+            let run = &pair.run().run;
+            let m = &run.metrics;
+            let seen = approach(&setup, &scene, run, &controller.cycles, d_min + margin);
+            let label = format!("qp-strict {} {rows:?}", v.file_name());
+            println!(
+                "{label}: closest {:.4} m, contact while approaching {}, the tray on the table in {} of {} \
+                 approach cycles, push {:.2} m/s² in the model, {:.2} in MuJoCo, protective reactions {}",
+                m.min_head_distance_m,
+                m.contact_while_approaching,
+                seen.tray_contact_cycles,
+                seen.cycles,
+                seen.modelled,
+                seen.measured,
+                m.protective_reactions
+            );
+            match rows {
+                Rows::XoAlone => {
+                    if m.min_head_distance_m < d_min || m.contact_while_approaching > 0 {
+                        mismatches.push(format!("{label}: no longer beyond d_min"));
+                    }
+                }
+                Rows::Default => {
+                    if m.min_head_distance_m >= d_min {
+                        mismatches.push(format!("{label}: now beyond d_min: update the list"));
+                    }
+                    if (m.contact_while_approaching > 0) != contact {
+                        mismatches
+                            .push(format!("{label}: contact {}", m.contact_while_approaching));
+                    }
+                    if !(seen.tray_contact_cycles * 2 > seen.cycles
+                        && seen.modelled > 0.0
+                        && seen.measured < 0.5 * seen.modelled)
+                    {
+                        mismatches.push(format!("{label}: not the tray on the table: {seen:?}"));
+                    }
+                }
+            }
+        }
+    }
     assert!(mismatches.is_empty(), "{mismatches:#?}");
 }
