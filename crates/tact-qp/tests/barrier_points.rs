@@ -1,3 +1,5 @@
+// The shared generator (common/mod.rs) indexes by loop variable and sets settings field by field.
+#![allow(clippy::needless_range_loop, clippy::field_reassign_with_default)]
 //! Further barrier points ([`tact_qp::BarrierPoint`]): one level-1 row each besides x_O's, checked
 //! against the closed-form barrier value of each row, against a controller without them, and
 //! against plain Clarabel solves of the same level 1.

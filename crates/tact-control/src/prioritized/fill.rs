@@ -378,7 +378,9 @@ impl Prioritized {
         let Some(table) = self.params.protective.table else {
             return;
         };
-        if !self.input.barrier.enabled || !(self.head_barrier_demand() > 0.0) {
+        // A NaN demand (a non-finite state) imposes no table row: the cycle falls back anyway.
+        let asks = self.head_barrier_demand() > 0.0;
+        if !self.input.barrier.enabled || !asks {
             return;
         }
         let clearance = self.params.protective.table_clearance;
@@ -394,7 +396,8 @@ impl Prioritized {
             let Some(height) = table.height_above(&in_world.coords, 0.0) else {
                 continue;
             };
-            if !(height < clearance) {
+            let within = height < clearance;
+            if !within {
                 continue;
             }
             jacobian::jacobian_at_point(&robot, data, tool, &in_tool, &mut self.jacobian);
