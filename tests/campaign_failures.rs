@@ -1,11 +1,13 @@
 //! The runs of the 10⁴-run campaign (`tact campaign --runs 10000 --threads 2`, seed 1) in which the
-//! true head came inside d_min under mode (b)'s barrier when it was x_O's row alone (at ≤ 1 m/s, where
-//! the claim is made, and above), replayed from their scenario files (docs/results.md, "The 10⁴-run
-//! campaign's failing runs"). The two causes below were found on them; the fixes are mode (b)'s
-//! defaults now: a barrier row on each of the further links nearest the head
-//! (`PrioritizedParams::barrier_links`), and rows that keep the tray's corners above the table
-//! (`PrioritizedParams::object_points`). The test asserts that 16 of the 18 runs now stay beyond d_min
-//! without contact while approaching, and the causes of the two that do not ([`STILL_INSIDE`]).
+//! true head comes inside d_min under mode (b)'s barrier with x_O's row alone (`barrier_links = 0`, no
+//! object points; at ≤ 1 m/s, where the claim is made, and above), replayed from their scenario files
+//! (docs/results.md, "The 10⁴-run campaign's failing runs"), with x_O's row alone and with mode (b)'s
+//! defaults: a barrier row on each of the further links nearest the head
+//! (`PrioritizedParams::barrier_links`) and rows that keep the tray's corners above the table
+//! (`PrioritizedParams::object_points_in_tool`). With x_O's row alone each fails for one of the two
+//! causes below; with the defaults 16 of the 18 stay beyond d_min without contact while approaching,
+//! and the two that do not ([`STILL_INSIDE`]) fail for the first. A second test replays the two runs
+//! that fail with the defaults only ([`WORSE_WITH_DEFAULTS`]).
 //!
 //! The scenario files in `tests/fixtures/campaign/` are the campaign's generator's output (the test
 //! checks each against `Variation::draw(family, 1, index).toml()`). Every run is the campaign's: the tray
@@ -113,11 +115,11 @@ const KNOWN: [Known; 18] = {
     ]
 };
 
-/// The runs of [`KNOWN`] that still come inside d_min with the further links' barrier rows and the
-/// tray's corners kept above the table (mode (b)'s defaults since): both the 1.94 m/s crossing from the
-/// right, still with the tray on the table in the approach and the push taken by it. Why the corners'
-/// rows do not prevent it here is not examined. Every other run of KNOWN now stays beyond d_min without
-/// contact while approaching.
+/// The runs of [`KNOWN`] that come inside d_min with the defaults (the further links' rows and the
+/// tray's corners kept above the table): both the 1.94 m/s crossing from the right, with the tray on the
+/// table in the approach and the push taken by it. There the wrist's turn brings a corner down at 0.75
+/// m/s when its row switches on, 5 cm above the top (docs/results.md). Every other run of KNOWN stays
+/// beyond d_min without contact while approaching.
 const STILL_INSIDE: [(ControllerKind, Varied, usize); 2] = [
     (ControllerKind::QpStrict, Varied::CrossRight, 301),
     (ControllerKind::QpWeighted, Varied::CrossRight, 301),
@@ -171,7 +173,9 @@ impl Watched {
         p.protective.table = Some(scene_table(setup));
         match rows {
             Rows::XoAlone => p.barrier_links = 0,
-            Rows::Default => p.object_points = TaskObject::for_task(setup.task).bottom_corners(),
+            Rows::Default => {
+                p.object_points_in_tool = TaskObject::for_task(setup.task).bottom_corners_in_tool()
+            }
         }
         p.qp.resolution = match kind {
             ControllerKind::QpStrict => Resolution::Strict,
@@ -409,7 +413,7 @@ fn the_campaigns_failing_runs_are_fixed_but_two_that_fail_for_the_stated_cause()
                 "{label}"
             );
             if rows == Rows::Default && !STILL_INSIDE.contains(&(k.kind, k.family, k.index)) {
-                // Fixed by the further links' rows and the object's rows against the table.
+                // With the defaults the run stays beyond d_min without contact.
                 if m.min_head_distance_m < d_min || m.contact_while_approaching > 0 {
                     mismatches.push(format!(
                         "{label}: closest {} m, {} cycles of contact while approaching: fixed before",

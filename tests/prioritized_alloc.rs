@@ -102,7 +102,7 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
             ..PrioritizedParams::default()
         };
         // A table 1 cm under the tray's lowest corner at the start, so that the corners' rows have work.
-        let corners = tact_sim::scene::TaskObject::Tray.bottom_corners();
+        let corners = tact_sim::scene::TaskObject::Tray.bottom_corners_in_tool();
         let mut start = RobotData::new(&robot);
         kinematics::forward_kinematics(&robot, &mut start, &q0);
         let tool_in_world = *start.link_in_world(tool_link);
@@ -115,7 +115,7 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
             centre: [tool.x, tool.y, lowest - 0.01],
             half_extents: [1.0, 1.0],
         });
-        pp.object_points = corners;
+        pp.object_points_in_tool = corners;
         pp.qp.resolution = res;
         pp.qp.budget = budget;
         pp.qp.solver.time_limit = if budget.is_some() { 1.0 } else { f64::INFINITY };
@@ -168,7 +168,12 @@ fn a_mode_b_step_allocates_nothing_beyond_clarabel() {
                 allocs += made;
             }
             checksum += tau[1];
-            table_cycles += u64::from(c.qp_input().barrier.points[3..].iter().any(|p| p.enabled));
+            let links = c.params().barrier_links;
+            table_cycles += u64::from(
+                c.qp_input().barrier.points[links..]
+                    .iter()
+                    .any(|p| p.enabled),
+            );
             // The plant: the controller's own model.
             let m = crba::mass_matrix(&robot, &mut data, &q).clone();
             let h = rnea::bias_forces(&robot, &mut data, &q, &qd).clone();

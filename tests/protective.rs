@@ -25,12 +25,10 @@ fn mode_b(s: &TaskSetup, resolution: Resolution, protective: bool) -> Prioritize
 /// crossing from the right at 1.6 m/s and the reaction does not fire
 /// (`the_further_links_rows_meet_the_crossing_that_x_os_row_alone_cannot`).
 fn mode_b_x_o_row_only(s: &TaskSetup, resolution: Resolution) -> Prioritized {
-    let mut c = mode_b(s, resolution, true);
-    let mut p = c.params().clone();
+    let mut p = mode_b(s, resolution, true).params().clone();
     p.barrier_links = 0;
     let (robot, skill) = (Arc::clone(&s.robot), Arc::clone(&s.skill));
-    c = Prioritized::new(robot, skill, task_params(s), p).unwrap();
-    c
+    Prioritized::new(robot, skill, task_params(s), p).unwrap()
 }
 
 fn mode_b_with_table(
@@ -50,7 +48,7 @@ fn mode_b_with_table(
     };
     if table.is_some() {
         // As tact-sim builds it: the task object's corners kept above the known table.
-        p.object_points = TaskObject::for_task(s.task).bottom_corners();
+        p.object_points_in_tool = TaskObject::for_task(s.task).bottom_corners_in_tool();
     }
     p.qp.resolution = resolution;
     p.qp.solver.time_limit = f64::INFINITY;

@@ -50,7 +50,7 @@ fn mode_b(s: &TaskSetup, protective: bool) -> Prioritized {
         },
         ..PrioritizedParams::default()
     };
-    p.object_points = TaskObject::for_task(s.task).bottom_corners();
+    p.object_points_in_tool = TaskObject::for_task(s.task).bottom_corners_in_tool();
     p.qp.resolution = Resolution::Strict;
     p.qp.solver.time_limit = f64::INFINITY;
     let (robot, skill) = (Arc::clone(&s.robot), Arc::clone(&s.skill));
@@ -170,9 +170,9 @@ fn on_the_wam_the_reaction_never_brings_the_head_closer_than_the_barrier_alone()
     assert!(outcome.fired > 0, "the reaction never fired on the grid");
     // The claim does not hold on two points of the CI grid: the tray's reach-in at 1.0 and 2.0 m/s come
     // 2.8 and 27.3 mm nearer with the reaction (0.1948 against 0.1976 m, 0.1700 against 0.1973 m), both
-    // beyond d_min + margin. They held with the further links' rows alone and fail since the rows that
-    // keep the tray's corners above the table were added: the reaction fires there (one retreat, one
-    // hold) and the reach-in's head stops on the path (docs/method.md §4.10 gives a likely reading, not
+    // beyond d_min + margin. Without the rows that keep the tray's corners above the table (the
+    // further links' rows alone) both hold; with them the reaction fires there (one retreat, one hold)
+    // and the reach-in's head stops on the path (docs/method.md §4.10 gives a likely reading, not
     // verified). Not fixed; listed so that any other point failing, or one of these passing, fails the
     // test.
     assert_only_known(
@@ -282,6 +282,7 @@ fn panda_barrier_alone_lets_slow_heads_inside_d_min() {
                  while approaching, peak torque rate {:.0} N·m/s",
                 m.min_head_distance_m, m.contact_while_approaching, m.max_torque_rate_nm_per_s
             );
+            assert_eq!(m.contact_while_approaching, 0, "{name} at {speed} m/s");
             inside.push((name, speed, limited, m.min_head_distance_m < d_min));
         }
     }

@@ -431,7 +431,8 @@ impl PySuperposition {
 ///
 /// Keyword options: those of ``tact.Superposition`` (the robot's sizing and the risk monitor's,
 /// ``never_seen`` included), and (``tact_control::PrioritizedParams``) ``barrier_distance``
-/// [0.15 m], ``barrier_gains`` [(100, 20)], ``barrier_head_velocity`` [True],
+/// [0.15 m], ``barrier_gains`` [(100, 20)], ``barrier_head_velocity`` [True], ``barrier_links`` [3],
+/// ``object_points_in_tool`` [none; points in the tool link's frame kept above ``protective.table``],
 /// ``posture_gains`` [(25, 10)],
 /// ``orientation_gains`` [(100, 20)], ``orientation_weight`` [1], ``task_target`` ["wrench" or
 /// "acceleration"], ``safety_reference`` ["superposition", "repulsion" or "virtual-mass"],

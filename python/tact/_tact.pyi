@@ -364,6 +364,8 @@ class Prioritized(Controller):
         barrier_distance: float = 0.15,
         barrier_gains: Tuple[float, float] = (100.0, 20.0),
         barrier_head_velocity: bool = True,
+        barrier_links: int = 3,
+        object_points_in_tool: Sequence[Tuple[float, float, float]] = (),
         posture_gains: Tuple[float, float] = (25.0, 10.0),
         orientation_gains: Tuple[float, float] = (100.0, 20.0),
         orientation_weight: float = 1.0,

@@ -82,3 +82,15 @@ def test_mode_b_options_are_refused_by_mode_a(wam, tray):
         tact.Prioritized(wam, tray.skill, barrier_gains=[90, -1])
     with pytest.raises(TypeError, match=r"qp \(qp.task_dampin\): unknown field; the fields of `qp` are: "):
         tact.Prioritized(wam, tray.skill, qp={"task_dampin": 2.0})
+
+
+def test_the_barriers_further_rows_are_keywords_with_their_ranges(wam, tray):
+    corners = [[0.15, 0.1, 0.015], [0.15, -0.1, 0.015], [-0.15, 0.1, 0.015], [-0.15, -0.1, 0.015]]
+    ctrl = tact.Prioritized(wam, tray.skill, barrier=True, barrier_links=1, object_points_in_tool=corners)
+    assert ctrl.params["barrier_links"] == 1
+    assert ctrl.params["object_points_in_tool"] == corners
+    assert tact.Prioritized(wam, tray.skill).params["barrier_links"] == 3
+    with pytest.raises(ValueError, match=r"barrier_links.*: 13 is outside its range: expected a whole number from 0 to 12"):
+        tact.Prioritized(wam, tray.skill, barrier_links=13)
+    with pytest.raises(ValueError, match=r"object_points_in_tool.*: 5 is outside its range: expected a whole number from 0 to 4"):
+        tact.Prioritized(wam, tray.skill, object_points_in_tool=corners + [[0.0, 0.0, 0.0]])

@@ -123,7 +123,7 @@ pub const BARRIER_SIGMAS: f64 = 3.0;
 /// The most further links [`PrioritizedParams::barrier_links`] takes: more than a serial arm has.
 pub const MAX_BARRIER_LINKS: usize = 12;
 
-/// The most object points [`PrioritizedParams::object_points`] takes.
+/// The most object points [`PrioritizedParams::object_points_in_tool`] takes.
 pub const MAX_OBJECT_POINTS: usize = 4;
 
 /// What the task level asks of the tool.
@@ -242,7 +242,7 @@ pub struct PrioritizedParams {
     /// barrier row asks to move away (−k₁ḣ − k₀h > 0). The QP's model has no contact: without
     /// these rows it counts a push of x_O into the table, which the table takes, as the barrier met.
     /// Default none (tact-sim gives its task object's).
-    pub object_points: Vec<[f64; 3]>,
+    pub object_points_in_tool: Vec<[f64; 3]>,
     /// Orientation gains of the angular rows under [`TaskTarget::Acceleration`]: ω̇* = K_ω e − D_ω ω
     /// [1/s², 1/s]. Default 100, 20. (Under [`TaskTarget::Wrench`] the orientation PD of mode (a),
     /// [`ControllerParams::orientation_stiffness`] and `orientation_damping`, acts through M_T.)
@@ -290,7 +290,7 @@ impl Default for PrioritizedParams {
             barrier_gains: (100.0, 20.0),
             barrier_head_velocity: true,
             barrier_links: 3,
-            object_points: Vec::new(),
+            object_points_in_tool: Vec::new(),
             orientation_gains: (100.0, 20.0),
             task_metric: TaskMetric::default(),
             task_weight: TaskWeight::default(),
@@ -362,8 +362,9 @@ impl Prioritized {
         if kmax > 0.0 && kmin > 0.0 {
             qp_settings.weights.posture *= kmin / kmax;
         }
-        let mut problem = QpProblem::new(n, task_dim)
-            .with_barrier_points(prioritized.barrier_links + prioritized.object_points.len());
+        let mut problem = QpProblem::new(n, task_dim).with_barrier_points(
+            prioritized.barrier_links + prioritized.object_points_in_tool.len(),
+        );
         problem.dt = params.control_period;
         let efforts: Vec<f64> = robot.limits().iter().map(|l| l.effort).collect();
         let rates = crate::params::joint_rate_limits(&efforts, params.torque_rate_limit);

@@ -471,17 +471,22 @@ impl PrioritizedParams {
     /// The first of this struct's own numbers (not its QP settings') out of its range (mode (b)'s
     /// constructor refuses the same).
     pub fn out_of_range(&self) -> Option<OutOfRange> {
-        if let Some(p) = self.object_points.iter().flatten().find(|v| !v.is_finite()) {
+        if let Some(p) = self
+            .object_points_in_tool
+            .iter()
+            .flatten()
+            .find(|v| !v.is_finite())
+        {
             return Some(OutOfRange {
-                path: "object_points",
+                path: "object_points_in_tool",
                 value: *p,
                 range: Range::Finite,
             });
         }
         first_out(&[
             (
-                "object_points (count)",
-                self.object_points.len() as f64,
+                "object_points_in_tool",
+                self.object_points_in_tool.len() as f64,
                 Range::AtMost(crate::prioritized::MAX_OBJECT_POINTS),
             ),
             (

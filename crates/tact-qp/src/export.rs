@@ -12,7 +12,7 @@
 //! pattern of the problem (entries that are zero in a cycle stay stored), and K a product of
 //! zero cones (equalities A x = b) and nonnegative cones (A x ≤ b), in row order. The decision
 //! variable is x = (u, s): the scaled torques u (τ = c + w ∘ u, see [`TorqueScaling`]), then the
-//! problem's slacks if it has any (level 1: one per joint and one for the barrier; the one-sided
+//! problem's slacks if it has any (level 1: one per joint and one per barrier row; the one-sided
 //! safety level and the weighted QP with a one-sided safety row: one). Clarabel's equilibration
 //! and presolve are off in this crate, so the data exported is the data Clarabel iterated on.
 //!

@@ -185,7 +185,8 @@ pub struct CycleInput {
 impl CycleInput {
     /// Allocates an input for `n` joints and a task of dimension `task_dim` (3: position, 6:
     /// position and orientation; any value ≥ 1 is accepted), the dimensions of the controller's
-    /// [`crate::QpProblem`]. Matrices start at zero except M = I and W_T = I.
+    /// [`crate::QpProblem`], without further barrier points (a problem with them takes
+    /// [`CycleInput::for_problem`]). Matrices start at zero except M = I and W_T = I.
     pub fn new(n: usize, task_dim: usize) -> Self {
         Self {
             mass: DMatrix::identity(n, n),
@@ -225,7 +226,8 @@ impl CycleInput {
     pub fn for_problem(problem: &crate::QpProblem) -> Self {
         let n = problem.n();
         let mut input = Self::new(n, problem.task_dim());
-        input.barrier.points = (0..problem.barrier_points())
+        // A problem beyond MAX_BARRIER_POINTS is refused by QpController::new; its input is not built.
+        input.barrier.points = (0..problem.barrier_points().min(crate::MAX_BARRIER_POINTS))
             .map(|_| BarrierPoint::new(n))
             .collect();
         input

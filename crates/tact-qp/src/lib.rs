@@ -48,7 +48,8 @@
 //!   q̈ ≤ k_v(q̇_max − q̇) with k_v automatic from the rate limit τ̇_max and (M⁻¹)_ii); the barrier
 //!   h = d − d_min, ḣ = nᵀ(J_O q̇ − ẋ_U), ḧ ≈ nᵀ(J_O q̈ + J̇_O q̇) (the rate of the normal n and
 //!   the head's acceleration are neglected) gives ḧ + k1 ḣ + k0 h ≥ 0. These rows (rows the box
-//!   makes redundant are dropped) get one slack per joint and one for the barrier; level 1
+//!   makes redundant are dropped) get one slack per joint and one per barrier row (x_O's and each
+//!   further [`BarrierPoint`]'s, [`QpProblem::with_barrier_points`]); level 1
 //!   minimises Σ(½s² + s) under the hard box (always feasible; should Clarabel fail on it, it is
 //!   retried once with the slacks scaled by the largest violation) and the minimal violation s*
 //!   is kept below.

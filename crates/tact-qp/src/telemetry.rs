@@ -58,8 +58,9 @@ pub enum FallbackKind {
     Timeout,
     /// A NaN or infinite number in the cycle's input.
     NonFiniteInput,
-    /// A finite but invalid input: wrong buffer shape, M or W_T not symmetric positive definite,
-    /// zero barrier normal while the barrier is enabled. (A bad limit, step or gain is refused
+    /// A finite but invalid input: wrong buffer shape (or a number of further barrier points other
+    /// than the problem's), M or W_T not symmetric positive definite, a zero normal on an enabled
+    /// barrier row. (A bad limit, step or gain is refused
     /// once, by [`crate::QpController::new`]: [`crate::BuildError::BadProblem`].)
     InvalidInput,
     /// The solution contained a non-finite number.

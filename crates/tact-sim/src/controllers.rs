@@ -232,7 +232,7 @@ pub fn controller_params(
     // The protective reaction knows the scene's table: its retreat and hold do not press into it;
     // and the barrier keeps the carried object's corners above it.
     p.protective.table = Some(scene_table(setup));
-    p.object_points = TaskObject::for_task(setup.task).bottom_corners();
+    p.object_points_in_tool = TaskObject::for_task(setup.task).bottom_corners_in_tool();
     if let Some(a) = options.safety_activation {
         p.qp.safety_activation = a;
     }

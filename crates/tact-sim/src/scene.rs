@@ -42,8 +42,8 @@ impl TaskObject {
     /// The corners of its bottom in the tool link's frame \[m\], as the scene builds its geometry:
     /// the tray's plate (30 × 20 cm, 1 cm thick, centred 1 cm under the tool plate) and the iron's
     /// sole (20 × 10 cm, [`IRON_SOLE_OFFSET`] under it). Mode (b)'s barrier keeps them above a known
-    /// table ([`tact_control::PrioritizedParams::object_points`]). None for [`TaskObject::None`].
-    pub fn bottom_corners(self) -> Vec<[f64; 3]> {
+    /// table ([`tact_control::PrioritizedParams::object_points_in_tool`]). None for [`TaskObject::None`].
+    pub fn bottom_corners_in_tool(self) -> Vec<[f64; 3]> {
         let (half, bottom) = match self {
             Self::None => return Vec::new(),
             Self::Tray => (

@@ -366,7 +366,7 @@ impl Prioritized {
     }
 
     /// The carried object's rows against the known table (see
-    /// [`super::PrioritizedParams::object_points`]), after the further links' rows.
+    /// [`super::PrioritizedParams::object_points_in_tool`]), after the further links' rows.
     fn fill_table_rows(&mut self) {
         let links = self
             .params
@@ -390,7 +390,7 @@ impl Prioritized {
         let data = task.data_mut();
         let tool_in_world = *data.link_in_world(tool);
         let points = &mut self.input.barrier.points[links..];
-        for (point, in_tool) in points.iter_mut().zip(&self.params.object_points) {
+        for (point, in_tool) in points.iter_mut().zip(&self.params.object_points_in_tool) {
             let in_tool = Point3::from(*in_tool);
             let in_world = tool_in_world * in_tool;
             let Some(height) = table.height_above(&in_world.coords, 0.0) else {
@@ -448,34 +448,45 @@ impl Prioritized {
         }
         let sigma_margin = BARRIER_SIGMAS * head.sigma;
         for point in input.barrier.points[..links].iter_mut() {
-            // The nearest link without a row (the first on a tie: deterministic).
-            let mut next: Option<(usize, f64)> = None;
-            for (link, c) in self.link_points.iter().enumerate() {
-                if let Some(c) = c
-                    && !self.link_taken[link]
-                    && next.is_none_or(|(_, d)| c.distance < d)
-                {
-                    next = Some((link, c.distance));
+            // The nearest link without a row (the first on a tie: deterministic) whose point a joint
+            // moves: a fixed link's row (the base's) has no Jacobian and would be dropped, so it takes
+            // no place.
+            loop {
+                let mut next: Option<tact_robot::ClosestPoint> = None;
+                for (link, c) in self.link_points.iter().enumerate() {
+                    if let Some(c) = c
+                        && !self.link_taken[link]
+                        && next.is_none_or(|n| c.distance < n.distance)
+                    {
+                        next = Some(*c);
+                    }
                 }
+                let Some(c) = next else {
+                    return;
+                };
+                self.link_taken[c.link] = true;
+                jacobian::jacobian_at_point(
+                    &robot,
+                    data,
+                    c.link,
+                    &c.point_in_link,
+                    &mut self.jacobian,
+                );
+                if self.jacobian.rows(0, 3).iter().all(|v| *v == 0.0) {
+                    continue;
+                }
+                point.jacobian.copy_from(&self.jacobian.rows(0, 3));
+                let (a, _) = jacobian::point_bias_acceleration(data, c.link, &c.point_in_link);
+                point.jdot_qdot.copy_from_slice(a.as_slice());
+                point.normal.copy_from_slice(c.direction.as_slice());
+                point.distance = (c.distance - sigma_margin).max(0.0);
+                point.min_distance = self.params.barrier_distance;
+                point
+                    .obstacle_velocity
+                    .copy_from(&input.barrier.head_velocity);
+                point.enabled = true;
+                break;
             }
-            let Some((link, _)) = next else {
-                break;
-            };
-            self.link_taken[link] = true;
-            let Some(c) = self.link_points[link] else {
-                break;
-            };
-            jacobian::jacobian_at_point(&robot, data, c.link, &c.point_in_link, &mut self.jacobian);
-            point.jacobian.copy_from(&self.jacobian.rows(0, 3));
-            let (a, _) = jacobian::point_bias_acceleration(data, c.link, &c.point_in_link);
-            point.jdot_qdot.copy_from_slice(a.as_slice());
-            point.normal.copy_from_slice(c.direction.as_slice());
-            point.distance = (c.distance - sigma_margin).max(0.0);
-            point.min_distance = self.params.barrier_distance;
-            point
-                .obstacle_velocity
-                .copy_from(&input.barrier.head_velocity);
-            point.enabled = true;
         }
     }
 }

@@ -3,7 +3,7 @@
 //!
 //! The rows may be infeasible together with the box (a joint too fast to stop in one step, a
 //! head moving inside d_min), so level 1 minimises Σ(½s² + s) over one slack per joint and one
-//! for the barrier, which is always feasible. The linear term matters: with ½‖s‖² alone the
+//! per barrier row, which is always feasible. The linear term matters: with ½‖s‖² alone the
 //! objective near s = 0 is below Clarabel's gap tolerance and s would only be resolved to ~1e-5.
 
 use super::assemble::fill_hard;
