@@ -351,6 +351,46 @@ fn approach(
     }
 }
 
+/// A replayed run: its metrics and what its approach measured.
+struct Replayed {
+    metrics: tact::sim::metrics::Metrics,
+    approach: Approach,
+}
+
+/// Replays variation `v` of the campaign under `kind` with the barrier rows `rows`: the tray on the
+/// WAM, the synthetic skill of seed 1, the variation's latency in the controller's tracking.
+fn replay(kind: ControllerKind, v: &Variation, rows: Rows) -> Replayed {
+    let robot = RobotSpec::wam();
+    let d_min = PrioritizedParams::default().barrier_distance;
+    let margin = tact::control::ControllerParams::for_robot(&robot.description).collision_margin;
+    let file = fixture(v);
+    let mut setup = tact::study::study::task_setup(
+        &robot,
+        Task::Tray,
+        SEED,
+        tact::skill::synthetic::DEFAULT_COUNT,
+        None,
+        1000.0,
+    )
+    .unwrap();
+    setup.latency = file.spec.tracking.latency.expect("a family's latency");
+    let scene = setup.build_scene().unwrap();
+    let mut controller = Watched::new(kind, &setup, rows);
+    let settings = RunSettings {
+        seed: SEED,
+        ..RunSettings::default()
+    };
+    let disturbance = Disturbance::from(file.spec);
+    let pair = run_paired(&scene, &setup, &mut controller, &disturbance, &settings).unwrap();
+    let run = &pair.run().run;
+    assert_eq!(controller.cycles.len(), run.log.len(), "{}", v.file_name());
+    let approach = approach(&setup, &scene, run, &controller.cycles, d_min + margin);
+    Replayed {
+        metrics: run.metrics.clone(),
+        approach,
+    }
+}
+
 #[test]
 fn the_campaigns_failing_runs_are_fixed_but_two_that_fail_for_the_stated_cause() {
     let robot = RobotSpec::wam();
@@ -360,36 +400,9 @@ fn the_campaigns_failing_runs_are_fixed_but_two_that_fail_for_the_stated_cause()
     let mut fixed = 0;
     for k in &KNOWN {
         let v = Variation::draw(k.family, SEED, k.index);
-        let file = fixture(&v);
-        let mut setup = tact::study::study::task_setup(
-            &robot,
-            Task::Tray,
-            SEED,
-            tact::skill::synthetic::DEFAULT_COUNT,
-            None,
-            1000.0,
-        )
-        .unwrap();
-        setup.latency = file.spec.tracking.latency.expect("a family's latency");
-        let scene = setup.build_scene().unwrap();
         for rows in [Rows::XoAlone, Rows::Default] {
-            let mut controller = Watched::new(k.kind, &setup, rows);
-            let settings = RunSettings {
-                seed: SEED,
-                ..RunSettings::default()
-            };
-            let pair = run_paired(
-                &scene,
-                &setup,
-                &mut controller,
-                &Disturbance::from(file.spec.clone()),
-                &settings,
-            )
-            .unwrap();
-            let run = &pair.run().run;
-            let m = &run.metrics;
-            assert_eq!(controller.cycles.len(), run.log.len(), "{}", v.file_name());
-            let seen = approach(&setup, &scene, run, &controller.cycles, d_min + margin);
+            let replayed = replay(k.kind, &v, rows);
+            let (m, seen) = (&replayed.metrics, &replayed.approach);
             let label = format!("{} {} {rows:?}", k.kind.name(), v.file_name());
             println!(
                 "{label}: {:.2} m/s, closest {:.4} m, contact while approaching {}; approach of {} cycles from \
@@ -478,36 +491,13 @@ fn the_campaigns_failing_runs_are_fixed_but_two_that_fail_for_the_stated_cause()
 /// taken by it with the second.
 #[test]
 fn two_runs_fail_with_the_defaults_that_xo_alone_kept_beyond_d_min() {
-    let robot = RobotSpec::wam();
     let d_min = PrioritizedParams::default().barrier_distance;
-    let margin = tact::control::ControllerParams::for_robot(&robot.description).collision_margin;
     let mut mismatches = Vec::new();
     for (family, index, contact) in WORSE_WITH_DEFAULTS {
         let v = Variation::draw(family, SEED, index);
-        let file = fixture(&v);
-        let mut setup = tact::study::study::task_setup(
-            &robot,
-            Task::Tray,
-            SEED,
-            tact::skill::synthetic::DEFAULT_COUNT,
-            None,
-            1000.0,
-        )
-        .unwrap();
-        setup.latency = file.spec.tracking.latency.expect("a family's latency");
-        let scene = setup.build_scene().unwrap();
         for rows in [Rows::XoAlone, Rows::Default] {
-            let mut controller = Watched::new(ControllerKind::QpStrict, &setup, rows);
-            let settings = RunSettings {
-                seed: SEED,
-                ..RunSettings::default()
-            };
-            let disturbance = Disturbance::from(file.spec.clone());
-            let pair =
-                run_paired(&scene, &setup, &mut controller, &disturbance, &settings).unwrap();
-            let run = &pair.run().run;
-            let m = &run.metrics;
-            let seen = approach(&setup, &scene, run, &controller.cycles, d_min + margin);
+            let replayed = replay(ControllerKind::QpStrict, &v, rows);
+            let (m, seen) = (&replayed.metrics, &replayed.approach);
             let label = format!("qp-strict {} {rows:?}", v.file_name());
             println!(
                 "{label}: closest {:.4} m, contact while approaching {}, the tray on the table in {} of {} \
