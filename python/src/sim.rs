@@ -232,6 +232,15 @@ impl PyTaskSetup {
         vec_out(py, &self.inner.tool_point)
     }
 
+    /// The carried object's bottom corners in the tool link's frame [m] (a list of [x, y, z]; empty
+    /// without an object), as the study's mode (b) keeps them above the scene's table: give them to
+    /// ``tact.Prioritized`` as ``object_points_in_tool``, with the table as ``protective={"table":
+    /// ...}``.
+    #[getter]
+    fn object_points_in_tool(&self) -> Vec<[f64; 3]> {
+        self.inner.scene.object.bottom_corners_in_tool()
+    }
+
     /// The nominal duration of the movement [s].
     #[getter]
     fn duration(&self) -> f64 {

@@ -20,9 +20,22 @@ MODES = {
         robot, setup.skill, resolution="weighted", solver_time_limit=math.inf, **common(setup)
     ),
     "qp-strict+barrier": lambda robot, setup: tact.Prioritized(
-        robot, setup.skill, "strict", barrier=True, solver_time_limit=math.inf, **common(setup)
+        robot,
+        setup.skill,
+        "strict",
+        barrier=True,
+        solver_time_limit=math.inf,
+        protective={"table": scene_table(setup)},
+        object_points_in_tool=setup.object_points_in_tool,
+        **common(setup),
     ),
 }
+
+
+def scene_table(setup):
+    """The scene's table as mode (b)'s protective reaction and barrier are told about it."""
+    scene = setup.scene
+    return {"centre": list(scene["table_centre"]), "half_extents": list(scene["table_half_extents"])}
 
 
 def common(setup):
