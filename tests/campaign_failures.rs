@@ -117,8 +117,7 @@ const KNOWN: [Known; 18] = {
 
 /// The runs of [`KNOWN`] that come inside d_min with the defaults (the further links' rows and the
 /// tray's corners kept above the table): both the 1.94 m/s crossing from the right, with the tray on the
-/// table in the approach and the push taken by it. There the wrist's turn brings a corner down at 0.75
-/// m/s when its row switches on, 5 cm above the top (docs/results.md). Every other run of KNOWN stays
+/// table in the approach and the push taken by it (docs/results.md). Every other run of KNOWN stays
 /// beyond d_min without contact while approaching.
 const STILL_INSIDE: [(ControllerKind, Varied, usize); 2] = [
     (ControllerKind::QpStrict, Varied::CrossRight, 301),

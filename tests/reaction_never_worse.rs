@@ -170,9 +170,8 @@ fn on_the_wam_the_reaction_never_brings_the_head_closer_than_the_barrier_alone()
     assert!(outcome.fired > 0, "the reaction never fired on the grid");
     // The claim does not hold on two points of the CI grid: the tray's reach-in at 1.0 and 2.0 m/s come
     // 2.8 and 27.3 mm nearer with the reaction (0.1948 against 0.1976 m, 0.1700 against 0.1973 m), both
-    // beyond d_min + margin. Without the rows that keep the tray's corners above the table (the
-    // further links' rows alone) both hold; with them the reaction fires there (one retreat, one hold)
-    // and the reach-in's head stops on the path (docs/method.md §4.10 gives a likely reading, not
+    // beyond d_min + margin. The reaction fires there (one retreat, one hold) and the reach-in's head
+    // stops on the path (docs/method.md §4.10 gives a likely reading, not
     // verified). Not fixed; listed so that any other point failing, or one of these passing, fails the
     // test.
     assert_only_known(

@@ -44,6 +44,22 @@ fn task_weight(skill: &SkillModel, kind: TaskWeight, t: f64) -> Matrix3<f64> {
     }
 }
 
+/// J_P (the linear rows of `scratch`, 6×n) and J̇_P q̇ of the point `point_in_link` of `link` into a
+/// further barrier row, from this cycle's kinematics in `data`.
+fn point_kinematics(
+    robot: &tact_robot::RobotModel,
+    data: &mut tact_robot::RobotData,
+    link: usize,
+    point_in_link: &Point3<f64>,
+    scratch: &mut nalgebra::DMatrix<f64>,
+    point: &mut tact_qp::BarrierPoint,
+) {
+    jacobian::jacobian_at_point(robot, data, link, point_in_link, scratch);
+    point.jacobian.copy_from(&scratch.rows(0, 3));
+    let (a, _) = jacobian::point_bias_acceleration(data, link, point_in_link);
+    point.jdot_qdot.copy_from_slice(a.as_slice());
+}
+
 impl Prioritized {
     /// Fills the QP input from the front end of this cycle.
     pub(super) fn fill(&mut self, q: &[f64], qd: &[f64]) {
@@ -400,10 +416,7 @@ impl Prioritized {
             if !within {
                 continue;
             }
-            jacobian::jacobian_at_point(&robot, data, tool, &in_tool, &mut self.jacobian);
-            point.jacobian.copy_from(&self.jacobian.rows(0, 3));
-            let (a, _) = jacobian::point_bias_acceleration(data, tool, &in_tool);
-            point.jdot_qdot.copy_from_slice(a.as_slice());
+            point_kinematics(&robot, data, tool, &in_tool, &mut self.jacobian, point);
             point.normal.copy_from_slice(&[0.0, 0.0, 1.0]);
             point.distance = height;
             point.min_distance = 0.0;
@@ -465,19 +478,17 @@ impl Prioritized {
                     return;
                 };
                 self.link_taken[c.link] = true;
-                jacobian::jacobian_at_point(
+                point_kinematics(
                     &robot,
                     data,
                     c.link,
                     &c.point_in_link,
                     &mut self.jacobian,
+                    point,
                 );
-                if self.jacobian.rows(0, 3).iter().all(|v| *v == 0.0) {
+                if point.jacobian.iter().all(|v| *v == 0.0) {
                     continue;
                 }
-                point.jacobian.copy_from(&self.jacobian.rows(0, 3));
-                let (a, _) = jacobian::point_bias_acceleration(data, c.link, &c.point_in_link);
-                point.jdot_qdot.copy_from_slice(a.as_slice());
                 point.normal.copy_from_slice(c.direction.as_slice());
                 point.distance = (c.distance - sigma_margin).max(0.0);
                 point.min_distance = self.params.barrier_distance;
