@@ -44,6 +44,14 @@ pub struct PredictorSettings {
     pub max_speed: f64,
     /// A sample farther than this from the predicted position is a jump \[m\]. Default 0.3.
     pub jump_gate: f64,
+    /// Report σ_p over the frame (the default): from each sample's arrival on, σ_p is at least the
+    /// value it reaches when the next sample is due (this sample's age on arrival plus the last
+    /// interval between samples), so that it is constant between frames while the motion capture
+    /// keeps its rate and grows only once a frame is late. With `false`, σ_p(τ) at the cycle's own
+    /// extrapolation τ: it rises by a factor of about four within each frame and drops at the next,
+    /// and a barrier that keeps 3σ_p sees that rise as a head approaching at 3 dσ_p/dτ (about
+    /// 0.9 m/s at the defaults) that its velocity does not show, even when the head stands still.
+    pub sigma_over_frame: bool,
 }
 
 impl Default for PredictorSettings {
@@ -55,6 +63,7 @@ impl Default for PredictorSettings {
             horizon: 0.1,
             max_speed: 2.5,
             jump_gate: 0.3,
+            sigma_over_frame: true,
         }
     }
 }

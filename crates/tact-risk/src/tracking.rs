@@ -189,6 +189,9 @@ pub struct HeadTracker {
     predictor: Option<HeadPredictor>,
     /// The latest accepted pose and its time stamp.
     last: Option<(HeadPose, f64)>,
+    /// σ_p when the sample after the latest is due ([`PredictorSettings::sigma_over_frame`]); 0
+    /// without it.
+    sigma_when_due: f64,
     estimate: HeadEstimate,
     counters: TrackerCounters,
 }
@@ -202,6 +205,7 @@ impl HeadTracker {
             settings,
             predictor,
             last: None,
+            sigma_when_due: 0.0,
             estimate: HeadEstimate {
                 status: TrackingStatus::NeverSeen,
                 pose: None,
@@ -219,6 +223,7 @@ impl HeadTracker {
     /// Forget every sample and zero the counters.
     pub fn reset(&mut self) {
         self.last = None;
+        self.sigma_when_due = 0.0;
         if let Some(p) = &mut self.predictor {
             p.reset();
         }
@@ -294,9 +299,19 @@ impl HeadTracker {
             return false;
         }
         let orientation = UnitQuaternion::new_unchecked(sample.orientation.into_inner() / norm);
+        let previous = self.last.map(|(_, time)| time);
         self.last = Some((HeadPose::new(sample.position, orientation), sample.time));
         if let Some(p) = &mut self.predictor {
             p.observe(sample.time, &sample.position);
+            // The next sample is due one interval after this one's arrival (`now`), with the same
+            // age: σ_p is taken there (the predictor clamps it to its horizon). The first sample
+            // has no interval: σ_p as it comes.
+            self.sigma_when_due = if p.settings().sigma_over_frame {
+                let interval = previous.map_or(0.0, |t| sample.time - t);
+                p.predict(now + interval).map_or(0.0, |e| e.sigma)
+            } else {
+                0.0
+            };
         }
         self.counters.accepted += 1;
         true
@@ -308,7 +323,7 @@ impl HeadTracker {
             Some(e) => (
                 HeadPose::new(e.position, pose.orientation),
                 e.velocity,
-                e.sigma,
+                e.sigma.max(self.sigma_when_due),
             ),
             None => (pose, Vector3::zeros(), 0.0),
         }
@@ -503,5 +518,57 @@ mod tests {
         assert_eq!(estimate.status, TrackingStatus::Stale);
         assert_eq!(estimate.position(), Some(&Vector3::new(1.0, 0.0, 0.0)));
         assert!((estimate.age.unwrap() - 0.15).abs() < 1e-12);
+    }
+
+    /// A standing head seen at 30 Hz, each frame 20 ms after its capture, by a 1 kHz loop: σ_p per
+    /// cycle, from `t0` on for `cycles` cycles, with frames from `frames_until` on missing.
+    fn sigmas(sigma_over_frame: bool, frames_until: f64, cycles: usize) -> Vec<f64> {
+        let settings = TrackerSettings {
+            prediction: Some(PredictorSettings {
+                sigma_over_frame,
+                ..PredictorSettings::default()
+            }),
+            ..TrackerSettings::default()
+        };
+        let mut tracker = HeadTracker::new(settings).unwrap();
+        let (period, latency, dt) = (1.0 / 30.0, 0.02, 1e-3);
+        let mut next = 0;
+        (0..cycles)
+            .map(|k| {
+                let now = k as f64 * dt;
+                let capture = next as f64 * period;
+                let due = capture + latency <= now + 1e-12 && capture < frames_until;
+                let s = due.then(|| {
+                    next += 1;
+                    sample(capture, 1.0)
+                });
+                tracker.update(now, s).sigma
+            })
+            .collect()
+    }
+
+    #[test]
+    fn sigma_over_the_frame_is_constant_between_frames_and_grows_once_one_is_late() {
+        // Frames captured up to 2 s, so the filter has settled; cycles to 2.2 s.
+        let (over, now) = (sigmas(true, 2.0, 2200), sigmas(false, 2.0, 2200));
+        // The settled frame at 1.5 s (capture) arrives at 1.52 s; the next at 1.5533 s.
+        let frame = 1520..1553;
+        let (lo, hi) = frame.clone().fold((f64::INFINITY, 0.0_f64), |(lo, hi), k| {
+            (lo.min(over[k]), hi.max(over[k]))
+        });
+        // Constant over the frame, to round-off, and never below σ_p(τ).
+        assert!(hi - lo <= 1e-12 * hi, "{lo} to {hi}");
+        for k in frame.clone() {
+            assert!(over[k] >= now[k] * (1.0 - 1e-12), "{k}: {} < {}", over[k], now[k]);
+        }
+        // σ_p(τ) itself rises within the frame: from 20 to 53 ms of extrapolation, more than twice
+        // (q τ³/3 dominates: the ratio is about (53/20)^1.5 ≈ 4.3 once P is small).
+        let (first, last) = (now[frame.start], now[frame.end - 1]);
+        assert!(last > 2.0 * first, "{first} to {last}");
+        // σ over the frame is σ_p(τ) at the frame's end (the next frame due a cycle later).
+        assert!((hi - now[frame.end]).abs() <= 0.02 * hi, "{hi} against {}", now[frame.end]);
+        // Frames stop after the one captured at 1.9667 s (arrives 1.9867 s): from the next frame's
+        // due time (2.02 s) on, σ grows as σ_p(τ) does, up to the horizon.
+        assert!(over[2100] > 1.5 * hi && over[2100] == now[2100], "{} {}", over[2100], now[2100]);
     }
 }
