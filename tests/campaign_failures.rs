@@ -7,7 +7,9 @@
 //! (`PrioritizedParams::object_points_in_tool`). With x_O's row alone each fails for one of the two
 //! causes below; with the defaults 16 of the 18 stay beyond d_min without contact while approaching,
 //! and the two that do not ([`STILL_INSIDE`]) fail for the first. A second test replays the two runs
-//! that fail with the defaults only ([`WORSE_WITH_DEFAULTS`]).
+//! that the further rows brought inside d_min while the barrier kept σ_p as it comes, and that σ_p over
+//! the frame (`PredictorSettings::sigma_over_frame`, the default) keeps beyond it
+//! ([`WORSE_WITH_DEFAULTS`]).
 //!
 //! The scenario files in `tests/fixtures/campaign/` are the campaign's generator's output (the test
 //! checks each against `Variation::draw(family, 1, index).toml()`). Every run is the campaign's: the tray
@@ -115,22 +117,24 @@ const KNOWN: [Known; 18] = {
     ]
 };
 
-/// The runs of [`KNOWN`] that come inside d_min with the defaults (the further links' rows and the
-/// tray's corners kept above the table): both the 1.94 m/s crossing from the right, with the tray on the
-/// table in the approach and the push taken by it (docs/results.md). Every other run of KNOWN stays
-/// beyond d_min without contact while approaching.
+/// The runs of [`KNOWN`] that come inside d_min with the defaults (the further links' rows, the tray's
+/// corners kept above the table, σ_p over the frame): both the 1.94 m/s crossing from the right, with the
+/// tray on the table in part of the approach and the push taken by it (docs/results.md). Every other run
+/// of KNOWN stays beyond d_min without contact while approaching.
 const STILL_INSIDE: [(ControllerKind, Varied, usize); 2] = [
     (ControllerKind::QpStrict, Varied::CrossRight, 301),
     (ControllerKind::QpWeighted, Varied::CrossRight, 301),
 ];
 
-/// The runs at ≤ 1 m/s that the 10⁴-run campaign with mode (b)'s defaults lists and x_O's row alone
-/// kept beyond d_min (both strict): the tray on the table in most of the approach (walk-along 93: 685
-/// of 760 cycles, with 117 of contact while approaching; cross-right 373: 520 of 537), the barrier's row
-/// met in the model in every pushing cycle with one or two of the tray's corners resting on the top
-/// (their rows met), and MuJoCo giving x_O none of the push: the table's contact and friction, which
-/// the model does not have, hold the tray where the model lets it slide or turn. With x_O's row alone
-/// the reaction fired once in each and kept the head beyond d_min (0.1718 and 0.1766 m).
+/// The runs at ≤ 1 m/s that the 10⁴-run campaign listed with the further rows while the barrier kept
+/// σ_p as it comes, and that x_O's row alone had kept beyond d_min (both strict). With the further rows
+/// and σ_p as it comes the tray rests on the table in most of the approach, the barrier's row met in the
+/// model in every pushing cycle with one or two of the tray's corners resting on the top (their rows
+/// met), and MuJoCo gives x_O none of the push: the table's contact and friction, which the model does
+/// not have, hold the tray where the model lets it slide or turn. With σ_p over the frame the barrier's
+/// margin no longer falls within each frame, the demand to move away no longer switches on and off at the
+/// frame rate, and both runs stay beyond d_min without contact while approaching. The flag: whether the run
+/// had contact while approaching with the further rows and σ_p as it comes.
 const WORSE_WITH_DEFAULTS: [(Varied, usize, bool); 2] = [
     (Varied::WalkAlong, 93, true),
     (Varied::CrossRight, 373, false),
@@ -154,12 +158,16 @@ struct BarrierCycle {
     link: Option<usize>,
 }
 
-/// Which barrier rows the replay's controller has.
+/// Which barrier rows the replay's controller has, and which σ_p its barrier keeps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Rows {
-    /// x_O's row alone (`barrier_links = 0`, no object points): the campaign's controller when it ran.
+    /// x_O's row alone (`barrier_links = 0`, no object points) and σ_p as it comes
+    /// (`PredictorSettings::sigma_over_frame = false`): the campaign's controller when it ran.
     XoAlone,
-    /// Mode (b)'s defaults: the further links' rows and the tray's corners above the table.
+    /// The further links' rows and the tray's corners above the table, σ_p as it comes: mode (b)'s
+    /// defaults before σ_p over the frame.
+    RowsSigmaAsItComes,
+    /// Mode (b)'s defaults: the further rows and σ_p over the frame.
     Default,
 }
 
@@ -170,11 +178,17 @@ impl Watched {
             ..PrioritizedParams::default()
         };
         p.protective.table = Some(scene_table(setup));
+        let mut params = task_params(setup);
         match rows {
             Rows::XoAlone => p.barrier_links = 0,
-            Rows::Default => {
+            Rows::RowsSigmaAsItComes | Rows::Default => {
                 p.object_points_in_tool = TaskObject::for_task(setup.task).bottom_corners_in_tool()
             }
+        }
+        if rows != Rows::Default
+            && let Some(prediction) = &mut params.monitor.tracker.prediction
+        {
+            prediction.sigma_over_frame = false;
         }
         p.qp.resolution = match kind {
             ControllerKind::QpStrict => Resolution::Strict,
@@ -182,7 +196,7 @@ impl Watched {
         };
         p.qp.solver.time_limit = f64::INFINITY;
         let (robot, skill) = (Arc::clone(&setup.robot), Arc::clone(&setup.skill));
-        let controller = Prioritized::new(robot, skill, task_params(setup), p).unwrap();
+        let controller = Prioritized::new(robot, skill, params, p).unwrap();
         Self {
             controller,
             cycles: Vec::new(),
@@ -485,16 +499,17 @@ fn the_campaigns_failing_runs_are_fixed_but_two_that_fail_for_the_stated_cause()
     assert!(mismatches.is_empty(), "{mismatches:#?}");
 }
 
-/// The two runs of [`WORSE_WITH_DEFAULTS`], replayed under mode (b) strict with x_O's row alone and
-/// with the defaults: beyond d_min with the first, inside it with the tray on the table and the push
-/// taken by it with the second.
+/// The two runs of [`WORSE_WITH_DEFAULTS`], replayed under mode (b) strict three ways: with x_O's row
+/// alone they stay beyond d_min; with the further rows and σ_p as it comes they come inside it, the tray
+/// on the table and the push taken by it; with the defaults (σ_p over the frame) they stay beyond d_min
+/// without contact while approaching.
 #[test]
-fn two_runs_fail_with_the_defaults_that_xo_alone_kept_beyond_d_min() {
+fn two_runs_that_the_further_rows_brought_inside_d_min_stay_beyond_it_with_sigma_over_the_frame() {
     let d_min = PrioritizedParams::default().barrier_distance;
     let mut mismatches = Vec::new();
     for (family, index, contact) in WORSE_WITH_DEFAULTS {
         let v = Variation::draw(family, SEED, index);
-        for rows in [Rows::XoAlone, Rows::Default] {
+        for rows in [Rows::XoAlone, Rows::RowsSigmaAsItComes, Rows::Default] {
             let replayed = replay(ControllerKind::QpStrict, &v, rows);
             let (m, seen) = (&replayed.metrics, &replayed.approach);
             let label = format!("qp-strict {} {rows:?}", v.file_name());
@@ -509,13 +524,14 @@ fn two_runs_fail_with_the_defaults_that_xo_alone_kept_beyond_d_min() {
                 seen.measured,
                 m.protective_reactions
             );
+            let beyond = m.min_head_distance_m >= d_min && m.contact_while_approaching == 0;
             match rows {
-                Rows::XoAlone => {
-                    if m.min_head_distance_m < d_min || m.contact_while_approaching > 0 {
-                        mismatches.push(format!("{label}: no longer beyond d_min"));
+                Rows::XoAlone | Rows::Default => {
+                    if !beyond {
+                        mismatches.push(format!("{label}: not beyond d_min"));
                     }
                 }
-                Rows::Default => {
+                Rows::RowsSigmaAsItComes => {
                     if m.min_head_distance_m >= d_min {
                         mismatches.push(format!("{label}: now beyond d_min: update the list"));
                     }

@@ -476,9 +476,14 @@ fn torque_and_rate_limits_hold_on_random_states() {
 /// forearm is at t = 1.2 s without a user, aiming to arrive there at that time, and stops there. Head
 /// poses reach the controller as a 30 Hz motion capture delivers them (20 ms late). Strict and weighted,
 /// barrier on (d_min = 0.15 m on the distance to the geometry inflated by the collision margin, the d of
-/// the risk indicator): the joint position and speed limits hold at every cycle (level 1 stays
-/// feasible: its minimal violation stays at the solver's tolerance, ≤ 1e-8), and the distance never
-/// drops below d_min.
+/// the risk indicator): the joint position and speed limits hold at every cycle, and the distance never
+/// drops below d_min. Level 1 stays feasible (its minimal violation at the solver's tolerance, ≤ 1e-8)
+/// in every cycle but ones in which a sample arrives: there the predicted head moves by the filter's
+/// innovation at once, the barrier's h steps with it, and so does its demand (a claim that does not
+/// hold in every cycle: in the weighted run, one cycle, the sample after the head stopped bringing the
+/// predicted head 1 cm nearer while joint 2 is at its speed limit). Before σ_p over the frame
+/// (`PredictorSettings::sigma_over_frame`) σ_p fell at every arrival by more than such an innovation,
+/// and h rose there.
 #[test]
 fn user_walking_into_the_arm_keeps_joint_limits_and_distance() {
     let robot = robot();
@@ -505,9 +510,10 @@ fn user_walking_into_the_arm_keeps_joint_limits_and_distance() {
         let d_min = pp.barrier_distance;
         let mut c = Prioritized::new(robot.clone(), skill.clone(), params(), pp).unwrap();
         let mut plant = Plant::new(&robot, q0.clone());
-        let (mut min_d, mut pos_v, mut vel_v, mut worst_s): (f64, f64, f64, f64) =
-            (f64::INFINITY, 0.0, 0.0, 0.0);
+        let (mut min_d, mut pos_v, mut vel_v): (f64, f64, f64) = (f64::INFINITY, 0.0, 0.0);
         let (mut close, mut next_capture) = (0usize, 0.0);
+        // Cycles in which level 1 was infeasible: the time, whether a sample arrived, the violation.
+        let mut infeasible: Vec<(f64, bool, f64)> = Vec::new();
         let mut in_flight: Vec<(f64, HeadSample)> = Vec::new();
         for k in 0..4000 {
             let time = k as f64 * DT;
@@ -522,6 +528,7 @@ fn user_walking_into_the_arm_keeps_joint_limits_and_distance() {
                 .iter()
                 .position(|(at, _)| *at <= time + 1e-12)
                 .map(|i| in_flight.remove(i).1);
+            let arrived = sample.is_some();
             let (q, qd) = (plant.q.clone(), plant.qd.clone());
             let tau = c
                 .cycle(&CycleInput {
@@ -538,7 +545,9 @@ fn user_walking_into_the_arm_keeps_joint_limits_and_distance() {
                 "{res:?} at {time}: {:?}",
                 t.levels
             );
-            worst_s = worst_s.max(t.hard_violation);
+            if t.hard_violation > 1e-8 {
+                infeasible.push((time, arrived, t.hard_violation));
+            }
             plant.step(&tau);
             for (i, l) in robot.limits().iter().enumerate() {
                 pos_v = pos_v
@@ -561,11 +570,15 @@ fn user_walking_into_the_arm_keeps_joint_limits_and_distance() {
         println!(
             "{res:?}: user walking into the arm: min distance {min_d:.3} m (d_min {d_min}; {free_d:.3} m without \
              the user's effect on the arm), joint position excess {pos_v:.2e} rad, speed excess {vel_v:.2e} rad/s, \
-             largest level-1 violation {worst_s:.1e}, {close} cycles within 0.25 m"
+             level 1 infeasible in {infeasible:?} (time, sample arrived, violation), {close} cycles within \
+             0.25 m"
         );
         assert!(free_d < 0.05, "the user must walk into the undisturbed arm");
         assert!(close > 300, "the user must come close");
-        assert!(worst_s <= 1e-8, "{res:?}: level 1 infeasible ({worst_s})");
+        assert!(
+            infeasible.iter().all(|(_, arrived, _)| *arrived),
+            "{res:?}: level 1 infeasible without a sample: {infeasible:?}"
+        );
         assert!(pos_v <= 1e-9, "{res:?}: position {pos_v}");
         assert!(vel_v <= 1e-9, "{res:?}: speed {vel_v}");
         assert!(min_d >= d_min, "{res:?}: {min_d}");

@@ -526,8 +526,12 @@ fn the_reaction_does_not_press_the_iron_into_the_table_it_knows() {
 }
 
 /// The crossing from the right at 1.6 m/s, where x_O's row alone foresees a breach and the reaction
-/// fires (the two tests above), with the further links' rows (the default): the barrier is met, the
-/// reaction does not fire, and the closest approach stays beyond d_min with the reaction off and on.
+/// fires (the two tests above), with the further links' rows (the default): the closest approach stays
+/// beyond d_min with the reaction off and on; in strict the barrier is met and the reaction does not
+/// fire. In weighted it fires once (a claim that does not hold there): σ_p over the frame
+/// (`PredictorSettings::sigma_over_frame`) keeps the barrier's margin at the frame's largest, and as
+/// the head passes the barrier's demand exceeds the limits for the confirm time. The retreat and hold
+/// that follow bring the head no nearer (within the 1 mm of tests/reaction_never_worse.rs).
 #[test]
 fn the_further_links_rows_meet_the_crossing_that_x_os_row_alone_cannot() {
     let s = setup(Task::Tray);
@@ -554,6 +558,14 @@ fn the_further_links_rows_meet_the_crossing_that_x_os_row_alone_cannot() {
             assert!(r.metrics.min_head_distance_m >= d_min, "{resolution:?}");
             assert_eq!(r.metrics.contact_while_approaching, 0, "{resolution:?}");
         }
-        assert_eq!(on.metrics.protective_reactions, 0, "{resolution:?}");
+        let fired = match resolution {
+            Resolution::Strict => 0,
+            Resolution::Weighted => 1,
+        };
+        assert_eq!(on.metrics.protective_reactions, fired, "{resolution:?}");
+        assert!(
+            on.metrics.min_head_distance_m >= alone.metrics.min_head_distance_m - 1e-3,
+            "{resolution:?}"
+        );
     }
 }

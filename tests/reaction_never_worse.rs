@@ -168,19 +168,7 @@ fn on_the_wam_the_reaction_never_brings_the_head_closer_than_the_barrier_alone()
     let s = tact_testkit::sim::wam_setup(Task::Tray);
     let outcome = grid("WAM tray", &s, &SPEEDS);
     assert!(outcome.fired > 0, "the reaction never fired on the grid");
-    // The claim does not hold on two points of the CI grid: the tray's reach-in at 1.0 and 2.0 m/s come
-    // 2.8 and 27.3 mm nearer with the reaction (0.1948 against 0.1976 m, 0.1700 against 0.1973 m), both
-    // beyond d_min + margin. The reaction fires there (one retreat, one hold) and the reach-in's head
-    // stops on the path (docs/method.md §4.10 gives a likely reading, not
-    // verified). Not fixed; listed so that any other point failing, or one of these passing, fails the
-    // test.
-    assert_only_known(
-        &outcome,
-        &[
-            "WAM tray, reach-in at 1.0 m/s",
-            "WAM tray, reach-in at 2.0 m/s",
-        ],
-    );
+    assert_only_known(&outcome, &[]);
 }
 
 #[test]
@@ -215,22 +203,21 @@ fn over_the_full_grid_the_reaction_never_brings_the_head_closer_than_the_barrier
         all.closer
     );
     assert!(all.fired > 0, "the reaction never fired on the grid");
-    // Claims that do not hold, measured: on the WAM, 8 of the 288 points come nearer with the reaction
-    // by more than the tolerance. The tray's reach-in at 1.0, 1.1, 1.9 and 2.0 m/s (2.8 to 27.3 mm, all
-    // beyond d_min + margin): see the CI test above. The ironing's walk-along at 1.3 and 1.5 to 1.7
-    // m/s (1.0 to 1.4 mm): the head walks head-on at the iron's height over the table and both
-    // controllers let it inside d_min (0.031 to 0.034 m: the barrier alone fails there first), not
-    // examined further. Listed so that any other point failing, or one of these passing, fails the
+    // Claims that do not hold, measured: on the WAM, 7 of the 288 points come nearer with the reaction
+    // by more than the tolerance, all on the ironing. The walk-along at 0.9, 1.0, 1.3, 1.4 and 1.9 m/s
+    // (1.1 to 1.4 mm): the head walks head-on at the iron's height over the table, past the path and into
+    // the robot, and both controllers let it inside d_min (0.031 to 0.037 m, on the base's link that
+    // joint 1 alone moves). The reach-in at 1.6 and 1.7 m/s (1.9 and 2.9 mm, both beyond d_min +
+    // margin): not examined. Listed so that any other point failing, or one of these passing, fails the
     // test.
-    const KNOWN: [&str; 8] = [
-        "WAM Tray, reach-in at 1.0 m/s",
-        "WAM Tray, reach-in at 1.1 m/s",
-        "WAM Tray, reach-in at 1.9 m/s",
-        "WAM Tray, reach-in at 2.0 m/s",
+    const KNOWN: [&str; 7] = [
+        "WAM Ironing, walk-along at 0.9 m/s",
+        "WAM Ironing, walk-along at 1.0 m/s",
         "WAM Ironing, walk-along at 1.3 m/s",
-        "WAM Ironing, walk-along at 1.5 m/s",
-        "WAM Ironing, walk-along at 1.6 m/s",
-        "WAM Ironing, walk-along at 1.7 m/s",
+        "WAM Ironing, walk-along at 1.4 m/s",
+        "WAM Ironing, reach-in at 1.6 m/s",
+        "WAM Ironing, reach-in at 1.7 m/s",
+        "WAM Ironing, walk-along at 1.9 m/s",
     ];
     assert_only_known(&all, &KNOWN);
 }
@@ -285,11 +272,15 @@ fn panda_barrier_alone_lets_slow_heads_inside_d_min() {
             inside.push((name, speed, limited, m.min_head_distance_m < d_min));
         }
     }
-    // With the further links' rows and the tray's corners above the table, only the crossing from the
-    // right at 0.4 m/s comes inside d_min, with the limit and without it; none has contact while
-    // approaching.
-    const INSIDE: [(&str, f64, bool); 2] =
-        [("cross-right", 0.4, true), ("cross-right", 0.4, false)];
+    // With the further links' rows, the tray's corners above the table and σ_p over the frame, the
+    // crossing from the right and the walk-along at 0.4 m/s come inside d_min, with the limit and
+    // without it; none has contact while approaching.
+    const INSIDE: [(&str, f64, bool); 4] = [
+        ("cross-right", 0.4, true),
+        ("walk-along", 0.4, true),
+        ("cross-right", 0.4, false),
+        ("walk-along", 0.4, false),
+    ];
     let listed: Vec<_> = inside
         .iter()
         .filter(|p| p.3)

@@ -92,6 +92,10 @@ impl Default for TrackerSettings {
     }
 }
 
+/// An interval between samples longer than this many frame intervals is a gap (dropped frames), not a
+/// new frame rate: 1.5, between a frame's jitter and two frames.
+const GAP_FACTOR: f64 = 1.5;
+
 /// How long a head may go unseen past the motion capture's own latency before it is stale \[s\]: the
 /// default timeout (0.1 s) less the default latency (tact-sim's 20 ms), 2.4 frames at 30 Hz.
 pub const STALE_PAST_LATENCY: f64 = 0.08;
@@ -192,6 +196,9 @@ pub struct HeadTracker {
     /// σ_p when the sample after the latest is due ([`PredictorSettings::sigma_over_frame`]); 0
     /// without it.
     sigma_when_due: f64,
+    /// The motion capture's frame interval \[s\]: the last interval between samples that was not a gap
+    /// (at most 1.5 times the one before); 0 before the second sample.
+    frame_interval: f64,
     estimate: HeadEstimate,
     counters: TrackerCounters,
 }
@@ -206,6 +213,7 @@ impl HeadTracker {
             predictor,
             last: None,
             sigma_when_due: 0.0,
+            frame_interval: 0.0,
             estimate: HeadEstimate {
                 status: TrackingStatus::NeverSeen,
                 pose: None,
@@ -224,6 +232,7 @@ impl HeadTracker {
     pub fn reset(&mut self) {
         self.last = None;
         self.sigma_when_due = 0.0;
+        self.frame_interval = 0.0;
         if let Some(p) = &mut self.predictor {
             p.reset();
         }
@@ -301,14 +310,20 @@ impl HeadTracker {
         let orientation = UnitQuaternion::new_unchecked(sample.orientation.into_inner() / norm);
         let previous = self.last.map(|(_, time)| time);
         self.last = Some((HeadPose::new(sample.position, orientation), sample.time));
+        if let Some(interval) = previous.map(|t| sample.time - t)
+            && (self.frame_interval == 0.0 || interval <= GAP_FACTOR * self.frame_interval)
+        {
+            self.frame_interval = interval;
+        }
         if let Some(p) = &mut self.predictor {
             p.observe(sample.time, &sample.position);
-            // The next sample is due one interval after this one's arrival (`now`), with the same
-            // age: σ_p is taken there (the predictor clamps it to its horizon). The first sample
-            // has no interval: σ_p as it comes.
+            // The next sample is due one frame interval after this one's arrival (`now`), with the
+            // same age: σ_p is taken there (the predictor clamps it to its horizon). The interval is
+            // the frame's, not the last gap's: after dropped frames the next one is due a frame
+            // later, and a gap's σ_p would hold the barrier's margin at its largest for a frame.
+            // Before the second sample there is no interval: σ_p as it comes.
             self.sigma_when_due = if p.settings().sigma_over_frame {
-                let interval = previous.map_or(0.0, |t| sample.time - t);
-                p.predict(now + interval).map_or(0.0, |e| e.sigma)
+                p.predict(now + self.frame_interval).map_or(0.0, |e| e.sigma)
             } else {
                 0.0
             };
@@ -521,8 +536,9 @@ mod tests {
     }
 
     /// A standing head seen at 30 Hz, each frame 20 ms after its capture, by a 1 kHz loop: σ_p per
-    /// cycle, from `t0` on for `cycles` cycles, with frames from `frames_until` on missing.
-    fn sigmas(sigma_over_frame: bool, frames_until: f64, cycles: usize) -> Vec<f64> {
+    /// cycle for `cycles` cycles, with the frames captured from `frames_until` on and the frames
+    /// numbered in `dropped` missing.
+    fn sigmas(sigma_over_frame: bool, frames_until: f64, dropped: &[usize], cycles: usize) -> Vec<f64> {
         let settings = TrackerSettings {
             prediction: Some(PredictorSettings {
                 sigma_over_frame,
@@ -538,10 +554,12 @@ mod tests {
                 let now = k as f64 * dt;
                 let capture = next as f64 * period;
                 let due = capture + latency <= now + 1e-12 && capture < frames_until;
-                let s = due.then(|| {
-                    next += 1;
-                    sample(capture, 1.0)
-                });
+                let s = due
+                    .then(|| {
+                        next += 1;
+                        (!dropped.contains(&(next - 1))).then(|| sample(capture, 1.0))
+                    })
+                    .flatten();
                 tracker.update(now, s).sigma
             })
             .collect()
@@ -550,7 +568,7 @@ mod tests {
     #[test]
     fn sigma_over_the_frame_is_constant_between_frames_and_grows_once_one_is_late() {
         // Frames captured up to 2 s, so the filter has settled; cycles to 2.2 s.
-        let (over, now) = (sigmas(true, 2.0, 2200), sigmas(false, 2.0, 2200));
+        let (over, now) = (sigmas(true, 2.0, &[], 2200), sigmas(false, 2.0, &[], 2200));
         // The settled frame at 1.5 s (capture) arrives at 1.52 s; the next at 1.5533 s.
         let frame = 1520..1553;
         let (lo, hi) = frame.clone().fold((f64::INFINITY, 0.0_f64), |(lo, hi), k| {
@@ -570,5 +588,33 @@ mod tests {
         // Frames stop after the one captured at 1.9667 s (arrives 1.9867 s): from the next frame's
         // due time (2.02 s) on, σ grows as σ_p(τ) does, up to the horizon.
         assert!(over[2100] > 1.5 * hi && over[2100] == now[2100], "{} {}", over[2100], now[2100]);
+    }
+
+    #[test]
+    fn after_dropped_frames_sigma_over_the_frame_is_the_frame_intervals_again() {
+        // Frames 45 and 46 (captured at 1.5 and 1.533 s) are dropped; frame 47 (1.5667 s) arrives at
+        // 1.5867 s, frame 48 at 1.62 s.
+        let (over, now) = (
+            sigmas(true, 3.0, &[45, 46], 2000),
+            sigmas(false, 3.0, &[45, 46], 2000),
+        );
+        let regular = sigmas(true, 3.0, &[], 2000);
+        // Through the gap σ grows past the frame's value (the head is unseen for longer).
+        assert!(over[1580] > 1.5 * regular[1580], "{} {}", over[1580], regular[1580]);
+        // In frame 47's frame σ is constant and is σ_p(τ) when frame 48 is due, one frame interval
+        // after frame 47's arrival, not one gap (100 ms) later.
+        let frame = 1587..1620;
+        let (lo, hi) = frame.clone().fold((f64::INFINITY, 0.0_f64), |(lo, hi), k| {
+            (lo.min(over[k]), hi.max(over[k]))
+        });
+        assert!(hi - lo <= 1e-12 * hi, "{lo} to {hi}");
+        // Against σ_p(τ) 1.4 ms short of the frame's due time (below it, and nearer to it than to the
+        // σ_p through the gap, 119 ms out, about which a gap's interval would hold it).
+        let (frame_end, through_gap) = (now[1619], now[1586]);
+        assert!(hi >= frame_end, "{hi} against {frame_end}");
+        assert!(
+            hi - frame_end < through_gap - hi,
+            "{hi} against {frame_end} and {through_gap}"
+        );
     }
 }
