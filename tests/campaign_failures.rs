@@ -9,7 +9,8 @@
 //! and the two that do not ([`STILL_INSIDE`]) fail for the first. A second test replays the two runs
 //! that the further rows brought inside d_min while the barrier kept σ_p as it comes, and that σ_p over
 //! the frame (`PredictorSettings::sigma_over_frame`, the default) keeps beyond it
-//! ([`WORSE_WITH_DEFAULTS`]).
+//! ([`WORSE_WITH_DEFAULTS`]); a third, the one run at ≤ 1 m/s that the campaign lists with the defaults
+//! (the tray on the table again).
 //!
 //! The scenario files in `tests/fixtures/campaign/` are the campaign's generator's output (the test
 //! checks each against `Variation::draw(family, 1, index).toml()`). Every run is the campaign's: the tray
@@ -166,7 +167,7 @@ enum Rows {
     XoAlone,
     /// The further links' rows and the tray's corners above the table, σ_p as it comes: mode (b)'s
     /// defaults before σ_p over the frame.
-    RowsSigmaAsItComes,
+    FurtherSigmaAsItComes,
     /// Mode (b)'s defaults: the further rows and σ_p over the frame.
     Default,
 }
@@ -181,7 +182,7 @@ impl Watched {
         let mut params = task_params(setup);
         match rows {
             Rows::XoAlone => p.barrier_links = 0,
-            Rows::RowsSigmaAsItComes | Rows::Default => {
+            Rows::FurtherSigmaAsItComes | Rows::Default => {
                 p.object_points_in_tool = TaskObject::for_task(setup.task).bottom_corners_in_tool()
             }
         }
@@ -509,7 +510,7 @@ fn two_runs_that_the_further_rows_brought_inside_d_min_stay_beyond_it_with_sigma
     let mut mismatches = Vec::new();
     for (family, index, contact) in WORSE_WITH_DEFAULTS {
         let v = Variation::draw(family, SEED, index);
-        for rows in [Rows::XoAlone, Rows::RowsSigmaAsItComes, Rows::Default] {
+        for rows in [Rows::XoAlone, Rows::FurtherSigmaAsItComes, Rows::Default] {
             let replayed = replay(ControllerKind::QpStrict, &v, rows);
             let (m, seen) = (&replayed.metrics, &replayed.approach);
             let label = format!("qp-strict {} {rows:?}", v.file_name());
@@ -531,7 +532,7 @@ fn two_runs_that_the_further_rows_brought_inside_d_min_stay_beyond_it_with_sigma
                         mismatches.push(format!("{label}: not beyond d_min"));
                     }
                 }
-                Rows::RowsSigmaAsItComes => {
+                Rows::FurtherSigmaAsItComes => {
                     if m.min_head_distance_m >= d_min {
                         mismatches.push(format!("{label}: now beyond d_min: update the list"));
                     }
@@ -547,6 +548,46 @@ fn two_runs_that_the_further_rows_brought_inside_d_min_stay_beyond_it_with_sigma
                     }
                 }
             }
+        }
+    }
+    assert!(mismatches.is_empty(), "{mismatches:#?}");
+}
+
+/// The run at ≤ 1 m/s that the 10⁴-run campaign with the defaults lists (strict, walk-along 101 at 0.34
+/// m/s), replayed three ways as above: inside d_min with the defaults only, for the first cause (the tray
+/// on the table in most of the approach, MuJoCo giving x_O less than half the model's push), so that a
+/// change of it fails the test.
+#[test]
+fn the_run_that_fails_with_sigma_over_the_frame() {
+    let d_min = PrioritizedParams::default().barrier_distance;
+    let v = Variation::draw(Varied::WalkAlong, SEED, 101);
+    let mut mismatches = Vec::new();
+    for rows in [Rows::XoAlone, Rows::FurtherSigmaAsItComes, Rows::Default] {
+        let replayed = replay(ControllerKind::QpStrict, &v, rows);
+        let (m, seen) = (&replayed.metrics, &replayed.approach);
+        let label = format!("qp-strict {} {rows:?}", v.file_name());
+        println!(
+            "{label}: closest {:.4} m, contact while approaching {}, the tray on the table in {} of {} \
+             approach cycles, {} elbow/wrist switches, push {:.2} m/s² in the model, {:.2} in MuJoCo, \
+             protective reactions {}",
+            m.min_head_distance_m,
+            m.contact_while_approaching,
+            seen.tray_contact_cycles,
+            seen.cycles,
+            seen.elbow_wrist_switches,
+            seen.modelled,
+            seen.measured,
+            m.protective_reactions
+        );
+        let inside = m.min_head_distance_m < d_min;
+        if inside != (rows == Rows::Default) {
+            mismatches.push(format!("{label}: inside d_min {inside}"));
+        }
+        let table = seen.tray_contact_cycles * 2 > seen.cycles
+            && seen.modelled > 0.0
+            && seen.measured < 0.5 * seen.modelled;
+        if rows == Rows::Default && !table {
+            mismatches.push(format!("{label}: not the tray on the table: {seen:?}"));
         }
     }
     assert!(mismatches.is_empty(), "{mismatches:#?}");

@@ -208,8 +208,10 @@ fn over_the_full_grid_the_reaction_never_brings_the_head_closer_than_the_barrier
     // (1.1 to 1.4 mm): the head walks head-on at the iron's height over the table, past the path and into
     // the robot, and both controllers let it inside d_min (0.031 to 0.037 m, on the base's link that
     // joint 1 alone moves). The reach-in at 1.6 and 1.7 m/s (1.9 and 2.9 mm, both beyond d_min +
-    // margin): not examined. Listed so that any other point failing, or one of these passing, fails the
-    // test.
+    // margin): the reach-in's head stops on the path and stands; after the retreat and the hold the
+    // resumed task passes it later, on another link, a little nearer than the barrier alone's closest
+    // approach, where the barrier's rows ask nothing. Listed so that any other point failing, or one of
+    // these passing, fails the test.
     const KNOWN: [&str; 7] = [
         "WAM Ironing, walk-along at 0.9 m/s",
         "WAM Ironing, walk-along at 1.0 m/s",

@@ -380,7 +380,8 @@ fn control_error(e: tact_control::ControlError) -> PyErr {
 /// ``tracking_timeout`` [0.1 s without a head sample, then the head is stale: r = 1, α = 0],
 /// ``prediction`` [True: the head extrapolated to the cycle's time; False or None: the last sample
 /// held; or a dict of ``acceleration_noise`` (4 m²/s³), ``measurement_noise`` (0.002 m),
-/// ``initial_speed`` (1 m/s), ``horizon`` (0.1 s), ``max_speed`` (2.5 m/s), ``jump_gate`` (0.3 m)],
+/// ``initial_speed`` (1 m/s), ``horizon`` (0.1 s), ``max_speed`` (2.5 m/s), ``jump_gate`` (0.3 m),
+/// ``sigma_over_frame`` (True: σ_p constant between frames, at its value when the next is due)],
 /// ``sigma_distance`` σ_d [0.25 m], ``sigma_gaze`` σ_ω [1 rad], ``max_repulsion`` f_max [the robot's
 /// sizing, 30 N], ``max_phase_rate`` α_max [2 1/s], ``contact_distance`` [1e-6 m],
 /// ``max_phase_time`` [1e9 s]. These are the parameters' one schema (tact-control's

@@ -282,7 +282,9 @@ NeverSeen = Literal["maximal-risk", "no-user"]
 α = 0, so a controller never given a head holds the skill's start) or "no-user" (r = 0, α = α_max)."""
 
 class Prediction(TypedDict, total=False):
-    """The head predictor's settings (tact_risk::PredictorSettings), each finite and > 0."""
+    """The head predictor's settings (tact_risk::PredictorSettings), each number finite and > 0;
+    ``sigma_over_frame`` (True) reports σ_p at its value when the next sample is due, constant between
+    frames (docs/method.md §2.6)."""
 
     acceleration_noise: float
     measurement_noise: float
@@ -290,6 +292,7 @@ class Prediction(TypedDict, total=False):
     horizon: float
     max_speed: float
     jump_gate: float
+    sigma_over_frame: bool
 
 class Superposition(Controller):
     """Mode (a), force superposition through RNEA (docs/method.md §3). The defaults of

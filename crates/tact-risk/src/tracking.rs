@@ -323,7 +323,8 @@ impl HeadTracker {
             // later, and a gap's σ_p would hold the barrier's margin at its largest for a frame.
             // Before the second sample there is no interval: σ_p as it comes.
             self.sigma_when_due = if p.settings().sigma_over_frame {
-                p.predict(now + self.frame_interval).map_or(0.0, |e| e.sigma)
+                p.predict(now + self.frame_interval)
+                    .map_or(0.0, |e| e.sigma)
             } else {
                 0.0
             };
@@ -538,7 +539,12 @@ mod tests {
     /// A standing head seen at 30 Hz, each frame 20 ms after its capture, by a 1 kHz loop: σ_p per
     /// cycle for `cycles` cycles, with the frames captured from `frames_until` on and the frames
     /// numbered in `dropped` missing.
-    fn sigmas(sigma_over_frame: bool, frames_until: f64, dropped: &[usize], cycles: usize) -> Vec<f64> {
+    fn sigmas(
+        sigma_over_frame: bool,
+        frames_until: f64,
+        dropped: &[usize],
+        cycles: usize,
+    ) -> Vec<f64> {
         let settings = TrackerSettings {
             prediction: Some(PredictorSettings {
                 sigma_over_frame,
@@ -577,17 +583,31 @@ mod tests {
         // Constant over the frame, to round-off, and never below σ_p(τ).
         assert!(hi - lo <= 1e-12 * hi, "{lo} to {hi}");
         for k in frame.clone() {
-            assert!(over[k] >= now[k] * (1.0 - 1e-12), "{k}: {} < {}", over[k], now[k]);
+            assert!(
+                over[k] >= now[k] * (1.0 - 1e-12),
+                "{k}: {} < {}",
+                over[k],
+                now[k]
+            );
         }
         // σ_p(τ) itself rises within the frame: from 20 to 53 ms of extrapolation, more than twice
         // (q τ³/3 dominates: the ratio is about (53/20)^1.5 ≈ 4.3 once P is small).
         let (first, last) = (now[frame.start], now[frame.end - 1]);
         assert!(last > 2.0 * first, "{first} to {last}");
         // σ over the frame is σ_p(τ) at the frame's end (the next frame due a cycle later).
-        assert!((hi - now[frame.end]).abs() <= 0.02 * hi, "{hi} against {}", now[frame.end]);
+        assert!(
+            (hi - now[frame.end]).abs() <= 0.02 * hi,
+            "{hi} against {}",
+            now[frame.end]
+        );
         // Frames stop after the one captured at 1.9667 s (arrives 1.9867 s): from the next frame's
         // due time (2.02 s) on, σ grows as σ_p(τ) does, up to the horizon.
-        assert!(over[2100] > 1.5 * hi && over[2100] == now[2100], "{} {}", over[2100], now[2100]);
+        assert!(
+            over[2100] > 1.5 * hi && over[2100] == now[2100],
+            "{} {}",
+            over[2100],
+            now[2100]
+        );
     }
 
     #[test]
@@ -600,7 +620,12 @@ mod tests {
         );
         let regular = sigmas(true, 3.0, &[], 2000);
         // Through the gap σ grows past the frame's value (the head is unseen for longer).
-        assert!(over[1580] > 1.5 * regular[1580], "{} {}", over[1580], regular[1580]);
+        assert!(
+            over[1580] > 1.5 * regular[1580],
+            "{} {}",
+            over[1580],
+            regular[1580]
+        );
         // In frame 47's frame σ is constant and is σ_p(τ) when frame 48 is due, one frame interval
         // after frame 47's arrival, not one gap (100 ms) later.
         let frame = 1587..1620;
