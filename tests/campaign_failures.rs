@@ -500,6 +500,31 @@ fn the_campaigns_failing_runs_are_fixed_but_two_that_fail_for_the_stated_cause()
     assert!(mismatches.is_empty(), "{mismatches:#?}");
 }
 
+/// Prints a replay of the two tests below, under `label`.
+fn print_replay(label: &str, m: &tact::sim::metrics::Metrics, seen: &Approach) {
+    println!(
+        "{label}: closest {:.4} m, contact while approaching {}, the tray on the table in {} of {} \
+         approach cycles, {} elbow/wrist switches, push {:.2} m/s² in the model, {:.2} in MuJoCo, \
+         protective reactions {}",
+        m.min_head_distance_m,
+        m.contact_while_approaching,
+        seen.tray_contact_cycles,
+        seen.cycles,
+        seen.elbow_wrist_switches,
+        seen.modelled,
+        seen.measured,
+        m.protective_reactions
+    );
+}
+
+/// The first cause in a replay's approach: the tray on the table in most of it, and MuJoCo giving x_O
+/// less than half the model's push.
+fn table_takes_the_push(seen: &Approach) -> bool {
+    seen.tray_contact_cycles * 2 > seen.cycles
+        && seen.modelled > 0.0
+        && seen.measured < 0.5 * seen.modelled
+}
+
 /// The two runs of [`WORSE_WITH_DEFAULTS`], replayed under mode (b) strict three ways: with x_O's row
 /// alone they stay beyond d_min; with the further rows and σ_p as it comes they come inside it, the tray
 /// on the table and the push taken by it; with the defaults (σ_p over the frame) they stay beyond d_min
@@ -514,17 +539,7 @@ fn two_runs_that_the_further_rows_brought_inside_d_min_stay_beyond_it_with_sigma
             let replayed = replay(ControllerKind::QpStrict, &v, rows);
             let (m, seen) = (&replayed.metrics, &replayed.approach);
             let label = format!("qp-strict {} {rows:?}", v.file_name());
-            println!(
-                "{label}: closest {:.4} m, contact while approaching {}, the tray on the table in {} of {} \
-                 approach cycles, push {:.2} m/s² in the model, {:.2} in MuJoCo, protective reactions {}",
-                m.min_head_distance_m,
-                m.contact_while_approaching,
-                seen.tray_contact_cycles,
-                seen.cycles,
-                seen.modelled,
-                seen.measured,
-                m.protective_reactions
-            );
+            print_replay(&label, m, seen);
             let beyond = m.min_head_distance_m >= d_min && m.contact_while_approaching == 0;
             match rows {
                 Rows::XoAlone | Rows::Default => {
@@ -540,10 +555,7 @@ fn two_runs_that_the_further_rows_brought_inside_d_min_stay_beyond_it_with_sigma
                         mismatches
                             .push(format!("{label}: contact {}", m.contact_while_approaching));
                     }
-                    if !(seen.tray_contact_cycles * 2 > seen.cycles
-                        && seen.modelled > 0.0
-                        && seen.measured < 0.5 * seen.modelled)
-                    {
+                    if !table_takes_the_push(seen) {
                         mismatches.push(format!("{label}: not the tray on the table: {seen:?}"));
                     }
                 }
@@ -566,27 +578,12 @@ fn the_run_that_fails_with_sigma_over_the_frame() {
         let replayed = replay(ControllerKind::QpStrict, &v, rows);
         let (m, seen) = (&replayed.metrics, &replayed.approach);
         let label = format!("qp-strict {} {rows:?}", v.file_name());
-        println!(
-            "{label}: closest {:.4} m, contact while approaching {}, the tray on the table in {} of {} \
-             approach cycles, {} elbow/wrist switches, push {:.2} m/s² in the model, {:.2} in MuJoCo, \
-             protective reactions {}",
-            m.min_head_distance_m,
-            m.contact_while_approaching,
-            seen.tray_contact_cycles,
-            seen.cycles,
-            seen.elbow_wrist_switches,
-            seen.modelled,
-            seen.measured,
-            m.protective_reactions
-        );
+        print_replay(&label, m, seen);
         let inside = m.min_head_distance_m < d_min;
         if inside != (rows == Rows::Default) {
             mismatches.push(format!("{label}: inside d_min {inside}"));
         }
-        let table = seen.tray_contact_cycles * 2 > seen.cycles
-            && seen.modelled > 0.0
-            && seen.measured < 0.5 * seen.modelled;
-        if rows == Rows::Default && !table {
+        if rows == Rows::Default && !table_takes_the_push(seen) {
             mismatches.push(format!("{label}: not the tray on the table: {seen:?}"));
         }
     }
