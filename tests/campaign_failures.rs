@@ -6,11 +6,11 @@
 //! (`PrioritizedParams::barrier_links`) and rows that keep the tray's corners above the table
 //! (`PrioritizedParams::object_points_in_tool`). With x_O's row alone each fails for one of the two
 //! causes below; with the defaults 16 of the 18 stay beyond d_min without contact while approaching,
-//! and the two that do not ([`STILL_INSIDE`]) fail for the first. A second test replays the two runs
-//! that the further rows brought inside d_min while the barrier kept σ_p as it comes, and that σ_p over
-//! the frame (`PredictorSettings::sigma_over_frame`, the default) keeps beyond it
-//! ([`WORSE_WITH_DEFAULTS`]); a third, the one run at ≤ 1 m/s that the campaign lists with the defaults
-//! (the tray on the table again).
+//! and the two that do not ([`STILL_INSIDE`]) fail for the first. A second test replays two runs that
+//! the further rows bring inside d_min with σ_p at the cycle (`PredictorSettings::sigma_over_frame =
+//! false`) and that σ_p over the frame (the default) keeps beyond it ([`FIXED_BY_SIGMA_OVER_FRAME`]); a
+//! third, the one run at ≤ 1 m/s that the campaign lists with the defaults (the tray on the table
+//! again).
 //!
 //! The scenario files in `tests/fixtures/campaign/` are the campaign's generator's output (the test
 //! checks each against `Variation::draw(family, 1, index).toml()`). Every run is the campaign's: the tray
@@ -127,16 +127,16 @@ const STILL_INSIDE: [(ControllerKind, Varied, usize); 2] = [
     (ControllerKind::QpWeighted, Varied::CrossRight, 301),
 ];
 
-/// The runs at ≤ 1 m/s that the 10⁴-run campaign listed with the further rows while the barrier kept
-/// σ_p as it comes, and that x_O's row alone had kept beyond d_min (both strict). With the further rows
-/// and σ_p as it comes the tray rests on the table in most of the approach, the barrier's row met in the
-/// model in every pushing cycle with one or two of the tray's corners resting on the top (their rows
-/// met), and MuJoCo gives x_O none of the push: the table's contact and friction, which the model does
-/// not have, hold the tray where the model lets it slide or turn. With σ_p over the frame the barrier's
-/// margin no longer falls within each frame, the demand to move away no longer switches on and off at the
-/// frame rate, and both runs stay beyond d_min without contact while approaching. The flag: whether the run
-/// had contact while approaching with the further rows and σ_p as it comes.
-const WORSE_WITH_DEFAULTS: [(Varied, usize, bool); 2] = [
+/// Runs at ≤ 1 m/s (both strict) that come inside d_min with the further rows and σ_p at the cycle
+/// (`sigma_over_frame = false`; a 10⁴-run campaign with that barrier listed them) and stay beyond it
+/// with x_O's row alone and with the defaults. With the further rows and σ_p at the cycle the tray rests
+/// on the table in most of the approach, the barrier's row met in the model in every pushing cycle with
+/// one or two of the tray's corners resting on the top (their rows met), and MuJoCo gives x_O none of
+/// the push: the table's contact and friction, which the model does not have, hold the tray where the
+/// model lets it slide or turn. Why σ_p over the frame keeps them beyond d_min is not established
+/// (docs/results.md). The flag: whether the run has contact while approaching with the further rows and
+/// σ_p at the cycle.
+const FIXED_BY_SIGMA_OVER_FRAME: [(Varied, usize, bool); 2] = [
     (Varied::WalkAlong, 93, true),
     (Varied::CrossRight, 373, false),
 ];
@@ -162,11 +162,12 @@ struct BarrierCycle {
 /// Which barrier rows the replay's controller has, and which σ_p its barrier keeps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Rows {
-    /// x_O's row alone (`barrier_links = 0`, no object points) and σ_p as it comes
-    /// (`PredictorSettings::sigma_over_frame = false`): the campaign's controller when it ran.
+    /// x_O's row alone (`barrier_links = 0`, no object points) and σ_p at the cycle
+    /// (`PredictorSettings::sigma_over_frame = false`): the barrier under which the runs of [`KNOWN`]
+    /// came inside d_min.
     XoAlone,
-    /// The further links' rows and the tray's corners above the table, σ_p as it comes: mode (b)'s
-    /// defaults before σ_p over the frame.
+    /// The further links' rows and the tray's corners above the table, σ_p at the cycle: the barrier
+    /// under which the runs of [`FIXED_BY_SIGMA_OVER_FRAME`] came inside d_min.
     FurtherSigmaAsItComes,
     /// Mode (b)'s defaults: the further rows and σ_p over the frame.
     Default,
@@ -450,6 +451,9 @@ fn the_campaigns_failing_runs_are_fixed_but_two_that_fail_for_the_stated_cause()
                 fixed += 1;
                 continue;
             }
+            if rows == Rows::Default && m.min_head_distance_m >= d_min {
+                mismatches.push(format!("{label}: now beyond d_min: update STILL_INSIDE"));
+            }
             let cause = if seen.tray_contact_cycles > 0 {
                 Cause::TrayOnTable
             } else if seen.tray_contact_cycles == 0 && seen.elbow_wrist_switches > 0 {
@@ -525,15 +529,15 @@ fn table_takes_the_push(seen: &Approach) -> bool {
         && seen.measured < 0.5 * seen.modelled
 }
 
-/// The two runs of [`WORSE_WITH_DEFAULTS`], replayed under mode (b) strict three ways: with x_O's row
-/// alone they stay beyond d_min; with the further rows and σ_p as it comes they come inside it, the tray
+/// The two runs of [`FIXED_BY_SIGMA_OVER_FRAME`], replayed under mode (b) strict three ways: with x_O's row
+/// alone they stay beyond d_min; with the further rows and σ_p at the cycle they come inside it, the tray
 /// on the table and the push taken by it; with the defaults (σ_p over the frame) they stay beyond d_min
 /// without contact while approaching.
 #[test]
 fn two_runs_that_the_further_rows_brought_inside_d_min_stay_beyond_it_with_sigma_over_the_frame() {
     let d_min = PrioritizedParams::default().barrier_distance;
     let mut mismatches = Vec::new();
-    for (family, index, contact) in WORSE_WITH_DEFAULTS {
+    for (family, index, contact) in FIXED_BY_SIGMA_OVER_FRAME {
         let v = Variation::draw(family, SEED, index);
         for rows in [Rows::XoAlone, Rows::FurtherSigmaAsItComes, Rows::Default] {
             let replayed = replay(ControllerKind::QpStrict, &v, rows);

@@ -481,9 +481,9 @@ fn torque_and_rate_limits_hold_on_random_states() {
 /// in every cycle but ones in which a sample arrives: there the predicted head moves by the filter's
 /// innovation at once, the barrier's h steps with it, and so does its demand (a claim that does not
 /// hold in every cycle: in the weighted run, one cycle, the sample after the head stopped bringing the
-/// predicted head 1 cm nearer while joint 2 is at its speed limit). Before σ_p over the frame
-/// (`PredictorSettings::sigma_over_frame`) σ_p fell at every arrival by more than such an innovation,
-/// and h rose there.
+/// predicted head 1 cm nearer while joint 2 is at its speed limit). With
+/// `PredictorSettings::sigma_over_frame = false` σ_p falls at every arrival by more than such an
+/// innovation, and h rises there.
 #[test]
 fn user_walking_into_the_arm_keeps_joint_limits_and_distance() {
     let robot = robot();
@@ -575,9 +575,14 @@ fn user_walking_into_the_arm_keeps_joint_limits_and_distance() {
         );
         assert!(free_d < 0.05, "the user must walk into the undisturbed arm");
         assert!(close > 300, "the user must come close");
+        // The known infeasible cycles: none in strict, one in weighted, at a sample's arrival.
+        let known = match res {
+            Resolution::Strict => 0,
+            Resolution::Weighted => 1,
+        };
         assert!(
-            infeasible.iter().all(|(_, arrived, _)| *arrived),
-            "{res:?}: level 1 infeasible without a sample: {infeasible:?}"
+            infeasible.len() == known && infeasible.iter().all(|(_, arrived, _)| *arrived),
+            "{res:?}: level 1 infeasible in {infeasible:?}, known: {known} cycles at a sample's arrival"
         );
         assert!(pos_v <= 1e-9, "{res:?}: position {pos_v}");
         assert!(vel_v <= 1e-9, "{res:?}: speed {vel_v}");

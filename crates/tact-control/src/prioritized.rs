@@ -51,7 +51,8 @@
 //! * **Barrier (level 1, optional).** h = d − 3σ_p − d_min on the closest point, ḧ + k₁ḣ + k₀h ≥ 0,
 //!   with the head predicted to the controller's time and its velocity ẋ_U estimated by tact-risk's
 //!   tracker ([`tact_risk::prediction`]: latency compensated, speed bounded), and σ_p the prediction's
-//!   standard deviation (it grows with the time since the last sample).
+//!   standard deviation at its largest until the next sample is due (constant between frames, growing
+//!   once a frame is late: `PredictorSettings::sigma_over_frame`).
 //! * **Hard limits (level 1).** Effort limits; the torque-rate limit of
 //!   [`ControllerParams::torque_rate_limit`] (the robot's own, shared by the joints in proportion to their
 //!   efforts, or 50 times each effort per second; a cycle of dt allows the rate times dt); the URDF's joint speed limits on the next step's velocity

@@ -8,8 +8,9 @@
 //! capture time stamp* (so the latency is compensated, not filtered in), and every cycle the estimate is
 //! extrapolated from the last sample's stamp to the controller's time, at most [`PredictorSettings::horizon`]
 //! ahead (past that the tracker calls the head stale anyway). With the estimate comes its standard deviation
-//! per axis, σ_p(τ) = √(P₀₀ + 2τP₀₁ + τ²P₁₁ + qτ³/3) after τ seconds of extrapolation, which the barrier
-//! adds to its margin.
+//! per axis, σ_p(τ) = √(P₀₀ + 2τP₀₁ + τ²P₁₁ + qτ³/3) after τ seconds of extrapolation; the tracker
+//! reports it over the frame by default ([`PredictorSettings::sigma_over_frame`]), and the barrier adds
+//! three of it to its margin.
 //!
 //! Defined behaviour under faults:
 //! - a sample whose innovation exceeds [`PredictorSettings::jump_gate`] (a 1 m jump in 33 ms is 30 m/s) is
@@ -44,13 +45,16 @@ pub struct PredictorSettings {
     pub max_speed: f64,
     /// A sample farther than this from the predicted position is a jump \[m\]. Default 0.3.
     pub jump_gate: f64,
-    /// Report σ_p over the frame (the default): from each sample's arrival on, σ_p is at least the
-    /// value it reaches when the next sample is due (this sample's age on arrival plus the last
-    /// interval between samples), so that it is constant between frames while the motion capture
-    /// keeps its rate and grows only once a frame is late. With `false`, σ_p(τ) at the cycle's own
-    /// extrapolation τ: it rises by a factor of about four within each frame and drops at the next,
-    /// and a barrier that keeps 3σ_p sees that rise as a head approaching at 3 dσ_p/dτ (about
-    /// 0.9 m/s at the defaults) that its velocity does not show, even when the head stands still.
+    /// Report σ_p over the frame (the default; applied by [`crate::tracking::HeadTracker`], while
+    /// [`HeadPredictor::predict`] always gives σ_p(τ)): from each sample's arrival on, the σ_p reported
+    /// is at least the value σ_p(τ) reaches when the next sample is due (this sample's age on arrival
+    /// plus the motion capture's frame interval, gaps left out), so that it is constant between frames
+    /// while the motion capture keeps its rate and grows only once a frame is late: an upper bound of
+    /// the estimate's standard deviation over the frame, not its value at the cycle. With `false`,
+    /// σ_p(τ) at the cycle's own extrapolation τ: it rises about threefold within each frame and drops
+    /// at the next, and a barrier that keeps 3σ_p sees that rise as a head approaching at 3 dσ_p/dτ
+    /// (0.9 to 1.3 m/s at the defaults) that its velocity does not show, even when the head stands
+    /// still.
     pub sigma_over_frame: bool,
 }
 

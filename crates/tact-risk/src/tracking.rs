@@ -7,6 +7,8 @@
 //! - between samples the head is predicted from the samples so far ([`crate::prediction`]: a
 //!   constant-velocity filter updated at the capture stamps and extrapolated to the controller's time),
 //!   or, with [`TrackerSettings::prediction`] off, the last pose is held ([`TrackingStatus::Holding`]);
+//!   the estimate's σ_p is by default its largest until the next sample is due, one frame interval
+//!   (gaps left out) after the last one's arrival ([`PredictorSettings::sigma_over_frame`]);
 //! - once `timeout` (default 0.1 s) has passed since the last sample's time stamp, the user is treated
 //!   as at maximal risk ([`TrackingStatus::Stale`]): r = 1, α = 0, repulsion from the last known head
 //!   position;
@@ -96,6 +98,20 @@ impl Default for TrackerSettings {
 /// new frame rate: 1.5, between a frame's jitter and two frames.
 const GAP_FACTOR: f64 = 1.5;
 
+/// Two successive intervals within this fraction of each other are the motion capture's rate.
+const SAME_INTERVAL: f64 = 0.1;
+
+/// The frame interval after an `interval` between samples that followed one of `last` (0: none), with
+/// the frame interval `frame` so far (0: none): `interval` unless it is a gap (longer than
+/// [`GAP_FACTOR`] frames); a gap too once the interval before it was the same (within
+/// [`SAME_INTERVAL`]), since two alike are the rate. So one early or late stamp moves the frame interval
+/// for at most two samples, and a motion capture that slows for good is followed after two frames.
+fn frame_interval_after(frame: f64, last: f64, interval: f64) -> f64 {
+    let gap = frame > 0.0 && interval > GAP_FACTOR * frame;
+    let same = last > 0.0 && (interval - last).abs() <= SAME_INTERVAL * interval;
+    if !gap || same { interval } else { frame }
+}
+
 /// How long a head may go unseen past the motion capture's own latency before it is stale \[s\]: the
 /// default timeout (0.1 s) less the default latency (tact-sim's 20 ms), 2.4 frames at 30 Hz.
 pub const STALE_PAST_LATENCY: f64 = 0.08;
@@ -152,8 +168,9 @@ pub struct HeadEstimate {
     pub pose: Option<HeadPose>,
     /// The head's estimated velocity \[m/s\] (zero without prediction).
     pub velocity: Vector3<f64>,
-    /// σ_p, the standard deviation of each coordinate of the position \[m\] (zero without prediction:
-    /// a held pose has no model of its error).
+    /// σ_p, the standard deviation of each coordinate of the position \[m\]: by default its largest
+    /// value until the next sample is due ([`PredictorSettings::sigma_over_frame`]), else its value at
+    /// the cycle (zero without prediction: a held pose has no model of its error).
     pub sigma: f64,
     /// Time since the latest accepted sample's time stamp, in s (≥ 0), `None` before the first sample.
     pub age: Option<f64>,
@@ -196,9 +213,11 @@ pub struct HeadTracker {
     /// σ_p when the sample after the latest is due ([`PredictorSettings::sigma_over_frame`]); 0
     /// without it.
     sigma_when_due: f64,
-    /// The motion capture's frame interval \[s\]: the last interval between samples that was not a gap
-    /// (at most 1.5 times the one before); 0 before the second sample.
+    /// The motion capture's frame interval \[s\] ([`frame_interval_after`]); 0 before the second
+    /// sample.
     frame_interval: f64,
+    /// The last interval between accepted samples \[s\]; 0 before the second sample.
+    last_interval: f64,
     estimate: HeadEstimate,
     counters: TrackerCounters,
 }
@@ -214,6 +233,7 @@ impl HeadTracker {
             last: None,
             sigma_when_due: 0.0,
             frame_interval: 0.0,
+            last_interval: 0.0,
             estimate: HeadEstimate {
                 status: TrackingStatus::NeverSeen,
                 pose: None,
@@ -233,6 +253,7 @@ impl HeadTracker {
         self.last = None;
         self.sigma_when_due = 0.0;
         self.frame_interval = 0.0;
+        self.last_interval = 0.0;
         if let Some(p) = &mut self.predictor {
             p.reset();
         }
@@ -310,10 +331,10 @@ impl HeadTracker {
         let orientation = UnitQuaternion::new_unchecked(sample.orientation.into_inner() / norm);
         let previous = self.last.map(|(_, time)| time);
         self.last = Some((HeadPose::new(sample.position, orientation), sample.time));
-        if let Some(interval) = previous.map(|t| sample.time - t)
-            && (self.frame_interval == 0.0 || interval <= GAP_FACTOR * self.frame_interval)
-        {
-            self.frame_interval = interval;
+        if let Some(interval) = previous.map(|t| sample.time - t) {
+            self.frame_interval =
+                frame_interval_after(self.frame_interval, self.last_interval, interval);
+            self.last_interval = interval;
         }
         if let Some(p) = &mut self.predictor {
             p.observe(sample.time, &sample.position);
@@ -321,7 +342,7 @@ impl HeadTracker {
             // same age: σ_p is taken there (the predictor clamps it to its horizon). The interval is
             // the frame's, not the last gap's: after dropped frames the next one is due a frame
             // later, and a gap's σ_p would hold the barrier's margin at its largest for a frame.
-            // Before the second sample there is no interval: σ_p as it comes.
+            // Before the second sample there is no interval: σ_p at the cycle.
             self.sigma_when_due = if p.settings().sigma_over_frame {
                 p.predict(now + self.frame_interval)
                     .map_or(0.0, |e| e.sigma)
@@ -591,7 +612,7 @@ mod tests {
             );
         }
         // σ_p(τ) itself rises within the frame: from 20 to 53 ms of extrapolation, more than twice
-        // (q τ³/3 dominates: the ratio is about (53/20)^1.5 ≈ 4.3 once P is small).
+        // (about threefold at the settled covariance).
         let (first, last) = (now[frame.start], now[frame.end - 1]);
         assert!(last > 2.0 * first, "{first} to {last}");
         // σ over the frame is σ_p(τ) at the frame's end (the next frame due a cycle later).
@@ -607,6 +628,14 @@ mod tests {
             "{} {}",
             over[2100],
             now[2100]
+        );
+        // Between the missing frame's due time and the horizon (at 2.04 s, 73 ms after the last
+        // capture) it is σ_p(τ), already above the frame's value.
+        assert!(
+            over[2040] == now[2040] && over[2040] > hi,
+            "{} {}",
+            over[2040],
+            now[2040]
         );
     }
 
@@ -641,5 +670,31 @@ mod tests {
             hi - frame_end < through_gap - hi,
             "{hi} against {frame_end} and {through_gap}"
         );
+    }
+
+    #[test]
+    fn the_frame_interval_skips_gaps_recovers_from_an_odd_stamp_and_follows_a_new_rate() {
+        let follow = |intervals: &[f64]| {
+            let (mut frame, mut last) = (0.0, 0.0);
+            intervals
+                .iter()
+                .map(|&i| {
+                    frame = frame_interval_after(frame, last, i);
+                    last = i;
+                    frame
+                })
+                .collect::<Vec<f64>>()
+        };
+        let t = 1.0 / 30.0;
+        // Two dropped frames (a 100 ms gap) leave it at the frame's.
+        assert_eq!(follow(&[t, t, 3.0 * t, t]), vec![t, t, t, t]);
+        // One stamp 12 ms early: a short interval, then a long one; two regular ones bring it back.
+        let early = [t, t - 0.012, t + 0.012, t, t];
+        let f = follow(&early);
+        assert_eq!(f[1], t - 0.012);
+        assert_eq!(f[4], t, "{f:?}");
+        // 60 Hz, then 20 Hz for good: followed from the second 20 Hz interval on.
+        let slow = follow(&[t / 2.0, t / 2.0, 1.5 * t, 1.5 * t, 1.5 * t]);
+        assert_eq!(slow, vec![t / 2.0, t / 2.0, t / 2.0, 1.5 * t, 1.5 * t]);
     }
 }

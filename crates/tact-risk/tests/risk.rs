@@ -487,7 +487,9 @@ fn update_with_queries_the_held_head_position() {
 /// its centre, a tight turn), captured at 30 Hz and delivered 20 ms later: held, the pose the
 /// controller uses lags the true head by up to 1.6 × (20 + 33) ms = 85 mm; predicted (the default), by
 /// under 10 mm once the filter has seen a few frames (a constant-velocity model cuts the turn's chord:
-/// a·τ²/2 = 3.6 mm at τ = 53 ms, plus the filter's lag), and the truth stays within 3σ_p per axis.
+/// a·τ²/2 = 3.6 mm at τ = 53 ms, plus the filter's lag), and the truth stays within 3σ_p(τ) per axis
+/// (σ_p at the cycle's own extrapolation, `sigma_over_frame = false`: the bound over the frame is never
+/// below it).
 #[test]
 fn a_walking_head_is_predicted_through_the_latency() {
     let speed = 1.6;
@@ -534,7 +536,11 @@ fn a_walking_head_is_predicted_through_the_latency() {
         (worst, outside_3_sigma)
     };
     let (held, _) = run(None);
-    let (predicted, outside) = run(Some(tact_risk::PredictorSettings::default()));
+    // The calibration of σ_p(τ) itself, not of its bound over the frame (which is ≥ it).
+    let (predicted, outside) = run(Some(tact_risk::PredictorSettings {
+        sigma_over_frame: false,
+        ..tact_risk::PredictorSettings::default()
+    }));
     println!(
         "held: {:.1} mm behind at worst; predicted: {:.2} mm",
         held * 1e3,

@@ -313,7 +313,8 @@ impl Prioritized {
                 input.barrier.enabled = self.params.barrier;
                 input.barrier.normal.copy_from_slice(c.direction.as_slice());
                 // The head is predicted to now (tact-risk's tracker); its error along the barrier's
-                // normal has the standard deviation σ_p, and the barrier keeps BARRIER_SIGMAS of them.
+                // normal has a standard deviation of at most σ_p until the next sample is due, and the
+                // barrier keeps BARRIER_SIGMAS of them.
                 let margin = BARRIER_SIGMAS * head.sigma;
                 input.barrier.distance = (c.distance - margin).max(0.0);
                 if self.params.barrier_head_velocity {
